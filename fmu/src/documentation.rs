@@ -1,0 +1,148 @@
+//! `documentation/index.html`: what the model is, its equations, how to use
+//! it, and its variables, rendered from the variable table.
+
+use achilles::variables::{self, Causality, Kind, Variability};
+use std::fmt::Write as _;
+
+fn escape(text: &str) -> String {
+    text.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+fn causality(c: Causality) -> &'static str {
+    match c {
+        Causality::Parameter => "parameter",
+        Causality::Input => "input",
+        Causality::Output => "output",
+    }
+}
+
+fn variability(v: Variability) -> &'static str {
+    match v {
+        Variability::Fixed => "fixed",
+        Variability::Continuous => "continuous",
+    }
+}
+
+fn variable_rows() -> String {
+    let mut rows = String::new();
+    for v in variables::VARIABLES {
+        let (ty, unit, start) = match v.kind {
+            Kind::Real {
+                unit,
+                display_unit,
+                start,
+                ..
+            } => (
+                "Real",
+                match (unit, display_unit) {
+                    (Some(u), Some(d)) => format!("{u} (shown in {d})"),
+                    (Some(u), None) => u.to_string(),
+                    _ => String::new(),
+                },
+                start.map(|s| s.to_string()).unwrap_or_default(),
+            ),
+            Kind::Integer { start, min, max } => {
+                ("Integer", format!("{min}..{max}"), start.to_string())
+            }
+            Kind::Enumeration { type_name, start } => {
+                ("Enumeration", type_name.to_string(), start.to_string())
+            }
+        };
+        let _ = writeln!(
+            rows,
+            "<tr><td><code>{}</code></td><td>{}</td><td>{ty}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+            escape(v.name),
+            v.vr,
+            causality(v.causality),
+            variability(v.variability),
+            escape(&unit),
+            escape(&start),
+            escape(v.description)
+        );
+    }
+    rows
+}
+
+fn preset_rows() -> String {
+    let mut rows = String::new();
+    for (i, p) in achilles::model::PRESETS.iter().enumerate() {
+        let _ = writeln!(
+            rows,
+            "<tr><td>{}</td><td><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{:.1}</td></tr>",
+            i as i32 + variables::PRESET_CUSTOM + 1,
+            p.name,
+            p.b * 1e-3,
+            p.k2 * 1e-3,
+            p.k1 * 1e-3,
+            p.tendon_rest_length * 1e3
+        );
+    }
+    rows
+}
+
+const BODY: &str = r#"<h1>Achilles.fmu</h1>
+<p>The human gastrocnemius muscle in series with the Achilles tendon, as an FMI 2.0
+Co-Simulation FMU. A Hill-type muscle (contractile element F<sub>CE</sub>, damper b and
+spring k2 in parallel) sits in series with the tendon spring k1. Model of the 2017 Warwick PhD
+thesis on the foot and the Achilles tendon; equation numbers are the thesis'.</p>
+
+<h2>Equations</h2>
+<pre>
+muscle (Eqn 4.10)   F = F_CE + b·dx2/dt + k2·x2
+tendon (Eqn 4.11)   F = k1·δref·(max(x1 − x2, 0)/δref)^α,  δref = 1 mm,  α ∈ {1, 2, 3}
+series (Eqn 4.9)    F_AT = F
+lengths             l_GM = l_GM0 + x2,  l_AT = l_AT0 + x1 − x2,  strain ε = (x1 − x2)/l_AT0
+initial state       x1(0) = x2(0) = 0 (Eqn 4.12)
+</pre>
+<p>With δref = 1 mm, <code>tendon.k1</code> in N/m equals 1000 × the thesis' k1 in N/mm for every α.
+The tendon pulls but never pushes.</p>
+<ul>
+<li><b>drive = force</b> (thesis pipeline): F_AT from input <code>tendon.forceIn</code>;
+b·dx2/dt = F_AT − F_CE − k2·x2 and x1 = x2 + δ(F_AT). Integrated exactly (exponential integrator) for held or ramped inputs.</li>
+<li><b>drive = length</b> (coupling to a body model): x1 from input <code>mtu.lengthChange</code>;
+b·dx2/dt = k1·δref·((x1 − x2)/δref)^α − F_CE − k2·x2. Exact for α = 1 while the tendon is taut,
+otherwise adaptive Dormand–Prince 5(4) with error control (rtol 1e-12).</li>
+</ul>
+<p>Results at a communication point do not depend on the communication step size. Inputs are held
+over a step unless first derivatives are given with <code>fmi2SetRealInputDerivatives</code>
+(canInterpolateInputs), then they are ramped. Tendon strain above 6–10 % is where tendons start to fail.</p>
+
+<h2>Closed-form responses (α = 1, thesis §4)</h2>
+<pre>
+isometric (x1 ≡ 0), step F_CE = F0:  F_AT(t) = F0·k1/(k1+k2)·(1 − exp(−(k1+k2)·t/b))   (Eqn 4.22)
+passive (F_CE ≡ 0), step F_AT = 1 N: x1(t) = (k1 + k2 − k1·exp(−k2·t/b))/(k1·k2)       (Eqn 4.29)
+force-driven, constant inputs:       x2(t) = (F_AT − F_CE)·(1 − exp(−k2·t/b))/k2       (Eqn 5.2)
+</pre>
+
+<h2>Use from fmpy</h2>
+<pre>
+from fmpy import simulate_fmu
+result = simulate_fmu('Achilles.fmu', stop_time=1.0, output_interval=1e-3,
+                      start_values={'preset': 12, 'drive': 1, 'tendon.forceIn': 1000.0},
+                      output=['tendon.force', 'mtu.displacement', 'tendon.strain'])
+</pre>
+<p>or from the command line: <code>fmpy simulate Achilles.fmu --start-values tendon.forceIn 1000 --show-plot</code>;
+with a recording, <code>fmpy simulate Achilles.fmu --input-file input.csv</code> (columns <code>time</code>
+and input names).</p>
+"#;
+
+/// The whole page.
+pub fn index_html() -> String {
+    format!(
+        "<!DOCTYPE html>\n<html lang=\"en\">\n<head><meta charset=\"utf-8\"><title>Achilles.fmu</title>\n\
+         <style>body{{font-family:sans-serif;max-width:70em;margin:auto;padding:1em}}\
+         table{{border-collapse:collapse}}td,th{{border:1px solid #ccc;padding:2px 6px;vertical-align:top}}</style></head>\n\
+         <body>\n{BODY}\n<h2>Variables</h2>\n<p>GUID <code>{}</code>. Parameters are SI; tools show the display unit named.</p>\n\
+         <table><tr><th>name</th><th>vr</th><th>type</th><th>causality</th><th>variability</th><th>unit</th><th>start</th><th>description</th></tr>\n{}</table>\n\
+         <h2>Presets (parameter <code>preset</code>)</h2>\n<p>Fits of the thesis (Tables 5.3–5.6, linear tendon); with a preset the\n\
+         values below replace <code>muscle.b</code>, <code>muscle.k2</code>, <code>tendon.k1</code> and <code>tendon.restLength</code>\n\
+         (ultrasound rest length). Item 1 is <code>custom</code>.</p>\n\
+         <table><tr><th>item</th><th>name</th><th>b [N.s/mm]</th><th>k2 [N/mm]</th><th>k1 [N/mm]</th><th>l_AT0 [mm]</th></tr>\n{}</table>\n</body>\n</html>\n",
+        achilles::GUID,
+        variable_rows(),
+        preset_rows()
+    )
+}

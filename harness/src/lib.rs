@@ -1,0 +1,5 @@
+//! The Achilles harness: steps any FMI 2.0 Co-Simulation FMU through its C ABI
+//! against recorded gait data.
+
+pub mod recordings;
+pub mod signal;

@@ -1,0 +1,309 @@
+//! Readers for recorded gait data: OpenSim `.mot`/`.sto`, marker `.trc`, and
+//! delimited `.csv`/`.tsv`/`.txt` tables, all read into one [`Recording`]
+//! (a strictly increasing time column in s plus named value columns).
+//!
+//! Every error is a [`RecordingError`] naming the file, and the 1-based line and
+//! column when there is one. No input makes the readers panic.
+
+mod delimited;
+mod error;
+mod mapping;
+mod opensim;
+mod table;
+mod trc;
+
+use std::path::{Path, PathBuf};
+
+pub use error::RecordingError;
+pub use mapping::{Mapping, MappingEntry};
+
+/// One recorded trial: a time column and value columns of the same length.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Recording {
+    /// The file it was read from (named in errors).
+    pub source: PathBuf,
+    /// Sample times in s, finite and strictly increasing.
+    pub time: Vec<f64>,
+    /// Value columns, in file order; each as long as `time`. Missing samples are NaN.
+    pub columns: Vec<Column>,
+    /// OpenSim's `inDegrees=yes/no` header, when the file has one.
+    pub in_degrees: Option<bool>,
+    /// Header `key = value` pairs in file order (OpenSim header, TRC header row).
+    pub metadata: Vec<(String, String)>,
+}
+
+/// One named value column. Units are the file's, except TRC markers (m).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Column {
+    /// Column name as in the file (TRC: `<marker>.X`, `.Y`, `.Z`).
+    pub name: String,
+    /// One value per sample time; NaN where missing.
+    pub values: Vec<f64>,
+}
+
+/// The file layouts [`Recording::read`] knows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Format {
+    /// OpenSim storage: header up to `endheader`, then names and rows (`.mot`, `.sto`).
+    OpenSim,
+    /// Marker trajectories (`.trc`).
+    Trc,
+    /// A header row with time first, then rows; tab, comma or whitespace separated
+    /// (`.csv`, `.tsv`, `.txt`).
+    Delimited,
+}
+
+impl Format {
+    /// The format for a file name's extension (any case), if known.
+    pub fn from_path(path: &Path) -> Option<Format> {
+        let extension = path.extension()?.to_str()?.to_ascii_lowercase();
+        match extension.as_str() {
+            "mot" | "sto" => Some(Format::OpenSim),
+            "trc" => Some(Format::Trc),
+            "csv" | "tsv" | "txt" => Some(Format::Delimited),
+            _ => None,
+        }
+    }
+}
+
+impl Recording {
+    /// Reads a recording, choosing the reader by extension: `.mot`/`.sto`
+    /// (OpenSim), `.trc`, `.csv`/`.tsv`/`.txt` (delimited).
+    pub fn read(path: &Path) -> Result<Recording, RecordingError> {
+        let format = Format::from_path(path).ok_or_else(|| {
+            RecordingError::new(
+                path,
+                "unknown recording type (expected .mot, .sto, .trc, .csv, .tsv or .txt)",
+            )
+        })?;
+        let text = read_text(path)?;
+        Recording::parse(&text, format, path)
+    }
+
+    /// Parses recording text in `format`; `source` is the file named in errors.
+    pub fn parse(text: &str, format: Format, source: &Path) -> Result<Recording, RecordingError> {
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+        match format {
+            Format::OpenSim => opensim::parse(text, source),
+            Format::Trc => trc::parse(text, source),
+            Format::Delimited => delimited::parse(text, source),
+        }
+    }
+
+    /// Number of samples (rows).
+    pub fn len(&self) -> usize {
+        self.time.len()
+    }
+
+    /// Whether there are no samples.
+    pub fn is_empty(&self) -> bool {
+        self.time.is_empty()
+    }
+
+    /// The values of the first column called `name` (exact match).
+    pub fn column(&self, name: &str) -> Option<&[f64]> {
+        self.columns
+            .iter()
+            .find(|column| column.name == name)
+            .map(|column| column.values.as_slice())
+    }
+
+    /// The column names, in order.
+    pub fn names(&self) -> impl Iterator<Item = &str> {
+        self.columns.iter().map(|column| column.name.as_str())
+    }
+
+    /// Number of NaN (missing) samples in each column, in column order.
+    pub fn nan_counts(&self) -> Vec<(&str, usize)> {
+        self.columns
+            .iter()
+            .map(|column| {
+                let missing = column.values.iter().filter(|value| value.is_nan()).count();
+                (column.name.as_str(), missing)
+            })
+            .collect()
+    }
+
+    /// The decimal resolution the time column was written with (1e-4 s for
+    /// `0.0017`, `0.0033`, …), if every time is a whole multiple of some
+    /// 10^-k s with k ≤ 9.
+    pub fn time_resolution(&self) -> Option<f64> {
+        (0..=9).map(|k| 10f64.powi(-k)).find(|&step| {
+            self.time.iter().all(|&t| {
+                let units = t / step;
+                (units - units.round()).abs() <= 1e-6
+            })
+        })
+    }
+
+    /// The sample rate in Hz, when the samples are uniform: every time lies
+    /// within 1e-6 of a step, plus the printed [`time_resolution`], of the
+    /// uniform grid from the first to the last time. (Each printed time, and
+    /// so each end of the grid, is off by up to half the resolution.) The
+    /// resolution counts only when it is at most a tenth of the step. So the
+    /// 600 Hz GRF file, whose times are rounded to 4 decimals, gives 600.
+    ///
+    /// [`time_resolution`]: Recording::time_resolution
+    pub fn sample_rate(&self) -> Option<f64> {
+        let (&first, &last) = (self.time.first()?, self.time.last()?);
+        let steps = self.time.len().checked_sub(1).filter(|&n| n > 0)? as f64;
+        let step = (last - first) / steps;
+        if !(step.is_finite() && step > 0.0) {
+            return None;
+        }
+        // Rounding only excuses deviations when it is fine compared with the step.
+        let rounding = self
+            .time_resolution()
+            .filter(|&resolution| resolution <= 0.1 * step)
+            .unwrap_or(0.0);
+        let tolerance = 1e-6 * step + rounding;
+        let uniform = self
+            .time
+            .iter()
+            .enumerate()
+            .all(|(i, &t)| (t - (first + i as f64 * step)).abs() <= tolerance);
+        uniform.then_some(1.0 / step)
+    }
+
+    /// The recording linearly interpolated onto `times` (s, any order).
+    ///
+    /// Times outside the recorded span are an error naming the file and span,
+    /// except within half the printed [`time_resolution`] of an end (so
+    /// OpenSim's `-0.0000005` start matches a file starting at `0`), where
+    /// the end value is used.
+    ///
+    /// [`time_resolution`]: Recording::time_resolution
+    pub fn resample(&self, times: &[f64]) -> Result<Recording, RecordingError> {
+        let (Some(&first), Some(&last)) = (self.time.first(), self.time.last()) else {
+            return Err(RecordingError::new(
+                &self.source,
+                "cannot resample: no samples",
+            ));
+        };
+        let slack = (self.time_resolution().unwrap_or(0.0) / 2.0).max(1e-9 * (last - first));
+        let mut positions = Vec::with_capacity(times.len());
+        for &t in times {
+            if !(t.is_finite() && t >= first - slack && t <= last + slack) {
+                return Err(RecordingError::new(
+                    &self.source,
+                    format!(
+                        "cannot resample at t = {t} s: outside the recording's span \
+                         {first} s to {last} s"
+                    ),
+                )
+                .in_column("time"));
+            }
+            positions.push(self.bracket(t.clamp(first, last)));
+        }
+        let columns = self
+            .columns
+            .iter()
+            .map(|column| Column {
+                name: column.name.clone(),
+                values: positions
+                    .iter()
+                    .map(|&(i, weight)| interpolate(&column.values, i, weight))
+                    .collect(),
+            })
+            .collect();
+        Ok(Recording {
+            source: self.source.clone(),
+            time: times.to_vec(),
+            columns,
+            in_degrees: self.in_degrees,
+            metadata: self.metadata.clone(),
+        })
+    }
+
+    /// For `t` within the span: index `i` and weight `w` with
+    /// t = (1 − w)·time\[i\] + w·time\[i + 1\].
+    fn bracket(&self, t: f64) -> (usize, f64) {
+        let upper = self.time.partition_point(|&sample| sample < t);
+        if upper == 0 || self.time.len() < 2 {
+            return (0, 0.0);
+        }
+        let i = (upper - 1).min(self.time.len() - 2);
+        let (t0, t1) = (self.time[i], self.time[i + 1]);
+        (i, ((t - t0) / (t1 - t0)).clamp(0.0, 1.0))
+    }
+
+    /// Renames (and scales) columns as `mapping` says: afterwards there is one
+    /// column per mapping entry, named for its FMU variable, holding
+    /// `value × scale + offset`, in mapping order; then the columns the mapping
+    /// did not use, unless their name is one of the new ones. On error the
+    /// recording is unchanged.
+    ///
+    /// An entry naming a column that is missing (or appears twice) is an error
+    /// naming the mapping file, its line and the column.
+    pub fn apply_mapping(&mut self, mapping: &Mapping) -> Result<(), RecordingError> {
+        let mut used = vec![false; self.columns.len()];
+        let mut mapped = Vec::with_capacity(mapping.entries.len() + self.columns.len());
+        for entry in &mapping.entries {
+            let mut matches = self
+                .columns
+                .iter()
+                .enumerate()
+                .filter(|(_, column)| column.name == entry.column);
+            let error = |message: String| {
+                RecordingError::new(&mapping.source, message)
+                    .at_line(entry.line)
+                    .in_column(entry.column.clone())
+            };
+            let Some((index, column)) = matches.next() else {
+                return Err(error(format!(
+                    "no such column in {} (for FMU variable '{}')",
+                    self.source.display(),
+                    entry.variable
+                )));
+            };
+            if matches.next().is_some() {
+                return Err(error(format!(
+                    "ambiguous: {} has more than one column of that name",
+                    self.source.display()
+                )));
+            }
+            used[index] = true;
+            mapped.push(Column {
+                name: entry.variable.clone(),
+                values: column.values.iter().map(|&v| entry.convert(v)).collect(),
+            });
+        }
+        let rest: Vec<Column> = self
+            .columns
+            .iter()
+            .zip(&used)
+            .filter(|(column, &was_used)| !was_used && mapping.get(&column.name).is_none())
+            .map(|(column, _)| column.clone())
+            .collect();
+        mapped.extend(rest);
+        self.columns = mapped;
+        Ok(())
+    }
+}
+
+/// Linear interpolation between `values[i]` and `values[i + 1]`.
+fn interpolate(values: &[f64], i: usize, weight: f64) -> f64 {
+    let a = values.get(i).copied().unwrap_or(f64::NAN);
+    if weight == 0.0 {
+        return a;
+    }
+    let b = values.get(i + 1).copied().unwrap_or(f64::NAN);
+    if weight == 1.0 {
+        return b;
+    }
+    a + weight * (b - a)
+}
+
+/// The file's text; an error names the file (and the line of invalid UTF-8).
+pub(crate) fn read_text(path: &Path) -> Result<String, RecordingError> {
+    let bytes = std::fs::read(path)
+        .map_err(|error| RecordingError::new(path, format!("cannot read: {error}")))?;
+    String::from_utf8(bytes).map_err(|error| {
+        let valid = error.utf8_error().valid_up_to();
+        let line = 1 + error.as_bytes()[..valid]
+            .iter()
+            .filter(|&&b| b == b'\n')
+            .count();
+        RecordingError::new(path, "not UTF-8 text").at_line(line)
+    })
+}

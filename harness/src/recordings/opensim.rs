@@ -1,0 +1,183 @@
+//! OpenSim storage files (`.mot`, `.sto`): header lines up to `endheader`, then a
+//! row of column names (`time` first) and numeric rows, tab- or space-separated.
+//!
+//! Header lines `key=value` (and the old `datacolumns N` / `datarows N` form)
+//! are kept as metadata; `inDegrees` sets [`Recording::in_degrees`], and
+//! `nRows` / `nColumns` are checked against the data.
+
+use std::path::Path;
+
+use super::table::{self, Delimiter, LineCursor, TableBuilder};
+use super::{Recording, RecordingError};
+
+/// A header count (`nRows`, `nColumns`) and the line it was on.
+struct Count {
+    key: String,
+    value: usize,
+    line: usize,
+}
+
+/// Reads the text of an OpenSim `.mot`/`.sto` file; `path` is used in errors.
+pub(crate) fn parse(text: &str, path: &Path) -> Result<Recording, RecordingError> {
+    let mut cursor = LineCursor::new(text);
+    let mut metadata = Vec::new();
+    let mut in_degrees = None;
+    let mut rows_count = None;
+    let mut columns_count = None;
+    let mut saw_any = false;
+    loop {
+        let Some((line, content)) = cursor.next_line() else {
+            let message = if saw_any {
+                "truncated header: no 'endheader' line"
+            } else {
+                "file is empty"
+            };
+            let error = RecordingError::new(path, message);
+            return Err(if saw_any {
+                error.at_line(cursor.line())
+            } else {
+                error
+            });
+        };
+        let content = content.trim();
+        saw_any |= !content.is_empty();
+        if content.eq_ignore_ascii_case("endheader") {
+            break;
+        }
+        let Some((key, value)) = key_value(content) else {
+            if line == 1 && !content.is_empty() {
+                metadata.push(("title".to_string(), content.to_string()));
+            }
+            continue;
+        };
+        match key.to_ascii_lowercase().as_str() {
+            "indegrees" => in_degrees = Some(yes_no(path, line, &key, &value)?),
+            "nrows" | "datarows" => rows_count = Some(count(path, line, &key, &value)?),
+            "ncolumns" | "datacolumns" => columns_count = Some(count(path, line, &key, &value)?),
+            _ => {}
+        }
+        metadata.push((key, value));
+    }
+
+    let Some((names_line, names_text)) = cursor.next_nonblank() else {
+        return Err(
+            RecordingError::new(path, "no column-name row after 'endheader'")
+                .at_line(cursor.line()),
+        );
+    };
+    let delimiter = match Delimiter::detect(names_text) {
+        Delimiter::Tab => Delimiter::Tab,
+        _ => Delimiter::Whitespace,
+    };
+    let cells = table::split_line(names_text, delimiter);
+    let names = table::header_names(path, names_line, &cells)?;
+    match names.first() {
+        Some(first) if first.eq_ignore_ascii_case("time") => {}
+        Some(first) => {
+            return Err(RecordingError::new(
+                path,
+                format!(
+                    "missing time column: the first column is '{}', expected 'time'",
+                    table::shorten(first)
+                ),
+            )
+            .at_line(names_line))
+        }
+        None => {
+            return Err(
+                RecordingError::new(path, "the column-name row is empty").at_line(names_line)
+            )
+        }
+    }
+    if let Some(expected) = &columns_count {
+        if expected.value != names.len() {
+            return Err(RecordingError::new(
+                path,
+                format!(
+                    "header says {}={} but line {names_line} names {} columns (time included)",
+                    expected.key,
+                    expected.value,
+                    names.len()
+                ),
+            )
+            .at_line(expected.line));
+        }
+    }
+
+    let mut builder = TableBuilder::new(path, 1, names[1..].to_vec());
+    let (body, first_line) = cursor.rest();
+    let mut last_line = names_line;
+    table::rows(path, body, first_line, delimiter, |line, cells| {
+        last_line = line;
+        builder.push(line, cells)
+    })?;
+    if let Some(expected) = &rows_count {
+        if expected.value != builder.rows() {
+            return Err(RecordingError::new(
+                path,
+                format!(
+                    "header says {}={} but the file has {} data rows",
+                    expected.key,
+                    expected.value,
+                    builder.rows()
+                ),
+            )
+            .at_line(expected.line));
+        }
+    }
+    let (time, columns) = builder.finish(last_line)?;
+    Ok(Recording {
+        source: path.to_path_buf(),
+        time,
+        columns,
+        in_degrees,
+        metadata,
+    })
+}
+
+/// `key=value`, or the old `datarows 1501` form, trimmed.
+fn key_value(line: &str) -> Option<(String, String)> {
+    if let Some((key, value)) = line.split_once('=') {
+        let key = key.trim();
+        if !key.is_empty() {
+            return Some((key.to_string(), value.trim().to_string()));
+        }
+    }
+    let mut words = line.split_whitespace();
+    let key = words.next()?;
+    let value = words.next()?;
+    let old_key = ["datarows", "datacolumns"]
+        .iter()
+        .any(|known| key.eq_ignore_ascii_case(known));
+    (old_key && words.next().is_none()).then(|| (key.to_string(), value.to_string()))
+}
+
+fn yes_no(path: &Path, line: usize, key: &str, value: &str) -> Result<bool, RecordingError> {
+    match value.to_ascii_lowercase().as_str() {
+        "yes" | "true" => Ok(true),
+        "no" | "false" => Ok(false),
+        _ => Err(RecordingError::new(
+            path,
+            format!("{key} must be yes or no, not '{}'", table::shorten(value)),
+        )
+        .at_line(line)),
+    }
+}
+
+fn count(path: &Path, line: usize, key: &str, value: &str) -> Result<Count, RecordingError> {
+    let parsed = value.parse::<usize>().map_err(|_| {
+        RecordingError::new(
+            path,
+            format!(
+                "{key} must be a whole number, not '{}'",
+                table::shorten(value)
+            ),
+        )
+        .at_line(line)
+    })?;
+    Ok(Count {
+        key: key.to_string(),
+        value: parsed,
+        line,
+    })
+}

@@ -1,0 +1,128 @@
+//! FMI 2.0 `modelDescription.xml` as Rust types.
+//!
+//! The schema is declared once, with serde derive, so the same types write our FMU's XML
+//! ([`ModelDescription::to_xml`]) and read any FMI 2.0 FMU's XML ([`ModelDescription::from_xml`],
+//! [`ModelDescription::from_path`]). [`ModelDescription::validate`] adds the structural rules of
+//! the standard that the XSD cannot express.
+//!
+//! ```
+//! use model_description::*;
+//!
+//! let md = ModelDescription {
+//!     model_name: "Demo".into(),
+//!     guid: "{00000000-0000-0000-0000-000000000000}".into(),
+//!     co_simulation: Some(CoSimulation { model_identifier: "demo".into(), ..Default::default() }),
+//!     model_variables: ModelVariables {
+//!         variables: vec![ScalarVariable {
+//!             name: "y".into(),
+//!             value_reference: 0,
+//!             causality: Some(Causality::Output),
+//!             kind: VariableKind::Real(RealAttributes::default()),
+//!             ..Default::default()
+//!         }],
+//!     },
+//!     model_structure: ModelStructure {
+//!         outputs: vec![Unknown::new(1)],
+//!         // an output with (default) initial="calculated" is also an initial unknown
+//!         initial_unknowns: vec![Unknown::new(1)],
+//!         ..Default::default()
+//!     },
+//!     ..Default::default()
+//! };
+//! md.validate().unwrap();
+//! let xml = md.to_xml().unwrap();
+//! assert_eq!(ModelDescription::from_xml(&xml).unwrap(), md);
+//! ```
+
+mod error;
+mod types;
+mod validate;
+mod xml;
+
+use std::path::Path;
+
+pub use error::{Error, ErrorKind};
+pub use types::*;
+
+impl ModelDescription {
+    /// The complete XML document (`<?xml ...?>` declaration, 2-space indentation); absent
+    /// optional attributes are omitted. Fails on NaN or infinite floats, naming the variable.
+    ///
+    /// Does not run [`validate`](Self::validate); call it first to check the FMI rules.
+    pub fn to_xml(&self) -> Result<String, Error> {
+        xml::write(self)
+    }
+
+    /// Parse a model description; unknown elements and attributes are ignored, a UTF-8 BOM and
+    /// CRLF line ends are accepted. The root must be `<fmiModelDescription fmiVersion="2.0">`.
+    pub fn from_xml(xml: &str) -> Result<Self, Error> {
+        xml::read(xml)
+    }
+
+    /// Read and parse the file at `path`; the error message names the file.
+    pub fn from_path(path: &Path) -> Result<Self, Error> {
+        let bytes = std::fs::read(path).map_err(|e| {
+            Error::new(
+                ErrorKind::Io,
+                format!("cannot read {}: {e}", path.display()),
+            )
+        })?;
+        xml::decode(&bytes)
+            .and_then(|text| xml::read(&text))
+            .map_err(|e| e.context(path.display()))
+    }
+
+    /// All variables, in document order (the ModelStructure index of `variables()[i]` is `i + 1`).
+    pub fn variables(&self) -> &[ScalarVariable] {
+        &self.model_variables.variables
+    }
+
+    /// The variable named `name`.
+    pub fn variable(&self, name: &str) -> Option<&ScalarVariable> {
+        self.variables().iter().find(|v| v.name == name)
+    }
+
+    /// The first variable (in document order) with value reference `vr` of base type `base`
+    /// (`BaseType::Integer` also finds Enumeration variables). Value references are unique
+    /// only per base type, and aliases share one, hence "first".
+    pub fn variable_by_reference(&self, base: BaseType, vr: u32) -> Option<&ScalarVariable> {
+        self.variables()
+            .iter()
+            .find(|v| v.value_reference == vr && v.kind.base_type() == base)
+    }
+
+    /// The 1-based ModelStructure index of the variable named `name`.
+    pub fn index_of(&self, name: &str) -> Option<u32> {
+        let i = self.variables().iter().position(|v| v.name == name)?;
+        u32::try_from(i + 1).ok()
+    }
+
+    /// The variable at 1-based ModelStructure `index`.
+    pub fn variable_at(&self, index: u32) -> Option<&ScalarVariable> {
+        let i = usize::try_from(index).ok()?.checked_sub(1)?;
+        self.variables().get(i)
+    }
+
+    /// Check the FMI 2.0 rules the XSD cannot express; `Err` lists every problem, each naming
+    /// the variable or element concerned.
+    ///
+    /// Checked: fmiVersion is "2.0"; variableNamingConvention; ModelExchange or CoSimulation
+    /// present with a modelIdentifier; floats finite; unit and type names unique; variable
+    /// names unique; causality/variability combination allowed, and `continuous` only for
+    /// Real; `initial` allowed for the combination; `start` present for parameters, inputs and
+    /// initial exact/approx, absent for initial calculated and the independent variable;
+    /// declaredType defined and of the variable's kind; unit defined, displayUnit defined
+    /// within that unit (the declared type's unit when the variable has none); min <= start
+    /// <= max; `derivative` refers to a Real variable; ModelStructure indices and dependencies
+    /// in range, no duplicates, dependenciesKind matching dependencies; Outputs exactly the
+    /// causality="output" variables; Derivatives are Reals with `derivative`; InitialUnknowns
+    /// exactly the set the standard prescribes.
+    pub fn validate(&self) -> Result<(), Vec<String>> {
+        let problems = validate::problems(self);
+        if problems.is_empty() {
+            Ok(())
+        } else {
+            Err(problems)
+        }
+    }
+}

@@ -1,0 +1,98 @@
+//! Our XML validates against the official FMI 2.0 XSD (when `FMI2_XSD` and `xmllint` exist).
+//!
+//! Run with e.g.
+//! `FMI2_XSD=/path/to/fmi2ModelDescription.xsd cargo test -p model-description --test xsd`;
+//! without `FMI2_XSD` the tests print "skipped: FMI2_XSD not set" and pass. When `FMI2_XSD`
+//! is set, a missing schema file or a missing `xmllint` is a failure, not a skip.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use model_description::ModelDescription;
+
+/// The schema from `FMI2_XSD`, or `None` (after printing why) if the check is skipped.
+fn schema() -> Option<PathBuf> {
+    let Some(xsd) = std::env::var_os("FMI2_XSD") else {
+        println!(
+            "skipped: FMI2_XSD not set (point it to fmi2ModelDescription.xsd to run this check)"
+        );
+        return None;
+    };
+    let xsd = PathBuf::from(xsd);
+    assert!(xsd.is_file(), "FMI2_XSD={} is not a file", xsd.display());
+    Some(xsd)
+}
+
+/// Run `xmllint --noout --schema xsd file` and assert that it reports the file valid.
+fn assert_schema_valid(xsd: &Path, file: &Path) {
+    let output = Command::new("xmllint")
+        .arg("--noout")
+        .arg("--schema")
+        .arg(xsd)
+        .arg(file)
+        .output()
+        .unwrap_or_else(|e| {
+            panic!("FMI2_XSD is set but xmllint cannot run ({e}); install libxml2-utils")
+        });
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        output.status.success(),
+        "{} does not validate against {}:\n{stderr}\n--- document ---\n{}",
+        file.display(),
+        xsd.display(),
+        std::fs::read_to_string(file).unwrap_or_default()
+    );
+    assert!(
+        stderr.contains("validates"),
+        "unexpected xmllint output: {stderr}"
+    );
+}
+
+/// Write `md` to a temporary file and validate it.
+fn assert_description_valid(xsd: &Path, md: &ModelDescription, name: &str) {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let file = dir.path().join(name);
+    std::fs::write(&file, md.to_xml().expect("to_xml")).expect("write temp file");
+    assert_schema_valid(xsd, &file);
+}
+
+#[test]
+fn round_trip_example_validates_against_the_xsd() {
+    let Some(xsd) = schema() else { return };
+    assert_description_valid(&xsd, &common::example(), "example.xml");
+}
+
+#[test]
+fn rewritten_fixtures_validate_against_the_xsd() {
+    let Some(xsd) = schema() else { return };
+    for fixture in ["BouncingBall.xml", "Feedthrough-latin1.xml"] {
+        let path = common::fixture(fixture);
+        assert_schema_valid(&xsd, &path);
+        let md = ModelDescription::from_path(&path).expect("fixture parses");
+        assert_description_valid(&xsd, &md, fixture);
+    }
+}
+
+#[test]
+fn minimal_default_based_description_validates_against_the_xsd() {
+    use model_description::*;
+    let Some(xsd) = schema() else { return };
+    let md = ModelDescription {
+        model_name: "Minimal".into(),
+        guid: "{0}".into(),
+        co_simulation: Some(CoSimulation {
+            model_identifier: "minimal".into(),
+            ..Default::default()
+        }),
+        model_variables: ModelVariables {
+            variables: vec![ScalarVariable {
+                name: "x".into(),
+                ..Default::default()
+            }],
+        },
+        ..Default::default()
+    };
+    assert_description_valid(&xsd, &md, "minimal.xml");
+}

@@ -1,0 +1,300 @@
+//! The FMU's variable table: the one place where every model variable is
+//! declared (name, value reference, type, causality, variability, unit, start,
+//! description).
+//!
+//! `build.rs` includes this file to write `modelDescription.xml` and the
+//! value-reference constants (`crate::vr`); the packager renders the variable
+//! documentation from it; the FMI layer checks every access against it. This
+//! file is self-contained (no `crate::` paths) so that `build.rs` can include it.
+
+/// How a variable is computed and seen from outside (FMI 2.0 `causality`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Causality {
+    Parameter,
+    Input,
+    Output,
+}
+
+/// When a variable may change (FMI 2.0 `variability`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Variability {
+    /// Set before `fmi2ExitInitializationMode`, constant afterwards.
+    Fixed,
+    /// Changes at any time.
+    Continuous,
+}
+
+/// The type of a variable and its type-specific attributes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Kind {
+    Real {
+        /// SI unit (a name from [`UNITS`]); `None` for dimensionless counts.
+        unit: Option<&'static str>,
+        /// The unit tools show by default (a display unit of `unit`).
+        display_unit: Option<&'static str>,
+        /// Start value; `None` for outputs, which are calculated.
+        start: Option<f64>,
+        min: Option<f64>,
+        max: Option<f64>,
+    },
+    Integer {
+        start: i32,
+        min: i32,
+        max: i32,
+    },
+    /// An Enumeration of the simple type `type_name`, accessed with fmi2Get/SetInteger.
+    Enumeration {
+        type_name: &'static str,
+        start: i32,
+    },
+}
+
+/// One model variable.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Variable {
+    /// Structured name (`variableNamingConvention="structured"`).
+    pub name: &'static str,
+    pub vr: u32,
+    pub kind: Kind,
+    pub causality: Causality,
+    pub variability: Variability,
+    pub description: &'static str,
+}
+
+/// A display unit: value_display = factor · value_SI.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DisplayUnit {
+    pub name: &'static str,
+    pub factor: f64,
+}
+
+/// A unit and its SI base-unit exponents (kg, m, s).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Unit {
+    pub name: &'static str,
+    pub kg: i32,
+    pub m: i32,
+    pub s: i32,
+    pub display_units: &'static [DisplayUnit],
+}
+
+/// An Enumeration type; items are numbered 1, 2, … in order.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Enumeration {
+    pub name: &'static str,
+    pub description: &'static str,
+    /// (item name, description)
+    pub items: &'static [(&'static str, &'static str)],
+}
+
+/// A log category the FMU reports under.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LogCategory {
+    pub name: &'static str,
+    pub description: &'static str,
+}
+
+pub const MODEL_NAME: &str = "Achilles";
+pub const MODEL_IDENTIFIER: &str = "Achilles";
+pub const MODEL_DESCRIPTION: &str = "Gastrocnemius muscle in series with the Achilles tendon \
+(Hill-type: contractile element, damper and spring in parallel, tendon spring in series), \
+driven by tendon force or muscle-tendon length";
+
+/// Default experiment: start, stop, communication step (s).
+pub const DEFAULT_EXPERIMENT: (f64, f64, f64) = (0.0, 2.0, 1e-3);
+
+#[rustfmt::skip]
+pub const UNITS: &[Unit] = &[
+    Unit { name: "N", kg: 1, m: 1, s: -2, display_units: &[] },
+    Unit { name: "m", kg: 0, m: 1, s: 0, display_units: &[DisplayUnit { name: "mm", factor: 1000.0 }] },
+    Unit { name: "m/s", kg: 0, m: 1, s: -1, display_units: &[DisplayUnit { name: "mm/s", factor: 1000.0 }] },
+    Unit { name: "N/m", kg: 1, m: 0, s: -2, display_units: &[DisplayUnit { name: "N/mm", factor: 0.001 }] },
+    Unit { name: "N.s/m", kg: 1, m: 0, s: -1, display_units: &[DisplayUnit { name: "N.s/mm", factor: 0.001 }] },
+    Unit { name: "1", kg: 0, m: 0, s: 0, display_units: &[DisplayUnit { name: "%", factor: 100.0 }] },
+];
+
+/// Enumeration item values of `drive`.
+pub mod drive {
+    pub const FORCE: i32 = 1;
+    pub const LENGTH: i32 = 2;
+    pub const INVERSE_DYNAMICS: i32 = 3;
+}
+
+/// Item value of `preset` meaning "use the explicit parameters"; the thesis
+/// presets follow as 2, 3, … in the order of `data/thesis/fitted_parameters.csv`.
+pub const PRESET_CUSTOM: i32 = 1;
+
+/// Enumeration types declared here; `build.rs` adds `Preset`, whose items come
+/// from `data/thesis/fitted_parameters.csv`.
+pub const ENUMERATIONS: &[Enumeration] = &[Enumeration {
+    name: "Drive",
+    description: "What drives the muscle-tendon unit",
+    items: &[
+        (
+            "force",
+            "tendon force imposed by input tendon.forceIn (MODEL.md section 3, mode 1)",
+        ),
+        (
+            "length",
+            "muscle-tendon displacement imposed by input mtu.lengthChange (mode 2)",
+        ),
+        (
+            "inverseDynamics",
+            "tendon force from ankle inverse dynamics (not available in this version)",
+        ),
+    ],
+}];
+
+#[rustfmt::skip]
+pub const LOG_CATEGORIES: &[LogCategory] = &[
+    LogCategory { name: "logCalls", description: "Every FMI function call" },
+    LogCategory { name: "logModel", description: "Model information: parameters in use, presets, solver" },
+    LogCategory { name: "logStatusWarning", description: "Messages of calls that return fmi2Warning" },
+    LogCategory { name: "logStatusDiscard", description: "Messages of calls that return fmi2Discard" },
+    LogCategory { name: "logStatusError", description: "Messages of calls that return fmi2Error" },
+    LogCategory { name: "logStatusFatal", description: "Messages of calls that return fmi2Fatal" },
+];
+
+use Causality::{Input, Output, Parameter};
+use Variability::{Continuous, Fixed};
+
+const fn real(
+    unit: &'static str,
+    display_unit: Option<&'static str>,
+    start: f64,
+    min: Option<f64>,
+) -> Kind {
+    Kind::Real {
+        unit: Some(unit),
+        display_unit,
+        start: Some(start),
+        min,
+        max: None,
+    }
+}
+
+const fn output(unit: &'static str, display_unit: Option<&'static str>) -> Kind {
+    Kind::Real {
+        unit: Some(unit),
+        display_unit,
+        start: None,
+        min: None,
+        max: None,
+    }
+}
+
+/// Every variable of the FMU, in the order of modelDescription.xml.
+#[rustfmt::skip]
+pub const VARIABLES: &[Variable] = &[
+    // ---- parameters -------------------------------------------------------
+    Variable {
+        name: "drive", vr: 1, causality: Parameter, variability: Fixed,
+        kind: Kind::Enumeration { type_name: "Drive", start: drive::FORCE },
+        description: "What drives the unit: force (input tendon.forceIn), length (input mtu.lengthChange)",
+    },
+    Variable {
+        name: "preset", vr: 2, causality: Parameter, variability: Fixed,
+        kind: Kind::Enumeration { type_name: "Preset", start: PRESET_CUSTOM },
+        description: "custom uses muscle.b, muscle.k2, tendon.k1 and tendon.restLength as set; \
+                      a thesis fit (volunteer, foot, movement) overrides them",
+    },
+    Variable {
+        name: "muscle.b", vr: 3, causality: Parameter, variability: Fixed,
+        kind: real("N.s/m", Some("N.s/mm"), 13_500.0, Some(0.0)),
+        description: "Muscle damping b, > 0 (default: thesis V1 right plantarflexion, 13.5 N.s/mm)",
+    },
+    Variable {
+        name: "muscle.k2", vr: 4, causality: Parameter, variability: Fixed,
+        kind: real("N/m", Some("N/mm"), 90_000.0, Some(0.0)),
+        description: "Muscle parallel stiffness k2, >= 0 (default: V1 right plantarflexion, 90 N/mm)",
+    },
+    Variable {
+        name: "tendon.k1", vr: 5, causality: Parameter, variability: Fixed,
+        kind: real("N/m", Some("N/mm"), 36_000.0, Some(0.0)),
+        description: "Tendon stiffness k1 of F = k1*dref*(d/dref)^alpha with dref = 1 mm, > 0 \
+                      (default: V1 right plantarflexion, 36 N/mm)",
+    },
+    Variable {
+        name: "tendon.alpha", vr: 6, causality: Parameter, variability: Fixed,
+        kind: Kind::Integer { start: 1, min: 1, max: 3 },
+        description: "Tendon law exponent alpha: 1 linear, 2 or 3 non-linear (MODEL.md Eqn 4.11)",
+    },
+    Variable {
+        name: "tendon.restLength", vr: 7, causality: Parameter, variability: Fixed,
+        kind: real("m", Some("mm"), 0.1717, Some(0.0)),
+        description: "Tendon rest (slack) length l_AT0, > 0 (default: V1 right, ultrasound, 171.7 mm)",
+    },
+    Variable {
+        name: "muscle.restLength", vr: 8, causality: Parameter, variability: Fixed,
+        kind: real("m", Some("mm"), 0.25, Some(0.0)),
+        description: "Gastrocnemius rest length l_GM0, > 0 (default: a typical adult belly length, 250 mm)",
+    },
+    // ---- inputs -----------------------------------------------------------
+    Variable {
+        name: "tendon.forceIn", vr: 20, causality: Input, variability: Continuous,
+        kind: real("N", None, 0.0, None),
+        description: "Imposed tendon force F_AT (drive = force); a tendon only pulls, negative values count as slack",
+    },
+    Variable {
+        name: "mtu.lengthChange", vr: 21, causality: Input, variability: Continuous,
+        kind: real("m", Some("mm"), 0.0, None),
+        description: "Imposed muscle-tendon displacement x1 at the heel from rest, lengthening positive (drive = length)",
+    },
+    Variable {
+        name: "muscle.activeForce", vr: 22, causality: Input, variability: Continuous,
+        kind: real("N", None, 0.0, None),
+        description: "Contractile-element force F_CE (activation times maximal force)",
+    },
+    // ---- outputs ----------------------------------------------------------
+    Variable {
+        name: "tendon.force", vr: 30, causality: Output, variability: Continuous,
+        kind: output("N", None),
+        description: "Achilles tendon force F_AT",
+    },
+    Variable {
+        name: "mtu.displacement", vr: 31, causality: Output, variability: Continuous,
+        kind: output("m", Some("mm")),
+        description: "Muscle-tendon displacement x1 at the heel",
+    },
+    Variable {
+        name: "muscle.elongation", vr: 32, causality: Output, variability: Continuous,
+        kind: output("m", Some("mm")),
+        description: "Muscle elongation x2 (the continuous state)",
+    },
+    Variable {
+        name: "muscle.velocity", vr: 33, causality: Output, variability: Continuous,
+        kind: output("m/s", Some("mm/s")),
+        description: "Muscle elongation rate dx2/dt",
+    },
+    Variable {
+        name: "tendon.elongation", vr: 34, causality: Output, variability: Continuous,
+        kind: output("m", Some("mm")),
+        description: "Tendon elongation x1 - x2",
+    },
+    Variable {
+        name: "tendon.strain", vr: 35, causality: Output, variability: Continuous,
+        kind: output("1", Some("%")),
+        description: "Tendon strain (x1 - x2)/l_AT0; tendons start to fail at 6-10 %",
+    },
+    Variable {
+        name: "tendon.length", vr: 36, causality: Output, variability: Continuous,
+        kind: output("m", Some("mm")),
+        description: "Tendon length l_AT0 + x1 - x2",
+    },
+    Variable {
+        name: "muscle.length", vr: 37, causality: Output, variability: Continuous,
+        kind: output("m", Some("mm")),
+        description: "Muscle length l_GM0 + x2",
+    },
+];
+
+/// The variable with value reference `vr`, if any (value references are unique
+/// across all types here).
+pub fn by_vr(vr: u32) -> Option<&'static Variable> {
+    VARIABLES.iter().find(|v| v.vr == vr)
+}
+
+/// The variable called `name`, if any.
+pub fn by_name(name: &str) -> Option<&'static Variable> {
+    VARIABLES.iter().find(|v| v.name == name)
+}
