@@ -1,5 +1,9 @@
 //! The Achilles harness: steps any FMI 2.0 Co-Simulation FMU through its C ABI
 //! against recorded gait data.
 
+pub mod demo;
+pub mod importer;
+pub mod output;
+pub mod plot;
 pub mod recordings;
 pub mod signal;

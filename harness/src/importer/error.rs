@@ -1,0 +1,326 @@
+//! Errors and statuses of the importer.
+
+use super::raw;
+use std::ffi::c_int;
+use std::fmt;
+use std::path::PathBuf;
+
+/// Any `fmi2Status` value an FMU can return or log, including invalid ones.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum FmiStatus {
+    /// `fmi2OK`.
+    Ok,
+    /// `fmi2Warning`.
+    Warning,
+    /// `fmi2Discard`.
+    Discard,
+    /// `fmi2Error`.
+    Error,
+    /// `fmi2Fatal`.
+    Fatal,
+    /// `fmi2Pending`.
+    Pending,
+    /// A value outside the `fmi2Status` enumeration.
+    Invalid(c_int),
+}
+
+impl FmiStatus {
+    /// The status the C value stands for.
+    pub fn from_raw(status: raw::Fmi2Status) -> Self {
+        match status {
+            raw::FMI2_OK => Self::Ok,
+            raw::FMI2_WARNING => Self::Warning,
+            raw::FMI2_DISCARD => Self::Discard,
+            raw::FMI2_ERROR => Self::Error,
+            raw::FMI2_FATAL => Self::Fatal,
+            raw::FMI2_PENDING => Self::Pending,
+            other => Self::Invalid(other),
+        }
+    }
+}
+
+impl fmt::Display for FmiStatus {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Ok => f.write_str("fmi2OK"),
+            Self::Warning => f.write_str("fmi2Warning"),
+            Self::Discard => f.write_str("fmi2Discard"),
+            Self::Error => f.write_str("fmi2Error"),
+            Self::Fatal => f.write_str("fmi2Fatal"),
+            Self::Pending => f.write_str("fmi2Pending"),
+            Self::Invalid(value) => write!(f, "the invalid status {value}"),
+        }
+    }
+}
+
+/// A successful call's status; a `Warning`'s messages are in [`Instance::messages`](super::Instance::messages).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Status {
+    /// `fmi2OK`.
+    Ok,
+    /// `fmi2Warning`: the call did its work, with something to look at.
+    Warning,
+}
+
+/// Why a call failed: the status the FMU returned, or that the importer did not call it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ErrorStatus {
+    /// `fmi2Discard`: e.g. the step was not done (a smaller step may succeed).
+    Discard,
+    /// `fmi2Error`: the instance is in the Error state (only reset or free it).
+    Error,
+    /// `fmi2Fatal`: every instance of this FMU is unusable; the importer makes no further calls.
+    Fatal,
+    /// `fmi2Pending`: asynchronous steps, which this importer never asks for.
+    Pending,
+    /// A value outside the `fmi2Status` enumeration.
+    Invalid(c_int),
+    /// The importer refused to call the function (bad arguments, or an earlier `fmi2Fatal`).
+    NotCalled,
+}
+
+/// A failed FMI call: which function, what it returned and what the FMU logged meanwhile.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct FmiError {
+    /// The FMI function, e.g. `"fmi2DoStep"`.
+    pub function: &'static str,
+    /// What went wrong.
+    pub status: ErrorStatus,
+    /// The messages the FMU logged during the call (for `NotCalled`: the importer's reason).
+    pub messages: Vec<String>,
+}
+
+impl FmiError {
+    /// The error of a call the importer refused, for `reason`.
+    pub(crate) fn not_called(function: &'static str, reason: impl Into<String>) -> Self {
+        Self {
+            function,
+            status: ErrorStatus::NotCalled,
+            messages: vec![reason.into()],
+        }
+    }
+}
+
+impl fmt::Display for FmiError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let status = match self.status {
+            ErrorStatus::Discard => FmiStatus::Discard,
+            ErrorStatus::Error => FmiStatus::Error,
+            ErrorStatus::Fatal => FmiStatus::Fatal,
+            ErrorStatus::Pending => FmiStatus::Pending,
+            ErrorStatus::Invalid(value) => FmiStatus::Invalid(value),
+            ErrorStatus::NotCalled => {
+                return write!(
+                    f,
+                    "{} not called: {}",
+                    self.function,
+                    self.messages.join("; ")
+                )
+            }
+        };
+        write!(f, "{} returned {status}", self.function)?;
+        if self.messages.is_empty() {
+            f.write_str(" (the FMU logged no message)")
+        } else {
+            write!(f, ": {}", self.messages.join("; "))
+        }
+    }
+}
+
+impl std::error::Error for FmiError {}
+
+/// Why an FMU could not be opened, a variable found or an instance created.
+#[derive(Debug)]
+#[non_exhaustive]
+pub enum ImportError {
+    /// A file or directory could not be read or written.
+    Io {
+        /// The file or directory.
+        path: PathBuf,
+        /// What was being done, e.g. "cannot open".
+        action: &'static str,
+        /// The OS error.
+        source: std::io::Error,
+    },
+    /// The `.fmu` file is not a zip archive, or a corrupt one.
+    NotAZip {
+        /// The `.fmu` file.
+        path: PathBuf,
+        /// The zip reader's explanation.
+        message: String,
+    },
+    /// The FMU has no `modelDescription.xml` at its root.
+    NoModelDescription {
+        /// The `.fmu` file or directory.
+        path: PathBuf,
+    },
+    /// `modelDescription.xml` could not be parsed.
+    ModelDescription {
+        /// The parser's message, which names the file.
+        message: String,
+    },
+    /// `fmiVersion` is not "2.0".
+    UnsupportedFmiVersion {
+        /// `modelDescription.xml`.
+        path: PathBuf,
+        /// The version found.
+        version: String,
+    },
+    /// The model description has no `<CoSimulation>` element.
+    NoCoSimulation {
+        /// `modelDescription.xml`.
+        path: PathBuf,
+    },
+    /// `binaries/<platform>/<modelIdentifier>.<ext>` does not exist.
+    MissingBinary {
+        /// The path the binary should have.
+        path: PathBuf,
+        /// What the platform folder holds instead (empty if it does not exist).
+        found: Vec<String>,
+    },
+    /// The binary could not be loaded.
+    LoadLibrary {
+        /// The binary.
+        path: PathBuf,
+        /// The loader's message.
+        message: String,
+    },
+    /// The binary lacks FMI 2.0 Co-Simulation functions.
+    MissingSymbols {
+        /// The binary.
+        path: PathBuf,
+        /// The functions not exported.
+        symbols: Vec<&'static str>,
+    },
+    /// `fmi2GetVersion` or `fmi2GetTypesPlatform` returned an unexpected value.
+    WrongVersion {
+        /// The binary.
+        path: PathBuf,
+        /// `"fmi2GetVersion"` or `"fmi2GetTypesPlatform"`.
+        function: &'static str,
+        /// The expected value.
+        expected: &'static str,
+        /// The returned value (`None` for NULL).
+        found: Option<String>,
+    },
+    /// No variable of that name.
+    UnknownVariable {
+        /// The name asked for.
+        name: String,
+        /// Variable names close to it.
+        close: Vec<String>,
+    },
+    /// `fmi2Instantiate` returned NULL.
+    Instantiate {
+        /// The instance name.
+        instance_name: String,
+        /// What the FMU logged during the call.
+        messages: Vec<String>,
+    },
+    /// The FMU cannot be instantiated now (see the message).
+    CannotInstantiate {
+        /// The instance name.
+        instance_name: String,
+        /// The reason.
+        reason: String,
+    },
+}
+
+impl fmt::Display for ImportError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Io {
+                path,
+                action,
+                source,
+            } => write!(f, "{}: {action}: {source}", path.display()),
+            Self::NotAZip { path, message } => write!(
+                f,
+                "{}: not a zip archive or a corrupt one ({message}); an FMU must be a zip file or an unzipped directory",
+                path.display()
+            ),
+            Self::NoModelDescription { path } => write!(
+                f,
+                "{}: no modelDescription.xml at the root of the FMU",
+                path.display()
+            ),
+            Self::ModelDescription { message } => f.write_str(message),
+            Self::UnsupportedFmiVersion { path, version } => write!(
+                f,
+                "{}: fmiVersion=\"{version}\": this importer handles FMI 2.0 only",
+                path.display()
+            ),
+            Self::NoCoSimulation { path } => write!(
+                f,
+                "{}: no <CoSimulation> element: the FMU does not implement FMI 2.0 Co-Simulation",
+                path.display()
+            ),
+            Self::MissingBinary { path, found } => {
+                write!(f, "missing binary {}", path.display())?;
+                if found.is_empty() {
+                    f.write_str(" (its folder is empty or absent)")
+                } else {
+                    write!(f, " (its folder holds: {})", found.join(", "))
+                }
+            }
+            Self::LoadLibrary { path, message } => {
+                write!(f, "{}: cannot load: {message}", path.display())
+            }
+            Self::MissingSymbols { path, symbols } => write!(
+                f,
+                "{}: does not export {} (FMI 2.0 Co-Simulation requires all 34 functions)",
+                path.display(),
+                symbols.join(", ")
+            ),
+            Self::WrongVersion {
+                path,
+                function,
+                expected,
+                found,
+            } => match found {
+                Some(found) => write!(
+                    f,
+                    "{}: {function}() returned \"{found}\", expected \"{expected}\"",
+                    path.display()
+                ),
+                None => write!(
+                    f,
+                    "{}: {function}() returned NULL, expected \"{expected}\"",
+                    path.display()
+                ),
+            },
+            Self::UnknownVariable { name, close } => {
+                write!(f, "no variable named \"{name}\"")?;
+                if close.is_empty() {
+                    Ok(())
+                } else {
+                    write!(f, "; close names: {}", close.join(", "))
+                }
+            }
+            Self::Instantiate {
+                instance_name,
+                messages,
+            } => {
+                write!(f, "fmi2Instantiate(\"{instance_name}\") returned NULL")?;
+                if messages.is_empty() {
+                    f.write_str(" (the FMU logged no message)")
+                } else {
+                    write!(f, ": {}", messages.join("; "))
+                }
+            }
+            Self::CannotInstantiate {
+                instance_name,
+                reason,
+            } => write!(f, "cannot instantiate \"{instance_name}\": {reason}"),
+        }
+    }
+}
+
+impl std::error::Error for ImportError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            Self::Io { source, .. } => Some(source),
+            _ => None,
+        }
+    }
+}

@@ -1,0 +1,117 @@
+//! Shared by the integration tests: the Achilles binary cargo built for this
+//! test run, laid out as an unzipped FMU and opened with the harness's importer
+//! (dlopen + the real C ABI, as any FMI tool would).
+#![allow(dead_code)]
+
+use harness::importer::{Fmu, Instance};
+use std::path::PathBuf;
+use std::sync::OnceLock;
+
+/// The unzipped FMU: `modelDescription.xml` + `binaries/linux64/Achilles.so`.
+pub fn fmu_dir() -> &'static PathBuf {
+    static DIR: OnceLock<PathBuf> = OnceLock::new();
+    DIR.get_or_init(|| {
+        let exe = std::env::current_exe().expect("test executable");
+        let profile = exe
+            .parent()
+            .and_then(|d| d.parent())
+            .expect("target/<profile>");
+        let library = profile.join("libachilles.so");
+        assert!(library.is_file(), "{} was not built", library.display());
+        let dir = profile.join(format!("test-fmu-{}", std::process::id()));
+        let binaries = dir.join("binaries/linux64");
+        std::fs::create_dir_all(&binaries).expect("create FMU folder");
+        std::fs::copy(&library, binaries.join("Achilles.so")).expect("copy library");
+        std::fs::write(
+            dir.join("modelDescription.xml"),
+            achilles::MODEL_DESCRIPTION_XML,
+        )
+        .expect("write XML");
+        dir
+    })
+}
+
+pub fn open() -> Fmu {
+    Fmu::open(fmu_dir()).expect("open the Achilles FMU")
+}
+
+/// Value reference of `name` (the FMU's XML is the authority).
+pub fn vr(fmu: &Fmu, name: &str) -> u32 {
+    fmu.value_reference(name)
+        .unwrap_or_else(|e| panic!("{e}"))
+        .0
+}
+
+/// Instantiated, experiment set up from t = 0, in initialization mode.
+pub fn initializing<'a>(fmu: &'a Fmu, name: &str) -> Instance<'a> {
+    let mut i = fmu.instantiate(name, true).expect("instantiate");
+    i.setup_experiment(None, 0.0, None).expect("setup");
+    i.enter_initialization_mode().expect("enter init");
+    i
+}
+
+pub fn get(fmu: &Fmu, instance: &mut Instance, name: &str) -> f64 {
+    let mut v = [0.0];
+    instance
+        .get_real(&[vr(fmu, name)], &mut v)
+        .unwrap_or_else(|e| panic!("get {name}: {e}"));
+    v[0]
+}
+
+pub fn set(fmu: &Fmu, instance: &mut Instance, name: &str, value: f64) {
+    instance
+        .set_real(&[vr(fmu, name)], &[value])
+        .unwrap_or_else(|e| panic!("set {name}: {e}"));
+}
+
+pub fn set_int(fmu: &Fmu, instance: &mut Instance, name: &str, value: i32) {
+    instance
+        .set_integer(&[vr(fmu, name)], &[value])
+        .unwrap_or_else(|e| panic!("set {name}: {e}"));
+}
+
+/// Steps from 0 to `stop` with step `h`, sampling `output` at every point.
+pub fn trajectory(
+    fmu: &Fmu,
+    instance: &mut Instance,
+    output: &str,
+    stop: f64,
+    h: f64,
+) -> (Vec<f64>, Vec<f64>) {
+    let n = (stop / h).round() as usize;
+    let (mut t, mut y) = (vec![0.0], vec![get(fmu, instance, output)]);
+    for i in 0..n {
+        instance
+            .do_step(i as f64 * h, h)
+            .unwrap_or_else(|e| panic!("step {i}: {e}"));
+        t.push((i + 1) as f64 * h);
+        y.push(get(fmu, instance, output));
+    }
+    (t, y)
+}
+
+/// max |a − e| relative to the range of e.
+pub fn max_relative_error(actual: &[f64], expected: &[f64]) -> f64 {
+    assert_eq!(actual.len(), expected.len());
+    let (lo, hi) = expected
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
+            (l.min(*v), h.max(*v))
+        });
+    let scale = if hi > lo { hi - lo } else { hi.abs().max(1.0) };
+    actual
+        .iter()
+        .zip(expected)
+        .map(|(a, e)| (a - e).abs())
+        .fold(0.0, f64::max)
+        / scale
+}
+
+/// Enumeration item of the preset called `name` (item 1 is custom).
+pub fn preset_item(name: &str) -> i32 {
+    let index = achilles::model::PRESETS
+        .iter()
+        .position(|p| p.name == name)
+        .expect("preset");
+    index as i32 + 2
+}

@@ -1,0 +1,395 @@
+//! API misuse through the C ABI: illegal call sequences, NULL arguments,
+//! unknown value references, bad parameters and NaN inputs each give the status
+//! the standard prescribes and a log message naming the problem — never a
+//! crash or a NaN output.
+
+mod common;
+use common::*;
+use harness::importer::{raw, ErrorStatus, Status};
+use std::ptr;
+
+/// One FMI call to try on an instance.
+type Call =
+    Box<dyn Fn(&mut harness::importer::Instance) -> Result<Status, harness::importer::FmiError>>;
+
+fn messages_of<T: std::fmt::Debug>(
+    r: Result<T, harness::importer::FmiError>,
+) -> (ErrorStatus, String) {
+    let e = r.expect_err("the call should fail");
+    (e.status, e.messages.join(" | "))
+}
+
+#[test]
+fn illegal_call_sequences_are_logged_and_refused() {
+    let fmu = open();
+    let mut i = fmu.instantiate("sequence", false).unwrap();
+    // fmi2DoStep before initialization
+    let (status, text) = messages_of(i.do_step(0.0, 0.1));
+    assert_eq!(status, ErrorStatus::Error);
+    assert!(
+        text.contains("fmi2DoStep: illegal call sequence") && text.contains("Instantiated"),
+        "{text}"
+    );
+    // after fmi2Error the instance is in the Error state until fmi2Reset
+    let (_, text) = messages_of(i.enter_initialization_mode());
+    assert!(
+        text.contains("illegal call sequence") && text.contains("state Error"),
+        "{text}"
+    );
+    i.reset().unwrap();
+
+    let cases: Vec<(&str, Call)> = vec![
+        (
+            "fmi2ExitInitializationMode",
+            Box::new(|i| i.exit_initialization_mode()),
+        ),
+        ("fmi2GetReal", Box::new(|i| i.get_real(&[30], &mut [0.0]))),
+        ("fmi2Terminate", Box::new(|i| i.terminate())),
+    ];
+    for (name, call) in cases {
+        let (status, text) = messages_of(call(&mut i));
+        assert_eq!(status, ErrorStatus::Error, "{name}");
+        assert!(
+            text.contains(&format!("{name}: illegal call sequence")),
+            "{name}: {text}"
+        );
+        i.reset().unwrap();
+    }
+
+    // fmi2SetupExperiment after initialization, fmi2CancelStep ever, fmi2DoStep after fmi2Terminate
+    let mut i = initializing(&fmu, "late");
+    i.exit_initialization_mode().unwrap();
+    let f = fmu.functions();
+    let c = i.component();
+    assert_eq!(
+        unsafe { (f.fmi2SetupExperiment)(c, 0, 0.0, 0.0, 0, 0.0) },
+        raw::FMI2_ERROR
+    );
+    i.reset().unwrap();
+    let mut i = initializing(&fmu, "cancel");
+    i.exit_initialization_mode().unwrap();
+    assert_eq!(
+        unsafe { (f.fmi2CancelStep)(i.component()) },
+        raw::FMI2_ERROR
+    );
+    let mut i = initializing(&fmu, "terminated");
+    i.exit_initialization_mode().unwrap();
+    i.terminate().unwrap();
+    let (_, text) = messages_of(i.do_step(0.0, 0.1));
+    assert!(
+        text.contains("illegal call sequence") && text.contains("Terminated"),
+        "{text}"
+    );
+}
+
+#[test]
+fn fixed_parameters_and_outputs_cannot_be_set_while_stepping() {
+    let fmu = open();
+    let mut i = initializing(&fmu, "fixed");
+    i.exit_initialization_mode().unwrap();
+    let (status, text) = messages_of(i.set_real(&[vr(&fmu, "muscle.b")], &[5000.0]));
+    assert_eq!(status, ErrorStatus::Error);
+    assert!(text.contains("muscle.b is a fixed parameter"), "{text}");
+    let mut i = initializing(&fmu, "output");
+    let (_, text) = messages_of(i.set_real(&[vr(&fmu, "tendon.force")], &[1.0]));
+    assert!(text.contains("tendon.force is an output"), "{text}");
+}
+
+#[test]
+fn null_pointers_are_rejected_with_their_names() {
+    let fmu = open();
+    let f = fmu.functions();
+    let mut i = initializing(&fmu, "null");
+    let c = i.component();
+    let vrs = [30u32];
+    let mut value = [0.0];
+    unsafe {
+        assert_eq!(
+            (f.fmi2GetReal)(c, ptr::null(), 1, value.as_mut_ptr()),
+            raw::FMI2_ERROR
+        );
+    }
+    assert!(i
+        .take_messages()
+        .iter()
+        .any(|m| m.message.contains("vr[] is NULL")));
+    i.reset().unwrap();
+    let i = initializing(&fmu, "null2");
+    let c = i.component();
+    unsafe {
+        assert_eq!(
+            (f.fmi2GetReal)(c, vrs.as_ptr(), 1, ptr::null_mut()),
+            raw::FMI2_ERROR
+        );
+    }
+    assert!(i
+        .take_messages()
+        .iter()
+        .any(|m| m.message.contains("value[] is NULL")));
+    let i = initializing(&fmu, "null3");
+    let c = i.component();
+    unsafe {
+        // nvr = 0 with NULL arrays is a valid no-op
+        assert_eq!(
+            (f.fmi2GetReal)(c, ptr::null(), 0, ptr::null_mut()),
+            raw::FMI2_OK
+        );
+        assert_eq!(
+            (f.fmi2SetReal)(c, ptr::null(), 0, ptr::null()),
+            raw::FMI2_OK
+        );
+        // a NULL instance, and NULL out-pointers of the FMU-state functions
+        assert_eq!(
+            (f.fmi2DoStep)(ptr::null_mut(), 0.0, 0.1, 0),
+            raw::FMI2_ERROR
+        );
+        (f.fmi2FreeInstance)(ptr::null_mut());
+        assert_eq!((f.fmi2GetFMUstate)(c, ptr::null_mut()), raw::FMI2_ERROR);
+    }
+    assert!(i
+        .take_messages()
+        .iter()
+        .any(|m| m.message.contains("FMUstate is NULL")));
+    unsafe {
+        let name = c"x";
+        let guid = std::ffi::CString::new(fmu.description().guid.clone()).unwrap();
+        // no callbacks at all: refused, nothing to log to
+        let none = (f.fmi2Instantiate)(
+            name.as_ptr(),
+            raw::FMI2_CO_SIMULATION,
+            guid.as_ptr(),
+            ptr::null(),
+            ptr::null(),
+            0,
+            0,
+        );
+        assert!(none.is_null());
+        // Model Exchange is not offered
+        let callbacks = raw::Fmi2CallbackFunctions {
+            logger: None,
+            allocate_memory: None,
+            free_memory: None,
+            step_finished: None,
+            component_environment: ptr::null_mut(),
+        };
+        let me = (f.fmi2Instantiate)(
+            name.as_ptr(),
+            raw::FMI2_MODEL_EXCHANGE,
+            guid.as_ptr(),
+            ptr::null(),
+            &callbacks,
+            0,
+            0,
+        );
+        assert!(me.is_null());
+    }
+}
+
+#[test]
+fn a_wrong_guid_is_refused_at_instantiation() {
+    let source = fmu_dir();
+    let copy = source.with_file_name(format!("wrong-guid-{}", std::process::id()));
+    std::fs::create_dir_all(copy.join("binaries/linux64")).unwrap();
+    std::fs::copy(
+        source.join("binaries/linux64/Achilles.so"),
+        copy.join("binaries/linux64/Achilles.so"),
+    )
+    .unwrap();
+    let xml = achilles::MODEL_DESCRIPTION_XML
+        .replace(achilles::GUID, "{00000000-0000-0000-0000-000000000000}");
+    std::fs::write(copy.join("modelDescription.xml"), xml).unwrap();
+    let fmu = harness::importer::Fmu::open(&copy).unwrap();
+    let err = fmu.instantiate("guid", false).expect_err("wrong GUID");
+    let text = err.to_string();
+    assert!(
+        text.contains("GUID {00000000-0000-0000-0000-000000000000} does not match"),
+        "{text}"
+    );
+}
+
+#[test]
+fn unknown_value_references_are_named() {
+    let fmu = open();
+    let cases: [(&str, Call); 4] = [
+        (
+            "unknown value reference 999",
+            Box::new(|i| i.get_real(&[999], &mut [0.0])),
+        ),
+        // vr 1 is the Enumeration `drive`: not a Real
+        (
+            "unknown value reference 1: no Real variable",
+            Box::new(|i| i.get_real(&[1], &mut [0.0])),
+        ),
+        (
+            "no Boolean variables",
+            Box::new(|i| i.get_boolean(&[1], &mut [false])),
+        ),
+        (
+            "no String variables",
+            Box::new(|i| i.set_string(&[1], &["x"])),
+        ),
+    ];
+    for (expected, call) in cases {
+        let mut i = initializing(&fmu, "vr");
+        let (status, text) = messages_of(call(&mut i));
+        assert_eq!(status, ErrorStatus::Error);
+        assert!(text.contains(expected), "expected '{expected}' in: {text}");
+    }
+}
+
+#[test]
+fn bad_parameters_are_refused_at_the_setter() {
+    let fmu = open();
+    let reals = [
+        ("muscle.b", -1.0, "muscle.b = -1 is below its minimum 0"),
+        (
+            "muscle.b",
+            0.0,
+            "muscle.b = 0 is invalid: it must be finite and > 0",
+        ),
+        ("tendon.k1", 0.0, "tendon.k1 = 0 is invalid"),
+        ("muscle.k2", -5.0, "muscle.k2 = -5 is below its minimum 0"),
+        (
+            "muscle.b",
+            f64::NAN,
+            "muscle.b = NaN is not a finite number",
+        ),
+        (
+            "tendon.k1",
+            f64::INFINITY,
+            "tendon.k1 = inf is not a finite number",
+        ),
+        ("tendon.restLength", 0.0, "tendon.restLength = 0 is invalid"),
+    ];
+    for (name, value, expected) in reals {
+        let mut i = initializing(&fmu, "param");
+        let (status, text) = messages_of(i.set_real(&[vr(&fmu, name)], &[value]));
+        assert_eq!(status, ErrorStatus::Error, "{name} = {value}");
+        assert!(text.contains(expected), "expected '{expected}' in: {text}");
+    }
+    let integers = [
+        (
+            "tendon.alpha",
+            4,
+            "tendon.alpha = 4 is outside its range 1..3",
+        ),
+        (
+            "tendon.alpha",
+            0,
+            "tendon.alpha = 0 is outside its range 1..3",
+        ),
+        (
+            "drive",
+            7,
+            "drive = 7 is not an item of Drive: 1 force, 2 length, 3 inverseDynamics",
+        ),
+        (
+            "preset",
+            99,
+            "preset = 99 is not an item of Preset: 1 custom, 2 V1_right_dorsiflexion",
+        ),
+    ];
+    for (name, value, expected) in integers {
+        let mut i = initializing(&fmu, "param");
+        let (status, text) = messages_of(i.set_integer(&[vr(&fmu, name)], &[value]));
+        assert_eq!(status, ErrorStatus::Error, "{name} = {value}");
+        assert!(text.contains(expected), "expected '{expected}' in: {text}");
+    }
+    // the reserved drive is refused when the simulation would start
+    let mut i = initializing(&fmu, "drive");
+    set_int(&fmu, &mut i, "drive", 3);
+    let (_, text) = messages_of(i.exit_initialization_mode());
+    assert!(
+        text.contains("drive = inverseDynamics is not available"),
+        "{text}"
+    );
+}
+
+#[test]
+fn a_nan_input_discards_the_step_and_never_yields_nan() {
+    let fmu = open();
+    let mut i = initializing(&fmu, "nan");
+    set(&fmu, &mut i, "tendon.forceIn", 500.0);
+    i.exit_initialization_mode().unwrap();
+    i.do_step(0.0, 0.1).unwrap();
+    let before = get(&fmu, &mut i, "mtu.displacement");
+    let status = i
+        .set_real(&[vr(&fmu, "tendon.forceIn")], &[f64::NAN])
+        .unwrap();
+    assert_eq!(status, Status::Warning);
+    let (status, text) = messages_of(i.do_step(0.1, 0.1));
+    assert_eq!(status, ErrorStatus::Discard);
+    assert!(
+        text.contains("input tendon.forceIn is NaN") && text.contains("t = 0.1"),
+        "{text}"
+    );
+    for name in [
+        "tendon.force",
+        "mtu.displacement",
+        "tendon.strain",
+        "muscle.velocity",
+    ] {
+        assert!(get(&fmu, &mut i, name).is_finite(), "{name} is not finite");
+    }
+    assert_eq!(get(&fmu, &mut i, "mtu.displacement"), before);
+    assert!((i.get_real_status_last_successful_time().unwrap() - 0.1).abs() < 1e-12);
+    // after fmi2Discard the instance is StepFailed: no further steps
+    let (_, text) = messages_of(i.do_step(0.1, 0.1));
+    assert!(text.contains("StepFailed"), "{text}");
+}
+
+#[test]
+fn bad_step_arguments_are_refused() {
+    let fmu = open();
+    for (t, h, expected) in [
+        (0.0, 0.0, "communicationStepSize = 0 must be finite and > 0"),
+        (0.0, -0.1, "communicationStepSize = -0.1 must be finite and > 0"),
+        (0.0, f64::NAN, "communicationStepSize = NaN"),
+        (0.5, 0.1, "currentCommunicationPoint = 0.5 does not follow the previous step, which ended at t = 0"),
+    ] {
+        let mut i = initializing(&fmu, "step");
+        i.exit_initialization_mode().unwrap();
+        let (status, text) = messages_of(i.do_step(t, h));
+        assert_eq!(status, ErrorStatus::Error);
+        assert!(text.contains(expected), "expected '{expected}' in: {text}");
+    }
+    // stepping past a declared stop time
+    let mut i = fmu.instantiate("stop", false).unwrap();
+    i.setup_experiment(None, 0.0, Some(0.15)).unwrap();
+    i.enter_initialization_mode().unwrap();
+    i.exit_initialization_mode().unwrap();
+    i.do_step(0.0, 0.1).unwrap();
+    let (_, text) = messages_of(i.do_step(0.1, 0.1));
+    assert!(text.contains("goes past stopTime = 0.15"), "{text}");
+}
+
+#[test]
+fn log_categories_are_honoured_and_percent_signs_survive() {
+    let fmu = open();
+    let mut i = fmu.instantiate("log", false).unwrap();
+    i.setup_experiment(None, 0.0, None).unwrap();
+    i.enter_initialization_mode().unwrap();
+    i.exit_initialization_mode().unwrap();
+    assert!(
+        i.take_messages().is_empty(),
+        "logging is off: no information messages"
+    );
+
+    let mut i = fmu.instantiate("log", false).unwrap();
+    i.set_debug_logging(true, &["logModel"]).unwrap();
+    i.setup_experiment(None, 0.0, None).unwrap();
+    i.enter_initialization_mode().unwrap();
+    i.exit_initialization_mode().unwrap();
+    let messages = i.take_messages();
+    assert!(
+        messages.iter().any(
+            |m| m.category == "logModel" && m.message.contains("b = 13500 N.s/m (13.5 N.s/mm)")
+        ),
+        "{messages:?}"
+    );
+
+    // an unknown category is an error whose message keeps its % signs as they are
+    let (status, text) = messages_of(i.set_debug_logging(true, &["log%s%n%d"]));
+    assert_eq!(status, ErrorStatus::Error);
+    assert!(text.contains("unknown log category 'log%s%n%d'"), "{text}");
+}

@@ -1,0 +1,126 @@
+//! FMU state, reset and several instances: results round-trip bit for bit.
+
+mod common;
+use common::*;
+use harness::importer::Fmu;
+
+/// Steps `n` steps of 10 ms from `t0`, returning the tendon force after each.
+fn steps(fmu: &Fmu, i: &mut harness::importer::Instance, t0: f64, n: usize) -> Vec<f64> {
+    (0..n)
+        .map(|k| {
+            i.do_step(t0 + k as f64 * 0.01, 0.01).unwrap();
+            get(fmu, i, "tendon.force")
+        })
+        .collect()
+}
+
+fn length_driven<'a>(fmu: &'a Fmu, name: &str, alpha: i32) -> harness::importer::Instance<'a> {
+    let mut i = initializing(fmu, name);
+    set_int(fmu, &mut i, "drive", 2);
+    set_int(fmu, &mut i, "tendon.alpha", alpha);
+    set(fmu, &mut i, "mtu.lengthChange", 0.003);
+    set(fmu, &mut i, "muscle.activeForce", 40.0);
+    i.exit_initialization_mode().unwrap();
+    i
+}
+
+#[test]
+fn get_and_set_fmu_state_round_trips_exactly() {
+    let fmu = open();
+    let mut i = length_driven(&fmu, "state", 3);
+    steps(&fmu, &mut i, 0.0, 30);
+    let saved = i.get_fmu_state().unwrap();
+    let first = steps(&fmu, &mut i, 0.3, 30);
+    i.set_fmu_state(&saved).unwrap();
+    let again = steps(&fmu, &mut i, 0.3, 30);
+    assert_eq!(first, again);
+    i.free_fmu_state(saved).unwrap();
+}
+
+#[test]
+fn serialized_state_restores_into_another_instance() {
+    let fmu = open();
+    let mut a = length_driven(&fmu, "a", 2);
+    steps(&fmu, &mut a, 0.0, 20);
+    let state = a.get_fmu_state().unwrap();
+    let bytes = a.serialize_fmu_state(&state).unwrap();
+    let expected = steps(&fmu, &mut a, 0.2, 20);
+
+    let mut b = length_driven(&fmu, "b", 1); // other parameters: the state carries them
+    let restored = b.deserialize_fmu_state(&bytes).unwrap();
+    b.set_fmu_state(&restored).unwrap();
+    assert_eq!(steps(&fmu, &mut b, 0.2, 20), expected);
+
+    // damaged bytes are refused with a message, not trusted
+    for (damaged, expected_text) in [
+        (bytes[..bytes.len() - 1].to_vec(), "model data is"),
+        (
+            [b"NOTACHIL".as_slice(), &bytes[8..]].concat(),
+            "does not start with the Achilles marker",
+        ),
+        (bytes[..10].to_vec(), "truncated"),
+    ] {
+        let mut c = length_driven(&fmu, "c", 1);
+        let err = c
+            .deserialize_fmu_state(&damaged)
+            .expect_err("damaged state");
+        assert!(err.to_string().contains(expected_text), "{err}");
+    }
+}
+
+#[test]
+fn reset_gives_the_results_of_a_fresh_instance() {
+    let fmu = open();
+    let mut fresh = length_driven(&fmu, "fresh", 3);
+    let expected = steps(&fmu, &mut fresh, 0.0, 40);
+    let mut reused = length_driven(&fmu, "reused", 3);
+    steps(&fmu, &mut reused, 0.0, 17);
+    reused.reset().unwrap();
+    reused.setup_experiment(None, 0.0, None).unwrap();
+    reused.enter_initialization_mode().unwrap();
+    set_int(&fmu, &mut reused, "drive", 2);
+    set_int(&fmu, &mut reused, "tendon.alpha", 3);
+    set(&fmu, &mut reused, "mtu.lengthChange", 0.003);
+    set(&fmu, &mut reused, "muscle.activeForce", 40.0);
+    reused.exit_initialization_mode().unwrap();
+    assert_eq!(steps(&fmu, &mut reused, 0.0, 40), expected);
+}
+
+#[test]
+fn interleaved_and_threaded_instances_match_each_alone() {
+    let fmu = open();
+    let alone: Vec<Vec<f64>> = (1..=3)
+        .map(|alpha| {
+            let mut i = length_driven(&fmu, "alone", alpha);
+            steps(&fmu, &mut i, 0.0, 50)
+        })
+        .collect();
+
+    // interleaved, one step each in turn
+    let mut instances: Vec<_> = (1..=3)
+        .map(|alpha| length_driven(&fmu, "interleaved", alpha))
+        .collect();
+    let mut interleaved = vec![Vec::new(); 3];
+    for k in 0..50 {
+        for (i, out) in instances.iter_mut().zip(interleaved.iter_mut()) {
+            i.do_step(k as f64 * 0.01, 0.01).unwrap();
+            out.push(get(&fmu, i, "tendon.force"));
+        }
+    }
+    assert_eq!(interleaved, alone);
+
+    // concurrently, one thread per instance
+    let threaded: Vec<Vec<f64>> = std::thread::scope(|s| {
+        let handles: Vec<_> = (1..=3)
+            .map(|alpha| {
+                let fmu = &fmu;
+                s.spawn(move || {
+                    let mut i = length_driven(fmu, "thread", alpha);
+                    steps(fmu, &mut i, 0.0, 50)
+                })
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    assert_eq!(threaded, alone);
+}

@@ -1,0 +1,48 @@
+"""Shared fixtures: the packaged FMU and the thesis' closed forms (MODEL.md section 4)."""
+import os
+import pathlib
+
+import numpy as np
+import pytest
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+
+
+@pytest.fixture(scope="session")
+def fmu_path():
+    path = pathlib.Path(os.environ.get("ACHILLES_FMU", ROOT / "target" / "fmu" / "Achilles.fmu"))
+    if not path.is_file():
+        pytest.fail(f"{path} does not exist: run `cargo run --release -p fmu` first (tests/all.sh does)")
+    return str(path)
+
+
+def thesis_presets():
+    """The rows of data/thesis/fitted_parameters.csv in SI, as the FMU's Preset items 2, 3, ..."""
+    import csv
+
+    lengths = {}
+    with open(ROOT / "data" / "thesis" / "tendon_lengths.csv") as f:
+        for row in csv.DictReader(f):
+            if row["method"] == "ultrasound":
+                lengths[(row["volunteer"], row["foot"])] = float(row["rest_length_mm"]) * 1e-3
+    presets = []
+    with open(ROOT / "data" / "thesis" / "fitted_parameters.csv") as f:
+        for i, row in enumerate(csv.DictReader(f)):
+            presets.append(
+                dict(
+                    item=i + 2,
+                    name=f"V{row['volunteer']}_{row['foot']}_{row['movement']}",
+                    b=float(row["b_Ns_per_mm"]) * 1e3,
+                    k2=float(row["k2_N_per_mm"]) * 1e3,
+                    k1=float(row["k1_N_per_mm"]) * 1e3,
+                    rest=lengths[(row["volunteer"], row["foot"])],
+                )
+            )
+    return presets
+
+
+def max_relative_error(actual, expected):
+    """max |actual - expected| relative to the range of the expected signal."""
+    actual, expected = np.asarray(actual), np.asarray(expected)
+    scale = np.ptp(expected) or np.max(np.abs(expected)) or 1.0
+    return float(np.max(np.abs(actual - expected)) / scale)
