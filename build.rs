@@ -262,6 +262,7 @@ fn model_description(presets: &[PresetRow]) -> Result<md::ModelDescription, Stri
                 kg: (u.kg != 0).then_some(u.kg),
                 m: (u.m != 0).then_some(u.m),
                 s: (u.s != 0).then_some(u.s),
+                rad: (u.rad != 0).then_some(u.rad),
                 ..Default::default()
             }),
             display_units: u

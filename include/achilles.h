@@ -23,6 +23,21 @@
 #define TERMINATED 3
 
 /**
+ * Foot mass per body mass.
+ */
+#define MASS_FRACTION 0.0145
+
+/**
+ * COM position along the segment from the ankle, per L.
+ */
+#define COM_FRACTION 0.5
+
+/**
+ * Radius of gyration about the COM, per L.
+ */
+#define GYRATION_FRACTION 0.475
+
+/**
  * Internal-step budget of one communication step.
  */
 #define MAX_INTERNAL_STEPS 1000000
@@ -47,6 +62,14 @@
 #define LENGTH 2
 
 #define INVERSE_DYNAMICS 3
+
+#define EXPLICIT 1
+
+#define WINTER 2
+
+#define FIXED 1
+
+#define GEOMETRY 2
 
 /**
  * `fmi2Status`, ordered by severity.
@@ -267,9 +290,35 @@ enum Fmi2Status fmi2GetStringStatus(Fmi2Component c, int kind, Fmi2String *value
 #define ACHILLES_VR_TENDON_ALPHA 6u /* tendon.alpha */
 #define ACHILLES_VR_TENDON_REST_LENGTH 7u /* tendon.restLength */
 #define ACHILLES_VR_MUSCLE_REST_LENGTH 8u /* muscle.restLength */
+#define ACHILLES_VR_ANTHROPOMETRY 40u /* anthropometry */
+#define ACHILLES_VR_FOOT_MASS 41u /* foot.mass */
+#define ACHILLES_VR_FOOT_INERTIA 42u /* foot.inertia */
+#define ACHILLES_VR_FOOT_COM_X 43u /* foot.com.x */
+#define ACHILLES_VR_FOOT_COM_Y 44u /* foot.com.y */
+#define ACHILLES_VR_BODY_MASS 45u /* body.mass */
+#define ACHILLES_VR_FOOT_TOE_X 46u /* foot.toe.x */
+#define ACHILLES_VR_FOOT_TOE_Y 47u /* foot.toe.y */
+#define ACHILLES_VR_GRAVITY 48u /* gravity */
+#define ACHILLES_VR_TENDON_LEVER 49u /* tendon.lever */
+#define ACHILLES_VR_TENDON_MOMENT_ARM 50u /* tendon.momentArm */
+#define ACHILLES_VR_HEEL_X 51u /* heel.x */
+#define ACHILLES_VR_HEEL_Y 52u /* heel.y */
+#define ACHILLES_VR_TENDON_PHI 53u /* tendon.phi */
 #define ACHILLES_VR_TENDON_FORCE_IN 20u /* tendon.forceIn */
 #define ACHILLES_VR_MTU_LENGTH_CHANGE 21u /* mtu.lengthChange */
 #define ACHILLES_VR_MUSCLE_ACTIVE_FORCE 22u /* muscle.activeForce */
+#define ACHILLES_VR_GRF_X 60u /* grf.x */
+#define ACHILLES_VR_GRF_Y 61u /* grf.y */
+#define ACHILLES_VR_COP_X 62u /* cop.x */
+#define ACHILLES_VR_COP_Y 63u /* cop.y */
+#define ACHILLES_VR_GRF_TORQUE 64u /* grf.torque */
+#define ACHILLES_VR_ANKLE_X 65u /* ankle.x */
+#define ACHILLES_VR_ANKLE_Y 66u /* ankle.y */
+#define ACHILLES_VR_FOOT_ANGLE 67u /* foot.angle */
+#define ACHILLES_VR_FOOT_OMEGA 68u /* foot.omega */
+#define ACHILLES_VR_FOOT_ALPHA 69u /* foot.alpha */
+#define ACHILLES_VR_FOOT_COM_AX 70u /* foot.com.ax */
+#define ACHILLES_VR_FOOT_COM_AY 71u /* foot.com.ay */
 #define ACHILLES_VR_TENDON_FORCE 30u /* tendon.force */
 #define ACHILLES_VR_MTU_DISPLACEMENT 31u /* mtu.displacement */
 #define ACHILLES_VR_MUSCLE_ELONGATION 32u /* muscle.elongation */
@@ -278,3 +327,9 @@ enum Fmi2Status fmi2GetStringStatus(Fmi2Component c, int kind, Fmi2String *value
 #define ACHILLES_VR_TENDON_STRAIN 35u /* tendon.strain */
 #define ACHILLES_VR_TENDON_LENGTH 36u /* tendon.length */
 #define ACHILLES_VR_MUSCLE_LENGTH 37u /* muscle.length */
+#define ACHILLES_VR_ANKLE_MOMENT 80u /* ankle.moment */
+#define ACHILLES_VR_ANKLE_FORCE_X 81u /* ankle.force.x */
+#define ACHILLES_VR_ANKLE_FORCE_Y 82u /* ankle.force.y */
+#define ACHILLES_VR_ANKLE_CONTACT_FORCE_X 83u /* ankle.contactForce.x */
+#define ACHILLES_VR_ANKLE_CONTACT_FORCE_Y 84u /* ankle.contactForce.y */
+#define ACHILLES_VR_TENDON_LEVER_ARM 85u /* tendon.leverArm */

@@ -2,12 +2,18 @@
 //! [`crate::model`]. This is the only file that knows both.
 
 use crate::fmi2::{Context, Failure, Model};
+use crate::model::inverse_dynamics::{
+    self, AnkleLoads, FootMotion, FootSegment, GroundReaction, LeverArm, TendonLine,
+};
 use crate::model::{
     Drive, Muscle, MuscleTendon, Outputs, Ramp, StepError, Stepper, StepperInputs, Tendon,
     TendonExponent, PRESETS,
 };
-use crate::variables::{self, drive, Kind, Variable, PRESET_CUSTOM};
+use crate::variables::{
+    self, anthropometry, drive, lever, Causality, Kind, Variable, PRESET_CUSTOM,
+};
 use crate::vr;
+use nalgebra::Vector2;
 use std::path::Path;
 
 /// The parameters as the master set them.
@@ -21,6 +27,17 @@ struct Parameters {
     alpha: i32,
     tendon_rest_length: f64,
     muscle_rest_length: f64,
+    anthropometry: i32,
+    foot_mass: f64,
+    foot_inertia: f64,
+    foot_com: [f64; 2],
+    body_mass: f64,
+    foot_toe: [f64; 2],
+    gravity: f64,
+    lever: i32,
+    moment_arm: f64,
+    heel: [f64; 2],
+    phi: f64,
 }
 
 impl Parameters {
@@ -59,109 +76,308 @@ impl Parameters {
         unit
     }
 
-    fn drive(&self) -> Drive {
+    /// The muscle's drive: inverse dynamics feeds it a tendon force.
+    fn stepper_drive(&self) -> Drive {
         if self.drive == drive::LENGTH {
             Drive::Length
         } else {
             Drive::Force
         }
     }
+
+    fn foot(&self) -> FootSegment {
+        if self.anthropometry == anthropometry::WINTER {
+            FootSegment::winter(self.body_mass, Vector2::from(self.foot_toe))
+        } else {
+            FootSegment {
+                mass: self.foot_mass,
+                inertia: self.foot_inertia,
+                com: Vector2::from(self.foot_com),
+            }
+        }
+    }
+
+    fn tendon_line(&self) -> TendonLine {
+        TendonLine {
+            lever: if self.lever == lever::GEOMETRY {
+                LeverArm::Geometry {
+                    heel: Vector2::from(self.heel),
+                }
+            } else {
+                LeverArm::Fixed(self.moment_arm)
+            },
+            phi: self.phi,
+        }
+    }
+
+    /// Checks what the variable table's ranges cannot express.
+    fn validate(&self) -> Result<(), String> {
+        self.explicit_unit().validate().map_err(|e| e.to_string())?;
+        self.unit().validate().map_err(|e| e.to_string())?;
+        if self.moment_arm <= 0.0 {
+            return Err(format!(
+                "tendon.momentArm = {} is invalid: it must be > 0 m",
+                self.moment_arm
+            ));
+        }
+        Ok(())
+    }
+
+    /// Checks that only matter when the inverse dynamics runs.
+    fn validate_inverse_dynamics(&self) -> Result<(), String> {
+        if self.anthropometry == anthropometry::WINTER {
+            if self.body_mass <= 0.0 {
+                return Err(format!(
+                    "body.mass = {} is invalid: Winter's table needs a mass > 0 kg",
+                    self.body_mass
+                ));
+            }
+            if Vector2::from(self.foot_toe).norm() == 0.0 {
+                return Err(
+                    "foot.toe.x = foot.toe.y = 0: Winter's foot segment has no length".into(),
+                );
+            }
+        }
+        let r = inverse_dynamics::solve(
+            &self.foot(),
+            &self.tendon_line(),
+            self.gravity,
+            &FootMotion::default(),
+            &GroundReaction::default(),
+        )
+        .lever_arm;
+        if r < 1e-4 {
+            return Err(format!(
+                "the tendon line passes {r} m from the ankle: heel.x, heel.y and tendon.phi give no lever"
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Every input's value and first derivative over the next step.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct Inputs {
+    tendon_force: Ramp,
+    mtu_displacement: Ramp,
+    active_force: Ramp,
+    grf: [Ramp; 2],
+    cop: [Ramp; 2],
+    grf_torque: Ramp,
+    ankle: [Ramp; 2],
+    foot_angle: Ramp,
+    foot_omega: Ramp,
+    foot_alpha: Ramp,
+    com_acceleration: [Ramp; 2],
+}
+
+impl Inputs {
+    fn get_mut(&mut self, vr: u32) -> Option<&mut Ramp> {
+        Some(match vr {
+            vr::TENDON_FORCE_IN => &mut self.tendon_force,
+            vr::MTU_LENGTH_CHANGE => &mut self.mtu_displacement,
+            vr::MUSCLE_ACTIVE_FORCE => &mut self.active_force,
+            vr::GRF_X => &mut self.grf[0],
+            vr::GRF_Y => &mut self.grf[1],
+            vr::COP_X => &mut self.cop[0],
+            vr::COP_Y => &mut self.cop[1],
+            vr::GRF_TORQUE => &mut self.grf_torque,
+            vr::ANKLE_X => &mut self.ankle[0],
+            vr::ANKLE_Y => &mut self.ankle[1],
+            vr::FOOT_ANGLE => &mut self.foot_angle,
+            vr::FOOT_OMEGA => &mut self.foot_omega,
+            vr::FOOT_ALPHA => &mut self.foot_alpha,
+            vr::FOOT_COM_AX => &mut self.com_acceleration[0],
+            vr::FOOT_COM_AY => &mut self.com_acceleration[1],
+            _ => return None,
+        })
+    }
+
+    fn get(&self, vr: u32) -> Option<Ramp> {
+        self.clone().get_mut(vr).copied()
+    }
+
+    /// The value of `vr` after `s` seconds of the step.
+    fn ground_and_motion(&self, s: f64) -> (GroundReaction, FootMotion) {
+        let at = |r: &[Ramp; 2]| Vector2::new(r[0].at(s), r[1].at(s));
+        (
+            GroundReaction {
+                force: at(&self.grf),
+                cop: at(&self.cop),
+                torque: self.grf_torque.at(s),
+            },
+            FootMotion {
+                ankle: at(&self.ankle),
+                angle: self.foot_angle.at(s),
+                alpha: self.foot_alpha.at(s),
+                com_acceleration: at(&self.com_acceleration),
+            },
+        )
+    }
+
+    fn muscle(&self, tendon_force: Ramp) -> StepperInputs {
+        StepperInputs {
+            tendon_force,
+            mtu_displacement: self.mtu_displacement,
+            active_force: self.active_force,
+        }
+    }
+}
+
+/// Value references of the inputs, for iteration (every Input of the table).
+fn input_vrs() -> impl Iterator<Item = &'static Variable> {
+    variables::VARIABLES
+        .iter()
+        .filter(|v| v.causality == Causality::Input)
+}
+
+/// Everything the FMU reports, for the present state and inputs.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct Report {
+    muscle: Outputs,
+    ankle: AnkleLoads,
 }
 
 /// One FMU instance's model data.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Achilles {
     params: Parameters,
-    inputs: StepperInputs,
+    inputs: Inputs,
     stepper: Stepper,
-    /// Outputs for the present state and inputs; recomputed lazily.
-    outputs: Outputs,
-    outputs_stale: bool,
+    report: Report,
+    /// `report` must be recomputed before it is read.
+    report_stale: bool,
     /// A negative tendon force has been reported (once per instance).
     warned_slack: bool,
 }
 
 impl Achilles {
-    fn input_mut(&mut self, vr: u32) -> Option<&mut Ramp> {
-        match vr {
-            vr::TENDON_FORCE_IN => Some(&mut self.inputs.tendon_force),
-            vr::MTU_LENGTH_CHANGE => Some(&mut self.inputs.mtu_displacement),
-            vr::MUSCLE_ACTIVE_FORCE => Some(&mut self.inputs.active_force),
-            _ => None,
-        }
-    }
-
     fn inputs_finite(&self) -> bool {
-        let i = &self.inputs;
-        [i.tendon_force, i.mtu_displacement, i.active_force]
-            .iter()
-            .all(|r| r.value.is_finite() && r.rate.is_finite())
+        input_vrs().all(|v| {
+            self.inputs
+                .get(v.vr)
+                .is_some_and(|r| r.value.is_finite() && r.rate.is_finite())
+        })
     }
 
-    fn outputs(&mut self) -> &Outputs {
+    fn ankle_loads(&self, s: f64) -> AnkleLoads {
+        let (ground, motion) = self.inputs.ground_and_motion(s);
+        let p = &self.params;
+        inverse_dynamics::solve(&p.foot(), &p.tendon_line(), p.gravity, &motion, &ground)
+    }
+
+    /// The muscle's inputs over a step of length h (h = 0: now). With the
+    /// inverse-dynamics drive the tendon force is −M/r, ramped linearly from
+    /// now to the end of the step; the stepper clamps it at zero.
+    fn muscle_inputs(&self, h: f64) -> StepperInputs {
+        if self.params.drive != drive::INVERSE_DYNAMICS {
+            return self.inputs.muscle(self.inputs.tendon_force);
+        }
+        let start = self.ankle_loads(0.0).tendon_demand;
+        let rate = if h > 0.0 {
+            (self.ankle_loads(h).tendon_demand - start) / h
+        } else {
+            0.0
+        };
+        self.inputs.muscle(Ramp { value: start, rate })
+    }
+
+    fn report(&mut self) -> &Report {
         // With a non-finite input the outputs stay those of the last valid
         // inputs (the setter warned, and fmi2DoStep refuses to step).
-        if self.outputs_stale && self.inputs_finite() {
-            self.outputs = self.stepper.outputs(&self.inputs);
-            self.outputs_stale = false;
+        if self.report_stale && self.inputs_finite() {
+            self.report = Report {
+                muscle: self.stepper.outputs(&self.muscle_inputs(0.0)),
+                ankle: self.ankle_loads(0.0),
+            };
+            self.report_stale = false;
         }
-        &self.outputs
+        &self.report
     }
 
     /// Rebuilds the stepper's unit after a parameter change (only before
     /// initialization, when the state is still at rest).
     fn apply_parameters(&mut self) {
         self.stepper.unit = self.params.unit();
-        self.stepper.drive = self.params.drive();
-        self.outputs_stale = true;
+        self.stepper.drive = self.params.stepper_drive();
+        self.report_stale = true;
+    }
+
+    fn parameter_mut(&mut self, vr: u32) -> Option<&mut f64> {
+        let p = &mut self.params;
+        Some(match vr {
+            vr::MUSCLE_B => &mut p.b,
+            vr::MUSCLE_K2 => &mut p.k2,
+            vr::TENDON_K1 => &mut p.k1,
+            vr::TENDON_REST_LENGTH => &mut p.tendon_rest_length,
+            vr::MUSCLE_REST_LENGTH => &mut p.muscle_rest_length,
+            vr::FOOT_MASS => &mut p.foot_mass,
+            vr::FOOT_INERTIA => &mut p.foot_inertia,
+            vr::FOOT_COM_X => &mut p.foot_com[0],
+            vr::FOOT_COM_Y => &mut p.foot_com[1],
+            vr::BODY_MASS => &mut p.body_mass,
+            vr::FOOT_TOE_X => &mut p.foot_toe[0],
+            vr::FOOT_TOE_Y => &mut p.foot_toe[1],
+            vr::GRAVITY => &mut p.gravity,
+            vr::TENDON_MOMENT_ARM => &mut p.moment_arm,
+            vr::HEEL_X => &mut p.heel[0],
+            vr::HEEL_Y => &mut p.heel[1],
+            vr::TENDON_PHI => &mut p.phi,
+            _ => return None,
+        })
+    }
+
+    fn integer_mut(&mut self, vr: u32) -> Option<&mut i32> {
+        let p = &mut self.params;
+        Some(match vr {
+            vr::DRIVE => &mut p.drive,
+            vr::PRESET => &mut p.preset,
+            vr::TENDON_ALPHA => &mut p.alpha,
+            vr::ANTHROPOMETRY => &mut p.anthropometry,
+            vr::TENDON_LEVER => &mut p.lever,
+            _ => return None,
+        })
     }
 
     fn assign_real(&mut self, vr: u32, value: f64) -> Result<(), String> {
-        let p = &mut self.params;
-        match vr {
-            vr::MUSCLE_B => p.b = value,
-            vr::MUSCLE_K2 => p.k2 = value,
-            vr::TENDON_K1 => p.k1 = value,
-            vr::TENDON_REST_LENGTH => p.tendon_rest_length = value,
-            vr::MUSCLE_REST_LENGTH => p.muscle_rest_length = value,
-            _ => {
-                let input = self
-                    .input_mut(vr)
-                    .ok_or_else(|| format!("value reference {vr} cannot be set"))?;
-                // A value set without a derivative is held over the next step.
-                *input = Ramp::held(value);
-                self.outputs_stale = true;
-                return Ok(());
-            }
+        if let Some(parameter) = self.parameter_mut(vr) {
+            *parameter = value;
+            self.apply_parameters();
+            return Ok(());
         }
-        self.apply_parameters();
+        let input = self
+            .inputs
+            .get_mut(vr)
+            .ok_or_else(|| format!("value reference {vr} cannot be set"))?;
+        // A value set without a derivative is held over the next step.
+        *input = Ramp::held(value);
+        self.report_stale = true;
         Ok(())
     }
 
     fn assign_integer(&mut self, vr: u32, value: i32) -> Result<(), String> {
-        match vr {
-            vr::DRIVE => self.params.drive = value,
-            vr::PRESET => self.params.preset = value,
-            vr::TENDON_ALPHA => self.params.alpha = value,
-            _ => return Err(format!("value reference {vr} cannot be set")),
-        }
+        let parameter = self
+            .integer_mut(vr)
+            .ok_or_else(|| format!("value reference {vr} cannot be set"))?;
+        *parameter = value;
         self.apply_parameters();
         Ok(())
     }
 
     fn describe(&self) -> String {
-        let u = self.params.unit();
-        let source = match self.params.preset() {
-            Some(p) => format!(
+        let p = &self.params;
+        let u = p.unit();
+        let source = match p.preset() {
+            Some(preset) => format!(
                 "preset {} (overrides muscle.b, muscle.k2, tendon.k1, tendon.restLength)",
-                p.name
+                preset.name
             ),
             None => "preset custom".to_string(),
         };
-        format!(
-            "drive {:?}, {source}: b = {} N.s/m ({} N.s/mm), k2 = {} N/m ({} N/mm), k1 = {} N/m ({} N/mm), \
+        let mut s = format!(
+            "drive {}, {source}: b = {} N.s/m ({} N.s/mm), k2 = {} N/m ({} N/mm), k1 = {} N/m ({} N/mm), \
              alpha = {}, l_AT0 = {} m, l_GM0 = {} m",
-            self.params.drive(),
+            item_name("Drive", p.drive),
             u.muscle.b,
             u.muscle.b * 1e-3,
             u.muscle.k2,
@@ -171,8 +387,30 @@ impl Achilles {
             u.tendon.alpha.as_int(),
             u.tendon.rest_length,
             u.muscle.rest_length
-        )
+        );
+        if p.drive == drive::INVERSE_DYNAMICS {
+            let foot = p.foot();
+            s.push_str(&format!(
+                "; foot ({}): m = {} kg, I = {} kg.m2, COM = ({}, {}) m; lever {}: r = {} m",
+                item_name("Anthropometry", p.anthropometry),
+                foot.mass,
+                foot.inertia,
+                foot.com.x,
+                foot.com.y,
+                item_name("Lever", p.lever),
+                self.ankle_loads(0.0).lever_arm
+            ));
+        }
+        s
     }
+}
+
+fn item_name(type_name: &str, value: i32) -> &'static str {
+    variables::ENUMERATIONS
+        .iter()
+        .find(|e| e.name == type_name)
+        .and_then(|e| e.items.get(usize::try_from(value - 1).ok()?))
+        .map_or("?", |(name, _)| name)
 }
 
 fn item_list(type_name: &str) -> String {
@@ -197,30 +435,58 @@ fn item_list(type_name: &str) -> String {
         .unwrap_or_default()
 }
 
-fn check_item(variable: &Variable, value: i32) -> Result<(), String> {
-    if let Kind::Enumeration { type_name, .. } = variable.kind {
-        let count = match type_name {
-            "Preset" => PRESETS.len() as i32 + 1,
-            _ => variables::ENUMERATIONS
-                .iter()
-                .find(|e| e.name == type_name)
-                .map_or(0, |e| e.items.len() as i32),
-        };
-        if !(1..=count).contains(&value) {
+/// Checks an Integer or Enumeration value against the table.
+fn check_integer(variable: &Variable, value: i32) -> Result<(), String> {
+    match variable.kind {
+        Kind::Enumeration { type_name, .. } => {
+            let count = match type_name {
+                "Preset" => PRESETS.len() as i32 + 1,
+                _ => variables::ENUMERATIONS
+                    .iter()
+                    .find(|e| e.name == type_name)
+                    .map_or(0, |e| e.items.len() as i32),
+            };
+            if !(1..=count).contains(&value) {
+                return Err(format!(
+                    "{} = {value} is not an item of {type_name}: {}",
+                    variable.name,
+                    item_list(type_name)
+                ));
+            }
+        }
+        Kind::Integer { min, max, .. } if !(min..=max).contains(&value) => {
             return Err(format!(
-                "{} = {value} is not an item of {type_name}: {}",
-                variable.name,
-                item_list(type_name)
+                "{} = {value} is outside its range {min}..{max}",
+                variable.name
             ));
         }
+        _ => {}
     }
     Ok(())
 }
 
-const SERIAL_F64: usize = 13;
-const SERIAL_I32: usize = 5;
-/// Length of [`Achilles::serialize`]'s output, bytes.
-const SERIAL_LEN: usize = SERIAL_F64 * 8 + SERIAL_I32 * 4;
+/// Reads little-endian values off the front of a byte slice.
+struct Reader<'a>(&'a [u8]);
+
+impl Reader<'_> {
+    fn f64(&mut self) -> Result<f64, String> {
+        let (head, rest) = self
+            .0
+            .split_first_chunk::<8>()
+            .ok_or("model data is truncated")?;
+        self.0 = rest;
+        Ok(f64::from_le_bytes(*head))
+    }
+
+    fn i32(&mut self) -> Result<i32, String> {
+        let (head, rest) = self
+            .0
+            .split_first_chunk::<4>()
+            .ok_or("model data is truncated")?;
+        self.0 = rest;
+        Ok(i32::from_le_bytes(*head))
+    }
+}
 
 impl Model for Achilles {
     const GUID: &'static str = crate::GUID;
@@ -240,13 +506,24 @@ impl Model for Achilles {
             alpha: 1,
             tendon_rest_length: nan,
             muscle_rest_length: nan,
+            anthropometry: anthropometry::EXPLICIT,
+            foot_mass: nan,
+            foot_inertia: nan,
+            foot_com: [nan; 2],
+            body_mass: nan,
+            foot_toe: [nan; 2],
+            gravity: nan,
+            lever: lever::FIXED,
+            moment_arm: nan,
+            heel: [nan; 2],
+            phi: nan,
         };
         let mut model = Achilles {
             params,
-            inputs: StepperInputs::default(),
-            stepper: Stepper::new(params.unit(), params.drive()),
-            outputs: Outputs::default(),
-            outputs_stale: true,
+            inputs: Inputs::default(),
+            stepper: Stepper::new(params.unit(), params.stepper_drive()),
+            report: Report::default(),
+            report_stale: true,
             warned_slack: false,
         };
         // Start values come from the variable table, nowhere else. A missing
@@ -265,48 +542,56 @@ impl Model for Achilles {
 
     fn get_real(&mut self, vr: u32) -> Result<f64, String> {
         let unit = self.params.unit();
-        let i = &self.inputs;
+        // b, k2, k1 and l_AT0 report the values in use (a preset's, if selected).
+        match vr {
+            vr::MUSCLE_B => return Ok(unit.muscle.b),
+            vr::MUSCLE_K2 => return Ok(unit.muscle.k2),
+            vr::TENDON_K1 => return Ok(unit.tendon.k1),
+            vr::TENDON_REST_LENGTH => return Ok(unit.tendon.rest_length),
+            _ => {}
+        }
+        if let Some(p) = self.parameter_mut(vr) {
+            return Ok(*p);
+        }
+        if let Some(input) = self.inputs.get(vr) {
+            return Ok(input.value);
+        }
+        let Report {
+            muscle: m,
+            ankle: a,
+        } = *self.report();
         Ok(match vr {
-            vr::MUSCLE_B => unit.muscle.b,
-            vr::MUSCLE_K2 => unit.muscle.k2,
-            vr::TENDON_K1 => unit.tendon.k1,
-            vr::TENDON_REST_LENGTH => unit.tendon.rest_length,
-            vr::MUSCLE_REST_LENGTH => unit.muscle.rest_length,
-            vr::TENDON_FORCE_IN => i.tendon_force.value,
-            vr::MTU_LENGTH_CHANGE => i.mtu_displacement.value,
-            vr::MUSCLE_ACTIVE_FORCE => i.active_force.value,
-            vr::TENDON_FORCE => self.outputs().tendon_force,
-            vr::MTU_DISPLACEMENT => self.outputs().mtu_displacement,
-            vr::MUSCLE_ELONGATION => self.outputs().muscle_elongation,
-            vr::MUSCLE_VELOCITY => self.outputs().muscle_velocity,
-            vr::TENDON_ELONGATION => self.outputs().tendon_elongation,
-            vr::TENDON_STRAIN => self.outputs().tendon_strain,
-            vr::TENDON_LENGTH => self.outputs().tendon_length,
-            vr::MUSCLE_LENGTH => self.outputs().muscle_length,
+            vr::TENDON_FORCE => m.tendon_force,
+            vr::MTU_DISPLACEMENT => m.mtu_displacement,
+            vr::MUSCLE_ELONGATION => m.muscle_elongation,
+            vr::MUSCLE_VELOCITY => m.muscle_velocity,
+            vr::TENDON_ELONGATION => m.tendon_elongation,
+            vr::TENDON_STRAIN => m.tendon_strain,
+            vr::TENDON_LENGTH => m.tendon_length,
+            vr::MUSCLE_LENGTH => m.muscle_length,
+            vr::ANKLE_MOMENT => a.moment,
+            vr::ANKLE_FORCE_X => a.joint_force.x,
+            vr::ANKLE_FORCE_Y => a.joint_force.y,
+            vr::ANKLE_CONTACT_FORCE_X => a.contact_force.x,
+            vr::ANKLE_CONTACT_FORCE_Y => a.contact_force.y,
+            vr::TENDON_LEVER_ARM => a.lever_arm,
             _ => return Err(format!("value reference {vr} has no Real value")),
         })
     }
 
     fn get_integer(&mut self, vr: u32) -> Result<i32, String> {
-        match vr {
-            vr::DRIVE => Ok(self.params.drive),
-            vr::PRESET => Ok(self.params.preset),
-            vr::TENDON_ALPHA => Ok(self.params.alpha),
-            _ => Err(format!("value reference {vr} has no Integer value")),
-        }
+        self.integer_mut(vr)
+            .map(|v| *v)
+            .ok_or_else(|| format!("value reference {vr} has no Integer value"))
     }
 
     fn set_real(&mut self, vr: u32, value: f64, cx: &mut Context) -> Result<(), String> {
         let variable =
             variables::by_vr(vr).ok_or_else(|| format!("unknown value reference {vr}"))?;
-        if variable.causality == variables::Causality::Parameter {
+        if variable.causality == Causality::Parameter {
             let mut candidate = self.clone();
             candidate.assign_real(vr, value)?;
-            candidate
-                .params
-                .explicit_unit()
-                .validate()
-                .map_err(|e| e.to_string())?;
+            candidate.params.validate()?;
             *self = candidate;
             return Ok(());
         }
@@ -328,31 +613,25 @@ impl Model for Achilles {
     fn set_integer(&mut self, vr: u32, value: i32, _cx: &mut Context) -> Result<(), String> {
         let variable =
             variables::by_vr(vr).ok_or_else(|| format!("unknown value reference {vr}"))?;
-        check_item(variable, value)?;
+        check_integer(variable, value)?;
         self.assign_integer(vr, value)
     }
 
     fn set_real_input_derivative(&mut self, vr: u32, value: f64) -> Result<(), String> {
         let input = self
-            .input_mut(vr)
+            .inputs
+            .get_mut(vr)
             .ok_or_else(|| format!("value reference {vr} is not a Real input"))?;
         input.rate = value;
+        self.report_stale = true;
         Ok(())
     }
 
     fn exit_initialization_mode(&mut self, cx: &mut Context) -> Result<(), String> {
+        self.params.validate()?;
         if self.params.drive == drive::INVERSE_DYNAMICS {
-            return Err(
-                "drive = inverseDynamics is not available in this version of Achilles.fmu; \
-                        use force (tendon.forceIn) or length (mtu.lengthChange)"
-                    .into(),
-            );
+            self.params.validate_inverse_dynamics()?;
         }
-        self.params.unit().validate().map_err(|e| e.to_string())?;
-        self.params
-            .explicit_unit()
-            .validate()
-            .map_err(|e| e.to_string())?;
         if cx.wants_info() {
             cx.info(self.describe());
         }
@@ -360,18 +639,33 @@ impl Model for Achilles {
     }
 
     fn do_step(&mut self, t: f64, h: f64, _cx: &mut Context) -> Result<(), Failure> {
-        match self.stepper.step(&self.inputs, h) {
+        if let Some(v) = input_vrs().find(|v| {
+            self.inputs
+                .get(v.vr)
+                .is_some_and(|r| !(r.value.is_finite() && r.rate.is_finite()))
+        }) {
+            let value = self.inputs.get(v.vr).map_or(f64::NAN, |r| {
+                if r.value.is_finite() {
+                    r.rate
+                } else {
+                    r.value
+                }
+            });
+            return Err(Failure::Discard(format!(
+                "at t = {t} s: input {} is {value}; the step was not taken",
+                v.name
+            )));
+        }
+        let muscle = self.muscle_inputs(h);
+        match self.stepper.step(&muscle, h) {
             Ok(()) => {
                 // The inputs follow their ramps to t + h, where the outputs now belong.
-                let i = &mut self.inputs;
-                for ramp in [
-                    &mut i.tendon_force,
-                    &mut i.mtu_displacement,
-                    &mut i.active_force,
-                ] {
-                    ramp.value = ramp.at(h);
+                for v in input_vrs() {
+                    if let Some(ramp) = self.inputs.get_mut(v.vr) {
+                        ramp.value = ramp.at(h);
+                    }
                 }
-                self.outputs_stale = true;
+                self.report_stale = true;
                 Ok(())
             }
             Err(e @ StepError::NonFiniteInput { .. }) => {
@@ -381,95 +675,76 @@ impl Model for Achilles {
         }
     }
 
+    /// Layout: for every parameter and input of the variable table, in table
+    /// order, its value as set (Reals as f64, Integers as i32; inputs also
+    /// their derivative); then x2, the solver's step hint and one flag.
     fn serialize(&self, out: &mut Vec<u8>) {
-        let p = &self.params;
-        let i = &self.inputs;
-        let reals: [f64; SERIAL_F64] = [
-            p.b,
-            p.k2,
-            p.k1,
-            p.tendon_rest_length,
-            p.muscle_rest_length,
-            i.tendon_force.value,
-            i.tendon_force.rate,
-            i.mtu_displacement.value,
-            i.mtu_displacement.rate,
-            i.active_force.value,
-            i.active_force.rate,
-            self.stepper.x2,
-            self.stepper.step_hint,
-        ];
-        let ints: [i32; SERIAL_I32] = [p.drive, p.preset, p.alpha, self.warned_slack as i32, 0];
-        reals
-            .iter()
-            .for_each(|x| out.extend_from_slice(&x.to_le_bytes()));
-        ints.iter()
-            .for_each(|x| out.extend_from_slice(&x.to_le_bytes()));
+        let mut me = self.clone();
+        for v in variables::VARIABLES {
+            match (v.causality, v.kind) {
+                (Causality::Output, _) => {}
+                (_, Kind::Integer { .. } | Kind::Enumeration { .. }) => {
+                    let value = me.integer_mut(v.vr).map_or(0, |x| *x);
+                    out.extend_from_slice(&value.to_le_bytes());
+                }
+                (Causality::Parameter, Kind::Real { .. }) => {
+                    let value = me.parameter_mut(v.vr).map_or(f64::NAN, |x| *x);
+                    out.extend_from_slice(&value.to_le_bytes());
+                }
+                (Causality::Input, Kind::Real { .. }) => {
+                    let ramp = me.inputs.get(v.vr).unwrap_or_default();
+                    out.extend_from_slice(&ramp.value.to_le_bytes());
+                    out.extend_from_slice(&ramp.rate.to_le_bytes());
+                }
+            }
+        }
+        out.extend_from_slice(&self.stepper.x2.to_le_bytes());
+        out.extend_from_slice(&self.stepper.step_hint.to_le_bytes());
+        out.extend_from_slice(&(self.warned_slack as i32).to_le_bytes());
     }
 
     fn deserialize(&mut self, bytes: &[u8]) -> Result<(), String> {
-        if bytes.len() != SERIAL_LEN {
-            return Err(format!(
-                "model data is {} bytes, expected {SERIAL_LEN}",
-                bytes.len()
-            ));
-        }
-        let (reals, ints) = bytes.split_at(SERIAL_F64 * 8);
-        let r: Vec<f64> = reals
-            .chunks_exact(8)
-            .map(|c| f64::from_le_bytes(c.try_into().unwrap_or([0; 8])))
-            .collect();
-        let n: Vec<i32> = ints
-            .chunks_exact(4)
-            .map(|c| i32::from_le_bytes(c.try_into().unwrap_or([0; 4])))
-            .collect();
-        let params = Parameters {
-            b: r[0],
-            k2: r[1],
-            k1: r[2],
-            tendon_rest_length: r[3],
-            muscle_rest_length: r[4],
-            drive: n[0],
-            preset: n[1],
-            alpha: n[2],
-        };
-        for (vr, value) in [
-            (vr::DRIVE, params.drive),
-            (vr::PRESET, params.preset),
-            (vr::TENDON_ALPHA, params.alpha),
-        ] {
-            if let Some(v) = variables::by_vr(vr) {
-                check_item(v, value)?;
-                if let Kind::Integer { min, max, .. } = v.kind {
-                    if !(min..=max).contains(&value) {
-                        return Err(format!("{} = {value} is out of range", v.name));
+        let mut model = Self::instantiate(None);
+        let mut r = Reader(bytes);
+        for v in variables::VARIABLES {
+            match (v.causality, v.kind) {
+                (Causality::Output, _) => {}
+                (_, Kind::Integer { .. } | Kind::Enumeration { .. }) => {
+                    let value = r.i32()?;
+                    check_integer(v, value)?;
+                    model.assign_integer(v.vr, value)?;
+                }
+                (Causality::Parameter, Kind::Real { .. }) => {
+                    let value = r.f64()?;
+                    if !value.is_finite() {
+                        return Err(format!("{} = {value} is not finite", v.name));
+                    }
+                    model.assign_real(v.vr, value)?;
+                }
+                (Causality::Input, Kind::Real { .. }) => {
+                    let ramp = Ramp {
+                        value: r.f64()?,
+                        rate: r.f64()?,
+                    };
+                    if let Some(input) = model.inputs.get_mut(v.vr) {
+                        *input = ramp;
                     }
                 }
             }
         }
-        params.unit().validate().map_err(|e| e.to_string())?;
-        params
-            .explicit_unit()
-            .validate()
-            .map_err(|e| e.to_string())?;
-        if !(r[11].is_finite() && r[12].is_finite()) {
+        model.params.validate()?;
+        let (x2, hint, warned) = (r.f64()?, r.f64()?, r.i32()?);
+        if !r.0.is_empty() {
+            return Err(format!("model data has {} bytes too many", r.0.len()));
+        }
+        if !(x2.is_finite() && hint.is_finite()) {
             return Err("the muscle state is not finite".into());
         }
-        let ramp = |k: usize| Ramp {
-            value: r[k],
-            rate: r[k + 1],
-        };
-        self.params = params;
-        self.inputs = StepperInputs {
-            tendon_force: ramp(5),
-            mtu_displacement: ramp(7),
-            active_force: ramp(9),
-        };
-        self.stepper = Stepper::new(params.unit(), params.drive());
-        self.stepper.x2 = r[11];
-        self.stepper.step_hint = r[12];
-        self.warned_slack = n[3] != 0;
-        self.outputs_stale = true;
+        model.stepper.x2 = x2;
+        model.stepper.step_hint = hint;
+        model.warned_slack = warned != 0;
+        model.report_stale = true;
+        *self = model;
         Ok(())
     }
 }

@@ -68,13 +68,14 @@ pub struct DisplayUnit {
     pub factor: f64,
 }
 
-/// A unit and its SI base-unit exponents (kg, m, s).
+/// A unit and its SI base-unit exponents (kg, m, s, rad).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Unit {
     pub name: &'static str,
     pub kg: i32,
     pub m: i32,
     pub s: i32,
+    pub rad: i32,
     pub display_units: &'static [DisplayUnit],
 }
 
@@ -98,19 +99,27 @@ pub const MODEL_NAME: &str = "Achilles";
 pub const MODEL_IDENTIFIER: &str = "Achilles";
 pub const MODEL_DESCRIPTION: &str = "Gastrocnemius muscle in series with the Achilles tendon \
 (Hill-type: contractile element, damper and spring in parallel, tendon spring in series), \
-driven by tendon force or muscle-tendon length";
+driven by tendon force, muscle-tendon length, or the planar inverse dynamics of the foot from ground reaction \
+forces and foot kinematics";
 
 /// Default experiment: start, stop, communication step (s).
 pub const DEFAULT_EXPERIMENT: (f64, f64, f64) = (0.0, 2.0, 1e-3);
 
 #[rustfmt::skip]
 pub const UNITS: &[Unit] = &[
-    Unit { name: "N", kg: 1, m: 1, s: -2, display_units: &[] },
-    Unit { name: "m", kg: 0, m: 1, s: 0, display_units: &[DisplayUnit { name: "mm", factor: 1000.0 }] },
-    Unit { name: "m/s", kg: 0, m: 1, s: -1, display_units: &[DisplayUnit { name: "mm/s", factor: 1000.0 }] },
-    Unit { name: "N/m", kg: 1, m: 0, s: -2, display_units: &[DisplayUnit { name: "N/mm", factor: 0.001 }] },
-    Unit { name: "N.s/m", kg: 1, m: 0, s: -1, display_units: &[DisplayUnit { name: "N.s/mm", factor: 0.001 }] },
-    Unit { name: "1", kg: 0, m: 0, s: 0, display_units: &[DisplayUnit { name: "%", factor: 100.0 }] },
+    Unit { name: "N", kg: 1, m: 1, s: -2, rad: 0, display_units: &[] },
+    Unit { name: "N.m", kg: 1, m: 2, s: -2, rad: 0, display_units: &[] },
+    Unit { name: "m", kg: 0, m: 1, s: 0, rad: 0, display_units: &[DisplayUnit { name: "mm", factor: 1000.0 }] },
+    Unit { name: "m/s", kg: 0, m: 1, s: -1, rad: 0, display_units: &[DisplayUnit { name: "mm/s", factor: 1000.0 }] },
+    Unit { name: "m/s2", kg: 0, m: 1, s: -2, rad: 0, display_units: &[] },
+    Unit { name: "kg", kg: 1, m: 0, s: 0, rad: 0, display_units: &[] },
+    Unit { name: "kg.m2", kg: 1, m: 2, s: 0, rad: 0, display_units: &[] },
+    Unit { name: "rad", kg: 0, m: 0, s: 0, rad: 1, display_units: &[DisplayUnit { name: "deg", factor: 57.29577951308232 }] },
+    Unit { name: "rad/s", kg: 0, m: 0, s: -1, rad: 1, display_units: &[DisplayUnit { name: "deg/s", factor: 57.29577951308232 }] },
+    Unit { name: "rad/s2", kg: 0, m: 0, s: -2, rad: 1, display_units: &[DisplayUnit { name: "deg/s2", factor: 57.29577951308232 }] },
+    Unit { name: "N/m", kg: 1, m: 0, s: -2, rad: 0, display_units: &[DisplayUnit { name: "N/mm", factor: 0.001 }] },
+    Unit { name: "N.s/m", kg: 1, m: 0, s: -1, rad: 0, display_units: &[DisplayUnit { name: "N.s/mm", factor: 0.001 }] },
+    Unit { name: "1", kg: 0, m: 0, s: 0, rad: 0, display_units: &[DisplayUnit { name: "%", factor: 100.0 }] },
 ];
 
 /// Enumeration item values of `drive`.
@@ -120,30 +129,52 @@ pub mod drive {
     pub const INVERSE_DYNAMICS: i32 = 3;
 }
 
+/// Enumeration item values of `anthropometry`.
+pub mod anthropometry {
+    pub const EXPLICIT: i32 = 1;
+    pub const WINTER: i32 = 2;
+}
+
+/// Enumeration item values of `tendon.lever`.
+pub mod lever {
+    pub const FIXED: i32 = 1;
+    pub const GEOMETRY: i32 = 2;
+}
+
 /// Item value of `preset` meaning "use the explicit parameters"; the thesis
 /// presets follow as 2, 3, … in the order of `data/thesis/fitted_parameters.csv`.
 pub const PRESET_CUSTOM: i32 = 1;
 
 /// Enumeration types declared here; `build.rs` adds `Preset`, whose items come
 /// from `data/thesis/fitted_parameters.csv`.
-pub const ENUMERATIONS: &[Enumeration] = &[Enumeration {
-    name: "Drive",
-    description: "What drives the muscle-tendon unit",
-    items: &[
-        (
-            "force",
-            "tendon force imposed by input tendon.forceIn (MODEL.md section 3, mode 1)",
-        ),
-        (
-            "length",
-            "muscle-tendon displacement imposed by input mtu.lengthChange (mode 2)",
-        ),
-        (
-            "inverseDynamics",
-            "tendon force from ankle inverse dynamics (not available in this version)",
-        ),
-    ],
-}];
+#[rustfmt::skip]
+pub const ENUMERATIONS: &[Enumeration] = &[
+    Enumeration {
+        name: "Drive",
+        description: "What drives the muscle-tendon unit",
+        items: &[
+            ("force", "tendon force imposed by input tendon.forceIn (MODEL.md section 3, mode 1)"),
+            ("length", "muscle-tendon displacement imposed by input mtu.lengthChange (mode 2)"),
+            ("inverseDynamics", "tendon force from the planar inverse dynamics of the foot (section 2) of the grf, cop, ankle and foot inputs"),
+        ],
+    },
+    Enumeration {
+        name: "Anthropometry",
+        description: "Where the foot's mass, COM and inertia come from",
+        items: &[
+            ("explicit", "foot.mass, foot.inertia, foot.com.x, foot.com.y as set"),
+            ("winter", "Winter's table from body.mass and the segment end foot.toe.x, foot.toe.y"),
+        ],
+    },
+    Enumeration {
+        name: "Lever",
+        description: "How the Achilles tendon's moment arm about the ankle is found",
+        items: &[
+            ("fixed", "tendon.momentArm"),
+            ("geometry", "from the heel insertion heel.x, heel.y and the tendon angle tendon.phi"),
+        ],
+    },
+];
 
 #[rustfmt::skip]
 pub const LOG_CATEGORIES: &[LogCategory] = &[
@@ -190,7 +221,8 @@ pub const VARIABLES: &[Variable] = &[
     Variable {
         name: "drive", vr: 1, causality: Parameter, variability: Fixed,
         kind: Kind::Enumeration { type_name: "Drive", start: drive::FORCE },
-        description: "What drives the unit: force (input tendon.forceIn), length (input mtu.lengthChange)",
+        description: "What drives the unit: force (input tendon.forceIn), length (input mtu.lengthChange), \
+                      inverseDynamics (the ground reaction and foot motion inputs)",
     },
     Variable {
         name: "preset", vr: 2, causality: Parameter, variability: Fixed,
@@ -229,6 +261,77 @@ pub const VARIABLES: &[Variable] = &[
         kind: real("m", Some("mm"), 0.25, Some(0.0)),
         description: "Gastrocnemius rest length l_GM0, > 0 (default: a typical adult belly length, 250 mm)",
     },
+    // ---- inverse dynamics parameters (MODEL.md section 2) ------------------
+    Variable {
+        name: "anthropometry", vr: 40, causality: Parameter, variability: Fixed,
+        kind: Kind::Enumeration { type_name: "Anthropometry", start: anthropometry::EXPLICIT },
+        description: "Foot inertia: explicit (foot.mass, foot.inertia, foot.com.*) or winter (from body.mass and foot.toe.*)",
+    },
+    Variable {
+        name: "foot.mass", vr: 41, causality: Parameter, variability: Fixed,
+        kind: real("kg", None, 1.5131, Some(0.0)),
+        description: "Foot mass (explicit anthropometry; default: OpenSim subject01 right foot)",
+    },
+    Variable {
+        name: "foot.inertia", vr: 42, causality: Parameter, variability: Fixed,
+        kind: real("kg.m2", None, 0.008449, Some(0.0)),
+        description: "Foot moment of inertia about its COM, z axis (explicit anthropometry)",
+    },
+    Variable {
+        name: "foot.com.x", vr: 43, causality: Parameter, variability: Fixed,
+        kind: real("m", Some("mm"), 0.06139, None),
+        description: "Foot COM relative to the ankle, foot frame x (explicit anthropometry)",
+    },
+    Variable {
+        name: "foot.com.y", vr: 44, causality: Parameter, variability: Fixed,
+        kind: real("m", Some("mm"), -0.01859, None),
+        description: "Foot COM relative to the ankle, foot frame y (explicit anthropometry)",
+    },
+    Variable {
+        name: "body.mass", vr: 45, causality: Parameter, variability: Fixed,
+        kind: real("kg", None, 72.6, Some(0.0)),
+        description: "Body mass (Winter anthropometry: foot mass = 0.0145 body.mass)",
+    },
+    Variable {
+        name: "foot.toe.x", vr: 46, causality: Parameter, variability: Fixed,
+        kind: real("m", Some("mm"), 0.129312, None),
+        description: "Distal end of Winter's foot segment (e.g. the MTP joint) relative to the ankle, foot frame x",
+    },
+    Variable {
+        name: "foot.toe.y", vr: 47, causality: Parameter, variability: Fixed,
+        kind: real("m", Some("mm"), -0.0487842, None),
+        description: "Distal end of Winter's foot segment relative to the ankle, foot frame y",
+    },
+    Variable {
+        name: "gravity", vr: 48, causality: Parameter, variability: Fixed,
+        kind: real("m/s2", None, 9.80665, None),
+        description: "Gravitational acceleration (acting along -y)",
+    },
+    Variable {
+        name: "tendon.lever", vr: 49, causality: Parameter, variability: Fixed,
+        kind: Kind::Enumeration { type_name: "Lever", start: lever::FIXED },
+        description: "Achilles moment arm: fixed (tendon.momentArm) or geometry (heel.x, heel.y, tendon.phi)",
+    },
+    Variable {
+        name: "tendon.momentArm", vr: 50, causality: Parameter, variability: Fixed,
+        kind: real("m", Some("mm"), 0.05, Some(0.0)),
+        description: "Achilles tendon moment arm about the ankle, > 0 (fixed lever)",
+    },
+    Variable {
+        name: "heel.x", vr: 51, causality: Parameter, variability: Fixed,
+        kind: real("m", Some("mm"), -0.05433, None),
+        description: "Achilles insertion on the heel relative to the ankle, foot frame x (geometry lever)",
+    },
+    Variable {
+        name: "heel.y", vr: 52, causality: Parameter, variability: Fixed,
+        kind: real("m", Some("mm"), -0.0148905, None),
+        description: "Achilles insertion on the heel relative to the ankle, foot frame y (geometry lever)",
+    },
+    Variable {
+        name: "tendon.phi", vr: 53, causality: Parameter, variability: Fixed,
+        kind: real("rad", Some("deg"), 1.5707963267948966, None),
+        description: "Angle of the tendon (heel upwards) to the foot's x axis; sets the tendon direction for ankle.contactForce",
+    },
     // ---- inputs -----------------------------------------------------------
     Variable {
         name: "tendon.forceIn", vr: 20, causality: Input, variability: Continuous,
@@ -245,6 +348,31 @@ pub const VARIABLES: &[Variable] = &[
         kind: real("N", None, 0.0, None),
         description: "Contractile-element force F_CE (activation times maximal force)",
     },
+    // ---- inverse dynamics inputs (ground frame: x forward, y up) ----------
+    Variable { name: "grf.x", vr: 60, causality: Input, variability: Continuous, kind: real("N", None, 0.0, None),
+        description: "Ground reaction force on the foot, x" },
+    Variable { name: "grf.y", vr: 61, causality: Input, variability: Continuous, kind: real("N", None, 0.0, None),
+        description: "Ground reaction force on the foot, y" },
+    Variable { name: "cop.x", vr: 62, causality: Input, variability: Continuous, kind: real("m", Some("mm"), 0.0, None),
+        description: "Centre of pressure, x" },
+    Variable { name: "cop.y", vr: 63, causality: Input, variability: Continuous, kind: real("m", Some("mm"), 0.0, None),
+        description: "Centre of pressure, y" },
+    Variable { name: "grf.torque", vr: 64, causality: Input, variability: Continuous, kind: real("N.m", None, 0.0, None),
+        description: "Free torque of the ground on the foot about z at the centre of pressure" },
+    Variable { name: "ankle.x", vr: 65, causality: Input, variability: Continuous, kind: real("m", Some("mm"), 0.0, None),
+        description: "Ankle joint centre, x" },
+    Variable { name: "ankle.y", vr: 66, causality: Input, variability: Continuous, kind: real("m", Some("mm"), 0.0, None),
+        description: "Ankle joint centre, y" },
+    Variable { name: "foot.angle", vr: 67, causality: Input, variability: Continuous, kind: real("rad", Some("deg"), 0.0, None),
+        description: "Foot angle about z, counter-clockwise (the foot frame's rotation)" },
+    Variable { name: "foot.omega", vr: 68, causality: Input, variability: Continuous, kind: real("rad/s", Some("deg/s"), 0.0, None),
+        description: "Foot angular velocity (not needed by the Newton-Euler moment when foot.com.ax/ay are given)" },
+    Variable { name: "foot.alpha", vr: 69, causality: Input, variability: Continuous, kind: real("rad/s2", Some("deg/s2"), 0.0, None),
+        description: "Foot angular acceleration" },
+    Variable { name: "foot.com.ax", vr: 70, causality: Input, variability: Continuous, kind: real("m/s2", None, 0.0, None),
+        description: "Acceleration of the foot's centre of mass, x" },
+    Variable { name: "foot.com.ay", vr: 71, causality: Input, variability: Continuous, kind: real("m/s2", None, 0.0, None),
+        description: "Acceleration of the foot's centre of mass, y" },
     // ---- outputs ----------------------------------------------------------
     Variable {
         name: "tendon.force", vr: 30, causality: Output, variability: Continuous,
@@ -286,6 +414,19 @@ pub const VARIABLES: &[Variable] = &[
         kind: output("m", Some("mm")),
         description: "Muscle length l_GM0 + x2",
     },
+    // ---- inverse dynamics outputs -------------------------------------------
+    Variable { name: "ankle.moment", vr: 80, causality: Output, variability: Continuous, kind: output("N.m", None),
+        description: "Net muscle moment on the foot about the ankle; negative = plantarflexion (OpenSim's sign)" },
+    Variable { name: "ankle.force.x", vr: 81, causality: Output, variability: Continuous, kind: output("N", None),
+        description: "Force of the shank on the foot at the ankle, x" },
+    Variable { name: "ankle.force.y", vr: 82, causality: Output, variability: Continuous, kind: output("N", None),
+        description: "Force of the shank on the foot at the ankle, y" },
+    Variable { name: "ankle.contactForce.x", vr: 83, causality: Output, variability: Continuous, kind: output("N", None),
+        description: "Bone-on-bone ankle force on the foot after removing the tendon pull, x" },
+    Variable { name: "ankle.contactForce.y", vr: 84, causality: Output, variability: Continuous, kind: output("N", None),
+        description: "Bone-on-bone ankle force on the foot after removing the tendon pull, y" },
+    Variable { name: "tendon.leverArm", vr: 85, causality: Output, variability: Continuous, kind: output("m", Some("mm")),
+        description: "Achilles tendon moment arm in use" },
 ];
 
 /// The variable with value reference `vr`, if any (value references are unique

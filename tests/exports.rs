@@ -1,7 +1,6 @@
 //! The shared library exports exactly the 34 FMI 2.0 Co-Simulation functions
 //! and needs nothing beyond the C runtime (checked with `nm` and `ldd`).
 
-use std::path::PathBuf;
 use std::process::Command;
 
 const FMI2_CS_FUNCTIONS: [&str; 34] = [
@@ -41,17 +40,8 @@ const FMI2_CS_FUNCTIONS: [&str; 34] = [
     "fmi2GetStringStatus",
 ];
 
-/// The cdylib cargo built next to this test (target/<profile>/libachilles.so).
-fn library() -> PathBuf {
-    let exe = std::env::current_exe().expect("test executable path");
-    let profile_dir = exe
-        .parent()
-        .and_then(|deps| deps.parent())
-        .expect("target/<profile>");
-    let lib = profile_dir.join("libachilles.so");
-    assert!(lib.is_file(), "{} was not built", lib.display());
-    lib
-}
+mod common;
+use common::library;
 
 fn run(program: &str, args: &[&str]) -> String {
     let out = Command::new(program)

@@ -295,14 +295,19 @@ fn bad_parameters_are_refused_at_the_setter() {
         assert_eq!(status, ErrorStatus::Error, "{name} = {value}");
         assert!(text.contains(expected), "expected '{expected}' in: {text}");
     }
-    // the reserved drive is refused when the simulation would start
-    let mut i = initializing(&fmu, "drive");
+    // a tendon line through the ankle gives no lever: refused when the inverse dynamics would start
+    let mut i = initializing(&fmu, "lever");
     set_int(&fmu, &mut i, "drive", 3);
+    set_int(&fmu, &mut i, "tendon.lever", 2);
+    set(&fmu, &mut i, "heel.x", 0.0);
     let (_, text) = messages_of(i.exit_initialization_mode());
     assert!(
-        text.contains("drive = inverseDynamics is not available"),
+        text.contains("heel.x, heel.y and tendon.phi give no lever"),
         "{text}"
     );
+    let mut i = initializing(&fmu, "arm");
+    let (_, text) = messages_of(i.set_real(&[vr(&fmu, "tendon.momentArm")], &[0.0]));
+    assert!(text.contains("tendon.momentArm = 0 is invalid"), "{text}");
 }
 
 #[test]

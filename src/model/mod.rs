@@ -5,6 +5,7 @@
 //! ([`stepper`]), so a Model Exchange or FMI 3.0 layer can reuse them as they are.
 
 pub mod integrate;
+pub mod inverse_dynamics;
 pub mod muscle_tendon;
 pub mod presets;
 pub mod stepper;

@@ -7,17 +7,24 @@ use harness::importer::{Fmu, Instance};
 use std::path::PathBuf;
 use std::sync::OnceLock;
 
+/// The cdylib cargo built with this test executable, in target/<profile>/deps.
+pub fn library() -> PathBuf {
+    let exe = std::env::current_exe().expect("test executable");
+    let deps = exe.parent().expect("target/<profile>/deps");
+    let library = deps.join("libachilles.so");
+    assert!(library.is_file(), "{} was not built", library.display());
+    library
+}
+
 /// The unzipped FMU: `modelDescription.xml` + `binaries/linux64/Achilles.so`.
 pub fn fmu_dir() -> &'static PathBuf {
     static DIR: OnceLock<PathBuf> = OnceLock::new();
     DIR.get_or_init(|| {
-        let exe = std::env::current_exe().expect("test executable");
-        let profile = exe
+        let library = library();
+        let profile = library
             .parent()
-            .and_then(|d| d.parent())
+            .and_then(|deps| deps.parent())
             .expect("target/<profile>");
-        let library = profile.join("libachilles.so");
-        assert!(library.is_file(), "{} was not built", library.display());
         let dir = profile.join(format!("test-fmu-{}", std::process::id()));
         let binaries = dir.join("binaries/linux64");
         std::fs::create_dir_all(&binaries).expect("create FMU folder");

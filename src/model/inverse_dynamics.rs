@@ -1,0 +1,212 @@
+//! Planar inverse dynamics of one rigid foot (`MODEL.md` §2, Eqns 4.1–4.7) and
+//! the split of the net ankle moment into Achilles tendon force and
+//! bone-on-bone ankle force.
+//!
+//! Ground frame: x forward, y up, z = x × y, angles counter-clockwise. The foot
+//! frame rotates with the foot angle θ; segment geometry is given in it,
+//! relative to the ankle joint centre.
+
+use nalgebra::{Rotation2, Vector2};
+
+/// Winter's anthropometric table for the foot (segment: lateral malleolus to
+/// head of the 2nd metatarsal, length L).
+pub mod winter {
+    /// Foot mass per body mass.
+    pub const MASS_FRACTION: f64 = 0.0145;
+    /// COM position along the segment from the ankle, per L.
+    pub const COM_FRACTION: f64 = 0.5;
+    /// Radius of gyration about the COM, per L.
+    pub const GYRATION_FRACTION: f64 = 0.475;
+}
+
+/// 2-D cross product p × q = px·qy − py·qx (the z component).
+pub fn cross(p: Vector2<f64>, q: Vector2<f64>) -> f64 {
+    p.x * q.y - p.y * q.x
+}
+
+/// The foot's inertial properties.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FootSegment {
+    /// Mass m, kg.
+    pub mass: f64,
+    /// Moment of inertia about the COM (z), kg·m².
+    pub inertia: f64,
+    /// COM relative to the ankle, foot frame, m.
+    pub com: Vector2<f64>,
+}
+
+impl FootSegment {
+    /// Winter's foot for a body of `body_mass` (kg) whose segment runs from
+    /// the ankle to `toe` (foot frame, m): m = 0.0145·M, COM at 0.5·L,
+    /// I_com = m·(0.475·L)² (Eqn 4.7).
+    pub fn winter(body_mass: f64, toe: Vector2<f64>) -> Self {
+        let mass = winter::MASS_FRACTION * body_mass;
+        let length = toe.norm();
+        let gyration = winter::GYRATION_FRACTION * length;
+        Self {
+            mass,
+            inertia: mass * gyration * gyration,
+            com: winter::COM_FRACTION * toe,
+        }
+    }
+}
+
+/// How the Achilles tendon's moment arm about the ankle is found.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum LeverArm {
+    /// A fixed moment arm, m.
+    Fixed(f64),
+    /// From the heel insertion (foot frame, relative to the ankle, m):
+    /// r = |(r_H − r_ank) × u|.
+    Geometry { heel: Vector2<f64> },
+}
+
+/// The tendon's line: its lever and its direction.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TendonLine {
+    pub lever: LeverArm,
+    /// Angle φ of the tendon (pointing from the heel up the tendon) to the
+    /// foot's x axis, rad.
+    pub phi: f64,
+}
+
+/// The motion of the foot at one instant (ground frame).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct FootMotion {
+    /// Ankle joint centre, m.
+    pub ankle: Vector2<f64>,
+    /// Foot angle θ, rad.
+    pub angle: f64,
+    /// Angular acceleration α, rad/s².
+    pub alpha: f64,
+    /// Acceleration of the foot's COM, m/s².
+    pub com_acceleration: Vector2<f64>,
+}
+
+/// The ground reaction on the foot at one instant (ground frame).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct GroundReaction {
+    /// Force F1 of the ground on the foot, N.
+    pub force: Vector2<f64>,
+    /// Centre of pressure, m.
+    pub cop: Vector2<f64>,
+    /// Free torque T of the ground about z at the CoP, N·m.
+    pub torque: f64,
+}
+
+/// What the inverse dynamics finds at the ankle.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct AnkleLoads {
+    /// Net muscle moment M on the foot, N·m (negative = plantarflexion).
+    pub moment: f64,
+    /// Force R of the shank on the foot, N.
+    pub joint_force: Vector2<f64>,
+    /// Moment arm of the tendon in use, m.
+    pub lever_arm: f64,
+    /// −M / r: the tendon force the moment asks for, N. Negative when the
+    /// moment is dorsiflexing (another muscle carries it).
+    pub tendon_demand: f64,
+    /// Tendon force F_AT = max(0, −M/r), N.
+    pub tendon_force: f64,
+    /// Unit vector u along the tendon, from the heel up.
+    pub tendon_direction: Vector2<f64>,
+    /// Bone-on-bone force F2 = R − F_AT·u, N.
+    pub contact_force: Vector2<f64>,
+}
+
+/// Newton–Euler for the foot (Eqns 4.4–4.6) and the tendon split (§2).
+pub fn solve(
+    foot: &FootSegment,
+    tendon: &TendonLine,
+    gravity: f64,
+    motion: &FootMotion,
+    ground: &GroundReaction,
+) -> AnkleLoads {
+    let rotation = Rotation2::new(motion.angle);
+    let r_com = motion.ankle + rotation * foot.com;
+    let m = foot.mass;
+    // Rx = m·ax − F1x,  Ry = m·ay + m·g − F1y
+    let joint_force = Vector2::new(
+        m * motion.com_acceleration.x - ground.force.x,
+        m * motion.com_acceleration.y + m * gravity - ground.force.y,
+    );
+    // M = I·α − (r_cop − r_com) × F1 − (r_ank − r_com) × R − T
+    let moment = foot.inertia * motion.alpha
+        - cross(ground.cop - r_com, ground.force)
+        - cross(motion.ankle - r_com, joint_force)
+        - ground.torque;
+    let direction = rotation * Vector2::new(tendon.phi.cos(), tendon.phi.sin());
+    let lever_arm = match tendon.lever {
+        LeverArm::Fixed(r) => r,
+        LeverArm::Geometry { heel } => cross(rotation * heel, direction).abs(),
+    };
+    let tendon_demand = -moment / lever_arm;
+    let tendon_force = tendon_demand.max(0.0);
+    AnkleLoads {
+        moment,
+        joint_force,
+        lever_arm,
+        tendon_demand,
+        tendon_force,
+        tendon_direction: direction,
+        contact_force: joint_force - tendon_force * direction,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn standing_still_on_the_heel() {
+        // A foot at rest, flat, loaded straight up under the ankle: the ground
+        // force balances gravity, R carries the rest, and the moment is the
+        // lever of the COM weight about the ankle.
+        let foot = FootSegment {
+            mass: 1.0,
+            inertia: 0.01,
+            com: Vector2::new(0.05, 0.0),
+        };
+        let tendon = TendonLine {
+            lever: LeverArm::Fixed(0.05),
+            phi: std::f64::consts::FRAC_PI_2,
+        };
+        let ground = GroundReaction {
+            force: Vector2::new(0.0, 700.0),
+            cop: Vector2::new(0.0, -0.08),
+            torque: 0.0,
+        };
+        let loads = solve(&foot, &tendon, 9.81, &FootMotion::default(), &ground);
+        assert!((loads.joint_force - Vector2::new(0.0, 9.81 - 700.0)).norm() < 1e-12);
+        // −(r_cop − r_com) × F = −(−0.05·700) = 35; −(r_ank − r_com) × R = 0.05·(9.81−700)
+        let expected = 35.0 + 0.05 * (9.81 - 700.0);
+        assert!((loads.moment - expected).abs() < 1e-12, "{}", loads.moment);
+    }
+
+    #[test]
+    fn forefoot_push_off_loads_the_tendon() {
+        let foot = FootSegment::winter(72.6, Vector2::new(0.13, -0.05));
+        let tendon = TendonLine {
+            lever: LeverArm::Geometry {
+                heel: Vector2::new(-0.0543, -0.0149),
+            },
+            phi: std::f64::consts::FRAC_PI_2,
+        };
+        let ground = GroundReaction {
+            force: Vector2::new(150.0, 800.0),
+            cop: Vector2::new(0.12, -0.07),
+            torque: 2.0,
+        };
+        let loads = solve(&foot, &tendon, 9.80665, &FootMotion::default(), &ground);
+        assert!(
+            loads.moment < -80.0,
+            "push-off is plantarflexion: {}",
+            loads.moment
+        );
+        assert!((loads.lever_arm - 0.0543).abs() < 1e-12);
+        assert!((loads.tendon_force * loads.lever_arm + loads.moment).abs() < 1e-9);
+        // the tendon pulls the heel up, so the bone-on-bone force presses the
+        // shank down harder than R alone
+        assert!(loads.contact_force.y < loads.joint_force.y);
+    }
+}
