@@ -155,80 +155,94 @@ impl Parameters {
     }
 }
 
-/// Every input's value and first derivative over the next step.
+/// The inputs in the order of [`Inputs::ramps`].
+const INPUT_VRS: [u32; 15] = [
+    vr::TENDON_FORCE_IN,
+    vr::MTU_LENGTH_CHANGE,
+    vr::MUSCLE_ACTIVE_FORCE,
+    vr::GRF_X,
+    vr::GRF_Y,
+    vr::COP_X,
+    vr::COP_Y,
+    vr::GRF_TORQUE,
+    vr::ANKLE_X,
+    vr::ANKLE_Y,
+    vr::FOOT_ANGLE,
+    vr::FOOT_OMEGA,
+    vr::FOOT_ALPHA,
+    vr::FOOT_COM_AX,
+    vr::FOOT_COM_AY,
+];
+
+/// Every input's value and first derivative over the next step, in the order
+/// of [`INPUT_VRS`] (a flat array keeps the per-step checks cheap).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 struct Inputs {
-    tendon_force: Ramp,
-    mtu_displacement: Ramp,
-    active_force: Ramp,
-    grf: [Ramp; 2],
-    cop: [Ramp; 2],
-    grf_torque: Ramp,
-    ankle: [Ramp; 2],
-    foot_angle: Ramp,
-    foot_omega: Ramp,
-    foot_alpha: Ramp,
-    com_acceleration: [Ramp; 2],
+    ramps: [Ramp; INPUT_VRS.len()],
 }
 
 impl Inputs {
+    fn index(vr: u32) -> Option<usize> {
+        INPUT_VRS.iter().position(|&v| v == vr)
+    }
+
     fn get_mut(&mut self, vr: u32) -> Option<&mut Ramp> {
-        Some(match vr {
-            vr::TENDON_FORCE_IN => &mut self.tendon_force,
-            vr::MTU_LENGTH_CHANGE => &mut self.mtu_displacement,
-            vr::MUSCLE_ACTIVE_FORCE => &mut self.active_force,
-            vr::GRF_X => &mut self.grf[0],
-            vr::GRF_Y => &mut self.grf[1],
-            vr::COP_X => &mut self.cop[0],
-            vr::COP_Y => &mut self.cop[1],
-            vr::GRF_TORQUE => &mut self.grf_torque,
-            vr::ANKLE_X => &mut self.ankle[0],
-            vr::ANKLE_Y => &mut self.ankle[1],
-            vr::FOOT_ANGLE => &mut self.foot_angle,
-            vr::FOOT_OMEGA => &mut self.foot_omega,
-            vr::FOOT_ALPHA => &mut self.foot_alpha,
-            vr::FOOT_COM_AX => &mut self.com_acceleration[0],
-            vr::FOOT_COM_AY => &mut self.com_acceleration[1],
-            _ => return None,
-        })
+        Self::index(vr).map(|i| &mut self.ramps[i])
     }
 
     fn get(&self, vr: u32) -> Option<Ramp> {
-        self.clone().get_mut(vr).copied()
+        Self::index(vr).map(|i| self.ramps[i])
     }
 
-    /// The value of `vr` after `s` seconds of the step.
+    /// Input `vr` after `s` seconds of the step.
+    fn at(&self, vr: u32, s: f64) -> f64 {
+        self.get(vr).map_or(f64::NAN, |r| r.at(s))
+    }
+
+    /// The first input whose value or derivative is NaN or infinite.
+    fn first_non_finite(&self) -> Option<(u32, f64)> {
+        self.ramps.iter().zip(INPUT_VRS).find_map(|(r, vr)| {
+            [r.value, r.rate]
+                .into_iter()
+                .find(|x| !x.is_finite())
+                .map(|x| (vr, x))
+        })
+    }
+
+    /// Moves every input along its ramp by `h` seconds.
+    fn advance(&mut self, h: f64) {
+        for ramp in &mut self.ramps {
+            ramp.value = ramp.at(h);
+        }
+    }
+
+    /// The ground reaction and foot motion after `s` seconds of the step.
     fn ground_and_motion(&self, s: f64) -> (GroundReaction, FootMotion) {
-        let at = |r: &[Ramp; 2]| Vector2::new(r[0].at(s), r[1].at(s));
+        let pair = |x, y| Vector2::new(self.at(x, s), self.at(y, s));
         (
             GroundReaction {
-                force: at(&self.grf),
-                cop: at(&self.cop),
-                torque: self.grf_torque.at(s),
+                force: pair(vr::GRF_X, vr::GRF_Y),
+                cop: pair(vr::COP_X, vr::COP_Y),
+                torque: self.at(vr::GRF_TORQUE, s),
             },
             FootMotion {
-                ankle: at(&self.ankle),
-                angle: self.foot_angle.at(s),
-                alpha: self.foot_alpha.at(s),
-                com_acceleration: at(&self.com_acceleration),
+                ankle: pair(vr::ANKLE_X, vr::ANKLE_Y),
+                angle: self.at(vr::FOOT_ANGLE, s),
+                alpha: self.at(vr::FOOT_ALPHA, s),
+                com_acceleration: pair(vr::FOOT_COM_AX, vr::FOOT_COM_AY),
             },
         )
     }
 
+    /// The muscle's inputs, with `tendon_force` as the imposed tendon force.
     fn muscle(&self, tendon_force: Ramp) -> StepperInputs {
+        let get = |vr| self.get(vr).unwrap_or_default();
         StepperInputs {
             tendon_force,
-            mtu_displacement: self.mtu_displacement,
-            active_force: self.active_force,
+            mtu_displacement: get(vr::MTU_LENGTH_CHANGE),
+            active_force: get(vr::MUSCLE_ACTIVE_FORCE),
         }
     }
-}
-
-/// Value references of the inputs, for iteration (every Input of the table).
-fn input_vrs() -> impl Iterator<Item = &'static Variable> {
-    variables::VARIABLES
-        .iter()
-        .filter(|v| v.causality == Causality::Input)
 }
 
 /// Everything the FMU reports, for the present state and inputs.
@@ -253,11 +267,7 @@ pub struct Achilles {
 
 impl Achilles {
     fn inputs_finite(&self) -> bool {
-        input_vrs().all(|v| {
-            self.inputs
-                .get(v.vr)
-                .is_some_and(|r| r.value.is_finite() && r.rate.is_finite())
-        })
+        self.inputs.first_non_finite().is_none()
     }
 
     fn ankle_loads(&self, s: f64) -> AnkleLoads {
@@ -271,7 +281,7 @@ impl Achilles {
     /// now to the end of the step; the stepper clamps it at zero.
     fn muscle_inputs(&self, h: f64) -> StepperInputs {
         if self.params.drive != drive::INVERSE_DYNAMICS {
-            return self.inputs.muscle(self.inputs.tendon_force);
+            return self.inputs.muscle(self.inputs.get(vr::TENDON_FORCE_IN).unwrap_or_default());
         }
         let start = self.ankle_loads(0.0).tendon_demand;
         let rate = if h > 0.0 {
@@ -639,32 +649,17 @@ impl Model for Achilles {
     }
 
     fn do_step(&mut self, t: f64, h: f64, _cx: &mut Context) -> Result<(), Failure> {
-        if let Some(v) = input_vrs().find(|v| {
-            self.inputs
-                .get(v.vr)
-                .is_some_and(|r| !(r.value.is_finite() && r.rate.is_finite()))
-        }) {
-            let value = self.inputs.get(v.vr).map_or(f64::NAN, |r| {
-                if r.value.is_finite() {
-                    r.rate
-                } else {
-                    r.value
-                }
-            });
+        if let Some((vr, value)) = self.inputs.first_non_finite() {
+            let name = variables::by_vr(vr).map_or("?", |v| v.name);
             return Err(Failure::Discard(format!(
-                "at t = {t} s: input {} is {value}; the step was not taken",
-                v.name
+                "at t = {t} s: input {name} is {value}; the step was not taken"
             )));
         }
         let muscle = self.muscle_inputs(h);
         match self.stepper.step(&muscle, h) {
             Ok(()) => {
                 // The inputs follow their ramps to t + h, where the outputs now belong.
-                for v in input_vrs() {
-                    if let Some(ramp) = self.inputs.get_mut(v.vr) {
-                        ramp.value = ramp.at(h);
-                    }
-                }
+                self.inputs.advance(h);
                 self.report_stale = true;
                 Ok(())
             }
@@ -746,5 +741,45 @@ impl Model for Achilles {
         model.report_stale = true;
         *self = model;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_input_of_the_table_has_a_slot_and_no_other() {
+        let table: Vec<u32> = variables::VARIABLES
+            .iter()
+            .filter(|v| v.causality == Causality::Input)
+            .map(|v| v.vr)
+            .collect();
+        let mut slots = INPUT_VRS.to_vec();
+        slots.sort_unstable();
+        let mut table_sorted = table.clone();
+        table_sorted.sort_unstable();
+        assert_eq!(slots, table_sorted);
+    }
+
+    #[test]
+    fn every_parameter_and_output_of_the_table_is_bound() {
+        let mut model = Achilles::instantiate(None);
+        for v in variables::VARIABLES {
+            match v.kind {
+                Kind::Real { .. } => {
+                    let value = model.get_real(v.vr).unwrap_or_else(|e| panic!("{}: {e}", v.name));
+                    assert!(value.is_finite(), "{} = {value}", v.name);
+                }
+                Kind::Integer { start, .. } | Kind::Enumeration { start, .. } => {
+                    assert_eq!(model.get_integer(v.vr), Ok(start), "{}", v.name);
+                }
+            }
+            if let Kind::Real { start: Some(start), .. } = v.kind {
+                if v.causality != Causality::Output {
+                    assert_eq!(model.get_real(v.vr), Ok(start), "{} start", v.name);
+                }
+            }
+        }
     }
 }

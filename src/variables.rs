@@ -242,9 +242,10 @@ pub const VARIABLES: &[Variable] = &[
     },
     Variable {
         name: "tendon.k1", vr: 5, causality: Parameter, variability: Fixed,
-        kind: real("N/m", Some("N/mm"), 36_000.0, Some(0.0)),
+        kind: real("N/m", Some("N/mm"), 188_000.0, Some(0.0)),
         description: "Tendon stiffness k1 of F = k1*dref*(d/dref)^alpha with dref = 1 mm, > 0 \
-                      (default: V1 right plantarflexion, 36 N/mm)",
+                      (default: 188 N/mm, Lichtwark and Wilson's in-vivo walking value; the thesis fits, \
+                      31-145 N/mm from low-load trials, are the presets)",
     },
     Variable {
         name: "tendon.alpha", vr: 6, causality: Parameter, variability: Fixed,
@@ -329,7 +330,7 @@ pub const VARIABLES: &[Variable] = &[
     },
     Variable {
         name: "tendon.phi", vr: 53, causality: Parameter, variability: Fixed,
-        kind: real("rad", Some("deg"), 1.5707963267948966, None),
+        kind: real("rad", Some("deg"), std::f64::consts::FRAC_PI_2, None),
         description: "Angle of the tendon (heel upwards) to the foot's x axis; sets the tendon direction for ankle.contactForce",
     },
     // ---- inputs -----------------------------------------------------------

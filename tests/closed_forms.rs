@@ -13,7 +13,7 @@ const DELTA_REF: f64 = 1e-3;
 
 /// (preset, b [N.s/m], k1 [N/m], k2 [N/m]) — the thesis' values in SI.
 const CASES: [(&str, f64, f64, f64); 4] = [
-    ("custom", 13_500.0, 36_000.0, 90_000.0),
+    ("custom", 13_500.0, 188_000.0, 90_000.0),
     ("V1_right_dorsiflexion", 11_300.0, 51_000.0, 284_000.0),
     ("V3_left_dorsiflexion", 7_000.0, 54_600.0, 14_190.0),
     ("V4_left_plantarflexion", 754.0, 79_390.0, 62_500.0),

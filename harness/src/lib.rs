@@ -1,9 +1,13 @@
 //! The Achilles harness: steps any FMI 2.0 Co-Simulation FMU through its C ABI
 //! against recorded gait data.
 
+pub mod compare;
 pub mod demo;
 pub mod importer;
+pub mod kinematics;
 pub mod output;
 pub mod plot;
 pub mod recordings;
+pub mod run;
 pub mod signal;
+pub mod summary;

@@ -1,6 +1,13 @@
 //! `harness`: steps FMI 2.0 Co-Simulation FMUs through their C ABI.
+//!
+//! `harness run` (the default) drives an FMU with recorded data; `harness demo` runs the
+//! thesis' closed-form responses. The work is done by `harness::run` and
+//! `harness::demo`; this file only parses and prints.
 
-use clap::{Parser, Subcommand};
+use clap::{Args, Parser, Subcommand};
+use harness::compare::Tolerance;
+use harness::run::{default_trial, report, run, RunConfig, RunResult, Setting};
+use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -13,6 +20,29 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Drive an FMU with recorded data, summarise the peaks and compare with a reference
+    /// (the default). With no --input: OpenSim's subject01 right foot through the
+    /// inverse-dynamics drive, against OpenSim's ankle moment.
+    Run(Box<RunArgs>),
+    /// The thesis' marker-driven inverse dynamics on the csu-hmc planar walking trial
+    /// (markers RHEE, RLM, RMT5, plate FP2, 67.2 kg, Winter's foot) through the FMU.
+    Markers {
+        /// The FMU [default: <workspace>/target/fmu/Achilles.fmu]
+        #[arg(long)]
+        fmu: Option<PathBuf>,
+        /// The recording [default: <workspace>/data/csu-hmc-leg2d/rawdata.txt]
+        #[arg(long, value_name = "FILE")]
+        input: Option<PathBuf>,
+        /// Longest marker gap filled by interpolation, s; a longer one is an error.
+        #[arg(long, value_name = "S", default_value_t = 0.1)]
+        max_gap: f64,
+        /// Low-pass cutoff of the marker trajectories, Hz (zero-lag Butterworth).
+        #[arg(long, value_name = "HZ", default_value_t = harness::signal::DEFAULT_CUTOFF_HZ)]
+        cutoff: f64,
+        /// Folder for marker_inputs.csv, results.csv, summary.txt and plots.
+        #[arg(long, value_name = "DIR", default_value = "out/markers")]
+        out: PathBuf,
+    },
     /// The thesis' passive creep and isometric responses through the FMU, against their closed forms.
     Demo {
         /// The FMU to step.
@@ -24,26 +54,192 @@ enum Command {
     },
 }
 
+#[derive(Args, Default)]
+struct RunArgs {
+    /// The FMU (a .fmu file or an unzipped directory) [default: <workspace>/target/fmu/Achilles.fmu]
+    #[arg(long)]
+    fmu: Option<PathBuf>,
+    /// A recording (.mot, .sto, .trc, .csv, .tsv, .txt); repeat for several. The first
+    /// one's times are the time base. Without any: the built-in OpenSim trial.
+    #[arg(long = "input", value_name = "FILE")]
+    inputs: Vec<PathBuf>,
+    /// TOML file assigning recording columns to FMU inputs ([columns] "grf.x" = "col").
+    /// Without one, columns named like FMU inputs feed them.
+    #[arg(long, value_name = "FILE")]
+    mapping: Option<PathBuf>,
+    /// A parameter or start value, applied before initialization; Enumerations by item
+    /// name (drive=inverseDynamics). Repeatable; applied after --start-values.
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    set: Vec<String>,
+    /// A file of `name = value` lines, applied before the --set values.
+    #[arg(long, value_name = "FILE")]
+    start_values: Option<PathBuf>,
+    /// Reference column to compare with, from the inputs or --reference-file.
+    #[arg(long, value_name = "COLUMN")]
+    reference: Option<String>,
+    /// A recording holding the reference column.
+    #[arg(long, value_name = "FILE")]
+    reference_file: Option<PathBuf>,
+    /// The FMU output compared with the reference [default: ankle.moment]
+    #[arg(long, value_name = "OUTPUT")]
+    compare: Option<String>,
+    /// Exit with code 2 if the RMS error exceeds this (output's unit).
+    #[arg(long, value_name = "X")]
+    tolerance_rms: Option<f64>,
+    /// Exit with code 2 if the largest |error| exceeds this (output's unit).
+    #[arg(long, value_name = "X")]
+    tolerance_max: Option<f64>,
+    /// Body mass for N.m/kg and body weights [default: the FMU's body.mass]
+    #[arg(long, value_name = "KG")]
+    body_mass: Option<f64>,
+    /// Folder for results.csv, summary.txt, comparison.*, fmpy_input.csv and plots.
+    #[arg(long, value_name = "DIR", default_value = "out/run")]
+    out: PathBuf,
+    /// Uniform communication step in s [default: the first input's sample times]
+    #[arg(long, value_name = "S")]
+    step: Option<f64>,
+}
+
 fn default_fmu() -> PathBuf {
     PathBuf::from("target/fmu/Achilles.fmu")
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let command = cli.command.unwrap_or(Command::Demo {
-        fmu: default_fmu(),
-        out: PathBuf::from("out/demo"),
-    });
+    let command = cli.command.unwrap_or(Command::Run(Box::new(RunArgs {
+        out: PathBuf::from("out/run"),
+        ..RunArgs::default()
+    })));
     let result = match command {
-        Command::Demo { fmu, out } => demo(&fmu, &out),
+        Command::Run(args) => run_command(*args),
+        Command::Markers {
+            fmu,
+            input,
+            max_gap,
+            cutoff,
+            out,
+        } => markers(fmu, input, max_gap, cutoff, &out).map(|()| ExitCode::SUCCESS),
+        Command::Demo { fmu, out } => demo(&fmu, &out).map(|()| ExitCode::SUCCESS),
     };
-    match result {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(message) => {
-            eprintln!("harness: {message}");
-            ExitCode::FAILURE
+    result.unwrap_or_else(|message| {
+        eprintln!("harness: {message}");
+        ExitCode::FAILURE
+    })
+}
+
+/// The configuration the options describe: the built-in trial when there is no
+/// --input, with the options given laid over it.
+fn config(args: RunArgs) -> Result<(RunConfig, bool), String> {
+    let built_in = args.inputs.is_empty();
+    let mut config = if built_in {
+        default_trial::config().map_err(|e| e.to_string())?
+    } else {
+        let mut config = RunConfig::new(RunConfig::default_fmu());
+        config.inputs = args.inputs;
+        config
+    };
+    if let Some(fmu) = args.fmu {
+        config.fmu = fmu;
+    }
+    if args.mapping.is_some() {
+        config.mapping = args.mapping;
+    }
+    if let Some(path) = &args.start_values {
+        config
+            .settings
+            .extend(Setting::read_file(path).map_err(|e| e.to_string())?);
+    }
+    for text in &args.set {
+        config
+            .settings
+            .push(Setting::parse(text).map_err(|e| e.to_string())?);
+    }
+    if args.reference.is_some() {
+        config.reference = args.reference;
+    }
+    config.reference_file = args.reference_file;
+    if let Some(compare) = args.compare {
+        config.compare = compare;
+    }
+    config.tolerance = Tolerance {
+        rms: args.tolerance_rms,
+        max: args.tolerance_max,
+    };
+    if args.body_mass.is_some() {
+        config.body_mass = args.body_mass;
+    }
+    config.out = Some(args.out);
+    config.step = args.step;
+    config.progress = std::io::stderr().is_terminal();
+    Ok((config, built_in))
+}
+
+fn run_command(args: RunArgs) -> Result<ExitCode, String> {
+    let (config, built_in) = config(args)?;
+    if built_in {
+        println!(
+            "Default trial: OpenSim subject01 walking, right foot, through {} \
+             (drive = inverseDynamics, the OpenSim model's foot), against OpenSim's ankle moment.\n",
+            config.fmu.display()
+        );
+    }
+    let result: RunResult = run(&config).map_err(|e| e.to_string())?;
+    print!("{}", report::summary_text(&config, &result, None));
+    println!();
+    for file in &result.files {
+        println!("wrote {}", file.display());
+    }
+    if result.exceeded.is_empty() {
+        return Ok(ExitCode::SUCCESS);
+    }
+    if let Some(c) = &result.comparison {
+        for e in &result.exceeded {
+            eprintln!("harness: {} vs {}: {e}", c.output, c.reference);
         }
     }
+    Ok(ExitCode::from(2))
+}
+
+fn markers(
+    fmu: Option<PathBuf>,
+    input: Option<PathBuf>,
+    max_gap: f64,
+    cutoff: f64,
+    out: &std::path::Path,
+) -> Result<(), String> {
+    use harness::kinematics::{Filter, ForcePlateOptions, MarkerOptions};
+    let options = MarkerOptions {
+        max_gap_s: max_gap,
+        filter: Filter::Butterworth { cutoff_hz: cutoff },
+        ..MarkerOptions::default()
+    };
+    let fmu = fmu.unwrap_or_else(RunConfig::default_fmu);
+    let mut prepared = harness::run::markers::csu_hmc(
+        fmu,
+        input.as_deref(),
+        out,
+        &options,
+        &ForcePlateOptions::default(),
+    )
+    .map_err(|e| e.to_string())?;
+    prepared.config.progress = std::io::stderr().is_terminal();
+    println!(
+        "Marker-driven inverse dynamics (RHEE, RLM, RMT5; plate FP2), Winter's foot for {} kg",
+        prepared.body_mass
+    );
+    if prepared.gaps.is_empty() {
+        println!("marker gaps: none");
+    }
+    for gap in &prepared.gaps {
+        println!("marker gap filled: {gap}");
+    }
+    println!("derived inputs: {}\n", prepared.input_table.display());
+    let result = run(&prepared.config).map_err(|e| e.to_string())?;
+    print!("{}", report::summary_text(&prepared.config, &result, None));
+    for file in &result.files {
+        println!("wrote {}", file.display());
+    }
+    Ok(())
 }
 
 fn demo(fmu: &std::path::Path, out: &std::path::Path) -> Result<(), String> {

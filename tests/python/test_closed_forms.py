@@ -15,7 +15,7 @@ DELTA_REF = 1e-3  # m: the tendon law's reference elongation
 
 PRESETS = thesis_presets()
 # custom (the FMU's defaults) and three thesis fits with very different time constants
-CASES = [dict(item=1, name="custom", b=13500.0, k2=90000.0, k1=36000.0, rest=0.1717)] + [
+CASES = [dict(item=1, name="custom", b=13500.0, k2=90000.0, k1=188000.0, rest=0.1717)] + [
     PRESETS[i] for i in (0, 7, 17)
 ]
 
@@ -93,7 +93,7 @@ def test_length_driven_nonlinear_does_not_depend_on_the_step(fmu_path, alpha):
     assert max_relative_error(fine["tendon.force"][common], coarse["tendon.force"]) <= TOLERANCE
     assert max_relative_error(fine["muscle.elongation"][common], coarse["muscle.elongation"]) <= TOLERANCE
     # static balance at the end (time constant b/(k2 + dF/ddelta) is well under 0.2 s)
-    k1, k2 = 36000.0, 90000.0
+    k1, k2 = 188000.0, 90000.0
     x2 = coarse["muscle.elongation"][-1]
     tendon = k1 * DELTA_REF * ((x1 - x2) / DELTA_REF) ** alpha
     assert abs(tendon - (k2 * x2 + f_ce)) <= 1e-6 * tendon

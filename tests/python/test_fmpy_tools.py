@@ -50,4 +50,4 @@ def test_fmpy_simulate_command_line_with_an_input_file(fmu_path, tmp_path):
     for row in rows:
         assert abs(float(row["tendon.force"]) - 1000.0) <= 1e-9
         tendon = float(row["mtu.displacement"]) - float(row["muscle.elongation"])
-        assert abs(tendon - 1000.0 / 36000.0) <= 1e-12
+        assert abs(tendon - 1000.0 / 188000.0) <= 1e-12

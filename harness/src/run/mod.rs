@@ -1,0 +1,299 @@
+//! `harness run`: recorded data through an FMU, summarised and compared with a
+//! reference.
+//!
+//! [`run`] reads the recordings and assigns them to the FMU's inputs ([`Inputs`]), puts
+//! them on one time base, applies the `--set` parameters, steps the FMU through every
+//! sample with first-order input derivatives ([`simulate`]), and then summarises the
+//! peaks ([`Summary`]), compares an output with a reference column ([`Comparison`]) and,
+//! when [`RunConfig::out`] is set, writes the results ([`report`]). [`default_trial`] is
+//! the run `harness run` does with no arguments.
+//!
+//! ```no_run
+//! use harness::run::{run, RunConfig, Setting};
+//! # fn main() -> Result<(), Box<dyn std::error::Error>> {
+//! let mut config = harness::run::default_trial::config()?;
+//! config.settings.push(Setting::parse("anthropometry=winter")?);
+//! let result = run(&config)?;
+//! println!("{}", result.summary);
+//! # Ok(()) }
+//! ```
+
+pub mod default_trial;
+mod error;
+mod inputs;
+pub mod markers;
+mod names;
+pub mod report;
+mod settings;
+mod simulate;
+
+pub use error::{Origin, RunError};
+pub use inputs::{InputSignal, Inputs};
+pub use names::close_names;
+pub use settings::{enumeration_items, ResolvedSetting, Setting, Value};
+pub use simulate::{simulate, Signal, Trajectory, PROGRESS_MIN_STEPS};
+
+use crate::compare::{compare, Comparison, Exceedance, Tolerance};
+use crate::importer::Fmu;
+use crate::recordings::{Recording, RecordingError};
+use crate::summary::{Summary, STANDARD_GRAVITY};
+use std::path::PathBuf;
+
+/// The output compared with the reference unless told otherwise.
+pub const DEFAULT_COMPARE: &str = "ankle.moment";
+
+/// Everything a run needs; `harness run`'s options, one field each.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunConfig {
+    /// The FMU: a `.fmu` file or an unzipped directory (`--fmu`).
+    pub fmu: PathBuf,
+    /// Recordings (`--input`); the first one's times are the time base.
+    pub inputs: Vec<PathBuf>,
+    /// Column → FMU input assignments (`--mapping`); without one, columns named like
+    /// FMU inputs feed them.
+    pub mapping: Option<PathBuf>,
+    /// Parameters and start values, applied in order before initialization
+    /// (`--start-values` file, then `--set`).
+    pub settings: Vec<Setting>,
+    /// Reference column (`--reference`), from the inputs or [`RunConfig::reference_file`].
+    pub reference: Option<String>,
+    /// A recording holding the reference column (`--reference-file`).
+    pub reference_file: Option<PathBuf>,
+    /// The output compared with the reference (`--compare`).
+    pub compare: String,
+    /// Limits on the comparison (`--tolerance-rms`, `--tolerance-max`).
+    pub tolerance: Tolerance,
+    /// Body mass for N·m/kg and body weights (`--body-mass`); else the FMU's `body.mass`.
+    pub body_mass: Option<f64>,
+    /// Folder for results, summary, comparison and plots (`--out`); nothing is written
+    /// when `None`.
+    pub out: Option<PathBuf>,
+    /// Uniform communication step, s (`--step`); else the first recording's times.
+    pub step: Option<f64>,
+    /// Show a progress bar on stderr for long runs.
+    pub progress: bool,
+}
+
+impl RunConfig {
+    /// A run of `fmu` with no inputs yet, comparing [`DEFAULT_COMPARE`], writing nothing.
+    pub fn new(fmu: PathBuf) -> RunConfig {
+        RunConfig {
+            fmu,
+            inputs: Vec::new(),
+            mapping: None,
+            settings: Vec::new(),
+            reference: None,
+            reference_file: None,
+            compare: DEFAULT_COMPARE.to_owned(),
+            tolerance: Tolerance::default(),
+            body_mass: None,
+            out: None,
+            step: None,
+            progress: false,
+        }
+    }
+
+    /// `target/fmu/Achilles.fmu` of this workspace (what `cargo run -p fmu` writes).
+    pub fn default_fmu() -> PathBuf {
+        default_trial::workspace_root().join("target/fmu/Achilles.fmu")
+    }
+}
+
+/// What a run produced.
+#[derive(Debug, Clone)]
+pub struct RunResult {
+    /// The inputs on the time base.
+    pub inputs: Inputs,
+    /// The FMU's outputs and parameters.
+    pub trajectory: Trajectory,
+    /// The reference signal on the time base, when one was asked for.
+    pub reference: Option<Reference>,
+    /// Peaks of moment, tendon force and strain.
+    pub summary: Summary,
+    /// The output against the reference.
+    pub comparison: Option<Comparison>,
+    /// Tolerances the comparison exceeds (empty when within, or none given).
+    pub exceeded: Vec<Exceedance>,
+    /// Files written, in order.
+    pub files: Vec<PathBuf>,
+}
+
+/// A reference signal on the run's time base.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Reference {
+    /// The column name.
+    pub name: String,
+    /// Where it is from (file and column).
+    pub source: String,
+    /// Its values at the communication points.
+    pub values: Vec<f64>,
+}
+
+impl RunResult {
+    /// The communication points, s.
+    pub fn time(&self) -> &[f64] {
+        &self.trajectory.time
+    }
+
+    /// The values of output `name`.
+    pub fn output(&self, name: &str) -> Option<&[f64]> {
+        self.trajectory.output(name).map(|s| s.values.as_slice())
+    }
+}
+
+/// Does the run `config` describes; see the module documentation.
+pub fn run(config: &RunConfig) -> Result<RunResult, RunError> {
+    if config.tolerance.is_set() && config.reference.is_none() {
+        return Err(RunError::Config(
+            "--tolerance-rms/--tolerance-max need a --reference column to compare with".into(),
+        ));
+    }
+    if config.reference_file.is_some() && config.reference.is_none() {
+        return Err(RunError::Config(
+            "--reference-file needs --reference COLUMN: which column of it to use".into(),
+        ));
+    }
+    let fmu = Fmu::open(&config.fmu).map_err(|error| RunError::Fmu {
+        path: config.fmu.clone(),
+        error,
+    })?;
+    let inputs = Inputs::load(&fmu, &config.inputs, config.mapping.as_deref(), config.step)?;
+    let reference = match &config.reference {
+        Some(name) => Some(reference(config, &inputs, name)?),
+        None => None,
+    };
+    if reference.is_some() {
+        check_output(&fmu, &config.compare)?;
+    }
+    let trajectory = simulate(&fmu, &inputs, &config.settings, config.progress)?;
+
+    let body_mass = config
+        .body_mass
+        .or_else(|| trajectory.parameter("body.mass"));
+    let gravity = trajectory
+        .parameter("gravity")
+        .filter(|g| g.is_finite() && *g > 0.0)
+        .unwrap_or(STANDARD_GRAVITY);
+    let summary = Summary::new(
+        &trajectory.time,
+        |name| trajectory.output(name).map(|s| s.values.as_slice()),
+        body_mass,
+        gravity,
+    );
+    let comparison = match &reference {
+        Some(reference) => {
+            let output = trajectory.output(&config.compare).ok_or_else(|| {
+                RunError::Config(format!("the FMU has no output '{}'", config.compare))
+            })?;
+            Some(compare(
+                &config.compare,
+                &reference.name,
+                output.unit.as_deref(),
+                &trajectory.time,
+                &output.values,
+                &reference.values,
+            )?)
+        }
+        None => None,
+    };
+    let exceeded = comparison
+        .as_ref()
+        .map(|c| c.check(&config.tolerance))
+        .unwrap_or_default();
+    let mut result = RunResult {
+        inputs,
+        trajectory,
+        reference,
+        summary,
+        comparison,
+        exceeded,
+        files: Vec::new(),
+    };
+    if let Some(out) = &config.out {
+        result.files = report::write(out, config, &result)?;
+    }
+    Ok(result)
+}
+
+/// An error unless `name` is an output of `fmu` (checked before stepping).
+fn check_output(fmu: &Fmu, name: &str) -> Result<(), RunError> {
+    use model_description::Causality;
+    let outputs = fmu
+        .description()
+        .variables()
+        .iter()
+        .filter(|v| v.causality == Some(Causality::Output));
+    if outputs.clone().any(|v| v.name == name) {
+        return Ok(());
+    }
+    let close = close_names(name, outputs.map(|v| v.name.as_str()));
+    let mut message = format!("--compare {name}: the FMU has no output '{name}'");
+    if !close.is_empty() {
+        message += &format!("; close names: {}", close.join(", "));
+    }
+    Err(RunError::Config(message))
+}
+
+/// The reference column on the run's time base: from `--reference-file`, else from the
+/// inputs.
+fn reference(config: &RunConfig, inputs: &Inputs, name: &str) -> Result<Reference, RunError> {
+    if let Some(path) = &config.reference_file {
+        let recording = Recording::read(path)?;
+        let Some(values) = recording.column(name) else {
+            return Err(missing_column(path, name, recording.names()));
+        };
+        let only = Recording {
+            columns: vec![crate::recordings::Column {
+                name: name.to_owned(),
+                values: values.to_vec(),
+            }],
+            ..recording.clone()
+        };
+        let (t0, t1) = (inputs.time[0], inputs.time[inputs.time.len() - 1]);
+        let first = config.inputs.first().cloned().unwrap_or_default();
+        inputs::check_covers(&only, t0, t1, &first)?;
+        let resampled = only.resample(&inputs.time)?;
+        return Ok(Reference {
+            name: name.to_owned(),
+            source: format!("{} column {name}", path.display()),
+            values: resampled.columns[0].values.clone(),
+        });
+    }
+    match inputs.column(name) {
+        Some((source, values)) => Ok(Reference {
+            name: name.to_owned(),
+            source,
+            values: values.to_vec(),
+        }),
+        None => {
+            let files: Vec<String> = config
+                .inputs
+                .iter()
+                .map(|p| p.display().to_string())
+                .collect();
+            let close = close_names(name, inputs.column_names());
+            let mut message = format!(
+                "--reference {name}: no such column in {} (use --reference-file for another \
+                 file)",
+                files.join(", ")
+            );
+            if !close.is_empty() {
+                message += &format!("; close names: {}", close.join(", "));
+            }
+            Err(RunError::Config(message))
+        }
+    }
+}
+
+fn missing_column<'a>(
+    path: &std::path::Path,
+    name: &str,
+    names: impl Iterator<Item = &'a str>,
+) -> RunError {
+    let close = close_names(name, names);
+    let mut message = "no such column (for --reference)".to_owned();
+    if !close.is_empty() {
+        message += &format!("; close names: {}", close.join(", "));
+    }
+    RunError::Recording(RecordingError::new(path, message).in_column(name))
+}

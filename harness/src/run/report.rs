@@ -1,0 +1,267 @@
+//! The files a run writes into its output folder:
+//!
+//! | file | what |
+//! |---|---|
+//! | `results.csv` | `time`, then every output variable (fmpy's result layout) |
+//! | `fmpy_input.csv` | `time`, then every FMU input as fed (fmpy's `--input-file` layout) |
+//! | `summary.txt` | what was run, the peaks, the comparison, and the fmpy command repeating the run |
+//! | `comparison.txt`, `comparison.json` | the output against the reference |
+//! | `grf.svg`, `ankle_moment.svg`, `tendon_force.svg`, `tendon_strain.svg` | plots, for the signals the run has |
+//! | `comparison.svg` | the compared output against the reference, when it is not `ankle.moment` |
+
+use super::error::RunError;
+use super::{RunConfig, RunResult};
+use crate::output::write_csv;
+use crate::plot::{line_chart, Band, Series};
+use crate::summary::{
+    ANKLE_MOMENT, STRAIN_RISK_HIGH, STRAIN_RISK_LOW, TENDON_FORCE, TENDON_STRAIN,
+};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// Writes every file of the table above into `out` (created if missing); returns
+/// their paths.
+pub fn write(out: &Path, config: &RunConfig, result: &RunResult) -> Result<Vec<PathBuf>, RunError> {
+    std::fs::create_dir_all(out)
+        .map_err(|e| RunError::Output(format!("cannot create {}: {e}", out.display())))?;
+    let mut files = Vec::new();
+    let time = result.time();
+
+    let path = out.join("results.csv");
+    let columns: Vec<(&str, &[f64])> = result
+        .trajectory
+        .outputs
+        .iter()
+        .map(|s| (s.name.as_str(), s.values.as_slice()))
+        .collect();
+    write_csv(&path, time, &columns).map_err(RunError::Output)?;
+    files.push(path);
+
+    let path = out.join("fmpy_input.csv");
+    let columns: Vec<(&str, &[f64])> = result
+        .inputs
+        .signals
+        .iter()
+        .map(|s| (s.name.as_str(), s.values.as_slice()))
+        .collect();
+    write_csv(&path, time, &columns).map_err(RunError::Output)?;
+    files.push(path);
+
+    if let Some(comparison) = &result.comparison {
+        let path = out.join("comparison.txt");
+        write_text(&path, &format!("{comparison}\n"))?;
+        files.push(path);
+        let path = out.join("comparison.json");
+        write_text(&path, &format!("{}\n", comparison.to_json()))?;
+        files.push(path);
+    }
+
+    files.extend(plots(out, config, result)?);
+
+    let path = out.join("summary.txt");
+    write_text(&path, &summary_text(config, result, Some(out)))?;
+    files.push(path);
+    Ok(files)
+}
+
+/// The text of `summary.txt`: what was run, the peaks, the comparison and how to repeat
+/// the run with fmpy (when `out` is given).
+pub fn summary_text(config: &RunConfig, result: &RunResult, out: Option<&Path>) -> String {
+    let mut text = String::new();
+    let time = result.time();
+    // + 0.0 turns a -0 start (OpenSim writes -0.000000) into 0.
+    let (t0, t1) = (time[0] + 0.0, time[time.len() - 1]);
+    let _ = writeln!(text, "FMU      {}", config.fmu.display());
+    for input in &config.inputs {
+        let _ = writeln!(text, "input    {}", input.display());
+    }
+    if let Some(mapping) = &config.mapping {
+        let _ = writeln!(text, "mapping  {}", mapping.display());
+    }
+    for s in &result.trajectory.settings {
+        let _ = writeln!(text, "set      {} = {}  ({})", s.name, s.shown(), s.origin);
+    }
+    let _ = writeln!(
+        text,
+        "steps    {} from {t0} s to {t1} s ({} inputs, {} outputs)",
+        time.len() - 1,
+        result.inputs.signals.len(),
+        result.trajectory.outputs.len()
+    );
+    text.push('\n');
+    let _ = write!(text, "{}", result.summary);
+    if let Some(comparison) = &result.comparison {
+        let _ = writeln!(text);
+        if let Some(reference) = &result.reference {
+            let _ = writeln!(text, "reference: {}", reference.source);
+        }
+        let _ = writeln!(text, "{comparison}");
+    }
+    for warning in &result.trajectory.warnings {
+        let _ = writeln!(text, "FMU warning: {warning}");
+    }
+    if let Some(out) = out {
+        let _ = writeln!(
+            text,
+            "\nThe same run with fmpy (which holds each input over a step instead of \
+             extrapolating it, so outputs computed from the inputs come one step late):"
+        );
+        let _ = writeln!(text, "  {}", fmpy_command(config, result, out));
+    }
+    text
+}
+
+/// `fmpy simulate` with this run's inputs, start values and output interval.
+fn fmpy_command(config: &RunConfig, result: &RunResult, out: &Path) -> String {
+    let time = result.time();
+    let (t0, t1) = (time[0] + 0.0, time[time.len() - 1]);
+    let mut command = format!(
+        "fmpy simulate {} --input-file {} --start-time {t0} --stop-time {t1}",
+        config.fmu.display(),
+        out.join("fmpy_input.csv").display()
+    );
+    let steps: Vec<f64> = time.windows(2).map(|w| w[1] - w[0]).collect();
+    let (lo, hi) = steps.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &h| {
+        (lo.min(h), hi.max(h))
+    });
+    // Uniform to the printed rounding of the times (OpenSim writes 6 decimals).
+    if hi - lo <= 1e-3 * hi {
+        let _ = write!(
+            command,
+            " --output-interval {}",
+            (t1 - t0) / steps.len() as f64
+        );
+    }
+    if !result.trajectory.settings.is_empty() {
+        command.push_str(" --start-values");
+        for s in &result.trajectory.settings {
+            let _ = write!(command, " {} {}", s.name, s.value.to_text());
+        }
+    }
+    let _ = write!(
+        command,
+        " --output-file {}",
+        out.join("fmpy_results.csv").display()
+    );
+    command
+}
+
+fn write_text(path: &Path, text: &str) -> Result<(), RunError> {
+    std::fs::write(path, text)
+        .map_err(|e| RunError::Output(format!("cannot write {}: {e}", path.display())))
+}
+
+/// The SVG plots of the signals the run has.
+fn plots(out: &Path, config: &RunConfig, result: &RunResult) -> Result<Vec<PathBuf>, RunError> {
+    let time = result.time();
+    let mut files = Vec::new();
+    let mut chart = |name: &str, title: &str, y_label: &str, series: &[Series], bands: &[Band]| {
+        let path = out.join(name);
+        line_chart(&path, title, "time (s)", y_label, series, bands).map_err(RunError::Output)?;
+        files.push(path);
+        Ok::<(), RunError>(())
+    };
+
+    let grf: Vec<Series> = ["grf.x", "grf.y"]
+        .iter()
+        .filter_map(|&name| {
+            result.inputs.signal(name).map(|s| Series {
+                name,
+                x: time,
+                y: &s.values,
+                dashed: false,
+            })
+        })
+        .collect();
+    if !grf.is_empty() {
+        chart(
+            "grf.svg",
+            "Ground reaction force on the foot",
+            "force (N)",
+            &grf,
+            &[],
+        )?;
+    }
+
+    let reference = result.reference.as_ref();
+    if let Some(moment) = result.output(ANKLE_MOMENT) {
+        let mut series = vec![Series {
+            name: "ankle.moment (FMU)",
+            x: time,
+            y: moment,
+            dashed: false,
+        }];
+        if let (Some(r), true) = (reference, config.compare == ANKLE_MOMENT) {
+            series.push(Series {
+                name: &r.name,
+                x: time,
+                y: &r.values,
+                dashed: true,
+            });
+        }
+        chart(
+            "ankle_moment.svg",
+            "Ankle moment on the foot (negative = plantarflexion)",
+            "moment (N.m)",
+            &series,
+            &[],
+        )?;
+    }
+    if let (Some(r), Some(output)) = (reference, result.output(&config.compare)) {
+        if config.compare != ANKLE_MOMENT {
+            let series = [
+                Series {
+                    name: &config.compare,
+                    x: time,
+                    y: output,
+                    dashed: false,
+                },
+                Series {
+                    name: &r.name,
+                    x: time,
+                    y: &r.values,
+                    dashed: true,
+                },
+            ];
+            let title = format!("{} against {}", config.compare, r.name);
+            chart("comparison.svg", &title, &config.compare, &series, &[])?;
+        }
+    }
+    if let Some(force) = result.output(TENDON_FORCE) {
+        let series = [Series {
+            name: TENDON_FORCE,
+            x: time,
+            y: force,
+            dashed: false,
+        }];
+        chart(
+            "tendon_force.svg",
+            "Achilles tendon force",
+            "force (N)",
+            &series,
+            &[],
+        )?;
+    }
+    if let Some(strain) = result.output(TENDON_STRAIN) {
+        let percent: Vec<f64> = strain.iter().map(|s| 100.0 * s).collect();
+        let series = [Series {
+            name: "tendon.strain",
+            x: time,
+            y: &percent,
+            dashed: false,
+        }];
+        let band = [Band {
+            name: "6-10 %: tendons start to fail",
+            low: 100.0 * STRAIN_RISK_LOW,
+            high: 100.0 * STRAIN_RISK_HIGH,
+        }];
+        chart(
+            "tendon_strain.svg",
+            "Achilles tendon strain",
+            "strain (%)",
+            &series,
+            &band,
+        )?;
+    }
+    Ok(files)
+}

@@ -1,0 +1,318 @@
+//! Parameters and start values given as `name=value` (`--set`, a start-values file, or
+//! built in), resolved against the FMU's model description: Real and Integer values as
+//! numbers, Enumeration values by item name (from the FMU's TypeDefinitions) or number,
+//! Boolean as `true`/`false`, String as text.
+
+use super::error::RunError;
+use super::names::close_names;
+use crate::importer::Fmu;
+use model_description::{Causality, ModelDescription, SimpleTypeKind, Variability, VariableKind};
+use std::path::Path;
+
+/// One `name=value` assignment, the value still as text.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Setting {
+    /// The FMU variable.
+    pub name: String,
+    /// The value as written (an Enumeration item name, a number, `true`, …).
+    pub value: String,
+    /// Where it was given, for errors: `--set name=value`, `file:line`, or `built-in`.
+    pub origin: String,
+}
+
+/// A [`Setting`] checked against the FMU: the value reference and the typed value.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ResolvedSetting {
+    /// The FMU variable.
+    pub name: String,
+    /// Its value reference.
+    pub vr: u32,
+    /// The typed value.
+    pub value: Value,
+    /// The Enumeration item's name, for Enumerations.
+    pub item: Option<String>,
+    /// Where it was given.
+    pub origin: String,
+}
+
+impl ResolvedSetting {
+    /// `value`, or `item (value)` for an Enumeration.
+    pub fn shown(&self) -> String {
+        match &self.item {
+            Some(item) => format!("{item} ({})", self.value.to_text()),
+            None => self.value.to_text(),
+        }
+    }
+}
+
+/// A value of one of the FMI 2.0 types.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Value {
+    /// `fmi2SetReal`.
+    Real(f64),
+    /// `fmi2SetInteger` (also Enumerations).
+    Integer(i32),
+    /// `fmi2SetBoolean`.
+    Boolean(bool),
+    /// `fmi2SetString`.
+    String(String),
+}
+
+impl Value {
+    /// The value as fmpy's `--start-values` takes it.
+    pub fn to_text(&self) -> String {
+        match self {
+            Value::Real(v) => format!("{v:?}"),
+            Value::Integer(v) => v.to_string(),
+            Value::Boolean(v) => v.to_string(),
+            Value::String(v) => v.clone(),
+        }
+    }
+}
+
+impl Setting {
+    /// `name=value` as given on the command line (`--set`).
+    pub fn parse(text: &str) -> Result<Setting, RunError> {
+        Setting::parse_at(text, format!("--set {text}"))
+    }
+
+    /// `name=value` (or `name = value`, either side optionally in double quotes),
+    /// `origin` naming where it was written.
+    pub fn parse_at(text: &str, origin: String) -> Result<Setting, RunError> {
+        let Some((name, value)) = text.split_once('=') else {
+            return Err(RunError::Setting {
+                origin,
+                message: "expected name=value".into(),
+            });
+        };
+        let unquote = |s: &str| {
+            let s = s.trim();
+            s.strip_prefix('"')
+                .and_then(|s| s.strip_suffix('"'))
+                .unwrap_or(s)
+                .to_owned()
+        };
+        let (name, value) = (unquote(name), unquote(value));
+        if name.is_empty() || value.is_empty() {
+            return Err(RunError::Setting {
+                origin,
+                message: "expected name=value with neither empty".into(),
+            });
+        }
+        Ok(Setting {
+            name,
+            value,
+            origin,
+        })
+    }
+
+    /// A built-in setting (`origin` names where the value comes from).
+    pub fn new(name: &str, value: impl ToString, origin: &str) -> Setting {
+        Setting {
+            name: name.to_owned(),
+            value: value.to_string(),
+            origin: origin.to_owned(),
+        }
+    }
+
+    /// A built-in Real setting, written so that it reads back to the same `f64`.
+    pub fn real(name: &str, value: f64, origin: &str) -> Setting {
+        Setting::new(name, format!("{value:?}"), origin)
+    }
+
+    /// Reads a start-values file: one `name = value` per line (the same as `--set`),
+    /// blank lines and `#` comments ignored. So `foot.mass = 1.5131` and
+    /// `drive = "inverseDynamics"` lines read as they would in TOML.
+    pub fn read_file(path: &Path) -> Result<Vec<Setting>, RunError> {
+        let text = std::fs::read_to_string(path).map_err(|e| RunError::Setting {
+            origin: path.display().to_string(),
+            message: format!("cannot read: {e}"),
+        })?;
+        let mut settings = Vec::new();
+        for (i, line) in text.lines().enumerate() {
+            let line = without_comment(line).trim();
+            if line.is_empty() {
+                continue;
+            }
+            let origin = format!("{}:{}", path.display(), i + 1);
+            settings.push(Setting::parse_at(line, origin)?);
+        }
+        Ok(settings)
+    }
+
+    /// Checks the setting against `fmu`'s model description and types its value.
+    pub fn resolve(&self, fmu: &Fmu) -> Result<ResolvedSetting, RunError> {
+        let error = |message: String| RunError::Setting {
+            origin: self.origin.clone(),
+            message,
+        };
+        let description = fmu.description();
+        let Some(variable) = description.variable(&self.name) else {
+            let close = close_names(&self.name, description.variables().iter().map(|v| &*v.name));
+            let mut message = format!("the FMU has no variable '{}'", self.name);
+            if !close.is_empty() {
+                message += &format!("; close names: {}", close.join(", "));
+            }
+            return Err(error(message));
+        };
+        let causality = variable.causality.unwrap_or_default();
+        if !matches!(causality, Causality::Parameter | Causality::Input) {
+            return Err(error(format!(
+                "'{}' is {} variable; only parameters and inputs can be set",
+                self.name,
+                match causality {
+                    Causality::Output => "an output",
+                    Causality::CalculatedParameter => "a calculated parameter",
+                    Causality::Independent => "the independent",
+                    _ => "a local",
+                }
+            )));
+        }
+        if variable.variability == Some(Variability::Constant) {
+            return Err(error(format!("'{}' is a constant", self.name)));
+        }
+        let text = self.value.as_str();
+        let mut item = None;
+        let value = match &variable.kind {
+            VariableKind::Real(_) => match text.parse::<f64>() {
+                Ok(v) => Value::Real(v),
+                Err(_) => {
+                    return Err(error(format!(
+                        "'{text}' is not a number ('{}' is Real)",
+                        self.name
+                    )))
+                }
+            },
+            VariableKind::Integer(_) => match text.parse::<i32>() {
+                Ok(v) => Value::Integer(v),
+                Err(_) => {
+                    return Err(error(format!(
+                        "'{text}' is not an integer ('{}' is Integer)",
+                        self.name
+                    )))
+                }
+            },
+            VariableKind::Boolean(_) => match text {
+                "true" | "1" => Value::Boolean(true),
+                "false" | "0" => Value::Boolean(false),
+                _ => return Err(error(format!("'{text}' is not true or false"))),
+            },
+            VariableKind::String(_) => Value::String(text.to_owned()),
+            VariableKind::Enumeration(e) => {
+                let items = enumeration_items(description, &e.declared_type);
+                match enumeration_value(&items, text) {
+                    Some(v) => {
+                        item = items.iter().find(|(_, i)| *i == v).map(|(n, _)| n.clone());
+                        Value::Integer(v)
+                    }
+                    None => {
+                        let names: Vec<&str> = items.iter().map(|(n, _)| n.as_str()).collect();
+                        let close = close_names(text, names.iter().copied());
+                        let mut message = format!(
+                            "'{text}' is not an item of {} ({})",
+                            self.name, e.declared_type
+                        );
+                        if !close.is_empty() {
+                            message += &format!("; did you mean {}?", close.join(" or "));
+                        }
+                        if names.len() <= 12 {
+                            message += &format!("; items: {}", names.join(", "));
+                        } else {
+                            message += &format!(
+                                "; items: {}, … ({} in all)",
+                                names[..10].join(", "),
+                                names.len()
+                            );
+                        }
+                        return Err(error(message));
+                    }
+                }
+            }
+        };
+        Ok(ResolvedSetting {
+            name: self.name.clone(),
+            vr: variable.value_reference,
+            value,
+            item,
+            origin: self.origin.clone(),
+        })
+    }
+}
+
+/// `line` up to a `#` that is not inside double quotes.
+fn without_comment(line: &str) -> &str {
+    let mut quoted = false;
+    for (i, c) in line.char_indices() {
+        match c {
+            '"' => quoted = !quoted,
+            '#' if !quoted => return &line[..i],
+            _ => {}
+        }
+    }
+    line
+}
+
+/// The items (name, value) of the Enumeration type `type_name`, in declaration order.
+pub fn enumeration_items(description: &ModelDescription, type_name: &str) -> Vec<(String, i32)> {
+    description
+        .type_definitions
+        .iter()
+        .flat_map(|t| &t.simple_types)
+        .filter(|t| t.name == type_name)
+        .find_map(|t| match &t.kind {
+            SimpleTypeKind::Enumeration(e) => {
+                Some(e.items.iter().map(|i| (i.name.clone(), i.value)).collect())
+            }
+            _ => None,
+        })
+        .unwrap_or_default()
+}
+
+/// The value of item `text` (its exact name, a unique case-insensitive match, or its
+/// number).
+fn enumeration_value(items: &[(String, i32)], text: &str) -> Option<i32> {
+    if let Some((_, v)) = items.iter().find(|(n, _)| n == text) {
+        return Some(*v);
+    }
+    let folded: Vec<&(String, i32)> = items
+        .iter()
+        .filter(|(n, _)| n.eq_ignore_ascii_case(text))
+        .collect();
+    if let [(_, v)] = folded.as_slice() {
+        return Some(*v);
+    }
+    let number = text.parse::<i32>().ok()?;
+    items.iter().any(|(_, v)| *v == number).then_some(number)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_name_value_forms() {
+        let s = Setting::parse("foot.mass=1.5").unwrap();
+        assert_eq!((s.name.as_str(), s.value.as_str()), ("foot.mass", "1.5"));
+        assert_eq!(s.origin, "--set foot.mass=1.5");
+        let s = Setting::parse_at(r#""drive" = "inverseDynamics""#, "f:3".into()).unwrap();
+        assert_eq!(
+            (s.name.as_str(), s.value.as_str()),
+            ("drive", "inverseDynamics")
+        );
+        assert!(Setting::parse("foot.mass").is_err());
+        assert!(Setting::parse("=1").is_err());
+        assert_eq!(without_comment(r#"a = "x#y" # note"#), r#"a = "x#y" "#);
+        let real = Setting::real("x", 0.1 + 0.2, "built-in");
+        assert_eq!(real.value.parse::<f64>().unwrap(), 0.1 + 0.2);
+    }
+
+    #[test]
+    fn enumeration_values_by_name_or_number() {
+        let items = vec![("force".to_string(), 1), ("length".to_string(), 2)];
+        assert_eq!(enumeration_value(&items, "length"), Some(2));
+        assert_eq!(enumeration_value(&items, "Length"), Some(2));
+        assert_eq!(enumeration_value(&items, "1"), Some(1));
+        assert_eq!(enumeration_value(&items, "3"), None);
+        assert_eq!(enumeration_value(&items, "torque"), None);
+    }
+}

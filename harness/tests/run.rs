@@ -1,0 +1,339 @@
+//! `harness::run` on OpenSim's subject01 walking trial (right foot) through the Achilles
+//! FMU's inverse-dynamics drive, against independent references: OpenSim's own
+//! inverse-dynamics ankle moment (`ankle_angle_r_moment_opensimID_Nm`), the moment arm
+//! relation F_AT = −M / r_AT (MODEL.md §2), and the linear tendon law F = k1·δ with the
+//! thesis' fitted k1 and ultrasound rest length read from `data/thesis/`.
+//!
+//! The FMU is the `libachilles.so` cargo built for this test run, laid out as an
+//! unzipped FMU with `achilles::MODEL_DESCRIPTION_XML` (no packaging step needed).
+
+use harness::run::default_trial::{self, FootParameters};
+use harness::run::{run, RunConfig, RunError, RunResult, Setting};
+use std::fs;
+use std::path::{Path, PathBuf};
+use tempfile::TempDir;
+
+/// `libachilles.so` of this build (`target/<profile>/deps/` as a dev-dependency, else
+/// `target/<profile>/`).
+fn achilles_so() -> PathBuf {
+    let exe = std::env::current_exe().expect("the test executable's path");
+    let deps = exe.parent().expect("target/<profile>/deps");
+    let candidates = [
+        deps.join("libachilles.so"),
+        deps.parent()
+            .expect("target/<profile>")
+            .join("libachilles.so"),
+    ];
+    candidates
+        .iter()
+        .find(|p| p.is_file())
+        .cloned()
+        .unwrap_or_else(|| panic!("libachilles.so not found in {candidates:?}"))
+}
+
+/// A fresh unzipped Achilles FMU.
+fn fmu_dir() -> TempDir {
+    let dir = TempDir::new().expect("temp dir");
+    let binaries = dir.path().join("binaries/linux64");
+    fs::create_dir_all(&binaries).expect("binaries/linux64");
+    fs::copy(achilles_so(), binaries.join("Achilles.so")).expect("copy libachilles.so");
+    fs::write(
+        dir.path().join("modelDescription.xml"),
+        achilles::MODEL_DESCRIPTION_XML,
+    )
+    .expect("modelDescription.xml");
+    dir
+}
+
+/// The default trial through `fmu`, with `extra` settings after the built-in ones.
+fn default_trial(fmu: &Path, extra: &[&str]) -> Result<RunResult, RunError> {
+    let mut config = default_trial::config().expect("the default trial's files");
+    config.fmu = fmu.to_path_buf();
+    for text in extra {
+        config
+            .settings
+            .push(Setting::parse(text).expect("name=value"));
+    }
+    run(&config)
+}
+
+fn ok(result: Result<RunResult, RunError>) -> RunResult {
+    result.unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// A field of `data/thesis/<file>` for the row whose first columns are `key`.
+fn thesis_value(file: &str, key: &[&str], column: &str) -> f64 {
+    let path = default_trial::workspace_root()
+        .join("data/thesis")
+        .join(file);
+    let mut reader = csv::Reader::from_path(&path).expect("thesis table");
+    let headers = reader.headers().expect("header").clone();
+    let index = headers
+        .iter()
+        .position(|h| h == column)
+        .unwrap_or_else(|| panic!("{column} not in {}", path.display()));
+    for record in reader.records() {
+        let record = record.expect("row");
+        if key.iter().enumerate().all(|(i, k)| &record[i] == *k) {
+            return record[index].parse().expect("a number");
+        }
+    }
+    panic!("no row {key:?} in {}", path.display())
+}
+
+#[test]
+fn explicit_foot_reproduces_opensim_ankle_moment_to_0_05_nm() {
+    let fmu = fmu_dir();
+    let result = ok(default_trial(fmu.path(), &[]));
+    let c = result.comparison.as_ref().expect("a comparison");
+    println!("explicit foot: {c}");
+    assert_eq!(c.output, "ankle.moment");
+    assert_eq!(c.reference, "ankle_angle_r_moment_opensimID_Nm");
+    assert_eq!(c.samples, 151, "every frame compared");
+    assert_eq!(result.time().len(), 151);
+    assert!(
+        c.max_abs_error <= 0.05,
+        "max |error| {} N.m",
+        c.max_abs_error
+    );
+    assert!(c.rms_error <= 0.01, "RMS {} N.m", c.rms_error);
+    assert!(c.correlation > 0.9999, "r = {}", c.correlation);
+
+    // OpenSim's peak (SOURCE.md): −130.3 N·m at t = 1.233 s, 1.79 N·m/kg for 72.6 kg.
+    let peak = result
+        .summary
+        .peak_plantarflexion_moment
+        .expect("a plantarflexion moment");
+    assert!((peak.value + 130.3).abs() < 0.05, "peak {}", peak.value);
+    assert!((peak.time - 1.2333).abs() < 1e-3, "at {}", peak.time);
+    let per_kg = result.summary.moment_per_kg().expect("body mass known");
+    assert!((per_kg - (-peak.value / 72.6)).abs() < 1e-12);
+    assert!((per_kg - 1.79).abs() < 0.01, "{per_kg} N.m/kg");
+}
+
+#[test]
+fn winter_foot_is_within_0_5_nm_rms_and_1_5_nm_max() {
+    let fmu = fmu_dir();
+    let foot = FootParameters::default_trial().expect("the foot JSON");
+    let [toe_x, toe_y] = foot.toe_from_ankle();
+    assert!((toe_x - 0.129312).abs() < 1e-9 && (toe_y + 0.0487842).abs() < 1e-9);
+    let result = ok(default_trial(
+        fmu.path(),
+        &[
+            "anthropometry=winter",
+            "body.mass=72.6",
+            &format!("foot.toe.x={toe_x:?}"),
+            &format!("foot.toe.y={toe_y:?}"),
+        ],
+    ));
+    let c = result.comparison.as_ref().expect("a comparison");
+    println!("Winter foot: {c}");
+    assert_eq!(c.samples, 151);
+    assert!(c.rms_error <= 0.5, "RMS {} N.m", c.rms_error);
+    assert!(
+        c.max_abs_error <= 1.5,
+        "max |error| {} N.m",
+        c.max_abs_error
+    );
+    // Winter's foot is not the model's: the moment must differ measurably.
+    assert!(
+        c.max_abs_error > 0.05,
+        "max |error| {} N.m",
+        c.max_abs_error
+    );
+}
+
+#[test]
+fn tendon_force_and_strain_follow_the_lever_and_the_linear_tendon() {
+    let fmu = fmu_dir();
+    let result = ok(default_trial(
+        fmu.path(),
+        &[
+            "preset=V1_right_plantarflexion",
+            "tendon.alpha=1",
+            "tendon.lever=fixed",
+        ],
+    ));
+    let moment_arm = 0.05; // tendon.momentArm's start value, m
+    assert_eq!(
+        result.trajectory.parameter("tendon.momentArm"),
+        Some(moment_arm)
+    );
+    let k1 = 1000.0
+        * thesis_value(
+            "fitted_parameters.csv",
+            &["1", "right", "plantarflexion"],
+            "k1_N_per_mm",
+        );
+    let rest = 1e-3
+        * thesis_value(
+            "tendon_lengths.csv",
+            &["1", "right", "ultrasound"],
+            "rest_length_mm",
+        );
+    assert_eq!((k1, rest), (36_000.0, 0.1717));
+
+    let summary = &result.summary;
+    let moment = summary.peak_plantarflexion_moment.expect("plantarflexion");
+    let force = summary.peak_tendon_force.expect("tendon force");
+    let expected_force = -moment.value / moment_arm;
+    let relative = (force.value - expected_force).abs() / expected_force;
+    println!(
+        "peak moment {} N.m at {} s; peak tendon force {} N at {} s (−M/r = {expected_force} N, \
+         relative error {relative:.2e}); {:.3} BW",
+        moment.value,
+        moment.time,
+        force.value,
+        force.time,
+        summary.force_in_body_weights().unwrap_or(f64::NAN)
+    );
+    assert!(relative <= 1e-9, "relative error {relative:e}");
+    assert_eq!(force.index, moment.index, "the peaks coincide");
+
+    // At the peak: δ = F/k1 (Eqn 4.11, α = 1), ε = δ / l_AT0.
+    let at = force.index;
+    let elongation = result
+        .output("tendon.elongation")
+        .expect("tendon.elongation")[at];
+    let strain = result.output("tendon.strain").expect("tendon.strain")[at];
+    let expected_elongation = force.value / k1;
+    println!(
+        "elongation {elongation} m (F/k1 = {expected_elongation} m), strain {strain} \
+         (δ/l_AT0 = {})",
+        expected_elongation / rest
+    );
+    assert!((elongation - expected_elongation).abs() <= 1e-9 * expected_elongation);
+    assert!((strain - expected_elongation / rest).abs() <= 1e-9 * strain);
+    let peak_strain = summary.peak_tendon_strain.expect("strain");
+    assert_eq!(peak_strain.index, at);
+    // Where the moment is not plantarflexing, the tendon is slack in this model.
+    let moments = result.output("ankle.moment").expect("ankle.moment");
+    let forces = result.output("tendon.force").expect("tendon.force");
+    for (m, f) in moments.iter().zip(forces) {
+        let expected = (-m / moment_arm).max(0.0);
+        assert!(
+            (f - expected).abs() <= 1e-9 * expected.max(1.0),
+            "{f} vs {expected}"
+        );
+    }
+}
+
+#[test]
+fn step_option_resamples_the_inputs_onto_a_uniform_grid() {
+    let fmu = fmu_dir();
+    let mut config = default_trial::config().expect("default trial");
+    config.fmu = fmu.path().to_path_buf();
+    config.step = Some(1.0 / 120.0);
+    let result = ok(run(&config));
+    let time = result.time();
+    // 2.499998 s of data at 120 Hz: 0, 1/120, …, 299/120 (= 2.491667 s).
+    assert_eq!(time.len(), 300);
+    assert!((time[1] - 1.0 / 120.0).abs() < 1e-15);
+    // Every second point is one of OpenSim's frames (to the TSV's 1e-6 s rounding of
+    // the times): there the moment is OpenSim's as at 60 Hz. In between, the inputs
+    // (accelerations included) are interpolated linearly, and so is the reference.
+    let c = result.comparison.as_ref().expect("comparison");
+    assert_eq!(c.samples, 300);
+    let moment = result.output("ankle.moment").expect("ankle.moment");
+    let reference = &result.reference.as_ref().expect("reference").values;
+    let at_frames = (0..300)
+        .step_by(2)
+        .map(|k| (moment[k] - reference[k]).abs())
+        .fold(0.0, f64::max);
+    println!("120 Hz: {c}\n  max |error| at the 60 Hz frames {at_frames:.6} N.m");
+    assert!(
+        at_frames <= 0.05,
+        "max |error| at the frames {at_frames} N.m"
+    );
+    assert!(c.rms_error < 0.1, "RMS {} N.m", c.rms_error);
+    assert!(c.max_abs_error < 0.5, "max {} N.m", c.max_abs_error);
+}
+
+#[test]
+fn errors_name_the_file_and_what_is_wrong() {
+    let fmu = fmu_dir();
+    let dir = TempDir::new().expect("temp dir");
+    let base = || {
+        let mut config = RunConfig::new(fmu.path().to_path_buf());
+        config.settings.push(Setting::new("drive", "force", "test"));
+        config
+    };
+
+    // Time going back.
+    let bad_time = dir.path().join("back.csv");
+    fs::write(&bad_time, "time,tendon.forceIn\n0,1\n0.2,2\n0.1,3\n").unwrap();
+    let mut config = base();
+    config.inputs = vec![bad_time.clone()];
+    let message = run(&config).expect_err("time goes back").to_string();
+    assert!(
+        message.contains("back.csv:4") && message.contains("time goes back"),
+        "{message}"
+    );
+
+    // A second recording that does not cover the run.
+    let long = dir.path().join("long.csv");
+    fs::write(&long, "time,tendon.forceIn\n0,1\n1,2\n2,3\n").unwrap();
+    let short = dir.path().join("short.csv");
+    fs::write(&short, "time,other\n0.5,1\n1.5,2\n").unwrap();
+    let mut config = base();
+    config.inputs = vec![long.clone(), short];
+    let message = run(&config).expect_err("not covered").to_string();
+    assert!(
+        message.contains("short.csv") && message.contains("covers 0.5 s to 1.5 s"),
+        "{message}"
+    );
+
+    // A mapping to a variable the FMU lacks: the mapping file, line and close names.
+    let mapping = dir.path().join("map.toml");
+    fs::write(
+        &mapping,
+        "[columns]\n\"tendon.forceIn\" = \"tendon.forceIn\"\n\"grf.z\" = \"tendon.forceIn\"\n",
+    )
+    .unwrap();
+    let mut config = base();
+    config.inputs = vec![long.clone()];
+    config.mapping = Some(mapping);
+    let message = run(&config).expect_err("no grf.z").to_string();
+    assert!(
+        message.contains("map.toml:3") && message.contains("'grf.z'") && message.contains("grf.x"),
+        "{message}"
+    );
+
+    // A parameter given as an input.
+    let mapping = dir.path().join("param.toml");
+    fs::write(&mapping, "[columns]\n\"foot.mass\" = \"tendon.forceIn\"\n").unwrap();
+    config.mapping = Some(mapping);
+    let message = run(&config).expect_err("a parameter").to_string();
+    assert!(
+        message.contains("param.toml:2") && message.contains("is a parameter"),
+        "{message}"
+    );
+
+    // An unknown enumeration item lists the items.
+    let mut config = base();
+    config.inputs = vec![long.clone()];
+    config
+        .settings
+        .push(Setting::parse("drive=inverse").unwrap());
+    let message = run(&config).expect_err("no such item").to_string();
+    assert!(
+        message.contains("--set drive=inverse") && message.contains("inverseDynamics"),
+        "{message}"
+    );
+
+    // A misspelt parameter.
+    let mut config = base();
+    config.inputs = vec![long.clone()];
+    config.settings.push(Setting::parse("foot.mas=1").unwrap());
+    let message = run(&config).expect_err("no such variable").to_string();
+    assert!(message.contains("foot.mass"), "{message}");
+
+    // A value the FMU refuses: its own message comes through.
+    let mut config = base();
+    config.inputs = vec![long];
+    config
+        .settings
+        .push(Setting::parse("tendon.k1=-5").unwrap());
+    let message = run(&config).expect_err("negative stiffness").to_string();
+    assert!(message.contains("tendon.k1"), "{message}");
+}
