@@ -281,7 +281,9 @@ impl Achilles {
     /// now to the end of the step; the stepper clamps it at zero.
     fn muscle_inputs(&self, h: f64) -> StepperInputs {
         if self.params.drive != drive::INVERSE_DYNAMICS {
-            return self.inputs.muscle(self.inputs.get(vr::TENDON_FORCE_IN).unwrap_or_default());
+            return self
+                .inputs
+                .muscle(self.inputs.get(vr::TENDON_FORCE_IN).unwrap_or_default());
         }
         let start = self.ankle_loads(0.0).tendon_demand;
         let rate = if h > 0.0 {
@@ -768,14 +770,19 @@ mod tests {
         for v in variables::VARIABLES {
             match v.kind {
                 Kind::Real { .. } => {
-                    let value = model.get_real(v.vr).unwrap_or_else(|e| panic!("{}: {e}", v.name));
+                    let value = model
+                        .get_real(v.vr)
+                        .unwrap_or_else(|e| panic!("{}: {e}", v.name));
                     assert!(value.is_finite(), "{} = {value}", v.name);
                 }
                 Kind::Integer { start, .. } | Kind::Enumeration { start, .. } => {
                     assert_eq!(model.get_integer(v.vr), Ok(start), "{}", v.name);
                 }
             }
-            if let Kind::Real { start: Some(start), .. } = v.kind {
+            if let Kind::Real {
+                start: Some(start), ..
+            } = v.kind
+            {
                 if v.causality != Causality::Output {
                     assert_eq!(model.get_real(v.vr), Ok(start), "{} start", v.name);
                 }

@@ -72,10 +72,14 @@ fn csu_hmc_marker_driven_run_peaks_in_the_physiological_range() {
 /// RMS ≤ 2 N·m, of OpenSim's result.
 #[test]
 fn derived_kinematics_through_the_fmu_match_opensim_within_2_nm_rms() {
-    use harness::kinematics::{foot_kinematics_from_recording, Filter, FmuInputTable, GroundReaction, Series, Vector2};
+    use harness::kinematics::{
+        foot_kinematics_from_recording, Filter, FmuInputTable, GroundReaction, Series, Vector2,
+    };
     use harness::recordings::Recording;
     let root = harness::run::default_trial::workspace_root();
-    let tsv = root.join("data/opensim-gait2354/gait10dof18musc/derived_right_foot_planar_inputs_and_reference.tsv");
+    let tsv = root.join(
+        "data/opensim-gait2354/gait10dof18musc/derived_right_foot_planar_inputs_and_reference.tsv",
+    );
     let rec = Recording::read(&tsv).unwrap();
     let col = |name| Series::from_recording(&rec, name).unwrap();
     // foot COM minus ankle centre in calcn_r (derived_right_foot_parameters.json)
@@ -105,13 +109,27 @@ fn derived_kinematics_through_the_fmu_match_opensim_within_2_nm_rms() {
 
     let mut config = harness::run::RunConfig::new(fmu_dir());
     config.inputs = vec![csv];
-    config.settings = vec![harness::run::Setting::new("drive", "inverseDynamics", "test")];
+    config.settings = vec![harness::run::Setting::new(
+        "drive",
+        "inverseDynamics",
+        "test",
+    )];
     let result = run(&config).unwrap_or_else(|e| panic!("{e}"));
     let moment = result.output("ankle.moment").unwrap();
     let reference = rec.column("ankle_angle_r_moment_opensimID_Nm").unwrap();
     let n = moment.len() as f64;
-    let rms = (moment.iter().zip(reference).map(|(a, b)| (a - b).powi(2)).sum::<f64>() / n).sqrt();
-    let max = moment.iter().zip(reference).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    let rms = (moment
+        .iter()
+        .zip(reference)
+        .map(|(a, b)| (a - b).powi(2))
+        .sum::<f64>()
+        / n)
+        .sqrt();
+    let max = moment
+        .iter()
+        .zip(reference)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
     println!("derived kinematics: RMS {rms:.3} N.m, max {max:.3} N.m");
     assert_eq!(moment.len(), 151);
     assert!(rms <= 2.0, "RMS {rms} N.m");
