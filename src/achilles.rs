@@ -98,16 +98,14 @@ impl Parameters {
     }
 
     fn tendon_line(&self) -> TendonLine {
-        TendonLine {
-            lever: if self.lever == lever::GEOMETRY {
-                LeverArm::Geometry {
-                    heel: Vector2::from(self.heel),
-                }
-            } else {
-                LeverArm::Fixed(self.moment_arm)
-            },
-            phi: self.phi,
-        }
+        let lever = if self.lever == lever::GEOMETRY {
+            LeverArm::Geometry {
+                heel: Vector2::from(self.heel),
+            }
+        } else {
+            LeverArm::Fixed(self.moment_arm)
+        };
+        TendonLine::new(lever, self.phi)
     }
 
     /// Checks what the variable table's ranges cannot express.
@@ -179,69 +177,117 @@ const INPUT_VRS: [u32; 15] = [
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 struct Inputs {
     ramps: [Ramp; INPUT_VRS.len()],
+    /// A derivative has been set since instantiation (else every rate is 0
+    /// and advancing the ramps can be skipped).
+    ramped: bool,
+    /// Bit i is set while input i's value or derivative is NaN or infinite,
+    /// so that fmi2DoStep checks all inputs with one comparison.
+    non_finite: u16,
 }
 
 impl Inputs {
     fn index(vr: u32) -> Option<usize> {
-        INPUT_VRS.iter().position(|&v| v == vr)
+        // A match compiles to a jump table; the unit test below checks it
+        // against INPUT_VRS.
+        Some(match vr {
+            vr::TENDON_FORCE_IN => 0,
+            vr::MTU_LENGTH_CHANGE => 1,
+            vr::MUSCLE_ACTIVE_FORCE => 2,
+            vr::GRF_X => 3,
+            vr::GRF_Y => 4,
+            vr::COP_X => 5,
+            vr::COP_Y => 6,
+            vr::GRF_TORQUE => 7,
+            vr::ANKLE_X => 8,
+            vr::ANKLE_Y => 9,
+            vr::FOOT_ANGLE => 10,
+            vr::FOOT_OMEGA => 11,
+            vr::FOOT_ALPHA => 12,
+            vr::FOOT_COM_AX => 13,
+            vr::FOOT_COM_AY => 14,
+            _ => return None,
+        })
     }
 
-    fn get_mut(&mut self, vr: u32) -> Option<&mut Ramp> {
-        Self::index(vr).map(|i| &mut self.ramps[i])
+    /// Sets input `vr` to `ramp`; `false` if `vr` is not an input.
+    fn set(&mut self, vr: u32, ramp: Ramp) -> bool {
+        let Some(i) = Self::index(vr) else {
+            return false;
+        };
+        self.ramps[i] = ramp;
+        self.ramped |= ramp.rate != 0.0;
+        let bit = 1 << i;
+        if ramp.value.is_finite() && ramp.rate.is_finite() {
+            self.non_finite &= !bit;
+        } else {
+            self.non_finite |= bit;
+        }
+        true
     }
 
     fn get(&self, vr: u32) -> Option<Ramp> {
         Self::index(vr).map(|i| self.ramps[i])
     }
 
-    /// Input `vr` after `s` seconds of the step.
-    fn at(&self, vr: u32, s: f64) -> f64 {
-        self.get(vr).map_or(f64::NAN, |r| r.at(s))
-    }
-
     /// The first input whose value or derivative is NaN or infinite.
     fn first_non_finite(&self) -> Option<(u32, f64)> {
-        self.ramps.iter().zip(INPUT_VRS).find_map(|(r, vr)| {
-            [r.value, r.rate]
-                .into_iter()
-                .find(|x| !x.is_finite())
-                .map(|x| (vr, x))
-        })
+        if self.non_finite == 0 {
+            return None;
+        }
+        let i = self.non_finite.trailing_zeros() as usize;
+        let r = self.ramps[i];
+        Some((
+            INPUT_VRS[i],
+            if r.value.is_finite() { r.rate } else { r.value },
+        ))
     }
 
     /// Moves every input along its ramp by `h` seconds.
     fn advance(&mut self, h: f64) {
-        for ramp in &mut self.ramps {
+        if !self.ramped {
+            return;
+        }
+        for (i, ramp) in self.ramps.iter_mut().enumerate() {
             ramp.value = ramp.at(h);
+            // a huge ramp can overflow
+            if !ramp.value.is_finite() {
+                self.non_finite |= 1 << i;
+            }
         }
     }
 
-    /// The ground reaction and foot motion after `s` seconds of the step.
+    /// The ground reaction and foot motion after `s` seconds of the step
+    /// (slots as in [`INPUT_VRS`]).
     fn ground_and_motion(&self, s: f64) -> (GroundReaction, FootMotion) {
-        let pair = |x, y| Vector2::new(self.at(x, s), self.at(y, s));
+        let u = |i: usize| self.ramps[i].at(s);
         (
             GroundReaction {
-                force: pair(vr::GRF_X, vr::GRF_Y),
-                cop: pair(vr::COP_X, vr::COP_Y),
-                torque: self.at(vr::GRF_TORQUE, s),
+                force: Vector2::new(u(3), u(4)),
+                cop: Vector2::new(u(5), u(6)),
+                torque: u(7),
             },
             FootMotion {
-                ankle: pair(vr::ANKLE_X, vr::ANKLE_Y),
-                angle: self.at(vr::FOOT_ANGLE, s),
-                alpha: self.at(vr::FOOT_ALPHA, s),
-                com_acceleration: pair(vr::FOOT_COM_AX, vr::FOOT_COM_AY),
+                ankle: Vector2::new(u(8), u(9)),
+                angle: u(10),
+                alpha: u(12),
+                com_acceleration: Vector2::new(u(13), u(14)),
             },
         )
     }
 
-    /// The muscle's inputs, with `tendon_force` as the imposed tendon force.
+    /// The muscle's inputs, with `tendon_force` as the imposed tendon force
+    /// (slots as in [`INPUT_VRS`]).
     fn muscle(&self, tendon_force: Ramp) -> StepperInputs {
-        let get = |vr| self.get(vr).unwrap_or_default();
         StepperInputs {
             tendon_force,
-            mtu_displacement: get(vr::MTU_LENGTH_CHANGE),
-            active_force: get(vr::MUSCLE_ACTIVE_FORCE),
+            mtu_displacement: self.ramps[1],
+            active_force: self.ramps[2],
         }
+    }
+
+    /// The imposed tendon force input `tendon.forceIn`.
+    fn tendon_force(&self) -> Ramp {
+        self.ramps[0]
     }
 }
 
@@ -258,6 +304,8 @@ pub struct Achilles {
     params: Parameters,
     inputs: Inputs,
     stepper: Stepper,
+    /// The foot and tendon line the parameters describe (kept, not rebuilt each step).
+    segment: (FootSegment, TendonLine),
     report: Report,
     /// `report` must be recomputed before it is read.
     report_stale: bool,
@@ -272,8 +320,8 @@ impl Achilles {
 
     fn ankle_loads(&self, s: f64) -> AnkleLoads {
         let (ground, motion) = self.inputs.ground_and_motion(s);
-        let p = &self.params;
-        inverse_dynamics::solve(&p.foot(), &p.tendon_line(), p.gravity, &motion, &ground)
+        let (foot, tendon) = &self.segment;
+        inverse_dynamics::solve(foot, tendon, self.params.gravity, &motion, &ground)
     }
 
     /// The muscle's inputs over a step of length h (h = 0: now). With the
@@ -281,9 +329,7 @@ impl Achilles {
     /// now to the end of the step; the stepper clamps it at zero.
     fn muscle_inputs(&self, h: f64) -> StepperInputs {
         if self.params.drive != drive::INVERSE_DYNAMICS {
-            return self
-                .inputs
-                .muscle(self.inputs.get(vr::TENDON_FORCE_IN).unwrap_or_default());
+            return self.inputs.muscle(self.inputs.tendon_force());
         }
         let start = self.ankle_loads(0.0).tendon_demand;
         let rate = if h > 0.0 {
@@ -312,6 +358,7 @@ impl Achilles {
     fn apply_parameters(&mut self) {
         self.stepper.unit = self.params.unit();
         self.stepper.drive = self.params.stepper_drive();
+        self.segment = (self.params.foot(), self.params.tendon_line());
         self.report_stale = true;
     }
 
@@ -357,12 +404,10 @@ impl Achilles {
             self.apply_parameters();
             return Ok(());
         }
-        let input = self
-            .inputs
-            .get_mut(vr)
-            .ok_or_else(|| format!("value reference {vr} cannot be set"))?;
         // A value set without a derivative is held over the next step.
-        *input = Ramp::held(value);
+        if !self.inputs.set(vr, Ramp::held(value)) {
+            return Err(format!("value reference {vr} cannot be set"));
+        }
         self.report_stale = true;
         Ok(())
     }
@@ -534,6 +579,7 @@ impl Model for Achilles {
             params,
             inputs: Inputs::default(),
             stepper: Stepper::new(params.unit(), params.stepper_drive()),
+            segment: (params.foot(), params.tendon_line()),
             report: Report::default(),
             report_stale: true,
             warned_slack: false,
@@ -630,11 +676,18 @@ impl Model for Achilles {
     }
 
     fn set_real_input_derivative(&mut self, vr: u32, value: f64) -> Result<(), String> {
-        let input = self
+        let value_now = self
             .inputs
-            .get_mut(vr)
-            .ok_or_else(|| format!("value reference {vr} is not a Real input"))?;
-        input.rate = value;
+            .get(vr)
+            .ok_or_else(|| format!("value reference {vr} is not a Real input"))?
+            .value;
+        self.inputs.set(
+            vr,
+            Ramp {
+                value: value_now,
+                rate: value,
+            },
+        );
         self.report_stale = true;
         Ok(())
     }
@@ -723,9 +776,7 @@ impl Model for Achilles {
                         value: r.f64()?,
                         rate: r.f64()?,
                     };
-                    if let Some(input) = model.inputs.get_mut(v.vr) {
-                        *input = ramp;
-                    }
+                    model.inputs.set(v.vr, ramp);
                 }
             }
         }
@@ -757,6 +808,9 @@ mod tests {
             .filter(|v| v.causality == Causality::Input)
             .map(|v| v.vr)
             .collect();
+        for (i, vr) in INPUT_VRS.iter().enumerate() {
+            assert_eq!(Inputs::index(*vr), Some(i), "vr {vr}");
+        }
         let mut slots = INPUT_VRS.to_vec();
         slots.sort_unstable();
         let mut table_sorted = table.clone();

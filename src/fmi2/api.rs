@@ -846,13 +846,15 @@ pub unsafe fn do_step<M: Model>(c: Fmi2Component, current: Fmi2Real, h: Fmi2Real
     // SAFETY: forwarded contract.
     unsafe {
         call::<M>(c, Function::DoStep, |core, cx| {
-            if !(h.is_finite() && h > 0.0) {
+            // (NaN fails both comparisons)
+            if !(h > 0.0 && h < f64::INFINITY) {
                 return Err(Failure::Error(format!(
                     "communicationStepSize = {h} must be finite and > 0"
                 )));
             }
             let tolerance = 1e-9 * core.time.abs().max(1.0);
-            if !current.is_finite() || (current - core.time).abs() > tolerance {
+            // written so that a NaN communication point fails too
+            if !((current - core.time).abs() <= tolerance) {
                 return Err(Failure::Error(format!(
                     "currentCommunicationPoint = {current} does not follow the previous step, which ended at t = {}",
                     core.time

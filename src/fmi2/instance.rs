@@ -181,6 +181,9 @@ pub unsafe fn call<M: Model>(
         let result = body(&mut instance.core, &mut cx);
         (result, cx.status)
     }));
+    if let Ok((Ok(()), status)) = outcome {
+        return status;
+    }
     let name = function.name();
     match outcome {
         Ok((Ok(()), status)) => status,

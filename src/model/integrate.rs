@@ -24,13 +24,51 @@ fn phi12(z: f64) -> (f64, f64) {
     }
 }
 
-/// Exact solution at s = h of x' = a0 + a1·s − λ·x, x(0) = x0 (λ ≥ 0).
+/// The coefficients of one exponential step of length h for decay rate λ.
 ///
-/// Written as x0 + h·φ1·(a0 − λ·x0) + h²·φ2·a1 so that it is exact for
-/// λ → 0 too (then x0 + a0·h + a1·h²/2).
+/// They depend on λ and h only, so a stepper with a fixed communication step
+/// computes them once ([`Exponential::for_step`] returns the cached value).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Exponential {
+    pub lambda: f64,
+    pub h: f64,
+    phi1: f64,
+    phi2: f64,
+}
+
+impl Exponential {
+    pub fn new(lambda: f64, h: f64) -> Self {
+        let (phi1, phi2) = phi12(lambda * h);
+        Self {
+            lambda,
+            h,
+            phi1,
+            phi2,
+        }
+    }
+
+    /// `self` if it was made for (λ, h), else new coefficients.
+    pub fn for_step(self, lambda: f64, h: f64) -> Self {
+        if self.lambda == lambda && self.h == h {
+            self
+        } else {
+            Self::new(lambda, h)
+        }
+    }
+
+    /// Exact solution at s = h of x' = a0 + a1·s − λ·x, x(0) = x0.
+    ///
+    /// Written as x0 + h·φ1·(a0 − λ·x0) + h²·φ2·a1 so that it is exact for
+    /// λ → 0 too (then x0 + a0·h + a1·h²/2).
+    pub fn step(&self, x0: f64, a0: f64, a1: f64) -> f64 {
+        let h = self.h;
+        x0 + h * self.phi1 * (a0 - self.lambda * x0) + h * h * self.phi2 * a1
+    }
+}
+
+/// Exact solution at s = h of x' = a0 + a1·s − λ·x, x(0) = x0 (λ ≥ 0).
 pub fn affine_exponential(x0: f64, lambda: f64, a0: f64, a1: f64, h: f64) -> f64 {
-    let (phi1, phi2) = phi12(lambda * h);
-    x0 + h * phi1 * (a0 - lambda * x0) + h * h * phi2 * a1
+    Exponential::new(lambda, h).step(x0, a0, a1)
 }
 
 /// Error tolerances of the adaptive method: a step is accepted when

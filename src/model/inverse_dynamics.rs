@@ -65,9 +65,18 @@ pub enum LeverArm {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TendonLine {
     pub lever: LeverArm,
-    /// Angle φ of the tendon (pointing from the heel up the tendon) to the
-    /// foot's x axis, rad.
-    pub phi: f64,
+    /// Unit vector along the tendon (from the heel up) in the foot frame.
+    pub direction: Vector2<f64>,
+}
+
+impl TendonLine {
+    /// A tendon at angle `phi` (rad) to the foot's x axis.
+    pub fn new(lever: LeverArm, phi: f64) -> Self {
+        Self {
+            lever,
+            direction: Vector2::new(phi.cos(), phi.sin()),
+        }
+    }
 }
 
 /// The motion of the foot at one instant (ground frame).
@@ -135,7 +144,7 @@ pub fn solve(
         - cross(ground.cop - r_com, ground.force)
         - cross(motion.ankle - r_com, joint_force)
         - ground.torque;
-    let direction = rotation * Vector2::new(tendon.phi.cos(), tendon.phi.sin());
+    let direction = rotation * tendon.direction;
     let lever_arm = match tendon.lever {
         LeverArm::Fixed(r) => r,
         LeverArm::Geometry { heel } => cross(rotation * heel, direction).abs(),
@@ -167,10 +176,7 @@ mod tests {
             inertia: 0.01,
             com: Vector2::new(0.05, 0.0),
         };
-        let tendon = TendonLine {
-            lever: LeverArm::Fixed(0.05),
-            phi: std::f64::consts::FRAC_PI_2,
-        };
+        let tendon = TendonLine::new(LeverArm::Fixed(0.05), std::f64::consts::FRAC_PI_2);
         let ground = GroundReaction {
             force: Vector2::new(0.0, 700.0),
             cop: Vector2::new(0.0, -0.08),
@@ -186,12 +192,12 @@ mod tests {
     #[test]
     fn forefoot_push_off_loads_the_tendon() {
         let foot = FootSegment::winter(72.6, Vector2::new(0.13, -0.05));
-        let tendon = TendonLine {
-            lever: LeverArm::Geometry {
+        let tendon = TendonLine::new(
+            LeverArm::Geometry {
                 heel: Vector2::new(-0.0543, -0.0149),
             },
-            phi: std::f64::consts::FRAC_PI_2,
-        };
+            std::f64::consts::FRAC_PI_2,
+        );
         let ground = GroundReaction {
             force: Vector2::new(150.0, 800.0),
             cop: Vector2::new(0.12, -0.07),

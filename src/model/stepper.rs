@@ -5,7 +5,7 @@
 //! into communication steps: the linear cases are integrated exactly, the
 //! non-linear ones to a tolerance far below the tests' 1e-9.
 
-use super::integrate::{self, IntegrationFailure, Tolerance};
+use super::integrate::{self, Exponential, IntegrationFailure, Tolerance};
 use super::muscle_tendon::{MuscleTendon, Outputs};
 use super::tendon::TendonExponent;
 use std::fmt;
@@ -102,6 +102,9 @@ pub struct Stepper {
     pub x2: f64,
     /// Last step size chosen by the adaptive method, s (0 = none yet).
     pub step_hint: f64,
+    /// Coefficients of the last exact step, reused while λ and h stay the same
+    /// (they are a pure function of both, so results do not depend on it).
+    exponential: Exponential,
 }
 
 impl Stepper {
@@ -112,6 +115,7 @@ impl Stepper {
             drive,
             x2: 0.0,
             step_hint: 0.0,
+            exponential: Exponential::new(0.0, 0.0),
         }
     }
 
@@ -169,35 +173,35 @@ impl Stepper {
 
     /// Force drive: b·x2' = max(F_AT, 0) − F_CE − k2·x2 is linear in x2, so each
     /// piece on which the tendon is taut or slack is integrated exactly.
-    fn force_driven(&self, inputs: &StepperInputs, h: f64) -> f64 {
+    fn force_driven(&mut self, inputs: &StepperInputs, h: f64) -> f64 {
         let m = self.unit.muscle;
         let lambda = m.k2 / m.b;
         let f = inputs.tendon_force;
         let c = inputs.active_force;
-        // The tendon force ramp may cross zero inside the step: split there.
-        let mut cuts = [0.0, h, h];
-        let mut pieces = 1;
-        if f.rate != 0.0 {
-            let crossing = -f.value / f.rate;
-            if crossing > 0.0 && crossing < h {
-                cuts = [0.0, crossing, h];
-                pieces = 2;
-            }
-        }
-        let mut x2 = self.x2;
-        for i in 0..pieces {
-            let (s0, s1) = (cuts[i], cuts[i + 1]);
-            let mid = 0.5 * (s0 + s1);
-            let (f0, f1) = if f.at(mid) > 0.0 {
+        // The piece [s0, s1] with the tendon force ramp clamped at zero.
+        let piece = |x2: f64, s0: f64, s1: f64, exp: &Exponential| {
+            let (f0, f1) = if f.at(0.5 * (s0 + s1)) > 0.0 {
                 (f.at(s0), f.rate)
             } else {
                 (0.0, 0.0)
             };
-            let a0 = (f0 - c.at(s0)) / m.b;
-            let a1 = (f1 - c.rate) / m.b;
-            x2 = integrate::affine_exponential(x2, lambda, a0, a1, s1 - s0);
+            exp.step(x2, (f0 - c.at(s0)) / m.b, (f1 - c.rate) / m.b)
+        };
+        let crossing = if f.rate != 0.0 {
+            -f.value / f.rate
+        } else {
+            -1.0
+        };
+        if crossing > 0.0 && crossing < h {
+            // The tendon goes slack or taut inside the step: split there.
+            let first = Exponential::new(lambda, crossing);
+            let second = Exponential::new(lambda, h - crossing);
+            let x2 = piece(self.x2, 0.0, crossing, &first);
+            piece(x2, crossing, h, &second)
+        } else {
+            self.exponential = self.exponential.for_step(lambda, h);
+            piece(self.x2, 0.0, h, &self.exponential)
         }
-        x2
     }
 
     /// Length drive. With a linear tendon that stays taut the ODE is linear and
@@ -238,13 +242,14 @@ impl Stepper {
 
     /// The exact step of b·x2' = k1·(x1 − x2) − F_CE − k2·x2, valid only while
     /// the tendon stays taut (x1 − x2 ≥ 0) over the whole step.
-    fn linear_taut_step(&self, inputs: &StepperInputs, h: f64) -> Option<f64> {
+    fn linear_taut_step(&mut self, inputs: &StepperInputs, h: f64) -> Option<f64> {
         let (m, k1) = (self.unit.muscle, self.unit.tendon.k1);
         let (x1, c) = (inputs.mtu_displacement, inputs.active_force);
         let lambda = (k1 + m.k2) / m.b;
         let a0 = (k1 * x1.value - c.value) / m.b;
         let a1 = (k1 * x1.rate - c.rate) / m.b;
-        let x2_end = integrate::affine_exponential(self.x2, lambda, a0, a1, h);
+        self.exponential = self.exponential.for_step(lambda, h);
+        let x2_end = self.exponential.step(self.x2, a0, a1);
         // x2(s) = p0 + p1·s + C·e^(−λs); the tendon elongation δ(s) = x1(s) − x2(s)
         // is concave for C > 0 (its minimum is at an end) and convex for C < 0.
         let slack_tolerance = -1e-15 * (x1.value.abs() + self.x2.abs() + 1e-9);
@@ -271,10 +276,14 @@ impl Stepper {
 }
 
 fn check_finite(input: &'static str, ramp: Ramp) -> Result<(), StepError> {
-    for value in [ramp.value, ramp.rate] {
-        if !value.is_finite() {
-            return Err(StepError::NonFiniteInput { input, value });
-        }
+    // x − x is 0 for finite x and NaN for NaN or ±inf: one comparison for both.
+    if (ramp.value - ramp.value) + (ramp.rate - ramp.rate) == 0.0 {
+        return Ok(());
     }
-    Ok(())
+    let value = if ramp.value.is_finite() {
+        ramp.rate
+    } else {
+        ramp.value
+    };
+    Err(StepError::NonFiniteInput { input, value })
 }
