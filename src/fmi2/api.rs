@@ -853,8 +853,8 @@ pub unsafe fn do_step<M: Model>(c: Fmi2Component, current: Fmi2Real, h: Fmi2Real
                 )));
             }
             let tolerance = 1e-9 * core.time.abs().max(1.0);
-            // written so that a NaN communication point fails too
-            if !((current - core.time).abs() <= tolerance) {
+            let offset = (current - core.time).abs();
+            if offset.is_nan() || offset > tolerance {
                 return Err(Failure::Error(format!(
                     "currentCommunicationPoint = {current} does not follow the previous step, which ended at t = {}",
                     core.time

@@ -275,8 +275,10 @@ impl Stepper {
     }
 }
 
+// x − x is 0 for finite x and NaN for NaN or ±inf: one comparison for both
+// numbers, which is measurably cheaper per step than two is_finite tests.
+#[allow(clippy::eq_op)]
 fn check_finite(input: &'static str, ramp: Ramp) -> Result<(), StepError> {
-    // x − x is 0 for finite x and NaN for NaN or ±inf: one comparison for both.
     if (ramp.value - ramp.value) + (ramp.rate - ramp.rate) == 0.0 {
         return Ok(());
     }
