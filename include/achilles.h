@@ -304,6 +304,8 @@ enum Fmi2Status fmi2GetStringStatus(Fmi2Component c, int kind, Fmi2String *value
 #define ACHILLES_VR_HEEL_X 51u /* heel.x */
 #define ACHILLES_VR_HEEL_Y 52u /* heel.y */
 #define ACHILLES_VR_TENDON_PHI 53u /* tendon.phi */
+#define ACHILLES_VR_TENDON_STRAIN_WARNING 54u /* tendon.strainWarning */
+#define ACHILLES_VR_FOOT_CONTACT_RADIUS 55u /* foot.contactRadius */
 #define ACHILLES_VR_TENDON_FORCE_IN 20u /* tendon.forceIn */
 #define ACHILLES_VR_MTU_LENGTH_CHANGE 21u /* mtu.lengthChange */
 #define ACHILLES_VR_MUSCLE_ACTIVE_FORCE 22u /* muscle.activeForce */

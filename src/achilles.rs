@@ -38,6 +38,8 @@ struct Parameters {
     moment_arm: f64,
     heel: [f64; 2],
     phi: f64,
+    strain_warning: f64,
+    contact_radius: f64,
 }
 
 impl Parameters {
@@ -311,6 +313,10 @@ pub struct Achilles {
     report_stale: bool,
     /// A negative tendon force has been reported (once per instance).
     warned_slack: bool,
+    /// The strain is above `tendon.strainWarning` (reported when it rises).
+    strain_alarm: bool,
+    /// The ground reaction acts off the foot (reported when it starts).
+    contact_alarm: bool,
 }
 
 impl Achilles {
@@ -382,6 +388,8 @@ impl Achilles {
             vr::HEEL_X => &mut p.heel[0],
             vr::HEEL_Y => &mut p.heel[1],
             vr::TENDON_PHI => &mut p.phi,
+            vr::TENDON_STRAIN_WARNING => &mut p.strain_warning,
+            vr::FOOT_CONTACT_RADIUS => &mut p.contact_radius,
             _ => return None,
         })
     }
@@ -419,6 +427,45 @@ impl Achilles {
         *parameter = value;
         self.apply_parameters();
         Ok(())
+    }
+
+    /// Warns (fmi2Warning) when the tendon strain rises above its threshold
+    /// and when a ground reaction acts off the foot, once per excursion.
+    fn check_sanity(&mut self, t: f64, end: &StepperInputs, cx: &mut Context) {
+        let strain = self.stepper.tendon_strain(end);
+        let limit = self.params.strain_warning;
+        if strain > limit {
+            if !self.strain_alarm {
+                cx.warning(format!(
+                    "at t = {t} s the tendon strain is {:.2} %, above tendon.strainWarning = {:.2} % \
+                     (tendons start to fail at 6-10 %)",
+                    strain * 100.0,
+                    limit * 100.0
+                ));
+            }
+            self.strain_alarm = true;
+        } else {
+            self.strain_alarm = false;
+        }
+        if self.params.drive != drive::INVERSE_DYNAMICS {
+            return;
+        }
+        let (ground, motion) = self.inputs.ground_and_motion(0.0);
+        let force = ground.force.norm();
+        let distance = (ground.cop - motion.ankle).norm();
+        if force > CONTACT_FORCE_N && distance > self.params.contact_radius {
+            if !self.contact_alarm {
+                cx.warning(format!(
+                    "at t = {t} s a ground reaction of {force:.1} N acts {distance:.3} m from the ankle, \
+                     farther than foot.contactRadius = {} m: is the foot off the ground, or the centre of \
+                     pressure wrong?",
+                    self.params.contact_radius
+                ));
+            }
+            self.contact_alarm = true;
+        } else {
+            self.contact_alarm = false;
+        }
     }
 
     fn describe(&self) -> String {
@@ -522,6 +569,9 @@ fn check_integer(variable: &Variable, value: i32) -> Result<(), String> {
     Ok(())
 }
 
+/// A ground reaction above this (N) counts as foot contact for the sanity check.
+const CONTACT_FORCE_N: f64 = 20.0;
+
 /// Reads little-endian values off the front of a byte slice.
 struct Reader<'a>(&'a [u8]);
 
@@ -574,6 +624,8 @@ impl Model for Achilles {
             moment_arm: nan,
             heel: [nan; 2],
             phi: nan,
+            strain_warning: nan,
+            contact_radius: nan,
         };
         let mut model = Achilles {
             params,
@@ -583,6 +635,8 @@ impl Model for Achilles {
             report: Report::default(),
             report_stale: true,
             warned_slack: false,
+            strain_alarm: false,
+            contact_alarm: false,
         };
         // Start values come from the variable table, nowhere else. A missing
         // one leaves NaN, which fmi2ExitInitializationMode refuses.
@@ -703,7 +757,7 @@ impl Model for Achilles {
         Ok(())
     }
 
-    fn do_step(&mut self, t: f64, h: f64, _cx: &mut Context) -> Result<(), Failure> {
+    fn do_step(&mut self, t: f64, h: f64, cx: &mut Context) -> Result<(), Failure> {
         if let Some((vr, value)) = self.inputs.first_non_finite() {
             let name = variables::by_vr(vr).map_or("?", |v| v.name);
             return Err(Failure::Discard(format!(
@@ -716,6 +770,8 @@ impl Model for Achilles {
                 // The inputs follow their ramps to t + h, where the outputs now belong.
                 self.inputs.advance(h);
                 self.report_stale = true;
+                let end = Ramp::held(muscle.tendon_force.at(h));
+                self.check_sanity(t + h, &self.inputs.muscle(end), cx);
                 Ok(())
             }
             Err(e @ StepError::NonFiniteInput { .. }) => {
@@ -750,7 +806,10 @@ impl Model for Achilles {
         }
         out.extend_from_slice(&self.stepper.x2.to_le_bytes());
         out.extend_from_slice(&self.stepper.step_hint.to_le_bytes());
-        out.extend_from_slice(&(self.warned_slack as i32).to_le_bytes());
+        let flags = self.warned_slack as i32
+            | (self.strain_alarm as i32) << 1
+            | (self.contact_alarm as i32) << 2;
+        out.extend_from_slice(&flags.to_le_bytes());
     }
 
     fn deserialize(&mut self, bytes: &[u8]) -> Result<(), String> {
@@ -790,7 +849,9 @@ impl Model for Achilles {
         }
         model.stepper.x2 = x2;
         model.stepper.step_hint = hint;
-        model.warned_slack = warned != 0;
+        model.warned_slack = warned & 1 != 0;
+        model.strain_alarm = warned & 2 != 0;
+        model.contact_alarm = warned & 4 != 0;
         model.report_stale = true;
         *self = model;
         Ok(())

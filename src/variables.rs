@@ -333,6 +333,19 @@ pub const VARIABLES: &[Variable] = &[
         kind: real("rad", Some("deg"), std::f64::consts::FRAC_PI_2, None),
         description: "Angle of the tendon (heel upwards) to the foot's x axis; sets the tendon direction for ankle.contactForce",
     },
+    // ---- physical sanity ----------------------------------------------------
+    Variable {
+        name: "tendon.strainWarning", vr: 54, causality: Parameter, variability: Fixed,
+        kind: real("1", Some("%"), 0.10, Some(0.0)),
+        description: "fmi2DoStep returns fmi2Warning, with a message, when tendon.strain rises above this \
+                      (tendons start to fail at 6-10 %)",
+    },
+    Variable {
+        name: "foot.contactRadius", vr: 55, causality: Parameter, variability: Fixed,
+        kind: real("m", Some("mm"), 0.3, Some(0.0)),
+        description: "Inverse dynamics: a ground reaction above 20 N acting farther than this from the ankle \
+                      is reported (fmi2Warning) as a foot off the ground or a wrong centre of pressure",
+    },
     // ---- inputs -----------------------------------------------------------
     Variable {
         name: "tendon.forceIn", vr: 20, causality: Input, variability: Continuous,

@@ -86,21 +86,35 @@ fn reset_gives_the_results_of_a_fresh_instance() {
     assert_eq!(steps(&fmu, &mut reused, 0.0, 40), expected);
 }
 
+/// Eight different instances: (alpha, stretch) of each.
+fn configuration(k: usize) -> (i32, f64) {
+    (1 + (k % 3) as i32, 0.002 + 0.0005 * k as f64)
+}
+
+fn configured<'a>(fmu: &'a Fmu, name: &str, k: usize) -> harness::importer::Instance<'a> {
+    let (alpha, stretch) = configuration(k);
+    let mut i = initializing(fmu, name);
+    set_int(fmu, &mut i, "drive", 2);
+    set_int(fmu, &mut i, "tendon.alpha", alpha);
+    set(fmu, &mut i, "mtu.lengthChange", stretch);
+    set(fmu, &mut i, "muscle.activeForce", 40.0);
+    i.exit_initialization_mode().unwrap();
+    i
+}
+
 #[test]
 fn interleaved_and_threaded_instances_match_each_alone() {
     let fmu = open();
-    let alone: Vec<Vec<f64>> = (1..=3)
-        .map(|alpha| {
-            let mut i = length_driven(&fmu, "alone", alpha);
+    let alone: Vec<Vec<f64>> = (0..8)
+        .map(|k| {
+            let mut i = configured(&fmu, "alone", k);
             steps(&fmu, &mut i, 0.0, 50)
         })
         .collect();
 
     // interleaved, one step each in turn
-    let mut instances: Vec<_> = (1..=3)
-        .map(|alpha| length_driven(&fmu, "interleaved", alpha))
-        .collect();
-    let mut interleaved = vec![Vec::new(); 3];
+    let mut instances: Vec<_> = (0..8).map(|k| configured(&fmu, "interleaved", k)).collect();
+    let mut interleaved = vec![Vec::new(); 8];
     for k in 0..50 {
         for (i, out) in instances.iter_mut().zip(interleaved.iter_mut()) {
             i.do_step(k as f64 * 0.01, 0.01).unwrap();
@@ -109,13 +123,13 @@ fn interleaved_and_threaded_instances_match_each_alone() {
     }
     assert_eq!(interleaved, alone);
 
-    // concurrently, one thread per instance
+    // concurrently, eight threads, one instance each: bit-identical
     let threaded: Vec<Vec<f64>> = std::thread::scope(|s| {
-        let handles: Vec<_> = (1..=3)
-            .map(|alpha| {
+        let handles: Vec<_> = (0..8)
+            .map(|k| {
                 let fmu = &fmu;
                 s.spawn(move || {
-                    let mut i = length_driven(fmu, "thread", alpha);
+                    let mut i = configured(fmu, "thread", k);
                     steps(fmu, &mut i, 0.0, 50)
                 })
             })

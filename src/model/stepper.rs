@@ -151,6 +151,16 @@ impl Stepper {
         }
     }
 
+    /// Tendon strain for the inputs' present values (a cheap part of [`Self::outputs`]).
+    pub fn tendon_strain(&self, inputs: &StepperInputs) -> f64 {
+        let tendon = &self.unit.tendon;
+        let elongation = match self.drive {
+            Drive::Force => tendon.elongation(inputs.tendon_force.value),
+            Drive::Length => inputs.mtu_displacement.value - self.x2,
+        };
+        tendon.strain(elongation)
+    }
+
     /// Advances the state by h seconds. On error the state is unchanged.
     pub fn step(&mut self, inputs: &StepperInputs, h: f64) -> Result<(), StepError> {
         check_finite("muscle.activeForce", inputs.active_force)?;
