@@ -3,6 +3,7 @@
 
 pub mod compare;
 pub mod demo;
+pub mod fit;
 pub mod importer;
 pub mod kinematics;
 pub mod output;

@@ -43,6 +43,9 @@ enum Command {
         #[arg(long, value_name = "DIR", default_value = "out/markers")]
         out: PathBuf,
     },
+    /// Estimate b, k2, k1 (and α) from a recorded trial: the thesis' equation-error fit and an
+    /// output-error fit of the model, 95 % intervals, identifiability, FMU start values.
+    Fit(Box<harness::fit::cli::FitArgs>),
     /// The thesis' passive creep and isometric responses through the FMU, against their closed forms.
     Demo {
         /// The FMU to step.
@@ -120,6 +123,7 @@ fn main() -> ExitCode {
             out,
         } => markers(fmu, input, max_gap, cutoff, &out).map(|()| ExitCode::SUCCESS),
         Command::Demo { fmu, out } => demo(&fmu, &out).map(|()| ExitCode::SUCCESS),
+        Command::Fit(args) => fit_command(&args),
     };
     result.unwrap_or_else(|message| {
         eprintln!("harness: {message}");
@@ -273,4 +277,11 @@ fn demo(fmu: &std::path::Path, out: &std::path::Path) -> Result<(), String> {
         ));
     }
     Ok(())
+}
+
+/// `harness fit`: the work is done by `harness::fit::cli::run`.
+fn fit_command(args: &harness::fit::cli::FitArgs) -> Result<ExitCode, String> {
+    let progress = std::io::IsTerminal::is_terminal(&std::io::stderr());
+    print!("{}", harness::fit::cli::run(args, progress)?);
+    Ok(ExitCode::SUCCESS)
 }

@@ -1,0 +1,125 @@
+//! Writing a fit's files: the JSON report, the FMU start values, the fitted curve
+//! as CSV, and the plots.
+
+use super::start_values::{start_value_lines, write_start_values};
+use super::{plot, FitError, FitReport};
+use achilles::model::Drive;
+use std::path::{Path, PathBuf};
+
+/// Where [`write_outputs`] puts its files.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OutputPaths {
+    /// The JSON report.
+    pub json: PathBuf,
+    /// The start-value file [default: the JSON's name with `.start.toml`].
+    pub start_values: PathBuf,
+    /// The fitted curve [default: the JSON's name with `.fitted.csv`].
+    pub fitted_csv: PathBuf,
+    /// Folder for the SVG plots, if any.
+    pub plot_dir: Option<PathBuf>,
+}
+
+impl OutputPaths {
+    /// The defaults beside `json`.
+    pub fn beside(json: &Path) -> OutputPaths {
+        OutputPaths {
+            json: json.to_path_buf(),
+            start_values: json.with_extension("start.toml"),
+            fitted_csv: json.with_extension("fitted.csv"),
+            plot_dir: None,
+        }
+    }
+}
+
+/// Writes the JSON report, the start-value file, the fitted curve (CSV: `time`,
+/// the driving FMU input, `muscle.activeForce`, then `measured.<output>`,
+/// `fitted.<output>`, `residual.<output>`) and, with a plot folder, the SVGs.
+/// Returns the files written (also listed in the report's `files`).
+pub fn write_outputs(
+    report: &mut FitReport,
+    paths: &OutputPaths,
+) -> Result<Vec<PathBuf>, FitError> {
+    let file_error = |path: &Path, message: String| FitError::File {
+        path: path.display().to_string(),
+        message,
+    };
+    let mut files = vec![
+        paths.json.clone(),
+        paths.start_values.clone(),
+        paths.fitted_csv.clone(),
+    ];
+    for path in [&paths.json, &paths.start_values, &paths.fitted_csv] {
+        if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
+            std::fs::create_dir_all(parent)
+                .map_err(|e| file_error(parent, format!("cannot create the folder: {e}")))?;
+        }
+    }
+    let drive = report.drive_kind.unwrap_or(Drive::Force);
+    let best = report
+        .best
+        .ok_or_else(|| FitError::Config("the report has no fitted parameters".into()))?;
+    let mut header = vec![
+        format!(
+            "Achilles FMU start values fitted by `harness fit` ({} fit, MODEL.md §5), SI units",
+            report.recommended.replace('_', "-")
+        ),
+        format!(
+            "from {} ({} samples, {} … {} s), drive {}, fitted {}, alpha {}",
+            report.input,
+            report.samples,
+            report.time_span_s[0],
+            report.time_span_s[1],
+            report.drive,
+            report.measured,
+            best.alpha.as_int()
+        ),
+        "format: `name = value` per line, `#` comments; read by `harness run --start-values FILE`"
+            .into(),
+    ];
+    let method = match report.recommended.as_str() {
+        "output_error" => report.output_error.as_ref().map(|o| &o.parameters),
+        _ => report.equation_error.as_ref().map(|e| &e.parameters),
+    };
+    if let Some(parameters) = method {
+        for (name, e) in parameters {
+            if !e.identifiable {
+                header.push(format!(
+                    "WARNING: {name} is not identifiable from this trial; its value below is not determined by the data"
+                ));
+            }
+        }
+    }
+    write_start_values(
+        &paths.start_values,
+        &header,
+        &start_value_lines(&best, drive),
+    )?;
+    let c = &report.curve;
+    let residuals = c.residuals();
+    let measured_name = format!("measured.{}", c.output_name);
+    let fitted_name = format!("fitted.{}", c.output_name);
+    let residual_name = format!("residual.{}", c.output_name);
+    crate::output::write_csv(
+        &paths.fitted_csv,
+        &c.time,
+        &[
+            (c.driving_name.as_str(), &c.driving),
+            ("muscle.activeForce", &c.active),
+            (measured_name.as_str(), &c.measured),
+            (fitted_name.as_str(), &c.fitted),
+            (residual_name.as_str(), &residuals),
+        ],
+    )
+    .map_err(|m| file_error(&paths.fitted_csv, m))?;
+    if let Some(dir) = &paths.plot_dir {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| file_error(dir, format!("cannot create the folder: {e}")))?;
+        files.extend(plot::write(report, dir).map_err(|m| file_error(dir, m))?);
+    }
+    report.files = files.iter().map(|f| f.display().to_string()).collect();
+    let json = serde_json::to_string_pretty(&*report)
+        .map_err(|e| file_error(&paths.json, format!("cannot serialise the report: {e}")))?;
+    std::fs::write(&paths.json, json + "\n")
+        .map_err(|e| file_error(&paths.json, format!("cannot write: {e}")))?;
+    Ok(files)
+}
