@@ -231,7 +231,19 @@ fn generated_rs(guid: &str) -> String {
             v.vr
         );
     }
-    s.push_str("}\n");
+    s.push_str("}\n\n");
+    // vr -> position in VARIABLES, so value access is one array load.
+    let max = variables::VARIABLES.iter().map(|v| v.vr).max().unwrap_or(0) as usize;
+    let mut index = vec![-1i16; max + 1];
+    for (i, v) in variables::VARIABLES.iter().enumerate() {
+        index[v.vr as usize] = i as i16;
+    }
+    let _ = writeln!(
+        s,
+        "/// Position in `variables::VARIABLES` of each value reference (-1: none).\npub const VR_INDEX: [i16; {}] = {:?};",
+        index.len(),
+        index
+    );
     s
 }
 

@@ -23,6 +23,11 @@
 #define TERMINATED 3
 
 /**
+ * Below this moment arm (m) the tendon is taken to carry no moment.
+ */
+#define MIN_LEVER_ARM 1e-9
+
+/**
  * Foot mass per body mass.
  */
 #define MASS_FRACTION 0.0145
@@ -36,6 +41,12 @@
  * Radius of gyration about the COM, per L.
  */
 #define GYRATION_FRACTION 0.475
+
+/**
+ * The smallest damping (N·s/m) or tendon stiffness (N/m) accepted: physical
+ * values are 1e2–1e6, and far smaller ones overflow x2' = F/b or δ = F/k1.
+ */
+#define MIN_COEFFICIENT 1e-6
 
 /**
  * Internal-step budget of one communication step.

@@ -219,7 +219,7 @@ impl Inputs {
         self.ramps[i] = ramp;
         self.ramped |= ramp.rate != 0.0;
         let bit = 1 << i;
-        if ramp.value.is_finite() && ramp.rate.is_finite() {
+        if usable(ramp.value) && usable(ramp.rate) {
             self.non_finite &= !bit;
         } else {
             self.non_finite |= bit;
@@ -251,8 +251,8 @@ impl Inputs {
         }
         for (i, ramp) in self.ramps.iter_mut().enumerate() {
             ramp.value = ramp.at(h);
-            // a huge ramp can overflow
-            if !ramp.value.is_finite() {
+            // a steep ramp can leave the usable range
+            if !usable(ramp.value) {
                 self.non_finite |= 1 << i;
             }
         }
@@ -429,6 +429,34 @@ impl Achilles {
         Ok(())
     }
 
+    /// The value of output `vr`, if it is one.
+    fn output(&mut self, vr: u32) -> Option<f64> {
+        if crate::variable(vr)?.causality != Causality::Output {
+            return None;
+        }
+        let Report {
+            muscle: m,
+            ankle: a,
+        } = *self.report();
+        Some(match vr {
+            vr::TENDON_FORCE => m.tendon_force,
+            vr::MTU_DISPLACEMENT => m.mtu_displacement,
+            vr::MUSCLE_ELONGATION => m.muscle_elongation,
+            vr::MUSCLE_VELOCITY => m.muscle_velocity,
+            vr::TENDON_ELONGATION => m.tendon_elongation,
+            vr::TENDON_STRAIN => m.tendon_strain,
+            vr::TENDON_LENGTH => m.tendon_length,
+            vr::MUSCLE_LENGTH => m.muscle_length,
+            vr::ANKLE_MOMENT => a.moment,
+            vr::ANKLE_FORCE_X => a.joint_force.x,
+            vr::ANKLE_FORCE_Y => a.joint_force.y,
+            vr::ANKLE_CONTACT_FORCE_X => a.contact_force.x,
+            vr::ANKLE_CONTACT_FORCE_Y => a.contact_force.y,
+            vr::TENDON_LEVER_ARM => a.lever_arm,
+            _ => return None,
+        })
+    }
+
     /// Warns (fmi2Warning) when the tendon strain rises above its threshold
     /// and when a ground reaction acts off the foot, once per excursion.
     fn check_sanity(&mut self, t: f64, end: &StepperInputs, cx: &mut Context) {
@@ -569,6 +597,15 @@ fn check_integer(variable: &Variable, value: i32) -> Result<(), String> {
     Ok(())
 }
 
+/// Inputs and parameters beyond this magnitude (SI) are refused: no physical
+/// value is near it, and products of such values overflow to inf or NaN.
+const MAX_MAGNITUDE: f64 = 1e12;
+
+/// Whether `x` is finite and within ±[`MAX_MAGNITUDE`].
+fn usable(x: f64) -> bool {
+    x.abs() <= MAX_MAGNITUDE
+}
+
 /// A ground reaction above this (N) counts as foot contact for the sanity check.
 const CONTACT_FORCE_N: f64 = 20.0;
 
@@ -600,6 +637,10 @@ impl Model for Achilles {
 
     fn variables() -> &'static [Variable] {
         variables::VARIABLES
+    }
+
+    fn variable(vr: u32) -> Option<&'static Variable> {
+        crate::variable(vr)
     }
 
     fn instantiate(_resources: Option<&Path>) -> Self {
@@ -653,42 +694,25 @@ impl Model for Achilles {
     }
 
     fn get_real(&mut self, vr: u32) -> Result<f64, String> {
-        let unit = self.params.unit();
-        // b, k2, k1 and l_AT0 report the values in use (a preset's, if selected).
-        match vr {
-            vr::MUSCLE_B => return Ok(unit.muscle.b),
-            vr::MUSCLE_K2 => return Ok(unit.muscle.k2),
-            vr::TENDON_K1 => return Ok(unit.tendon.k1),
-            vr::TENDON_REST_LENGTH => return Ok(unit.tendon.rest_length),
-            _ => {}
+        // Outputs first: they are what a master reads every step.
+        if let Some(value) = self.output(vr) {
+            return Ok(value);
         }
-        if let Some(p) = self.parameter_mut(vr) {
-            return Ok(*p);
+        // b, k2, k1 and l_AT0 report the values in use (a preset's, if selected).
+        let unit = || self.params.unit();
+        match vr {
+            vr::MUSCLE_B => return Ok(unit().muscle.b),
+            vr::MUSCLE_K2 => return Ok(unit().muscle.k2),
+            vr::TENDON_K1 => return Ok(unit().tendon.k1),
+            vr::TENDON_REST_LENGTH => return Ok(unit().tendon.rest_length),
+            _ => {}
         }
         if let Some(input) = self.inputs.get(vr) {
             return Ok(input.value);
         }
-        let Report {
-            muscle: m,
-            ankle: a,
-        } = *self.report();
-        Ok(match vr {
-            vr::TENDON_FORCE => m.tendon_force,
-            vr::MTU_DISPLACEMENT => m.mtu_displacement,
-            vr::MUSCLE_ELONGATION => m.muscle_elongation,
-            vr::MUSCLE_VELOCITY => m.muscle_velocity,
-            vr::TENDON_ELONGATION => m.tendon_elongation,
-            vr::TENDON_STRAIN => m.tendon_strain,
-            vr::TENDON_LENGTH => m.tendon_length,
-            vr::MUSCLE_LENGTH => m.muscle_length,
-            vr::ANKLE_MOMENT => a.moment,
-            vr::ANKLE_FORCE_X => a.joint_force.x,
-            vr::ANKLE_FORCE_Y => a.joint_force.y,
-            vr::ANKLE_CONTACT_FORCE_X => a.contact_force.x,
-            vr::ANKLE_CONTACT_FORCE_Y => a.contact_force.y,
-            vr::TENDON_LEVER_ARM => a.lever_arm,
-            _ => return Err(format!("value reference {vr} has no Real value")),
-        })
+        self.parameter_mut(vr)
+            .map(|p| *p)
+            .ok_or_else(|| format!("value reference {vr} has no Real value"))
     }
 
     fn get_integer(&mut self, vr: u32) -> Result<i32, String> {
@@ -699,17 +723,24 @@ impl Model for Achilles {
 
     fn set_real(&mut self, vr: u32, value: f64, cx: &mut Context) -> Result<(), String> {
         let variable =
-            variables::by_vr(vr).ok_or_else(|| format!("unknown value reference {vr}"))?;
+            crate::variable(vr).ok_or_else(|| format!("unknown value reference {vr}"))?;
         if variable.causality == Causality::Parameter {
+            if !usable(value) {
+                return Err(format!(
+                    "{} = {value} is implausibly large (|value| > {MAX_MAGNITUDE:e} in SI)",
+                    variable.name
+                ));
+            }
             let mut candidate = self.clone();
             candidate.assign_real(vr, value)?;
             candidate.params.validate()?;
             *self = candidate;
             return Ok(());
         }
-        if !value.is_finite() {
+        if !usable(value) {
             cx.warning(format!(
-                "{} = {value} is not finite: fmi2DoStep will refuse to step until it is",
+                "{} = {value} is not finite or beyond ±{MAX_MAGNITUDE:e}: fmi2DoStep will refuse \
+                 to step until it is",
                 variable.name
             ));
         } else if vr == vr::TENDON_FORCE_IN && value < 0.0 && !self.warned_slack {
@@ -724,7 +755,7 @@ impl Model for Achilles {
 
     fn set_integer(&mut self, vr: u32, value: i32, _cx: &mut Context) -> Result<(), String> {
         let variable =
-            variables::by_vr(vr).ok_or_else(|| format!("unknown value reference {vr}"))?;
+            crate::variable(vr).ok_or_else(|| format!("unknown value reference {vr}"))?;
         check_integer(variable, value)?;
         self.assign_integer(vr, value)
     }
@@ -825,8 +856,15 @@ impl Model for Achilles {
                 }
                 (Causality::Parameter, Kind::Real { .. }) => {
                     let value = r.f64()?;
-                    if !value.is_finite() {
-                        return Err(format!("{} = {value} is not finite", v.name));
+                    let (min, max) = match v.kind {
+                        Kind::Real { min, max, .. } => (min, max),
+                        _ => (None, None),
+                    };
+                    if !usable(value)
+                        || min.is_some_and(|m| value < m)
+                        || max.is_some_and(|m| value > m)
+                    {
+                        return Err(format!("{} = {value} is out of its range", v.name));
                     }
                     model.assign_real(v.vr, value)?;
                 }

@@ -7,11 +7,14 @@ cd "$(dirname "$0")/.."
 
 step() { printf '\n==> %s\n' "$*"; }
 
-step "system tools"
-if ! command -v xmllint >/dev/null 2>&1; then
+step "system tools (xmllint, valgrind)"
+missing=""
+command -v xmllint >/dev/null 2>&1 || missing="$missing libxml2-utils"
+command -v valgrind >/dev/null 2>&1 || missing="$missing valgrind"
+if [ -n "$missing" ]; then
     sudo=""; [ "$(id -u)" = 0 ] || sudo="sudo"
     $sudo apt-get update -qq
-    $sudo apt-get install -y -qq libxml2-utils
+    $sudo apt-get install -y -qq $missing
 fi
 
 step "Python venv (.venv) with fmpy and pytest"

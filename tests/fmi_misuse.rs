@@ -245,7 +245,7 @@ fn bad_parameters_are_refused_at_the_setter() {
         (
             "muscle.b",
             0.0,
-            "muscle.b = 0 is invalid: it must be finite and > 0",
+            "muscle.b = 0 is invalid: it must be finite and >= 1e-6 N.s/m",
         ),
         ("tendon.k1", 0.0, "tendon.k1 = 0 is invalid"),
         ("muscle.k2", -5.0, "muscle.k2 = -5 is below its minimum 0"),

@@ -90,9 +90,8 @@ impl Access {
 }
 
 fn lookup<M: Model>(vr: Fmi2ValueReference, access: Access) -> Result<&'static Variable, String> {
-    M::variables()
-        .iter()
-        .find(|v| v.vr == vr && access.matches(&v.kind))
+    M::variable(vr)
+        .filter(|v| access.matches(&v.kind))
         .ok_or_else(|| {
             format!(
                 "unknown value reference {vr}: no {} variable has it",
@@ -573,12 +572,16 @@ fn deserialize<M: Model>(template: &M, bytes: &[u8]) -> Result<Snapshot<M>, Stri
         .ok_or_else(|| bad("truncated"))?;
     let state =
         state_from_code(u16::from_le_bytes(*code)).ok_or_else(|| bad("unknown instance state"))?;
+    let (time, last) = (f64::from_le_bytes(*time), f64::from_le_bytes(*last));
+    if !(time.is_finite() && last.is_finite()) {
+        return Err(bad("its time is not finite"));
+    }
     let mut model = template.clone();
     model.deserialize(rest).map_err(|e| bad(&e))?;
     Ok(Snapshot {
         model,
-        time: f64::from_le_bytes(*time),
-        last_successful_time: f64::from_le_bytes(*last),
+        time,
+        last_successful_time: last,
         state,
     })
 }

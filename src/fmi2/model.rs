@@ -28,6 +28,12 @@ pub trait Model: Clone + Send + 'static {
     /// The variable table.
     fn variables() -> &'static [Variable];
 
+    /// The variable with value reference `vr` (value references are unique
+    /// across types here). Override with a table lookup for speed.
+    fn variable(vr: u32) -> Option<&'static Variable> {
+        Self::variables().iter().find(|v| v.vr == vr)
+    }
+
     /// A new instance with every variable at its start value.
     fn instantiate(resources: Option<&Path>) -> Self;
 

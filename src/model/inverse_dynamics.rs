@@ -19,6 +19,9 @@ pub mod winter {
     pub const GYRATION_FRACTION: f64 = 0.475;
 }
 
+/// Below this moment arm (m) the tendon is taken to carry no moment.
+pub const MIN_LEVER_ARM: f64 = 1e-9;
+
 /// 2-D cross product p × q = px·qy − py·qx (the z component).
 pub fn cross(p: Vector2<f64>, q: Vector2<f64>) -> f64 {
     p.x * q.y - p.y * q.x
@@ -149,7 +152,13 @@ pub fn solve(
         LeverArm::Fixed(r) => r,
         LeverArm::Geometry { heel } => cross(rotation * heel, direction).abs(),
     };
-    let tendon_demand = -moment / lever_arm;
+    // A tendon line through the ankle has no lever and can carry no moment
+    // (the FMU refuses such parameters before the inverse dynamics runs).
+    let tendon_demand = if lever_arm > MIN_LEVER_ARM {
+        -moment / lever_arm
+    } else {
+        0.0
+    };
     let tendon_force = tendon_demand.max(0.0);
     AnkleLoads {
         moment,

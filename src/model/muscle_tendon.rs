@@ -7,6 +7,10 @@
 use super::tendon::Tendon;
 use std::fmt;
 
+/// The smallest damping (N·s/m) or tendon stiffness (N/m) accepted: physical
+/// values are 1e2–1e6, and far smaller ones overflow x2' = F/b or δ = F/k1.
+pub const MIN_COEFFICIENT: f64 = 1e-6;
+
 /// The gastrocnemius' passive elements.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Muscle {
@@ -75,8 +79,8 @@ impl MuscleTendon {
             (
                 "muscle.b",
                 self.muscle.b,
-                self.muscle.b > 0.0,
-                "finite and > 0 N.s/m",
+                self.muscle.b >= MIN_COEFFICIENT,
+                "finite and >= 1e-6 N.s/m",
             ),
             (
                 "muscle.k2",
@@ -87,8 +91,8 @@ impl MuscleTendon {
             (
                 "tendon.k1",
                 self.tendon.k1,
-                self.tendon.k1 > 0.0,
-                "finite and > 0 N/m",
+                self.tendon.k1 >= MIN_COEFFICIENT,
+                "finite and >= 1e-6 N/m",
             ),
             (
                 "tendon.restLength",

@@ -1,11 +1,18 @@
 //! The receiving end of the FMU's logger: each instance's messages, collected behind a
 //! `Mutex` that the FMU reaches through `componentEnvironment`.
+//!
+//! Two atomic counters mirror the log so that the importer's hot path (a call that
+//! returns `fmi2OK` without logging) never takes the lock: `received` counts every
+//! message ever pushed (a call marks it before and compares after), `stored` the
+//! messages in the log now (taking or copying an empty log is a load). Both are written
+//! only while the lock is held, after the Vec changed, with `Release`; readers load
+//! them with `Acquire`, so a count that moved is always backed by the messages.
 
 use super::raw::{Fmi2ComponentEnvironment, Fmi2Status, Fmi2String};
 use super::FmiStatus;
 use std::ffi::{c_char, CStr};
 use std::io::Write;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::{Mutex, MutexGuard};
 
 /// One message the FMU sent through its logger callback.
@@ -31,16 +38,12 @@ pub(crate) type Sink =
 #[repr(C)]
 pub(crate) struct Environment {
     sink: Sink,
-    log: Mutex<Log>,
-    echo: AtomicBool,
-}
-
-/// The messages received so far.
-#[derive(Default)]
-struct Log {
-    messages: Vec<LogMessage>,
+    log: Mutex<Vec<LogMessage>>,
     /// Messages ever received, including those since taken out: marks calls' messages.
-    received: u64,
+    received: AtomicU64,
+    /// Messages in `log` now.
+    stored: AtomicUsize,
+    echo: AtomicBool,
 }
 
 impl Environment {
@@ -48,12 +51,14 @@ impl Environment {
     pub(crate) fn new(echo: bool) -> Self {
         Self {
             sink: receive,
-            log: Mutex::new(Log::default()),
+            log: Mutex::new(Vec::new()),
+            received: AtomicU64::new(0),
+            stored: AtomicUsize::new(0),
             echo: AtomicBool::new(echo),
         }
     }
 
-    fn lock(&self) -> MutexGuard<'_, Log> {
+    fn lock(&self) -> MutexGuard<'_, Vec<LogMessage>> {
         // A panic while holding the lock cannot leave the Vec inconsistent: keep going.
         self.log
             .lock()
@@ -66,29 +71,43 @@ impl Environment {
     }
 
     /// A mark for [`since`](Self::since): the number of messages received so far.
+    /// A load, no lock.
+    #[inline]
     pub(crate) fn mark(&self) -> u64 {
-        self.lock().received
+        self.received.load(Ordering::Acquire)
     }
 
     /// The texts of the messages received after `mark` (and not taken out since).
+    /// Without new messages: a load and an empty Vec, which does not allocate.
     pub(crate) fn since(&self, mark: u64) -> Vec<String> {
+        if self.received.load(Ordering::Acquire) == mark {
+            return Vec::new();
+        }
         let log = self.lock();
-        let new = usize::try_from(log.received.saturating_sub(mark)).unwrap_or(usize::MAX);
-        let start = log.messages.len().saturating_sub(new);
-        log.messages[start..]
-            .iter()
-            .map(|m| m.message.clone())
-            .collect()
+        let received = self.received.load(Ordering::Acquire);
+        let new = usize::try_from(received.saturating_sub(mark)).unwrap_or(usize::MAX);
+        let start = log.len().saturating_sub(new);
+        log[start..].iter().map(|m| m.message.clone()).collect()
     }
 
     /// A copy of all messages.
     pub(crate) fn messages(&self) -> Vec<LogMessage> {
-        self.lock().messages.clone()
+        if self.stored.load(Ordering::Acquire) == 0 {
+            return Vec::new();
+        }
+        self.lock().clone()
     }
 
-    /// All messages, leaving the log empty.
+    /// All messages, leaving the log empty. An empty log: a load, no lock.
+    #[inline]
     pub(crate) fn take(&self) -> Vec<LogMessage> {
-        std::mem::take(&mut self.lock().messages)
+        if self.stored.load(Ordering::Acquire) == 0 {
+            return Vec::new();
+        }
+        let mut log = self.lock();
+        let messages = std::mem::take(&mut *log);
+        self.stored.store(0, Ordering::Release);
+        messages
     }
 
     fn push(&self, message: LogMessage) {
@@ -104,8 +123,11 @@ impl Environment {
             );
         }
         let mut log = self.lock();
-        log.messages.push(message);
-        log.received += 1;
+        log.push(message);
+        // Under the lock and after the push: a reader that sees the new counts finds
+        // the message when it locks.
+        self.stored.store(log.len(), Ordering::Release);
+        self.received.fetch_add(1, Ordering::Release);
     }
 }
 

@@ -392,6 +392,20 @@ impl FmuState {
     }
 }
 
+/// Booleans converted on the stack up to this many per call (more: on the heap).
+const STACK_BOOLEANS: usize = 64;
+
+/// Runs `f` with `n` `fmi2Boolean`s set to `fmi2False`: on the stack for up to
+/// [`STACK_BOOLEANS`], so that the usual call does not allocate.
+fn with_booleans<R>(n: usize, f: impl FnOnce(&mut [raw::Fmi2Boolean]) -> R) -> R {
+    if n <= STACK_BOOLEANS {
+        let mut buffer = [raw::FMI2_FALSE; STACK_BOOLEANS];
+        f(&mut buffer[..n])
+    } else {
+        f(&mut vec![raw::FMI2_FALSE; n])
+    }
+}
+
 /// `Err` naming `function` unless `a` and `b` have the same length.
 fn same_length(
     function: &'static str,
@@ -445,6 +459,11 @@ impl<'fmu> Instance<'fmu> {
     }
 
     /// Makes one FMI call with `body` and turns its status into the result.
+    ///
+    /// The path of a call that returns `fmi2OK`/`fmi2Warning` is two atomic loads (the
+    /// FMU's fatal flag, the log's message count) around the C call: no lock, no
+    /// allocation. Only a failing call locks the log, for the messages it produced.
+    #[inline]
     fn call(
         &mut self,
         function: &'static str,
@@ -470,11 +489,18 @@ impl<'fmu> Instance<'fmu> {
             FmiStatus::Pending => ErrorStatus::Pending,
             FmiStatus::Invalid(value) => ErrorStatus::Invalid(value),
         };
-        Err(FmiError {
+        Err(self.failure(function, status, mark))
+    }
+
+    /// The error of a call that returned `status`, with the messages logged since `mark`.
+    #[cold]
+    #[inline(never)]
+    fn failure(&self, function: &'static str, status: ErrorStatus, mark: u64) -> FmiError {
+        FmiError {
             function,
             status,
             messages: self.environment().since(mark),
-        })
+        }
     }
 
     /// `fmi2SetDebugLogging`: switches logging on or off, for `categories` (all if empty).
@@ -597,10 +623,14 @@ impl<'fmu> Instance<'fmu> {
     pub fn set_boolean(&mut self, vrs: &[Vr], values: &[bool]) -> Result<Status, FmiError> {
         const F: &str = "fmi2SetBoolean";
         same_length(F, ("value references", vrs.len()), ("values", values.len()))?;
-        let ints: Vec<raw::Fmi2Boolean> = values.iter().map(|&b| c_int::from(b)).collect();
-        self.call(F, |f, c| {
-            // SAFETY: both arrays hold `vrs.len()` elements.
-            unsafe { (f.fmi2SetBoolean)(c, vrs.as_ptr(), vrs.len(), ints.as_ptr()) }
+        with_booleans(values.len(), |ints| {
+            for (int, &b) in ints.iter_mut().zip(values) {
+                *int = c_int::from(b);
+            }
+            self.call(F, |f, c| {
+                // SAFETY: both arrays hold `vrs.len()` elements.
+                unsafe { (f.fmi2SetBoolean)(c, vrs.as_ptr(), vrs.len(), ints.as_ptr()) }
+            })
         })
     }
 
@@ -608,15 +638,16 @@ impl<'fmu> Instance<'fmu> {
     pub fn get_boolean(&mut self, vrs: &[Vr], values: &mut [bool]) -> Result<Status, FmiError> {
         const F: &str = "fmi2GetBoolean";
         same_length(F, ("value references", vrs.len()), ("values", values.len()))?;
-        let mut ints: Vec<raw::Fmi2Boolean> = vec![raw::FMI2_FALSE; vrs.len()];
-        let status = self.call(F, |f, c| {
-            // SAFETY: both arrays hold `vrs.len()` elements; `ints` is writable.
-            unsafe { (f.fmi2GetBoolean)(c, vrs.as_ptr(), vrs.len(), ints.as_mut_ptr()) }
-        })?;
-        for (value, int) in values.iter_mut().zip(&ints) {
-            *value = *int != raw::FMI2_FALSE;
-        }
-        Ok(status)
+        with_booleans(vrs.len(), |ints| {
+            let status = self.call(F, |f, c| {
+                // SAFETY: both arrays hold `vrs.len()` elements; `ints` is writable.
+                unsafe { (f.fmi2GetBoolean)(c, vrs.as_ptr(), vrs.len(), ints.as_mut_ptr()) }
+            })?;
+            for (value, int) in values.iter_mut().zip(ints.iter()) {
+                *value = *int != raw::FMI2_FALSE;
+            }
+            Ok(status)
+        })
     }
 
     /// `fmi2SetString`.

@@ -58,55 +58,80 @@ impl Trajectory {
     }
 }
 
-/// The numeric variables of one FMI type family to read.
+/// The numeric variables to read, by FMI type family: value references and buffers
+/// built once, so that reading every output at every step allocates nothing.
 #[derive(Default)]
 struct Reads {
-    real: Vec<(usize, u32)>,
-    integer: Vec<(usize, u32)>,
-    boolean: Vec<(usize, u32)>,
+    real: Family<f64>,
+    integer: Family<i32>,
+    boolean: Family<bool>,
+}
+
+/// One type family's variables: where each goes, its value reference, a value buffer.
+#[derive(Default)]
+struct Family<T> {
+    index: Vec<usize>,
+    vrs: Vec<u32>,
+    values: Vec<T>,
+}
+
+impl<T: Default + Clone> Family<T> {
+    fn push(&mut self, index: usize, vr: u32) {
+        self.index.push(index);
+        self.vrs.push(vr);
+        self.values.push(T::default());
+    }
 }
 
 impl Reads {
     /// Adds a numeric variable; String variables are not read.
     fn push(&mut self, index: usize, vr: u32, kind: &VariableKind) {
         match kind {
-            VariableKind::Real(_) => self.real.push((index, vr)),
-            VariableKind::Integer(_) | VariableKind::Enumeration(_) => {
-                self.integer.push((index, vr))
-            }
-            VariableKind::Boolean(_) => self.boolean.push((index, vr)),
+            VariableKind::Real(_) => self.real.push(index, vr),
+            VariableKind::Integer(_) | VariableKind::Enumeration(_) => self.integer.push(index, vr),
+            VariableKind::Boolean(_) => self.boolean.push(index, vr),
             VariableKind::String(_) => {}
         }
     }
 
     /// Reads all into `into[index]` (one value per variable).
-    fn read(&self, instance: &mut Instance, into: &mut [f64], time: f64) -> Result<(), RunError> {
+    fn read(
+        &mut self,
+        instance: &mut Instance,
+        into: &mut [f64],
+        time: f64,
+    ) -> Result<(), RunError> {
         let failed = |error| RunError::Fmi {
             action: "reading the outputs".into(),
             time: Some(time),
             error,
         };
-        if !self.real.is_empty() {
-            let vrs: Vec<u32> = self.real.iter().map(|&(_, vr)| vr).collect();
-            let mut values = vec![0.0; vrs.len()];
-            instance.get_real(&vrs, &mut values).map_err(failed)?;
-            for (&(i, _), v) in self.real.iter().zip(values) {
+        let Reads {
+            real,
+            integer,
+            boolean,
+        } = self;
+        if !real.vrs.is_empty() {
+            instance
+                .get_real(&real.vrs, &mut real.values)
+                .map_err(failed)?;
+            for (&i, &v) in real.index.iter().zip(&real.values) {
                 into[i] = v;
             }
         }
-        if !self.integer.is_empty() {
-            let vrs: Vec<u32> = self.integer.iter().map(|&(_, vr)| vr).collect();
-            let mut values = vec![0; vrs.len()];
-            instance.get_integer(&vrs, &mut values).map_err(failed)?;
-            for (&(i, _), v) in self.integer.iter().zip(values) {
+        if !integer.vrs.is_empty() {
+            instance
+                .get_integer(&integer.vrs, &mut integer.values)
+                .map_err(failed)?;
+            for (&i, &v) in integer.index.iter().zip(&integer.values) {
                 into[i] = f64::from(v);
             }
         }
-        if !self.boolean.is_empty() {
-            let vrs: Vec<u32> = self.boolean.iter().map(|&(_, vr)| vr).collect();
-            let mut values = vec![false; vrs.len()];
-            instance.get_boolean(&vrs, &mut values).map_err(failed)?;
-            for (&(i, _), v) in self.boolean.iter().zip(values) {
+        if !boolean.vrs.is_empty() {
+            instance
+                .get_boolean(&boolean.vrs, &mut boolean.values)
+                .map_err(failed)?;
+            for (&i, &v) in boolean.index.iter().zip(&boolean.values) {
                 into[i] = f64::from(u8::from(v));
             }
         }
@@ -176,9 +201,10 @@ pub fn simulate(
             error,
         })?;
     let mut warnings = Vec::new();
-    let fmi = |action: String, time: Option<f64>| {
+    // The error context is built only when a call fails: `action` is a closure.
+    let fmi = |action: fn() -> String, time: Option<f64>| {
         move |error| RunError::Fmi {
-            action,
+            action: action(),
             time,
             error,
         }
@@ -192,23 +218,27 @@ pub fn simulate(
             Value::Boolean(v) => instance.set_boolean(&[s.vr], &[*v]),
             Value::String(v) => instance.set_string(&[s.vr], &[v.as_str()]),
         };
-        status.map_err(fmi(action(), None))?;
+        status.map_err(|error| RunError::Fmi {
+            action: action(),
+            time: None,
+            error,
+        })?;
     }
     instance
         .setup_experiment(None, t0, Some(t_end))
-        .map_err(fmi("fmi2SetupExperiment".into(), None))?;
+        .map_err(fmi(|| "fmi2SetupExperiment".into(), None))?;
     instance
         .enter_initialization_mode()
-        .map_err(fmi("entering initialization mode".into(), None))?;
+        .map_err(fmi(|| "entering initialization mode".into(), None))?;
     let u0: Vec<f64> = inputs.signals.iter().map(|s| s.values[0]).collect();
     if !input_vrs.is_empty() {
         instance
             .set_real(&input_vrs, &u0)
-            .map_err(fmi("setting the inputs".into(), Some(t0)))?;
+            .map_err(fmi(|| "setting the inputs".into(), Some(t0)))?;
     }
     instance
         .exit_initialization_mode()
-        .map_err(fmi("exiting initialization mode".into(), None))?;
+        .map_err(fmi(|| "exiting initialization mode".into(), None))?;
     collect_warnings(&instance, &mut warnings);
 
     let mut parameters = vec![0.0; parameter_names.len()];
@@ -240,16 +270,18 @@ pub fn simulate(
             }
             instance
                 .set_real(&input_vrs, &u)
-                .map_err(fmi("setting the inputs".into(), Some(t)))?;
+                .map_err(fmi(|| "setting the inputs".into(), Some(t)))?;
             if interpolates {
                 instance
                     .set_real_input_derivatives(&input_vrs, &orders, &slope)
-                    .map_err(fmi("setting the input derivatives".into(), Some(t)))?;
+                    .map_err(fmi(|| "setting the input derivatives".into(), Some(t)))?;
             }
         }
-        instance
-            .do_step(t, h)
-            .map_err(fmi(format!("fmi2DoStep(t, h = {h} s)"), Some(t)))?;
+        instance.do_step(t, h).map_err(|error| RunError::Fmi {
+            action: format!("fmi2DoStep(t, h = {h} s)"),
+            time: Some(t),
+            error,
+        })?;
         output_reads.read(&mut instance, &mut row, time[k + 1])?;
         for (signal, &v) in outputs.iter_mut().zip(&row) {
             signal.values.push(v);
@@ -264,7 +296,7 @@ pub fn simulate(
     }
     instance
         .terminate()
-        .map_err(fmi("fmi2Terminate".into(), Some(t_end)))?;
+        .map_err(fmi(|| "fmi2Terminate".into(), Some(t_end)))?;
     collect_warnings(&instance, &mut warnings);
 
     Ok(Trajectory {
