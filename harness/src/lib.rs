@@ -6,6 +6,7 @@ pub mod demo;
 pub mod fit;
 pub mod importer;
 pub mod kinematics;
+pub mod names;
 pub mod output;
 pub mod plot;
 pub mod recordings;

@@ -36,6 +36,7 @@ pub mod raw;
 pub use error::{ErrorStatus, FmiError, FmiStatus, ImportError, Status};
 pub use logger::LogMessage;
 
+use crate::names::close_names;
 use logger::Environment;
 use model_description::{ModelDescription, VariableKind};
 use std::ffi::{c_int, CString};
@@ -1055,42 +1056,6 @@ fn file_uri(path: &Path) -> String {
         }
     }
     uri
-}
-
-/// Up to five of `names` closest to `name` (edit distance, ignoring case), closest first.
-fn close_names<'a>(name: &str, names: impl Iterator<Item = &'a str>) -> Vec<String> {
-    let wanted = name.to_lowercase();
-    let limit = (wanted.chars().count() / 3).max(2);
-    let mut scored: Vec<(usize, &str)> = names
-        .filter_map(|candidate| {
-            let lower = candidate.to_lowercase();
-            let distance = edit_distance(&wanted, &lower);
-            let related = wanted.len() >= 3 && (lower.contains(&wanted) || wanted.contains(&lower));
-            (distance <= limit || related).then_some((distance, candidate))
-        })
-        .collect();
-    scored.sort();
-    scored
-        .into_iter()
-        .take(5)
-        .map(|(_, n)| n.to_owned())
-        .collect()
-}
-
-/// Levenshtein distance in characters.
-fn edit_distance(a: &str, b: &str) -> usize {
-    let b: Vec<char> = b.chars().collect();
-    let mut row: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.chars().enumerate() {
-        let mut diagonal = row[0];
-        row[0] = i + 1;
-        for (j, &cb) in b.iter().enumerate() {
-            let substitution = diagonal + usize::from(ca != cb);
-            diagonal = row[j + 1];
-            row[j + 1] = substitution.min(row[j] + 1).min(diagonal + 1);
-        }
-    }
-    row[b.len()]
 }
 
 #[cfg(test)]

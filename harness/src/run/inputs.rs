@@ -2,8 +2,8 @@
 //! by column name or through a mapping file.
 
 use super::error::{Origin, RunError};
-use super::names::close_names;
 use crate::importer::Fmu;
+use crate::names::close_names;
 use crate::recordings::{Mapping, Recording, RecordingError};
 use model_description::{Causality, VariableKind};
 use std::path::{Path, PathBuf};

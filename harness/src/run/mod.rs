@@ -22,14 +22,13 @@ pub mod default_trial;
 mod error;
 mod inputs;
 pub mod markers;
-mod names;
 pub mod report;
 mod settings;
 mod simulate;
 
+pub use crate::names::close_names;
 pub use error::{Origin, RunError};
 pub use inputs::{InputSignal, Inputs};
-pub use names::close_names;
 pub use settings::{enumeration_items, ResolvedSetting, Setting, Value};
 pub use simulate::{simulate, Signal, Trajectory, PROGRESS_MIN_STEPS};
 

@@ -4,8 +4,8 @@
 //! Boolean as `true`/`false`, String as text.
 
 use super::error::RunError;
-use super::names::close_names;
 use crate::importer::Fmu;
+use crate::names::close_names;
 use model_description::{Causality, ModelDescription, SimpleTypeKind, Variability, VariableKind};
 use std::path::Path;
 
