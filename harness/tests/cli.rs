@@ -1,41 +1,12 @@
 //! The `harness` command line: exit codes for tolerances, errors that name the mapping
 //! file and variable, and the files `harness run` writes.
 
+mod common;
+use common::fmu_dir;
 use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use tempfile::TempDir;
-
-/// `libachilles.so` of this build.
-fn achilles_so() -> PathBuf {
-    let exe = std::env::current_exe().expect("the test executable's path");
-    let deps = exe.parent().expect("target/<profile>/deps");
-    let candidates = [
-        deps.join("libachilles.so"),
-        deps.parent()
-            .expect("target/<profile>")
-            .join("libachilles.so"),
-    ];
-    candidates
-        .iter()
-        .find(|p| p.is_file())
-        .cloned()
-        .unwrap_or_else(|| panic!("libachilles.so not found in {candidates:?}"))
-}
-
-/// A fresh unzipped Achilles FMU.
-fn fmu_dir() -> TempDir {
-    let dir = TempDir::new().expect("temp dir");
-    let binaries = dir.path().join("binaries/linux64");
-    fs::create_dir_all(&binaries).expect("binaries/linux64");
-    fs::copy(achilles_so(), binaries.join("Achilles.so")).expect("copy libachilles.so");
-    fs::write(
-        dir.path().join("modelDescription.xml"),
-        achilles::MODEL_DESCRIPTION_XML,
-    )
-    .expect("modelDescription.xml");
-    dir
-}
 
 fn data(relative: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))

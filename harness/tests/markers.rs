@@ -5,30 +5,14 @@
 
 use harness::kinematics::{ForcePlateOptions, MarkerOptions};
 use harness::run::{markers, run};
-use std::path::PathBuf;
-
-/// The Achilles binary built with this test, laid out as an unzipped FMU.
-fn fmu_dir() -> PathBuf {
-    let exe = std::env::current_exe().expect("test executable");
-    let deps = exe.parent().expect("deps folder");
-    let library = deps.join("libachilles.so");
-    assert!(library.is_file(), "{} was not built", library.display());
-    let dir = deps.join(format!("markers-fmu-{}", std::process::id()));
-    std::fs::create_dir_all(dir.join("binaries/linux64")).unwrap();
-    std::fs::copy(&library, dir.join("binaries/linux64/Achilles.so")).unwrap();
-    std::fs::write(
-        dir.join("modelDescription.xml"),
-        achilles::MODEL_DESCRIPTION_XML,
-    )
-    .unwrap();
-    dir
-}
+mod common;
 
 #[test]
 fn csu_hmc_marker_driven_run_peaks_in_the_physiological_range() {
     let out = tempfile::tempdir().unwrap();
+    let fmu = common::fmu_dir();
     let prepared = markers::csu_hmc(
-        fmu_dir(),
+        fmu.path().to_path_buf(),
         None,
         out.path(),
         &MarkerOptions::default(),
@@ -107,7 +91,8 @@ fn derived_kinematics_through_the_fmu_match_opensim_within_2_nm_rms() {
     let csv = out.path().join("derived.csv");
     harness::output::write_csv(&csv, table.time(), &table.columns()).unwrap();
 
-    let mut config = harness::run::RunConfig::new(fmu_dir());
+    let fmu = common::fmu_dir();
+    let mut config = harness::run::RunConfig::new(fmu.path().to_path_buf());
     config.inputs = vec![csv];
     config.settings = vec![harness::run::Setting::new(
         "drive",

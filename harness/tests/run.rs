@@ -7,43 +7,13 @@
 //! The FMU is the `libachilles.so` cargo built for this test run, laid out as an
 //! unzipped FMU with `achilles::MODEL_DESCRIPTION_XML` (no packaging step needed).
 
+mod common;
+use common::fmu_dir;
 use harness::run::default_trial::{self, FootParameters};
 use harness::run::{run, RunConfig, RunError, RunResult, Setting};
 use std::fs;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use tempfile::TempDir;
-
-/// `libachilles.so` of this build (`target/<profile>/deps/` as a dev-dependency, else
-/// `target/<profile>/`).
-fn achilles_so() -> PathBuf {
-    let exe = std::env::current_exe().expect("the test executable's path");
-    let deps = exe.parent().expect("target/<profile>/deps");
-    let candidates = [
-        deps.join("libachilles.so"),
-        deps.parent()
-            .expect("target/<profile>")
-            .join("libachilles.so"),
-    ];
-    candidates
-        .iter()
-        .find(|p| p.is_file())
-        .cloned()
-        .unwrap_or_else(|| panic!("libachilles.so not found in {candidates:?}"))
-}
-
-/// A fresh unzipped Achilles FMU.
-fn fmu_dir() -> TempDir {
-    let dir = TempDir::new().expect("temp dir");
-    let binaries = dir.path().join("binaries/linux64");
-    fs::create_dir_all(&binaries).expect("binaries/linux64");
-    fs::copy(achilles_so(), binaries.join("Achilles.so")).expect("copy libachilles.so");
-    fs::write(
-        dir.path().join("modelDescription.xml"),
-        achilles::MODEL_DESCRIPTION_XML,
-    )
-    .expect("modelDescription.xml");
-    dir
-}
 
 /// The default trial through `fmu`, with `extra` settings after the built-in ones.
 fn default_trial(fmu: &Path, extra: &[&str]) -> Result<RunResult, RunError> {
