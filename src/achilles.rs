@@ -174,6 +174,31 @@ const INPUT_VRS: [u32; 15] = [
     vr::FOOT_COM_AY,
 ];
 
+/// `INPUT_SLOT[vr]`: the position of input `vr` in [`INPUT_VRS`] (`NO_SLOT`: none),
+/// derived from that list at compile time.
+const INPUT_SLOT: [u8; input_slot_len()] = {
+    let mut table = [NO_SLOT; input_slot_len()];
+    let mut i = 0;
+    while i < INPUT_VRS.len() {
+        table[INPUT_VRS[i] as usize] = i as u8;
+        i += 1;
+    }
+    table
+};
+const NO_SLOT: u8 = u8::MAX;
+
+const fn input_slot_len() -> usize {
+    let mut max = 0;
+    let mut i = 0;
+    while i < INPUT_VRS.len() {
+        if INPUT_VRS[i] > max {
+            max = INPUT_VRS[i];
+        }
+        i += 1;
+    }
+    max as usize + 1
+}
+
 /// Every input's value and first derivative over the next step, in the order
 /// of [`INPUT_VRS`] (a flat array keeps the per-step checks cheap).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -182,66 +207,57 @@ struct Inputs {
     /// A derivative has been set since instantiation (else every rate is 0
     /// and advancing the ramps can be skipped).
     ramped: bool,
-    /// Bit i is set while input i's value or derivative is NaN or infinite,
-    /// so that fmi2DoStep checks all inputs with one comparison.
-    non_finite: u16,
+    /// Bit i is set while input i's value is NaN, infinite or beyond
+    /// [`MAX_MAGNITUDE`], so that fmi2DoStep checks all inputs at once.
+    /// (Derivatives beyond it are refused when set.)
+    bad_values: u16,
+}
+
+/// `mask` with bit `i` set to `on`.
+#[inline]
+fn with_bit(mask: u16, i: usize, on: bool) -> u16 {
+    (mask & !(1 << i)) | (u16::from(on) << i)
 }
 
 impl Inputs {
-    fn index(vr: u32) -> Option<usize> {
-        // A match compiles to a jump table; the unit test below checks it
-        // against INPUT_VRS.
-        Some(match vr {
-            vr::TENDON_FORCE_IN => 0,
-            vr::MTU_LENGTH_CHANGE => 1,
-            vr::MUSCLE_ACTIVE_FORCE => 2,
-            vr::GRF_X => 3,
-            vr::GRF_Y => 4,
-            vr::COP_X => 5,
-            vr::COP_Y => 6,
-            vr::GRF_TORQUE => 7,
-            vr::ANKLE_X => 8,
-            vr::ANKLE_Y => 9,
-            vr::FOOT_ANGLE => 10,
-            vr::FOOT_OMEGA => 11,
-            vr::FOOT_ALPHA => 12,
-            vr::FOOT_COM_AX => 13,
-            vr::FOOT_COM_AY => 14,
-            _ => return None,
-        })
+    /// The slot of input `vr`.
+    #[inline]
+    fn slot(vr: u32) -> Option<usize> {
+        let slot = *INPUT_SLOT.get(usize::try_from(vr).ok()?)?;
+        (slot != NO_SLOT).then_some(usize::from(slot))
     }
 
-    /// Sets input `vr` to `ramp`; `false` if `vr` is not an input.
-    fn set(&mut self, vr: u32, ramp: Ramp) -> bool {
-        let Some(i) = Self::index(vr) else {
+    /// Sets input `i` to `value`, held (a derivative set later ramps it).
+    #[inline]
+    fn set_value(&mut self, i: usize, value: f64) {
+        self.ramps[i] = Ramp::held(value);
+        self.bad_values = with_bit(self.bad_values, i, !usable(value));
+    }
+
+    /// Sets the derivative of input `i`; `false` (and nothing set) if it is
+    /// beyond ±[`MAX_MAGNITUDE`].
+    #[inline]
+    fn set_rate(&mut self, i: usize, rate: f64) -> bool {
+        if !usable(rate) {
             return false;
-        };
-        self.ramps[i] = ramp;
-        self.ramped |= ramp.rate != 0.0;
-        let bit = 1 << i;
-        if usable(ramp.value) && usable(ramp.rate) {
-            self.non_finite &= !bit;
-        } else {
-            self.non_finite |= bit;
         }
+        self.ramps[i].rate = rate;
+        self.ramped = true;
         true
     }
 
     fn get(&self, vr: u32) -> Option<Ramp> {
-        Self::index(vr).map(|i| self.ramps[i])
+        Self::slot(vr).map(|i| self.ramps[i])
     }
 
-    /// The first input whose value or derivative is NaN or infinite.
+    /// The first input whose value is not usable, and that value.
+    #[inline]
     fn first_non_finite(&self) -> Option<(u32, f64)> {
-        if self.non_finite == 0 {
+        if self.bad_values == 0 {
             return None;
         }
-        let i = self.non_finite.trailing_zeros() as usize;
-        let r = self.ramps[i];
-        Some((
-            INPUT_VRS[i],
-            if r.value.is_finite() { r.rate } else { r.value },
-        ))
+        let i = self.bad_values.trailing_zeros() as usize;
+        Some((INPUT_VRS[i], self.ramps[i].value))
     }
 
     /// Moves every input along its ramp by `h` seconds.
@@ -252,9 +268,7 @@ impl Inputs {
         for (i, ramp) in self.ramps.iter_mut().enumerate() {
             ramp.value = ramp.at(h);
             // a steep ramp can leave the usable range
-            if !usable(ramp.value) {
-                self.non_finite |= 1 << i;
-            }
+            self.bad_values |= u16::from(!usable(ramp.value)) << i;
         }
     }
 
@@ -300,6 +314,31 @@ struct Report {
     ankle: AnkleLoads,
 }
 
+impl Report {
+    /// The value of output `vr`, if it is one.
+    #[inline]
+    fn output(&self, vr: u32) -> Option<f64> {
+        let (m, a) = (&self.muscle, &self.ankle);
+        Some(match vr {
+            vr::TENDON_FORCE => m.tendon_force,
+            vr::MTU_DISPLACEMENT => m.mtu_displacement,
+            vr::MUSCLE_ELONGATION => m.muscle_elongation,
+            vr::MUSCLE_VELOCITY => m.muscle_velocity,
+            vr::TENDON_ELONGATION => m.tendon_elongation,
+            vr::TENDON_STRAIN => m.tendon_strain,
+            vr::TENDON_LENGTH => m.tendon_length,
+            vr::MUSCLE_LENGTH => m.muscle_length,
+            vr::ANKLE_MOMENT => a.moment,
+            vr::ANKLE_FORCE_X => a.joint_force.x,
+            vr::ANKLE_FORCE_Y => a.joint_force.y,
+            vr::ANKLE_CONTACT_FORCE_X => a.contact_force.x,
+            vr::ANKLE_CONTACT_FORCE_Y => a.contact_force.y,
+            vr::TENDON_LEVER_ARM => a.lever_arm,
+            _ => return None,
+        })
+    }
+}
+
 /// One FMU instance's model data.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Achilles {
@@ -311,6 +350,10 @@ pub struct Achilles {
     report: Report,
     /// `report` must be recomputed before it is read.
     report_stale: bool,
+    /// The inverse dynamics at the present input values, once solved. A step
+    /// leaves its end loads here, so that neither the outputs nor the next step
+    /// solve again unless an input value (or a parameter) is set in between.
+    loads_now: Option<AnkleLoads>,
     /// A negative tendon force has been reported (once per instance).
     warned_slack: bool,
     /// The strain is above `tendon.strainWarning` (reported when it rises).
@@ -330,29 +373,43 @@ impl Achilles {
         inverse_dynamics::solve(foot, tendon, self.params.gravity, &motion, &ground)
     }
 
-    /// The muscle's inputs over a step of length h (h = 0: now). With the
-    /// inverse-dynamics drive the tendon force is −M/r, ramped linearly from
-    /// now to the end of the step; the stepper clamps it at zero.
-    fn muscle_inputs(&self, h: f64) -> StepperInputs {
-        if self.params.drive != drive::INVERSE_DYNAMICS {
-            return self.inputs.muscle(self.inputs.tendon_force());
+    /// The inverse dynamics at the present input values (solved once, then cached).
+    #[inline]
+    fn loads_now(&mut self) -> AnkleLoads {
+        match self.loads_now {
+            Some(loads) => loads,
+            None => *self.loads_now.insert(self.ankle_loads(0.0)),
         }
-        let start = self.ankle_loads(0.0).tendon_demand;
-        let rate = if h > 0.0 {
-            (self.ankle_loads(h).tendon_demand - start) / h
-        } else {
-            0.0
-        };
-        self.inputs.muscle(Ramp { value: start, rate })
     }
 
+    /// The muscle's inputs over a step of length h, and with the inverse-dynamics
+    /// drive the loads at its end. That drive imposes the tendon force −M/r,
+    /// ramped linearly from now to the end of the step (the stepper clamps it at
+    /// zero); the loads at the end belong to the inputs the step leaves.
+    fn muscle_inputs(&mut self, h: f64) -> (StepperInputs, Option<AnkleLoads>) {
+        if self.params.drive != drive::INVERSE_DYNAMICS {
+            return (self.inputs.muscle(self.inputs.tendon_force()), None);
+        }
+        let start = self.loads_now().tendon_demand;
+        let end = self.ankle_loads(h);
+        let rate = (end.tendon_demand - start) / h;
+        (self.inputs.muscle(Ramp { value: start, rate }), Some(end))
+    }
+
+    #[inline]
     fn report(&mut self) -> &Report {
         // With a non-finite input the outputs stay those of the last valid
         // inputs (the setter warned, and fmi2DoStep refuses to step).
         if self.report_stale && self.inputs_finite() {
+            let ankle = self.loads_now();
+            let tendon_force = if self.params.drive == drive::INVERSE_DYNAMICS {
+                Ramp::held(ankle.tendon_demand)
+            } else {
+                self.inputs.tendon_force()
+            };
             self.report = Report {
-                muscle: self.stepper.outputs(&self.muscle_inputs(0.0)),
-                ankle: self.ankle_loads(0.0),
+                muscle: self.stepper.outputs(&self.inputs.muscle(tendon_force)),
+                ankle,
             };
             self.report_stale = false;
         }
@@ -366,6 +423,7 @@ impl Achilles {
         self.stepper.drive = self.params.stepper_drive();
         self.segment = (self.params.foot(), self.params.tendon_line());
         self.report_stale = true;
+        self.loads_now = None;
     }
 
     fn parameter_mut(&mut self, vr: u32) -> Option<&mut f64> {
@@ -412,11 +470,16 @@ impl Achilles {
             self.apply_parameters();
             return Ok(());
         }
-        // A value set without a derivative is held over the next step.
-        if !self.inputs.set(vr, Ramp::held(value)) {
-            return Err(format!("value reference {vr} cannot be set"));
-        }
+        self.set_input(vr, value)
+    }
+
+    /// Sets input `vr`; a value set without a derivative is held over the next step.
+    #[inline]
+    fn set_input(&mut self, vr: u32, value: f64) -> Result<(), String> {
+        let i = Inputs::slot(vr).ok_or_else(|| format!("value reference {vr} cannot be set"))?;
+        self.inputs.set_value(i, value);
         self.report_stale = true;
+        self.loads_now = None;
         Ok(())
     }
 
@@ -429,32 +492,40 @@ impl Achilles {
         Ok(())
     }
 
-    /// The value of output `vr`, if it is one.
-    fn output(&mut self, vr: u32) -> Option<f64> {
-        if crate::variable(vr)?.causality != Causality::Output {
-            return None;
+    /// Warns about an input value that the step will refuse or treat specially.
+    #[cold]
+    fn warn_about_input(&mut self, variable: &Variable, value: f64, cx: &mut Context) {
+        if !usable(value) {
+            cx.warning(format!(
+                "{} = {value} is not finite or beyond ±{MAX_MAGNITUDE:e}: fmi2DoStep will refuse \
+                 to step until it is",
+                variable.name
+            ));
+        } else if variable.vr == vr::TENDON_FORCE_IN && value < 0.0 && !self.warned_slack {
+            self.warned_slack = true;
+            cx.warning(format!(
+                "tendon.forceIn = {value} N < 0: a tendon cannot push, so it is treated as slack (0 N); \
+                 this is reported once per instance"
+            ));
         }
-        let Report {
-            muscle: m,
-            ankle: a,
-        } = *self.report();
-        Some(match vr {
-            vr::TENDON_FORCE => m.tendon_force,
-            vr::MTU_DISPLACEMENT => m.mtu_displacement,
-            vr::MUSCLE_ELONGATION => m.muscle_elongation,
-            vr::MUSCLE_VELOCITY => m.muscle_velocity,
-            vr::TENDON_ELONGATION => m.tendon_elongation,
-            vr::TENDON_STRAIN => m.tendon_strain,
-            vr::TENDON_LENGTH => m.tendon_length,
-            vr::MUSCLE_LENGTH => m.muscle_length,
-            vr::ANKLE_MOMENT => a.moment,
-            vr::ANKLE_FORCE_X => a.joint_force.x,
-            vr::ANKLE_FORCE_Y => a.joint_force.y,
-            vr::ANKLE_CONTACT_FORCE_X => a.contact_force.x,
-            vr::ANKLE_CONTACT_FORCE_Y => a.contact_force.y,
-            vr::TENDON_LEVER_ARM => a.lever_arm,
-            _ => return None,
-        })
+    }
+
+    /// Sets a Real parameter: on a trial copy, which must pass validation.
+    /// (Out of line: the copy's large stack frame would otherwise weigh on
+    /// every input set.)
+    #[inline(never)]
+    fn set_parameter(&mut self, variable: &Variable, value: f64) -> Result<(), String> {
+        if !usable(value) {
+            return Err(format!(
+                "{} = {value} is implausibly large (|value| > {MAX_MAGNITUDE:e} in SI)",
+                variable.name
+            ));
+        }
+        let mut candidate = self.clone();
+        candidate.assign_real(variable.vr, value)?;
+        candidate.params.validate()?;
+        *self = candidate;
+        Ok(())
     }
 
     /// Warns (fmi2Warning) when the tendon strain rises above its threshold
@@ -675,6 +746,7 @@ impl Model for Achilles {
             segment: (params.foot(), params.tendon_line()),
             report: Report::default(),
             report_stale: true,
+            loads_now: None,
             warned_slack: false,
             strain_alarm: false,
             contact_alarm: false,
@@ -693,10 +765,15 @@ impl Model for Achilles {
         model
     }
 
-    fn get_real(&mut self, vr: u32) -> Result<f64, String> {
+    #[inline]
+    fn get_real(&mut self, variable: &'static Variable) -> Result<f64, String> {
+        let vr = variable.vr;
         // Outputs first: they are what a master reads every step.
-        if let Some(value) = self.output(vr) {
-            return Ok(value);
+        if variable.causality == Causality::Output {
+            return self
+                .report()
+                .output(vr)
+                .ok_or_else(|| format!("output {} is not bound", variable.name));
         }
         // b, k2, k1 and l_AT0 report the values in use (a preset's, if selected).
         let unit = || self.params.unit();
@@ -715,66 +792,57 @@ impl Model for Achilles {
             .ok_or_else(|| format!("value reference {vr} has no Real value"))
     }
 
-    fn get_integer(&mut self, vr: u32) -> Result<i32, String> {
-        self.integer_mut(vr)
+    fn get_integer(&mut self, variable: &'static Variable) -> Result<i32, String> {
+        self.integer_mut(variable.vr)
             .map(|v| *v)
-            .ok_or_else(|| format!("value reference {vr} has no Integer value"))
+            .ok_or_else(|| format!("{} has no Integer value", variable.name))
     }
 
-    fn set_real(&mut self, vr: u32, value: f64, cx: &mut Context) -> Result<(), String> {
-        let variable =
-            crate::variable(vr).ok_or_else(|| format!("unknown value reference {vr}"))?;
+    #[inline]
+    fn set_real(
+        &mut self,
+        variable: &'static Variable,
+        value: f64,
+        cx: &mut Context,
+    ) -> Result<(), String> {
         if variable.causality == Causality::Parameter {
-            if !usable(value) {
-                return Err(format!(
-                    "{} = {value} is implausibly large (|value| > {MAX_MAGNITUDE:e} in SI)",
-                    variable.name
-                ));
-            }
-            let mut candidate = self.clone();
-            candidate.assign_real(vr, value)?;
-            candidate.params.validate()?;
-            *self = candidate;
-            return Ok(());
+            return self.set_parameter(variable, value);
         }
-        if !usable(value) {
-            cx.warning(format!(
-                "{} = {value} is not finite or beyond ±{MAX_MAGNITUDE:e}: fmi2DoStep will refuse \
-                 to step until it is",
-                variable.name
-            ));
-        } else if vr == vr::TENDON_FORCE_IN && value < 0.0 && !self.warned_slack {
-            self.warned_slack = true;
-            cx.warning(format!(
-                "tendon.forceIn = {value} N < 0: a tendon cannot push, so it is treated as slack (0 N); \
-                 this is reported once per instance"
-            ));
+        if !usable(value)
+            || (variable.vr == vr::TENDON_FORCE_IN && value < 0.0 && !self.warned_slack)
+        {
+            self.warn_about_input(variable, value, cx);
         }
-        self.assign_real(vr, value)
+        self.set_input(variable.vr, value)
     }
 
-    fn set_integer(&mut self, vr: u32, value: i32, _cx: &mut Context) -> Result<(), String> {
-        let variable =
-            crate::variable(vr).ok_or_else(|| format!("unknown value reference {vr}"))?;
+    fn set_integer(
+        &mut self,
+        variable: &'static Variable,
+        value: i32,
+        _cx: &mut Context,
+    ) -> Result<(), String> {
         check_integer(variable, value)?;
-        self.assign_integer(vr, value)
+        self.assign_integer(variable.vr, value)
     }
 
-    fn set_real_input_derivative(&mut self, vr: u32, value: f64) -> Result<(), String> {
-        let value_now = self
-            .inputs
-            .get(vr)
-            .ok_or_else(|| format!("value reference {vr} is not a Real input"))?
-            .value;
-        self.inputs.set(
-            vr,
-            Ramp {
-                value: value_now,
-                rate: value,
-            },
-        );
-        self.report_stale = true;
-        Ok(())
+    #[inline]
+    fn set_real_input_derivative(
+        &mut self,
+        variable: &'static Variable,
+        value: f64,
+    ) -> Result<(), String> {
+        // Only the rate changes: the outputs and the loads now stay as they are.
+        let i = Inputs::slot(variable.vr)
+            .ok_or_else(|| format!("{} is not a Real input", variable.name))?;
+        if self.inputs.set_rate(i, value) {
+            Ok(())
+        } else {
+            Err(format!(
+                "the derivative of {} = {value} is implausibly large (|value| > {MAX_MAGNITUDE:e} in SI)",
+                variable.name
+            ))
+        }
     }
 
     fn exit_initialization_mode(&mut self, cx: &mut Context) -> Result<(), String> {
@@ -795,12 +863,13 @@ impl Model for Achilles {
                 "at t = {t} s: input {name} is {value}; the step was not taken"
             )));
         }
-        let muscle = self.muscle_inputs(h);
+        let (muscle, end_loads) = self.muscle_inputs(h);
         match self.stepper.step(&muscle, h) {
             Ok(()) => {
                 // The inputs follow their ramps to t + h, where the outputs now belong.
                 self.inputs.advance(h);
                 self.report_stale = true;
+                self.loads_now = end_loads;
                 let end = Ramp::held(muscle.tendon_force.at(h));
                 self.check_sanity(t + h, &self.inputs.muscle(end), cx);
                 Ok(())
@@ -869,11 +938,12 @@ impl Model for Achilles {
                     model.assign_real(v.vr, value)?;
                 }
                 (Causality::Input, Kind::Real { .. }) => {
-                    let ramp = Ramp {
-                        value: r.f64()?,
-                        rate: r.f64()?,
-                    };
-                    model.inputs.set(v.vr, ramp);
+                    let (value, rate) = (r.f64()?, r.f64()?);
+                    let i = Inputs::slot(v.vr).ok_or("an input of the table has no slot")?;
+                    model.inputs.set_value(i, value);
+                    if rate != 0.0 && !model.inputs.set_rate(i, rate) {
+                        return Err(format!("the derivative of {} is out of range", v.name));
+                    }
                 }
             }
         }
@@ -908,7 +978,7 @@ mod tests {
             .map(|v| v.vr)
             .collect();
         for (i, vr) in INPUT_VRS.iter().enumerate() {
-            assert_eq!(Inputs::index(*vr), Some(i), "vr {vr}");
+            assert_eq!(Inputs::slot(*vr), Some(i), "vr {vr}");
         }
         let mut slots = INPUT_VRS.to_vec();
         slots.sort_unstable();
@@ -924,12 +994,12 @@ mod tests {
             match v.kind {
                 Kind::Real { .. } => {
                     let value = model
-                        .get_real(v.vr)
+                        .get_real(v)
                         .unwrap_or_else(|e| panic!("{}: {e}", v.name));
                     assert!(value.is_finite(), "{} = {value}", v.name);
                 }
                 Kind::Integer { start, .. } | Kind::Enumeration { start, .. } => {
-                    assert_eq!(model.get_integer(v.vr), Ok(start), "{}", v.name);
+                    assert_eq!(model.get_integer(v), Ok(start), "{}", v.name);
                 }
             }
             if let Kind::Real {
@@ -937,7 +1007,7 @@ mod tests {
             } = v.kind
             {
                 if v.causality != Causality::Output {
-                    assert_eq!(model.get_real(v.vr), Ok(start), "{} start", v.name);
+                    assert_eq!(model.get_real(v), Ok(start), "{} start", v.name);
                 }
             }
         }

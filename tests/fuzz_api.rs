@@ -2161,7 +2161,8 @@ fn apply(action: &Action, w: &mut World) -> Outcome {
                         info.real(v)
                             .is_some_and(|v| v.causality == Causality::Input)
                             && o == 1
-                            && x.is_finite()
+                            // finite, and within the ±1e12 that inputs may take
+                            && x.abs() <= 1e12
                     });
                     if good {
                         OK

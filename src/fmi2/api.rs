@@ -38,6 +38,7 @@ unsafe fn text<'a>(p: *const c_char) -> Option<std::borrow::Cow<'a, str>> {
 ///
 /// # Safety
 /// Non-NULL pointers must point to at least `n` elements.
+#[inline]
 unsafe fn arrays<'a, T>(
     vr: *const Fmi2ValueReference,
     n: usize,
@@ -89,57 +90,115 @@ impl Access {
     }
 }
 
+// The checks below run for every value of every get/set call: each is a few
+// comparisons inline, and the message of a refusal is built out of line.
+
+#[inline]
 fn lookup<M: Model>(vr: Fmi2ValueReference, access: Access) -> Result<&'static Variable, String> {
-    M::variable(vr)
-        .filter(|v| access.matches(&v.kind))
-        .ok_or_else(|| {
-            format!(
-                "unknown value reference {vr}: no {} variable has it",
-                access.name()
-            )
-        })
+    match M::variable(vr) {
+        Some(v) if access.matches(&v.kind) => Ok(v),
+        _ => Err(unknown_reference(vr, access)),
+    }
+}
+
+#[cold]
+#[inline(never)]
+fn unknown_reference(vr: Fmi2ValueReference, access: Access) -> String {
+    format!(
+        "unknown value reference {vr}: no {} variable has it",
+        access.name()
+    )
 }
 
 /// FMI 2.0 rules for which variables may be set in which state.
-fn check_settable(variable: &Variable, state: State) -> Result<(), String> {
-    match (variable.causality, variable.variability) {
-        (Causality::Output, _) => Err(format!("{} is an output and cannot be set", variable.name)),
-        (Causality::Parameter, Variability::Fixed)
-            if !matches!(state, State::Instantiated | State::InitializationMode) =>
-        {
-            Err(format!(
-                "{} is a fixed parameter: it can be set only before fmi2ExitInitializationMode",
-                variable.name
-            ))
+#[inline]
+fn check_settable(variable: &'static Variable, state: State) -> Result<(), String> {
+    let refused = match (variable.causality, variable.variability) {
+        (Causality::Output, _) => true,
+        (Causality::Parameter, Variability::Fixed) => {
+            !matches!(state, State::Instantiated | State::InitializationMode)
         }
-        _ => Ok(()),
+        _ => false,
+    };
+    if refused {
+        Err(not_settable(variable))
+    } else {
+        Ok(())
+    }
+}
+
+#[cold]
+#[inline(never)]
+fn not_settable(variable: &Variable) -> String {
+    if variable.causality == Causality::Output {
+        format!("{} is an output and cannot be set", variable.name)
+    } else {
+        format!(
+            "{} is a fixed parameter: it can be set only before fmi2ExitInitializationMode",
+            variable.name
+        )
     }
 }
 
 /// The table's range and finiteness rules for a Real value.
-fn check_real(variable: &Variable, value: f64) -> Result<(), String> {
+#[inline]
+fn check_real(variable: &'static Variable, value: f64) -> Result<(), String> {
     let Kind::Real { min, max, .. } = variable.kind else {
         return Ok(());
     };
+    let finite = variable.causality != Causality::Parameter || value.is_finite();
+    let in_range = !min.is_some_and(|m| value < m) && !max.is_some_and(|m| value > m);
+    if finite && in_range {
+        Ok(())
+    } else {
+        Err(real_refused(variable, value))
+    }
+}
+
+/// What `fmi2SetRealInputDerivatives` accepts: first derivatives, finite, of inputs.
+#[inline]
+fn check_derivative(variable: &'static Variable, order: i32, value: f64) -> Result<(), String> {
+    if variable.causality == Causality::Input && order == 1 && value.is_finite() {
+        Ok(())
+    } else {
+        Err(derivative_refused(variable, order, value))
+    }
+}
+
+#[cold]
+#[inline(never)]
+fn derivative_refused(variable: &Variable, order: i32, value: f64) -> String {
+    if variable.causality != Causality::Input {
+        format!("{} is not an input", variable.name)
+    } else if order != 1 {
+        format!(
+            "order {order} for {}: only first derivatives are supported (canInterpolateInputs, maxOutputDerivativeOrder = 0)",
+            variable.name
+        )
+    } else {
+        format!(
+            "the derivative of {} = {value} is not finite",
+            variable.name
+        )
+    }
+}
+
+#[cold]
+#[inline(never)]
+fn real_refused(variable: &Variable, value: f64) -> String {
+    let (min, max) = match variable.kind {
+        Kind::Real { min, max, .. } => (min, max),
+        _ => (None, None),
+    };
     if variable.causality == Causality::Parameter && !value.is_finite() {
-        return Err(format!(
-            "{} = {value} is not a finite number",
-            variable.name
-        ));
+        format!("{} = {value} is not a finite number", variable.name)
+    } else if let Some(min) = min.filter(|&m| value < m) {
+        format!("{} = {value} is below its minimum {min}", variable.name)
+    } else if let Some(max) = max.filter(|&m| value > m) {
+        format!("{} = {value} is above its maximum {max}", variable.name)
+    } else {
+        format!("{} = {value} is refused", variable.name)
     }
-    if let Some(min) = min.filter(|&m| value < m) {
-        return Err(format!(
-            "{} = {value} is below its minimum {min}",
-            variable.name
-        ));
-    }
-    if let Some(max) = max.filter(|&m| value > m) {
-        return Err(format!(
-            "{} = {value} is above its maximum {max}",
-            variable.name
-        ));
-    }
-    Ok(())
 }
 
 fn check_integer(variable: &Variable, value: i32) -> Result<(), String> {
@@ -401,8 +460,7 @@ pub unsafe fn get_real<M: Model>(
         call::<M>(c, Function::GetReal, |core, _| {
             let (vrs, values) = arrays(vr, nvr, value)?;
             for (r, v) in vrs.iter().zip(values.iter_mut()) {
-                lookup::<M>(*r, Access::Real)?;
-                *v = core.model.get_real(*r)?;
+                *v = core.model.get_real(lookup::<M>(*r, Access::Real)?)?;
             }
             Ok(())
         })
@@ -424,8 +482,7 @@ pub unsafe fn get_integer<M: Model>(
         call::<M>(c, Function::GetInteger, |core, _| {
             let (vrs, values) = arrays(vr, nvr, value)?;
             for (r, v) in vrs.iter().zip(values.iter_mut()) {
-                lookup::<M>(*r, Access::Integer)?;
-                *v = core.model.get_integer(*r)?;
+                *v = core.model.get_integer(lookup::<M>(*r, Access::Integer)?)?;
             }
             Ok(())
         })
@@ -477,7 +534,7 @@ pub unsafe fn set_real<M: Model>(
                 let variable = lookup::<M>(*r, Access::Real)?;
                 check_settable(variable, core.state)?;
                 check_real(variable, *v)?;
-                core.model.set_real(*r, *v, cx)?;
+                core.model.set_real(variable, *v, cx)?;
             }
             Ok(())
         })
@@ -502,7 +559,7 @@ pub unsafe fn set_integer<M: Model>(
                 let variable = lookup::<M>(*r, Access::Integer)?;
                 check_settable(variable, core.state)?;
                 check_integer(variable, *v)?;
-                core.model.set_integer(*r, *v, cx)?;
+                core.model.set_integer(variable, *v, cx)?;
             }
             Ok(())
         })
@@ -804,22 +861,8 @@ pub unsafe fn set_real_input_derivatives<M: Model>(
             };
             for ((r, v), o) in vrs.iter().zip(values.iter()).zip(orders) {
                 let variable = lookup::<M>(*r, Access::Real)?;
-                if variable.causality != Causality::Input {
-                    return Err(Failure::Error(format!("{} is not an input", variable.name)));
-                }
-                if *o != 1 {
-                    return Err(Failure::Error(format!(
-                        "order {o} for {}: only first derivatives are supported (canInterpolateInputs, maxOutputDerivativeOrder = 0)",
-                        variable.name
-                    )));
-                }
-                if !v.is_finite() {
-                    return Err(Failure::Error(format!(
-                        "the derivative of {} = {v} is not finite",
-                        variable.name
-                    )));
-                }
-                core.model.set_real_input_derivative(*r, *v)?;
+                check_derivative(variable, *o, *v)?;
+                core.model.set_real_input_derivative(variable, *v)?;
             }
             Ok(())
         })

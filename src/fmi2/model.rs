@@ -37,22 +37,40 @@ pub trait Model: Clone + Send + 'static {
     /// A new instance with every variable at its start value.
     fn instantiate(resources: Option<&Path>) -> Self;
 
-    /// The value of a Real variable (any causality). The FMI layer has checked
-    /// that `vr` names a Real variable of the table.
-    fn get_real(&mut self, vr: u32) -> Result<f64, String>;
+    // The access functions get the table entry the FMI layer has already looked
+    // up (by value reference, and checked for its type), so that a model does
+    // not look it up again: they run for every value of every step.
+
+    /// The value of a Real variable (any causality).
+    fn get_real(&mut self, variable: &'static Variable) -> Result<f64, String>;
 
     /// The value of an Integer or Enumeration variable.
-    fn get_integer(&mut self, vr: u32) -> Result<i32, String>;
+    fn get_integer(&mut self, variable: &'static Variable) -> Result<i32, String>;
 
     /// Sets a Real parameter or input. The FMI layer has checked the table's
     /// causality, variability, min and max, and that parameters are finite.
-    fn set_real(&mut self, vr: u32, value: f64, cx: &mut Context) -> Result<(), String>;
+    fn set_real(
+        &mut self,
+        variable: &'static Variable,
+        value: f64,
+        cx: &mut Context,
+    ) -> Result<(), String>;
 
     /// Sets an Integer or Enumeration parameter or input (checked as for Reals).
-    fn set_integer(&mut self, vr: u32, value: i32, cx: &mut Context) -> Result<(), String>;
+    fn set_integer(
+        &mut self,
+        variable: &'static Variable,
+        value: i32,
+        cx: &mut Context,
+    ) -> Result<(), String>;
 
-    /// Sets the first time derivative of a Real input (`canInterpolateInputs`).
-    fn set_real_input_derivative(&mut self, vr: u32, value: f64) -> Result<(), String>;
+    /// Sets the first time derivative of a Real input (`canInterpolateInputs`;
+    /// the FMI layer has checked that it is an input and the value finite).
+    fn set_real_input_derivative(
+        &mut self,
+        variable: &'static Variable,
+        value: f64,
+    ) -> Result<(), String>;
 
     /// Checks the parameters and fixes them for the simulation.
     fn exit_initialization_mode(&mut self, cx: &mut Context) -> Result<(), String>;
