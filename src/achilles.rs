@@ -3,7 +3,7 @@
 
 use crate::fmi2::{Context, Failure, Model};
 use crate::model::inverse_dynamics::{
-    self, AnkleLoads, FootMotion, FootSegment, GroundReaction, LeverArm, TendonLine,
+    self, AnkleLoads, FootMotion, FootSegment, GroundReaction, LeverArm, TendonLine, Turn,
 };
 use crate::model::{
     Drive, Muscle, MuscleTendon, Outputs, Ramp, StepError, Stepper, StepperInputs, Tendon,
@@ -173,6 +173,9 @@ const INPUT_VRS: [u32; 15] = [
     vr::FOOT_COM_AX,
     vr::FOOT_COM_AY,
 ];
+
+/// The slot of foot.angle.
+const FOOT_ANGLE: usize = INPUT_SLOT[vr::FOOT_ANGLE as usize] as usize;
 
 /// `INPUT_SLOT[vr]`: the position of input `vr` in [`INPUT_VRS`] (`NO_SLOT`: none),
 /// derived from that list at compile time.
@@ -354,6 +357,11 @@ pub struct Achilles {
     /// leaves its end loads here, so that neither the outputs nor the next step
     /// solve again unless an input value (or a parameter) is set in between.
     loads_now: Option<AnkleLoads>,
+    /// The foot's rotation by foot.angle: from its sine and cosine when the
+    /// angle is set, then turned along with the angle's ramp by a small-angle
+    /// series, so that a step evaluates no trigonometric function. It is part
+    /// of the state (serialized), so that a restored instance continues exactly.
+    foot_turn: Turn,
     /// A negative tendon force has been reported (once per instance).
     warned_slack: bool,
     /// The strain is above `tendon.strainWarning` (reported when it rises).
@@ -367,33 +375,29 @@ impl Achilles {
         self.inputs.first_non_finite().is_none()
     }
 
+    /// The foot's rotation after `s` seconds of the step.
+    fn foot_turn(&self, s: f64) -> Turn {
+        if s == 0.0 {
+            self.foot_turn
+        } else {
+            self.foot_turn * inverse_dynamics::turn_by(self.inputs.ramps[FOOT_ANGLE].rate * s)
+        }
+    }
+
     fn ankle_loads(&self, s: f64) -> AnkleLoads {
         let (ground, motion) = self.inputs.ground_and_motion(s);
         let (foot, tendon) = &self.segment;
-        inverse_dynamics::solve(foot, tendon, self.params.gravity, &motion, &ground)
+        let turn = self.foot_turn(s);
+        inverse_dynamics::solve_turned(foot, tendon, self.params.gravity, &motion, &ground, &turn)
     }
 
     /// The inverse dynamics at the present input values (solved once, then cached).
     #[inline]
-    fn loads_now(&mut self) -> AnkleLoads {
-        match self.loads_now {
-            Some(loads) => loads,
-            None => *self.loads_now.insert(self.ankle_loads(0.0)),
+    fn loads_now(&mut self) -> &AnkleLoads {
+        if self.loads_now.is_none() {
+            self.loads_now = Some(self.ankle_loads(0.0));
         }
-    }
-
-    /// The muscle's inputs over a step of length h, and with the inverse-dynamics
-    /// drive the loads at its end. That drive imposes the tendon force −M/r,
-    /// ramped linearly from now to the end of the step (the stepper clamps it at
-    /// zero); the loads at the end belong to the inputs the step leaves.
-    fn muscle_inputs(&mut self, h: f64) -> (StepperInputs, Option<AnkleLoads>) {
-        if self.params.drive != drive::INVERSE_DYNAMICS {
-            return (self.inputs.muscle(self.inputs.tendon_force()), None);
-        }
-        let start = self.loads_now().tendon_demand;
-        let end = self.ankle_loads(h);
-        let rate = (end.tendon_demand - start) / h;
-        (self.inputs.muscle(Ramp { value: start, rate }), Some(end))
+        self.loads_now.get_or_insert_with(AnkleLoads::default)
     }
 
     #[inline]
@@ -401,7 +405,7 @@ impl Achilles {
         // With a non-finite input the outputs stay those of the last valid
         // inputs (the setter warned, and fmi2DoStep refuses to step).
         if self.report_stale && self.inputs_finite() {
-            let ankle = self.loads_now();
+            let ankle = *self.loads_now();
             let tendon_force = if self.params.drive == drive::INVERSE_DYNAMICS {
                 Ramp::held(ankle.tendon_demand)
             } else {
@@ -478,6 +482,9 @@ impl Achilles {
     fn set_input(&mut self, vr: u32, value: f64) -> Result<(), String> {
         let i = Inputs::slot(vr).ok_or_else(|| format!("value reference {vr} cannot be set"))?;
         self.inputs.set_value(i, value);
+        if i == FOOT_ANGLE {
+            self.foot_turn = Turn::new(value);
+        }
         self.report_stale = true;
         self.loads_now = None;
         Ok(())
@@ -549,11 +556,15 @@ impl Achilles {
         if self.params.drive != drive::INVERSE_DYNAMICS {
             return;
         }
-        let (ground, motion) = self.inputs.ground_and_motion(0.0);
-        let force = ground.force.norm();
-        let distance = (ground.cop - motion.ankle).norm();
-        if force > CONTACT_FORCE_N && distance > self.params.contact_radius {
+        // Squared magnitudes: no square roots on the path of every step.
+        let u = |i: usize| self.inputs.ramps[i].value; // slots as in INPUT_VRS
+        let force2 = u(3) * u(3) + u(4) * u(4);
+        let (dx, dy) = (u(5) - u(8), u(6) - u(9));
+        let distance2 = dx * dx + dy * dy;
+        let radius = self.params.contact_radius;
+        if force2 > CONTACT_FORCE_N * CONTACT_FORCE_N && distance2 > radius * radius {
             if !self.contact_alarm {
+                let (force, distance) = (force2.sqrt(), distance2.sqrt());
                 cx.warning(format!(
                     "at t = {t} s a ground reaction of {force:.1} N acts {distance:.3} m from the ankle, \
                      farther than foot.contactRadius = {} m: is the foot off the ground, or the centre of \
@@ -747,6 +758,7 @@ impl Model for Achilles {
             report: Report::default(),
             report_stale: true,
             loads_now: None,
+            foot_turn: Turn::identity(),
             warned_slack: false,
             strain_alarm: false,
             contact_alarm: false,
@@ -863,10 +875,28 @@ impl Model for Achilles {
                 "at t = {t} s: input {name} is {value}; the step was not taken"
             )));
         }
-        let (muscle, end_loads) = self.muscle_inputs(h);
+        // The inverse-dynamics drive imposes the tendon force −M/r, ramped
+        // linearly from now to the end of the step (the stepper clamps it at 0).
+        let inverse_dynamics = self.params.drive == drive::INVERSE_DYNAMICS;
+        let mut end_loads = None;
+        let tendon_force = if inverse_dynamics {
+            let start = self.loads_now().tendon_demand;
+            let end = end_loads.insert(self.ankle_loads(h)).tendon_demand;
+            Ramp {
+                value: start,
+                rate: (end - start) / h,
+            }
+        } else {
+            self.inputs.tendon_force()
+        };
+        let muscle = self.inputs.muscle(tendon_force);
         match self.stepper.step(&muscle, h) {
             Ok(()) => {
-                // The inputs follow their ramps to t + h, where the outputs now belong.
+                // The inputs follow their ramps to t + h, where the outputs now
+                // belong, and so do the loads at the end of the step.
+                if self.inputs.ramps[FOOT_ANGLE].rate != 0.0 {
+                    self.foot_turn = self.foot_turn(h);
+                }
                 self.inputs.advance(h);
                 self.report_stale = true;
                 self.loads_now = end_loads;
@@ -883,7 +913,8 @@ impl Model for Achilles {
 
     /// Layout: for every parameter and input of the variable table, in table
     /// order, its value as set (Reals as f64, Integers as i32; inputs also
-    /// their derivative); then x2, the solver's step hint and one flag.
+    /// their derivative); then x2, the solver's step hint, the foot's rotation
+    /// (cos, sin) and one word of flags.
     fn serialize(&self, out: &mut Vec<u8>) {
         let mut me = self.clone();
         for v in variables::VARIABLES {
@@ -906,6 +937,8 @@ impl Model for Achilles {
         }
         out.extend_from_slice(&self.stepper.x2.to_le_bytes());
         out.extend_from_slice(&self.stepper.step_hint.to_le_bytes());
+        out.extend_from_slice(&self.foot_turn.cos_angle().to_le_bytes());
+        out.extend_from_slice(&self.foot_turn.sin_angle().to_le_bytes());
         let flags = self.warned_slack as i32
             | (self.strain_alarm as i32) << 1
             | (self.contact_alarm as i32) << 2;
@@ -948,15 +981,23 @@ impl Model for Achilles {
             }
         }
         model.params.validate()?;
-        let (x2, hint, warned) = (r.f64()?, r.f64()?, r.i32()?);
+        let (x2, hint) = (r.f64()?, r.f64()?);
+        let (cos, sin, warned) = (r.f64()?, r.f64()?, r.i32()?);
         if !r.0.is_empty() {
             return Err(format!("model data has {} bytes too many", r.0.len()));
         }
         if !(x2.is_finite() && hint.is_finite()) {
             return Err("the muscle state is not finite".into());
         }
+        // a turn, as far as the rounding of many small turns can have taken it
+        if !((cos * cos + sin * sin) - 1.0).abs().le(&1e-9) {
+            return Err(format!(
+                "the foot's rotation (cos, sin) = ({cos}, {sin}) is not a rotation"
+            ));
+        }
         model.stepper.x2 = x2;
         model.stepper.step_hint = hint;
+        model.foot_turn = Turn::from_cos_sin_unchecked(cos, sin);
         model.warned_slack = warned & 1 != 0;
         model.strain_alarm = warned & 2 != 0;
         model.contact_alarm = warned & 4 != 0;

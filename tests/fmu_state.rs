@@ -138,3 +138,51 @@ fn interleaved_and_threaded_instances_match_each_alone() {
     });
     assert_eq!(threaded, alone);
 }
+
+/// Inverse dynamics with the foot turning along its ramp (the FMU follows the foot's
+/// rotation by small turns, not by sin and cos of the angle): a serialized state
+/// restored into another instance continues bit for bit.
+#[test]
+fn a_restored_turning_foot_continues_exactly() {
+    let fmu = open();
+    let start = |name: &str| {
+        let mut i = initializing(&fmu, name);
+        set_int(&fmu, &mut i, "drive", 3);
+        for (input, value) in [
+            ("grf.x", 120.0),
+            ("grf.y", 700.0),
+            ("cop.x", 0.10),
+            ("cop.y", -0.08),
+            ("ankle.y", 0.0),
+            ("foot.angle", 0.2),
+        ] {
+            set(&fmu, &mut i, input, value);
+        }
+        i.exit_initialization_mode().unwrap();
+        let angle = vr(&fmu, "foot.angle");
+        i.set_real_input_derivatives(&[angle], &[1], &[-3.0])
+            .unwrap();
+        i
+    };
+    let run = |i: &mut harness::importer::Instance, t0: f64| -> Vec<[f64; 2]> {
+        (0..25)
+            .map(|k| {
+                i.do_step(t0 + k as f64 * 0.004, 0.004).unwrap();
+                [get(&fmu, i, "ankle.moment"), get(&fmu, i, "tendon.force")]
+            })
+            .collect()
+    };
+    let mut a = start("a");
+    run(&mut a, 0.0);
+    let state = a.get_fmu_state().unwrap();
+    let bytes = a.serialize_fmu_state(&state).unwrap();
+    let expected = run(&mut a, 0.1);
+    assert!(
+        expected[0][0] != expected[24][0],
+        "the moment changes as the foot turns"
+    );
+    let mut b = start("b");
+    let restored = b.deserialize_fmu_state(&bytes).unwrap();
+    b.set_fmu_state(&restored).unwrap();
+    assert_eq!(run(&mut b, 0.1), expected);
+}

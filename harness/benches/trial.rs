@@ -134,89 +134,72 @@ impl Trial {
             .setup_experiment(None, time[0], Some(time[time.len() - 1]))
             .expect("setup");
         instance.enter_initialization_mode().expect("enter");
-        let u0: Vec<f64> = self.inputs.signals.iter().map(|s| s.values[0]).collect();
-        instance.set_real(&self.input_vrs, &u0).expect("u0");
+        instance
+            .set_real(&self.input_vrs, self.inputs.feed().values(0))
+            .expect("u0");
         instance.exit_initialization_mode().expect("exit");
         instance
     }
 
-    /// One trial through `Instance`'s methods, buffers allocated once per trial; returns
-    /// the outputs, one column per output.
-    fn importer(&self, fmu: &Fmu) -> Vec<Vec<f64>> {
-        let time = &self.inputs.time;
-        let n = time.len();
+    /// One trial through `Instance`'s methods, from the inputs' feed (values and
+    /// slopes laid out per step) into one row of outputs per point; returns the rows.
+    fn importer(&self, fmu: &Fmu) -> Vec<f64> {
+        let (time, feed) = (&self.inputs.time, self.inputs.feed());
+        let (n, width) = (time.len(), self.outputs.len());
         let mut instance = self.start(fmu);
-        let mut columns: Vec<Vec<f64>> = vec![Vec::with_capacity(n); self.outputs.len()];
-        let mut row = vec![0.0; self.outputs.len()];
-        let mut u = vec![0.0; self.input_vrs.len()];
-        let mut slope = vec![0.0; self.input_vrs.len()];
-        instance.get_real(&self.outputs, &mut row).expect("outputs");
-        for (column, &v) in columns.iter_mut().zip(&row) {
-            column.push(v);
-        }
+        let mut rows = vec![0.0; n * width];
+        instance
+            .get_real(&self.outputs, &mut rows[..width])
+            .expect("outputs");
         for k in 0..n - 1 {
             let (t, h) = (time[k], time[k + 1] - time[k]);
-            for (j, signal) in self.inputs.signals.iter().enumerate() {
-                u[j] = signal.values[k];
-                slope[j] = (signal.values[k + 1] - signal.values[k]) / h;
-            }
-            instance.set_real(&self.input_vrs, &u).expect("inputs");
             instance
-                .set_real_input_derivatives(&self.input_vrs, &self.orders, &slope)
+                .set_real(&self.input_vrs, feed.values(k))
+                .expect("inputs");
+            instance
+                .set_real_input_derivatives(&self.input_vrs, &self.orders, feed.slopes(k))
                 .expect("derivatives");
             instance.do_step(t, h).expect("step");
-            instance.get_real(&self.outputs, &mut row).expect("outputs");
-            for (column, &v) in columns.iter_mut().zip(&row) {
-                column.push(v);
-            }
+            instance
+                .get_real(&self.outputs, &mut rows[(k + 1) * width..(k + 2) * width])
+                .expect("outputs");
             let _ = instance.take_messages();
         }
         instance.terminate().expect("terminate");
-        columns
+        rows
     }
 
     /// One trial with the same calls through the raw C function pointers.
-    fn raw(&self, fmu: &Fmu) -> Vec<Vec<f64>> {
-        let time = &self.inputs.time;
-        let n = time.len();
+    fn raw(&self, fmu: &Fmu) -> Vec<f64> {
+        let (time, feed) = (&self.inputs.time, self.inputs.feed());
+        let (n, width) = (time.len(), self.outputs.len());
         let mut instance = self.start(fmu);
         let (f, c) = (fmu.functions(), instance.component());
-        let mut columns: Vec<Vec<f64>> = vec![Vec::with_capacity(n); self.outputs.len()];
-        let mut row = vec![0.0; self.outputs.len()];
-        let mut u = vec![0.0; self.input_vrs.len()];
-        let mut slope = vec![0.0; self.input_vrs.len()];
+        let mut rows = vec![0.0; n * width];
         let (vrs, nvr, outs) = (&self.input_vrs, self.input_vrs.len(), &self.outputs);
         let mut statuses = 0;
-        // SAFETY: the component is live and initialised; every array holds its count.
+        // SAFETY: the component is live and initialised; every array holds its count
+        // (a feed row holds nvr values, an output row `width`).
         unsafe {
-            statuses |= (f.fmi2GetReal)(c, outs.as_ptr(), outs.len(), row.as_mut_ptr());
-            for (column, &v) in columns.iter_mut().zip(&row) {
-                column.push(v);
-            }
+            statuses |= (f.fmi2GetReal)(c, outs.as_ptr(), width, rows.as_mut_ptr());
             for k in 0..n - 1 {
                 let (t, h) = (time[k], time[k + 1] - time[k]);
-                for (j, signal) in self.inputs.signals.iter().enumerate() {
-                    u[j] = signal.values[k];
-                    slope[j] = (signal.values[k + 1] - signal.values[k]) / h;
-                }
-                statuses |= (f.fmi2SetReal)(c, vrs.as_ptr(), nvr, u.as_ptr());
+                statuses |= (f.fmi2SetReal)(c, vrs.as_ptr(), nvr, feed.values(k).as_ptr());
                 statuses |= (f.fmi2SetRealInputDerivatives)(
                     c,
                     vrs.as_ptr(),
                     nvr,
                     self.orders.as_ptr(),
-                    slope.as_ptr(),
+                    feed.slopes(k).as_ptr(),
                 );
                 statuses |= (f.fmi2DoStep)(c, t, h, 0);
-                statuses |= (f.fmi2GetReal)(c, outs.as_ptr(), outs.len(), row.as_mut_ptr());
-                for (column, &v) in columns.iter_mut().zip(&row) {
-                    column.push(v);
-                }
+                let row = rows[(k + 1) * width..].as_mut_ptr();
+                statuses |= (f.fmi2GetReal)(c, outs.as_ptr(), width, row);
             }
         }
         assert_eq!(statuses, 0, "a call did not return fmi2OK");
         instance.terminate().expect("terminate");
-        columns
+        rows
     }
 
     fn simulate(&self, fmu: &Fmu) -> usize {
@@ -325,11 +308,19 @@ fn main() {
             .expect("output")
             .name;
         let signal = trajectory.output(name).expect("output of simulate");
+        let width = check.outputs.len();
+        let column =
+            |rows: &[f64]| -> Vec<f64> { rows.iter().skip(k).step_by(width).copied().collect() };
         assert_eq!(
-            signal.values, lean[k],
+            signal.values,
+            column(&lean),
             "{name}: simulate and the importer loop differ"
         );
-        assert_eq!(lean[k], raw[k], "{name}: importer and raw loops differ");
+        assert_eq!(
+            column(&lean),
+            column(&raw),
+            "{name}: importer and raw loops differ"
+        );
     }
 
     println!(

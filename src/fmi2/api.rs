@@ -91,7 +91,8 @@ impl Access {
 }
 
 // The checks below run for every value of every get/set call: each is a few
-// comparisons inline, and the message of a refusal is built out of line.
+// comparisons inline, answering yes or no (nothing to pass back through
+// memory), and the message of a refusal is built out of line.
 
 #[inline]
 fn lookup<M: Model>(vr: Fmi2ValueReference, access: Access) -> Result<&'static Variable, String> {
@@ -99,6 +100,12 @@ fn lookup<M: Model>(vr: Fmi2ValueReference, access: Access) -> Result<&'static V
         Some(v) if access.matches(&v.kind) => Ok(v),
         _ => Err(unknown_reference(vr, access)),
     }
+}
+
+/// The Real variable `vr`, if the table has one.
+#[inline]
+fn real_variable<M: Model>(vr: Fmi2ValueReference) -> Option<&'static Variable> {
+    M::variable(vr).filter(|v| matches!(v.kind, Kind::Real { .. }))
 }
 
 #[cold]
@@ -112,18 +119,22 @@ fn unknown_reference(vr: Fmi2ValueReference, access: Access) -> String {
 
 /// FMI 2.0 rules for which variables may be set in which state.
 #[inline]
-fn check_settable(variable: &'static Variable, state: State) -> Result<(), String> {
-    let refused = match (variable.causality, variable.variability) {
-        (Causality::Output, _) => true,
+fn settable(variable: &'static Variable, state: State) -> bool {
+    match (variable.causality, variable.variability) {
+        (Causality::Output, _) => false,
         (Causality::Parameter, Variability::Fixed) => {
-            !matches!(state, State::Instantiated | State::InitializationMode)
+            matches!(state, State::Instantiated | State::InitializationMode)
         }
-        _ => false,
-    };
-    if refused {
-        Err(not_settable(variable))
-    } else {
+        _ => true,
+    }
+}
+
+#[inline]
+fn check_settable(variable: &'static Variable, state: State) -> Result<(), String> {
+    if settable(variable, state) {
         Ok(())
+    } else {
+        Err(not_settable(variable))
     }
 }
 
@@ -142,27 +153,19 @@ fn not_settable(variable: &Variable) -> String {
 
 /// The table's range and finiteness rules for a Real value.
 #[inline]
-fn check_real(variable: &'static Variable, value: f64) -> Result<(), String> {
+fn real_acceptable(variable: &'static Variable, value: f64) -> bool {
     let Kind::Real { min, max, .. } = variable.kind else {
-        return Ok(());
+        return true;
     };
     let finite = variable.causality != Causality::Parameter || value.is_finite();
     let in_range = !min.is_some_and(|m| value < m) && !max.is_some_and(|m| value > m);
-    if finite && in_range {
-        Ok(())
-    } else {
-        Err(real_refused(variable, value))
-    }
+    finite && in_range
 }
 
 /// What `fmi2SetRealInputDerivatives` accepts: first derivatives, finite, of inputs.
 #[inline]
-fn check_derivative(variable: &'static Variable, order: i32, value: f64) -> Result<(), String> {
-    if variable.causality == Causality::Input && order == 1 && value.is_finite() {
-        Ok(())
-    } else {
-        Err(derivative_refused(variable, order, value))
-    }
+fn derivative_acceptable(variable: &'static Variable, order: i32, value: f64) -> bool {
+    variable.causality == Causality::Input && order == 1 && value.is_finite()
 }
 
 #[cold]
@@ -460,7 +463,10 @@ pub unsafe fn get_real<M: Model>(
         call::<M>(c, Function::GetReal, |core, _| {
             let (vrs, values) = arrays(vr, nvr, value)?;
             for (r, v) in vrs.iter().zip(values.iter_mut()) {
-                *v = core.model.get_real(lookup::<M>(*r, Access::Real)?)?;
+                let Some(variable) = real_variable::<M>(*r) else {
+                    return Err(unknown_reference(*r, Access::Real).into());
+                };
+                *v = core.model.get_real(variable)?;
             }
             Ok(())
         })
@@ -531,9 +537,15 @@ pub unsafe fn set_real<M: Model>(
         call::<M>(c, Function::SetReal, |core, cx| {
             let (vrs, values) = arrays(vr, nvr, value as *mut Fmi2Real)?;
             for (r, v) in vrs.iter().zip(values.iter()) {
-                let variable = lookup::<M>(*r, Access::Real)?;
-                check_settable(variable, core.state)?;
-                check_real(variable, *v)?;
+                let Some(variable) = real_variable::<M>(*r) else {
+                    return Err(unknown_reference(*r, Access::Real).into());
+                };
+                if !settable(variable, core.state) {
+                    return Err(not_settable(variable).into());
+                }
+                if !real_acceptable(variable, *v) {
+                    return Err(real_refused(variable, *v).into());
+                }
                 core.model.set_real(variable, *v, cx)?;
             }
             Ok(())
@@ -860,8 +872,12 @@ pub unsafe fn set_real_input_derivatives<M: Model>(
                 &[]
             };
             for ((r, v), o) in vrs.iter().zip(values.iter()).zip(orders) {
-                let variable = lookup::<M>(*r, Access::Real)?;
-                check_derivative(variable, *o, *v)?;
+                let Some(variable) = real_variable::<M>(*r) else {
+                    return Err(unknown_reference(*r, Access::Real).into());
+                };
+                if !derivative_acceptable(variable, *o, *v) {
+                    return Err(derivative_refused(variable, *o, *v).into());
+                }
                 core.model.set_real_input_derivative(variable, *v)?;
             }
             Ok(())

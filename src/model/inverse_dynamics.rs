@@ -6,7 +6,7 @@
 //! frame rotates with the foot angle θ; segment geometry is given in it,
 //! relative to the ankle joint centre.
 
-use nalgebra::{Rotation2, Vector2};
+use nalgebra::{UnitComplex, Vector2};
 
 /// Winter's anthropometric table for the foot (segment: lateral malleolus to
 /// head of the 2nd metatarsal, length L).
@@ -126,6 +126,28 @@ pub struct AnkleLoads {
     pub contact_force: Vector2<f64>,
 }
 
+/// The foot's rotation by θ (its cosine and sine).
+pub type Turn = UnitComplex<f64>;
+
+/// Below this angle (rad) [`turn_by`] sums series instead of calling sin and cos.
+const SMALL_ANGLE: f64 = 1.0 / 16.0;
+
+/// The rotation by a small angle δ, as a step turns the foot through (ω·h): by
+/// their Taylor series, whose first omitted terms (δ¹¹/11!, δ¹⁰/10!) are below
+/// 3e-19 for |δ| ≤ 1/16 — under half an ulp of sin δ and cos δ. Larger angles
+/// go to sin and cos.
+pub fn turn_by(delta: f64) -> Turn {
+    // (NaN and inf go this way too)
+    if delta.abs() > SMALL_ANGLE || delta.is_nan() {
+        return Turn::new(delta);
+    }
+    let d2 = delta * delta;
+    // sin δ = δ(1 − δ²/3! + δ⁴/5! − δ⁶/7! + δ⁸/9!), cos δ = 1 − δ²/2! + … + δ⁸/8!
+    let sin = delta * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0 * (1.0 - d2 / 72.0))));
+    let cos = 1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0 * (1.0 - d2 / 56.0)));
+    Turn::from_cos_sin_unchecked(cos, sin)
+}
+
 /// Newton–Euler for the foot (Eqns 4.4–4.6) and the tendon split (§2).
 pub fn solve(
     foot: &FootSegment,
@@ -134,7 +156,27 @@ pub fn solve(
     motion: &FootMotion,
     ground: &GroundReaction,
 ) -> AnkleLoads {
-    let rotation = Rotation2::new(motion.angle);
+    solve_turned(
+        foot,
+        tendon,
+        gravity,
+        motion,
+        ground,
+        &Turn::new(motion.angle),
+    )
+}
+
+/// [`solve`] with the foot's rotation given: `rotation` must turn by
+/// `motion.angle` (a caller that follows the angle along a step has it without
+/// a sine and cosine; see [`turn_by`]).
+pub fn solve_turned(
+    foot: &FootSegment,
+    tendon: &TendonLine,
+    gravity: f64,
+    motion: &FootMotion,
+    ground: &GroundReaction,
+    rotation: &Turn,
+) -> AnkleLoads {
     let r_com = motion.ankle + rotation * foot.com;
     let m = foot.mass;
     // Rx = m·ax − F1x,  Ry = m·ay + m·g − F1y
@@ -223,5 +265,29 @@ mod tests {
         // the tendon pulls the heel up, so the bone-on-bone force presses the
         // shank down harder than R alone
         assert!(loads.contact_force.y < loads.joint_force.y);
+    }
+
+    #[test]
+    fn small_turns_match_sine_and_cosine() {
+        // against libm (to two ulps), and composed: turning by θ then δ is turning by θ + δ
+        for k in -2000..=2000 {
+            let delta = k as f64 * (SMALL_ANGLE / 2000.0);
+            let t = turn_by(delta);
+            assert!(
+                (t.sin_angle() - delta.sin()).abs() <= 2.3e-16 * delta.abs(),
+                "sin {delta}"
+            );
+            assert!(
+                (t.cos_angle() - delta.cos()).abs() <= 2.3e-16,
+                "cos {delta}"
+            );
+            let theta = 0.7 - delta;
+            let composed = Turn::new(theta) * t;
+            assert!((composed.cos_angle() - 0.7f64.cos()).abs() < 4e-16);
+            assert!((composed.sin_angle() - 0.7f64.sin()).abs() < 4e-16);
+        }
+        // beyond the series' range, sin and cos themselves
+        assert_eq!(turn_by(0.5), Turn::new(0.5));
+        assert!(turn_by(f64::NAN).cos_angle().is_nan());
     }
 }

@@ -7,6 +7,7 @@ use crate::names::close_names;
 use crate::recordings::{Mapping, Recording, RecordingError};
 use model_description::{Causality, VariableKind};
 use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
 
 /// Recordings on the run's time base and the FMU inputs they feed.
 #[derive(Debug, Clone)]
@@ -18,6 +19,49 @@ pub struct Inputs {
     pub signals: Vec<InputSignal>,
     /// Every recording, resampled onto `time` (column names as in the files).
     pub recordings: Vec<Recording>,
+    /// The signals as the stepping loop reads them, built on first use.
+    feed: OnceLock<Feed>,
+}
+
+/// The inputs laid out for stepping: for each step k, the values u(t_k) of every
+/// signal and their slopes (u(t_{k+1}) − u(t_k)) / h_k, each row contiguous, so that
+/// a step hands the FMU one pointer per call and computes nothing. Built once per
+/// [`Inputs`] and shared by every simulation of it (a parameter sweep runs many).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Feed {
+    width: usize,
+    values: Vec<f64>,
+    slopes: Vec<f64>,
+}
+
+impl Feed {
+    fn new(time: &[f64], signals: &[InputSignal]) -> Feed {
+        let (n, width) = (time.len(), signals.len());
+        let mut values = Vec::with_capacity(n * width);
+        let mut slopes = Vec::with_capacity(n.saturating_sub(1) * width);
+        for k in 0..n {
+            values.extend(signals.iter().map(|s| s.values[k]));
+            if k + 1 < n {
+                let h = time[k + 1] - time[k];
+                slopes.extend(signals.iter().map(|s| (s.values[k + 1] - s.values[k]) / h));
+            }
+        }
+        Feed {
+            width,
+            values,
+            slopes,
+        }
+    }
+
+    /// u(t_k), one value per signal.
+    pub fn values(&self, k: usize) -> &[f64] {
+        &self.values[k * self.width..(k + 1) * self.width]
+    }
+
+    /// The slopes over step k (from t_k to t_{k+1}), one per signal.
+    pub fn slopes(&self, k: usize) -> &[f64] {
+        &self.slopes[k * self.width..(k + 1) * self.width]
+    }
 }
 
 /// One FMU input and its values at the communication points.
@@ -82,7 +126,14 @@ impl Inputs {
             time,
             signals,
             recordings,
+            feed: OnceLock::new(),
         })
+    }
+
+    /// The signals laid out for stepping (built on the first call).
+    pub fn feed(&self) -> &Feed {
+        self.feed
+            .get_or_init(|| Feed::new(&self.time, &self.signals))
     }
 
     /// The values of column `name` on the time base: a mapped FMU input of that name,

@@ -65,6 +65,9 @@ struct Reads {
     real: Family<f64>,
     integer: Family<i32>,
     boolean: Family<bool>,
+    /// Every variable is Real and goes to `into[k]` for the k-th pushed (as the
+    /// Achilles FMU's outputs do): one fmi2GetReal straight into `into`.
+    direct: bool,
 }
 
 /// One type family's variables: where each goes, its value reference, a value buffer.
@@ -86,6 +89,10 @@ impl<T: Default + Clone> Family<T> {
 impl Reads {
     /// Adds a numeric variable; String variables are not read.
     fn push(&mut self, index: usize, vr: u32, kind: &VariableKind) {
+        let pushed = self.real.vrs.len() + self.integer.vrs.len() + self.boolean.vrs.len();
+        self.direct = (pushed == 0 || self.direct)
+            && matches!(kind, VariableKind::Real(_))
+            && index == pushed;
         match kind {
             VariableKind::Real(_) => self.real.push(index, vr),
             VariableKind::Integer(_) | VariableKind::Enumeration(_) => self.integer.push(index, vr),
@@ -110,7 +117,12 @@ impl Reads {
             real,
             integer,
             boolean,
+            direct,
         } = self;
+        if *direct && real.vrs.len() == into.len() {
+            instance.get_real(&real.vrs, into).map_err(failed)?;
+            return Ok(());
+        }
         if !real.vrs.is_empty() {
             instance
                 .get_real(&real.vrs, &mut real.values)
@@ -230,10 +242,10 @@ pub fn simulate(
     instance
         .enter_initialization_mode()
         .map_err(fmi(|| "entering initialization mode".into(), None))?;
-    let u0: Vec<f64> = inputs.signals.iter().map(|s| s.values[0]).collect();
+    let feed = inputs.feed();
     if !input_vrs.is_empty() {
         instance
-            .set_real(&input_vrs, &u0)
+            .set_real(&input_vrs, feed.values(0))
             .map_err(fmi(|| "setting the inputs".into(), Some(t0)))?;
     }
     instance
@@ -243,11 +255,11 @@ pub fn simulate(
 
     let mut parameters = vec![0.0; parameter_names.len()];
     parameter_reads.read(&mut instance, &mut parameters, t0)?;
-    let mut row = vec![0.0; outputs.len()];
-    output_reads.read(&mut instance, &mut row, t0)?;
-    for (signal, &v) in outputs.iter_mut().zip(&row) {
-        signal.values.push(v);
-    }
+    // The outputs row by row (one row per communication point), transposed into
+    // the signals at the end: a step writes one contiguous row.
+    let width = outputs.len();
+    let mut rows = vec![0.0; n * width];
+    output_reads.read(&mut instance, &mut rows[..width], t0)?;
 
     let bar = (progress && n > PROGRESS_MIN_STEPS).then(|| {
         let bar = ProgressBar::with_draw_target(Some(n as u64 - 1), ProgressDrawTarget::stderr());
@@ -259,21 +271,15 @@ pub fn simulate(
         bar
     });
 
-    let mut u = vec![0.0; input_vrs.len()];
-    let mut slope = vec![0.0; input_vrs.len()];
     for k in 0..n - 1 {
         let (t, h) = (time[k], time[k + 1] - time[k]);
         if !input_vrs.is_empty() {
-            for (j, signal) in inputs.signals.iter().enumerate() {
-                u[j] = signal.values[k];
-                slope[j] = (signal.values[k + 1] - signal.values[k]) / h;
-            }
             instance
-                .set_real(&input_vrs, &u)
+                .set_real(&input_vrs, feed.values(k))
                 .map_err(fmi(|| "setting the inputs".into(), Some(t)))?;
             if interpolates {
                 instance
-                    .set_real_input_derivatives(&input_vrs, &orders, &slope)
+                    .set_real_input_derivatives(&input_vrs, &orders, feed.slopes(k))
                     .map_err(fmi(|| "setting the input derivatives".into(), Some(t)))?;
             }
         }
@@ -282,10 +288,8 @@ pub fn simulate(
             time: Some(t),
             error,
         })?;
-        output_reads.read(&mut instance, &mut row, time[k + 1])?;
-        for (signal, &v) in outputs.iter_mut().zip(&row) {
-            signal.values.push(v);
-        }
+        let row = &mut rows[(k + 1) * width..(k + 2) * width];
+        output_reads.read(&mut instance, row, time[k + 1])?;
         collect_warnings(&instance, &mut warnings);
         if let Some(bar) = &bar {
             bar.inc(1);
@@ -298,6 +302,9 @@ pub fn simulate(
         .terminate()
         .map_err(fmi(|| "fmi2Terminate".into(), Some(t_end)))?;
     collect_warnings(&instance, &mut warnings);
+    for (j, signal) in outputs.iter_mut().enumerate() {
+        signal.values = (0..n).map(|k| rows[k * width + j]).collect();
+    }
 
     Ok(Trajectory {
         time: time.clone(),
