@@ -278,7 +278,15 @@ impl Inputs {
     /// The ground reaction and foot motion after `s` seconds of the step
     /// (slots as in [`INPUT_VRS`]).
     fn ground_and_motion(&self, s: f64) -> (GroundReaction, FootMotion) {
-        let u = |i: usize| self.ramps[i].at(s);
+        // (at s = 0 the values themselves: value + rate·0 would cost a multiply-add each)
+        let u = |i: usize| {
+            let ramp = &self.ramps[i];
+            if s == 0.0 {
+                ramp.value
+            } else {
+                ramp.at(s)
+            }
+        };
         (
             GroundReaction {
                 force: Vector2::new(u(3), u(4)),

@@ -118,8 +118,16 @@ fn write_zip(out: &Path, entries: &[(String, &[u8], u32)]) -> Result<(), String>
     let file = std::fs::File::create(&partial).map_err(|e| err(&e))?;
     let mut zip = zip::ZipWriter::new(file);
     for (name, data, mode) in entries {
+        // The library is stored, not deflated: every importer unpacks it on each
+        // load, and inflating it was nearly half of a short `harness run`; the
+        // .fmu grows from about 250 KB to 600 KB.
+        let method = if name.starts_with("binaries/") {
+            zip::CompressionMethod::Stored
+        } else {
+            zip::CompressionMethod::Deflated
+        };
         let options = SimpleFileOptions::default()
-            .compression_method(zip::CompressionMethod::Deflated)
+            .compression_method(method)
             .unix_permissions(*mode);
         zip.start_file(name.as_str(), options)
             .map_err(|e| err(&e))?;

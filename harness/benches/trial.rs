@@ -175,13 +175,16 @@ impl Trial {
         let (n, width) = (time.len(), self.outputs.len());
         let mut instance = self.start(fmu);
         let (f, c) = (fmu.functions(), instance.component());
-        let mut rows = vec![0.0; n * width];
+        // Rows written by fmi2GetReal only (not zeroed first: that is not the FMU's cost).
+        let mut rows: Vec<f64> = Vec::with_capacity(n * width);
         let (vrs, nvr, outs) = (&self.input_vrs, self.input_vrs.len(), &self.outputs);
         let mut statuses = 0;
         // SAFETY: the component is live and initialised; every array holds its count
-        // (a feed row holds nvr values, an output row `width`).
+        // (a feed row holds nvr values, an output row `width` within the capacity);
+        // the length is set once every row has been written, all calls fmi2OK.
         unsafe {
-            statuses |= (f.fmi2GetReal)(c, outs.as_ptr(), width, rows.as_mut_ptr());
+            let out = rows.as_mut_ptr();
+            statuses |= (f.fmi2GetReal)(c, outs.as_ptr(), width, out);
             for k in 0..n - 1 {
                 let (t, h) = (time[k], time[k + 1] - time[k]);
                 statuses |= (f.fmi2SetReal)(c, vrs.as_ptr(), nvr, feed.values(k).as_ptr());
@@ -193,11 +196,12 @@ impl Trial {
                     feed.slopes(k).as_ptr(),
                 );
                 statuses |= (f.fmi2DoStep)(c, t, h, 0);
-                let row = rows[(k + 1) * width..].as_mut_ptr();
+                let row = out.add((k + 1) * width);
                 statuses |= (f.fmi2GetReal)(c, outs.as_ptr(), width, row);
             }
+            assert_eq!(statuses, 0, "a call did not return fmi2OK");
+            rows.set_len(n * width);
         }
-        assert_eq!(statuses, 0, "a call did not return fmi2OK");
         instance.terminate().expect("terminate");
         rows
     }

@@ -38,7 +38,7 @@ unsafe fn text<'a>(p: *const c_char) -> Option<std::borrow::Cow<'a, str>> {
 ///
 /// # Safety
 /// Non-NULL pointers must point to at least `n` elements.
-#[inline]
+#[inline(always)]
 unsafe fn arrays<'a, T>(
     vr: *const Fmi2ValueReference,
     n: usize,
