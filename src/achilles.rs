@@ -374,6 +374,10 @@ pub struct Achilles {
     warned_slack: bool,
     /// The strain is above `tendon.strainWarning` (reported when it rises).
     strain_alarm: bool,
+    /// `tendon.strainWarning` as a tendon elongation and as the force that
+    /// stretches the tendon so far (the law is monotonic): a step compares the
+    /// force or elongation it has instead of computing the strain.
+    strain_limit: (f64, f64),
     /// The ground reaction acts off the foot (reported when it starts).
     contact_alarm: bool,
 }
@@ -393,10 +397,14 @@ impl Achilles {
     }
 
     fn ankle_loads(&self, s: f64) -> AnkleLoads {
+        self.ankle_loads_turned(s, &self.foot_turn(s))
+    }
+
+    /// The loads after `s` seconds, with the foot's rotation then.
+    fn ankle_loads_turned(&self, s: f64, turn: &Turn) -> AnkleLoads {
         let (ground, motion) = self.inputs.ground_and_motion(s);
         let (foot, tendon) = &self.segment;
-        let turn = self.foot_turn(s);
-        inverse_dynamics::solve_turned(foot, tendon, self.params.gravity, &motion, &ground, &turn)
+        inverse_dynamics::solve_turned(foot, tendon, self.params.gravity, &motion, &ground, turn)
     }
 
     /// The inverse dynamics at the present input values (solved once, then cached).
@@ -434,6 +442,9 @@ impl Achilles {
         self.stepper.unit = self.params.unit();
         self.stepper.drive = self.params.stepper_drive();
         self.segment = (self.params.foot(), self.params.tendon_line());
+        let tendon = self.stepper.unit.tendon;
+        let elongation = self.params.strain_warning * tendon.rest_length;
+        self.strain_limit = (elongation, tendon.force(elongation));
         self.report_stale = true;
         self.loads_now = None;
     }
@@ -546,10 +557,14 @@ impl Achilles {
     /// Warns (fmi2Warning) when the tendon strain rises above its threshold
     /// and when a ground reaction acts off the foot, once per excursion.
     fn check_sanity(&mut self, t: f64, end: &StepperInputs, cx: &mut Context) {
-        let strain = self.stepper.tendon_strain(end);
-        let limit = self.params.strain_warning;
-        if strain > limit {
+        let (limit_elongation, limit_force) = self.strain_limit;
+        let over = match self.stepper.drive {
+            Drive::Force => end.tendon_force.value > limit_force,
+            Drive::Length => end.mtu_displacement.value - self.stepper.x2 > limit_elongation,
+        };
+        if over {
             if !self.strain_alarm {
+                let (strain, limit) = (self.stepper.tendon_strain(end), self.params.strain_warning);
                 cx.warning(format!(
                     "at t = {t} s the tendon strain is {:.2} %, above tendon.strainWarning = {:.2} % \
                      (tendons start to fail at 6-10 %)",
@@ -769,6 +784,7 @@ impl Model for Achilles {
             foot_turn: Turn::identity(),
             warned_slack: false,
             strain_alarm: false,
+            strain_limit: (f64::NAN, f64::NAN),
             contact_alarm: false,
         };
         // Start values come from the variable table, nowhere else. A missing
@@ -886,10 +902,18 @@ impl Model for Achilles {
         // The inverse-dynamics drive imposes the tendon force −M/r, ramped
         // linearly from now to the end of the step (the stepper clamps it at 0).
         let inverse_dynamics = self.params.drive == drive::INVERSE_DYNAMICS;
+        let turning = self.inputs.ramps[FOOT_ANGLE].rate != 0.0;
+        let end_turn = if turning {
+            self.foot_turn(h)
+        } else {
+            self.foot_turn
+        };
         let mut end_loads = None;
         let tendon_force = if inverse_dynamics {
             let start = self.loads_now().tendon_demand;
-            let end = end_loads.insert(self.ankle_loads(h)).tendon_demand;
+            let end = end_loads
+                .insert(self.ankle_loads_turned(h, &end_turn))
+                .tendon_demand;
             Ramp {
                 value: start,
                 rate: (end - start) / h,
@@ -902,9 +926,7 @@ impl Model for Achilles {
             Ok(()) => {
                 // The inputs follow their ramps to t + h, where the outputs now
                 // belong, and so do the loads at the end of the step.
-                if self.inputs.ramps[FOOT_ANGLE].rate != 0.0 {
-                    self.foot_turn = self.foot_turn(h);
-                }
+                self.foot_turn = end_turn;
                 self.inputs.advance(h);
                 self.report_stale = true;
                 self.loads_now = end_loads;

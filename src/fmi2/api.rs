@@ -909,7 +909,7 @@ pub unsafe fn do_step<M: Model>(c: Fmi2Component, current: Fmi2Real, h: Fmi2Real
     unsafe {
         call::<M>(c, Function::DoStep, |core, cx| {
             // (NaN fails both comparisons)
-            if !(h > 0.0 && h < f64::INFINITY) {
+            if !(h > 0.0 && h <= f64::MAX) {
                 return Err(Failure::Error(format!(
                     "communicationStepSize = {h} must be finite and > 0"
                 )));

@@ -162,17 +162,16 @@ impl Stepper {
     }
 
     /// Advances the state by h seconds. On error the state is unchanged.
+    #[inline]
     pub fn step(&mut self, inputs: &StepperInputs, h: f64) -> Result<(), StepError> {
-        check_finite("muscle.activeForce", inputs.active_force)?;
+        let driving = match self.drive {
+            Drive::Force => ("tendon.forceIn", inputs.tendon_force),
+            Drive::Length => ("mtu.lengthChange", inputs.mtu_displacement),
+        };
+        check_finite([("muscle.activeForce", inputs.active_force), driving])?;
         let x2 = match self.drive {
-            Drive::Force => {
-                check_finite("tendon.forceIn", inputs.tendon_force)?;
-                self.force_driven(inputs, h)
-            }
-            Drive::Length => {
-                check_finite("mtu.lengthChange", inputs.mtu_displacement)?;
-                self.length_driven(inputs, h)?
-            }
+            Drive::Force => self.force_driven(inputs, h),
+            Drive::Length => self.length_driven(inputs, h)?,
         };
         if !x2.is_finite() {
             return Err(StepError::NonFinite { time_in_step: h });
@@ -216,6 +215,9 @@ impl Stepper {
 
     /// Length drive. With a linear tendon that stays taut the ODE is linear and
     /// integrated exactly; otherwise the adaptive method takes over.
+    // Out of line: the adaptive method's large frame would otherwise be set up
+    // on every step of the force drive too.
+    #[inline(never)]
     fn length_driven(&mut self, inputs: &StepperInputs, h: f64) -> Result<f64, StepError> {
         if self.unit.tendon.alpha == TendonExponent::Linear {
             if let Some(x2) = self.linear_taut_step(inputs, h) {
@@ -285,17 +287,33 @@ impl Stepper {
     }
 }
 
-// x − x is 0 for finite x and NaN for NaN or ±inf: one comparison for both
-// numbers, which is measurably cheaper per step than two is_finite tests.
+/// Checks that the ramps are finite. Their sum minus itself is 0 when all
+/// four numbers are finite and NaN when one is NaN or ±inf (or the sum
+/// overflows, which only numbers near f64::MAX can): one test on the path of
+/// every step, and the culprit is looked for only when it fails.
 #[allow(clippy::eq_op)]
-fn check_finite(input: &'static str, ramp: Ramp) -> Result<(), StepError> {
-    if (ramp.value - ramp.value) + (ramp.rate - ramp.rate) == 0.0 {
+fn check_finite(ramps: [(&'static str, Ramp); 2]) -> Result<(), StepError> {
+    let [(_, a), (_, b)] = ramps;
+    let sum = (a.value + a.rate) + (b.value + b.rate);
+    if sum - sum == 0.0 {
         return Ok(());
     }
-    let value = if ramp.value.is_finite() {
-        ramp.rate
-    } else {
-        ramp.value
-    };
-    Err(StepError::NonFiniteInput { input, value })
+    non_finite(ramps)
+}
+
+#[cold]
+fn non_finite(ramps: [(&'static str, Ramp); 2]) -> Result<(), StepError> {
+    for (input, ramp) in ramps {
+        for value in [ramp.value, ramp.rate] {
+            if !value.is_finite() {
+                return Err(StepError::NonFiniteInput { input, value });
+            }
+        }
+    }
+    // finite, but summing beyond f64::MAX
+    let (input, ramp) = ramps[0];
+    Err(StepError::NonFiniteInput {
+        input,
+        value: ramp.value,
+    })
 }

@@ -255,11 +255,11 @@ pub fn simulate(
 
     let mut parameters = vec![0.0; parameter_names.len()];
     parameter_reads.read(&mut instance, &mut parameters, t0)?;
-    // The outputs row by row (one row per communication point), transposed into
-    // the signals at the end: a step writes one contiguous row.
-    let width = outputs.len();
-    let mut rows = vec![0.0; n * width];
-    output_reads.read(&mut instance, &mut rows[..width], t0)?;
+    let mut row = vec![0.0; outputs.len()];
+    output_reads.read(&mut instance, &mut row, t0)?;
+    for (signal, &v) in outputs.iter_mut().zip(&row) {
+        signal.values.push(v);
+    }
 
     let bar = (progress && n > PROGRESS_MIN_STEPS).then(|| {
         let bar = ProgressBar::with_draw_target(Some(n as u64 - 1), ProgressDrawTarget::stderr());
@@ -288,8 +288,10 @@ pub fn simulate(
             time: Some(t),
             error,
         })?;
-        let row = &mut rows[(k + 1) * width..(k + 2) * width];
-        output_reads.read(&mut instance, row, time[k + 1])?;
+        output_reads.read(&mut instance, &mut row, time[k + 1])?;
+        for (signal, &v) in outputs.iter_mut().zip(&row) {
+            signal.values.push(v);
+        }
         collect_warnings(&instance, &mut warnings);
         if let Some(bar) = &bar {
             bar.inc(1);
@@ -302,9 +304,6 @@ pub fn simulate(
         .terminate()
         .map_err(fmi(|| "fmi2Terminate".into(), Some(t_end)))?;
     collect_warnings(&instance, &mut warnings);
-    for (j, signal) in outputs.iter_mut().enumerate() {
-        signal.values = (0..n).map(|k| rows[k * width + j]).collect();
-    }
 
     Ok(Trajectory {
         time: time.clone(),
