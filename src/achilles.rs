@@ -556,15 +556,19 @@ impl Achilles {
 
     /// Warns (fmi2Warning) when the tendon strain rises above its threshold
     /// and when a ground reaction acts off the foot, once per excursion.
-    fn check_sanity(&mut self, t: f64, end: &StepperInputs, cx: &mut Context) {
+    /// `tendon_force` is the force the step imposed at its end (force drive).
+    fn check_sanity(&mut self, t: f64, tendon_force: f64, cx: &mut Context) {
         let (limit_elongation, limit_force) = self.strain_limit;
         let over = match self.stepper.drive {
-            Drive::Force => end.tendon_force.value > limit_force,
-            Drive::Length => end.mtu_displacement.value - self.stepper.x2 > limit_elongation,
+            Drive::Force => tendon_force > limit_force,
+            // (slot 1: mtu.lengthChange, already at the end of the step)
+            Drive::Length => self.inputs.ramps[1].value - self.stepper.x2 > limit_elongation,
         };
         if over {
             if !self.strain_alarm {
-                let (strain, limit) = (self.stepper.tendon_strain(end), self.params.strain_warning);
+                let end = self.inputs.muscle(Ramp::held(tendon_force));
+                let (strain, limit) =
+                    (self.stepper.tendon_strain(&end), self.params.strain_warning);
                 cx.warning(format!(
                     "at t = {t} s the tendon strain is {:.2} %, above tendon.strainWarning = {:.2} % \
                      (tendons start to fail at 6-10 %)",
@@ -929,9 +933,12 @@ impl Model for Achilles {
                 self.foot_turn = end_turn;
                 self.inputs.advance(h);
                 self.report_stale = true;
-                self.loads_now = end_loads;
-                let end = Ramp::held(muscle.tendon_force.at(h));
-                self.check_sanity(t + h, &self.inputs.muscle(end), cx);
+                if end_loads.is_some() {
+                    self.loads_now = end_loads;
+                } else if self.inputs.ramped {
+                    self.loads_now = None; // the inputs moved on
+                }
+                self.check_sanity(t + h, muscle.tendon_force.at(h), cx);
                 Ok(())
             }
             Err(e @ StepError::NonFiniteInput { .. }) => {

@@ -27,7 +27,7 @@ fn phi12(z: f64) -> (f64, f64) {
 /// The coefficients of one exponential step of length h for decay rate λ.
 ///
 /// They depend on λ and h only, so a stepper with a fixed communication step
-/// computes them once ([`Exponential::for_step`] returns the cached value).
+/// computes them once ([`Exponential::prepare`] keeps the cached value).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Exponential {
     pub lambda: f64,
@@ -47,13 +47,14 @@ impl Exponential {
         }
     }
 
-    /// `self` if it was made for (λ, h), else new coefficients.
-    pub fn for_step(self, lambda: f64, h: f64) -> Self {
-        if self.lambda == lambda && self.h == h {
-            self
-        } else {
-            Self::new(lambda, h)
+    /// Makes these the coefficients for (λ, h), recomputing them only if they
+    /// were made for other values.
+    #[inline]
+    pub fn prepare(&mut self, lambda: f64, h: f64) -> &Self {
+        if self.lambda != lambda || self.h != h {
+            *self = Self::new(lambda, h);
         }
+        self
     }
 
     /// Exact solution at s = h of x' = a0 + a1·s − λ·x, x(0) = x0.

@@ -208,8 +208,8 @@ impl Stepper {
             let x2 = piece(self.x2, 0.0, crossing, &first);
             piece(x2, crossing, h, &second)
         } else {
-            self.exponential = self.exponential.for_step(lambda, h);
-            piece(self.x2, 0.0, h, &self.exponential)
+            let x2 = self.x2;
+            piece(x2, 0.0, h, self.exponential.prepare(lambda, h))
         }
     }
 
@@ -260,8 +260,7 @@ impl Stepper {
         let lambda = (k1 + m.k2) / m.b;
         let a0 = (k1 * x1.value - c.value) / m.b;
         let a1 = (k1 * x1.rate - c.rate) / m.b;
-        self.exponential = self.exponential.for_step(lambda, h);
-        let x2_end = self.exponential.step(self.x2, a0, a1);
+        let x2_end = self.exponential.prepare(lambda, h).step(self.x2, a0, a1);
         // x2(s) = p0 + p1·s + C·e^(−λs); the tendon elongation δ(s) = x1(s) − x2(s)
         // is concave for C > 0 (its minimum is at an end) and convex for C < 0.
         let slack_tolerance = -1e-15 * (x1.value.abs() + self.x2.abs() + 1e-9);
