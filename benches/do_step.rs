@@ -27,6 +27,9 @@
 //!
 //! With `PERF_RESULTS=FILE` every figure is also appended to FILE as a JSON line.
 
+#[path = "do_step/null_fmu.rs"]
+mod null_fmu;
+
 use achilles::fmi2::exports::*;
 use achilles::fmi2::types::{Fmi2CallbackFunctions, FMI2_CO_SIMULATION};
 use achilles::vr;
@@ -525,23 +528,11 @@ fn fmu_linear(path: &Path) -> Prepared {
     })
 }
 
-/// An `fmi2DoStep` that does nothing: what the loop and an indirect C call cost alone.
-unsafe extern "C" fn null_step(_: Component, _: f64, _: f64, _: c_int) -> c_int {
-    0
-}
-
-/// An `fmi2GetReal` that writes zeros.
-unsafe extern "C" fn null_get(_: Component, _: *const u32, n: usize, values: *mut f64) -> c_int {
-    // SAFETY: the caller passes `n` writable values.
-    unsafe { std::slice::from_raw_parts_mut(values, n).fill(0.0) };
-    0
-}
-
 /// The stepping loop around a C function that returns at once.
 fn null_case() -> Prepared {
     let mut prepared = linear();
-    prepared.api.do_step = null_step;
-    prepared.api.get_real = null_get;
+    prepared.api.do_step = null_fmu::do_step;
+    prepared.api.get_real = null_fmu::get_real;
     prepared
 }
 
