@@ -462,12 +462,7 @@ fn dahlquist_dir() -> PathBuf {
 
 /// The packaged Achilles FMU, if it exists.
 fn packaged_fmu() -> Option<PathBuf> {
-    let candidates = [
-        std::env::var_os("ACHILLES_FMU").map(PathBuf::from),
-        std::env::var_os("CARGO_TARGET_DIR").map(|t| PathBuf::from(t).join("fmu/Achilles.fmu")),
-        Some(Path::new(env!("CARGO_MANIFEST_DIR")).join("target/fmu/Achilles.fmu")),
-    ];
-    candidates.into_iter().flatten().find(|p| p.exists())
+    Some(harness::run::RunConfig::measured_fmu()).filter(|p| p.exists())
 }
 
 /// An instance of the FMU at `path` (dlopened through `harness::importer`), set up by

@@ -15,21 +15,7 @@
 use harness::importer::Fmu;
 use harness::run::{default_trial, enumeration_items, simulate, Inputs, Setting};
 use rayon::prelude::*;
-use std::path::PathBuf;
 use std::time::Instant;
-
-fn fmu_path() -> PathBuf {
-    if let Some(path) = std::env::var_os("ACHILLES_FMU") {
-        return path.into();
-    }
-    if let Some(target) = std::env::var_os("CARGO_TARGET_DIR") {
-        let path = PathBuf::from(target).join("fmu/Achilles.fmu");
-        if path.exists() {
-            return path;
-        }
-    }
-    harness::run::RunConfig::default_fmu()
-}
 
 /// CPU time (user + system) this process has used so far, s.
 fn cpu_seconds() -> f64 {
@@ -90,7 +76,7 @@ fn main() {
         Ok("600") => Some(1.0 / 600.0),
         _ => None,
     };
-    let path = fmu_path();
+    let path = harness::run::RunConfig::measured_fmu();
     let fmu = Fmu::open(&path).unwrap_or_else(|e| {
         panic!(
             "{}: {e} (run `cargo run --release -p fmu` first)",

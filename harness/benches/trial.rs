@@ -27,7 +27,6 @@ use harness::importer::{Fmu, Instance};
 use harness::run::{default_trial, simulate, Inputs, ResolvedSetting, Value};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::hint::black_box;
-use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering::Relaxed};
 use std::time::Instant;
 
@@ -57,20 +56,6 @@ unsafe impl GlobalAlloc for Counting {
 
 #[global_allocator]
 static GLOBAL: Counting = Counting;
-
-/// The packaged FMU to measure.
-fn fmu_path() -> PathBuf {
-    if let Some(path) = std::env::var_os("ACHILLES_FMU") {
-        return path.into();
-    }
-    if let Some(target) = std::env::var_os("CARGO_TARGET_DIR") {
-        let path = PathBuf::from(target).join("fmu/Achilles.fmu");
-        if path.exists() {
-            return path;
-        }
-    }
-    harness::run::RunConfig::default_fmu()
-}
 
 /// What one trial needs besides the `Fmu`: the inputs, the settings resolved, the
 /// output value references.
@@ -270,7 +255,7 @@ fn figure(key: &str, label: &str, value: f64, unit: &str, target: Option<f64>) {
 }
 
 fn main() {
-    let path = fmu_path();
+    let path = harness::run::RunConfig::measured_fmu();
     let fmu = Fmu::open(&path).unwrap_or_else(|e| {
         panic!(
             "{}: {e} (run `cargo run --release -p fmu` first)",

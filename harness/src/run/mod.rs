@@ -96,6 +96,22 @@ impl RunConfig {
     pub fn default_fmu() -> PathBuf {
         default_trial::workspace_root().join("target/fmu/Achilles.fmu")
     }
+
+    /// The FMU the benchmarks measure: `$ACHILLES_FMU` when set, else the one
+    /// `cargo run -p fmu` wrote into `$CARGO_TARGET_DIR/fmu/` when it exists, else
+    /// [`RunConfig::default_fmu`].
+    pub fn measured_fmu() -> PathBuf {
+        if let Some(path) = std::env::var_os("ACHILLES_FMU") {
+            return path.into();
+        }
+        if let Some(target) = std::env::var_os("CARGO_TARGET_DIR") {
+            let path = PathBuf::from(target).join("fmu/Achilles.fmu");
+            if path.exists() {
+                return path;
+            }
+        }
+        Self::default_fmu()
+    }
 }
 
 /// What a run produced.
