@@ -94,18 +94,10 @@ impl Access {
 // comparisons inline, answering yes or no (nothing to pass back through
 // memory), and the message of a refusal is built out of line.
 
+/// The variable `vr` of the type `access` handles, if the table has one.
 #[inline]
-fn lookup<M: Model>(vr: Fmi2ValueReference, access: Access) -> Result<&'static Variable, String> {
-    match M::variable(vr) {
-        Some(v) if access.matches(&v.kind) => Ok(v),
-        _ => Err(unknown_reference(vr, access)),
-    }
-}
-
-/// The Real variable `vr`, if the table has one.
-#[inline]
-fn real_variable<M: Model>(vr: Fmi2ValueReference) -> Option<&'static Variable> {
-    M::variable(vr).filter(|v| matches!(v.kind, Kind::Real { .. }))
+fn find<M: Model>(vr: Fmi2ValueReference, access: Access) -> Option<&'static Variable> {
+    M::variable(vr).filter(|v| access.matches(&v.kind))
 }
 
 #[cold]
@@ -126,15 +118,6 @@ fn settable(variable: &'static Variable, state: State) -> bool {
             matches!(state, State::Instantiated | State::InitializationMode)
         }
         _ => true,
-    }
-}
-
-#[inline]
-fn check_settable(variable: &'static Variable, state: State) -> Result<(), String> {
-    if settable(variable, state) {
-        Ok(())
-    } else {
-        Err(not_settable(variable))
     }
 }
 
@@ -463,7 +446,7 @@ pub unsafe fn get_real<M: Model>(
         call::<M>(c, Function::GetReal, |core, _| {
             let (vrs, values) = arrays(vr, nvr, value)?;
             for (r, v) in vrs.iter().zip(values.iter_mut()) {
-                let Some(variable) = real_variable::<M>(*r) else {
+                let Some(variable) = find::<M>(*r, Access::Real) else {
                     return Err(unknown_reference(*r, Access::Real).into());
                 };
                 *v = core.model.get_real(variable)?;
@@ -488,7 +471,10 @@ pub unsafe fn get_integer<M: Model>(
         call::<M>(c, Function::GetInteger, |core, _| {
             let (vrs, values) = arrays(vr, nvr, value)?;
             for (r, v) in vrs.iter().zip(values.iter_mut()) {
-                *v = core.model.get_integer(lookup::<M>(*r, Access::Integer)?)?;
+                let Some(variable) = find::<M>(*r, Access::Integer) else {
+                    return Err(unknown_reference(*r, Access::Integer).into());
+                };
+                *v = core.model.get_integer(variable)?;
             }
             Ok(())
         })
@@ -537,7 +523,7 @@ pub unsafe fn set_real<M: Model>(
         call::<M>(c, Function::SetReal, |core, cx| {
             let (vrs, values) = arrays(vr, nvr, value as *mut Fmi2Real)?;
             for (r, v) in vrs.iter().zip(values.iter()) {
-                let Some(variable) = real_variable::<M>(*r) else {
+                let Some(variable) = find::<M>(*r, Access::Real) else {
                     return Err(unknown_reference(*r, Access::Real).into());
                 };
                 if !settable(variable, core.state) {
@@ -568,8 +554,12 @@ pub unsafe fn set_integer<M: Model>(
         call::<M>(c, Function::SetInteger, |core, cx| {
             let (vrs, values) = arrays(vr, nvr, value as *mut Fmi2Integer)?;
             for (r, v) in vrs.iter().zip(values.iter()) {
-                let variable = lookup::<M>(*r, Access::Integer)?;
-                check_settable(variable, core.state)?;
+                let Some(variable) = find::<M>(*r, Access::Integer) else {
+                    return Err(unknown_reference(*r, Access::Integer).into());
+                };
+                if !settable(variable, core.state) {
+                    return Err(not_settable(variable).into());
+                }
                 check_integer(variable, *v)?;
                 core.model.set_integer(variable, *v, cx)?;
             }
@@ -872,7 +862,7 @@ pub unsafe fn set_real_input_derivatives<M: Model>(
                 &[]
             };
             for ((r, v), o) in vrs.iter().zip(values.iter()).zip(orders) {
-                let Some(variable) = real_variable::<M>(*r) else {
+                let Some(variable) = find::<M>(*r, Access::Real) else {
                     return Err(unknown_reference(*r, Access::Real).into());
                 };
                 if !derivative_acceptable(variable, *o, *v) {
