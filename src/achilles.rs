@@ -307,9 +307,14 @@ impl Inputs {
     fn muscle(&self, tendon_force: Ramp) -> StepperInputs {
         StepperInputs {
             tendon_force,
-            mtu_displacement: self.ramps[1],
+            mtu_displacement: self.mtu_displacement(),
             active_force: self.ramps[2],
         }
+    }
+
+    /// The imposed MTU displacement input `mtu.lengthChange`.
+    fn mtu_displacement(&self) -> Ramp {
+        self.ramps[1]
     }
 
     /// The imposed tendon force input `tendon.forceIn`.
@@ -389,10 +394,11 @@ impl Achilles {
 
     /// The foot's rotation after `s` seconds of the step.
     fn foot_turn(&self, s: f64) -> Turn {
-        if s == 0.0 {
+        let rate = self.inputs.ramps[FOOT_ANGLE].rate;
+        if rate == 0.0 || s == 0.0 {
             self.foot_turn
         } else {
-            self.foot_turn * inverse_dynamics::turn_by(self.inputs.ramps[FOOT_ANGLE].rate * s)
+            self.foot_turn * inverse_dynamics::turn_by(rate * s)
         }
     }
 
@@ -413,6 +419,7 @@ impl Achilles {
         if self.loads_now.is_none() {
             self.loads_now = Some(self.ankle_loads(0.0));
         }
+        // (filled just above: the default is never used)
         self.loads_now.get_or_insert_with(AnkleLoads::default)
     }
 
@@ -561,8 +568,9 @@ impl Achilles {
         let (limit_elongation, limit_force) = self.strain_limit;
         let over = match self.stepper.drive {
             Drive::Force => tendon_force > limit_force,
-            // (slot 1: mtu.lengthChange, already at the end of the step)
-            Drive::Length => self.inputs.ramps[1].value - self.stepper.x2 > limit_elongation,
+            Drive::Length => {
+                self.inputs.mtu_displacement().value - self.stepper.x2 > limit_elongation
+            }
         };
         if over {
             if !self.strain_alarm {
@@ -584,10 +592,9 @@ impl Achilles {
             return;
         }
         // Squared magnitudes: no square roots on the path of every step.
-        let u = |i: usize| self.inputs.ramps[i].value; // slots as in INPUT_VRS
-        let force2 = u(3) * u(3) + u(4) * u(4);
-        let (dx, dy) = (u(5) - u(8), u(6) - u(9));
-        let distance2 = dx * dx + dy * dy;
+        let (ground, motion) = self.inputs.ground_and_motion(0.0);
+        let force2 = ground.force.norm_squared();
+        let distance2 = (ground.cop - motion.ankle).norm_squared();
         let radius = self.params.contact_radius;
         if force2 > CONTACT_FORCE_N * CONTACT_FORCE_N && distance2 > radius * radius {
             if !self.contact_alarm {
@@ -906,12 +913,7 @@ impl Model for Achilles {
         // The inverse-dynamics drive imposes the tendon force −M/r, ramped
         // linearly from now to the end of the step (the stepper clamps it at 0).
         let inverse_dynamics = self.params.drive == drive::INVERSE_DYNAMICS;
-        let turning = self.inputs.ramps[FOOT_ANGLE].rate != 0.0;
-        let end_turn = if turning {
-            self.foot_turn(h)
-        } else {
-            self.foot_turn
-        };
+        let end_turn = self.foot_turn(h);
         let mut end_loads = None;
         let tendon_force = if inverse_dynamics {
             let start = self.loads_now().tendon_demand;
