@@ -130,7 +130,8 @@ impl Inputs {
         })
     }
 
-    /// The signals laid out for stepping (built on the first call).
+    /// The signals laid out for stepping, built on the first call from `time` and
+    /// `signals` as they are then (change those fields before it, not after).
     pub fn feed(&self) -> &Feed {
         self.feed
             .get_or_init(|| Feed::new(&self.time, &self.signals))
