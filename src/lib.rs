@@ -8,7 +8,7 @@
 //! - [`exports`]: the 44 C symbols of FMI 2.0 for it.
 
 mod achilles;
-pub mod model;
+pub use achilles_model as model;
 pub mod variables;
 
 pub use achilles::Achilles;

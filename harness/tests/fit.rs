@@ -1,7 +1,7 @@
 //! `harness::fit`: parameter estimation of the muscle–tendon unit from data the
 //! FMU itself produced through its C ABI (the importer), at 100 Hz.
 
-use achilles::model::{presets, Preset, TendonExponent};
+use achilles_model::{presets, Preset, TendonExponent};
 use harness::fit::{
     fit, read_start_values, write_outputs, AlphaChoice, ExcitationSpec, FitConfig, FitReport,
     Method, OutputPaths, StartValue, Trial,
@@ -97,7 +97,7 @@ fn apply(instance: &mut Instance, truth: Truth, drive: i32) {
         .expect("drive");
     match truth {
         Truth::Preset(p) => {
-            let item = achilles::model::PRESETS
+            let item = achilles_model::PRESETS
                 .iter()
                 .position(|q| q.name == p.name)
                 .expect("preset") as i32
@@ -663,7 +663,7 @@ fn length_driven_recovery() {
         )
         .expect("trial");
         let config = FitConfig {
-            drive: achilles::model::Drive::Length,
+            drive: achilles_model::Drive::Length,
             alpha: AlphaChoice::Fixed(TendonExponent::from_int(alpha.into()).expect("alpha")),
             ..FitConfig::default()
         };
@@ -958,7 +958,7 @@ fn start_values_reproduce_the_fitted_curve_through_the_fmu() {
     )
     .expect("trial");
     let length_config = FitConfig {
-        drive: achilles::model::Drive::Length,
+        drive: achilles_model::Drive::Length,
         alpha: AlphaChoice::Auto,
         ..FitConfig::default()
     };

@@ -3,7 +3,7 @@
 use super::{
     fit, write_outputs, AlphaChoice, ExcitationSpec, FitConfig, Method, OutputPaths, Trial,
 };
-use achilles::model::{Drive, TendonExponent};
+use achilles_model::{Drive, TendonExponent};
 use clap::{Args, ValueEnum};
 use std::path::PathBuf;
 

@@ -20,8 +20,8 @@ use super::identifiability::{self, Identifiability};
 use super::linear::{self, LinearFit};
 use super::model::{check_lengths, Excitation, Shape, UnitParameters};
 use super::stats::{self, FitStatistics};
-use achilles::model::tendon::DELTA_REF_M;
-use achilles::model::TendonExponent;
+use achilles_model::tendon::DELTA_REF_M;
+use achilles_model::TendonExponent;
 use nalgebra::{DMatrix, DVector};
 
 /// Where F_CE comes from, for both methods.

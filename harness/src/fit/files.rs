@@ -3,7 +3,7 @@
 
 use super::start_values::{start_value_lines, write_start_values};
 use super::{plot, FitError, FitReport};
-use achilles::model::Drive;
+use achilles_model::Drive;
 use std::path::{Path, PathBuf};
 
 /// Where [`write_outputs`] puts its files.

@@ -59,7 +59,7 @@ pub use start_values::{
 pub use stats::{FitStatistics, Whiteness};
 pub use trial::{Signal, Trial};
 
-use achilles::model::{Drive, TendonExponent};
+use achilles_model::{Drive, TendonExponent};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::collections::BTreeMap;
 use std::io::IsTerminal;

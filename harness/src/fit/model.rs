@@ -1,9 +1,9 @@
 //! The fitted quantities and the simulation of the unit with them: the same
-//! `achilles::model` code the FMU steps (`Stepper`), with inputs ramped linearly
+//! `achilles_model` code the FMU steps (`Stepper`), with inputs ramped linearly
 //! between samples exactly as the harness feeds the FMU (`fmi2SetRealInputDerivatives`).
 
 use super::error::FitError;
-use achilles::model::{
+use achilles_model::{
     Drive, Muscle, MuscleTendon, Ramp, Stepper, StepperInputs, Tendon, TendonExponent,
 };
 
@@ -40,11 +40,11 @@ impl UnitParameters {
         }
     }
 
-    /// The medians of the thesis' twenty fits (`achilles::model::PRESETS`): a
+    /// The medians of the thesis' twenty fits (`achilles_model::PRESETS`): a
     /// neutral starting point when the data give none.
     pub fn thesis_medians(alpha: TendonExponent) -> UnitParameters {
-        let median = |f: fn(&achilles::model::Preset) -> f64| {
-            let mut v: Vec<f64> = achilles::model::PRESETS.iter().map(f).collect();
+        let median = |f: fn(&achilles_model::Preset) -> f64| {
+            let mut v: Vec<f64> = achilles_model::PRESETS.iter().map(f).collect();
             v.sort_by(f64::total_cmp);
             v.get(v.len() / 2).copied().unwrap_or(1.0)
         };

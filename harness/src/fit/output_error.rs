@@ -19,7 +19,7 @@ use super::linear;
 use super::lm;
 use super::model::{self, Excitation, Shape, UnitParameters};
 use super::stats::{self, FitStatistics};
-use achilles::model::{Drive, TendonExponent};
+use achilles_model::{Drive, TendonExponent};
 use nalgebra::DVector;
 
 /// The data and the model structure of one output-error fit.

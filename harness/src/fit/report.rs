@@ -2,7 +2,7 @@
 
 use super::{FitStatistics, Identifiability};
 use super::{ParameterEstimate, UnitParameters};
-use achilles::model::Drive;
+use achilles_model::Drive;
 use serde::Serialize;
 use std::collections::BTreeMap;
 

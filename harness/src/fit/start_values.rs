@@ -18,7 +18,7 @@
 
 use super::error::FitError;
 use super::model::UnitParameters;
-use achilles::model::Drive;
+use achilles_model::Drive;
 use std::path::Path;
 
 /// A start value as written.

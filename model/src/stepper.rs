@@ -85,13 +85,13 @@ impl fmt::Display for StepError {
 
 /// Tolerances of the adaptive method (x2 is of the order of millimetres, so
 /// atol = 1e-15 m is far below anything measurable).
-pub const TOLERANCE: Tolerance = Tolerance {
+const TOLERANCE: Tolerance = Tolerance {
     rtol: 1e-12,
     atol: 1e-15,
 };
 
 /// Internal-step budget of one communication step.
-pub const MAX_INTERNAL_STEPS: usize = 1_000_000;
+const MAX_INTERNAL_STEPS: usize = 1_000_000;
 
 /// The continuous state of the unit and how to advance it.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -116,22 +116,6 @@ impl Stepper {
             x2: 0.0,
             step_hint: 0.0,
             exponential: Exponential::new(0.0, 0.0),
-        }
-    }
-
-    /// dx2/dt for the inputs' present values.
-    pub fn derivative(&self, inputs: &StepperInputs) -> f64 {
-        match self.drive {
-            Drive::Force => self.unit.muscle_velocity_force_driven(
-                self.x2,
-                inputs.tendon_force.value.max(0.0),
-                inputs.active_force.value,
-            ),
-            Drive::Length => self.unit.muscle_velocity_length_driven(
-                inputs.mtu_displacement.value,
-                self.x2,
-                inputs.active_force.value,
-            ),
         }
     }
 

@@ -2,7 +2,9 @@
 //! (`data/thesis/fitted_parameters.csv`, linear tendon α = 1), with each
 //! volunteer's ultrasound tendon rest length (`data/thesis/tendon_lengths.csv`).
 //!
-//! `build.rs` generates the table from those two files, so the data exist once.
+//! `build.rs` generates the table from those two files (with `build/presets.rs`,
+//! which the FMU's build script shares for its `Preset` enumeration), so the
+//! data exist once.
 
 /// One fitted parameter set, in SI.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -67,11 +67,6 @@ impl Exponential {
     }
 }
 
-/// Exact solution at s = h of x' = a0 + a1·s − λ·x, x(0) = x0 (λ ≥ 0).
-pub fn affine_exponential(x0: f64, lambda: f64, a0: f64, a1: f64, h: f64) -> f64 {
-    Exponential::new(lambda, h).step(x0, a0, a1)
-}
-
 /// Error tolerances of the adaptive method: a step is accepted when
 /// |x5 − x4| ≤ atol + rtol·max(|x|, |x_new|).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -95,7 +90,6 @@ pub enum IntegrationFailure {
 pub struct Adaptive {
     pub x: f64,
     pub next_step: f64,
-    pub steps: usize,
 }
 
 // Dormand–Prince 5(4) tableau (Dormand & Prince 1980), FSAL.
@@ -212,11 +206,7 @@ pub fn dormand_prince<F: FnMut(f64, f64) -> f64>(
             dt = dt_try * factor;
         }
     }
-    Ok(Adaptive {
-        x,
-        next_step,
-        steps,
-    })
+    Ok(Adaptive { x, next_step })
 }
 
 #[cfg(test)]
@@ -236,18 +226,18 @@ mod tests {
     }
 
     #[test]
-    fn affine_exponential_matches_the_closed_form() {
+    fn exponential_step_matches_the_closed_form() {
         // x' = a0 + a1 s − λ x, x(0) = x0; closed form with particular solution.
         let (x0, lambda, a0, a1): (f64, f64, f64, f64) = (0.3, 7.0, 2.0, -5.0);
         for h in [1e-6, 1e-3, 0.05, 1.0, 10.0] {
             let p1 = a1 / lambda;
             let p0 = (a0 - p1) / lambda;
             let exact = p0 + p1 * h + (x0 - p0) * (-lambda * h).exp();
-            let got = affine_exponential(x0, lambda, a0, a1, h);
+            let got = Exponential::new(lambda, h).step(x0, a0, a1);
             assert!((got - exact).abs() < 1e-14, "h={h}: {got} vs {exact}");
         }
         // λ = 0 is plain quadrature.
-        assert!((affine_exponential(1.0, 0.0, 2.0, 4.0, 0.5) - 2.5).abs() < 1e-15);
+        assert!((Exponential::new(0.0, 0.5).step(1.0, 2.0, 4.0) - 2.5).abs() < 1e-15);
     }
 
     #[test]

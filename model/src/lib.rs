@@ -1,0 +1,21 @@
+//! The gastrocnemius–Achilles tendon physics of `MODEL.md`, in plain SI: the
+//! foot's inverse dynamics (§2, [`inverse_dynamics`]), the muscle–tendon unit
+//! (§3) and the thesis parameter sets ([`presets`]).
+//!
+//! Nothing here knows about FMI: the FMU crate (`achilles`) binds it to its
+//! variable table, and `harness fit` simulates it directly. The continuous
+//! state, its derivative and the algebraic outputs ([`MuscleTendon`]) are kept
+//! apart from the time stepping ([`stepper`]), so a Model Exchange or FMI 3.0
+//! layer can reuse them as they are.
+
+mod integrate;
+pub mod inverse_dynamics;
+pub mod muscle_tendon;
+pub mod presets;
+pub mod stepper;
+pub mod tendon;
+
+pub use muscle_tendon::{Muscle, MuscleTendon, Outputs, ParameterError};
+pub use presets::{Preset, PRESETS};
+pub use stepper::{Drive, Ramp, StepError, Stepper, StepperInputs};
+pub use tendon::{Tendon, TendonExponent};
