@@ -505,7 +505,10 @@ fn refuses_a_binary_lacking_an_fmi2_function() {
     let dir = dahlquist();
     fs::write(dir.path().join("binaries/linux64/dahlquist.so"), "not ELF").unwrap();
     let message = open_err(dir.path());
-    assert!(message.contains("dahlquist.so: cannot load"), "{message}");
+    assert!(
+        message.contains("binaries/linux64/dahlquist.so: not an ELF shared library"),
+        "{message}"
+    );
 }
 
 #[test]

@@ -2,11 +2,11 @@
 //!
 //! Every problem is one message that names the variable (or element) concerned.
 
-use std::collections::{BTreeSet, HashMap};
+use std::collections::{BTreeMap, BTreeSet, HashMap};
 
 use crate::types::{
-    Causality, Initial, ModelDescription, RealType, ScalarVariable, SimpleTypeKind, Unit, Unknown,
-    Variability, VariableKind,
+    BaseType, Causality, Initial, ModelDescription, RealType, ScalarVariable, SimpleTypeKind, Unit,
+    Unknown, Variability, VariableKind,
 };
 
 /// The values allowed in `dependenciesKind`.
@@ -19,6 +19,7 @@ pub(crate) fn problems(md: &ModelDescription) -> Vec<String> {
     p.extend(non_finite_floats(md));
     check_units_and_types(md, &mut p);
     check_variables(md, &mut p);
+    check_aliases(md, &mut p);
     check_model_structure(md, &mut p);
     p
 }
@@ -135,6 +136,14 @@ fn check_variables(md: &ModelDescription, p: &mut Vec<String>) {
                 i + 1
             ));
         }
+        if let Some(c) = v.name.chars().find(|c| c.is_control()) {
+            p.push(format!(
+                "variable \"{}\" (index {}): its name contains the control character U+{:04X}; names must be printable",
+                v.name.escape_debug(),
+                i + 1,
+                u32::from(c)
+            ));
+        }
         check_causality_variability_initial(v, &who, p);
         check_start(v, &who, p);
         let declared = check_declared_type(md, v, &who, p);
@@ -163,6 +172,36 @@ fn check_variables(md: &ModelDescription, p: &mut Vec<String>) {
             VariableKind::Integer(a) => check_bounds(&who, a.min, a.max, a.start, p),
             VariableKind::Enumeration(a) => check_bounds(&who, a.min, a.max, a.start, p),
             _ => {}
+        }
+    }
+}
+
+/// Variables of one base type sharing a value reference are aliases of one value (FMI 2.0
+/// §2.2.7): at most one of them that is not a constant may have a start value. Two inputs or
+/// parameters on one value reference (both need a start) would overwrite each other.
+fn check_aliases(md: &ModelDescription, p: &mut Vec<String>) {
+    let mut sets: BTreeMap<(u8, u32), Vec<&ScalarVariable>> = BTreeMap::new();
+    for v in variables(md) {
+        let base = match v.kind.base_type() {
+            BaseType::Real => 0,
+            BaseType::Integer => 1,
+            BaseType::Boolean => 2,
+            BaseType::String => 3,
+        };
+        sets.entry((base, v.value_reference)).or_default().push(v);
+    }
+    for ((_, vr), set) in sets {
+        let started: Vec<String> = set
+            .iter()
+            .filter(|v| v.kind.has_start() && v.effective_variability() != Variability::Constant)
+            .map(|v| format!("\"{}\"", v.name))
+            .collect();
+        if started.len() > 1 {
+            let kind = set[0].kind.base_type();
+            p.push(format!(
+                "value reference {vr} ({kind:?}) is shared by {}, which all have a start value; variables sharing a value reference are aliases of one value, and at most one of them may have a start value",
+                started.join(", ")
+            ));
         }
     }
 }

@@ -130,6 +130,10 @@ impl fmt::Display for FmiError {
 impl std::error::Error for FmiError {}
 
 /// Why an FMU could not be opened, a variable found or an instance created.
+///
+/// Errors about a file of the FMU carry `path`, the `.fmu` file or FMU directory the user
+/// gave (never the temporary folder it was unzipped into), and `entry`, the file's path
+/// inside the FMU; they display as `model.fmu: binaries/linux64/M.so: …`.
 #[derive(Debug)]
 #[non_exhaustive]
 pub enum ImportError {
@@ -149,6 +153,34 @@ pub enum ImportError {
         /// The zip reader's explanation.
         message: String,
     },
+    /// An entry of the `.fmu` the importer refuses: a symlink, a path that is absolute or
+    /// leaves the FMU, data shared with another entry, corrupt data, …
+    BadEntry {
+        /// The `.fmu` file or FMU directory.
+        path: PathBuf,
+        /// The entry.
+        entry: String,
+        /// Why it is refused.
+        reason: String,
+    },
+    /// Unzipping would cross a limit of [`UnzipLimits`](super::UnzipLimits) (a zip bomb).
+    TooLarge {
+        /// The `.fmu` file.
+        path: PathBuf,
+        /// The entry at which the limit was crossed.
+        entry: String,
+        /// Which limit, and by how much.
+        reason: String,
+    },
+    /// An entry could not be written to the temporary folder.
+    Extract {
+        /// The `.fmu` file.
+        path: PathBuf,
+        /// The entry.
+        entry: String,
+        /// The OS error.
+        source: std::io::Error,
+    },
     /// The FMU has no `modelDescription.xml` at its root.
     NoModelDescription {
         /// The `.fmu` file or directory.
@@ -156,46 +188,71 @@ pub enum ImportError {
     },
     /// `modelDescription.xml` could not be parsed.
     ModelDescription {
-        /// The parser's message, which names the file.
+        /// The message, which names the FMU and the file.
         message: String,
+    },
+    /// `modelDescription.xml` breaks rules of FMI 2.0 ([`ModelDescription::validate`](model_description::ModelDescription::validate)).
+    InvalidDescription {
+        /// The `.fmu` file or FMU directory.
+        path: PathBuf,
+        /// Every problem found, each naming the variable or element concerned.
+        problems: Vec<String>,
     },
     /// `fmiVersion` is not "2.0".
     UnsupportedFmiVersion {
-        /// `modelDescription.xml`.
+        /// The `.fmu` file or FMU directory.
         path: PathBuf,
         /// The version found.
         version: String,
     },
     /// The model description has no `<CoSimulation>` element.
     NoCoSimulation {
-        /// `modelDescription.xml`.
+        /// The `.fmu` file or FMU directory.
         path: PathBuf,
     },
     /// `binaries/<platform>/<modelIdentifier>.<ext>` does not exist.
     MissingBinary {
-        /// The path the binary should have.
+        /// The `.fmu` file or FMU directory.
         path: PathBuf,
+        /// The entry the binary should be.
+        entry: String,
         /// What the platform folder holds instead (empty if it does not exist).
         found: Vec<String>,
     },
+    /// The binary is not a shared library this machine can load safely (checked before
+    /// it is loaded: ELF class, byte order, machine, type, segments inside the file).
+    BadBinary {
+        /// The `.fmu` file or FMU directory.
+        path: PathBuf,
+        /// The binary's entry.
+        entry: String,
+        /// What is wrong with it.
+        reason: String,
+    },
     /// The binary could not be loaded.
     LoadLibrary {
-        /// The binary.
+        /// The `.fmu` file or FMU directory.
         path: PathBuf,
+        /// The binary's entry.
+        entry: String,
         /// The loader's message.
         message: String,
     },
     /// The binary lacks FMI 2.0 Co-Simulation functions.
     MissingSymbols {
-        /// The binary.
+        /// The `.fmu` file or FMU directory.
         path: PathBuf,
+        /// The binary's entry.
+        entry: String,
         /// The functions not exported.
         symbols: Vec<&'static str>,
     },
     /// `fmi2GetVersion` or `fmi2GetTypesPlatform` returned an unexpected value.
     WrongVersion {
-        /// The binary.
+        /// The `.fmu` file or FMU directory.
         path: PathBuf,
+        /// The binary's entry.
+        entry: String,
         /// `"fmi2GetVersion"` or `"fmi2GetTypesPlatform"`.
         function: &'static str,
         /// The expected value.
@@ -226,6 +283,9 @@ pub enum ImportError {
     },
 }
 
+/// The model description's entry in an FMU.
+const DESCRIPTION: &str = "modelDescription.xml";
+
 impl fmt::Display for ImportError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
@@ -239,53 +299,88 @@ impl fmt::Display for ImportError {
                 "{}: not a zip archive or a corrupt one ({message}); an FMU must be a zip file or an unzipped directory",
                 path.display()
             ),
+            Self::BadEntry {
+                path,
+                entry,
+                reason,
+            }
+            | Self::TooLarge {
+                path,
+                entry,
+                reason,
+            }
+            | Self::BadBinary {
+                path,
+                entry,
+                reason,
+            } => write!(f, "{}: {entry}: {reason}", path.display()),
+            Self::Extract {
+                path,
+                entry,
+                source,
+            } => write!(f, "{}: {entry}: cannot extract: {source}", path.display()),
             Self::NoModelDescription { path } => write!(
                 f,
-                "{}: no modelDescription.xml at the root of the FMU",
+                "{}: no {DESCRIPTION} at the root of the FMU",
                 path.display()
             ),
             Self::ModelDescription { message } => f.write_str(message),
+            Self::InvalidDescription { path, problems } => write!(
+                f,
+                "{}: {DESCRIPTION}: {} FMI 2.0 rule{} broken: {}",
+                path.display(),
+                problems.len(),
+                if problems.len() == 1 { "" } else { "s" },
+                problems.join("; ")
+            ),
             Self::UnsupportedFmiVersion { path, version } => write!(
                 f,
-                "{}: fmiVersion=\"{version}\": this importer handles FMI 2.0 only",
+                "{}: {DESCRIPTION}: fmiVersion=\"{version}\": this importer handles FMI 2.0 only",
                 path.display()
             ),
             Self::NoCoSimulation { path } => write!(
                 f,
-                "{}: no <CoSimulation> element: the FMU does not implement FMI 2.0 Co-Simulation",
+                "{}: {DESCRIPTION}: no <CoSimulation> element: the FMU does not implement FMI 2.0 Co-Simulation",
                 path.display()
             ),
-            Self::MissingBinary { path, found } => {
-                write!(f, "missing binary {}", path.display())?;
+            Self::MissingBinary { path, entry, found } => {
+                write!(f, "{}: missing binary {entry}", path.display())?;
                 if found.is_empty() {
                     f.write_str(" (its folder is empty or absent)")
                 } else {
                     write!(f, " (its folder holds: {})", found.join(", "))
                 }
             }
-            Self::LoadLibrary { path, message } => {
-                write!(f, "{}: cannot load: {message}", path.display())
-            }
-            Self::MissingSymbols { path, symbols } => write!(
+            Self::LoadLibrary {
+                path,
+                entry,
+                message,
+            } => write!(f, "{}: {entry}: cannot load: {message}", path.display()),
+            Self::MissingSymbols {
+                path,
+                entry,
+                symbols,
+            } => write!(
                 f,
-                "{}: does not export {} (FMI 2.0 Co-Simulation requires all 34 functions)",
+                "{}: {entry}: does not export {} (FMI 2.0 Co-Simulation requires all 34 functions)",
                 path.display(),
                 symbols.join(", ")
             ),
             Self::WrongVersion {
                 path,
+                entry,
                 function,
                 expected,
                 found,
             } => match found {
                 Some(found) => write!(
                     f,
-                    "{}: {function}() returned \"{found}\", expected \"{expected}\"",
+                    "{}: {entry}: {function}() returned \"{found}\", expected \"{expected}\"",
                     path.display()
                 ),
                 None => write!(
                     f,
-                    "{}: {function}() returned NULL, expected \"{expected}\"",
+                    "{}: {entry}: {function}() returned NULL, expected \"{expected}\"",
                     path.display()
                 ),
             },
@@ -319,7 +414,7 @@ impl fmt::Display for ImportError {
 impl std::error::Error for ImportError {
     fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
         match self {
-            Self::Io { source, .. } => Some(source),
+            Self::Io { source, .. } | Self::Extract { source, .. } => Some(source),
             _ => None,
         }
     }

@@ -30,19 +30,21 @@
 //! # Ok(()) }
 //! ```
 
+#[cfg(all(unix, not(target_os = "macos")))]
+mod elf;
 mod error;
 mod logger;
 pub mod raw;
+mod unzip;
 
 pub use error::{ErrorStatus, FmiError, FmiStatus, ImportError, Status};
 pub use logger::LogMessage;
+pub use unzip::{UnzipLimits, MAX_ENTRIES, MAX_RATIO, MAX_TOTAL_BYTES, RATIO_FLOOR};
 
 use crate::names::close_names;
 use logger::Environment;
 use model_description::{ModelDescription, VariableKind};
 use std::ffi::{c_int, CString};
-use std::fs::File;
-use std::io::BufReader;
 use std::path::{Path, PathBuf};
 use std::ptr::{self, NonNull};
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
@@ -113,8 +115,20 @@ impl std::fmt::Debug for Fmu {
 }
 
 impl Fmu {
-    /// Opens the `.fmu` zip or unzipped FMU directory at `path` and loads its binary.
+    /// Opens the `.fmu` zip or unzipped FMU directory at `path` and loads its binary, with
+    /// the default [`UnzipLimits`].
     pub fn open(path: &Path) -> Result<Fmu, ImportError> {
+        Self::open_with_limits(path, &UnzipLimits::default())
+    }
+
+    /// Opens the FMU at `path` as [`Fmu::open`] does, unzipping a `.fmu` within `limits`.
+    ///
+    /// Before anything is loaded: the archive's entries are checked (see [`UnzipLimits`]),
+    /// `modelDescription.xml` and the binary must not resolve outside the FMU (an unzipped
+    /// directory may hold symlinks), the description must pass
+    /// [`ModelDescription::validate`], and the binary must be an ELF shared library of this
+    /// machine whose segments lie inside the file.
+    pub fn open_with_limits(path: &Path, limits: &UnzipLimits) -> Result<Fmu, ImportError> {
         let metadata = std::fs::metadata(path).map_err(|source| ImportError::Io {
             path: path.to_path_buf(),
             action: "cannot open",
@@ -123,75 +137,75 @@ impl Fmu {
         let unzipped = if metadata.is_dir() {
             None
         } else {
-            Some(unzip(path)?)
+            Some(unzip::unzip(path, limits)?)
         };
         let root = unzipped.as_ref().map_or(path, |dir| dir.path());
         let directory = std::fs::canonicalize(root).map_err(|source| ImportError::Io {
-            path: root.to_path_buf(),
+            path: path.to_path_buf(),
             action: "cannot resolve",
             source,
         })?;
 
-        let xml = directory.join("modelDescription.xml");
-        if !xml.is_file() {
+        let Some(xml) = inside(path, &directory, DESCRIPTION)? else {
             return Err(ImportError::NoModelDescription {
                 path: path.to_path_buf(),
             });
-        }
-        let description = read_description(&xml)?;
+        };
+        let description = read_description(path, &xml)?;
         let model_identifier = match &description.co_simulation {
             Some(cs) => cs.model_identifier.clone(),
-            None => return Err(ImportError::NoCoSimulation { path: xml }),
+            None => {
+                return Err(ImportError::NoCoSimulation {
+                    path: path.to_path_buf(),
+                })
+            }
         };
         if !is_c_identifier(&model_identifier) {
             return Err(ImportError::ModelDescription {
                 message: format!(
-                    "{}: modelIdentifier \"{model_identifier}\" is not a C identifier",
-                    xml.display()
+                    "{}: {DESCRIPTION}: modelIdentifier \"{model_identifier}\" is not a C identifier",
+                    path.display()
                 ),
             });
         }
 
-        let platform_dir = directory.join("binaries").join(PLATFORM);
-        let library_path = platform_dir.join(format!(
-            "{model_identifier}.{}",
+        let entry = format!(
+            "binaries/{PLATFORM}/{model_identifier}.{}",
             std::env::consts::DLL_EXTENSION
-        ));
-        if !library_path.is_file() {
+        );
+        let Some(library_path) = inside(path, &directory, &entry)? else {
             return Err(ImportError::MissingBinary {
-                path: library_path,
-                found: list_dir(&platform_dir),
+                path: path.to_path_buf(),
+                found: list_dir(&directory.join("binaries").join(PLATFORM)),
+                entry,
             });
-        }
-        let library = load_library(&library_path)?;
+        };
+        #[cfg(all(unix, not(target_os = "macos")))]
+        elf::check(&library_path).map_err(|reason| ImportError::BadBinary {
+            path: path.to_path_buf(),
+            entry: entry.clone(),
+            reason,
+        })?;
+        let library = load_library(path, &entry, &library_path)?;
+        let missing = |symbols| ImportError::MissingSymbols {
+            path: path.to_path_buf(),
+            entry: entry.clone(),
+            symbols,
+        };
         // SAFETY: an FMI 2.0 binary exports its fmi2 functions with the standard's
         // signatures, which `raw::Functions` declares.
-        let functions = unsafe { raw::Functions::load(&library) }.map_err(|symbols| {
-            ImportError::MissingSymbols {
-                path: library_path.clone(),
-                symbols,
-            }
-        })?;
+        let functions = unsafe { raw::Functions::load(&library) }.map_err(missing)?;
         let model_exchange = match &description.model_exchange {
             None => None,
             // SAFETY: as above, for the Model Exchange functions.
-            Some(_) => Some(
-                unsafe { raw::ModelExchangeFunctions::load(&library) }.map_err(|symbols| {
-                    ImportError::MissingSymbols {
-                        path: library_path.clone(),
-                        symbols,
-                    }
-                })?,
-            ),
+            Some(_) => {
+                Some(unsafe { raw::ModelExchangeFunctions::load(&library) }.map_err(missing)?)
+            }
         };
+        let binary = (path, entry.as_str());
+        check_string(binary, "fmi2GetVersion", functions.fmi2GetVersion, "2.0")?;
         check_string(
-            &library_path,
-            "fmi2GetVersion",
-            functions.fmi2GetVersion,
-            "2.0",
-        )?;
-        check_string(
-            &library_path,
+            binary,
             "fmi2GetTypesPlatform",
             functions.fmi2GetTypesPlatform,
             "default",
@@ -1045,65 +1059,66 @@ impl Drop for Instance<'_> {
     }
 }
 
-/// Unzips the `.fmu` at `path` into a new temporary directory.
-fn unzip(path: &Path) -> Result<TempDir, ImportError> {
-    let file = File::open(path).map_err(|source| ImportError::Io {
-        path: path.to_path_buf(),
-        action: "cannot open",
-        source,
-    })?;
-    let not_a_zip = |error: zip::result::ZipError| match error {
-        zip::result::ZipError::Io(source)
-            if !matches!(
-                source.kind(),
-                std::io::ErrorKind::UnexpectedEof | std::io::ErrorKind::InvalidData
-            ) =>
-        {
-            ImportError::Io {
-                path: path.to_path_buf(),
-                action: "cannot unzip",
-                source,
-            }
-        }
-        other => ImportError::NotAZip {
-            path: path.to_path_buf(),
-            message: other.to_string(),
-        },
-    };
-    let mut archive = zip::ZipArchive::new(BufReader::new(file)).map_err(not_a_zip)?;
-    if archive.index_for_name("modelDescription.xml").is_none() {
-        return Err(ImportError::NoModelDescription {
-            path: path.to_path_buf(),
-        });
+/// The model description's entry in an FMU.
+const DESCRIPTION: &str = "modelDescription.xml";
+
+/// The file `entry` of the FMU unzipped in (or being) `directory` (canonical), resolved;
+/// `None` if it is not a file. `Err` if it resolves outside `directory`: an unzipped FMU
+/// may hold symlinks (a `.fmu` may not: `unzip` refuses them).
+fn inside(fmu: &Path, directory: &Path, entry: &str) -> Result<Option<PathBuf>, ImportError> {
+    let joined = directory.join(entry);
+    if std::fs::symlink_metadata(&joined).is_err() {
+        return Ok(None);
     }
-    let directory = tempfile::Builder::new()
-        .prefix("fmu-")
-        .tempdir()
-        .map_err(|source| ImportError::Io {
-            path: std::env::temp_dir(),
-            action: "cannot create a temporary directory",
-            source,
-        })?;
-    archive.extract(directory.path()).map_err(not_a_zip)?;
-    Ok(directory)
+    let refuse = |reason: String| ImportError::BadEntry {
+        path: fmu.to_path_buf(),
+        entry: entry.to_owned(),
+        reason,
+    };
+    let resolved = std::fs::canonicalize(&joined)
+        .map_err(|e| refuse(format!("cannot resolve (a dangling symbolic link?): {e}")))?;
+    if !resolved.starts_with(directory) {
+        return Err(refuse(format!(
+            "is a symbolic link to {}, outside the FMU; the importer reads nothing outside it",
+            resolved.display()
+        )));
+    }
+    Ok(resolved.is_file().then_some(resolved))
 }
 
-/// Parses `modelDescription.xml`; requires fmiVersion 2.0.
-fn read_description(xml: &Path) -> Result<ModelDescription, ImportError> {
+/// Parses `xml`, the model description of the FMU at `fmu`, and checks it: fmiVersion 2.0
+/// and the rules of [`ModelDescription::validate`].
+fn read_description(fmu: &Path, xml: &Path) -> Result<ModelDescription, ImportError> {
+    let version_error = |version| ImportError::UnsupportedFmiVersion {
+        path: fmu.to_path_buf(),
+        version,
+    };
     match ModelDescription::from_path(xml) {
-        Ok(description) if description.fmi_version.trim() == "2.0" => Ok(description),
-        Ok(description) => Err(ImportError::UnsupportedFmiVersion {
-            path: xml.to_path_buf(),
-            version: description.fmi_version,
-        }),
+        Ok(description) if description.fmi_version.trim() == "2.0" => {
+            description
+                .validate()
+                .map_err(|problems| ImportError::InvalidDescription {
+                    path: fmu.to_path_buf(),
+                    problems,
+                })?;
+            Ok(description)
+        }
+        Ok(description) => Err(version_error(description.fmi_version)),
         Err(error) => match std::fs::read(xml).ok().and_then(|b| sniff_fmi_version(&b)) {
-            Some(version) if version.trim() != "2.0" => Err(ImportError::UnsupportedFmiVersion {
-                path: xml.to_path_buf(),
-                version,
-            }),
-            _ => Err(ImportError::ModelDescription {
-                message: error.to_string(),
-            }),
+            Some(version) if version.trim() != "2.0" => Err(version_error(version)),
+            _ => {
+                // The parser names the file it read, which may be a deleted temporary one.
+                let read = xml.display().to_string();
+                let message = match error.message().strip_prefix(&format!("{read}: ")) {
+                    Some(rest) => format!("{}: {DESCRIPTION}: {rest}", fmu.display()),
+                    None => format!(
+                        "{}: {}",
+                        fmu.display(),
+                        error.message().replace(&read, DESCRIPTION)
+                    ),
+                };
+                Err(ImportError::ModelDescription { message })
+            }
         },
     }
 }
@@ -1140,11 +1155,14 @@ fn list_dir(directory: &Path) -> Vec<String> {
     names
 }
 
-/// Loads the binary at `path`, resolving its own dependencies now (`RTLD_NOW`).
-fn load_library(path: &Path) -> Result<libloading::Library, ImportError> {
+/// Loads the binary at `path` (the `entry` of the FMU at `fmu`), resolving its own
+/// dependencies now (`RTLD_NOW`).
+fn load_library(fmu: &Path, entry: &str, path: &Path) -> Result<libloading::Library, ImportError> {
     let error = |e: libloading::Error| ImportError::LoadLibrary {
-        path: path.to_path_buf(),
-        message: e.to_string(),
+        path: fmu.to_path_buf(),
+        entry: entry.to_owned(),
+        // The loader names the file it loaded, which may be a deleted temporary one.
+        message: e.to_string().replace(&path.display().to_string(), entry),
     };
     #[cfg(unix)]
     {
@@ -1162,9 +1180,9 @@ fn load_library(path: &Path) -> Result<libloading::Library, ImportError> {
     }
 }
 
-/// `Err` unless `function()` returns the string `expected`.
+/// `Err` unless `function()` of `binary` (the FMU and the entry) returns the string `expected`.
 fn check_string(
-    path: &Path,
+    binary: (&Path, &str),
     function: &'static str,
     f: unsafe extern "C" fn() -> *const std::ffi::c_char,
     expected: &'static str,
@@ -1178,7 +1196,8 @@ fn check_string(
         Ok(())
     } else {
         Err(ImportError::WrongVersion {
-            path: path.to_path_buf(),
+            path: binary.0.to_path_buf(),
+            entry: binary.1.to_owned(),
             function,
             expected,
             found,

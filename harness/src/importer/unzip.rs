@@ -1,0 +1,446 @@
+//! Unzipping a `.fmu` that may be hostile.
+//!
+//! Every entry is checked before anything is written: its path must be relative, free of
+//! `..`, NUL, backslashes and drive letters; it must be a regular file or a directory (no
+//! symlink, device or FIFO); it must be stored or deflated, not encrypted; no two entries may
+//! name the same file or share bytes of the archive (overlapping entries are how a 64 KB
+//! chunk becomes gigabytes). Then each entry is inflated with the bytes it actually produces
+//! counted, not the sizes its headers declare, and extraction stops at the first limit of
+//! [`UnzipLimits`] crossed. Nothing of the archive's permissions is applied, so the folder
+//! can always be removed.
+
+use super::error::ImportError;
+use std::cell::Cell;
+use std::collections::BTreeMap;
+use std::fs::{self, File};
+use std::io::{self, BufReader, Read, Seek, SeekFrom, Write};
+use std::path::{Component, Path, PathBuf};
+use std::rc::Rc;
+use tempfile::TempDir;
+use zip::result::ZipError;
+use zip::CompressionMethod;
+
+/// At most this many bytes in all entries together, inflated: 1 GiB.
+pub const MAX_TOTAL_BYTES: u64 = 1 << 30;
+/// At most this many entries (files and folders) in the archive.
+pub const MAX_ENTRIES: usize = 10_000;
+/// An entry that inflated more than [`RATIO_FLOOR`] bytes may not have inflated more than
+/// this many times the compressed bytes it consumed so far. Deflate cannot exceed about
+/// 1032:1, which only runs of one byte reach; real files stay far below.
+pub const MAX_RATIO: u64 = 1_000;
+/// Entries are held to [`MAX_RATIO`] once they inflated more than this: 1 MiB.
+pub const RATIO_FLOOR: u64 = 1 << 20;
+
+/// The limits of unzipping a `.fmu`, and where its temporary folder goes.
+///
+/// [`Default`] gives the `MAX_*` constants and the system's temporary directory.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct UnzipLimits {
+    /// Bytes inflated by all entries together.
+    pub max_total_bytes: u64,
+    /// Entries in the archive.
+    pub max_entries: usize,
+    /// Inflated over compressed bytes of one entry, once it inflated `ratio_floor` bytes.
+    pub max_ratio: u64,
+    /// See `max_ratio`.
+    pub ratio_floor: u64,
+    /// The folder in which the `fmu-*` extraction folder is created (`None`: the system's
+    /// temporary directory, `TMPDIR`).
+    pub temp_root: Option<PathBuf>,
+}
+
+impl Default for UnzipLimits {
+    fn default() -> Self {
+        Self {
+            max_total_bytes: MAX_TOTAL_BYTES,
+            max_entries: MAX_ENTRIES,
+            max_ratio: MAX_RATIO,
+            ratio_floor: RATIO_FLOOR,
+            temp_root: None,
+        }
+    }
+}
+
+/// A reader that publishes its position, so that the compressed bytes an entry consumed are
+/// known while the zip crate's decompressor borrows the archive.
+struct Tracked<R> {
+    inner: R,
+    position: Rc<Cell<u64>>,
+}
+
+impl<R: Read> Read for Tracked<R> {
+    fn read(&mut self, buf: &mut [u8]) -> io::Result<usize> {
+        let n = self.inner.read(buf)?;
+        self.position.set(self.position.get() + n as u64);
+        Ok(n)
+    }
+}
+
+impl<R: Seek> Seek for Tracked<R> {
+    fn seek(&mut self, to: SeekFrom) -> io::Result<u64> {
+        let at = self.inner.seek(to)?;
+        self.position.set(at);
+        Ok(at)
+    }
+}
+
+/// An entry that passed the checks, to be extracted.
+struct Planned {
+    index: usize,
+    name: String,
+    relative: PathBuf,
+    is_dir: bool,
+    /// Uncompressed size its central directory record declares.
+    declared: u64,
+    /// Its bytes in the archive: local header to the end of its data.
+    range: (u64, u64),
+    data_start: u64,
+}
+
+/// Unzips the `.fmu` at `fmu` into a new folder `fmu-*` under `limits.temp_root`; the folder
+/// is removed again if anything is refused.
+pub(crate) fn unzip(fmu: &Path, limits: &UnzipLimits) -> Result<TempDir, ImportError> {
+    let file = File::open(fmu).map_err(|source| ImportError::Io {
+        path: fmu.to_path_buf(),
+        action: "cannot open",
+        source,
+    })?;
+    let position = Rc::new(Cell::new(0));
+    let reader = Tracked {
+        inner: BufReader::new(file),
+        position: Rc::clone(&position),
+    };
+    let mut archive = zip::ZipArchive::new(reader).map_err(|error| not_a_zip(fmu, error))?;
+    if archive.index_for_name("modelDescription.xml").is_none() {
+        return Err(ImportError::NoModelDescription {
+            path: fmu.to_path_buf(),
+        });
+    }
+    let plan = plan(fmu, &mut archive, limits)?;
+
+    let root = limits.temp_root.clone().unwrap_or_else(std::env::temp_dir);
+    let directory = tempfile::Builder::new()
+        .prefix("fmu-")
+        .tempdir_in(&root)
+        .map_err(|source| ImportError::Io {
+            path: root,
+            action: "cannot create a temporary directory",
+            source,
+        })?;
+    for entry in &plan {
+        extract(
+            fmu,
+            &mut archive,
+            entry,
+            &position,
+            directory.path(),
+            limits,
+        )?;
+    }
+    Ok(directory)
+}
+
+/// The error of an archive the zip reader cannot read at all.
+fn not_a_zip(fmu: &Path, error: ZipError) -> ImportError {
+    match error {
+        ZipError::Io(source)
+            if !matches!(
+                source.kind(),
+                io::ErrorKind::UnexpectedEof | io::ErrorKind::InvalidData
+            ) =>
+        {
+            ImportError::Io {
+                path: fmu.to_path_buf(),
+                action: "cannot unzip",
+                source,
+            }
+        }
+        other => ImportError::NotAZip {
+            path: fmu.to_path_buf(),
+            message: other.to_string(),
+        },
+    }
+}
+
+/// Checks every entry's metadata (nothing is inflated or written) and returns them in order.
+fn plan<R: Read + Seek>(
+    fmu: &Path,
+    archive: &mut zip::ZipArchive<R>,
+    limits: &UnzipLimits,
+) -> Result<Vec<Planned>, ImportError> {
+    let bad = |entry: &str, reason: String| ImportError::BadEntry {
+        path: fmu.to_path_buf(),
+        entry: entry.to_owned(),
+        reason,
+    };
+    let count = archive.len();
+    if count > limits.max_entries {
+        return Err(ImportError::TooLarge {
+            path: fmu.to_path_buf(),
+            entry: printable(
+                archive
+                    .name_for_index(limits.max_entries)
+                    .unwrap_or_default(),
+            ),
+            reason: format!(
+                "the archive has {count} entries, more than the limit of {}",
+                limits.max_entries
+            ),
+        });
+    }
+    let mut plan = Vec::with_capacity(count);
+    let mut paths: BTreeMap<PathBuf, String> = BTreeMap::new();
+    let mut declared = 0u64;
+    for index in 0..count {
+        let listed = printable(archive.name_for_index(index).unwrap_or_default());
+        let file = archive
+            .by_index_raw(index)
+            .map_err(|e| bad(&listed, format!("cannot read its local header: {e}")))?;
+        let relative = safe_path(file.name()).map_err(|reason| bad(&listed, reason))?;
+        let name = printable(file.name());
+        let kind = file.unix_mode().map_or(0, |mode| mode & S_IFMT);
+        let is_dir = match kind {
+            S_IFLNK => {
+                return Err(bad(
+                    &name,
+                    "is a symbolic link; the importer refuses symlinks, which could point outside the FMU".to_owned(),
+                ))
+            }
+            0 | S_IFREG => name.ends_with('/'),
+            S_IFDIR => true,
+            other => {
+                return Err(bad(
+                    &name,
+                    format!("is not a regular file or directory (unix file type {other:#o})"),
+                ))
+            }
+        };
+        if file.encrypted() {
+            return Err(bad(&name, "is encrypted".to_owned()));
+        }
+        if !is_dir
+            && !matches!(
+                file.compression(),
+                CompressionMethod::Stored | CompressionMethod::Deflated
+            )
+        {
+            return Err(bad(
+                &name,
+                format!(
+                    "is compressed with {}; only stored and deflated entries are supported",
+                    file.compression()
+                ),
+            ));
+        }
+        // Honest headers are refused here, before anything is inflated; lying ones while
+        // inflating.
+        declared = declared.saturating_add(file.size());
+        if declared > limits.max_total_bytes {
+            return Err(ImportError::TooLarge {
+                path: fmu.to_path_buf(),
+                entry: name,
+                reason: format!(
+                    "declares {} bytes, which brings the entries to {declared} bytes, more than the limit of {}",
+                    file.size(),
+                    limits.max_total_bytes
+                ),
+            });
+        }
+        if relative.as_os_str().is_empty() {
+            if is_dir {
+                continue; // "./": the root itself
+            }
+            return Err(bad(&name, "names no file".to_owned()));
+        }
+        if let Some(first) = paths.insert(relative.clone(), name.clone()) {
+            return Err(bad(&name, format!("names the same file as entry {first}")));
+        }
+        let data_start = file.data_start();
+        let end = data_start.saturating_add(file.compressed_size());
+        plan.push(Planned {
+            index,
+            name,
+            relative,
+            is_dir,
+            declared: file.size(),
+            range: (file.header_start(), end),
+            data_start,
+        });
+    }
+
+    let mut by_offset: Vec<&Planned> = plan.iter().collect();
+    by_offset.sort_by_key(|p| p.range);
+    for pair in by_offset.windows(2) {
+        let (a, b) = (pair[0], pair[1]);
+        if b.range.0 < a.range.1 {
+            return Err(bad(
+                &b.name,
+                format!(
+                    "its bytes {}..{} in the archive overlap those of entry {} ({}..{}): entries that share data are a zip bomb",
+                    b.range.0, b.range.1, a.name, a.range.0, a.range.1
+                ),
+            ));
+        }
+    }
+    Ok(plan)
+}
+
+/// `name` with its control characters escaped (`\u{1b}`), fit for a terminal.
+fn printable(name: &str) -> String {
+    name.chars()
+        .map(|c| {
+            if c.is_control() {
+                c.escape_default().to_string()
+            } else {
+                c.to_string()
+            }
+        })
+        .collect()
+}
+
+/// `S_IFMT` and the file types of a unix mode (the zip crate's `unix_mode`).
+const S_IFMT: u32 = 0o170_000;
+const S_IFLNK: u32 = 0o120_000;
+const S_IFREG: u32 = 0o100_000;
+const S_IFDIR: u32 = 0o040_000;
+
+/// The entry `name` as a relative path of plain components, or why it is refused.
+fn safe_path(name: &str) -> Result<PathBuf, String> {
+    if name.is_empty() {
+        return Err("has an empty name".to_owned());
+    }
+    if let Some(c) = name.chars().find(|c| c.is_control()) {
+        return Err(format!(
+            "its name contains the control character U+{:04X}",
+            u32::from(c)
+        ));
+    }
+    if name.contains('\\') {
+        return Err("its name contains a backslash (a Windows path separator)".to_owned());
+    }
+    if name.starts_with('/') {
+        return Err("is an absolute path".to_owned());
+    }
+    let bytes = name.as_bytes();
+    if bytes.len() >= 2 && bytes[0].is_ascii_alphabetic() && bytes[1] == b':' {
+        return Err("starts with a drive letter".to_owned());
+    }
+    let mut path = PathBuf::new();
+    for component in Path::new(name).components() {
+        match component {
+            Component::Normal(part) => path.push(part),
+            Component::CurDir => {}
+            Component::ParentDir => {
+                return Err(
+                    "contains `..`: it would be written outside the FMU's folder".to_owned(),
+                )
+            }
+            Component::RootDir | Component::Prefix(_) => {
+                return Err("is an absolute path".to_owned())
+            }
+        }
+    }
+    Ok(path)
+}
+
+/// Writes one entry under `root`, counting what it inflates against `limits`.
+fn extract<R: Read + Seek>(
+    fmu: &Path,
+    archive: &mut zip::ZipArchive<R>,
+    entry: &Planned,
+    position: &Cell<u64>,
+    root: &Path,
+    limits: &UnzipLimits,
+) -> Result<(), ImportError> {
+    let io_error = |source: io::Error| ImportError::Extract {
+        path: fmu.to_path_buf(),
+        entry: entry.name.clone(),
+        source,
+    };
+    let too_large = |reason: String| ImportError::TooLarge {
+        path: fmu.to_path_buf(),
+        entry: entry.name.clone(),
+        reason,
+    };
+    let target = root.join(&entry.relative);
+    if entry.is_dir {
+        return fs::create_dir_all(&target).map_err(io_error);
+    }
+    if let Some(parent) = target.parent() {
+        fs::create_dir_all(parent).map_err(io_error)?;
+    }
+    // `create_new`: never through anything already there (nor a symlink, which is never made).
+    let mut out = fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(&target)
+        .map_err(io_error)?;
+    let mut reader = archive
+        .by_index(entry.index)
+        .map_err(|e| ImportError::BadEntry {
+            path: fmu.to_path_buf(),
+            entry: entry.name.clone(),
+            reason: format!("cannot inflate: {e}"),
+        })?;
+    let mut buffer = vec![0u8; 64 * 1024];
+    let mut inflated = 0u64;
+    loop {
+        let n = match reader.read(&mut buffer) {
+            Ok(0) => break,
+            Ok(n) => n,
+            Err(e) if e.kind() == io::ErrorKind::Interrupted => continue,
+            Err(e) => {
+                return Err(ImportError::BadEntry {
+                    path: fmu.to_path_buf(),
+                    entry: entry.name.clone(),
+                    reason: format!("cannot inflate: {e}"),
+                })
+            }
+        };
+        inflated += n as u64;
+        // With the sum of the declared sizes checked in `plan`, this also bounds the total.
+        if inflated > entry.declared {
+            return Err(too_large(format!(
+                "inflates to more than the {} bytes it declares",
+                entry.declared
+            )));
+        }
+        let consumed = position.get().saturating_sub(entry.data_start).max(1);
+        if inflated > limits.ratio_floor && inflated > limits.max_ratio.saturating_mul(consumed) {
+            return Err(too_large(format!(
+                "inflates {inflated} bytes from {consumed} compressed bytes, more than the limit of {}:1",
+                limits.max_ratio
+            )));
+        }
+        out.write_all(&buffer[..n]).map_err(io_error)?;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn entry_paths() {
+        assert_eq!(
+            safe_path("binaries/linux64/A.so").as_deref(),
+            Ok(Path::new("binaries/linux64/A.so"))
+        );
+        assert_eq!(safe_path("./a//b/").as_deref(), Ok(Path::new("a/b")));
+        for bad in [
+            "/etc/passwd",
+            "../x",
+            "a/../../x",
+            "a/..",
+            "C:/x",
+            "c:x",
+            "a\\b",
+            "a\0b",
+            "a\nb",
+            "",
+        ] {
+            assert!(safe_path(bad).is_err(), "{bad:?}");
+        }
+    }
+}
