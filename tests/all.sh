@@ -8,10 +8,12 @@ cd "$(dirname "$0")/.."
 
 step() { printf '\n==> %s\n' "$*"; }
 
-step "system tools (xmllint, valgrind, MinGW-w64, wine64)"
+step "system tools (xmllint, valgrind, cmake, MinGW-w64, wine64)"
 missing=""
 command -v xmllint >/dev/null 2>&1 || missing="$missing libxml2-utils"
 command -v valgrind >/dev/null 2>&1 || missing="$missing valgrind"
+# builds the Reference FMUs of tests/python/test_reference_fmus.py
+command -v cmake >/dev/null 2>&1 || missing="$missing cmake"
 # the win64 DLL's linker, and wine64 to run it in tests/windows.rs
 command -v x86_64-w64-mingw32-gcc >/dev/null 2>&1 || missing="$missing gcc-mingw-w64-x86-64"
 [ -x /usr/lib/wine/wine64 ] || command -v wine64 >/dev/null 2>&1 ||

@@ -83,9 +83,9 @@ fn main() {
             path.display()
         )
     });
-    let config = default_trial::config().expect("default trial");
-    let inputs =
-        Inputs::load(&fmu, &config.inputs, config.mapping.as_deref(), step).expect("inputs");
+    let mut config = default_trial::config().expect("default trial");
+    config.step = step;
+    let inputs = Inputs::load(&fmu, &config).expect("inputs");
     let foot_mass = default_trial::FootParameters::default_trial()
         .expect("foot parameters")
         .foot_mass_kg;

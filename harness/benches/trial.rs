@@ -70,9 +70,9 @@ struct Trial {
 
 impl Trial {
     fn load(fmu: &Fmu, step: Option<f64>) -> Trial {
-        let config = default_trial::config().expect("default trial");
-        let inputs =
-            Inputs::load(fmu, &config.inputs, config.mapping.as_deref(), step).expect("inputs");
+        let mut config = default_trial::config().expect("default trial");
+        config.step = step;
+        let inputs = Inputs::load(fmu, &config).expect("inputs");
         let resolved = config
             .settings
             .iter()

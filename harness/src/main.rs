@@ -6,7 +6,9 @@
 
 use clap::{Args, Parser, Subcommand};
 use harness::compare::Tolerance;
-use harness::run::{default_trial, report, run, RunConfig, RunResult, Setting};
+use harness::run::{
+    default_trial, report, run, run_fmu, RunConfig, RunResult, Setting, MAX_MEMORY_BYTES,
+};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -22,7 +24,10 @@ struct Cli {
 enum Command {
     /// Drive an FMU with recorded data, summarise the peaks and compare with a reference
     /// (the default). With no --input: OpenSim's subject01 right foot through the
-    /// inverse-dynamics drive, against OpenSim's ankle moment.
+    /// inverse-dynamics drive, against OpenSim's ankle moment (any other FMU runs to
+    /// --stop-time or its DefaultExperiment stopTime). Exit codes: 0 done, 1 error,
+    /// 2 a tolerance exceeded, 3 FMU warnings with --strict, 4 the FMU discarded a step
+    /// (results up to there written).
     Run(Box<RunArgs>),
     /// The thesis' marker-driven inverse dynamics on the csu-hmc planar walking trial
     /// (markers RHEE, RLM, RMT5, plate FP2, 67.2 kg, Winter's foot) through the FMU.
@@ -98,9 +103,21 @@ struct RunArgs {
     /// Folder for results.csv, summary.txt, comparison.*, fmpy_input.csv and plots.
     #[arg(long, value_name = "DIR", default_value = "out/run")]
     out: PathBuf,
-    /// Uniform communication step in s [default: the first input's sample times]
+    /// Uniform communication step in s [default: the first input's sample times;
+    /// without --input, the FMU's DefaultExperiment stepSize]
     #[arg(long, value_name = "S")]
     step: Option<f64>,
+    /// Run until T s: without --input, from the FMU's start time with no inputs set
+    /// (any FMU, as fmpy's simulate_fmu does) [default: the FMU's DefaultExperiment
+    /// stopTime]; with --input, end there instead of at its last sample.
+    #[arg(long, value_name = "T")]
+    stop_time: Option<f64>,
+    /// Exit with code 3 if the FMU sent any warning or error message.
+    #[arg(long)]
+    strict: bool,
+    /// Refuse a run that would hold more than this many MB (time base, inputs, outputs).
+    #[arg(long, value_name = "MB", default_value_t = MAX_MEMORY_BYTES >> 20)]
+    max_memory: u64,
 }
 
 fn default_fmu() -> PathBuf {
@@ -111,6 +128,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let command = cli.command.unwrap_or(Command::Run(Box::new(RunArgs {
         out: PathBuf::from("out/run"),
+        max_memory: MAX_MEMORY_BYTES >> 20,
         ..RunArgs::default()
     })));
     let result = match command {
@@ -131,20 +149,17 @@ fn main() -> ExitCode {
     })
 }
 
-/// The configuration the options describe: the built-in trial when there is no
-/// --input, with the options given laid over it.
-fn config(args: RunArgs) -> Result<(RunConfig, bool), String> {
-    let built_in = args.inputs.is_empty();
+/// The configuration the options describe for `fmu`: the built-in trial when
+/// `built_in`, with the options given laid over it.
+fn config(args: RunArgs, fmu: PathBuf, built_in: bool) -> Result<RunConfig, String> {
     let mut config = if built_in {
         default_trial::config().map_err(|e| e.to_string())?
     } else {
-        let mut config = RunConfig::new(RunConfig::default_fmu());
+        let mut config = RunConfig::new(fmu.clone());
         config.inputs = args.inputs;
         config
     };
-    if let Some(fmu) = args.fmu {
-        config.fmu = fmu;
-    }
+    config.fmu = fmu;
     if args.mapping.is_some() {
         config.mapping = args.mapping;
     }
@@ -174,12 +189,39 @@ fn config(args: RunArgs) -> Result<(RunConfig, bool), String> {
     }
     config.out = Some(args.out);
     config.step = args.step;
+    config.stop_time = args.stop_time;
+    config.max_memory = args.max_memory.checked_mul(1 << 20).ok_or_else(|| {
+        format!(
+            "--max-memory {}: more megabytes than this machine can count",
+            args.max_memory
+        )
+    })?;
     config.progress = std::io::stderr().is_terminal();
-    Ok((config, built_in))
+    Ok(config)
+}
+
+/// The FMU's warnings and errors, one line per kind, on stderr.
+fn print_fmu_messages(result: &RunResult) {
+    let messages = &result.trajectory.messages;
+    for kind in &messages.kinds {
+        eprintln!("harness: {kind}");
+    }
+    if messages.uncounted_kinds > 0 {
+        eprintln!(
+            "harness: and {} more FMU message(s) of further kinds",
+            messages.uncounted_kinds
+        );
+    }
 }
 
 fn run_command(args: RunArgs) -> Result<ExitCode, String> {
-    let (config, built_in) = config(args)?;
+    let path = args.fmu.clone().unwrap_or_else(RunConfig::default_fmu);
+    let fmu = harness::run::open(&path).map_err(|e| e.to_string())?;
+    // Without --input and --stop-time the built-in trial, if this FMU takes it; any
+    // other FMU runs to its DefaultExperiment stopTime.
+    let built_in = args.inputs.is_empty() && args.stop_time.is_none() && default_trial::fits(&fmu);
+    let strict = args.strict;
+    let config = config(args, path, built_in)?;
     if built_in {
         println!(
             "Default trial: OpenSim subject01 walking, right foot, through {} \
@@ -187,21 +229,38 @@ fn run_command(args: RunArgs) -> Result<ExitCode, String> {
             config.fmu.display()
         );
     }
-    let result: RunResult = run(&config).map_err(|e| e.to_string())?;
+    let result: RunResult = run_fmu(&fmu, &config).map_err(|e| e.to_string())?;
     print!("{}", report::summary_text(&config, &result, None));
     println!();
     for file in &result.files {
         println!("wrote {}", file.display());
     }
-    if result.exceeded.is_empty() {
-        return Ok(ExitCode::SUCCESS);
+    print_fmu_messages(&result);
+    if let Some(stopped) = &result.trajectory.stopped {
+        eprintln!(
+            "harness: {stopped}; the results end at t = {} s",
+            stopped.time
+        );
+        if !stopped.terminated {
+            return Ok(ExitCode::from(4));
+        }
     }
     if let Some(c) = &result.comparison {
         for e in &result.exceeded {
             eprintln!("harness: {} vs {}: {e}", c.output, c.reference);
         }
     }
-    Ok(ExitCode::from(2))
+    if !result.exceeded.is_empty() {
+        return Ok(ExitCode::from(2));
+    }
+    if strict && !result.trajectory.messages.is_empty() {
+        eprintln!(
+            "harness: --strict: the FMU sent {} warning/error message(s)",
+            result.trajectory.messages.total()
+        );
+        return Ok(ExitCode::from(3));
+    }
+    Ok(ExitCode::SUCCESS)
 }
 
 fn markers(
@@ -243,7 +302,11 @@ fn markers(
     for file in &result.files {
         println!("wrote {}", file.display());
     }
-    Ok(())
+    print_fmu_messages(&result);
+    match &result.trajectory.stopped {
+        Some(stopped) if !stopped.terminated => Err(stopped.to_string()),
+        _ => Ok(()),
+    }
 }
 
 fn demo(fmu: &std::path::Path, out: &std::path::Path) -> Result<(), String> {

@@ -143,6 +143,13 @@ impl Summary {
 
 impl fmt::Display for Summary {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        // An FMU with none of the outputs read here (not Achilles): nothing to say.
+        if !self.has_ankle_moment
+            && self.peak_tendon_force.is_none()
+            && self.peak_tendon_strain.is_none()
+        {
+            return Ok(());
+        }
         match self.body_mass_kg {
             Some(m) => writeln!(
                 f,

@@ -205,6 +205,9 @@ fn help_lists_run_and_demo_and_the_run_options() {
         "--body-mass",
         "--out",
         "--step",
+        "--stop-time",
+        "--strict",
+        "--max-memory",
     ] {
         assert!(help.contains(option), "{option} missing from\n{help}");
     }
@@ -260,4 +263,314 @@ fn start_values_file_and_reference_file() {
         stdout.contains("body mass                   70.00 kg"),
         "{stdout}"
     );
+}
+
+/// The Dahlquist fixture (`fixtures/dahlquist`, x' = −k x by explicit Euler, no inputs,
+/// DefaultExperiment 0..1 s every 0.01 s) compiled with `cc` and laid out as an unzipped
+/// FMU; `xml` edits its modelDescription.xml.
+fn dahlquist(xml: impl Fn(String) -> String) -> TempDir {
+    let fixture = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/dahlquist");
+    let dir = TempDir::new().expect("temp dir");
+    let binaries = dir.path().join("binaries/linux64");
+    fs::create_dir_all(&binaries).unwrap();
+    let description = fs::read_to_string(fixture.join("modelDescription.xml")).unwrap();
+    fs::write(dir.path().join("modelDescription.xml"), xml(description)).unwrap();
+    let compiler = std::env::var("CC").unwrap_or_else(|_| "cc".to_owned());
+    let output = Command::new(&compiler)
+        .args(["-shared", "-fPIC", "-O2", "-std=c99", "-o"])
+        .arg(binaries.join("dahlquist.so"))
+        .arg(fixture.join("dahlquist.c"))
+        .arg("-lm")
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run {compiler}: {e}"));
+    assert!(output.status.success(), "{}", text(&output.stderr));
+    dir
+}
+
+/// `results.csv` as (header, rows of numbers).
+fn results(out: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let mut reader = csv::Reader::from_path(out.join("results.csv")).expect("results.csv");
+    let header = reader
+        .headers()
+        .unwrap()
+        .iter()
+        .map(str::to_owned)
+        .collect();
+    let rows = reader
+        .records()
+        .map(|r| r.unwrap().iter().map(|v| v.parse().unwrap()).collect())
+        .collect();
+    (header, rows)
+}
+
+#[test]
+fn stop_time_runs_an_fmu_without_inputs_on_t0_plus_k_step() {
+    let fmu = dahlquist(|xml| xml);
+    let out = TempDir::new().unwrap();
+    let output = harness_run(
+        fmu.path(),
+        out.path(),
+        &["--stop-time", "1", "--step", "0.1", "--set", "k=2"],
+    );
+    assert_eq!(output.status.code(), Some(0), "{}", text(&output.stderr));
+    let (header, rows) = results(out.path());
+    assert_eq!(header, ["time", "x", "steps"]);
+    assert_eq!(rows.len(), 11);
+    for (k, row) in rows.iter().enumerate() {
+        // A product, not a sum: ten additions of 0.1 give 0.9999999999999999, not 1.
+        assert_eq!(row[0], k as f64 * 0.1, "t_{k}");
+        let euler = (1.0 - 2.0 * 0.1f64).powi(k as i32);
+        assert!((row[1] - euler).abs() <= 1e-15, "x at t_{k}: {}", row[1]);
+        assert_eq!(row[2], k as f64, "steps at t_{k}");
+    }
+    assert_eq!(rows[10][0], 1.0);
+
+    // A stop time off the grid: the last step is shortened to end there (fmpy's rule,
+    // for an FMU with canHandleVariableCommunicationStepSize).
+    let output = harness_run(
+        fmu.path(),
+        out.path(),
+        &["--stop-time", "0.25", "--step", "0.1"],
+    );
+    assert_eq!(output.status.code(), Some(0), "{}", text(&output.stderr));
+    let times: Vec<f64> = results(out.path()).1.iter().map(|r| r[0]).collect();
+    assert_eq!(times, [0.0, 0.1, 0.2, 0.25]);
+}
+
+#[test]
+fn without_input_an_fmu_runs_its_default_experiment_or_says_what_to_give() {
+    // No --input, no --stop-time, no --step: the DefaultExperiment (0..1 s every 0.01 s),
+    // not the Achilles default trial.
+    let fmu = dahlquist(|xml| xml);
+    let out = TempDir::new().unwrap();
+    let output = harness_run(fmu.path(), out.path(), &[]);
+    let stdout = text(&output.stdout);
+    assert_eq!(output.status.code(), Some(0), "{}", text(&output.stderr));
+    assert!(!stdout.contains("Default trial"), "{stdout}");
+    let rows = results(out.path()).1;
+    assert_eq!(rows.len(), 101);
+    assert_eq!(rows[100][0], 100.0 * 0.01);
+
+    // Without a DefaultExperiment: a clear error, never "FMU variable 'grf.x'".
+    let bare = dahlquist(|xml| {
+        xml.replace(
+            r#"<DefaultExperiment startTime="0" stopTime="1" stepSize="0.01"/>"#,
+            "",
+        )
+    });
+    let output = harness_run(bare.path(), out.path(), &[]);
+    let stderr = text(&output.stderr);
+    assert_eq!(output.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("give --input FILE") && stderr.contains("--stop-time T"),
+        "{stderr}"
+    );
+    assert!(!stderr.contains("grf.x"), "{stderr}");
+    let output = harness_run(bare.path(), out.path(), &["--stop-time", "1"]);
+    let stderr = text(&output.stderr);
+    assert_eq!(output.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("needs --step S"), "{stderr}");
+
+    // An input file that feeds none of the FMU's inputs is still an error…
+    let dir = TempDir::new().unwrap();
+    let csv = dir.path().join("x.csv");
+    fs::write(&csv, "time,x_ref\n0,1\n0.5,0.6\n1,0.4\n").unwrap();
+    let output = harness_run(fmu.path(), out.path(), &["--input", csv.to_str().unwrap()]);
+    let stderr = text(&output.stderr);
+    assert_eq!(output.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("has no Real inputs"), "{stderr}");
+    // …unless it holds the reference the output is compared with.
+    let output = harness_run(
+        fmu.path(),
+        out.path(),
+        &[
+            "--input",
+            csv.to_str().unwrap(),
+            "--reference",
+            "x_ref",
+            "--compare",
+            "x",
+        ],
+    );
+    let stdout = text(&output.stdout);
+    assert_eq!(output.status.code(), Some(0), "{}", text(&output.stderr));
+    assert!(stdout.contains("x vs x_ref"), "{stdout}");
+}
+
+#[test]
+fn a_run_too_big_for_memory_is_refused_at_once_with_the_figures() {
+    // The issue's case: a --step asking for 2.5·10⁸ points of the default trial
+    // (12 inputs, every output) used to abort in an allocation after gigabytes.
+    let fmu = fmu_dir();
+    let out = TempDir::new().unwrap();
+    let start = std::time::Instant::now();
+    let output = harness_run(fmu.path(), out.path(), &["--step", "1e-8"]);
+    let elapsed = start.elapsed();
+    let stderr = text(&output.stderr);
+    assert_eq!(output.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("GiB")
+            && stderr.contains("communication points")
+            && stderr.contains("12 input(s)")
+            && stderr.contains("more than the limit of 2.0 GiB (--max-memory 2048 MB)")
+            && stderr.contains("use a larger --step or a shorter --stop-time"),
+        "{stderr}"
+    );
+    assert!(elapsed.as_secs_f64() < 5.0, "took {elapsed:?}");
+
+    // Without inputs: 10¹² points refused as fast; --max-memory moves the limit.
+    let dahlquist = dahlquist(|xml| xml);
+    let start = std::time::Instant::now();
+    let output = harness_run(
+        dahlquist.path(),
+        out.path(),
+        &["--stop-time", "1000", "--step", "1e-9"],
+    );
+    assert_eq!(output.status.code(), Some(1), "{}", text(&output.stderr));
+    assert!(start.elapsed().as_secs_f64() < 5.0);
+    // 10⁵ + 1 points × (time, x, steps) × 8 bytes = 2.4 MB.
+    let small = ["--stop-time", "1", "--step", "1e-5", "--max-memory"];
+    let output = harness_run(dahlquist.path(), out.path(), &[&small[..], &["2"]].concat());
+    let stderr = text(&output.stderr);
+    assert_eq!(output.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("2.3 MiB for 10000") && stderr.contains("--max-memory 2 MB"),
+        "{stderr}"
+    );
+    let output = harness_run(dahlquist.path(), out.path(), &[&small[..], &["3"]].concat());
+    assert_eq!(output.status.code(), Some(0), "{}", text(&output.stderr));
+    assert_eq!(results(out.path()).1.len(), 100_001);
+}
+
+#[test]
+fn a_discarded_step_ends_the_run_there_with_exit_code_4() {
+    // k h = 8 × 0.3 > 2 at the third step of these times: Dahlquist discards it.
+    let fmu = dahlquist(|xml| xml);
+    let out = TempDir::new().unwrap();
+    let dir = TempDir::new().unwrap();
+    let csv = dir.path().join("x.csv");
+    fs::write(&csv, "time,x_ref\n0,1\n0.1,0.2\n0.2,0.04\n0.5,0\n1,0\n").unwrap();
+    let output = harness_run(
+        fmu.path(),
+        out.path(),
+        &[
+            "--input",
+            csv.to_str().unwrap(),
+            "--reference",
+            "x_ref",
+            "--compare",
+            "x",
+            "--set",
+            "k=8",
+        ],
+    );
+    let stderr = text(&output.stderr);
+    assert_eq!(output.status.code(), Some(4), "{stderr}");
+    assert!(
+        stderr.contains("the FMU discarded the step from t = 0.2 s (h = 0.3 s)")
+            && stderr.contains("explicit Euler would be unstable")
+            && stderr.contains("the results end at t = 0.2 s"),
+        "{stderr}"
+    );
+    // The results up to there are written, and compared over those three points.
+    let rows = results(out.path()).1;
+    let times: Vec<f64> = rows.iter().map(|r| r[0]).collect();
+    assert_eq!(times, [0.0, 0.1, 0.2]);
+    assert!((rows[2][1] - 0.04).abs() < 1e-15, "{}", rows[2][1]);
+    let summary = fs::read_to_string(out.path().join("summary.txt")).unwrap();
+    assert!(
+        summary.contains("STOPPED EARLY") && summary.contains("samples            3\n"),
+        "{summary}"
+    );
+}
+
+/// The default trial's mapping with the centre of pressure in mm instead of m.
+fn cop_in_mm(dir: &Path) -> PathBuf {
+    let mapping = fs::read_to_string(data("achilles_mapping.toml")).unwrap();
+    let mapping = mapping
+        .replace(
+            r#""cop.x" = "cop_r_x_m""#,
+            r#""cop.x" = { column = "cop_r_x_m", scale = 1000 }"#,
+        )
+        .replace(
+            r#""cop.y" = "cop_r_y_m""#,
+            r#""cop.y" = { column = "cop_r_y_m", scale = 1000 }"#,
+        );
+    assert!(mapping.contains("scale = 1000 }\n\"cop.y\""));
+    let path = dir.join("mm.toml");
+    fs::write(&path, mapping).unwrap();
+    path
+}
+
+#[test]
+fn the_fmus_warnings_are_shown_counted_and_fail_strict_runs() {
+    // A new user's mistake: the centre of pressure in mm. The FMU warns (ground reaction
+    // far from the ankle, tendon strain above tendon.strainWarning); that reaches stderr
+    // and summary.txt, and --strict turns it into exit code 3.
+    let fmu = fmu_dir();
+    let out = TempDir::new().unwrap();
+    let dir = TempDir::new().unwrap();
+    let mapping = cop_in_mm(dir.path());
+    let output = harness_run(
+        fmu.path(),
+        out.path(),
+        &["--mapping", mapping.to_str().unwrap()],
+    );
+    let stderr = text(&output.stderr);
+    assert_eq!(output.status.code(), Some(0), "{stderr}");
+    let lines: Vec<&str> = stderr
+        .lines()
+        .filter(|l| l.starts_with("harness: FMU warning at t = "))
+        .collect();
+    assert!(
+        lines
+            .iter()
+            .any(|l| l.contains("tendon strain") && l.contains("above tendon.strainWarning")),
+        "{stderr}"
+    );
+    // Once per kind, with the count: no two lines of the same kind.
+    let kinds: std::collections::BTreeSet<String> = lines
+        .iter()
+        .map(|l| harness::run::message_kind(l.split_once(": ").map_or(l, |(_, m)| m)))
+        .collect();
+    assert_eq!(kinds.len(), lines.len(), "{stderr}");
+    assert!(lines.iter().any(|l| l.contains(" s (\u{d7}")), "{stderr}");
+    let summary = fs::read_to_string(out.path().join("summary.txt")).unwrap();
+    assert!(
+        summary.contains("FMU messages: ") && summary.contains(" warnings"),
+        "{summary}"
+    );
+    assert!(summary.contains("  FMU warning at t = "), "{summary}");
+
+    let strict = harness_run(
+        fmu.path(),
+        out.path(),
+        &["--mapping", mapping.to_str().unwrap(), "--strict"],
+    );
+    let stderr = text(&strict.stderr);
+    assert_eq!(strict.status.code(), Some(3), "{stderr}");
+    assert!(stderr.contains("--strict: the FMU sent"), "{stderr}");
+
+    // The trial as recorded (in m) gives no warning, and --strict passes.
+    let clean = harness_run(fmu.path(), out.path(), &["--strict"]);
+    let stderr = text(&clean.stderr);
+    assert_eq!(clean.status.code(), Some(0), "{stderr}");
+    assert!(!stderr.contains("FMU warning"), "{stderr}");
+    let summary = fs::read_to_string(out.path().join("summary.txt")).unwrap();
+    assert!(summary.contains("FMU messages: none"), "{summary}");
+}
+
+#[test]
+fn a_body_mass_that_is_not_a_positive_number_is_refused() {
+    let fmu = fmu_dir();
+    let out = TempDir::new().unwrap();
+    for mass in ["-1", "0", "NaN", "inf", "-inf"] {
+        let output = harness_run(fmu.path(), out.path(), &[&format!("--body-mass={mass}")]);
+        let stderr = text(&output.stderr);
+        assert_eq!(output.status.code(), Some(1), "{mass}: {stderr}");
+        assert!(
+            stderr.contains("--body-mass") && stderr.contains("must be a positive number of kg"),
+            "{mass}: {stderr}"
+        );
+    }
 }

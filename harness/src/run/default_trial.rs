@@ -89,6 +89,22 @@ impl FootParameters {
     }
 }
 
+/// Whether `fmu` takes the default trial: every FMU input its mapping feeds is a Real
+/// input of `fmu` (the Achilles FMU; any other FMU runs to its stop time instead).
+pub fn fits(fmu: &crate::importer::Fmu) -> bool {
+    let Ok(mapping) = crate::recordings::Mapping::read(&data_file(MAPPING)) else {
+        return false;
+    };
+    mapping.entries.iter().all(|entry| {
+        fmu.description()
+            .variable(&entry.variable)
+            .is_some_and(|v| {
+                v.causality == Some(model_description::Causality::Input)
+                    && matches!(v.kind, model_description::VariableKind::Real(_))
+            })
+    })
+}
+
 /// The default trial's configuration (see the module documentation): inputs, mapping,
 /// `drive=inverseDynamics`, `anthropometry=explicit` with the model's foot, body mass,
 /// reference column. Output folder and FMU are `RunConfig::new`'s.

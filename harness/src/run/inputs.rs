@@ -2,11 +2,12 @@
 //! by column name or through a mapping file.
 
 use super::error::{Origin, RunError};
+use super::RunConfig;
 use crate::importer::Fmu;
 use crate::names::close_names;
 use crate::recordings::{Mapping, Recording, RecordingError};
 use model_description::{Causality, VariableKind};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::OnceLock;
 
 /// Recordings on the run's time base and the FMU inputs they feed.
@@ -79,31 +80,49 @@ pub struct InputSignal {
 }
 
 impl Inputs {
-    /// Reads `files`, puts them on the time base (the first file's times, or a uniform
-    /// grid of `step` s over its span) and assigns columns to `fmu`'s inputs: as
-    /// `mapping` says, or, without one, every column named like an FMU Real input.
-    pub fn load(
-        fmu: &Fmu,
-        files: &[PathBuf],
-        mapping: Option<&Path>,
-        step: Option<f64>,
-    ) -> Result<Inputs, RunError> {
-        let Some(first_file) = files.first() else {
-            return Err(RunError::Config(
-                "no input recording given (--input FILE)".into(),
-            ));
+    /// The run's inputs and time base, as `config` asks:
+    ///
+    /// - with `--input` files: reads them, puts them on the time base (the first file's
+    ///   times, or a uniform grid of `step` s over its span, up to `stop_time` when
+    ///   given) and assigns columns to `fmu`'s inputs: as the mapping says or, without
+    ///   one, every column named like an FMU Real input. Files that feed no input are an
+    ///   error unless they hold the `--reference` column (a run of an FMU without inputs
+    ///   compared with a recording);
+    /// - without: no inputs, on fmpy's grid from the FMU's start time to `stop_time`
+    ///   (see [`fmpy_grid`]), `step` defaulting to the FMU's DefaultExperiment stepSize.
+    ///
+    /// Refuses, before allocating, a run that would hold more than
+    /// [`RunConfig::max_memory`] bytes (see [`memory_needed`]).
+    pub fn load(fmu: &Fmu, config: &RunConfig) -> Result<Inputs, RunError> {
+        let Some(first_file) = config.inputs.first() else {
+            return Inputs::none(fmu, config);
         };
-        let mapping = mapping.map(Mapping::read).transpose()?;
-        let raw = files
+        let step = config.step;
+        let mapping = config.mapping.as_deref().map(Mapping::read).transpose()?;
+        let raw = config
+            .inputs
             .iter()
             .map(|path| Recording::read(path))
             .collect::<Result<Vec<_>, _>>()?;
-        let time = time_base(&raw[0], step)?;
+        let fed = match &mapping {
+            Some(mapping) => mapping.entries.len(),
+            None => {
+                let inputs = fmu_inputs(fmu);
+                raw.iter()
+                    .flat_map(|r| r.names())
+                    .filter(|name| inputs.iter().any(|(n, _)| n == name))
+                    .count()
+            }
+        };
+        let columns = raw.iter().map(|r| r.columns.len()).sum();
+        let time = time_base(fmu, &raw[0], step, config.stop_time, |points| {
+            memory_needed(points, fed, output_count(fmu), columns).check(config.max_memory)
+        })?;
         let (t0, t1) = (time[0], time[time.len() - 1]);
         let mut recordings = Vec::with_capacity(raw.len());
         for (i, recording) in raw.into_iter().enumerate() {
             check_covers(&recording, t0, t1, first_file)?;
-            if i == 0 && step.is_none() {
+            if i == 0 && recording.time == time {
                 recordings.push(recording);
             } else {
                 recordings.push(recording.resample(&time)?);
@@ -113,6 +132,15 @@ impl Inputs {
             Some(mapping) => mapped_signals(fmu, &recordings, mapping)?,
             None => named_signals(fmu, &recordings)?,
         };
+        if signals.is_empty() {
+            let reference_only = config
+                .reference
+                .as_deref()
+                .is_some_and(|name| recordings.iter().any(|r| r.column(name).is_some()));
+            if !reference_only {
+                return Err(no_input_fed(fmu, &recordings));
+            }
+        }
         for signal in &signals {
             if let Some(k) = signal.values.iter().position(|v| !v.is_finite()) {
                 return Err(RunError::Config(format!(
@@ -128,6 +156,68 @@ impl Inputs {
             recordings,
             feed: OnceLock::new(),
         })
+    }
+
+    /// A run without recordings: no inputs set, fmpy's grid to the stop time.
+    fn none(fmu: &Fmu, config: &RunConfig) -> Result<Inputs, RunError> {
+        let description = fmu.description();
+        let experiment = description.default_experiment.as_ref();
+        let name = &config.fmu;
+        let Some(stop) = config
+            .stop_time
+            .or_else(|| experiment.and_then(|e| e.stop_time))
+        else {
+            return Err(RunError::Config(format!(
+                "{}: no --input and no --stop-time, and the FMU's modelDescription.xml has no \
+                 DefaultExperiment stopTime: give --input FILE (a recording feeding its \
+                 inputs) or --stop-time T",
+                name.display()
+            )));
+        };
+        let Some(step) = config.step.or_else(|| experiment.and_then(|e| e.step_size)) else {
+            return Err(RunError::Config(format!(
+                "{}: a run to t = {stop} s without --input needs --step S: the FMU's \
+                 modelDescription.xml has no DefaultExperiment stepSize",
+                name.display()
+            )));
+        };
+        let start = experiment.and_then(|e| e.start_time).unwrap_or(0.0);
+        check_step(step)?;
+        if !(stop.is_finite() && stop > start) {
+            return Err(RunError::Config(format!(
+                "--stop-time {stop}: the stop time must be a finite number of seconds after \
+                 the FMU's start time {start} s"
+            )));
+        }
+        let points = grid_points(start, stop, step);
+        memory_needed(points, 0, output_count(fmu), 0).check(config.max_memory)?;
+        let time = fmpy_grid(start, stop, step, variable_steps(fmu), points)?;
+        Ok(Inputs {
+            time,
+            signals: Vec::new(),
+            recordings: Vec::new(),
+            feed: OnceLock::new(),
+        })
+    }
+
+    /// Ends the inputs at `end` (a run the FMU stopped early): the first `reached`
+    /// points, then `end` with every value interpolated linearly there.
+    pub fn stop_at(&mut self, reached: usize, end: f64) {
+        let time = std::mem::take(&mut self.time);
+        for signal in &mut self.signals {
+            super::stop_at(&mut signal.values, &time, reached, end);
+        }
+        for recording in &mut self.recordings {
+            for column in &mut recording.columns {
+                super::stop_at(&mut column.values, &time, reached, end);
+            }
+            recording.time = time[..reached].to_vec();
+            recording.time.push(end);
+        }
+        self.time = time;
+        self.time.truncate(reached);
+        self.time.push(end);
+        self.feed = OnceLock::new();
     }
 
     /// The signals laid out for stepping, built on the first call from `time` and
@@ -163,8 +253,16 @@ impl Inputs {
     }
 }
 
-/// The communication points: `first`'s times, or `t0 + k·step` up to its last time.
-fn time_base(first: &Recording, step: Option<f64>) -> Result<Vec<f64>, RunError> {
+/// The communication points of a run with recordings: `first`'s times (up to
+/// `stop`), or, with `step`, `t0 + k·step` up to its last time or fmpy's grid up to
+/// `stop`. `check(points)` is called with the number of points before they are made.
+fn time_base(
+    fmu: &Fmu,
+    first: &Recording,
+    step: Option<f64>,
+    stop: Option<f64>,
+    check: impl Fn(f64) -> Result<(), RunError>,
+) -> Result<Vec<f64>, RunError> {
     if first.len() < 2 {
         return Err(RunError::Recording(RecordingError::new(
             &first.source,
@@ -175,13 +273,40 @@ fn time_base(first: &Recording, step: Option<f64>) -> Result<Vec<f64>, RunError>
         )));
     }
     let (t0, t1) = (first.time[0], first.time[first.len() - 1]);
+    if let Some(stop) = stop {
+        if !(stop.is_finite() && stop > t0) {
+            return Err(RunError::Config(format!(
+                "--stop-time {stop}: the stop time must be a finite number of seconds after \
+                 the start of {} ({t0} s)",
+                first.source.display()
+            )));
+        }
+    }
     let Some(step) = step else {
-        return Ok(first.time.clone());
+        check(first.len() as f64)?;
+        let Some(stop) = stop else {
+            return Ok(first.time.clone());
+        };
+        // The recording's samples up to the stop time (as fmpy's isclose has it).
+        let time: Vec<f64> = first
+            .time
+            .iter()
+            .copied()
+            .take_while(|&t| t <= stop || isclose(t, stop))
+            .collect();
+        if time.len() < 2 {
+            return Err(RunError::Config(format!(
+                "--stop-time {stop}: {} has fewer than two samples up to it",
+                first.source.display()
+            )));
+        }
+        return Ok(time);
     };
-    if !(step.is_finite() && step > 0.0) {
-        return Err(RunError::Config(format!(
-            "--step {step}: the step must be a positive number of seconds"
-        )));
+    check_step(step)?;
+    if let Some(stop) = stop {
+        let points = grid_points(t0, stop, step);
+        check(points)?;
+        return fmpy_grid(t0, stop, step, variable_steps(fmu), points);
     }
     let steps = ((t1 - t0) / step + 1e-9).floor();
     if steps < 1.0 {
@@ -190,12 +315,172 @@ fn time_base(first: &Recording, step: Option<f64>) -> Result<Vec<f64>, RunError>
             first.source.display()
         )));
     }
-    if steps > 1e8 {
+    check(steps + 1.0)?;
+    let mut time = try_vec(steps as usize + 1)?;
+    time.extend((0..=steps as usize).map(|k| t0 + k as f64 * step));
+    Ok(time)
+}
+
+fn check_step(step: f64) -> Result<(), RunError> {
+    if step.is_finite() && step > 0.0 {
+        Ok(())
+    } else {
+        Err(RunError::Config(format!(
+            "--step {step}: the step must be a positive number of seconds"
+        )))
+    }
+}
+
+/// Python's `math.isclose(a, b)` with its defaults (relative 1e-9, no absolute
+/// tolerance), which fmpy's stepping loop uses.
+fn isclose(a: f64, b: f64) -> bool {
+    a == b || (a - b).abs() <= 1e-9 * a.abs().max(b.abs())
+}
+
+/// The FMU can take communication steps of different sizes.
+fn variable_steps(fmu: &Fmu) -> bool {
+    fmu.description()
+        .co_simulation
+        .as_ref()
+        .and_then(|cs| cs.can_handle_variable_communication_step_size)
+        .unwrap_or(false)
+}
+
+/// An upper bound on the points of [`fmpy_grid`], for the memory check (as f64: a
+/// tiny step must not overflow).
+fn grid_points(start: f64, stop: f64, step: f64) -> f64 {
+    ((stop - start) / step).floor().max(0.0) + 2.0
+}
+
+/// fmpy's communication points (`simulate_fmu`, Co-Simulation): `t_k = start + k·step`
+/// (a product, so no rounding accumulates) while `t_k` is short of `stop`; a `t_k`
+/// within `math.isclose` of `stop` is the last point. When `stop` is not on the grid,
+/// the last step is shortened to end at `stop` if the FMU can handle a variable step
+/// (`canHandleVariableCommunicationStepSize`), else the run ends at the last `t_k`
+/// before `stop`. `points` (from [`grid_points`]) is reserved up front.
+pub fn fmpy_grid(
+    start: f64,
+    stop: f64,
+    step: f64,
+    variable: bool,
+    points: f64,
+) -> Result<Vec<f64>, RunError> {
+    let mut time = try_vec(points as usize)?;
+    time.push(start);
+    let mut k = 0u64;
+    while let Some(&t) = time.last() {
+        if t > stop || isclose(t, stop) {
+            break;
+        }
+        let regular = start + (k + 1) as f64 * step;
+        let next = if regular > stop && !isclose(regular, stop) {
+            if !variable {
+                break;
+            }
+            stop
+        } else {
+            regular
+        };
+        if next <= t {
+            return Err(RunError::Config(format!(
+                "--step {step} s is too small to advance from t = {t} s in double precision"
+            )));
+        }
+        time.push(next);
+        k += 1;
+    }
+    if time.len() < 2 {
         return Err(RunError::Config(format!(
-            "--step {step} s gives {steps} steps over {t0} s to {t1} s: too many"
+            "--step {step} s is longer than the run ({start} s to {stop} s) and the FMU \
+             cannot shorten its last step (canHandleVariableCommunicationStepSize is not \
+             true)"
         )));
     }
-    Ok((0..=steps as usize).map(|k| t0 + k as f64 * step).collect())
+    Ok(time)
+}
+
+/// An empty Vec with room for `n`, or an error instead of an abort.
+pub(super) fn try_vec<T>(n: usize) -> Result<Vec<T>, RunError> {
+    let mut v = Vec::new();
+    v.try_reserve_exact(n).map_err(|e| {
+        RunError::Config(format!(
+            "cannot allocate room for {n} values ({e}): use a larger --step or a shorter \
+             --stop-time"
+        ))
+    })?;
+    Ok(v)
+}
+
+/// The numeric outputs the run records.
+fn output_count(fmu: &Fmu) -> usize {
+    fmu.description()
+        .variables()
+        .iter()
+        .filter(|v| {
+            v.causality == Some(Causality::Output) && !matches!(v.kind, VariableKind::String(_))
+        })
+        .count()
+}
+
+/// What a run of `points` communication points holds: the time, each input's values
+/// and, for stepping, its values and slopes again (3 per input), each output, and each
+/// recording column resampled onto the time base, 8 bytes each.
+pub fn memory_needed(points: f64, inputs: usize, outputs: usize, columns: usize) -> Memory {
+    let per_point = 1 + 3 * inputs + outputs + columns;
+    Memory {
+        points,
+        inputs,
+        outputs,
+        columns,
+        bytes: points * per_point as f64 * 8.0,
+    }
+}
+
+/// The memory a run needs, from [`memory_needed`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Memory {
+    /// Communication points.
+    pub points: f64,
+    /// FMU inputs fed.
+    pub inputs: usize,
+    /// Outputs recorded.
+    pub outputs: usize,
+    /// Recording columns.
+    pub columns: usize,
+    /// Bytes in all.
+    pub bytes: f64,
+}
+
+impl Memory {
+    /// An error naming the figures when more than `limit` bytes.
+    pub fn check(&self, limit: u64) -> Result<(), RunError> {
+        if self.bytes <= limit as f64 {
+            return Ok(());
+        }
+        Err(RunError::Config(format!(
+            "the run would hold {} for {:.0} communication points (time, {} input(s) with \
+             their slopes, {} output(s), {} recording column(s), 8 bytes each), more than the \
+             limit of {} (--max-memory {} MB): use a larger --step or a shorter --stop-time, \
+             or raise --max-memory",
+            bytes_text(self.bytes),
+            self.points,
+            self.inputs,
+            self.outputs,
+            self.columns,
+            bytes_text(limit as f64),
+            limit / (1 << 20)
+        )))
+    }
+}
+
+fn bytes_text(bytes: f64) -> String {
+    const GIB: f64 = (1u64 << 30) as f64;
+    const MIB: f64 = (1u64 << 20) as f64;
+    if bytes >= GIB {
+        format!("{:.1} GiB", bytes / GIB)
+    } else {
+        format!("{:.1} MiB", bytes / MIB)
+    }
 }
 
 /// An error unless `recording` spans `t0`..`t1` (to within half its printed time
@@ -359,18 +644,28 @@ fn named_signals(fmu: &Fmu, recordings: &[Recording]) -> Result<Vec<InputSignal>
             });
         }
     }
-    if signals.is_empty() {
-        let files: Vec<String> = recordings
-            .iter()
-            .map(|r| r.source.display().to_string())
-            .collect();
-        let names: Vec<&str> = inputs.iter().map(|(n, _)| *n).collect();
-        return Err(RunError::Config(format!(
-            "no column of {} is named like an FMU input ({}); give --mapping FILE to \
-             assign columns to inputs",
-            files.join(", "),
-            names.join(", ")
-        )));
-    }
     Ok(signals)
+}
+
+/// The error of recordings none of whose columns feeds an FMU input.
+fn no_input_fed(fmu: &Fmu, recordings: &[Recording]) -> RunError {
+    let files: Vec<String> = recordings
+        .iter()
+        .map(|r| r.source.display().to_string())
+        .collect();
+    let inputs = fmu_inputs(fmu);
+    if inputs.is_empty() {
+        return RunError::Config(format!(
+            "{}: the FMU has no Real inputs for it to feed; run it without --input (with \
+             --stop-time T), or give --reference COLUMN to compare an output with it",
+            files.join(", ")
+        ));
+    }
+    let names: Vec<&str> = inputs.iter().map(|(n, _)| *n).collect();
+    RunError::Config(format!(
+        "no column of {} is named like an FMU input ({}); give --mapping FILE to \
+         assign columns to inputs",
+        files.join(", "),
+        names.join(", ")
+    ))
 }

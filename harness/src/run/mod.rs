@@ -8,6 +8,13 @@
 //! when [`RunConfig::out`] is set, writes the results ([`report`]). [`default_trial`] is
 //! the run `harness run` does with no arguments.
 //!
+//! Any FMI 2.0 Co-Simulation FMU runs: without recordings it runs from its start time
+//! to [`RunConfig::stop_time`] (else its DefaultExperiment stopTime) on fmpy's grid
+//! ([`fmpy_grid`]). What the FMU logs as warnings and errors comes back in
+//! [`Trajectory::messages`]; a step it discards ends the run early
+//! ([`Trajectory::stopped`]). A run that would hold more than
+//! [`RunConfig::max_memory`] is refused before anything is allocated.
+//!
 //! ```no_run
 //! use harness::run::{run, RunConfig, Setting};
 //! # fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -28,15 +35,23 @@ mod simulate;
 
 pub use crate::names::close_names;
 pub use error::{Origin, RunError};
-pub use inputs::{InputSignal, Inputs};
+pub use inputs::{fmpy_grid, memory_needed, InputSignal, Inputs, Memory};
 pub use settings::{enumeration_items, ResolvedSetting, Setting, Value};
-pub use simulate::{simulate, Signal, Trajectory, PROGRESS_MIN_STEPS};
+pub use simulate::{
+    message_kind, simulate, FmuMessage, FmuMessages, Signal, Stopped, Trajectory,
+    MAX_MESSAGE_KINDS, PROGRESS_MIN_STEPS,
+};
 
 use crate::compare::{compare, Comparison, Exceedance, Tolerance};
 use crate::importer::Fmu;
 use crate::recordings::{Recording, RecordingError};
 use crate::summary::{Summary, STANDARD_GRAVITY};
 use std::path::PathBuf;
+
+/// The most memory a run may hold unless told otherwise (`--max-memory`): 2 GiB for
+/// the time base, the inputs (with their slopes), the outputs and the resampled
+/// recordings ([`memory_needed`]).
+pub const MAX_MEMORY_BYTES: u64 = 2 << 30;
 
 /// The output compared with the reference unless told otherwise.
 pub const DEFAULT_COMPARE: &str = "ankle.moment";
@@ -67,8 +82,15 @@ pub struct RunConfig {
     /// Folder for results, summary, comparison and plots (`--out`); nothing is written
     /// when `None`.
     pub out: Option<PathBuf>,
-    /// Uniform communication step, s (`--step`); else the first recording's times.
+    /// Uniform communication step, s (`--step`); else the first recording's times
+    /// (without recordings: the FMU's DefaultExperiment stepSize).
     pub step: Option<f64>,
+    /// End of the run, s (`--stop-time`): without recordings, the run goes from the
+    /// FMU's start time to here (default: its DefaultExperiment stopTime); with them,
+    /// it ends here instead of at the first one's last sample.
+    pub stop_time: Option<f64>,
+    /// The most bytes the run may hold ([`MAX_MEMORY_BYTES`] unless told otherwise).
+    pub max_memory: u64,
     /// Show a progress bar on stderr for long runs.
     pub progress: bool,
 }
@@ -88,6 +110,8 @@ impl RunConfig {
             body_mass: None,
             out: None,
             step: None,
+            stop_time: None,
+            max_memory: MAX_MEMORY_BYTES,
             progress: false,
         }
     }
@@ -156,8 +180,30 @@ impl RunResult {
     }
 }
 
+/// Opens the FMU of a run (`.fmu` file or unzipped directory).
+pub fn open(path: &std::path::Path) -> Result<Fmu, RunError> {
+    Fmu::open(path).map_err(|error| RunError::Fmu {
+        path: path.to_path_buf(),
+        error,
+    })
+}
+
 /// Does the run `config` describes; see the module documentation.
 pub fn run(config: &RunConfig) -> Result<RunResult, RunError> {
+    check_config(config)?;
+    let fmu = open(&config.fmu)?;
+    run_fmu(&fmu, config)
+}
+
+/// The checks of `config` that need no FMU.
+fn check_config(config: &RunConfig) -> Result<(), RunError> {
+    if let Some(mass) = config.body_mass {
+        if !(mass.is_finite() && mass > 0.0) {
+            return Err(RunError::Config(format!(
+                "--body-mass {mass}: the body mass must be a positive number of kg"
+            )));
+        }
+    }
     if config.tolerance.is_set() && config.reference.is_none() {
         return Err(RunError::Config(
             "--tolerance-rms/--tolerance-max need a --reference column to compare with".into(),
@@ -168,19 +214,31 @@ pub fn run(config: &RunConfig) -> Result<RunResult, RunError> {
             "--reference-file needs --reference COLUMN: which column of it to use".into(),
         ));
     }
-    let fmu = Fmu::open(&config.fmu).map_err(|error| RunError::Fmu {
-        path: config.fmu.clone(),
-        error,
-    })?;
-    let inputs = Inputs::load(&fmu, &config.inputs, config.mapping.as_deref(), config.step)?;
-    let reference = match &config.reference {
+    Ok(())
+}
+
+/// [`run`] with the FMU already open (`config.fmu` only names it).
+pub fn run_fmu(fmu: &Fmu, config: &RunConfig) -> Result<RunResult, RunError> {
+    check_config(config)?;
+    let mut inputs = Inputs::load(fmu, config)?;
+    let mut reference = match &config.reference {
         Some(name) => Some(reference(config, &inputs, name)?),
         None => None,
     };
     if reference.is_some() {
-        check_output(&fmu, &config.compare)?;
+        check_output(fmu, &config.compare)?;
     }
-    let trajectory = simulate(&fmu, &inputs, &config.settings, config.progress)?;
+    let trajectory = simulate(fmu, &inputs, &config.settings, config.progress)?;
+    // A discarded step: everything ends where the FMU's results do.
+    if trajectory.stopped.is_some() {
+        let end = &trajectory.time;
+        let reached = inputs.time.partition_point(|&t| t < end[end.len() - 1]);
+        let extra = end[end.len() - 1];
+        if let Some(reference) = &mut reference {
+            stop_at(&mut reference.values, &inputs.time, reached, extra);
+        }
+        inputs.stop_at(reached, extra);
+    }
 
     let body_mass = config
         .body_mass
@@ -228,6 +286,21 @@ pub fn run(config: &RunConfig) -> Result<RunResult, RunError> {
         result.files = report::write(out, config, &result)?;
     }
     Ok(result)
+}
+
+/// `values` on `time` cut to the points before `end` (the first `reached`) and a last
+/// value at `end`, interpolated linearly.
+pub(crate) fn stop_at(values: &mut Vec<f64>, time: &[f64], reached: usize, end: f64) {
+    let at_end = match (time.get(reached), values.get(reached)) {
+        (Some(&t), Some(&v)) if t == end => v,
+        (Some(&t1), Some(&v1)) if reached > 0 => {
+            let (t0, v0) = (time[reached - 1], values[reached - 1]);
+            v0 + (v1 - v0) * (end - t0) / (t1 - t0)
+        }
+        _ => values.last().copied().unwrap_or(f64::NAN),
+    };
+    values.truncate(reached);
+    values.push(at_end);
 }
 
 /// An error unless `name` is an output of `fmu` (checked before stepping).

@@ -88,8 +88,11 @@ pub fn summary_text(config: &RunConfig, result: &RunResult, out: Option<&Path>) 
         result.inputs.signals.len(),
         result.trajectory.outputs.len()
     );
-    text.push('\n');
-    let _ = write!(text, "{}", result.summary);
+    let summary = result.summary.to_string();
+    if !summary.is_empty() {
+        text.push('\n');
+        text.push_str(&summary);
+    }
     if let Some(comparison) = &result.comparison {
         let _ = writeln!(text);
         if let Some(reference) = &result.reference {
@@ -97,9 +100,8 @@ pub fn summary_text(config: &RunConfig, result: &RunResult, out: Option<&Path>) 
         }
         let _ = writeln!(text, "{comparison}");
     }
-    for warning in &result.trajectory.warnings {
-        let _ = writeln!(text, "FMU warning: {warning}");
-    }
+    text.push('\n');
+    text.push_str(&messages_text(result));
     if let Some(out) = out {
         let _ = writeln!(
             text,
@@ -107,6 +109,58 @@ pub fn summary_text(config: &RunConfig, result: &RunResult, out: Option<&Path>) 
              extrapolating it, so outputs computed from the inputs come one step late):"
         );
         let _ = writeln!(text, "  {}", fmpy_command(config, result, out));
+    }
+    text
+}
+
+/// The FMU's messages by kind and, when it discarded a step, where the run stopped.
+pub fn messages_text(result: &RunResult) -> String {
+    use crate::importer::FmiStatus;
+    let messages = &result.trajectory.messages;
+    let mut text = String::new();
+    if messages.is_empty() {
+        text.push_str("FMU messages: none (no warning or error)\n");
+    } else {
+        let counts: Vec<String> = [
+            (FmiStatus::Warning, "warning"),
+            (FmiStatus::Discard, "discard"),
+            (FmiStatus::Error, "error"),
+            (FmiStatus::Fatal, "fatal"),
+        ]
+        .iter()
+        .map(|&(status, name)| (messages.count(status), name))
+        .filter(|&(n, _)| n > 0)
+        .map(|(n, name)| format!("{n} {name}{}", if n == 1 { "" } else { "s" }))
+        .collect();
+        let _ = writeln!(
+            text,
+            "FMU messages: {} ({}), of {} kind(s):",
+            messages.total(),
+            counts.join(", "),
+            messages.kinds.len()
+        );
+        for kind in &messages.kinds {
+            let _ = writeln!(text, "  {kind}");
+        }
+        if messages.uncounted_kinds > 0 {
+            let _ = writeln!(
+                text,
+                "  and {} message(s) of further kinds",
+                messages.uncounted_kinds
+            );
+        }
+    }
+    if let Some(stopped) = &result.trajectory.stopped {
+        let head = if stopped.terminated {
+            "ended by the FMU"
+        } else {
+            "STOPPED EARLY"
+        };
+        let _ = writeln!(
+            text,
+            "{head}: {stopped}; the results end at t = {} s",
+            stopped.time
+        );
     }
     text
 }

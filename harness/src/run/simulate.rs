@@ -5,13 +5,24 @@
 //! FMU's extrapolated input reaches u(t_{k+1}) exactly at the end of the step; then
 //! `fmi2DoStep(t_k, h_k)` and reads every output, which belongs to t_{k+1}. The outputs
 //! at t_0 are read after initialization, with the inputs at u(t_0).
+//!
+//! The FMU is instantiated with logging on and, through `fmi2SetDebugLogging`, only
+//! the log categories it declares for warnings and errors switched on (those whose
+//! name contains `warning`, `error`, `discard` or `fatal`, case-insensitive, as
+//! `logStatusWarning`, `logStatusError`; the chatty ones such as `logCalls` or
+//! `logEvents` stay off). Its messages of status fmi2Warning or worse are grouped by
+//! kind ([`FmuMessages`]). A step the FMU discards (`fmi2Discard`) ends the run at
+//! the last communication point reached ([`Stopped`]).
 
 use super::error::RunError;
+use super::inputs::try_vec;
 use super::inputs::Inputs;
 use super::settings::{ResolvedSetting, Setting, Value};
-use crate::importer::{Fmu, Instance};
+use crate::importer::{ErrorStatus, FmiStatus, Fmu, Instance, LogMessage};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use model_description::{Causality, VariableKind};
+use std::collections::HashMap;
+use std::fmt;
 
 /// Runs with more steps than this show a progress bar (when asked to).
 pub const PROGRESS_MIN_STEPS: usize = 5000;
@@ -39,8 +50,216 @@ pub struct Trajectory {
     pub parameters: Vec<(String, f64)>,
     /// The settings as applied, typed (for repeating the run with another tool).
     pub settings: Vec<ResolvedSetting>,
-    /// Messages of calls that returned fmi2Warning.
-    pub warnings: Vec<String>,
+    /// The FMU's warnings and errors, by kind.
+    pub messages: FmuMessages,
+    /// Set when the FMU discarded a step: the run ends at the last point reached.
+    pub stopped: Option<Stopped>,
+}
+
+/// Why and where a run ended before its last communication point: the FMU
+/// discarded a step. As fmpy's `simulate_fmu` does, when the FMU then says it
+/// terminated (`fmi2GetBooleanStatus(fmi2Terminated)`), the run ends at its last
+/// successful time with the outputs there (the FMU's own end, as Stair's at 9 s);
+/// otherwise at the start of the discarded step.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Stopped {
+    /// Where the results end, s.
+    pub time: f64,
+    /// The start of the discarded step, s.
+    pub from: f64,
+    /// The step asked for from there, s.
+    pub step: f64,
+    /// The FMU said it terminated the simulation.
+    pub terminated: bool,
+    /// `fmi2GetRealStatus(fmi2LastSuccessfulTime)`, when the FMU gives it.
+    pub last_successful_time: Option<f64>,
+    /// The call and the FMU's message.
+    pub reason: String,
+}
+
+impl fmt::Display for Stopped {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.terminated {
+            return write!(
+                f,
+                "the FMU ended the simulation at t = {} s: it discarded the step from t = {} s \
+                 (h = {} s) and set fmi2Terminated ({})",
+                self.time, self.from, self.step, self.reason
+            );
+        }
+        write!(
+            f,
+            "the FMU discarded the step from t = {} s (h = {} s), so the run stopped there: {}",
+            self.from, self.step, self.reason
+        )?;
+        match self.last_successful_time {
+            Some(t) if t != self.from => write!(f, " (its last successful time: {t} s)"),
+            _ => Ok(()),
+        }
+    }
+}
+
+/// Kinds of FMU messages kept at most; later new kinds are only counted.
+pub const MAX_MESSAGE_KINDS: usize = 100;
+
+/// One kind of FMU message: its status, category and text with the numbers taken
+/// out ([`message_kind`]); the first one's text and time, and how many came.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FmuMessage {
+    /// The status the FMU gave it (fmi2Warning, fmi2Discard, fmi2Error, …).
+    pub status: FmiStatus,
+    /// Its log category, e.g. `logStatusWarning`.
+    pub category: String,
+    /// The first message of this kind, as the FMU wrote it.
+    pub text: String,
+    /// The simulation time of the first: the communication point the step reached
+    /// (the start time for messages of the set-up and initialization).
+    pub time: f64,
+    /// How many messages of this kind came.
+    pub count: u64,
+}
+
+impl FmuMessage {
+    /// `warning`, `error`, … as the user reads it.
+    pub fn severity(&self) -> &'static str {
+        match self.status {
+            FmiStatus::Ok => "message",
+            FmiStatus::Warning => "warning",
+            FmiStatus::Discard => "discard",
+            FmiStatus::Error => "error",
+            FmiStatus::Fatal => "fatal error",
+            FmiStatus::Pending | FmiStatus::Invalid(_) => "message",
+        }
+    }
+}
+
+impl fmt::Display for FmuMessage {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "FMU {} at t = {} s", self.severity(), self.time)?;
+        if self.count > 1 {
+            write!(f, " (\u{d7}{})", self.count)?;
+        }
+        write!(f, ": {}", self.text)
+    }
+}
+
+/// The FMU's messages of status fmi2Warning or worse, one entry per kind.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct FmuMessages {
+    /// In order of first occurrence.
+    pub kinds: Vec<FmuMessage>,
+    /// Messages of kinds beyond [`MAX_MESSAGE_KINDS`], counted only.
+    pub uncounted_kinds: u64,
+    index: HashMap<String, usize>,
+}
+
+impl FmuMessages {
+    /// Adds `message`, logged at simulation time `time`; messages of status fmi2OK
+    /// (information) are left out.
+    pub fn add(&mut self, message: LogMessage, time: f64) {
+        if message.status == FmiStatus::Ok {
+            return;
+        }
+        let key = format!(
+            "{}\u{0}{}\u{0}{}",
+            message.status,
+            message.category,
+            message_kind(&message.message)
+        );
+        if let Some(&i) = self.index.get(&key) {
+            self.kinds[i].count += 1;
+        } else if self.kinds.len() < MAX_MESSAGE_KINDS {
+            self.index.insert(key, self.kinds.len());
+            self.kinds.push(FmuMessage {
+                status: message.status,
+                category: message.category,
+                text: message.message,
+                time,
+                count: 1,
+            });
+        } else {
+            self.uncounted_kinds += 1;
+        }
+    }
+
+    /// Moves `instance`'s log in, at time `time`.
+    fn collect(&mut self, instance: &Instance, time: f64) {
+        for message in instance.take_messages() {
+            self.add(message, time);
+        }
+    }
+
+    /// All messages counted.
+    pub fn total(&self) -> u64 {
+        self.kinds.iter().map(|k| k.count).sum::<u64>() + self.uncounted_kinds
+    }
+
+    /// The number of messages with status `status`.
+    pub fn count(&self, status: FmiStatus) -> u64 {
+        self.kinds
+            .iter()
+            .filter(|k| k.status == status)
+            .map(|k| k.count)
+            .sum()
+    }
+
+    /// No message came.
+    pub fn is_empty(&self) -> bool {
+        self.total() == 0
+    }
+}
+
+/// A message's kind: its text with every number (digits with their sign, decimal
+/// point and exponent) replaced by `#`, so that `strain 86913 %` and `strain 12 %`
+/// are one kind.
+pub fn message_kind(text: &str) -> String {
+    let chars: Vec<char> = text.chars().collect();
+    let mut kind = String::with_capacity(text.len());
+    let mut i = 0;
+    let digit = |i: usize| chars.get(i).is_some_and(char::is_ascii_digit);
+    while i < chars.len() {
+        let c = chars[i];
+        let starts = digit(i)
+            || (matches!(c, '-' | '+' | '.') && digit(i + 1))
+            || (matches!(c, '-' | '+') && chars.get(i + 1) == Some(&'.') && digit(i + 2));
+        if !starts {
+            kind.push(c);
+            i += 1;
+            continue;
+        }
+        i += 1;
+        while i < chars.len() && (digit(i) || chars[i] == '.') {
+            i += 1;
+        }
+        // An exponent: e, an optional sign, digits.
+        if matches!(chars.get(i), Some('e' | 'E')) {
+            let sign = usize::from(matches!(chars.get(i + 1), Some('-' | '+')));
+            if digit(i + 1 + sign) {
+                i += 1 + sign;
+                while digit(i) {
+                    i += 1;
+                }
+            }
+        }
+        kind.push('#');
+    }
+    kind
+}
+
+/// The declared log categories for warnings and errors (see the module documentation).
+fn warning_categories(fmu: &Fmu) -> Vec<&str> {
+    fmu.description()
+        .log_categories
+        .iter()
+        .flat_map(|c| c.categories.iter())
+        .map(|c| c.name.as_str())
+        .filter(|name| {
+            let name = name.to_ascii_lowercase();
+            ["warning", "error", "discard", "fatal"]
+                .iter()
+                .any(|w| name.contains(w))
+        })
+        .collect()
 }
 
 impl Trajectory {
@@ -187,7 +406,7 @@ pub fn simulate(
                 outputs.push(Signal {
                     name: v.name.clone(),
                     unit,
-                    values: Vec::with_capacity(n),
+                    values: try_vec(n)?,
                 });
             }
             Some(Causality::Parameter) | Some(Causality::CalculatedParameter) => {
@@ -207,12 +426,12 @@ pub fn simulate(
     let orders = vec![1; input_vrs.len()];
 
     let mut instance = fmu
-        .instantiate("harness-run", false)
+        .instantiate("harness-run", true)
         .map_err(|error| RunError::Fmu {
             path: fmu.directory().to_path_buf(),
             error,
         })?;
-    let mut warnings = Vec::new();
+    let mut messages = FmuMessages::default();
     // The error context is built only when a call fails: `action` is a closure.
     let fmi = |action: fn() -> String, time: Option<f64>| {
         move |error| RunError::Fmi {
@@ -221,6 +440,25 @@ pub fn simulate(
             error,
         }
     };
+    // loggingOn switched every category on: keep the warning and error ones only.
+    if description.log_categories.is_some() {
+        let categories = warning_categories(fmu);
+        instance
+            .set_debug_logging(false, &[])
+            .map_err(fmi(|| "switching the FMU's log off".into(), None))?;
+        if !categories.is_empty() {
+            instance
+                .set_debug_logging(true, &categories)
+                .map_err(|error| RunError::Fmi {
+                    action: format!(
+                        "switching on the FMU's log categories {}",
+                        categories.join(", ")
+                    ),
+                    time: None,
+                    error,
+                })?;
+        }
+    }
 
     for s in &resolved {
         let action = || format!("{}: setting {} = {}", s.origin, s.name, s.value.to_text());
@@ -251,7 +489,7 @@ pub fn simulate(
     instance
         .exit_initialization_mode()
         .map_err(fmi(|| "exiting initialization mode".into(), None))?;
-    collect_warnings(&instance, &mut warnings);
+    messages.collect(&instance, t0);
 
     let mut parameters = vec![0.0; parameter_names.len()];
     parameter_reads.read(&mut instance, &mut parameters, t0)?;
@@ -271,6 +509,7 @@ pub fn simulate(
         bar
     });
 
+    let (mut stopped, mut reached) = (None, n);
     for k in 0..n - 1 {
         let (t, h) = (time[k], time[k + 1] - time[k]);
         if !input_vrs.is_empty() {
@@ -283,16 +522,53 @@ pub fn simulate(
                     .map_err(fmi(|| "setting the input derivatives".into(), Some(t)))?;
             }
         }
-        instance.do_step(t, h).map_err(|error| RunError::Fmi {
-            action: format!("fmi2DoStep(t, h = {h} s)"),
-            time: Some(t),
-            error,
-        })?;
+        match instance.do_step(t, h) {
+            Ok(_) => {}
+            Err(error) if error.status == ErrorStatus::Discard => {
+                messages.collect(&instance, t);
+                // fmpy's rule: a discarded step with fmi2Terminated set is the FMU's
+                // end of the simulation, at its last successful time. (An FMU that
+                // does not give the status has not terminated.)
+                let terminated = instance.get_boolean_status_terminated().unwrap_or(false);
+                let last_successful_time = instance
+                    .get_real_status_last_successful_time()
+                    .ok()
+                    .filter(|l| l.is_finite());
+                messages.collect(&instance, t);
+                reached = k + 1;
+                let mut end = t;
+                if let Some(last) =
+                    last_successful_time.filter(|&l| terminated && l > t && l <= time[k + 1])
+                {
+                    output_reads.read(&mut instance, &mut row, last)?;
+                    for (signal, &v) in outputs.iter_mut().zip(&row) {
+                        signal.values.push(v);
+                    }
+                    end = last;
+                }
+                stopped = Some(Stopped {
+                    time: end,
+                    from: t,
+                    step: h,
+                    terminated,
+                    last_successful_time,
+                    reason: error.to_string(),
+                });
+                break;
+            }
+            Err(error) => {
+                return Err(RunError::Fmi {
+                    action: format!("fmi2DoStep(t, h = {h} s)"),
+                    time: Some(t),
+                    error,
+                })
+            }
+        }
         output_reads.read(&mut instance, &mut row, time[k + 1])?;
         for (signal, &v) in outputs.iter_mut().zip(&row) {
             signal.values.push(v);
         }
-        collect_warnings(&instance, &mut warnings);
+        messages.collect(&instance, time[k + 1]);
         if let Some(bar) = &bar {
             bar.inc(1);
         }
@@ -300,26 +576,26 @@ pub fn simulate(
     if let Some(bar) = bar {
         bar.finish_and_clear();
     }
-    instance
-        .terminate()
-        .map_err(fmi(|| "fmi2Terminate".into(), Some(t_end)))?;
-    collect_warnings(&instance, &mut warnings);
+    let t_last = stopped.as_ref().map_or(t_end, |s| s.time);
+    instance.terminate().map_err(|error| RunError::Fmi {
+        action: "fmi2Terminate".into(),
+        time: Some(t_last),
+        error,
+    })?;
+    messages.collect(&instance, t_last);
 
+    let mut time = time[..reached].to_vec();
+    if let Some(s) = &stopped {
+        if s.time > s.from {
+            time.push(s.time);
+        }
+    }
     Ok(Trajectory {
-        time: time.clone(),
+        time,
         outputs,
         parameters: parameter_names.into_iter().zip(parameters).collect(),
         settings: resolved,
-        warnings,
+        messages,
+        stopped,
     })
-}
-
-/// Moves the instance's warning messages into `warnings` (at most 20 kept) and drops
-/// the rest of its log.
-fn collect_warnings(instance: &Instance, warnings: &mut Vec<String>) {
-    for message in instance.take_messages() {
-        if message.status == crate::importer::FmiStatus::Warning && warnings.len() < 20 {
-            warnings.push(message.message);
-        }
-    }
 }
