@@ -1,0 +1,153 @@
+"""`harness run` as an importer of FMUs nobody here wrote: the Modelica Association's
+Reference FMUs (tests/fixtures/reference-fmus/, SOURCE.md), built for FMI 2.0 with cmake,
+must give the results.csv fmpy's simulate_fmu gives on the same communication step, to
+1e-9 of each output's range.
+
+Both step on t_k = start + k*step and record every output at every point, t = 0
+included; BouncingBall's bounces are events inside its doStep, so the same steps give
+the same values.
+"""
+import csv
+import os
+import pathlib
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+from fmpy import simulate_fmu
+
+from conftest import ROOT, max_relative_error
+
+SOURCE = ROOT / "tests" / "fixtures" / "reference-fmus"
+MODELS = ["BouncingBall", "Dahlquist", "Feedthrough", "Stair", "VanDerPol"]
+
+
+def target_dir():
+    return pathlib.Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target"))
+
+
+@pytest.fixture(scope="session")
+def reference_fmus():
+    """The five FMUs, built once into <target>/reference-fmus (skipped when there)."""
+    build = target_dir() / "reference-fmus"
+    fmus = {name: build / "fmus" / f"{name}.fmu" for name in MODELS}
+    if not all(path.is_file() for path in fmus.values()):
+        if shutil.which("cmake") is None:
+            pytest.fail("cmake is not installed (tests/all.sh installs it with apt-get)")
+        subprocess.run(
+            ["cmake", "-S", str(SOURCE), "-B", str(build), "-DFMI_VERSION=2",
+             "-DCMAKE_BUILD_TYPE=Release"],
+            check=True, capture_output=True,
+        )
+        subprocess.run(["cmake", "--build", str(build), "-j2"], check=True, capture_output=True)
+    return {name: str(path) for name, path in fmus.items()}
+
+
+@pytest.fixture(scope="session")
+def harness():
+    """target/release/harness, built when missing."""
+    path = target_dir() / "release" / "harness"
+    if not path.is_file():
+        subprocess.run(["cargo", "build", "--release", "-p", "harness"], cwd=ROOT, check=True)
+    return str(path)
+
+
+def read_csv(path):
+    with open(path) as f:
+        rows = list(csv.reader(f))
+    names = rows[0]
+    values = np.array([[float(v) for v in row] for row in rows[1:]])
+    return {name: values[:, i] for i, name in enumerate(names)}
+
+
+def run_harness(harness, fmu, out, *args):
+    result = subprocess.run(
+        [harness, "run", "--fmu", fmu, "--out", str(out), *args],
+        capture_output=True, text=True,
+    )
+    assert result.returncode == 0, result.stdout + result.stderr
+    return read_csv(out / "results.csv"), result
+
+
+def assert_same(ours, theirs, label):
+    assert len(ours["time"]) == len(theirs["time"]), (
+        f"{label}: {len(ours['time'])} rows, fmpy {len(theirs['time'])}")
+    assert max_relative_error(ours["time"], theirs["time"]) < 1e-12, label
+    names = [n for n in theirs.dtype.names if n != "time"]
+    assert set(names) == set(ours) - {"time"}, (label, names, list(ours))
+    for name in names:
+        error = max_relative_error(ours[name], theirs[name].astype(float))
+        assert error <= 1e-9, f"{label} {name}: {error:.2e} of its range"
+
+
+# (model, stop time, step): the DefaultExperiment's, and one stop time off the grid
+# (fmpy and the harness then shorten the last step to end at it).
+CASES = [
+    ("BouncingBall", 3.0, 0.01),
+    ("Dahlquist", 10.0, 0.1),
+    ("Dahlquist", 1.05, 0.1),
+    ("Feedthrough", 2.0, 0.1),
+    ("Stair", 10.0, 0.2),
+    ("VanDerPol", 20.0, 0.01),
+]
+
+
+@pytest.mark.parametrize("model,stop,step", CASES)
+def test_reference_fmu_matches_fmpy(reference_fmus, harness, tmp_path, model, stop, step):
+    fmu = reference_fmus[model]
+    ours, _ = run_harness(harness, fmu, tmp_path, "--stop-time", str(stop), "--step", str(step))
+    theirs = simulate_fmu(fmu, fmi_type="CoSimulation", stop_time=stop, output_interval=step)
+    # Stair ends itself at 9 s (a discarded step with fmi2Terminated): so do both.
+    end = 9.0 if model == "Stair" else stop
+    assert ours["time"][-1] == pytest.approx(end, rel=1e-12)
+    assert_same(ours, theirs, f"{model} to {stop} s every {step} s")
+
+
+def test_bouncing_ball_bounces(reference_fmus, harness, tmp_path):
+    """Not a constant: the ball falls from 1 m and bounces (the comparison is not vacuous)."""
+    ours, _ = run_harness(harness, reference_fmus["BouncingBall"], tmp_path,
+                          "--stop-time", "3", "--step", "0.01")
+    h, v = ours["h"], ours["v"]
+    assert h[0] == 1.0 and np.min(h) < 0.01
+    assert np.any(np.diff(np.sign(v[v != 0])) > 0), "v turns from falling to rising"
+
+
+def test_default_experiment_is_the_default(reference_fmus, harness, tmp_path):
+    """Without --input and --stop-time, the FMU's DefaultExperiment: BouncingBall 0..3 s,
+    step 0.01 s, as fmpy's defaults."""
+    ours, _ = run_harness(harness, reference_fmus["BouncingBall"], tmp_path)
+    theirs = simulate_fmu(reference_fmus["BouncingBall"], fmi_type="CoSimulation",
+                          output_interval=0.01)
+    assert len(ours["time"]) == 301
+    assert_same(ours, theirs, "BouncingBall default experiment")
+
+
+def test_feedthrough_with_an_input_file(reference_fmus, harness, tmp_path):
+    """Feedthrough driven by a CSV of its Real inputs, as fmpy does: the inputs at t_k
+    are set before the step from t_k, so the output at t_k+1 is the input at t_k."""
+    path = tmp_path / "in.csv"
+    t = np.linspace(0.0, 2.0, 21)
+    with open(path, "w") as f:
+        f.write("time,Float64_continuous_input,Float64_discrete_input\n")
+        for ti in t:
+            f.write(f"{float(ti)!r},{float(np.sin(3 * ti))!r},{float(ti >= 1.0)!r}\n")
+    out = tmp_path / "out"
+    ours, _ = run_harness(harness, reference_fmus["Feedthrough"], out, "--input", str(path))
+    signals = np.genfromtxt(path, delimiter=",", names=True)
+    theirs = simulate_fmu(reference_fmus["Feedthrough"], fmi_type="CoSimulation", stop_time=2.0,
+                          output_interval=0.1, input=signals)
+    assert_same(ours, theirs, "Feedthrough with in.csv")
+    output = ours["Float64_continuous_output"]
+    assert max_relative_error(output[1:], np.sin(3 * t[:-1])) < 1e-12
+
+
+def test_no_input_and_no_stop_time_is_a_clear_error(reference_fmus, harness, tmp_path):
+    """Feedthrough has a DefaultExperiment stopTime but no stepSize: ask for --step
+    (never the default trial's 'grf.x: no such variable')."""
+    result = subprocess.run(
+        [harness, "run", "--fmu", reference_fmus["Feedthrough"], "--out", str(tmp_path)],
+        capture_output=True, text=True,
+    )
+    assert result.returncode == 1
+    assert "needs --step" in result.stderr and "grf.x" not in result.stderr, result.stderr
