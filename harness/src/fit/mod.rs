@@ -179,8 +179,81 @@ fn sanitized(p: UnitParameters) -> UnitParameters {
 }
 
 /// Fits `trial` as `config` says. Errors name the missing column or the option at fault.
+///
+/// The stages, in order: `prepare` (the trial's signals, F_CE, what runs),
+/// `equation_error_stage` (method 1), `output_error_stage` (method 2, per α),
+/// `choose_alpha`, the intervals and identifiability of the chosen α
+/// (`equation_error_report`, `output_error_report`, `method_warnings`), then
+/// `recommend` and `assemble` (the start values, the curve, the report).
 pub fn fit(trial: &Trial, config: &FitConfig) -> Result<FitReport, FitError> {
     let started = Instant::now();
+    let mut prepared = prepare(trial, config)?;
+    let stages = u64::from(prepared.x2.is_some())
+        + if prepared.run_output {
+            prepared.alphas.len() as u64
+        } else {
+            0
+        };
+    let bar = progress_bar(config.progress, stages.max(1));
+    let equation_fit = equation_error_stage(&prepared, &bar)?;
+    let output_fits = output_error_stage(&mut prepared, config, equation_fit.as_ref(), &bar)?;
+    bar.finish_and_clear();
+
+    let (candidates, chosen) = choose_alpha(&prepared.alphas, equation_fit.as_ref(), &output_fits);
+    let equation_report = equation_fit
+        .as_ref()
+        .and_then(|e| equation_error_report(&prepared, e, chosen));
+    let output_fit = output_fits.iter().find(|o| o.alpha == chosen);
+    let output_report = output_fit.map(output_error_report);
+    method_warnings(
+        output_report.as_ref(),
+        equation_report.as_ref(),
+        &mut prepared.warnings,
+    );
+    let recommendation = recommend(&prepared, output_fit, equation_fit.as_ref(), chosen)?;
+    Ok(assemble(
+        prepared,
+        config,
+        Fitted {
+            candidates,
+            chosen,
+            equation: equation_report,
+            output: output_report,
+        },
+        recommendation,
+        started,
+    ))
+}
+
+/// The trial's signals as the fit uses them, and what will run: [`prepare`]'s result.
+struct Prepared<'a> {
+    trial: &'a Trial,
+    drive: Drive,
+    /// `force` or `length`.
+    drive_text: &'static str,
+    driving_signal: Signal,
+    measured_signal: Signal,
+    /// The model's input (F_AT or x1).
+    driving: &'a [f64],
+    /// The fitted output (x1 or F_AT).
+    measured: &'a [f64],
+    tendon_force: &'a [f64],
+    x1: &'a [f64],
+    /// x2, when the equation-error fit runs (asked for and measured).
+    x2: Option<&'a [f64]>,
+    active: ActiveSpec<'a>,
+    /// The excitation as reported, before the fitted onset and magnitude are known.
+    excitation: ExcitationReport,
+    alphas: Vec<TendonExponent>,
+    run_output: bool,
+    /// Every warning so far, in the order they are reported.
+    warnings: Vec<String>,
+}
+
+/// Stage 1, read and prepare the trial: checks the configuration, takes the
+/// columns the drive and the methods need (errors name the missing one and
+/// what it is for), and sets up F_CE (the column or a named shape).
+fn prepare<'a>(trial: &'a Trial, config: &FitConfig) -> Result<Prepared<'a>, FitError> {
     if config.max_iterations == 0 {
         return Err(FitError::Config("max_iterations must be at least 1".into()));
     }
@@ -204,77 +277,7 @@ pub fn fit(trial: &Trial, config: &FitConfig) -> Result<FitReport, FitError> {
     )?;
     let tendon_force = trial.require(Signal::TendonForce, "the fit")?;
     let x1 = trial.require(Signal::MtuDisplacement, "the fit")?;
-    let rise = trial.median_step();
-    let (active, excitation_report) = match config.excitation {
-        ExcitationSpec::Column => {
-            let c = trial.require(
-                Signal::ActiveForce,
-                "F_CE (or give a named excitation: --excitation zero|step|impulse)",
-            )?;
-            (
-                ActiveSpec::Column(c),
-                ExcitationReport {
-                    source: format!(
-                        "column {}",
-                        trial.column_name(Signal::ActiveForce).unwrap_or("")
-                    ),
-                    onset_s: None,
-                    magnitude_n: None,
-                    duration_s: None,
-                    fitted: Vec::new(),
-                },
-            )
-        }
-        spec => {
-            let (shape, onset, magnitude) = shape_spec(spec, trial.time[0])?;
-            if let Some(o) = onset.filter(|o| !o.is_finite()) {
-                return Err(FitError::Config(format!(
-                    "the excitation onset must be finite, got {o}"
-                )));
-            }
-            if let Some(m) = magnitude {
-                if !(m >= 0.0 && m.is_finite()) {
-                    return Err(FitError::Config(format!(
-                        "the excitation magnitude must be ≥ 0 N (F_CE pulls only), got {m}"
-                    )));
-                }
-            }
-            if trial.get(Signal::ActiveForce).is_some() {
-                warnings.push(format!(
-                    "the trial has a muscle.activeForce column, but the {} excitation was asked for: the column is ignored",
-                    shape.name()
-                ));
-            }
-            let mut fitted = Vec::new();
-            if shape != Shape::Zero {
-                if onset.is_none() {
-                    fitted.push("onset".to_string());
-                }
-                if magnitude.is_none() {
-                    fitted.push("magnitude".to_string());
-                }
-            }
-            (
-                ActiveSpec::Shape {
-                    shape,
-                    onset,
-                    magnitude,
-                    rise,
-                },
-                ExcitationReport {
-                    source: shape.name().to_owned(),
-                    onset_s: onset,
-                    magnitude_n: magnitude,
-                    duration_s: match shape {
-                        Shape::Impulse { duration } => Some(duration),
-                        _ => None,
-                    },
-                    fitted,
-                },
-            )
-        }
-    };
-    let alphas = alpha_list(config.alpha);
+    let (active, excitation) = excitation(trial, config.excitation, &mut warnings)?;
     let run_equation = matches!(config.method, Method::Equation | Method::Both);
     let run_output = matches!(config.method, Method::Output | Method::Both);
     let x2 = trial.get(Signal::MuscleElongation);
@@ -291,65 +294,175 @@ pub fn fit(trial: &Trial, config: &FitConfig) -> Result<FitReport, FitError> {
                 .to_string(),
         );
     }
-    let stages =
-        u64::from(run_equation && x2.is_some()) + if run_output { alphas.len() as u64 } else { 0 };
-    let bar = progress_bar(config.progress, stages.max(1));
+    Ok(Prepared {
+        trial,
+        drive,
+        drive_text,
+        driving_signal,
+        measured_signal,
+        driving,
+        measured,
+        tendon_force,
+        x1,
+        x2: x2.filter(|_| run_equation),
+        active,
+        excitation,
+        alphas: alpha_list(config.alpha),
+        run_output,
+        warnings,
+    })
+}
 
-    // Method 1.
-    let equation_fit = match (run_equation, x2) {
-        (true, Some(x2)) => {
-            bar.set_message("equation-error fit (Eqns 4.10, 4.11)");
-            let data = equation::EquationData {
-                time: &trial.time,
-                tendon_force,
-                x2,
-                x1,
-                active,
-            };
-            let f = equation::fit(&data, &alphas)?;
-            bar.inc(1);
-            Some(f)
-        }
-        _ => None,
-    };
-
-    // Method 2, per α.
-    let mut output_fits: Vec<output_error::OutputFit> = Vec::new();
-    if run_output {
-        for &alpha in &alphas {
-            bar.set_message(format!("output-error fit, α = {}", alpha.as_int()));
-            let problem = output_error::Problem {
-                drive,
-                alpha,
-                time: &trial.time,
-                driving,
-                measured,
-                active,
-            };
-            let starts = starting_points(&problem, equation_fit.as_ref(), trial);
-            let refine = if equation_fit.is_some() { 2 } else { 4 };
-            let f = output_error::fit(
-                &problem,
-                &starts,
-                refine,
-                config.max_iterations,
-                config.profile,
-            )?;
-            if !f.converged {
-                warnings.push(format!(
-                    "output-error fit with α = {}: {} after {} iterations",
-                    alpha.as_int(),
-                    f.message,
-                    f.iterations
-                ));
-            }
-            output_fits.push(f);
-            bar.inc(1);
+/// F_CE for both methods, and how it is reported: the `muscle.activeForce`
+/// column, or a named shape whose missing onset and magnitude are fitted.
+fn excitation<'a>(
+    trial: &'a Trial,
+    spec: ExcitationSpec,
+    warnings: &mut Vec<String>,
+) -> Result<(ActiveSpec<'a>, ExcitationReport), FitError> {
+    if let ExcitationSpec::Column = spec {
+        let c = trial.require(
+            Signal::ActiveForce,
+            "F_CE (or give a named excitation: --excitation zero|step|impulse)",
+        )?;
+        return Ok((
+            ActiveSpec::Column(c),
+            ExcitationReport {
+                source: format!(
+                    "column {}",
+                    trial.column_name(Signal::ActiveForce).unwrap_or("")
+                ),
+                onset_s: None,
+                magnitude_n: None,
+                duration_s: None,
+                fitted: Vec::new(),
+            },
+        ));
+    }
+    let (shape, onset, magnitude) = shape_spec(spec, trial.time[0])?;
+    if let Some(o) = onset.filter(|o| !o.is_finite()) {
+        return Err(FitError::Config(format!(
+            "the excitation onset must be finite, got {o}"
+        )));
+    }
+    if let Some(m) = magnitude {
+        if !(m >= 0.0 && m.is_finite()) {
+            return Err(FitError::Config(format!(
+                "the excitation magnitude must be ≥ 0 N (F_CE pulls only), got {m}"
+            )));
         }
     }
-    bar.finish_and_clear();
+    if trial.get(Signal::ActiveForce).is_some() {
+        warnings.push(format!(
+            "the trial has a muscle.activeForce column, but the {} excitation was asked for: the column is ignored",
+            shape.name()
+        ));
+    }
+    let mut fitted = Vec::new();
+    if shape != Shape::Zero {
+        if onset.is_none() {
+            fitted.push("onset".to_string());
+        }
+        if magnitude.is_none() {
+            fitted.push("magnitude".to_string());
+        }
+    }
+    Ok((
+        ActiveSpec::Shape {
+            shape,
+            onset,
+            magnitude,
+            rise: trial.median_step(),
+        },
+        ExcitationReport {
+            source: shape.name().to_owned(),
+            onset_s: onset,
+            magnitude_n: magnitude,
+            duration_s: match shape {
+                Shape::Impulse { duration } => Some(duration),
+                _ => None,
+            },
+            fitted,
+        },
+    ))
+}
 
-    // α: by AIC of the output-error fit, else of Eqn 4.11.
+/// Stage 2, method 1: the thesis' equation-error fit of Eqns 4.10 and 4.11 for
+/// every α, when x2 is measured and the method was asked for.
+fn equation_error_stage(
+    p: &Prepared,
+    bar: &ProgressBar,
+) -> Result<Option<equation::EquationFit>, FitError> {
+    let Some(x2) = p.x2 else {
+        return Ok(None);
+    };
+    bar.set_message("equation-error fit (Eqns 4.10, 4.11)");
+    let data = equation::EquationData {
+        time: &p.trial.time,
+        tendon_force: p.tendon_force,
+        x2,
+        x1: p.x1,
+        active: p.active,
+    };
+    let f = equation::fit(&data, &p.alphas)?;
+    bar.inc(1);
+    Ok(Some(f))
+}
+
+/// Stage 3, method 2: the output-error fit for each α, started from method 1's
+/// estimate when there is one ([`starting_points`]). A fit that did not
+/// converge is kept, with a warning.
+fn output_error_stage(
+    p: &mut Prepared,
+    config: &FitConfig,
+    equation_fit: Option<&equation::EquationFit>,
+    bar: &ProgressBar,
+) -> Result<Vec<output_error::OutputFit>, FitError> {
+    let mut output_fits = Vec::new();
+    if !p.run_output {
+        return Ok(output_fits);
+    }
+    for &alpha in &p.alphas {
+        bar.set_message(format!("output-error fit, α = {}", alpha.as_int()));
+        let problem = output_error::Problem {
+            drive: p.drive,
+            alpha,
+            time: &p.trial.time,
+            driving: p.driving,
+            measured: p.measured,
+            active: p.active,
+        };
+        let starts = starting_points(&problem, equation_fit, p.trial);
+        let refine = if equation_fit.is_some() { 2 } else { 4 };
+        let f = output_error::fit(
+            &problem,
+            &starts,
+            refine,
+            config.max_iterations,
+            config.profile,
+        )?;
+        if !f.converged {
+            p.warnings.push(format!(
+                "output-error fit with α = {}: {} after {} iterations",
+                alpha.as_int(),
+                f.message,
+                f.iterations
+            ));
+        }
+        output_fits.push(f);
+        bar.inc(1);
+    }
+    Ok(output_fits)
+}
+
+/// Stage 4, α: every candidate with its AIC and Akaike weight, compared on the
+/// output-error misfit when method 2 ran for it, else on Eqn 4.11; the chosen
+/// α has the lowest AIC (the first α when there is no candidate).
+fn choose_alpha(
+    alphas: &[TendonExponent],
+    equation_fit: Option<&equation::EquationFit>,
+    output_fits: &[output_error::OutputFit],
+) -> (Vec<AlphaCandidate>, TendonExponent) {
     let mut candidates: Vec<AlphaCandidate> = alphas
         .iter()
         .filter_map(|&alpha| {
@@ -368,7 +481,7 @@ pub fn fit(trial: &Trial, config: &FitConfig) -> Result<FitReport, FitError> {
                     k2: o.parameters.k2,
                 })
             } else {
-                let e = equation_fit.as_ref()?;
+                let e = equation_fit?;
                 let t = e.tendon_fit(alpha)?;
                 Some(AlphaCandidate {
                     alpha: alpha.as_int(),
@@ -403,43 +516,58 @@ pub fn fit(trial: &Trial, config: &FitConfig) -> Result<FitReport, FitError> {
         .min_by(|a, b| a.aic.total_cmp(&b.aic))
         .and_then(|c| TendonExponent::from_int(c.alpha.into()))
         .unwrap_or(alphas[0]);
+    (candidates, chosen)
+}
 
-    let mut report_warnings = warnings;
-    let equation_report = equation_fit.as_ref().and_then(|e| {
-        let t = e.tendon_fit(chosen)?;
-        let mut estimates = e.muscle_estimates.clone();
-        estimates.push((Quantity::K1, t.estimate.clone()));
-        let identifiability = e.identifiability(chosen, &mut estimates);
-        let parameters = e.parameters(chosen)?;
-        let problem_active = active_samples(active, e.excitation, &trial.time);
-        let simulated_output = simulate(
-            drive,
-            &sanitized(parameters),
-            &trial.time,
-            driving,
-            &problem_active,
+/// Stage 5a, method 1's intervals and identifiability at the chosen α, and how
+/// well its parameters reproduce the measured output when simulated.
+fn equation_error_report(
+    p: &Prepared,
+    e: &equation::EquationFit,
+    chosen: TendonExponent,
+) -> Option<EquationErrorReport> {
+    let t = e.tendon_fit(chosen)?;
+    let mut estimates = e.muscle_estimates.clone();
+    estimates.push((Quantity::K1, t.estimate.clone()));
+    let identifiability = e.identifiability(chosen, &mut estimates);
+    let parameters = e.parameters(chosen)?;
+    let problem_active = active_samples(p.active, e.excitation, &p.trial.time);
+    let simulated_output = simulate(
+        p.drive,
+        &sanitized(parameters),
+        &p.trial.time,
+        p.driving,
+        &problem_active,
+    )
+    .ok()
+    .map(|s| {
+        let residuals: Vec<f64> = p
+            .measured
+            .iter()
+            .zip(&s.output)
+            .map(|(m, f)| m - f)
+            .collect();
+        FitStatistics::new(
+            p.measured,
+            &residuals,
+            estimates.len(),
+            p.measured_signal.unit(),
         )
-        .ok()
-        .map(|s| {
-            let residuals: Vec<f64> = measured.iter().zip(&s.output).map(|(m, f)| m - f).collect();
-            FitStatistics::new(
-                measured,
-                &residuals,
-                estimates.len(),
-                measured_signal.unit(),
-            )
-        });
-        Some(EquationErrorReport {
-            alpha: chosen.as_int(),
-            parameters: to_map(&estimates),
-            muscle_equation: e.muscle_statistics.clone(),
-            tendon_equation: t.statistics.clone(),
-            simulated_output,
-            identifiability,
-        })
     });
-    let output_fit = output_fits.iter().find(|o| o.alpha == chosen);
-    let output_report = output_fit.map(|o| OutputErrorReport {
+    Some(EquationErrorReport {
+        alpha: chosen.as_int(),
+        parameters: to_map(&estimates),
+        muscle_equation: e.muscle_statistics.clone(),
+        tendon_equation: t.statistics.clone(),
+        simulated_output,
+        identifiability,
+    })
+}
+
+/// Stage 5b, method 2's report at the chosen α: its intervals,
+/// identifiability and how the minimiser ended.
+fn output_error_report(o: &output_error::OutputFit) -> OutputErrorReport {
+    OutputErrorReport {
         alpha: o.alpha.as_int(),
         parameters: to_map(&o.estimates),
         statistics: o.statistics.clone(),
@@ -451,35 +579,61 @@ pub fn fit(trial: &Trial, config: &FitConfig) -> Result<FitReport, FitError> {
             message: o.message.clone(),
             start: o.start.clone(),
         },
-    });
+    }
+}
 
-    // Warnings from the method whose values are used, plus whiteness.
-    if let Some(o) = &output_report {
-        report_warnings.extend(
+/// Stage 5c, the warnings of the methods reported: identifiability of each,
+/// and non-white output-error residuals (the intervals are then too narrow).
+fn method_warnings(
+    output: Option<&OutputErrorReport>,
+    equation: Option<&EquationErrorReport>,
+    warnings: &mut Vec<String>,
+) {
+    if let Some(o) = output {
+        warnings.extend(
             o.identifiability
                 .warnings
                 .iter()
                 .map(|w| format!("output-error fit: {w}")),
         );
         if !o.statistics.whiteness.white {
-            report_warnings.push(format!(
+            warnings.push(format!(
                 "output-error fit: the residuals are not white (Ljung–Box p = {:.2e}, lag-1 r = {:.2}): \
                  the model misses structure in the data, and the intervals are too narrow",
                 o.statistics.whiteness.p_value, o.statistics.whiteness.lag1_autocorrelation
             ));
         }
     }
-    if let Some(e) = &equation_report {
-        report_warnings.extend(
+    if let Some(e) = equation {
+        warnings.extend(
             e.identifiability
                 .warnings
                 .iter()
                 .map(|w| format!("equation-error fit: {w}")),
         );
     }
+}
 
-    // The recommended parameter set and its curve.
-    let (recommended, best, excitation_used) = match (output_fit, &equation_fit) {
+/// The parameter set recommended as start values, and its curve.
+struct Recommendation {
+    /// `output_error` or `equation_error`.
+    method: &'static str,
+    best: UnitParameters,
+    /// The F_CE shape with its fitted values (None for the column).
+    excitation: Option<Excitation>,
+    curve: FittedCurve,
+}
+
+/// Stage 6a, the recommendation: method 2's fit at the chosen α when it ran,
+/// else method 1's parameters; the measured, fitted (and method-1 simulated)
+/// curves.
+fn recommend(
+    p: &Prepared,
+    output_fit: Option<&output_error::OutputFit>,
+    equation_fit: Option<&equation::EquationFit>,
+    chosen: TendonExponent,
+) -> Result<Recommendation, FitError> {
+    let (method, best, excitation) = match (output_fit, equation_fit) {
         (Some(o), _) => ("output_error", o.parameters, o.excitation),
         (None, Some(e)) => (
             "equation_error",
@@ -494,36 +648,63 @@ pub fn fit(trial: &Trial, config: &FitConfig) -> Result<FitReport, FitError> {
                 .into(),
         )),
     };
-    let active_used = active_samples(active, excitation_used, &trial.time);
+    let time = &p.trial.time;
+    let active_used = active_samples(p.active, excitation, time);
     let fitted = match output_fit {
         Some(o) => o.fitted.clone(),
-        None => simulate(drive, &best, &trial.time, driving, &active_used)?.output,
+        None => simulate(p.drive, &best, time, p.driving, &active_used)?.output,
     };
-    let equation_fitted = equation_fit.as_ref().and_then(|e| {
-        let p = sanitized(e.parameters(chosen)?);
-        let a = active_samples(active, e.excitation, &trial.time);
-        simulate(drive, &p, &trial.time, driving, &a)
+    let equation_fitted = equation_fit.and_then(|e| {
+        let parameters = sanitized(e.parameters(chosen)?);
+        let a = active_samples(p.active, e.excitation, time);
+        simulate(p.drive, &parameters, time, p.driving, &a)
             .ok()
             .map(|s| s.output)
     });
     let curve = FittedCurve {
-        time: trial.time.clone(),
-        driving_name: model::driving_input_name(drive).to_owned(),
-        driving: driving.to_vec(),
+        time: time.clone(),
+        driving_name: model::driving_input_name(p.drive).to_owned(),
+        driving: p.driving.to_vec(),
         active: active_used,
-        output_name: model::output_name(drive).to_owned(),
-        measured: measured.to_vec(),
+        output_name: model::output_name(p.drive).to_owned(),
+        measured: p.measured.to_vec(),
         fitted,
         equation_fitted,
     };
-    let mut excitation_report = excitation_report;
-    if let Some(e) = excitation_used {
+    Ok(Recommendation {
+        method,
+        best,
+        excitation,
+        curve,
+    })
+}
+
+/// What the fits found, for [`assemble`].
+struct Fitted {
+    candidates: Vec<AlphaCandidate>,
+    chosen: TendonExponent,
+    equation: Option<EquationErrorReport>,
+    output: Option<OutputErrorReport>,
+}
+
+/// Stage 6b, the report: the trial's description, the final excitation, the
+/// α choice, both methods, the start values and every warning.
+fn assemble(
+    p: Prepared,
+    config: &FitConfig,
+    fitted: Fitted,
+    recommendation: Recommendation,
+    started: Instant,
+) -> FitReport {
+    let trial = p.trial;
+    let mut excitation = p.excitation;
+    if let Some(e) = recommendation.excitation {
         if e.shape != Shape::Zero {
-            excitation_report.onset_s = Some(e.onset);
-            excitation_report.magnitude_n = Some(e.magnitude);
+            excitation.onset_s = Some(e.onset);
+            excitation.magnitude_n = Some(e.magnitude);
         }
     }
-    let start_values = start_value_lines(&best, drive)
+    let start_values = start_value_lines(&recommendation.best, p.drive)
         .into_iter()
         .filter_map(|l| {
             l.value.as_f64().map(|value| StartValueEntry {
@@ -532,58 +713,60 @@ pub fn fit(trial: &Trial, config: &FitConfig) -> Result<FitReport, FitError> {
             })
         })
         .collect();
-    // The sample rate, when the samples are uniform (to 1e-6 of the step).
-    let n = trial.len();
-    let span = trial.time[n - 1] - trial.time[0];
-    let mean_step = span / (n - 1) as f64;
-    let recording_rate = trial
-        .time
-        .windows(2)
-        .all(|w| ((w[1] - w[0]) - mean_step).abs() <= 1e-6 * mean_step)
-        .then(|| (n - 1) as f64 / span);
-    Ok(FitReport {
+    let mut inputs = vec![trial.column_name(p.driving_signal).unwrap_or("").to_owned()];
+    if let ActiveSpec::Column(_) = p.active {
+        inputs.push(
+            trial
+                .column_name(Signal::ActiveForce)
+                .unwrap_or("")
+                .to_owned(),
+        );
+    }
+    FitReport {
         input: trial.source.display().to_string(),
         samples: trial.len(),
         time_span_s: [trial.time[0], trial.time[trial.len() - 1]],
-        sample_rate_hz: recording_rate,
-        drive: drive_text.to_owned(),
-        inputs: {
-            let mut v = vec![trial.column_name(driving_signal).unwrap_or("").to_owned()];
-            if let ActiveSpec::Column(_) = active {
-                v.push(
-                    trial
-                        .column_name(Signal::ActiveForce)
-                        .unwrap_or("")
-                        .to_owned(),
-                );
-            }
-            v
-        },
-        measured: trial.column_name(measured_signal).unwrap_or("").to_owned(),
-        excitation: excitation_report,
+        sample_rate_hz: sample_rate(&trial.time),
+        drive: p.drive_text.to_owned(),
+        inputs,
+        measured: trial
+            .column_name(p.measured_signal)
+            .unwrap_or("")
+            .to_owned(),
+        excitation,
         alpha: AlphaReport {
             choice: match config.alpha {
                 AlphaChoice::Fixed(_) => "fixed".into(),
                 AlphaChoice::Auto => "auto".into(),
             },
-            chosen: chosen.as_int(),
+            chosen: fitted.chosen.as_int(),
             criterion:
                 "lowest AIC (BIC ranks the α the same: each has the same number of parameters); \
                         compared on the output-error misfit when it ran, else on Eqn 4.11"
                     .into(),
-            candidates,
+            candidates: fitted.candidates,
         },
-        equation_error: equation_report,
-        output_error: output_report,
-        recommended: recommended.to_owned(),
+        equation_error: fitted.equation,
+        output_error: fitted.output,
+        recommended: recommendation.method.to_owned(),
         start_values,
-        warnings: report_warnings,
+        warnings: p.warnings,
         files: Vec::new(),
         runtime_s: started.elapsed().as_secs_f64(),
-        best: Some(best),
-        curve,
-        drive_kind: Some(drive),
-    })
+        best: Some(recommendation.best),
+        curve: recommendation.curve,
+        drive_kind: Some(p.drive),
+    }
+}
+
+/// The sample rate, when the samples are uniform (to 1e-6 of the step).
+fn sample_rate(time: &[f64]) -> Option<f64> {
+    let n = time.len();
+    let span = time[n - 1] - time[0];
+    let mean_step = span / (n - 1) as f64;
+    time.windows(2)
+        .all(|w| ((w[1] - w[0]) - mean_step).abs() <= 1e-6 * mean_step)
+        .then(|| (n - 1) as f64 / span)
 }
 
 /// F_CE at the samples: the measured column, or the shape with its final values.
