@@ -1409,6 +1409,177 @@ fn command_line() {
     );
 }
 
+// ---------------------------------------------------------------- outputs
+
+/// A report path that is a folder or cannot be written (`/dev/full`) fails with
+/// an error naming it, and no side file (start values, fitted curve, plots) is
+/// written beside it; a good path writes all five files the report lists.
+#[test]
+fn side_files_only_after_the_report() {
+    let dir = tempfile::tempdir().expect("temporary folder");
+    let s = force_driven(recovery_cases()[0].0, Movement::Dorsiflexion, 2.0);
+    let config = FitConfig {
+        method: Method::Equation,
+        ..FitConfig::default()
+    };
+    let report = fit(&trial_of(&s, 0.0, 0, true), &config).expect("fit");
+    let side_files = |paths: &OutputPaths| {
+        let plot_dir = paths.plot_dir.clone().expect("a plot folder");
+        [
+            paths.start_values.clone(),
+            paths.fitted_csv.clone(),
+            plot_dir,
+        ]
+    };
+
+    // The report path is a folder: refused by name, nothing beside it.
+    let folder = dir.path().join("report");
+    std::fs::create_dir(&folder).expect("create folder");
+    let paths = OutputPaths {
+        plot_dir: Some(dir.path().join("folder-plots")),
+        ..OutputPaths::beside(&folder)
+    };
+    let message = write_outputs(&mut report.clone(), &paths)
+        .expect_err("a folder is no report file")
+        .to_string();
+    assert!(
+        message.starts_with(&format!("{}: cannot write", folder.display())),
+        "{message}"
+    );
+    for f in side_files(&paths) {
+        assert!(!f.exists(), "{} was written", f.display());
+    }
+
+    // The report cannot be written (/dev/full: no space left): nothing else is.
+    let full = Path::new("/dev/full");
+    if full.exists() {
+        let paths = OutputPaths {
+            json: full.to_path_buf(),
+            start_values: dir.path().join("full.start.toml"),
+            fitted_csv: dir.path().join("full.fitted.csv"),
+            plot_dir: Some(dir.path().join("full-plots")),
+        };
+        let message = write_outputs(&mut report.clone(), &paths)
+            .expect_err("/dev/full is full")
+            .to_string();
+        assert!(message.starts_with("/dev/full: cannot write"), "{message}");
+        for f in side_files(&paths) {
+            assert!(!f.exists(), "{} was written", f.display());
+        }
+    }
+
+    // A good path: the report lists exactly the files written.
+    let paths = OutputPaths {
+        plot_dir: Some(dir.path().join("plots")),
+        ..OutputPaths::beside(&dir.path().join("out/fit.json"))
+    };
+    let mut written = report.clone();
+    let files = write_outputs(&mut written, &paths).expect("write");
+    assert_eq!(files.len(), 5, "{files:?}");
+    for f in &files {
+        assert!(f.is_file(), "{}", f.display());
+    }
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&paths.json).expect("json"))
+            .expect("valid JSON");
+    let listed: Vec<String> = files.iter().map(|f| f.display().to_string()).collect();
+    assert_eq!(json["files"], serde_json::json!(listed));
+
+    // The same through `harness fit --output <folder>`: exit code 1, the folder
+    // named, no <folder>.start.toml or <folder>.fitted.csv.
+    let input = dir.path().join("trial.csv");
+    harness::output::write_csv(
+        &input,
+        &s.time,
+        &[
+            ("tendon.force", &s.f_at),
+            ("muscle.activeForce", &s.f_ce),
+            ("muscle.elongation", &s.out.x2),
+            ("mtu.displacement", &s.out.x1),
+        ],
+    )
+    .expect("write trial");
+    let output = std::process::Command::new(env!("CARGO_BIN_EXE_harness"))
+        .args(["fit", "--method", "equation", "--input"])
+        .arg(&input)
+        .arg("--output")
+        .arg(&folder)
+        .output()
+        .expect("run harness");
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains(&folder.display().to_string()), "{stderr}");
+    for f in [
+        folder.with_extension("start.toml"),
+        folder.with_extension("fitted.csv"),
+    ] {
+        assert!(!f.exists(), "{} was written", f.display());
+    }
+}
+
+/// `harness fit` and `harness run --start-values` read start-value files with
+/// one reader: the same values, and the same errors naming file and line (a
+/// malformed line, a name given twice).
+#[test]
+fn one_start_value_reader() {
+    let dir = tempfile::tempdir().expect("temporary folder");
+    let good = write(
+        dir.path(),
+        "good.toml",
+        "# comment\n\npreset = 1 # custom\n\"drive\" = \"length\"\nmuscle.b = 1.5e4\n",
+    );
+    let values = read_start_values(&good).expect("fit reads it");
+    assert_eq!(
+        values,
+        [
+            ("preset".to_owned(), StartValue::Integer(1)),
+            ("drive".to_owned(), StartValue::Text("length".into())),
+            ("muscle.b".to_owned(), StartValue::Real(1.5e4)),
+        ]
+    );
+    let settings = harness::run::Setting::read_file(&good).expect("run reads it");
+    let read: Vec<(&str, &str, &str)> = settings
+        .iter()
+        .map(|s| (s.name.as_str(), s.value.as_str(), s.origin.as_str()))
+        .collect();
+    let origin = |line: usize| format!("{}:{line}", good.display());
+    assert_eq!(
+        read,
+        [
+            ("preset", "1", origin(3).as_str()),
+            ("drive", "length", origin(4).as_str()),
+            ("muscle.b", "1.5e4", origin(5).as_str()),
+        ]
+    );
+
+    for (name, text, expected) in [
+        (
+            "twice.toml",
+            "preset = 1\nmuscle.b = 1.0\nmuscle.b = 2.0\n",
+            ":3: muscle.b is given twice (first on line 2)",
+        ),
+        (
+            "no-equals.toml",
+            "preset = 1\nmuscle.b 1000.0\n",
+            ":2: expected `name = value`, found 'muscle.b 1000.0'",
+        ),
+        (
+            "empty.toml",
+            "preset = 1\n\ntendon.k1 = \"\"\n",
+            ":3: expected `name = value` with neither empty, found 'tendon.k1 = \"\"'",
+        ),
+    ] {
+        let path = write(dir.path(), name, text);
+        let expected = format!("{}{expected}", path.display());
+        let fit_error = read_start_values(&path).expect_err(name).to_string();
+        let run_error = harness::run::Setting::read_file(&path)
+            .expect_err(name)
+            .to_string();
+        assert_eq!(fit_error, expected);
+        assert_eq!(run_error, expected);
+    }
+}
+
 // ---------------------------------------------------------------- statistics
 
 /// Student's t and χ² against printed tables.

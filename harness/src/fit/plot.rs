@@ -4,9 +4,15 @@ use super::FitReport;
 use crate::plot::{line_chart, Series};
 use std::path::{Path, PathBuf};
 
+/// The files [`write`] writes into `dir`: the signal plot, then the residuals.
+pub fn paths(dir: &Path) -> [PathBuf; 2] {
+    [dir.join("fit_signal.svg"), dir.join("fit_residuals.svg")]
+}
+
 /// Writes `fit_signal.svg` (measured vs fitted, and method 1's simulation when it
-/// ran) and `fit_residuals.svg` into `dir`; lengths are drawn in mm.
+/// ran) and `fit_residuals.svg` into `dir` ([`paths`]); lengths are drawn in mm.
 pub fn write(report: &FitReport, dir: &Path) -> Result<Vec<PathBuf>, String> {
+    let [signal, residual_path] = paths(dir);
     let c = &report.curve;
     let (scale, unit) = if c.output_name == "tendon.force" {
         (1.0, "N")
@@ -41,7 +47,6 @@ pub fn write(report: &FitReport, dir: &Path) -> Result<Vec<PathBuf>, String> {
             dashed: true,
         });
     }
-    let signal = dir.join("fit_signal.svg");
     line_chart(
         &signal,
         &format!(
@@ -53,7 +58,6 @@ pub fn write(report: &FitReport, dir: &Path) -> Result<Vec<PathBuf>, String> {
         &series,
         &[],
     )?;
-    let residual_path = dir.join("fit_residuals.svg");
     line_chart(
         &residual_path,
         &format!("{}: residual measured − fitted", c.output_name),

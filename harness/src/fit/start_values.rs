@@ -1,8 +1,9 @@
 //! The FMU start-value file a fit writes and `harness run --start-values` reads.
 //!
-//! Format (also valid TOML, and what `harness::run::Setting::read_file` reads):
+//! Format (also valid TOML; [`read_assignments`] is its one reader, which
+//! `harness::run::Setting::read_file` uses too):
 //! one `name = value` per line, the name an FMU variable, `#` starting a comment
-//! (outside double quotes), blank lines ignored. Values are SI; Reals are written
+//! (outside double quotes), blank lines ignored, each name at most once. Values are SI; Reals are written
 //! with Rust's shortest round-trip formatting (`{:?}`, always with a `.` or an
 //! exponent), Integers and Enumerations as integers (an Enumeration may also be
 //! given by its item name, in double quotes). The fit writes, in this order:
@@ -115,49 +116,98 @@ pub fn write_start_values(
     })
 }
 
-/// Reads a start-value file (format: see the module documentation). Errors name
-/// the file and the 1-based line; a name given twice is an error.
-pub fn read_start_values(path: &Path) -> Result<Vec<(String, StartValue)>, FitError> {
-    let text = std::fs::read_to_string(path).map_err(|e| FitError::File {
-        path: path.display().to_string(),
+/// One `name = value` line of a start-value file, split but not yet typed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Assignment {
+    /// The variable's name, double quotes removed.
+    pub name: String,
+    /// The value as written, trimmed; double quotes kept (`"force"`).
+    pub value: String,
+    /// The 1-based line.
+    pub line: usize,
+}
+
+/// Why a start-value file or a `name = value` text was refused.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AssignmentError {
+    /// The file, `file:line` for a bad line.
+    pub origin: String,
+    pub message: String,
+}
+
+/// Splits `name = value` (either side optionally in double quotes) into the
+/// name, unquoted, and the value as written, trimmed. Neither may be empty.
+/// The one parser of an assignment: the start-value files of `harness fit` and
+/// `harness run`, and `harness run --set`.
+pub fn split_assignment(text: &str) -> Result<(&str, &str), String> {
+    let Some((name, value)) = text.split_once('=') else {
+        return Err(format!("expected `name = value`, found '{text}'"));
+    };
+    let (name, value) = (unquoted(name.trim()), value.trim());
+    if name.is_empty() || unquoted(value).is_empty() {
+        return Err(format!(
+            "expected `name = value` with neither empty, found '{text}'"
+        ));
+    }
+    Ok((name, value))
+}
+
+/// `text` without one pair of enclosing double quotes.
+pub fn unquoted(text: &str) -> &str {
+    text.strip_prefix('"')
+        .and_then(|t| t.strip_suffix('"'))
+        .unwrap_or(text)
+}
+
+/// Reads the assignments of a start-value file (format: see the module
+/// documentation). Errors name the file and the 1-based line; a name given
+/// twice is an error.
+pub fn read_assignments(path: &Path) -> Result<Vec<Assignment>, AssignmentError> {
+    let text = std::fs::read_to_string(path).map_err(|e| AssignmentError {
+        origin: path.display().to_string(),
         message: format!("cannot read: {e}"),
     })?;
-    let mut values: Vec<(String, StartValue)> = Vec::new();
-    let mut lines_of: Vec<usize> = Vec::new();
+    let mut assignments: Vec<Assignment> = Vec::new();
     for (i, raw) in text.lines().enumerate() {
-        let line_number = i + 1;
-        let error = |message: String| FitError::File {
-            path: format!("{}:{line_number}", path.display()),
+        let line = i + 1;
+        let error = |message: String| AssignmentError {
+            origin: format!("{}:{line}", path.display()),
             message,
         };
-        let line = without_comment(raw).trim();
-        if line.is_empty() {
+        let content = without_comment(raw).trim();
+        if content.is_empty() {
             continue;
         }
-        let Some((name, value)) = line.split_once('=') else {
-            return Err(error(format!("expected `name = value`, found '{line}'")));
-        };
-        let name = name.trim();
-        let name = name
-            .strip_prefix('"')
-            .and_then(|n| n.strip_suffix('"'))
-            .unwrap_or(name);
-        let value = value.trim();
-        if name.is_empty() || value.is_empty() {
-            return Err(error(format!(
-                "expected `name = value` with neither empty, found '{line}'"
-            )));
-        }
-        if let Some(k) = values.iter().position(|(n, _)| n == name) {
+        let (name, value) = split_assignment(content).map_err(error)?;
+        if let Some(first) = assignments.iter().find(|a| a.name == name) {
             return Err(error(format!(
                 "{name} is given twice (first on line {})",
-                lines_of[k]
+                first.line
             )));
         }
-        values.push((name.to_owned(), StartValue::parse(value)));
-        lines_of.push(line_number);
+        assignments.push(Assignment {
+            name: name.to_owned(),
+            value: value.to_owned(),
+            line,
+        });
     }
-    Ok(values)
+    Ok(assignments)
+}
+
+/// Reads a start-value file into typed values ([`read_assignments`]: errors
+/// name the file and the 1-based line; a name given twice is an error).
+pub fn read_start_values(path: &Path) -> Result<Vec<(String, StartValue)>, FitError> {
+    let assignments = read_assignments(path).map_err(|e| FitError::File {
+        path: e.origin,
+        message: e.message,
+    })?;
+    Ok(assignments
+        .into_iter()
+        .map(|a| {
+            let value = StartValue::parse(&a.value);
+            (a.name, value)
+        })
+        .collect())
 }
 
 /// `line` up to a `#` outside double quotes.
@@ -206,4 +256,22 @@ pub fn start_value_lines(p: &UnitParameters, drive: Drive) -> Vec<StartValueLine
         },
         real("tendon.k1", p.k1, "N/m", "N/mm"),
     ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn assignments_split_unquote_and_keep_value_quotes() {
+        assert_eq!(split_assignment("foot.mass=1.5"), Ok(("foot.mass", "1.5")));
+        assert_eq!(
+            split_assignment(r#" "drive" = "inverseDynamics" "#),
+            Ok(("drive", r#""inverseDynamics""#))
+        );
+        for bad in ["foot.mass", "=1", "x =", r#"x = """#] {
+            assert!(split_assignment(bad).is_err(), "{bad}");
+        }
+        assert_eq!(without_comment(r#"a = "x#y" # note"#), r#"a = "x#y" "#);
+    }
 }

@@ -4,6 +4,7 @@
 //! Boolean as `true`/`false`, String as text.
 
 use super::error::RunError;
+use crate::fit::start_values::{read_assignments, split_assignment, unquoted};
 use crate::importer::Fmu;
 use crate::names::close_names;
 use model_description::{Causality, ModelDescription, SimpleTypeKind, Variability, VariableKind};
@@ -79,31 +80,14 @@ impl Setting {
     /// `name=value` (or `name = value`, either side optionally in double quotes),
     /// `origin` naming where it was written.
     pub fn parse_at(text: &str, origin: String) -> Result<Setting, RunError> {
-        let Some((name, value)) = text.split_once('=') else {
-            return Err(RunError::Setting {
+        match split_assignment(text) {
+            Ok((name, value)) => Ok(Setting {
+                name: name.to_owned(),
+                value: unquoted(value).to_owned(),
                 origin,
-                message: "expected name=value".into(),
-            });
-        };
-        let unquote = |s: &str| {
-            let s = s.trim();
-            s.strip_prefix('"')
-                .and_then(|s| s.strip_suffix('"'))
-                .unwrap_or(s)
-                .to_owned()
-        };
-        let (name, value) = (unquote(name), unquote(value));
-        if name.is_empty() || value.is_empty() {
-            return Err(RunError::Setting {
-                origin,
-                message: "expected name=value with neither empty".into(),
-            });
+            }),
+            Err(message) => Err(RunError::Setting { origin, message }),
         }
-        Ok(Setting {
-            name,
-            value,
-            origin,
-        })
     }
 
     /// A built-in setting (`origin` names where the value comes from).
@@ -121,23 +105,22 @@ impl Setting {
     }
 
     /// Reads a start-values file: one `name = value` per line (the same as `--set`),
-    /// blank lines and `#` comments ignored. So `foot.mass = 1.5131` and
-    /// `drive = "inverseDynamics"` lines read as they would in TOML.
+    /// blank lines and `#` comments ignored, each name once. So `foot.mass = 1.5131`
+    /// and `drive = "inverseDynamics"` lines read as they would in TOML. The file
+    /// format and its reader are `harness fit`'s ([`read_assignments`]).
     pub fn read_file(path: &Path) -> Result<Vec<Setting>, RunError> {
-        let text = std::fs::read_to_string(path).map_err(|e| RunError::Setting {
-            origin: path.display().to_string(),
-            message: format!("cannot read: {e}"),
+        let assignments = read_assignments(path).map_err(|e| RunError::Setting {
+            origin: e.origin,
+            message: e.message,
         })?;
-        let mut settings = Vec::new();
-        for (i, line) in text.lines().enumerate() {
-            let line = without_comment(line).trim();
-            if line.is_empty() {
-                continue;
-            }
-            let origin = format!("{}:{}", path.display(), i + 1);
-            settings.push(Setting::parse_at(line, origin)?);
-        }
-        Ok(settings)
+        Ok(assignments
+            .into_iter()
+            .map(|a| Setting {
+                value: unquoted(&a.value).to_owned(),
+                origin: format!("{}:{}", path.display(), a.line),
+                name: a.name,
+            })
+            .collect())
     }
 
     /// Checks the setting against `fmu`'s model description and types its value.
@@ -239,19 +222,6 @@ impl Setting {
     }
 }
 
-/// `line` up to a `#` that is not inside double quotes.
-fn without_comment(line: &str) -> &str {
-    let mut quoted = false;
-    for (i, c) in line.char_indices() {
-        match c {
-            '"' => quoted = !quoted,
-            '#' if !quoted => return &line[..i],
-            _ => {}
-        }
-    }
-    line
-}
-
 /// The items (name, value) of the Enumeration type `type_name`, in declaration order.
 pub fn enumeration_items(description: &ModelDescription, type_name: &str) -> Vec<(String, i32)> {
     description
@@ -301,7 +271,6 @@ mod tests {
         );
         assert!(Setting::parse("foot.mass").is_err());
         assert!(Setting::parse("=1").is_err());
-        assert_eq!(without_comment(r#"a = "x#y" # note"#), r#"a = "x#y" "#);
         let real = Setting::real("x", 0.1 + 0.2, "built-in");
         assert_eq!(real.value.parse::<f64>().unwrap(), 0.1 + 0.2);
     }
