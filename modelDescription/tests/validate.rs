@@ -433,3 +433,51 @@ fn all_problems_are_reported_at_once() {
     let problems = md.validate().expect_err("invalid");
     assert!(problems.len() >= 3, "{problems:#?}");
 }
+
+#[test]
+fn aliases_may_have_only_one_start_value() {
+    // k_tendon (a parameter) on the value reference of excitation (an input): both have a start.
+    let md = example_with(|md| var_mut(md, "k_tendon").value_reference = 1);
+    assert_rejected(
+        &md,
+        &[
+            "value reference 1 (Real)",
+            "\"excitation\", \"k_tendon\"",
+            "at most one of them may have a start value",
+        ],
+    );
+    // Integer and Enumeration share value references.
+    let md = example_with(|md| {
+        let v = var_mut(md, "n_events");
+        v.value_reference = 0;
+        if let VariableKind::Integer(a) = &mut v.kind {
+            a.start = Some(3);
+        }
+    });
+    assert_rejected(
+        &md,
+        &["value reference 0 (Integer)", "\"mode\", \"n_events\""],
+    );
+    // An alias without a start value, a constant alias, and one value reference used by
+    // several base types (time, mode, enabled and label share 0) are fine.
+    let md = example_with(|md| {
+        var_mut(md, "F_tendon").value_reference = 1;
+        var_mut(md, "pi").value_reference = 5;
+    });
+    assert_eq!(md.validate(), Ok(()));
+}
+
+#[test]
+fn variable_names_must_be_printable() {
+    let md = example_with(|md| var_mut(md, "l_mt").name = "l_\u{7}mt".into());
+    assert_rejected(
+        &md,
+        &[
+            "variable \"l_\\u{7}mt\" (index 4)",
+            "control character U+0007",
+            "names must be printable",
+        ],
+    );
+    let md = example_with(|md| var_mut(md, "label").name = "label\n".into());
+    assert_rejected(&md, &["variable \"label\\n\"", "U+000A"]);
+}
