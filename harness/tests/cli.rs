@@ -378,7 +378,10 @@ fn without_input_an_fmu_runs_its_default_experiment_or_says_what_to_give() {
     let output = harness_run(fmu.path(), out.path(), &["--input", csv.to_str().unwrap()]);
     let stderr = text(&output.stderr);
     assert_eq!(output.status.code(), Some(1), "{stderr}");
-    assert!(stderr.contains("has no Real inputs"), "{stderr}");
+    assert!(
+        stderr.contains("the FMU has no inputs for it to feed"),
+        "{stderr}"
+    );
     // …unless it holds the reference the output is compared with.
     let output = harness_run(
         fmu.path(),

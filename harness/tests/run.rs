@@ -307,3 +307,128 @@ fn errors_name_the_file_and_what_is_wrong() {
     let message = run(&config).expect_err("negative stiffness").to_string();
     assert!(message.contains("tendon.k1"), "{message}");
 }
+
+#[test]
+fn a_step_the_fmu_discards_ends_the_run_at_the_last_point_reached() {
+    // drive = force; tendon.forceIn reaches 2·10¹² N at t = 2 s, beyond what Achilles
+    // steps with (±10¹²): it warns when the input is set and discards the step.
+    let fmu = fmu_dir();
+    let dir = TempDir::new().unwrap();
+    let csv = dir.path().join("force.csv");
+    fs::write(&csv, "time,tendon.forceIn\n0,0\n1,1e12\n2,2e12\n3,2e12\n").unwrap();
+    let mut config = RunConfig::new(fmu.path().to_path_buf());
+    config.inputs = vec![csv];
+    config.settings = vec![Setting::parse("drive=force").unwrap()];
+    let result = ok(run(&config));
+    let stopped = result.trajectory.stopped.as_ref().expect("stopped");
+    assert_eq!((stopped.from, stopped.time, stopped.step), (2.0, 2.0, 1.0));
+    assert!(!stopped.terminated);
+    assert!(
+        stopped
+            .reason
+            .contains("input tendon.forceIn is 2000000000000"),
+        "{stopped}"
+    );
+    // Results, inputs and time base all end at t = 2 s.
+    assert_eq!(result.time(), [0.0, 1.0, 2.0]);
+    assert_eq!(result.output("tendon.force").map(<[f64]>::len), Some(3));
+    assert_eq!(result.inputs.time, [0.0, 1.0, 2.0]);
+    assert_eq!(result.inputs.signals[0].values, [0.0, 1e12, 2e12]);
+    let messages = &result.trajectory.messages;
+    assert_eq!(messages.count(harness::importer::FmiStatus::Discard), 1);
+    assert!(messages.count(harness::importer::FmiStatus::Warning) >= 1);
+}
+
+#[test]
+fn the_fmus_warnings_come_back_by_kind_with_the_time_of_the_first() {
+    // The centre of pressure in mm: the tendon strain warning, first at the first step.
+    let fmu = fmu_dir();
+    let dir = TempDir::new().unwrap();
+    let mapping = fs::read_to_string(default_trial::data_file(default_trial::MAPPING))
+        .unwrap()
+        .replace(
+            r#""cop.x" = "cop_r_x_m""#,
+            r#""cop.x" = { column = "cop_r_x_m", scale = 1000 }"#,
+        );
+    let path = dir.path().join("mm.toml");
+    fs::write(&path, mapping).unwrap();
+    let mut config = default_trial::config().unwrap();
+    config.fmu = fmu.path().to_path_buf();
+    config.mapping = Some(path);
+    let result = ok(run(&config));
+    let messages = &result.trajectory.messages;
+    let strain = messages
+        .kinds
+        .iter()
+        .find(|k| k.text.contains("tendon strain"))
+        .unwrap_or_else(|| panic!("{messages:?}"));
+    assert_eq!(strain.status, harness::importer::FmiStatus::Warning);
+    assert_eq!(strain.category, "logStatusWarning");
+    assert!(strain.count >= 1);
+    // The communication point the warned step reached, as the FMU's own text says.
+    assert!(
+        strain.text.contains(&format!("at t = {} s", strain.time)),
+        "{strain}"
+    );
+    assert!(messages.total() >= strain.count);
+    assert!(result.trajectory.stopped.is_none());
+
+    // The trial as recorded: not one warning.
+    let mut config = default_trial::config().unwrap();
+    config.fmu = fmu.path().to_path_buf();
+    assert!(ok(run(&config)).trajectory.messages.is_empty());
+}
+
+#[test]
+fn message_kinds_ignore_the_numbers() {
+    use harness::run::message_kind;
+    assert_eq!(
+        message_kind("at t = 0.53 s the tendon strain is 86913.2 %, above -1.5e-3"),
+        "at t = # s the tendon strain is # %, above #"
+    );
+    assert_eq!(
+        message_kind("at t = 1e5 s: x2 = -.5"),
+        message_kind("at t = 2 s: x7 = +3")
+    );
+    assert_eq!(message_kind("no numbers here."), "no numbers here.");
+}
+
+#[test]
+fn fmpy_grid_is_start_plus_k_step_and_ends_as_fmpy_does() {
+    use harness::run::fmpy_grid;
+    let grid = fmpy_grid(0.0, 1.0, 0.1, true, 12.0).unwrap();
+    assert_eq!(grid.len(), 11);
+    assert!(grid.iter().enumerate().all(|(k, &t)| t == k as f64 * 0.1));
+    // Off the grid: a shortened last step, or none when the FMU cannot vary its step.
+    assert_eq!(
+        fmpy_grid(0.0, 0.25, 0.1, true, 4.0).unwrap(),
+        [0.0, 0.1, 0.2, 0.25]
+    );
+    assert_eq!(
+        fmpy_grid(0.0, 0.25, 0.1, false, 4.0).unwrap(),
+        [0.0, 0.1, 0.2]
+    );
+    // Within math.isclose of the stop time is the stop time: no sliver of a step.
+    assert_eq!(
+        fmpy_grid(0.0, 0.3 + 1e-12, 0.1, true, 5.0).unwrap().len(),
+        4
+    );
+    assert!(fmpy_grid(1e9, 1e9 + 1.0, 1e-9, true, 1e9).is_err());
+}
+
+#[test]
+fn a_body_mass_that_is_not_positive_and_finite_is_refused() {
+    let fmu = fmu_dir();
+    for mass in [-1.0, 0.0, f64::NAN, f64::INFINITY] {
+        let mut config = default_trial::config().unwrap();
+        config.fmu = fmu.path().to_path_buf();
+        config.body_mass = Some(mass);
+        match run(&config) {
+            Err(RunError::Config(message)) => assert!(
+                message.contains(&format!("--body-mass {mass}")),
+                "{message}"
+            ),
+            other => panic!("{mass}: {:?}", other.map(|r| r.summary)),
+        }
+    }
+}

@@ -151,3 +151,18 @@ def test_no_input_and_no_stop_time_is_a_clear_error(reference_fmus, harness, tmp
     )
     assert result.returncode == 1
     assert "needs --step" in result.stderr and "grf.x" not in result.stderr, result.stderr
+
+
+@pytest.mark.parametrize("step", ["0.1", "0.25"])
+def test_feedthrough_with_its_integer_input_file(reference_fmus, harness, tmp_path, step):
+    """Feedthrough_in.csv feeds Int32_input (the FMI 2.0 one of its columns), from
+    -2147483648 to 2147483647 at t = 1 s: an Integer input is held, as fmpy holds it."""
+    from fmpy import read_csv as fmpy_read_csv
+
+    path = SOURCE / "Feedthrough" / "Feedthrough_in.csv"
+    ours, _ = run_harness(harness, reference_fmus["Feedthrough"], tmp_path, "--input", str(path),
+                          "--step", step)
+    theirs = simulate_fmu(reference_fmus["Feedthrough"], fmi_type="CoSimulation", stop_time=1.0,
+                          output_interval=float(step), input=fmpy_read_csv(str(path)))
+    assert_same(ours, theirs, f"Feedthrough with Feedthrough_in.csv every {step} s")
+    assert ours["Int32_output"][-1] == -2147483648.0, "the input at t_k is the output at t_k+1"

@@ -36,7 +36,12 @@ pub struct Feed {
 }
 
 impl Feed {
+    /// The continuous signals of `signals` (the held ones are set apart).
     fn new(time: &[f64], signals: &[InputSignal]) -> Feed {
+        let signals: Vec<&InputSignal> = signals
+            .iter()
+            .filter(|s| s.kind == InputKind::Continuous)
+            .collect();
         let (n, width) = (time.len(), signals.len());
         let mut values = Vec::with_capacity(n * width);
         let mut slopes = Vec::with_capacity(n.saturating_sub(1) * width);
@@ -65,13 +70,51 @@ impl Feed {
     }
 }
 
+/// How an FMU input is fed (as fmpy's `Input` does).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum InputKind {
+    /// A continuous Real: linear between the communication points, its slope set
+    /// with each step when the FMU can interpolate inputs.
+    Continuous,
+    /// A discrete Real: held, the value of the last sample at or before each point.
+    DiscreteReal,
+    /// An Integer or Enumeration: held; whole numbers within the 32-bit range.
+    Integer,
+    /// A Boolean: held; 0 is false, any other number true.
+    Boolean,
+}
+
+impl InputKind {
+    fn of(variable: &model_description::ScalarVariable) -> Option<InputKind> {
+        match variable.kind {
+            VariableKind::Real(_) => Some(
+                if variable.variability == Some(model_description::Variability::Discrete) {
+                    InputKind::DiscreteReal
+                } else {
+                    InputKind::Continuous
+                },
+            ),
+            VariableKind::Integer(_) | VariableKind::Enumeration(_) => Some(InputKind::Integer),
+            VariableKind::Boolean(_) => Some(InputKind::Boolean),
+            VariableKind::String(_) => None,
+        }
+    }
+
+    /// Held over a step instead of interpolated.
+    pub fn is_held(self) -> bool {
+        self != InputKind::Continuous
+    }
+}
+
 /// One FMU input and its values at the communication points.
 #[derive(Debug, Clone, PartialEq)]
 pub struct InputSignal {
-    /// The FMU variable (a Real input).
+    /// The FMU variable (a Real, Integer, Enumeration or Boolean input).
     pub name: String,
     /// Its value reference.
     pub vr: u32,
+    /// How it is fed.
+    pub kind: InputKind,
     /// Its value at each of [`Inputs::time`], in the FMU's unit (mapping scale and
     /// offset applied).
     pub values: Vec<f64>,
@@ -110,7 +153,7 @@ impl Inputs {
                 let inputs = fmu_inputs(fmu);
                 raw.iter()
                     .flat_map(|r| r.names())
-                    .filter(|name| inputs.iter().any(|(n, _)| n == name))
+                    .filter(|name| inputs.iter().any(|i| i.name == *name))
                     .count()
             }
         };
@@ -120,18 +163,24 @@ impl Inputs {
         })?;
         let (t0, t1) = (time[0], time[time.len() - 1]);
         let mut recordings = Vec::with_capacity(raw.len());
-        for (i, recording) in raw.into_iter().enumerate() {
-            check_covers(&recording, t0, t1, first_file)?;
-            if i == 0 && recording.time == time {
-                recordings.push(recording);
+        for recording in &raw {
+            check_covers(recording, t0, t1, first_file)?;
+            if recording.time == time {
+                recordings.push(recording.clone());
             } else {
                 recordings.push(recording.resample(&time)?);
             }
         }
-        let signals = match &mapping {
-            Some(mapping) => mapped_signals(fmu, &recordings, mapping)?,
-            None => named_signals(fmu, &recordings)?,
+        let sources = Sources {
+            raw: &raw,
+            resampled: &recordings,
+            time: &time,
         };
+        let signals = match &mapping {
+            Some(mapping) => mapped_signals(fmu, &sources, mapping)?,
+            None => named_signals(fmu, &sources)?,
+        };
+        drop(raw);
         if signals.is_empty() {
             let reference_only = config
                 .reference
@@ -148,6 +197,18 @@ impl Inputs {
                      first (harness::signal::fill_gaps)",
                     signal.source, time[k], signal.name
                 )));
+            }
+            let whole = |v: f64| {
+                v.fract() == 0.0 && (f64::from(i32::MIN)..=f64::from(i32::MAX)).contains(&v)
+            };
+            if signal.kind == InputKind::Integer {
+                if let Some(k) = signal.values.iter().position(|&v| !whole(v)) {
+                    return Err(RunError::Config(format!(
+                        "{}: {} at t = {} s is not a whole number within the 32-bit range \
+                         (for FMU Integer input '{}')",
+                        signal.source, signal.values[k], time[k], signal.name
+                    )));
+                }
             }
         }
         Ok(Inputs {
@@ -205,11 +266,12 @@ impl Inputs {
     pub fn stop_at(&mut self, reached: usize, end: f64) {
         let time = std::mem::take(&mut self.time);
         for signal in &mut self.signals {
-            super::stop_at(&mut signal.values, &time, reached, end);
+            let held = signal.kind.is_held();
+            super::stop_at(&mut signal.values, &time, reached, end, held);
         }
         for recording in &mut self.recordings {
             for column in &mut recording.columns {
-                super::stop_at(&mut column.values, &time, reached, end);
+                super::stop_at(&mut column.values, &time, reached, end, false);
             }
             recording.time = time[..reached].to_vec();
             recording.time.push(end);
@@ -510,24 +572,69 @@ pub(super) fn check_covers(
     .into())
 }
 
-/// The FMU Real inputs: (name, value reference).
-fn fmu_inputs(fmu: &Fmu) -> Vec<(&str, u32)> {
+/// An FMU input the harness can feed.
+struct FmuInput<'a> {
+    name: &'a str,
+    vr: u32,
+    kind: InputKind,
+}
+
+/// The FMU inputs of every type but String.
+fn fmu_inputs(fmu: &Fmu) -> Vec<FmuInput<'_>> {
     fmu.description()
         .variables()
         .iter()
-        .filter(|v| {
-            v.causality == Some(Causality::Input) && matches!(v.kind, VariableKind::Real(_))
+        .filter(|v| v.causality == Some(Causality::Input))
+        .filter_map(|v| {
+            InputKind::of(v).map(|kind| FmuInput {
+                name: v.name.as_str(),
+                vr: v.value_reference,
+                kind,
+            })
         })
-        .map(|v| (v.name.as_str(), v.value_reference))
         .collect()
 }
 
-/// The signals a mapping file asks for, each checked to be an FMU Real input.
+/// The recordings as read and as put on the time base.
+struct Sources<'a> {
+    raw: &'a [Recording],
+    resampled: &'a [Recording],
+    time: &'a [f64],
+}
+
+impl Sources<'_> {
+    /// Column `column` of recording `i` on the time base, for an input of `kind`:
+    /// resampled (linear), or, for held inputs, the last sample at or before each
+    /// point (fmpy's rule for discrete inputs: a sample at t counts at t).
+    fn values(&self, i: usize, column: &str, kind: InputKind) -> Vec<f64> {
+        let resampled = self.resampled[i].column(column).unwrap_or_default();
+        let raw = &self.raw[i];
+        if !kind.is_held() || raw.time == self.time {
+            return resampled.to_vec();
+        }
+        let values = raw.column(column).unwrap_or_default();
+        let mut j = 0;
+        self.time
+            .iter()
+            .map(|&t| {
+                while j + 1 < raw.time.len()
+                    && (raw.time[j + 1] <= t || isclose(raw.time[j + 1], t))
+                {
+                    j += 1;
+                }
+                values.get(j).copied().unwrap_or(f64::NAN)
+            })
+            .collect()
+    }
+}
+
+/// The signals a mapping file asks for, each checked to be an FMU input.
 fn mapped_signals(
     fmu: &Fmu,
-    recordings: &[Recording],
+    sources: &Sources,
     mapping: &Mapping,
 ) -> Result<Vec<InputSignal>, RunError> {
+    let recordings = sources.resampled;
     let inputs = fmu_inputs(fmu);
     let mut signals = Vec::with_capacity(mapping.entries.len());
     for entry in &mapping.entries {
@@ -535,10 +642,9 @@ fn mapped_signals(
             path: mapping.source.clone(),
             line: entry.line,
         };
-        let vr = input_reference(fmu, &inputs, &entry.variable, origin)?;
-        let holders: Vec<&Recording> = recordings
-            .iter()
-            .filter(|r| r.column(&entry.column).is_some())
+        let input = input_reference(fmu, &inputs, &entry.variable, origin)?;
+        let holders: Vec<usize> = (0..recordings.len())
+            .filter(|&i| recordings[i].column(&entry.column).is_some())
             .collect();
         let error = |message: String| {
             RunError::Recording(
@@ -547,7 +653,7 @@ fn mapped_signals(
                     .in_column(entry.column.clone()),
             )
         };
-        let recording = match holders.as_slice() {
+        let index = match holders.as_slice() {
             [one] => *one,
             [] => {
                 let files: Vec<String> = recordings
@@ -568,7 +674,7 @@ fn mapped_signals(
             several => {
                 let files: Vec<String> = several
                     .iter()
-                    .map(|r| r.source.display().to_string())
+                    .map(|&i| recordings[i].source.display().to_string())
                     .collect();
                 return Err(error(format!(
                     "ambiguous: the column is in {} (for FMU variable '{}')",
@@ -577,31 +683,38 @@ fn mapped_signals(
                 )));
             }
         };
-        let values = recording.column(&entry.column).unwrap_or_default();
+        let values = sources.values(index, &entry.column, input.kind);
         signals.push(InputSignal {
             name: entry.variable.clone(),
-            vr,
+            vr: input.vr,
+            kind: input.kind,
             values: values.iter().map(|&v| entry.convert(v)).collect(),
-            source: format!("{} column {}", recording.source.display(), entry.column),
+            source: format!(
+                "{} column {}",
+                recordings[index].source.display(),
+                entry.column
+            ),
         });
     }
     Ok(signals)
 }
 
-/// The value reference of FMU Real input `name`, or an error saying what it is instead.
-fn input_reference(
+/// FMU input `name`, or an error saying what it is instead.
+fn input_reference<'a>(
     fmu: &Fmu,
-    inputs: &[(&str, u32)],
+    inputs: &'a [FmuInput<'a>],
     name: &str,
     origin: Origin,
-) -> Result<u32, RunError> {
-    if let Some((_, vr)) = inputs.iter().find(|(n, _)| *n == name) {
-        return Ok(*vr);
+) -> Result<&'a FmuInput<'a>, RunError> {
+    if let Some(input) = inputs.iter().find(|i| i.name == name) {
+        return Ok(input);
     }
     let message = match fmu.description().variable(name) {
         None => "the FMU has no such variable".to_owned(),
         Some(v) => match (v.causality.unwrap_or_default(), &v.kind) {
-            (Causality::Input, _) => "is an input but not a Real one".to_owned(),
+            (Causality::Input, _) => {
+                "is a String input, which the harness cannot feed from a recording".to_owned()
+            }
             (Causality::Parameter, _) => {
                 "is a parameter, not an input: give it with --set name=value".to_owned()
             }
@@ -612,17 +725,17 @@ fn input_reference(
         origin,
         variable: name.to_owned(),
         message,
-        close: close_names(name, inputs.iter().map(|(n, _)| *n)),
+        close: close_names(name, inputs.iter().map(|i| i.name)),
     })
 }
 
-/// Without a mapping: every recording column named like an FMU Real input.
-fn named_signals(fmu: &Fmu, recordings: &[Recording]) -> Result<Vec<InputSignal>, RunError> {
+/// Without a mapping: every recording column named like an FMU input.
+fn named_signals(fmu: &Fmu, sources: &Sources) -> Result<Vec<InputSignal>, RunError> {
     let inputs = fmu_inputs(fmu);
     let mut signals: Vec<InputSignal> = Vec::new();
-    for recording in recordings {
+    for (index, recording) in sources.resampled.iter().enumerate() {
         for column in &recording.columns {
-            let Some((_, vr)) = inputs.iter().find(|(n, _)| *n == column.name) else {
+            let Some(input) = inputs.iter().find(|i| i.name == column.name) else {
                 continue;
             };
             if let Some(earlier) = signals.iter().find(|s| s.name == column.name) {
@@ -638,8 +751,9 @@ fn named_signals(fmu: &Fmu, recordings: &[Recording]) -> Result<Vec<InputSignal>
             }
             signals.push(InputSignal {
                 name: column.name.clone(),
-                vr: *vr,
-                values: column.values.clone(),
+                vr: input.vr,
+                kind: input.kind,
+                values: sources.values(index, &column.name, input.kind),
                 source: format!("{} column {}", recording.source.display(), column.name),
             });
         }
@@ -656,12 +770,12 @@ fn no_input_fed(fmu: &Fmu, recordings: &[Recording]) -> RunError {
     let inputs = fmu_inputs(fmu);
     if inputs.is_empty() {
         return RunError::Config(format!(
-            "{}: the FMU has no Real inputs for it to feed; run it without --input (with \
+            "{}: the FMU has no inputs for it to feed; run it without --input (with \
              --stop-time T), or give --reference COLUMN to compare an output with it",
             files.join(", ")
         ));
     }
-    let names: Vec<&str> = inputs.iter().map(|(n, _)| *n).collect();
+    let names: Vec<&str> = inputs.iter().map(|i| i.name).collect();
     RunError::Config(format!(
         "no column of {} is named like an FMU input ({}); give --mapping FILE to \
          assign columns to inputs",

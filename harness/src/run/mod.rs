@@ -35,7 +35,7 @@ mod simulate;
 
 pub use crate::names::close_names;
 pub use error::{Origin, RunError};
-pub use inputs::{fmpy_grid, memory_needed, InputSignal, Inputs, Memory};
+pub use inputs::{fmpy_grid, memory_needed, InputKind, InputSignal, Inputs, Memory};
 pub use settings::{enumeration_items, ResolvedSetting, Setting, Value};
 pub use simulate::{
     message_kind, simulate, FmuMessage, FmuMessages, Signal, Stopped, Trajectory,
@@ -235,7 +235,7 @@ pub fn run_fmu(fmu: &Fmu, config: &RunConfig) -> Result<RunResult, RunError> {
         let reached = inputs.time.partition_point(|&t| t < end[end.len() - 1]);
         let extra = end[end.len() - 1];
         if let Some(reference) = &mut reference {
-            stop_at(&mut reference.values, &inputs.time, reached, extra);
+            stop_at(&mut reference.values, &inputs.time, reached, extra, false);
         }
         inputs.stop_at(reached, extra);
     }
@@ -289,10 +289,11 @@ pub fn run_fmu(fmu: &Fmu, config: &RunConfig) -> Result<RunResult, RunError> {
 }
 
 /// `values` on `time` cut to the points before `end` (the first `reached`) and a last
-/// value at `end`, interpolated linearly.
-pub(crate) fn stop_at(values: &mut Vec<f64>, time: &[f64], reached: usize, end: f64) {
+/// value at `end`, interpolated linearly (`held`: the value before).
+pub(crate) fn stop_at(values: &mut Vec<f64>, time: &[f64], reached: usize, end: f64, held: bool) {
     let at_end = match (time.get(reached), values.get(reached)) {
         (Some(&t), Some(&v)) if t == end => v,
+        (Some(_), Some(_)) if held && reached > 0 => values[reached - 1],
         (Some(&t1), Some(&v1)) if reached > 0 => {
             let (t0, v0) = (time[reached - 1], values[reached - 1]);
             v0 + (v1 - v0) * (end - t0) / (t1 - t0)

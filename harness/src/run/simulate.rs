@@ -15,8 +15,8 @@
 //! the last communication point reached ([`Stopped`]).
 
 use super::error::RunError;
-use super::inputs::try_vec;
 use super::inputs::Inputs;
+use super::inputs::{try_vec, InputKind, InputSignal};
 use super::settings::{ResolvedSetting, Setting, Value};
 use crate::importer::{ErrorStatus, FmiStatus, Fmu, Instance, LogMessage};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -370,6 +370,64 @@ impl Reads {
     }
 }
 
+/// The held inputs (discrete Real, Integer, Boolean), by FMI type, with buffers
+/// made once: each step sets their values at the step's start, no derivatives.
+struct Held<'a> {
+    real: Vec<&'a InputSignal>,
+    integer: Vec<&'a InputSignal>,
+    boolean: Vec<&'a InputSignal>,
+    vrs: [Vec<u32>; 3],
+    reals: Vec<f64>,
+    integers: Vec<i32>,
+    booleans: Vec<bool>,
+}
+
+impl<'a> Held<'a> {
+    fn new(signals: &'a [InputSignal]) -> Held<'a> {
+        let of =
+            |kind| -> Vec<&InputSignal> { signals.iter().filter(|s| s.kind == kind).collect() };
+        let (real, integer, boolean) = (
+            of(InputKind::DiscreteReal),
+            of(InputKind::Integer),
+            of(InputKind::Boolean),
+        );
+        let vrs = |s: &[&InputSignal]| s.iter().map(|s| s.vr).collect();
+        Held {
+            vrs: [vrs(&real), vrs(&integer), vrs(&boolean)],
+            reals: vec![0.0; real.len()],
+            integers: vec![0; integer.len()],
+            booleans: vec![false; boolean.len()],
+            real,
+            integer,
+            boolean,
+        }
+    }
+
+    /// Sets every held input to its value at point `k`.
+    fn set(&mut self, instance: &mut Instance, k: usize) -> Result<(), crate::importer::FmiError> {
+        if !self.real.is_empty() {
+            for (v, s) in self.reals.iter_mut().zip(&self.real) {
+                *v = s.values[k];
+            }
+            instance.set_real(&self.vrs[0], &self.reals)?;
+        }
+        if !self.integer.is_empty() {
+            // Whole numbers within the i32 range: checked when the inputs were loaded.
+            for (v, s) in self.integers.iter_mut().zip(&self.integer) {
+                *v = s.values[k] as i32;
+            }
+            instance.set_integer(&self.vrs[1], &self.integers)?;
+        }
+        if !self.boolean.is_empty() {
+            for (v, s) in self.booleans.iter_mut().zip(&self.boolean) {
+                *v = s.values[k] != 0.0;
+            }
+            instance.set_boolean(&self.vrs[2], &self.booleans)?;
+        }
+        Ok(())
+    }
+}
+
 /// Steps `fmu` through `inputs` with `settings` applied before initialization.
 /// `progress` shows a bar on stderr for runs of more than [`PROGRESS_MIN_STEPS`].
 pub fn simulate(
@@ -422,7 +480,13 @@ pub fn simulate(
         .as_ref()
         .and_then(|cs| cs.can_interpolate_inputs)
         .unwrap_or(false);
-    let input_vrs: Vec<u32> = inputs.signals.iter().map(|s| s.vr).collect();
+    let input_vrs: Vec<u32> = inputs
+        .signals
+        .iter()
+        .filter(|s| s.kind == InputKind::Continuous)
+        .map(|s| s.vr)
+        .collect();
+    let mut held = Held::new(&inputs.signals);
     let orders = vec![1; input_vrs.len()];
 
     let mut instance = fmu
@@ -486,6 +550,8 @@ pub fn simulate(
             .set_real(&input_vrs, feed.values(0))
             .map_err(fmi(|| "setting the inputs".into(), Some(t0)))?;
     }
+    held.set(&mut instance, 0)
+        .map_err(fmi(|| "setting the held inputs".into(), Some(t0)))?;
     instance
         .exit_initialization_mode()
         .map_err(fmi(|| "exiting initialization mode".into(), None))?;
@@ -522,6 +588,8 @@ pub fn simulate(
                     .map_err(fmi(|| "setting the input derivatives".into(), Some(t)))?;
             }
         }
+        held.set(&mut instance, k)
+            .map_err(fmi(|| "setting the held inputs".into(), Some(t)))?;
         match instance.do_step(t, h) {
             Ok(_) => {}
             Err(error) if error.status == ErrorStatus::Discard => {
