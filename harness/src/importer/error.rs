@@ -253,10 +253,9 @@ pub enum ImportError {
         path: PathBuf,
         /// The binary's entry.
         entry: String,
-        /// `"fmi2GetVersion"` or `"fmi2GetTypesPlatform"`.
+        /// `"fmi2GetVersion"` (which must return "2.0") or `"fmi2GetTypesPlatform"`
+        /// ("default").
         function: &'static str,
-        /// The expected value.
-        expected: &'static str,
         /// The returned value (`None` for NULL).
         found: Option<String>,
     },
@@ -281,6 +280,15 @@ pub enum ImportError {
         /// The reason.
         reason: String,
     },
+}
+
+/// What `fmi2GetVersion` or `fmi2GetTypesPlatform` must return.
+pub(crate) fn expected_return(function: &str) -> &'static str {
+    if function == "fmi2GetVersion" {
+        "2.0"
+    } else {
+        "default"
+    }
 }
 
 /// The model description's entry in an FMU.
@@ -370,9 +378,10 @@ impl fmt::Display for ImportError {
                 path,
                 entry,
                 function,
-                expected,
                 found,
-            } => match found {
+            } => {
+                let expected = expected_return(function);
+                match found {
                 Some(found) => write!(
                     f,
                     "{}: {entry}: {function}() returned \"{found}\", expected \"{expected}\"",
@@ -383,7 +392,8 @@ impl fmt::Display for ImportError {
                     "{}: {entry}: {function}() returned NULL, expected \"{expected}\"",
                     path.display()
                 ),
-            },
+            }
+            }
             Self::UnknownVariable { name, close } => {
                 write!(f, "no variable named \"{name}\"")?;
                 if close.is_empty() {

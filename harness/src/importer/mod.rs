@@ -10,6 +10,14 @@
 //! shim (`csrc/logger.c`, the callback is variadic) that formats each message and stores it
 //! in the instance's log ([`Instance::messages`]).
 //!
+//! An FMU may come from anyone, so nothing of it is trusted before it is checked: the
+//! `.fmu` is unzipped within [`UnzipLimits`] (no symlinks, no entry outside the folder, no
+//! zip bombs), the model description must pass [`ModelDescription::validate`], and the
+//! binary must be an ELF shared library of this machine whose segments lie inside the file
+//! (a truncated one would kill the process inside `dlopen`). Every error names the user's
+//! `.fmu` (or directory) and the entry in it, never the temporary folder, which is removed
+//! on every exit path.
+//!
 //! [`raw`] gives the C types and the resolved function pointers for calls the safe API
 //! does not make (NULL pointers, bad arguments).
 //!
@@ -203,12 +211,11 @@ impl Fmu {
             }
         };
         let binary = (path, entry.as_str());
-        check_string(binary, "fmi2GetVersion", functions.fmi2GetVersion, "2.0")?;
+        check_string(binary, "fmi2GetVersion", functions.fmi2GetVersion)?;
         check_string(
             binary,
             "fmi2GetTypesPlatform",
             functions.fmi2GetTypesPlatform,
-            "default",
         )?;
 
         Ok(Fmu {
@@ -1180,13 +1187,14 @@ fn load_library(fmu: &Path, entry: &str, path: &Path) -> Result<libloading::Libr
     }
 }
 
-/// `Err` unless `function()` of `binary` (the FMU and the entry) returns the string `expected`.
+/// `Err` unless `function()` of `binary` (the FMU and the entry) returns the string FMI 2.0
+/// requires ([`error::expected_return`]).
 fn check_string(
     binary: (&Path, &str),
     function: &'static str,
     f: unsafe extern "C" fn() -> *const std::ffi::c_char,
-    expected: &'static str,
 ) -> Result<(), ImportError> {
+    let expected = error::expected_return(function);
     // SAFETY: an FMI 2.0 function without arguments returning a static C string or NULL.
     let found = unsafe {
         let p = f();
@@ -1199,7 +1207,6 @@ fn check_string(
             path: binary.0.to_path_buf(),
             entry: binary.1.to_owned(),
             function,
-            expected,
             found,
         })
     }
