@@ -402,12 +402,13 @@ fn without_input_an_fmu_runs_its_default_experiment_or_says_what_to_give() {
 
 #[test]
 fn a_run_too_big_for_memory_is_refused_at_once_with_the_figures() {
-    // The case: a --step asking for 2.5·10⁸ points of the default trial
-    // (12 inputs, every output) used to abort in an allocation after gigabytes.
+    // The case: a --step asking for 8·10⁷ points of the default trial (12
+    // inputs, every output; under the old limit of 10⁸ steps) aborted in an allocation
+    // after gigabytes.
     let fmu = fmu_dir();
     let out = TempDir::new().unwrap();
     let start = std::time::Instant::now();
-    let output = harness_run(fmu.path(), out.path(), &["--step", "1e-8"]);
+    let output = harness_run(fmu.path(), out.path(), &["--step", "3e-8"]);
     let elapsed = start.elapsed();
     let stderr = text(&output.stderr);
     assert_eq!(output.status.code(), Some(1), "{stderr}");
