@@ -400,7 +400,7 @@ fn length_setup(c: Component) {
     set_integers(
         c,
         &[
-            (vr::DRIVE, achilles::variables::drive::LENGTH),
+            (vr::DRIVE, achilles::enumeration::Drive::Length.into()),
             (vr::TENDON_ALPHA, 3),
         ],
     );
@@ -508,7 +508,7 @@ fn inverse_dynamics(step: bool) -> Prepared {
         |c| {
             set_integers(
                 c,
-                &[(vr::DRIVE, achilles::variables::drive::INVERSE_DYNAMICS)],
+                &[(vr::DRIVE, achilles::enumeration::Drive::InverseDynamics.into())],
             )
         },
         h,
@@ -525,7 +525,7 @@ fn id_values() -> Prepared {
         |c| {
             set_integers(
                 c,
-                &[(vr::DRIVE, achilles::variables::drive::INVERSE_DYNAMICS)],
+                &[(vr::DRIVE, achilles::enumeration::Drive::InverseDynamics.into())],
             )
         },
         h,
@@ -561,7 +561,7 @@ fn me_inverse_dynamics(cycle: bool) -> Prepared {
         |c| {
             set_integers(
                 c,
-                &[(vr::DRIVE, achilles::variables::drive::INVERSE_DYNAMICS)],
+                &[(vr::DRIVE, achilles::enumeration::Drive::InverseDynamics.into())],
             )
         },
         h,

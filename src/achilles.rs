@@ -1,6 +1,7 @@
 //! The Achilles FMU's model: binds the variable table to the physics of
 //! [`crate::model`]. This is the only file that knows both.
 
+use crate::enumeration::{self, Anthropometry, Lever, Preset};
 use crate::model::inverse_dynamics::{
     self, AnkleLoads, FootMotion, FootSegment, GroundReaction, LeverArm, TendonLine, Turn,
 };
@@ -8,62 +9,89 @@ use crate::model::{
     Drive, Muscle, MuscleTendon, Outputs, Ramp, StepError, Stepper, StepperInputs, Tendon,
     TendonExponent, PRESETS,
 };
-use crate::variables::{anthropometry, drive, lever, PRESET_CUSTOM};
-use crate::{input, vr};
+use crate::{input, integer, output, parameter};
 use fmi2::access::Entry;
-use fmi2::table::{Causality, Kind, Variable};
+use fmi2::table::{Causality, Kind};
 use fmi2::{Context, Failure, Model};
 use nalgebra::Vector2;
 use std::path::Path;
 
-/// The parameters as the master set them.
+/// The parameters as the master set them. Every one is found by its name in
+/// the table: the Reals by their slot (`crate::parameter::*`), the Integers
+/// and Enumerations by theirs (`crate::integer::*`), the Enumerations as the
+/// Rust enums generated from the table (`crate::enumeration::*`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Parameters {
-    drive: i32,
-    preset: i32,
-    b: f64,
-    k2: f64,
-    k1: f64,
+    reals: [f64; parameter::COUNT],
+    drive: enumeration::Drive,
+    preset: Preset,
     alpha: i32,
-    tendon_rest_length: f64,
-    muscle_rest_length: f64,
-    anthropometry: i32,
-    foot_mass: f64,
-    foot_inertia: f64,
-    foot_com: [f64; 2],
-    body_mass: f64,
-    foot_toe: [f64; 2],
-    gravity: f64,
-    lever: i32,
-    moment_arm: f64,
-    heel: [f64; 2],
-    phi: f64,
-    strain_warning: f64,
-    contact_radius: f64,
+    anthropometry: Anthropometry,
+    lever: Lever,
 }
 
 impl Parameters {
+    /// The Real parameter in `slot` (`crate::parameter::*`).
+    #[inline]
+    fn real(&self, slot: usize) -> f64 {
+        self.reals[slot]
+    }
+
+    /// The point whose coordinates are the Real parameters in slots `x` and `y`.
+    fn point(&self, x: usize, y: usize) -> Vector2<f64> {
+        Vector2::new(self.reals[x], self.reals[y])
+    }
+
+    /// The Integer or Enumeration parameter in `slot` (`crate::integer::*`).
+    fn integer(&self, slot: usize) -> Option<i32> {
+        Some(match slot {
+            integer::DRIVE => self.drive.into(),
+            integer::PRESET => self.preset.into(),
+            integer::TENDON_ALPHA => self.alpha,
+            integer::ANTHROPOMETRY => self.anthropometry.into(),
+            integer::TENDON_LEVER => self.lever.into(),
+            _ => return None,
+        })
+    }
+
+    /// Sets the Integer or Enumeration parameter in `slot` (the layer has
+    /// checked the value against the table).
+    fn set_integer(&mut self, slot: usize, value: i32) -> Result<(), String> {
+        match slot {
+            integer::DRIVE => self.drive = value.try_into()?,
+            integer::PRESET => self.preset = value.try_into()?,
+            integer::TENDON_ALPHA => self.alpha = value,
+            integer::ANTHROPOMETRY => self.anthropometry = value.try_into()?,
+            integer::TENDON_LEVER => self.lever = value.try_into()?,
+            _ => return Err(format!("Integer slot {slot} is bound to no parameter")),
+        }
+        Ok(())
+    }
+
     /// The unit described by the explicit parameters.
     fn explicit_unit(&self) -> MuscleTendon {
+        use parameter::*;
         MuscleTendon {
             muscle: Muscle {
-                b: self.b,
-                k2: self.k2,
-                rest_length: self.muscle_rest_length,
+                b: self.real(MUSCLE_B),
+                k2: self.real(MUSCLE_K2),
+                rest_length: self.real(MUSCLE_REST_LENGTH),
             },
             tendon: Tendon {
-                k1: self.k1,
+                k1: self.real(TENDON_K1),
                 alpha: TendonExponent::from_int(self.alpha.into())
                     .unwrap_or(TendonExponent::Linear),
-                rest_length: self.tendon_rest_length,
+                rest_length: self.real(TENDON_REST_LENGTH),
             },
         }
     }
 
-    /// The thesis preset selected, if any.
+    /// The thesis preset selected, if any: the one of the item's name.
     fn preset(&self) -> Option<&'static crate::model::Preset> {
-        let index = usize::try_from(self.preset - PRESET_CUSTOM - 1).ok()?;
-        PRESETS.get(index)
+        match self.preset {
+            Preset::Custom => None,
+            item => PRESETS.iter().find(|p| p.name == item.name()),
+        }
     }
 
     /// The unit in use: the preset's b, k2, k1 and l_AT0 when one is selected.
@@ -80,44 +108,50 @@ impl Parameters {
 
     /// The muscle's drive: inverse dynamics feeds it a tendon force.
     fn stepper_drive(&self) -> Drive {
-        if self.drive == drive::LENGTH {
-            Drive::Length
-        } else {
-            Drive::Force
+        match self.drive {
+            enumeration::Drive::Length => Drive::Length,
+            enumeration::Drive::Force | enumeration::Drive::InverseDynamics => Drive::Force,
         }
     }
 
+    /// The inverse dynamics drives the unit.
+    fn inverse_dynamics(&self) -> bool {
+        self.drive == enumeration::Drive::InverseDynamics
+    }
+
     fn foot(&self) -> FootSegment {
-        if self.anthropometry == anthropometry::WINTER {
-            FootSegment::winter(self.body_mass, Vector2::from(self.foot_toe))
-        } else {
-            FootSegment {
-                mass: self.foot_mass,
-                inertia: self.foot_inertia,
-                com: Vector2::from(self.foot_com),
+        use parameter::*;
+        match self.anthropometry {
+            Anthropometry::Winter => {
+                FootSegment::winter(self.real(BODY_MASS), self.point(FOOT_TOE_X, FOOT_TOE_Y))
             }
+            Anthropometry::Explicit => FootSegment {
+                mass: self.real(FOOT_MASS),
+                inertia: self.real(FOOT_INERTIA),
+                com: self.point(FOOT_COM_X, FOOT_COM_Y),
+            },
         }
     }
 
     fn tendon_line(&self) -> TendonLine {
-        let lever = if self.lever == lever::GEOMETRY {
-            LeverArm::Geometry {
-                heel: Vector2::from(self.heel),
-            }
-        } else {
-            LeverArm::Fixed(self.moment_arm)
+        use parameter::*;
+        let lever = match self.lever {
+            Lever::Geometry => LeverArm::Geometry {
+                heel: self.point(HEEL_X, HEEL_Y),
+            },
+            Lever::Fixed => LeverArm::Fixed(self.real(TENDON_MOMENT_ARM)),
         };
-        TendonLine::new(lever, self.phi)
+        TendonLine::new(lever, self.real(TENDON_PHI))
     }
 
     /// Checks what the variable table's ranges cannot express.
     fn validate(&self) -> Result<(), String> {
         self.explicit_unit().validate().map_err(|e| e.to_string())?;
         self.unit().validate().map_err(|e| e.to_string())?;
-        if self.moment_arm <= 0.0 {
+        let moment_arm = self.real(parameter::TENDON_MOMENT_ARM);
+        if moment_arm <= 0.0 {
             return Err(format!(
-                "tendon.momentArm = {} is invalid: it must be > 0 m",
-                self.moment_arm
+                "tendon.momentArm = {moment_arm} is invalid: it must be > 0 m"
             ));
         }
         Ok(())
@@ -125,14 +159,18 @@ impl Parameters {
 
     /// Checks that only matter when the inverse dynamics runs.
     fn validate_inverse_dynamics(&self) -> Result<(), String> {
-        if self.anthropometry == anthropometry::WINTER {
-            if self.body_mass <= 0.0 {
+        if self.anthropometry == Anthropometry::Winter {
+            let body_mass = self.real(parameter::BODY_MASS);
+            if body_mass <= 0.0 {
                 return Err(format!(
-                    "body.mass = {} is invalid: Winter's table needs a mass > 0 kg",
-                    self.body_mass
+                    "body.mass = {body_mass} is invalid: Winter's table needs a mass > 0 kg"
                 ));
             }
-            if Vector2::from(self.foot_toe).norm() == 0.0 {
+            if self
+                .point(parameter::FOOT_TOE_X, parameter::FOOT_TOE_Y)
+                .norm()
+                == 0.0
+            {
                 return Err(
                     "foot.toe.x = foot.toe.y = 0: Winter's foot segment has no length".into(),
                 );
@@ -141,7 +179,7 @@ impl Parameters {
         let r = inverse_dynamics::solve(
             &self.foot(),
             &self.tendon_line(),
-            self.gravity,
+            self.real(parameter::GRAVITY),
             &FootMotion::default(),
             &GroundReaction::default(),
         )
@@ -157,6 +195,12 @@ impl Parameters {
 
 /// The inputs in table order (their slots: `crate::input::*`).
 const INPUTS: usize = input::COUNT;
+
+// (one bit per input in `Inputs::bad_values`)
+const _: () = assert!(
+    INPUTS <= u16::BITS as usize,
+    "more inputs than bits in bad_values"
+);
 
 /// Every input's value and first derivative over the next step, by slot (a
 /// flat array keeps the per-step checks cheap).
@@ -286,25 +330,26 @@ struct Report {
 }
 
 impl Report {
-    /// The value of output `vr`, if it is one.
+    /// The value of the output in `slot` (`crate::output::*`), if it is bound.
     #[inline]
-    fn output(&self, vr: u32) -> Option<f64> {
+    fn output(&self, slot: usize) -> Option<f64> {
+        use output::*;
         let (m, a) = (&self.muscle, &self.ankle);
-        Some(match vr {
-            vr::TENDON_FORCE => m.tendon_force,
-            vr::MTU_DISPLACEMENT => m.mtu_displacement,
-            vr::MUSCLE_ELONGATION => m.muscle_elongation,
-            vr::MUSCLE_VELOCITY => m.muscle_velocity,
-            vr::TENDON_ELONGATION => m.tendon_elongation,
-            vr::TENDON_STRAIN => m.tendon_strain,
-            vr::TENDON_LENGTH => m.tendon_length,
-            vr::MUSCLE_LENGTH => m.muscle_length,
-            vr::ANKLE_MOMENT => a.moment,
-            vr::ANKLE_FORCE_X => a.joint_force.x,
-            vr::ANKLE_FORCE_Y => a.joint_force.y,
-            vr::ANKLE_CONTACT_FORCE_X => a.contact_force.x,
-            vr::ANKLE_CONTACT_FORCE_Y => a.contact_force.y,
-            vr::TENDON_LEVER_ARM => a.lever_arm,
+        Some(match slot {
+            TENDON_FORCE => m.tendon_force,
+            MTU_DISPLACEMENT => m.mtu_displacement,
+            MUSCLE_ELONGATION => m.muscle_elongation,
+            MUSCLE_VELOCITY => m.muscle_velocity,
+            TENDON_ELONGATION => m.tendon_elongation,
+            TENDON_STRAIN => m.tendon_strain,
+            TENDON_LENGTH => m.tendon_length,
+            MUSCLE_LENGTH => m.muscle_length,
+            ANKLE_MOMENT => a.moment,
+            ANKLE_FORCE_X => a.joint_force.x,
+            ANKLE_FORCE_Y => a.joint_force.y,
+            ANKLE_CONTACT_FORCE_X => a.contact_force.x,
+            ANKLE_CONTACT_FORCE_Y => a.contact_force.y,
+            TENDON_LEVER_ARM => a.lever_arm,
             _ => return None,
         })
     }
@@ -362,12 +407,12 @@ impl Achilles {
     /// indicator `tendon.tension` (slack where it is ≤ 0).
     fn tension_demand(&mut self) -> f64 {
         match self.params.drive {
-            drive::INVERSE_DYNAMICS => self.loads_now().tendon_demand,
-            drive::LENGTH => {
+            enumeration::Drive::InverseDynamics => self.loads_now().tendon_demand,
+            enumeration::Drive::Length => {
                 let x1 = self.inputs.mtu_displacement().value;
                 self.stepper.unit.tendon.k1 * (x1 - self.stepper.x2)
             }
-            _ => self.inputs.tendon_force().value,
+            enumeration::Drive::Force => self.inputs.tendon_force().value,
         }
     }
 
@@ -389,7 +434,8 @@ impl Achilles {
     fn ankle_loads_turned(&self, s: f64, turn: &Turn) -> AnkleLoads {
         let (ground, motion) = self.inputs.ground_and_motion(s);
         let (foot, tendon) = &self.segment;
-        inverse_dynamics::solve_turned(foot, tendon, self.params.gravity, &motion, &ground, turn)
+        let gravity = self.params.real(parameter::GRAVITY);
+        inverse_dynamics::solve_turned(foot, tendon, gravity, &motion, &ground, turn)
     }
 
     /// The inverse dynamics at the present input values (solved once, then cached).
@@ -408,7 +454,7 @@ impl Achilles {
         // inputs (the setter warned, and fmi2DoStep refuses to step).
         if self.report_stale && self.inputs_finite() {
             let ankle = *self.loads_now();
-            let tendon_force = if self.params.drive == drive::INVERSE_DYNAMICS {
+            let tendon_force = if self.params.inverse_dynamics() {
                 Ramp::held(ankle.tendon_demand)
             } else {
                 self.inputs.tendon_force()
@@ -429,48 +475,10 @@ impl Achilles {
         self.stepper.drive = self.params.stepper_drive();
         self.segment = (self.params.foot(), self.params.tendon_line());
         let tendon = self.stepper.unit.tendon;
-        let elongation = self.params.strain_warning * tendon.rest_length;
+        let elongation = self.params.real(parameter::TENDON_STRAIN_WARNING) * tendon.rest_length;
         self.strain_limit = (elongation, tendon.force(elongation));
         self.report_stale = true;
         self.loads_now = None;
-    }
-
-    fn parameter_mut(&mut self, vr: u32) -> Option<&mut f64> {
-        let p = &mut self.params;
-        Some(match vr {
-            vr::MUSCLE_B => &mut p.b,
-            vr::MUSCLE_K2 => &mut p.k2,
-            vr::TENDON_K1 => &mut p.k1,
-            vr::TENDON_REST_LENGTH => &mut p.tendon_rest_length,
-            vr::MUSCLE_REST_LENGTH => &mut p.muscle_rest_length,
-            vr::FOOT_MASS => &mut p.foot_mass,
-            vr::FOOT_INERTIA => &mut p.foot_inertia,
-            vr::FOOT_COM_X => &mut p.foot_com[0],
-            vr::FOOT_COM_Y => &mut p.foot_com[1],
-            vr::BODY_MASS => &mut p.body_mass,
-            vr::FOOT_TOE_X => &mut p.foot_toe[0],
-            vr::FOOT_TOE_Y => &mut p.foot_toe[1],
-            vr::GRAVITY => &mut p.gravity,
-            vr::TENDON_MOMENT_ARM => &mut p.moment_arm,
-            vr::HEEL_X => &mut p.heel[0],
-            vr::HEEL_Y => &mut p.heel[1],
-            vr::TENDON_PHI => &mut p.phi,
-            vr::TENDON_STRAIN_WARNING => &mut p.strain_warning,
-            vr::FOOT_CONTACT_RADIUS => &mut p.contact_radius,
-            _ => return None,
-        })
-    }
-
-    fn integer_mut(&mut self, vr: u32) -> Option<&mut i32> {
-        let p = &mut self.params;
-        Some(match vr {
-            vr::DRIVE => &mut p.drive,
-            vr::PRESET => &mut p.preset,
-            vr::TENDON_ALPHA => &mut p.alpha,
-            vr::ANTHROPOMETRY => &mut p.anthropometry,
-            vr::TENDON_LEVER => &mut p.lever,
-            _ => return None,
-        })
     }
 
     /// Sets a Real parameter or input by its entry, without the checks of a set.
@@ -479,10 +487,7 @@ impl Achilles {
             self.set_input(usize::from(entry.slot), value);
             return Ok(());
         }
-        let parameter = self
-            .parameter_mut(entry.vr)
-            .ok_or_else(|| format!("value reference {} cannot be set", entry.vr))?;
-        *parameter = value;
+        self.params.reals[usize::from(entry.slot)] = value;
         self.apply_parameters();
         Ok(())
     }
@@ -499,25 +504,30 @@ impl Achilles {
         self.loads_now = None;
     }
 
-    fn assign_integer(&mut self, vr: u32, value: i32) -> Result<(), String> {
-        let parameter = self
-            .integer_mut(vr)
-            .ok_or_else(|| format!("value reference {vr} cannot be set"))?;
-        *parameter = value;
+    /// Sets an Integer or Enumeration parameter by its entry, without the
+    /// checks of a set.
+    fn assign_integer(&mut self, entry: &Entry, value: i32) -> Result<(), String> {
+        self.params
+            .set_integer(usize::from(entry.slot), value)
+            .map_err(|e| format!("{}: {e}", Self::variable(entry).name))?;
         self.apply_parameters();
         Ok(())
     }
 
     /// Warns about an input value that the step will refuse or treat specially.
     #[cold]
-    fn warn_about_input(&mut self, variable: &Variable, value: f64, cx: &mut Context) {
+    fn warn_about_input(&mut self, entry: &Entry, value: f64, cx: &mut Context) {
+        let variable = Self::variable(entry);
         if !usable(value) {
             cx.warning(format!(
                 "{} = {value} is not finite or beyond ±{MAX_MAGNITUDE:e}: fmi2DoStep and \
                  fmi2GetDerivatives will refuse to step or evaluate until it is",
                 variable.name
             ));
-        } else if variable.vr == vr::TENDON_FORCE_IN && value < 0.0 && !self.warned_slack {
+        } else if usize::from(entry.slot) == input::TENDON_FORCE_IN
+            && value < 0.0
+            && !self.warned_slack
+        {
             self.warned_slack = true;
             cx.warning(format!(
                 "tendon.forceIn = {value} N < 0: a tendon cannot push, so it is treated as slack (0 N); \
@@ -559,8 +569,10 @@ impl Achilles {
         if over {
             if !self.strain_alarm {
                 let end = self.inputs.muscle(Ramp::held(tendon_force));
-                let (strain, limit) =
-                    (self.stepper.tendon_strain(&end), self.params.strain_warning);
+                let (strain, limit) = (
+                    self.stepper.tendon_strain(&end),
+                    self.params.real(parameter::TENDON_STRAIN_WARNING),
+                );
                 cx.warning(format!(
                     "at t = {t} s the tendon strain is {:.2} %, above tendon.strainWarning = {:.2} % \
                      (tendons start to fail at 6-10 %)",
@@ -572,22 +584,21 @@ impl Achilles {
         } else {
             self.strain_alarm = false;
         }
-        if self.params.drive != drive::INVERSE_DYNAMICS {
+        if !self.params.inverse_dynamics() {
             return;
         }
         // Squared magnitudes: no square roots on the path of every step.
         let (ground, motion) = self.inputs.ground_and_motion(0.0);
         let force2 = ground.force.norm_squared();
         let distance2 = (ground.cop - motion.ankle).norm_squared();
-        let radius = self.params.contact_radius;
+        let radius = self.params.real(parameter::FOOT_CONTACT_RADIUS);
         if force2 > CONTACT_FORCE_N * CONTACT_FORCE_N && distance2 > radius * radius {
             if !self.contact_alarm {
                 let (force, distance) = (force2.sqrt(), distance2.sqrt());
                 cx.warning(format!(
                     "at t = {t} s a ground reaction of {force:.1} N acts {distance:.3} m from the ankle, \
-                     farther than foot.contactRadius = {} m: is the foot off the ground, or the centre of \
-                     pressure wrong?",
-                    self.params.contact_radius
+                     farther than foot.contactRadius = {radius} m: is the foot off the ground, or the centre of \
+                     pressure wrong?"
                 ));
             }
             self.contact_alarm = true;
@@ -609,7 +620,7 @@ impl Achilles {
         let mut s = format!(
             "drive {}, {source}: b = {} N.s/m ({} N.s/mm), k2 = {} N/m ({} N/mm), k1 = {} N/m ({} N/mm), \
              alpha = {}, l_AT0 = {} m, l_GM0 = {} m",
-            item_name("Drive", p.drive),
+            p.drive.name(),
             u.muscle.b,
             u.muscle.b * 1e-3,
             u.muscle.k2,
@@ -620,29 +631,21 @@ impl Achilles {
             u.tendon.rest_length,
             u.muscle.rest_length
         );
-        if p.drive == drive::INVERSE_DYNAMICS {
+        if p.inverse_dynamics() {
             let foot = p.foot();
             s.push_str(&format!(
                 "; foot ({}): m = {} kg, I = {} kg.m2, COM = ({}, {}) m; lever {}: r = {} m",
-                item_name("Anthropometry", p.anthropometry),
+                p.anthropometry.name(),
                 foot.mass,
                 foot.inertia,
                 foot.com.x,
                 foot.com.y,
-                item_name("Lever", p.lever),
+                p.lever.name(),
                 self.ankle_loads(0.0).lever_arm
             ));
         }
         s
     }
-}
-
-/// The name of item `value` of the enumeration `type_name`.
-fn item_name(type_name: &str, value: i32) -> &'static str {
-    crate::DESCRIPTION
-        .enumeration(type_name)
-        .and_then(|e| e.item(value))
-        .unwrap_or("?")
 }
 
 /// Inputs and parameters beyond this magnitude (SI) are refused: no physical
@@ -689,30 +692,15 @@ impl Model for Achilles {
         crate::access(vr)
     }
 
-    fn instantiate(_resources: Option<&Path>) -> Self {
-        let nan = f64::NAN;
+    fn instantiate(_resources: Option<&Path>) -> Result<Self, String> {
+        // Every value here is replaced by the table's start value below.
         let params = Parameters {
-            drive: drive::FORCE,
-            preset: PRESET_CUSTOM,
-            b: nan,
-            k2: nan,
-            k1: nan,
+            reals: [f64::NAN; parameter::COUNT],
+            drive: enumeration::Drive::Force,
+            preset: Preset::Custom,
             alpha: 1,
-            tendon_rest_length: nan,
-            muscle_rest_length: nan,
-            anthropometry: anthropometry::EXPLICIT,
-            foot_mass: nan,
-            foot_inertia: nan,
-            foot_com: [nan; 2],
-            body_mass: nan,
-            foot_toe: [nan; 2],
-            gravity: nan,
-            lever: lever::FIXED,
-            moment_arm: nan,
-            heel: [nan; 2],
-            phi: nan,
-            strain_warning: nan,
-            contact_radius: nan,
+            anthropometry: Anthropometry::Explicit,
+            lever: Lever::Fixed,
         };
         let mut model = Achilles {
             params,
@@ -731,50 +719,47 @@ impl Model for Achilles {
         // Start values come from the variable table, nowhere else. A missing
         // one leaves NaN, which fmi2ExitInitializationMode refuses.
         for v in crate::DESCRIPTION.variables {
-            let Some(entry) = crate::access(v.vr) else {
-                continue;
-            };
-            let _ = match v.kind {
+            let entry = crate::access(v.vr)
+                .ok_or_else(|| format!("{}: value reference {} has no entry", v.name, v.vr))?;
+            match v.kind {
                 Kind::Real { start: Some(s), .. } => model.assign_real(entry, s),
                 Kind::Integer { start, .. } | Kind::Enumeration { start, .. } => {
-                    model.assign_integer(v.vr, start)
+                    model.assign_integer(entry, start)
                 }
                 Kind::Real { start: None, .. } => Ok(()),
-            };
+            }
+            .map_err(|e| format!("the start value of {} cannot be bound: {e}", v.name))?;
         }
-        model
+        Ok(model)
     }
 
     #[inline]
     fn get_real(&mut self, entry: &'static Entry) -> Result<f64, String> {
-        let vr = entry.vr;
+        let slot = usize::from(entry.slot);
         match entry.causality {
             // Outputs first: they are what a master reads every step.
             Causality::Output => self
                 .report()
-                .output(vr)
+                .output(slot)
                 .ok_or_else(|| format!("output {} is not bound", Self::variable(entry).name)),
-            Causality::Input => Ok(self.inputs.ramps[usize::from(entry.slot)].value),
+            Causality::Input => Ok(self.inputs.ramps[slot].value),
             Causality::Parameter => {
                 // b, k2, k1 and l_AT0 report the values in use (a preset's, if selected).
                 let unit = || self.params.unit();
-                match vr {
-                    vr::MUSCLE_B => Ok(unit().muscle.b),
-                    vr::MUSCLE_K2 => Ok(unit().muscle.k2),
-                    vr::TENDON_K1 => Ok(unit().tendon.k1),
-                    vr::TENDON_REST_LENGTH => Ok(unit().tendon.rest_length),
-                    _ => self
-                        .parameter_mut(vr)
-                        .map(|p| *p)
-                        .ok_or_else(|| format!("value reference {vr} has no Real value")),
-                }
+                Ok(match slot {
+                    parameter::MUSCLE_B => unit().muscle.b,
+                    parameter::MUSCLE_K2 => unit().muscle.k2,
+                    parameter::TENDON_K1 => unit().tendon.k1,
+                    parameter::TENDON_REST_LENGTH => unit().tendon.rest_length,
+                    _ => self.params.real(slot),
+                })
             }
         }
     }
 
     fn get_integer(&mut self, entry: &'static Entry) -> Result<i32, String> {
-        self.integer_mut(entry.vr)
-            .map(|v| *v)
+        self.params
+            .integer(usize::from(entry.slot))
             .ok_or_else(|| format!("{} has no Integer value", Self::variable(entry).name))
     }
 
@@ -791,7 +776,7 @@ impl Model for Achilles {
         }
         let slot = usize::from(entry.slot);
         if !usable(value) || (slot == input::TENDON_FORCE_IN && value < 0.0 && !self.warned_slack) {
-            self.warn_about_input(Self::variable(entry), value, cx);
+            self.warn_about_input(entry, value, cx);
         }
         self.set_input(slot, value);
         Ok(())
@@ -803,7 +788,7 @@ impl Model for Achilles {
         value: i32,
         _cx: &mut Context,
     ) -> Result<(), String> {
-        self.assign_integer(entry.vr, value)
+        self.assign_integer(entry, value)
     }
 
     #[inline]
@@ -825,7 +810,7 @@ impl Model for Achilles {
 
     fn exit_initialization_mode(&mut self, cx: &mut Context) -> Result<(), String> {
         self.params.validate()?;
-        if self.params.drive == drive::INVERSE_DYNAMICS {
+        if self.params.inverse_dynamics() {
             self.params.validate_inverse_dynamics()?;
         }
         if cx.wants_info() {
@@ -844,7 +829,7 @@ impl Model for Achilles {
         }
         // The inverse-dynamics drive imposes the tendon force −M/r, ramped
         // linearly from now to the end of the step (the stepper clamps it at 0).
-        let inverse_dynamics = self.params.drive == drive::INVERSE_DYNAMICS;
+        let inverse_dynamics = self.params.inverse_dynamics();
         let end_turn = self.foot_turn(h);
         let mut end_loads = None;
         let tendon_force = if inverse_dynamics {
@@ -934,23 +919,23 @@ impl Model for Achilles {
     /// their derivative); then x2, the solver's step hint, the foot's rotation
     /// (cos, sin) and one word of flags.
     fn serialize(&self, out: &mut Vec<u8>) {
-        let mut me = self.clone();
         for v in crate::DESCRIPTION.variables {
             let Some(entry) = crate::access(v.vr) else {
                 continue;
             };
+            let slot = usize::from(entry.slot);
             match (v.causality, v.kind) {
                 (Causality::Output, _) => {}
                 (_, Kind::Integer { .. } | Kind::Enumeration { .. }) => {
-                    let value = me.integer_mut(v.vr).map_or(0, |x| *x);
+                    // (every Integer slot is bound: `instantiate` set them all)
+                    let value = self.params.integer(slot).unwrap_or(0);
                     out.extend_from_slice(&value.to_le_bytes());
                 }
                 (Causality::Parameter, Kind::Real { .. }) => {
-                    let value = me.parameter_mut(v.vr).map_or(f64::NAN, |x| *x);
-                    out.extend_from_slice(&value.to_le_bytes());
+                    out.extend_from_slice(&self.params.real(slot).to_le_bytes());
                 }
                 (Causality::Input, Kind::Real { .. }) => {
-                    let ramp = me.inputs.ramps[usize::from(entry.slot)];
+                    let ramp = self.inputs.ramps[slot];
                     out.extend_from_slice(&ramp.value.to_le_bytes());
                     out.extend_from_slice(&ramp.rate.to_le_bytes());
                 }
@@ -967,7 +952,7 @@ impl Model for Achilles {
     }
 
     fn deserialize(&mut self, bytes: &[u8]) -> Result<(), String> {
-        let mut model = Self::instantiate(None);
+        let mut model = Self::instantiate(None)?;
         let mut r = Reader(bytes);
         for v in crate::DESCRIPTION.variables {
             let Some(entry) = crate::access(v.vr) else {
@@ -980,7 +965,7 @@ impl Model for Achilles {
                     if !entry.accepts(f64::from(value)) {
                         return Err(format!("{} = {value} is out of its range", v.name));
                     }
-                    model.assign_integer(v.vr, value)?;
+                    model.assign_integer(entry, value)?;
                 }
                 (Causality::Parameter, Kind::Real { .. }) => {
                     let value = r.f64()?;
@@ -1029,10 +1014,259 @@ impl Model for Achilles {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::exports::*;
+    use fmi2::instance::Instance;
+    use fmi2::table::Variable;
+    use fmi2::types::{Fmi2CallbackFunctions, Fmi2Component, Fmi2Status, FMI2_CO_SIMULATION};
+
+    /// A Co-Simulation instance through the C API, as a master makes one.
+    fn instantiated() -> Fmi2Component {
+        let callbacks = Box::leak(Box::new(Fmi2CallbackFunctions {
+            logger: None,
+            allocate_memory: None,
+            free_memory: None,
+            step_finished: None,
+            component_environment: std::ptr::null_mut(),
+        }));
+        let guid = std::ffi::CString::new(crate::GUID).expect("a GUID without NUL");
+        // SAFETY: valid strings and callbacks.
+        let c = unsafe {
+            fmi2Instantiate(
+                c"wiring".as_ptr(),
+                FMI2_CO_SIMULATION,
+                guid.as_ptr(),
+                std::ptr::null(),
+                callbacks,
+                0,
+                0,
+            )
+        };
+        assert!(!c.is_null());
+        c
+    }
+
+    /// The model of a live instance, read as the layer holds it.
+    fn model_of(c: Fmi2Component) -> &'static Achilles {
+        // SAFETY: `c` is a live instance of this library, not used meanwhile.
+        unsafe { &(*(c as *const Instance<Achilles>)).core.model }
+    }
+
+    fn vr_of(name: &str) -> u32 {
+        crate::DESCRIPTION
+            .by_name(name)
+            .unwrap_or_else(|| panic!("no variable {name}"))
+            .vr
+    }
+
+    /// What the physics reads of the inputs, each under the name of the
+    /// input that is meant to drive it (written from MODEL.md, not from the
+    /// binding: the names are the table's, the fields the physics').
+    fn physics_inputs(m: &Achilles) -> Vec<(&'static str, f64)> {
+        let (ground, foot) = m.inputs.ground_and_motion(0.0);
+        let unit = m.inputs.muscle(m.inputs.tendon_force());
+        vec![
+            ("tendon.forceIn", unit.tendon_force.value),
+            ("mtu.lengthChange", unit.mtu_displacement.value),
+            ("muscle.activeForce", unit.active_force.value),
+            ("grf.x", ground.force.x),
+            ("grf.y", ground.force.y),
+            ("cop.x", ground.cop.x),
+            ("cop.y", ground.cop.y),
+            ("grf.torque", ground.torque),
+            ("ankle.x", foot.ankle.x),
+            ("ankle.y", foot.ankle.y),
+            ("foot.angle", foot.angle),
+            ("foot.alpha", foot.alpha),
+            ("foot.com.ax", foot.com_acceleration.x),
+            ("foot.com.ay", foot.com_acceleration.y),
+        ]
+    }
+
+    /// Inputs the equations do not use (MODEL.md §2: the moment needs the COM
+    /// acceleration, not the angular velocity).
+    const UNUSED_INPUTS: [&str; 1] = ["foot.omega"];
+
+    /// Every input, set alone through fmi2SetReal, moves exactly the physics
+    /// quantity of its name: the binding follows the table's names, so that
+    /// reordering the table cannot mis-wire it.
+    #[test]
+    fn every_input_drives_the_quantity_of_its_name_and_nothing_else() {
+        let inputs: Vec<&Variable> = crate::DESCRIPTION
+            .variables
+            .iter()
+            .filter(|v| v.causality == Causality::Input)
+            .collect();
+        for (k, v) in inputs.iter().enumerate() {
+            let c = instantiated();
+            let before = physics_inputs(model_of(c));
+            let turn_before = model_of(c).foot_turn;
+            // distinct for every input, and a plausible angle for foot.angle
+            let value = 0.25 + 0.01 * k as f64;
+            // SAFETY: one value.
+            let status = unsafe { fmi2SetReal(c, &vr_of(v.name), 1, &value) };
+            assert_eq!(status, Fmi2Status::Ok, "{}", v.name);
+            let after = physics_inputs(model_of(c));
+            let moved: Vec<&str> = before
+                .iter()
+                .zip(&after)
+                .filter(|(b, a)| b.1 != a.1)
+                .map(|(_, a)| a.0)
+                .collect();
+            if UNUSED_INPUTS.contains(&v.name) {
+                assert!(moved.is_empty(), "{} moved {moved:?}", v.name);
+            } else {
+                assert_eq!(moved, [v.name], "setting {} moved {moved:?}", v.name);
+                let (_, got) = after
+                    .iter()
+                    .find(|(n, _)| *n == v.name)
+                    .copied()
+                    .unwrap_or_default();
+                assert_eq!(got, value, "{}", v.name);
+            }
+            // the foot's rotation turns with foot.angle alone
+            let turn = model_of(c).foot_turn;
+            if v.name == "foot.angle" {
+                assert!((turn.sin_angle() - value.sin()).abs() < 1e-15, "{turn:?}");
+            } else {
+                assert_eq!(turn, turn_before, "{} turned the foot", v.name);
+            }
+            // SAFETY: a live instance, freed once.
+            unsafe { fmi2FreeInstance(c) };
+        }
+        // and every input of the table is accounted for
+        let named: Vec<&str> = physics_inputs(model_of_new())
+            .iter()
+            .map(|(n, _)| *n)
+            .chain(UNUSED_INPUTS)
+            .collect();
+        let mut table: Vec<&str> = inputs.iter().map(|v| v.name).collect();
+        let mut named_sorted = named.clone();
+        table.sort_unstable();
+        named_sorted.sort_unstable();
+        assert_eq!(table, named_sorted);
+    }
+
+    /// A model at its start values, for what does not need an instance.
+    fn model_of_new() -> &'static Achilles {
+        Box::leak(Box::new(Achilles::instantiate(None).expect("instantiate")))
+    }
+
+    /// Every output reads the physics quantity of its name.
+    #[test]
+    fn every_output_reads_the_quantity_of_its_name() {
+        let report = Report {
+            muscle: Outputs {
+                tendon_force: 1.0,
+                mtu_displacement: 2.0,
+                muscle_elongation: 3.0,
+                muscle_velocity: 4.0,
+                tendon_elongation: 5.0,
+                tendon_strain: 6.0,
+                tendon_length: 7.0,
+                muscle_length: 8.0,
+            },
+            ankle: AnkleLoads {
+                moment: 9.0,
+                joint_force: Vector2::new(10.0, 11.0),
+                lever_arm: 12.0,
+                contact_force: Vector2::new(13.0, 14.0),
+                ..AnkleLoads::default()
+            },
+        };
+        let expected = [
+            ("tendon.force", 1.0),
+            ("mtu.displacement", 2.0),
+            ("muscle.elongation", 3.0),
+            ("muscle.velocity", 4.0),
+            ("tendon.elongation", 5.0),
+            ("tendon.strain", 6.0),
+            ("tendon.length", 7.0),
+            ("muscle.length", 8.0),
+            ("ankle.moment", 9.0),
+            ("ankle.force.x", 10.0),
+            ("ankle.force.y", 11.0),
+            ("tendon.leverArm", 12.0),
+            ("ankle.contactForce.x", 13.0),
+            ("ankle.contactForce.y", 14.0),
+        ];
+        let outputs: Vec<&Variable> = crate::DESCRIPTION
+            .variables
+            .iter()
+            .filter(|v| v.causality == Causality::Output)
+            .collect();
+        assert_eq!(outputs.len(), expected.len());
+        for (name, value) in expected {
+            let entry = crate::access(vr_of(name)).expect("an entry");
+            assert_eq!(
+                report.output(usize::from(entry.slot)),
+                Some(value),
+                "{name}"
+            );
+        }
+    }
+
+    /// The Integer and Enumeration parameters keep every value of their range
+    /// under their own name, and the enumerations convert both ways.
+    #[test]
+    fn integer_parameters_round_trip_by_name() {
+        let mut model = Achilles::instantiate(None).expect("instantiate");
+        for v in crate::DESCRIPTION.variables {
+            let (min, max) = match v.kind {
+                Kind::Integer { min, max, .. } => (min, max),
+                Kind::Enumeration { type_name, .. } => (
+                    1,
+                    crate::DESCRIPTION
+                        .enumeration(type_name)
+                        .expect("declared")
+                        .items
+                        .len() as i32,
+                ),
+                Kind::Real { .. } => continue,
+            };
+            let entry = crate::access(v.vr).expect("an entry");
+            for value in min..=max {
+                model.assign_integer(entry, value).expect("in range");
+                assert_eq!(model.get_integer(entry), Ok(value), "{}", v.name);
+            }
+        }
+        assert_eq!(
+            enumeration::Drive::try_from(3),
+            Ok(enumeration::Drive::InverseDynamics)
+        );
+        assert_eq!(
+            enumeration::Drive::InverseDynamics.name(),
+            "inverseDynamics"
+        );
+        assert_eq!(i32::from(Lever::Geometry), 2);
+        assert_eq!(
+            Anthropometry::try_from(3),
+            Err("3 is not an item of Anthropometry: 1 explicit, 2 winter".to_string())
+        );
+        assert!(Preset::ALL
+            .iter()
+            .skip(1)
+            .all(|p| PRESETS.iter().any(|q| q.name == p.name())));
+    }
+
+    /// Serializing reads the model and changes nothing of it.
+    #[test]
+    fn serialize_round_trips_without_touching_the_model() {
+        let mut model = Achilles::instantiate(None).expect("instantiate");
+        model.inputs.set_value(input::GRF_X, 12.5);
+        model.params.drive = enumeration::Drive::Length;
+        let before = model.clone();
+        let mut bytes = Vec::new();
+        model.serialize(&mut bytes);
+        assert_eq!(model, before);
+        let mut copy = Achilles::instantiate(None).expect("instantiate");
+        copy.deserialize(&bytes).expect("its own bytes");
+        assert_eq!(copy.params, model.params);
+        assert_eq!(copy.inputs.ramps, model.inputs.ramps);
+    }
 
     #[test]
     fn every_parameter_and_output_of_the_table_is_bound() {
-        let mut model = Achilles::instantiate(None);
+        let mut model = Achilles::instantiate(None).expect("instantiate");
         for v in crate::DESCRIPTION.variables {
             let entry = crate::access(v.vr).expect("every variable has an entry");
             match v.kind {

@@ -45,32 +45,16 @@ pub const UNITS: &[Unit] = &[
     Unit { name: "1", kg: 0, m: 0, s: 0, rad: 0, display_units: &[DisplayUnit { name: "%", factor: 100.0 }] },
 ];
 
-/// Enumeration item values of `drive`.
-pub mod drive {
-    pub const FORCE: i32 = 1;
-    pub const LENGTH: i32 = 2;
-    pub const INVERSE_DYNAMICS: i32 = 3;
-}
-
-/// Enumeration item values of `anthropometry`.
-pub mod anthropometry {
-    pub const EXPLICIT: i32 = 1;
-    pub const WINTER: i32 = 2;
-}
-
-/// Enumeration item values of `tendon.lever`.
-pub mod lever {
-    pub const FIXED: i32 = 1;
-    pub const GEOMETRY: i32 = 2;
-}
-
-/// Item value of `preset` meaning "use the explicit parameters"; the thesis
-/// presets follow as 2, 3, … in the order of `data/thesis/fitted_parameters.csv`.
+/// Item value of `preset` meaning "use the explicit parameters" (`build.rs`
+/// makes `custom` the first item of `Preset`; the thesis presets follow as
+/// 2, 3, … in the order of `data/thesis/fitted_parameters.csv`).
 pub const PRESET_CUSTOM: i32 = 1;
 
 /// Enumeration types declared here; `build.rs` adds `Preset`, whose items come
 /// from `data/thesis/fitted_parameters.csv` (the generated `crate::DESCRIPTION`
-/// has them all).
+/// has them all, and `crate::enumeration` each as a Rust enum). Start values
+/// name their item ([`Kind::enumeration`]), so that the order of the items
+/// is written here only.
 #[rustfmt::skip]
 pub const ENUMERATIONS: &[Enumeration] = &[
     Enumeration {
@@ -148,7 +132,7 @@ pub const VARIABLES: &[Variable] = &[
     // ---- parameters -------------------------------------------------------
     Variable {
         name: "drive", vr: 1, causality: Parameter, variability: Fixed,
-        kind: Kind::Enumeration { type_name: "Drive", start: drive::FORCE },
+        kind: Kind::enumeration(ENUMERATIONS, "Drive", "force"),
         description: "What drives the unit: force (input tendon.forceIn), length (input mtu.lengthChange), \
                       inverseDynamics (the ground reaction and foot motion inputs)",
     },
@@ -193,7 +177,7 @@ pub const VARIABLES: &[Variable] = &[
     // ---- inverse dynamics parameters (MODEL.md section 2) ------------------
     Variable {
         name: "anthropometry", vr: 40, causality: Parameter, variability: Fixed,
-        kind: Kind::Enumeration { type_name: "Anthropometry", start: anthropometry::EXPLICIT },
+        kind: Kind::enumeration(ENUMERATIONS, "Anthropometry", "explicit"),
         description: "Foot inertia: explicit (foot.mass, foot.inertia, foot.com.*) or winter (from body.mass and foot.toe.*)",
     },
     Variable {
@@ -238,7 +222,7 @@ pub const VARIABLES: &[Variable] = &[
     },
     Variable {
         name: "tendon.lever", vr: 49, causality: Parameter, variability: Fixed,
-        kind: Kind::Enumeration { type_name: "Lever", start: lever::FIXED },
+        kind: Kind::enumeration(ENUMERATIONS, "Lever", "fixed"),
         description: "Achilles moment arm: fixed (tendon.momentArm) or geometry (heel.x, heel.y, tendon.phi)",
     },
     Variable {

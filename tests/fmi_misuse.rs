@@ -398,3 +398,68 @@ fn log_categories_are_honoured_and_percent_signs_survive() {
     assert_eq!(status, ErrorStatus::Error);
     assert!(text.contains("unknown log category 'log%s%n%d'"), "{text}");
 }
+
+#[test]
+fn freed_and_foreign_instance_pointers_are_refused_without_being_used() {
+    let fmu = open();
+    let f = fmu.functions();
+    let i = initializing(&fmu, "freed");
+    let c = i.component();
+    let probe = [vr(&fmu, "tendon.force")];
+    let mut out = [0.0];
+    unsafe {
+        (f.fmi2FreeInstance)(c);
+        // (the importer's logger environment lives until `i` is dropped)
+        assert_eq!((f.fmi2DoStep)(c, 0.0, 0.1, 1), raw::FMI2_ERROR);
+        assert_eq!(
+            (f.fmi2GetReal)(c, probe.as_ptr(), 1, out.as_mut_ptr()),
+            raw::FMI2_ERROR
+        );
+        // a second fmi2FreeInstance frees nothing
+        (f.fmi2FreeInstance)(c);
+    }
+    let messages: Vec<String> = i
+        .take_messages()
+        .into_iter()
+        .map(|m| m.message)
+        .filter(|m| !m.starts_with("fmi2Instantiate("))
+        .collect();
+    let expected = [
+        "fmi2DoStep: illegal call: instance \"freed\"",
+        "fmi2GetReal: illegal call: instance \"freed\"",
+        "fmi2FreeInstance: illegal call: instance \"freed\"",
+    ];
+    assert_eq!(messages.len(), expected.len(), "{messages:?}");
+    for (message, start) in messages.iter().zip(expected) {
+        assert!(
+            message.starts_with(start) && message.ends_with("was freed by fmi2FreeInstance"),
+            "{message}"
+        );
+    }
+    assert_eq!(out, [0.0], "nothing was written");
+    // (dropping `i` frees it a third time: refused as well)
+    drop(i);
+
+    // pointers that never were instances: a block of our own (also one byte
+    // into it) and a made-up address; the block is neither read as an
+    // instance nor written
+    let mut block = vec![0xA5u8; 4096];
+    let foreign = [
+        block.as_mut_ptr().cast(),
+        block.as_mut_ptr().wrapping_add(1).cast(),
+        0x10000 as raw::Fmi2Component,
+    ];
+    for p in foreign {
+        unsafe {
+            assert_eq!((f.fmi2DoStep)(p, 0.0, 0.1, 1), raw::FMI2_ERROR, "{p:p}");
+            assert_eq!((f.fmi2Terminate)(p), raw::FMI2_ERROR, "{p:p}");
+            assert_eq!(
+                (f.fmi2SetReal)(p, probe.as_ptr(), 1, [1.0].as_ptr()),
+                raw::FMI2_ERROR,
+                "{p:p}"
+            );
+            (f.fmi2FreeInstance)(p);
+        }
+    }
+    assert!(block.iter().all(|b| *b == 0xA5), "the block was written");
+}

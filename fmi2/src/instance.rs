@@ -5,15 +5,12 @@
 use super::input_tracks::InputTracks;
 use super::logger::{Category, Logger};
 use super::model::{Failure, Model};
+use super::registry;
 use super::state::{Function, Interface, State};
 use super::types::{Fmi2Component, Fmi2Status};
 use std::fmt::Display;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::PathBuf;
-
-/// Marks a live instance, so that a stale or foreign pointer is recognised
-/// (as far as reading it is possible) instead of being used.
-const MAGIC: u64 = u64::from_be_bytes(*b"FMI2inst");
 
 /// A saved FMU state (`fmi2FMUstate`).
 #[derive(Clone)]
@@ -25,9 +22,8 @@ pub struct Snapshot<M> {
     pub inputs: Option<InputTracks>,
 }
 
-/// An instance as the C API sees it: a marker, the master's logger, and the rest.
+/// An instance as the C API sees it: the master's logger, and the rest.
 pub struct Instance<M: Model> {
-    magic: u64,
     pub logger: Logger,
     pub core: Core<M>,
 }
@@ -57,10 +53,9 @@ pub struct Core<M: Model> {
 unsafe impl<M: Model> Send for Core<M> {}
 
 impl<M: Model> Instance<M> {
-    pub fn new(logger: Logger, interface: Interface, resources: Option<PathBuf>) -> Self {
-        let model = M::instantiate(resources.as_deref());
+    /// A new instance of `model`, just instantiated from `resources`.
+    pub fn new(logger: Logger, interface: Interface, resources: Option<PathBuf>, model: M) -> Self {
         Self {
-            magic: MAGIC,
             logger,
             core: Core {
                 interface,
@@ -83,11 +78,6 @@ impl<M: Model> Instance<M> {
                 .model_exchange
                 .is_some_and(|me| me.continues_inputs);
         wanted.then(|| InputTracks::new(M::DESCRIPTION.variables, M::access))
-    }
-
-    /// Marks the instance as dead before it is freed.
-    pub fn invalidate(&mut self) {
-        self.magic = 0;
     }
 }
 
@@ -180,23 +170,24 @@ impl Context<'_> {
 /// checks the pointer and the state machine, catches panics, logs the outcome
 /// and applies it to the state machine. Every API function goes through here.
 ///
+/// A pointer that is not a live instance of this library (NULL, freed, never
+/// one) gives `fmi2Error` without being dereferenced ([`registry`]).
+///
 /// # Safety
-/// `c` must be NULL or a pointer returned by `fmi2Instantiate` of this library.
+/// No other call on the same instance may run at the same time (FMI 2.0 allows
+/// concurrent calls on different instances only).
 pub unsafe fn call<M: Model>(
     c: Fmi2Component,
     function: Function,
     body: impl FnOnce(&mut Core<M>, &mut Context) -> Result<(), Failure>,
 ) -> Fmi2Status {
-    let ptr = c as *mut Instance<M>;
-    if ptr.is_null() || !ptr.is_aligned() {
-        return Fmi2Status::Error;
+    if !registry::contains(c as usize) {
+        return not_an_instance(c, function);
     }
-    // SAFETY: per the contract above the pointer is one of ours; the magic
-    // number catches freed or foreign ones as far as possible.
-    let instance = unsafe { &mut *ptr };
-    if instance.magic != MAGIC {
-        return Fmi2Status::Error;
-    }
+    // SAFETY: the registry holds the addresses of the live instances of this
+    // library (boxed `Instance<M>`, the one model it is built for), and the
+    // caller makes no other call on it meanwhile.
+    let instance = unsafe { &mut *(c as *mut Instance<M>) };
     if function
         .interface()
         .is_some_and(|i| i != instance.core.interface)
@@ -231,6 +222,17 @@ pub unsafe fn call<M: Model>(
             &format!("{name}: internal error (a bug in the FMU); the instance is unusable"),
         ),
     }
+}
+
+/// Refuses a call with a pointer that is no live instance; logged where it was
+/// one of the instances freed last (the logger of any other is unknown).
+#[cold]
+#[inline(never)]
+fn not_an_instance(c: Fmi2Component, function: Function) -> Fmi2Status {
+    if !c.is_null() {
+        registry::log_stale_call(c as usize, function.name());
+    }
+    Fmi2Status::Error
 }
 
 /// Refuses a call the state machine does not allow, logged as such.

@@ -6,6 +6,8 @@
 //! - [`state`]: both state machines as data (states, and each function's mask);
 //! - [`instance`]: an instance, and [`instance::call`], the one place where
 //!   pointers and states are checked, panics caught and status escalated;
+//! - [`registry`]: the live instances, by address, which every call's pointer
+//!   is looked up in before it is used;
 //! - [`access`]: the per-value-reference entries the checks of every get and set use;
 //! - [`api`]: every FMI function as generic, safe-as-possible Rust;
 //! - [`logger`], [`resources`], [`types`]: the master's logger, the resource
@@ -19,6 +21,7 @@ pub mod input_tracks;
 pub mod instance;
 pub mod logger;
 pub mod model;
+pub mod registry;
 pub mod resources;
 pub mod state;
 pub mod table;

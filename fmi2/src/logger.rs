@@ -2,7 +2,7 @@
 //! log categories the master switched on with `fmi2SetDebugLogging`.
 
 use super::types::{Fmi2CallbackLogger, Fmi2ComponentEnvironment, Fmi2Status};
-use std::ffi::{c_int, CString};
+use std::ffi::{c_int, CStr, CString};
 
 /// What a message is about; each maps to one declared log category.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -99,6 +99,12 @@ impl Logger {
             instance_name: c_string(instance_name),
             enabled: [logging_on; Category::ALL.len()],
         }
+    }
+
+    /// The master's callback and environment, and the instance name (for the
+    /// registry's record of a freed instance).
+    pub fn parts(&self) -> (Fmi2CallbackLogger, Fmi2ComponentEnvironment, &CStr) {
+        (self.callback, self.environment, &self.instance_name)
     }
 
     /// Switches `category` on or off.

@@ -52,8 +52,10 @@ pub trait Model: Clone + Send + 'static {
         &Self::DESCRIPTION.variables[usize::from(entry.index)]
     }
 
-    /// A new instance with every variable at its start value.
-    fn instantiate(resources: Option<&Path>) -> Self;
+    /// A new instance with every variable at its start value, or why there
+    /// cannot be one (naming the variable at fault): `fmi2Instantiate` logs
+    /// it and returns NULL, `fmi2Reset` logs it and returns fmi2Error.
+    fn instantiate(resources: Option<&Path>) -> Result<Self, String>;
 
     // The access functions get the entry the layer has already looked up and
     // checked (type, causality, state, range), so that a model does not look

@@ -51,6 +51,53 @@ pub enum Kind {
     },
 }
 
+impl Kind {
+    /// An Enumeration of the type `type_name` of `enumerations`, starting at
+    /// the item called `start`: the start value by name, resolved when the
+    /// table is compiled (an unknown type or item fails the build).
+    pub const fn enumeration(
+        enumerations: &[Enumeration],
+        type_name: &'static str,
+        start: &str,
+    ) -> Kind {
+        let mut i = 0;
+        while i < enumerations.len() {
+            if same(enumerations[i].name, type_name) {
+                let items = enumerations[i].items;
+                let mut k = 0;
+                while k < items.len() {
+                    if same(items[k].0, start) {
+                        return Kind::Enumeration {
+                            type_name,
+                            start: k as i32 + 1,
+                        };
+                    }
+                    k += 1;
+                }
+                panic!("Kind::enumeration: the enumeration has no such item");
+            }
+            i += 1;
+        }
+        panic!("Kind::enumeration: no such enumeration");
+    }
+}
+
+/// `a == b`, in a `const fn`.
+const fn same(a: &str, b: &str) -> bool {
+    let (a, b) = (a.as_bytes(), b.as_bytes());
+    if a.len() != b.len() {
+        return false;
+    }
+    let mut i = 0;
+    while i < a.len() {
+        if a[i] != b[i] {
+            return false;
+        }
+        i += 1;
+    }
+    true
+}
+
 /// One model variable.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Variable {

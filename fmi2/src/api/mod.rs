@@ -16,6 +16,7 @@ pub mod values;
 use super::instance::{call, Instance};
 use super::logger::{Category, Logger};
 use super::model::{Failure, Model};
+use super::registry;
 use super::resources::path_from_uri;
 use super::state::{Function, Interface, State};
 use super::types::*;
@@ -188,8 +189,15 @@ pub unsafe fn instantiate<M: Model>(
                 ),
             );
         }
-        let instance = Instance::<M>::new(logger, interface, resources);
-        Box::into_raw(Box::new(instance)) as Fmi2Component
+        let model = match M::instantiate(resources.as_deref()) {
+            Ok(model) => model,
+            Err(message) => return error(message),
+        };
+        let instance = Instance::<M>::new(logger, interface, resources, model);
+        let c = Box::into_raw(Box::new(instance));
+        // Only now, fully built, may calls reach it.
+        registry::insert(c as usize);
+        c as Fmi2Component
     }));
     result.unwrap_or(ptr::null_mut())
 }
@@ -206,10 +214,12 @@ pub unsafe fn free_instance<M: Model>(c: Fmi2Component) {
             Ok(())
         })
     };
-    if status <= Fmi2Status::Warning {
-        // SAFETY: `call` verified that c is a live instance of ours.
-        let mut instance = unsafe { Box::from_raw(c as *mut Instance<M>) };
-        instance.invalidate();
+    // Out of the registry first: from here on every call with c is refused.
+    if status <= Fmi2Status::Warning && registry::remove(c as usize) {
+        // SAFETY: `call` found c live, and of the callers that may have raced
+        // to free it this one removed it: the box is ours to drop.
+        let instance = unsafe { Box::from_raw(c as *mut Instance<M>) };
+        registry::remember_freed(c as usize, &instance.logger);
     }
 }
 
@@ -341,7 +351,7 @@ pub unsafe fn reset<M: Model>(c: Fmi2Component) -> Fmi2Status {
     // SAFETY: forwarded contract.
     unsafe {
         call::<M>(c, Function::Reset, |core, _| {
-            core.model = M::instantiate(core.resources.as_deref());
+            core.model = M::instantiate(core.resources.as_deref())?;
             core.inputs = Instance::<M>::input_tracks(core.interface);
             core.time = 0.0;
             core.last_successful_time = 0.0;

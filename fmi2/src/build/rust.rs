@@ -82,6 +82,94 @@ fn enumeration(e: &Enumeration) -> String {
     s
 }
 
+/// `inverseDynamics` → `InverseDynamics`, `V1_right_dorsiflexion` →
+/// `V1RightDorsiflexion`: an enumeration or item name as a Rust type or variant.
+pub fn camel_case(name: &str) -> String {
+    let mut s = String::new();
+    for part in name.split(|c: char| !c.is_ascii_alphanumeric()) {
+        let mut chars = part.chars();
+        if let Some(first) = chars.next() {
+            s.push(first.to_ascii_uppercase());
+            s.extend(chars);
+        }
+    }
+    s
+}
+
+/// One line of documentation text (descriptions are meant as one line).
+fn doc(text: &str) -> String {
+    text.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
+/// `e` as a Rust enum whose discriminants are the item values, with its item
+/// names and `TryFrom<i32>` (the layer's checks name a bad value first; this
+/// is the model's conversion of a checked one).
+fn enumeration_enum(e: &Enumeration) -> Result<String, String> {
+    let type_name = camel_case(e.name);
+    if !type_name.starts_with(|c: char| c.is_ascii_alphabetic()) || type_name == "Self" {
+        return Err(format!(
+            "enumeration '{}' cannot be named in Rust ('{type_name}')",
+            e.name
+        ));
+    }
+    let mut variants: Vec<String> = Vec::new();
+    for (item, _) in e.items {
+        let variant = camel_case(item);
+        if !variant.starts_with(|c: char| c.is_ascii_alphabetic()) || variant == "Self" {
+            return Err(format!(
+                "enumeration {}: item '{item}' cannot be a Rust variant ('{variant}')",
+                e.name
+            ));
+        }
+        if variants.contains(&variant) {
+            return Err(format!(
+                "enumeration {}: item '{item}' gives the variant {variant} twice",
+                e.name
+            ));
+        }
+        variants.push(variant);
+    }
+    let mut s = format!(
+        "    /// `{}`: {}\n    #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]\n    #[repr(i32)]\n    pub enum {type_name} {{\n",
+        e.name,
+        doc(e.description)
+    );
+    for (value, ((item, description), variant)) in (1..).zip(e.items.iter().zip(&variants)) {
+        let _ = writeln!(
+            s,
+            "        /// `{item}`: {}\n        {variant} = {value},",
+            doc(description)
+        );
+    }
+    let _ = writeln!(
+        s,
+        "    }}\n\n    impl {type_name} {{\n        /// Every item, in the order of their values.\n        pub const ALL: [{type_name}; {}] = [{}];\n\n        /// The item's name in modelDescription.xml.\n        pub const fn name(self) -> &'static str {{\n            match self {{",
+        variants.len(),
+        variants
+            .iter()
+            .map(|v| format!("{type_name}::{v}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    for ((item, _), variant) in e.items.iter().zip(&variants) {
+        let _ = writeln!(s, "                {type_name}::{variant} => {item:?},");
+    }
+    let _ = writeln!(
+        s,
+        "            }}\n        }}\n    }}\n\n    impl From<{type_name}> for i32 {{\n        fn from(item: {type_name}) -> i32 {{\n            item as i32\n        }}\n    }}\n\n    impl TryFrom<i32> for {type_name} {{\n        type Error = String;\n\n        /// The item of value `value`, or a message listing the items.\n        fn try_from(value: i32) -> Result<Self, String> {{\n            match value {{"
+    );
+    for (value, variant) in (1..).zip(&variants) {
+        let _ = writeln!(s, "                {value} => Ok({type_name}::{variant}),");
+    }
+    let _ = writeln!(
+        s,
+        "                _ => Err(format!(\"{{value}} is not an item of {{}}: {{}}\", {:?}, {:?})),\n            }}\n        }}\n    }}\n",
+        e.name,
+        e.item_list()
+    );
+    Ok(s)
+}
+
 /// The generated source.
 pub fn generated(table: &Description, guid: &str, table_path: &str) -> Result<String, String> {
     let mut s =
@@ -127,6 +215,15 @@ pub fn generated(table: &Description, guid: &str, table_path: &str) -> Result<St
             "    /// How many there are.\n    pub const COUNT: usize = {count};\n}}\n"
         );
     }
+
+    s.push_str("/// The enumeration types, as Rust enums whose values are the items'.\npub mod enumeration {\n");
+    for (i, e) in table.enumerations.iter().enumerate() {
+        if i > 0 {
+            s.push('\n');
+        }
+        s.push_str(&enumeration_enum(e)?);
+    }
+    s.push_str("}\n\n");
 
     // vr -> entry, so that every access is one array load.
     let max = table.variables.iter().map(|v| v.vr).max().unwrap_or(0) as usize;
