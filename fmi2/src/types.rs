@@ -13,7 +13,6 @@ pub type Fmi2ValueReference = c_uint;
 pub type Fmi2Real = f64;
 pub type Fmi2Integer = c_int;
 pub type Fmi2Boolean = c_int;
-pub type Fmi2Char = c_char;
 pub type Fmi2String = *const c_char;
 pub type Fmi2Byte = c_char;
 

@@ -4,10 +4,11 @@
 //! - `$OUT_DIR/modelDescription.xml` ([`xml`]), with a GUID that is a
 //!   name-based UUID of the description itself;
 //! - `$OUT_DIR/fmi2_generated.rs` ([`rust`]): the GUID, the value-reference
-//!   constants, the slot of every variable, the access table and the
-//!   description the layer reads at run time;
+//!   constants, the slot of every variable, the enumerations as Rust enums,
+//!   the access table and the description the layer reads at run time;
 //! - `$OUT_DIR/fmi2_exports.rs`: the template of the 44 C symbols;
-//! - optionally a C header ([`header`], cbindgen) with the value references.
+//! - optionally a C header ([`header`], cbindgen) with the GUID, value
+//!   references and enumeration items, for use with the official FMI headers.
 //!
 //! ```ignore
 //! // build.rs
@@ -31,9 +32,6 @@ use std::path::Path;
 /// The exports template (see `exports.rs`).
 pub const EXPORTS_RS: &str = include_str!("../exports.rs");
 
-/// The C types of the API, for the header.
-pub const TYPES_RS: &str = include_str!("../types.rs");
-
 /// Where and how to write.
 pub struct Options<'a> {
     /// The crate's `OUT_DIR`.
@@ -43,8 +41,8 @@ pub struct Options<'a> {
     pub table_path: &'a str,
     /// The FMU's version (the crate's), for `version` and `generationTool`.
     pub version: &'a str,
-    /// Where to write the C header, and the prefix of its value-reference
-    /// macros (`<PREFIX>_VR_<NAME>`).
+    /// Where to write the C header, and the prefix of its macros
+    /// (`<PREFIX>_VR_<NAME>`, `<PREFIX>_<ENUMERATION>_<ITEM>`, …).
     pub header: Option<(&'a Path, &'a str)>,
 }
 
@@ -66,6 +64,7 @@ pub fn generate(description: &Description, options: &Options) -> Result<Generate
             problems.join("; ")
         )
     })?;
+    check_names(description)?;
     let (guid, xml) = xml::model_description(description, options.version)?;
     write(&options.out_dir.join("modelDescription.xml"), &xml)?;
     let generated = rust::generated(description, &guid, options.table_path)?;
@@ -73,9 +72,8 @@ pub fn generate(description: &Description, options: &Options) -> Result<Generate
     let exports = options.out_dir.join("fmi2_exports.rs");
     write(&exports, EXPORTS_RS)?;
     if let Some((path, prefix)) = options.header {
-        let types = options.out_dir.join("fmi2_types.rs");
-        write(&types, TYPES_RS)?;
-        let text = header::header(description, &[&types, &exports], prefix)?;
+        let constants = options.out_dir.join("fmi2_c_constants.rs");
+        let text = header::header(description, &guid, &constants, prefix)?;
         write(path, &text)?;
     }
     Ok(Generated { guid, xml })
@@ -88,6 +86,45 @@ pub fn write(path: &Path, text: &str) -> Result<(), String> {
         return Ok(());
     }
     std::fs::write(path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))
+}
+
+/// Every variable, enumeration and item name gives a Rust and C constant
+/// name ([`constant_name`]), and no two variables the same one.
+fn check_names(table: &Description) -> Result<(), String> {
+    let valid = |c: &str| {
+        c.starts_with(|c: char| c.is_ascii_uppercase() || c == '_')
+            && c.chars()
+                .all(|c| c.is_ascii_uppercase() || c.is_ascii_digit() || c == '_')
+    };
+    let mut seen: Vec<(String, &str)> = Vec::new();
+    for v in table.variables {
+        let c = constant_name(v.name);
+        if !valid(&c) {
+            return Err(format!(
+                "variable '{}' cannot be named as a constant ('{c}'): use letters, digits, '.' and '_'",
+                v.name
+            ));
+        }
+        if let Some((_, other)) = seen.iter().find(|(d, _)| *d == c) {
+            return Err(format!(
+                "variables '{other}' and '{}' give the same constant {c}",
+                v.name
+            ));
+        }
+        seen.push((c, v.name));
+    }
+    for e in table.enumerations {
+        for name in std::iter::once(e.name).chain(e.items.iter().map(|(item, _)| *item)) {
+            let c = constant_name(name);
+            if !valid(&c) {
+                return Err(format!(
+                    "enumeration {}: '{name}' cannot be named as a constant ('{c}')",
+                    e.name
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// `tendon.restLength` → `TENDON_REST_LENGTH`: a variable name as a Rust or C constant.
