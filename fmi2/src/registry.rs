@@ -196,7 +196,7 @@ fn forget_freed(address: usize) {
 ///
 /// The logger is the master's, with the environment it gave: a master that
 /// still calls the instance evidently still holds what it instantiated it with.
-pub fn recently_freed(address: usize) -> Option<(String, Logger)> {
+fn recently_freed(address: usize) -> Option<(String, Logger)> {
     let list = freed_list();
     let entry = list
         .0
