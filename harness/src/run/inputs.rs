@@ -7,7 +7,6 @@ use crate::importer::Fmu;
 use crate::names::close_names;
 use crate::recordings::{Mapping, Recording, RecordingError};
 use model_description::{Causality, VariableKind};
-use std::path::Path;
 use std::sync::OnceLock;
 
 /// Recordings on the run's time base and the FMU inputs they feed.
@@ -162,9 +161,13 @@ impl Inputs {
             memory_needed(points, fed, output_count(fmu), columns).check(config.max_memory)
         })?;
         let (t0, t1) = (time[0], time[time.len() - 1]);
+        let span = match config.stop_time {
+            Some(stop) => format!("--stop-time {stop}"),
+            None => format!("the span of the first input, {}", first_file.display()),
+        };
         let mut recordings = Vec::with_capacity(raw.len());
         for recording in &raw {
-            check_covers(recording, t0, t1, first_file)?;
+            check_covers(recording, t0, t1, &span)?;
             if recording.time == time {
                 recordings.push(recording.clone());
             } else {
@@ -551,7 +554,7 @@ pub(super) fn check_covers(
     recording: &Recording,
     t0: f64,
     t1: f64,
-    first: &Path,
+    span: &str,
 ) -> Result<(), RunError> {
     let (Some(&a), Some(&b)) = (recording.time.first(), recording.time.last()) else {
         return Err(RecordingError::new(&recording.source, "no samples").into());
@@ -563,9 +566,8 @@ pub(super) fn check_covers(
     Err(RecordingError::new(
         &recording.source,
         format!(
-            "covers {a} s to {b} s, but the run goes from {t0} s to {t1} s (the span of the \
-             first input, {}); every recording must cover the run",
-            first.display()
+            "covers {a} s to {b} s, but the run goes from {t0} s to {t1} s ({span}); every \
+             recording must cover the run"
         ),
     )
     .in_column("time")

@@ -339,8 +339,11 @@ fn reference(config: &RunConfig, inputs: &Inputs, name: &str) -> Result<Referenc
             ..recording.clone()
         };
         let (t0, t1) = (inputs.time[0], inputs.time[inputs.time.len() - 1]);
-        let first = config.inputs.first().cloned().unwrap_or_default();
-        inputs::check_covers(&only, t0, t1, &first)?;
+        let span = match config.inputs.first() {
+            Some(first) => format!("the span of the first input, {}", first.display()),
+            None => format!("the run of {} without inputs", config.fmu.display()),
+        };
+        inputs::check_covers(&only, t0, t1, &span)?;
         let resampled = only.resample(&inputs.time)?;
         return Ok(Reference {
             name: name.to_owned(),

@@ -169,17 +169,24 @@ pub fn messages_text(result: &RunResult) -> String {
 fn fmpy_command(config: &RunConfig, result: &RunResult, out: &Path) -> String {
     let time = result.time();
     let (t0, t1) = (time[0] + 0.0, time[time.len() - 1]);
-    let mut command = format!(
-        "fmpy simulate {} --input-file {} --start-time {t0} --stop-time {t1}",
-        config.fmu.display(),
-        out.join("fmpy_input.csv").display()
-    );
+    let mut command = format!("fmpy simulate {}", config.fmu.display());
+    if !result.inputs.signals.is_empty() {
+        let _ = write!(
+            command,
+            " --input-file {}",
+            out.join("fmpy_input.csv").display()
+        );
+    }
+    let _ = write!(command, " --start-time {t0} --stop-time {t1}");
     let steps: Vec<f64> = time.windows(2).map(|w| w[1] - w[0]).collect();
     let (lo, hi) = steps.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &h| {
         (lo.min(h), hi.max(h))
     });
-    // Uniform to the printed rounding of the times (OpenSim writes 6 decimals).
-    if hi - lo <= 1e-3 * hi {
+    if let (true, Some(step)) = (config.inputs.is_empty(), steps.first()) {
+        // fmpy's own grid (t0 + k·step, the last step shortened to the stop time).
+        let _ = write!(command, " --output-interval {step}");
+    } else if !steps.is_empty() && hi - lo <= 1e-3 * hi {
+        // Uniform to the printed rounding of the times (OpenSim writes 6 decimals).
         let _ = write!(
             command,
             " --output-interval {}",
