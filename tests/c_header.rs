@@ -77,10 +77,6 @@ fn check_run(out: &Output, how: &str) {
     ] {
         assert!(log.contains(line), "{how}: no '{}' in:\n{log}", line.trim());
     }
-    assert!(
-        log.contains("fmi2DoStep: illegal call: instance \"freed\""),
-        "{how}: the call after fmi2FreeInstance was not logged:\n{log}"
-    );
 }
 
 #[test]

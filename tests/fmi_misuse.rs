@@ -418,24 +418,15 @@ fn freed_and_foreign_instance_pointers_are_refused_without_being_used() {
         // a second fmi2FreeInstance frees nothing
         (f.fmi2FreeInstance)(c);
     }
+    // nothing reaches the freed instance's logger: a master may release its
+    // callbacks with the instance
     let messages: Vec<String> = i
         .take_messages()
         .into_iter()
         .map(|m| m.message)
         .filter(|m| !m.starts_with("fmi2Instantiate("))
         .collect();
-    let expected = [
-        "fmi2DoStep: illegal call: instance \"freed\"",
-        "fmi2GetReal: illegal call: instance \"freed\"",
-        "fmi2FreeInstance: illegal call: instance \"freed\"",
-    ];
-    assert_eq!(messages.len(), expected.len(), "{messages:?}");
-    for (message, start) in messages.iter().zip(expected) {
-        assert!(
-            message.starts_with(start) && message.ends_with("was freed by fmi2FreeInstance"),
-            "{message}"
-        );
-    }
+    assert!(messages.is_empty(), "{messages:?}");
     assert_eq!(out, [0.0], "nothing was written");
     // (dropping `i` frees it a third time: refused as well)
     drop(i);

@@ -182,7 +182,9 @@ pub unsafe fn call<M: Model>(
     body: impl FnOnce(&mut Core<M>, &mut Context) -> Result<(), Failure>,
 ) -> Fmi2Status {
     if !registry::contains(c as usize) {
-        return not_an_instance(c, function);
+        // Not logged: the logger of a freed instance is the master's, which
+        // may have released it with the instance (see `registry`).
+        return Fmi2Status::Error;
     }
     // SAFETY: the registry holds the addresses of the live instances of this
     // library (boxed `Instance<M>`, the one model it is built for), and the
@@ -222,17 +224,6 @@ pub unsafe fn call<M: Model>(
             &format!("{name}: internal error (a bug in the FMU); the instance is unusable"),
         ),
     }
-}
-
-/// Refuses a call with a pointer that is no live instance; logged where it was
-/// one of the instances freed last (the logger of any other is unknown).
-#[cold]
-#[inline(never)]
-fn not_an_instance(c: Fmi2Component, function: Function) -> Fmi2Status {
-    if !c.is_null() {
-        registry::log_stale_call(c as usize, function.name());
-    }
-    Fmi2Status::Error
 }
 
 /// Refuses a call the state machine does not allow, logged as such.

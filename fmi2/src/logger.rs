@@ -101,12 +101,6 @@ impl Logger {
         }
     }
 
-    /// The master's callback and environment, and the instance name (for the
-    /// registry's record of a freed instance).
-    pub fn parts(&self) -> (Fmi2CallbackLogger, Fmi2ComponentEnvironment, &CStr) {
-        (self.callback, self.environment, &self.instance_name)
-    }
-
     /// Switches `category` on or off.
     pub fn set(&mut self, category: Category, on: bool) {
         self.enabled[category as usize] = on;

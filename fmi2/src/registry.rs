@@ -12,14 +12,13 @@
 //! once the rest go to a locked list, which only lookups that miss the table
 //! consult.
 //!
-//! For the message of a call with a freed instance, the last few freed
-//! instances' names and loggers are kept ([`recently_freed`]); nothing of them
-//! is on the heap, so that freeing instances leaves the heap as it was.
+//! A call with a pointer not in the set is refused with fmi2Error and not
+//! logged: nothing of a freed instance is kept, and the master's callbacks
+//! need not outlive the instance they were given to (FMI 2.0 §2.1.5), so
+//! calling its logger then could crash the master.
 //!
 //! One library holds one registry, shared by every model compiled into it.
 
-use crate::logger::{Category, Logger};
-use crate::types::Fmi2CallbackLogger;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Mutex, MutexGuard};
 
@@ -132,100 +131,6 @@ pub fn remove(address: usize) -> bool {
 
 // ---- the last freed instances, for messages --------------------------------
 
-/// How many freed instances are remembered.
-const REMEMBERED: usize = 8;
-/// The longest instance name kept (longer ones are cut).
-const NAME: usize = 64;
-
-/// A freed instance: where it was, its name and the master's logger.
-#[derive(Clone, Copy)]
-struct Freed {
-    address: usize,
-    callback: Fmi2CallbackLogger,
-    /// The master's `componentEnvironment`, as an address.
-    environment: usize,
-    name: [u8; NAME],
-    name_len: usize,
-}
-
-const NONE: Freed = Freed {
-    address: EMPTY,
-    callback: None,
-    environment: 0,
-    name: [0; NAME],
-    name_len: 0,
-};
-
-/// The last [`REMEMBERED`] freed instances, and where the next one goes.
-static FREED_LIST: Mutex<([Freed; REMEMBERED], usize)> = Mutex::new(([NONE; REMEMBERED], 0));
-
-fn freed_list() -> MutexGuard<'static, ([Freed; REMEMBERED], usize)> {
-    FREED_LIST.lock().unwrap_or_else(|e| e.into_inner())
-}
-
-/// Remembers that the instance at `address`, logging to `logger`, was freed.
-pub fn remember_freed(address: usize, logger: &Logger) {
-    let (callback, environment, name) = logger.parts();
-    let mut entry = Freed {
-        address,
-        callback,
-        environment: environment as usize,
-        ..NONE
-    };
-    let name = name.to_bytes();
-    let cut = name.len().min(NAME);
-    entry.name[..cut].copy_from_slice(&name[..cut]);
-    entry.name_len = cut;
-    let mut list = freed_list();
-    let next = list.1;
-    list.0[next] = entry;
-    list.1 = (next + 1) % REMEMBERED;
-}
-
-/// A new instance lives at `address`: it is no longer a freed one.
-fn forget_freed(address: usize) {
-    for entry in freed_list().0.iter_mut() {
-        if entry.address == address {
-            *entry = NONE;
-        }
-    }
-}
-
-/// The name and a logger of the freed instance that was at `address`, if it
-/// is one of the last ones freed.
-///
-/// The logger is the master's, with the environment it gave: a master that
-/// still calls the instance evidently still holds what it instantiated it with.
-fn recently_freed(address: usize) -> Option<(String, Logger)> {
-    let list = freed_list();
-    let entry = list
-        .0
-        .iter()
-        .find(|e| e.address == address && address > FREED)?;
-    let name = String::from_utf8_lossy(&entry.name[..entry.name_len]).into_owned();
-    let logger = Logger::new(
-        entry.callback,
-        entry.environment as *mut std::ffi::c_void,
-        &name,
-        true,
-    );
-    Some((name, logger))
-}
-
-/// Logs, where the instance is one of the last freed, that `function` was
-/// called with it.
-#[cold]
-pub fn log_stale_call(address: usize, function: &str) {
-    if let Some((name, logger)) = recently_freed(address) {
-        logger.log(
-            Category::Error,
-            &format!(
-                "{function}: illegal call: instance \"{name}\" ({address:#x}) was freed by fmi2FreeInstance"
-            ),
-        );
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -267,16 +172,5 @@ mod tests {
             assert!(remove(*a), "{a:#x}");
         }
         assert!(addresses.iter().all(|a| !contains(*a)));
-    }
-
-    #[test]
-    fn a_freed_instance_is_remembered_until_its_address_is_reused() {
-        let logger = Logger::new(None, std::ptr::null_mut(), "a name", false);
-        let a = 0x5000_0000;
-        remember_freed(a, &logger);
-        assert_eq!(recently_freed(a).map(|(n, _)| n).as_deref(), Some("a name"));
-        insert(a);
-        assert!(recently_freed(a).is_none());
-        assert!(remove(a));
     }
 }

@@ -17,9 +17,9 @@
  *   carried by the tendon as F_AT = -M / r with the fixed lever r (§2).
  *
  * Then, with the instance freed, calls with it (and a second fmi2FreeInstance)
- * and with pointers that never were instances must return fmi2Error; the call
- * after the free must be logged as illegal. Run under valgrind, this also shows
- * that no freed memory is read.
+ * and with pointers that never were instances must return fmi2Error and call
+ * nothing of ours (the logger of a freed instance need not be valid any more).
+ * Run under valgrind, this also shows that no freed memory is read.
  *
  * Prints one line per value read; exits 0 when everything holds, 1 otherwise.
  */
@@ -197,16 +197,14 @@ static void stale_and_foreign_pointers(const Api *fmi) {
     fmi->free_instance(c);
     log_of_instance.errors = 0;
     CHECK(fmi->do_step(c, 0.0, 1e-3, fmi2True) == fmi2Error, "fmi2DoStep after fmi2FreeInstance");
-    CHECK(log_of_instance.errors == 1 &&
-              strstr(log_of_instance.last, "fmi2DoStep: illegal call") != NULL &&
-              strstr(log_of_instance.last, "freed") != NULL,
-          "the call after the free was not logged as illegal (last message: %s)",
+    CHECK(log_of_instance.errors == 0, "the freed instance's logger was called (%s)",
           log_of_instance.last);
     fmi2ValueReference vr = ACHILLES_VR_TENDON_FORCE;
     fmi2Real value = 0.0;
     CHECK(fmi->get_real(c, &vr, 1, &value) == fmi2Error, "fmi2GetReal after fmi2FreeInstance");
     fmi->free_instance(c); /* a double free: refused */
-    CHECK(log_of_instance.errors == 3, "%d errors logged, expected 3", log_of_instance.errors);
+    CHECK(log_of_instance.errors == 0, "%d messages to a freed instance's logger",
+          log_of_instance.errors);
 
     /* never instances: a block of the program's own, inside it, and a made-up address */
     unsigned char *block = malloc(4096);

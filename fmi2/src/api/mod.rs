@@ -218,8 +218,7 @@ pub unsafe fn free_instance<M: Model>(c: Fmi2Component) {
     if status <= Fmi2Status::Warning && registry::remove(c as usize) {
         // SAFETY: `call` found c live, and of the callers that may have raced
         // to free it this one removed it: the box is ours to drop.
-        let instance = unsafe { Box::from_raw(c as *mut Instance<M>) };
-        registry::remember_freed(c as usize, &instance.logger);
+        drop(unsafe { Box::from_raw(c as *mut Instance<M>) });
     }
 }
 
