@@ -2,7 +2,7 @@
 //! log categories the master switched on with `fmi2SetDebugLogging`.
 
 use super::types::{Fmi2CallbackLogger, Fmi2ComponentEnvironment, Fmi2Status};
-use std::ffi::{c_int, CStr, CString};
+use std::ffi::{c_int, CString};
 
 /// What a message is about; each maps to one declared log category.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -61,7 +61,6 @@ fn overflow() -> MutexGuard<'static, Vec<usize>> {
 /// is fully built).
 pub fn insert(address: usize) {
     debug_assert!(address > FREED);
-    forget_freed(address);
     for slot in probe(address) {
         let mut seen = slot.load(Ordering::Relaxed);
         while seen == EMPTY || seen == FREED {
