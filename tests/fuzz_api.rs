@@ -36,16 +36,14 @@
 //! `PROPTEST_CASES` cases (default 256), no failure persistence. Run with
 //! `--nocapture` to see the number of calls made.
 //!
-//! Known FMU bugs found by this fuzzer have their own `#[ignore]`d regression
-//! test at the end of the file (`cargo test --release --test fuzz_api --
-//! --ignored`). Until they are fixed the fuzzer counts and prints, instead of
-//! failing on, exactly these findings: a deserialized state with a non-finite
-//! time or a parameter outside its declared range; a non-finite output after
-//! an extreme finite value went in (|x| > 1e12, a nonzero |x| < 1e-100, or a
-//! step > 1e3 s); a non-finite output while tendon.leverArm is under 0.1 mm.
-//! `FUZZ_STRICT=1` makes them failures again. (A Model Exchange instance that
-//! after `fmi2Reset` still interpolated the inputs of before was one: fixed.) `FUZZ_COVERAGE=1` prints how often each function
-//! returned each status, legal and illegal calls apart.
+//! Every FMU bug this fuzzer found is fixed and has its own regression test
+//! at the end of the file: a deserialized state with a non-finite time or a
+//! parameter outside its declared range; a non-finite output after an extreme
+//! finite value went in or while tendon.leverArm was under 0.1 mm; a Model
+//! Exchange instance that after `fmi2Reset` still interpolated the inputs of
+//! before. Any such finding fails the fuzzer (no tolerance is left).
+//! `FUZZ_COVERAGE=1` prints how often each function returned each status,
+//! legal and illegal calls apart.
 
 mod common;
 
@@ -123,11 +121,6 @@ fn print_coverage() {
         ));
     }
     println!("calls by function, legality and status:\n{line}");
-}
-
-/// Whether the known bugs at the end of this file fail the fuzzer too.
-fn strict() -> bool {
-    std::env::var("FUZZ_STRICT").is_ok_and(|v| v == "1")
 }
 
 // ---------------------------------------------------------------- the variables, from the XML
@@ -1242,10 +1235,6 @@ struct InputBits {
     /// Model Exchange: set since the instance was created or reset (or its
     /// state deserialized), which the FMU remembers for its interpolation.
     recorded: u32,
-    /// Model Exchange: inputs the FMU may still interpolate from values of
-    /// before the last fmi2Reset: none, since `fmi2Reset` forgets them (it did
-    /// not, until this fuzzer found it; the reset property now fails on it).
-    stale: u32,
 }
 
 impl InputBits {
@@ -1263,10 +1252,9 @@ impl InputBits {
     /// bits: the values, without the tracks of a Model Exchange instance.
     fn deserialized(self) -> InputBits {
         InputBits {
-            unsure: self.unsure | self.moving | self.stale,
+            unsure: self.unsure | self.moving,
             moving: 0,
             recorded: 0,
-            stale: 0,
             ..self
         }
     }
@@ -1295,14 +1283,12 @@ impl InputBits {
         if !ctm {
             // held from now on: a jump, what came before is forgotten
             self.moving &= !m;
-            self.stale &= !m;
         }
     }
 
-    /// The inputs the FMU may give other values at an evaluation: by the
-    /// standard, and with the known bug (tracks of before fmi2Reset).
-    fn tracks(&self) -> (u32, u32) {
-        (self.moving, self.moving | self.stale)
+    /// The inputs the FMU may give other values at an evaluation.
+    fn tracks(&self) -> u32 {
+        self.moving
     }
 
     /// What fmi2GetDerivatives/fmi2GetEventIndicators return (with the right
@@ -1467,10 +1453,6 @@ struct World {
     foreign: usize,
     /// Serialized states.
     stash: Vec<Stashed>,
-    /// Non-finite outputs after extreme values went in (known bug).
-    overflows: Vec<String>,
-    /// Findings of the known bugs (tolerated unless FUZZ_STRICT=1).
-    known: Vec<String>,
 }
 
 /// The serialized state of a fresh instance (Model Exchange if `me`), after
@@ -1524,8 +1506,6 @@ impl World {
                 (serialized_fresh(true, true), false, fresh),
                 (serialized_fresh(false, true), false, fresh),
             ],
-            known: Vec::new(),
-            overflows: Vec::new(),
         }
     }
 }
@@ -1595,41 +1575,6 @@ fn settle(
             return Err(format!("illegal call not logged as such: {}", context()));
         }
         inst.st = St::Error;
-    }
-    Ok(())
-}
-
-/// [`settle`] for a call that brings a Model Exchange instance's inputs to
-/// the present time: `standard` is what the standard allows, `with_bug` what
-/// the FMU may return while it still has the input tracks of before
-/// fmi2Reset (a known bug, counted; a failure with FUZZ_STRICT=1).
-fn settle_tracks(
-    w: &mut World,
-    function: F,
-    legal: bool,
-    status: c_int,
-    standard: u8,
-    with_bug: u8,
-    what: &str,
-) -> Outcome {
-    let expect = if strict() {
-        standard
-    } else {
-        standard | with_bug
-    };
-    settle(&mut w.main, function, legal, status, expect, what)?;
-    if legal && (0..8).contains(&status) && standard & (1 << status) == 0 {
-        w.known.push(format!(
-            "{} returned {} ({what}) where the standard allows {}: the inputs set in \
-             Continuous-Time Mode before fmi2Reset are still interpolated",
-            function.c_name(),
-            status_names(1 << status),
-            status_names(standard)
-        ));
-    }
-    if legal && !strict() {
-        // the inputs of stale tracks have taken values the test cannot know
-        w.main.inputs.unsure |= w.main.inputs.stale;
     }
     Ok(())
 }
@@ -1752,14 +1697,10 @@ fn check_reals(vrs: &[u32], values: &[f64], w: &mut World) -> Outcome {
                 let in_range =
                     x.is_finite() && v.min.is_none_or(|m| x >= m) && v.max.is_none_or(|m| x <= m);
                 if !in_range {
-                    let finding = format!(
+                    return Err(format!(
                         "parameter {} = {x} read back, outside its declared range {:?}..{:?}",
                         v.name, v.min, v.max
-                    );
-                    if strict() {
-                        return Err(finding);
-                    }
-                    w.known.push(finding);
+                    ));
                 }
             }
             _ => {}
@@ -1769,34 +1710,27 @@ fn check_reals(vrs: &[u32], values: &[f64], w: &mut World) -> Outcome {
 }
 
 /// Checks that a computed value (an output, derivative, event indicator or
-/// state) is finite, or that its not being so is a known bug.
-fn check_output(what: &str, x: f64, w: &mut World) -> Outcome {
+/// state) is finite; the error says whether extreme values went in or the
+/// lever arm was degenerate (the conditions of the bugs once found).
+fn check_output(what: &str, x: f64, w: &World) -> Outcome {
     if x.is_finite() {
         return Ok(());
     }
-    if w.main.extreme {
-        let finding = format!("{what} = {x} after extreme finite values went in");
-        if strict() {
-            return Err(finding);
-        }
-        w.overflows.push(finding);
+    let context = if w.main.extreme {
+        " after extreme finite values went in"
     } else if degenerate_lever(w) {
-        let finding = format!(
-            "{what} = {x} with tendon.leverArm < 0.1 mm in state {:?}",
-            w.main.st
-        );
-        if strict() {
-            return Err(finding);
-        }
-        w.known.push(finding);
+        " with tendon.leverArm < 0.1 mm"
     } else {
-        return Err(format!("{what} = {x} is not finite"));
-    }
-    Ok(())
+        ""
+    };
+    Err(format!(
+        "{what} = {x} is not finite{context} (state {:?})",
+        w.main.st
+    ))
 }
 
 /// Whether the instance reports a tendon lever arm under 0.1 mm (heel on
-/// the tendon line): the known bug of `a_degenerate_lever_is_refused_or_harmless`.
+/// the tendon line): the condition of `a_degenerate_lever_is_refused_or_harmless`.
 fn degenerate_lever(w: &World) -> bool {
     let vr = info().by_name("tendon.leverArm").vr;
     let mut r = f64::NAN;
@@ -1989,17 +1923,13 @@ fn read_all(w: &mut World) -> Outcome {
     let status =
         count(unsafe { (f.fmi2GetReal)(w.main.c, vrs.as_ptr(), vrs.len(), values.as_mut_ptr()) });
     let legal = w.main.allowed(F::GetReal);
-    let (standard, with_bug) = w.main.inputs.tracks();
-    let expect = |tracks: u32| OK | if tracks != 0 { WARNING } else { 0 };
-    settle_tracks(
-        w,
-        F::GetReal,
-        legal,
-        status,
-        expect(standard),
-        expect(with_bug),
-        "all Reals",
-    )?;
+    let expect = OK
+        | if w.main.inputs.tracks() != 0 {
+            WARNING
+        } else {
+            0
+        };
+    settle(&mut w.main, F::GetReal, legal, status, expect, "all Reals")?;
     if legal {
         check_reals(&vrs, &values, w)?;
     }
@@ -2298,23 +2228,20 @@ fn apply(action: &Action, w: &mut World) -> Outcome {
             let mut r = resolve(a, &info.reals, |_, _| SENTINEL, SENTINEL);
             let expect = get_expect(&r, |v| info.real(v).is_some());
             // (Model Exchange: moving inputs are brought to the present time first)
-            let (standard, with_bug) = w.main.inputs.tracks();
-            let expect_with = |tracks: u32| {
-                expect
-                    | if tracks != 0 && expect & OK != 0 {
-                        WARNING
-                    } else {
-                        0
-                    }
-            };
+            let moving = w.main.inputs.tracks() != 0;
+            let expect = expect
+                | if moving && expect & OK != 0 {
+                    WARNING
+                } else {
+                    0
+                };
             let s = count(unsafe { (f.fmi2GetReal)(c, r.vr_ptr(), r.nvr, r.value_ptr()) });
-            settle_tracks(
-                w,
+            settle(
+                &mut w.main,
                 F::GetReal,
                 legal,
                 s,
-                expect_with(standard),
-                expect_with(with_bug),
+                expect,
                 &format!("vr {:?} nvr {}", r.vrs, r.nvr),
             )?;
             check_sentinels(&r.values, written(&r), |_| SENTINEL, "fmi2GetReal")?;
@@ -2718,11 +2645,10 @@ fn apply(action: &Action, w: &mut World) -> Outcome {
             if legal && s == raw::FMI2_OK {
                 let (st, time, last) = decoded.expect("checked");
                 if !(time.is_finite() && last.is_finite()) {
-                    let finding = format!("fmi2DeSerializeFMUstate accepted a state with time = {time}, lastSuccessfulTime = {last}");
-                    if strict() {
-                        return Err(finding);
-                    }
-                    w.known.push(finding);
+                    return Err(format!(
+                        "fmi2DeSerializeFMUstate accepted a state with time = {time}, \
+                         lastSuccessfulTime = {last}"
+                    ));
                 }
                 let snap = Snap {
                     st,
@@ -3068,7 +2994,14 @@ fn apply(action: &Action, w: &mut World) -> Outcome {
             } else {
                 OK | WARNING
             };
-            settle_tracks(w, F::CompletedIntegratorStep, legal, s, expect, expect, "")?;
+            settle(
+                &mut w.main,
+                F::CompletedIntegratorStep,
+                legal,
+                s,
+                expect,
+                "",
+            )?;
             if legal && s <= raw::FMI2_WARNING && (enter, terminate) != (0, 0) {
                 return Err(format!(
                     "fmi2CompletedIntegratorStep: enterEventMode = {enter}, terminateSimulation = {terminate}"
@@ -3131,15 +3064,11 @@ fn apply(action: &Action, w: &mut World) -> Outcome {
             };
             let legal = w.main.allowed(function);
             let mut arg = MeArg::new(a, n, SENTINEL);
-            let (standard, with_bug) = w.main.inputs.tracks();
-            let expect = |tracks: u32| {
-                if arg.valid {
-                    w.main.inputs.evaluation(tracks)
-                } else {
-                    ERROR
-                }
+            let expect = if arg.valid {
+                w.main.inputs.evaluation(w.main.inputs.tracks())
+            } else {
+                ERROR
             };
-            let (standard, with_bug) = (expect(standard), expect(with_bug));
             let p = arg.ptr_mut();
             let s = count(unsafe {
                 if derivatives {
@@ -3148,7 +3077,7 @@ fn apply(action: &Action, w: &mut World) -> Outcome {
                     (me_functions().fmi2GetEventIndicators)(c, p, arg.n)
                 }
             });
-            settle_tracks(w, function, legal, s, standard, with_bug, &format!("{a:?}"))?;
+            settle(&mut w.main, function, legal, s, expect, &format!("{a:?}"))?;
             arg.check(legal && s <= raw::FMI2_WARNING, &function.c_name())?;
             if legal && s <= raw::FMI2_WARNING {
                 for (i, &v) in arg.values[..n].iter().enumerate() {
@@ -3464,8 +3393,6 @@ fn run_actions(me: bool, actions: &[Action]) -> Result<World, String> {
 fn random_call_sequences_keep_the_state_machine_and_never_crash() {
     let start = std::time::Instant::now();
     let calls_before = CALLS.load(Ordering::Relaxed);
-    let known = Mutex::new(Vec::<String>::new());
-    let overflows = Mutex::new(Vec::<String>::new());
     let cases = AtomicU64::new(0);
     let mut runner = runner(1);
     // each case on an instance of Model Exchange (true) or Co-Simulation
@@ -3480,12 +3407,7 @@ fn random_call_sequences_keep_the_state_machine_and_never_crash() {
     });
     let result = runner.run(&strategy, |(me, actions)| {
         cases.fetch_add(1, Ordering::Relaxed);
-        let w = run_actions(me, &actions).map_err(TestCaseError::fail)?;
-        known.lock().unwrap().extend(w.known.iter().cloned());
-        overflows
-            .lock()
-            .unwrap()
-            .extend(w.overflows.iter().cloned());
+        run_actions(me, &actions).map_err(TestCaseError::fail)?;
         Ok(())
     });
     let calls = CALLS.load(Ordering::Relaxed) - calls_before;
@@ -3497,22 +3419,6 @@ fn random_call_sequences_keep_the_state_machine_and_never_crash() {
     );
     if std::env::var("FUZZ_COVERAGE").is_ok() {
         print_coverage();
-    }
-    let overflows = overflows.into_inner().unwrap();
-    if !overflows.is_empty() {
-        println!(
-            "fuzz_api: {} non-finite outputs after extreme finite values (known bug), e.g. {}",
-            overflows.len(),
-            overflows[0]
-        );
-    }
-    let known = known.into_inner().unwrap();
-    if !known.is_empty() {
-        println!(
-            "fuzz_api: {} findings of known bugs (see the ignored tests), e.g. {}",
-            known.len(),
-            known[0]
-        );
     }
     if let Err(e) = result {
         panic!("{e}");
@@ -3889,11 +3795,10 @@ fn the_largest_accepted_nvr_is_read_and_one_more_is_refused() {
     );
 }
 
-// ---------------------------------------------------------------- known bugs
+// ---------------------------------------------------------------- bugs found
 //
-// Minimal reproducers of what the fuzzer found. Each is ignored until the FMU
-// is fixed (run with `cargo test --release --test fuzz_api -- --ignored`);
-// the fuzzer tolerates exactly these findings unless FUZZ_STRICT=1.
+// Minimal reproducers of what the fuzzer found, all fixed: plain tests now,
+// and the fuzzer fails on any of these findings too.
 
 /// Byte offset of the model data field of variable `name` in a serialized
 /// state (layout of `Achilles::serialize`: parameters and inputs in table
