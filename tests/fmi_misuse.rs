@@ -187,18 +187,10 @@ fn null_pointers_are_rejected_with_their_names() {
 
 #[test]
 fn a_wrong_guid_is_refused_at_instantiation() {
-    let source = fmu_dir();
-    let copy = source.with_file_name(format!("wrong-guid-{}", std::process::id()));
-    std::fs::create_dir_all(copy.join("binaries/linux64")).unwrap();
-    std::fs::copy(
-        source.join("binaries/linux64/Achilles.so"),
-        copy.join("binaries/linux64/Achilles.so"),
-    )
-    .unwrap();
     let xml = achilles::MODEL_DESCRIPTION_XML
         .replace(achilles::GUID, "{00000000-0000-0000-0000-000000000000}");
-    std::fs::write(copy.join("modelDescription.xml"), xml).unwrap();
-    let fmu = harness::importer::Fmu::open(&copy).unwrap();
+    let copy = test_support::unzipped_fmu(&library(), "Achilles", &xml);
+    let fmu = harness::importer::Fmu::open(copy.path()).unwrap();
     let err = fmu.instantiate("guid", false).expect_err("wrong GUID");
     let text = err.to_string();
     assert!(
@@ -453,4 +445,28 @@ fn freed_and_foreign_instance_pointers_are_refused_without_being_used() {
         }
     }
     assert!(block.iter().all(|b| *b == 0xA5), "the block was written");
+}
+
+/// The unzipped test FMUs are one folder per GUID, reused by every run: a folder per
+/// process (`test-fmu-<pid>`, as before) piled up in `target/` on every `cargo test`.
+#[test]
+fn the_test_fmu_folder_is_reused_by_every_run() {
+    let dir = fmu_dir();
+    let name = dir.file_name().and_then(|n| n.to_str()).unwrap_or_default();
+    let hex: String = achilles::GUID
+        .chars()
+        .filter(char::is_ascii_alphanumeric)
+        .collect();
+    assert_eq!(name, format!("test-fmu-{hex}"), "{}", dir.display());
+    let pid = std::process::id().to_string();
+    let profile = dir.parent().expect("target/<profile>");
+    let per_process: Vec<String> = std::fs::read_dir(profile)
+        .expect("target/<profile>")
+        .filter_map(|e| e.ok()?.file_name().into_string().ok())
+        .filter(|n| n.ends_with(&format!("-{pid}")))
+        .collect();
+    assert!(
+        per_process.is_empty(),
+        "left by this process: {per_process:?}"
+    );
 }

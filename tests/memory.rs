@@ -34,8 +34,8 @@
 //!   A self-test shows that a deliberate 64-byte leak in the host makes
 //!   valgrind fail the run.
 //!
-//! Without valgrind on the PATH the valgrind tests print
-//! "skipped: valgrind not found" and pass.
+//! Without valgrind on the PATH the valgrind tests print "skipped: valgrind
+//! not found" and pass, except under `CI=true`, where they fail.
 
 mod common;
 
@@ -158,7 +158,7 @@ fn valgrind_found() -> bool {
         .output()
         .is_ok_and(|o| o.status.success());
     if !found {
-        println!("skipped: valgrind not found");
+        test_support::cannot_run("valgrind not found");
     }
     found
 }

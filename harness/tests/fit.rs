@@ -13,27 +13,9 @@ use std::time::Instant;
 
 // ---------------------------------------------------------------- the FMU
 
-/// The cdylib cargo built with this test executable, laid out as an unzipped FMU.
-fn fmu_dir() -> &'static PathBuf {
-    static DIR: OnceLock<PathBuf> = OnceLock::new();
-    DIR.get_or_init(|| {
-        let library = test_support::achilles_library(achilles::GUID);
-        let exe = std::env::current_exe().expect("test executable");
-        let profile = exe
-            .parent()
-            .and_then(|deps| deps.parent())
-            .expect("target/<profile>");
-        let dir = profile.join(format!("fit-test-fmu-{}", std::process::id()));
-        let binaries = dir.join("binaries/linux64");
-        std::fs::create_dir_all(&binaries).expect("create FMU folder");
-        std::fs::copy(library, binaries.join("Achilles.so")).expect("copy library");
-        std::fs::write(
-            dir.join("modelDescription.xml"),
-            achilles::MODEL_DESCRIPTION_XML,
-        )
-        .expect("write XML");
-        dir
-    })
+/// The library under test laid out as an unzipped FMU (`test_support`).
+fn fmu_dir() -> &'static std::path::Path {
+    test_support::shared_achilles_fmu(achilles::GUID, achilles::MODEL_DESCRIPTION_XML)
 }
 
 fn fmu() -> &'static Fmu {

@@ -2,8 +2,9 @@
 //!
 //! Run with e.g.
 //! `FMI2_XSD=/path/to/fmi2ModelDescription.xsd cargo test -p model-description --test xsd`;
-//! without `FMI2_XSD` the tests print "skipped: FMI2_XSD not set" and pass. When `FMI2_XSD`
-//! is set, a missing schema file or a missing `xmllint` is a failure, not a skip.
+//! without `FMI2_XSD` the tests print "skipped: FMI2_XSD not set" and pass, except under
+//! `CI=true`, where that is a failure. When `FMI2_XSD` is set, a missing schema file or a
+//! missing `xmllint` is a failure, not a skip.
 
 mod common;
 
@@ -15,8 +16,8 @@ use model_description::ModelDescription;
 /// The schema from `FMI2_XSD`, or `None` (after printing why) if the check is skipped.
 fn schema() -> Option<PathBuf> {
     let Some(xsd) = std::env::var_os("FMI2_XSD") else {
-        println!(
-            "skipped: FMI2_XSD not set (point it to fmi2ModelDescription.xsd to run this check)"
+        test_support::cannot_run(
+            "FMI2_XSD not set (point it to fmi2ModelDescription.xsd to run this check)",
         );
         return None;
     };

@@ -4,8 +4,7 @@
 #![allow(dead_code)]
 
 use harness::importer::{Fmu, Instance};
-use std::path::PathBuf;
-use std::sync::OnceLock;
+use std::path::{Path, PathBuf};
 
 /// The library under test: the packaged portable one when `ACHILLES_FMU` names the
 /// `.fmu` (as `tests/all.sh` does), else the cdylib cargo built for this test run.
@@ -13,26 +12,10 @@ pub fn library() -> PathBuf {
     test_support::achilles_library(achilles::GUID).to_path_buf()
 }
 
-/// The unzipped FMU: `modelDescription.xml` + `binaries/linux64/Achilles.so`.
-pub fn fmu_dir() -> &'static PathBuf {
-    static DIR: OnceLock<PathBuf> = OnceLock::new();
-    DIR.get_or_init(|| {
-        let library = library();
-        let profile = library
-            .parent()
-            .and_then(|deps| deps.parent())
-            .expect("target/<profile>");
-        let dir = profile.join(format!("test-fmu-{}", std::process::id()));
-        let binaries = dir.join("binaries/linux64");
-        std::fs::create_dir_all(&binaries).expect("create FMU folder");
-        std::fs::copy(&library, binaries.join("Achilles.so")).expect("copy library");
-        std::fs::write(
-            dir.join("modelDescription.xml"),
-            achilles::MODEL_DESCRIPTION_XML,
-        )
-        .expect("write XML");
-        dir
-    })
+/// The unzipped FMU: `modelDescription.xml` + `binaries/linux64/Achilles.so`, one
+/// folder reused by every run (`test_support::shared_achilles_fmu`).
+pub fn fmu_dir() -> &'static Path {
+    test_support::shared_achilles_fmu(achilles::GUID, achilles::MODEL_DESCRIPTION_XML)
 }
 
 pub fn open() -> Fmu {

@@ -2,7 +2,6 @@
 //! (`test_support`), laid out as an unzipped FMU.
 #![allow(dead_code)]
 
-use std::fs;
 use std::path::PathBuf;
 use tempfile::TempDir;
 
@@ -13,14 +12,5 @@ pub fn achilles_so() -> PathBuf {
 
 /// A fresh unzipped Achilles FMU, removed when dropped.
 pub fn fmu_dir() -> TempDir {
-    let dir = TempDir::new().expect("temp dir");
-    let binaries = dir.path().join("binaries/linux64");
-    fs::create_dir_all(&binaries).expect("binaries/linux64");
-    fs::copy(achilles_so(), binaries.join("Achilles.so")).expect("copy libachilles.so");
-    fs::write(
-        dir.path().join("modelDescription.xml"),
-        achilles::MODEL_DESCRIPTION_XML,
-    )
-    .expect("modelDescription.xml");
-    dir
+    test_support::unzipped_fmu(&achilles_so(), "Achilles", achilles::MODEL_DESCRIPTION_XML)
 }

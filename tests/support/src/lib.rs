@@ -8,6 +8,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::OnceLock;
+use tempfile::TempDir;
 
 /// The library under test, and where it comes from (for messages).
 ///
@@ -80,10 +81,11 @@ fn packaged(fmu: &Path, guid: &str) -> PathBuf {
         "{} is not of these sources (its GUID is not {guid}): run `cargo run --release -p fmu` again",
         fmu.display()
     );
-    let dir = executable_dir().join(format!("packaged-{}", std::process::id()));
+    // One folder per GUID, reused by every run of these sources: nothing piles up.
+    let dir = executable_dir().join(format!("packaged-{}", folder_name(guid)));
     std::fs::create_dir_all(&dir).expect("a folder beside the test executable");
     let library = dir.join("Achilles.so");
-    std::fs::write(&library, unzip("binaries/linux64/Achilles.so")).expect("write the library");
+    replace_file(&library, &unzip("binaries/linux64/Achilles.so"));
     library
 }
 
@@ -109,4 +111,69 @@ fn built() -> PathBuf {
 fn executable_dir() -> PathBuf {
     let exe = std::env::current_exe().expect("the test executable's path");
     exe.parent().expect("target/<profile>/deps").to_path_buf()
+}
+
+/// An unzipped FMU: `modelDescription.xml` (the text `xml`), `binaries/linux64/<model
+/// identifier>.so` (a copy of `library`) and an empty `resources/`, in a fresh
+/// temporary folder that is removed when the returned [`TempDir`] is dropped.
+pub fn unzipped_fmu(library: &Path, model_identifier: &str, xml: &str) -> TempDir {
+    let dir = TempDir::new().expect("a temporary folder");
+    lay_out(dir.path(), library, model_identifier, xml);
+    dir
+}
+
+/// The Achilles FMU under test (the library of [`achilles_library`]) unzipped once per
+/// test process, for tests that share one `Fmu`: in `target/<profile>/test-fmu-<GUID>/`,
+/// the same folder on every run of these sources, rewritten at the start of each
+/// process, so that runs leave nothing behind.
+pub fn shared_achilles_fmu(guid: &str, xml: &str) -> &'static Path {
+    static DIR: OnceLock<PathBuf> = OnceLock::new();
+    DIR.get_or_init(|| {
+        let dir = executable_dir()
+            .parent()
+            .expect("target/<profile>")
+            .join(format!("test-fmu-{}", folder_name(guid)));
+        lay_out(&dir, achilles_library(guid), "Achilles", xml);
+        dir
+    })
+}
+
+/// Whether this is a CI run (`CI=true`): then a test whose tool is missing fails.
+pub fn is_ci() -> bool {
+    std::env::var("CI").is_ok_and(|v| v == "true")
+}
+
+/// A check that cannot run because `reason` (a tool or a setting is missing): under
+/// `CI=true` a failure, elsewhere a skip that says so on stdout.
+pub fn cannot_run(reason: &str) {
+    assert!(
+        !is_ci(),
+        "{reason}: under CI=true this is a failure, not a skip"
+    );
+    println!("skipped: {reason}");
+}
+
+fn lay_out(dir: &Path, library: &Path, model_identifier: &str, xml: &str) {
+    let binaries = dir.join("binaries").join("linux64");
+    std::fs::create_dir_all(&binaries).expect("binaries/linux64");
+    std::fs::create_dir_all(dir.join("resources")).expect("resources");
+    let bytes =
+        std::fs::read(library).unwrap_or_else(|e| panic!("cannot read {}: {e}", library.display()));
+    replace_file(&binaries.join(format!("{model_identifier}.so")), &bytes);
+    replace_file(&dir.join("modelDescription.xml"), xml.as_bytes());
+}
+
+/// Writes `bytes` to a temporary name beside `path`, then renames it over `path`: a
+/// process that has the old library mapped keeps its (unlinked) copy intact.
+fn replace_file(path: &Path, bytes: &[u8]) {
+    let temporary = path.with_extension(format!("new-{}", std::process::id()));
+    std::fs::write(&temporary, bytes)
+        .unwrap_or_else(|e| panic!("cannot write {}: {e}", temporary.display()));
+    std::fs::rename(&temporary, path)
+        .unwrap_or_else(|e| panic!("cannot rename to {}: {e}", path.display()));
+}
+
+/// `{8-4-4-4-12}` as a folder name: the hex digits.
+fn folder_name(guid: &str) -> String {
+    guid.chars().filter(char::is_ascii_alphanumeric).collect()
 }
