@@ -508,7 +508,10 @@ fn inverse_dynamics(step: bool) -> Prepared {
         |c| {
             set_integers(
                 c,
-                &[(vr::DRIVE, achilles::enumeration::Drive::InverseDynamics.into())],
+                &[(
+                    vr::DRIVE,
+                    achilles::enumeration::Drive::InverseDynamics.into(),
+                )],
             )
         },
         h,
@@ -525,7 +528,10 @@ fn id_values() -> Prepared {
         |c| {
             set_integers(
                 c,
-                &[(vr::DRIVE, achilles::enumeration::Drive::InverseDynamics.into())],
+                &[(
+                    vr::DRIVE,
+                    achilles::enumeration::Drive::InverseDynamics.into(),
+                )],
             )
         },
         h,
@@ -561,7 +567,10 @@ fn me_inverse_dynamics(cycle: bool) -> Prepared {
         |c| {
             set_integers(
                 c,
-                &[(vr::DRIVE, achilles::enumeration::Drive::InverseDynamics.into())],
+                &[(
+                    vr::DRIVE,
+                    achilles::enumeration::Drive::InverseDynamics.into(),
+                )],
             )
         },
         h,

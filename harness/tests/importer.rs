@@ -20,17 +20,11 @@ fn achilles_so() -> PathBuf {
 
 /// A fresh directory holding the Achilles FMU, its XML passed through `edit`.
 fn achilles_dir_with(edit: impl FnOnce(&str) -> String) -> TempDir {
-    let dir = TempDir::new().expect("temp dir");
-    let binaries = dir.path().join("binaries").join("linux64");
-    fs::create_dir_all(&binaries).expect("binaries/linux64");
-    fs::copy(achilles_so(), binaries.join("Achilles.so")).expect("copy libachilles.so");
-    fs::create_dir_all(dir.path().join("resources")).expect("resources");
-    fs::write(
-        dir.path().join("modelDescription.xml"),
-        edit(achilles::MODEL_DESCRIPTION_XML),
+    test_support::unzipped_fmu(
+        &achilles_so(),
+        "Achilles",
+        &edit(achilles::MODEL_DESCRIPTION_XML),
     )
-    .expect("modelDescription.xml");
-    dir
 }
 
 fn achilles_dir() -> TempDir {
