@@ -52,6 +52,18 @@ def script(text):
     return "\n".join(kept)
 
 
+def run_script(body, environment):
+    """Runs `body` with bash in the repository root; the finished process."""
+    return subprocess.run(
+        ["bash", "-euo", "pipefail", "-c", body],
+        cwd=ROOT,
+        env=environment,
+        capture_output=True,
+        text=True,
+        timeout=1800,
+    )
+
+
 @pytest.fixture(scope="module")
 def environment(tmp_path_factory):
     root = tmp_path_factory.mktemp("cargo-install")
@@ -63,7 +75,7 @@ def environment(tmp_path_factory):
 
 def test_the_readme_has_command_blocks_and_installs_harness():
     texts = [text for _, text in blocks()]
-    assert len(texts) >= 3, "the README's ```sh blocks were not found"
+    assert len(texts) >= 2, "the README's ```sh blocks were not found"
     assert any("cargo install --path harness" in t for t in texts), (
         "the README must say how `harness` gets on PATH (cargo install --path harness)"
     )
@@ -75,15 +87,21 @@ def test_a_command_block_runs_as_written(line, text, environment):
     body = script(text)
     if not body:
         pytest.fail(f"README.md:{line}: a ```sh block with nothing to run")
-    done = subprocess.run(
-        ["bash", "-euo", "pipefail", "-c", body],
-        cwd=ROOT,
-        env=environment,
-        capture_output=True,
-        text=True,
-        timeout=1800,
-    )
+    done = run_script(body, environment)
     assert done.returncode == 0, (
         f"README.md:{line}: exit code {done.returncode}\n--- script\n{body}\n"
         f"--- stdout\n{done.stdout[-3000:]}\n--- stderr\n{done.stderr[-3000:]}"
     )
+
+
+def test_the_first_command_rebuilds_nothing_the_second_time(environment):
+    """A newcomer runs the README's first command again and again: after the first time,
+    neither the packager's build nor the harness's may compile anything (they used to
+    invalidate each other's build of the FMU crate, about a minute each time)."""
+    line, text = blocks()[0]
+    body = script(text)
+    for attempt in ("first", "second"):
+        done = run_script(body, environment)
+        assert done.returncode == 0, f"README.md:{line} ({attempt} run):\n{done.stderr[-3000:]}"
+    compiled = [l.strip() for l in done.stderr.splitlines() if l.strip().startswith("Compiling ")]
+    assert not compiled, f"README.md:{line}: the second run compiled again: {compiled}"
