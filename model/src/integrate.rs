@@ -1,6 +1,7 @@
-//! Time integration of one scalar state: an exact exponential step for linear
-//! dynamics with affine forcing, and an adaptive Dormand–Prince 5(4) method for
-//! the non-linear case.
+//! Time integration: an exact exponential step for one scalar state with
+//! linear dynamics and affine forcing, and an adaptive Dormand–Prince 5(4)
+//! method for the non-linear case, scalar ([`dormand_prince`]) or for a system
+//! of N states ([`dormand_prince_system`], which the segment uses).
 
 /// φ1(z) = (1 − e^(−z))/z and φ2(z) = (z − 1 + e^(−z))/z², accurate for all z ≥ 0.
 fn phi12(z: f64) -> (f64, f64) {
@@ -135,11 +136,8 @@ const E: [f64; 7] = [
     -1.0 / 40.0,
 ];
 
-/// Integrates x' = f(s, x) from s = 0 to s = h with error control.
-///
-/// `first_step` is the initial trial step (clamped to (0, h]). The step grid
-/// is chosen by the error control alone, not by h, apart from the last step
-/// that lands on h.
+/// Integrates x' = f(s, x) from s = 0 to s = h with error control (one
+/// scalar state: [`dormand_prince_system`] with N = 1).
 pub fn dormand_prince<F: FnMut(f64, f64) -> f64>(
     mut f: F,
     x0: f64,
@@ -148,6 +146,43 @@ pub fn dormand_prince<F: FnMut(f64, f64) -> f64>(
     tol: Tolerance,
     max_steps: usize,
 ) -> Result<Adaptive, IntegrationFailure> {
+    let r = dormand_prince_system(
+        |s, x: &[f64; 1]| [f(s, x[0])],
+        [x0],
+        h,
+        first_step,
+        tol,
+        max_steps,
+    )?;
+    Ok(Adaptive {
+        x: r.x[0],
+        next_step: r.next_step,
+    })
+}
+
+/// Result of [`dormand_prince_system`]: the state at s = h and the last step
+/// size the error control chose.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AdaptiveSystem<const N: usize> {
+    pub x: [f64; N],
+    pub next_step: f64,
+}
+
+/// Integrates the system x' = f(s, x), x ∈ ℝᴺ, from s = 0 to s = h with error
+/// control: a step is accepted when every component satisfies the
+/// [`Tolerance`] (the maximum norm of the scaled error is ≤ 1).
+///
+/// `first_step` is the initial trial step (clamped to (0, h]). The step grid
+/// is chosen by the error control alone, not by h, apart from the last step
+/// that lands on h.
+pub fn dormand_prince_system<const N: usize, F: FnMut(f64, &[f64; N]) -> [f64; N]>(
+    mut f: F,
+    x0: [f64; N],
+    h: f64,
+    first_step: f64,
+    tol: Tolerance,
+    max_steps: usize,
+) -> Result<AdaptiveSystem<N>, IntegrationFailure> {
     let mut s = 0.0;
     let mut x = x0;
     let mut dt = if first_step > 0.0 && first_step.is_finite() {
@@ -156,8 +191,8 @@ pub fn dormand_prince<F: FnMut(f64, f64) -> f64>(
         h
     };
     let mut next_step = dt;
-    let mut k = [0.0; 7];
-    k[0] = f(s, x);
+    let mut k = [[0.0; N]; 7];
+    k[0] = f(s, &x);
     let mut steps = 0;
     while s < h {
         if steps >= max_steps {
@@ -168,22 +203,27 @@ pub fn dormand_prince<F: FnMut(f64, f64) -> f64>(
         let dt_try = if last { h - s } else { dt };
         for i in 1..7 {
             let mut xi = x;
-            for (j, kj) in k.iter().enumerate().take(i) {
-                xi += dt_try * A[i][j] * kj;
+            for (n, xin) in xi.iter_mut().enumerate() {
+                for (j, kj) in k.iter().enumerate().take(i) {
+                    *xin += dt_try * A[i][j] * kj[n];
+                }
             }
-            k[i] = f(s + C[i] * dt_try, xi);
+            k[i] = f(s + C[i] * dt_try, &xi);
         }
         // Stage 7 is evaluated at the 5th-order solution (FSAL).
         let mut x_new = x;
-        for (j, kj) in k.iter().enumerate().take(6) {
-            x_new += dt_try * A[6][j] * kj;
+        let mut err = 0.0_f64;
+        for n in 0..N {
+            for (j, kj) in k.iter().enumerate().take(6) {
+                x_new[n] += dt_try * A[6][j] * kj[n];
+            }
+            let err_abs = dt_try * E.iter().zip(&k).map(|(e, kj)| e * kj[n]).sum::<f64>();
+            if !x_new[n].is_finite() || !err_abs.is_finite() {
+                return Err(IntegrationFailure::NonFinite { s });
+            }
+            let scale = tol.atol + tol.rtol * x[n].abs().max(x_new[n].abs());
+            err = err.max(err_abs.abs() / scale);
         }
-        let err_abs = dt_try * E.iter().zip(&k).map(|(e, kj)| e * kj).sum::<f64>();
-        if !x_new.is_finite() || !err_abs.is_finite() {
-            return Err(IntegrationFailure::NonFinite { s });
-        }
-        let scale = tol.atol + tol.rtol * x.abs().max(x_new.abs());
-        let err = err_abs.abs() / scale;
         // Standard step-size controller, safety factor 0.9, growth in [0.2, 5].
         let factor = if err == 0.0 {
             5.0
@@ -206,7 +246,7 @@ pub fn dormand_prince<F: FnMut(f64, f64) -> f64>(
             dt = dt_try * factor;
         }
     }
-    Ok(Adaptive { x, next_step })
+    Ok(AdaptiveSystem { x, next_step })
 }
 
 #[cfg(test)]
@@ -249,5 +289,18 @@ mod tests {
         };
         let r = dormand_prince(|_, x| -x * x, 1.0, 2.0, 1e-3, tol, 100_000).unwrap();
         assert!((r.x - 1.0 / 3.0).abs() < 1e-11, "{}", r.x);
+    }
+
+    #[test]
+    fn dormand_prince_system_solves_a_harmonic_oscillator_to_tolerance() {
+        // x'' = −x, x(0) = 1, x'(0) = 0 → x = cos t, x' = −sin t.
+        let tol = Tolerance {
+            rtol: 1e-12,
+            atol: 1e-15,
+        };
+        let r = dormand_prince_system(|_, x| [x[1], -x[0]], [1.0, 0.0], 10.0, 1e-3, tol, 100_000)
+            .unwrap();
+        assert!((r.x[0] - 10.0_f64.cos()).abs() < 1e-10, "{:?}", r.x);
+        assert!((r.x[1] + 10.0_f64.sin()).abs() < 1e-10, "{:?}", r.x);
     }
 }

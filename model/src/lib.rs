@@ -1,6 +1,8 @@
 //! The gastrocnemius–Achilles tendon physics of `MODEL.md`, in plain SI: the
 //! foot's inverse dynamics (§2, [`inverse_dynamics`]), the muscle–tendon unit
-//! (§3) and the thesis parameter sets ([`presets`]).
+//! (§3) and the thesis parameter sets ([`presets`]); and, for the
+//! `AnkleSegment` FMU, a rigid segment hinged at the ankle ([`segment`]), with
+//! the same adaptive integrator ([`integrate`]).
 //!
 //! Nothing here knows about FMI: the FMU crate (`achilles`) binds it to its
 //! variable table, and `harness fit` simulates it directly. The continuous
@@ -8,14 +10,16 @@
 //! apart from the time stepping ([`stepper`]), so a Model Exchange or FMI 3.0
 //! layer can reuse them as they are.
 
-mod integrate;
+pub mod integrate;
 pub mod inverse_dynamics;
 pub mod muscle_tendon;
 pub mod presets;
+pub mod segment;
 pub mod stepper;
 pub mod tendon;
 
 pub use muscle_tendon::{Muscle, MuscleTendon, Outputs, ParameterError};
 pub use presets::{Preset, PRESETS};
+pub use segment::{Segment, SegmentState, SegmentStepper};
 pub use stepper::{Drive, Ramp, StepError, Stepper, StepperInputs};
 pub use tendon::{Tendon, TendonExponent};
