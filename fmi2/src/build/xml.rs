@@ -240,10 +240,12 @@ fn description(table: &Description, version: &str) -> md::ModelDescription {
             provides_directional_derivative: Some(false),
             ..Default::default()
         }),
-        unit_definitions: Some(md::UnitDefinitions {
+        // (the XSD wants at least one child in each: a table without units or
+        // enumerations has neither element)
+        unit_definitions: (!table.units.is_empty()).then(|| md::UnitDefinitions {
             units: units(table),
         }),
-        type_definitions: Some(md::TypeDefinitions {
+        type_definitions: (!table.enumerations.is_empty()).then(|| md::TypeDefinitions {
             simple_types: simple_types(table),
         }),
         log_categories: Some(md::LogCategories {

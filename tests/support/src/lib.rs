@@ -17,8 +17,19 @@ use tempfile::TempDir;
 pub fn achilles_library(guid: &str) -> &'static Path {
     static LIBRARY: OnceLock<PathBuf> = OnceLock::new();
     LIBRARY.get_or_init(|| match std::env::var_os("ACHILLES_FMU") {
-        Some(fmu) => packaged(Path::new(&fmu), guid),
-        None => built(),
+        Some(fmu) => packaged(Path::new(&fmu), guid, "Achilles"),
+        None => built("achilles"),
+    })
+}
+
+/// The AnkleSegment library under test: the one packaged in `$ANKLE_SEGMENT_FMU`
+/// when that is set (as `tests/all.sh` sets it), else the cdylib cargo built
+/// (`libankle_segment.so`); `guid` as for [`achilles_library`].
+pub fn ankle_segment_library(guid: &str) -> &'static Path {
+    static LIBRARY: OnceLock<PathBuf> = OnceLock::new();
+    LIBRARY.get_or_init(|| match std::env::var_os("ANKLE_SEGMENT_FMU") {
+        Some(fmu) => packaged(Path::new(&fmu), guid, "AnkleSegment"),
+        None => built("ankle_segment"),
     })
 }
 
@@ -29,6 +40,12 @@ pub fn packaged_fmu_path() -> PathBuf {
     if let Some(path) = std::env::var_os("ACHILLES_FMU") {
         return PathBuf::from(path);
     }
+    default_fmu_path("Achilles")
+}
+
+/// Where the packager writes `<model identifier>.fmu`:
+/// `$CARGO_TARGET_DIR/fmu/` or `<workspace>/target/fmu/`.
+pub fn default_fmu_path(model_identifier: &str) -> PathBuf {
     let workspace = Path::new(env!("CARGO_MANIFEST_DIR"))
         .ancestors()
         .nth(2)
@@ -37,7 +54,7 @@ pub fn packaged_fmu_path() -> PathBuf {
     let target = std::env::var_os("CARGO_TARGET_DIR")
         .map(|dir| workspace.join(dir))
         .unwrap_or_else(|| workspace.join("target"));
-    target.join("fmu").join("Achilles.fmu")
+    target.join("fmu").join(format!("{model_identifier}.fmu"))
 }
 
 /// The 44 function names of the FMI 2.0 standard's `fmi2Functions.h` (its
@@ -58,8 +75,8 @@ pub fn standard_fmi2_functions() -> Vec<String> {
     names
 }
 
-/// `binaries/linux64/Achilles.so` of `fmu`, unzipped beside the test executable.
-fn packaged(fmu: &Path, guid: &str) -> PathBuf {
+/// `binaries/linux64/<model identifier>.so` of `fmu`, unzipped beside the test executable.
+fn packaged(fmu: &Path, guid: &str, model_identifier: &str) -> PathBuf {
     let unzip = |entry: &str| {
         let out = Command::new("unzip")
             .arg("-p")
@@ -84,27 +101,32 @@ fn packaged(fmu: &Path, guid: &str) -> PathBuf {
     // One folder per GUID, reused by every run of these sources: nothing piles up.
     let dir = executable_dir().join(format!("packaged-{}", folder_name(guid)));
     std::fs::create_dir_all(&dir).expect("a folder beside the test executable");
-    let library = dir.join("Achilles.so");
-    replace_file(&library, &unzip("binaries/linux64/Achilles.so"));
+    let library = dir.join(format!("{model_identifier}.so"));
+    replace_file(
+        &library,
+        &unzip(&format!("binaries/linux64/{model_identifier}.so")),
+    );
     library
 }
 
-/// `libachilles.so` cargo built for this test run (`target/<profile>/deps/`, or
+/// `lib<crate>.so` cargo built for this test run (`target/<profile>/deps/`, or
 /// `target/<profile>/`).
-fn built() -> PathBuf {
+fn built(crate_name: &str) -> PathBuf {
     let deps = executable_dir();
+    let file = format!("lib{crate_name}.so");
     let candidates = [
-        deps.join("libachilles.so"),
-        deps.parent()
-            .map(|p| p.join("libachilles.so"))
-            .unwrap_or_default(),
+        deps.join(&file),
+        deps.parent().map(|p| p.join(&file)).unwrap_or_default(),
     ];
     candidates
         .iter()
         .find(|p| p.is_file())
         .cloned()
         .unwrap_or_else(|| {
-            panic!("libachilles.so not found in {candidates:?}: run `cargo build -p achilles`")
+            panic!(
+                "{file} not found in {candidates:?}: run `cargo build -p {}`",
+                crate_name.replace('_', "-")
+            )
         })
 }
 
