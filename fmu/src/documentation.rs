@@ -1,8 +1,9 @@
-//! `documentation/index.html`: what the model is, its equations, how to use
-//! it, and its variables, rendered from the variable table.
+//! `documentation/index.html` of each FMU: what the model is, its equations,
+//! how to use it, and its variables, rendered from its variable table.
 
+use crate::ankle_segment;
 use achilles::variables;
-use fmi2::table::{Causality, Kind, Variability};
+use fmi2::table::{Causality, Description, Kind, Variability};
 use std::fmt::Write as _;
 
 fn escape(text: &str) -> String {
@@ -27,9 +28,9 @@ fn variability(v: Variability) -> &'static str {
     }
 }
 
-fn variable_rows() -> String {
+fn variable_rows(table: &Description) -> String {
     let mut rows = String::new();
-    for v in variables::VARIABLES {
+    for v in table.variables {
         let (ty, unit, start) = match v.kind {
             Kind::Real {
                 unit,
@@ -68,9 +69,9 @@ fn variable_rows() -> String {
 }
 
 /// Every enumeration with its items' codes (fmi2SetInteger takes the code).
-fn enumeration_rows() -> String {
+fn enumeration_rows(table: &Description) -> String {
     let mut rows = String::new();
-    for e in achilles::DESCRIPTION.enumerations {
+    for e in table.enumerations {
         let items: Vec<String> = e
             .items
             .iter()
@@ -89,8 +90,7 @@ fn enumeration_rows() -> String {
 }
 
 /// The continuous states and event indicators (Model Exchange).
-fn model_exchange_rows() -> String {
-    let table = &achilles::DESCRIPTION;
+fn model_exchange_rows(table: &Description) -> String {
     let mut rows = String::new();
     for s in table.continuous_states {
         let _ = writeln!(
@@ -188,14 +188,22 @@ with a recording, <code>fmpy simulate Achilles.fmu --fmi-type ModelExchange --in
 (columns <code>time</code> and input names).</p>
 "#;
 
-/// The whole page.
-pub fn index_html() -> String {
-    let body = BODY.replace("{ME_ROWS}", &model_exchange_rows());
+/// The page's head, up to the opening `<body>`.
+fn head(title: &str) -> String {
     format!(
-        "<!DOCTYPE html>\n<html lang=\"en\">\n<head><meta charset=\"utf-8\"><title>Achilles.fmu</title>\n\
+        "<!DOCTYPE html>\n<html lang=\"en\">\n<head><meta charset=\"utf-8\"><title>{title}</title>\n\
          <style>body{{font-family:sans-serif;max-width:70em;margin:auto;padding:1em}}\
          table{{border-collapse:collapse}}td,th{{border:1px solid #ccc;padding:2px 6px;vertical-align:top}}</style></head>\n\
-         <body>\n{body}\n<h2>Variables</h2>\n<p>GUID <code>{}</code>. Parameters are SI; tools show the display unit named.</p>\n\
+         <body>\n"
+    )
+}
+
+/// Achilles.fmu's page.
+pub fn index_html() -> String {
+    let table = &achilles::DESCRIPTION;
+    let body = BODY.replace("{ME_ROWS}", &model_exchange_rows(table));
+    format!(
+        "{}{body}\n<h2>Variables</h2>\n<p>GUID <code>{}</code>. Parameters are SI; tools show the display unit named.</p>\n\
          <table><tr><th>name</th><th>vr</th><th>type</th><th>causality</th><th>variability</th><th>unit</th><th>start</th><th>description</th></tr>\n{}</table>\n\
          <h2>Presets (parameter <code>preset</code>)</h2>\n<p>Fits of the thesis (Tables 5.3–5.6, linear tendon); with a preset the\n\
          values below replace <code>muscle.b</code>, <code>muscle.k2</code>, <code>tendon.k1</code> and <code>tendon.restLength</code>\n\
@@ -203,9 +211,60 @@ pub fn index_html() -> String {
          <table><tr><th>item</th><th>name</th><th>b [N.s/mm]</th><th>k2 [N/mm]</th><th>k1 [N/mm]</th><th>l_AT0 [mm]</th></tr>\n{}</table>\n\
          <h2>Enumerations</h2>\n<p>fmi2SetInteger (and fmpy's <code>start_values</code>) take the item's code.</p>\n\
          <table><tr><th>type</th><th>what</th><th>items (code name)</th></tr>\n{}</table>\n</body>\n</html>\n",
+        head("Achilles.fmu"),
         achilles::GUID,
-        variable_rows(),
+        variable_rows(table),
         preset_rows(),
-        enumeration_rows()
+        enumeration_rows(table)
+    )
+}
+
+const SEGMENT_BODY: &str = r#"<h1>AnkleSegment.fmu</h1>
+<p>A rigid planar segment hinged at the ankle, as an FMI 2.0 FMU for Model Exchange and
+Co-Simulation (one binary, all 44 functions), built on the same FMI layer as Achilles.fmu: the
+whole body above the ankles in quiet standing (an inverted pendulum, the standard model of
+standing balance; the default), or the foot hanging below the ankle
+(<code>segment.comDistance</code> &lt; 0).</p>
+
+<h2>Equations</h2>
+<pre>
+J·θ'' = m·g·d·sin θ − k·θ − c·θ' + τ
+θ = ankle.angle (from the vertical through the ankle), θ' = ankle.omega, θ'' = ankle.alpha
+m = segment.mass, d = segment.comDistance (signed: + above the ankle), J = segment.inertia (about the ankle, ≥ m·d²)
+g = gravity, k = joint.stiffness, c = joint.damping, τ = ankle.torque (input, positive in the +θ sense)
+</pre>
+<p>Upright standing on a passive ankle needs k &gt; m·g·d (600 N.m/rad with the defaults); the
+stiffness of the muscle–tendon unit that drives <code>ankle.torque</code> (e.g. Achilles.fmu's
+k1·r²) counts toward it. Defaults: a 70 kg adult without the feet (68 kg), centre of mass 0.9 m
+above the ankle, J = m·d² + m·(0.3 m)² = 61.2 kg.m2 (Winter's anthropometry).</p>
+<p>Co-Simulation integrates the equation with an adaptive Dormand–Prince 5(4) method (relative
+tolerance 1e-12), so results do not depend on the communication step; the torque is held over a
+step, or ramped when its first derivative is set with <code>fmi2SetRealInputDerivatives</code>
+(canInterpolateInputs). Model Exchange has the two states below; between the instants a master
+sets the torque, the FMU continues it linearly from the last values set.</p>
+<table><tr><th></th><th></th></tr>
+{ME_ROWS}</table>
+
+<h2>Use from fmpy</h2>
+<pre>
+from fmpy import simulate_fmu
+result = simulate_fmu('AnkleSegment.fmu', stop_time=5.0, output_interval=1e-2,
+                      start_values={'segment.comDistance': -0.07, 'segment.mass': 1.0,
+                                    'segment.inertia': 0.012, 'ankle.angleStart': 0.5},
+                      output=['ankle.angle', 'ankle.omega'])   # a hanging foot swinging
+</pre>
+"#;
+
+/// AnkleSegment.fmu's page.
+pub fn ankle_segment_html() -> String {
+    let table = &ankle_segment::DESCRIPTION;
+    let body = SEGMENT_BODY.replace("{ME_ROWS}", &model_exchange_rows(table));
+    format!(
+        "{}{body}\n<h2>Variables</h2>\n<p>GUID <code>{}</code>. Parameters are SI; tools show the display unit named.</p>\n\
+         <table><tr><th>name</th><th>vr</th><th>type</th><th>causality</th><th>variability</th><th>unit</th><th>start</th><th>description</th></tr>\n{}</table>\n\
+         </body>\n</html>\n",
+        head("AnkleSegment.fmu"),
+        ankle_segment::GUID,
+        variable_rows(table)
     )
 }

@@ -1,9 +1,11 @@
-//! The packager: builds the Achilles shared library and writes `Achilles.fmu`
-//! (`modelDescription.xml`, `binaries/linux64/Achilles.so`,
-//! `binaries/win64/Achilles.dll` when it can build one,
-//! `documentation/index.html`).
+//! The packager: builds the shared library of every FMU crate of the workspace
+//! ([`PACKAGES`]: `achilles` and `ankle-segment`) and writes
+//! `<model identifier>.fmu` for each (`modelDescription.xml`,
+//! `binaries/linux64/<id>.so`, `binaries/win64/<id>.dll` when it can build
+//! one, `documentation/index.html`).
 //!
-//! `cargo run --release -p fmu` writes `target/fmu/Achilles.fmu`. The library is
+//! `cargo run --release -p fmu` writes `target/fmu/Achilles.fmu` and
+//! `target/fmu/AnkleSegment.fmu`. Each library is
 //! built with cargo-zigbuild for `x86_64-unknown-linux-gnu.2.17`, so that it runs
 //! on any Linux with glibc 2.17 or newer (the manylinux2014 baseline), not only
 //! on machines with this one's glibc. cargo-zigbuild and zig (the PyPI package
@@ -26,6 +28,7 @@
 //! imports a DLL other than Windows' own (such as MinGW's libwinpthread-1.dll,
 //! which a Windows machine does not have).
 
+mod ankle_segment;
 mod bytes;
 mod documentation;
 mod elf;
@@ -87,11 +90,13 @@ const WINDOWS_SYSTEM_DLLS: [&str; 12] = [
 const FMI2_FUNCTIONS_H: &str = include_str!("../../tests/fixtures/fmi2/fmi2Functions.h");
 
 #[derive(Parser)]
-#[command(about = "Build the Achilles shared library and package it as Achilles.fmu")]
+#[command(
+    about = "Build the workspace's FMU libraries and package them as Achilles.fmu and AnkleSegment.fmu"
+)]
 struct Args {
-    /// Where to write the FMU (default: <workspace>/target/fmu/Achilles.fmu).
+    /// The folder to write the FMUs into (default: <target>/fmu).
     #[arg(long)]
-    out: Option<PathBuf>,
+    out_dir: Option<PathBuf>,
     /// Package a debug build of the library instead of a release build.
     #[arg(long)]
     debug: bool,
@@ -104,7 +109,7 @@ struct Args {
     /// zig into <target>/tools when they are missing.
     #[arg(long, conflicts_with = "native")]
     no_install: bool,
-    /// Fail unless binaries/win64/Achilles.dll is built too. Without this flag
+    /// Fail unless binaries/win64/<model identifier>.dll is built too. Without this flag
     /// the DLL is built when the Rust target x86_64-pc-windows-gnu
     /// (`rustup target add x86_64-pc-windows-gnu`) and MinGW-w64's
     /// x86_64-w64-mingw32-gcc (Debian's gcc-mingw-w64-x86-64) are installed,
@@ -143,7 +148,6 @@ fn run(args: Args) -> Result<(), String> {
             }
         })
         .unwrap_or_else(|| root.join("target"));
-    let profile = if args.debug { "debug" } else { "release" };
     // Whether the Windows DLL can be built, known before any build starts.
     let windows = if args.no_windows {
         None
@@ -155,7 +159,7 @@ fn run(args: Args) -> Result<(), String> {
             }
             Err(missing) => {
                 eprintln!(
-                    "fmu: Windows skipped, the FMU is Linux only: {missing}; install what \
+                    "fmu: Windows skipped, the FMUs are Linux only: {missing}; install what \
                      is missing to add binaries/win64 (--windows makes this an error)"
                 );
                 None
@@ -170,13 +174,83 @@ fn run(args: Args) -> Result<(), String> {
             !args.no_install,
         )?)
     };
+    let out_dir = args.out_dir.clone().unwrap_or_else(|| target.join("fmu"));
+    std::fs::create_dir_all(&out_dir)
+        .map_err(|e| format!("cannot create {}: {e}", out_dir.display()))?;
+    for package in &PACKAGES {
+        package_fmu(
+            package,
+            &Build {
+                root: &root,
+                target: &target,
+                args: &args,
+                toolchain: toolchain.as_ref(),
+                windows: windows.as_ref(),
+            },
+            &out_dir,
+        )?;
+    }
+    Ok(())
+}
+
+/// One FMU crate of the workspace and what its build script generated.
+struct Package {
+    /// The cargo package (`cargo build -p`).
+    package: &'static str,
+    /// The library's file stem: `lib<stem>.so`, `<stem>.dll`.
+    library: &'static str,
+    model_identifier: &'static str,
+    guid: &'static str,
+    model_description: &'static str,
+    /// `documentation/index.html`.
+    documentation: fn() -> String,
+}
+
+/// Every FMU the packager writes, each as `<out-dir>/<model identifier>.fmu`.
+const PACKAGES: [Package; 2] = [
+    Package {
+        package: "achilles",
+        library: "achilles",
+        model_identifier: achilles::variables::MODEL_IDENTIFIER,
+        guid: achilles::GUID,
+        model_description: achilles::MODEL_DESCRIPTION_XML,
+        documentation: documentation::index_html,
+    },
+    Package {
+        package: "ankle-segment",
+        library: "ankle_segment",
+        model_identifier: ankle_segment::variables::MODEL_IDENTIFIER,
+        guid: ankle_segment::GUID,
+        model_description: ankle_segment::MODEL_DESCRIPTION_XML,
+        documentation: documentation::ankle_segment_html,
+    },
+];
+
+/// How every package is built.
+struct Build<'a> {
+    root: &'a Path,
+    target: &'a Path,
+    args: &'a Args,
+    toolchain: Option<&'a Toolchain>,
+    windows: Option<&'a Windows>,
+}
+
+/// Builds `package`'s libraries, checks them and writes its `.fmu` into `out_dir`.
+fn package_fmu(package: &Package, build: &Build, out_dir: &Path) -> Result<(), String> {
+    let (root, target, args) = (build.root, build.target, build.args);
+    let profile = if args.debug { "debug" } else { "release" };
     let started = std::time::Instant::now();
-    let library = match &toolchain {
-        None => build_native(&root, args.debug, &target.join(profile))?,
-        Some(zig) => zig.build(&root, args.debug, &target.join(TARGET).join(profile))?,
+    let library = match build.toolchain {
+        None => build_native(package, root, args.debug, &target.join(profile))?,
+        Some(zig) => zig.build(
+            package,
+            root,
+            args.debug,
+            &target.join(TARGET).join(profile),
+        )?,
     };
     let built_in = started.elapsed();
-    let binary = read_built(&library)?;
+    let binary = read_built(package, &library)?;
     let linkage = check_linkage(&binary).map_err(|e| {
         format!(
             "{}: cannot read its ELF dynamic section: {e}",
@@ -200,18 +274,19 @@ fn run(args: Args) -> Result<(), String> {
             format!("needs glibc {}, native build", linkage.newest_glibc())
         }
     };
-    let identifier = achilles::variables::MODEL_IDENTIFIER;
-    let dll = match &windows {
+    let identifier = package.model_identifier;
+    let dll = match build.windows {
         None => None,
         Some(windows) => {
             let started = std::time::Instant::now();
             let path = windows.build(
-                &root,
+                package,
+                root,
                 args.debug,
                 &target.join(WINDOWS_TARGET).join(profile),
             )?;
             let built_in = started.elapsed();
-            let dll = read_built(&path)?;
+            let dll = read_built(package, &path)?;
             let imports = check_dll(&dll).map_err(|problems| {
                 format!(
                     "refusing to package {}: it must export exactly the {} functions of \
@@ -222,8 +297,8 @@ fn run(args: Args) -> Result<(), String> {
                 )
             })?;
             println!(
-                "fmu: binaries/win64/{identifier}.dll: {profile} DLL built in {:.1} s, {} bytes, \
-                 exports the {} fmi2 functions, imports {}",
+                "fmu: {identifier}: binaries/win64/{identifier}.dll: {profile} DLL built in {:.1} s, \
+                 {} bytes, exports the {} fmi2 functions, imports {}",
                 built_in.as_secs_f64(),
                 dll.len(),
                 standard_functions().len(),
@@ -232,18 +307,12 @@ fn run(args: Args) -> Result<(), String> {
             Some(dll)
         }
     };
-    let out = args
-        .out
-        .unwrap_or_else(|| target.join("fmu").join("Achilles.fmu"));
-    if let Some(dir) = out.parent() {
-        std::fs::create_dir_all(dir)
-            .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
-    }
-    let html = documentation::index_html();
+    let out = out_dir.join(format!("{identifier}.fmu"));
+    let html = (package.documentation)();
     let mut entries: Vec<(String, &[u8], u32)> = vec![
         (
             "modelDescription.xml".into(),
-            achilles::MODEL_DESCRIPTION_XML.as_bytes(),
+            package.model_description.as_bytes(),
             0o644,
         ),
         (format!("binaries/linux64/{identifier}.so"), &binary, 0o755),
@@ -262,7 +331,7 @@ fn run(args: Args) -> Result<(), String> {
             "linux64 only"
         },
         std::fs::metadata(&out).map(|m| m.len()).unwrap_or(0),
-        achilles::GUID,
+        package.guid,
         built_in.as_secs_f64(),
     );
     Ok(())
@@ -270,26 +339,31 @@ fn run(args: Args) -> Result<(), String> {
 
 /// The built library, which must carry the GUID of the XML we are about to
 /// write: it and this packager are built from the same sources.
-fn read_built(library: &Path) -> Result<Vec<u8>, String> {
+fn read_built(package: &Package, library: &Path) -> Result<Vec<u8>, String> {
     let binary =
         std::fs::read(library).map_err(|e| format!("cannot read {}: {e}", library.display()))?;
-    if !contains(&binary, achilles::GUID.as_bytes()) {
+    if !contains(&binary, package.guid.as_bytes()) {
         return Err(format!(
             "{} does not carry GUID {}: it was built from other sources than this packager",
             library.display(),
-            achilles::GUID
+            package.guid
         ));
     }
     Ok(binary)
 }
 
-/// `cargo build -p achilles --lib` (`--native`): returns the shared library's path.
-fn build_native(root: &Path, debug: bool, profile_dir: &Path) -> Result<PathBuf, String> {
+/// `cargo build -p <package> --lib` (`--native`): returns the shared library's path.
+fn build_native(
+    package: &Package,
+    root: &Path,
+    debug: bool,
+    profile_dir: &Path,
+) -> Result<PathBuf, String> {
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
     let mut command = Command::new(cargo);
     command
         .current_dir(root)
-        .args(["build", "-p", "achilles", "--lib"]);
+        .args(["build", "-p", package.package, "--lib"]);
     if !debug {
         command.arg("--release");
     }
@@ -297,13 +371,16 @@ fn build_native(root: &Path, debug: bool, profile_dir: &Path) -> Result<PathBuf,
         .status()
         .map_err(|e| format!("cannot run cargo: {e}"))?;
     if !status.success() {
-        return Err(format!("cargo build -p achilles failed ({status})"));
+        return Err(format!(
+            "cargo build -p {} failed ({status})",
+            package.package
+        ));
     }
-    built(profile_dir)
+    built(package, profile_dir)
 }
 
-fn built(profile_dir: &Path) -> Result<PathBuf, String> {
-    let library = profile_dir.join("libachilles.so");
+fn built(package: &Package, profile_dir: &Path) -> Result<PathBuf, String> {
+    let library = profile_dir.join(format!("lib{}.so", package.library));
     if !library.is_file() {
         return Err(format!("cargo built no {}", library.display()));
     }
@@ -358,14 +435,20 @@ impl Toolchain {
         })
     }
 
-    /// `cargo zigbuild -p achilles --lib --target x86_64-unknown-linux-gnu.2.17`:
+    /// `cargo zigbuild -p <package> --lib --target x86_64-unknown-linux-gnu.2.17`:
     /// returns the shared library's path.
-    fn build(&self, root: &Path, debug: bool, profile_dir: &Path) -> Result<PathBuf, String> {
+    fn build(
+        &self,
+        package: &Package,
+        root: &Path,
+        debug: bool,
+        profile_dir: &Path,
+    ) -> Result<PathBuf, String> {
         let mut command = Command::new(&self.cargo_zigbuild);
         command.current_dir(root).args([
             "zigbuild",
             "-p",
-            "achilles",
+            package.package,
             "--lib",
             "--target",
             &format!("{TARGET}.{GLIBC}"),
@@ -382,11 +465,12 @@ impl Toolchain {
             .map_err(|e| format!("cannot run {}: {e}", self.cargo_zigbuild.display()))?;
         if !status.success() {
             return Err(format!(
-                "cargo zigbuild -p achilles --target {TARGET}.{GLIBC} failed ({status}); \
-                 `cargo run --release -p fmu -- --native` builds without zig, for this machine's glibc"
+                "cargo zigbuild -p {} --target {TARGET}.{GLIBC} failed ({status}); \
+                 `cargo run --release -p fmu -- --native` builds without zig, for this machine's glibc",
+                package.package
             ));
         }
-        built(profile_dir)
+        built(package, profile_dir)
     }
 }
 
@@ -421,16 +505,22 @@ impl Windows {
         }
     }
 
-    /// `cargo rustc -p achilles --lib --target x86_64-pc-windows-gnu -- -C strip=symbols`,
+    /// `cargo rustc -p <package> --lib --target x86_64-pc-windows-gnu -- -C strip=symbols`,
     /// linked by MinGW-w64's gcc: returns the DLL's path. (Stripped of its
     /// symbol table, as the Linux library is: 1.0 instead of 1.3 MB.)
-    fn build(&self, root: &Path, debug: bool, profile_dir: &Path) -> Result<PathBuf, String> {
+    fn build(
+        &self,
+        package: &Package,
+        root: &Path,
+        debug: bool,
+        profile_dir: &Path,
+    ) -> Result<PathBuf, String> {
         let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
         let mut command = Command::new(cargo);
         command.current_dir(root).args([
             "rustc",
             "-p",
-            "achilles",
+            package.package,
             "--lib",
             "--target",
             WINDOWS_TARGET,
@@ -446,11 +536,12 @@ impl Windows {
             .map_err(|e| format!("cannot run cargo: {e}"))?;
         if !status.success() {
             return Err(format!(
-                "cargo rustc -p achilles --target {WINDOWS_TARGET} failed ({status}); \
-                 `cargo run --release -p fmu -- --no-windows` packages the Linux library only"
+                "cargo rustc -p {} --target {WINDOWS_TARGET} failed ({status}); \
+                 `cargo run --release -p fmu -- --no-windows` packages the Linux library only",
+                package.package
             ));
         }
-        let dll = profile_dir.join("achilles.dll");
+        let dll = profile_dir.join(format!("{}.dll", package.library));
         if !dll.is_file() {
             return Err(format!("cargo built no {}", dll.display()));
         }
