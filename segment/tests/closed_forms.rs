@@ -381,3 +381,38 @@ fn invalid_parameters_are_refused_by_name() {
     i.enter_initialization_mode().expect("enter init");
     assert!(i.set_real(&[vr(&fmu, "joint.damping")], &[-1.0]).is_err());
 }
+
+/// An FMU state taken mid-swing, serialized and restored into another instance,
+/// continues exactly as the original does (the integrator's step hint included).
+#[test]
+fn a_restored_fmu_state_continues_exactly() {
+    let dir = fmu_dir();
+    let fmu = open(dir.path());
+    let torque = vr(&fmu, "ankle.torque");
+    let mut a = co_simulation(&fmu, &OSCILLATOR, 3.0);
+    let h = 0.01;
+    for k in 0..37 {
+        a.do_step(f64::from(k) * h, h).expect("step");
+    }
+    a.set_real_input_derivatives(&[torque], &[1], &[-0.5])
+        .expect("input derivative");
+    let state = a.get_fmu_state().expect("get state");
+    let bytes = a.serialize_fmu_state(&state).expect("serialize");
+    a.free_fmu_state(state).expect("free");
+    let mut b = co_simulation(&fmu, &OSCILLATOR, 0.0);
+    let restored = b.deserialize_fmu_state(&bytes).expect("deserialize");
+    b.set_fmu_state(&restored).expect("set state");
+    b.free_fmu_state(restored).expect("free");
+    for k in 37..100 {
+        let t = f64::from(k) * h;
+        a.do_step(t, h).expect("step a");
+        b.do_step(t, h).expect("step b");
+        for name in ["ankle.angle", "ankle.omega", "ankle.torque"] {
+            assert_eq!(
+                get(&fmu, &mut a, name),
+                get(&fmu, &mut b, name),
+                "{name} at {t}"
+            );
+        }
+    }
+}
