@@ -7,14 +7,14 @@
 #define ACHILLES_H
 
 /* The GUID of the modelDescription.xml this header was generated with: fmi2Instantiate refuses any other. */
-#define ACHILLES_GUID "{23de80ec-642c-56ee-9446-87b3f7af08d1}"
+#define ACHILLES_GUID "{53654128-0451-5089-adf7-9f6f1d1a3d8f}"
 
 /* The shared library is binaries/<platform>/Achilles.so (.dll, .dylib) in the FMU. */
 #define ACHILLES_MODEL_IDENTIFIER "Achilles"
 
 
 /**
- * Value reference of `drive`: What drives the unit: force (input tendon.forceIn), length (input mtu.lengthChange), inverseDynamics (the ground reaction and foot motion inputs)
+ * Value reference of `drive`: What drives the unit: force (input tendon.forceIn), length (input mtu.lengthChange), inverseDynamics (the ground reaction and foot motion inputs), joint (inputs ankle.angle, knee.angle)
  */
 #define ACHILLES_VR_DRIVE 1u
 
@@ -52,6 +52,11 @@
  * Value reference of `muscle.restLength`: Gastrocnemius rest length l_GM0, > 0 (default: a typical adult belly length, 250 mm)
  */
 #define ACHILLES_VR_MUSCLE_REST_LENGTH 8u
+
+/**
+ * Value reference of `mtu.geometry`: Joint drive: how x1 and the moment arm tendon.leverArm follow the angles; momentArm: x1 = tendon.momentArm * ankle.angle, r = tendon.momentArm
+ */
+#define ACHILLES_VR_MTU_GEOMETRY 9u
 
 /**
  * Value reference of `anthropometry`: Foot inertia: explicit (foot.mass, foot.inertia, foot.com.*) or winter (from body.mass and foot.toe.*)
@@ -104,7 +109,7 @@
 #define ACHILLES_VR_TENDON_LEVER 49u
 
 /**
- * Value reference of `tendon.momentArm`: Achilles tendon moment arm about the ankle, > 0 (fixed lever)
+ * Value reference of `tendon.momentArm`: Achilles tendon moment arm about the ankle, > 0 (fixed lever; joint drive with mtu.geometry = momentArm)
  */
 #define ACHILLES_VR_TENDON_MOMENT_ARM 50u
 
@@ -142,6 +147,16 @@
  * Value reference of `mtu.lengthChange`: Imposed muscle-tendon displacement x1 at the heel from rest, lengthening positive (drive = length)
  */
 #define ACHILLES_VR_MTU_LENGTH_CHANGE 21u
+
+/**
+ * Value reference of `ankle.angle`: Ankle angle (drive = joint), OpenSim gait2354's ankle_angle_r: dorsiflexion positive, 0 = neutral
+ */
+#define ACHILLES_VR_ANKLE_ANGLE 23u
+
+/**
+ * Value reference of `knee.angle`: Knee angle (drive = joint), OpenSim gait2354's knee_angle_r; mtu.geometry = momentArm ignores it
+ */
+#define ACHILLES_VR_KNEE_ANGLE 24u
 
 /**
  * Value reference of `muscle.activeForce`: Contractile-element force F_CE (activation times maximal force)
@@ -249,6 +264,11 @@
 #define ACHILLES_VR_MUSCLE_LENGTH 37u
 
 /**
+ * Value reference of `mtu.length`: Muscle-tendon length l_GM0 + l_AT0 + x1 (the rest lengths' sum plus x1; drive = joint, mtu.geometry = momentArm: l_GM0 + l_AT0 + tendon.momentArm * ankle.angle)
+ */
+#define ACHILLES_VR_MTU_LENGTH 38u
+
+/**
  * Value reference of `ankle.moment`: Net muscle moment on the foot about the ankle; negative = plantarflexion (OpenSim's sign)
  */
 #define ACHILLES_VR_ANKLE_MOMENT 80u
@@ -274,9 +294,14 @@
 #define ACHILLES_VR_ANKLE_CONTACT_FORCE_Y 84u
 
 /**
- * Value reference of `tendon.leverArm`: Achilles tendon moment arm in use
+ * Value reference of `tendon.leverArm`: Achilles tendon moment arm in use r: the inverse dynamics' lever (tendon.lever), or the joint drive's dl/d(ankle.angle) (mtu.geometry = momentArm: tendon.momentArm)
  */
 #define ACHILLES_VR_TENDON_LEVER_ARM 85u
+
+/**
+ * Value reference of `tendon.ankleMoment`: Moment of the tendon on the foot about the ankle, -tendon.leverArm * tendon.force; negative = plantarflexion (OpenSim's sign)
+ */
+#define ACHILLES_VR_TENDON_ANKLE_MOMENT 86u
 
 /**
  * `Drive` item `force`: tendon force imposed by input tendon.forceIn (MODEL.md section 3, mode 1)
@@ -292,6 +317,16 @@
  * `Drive` item `inverseDynamics`: tendon force from the planar inverse dynamics of the foot (section 2) of the grf, cop, ankle and foot inputs
  */
 #define ACHILLES_DRIVE_INVERSE_DYNAMICS 3
+
+/**
+ * `Drive` item `joint`: muscle-tendon displacement x1 from inputs ankle.angle and knee.angle through mtu.geometry (length drive, mode 2)
+ */
+#define ACHILLES_DRIVE_JOINT 4
+
+/**
+ * `Geometry` item `momentArm`: x1 = tendon.momentArm * ankle.angle (dorsiflexion stretches the unit), the knee ignored; x1 = 0 at ankle.angle = 0, so the rest lengths are tendon.restLength and muscle.restLength
+ */
+#define ACHILLES_GEOMETRY_MOMENT_ARM 1
 
 /**
  * `Anthropometry` item `explicit`: foot.mass, foot.inertia, foot.com.x, foot.com.y as set

@@ -1,10 +1,11 @@
 //! The Achilles FMU's model: binds the variable table to the physics of
 //! [`crate::model`]. This is the only file that knows both.
 
-use crate::enumeration::{self, Anthropometry, Lever, Preset};
+use crate::enumeration::{self, Anthropometry, Geometry, Lever, Preset};
 use crate::model::inverse_dynamics::{
     self, AnkleLoads, FootMotion, FootSegment, GroundReaction, LeverArm, TendonLine, Turn,
 };
+use crate::model::joint::{self, Geometry as JointGeometry};
 use crate::model::{
     Drive, Muscle, MuscleTendon, Outputs, Ramp, StepError, Stepper, StepperInputs, Tendon,
     TendonExponent, PRESETS,
@@ -28,6 +29,7 @@ struct Parameters {
     alpha: i32,
     anthropometry: Anthropometry,
     lever: Lever,
+    geometry: Geometry,
 }
 
 impl Parameters {
@@ -50,6 +52,7 @@ impl Parameters {
             integer::TENDON_ALPHA => self.alpha,
             integer::ANTHROPOMETRY => self.anthropometry.into(),
             integer::TENDON_LEVER => self.lever.into(),
+            integer::MTU_GEOMETRY => self.geometry.into(),
             _ => return None,
         })
     }
@@ -63,6 +66,7 @@ impl Parameters {
             integer::TENDON_ALPHA => self.alpha = value,
             integer::ANTHROPOMETRY => self.anthropometry = value.try_into()?,
             integer::TENDON_LEVER => self.lever = value.try_into()?,
+            integer::MTU_GEOMETRY => self.geometry = value.try_into()?,
             _ => return Err(format!("Integer slot {slot} is bound to no parameter")),
         }
         Ok(())
@@ -106,11 +110,21 @@ impl Parameters {
         unit
     }
 
-    /// The muscle's drive: inverse dynamics feeds it a tendon force.
+    /// The muscle's drive: inverse dynamics feeds it a tendon force, the
+    /// joint angles a displacement.
     fn stepper_drive(&self) -> Drive {
         match self.drive {
-            enumeration::Drive::Length => Drive::Length,
+            enumeration::Drive::Length | enumeration::Drive::Joint => Drive::Length,
             enumeration::Drive::Force | enumeration::Drive::InverseDynamics => Drive::Force,
+        }
+    }
+
+    /// The joint drive's geometry (`mtu.geometry`).
+    fn joint_geometry(&self) -> JointGeometry {
+        match self.geometry {
+            Geometry::MomentArm => {
+                JointGeometry::MomentArm(self.real(parameter::TENDON_MOMENT_ARM))
+            }
         }
     }
 
@@ -198,7 +212,7 @@ const INPUTS: usize = input::COUNT;
 
 // (one bit per input in `Inputs::bad_values`)
 const _: () = assert!(
-    INPUTS <= u16::BITS as usize,
+    INPUTS <= u32::BITS as usize,
     "more inputs than bits in bad_values"
 );
 
@@ -213,13 +227,13 @@ struct Inputs {
     /// Bit i is set while input i's value is NaN, infinite or beyond
     /// [`MAX_MAGNITUDE`], so that fmi2DoStep checks all inputs at once.
     /// (Derivatives beyond it are refused when set.)
-    bad_values: u16,
+    bad_values: u32,
 }
 
 /// `mask` with bit `i` set to `on`.
 #[inline]
-fn with_bit(mask: u16, i: usize, on: bool) -> u16 {
-    (mask & !(1 << i)) | (u16::from(on) << i)
+fn with_bit(mask: u32, i: usize, on: bool) -> u32 {
+    (mask & !(1 << i)) | (u32::from(on) << i)
 }
 
 impl Inputs {
@@ -260,7 +274,7 @@ impl Inputs {
         for (i, ramp) in self.ramps.iter_mut().enumerate() {
             ramp.value = ramp.at(h);
             // a steep ramp can leave the usable range
-            self.bad_values |= u16::from(!usable(ramp.value)) << i;
+            self.bad_values |= u32::from(!usable(ramp.value)) << i;
         }
     }
 
@@ -291,13 +305,22 @@ impl Inputs {
         )
     }
 
-    /// The muscle's inputs, with `tendon_force` as the imposed tendon force.
-    fn muscle(&self, tendon_force: Ramp) -> StepperInputs {
+    /// The muscle's inputs, with `tendon_force` as the imposed tendon force
+    /// and `mtu_displacement` as x1.
+    fn muscle(&self, tendon_force: Ramp, mtu_displacement: Ramp) -> StepperInputs {
         StepperInputs {
             tendon_force,
-            mtu_displacement: self.mtu_displacement(),
+            mtu_displacement,
             active_force: self.ramps[input::MUSCLE_ACTIVE_FORCE],
         }
+    }
+
+    /// The joint angles `ankle.angle` and `knee.angle`.
+    fn joint_angles(&self) -> (Ramp, Ramp) {
+        (
+            self.ramps[input::ANKLE_ANGLE],
+            self.ramps[input::KNEE_ANGLE],
+        )
     }
 
     /// The imposed MTU displacement input `mtu.lengthChange`.
@@ -327,6 +350,10 @@ fn input_name(slot: usize) -> &'static str {
 struct Report {
     muscle: Outputs,
     ankle: AnkleLoads,
+    /// The moment arm in use, m (`tendon.leverArm`).
+    lever_arm: f64,
+    /// −r·F_AT, N·m (`tendon.ankleMoment`).
+    tendon_moment: f64,
 }
 
 impl Report {
@@ -344,12 +371,14 @@ impl Report {
             TENDON_STRAIN => m.tendon_strain,
             TENDON_LENGTH => m.tendon_length,
             MUSCLE_LENGTH => m.muscle_length,
+            MTU_LENGTH => m.mtu_length,
             ANKLE_MOMENT => a.moment,
             ANKLE_FORCE_X => a.joint_force.x,
             ANKLE_FORCE_Y => a.joint_force.y,
             ANKLE_CONTACT_FORCE_X => a.contact_force.x,
             ANKLE_CONTACT_FORCE_Y => a.contact_force.y,
-            TENDON_LEVER_ARM => a.lever_arm,
+            TENDON_LEVER_ARM => self.lever_arm,
+            TENDON_ANKLE_MOMENT => self.tendon_moment,
             _ => return None,
         })
     }
@@ -363,6 +392,8 @@ pub struct Achilles {
     stepper: Stepper,
     /// The foot and tendon line the parameters describe (kept, not rebuilt each step).
     segment: (FootSegment, TendonLine),
+    /// The joint drive's geometry the parameters describe.
+    joint: JointGeometry,
     report: Report,
     /// `report` must be recomputed before it is read.
     report_stale: bool,
@@ -403,13 +434,42 @@ impl Achilles {
         }
     }
 
+    /// x1 over the next step: the input `mtu.lengthChange`, or in the joint
+    /// drive the angles' through the geometry (its ramp from theirs).
+    #[inline]
+    fn mtu_displacement(&self) -> Ramp {
+        if self.params.drive == enumeration::Drive::Joint {
+            let (ankle, knee) = self.inputs.joint_angles();
+            self.joint.displacement(ankle, knee)
+        } else {
+            self.inputs.mtu_displacement()
+        }
+    }
+
+    /// The muscle's inputs, with `tendon_force` as the imposed tendon force.
+    #[inline]
+    fn muscle_inputs(&self, tendon_force: Ramp) -> StepperInputs {
+        self.inputs.muscle(tendon_force, self.mtu_displacement())
+    }
+
+    /// The moment arm in use (`tendon.leverArm`): the joint geometry's at the
+    /// present angles in the joint drive, else the inverse dynamics' lever.
+    fn lever_arm(&self, ankle: &AnkleLoads) -> f64 {
+        if self.params.drive == enumeration::Drive::Joint {
+            let (a, k) = self.inputs.joint_angles();
+            self.joint.moment_arm(a.value, k.value)
+        } else {
+            ankle.lever_arm
+        }
+    }
+
     /// The tension the drive asks of the tendon now, N: its sign is the event
     /// indicator `tendon.tension` (slack where it is ≤ 0).
     fn tension_demand(&mut self) -> f64 {
         match self.params.drive {
             enumeration::Drive::InverseDynamics => self.loads_now().tendon_demand,
-            enumeration::Drive::Length => {
-                let x1 = self.inputs.mtu_displacement().value;
+            enumeration::Drive::Length | enumeration::Drive::Joint => {
+                let x1 = self.mtu_displacement().value;
                 self.stepper.unit.tendon.k1 * (x1 - self.stepper.x2)
             }
             enumeration::Drive::Force => self.inputs.tendon_force().value,
@@ -459,9 +519,13 @@ impl Achilles {
             } else {
                 self.inputs.tendon_force()
             };
+            let muscle = self.stepper.outputs(&self.muscle_inputs(tendon_force));
+            let lever_arm = self.lever_arm(&ankle);
             self.report = Report {
-                muscle: self.stepper.outputs(&self.inputs.muscle(tendon_force)),
+                muscle,
                 ankle,
+                lever_arm,
+                tendon_moment: joint::ankle_moment(lever_arm, muscle.tendon_force),
             };
             self.report_stale = false;
         }
@@ -474,6 +538,7 @@ impl Achilles {
         self.stepper.unit = self.params.unit();
         self.stepper.drive = self.params.stepper_drive();
         self.segment = (self.params.foot(), self.params.tendon_line());
+        self.joint = self.params.joint_geometry();
         let tendon = self.stepper.unit.tendon;
         let elongation = self.params.real(parameter::TENDON_STRAIN_WARNING) * tendon.rest_length;
         self.strain_limit = (elongation, tendon.force(elongation));
@@ -562,13 +627,11 @@ impl Achilles {
         let (limit_elongation, limit_force) = self.strain_limit;
         let over = match self.stepper.drive {
             Drive::Force => tendon_force > limit_force,
-            Drive::Length => {
-                self.inputs.mtu_displacement().value - self.stepper.x2 > limit_elongation
-            }
+            Drive::Length => self.mtu_displacement().value - self.stepper.x2 > limit_elongation,
         };
         if over {
             if !self.strain_alarm {
-                let end = self.inputs.muscle(Ramp::held(tendon_force));
+                let end = self.muscle_inputs(Ramp::held(tendon_force));
                 let (strain, limit) = (
                     self.stepper.tendon_strain(&end),
                     self.params.real(parameter::TENDON_STRAIN_WARNING),
@@ -631,6 +694,13 @@ impl Achilles {
             u.tendon.rest_length,
             u.muscle.rest_length
         );
+        if p.drive == enumeration::Drive::Joint {
+            s.push_str(&format!(
+                "; mtu.geometry {}: r = {} m",
+                p.geometry.name(),
+                p.real(parameter::TENDON_MOMENT_ARM)
+            ));
+        }
         if p.inverse_dynamics() {
             let foot = p.foot();
             s.push_str(&format!(
@@ -701,12 +771,14 @@ impl Model for Achilles {
             alpha: 1,
             anthropometry: Anthropometry::Explicit,
             lever: Lever::Fixed,
+            geometry: Geometry::MomentArm,
         };
         let mut model = Achilles {
             params,
             inputs: Inputs::default(),
             stepper: Stepper::new(params.unit(), params.stepper_drive()),
             segment: (params.foot(), params.tendon_line()),
+            joint: params.joint_geometry(),
             report: Report::default(),
             report_stale: true,
             loads_now: None,
@@ -844,7 +916,7 @@ impl Model for Achilles {
         } else {
             self.inputs.tendon_force()
         };
-        let muscle = self.inputs.muscle(tendon_force);
+        let muscle = self.muscle_inputs(tendon_force);
         match self.stepper.step(&muscle, h) {
             Ok(()) => {
                 // The inputs follow their ramps to t + h, where the outputs now
@@ -1063,10 +1135,13 @@ mod tests {
     /// binding: the names are the table's, the fields the physics').
     fn physics_inputs(m: &Achilles) -> Vec<(&'static str, f64)> {
         let (ground, foot) = m.inputs.ground_and_motion(0.0);
-        let unit = m.inputs.muscle(m.inputs.tendon_force());
+        let unit = m.muscle_inputs(m.inputs.tendon_force());
+        let (ankle, knee) = m.inputs.joint_angles();
         vec![
             ("tendon.forceIn", unit.tendon_force.value),
             ("mtu.lengthChange", unit.mtu_displacement.value),
+            ("ankle.angle", ankle.value),
+            ("knee.angle", knee.value),
             ("muscle.activeForce", unit.active_force.value),
             ("grf.x", ground.force.x),
             ("grf.y", ground.force.y),
@@ -1164,14 +1239,17 @@ mod tests {
                 tendon_strain: 6.0,
                 tendon_length: 7.0,
                 muscle_length: 8.0,
+                mtu_length: 15.0,
             },
             ankle: AnkleLoads {
                 moment: 9.0,
                 joint_force: Vector2::new(10.0, 11.0),
-                lever_arm: 12.0,
+                lever_arm: -1.0,
                 contact_force: Vector2::new(13.0, 14.0),
                 ..AnkleLoads::default()
             },
+            lever_arm: 12.0,
+            tendon_moment: 16.0,
         };
         let expected = [
             ("tendon.force", 1.0),
@@ -1182,6 +1260,8 @@ mod tests {
             ("tendon.strain", 6.0),
             ("tendon.length", 7.0),
             ("muscle.length", 8.0),
+            ("mtu.length", 15.0),
+            ("tendon.ankleMoment", 16.0),
             ("ankle.moment", 9.0),
             ("ankle.force.x", 10.0),
             ("ankle.force.y", 11.0),

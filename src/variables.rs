@@ -18,7 +18,7 @@ pub const MODEL_NAME: &str = "Achilles";
 pub const MODEL_IDENTIFIER: &str = "Achilles";
 pub const MODEL_DESCRIPTION: &str = "Gastrocnemius muscle in series with the Achilles tendon \
 (Hill-type: contractile element, damper and spring in parallel, tendon spring in series), \
-driven by tendon force, muscle-tendon length, or the planar inverse dynamics of the foot from ground reaction \
+driven by tendon force, muscle-tendon length, ankle and knee angles, or the planar inverse dynamics of the foot from ground reaction \
 forces and foot kinematics";
 
 /// Default experiment: start, stop, communication step (s).
@@ -64,6 +64,15 @@ pub const ENUMERATIONS: &[Enumeration] = &[
             ("force", "tendon force imposed by input tendon.forceIn (MODEL.md section 3, mode 1)"),
             ("length", "muscle-tendon displacement imposed by input mtu.lengthChange (mode 2)"),
             ("inverseDynamics", "tendon force from the planar inverse dynamics of the foot (section 2) of the grf, cop, ankle and foot inputs"),
+            ("joint", "muscle-tendon displacement x1 from inputs ankle.angle and knee.angle through mtu.geometry (length drive, mode 2)"),
+        ],
+    },
+    Enumeration {
+        name: "Geometry",
+        description: "How the joint drive finds the muscle-tendon length from the ankle and knee angles",
+        items: &[
+            ("momentArm", "x1 = tendon.momentArm * ankle.angle (dorsiflexion stretches the unit), the knee ignored; \
+                           x1 = 0 at ankle.angle = 0, so the rest lengths are tendon.restLength and muscle.restLength"),
         ],
     },
     Enumeration {
@@ -134,7 +143,7 @@ pub const VARIABLES: &[Variable] = &[
         name: "drive", vr: 1, causality: Parameter, variability: Fixed,
         kind: Kind::enumeration(ENUMERATIONS, "Drive", "force"),
         description: "What drives the unit: force (input tendon.forceIn), length (input mtu.lengthChange), \
-                      inverseDynamics (the ground reaction and foot motion inputs)",
+                      inverseDynamics (the ground reaction and foot motion inputs), joint (inputs ankle.angle, knee.angle)",
     },
     Variable {
         name: "preset", vr: 2, causality: Parameter, variability: Fixed,
@@ -173,6 +182,12 @@ pub const VARIABLES: &[Variable] = &[
         name: "muscle.restLength", vr: 8, causality: Parameter, variability: Fixed,
         kind: real("m", Some("mm"), 0.25, Some(0.0)),
         description: "Gastrocnemius rest length l_GM0, > 0 (default: a typical adult belly length, 250 mm)",
+    },
+    Variable {
+        name: "mtu.geometry", vr: 9, causality: Parameter, variability: Fixed,
+        kind: Kind::enumeration(ENUMERATIONS, "Geometry", "momentArm"),
+        description: "Joint drive: how x1 and the moment arm tendon.leverArm follow the angles; \
+                      momentArm: x1 = tendon.momentArm * ankle.angle, r = tendon.momentArm",
     },
     // ---- inverse dynamics parameters (MODEL.md section 2) ------------------
     Variable {
@@ -228,7 +243,7 @@ pub const VARIABLES: &[Variable] = &[
     Variable {
         name: "tendon.momentArm", vr: 50, causality: Parameter, variability: Fixed,
         kind: real("m", Some("mm"), 0.05, Some(0.0)),
-        description: "Achilles tendon moment arm about the ankle, > 0 (fixed lever)",
+        description: "Achilles tendon moment arm about the ankle, > 0 (fixed lever; joint drive with mtu.geometry = momentArm)",
     },
     Variable {
         name: "heel.x", vr: 51, causality: Parameter, variability: Fixed,
@@ -268,6 +283,16 @@ pub const VARIABLES: &[Variable] = &[
         name: "mtu.lengthChange", vr: 21, causality: Input, variability: Continuous,
         kind: real("m", Some("mm"), 0.0, None),
         description: "Imposed muscle-tendon displacement x1 at the heel from rest, lengthening positive (drive = length)",
+    },
+    Variable {
+        name: "ankle.angle", vr: 23, causality: Input, variability: Continuous,
+        kind: real("rad", Some("deg"), 0.0, None),
+        description: "Ankle angle (drive = joint), OpenSim gait2354's ankle_angle_r: dorsiflexion positive, 0 = neutral",
+    },
+    Variable {
+        name: "knee.angle", vr: 24, causality: Input, variability: Continuous,
+        kind: real("rad", Some("deg"), 0.0, None),
+        description: "Knee angle (drive = joint), OpenSim gait2354's knee_angle_r; mtu.geometry = momentArm ignores it",
     },
     Variable {
         name: "muscle.activeForce", vr: 22, causality: Input, variability: Continuous,
@@ -340,6 +365,12 @@ pub const VARIABLES: &[Variable] = &[
         kind: output("m", Some("mm")),
         description: "Muscle length l_GM0 + x2",
     },
+    Variable {
+        name: "mtu.length", vr: 38, causality: Output, variability: Continuous,
+        kind: output("m", Some("mm")),
+        description: "Muscle-tendon length l_GM0 + l_AT0 + x1 (the rest lengths' sum plus x1; \
+                      drive = joint, mtu.geometry = momentArm: l_GM0 + l_AT0 + tendon.momentArm * ankle.angle)",
+    },
     // ---- inverse dynamics outputs -------------------------------------------
     Variable { name: "ankle.moment", vr: 80, causality: Output, variability: Continuous, kind: output("N.m", None),
         description: "Net muscle moment on the foot about the ankle; negative = plantarflexion (OpenSim's sign)" },
@@ -352,7 +383,11 @@ pub const VARIABLES: &[Variable] = &[
     Variable { name: "ankle.contactForce.y", vr: 84, causality: Output, variability: Continuous, kind: output("N", None),
         description: "Bone-on-bone ankle force on the foot after removing the tendon pull, y" },
     Variable { name: "tendon.leverArm", vr: 85, causality: Output, variability: Continuous, kind: output("m", Some("mm")),
-        description: "Achilles tendon moment arm in use" },
+        description: "Achilles tendon moment arm in use r: the inverse dynamics' lever (tendon.lever), \
+                      or the joint drive's dl/d(ankle.angle) (mtu.geometry = momentArm: tendon.momentArm)" },
+    Variable { name: "tendon.ankleMoment", vr: 86, causality: Output, variability: Continuous, kind: output("N.m", None),
+        description: "Moment of the tendon on the foot about the ankle, -tendon.leverArm * tendon.force; \
+                      negative = plantarflexion (OpenSim's sign)" },
 ];
 
 /// The one continuous state (Model Exchange), x2, and its derivative (MODEL.md §3).
@@ -368,7 +403,8 @@ pub const CONTINUOUS_STATES: &[ContinuousState] = &[ContinuousState {
 pub const EVENT_INDICATORS: &[EventIndicator] = &[EventIndicator {
     name: "tendon.tension",
     description: "The tension the drive asks of the tendon, N, positive while it is taut: \
-                  tendon.forceIn (force), -M/r (inverseDynamics), k1*(x1 - x2) (length)",
+                  tendon.forceIn (force), -M/r (inverseDynamics), k1*(x1 - x2) (length, and joint with \
+                  x1 from the angles through mtu.geometry)",
 }];
 
 /// The inputs the inverse dynamics uses (foot.omega is not one: the moment
@@ -387,15 +423,22 @@ const INVERSE_DYNAMICS: [&str; 11] = [
     "foot.com.ay",
 ];
 
-/// x2, the tendon force of the force drive and the displacement of the length drive.
-const UNIT: [&str; 3] = ["muscle.elongation", "tendon.forceIn", "mtu.lengthChange"];
+/// x2, the tendon force of the force drive, the displacement of the length
+/// drive and the ankle angle of the joint drive (mtu.geometry = momentArm
+/// ignores the knee: knee.angle moves nothing).
+const UNIT: [&str; 4] = [
+    "muscle.elongation",
+    "tendon.forceIn",
+    "mtu.lengthChange",
+    "ankle.angle",
+];
 
 /// The muscle–tendon outputs: the unit's inputs, x2, and the inverse dynamics
 /// that drives it in `inverseDynamics`.
-const MUSCLE_TENDON: [&str; 14] = concat(UNIT, INVERSE_DYNAMICS);
+const MUSCLE_TENDON: [&str; 15] = concat(UNIT, INVERSE_DYNAMICS);
 
 /// The same and F_CE, which moves the muscle (dx2/dt, Eqn 4.10).
-const MUSCLE_VELOCITY: [&str; 15] = concat(MUSCLE_TENDON, ["muscle.activeForce"]);
+const MUSCLE_VELOCITY: [&str; 16] = concat(MUSCLE_TENDON, ["muscle.activeForce"]);
 
 const fn concat<const A: usize, const B: usize, const C: usize>(
     a: [&'static str; A],
@@ -428,13 +471,17 @@ pub const DEPENDENCIES: &[Dependency] = &[
     Dependency { unknown: "tendon.strain", knowns: &MUSCLE_TENDON },
     Dependency { unknown: "tendon.length", knowns: &MUSCLE_TENDON },
     Dependency { unknown: "muscle.length", knowns: &["muscle.elongation"] },
+    Dependency { unknown: "mtu.length", knowns: &MUSCLE_TENDON },
     Dependency { unknown: "ankle.moment", knowns: &INVERSE_DYNAMICS },
     Dependency { unknown: "ankle.force.x", knowns: &["grf.x", "foot.com.ax"] },
     Dependency { unknown: "ankle.force.y", knowns: &["grf.y", "foot.com.ay"] },
     Dependency { unknown: "ankle.contactForce.x", knowns: &INVERSE_DYNAMICS },
     Dependency { unknown: "ankle.contactForce.y", knowns: &INVERSE_DYNAMICS },
     // the perpendicular distance of the tendon line turns with the foot: constant
+    // (and the joint drive's momentArm geometry has a constant one)
     Dependency { unknown: "tendon.leverArm", knowns: &[] },
+    // −r·F_AT with r constant: as tendon.force
+    Dependency { unknown: "tendon.ankleMoment", knowns: &MUSCLE_TENDON },
 ];
 
 /// The whole table.

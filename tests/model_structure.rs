@@ -12,9 +12,12 @@ use model_description::{Causality, ModelDescription};
 use std::collections::{BTreeMap, BTreeSet};
 
 /// An operating point: the tendon taut in every drive, the foot in push-off.
-const POINT: [(&str, f64); 15] = [
+const POINT: [(&str, f64); 17] = [
     ("tendon.forceIn", 900.0),
     ("mtu.lengthChange", 0.006),
+    // x1 = 0.05 m · 0.12 rad = 6 mm in the joint drive
+    ("ankle.angle", 0.12),
+    ("knee.angle", -0.4),
     ("muscle.activeForce", 120.0),
     ("grf.x", 150.0),
     ("grf.y", 800.0),
@@ -111,7 +114,7 @@ fn declared_dependencies_are_exactly_those_the_model_shows() {
         .collect();
 
     let mut seen: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
-    let drives: [(&str, Setup); 4] = [
+    let drives: [(&str, Setup); 6] = [
         ("force", Box::new(|i| set_int(&fmu, i, "drive", 1))),
         (
             "length α = 3",
@@ -129,6 +132,17 @@ fn declared_dependencies_are_exactly_those_the_model_shows() {
             Box::new(|i| {
                 set_int(&fmu, i, "drive", 3);
                 set_int(&fmu, i, "tendon.lever", 2);
+            }),
+        ),
+        (
+            "joint, momentArm, α = 1",
+            Box::new(|i| set_int(&fmu, i, "drive", 4)),
+        ),
+        (
+            "joint, momentArm, α = 3",
+            Box::new(|i| {
+                set_int(&fmu, i, "drive", 4);
+                set_int(&fmu, i, "tendon.alpha", 3);
             }),
         ),
     ];

@@ -150,6 +150,13 @@ b·dx2/dt = F_AT − F_CE − k2·x2 and x1 = x2 + δ(F_AT). Integrated exactly 
 <li><b>drive = length</b> (coupling to a body model): x1 from input <code>mtu.lengthChange</code>;
 b·dx2/dt = k1·δref·((x1 − x2)/δref)^α − F_CE − k2·x2. Exact for α = 1 while the tendon is taut,
 otherwise adaptive Dormand–Prince 5(4) with error control (rtol 1e-12).</li>
+<li><b>drive = joint</b> (coupling to a body model that knows joint angles): the length drive with
+x1 from inputs <code>ankle.angle</code> and <code>knee.angle</code> (OpenSim gait2354's conventions:
+dorsiflexion positive, 0 = neutral) through <code>mtu.geometry</code>; <code>momentArm</code>:
+x1 = r·θ_ankle with r = <code>tendon.momentArm</code>, the knee ignored, so x1 = 0 at θ_ankle = 0
+and the rest lengths are <code>tendon.restLength</code> and <code>muscle.restLength</code>.
+Outputs <code>mtu.length</code> = l_GM0 + l_AT0 + x1, <code>tendon.leverArm</code> = r and
+<code>tendon.ankleMoment</code> = −r·F_AT (negative = plantarflexion).</li>
 </ul>
 <p>Results at a communication point do not depend on the communication step size. Inputs are held
 over a step unless first derivatives are given with <code>fmi2SetRealInputDerivatives</code>

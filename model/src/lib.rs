@@ -1,6 +1,7 @@
 //! The gastrocnemius–Achilles tendon physics of `MODEL.md`, in plain SI: the
 //! foot's inverse dynamics (§2, [`inverse_dynamics`]), the muscle–tendon unit
-//! (§3) and the thesis parameter sets ([`presets`]).
+//! (§3), the joint angles' geometry ([`joint`]) and the thesis parameter sets
+//! ([`presets`]).
 //!
 //! Nothing here knows about FMI: the FMU crate (`achilles`) binds it to its
 //! variable table, and `harness fit` simulates it directly. The continuous
@@ -10,6 +11,7 @@
 
 mod integrate;
 pub mod inverse_dynamics;
+pub mod joint;
 pub mod muscle_tendon;
 pub mod presets;
 pub mod stepper;

@@ -70,6 +70,8 @@ pub struct Outputs {
     pub tendon_length: f64,
     /// Muscle length l_GM0 + x2, m.
     pub muscle_length: f64,
+    /// Muscle–tendon length l_GM0 + l_AT0 + x1, m (x1 = 0 at rest, §3).
+    pub mtu_length: f64,
 }
 
 impl MuscleTendon {
@@ -163,6 +165,7 @@ impl MuscleTendon {
             tendon_strain: self.tendon.strain(delta),
             tendon_length: self.tendon.rest_length + delta,
             muscle_length: self.muscle.rest_length + x2,
+            mtu_length: self.muscle.rest_length + self.tendon.rest_length + x1,
         }
     }
 }
