@@ -7,7 +7,7 @@
 #define ACHILLES_H
 
 /* The GUID of the modelDescription.xml this header was generated with: fmi2Instantiate refuses any other. */
-#define ACHILLES_GUID "{53654128-0451-5089-adf7-9f6f1d1a3d8f}"
+#define ACHILLES_GUID "{86a9713b-b1a6-5b76-ac27-ada0717739b7}"
 
 /* The shared library is binaries/<platform>/Achilles.so (.dll, .dylib) in the FMU. */
 #define ACHILLES_MODEL_IDENTIFIER "Achilles"
@@ -54,7 +54,7 @@
 #define ACHILLES_VR_MUSCLE_REST_LENGTH 8u
 
 /**
- * Value reference of `mtu.geometry`: Joint drive: how x1 and the moment arm tendon.leverArm follow the angles; momentArm: x1 = tendon.momentArm * ankle.angle, r = tendon.momentArm
+ * Value reference of `mtu.geometry`: Joint drive: how x1 and the moment arm tendon.leverArm follow the angles; momentArm: x1 = tendon.momentArm * ankle.angle, r = tendon.momentArm; gait2354: l and r = dl/d(ankle.angle) of OpenSim gait2354's med_gas_r, x1 = l - l(0, 0)
  */
 #define ACHILLES_VR_MTU_GEOMETRY 9u
 
@@ -154,7 +154,7 @@
 #define ACHILLES_VR_ANKLE_ANGLE 23u
 
 /**
- * Value reference of `knee.angle`: Knee angle (drive = joint), OpenSim gait2354's knee_angle_r; mtu.geometry = momentArm ignores it
+ * Value reference of `knee.angle`: Knee angle (drive = joint), OpenSim gait2354's knee_angle_r (mtu.geometry = momentArm ignores it)
  */
 #define ACHILLES_VR_KNEE_ANGLE 24u
 
@@ -264,7 +264,7 @@
 #define ACHILLES_VR_MUSCLE_LENGTH 37u
 
 /**
- * Value reference of `mtu.length`: Muscle-tendon length l_GM0 + l_AT0 + x1 (the rest lengths' sum plus x1; drive = joint, mtu.geometry = momentArm: l_GM0 + l_AT0 + tendon.momentArm * ankle.angle)
+ * Value reference of `mtu.length`: Muscle-tendon length l_GM0 + l_AT0 + x1 (the rest lengths' sum plus x1; drive = joint, mtu.geometry = momentArm: l_GM0 + l_AT0 + tendon.momentArm * ankle.angle; gait2354: OpenSim's med_gas_r path length, l(0, 0) + x1)
  */
 #define ACHILLES_VR_MTU_LENGTH 38u
 
@@ -294,7 +294,7 @@
 #define ACHILLES_VR_ANKLE_CONTACT_FORCE_Y 84u
 
 /**
- * Value reference of `tendon.leverArm`: Achilles tendon moment arm in use r: the inverse dynamics' lever (tendon.lever), or the joint drive's dl/d(ankle.angle) (mtu.geometry = momentArm: tendon.momentArm)
+ * Value reference of `tendon.leverArm`: Achilles tendon moment arm in use r: the inverse dynamics' lever (tendon.lever), or the joint drive's dl/d(ankle.angle) (mtu.geometry = momentArm: tendon.momentArm; gait2354: of med_gas_r's path)
  */
 #define ACHILLES_VR_TENDON_LEVER_ARM 85u
 
@@ -327,6 +327,11 @@
  * `Geometry` item `momentArm`: x1 = tendon.momentArm * ankle.angle (dorsiflexion stretches the unit), the knee ignored; x1 = 0 at ankle.angle = 0, so the rest lengths are tendon.restLength and muscle.restLength
  */
 #define ACHILLES_GEOMETRY_MOMENT_ARM 1
+
+/**
+ * `Geometry` item `gait2354`: the path length l of OpenSim gait2354's med_gas_r, a polynomial in ankle.angle and knee.angle fitted to OpenSim's (data/opensim-gait2354/gait2354/med_gas_r_polynomial.csv) over ankle -0.6..0.45 rad, knee -1.6..0.17 rad (within 0.35 mm; beyond, it extrapolates); x1 = l - l(0, 0): at rest in the neutral pose
+ */
+#define ACHILLES_GEOMETRY_GAIT2354 2
 
 /**
  * `Anthropometry` item `explicit`: foot.mass, foot.inertia, foot.com.x, foot.com.y as set

@@ -125,6 +125,7 @@ impl Parameters {
             Geometry::MomentArm => {
                 JointGeometry::MomentArm(self.real(parameter::TENDON_MOMENT_ARM))
             }
+            Geometry::Gait2354 => JointGeometry::Gait2354,
         }
     }
 
@@ -519,7 +520,13 @@ impl Achilles {
             } else {
                 self.inputs.tendon_force()
             };
-            let muscle = self.stepper.outputs(&self.muscle_inputs(tendon_force));
+            let mut muscle = self.stepper.outputs(&self.muscle_inputs(tendon_force));
+            if self.params.drive == enumeration::Drive::Joint {
+                // the geometry's length at rest (gait2354: OpenSim's in the neutral pose)
+                let unit = &self.stepper.unit;
+                let rest = unit.muscle.rest_length + unit.tendon.rest_length;
+                muscle.mtu_length = self.joint.rest_length(rest) + muscle.mtu_displacement;
+            }
             let lever_arm = self.lever_arm(&ankle);
             self.report = Report {
                 muscle,
@@ -695,11 +702,10 @@ impl Achilles {
             u.muscle.rest_length
         );
         if p.drive == enumeration::Drive::Joint {
-            s.push_str(&format!(
-                "; mtu.geometry {}: r = {} m",
-                p.geometry.name(),
-                p.real(parameter::TENDON_MOMENT_ARM)
-            ));
+            s.push_str(&format!("; mtu.geometry {}", p.geometry.name()));
+            if p.geometry == Geometry::MomentArm {
+                s.push_str(&format!(": r = {} m", p.real(parameter::TENDON_MOMENT_ARM)));
+            }
         }
         if p.inverse_dynamics() {
             let foot = p.foot();

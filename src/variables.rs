@@ -73,6 +73,9 @@ pub const ENUMERATIONS: &[Enumeration] = &[
         items: &[
             ("momentArm", "x1 = tendon.momentArm * ankle.angle (dorsiflexion stretches the unit), the knee ignored; \
                            x1 = 0 at ankle.angle = 0, so the rest lengths are tendon.restLength and muscle.restLength"),
+            ("gait2354", "the path length l of OpenSim gait2354's med_gas_r, a polynomial in ankle.angle and knee.angle fitted to \
+                          OpenSim's (data/opensim-gait2354/gait2354/med_gas_r_polynomial.csv) over ankle -0.6..0.45 rad, knee -1.6..0.17 rad \
+                          (within 0.35 mm; beyond, it extrapolates); x1 = l - l(0, 0): at rest in the neutral pose"),
         ],
     },
     Enumeration {
@@ -187,7 +190,8 @@ pub const VARIABLES: &[Variable] = &[
         name: "mtu.geometry", vr: 9, causality: Parameter, variability: Fixed,
         kind: Kind::enumeration(ENUMERATIONS, "Geometry", "momentArm"),
         description: "Joint drive: how x1 and the moment arm tendon.leverArm follow the angles; \
-                      momentArm: x1 = tendon.momentArm * ankle.angle, r = tendon.momentArm",
+                      momentArm: x1 = tendon.momentArm * ankle.angle, r = tendon.momentArm; \
+                      gait2354: l and r = dl/d(ankle.angle) of OpenSim gait2354's med_gas_r, x1 = l - l(0, 0)",
     },
     // ---- inverse dynamics parameters (MODEL.md section 2) ------------------
     Variable {
@@ -292,7 +296,7 @@ pub const VARIABLES: &[Variable] = &[
     Variable {
         name: "knee.angle", vr: 24, causality: Input, variability: Continuous,
         kind: real("rad", Some("deg"), 0.0, None),
-        description: "Knee angle (drive = joint), OpenSim gait2354's knee_angle_r; mtu.geometry = momentArm ignores it",
+        description: "Knee angle (drive = joint), OpenSim gait2354's knee_angle_r (mtu.geometry = momentArm ignores it)",
     },
     Variable {
         name: "muscle.activeForce", vr: 22, causality: Input, variability: Continuous,
@@ -369,7 +373,8 @@ pub const VARIABLES: &[Variable] = &[
         name: "mtu.length", vr: 38, causality: Output, variability: Continuous,
         kind: output("m", Some("mm")),
         description: "Muscle-tendon length l_GM0 + l_AT0 + x1 (the rest lengths' sum plus x1; \
-                      drive = joint, mtu.geometry = momentArm: l_GM0 + l_AT0 + tendon.momentArm * ankle.angle)",
+                      drive = joint, mtu.geometry = momentArm: l_GM0 + l_AT0 + tendon.momentArm * ankle.angle; \
+                      gait2354: OpenSim's med_gas_r path length, l(0, 0) + x1)",
     },
     // ---- inverse dynamics outputs -------------------------------------------
     Variable { name: "ankle.moment", vr: 80, causality: Output, variability: Continuous, kind: output("N.m", None),
@@ -384,7 +389,7 @@ pub const VARIABLES: &[Variable] = &[
         description: "Bone-on-bone ankle force on the foot after removing the tendon pull, y" },
     Variable { name: "tendon.leverArm", vr: 85, causality: Output, variability: Continuous, kind: output("m", Some("mm")),
         description: "Achilles tendon moment arm in use r: the inverse dynamics' lever (tendon.lever), \
-                      or the joint drive's dl/d(ankle.angle) (mtu.geometry = momentArm: tendon.momentArm)" },
+                      or the joint drive's dl/d(ankle.angle) (mtu.geometry = momentArm: tendon.momentArm; gait2354: of med_gas_r's path)" },
     Variable { name: "tendon.ankleMoment", vr: 86, causality: Output, variability: Continuous, kind: output("N.m", None),
         description: "Moment of the tendon on the foot about the ankle, -tendon.leverArm * tendon.force; \
                       negative = plantarflexion (OpenSim's sign)" },
@@ -424,21 +429,21 @@ const INVERSE_DYNAMICS: [&str; 11] = [
 ];
 
 /// x2, the tendon force of the force drive, the displacement of the length
-/// drive and the ankle angle of the joint drive (mtu.geometry = momentArm
-/// ignores the knee: knee.angle moves nothing).
-const UNIT: [&str; 4] = [
+/// drive and the joint angles of the joint drive (the knee through gait2354).
+const UNIT: [&str; 5] = [
     "muscle.elongation",
     "tendon.forceIn",
     "mtu.lengthChange",
     "ankle.angle",
+    "knee.angle",
 ];
 
 /// The muscle–tendon outputs: the unit's inputs, x2, and the inverse dynamics
 /// that drives it in `inverseDynamics`.
-const MUSCLE_TENDON: [&str; 15] = concat(UNIT, INVERSE_DYNAMICS);
+const MUSCLE_TENDON: [&str; 16] = concat(UNIT, INVERSE_DYNAMICS);
 
 /// The same and F_CE, which moves the muscle (dx2/dt, Eqn 4.10).
-const MUSCLE_VELOCITY: [&str; 16] = concat(MUSCLE_TENDON, ["muscle.activeForce"]);
+const MUSCLE_VELOCITY: [&str; 17] = concat(MUSCLE_TENDON, ["muscle.activeForce"]);
 
 const fn concat<const A: usize, const B: usize, const C: usize>(
     a: [&'static str; A],
@@ -478,9 +483,9 @@ pub const DEPENDENCIES: &[Dependency] = &[
     Dependency { unknown: "ankle.contactForce.x", knowns: &INVERSE_DYNAMICS },
     Dependency { unknown: "ankle.contactForce.y", knowns: &INVERSE_DYNAMICS },
     // the perpendicular distance of the tendon line turns with the foot: constant
-    // (and the joint drive's momentArm geometry has a constant one)
-    Dependency { unknown: "tendon.leverArm", knowns: &[] },
-    // −r·F_AT with r constant: as tendon.force
+    // and the joint drive's: constant for momentArm, dl/dθ_ankle(θ_ankle, θ_knee) for gait2354
+    Dependency { unknown: "tendon.leverArm", knowns: &["ankle.angle", "knee.angle"] },
+    // −r·F_AT: as tendon.force (whose knowns include the angles)
     Dependency { unknown: "tendon.ankleMoment", knowns: &MUSCLE_TENDON },
 ];
 

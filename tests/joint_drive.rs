@@ -239,3 +239,64 @@ fn model_exchange_agrees_with_co_simulation() {
         assert!(e <= 1e-8, "α = {alpha}: ME vs CS error {e:e}");
     }
 }
+
+#[test]
+fn gait2354_outputs_are_consistent_and_the_knee_acts() {
+    // mtu.geometry = gait2354: tendon.ankleMoment = −r·F_AT with r = ∂l/∂θ_ankle
+    // (tendon.leverArm), mtu.length = l(0, 0) + x1, and the knee moves x1 (the
+    // gastrocnemius spans it); CS with h = 1e-4 and 1e-3 agree (the angles'
+    // tangent ramp is exact to O(h²) in x1).
+    let fmu = open();
+    let (ankle_vr, knee_vr) = (vr(&fmu, "ankle.angle"), vr(&fmu, "knee.angle"));
+    let run = |h: f64| {
+        let mut i = initializing(&fmu, "gait2354");
+        set_int(&fmu, &mut i, "drive", JOINT);
+        set_int(&fmu, &mut i, "mtu.geometry", 2);
+        set(&fmu, &mut i, "muscle.activeForce", 80.0);
+        i.exit_initialization_mode().expect("exit init");
+        let n = (0.5 / h).round() as usize;
+        let mut forces = Vec::new();
+        for k in 0..=n {
+            let t = k as f64 * h;
+            let (a, kn) = (ankle(t), knee(t));
+            i.set_real(&[ankle_vr, knee_vr], &[a, kn]).unwrap();
+            i.set_real_input_derivatives(
+                &[ankle_vr, knee_vr],
+                &[1, 1],
+                &[(ankle(t + h) - a) / h, (knee(t + h) - kn) / h],
+            )
+            .unwrap();
+            let force = get(&fmu, &mut i, "tendon.force");
+            let r = get(&fmu, &mut i, "tendon.leverArm");
+            assert!(r > 0.04 && r < 0.06, "r = {r}");
+            assert_eq!(get(&fmu, &mut i, "tendon.ankleMoment"), -r * force);
+            let (l, x1) = (
+                get(&fmu, &mut i, "mtu.length"),
+                get(&fmu, &mut i, "mtu.displacement"),
+            );
+            let neutral = achilles::model::joint::med_gas_r::COEFFICIENTS[0].2;
+            assert!((l - (neutral + x1)).abs() <= 1e-15);
+            if k % ((1e-2 / h).round() as usize) == 0 {
+                forces.push(force);
+            }
+            if k < n {
+                i.do_step(t, h).unwrap();
+            }
+        }
+        forces
+    };
+    let (fine, coarse) = (run(1e-4), run(1e-3));
+    let e = max_relative_error(&coarse, &fine);
+    eprintln!("gait2354: h = 1e-3 vs 1e-4, max error {e:e} of the range");
+    assert!(e <= 2e-5, "{e:e}");
+    // the knee acts: at the same ankle angle, a flexed knee slackens the unit
+    let mut i = initializing(&fmu, "knee");
+    set_int(&fmu, &mut i, "drive", JOINT);
+    set_int(&fmu, &mut i, "mtu.geometry", 2);
+    i.exit_initialization_mode().expect("exit init");
+    set(&fmu, &mut i, "ankle.angle", 0.1);
+    let straight = get(&fmu, &mut i, "mtu.displacement");
+    set(&fmu, &mut i, "knee.angle", -1.0);
+    let flexed = get(&fmu, &mut i, "mtu.displacement");
+    assert!(straight - flexed > 0.01, "{straight} {flexed}");
+}

@@ -15,9 +15,9 @@ use std::collections::{BTreeMap, BTreeSet};
 const POINT: [(&str, f64); 17] = [
     ("tendon.forceIn", 900.0),
     ("mtu.lengthChange", 0.006),
-    // x1 = 0.05 m · 0.12 rad = 6 mm in the joint drive
+    // x1 = 0.05 m · 0.12 rad = 6 mm in the joint drive (gait2354: 8.6 mm)
     ("ankle.angle", 0.12),
-    ("knee.angle", -0.4),
+    ("knee.angle", 0.1),
     ("muscle.activeForce", 120.0),
     ("grf.x", 150.0),
     ("grf.y", 800.0),
@@ -114,7 +114,7 @@ fn declared_dependencies_are_exactly_those_the_model_shows() {
         .collect();
 
     let mut seen: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
-    let drives: [(&str, Setup); 6] = [
+    let drives: [(&str, Setup); 7] = [
         ("force", Box::new(|i| set_int(&fmu, i, "drive", 1))),
         (
             "length α = 3",
@@ -143,6 +143,13 @@ fn declared_dependencies_are_exactly_those_the_model_shows() {
             Box::new(|i| {
                 set_int(&fmu, i, "drive", 4);
                 set_int(&fmu, i, "tendon.alpha", 3);
+            }),
+        ),
+        (
+            "joint, gait2354",
+            Box::new(|i| {
+                set_int(&fmu, i, "drive", 4);
+                set_int(&fmu, i, "mtu.geometry", 2);
             }),
         ),
     ];

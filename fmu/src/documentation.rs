@@ -154,7 +154,11 @@ otherwise adaptive Dormand–Prince 5(4) with error control (rtol 1e-12).</li>
 x1 from inputs <code>ankle.angle</code> and <code>knee.angle</code> (OpenSim gait2354's conventions:
 dorsiflexion positive, 0 = neutral) through <code>mtu.geometry</code>; <code>momentArm</code>:
 x1 = r·θ_ankle with r = <code>tendon.momentArm</code>, the knee ignored, so x1 = 0 at θ_ankle = 0
-and the rest lengths are <code>tendon.restLength</code> and <code>muscle.restLength</code>.
+and the rest lengths are <code>tendon.restLength</code> and <code>muscle.restLength</code>;
+<code>gait2354</code>: the path length l(θ_ankle, θ_knee) of OpenSim gait2354's <code>med_gas_r</code>
+(a polynomial fitted to OpenSim's path, within 0.35 mm), r = ∂l/∂θ_ankle, x1 = l − l(0, 0): at rest
+in the neutral pose. (The gait2354 model: Delp et al. 1990, Anderson and Pandy 1999, 2001, Thelen,
+Seth, Anderson and Delp, opensim-org/opensim-models, CC BY 3.0.)
 Outputs <code>mtu.length</code> = l_GM0 + l_AT0 + x1, <code>tendon.leverArm</code> = r and
 <code>tendon.ankleMoment</code> = −r·F_AT (negative = plantarflexion).</li>
 </ul>

@@ -1,0 +1,145 @@
+#!/usr/bin/env python3
+"""Fits the path length of OpenSim gait2354's medial gastrocnemius `med_gas_r` as a
+polynomial in the ankle and knee angles, for the FMU's `mtu.geometry = gait2354`.
+
+    l(a, k) = sum of c[i, j] * a**i * k**j over i + j <= DEGREE      (m; a, k in rad)
+
+a = ankle_angle_r (dorsiflexion positive, 0 = neutral), k = knee_angle_r (OpenSim's
+conventions). The moment arm the FMU uses is r = dl/da, so the fit takes OpenSim's
+lengths (`Muscle.getLength`) and ankle moment arms (`-Muscle.computeMomentArm`: OpenSim's
+moment arm is -dl/dq) on a grid together, by linear least squares.
+
+Needs the `opensim` package from PyPI (4.6), e.g. in its own venv:
+    python3 -m venv /tmp/osim-venv && /tmp/osim-venv/bin/pip install opensim==4.6 numpy
+
+    /tmp/osim-venv/bin/python tools/fit_med_gas_r.py          # writes the coefficients
+    /tmp/osim-venv/bin/python tools/fit_med_gas_r.py --sample N   # prints OpenSim's values
+                                                                  # on an N x N grid (JSON)
+Writes data/opensim-gait2354/gait2354/med_gas_r_polynomial.csv (the coefficients) and
+model/src/joint/med_gas_r.rs (the same as Rust constants; a unit test checks they agree).
+"""
+import argparse
+import json
+import pathlib
+import sys
+
+import numpy as np
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+OSIM = ROOT / "data" / "opensim-gait2354" / "gait2354" / "subject01_simbody.osim"
+CSV = ROOT / "data" / "opensim-gait2354" / "gait2354" / "med_gas_r_polynomial.csv"
+RUST = ROOT / "model" / "src" / "joint" / "med_gas_r.rs"
+
+DEGREE = 4
+# The fit's range, rad: walking and standing with margin (subject01's walk: ankle
+# -8..15 deg, knee -70..1 deg); -34..26 deg at the ankle, -92..10 deg at the knee.
+ANKLE = (-0.6, 0.45)
+KNEE = (-1.6, 0.17)
+# Weight of the moment-arm rows against the length rows (rad: a length error of
+# w * (moment-arm error) counts the same).
+WEIGHT = 0.3
+
+
+class MedGas:
+    """OpenSim's med_gas_r at (ankle, knee), the other coordinates at their defaults."""
+
+    def __init__(self, osim=OSIM):
+        import opensim
+
+        opensim.Logger.setLevelString("error")
+        self.model = opensim.Model(str(osim))
+        self.state = self.model.initSystem()
+        self.muscle = self.model.getMuscles().get("med_gas_r")
+        coordinates = self.model.getCoordinateSet()
+        self.ankle = coordinates.get("ankle_angle_r")
+        self.knee = coordinates.get("knee_angle_r")
+
+    def __call__(self, ankle, knee):
+        """(length, dl/d ankle), m."""
+        self.ankle.setValue(self.state, ankle, False)
+        self.knee.setValue(self.state, knee, False)
+        self.model.realizePosition(self.state)
+        return (self.muscle.getLength(self.state),
+                -self.muscle.computeMomentArm(self.state, self.ankle))
+
+
+def terms(degree=DEGREE):
+    return [(i, j) for i in range(degree + 1) for j in range(degree + 1 - i)]
+
+
+def grid(n):
+    return [(a, k) for a in np.linspace(*ANKLE, n) for k in np.linspace(*KNEE, n)]
+
+
+def sample(med_gas, n):
+    points = grid(n)
+    values = np.array([med_gas(a, k) for a, k in points])
+    return np.array(points), values
+
+
+def design(points, t):
+    return np.array([[a ** i * k ** j for i, j in t] for a, k in points])
+
+
+def design_da(points, t):
+    return np.array([[i * a ** (i - 1) * k ** j if i else 0.0 for i, j in t] for a, k in points])
+
+
+def fit(points, values):
+    t = terms()
+    m = np.vstack([design(points, t), WEIGHT * design_da(points, t)])
+    b = np.concatenate([values[:, 0], WEIGHT * values[:, 1]])
+    return t, np.linalg.lstsq(m, b, rcond=None)[0]
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--sample", type=int, metavar="N",
+                        help="print OpenSim's length and moment arm on an N x N grid (JSON) and stop")
+    args = parser.parse_args()
+    med_gas = MedGas()
+    if args.sample:
+        points, values = sample(med_gas, args.sample)
+        json.dump({"ankle": points[:, 0].tolist(), "knee": points[:, 1].tolist(),
+                   "length": values[:, 0].tolist(), "moment_arm": values[:, 1].tolist()},
+                  sys.stdout)
+        return
+    points, values = sample(med_gas, 25)
+    t, c = fit(points, values)
+    # the bound on a finer grid (the largest errors are near the knee's -45 deg, where
+    # the path's ConditionalPathPoint med_gas_r-P2 switches: a kink in l)
+    check_points, check = sample(med_gas, 81)
+    length_error = np.abs(design(check_points, t) @ c - check[:, 0]).max()
+    arm_error = np.abs(design_da(check_points, t) @ c - check[:, 1]).max()
+    with open(CSV, "w") as f:
+        f.write("ankle_power,knee_power,coefficient_m\n")
+        for (i, j), value in zip(t, c.tolist()):
+            f.write(f"{i},{j},{value!r}\n")
+    rows = "\n".join(f"    ({i}, {j}, {value!r})," for (i, j), value in zip(t, c.tolist()))
+    RUST.write_text(f"""//! Generated by `tools/fit_med_gas_r.py` from OpenSim 4.6's path of gait2354's
+//! `med_gas_r` (`data/opensim-gait2354/gait2354/subject01_simbody.osim`); the same
+//! numbers as `data/opensim-gait2354/gait2354/med_gas_r_polynomial.csv`. Do not edit.
+//!
+//! l(a, k) = Σ c·a^i·k^j (m; a = ankle_angle_r, k = knee_angle_r, rad), degree {DEGREE},
+//! fitted on a 25 × 25 grid over a ∈ [{ANKLE[0]}, {ANKLE[1]}], k ∈ [{KNEE[0]}, {KNEE[1]}] to
+//! OpenSim's lengths and ankle moment arms; on an 81 × 81 grid its largest error is
+//! {length_error * 1e3:.3f} mm in length and {arm_error * 1e3:.3f} mm in dl/da.
+
+/// The fit's range of the ankle angle, rad.
+pub const ANKLE_RANGE: (f64, f64) = ({ANKLE[0]!r}, {ANKLE[1]!r});
+/// The fit's range of the knee angle, rad.
+pub const KNEE_RANGE: (f64, f64) = ({KNEE[0]!r}, {KNEE[1]!r});
+
+/// (power of a, power of k, coefficient in m).
+#[rustfmt::skip]
+pub const COEFFICIENTS: [(u8, u8, f64); {len(t)}] = [
+{rows}
+];
+""")
+    print(f"degree {DEGREE}, {len(t)} terms: max error {length_error * 1e3:.3f} mm in length, "
+          f"{arm_error * 1e3:.3f} mm in the ankle moment arm (81 x 81 grid); "
+          f"wrote {CSV.relative_to(ROOT)} and {RUST.relative_to(ROOT)}")
+
+
+if __name__ == "__main__":
+    main()
