@@ -1,5 +1,5 @@
-"""The joint drive (drive = joint, mtu.geometry = momentArm) through plain fmpy:
-Model Exchange with fmpy's CVode against the same FMU in Co-Simulation, the ankle
+"""The joint drive (drive = joint, mtu.geometry = momentArm and gait2354) through
+plain fmpy: Model Exchange with fmpy's CVode against the same FMU in Co-Simulation, the ankle
 angle a sine that lets the tendon go slack and taut, the knee moving too (the
 momentArm geometry ignores it); and the outputs the joint drive adds, as their
 descriptions say."""
@@ -63,7 +63,28 @@ def cs_with_forward_slopes(fmu_path, signals, integers, reals):
 def test_joint_drive_cvode_agrees_with_co_simulation(fmu_path, alpha):
     signals = angles()
     integers = {"drive": 4, "tendon.alpha": alpha}
-    reals = {"tendon.momentArm": R}
+    r, cs = both_interfaces(fmu_path, signals, integers, {"tendon.momentArm": R})
+    # the joint drive's outputs: r in use, -r F_AT, the rest lengths' sum plus r theta
+    assert np.all(r["tendon.leverArm"] == R)
+    assert np.array_equal(r["tendon.ankleMoment"], -R * r["tendon.force"])
+    rest = 0.25 + 0.1717  # muscle.restLength + tendon.restLength, the defaults
+    ankle = np.interp(r["time"], signals["time"], signals["ankle.angle"])
+    assert np.max(np.abs(r["mtu.length"] - (rest + R * ankle))) <= 1e-12
+
+
+def test_gait2354_cvode_agrees_with_co_simulation(fmu_path):
+    """mtu.geometry = gait2354, the knee moving too: CS ramps x1 along its tangent, whose
+    error at 10 kHz is far below the bound."""
+    signals = angles()
+    # knee.angle from -0.5 rad: the unit is slack at times and taut at others
+    r, _ = both_interfaces(fmu_path, signals, {"drive": 4, "mtu.geometry": 2, "tendon.alpha": 3}, {})
+    assert np.array_equal(r["tendon.ankleMoment"], -r["tendon.leverArm"] * r["tendon.force"])
+    assert np.ptp(r["tendon.leverArm"]) > 5e-3  # r = dl/d(ankle) varies with the pose
+
+
+def both_interfaces(fmu_path, signals, integers, reals):
+    """CVode (ME) and CS with forward slopes on the same angles; asserts they agree
+    within 1e-6 of each output's range and returns both."""
     r = simulate_fmu(fmu_path, fmi_type="ModelExchange", relative_tolerance=1e-11, stop_time=2.0,
                      output_interval=1e-3, input=signals, start_values={**integers, **reals},
                      output=OUTPUTS)
@@ -74,12 +95,7 @@ def test_joint_drive_cvode_agrees_with_co_simulation(fmu_path, alpha):
     # the tendon went slack and taut: the event indicator was crossed
     assert np.min(r["tendon.force"]) == 0.0 and np.max(r["tendon.force"]) > 100.0
     errors = {n: max_relative_error(r[n], cs[n][samples]) for n in OUTPUTS[:4]}
-    print(f"alpha = {alpha}: CVode vs CS, max error of the range: {errors}")
+    print(f"{integers}: CVode vs CS, max error of the range: {errors}")
     for name, e in errors.items():
         assert e <= 1e-6, (name, e)
-    # the joint drive's outputs: r in use, -r F_AT, the rest lengths' sum plus r theta
-    assert np.all(r["tendon.leverArm"] == R)
-    assert np.array_equal(r["tendon.ankleMoment"], -R * r["tendon.force"])
-    rest = 0.25 + 0.1717  # muscle.restLength + tendon.restLength, the defaults
-    ankle = np.interp(r["time"], signals["time"], signals["ankle.angle"])
-    assert np.max(np.abs(r["mtu.length"] - (rest + R * ankle))) <= 1e-12
+    return r, cs
