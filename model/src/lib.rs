@@ -1,8 +1,8 @@
 //! The gastrocnemius–Achilles tendon physics of `MODEL.md`, in plain SI: the
 //! foot's inverse dynamics (§2, [`inverse_dynamics`]), the muscle–tendon unit
-//! (§3) and the thesis parameter sets ([`presets`]); and, for the
-//! `AnkleSegment` FMU, a rigid segment hinged at the ankle ([`segment`]), with
-//! the same adaptive integrator ([`integrate`]).
+//! (§3), the joint angles' geometry ([`joint`]) and the thesis parameter sets
+//! ([`presets`]); and, for the `AnkleSegment` FMU, a rigid segment hinged at
+//! the ankle ([`segment`]), with the same adaptive integrator ([`integrate`]).
 //!
 //! Nothing here knows about FMI: the FMU crate (`achilles`) binds it to its
 //! variable table, and `harness fit` simulates it directly. The continuous
@@ -12,6 +12,7 @@
 
 pub mod integrate;
 pub mod inverse_dynamics;
+pub mod joint;
 pub mod muscle_tendon;
 pub mod presets;
 pub mod segment;
