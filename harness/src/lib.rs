@@ -2,6 +2,7 @@
 //! against recorded gait data.
 
 pub mod compare;
+pub mod cosim;
 pub mod demo;
 pub mod fit;
 pub mod importer;
@@ -12,4 +13,5 @@ pub mod plot;
 pub mod recordings;
 pub mod run;
 pub mod signal;
+pub mod ssp;
 pub mod summary;

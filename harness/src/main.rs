@@ -51,6 +51,11 @@ enum Command {
     /// Estimate b, k2, k1 (and α) from a recorded trial: the thesis' equation-error fit and an
     /// output-error fit of the model, 95 % intervals, identifiability, FMU start values.
     Fit(Box<harness::fit::cli::FitArgs>),
+    /// Co-simulate the FMUs of an SSP 1.0 system (`.ssp` archive or unpacked folder) at a
+    /// fixed communication step; writes results.csv (`time`, then `component.connector` for
+    /// every connector), summary.txt and plots. Exit codes: 0 done, 1 error, 4 an FMU
+    /// discarded a step (results up to there written).
+    Cosim(CosimArgs),
     /// The thesis' passive creep and isometric responses through the FMU, against their closed forms.
     Demo {
         /// The FMU to step.
@@ -60,6 +65,38 @@ enum Command {
         #[arg(long, default_value = "out/demo")]
         out: PathBuf,
     },
+}
+
+#[derive(Args)]
+struct CosimArgs {
+    /// The system: an `.ssp` archive, or a folder holding SystemStructure.ssd.
+    system: PathBuf,
+    /// Communication step h, s [default: the smallest DefaultExperiment stepSize of the FMUs]
+    #[arg(long, value_name = "S")]
+    step: Option<f64>,
+    /// Start time, s [default: the SSD's DefaultExperiment startTime, else 0]
+    #[arg(long, value_name = "T")]
+    start_time: Option<f64>,
+    /// Stop time, s [default: the SSD's DefaultExperiment stopTime]
+    #[arg(long, value_name = "T")]
+    stop_time: Option<f64>,
+    /// Coupling scheme: gauss-seidel (one FMU after the other in a dependency order) or
+    /// jacobi (all from the values at the start of the step, as fmpy's simulate_ssp)
+    #[arg(long, value_enum, default_value_t = harness::cosim::Scheme::GaussSeidel)]
+    scheme: harness::cosim::Scheme,
+    /// First-order input derivatives to FMUs that can interpolate inputs (auto), or inputs
+    /// held over each step (off)
+    #[arg(long, value_enum, default_value_t = InputDerivatives::Auto)]
+    input_derivatives: InputDerivatives,
+    /// Folder for results.csv, summary.txt and the plots.
+    #[arg(long, value_name = "DIR", default_value = "out/cosim")]
+    output: PathBuf,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum InputDerivatives {
+    Auto,
+    Off,
 }
 
 #[derive(Args, Default)]
@@ -141,6 +178,7 @@ fn main() -> ExitCode {
             out,
         } => markers(fmu, input, max_gap, cutoff, &out).map(|()| ExitCode::SUCCESS),
         Command::Demo { fmu, out } => demo(&fmu, &out).map(|()| ExitCode::SUCCESS),
+        Command::Cosim(args) => cosim(args),
         Command::Fit(args) => fit_command(&args),
     };
     result.unwrap_or_else(|message| {
@@ -340,6 +378,44 @@ fn demo(fmu: &std::path::Path, out: &std::path::Path) -> Result<(), String> {
         ));
     }
     Ok(())
+}
+
+/// `harness cosim`: the work is done by `harness::cosim::cosimulate`.
+fn cosim(args: CosimArgs) -> Result<ExitCode, String> {
+    use harness::cosim::{cosimulate, summary_text, CosimConfig};
+    let config = CosimConfig {
+        step: args.step,
+        start_time: args.start_time,
+        stop_time: args.stop_time,
+        scheme: args.scheme,
+        input_derivatives: args.input_derivatives == InputDerivatives::Auto,
+        out: Some(args.output),
+        ..CosimConfig::new(args.system)
+    };
+    let result = cosimulate(&config).map_err(|e| e.to_string())?;
+    print!("{}", summary_text(&result));
+    println!();
+    for file in &result.files {
+        println!("wrote {}", file.display());
+    }
+    for w in &result.warnings {
+        eprintln!("harness: warning: {w}");
+    }
+    for (component, messages) in &result.messages {
+        for kind in &messages.kinds {
+            eprintln!("harness: {component}: {kind}");
+        }
+    }
+    match &result.stopped {
+        Some(why) => {
+            eprintln!(
+                "harness: {why}; the results end at t = {} s",
+                result.time.last().unwrap_or(&0.0)
+            );
+            Ok(ExitCode::from(4))
+        }
+        None => Ok(ExitCode::SUCCESS),
+    }
 }
 
 /// `harness fit`: the work is done by `harness::fit::cli::run`.

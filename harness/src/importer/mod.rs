@@ -47,6 +47,7 @@ mod unzip;
 
 pub use error::{ErrorStatus, FmiError, FmiStatus, ImportError, Status};
 pub use logger::LogMessage;
+pub(crate) use unzip::unzip_archive;
 pub use unzip::{UnzipLimits, MAX_ENTRIES, MAX_RATIO, MAX_TOTAL_BYTES, RATIO_FLOOR};
 
 use crate::names::close_names;

@@ -100,6 +100,17 @@ struct Planned {
 /// Unzips the `.fmu` at `fmu` into a new folder `fmu-*` under `limits.temp_root`; the folder
 /// is removed again if anything is refused.
 pub(crate) fn unzip(fmu: &Path, limits: &UnzipLimits) -> Result<TempDir, ImportError> {
+    unzip_archive(fmu, limits, Some("modelDescription.xml"))
+}
+
+/// Unzips any archive (an `.ssp` too) as [`unzip`] does a `.fmu`; `required` names an entry
+/// that must be at its root (a missing `modelDescription.xml` is
+/// [`ImportError::NoModelDescription`]).
+pub(crate) fn unzip_archive(
+    fmu: &Path,
+    limits: &UnzipLimits,
+    required: Option<&str>,
+) -> Result<TempDir, ImportError> {
     let file = File::open(fmu).map_err(|source| ImportError::Io {
         path: fmu.to_path_buf(),
         action: "cannot open",
@@ -111,10 +122,21 @@ pub(crate) fn unzip(fmu: &Path, limits: &UnzipLimits) -> Result<TempDir, ImportE
         position: Rc::clone(&position),
     };
     let mut archive = zip::ZipArchive::new(reader).map_err(|error| not_a_zip(fmu, error))?;
-    if archive.index_for_name("modelDescription.xml").is_none() {
-        return Err(ImportError::NoModelDescription {
-            path: fmu.to_path_buf(),
-        });
+    match required {
+        Some(entry) if archive.index_for_name(entry).is_none() => {
+            return Err(if entry == "modelDescription.xml" {
+                ImportError::NoModelDescription {
+                    path: fmu.to_path_buf(),
+                }
+            } else {
+                ImportError::BadEntry {
+                    path: fmu.to_path_buf(),
+                    entry: entry.to_owned(),
+                    reason: "missing from the archive's root".to_owned(),
+                }
+            });
+        }
+        _ => {}
     }
     let plan = plan(fmu, &mut archive, limits)?;
 

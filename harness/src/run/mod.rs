@@ -37,6 +37,7 @@ pub use crate::names::close_names;
 pub use error::{Origin, RunError};
 pub use inputs::{fmpy_grid, memory_needed, InputKind, InputSignal, Inputs, Memory};
 pub use settings::{enumeration_items, ResolvedSetting, Setting, Value};
+pub(crate) use simulate::warning_categories;
 pub use simulate::{
     message_kind, simulate, FmuMessage, FmuMessages, Signal, Stopped, Trajectory,
     MAX_MESSAGE_KINDS, PROGRESS_MIN_STEPS,

@@ -5,7 +5,7 @@
 
 use super::error::RunError;
 use crate::fit::start_values::{read_assignments, split_assignment, unquoted};
-use crate::importer::Fmu;
+use crate::importer::{FmiError, Fmu, Instance, Status};
 use crate::names::close_names;
 use model_description::{Causality, ModelDescription, SimpleTypeKind, Variability, VariableKind};
 use std::path::Path;
@@ -37,6 +37,16 @@ pub struct ResolvedSetting {
 }
 
 impl ResolvedSetting {
+    /// Sets the value in `instance` (`fmi2SetReal`, `fmi2SetInteger`, …).
+    pub fn apply(&self, instance: &mut Instance) -> Result<Status, FmiError> {
+        match &self.value {
+            Value::Real(v) => instance.set_real(&[self.vr], &[*v]),
+            Value::Integer(v) => instance.set_integer(&[self.vr], &[*v]),
+            Value::Boolean(v) => instance.set_boolean(&[self.vr], &[*v]),
+            Value::String(v) => instance.set_string(&[self.vr], &[v.as_str()]),
+        }
+    }
+
     /// `value`, or `item (value)` for an Enumeration.
     pub fn shown(&self) -> String {
         match &self.item {

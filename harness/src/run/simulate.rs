@@ -17,7 +17,7 @@
 use super::error::RunError;
 use super::inputs::Inputs;
 use super::inputs::{try_vec, InputKind, InputSignal};
-use super::settings::{ResolvedSetting, Setting, Value};
+use super::settings::{ResolvedSetting, Setting};
 use crate::importer::{ErrorStatus, FmiStatus, Fmu, Instance, LogMessage};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use model_description::{Causality, VariableKind};
@@ -183,7 +183,7 @@ impl FmuMessages {
     }
 
     /// Moves `instance`'s log in, at time `time`.
-    fn collect(&mut self, instance: &Instance, time: f64) {
+    pub(crate) fn collect(&mut self, instance: &Instance, time: f64) {
         for message in instance.take_messages() {
             self.add(message, time);
         }
@@ -247,7 +247,7 @@ pub fn message_kind(text: &str) -> String {
 }
 
 /// The declared log categories for warnings and errors (see the module documentation).
-fn warning_categories(fmu: &Fmu) -> Vec<&str> {
+pub(crate) fn warning_categories(fmu: &Fmu) -> Vec<&str> {
     fmu.description()
         .log_categories
         .iter()
@@ -526,13 +526,7 @@ pub fn simulate(
 
     for s in &resolved {
         let action = || format!("{}: setting {} = {}", s.origin, s.name, s.value.to_text());
-        let status = match &s.value {
-            Value::Real(v) => instance.set_real(&[s.vr], &[*v]),
-            Value::Integer(v) => instance.set_integer(&[s.vr], &[*v]),
-            Value::Boolean(v) => instance.set_boolean(&[s.vr], &[*v]),
-            Value::String(v) => instance.set_string(&[s.vr], &[v.as_str()]),
-        };
-        status.map_err(|error| RunError::Fmi {
+        s.apply(&mut instance).map_err(|error| RunError::Fmi {
             action: action(),
             time: None,
             error,

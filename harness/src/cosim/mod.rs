@@ -1,0 +1,1098 @@
+//! `harness cosim`: the FMUs of an SSP 1.0 system stepped together at a fixed
+//! communication step, through their C ABI.
+//!
+//! [`cosimulate`] opens the SSP ([`crate::ssp`]), loads each component's FMU (one load per
+//! file, one instance per component), checks every connector against the FMU's variables and
+//! every connection's types and units, sets the parameter bindings, and refuses an algebraic
+//! loop ([`graph::algebraic_loop`]). Initialization sets each input from its source until
+//! the values settle (the coupling is acyclic, so as many passes as it has connections
+//! suffice). Then it steps on the grid t_k = t0 + k·h (fmpy's grid: the last step ends at the
+//! stop time), with one of two schemes:
+//!
+//! - [`Scheme::GaussSeidel`] (the default): the components step one after the other in
+//!   [`graph::gauss_seidel_order`]; a component whose source already stepped sees the
+//!   source's output at t + h — held over the step, or with input derivatives the ramp from
+//!   y(t) to y(t + h), so the input is continuous and exact at both ends. Sources not yet
+//!   stepped give y(t), held or extrapolated along (y(t) − y(t − h))/h.
+//! - [`Scheme::Jacobi`]: every component steps from the values at t (fmpy's `simulate_ssp`
+//!   and fmu-manipulation-toolbox's containers do this without input derivatives).
+//!
+//! Input derivatives (`fmi2SetRealInputDerivatives`, order 1) go only to FMUs that declare
+//! `canInterpolateInputs`, for Real connections, scaled by the connection's factor.
+//! Without them (`input_derivatives = false`) both schemes are first order in h (the
+//! splitting error); with them the coupling error of a smooth system shrinks as h².
+//!
+//! Every connector of every component is recorded at every communication point: outputs
+//! and parameters as the FMU gives them, a connected input as its source's transformed
+//! value at that time (what the coupling says it is there), an unconnected one as the FMU
+//! gives it.
+
+pub mod graph;
+mod report;
+
+pub use report::{summary_text, write_results};
+
+use crate::importer::{FmiError, Fmu, ImportError, Instance, Status, VarType};
+use crate::run::{fmpy_grid, warning_categories, FmuMessages, RunError, Setting};
+use crate::ssp::{ConnectorKind, LinearTransformation, Ssp, SspError};
+use graph::{Edge, Feedthrough};
+use model_description::{Causality, ModelDescription, ScalarVariable, VariableKind};
+use std::fmt;
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+/// How the components are stepped together.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum Scheme {
+    /// One after the other, each seeing the new outputs of those before it.
+    #[default]
+    GaussSeidel,
+    /// All from the values at the start of the step.
+    Jacobi,
+}
+
+impl Scheme {
+    /// The name `--scheme` takes.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Scheme::GaussSeidel => "gauss-seidel",
+            Scheme::Jacobi => "jacobi",
+        }
+    }
+}
+
+/// What `harness cosim` is asked to do.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CosimConfig {
+    /// The `.ssp` archive or unpacked folder.
+    pub system: PathBuf,
+    /// Communication step h, s [default: the smallest DefaultExperiment stepSize of the
+    /// FMUs].
+    pub step: Option<f64>,
+    /// Start time, s [default: the SSD's DefaultExperiment, else 0].
+    pub start_time: Option<f64>,
+    /// Stop time, s [default: the SSD's DefaultExperiment, else the FMUs' smallest].
+    pub stop_time: Option<f64>,
+    /// The coupling scheme.
+    pub scheme: Scheme,
+    /// Pass first-order input derivatives to FMUs that can interpolate inputs.
+    pub input_derivatives: bool,
+    /// Folder for results.csv, summary.txt and the plots.
+    pub out: Option<PathBuf>,
+}
+
+impl CosimConfig {
+    /// The defaults for `system`: Gauss–Seidel with input derivatives, no output folder.
+    pub fn new(system: PathBuf) -> CosimConfig {
+        CosimConfig {
+            system,
+            step: None,
+            start_time: None,
+            stop_time: None,
+            scheme: Scheme::GaussSeidel,
+            input_derivatives: true,
+            out: None,
+        }
+    }
+}
+
+/// One recorded connector.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Column {
+    /// `component.connector`.
+    pub name: String,
+    /// Its unit, when the FMU declares one.
+    pub unit: Option<String>,
+    /// The connector's kind.
+    pub kind: ConnectorKind,
+    /// One value per communication point (Integer and Boolean as numbers).
+    pub values: Vec<f64>,
+}
+
+/// What a co-simulation gives back.
+#[derive(Debug, Clone)]
+pub struct CosimResult {
+    /// The SSD's name.
+    pub name: String,
+    /// The `.ssp` or folder.
+    pub system: PathBuf,
+    /// The scheme used.
+    pub scheme: Scheme,
+    /// Whether input derivatives were passed.
+    pub input_derivatives: bool,
+    /// The components, in the order they step (the SSD's order for Jacobi).
+    pub order: Vec<String>,
+    /// Communication step, s.
+    pub step: f64,
+    /// The communication points, s.
+    pub time: Vec<f64>,
+    /// Every connector of every component, in the SSD's order.
+    pub columns: Vec<Column>,
+    /// Each component's warning and error messages.
+    pub messages: Vec<(String, FmuMessages)>,
+    /// Things the SSP asked for that were not done (parameters naming no variable).
+    pub warnings: Vec<String>,
+    /// Why the run ended before the stop time, if it did.
+    pub stopped: Option<String>,
+    /// Wall time of the stepping (initialization excluded).
+    pub elapsed: Duration,
+    /// Files written.
+    pub files: Vec<PathBuf>,
+}
+
+impl CosimResult {
+    /// The column `component.connector`.
+    pub fn column(&self, name: &str) -> Option<&Column> {
+        self.columns.iter().find(|c| c.name == name)
+    }
+
+    /// Macro steps per second of wall time.
+    pub fn steps_per_second(&self) -> f64 {
+        (self.time.len().saturating_sub(1)) as f64 / self.elapsed.as_secs_f64().max(1e-9)
+    }
+}
+
+/// Why a co-simulation could not be done.
+#[derive(Debug)]
+pub enum CosimError {
+    /// The SSP is unreadable, or refers to variables, types or units that do not fit.
+    Ssp(SspError),
+    /// A component's FMU could not be loaded.
+    Fmu {
+        /// Where the component is declared (`<ssd>:<line>`) and its name.
+        component: String,
+        /// The importer's error.
+        error: ImportError,
+    },
+    /// A parameter binding's value does not fit its variable.
+    Setting(RunError),
+    /// A call into an FMU failed.
+    Fmi {
+        /// The component.
+        component: String,
+        /// What was being done.
+        action: String,
+        /// The error with the FMU's messages.
+        error: FmiError,
+    },
+    /// The options do not make a run.
+    Config(String),
+    /// The results could not be written.
+    Output(String),
+}
+
+impl fmt::Display for CosimError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            CosimError::Ssp(e) => write!(f, "{e}"),
+            CosimError::Fmu { component, error } => write!(f, "{component}: {error}"),
+            CosimError::Setting(e) => write!(f, "{e}"),
+            CosimError::Fmi {
+                component,
+                action,
+                error,
+            } => write!(f, "component '{component}': {action}: {error}"),
+            CosimError::Config(m) | CosimError::Output(m) => write!(f, "{m}"),
+        }
+    }
+}
+
+impl std::error::Error for CosimError {}
+
+impl From<SspError> for CosimError {
+    fn from(e: SspError) -> Self {
+        CosimError::Ssp(e)
+    }
+}
+
+/// A connector bound to its FMU variable.
+#[derive(Debug, Clone)]
+struct Port {
+    name: String,
+    kind: ConnectorKind,
+    vr: u32,
+    ty: VarType,
+    unit: Option<String>,
+}
+
+/// A connection bound to ports: `to` takes factor·`from` + offset.
+#[derive(Debug, Clone, Copy)]
+struct Link {
+    from: (usize, usize),
+    to: (usize, usize),
+    factor: f64,
+    offset: f64,
+    /// Pass the input's derivative (a Real input of an FMU that can interpolate).
+    derivative: bool,
+}
+
+/// A component ready to instantiate.
+struct Part {
+    name: String,
+    fmu: usize,
+    ports: Vec<Port>,
+    settings: Vec<Setting>,
+    can_interpolate: bool,
+}
+
+/// Runs the co-simulation `config` describes; see the module documentation.
+pub fn cosimulate(config: &CosimConfig) -> Result<CosimResult, CosimError> {
+    let ssp = Ssp::open(&config.system)?;
+    let structure = &ssp.structure;
+    let ssd = ssp.entry_name(crate::ssp::SSD_FILE);
+
+    // One load per FMU file; components sharing one are instances of it.
+    let mut fmus: Vec<Fmu> = Vec::new();
+    let mut paths: Vec<PathBuf> = Vec::new();
+    let mut parts: Vec<Part> = Vec::new();
+    for component in &structure.system.components {
+        let at = (component.origin.0.as_str(), component.origin.1);
+        let path = ssp.resource(&component.source, Some(at))?;
+        let fmu = match paths.iter().position(|p| *p == path) {
+            Some(i) => i,
+            None => {
+                let fmu = Fmu::open(&path).map_err(|error| CosimError::Fmu {
+                    component: format!(
+                        "{}:{}: component '{}' ({})",
+                        at.0, at.1, component.name, component.source
+                    ),
+                    error,
+                })?;
+                fmus.push(fmu);
+                paths.push(path);
+                fmus.len() - 1
+            }
+        };
+        let description = fmus[fmu].description();
+        let Some(cs) = &description.co_simulation else {
+            return Err(SspError::at(
+                at.0,
+                at.1,
+                format!(
+                    "component '{}': {} has no Co-Simulation interface",
+                    component.name, component.source
+                ),
+            )
+            .into());
+        };
+        let ports = component
+            .connectors
+            .iter()
+            .map(|c| port(&fmus[fmu], c, &component.name, &component.source, &ssd))
+            .collect::<Result<Vec<_>, _>>()?;
+        parts.push(Part {
+            name: component.name.clone(),
+            fmu,
+            ports,
+            settings: Vec::new(),
+            can_interpolate: cs.can_interpolate_inputs.unwrap_or(false),
+        });
+    }
+    let links = links(
+        &structure.system.connections,
+        &parts,
+        &ssd,
+        config.input_derivatives,
+    )?;
+    let warnings = bind_parameters(structure, &mut parts, &fmus);
+    let feedthrough: Vec<Feedthrough> = parts
+        .iter()
+        .map(|p| feedthrough(fmus[p.fmu].description(), &p.ports))
+        .collect();
+    let edges: Vec<Edge> = links
+        .iter()
+        .map(|l| Edge {
+            from: l.from,
+            to: l.to,
+        })
+        .collect();
+    if let Some(cycle) = graph::algebraic_loop(&edges, &feedthrough) {
+        let path: Vec<String> = cycle
+            .iter()
+            .map(|&(c, p)| format!("{}.{}", parts[c].name, parts[c].ports[p].name))
+            .collect();
+        return Err(SspError::file(
+            &ssd,
+            format!(
+                "algebraic loop: {} (each output depends directly on the input before it, by \
+                 the FMUs' ModelStructure); this master cannot order it — break it with a \
+                 component whose output does not depend directly on its input",
+                path.join(" → ")
+            ),
+        )
+        .into());
+    }
+    let order: Vec<usize> = match config.scheme {
+        Scheme::GaussSeidel => graph::gauss_seidel_order(parts.len(), &edges, &feedthrough),
+        Scheme::Jacobi => (0..parts.len()).collect(),
+    };
+    let grid = grid(config, structure, &fmus, &parts)?;
+    let step = grid.get(1).map_or(0.0, |t1| t1 - grid[0]);
+    let mut master = Master::new(&fmus, &parts, &links, config, grid)?;
+    let stopped = master.run(&order);
+    let elapsed = master.elapsed;
+    let mut result = CosimResult {
+        name: structure.name.clone(),
+        system: config.system.clone(),
+        scheme: config.scheme,
+        input_derivatives: config.input_derivatives,
+        order: order.iter().map(|&c| parts[c].name.clone()).collect(),
+        step,
+        time: std::mem::take(&mut master.time),
+        columns: std::mem::take(&mut master.columns),
+        messages: parts
+            .iter()
+            .zip(std::mem::take(&mut master.messages))
+            .map(|(p, m)| (p.name.clone(), m))
+            .collect(),
+        warnings,
+        stopped: None,
+        elapsed,
+        files: Vec::new(),
+    };
+    drop(master);
+    match stopped {
+        Ok(()) => {}
+        Err(Stop::Fatal(e)) => return Err(e),
+        Err(Stop::Discarded(why)) => result.stopped = Some(why),
+    }
+    if let Some(out) = &config.out {
+        result.files = write_results(&result, out)?;
+    }
+    Ok(result)
+}
+
+/// The connector `c` of component `component` bound to its FMU variable.
+fn port(
+    fmu: &Fmu,
+    c: &crate::ssp::Connector,
+    component: &str,
+    source: &str,
+    ssd: &str,
+) -> Result<Port, SspError> {
+    let description = fmu.description();
+    let error = |message: String| {
+        SspError::at(
+            ssd,
+            c.line,
+            format!(
+                "<ssd:Connector name=\"{}\"> of component '{component}': {message}",
+                c.name
+            ),
+        )
+    };
+    let Some(variable) = description.variable(&c.name) else {
+        let close =
+            crate::names::close_names(&c.name, description.variables().iter().map(|v| &*v.name));
+        let mut message = format!("{source} has no variable '{}'", c.name);
+        if !close.is_empty() {
+            message += &format!("; close names: {}", close.join(", "));
+        }
+        return Err(error(message));
+    };
+    let causality = variable.causality.unwrap_or_default();
+    let expected = match c.kind {
+        ConnectorKind::Input => Causality::Input,
+        ConnectorKind::Output => Causality::Output,
+        ConnectorKind::Parameter => Causality::Parameter,
+        ConnectorKind::CalculatedParameter => Causality::CalculatedParameter,
+        ConnectorKind::InOut => {
+            return Err(error(
+                "kind=\"inout\": FMI 2.0 variables are inputs or outputs".into(),
+            ))
+        }
+    };
+    if causality != expected {
+        return Err(error(format!(
+            "kind=\"{}\", but the FMU's variable has causality {}",
+            c.kind.as_str(),
+            causality.as_str()
+        )));
+    }
+    let (vr, ty) = fmu
+        .value_reference(&c.name)
+        .map_err(|e| error(e.to_string()))?;
+    if ty == VarType::String {
+        return Err(error("String connectors are not supported".into()));
+    }
+    Ok(Port {
+        name: c.name.clone(),
+        kind: c.kind,
+        vr,
+        ty,
+        unit: unit_of(description, variable),
+    })
+}
+
+/// The unit of a Real variable: its own, or its declared type's.
+fn unit_of(description: &ModelDescription, variable: &ScalarVariable) -> Option<String> {
+    let VariableKind::Real(real) = &variable.kind else {
+        return None;
+    };
+    real.unit.clone().or_else(|| {
+        let declared = real.declared_type.as_deref()?;
+        description
+            .type_definitions
+            .iter()
+            .flat_map(|t| &t.simple_types)
+            .find(|t| t.name == declared)
+            .and_then(|t| match &t.kind {
+                model_description::SimpleTypeKind::Real(r) => r.unit.clone(),
+                _ => None,
+            })
+    })
+}
+
+/// The connections bound to ports, with their types and units checked.
+fn links(
+    connections: &[crate::ssp::Connection],
+    parts: &[Part],
+    ssd: &str,
+    input_derivatives: bool,
+) -> Result<Vec<Link>, SspError> {
+    let find = |e: &crate::ssp::Endpoint| -> (usize, usize) {
+        // The SSD reader checked that both exist.
+        let c = parts.iter().position(|p| p.name == e.element).unwrap_or(0);
+        let p = parts[c]
+            .ports
+            .iter()
+            .position(|p| p.name == e.connector)
+            .unwrap_or(0);
+        (c, p)
+    };
+    connections
+        .iter()
+        .map(|connection| {
+            let error = |message: String| {
+                SspError::at(
+                    ssd,
+                    connection.line,
+                    format!(
+                        "<ssd:Connection> {} → {}: {message}",
+                        connection.start, connection.end
+                    ),
+                )
+            };
+            let from = find(&connection.start);
+            let to = find(&connection.end);
+            let (a, b) = (&parts[from.0].ports[from.1], &parts[to.0].ports[to.1]);
+            if !matches!(
+                a.kind,
+                ConnectorKind::Output | ConnectorKind::CalculatedParameter
+            ) {
+                return Err(error(format!(
+                    "it starts at {}, a connector of kind {}; a connection starts at an output",
+                    connection.start,
+                    a.kind.as_str()
+                )));
+            }
+            if b.kind != ConnectorKind::Input {
+                return Err(error(format!(
+                    "it ends at {}, a connector of kind {}; a connection ends at an input",
+                    connection.end,
+                    b.kind.as_str()
+                )));
+            }
+            let integer = |t: VarType| matches!(t, VarType::Integer | VarType::Enumeration);
+            let fits = a.ty == b.ty || (integer(a.ty) && integer(b.ty));
+            if !fits {
+                return Err(error(format!(
+                    "a {:?} output cannot feed a {:?} input",
+                    a.ty, b.ty
+                )));
+            }
+            let LinearTransformation { factor, offset } =
+                connection.transformation.unwrap_or(LinearTransformation {
+                    factor: 1.0,
+                    offset: 0.0,
+                });
+            if connection.transformation.is_some() {
+                if a.ty != VarType::Real {
+                    return Err(error(
+                        "a linear transformation applies to Real connections only".into(),
+                    ));
+                }
+                if !(factor.is_finite() && offset.is_finite()) {
+                    return Err(error(format!(
+                        "the linear transformation factor {factor}, offset {offset} is not finite"
+                    )));
+                }
+            } else if let (Some(ua), Some(ub)) = (&a.unit, &b.unit) {
+                // No unit conversion is done: different units need an explicit transformation.
+                if ua != ub {
+                    return Err(error(format!(
+                        "{} is in {ua} and {} in {ub}; give an <ssc:LinearTransformation> \
+                         (this master converts no units)",
+                        connection.start, connection.end
+                    )));
+                }
+            }
+            Ok(Link {
+                from,
+                to,
+                factor,
+                offset,
+                derivative: input_derivatives
+                    && b.ty == VarType::Real
+                    && parts[to.0].can_interpolate,
+            })
+        })
+        .collect()
+}
+
+/// Distributes the bindings' parameters to the components (the components' own bindings
+/// first, the system's after, so that they override); returns a warning for each name that
+/// matches no component or variable (SSP 1.0 says such parameters are ignored).
+fn bind_parameters(
+    structure: &crate::ssp::SystemStructure,
+    parts: &mut [Part],
+    fmus: &[Fmu],
+) -> Vec<String> {
+    let mut warnings = Vec::new();
+    let system = &structure.system;
+    let assign = |parts: &mut [Part],
+                  warnings: &mut Vec<String>,
+                  part: usize,
+                  variable: &str,
+                  p: &crate::ssp::Parameter| {
+        let fmu = &fmus[parts[part].fmu];
+        if fmu.description().variable(variable).is_none() {
+            let close = crate::names::close_names(
+                variable,
+                fmu.description().variables().iter().map(|v| &*v.name),
+            );
+            let mut w = format!(
+                "{}: parameter '{}' ignored: component '{}' has no variable '{variable}'",
+                p.origin(),
+                p.name,
+                parts[part].name
+            );
+            if !close.is_empty() {
+                w += &format!(" (close names: {})", close.join(", "));
+            }
+            warnings.push(w);
+            return;
+        }
+        parts[part]
+            .settings
+            .push(Setting::new(variable, p.value.to_text(), &p.origin()));
+    };
+    for (i, component) in system.components.iter().enumerate() {
+        for p in component.bindings.iter().flat_map(|b| &b.parameters) {
+            assign(parts, &mut warnings, i, &p.name, p);
+        }
+    }
+    for p in system.bindings.iter().flat_map(|b| &b.parameters) {
+        // The longest component name followed by '.' (names may hold dots).
+        let target = system
+            .components
+            .iter()
+            .enumerate()
+            .filter(|(_, c)| {
+                p.name.len() > c.name.len() + 1
+                    && p.name.starts_with(c.name.as_str())
+                    && p.name.as_bytes()[c.name.len()] == b'.'
+            })
+            .max_by_key(|(_, c)| c.name.len());
+        match target {
+            Some((i, c)) => {
+                let variable = p.name[c.name.len() + 1..].to_owned();
+                assign(parts, &mut warnings, i, &variable, p);
+            }
+            None => warnings.push(format!(
+                "{}: parameter '{}' ignored: it names no component of system '{}' \
+                 (names are component.variable)",
+                p.origin(),
+                p.name,
+                system.name
+            )),
+        }
+    }
+    warnings
+}
+
+/// Which of `ports`' inputs act directly on which of its outputs, by the FMU's
+/// `ModelStructure/Outputs` (an output without `dependencies` depends on every input).
+fn feedthrough(description: &ModelDescription, ports: &[Port]) -> Feedthrough {
+    let mut pairs = Vec::new();
+    for (y, output) in ports.iter().enumerate() {
+        if output.kind != ConnectorKind::Output {
+            continue;
+        }
+        let index = description.index_of(&output.name);
+        let unknown = description
+            .model_structure
+            .outputs
+            .iter()
+            .find(|u| Some(u.index) == index);
+        for (u, input) in ports.iter().enumerate() {
+            if input.kind != ConnectorKind::Input {
+                continue;
+            }
+            let depends = match unknown.and_then(|u| u.dependencies.as_ref()) {
+                None => true,
+                Some(list) => description
+                    .index_of(&input.name)
+                    .is_some_and(|i| list.contains(&i)),
+            };
+            if depends {
+                pairs.push((u, y));
+            }
+        }
+    }
+    Feedthrough { pairs }
+}
+
+/// The communication points: fmpy's grid from the start to the stop time.
+fn grid(
+    config: &CosimConfig,
+    structure: &crate::ssp::SystemStructure,
+    fmus: &[Fmu],
+    parts: &[Part],
+) -> Result<Vec<f64>, CosimError> {
+    let experiments: Vec<_> = parts
+        .iter()
+        .filter_map(|p| fmus[p.fmu].description().default_experiment.as_ref())
+        .collect();
+    let smallest = |f: fn(&model_description::DefaultExperiment) -> Option<f64>| {
+        experiments
+            .iter()
+            .filter_map(|e| f(e))
+            .fold(None, |m: Option<f64>, v| Some(m.map_or(v, |m| m.min(v))))
+    };
+    let start = config
+        .start_time
+        .or(structure.default_experiment.start_time)
+        .unwrap_or(0.0);
+    let stop = config
+        .stop_time
+        .or(structure.default_experiment.stop_time)
+        .or_else(|| smallest(|e| e.stop_time))
+        .ok_or_else(|| {
+            CosimError::Config(
+                "no stop time: give --stop-time (the SSD has no DefaultExperiment stopTime, \
+                 nor the FMUs)"
+                    .into(),
+            )
+        })?;
+    let step = config
+        .step
+        .or_else(|| smallest(|e| e.step_size))
+        .ok_or_else(|| {
+            CosimError::Config(
+                "no step: give --step (no FMU has a DefaultExperiment stepSize)".into(),
+            )
+        })?;
+    if !(start.is_finite() && stop.is_finite() && stop > start) {
+        return Err(CosimError::Config(format!(
+            "start time {start} s and stop time {stop} s: the stop time must be after the start"
+        )));
+    }
+    if !(step.is_finite() && step > 0.0) {
+        return Err(CosimError::Config(format!(
+            "--step {step}: must be a positive number of s"
+        )));
+    }
+    let points = ((stop - start) / step).ceil() + 2.0;
+    if points > 1e9 {
+        return Err(CosimError::Config(format!(
+            "--step {step} s from {start} to {stop} s is {points:.3e} communication points; \
+             at most 1e9"
+        )));
+    }
+    let variable = parts.iter().all(|p| {
+        fmus[p.fmu]
+            .description()
+            .co_simulation
+            .as_ref()
+            .and_then(|cs| cs.can_handle_variable_communication_step_size)
+            .unwrap_or(false)
+    });
+    fmpy_grid(start, stop, step, variable, points).map_err(|e| CosimError::Config(e.to_string()))
+}
+
+/// Why stepping ended early.
+enum Stop {
+    /// An FMU discarded a step: the results end there.
+    Discarded(String),
+    /// An FMU failed.
+    Fatal(CosimError),
+}
+
+/// The instances and the values the coupling carries.
+struct Master<'f> {
+    parts: &'f [Part],
+    links: &'f [Link],
+    instances: Vec<Instance<'f>>,
+    scheme: Scheme,
+    grid: Vec<f64>,
+    /// The current value of every port, per component.
+    values: Vec<Vec<f64>>,
+    /// Each link's source value at the previous communication point (for extrapolation).
+    previous: Vec<Option<f64>>,
+    /// Each link's source value at the start of the current step.
+    at_t: Vec<f64>,
+    /// The communication point of `previous`.
+    previous_time: Option<f64>,
+    time: Vec<f64>,
+    columns: Vec<Column>,
+    messages: Vec<FmuMessages>,
+    elapsed: Duration,
+}
+
+impl<'f> Master<'f> {
+    /// Instantiates every component, sets its parameters and initializes the system.
+    fn new(
+        fmus: &'f [Fmu],
+        parts: &'f [Part],
+        links: &'f [Link],
+        config: &CosimConfig,
+        grid: Vec<f64>,
+    ) -> Result<Master<'f>, CosimError> {
+        let t0 = grid[0];
+        let t_end = *grid.last().unwrap_or(&t0);
+        let mut instances = Vec::with_capacity(parts.len());
+        let mut messages = Vec::with_capacity(parts.len());
+        for part in parts {
+            let fmu = &fmus[part.fmu];
+            let resolved = part
+                .settings
+                .iter()
+                .map(|s| s.resolve(fmu))
+                .collect::<Result<Vec<_>, _>>()
+                .map_err(CosimError::Setting)?;
+            let mut instance =
+                fmu.instantiate(&part.name, true)
+                    .map_err(|error| CosimError::Fmu {
+                        component: format!("component '{}'", part.name),
+                        error,
+                    })?;
+            let fmi = |action: String| {
+                let name = part.name.clone();
+                move |error| CosimError::Fmi {
+                    component: name,
+                    action,
+                    error,
+                }
+            };
+            if fmu.description().log_categories.is_some() {
+                let categories = warning_categories(fmu);
+                instance
+                    .set_debug_logging(false, &[])
+                    .map_err(fmi("switching the FMU's log off".into()))?;
+                if !categories.is_empty() {
+                    instance
+                        .set_debug_logging(true, &categories)
+                        .map_err(fmi("switching on its warning categories".into()))?;
+                }
+            }
+            for s in &resolved {
+                s.apply(&mut instance).map_err(fmi(format!(
+                    "{}: setting {} = {}",
+                    s.origin,
+                    s.name,
+                    s.shown()
+                )))?;
+            }
+            instance
+                .setup_experiment(None, t0, Some(t_end))
+                .map_err(fmi("fmi2SetupExperiment".into()))?;
+            instance
+                .enter_initialization_mode()
+                .map_err(fmi("entering initialization mode".into()))?;
+            instances.push(instance);
+            messages.push(FmuMessages::default());
+        }
+        let columns = parts
+            .iter()
+            .flat_map(|p| {
+                p.ports.iter().map(|port| Column {
+                    name: format!("{}.{}", p.name, port.name),
+                    unit: port.unit.clone(),
+                    kind: port.kind,
+                    values: Vec::new(),
+                })
+            })
+            .collect();
+        let mut master = Master {
+            parts,
+            links,
+            values: parts.iter().map(|p| vec![0.0; p.ports.len()]).collect(),
+            previous: vec![None; links.len()],
+            at_t: vec![0.0; links.len()],
+            previous_time: None,
+            instances,
+            scheme: config.scheme,
+            grid,
+            time: Vec::new(),
+            columns,
+            messages,
+            elapsed: Duration::ZERO,
+        };
+        master.initialize().map_err(|stop| match stop {
+            Stop::Fatal(e) => e,
+            Stop::Discarded(why) => CosimError::Config(why),
+        })?;
+        Ok(master)
+    }
+
+    /// Sets every input from its source until nothing changes (the coupling is acyclic,
+    /// so one pass per connection suffices), then leaves Initialization Mode and records
+    /// the start values.
+    fn initialize(&mut self) -> Result<(), Stop> {
+        let t0 = self.grid[0];
+        for pass in 0..=self.links.len() {
+            for c in 0..self.parts.len() {
+                self.read_outputs(c, t0)?;
+            }
+            let mut changed = false;
+            for l in 0..self.links.len() {
+                let link = self.links[l];
+                let value = self.source(&link);
+                let (c, p) = link.to;
+                if pass == 0 || self.values[c][p].to_bits() != value.to_bits() {
+                    changed = true;
+                    self.values[c][p] = value;
+                    self.set_port(c, p, value, None, t0)?;
+                }
+            }
+            if !changed {
+                break;
+            }
+        }
+        for c in 0..self.parts.len() {
+            let part = &self.parts[c];
+            let result = self.instances[c].exit_initialization_mode();
+            self.collect(c, t0);
+            result.map_err(|error| {
+                Stop::Fatal(CosimError::Fmi {
+                    component: part.name.clone(),
+                    action: "exiting initialization mode".into(),
+                    error,
+                })
+            })?;
+        }
+        for c in 0..self.parts.len() {
+            self.read_outputs(c, t0)?;
+            self.read_unconnected_inputs(c, t0)?;
+        }
+        for l in 0..self.links.len() {
+            let link = self.links[l];
+            self.values[link.to.0][link.to.1] = self.source(&link);
+        }
+        self.record(t0);
+        Ok(())
+    }
+
+    /// Steps from the first to the last communication point.
+    fn run(&mut self, order: &[usize]) -> Result<(), Stop> {
+        let started = Instant::now();
+        let result = (|| {
+            for k in 0..self.grid.len() - 1 {
+                let (t, t_next) = (self.grid[k], self.grid[k + 1]);
+                self.step(order, t, t_next)?;
+                self.record(t_next);
+            }
+            Ok(())
+        })();
+        self.elapsed = started.elapsed();
+        result
+    }
+
+    /// One macro step from `t` to `t_next`.
+    fn step(&mut self, order: &[usize], t: f64, t_next: f64) -> Result<(), Stop> {
+        let h = t_next - t;
+        // The sources' values at t, for the slopes of the next step.
+        let values = &self.values;
+        for (slot, l) in self.at_t.iter_mut().zip(self.links) {
+            *slot = l.factor * values[l.from.0][l.from.1] + l.offset;
+        }
+        let mut stepped = vec![false; self.parts.len()];
+        for &c in order {
+            for l in 0..self.links.len() {
+                let link = self.links[l];
+                if link.to.0 != c {
+                    continue;
+                }
+                let (value, slope) = if self.scheme == Scheme::GaussSeidel && stepped[link.from.0] {
+                    // The source is at t_next already: ramp from its value at t to it, or hold
+                    // the new value.
+                    let new = self.source(&link);
+                    if link.derivative {
+                        (self.at_t[l], Some((new - self.at_t[l]) / h))
+                    } else {
+                        (new, None)
+                    }
+                } else {
+                    // Extrapolated along the last step's secant (none before the first).
+                    let slope = match (self.previous[l], self.previous_time) {
+                        (Some(before), Some(t_before)) if link.derivative => {
+                            Some((self.at_t[l] - before) / (t - t_before))
+                        }
+                        _ if link.derivative => Some(0.0),
+                        _ => None,
+                    };
+                    (self.at_t[l], slope)
+                };
+                self.set_port(link.to.0, link.to.1, value, slope, t)?;
+            }
+            if self.scheme == Scheme::GaussSeidel {
+                self.do_step(c, t, h)?;
+                stepped[c] = true;
+            }
+        }
+        if self.scheme == Scheme::Jacobi {
+            for c in 0..self.parts.len() {
+                self.do_step(c, t, h)?;
+            }
+        }
+        for (previous, value) in self.previous.iter_mut().zip(&self.at_t) {
+            *previous = Some(*value);
+        }
+        self.previous_time = Some(t);
+        for l in 0..self.links.len() {
+            let link = self.links[l];
+            self.values[link.to.0][link.to.1] = self.source(&link);
+        }
+        Ok(())
+    }
+
+    /// `link`'s value: its source's current value, transformed.
+    fn source(&self, link: &Link) -> f64 {
+        let (c, p) = link.from;
+        link.factor * self.values[c][p] + link.offset
+    }
+
+    fn do_step(&mut self, c: usize, t: f64, h: f64) -> Result<(), Stop> {
+        let result = self.instances[c].do_step(t, h);
+        self.collect(c, t + h);
+        match result {
+            Ok(_) => self.read_outputs(c, t + h),
+            Err(error) if error.status == crate::importer::ErrorStatus::Discard => {
+                Err(Stop::Discarded(format!(
+                    "component '{}' discarded the step from t = {t} s (h = {h} s): {error}",
+                    self.parts[c].name
+                )))
+            }
+            Err(error) => Err(Stop::Fatal(CosimError::Fmi {
+                component: self.parts[c].name.clone(),
+                action: format!("fmi2DoStep from t = {t} s, h = {h} s"),
+                error,
+            })),
+        }
+    }
+
+    /// Reads every output and parameter port of component `c` into `values`.
+    fn read_outputs(&mut self, c: usize, t: f64) -> Result<(), Stop> {
+        for p in 0..self.parts[c].ports.len() {
+            if self.parts[c].ports[p].kind != ConnectorKind::Input {
+                self.values[c][p] = self.get_port(c, p, t)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Reads the inputs no connection feeds (they keep their start values).
+    fn read_unconnected_inputs(&mut self, c: usize, t: f64) -> Result<(), Stop> {
+        for p in 0..self.parts[c].ports.len() {
+            let fed = self.links.iter().any(|l| l.to == (c, p));
+            if self.parts[c].ports[p].kind == ConnectorKind::Input && !fed {
+                self.values[c][p] = self.get_port(c, p, t)?;
+            }
+        }
+        Ok(())
+    }
+
+    fn get_port(&mut self, c: usize, p: usize, t: f64) -> Result<f64, Stop> {
+        let port = &self.parts[c].ports[p];
+        let instance = &mut self.instances[c];
+        let vr = [port.vr];
+        let result = match port.ty {
+            VarType::Real => {
+                let mut v = [0.0];
+                instance.get_real(&vr, &mut v).map(|_| v[0])
+            }
+            VarType::Integer | VarType::Enumeration => {
+                let mut v = [0];
+                instance.get_integer(&vr, &mut v).map(|_| f64::from(v[0]))
+            }
+            VarType::Boolean => {
+                let mut v = [false];
+                instance
+                    .get_boolean(&vr, &mut v)
+                    .map(|_| if v[0] { 1.0 } else { 0.0 })
+            }
+            VarType::String => Ok(0.0),
+        };
+        self.fmi(c, result, || format!("getting {} at t = {t} s", port.name))
+    }
+
+    fn set_port(
+        &mut self,
+        c: usize,
+        p: usize,
+        value: f64,
+        slope: Option<f64>,
+        t: f64,
+    ) -> Result<(), Stop> {
+        let port = &self.parts[c].ports[p];
+        let instance = &mut self.instances[c];
+        let vr = [port.vr];
+        let result = match port.ty {
+            VarType::Real => instance.set_real(&vr, &[value]).and_then(|s| match slope {
+                Some(d) => instance.set_real_input_derivatives(&vr, &[1], &[d]),
+                None => Ok(s),
+            }),
+            // Integer values travel as f64, which holds every i32 exactly.
+            VarType::Integer | VarType::Enumeration => {
+                instance.set_integer(&vr, &[value.round() as i32])
+            }
+            VarType::Boolean => instance.set_boolean(&vr, &[value != 0.0]),
+            VarType::String => Ok(Status::Ok),
+        };
+        self.fmi(c, result, || {
+            format!("setting {} = {value} at t = {t} s", port.name)
+        })
+        .map(|_| ())
+    }
+
+    /// Maps an FMI error of component `c` to a fatal stop, keeping its messages.
+    fn fmi<T>(
+        &mut self,
+        c: usize,
+        result: Result<T, FmiError>,
+        action: impl FnOnce() -> String,
+    ) -> Result<T, Stop> {
+        result.map_err(|error| {
+            Stop::Fatal(CosimError::Fmi {
+                component: self.parts[c].name.clone(),
+                action: action(),
+                error,
+            })
+        })
+    }
+
+    fn collect(&mut self, c: usize, t: f64) {
+        self.messages[c].collect(&self.instances[c], t);
+    }
+
+    /// Appends the values at `t` to the columns.
+    fn record(&mut self, t: f64) {
+        self.time.push(t);
+        let mut column = 0;
+        for values in &self.values {
+            for v in values {
+                self.columns[column].values.push(*v);
+                column += 1;
+            }
+        }
+    }
+}
+
+impl Drop for Master<'_> {
+    fn drop(&mut self) {
+        for instance in &mut self.instances {
+            let _ = instance.terminate();
+        }
+    }
+}

@@ -1,0 +1,213 @@
+//! A small XML element tree with resolved namespaces and line numbers, so that an error in
+//! an SSP file can name the file, the line, the element and the attribute at fault.
+//!
+//! The SSP files are small (kilobytes), so reading them whole into a tree costs nothing and
+//! lets the readers in [`super::ssd`] look elements up by name in any order.
+
+use super::SspError;
+use quick_xml::events::{BytesStart, Event};
+use quick_xml::name::ResolveResult;
+use quick_xml::NsReader;
+
+/// One element: its namespace and local name, its attributes and its child elements.
+#[derive(Debug, Clone)]
+pub struct Element {
+    /// The resolved namespace URI ("" when none).
+    pub namespace: String,
+    /// The local name, without the prefix.
+    pub name: String,
+    /// The name as written (`ssd:Connection`), for messages.
+    pub written: String,
+    /// Attributes by local name, in document order (SSP attributes have no prefix).
+    pub attributes: Vec<(String, String)>,
+    /// Child elements in document order (text and comments are dropped).
+    pub children: Vec<Element>,
+    /// 1-based line of the start tag.
+    pub line: usize,
+}
+
+impl Element {
+    /// The value of the attribute `name`.
+    pub fn attribute(&self, name: &str) -> Option<&str> {
+        self.attributes
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, v)| v.as_str())
+    }
+
+    /// The children in `namespace` called `name`.
+    pub fn children<'a>(
+        &'a self,
+        namespace: &'a str,
+        name: &'a str,
+    ) -> impl Iterator<Item = &'a Element> + 'a {
+        self.children
+            .iter()
+            .filter(move |c| c.namespace == namespace && c.name == name)
+    }
+
+    /// The first child in `namespace` called `name`.
+    pub fn child(&self, namespace: &str, name: &str) -> Option<&Element> {
+        self.children
+            .iter()
+            .find(|c| c.namespace == namespace && c.name == name)
+    }
+}
+
+/// Parses `text` (the contents of `file`) into its root element.
+pub fn parse(text: &str, file: &str) -> Result<Element, SspError> {
+    let mut reader = NsReader::from_str(text);
+    let line_of = |offset: u64| -> usize {
+        let end = usize::try_from(offset)
+            .unwrap_or(usize::MAX)
+            .min(text.len());
+        1 + text.as_bytes()[..end]
+            .iter()
+            .filter(|&&b| b == b'\n')
+            .count()
+    };
+    let mut stack: Vec<Element> = Vec::new();
+    let mut root = None;
+    loop {
+        let start_offset = reader.buffer_position();
+        // The resolved namespace borrows the reader: own it before anything else.
+        let resolved = match reader.read_resolved_event() {
+            Ok((namespace, event)) => Ok((
+                match namespace {
+                    ResolveResult::Bound(ns) => {
+                        Ok(String::from_utf8_lossy(ns.as_ref()).into_owned())
+                    }
+                    ResolveResult::Unbound => Ok(String::new()),
+                    ResolveResult::Unknown(prefix) => {
+                        Err(String::from_utf8_lossy(&prefix).into_owned())
+                    }
+                },
+                event,
+            )),
+            Err(e) => Err(e),
+        };
+        let (namespace, event) = resolved.map_err(|e| {
+            SspError::at(
+                file,
+                line_of(reader.error_position()),
+                format!("not well-formed XML: {e}"),
+            )
+        })?;
+        let namespace = namespace.map_err(|prefix| {
+            SspError::at(
+                file,
+                line_of(start_offset),
+                format!("the namespace prefix '{prefix}' is not declared"),
+            )
+        })?;
+        match event {
+            Event::Start(start) | Event::Empty(start) if root.is_some() => {
+                let _ = start;
+                return Err(SspError::at(
+                    file,
+                    line_of(start_offset),
+                    "content after the root element".into(),
+                ));
+            }
+            Event::Start(start) => {
+                let element = element(&reader, &start, namespace, line_of(start_offset), file)?;
+                stack.push(element);
+            }
+            Event::Empty(start) => {
+                let element = element(&reader, &start, namespace, line_of(start_offset), file)?;
+                match stack.last_mut() {
+                    Some(parent) => parent.children.push(element),
+                    None => root = Some(element),
+                }
+            }
+            Event::End(_) => {
+                // quick-xml checks that end tags match their start tags.
+                if let Some(done) = stack.pop() {
+                    match stack.last_mut() {
+                        Some(parent) => parent.children.push(done),
+                        None => root = Some(done),
+                    }
+                }
+            }
+            Event::Eof => break,
+            _ => {}
+        }
+    }
+    root.ok_or_else(|| SspError::file(file, "no root element".into()))
+}
+
+fn element(
+    reader: &NsReader<&[u8]>,
+    start: &BytesStart,
+    namespace: String,
+    line: usize,
+    file: &str,
+) -> Result<Element, SspError> {
+    let written = String::from_utf8_lossy(start.name().as_ref()).into_owned();
+    let name = String::from_utf8_lossy(start.local_name().as_ref()).into_owned();
+    let mut attributes = Vec::new();
+    for attribute in start.attributes() {
+        let attribute = attribute.map_err(|e| {
+            SspError::at(file, line, format!("<{written}>: malformed attribute: {e}"))
+        })?;
+        let key = attribute.key;
+        if key.as_ref().starts_with(b"xmlns") {
+            continue;
+        }
+        let value = attribute
+            .decode_and_unescape_value(reader.decoder())
+            .map_err(|e| {
+                SspError::at(
+                    file,
+                    line,
+                    format!(
+                        "<{written}>: attribute {}: {e}",
+                        String::from_utf8_lossy(key.as_ref())
+                    ),
+                )
+            })?;
+        attributes.push((
+            String::from_utf8_lossy(key.local_name().as_ref()).into_owned(),
+            value.into_owned(),
+        ));
+    }
+    Ok(Element {
+        namespace,
+        name,
+        written,
+        attributes,
+        children: Vec::new(),
+        line,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn resolves_namespaces_and_counts_lines() {
+        let text = "<?xml version=\"1.0\"?>\n<a:Root xmlns:a=\"urn:a\" x=\"1\">\n  <a:Child y=\"&lt;2\"/>\n  <Other/>\n</a:Root>\n";
+        let root = parse(text, "f.xml").unwrap();
+        assert_eq!(
+            (root.namespace.as_str(), root.name.as_str()),
+            ("urn:a", "Root")
+        );
+        assert_eq!(root.line, 2);
+        assert_eq!(root.attribute("x"), Some("1"));
+        let child = root.child("urn:a", "Child").unwrap();
+        assert_eq!((child.line, child.attribute("y")), (3, Some("<2")));
+        assert_eq!(root.children("", "Other").count(), 1);
+    }
+
+    #[test]
+    fn errors_name_the_line() {
+        let error = parse("<a>\n<b>\n</a>", "f.xml").unwrap_err().to_string();
+        assert!(error.starts_with("f.xml:3: not well-formed XML"), "{error}");
+        let error = parse("<a>\n<x:b/></a>", "f.xml").unwrap_err().to_string();
+        assert!(
+            error.contains("f.xml:2: the namespace prefix 'x'"),
+            "{error}"
+        );
+    }
+}
