@@ -778,7 +778,7 @@ mod tests {
         );
         let e = error_of(&SSD_TEXT.replace("value=\"1.5\"", "value=\"1,5\""));
         assert!(
-            e.contains("s.ssd:28: <ssv:Real> of parameter 'k': value=\"1,5\" is not a number"),
+            e.contains("s.ssd:29: <ssv:Real> of parameter 'k': value=\"1,5\" is not a number"),
             "{e}"
         );
         let e = error_of(&SSD_TEXT.replace("kind=\"input\"", "kind=\"in\""));
@@ -790,7 +790,7 @@ mod tests {
         assert!(e.contains("only SSP 1.0 is supported"), "{e}");
         let e = error_of(&SSD_TEXT.replace("factor=\"2\"", "factor=\"two\""));
         assert!(
-            e.contains("s.ssd:20: <ssc:LinearTransformation> factor=\"two\": not a number"),
+            e.contains("s.ssd:21: <ssc:LinearTransformation> factor=\"two\": not a number"),
             "{e}"
         );
         let e = error_of(&SSD_TEXT.replace("name=\"b\" source", "name=\"a\" source"));
