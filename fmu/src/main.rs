@@ -5,7 +5,8 @@
 //! one, `documentation/index.html`).
 //!
 //! `cargo run --release -p fmu` writes `target/fmu/Achilles.fmu` and
-//! `target/fmu/AnkleSegment.fmu`. Each library is
+//! `target/fmu/AnkleSegment.fmu`, then `target/ssp/<Name>.ssp` for every example
+//! system `examples/<name>/SystemStructure.ssd` ([`ssp`]). Each library is
 //! built with cargo-zigbuild for `x86_64-unknown-linux-gnu.2.17`, so that it runs
 //! on any Linux with glibc 2.17 or newer (the manylinux2014 baseline), not only
 //! on machines with this one's glibc. cargo-zigbuild and zig (the PyPI package
@@ -33,6 +34,7 @@ mod bytes;
 mod documentation;
 mod elf;
 mod pe;
+mod ssp;
 
 use clap::Parser;
 use std::io::Write;
@@ -189,6 +191,16 @@ fn run(args: Args) -> Result<(), String> {
             },
             &out_dir,
         )?;
+    }
+    // The example systems, with the FMUs just written (ssp.rs).
+    let built: Vec<&str> = PACKAGES.iter().map(|p| p.model_identifier).collect();
+    for ssp in ssp::package_examples(
+        &root.join("examples"),
+        &out_dir,
+        &target.join("ssp"),
+        &built,
+    )? {
+        println!("fmu: wrote {}", ssp.display());
     }
     Ok(())
 }
@@ -796,7 +808,9 @@ fn contains(haystack: &[u8], needle: &[u8]) -> bool {
 fn write_zip(out: &Path, entries: &[(String, &[u8], u32)]) -> Result<(), String> {
     let err = |e: &dyn std::fmt::Display| format!("cannot write {}: {e}", out.display());
     // Write to a temporary name first so a failed run never leaves half an FMU.
-    let partial = out.with_extension("fmu.partial");
+    let mut partial = out.as_os_str().to_owned();
+    partial.push(".partial");
+    let partial = PathBuf::from(partial);
     let file = std::fs::File::create(&partial).map_err(|e| err(&e))?;
     let mut zip = zip::ZipWriter::new(file);
     for (name, data, mode) in entries {
