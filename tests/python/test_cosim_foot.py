@@ -1,0 +1,449 @@
+"""The foot pulled by the calf (examples/foot-pulled-by-calf, packaged as
+target/ssp/FootPulledByCalf.ssp): AnkleSegment.fmu and Achilles.fmu co-simulated by masters
+nobody here wrote, and by `harness cosim`, against a monolithic reference of the same
+equations integrated tightly with scipy.
+
+- fmpy's SSP master (`fmpy.ssp.simulation.simulate_ssp`): Jacobi, inputs held over the step.
+  Its quirks, read in its source: it applies no ParameterBinding (the .ssv is passed as
+  `parameter_set`, its Enumeration item names turned into codes, since it sets int(value));
+  every input connector starts at 0.0 and is set before every step (so the SSD declares only
+  connected inputs); its row at `time` holds the values after the step to time + h (no row of
+  the initial values); time accumulates by += h.
+- fmu-manipulation-toolbox's container FMU, stepped by fmpy's simulate_fmu: `parallel` is
+  Jacobi from the outputs after initialization, `sequential` is Gauss-Seidel in the order of
+  its FMU list (the foot first); no input derivatives either way. It reads no
+  ParameterBinding, so the .ssv's values are its start values.
+- `harness cosim` (skipped while `harness cosim --help` fails): the same schemes must give
+  the same numbers, and its default (Gauss-Seidel with input derivatives) must converge.
+
+The angles are compared as max |theta - theta_ref| over the range of theta_ref."""
+import json
+import math
+import os
+import pathlib
+import shutil
+import subprocess
+import zipfile
+
+import fmpy
+import numpy as np
+import pytest
+from fmpy import read_model_description, simulate_fmu
+from fmpy.ssp.simulation import simulate_ssp
+from fmpy.ssp.ssd import find_components, read_ssd, read_ssv
+from scipy.integrate import solve_ivp
+
+from conftest import ROOT, max_relative_error
+
+EXAMPLE = ROOT / "examples" / "foot-pulled-by-calf"
+SCHEMA = pathlib.Path(fmpy.__file__).parent / "ssp" / "schema"
+FOOT_JSON = ROOT / "data" / "opensim-gait2354" / "gait10dof18musc" / "derived_right_foot_parameters.json"
+THETA_STAR = -0.2  # rad, the static equilibrium muscle.activeForce is chosen for
+STOP = 2.0  # s, the SSD's DefaultExperiment
+STEPS = [4e-4, 2e-4, 1e-4]  # s, communication steps of the convergence runs
+H = STEPS[-1]
+CONNECTED_INPUTS = [("foot", "ankle.torque"), ("calf", "ankle.angle")]
+OUTPUTS = [("foot", "ankle.angle"), ("foot", "ankle.omega"), ("calf", "tendon.ankleMoment"),
+           ("calf", "tendon.force"), ("calf", "tendon.strain"), ("calf", "muscle.elongation"),
+           ("calf", "mtu.displacement")]
+OUTPUT_NAMES = [f"{c}.{v}" for c, v in OUTPUTS]
+ANGLE = "foot.ankle.angle"
+
+
+def target_dir():
+    return pathlib.Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target"))
+
+
+@pytest.fixture(scope="session")
+def ssp_path():
+    path = target_dir() / "ssp" / "FootPulledByCalf.ssp"
+    if not path.is_file():
+        pytest.fail(f"{path} does not exist: run `cargo run --release -p fmu` first (tests/all.sh does)")
+    return str(path)
+
+
+@pytest.fixture(scope="session")
+def system(ssp_path, tmp_path_factory):
+    """The archive as fmpy reads it: its FMUs unpacked, the components' sources, and the
+    .ssv of the system's ParameterBinding (as fmpy's read_ssd reads and validates it)."""
+    ssd = read_ssd(ssp_path)
+    folder = tmp_path_factory.mktemp("ssp")
+    with zipfile.ZipFile(ssp_path) as z:
+        z.extractall(folder)
+    sources = {c.name: folder / c.source for c in find_components(ssd.system)}
+    [binding] = ssd.system.parameterBindings
+    [parameter_set] = binding.parameterValues
+    return dict(ssd=ssd, folder=folder, sources=sources, binding=binding,
+                parameter_set=parameter_set)
+
+
+def numeric_parameters(system):
+    """{component.variable: value}: the .ssv's values as numbers, each Enumeration item
+    name as its code in the FMU's own modelDescription."""
+    values = {}
+    for p in system["parameter_set"].parameters:
+        component, variable = p.name.split(".", 1)
+        if p.type == "Enumeration":
+            md = read_model_description(str(system["sources"][component]))
+            [v] = [v for v in md.modelVariables if v.name == variable]
+            values[p.name] = {item.name: int(item.value) for item in v.declaredType.items}[p.value]
+        elif p.type == "Integer":
+            values[p.name] = int(p.value)
+        else:
+            values[p.name] = float(p.value)
+    return values
+
+
+@pytest.fixture(scope="session")
+def parameters(system):
+    return numeric_parameters(system)
+
+
+def equilibrium_force(p, theta=THETA_STAR):
+    """F_CE that holds the foot at rest at `theta`: dx2/dt = 0 gives
+    F_AT = k1/(k1+k2) F_CE + k_s r theta (k_s = k1 k2/(k1+k2)), the foot's torque balance
+    m g d sin(theta) - k theta - r F_AT = 0."""
+    m, d, g = p["foot.segment.mass"], p["foot.segment.comDistance"], p["foot.gravity"]
+    k, r = p["foot.joint.stiffness"], p["calf.tendon.momentArm"]
+    k1, k2 = p["calf.tendon.k1"], p["calf.muscle.k2"]
+    ks = k1 * k2 / (k1 + k2)
+    return (k1 + k2) / k1 * ((m * g * d * math.sin(theta) - k * theta) / r - ks * r * theta)
+
+
+def monolithic(p, method="DOP853"):
+    """The system as one ODE, states theta, omega (segment) and x2 (muscle):
+    J theta'' = m g d sin(theta) - k theta - c theta' + tau, tau = -r F,
+    b dx2/dt = F - F_CE - k2 x2, F = k1 max(x1 - x2, 0), x1 = r theta;
+    dense output over [0, STOP]."""
+    m, d, g = p["foot.segment.mass"], p["foot.segment.comDistance"], p["foot.gravity"]
+    J, k, c = p["foot.segment.inertia"], p["foot.joint.stiffness"], p["foot.joint.damping"]
+    b, k1, k2 = p["calf.muscle.b"], p["calf.tendon.k1"], p["calf.muscle.k2"]
+    r, f_ce = p["calf.tendon.momentArm"], p["calf.muscle.activeForce"]
+
+    def rhs(_, y):
+        theta, omega, x2 = y
+        force = k1 * max(r * theta - x2, 0.0)
+        return [omega, (m * g * d * math.sin(theta) - k * theta - c * omega - r * force) / J,
+                (force - f_ce - k2 * x2) / b]
+
+    y0 = [p["foot.ankle.angleStart"], p["foot.ankle.omegaStart"], 0.0]
+    solution = solve_ivp(rhs, (0.0, STOP), y0, method=method, rtol=1e-12, atol=1e-14,
+                         dense_output=True)
+    assert solution.success, solution.message
+    return solution.sol
+
+
+@pytest.fixture(scope="session")
+def reference(parameters):
+    return monolithic(parameters)
+
+
+def grid(h, stop=STOP):
+    n = int(round(stop / h))
+    return np.arange(n + 1) * h
+
+
+def splitting_error(result, reference, h):
+    """max |theta - theta_ref| over the range of theta_ref on t_k = k h."""
+    return max_relative_error(result[ANGLE], reference(grid(h))[0])
+
+
+# ---- the sources and the archive ---------------------------------------------------------
+
+@pytest.mark.parametrize("document,schema", [("SystemStructure.ssd", "SystemStructureDescription.xsd"),
+                                             ("resources/parameters.ssv", "SystemStructureParameterValues.xsd")])
+def test_the_system_validates_against_the_ssp_1_0_schemas(document, schema, system):
+    if shutil.which("xmllint") is None:
+        pytest.fail("xmllint is not installed (tests/all.sh installs libxml2-utils)")
+    for path in (EXAMPLE / document, system["folder"] / document):  # the source, the packaged copy
+        done = subprocess.run(["xmllint", "--noout", "--schema", str(SCHEMA / schema), str(path)],
+                              capture_output=True, text=True)
+        assert done.returncode == 0, done.stderr
+
+
+def test_the_archive_holds_the_sources_and_the_packaged_fmus(ssp_path, system, fmu_path, segment_path):
+    with zipfile.ZipFile(ssp_path) as z:
+        assert z.namelist() == ["SystemStructure.ssd", "resources/parameters.ssv",
+                                "resources/AnkleSegment.fmu", "resources/Achilles.fmu"]
+        assert z.read("SystemStructure.ssd") == (EXAMPLE / "SystemStructure.ssd").read_bytes()
+        assert z.read("resources/parameters.ssv") == (EXAMPLE / "resources/parameters.ssv").read_bytes()
+        # the FMUs the packager wrote in the same run, not older copies
+        assert z.read("resources/Achilles.fmu") == pathlib.Path(fmu_path).read_bytes()
+        assert z.read("resources/AnkleSegment.fmu") == pathlib.Path(segment_path).read_bytes()
+    assert system["binding"].source == "resources/parameters.ssv"
+    assert list(system["sources"]) == ["foot", "calf"]
+
+
+def test_the_connectors_are_the_connected_inputs_and_outputs_to_plot(system):
+    """fmpy sets every input connector at every step (an unconnected one to 0), so only
+    connected inputs may be declared; each connector is a variable of its FMU."""
+    components = find_components(system["ssd"].system)
+    declared = [(c.name, k.name, k.kind) for c in components for k in c.connectors]
+    assert [(c, v) for c, v, kind in declared if kind == "input"] == CONNECTED_INPUTS
+    assert [(c, v) for c, v, kind in declared if kind == "output"] == OUTPUTS
+    for component in components:
+        md = read_model_description(str(system["sources"][component.name]))
+        causality = {v.name: v.causality for v in md.modelVariables}
+        for connector in component.connectors:
+            assert causality[connector.name] == connector.kind, (component.name, connector.name)
+    connections = {(c.startElement, c.startConnector, c.endElement, c.endConnector)
+                   for c in system["ssd"].system.connections}
+    assert connections == {("foot", "ankle.angle", "calf", "ankle.angle"),
+                           ("calf", "tendon.ankleMoment", "foot", "ankle.torque")}
+    # factor 1: both angles are dorsiflexion and tendon.ankleMoment acts in that sense
+    # (no LinearTransformation, which fmpy would ignore anyway)
+    assert all(getattr(c, "linearTransformation", None) is None for c in system["ssd"].system.connections)
+
+
+def test_the_parameters_are_subject01s_foot_and_the_equilibrium_force(parameters, system):
+    foot = json.loads(FOOT_JSON.read_text())
+    com = np.subtract(foot["foot_com_in_calcn_r_frame_m"], foot["ankle_centre_in_calcn_r_frame_m"])
+    d = math.hypot(com[0], com[1])  # the sagittal plane: x anterior, y up
+    p = parameters
+    assert p["foot.segment.mass"] == foot["foot_mass_kg"]
+    assert abs(p["foot.segment.comDistance"] + d) <= 5e-7  # hung below, to the digits given
+    assert p["foot.segment.inertia"] == pytest.approx(
+        foot["foot_Izz_about_com_kgm2"] + p["foot.segment.mass"] * p["foot.segment.comDistance"] ** 2,
+        rel=1e-15)
+    assert (p["foot.gravity"], p["foot.joint.stiffness"], p["foot.joint.damping"]) == (9.81, 0.0, 0.5)
+    # the joint drive with x1 = r theta, the FMU's default muscle and tendon
+    assert (p["calf.drive"], p["calf.mtu.geometry"], p["calf.tendon.alpha"]) == (4, 1, 1)
+    md = read_model_description(str(system["sources"]["calf"]))
+    start = {v.name: v.start for v in md.modelVariables}
+    for name in ["muscle.b", "muscle.k2", "tendon.k1", "tendon.momentArm"]:
+        assert p["calf." + name] == float(start[name]), name
+    assert p["calf.muscle.activeForce"] == pytest.approx(equilibrium_force(p), rel=1e-15)
+
+
+def test_the_monolithic_reference_settles_at_the_static_equilibrium(parameters, reference):
+    t = grid(H)
+    theta = reference(t)[0]
+    # two methods, an explicit and an implicit one, agree: the reference's own error is
+    # far below every bound below
+    radau = monolithic(parameters, method="Radau")(t)[0]
+    assert max_relative_error(radau, theta) <= 1e-9
+    final = theta[-1] - THETA_STAR
+    print(f"monolithic: theta(2 s) - theta* = {final:.3g} rad, theta in "
+          f"[{theta.min():.4f}, {theta.max():.4f}] rad")
+    assert abs(final) <= 1e-6
+    assert np.ptp(theta) == pytest.approx(0.2, abs=1e-6)  # it does not overshoot theta*
+
+
+# ---- fmpy's SSP master -------------------------------------------------------------------
+
+def fmpy_ssp(ssp_path, system, h):
+    """simulate_ssp at step h, put on t_k = k h, k = 0..N: its row at `time` holds the values
+    after the step to time + h, so row k is t_(k+1); t_0 gets the outputs after
+    initialization, all 0 here (checked on the container)."""
+    parameter_set = read_ssv(ssp_path, resource=system["binding"].source)
+    values = numeric_parameters(system)
+    for p in parameter_set.parameters:
+        p.value = values[p.name]  # fmpy sets Enumerations with int(value)
+    raw = simulate_ssp(ssp_path, stop_time=STOP, step_size=h, parameter_set=parameter_set)
+    n = len(grid(h)) - 1
+    # time accumulates by += h: N or N + 1 rows, at k h to round-off
+    assert len(raw) in (n, n + 1)
+    assert np.max(np.abs(raw["time"][:n] - grid(h)[:n])) <= 1e-9
+    shifted = {"time": grid(h)}
+    for name in raw.dtype.names[1:]:
+        shifted[name] = np.concatenate([[0.0], raw[name][:n]])
+    return raw, shifted
+
+
+@pytest.fixture(scope="session")
+def fmpy_runs(ssp_path, system):
+    return {h: fmpy_ssp(ssp_path, system, h) for h in STEPS}
+
+
+def test_fmpy_records_the_values_after_each_step_at_its_start_time(fmpy_runs):
+    raw, _ = fmpy_runs[H]
+    # in its row 0 (time 0) the tendon already pulls: the calf stepped from theta = 0 with
+    # F_CE on; the foot has not moved yet, its torque input having been 0 over the first step
+    assert raw["time"][0] == 0.0
+    assert raw["calf.tendon.force"][0] > 1.0 and raw[ANGLE][0] == 0.0
+    assert raw["foot.ankle.torque"][0] == raw["calf.tendon.ankleMoment"][0]
+
+
+def test_fmpy_jacobi_is_within_1_percent_and_first_order(fmpy_runs, reference):
+    errors = [splitting_error(fmpy_runs[h][1], reference, h) for h in STEPS]
+    ratios = [errors[i] / errors[i + 1] for i in range(len(errors) - 1)]
+    print(f"fmpy simulate_ssp (Jacobi, held inputs): max |theta - theta_ref| / range "
+          f"= {errors} at h = {STEPS} s, ratios {ratios}")
+    assert errors[-1] <= 0.01  # the issue's bound at h = 1e-4 s (measured 0.53 %)
+    for ratio in ratios:
+        assert 1.8 <= ratio <= 2.2  # first order: measured 2.10, 2.05
+
+
+# ---- the container FMU of fmu-manipulation-toolbox ---------------------------------------
+
+CONTAINER_JSON = EXAMPLE / "container.json"
+
+
+def test_the_container_description_is_the_ssd_and_the_ssv(system):
+    """examples/foot-pulled-by-calf/container.json (fmucontainer's input, README) holds the
+    SSD's components in its order, its connections, every output connector and the .ssv's
+    values, enumerations as their codes: the container does not read ParameterBindings."""
+    description = json.loads(CONTAINER_JSON.read_text())
+    files = {name: path.name for name, path in system["sources"].items()}
+    component = {file: name for name, file in files.items()}
+    assert description["fmu"] == list(files.values())  # the foot first: sequential's order
+    assert description["link"] == [[files[c.startElement], c.startConnector, files[c.endElement],
+                                     c.endConnector] for c in system["ssd"].system.connections]
+    assert description["output"] == [[files[c], v, f"{c}.{v}"] for c, v in OUTPUTS]
+    start = {f"{component[f]}.{v}": float(value) for f, v, value in description["start"]}
+    assert start == numeric_parameters(system)
+    assert "step_size" not in description and "sequential" not in description  # the command line's
+
+
+def build_container(system, folder, h, sequential):
+    """container.json as fmucontainer builds it with `-container FootPulledByCalf.json:h`
+    (and `-sequential`). Returns the .fmu path."""
+    from fmu_manipulation_toolbox.assembly import Assembly
+
+    for path in system["sources"].values():
+        shutil.copy(path, folder / path.name)
+    name = f"foot_{'sequential' if sequential else 'parallel'}_{round(h * 1e6)}us"
+    shutil.copy(CONTAINER_JSON, folder / f"{name}.json")
+    Assembly(f"{name}.json", fmu_directory=folder, default_step_size=h,
+             default_sequential=sequential).make_fmu()
+    return str(folder / f"{name}.fmu")
+
+
+@pytest.fixture(scope="session")
+def container(system, tmp_path_factory):
+    """container(h, sequential): the container's results on t_k = k h (cached)."""
+    folder = tmp_path_factory.mktemp("container")
+    runs = {}
+
+    def run(h, sequential):
+        if (h, sequential) not in runs:
+            fmu = build_container(system, folder, h, sequential)
+            result = simulate_fmu(fmu, fmi_type="CoSimulation", stop_time=STOP, step_size=h,
+                                  output_interval=h, output=OUTPUT_NAMES)
+            assert np.array_equal(result["time"], grid(h))
+            runs[h, sequential] = result
+        return runs[h, sequential]
+
+    return run
+
+
+def test_the_parallel_container_is_fmpys_jacobi_to_round_off(container, fmpy_runs):
+    result = container(H, sequential=False)
+    # the outputs after initialization (the container's row 0) are all 0, what fmpy gives
+    # every input connector before its first step: the two start from the same values
+    assert all(result[name][0] == 0.0 for name in OUTPUT_NAMES)
+    _, fmpy_shifted = fmpy_runs[H]
+    errors = {name: max_relative_error(result[name], fmpy_shifted[name]) for name in OUTPUT_NAMES}
+    print(f"parallel container vs fmpy simulate_ssp (shifted one row), of each range: {errors}")
+    for name, error in errors.items():
+        assert error <= 1e-9, (name, error)  # measured 0 (bit-identical)
+    # and without the shift they differ by a step's change
+    assert max_relative_error(result[ANGLE][:-1], fmpy_runs[H][0][ANGLE][:len(result) - 1]) > 1e-4
+
+
+def test_the_sequential_container_is_first_order_gauss_seidel(container, reference):
+    errors = [splitting_error(container(h, sequential=True), reference, h) for h in STEPS]
+    ratios = [errors[i] / errors[i + 1] for i in range(len(errors) - 1)]
+    jacobi = splitting_error(container(H, sequential=False), reference, H)
+    print(f"sequential container (Gauss-Seidel, foot first, held inputs): {errors} at h = {STEPS} s, "
+          f"ratios {ratios}; parallel at {H}: {jacobi}")
+    assert errors[-1] <= 0.01
+    assert errors[-1] < jacobi  # the calf steps on the foot's new angle
+    for ratio in ratios:
+        assert 1.8 <= ratio <= 2.2
+    final = container(H, sequential=True)[ANGLE][-1]
+    assert abs(final - THETA_STAR) <= 1e-6
+
+
+# ---- harness cosim -----------------------------------------------------------------------
+
+@pytest.fixture(scope="session")
+def harness():
+    """target/release/harness, built when missing; the tests skip while it has no `cosim`."""
+    path = target_dir() / "release" / "harness"
+    if not path.is_file():
+        subprocess.run(["cargo", "build", "--release", "-p", "harness"], cwd=ROOT, check=True)
+    done = subprocess.run([str(path), "cosim", "--help"], capture_output=True, text=True)
+    if done.returncode != 0:
+        pytest.skip(f"`harness cosim --help` fails (exit {done.returncode}): no SSP master yet")
+    return str(path)
+
+
+def read_results(path):
+    data = np.genfromtxt(path, delimiter=",", names=True, deletechars="", dtype=np.float64)
+    return {name: data[name] for name in data.dtype.names}
+
+
+@pytest.fixture(scope="session")
+def cosim(harness, ssp_path, tmp_path_factory):
+    """cosim(h, *options): harness cosim's results.csv (cached)."""
+    runs = {}
+
+    def run(h, *options):
+        if (h, options) not in runs:
+            out = tmp_path_factory.mktemp("cosim")
+            done = subprocess.run([harness, "cosim", ssp_path, "--step", str(h), "--stop-time",
+                                   str(STOP), *options, "--output", str(out)],
+                                  capture_output=True, text=True)
+            assert done.returncode == 0, done.stdout + done.stderr
+            result = read_results(out / "results.csv")
+            components = find_components(read_ssd(ssp_path).system)
+            names = ["time"] + [f"{c.name}.{k.name}" for c in components for k in c.connectors]
+            assert list(result) == names  # every connector of every component, in SSD order
+            assert np.max(np.abs(result["time"] - grid(h))) <= 1e-12
+            assert (out / "summary.txt").is_file()
+            runs[h, options] = result
+        return runs[h, options]
+
+    return run
+
+
+def test_harness_jacobi_is_the_parallel_container_and_fmpy(cosim, container, fmpy_runs):
+    ours = cosim(H, "--scheme", "jacobi", "--input-derivatives", "off")
+    theirs = container(H, sequential=False)
+    _, fmpy_shifted = fmpy_runs[H]
+    for name in OUTPUT_NAMES:
+        assert max_relative_error(ours[name], theirs[name]) <= 1e-9, name
+        assert max_relative_error(ours[name], fmpy_shifted[name]) <= 1e-9, name
+
+
+def test_harness_gauss_seidel_is_the_sequential_container(cosim, container):
+    ours = cosim(H, "--scheme", "gauss-seidel", "--input-derivatives", "off")
+    theirs = container(H, sequential=True)
+    for name in OUTPUT_NAMES:
+        assert max_relative_error(ours[name], theirs[name]) <= 1e-9, name
+
+
+def test_harness_default_converges_to_the_monolithic_reference(cosim, reference, container):
+    errors = [splitting_error(cosim(h), reference, h) for h in STEPS]
+    ratios = [errors[i] / errors[i + 1] for i in range(len(errors) - 1)]
+    held = splitting_error(container(H, sequential=True), reference, H)
+    print(f"harness cosim default (Gauss-Seidel, input derivatives): {errors} at h = {STEPS} s, "
+          f"ratios {ratios} (Gauss-Seidel with held inputs: {held} at {H})")
+    assert errors[-1] <= 0.01
+    # Second order: the calf ramps from theta(t) along the foot's slope to theta(t + h), and
+    # the foot's torque, one step late, is continued along the line through its last two
+    # values; every input is then right to O(h^2). (A stand-in of the contract in Python
+    # measured ratios 4.00, 4.01, 5.9e-6 of range at 1e-4 s; setting theta(t + h) with the
+    # slope instead overshoots by a step and measured 1.93, 1.96, 3.3e-3.)
+    for ratio in ratios:
+        assert ratio >= 3.5
+    final = cosim(H)[ANGLE][-1]
+    assert abs(final - THETA_STAR) <= 1e-6
+
+
+def test_the_readme_runs_the_system_in_fmpy(ssp_path, fmpy_runs):
+    """The README's simulate_ssp snippet, run as written on the archive under test."""
+    readme = (ROOT / "README.md").read_text()
+    start = readme.index("# co-simulation: fmpy\n")
+    snippet = readme[start:readme.index("```", start)]
+    namespace = {}
+    cwd = os.getcwd()
+    os.chdir(ROOT)
+    try:
+        exec(snippet.replace("'target/ssp/FootPulledByCalf.ssp'", repr(ssp_path)), namespace)
+    finally:
+        os.chdir(cwd)
+    raw, _ = fmpy_runs[H]
+    result = namespace["result"]
+    assert np.array_equal(result[ANGLE], raw[ANGLE][:len(result)])
