@@ -2,7 +2,9 @@
 //! foot's inverse dynamics (§2, [`inverse_dynamics`]), the muscle–tendon unit
 //! (§3), the joint angles' geometry ([`joint`]) and the thesis parameter sets
 //! ([`presets`]); and, for the `AnkleSegment` FMU, a rigid segment hinged at
-//! the ankle ([`segment`]), with the same adaptive integrator ([`integrate`]).
+//! the ankle ([`segment`]), with the same adaptive integrator ([`integrate`]);
+//! for the `BalanceController` FMU, a delayed PD controller of a muscle's
+//! force with its delay line ([`control`]).
 //!
 //! Nothing here knows about FMI: the FMU crate (`achilles`) binds it to its
 //! variable table, and `harness fit` simulates it directly. The continuous
@@ -10,6 +12,7 @@
 //! apart from the time stepping ([`stepper`]), so a Model Exchange or FMI 3.0
 //! layer can reuse them as they are.
 
+pub mod control;
 pub mod integrate;
 pub mod inverse_dynamics;
 pub mod joint;
@@ -19,6 +22,7 @@ pub mod segment;
 pub mod stepper;
 pub mod tendon;
 
+pub use control::{Between, DelayLine, DelayedPd, Feedback, PdLaw, Sample};
 pub use muscle_tendon::{Muscle, MuscleTendon, Outputs, ParameterError};
 pub use presets::{Preset, PRESETS};
 pub use segment::{Segment, SegmentState, SegmentStepper};
