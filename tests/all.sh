@@ -60,7 +60,7 @@ step "format and lints"
 cargo fmt --all -- --check
 cargo clippy --workspace --all-targets --release -- -D warnings
 
-step "package target/fmu/Achilles.fmu and AnkleSegment.fmu (the portable glibc 2.17 libraries, the win64 DLLs)"
+step "package target/fmu/Achilles.fmu, AnkleSegment.fmu and BalanceController.fmu (the portable glibc 2.17 libraries, the win64 DLLs)"
 # (with the DLL required, --windows: fail here, not in the tests, without it)
 if [ "${ACHILLES_WINDOWS:-}" = required ]; then
     cargo run --release -q -p fmu -- --windows
@@ -70,7 +70,8 @@ fi
 # Every test that loads the FMU's library loads this packaged one (tests/support).
 ACHILLES_FMU="$(cd "${CARGO_TARGET_DIR:-target}" && pwd)/fmu/Achilles.fmu"
 ANKLE_SEGMENT_FMU="$(cd "${CARGO_TARGET_DIR:-target}" && pwd)/fmu/AnkleSegment.fmu"
-export ACHILLES_FMU ANKLE_SEGMENT_FMU
+BALANCE_CONTROLLER_FMU="$(cd "${CARGO_TARGET_DIR:-target}" && pwd)/fmu/BalanceController.fmu"
+export ACHILLES_FMU ANKLE_SEGMENT_FMU BALANCE_CONTROLLER_FMU
 
 step "Rust tests"
 cargo test --workspace --release

@@ -33,6 +33,17 @@ pub fn ankle_segment_library(guid: &str) -> &'static Path {
     })
 }
 
+/// The BalanceController library under test: the one packaged in
+/// `$BALANCE_CONTROLLER_FMU` when that is set (as `tests/all.sh` sets it), else the
+/// cdylib cargo built (`libbalance_controller.so`); `guid` as for [`achilles_library`].
+pub fn balance_controller_library(guid: &str) -> &'static Path {
+    static LIBRARY: OnceLock<PathBuf> = OnceLock::new();
+    LIBRARY.get_or_init(|| match std::env::var_os("BALANCE_CONTROLLER_FMU") {
+        Some(fmu) => packaged(Path::new(&fmu), guid, "BalanceController"),
+        None => built("balance_controller"),
+    })
+}
+
 /// The packaged FMU: `$ACHILLES_FMU`, else the one the packager writes,
 /// `$CARGO_TARGET_DIR/fmu/Achilles.fmu` or `<workspace>/target/fmu/Achilles.fmu`
 /// (which may not exist, or be of other sources: see [`achilles_library`]).
