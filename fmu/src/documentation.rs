@@ -2,6 +2,7 @@
 //! how to use it, and its variables, rendered from its variable table.
 
 use crate::ankle_segment;
+use crate::balance_controller;
 use achilles::variables;
 use fmi2::table::{Causality, Description, Kind, Variability};
 use std::fmt::Write as _;
@@ -276,6 +277,66 @@ pub fn ankle_segment_html() -> String {
          </body>\n</html>\n",
         head("AnkleSegment.fmu"),
         ankle_segment::GUID,
+        variable_rows(table)
+    )
+}
+
+const CONTROLLER_BODY: &str = r#"<h1>BalanceController.fmu</h1>
+<p>A delayed proportional–derivative controller of a muscle's active force, as an FMI 2.0 FMU
+for Co-Simulation and Model Exchange (one binary, all 44 functions), built on the same FMI layer
+as Achilles.fmu and AnkleSegment.fmu: the delayed PD model of human standing balance
+(Peterka 2002, J Neurophysiol 88:1097), meant to close the loop AnkleSegment.fmu
+(<code>ankle.angle</code>, <code>ankle.omega</code>) → BalanceController.fmu (<code>angle</code>,
+<code>omega</code> → <code>force</code>) → Achilles.fmu (<code>muscle.activeForce</code>).</p>
+
+<h2>Law</h2>
+<pre>
+force(t) = clamp(force.bias + kp·(angle(t − delay) − angle.reference) + kd·omega(t − delay),
+                 force.min, force.max)
+</pre>
+<p>Positive kp: a forward lean (positive angle) asks for more calf force. Before the start time
+the inputs are taken constant at their values at the start (a constant pre-history), so at the
+start the force is the law at the start inputs. <code>delay</code> = 0 is a pure PD controller
+whose force follows its inputs directly.</p>
+
+<h2>The delay line</h2>
+<p>Co-Simulation: every <code>fmi2DoStep(t, h)</code> records the inputs at t with the first
+derivatives set by <code>fmi2SetRealInputDerivatives</code> (canInterpolateInputs; none set: the
+input held over the step). Between two communication points the past input is the ramp the
+master announced, u(t_k) + u'(t_k)·(s − t_k): exact for what the master said, a held step
+included, for any delay (no multiple of the step needed) and variable step sizes. The force after
+the step is the law at t + h; with delay &lt; h the delayed time falls in the step just taken, on its
+ramp. Only one delay of history is kept (reserved up front from delay/h: no allocation per step),
+and it is part of the FMU state (get/set/serialize).</p>
+<p>Model Exchange (no continuous states): the inputs are recorded at every
+<code>fmi2CompletedIntegratorStep</code> and <code>fmi2NewDiscreteStates</code>, and the past is the
+straight line between those points (and from the last one to the present input): as fine as the
+integrator's steps. An input that jumps in Event Mode gives a time event (nextEventTime) one
+delay later, where the force jumps.</p>
+<p>ModelStructure declares that <code>force</code> depends on <code>angle</code> and <code>omega</code>:
+FMI 2.0 has one declaration for every value of the parameters, and with delay = 0 (and at the start
+time for any delay) it does.</p>
+
+<h2>Use from fmpy</h2>
+<pre>
+import numpy as np
+from fmpy import simulate_fmu
+signal = np.array([(0.0, 0.01), (0.5, 0.01), (0.5, 0.03), (1.0, 0.03)],
+                  dtype=[('time', float), ('angle', float)])   # a step of the lean at 0.5 s
+result = simulate_fmu('BalanceController.fmu', fmi_type='CoSimulation', stop_time=1.0,
+                      step_size=1e-3, input=signal, output=['force'])   # steps at 0.6 s
+</pre>
+"#;
+
+/// BalanceController.fmu's page.
+pub fn balance_controller_html() -> String {
+    let table = &balance_controller::DESCRIPTION;
+    format!(
+        "{}{CONTROLLER_BODY}\n<h2>Variables</h2>\n<p>GUID <code>{}</code>. Parameters are SI; tools show the display unit named.</p>\n\
+         <table><tr><th>name</th><th>vr</th><th>type</th><th>causality</th><th>variability</th><th>unit</th><th>start</th><th>description</th></tr>\n{}</table>\n\
+         </body>\n</html>\n",
+        head("BalanceController.fmu"),
+        balance_controller::GUID,
         variable_rows(table)
     )
 }

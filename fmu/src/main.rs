@@ -1,11 +1,11 @@
 //! The packager: builds the shared library of every FMU crate of the workspace
-//! ([`PACKAGES`]: `achilles` and `ankle-segment`) and writes
+//! ([`PACKAGES`]: `achilles`, `ankle-segment` and `balance-controller`) and writes
 //! `<model identifier>.fmu` for each (`modelDescription.xml`,
 //! `binaries/linux64/<id>.so`, `binaries/win64/<id>.dll` when it can build
 //! one, `documentation/index.html`).
 //!
-//! `cargo run --release -p fmu` writes `target/fmu/Achilles.fmu` and
-//! `target/fmu/AnkleSegment.fmu`. Each library is
+//! `cargo run --release -p fmu` writes `target/fmu/Achilles.fmu`,
+//! `target/fmu/AnkleSegment.fmu` and `target/fmu/BalanceController.fmu`. Each library is
 //! built with cargo-zigbuild for `x86_64-unknown-linux-gnu.2.17`, so that it runs
 //! on any Linux with glibc 2.17 or newer (the manylinux2014 baseline), not only
 //! on machines with this one's glibc. cargo-zigbuild and zig (the PyPI package
@@ -29,6 +29,7 @@
 //! which a Windows machine does not have).
 
 mod ankle_segment;
+mod balance_controller;
 mod bytes;
 mod documentation;
 mod elf;
@@ -91,7 +92,7 @@ const FMI2_FUNCTIONS_H: &str = include_str!("../../tests/fixtures/fmi2/fmi2Funct
 
 #[derive(Parser)]
 #[command(
-    about = "Build the workspace's FMU libraries and package them as Achilles.fmu and AnkleSegment.fmu"
+    about = "Build the workspace's FMU libraries and package them as Achilles.fmu, AnkleSegment.fmu and BalanceController.fmu"
 )]
 struct Args {
     /// The folder to write the FMUs into (default: <target>/fmu).
@@ -207,7 +208,7 @@ struct Package {
 }
 
 /// Every FMU the packager writes, each as `<out-dir>/<model identifier>.fmu`.
-const PACKAGES: [Package; 2] = [
+const PACKAGES: [Package; 3] = [
     Package {
         package: "achilles",
         library: "achilles",
@@ -223,6 +224,14 @@ const PACKAGES: [Package; 2] = [
         guid: ankle_segment::GUID,
         model_description: ankle_segment::MODEL_DESCRIPTION_XML,
         documentation: documentation::ankle_segment_html,
+    },
+    Package {
+        package: "balance-controller",
+        library: "balance_controller",
+        model_identifier: balance_controller::variables::MODEL_IDENTIFIER,
+        guid: balance_controller::GUID,
+        model_description: balance_controller::MODEL_DESCRIPTION_XML,
+        documentation: documentation::balance_controller_html,
     },
 ];
 
