@@ -8,9 +8,9 @@
 //! file names no `crate::` item, so that `build.rs` can include it.
 //!
 //! The controller is the delayed PD model of human standing balance (Peterka
-//! 2002, J Neurophysiol 88:1097) commanding a calf muscle's active force:
-//! force = clamp(force.bias + kp·(angle(t − delay) − angle.reference)
-//! + kd·omega(t − delay), force.min, force.max). The defaults are of the
+//! 2002, J Neurophysiol 88:1097) commanding a calf muscle's active force,
+//! `force = clamp(force.bias + kp·(angle(t − delay) − angle.reference) +
+//! kd·omega(t − delay), force.min, force.max)`. The defaults are of the
 //! order that holds the standing body upright through the Achilles tendon
 //! (a 5 cm moment arm turns 16000 N/rad into 800 N.m/rad of ankle stiffness,
 //! above the body's m·g·d ≈ 600 N.m/rad) with a 0.1 s loop delay.

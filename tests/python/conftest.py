@@ -26,6 +26,16 @@ def segment_path():
     return str(path)
 
 
+@pytest.fixture(scope="session")
+def controller_path():
+    """The packaged BalanceController.fmu (`BALANCE_CONTROLLER_FMU`, as tests/all.sh sets it)."""
+    default = ROOT / "target" / "fmu" / "BalanceController.fmu"
+    path = pathlib.Path(os.environ.get("BALANCE_CONTROLLER_FMU", default))
+    if not path.is_file():
+        pytest.fail(f"{path} does not exist: run `cargo run --release -p fmu` first (tests/all.sh does)")
+    return str(path)
+
+
 def thesis_presets():
     """The rows of data/thesis/fitted_parameters.csv in SI, as the FMU's Preset items 2, 3, ..."""
     import csv
