@@ -445,6 +445,7 @@ fn model_exchange_gives_what_co_simulation_gives() {
     i.get_derivatives(&mut none).expect("nx = 0");
     let h = 1e-3;
     let mut worst: f64 = 0.0;
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for k in 1..=2000 {
         // a trial point inside the step, then the accepted end of it
         for t in [(f64::from(k) - 0.37) * h, f64::from(k) * h] {
@@ -452,13 +453,14 @@ fn model_exchange_gives_what_co_simulation_gives() {
             i.set_time(t).expect("time");
             i.set_real(&[angle, omega], &[a, w]).expect("inputs");
             let (ad, wd) = LEAN.at(t - law.delay);
-            worst = worst.max((get(&fmu, &mut i, "force") - law.force(ad, wd)).abs());
+            let expected = law.force(ad, wd);
+            (lo, hi) = (lo.min(expected), hi.max(expected));
+            worst = worst.max((get(&fmu, &mut i, "force") - expected).abs());
         }
         let (event, terminate) = i.completed_integrator_step().expect("completed");
         assert!(!event && !terminate);
     }
-    // (the force's range over the run is about 1500 N)
-    let relative = worst / 1500.0;
+    let relative = worst / (hi - lo);
     println!("ME, ramps at 1 ms steps: {relative:.2e} of range");
     assert!(relative < 1e-12, "{relative:e}");
 
