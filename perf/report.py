@@ -130,6 +130,10 @@ def main():
     info("harness trial, 60 Hz, simulate() (excl. process, files)", "trial60.simulate.us")
     info("`harness run` process, 60 Hz (start, files, results, plots)", "spawn60.ms")
     info("`harness run --step 1/600` process (start, files, results, plots)", "spawn600.ms")
+    info("harness cosim, foot pulled by the calf, macro steps/s (Jacobi, h = 1e-4)", "cosim_harness_steps_per_s")
+    info("  fmpy simulate_ssp, same system and scheme, steps/s", "cosim_fmpy_steps_per_s")
+    info("  ratio harness stepping / fmpy simulate_ssp", "cosim_ratio_stepping")
+    info("  ratio harness cosim whole process / fmpy simulate_ssp", "cosim_ratio_process")
     speedup("harness vs fmpy.simulate_fmu, 600 Hz trial", "trial600.simulate.us", 1e-6,
             "fmpy600.simulate_fmu.ms", 1e-3, 200, "fmpy")
     speedup("harness vs fmpy.simulate_fmu, 60 Hz trial", "trial60.simulate.us", 1e-6,

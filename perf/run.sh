@@ -11,7 +11,8 @@
 #  2. callgrind instructions per fmi2DoStep and per harness step (perf/callgrind.sh)
 #  3. the harness stepping the 2.5 s OpenSim trial (cargo bench -p harness --bench trial),
 #     and `harness run` as a process (hyperfine)
-#  4. fmpy on the same FMU and trial (perf/fmpy_trial.py)
+#  4. fmpy on the same FMU and trial (perf/fmpy_trial.py); harness cosim against fmpy's
+#     simulate_ssp on the foot system (perf/cosim_ssp.py)
 #  5. OpenSim's InverseDynamicsTool on the same trial (perf/opensim_id.py)
 #  6. a 10,000-simulation parameter sweep on all cores (cargo bench -p harness --bench sweep)
 #  7. the summary with ratios, also as Markdown (perf/report.py)
@@ -100,6 +101,10 @@ rm -rf "$RUN_OUT"
 step "4. fmpy on the same FMU and trial (perf/fmpy_trial.py)"
 .venv/bin/python perf/fmpy_trial.py --repeats "$([ -n "$QUICK" ] && echo 3 || echo 10)" 2>&1 \
     | tee "$PERF_OUT/fmpy.log"
+
+step "4b. harness cosim against fmpy's simulate_ssp on the foot system (perf/cosim_ssp.py)"
+.venv/bin/python perf/cosim_ssp.py --repeats "$([ -n "$QUICK" ] && echo 2 || echo 5)" 2>&1 \
+    | tee "$PERF_OUT/cosim.log"
 
 step "5. OpenSim InverseDynamicsTool on the same trial (perf/opensim_id.py)"
 if [ "$OPENSIM" = yes ]; then

@@ -108,9 +108,9 @@ pub fn summary_text(result: &CosimResult) -> String {
     );
     let _ = writeln!(
         s,
-        "{steps} steps of {} s from {t0} to {t1} s in {:.3} s ({:.0} steps/s)",
+        "{steps} steps of {} s from {t0} to {t1} s in {:.3} ms ({:.0} steps/s)",
         result.step,
-        result.elapsed.as_secs_f64(),
+        result.elapsed.as_secs_f64() * 1e3,
         result.steps_per_second()
     );
     if let Some(why) = &result.stopped {
