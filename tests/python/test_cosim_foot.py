@@ -374,6 +374,23 @@ def read_results(path):
     return {name: data[name] for name in data.dtype.names}
 
 
+def run_harness(harness, ssp, out, h, *options):
+    """`harness cosim ssp` at step h into `out`: its results.csv, checked for a column per
+    connector of every component in SSD order (as fmpy's read_ssd reads the SSD) and the
+    grid t_k = k h."""
+    done = subprocess.run([harness, "cosim", str(ssp), "--step", str(h), "--stop-time",
+                           str(STOP), *options, "--output", str(out)],
+                          capture_output=True, text=True)
+    assert done.returncode == 0, done.stdout + done.stderr
+    result = read_results(out / "results.csv")
+    components = find_components(read_ssd(str(ssp)).system)
+    names = ["time"] + [f"{c.name}.{k.name}" for c in components for k in c.connectors]
+    assert list(result) == names
+    assert np.max(np.abs(result["time"] - grid(h))) <= 1e-12
+    assert (out / "summary.txt").is_file()
+    return result
+
+
 @pytest.fixture(scope="session")
 def cosim(harness, ssp_path, tmp_path_factory):
     """cosim(h, *options): harness cosim's results.csv (cached)."""
@@ -381,18 +398,8 @@ def cosim(harness, ssp_path, tmp_path_factory):
 
     def run(h, *options):
         if (h, options) not in runs:
-            out = tmp_path_factory.mktemp("cosim")
-            done = subprocess.run([harness, "cosim", ssp_path, "--step", str(h), "--stop-time",
-                                   str(STOP), *options, "--output", str(out)],
-                                  capture_output=True, text=True)
-            assert done.returncode == 0, done.stdout + done.stderr
-            result = read_results(out / "results.csv")
-            components = find_components(read_ssd(ssp_path).system)
-            names = ["time"] + [f"{c.name}.{k.name}" for c in components for k in c.connectors]
-            assert list(result) == names  # every connector of every component, in SSD order
-            assert np.max(np.abs(result["time"] - grid(h))) <= 1e-12
-            assert (out / "summary.txt").is_file()
-            runs[h, options] = result
+            runs[h, options] = run_harness(harness, ssp_path, tmp_path_factory.mktemp("cosim"),
+                                           h, *options)
         return runs[h, options]
 
     return run
@@ -452,3 +459,124 @@ def test_the_readme_runs_the_system_in_fmpy(ssp_path, fmpy_runs):
     raw, _ = fmpy_runs[H]
     result = namespace["result"]
     assert np.array_equal(result[ANGLE], raw[ANGLE][:len(result)])
+
+
+# ---- an SSP written by another tool: pyssp_standard --------------------------------------
+#
+# The same system written from scratch by pyssp_standard (PyPI, MIT; an SSP authoring
+# library: lxml for the XML, shutil.make_archive for the zip, so the archive has directory
+# entries and its own element order and prefixes). It writes the bindings differently from
+# ours: the foot's values inline in a ParameterBinding of the component, named without the
+# component (`segment.mass`), the calf's in a .ssv of the system, named `calf.variable`;
+# outputs come before inputs. It cannot write a LinearTransformation (its Connection has no
+# serialisation of one), which this system has none of. (OMSimulator, whose `oms_export`
+# writes SSPs, does not install here: its PyPI sdist fetches its binaries from
+# build.openmodelica.org at build time.)
+
+def write_with_pyssp(system, folder):
+    """The archive pyssp_standard writes for the foot pulled by the calf, from the example's
+    components, connections and parameter values (as fmpy read them)."""
+    from pyssp_standard.common_content_ssc import TypeReal
+    from pyssp_standard.parameter_types import ParameterType
+    from pyssp_standard.ssd import (Component, Connection, Connector, DefaultExperiment,
+                                    ParameterBinding, System)
+    from pyssp_standard.ssp import SSP
+    from pyssp_standard.ssv import SSV, SSVElem
+
+    def parameter(name, p):
+        value = ParameterType(p.type, {"value": p.value, "unit": p.unit})
+        # its element() writes every key, None too (a unit-less Real, an Enumeration's
+        # `name`), which lxml refuses: drop them
+        value.parameter = {k: v for k, v in value.parameter.items() if v is not None}
+        return dict(name=name, type_name=p.type, type_value=value)
+
+    values = system["parameter_set"].parameters
+    path = folder / "FootPulledByCalf_pyssp.ssp"
+    with SSP(path, mode="w") as ssp:
+        for source in system["sources"].values():
+            ssp.add_resource(source)
+        with SSV(ssp.unpacked_path / "resources" / "calf.ssv", mode="w") as ssv:
+            ssv.name = "calf"
+            for p in values:
+                if p.name.startswith("calf."):
+                    ssv.parameters.append(parameter(p.name, p))
+        with ssp.system_structure as ssd:
+            ssd.name, ssd.version = "FootPulledByCalf_pyssp", "1.0"
+            ssd.system = System(name="FootPulledByCalf_pyssp")
+            for c in find_components(system["ssd"].system):
+                component = Component()
+                component.name, component.source = c.name, c.source
+                component.implementation = "CoSimulation"
+                # the units as the FMU declares them (fmpy's connectors carry none)
+                md = read_model_description(str(system["sources"][c.name]))
+                unit = {v.name: v.unit or (v.declaredType and v.declaredType.unit)
+                        for v in md.modelVariables}
+                kinds = sorted(c.connectors, key=lambda k: k.kind != "output")
+                component.connectors = [Connector(name=k.name, kind=k.kind,
+                                                  type_=TypeReal(unit[k.name]))
+                                        for k in kinds]
+                if c.name == "foot":
+                    inline = SSVElem(name="foot", parameters=[
+                        parameter(p.name.removeprefix("foot."), p)
+                        for p in values if p.name.startswith("foot.")])
+                    component.parameter_bindings = [ParameterBinding(ssv=inline)]
+                ssd.system.elements.append(component)
+            ssd.system.parameter_bindings = [ParameterBinding(source="resources/calf.ssv")]
+            for c in system["ssd"].system.connections:
+                ssd.add_connection(Connection(start_element=c.startElement,
+                                              start_connector=c.startConnector,
+                                              end_element=c.endElement, end_connector=c.endConnector))
+            ssd.default_experiment = DefaultExperiment()
+            ssd.default_experiment.start_time, ssd.default_experiment.stop_time = 0.0, STOP
+            assert ssd.check_connections(unconnected_inputs=True, connector_not_in_system=True) == []
+    return path
+
+
+@pytest.fixture(scope="session")
+def pyssp_archive(system, tmp_path_factory):
+    return write_with_pyssp(system, tmp_path_factory.mktemp("pyssp"))
+
+
+def test_pyssp_writes_a_valid_ssp_of_its_own(pyssp_archive, system, tmp_path):
+    """The archive is SSP 1.0 by the XSDs (fmpy's read_ssd validates it too), and it is not
+    ours byte for byte: another writer's layout, bindings and connector order."""
+    with zipfile.ZipFile(pyssp_archive) as z:
+        names = z.namelist()
+        z.extractall(tmp_path)
+    assert sorted(n for n in names if not n.endswith("/")) == [
+        "SystemStructure.ssd", "resources/Achilles.fmu", "resources/AnkleSegment.fmu",
+        "resources/calf.ssv"]
+    assert "resources/" in names  # directory entries, which our packager does not write
+    for document, schema in [("SystemStructure.ssd", "SystemStructureDescription.xsd"),
+                             ("resources/calf.ssv", "SystemStructureParameterValues.xsd")]:
+        done = subprocess.run(["xmllint", "--noout", "--schema", str(SCHEMA / schema),
+                               str(tmp_path / document)], capture_output=True, text=True)
+        assert done.returncode == 0, done.stderr
+    ssd = read_ssd(str(pyssp_archive))
+    theirs = (tmp_path / "SystemStructure.ssd").read_bytes()
+    assert theirs != (EXAMPLE / "SystemStructure.ssd").read_bytes()
+    foot = next(c for c in find_components(ssd.system) if c.name == "foot")
+    assert [k.kind for k in foot.connectors] == ["output", "output", "input"]
+    [inline] = foot.parameterBindings
+    assert inline.source is None and {p.name for p in inline.parameterValues[0].parameters} == {
+        p.name.removeprefix("foot.") for p in system["parameter_set"].parameters
+        if p.name.startswith("foot.")}
+
+
+def test_harness_runs_the_pyssp_archive_as_its_own(harness, pyssp_archive, cosim, reference,
+                                                   tmp_path):
+    """harness cosim on pyssp's archive gives our archive's numbers exactly (the same FMUs,
+    the same values, bound another way), for both schemes; so its splitting error against
+    the monolithic reference and its final angle are those measured above."""
+    for options in [(), ("--scheme", "jacobi", "--input-derivatives", "off")]:
+        theirs = run_harness(harness, pyssp_archive, tmp_path / "-".join(options or ["default"]),
+                             H, *options)
+        ours = cosim(H, *options)
+        assert set(theirs) == set(ours)
+        for name in ours:
+            assert np.array_equal(theirs[name], ours[name]), (options, name)
+    error = splitting_error(theirs, reference, H)
+    print(f"harness cosim on pyssp_standard's archive (Jacobi, held): {error:.3g} of range")
+    assert error <= 0.01
+    default = run_harness(harness, pyssp_archive, tmp_path / "again", H)
+    assert abs(default[ANGLE][-1] - THETA_STAR) <= 1e-6
