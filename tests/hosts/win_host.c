@@ -1,15 +1,17 @@
 /*
- * A plain C FMI 2.0 host for Windows, for tests/windows.rs: loads
- * binaries/win64/Achilles.dll of an unzipped FMU with LoadLibraryA, as a
- * Windows simulation tool does, and runs one Co-Simulation and one Model
+ * A plain C FMI 2.0 host for Windows, for the wine tests (tests/windows.rs,
+ * through tests/support/src/wine.rs): loads
+ * binaries/win64/<MODEL_IDENTIFIER>.dll of an unzipped FMU with LoadLibraryA,
+ * as a Windows simulation tool does, and runs one Co-Simulation and one Model
  * Exchange instance through it. It is compiled with MinGW-w64's
  * x86_64-w64-mingw32-gcc against the FMI 2.0.1 headers of tests/fixtures/fmi2
  * and run under wine64 on Linux; it prints what the FMU computes, and the
- * Rust test compares that with the closed forms.
+ * Rust tests compare that with closed forms.
  *
- *   win_host.exe FMU_DIR GUID [ARG ...]
+ *   win_host.exe FMU_DIR MODEL_IDENTIFIER GUID [ARG ...]
  *
- * FMU_DIR is the unzipped FMU as a Windows path (Z:\...). ARGs:
+ * FMU_DIR is the unzipped FMU as a Windows path (Z:\...), MODEL_IDENTIFIER
+ * the DLL's name (modelDescription.xml's modelIdentifier). ARGs:
  *   vr:NAME=VR      the value reference of a variable (from modelDescription.xml)
  *   int:NAME=V      an Integer/Enumeration parameter set in both instances
  *   real:NAME=V     a Real parameter set in both instances
@@ -82,9 +84,9 @@ static double cs_h = 0.01, me_h = 0.001;
 static long cs_steps = 100, me_steps = 10;
 
 static void usage(const char *why) {
-    printf("win_host: %s\nusage: win_host.exe FMU_DIR GUID [vr:NAME=VR int:NAME=V real:NAME=V "
-           "cs:NAME=V me:NAME=V ramp:NAME=R out:NAME nx=N ni=N state=VR derivative=VR cs.h=H "
-           "cs.steps=N me.h=H me.steps=N ...]\n",
+    printf("win_host: %s\nusage: win_host.exe FMU_DIR MODEL_IDENTIFIER GUID [vr:NAME=VR "
+           "int:NAME=V real:NAME=V cs:NAME=V me:NAME=V ramp:NAME=R out:NAME nx=N ni=N state=VR "
+           "derivative=VR cs.h=H cs.steps=N me.h=H me.steps=N ...]\n",
            why);
     exit(4);
 }
@@ -227,12 +229,13 @@ static void resource_uri(const char *dir, char *uri, size_t size) {
 int main(int argc, char **argv) {
     /* unbuffered: what was printed before a crash in the DLL is kept */
     setvbuf(stdout, NULL, _IONBF, 0);
-    if (argc < 3) {
-        usage("FMU_DIR and GUID are needed");
+    if (argc < 4) {
+        usage("FMU_DIR, MODEL_IDENTIFIER and GUID are needed");
     }
     const char *fmu_dir = argv[1];
-    const char *guid = argv[2];
-    for (int i = 3; i < argc; i++) {
+    const char *model_identifier = argv[2];
+    const char *guid = argv[3];
+    for (int i = 4; i < argc; i++) {
         parse(argv[i]);
     }
     if (nx < 1 || nx > MAX_X || ni > MAX_Z || n_states != nx || n_derivatives != nx) {
@@ -241,7 +244,11 @@ int main(int argc, char **argv) {
     }
 
     char path[MAX_PATH];
-    snprintf(path, sizeof path, "%s\\binaries\\win64\\Achilles.dll", fmu_dir);
+    int n = snprintf(path, sizeof path, "%s\\binaries\\win64\\%s.dll", fmu_dir,
+                     model_identifier);
+    if (n < 0 || (size_t)n >= sizeof path) {
+        usage("FMU_DIR and MODEL_IDENTIFIER make too long a path");
+    }
     dll = LoadLibraryA(path);
     if (dll == NULL) {
         printf("win_host: LoadLibrary(%s) failed with error %lu\n", path,
