@@ -1,12 +1,12 @@
 /*
- * A plain C FMI 2.0 host for Windows, for the wine tests (tests/windows.rs,
- * through tests/support/src/wine.rs): loads
- * binaries/win64/<MODEL_IDENTIFIER>.dll of an unzipped FMU with LoadLibraryA,
- * as a Windows simulation tool does, and runs one Co-Simulation and one Model
- * Exchange instance through it. It is compiled with MinGW-w64's
- * x86_64-w64-mingw32-gcc against the FMI 2.0.1 headers of tests/fixtures/fmi2
- * and run under wine64 on Linux; it prints what the FMU computes, and the
- * Rust tests compare that with closed forms.
+ * A plain C FMI 2.0 host for Windows, for the wine tests of the FMUs
+ * (tests/windows.rs and each FMU crate's tests/windows.rs, through
+ * tests/support/src/wine.rs): loads binaries/win64/<MODEL_IDENTIFIER>.dll of
+ * an unzipped FMU with LoadLibraryA, as a Windows simulation tool does, and
+ * runs one Co-Simulation and one Model Exchange instance through it. It is
+ * compiled with MinGW-w64's x86_64-w64-mingw32-gcc against the FMI 2.0.1
+ * headers of tests/fixtures/fmi2 and run under wine64 on Linux; it prints what
+ * the FMU computes, and the Rust tests compare that with closed forms.
  *
  *   win_host.exe FMU_DIR MODEL_IDENTIFIER GUID [ARG ...]
  *
@@ -15,11 +15,18 @@
  *   vr:NAME=VR      the value reference of a variable (from modelDescription.xml)
  *   int:NAME=V      an Integer/Enumeration parameter set in both instances
  *   real:NAME=V     a Real parameter set in both instances
- *   cs:NAME=V       a Real input of the Co-Simulation instance, held constant
+ *   cs:NAME=V       a Real of the Co-Simulation instance set in Initialization
+ *                   Mode after the parameters: an input, held until a cs@ sets
+ *                   it again, or a parameter of that instance alone
+ *   cs@K:NAME=V     a Real input of the Co-Simulation instance set to V at the
+ *                   communication point K*cs.h (after its record is printed,
+ *                   before the step from it), then held
  *   me:NAME=V       a Real input of the Model Exchange instance, ...
  *   ramp:NAME=R     ... rising at R per second from its me: value
- *   out:NAME        a Real output printed after every Co-Simulation step
- *   nx=N ni=N       the numbers of continuous states and event indicators
+ *   out:NAME        a Real output printed after every Co-Simulation step and
+ *                   at every Model Exchange point
+ *   nx=N ni=N       the numbers of continuous states (0 to 8) and event
+ *                   indicators (0 to 8)
  *   state=VR derivative=VR   the value references of the states and of
  *                   their derivatives, in order (Model Exchange)
  *   cs.h=H cs.steps=N me.h=H me.steps=N   the step sizes and numbers
@@ -29,11 +36,11 @@
  *   location URI                     the fmuResourceLocation it passes
  *   log STATUS CATEGORY MESSAGE      every message of the FMU's logger
  *   cs t=T status=S NAME=V ...       after fmi2ExitInitializationMode (status
- *                                    -1) and every fmi2DoStep
+ *                                    -1) and every fmi2DoStep: the outputs
  *   me t=T x0=X dx0=D z0=Z NAME=V ...  every evaluation point of the explicit
  *                                    Euler solver: the states set, the
  *                                    derivatives and event indicators the FMU
- *                                    returns, the inputs set
+ *                                    returns, the inputs set, the outputs
  *   me-event t=T                     an event handled
  *   done                             everything passed
  * Exit status: 0 all good, 2 an FMI call failed, 4 usage or loading problem.
@@ -76,6 +83,14 @@ struct named {
 static struct named vrs[MAX_ARGS], ints[MAX_ARGS], reals[MAX_ARGS], cs_inputs[MAX_ARGS],
     me_inputs[MAX_ARGS], ramps[MAX_ARGS];
 static int n_vrs, n_ints, n_reals, n_cs_inputs, n_me_inputs, n_ramps;
+/* cs@K:NAME=V */
+struct timed {
+    long step;
+    const char *name;
+    double value;
+};
+static struct timed cs_changes[MAX_ARGS];
+static int n_cs_changes;
 static const char *outputs[MAX_ARGS];
 static int n_outputs;
 static size_t nx, ni, n_states, n_derivatives;
@@ -85,8 +100,8 @@ static long cs_steps = 100, me_steps = 10;
 
 static void usage(const char *why) {
     printf("win_host: %s\nusage: win_host.exe FMU_DIR MODEL_IDENTIFIER GUID [vr:NAME=VR "
-           "int:NAME=V real:NAME=V cs:NAME=V me:NAME=V ramp:NAME=R out:NAME nx=N ni=N state=VR "
-           "derivative=VR cs.h=H cs.steps=N me.h=H me.steps=N ...]\n",
+           "int:NAME=V real:NAME=V cs:NAME=V cs@K:NAME=V me:NAME=V ramp:NAME=R out:NAME nx=N "
+           "ni=N state=VR derivative=VR cs.h=H cs.steps=N me.h=H me.steps=N ...]\n",
            why);
     exit(4);
 }
@@ -118,6 +133,21 @@ static void parse(char *arg) {
     double number = strtod(value, &end);
     if (end == value || *end != '\0') {
         usage(value);
+    }
+    if (strncmp(arg, "cs@", 3) == 0) {
+        char *colon = NULL;
+        long step = strtol(arg + 3, &colon, 10);
+        if (colon == arg + 3 || *colon != ':' || colon[1] == '\0' || step < 0) {
+            usage(arg);
+        }
+        if (n_cs_changes >= MAX_ARGS) {
+            usage("too many cs@ arguments");
+        }
+        cs_changes[n_cs_changes].step = step;
+        cs_changes[n_cs_changes].name = colon + 1;
+        cs_changes[n_cs_changes].value = number;
+        n_cs_changes++;
+        return;
     }
     static const struct {
         const char *prefix;
@@ -213,6 +243,17 @@ static size_t append_encoded(char *uri, size_t at, size_t size, const char *text
     return at;
 }
 
+/* Prints ` NAME=V` for every out: output of `c` (a macro: the FMI functions are main's). */
+#define PRINT_OUTPUTS(c)                                                                     \
+    do {                                                                                     \
+        for (int j = 0; j < n_outputs; j++) {                                                \
+            fmi2ValueReference r = vr_of(outputs[j]);                                        \
+            double y = 0.0;                                                                  \
+            CHECK(fmi2GetReal(c, &r, 1, &y));                                                \
+            printf(" %s=%.17g", outputs[j], y);                                              \
+        }                                                                                    \
+    } while (0)
+
 /* `file:///Z:/dir/resources` for the Windows folder `dir` (FMI 2.0 section 2.1.7). */
 static void resource_uri(const char *dir, char *uri, size_t size) {
     char full[MAX_PATH];
@@ -238,8 +279,8 @@ int main(int argc, char **argv) {
     for (int i = 4; i < argc; i++) {
         parse(argv[i]);
     }
-    if (nx < 1 || nx > MAX_X || ni > MAX_Z || n_states != nx || n_derivatives != nx) {
-        usage("Model Exchange needs nx=1..8, ni=0..8 and nx state= and derivative= value "
+    if (nx > MAX_X || ni > MAX_Z || n_states != nx || n_derivatives != nx) {
+        usage("Model Exchange needs nx=0..8, ni=0..8 and nx state= and derivative= value "
               "references");
     }
 
@@ -327,13 +368,14 @@ int main(int argc, char **argv) {
                 CHECK(status); /* fmi2Warning (a high tendon strain) is a result */
             }
             printf("cs t=%.17g status=%d", t, (int)status);
-            for (int j = 0; j < n_outputs; j++) {
-                fmi2ValueReference r = vr_of(outputs[j]);
-                double y = 0.0;
-                CHECK(fmi2GetReal(c, &r, 1, &y));
-                printf(" %s=%.17g", outputs[j], y);
-            }
+            PRINT_OUTPUTS(c);
             printf("\n");
+            for (int j = 0; j < n_cs_changes; j++) {
+                if (cs_changes[j].step == i) {
+                    fmi2ValueReference r = vr_of(cs_changes[j].name);
+                    CHECK(fmi2SetReal(c, &r, 1, &cs_changes[j].value));
+                }
+            }
         }
         double last = -1.0;
         CHECK(fmi2GetRealStatus(c, fmi2LastSuccessfulTime, &last));
@@ -435,6 +477,7 @@ int main(int argc, char **argv) {
             for (int j = 0; j < n_me_inputs; j++) {
                 printf(" %s=%.17g", me_inputs[j].name, inputs[j]);
             }
+            PRINT_OUTPUTS(c);
             printf("\n");
             /* explicit Euler */
             for (size_t j = 0; j < nx && i < me_steps; j++) {
