@@ -197,9 +197,9 @@ fn tests_dir() -> PathBuf {
     support.parent().unwrap_or(support).to_path_buf()
 }
 
-/// Unzips the DLL and `modelDescription.xml` of `packaged` (checking its GUID
-/// and model identifier) and compiles the host and the stub; a skip when there
-/// is no FMU, no DLL in it, no MinGW-w64 or no wine.
+/// Unzips `modelDescription.xml` (checking the GUID and the model identifier)
+/// and the DLL of `packaged`, and compiles the host and the stub; a skip when
+/// there is no FMU, no DLL in it, no MinGW-w64 or no wine.
 pub fn prepare(packaged: Packaged) -> Result<Host, NotRun> {
     let fmu = &packaged.fmu;
     let variable = packaged.variable;
@@ -210,15 +210,6 @@ pub fn prepare(packaged: Packaged) -> Result<Host, NotRun> {
             fmu.display()
         )));
     }
-    let entry = packaged.dll_entry();
-    let Some(dll) = unzip(fmu, &entry).map_err(Fail)? else {
-        return Err(Skip(format!(
-            "{} has no {entry}: the packager builds it when the Rust target \
-             x86_64-pc-windows-gnu and {MINGW_GCC} are installed (its \"Windows skipped\" \
-             line says what is missing)",
-            fmu.display()
-        )));
-    };
     let xml = unzip(fmu, "modelDescription.xml")
         .map_err(Fail)?
         .ok_or_else(|| Fail(format!("{} has no modelDescription.xml", fmu.display())))?;
@@ -253,6 +244,15 @@ pub fn prepare(packaged: Packaged) -> Result<Host, NotRun> {
             packaged.model_identifier
         )));
     }
+    let entry = packaged.dll_entry();
+    let Some(dll) = unzip(fmu, &entry).map_err(Fail)? else {
+        return Err(Skip(format!(
+            "{} has no {entry}: the packager builds it when the Rust target \
+             x86_64-pc-windows-gnu and {MINGW_GCC} are installed (its \"Windows skipped\" \
+             line says what is missing)",
+            fmu.display()
+        )));
+    };
     if first_that_runs(&[PathBuf::from(MINGW_GCC)]).is_none() {
         return Err(Skip(format!(
             "{MINGW_GCC} does not run (Debian: apt-get install gcc-mingw-w64-x86-64)"
