@@ -14,7 +14,8 @@ command -v xmllint >/dev/null 2>&1 || missing="$missing libxml2-utils"
 command -v valgrind >/dev/null 2>&1 || missing="$missing valgrind"
 # builds the Reference FMUs of tests/python/test_reference_fmus.py
 command -v cmake >/dev/null 2>&1 || missing="$missing cmake"
-# the win64 DLL's linker, and wine64 to run it in tests/windows.rs
+# the win64 DLLs' linker, and wine64 to run them in tests/windows.rs,
+# segment/tests/windows.rs and controller/tests/windows.rs
 command -v x86_64-w64-mingw32-gcc >/dev/null 2>&1 || missing="$missing gcc-mingw-w64-x86-64"
 [ -x /usr/lib/wine/wine64 ] || command -v wine64 >/dev/null 2>&1 ||
     command -v wine >/dev/null 2>&1 || missing="$missing wine64"
@@ -41,19 +42,21 @@ tools="${CARGO_TARGET_DIR:-target}/tools"
 [ "$("$tools/ziglang/bin/python" -m ziglang version 2>/dev/null)" = 0.17.1 ] ||
     "$tools/ziglang/bin/pip" install -q --disable-pip-version-check ziglang==0.17.1
 
-step "Rust target x86_64-pc-windows-gnu for the win64 DLL"
-# The packager adds binaries/win64/Achilles.dll (linked by MinGW-w64) when this
-# target is installed. It comes from the Rust dist server (static.rust-lang.org),
-# which a machine that reaches only package registries cannot reach: then the
-# FMU is Linux only and tests/windows.rs skips. Once the target is there, the
-# DLL is required: the packager must build it and tests/windows.rs run it.
+step "Rust target x86_64-pc-windows-gnu for the win64 DLLs"
+# The packager adds binaries/win64/<model identifier>.dll (linked by MinGW-w64)
+# to each FMU when this target is installed. It comes from the Rust dist server
+# (static.rust-lang.org), which a machine that reaches only package registries
+# cannot reach: then the FMUs are Linux only and the wine tests
+# (tests/windows.rs, segment/tests/windows.rs, controller/tests/windows.rs)
+# skip. Once the target is there, the DLLs are required: the packager must
+# build them and the wine tests run them.
 if rustup target list --installed 2>/dev/null | grep -qx x86_64-pc-windows-gnu ||
     rustup target add x86_64-pc-windows-gnu; then
     ACHILLES_WINDOWS=required
     export ACHILLES_WINDOWS
 else
     echo "note: could not install the Rust target x86_64-pc-windows-gnu (no network to the" \
-        "Rust dist server?): packaging the FMU for Linux only, tests/windows.rs skips"
+        "Rust dist server?): packaging the FMUs for Linux only, the wine tests skip"
 fi
 
 step "format and lints"

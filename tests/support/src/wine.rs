@@ -2,8 +2,10 @@
 //! identifier>.dll` loaded by a plain C host (`tests/hosts/win_host.c`, compiled
 //! here with MinGW-w64's `x86_64-w64-mingw32-gcc` against the FMI 2.0.1 headers
 //! of `tests/fixtures/fmi2`) with `LoadLibraryA`, as a Windows tool loads it.
-//! A wine test (`tests/windows.rs`) runs the host once and compares the
-//! records it prints with its closed forms.
+//! The wine tests of the three FMUs (`tests/windows.rs` for Achilles.dll,
+//! `segment/tests/windows.rs` for AnkleSegment.dll,
+//! `controller/tests/windows.rs` for BalanceController.dll) each run the host
+//! once and compare the records it prints with their closed forms.
 //!
 //! [`prepare`] unzips the DLL and `modelDescription.xml` into a temporary
 //! folder (kept when the host fails) and compiles the host;
