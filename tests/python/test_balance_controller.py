@@ -2,7 +2,8 @@
 nothing of ours): fmpy's validate_fmu, the official XSD, and simulate_fmu in
 Co-Simulation with an input file — a held step of the angle comes out exactly
 one delay later, and a ramp given with its derivatives comes out delayed to
-1e-12 with a delay that is no multiple of the step — against the law
+1e-12 with a delay that is no multiple of the step; and Model Exchange in fmpy's own
+loop — against the law
 force = clamp(force.bias + kp*(angle(t - delay) - angle.reference) + kd*omega(t - delay),
 force.min, force.max), the inputs constant before t = 0."""
 import os
@@ -101,4 +102,34 @@ def test_a_ramp_with_input_derivatives_comes_out_delayed(controller_path):
         expected = KP * (0.02 + 0.05 * s) + KD * (0.05 - 0.02 * s)
         error = np.max(np.abs(np.array(forces) - expected)) / np.ptp(expected)
         print(f"CS ramps, delay {delay} s, {name}: {error:.2e} of range")
+        assert error < 1e-12
+
+
+def test_model_exchange_in_fmpy_steps_one_delay_later_and_delays_ramps(controller_path, tmp_path):
+    """Model Exchange (nx = 0) through fmpy's own loop, with CVode and with its Euler: the
+    held step of the angle reaches the force exactly at 0.6 s, where the FMU's time event
+    makes fmpy record that instant twice (160 N before it, 480 N from it on), and ramps from an input
+    file (which fmpy interpolates linearly) come out delayed by 0.1234 s to 1e-12 of range."""
+    step = tmp_path / "step.csv"
+    step.write_text("time,angle,omega\n0,0.01,0\n0.5,0.01,0\n0.5,0.03,0\n1,0.03,0\n")
+    ramp = tmp_path / "ramp.csv"
+    ramp.write_text("time,angle,omega\n0,0.02,0.05\n2,0.12,0.01\n")
+    for solver in ["CVode", "Euler"]:
+        options = dict(fmi_type="ModelExchange", output_interval=1e-3, solver=solver,
+                       step_size=1e-3 if solver == "Euler" else None)
+        result = simulate_fmu(controller_path, stop_time=1.0, input=read_csv(str(step)),
+                              output=["force"], **options)
+        t, force = result["time"], result["force"]
+        # instants recorded twice: the input file's step at 0.5 s (fmpy's own event) and the
+        # FMU's time event at 0.6 s
+        repeated = np.flatnonzero(np.diff(t) == 0.0)
+        assert list(t[repeated]) == [0.5, 0.6]
+        expected = np.where(t < 0.6, KP * 0.01, KP * 0.03)
+        assert np.max(np.abs(force - expected)) <= 1e-9
+        result = simulate_fmu(controller_path, stop_time=2.0, input=read_csv(str(ramp)),
+                              output=["force"], start_values={"delay": 0.1234}, **options)
+        s = np.maximum(result["time"] - 0.1234, 0.0)
+        expected = KP * (0.02 + 0.05 * s) + KD * (0.05 - 0.02 * s)
+        error = np.max(np.abs(result["force"] - expected)) / np.ptp(expected)
+        print(f"ME in fmpy ({solver}): step at exactly 0.6 s, ramps delayed to {error:.1e} of range")
         assert error < 1e-12
