@@ -178,6 +178,24 @@ fn trc_reads_41_markers_in_metres() {
     }
 }
 
+/// OpenSim's example3DWalking markers (the Rajagopal walk): its DataRate/NumFrames
+/// value line is padded with double tabs, and an empty line follows X1 Y1 Z1.
+#[test]
+fn trc_with_double_tabs_in_its_header_reads_238_frames_of_41_markers() {
+    let trc = read("opensim-rajagopal-emg/markers_walk.trc");
+    assert_eq!(trc.len(), 238);
+    assert_eq!(trc.columns.len(), 41 * 3);
+    assert!((trc.sample_rate().expect("uniform") - 100.0).abs() < 1e-9);
+    // frame 1: R.Shoulder at (-652.630, 1529.542, -94.520) mm; frame 238 at t = 2.37 s
+    let x = trc.column("R.Shoulder.X").expect("marker");
+    let y = trc.column("R.Shoulder.Y").expect("marker");
+    assert_eq!((x[0], y[0]), (-0.652630, 1.529542));
+    assert!((trc.time[237] - 2.37).abs() < 1e-12);
+    for marker in ["R.Ankle", "R.Heel", "R.MT5", "R.Toe"] {
+        assert!(trc.column(&format!("{marker}.X")).is_some(), "{marker}");
+    }
+}
+
 #[test]
 fn trc_empty_cells_are_nan_and_other_units_convert() {
     let text = "PathFileType\t4\t(X/Y/Z)\tx.trc\n\

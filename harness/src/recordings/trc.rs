@@ -45,7 +45,13 @@ pub(crate) fn parse(text: &str, path: &Path) -> Result<Recording, RecordingError
         _ => Delimiter::Whitespace,
     };
     let keys = table::trim_trailing_empty(&table::split_line(keys, delimiter)).to_vec();
-    let values = table::split_line(values, delimiter);
+    let mut values = table::split_line(values, delimiter);
+    // Some writers pad the value line with double tabs (OpenSim's example3DWalking
+    // markers_walk.trc: `100.0\t\t100.0\t\t238 ...`): when dropping the empty cells
+    // leaves one value per key, those are the values.
+    if values.len() != keys.len() && values.iter().filter(|v| !v.is_empty()).count() == keys.len() {
+        values.retain(|v| !v.is_empty());
+    }
     if values.len() < keys.len() {
         return Err(RecordingError::new(
             path,
