@@ -315,6 +315,24 @@ fn errors_name_file_line_and_column() {
     assert_eq!(error.line, Some(3));
     assert!(error.message.contains("3 cells, expected 2"), "{error}");
 
+    // a European spreadsheet's export: refused, not split at its decimal commas
+    for text in [
+        "time;grf.y\n0,01;745,5\n",
+        "# exported\ntime;a;b\n0;1,5;2\n",
+    ] {
+        let error = parse_err(text, Format::Delimited);
+        assert!(error.message.starts_with("semicolon-separated"), "{error}");
+        assert!(
+            error.message.contains("'.' as the decimal point"),
+            "{error}"
+        );
+        assert_eq!(
+            error.line,
+            Some(1 + text.starts_with('#') as usize),
+            "{error}"
+        );
+    }
+
     let error = parse_err("t,a\n0,1\n", Format::Delimited);
     assert_eq!(error.line, Some(1));
     assert!(error.message.contains("missing time column"), "{error}");

@@ -50,6 +50,17 @@ pub(crate) fn parse(text: &str, path: &Path) -> Result<Recording, RecordingError
         cursor = before;
     }
     let delimiter = Delimiter::detect(header);
+    if delimiter != Delimiter::Tab && header.contains(';') {
+        // a spreadsheet's export in a locale with decimal commas: read as commas it would
+        // split every number in two, so refuse it and say how to save it
+        return Err(RecordingError::new(
+            path,
+            "semicolon-separated (a spreadsheet's export with decimal commas, such as \
+             '0,01;12,5'?): save it as CSV with ',' between cells and '.' as the decimal \
+             point, or as tab-separated text",
+        )
+        .at_line(header_line));
+    }
     let cells = table::split_line(header, delimiter);
     let names = table::header_names(path, header_line, &cells)?;
     match names.first() {
