@@ -149,6 +149,11 @@ struct RunArgs {
     /// stopTime]; with --input, end there instead of at its last sample.
     #[arg(long, value_name = "T")]
     stop_time: Option<f64>,
+    /// Fill the gaps (empty cells, NaN) of every input whose valid neighbours are at most
+    /// MAX s apart, with a cubic through two valid samples on each side; the summary lists
+    /// them. Without it a missing input sample is an error.
+    #[arg(long, value_name = "MAX")]
+    fill_gaps: Option<f64>,
     /// Exit with code 3 if the FMU sent any warning or error message.
     #[arg(long)]
     strict: bool,
@@ -228,6 +233,7 @@ fn config(args: RunArgs, fmu: PathBuf, built_in: bool) -> Result<RunConfig, Stri
     config.out = Some(args.out);
     config.step = args.step;
     config.stop_time = args.stop_time;
+    config.fill_gaps = args.fill_gaps;
     config.max_memory = args.max_memory.checked_mul(1 << 20).ok_or_else(|| {
         format!(
             "--max-memory {}: more megabytes than this machine can count",

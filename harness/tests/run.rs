@@ -432,3 +432,78 @@ fn a_body_mass_that_is_not_positive_and_finite_is_refused() {
         }
     }
 }
+
+/// `--fill-gaps MAX`: a force recording with five empty cells drives the force drive.
+/// The recording is a cubic in t, which the cubic bridge through two valid samples on
+/// each side reproduces exactly; the FMU's tendon.force (= tendon.forceIn in this drive)
+/// follows it through the gap. Without the option, or with a limit shorter than the gap,
+/// the run is refused, naming the column.
+#[test]
+fn fill_gaps_bridges_missing_input_samples_with_a_cubic() {
+    let fmu = fmu_dir();
+    let dir = TempDir::new().expect("temp dir");
+    let cubic = |t: f64| 500.0 + 2000.0 * t - 3000.0 * t * t + 1000.0 * t * t * t;
+    let mut text = String::from("time,tendon.forceIn\n");
+    for k in 0..=100 {
+        let t = k as f64 / 100.0;
+        if (40..45).contains(&k) {
+            text.push_str(&format!("{t},\n"));
+        } else {
+            text.push_str(&format!("{t},{}\n", cubic(t)));
+        }
+    }
+    let file = dir.path().join("force.csv");
+    fs::write(&file, text).expect("write");
+    let config = |fill_gaps: Option<f64>| {
+        let mut config = RunConfig::new(fmu.path().to_path_buf());
+        config.inputs = vec![file.clone()];
+        config.settings = vec![Setting::parse("drive=force").expect("setting")];
+        config.fill_gaps = fill_gaps;
+        config
+    };
+
+    let error = run(&config(None))
+        .expect_err("a gap without --fill-gaps")
+        .to_string();
+    assert!(
+        error.contains("column tendon.forceIn") && error.contains("--fill-gaps MAX"),
+        "{error}"
+    );
+    // the valid neighbours are 0.39 s and 0.45 s: 0.06 s apart
+    let error = run(&config(Some(0.05))).expect_err("too long").to_string();
+    assert!(
+        error.contains("tendon.forceIn") && error.contains("--fill-gaps 0.05"),
+        "{error}"
+    );
+
+    let result = ok(run(&config(Some(0.06 + 1e-9))));
+    assert_eq!(
+        result.inputs.filled_gaps.len(),
+        1,
+        "{:?}",
+        result.inputs.filled_gaps
+    );
+    assert!(
+        result.inputs.filled_gaps[0].contains("from 0.4 s to 0.44 s (5 samples)"),
+        "{:?}",
+        result.inputs.filled_gaps
+    );
+    let time = result.time().to_vec();
+    let fed = &result.inputs.signal("tendon.forceIn").expect("fed").values;
+    let force = result.output("tendon.force").expect("tendon.force");
+    for k in 38..48 {
+        let expected = cubic(time[k]);
+        assert!(
+            (fed[k] - expected).abs() <= 1e-9 * expected,
+            "t = {}: filled {} against the cubic {expected}",
+            time[k],
+            fed[k]
+        );
+        assert!(
+            (force[k] - expected).abs() <= 1e-9 * expected,
+            "t = {}: tendon.force {} against {expected}",
+            time[k],
+            force[k]
+        );
+    }
+}

@@ -19,6 +19,8 @@ pub struct Inputs {
     pub signals: Vec<InputSignal>,
     /// Every recording, resampled onto `time` (column names as in the files).
     pub recordings: Vec<Recording>,
+    /// The gaps `--fill-gaps` filled, as `source: N samples missing from t0 s to t1 s`.
+    pub filled_gaps: Vec<String>,
     /// The signals as the stepping loop reads them, built on first use.
     feed: OnceLock<Feed>,
 }
@@ -179,9 +181,13 @@ impl Inputs {
             resampled: &recordings,
             time: &time,
         };
-        let signals = match &mapping {
+        let mut signals = match &mapping {
             Some(mapping) => mapped_signals(fmu, &sources, mapping)?,
             None => named_signals(fmu, &sources)?,
+        };
+        let filled_gaps = match config.fill_gaps {
+            Some(max_gap_s) => fill_signal_gaps(&time, &mut signals, max_gap_s)?,
+            None => Vec::new(),
         };
         drop(raw);
         if signals.is_empty() {
@@ -197,7 +203,8 @@ impl Inputs {
             if let Some(k) = signal.values.iter().position(|v| !v.is_finite()) {
                 return Err(RunError::Config(format!(
                     "{}: no finite value at t = {} s (for FMU input '{}'); fill the gaps \
-                     first (harness::signal::fill_gaps)",
+                     with --fill-gaps MAX (those whose valid neighbours are at most MAX s \
+                     apart) or in the file",
                     signal.source, time[k], signal.name
                 )));
             }
@@ -218,6 +225,7 @@ impl Inputs {
             time,
             signals,
             recordings,
+            filled_gaps,
             feed: OnceLock::new(),
         })
     }
@@ -260,6 +268,7 @@ impl Inputs {
             time,
             signals: Vec::new(),
             recordings: Vec::new(),
+            filled_gaps: Vec::new(),
             feed: OnceLock::new(),
         })
     }
@@ -384,6 +393,38 @@ fn time_base(
     let mut time = try_vec(steps as usize + 1)?;
     time.extend((0..=steps as usize).map(|k| t0 + k as f64 * step));
     Ok(time)
+}
+
+/// `--fill-gaps`: fills every signal's runs of missing samples whose valid neighbours
+/// are at most `max_gap_s` apart (on the time base, after resampling, so a gap of the
+/// file is the same gap here); the gaps filled, or an error naming the first that could
+/// not be.
+fn fill_signal_gaps(
+    time: &[f64],
+    signals: &mut [InputSignal],
+    max_gap_s: f64,
+) -> Result<Vec<String>, RunError> {
+    if !(max_gap_s.is_finite() && max_gap_s > 0.0) {
+        return Err(RunError::Config(format!(
+            "--fill-gaps {max_gap_s}: the longest gap to fill must be a positive number of seconds"
+        )));
+    }
+    let mut filled = Vec::new();
+    for signal in signals.iter_mut() {
+        if signal.values.iter().all(|v| v.is_finite()) {
+            continue;
+        }
+        let (values, gaps) =
+            crate::signal::fill_gaps(time, &signal.values, max_gap_s).map_err(|e| {
+                RunError::Config(format!(
+                    "{} (for FMU input '{}'): {e} (--fill-gaps {max_gap_s})",
+                    signal.source, signal.name
+                ))
+            })?;
+        signal.values = values;
+        filled.extend(gaps.iter().map(|gap| format!("{}: {gap}", signal.source)));
+    }
+    Ok(filled)
 }
 
 fn check_step(step: f64) -> Result<(), RunError> {

@@ -90,6 +90,11 @@ pub struct RunConfig {
     /// FMU's start time to here (default: its DefaultExperiment stopTime); with them,
     /// it ends here instead of at the first one's last sample.
     pub stop_time: Option<f64>,
+    /// Fill the runs of missing samples (empty cells, NaN) of every input whose valid
+    /// neighbours are at most this many seconds apart (`--fill-gaps MAX`), with
+    /// [`crate::signal::fill_gaps`]'s cubic bridge; without it a missing sample is an
+    /// error. What was filled is in [`Inputs::filled_gaps`](inputs::Inputs::filled_gaps).
+    pub fill_gaps: Option<f64>,
     /// The most bytes the run may hold ([`MAX_MEMORY_BYTES`] unless told otherwise).
     pub max_memory: u64,
     /// Show a progress bar on stderr for long runs.
@@ -112,6 +117,7 @@ impl RunConfig {
             out: None,
             step: None,
             stop_time: None,
+            fill_gaps: None,
             max_memory: MAX_MEMORY_BYTES,
             progress: false,
         }

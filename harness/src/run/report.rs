@@ -88,6 +88,9 @@ pub fn summary_text(config: &RunConfig, result: &RunResult, out: Option<&Path>) 
         result.inputs.signals.len(),
         result.trajectory.outputs.len()
     );
+    for gap in &result.inputs.filled_gaps {
+        let _ = writeln!(text, "filled   {gap} (--fill-gaps)");
+    }
     let summary = result.summary.to_string();
     if !summary.is_empty() {
         text.push('\n');
