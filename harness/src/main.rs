@@ -56,6 +56,21 @@ enum Command {
     /// every connector), summary.txt and plots. Exit codes: 0 done, 1 error, 4 an FMU
     /// discarded a step (results up to there written).
     Cosim(CosimArgs),
+    /// Read a C3D file and write what it holds as CSV: info.csv, points.csv (with residuals
+    /// and camera masks), analogs.csv (scaled), plates.csv (ground reaction on the foot,
+    /// moment about the plate centre, centre of pressure, free moment; lab frame) and
+    /// events.csv.
+    C3d {
+        /// The .c3d file.
+        file: PathBuf,
+        /// Folder for the CSV tables.
+        #[arg(long, value_name = "DIR", default_value = "out/c3d")]
+        output: PathBuf,
+        /// The centre of pressure and free moment only while the force normal to the plate
+        /// exceeds this, N.
+        #[arg(long, value_name = "N", default_value_t = harness::c3d::DEFAULT_COP_THRESHOLD_N)]
+        cop_threshold: f64,
+    },
     /// The thesis' passive creep and isometric responses through the FMU, against their closed forms.
     Demo {
         /// The FMU to step.
@@ -180,6 +195,11 @@ fn main() -> ExitCode {
         Command::Demo { fmu, out } => demo(&fmu, &out).map(|()| ExitCode::SUCCESS),
         Command::Cosim(args) => cosim(args),
         Command::Fit(args) => fit_command(&args),
+        Command::C3d {
+            file,
+            output,
+            cop_threshold,
+        } => c3d_command(&file, &output, cop_threshold).map(|()| ExitCode::SUCCESS),
     };
     result.unwrap_or_else(|message| {
         eprintln!("harness: {message}");
@@ -423,4 +443,39 @@ fn fit_command(args: &harness::fit::cli::FitArgs) -> Result<ExitCode, String> {
     let progress = std::io::IsTerminal::is_terminal(&std::io::stderr());
     print!("{}", harness::fit::cli::run(args, progress)?);
     Ok(ExitCode::SUCCESS)
+}
+
+/// `harness c3d`: read, print a one-line summary, write the tables.
+fn c3d_command(
+    file: &std::path::Path,
+    output: &std::path::Path,
+    cop_threshold: f64,
+) -> Result<(), String> {
+    if !(cop_threshold.is_finite() && cop_threshold >= 0.0) {
+        return Err(format!(
+            "--cop-threshold must be a number >= 0, not {cop_threshold}"
+        ));
+    }
+    let options = harness::c3d::ReadOptions {
+        cop_threshold_n: cop_threshold,
+        ..harness::c3d::ReadOptions::default()
+    };
+    let c3d = harness::c3d::C3d::read_with(file, options).map_err(|e| e.to_string())?;
+    harness::c3d::export::write_tables(&c3d, output)?;
+    println!(
+        "{}: {} ({:?}), {} points x {} frames at {} Hz, {} analog channels at {} Hz, {} plates, {} events{}; tables in {}",
+        file.display(),
+        c3d.processor.name(),
+        c3d.storage,
+        c3d.points.labels.len(),
+        c3d.points.frames,
+        c3d.points.rate_hz,
+        c3d.analogs.labels.len(),
+        c3d.analogs.rate_hz,
+        c3d.plates.len(),
+        c3d.events.len(),
+        c3d.mass.as_ref().map(|(m, p)| format!(", mass {m} kg ({p})")).unwrap_or_default(),
+        output.display()
+    );
+    Ok(())
 }

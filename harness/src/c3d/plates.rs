@@ -1,0 +1,360 @@
+//! Force plates (FORCE_PLATFORM group) of TYPE 1, 2, 3 and 4: the ground reaction on the
+//! foot, its centre of pressure and the free moment, in the lab frame.
+//!
+//! # Conventions
+//! - The load is the reaction *on the foot* (the ground reaction). The plate channels of C3D
+//!   files, rotated into the lab by the CORNERS axes below, already are that load: on every
+//!   file checked (walk.c3d's Vicon Nexus AMTI plates, the raw AMTI plates of c3d.org's
+//!   Sample01 and Sample10, the Kistler plates of TYPE-3.c3d) the vertical force during stance
+//!   comes out pointing up in the lab (z up: the markers' heights), about one body weight
+//!   (walk.c3d: peak 988 N for 73.4 kg), with F_z < 0 in the z-down plate frame. Negating it as
+//!   "the force of the foot on the plate" would make the reaction pull the foot into the floor.
+//!   So nothing is negated: force, moment and free moment are as ezc3d's `force`, `moment`,
+//!   `Tz`, and the centre of pressure as its `center_of_pressure`.
+//! - Plate axes from FORCE_PLATFORM:CORNERS (lab coordinates of the four surface corners,
+//!   in plate quadrants 1–4): x along corner 1 − corner 2, y along corner 1 − corner 4 (made
+//!   orthogonal to x), z = x × y. The rotation R = [x y z] takes plate to lab coordinates.
+//!   Plates whose z points down (AMTI, as in walk.c3d) give a z axis pointing down: no sign
+//!   is assumed, everything follows from the corners.
+//! - FORCE_PLATFORM:ORIGIN (TYPE 2 and 4, c3d.org "TYPE-2"): the vector from the plate's
+//!   measurement origin to the geometric centre of its working surface, in plate coordinates;
+//!   with z down and the origin below the surface its z is negative. Older AMTI calibrations
+//!   give z positive: a positive z is taken as that convention and the whole vector negated
+//!   (as ezc3d and Visual3D do). TYPE 3 (Kistler): ORIGIN = (a, b, az0), the sensor offsets
+//!   and the (negative) depth of the sensor plane. TYPE 1: not used.
+//! - Moments are about the surface centre: M_c = M + F × ORIGIN. The centre of pressure on
+//!   the surface plane, in plate coordinates from the centre: (−M_c,y / F_z, M_c,x / F_z, 0);
+//!   the free moment is the moment about the CoP, (0, 0, M_c,z + F_x·y − F_y·x) in plate
+//!   coordinates. In the lab: CoP = R·cop + the corners' mean.
+//! - TYPE 1: channels Fx Fy Fz Px Py Tz; the CoP (Px, Py) is from the surface centre.
+//!   TYPE 2: Fx Fy Fz Mx My Mz. TYPE 4: the same six channels through CAL_MATRIX (6 × 6,
+//!   first index fastest: row i, column j = value[i + 6j]; output = CAL_MATRIX · channels).
+//!   TYPE 3: fx12 fx34 fy14 fy23 fz1 fz2 fz3 fz4 (Kistler's formulae: Fx = fx12 + fx34, …,
+//!   Mx = b(fz1 + fz2 − fz3 − fz4), My = a(−fz1 + fz2 + fz3 − fz4), Mz = b(fx34 − fx12) +
+//!   a(fy14 − fy23), then the moments about the surface), with the Kistler CoP correction
+//!   polynomial FORCE_PLATFORM:FPCOPPOLY (12 coefficients per plate) when the file has one.
+//! - The CoP and free moment are NaN while the force normal to the plate (|F_z| in plate
+//!   coordinates, the vertical force for a plate in the floor) is at most the threshold
+//!   (default 20 N, [`super::ReadOptions::cop_threshold_n`]).
+//! - Units are the file's: forces in the analog units (N), moments in N·(POINT:UNITS), the
+//!   CoP in POINT:UNITS (walk.c3d: N, N·mm, mm).
+
+use super::error::C3dError;
+use super::parameters::Parameters;
+use super::{Analogs, Points};
+use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
+use std::path::Path;
+
+/// The plate types read.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PlateType {
+    /// Fx Fy Fz Px Py Tz.
+    Type1,
+    /// Fx Fy Fz Mx My Mz (AMTI-style).
+    Type2,
+    /// Eight channels (Kistler).
+    Type3,
+    /// As TYPE 2 through the CAL_MATRIX.
+    Type4,
+}
+
+/// One plate: its geometry and, per analog sample, the load on the foot in the lab frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ForcePlate {
+    /// Its FORCE_PLATFORM:TYPE.
+    pub kind: PlateType,
+    /// FORCE_PLATFORM:CHANNEL, 0-based analog channels.
+    pub channels: Vec<usize>,
+    /// The four corners, lab coordinates.
+    pub corners: [Vector3<f64>; 4],
+    /// ORIGIN as used (after the sign convention above), plate coordinates.
+    pub origin: Vector3<f64>,
+    /// Plate-to-lab rotation [x y z].
+    pub rotation: Matrix3<f64>,
+    /// Ground reaction force on the foot, lab frame, N; one per analog sample.
+    pub force: Vec<Vector3<f64>>,
+    /// Moment on the foot about the surface centre, lab frame, N·(POINT:UNITS).
+    pub moment: Vec<Vector3<f64>>,
+    /// Centre of pressure, lab frame, POINT:UNITS; NaN while |F_z| is at most the threshold.
+    pub cop: Vec<Vector3<f64>>,
+    /// Free moment on the foot about the CoP (along the plate normal), lab frame; NaN at or
+    /// below the threshold.
+    pub free_moment: Vec<Vector3<f64>>,
+}
+
+impl ForcePlate {
+    /// The centre of the working surface (mean of the corners), lab frame.
+    pub fn centre(&self) -> Vector3<f64> {
+        self.corners.iter().sum::<Vector3<f64>>() / 4.0
+    }
+}
+
+/// The plates of FORCE_PLATFORM:USED (none when the group or USED is absent or zero).
+pub fn read(
+    parameters: &Parameters,
+    points: &Points,
+    analogs: &Analogs,
+    threshold: f64,
+    path: &Path,
+) -> Result<Vec<ForcePlate>, C3dError> {
+    let _ = points;
+    let Some(used) = parameters.get("FORCE_PLATFORM", "USED") else {
+        return Ok(Vec::new());
+    };
+    let used = used.count(path)?;
+    if used == 0 {
+        return Ok(Vec::new());
+    }
+    let get = |name: &str| {
+        parameters.get("FORCE_PLATFORM", name).ok_or_else(|| {
+            C3dError::new(path, format!("missing, but FORCE_PLATFORM:USED is {used}"))
+                .in_parameter(format!("FORCE_PLATFORM:{name}"))
+        })
+    };
+    let types = get("TYPE")?;
+    let type_values = types.numbers(path)?;
+    let channel = get("CHANNEL")?;
+    let channel_values = channel.numbers(path)?;
+    let rows = channel
+        .dimensions
+        .first()
+        .copied()
+        .unwrap_or(channel_values.len());
+    let corners = get("CORNERS")?;
+    let corner_values = corners.numbers(path)?;
+    let origin = get("ORIGIN")?;
+    let origin_values = origin.numbers(path)?;
+    let poly = parameters.get("FORCE_PLATFORM", "FPCOPPOLY");
+    let mut plates = Vec::with_capacity(used);
+    for i in 0..used {
+        let number = i + 1;
+        let kind = match type_values.get(i).copied() {
+            Some(1.0) => PlateType::Type1,
+            Some(2.0) => PlateType::Type2,
+            Some(3.0) => PlateType::Type3,
+            Some(4.0) => PlateType::Type4,
+            Some(other) => {
+                return Err(types.error(
+                    path,
+                    format!("plate {number}: type {other} is not read (only TYPE 1, 2, 3 and 4)"),
+                ))
+            }
+            None => {
+                return Err(types.error(
+                    path,
+                    format!(
+                        "has {} values, FORCE_PLATFORM:USED is {used}",
+                        type_values.len()
+                    ),
+                ))
+            }
+        };
+        let n = if kind == PlateType::Type3 { 8 } else { 6 };
+        if rows < n {
+            return Err(channel.error(
+                path,
+                format!(
+                    "plate {number}: {rows} channels per plate, TYPE {} needs {n}",
+                    type_values[i]
+                ),
+            ));
+        }
+        let mut channels = Vec::with_capacity(n);
+        for k in 0..n {
+            let value = channel_values.get(i * rows + k).copied().ok_or_else(|| {
+                channel.error(
+                    path,
+                    format!(
+                        "plate {number}: has {} values, not enough for {used} plates",
+                        channel_values.len()
+                    ),
+                )
+            })?;
+            if value.fract() != 0.0 || value < 1.0 || value > analogs.labels.len() as f64 {
+                return Err(channel.error(
+                    path,
+                    format!(
+                        "plate {number}: channel {value} is not one of the {} analog channels",
+                        analogs.labels.len()
+                    ),
+                ));
+            }
+            channels.push(value as usize - 1);
+        }
+        let corner = |k: usize| -> Result<Vector3<f64>, C3dError> {
+            let at = i * 12 + k * 3;
+            match corner_values.get(at..at + 3) {
+                Some(v) if v.iter().all(|x| x.is_finite()) => Ok(Vector3::new(v[0], v[1], v[2])),
+                Some(_) => Err(corners.error(
+                    path,
+                    format!("plate {number}: corner {} is not finite", k + 1),
+                )),
+                None => Err(corners.error(
+                    path,
+                    format!(
+                        "has {} values, {used} plates need {}",
+                        corner_values.len(),
+                        12 * used
+                    ),
+                )),
+            }
+        };
+        let c = [corner(0)?, corner(1)?, corner(2)?, corner(3)?];
+        let x = c[0] - c[1];
+        let y0 = c[0] - c[3];
+        let z = x.cross(&y0);
+        let y = z.cross(&x);
+        let (nx, ny, nz) = (x.norm(), y.norm(), z.norm());
+        if !(nx > 0.0 && ny > 0.0 && nz > 0.0) {
+            return Err(corners.error(
+                path,
+                format!("plate {number}: the corners do not span a surface"),
+            ));
+        }
+        let rotation = Matrix3::from_columns(&[x / nx, y / ny, z / nz]);
+        let mut o = match origin_values.get(i * 3..i * 3 + 3) {
+            Some(v) if v.iter().all(|x| x.is_finite()) => Vector3::new(v[0], v[1], v[2]),
+            Some(_) => return Err(origin.error(path, format!("plate {number}: not finite"))),
+            None => {
+                return Err(origin.error(
+                    path,
+                    format!(
+                        "has {} values, {used} plates need {}",
+                        origin_values.len(),
+                        3 * used
+                    ),
+                ))
+            }
+        };
+        if kind == PlateType::Type1 {
+            o = Vector3::new(0.0, 0.0, o.z);
+        }
+        if o.z > 0.0 {
+            o = -o;
+        }
+        let calibration = if kind == PlateType::Type4 {
+            let cal = get("CAL_MATRIX")?;
+            let values = cal.numbers(path)?;
+            let block = match cal.dimensions.as_slice() {
+                [a, b, ..] => a * b,
+                _ => 36,
+            };
+            let mut m = Matrix6::zeros();
+            for row in 0..6 {
+                for col in 0..6 {
+                    let v = values
+                        .get(block * i + col * 6 + row)
+                        .copied()
+                        .ok_or_else(|| {
+                            cal.error(
+                                path,
+                                format!(
+                                    "plate {number}: has {} values, not a 6 × 6 matrix per plate",
+                                    values.len()
+                                ),
+                            )
+                        })?;
+                    m[(row, col)] = v;
+                }
+            }
+            Some(m)
+        } else {
+            None
+        };
+        let polynomial: Option<Vec<f64>> = match (kind, poly) {
+            (PlateType::Type3, Some(p)) => {
+                let v = p.numbers(path)?;
+                v.get(i * 12..i * 12 + 12).map(|s| s.to_vec())
+            }
+            _ => None,
+        };
+        let samples = analogs.samples();
+        let centre = c.iter().sum::<Vector3<f64>>() / 4.0;
+        let width = analogs.labels.len();
+        let (mut force, mut moment, mut cop, mut free) = (
+            Vec::with_capacity(samples),
+            Vec::with_capacity(samples),
+            Vec::with_capacity(samples),
+            Vec::with_capacity(samples),
+        );
+        for s in 0..samples {
+            let ch = |k: usize| analogs.values[s * width + channels[k]];
+            // load on the plate, plate frame: force, moment about the surface centre, CoP
+            // from the centre, free moment
+            let (f, m_c, p, t): (Vector3<f64>, Vector3<f64>, Vector3<f64>, Vector3<f64>) =
+                match kind {
+                    PlateType::Type1 => {
+                        let f = Vector3::new(ch(0), ch(1), ch(2));
+                        let p = Vector3::new(ch(3), ch(4), 0.0);
+                        let t = Vector3::new(0.0, 0.0, ch(5));
+                        // moment about the centre of a force f at p plus the free moment
+                        (f, p.cross(&f) + t, p, t)
+                    }
+                    PlateType::Type2 | PlateType::Type4 | PlateType::Type3 => {
+                        let (f, m) = if kind == PlateType::Type3 {
+                            let (a, b) = (o.x, o.y);
+                            let fz = [ch(4), ch(5), ch(6), ch(7)];
+                            (
+                                Vector3::new(ch(0) + ch(1), ch(2) + ch(3), fz.iter().sum()),
+                                Vector3::new(
+                                    b * (fz[0] + fz[1] - fz[2] - fz[3]),
+                                    a * (-fz[0] + fz[1] + fz[2] - fz[3]),
+                                    b * (ch(1) - ch(0)) + a * (ch(2) - ch(3)),
+                                ),
+                            )
+                        } else {
+                            let mut raw = Vector6::new(ch(0), ch(1), ch(2), ch(3), ch(4), ch(5));
+                            if let Some(cal) = &calibration {
+                                raw = cal * raw;
+                            }
+                            (
+                                Vector3::new(raw[0], raw[1], raw[2]),
+                                Vector3::new(raw[3], raw[4], raw[5]),
+                            )
+                        };
+                        let surface = if kind == PlateType::Type3 {
+                            Vector3::new(0.0, 0.0, o.z)
+                        } else {
+                            o
+                        };
+                        let m_c = m + f.cross(&surface);
+                        let mut p = Vector3::new(-m_c.y / f.z, m_c.x / f.z, 0.0);
+                        if let Some(k) = &polynomial {
+                            let (x, y) = (p.x, p.y);
+                            let dx = (k[0] * y.powi(4) + k[1] * y.powi(2) + k[2]) * x.powi(3)
+                                + (k[3] * y.powi(4) + k[4] * y.powi(2) + k[5]) * x;
+                            let dy = (k[6] * x.powi(4) + k[7] * x.powi(2) + k[8]) * y.powi(3)
+                                + (k[9] * x.powi(4) + k[10] * x.powi(2) + k[11]) * y;
+                            p.x -= dx;
+                            p.y -= dy;
+                        }
+                        let t = m_c + f.cross(&p);
+                        (f, m_c, p, t)
+                    }
+                };
+            let on_foot = rotation * f;
+            let loaded = f.z.abs() > threshold;
+            force.push(on_foot);
+            moment.push(rotation * m_c);
+            if loaded {
+                cop.push(rotation * p + centre);
+                free.push(rotation * t);
+            } else {
+                cop.push(Vector3::repeat(f64::NAN));
+                free.push(Vector3::repeat(f64::NAN));
+            }
+        }
+        plates.push(ForcePlate {
+            kind,
+            channels,
+            corners: c,
+            origin: o,
+            rotation,
+            force,
+            moment,
+            cop,
+            free_moment: free,
+        });
+    }
+    Ok(plates)
+}
