@@ -383,16 +383,17 @@ impl C3d {
         match needed {
             Some(n) if n <= bytes.len() => {}
             _ => {
-                return Err(C3dError::new(
-                    path,
-                    format!(
-                        "the header's {frames} frames of {frame_bytes} bytes ({point_count} points, {channels} analog channels × {per_frame}) need {} bytes from byte {start}, the file has {}",
-                        frames.saturating_mul(frame_bytes),
-                        bytes.len()
-                    ),
-                )
-                .at(start)
-                .in_parameter("POINT:DATA_START"))
+                let message = format!(
+                    "the header's {frames} frames of {frame_bytes} bytes ({point_count} points, {channels} analog channels × {per_frame}) need {} bytes from byte {start} (block {data_start}), the file has {}",
+                    frames.saturating_mul(frame_bytes),
+                    bytes.len()
+                );
+                return Err(match find("POINT", "DATA_START") {
+                    Some(p) => p.error(path, message),
+                    None => C3dError::new(path, message)
+                        .at(16)
+                        .in_parameter("header word 9 (data start)"),
+                });
             }
         }
         let read_value = |at: usize| -> f64 {

@@ -92,18 +92,28 @@ impl ForcePlate {
 /// The plates of FORCE_PLATFORM:USED (none when the group or USED is absent or zero).
 pub fn read(
     parameters: &Parameters,
-    points: &Points,
+    _points: &Points,
     analogs: &Analogs,
     threshold: f64,
     path: &Path,
 ) -> Result<Vec<ForcePlate>, C3dError> {
-    let _ = points;
     let Some(used) = parameters.get("FORCE_PLATFORM", "USED") else {
         return Ok(Vec::new());
     };
+    let used_parameter = used;
     let used = used.count(path)?;
     if used == 0 {
         return Ok(Vec::new());
+    }
+    // bounds what is allocated below by the analog data already read
+    if used > analogs.labels.len() {
+        return Err(used_parameter.error(
+            path,
+            format!(
+                "{used} plates but only {} analog channels",
+                analogs.labels.len()
+            ),
+        ));
     }
     let get = |name: &str| {
         parameters.get("FORCE_PLATFORM", name).ok_or_else(|| {

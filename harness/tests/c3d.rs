@@ -1,0 +1,226 @@
+//! The C3D reader on real files: the c3d.org Sample01 trial in Intel integer, DEC float and
+//! SGI float storage gives the same numbers; walk.c3d's AMTI plates carry about one body
+//! weight with the CoP inside their corners; damaged files are refused with the byte offset
+//! and the parameter named; a file over the size limit is refused before it is read.
+
+use harness::c3d::{C3d, PlateType, Processor, ReadOptions, Storage};
+use std::io::Read;
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+/// The bytes of `name` from one of the data/ archives.
+fn file(name: &str) -> &'static [u8] {
+    static FILES: OnceLock<Vec<(String, Vec<u8>)>> = OnceLock::new();
+    let files = FILES.get_or_init(|| {
+        let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data");
+        let mut out = Vec::new();
+        for archive in [
+            "c3d-samples/c3d-samples.zip",
+            "kineticstoolkit-c3d/walk.c3d.zip",
+        ] {
+            let f = std::fs::File::open(data.join(archive)).unwrap();
+            let mut zip = zip::ZipArchive::new(f).unwrap();
+            for i in 0..zip.len() {
+                let mut entry = zip.by_index(i).unwrap();
+                let mut bytes = Vec::new();
+                entry.read_to_end(&mut bytes).unwrap();
+                out.push((entry.name().to_string(), bytes));
+            }
+        }
+        out
+    });
+    &files
+        .iter()
+        .find(|(n, _)| n == name)
+        .unwrap_or_else(|| panic!("{name}"))
+        .1
+}
+
+fn read(name: &str) -> C3d {
+    C3d::parse(file(name), Path::new(name), ReadOptions::default())
+        .unwrap_or_else(|e| panic!("{e}"))
+}
+
+#[test]
+fn sample01_is_the_same_in_every_processor_format() {
+    let intel = read("Eb015pi.c3d");
+    let dec = read("Eb015vr.c3d");
+    let sgi = read("Eb015sr.c3d");
+    assert_eq!(
+        (intel.processor, intel.storage),
+        (Processor::Intel, Storage::Integer)
+    );
+    assert_eq!(
+        (dec.processor, dec.storage),
+        (Processor::Dec, Storage::Float)
+    );
+    assert_eq!(
+        (sgi.processor, sgi.storage),
+        (Processor::Mips, Storage::Float)
+    );
+    for other in [&dec, &sgi] {
+        assert_eq!(other.points.labels, intel.points.labels);
+        assert_eq!(other.points.frames, intel.points.frames);
+        assert_eq!(other.analogs.labels, intel.analogs.labels);
+        // the float files hold the integer file's values times POINT:SCALE (0.0833 mm):
+        // equal to within float rounding
+        for (a, b) in other.points.xyz.iter().zip(&intel.points.xyz) {
+            for k in 0..3 {
+                assert!(a[k].is_nan() == b[k].is_nan());
+                if a[k].is_finite() {
+                    assert!((a[k] - b[k]).abs() < 1e-3, "{} vs {}", a[k], b[k]);
+                }
+            }
+        }
+        for (a, b) in other.points.residual.iter().zip(&intel.points.residual) {
+            assert!(a.is_nan() == b.is_nan() && (a.is_nan() || (a - b).abs() < 1e-6));
+        }
+        assert_eq!(other.points.cameras, intel.points.cameras);
+        for (a, b) in other.analogs.values.iter().zip(&intel.analogs.values) {
+            assert!((a - b).abs() < 1e-6 * b.abs().max(1.0), "{a} vs {b}");
+        }
+    }
+    // the DEC and SGI float files are bit for bit the same numbers
+    assert_eq!(
+        format!("{:?}", dec.points.xyz),
+        format!("{:?}", sgi.points.xyz)
+    );
+    // c3d.org's residual example: word 0x3E10 is cameras 2-6 and residual 16 x 0.0833
+    assert_eq!(intel.points.cameras[0], 0x3e);
+    assert!((intel.points.residual[0] - 16.0 * 0.083_333_34).abs() < 1e-6);
+    assert_eq!(intel.points.units, "mm");
+    assert_eq!(intel.points.rate_hz, 50.0);
+    assert_eq!(intel.analogs.rate_hz, 200.0);
+    let (mass, from) = intel.mass.clone().unwrap();
+    assert!((mass - 82.7).abs() < 1e-5 && from == "SUBJECT:WEIGHT");
+}
+
+#[test]
+fn walk_plates_carry_the_body_with_the_cop_inside_the_corners() {
+    let walk = read("walk.c3d");
+    assert_eq!(
+        (walk.processor, walk.storage),
+        (Processor::Intel, Storage::Float)
+    );
+    assert_eq!(walk.points.labels.len(), 96);
+    assert_eq!(walk.points.frames, 221);
+    assert_eq!(walk.first_frame, 153);
+    assert_eq!(walk.analogs.rate_hz, 2000.0);
+    let (mass, from) = walk.mass.clone().unwrap();
+    assert!((mass - 73.4).abs() < 1e-5 && from == "PROCESSING:Bodymass");
+    assert_eq!(walk.events.len(), 8);
+    assert!(walk.events.iter().all(|e| (1.6..3.6).contains(&e.time_s)));
+    let weight = mass * 9.81;
+    let mut loaded = Vec::new();
+    for (i, plate) in walk.plates.iter().enumerate() {
+        assert_eq!(plate.kind, PlateType::Type2);
+        // AMTI, z down: the plate z axis points down in the lab
+        assert!(plate.rotation[(2, 2)] < -0.99);
+        let peak = plate
+            .force
+            .iter()
+            .map(|f| f.z)
+            .fold(f64::NEG_INFINITY, f64::max);
+        if peak < 100.0 {
+            continue;
+        }
+        loaded.push(i + 1);
+        assert!(
+            (0.9 * weight..1.5 * weight).contains(&peak),
+            "plate {}: {peak} N",
+            i + 1
+        );
+        let (lo, hi) = plate.corners.iter().fold(
+            ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]),
+            |(lo, hi), c| {
+                (
+                    [lo[0].min(c.x), lo[1].min(c.y)],
+                    [hi[0].max(c.x), hi[1].max(c.y)],
+                )
+            },
+        );
+        for (f, p) in plate.force.iter().zip(&plate.cop) {
+            if f.z > 50.0 {
+                assert!(
+                    p.x >= lo[0] && p.x <= hi[0] && p.y >= lo[1] && p.y <= hi[1],
+                    "{p:?}"
+                );
+                assert!(p.z.abs() < 1e-9);
+            }
+            if f.z.abs() <= 20.0 {
+                assert!(p.x.is_nan());
+            }
+        }
+    }
+    assert_eq!(loaded, [1, 2, 4]);
+}
+
+#[test]
+fn type2_and_type4_plates_agree_and_type3_reads() {
+    let two = read("TYPE-2.C3D");
+    let four = read("TYPE-4.C3D");
+    assert_eq!(two.plates[0].kind, PlateType::Type2);
+    assert_eq!(four.plates[0].kind, PlateType::Type4);
+    // the same recording: the full calibration matrix changes the force by a few percent
+    let peak = |c: &C3d| {
+        c.plates[0]
+            .force
+            .iter()
+            .map(|f| f.z)
+            .fold(f64::NEG_INFINITY, f64::max)
+    };
+    assert!((peak(&two) - peak(&four)).abs() < 0.05 * peak(&two));
+    let three = read("TYPE-3.c3d");
+    let kinds: Vec<_> = three.plates.iter().map(|p| p.kind).collect();
+    assert_eq!(
+        kinds,
+        [
+            PlateType::Type3,
+            PlateType::Type3,
+            PlateType::Type2,
+            PlateType::Type2
+        ]
+    );
+}
+
+#[test]
+fn damaged_files_name_the_byte_and_the_parameter() {
+    let walk = file("walk.c3d");
+    // cut inside the data section
+    let cut = &walk[..walk.len() / 2];
+    let e = C3d::parse(cut, Path::new("walk.c3d"), ReadOptions::default()).unwrap_err();
+    let text = e.to_string();
+    assert!(text.starts_with("walk.c3d: byte "), "{text}");
+    assert!(text.contains("parameter POINT:DATA_START"), "{text}");
+    // cut inside the parameter section
+    let e = C3d::parse(&walk[..1000], Path::new("walk.c3d"), ReadOptions::default()).unwrap_err();
+    assert!(e.offset.is_some(), "{e}");
+    // a processor byte that is none of 84, 85, 86
+    let mut bytes = walk.to_vec();
+    let start = (usize::from(bytes[0]) - 1) * 512;
+    bytes[start + 3] = 99;
+    let e = C3d::parse(&bytes, Path::new("walk.c3d"), ReadOptions::default()).unwrap_err();
+    assert_eq!(e.offset, Some(start as u64 + 3));
+    assert!(e.to_string().contains("unknown processor type 99"), "{e}");
+    // not a C3D at all
+    let e = C3d::parse(b"hello", Path::new("x.c3d"), ReadOptions::default()).unwrap_err();
+    assert!(e.to_string().starts_with("x.c3d: byte 0: "), "{e}");
+}
+
+#[test]
+fn a_file_over_the_limit_is_refused_before_it_is_read() {
+    let dir = tempfile::tempdir().unwrap();
+    let path: PathBuf = dir.path().join("walk.c3d");
+    std::fs::write(&path, file("walk.c3d")).unwrap();
+    let options = ReadOptions {
+        max_file_bytes: 1 << 20,
+        ..ReadOptions::default()
+    };
+    let e = C3d::read_with(&path, options).unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("4780416 bytes is more than the 1048576"),
+        "{e}"
+    );
+    assert!(C3d::read(&path).is_ok());
+}
