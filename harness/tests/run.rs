@@ -507,3 +507,64 @@ fn fill_gaps_bridges_missing_input_samples_with_a_cubic() {
         );
     }
 }
+
+/// OpenSim's IK file says `inDegrees=yes`: its ankle_angle_r, fed to the joint drive's
+/// `ankle.angle` (rad) through a mapping, arrives in radians, so x1 = r·θ is
+/// tendon.momentArm · ankle_angle_r · π/180 at every frame; the summary names the
+/// conversion. The GRF file says `inDegrees=yes` too, and its forces (N inputs) stay as
+/// they are: the default trial's tests above still match OpenSim.
+#[test]
+fn an_opensim_file_in_degrees_feeds_radian_inputs_in_radians() {
+    let fmu = fmu_dir();
+    let dir = TempDir::new().expect("temp dir");
+    let ik = default_trial::workspace_root()
+        .join("data/opensim-gait2354/gait10dof18musc/subject01_walk_IK.mot");
+    let mapping = dir.path().join("joint.toml");
+    fs::write(
+        &mapping,
+        "[columns]\n\"ankle.angle\" = \"ankle_angle_r\"\n\"knee.angle\" = \"knee_angle_r\"\n",
+    )
+    .expect("write");
+    let mut config = RunConfig::new(fmu.path().to_path_buf());
+    config.inputs = vec![ik.clone()];
+    config.mapping = Some(mapping);
+    config.settings = vec![Setting::parse("drive=joint").expect("setting")];
+    config.out = Some(dir.path().join("out"));
+    let result = ok(run(&config));
+
+    let recording = harness::recordings::Recording::read(&ik).expect("the IK file");
+    assert_eq!(recording.in_degrees, Some(true));
+    let degrees = recording.column("ankle_angle_r").expect("ankle_angle_r");
+    let x1 = result.output("mtu.displacement").expect("mtu.displacement");
+    let r = 0.05; // tendon.momentArm's default
+    assert_eq!(x1.len(), degrees.len());
+    for (k, (x, d)) in x1.iter().zip(degrees).enumerate() {
+        let expected = r * d.to_radians();
+        assert!(
+            (x - expected).abs() <= 1e-12,
+            "frame {k}: x1 = {x} m, r·θ = {expected} m ({d} deg)"
+        );
+    }
+    // a mapping that converts the degrees itself would convert them twice: refused
+    let twice = dir.path().join("twice.toml");
+    fs::write(
+        &twice,
+        "[columns]\n\"ankle.angle\" = { column = \"ankle_angle_r\", scale = 0.017453292519943295 }\n",
+    )
+    .expect("write");
+    let mut again = config.clone();
+    again.mapping = Some(twice);
+    let error = run(&again).expect_err("converted twice").to_string();
+    assert!(
+        error.contains("twice.toml:2") && error.contains("a second time"),
+        "{error}"
+    );
+    let angle = result.inputs.signal("ankle.angle").expect("fed");
+    assert_eq!(angle.converted, Some("deg to rad: inDegrees=yes"));
+    let summary = fs::read_to_string(dir.path().join("out/summary.txt")).expect("summary");
+    assert!(
+        summary.contains("units    ankle.angle <- ")
+            && summary.contains("(deg to rad: inDegrees=yes)"),
+        "{summary}"
+    );
+}

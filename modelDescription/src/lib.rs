@@ -82,6 +82,25 @@ impl ModelDescription {
         self.variables().iter().find(|v| v.name == name)
     }
 
+    /// The unit of a Real variable: its own `unit`, else its declared type's; `None` for
+    /// other types and unit-less variables.
+    pub fn unit_of<'a>(&'a self, variable: &'a ScalarVariable) -> Option<&'a str> {
+        let VariableKind::Real(real) = &variable.kind else {
+            return None;
+        };
+        real.unit.as_deref().or_else(|| {
+            let declared = real.declared_type.as_deref()?;
+            self.type_definitions
+                .iter()
+                .flat_map(|t| &t.simple_types)
+                .find(|t| t.name == declared)
+                .and_then(|t| match &t.kind {
+                    SimpleTypeKind::Real(r) => r.unit.as_deref(),
+                    _ => None,
+                })
+        })
+    }
+
     /// The first variable (in document order) with value reference `vr` of base type `base`
     /// (`BaseType::Integer` also finds Enumeration variables). Value references are unique
     /// only per base type, and aliases share one, hence "first".

@@ -36,7 +36,7 @@ use crate::importer::{FmiError, Fmu, ImportError, Instance, Status, VarType};
 use crate::run::{fmpy_grid, warning_categories, FmuMessages, RunError, Setting};
 use crate::ssp::{ConnectorKind, LinearTransformation, Ssp, SspError};
 use graph::{Edge, Feedthrough};
-use model_description::{Causality, ModelDescription, ScalarVariable, VariableKind};
+use model_description::{Causality, ModelDescription};
 use std::fmt;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -420,26 +420,7 @@ fn port(
         kind: c.kind,
         vr,
         ty,
-        unit: unit_of(description, variable),
-    })
-}
-
-/// The unit of a Real variable: its own, or its declared type's.
-fn unit_of(description: &ModelDescription, variable: &ScalarVariable) -> Option<String> {
-    let VariableKind::Real(real) = &variable.kind else {
-        return None;
-    };
-    real.unit.clone().or_else(|| {
-        let declared = real.declared_type.as_deref()?;
-        description
-            .type_definitions
-            .iter()
-            .flat_map(|t| &t.simple_types)
-            .find(|t| t.name == declared)
-            .and_then(|t| match &t.kind {
-                model_description::SimpleTypeKind::Real(r) => r.unit.clone(),
-                _ => None,
-            })
+        unit: description.unit_of(variable).map(str::to_owned),
     })
 }
 

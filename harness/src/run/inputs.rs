@@ -121,6 +121,9 @@ pub struct InputSignal {
     pub values: Vec<f64>,
     /// Where it comes from, e.g. `trial.tsv column grf_r_fx_N`.
     pub source: String,
+    /// The conversion of the file's unit to the input's SI unit, if any (e.g. `deg to
+    /// rad: inDegrees=yes`).
+    pub converted: Option<&'static str>,
 }
 
 impl Inputs {
@@ -620,6 +623,32 @@ struct FmuInput<'a> {
     name: &'a str,
     vr: u32,
     kind: InputKind,
+    /// Its unit (its own or its declared type's), for the conversions of [`to_si`].
+    unit: Option<&'a str>,
+}
+
+/// The factor that turns a recording's column into the SI unit of `input`, and what it
+/// converts: OpenSim's `inDegrees=yes` header makes the columns feeding an input in rad,
+/// rad/s or rad/s2 degrees (OpenSim writes its rotational coordinates, speeds and
+/// accelerations so; forces, moments and translations are unaffected, and their inputs
+/// are not in radians). Other files are in SI already: a TRC's `Units` is converted when
+/// it is read.
+fn to_si(recording: &Recording, input: &FmuInput) -> Option<(f64, &'static str)> {
+    let angular = matches!(input.unit, Some("rad" | "rad/s" | "rad/s2"));
+    (recording.in_degrees == Some(true) && angular)
+        .then_some((std::f64::consts::PI / 180.0, "deg to rad: inDegrees=yes"))
+}
+
+/// `values` in SI (see [`to_si`]), and the conversion applied.
+fn in_si(
+    recording: &Recording,
+    input: &FmuInput,
+    values: Vec<f64>,
+) -> (Vec<f64>, Option<&'static str>) {
+    match to_si(recording, input) {
+        Some((factor, what)) => (values.into_iter().map(|v| v * factor).collect(), Some(what)),
+        None => (values, None),
+    }
 }
 
 /// The FMU inputs of every type but String.
@@ -633,6 +662,7 @@ fn fmu_inputs(fmu: &Fmu) -> Vec<FmuInput<'_>> {
                 name: v.name.as_str(),
                 vr: v.value_reference,
                 kind,
+                unit: fmu.description().unit_of(v),
             })
         })
         .collect()
@@ -726,7 +756,23 @@ fn mapped_signals(
                 )));
             }
         };
-        let values = sources.values(index, &entry.column, input.kind);
+        // the file's units to SI first; the mapping's scale and offset act on SI values
+        let (values, converted) = in_si(
+            &recordings[index],
+            input,
+            sources.values(index, &entry.column, input.kind),
+        );
+        if converted.is_some() && (entry.scale - std::f64::consts::PI / 180.0).abs() < 1e-6 {
+            // a mapping written when the harness fed degrees raw would convert twice
+            return Err(error(format!(
+                "scale = {} would turn degrees into radians a second time: {} says \
+                 inDegrees=yes and the harness converts the column for the FMU's rad input \
+                 '{}' itself; drop the scale",
+                entry.scale,
+                recordings[index].source.display(),
+                entry.variable
+            )));
+        }
         signals.push(InputSignal {
             name: entry.variable.clone(),
             vr: input.vr,
@@ -737,6 +783,7 @@ fn mapped_signals(
                 recordings[index].source.display(),
                 entry.column
             ),
+            converted,
         });
     }
     Ok(signals)
@@ -792,12 +839,18 @@ fn named_signals(fmu: &Fmu, sources: &Sources) -> Result<Vec<InputSignal>, RunEr
                     close: Vec::new(),
                 });
             }
+            let (values, converted) = in_si(
+                recording,
+                input,
+                sources.values(index, &column.name, input.kind),
+            );
             signals.push(InputSignal {
                 name: column.name.clone(),
                 vr: input.vr,
                 kind: input.kind,
-                values: sources.values(index, &column.name, input.kind),
+                values,
                 source: format!("{} column {}", recording.source.display(), column.name),
+                converted,
             });
         }
     }

@@ -88,6 +88,15 @@ pub fn summary_text(config: &RunConfig, result: &RunResult, out: Option<&Path>) 
         result.inputs.signals.len(),
         result.trajectory.outputs.len()
     );
+    for signal in &result.inputs.signals {
+        if let Some(conversion) = signal.converted {
+            let _ = writeln!(
+                text,
+                "units    {} <- {} ({conversion})",
+                signal.name, signal.source
+            );
+        }
+    }
     for gap in &result.inputs.filled_gaps {
         let _ = writeln!(text, "filled   {gap} (--fill-gaps)");
     }
