@@ -159,6 +159,10 @@ struct RunArgs {
     /// without --input, the FMU's DefaultExperiment stepSize]
     #[arg(long, value_name = "S")]
     step: Option<f64>,
+    /// Start at T s, with --input: at the first input's first sample at or after T (with
+    /// --step, at T), to crop a run to what every recording covers.
+    #[arg(long, value_name = "T")]
+    start_time: Option<f64>,
     /// Run until T s: without --input, from the FMU's start time with no inputs set
     /// (any FMU, as fmpy's simulate_fmu does) [default: the FMU's DefaultExperiment
     /// stopTime]; with --input, end there instead of at its last sample.
@@ -252,6 +256,7 @@ fn config(args: RunArgs, fmu: PathBuf, built_in: bool) -> Result<RunConfig, Stri
     }
     config.out = Some(args.out);
     config.step = args.step;
+    config.start_time = args.start_time;
     config.stop_time = args.stop_time;
     config.fill_gaps = args.fill_gaps;
     config.max_memory = args.max_memory.checked_mul(1 << 20).ok_or_else(|| {

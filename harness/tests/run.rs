@@ -568,3 +568,47 @@ fn an_opensim_file_in_degrees_feeds_radian_inputs_in_radians() {
         "{summary}"
     );
 }
+
+/// `--start-time`: the default trial cropped to start at 0.6 s begins at its first frame
+/// at or after it (with `--step`, at exactly the time given), and its ankle moment is
+/// still OpenSim's there (inverse dynamics needs no history); a start after the end is
+/// refused.
+#[test]
+fn start_time_crops_the_run_to_begin_there() {
+    let fmu = fmu_dir();
+    let mut config = default_trial::config().expect("default trial");
+    config.fmu = fmu.path().to_path_buf();
+    let whole = ok(run(&config));
+    config.start_time = Some(0.6);
+    let cropped = ok(run(&config));
+    let first = whole
+        .time()
+        .iter()
+        .position(|&t| t >= 0.6 - 1e-9)
+        .expect("a frame after 0.6 s");
+    assert_eq!(cropped.time(), &whole.time()[first..]);
+    let c = cropped.comparison.as_ref().expect("comparison");
+    println!("from 0.6 s: {c}");
+    assert_eq!(c.samples, whole.time().len() - first);
+    assert!(c.max_abs_error < 0.05, "{c}");
+    let (a, b) = (
+        cropped.output("ankle.moment").expect("moment"),
+        whole.output("ankle.moment").expect("moment"),
+    );
+    for (k, (x, y)) in a.iter().zip(&b[first..]).enumerate() {
+        assert!((x - y).abs() <= 1e-9, "frame {k}: {x} against {y}");
+    }
+
+    config.step = Some(0.01);
+    config.start_time = Some(0.605);
+    config.stop_time = Some(1.2);
+    let gridded = ok(run(&config));
+    assert_eq!(gridded.time()[0], 0.605);
+    assert!((gridded.time().last().expect("points") - 1.2).abs() < 1e-12);
+
+    config.step = None;
+    config.stop_time = None;
+    config.start_time = Some(9.0);
+    let error = run(&config).expect_err("after the end").to_string();
+    assert!(error.contains("--start-time 9"), "{error}");
+}

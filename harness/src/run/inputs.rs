@@ -162,13 +162,16 @@ impl Inputs {
             }
         };
         let columns = raw.iter().map(|r| r.columns.len()).sum();
-        let time = time_base(fmu, &raw[0], step, config.stop_time, |points| {
+        let window = (config.start_time, config.stop_time);
+        let time = time_base(fmu, &raw[0], step, window, |points| {
             memory_needed(points, fed, output_count(fmu), columns).check(config.max_memory)
         })?;
         let (t0, t1) = (time[0], time[time.len() - 1]);
-        let span = match config.stop_time {
-            Some(stop) => format!("--stop-time {stop}"),
-            None => format!("the span of the first input, {}", first_file.display()),
+        let span = match window {
+            (None, None) => format!("the span of the first input, {}", first_file.display()),
+            (Some(start), None) => format!("--start-time {start}"),
+            (None, Some(stop)) => format!("--stop-time {stop}"),
+            (Some(start), Some(stop)) => format!("--start-time {start} --stop-time {stop}"),
         };
         let mut recordings = Vec::with_capacity(raw.len());
         for recording in &raw {
@@ -256,7 +259,10 @@ impl Inputs {
                 name.display()
             )));
         };
-        let start = experiment.and_then(|e| e.start_time).unwrap_or(0.0);
+        let start = config
+            .start_time
+            .or_else(|| experiment.and_then(|e| e.start_time))
+            .unwrap_or(0.0);
         check_step(step)?;
         if !(stop.is_finite() && stop > start) {
             return Err(RunError::Config(format!(
@@ -337,7 +343,7 @@ fn time_base(
     fmu: &Fmu,
     first: &Recording,
     step: Option<f64>,
-    stop: Option<f64>,
+    (start, stop): (Option<f64>, Option<f64>),
     check: impl Fn(f64) -> Result<(), RunError>,
 ) -> Result<Vec<f64>, RunError> {
     if first.len() < 2 {
@@ -349,7 +355,33 @@ fn time_base(
             ),
         )));
     }
-    let (t0, t1) = (first.time[0], first.time[first.len() - 1]);
+    let (mut t0, t1) = (first.time[0], first.time[first.len() - 1]);
+    if let Some(start) = start {
+        // --start-time: the run begins there (without --step, at the first sample at or
+        // after it, as fmpy's isclose has it)
+        let before_stop = stop.map_or(t1, |stop| stop.min(t1));
+        if !(start.is_finite() && start < before_stop) {
+            return Err(RunError::Config(format!(
+                "--start-time {start}: the start time must be a finite number of seconds \
+                 before the end of the run ({before_stop} s)"
+            )));
+        }
+        t0 = match step {
+            Some(_) => start.max(t0),
+            None => first
+                .time
+                .iter()
+                .copied()
+                .find(|&t| t >= start || isclose(t, start))
+                .unwrap_or(t1),
+        };
+    }
+    let from_start = |time: &[f64]| -> Vec<f64> {
+        time.iter()
+            .copied()
+            .skip_while(|&t| t < t0 && !isclose(t, t0))
+            .collect()
+    };
     if let Some(stop) = stop {
         if !(stop.is_finite() && stop > t0) {
             return Err(RunError::Config(format!(
@@ -362,18 +394,23 @@ fn time_base(
     let Some(step) = step else {
         check(first.len() as f64)?;
         let Some(stop) = stop else {
-            return Ok(first.time.clone());
+            let time = from_start(&first.time);
+            if time.len() < 2 {
+                return Err(RunError::Config(format!(
+                    "--start-time: {} has fewer than two samples from {t0} s on",
+                    first.source.display()
+                )));
+            }
+            return Ok(time);
         };
         // The recording's samples up to the stop time (as fmpy's isclose has it).
-        let time: Vec<f64> = first
-            .time
-            .iter()
-            .copied()
+        let time: Vec<f64> = from_start(&first.time)
+            .into_iter()
             .take_while(|&t| t <= stop || isclose(t, stop))
             .collect();
         if time.len() < 2 {
             return Err(RunError::Config(format!(
-                "--stop-time {stop}: {} has fewer than two samples up to it",
+                "--stop-time {stop}: {} has fewer than two samples from {t0} s up to it",
                 first.source.display()
             )));
         }

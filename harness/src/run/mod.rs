@@ -86,6 +86,10 @@ pub struct RunConfig {
     /// Uniform communication step, s (`--step`); else the first recording's times
     /// (without recordings: the FMU's DefaultExperiment stepSize).
     pub step: Option<f64>,
+    /// Start of the run, s (`--start-time`), with recordings: the run begins at the first
+    /// one's first sample at or after it (with `--step`, at it), so that a run can be
+    /// cropped to what every recording covers.
+    pub start_time: Option<f64>,
     /// End of the run, s (`--stop-time`): without recordings, the run goes from the
     /// FMU's start time to here (default: its DefaultExperiment stopTime); with them,
     /// it ends here instead of at the first one's last sample.
@@ -116,6 +120,7 @@ impl RunConfig {
             body_mass: None,
             out: None,
             step: None,
+            start_time: None,
             stop_time: None,
             fill_gaps: None,
             max_memory: MAX_MEMORY_BYTES,
