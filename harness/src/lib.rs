@@ -15,4 +15,5 @@ pub mod recordings;
 pub mod run;
 pub mod signal;
 pub mod ssp;
+pub mod stance;
 pub mod summary;
