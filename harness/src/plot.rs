@@ -1,7 +1,19 @@
-//! SVG line charts of recorded and simulated signals (plotters).
+//! Line charts of recorded and simulated signals: SVG drawn by plotters, and the same
+//! chart as a PNG rendered from that SVG by resvg, for reports, slides and documents
+//! that take no SVG. The PNG's text is set in DejaVu Sans, built into the harness
+//! (`harness/fonts/`, Bitstream Vera licence), so it looks the same on a machine with
+//! no fonts installed.
 
 use plotters::prelude::*;
-use std::path::Path;
+use resvg::{tiny_skia, usvg};
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, OnceLock};
+
+/// DejaVu Sans 2.37 (Debian's fonts-dejavu-core), the PNGs' font.
+const FONT: &[u8] = include_bytes!("../fonts/DejaVuSans.ttf");
+/// Pixels per SVG unit of the PNGs: 900 × 500 charts become 1350 × 750 pixels (about
+/// 0.5 MB each, most of it the mesh's anti-aliased lines).
+const PNG_SCALE: f32 = 1.5;
 
 /// One line of a chart.
 pub struct Series<'a> {
@@ -44,7 +56,50 @@ fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
-/// Writes an SVG chart of `series` (and optional `bands`) to `path`.
+/// The fonts the PNGs are rendered with: the built-in DejaVu Sans for every family.
+fn fonts() -> Arc<usvg::fontdb::Database> {
+    static FONTS: OnceLock<Arc<usvg::fontdb::Database>> = OnceLock::new();
+    FONTS
+        .get_or_init(|| {
+            let mut db = usvg::fontdb::Database::new();
+            db.load_font_data(FONT.to_vec());
+            db.set_sans_serif_family("DejaVu Sans");
+            db.set_serif_family("DejaVu Sans");
+            db.set_monospace_family("DejaVu Sans");
+            Arc::new(db)
+        })
+        .clone()
+}
+
+/// Renders the SVG file `svg` as a PNG beside it (same name, `.png`), white behind.
+pub fn svg_to_png(svg: &Path) -> Result<PathBuf, String> {
+    let png = svg.with_extension("png");
+    let err = |e: &dyn std::fmt::Display| format!("cannot render {}: {e}", png.display());
+    let text = std::fs::read_to_string(svg).map_err(|e| err(&e))?;
+    let options = usvg::Options {
+        fontdb: fonts(),
+        ..usvg::Options::default()
+    };
+    let tree = usvg::Tree::from_str(&text, &options).map_err(|e| err(&e))?;
+    let size = tree
+        .size()
+        .to_int_size()
+        .scale_by(PNG_SCALE)
+        .ok_or_else(|| err(&"the chart has no size"))?;
+    let mut pixmap = tiny_skia::Pixmap::new(size.width(), size.height())
+        .ok_or_else(|| err(&format!("{} × {} pixels", size.width(), size.height())))?;
+    pixmap.fill(tiny_skia::Color::WHITE);
+    resvg::render(
+        &tree,
+        tiny_skia::Transform::from_scale(PNG_SCALE, PNG_SCALE),
+        &mut pixmap.as_mut(),
+    );
+    pixmap.save_png(&png).map_err(|e| err(&e))?;
+    Ok(png)
+}
+
+/// Writes an SVG chart of `series` (and optional `bands`) to `path`, and the same
+/// chart as a PNG beside it; returns the PNG's path.
 pub fn line_chart(
     path: &Path,
     title: &str,
@@ -52,7 +107,7 @@ pub fn line_chart(
     y_label: &str,
     series: &[Series],
     bands: &[Band],
-) -> Result<(), String> {
+) -> Result<PathBuf, String> {
     let err = |e: &dyn std::fmt::Display| format!("cannot draw {}: {e}", path.display());
     let (x0, x1) = range(series.iter().flat_map(|s| s.x.iter().copied()));
     let (y0, y1) = range(
@@ -114,5 +169,55 @@ pub fn line_chart(
         .border_style(BLACK)
         .draw()
         .map_err(|e| err(&e))?;
-    root.present().map_err(|e| err(&e))
+    root.present().map_err(|e| err(&e))?;
+    drop(chart);
+    drop(root);
+    svg_to_png(path)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A horizontal blue line across the chart: the PNG is the SVG's size times
+    /// [`PNG_SCALE`], holds the line in its colour along a whole row of the plot, and
+    /// dark pixels of the title's text at the top (the built-in font rendered).
+    #[test]
+    fn the_png_is_the_chart_with_its_line_and_its_text() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let svg = dir.path().join("line.svg");
+        let x = [0.0, 1.0];
+        let y = [0.5, 0.5];
+        let series = [Series {
+            name: "flat",
+            x: &x,
+            y: &y,
+            dashed: false,
+        }];
+        let png = line_chart(&svg, "A flat line", "t", "y", &series, &[]).expect("drawn");
+        assert_eq!(png, dir.path().join("line.png"));
+        let pixmap = tiny_skia::Pixmap::load_png(&png).expect("a PNG");
+        assert_eq!((pixmap.width(), pixmap.height()), (1350, 750));
+        let rgb = |p: &tiny_skia::PremultipliedColorU8| (p.red(), p.green(), p.blue());
+        let near = |(r, g, b): (u8, u8, u8), c: RGBColor| {
+            (i32::from(r) - i32::from(c.0)).abs() < 12
+                && (i32::from(g) - i32::from(c.1)).abs() < 12
+                && (i32::from(b) - i32::from(c.2)).abs() < 12
+        };
+        let width = pixmap.width() as usize;
+        let blue_rows: Vec<usize> = pixmap
+            .pixels()
+            .chunks(width)
+            .enumerate()
+            .filter(|(_, row)| row.iter().filter(|p| near(rgb(p), COLOURS[0])).count() > width / 2)
+            .map(|(i, _)| i)
+            .collect();
+        assert!(!blue_rows.is_empty(), "no row is mostly the line's blue");
+        // the title: dark pixels in the top 40 pixels
+        let dark = pixmap.pixels()[..40 * width]
+            .iter()
+            .filter(|p| p.red() < 80 && p.green() < 80 && p.blue() < 80)
+            .count();
+        assert!(dark > 200, "{dark} dark pixels where the title is");
+    }
 }

@@ -47,7 +47,7 @@ pub fn write_results(result: &CosimResult, out: &Path) -> Result<Vec<PathBuf>, C
                 .collect();
             let unit = unit.unwrap_or("1");
             let file = out.join(format!("{component}_{}.svg", file_safe(unit)));
-            line_chart(
+            let png = line_chart(
                 &file,
                 &format!("{} — {component} ({unit})", result.name),
                 "time [s]",
@@ -57,6 +57,7 @@ pub fn write_results(result: &CosimResult, out: &Path) -> Result<Vec<PathBuf>, C
             )
             .map_err(CosimError::Output)?;
             files.push(file);
+            files.push(png);
         }
     }
     let summary = out.join("summary.txt");

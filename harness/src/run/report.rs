@@ -224,14 +224,16 @@ fn write_text(path: &Path, text: &str) -> Result<(), RunError> {
         .map_err(|e| RunError::Output(format!("cannot write {}: {e}", path.display())))
 }
 
-/// The SVG plots of the signals the run has.
+/// The plots of the signals the run has, as SVG and PNG.
 fn plots(out: &Path, config: &RunConfig, result: &RunResult) -> Result<Vec<PathBuf>, RunError> {
     let time = result.time();
     let mut files = Vec::new();
     let mut chart = |name: &str, title: &str, y_label: &str, series: &[Series], bands: &[Band]| {
         let path = out.join(name);
-        line_chart(&path, title, "time (s)", y_label, series, bands).map_err(RunError::Output)?;
+        let png = line_chart(&path, title, "time (s)", y_label, series, bands)
+            .map_err(RunError::Output)?;
         files.push(path);
+        files.push(png);
         Ok::<(), RunError>(())
     };
 
