@@ -22,15 +22,20 @@
 //!   FMU inputs ([`FMU_INPUT_NAMES`]), ready for
 //!   [`write_csv`](crate::output::write_csv) or as a [`Recording`].
 //! * [`csu_hmc_fmu_inputs`]: the whole table for `data/csu-hmc-leg2d/rawdata.txt`.
+//! * [`lab::lab_trial`]: a gait lab's C3D trial (any marker set of [`profile`]) → one
+//!   table per foot, in the sagittal plane of the walking direction, with each plate given
+//!   to the foot standing on it and the stances from the file's events.
 //! * [`ankle_moment`]: the planar Newton–Euler ankle moment of MODEL.md §2, as
 //!   an FMU-independent cross-check.
 
 mod csu;
 mod dynamics;
 mod error;
+pub mod lab;
 mod markers;
 mod plate;
 mod pose;
+pub mod profile;
 
 use std::path::Path;
 

@@ -1,0 +1,764 @@
+//! A gait lab's C3D trial → the FMU's inverse-dynamics inputs for each foot.
+//!
+//! [`lab_trial`] takes a [`C3d`] and a [`MarkerProfile`] and gives, per foot the profile
+//! finds, an [`FmuInputTable`] in the FMU's planar convention, with the stances and the
+//! plates that carried them:
+//!
+//! 1. **Units**: markers and CoP in POINT:UNITS (`mm`, `cm` or `m`) → m; plate moments in
+//!    N·(POINT:UNITS) → N·m.
+//! 2. **Sagittal plane** ([`SagittalPlane`]): *up* is the lab axis nearest the summed
+//!    ground reaction of all plates (the reaction on the feet points up; z without plates);
+//!    *forward* is the horizontal part of the mean displacement of the heel markers from
+//!    their first to their last frame, or, when that is under 0.2 m (a treadmill), their
+//!    principal horizontal direction, signed by the fastest heel motion (swing is forward).
+//!    Planar x = forward, y = up, z = x × y (to the subject's right): a 3-D point p maps to
+//!    (p·forward, p·up), and the sagittal moment of a wrench is its component along z,
+//!    exact for the force's moment whatever the foot's out-of-plane position.
+//! 3. **Foot kinematics**: the heel, ankle and toe markers projected into that plane, through
+//!    [`foot_kinematics_from_markers`] (6 Hz zero-lag Butterworth by default); the ankle is
+//!    the profile's ankle joint centre (`LAJC`/`RAJC`) when the file has it, else the
+//!    malleolus marker; the foot angle is heel → toe, the COM Winter's midpoint of ankle and
+//!    toe.
+//! 4. **Plates to feet** ([`PlateLoad`]): each run of samples where a plate's vertical force
+//!    exceeds [`LabOptions::threshold_n`] is given to the foot that is in stance and whose
+//!    heel–toe segment (horizontal) is within [`LabOptions::near_cop_m`] of the plate's CoP
+//!    for at least [`LabOptions::min_frames`] frames of the run. When both feet are, the plate
+//!    was struck by both at once: the run is skipped, with a message, and so is any stance it
+//!    carried. In stance means: between the side's Foot Strike and Foot Off events
+//!    (EVENT:CONTEXTS `Left`/`Right`) when the file has them, else the slower of heel and toe
+//!    moving at most [`LabOptions::stance_speed_m_s`] horizontally.
+//! 5. **Ground reaction per foot**: the force and the sagittal moment about the lab origin of
+//!    the plates given to that foot, summed per analog sample, taken at each 3-D frame's
+//!    first analog sample; CoP on the plate surface: x = (M_O + y_s·F_x)/F_y with y_s the
+//!    surface height; `grf.torque` = 0 (the plates' free moment is about the vertical, so its
+//!    sagittal component is zero). Below the threshold the foot is unloaded (all zero).
+//! 6. **Stances** ([`Stance`]): Foot Strike → the next Foot Off of the same side when the
+//!    file has events, else the loaded runs of the plates given to that foot.
+
+use super::profile::{FootMarkers, MarkerProfile, Side};
+use super::{
+    foot_kinematics_from_markers, FilledGap, FmuInputTable, GroundReaction, Marker, MarkerOptions,
+    Vector2,
+};
+use crate::c3d::C3d;
+use nalgebra::Vector3;
+use std::fmt;
+use std::path::PathBuf;
+
+/// Options of [`lab_trial`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LabOptions {
+    /// Marker gap filling and the kinematics filter.
+    pub markers: MarkerOptions,
+    /// A plate is loaded while its vertical force exceeds this, N (default 20 N).
+    pub threshold_n: f64,
+    /// A foot carries the CoP when its heel–toe segment is this near it, horizontally, m
+    /// (default 0.10 m).
+    pub near_cop_m: f64,
+    /// Frames a foot must carry a plate's CoP for to be on the plate (default 3).
+    pub min_frames: usize,
+    /// Without events, a foot is in stance while its slower marker (heel or toe) moves at most
+    /// this fast horizontally, m/s (default 0.8 m/s).
+    pub stance_speed_m_s: f64,
+}
+
+impl Default for LabOptions {
+    fn default() -> LabOptions {
+        LabOptions {
+            markers: MarkerOptions::default(),
+            threshold_n: super::DEFAULT_STANCE_THRESHOLD_N,
+            near_cop_m: 0.10,
+            min_frames: 3,
+            stance_speed_m_s: 0.8,
+        }
+    }
+}
+
+/// The sagittal plane: unit vectors of the lab frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SagittalPlane {
+    /// Walking direction (planar x), horizontal.
+    pub forward: Vector3<f64>,
+    /// Vertical, up (planar y).
+    pub up: Vector3<f64>,
+    /// How `forward` was found.
+    pub from: &'static str,
+}
+
+impl SagittalPlane {
+    /// Planar z = forward × up (to the subject's right).
+    pub fn normal(&self) -> Vector3<f64> {
+        self.forward.cross(&self.up)
+    }
+
+    /// A lab point (m) in the plane: (p·forward, p·up).
+    pub fn project(&self, p: Vector3<f64>) -> Vector2<f64> {
+        Vector2::new(p.dot(&self.forward), p.dot(&self.up))
+    }
+}
+
+/// A run of a plate's loaded samples, and the foot it was given to.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlateLoad {
+    /// Plate number (1-based, FORCE_PLATFORM order).
+    pub plate: usize,
+    /// First loaded analog sample's time, s.
+    pub start_s: f64,
+    /// Last loaded analog sample's time, s.
+    pub end_s: f64,
+    /// The foot on the plate; `None` when skipped.
+    pub side: Option<Side>,
+    /// Why it was skipped (both feet on it, or neither).
+    pub skipped: Option<String>,
+    /// First analog sample of the run.
+    first_sample: usize,
+    /// Last analog sample of the run.
+    last_sample: usize,
+}
+
+impl fmt::Display for PlateLoad {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "plate {} loaded {:.3}–{:.3} s: ",
+            self.plate, self.start_s, self.end_s
+        )?;
+        match (&self.side, &self.skipped) {
+            (Some(side), _) => write!(f, "{side} foot"),
+            (None, Some(why)) => write!(f, "skipped: {why}"),
+            (None, None) => write!(f, "skipped"),
+        }
+    }
+}
+
+/// One stance of one foot.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Stance {
+    /// The foot.
+    pub side: Side,
+    /// Foot strike, s (the first frame's time when it was before the recording).
+    pub strike_s: f64,
+    /// The foot strike was before the recording started.
+    pub strike_before_recording: bool,
+    /// Foot off, s; `None` when the recording ends first.
+    pub off_s: Option<f64>,
+    /// The plate(s) that carried it, when measured.
+    pub plates: Vec<usize>,
+    /// Why it has no usable ground reaction, if it has none.
+    pub skipped: Option<String>,
+}
+
+impl Stance {
+    /// `right stance 1.661–2.364 s` (the name used in summaries).
+    pub fn name(&self) -> String {
+        match self.off_s {
+            Some(off) if self.strike_before_recording => {
+                format!("{} stance to {off:.3} s", self.side)
+            }
+            Some(off) => format!("{} stance {:.3}–{:.3} s", self.side, self.strike_s, off),
+            None => format!("{} stance from {:.3} s", self.side, self.strike_s),
+        }
+    }
+}
+
+/// One foot of a lab trial, ready for the FMU.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LabFoot {
+    /// The foot.
+    pub side: Side,
+    /// The markers used: heel, ankle (the joint centre when present), toe.
+    pub heel: String,
+    /// The ankle marker or joint centre used.
+    pub ankle: String,
+    /// The toe marker.
+    pub toe: String,
+    /// The 12 inverse-dynamics inputs on the 3-D frames.
+    pub inputs: FmuInputTable,
+    /// Marker gaps filled.
+    pub gaps: Vec<FilledGap>,
+    /// Toe relative to the ankle centre in the foot frame, m (the FMU's `foot.toe.x/y`).
+    pub toe_local: Vector2<f64>,
+}
+
+/// A C3D trial made ready for the FMU: both feet, the plates, the stances.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LabTrial {
+    /// The C3D file.
+    pub source: PathBuf,
+    /// The marker profile used.
+    pub profile: String,
+    /// The sagittal plane.
+    pub plane: SagittalPlane,
+    /// The feet the profile found, left first.
+    pub feet: Vec<LabFoot>,
+    /// Every loaded run of every plate, in time order.
+    pub plates: Vec<PlateLoad>,
+    /// The stances of both feet, in time order.
+    pub stances: Vec<Stance>,
+    /// `events` or `force threshold`: where the stances came from.
+    pub stances_from: &'static str,
+    /// Messages for the user (skipped plates and stances).
+    pub notes: Vec<String>,
+}
+
+impl LabTrial {
+    /// The foot `side`, if the trial has it.
+    pub fn foot(&self, side: Side) -> Option<&LabFoot> {
+        self.feet.iter().find(|f| f.side == side)
+    }
+}
+
+/// Metres per POINT:UNITS unit.
+fn metres_per_unit(units: &str, c3d: &C3d) -> Result<f64, String> {
+    match units.trim() {
+        "mm" => Ok(1e-3),
+        "cm" => Ok(1e-2),
+        "m" => Ok(1.0),
+        "" => Err(format!(
+            "{}: POINT:UNITS is missing, so the markers' unit is unknown (mm, cm or m)",
+            c3d.source.display()
+        )),
+        other => Err(format!(
+            "{}: POINT:UNITS '{other}' is not a length the harness knows (mm, cm or m)",
+            c3d.source.display()
+        )),
+    }
+}
+
+/// A marker's trajectory in m, or an error naming the file and the marker.
+fn trajectory(c3d: &C3d, name: &str, scale: f64) -> Result<Vec<Vector3<f64>>, String> {
+    let p = c3d.points.index(name).ok_or_else(|| {
+        format!(
+            "{}: marker {name} is not in the file (POINT:LABELS)",
+            c3d.source.display()
+        )
+    })?;
+    Ok(c3d
+        .points
+        .trajectory(p)
+        .into_iter()
+        .map(|v| Vector3::new(v[0], v[1], v[2]) * scale)
+        .collect())
+}
+
+/// A foot's markers in m (heel, ankle or centre, toe) and their names.
+struct FootTracks {
+    side: Side,
+    names: [String; 3],
+    heel: Vec<Vector3<f64>>,
+    ankle: Vec<Vector3<f64>>,
+    toe: Vec<Vector3<f64>>,
+}
+
+/// The C3D trial `c3d` through `profile`: see the module docs.
+pub fn lab_trial(
+    c3d: &C3d,
+    profile: &MarkerProfile,
+    options: &LabOptions,
+) -> Result<LabTrial, String> {
+    let file = c3d.source.display();
+    let scale = metres_per_unit(&c3d.points.units, c3d)?;
+    let frames = c3d.points.frames;
+    if frames < 10 {
+        return Err(format!(
+            "{file}: {frames} frames are too few for the kinematics (10 at least)"
+        ));
+    }
+    let sides = profile.sides_in(&c3d.points.labels);
+    if sides.is_empty() {
+        let missing: Vec<String> = Side::BOTH
+            .into_iter()
+            .filter_map(|s| profile.foot(s).map(|f| (s, f)))
+            .map(|(s, f)| {
+                let absent: Vec<&str> = f
+                    .required()
+                    .into_iter()
+                    .filter(|m| c3d.points.index(m).is_none())
+                    .collect();
+                format!("{s} foot: no marker {}", absent.join(", "))
+            })
+            .collect();
+        return Err(format!(
+            "{file}: the marker profile '{}' finds neither foot's heel, ankle and toe ({})",
+            profile.name,
+            missing.join("; ")
+        ));
+    }
+    let mut tracks = Vec::new();
+    for &side in &sides {
+        let Some(m) = profile.foot(side) else {
+            continue;
+        };
+        tracks.push(foot_tracks(c3d, side, m, scale)?);
+    }
+
+    let time: Vec<f64> = (0..frames).map(|f| c3d.frame_time(f)).collect();
+    let plane = sagittal_plane(c3d, &tracks, &time)?;
+
+    // plates: loaded runs, then the foot on each
+    let per_frame = c3d.analogs.per_frame.max(1);
+    let sample_of = |f: usize| f * per_frame;
+    let stance_events = events(c3d, &time);
+    let in_stance: Vec<Vec<bool>> = tracks
+        .iter()
+        .map(|t| match stance_events.get(&t.side) {
+            Some(stances) => time
+                .iter()
+                .map(|&x| {
+                    stances
+                        .iter()
+                        .any(|(s, o)| x >= *s && o.is_none_or(|o| x <= o))
+                })
+                .collect(),
+            None => slow(&t.heel, &t.toe, &plane, &time, options.stance_speed_m_s),
+        })
+        .collect();
+    let mut plates = Vec::new();
+    for (p, plate) in c3d.plates.iter().enumerate() {
+        for (first, last) in loaded_runs(&plate.force, &plane.up, options.threshold_n) {
+            let mut carriers = Vec::new();
+            for (t, track) in tracks.iter().enumerate() {
+                let frames_on = (0..frames)
+                    .filter(|&f| (first..=last).contains(&sample_of(f)) && in_stance[t][f])
+                    .filter(|&f| {
+                        let cop = plate.cop.get(sample_of(f)).copied().unwrap_or_default() * scale;
+                        cop.iter().all(|v| v.is_finite())
+                            && horizontal_distance(cop, track.heel[f], track.toe[f], &plane.up)
+                                <= options.near_cop_m
+                    })
+                    .count();
+                if frames_on >= options.min_frames {
+                    carriers.push((track.side, frames_on));
+                }
+            }
+            let (side, skipped) = match carriers.as_slice() {
+                [(side, _)] => (Some(*side), None),
+                [] => (
+                    None,
+                    Some(format!(
+                        "no foot in stance within {} m of its centre of pressure",
+                        options.near_cop_m
+                    )),
+                ),
+                both => (
+                    None,
+                    Some(format!(
+                        "struck by both feet at once ({}), so the load of neither is known",
+                        both.iter()
+                            .map(|(s, n)| format!("{s} foot on it for {n} frames"))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    )),
+                ),
+            };
+            plates.push(PlateLoad {
+                plate: p + 1,
+                start_s: c3d.analog_time(first),
+                end_s: c3d.analog_time(last),
+                side,
+                skipped,
+                first_sample: first,
+                last_sample: last,
+            });
+        }
+    }
+    plates.sort_by(|a, b| a.start_s.total_cmp(&b.start_s));
+
+    // per foot: ground reaction and kinematics
+    let mut feet = Vec::new();
+    for track in &tracks {
+        let ground = ground_reaction(c3d, track.side, &plates, &plane, scale, &time, options)?;
+        let xy = |v: &[Vector3<f64>]| -> (Vec<f64>, Vec<f64>) {
+            v.iter()
+                .map(|p| plane.project(*p))
+                .map(|q| (q.x, q.y))
+                .unzip()
+        };
+        let (hx, hy) = xy(&track.heel);
+        let (ax, ay) = xy(&track.ankle);
+        let (tx, ty) = xy(&track.toe);
+        let [heel, ankle, toe] = &track.names;
+        let kinematics = foot_kinematics_from_markers(
+            &time,
+            Marker::new(heel, &hx, &hy),
+            Marker::new(ankle, &ax, &ay),
+            Marker::new(toe, &tx, &ty),
+            &options.markers,
+        )
+        .map_err(|e| format!("{file}: {} foot: {e}", track.side))?;
+        let inputs = FmuInputTable::new(ground, kinematics.kinematics)
+            .map_err(|e| format!("{file}: {} foot: {e}", track.side))?;
+        feet.push(LabFoot {
+            side: track.side,
+            heel: heel.clone(),
+            ankle: ankle.clone(),
+            toe: toe.clone(),
+            inputs,
+            gaps: kinematics.gaps,
+            toe_local: kinematics.toe_local,
+        });
+    }
+
+    // stances
+    let mut stances = Vec::new();
+    let stances_from = if stance_events.is_empty() {
+        "force threshold"
+    } else {
+        "events"
+    };
+    for track in &tracks {
+        let side = track.side;
+        match stance_events.get(&side) {
+            Some(list) => {
+                for &(strike, off) in list {
+                    stances.push(stance_on_plates(side, strike, off, &plates, time[0]));
+                }
+            }
+            None if stance_events.is_empty() => {
+                for load in plates.iter().filter(|l| l.side == Some(side)) {
+                    stances.push(Stance {
+                        side,
+                        strike_s: load.start_s,
+                        strike_before_recording: false,
+                        off_s: Some(load.end_s),
+                        plates: vec![load.plate],
+                        skipped: None,
+                    });
+                }
+            }
+            None => {}
+        }
+    }
+    stances.sort_by(|a, b| a.strike_s.total_cmp(&b.strike_s));
+    let mut notes: Vec<String> = plates
+        .iter()
+        .filter(|l| l.skipped.is_some())
+        .map(|l| l.to_string())
+        .collect();
+    notes.extend(
+        stances
+            .iter()
+            .filter_map(|s| s.skipped.as_ref().map(|why| format!("{}: {why}", s.name()))),
+    );
+    Ok(LabTrial {
+        source: c3d.source.clone(),
+        profile: profile.name.clone(),
+        plane,
+        feet,
+        plates,
+        stances,
+        stances_from,
+        notes,
+    })
+}
+
+fn foot_tracks(c3d: &C3d, side: Side, m: &FootMarkers, scale: f64) -> Result<FootTracks, String> {
+    let ankle = match &m.ankle_centre {
+        Some(centre) if c3d.points.index(centre).is_some() => centre.clone(),
+        _ => m.ankle.clone(),
+    };
+    Ok(FootTracks {
+        side,
+        heel: trajectory(c3d, &m.heel, scale)?,
+        ankle: trajectory(c3d, &ankle, scale)?,
+        toe: trajectory(c3d, &m.toe, scale)?,
+        names: [m.heel.clone(), ankle, m.toe.clone()],
+    })
+}
+
+/// The sagittal plane of the module docs (step 2).
+fn sagittal_plane(c3d: &C3d, tracks: &[FootTracks], time: &[f64]) -> Result<SagittalPlane, String> {
+    let total: Vector3<f64> = c3d
+        .plates
+        .iter()
+        .flat_map(|p| p.force.iter())
+        .filter(|f| f.iter().all(|v| v.is_finite()))
+        .sum();
+    let up = if total.norm() > 0.0 {
+        let k = total.iamax();
+        let mut axis = Vector3::zeros();
+        axis[k] = total[k].signum();
+        axis
+    } else {
+        Vector3::z()
+    };
+    let horizontal = |v: Vector3<f64>| v - up * v.dot(&up);
+    let mut displacement = Vector3::zeros();
+    for t in tracks {
+        let valid: Vec<&Vector3<f64>> = t
+            .heel
+            .iter()
+            .filter(|p| p.iter().all(|v| v.is_finite()))
+            .collect();
+        if let (Some(a), Some(b)) = (valid.first(), valid.last()) {
+            displacement += horizontal(*b - *a);
+        }
+    }
+    displacement /= tracks.len().max(1) as f64;
+    if displacement.norm() >= 0.2 {
+        return Ok(SagittalPlane {
+            forward: displacement.normalize(),
+            up,
+            from: "the heel markers' mean displacement",
+        });
+    }
+    // a treadmill: the principal horizontal direction of the heel positions
+    let points: Vec<Vector3<f64>> = tracks
+        .iter()
+        .flat_map(|t| t.heel.iter().copied())
+        .filter(|p| p.iter().all(|v| v.is_finite()))
+        .map(horizontal)
+        .collect();
+    if points.len() < 3 {
+        return Err(format!(
+            "{}: too few heel marker samples to find the walking direction",
+            c3d.source.display()
+        ));
+    }
+    let mean = points.iter().sum::<Vector3<f64>>() / points.len() as f64;
+    let covariance = points
+        .iter()
+        .map(|p| (p - mean) * (p - mean).transpose())
+        .sum::<nalgebra::Matrix3<f64>>();
+    let eigen = covariance.symmetric_eigen();
+    let mut axis = horizontal(eigen.eigenvectors.column(eigen.eigenvalues.iamax()).into());
+    // swing is forward: the fastest heel motion along the axis points forward
+    let mut fastest = 0.0_f64;
+    for t in tracks {
+        for i in 1..t.heel.len() {
+            let v = (t.heel[i] - t.heel[i - 1]).dot(&axis) / (time[i] - time[i - 1]);
+            if v.is_finite() && v.abs() > fastest.abs() {
+                fastest = v;
+            }
+        }
+    }
+    if fastest < 0.0 {
+        axis = -axis;
+    }
+    Ok(SagittalPlane {
+        forward: axis.normalize(),
+        up,
+        from: "the heel markers' principal direction (treadmill)",
+    })
+}
+
+/// The stances of each side from Foot Strike / Foot Off events: (strike, off) with `None`
+/// for a stance the recording ends in; an off before any strike makes a stance from the
+/// first frame.
+fn events(c3d: &C3d, time: &[f64]) -> std::collections::BTreeMap<Side, Vec<(f64, Option<f64>)>> {
+    let mut out = std::collections::BTreeMap::new();
+    for side in Side::BOTH {
+        let mut list: Vec<(f64, bool)> = c3d
+            .events
+            .iter()
+            .filter(|e| e.context.eq_ignore_ascii_case(side.context()))
+            .filter_map(|e| match e.label.to_ascii_lowercase().as_str() {
+                "foot strike" => Some((e.time_s, true)),
+                "foot off" => Some((e.time_s, false)),
+                _ => None,
+            })
+            .collect();
+        if list.is_empty() {
+            continue;
+        }
+        list.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut stances = Vec::new();
+        let mut strike = None;
+        for (i, &(t, is_strike)) in list.iter().enumerate() {
+            match (is_strike, strike) {
+                (true, _) => strike = Some(t),
+                (false, Some(s)) => {
+                    stances.push((s, Some(t)));
+                    strike = None;
+                }
+                (false, None) if i == 0 => {
+                    // the recording starts in this stance: from its first frame, marked by
+                    // a start before it (see stance_on_plates)
+                    let first = time.first().copied().unwrap_or(t);
+                    stances.push((first - 1.0, Some(t)));
+                }
+                (false, None) => {}
+            }
+        }
+        if let Some(s) = strike {
+            stances.push((s, None));
+        }
+        out.insert(side, stances);
+    }
+    out
+}
+
+/// Per frame: the slower of heel and toe moves at most `limit` m/s horizontally.
+fn slow(
+    heel: &[Vector3<f64>],
+    toe: &[Vector3<f64>],
+    plane: &SagittalPlane,
+    time: &[f64],
+    limit: f64,
+) -> Vec<bool> {
+    let n = time.len();
+    let speed = |m: &[Vector3<f64>], i: usize| {
+        let (a, b) = (i.saturating_sub(1), (i + 1).min(n - 1));
+        let d = m[b] - m[a];
+        let d = d - plane.up * d.dot(&plane.up);
+        d.norm() / (time[b] - time[a])
+    };
+    (0..n)
+        .map(|i| speed(heel, i).min(speed(toe, i)) <= limit)
+        .collect()
+}
+
+/// The runs of samples where the force along `up` exceeds `threshold` (first, last).
+fn loaded_runs(force: &[Vector3<f64>], up: &Vector3<f64>, threshold: f64) -> Vec<(usize, usize)> {
+    let mut runs = Vec::new();
+    let mut start = None;
+    for (i, f) in force.iter().enumerate() {
+        let loaded = f.dot(up) > threshold;
+        match (loaded, start) {
+            (true, None) => start = Some(i),
+            (false, Some(s)) => {
+                runs.push((s, i - 1));
+                start = None;
+            }
+            _ => {}
+        }
+    }
+    if let Some(s) = start {
+        runs.push((s, force.len() - 1));
+    }
+    runs
+}
+
+/// Horizontal distance from `p` to the segment `a`–`b`.
+fn horizontal_distance(
+    p: Vector3<f64>,
+    a: Vector3<f64>,
+    b: Vector3<f64>,
+    up: &Vector3<f64>,
+) -> f64 {
+    let h = |v: Vector3<f64>| v - up * v.dot(up);
+    let (p, a, b) = (h(p), h(a), h(b));
+    let ab = b - a;
+    let s = if ab.norm_squared() > 0.0 {
+        ((p - a).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (p - (a + ab * s)).norm()
+}
+
+/// The ground reaction on `side`'s foot from the plate runs given to it (step 5).
+fn ground_reaction(
+    c3d: &C3d,
+    side: Side,
+    plates: &[PlateLoad],
+    plane: &SagittalPlane,
+    scale: f64,
+    time: &[f64],
+    options: &LabOptions,
+) -> Result<GroundReaction, String> {
+    let per_frame = c3d.analogs.per_frame.max(1);
+    let n = time.len();
+    let normal = plane.normal();
+    let (mut fx, mut fy, mut mo, mut height) =
+        (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    for load in plates.iter().filter(|l| l.side == Some(side)) {
+        let plate = &c3d.plates[load.plate - 1];
+        let centre = plate.centre() * scale;
+        for (f, t) in time.iter().enumerate() {
+            let s = f * per_frame;
+            if !(load.first_sample..=load.last_sample).contains(&s) {
+                continue;
+            }
+            let (Some(force), Some(moment)) = (plate.force.get(s), plate.moment.get(s)) else {
+                continue;
+            };
+            if !(force.iter().chain(moment.iter()).all(|v| v.is_finite())) {
+                return Err(format!(
+                    "{}: plate {}: no force or moment at {t} s",
+                    c3d.source.display(),
+                    load.plate
+                ));
+            }
+            // moment about the lab origin, N·m: M_c + c × F
+            let origin_moment = moment * scale + centre.cross(force);
+            let planar = plane.project(*force);
+            fx[f] += planar.x;
+            fy[f] += planar.y;
+            mo[f] += origin_moment.dot(&normal);
+            height[f] = centre.dot(&plane.up);
+        }
+    }
+    let mut ground = GroundReaction {
+        time: time.to_vec(),
+        fx: vec![0.0; n],
+        fy: vec![0.0; n],
+        cop_x: vec![0.0; n],
+        cop_y: vec![0.0; n],
+        torque: vec![0.0; n],
+        unloaded: vec![true; n],
+    };
+    for i in 0..n {
+        if fy[i] <= options.threshold_n {
+            continue;
+        }
+        ground.fx[i] = fx[i];
+        ground.fy[i] = fy[i];
+        ground.cop_x[i] = (mo[i] + height[i] * fx[i]) / fy[i];
+        ground.cop_y[i] = height[i];
+        ground.unloaded[i] = false;
+    }
+    Ok(ground)
+}
+
+/// The stance (strike, off) of `side` with the plates under it, or why it has none.
+fn stance_on_plates(
+    side: Side,
+    strike: f64,
+    off: Option<f64>,
+    plates: &[PlateLoad],
+    first_frame_s: f64,
+) -> Stance {
+    let mut stance = Stance {
+        side,
+        strike_s: strike,
+        strike_before_recording: false,
+        off_s: off,
+        plates: Vec::new(),
+        skipped: None,
+    };
+    let Some(off) = off else {
+        stance.skipped = Some("the recording ends before its foot off".into());
+        return stance;
+    };
+    if strike < first_frame_s {
+        stance.strike_s = first_frame_s;
+        stance.strike_before_recording = true;
+        stance.skipped = Some("the recording starts after its foot strike".into());
+        return stance;
+    }
+    let overlap = |l: &PlateLoad| (l.end_s.min(off) - l.start_s.max(strike)).max(0.0);
+    let length = off - strike;
+    stance.plates = plates
+        .iter()
+        .filter(|l| l.side == Some(side) && overlap(l) >= 0.5 * length)
+        .map(|l| l.plate)
+        .collect();
+    if !stance.plates.is_empty() {
+        return stance;
+    }
+    stance.skipped = Some(
+        match plates
+            .iter()
+            .find(|l| l.side.is_none() && l.skipped.is_some() && overlap(l) > 0.0)
+        {
+            Some(l) => format!(
+                "on plate {}, {}",
+                l.plate,
+                l.skipped.as_deref().unwrap_or("skipped")
+            ),
+            None => "no force plate under it".into(),
+        },
+    );
+    stance
+}
