@@ -35,7 +35,8 @@ enum Command {
         /// The FMU [default: <workspace>/target/fmu/Achilles.fmu]
         #[arg(long)]
         fmu: Option<PathBuf>,
-        /// The recording [default: <workspace>/data/csu-hmc-leg2d/rawdata.txt]
+        /// The recording [default: <workspace>/data/csu-hmc-leg2d/rawdata.txt]; a .c3d (or a
+        /// .zip of one) runs as `harness run --input FILE` does, with these options.
         #[arg(long, value_name = "FILE")]
         input: Option<PathBuf>,
         /// Longest marker gap filled by interpolation, s; a longer one is an error.
@@ -120,9 +121,16 @@ struct RunArgs {
     #[arg(long)]
     fmu: Option<PathBuf>,
     /// A recording (.mot, .sto, .trc, .csv, .tsv, .txt); repeat for several. The first
-    /// one's times are the time base. Without any: the built-in OpenSim trial.
+    /// one's times are the time base. Without any: the built-in OpenSim trial. A gait lab's
+    /// .c3d (or a .zip holding one) runs both feet from its markers and force plates, each
+    /// stance against the file's own ankle moment when it has one.
     #[arg(long = "input", value_name = "FILE")]
     inputs: Vec<PathBuf>,
+    /// With a .c3d input: a TOML marker profile ([left]/[right] heel, ankle, toe,
+    /// ankle_centre) [default: the built-in profile the file's markers fit: Plug-in Gait /
+    /// CGM, csu-hmc, OpenSim's examples]
+    #[arg(long, value_name = "FILE")]
+    marker_profile: Option<PathBuf>,
     /// TOML file assigning recording columns to FMU inputs ([columns] "grf.x" = "col").
     /// Without one, columns named like FMU inputs feed them.
     #[arg(long, value_name = "FILE")]
@@ -279,6 +287,20 @@ fn print_fmu_messages(result: &RunResult) {
 }
 
 fn run_command(args: RunArgs) -> Result<ExitCode, String> {
+    if let [input] = args.inputs.as_slice() {
+        if harness::run::lab::is_c3d(input) {
+            return c3d_run(args);
+        }
+    }
+    if let Some(c3d) = args.inputs.iter().find(|i| harness::run::lab::is_c3d(i)) {
+        return Err(format!(
+            "{}: a C3D trial is run on its own (one --input), not with other recordings",
+            c3d.display()
+        ));
+    }
+    if args.marker_profile.is_some() {
+        return Err("--marker-profile is for a .c3d --input".into());
+    }
     let path = args.fmu.clone().unwrap_or_else(RunConfig::default_fmu);
     let fmu = harness::run::open(&path).map_err(|e| e.to_string())?;
     // Without --input and --stop-time the built-in trial, if this FMU takes it; any
@@ -327,6 +349,80 @@ fn run_command(args: RunArgs) -> Result<ExitCode, String> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// `harness run --input trial.c3d`: both feet, done by `harness::run::lab::run_c3d`.
+fn c3d_run(args: RunArgs) -> Result<ExitCode, String> {
+    let unused = [
+        ("--mapping", args.mapping.is_some()),
+        ("--reference", args.reference.is_some()),
+        ("--reference-file", args.reference_file.is_some()),
+        ("--compare", args.compare.is_some()),
+        ("--tolerance-rms", args.tolerance_rms.is_some()),
+        ("--tolerance-max", args.tolerance_max.is_some()),
+        ("--step", args.step.is_some()),
+        ("--stop-time", args.stop_time.is_some()),
+        ("--fill-gaps", args.fill_gaps.is_some()),
+    ];
+    if let Some((option, _)) = unused.iter().find(|(_, given)| *given) {
+        return Err(format!(
+            "{option} is not used with a .c3d input (its markers and plates feed the FMU, \
+             its own ankle moment is the reference)"
+        ));
+    }
+    let mut settings = Vec::new();
+    if let Some(path) = &args.start_values {
+        settings.extend(Setting::read_file(path).map_err(|e| e.to_string())?);
+    }
+    for text in &args.set {
+        settings.push(Setting::parse(text).map_err(|e| e.to_string())?);
+    }
+    let config = harness::run::lab::LabRunConfig {
+        profile: args.marker_profile,
+        body_mass: args.body_mass,
+        settings,
+        out: Some(args.out),
+        progress: std::io::stderr().is_terminal(),
+        ..harness::run::lab::LabRunConfig::new(
+            args.fmu.unwrap_or_else(RunConfig::default_fmu),
+            args.inputs[0].clone(),
+        )
+    };
+    lab_run(&config, args.strict)
+}
+
+/// Runs a C3D trial and prints its summary.
+fn lab_run(config: &harness::run::lab::LabRunConfig, strict: bool) -> Result<ExitCode, String> {
+    let result = harness::run::lab::run_c3d(config).map_err(|e| e.to_string())?;
+    print!("{}", harness::run::lab::summary_text(&result));
+    println!();
+    for file in &result.files {
+        println!("wrote {}", file.display());
+    }
+    for note in &result.trial.notes {
+        eprintln!("harness: {note}");
+    }
+    let mut messages = 0;
+    for (side, _, run) in &result.runs {
+        for kind in &run.trajectory.messages.kinds {
+            eprintln!("harness: {side} foot: {kind}");
+        }
+        messages += run.trajectory.messages.total();
+        if let Some(stopped) = &run.trajectory.stopped {
+            eprintln!(
+                "harness: {side} foot: {stopped}; the results end at t = {} s",
+                stopped.time
+            );
+            if !stopped.terminated {
+                return Ok(ExitCode::from(4));
+            }
+        }
+    }
+    if strict && messages > 0 {
+        eprintln!("harness: --strict: the FMU sent {messages} warning/error message(s)");
+        return Ok(ExitCode::from(3));
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
 fn markers(
     fmu: Option<PathBuf>,
     input: Option<PathBuf>,
@@ -341,6 +437,18 @@ fn markers(
         ..MarkerOptions::default()
     };
     let fmu = fmu.unwrap_or_else(RunConfig::default_fmu);
+    if let Some(c3d) = input.as_ref().filter(|i| harness::run::lab::is_c3d(i)) {
+        let config = harness::run::lab::LabRunConfig {
+            out: Some(out.to_path_buf()),
+            progress: std::io::stderr().is_terminal(),
+            options: harness::kinematics::lab::LabOptions {
+                markers: options,
+                ..Default::default()
+            },
+            ..harness::run::lab::LabRunConfig::new(fmu, c3d.clone())
+        };
+        return lab_run(&config, false).map(|_| ());
+    }
     let mut prepared = harness::run::markers::csu_hmc(
         fmu,
         input.as_deref(),

@@ -6,7 +6,8 @@
 //! sample with first-order input derivatives ([`simulate`]), and then summarises the
 //! peaks ([`Summary`]), compares an output with a reference column ([`Comparison`]) and,
 //! when [`RunConfig::out`] is set, writes the results ([`report`]). [`default_trial`] is
-//! the run `harness run` does with no arguments.
+//! the run `harness run` does with no arguments; [`lab`] is `harness run --input trial.c3d`
+//! (both feet of a gait lab's C3D trial, each stance against the lab's own ankle moment).
 //!
 //! Any FMI 2.0 Co-Simulation FMU runs: without recordings it runs from its start time
 //! to [`RunConfig::stop_time`] (else its DefaultExperiment stopTime) on fmpy's grid
@@ -28,6 +29,7 @@
 pub mod default_trial;
 mod error;
 mod inputs;
+pub mod lab;
 pub mod markers;
 pub mod report;
 mod settings;

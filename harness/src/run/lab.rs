@@ -1,0 +1,514 @@
+//! A gait lab's C3D trial through the FMU, both feet: `harness run --input trial.c3d`.
+//!
+//! [`run_c3d`] reads the C3D (or the one `.c3d` inside a `.zip`), picks the marker profile
+//! by the markers the file has ([`MarkerProfile::choose`], or a TOML profile), derives each
+//! foot's inverse-dynamics inputs ([`lab_trial`]: sagittal plane from the walking direction,
+//! each plate given to the foot standing on it, stances from the events), and runs one FMU
+//! instance per foot (`drive = inverseDynamics`, `anthropometry = winter` with the file's
+//! body mass and the foot's own ankle-to-toe vector). Results go to `OUT/left/` and
+//! `OUT/right/` (the ordinary run files: `marker_inputs.csv`, `results.csv`,
+//! `summary.txt`, plots), with `OUT/summary.txt` and `OUT/stances.csv` naming each stance.
+//!
+//! # The lab's own result
+//! When the file holds pyCGM2's / Plug-in Gait's `LAnkleMoment` / `RAnkleMoment` (points
+//! whose X component is the sagittal ankle moment in N·(POINT:UNITS)/kg, plantarflexion
+//! positive: the internal moment), each measured stance is compared with it over
+//! [foot strike, foot off]: peak plantarflexion moment and its time, RMS difference and
+//! Pearson's r ([`StanceComparison`]). The FMU's `ankle.moment` is the moment of the
+//! muscles on the foot about planar z (to the right), plantarflexion negative (MODEL.md §2),
+//! so the moment compared is −`ankle.moment` / body mass.
+
+use super::{open, run_fmu, RunConfig, RunError, RunResult, Setting};
+use crate::c3d::{C3d, ReadOptions};
+use crate::kinematics::lab::{lab_trial, LabOptions, LabTrial, Stance};
+use crate::kinematics::profile::{MarkerProfile, Side};
+use crate::output::write_csv;
+use std::fmt::Write as _;
+use std::io::Read;
+use std::path::{Path, PathBuf};
+
+/// A C3D run's options.
+#[derive(Debug, Clone)]
+pub struct LabRunConfig {
+    /// The FMU.
+    pub fmu: PathBuf,
+    /// The `.c3d` file, or a `.zip` holding one.
+    pub input: PathBuf,
+    /// A TOML marker profile; else the built-in one the markers fit.
+    pub profile: Option<PathBuf>,
+    /// Body mass, kg; else the file's (PROCESSING:Bodymass, SUBJECTS:MASS, …).
+    pub body_mass: Option<f64>,
+    /// Further settings, applied after the run's own (`--set`).
+    pub settings: Vec<Setting>,
+    /// Kinematics, plate and stance options.
+    pub options: LabOptions,
+    /// The results folder; nothing is written when `None`.
+    pub out: Option<PathBuf>,
+    /// A progress bar on stderr.
+    pub progress: bool,
+}
+
+impl LabRunConfig {
+    /// A run of `input` through `fmu` with the default options, writing nothing.
+    pub fn new(fmu: PathBuf, input: PathBuf) -> LabRunConfig {
+        LabRunConfig {
+            fmu,
+            input,
+            profile: None,
+            body_mass: None,
+            settings: Vec::new(),
+            options: LabOptions::default(),
+            out: None,
+            progress: false,
+        }
+    }
+}
+
+/// Whether `path` names a C3D file or a zip of one (by its extension).
+pub fn is_c3d(path: &Path) -> bool {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().to_ascii_lowercase())
+        .unwrap_or_default();
+    name.ends_with(".c3d") || name.ends_with(".c3d.zip")
+}
+
+/// Reads a `.c3d` file, or the single `.c3d` entry of a `.zip` (named `archive.zip/entry.c3d`
+/// in errors).
+pub fn read_c3d(path: &Path) -> Result<C3d, String> {
+    let is_zip = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("zip"));
+    if !is_zip {
+        return C3d::read(path).map_err(|e| e.to_string());
+    }
+    let file =
+        std::fs::File::open(path).map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+    let mut zip = zip::ZipArchive::new(file)
+        .map_err(|e| format!("{}: not a readable zip archive: {e}", path.display()))?;
+    let names: Vec<String> = zip
+        .file_names()
+        .filter(|n| n.to_ascii_lowercase().ends_with(".c3d"))
+        .map(str::to_owned)
+        .collect();
+    let [name] = names.as_slice() else {
+        return Err(format!(
+            "{}: a zip must hold exactly one .c3d file, this one holds {}",
+            path.display(),
+            names.len()
+        ));
+    };
+    let options = ReadOptions::default();
+    let mut entry = zip
+        .by_name(name)
+        .map_err(|e| format!("{}: {name}: {e}", path.display()))?;
+    if entry.size() > options.max_file_bytes {
+        return Err(format!(
+            "{}: {name}: {} bytes is more than the {} bytes a C3D file may have here",
+            path.display(),
+            entry.size(),
+            options.max_file_bytes
+        ));
+    }
+    let mut bytes = Vec::new();
+    entry
+        .by_ref()
+        .take(options.max_file_bytes + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| format!("{}: {name}: cannot unzip: {e}", path.display()))?;
+    C3d::parse(&bytes, &path.join(name), options).map_err(|e| e.to_string())
+}
+
+/// One stance against the lab's own ankle moment (N·m/kg, plantarflexion positive).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StanceComparison {
+    /// Peak of the FMU's moment, N·m/kg.
+    pub peak: f64,
+    /// Its time, s.
+    pub peak_time: f64,
+    /// Peak of the lab's moment, N·m/kg.
+    pub lab_peak: f64,
+    /// Its time, s.
+    pub lab_peak_time: f64,
+    /// RMS of FMU − lab over the stance, N·m/kg.
+    pub rms: f64,
+    /// Pearson's correlation over the stance.
+    pub r: f64,
+    /// Frames compared.
+    pub frames: usize,
+}
+
+/// A stance and, when measured and the file has the lab's moment, the comparison.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StanceResult {
+    /// The stance.
+    pub stance: Stance,
+    /// Peak plantarflexion moment of the FMU over the stance, N·m/kg, and its time, s.
+    pub peak: Option<(f64, f64)>,
+    /// Against the lab's own result.
+    pub comparison: Option<StanceComparison>,
+}
+
+/// What [`run_c3d`] produced.
+#[derive(Debug, Clone)]
+pub struct LabRunResult {
+    /// The trial as prepared.
+    pub trial: LabTrial,
+    /// Body mass, kg, and where it came from.
+    pub body_mass: (f64, String),
+    /// Each foot's run, left first.
+    pub runs: Vec<(Side, RunConfig, RunResult)>,
+    /// Every stance, in time order.
+    pub stances: Vec<StanceResult>,
+    /// The lab moment compared with, per side (point name), when the file has it.
+    pub lab_moments: Vec<(Side, String)>,
+    /// Files written.
+    pub files: Vec<PathBuf>,
+}
+
+impl LabRunResult {
+    /// The foot `side`'s run.
+    pub fn run(&self, side: Side) -> Option<&RunResult> {
+        self.runs.iter().find(|r| r.0 == side).map(|r| &r.2)
+    }
+}
+
+/// The point holding the lab's ankle moment for `side` (`LAnkleMoment`, `RAnkleMoment`).
+fn lab_moment_name(side: Side) -> String {
+    format!(
+        "{}AnkleMoment",
+        match side {
+            Side::Left => "L",
+            Side::Right => "R",
+        }
+    )
+}
+
+/// Reads, prepares and runs the C3D trial of `config` (see the module docs).
+pub fn run_c3d(config: &LabRunConfig) -> Result<LabRunResult, RunError> {
+    let c3d = read_c3d(&config.input).map_err(RunError::Config)?;
+    run_c3d_read(config, &c3d)
+}
+
+/// [`run_c3d`] on a C3D already read (`config.input` only names it).
+pub fn run_c3d_read(config: &LabRunConfig, c3d: &C3d) -> Result<LabRunResult, RunError> {
+    let file = config.input.display().to_string();
+    let profile = match &config.profile {
+        Some(path) => MarkerProfile::read_toml(path).map_err(RunError::Config)?,
+        None => MarkerProfile::choose(&c3d.points.labels)
+            .map_err(|e| RunError::Config(format!("{file}: {e}")))?,
+    };
+    let body_mass = match (config.body_mass, &c3d.mass) {
+        (Some(m), _) if m.is_finite() && m > 0.0 => (m, "--body-mass".to_owned()),
+        (Some(m), _) => {
+            return Err(RunError::Config(format!(
+                "--body-mass {m}: the body mass must be a positive number of kg"
+            )))
+        }
+        // f32 in the file: 73.4000015… → 73.4
+        (None, Some((m, from))) => (
+            (m * 1e4).round() / 1e4,
+            format!("{from} of {file}"),
+        ),
+        (None, None) => {
+            return Err(RunError::Config(format!(
+                "{file} has no subject mass (PROCESSING:Bodymass, SUBJECTS:MASS, …): give --body-mass KG"
+            )))
+        }
+    };
+    let trial = lab_trial(c3d, &profile, &config.options).map_err(RunError::Config)?;
+    let fmu = open(&config.fmu)?;
+    let mut runs = Vec::new();
+    let mut files = Vec::new();
+    for foot in &trial.feet {
+        let origin = format!("{} foot of {file}", foot.side);
+        let mut run = RunConfig::new(config.fmu.clone());
+        run.settings = vec![
+            Setting::new("drive", "inverseDynamics", &origin),
+            Setting::new("anthropometry", "winter", &origin),
+            Setting::real("body.mass", body_mass.0, &origin),
+            Setting::real("foot.toe.x", foot.toe_local.x, &origin),
+            Setting::real("foot.toe.y", foot.toe_local.y, &origin),
+        ];
+        run.settings.extend(config.settings.iter().cloned());
+        run.body_mass = Some(body_mass.0);
+        run.progress = config.progress;
+        // without an output folder the input table lives in a temporary one
+        let temporary;
+        let dir = match &config.out {
+            Some(out) => out.join(foot.side.name()),
+            None => {
+                temporary = tempfile::tempdir().map_err(|e| {
+                    RunError::Output(format!("cannot make a temporary folder: {e}"))
+                })?;
+                temporary.path().to_path_buf()
+            }
+        };
+        std::fs::create_dir_all(&dir)
+            .map_err(|e| RunError::Output(format!("cannot create {}: {e}", dir.display())))?;
+        let table = dir.join("marker_inputs.csv");
+        write_csv(&table, foot.inputs.time(), &foot.inputs.columns()).map_err(RunError::Output)?;
+        run.inputs = vec![table.clone()];
+        if config.out.is_some() {
+            files.push(table);
+            run.out = Some(dir.clone());
+        }
+        let result = run_fmu(&fmu, &run)?;
+        files.extend(result.files.iter().cloned());
+        runs.push((foot.side, run, result));
+    }
+
+    // the lab's moment, N·m/kg (points in N·(POINT:UNITS)/kg)
+    let unit = match c3d.points.units.trim() {
+        "mm" => 1e-3,
+        "cm" => 1e-2,
+        _ => 1.0,
+    };
+    let mut lab_moments = Vec::new();
+    let mut stances = Vec::new();
+    for stance in &trial.stances {
+        let mut result = StanceResult {
+            stance: stance.clone(),
+            peak: None,
+            comparison: None,
+        };
+        let (Some(off), None) = (stance.off_s, &stance.skipped) else {
+            stances.push(result);
+            continue;
+        };
+        let Some((_, _, run)) = runs.iter().find(|r| r.0 == stance.side) else {
+            stances.push(result);
+            continue;
+        };
+        let (time, moment) = (run.time(), run.output("ankle.moment"));
+        let Some(moment) = moment else {
+            return Err(RunError::Config(format!(
+                "{}: the FMU has no output ankle.moment",
+                config.fmu.display()
+            )));
+        };
+        let fmu_kg: Vec<f64> = moment.iter().map(|m| -m / body_mass.0).collect();
+        let window: Vec<usize> = (0..time.len())
+            .filter(|&i| time[i] >= stance.strike_s - 1e-9 && time[i] <= off + 1e-9)
+            .collect();
+        result.peak = peak_of(&window, time, &fmu_kg);
+        let name = lab_moment_name(stance.side);
+        if let Some(p) = c3d.points.index(&name) {
+            if !lab_moments.iter().any(|(s, _)| *s == stance.side) {
+                lab_moments.push((stance.side, name.clone()));
+            }
+            let lab: Vec<f64> = c3d
+                .points
+                .trajectory(p)
+                .iter()
+                .map(|v| v[0] * unit)
+                .collect();
+            // the run's time base is the C3D's frames
+            let window: Vec<usize> = window
+                .into_iter()
+                .filter(|&i| lab.get(i).is_some_and(|v| v.is_finite()))
+                .collect();
+            result.comparison = compare(&window, time, &fmu_kg, &lab);
+        }
+        stances.push(result);
+    }
+    let mut result = LabRunResult {
+        trial,
+        body_mass,
+        runs,
+        stances,
+        lab_moments,
+        files,
+    };
+    if let Some(out) = &config.out {
+        let path = out.join("stances.csv");
+        write_stances(&path, &result).map_err(RunError::Output)?;
+        result.files.push(path);
+        let path = out.join("summary.txt");
+        std::fs::write(&path, summary_text(&result))
+            .map_err(|e| RunError::Output(format!("cannot write {}: {e}", path.display())))?;
+        result.files.push(path);
+    }
+    Ok(result)
+}
+
+/// The largest value over `window` and its time.
+fn peak_of(window: &[usize], time: &[f64], values: &[f64]) -> Option<(f64, f64)> {
+    window
+        .iter()
+        .map(|&i| (values[i], time[i]))
+        .max_by(|a, b| a.0.total_cmp(&b.0))
+}
+
+/// FMU against lab over `window` (at least 3 frames).
+fn compare(window: &[usize], time: &[f64], fmu: &[f64], lab: &[f64]) -> Option<StanceComparison> {
+    if window.len() < 3 {
+        return None;
+    }
+    let (peak, peak_time) = peak_of(window, time, fmu)?;
+    let (lab_peak, lab_peak_time) = peak_of(window, time, lab)?;
+    let n = window.len() as f64;
+    let rms = (window
+        .iter()
+        .map(|&i| (fmu[i] - lab[i]).powi(2))
+        .sum::<f64>()
+        / n)
+        .sqrt();
+    let (ma, mb) = (
+        window.iter().map(|&i| fmu[i]).sum::<f64>() / n,
+        window.iter().map(|&i| lab[i]).sum::<f64>() / n,
+    );
+    let (mut sab, mut saa, mut sbb) = (0.0, 0.0, 0.0);
+    for &i in window {
+        let (a, b) = (fmu[i] - ma, lab[i] - mb);
+        sab += a * b;
+        saa += a * a;
+        sbb += b * b;
+    }
+    Some(StanceComparison {
+        peak,
+        peak_time,
+        lab_peak,
+        lab_peak_time,
+        rms,
+        r: sab / (saa * sbb).sqrt(),
+        frames: window.len(),
+    })
+}
+
+/// `stances.csv`: one row per stance.
+fn write_stances(path: &Path, result: &LabRunResult) -> Result<(), String> {
+    let mut text = String::from(
+        "side,strike_s,off_s,plates,peak_moment_Nm_per_kg,peak_time_s,lab_peak_Nm_per_kg,\
+         lab_peak_time_s,rms_Nm_per_kg,r,skipped\n",
+    );
+    let number = |v: Option<f64>| v.map(|v| format!("{v}")).unwrap_or_default();
+    for s in &result.stances {
+        let c = s.comparison;
+        let _ = writeln!(
+            text,
+            "{},{},{},{},{},{},{},{},{},{},{}",
+            s.stance.side,
+            s.stance.strike_s,
+            number(s.stance.off_s),
+            s.stance
+                .plates
+                .iter()
+                .map(|p| p.to_string())
+                .collect::<Vec<_>>()
+                .join(" "),
+            number(s.peak.map(|p| p.0)),
+            number(s.peak.map(|p| p.1)),
+            number(c.map(|c| c.lab_peak)),
+            number(c.map(|c| c.lab_peak_time)),
+            number(c.map(|c| c.rms)),
+            number(c.map(|c| c.r)),
+            s.stance.skipped.as_deref().unwrap_or("").replace(',', ";"),
+        );
+    }
+    std::fs::write(path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))
+}
+
+/// The summary: the trial, the plates, and each stance with its comparison.
+pub fn summary_text(result: &LabRunResult) -> String {
+    let t = &result.trial;
+    let mut text = String::new();
+    let _ = writeln!(text, "C3D      {}", t.source.display());
+    let _ = writeln!(text, "markers  {} profile", t.profile);
+    for foot in &t.feet {
+        let _ = writeln!(
+            text,
+            "  {:<5}  heel {}, ankle {}, toe {}",
+            foot.side, foot.heel, foot.ankle, foot.toe
+        );
+        for gap in &foot.gaps {
+            let _ = writeln!(text, "         {gap}");
+        }
+    }
+    let _ = writeln!(
+        text,
+        "mass     {} kg ({})",
+        result.body_mass.0, result.body_mass.1
+    );
+    let p = &t.plane;
+    let _ = writeln!(
+        text,
+        "plane    forward ({:.3}, {:.3}, {:.3}), up ({:.0}, {:.0}, {:.0}) in the lab, from {}",
+        p.forward.x, p.forward.y, p.forward.z, p.up.x, p.up.y, p.up.z, p.from
+    );
+    for load in &t.plates {
+        let _ = writeln!(text, "plate    {load}");
+    }
+    let _ = writeln!(text, "stances  from {}", t.stances_from);
+    if !result.lab_moments.is_empty() {
+        let _ = writeln!(
+            text,
+            "\nAnkle moment, N.m/kg, plantarflexion positive (-ankle.moment / body mass), \
+             against the file's {} (X, N.mm/kg / 1000), over [foot strike, foot off]:",
+            result
+                .lab_moments
+                .iter()
+                .map(|(_, n)| n.as_str())
+                .collect::<Vec<_>>()
+                .join(" and ")
+        );
+    } else {
+        let _ = writeln!(
+            text,
+            "\nAnkle moment, N.m/kg, plantarflexion positive (-ankle.moment / body mass):"
+        );
+    }
+    for s in &result.stances {
+        let name = s.stance.name();
+        match (&s.stance.skipped, s.peak, s.comparison) {
+            (Some(why), _, _) => {
+                let _ = writeln!(text, "  {name}: skipped, {why}");
+            }
+            (None, _, Some(c)) => {
+                let _ = writeln!(
+                    text,
+                    "  {name} (plate {}): peak {:.3} at {:.3} s, lab {:.3} at {:.3} s \
+                     (Δ {:+.3} N.m/kg, {:+.3} s); RMS {:.3} N.m/kg, r {:.4} ({} frames)",
+                    plates(&s.stance),
+                    c.peak,
+                    c.peak_time,
+                    c.lab_peak,
+                    c.lab_peak_time,
+                    c.peak - c.lab_peak,
+                    c.peak_time - c.lab_peak_time,
+                    c.rms,
+                    c.r,
+                    c.frames
+                );
+            }
+            (None, Some((peak, at)), None) => {
+                let _ = writeln!(
+                    text,
+                    "  {name} (plate {}): peak {peak:.3} at {at:.3} s",
+                    plates(&s.stance)
+                );
+            }
+            (None, None, None) => {
+                let _ = writeln!(text, "  {name}: no result");
+            }
+        }
+    }
+    for (side, config, run) in &result.runs {
+        let _ = writeln!(text, "\n{side} foot ({}):", config.fmu.display());
+        text.push_str(&run.summary.to_string());
+        let messages = super::report::messages_text(run);
+        if !messages.trim().is_empty() {
+            text.push_str(&messages);
+        }
+    }
+    text
+}
+
+fn plates(stance: &Stance) -> String {
+    stance
+        .plates
+        .iter()
+        .map(|p| p.to_string())
+        .collect::<Vec<_>>()
+        .join(", ")
+}
