@@ -1,0 +1,271 @@
+//! A gait lab's C3D trial through the FMU, both feet, against the lab's own result:
+//! `data/kineticstoolkit-c3d/walk.c3d.zip` (Vicon Nexus 2.12 + pyCGM2 CGM2.1, 4 AMTI TYPE 2
+//! plates, 73.4 kg). With no mapping the Plug-in Gait / CGM profile is chosen, the ankle is
+//! the file's LAJC/RAJC, plate 4 carries the right foot and plate 2 the left, and plate 1,
+//! which both feet share at the end of the trial, is skipped with a message. On the two
+//! clean stances the sagittal ankle moment (−ankle.moment / body mass) agrees with
+//! pyCGM2's RAnkleMoment/LAnkleMoment (X, N·mm/kg, plantarflexion positive).
+//!
+//! The issue's aims: peak within 0.08 N·m/kg, peak time within 0.02 s, RMS ≤ 0.05 N·m/kg,
+//! r ≥ 0.995. Measured (walk.c3d, 6 Hz marker filter, plates as recorded):
+//!
+//! | stance | peak FMU / lab, N·m/kg | Δ peak | Δ time | RMS, N·m/kg | r |
+//! |---|---|---|---|---|---|
+//! | right 1.661–2.364 s (plate 4) | 1.351 / 1.344 | +0.007 | 0.00 s | 0.011 | 0.9999 |
+//! | left 2.224–2.892 s (plate 2) | 1.322 / 1.354 | −0.032 | 0.00 s | 0.021 | 0.9999 |
+//!
+//! The bounds below are those figures with a margin (tighter than the aims).
+
+use harness::c3d::C3d;
+use harness::kinematics::lab::{lab_trial, LabOptions};
+use harness::kinematics::profile::{MarkerProfile, Side};
+use harness::run::lab::{read_c3d, run_c3d, run_c3d_read, LabRunConfig, LabRunResult};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+mod common;
+
+fn walk_zip() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/kineticstoolkit-c3d/walk.c3d.zip")
+}
+
+fn walk() -> C3d {
+    read_c3d(&walk_zip()).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// The compared stances as (side, strike, comparison), printed.
+fn compared(result: &LabRunResult) -> Vec<(Side, f64, harness::run::lab::StanceComparison)> {
+    let mut out = Vec::new();
+    for s in &result.stances {
+        if let Some(c) = s.comparison {
+            println!(
+                "{}: peak {:.4} at {:.3} s, lab {:.4} at {:.3} s, RMS {:.4} N.m/kg, r {:.5}",
+                s.stance.name(),
+                c.peak,
+                c.peak_time,
+                c.lab_peak,
+                c.lab_peak_time,
+                c.rms,
+                c.r
+            );
+            out.push((s.stance.side, s.stance.strike_s, c));
+        }
+    }
+    out
+}
+
+#[test]
+fn walk_c3d_both_feet_agree_with_pycgm2s_ankle_moment() {
+    let fmu = common::fmu_dir();
+    let out = tempfile::tempdir().unwrap();
+    let config = LabRunConfig {
+        out: Some(out.path().to_path_buf()),
+        ..LabRunConfig::new(fmu.path().to_path_buf(), walk_zip())
+    };
+    let result = run_c3d(&config).unwrap_or_else(|e| panic!("{e}"));
+    let trial = &result.trial;
+    assert_eq!(trial.profile, "Plug-in Gait / CGM");
+    assert_eq!(result.body_mass.0, 73.4);
+    let ankles: Vec<&str> = trial.feet.iter().map(|f| f.ankle.as_str()).collect();
+    assert_eq!(ankles, ["LAJC", "RAJC"]);
+    // the subject walks along the lab's +y, z up
+    assert!(trial.plane.forward.y > 0.999, "{:?}", trial.plane);
+    assert_eq!(trial.plane.up.z, 1.0);
+    assert_eq!(trial.stances_from, "events");
+
+    let plates: Vec<(usize, Option<Side>)> =
+        trial.plates.iter().map(|l| (l.plate, l.side)).collect();
+    assert_eq!(
+        plates,
+        [(4, Some(Side::Right)), (2, Some(Side::Left)), (1, None)]
+    );
+    let shared = trial.plates[2].skipped.as_deref().unwrap();
+    assert!(shared.contains("both feet"), "{shared}");
+    assert!(
+        trial.notes.iter().any(|n| n.contains("plate 1")),
+        "{:?}",
+        trial.notes
+    );
+
+    // five stances in the events; two measured, three skipped with the reason
+    let summary: Vec<(Side, Option<&str>)> = result
+        .stances
+        .iter()
+        .map(|s| (s.stance.side, s.stance.skipped.as_deref()))
+        .collect();
+    assert_eq!(summary.len(), 5, "{summary:?}");
+    assert!(summary[0]
+        .1
+        .unwrap()
+        .contains("starts after its foot strike"));
+    assert!(summary[1].1.is_none() && summary[2].1.is_none());
+    assert!(summary[3].1.unwrap().contains("plate 1"), "{summary:?}");
+    assert!(summary[4].1.unwrap().contains("ends before its foot off"));
+
+    let compared = compared(&result);
+    assert_eq!(compared.len(), 2);
+    let (right, left) = (compared[0].2, compared[1].2);
+    assert_eq!((compared[0].0, compared[1].0), (Side::Right, Side::Left));
+    // measured: right +0.007, left -0.032 N.m/kg; both peaks at the lab's frame
+    assert!((right.peak - right.lab_peak).abs() <= 0.02, "{right:?}");
+    assert!((left.peak - left.lab_peak).abs() <= 0.05, "{left:?}");
+    for c in [right, left] {
+        assert!((c.peak_time - c.lab_peak_time).abs() <= 0.0101, "{c:?}");
+        assert!((1.2..1.5).contains(&c.peak), "{c:?}");
+        assert!(c.r >= 0.999, "{c:?}");
+        assert!(c.frames >= 60, "{c:?}");
+    }
+    // measured: 0.011 and 0.021 N.m/kg
+    assert!(right.rms <= 0.02, "{right:?}");
+    assert!(left.rms <= 0.035, "{left:?}");
+
+    for file in [
+        "summary.txt",
+        "stances.csv",
+        "left/results.csv",
+        "left/marker_inputs.csv",
+        "right/results.csv",
+    ] {
+        assert!(out.path().join(file).exists(), "{file}");
+    }
+    let text = std::fs::read_to_string(out.path().join("summary.txt")).unwrap();
+    assert!(
+        text.contains("right stance 1.661–2.364 s (plate 4)"),
+        "{text}"
+    );
+    assert!(
+        text.contains("skipped, on plate 1, struck by both feet"),
+        "{text}"
+    );
+    let table = std::fs::read_to_string(out.path().join("stances.csv")).unwrap();
+    assert_eq!(table.lines().count(), 6, "{table}");
+}
+
+/// The check has teeth: the antero-posterior ground reaction reversed (as a wrong plate frame
+/// would) still gives a plausible curve (peaks 1.21 and 1.20 N·m/kg) but misses the lab's by
+/// RMS 0.217 (right) and 0.195 N·m/kg (left), r 0.90: far outside the bounds above.
+#[test]
+fn a_reversed_antero_posterior_force_is_caught() {
+    let mut c3d = walk();
+    for plate in &mut c3d.plates {
+        for f in &mut plate.force {
+            f.y = -f.y;
+        }
+    }
+    let fmu = common::fmu_dir();
+    let config = LabRunConfig::new(fmu.path().to_path_buf(), walk_zip());
+    let result = run_c3d_read(&config, &c3d).unwrap_or_else(|e| panic!("{e}"));
+    let compared = compared(&result);
+    assert_eq!(compared.len(), 2);
+    for (_, _, c) in compared {
+        assert!(c.rms > 0.15 && c.r < 0.95, "{c:?}");
+    }
+}
+
+/// Without events, stances are the loaded runs of the plates given to each foot (the 20 N
+/// threshold), and a foot is in stance while its slower marker moves at most 0.8 m/s: the same
+/// plates go to the same feet and plate 1 is still found shared.
+#[test]
+fn without_events_the_stances_come_from_the_force_threshold() {
+    let mut c3d = walk();
+    c3d.events.clear();
+    let profile = MarkerProfile::choose(&c3d.points.labels).unwrap();
+    let trial = lab_trial(&c3d, &profile, &LabOptions::default()).unwrap();
+    assert_eq!(trial.stances_from, "force threshold");
+    let plates: Vec<(usize, Option<Side>)> =
+        trial.plates.iter().map(|l| (l.plate, l.side)).collect();
+    assert_eq!(
+        plates,
+        [(4, Some(Side::Right)), (2, Some(Side::Left)), (1, None)]
+    );
+    let stances: Vec<(Side, f64)> = trial.stances.iter().map(|s| (s.side, s.strike_s)).collect();
+    assert_eq!(stances.len(), 2, "{stances:?}");
+    // the 20 N threshold crosses within a frame of the events (1.6605 s, 2.2235 s)
+    assert_eq!(stances[0].0, Side::Right);
+    assert!((stances[0].1 - 1.6605).abs() < 0.01, "{stances:?}");
+    assert!((stances[1].1 - 2.2235).abs() < 0.01, "{stances:?}");
+}
+
+/// A TOML profile naming the malleolus markers (no joint centre): the run names them, and the
+/// agreement shows what the ankle point costs. Measured with LANK/RANK (lateral malleoli)
+/// instead of LAJC/RAJC: right peak 1.450 vs 1.344 N·m/kg, RMS 0.105, r 0.9989; left peak
+/// 1.354 vs 1.354, RMS 0.017, r 0.9996 — the right malleolus marker sits about 1 cm from
+/// pyCGM2's joint centre in the sagittal plane.
+#[test]
+fn a_toml_profile_runs_and_a_missing_marker_is_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let profile = dir.path().join("malleoli.toml");
+    std::fs::write(
+        &profile,
+        "name = \"malleoli\"\n[left]\nheel = \"LHEE\"\nankle = \"LANK\"\ntoe = \"LTOE\"\n\
+         [right]\nheel = \"RHEE\"\nankle = \"RANK\"\ntoe = \"RTOE\"\n",
+    )
+    .unwrap();
+    let fmu = common::fmu_dir();
+    let config = LabRunConfig {
+        profile: Some(profile.clone()),
+        ..LabRunConfig::new(fmu.path().to_path_buf(), walk_zip())
+    };
+    let result = run_c3d(&config).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(result.trial.profile, "malleoli");
+    assert_eq!(result.trial.feet[0].ankle, "LANK");
+    let compared = compared(&result);
+    assert_eq!(compared.len(), 2);
+    for (_, _, c) in compared {
+        assert!(c.r >= 0.998 && c.rms <= 0.13, "{c:?}");
+    }
+
+    std::fs::write(
+        &profile,
+        "[right]\nheel = \"RHEE\"\nankle = \"RLAT\"\ntoe = \"RTOE\"\n",
+    )
+    .unwrap();
+    let e = run_c3d(&config).unwrap_err().to_string();
+    assert!(
+        e.contains("walk.c3d") && e.contains("custom") && e.contains("right foot: no marker RLAT"),
+        "{e}"
+    );
+}
+
+/// `harness run --input walk.c3d.zip` in one command; options that mean nothing for a C3D
+/// are refused by name.
+#[test]
+fn harness_run_takes_a_c3d_with_no_mapping() {
+    let fmu = common::fmu_dir();
+    let out = tempfile::tempdir().unwrap();
+    let output = Command::new(env!("CARGO_BIN_EXE_harness"))
+        .args(["run", "--fmu"])
+        .arg(fmu.path())
+        .arg("--input")
+        .arg(walk_zip())
+        .arg("--out")
+        .arg(out.path())
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(output.status.success(), "{stdout}\n{stderr}");
+    assert!(stdout.contains("Plug-in Gait / CGM"), "{stdout}");
+    assert!(
+        stdout.contains("left stance 2.224–2.892 s (plate 2)"),
+        "{stdout}"
+    );
+    assert!(
+        stderr.contains("plate 1") && stderr.contains("both feet"),
+        "{stderr}"
+    );
+
+    let output = Command::new(env!("CARGO_BIN_EXE_harness"))
+        .args(["run", "--fmu"])
+        .arg(fmu.path())
+        .arg("--input")
+        .arg(walk_zip())
+        .args(["--stop-time", "2"])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(!output.status.success());
+    assert!(
+        stderr.contains("--stop-time is not used with a .c3d input"),
+        "{stderr}"
+    );
+}
