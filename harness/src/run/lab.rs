@@ -436,8 +436,9 @@ pub fn summary_text(result: &LabRunResult) -> String {
         "plane    forward ({:.3}, {:.3}, {:.3}), up ({:.0}, {:.0}, {:.0}) in the lab, from {}",
         p.forward.x, p.forward.y, p.forward.z, p.up.x, p.up.y, p.up.z, p.from
     );
+    let _ = writeln!(text, "plates   {} loaded runs", t.plates.len());
     for load in &t.plates {
-        let _ = writeln!(text, "plate    {load}");
+        let _ = writeln!(text, "  {load}");
     }
     let _ = writeln!(text, "stances  from {}", t.stances_from);
     if !result.lab_moments.is_empty() {
