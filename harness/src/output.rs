@@ -4,6 +4,17 @@ use std::path::Path;
 
 /// Writes `time` and `columns` (name, values) to `path` as CSV.
 pub fn write_csv(path: &Path, time: &[f64], columns: &[(&str, &[f64])]) -> Result<(), String> {
+    write_table(path, "time", time, columns)
+}
+
+/// Writes a first column `first` of values `x`, then `columns` (name, values), to `path`
+/// as CSV (e.g. `pct_stance` for curves over stance).
+pub fn write_table(
+    path: &Path,
+    first: &str,
+    time: &[f64],
+    columns: &[(&str, &[f64])],
+) -> Result<(), String> {
     let err = |e: &dyn std::fmt::Display| format!("cannot write {}: {e}", path.display());
     if let Some((name, _)) = columns.iter().find(|(_, v)| v.len() != time.len()) {
         return Err(format!(
@@ -13,7 +24,7 @@ pub fn write_csv(path: &Path, time: &[f64], columns: &[(&str, &[f64])]) -> Resul
         ));
     }
     let mut writer = csv::Writer::from_path(path).map_err(|e| err(&e))?;
-    let header: Vec<&str> = std::iter::once("time")
+    let header: Vec<&str> = std::iter::once(first)
         .chain(columns.iter().map(|(n, _)| *n))
         .collect();
     writer.write_record(&header).map_err(|e| err(&e))?;

@@ -98,6 +98,33 @@ pub fn svg_to_png(svg: &Path) -> Result<PathBuf, String> {
     Ok(png)
 }
 
+/// The corner of the plot whose box (a third of the width, a quarter of the height) holds
+/// the fewest points of the lines, so that the legend covers as little of them as it can.
+fn legend_corner(
+    series: &[Series],
+    (x0, x1): (f64, f64),
+    (y0, y1): (f64, f64),
+) -> SeriesLabelPosition {
+    let (w, h) = ((x1 - x0) / 3.0, (y1 - y0) / 4.0);
+    let corners = [
+        (SeriesLabelPosition::UpperRight, x1 - w, x1, y1 - h, y1),
+        (SeriesLabelPosition::UpperLeft, x0, x0 + w, y1 - h, y1),
+        (SeriesLabelPosition::LowerRight, x1 - w, x1, y0, y0 + h),
+        (SeriesLabelPosition::LowerLeft, x0, x0 + w, y0, y0 + h),
+    ];
+    let inside = |&(_, xa, xb, ya, yb): &(SeriesLabelPosition, f64, f64, f64, f64)| {
+        series
+            .iter()
+            .flat_map(|s| s.x.iter().zip(s.y))
+            .filter(|(x, y)| (xa..=xb).contains(*x) && (ya..=yb).contains(*y))
+            .count()
+    };
+    corners
+        .iter()
+        .min_by_key(|c| inside(c))
+        .map_or(SeriesLabelPosition::UpperRight, |c| c.0.clone())
+}
+
 /// Writes an SVG chart of `series` (and optional `bands`) to `path`, and the same
 /// chart as a PNG beside it; returns the PNG's path.
 pub fn line_chart(
@@ -165,6 +192,7 @@ pub fn line_chart(
     }
     chart
         .configure_series_labels()
+        .position(legend_corner(series, (x0, x1), (y0, y1)))
         .background_style(WHITE.mix(0.8))
         .border_style(BLACK)
         .draw()

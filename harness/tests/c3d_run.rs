@@ -269,3 +269,96 @@ fn harness_run_takes_a_c3d_with_no_mapping() {
         "{stderr}"
     );
 }
+
+/// Each measured stance over 0–100 % stance (`harness::stance`): 101 points from foot
+/// strike to foot off, the moment's peak (from the samples) the same value and time as the
+/// comparison's, at its % stance; the tendon force in body weights; the mean of a side with
+/// one stance that stance, its SD NaN; `stance_curves.csv`, the peaks in `stances.csv`, and
+/// the charts of both feet over stance as SVG and PNG.
+#[test]
+fn each_measured_stance_is_normalised_to_percent_stance() {
+    let fmu = common::fmu_dir();
+    let out = tempfile::tempdir().unwrap();
+    let config = LabRunConfig {
+        out: Some(out.path().to_path_buf()),
+        ..LabRunConfig::new(fmu.path().to_path_buf(), walk_zip())
+    };
+    let result = run_c3d(&config).unwrap_or_else(|e| panic!("{e}"));
+    let measured: Vec<_> = result
+        .stances
+        .iter()
+        .filter_map(|s| Some((s, s.curves.as_ref()?, s.comparison?)))
+        .collect();
+    assert_eq!(measured.len(), 2, "the two clean stances");
+    let mass = result.body_mass.0;
+    for (s, k, c) in &measured {
+        let off = s.stance.off_s.expect("measured");
+        assert_eq!(k.moment.len(), 101);
+        assert_eq!(k.moment_peak.value, c.peak);
+        assert_eq!(k.moment_peak.time, c.peak_time);
+        let percent = 100.0 * (c.peak_time - s.stance.strike_s) / (off - s.stance.strike_s);
+        assert!((k.moment_peak.percent - percent).abs() < 1e-9);
+        // walking: the plantarflexion peak in late stance, 60-85 %
+        assert!((60.0..85.0).contains(&percent), "{percent}");
+        // the normalised curve at 0 % and 100 % is the run at strike and off
+        let run = result.run(s.stance.side).expect("run");
+        let (time, moment) = (run.time(), run.output("ankle.moment").expect("moment"));
+        let at = |t: f64| {
+            let i = time.partition_point(|&x| x <= t).clamp(1, time.len() - 1);
+            let w = (t - time[i - 1]) / (time[i] - time[i - 1]);
+            -(moment[i - 1] + w * (moment[i] - moment[i - 1])) / mass
+        };
+        assert!((k.moment[0] - at(s.stance.strike_s)).abs() < 1e-12);
+        assert!((k.moment[100] - at(off)).abs() < 1e-12);
+        for (n, bw) in k.force.iter().zip(&k.force_bw) {
+            assert!((bw - n / (mass * 9.80665)).abs() < 1e-12);
+        }
+        // the strain peak in % and the tendon force peak coincide with the moment's
+        // (the fixed lever: F = -M/r; the linear tendon: strain follows F)
+        assert_eq!(k.force_peak.time, k.moment_peak.time);
+        assert_eq!(k.strain_peak.time, k.moment_peak.time);
+    }
+
+    let curves = std::fs::read_to_string(out.path().join("stance_curves.csv")).unwrap();
+    let mut lines = curves.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(header[0], "pct_stance");
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 101);
+    let column = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (one, mean, sd) = (
+        column("right1.ankle_moment_Nm_per_kg"),
+        column("right_mean.ankle_moment_Nm_per_kg"),
+        column("right_sd.ankle_moment_Nm_per_kg"),
+    );
+    for row in &rows {
+        assert_eq!(row[one], row[mean], "one right stance: its mean is itself");
+        assert_eq!(row[sd], "NaN");
+    }
+    for column in [
+        "right1.ankle_moment_Nm_per_kg",
+        "left1.tendon_strain_pct",
+        "right_mean.tendon_force_BW",
+        "right_sd.tendon_force_BW",
+    ] {
+        assert!(header.contains(&column), "{column} in {header:?}");
+    }
+    let table = std::fs::read_to_string(out.path().join("stances.csv")).unwrap();
+    assert!(table
+        .lines()
+        .next()
+        .unwrap()
+        .contains("peak_tendon_force_BW"));
+    for chart in [
+        "stance_ankle_moment",
+        "stance_tendon_force",
+        "stance_tendon_strain",
+    ] {
+        for ext in ["svg", "png"] {
+            assert!(
+                out.path().join(format!("{chart}.{ext}")).is_file(),
+                "{chart}.{ext}"
+            );
+        }
+    }
+}

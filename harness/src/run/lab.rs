@@ -23,6 +23,8 @@ use crate::c3d::{C3d, ReadOptions};
 use crate::kinematics::lab::{lab_trial, LabOptions, LabTrial, Stance};
 use crate::kinematics::profile::{MarkerProfile, Side};
 use crate::output::write_csv;
+use crate::plot::{line_chart, Band, Series};
+use crate::stance::{mean_sd, Peak, POINTS};
 use std::fmt::Write as _;
 use std::io::Read;
 use std::path::{Path, PathBuf};
@@ -147,6 +149,68 @@ pub struct StanceResult {
     pub peak: Option<(f64, f64)>,
     /// Against the lab's own result.
     pub comparison: Option<StanceComparison>,
+    /// The stance's curves over 0–100 % stance, when measured.
+    pub curves: Option<StanceCurves>,
+}
+
+/// One measured stance time-normalised to 0–100 % stance ([`crate::stance::POINTS`]
+/// points), the way biomechanists read it, with each curve's peak and its % stance.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StanceCurves {
+    /// Ankle moment, N·m/kg, plantarflexion positive (−ankle.moment / body mass).
+    pub moment: Vec<f64>,
+    /// Achilles tendon force, N (`tendon.force`).
+    pub force: Vec<f64>,
+    /// Achilles tendon force, body weights (N / (m·g), g = 9.80665 m/s²).
+    pub force_bw: Vec<f64>,
+    /// Tendon strain, % (`tendon.strain` × 100; 6–10 % is where tendons start to fail).
+    pub strain: Vec<f64>,
+    /// The peaks of the moment, the force (N) and the strain (%), from the samples.
+    pub moment_peak: Peak,
+    pub force_peak: Peak,
+    pub strain_peak: Peak,
+}
+
+/// Standard gravity, m/s², for body weights.
+const G: f64 = 9.80665;
+
+/// The curves of one stance of `run` (see [`StanceCurves`]); `None` when an output is
+/// missing or the stance has no sample.
+fn stance_curves(
+    run: &RunResult,
+    stance: &crate::stance::Stance,
+    body_mass: f64,
+) -> Result<Option<StanceCurves>, RunError> {
+    use crate::stance::{extremes, normalise};
+    let time = run.time();
+    let (Some(moment), Some(force), Some(strain)) = (
+        run.output("ankle.moment"),
+        run.output("tendon.force"),
+        run.output("tendon.strain"),
+    ) else {
+        return Ok(None);
+    };
+    let moment: Vec<f64> = moment.iter().map(|m| -m / body_mass).collect();
+    let strain: Vec<f64> = strain.iter().map(|e| 100.0 * e).collect();
+    let error = |e: crate::stance::StanceError| RunError::Config(e.to_string());
+    let peaks = (
+        extremes(time, &moment, stance).map_err(error)?,
+        extremes(time, force, stance).map_err(error)?,
+        extremes(time, &strain, stance).map_err(error)?,
+    );
+    let (Some(m), Some(f), Some(e)) = peaks else {
+        return Ok(None);
+    };
+    let force_curve = normalise(time, force, stance).map_err(error)?;
+    Ok(Some(StanceCurves {
+        moment: normalise(time, &moment, stance).map_err(error)?,
+        force_bw: force_curve.iter().map(|f| f / (body_mass * G)).collect(),
+        force: force_curve,
+        strain: normalise(time, &strain, stance).map_err(error)?,
+        moment_peak: m.max,
+        force_peak: f.max,
+        strain_peak: e.max,
+    }))
 }
 
 /// What [`run_c3d`] produced.
@@ -271,6 +335,7 @@ pub fn run_c3d_read(config: &LabRunConfig, c3d: &C3d) -> Result<LabRunResult, Ru
             stance: stance.clone(),
             peak: None,
             comparison: None,
+            curves: None,
         };
         let (Some(off), None) = (stance.off_s, &stance.skipped) else {
             stances.push(result);
@@ -292,6 +357,12 @@ pub fn run_c3d_read(config: &LabRunConfig, c3d: &C3d) -> Result<LabRunResult, Ru
             .filter(|&i| time[i] >= stance.strike_s - 1e-9 && time[i] <= off + 1e-9)
             .collect();
         result.peak = peak_of(&window, time, &fmu_kg);
+        let span = crate::stance::Stance {
+            label: stance.name(),
+            strike: stance.strike_s,
+            off,
+        };
+        result.curves = stance_curves(run, &span, body_mass.0)?;
         let name = lab_moment_name(stance.side);
         if let Some(p) = c3d.points.index(&name) {
             if !lab_moments.iter().any(|(s, _)| *s == stance.side) {
@@ -324,6 +395,8 @@ pub fn run_c3d_read(config: &LabRunConfig, c3d: &C3d) -> Result<LabRunResult, Ru
         let path = out.join("stances.csv");
         write_stances(&path, &result).map_err(RunError::Output)?;
         result.files.push(path);
+        let written = write_stance_curves(out, &result).map_err(RunError::Output)?;
+        result.files.extend(written);
         let path = out.join("summary.txt");
         std::fs::write(&path, summary_text(&result))
             .map_err(|e| RunError::Output(format!("cannot write {}: {e}", path.display())))?;
@@ -379,15 +452,19 @@ fn compare(window: &[usize], time: &[f64], fmu: &[f64], lab: &[f64]) -> Option<S
 /// `stances.csv`: one row per stance.
 fn write_stances(path: &Path, result: &LabRunResult) -> Result<(), String> {
     let mut text = String::from(
-        "side,strike_s,off_s,plates,peak_moment_Nm_per_kg,peak_time_s,lab_peak_Nm_per_kg,\
-         lab_peak_time_s,rms_Nm_per_kg,r,skipped\n",
+        "side,strike_s,off_s,plates,peak_moment_Nm_per_kg,peak_time_s,\
+         peak_moment_at_pct_stance,lab_peak_Nm_per_kg,lab_peak_time_s,rms_Nm_per_kg,r,\
+         peak_tendon_force_N,peak_tendon_force_BW,peak_tendon_force_at_pct_stance,\
+         peak_tendon_strain_pct,peak_tendon_strain_at_pct_stance,skipped\n",
     );
     let number = |v: Option<f64>| v.map(|v| format!("{v}")).unwrap_or_default();
+    let mass = result.body_mass.0;
     for s in &result.stances {
         let c = s.comparison;
+        let k = s.curves.as_ref();
         let _ = writeln!(
             text,
-            "{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             s.stance.side,
             s.stance.strike_s,
             number(s.stance.off_s),
@@ -399,14 +476,132 @@ fn write_stances(path: &Path, result: &LabRunResult) -> Result<(), String> {
                 .join(" "),
             number(s.peak.map(|p| p.0)),
             number(s.peak.map(|p| p.1)),
+            number(k.map(|k| k.moment_peak.percent)),
             number(c.map(|c| c.lab_peak)),
             number(c.map(|c| c.lab_peak_time)),
             number(c.map(|c| c.rms)),
             number(c.map(|c| c.r)),
+            number(k.map(|k| k.force_peak.value)),
+            number(k.map(|k| k.force_peak.value / (mass * G))),
+            number(k.map(|k| k.force_peak.percent)),
+            number(k.map(|k| k.strain_peak.value)),
+            number(k.map(|k| k.strain_peak.percent)),
             s.stance.skipped.as_deref().unwrap_or("").replace(',', ";"),
         );
     }
     std::fs::write(path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))
+}
+
+/// The quantities of [`StanceCurves`] as columns, plots and axis labels.
+const QUANTITIES: [(&str, &str, &str); 3] = [
+    (
+        "ankle_moment_Nm_per_kg",
+        "Ankle moment over stance (plantarflexion positive)",
+        "ankle moment (N.m/kg)",
+    ),
+    (
+        "tendon_force_BW",
+        "Achilles tendon force over stance",
+        "tendon force (body weights)",
+    ),
+    (
+        "tendon_strain_pct",
+        "Achilles tendon strain over stance",
+        "tendon strain (%)",
+    ),
+];
+
+fn curve(k: &StanceCurves, quantity: usize) -> &[f64] {
+    match quantity {
+        0 => &k.moment,
+        1 => &k.force_bw,
+        _ => &k.strain,
+    }
+}
+
+/// `stance_curves.csv` (`pct_stance`, then per measured stance `<side><n>.<quantity>`,
+/// then per side `<side>_mean.<quantity>` and `<side>_sd.<quantity>`) and one chart per
+/// quantity with every stance of both feet over 0–100 % stance (the strain with the 6–10 %
+/// band); the files written.
+fn write_stance_curves(out: &Path, result: &LabRunResult) -> Result<Vec<PathBuf>, String> {
+    let measured: Vec<(String, &StanceCurves, Side)> = {
+        let mut count = std::collections::HashMap::new();
+        result
+            .stances
+            .iter()
+            .filter_map(|s| {
+                let k = s.curves.as_ref()?;
+                let n = count.entry(s.stance.side).or_insert(0);
+                *n += 1;
+                Some((format!("{}{n}", s.stance.side.name()), k, s.stance.side))
+            })
+            .collect()
+    };
+    if measured.is_empty() {
+        return Ok(Vec::new());
+    }
+    let percent: Vec<f64> = (0..POINTS).map(|i| i as f64).collect();
+    let mut names = Vec::new();
+    let mut values: Vec<Vec<f64>> = Vec::new();
+    for (q, (quantity, _, _)) in QUANTITIES.iter().enumerate() {
+        for (name, k, _) in &measured {
+            names.push(format!("{name}.{quantity}"));
+            values.push(curve(k, q).to_vec());
+        }
+        for side in [Side::Left, Side::Right] {
+            let curves: Vec<Vec<f64>> = measured
+                .iter()
+                .filter(|m| m.2 == side)
+                .map(|(_, k, _)| curve(k, q).to_vec())
+                .collect();
+            if let Some(m) = mean_sd(&curves) {
+                names.push(format!("{}_mean.{quantity}", side.name()));
+                values.push(m.mean);
+                names.push(format!("{}_sd.{quantity}", side.name()));
+                values.push(m.sd);
+            }
+        }
+    }
+    let columns: Vec<(&str, &[f64])> = names
+        .iter()
+        .map(String::as_str)
+        .zip(values.iter().map(Vec::as_slice))
+        .collect();
+    let csv = out.join("stance_curves.csv");
+    crate::output::write_table(&csv, "pct_stance", &percent, &columns)?;
+    let mut files = vec![csv];
+    for (q, (quantity, title, label)) in QUANTITIES.iter().enumerate() {
+        let labels: Vec<String> = result
+            .stances
+            .iter()
+            .filter(|s| s.curves.is_some())
+            .map(|s| s.stance.name())
+            .collect();
+        let series: Vec<Series> = measured
+            .iter()
+            .zip(&labels)
+            .map(|((_, k, _), label)| Series {
+                name: label,
+                x: &percent,
+                y: curve(k, q),
+                dashed: false,
+            })
+            .collect();
+        let band = [Band {
+            name: "6-10 % strain: risk",
+            low: 6.0,
+            high: 10.0,
+        }];
+        let bands: &[Band] = if q == 2 { &band } else { &[] };
+        let svg = out.join(format!(
+            "stance_{}.svg",
+            quantity.split('_').take(2).collect::<Vec<_>>().join("_")
+        ));
+        let png = line_chart(&svg, title, "stance (%)", label, &series, bands)?;
+        files.push(svg);
+        files.push(png);
+    }
+    Ok(files)
 }
 
 /// The summary: the trial, the plates, and each stance with its comparison.
@@ -492,6 +687,24 @@ pub fn summary_text(result: &LabRunResult) -> String {
             (None, None, None) => {
                 let _ = writeln!(text, "  {name}: no result");
             }
+        }
+        if let Some(k) = &s.curves {
+            let _ = writeln!(
+                text,
+                "    moment peak at {:.0} % stance; tendon force peak {:.0} N ({:.2} BW) at \
+                 {:.0} %; strain peak {:.2} % at {:.0} %{}",
+                k.moment_peak.percent,
+                k.force_peak.value,
+                k.force_peak.value / (result.body_mass.0 * G),
+                k.force_peak.percent,
+                k.strain_peak.value,
+                k.strain_peak.percent,
+                if k.strain_peak.value >= 6.0 {
+                    " (in or above the 6-10 % risk band)"
+                } else {
+                    ""
+                }
+            );
         }
     }
     for (side, config, run) in &result.runs {
