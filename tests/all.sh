@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Every test of Achilles, from a fresh clone: installs what the tests need
-# (xmllint, valgrind, MinGW-w64 and wine64 from Debian, the Rust target
+# (xmllint, valgrind, MinGW-w64, wine64 and chromium from Debian, the Rust target
 # x86_64-pc-windows-gnu, a Python venv with fmpy and pytest), builds and
 # packages the FMU, then runs the Rust and the Python test suites.
 set -euo pipefail
@@ -8,7 +8,7 @@ cd "$(dirname "$0")/.."
 
 step() { printf '\n==> %s\n' "$*"; }
 
-step "system tools (xmllint, valgrind, cmake, MinGW-w64, wine64)"
+step "system tools (xmllint, valgrind, cmake, MinGW-w64, wine64, chromium)"
 missing=""
 command -v xmllint >/dev/null 2>&1 || missing="$missing libxml2-utils"
 command -v valgrind >/dev/null 2>&1 || missing="$missing valgrind"
@@ -19,6 +19,8 @@ command -v cmake >/dev/null 2>&1 || missing="$missing cmake"
 command -v x86_64-w64-mingw32-gcc >/dev/null 2>&1 || missing="$missing gcc-mingw-w64-x86-64"
 [ -x /usr/lib/wine/wine64 ] || command -v wine64 >/dev/null 2>&1 ||
     command -v wine >/dev/null 2>&1 || missing="$missing wine64"
+# headless screenshots of the HTML reports (tests/python/test_report_html.py)
+command -v chromium >/dev/null 2>&1 || missing="$missing chromium"
 if [ -n "$missing" ]; then
     sudo=""; [ "$(id -u)" = 0 ] || sudo="sudo"
     $sudo apt-get update -qq

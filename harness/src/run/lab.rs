@@ -401,8 +401,103 @@ pub fn run_c3d_read(config: &LabRunConfig, c3d: &C3d) -> Result<LabRunResult, Ru
         std::fs::write(&path, summary_text(&result))
             .map_err(|e| RunError::Output(format!("cannot write {}: {e}", path.display())))?;
         result.files.push(path);
+        let path = out.join("report.html");
+        std::fs::write(&path, report_html(&result))
+            .map_err(|e| RunError::Output(format!("cannot write {}: {e}", path.display())))?;
+        result.files.push(path);
     }
     Ok(result)
+}
+
+/// `&`, `<`, `>` and `"` as HTML entities.
+fn escape(text: &str) -> String {
+    text.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+/// `report.html`: the trial's report for a browser — the stances as a table, the charts
+/// over stance (the PNGs beside it, so it opens from the folder with nothing else), and
+/// the summary.
+pub fn report_html(result: &LabRunResult) -> String {
+    let t = &result.trial;
+    let title = format!("Achilles: {}", t.source.display());
+    let mut html = String::new();
+    let _ = write!(
+        html,
+        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n\
+         <title>{}</title>\n<style>\n\
+         body {{ font-family: sans-serif; margin: 2em; color: #222; }}\n\
+         table {{ border-collapse: collapse; }}\n\
+         th, td {{ border: 1px solid #bbb; padding: 0.3em 0.6em; text-align: right; }}\n\
+         th:first-child, td:first-child, td.note {{ text-align: left; }}\n\
+         img {{ width: 100%; max-width: 1350px; display: block; margin: 1em 0; }}\n\
+         pre {{ background: #f6f6f6; padding: 1em; overflow-x: auto; }}\n\
+         </style>\n</head>\n<body>\n<h1>{}</h1>\n",
+        escape(&title),
+        escape(&title)
+    );
+    let _ = writeln!(
+        html,
+        "<p>{} profile; body mass {} kg ({}); stances from {}.</p>",
+        escape(&t.profile),
+        result.body_mass.0,
+        escape(&result.body_mass.1),
+        escape(t.stances_from)
+    );
+    html.push_str(
+        "<h2>Stances</h2>\n<table>\n<tr><th>stance</th><th>plate</th>\
+         <th>peak moment, N·m/kg</th><th>at % stance</th><th>lab peak, N·m/kg</th>\
+         <th>RMS vs lab, N·m/kg</th><th>r</th><th>peak tendon force, N (BW)</th>\
+         <th>peak strain, %</th><th>note</th></tr>\n",
+    );
+    let mass = result.body_mass.0;
+    for s in &result.stances {
+        let c = s.comparison;
+        let k = s.curves.as_ref();
+        let cell = |v: Option<String>| v.unwrap_or_default();
+        let _ = writeln!(
+            html,
+            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>\
+             <td>{}</td><td>{}</td><td class=\"note\">{}</td></tr>",
+            escape(&s.stance.name()),
+            plates(&s.stance),
+            cell(s.peak.map(|p| format!("{:.3}", p.0))),
+            cell(k.map(|k| format!("{:.0}", k.moment_peak.percent))),
+            cell(c.map(|c| format!("{:.3}", c.lab_peak))),
+            cell(c.map(|c| format!("{:.3}", c.rms))),
+            cell(c.map(|c| format!("{:.4}", c.r))),
+            cell(k.map(|k| format!(
+                "{:.0} ({:.2})",
+                k.force_peak.value,
+                k.force_peak.value / (mass * G)
+            ))),
+            cell(k.map(|k| format!("{:.2}", k.strain_peak.value))),
+            escape(s.stance.skipped.as_deref().unwrap_or(""))
+        );
+    }
+    html.push_str("</table>\n<h2>Over stance</h2>\n");
+    if result.stances.iter().any(|s| s.curves.is_some()) {
+        for (chart, alt) in [
+            ("stance_ankle_moment", "Ankle moment over stance"),
+            ("stance_tendon_force", "Achilles tendon force over stance"),
+            (
+                "stance_tendon_strain",
+                "Achilles tendon strain over stance, the 6-10 % band",
+            ),
+        ] {
+            let _ = writeln!(html, "<img src=\"{chart}.png\" alt=\"{alt}\">");
+        }
+    } else {
+        html.push_str("<p>No stance was measured.</p>\n");
+    }
+    let _ = write!(
+        html,
+        "<h2>Summary</h2>\n<pre>{}</pre>\n</body>\n</html>\n",
+        escape(&summary_text(result))
+    );
+    html
 }
 
 /// The largest value over `window` and its time.

@@ -1,0 +1,81 @@
+"""The HTML report of a C3D trial (`harness run --input walk.c3d.zip`: OUT/report.html) opens
+in a browser: Debian's Chromium, headless, takes a screenshot of it from the folder as the
+harness wrote it, and the screenshot shows the page's figures — the chart lines in their
+colours (the right stance's blue, the left's red, the strain band's pink), in three places
+down the page, below the table — not broken-image boxes or a blank page."""
+import os
+import pathlib
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from conftest import ROOT
+
+WALK = ROOT / "data" / "kineticstoolkit-c3d" / "walk.c3d.zip"
+BLUE, RED, PINK = (31, 119, 180), (214, 39, 40), (255, 228, 228)
+
+
+def target_dir():
+    return pathlib.Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target"))
+
+
+@pytest.fixture(scope="module")
+def report(fmu_path, tmp_path_factory):
+    harness = target_dir() / "release" / "harness"
+    if not harness.is_file():
+        subprocess.run(["cargo", "build", "--release", "-p", "harness"], cwd=ROOT, check=True)
+    out = tmp_path_factory.mktemp("report")
+    done = subprocess.run([str(harness), "run", "--fmu", fmu_path, "--input", str(WALK),
+                           "--out", str(out)], capture_output=True, text=True)
+    assert done.returncode == 0, done.stdout + done.stderr
+    return out / "report.html"
+
+
+def chromium():
+    for name in ["chromium", "chromium-browser"]:
+        if shutil.which(name):
+            return shutil.which(name)
+    pytest.fail("chromium is not installed (tests/all.sh installs Debian's chromium)")
+
+
+def test_the_report_names_its_figures_and_they_are_beside_it(report):
+    html = report.read_text()
+    for chart in ["stance_ankle_moment", "stance_tendon_force", "stance_tendon_strain"]:
+        assert f'<img src="{chart}.png"' in html
+        assert (report.parent / f"{chart}.png").is_file()
+    assert "<td>right stance 1.661–2.364 s</td><td>4</td><td>1.351</td>" in html
+    assert "struck by both feet" in html
+
+
+def test_headless_chromium_renders_the_figures(report, tmp_path):
+    shot = tmp_path / "report.png"
+    done = subprocess.run(
+        [chromium(), "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
+         "--no-first-run", "--disable-background-networking", "--disable-component-update",
+         "--disable-sync", f"--user-data-dir={tmp_path / 'profile'}", "--hide-scrollbars",
+         "--window-size=1400,3200", f"--screenshot={shot}", report.as_uri()],
+        capture_output=True, text=True, timeout=120)
+    assert shot.is_file(), done.stdout + done.stderr
+    pixels = np.asarray(Image.open(shot).convert("RGB")).astype(int)
+    assert pixels.shape == (3200, 1400, 3)
+
+    def rows_with(colour, tolerance=10, at_least=3):
+        """The screenshot's rows holding at least `at_least` pixels of `colour`."""
+        near = np.all(np.abs(pixels - np.array(colour)) <= tolerance, axis=2)
+        return np.flatnonzero(near.sum(axis=1) >= at_least)
+
+    blue, red, pink = rows_with(BLUE), rows_with(RED), rows_with(PINK, at_least=200)
+    print(f"screenshot: {len(blue)} rows with the right stance's blue, {len(red)} with the "
+          f"left's red, {len(pink)} with the strain band")
+    # three charts, each some 600 px tall with two curves: the lines span most of each
+    assert len(blue) > 900 and len(red) > 900
+    # in three separate figures: gaps between the runs of rows (the space between charts)
+    runs = np.split(blue, np.flatnonzero(np.diff(blue) > 40) + 1)
+    assert len(runs) >= 3, [(int(r[0]), int(r[-1])) for r in runs]
+    # the band is in the third figure only, below the first two
+    assert len(pink) > 100 and pink.min() > runs[1][-1]
+    # and the figures are below the table at the top of the page
+    assert blue.min() > 300
