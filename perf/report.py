@@ -130,6 +130,8 @@ def main():
     info("harness trial, 60 Hz, simulate() (excl. process, files)", "trial60.simulate.us")
     info("`harness run` process, 60 Hz (start, files, results, plots)", "spawn60.ms")
     info("`harness run --step 1/600` process (start, files, results, plots)", "spawn600.ms")
+    at_most("harness batch, 1,000 trials of walk.c3d's size, all cores", "batch1000.s", 60, "s")
+    info("  trials per second", "batch.trials_per_s")
     info("harness cosim, foot pulled by the calf, macro steps/s (Jacobi, h = 1e-4)", "cosim_harness_steps_per_s")
     info("  fmpy simulate_ssp, same system and scheme, steps/s", "cosim_fmpy_steps_per_s")
     info("  ratio harness stepping / fmpy simulate_ssp", "cosim_ratio_stepping")

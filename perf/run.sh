@@ -12,7 +12,8 @@
 #  3. the harness stepping the 2.5 s OpenSim trial (cargo bench -p harness --bench trial),
 #     and `harness run` as a process (hyperfine)
 #  4. fmpy on the same FMU and trial (perf/fmpy_trial.py); harness cosim against fmpy's
-#     simulate_ssp on the foot system (perf/cosim_ssp.py)
+#     simulate_ssp on the foot system (perf/cosim_ssp.py); harness batch on 1,000 trials of
+#     walk.c3d's size (perf/batch.sh)
 #  5. OpenSim's InverseDynamicsTool on the same trial (perf/opensim_id.py)
 #  6. a 10,000-simulation parameter sweep on all cores (cargo bench -p harness --bench sweep)
 #  7. the summary with ratios, also as Markdown (perf/report.py)
@@ -105,6 +106,9 @@ step "4. fmpy on the same FMU and trial (perf/fmpy_trial.py)"
 step "4b. harness cosim against fmpy's simulate_ssp on the foot system (perf/cosim_ssp.py)"
 .venv/bin/python perf/cosim_ssp.py --repeats "$([ -n "$QUICK" ] && echo 2 || echo 5)" 2>&1 \
     | tee "$PERF_OUT/cosim.log"
+
+step "4c. harness batch: 1,000 trials of walk.c3d's size (perf/batch.sh)"
+bash perf/batch.sh "$([ -n "$QUICK" ] && echo 100 || echo 1000)" 2>&1 | tee "$PERF_OUT/batch.log"
 
 step "5. OpenSim InverseDynamicsTool on the same trial (perf/opensim_id.py)"
 if [ "$OPENSIM" = yes ]; then

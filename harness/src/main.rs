@@ -72,6 +72,25 @@ enum Command {
         #[arg(long, value_name = "N", default_value_t = harness::c3d::DEFAULT_COP_THRESHOLD_N)]
         cop_threshold: f64,
     },
+    /// Run a folder of gait-lab trials (.c3d, or .zip holding one) as `run --input` does,
+    /// on all cores: one folder of results per trial and OUT/batch.csv with a row per
+    /// stance; a bad file is listed with its error at the end. Exit codes: 0 all ran,
+    /// 1 error, 5 some trials failed.
+    Batch {
+        /// Glob patterns of the trials, e.g. 'lab/**/*.c3d' (quoted, so the harness
+        /// expands them: `**` is any depth of folders).
+        #[arg(required = true, value_name = "PATTERN")]
+        patterns: Vec<String>,
+        /// The FMU [default: <workspace>/target/fmu/Achilles.fmu]
+        #[arg(long)]
+        fmu: Option<PathBuf>,
+        /// The folder of results.
+        #[arg(long, value_name = "DIR", default_value = "out/batch")]
+        output: PathBuf,
+        /// Draw each trial's charts too (SVG and PNG; slower than the trials themselves).
+        #[arg(long)]
+        plots: bool,
+    },
     /// The thesis' passive creep and isometric responses through the FMU, against their closed forms.
     Demo {
         /// The FMU to step.
@@ -210,6 +229,12 @@ fn main() -> ExitCode {
             out,
         } => markers(fmu, input, max_gap, cutoff, &out).map(|()| ExitCode::SUCCESS),
         Command::Demo { fmu, out } => demo(&fmu, &out).map(|()| ExitCode::SUCCESS),
+        Command::Batch {
+            patterns,
+            fmu,
+            output,
+            plots,
+        } => batch(&patterns, fmu, output, plots),
         Command::Cosim(args) => cosim(args),
         Command::Fit(args) => fit_command(&args),
         Command::C3d {
@@ -517,6 +542,30 @@ fn demo(fmu: &std::path::Path, out: &std::path::Path) -> Result<(), String> {
         ));
     }
     Ok(())
+}
+
+/// `harness batch`: the work is done by `harness::run::batch::run_batch`.
+fn batch(
+    patterns: &[String],
+    fmu: Option<PathBuf>,
+    output: PathBuf,
+    plots: bool,
+) -> Result<ExitCode, String> {
+    use harness::run::batch::{expand, run_batch, summary_text, BatchConfig};
+    let config = BatchConfig {
+        fmu: fmu.unwrap_or_else(RunConfig::default_fmu),
+        trials: expand(patterns)?,
+        out: output,
+        plots,
+        progress: std::io::stderr().is_terminal(),
+    };
+    let result = run_batch(&config).map_err(|e| e.to_string())?;
+    print!("{}", summary_text(&result));
+    Ok(if result.failed().next().is_some() {
+        ExitCode::from(5)
+    } else {
+        ExitCode::SUCCESS
+    })
 }
 
 /// `harness cosim`: the work is done by `harness::cosim::cosimulate`.

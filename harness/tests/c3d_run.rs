@@ -362,3 +362,92 @@ fn each_measured_stance_is_normalised_to_percent_stance() {
         }
     }
 }
+
+/// `harness batch`: two copies of walk.c3d in two folders and a truncated file. The two
+/// run, each into its own folder, with the same stances as a single run; the bad one is a
+/// row of its own with the reader's error (its byte and parameter) and the exit code is 5;
+/// batch.csv holds a row per stance of every trial.
+#[test]
+fn a_batch_goes_past_a_bad_file_and_tables_every_stance() {
+    use harness::run::batch::{expand, run_batch, BatchConfig};
+    let fmu = common::fmu_dir();
+    let lab = tempfile::tempdir().unwrap();
+    for folder in ["s1", "s2"] {
+        std::fs::create_dir_all(lab.path().join(folder)).unwrap();
+        std::fs::copy(walk_zip(), lab.path().join(folder).join("walk.c3d.zip")).unwrap();
+    }
+    // walk.c3d cut in its parameter section
+    let mut zip = zip::ZipArchive::new(std::fs::File::open(walk_zip()).unwrap()).unwrap();
+    let mut bytes = Vec::new();
+    std::io::Read::read_to_end(&mut zip.by_name("walk.c3d").unwrap(), &mut bytes).unwrap();
+    std::fs::write(lab.path().join("s2/broken.c3d"), &bytes[..3000]).unwrap();
+    let pattern = format!("{}/**/*.c3d*", lab.path().display());
+    let trials = expand(std::slice::from_ref(&pattern)).unwrap();
+    assert_eq!(trials.len(), 3, "{trials:?}");
+    let out = tempfile::tempdir().unwrap();
+    let config = BatchConfig {
+        fmu: fmu.path().to_path_buf(),
+        trials,
+        out: out.path().to_path_buf(),
+        plots: false,
+        progress: false,
+    };
+    let result = run_batch(&config).unwrap_or_else(|e| panic!("{e}"));
+    let failed: Vec<_> = result.failed().collect();
+    assert_eq!(failed.len(), 1);
+    assert!(failed[0].file.ends_with("s2/broken.c3d"));
+    let error = failed[0].result.as_ref().err().unwrap();
+    assert!(
+        error.contains("byte") && error.contains("parameter"),
+        "{error}"
+    );
+    for folder in ["s1_walk", "s2_walk"] {
+        assert!(
+            out.path().join(folder).join("stances.csv").is_file(),
+            "{folder}"
+        );
+        assert!(out.path().join(folder).join("right/results.csv").is_file());
+        // no charts unless asked for
+        assert!(!out
+            .path()
+            .join(folder)
+            .join("stance_ankle_moment.svg")
+            .exists());
+    }
+    let single = run_c3d(&LabRunConfig::new(fmu.path().to_path_buf(), walk_zip())).unwrap();
+    for trial in result.trials.iter().filter(|t| t.result.is_ok()) {
+        let ran = trial.result.as_ref().unwrap();
+        let peaks: Vec<_> = ran.stances.iter().map(|s| s.peak).collect();
+        let alone: Vec<_> = single.stances.iter().map(|s| s.peak).collect();
+        assert_eq!(peaks, alone, "{}", trial.file.display());
+    }
+    let table = std::fs::read_to_string(&result.table).unwrap();
+    let rows: Vec<&str> = table.lines().skip(1).collect();
+    assert_eq!(rows.len(), 2 * 5 + 1, "{table}");
+    assert_eq!(rows.iter().filter(|r| r.contains(",failed: ")).count(), 1);
+    assert_eq!(
+        rows.iter()
+            .filter(|r| r.contains(",right,") && r.contains(",4,"))
+            .count(),
+        2
+    );
+
+    // the command: the same trials, exit code 5 for the failure
+    let done = Command::new(env!("CARGO_BIN_EXE_harness"))
+        .args(["batch", &pattern, "--fmu"])
+        .arg(fmu.path())
+        .arg("--output")
+        .arg(out.path().join("cli"))
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&done.stdout);
+    assert_eq!(done.status.code(), Some(5), "{stdout}");
+    assert!(
+        stdout.contains("2 of 3 trials run, 4 stances measured"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("1 failed:") && stdout.contains("broken.c3d"),
+        "{stdout}"
+    );
+}

@@ -48,6 +48,8 @@ pub struct LabRunConfig {
     pub out: Option<PathBuf>,
     /// A progress bar on stderr.
     pub progress: bool,
+    /// Draw the charts (SVG and PNG; the HTML report shows them).
+    pub plots: bool,
 }
 
 impl LabRunConfig {
@@ -62,6 +64,7 @@ impl LabRunConfig {
             options: LabOptions::default(),
             out: None,
             progress: false,
+            plots: true,
         }
     }
 }
@@ -172,7 +175,7 @@ pub struct StanceCurves {
 }
 
 /// Standard gravity, m/s², for body weights.
-const G: f64 = 9.80665;
+pub(crate) const G: f64 = 9.80665;
 
 /// The curves of one stance of `run` (see [`StanceCurves`]); `None` when an output is
 /// missing or the stance has no sample.
@@ -297,6 +300,7 @@ pub fn run_c3d_read(config: &LabRunConfig, c3d: &C3d) -> Result<LabRunResult, Ru
         run.settings.extend(config.settings.iter().cloned());
         run.body_mass = Some(body_mass.0);
         run.progress = config.progress;
+        run.plots = config.plots;
         // without an output folder the input table lives in a temporary one
         let temporary;
         let dir = match &config.out {
@@ -395,14 +399,14 @@ pub fn run_c3d_read(config: &LabRunConfig, c3d: &C3d) -> Result<LabRunResult, Ru
         let path = out.join("stances.csv");
         write_stances(&path, &result).map_err(RunError::Output)?;
         result.files.push(path);
-        let written = write_stance_curves(out, &result).map_err(RunError::Output)?;
+        let written = write_stance_curves(out, &result, config.plots).map_err(RunError::Output)?;
         result.files.extend(written);
         let path = out.join("summary.txt");
         std::fs::write(&path, summary_text(&result))
             .map_err(|e| RunError::Output(format!("cannot write {}: {e}", path.display())))?;
         result.files.push(path);
         let path = out.join("report.html");
-        std::fs::write(&path, report_html(&result))
+        std::fs::write(&path, report_html(&result, config.plots))
             .map_err(|e| RunError::Output(format!("cannot write {}: {e}", path.display())))?;
         result.files.push(path);
     }
@@ -420,7 +424,7 @@ fn escape(text: &str) -> String {
 /// `report.html`: the trial's report for a browser — the stances as a table, the charts
 /// over stance (the PNGs beside it, so it opens from the folder with nothing else), and
 /// the summary.
-pub fn report_html(result: &LabRunResult) -> String {
+pub fn report_html(result: &LabRunResult, plots: bool) -> String {
     let t = &result.trial;
     let title = format!("Achilles: {}", t.source.display());
     let mut html = String::new();
@@ -478,7 +482,9 @@ pub fn report_html(result: &LabRunResult) -> String {
         );
     }
     html.push_str("</table>\n<h2>Over stance</h2>\n");
-    if result.stances.iter().any(|s| s.curves.is_some()) {
+    if !plots {
+        html.push_str("<p>Charts not drawn (harness batch without --plots).</p>\n");
+    } else if result.stances.iter().any(|s| s.curves.is_some()) {
         for (chart, alt) in [
             ("stance_ankle_moment", "Ankle moment over stance"),
             ("stance_tendon_force", "Achilles tendon force over stance"),
@@ -618,7 +624,11 @@ fn curve(k: &StanceCurves, quantity: usize) -> &[f64] {
 /// then per side `<side>_mean.<quantity>` and `<side>_sd.<quantity>`) and one chart per
 /// quantity with every stance of both feet over 0–100 % stance (the strain with the 6–10 %
 /// band); the files written.
-fn write_stance_curves(out: &Path, result: &LabRunResult) -> Result<Vec<PathBuf>, String> {
+fn write_stance_curves(
+    out: &Path,
+    result: &LabRunResult,
+    plots: bool,
+) -> Result<Vec<PathBuf>, String> {
     let measured: Vec<(String, &StanceCurves, Side)> = {
         let mut count = std::collections::HashMap::new();
         result
@@ -665,6 +675,9 @@ fn write_stance_curves(out: &Path, result: &LabRunResult) -> Result<Vec<PathBuf>
     let csv = out.join("stance_curves.csv");
     crate::output::write_table(&csv, "pct_stance", &percent, &columns)?;
     let mut files = vec![csv];
+    if !plots {
+        return Ok(files);
+    }
     for (q, (quantity, title, label)) in QUANTITIES.iter().enumerate() {
         let labels: Vec<String> = result
             .stances

@@ -26,6 +26,7 @@
 //! # Ok(()) }
 //! ```
 
+pub mod batch;
 pub mod default_trial;
 mod error;
 mod inputs;
@@ -105,6 +106,9 @@ pub struct RunConfig {
     pub max_memory: u64,
     /// Show a progress bar on stderr for long runs.
     pub progress: bool,
+    /// Draw the plots (SVG and PNG) with the other files (`harness batch` leaves them
+    /// out unless `--plots`).
+    pub plots: bool,
 }
 
 impl RunConfig {
@@ -127,6 +131,7 @@ impl RunConfig {
             fill_gaps: None,
             max_memory: MAX_MEMORY_BYTES,
             progress: false,
+            plots: true,
         }
     }
 

@@ -56,7 +56,9 @@ pub fn write(out: &Path, config: &RunConfig, result: &RunResult) -> Result<Vec<P
         files.push(path);
     }
 
-    files.extend(plots(out, config, result)?);
+    if config.plots {
+        files.extend(plots(out, config, result)?);
+    }
 
     let path = out.join("summary.txt");
     write_text(&path, &summary_text(config, result, Some(out)))?;
