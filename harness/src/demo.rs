@@ -3,7 +3,7 @@
 
 use crate::importer::{Fmu, Instance};
 use crate::output::write_csv;
-use crate::plot::{line_chart, Series};
+use crate::plot::{Chart, Series};
 use model_description::{SimpleTypeKind, VariableKind};
 use std::path::Path;
 
@@ -173,8 +173,7 @@ pub fn run(fmu_path: &Path, out: &Path) -> Result<Vec<Check>, String> {
     write_csv(&out.join("passive_creep.csv"), &t, &csv_cols)?;
     let mm = |v: &[f64]| v.iter().map(|x| x * 1e3).collect::<Vec<_>>();
     let (fmu_mm, closed_mm) = (mm(&cols[0]), mm(&closed));
-    line_chart(
-        &out.join("passive_creep.svg"),
+    Chart::new(
         &format!("Passive creep, 1 kN tendon force step ({PRESET})"),
         "time [s]",
         "MTU displacement x1 [mm]",
@@ -192,8 +191,8 @@ pub fn run(fmu_path: &Path, out: &Path) -> Result<Vec<Check>, String> {
                 dashed: true,
             },
         ],
-        &[],
-    )?;
+    )
+    .draw(&out.join("passive_creep.svg"))?;
     checks.push(Check {
         name: "passive creep x1 (Eqn 4.29)",
         max_relative_error: max_relative_error(&cols[0], &closed),
@@ -217,8 +216,7 @@ pub fn run(fmu_path: &Path, out: &Path) -> Result<Vec<Check>, String> {
         .collect();
     csv_cols.push(("closedForm.tendon.force", &closed));
     write_csv(&out.join("isometric.csv"), &t, &csv_cols)?;
-    line_chart(
-        &out.join("isometric.svg"),
+    Chart::new(
         &format!("Isometric contraction, 1 kN contractile force step ({PRESET})"),
         "time [s]",
         "tendon force F_AT [N]",
@@ -236,8 +234,8 @@ pub fn run(fmu_path: &Path, out: &Path) -> Result<Vec<Check>, String> {
                 dashed: true,
             },
         ],
-        &[],
-    )?;
+    )
+    .draw(&out.join("isometric.svg"))?;
     checks.push(Check {
         name: "isometric F_AT (Eqn 4.22)",
         max_relative_error: max_relative_error(&cols[0], &closed),

@@ -125,82 +125,176 @@ fn legend_corner(
         .map_or(SeriesLabelPosition::UpperRight, |c| c.0.clone())
 }
 
-/// Writes an SVG chart of `series` (and optional `bands`) to `path`, and the same
-/// chart as a PNG beside it; returns the PNG's path.
-pub fn line_chart(
-    path: &Path,
-    title: &str,
-    x_label: &str,
-    y_label: &str,
-    series: &[Series],
-    bands: &[Band],
-) -> Result<PathBuf, String> {
-    let err = |e: &dyn std::fmt::Display| format!("cannot draw {}: {e}", path.display());
-    let (x0, x1) = range(series.iter().flat_map(|s| s.x.iter().copied()));
-    let (y0, y1) = range(
-        series
-            .iter()
-            .flat_map(|s| s.y.iter().copied())
-            .chain(bands.iter().flat_map(|b| [b.low, b.high])),
-    );
-    let root = SVGBackend::new(path, (900, 500)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(&e))?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 20))
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(70)
-        .build_cartesian_2d(x0..x1, y0..y1)
-        .map_err(|e| err(&e))?;
-    chart
-        .configure_mesh()
-        .x_desc(x_label)
-        .y_desc(y_label)
-        .draw()
-        .map_err(|e| err(&e))?;
-    for band in bands {
-        let fill = RGBColor(255, 200, 200).mix(0.5);
+/// A stretch of the x axis shaded behind the lines, e.g. a stance from foot strike to
+/// foot off on a plot over time.
+pub struct Span<'a> {
+    /// Its legend entry; spans of the same name share one.
+    pub name: &'a str,
+    pub start: f64,
+    pub end: f64,
+    /// Its colour, of the [`palette`] (so that a foot's stances match its curve); grey
+    /// when `None`.
+    pub colour: Option<usize>,
+}
+
+/// A line chart: lines over optional horizontal bands and vertical spans.
+pub struct Chart<'a> {
+    pub title: &'a str,
+    pub x_label: &'a str,
+    pub y_label: &'a str,
+    pub series: &'a [Series<'a>],
+    pub bands: &'a [Band<'a>],
+    pub spans: &'a [Span<'a>],
+    /// Each series' colour, of the [`palette`]; the palette in turn when empty.
+    pub colours: &'a [usize],
+}
+
+/// The charts' colours by index: blue, red, green, purple, orange. The gait-lab convention
+/// draws the left side in [`LEFT`] and the right in [`RIGHT`].
+pub fn palette(i: usize) -> (u8, u8, u8) {
+    let c = COLOURS[i % COLOURS.len()];
+    (c.0, c.1, c.2)
+}
+
+/// The left side's colour (red), as Vicon's and pyCGM2's plots draw it.
+pub const LEFT: usize = 1;
+/// The right side's colour (green).
+pub const RIGHT: usize = 2;
+
+/// A line's colour: the i-th of the palette, in turn.
+fn colour(i: usize) -> RGBColor {
+    COLOURS[i % COLOURS.len()]
+}
+
+impl<'a> Chart<'a> {
+    /// A chart of `series` with no band or span.
+    pub fn new(
+        title: &'a str,
+        x_label: &'a str,
+        y_label: &'a str,
+        series: &'a [Series<'a>],
+    ) -> Self {
+        Chart {
+            title,
+            x_label,
+            y_label,
+            series,
+            bands: &[],
+            spans: &[],
+            colours: &[],
+        }
+    }
+
+    /// With `bands` shaded across the plot.
+    pub fn bands(self, bands: &'a [Band<'a>]) -> Self {
+        Chart { bands, ..self }
+    }
+
+    /// With `spans` of the x axis shaded.
+    pub fn spans(self, spans: &'a [Span<'a>]) -> Self {
+        Chart { spans, ..self }
+    }
+
+    /// With the series in these colours of the [`palette`].
+    pub fn colours(self, colours: &'a [usize]) -> Self {
+        Chart { colours, ..self }
+    }
+
+    /// Writes the chart as SVG to `path`, and as a PNG beside it; returns the PNG's path.
+    pub fn draw(&self, path: &Path) -> Result<PathBuf, String> {
+        let err = |e: &dyn std::fmt::Display| format!("cannot draw {}: {e}", path.display());
+        let (x0, x1) = range(self.series.iter().flat_map(|s| s.x.iter().copied()));
+        let (y0, y1) = range(
+            self.series
+                .iter()
+                .flat_map(|s| s.y.iter().copied())
+                .chain(self.bands.iter().flat_map(|b| [b.low, b.high])),
+        );
+        let root = SVGBackend::new(path, (900, 500)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| err(&e))?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(self.title, ("sans-serif", 20))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(70)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(|e| err(&e))?;
         chart
-            .draw_series(std::iter::once(Rectangle::new(
-                [(x0, band.low), (x1, band.high)],
-                fill.filled(),
-            )))
-            .map_err(|e| err(&e))?
-            .label(band.name)
-            .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 15, y + 5)], fill.filled()));
+            .configure_mesh()
+            .x_desc(self.x_label)
+            .y_desc(self.y_label)
+            .draw()
+            .map_err(|e| err(&e))?;
+        let mut named: Vec<&str> = Vec::new();
+        for span in self.spans {
+            // translucent, so that the grid and overlapping spans (double support) show
+            let fill = span
+                .colour
+                .map_or(RGBColor(128, 128, 128), colour)
+                .mix(0.18);
+            // clipped to the plot, so that a span past the data does not widen it
+            let (a, b) = (span.start.max(x0), span.end.min(x1));
+            if a.is_nan() || b.is_nan() || a >= b {
+                continue;
+            }
+            let drawn = chart
+                .draw_series(std::iter::once(Rectangle::new(
+                    [(a, y0), (b, y1)],
+                    fill.filled(),
+                )))
+                .map_err(|e| err(&e))?;
+            if !named.contains(&span.name) {
+                named.push(span.name);
+                drawn.label(span.name).legend(move |(x, y)| {
+                    Rectangle::new([(x, y - 5), (x + 15, y + 5)], fill.filled())
+                });
+            }
+        }
+        for band in self.bands {
+            // amber, apart from every line's and span's colour
+            let fill = RGBColor(255, 195, 115).mix(0.5);
+            chart
+                .draw_series(std::iter::once(Rectangle::new(
+                    [(x0, band.low), (x1, band.high)],
+                    fill.filled(),
+                )))
+                .map_err(|e| err(&e))?
+                .label(band.name)
+                .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 15, y + 5)], fill.filled()));
+        }
+        for (i, s) in self.series.iter().enumerate() {
+            let colour = colour(self.colours.get(i).copied().unwrap_or(i));
+            let points: Vec<(f64, f64)> =
+                s.x.iter()
+                    .zip(s.y)
+                    .filter(|(x, y)| x.is_finite() && y.is_finite())
+                    .map(|(x, y)| (*x, *y))
+                    .collect();
+            let style = colour.stroke_width(2);
+            let drawn = if s.dashed {
+                chart.draw_series(DashedLineSeries::new(points, 6, 4, style))
+            } else {
+                chart.draw_series(LineSeries::new(points, style))
+            };
+            drawn
+                .map_err(|e| err(&e))?
+                .label(s.name)
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 15, y)], colour.stroke_width(2))
+                });
+        }
+        chart
+            .configure_series_labels()
+            .position(legend_corner(self.series, (x0, x1), (y0, y1)))
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()
+            .map_err(|e| err(&e))?;
+        root.present().map_err(|e| err(&e))?;
+        drop(chart);
+        drop(root);
+        svg_to_png(path)
     }
-    for (i, s) in series.iter().enumerate() {
-        let colour = COLOURS[i % COLOURS.len()];
-        let points: Vec<(f64, f64)> =
-            s.x.iter()
-                .zip(s.y)
-                .filter(|(x, y)| x.is_finite() && y.is_finite())
-                .map(|(x, y)| (*x, *y))
-                .collect();
-        let style = colour.stroke_width(2);
-        let drawn = if s.dashed {
-            chart.draw_series(DashedLineSeries::new(points, 6, 4, style))
-        } else {
-            chart.draw_series(LineSeries::new(points, style))
-        };
-        drawn
-            .map_err(|e| err(&e))?
-            .label(s.name)
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 15, y)], colour.stroke_width(2))
-            });
-    }
-    chart
-        .configure_series_labels()
-        .position(legend_corner(series, (x0, x1), (y0, y1)))
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()
-        .map_err(|e| err(&e))?;
-    root.present().map_err(|e| err(&e))?;
-    drop(chart);
-    drop(root);
-    svg_to_png(path)
 }
 
 #[cfg(test)]
@@ -222,7 +316,9 @@ mod tests {
             y: &y,
             dashed: false,
         }];
-        let png = line_chart(&svg, "A flat line", "t", "y", &series, &[]).expect("drawn");
+        let png = Chart::new("A flat line", "t", "y", &series)
+            .draw(&svg)
+            .expect("drawn");
         assert_eq!(png, dir.path().join("line.png"));
         let pixmap = tiny_skia::Pixmap::load_png(&png).expect("a PNG");
         assert_eq!((pixmap.width(), pixmap.height()), (1350, 750));
@@ -247,5 +343,70 @@ mod tests {
             .filter(|p| p.red() < 80 && p.green() < 80 && p.blue() < 80)
             .count();
         assert!(dark > 200, "{dark} dark pixels where the title is");
+    }
+
+    /// A span shades its stretch of the x axis, in its colour translucent over the white,
+    /// across the plot's height, and nothing beside it; one named twice is one legend entry.
+    #[test]
+    fn a_span_shades_its_stretch_only() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let svg = dir.path().join("span.svg");
+        let x = [0.0, 10.0];
+        let y = [0.0, 0.0];
+        let series = [Series {
+            name: "flat",
+            x: &x,
+            y: &y,
+            dashed: false,
+        }];
+        let spans = [
+            Span {
+                name: "stance",
+                start: 4.0,
+                end: 6.0,
+                colour: Some(RIGHT),
+            },
+            Span {
+                name: "stance",
+                start: 8.0,
+                end: 20.0,
+                colour: Some(RIGHT),
+            },
+        ];
+        let png = Chart::new("Spans", "t", "y", &series)
+            .spans(&spans)
+            .draw(&svg)
+            .expect("drawn");
+        let text = std::fs::read_to_string(&svg).expect("svg");
+        let entries = text.lines().filter(|l| l.trim() == "stance").count();
+        assert_eq!(entries, 1, "one legend entry");
+        let pixmap = tiny_skia::Pixmap::load_png(&png).expect("a PNG");
+        let width = pixmap.width() as usize;
+        let (r, g, b) = palette(RIGHT);
+        let shade = |c: u8| (255.0 + 0.18 * (f64::from(c) - 255.0)).round() as i32;
+        let shade = (shade(r), shade(g), shade(b));
+        let shaded = |p: &tiny_skia::PremultipliedColorU8| {
+            (i32::from(p.red()) - shade.0).abs() <= 3
+                && (i32::from(p.green()) - shade.1).abs() <= 3
+                && (i32::from(p.blue()) - shade.2).abs() <= 3
+        };
+        // a row a third of the way down, clear of the line in the middle: where is it shaded?
+        let row = &pixmap.pixels()[(pixmap.height() as usize / 3) * width..][..width];
+        let mut runs: Vec<(usize, usize)> = Vec::new();
+        for i in (0..width).filter(|&i| shaded(&row[i])) {
+            match runs.last_mut() {
+                // (the grid's lines cross the shade every few pixels)
+                Some(run) if i <= run.1 + 8 => run.1 = i,
+                _ => runs.push((i, i)),
+            }
+        }
+        assert_eq!(runs.len(), 2, "{runs:?}");
+        // the x axis spans the data, 0–10 padded by 5 % each side; the second span is
+        // clipped to the plot. The first is 2/11 of the plot wide, the second 2.5/11.
+        let plot = (runs[1].1 - runs[0].0) as f64 / (6.5 / 11.0);
+        let first = (runs[0].1 - runs[0].0) as f64 / plot;
+        let second = (runs[1].1 - runs[1].0) as f64 / plot;
+        assert!((first - 2.0 / 11.0).abs() < 0.01, "{first}");
+        assert!((second - 2.5 / 11.0).abs() < 0.01, "{second}");
     }
 }

@@ -137,6 +137,16 @@ fn results_csv_has_time_and_every_output_for_each_of_151_frames() {
     ] {
         assert!(out.path().join(file).is_file(), "{file} missing");
     }
+    // the legends read as words, not the recording's column names
+    let chart = fs::read_to_string(out.path().join("ankle_moment.svg")).unwrap();
+    assert!(
+        chart.contains("right ankle moment (OpenSim ID, N·m)")
+            && chart.contains("ankle moment (FMU)")
+            && !chart.contains("ankle_angle_r_moment_opensimID_Nm"),
+        "the legend of ankle_moment.svg"
+    );
+    let chart = fs::read_to_string(out.path().join("grf.svg")).unwrap();
+    assert!(chart.lines().any(|l| l.trim() == "GRF x") && !chart.contains("grf.x"));
     let json: serde_json::Value =
         serde_json::from_str(&fs::read_to_string(out.path().join("comparison.json")).unwrap())
             .expect("JSON");

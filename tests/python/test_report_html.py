@@ -1,8 +1,9 @@
 """The HTML report of a C3D trial (`harness run --input walk.c3d.zip`: OUT/report.html) opens
 in a browser: Debian's Chromium, headless, takes a screenshot of it from the folder as the
 harness wrote it, and the screenshot shows the page's figures — the chart lines in their
-colours (the right stance's blue, the left's red, the strain band's pink), in three places
-down the page, below the table — not broken-image boxes or a blank page."""
+colours (the gait-lab convention's right green and left red, the strain band's amber), in
+six places down the page (three over stance, three over the trial with the stances shaded),
+below the table — not broken-image boxes or a blank page."""
 import os
 import pathlib
 import shutil
@@ -15,7 +16,12 @@ from PIL import Image
 from conftest import ROOT
 
 WALK = ROOT / "data" / "kineticstoolkit-c3d" / "walk.c3d.zip"
-BLUE, RED, PINK = (31, 119, 180), (214, 39, 40), (255, 228, 228)
+GREEN, RED, AMBER = (44, 160, 44), (214, 39, 40), (255, 225, 185)
+# the stances shaded on the charts over the trial: the side's colour at 18 % over white
+SHADE = {side: tuple(round(255 + 0.18 * (c - 255)) for c in colour)
+         for side, colour in [("right", GREEN), ("left", RED)]}
+CHARTS = ["stance_ankle_moment", "stance_tendon_force", "stance_tendon_strain",
+          "time_ankle_moment", "time_tendon_force", "time_tendon_strain"]
 
 
 def target_dir():
@@ -43,7 +49,7 @@ def chromium():
 
 def test_the_report_names_its_figures_and_they_are_beside_it(report):
     html = report.read_text()
-    for chart in ["stance_ankle_moment", "stance_tendon_force", "stance_tendon_strain"]:
+    for chart in CHARTS:
         assert f'<img src="{chart}.png"' in html
         assert (report.parent / f"{chart}.png").is_file()
     assert "<td>right stance 1.661–2.364 s</td><td>4</td><td>1.351</td>" in html
@@ -56,26 +62,33 @@ def test_headless_chromium_renders_the_figures(report, tmp_path):
         [chromium(), "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
          "--no-first-run", "--disable-background-networking", "--disable-component-update",
          "--disable-sync", f"--user-data-dir={tmp_path / 'profile'}", "--hide-scrollbars",
-         "--window-size=1400,3200", f"--screenshot={shot}", report.as_uri()],
+         "--window-size=1400,5600", f"--screenshot={shot}", report.as_uri()],
         capture_output=True, text=True, timeout=120)
     assert shot.is_file(), done.stdout + done.stderr
     pixels = np.asarray(Image.open(shot).convert("RGB")).astype(int)
-    assert pixels.shape == (3200, 1400, 3)
+    assert pixels.shape == (5600, 1400, 3)
 
     def rows_with(colour, tolerance=10, at_least=3):
         """The screenshot's rows holding at least `at_least` pixels of `colour`."""
         near = np.all(np.abs(pixels - np.array(colour)) <= tolerance, axis=2)
         return np.flatnonzero(near.sum(axis=1) >= at_least)
 
-    blue, red, pink = rows_with(BLUE), rows_with(RED), rows_with(PINK, at_least=200)
-    print(f"screenshot: {len(blue)} rows with the right stance's blue, {len(red)} with the "
-          f"left's red, {len(pink)} with the strain band")
-    # three charts, each some 600 px tall with two curves: the lines span most of each
-    assert len(blue) > 900 and len(red) > 900
-    # in three separate figures: gaps between the runs of rows (the space between charts)
-    runs = np.split(blue, np.flatnonzero(np.diff(blue) > 40) + 1)
-    assert len(runs) >= 3, [(int(r[0]), int(r[-1])) for r in runs]
-    # the band is in the third figure only, below the first two
-    assert len(pink) > 100 and pink.min() > runs[1][-1]
+    green, red, amber = rows_with(GREEN), rows_with(RED), rows_with(AMBER, at_least=200)
+    print(f"screenshot: {len(green)} rows with the right foot's green, {len(red)} with the "
+          f"left's red, {len(amber)} with the strain band")
+    # six charts, each some 600 px tall with two curves: the lines span most of each
+    assert len(green) > 1800 and len(red) > 1800
+    # in six separate figures: gaps between the runs of rows (the space between charts)
+    runs = np.split(green, np.flatnonzero(np.diff(green) > 40) + 1)
+    assert len(runs) >= 6, [(int(r[0]), int(r[-1])) for r in runs]
+    # the band is in the third figure, below the first two
+    assert len(amber) > 100 and amber.min() > runs[1][-1]
     # and the figures are below the table at the top of the page
-    assert blue.min() > 300
+    assert green.min() > 300
+    # the stances over the trial are shaded, each in its side's colour, in the last three
+    # figures only (wide rows of the shade: a stance is some 15 % of the chart's width)
+    for side, shade in SHADE.items():
+        shaded = rows_with(shade, tolerance=6, at_least=150)
+        print(f"{side} stances shaded in {len(shaded)} rows")
+        assert len(shaded) > 600, side
+        assert shaded.min() > runs[2][-1], side

@@ -3,7 +3,7 @@
 //! component of its Real connectors that share a unit.
 
 use super::{CosimError, CosimResult};
-use crate::plot::{line_chart, Series};
+use crate::plot::{Chart, Series};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -47,14 +47,13 @@ pub fn write_results(result: &CosimResult, out: &Path) -> Result<Vec<PathBuf>, C
                 .collect();
             let unit = unit.unwrap_or("1");
             let file = out.join(format!("{component}_{}.svg", file_safe(unit)));
-            let png = line_chart(
-                &file,
+            let png = Chart::new(
                 &format!("{} — {component} ({unit})", result.name),
                 "time [s]",
                 unit,
                 &series,
-                &[],
             )
+            .draw(&file)
             .map_err(CosimError::Output)?;
             files.push(file);
             files.push(png);

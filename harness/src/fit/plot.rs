@@ -1,7 +1,7 @@
 //! SVG plots of a fit: the measured and fitted output, and the residuals.
 
 use super::FitReport;
-use crate::plot::{line_chart, Series};
+use crate::plot::{Chart, Series};
 use std::path::{Path, PathBuf};
 
 /// The files [`write`] writes into `dir`: the signal plot, then the residuals.
@@ -47,8 +47,7 @@ pub fn write(report: &FitReport, dir: &Path) -> Result<Vec<PathBuf>, String> {
             dashed: true,
         });
     }
-    line_chart(
-        &signal,
+    Chart::new(
         &format!(
             "{}: measured and fitted (alpha {})",
             c.output_name, report.alpha.chosen
@@ -56,10 +55,9 @@ pub fn write(report: &FitReport, dir: &Path) -> Result<Vec<PathBuf>, String> {
         "time (s)",
         &format!("{} ({unit})", c.output_name),
         &series,
-        &[],
-    )?;
-    line_chart(
-        &residual_path,
+    )
+    .draw(&signal)?;
+    Chart::new(
         &format!("{}: residual measured − fitted", c.output_name),
         "time (s)",
         &format!("residual ({unit})"),
@@ -69,7 +67,7 @@ pub fn write(report: &FitReport, dir: &Path) -> Result<Vec<PathBuf>, String> {
             y: &residuals,
             dashed: false,
         }],
-        &[],
-    )?;
+    )
+    .draw(&residual_path)?;
     Ok(vec![signal, residual_path])
 }

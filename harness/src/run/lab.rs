@@ -7,7 +7,9 @@
 //! instance per foot (`drive = inverseDynamics`, `anthropometry = winter` with the file's
 //! body mass and the foot's own ankle-to-toe vector). Results go to `OUT/left/` and
 //! `OUT/right/` (the ordinary run files: `marker_inputs.csv`, `results.csv`,
-//! `summary.txt`, plots), with `OUT/summary.txt` and `OUT/stances.csv` naming each stance.
+//! `summary.txt`, plots with the foot's stances shaded), with `OUT/summary.txt`,
+//! `OUT/stances.csv` naming each stance, the charts of both feet over stance and over time,
+//! and `OUT/report.html`.
 //!
 //! # The lab's own result
 //! When the file holds pyCGM2's / Plug-in Gait's `LAnkleMoment` / `RAnkleMoment` (points
@@ -18,12 +20,12 @@
 //! muscles on the foot about planar z (to the right), plantarflexion negative (MODEL.md §2),
 //! so the moment compared is −`ankle.moment` / body mass.
 
-use super::{open, run_fmu, RunConfig, RunError, RunResult, Setting};
+use super::{open, run_fmu, RunConfig, RunError, RunResult, Setting, StanceSpan};
 use crate::c3d::{C3d, ReadOptions};
 use crate::kinematics::lab::{lab_trial, LabOptions, LabTrial, Stance};
 use crate::kinematics::profile::{MarkerProfile, Side};
 use crate::output::write_csv;
-use crate::plot::{line_chart, Band, Series};
+use crate::plot::{Band, Chart, Series, Span};
 use crate::stance::{mean_sd, Peak, POINTS};
 use std::fmt::Write as _;
 use std::io::Read;
@@ -179,6 +181,19 @@ pub(crate) const G: f64 = 9.80665;
 
 /// The curves of one stance of `run` (see [`StanceCurves`]); `None` when an output is
 /// missing or the stance has no sample.
+/// A run's ankle moment in N·m/kg (plantarflexion positive), tendon force in N and
+/// strain in %, as biomechanists read them; `None` without those outputs.
+fn scaled(run: &RunResult, body_mass: f64) -> Option<(Vec<f64>, &[f64], Vec<f64>)> {
+    let moment = run.output("ankle.moment")?;
+    let force = run.output("tendon.force")?;
+    let strain = run.output("tendon.strain")?;
+    Some((
+        moment.iter().map(|m| -m / body_mass).collect(),
+        force,
+        strain.iter().map(|e| 100.0 * e).collect(),
+    ))
+}
+
 fn stance_curves(
     run: &RunResult,
     stance: &crate::stance::Stance,
@@ -186,15 +201,9 @@ fn stance_curves(
 ) -> Result<Option<StanceCurves>, RunError> {
     use crate::stance::{extremes, normalise};
     let time = run.time();
-    let (Some(moment), Some(force), Some(strain)) = (
-        run.output("ankle.moment"),
-        run.output("tendon.force"),
-        run.output("tendon.strain"),
-    ) else {
+    let Some((moment, force, strain)) = scaled(run, body_mass) else {
         return Ok(None);
     };
-    let moment: Vec<f64> = moment.iter().map(|m| -m / body_mass).collect();
-    let strain: Vec<f64> = strain.iter().map(|e| 100.0 * e).collect();
     let error = |e: crate::stance::StanceError| RunError::Config(e.to_string());
     let peaks = (
         extremes(time, &moment, stance).map_err(error)?,
@@ -301,6 +310,16 @@ pub fn run_c3d_read(config: &LabRunConfig, c3d: &C3d) -> Result<LabRunResult, Ru
         run.body_mass = Some(body_mass.0);
         run.progress = config.progress;
         run.plots = config.plots;
+        run.stances = trial
+            .stances
+            .iter()
+            .filter(|s| s.side == foot.side)
+            .map(|s| StanceSpan {
+                start: s.strike_s,
+                end: s.off_s.unwrap_or(f64::INFINITY),
+                measured: s.skipped.is_none(),
+            })
+            .collect();
         // without an output folder the input table lives in a temporary one
         let temporary;
         let dir = match &config.out {
@@ -401,6 +420,10 @@ pub fn run_c3d_read(config: &LabRunConfig, c3d: &C3d) -> Result<LabRunResult, Ru
         result.files.push(path);
         let written = write_stance_curves(out, &result, config.plots).map_err(RunError::Output)?;
         result.files.extend(written);
+        if config.plots {
+            let written = write_time_charts(out, &result).map_err(RunError::Output)?;
+            result.files.extend(written);
+        }
         let path = out.join("summary.txt");
         std::fs::write(&path, summary_text(&result))
             .map_err(|e| RunError::Output(format!("cannot write {}: {e}", path.display())))?;
@@ -497,6 +520,25 @@ pub fn report_html(result: &LabRunResult, plots: bool) -> String {
         }
     } else {
         html.push_str("<p>No stance was measured.</p>\n");
+    }
+    if plots && !result.runs.is_empty() {
+        html.push_str("<h2>Over the trial</h2>\n");
+        for (chart, alt) in [
+            (
+                "time_ankle_moment",
+                "Ankle moment of both feet over time, stances shaded",
+            ),
+            (
+                "time_tendon_force",
+                "Achilles tendon force of both feet over time, stances shaded",
+            ),
+            (
+                "time_tendon_strain",
+                "Achilles tendon strain of both feet over time, stances shaded",
+            ),
+        ] {
+            let _ = writeln!(html, "<img src=\"{chart}.png\" alt=\"{alt}\">");
+        }
     }
     let _ = write!(
         html,
@@ -678,20 +720,83 @@ fn write_stance_curves(
     if !plots {
         return Ok(files);
     }
+    let labels: Vec<String> = result
+        .stances
+        .iter()
+        .filter(|s| s.curves.is_some())
+        .map(|s| s.stance.name())
+        .collect();
+    // a side's colour for all its stances, the later ones dashed
+    let colours: Vec<usize> = measured.iter().map(|m| side_colour(m.2)).collect();
     for (q, (quantity, title, label)) in QUANTITIES.iter().enumerate() {
-        let labels: Vec<String> = result
-            .stances
-            .iter()
-            .filter(|s| s.curves.is_some())
-            .map(|s| s.stance.name())
-            .collect();
         let series: Vec<Series> = measured
             .iter()
             .zip(&labels)
-            .map(|((_, k, _), label)| Series {
+            .enumerate()
+            .map(|(i, ((_, k, side), label))| Series {
                 name: label,
                 x: &percent,
                 y: curve(k, q),
+                dashed: measured[..i].iter().any(|m| m.2 == *side),
+            })
+            .collect();
+        let band = [Band {
+            name: "6-10 % strain: risk",
+            low: 6.0,
+            high: 10.0,
+        }];
+        let bands: &[Band] = if q == 2 { &band } else { &[] };
+        let svg = out.join(format!("stance_{}.svg", chart_name(quantity)));
+        let png = Chart::new(title, "stance (%)", label, &series)
+            .bands(bands)
+            .colours(&colours)
+            .draw(&svg)?;
+        files.push(svg);
+        files.push(png);
+    }
+    Ok(files)
+}
+
+/// One chart per quantity of [`QUANTITIES`] over the trial's time with both feet, each
+/// foot's stances shaded in its curve's colour (`time_ankle_moment.svg`, …); the files
+/// written.
+fn write_time_charts(out: &Path, result: &LabRunResult) -> Result<Vec<PathBuf>, String> {
+    let mass = result.body_mass.0;
+    let feet: Vec<(Side, &RunResult, [Vec<f64>; 3])> = result
+        .runs
+        .iter()
+        .filter_map(|(side, _, run)| {
+            let (moment, force, strain) = scaled(run, mass)?;
+            let bw = force.iter().map(|f| f / (mass * G)).collect();
+            Some((*side, run, [moment, bw, strain]))
+        })
+        .collect();
+    let labels: Vec<String> = feet.iter().map(|f| format!("{} foot", f.0)).collect();
+    let colours: Vec<usize> = feet.iter().map(|f| side_colour(f.0)).collect();
+    let spans: Vec<Span> = result
+        .trial
+        .stances
+        .iter()
+        .map(|s| Span {
+            name: match (s.side, s.skipped.is_some()) {
+                (_, true) => "stance, load not measured",
+                (Side::Left, false) => "left stance",
+                (Side::Right, false) => "right stance",
+            },
+            start: s.strike_s,
+            end: s.off_s.unwrap_or(f64::INFINITY),
+            colour: s.skipped.is_none().then_some(side_colour(s.side)),
+        })
+        .collect();
+    let mut files = Vec::new();
+    for (q, (quantity, title, label)) in QUANTITIES.iter().enumerate() {
+        let series: Vec<Series> = feet
+            .iter()
+            .zip(&labels)
+            .map(|((_, run, curves), name)| Series {
+                name,
+                x: run.time(),
+                y: &curves[q],
                 dashed: false,
             })
             .collect();
@@ -701,15 +806,30 @@ fn write_stance_curves(
             high: 10.0,
         }];
         let bands: &[Band] = if q == 2 { &band } else { &[] };
-        let svg = out.join(format!(
-            "stance_{}.svg",
-            quantity.split('_').take(2).collect::<Vec<_>>().join("_")
-        ));
-        let png = line_chart(&svg, title, "stance (%)", label, &series, bands)?;
+        let title = title.replace("over stance", "over the trial");
+        let svg = out.join(format!("time_{}.svg", chart_name(quantity)));
+        let png = Chart::new(&title, "time (s)", label, &series)
+            .bands(bands)
+            .spans(&spans)
+            .colours(&colours)
+            .draw(&svg)?;
         files.push(svg);
         files.push(png);
     }
     Ok(files)
+}
+
+/// A side's colour on the charts, the gait-lab convention's.
+fn side_colour(side: Side) -> usize {
+    match side {
+        Side::Left => crate::plot::LEFT,
+        Side::Right => crate::plot::RIGHT,
+    }
+}
+
+/// `tendon_force_BW` → `tendon_force`: a quantity's chart name.
+fn chart_name(quantity: &str) -> String {
+    quantity.split('_').take(2).collect::<Vec<_>>().join("_")
 }
 
 /// The summary: the trial, the plates, and each stance with its comparison.

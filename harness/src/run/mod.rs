@@ -109,6 +109,19 @@ pub struct RunConfig {
     /// Draw the plots (SVG and PNG) with the other files (`harness batch` leaves them
     /// out unless `--plots`).
     pub plots: bool,
+    /// Stretches of time shaded on the plots over time (a C3D run's stances of the foot).
+    pub stances: Vec<StanceSpan>,
+}
+
+/// A stance shaded on the plots over time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StanceSpan {
+    /// Foot strike, s.
+    pub start: f64,
+    /// Foot off, s (infinite when after the recording).
+    pub end: f64,
+    /// Its load was measured (not a plate shared by both feet).
+    pub measured: bool,
 }
 
 impl RunConfig {
@@ -132,6 +145,7 @@ impl RunConfig {
             max_memory: MAX_MEMORY_BYTES,
             progress: false,
             plots: true,
+            stances: Vec::new(),
         }
     }
 

@@ -11,8 +11,9 @@
 
 use super::error::RunError;
 use super::{RunConfig, RunResult};
+use crate::names::readable;
 use crate::output::write_csv;
-use crate::plot::{line_chart, Band, Series};
+use crate::plot::{Band, Chart, Series, Span};
 use crate::summary::{
     ANKLE_MOMENT, STRAIN_RISK_HIGH, STRAIN_RISK_LOW, TENDON_FORCE, TENDON_STRAIN,
 };
@@ -226,103 +227,131 @@ fn write_text(path: &Path, text: &str) -> Result<(), RunError> {
         .map_err(|e| RunError::Output(format!("cannot write {}: {e}", path.display())))
 }
 
-/// The plots of the signals the run has, as SVG and PNG.
+/// The plots of the signals the run has, as SVG and PNG, with readable labels and the
+/// foot's stances shaded.
 fn plots(out: &Path, config: &RunConfig, result: &RunResult) -> Result<Vec<PathBuf>, RunError> {
     let time = result.time();
+    let spans: Vec<Span> = config
+        .stances
+        .iter()
+        .map(|s| Span {
+            name: if s.measured {
+                "stance"
+            } else {
+                "stance, load not measured"
+            },
+            start: s.start,
+            end: s.end,
+            // the curve's blue for a measured stance, grey for one whose load is unknown
+            colour: s.measured.then_some(0),
+        })
+        .collect();
     let mut files = Vec::new();
-    let mut chart = |name: &str, title: &str, y_label: &str, series: &[Series], bands: &[Band]| {
+    let mut draw = |name: &str, chart: Chart| {
         let path = out.join(name);
-        let png = line_chart(&path, title, "time (s)", y_label, series, bands)
-            .map_err(RunError::Output)?;
+        let png = chart.spans(&spans).draw(&path).map_err(RunError::Output)?;
         files.push(path);
         files.push(png);
         Ok::<(), RunError>(())
     };
 
-    let grf: Vec<Series> = ["grf.x", "grf.y"]
+    let grf_labels: Vec<(String, &[f64])> = ["grf.x", "grf.y"]
         .iter()
         .filter_map(|&name| {
-            result.inputs.signal(name).map(|s| Series {
-                name,
-                x: time,
-                y: &s.values,
-                dashed: false,
-            })
+            result
+                .inputs
+                .signal(name)
+                .map(|s| (readable(name), s.values.as_slice()))
+        })
+        .collect();
+    let grf: Vec<Series> = grf_labels
+        .iter()
+        .map(|(label, y)| Series {
+            name: label,
+            x: time,
+            y,
+            dashed: false,
         })
         .collect();
     if !grf.is_empty() {
-        chart(
+        draw(
             "grf.svg",
-            "Ground reaction force on the foot",
-            "force (N)",
-            &grf,
-            &[],
+            Chart::new(
+                "Ground reaction force on the foot",
+                "time (s)",
+                "force (N)",
+                &grf,
+            ),
         )?;
     }
 
     let reference = result.reference.as_ref();
+    let reference_label = reference.map(|r| readable(&r.name)).unwrap_or_default();
     if let Some(moment) = result.output(ANKLE_MOMENT) {
         let mut series = vec![Series {
-            name: "ankle.moment (FMU)",
+            name: "ankle moment (FMU)",
             x: time,
             y: moment,
             dashed: false,
         }];
         if let (Some(r), true) = (reference, config.compare == ANKLE_MOMENT) {
             series.push(Series {
-                name: &r.name,
+                name: &reference_label,
                 x: time,
                 y: &r.values,
                 dashed: true,
             });
         }
-        chart(
+        draw(
             "ankle_moment.svg",
-            "Ankle moment on the foot (negative = plantarflexion)",
-            "moment (N.m)",
-            &series,
-            &[],
+            Chart::new(
+                "Ankle moment on the foot (negative = plantarflexion)",
+                "time (s)",
+                "moment (N.m)",
+                &series,
+            ),
         )?;
     }
     if let (Some(r), Some(output)) = (reference, result.output(&config.compare)) {
         if config.compare != ANKLE_MOMENT {
+            let compared = format!("{} (FMU)", readable(&config.compare));
             let series = [
                 Series {
-                    name: &config.compare,
+                    name: &compared,
                     x: time,
                     y: output,
                     dashed: false,
                 },
                 Series {
-                    name: &r.name,
+                    name: &reference_label,
                     x: time,
                     y: &r.values,
                     dashed: true,
                 },
             ];
-            let title = format!("{} against {}", config.compare, r.name);
-            chart("comparison.svg", &title, &config.compare, &series, &[])?;
+            let title = format!("{} against {}", readable(&config.compare), reference_label);
+            draw(
+                "comparison.svg",
+                Chart::new(&title, "time (s)", &readable(&config.compare), &series),
+            )?;
         }
     }
     if let Some(force) = result.output(TENDON_FORCE) {
         let series = [Series {
-            name: TENDON_FORCE,
+            name: "tendon force",
             x: time,
             y: force,
             dashed: false,
         }];
-        chart(
+        draw(
             "tendon_force.svg",
-            "Achilles tendon force",
-            "force (N)",
-            &series,
-            &[],
+            Chart::new("Achilles tendon force", "time (s)", "force (N)", &series),
         )?;
     }
     if let Some(strain) = result.output(TENDON_STRAIN) {
         let percent: Vec<f64> = strain.iter().map(|s| 100.0 * s).collect();
         let series = [Series {
-            name: "tendon.strain",
+            name: "tendon strain",
             x: time,
             y: &percent,
             dashed: false,
@@ -332,12 +361,9 @@ fn plots(out: &Path, config: &RunConfig, result: &RunResult) -> Result<Vec<PathB
             low: 100.0 * STRAIN_RISK_LOW,
             high: 100.0 * STRAIN_RISK_HIGH,
         }];
-        chart(
+        draw(
             "tendon_strain.svg",
-            "Achilles tendon strain",
-            "strain (%)",
-            &series,
-            &band,
+            Chart::new("Achilles tendon strain", "time (s)", "strain (%)", &series).bands(&band),
         )?;
     }
     Ok(files)
