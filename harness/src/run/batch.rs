@@ -9,7 +9,7 @@
 //! goes on and lists the failures at the end. Charts are left out unless asked for
 //! (`--plots`): drawing them costs more than the trial itself.
 
-use super::lab::{run_c3d, LabRunConfig, LabRunResult, G};
+use super::lab::{csv_cell, run_c3d, stance_cells, LabRunConfig, LabRunResult, STANCE_COLUMNS};
 use super::RunError;
 use rayon::prelude::*;
 use std::fmt::Write as _;
@@ -160,60 +160,23 @@ pub fn run_batch(config: &BatchConfig) -> Result<BatchResult, RunError> {
     })
 }
 
-/// A cell of `batch.csv`: quoted when it holds a comma or a quote.
-fn cell(text: &str) -> String {
-    if text.contains([',', '"', '\n']) {
-        format!("\"{}\"", text.replace('"', "\"\"").replace('\n', " "))
-    } else {
-        text.to_owned()
-    }
-}
-
-/// `batch.csv`: one row per stance of every trial, one per failed trial.
+/// `batch.csv`: one row per stance of every trial (`file`, then `stances.csv`'s columns),
+/// one per failed trial (its error in the note).
 fn batch_csv(trials: &[Trial]) -> String {
-    let mut text = String::from(
-        "file,side,strike_s,off_s,plates,peak_moment_Nm_per_kg,peak_moment_at_pct_stance,\
-         peak_tendon_force_N,peak_tendon_force_BW,peak_tendon_force_at_pct_stance,\
-         peak_tendon_strain_pct,peak_tendon_strain_at_pct_stance,lab_peak_Nm_per_kg,\
-         rms_Nm_per_kg,r,warnings\n",
-    );
-    let number = |v: Option<f64>| v.map(|v| format!("{v}")).unwrap_or_default();
+    let mut text = format!("file,{STANCE_COLUMNS}\n");
+    let empty = ",".repeat(STANCE_COLUMNS.split(',').count() - 1);
     for trial in trials {
-        let file = cell(&trial.file.display().to_string());
-        let result = match &trial.result {
-            Ok(result) => result,
-            Err(error) => {
-                let _ = writeln!(
-                    text,
-                    "{file},,,,,,,,,,,,,,,{}",
-                    cell(&format!("failed: {error}"))
-                );
-                continue;
+        let file = csv_cell(&trial.file.display().to_string());
+        match &trial.result {
+            Ok(result) => {
+                for s in &result.stances {
+                    let _ = writeln!(text, "{file},{}", stance_cells(s, result.body_mass.0));
+                }
             }
-        };
-        let mass = result.body_mass.0;
-        for s in &result.stances {
-            let (k, c) = (s.curves.as_ref(), s.comparison);
-            let plates: Vec<String> = s.stance.plates.iter().map(|p| p.to_string()).collect();
-            let _ = writeln!(
-                text,
-                "{file},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-                s.stance.side,
-                s.stance.strike_s,
-                number(s.stance.off_s),
-                plates.join(" "),
-                number(k.map(|k| k.moment_peak.value)),
-                number(k.map(|k| k.moment_peak.percent)),
-                number(k.map(|k| k.force_peak.value)),
-                number(k.map(|k| k.force_peak.value / (mass * G))),
-                number(k.map(|k| k.force_peak.percent)),
-                number(k.map(|k| k.strain_peak.value)),
-                number(k.map(|k| k.strain_peak.percent)),
-                number(c.map(|c| c.lab_peak)),
-                number(c.map(|c| c.rms)),
-                number(c.map(|c| c.r)),
-                cell(s.stance.skipped.as_deref().unwrap_or("")),
-            );
+            Err(error) => {
+                let note = csv_cell(&format!("failed: {error}"));
+                let _ = writeln!(text, "{file},{empty}{note}");
+            }
         }
     }
     text
@@ -271,8 +234,8 @@ mod tests {
 
     #[test]
     fn cells_with_commas_are_quoted() {
-        assert_eq!(cell("a, b"), "\"a, b\"");
-        assert_eq!(cell("say \"x\""), "\"say \"\"x\"\"\"");
-        assert_eq!(cell("plain"), "plain");
+        assert_eq!(csv_cell("a, b"), "\"a, b\"");
+        assert_eq!(csv_cell("say \"x\""), "\"say \"\"x\"\"\"");
+        assert_eq!(csv_cell("plain"), "plain");
     }
 }

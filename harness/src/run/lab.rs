@@ -592,45 +592,56 @@ fn compare(window: &[usize], time: &[f64], fmu: &[f64], lab: &[f64]) -> Option<S
     })
 }
 
-/// `stances.csv`: one row per stance.
-fn write_stances(path: &Path, result: &LabRunResult) -> Result<(), String> {
-    let mut text = String::from(
-        "side,strike_s,off_s,plates,peak_moment_Nm_per_kg,peak_time_s,\
-         peak_moment_at_pct_stance,lab_peak_Nm_per_kg,lab_peak_time_s,rms_Nm_per_kg,r,\
-         peak_tendon_force_N,peak_tendon_force_BW,peak_tendon_force_at_pct_stance,\
-         peak_tendon_strain_pct,peak_tendon_strain_at_pct_stance,skipped\n",
-    );
+/// The columns of a stance in `stances.csv` (and, after `file`, in `harness batch`'s
+/// `batch.csv`).
+pub(super) const STANCE_COLUMNS: &str = "side,strike_s,off_s,plates,peak_moment_Nm_per_kg,\
+     peak_time_s,peak_moment_at_pct_stance,lab_peak_Nm_per_kg,lab_peak_time_s,rms_Nm_per_kg,r,\
+     peak_tendon_force_N,peak_tendon_force_BW,peak_tendon_force_at_pct_stance,\
+     peak_tendon_strain_pct,peak_tendon_strain_at_pct_stance,note";
+
+/// A stance's cells in the order of [`STANCE_COLUMNS`], joined by commas (empty where not
+/// measured; the note, why it was skipped, quoted when it needs to be).
+pub(super) fn stance_cells(s: &StanceResult, body_mass: f64) -> String {
     let number = |v: Option<f64>| v.map(|v| format!("{v}")).unwrap_or_default();
-    let mass = result.body_mass.0;
+    let (c, k) = (s.comparison, s.curves.as_ref());
+    let plates: Vec<String> = s.stance.plates.iter().map(|p| p.to_string()).collect();
+    [
+        s.stance.side.to_string(),
+        s.stance.strike_s.to_string(),
+        number(s.stance.off_s),
+        plates.join(" "),
+        number(s.peak.map(|p| p.0)),
+        number(s.peak.map(|p| p.1)),
+        number(k.map(|k| k.moment_peak.percent)),
+        number(c.map(|c| c.lab_peak)),
+        number(c.map(|c| c.lab_peak_time)),
+        number(c.map(|c| c.rms)),
+        number(c.map(|c| c.r)),
+        number(k.map(|k| k.force_peak.value)),
+        number(k.map(|k| k.force_peak.value / (body_mass * G))),
+        number(k.map(|k| k.force_peak.percent)),
+        number(k.map(|k| k.strain_peak.value)),
+        number(k.map(|k| k.strain_peak.percent)),
+        csv_cell(s.stance.skipped.as_deref().unwrap_or("")),
+    ]
+    .join(",")
+}
+
+/// A CSV cell: quoted (its quotes doubled, line breaks made spaces) when it holds a comma,
+/// a quote or a line break.
+pub(super) fn csv_cell(text: &str) -> String {
+    if text.contains([',', '"', '\n']) {
+        format!("\"{}\"", text.replace('"', "\"\"").replace('\n', " "))
+    } else {
+        text.to_owned()
+    }
+}
+
+/// `stances.csv`: a row per stance, [`STANCE_COLUMNS`].
+fn write_stances(path: &Path, result: &LabRunResult) -> Result<(), String> {
+    let mut text = format!("{STANCE_COLUMNS}\n");
     for s in &result.stances {
-        let c = s.comparison;
-        let k = s.curves.as_ref();
-        let _ = writeln!(
-            text,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-            s.stance.side,
-            s.stance.strike_s,
-            number(s.stance.off_s),
-            s.stance
-                .plates
-                .iter()
-                .map(|p| p.to_string())
-                .collect::<Vec<_>>()
-                .join(" "),
-            number(s.peak.map(|p| p.0)),
-            number(s.peak.map(|p| p.1)),
-            number(k.map(|k| k.moment_peak.percent)),
-            number(c.map(|c| c.lab_peak)),
-            number(c.map(|c| c.lab_peak_time)),
-            number(c.map(|c| c.rms)),
-            number(c.map(|c| c.r)),
-            number(k.map(|k| k.force_peak.value)),
-            number(k.map(|k| k.force_peak.value / (mass * G))),
-            number(k.map(|k| k.force_peak.percent)),
-            number(k.map(|k| k.strain_peak.value)),
-            number(k.map(|k| k.strain_peak.percent)),
-            s.stance.skipped.as_deref().unwrap_or("").replace(',', ";"),
-        );
+        let _ = writeln!(text, "{}", stance_cells(s, result.body_mass.0));
     }
     std::fs::write(path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))
 }
