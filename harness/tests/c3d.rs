@@ -1,9 +1,11 @@
 //! The C3D reader on real files: the c3d.org Sample01 trial in Intel integer, DEC float and
 //! SGI float storage gives the same numbers; walk.c3d's AMTI plates carry about one body
 //! weight with the CoP inside their corners; damaged files are refused with the byte offset
-//! and the parameter named; a file over the size limit is refused before it is read.
+//! and the parameter named; a file over the size limit is refused before it is read; a TYPE 1
+//! plate made from the TYPE 2 one reads the same.
 
-use harness::c3d::{C3d, PlateType, Processor, ReadOptions, Storage};
+use harness::c3d::{plates, C3d, PlateType, Processor, ReadOptions, Storage, Values};
+use nalgebra::Vector3;
 use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
@@ -181,6 +183,76 @@ fn type2_and_type4_plates_agree_and_type3_reads() {
             PlateType::Type2
         ]
     );
+}
+
+/// A TYPE 1 plate (channels Fx Fy Fz Px Py Tz: the CoP and the free moment given by the
+/// plate's own electronics) reads as the TYPE 2 plate it was made from. No sample file has
+/// TYPE 1, so TYPE-2.C3D's plate is turned into one: its moment channels replaced by the
+/// C3D specification's CoP (from the surface centre, plate frame) and free moment of the
+/// same load, FORCE_PLATFORM:TYPE set to 1. The TYPE 2 reading is checked against ezc3d in
+/// tests/python/test_c3d.py; here the TYPE 1 reading must give the same force, CoP, free
+/// moment and moment about the centre.
+#[test]
+fn a_type1_plate_reads_as_the_type2_plate_it_was_made_from() {
+    let two = read("TYPE-2.C3D");
+    let plate = &two.plates[0];
+    let (mut analogs, mut parameters) = (two.analogs.clone(), two.parameters.clone());
+    let width = analogs.labels.len();
+    for s in 0..analogs.samples() {
+        let ch = |k: usize| analogs.values[s * width + plate.channels[k]];
+        let f = Vector3::new(ch(0), ch(1), ch(2));
+        // the moment about the surface centre, plate frame (ORIGIN: from the measurement
+        // origin to the centre)
+        let m = Vector3::new(ch(3), ch(4), ch(5)) + f.cross(&plate.origin);
+        let (px, py) = if f.z != 0.0 {
+            (-m.y / f.z, m.x / f.z)
+        } else {
+            (0.0, 0.0)
+        };
+        let tz = m.z + f.x * py - f.y * px;
+        for (k, v) in [(3, px), (4, py), (5, tz)] {
+            analogs.values[s * width + plate.channels[k]] = v;
+        }
+    }
+    for group in &mut parameters.groups {
+        for p in &mut group.parameters {
+            if p.full_name.eq_ignore_ascii_case("FORCE_PLATFORM:TYPE") {
+                p.values = Values::Integers(vec![1; two.plates.len()]);
+            }
+        }
+    }
+    let one = plates::read(&parameters, &two.points, &analogs, 20.0, Path::new("type1"))
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(one[0].kind, PlateType::Type1);
+    let scale = |v: &[Vector3<f64>]| {
+        v.iter()
+            .filter(|x| x.x.is_finite())
+            .map(|x| x.amax())
+            .fold(0.0, f64::max)
+    };
+    let differ = |a: &[Vector3<f64>], b: &[Vector3<f64>], both: &dyn Fn(usize) -> bool| {
+        (0..a.len())
+            .filter(|&i| both(i))
+            .map(|i| (a[i] - b[i]).amax())
+            .fold(0.0, f64::max)
+    };
+    let loaded = |i: usize| plate.cop[i].x.is_finite();
+    assert!((0..plate.cop.len()).filter(|&i| loaded(i)).count() > 100);
+    // the CoP and free moment are given at the same samples
+    for i in 0..plate.cop.len() {
+        assert_eq!(one[0].cop[i].x.is_finite(), loaded(i), "sample {i}");
+    }
+    let cases = [
+        ("force", &one[0].force, &plate.force),
+        ("CoP", &one[0].cop, &plate.cop),
+        ("free moment", &one[0].free_moment, &plate.free_moment),
+        ("moment", &one[0].moment, &plate.moment),
+    ];
+    for (quantity, ones, twos) in cases {
+        let (d, s) = (differ(ones, twos, &loaded), scale(twos));
+        println!("TYPE 1 against TYPE 2: {quantity}: largest difference {d:.3e} of {s:.3e}");
+        assert!(d <= 1e-9 * s, "{quantity}: {d} of {s}");
+    }
 }
 
 #[test]
