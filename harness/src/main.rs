@@ -48,6 +48,12 @@ enum Command {
         /// Folder for marker_inputs.csv, results.csv, summary.txt and plots.
         #[arg(long, value_name = "DIR", default_value = "out/markers")]
         out: PathBuf,
+        /// A TOML marker profile ([left]/[right] heel, ankle, toe, ankle_centre); the csu-hmc
+        /// recording's plate FP2 is the right belt, so its [right] markers are used
+        /// [default: the built-in csu-hmc profile, RHEE RLM RMT5; for a .c3d the built-in
+        /// profile its markers fit]
+        #[arg(long, value_name = "FILE")]
+        marker_profile: Option<PathBuf>,
     },
     /// Estimate b, k2, k1 (and α) from a recorded trial: the thesis' equation-error fit and an
     /// output-error fit of the model, 95 % intervals, identifiability, FMU start values.
@@ -227,7 +233,8 @@ fn main() -> ExitCode {
             max_gap,
             cutoff,
             out,
-        } => markers(fmu, input, max_gap, cutoff, &out).map(|()| ExitCode::SUCCESS),
+            marker_profile,
+        } => markers(fmu, input, max_gap, cutoff, &out, marker_profile).map(|()| ExitCode::SUCCESS),
         Command::Demo { fmu, out } => demo(&fmu, &out).map(|()| ExitCode::SUCCESS),
         Command::Batch {
             patterns,
@@ -459,7 +466,9 @@ fn markers(
     max_gap: f64,
     cutoff: f64,
     out: &std::path::Path,
+    marker_profile: Option<PathBuf>,
 ) -> Result<(), String> {
+    use harness::kinematics::profile::MarkerProfile;
     use harness::kinematics::{Filter, ForcePlateOptions, MarkerOptions};
     let options = MarkerOptions {
         max_gap_s: max_gap,
@@ -475,21 +484,36 @@ fn markers(
                 markers: options,
                 ..Default::default()
             },
+            profile: marker_profile,
             ..harness::run::lab::LabRunConfig::new(fmu, c3d.clone())
         };
         return lab_run(&config, false).map(|_| ());
     }
+    let foot = match &marker_profile {
+        None => MarkerProfile::csu_hmc_right(),
+        Some(path) => MarkerProfile::read_toml(path)?.right.ok_or_else(|| {
+            format!(
+                "{}: has no [right] markers, and the csu-hmc recording's plate FP2 is the \
+                 right belt",
+                path.display()
+            )
+        })?,
+    };
     let mut prepared = harness::run::markers::csu_hmc(
         fmu,
         input.as_deref(),
         out,
+        &foot,
         &options,
         &ForcePlateOptions::default(),
     )
     .map_err(|e| e.to_string())?;
     prepared.config.progress = std::io::stderr().is_terminal();
     println!(
-        "Marker-driven inverse dynamics (RHEE, RLM, RMT5; plate FP2), Winter's foot for {} kg",
+        "Marker-driven inverse dynamics ({}, {}, {}; plate FP2), Winter's foot for {} kg",
+        foot.heel,
+        foot.ankle_centre.as_deref().unwrap_or(&foot.ankle),
+        foot.toe,
         prepared.body_mass
     );
     if prepared.gaps.is_empty() {

@@ -5,6 +5,7 @@
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
+use harness::kinematics::profile::MarkerProfile;
 use harness::kinematics::{
     ankle_moment, csu_hmc_fmu_inputs, foot_kinematics_from_markers, foot_kinematics_from_recording,
     ground_reaction_from_origin_moment, rotate, ComOffset, Filter, FmuInputTable, FootInertia,
@@ -590,6 +591,7 @@ fn csu_plate_is_the_force_on_the_foot_with_the_cop_under_it() {
 fn csu_trial_table_has_the_fmu_inputs_and_a_physiological_ankle_moment() {
     let trial = csu_hmc_fmu_inputs(
         &data_path(RAW),
+        &MarkerProfile::csu_hmc_right(),
         &MarkerOptions::default(),
         &ForcePlateOptions::default(),
     )
@@ -688,6 +690,7 @@ fn csu_trial_table_has_the_fmu_inputs_and_a_physiological_ankle_moment() {
     // lower peak, still physiological.
     let filtered = csu_hmc_fmu_inputs(
         &data_path(RAW),
+        &MarkerProfile::csu_hmc_right(),
         &MarkerOptions::default(),
         &ForcePlateOptions {
             filter: Filter::default(),
@@ -721,6 +724,7 @@ fn csu_trial_table_has_the_fmu_inputs_and_a_physiological_ankle_moment() {
 fn csu_trial_with_a_tight_gap_limit_names_the_marker() {
     let error = csu_hmc_fmu_inputs(
         &data_path(RAW),
+        &MarkerProfile::csu_hmc_right(),
         &MarkerOptions {
             max_gap_s: 0.03,
             ..MarkerOptions::default()

@@ -3,6 +3,7 @@
 //! stance within the physiological range of walking (MODEL.md §5: about
 //! 1.2–2.0 N·m/kg plantarflexion).
 
+use harness::kinematics::profile::{FootMarkers, MarkerProfile};
 use harness::kinematics::{ForcePlateOptions, MarkerOptions};
 use harness::run::{markers, run};
 mod common;
@@ -15,6 +16,7 @@ fn csu_hmc_marker_driven_run_peaks_in_the_physiological_range() {
         fmu.path().to_path_buf(),
         None,
         out.path(),
+        &MarkerProfile::csu_hmc_right(),
         &MarkerOptions::default(),
         &ForcePlateOptions::default(),
     )
@@ -47,6 +49,50 @@ fn csu_hmc_marker_driven_run_peaks_in_the_physiological_range() {
         );
     }
     assert!(result.summary.to_string().contains("N.m/kg"));
+}
+
+/// `harness markers` takes its markers from a profile like `harness run` on a C3D: a TOML
+/// profile naming another toe (the knee marker RLEK, absurd but present) changes the foot's
+/// geometry (toe_local) and so the inputs; one naming a marker the recording lacks is refused
+/// with the marker named.
+#[test]
+fn the_markers_come_from_the_profile() {
+    let fmu = common::fmu_dir();
+    let prepare = |foot: &FootMarkers| {
+        let out = tempfile::tempdir().unwrap();
+        markers::csu_hmc(
+            fmu.path().to_path_buf(),
+            None,
+            out.path(),
+            foot,
+            &MarkerOptions::default(),
+            &ForcePlateOptions::default(),
+        )
+        .map(|p| std::fs::read_to_string(p.input_table).unwrap())
+    };
+    let default = prepare(&MarkerProfile::csu_hmc_right()).unwrap_or_else(|e| panic!("{e}"));
+    let dir = tempfile::tempdir().unwrap();
+    let toml = dir.path().join("lab.toml");
+    std::fs::write(
+        &toml,
+        "[right]\nheel = \"RHEE\"\nankle = \"RLM\"\ntoe = \"RMT5\"\n",
+    )
+    .unwrap();
+    let same = MarkerProfile::read_toml(&toml).unwrap().right.unwrap();
+    assert_eq!(prepare(&same).unwrap(), default, "the same markers by TOML");
+    let knee = FootMarkers {
+        toe: "RLEK".into(),
+        ..same.clone()
+    };
+    assert_ne!(prepare(&knee).unwrap(), default);
+    let missing = FootMarkers {
+        toe: "RTOE".into(),
+        ..same
+    };
+    let error = prepare(&missing)
+        .expect_err("no RTOE in the recording")
+        .to_string();
+    assert!(error.contains("RTOE"), "{error}");
 }
 
 /// Acceptance 3 of the inverse-dynamics work: the harness derives ω, α and the

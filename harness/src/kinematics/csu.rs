@@ -3,6 +3,7 @@
 
 use std::path::Path;
 
+use super::profile::FootMarkers;
 use super::{
     foot_kinematics_from_markers, ground_reaction_from_origin_moment, FilledGap, FmuInputTable,
     FootInertia, ForcePlateOptions, KinematicsError, Marker, MarkerOptions, Series, Vector2,
@@ -11,12 +12,6 @@ use crate::recordings::Recording;
 
 /// Body mass of the csu-hmc subject ("subject 7 from the HBM paper"), kg.
 pub const CSU_HMC_BODY_MASS_KG: f64 = 67.2;
-/// Heel marker of the right foot.
-pub const CSU_HMC_HEEL_MARKER: &str = "RHEE";
-/// Ankle (lateral malleolus) marker of the right foot.
-pub const CSU_HMC_ANKLE_MARKER: &str = "RLM";
-/// Toe (5th metatarsal) marker of the right foot.
-pub const CSU_HMC_TOE_MARKER: &str = "RMT5";
 /// The right-belt force plate; its columns are `FP2.ForX`, `FP2.ForY`,
 /// `FP2.MomZ`.
 pub const CSU_HMC_FORCE_PLATE: &str = "FP2";
@@ -34,33 +29,41 @@ pub struct CsuHmcTrial {
     /// ([`FootInertia::winter`]); the COM offset is
     /// `inputs.foot.com_local` (set the FMU's foot parameters to these).
     pub foot: FootInertia,
-    /// Time of the first frame with RHEE, RLM and RMT5 all present, s (where
+    /// Time of the first frame with the three markers all present, s (where
     /// the default COM offset and `toe_local` are taken).
     pub reference_time: f64,
-    /// RMT5 relative to the ankle centre in the foot frame at the first
+    /// The toe marker relative to the ankle centre in the foot frame at the first
     /// complete frame, m. With `anthropometry = winter`, `body.mass` = 67.2
     /// and `foot.toe.x/y` = this, the FMU's foot equals [`Self::foot`] with
     /// COM `inputs.foot.com_local` (= toe_local / 2 by default).
     pub toe_local: Vector2<f64>,
-    /// Ankle centre to RMT5 at the first complete frame (|toe_local|), m.
+    /// Ankle centre to the toe marker at the first complete frame (|toe_local|), m.
     pub segment_length_m: f64,
 }
 
 /// Reads `rawdata.txt` at `path` and builds the FMU input table: foot
-/// kinematics from RHEE, RLM, RMT5 with `markers` (the foot axis is the
-/// heel–MT5 line as in `leg2d.m`, COM by default at the RLM–RMT5 midpoint),
+/// kinematics from the heel, ankle and toe markers of `foot` (the csu-hmc
+/// profile's right foot RHEE, RLM, RMT5 unless told otherwise:
+/// [`super::profile::MarkerProfile::csu_hmc_right`]) with `markers` (the foot axis is the
+/// heel–toe line as in `leg2d.m`, COM by default at the ankle–toe midpoint;
+/// the ankle joint centre instead of the ankle marker when the recording has it),
 /// ground reaction from FP2 with `plate` (CoP on the floor, torque 0, swing
 /// zeroed below the threshold). See [`foot_kinematics_from_markers`] and
 /// [`ground_reaction_from_origin_moment`].
 pub fn csu_hmc_fmu_inputs(
     path: &Path,
+    foot: &FootMarkers,
     markers: &MarkerOptions,
     plate: &ForcePlateOptions,
 ) -> Result<CsuHmcTrial, KinematicsError> {
     let raw = Recording::read(path)?;
-    let heel = Marker::from_recording(&raw, CSU_HMC_HEEL_MARKER)?;
-    let ankle = Marker::from_recording(&raw, CSU_HMC_ANKLE_MARKER)?;
-    let toe = Marker::from_recording(&raw, CSU_HMC_TOE_MARKER)?;
+    let ankle = match &foot.ankle_centre {
+        Some(centre) if Marker::from_recording(&raw, centre).is_ok() => centre,
+        _ => &foot.ankle,
+    };
+    let heel = Marker::from_recording(&raw, &foot.heel)?;
+    let ankle = Marker::from_recording(&raw, ankle)?;
+    let toe = Marker::from_recording(&raw, &foot.toe)?;
     let foot = foot_kinematics_from_markers(&raw.time, heel, ankle, toe, markers)?;
 
     let fx = format!("{CSU_HMC_FORCE_PLATE}.ForX");

@@ -41,10 +41,7 @@ use std::path::Path;
 
 pub use nalgebra::Vector2;
 
-pub use csu::{
-    csu_hmc_fmu_inputs, CsuHmcTrial, CSU_HMC_ANKLE_MARKER, CSU_HMC_BODY_MASS_KG,
-    CSU_HMC_FORCE_PLATE, CSU_HMC_HEEL_MARKER, CSU_HMC_TOE_MARKER,
-};
+pub use csu::{csu_hmc_fmu_inputs, CsuHmcTrial, CSU_HMC_BODY_MASS_KG, CSU_HMC_FORCE_PLATE};
 pub use dynamics::{ankle_moment, AnkleDynamics, FootInertia, GRAVITY};
 pub use error::KinematicsError;
 pub use markers::{

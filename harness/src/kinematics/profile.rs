@@ -142,7 +142,7 @@ impl MarkerProfile {
             both(
                 "csu-hmc",
                 FootMarkers::new("LHEE", "LLM", "LMT5", None),
-                FootMarkers::new("RHEE", "RLM", "RMT5", None),
+                MarkerProfile::csu_hmc_right(),
             ),
             both(
                 "OpenSim example (Rajagopal)",
@@ -155,6 +155,12 @@ impl MarkerProfile {
                 FootMarkers::new("R.Heel", "R.Midfoot.Lat", "R.Toe.Tip", None),
             ),
         ]
+    }
+
+    /// The built-in csu-hmc profile's right foot (RHEE, RLM, RMT5): the markers of the
+    /// csu-hmc trial's instrumented side (plate FP2 is the right belt).
+    pub fn csu_hmc_right() -> FootMarkers {
+        FootMarkers::new("RHEE", "RLM", "RMT5", None)
     }
 
     /// Reads a TOML profile (see the module docs); errors name the file.

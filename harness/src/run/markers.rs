@@ -9,6 +9,7 @@
 
 use super::default_trial::workspace_root;
 use super::{RunConfig, RunError, Setting};
+use crate::kinematics::profile::FootMarkers;
 use crate::kinematics::{csu_hmc_fmu_inputs, FilledGap, ForcePlateOptions, MarkerOptions};
 use crate::output::write_csv;
 use std::path::{Path, PathBuf};
@@ -30,17 +31,19 @@ pub struct MarkerRun {
 }
 
 /// Prepares the csu-hmc trial at `recording` (default [`CSU_HMC_TRIAL`]) for
-/// `fmu`, writing the derived input table into `out`.
+/// `fmu` with the markers of `foot` (the built-in csu-hmc profile's right foot
+/// unless told otherwise), writing the derived input table into `out`.
 pub fn csu_hmc(
     fmu: PathBuf,
     recording: Option<&Path>,
     out: &Path,
+    foot: &FootMarkers,
     markers: &MarkerOptions,
     plate: &ForcePlateOptions,
 ) -> Result<MarkerRun, RunError> {
     let path = recording.map_or_else(|| workspace_root().join(CSU_HMC_TRIAL), Path::to_path_buf);
-    let trial =
-        csu_hmc_fmu_inputs(&path, markers, plate).map_err(|e| RunError::Config(e.to_string()))?;
+    let trial = csu_hmc_fmu_inputs(&path, foot, markers, plate)
+        .map_err(|e| RunError::Config(e.to_string()))?;
     std::fs::create_dir_all(out)
         .map_err(|e| RunError::Output(format!("cannot create {}: {e}", out.display())))?;
     let input_table = out.join("marker_inputs.csv");
