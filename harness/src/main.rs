@@ -96,6 +96,9 @@ enum Command {
         /// Draw each trial's charts too (SVG and PNG; slower than the trials themselves).
         #[arg(long)]
         plots: bool,
+        /// Low-pass the force plates at this cutoff, Hz, before inverse dynamics (as `run`)
+        #[arg(long, value_name = "HZ")]
+        plate_cutoff: Option<f64>,
     },
     /// The thesis' passive creep and isometric responses through the FMU, against their closed forms.
     Demo {
@@ -206,6 +209,11 @@ struct RunArgs {
     /// them. Without it a missing input sample is an error.
     #[arg(long, value_name = "MAX")]
     fill_gaps: Option<f64>,
+    /// With a .c3d input: low-pass the force plates' force and moment at this cutoff, Hz
+    /// (zero-lag Butterworth at the analog rate, before they are taken at the frames; pyCGM2
+    /// uses 25 Hz) [default: as recorded]
+    #[arg(long, value_name = "HZ")]
+    plate_cutoff: Option<f64>,
     /// Exit with code 3 if the FMU sent any warning or error message.
     #[arg(long)]
     strict: bool,
@@ -241,7 +249,8 @@ fn main() -> ExitCode {
             fmu,
             output,
             plots,
-        } => batch(&patterns, fmu, output, plots),
+            plate_cutoff,
+        } => batch(&patterns, fmu, output, plots, plate_cutoff),
         Command::Cosim(args) => cosim(args),
         Command::Fit(args) => fit_command(&args),
         Command::C3d {
@@ -416,6 +425,10 @@ fn c3d_run(args: RunArgs) -> Result<ExitCode, String> {
         profile: args.marker_profile,
         body_mass: args.body_mass,
         settings,
+        options: harness::kinematics::lab::LabOptions {
+            plate_filter: plate_filter(args.plate_cutoff),
+            ..Default::default()
+        },
         out: Some(args.out),
         progress: std::io::stderr().is_terminal(),
         ..harness::run::lab::LabRunConfig::new(
@@ -424,6 +437,13 @@ fn c3d_run(args: RunArgs) -> Result<ExitCode, String> {
         )
     };
     lab_run(&config, args.strict)
+}
+
+/// `--plate-cutoff`: a zero-lag Butterworth at that cutoff, or the plates as recorded.
+fn plate_filter(cutoff: Option<f64>) -> harness::kinematics::Filter {
+    cutoff.map_or(harness::kinematics::Filter::None, |cutoff_hz| {
+        harness::kinematics::Filter::Butterworth { cutoff_hz }
+    })
 }
 
 /// Runs a C3D trial and prints its summary.
@@ -574,6 +594,7 @@ fn batch(
     fmu: Option<PathBuf>,
     output: PathBuf,
     plots: bool,
+    plate_cutoff: Option<f64>,
 ) -> Result<ExitCode, String> {
     use harness::run::batch::{expand, run_batch, summary_text, BatchConfig};
     let config = BatchConfig {
@@ -581,6 +602,7 @@ fn batch(
         trials: expand(patterns)?,
         out: output,
         plots,
+        plate_filter: plate_filter(plate_cutoff),
         progress: std::io::stderr().is_terminal(),
     };
     let result = run_batch(&config).map_err(|e| e.to_string())?;

@@ -143,6 +143,46 @@ fn walk_c3d_both_feet_agree_with_pycgm2s_ankle_moment() {
 /// The check has teeth: the antero-posterior ground reaction reversed (as a wrong plate frame
 /// would) still gives a plausible curve (peaks 1.21 and 1.20 N·m/kg) but misses the lab's by
 /// RMS 0.217 (right) and 0.195 N·m/kg (left), r 0.90: far outside the bounds above.
+/// `--plate-cutoff 25` (the force-plate cutoff of pyCGM2's settings): the plates filtered at
+/// the analog rate before they are taken at the frames still meet the aims on both clean
+/// stances and change the moment (the filter is applied), but by little: walk.c3d's AMTI
+/// channels carry little above 25 Hz. Measured: right peak 1.3519 (as recorded 1.3512),
+/// RMS 0.0137 (0.0114); left peak 1.3225 (1.3217), RMS 0.0207 (0.0206). The lab's own moment
+/// agrees no better with the filtered plates, so they stay as recorded by default.
+#[test]
+fn plates_low_passed_at_25_hz_still_agree_with_pycgm2() {
+    use harness::kinematics::Filter;
+    let fmu = common::fmu_dir();
+    let run = |plate_filter: Filter| {
+        let config = LabRunConfig {
+            options: LabOptions {
+                plate_filter,
+                ..LabOptions::default()
+            },
+            ..LabRunConfig::new(fmu.path().to_path_buf(), walk_zip())
+        };
+        run_c3d(&config).unwrap_or_else(|e| panic!("{e}"))
+    };
+    let raw = run(Filter::None);
+    let filtered = run(Filter::Butterworth { cutoff_hz: 25.0 });
+    let (raw, filtered) = (compared(&raw), compared(&filtered));
+    assert_eq!(filtered.len(), 2);
+    for ((side, _, r), (_, _, f)) in raw.iter().zip(&filtered) {
+        assert!((f.peak - f.lab_peak).abs() < 0.08, "{side}: {f:?}");
+        assert!(
+            (f.peak_time - f.lab_peak_time).abs() <= 0.02,
+            "{side}: {f:?}"
+        );
+        assert!(f.rms <= 0.05 && f.r >= 0.995, "{side}: {f:?}");
+        // applied, and by little
+        assert!(f.peak != r.peak, "{side}: the filter changed nothing");
+        assert!(
+            (f.peak - r.peak).abs() < 0.01 && (f.rms - r.rms).abs() < 0.01,
+            "{side}"
+        );
+    }
+}
+
 #[test]
 fn a_reversed_antero_posterior_force_is_caught() {
     let mut c3d = walk();
@@ -391,6 +431,7 @@ fn a_batch_goes_past_a_bad_file_and_tables_every_stance() {
         out: out.path().to_path_buf(),
         plots: false,
         progress: false,
+        plate_filter: harness::kinematics::Filter::None,
     };
     let result = run_batch(&config).unwrap_or_else(|e| panic!("{e}"));
     let failed: Vec<_> = result.failed().collect();

@@ -37,11 +37,12 @@
 
 use super::profile::{FootMarkers, MarkerProfile, Side};
 use super::{
-    foot_kinematics_from_markers, FilledGap, FmuInputTable, GroundReaction, Marker, MarkerOptions,
-    Vector2,
+    foot_kinematics_from_markers, FilledGap, Filter, FmuInputTable, GroundReaction, Marker,
+    MarkerOptions, Vector2,
 };
-use crate::c3d::C3d;
+use crate::c3d::{C3d, ForcePlate};
 use nalgebra::Vector3;
+use std::borrow::Cow;
 use std::fmt;
 use std::path::PathBuf;
 
@@ -60,6 +61,9 @@ pub struct LabOptions {
     /// Without events, a foot is in stance while its slower marker (heel or toe) moves at most
     /// this fast horizontally, m/s (default 0.8 m/s).
     pub stance_speed_m_s: f64,
+    /// The plates' force and moment, low-passed at the analog rate before they are taken
+    /// at the frames (default: none, as recorded; pyCGM2 filters at 25 Hz).
+    pub plate_filter: Filter,
 }
 
 impl Default for LabOptions {
@@ -70,6 +74,7 @@ impl Default for LabOptions {
             near_cop_m: 0.10,
             min_frames: 3,
             stance_speed_m_s: 0.8,
+            plate_filter: Filter::None,
         }
     }
 }
@@ -662,8 +667,17 @@ fn ground_reaction(
     let normal = plane.normal();
     let (mut fx, mut fy, mut mo, mut height) =
         (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    // the plates as recorded, or low-passed: those this foot stands on
+    let mut sources: Vec<Cow<ForcePlate>> = c3d.plates.iter().map(Cow::Borrowed).collect();
+    if let Filter::Butterworth { cutoff_hz } = options.plate_filter {
+        for load in plates.iter().filter(|l| l.side == Some(side)) {
+            if let Cow::Borrowed(_) = sources[load.plate - 1] {
+                sources[load.plate - 1] = Cow::Owned(low_passed(c3d, load.plate, cutoff_hz)?);
+            }
+        }
+    }
     for load in plates.iter().filter(|l| l.side == Some(side)) {
-        let plate = &c3d.plates[load.plate - 1];
+        let plate = &sources[load.plate - 1];
         let centre = plate.centre() * scale;
         for (f, t) in time.iter().enumerate() {
             let s = f * per_frame;
@@ -709,6 +723,31 @@ fn ground_reaction(
         ground.unloaded[i] = false;
     }
     Ok(ground)
+}
+
+/// Plate `number` (1-based) with its force and moment low-passed at the analog rate
+/// (zero-lag Butterworth at `cutoff_hz`, each component over the whole recording).
+fn low_passed(c3d: &C3d, number: usize, cutoff_hz: f64) -> Result<ForcePlate, String> {
+    let mut plate = c3d.plates[number - 1].clone();
+    let rate = c3d.analogs.rate_hz;
+    let error = |what: &str, e: crate::signal::SignalError| {
+        format!(
+            "{}: plate {number}: cannot filter its {what} at {cutoff_hz} Hz ({rate} Hz analog \
+             rate): {e}",
+            c3d.source.display()
+        )
+    };
+    for (what, series) in [("force", &mut plate.force), ("moment", &mut plate.moment)] {
+        for axis in 0..3 {
+            let values: Vec<f64> = series.iter().map(|v| v[axis]).collect();
+            let smooth = crate::signal::butterworth_lowpass(&values, rate, cutoff_hz)
+                .map_err(|e| error(what, e))?;
+            for (v, s) in series.iter_mut().zip(smooth) {
+                v[axis] = s;
+            }
+        }
+    }
+    Ok(plate)
 }
 
 /// The stance (strike, off) of `side` with the plates under it, or why it has none.

@@ -11,6 +11,8 @@
 
 use super::lab::{csv_cell, run_c3d, stance_cells, LabRunConfig, LabRunResult, STANCE_COLUMNS};
 use super::RunError;
+use crate::kinematics::lab::LabOptions;
+use crate::kinematics::Filter;
 use rayon::prelude::*;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -29,6 +31,8 @@ pub struct BatchConfig {
     pub plots: bool,
     /// A progress bar on stderr.
     pub progress: bool,
+    /// The force plates' low-pass ([`LabOptions::plate_filter`]).
+    pub plate_filter: Filter,
 }
 
 /// One trial's outcome.
@@ -134,6 +138,10 @@ pub fn run_batch(config: &BatchConfig) -> Result<BatchResult, RunError> {
             let lab = LabRunConfig {
                 out: Some(out.clone()),
                 plots: config.plots,
+                options: LabOptions {
+                    plate_filter: config.plate_filter,
+                    ..LabOptions::default()
+                },
                 ..LabRunConfig::new(config.fmu.clone(), file.clone())
             };
             let result = run_c3d(&lab).map_err(|e| e.to_string());
