@@ -5,6 +5,7 @@ pub mod c3d;
 pub mod compare;
 pub mod cosim;
 pub mod demo;
+pub mod emg;
 pub mod fit;
 pub mod importer;
 pub mod kinematics;

@@ -91,6 +91,10 @@ enum Command {
         #[arg(long)]
         plots: bool,
     },
+    /// Raw EMG to linear envelopes, as gait labs process it: zero-lag Butterworth band-pass,
+    /// full-wave rectification, zero-lag low-pass, normalisation (scipy's butter + sosfiltfilt).
+    /// Writes a CSV with `time` and one column per channel, for `harness run --input`.
+    Emg(EmgArgs),
     /// The thesis' passive creep and isometric responses through the FMU, against their closed forms.
     Demo {
         /// The FMU to step.
@@ -125,6 +129,38 @@ struct CosimArgs {
     input_derivatives: InputDerivatives,
     /// Folder for results.csv, summary.txt and the plots.
     #[arg(long, value_name = "DIR", default_value = "out/cosim")]
+    output: PathBuf,
+}
+
+#[derive(Args)]
+struct EmgArgs {
+    /// A .c3d (or a .zip of one: its analog channels) or a recording (.sto, .mot, .csv, .tsv,
+    /// .txt: its columns), uniformly sampled.
+    file: PathBuf,
+    /// A raw EMG channel: the C3D analog label or the column name, exact; repeatable.
+    #[arg(long = "channel", value_name = "NAME", required = true)]
+    channels: Vec<String>,
+    /// Band-pass edges LOW,HIGH in Hz, or `off` to rectify the signal as it is.
+    #[arg(long, value_name = "LOW,HIGH", default_value = "20,450")]
+    band: String,
+    /// Band-pass order N, as butter(N, [LOW, HIGH]): 2N poles, run forward and backward.
+    #[arg(long, value_name = "N", default_value_t = harness::signal::DEFAULT_BAND_ORDER)]
+    band_order: usize,
+    /// Envelope low-pass cutoff, Hz (−3 dB per pass, −6 dB after both).
+    #[arg(long, value_name = "HZ", default_value_t = harness::signal::DEFAULT_ENVELOPE_HZ)]
+    envelope: f64,
+    /// Envelope low-pass order, run forward and backward.
+    #[arg(long, value_name = "N", default_value_t = harness::signal::DEFAULT_ENVELOPE_ORDER)]
+    envelope_order: usize,
+    /// Divide by this MVC envelope value (raw unit): once for all channels, or once per
+    /// --channel in order.
+    #[arg(long, value_name = "V", conflicts_with = "peak")]
+    mvc: Vec<f64>,
+    /// Divide each envelope by its own peak.
+    #[arg(long)]
+    peak: bool,
+    /// The envelope CSV.
+    #[arg(long, value_name = "FILE", default_value = "out/emg/envelope.csv")]
     output: PathBuf,
 }
 
@@ -229,6 +265,7 @@ fn main() -> ExitCode {
             out,
         } => markers(fmu, input, max_gap, cutoff, &out).map(|()| ExitCode::SUCCESS),
         Command::Demo { fmu, out } => demo(&fmu, &out).map(|()| ExitCode::SUCCESS),
+        Command::Emg(args) => emg_command(args).map(|()| ExitCode::SUCCESS),
         Command::Batch {
             patterns,
             fmu,
@@ -611,6 +648,51 @@ fn fit_command(args: &harness::fit::cli::FitArgs) -> Result<ExitCode, String> {
     let progress = std::io::IsTerminal::is_terminal(&std::io::stderr());
     print!("{}", harness::fit::cli::run(args, progress)?);
     Ok(ExitCode::SUCCESS)
+}
+
+/// `harness emg`: the work is done by `harness::emg::run`.
+fn emg_command(args: EmgArgs) -> Result<(), String> {
+    use harness::signal::{EmgOptions, Normalisation};
+    let band = match args.band.trim() {
+        "off" | "none" => None,
+        text => {
+            let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+            let number = |s: &str| s.parse::<f64>().ok().filter(|v| v.is_finite());
+            match parts.as_slice() {
+                [low, high] => Some(
+                    number(low)
+                        .zip(number(high))
+                        .ok_or_else(|| band_error(text))?,
+                ),
+                _ => return Err(band_error(text)),
+            }
+        }
+    };
+    let config = harness::emg::EmgConfig {
+        input: args.file,
+        channels: args.channels,
+        options: EmgOptions {
+            band,
+            band_order: args.band_order,
+            envelope_hz: args.envelope,
+            envelope_order: args.envelope_order,
+            normalisation: if args.peak {
+                Normalisation::Peak
+            } else {
+                Normalisation::None
+            },
+        },
+        mvc: args.mvc,
+        output: args.output.clone(),
+    };
+    let result = harness::emg::run(&config)?;
+    print!("{}", harness::emg::summary_text(&result));
+    println!("wrote {}", args.output.display());
+    Ok(())
+}
+
+fn band_error(text: &str) -> String {
+    format!("--band {text}: expected LOW,HIGH in Hz (e.g. 20,450) or off")
 }
 
 /// `harness c3d`: read, print a one-line summary, write the tables.

@@ -1,8 +1,17 @@
-//! Zero-lag low-pass: a 2nd-order Butterworth run forward and then backward
-//! (Winter, *Biomechanics and Motor Control of Human Movement*, §3.4), which is
-//! what OpenSim's tools and the csu-hmc `leg2d.m` use for gait data.
+//! Butterworth filters run forward and then backward (zero lag).
+//!
+//! - [`butterworth_lowpass`]: Winter's gait-kinematics low-pass, a 2nd-order section run
+//!   twice with the cutoff corrected so the two passes are −3 dB at it (Winter,
+//!   *Biomechanics and Motor Control of Human Movement*, §3.4), which is what OpenSim's
+//!   tools and the csu-hmc `leg2d.m` use for gait data.
+//! - [`Sos`]: any-order low-pass and band-pass designs as scipy's
+//!   `butter(N, Wn, btype, fs=fs, output='sos')` makes them (bilinear transform with
+//!   pre-warping, no cutoff correction: each pass is −3 dB at the cutoff, the two passes
+//!   −6 dB), run forward and backward as `scipy.signal.sosfiltfilt` does, for EMG.
 
 use super::SignalError;
+use nalgebra::Complex;
+use std::f64::consts::PI;
 
 /// Cutoff in Hz used for gait kinematics unless told otherwise (Winter; OpenSim's
 /// inverse-dynamics setups use 6 Hz too).
@@ -16,8 +25,9 @@ pub const TWO_PASS_CORRECTION: f64 = 0.802_243_262_923_150_2;
 /// Fewest samples [`butterworth_lowpass`] accepts.
 pub const MIN_SAMPLES: usize = 10;
 
-/// One 2nd-order section, y[n] = b0·x[n] + b1·x[n−1] + b2·x[n−2] − a1·y[n−1] − a2·y[n−2].
-#[derive(Debug, Clone, Copy)]
+/// One 2nd-order section, y[n] = b0·x[n] + b1·x[n−1] + b2·x[n−2] − a1·y[n−1] − a2·y[n−2]
+/// (a first-order one has b2 = a2 = 0).
+#[derive(Debug, Clone, Copy, PartialEq)]
 struct Biquad {
     b: [f64; 3],
     a: [f64; 2],
@@ -51,6 +61,262 @@ impl Biquad {
             z1 = b1 * input - a1 * output + z2;
             z2 = b2 * input - a2 * output;
             *sample = output;
+        }
+    }
+
+    /// The delays in the steady state for a constant input `input`, and the output
+    /// there (input × DC gain): what `scipy.signal.lfilter_zi` gives, times the input.
+    fn steady_state(&self, input: f64) -> ([f64; 2], f64) {
+        let [b0, b1, b2] = self.b;
+        let [a1, a2] = self.a;
+        let output = input * (b0 + b1 + b2) / (1.0 + a1 + a2);
+        let z2 = b2 * input - a2 * output;
+        ([b1 * input - a1 * output + z2, z2], output)
+    }
+
+    /// Filters `x` in place (direct form II transposed) from the delays `z`.
+    fn run_from(&self, x: &mut [f64], z: [f64; 2]) {
+        let [b0, b1, b2] = self.b;
+        let [a1, a2] = self.a;
+        let [mut z1, mut z2] = z;
+        for sample in x.iter_mut() {
+            let input = *sample;
+            let output = b0 * input + z1;
+            z1 = b1 * input - a1 * output + z2;
+            z2 = b2 * input - a2 * output;
+            *sample = output;
+        }
+    }
+
+    /// The section whose poles are `p1`, `p2` (a conjugate pair or two real poles, in
+    /// the z-plane), with numerator `b` times a gain that gives |H| = 1 at `reference`
+    /// (the unit-circle point e^{jω}).
+    fn with_poles(
+        p1: Complex<f64>,
+        p2: Complex<f64>,
+        b: [f64; 3],
+        reference: Complex<f64>,
+    ) -> Biquad {
+        let a = [-(p1 + p2).re, (p1 * p2).re];
+        let section = Biquad { b, a };
+        let gain = 1.0 / section.response(reference).norm();
+        Biquad {
+            b: b.map(|c| c * gain),
+            a,
+        }
+    }
+
+    /// H(z) at `z`.
+    fn response(&self, z: Complex<f64>) -> Complex<f64> {
+        let [b0, b1, b2] = self.b;
+        let [a1, a2] = self.a;
+        let w = z.inv();
+        (w * (w * b2 + b1) + b0) / (w * (w * a2 + a1) + 1.0)
+    }
+}
+
+/// Most poles an [`Sos`] design may have (scipy has no limit; beyond this the sections
+/// crowd so close to z = 1 at EMG rates that nobody asks for it).
+pub const MAX_ORDER: usize = 24;
+
+/// The pass band of a Butterworth design.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Band {
+    /// Low-pass, −3 dB at the cutoff (per pass), Hz.
+    Lowpass(f64),
+    /// Band-pass between two −3 dB frequencies (per pass), Hz; the design has twice the
+    /// order's poles, as scipy's and MATLAB's `butter(N, [low, high])`.
+    Bandpass(f64, f64),
+}
+
+/// A digital Butterworth filter as a cascade of second-order sections (numerically robust
+/// at high orders and low cutoffs, where the polynomial `b`, `a` form loses digits).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sos {
+    sections: Vec<Biquad>,
+    poles: usize,
+    sample_rate: f64,
+}
+
+impl Sos {
+    /// scipy's `butter(order, band, btype, fs=sample_rate, output='sos')`: the same
+    /// transfer function (its poles, zeros and gain), paired into sections our own way.
+    ///
+    /// Design: the analogue prototype's poles −sin φ + j cos φ, φ = π(2m + 1)/(2·order);
+    /// pre-warped edges K = tan(π·f/fs); for a band-pass the low-pass-to-band-pass
+    /// transform s → (s² + K_lo·K_hi)/(s·(K_hi − K_lo)); then the bilinear transform
+    /// z = (1 + s)/(1 − s). Low-pass sections have their zeros at z = −1 and unit DC gain;
+    /// band-pass sections one zero at z = 1 and one at z = −1 and unit gain at the
+    /// centre frequency (tan(ω₀/2) = √(K_lo·K_hi)), where the Butterworth band-pass is 1.
+    ///
+    /// Errors: an order not in 1..=[`MAX_ORDER`], a sample rate that is not positive,
+    /// a cutoff not in (0, Nyquist), band edges not with 0 < low < high < Nyquist.
+    pub fn butterworth(order: usize, band: Band, sample_rate: f64) -> Result<Sos, SignalError> {
+        if !(sample_rate.is_finite() && sample_rate > 0.0) {
+            return Err(SignalError::InvalidSampleRate(sample_rate));
+        }
+        if !(1..=MAX_ORDER).contains(&order) {
+            return Err(SignalError::InvalidOrder(order));
+        }
+        let nyquist_hz = sample_rate / 2.0;
+        let inside = |f: f64| f.is_finite() && f > 0.0 && f < nyquist_hz;
+        let warp = |f: f64| (PI * f / sample_rate).tan();
+        let to_z = |s: Complex<f64>| (s + 1.0) / (-s + 1.0);
+        // the prototype's poles in the upper half plane, then the real one of an odd order
+        let prototype: Vec<Complex<f64>> = (0..order.div_ceil(2))
+            .map(|m| {
+                let phi = PI * (2 * m + 1) as f64 / (2 * order) as f64;
+                if 2 * m + 1 == order {
+                    Complex::new(-1.0, 0.0)
+                } else {
+                    Complex::new(-phi.sin(), phi.cos())
+                }
+            })
+            .collect();
+        let mut sections = Vec::with_capacity(order);
+        match band {
+            Band::Lowpass(cutoff_hz) => {
+                if !inside(cutoff_hz) {
+                    return Err(SignalError::InvalidCutoff {
+                        cutoff_hz,
+                        nyquist_hz,
+                    });
+                }
+                let k = warp(cutoff_hz);
+                let dc = Complex::new(1.0, 0.0);
+                for p in &prototype {
+                    let z = to_z(p * k);
+                    if p.im == 0.0 {
+                        let a1 = -z.re;
+                        let g = (1.0 + a1) / 2.0;
+                        sections.push(Biquad {
+                            b: [g, g, 0.0],
+                            a: [a1, 0.0],
+                        });
+                    } else {
+                        sections.push(Biquad::with_poles(z, z.conj(), [1.0, 2.0, 1.0], dc));
+                    }
+                }
+            }
+            Band::Bandpass(low_hz, high_hz) => {
+                if !(inside(low_hz) && inside(high_hz) && low_hz < high_hz) {
+                    return Err(SignalError::InvalidBand {
+                        low_hz,
+                        high_hz,
+                        nyquist_hz,
+                    });
+                }
+                let (k_low, k_high) = (warp(low_hz), warp(high_hz));
+                let (half_width, centre) = ((k_high - k_low) / 2.0, (k_low * k_high).sqrt());
+                let reference = Complex::from_polar(1.0, 2.0 * centre.atan());
+                let numerator = [1.0, 0.0, -1.0];
+                for p in &prototype {
+                    // s_lp = (s² + centre²)/(s·2·half_width): two band-pass poles per pole
+                    let q = p * half_width;
+                    let d = (q * q - centre * centre).sqrt();
+                    let (s1, s2) = (q + d, q - d);
+                    if p.im == 0.0 {
+                        // both poles of a real prototype pole: a conjugate pair or two reals
+                        let pair = if s1.im == 0.0 { s2 } else { s1.conj() };
+                        sections.push(Biquad::with_poles(
+                            to_z(s1),
+                            to_z(pair),
+                            numerator,
+                            reference,
+                        ));
+                    } else {
+                        for s in [s1, s2] {
+                            let z = to_z(s);
+                            sections.push(Biquad::with_poles(z, z.conj(), numerator, reference));
+                        }
+                    }
+                }
+            }
+        }
+        let poles = match band {
+            Band::Lowpass(_) => order,
+            Band::Bandpass(..) => 2 * order,
+        };
+        Ok(Sos {
+            sections,
+            poles,
+            sample_rate,
+        })
+    }
+
+    /// Number of poles (the order of the whole transfer function; 2N for a band-pass of
+    /// order N).
+    pub fn poles(&self) -> usize {
+        self.poles
+    }
+
+    /// The sample rate it was designed for, Hz.
+    pub fn sample_rate(&self) -> f64 {
+        self.sample_rate
+    }
+
+    /// The sections as scipy lays them out: `[b0, b1, b2, 1, a1, a2]`.
+    pub fn sections(&self) -> Vec<[f64; 6]> {
+        self.sections
+            .iter()
+            .map(|s| [s.b[0], s.b[1], s.b[2], 1.0, s.a[0], s.a[1]])
+            .collect()
+    }
+
+    /// The frequency response of one pass at `frequency_hz`.
+    pub fn response(&self, frequency_hz: f64) -> Complex<f64> {
+        let z = Complex::from_polar(1.0, 2.0 * PI * frequency_hz / self.sample_rate);
+        self.sections.iter().map(|s| s.response(z)).product()
+    }
+
+    /// Samples added at each end by [`Sos::filtfilt`]: scipy's default for `filtfilt` and
+    /// `sosfiltfilt`, 3·max(len(a), len(b)) = 3·(poles + 1). (MATLAB's `filtfilt` pads
+    /// 3·poles.)
+    pub fn padding(&self) -> usize {
+        3 * (self.poles + 1)
+    }
+
+    /// `x` filtered forward and then backward, as `scipy.signal.sosfiltfilt(sos, x)` with
+    /// its defaults (`padtype='odd'`, `padlen` = [`Sos::padding`]): `x` extended at each
+    /// end by its odd reflection (2·x\[0\] − x\[i\]), each pass started in the steady
+    /// state of its first sample (`sosfilt_zi`), the extension cut off again. Zero phase;
+    /// the magnitude is that of one pass squared (so −6 dB at a cutoff, 2×poles roll-off).
+    ///
+    /// Errors: no more samples than [`Sos::padding`] (scipy refuses those too), or a NaN
+    /// or infinite sample (its index).
+    pub fn filtfilt(&self, x: &[f64]) -> Result<Vec<f64>, SignalError> {
+        let pad = self.padding();
+        let n = x.len();
+        if n <= pad {
+            return Err(SignalError::TooFewSamples {
+                needed: pad + 1,
+                got: n,
+            });
+        }
+        if let Some(index) = x.iter().position(|value| !value.is_finite()) {
+            return Err(SignalError::NonFinite { index });
+        }
+        let (start, end) = (x[0], x[n - 1]);
+        let mut padded = Vec::with_capacity(n + 2 * pad);
+        padded.extend((1..=pad).rev().map(|i| 2.0 * start - x[i]));
+        padded.extend_from_slice(x);
+        padded.extend((1..=pad).map(|i| 2.0 * end - x[n - 1 - i]));
+
+        self.run_from_steady_state(&mut padded);
+        padded.reverse();
+        self.run_from_steady_state(&mut padded);
+        padded.reverse();
+        Ok(padded[pad..pad + n].to_vec())
+    }
+
+    /// One pass through every section, each started in the steady state of a constant
+    /// input equal to `x[0]` (what reaches it then: x\[0\] × the DC gains before it).
+    fn run_from_steady_state(&self, x: &mut [f64]) {
+        let mut input = x.first().copied().unwrap_or(0.0);
+        for section in &self.sections {
+            let (z, output) = section.steady_state(input);
+            section.run_from(x, z);
+            input = output;
         }
     }
 }

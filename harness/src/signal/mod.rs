@@ -1,17 +1,26 @@
 //! Signal processing that inverse dynamics needs: a zero-lag Butterworth
-//! low-pass, derivatives on any time grid, angle unwrapping and gap filling.
+//! low-pass, derivatives on any time grid, angle unwrapping and gap filling; and
+//! the gait lab's EMG processing ([`emg_envelope`]): zero-lag band-pass, full-wave
+//! rectification, zero-lag low-pass envelope, normalisation.
 //!
 //! Times are in s, frequencies in Hz; values keep whatever unit they have.
 
 mod butterworth;
 mod derivative;
+mod emg;
 mod gaps;
 mod unwrap;
 
 use std::fmt;
 
-pub use butterworth::{butterworth_lowpass, DEFAULT_CUTOFF_HZ, MIN_SAMPLES, TWO_PASS_CORRECTION};
+pub use butterworth::{
+    butterworth_lowpass, Band, Sos, DEFAULT_CUTOFF_HZ, MAX_ORDER, MIN_SAMPLES, TWO_PASS_CORRECTION,
+};
 pub use derivative::{derivative, second_derivative};
+pub use emg::{
+    emg_envelope, rectify, EmgOptions, Envelope, Normalisation, DEFAULT_BAND_HZ,
+    DEFAULT_BAND_ORDER, DEFAULT_ENVELOPE_HZ, DEFAULT_ENVELOPE_ORDER,
+};
 pub use gaps::{fill_gaps, Gap, GapError, MAX_EDGE_GAP_SAMPLES};
 pub use unwrap::unwrap_angle;
 
@@ -39,6 +48,25 @@ pub enum SignalError {
         /// Half the sample rate, in Hz.
         nyquist_hz: f64,
     },
+    /// Band-pass edges not with 0 < low < high < Nyquist (Hz).
+    InvalidBand {
+        /// Lower edge, Hz.
+        low_hz: f64,
+        /// Upper edge, Hz.
+        high_hz: f64,
+        /// Half the sample rate, in Hz.
+        nyquist_hz: f64,
+    },
+    /// A filter order outside 1..=[`MAX_ORDER`].
+    InvalidOrder(usize),
+    /// An MVC value that is not a positive finite number (the signal's unit).
+    InvalidMvc(f64),
+    /// Normalising to the peak of an envelope that is nowhere above zero (a silent or
+    /// disconnected channel).
+    NoPeak {
+        /// The envelope's largest value.
+        peak: f64,
+    },
 }
 
 impl fmt::Display for SignalError {
@@ -61,6 +89,26 @@ impl fmt::Display for SignalError {
                 f,
                 "cutoff {cutoff_hz} Hz must be above 0 and below the Nyquist frequency \
                  {nyquist_hz} Hz"
+            ),
+            SignalError::InvalidBand {
+                low_hz,
+                high_hz,
+                nyquist_hz,
+            } => write!(
+                f,
+                "band {low_hz}-{high_hz} Hz: the edges must be above 0, the low one below the \
+                 high one, and both below the Nyquist frequency {nyquist_hz} Hz"
+            ),
+            SignalError::InvalidOrder(order) => {
+                write!(f, "filter order {order} is not in 1..={MAX_ORDER}")
+            }
+            SignalError::InvalidMvc(mvc) => {
+                write!(f, "MVC {mvc} is not a positive number")
+            }
+            SignalError::NoPeak { peak } => write!(
+                f,
+                "cannot normalise to the peak: the envelope's largest value is {peak} \
+                 (a silent channel?)"
             ),
         }
     }
