@@ -150,9 +150,11 @@ def test_a_csv_recording_of_known_content(harness, tmp_path):
     error = relative(out[:, 1], reference)
     print(f"csv: vs sosfiltfilt {error:.2e}")
     assert error <= 1e-11
-    # the closed form, away from the ends: the 6 Hz low-pass passes the 1 Hz modulation at
-    # |H|^2 = 1/(1 + (1/6)^8) and removes |sin|'s harmonics at 2k x 73.3 Hz, except those that
-    # fold back near 0 Hz at this rate (k = 7: 1026 Hz -> 26 Hz, ...). Measured 1.2e-4.
+    # the closed form, 0.5 s from the ends: the 6 Hz low-pass passes the 1 Hz modulation at
+    # |H|^2 = 1/(1 + (1/6)^8) and removes |sin|'s harmonics at 2k x 73.3 Hz. Measured 1.2e-4:
+    # what is left of the ends' transient (its slowest pole decays as exp(-2 pi 6 sin(pi/8) t)
+    # = exp(-14.4 t), 7e-4 at 0.5 s) and the harmonics that fold back near 0 Hz at this rate
+    # (k = 75: 10,995 Hz -> 5 Hz, amplitude 6e-5).
     middle = (t > 0.5) & (t < 3.5)
     expected = 2 / np.pi * amplitude[middle]
     deviation = float(np.max(np.abs(out[middle, 1] - expected)))
