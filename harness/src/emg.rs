@@ -23,6 +23,10 @@ pub struct EmgConfig {
     /// MVC values (raw unit): one for every channel, or one per channel in order.
     /// Overrides `options.normalisation` when given.
     pub mvc: Vec<f64>,
+    /// Clamp the envelope to 0–1 after normalising (for an excitation input): the
+    /// low-pass undershoots below 0 next to bursts, and a dynamic contraction can exceed
+    /// its MVC.
+    pub clamp: bool,
     /// The envelope CSV to write.
     pub output: PathBuf,
 }
@@ -36,8 +40,10 @@ pub struct EmgChannel {
     pub unit: String,
     /// How it was normalised.
     pub normalisation: Normalisation,
-    /// The envelope.
+    /// The envelope (clamped to 0–1 when asked).
     pub envelope: Envelope,
+    /// Samples below 0 and above 1 before clamping (both 0 when not asked to clamp).
+    pub clamped: (usize, usize),
 }
 
 /// What `harness emg` did.
@@ -77,7 +83,7 @@ pub fn run(config: &EmgConfig) -> Result<EmgResult, String> {
             normalisation,
             ..config.options
         };
-        let envelope = emg_envelope(&values, raw.rate, &options).map_err(|e| {
+        let mut envelope = emg_envelope(&values, raw.rate, &options).map_err(|e| {
             let place = format!("{}: channel '{name}'", raw.source.display());
             match e {
                 SignalError::NonFinite { index } => format!(
@@ -94,11 +100,23 @@ pub fn run(config: &EmgConfig) -> Result<EmgResult, String> {
                 other => format!("{place}: {other}"),
             }
         })?;
+        let mut clamped = (0, 0);
+        if config.clamp {
+            for v in &mut envelope.values {
+                if *v < 0.0 {
+                    clamped.0 += 1;
+                } else if *v > 1.0 {
+                    clamped.1 += 1;
+                }
+                *v = v.clamp(0.0, 1.0);
+            }
+        }
         channels.push(EmgChannel {
             name,
             unit,
             normalisation,
             envelope,
+            clamped,
         });
     }
     let result = EmgResult {
@@ -298,7 +316,11 @@ pub fn summary_text(result: &EmgResult) -> String {
                 format!("divided by its peak {}{unit} at {at} s", c.envelope.divisor)
             }
         };
-        let _ = writeln!(text, "  {}: {scale}", c.name);
+        let clamped = match c.clamped {
+            (0, 0) => String::new(),
+            (below, above) => format!("; clamped to 0-1: {below} samples below, {above} above"),
+        };
+        let _ = writeln!(text, "  {}: {scale}{clamped}", c.name);
     }
     text
 }

@@ -159,6 +159,10 @@ struct EmgArgs {
     /// Divide each envelope by its own peak.
     #[arg(long)]
     peak: bool,
+    /// Clamp the normalised envelope to 0-1, for an excitation input (the low-pass dips
+    /// below 0 next to bursts; a contraction can exceed its MVC); the summary counts them.
+    #[arg(long)]
+    clamp: bool,
     /// The envelope CSV.
     #[arg(long, value_name = "FILE", default_value = "out/emg/envelope.csv")]
     output: PathBuf,
@@ -683,6 +687,7 @@ fn emg_command(args: EmgArgs) -> Result<(), String> {
             },
         },
         mvc: args.mvc,
+        clamp: args.clamp,
         output: args.output.clone(),
     };
     let result = harness::emg::run(&config)?;

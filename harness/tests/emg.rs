@@ -264,6 +264,7 @@ fn config(input: std::path::PathBuf, channels: &[&str], output: std::path::PathB
         channels: channels.iter().map(|c| c.to_string()).collect(),
         options: EmgOptions::default(),
         mvc: Vec::new(),
+        clamp: false,
         output,
     }
 }
@@ -413,4 +414,36 @@ fn an_envelope_column_feeds_an_fmu_input_through_the_mapping() {
     println!("EMG-fed isometric tendon force: peak {peak:.2} N, max error {worst:.1e} N");
     assert!(peak > 500.0 && peak < 1010.0 * g, "peak {peak} N");
     assert!(worst <= 1e-9 * peak, "{worst} N from the closed form");
+}
+
+/// `--clamp`: walk.c3d's EMG5 undershoots after its burst (to −0.039 of its peak at 1.76 s);
+/// clamped, every value is in 0–1 and the rest are unchanged.
+#[test]
+fn clamping_keeps_an_excitation_within_zero_and_one() {
+    let dir = TempDir::new().expect("temp dir");
+    let mut emg = config(walk(), &["Sensor 5.IM EMG5"], dir.path().join("raw.csv"));
+    emg.options.normalisation = Normalisation::Peak;
+    let raw = emg_run(&emg).expect("harness emg");
+    emg.clamp = true;
+    emg.output = dir.path().join("clamped.csv");
+    let clamped = emg_run(&emg).expect("harness emg --clamp");
+    let (before, after) = (&raw.channels[0], &clamped.channels[0]);
+    let lowest = before
+        .envelope
+        .values
+        .iter()
+        .copied()
+        .fold(f64::INFINITY, f64::min);
+    println!(
+        "EMG5 peak-normalised: lowest {lowest:.4}, clamped {:?}",
+        after.clamped
+    );
+    assert!(lowest < -0.03, "{lowest}");
+    let below = before.envelope.values.iter().filter(|&&v| v < 0.0).count();
+    assert_eq!(after.clamped, (below, 0));
+    for (b, a) in before.envelope.values.iter().zip(&after.envelope.values) {
+        assert_eq!(*a, b.clamp(0.0, 1.0));
+    }
+    assert!(harness::emg::summary_text(&clamped)
+        .contains(&format!("clamped to 0-1: {below} samples below")));
 }
