@@ -447,3 +447,39 @@ fn clamping_keeps_an_excitation_within_zero_and_one() {
     assert!(harness::emg::summary_text(&clamped)
         .contains(&format!("clamped to 0-1: {below} samples below")));
 }
+
+/// The same samples as an OpenSim `.sto` column and a CSV column give the same envelope,
+/// with the file's times.
+#[test]
+fn an_opensim_storage_column_is_processed_like_a_csv_column() {
+    let dir = TempDir::new().expect("temp dir");
+    let rows: Vec<(f64, f64)> = (0..2000)
+        .map(|k| {
+            let t = k as f64 / 1000.0;
+            (
+                t,
+                (2.0 * PI * 61.8 * t).sin() * (1.0 + (2.0 * PI * t).sin()),
+            )
+        })
+        .collect();
+    let body: String = rows.iter().map(|(t, x)| format!("{t}\t{x}\n")).collect();
+    let sto = dir.path().join("emg.sto");
+    fs::write(
+        &sto,
+        format!(
+            "EMG\nversion=1\nnRows=2000\nnColumns=2\ninDegrees=no\nendheader\ntime\tgas\n{body}"
+        ),
+    )
+    .expect("write");
+    let csv = dir.path().join("emg.csv");
+    fs::write(&csv, format!("time,gas\n{}", body.replace('\t', ","))).expect("write");
+    let from_sto = emg_run(&config(sto, &["gas"], dir.path().join("a.csv"))).expect("sto");
+    let from_csv = emg_run(&config(csv, &["gas"], dir.path().join("b.csv"))).expect("csv");
+    assert_eq!(from_sto.sample_rate, 1000.0);
+    assert_eq!(from_sto.time, from_csv.time);
+    assert_eq!(from_sto.channels[0].envelope, from_csv.channels[0].envelope);
+    assert_eq!(
+        fs::read_to_string(dir.path().join("a.csv")).expect("written"),
+        fs::read_to_string(dir.path().join("b.csv")).expect("written")
+    );
+}

@@ -49,19 +49,12 @@ impl Biquad {
     /// Filters `x` in place (direct form II transposed), starting from the
     /// steady state for a constant input equal to `x[0]`.
     fn run(&self, x: &mut [f64]) {
-        let [b0, b1, b2] = self.b;
-        let [a1, a2] = self.a;
+        let [b0, _, b2] = self.b;
+        let [_, a2] = self.a;
         let first = x.first().copied().unwrap_or(0.0);
-        // Steady state of the two delays for input = output = 1 (unit DC gain).
-        let mut z1 = (1.0 - b0) * first;
-        let mut z2 = (b2 - a2) * first;
-        for sample in x.iter_mut() {
-            let input = *sample;
-            let output = b0 * input + z1;
-            z1 = b1 * input - a1 * output + z2;
-            z2 = b2 * input - a2 * output;
-            *sample = output;
-        }
+        // Steady state of the two delays for input = output = 1 (unit DC gain), as the
+        // kinematics filter always had it ([`Biquad::steady_state`] computes the gain).
+        self.run_from(x, [(1.0 - b0) * first, (b2 - a2) * first]);
     }
 
     /// The delays in the steady state for a constant input `input`, and the output
@@ -115,8 +108,8 @@ impl Biquad {
     }
 }
 
-/// Most poles an [`Sos`] design may have (scipy has no limit; beyond this the sections
-/// crowd so close to z = 1 at EMG rates that nobody asks for it).
+/// Highest order N an [`Sos`] design takes (a band-pass has 2N poles). scipy has no limit;
+/// this only refuses orders nobody filters EMG or gait data with.
 pub const MAX_ORDER: usize = 24;
 
 /// The pass band of a Butterworth design.
