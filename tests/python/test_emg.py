@@ -160,3 +160,21 @@ def test_a_csv_recording_of_known_content(harness, tmp_path):
     deviation = float(np.max(np.abs(out[middle, 1] - expected)))
     print(f"csv: envelope vs (2/pi)(1 + 0.5 sin 2 pi t): max {deviation:.2e}")
     assert deviation <= 1e-3
+
+
+@pytest.mark.parametrize("options,message", [
+    (["--channel", "Sensor 7.IM EMG 7"], "no analog channel 'Sensor 7.IM EMG 7'; close names: 'Sensor 7.IM EMG7'"),
+    (["--channel", "Sensor 7.IM EMG7", "--band", "20,1000"], "the Nyquist frequency 1000 Hz"),
+    (["--channel", "Sensor 7.IM EMG7", "--envelope", "1000"], "cutoff 1000 Hz must be above 0 and below"),
+    (["--channel", "Sensor 7.IM EMG7", "--mvc=-1"], "--mvc -1 for channel 'Sensor 7.IM EMG7'"),
+    (["--channel", "Sensor 9.IM EMG9", "--peak"], "channel 'Sensor 9.IM EMG9': cannot normalise to the peak"),
+    (["--channel", "Sensor 7.IM EMG7", "--band", "450"], "--band 450: expected LOW,HIGH"),
+])
+def test_bad_requests_exit_1_naming_what_is_wrong(harness, walk, tmp_path, options, message):
+    folder, _, _ = walk
+    out = tmp_path / "env.csv"
+    done = subprocess.run([harness, "emg", str(folder / "walk.c3d"), "--output", str(out)] + options,
+                          capture_output=True, text=True)
+    assert done.returncode == 1, done.stderr
+    assert message in done.stderr, done.stderr
+    assert not out.exists()
