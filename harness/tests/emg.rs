@@ -37,6 +37,9 @@ fn designs_have_the_butterworth_magnitude_at_every_frequency() {
         (4, Band::Bandpass(20.0, 450.0)),
         (5, Band::Bandpass(20.0, 450.0)),
         (6, Band::Bandpass(80.0, 120.0)),
+        // odd orders: the real prototype pole gives two real band-pass poles (wide band)
+        // or a conjugate pair (narrow band)
+        (3, Band::Bandpass(80.0, 120.0)),
     ];
     for (order, band) in cases {
         let sos = Sos::butterworth(order, band, fs).expect("a valid design");
