@@ -255,6 +255,57 @@ fn a_type1_plate_reads_as_the_type2_plate_it_was_made_from() {
     }
 }
 
+/// A recording of more than 65535 frames (Vicon Nexus): the header's last frame stays at
+/// 65535 and TRIAL:ACTUAL_START_FIELD/END_FIELD (low word, high word) hold the range. walk.c3d
+/// (frames 153–373, TRIAL fields the same) made into one: its range moved to 65435–65655
+/// in TRIAL (65655 = 119 + 1·65536), the header left at 65435–65535 (101 frames). All 221
+/// frames are read, the same points as the file as it was, timed from frame 65435.
+#[test]
+fn more_than_65535_frames_come_from_the_trial_fields() {
+    let original = read("walk.c3d");
+    assert_eq!((original.first_frame, original.points.frames), (153, 221));
+    let mut bytes = file("walk.c3d").to_vec();
+    bytes[6..8].copy_from_slice(&65435u16.to_le_bytes());
+    bytes[8..10].copy_from_slice(&65535u16.to_le_bytes());
+    // a parameter record: name length, group id, name, next-record offset (2), type, the
+    // number of dimensions, the dimensions, then the data
+    let data_at = |name: &str| {
+        let p = original.parameters.get("TRIAL", name).expect(name);
+        p.offset + 2 + name.len() + 2 + 2 + p.dimensions.len()
+    };
+    for (name, low, high) in [
+        ("ACTUAL_START_FIELD", 65435u16, 0u16),
+        ("ACTUAL_END_FIELD", 119, 1),
+    ] {
+        let at = data_at(name);
+        bytes[at..at + 2].copy_from_slice(&low.to_le_bytes());
+        bytes[at + 2..at + 4].copy_from_slice(&high.to_le_bytes());
+    }
+    let long = C3d::parse(&bytes, Path::new("long.c3d"), ReadOptions::default())
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!((long.first_frame, long.points.frames), (65435, 221));
+    // bit for bit (NaN where a marker is missing)
+    let bits =
+        |v: &[[f64; 3]]| -> Vec<[u64; 3]> { v.iter().map(|p| p.map(f64::to_bits)).collect() };
+    assert!(
+        bits(&long.points.xyz) == bits(&original.points.xyz),
+        "the points differ"
+    );
+    let bits = |v: &[f64]| -> Vec<u64> { v.iter().map(|x| x.to_bits()).collect() };
+    assert!(
+        bits(&long.analogs.values) == bits(&original.analogs.values),
+        "the analogs differ"
+    );
+    assert!((long.frame_time(0) - 65434.0 / 100.0).abs() < 1e-9);
+    // the header alone (no TRIAL fields of more frames) gives its own 101
+    let mut short = bytes.clone();
+    let at = data_at("ACTUAL_END_FIELD");
+    short[at..at + 4].copy_from_slice(&[0xFF, 0xFF, 0, 0]);
+    let short = C3d::parse(&short, Path::new("short.c3d"), ReadOptions::default())
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(short.points.frames, 101);
+}
+
 #[test]
 fn damaged_files_name_the_byte_and_the_parameter() {
     let walk = file("walk.c3d");

@@ -39,8 +39,9 @@
 //! A file larger than [`ReadOptions::max_file_bytes`] (default 512 MiB) is refused before it
 //! is read; the header's frames × frame size must fit in the file after the data start, so
 //! what is allocated is bounded by the file size. No input makes the reader panic (see
-//! `harness/tests/fuzz_parsers.rs`). Not read: rotations, the header's event section (the
-//! EVENT group is), TRIAL:ACTUAL_START_FIELD/END_FIELD for files of more than 65535 frames.
+//! `harness/tests/fuzz_parsers.rs`). Files of more than 65535 frames are read through
+//! TRIAL:ACTUAL_START_FIELD/END_FIELD. Not read: rotations (the ROTATION group), the
+//! header's event section (the EVENT group is).
 
 mod bytes;
 mod error;
@@ -308,8 +309,7 @@ impl C3d {
                 ),
             ));
         }
-        let frames =
-            (usize::from(header.last_frame) + 1).saturating_sub(usize::from(header.first_frame));
+        let (first_frame, frames) = frame_range(&parameters, &header, path)?;
         let point_labels = labels(&parameters, "POINT", "LABELS", point_count, "", path)?;
         let units = match find("POINT", "UNITS") {
             Some(p) => p.strings(path)?.into_iter().next().unwrap_or_default(),
@@ -384,7 +384,7 @@ impl C3d {
             Some(n) if n <= bytes.len() => {}
             _ => {
                 let message = format!(
-                    "the header's {frames} frames of {frame_bytes} bytes ({point_count} points, {channels} analog channels × {per_frame}) need {} bytes from byte {start} (block {data_start}), the file has {}",
+                    "the {frames} frames of {frame_bytes} bytes ({point_count} points, {channels} analog channels × {per_frame}) need {} bytes from byte {start} (block {data_start}), the file has {}",
                     frames.saturating_mul(frame_bytes),
                     bytes.len()
                 );
@@ -475,7 +475,7 @@ impl C3d {
             source: source.to_path_buf(),
             processor,
             storage,
-            first_frame: usize::from(header.first_frame),
+            first_frame,
             points,
             analogs,
             events,
@@ -495,6 +495,54 @@ impl C3d {
     pub fn analog_time(&self, s: usize) -> f64 {
         self.frame_time(0) + s as f64 / self.analogs.rate_hz
     }
+}
+
+/// The first frame (1-based) and the number of frames. The header's 16-bit words stop at
+/// 65535: a longer recording (Vicon Nexus, C3D user guide "TRIAL") keeps its header's last
+/// frame at 65535 and gives the true range in TRIAL:ACTUAL_START_FIELD / ACTUAL_END_FIELD,
+/// two 16-bit words each (low, high). Those are used when the header's last frame is 65535
+/// and they give more frames; otherwise the header's range is the file's.
+fn frame_range(
+    parameters: &Parameters,
+    header: &Header,
+    path: &Path,
+) -> Result<(usize, usize), C3dError> {
+    let first = usize::from(header.first_frame);
+    let frames = (usize::from(header.last_frame) + 1).saturating_sub(first);
+    let (Some(start), Some(end)) = (
+        parameters.get("TRIAL", "ACTUAL_START_FIELD"),
+        parameters.get("TRIAL", "ACTUAL_END_FIELD"),
+    ) else {
+        return Ok((first, frames));
+    };
+    if header.last_frame != u16::MAX {
+        return Ok((first, frames));
+    }
+    let field = |p: &Parameter| -> Result<usize, C3dError> {
+        let words: Vec<usize> = match &p.values {
+            // stored as signed 16-bit: the words are unsigned
+            Values::Integers(v) => v.iter().map(|&w| usize::from(w as u16)).collect(),
+            _ => return Err(p.error(path, "must be two 16-bit integers (low word, high word)")),
+        };
+        match words.as_slice() {
+            [low, high, ..] => Ok(low + (high << 16)),
+            [low] => Ok(*low),
+            [] => Err(p.error(path, "has no value")),
+        }
+    };
+    let (start_frame, end_frame) = (field(start)?, field(end)?);
+    if end_frame < start_frame || start_frame == 0 {
+        return Err(end.error(
+            path,
+            format!("the last frame ({end_frame}) is before the first ({start_frame})"),
+        ));
+    }
+    let long = end_frame - start_frame + 1;
+    Ok(if long > frames {
+        (start_frame, long)
+    } else {
+        (first, frames)
+    })
 }
 
 /// The header words the reader uses (1-based word n at byte 2(n − 1)).
