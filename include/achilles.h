@@ -7,7 +7,7 @@
 #define ACHILLES_H
 
 /* The GUID of the modelDescription.xml this header was generated with: fmi2Instantiate refuses any other. */
-#define ACHILLES_GUID "{86a9713b-b1a6-5b76-ac27-ada0717739b7}"
+#define ACHILLES_GUID "{fdd0c7bd-35f1-5fe1-9711-a9aa1745d4ac}"
 
 /* The shared library is binaries/<platform>/Achilles.so (.dll, .dylib) in the FMU. */
 #define ACHILLES_MODEL_IDENTIFIER "Achilles"
@@ -57,6 +57,26 @@
  * Value reference of `mtu.geometry`: Joint drive: how x1 and the moment arm tendon.leverArm follow the angles; momentArm: x1 = tendon.momentArm * ankle.angle, r = tendon.momentArm; gait2354: l and r = dl/d(ankle.angle) of OpenSim gait2354's med_gas_r, x1 = l - l(0, 0)
  */
 #define ACHILLES_VR_MTU_GEOMETRY 9u
+
+/**
+ * Value reference of `muscle.activeForceSource`: Where F_CE comes from: activeForce (input muscle.activeForce, N) or excitation (muscle.maxForce * muscle.activation, the activation following input muscle.excitation); with drive = force the tendon force is imposed, so the excitation moves x2 and x1 but not tendon.force
+ */
+#define ACHILLES_VR_MUSCLE_ACTIVE_FORCE_SOURCE 10u
+
+/**
+ * Value reference of `muscle.maxForce`: Maximal contractile force F_max, >= 0 (muscle.activeForceSource = excitation); default: the sum of the max_isometric_force of gasmed_r (3115.51 N) and gaslat_r (1575.06 N) in the Rajagopal 2016 model as scaled for OpenSim's example3DWalking (data/opensim-rajagopal-emg/subject_walk_scaled.osim)
+ */
+#define ACHILLES_VR_MUSCLE_MAX_FORCE 11u
+
+/**
+ * Value reference of `muscle.activationTime`: Activation time constant tau_act of da/dt = (u - a)/tau, tau = tau_act while u > a, > 0 (default 10 ms: OpenSim's FirstOrderMuscleActivationDynamics; OpenSim and Thelen 2003 also scale tau by (0.5 + 1.5 a), this model keeps it constant)
+ */
+#define ACHILLES_VR_MUSCLE_ACTIVATION_TIME 12u
+
+/**
+ * Value reference of `muscle.deactivationTime`: Deactivation time constant tau_deact, used while u <= a, > 0 (default 40 ms: OpenSim's FirstOrderMuscleActivationDynamics)
+ */
+#define ACHILLES_VR_MUSCLE_DEACTIVATION_TIME 13u
 
 /**
  * Value reference of `anthropometry`: Foot inertia: explicit (foot.mass, foot.inertia, foot.com.*) or winter (from body.mass and foot.toe.*)
@@ -159,9 +179,14 @@
 #define ACHILLES_VR_KNEE_ANGLE 24u
 
 /**
- * Value reference of `muscle.activeForce`: Contractile-element force F_CE (activation times maximal force)
+ * Value reference of `muscle.activeForce`: Contractile-element force F_CE (activation times maximal force), used with muscle.activeForceSource = activeForce
  */
 #define ACHILLES_VR_MUSCLE_ACTIVE_FORCE 22u
+
+/**
+ * Value reference of `muscle.excitation`: Neural excitation u, 0-1 (e.g. a normalised EMG envelope or a controller's command): drives muscle.activation; values outside [0, 1] are clamped (with a warning, once per instance)
+ */
+#define ACHILLES_VR_MUSCLE_EXCITATION 25u
 
 /**
  * Value reference of `grf.x`: Ground reaction force on the foot, x
@@ -234,9 +259,14 @@
 #define ACHILLES_VR_MTU_DISPLACEMENT 31u
 
 /**
- * Value reference of `muscle.elongation`: Muscle elongation x2 (the continuous state, nominal 1 mm)
+ * Value reference of `muscle.elongation`: Muscle elongation x2 (the first continuous state, nominal 1 mm)
  */
 #define ACHILLES_VR_MUSCLE_ELONGATION 32u
+
+/**
+ * Value reference of `muscle.activation`: Muscle activation a, 0-1 (the second continuous state): da/dt = (u - a)/tau, tau = muscle.activationTime if u > a else muscle.deactivationTime, a(0) = 0
+ */
+#define ACHILLES_VR_MUSCLE_ACTIVATION 39u
 
 /**
  * Value reference of `muscle.velocity`: Muscle elongation rate dx2/dt (the state derivative)
@@ -267,6 +297,11 @@
  * Value reference of `mtu.length`: Muscle-tendon length l_GM0 + l_AT0 + x1 (the rest lengths' sum plus x1; drive = joint, mtu.geometry = momentArm: l_GM0 + l_AT0 + tendon.momentArm * ankle.angle; gait2354: OpenSim's med_gas_r path length, l(0, 0) + x1)
  */
 #define ACHILLES_VR_MTU_LENGTH 38u
+
+/**
+ * Value reference of `muscle.activationRate`: da/dt (the derivative of muscle.activation)
+ */
+#define ACHILLES_VR_MUSCLE_ACTIVATION_RATE 87u
 
 /**
  * Value reference of `ankle.moment`: Net muscle moment on the foot about the ankle; negative = plantarflexion (OpenSim's sign)
@@ -322,6 +357,16 @@
  * `Drive` item `joint`: muscle-tendon displacement x1 from inputs ankle.angle and knee.angle through mtu.geometry (length drive, mode 2)
  */
 #define ACHILLES_DRIVE_JOINT 4
+
+/**
+ * `ActiveForceSource` item `activeForce`: F_CE = input muscle.activeForce, N (muscle.activation is still integrated and reported, but moves nothing)
+ */
+#define ACHILLES_ACTIVE_FORCE_SOURCE_ACTIVE_FORCE 1
+
+/**
+ * `ActiveForceSource` item `excitation`: F_CE = muscle.maxForce * muscle.activation (MODEL.md section 3), the activation following input muscle.excitation with first-order dynamics (muscle.activationTime, muscle.deactivationTime)
+ */
+#define ACHILLES_ACTIVE_FORCE_SOURCE_EXCITATION 2
 
 /**
  * `Geometry` item `momentArm`: x1 = tendon.momentArm * ankle.angle (dorsiflexion stretches the unit), the knee ignored; x1 = 0 at ankle.angle = 0, so the rest lengths are tendon.restLength and muscle.restLength
@@ -461,7 +506,7 @@
 /**
  * The `nx` of the Model Exchange functions.
  */
-#define ACHILLES_NUMBER_OF_CONTINUOUS_STATES 1
+#define ACHILLES_NUMBER_OF_CONTINUOUS_STATES 2
 
 /**
  * The `ni` of `fmi2GetEventIndicators`.

@@ -1,14 +1,14 @@
 //! The Achilles FMU's model: binds the variable table to the physics of
 //! [`crate::model`]. This is the only file that knows both.
 
-use crate::enumeration::{self, Anthropometry, Geometry, Lever, Preset};
+use crate::enumeration::{self, ActiveForceSource, Anthropometry, Geometry, Lever, Preset};
 use crate::model::inverse_dynamics::{
     self, AnkleLoads, FootMotion, FootSegment, GroundReaction, LeverArm, TendonLine, Turn,
 };
 use crate::model::joint::{self, Geometry as JointGeometry};
 use crate::model::{
-    Drive, Muscle, MuscleTendon, Outputs, Ramp, StepError, Stepper, StepperInputs, Tendon,
-    TendonExponent, PRESETS,
+    ActivationDynamics, ActiveForce, Drive, Muscle, MuscleTendon, Outputs, Ramp, StepError,
+    Stepper, StepperInputs, Tendon, TendonExponent, PRESETS,
 };
 use crate::{input, integer, output, parameter};
 use fmi2::access::Entry;
@@ -30,6 +30,7 @@ struct Parameters {
     anthropometry: Anthropometry,
     lever: Lever,
     geometry: Geometry,
+    active_force_source: ActiveForceSource,
 }
 
 impl Parameters {
@@ -53,6 +54,7 @@ impl Parameters {
             integer::ANTHROPOMETRY => self.anthropometry.into(),
             integer::TENDON_LEVER => self.lever.into(),
             integer::MTU_GEOMETRY => self.geometry.into(),
+            integer::MUSCLE_ACTIVE_FORCE_SOURCE => self.active_force_source.into(),
             _ => return None,
         })
     }
@@ -67,6 +69,7 @@ impl Parameters {
             integer::ANTHROPOMETRY => self.anthropometry = value.try_into()?,
             integer::TENDON_LEVER => self.lever = value.try_into()?,
             integer::MTU_GEOMETRY => self.geometry = value.try_into()?,
+            integer::MUSCLE_ACTIVE_FORCE_SOURCE => self.active_force_source = value.try_into()?,
             _ => return Err(format!("Integer slot {slot} is bound to no parameter")),
         }
         Ok(())
@@ -119,6 +122,24 @@ impl Parameters {
         }
     }
 
+    /// The activation dynamics' time constants.
+    fn activation(&self) -> ActivationDynamics {
+        ActivationDynamics {
+            activation_time: self.real(parameter::MUSCLE_ACTIVATION_TIME),
+            deactivation_time: self.real(parameter::MUSCLE_DEACTIVATION_TIME),
+        }
+    }
+
+    /// Where F_CE comes from (`muscle.activeForceSource`).
+    fn active_force(&self) -> ActiveForce {
+        match self.active_force_source {
+            ActiveForceSource::ActiveForce => ActiveForce::Input,
+            ActiveForceSource::Excitation => ActiveForce::Activation {
+                max_force: self.real(parameter::MUSCLE_MAX_FORCE),
+            },
+        }
+    }
+
     /// The joint drive's geometry (`mtu.geometry`).
     fn joint_geometry(&self) -> JointGeometry {
         match self.geometry {
@@ -163,6 +184,13 @@ impl Parameters {
     fn validate(&self) -> Result<(), String> {
         self.explicit_unit().validate().map_err(|e| e.to_string())?;
         self.unit().validate().map_err(|e| e.to_string())?;
+        self.activation().validate().map_err(|e| e.to_string())?;
+        let max_force = self.real(parameter::MUSCLE_MAX_FORCE);
+        if !(max_force >= 0.0 && max_force.is_finite()) {
+            return Err(format!(
+                "muscle.maxForce = {max_force} is invalid: it must be finite and >= 0 N"
+            ));
+        }
         let moment_arm = self.real(parameter::TENDON_MOMENT_ARM);
         if moment_arm <= 0.0 {
             return Err(format!(
@@ -313,6 +341,7 @@ impl Inputs {
             tendon_force,
             mtu_displacement,
             active_force: self.ramps[input::MUSCLE_ACTIVE_FORCE],
+            excitation: self.ramps[input::MUSCLE_EXCITATION],
         }
     }
 
@@ -355,6 +384,10 @@ struct Report {
     lever_arm: f64,
     /// −r·F_AT, N·m (`tendon.ankleMoment`).
     tendon_moment: f64,
+    /// a, 1 (`muscle.activation`).
+    activation: f64,
+    /// da/dt, 1/s (`muscle.activationRate`).
+    activation_rate: f64,
 }
 
 impl Report {
@@ -380,6 +413,8 @@ impl Report {
             ANKLE_CONTACT_FORCE_Y => a.contact_force.y,
             TENDON_LEVER_ARM => self.lever_arm,
             TENDON_ANKLE_MOMENT => self.tendon_moment,
+            MUSCLE_ACTIVATION => self.activation,
+            MUSCLE_ACTIVATION_RATE => self.activation_rate,
             _ => return None,
         })
     }
@@ -409,6 +444,8 @@ pub struct Achilles {
     foot_turn: Turn,
     /// A negative tendon force has been reported (once per instance).
     warned_slack: bool,
+    /// An excitation outside [0, 1] has been reported (once per instance).
+    warned_excitation: bool,
     /// The strain is above `tendon.strainWarning` (reported when it rises).
     strain_alarm: bool,
     /// `tendon.strainWarning` as a tendon elongation and as the force that
@@ -520,7 +557,8 @@ impl Achilles {
             } else {
                 self.inputs.tendon_force()
             };
-            let mut muscle = self.stepper.outputs(&self.muscle_inputs(tendon_force));
+            let inputs = self.muscle_inputs(tendon_force);
+            let mut muscle = self.stepper.outputs(&inputs);
             if self.params.drive == enumeration::Drive::Joint {
                 // the geometry's length at rest (gait2354: OpenSim's in the neutral pose)
                 let unit = &self.stepper.unit;
@@ -533,6 +571,8 @@ impl Achilles {
                 ankle,
                 lever_arm,
                 tendon_moment: joint::ankle_moment(lever_arm, muscle.tendon_force),
+                activation: self.stepper.activation,
+                activation_rate: self.stepper.activation_rate(&inputs),
             };
             self.report_stale = false;
         }
@@ -544,6 +584,8 @@ impl Achilles {
     fn apply_parameters(&mut self) {
         self.stepper.unit = self.params.unit();
         self.stepper.drive = self.params.stepper_drive();
+        self.stepper.dynamics = self.params.activation();
+        self.stepper.active_force = self.params.active_force();
         self.segment = (self.params.foot(), self.params.tendon_line());
         self.joint = self.params.joint_geometry();
         let tendon = self.stepper.unit.tendon;
@@ -604,6 +646,16 @@ impl Achilles {
             cx.warning(format!(
                 "tendon.forceIn = {value} N < 0: a tendon cannot push, so it is treated as slack (0 N); \
                  this is reported once per instance"
+            ));
+        } else if usize::from(entry.slot) == input::MUSCLE_EXCITATION
+            && !(0.0..=1.0).contains(&value)
+            && !self.warned_excitation
+        {
+            self.warned_excitation = true;
+            cx.warning(format!(
+                "muscle.excitation = {value} is outside [0, 1]: the activation dynamics clamp it to {}; \
+                 this is reported once per instance",
+                value.clamp(0.0, 1.0)
             ));
         }
     }
@@ -701,6 +753,15 @@ impl Achilles {
             u.tendon.rest_length,
             u.muscle.rest_length
         );
+        let a = p.activation();
+        match p.active_force() {
+            ActiveForce::Input => s.push_str("; F_CE from muscle.activeForce"),
+            ActiveForce::Activation { max_force } => s.push_str(&format!(
+                "; F_CE = F_max * a from muscle.excitation: F_max = {max_force} N, \
+                 tau_act = {} s, tau_deact = {} s",
+                a.activation_time, a.deactivation_time
+            )),
+        }
         if p.drive == enumeration::Drive::Joint {
             s.push_str(&format!("; mtu.geometry {}", p.geometry.name()));
             if p.geometry == Geometry::MomentArm {
@@ -778,6 +839,7 @@ impl Model for Achilles {
             anthropometry: Anthropometry::Explicit,
             lever: Lever::Fixed,
             geometry: Geometry::MomentArm,
+            active_force_source: ActiveForceSource::ActiveForce,
         };
         let mut model = Achilles {
             params,
@@ -790,6 +852,7 @@ impl Model for Achilles {
             loads_now: None,
             foot_turn: Turn::identity(),
             warned_slack: false,
+            warned_excitation: false,
             strain_alarm: false,
             strain_limit: (f64::NAN, f64::NAN),
             contact_alarm: false,
@@ -853,7 +916,12 @@ impl Model for Achilles {
             return self.set_parameter(entry, value);
         }
         let slot = usize::from(entry.slot);
-        if !usable(value) || (slot == input::TENDON_FORCE_IN && value < 0.0 && !self.warned_slack) {
+        if !usable(value)
+            || (slot == input::TENDON_FORCE_IN && value < 0.0 && !self.warned_slack)
+            || (slot == input::MUSCLE_EXCITATION
+                && !(0.0..=1.0).contains(&value)
+                && !self.warned_excitation)
+        {
             self.warn_about_input(entry, value, cx);
         }
         self.set_input(slot, value);
@@ -948,19 +1016,31 @@ impl Model for Achilles {
     // ---- Model Exchange: the same equations, evaluated where the solver asks ----
 
     fn continuous_states(&self, x: &mut [f64]) {
-        if let Some(x2) = x.first_mut() {
+        if let [x2, a, ..] = x {
             *x2 = self.stepper.x2;
+            *a = self.stepper.activation;
         }
     }
 
     fn set_continuous_states(&mut self, x: &[f64]) -> Result<(), Failure> {
-        let x2 = x.first().copied().unwrap_or(f64::NAN);
+        let (x2, a) = match x {
+            [x2, a, ..] => (*x2, *a),
+            _ => (f64::NAN, f64::NAN),
+        };
         if !usable(x2) {
             return Err(Failure::Discard(format!(
                 "muscle.elongation = {x2} m is not finite or beyond ±{MAX_MAGNITUDE:e} m; the state was not taken"
             )));
         }
+        // A solver's iterate may leave [0, 1] by its tolerance: taken as it is,
+        // so that the equations stay the linear ones it integrates.
+        if !usable(a) {
+            return Err(Failure::Discard(format!(
+                "muscle.activation = {a} is not finite or beyond ±{MAX_MAGNITUDE:e}; the state was not taken"
+            )));
+        }
         self.stepper.x2 = x2;
+        self.stepper.activation = a;
         // (the loads depend on the inputs only, and stay)
         self.report_stale = true;
         Ok(())
@@ -968,10 +1048,12 @@ impl Model for Achilles {
 
     fn derivatives(&mut self, dx: &mut [f64]) -> Result<(), Failure> {
         self.evaluable()?;
-        // dx2/dt of Eqn 4.10 with the drive's tendon force, as the outputs have it
-        let velocity = self.report().muscle.muscle_velocity;
-        if let Some(d) = dx.first_mut() {
-            *d = velocity;
+        // dx2/dt of Eqn 4.10 with the drive's tendon force, as the outputs have it, and da/dt
+        let report = self.report();
+        let (velocity, rate) = (report.muscle.muscle_velocity, report.activation_rate);
+        if let [d_x2, d_a, ..] = dx {
+            *d_x2 = velocity;
+            *d_a = rate;
         }
         Ok(())
     }
@@ -994,7 +1076,7 @@ impl Model for Achilles {
 
     /// Layout: for every parameter and input of the variable table, in table
     /// order, its value as set (Reals as f64, Integers as i32; inputs also
-    /// their derivative); then x2, the solver's step hint, the foot's rotation
+    /// their derivative); then x2, the activation, the solver's step hint, the foot's rotation
     /// (cos, sin) and one word of flags.
     fn serialize(&self, out: &mut Vec<u8>) {
         for v in crate::DESCRIPTION.variables {
@@ -1020,12 +1102,14 @@ impl Model for Achilles {
             }
         }
         out.extend_from_slice(&self.stepper.x2.to_le_bytes());
+        out.extend_from_slice(&self.stepper.activation.to_le_bytes());
         out.extend_from_slice(&self.stepper.step_hint.to_le_bytes());
         out.extend_from_slice(&self.foot_turn.cos_angle().to_le_bytes());
         out.extend_from_slice(&self.foot_turn.sin_angle().to_le_bytes());
         let flags = self.warned_slack as i32
             | (self.strain_alarm as i32) << 1
-            | (self.contact_alarm as i32) << 2;
+            | (self.contact_alarm as i32) << 2
+            | (self.warned_excitation as i32) << 3;
         out.extend_from_slice(&flags.to_le_bytes());
     }
 
@@ -1063,13 +1147,19 @@ impl Model for Achilles {
             }
         }
         model.params.validate()?;
-        let (x2, hint) = (r.f64()?, r.f64()?);
+        let (x2, activation, hint) = (r.f64()?, r.f64()?, r.f64()?);
         let (cos, sin, warned) = (r.f64()?, r.f64()?, r.i32()?);
         if !r.0.is_empty() {
             return Err(format!("model data has {} bytes too many", r.0.len()));
         }
         if !(x2.is_finite() && hint.is_finite()) {
             return Err("the muscle state is not finite".into());
+        }
+        // (what fmi2SetContinuousStates accepts: a solver's iterate may leave [0, 1] a little)
+        if !usable(activation) {
+            return Err(format!(
+                "muscle.activation = {activation} is not finite or beyond ±{MAX_MAGNITUDE:e}"
+            ));
         }
         // a turn, as far as the rounding of many small turns can have taken it
         if !((cos * cos + sin * sin) - 1.0).abs().le(&1e-9) {
@@ -1078,11 +1168,13 @@ impl Model for Achilles {
             ));
         }
         model.stepper.x2 = x2;
+        model.stepper.activation = activation;
         model.stepper.step_hint = hint;
         model.foot_turn = Turn::from_cos_sin_unchecked(cos, sin);
         model.warned_slack = warned & 1 != 0;
         model.strain_alarm = warned & 2 != 0;
         model.contact_alarm = warned & 4 != 0;
+        model.warned_excitation = warned & 8 != 0;
         model.report_stale = true;
         *self = model;
         Ok(())
@@ -1149,6 +1241,7 @@ mod tests {
             ("ankle.angle", ankle.value),
             ("knee.angle", knee.value),
             ("muscle.activeForce", unit.active_force.value),
+            ("muscle.excitation", unit.excitation.value),
             ("grf.x", ground.force.x),
             ("grf.y", ground.force.y),
             ("cop.x", ground.cop.x),
@@ -1256,6 +1349,8 @@ mod tests {
             },
             lever_arm: 12.0,
             tendon_moment: 16.0,
+            activation: 17.0,
+            activation_rate: 18.0,
         };
         let expected = [
             ("tendon.force", 1.0),
@@ -1268,6 +1363,8 @@ mod tests {
             ("muscle.length", 8.0),
             ("mtu.length", 15.0),
             ("tendon.ankleMoment", 16.0),
+            ("muscle.activation", 17.0),
+            ("muscle.activationRate", 18.0),
             ("ankle.moment", 9.0),
             ("ankle.force.x", 10.0),
             ("ankle.force.y", 11.0),

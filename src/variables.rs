@@ -19,7 +19,7 @@ pub const MODEL_IDENTIFIER: &str = "Achilles";
 pub const MODEL_DESCRIPTION: &str = "Gastrocnemius muscle in series with the Achilles tendon \
 (Hill-type: contractile element, damper and spring in parallel, tendon spring in series), \
 driven by tendon force, muscle-tendon length, ankle and knee angles, or the planar inverse dynamics of the foot from ground reaction \
-forces and foot kinematics";
+forces and foot kinematics; the contractile force given, or from a neural excitation through first-order activation dynamics";
 
 /// Default experiment: start, stop, communication step (s).
 pub const DEFAULT_EXPERIMENT: DefaultExperiment = DefaultExperiment {
@@ -43,6 +43,8 @@ pub const UNITS: &[Unit] = &[
     Unit { name: "N/m", kg: 1, m: 0, s: -2, rad: 0, display_units: &[DisplayUnit { name: "N/mm", factor: 0.001 }] },
     Unit { name: "N.s/m", kg: 1, m: 0, s: -1, rad: 0, display_units: &[DisplayUnit { name: "N.s/mm", factor: 0.001 }] },
     Unit { name: "1", kg: 0, m: 0, s: 0, rad: 0, display_units: &[DisplayUnit { name: "%", factor: 100.0 }] },
+    Unit { name: "s", kg: 0, m: 0, s: 1, rad: 0, display_units: &[DisplayUnit { name: "ms", factor: 1000.0 }] },
+    Unit { name: "1/s", kg: 0, m: 0, s: -1, rad: 0, display_units: &[] },
 ];
 
 /// Item value of `preset` meaning "use the explicit parameters" (`build.rs`
@@ -65,6 +67,15 @@ pub const ENUMERATIONS: &[Enumeration] = &[
             ("length", "muscle-tendon displacement imposed by input mtu.lengthChange (mode 2)"),
             ("inverseDynamics", "tendon force from the planar inverse dynamics of the foot (section 2) of the grf, cop, ankle and foot inputs"),
             ("joint", "muscle-tendon displacement x1 from inputs ankle.angle and knee.angle through mtu.geometry (length drive, mode 2)"),
+        ],
+    },
+    Enumeration {
+        name: "ActiveForceSource",
+        description: "Where the contractile-element force F_CE comes from",
+        items: &[
+            ("activeForce", "F_CE = input muscle.activeForce, N (muscle.activation is still integrated and reported, but moves nothing)"),
+            ("excitation", "F_CE = muscle.maxForce * muscle.activation (MODEL.md section 3), the activation following input \
+                            muscle.excitation with first-order dynamics (muscle.activationTime, muscle.deactivationTime)"),
         ],
     },
     Enumeration {
@@ -193,6 +204,34 @@ pub const VARIABLES: &[Variable] = &[
                       momentArm: x1 = tendon.momentArm * ankle.angle, r = tendon.momentArm; \
                       gait2354: l and r = dl/d(ankle.angle) of OpenSim gait2354's med_gas_r, x1 = l - l(0, 0)",
     },
+    // ---- activation (MODEL.md section 3: F_CE = a * F_max) ----------------------
+    Variable {
+        name: "muscle.activeForceSource", vr: 10, causality: Parameter, variability: Fixed,
+        kind: Kind::enumeration(ENUMERATIONS, "ActiveForceSource", "activeForce"),
+        description: "Where F_CE comes from: activeForce (input muscle.activeForce, N) or excitation \
+                      (muscle.maxForce * muscle.activation, the activation following input muscle.excitation); \
+                      with drive = force the tendon force is imposed, so the excitation moves x2 and x1 but not tendon.force",
+    },
+    Variable {
+        name: "muscle.maxForce", vr: 11, causality: Parameter, variability: Fixed,
+        kind: real("N", None, 4690.5737704918, Some(0.0)),
+        description: "Maximal contractile force F_max, >= 0 (muscle.activeForceSource = excitation); default: the sum of \
+                      the max_isometric_force of gasmed_r (3115.51 N) and gaslat_r (1575.06 N) in the Rajagopal 2016 model \
+                      as scaled for OpenSim's example3DWalking (data/opensim-rajagopal-emg/subject_walk_scaled.osim)",
+    },
+    Variable {
+        name: "muscle.activationTime", vr: 12, causality: Parameter, variability: Fixed,
+        kind: real("s", Some("ms"), 0.010, Some(0.0)),
+        description: "Activation time constant tau_act of da/dt = (u - a)/tau, tau = tau_act while u > a, > 0 \
+                      (default 10 ms: OpenSim's FirstOrderMuscleActivationDynamics; OpenSim and Thelen 2003 also scale \
+                      tau by (0.5 + 1.5 a), this model keeps it constant)",
+    },
+    Variable {
+        name: "muscle.deactivationTime", vr: 13, causality: Parameter, variability: Fixed,
+        kind: real("s", Some("ms"), 0.040, Some(0.0)),
+        description: "Deactivation time constant tau_deact, used while u <= a, > 0 \
+                      (default 40 ms: OpenSim's FirstOrderMuscleActivationDynamics)",
+    },
     // ---- inverse dynamics parameters (MODEL.md section 2) ------------------
     Variable {
         name: "anthropometry", vr: 40, causality: Parameter, variability: Fixed,
@@ -301,7 +340,14 @@ pub const VARIABLES: &[Variable] = &[
     Variable {
         name: "muscle.activeForce", vr: 22, causality: Input, variability: Continuous,
         kind: real("N", None, 0.0, None),
-        description: "Contractile-element force F_CE (activation times maximal force)",
+        description: "Contractile-element force F_CE (activation times maximal force), \
+                      used with muscle.activeForceSource = activeForce",
+    },
+    Variable {
+        name: "muscle.excitation", vr: 25, causality: Input, variability: Continuous,
+        kind: real("1", None, 0.0, None),
+        description: "Neural excitation u, 0-1 (e.g. a normalised EMG envelope or a controller's command): drives \
+                      muscle.activation; values outside [0, 1] are clamped (with a warning, once per instance)",
     },
     // ---- inverse dynamics inputs (ground frame: x forward, y up) ----------
     Variable { name: "grf.x", vr: 60, causality: Input, variability: Continuous, kind: real("N", None, 0.0, None),
@@ -342,7 +388,13 @@ pub const VARIABLES: &[Variable] = &[
     Variable {
         name: "muscle.elongation", vr: 32, causality: Output, variability: Continuous,
         kind: state("m", Some("mm"), 1e-3),
-        description: "Muscle elongation x2 (the continuous state, nominal 1 mm)",
+        description: "Muscle elongation x2 (the first continuous state, nominal 1 mm)",
+    },
+    Variable {
+        name: "muscle.activation", vr: 39, causality: Output, variability: Continuous,
+        kind: state("1", None, 1.0),
+        description: "Muscle activation a, 0-1 (the second continuous state): da/dt = (u - a)/tau, \
+                      tau = muscle.activationTime if u > a else muscle.deactivationTime, a(0) = 0",
     },
     Variable {
         name: "muscle.velocity", vr: 33, causality: Output, variability: Continuous,
@@ -377,6 +429,8 @@ pub const VARIABLES: &[Variable] = &[
                       gait2354: OpenSim's med_gas_r path length, l(0, 0) + x1)",
     },
     // ---- inverse dynamics outputs -------------------------------------------
+    Variable { name: "muscle.activationRate", vr: 87, causality: Output, variability: Continuous, kind: output("1/s", None),
+        description: "da/dt (the derivative of muscle.activation)" },
     Variable { name: "ankle.moment", vr: 80, causality: Output, variability: Continuous, kind: output("N.m", None),
         description: "Net muscle moment on the foot about the ankle; negative = plantarflexion (OpenSim's sign)" },
     Variable { name: "ankle.force.x", vr: 81, causality: Output, variability: Continuous, kind: output("N", None),
@@ -395,11 +449,19 @@ pub const VARIABLES: &[Variable] = &[
                       negative = plantarflexion (OpenSim's sign)" },
 ];
 
-/// The one continuous state (Model Exchange), x2, and its derivative (MODEL.md §3).
-pub const CONTINUOUS_STATES: &[ContinuousState] = &[ContinuousState {
-    state: "muscle.elongation",
-    derivative: "muscle.velocity",
-}];
+/// The continuous states (Model Exchange) and their derivatives: x2 (MODEL.md
+/// §3) and the activation a. The activation's τ switches where u = a, but
+/// da/dt is 0 there from both sides, so no event indicator is needed.
+pub const CONTINUOUS_STATES: &[ContinuousState] = &[
+    ContinuousState {
+        state: "muscle.elongation",
+        derivative: "muscle.velocity",
+    },
+    ContinuousState {
+        state: "muscle.activation",
+        derivative: "muscle.activationRate",
+    },
+];
 
 /// Where the equations are not smooth: the tendon law's max(·, 0) (Eqn 4.11)
 /// and F_AT = max(0, −M/r) (§2) are one and the same point, the tendon going
@@ -442,8 +504,10 @@ const UNIT: [&str; 5] = [
 /// that drives it in `inverseDynamics`.
 const MUSCLE_TENDON: [&str; 16] = concat(UNIT, INVERSE_DYNAMICS);
 
-/// The same and F_CE, which moves the muscle (dx2/dt, Eqn 4.10).
-const MUSCLE_VELOCITY: [&str; 17] = concat(MUSCLE_TENDON, ["muscle.activeForce"]);
+/// The same and F_CE, which moves the muscle (dx2/dt, Eqn 4.10): the input,
+/// or F_max times the activation state.
+const MUSCLE_VELOCITY: [&str; 18] =
+    concat(MUSCLE_TENDON, ["muscle.activeForce", "muscle.activation"]);
 
 const fn concat<const A: usize, const B: usize, const C: usize>(
     a: [&'static str; A],
@@ -472,6 +536,8 @@ pub const DEPENDENCIES: &[Dependency] = &[
     // the state itself, which depends on no other known (as the Reference FMUs declare it)
     Dependency { unknown: "muscle.elongation", knowns: &[] },
     Dependency { unknown: "muscle.velocity", knowns: &MUSCLE_VELOCITY },
+    Dependency { unknown: "muscle.activation", knowns: &[] },
+    Dependency { unknown: "muscle.activationRate", knowns: &["muscle.excitation", "muscle.activation"] },
     Dependency { unknown: "tendon.elongation", knowns: &MUSCLE_TENDON },
     Dependency { unknown: "tendon.strain", knowns: &MUSCLE_TENDON },
     Dependency { unknown: "tendon.length", knowns: &MUSCLE_TENDON },

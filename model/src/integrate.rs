@@ -68,6 +68,20 @@ impl Exponential {
     }
 }
 
+/// ∫₀ʰ e^(−λ(h−σ))·e^(−μσ) dσ = (e^(−μh) − e^(−λh))/(λ − μ): what a forcing
+/// term c·e^(−μs) adds, times c, to [`Exponential::step`]'s x(h) for
+/// x' = … + c·e^(−μs) − λx (h·e^(−λh) when λ = μ). Written as
+/// h·e^(−min·h)·φ1((max − min)·h), which is symmetric in λ and μ, has no
+/// cancellation and cannot overflow.
+pub fn exponential_forcing(lambda: f64, mu: f64, h: f64) -> f64 {
+    let (lo, hi) = if lambda <= mu {
+        (lambda, mu)
+    } else {
+        (mu, lambda)
+    };
+    h * (-lo * h).exp() * phi12((hi - lo) * h).0
+}
+
 /// Error tolerances of the adaptive method: a step is accepted when
 /// |x5 − x4| ≤ atol + rtol·max(|x|, |x_new|).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -278,6 +292,33 @@ mod tests {
         }
         // λ = 0 is plain quadrature.
         assert!((Exponential::new(0.0, 0.5).step(1.0, 2.0, 4.0) - 2.5).abs() < 1e-15);
+    }
+
+    #[test]
+    fn exponential_forcing_matches_the_closed_form() {
+        // x' = a0 + c·e^(−μs) − λx, x(0) = x0: particular solution c·e^(−μs)/(λ − μ)
+        let (x0, lambda, a0, c) = (0.3_f64, 7.0_f64, 2.0_f64, -5.0_f64);
+        for mu in [0.5, 6.99, 7.0, 100.0, 1e5] {
+            for h in [1e-6, 1e-3, 0.05, 1.0] {
+                let got = Exponential::new(lambda, h).step(x0, a0, 0.0)
+                    + c * exponential_forcing(lambda, mu, h);
+                let p = a0 / lambda;
+                let exact = if mu == lambda {
+                    p + (x0 - p) * (-lambda * h).exp() + c * h * (-lambda * h).exp()
+                } else {
+                    let k = c / (lambda - mu);
+                    p + k * (-mu * h).exp() + (x0 - p - k) * (-lambda * h).exp()
+                };
+                assert!(
+                    (got - exact).abs() < 1e-12 * (1.0 + exact.abs()),
+                    "mu {mu}, h {h}: {got} vs {exact}"
+                );
+            }
+        }
+        assert_eq!(
+            exponential_forcing(3.0, 1e300, 1.0),
+            exponential_forcing(1e300, 3.0, 1.0)
+        );
     }
 
     #[test]

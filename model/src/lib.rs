@@ -1,6 +1,6 @@
 //! The gastrocnemius–Achilles tendon physics of `MODEL.md`, in plain SI: the
 //! foot's inverse dynamics (§2, [`inverse_dynamics`]), the muscle–tendon unit
-//! (§3), the joint angles' geometry ([`joint`]) and the thesis parameter sets
+//! (§3) with its activation dynamics ([`activation`]), the joint angles' geometry ([`joint`]) and the thesis parameter sets
 //! ([`presets`]); and, for the `AnkleSegment` FMU, a rigid segment hinged at
 //! the ankle ([`segment`]), with the same adaptive integrator ([`integrate`]);
 //! for the `BalanceController` FMU, a delayed PD controller of a muscle's
@@ -12,6 +12,7 @@
 //! apart from the time stepping ([`stepper`]), so a Model Exchange or FMI 3.0
 //! layer can reuse them as they are.
 
+pub mod activation;
 pub mod control;
 pub mod integrate;
 pub mod inverse_dynamics;
@@ -22,9 +23,10 @@ pub mod segment;
 pub mod stepper;
 pub mod tendon;
 
+pub use activation::ActivationDynamics;
 pub use control::{Between, DelayLine, DelayedPd, Feedback, PdLaw, Sample};
 pub use muscle_tendon::{Muscle, MuscleTendon, Outputs, ParameterError};
 pub use presets::{Preset, PRESETS};
 pub use segment::{Segment, SegmentState, SegmentStepper};
-pub use stepper::{Drive, Ramp, StepError, Stepper, StepperInputs};
+pub use stepper::{ActiveForce, Drive, Ramp, StepError, Stepper, StepperInputs};
 pub use tendon::{Tendon, TendonExponent};

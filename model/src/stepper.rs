@@ -4,7 +4,16 @@
 //! The result at the end of a step does not depend on how the interval was cut
 //! into communication steps: the linear cases are integrated exactly, the
 //! non-linear ones to a tolerance far below the tests' 1e-9.
+//!
+//! The activation a (the second state, [`super::activation`]) is integrated
+//! exactly in every step. When it drives the contractile force
+//! (F_CE = F_max·a, [`ActiveForce::Activation`]), F_CE over a step is a sum
+//! of pieces q0 + q1·s + c·e^(−s/τ): the force drive stays linear in x2 and
+//! is integrated exactly piece by piece (the e^(−s/τ) term through
+//! [`integrate::exponential_forcing`]); the length drive, whose tendon may go
+//! slack inside a piece, takes the adaptive method on each piece.
 
+use super::activation::{ActivationDynamics, Piece, Trajectory};
 use super::integrate::{self, Exponential, IntegrationFailure, Tolerance};
 use super::muscle_tendon::{MuscleTendon, Outputs};
 use super::tendon::TendonExponent;
@@ -46,8 +55,21 @@ pub struct StepperInputs {
     pub tendon_force: Ramp,
     /// MTU displacement x1, m (length drive).
     pub mtu_displacement: Ramp,
-    /// Contractile-element force F_CE, N.
+    /// Contractile-element force F_CE, N ([`ActiveForce::Input`]).
     pub active_force: Ramp,
+    /// Neural excitation u, 1 (clamped to [0, 1]): drives the activation.
+    pub excitation: Ramp,
+}
+
+/// Where the contractile force F_CE comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum ActiveForce {
+    /// The input [`StepperInputs::active_force`] (the activation is still
+    /// integrated, and reported, but moves nothing).
+    #[default]
+    Input,
+    /// F_CE = F_max·a (`MODEL.md` §3), with F_max in N.
+    Activation { max_force: f64 },
 }
 
 /// Why a step could not be completed; the state is left as it was.
@@ -100,6 +122,12 @@ pub struct Stepper {
     pub drive: Drive,
     /// Muscle elongation x2, m: the one continuous state.
     pub x2: f64,
+    /// Muscle activation a, 1: the second continuous state.
+    pub activation: f64,
+    /// How the activation follows the excitation.
+    pub dynamics: ActivationDynamics,
+    /// Where F_CE comes from.
+    pub active_force: ActiveForce,
     /// Last step size chosen by the adaptive method, s (0 = none yet).
     pub step_hint: f64,
     /// Coefficients of the last exact step, reused while λ and h stay the same
@@ -108,29 +136,49 @@ pub struct Stepper {
 }
 
 impl Stepper {
-    /// A unit at rest: x1(0) = x2(0) = 0 (Eqn 4.12).
+    /// A unit at rest: x1(0) = x2(0) = 0 (Eqn 4.12), a(0) = 0; F_CE from
+    /// the input, OpenSim's default time constants.
     pub fn new(unit: MuscleTendon, drive: Drive) -> Self {
         Self {
             unit,
             drive,
             x2: 0.0,
+            activation: 0.0,
+            dynamics: ActivationDynamics::default(),
+            active_force: ActiveForce::Input,
             step_hint: 0.0,
             exponential: Exponential::new(0.0, 0.0),
         }
     }
 
+    /// F_CE now, N: the input's, or F_max·a.
+    #[inline]
+    pub fn contractile_force(&self, inputs: &StepperInputs) -> f64 {
+        match self.active_force {
+            ActiveForce::Input => inputs.active_force.value,
+            ActiveForce::Activation { max_force } => max_force * self.activation,
+        }
+    }
+
+    /// da/dt for the present excitation and activation, 1/s.
+    #[inline]
+    pub fn activation_rate(&self, inputs: &StepperInputs) -> f64 {
+        self.dynamics
+            .derivative(inputs.excitation.value, self.activation)
+    }
+
     /// The outputs for the inputs' present values.
     pub fn outputs(&self, inputs: &StepperInputs) -> Outputs {
+        let active_force = self.contractile_force(inputs);
         match self.drive {
-            Drive::Force => self.unit.outputs_force_driven(
-                self.x2,
-                inputs.tendon_force.value,
-                inputs.active_force.value,
-            ),
+            Drive::Force => {
+                self.unit
+                    .outputs_force_driven(self.x2, inputs.tendon_force.value, active_force)
+            }
             Drive::Length => self.unit.outputs_length_driven(
                 inputs.mtu_displacement.value,
                 self.x2,
-                inputs.active_force.value,
+                active_force,
             ),
         }
     }
@@ -152,16 +200,128 @@ impl Stepper {
             Drive::Force => ("tendon.forceIn", inputs.tendon_force),
             Drive::Length => ("mtu.lengthChange", inputs.mtu_displacement),
         };
-        check_finite([("muscle.activeForce", inputs.active_force), driving])?;
-        let x2 = match self.drive {
-            Drive::Force => self.force_driven(inputs, h),
-            Drive::Length => self.length_driven(inputs, h)?,
+        check_finite([
+            ("muscle.activeForce", inputs.active_force),
+            driving,
+            ("muscle.excitation", inputs.excitation),
+        ])?;
+        // At rest (a = u, held) the activation stays: no work on the default path.
+        let u = inputs.excitation;
+        let resting = u.rate == 0.0 && u.value == self.activation;
+        let (x2, activation) = match self.active_force {
+            ActiveForce::Input => {
+                let x2 = match self.drive {
+                    Drive::Force => self.force_driven(inputs, h),
+                    Drive::Length => self.length_driven(inputs, h)?,
+                };
+                let a = if resting {
+                    self.activation
+                } else {
+                    self.dynamics.trajectory(self.activation, u, h).end
+                };
+                (x2, a)
+            }
+            ActiveForce::Activation { max_force } => {
+                let a = self.dynamics.trajectory(self.activation, u, h);
+                let x2 = match self.drive {
+                    Drive::Force => self.force_driven_activated(inputs, &a, max_force),
+                    Drive::Length => self.length_driven_activated(inputs, &a, max_force)?,
+                };
+                (x2, a.end)
+            }
         };
-        if !x2.is_finite() {
+        if !(x2.is_finite() && activation.is_finite()) {
             return Err(StepError::NonFinite { time_in_step: h });
         }
         self.x2 = x2;
+        self.activation = activation;
         Ok(())
+    }
+
+    /// Force drive with F_CE = F_max·a(s): b·x2' = max(F_AT, 0) − F_max·a − k2·x2
+    /// is still linear in x2. On each piece of the activation (split again
+    /// where the tendon goes slack or taut) F_CE = F_max·(q0 + q1·σ + c·e^(−σ/τ)),
+    /// so x2' = A0 + A1·σ + B·e^(−σ/τ) − λ·x2 with λ = k2/b, whose exact step is
+    /// the affine one plus B·∫e^(−λ(L−σ))e^(−σ/τ)dσ.
+    #[inline(never)]
+    fn force_driven_activated(
+        &self,
+        inputs: &StepperInputs,
+        activation: &Trajectory,
+        max_force: f64,
+    ) -> f64 {
+        let m = self.unit.muscle;
+        let lambda = m.k2 / m.b;
+        let f = inputs.tendon_force;
+        let crossing = if f.rate != 0.0 {
+            -f.value / f.rate
+        } else {
+            -1.0
+        };
+        let piece = |x2: f64, p: &Piece, end: f64| {
+            let length = end - p.start;
+            let (f0, f1) = if f.at(0.5 * (p.start + end)) > 0.0 {
+                (f.at(p.start), f.rate)
+            } else {
+                (0.0, 0.0)
+            };
+            let a0 = (f0 - max_force * p.q0) / m.b;
+            let a1 = (f1 - max_force * p.q1) / m.b;
+            let c = -max_force * p.c / m.b;
+            Exponential::new(lambda, length).step(x2, a0, a1)
+                + c * integrate::exponential_forcing(lambda, 1.0 / p.tau, length)
+        };
+        let mut x2 = self.x2;
+        for p in activation.pieces() {
+            if crossing > p.start && crossing < p.end {
+                x2 = piece(x2, p, crossing);
+                x2 = piece(x2, &p.from(crossing), p.end);
+            } else {
+                x2 = piece(x2, p, p.end);
+            }
+        }
+        x2
+    }
+
+    /// Length drive with F_CE = F_max·a(s): the adaptive method on each piece
+    /// of the activation (where a is smooth), with a(s) exact.
+    #[inline(never)]
+    fn length_driven_activated(
+        &mut self,
+        inputs: &StepperInputs,
+        activation: &Trajectory,
+        max_force: f64,
+    ) -> Result<f64, StepError> {
+        let unit = self.unit;
+        let x1 = inputs.mtu_displacement;
+        let mut x2 = self.x2;
+        for p in activation.pieces() {
+            let start = p.start;
+            let rhs = |s: f64, x2: f64| {
+                unit.muscle_velocity_length_driven(
+                    x1.at(start + s),
+                    x2,
+                    max_force * p.at(start + s),
+                )
+            };
+            let first = if self.step_hint > 0.0 {
+                self.step_hint
+            } else {
+                self.initial_step_guess(x1.at(start))
+            };
+            let result = integrate::dormand_prince(
+                rhs,
+                x2,
+                p.end - start,
+                first,
+                TOLERANCE,
+                MAX_INTERNAL_STEPS,
+            )
+            .map_err(|e| step_error(e, start))?;
+            self.step_hint = result.next_step;
+            x2 = result.x;
+        }
+        Ok(x2)
     }
 
     /// Force drive: b·x2' = max(F_AT, 0) − F_CE − k2·x2 is linear in x2, so each
@@ -218,13 +378,7 @@ impl Stepper {
         };
         let result =
             integrate::dormand_prince(rhs, self.x2, h, first, TOLERANCE, MAX_INTERNAL_STEPS)
-                .map_err(|e| match e {
-                    IntegrationFailure::NonFinite { s } => StepError::NonFinite { time_in_step: s },
-                    IntegrationFailure::TooManySteps { s, steps } => StepError::TooManySteps {
-                        time_in_step: s,
-                        steps,
-                    },
-                })?;
+                .map_err(|e| step_error(e, 0.0))?;
         self.step_hint = result.next_step;
         Ok(result.x)
     }
@@ -270,14 +424,27 @@ impl Stepper {
     }
 }
 
+/// The step error of an adaptive integration that began `start` s into the step.
+fn step_error(e: IntegrationFailure, start: f64) -> StepError {
+    match e {
+        IntegrationFailure::NonFinite { s } => StepError::NonFinite {
+            time_in_step: start + s,
+        },
+        IntegrationFailure::TooManySteps { s, steps } => StepError::TooManySteps {
+            time_in_step: start + s,
+            steps,
+        },
+    }
+}
+
 /// Checks that the ramps are finite. Their sum minus itself is 0 when all
-/// four numbers are finite and NaN when one is NaN or ±inf (or the sum
+/// six numbers are finite and NaN when one is NaN or ±inf (or the sum
 /// overflows, which only numbers near f64::MAX can): one test on the path of
 /// every step, and the culprit is looked for only when it fails.
 #[allow(clippy::eq_op)]
-fn check_finite(ramps: [(&'static str, Ramp); 2]) -> Result<(), StepError> {
-    let [(_, a), (_, b)] = ramps;
-    let sum = (a.value + a.rate) + (b.value + b.rate);
+fn check_finite(ramps: [(&'static str, Ramp); 3]) -> Result<(), StepError> {
+    let [(_, a), (_, b), (_, c)] = ramps;
+    let sum = (a.value + a.rate) + (b.value + b.rate) + (c.value + c.rate);
     if sum - sum == 0.0 {
         return Ok(());
     }
@@ -285,7 +452,7 @@ fn check_finite(ramps: [(&'static str, Ramp); 2]) -> Result<(), StepError> {
 }
 
 #[cold]
-fn non_finite(ramps: [(&'static str, Ramp); 2]) -> Result<(), StepError> {
+fn non_finite(ramps: [(&'static str, Ramp); 3]) -> Result<(), StepError> {
     for (input, ramp) in ramps {
         for value in [ramp.value, ramp.rate] {
             if !value.is_finite() {
@@ -299,4 +466,173 @@ fn non_finite(ramps: [(&'static str, Ramp); 2]) -> Result<(), StepError> {
         input,
         value: ramp.value,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::muscle_tendon::Muscle;
+    use crate::tendon::Tendon;
+
+    /// The default unit of the FMU: b = 13.5 N·s/mm, k2 = 90 N/mm, k1 = 188 N/mm.
+    const UNIT: MuscleTendon = MuscleTendon {
+        muscle: Muscle {
+            b: 13_500.0,
+            k2: 90_000.0,
+            rest_length: 0.25,
+        },
+        tendon: Tendon {
+            k1: 188_000.0,
+            alpha: TendonExponent::Linear,
+            rest_length: 0.1717,
+        },
+    };
+    const F_MAX: f64 = 4000.0;
+    const TAU_ACT: f64 = 0.010;
+
+    fn activated(drive: Drive) -> Stepper {
+        let mut s = Stepper::new(UNIT, drive);
+        s.active_force = ActiveForce::Activation { max_force: F_MAX };
+        s
+    }
+
+    /// (x2, a) after `t` s of steps `h`, with the inputs `at(s)` ramped over each step.
+    fn run(mut s: Stepper, inputs: impl Fn(f64) -> StepperInputs, t: f64, h: f64) -> (f64, f64) {
+        let n = (t / h).round() as usize;
+        for k in 0..n {
+            s.step(&inputs(k as f64 * h), h).expect("step");
+        }
+        (s.x2, s.activation)
+    }
+
+    #[test]
+    fn force_drive_with_an_excitation_step_is_exact() {
+        // b·x2' = F − F_max·(1 − e^(−μt)) − k2·x2, x2(0) = 0, μ = 1/τ_act, λ = k2/b:
+        // x2 = (F − F_max)/k2·(1 − e^(−λt)) + F_max/b·(e^(−μt) − e^(−λt))/(λ − μ)
+        let force = 1500.0;
+        let (b, k2) = (UNIT.muscle.b, UNIT.muscle.k2);
+        let (lambda, mu) = (k2 / b, 1.0 / TAU_ACT);
+        let inputs = |_: f64| StepperInputs {
+            tendon_force: Ramp::held(force),
+            excitation: Ramp::held(1.0),
+            ..StepperInputs::default()
+        };
+        for t in [0.05, 0.2, 1.0] {
+            let exact = (force - F_MAX) / k2 * (1.0 - (-lambda * t).exp())
+                + F_MAX / b * ((-mu * t).exp() - (-lambda * t).exp()) / (lambda - mu);
+            for h in [1e-4, 1e-3, 0.05] {
+                let (x2, a) = run(activated(Drive::Force), inputs, t, h);
+                assert!(
+                    (x2 - exact).abs() < 1e-12 * exact.abs(),
+                    "t {t}, h {h}: {x2} vs {exact}"
+                );
+                assert!(
+                    (a - (1.0 - (-mu * t).exp())).abs() < 1e-14,
+                    "t {t}, h {h}: a = {a}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn isometric_length_drive_with_an_excitation_step_is_exact() {
+        // x1 = 0: b·x2' = −(k1 + k2)·x2 − F_max·(1 − e^(−μt)); F_AT = −k1·x2 =
+        // F_max·k1/(k1 + k2)·(1 − (λ·e^(−μt) − μ·e^(−λt))/(λ − μ)), λ = (k1 + k2)/b
+        let (b, k1, k2) = (UNIT.muscle.b, UNIT.tendon.k1, UNIT.muscle.k2);
+        let (lambda, mu) = ((k1 + k2) / b, 1.0 / TAU_ACT);
+        let inputs = |_: f64| StepperInputs {
+            excitation: Ramp::held(1.0),
+            ..StepperInputs::default()
+        };
+        for t in [0.01, 0.05, 0.3] {
+            let exact = F_MAX * k1 / (k1 + k2)
+                * (1.0 - (lambda * (-mu * t).exp() - mu * (-lambda * t).exp()) / (lambda - mu));
+            for h in [1e-4, 1e-3, 0.01] {
+                let (x2, _) = run(activated(Drive::Length), inputs, t, h);
+                let force = -k1 * x2;
+                assert!(
+                    (force - exact).abs() < 1e-10 * exact,
+                    "t {t}, h {h}: {force} vs {exact}"
+                );
+            }
+        }
+    }
+
+    /// A tendon force that goes slack and an excitation that rises and falls
+    /// inside steps: the end state does not depend on how the interval is cut.
+    #[test]
+    fn ramped_activation_is_independent_of_the_step_in_both_drives() {
+        let inputs = |s: f64| StepperInputs {
+            tendon_force: Ramp {
+                value: 800.0 - 4000.0 * s,
+                rate: -4000.0,
+            },
+            mtu_displacement: Ramp {
+                value: 0.004 - 0.02 * s,
+                rate: -0.02,
+            },
+            excitation: if s < 0.1 {
+                Ramp {
+                    value: 10.0 * s,
+                    rate: 10.0,
+                }
+            } else {
+                Ramp {
+                    value: 1.0 - 10.0 * (s - 0.1),
+                    rate: -10.0,
+                }
+            },
+            ..StepperInputs::default()
+        };
+        for drive in [Drive::Force, Drive::Length] {
+            let runs: Vec<(f64, f64)> = [1e-3, 0.01, 0.05, 0.1]
+                .iter()
+                .map(|h| run(activated(drive), inputs, 0.2, *h))
+                .collect();
+            for r in &runs {
+                assert!(
+                    (r.0 - runs[0].0).abs() < 1e-12 * runs[0].0.abs(),
+                    "{drive:?}: {runs:?}"
+                );
+                assert!((r.1 - runs[0].1).abs() < 1e-14, "{drive:?}: {runs:?}");
+            }
+            assert!(runs[0].1 > 0.3 && runs[0].1 < 1.0, "{runs:?}");
+        }
+    }
+
+    #[test]
+    fn with_the_input_force_the_activation_moves_nothing_but_itself() {
+        let with = |u: f64| StepperInputs {
+            tendon_force: Ramp::held(700.0),
+            active_force: Ramp::held(100.0),
+            excitation: Ramp::held(u),
+            ..StepperInputs::default()
+        };
+        let (x2_rest, a_rest) = run(Stepper::new(UNIT, Drive::Force), |_| with(0.0), 0.1, 1e-3);
+        let (x2, a) = run(Stepper::new(UNIT, Drive::Force), |_| with(1.0), 0.1, 1e-3);
+        assert_eq!(x2, x2_rest);
+        assert_eq!(a_rest, 0.0);
+        assert!((a - (1.0 - (-0.1 / TAU_ACT).exp())).abs() < 1e-14);
+    }
+
+    #[test]
+    fn a_non_finite_excitation_is_refused_by_name() {
+        let mut s = activated(Drive::Force);
+        let inputs = StepperInputs {
+            excitation: Ramp::held(f64::NAN),
+            ..StepperInputs::default()
+        };
+        let e = s.step(&inputs, 1e-3).expect_err("NaN");
+        assert!(
+            matches!(
+                e,
+                StepError::NonFiniteInput {
+                    input: "muscle.excitation",
+                    ..
+                }
+            ),
+            "{e:?}"
+        );
+        assert_eq!((s.x2, s.activation), (0.0, 0.0));
+    }
 }
