@@ -72,7 +72,7 @@ fn check_run(out: &Output, how: &str) {
         "tendon.force = 500\n",
         "ankle.moment = -80\n",
         "tendon.force = 1600\n",
-        "model exchange: 1 state(s), 1 event indicator(s)\n",
+        "model exchange: 2 state(s), 1 event indicator(s)\n",
         "ok\n",
     ] {
         assert!(log.contains(line), "{how}: no '{}' in:\n{log}", line.trim());

@@ -6,6 +6,7 @@
 
 mod common;
 use common::*;
+use harness::importer::{Fmu, Instance};
 
 const TOLERANCE: f64 = 1e-9;
 const STEPS: [f64; 2] = [1e-4, 0.05];
@@ -116,5 +117,226 @@ fn nonlinear_length_drive_is_independent_of_the_communication_step() {
         let sampled: Vec<f64> = (0..coarse.len()).map(|k| fine[k * 500]).collect();
         let e = max_relative_error(&sampled, &coarse);
         assert!(e <= TOLERANCE, "alpha {alpha}: error {e:e}");
+    }
+}
+
+// ---- activation (MODEL.md §3: F_CE = a·F_max, da/dt = (u − a)/τ) ----------
+
+/// `muscle.maxForce`'s default typed in from the Rajagopal model
+/// (`subject_walk_scaled.osim`): gasmed_r + gaslat_r `max_isometric_force`.
+const F_MAX: f64 = 3115.5147540983598 + 1575.0590163934401;
+/// The time constants' defaults (OpenSim's FirstOrderMuscleActivationDynamics) and another pair.
+const TIME_CONSTANTS: [(Option<(f64, f64)>, f64, f64); 2] =
+    [(None, 0.010, 0.040), (Some((0.015, 0.060)), 0.015, 0.060)];
+/// Source `excitation` of `muscle.activeForceSource`.
+const EXCITATION: i32 = 2;
+
+fn set_time_constants(fmu: &Fmu, i: &mut Instance, custom: Option<(f64, f64)>) {
+    if let Some((act, deact)) = custom {
+        set(fmu, i, "muscle.activationTime", act);
+        set(fmu, i, "muscle.deactivationTime", deact);
+    }
+}
+
+#[test]
+fn activation_step_up_and_down() {
+    let fmu = open();
+    for (custom, tau_act, tau_deact) in TIME_CONSTANTS {
+        for h in [1e-4, 1e-3, 0.05] {
+            // up: u = 1 from t = 0, a(0) = 0: a = 1 − e^(−t/τ_act)
+            let mut i = initializing(&fmu, "up");
+            set_time_constants(&fmu, &mut i, custom);
+            set(&fmu, &mut i, "muscle.excitation", 1.0);
+            i.exit_initialization_mode().expect("exit init");
+            let (t, a) = trajectory(&fmu, &mut i, "muscle.activation", 1.0, h);
+            let expected: Vec<f64> = t.iter().map(|t| 1.0 - (-t / tau_act).exp()).collect();
+            let e = max_relative_error(&a, &expected);
+            println!("activation up, tau_act = {tau_act} s, h = {h} s: max error {e:e}");
+            assert!(e <= TOLERANCE, "up, h = {h}: error {e:e}");
+            // (1 s is 67 τ_act and more: a = 1 to rounding; when the step's gain
+            // (u − a)·(1 − e^(−h/τ)) falls below half an ulp, a stops, 5e-15 short for h = τ/100)
+            let last = a.last().copied().unwrap_or_default();
+            assert!((last - 1.0).abs() < 1e-14, "a(1 s) = {last}");
+            // down: u = 0 from t = 1 s: a = e^(−(t − 1)/τ_deact)
+            set(&fmu, &mut i, "muscle.excitation", 0.0);
+            let n = (1.0 / h).round() as usize;
+            let mut e: f64 = 0.0;
+            for k in 0..n {
+                i.do_step(1.0 + k as f64 * h, h).expect("step");
+                let t = (k + 1) as f64 * h;
+                let expected = (-t / tau_deact).exp();
+                e = e.max((get(&fmu, &mut i, "muscle.activation") - expected).abs());
+            }
+            println!("activation down, tau_deact = {tau_deact} s, h = {h} s: max error {e:e}");
+            assert!(e <= TOLERANCE, "down, h = {h}: error {e:e}");
+        }
+    }
+}
+
+/// x1 ≡ 0 (length drive), α = 1, u = 1 from t = 0, F_CE = F_max·a, a = 1 − e^(−μt), μ = 1/τ_act.
+///
+/// Eqn 4.10 with Eqn 4.11 at x1 = 0: b·x2' = k1·(0 − x2) − F_CE − k2·x2, so with
+/// λ = (k1 + k2)/b
+///     x2' = −λ·x2 − (F_max/b)·(1 − e^(−μt)),   x2(0) = 0.
+/// Its solution is the step response minus the response to the decaying part:
+///     x2 = −(F_max/b)·[(1 − e^(−λt))/λ − (e^(−μt) − e^(−λt))/(λ − μ)]
+/// (check: x2(0) = 0, and x2' + λx2 = −(F_max/b)·(1 − e^(−μt))). The tendon is taut
+/// (x2 < 0), and F_AT = k1·(x1 − x2) = −k1·x2, with k1/(b·λ) = k1/(k1 + k2):
+///     F_AT = F_max·k1/(k1 + k2)·[1 − (λ·e^(−μt) − μ·e^(−λt))/(λ − μ)]
+/// Two time constants, b/(k1 + k2) and τ_act; as τ_act → 0 (μ → ∞) it is Eqn 4.22
+/// with F0 = F_max, and it starts with zero slope (F_CE(0) = 0).
+fn isometric_activation_force(t: f64, b: f64, k1: f64, k2: f64, tau_act: f64) -> f64 {
+    let (lambda, mu) = ((k1 + k2) / b, 1.0 / tau_act);
+    F_MAX * k1 / (k1 + k2)
+        * (1.0 - (lambda * (-mu * t).exp() - mu * (-lambda * t).exp()) / (lambda - mu))
+}
+
+#[test]
+fn isometric_force_response_to_an_excitation_step() {
+    let fmu = open();
+    // the length drive, and the joint drive at the neutral pose (x1 = r·0 = 0)
+    for drive in [2, 4] {
+        for (preset, b, k1, k2) in CASES {
+            for (custom, tau_act, _) in TIME_CONSTANTS {
+                for h in [1e-4, 1e-3, 0.05] {
+                    let mut i = initializing(&fmu, "isometric");
+                    set_int(&fmu, &mut i, "drive", drive);
+                    set_int(&fmu, &mut i, "preset", item(preset));
+                    set_int(&fmu, &mut i, "muscle.activeForceSource", EXCITATION);
+                    set_time_constants(&fmu, &mut i, custom);
+                    set(&fmu, &mut i, "muscle.excitation", 1.0);
+                    // ignored with the excitation as the source
+                    set(&fmu, &mut i, "muscle.activeForce", 1e4);
+                    i.exit_initialization_mode().expect("exit init");
+                    let (t, force) = trajectory(&fmu, &mut i, "tendon.force", 1.0, h);
+                    let expected: Vec<f64> = t
+                        .iter()
+                        .map(|t| isometric_activation_force(*t, b, k1, k2, tau_act))
+                        .collect();
+                    let e = max_relative_error(&force, &expected);
+                    println!(
+                        "isometric excitation step, drive {drive}, {preset}, tau_act = {tau_act} s, \
+                         h = {h} s: max error {e:e}"
+                    );
+                    assert!(
+                        e <= TOLERANCE,
+                        "drive {drive}, {preset}, tau_act {tau_act}, h = {h}: error {e:e}"
+                    );
+                }
+            }
+        }
+    }
+}
+
+/// Force-driven (F_AT imposed) with F_CE = F_max·(1 − e^(−μt)): the tendon force is the
+/// input's, whatever the excitation; x2 follows b·x2' = F_AT − F_CE − k2·x2:
+///     x2 = (F_AT − F_max)/k2·(1 − e^(−λt)) + (F_max/b)·(e^(−μt) − e^(−λt))/(λ − μ),
+/// λ = k2/b, and x1 = x2 + F_AT/k1 (α = 1). In the inverse-dynamics drive the imposed
+/// force is −M/r of the (held) ground reaction.
+#[test]
+fn force_and_inverse_dynamics_drives_excitation_moves_x2_not_the_tendon_force() {
+    let fmu = open();
+    for drive in [1, 3] {
+        for (preset, b, k1, k2) in CASES {
+            for h in [1e-4, 0.05] {
+                let mut i = initializing(&fmu, "force");
+                set_int(&fmu, &mut i, "drive", drive);
+                set_int(&fmu, &mut i, "preset", item(preset));
+                set_int(&fmu, &mut i, "muscle.activeForceSource", EXCITATION);
+                set(&fmu, &mut i, "muscle.excitation", 1.0);
+                set(&fmu, &mut i, "tendon.forceIn", 1200.0);
+                // push-off: the ankle moment asks the tendon to pull
+                set(&fmu, &mut i, "grf.y", 800.0);
+                set(&fmu, &mut i, "cop.x", 0.12);
+                set(&fmu, &mut i, "cop.y", -0.07);
+                i.exit_initialization_mode().expect("exit init");
+                let f_at = get(&fmu, &mut i, "tendon.force");
+                if drive == 1 {
+                    assert_eq!(f_at, 1200.0);
+                } else {
+                    assert!(f_at > 1000.0, "{f_at}");
+                }
+                let (_, forces) = trajectory(&fmu, &mut i, "tendon.force", 0.5, h);
+                assert!(
+                    forces.iter().all(|f| *f == f_at),
+                    "drive {drive}: F_AT moved"
+                );
+                let mut i = initializing(&fmu, "force");
+                set_int(&fmu, &mut i, "drive", drive);
+                set_int(&fmu, &mut i, "preset", item(preset));
+                set_int(&fmu, &mut i, "muscle.activeForceSource", EXCITATION);
+                set(&fmu, &mut i, "muscle.excitation", 1.0);
+                set(&fmu, &mut i, "tendon.forceIn", 1200.0);
+                set(&fmu, &mut i, "grf.y", 800.0);
+                set(&fmu, &mut i, "cop.x", 0.12);
+                set(&fmu, &mut i, "cop.y", -0.07);
+                i.exit_initialization_mode().expect("exit init");
+                let (t, x1) = trajectory(&fmu, &mut i, "mtu.displacement", 0.5, h);
+                let (lambda, mu) = (k2 / b, 1.0 / 0.010);
+                let expected: Vec<f64> = t
+                    .iter()
+                    .map(|t| {
+                        (f_at - F_MAX) / k2 * (1.0 - (-lambda * t).exp())
+                            + F_MAX / b * ((-mu * t).exp() - (-lambda * t).exp()) / (lambda - mu)
+                            + f_at / k1
+                    })
+                    .collect();
+                let e = max_relative_error(&x1, &expected);
+                println!("force-driven excitation step, drive {drive}, {preset}, h = {h} s: max error {e:e}");
+                assert!(
+                    e <= TOLERANCE,
+                    "drive {drive}, {preset}, h = {h}: error {e:e}"
+                );
+            }
+        }
+    }
+}
+
+/// Ramped excitations (fmi2SetRealInputDerivatives): up through 1 (clamped), down past
+/// the activation and through 0, with the tendon going slack in the force drive: the
+/// results at common points do not depend on the communication step.
+#[test]
+fn ramped_excitation_results_do_not_depend_on_the_step() {
+    let fmu = open();
+    // u(t) = 0.3 + 8t up to 0.15 s, then 1.5 − 16(t − 0.15)
+    let u = |t: f64| {
+        if t < 0.15 {
+            (0.3 + 8.0 * t, 8.0)
+        } else {
+            (1.5 - 16.0 * (t - 0.15), -16.0)
+        }
+    };
+    let f = |t: f64| (900.0 - 5000.0 * t, -5000.0);
+    let (vu, vf) = (vr(&fmu, "muscle.excitation"), vr(&fmu, "tendon.forceIn"));
+    for (drive, alpha, output) in [
+        (1, 1, "mtu.displacement"),
+        (2, 1, "tendon.force"),
+        (2, 3, "tendon.force"),
+    ] {
+        let run = |h: f64| {
+            let mut i = initializing(&fmu, "ramp");
+            set_int(&fmu, &mut i, "drive", drive);
+            set_int(&fmu, &mut i, "tendon.alpha", alpha);
+            set_int(&fmu, &mut i, "muscle.activeForceSource", EXCITATION);
+            set(&fmu, &mut i, "mtu.lengthChange", 0.002);
+            i.exit_initialization_mode().expect("exit init");
+            let n = (0.3 / h).round() as usize;
+            let mut y = vec![get(&fmu, &mut i, output)];
+            for k in 0..n {
+                let t = k as f64 * h;
+                let ((u0, ru), (f0, rf)) = (u(t), f(t));
+                i.set_real(&[vu, vf], &[u0, f0]).unwrap();
+                i.set_real_input_derivatives(&[vu, vf], &[1, 1], &[ru, rf])
+                    .unwrap();
+                i.do_step(t, h).unwrap_or_else(|e| panic!("step {k}: {e}"));
+                y.push(get(&fmu, &mut i, output));
+            }
+            y
+        };
+        let (fine, coarse) = (run(1e-3), run(0.05));
+        let sampled: Vec<f64> = (0..coarse.len()).map(|k| fine[k * 50]).collect();
+        let e = max_relative_error(&sampled, &coarse);
+        println!("ramped excitation, drive {drive}, alpha {alpha}: h = 1e-3 vs 0.05 s, max difference {e:e}");
+        assert!(e <= 1e-11, "drive {drive}, alpha {alpha}: difference {e:e}");
     }
 }

@@ -52,19 +52,26 @@ fn start(i: &mut Instance) {
     i.enter_continuous_time_mode().expect("continuous time");
 }
 
-fn derivative(i: &mut Instance, t: f64, x: f64) -> f64 {
+/// The states (x2, a).
+type X = [f64; 2];
+
+fn derivative(i: &mut Instance, t: f64, x: X) -> X {
     i.set_time(t).expect("set time");
-    i.set_continuous_states(&[x]).expect("set x");
-    let mut dx = [0.0];
+    i.set_continuous_states(&x).expect("set x");
+    let mut dx = [0.0; 2];
     i.get_derivatives(&mut dx).expect("derivatives");
-    dx[0]
+    dx
 }
 
-/// Integrates from 0 to `stop` with RK4 and samples `output` every `every` s.
+/// x + h·k.
+fn axpy(x: X, h: f64, k: X) -> X {
+    [x[0] + h * k[0], x[1] + h * k[1]]
+}
+
+/// Integrates from 0 to `stop` with RK4 and samples `output` 200 times.
 fn integrate(fmu: &Fmu, i: &mut Instance, output: &str, stop: f64) -> (Vec<f64>, Vec<f64>) {
-    let mut x = [0.0];
+    let mut x = [0.0; 2];
     i.get_continuous_states(&mut x).expect("x");
-    let mut x = x[0];
     let steps = (stop / H).round() as usize;
     let sample = steps / 200;
     let (mut ts, mut ys) = (Vec::new(), Vec::new());
@@ -72,7 +79,7 @@ fn integrate(fmu: &Fmu, i: &mut Instance, output: &str, stop: f64) -> (Vec<f64>,
         let t = n as f64 * H;
         if n % sample == 0 {
             i.set_time(t).unwrap();
-            i.set_continuous_states(&[x]).unwrap();
+            i.set_continuous_states(&x).unwrap();
             ts.push(t);
             ys.push(get(fmu, i, output));
         }
@@ -80,10 +87,12 @@ fn integrate(fmu: &Fmu, i: &mut Instance, output: &str, stop: f64) -> (Vec<f64>,
             break;
         }
         let k1 = derivative(i, t, x);
-        let k2 = derivative(i, t + H / 2.0, x + H / 2.0 * k1);
-        let k3 = derivative(i, t + H / 2.0, x + H / 2.0 * k2);
-        let k4 = derivative(i, t + H, x + H * k3);
-        x += H / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+        let k2 = derivative(i, t + H / 2.0, axpy(x, H / 2.0, k1));
+        let k3 = derivative(i, t + H / 2.0, axpy(x, H / 2.0, k2));
+        let k4 = derivative(i, t + H, axpy(x, H, k3));
+        for j in 0..2 {
+            x[j] += H / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
+        }
         let (event, terminate) = i.completed_integrator_step().expect("completed step");
         assert!(!event && !terminate);
     }
@@ -173,7 +182,7 @@ fn the_event_indicator_is_the_tension_the_drive_asks_of_the_tendon() {
     let k1 = get(&fmu, &mut i, "tendon.k1");
     for (x1, x2) in [(0.004, 0.001), (0.001, 0.003)] {
         set(&fmu, &mut i, "mtu.lengthChange", x1);
-        i.set_continuous_states(&[x2]).unwrap();
+        i.set_continuous_states(&[x2, 0.0]).unwrap();
         i.get_event_indicators(&mut z).unwrap();
         assert!((z[0] - k1 * (x1 - x2)).abs() <= 1e-12 * k1 * 0.004, "{z:?}");
         // slack: no force, and the muscle relaxes by k2 alone
@@ -237,7 +246,8 @@ fn a_state_gives_the_same_outputs_in_both_interfaces() {
         .map(|(u, r)| u + r * 0.05)
         .collect();
     me.set_real(&vrs, &end).unwrap();
-    me.set_continuous_states(&[x2]).unwrap();
+    let a = get(&fmu, &mut cs, "muscle.activation");
+    me.set_continuous_states(&[x2, a]).unwrap();
     for output in [
         "tendon.force",
         "mtu.displacement",
@@ -253,9 +263,10 @@ fn a_state_gives_the_same_outputs_in_both_interfaces() {
             "{output}: CS {a}, ME {b}"
         );
     }
-    let mut dx = [0.0];
+    let mut dx = [0.0; 2];
     me.get_derivatives(&mut dx).unwrap();
     assert_eq!(dx[0], get(&fmu, &mut me, "muscle.velocity"));
+    assert_eq!(dx[1], get(&fmu, &mut me, "muscle.activationRate"));
 }
 
 /// `r` failed with fmi2Error and a message of `function` that says `says`.
@@ -290,7 +301,7 @@ fn the_model_exchange_state_machine_is_enforced() {
     // states: continuous states only in continuous time, the event iteration only in event mode
     let mut i = me_initializing(&fmu, "modes");
     refused(
-        i.set_continuous_states(&[0.0]),
+        i.set_continuous_states(&[0.0, 0.0]),
         "fmi2SetContinuousStates",
         "not allowed in state InitializationMode",
     );
@@ -304,7 +315,7 @@ fn the_model_exchange_state_machine_is_enforced() {
     let mut i = me_initializing(&fmu, "modes");
     i.exit_initialization_mode().unwrap();
     refused(
-        i.set_continuous_states(&[0.0]),
+        i.set_continuous_states(&[0.0, 0.0]),
         "fmi2SetContinuousStates",
         "not allowed in state EventMode",
     );
@@ -317,13 +328,13 @@ fn the_model_exchange_state_machine_is_enforced() {
         "fmi2SetInteger",
         "not allowed in state ContinuousTimeMode",
     );
-    // sizes must be the table's: one state, one event indicator
+    // sizes must be the table's: two states, one event indicator
     let mut i = me_initializing(&fmu, "sizes");
     start(&mut i);
     refused(
-        i.get_derivatives(&mut [0.0, 0.0]),
+        i.get_derivatives(&mut [0.0]),
         "fmi2GetDerivatives",
-        "n = 2, but the FMU has 1",
+        "n = 1, but the FMU has 2",
     );
     let mut i = me_initializing(&fmu, "sizes");
     start(&mut i);
@@ -336,7 +347,7 @@ fn the_model_exchange_state_machine_is_enforced() {
     let mut i = me_initializing(&fmu, "null");
     start(&mut i);
     let f = fmu.model_exchange_functions().expect("ME functions");
-    let status = unsafe { (f.fmi2GetDerivatives)(i.component(), std::ptr::null_mut(), 1) };
+    let status = unsafe { (f.fmi2GetDerivatives)(i.component(), std::ptr::null_mut(), 2) };
     assert_eq!(status, harness::importer::raw::FMI2_ERROR);
     let text = i
         .take_messages()
@@ -349,7 +360,7 @@ fn the_model_exchange_state_machine_is_enforced() {
     let mut i = me_initializing(&fmu, "end");
     start(&mut i);
     i.terminate().unwrap();
-    i.get_derivatives(&mut [0.0])
+    i.get_derivatives(&mut [0.0; 2])
         .expect("readable after fmi2Terminate");
     refused(
         i.set_time(1.0),
@@ -364,16 +375,22 @@ fn a_non_finite_state_or_input_is_discarded_not_used() {
     let mut i = me_initializing(&fmu, "nan");
     set(&fmu, &mut i, "tendon.forceIn", 100.0);
     start(&mut i);
-    i.set_continuous_states(&[0.002]).unwrap();
-    let e = i.set_continuous_states(&[f64::NAN]).expect_err("NaN state");
-    assert_eq!(e.status, ErrorStatus::Discard);
-    let mut x = [0.0];
-    i.get_continuous_states(&mut x).unwrap();
-    assert_eq!(x[0], 0.002, "the state stays as it was");
+    i.set_continuous_states(&[0.002, 0.3]).unwrap();
+    for (bad, name) in [
+        ([f64::NAN, 0.3], "muscle.elongation = NaN"),
+        ([0.002, f64::INFINITY], "muscle.activation = inf"),
+    ] {
+        let e = i.set_continuous_states(&bad).expect_err("non-finite state");
+        assert_eq!(e.status, ErrorStatus::Discard);
+        assert!(e.messages.join(" ").contains(name), "{:?}", e.messages);
+        let mut x = [0.0; 2];
+        i.get_continuous_states(&mut x).unwrap();
+        assert_eq!(x, [0.002, 0.3], "the state stays as it was");
+    }
     // a NaN input is taken with a warning; the equations refuse to run on it
     i.set_real(&[vr(&fmu, "tendon.forceIn")], &[f64::NAN])
         .expect("accepted with a warning");
-    let e = i.get_derivatives(&mut [0.0]).expect_err("NaN input");
+    let e = i.get_derivatives(&mut [0.0; 2]).expect_err("NaN input");
     assert_eq!(e.status, ErrorStatus::Discard);
     assert!(
         e.messages.join(" ").contains("input tendon.forceIn is NaN"),
@@ -382,7 +399,20 @@ fn a_non_finite_state_or_input_is_discarded_not_used() {
     );
     // and works again once the input is finite
     set(&fmu, &mut i, "tendon.forceIn", 100.0);
-    i.get_derivatives(&mut [0.0]).unwrap();
+    i.get_derivatives(&mut [0.0; 2]).unwrap();
+    // and so is a NaN excitation, by name
+    i.set_real(&[vr(&fmu, "muscle.excitation")], &[f64::NAN])
+        .expect("accepted with a warning");
+    let e = i
+        .get_derivatives(&mut [0.0; 2])
+        .expect_err("NaN excitation");
+    assert!(
+        e.messages
+            .join(" ")
+            .contains("input muscle.excitation is NaN"),
+        "{:?}",
+        e.messages
+    );
 }
 
 #[test]
@@ -392,26 +422,26 @@ fn fmu_states_work_in_model_exchange() {
     set(&fmu, &mut i, "tendon.forceIn", 500.0);
     start(&mut i);
     i.set_time(0.3).unwrap();
-    i.set_continuous_states(&[0.0042]).unwrap();
+    i.set_continuous_states(&[0.0042, 0.625]).unwrap();
     let saved = i.get_fmu_state().unwrap();
     let bytes = i.serialize_fmu_state(&saved).unwrap();
-    i.set_continuous_states(&[0.0]).unwrap();
+    i.set_continuous_states(&[0.0, 0.0]).unwrap();
     set(&fmu, &mut i, "tendon.forceIn", 0.0);
     i.set_fmu_state(&saved).unwrap();
-    let mut x = [0.0];
+    let mut x = [0.0; 2];
     i.get_continuous_states(&mut x).unwrap();
-    assert_eq!(x[0], 0.0042);
+    assert_eq!(x, [0.0042, 0.625]);
     assert_eq!(get(&fmu, &mut i, "tendon.forceIn"), 500.0);
     // restored into continuous-time mode: the solver goes on
-    i.set_continuous_states(&[0.0043]).unwrap();
+    i.set_continuous_states(&[0.0043, 0.6]).unwrap();
 
     // into another ME instance, from its bytes
     let mut other = me_initializing(&fmu, "other");
     let state = other.deserialize_fmu_state(&bytes).unwrap();
     other.set_fmu_state(&state).unwrap();
     other.get_continuous_states(&mut x).unwrap();
-    assert_eq!(x[0], 0.0042);
-    other.set_continuous_states(&[0.0044]).unwrap();
+    assert_eq!(x, [0.0042, 0.625]);
+    other.set_continuous_states(&[0.0044, 0.6]).unwrap();
 
     // a Co-Simulation state cannot be continued by a Model Exchange instance
     let mut cs = initializing(&fmu, "cs");
@@ -435,18 +465,121 @@ fn fmu_states_work_in_model_exchange() {
 fn nominals_come_from_the_table() {
     let fmu = open();
     let mut i = fmu.instantiate_model_exchange("nominal", false).unwrap();
-    let mut n = [0.0];
+    let mut n = [0.0; 2];
     i.get_nominals_of_continuous_states(&mut n).unwrap();
     let xml = fmu.description();
-    let state = xml
-        .model_variables
-        .variables
-        .iter()
-        .find(|v| v.name == "muscle.elongation")
-        .unwrap();
-    match &state.kind {
-        model_description::VariableKind::Real(r) => assert_eq!(r.nominal, Some(n[0])),
-        other => panic!("{other:?}"),
+    for (name, nominal) in ["muscle.elongation", "muscle.activation"].iter().zip(n) {
+        let state = xml
+            .model_variables
+            .variables
+            .iter()
+            .find(|v| v.name == *name)
+            .unwrap();
+        match &state.kind {
+            model_description::VariableKind::Real(r) => assert_eq!(r.nominal, Some(nominal)),
+            other => panic!("{other:?}"),
+        }
     }
-    assert_eq!(n[0], 1e-3);
+    assert_eq!(n, [1e-3, 1.0]);
+}
+
+// ---- activation: the second state (MODEL.md §3: F_CE = a·F_max) -------------
+
+/// The activation closed forms ask 1e-9 of the range (RK4's error with H = 2e-5 s and
+/// τ ≥ 5 ms is about (H/τ)⁴/120 < 1e-12 of it).
+const ACTIVATION_TOLERANCE: f64 = 1e-9;
+/// `muscle.maxForce`'s default: gasmed_r + gaslat_r of the Rajagopal model.
+const F_MAX: f64 = 3115.5147540983598 + 1575.0590163934401;
+const EXCITATION: i32 = 2;
+
+#[test]
+fn activation_step_up_and_down() {
+    let fmu = open();
+    for (tau_act, tau_deact) in [(0.010, 0.040), (0.015, 0.060)] {
+        // up: u = 1, a(0) = 0: a = 1 − e^(−t/τ_act)
+        let mut i = me_initializing(&fmu, "up");
+        set(&fmu, &mut i, "muscle.activationTime", tau_act);
+        set(&fmu, &mut i, "muscle.deactivationTime", tau_deact);
+        set(&fmu, &mut i, "muscle.excitation", 1.0);
+        start(&mut i);
+        let (t, a) = integrate(&fmu, &mut i, "muscle.activation", 0.2);
+        let expected: Vec<f64> = t.iter().map(|t| 1.0 - (-t / tau_act).exp()).collect();
+        let e = max_relative_error(&a, &expected);
+        println!("ME activation up, tau_act = {tau_act} s: max error {e:e}");
+        assert!(e <= ACTIVATION_TOLERANCE, "up: error {e:e}");
+        // down: from a = 1, u = 0: a = e^(−t/τ_deact)
+        let mut i = me_initializing(&fmu, "down");
+        set(&fmu, &mut i, "muscle.activationTime", tau_act);
+        set(&fmu, &mut i, "muscle.deactivationTime", tau_deact);
+        start(&mut i);
+        i.set_continuous_states(&[0.0, 1.0]).unwrap();
+        let (t, a) = integrate(&fmu, &mut i, "muscle.activation", 0.4);
+        let expected: Vec<f64> = t.iter().map(|t| (-t / tau_deact).exp()).collect();
+        let e = max_relative_error(&a, &expected);
+        println!("ME activation down, tau_deact = {tau_deact} s: max error {e:e}");
+        assert!(e <= ACTIVATION_TOLERANCE, "down: error {e:e}");
+    }
+}
+
+/// x1 ≡ 0, α = 1, u = 1 from t = 0 (derivation in `tests/closed_forms.rs`):
+/// F_AT = F_max·k1/(k1 + k2)·[1 − (λ·e^(−μt) − μ·e^(−λt))/(λ − μ)],
+/// λ = (k1 + k2)/b, μ = 1/τ_act.
+#[test]
+fn isometric_force_response_to_an_excitation_step() {
+    let fmu = open();
+    for (preset, b, k1, k2) in CASES {
+        let mut i = me_initializing(&fmu, "isometric");
+        set_int(&fmu, &mut i, "drive", 2);
+        set_int(&fmu, &mut i, "preset", item(preset));
+        set_int(&fmu, &mut i, "muscle.activeForceSource", EXCITATION);
+        set(&fmu, &mut i, "muscle.excitation", 1.0);
+        start(&mut i);
+        let (t, force) = integrate(&fmu, &mut i, "tendon.force", 0.5);
+        let (lambda, mu) = ((k1 + k2) / b, 1.0 / 0.010);
+        let expected: Vec<f64> = t
+            .iter()
+            .map(|t| {
+                F_MAX * k1 / (k1 + k2)
+                    * (1.0 - (lambda * (-mu * t).exp() - mu * (-lambda * t).exp()) / (lambda - mu))
+            })
+            .collect();
+        let e = max_relative_error(&force, &expected);
+        println!("ME isometric excitation step, {preset}: max error {e:e}");
+        assert!(e <= ACTIVATION_TOLERANCE, "{preset}: error {e:e}");
+    }
+}
+
+/// The derivatives are the equations: da/dt = (u − a)/τ with τ switching at u = a
+/// (continuous there), u clamped to [0, 1]; dx2/dt uses F_max·a with the excitation source.
+#[test]
+fn activation_derivatives_are_the_equations() {
+    let fmu = open();
+    let mut i = me_initializing(&fmu, "rates");
+    set_int(&fmu, &mut i, "muscle.activeForceSource", EXCITATION);
+    set(&fmu, &mut i, "tendon.forceIn", 2000.0);
+    start(&mut i);
+    let (b, k2) = (13_500.0, 90_000.0);
+    for (u, a, rate) in [
+        (0.8, 0.3, 0.5 / 0.010),
+        (0.3, 0.8, -0.5 / 0.040),
+        (0.5, 0.5, 0.0),
+        (1.4, 0.5, 0.5 / 0.010),
+        (-0.2, 0.5, -0.5 / 0.040),
+    ] {
+        set(&fmu, &mut i, "muscle.excitation", u);
+        i.set_continuous_states(&[0.001, a]).unwrap();
+        let mut dx = [0.0; 2];
+        i.get_derivatives(&mut dx).unwrap();
+        assert!(
+            (dx[1] - rate).abs() <= 1e-12 * rate.abs(),
+            "u {u}, a {a}: {dx:?}"
+        );
+        let velocity = (2000.0 - F_MAX * a - k2 * 0.001) / b;
+        assert!(
+            (dx[0] - velocity).abs() <= 1e-12 * velocity.abs(),
+            "u {u}, a {a}: {dx:?}"
+        );
+        assert_eq!(get(&fmu, &mut i, "muscle.activation"), a);
+        assert_eq!(get(&fmu, &mut i, "muscle.activationRate"), dx[1]);
+    }
 }
