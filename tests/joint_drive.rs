@@ -204,9 +204,11 @@ fn model_exchange_agrees_with_co_simulation() {
         let f = |m: &mut Instance, t: f64, x: f64| {
             m.set_time(t).unwrap();
             m.set_real(&[ankle_vr], &[ramp_and_hold(t)]).unwrap();
-            m.set_continuous_states(&[x]).unwrap();
-            let mut dx = [0.0];
+            // (the activation stays at rest: no excitation)
+            m.set_continuous_states(&[x, 0.0]).unwrap();
+            let mut dx = [0.0; 2];
             m.get_derivatives(&mut dx).unwrap();
+            assert_eq!(dx[1], 0.0);
             dx[0]
         };
         let mut x = 0.0;

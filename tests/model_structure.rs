@@ -12,13 +12,15 @@ use model_description::{Causality, ModelDescription};
 use std::collections::{BTreeMap, BTreeSet};
 
 /// An operating point: the tendon taut in every drive, the foot in push-off.
-const POINT: [(&str, f64); 17] = [
+const POINT: [(&str, f64); 18] = [
     ("tendon.forceIn", 900.0),
     ("mtu.lengthChange", 0.006),
     // x1 = 0.05 m · 0.12 rad = 6 mm in the joint drive (gait2354: 8.6 mm)
     ("ankle.angle", 0.12),
     ("knee.angle", 0.1),
     ("muscle.activeForce", 120.0),
+    // below the activation: deactivating (τ_deact), away from the switch at u = a
+    ("muscle.excitation", 0.3),
     ("grf.x", 150.0),
     ("grf.y", 800.0),
     ("cop.x", 0.12),
@@ -32,8 +34,8 @@ const POINT: [(&str, f64); 17] = [
     ("foot.com.ax", 1.5),
     ("foot.com.ay", -2.0),
 ];
-const STATE: &str = "muscle.elongation";
-const X2: f64 = 0.002;
+/// The states and their values at the point.
+const STATES: [(&str, f64); 2] = [("muscle.elongation", 0.002), ("muscle.activation", 0.6)];
 
 /// Sets the parameters of one drive, in initialization mode.
 type Setup<'a> = Box<dyn Fn(&mut Instance) + 'a>;
@@ -60,11 +62,12 @@ fn evaluate(
     for (name, base) in POINT {
         set(fmu, &mut i, name, value(name, base));
     }
-    i.set_continuous_states(&[value(STATE, X2)]).unwrap();
+    let x: Vec<f64> = STATES.iter().map(|(n, v)| value(n, *v)).collect();
+    i.set_continuous_states(&x).unwrap();
     let mut out: Vec<f64> = unknowns.iter().map(|u| get(fmu, &mut i, u)).collect();
-    let mut dx = [0.0];
+    let mut dx = [0.0; 2];
     i.get_derivatives(&mut dx).unwrap();
-    out.push(dx[0]);
+    out.extend(dx);
     out
 }
 
@@ -107,14 +110,15 @@ fn declared_dependencies_are_exactly_those_the_model_shows() {
         .collect();
     let mut unknowns: Vec<String> = outputs.iter().map(|s| s.to_string()).collect();
     unknowns.push("der muscle.velocity".into());
+    unknowns.push("der muscle.activationRate".into());
     let knowns: Vec<(&str, f64)> = POINT
         .iter()
         .map(|(n, v)| (*n, 1e-3 * v.abs().max(1.0)))
-        .chain([(STATE, 1e-5)])
+        .chain(STATES.iter().map(|(n, _)| (*n, 1e-5)))
         .collect();
 
     let mut seen: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
-    let drives: [(&str, Setup); 7] = [
+    let drives: [(&str, Setup); 10] = [
         ("force", Box::new(|i| set_int(&fmu, i, "drive", 1))),
         (
             "length α = 3",
@@ -150,6 +154,29 @@ fn declared_dependencies_are_exactly_those_the_model_shows() {
             Box::new(|i| {
                 set_int(&fmu, i, "drive", 4);
                 set_int(&fmu, i, "mtu.geometry", 2);
+            }),
+        ),
+        // F_CE = F_max·a: the activation state moves the muscle instead of muscle.activeForce
+        (
+            "force, excitation",
+            Box::new(|i| {
+                set_int(&fmu, i, "drive", 1);
+                set_int(&fmu, i, "muscle.activeForceSource", 2);
+            }),
+        ),
+        (
+            "length α = 3, excitation",
+            Box::new(|i| {
+                set_int(&fmu, i, "drive", 2);
+                set_int(&fmu, i, "tendon.alpha", 3);
+                set_int(&fmu, i, "muscle.activeForceSource", 2);
+            }),
+        ),
+        (
+            "inverse dynamics, excitation",
+            Box::new(|i| {
+                set_int(&fmu, i, "drive", 3);
+                set_int(&fmu, i, "muscle.activeForceSource", 2);
             }),
         ),
     ];

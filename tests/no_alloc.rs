@@ -81,9 +81,14 @@ fn initialized(interface: c_int, drive: i32) -> Fmi2Component {
         assert_eq!(fmi2EnterInitializationMode(c), Fmi2Status::Ok);
         assert_eq!(fmi2SetInteger(c, &vr::DRIVE, 1, &drive), Fmi2Status::Ok);
         if drive == 2 {
-            let alpha = 3;
+            // α = 3 and F_CE = F_max·a: the adaptive method on each piece of the activation
+            let (alpha, source) = (3, 2);
             assert_eq!(
                 fmi2SetInteger(c, &vr::TENDON_ALPHA, 1, &alpha),
+                Fmi2Status::Ok
+            );
+            assert_eq!(
+                fmi2SetInteger(c, &vr::MUSCLE_ACTIVE_FORCE_SOURCE, 1, &source),
                 Fmi2Status::Ok
             );
         }
@@ -93,13 +98,14 @@ fn initialized(interface: c_int, drive: i32) -> Fmi2Component {
 }
 
 /// The continuous inputs the tests set, every drive's.
-const INPUTS: [u32; 6] = [
+const INPUTS: [u32; 7] = [
     vr::TENDON_FORCE_IN,
     vr::MTU_LENGTH_CHANGE,
     vr::MUSCLE_ACTIVE_FORCE,
     vr::GRF_Y,
     vr::COP_X,
     vr::ANKLE_Y,
+    vr::MUSCLE_EXCITATION,
 ];
 
 fn outputs() -> Vec<u32> {
@@ -131,12 +137,19 @@ fn stepping_and_value_access_do_not_allocate() {
         let inputs = INPUTS;
         let outputs = outputs();
         let mut values = vec![0.0; outputs.len()];
-        let orders = [1; 6];
+        let orders = [1; 7];
         let count = allocations_during(|| unsafe {
             for k in 0..1000 {
                 let t = k as f64 * 1e-3;
-                let u = [500.0 + t, 0.001 * t, 50.0, 600.0, 0.1, 0.08];
-                let du = [1.0, 0.001, 0.0, 10.0, 0.01, 0.0];
+                // (the excitation a triangle: the activation's τ switches inside steps)
+                let e = if k % 200 < 100 {
+                    0.005 * (k % 100) as f64
+                } else {
+                    0.5
+                };
+                let de = if k % 200 < 100 { 5.0 } else { -5.0 };
+                let u = [500.0 + t, 0.001 * t, 50.0, 600.0, 0.1, 0.08, e];
+                let du = [1.0, 0.001, 0.0, 10.0, 0.01, 0.0, de];
                 assert_eq!(
                     fmi2SetReal(c, inputs.as_ptr(), inputs.len(), u.as_ptr()),
                     Fmi2Status::Ok
@@ -174,7 +187,7 @@ fn stepping_and_value_access_do_not_allocate() {
 }
 
 /// The inputs at `t`, moving (so that the layer keeps and continues them).
-fn inputs_at(t: f64) -> [f64; 6] {
+fn inputs_at(t: f64) -> [f64; 7] {
     let s = (2.0 * std::f64::consts::PI * t).sin();
     [
         500.0 + 100.0 * s,
@@ -183,6 +196,7 @@ fn inputs_at(t: f64) -> [f64; 6] {
         600.0 + 200.0 * s,
         0.1 + 0.01 * t,
         0.08,
+        0.5 + 0.4 * s,
     ]
 }
 
@@ -210,12 +224,12 @@ fn model_exchange_evaluations_do_not_allocate() {
         unsafe { to_continuous_time(c) };
         let outputs = outputs();
         let mut values = vec![0.0; outputs.len()];
-        let mut x = [0.0];
+        let mut x = [0.0; 2];
         assert_eq!(
-            unsafe { fmi2GetContinuousStates(c, x.as_mut_ptr(), 1) },
+            unsafe { fmi2GetContinuousStates(c, x.as_mut_ptr(), 2) },
             Fmi2Status::Ok
         );
-        let (mut dx, mut z) = ([0.0], [0.0]);
+        let (mut dx, mut z) = ([0.0; 2], [0.0]);
         let count = allocations_during(|| unsafe {
             for k in 0..1000 {
                 let t = k as f64 * h;
@@ -226,9 +240,9 @@ fn model_exchange_evaluations_do_not_allocate() {
                     fmi2SetReal(c, INPUTS.as_ptr(), INPUTS.len(), u.as_ptr()),
                     Fmi2Status::Ok
                 );
-                assert_eq!(fmi2SetContinuousStates(c, x.as_ptr(), 1), Fmi2Status::Ok);
+                assert_eq!(fmi2SetContinuousStates(c, x.as_ptr(), 2), Fmi2Status::Ok);
                 assert_eq!(
-                    fmi2GetDerivatives(c, dx.as_mut_ptr(), 1),
+                    fmi2GetDerivatives(c, dx.as_mut_ptr(), 2),
                     Fmi2Status::Ok,
                     "drive {drive}, t = {t}"
                 );
@@ -251,14 +265,15 @@ fn model_exchange_evaluations_do_not_allocate() {
                     if t + s < 0.0 {
                         continue;
                     }
-                    let p = [x[0] + s * dx[0]];
+                    let p = [x[0] + s * dx[0], x[1] + s * dx[1]];
                     assert_eq!(fmi2SetTime(c, t + s), Fmi2Status::Ok);
-                    assert_eq!(fmi2SetContinuousStates(c, p.as_ptr(), 1), Fmi2Status::Ok);
-                    let mut dp = [0.0];
-                    assert_eq!(fmi2GetDerivatives(c, dp.as_mut_ptr(), 1), Fmi2Status::Ok);
+                    assert_eq!(fmi2SetContinuousStates(c, p.as_ptr(), 2), Fmi2Status::Ok);
+                    let mut dp = [0.0; 2];
+                    assert_eq!(fmi2GetDerivatives(c, dp.as_mut_ptr(), 2), Fmi2Status::Ok);
                     assert_eq!(fmi2GetEventIndicators(c, z.as_mut_ptr(), 1), Fmi2Status::Ok);
                 }
                 x[0] += h * dx[0];
+                x[1] += h * dx[1];
                 if k % 100 == 99 {
                     // an event, as where an indicator changes sign
                     assert_eq!(fmi2EnterEventMode(c), Fmi2Status::Ok);

@@ -148,7 +148,10 @@ fn model_exchange_derivatives_follow_the_muscle_equation() {
     );
     let mut worst: f64 = 0.0;
     let nx = run.md.model_structure.derivatives.len();
-    assert_eq!(nx, 1, "one continuous state, the muscle elongation x2");
+    assert_eq!(
+        nx, 2,
+        "two continuous states, the muscle elongation x2 and the activation"
+    );
     for (i, point) in points.iter().enumerate() {
         let t = field(point, "t");
         assert!((t - i as f64 * ME_H).abs() < 1e-12, "t = {t} at step {i}");
