@@ -198,10 +198,11 @@ impl Prepared {
         // OR of every status: 0 iff all were fmi2OK.
         let mut statuses = 0;
         if self.me {
-            let mut x = [0.0];
-            let mut dx = [0.0];
+            // (x2 and the activation)
+            let mut x = [0.0; 2];
+            let mut dx = [0.0; 2];
             for i in 0..steps {
-                // SAFETY: a live instance in continuous-time mode; one state.
+                // SAFETY: a live instance in continuous-time mode; two states.
                 // (as the standard has it: the time, then the inputs at that time)
                 unsafe {
                     statuses |= (api.set_time)(c, black_box(t));
@@ -215,9 +216,10 @@ impl Prepared {
                         );
                     }
                     if self.feed.as_ref().is_none_or(|f| f.step) {
-                        statuses |= (api.set_states)(c, x.as_ptr(), 1);
-                        statuses |= (api.get_derivatives)(c, dx.as_mut_ptr(), 1);
+                        statuses |= (api.set_states)(c, x.as_ptr(), 2);
+                        statuses |= (api.get_derivatives)(c, dx.as_mut_ptr(), 2);
                         x[0] += h * dx[0];
+                        x[1] += h * dx[1];
                     }
                 }
                 t += h;

@@ -1447,6 +1447,29 @@ mod tests {
         assert_eq!(copy.inputs.ramps, model.inputs.ramps);
     }
 
+    /// muscle.maxForce's default is what its description says: gasmed_r plus
+    /// gaslat_r of the Rajagopal model shipped in data/.
+    #[test]
+    fn the_max_force_default_is_the_rajagopal_gastrocnemii() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("data/opensim-rajagopal-emg/subject_walk_scaled.osim");
+        let osim = std::fs::read_to_string(&path).expect("the .osim");
+        let force = |muscle: &str| -> f64 {
+            let at = osim
+                .find(&format!("name=\"{muscle}\""))
+                .unwrap_or_else(|| panic!("no {muscle}"));
+            let tag = "<max_isometric_force>";
+            let start = at + osim[at..].find(tag).expect("a max force") + tag.len();
+            let end = start + osim[start..].find('<').expect("closed");
+            osim[start..end].trim().parse().expect("a number")
+        };
+        let sum = force("gasmed_r") + force("gaslat_r");
+        let model = Achilles::instantiate(None).expect("instantiate");
+        let default = model.params.real(parameter::MUSCLE_MAX_FORCE);
+        assert!((default - sum).abs() < 1e-9, "{default} vs {sum}");
+        assert!((sum - 4690.57).abs() < 0.01, "{sum}");
+    }
+
     #[test]
     fn every_parameter_and_output_of_the_table_is_bound() {
         let mut model = Achilles::instantiate(None).expect("instantiate");

@@ -1809,6 +1809,9 @@ fn classify_real(vr: u32, x: f64, st: St) -> Elem {
         Elem::Warn
     } else if v.name == "tendon.forceIn" && x < 0.0 {
         Elem::MaybeWarn
+    } else if v.name == "muscle.excitation" && !(0.0..=1.0).contains(&x) {
+        // clamped to [0, 1], with a warning once per instance
+        Elem::MaybeWarn
     } else {
         Elem::Good
     }
@@ -3339,7 +3342,7 @@ fn instantiate(spec: &Instantiation) -> Outcome {
     // the new instance works: one step (or one evaluation), one output
     let vr = info().by_name("tendon.force").vr;
     let mut y = SENTINEL;
-    let mut dx = [SENTINEL; 1];
+    let mut dx = [SENTINEL; 2];
     let m = me_functions();
     let statuses = unsafe {
         [
@@ -3503,6 +3506,8 @@ fn input_value(v: &Var, u: f64) -> f64 {
     let scale = match v.name.as_str() {
         "tendon.forceIn" | "muscle.activeForce" => 2000.0,
         "mtu.lengthChange" => 0.01,
+        // (both sides of [0, 1]: the clamp and its warning)
+        "muscle.excitation" => 1.2,
         n if n.starts_with("grf.") && n != "grf.torque" => 1000.0,
         "grf.torque" => 5.0,
         n if n.starts_with("cop.") || n.starts_with("ankle.") => 0.2,
