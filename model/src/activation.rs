@@ -9,12 +9,12 @@
 //! `FirstOrderMuscleActivationDynamics::calcActivationDerivative`
 //! (opensim-core, `OpenSim/Actuators/FirstOrderMuscleActivationDynamics.cpp`;
 //! defaults `activation_time_constant` 0.010 s, `deactivation_time_constant`
-//! 0.040 s) and Thelen 2003 (J Biomech Eng 125:70, Eqn 1) scale the time
+//! 0.040 s) and Thelen 2003 (J Biomech Eng 125:70–77) scale the time
 //! constant with the activation: τ = τ_act·(0.5 + 1.5a) when u > a, else
 //! τ_deact/(0.5 + 1.5a), and clamp a to [minimum_activation, 1] (0.01 in the
 //! Rajagopal model's gastrocnemii). Here τ is the constant τ_act or τ_deact
-//! (the form of Zajac 1989 and He et al. 1991 that OpenSim's scaling
-//! refines), for three reasons: with it the thesis' lumped unit stays linear
+//! (the plain first-order form, one time constant for each direction, that
+//! OpenSim's scaling refines), for three reasons: with it the thesis' lumped unit stays linear
 //! (F_CE = a·F_max, §3), so the step response is the exponential
 //! a = 1 − e^(−t/τ_act) and the muscle–tendon response a sum of two
 //! exponentials, both closed forms the tests hold the FMU to; Co-Simulation

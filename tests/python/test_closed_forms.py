@@ -139,3 +139,31 @@ def test_ramped_input_with_input_derivatives_is_exact(fmu_path, h):
     expected = (c / k2) * (t - (b / k2) * (1 - np.exp(-k2 * t / b)))
     assert max_relative_error(x2, expected) <= TOLERANCE
     assert abs(force - c * stop) <= 1e-9 * c * stop
+
+
+# ---- activation (MODEL.md section 3: F_CE = a F_max, da/dt = (u - a)/tau) ----------
+
+# muscle.maxForce's default: gasmed_r + gaslat_r max_isometric_force of the Rajagopal model
+F_MAX = 3115.5147540983598 + 1575.0590163934401
+TAU_ACT, TAU_DEACT = 0.010, 0.040
+
+
+@pytest.mark.parametrize("h", STEPS)
+def test_activation_step_up(fmu_path, h):
+    """u = 1 from t = 0, a(0) = 0: a = 1 - exp(-t/tau_act)."""
+    r = simulate(fmu_path, h, {"muscle.excitation": 1.0}, ["muscle.activation"], stop=0.2)
+    assert max_relative_error(r["muscle.activation"], 1 - np.exp(-r["time"] / TAU_ACT)) <= TOLERANCE
+
+
+@pytest.mark.parametrize("h", STEPS)
+@pytest.mark.parametrize("case", CASES, ids=lambda c: c["name"])
+def test_isometric_force_response_to_an_excitation_step(fmu_path, case, h):
+    """x1 = 0, u = 1 from t = 0, F_CE = F_max a (derivation in tests/closed_forms.rs):
+    F_AT = F_max k1/(k1+k2) (1 - (lam exp(-mu t) - mu exp(-lam t))/(lam - mu)),
+    lam = (k1+k2)/b, mu = 1/tau_act."""
+    start = {"drive": 2, "preset": case["item"], "muscle.activeForceSource": 2, "muscle.excitation": 1.0}
+    r = simulate(fmu_path, h, start, ["tendon.force"])
+    b, k1, k2 = case["b"], case["k1"], case["k2"]
+    lam, mu, t = (k1 + k2) / b, 1 / TAU_ACT, r["time"]
+    expected = F_MAX * k1 / (k1 + k2) * (1 - (lam * np.exp(-mu * t) - mu * np.exp(-lam * t)) / (lam - mu))
+    assert max_relative_error(r["tendon.force"], expected) <= TOLERANCE

@@ -185,3 +185,18 @@ def test_length_drive_alpha_3_agrees_with_co_simulation(fmu_path):
     assert np.min(r["tendon.force"]) == 0.0 and np.max(r["tendon.force"]) > 100.0
     for name in outputs:
         assert max_relative_error(r[name], cs[name][samples]) <= 1e-6, name
+
+
+@pytest.mark.parametrize("case", CASES, ids=["custom", "V4_left_plantarflexion"])
+def test_isometric_force_response_to_an_excitation_step(fmu_path, case):
+    """The activation as the second state under CVode: x1 = 0, u = 1 from t = 0,
+    F_CE = F_max a, a = 1 - exp(-t/tau_act) (derivation in tests/closed_forms.rs)."""
+    item, b, k1, k2 = case
+    f_max = 3115.5147540983598 + 1575.0590163934401
+    start = {"drive": 2, "preset": item, "muscle.activeForceSource": 2, "muscle.excitation": 1.0}
+    r = me(fmu_path, start, ["tendon.force", "muscle.activation"], stop=0.5)
+    t = r["time"]
+    assert max_relative_error(r["muscle.activation"], 1 - np.exp(-t / 0.010)) <= TOLERANCE
+    lam, mu = (k1 + k2) / b, 1 / 0.010
+    expected = f_max * k1 / (k1 + k2) * (1 - (lam * np.exp(-mu * t) - mu * np.exp(-lam * t)) / (lam - mu))
+    assert max_relative_error(r["tendon.force"], expected) <= TOLERANCE
