@@ -124,15 +124,17 @@ fn nonlinear_length_drive_is_independent_of_the_communication_step() {
 
 /// `muscle.maxForce`'s default typed in from the Rajagopal model
 /// (`subject_walk_scaled.osim`): gasmed_r + gaslat_r `max_isometric_force`.
+// (the digits as the .osim writes them)
+#[allow(clippy::excessive_precision)]
 const F_MAX: f64 = 3115.5147540983598 + 1575.0590163934401;
-/// The time constants' defaults (OpenSim's FirstOrderMuscleActivationDynamics) and another pair.
-const TIME_CONSTANTS: [(Option<(f64, f64)>, f64, f64); 2] =
-    [(None, 0.010, 0.040), (Some((0.015, 0.060)), 0.015, 0.060)];
+/// (τ_act, τ_deact): the defaults (OpenSim's FirstOrderMuscleActivationDynamics), left
+/// unset so that the table's start values are what is tested, and another pair.
+const TIME_CONSTANTS: [(f64, f64); 2] = [(0.010, 0.040), (0.015, 0.060)];
 /// Source `excitation` of `muscle.activeForceSource`.
 const EXCITATION: i32 = 2;
 
-fn set_time_constants(fmu: &Fmu, i: &mut Instance, custom: Option<(f64, f64)>) {
-    if let Some((act, deact)) = custom {
+fn set_time_constants(fmu: &Fmu, i: &mut Instance, (act, deact): (f64, f64)) {
+    if (act, deact) != TIME_CONSTANTS[0] {
         set(fmu, i, "muscle.activationTime", act);
         set(fmu, i, "muscle.deactivationTime", deact);
     }
@@ -141,11 +143,11 @@ fn set_time_constants(fmu: &Fmu, i: &mut Instance, custom: Option<(f64, f64)>) {
 #[test]
 fn activation_step_up_and_down() {
     let fmu = open();
-    for (custom, tau_act, tau_deact) in TIME_CONSTANTS {
+    for (tau_act, tau_deact) in TIME_CONSTANTS {
         for h in [1e-4, 1e-3, 0.05] {
             // up: u = 1 from t = 0, a(0) = 0: a = 1 − e^(−t/τ_act)
             let mut i = initializing(&fmu, "up");
-            set_time_constants(&fmu, &mut i, custom);
+            set_time_constants(&fmu, &mut i, (tau_act, tau_deact));
             set(&fmu, &mut i, "muscle.excitation", 1.0);
             i.exit_initialization_mode().expect("exit init");
             let (t, a) = trajectory(&fmu, &mut i, "muscle.activation", 1.0, h);
@@ -197,13 +199,13 @@ fn isometric_force_response_to_an_excitation_step() {
     // the length drive, and the joint drive at the neutral pose (x1 = r·0 = 0)
     for drive in [2, 4] {
         for (preset, b, k1, k2) in CASES {
-            for (custom, tau_act, _) in TIME_CONSTANTS {
+            for (tau_act, tau_deact) in TIME_CONSTANTS {
                 for h in [1e-4, 1e-3, 0.05] {
                     let mut i = initializing(&fmu, "isometric");
                     set_int(&fmu, &mut i, "drive", drive);
                     set_int(&fmu, &mut i, "preset", item(preset));
                     set_int(&fmu, &mut i, "muscle.activeForceSource", EXCITATION);
-                    set_time_constants(&fmu, &mut i, custom);
+                    set_time_constants(&fmu, &mut i, (tau_act, tau_deact));
                     set(&fmu, &mut i, "muscle.excitation", 1.0);
                     // ignored with the excitation as the source
                     set(&fmu, &mut i, "muscle.activeForce", 1e4);

@@ -489,6 +489,8 @@ fn nominals_come_from_the_table() {
 /// τ ≥ 5 ms is about (H/τ)⁴/120 < 1e-12 of it).
 const ACTIVATION_TOLERANCE: f64 = 1e-9;
 /// `muscle.maxForce`'s default: gasmed_r + gaslat_r of the Rajagopal model.
+// (the digits as the .osim writes them)
+#[allow(clippy::excessive_precision)]
 const F_MAX: f64 = 3115.5147540983598 + 1575.0590163934401;
 const EXCITATION: i32 = 2;
 
