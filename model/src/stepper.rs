@@ -196,45 +196,64 @@ impl Stepper {
     /// Advances the state by h seconds. On error the state is unchanged.
     #[inline]
     pub fn step(&mut self, inputs: &StepperInputs, h: f64) -> Result<(), StepError> {
+        // The default path: F_CE from the input and the activation at rest (a = u,
+        // held; a finite u, since a is), so the activation stays and the step is
+        // the unit's alone, as cheap as before there was an activation.
+        let u = inputs.excitation;
+        // (compared as bits, in one branch: −0.0 or a NaN just takes the general path)
+        let moving = u.rate.to_bits() | (u.value.to_bits() ^ self.activation.to_bits());
+        if moving == 0 && self.active_force == ActiveForce::Input {
+            let driving = match self.drive {
+                Drive::Force => ("tendon.forceIn", inputs.tendon_force),
+                Drive::Length => ("mtu.lengthChange", inputs.mtu_displacement),
+            };
+            check_finite([("muscle.activeForce", inputs.active_force), driving])?;
+            let x2 = match self.drive {
+                Drive::Force => self.force_driven(inputs, h),
+                Drive::Length => self.length_driven(inputs, h)?,
+            };
+            if !x2.is_finite() {
+                return Err(StepError::NonFinite { time_in_step: h });
+            }
+            self.x2 = x2;
+            return Ok(());
+        }
+        self.step_activated(inputs, h)
+    }
+
+    /// A step in which the activation moves or drives F_CE.
+    #[inline(never)]
+    fn step_activated(&mut self, inputs: &StepperInputs, h: f64) -> Result<(), StepError> {
         let driving = match self.drive {
             Drive::Force => ("tendon.forceIn", inputs.tendon_force),
             Drive::Length => ("mtu.lengthChange", inputs.mtu_displacement),
         };
-        check_finite([
-            ("muscle.activeForce", inputs.active_force),
-            driving,
-            ("muscle.excitation", inputs.excitation),
-        ])?;
-        // At rest (a = u, held) the activation stays: no work on the default path.
+        check_finite([("muscle.activeForce", inputs.active_force), driving])?;
         let u = inputs.excitation;
-        let resting = u.rate == 0.0 && u.value == self.activation;
-        let (x2, activation) = match self.active_force {
-            ActiveForce::Input => {
-                let x2 = match self.drive {
-                    Drive::Force => self.force_driven(inputs, h),
-                    Drive::Length => self.length_driven(inputs, h)?,
-                };
-                let a = if resting {
-                    self.activation
-                } else {
-                    self.dynamics.trajectory(self.activation, u, h).end
-                };
-                (x2, a)
+        for value in [u.value, u.rate] {
+            if !value.is_finite() {
+                return Err(StepError::NonFiniteInput {
+                    input: "muscle.excitation",
+                    value,
+                });
             }
-            ActiveForce::Activation { max_force } => {
-                let a = self.dynamics.trajectory(self.activation, u, h);
-                let x2 = match self.drive {
-                    Drive::Force => self.force_driven_activated(inputs, &a, max_force),
-                    Drive::Length => self.length_driven_activated(inputs, &a, max_force)?,
-                };
-                (x2, a.end)
+        }
+        let a = self.dynamics.trajectory(self.activation, u, h);
+        let x2 = match (self.active_force, self.drive) {
+            (ActiveForce::Input, Drive::Force) => self.force_driven(inputs, h),
+            (ActiveForce::Input, Drive::Length) => self.length_driven(inputs, h)?,
+            (ActiveForce::Activation { max_force }, Drive::Force) => {
+                self.force_driven_activated(inputs, &a, max_force)
+            }
+            (ActiveForce::Activation { max_force }, Drive::Length) => {
+                self.length_driven_activated(inputs, &a, max_force)?
             }
         };
-        if !(x2.is_finite() && activation.is_finite()) {
+        if !(x2.is_finite() && a.end.is_finite()) {
             return Err(StepError::NonFinite { time_in_step: h });
         }
         self.x2 = x2;
-        self.activation = activation;
+        self.activation = a.end;
         Ok(())
     }
 
@@ -326,6 +345,9 @@ impl Stepper {
 
     /// Force drive: b·x2' = max(F_AT, 0) − F_CE − k2·x2 is linear in x2, so each
     /// piece on which the tendon is taut or slack is integrated exactly.
+    // (always inlined: with a second caller, step_activated, LLVM stopped
+    // inlining it into fmi2DoStep, which cost the linear step 27 instructions)
+    #[inline(always)]
     fn force_driven(&mut self, inputs: &StepperInputs, h: f64) -> f64 {
         let m = self.unit.muscle;
         let lambda = m.k2 / m.b;
@@ -438,13 +460,13 @@ fn step_error(e: IntegrationFailure, start: f64) -> StepError {
 }
 
 /// Checks that the ramps are finite. Their sum minus itself is 0 when all
-/// six numbers are finite and NaN when one is NaN or ±inf (or the sum
+/// four numbers are finite and NaN when one is NaN or ±inf (or the sum
 /// overflows, which only numbers near f64::MAX can): one test on the path of
 /// every step, and the culprit is looked for only when it fails.
 #[allow(clippy::eq_op)]
-fn check_finite(ramps: [(&'static str, Ramp); 3]) -> Result<(), StepError> {
-    let [(_, a), (_, b), (_, c)] = ramps;
-    let sum = (a.value + a.rate) + (b.value + b.rate) + (c.value + c.rate);
+fn check_finite(ramps: [(&'static str, Ramp); 2]) -> Result<(), StepError> {
+    let [(_, a), (_, b)] = ramps;
+    let sum = (a.value + a.rate) + (b.value + b.rate);
     if sum - sum == 0.0 {
         return Ok(());
     }
@@ -452,7 +474,7 @@ fn check_finite(ramps: [(&'static str, Ramp); 3]) -> Result<(), StepError> {
 }
 
 #[cold]
-fn non_finite(ramps: [(&'static str, Ramp); 3]) -> Result<(), StepError> {
+fn non_finite(ramps: [(&'static str, Ramp); 2]) -> Result<(), StepError> {
     for (input, ramp) in ramps {
         for value in [ramp.value, ramp.rate] {
             if !value.is_finite() {
