@@ -186,3 +186,48 @@ fn a_restored_turning_foot_continues_exactly() {
     b.set_fmu_state(&restored).unwrap();
     assert_eq!(run(&mut b, 0.1), expected);
 }
+
+/// The activation is part of the FMU state: restored in the same or another instance it
+/// continues exactly, and a damaged one is refused naming it.
+#[test]
+fn the_activation_round_trips_through_the_fmu_state() {
+    let fmu = open();
+    let excited = |name: &str| {
+        let mut i = initializing(&fmu, name);
+        set_int(&fmu, &mut i, "drive", 2);
+        set_int(&fmu, &mut i, "muscle.activeForceSource", 2);
+        set(&fmu, &mut i, "muscle.excitation", 0.8);
+        i.exit_initialization_mode().unwrap();
+        i
+    };
+    let mut a = excited("a");
+    steps(&fmu, &mut a, 0.0, 3);
+    let activation = get(&fmu, &mut a, "muscle.activation");
+    assert!(activation > 0.5 && activation < 0.8, "{activation}");
+    let state = a.get_fmu_state().unwrap();
+    let bytes = a.serialize_fmu_state(&state).unwrap();
+    let expected = steps(&fmu, &mut a, 0.03, 10);
+    a.set_fmu_state(&state).unwrap();
+    assert_eq!(get(&fmu, &mut a, "muscle.activation"), activation);
+    assert_eq!(steps(&fmu, &mut a, 0.03, 10), expected);
+
+    let mut b = excited("b");
+    let restored = b.deserialize_fmu_state(&bytes).unwrap();
+    b.set_fmu_state(&restored).unwrap();
+    assert_eq!(get(&fmu, &mut b, "muscle.activation"), activation);
+    assert_eq!(steps(&fmu, &mut b, 0.03, 10), expected);
+
+    // the activation's bytes (its value occurs once in the state) made NaN
+    let pattern = activation.to_le_bytes();
+    let at: Vec<usize> = (0..bytes.len() - 8)
+        .filter(|&k| bytes[k..k + 8] == pattern)
+        .collect();
+    assert_eq!(at.len(), 1, "{at:?}");
+    let mut damaged = bytes.clone();
+    damaged[at[0]..at[0] + 8].copy_from_slice(&f64::NAN.to_le_bytes());
+    let mut c = excited("c");
+    let err = c
+        .deserialize_fmu_state(&damaged)
+        .expect_err("a NaN activation");
+    assert!(err.to_string().contains("muscle.activation = NaN"), "{err}");
+}
