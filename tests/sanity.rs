@@ -79,3 +79,45 @@ fn a_ground_reaction_off_the_foot_is_reported() {
     i.set_real(&vrs, &[0.0, 0.50, 0.0, 0.08]).unwrap();
     assert_eq!(i.do_step(0.02, 0.01).unwrap(), Status::Ok);
 }
+
+#[test]
+fn an_excitation_outside_zero_to_one_is_clamped_and_said_so_once() {
+    let fmu = open();
+    let mut i = initializing(&fmu, "excitation");
+    set_int(&fmu, &mut i, "muscle.activeForceSource", 2);
+    i.exit_initialization_mode().unwrap();
+    let u = vr(&fmu, "muscle.excitation");
+    i.take_messages();
+    assert_eq!(i.set_real(&[u], &[1.25]).unwrap(), Status::Warning);
+    let text = i
+        .take_messages()
+        .iter()
+        .map(|m| m.message.clone())
+        .collect::<Vec<_>>()
+        .join(" | ");
+    assert!(
+        text.contains(
+            "muscle.excitation = 1.25 is outside [0, 1]: the activation dynamics clamp it to 1"
+        ),
+        "{text}"
+    );
+    // once per instance
+    assert_eq!(i.set_real(&[u], &[-0.5]).unwrap(), Status::Ok);
+    assert_eq!(i.set_real(&[u], &[1.25]).unwrap(), Status::Ok);
+    // the set value is kept as given, and the dynamics use 1: a = 1 − e^(−t/τ_act)
+    assert_eq!(get(&fmu, &mut i, "muscle.excitation"), 1.25);
+    i.do_step(0.0, 0.01).unwrap();
+    let a = get(&fmu, &mut i, "muscle.activation");
+    assert!((a - (1.0 - (-1.0_f64).exp())).abs() < 1e-15, "{a}");
+    // a time constant of 0 is refused by name
+    let mut i = initializing(&fmu, "tau");
+    let e = i
+        .set_real(&[vr(&fmu, "muscle.deactivationTime")], &[0.0])
+        .expect_err("zero");
+    assert!(
+        e.messages
+            .join(" ")
+            .contains("muscle.deactivationTime = 0 is invalid: it must be finite and > 0 s"),
+        "{e:?}"
+    );
+}
