@@ -5,28 +5,12 @@
 //! library beyond the C runtime, and steps (its exports: tests/exports.rs).
 //!
 //! The packager checks the versions with its own ELF reader; this test reads
-//! them with binutils' `objdump` and `nm`. It tests the packaged FMU, so run
+//! them with binutils' `objdump` (`test_support::binary`). It tests the packaged FMU, so run
 //! `cargo run --release -p fmu` first.
 
 use harness::importer::Fmu;
 use std::path::PathBuf;
-use std::process::Command;
 use std::sync::OnceLock;
-
-/// The newest glibc symbol version the binary may need.
-const GLIBC: [u32; 2] = [2, 17];
-
-/// The shared libraries the binary may need: the C runtime and the dynamic loader
-/// (manylinux2014 allows them on every Linux).
-const ALLOWED_LIBRARIES: [&str; 7] = [
-    "libc.so.6",
-    "libm.so.6",
-    "libgcc_s.so.1",
-    "libpthread.so.0",
-    "libdl.so.2",
-    "librt.so.1",
-    "ld-linux-x86-64.so.2",
-];
 
 fn fmu_path() -> PathBuf {
     test_support::packaged_fmu_path()
@@ -55,52 +39,12 @@ fn fmu() -> &'static Fmu {
     })
 }
 
-/// Runs a binutils tool on the packaged binary and returns its standard output.
-fn binutils(program: &str, args: &[&str]) -> String {
-    let library = fmu().library_path();
-    let out = Command::new(program)
-        .args(args)
-        .arg(library)
-        .output()
-        .unwrap_or_else(|e| panic!("cannot run {program} (Debian's binutils): {e}"));
-    assert!(
-        out.status.success(),
-        "{program} {args:?} {} failed: {}",
-        library.display(),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8_lossy(&out.stdout).into_owned()
-}
-
-/// `2.2.5` as `[2, 2, 5]`, which compares as versions do.
-fn numbers(version: &str) -> Option<Vec<u32>> {
-    version.split('.').map(|n| n.parse().ok()).collect()
-}
-
 #[test]
 fn needs_no_glibc_symbol_newer_than_2_17() {
-    let table = binutils("objdump", &["-T"]);
-    // `0000000000000000      DF *UND*  0000000000000000 (GLIBC_2.14) memcpy`
-    let mut versioned = 0;
-    let mut too_new = Vec::new();
-    for line in table.lines() {
-        let fields: Vec<&str> = line.split_whitespace().collect();
-        let version = fields
-            .iter()
-            .map(|f| f.trim_start_matches('(').trim_end_matches(')'))
-            .find_map(|f| f.strip_prefix("GLIBC_"));
-        let (Some(version), Some(symbol)) = (version, fields.last()) else {
-            continue;
-        };
-        versioned += 1;
-        match numbers(version) {
-            Some(n) if n[..] <= GLIBC[..] => {}
-            _ => too_new.push(format!("{symbol}@GLIBC_{version}")),
-        }
-    }
+    let (all, too_new) = test_support::binary::glibc_symbols(fmu().library_path());
     assert!(
-        versioned > 0,
-        "objdump -T shows no GLIBC_ symbol versions at all:\n{table}"
+        !all.is_empty(),
+        "objdump -T shows no GLIBC_ symbol versions at all"
     );
     assert!(
         too_new.is_empty(),
@@ -114,17 +58,15 @@ fn needs_no_glibc_symbol_newer_than_2_17() {
 
 #[test]
 fn needs_only_the_c_runtime() {
-    let headers = binutils("objdump", &["-p"]);
-    // `  NEEDED               libc.so.6`
-    let needed: Vec<&str> = headers
-        .lines()
-        .filter_map(|l| l.trim().strip_prefix("NEEDED"))
-        .map(str::trim)
-        .collect();
-    assert!(needed.contains(&"libc.so.6"), "DT_NEEDED: {needed:?}");
-    let other: Vec<&&str> = needed
+    use test_support::binary::ALLOWED_LIBRARIES;
+    let needed = test_support::binary::needed_libraries(fmu().library_path());
+    assert!(
+        needed.iter().any(|n| n == "libc.so.6"),
+        "DT_NEEDED: {needed:?}"
+    );
+    let other: Vec<&String> = needed
         .iter()
-        .filter(|n| !ALLOWED_LIBRARIES.contains(n))
+        .filter(|n| !ALLOWED_LIBRARIES.contains(&n.as_str()))
         .collect();
     assert!(
         other.is_empty(),

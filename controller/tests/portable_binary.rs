@@ -6,18 +6,6 @@
 
 use harness::importer::Fmu;
 use std::path::PathBuf;
-use std::process::Command;
-
-/// The shared libraries the binary may need (manylinux2014).
-const ALLOWED_LIBRARIES: [&str; 7] = [
-    "libc.so.6",
-    "libm.so.6",
-    "libgcc_s.so.1",
-    "libpthread.so.0",
-    "libdl.so.2",
-    "librt.so.1",
-    "ld-linux-x86-64.so.2",
-];
 
 fn fmu_path() -> PathBuf {
     std::env::var_os("BALANCE_CONTROLLER_FMU")
@@ -42,45 +30,15 @@ fn fmu() -> Fmu {
     fmu
 }
 
-fn objdump(fmu: &Fmu, flag: &str) -> String {
-    let out = Command::new("objdump")
-        .arg(flag)
-        .arg(fmu.library_path())
-        .output()
-        .unwrap_or_else(|e| panic!("cannot run objdump (Debian's binutils): {e}"));
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8_lossy(&out.stdout).into_owned()
-}
-
 #[test]
 fn loads_with_glibc_2_17_and_the_c_runtime_only_and_steps() {
     let fmu = fmu();
-    let table = objdump(&fmu, "-T");
-    let versions: Vec<Vec<u32>> = table
-        .split(|c: char| c.is_whitespace() || c == '(' || c == ')')
-        .filter_map(|f| f.strip_prefix("GLIBC_"))
-        .map(|v| {
-            v.split('.')
-                .map(|n| n.parse().unwrap_or(u32::MAX))
-                .collect()
-        })
-        .collect();
-    assert!(!versions.is_empty(), "no GLIBC_ versions:\n{table}");
-    let too_new: Vec<&Vec<u32>> = versions.iter().filter(|v| v[..] > [2, 17][..]).collect();
-    assert!(too_new.is_empty(), "needs glibc {too_new:?}");
-    let headers = objdump(&fmu, "-p");
-    let needed: Vec<&str> = headers
-        .lines()
-        .filter_map(|l| l.trim().strip_prefix("NEEDED"))
-        .map(str::trim)
-        .collect();
-    assert!(
-        needed.iter().all(|n| ALLOWED_LIBRARIES.contains(n)),
-        "DT_NEEDED: {needed:?}"
+    test_support::binary::assert_portable(
+        fmu.library_path(),
+        &format!(
+            "binaries/linux64/BalanceController.so of {}",
+            fmu_path().display()
+        ),
     );
     // a step of the angle at 0.05 s reaches the force 0.1 s later
     let vr = |name: &str| {
