@@ -8,48 +8,10 @@
 
 mod common;
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::path::Path;
+use test_support::conformance::{assert_schema_valid, fmi2_schema as schema};
 
 use model_description::ModelDescription;
-
-/// The schema from `FMI2_XSD`, or `None` (after printing why) if the check is skipped.
-fn schema() -> Option<PathBuf> {
-    let Some(xsd) = std::env::var_os("FMI2_XSD") else {
-        test_support::cannot_run(
-            "FMI2_XSD not set (point it to fmi2ModelDescription.xsd to run this check)",
-        );
-        return None;
-    };
-    let xsd = PathBuf::from(xsd);
-    assert!(xsd.is_file(), "FMI2_XSD={} is not a file", xsd.display());
-    Some(xsd)
-}
-
-/// Run `xmllint --noout --schema xsd file` and assert that it reports the file valid.
-fn assert_schema_valid(xsd: &Path, file: &Path) {
-    let output = Command::new("xmllint")
-        .arg("--noout")
-        .arg("--schema")
-        .arg(xsd)
-        .arg(file)
-        .output()
-        .unwrap_or_else(|e| {
-            panic!("FMI2_XSD is set but xmllint cannot run ({e}); install libxml2-utils")
-        });
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert!(
-        output.status.success(),
-        "{} does not validate against {}:\n{stderr}\n--- document ---\n{}",
-        file.display(),
-        xsd.display(),
-        std::fs::read_to_string(file).unwrap_or_default()
-    );
-    assert!(
-        stderr.contains("validates"),
-        "unexpected xmllint output: {stderr}"
-    );
-}
 
 /// Write `md` to a temporary file and validate it.
 fn assert_description_valid(xsd: &Path, md: &ModelDescription, name: &str) {

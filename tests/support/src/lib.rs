@@ -1,12 +1,14 @@
 //! What the workspace's integration tests share: the Achilles library and FMU under
 //! test, and the standard's list of FMI 2.0 functions; [`wine`]: the packaged FMUs'
-//! win64 DLLs under wine64; [`binary`]: the packaged Linux libraries' portability.
+//! win64 DLLs under wine64; [`binary`]: the packaged Linux libraries' portability;
+//! [`conformance`]: the exports and the modelDescription.xml against the standard.
 //!
 //! With `ACHILLES_FMU` set (as `tests/all.sh` sets it), the library under test is the
 //! binary packaged in that `.fmu` — the portable library users get; otherwise the
 //! cdylib cargo built next to the test executable (`cargo test` alone).
 
 pub mod binary;
+pub mod conformance;
 pub mod wine;
 
 use std::path::{Path, PathBuf};
