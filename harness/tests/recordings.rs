@@ -381,10 +381,20 @@ fn opensim_header_problems() {
         "{error}"
     );
 
+    // A stale nColumns (OpenSim's coordinates.sto of example3DWalking says 40 over 32
+    // columns) is read by the column-name row; a row of the wrong width is still refused.
     let text = "name\nnRows=2\nnColumns=3\nendheader\ntime\ta\n0\t1\n1\t2\n";
+    let recording = Recording::parse(text, Format::OpenSim, Path::new("stale.sto")).unwrap();
+    assert_eq!(recording.columns.len(), 1);
+    assert_eq!(recording.columns[0].values, [1.0, 2.0]);
+    let text = "name\nnRows=2\nnColumns=3\nendheader\ntime\ta\n0\t1\n1\t2\t3\n";
     let error = parse_err(text, Format::OpenSim);
-    assert_eq!(error.line, Some(3));
-    assert!(error.message.contains("nColumns=3"), "{error}");
+    assert_eq!(error.line, Some(7), "{error}");
+    let error = parse_err(
+        "name\nnColumns=x\nendheader\ntime\ta\n0\t1\n",
+        Format::OpenSim,
+    );
+    assert_eq!(error.line, Some(2), "{error}");
 
     let error = parse_err(
         "n\ninDegrees=maybe\nendheader\ntime a\n0 1\n",

@@ -2,8 +2,11 @@
 //! row of column names (`time` first) and numeric rows, tab- or space-separated.
 //!
 //! Header lines `key=value` (and the old `datacolumns N` / `datarows N` form)
-//! are kept as metadata; `inDegrees` sets [`Recording::in_degrees`], and
-//! `nRows` / `nColumns` are checked against the data.
+//! are kept as metadata; `inDegrees` sets [`Recording::in_degrees`], and `nRows` is
+//! checked against the data. `nColumns` must be a count but is not checked: OpenSim leaves
+//! it stale when a tool drops columns (example3DWalking's `coordinates.sto`, IK then RRA,
+//! says `nColumns=40` over 32 columns, and Moco's example reads it), and every data row is
+//! checked against the column-name row anyway.
 
 use std::path::Path;
 
@@ -23,7 +26,6 @@ pub(crate) fn parse(text: &str, path: &Path) -> Result<Recording, RecordingError
     let mut metadata = Vec::new();
     let mut in_degrees = None;
     let mut rows_count = None;
-    let mut columns_count = None;
     let mut saw_any = false;
     loop {
         let Some((line, content)) = cursor.next_line() else {
@@ -53,7 +55,10 @@ pub(crate) fn parse(text: &str, path: &Path) -> Result<Recording, RecordingError
         match key.to_ascii_lowercase().as_str() {
             "indegrees" => in_degrees = Some(yes_no(path, line, &key, &value)?),
             "nrows" | "datarows" => rows_count = Some(count(path, line, &key, &value)?),
-            "ncolumns" | "datacolumns" => columns_count = Some(count(path, line, &key, &value)?),
+            // Stale counts are common (see above); a malformed one is still refused.
+            "ncolumns" | "datacolumns" => {
+                count(path, line, &key, &value)?;
+            }
             _ => {}
         }
         metadata.push((key, value));
@@ -89,21 +94,6 @@ pub(crate) fn parse(text: &str, path: &Path) -> Result<Recording, RecordingError
             )
         }
     }
-    if let Some(expected) = &columns_count {
-        if expected.value != names.len() {
-            return Err(RecordingError::new(
-                path,
-                format!(
-                    "header says {}={} but line {names_line} names {} columns (time included)",
-                    expected.key,
-                    expected.value,
-                    names.len()
-                ),
-            )
-            .at_line(expected.line));
-        }
-    }
-
     let mut builder = TableBuilder::new(path, 1, names[1..].to_vec());
     let (body, first_line) = cursor.rest();
     let mut last_line = names_line;
