@@ -29,8 +29,10 @@
 //! The CSV of the curves and their plot are written to `target/tmp/rajagopal_emg/`
 //! (`cargo test --release -p harness --test rajagopal_emg -- --nocapture` prints the table).
 
+use achilles_model::joint::med_gas_r::{ANKLE_RANGE, KNEE_RANGE};
 use harness::compare::pearson;
 use harness::plot::{Chart, Series, Span, RIGHT};
+use harness::recordings::{Mapping, Recording};
 use harness::run::{run, RunConfig, Setting};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -175,6 +177,23 @@ fn emg_driven_tendon_force_against_opensims_inverse_dynamics_on_the_rajagopal_wa
     );
     let prior = force(&prior_run);
 
+    // The mapping's knee sign: with −1 the Rajagopal knee (flexion positive) lands inside
+    // the range med_gas_r's polynomial was fitted on (gait2354, flexion negative); with +1
+    // it would be up to 1.1 rad outside, where the FMU extrapolates without a word.
+    let mapping = Mapping::read(&example("emg_joint_mapping.toml")).unwrap();
+    let coordinates = Recording::read(&data("coordinates.sto")).unwrap();
+    for (input, (low, high)) in [("ankle.angle", ANKLE_RANGE), ("knee.angle", KNEE_RANGE)] {
+        let entry = mapping.get(input).unwrap();
+        let values = coordinates.column(&entry.column).unwrap();
+        for &v in values {
+            let angle = entry.convert(v);
+            assert!(
+                (low..=high).contains(&angle),
+                "{input} = {angle} rad outside {low}..{high}"
+            );
+        }
+    }
+
     // Affine in F_max would make F(2F) − 2F(F) + F(0) vanish; the slack tendon keeps it
     // far from zero, so the LS F_max cannot come from two runs.
     let (f0, f1, f2) = (
@@ -188,19 +207,19 @@ fn emg_driven_tendon_force_against_opensims_inverse_dynamics_on_the_rajagopal_wa
     println!("max |F(2F) - 2F(F) + F(0)| = {curvature:.1} N (F = gasmed_r + gaslat_r)");
     assert_near("second difference in F_max", curvature, 1525.5, 30.0);
 
+    // A coarse scan of F_max first (the cost need not be unimodal over the whole range),
+    // one run per point serving both stances; then golden section per stance between the
+    // best point's neighbours.
+    let step = 2.0 * triceps_surae / 40.0;
+    let scan: Vec<Vec<f64>> = (0..=40).map(|k| force(&emg_run(k as f64 * step))).collect();
     let mut figures = Vec::new();
     let mut fitted_curves = Vec::new();
     for &stance in &STANCES {
         let range = window(&time, stance);
-        let cost = |max_force: f64| {
-            let f = force(&emg_run(max_force));
-            sse(&f[range.clone()], &f_id[range.clone()])
-        };
-        // A coarse scan first (the cost need not be unimodal over the whole range), then
-        // golden section between the best point's neighbours.
-        let step = 2.0 * triceps_surae / 40.0;
-        let best = (0..=40)
-            .map(|k| (k, cost(k as f64 * step)))
+        let stance_sse = |f: &[f64]| sse(&f[range.clone()], &f_id[range.clone()]);
+        let cost = |max_force: f64| stance_sse(&force(&emg_run(max_force)));
+        let best = (0..scan.len())
+            .map(|k| (k, stance_sse(&scan[k])))
             .fold((0, f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a })
             .0 as f64;
         let fitted = golden((best - 1.0).max(0.0) * step, (best + 1.0) * step, 1.0, cost);
