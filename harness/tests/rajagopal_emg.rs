@@ -64,7 +64,8 @@ fn example(name: &str) -> PathBuf {
     root().join("examples/rajagopal-walk").join(name)
 }
 
-/// A run of `fmu` with the example's files, and further settings; (time, tendon.force, run).
+/// A run of `fmu` with the recordings `inputs` and the example's `kind` files (mapping and
+/// start values), then the `extra` settings.
 fn walk(fmu: &Path, inputs: &[&str], kind: &str, extra: &[Setting]) -> harness::run::RunResult {
     let mut config = RunConfig::new(fmu.to_path_buf());
     config.inputs = inputs.iter().map(|f| data(f)).collect();
