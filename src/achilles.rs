@@ -446,6 +446,9 @@ pub struct Achilles {
     warned_slack: bool,
     /// An excitation outside [0, 1] has been reported (once per instance).
     warned_excitation: bool,
+    /// A joint angle outside the range the gait2354 length polynomial was fitted on has
+    /// been reported (once per instance).
+    warned_angle: bool,
     /// The strain is above `tendon.strainWarning` (reported when it rises).
     strain_alarm: bool,
     /// `tendon.strainWarning` as a tendon elongation and as the force that
@@ -628,6 +631,22 @@ impl Achilles {
         Ok(())
     }
 
+    /// The fitted range of the joint angle in `slot` when the gait2354 length polynomial
+    /// is in use and `value` is outside it (the MTU length is then extrapolated).
+    #[inline]
+    fn outside_length_fit(&self, slot: usize, value: f64) -> Option<(f64, f64)> {
+        use crate::model::joint::med_gas_r::{ANKLE_RANGE, KNEE_RANGE};
+        if self.joint != JointGeometry::Gait2354 {
+            return None;
+        }
+        let range = match slot {
+            input::ANKLE_ANGLE => ANKLE_RANGE,
+            input::KNEE_ANGLE => KNEE_RANGE,
+            _ => return None,
+        };
+        (!(range.0..=range.1).contains(&value)).then_some(range)
+    }
+
     /// Warns about an input value that the step will refuse or treat specially.
     #[cold]
     fn warn_about_input(&mut self, entry: &Entry, value: f64, cx: &mut Context) {
@@ -656,6 +675,18 @@ impl Achilles {
                 "muscle.excitation = {value} is outside [0, 1]: the activation dynamics clamp it to {}; \
                  this is reported once per instance",
                 value.clamp(0.0, 1.0)
+            ));
+        } else if let (false, Some((low, high))) = (
+            self.warned_angle,
+            self.outside_length_fit(usize::from(entry.slot), value),
+        ) {
+            self.warned_angle = true;
+            cx.warning(format!(
+                "{} = {value} rad is outside [{low}, {high}] rad, the range gait2354's med_gas_r length \
+                 was fitted on (mtu.geometry = gait2354): the MTU length is extrapolated there (check \
+                 the angle's sign convention: OpenSim's, flexion of the knee negative); this is \
+                 reported once per instance",
+                variable.name
             ));
         }
     }
@@ -853,6 +884,7 @@ impl Model for Achilles {
             foot_turn: Turn::identity(),
             warned_slack: false,
             warned_excitation: false,
+            warned_angle: false,
             strain_alarm: false,
             strain_limit: (f64::NAN, f64::NAN),
             contact_alarm: false,
@@ -921,6 +953,7 @@ impl Model for Achilles {
             || (slot == input::MUSCLE_EXCITATION
                 && !(0.0..=1.0).contains(&value)
                 && !self.warned_excitation)
+            || (!self.warned_angle && self.outside_length_fit(slot, value).is_some())
         {
             self.warn_about_input(entry, value, cx);
         }
@@ -1109,7 +1142,8 @@ impl Model for Achilles {
         let flags = self.warned_slack as i32
             | (self.strain_alarm as i32) << 1
             | (self.contact_alarm as i32) << 2
-            | (self.warned_excitation as i32) << 3;
+            | (self.warned_excitation as i32) << 3
+            | (self.warned_angle as i32) << 4;
         out.extend_from_slice(&flags.to_le_bytes());
     }
 
@@ -1175,6 +1209,7 @@ impl Model for Achilles {
         model.strain_alarm = warned & 2 != 0;
         model.contact_alarm = warned & 4 != 0;
         model.warned_excitation = warned & 8 != 0;
+        model.warned_angle = warned & 16 != 0;
         model.report_stale = true;
         *self = model;
         Ok(())

@@ -121,3 +121,36 @@ fn an_excitation_outside_zero_to_one_is_clamped_and_said_so_once() {
         "{e:?}"
     );
 }
+
+/// With the gait2354 length polynomial (mtu.geometry = gait2354), a joint angle outside the
+/// range it was fitted on is said once per instance: the length is extrapolated there,
+/// which a wrong sign convention (a knee flexed positive) would otherwise hide.
+#[test]
+fn a_joint_angle_outside_the_fitted_range_is_said_once() {
+    let fmu = open();
+    let mut i = initializing(&fmu, "angle");
+    set_int(&fmu, &mut i, "drive", 4);
+    set_int(&fmu, &mut i, "mtu.geometry", 2);
+    i.exit_initialization_mode().unwrap();
+    let (ankle, knee) = (vr(&fmu, "ankle.angle"), vr(&fmu, "knee.angle"));
+    i.take_messages();
+    // inside [-0.6, 0.45] x [-1.6, 0.17]: quiet
+    assert_eq!(
+        i.set_real(&[ankle, knee], &[0.1, -0.5]).unwrap(),
+        Status::Ok
+    );
+    // a knee flexed 1.26 rad with the sign of Rajagopal's walker_knee_r: said
+    assert_eq!(i.set_real(&[knee], &[1.26]).unwrap(), Status::Warning);
+    let text = i.take_messages().pop().expect("a message").message;
+    assert!(
+        text.contains("knee.angle = 1.26 rad is outside [-1.6, 0.17] rad"),
+        "{text}"
+    );
+    // once per instance
+    assert_eq!(i.set_real(&[ankle], &[0.9]).unwrap(), Status::Ok);
+    // with a constant moment arm there is no fitted range
+    let mut i = initializing(&fmu, "moment arm");
+    set_int(&fmu, &mut i, "drive", 4);
+    i.exit_initialization_mode().unwrap();
+    assert_eq!(i.set_real(&[knee], &[1.26]).unwrap(), Status::Ok);
+}
