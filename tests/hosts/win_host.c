@@ -73,7 +73,7 @@ static FARPROC need(const char *name) {
 
 /* ---- the command line */
 
-#define MAX_ARGS 64
+#define MAX_ARGS 256
 #define MAX_X 8
 #define MAX_Z 8
 struct named {
