@@ -703,15 +703,7 @@ fn ground_reaction(
             height[f] = centre.dot(&plane.up);
         }
     }
-    let mut ground = GroundReaction {
-        time: time.to_vec(),
-        fx: vec![0.0; n],
-        fy: vec![0.0; n],
-        cop_x: vec![0.0; n],
-        cop_y: vec![0.0; n],
-        torque: vec![0.0; n],
-        unloaded: vec![true; n],
-    };
+    let mut ground = GroundReaction::unloaded(time);
     for i in 0..n {
         if fy[i] <= options.threshold_n {
             continue;

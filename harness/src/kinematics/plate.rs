@@ -68,6 +68,21 @@ pub struct GroundReaction {
 }
 
 impl GroundReaction {
+    /// No load at any of the times `time`: every value 0, every sample unloaded (the
+    /// start of a reaction filled in where the foot is loaded).
+    pub fn unloaded(time: &[f64]) -> Self {
+        let n = time.len();
+        GroundReaction {
+            time: time.to_vec(),
+            fx: vec![0.0; n],
+            fy: vec![0.0; n],
+            cop_x: vec![0.0; n],
+            cop_y: vec![0.0; n],
+            torque: vec![0.0; n],
+            unloaded: vec![true; n],
+        }
+    }
+
     /// A ground reaction given directly: force (N), CoP (m) and torque about z
     /// at the CoP (N·m), e.g. the OpenSim TSV's `grf_r_*`, `cop_r_*` columns.
     /// Nothing is marked unloaded. Errors name the series and the time.
@@ -144,15 +159,7 @@ pub fn ground_reaction_from_origin_moment(
     let moment = options.filter.apply(time, moment_z.name, moment_z.values)?;
 
     let n = time.len();
-    let mut ground = GroundReaction {
-        time: time.to_vec(),
-        fx: vec![0.0; n],
-        fy: vec![0.0; n],
-        cop_x: vec![0.0; n],
-        cop_y: vec![0.0; n],
-        torque: vec![0.0; n],
-        unloaded: vec![true; n],
-    };
+    let mut ground = GroundReaction::unloaded(time);
     for i in 0..n {
         // Fy is finite here; a zero threshold still leaves Fy = 0 unloaded.
         if force_y[i].abs() < options.threshold_n || force_y[i] == 0.0 {
