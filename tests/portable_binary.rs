@@ -40,39 +40,10 @@ fn fmu() -> &'static Fmu {
 }
 
 #[test]
-fn needs_no_glibc_symbol_newer_than_2_17() {
-    let (all, too_new) = test_support::binary::glibc_symbols(fmu().library_path());
-    assert!(
-        !all.is_empty(),
-        "objdump -T shows no GLIBC_ symbol versions at all"
-    );
-    assert!(
-        too_new.is_empty(),
-        "binaries/linux64/Achilles.so of {} needs glibc symbols newer than GLIBC_2.17: {} \
-         (package it with `cargo run --release -p fmu`, which builds with cargo-zigbuild \
-         for glibc 2.17, not with --native)",
-        fmu_path().display(),
-        too_new.join(", ")
-    );
-}
-
-#[test]
-fn needs_only_the_c_runtime() {
-    use test_support::binary::ALLOWED_LIBRARIES;
-    let needed = test_support::binary::needed_libraries(fmu().library_path());
-    assert!(
-        needed.iter().any(|n| n == "libc.so.6"),
-        "DT_NEEDED: {needed:?}"
-    );
-    let other: Vec<&String> = needed
-        .iter()
-        .filter(|n| !ALLOWED_LIBRARIES.contains(&n.as_str()))
-        .collect();
-    assert!(
-        other.is_empty(),
-        "binaries/linux64/Achilles.so of {} needs {other:?}, beyond the C runtime ({})",
-        fmu_path().display(),
-        ALLOWED_LIBRARIES.join(", ")
+fn needs_no_glibc_symbol_newer_than_2_17_and_only_the_c_runtime() {
+    test_support::binary::assert_portable(
+        fmu().library_path(),
+        &format!("binaries/linux64/Achilles.so of {}", fmu_path().display()),
     );
 }
 
