@@ -1812,6 +1812,14 @@ fn classify_real(vr: u32, x: f64, st: St) -> Elem {
     } else if v.name == "muscle.excitation" && !(0.0..=1.0).contains(&x) {
         // clamped to [0, 1], with a warning once per instance
         Elem::MaybeWarn
+    } else if match v.name.as_str() {
+        // outside the range of the gait2354 length fit: a warning once per instance when
+        // mtu.geometry = gait2354 (model/src/joint/med_gas_r.rs)
+        "ankle.angle" => !(-0.6..=0.45).contains(&x),
+        "knee.angle" => !(-1.6..=0.17).contains(&x),
+        _ => false,
+    } {
+        Elem::MaybeWarn
     } else {
         Elem::Good
     }
