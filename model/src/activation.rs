@@ -3,7 +3,9 @@
 //! F_CE = a·F_max (`MODEL.md` §3: "activation lags excitation, activation
 //! faster than deactivation; OpenSim's first-order model uses 10 ms / 40 ms").
 //!
-//!     da/dt = (u − a)/τ,   τ = τ_act if u > a, else τ_deact
+//! ```text
+//! da/dt = (u − a)/τ,   τ = τ_act if u > a, else τ_deact
+//! ```
 //!
 //! The form chosen, and how it differs from OpenSim's. OpenSim's
 //! `FirstOrderMuscleActivationDynamics::calcActivationDerivative`
