@@ -646,6 +646,13 @@ fn write_stances(path: &Path, result: &LabRunResult) -> Result<(), String> {
     std::fs::write(path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))
 }
 
+/// The 6–10 % strain band of the strain charts (over stance and over the trial), in %.
+const STRAIN_BAND: [Band<'static>; 1] = [Band {
+    name: "6-10 % strain: risk",
+    low: 6.0,
+    high: 10.0,
+}];
+
 /// The quantities of [`StanceCurves`] as columns, plots and axis labels.
 const QUANTITIES: [(&str, &str, &str); 3] = [
     (
@@ -751,12 +758,7 @@ fn write_stance_curves(
                 dashed: measured[..i].iter().any(|m| m.2 == *side),
             })
             .collect();
-        let band = [Band {
-            name: "6-10 % strain: risk",
-            low: 6.0,
-            high: 10.0,
-        }];
-        let bands: &[Band] = if q == 2 { &band } else { &[] };
+        let bands: &[Band] = if q == 2 { &STRAIN_BAND } else { &[] };
         let svg = out.join(format!("stance_{}.svg", chart_name(quantity)));
         let png = Chart::new(title, "stance (%)", label, &series)
             .bands(bands)
@@ -811,12 +813,7 @@ fn write_time_charts(out: &Path, result: &LabRunResult) -> Result<Vec<PathBuf>, 
                 dashed: false,
             })
             .collect();
-        let band = [Band {
-            name: "6-10 % strain: risk",
-            low: 6.0,
-            high: 10.0,
-        }];
-        let bands: &[Band] = if q == 2 { &band } else { &[] };
+        let bands: &[Band] = if q == 2 { &STRAIN_BAND } else { &[] };
         let title = title.replace("over stance", "over the trial");
         let svg = out.join(format!("time_{}.svg", chart_name(quantity)));
         let png = Chart::new(&title, "time (s)", label, &series)
