@@ -1,6 +1,7 @@
-"""Shared fixtures: the packaged FMU and the thesis' closed forms (MODEL.md section 4)."""
+"""Shared fixtures: the packaged FMUs, the harness binary and the thesis' closed forms (MODEL.md section 4)."""
 import os
 import pathlib
+import subprocess
 
 import numpy as np
 import pytest
@@ -33,6 +34,22 @@ def controller_path():
     path = pathlib.Path(os.environ.get("BALANCE_CONTROLLER_FMU", default))
     if not path.is_file():
         pytest.fail(f"{path} does not exist: run `cargo run --release -p fmu` first (tests/all.sh does)")
+    return str(path)
+
+
+def target_dir():
+    """Cargo's target folder (`CARGO_TARGET_DIR`, else target/ of the workspace)."""
+    return pathlib.Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target"))
+
+
+@pytest.fixture(scope="session")
+def harness():
+    """target/release/harness (`cargo test --release` builds it), built when missing."""
+    path = target_dir() / "release" / "harness"
+    if not path.is_file():
+        subprocess.run(["cargo", "build", "--release", "-p", "harness"], cwd=ROOT, check=True)
+    done = subprocess.run([str(path), "--help"], capture_output=True, text=True)
+    assert done.returncode == 0, f"`{path} --help` fails: {done.stderr}"
     return str(path)
 
 

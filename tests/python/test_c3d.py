@@ -18,8 +18,6 @@ Conventions compared (see harness/src/c3d/plates.rs):
 - ezc3d 1.7.2 refuses SGI/MIPS files, so Eb015sr.c3d is compared with Eb015pi.c3d instead.
 """
 
-import os
-import pathlib
 import subprocess
 import zipfile
 
@@ -35,19 +33,6 @@ FILES = ["walk.c3d", "Eb015pi.c3d", "Eb015vr.c3d", "TYPE-2.C3D", "TYPE-3.c3d", "
 THRESHOLD = 20.0
 
 
-def target_dir():
-    return pathlib.Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target"))
-
-
-@pytest.fixture(scope="session")
-def harness():
-    """target/release/harness (cargo test builds it), built when missing."""
-    path = target_dir() / "release" / "harness"
-    if not path.is_file():
-        subprocess.run(["cargo", "build", "--release", "-p", "harness"], cwd=ROOT, check=True)
-    done = subprocess.run([str(path), "c3d", "--help"], capture_output=True, text=True)
-    assert done.returncode == 0, f"`harness c3d --help` fails: {done.stderr}"
-    return str(path)
 
 
 @pytest.fixture(scope="session")

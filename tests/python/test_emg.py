@@ -17,8 +17,6 @@ What is compared, and the margins:
   and asserted to be scipy's own (b, a)-versus-sections difference (ours minus filtfilt is within
   1 % + 1e-11 of sosfiltfilt minus filtfilt), i.e. the rounding of the (b, a) form, not ours.
 """
-import os
-import pathlib
 import subprocess
 import zipfile
 
@@ -33,17 +31,6 @@ CHANNELS = [f"Sensor {n}.IM EMG{n}" for n in range(1, 9)]
 RATE = 2000.0
 
 
-def target_dir():
-    return pathlib.Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target"))
-
-
-@pytest.fixture(scope="module")
-def harness():
-    """target/release/harness (cargo test builds it), built when missing."""
-    path = target_dir() / "release" / "harness"
-    if not path.is_file():
-        subprocess.run(["cargo", "build", "--release", "-p", "harness"], cwd=ROOT, check=True)
-    return str(path)
 
 
 def read_csv(path):

@@ -8,8 +8,6 @@ included; BouncingBall's bounces are events inside its doStep, so the same steps
 the same values.
 """
 import csv
-import os
-import pathlib
 import shutil
 import subprocess
 
@@ -17,14 +15,11 @@ import numpy as np
 import pytest
 from fmpy import simulate_fmu
 
-from conftest import ROOT, max_relative_error
+from conftest import ROOT, max_relative_error, target_dir
 
 SOURCE = ROOT / "tests" / "fixtures" / "reference-fmus"
 MODELS = ["BouncingBall", "Dahlquist", "Feedthrough", "Stair", "VanDerPol"]
 
-
-def target_dir():
-    return pathlib.Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target"))
 
 
 @pytest.fixture(scope="session")
@@ -43,14 +38,6 @@ def reference_fmus():
         subprocess.run(["cmake", "--build", str(build), "-j2"], check=True, capture_output=True)
     return {name: str(path) for name, path in fmus.items()}
 
-
-@pytest.fixture(scope="session")
-def harness():
-    """target/release/harness, built when missing."""
-    path = target_dir() / "release" / "harness"
-    if not path.is_file():
-        subprocess.run(["cargo", "build", "--release", "-p", "harness"], cwd=ROOT, check=True)
-    return str(path)
 
 
 def read_csv(path):

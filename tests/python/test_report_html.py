@@ -4,8 +4,6 @@ harness wrote it, and the screenshot shows the page's figures — the chart line
 colours (the gait-lab convention's right green and left red, the strain band's amber), in
 six places down the page (three over stance, three over the trial with the stances shaded),
 below the table — not broken-image boxes or a blank page."""
-import os
-import pathlib
 import shutil
 import subprocess
 
@@ -24,17 +22,11 @@ CHARTS = ["stance_ankle_moment", "stance_tendon_force", "stance_tendon_strain",
           "time_ankle_moment", "time_tendon_force", "time_tendon_strain"]
 
 
-def target_dir():
-    return pathlib.Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target"))
-
 
 @pytest.fixture(scope="module")
-def report(fmu_path, tmp_path_factory):
-    harness = target_dir() / "release" / "harness"
-    if not harness.is_file():
-        subprocess.run(["cargo", "build", "--release", "-p", "harness"], cwd=ROOT, check=True)
+def report(harness, fmu_path, tmp_path_factory):
     out = tmp_path_factory.mktemp("report")
-    done = subprocess.run([str(harness), "run", "--fmu", fmu_path, "--input", str(WALK),
+    done = subprocess.run([harness, "run", "--fmu", fmu_path, "--input", str(WALK),
                            "--out", str(out)], capture_output=True, text=True)
     assert done.returncode == 0, done.stdout + done.stderr
     return out / "report.html"
