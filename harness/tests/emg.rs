@@ -73,24 +73,6 @@ fn designs_have_the_butterworth_magnitude_at_every_frequency() {
     }
 }
 
-/// Amplitude and phase (rad) of the `f` Hz component of `y` over the samples `range`, by
-/// least squares on sin and cos.
-fn sine_fit(fs: f64, f: f64, y: &[f64], range: std::ops::Range<usize>) -> (f64, f64) {
-    let (mut ss, mut sc, mut cc, mut ys, mut yc) = (0.0, 0.0, 0.0, 0.0, 0.0);
-    for k in range {
-        let (s, c) = (2.0 * PI * f * k as f64 / fs).sin_cos();
-        ss += s * s;
-        sc += s * c;
-        cc += c * c;
-        ys += y[k] * s;
-        yc += y[k] * c;
-    }
-    let det = ss * cc - sc * sc;
-    let a = (ys * cc - yc * sc) / det;
-    let b = (yc * ss - ys * sc) / det;
-    (a.hypot(b), b.atan2(a))
-}
-
 #[test]
 fn filtfilt_gives_half_the_amplitude_at_a_cutoff_with_no_phase_shift() {
     let fs = 1000.0;
@@ -108,14 +90,13 @@ fn filtfilt_gives_half_the_amplitude_at_a_cutoff_with_no_phase_shift() {
             1.0,
         ),
     ] {
-        let x: Vec<f64> = (0..n)
-            .map(|k| (2.0 * PI * f * k as f64 / fs).sin())
-            .collect();
+        let t: Vec<f64> = (0..n).map(|k| k as f64 / fs).collect();
+        let x: Vec<f64> = t.iter().map(|&t| (2.0 * PI * f * t).sin()).collect();
         let y = Sos::butterworth(order, band, fs)
             .expect("design")
             .filtfilt(&x)
             .expect("filtered");
-        let (amplitude, phase) = sine_fit(fs, f, &y, 5000..15_000);
+        let (amplitude, phase) = common::sine_fit(&t, &y, f, 5000..15_000);
         println!("{order} {band:?} at {f:.3} Hz: amplitude {amplitude:.12}, phase {phase:.1e} rad");
         assert!(
             (amplitude - expected).abs() < 1e-9,

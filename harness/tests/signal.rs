@@ -4,6 +4,7 @@
 
 use std::f64::consts::{PI, TAU};
 use std::path::Path;
+mod common;
 
 use harness::recordings::Recording;
 use harness::signal::{
@@ -22,22 +23,9 @@ fn sine(sample_rate: f64, frequency: f64, seconds: f64, phase: f64) -> (Vec<f64>
 }
 
 /// Amplitude and phase (rad) of the `frequency` component of `x` over the
-/// middle half of the record, by a least-squares fit of a·sin + b·cos.
+/// middle half of the record.
 fn fit(t: &[f64], x: &[f64], frequency: f64) -> (f64, f64) {
-    let (lo, hi) = (t.len() / 4, 3 * t.len() / 4);
-    let (mut ss, mut cc, mut sc, mut xs, mut xc) = (0.0, 0.0, 0.0, 0.0, 0.0);
-    for i in lo..hi {
-        let (s, c) = (TAU * frequency * t[i]).sin_cos();
-        ss += s * s;
-        cc += c * c;
-        sc += s * c;
-        xs += x[i] * s;
-        xc += x[i] * c;
-    }
-    let det = ss * cc - sc * sc;
-    let a = (xs * cc - xc * sc) / det;
-    let b = (xc * ss - xs * sc) / det;
-    (a.hypot(b), b.atan2(a))
+    common::sine_fit(t, x, frequency, t.len() / 4..3 * t.len() / 4)
 }
 
 fn gain(sample_rate: f64, cutoff: f64, frequency: f64) -> (f64, f64) {
