@@ -18,3 +18,4 @@ pub mod signal;
 pub mod ssp;
 pub mod stance;
 pub mod summary;
+pub mod versus;
