@@ -104,6 +104,21 @@ enum Command {
     /// full-wave rectification, zero-lag low-pass, normalisation (scipy's butter + sosfiltfilt).
     /// Writes a CSV with `time` and one column per channel, for `harness run --input`.
     Emg(EmgArgs),
+    /// An EMG-driven run against an ID-driven one, per stance, from a TOML spec (the two
+    /// runs, the stances, the .osim muscles of the a priori muscle.maxForce): peaks and
+    /// times, r, RMS and the least-squares muscle.maxForce of the tendon force and the ankle
+    /// moment. Writes curves.csv, tendon_force.svg/.png, ankle_moment.svg/.png,
+    /// comparison.md and comparison.json.
+    Versus {
+        /// The spec, e.g. examples/rajagopal-walk/comparison.toml (paths relative to it).
+        spec: PathBuf,
+        /// The FMU [default: <workspace>/target/fmu/Achilles.fmu]
+        #[arg(long)]
+        fmu: Option<PathBuf>,
+        /// Folder for the results.
+        #[arg(long, value_name = "DIR", default_value = "out/versus")]
+        out: PathBuf,
+    },
     /// The thesis' passive creep and isometric responses through the FMU, against their closed forms.
     Demo {
         /// The FMU to step.
@@ -294,6 +309,7 @@ fn main() -> ExitCode {
         } => batch(&patterns, fmu, output, plots, plate_cutoff),
         Command::Cosim(args) => cosim(args),
         Command::Fit(args) => fit_command(&args),
+        Command::Versus { spec, fmu, out } => versus(&spec, fmu, &out).map(|()| ExitCode::SUCCESS),
         Command::C3d {
             file,
             output,
@@ -778,5 +794,24 @@ fn c3d_command(
         c3d.mass.as_ref().map(|(m, p)| format!(", mass {m} kg ({p})")).unwrap_or_default(),
         output.display()
     );
+    Ok(())
+}
+
+/// `harness versus`: the work is done by `harness::versus::run`.
+fn versus(
+    spec: &std::path::Path,
+    fmu: Option<PathBuf>,
+    out: &std::path::Path,
+) -> Result<(), String> {
+    let fmu = fmu.unwrap_or_else(RunConfig::default_fmu);
+    let progress = std::io::stderr().is_terminal();
+    let (outcome, files) = harness::versus::run(spec, &fmu, out, progress)?;
+    print!("{}", harness::versus::report::summary_text(&outcome));
+    for m in &outcome.messages {
+        eprintln!("harness: {m}");
+    }
+    for file in &files {
+        println!("wrote {}", file.display());
+    }
     Ok(())
 }
