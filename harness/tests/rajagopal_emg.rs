@@ -1,5 +1,6 @@
-//! EMG-driven against inverse dynamics on the Rajagopal walk (issue 13, part 3), through the
-//! FMU's C ABI with the run files of `examples/rajagopal-walk/`:
+//! EMG-driven against inverse dynamics on the Rajagopal walk (issue 13, part 3): what
+//! `harness versus examples/rajagopal-walk/comparison.toml` computes ([`harness::versus`]),
+//! through the FMU's C ABI with the run files of `examples/rajagopal-walk/`:
 //!
 //! - ID-driven: `drive = force`, `tendon.forceIn` = −`ankle_angle_r_moment` / 0.05 m
 //!   (`id_walk.sto`, OpenSim's inverse dynamics);
@@ -12,7 +13,10 @@
 //! and 1.426–2.146 s): both tendon forces' peaks and times, Pearson r, and the least-squares
 //! `muscle.maxForce`. F_AT is not affine in F_max here (the tendon is slack where x1 − x2 < 0,
 //! most of swing and part of stance), which the test measures, so the LS F_max is found by a
-//! golden-section search over FMU runs, and checked to be a minimum.
+//! scan and a golden section over FMU runs, and checked to be a minimum. The same for the
+//! ankle moment: the EMG-driven −`tendon.ankleMoment` (r·F_AT with gait2354's moment arm,
+//! 45–53 mm) against OpenSim's −`ankle_angle_r_moment`, free of the ID-driven force's one
+//! moment arm (0.05 m).
 //!
 //! Measured (release build; the bounds below are these figures with their margins):
 //!
@@ -21,21 +25,27 @@
 //! | 0.450–1.003 s | 2890 (0.845) | 6804 (0.829) | 0.981 | 4335 | 3110 (0.824) | 0.925 | 461 |
 //! | 1.426–1.799 s | 989 (1.799, still rising) | 3112 (1.799) | 0.969 | 2627 | 1151 (1.799) | 0.925 | 144 |
 //!
+//! | stance | ID moment peak, N·m (s) | EMG peak at F_max = 10 885 N, N·m (s) | r | LS F_max, N | EMG peak at LS F_max, N·m (s) | r | RMS, N·m |
+//! |---|---|---|---|---|---|---|---|
+//! | 0.450–1.003 s | 144.5 (0.845) | 310.6 (0.827) | 0.980 | 4804 | 154.2 (0.822) | 0.929 | 22.1 |
+//! | 1.426–1.799 s | 49.4 (1.799, still rising) | 149.8 (1.799) | 0.931 | 2775 | 57.1 (1.799) | 0.877 | 9.6 |
+//!
 //! The LS F_max is 0.40 and 0.24 of the triceps surae's 10 885 N (0.92 and 0.56 of the
 //! gastrocnemii's 4691 N). A larger F_max keeps the tendon taut longer, so the shape agrees
 //! better (r 0.98) while the amplitude is 2.4 times too large: amplitude and shape pull
-//! F_max apart, the sign of a model that is slack where the leg is loaded.
+//! F_max apart, the sign of a model that is slack where the leg is loaded. Fitted to the
+//! moment, F_max is 11 % and 6 % larger: gait2354's moment arm is below 0.05 m over most of
+//! the loaded stance.
 //!
-//! The CSV of the curves and their plot are written to `target/tmp/rajagopal_emg/`
-//! (`cargo test --release -p harness --test rajagopal_emg -- --nocapture` prints the table).
+//! The files of `harness versus` are written to `target/tmp/rajagopal_emg/`
+//! (`cargo test --release -p harness --test rajagopal_emg -- --nocapture` prints the tables).
 
 use achilles_model::joint::med_gas_r::{ANKLE_RANGE, KNEE_RANGE};
-use harness::compare::pearson;
-use harness::plot::{Chart, Series, Span, RIGHT};
 use harness::recordings::{Mapping, Recording};
-use harness::run::{run, RunConfig, Setting};
-use std::fmt::Write as _;
+use harness::run::Setting;
+use harness::versus::{self, Fit, Pair, Spec};
 use std::path::{Path, PathBuf};
+use std::process::Command;
 mod common;
 
 /// Rajagopal 2016 as scaled for example3DWalking: `max_isometric_force`, N, as the .osim
@@ -64,76 +74,6 @@ fn example(name: &str) -> PathBuf {
     root().join("examples/rajagopal-walk").join(name)
 }
 
-/// A run of `fmu` with the recordings `inputs` and the example's `kind` files (mapping and
-/// start values), then the `extra` settings.
-fn walk(fmu: &Path, inputs: &[&str], kind: &str, extra: &[Setting]) -> harness::run::RunResult {
-    let mut config = RunConfig::new(fmu.to_path_buf());
-    config.inputs = inputs.iter().map(|f| data(f)).collect();
-    config.mapping = Some(example(&format!("{kind}_mapping.toml")));
-    config.settings = Setting::read_file(&example(&format!("{kind}.start.toml")))
-        .unwrap_or_else(|e| panic!("{e}"));
-    config.settings.extend_from_slice(extra);
-    run(&config).unwrap_or_else(|e| panic!("{e}"))
-}
-
-fn force(result: &harness::run::RunResult) -> Vec<f64> {
-    result
-        .output("tendon.force")
-        .expect("tendon.force")
-        .to_vec()
-}
-
-/// The samples of `time` in [start, end].
-fn window(time: &[f64], (start, end): (f64, f64)) -> std::ops::Range<usize> {
-    let first = time.iter().position(|&t| t >= start - 1e-9).unwrap();
-    let last = time.iter().rposition(|&t| t <= end + 1e-9).unwrap();
-    first..last + 1
-}
-
-/// (peak, its time) of `y` over `range`.
-fn peak(time: &[f64], y: &[f64], range: std::ops::Range<usize>) -> (f64, f64) {
-    range
-        .map(|i| (y[i], time[i]))
-        .fold(
-            (f64::NEG_INFINITY, f64::NAN),
-            |a, b| if b.0 > a.0 { b } else { a },
-        )
-}
-
-fn sse(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum()
-}
-
-/// The F_max in [low, high] minimising `cost` by golden section, to `tol` N.
-fn golden(mut low: f64, mut high: f64, tol: f64, mut cost: impl FnMut(f64) -> f64) -> f64 {
-    let g = (5f64.sqrt() - 1.0) / 2.0;
-    let (mut c, mut d) = (high - g * (high - low), low + g * (high - low));
-    let (mut fc, mut fd) = (cost(c), cost(d));
-    while high - low > tol {
-        if fc < fd {
-            (high, d, fd) = (d, c, fc);
-            c = high - g * (high - low);
-            fc = cost(c);
-        } else {
-            (low, c, fc) = (c, d, fd);
-            d = low + g * (high - low);
-            fd = cost(d);
-        }
-    }
-    (low + high) / 2.0
-}
-
-/// What one stance gives.
-struct Figures {
-    id_peak: (f64, f64),
-    prior_peak: (f64, f64),
-    prior_r: f64,
-    fitted_max_force: f64,
-    fitted_peak: (f64, f64),
-    fitted_r: f64,
-    fitted_rms: f64,
-}
-
 fn assert_near(what: &str, value: f64, expected: f64, margin: f64) {
     assert!(
         (value - expected).abs() <= margin,
@@ -141,46 +81,66 @@ fn assert_near(what: &str, value: f64, expected: f64, margin: f64) {
     );
 }
 
+/// A stance's figures, measured: (reference peak, its time), (a priori peak, time),
+/// a priori r, LS F_max, (fitted peak, time), fitted r, fitted RMS.
+type Expected = ((f64, f64), (f64, f64), f64, f64, (f64, f64), f64, f64);
+
+/// `fit` against `expected` with the margins: peaks ±2 % (timing ±5 ms), r ±0.01, LS F_max
+/// ±2 %, RMS ±5 %; the reference peak is the data, exact to `reference_margin`.
+fn check(what: &str, fit: &Fit, e: Expected, reference_margin: f64) {
+    let name = |figure: &str| format!("{what}: {figure}");
+    assert_near(
+        &name("reference peak"),
+        fit.reference_peak.value,
+        e.0 .0,
+        reference_margin,
+    );
+    assert_near(
+        &name("reference peak time"),
+        fit.reference_peak.time,
+        e.0 .1,
+        1e-9,
+    );
+    let peak = |figure: &str, value: f64, expected: f64| {
+        assert_near(&name(figure), value, expected, 0.02 * expected)
+    };
+    peak("a priori EMG peak", fit.prior_peak.value, e.1 .0);
+    assert_near(
+        &name("a priori EMG peak time"),
+        fit.prior_peak.time,
+        e.1 .1,
+        0.005,
+    );
+    assert_near(&name("a priori r"), fit.prior_r, e.2, 0.01);
+    peak("LS F_max", fit.max_force, e.3);
+    assert!(
+        fit.minimum,
+        "{what}: the LS F_max {} is not a minimum",
+        fit.max_force
+    );
+    peak("fitted EMG peak", fit.fitted_peak.value, e.4 .0);
+    assert_near(
+        &name("fitted EMG peak time"),
+        fit.fitted_peak.time,
+        e.4 .1,
+        0.005,
+    );
+    assert_near(&name("fitted r"), fit.fitted_r, e.5, 0.01);
+    assert_near(&name("fitted RMS"), fit.fitted_rms, e.6, 0.05 * e.6);
+}
+
 #[test]
-fn emg_driven_tendon_force_against_opensims_inverse_dynamics_on_the_rajagopal_walk() {
+fn emg_driven_tendon_force_and_ankle_moment_against_opensims_inverse_dynamics_on_the_rajagopal_walk(
+) {
     let dir = common::fmu_dir();
     let fmu = dir.path();
     let triceps_surae = GASMED_R + GASLAT_R + SOLEUS_R;
-
-    let id = walk(fmu, &["id_walk.sto"], "id_force", &[]);
-    let time = id.time().to_vec();
-    let f_id = force(&id);
-
-    let emg_run = |max_force: f64| {
-        let result = walk(
-            fmu,
-            &["coordinates.sto", "electromyography.sto"],
-            "emg_joint",
-            &[Setting::real("muscle.maxForce", max_force, "test")],
-        );
-        assert_eq!(
-            result.time(),
-            time.as_slice(),
-            "both runs on the same 1 ms grid"
-        );
-        result
-    };
-    let prior_run = walk(
-        fmu,
-        &["coordinates.sto", "electromyography.sto"],
-        "emg_joint",
-        &[],
-    );
-    assert_eq!(
-        prior_run.trajectory.parameter("muscle.maxForce"),
-        Some(triceps_surae),
-        "the example's F_max is the triceps surae's"
-    );
-    let prior = force(&prior_run);
+    let spec = Spec::read(&example("comparison.toml")).unwrap();
+    assert_eq!(spec.stances, STANCES);
 
     // The mapping's knee sign: with −1 the Rajagopal knee (flexion positive) lands inside
     // the range med_gas_r's polynomial was fitted on (gait2354, flexion negative); with +1
-    // it would be up to 1.1 rad outside, where the FMU extrapolates without a word.
+    // it would be up to 1.1 rad outside, where the FMU extrapolates (and warns).
     let mapping = Mapping::read(&example("emg_joint_mapping.toml")).unwrap();
     let coordinates = Recording::read(&data("coordinates.sto")).unwrap();
     for (input, (low, high)) in [("ankle.angle", ANKLE_RANGE), ("knee.angle", KNEE_RANGE)] {
@@ -197,146 +157,59 @@ fn emg_driven_tendon_force_against_opensims_inverse_dynamics_on_the_rajagopal_wa
 
     // Affine in F_max would make F(2F) − 2F(F) + F(0) vanish; the slack tendon keeps it
     // far from zero, so the LS F_max cannot come from two runs.
+    let pair = Pair::new(&spec, fmu).unwrap();
+    let force = |max_force: f64| {
+        pair.emg(max_force, false)
+            .unwrap()
+            .output("tendon.force")
+            .unwrap()
+            .to_vec()
+    };
     let (f0, f1, f2) = (
-        force(&emg_run(0.0)),
-        force(&emg_run(GASMED_R + GASLAT_R)),
-        force(&emg_run(2.0 * (GASMED_R + GASLAT_R))),
+        force(0.0),
+        force(GASMED_R + GASLAT_R),
+        force(2.0 * (GASMED_R + GASLAT_R)),
     );
-    let curvature = (0..time.len())
+    let curvature = (0..f0.len())
         .map(|i| (f2[i] - 2.0 * f1[i] + f0[i]).abs())
         .fold(0.0, f64::max);
     println!("max |F(2F) - 2F(F) + F(0)| = {curvature:.1} N (F = gasmed_r + gaslat_r)");
     assert_near("second difference in F_max", curvature, 1525.5, 30.0);
 
-    // A coarse scan of F_max first (the cost need not be unimodal over the whole range),
-    // one run per point serving both stances; then golden section per stance between the
-    // best point's neighbours.
-    let step = 2.0 * triceps_surae / 40.0;
-    let scan: Vec<Vec<f64>> = (0..=40).map(|k| force(&emg_run(k as f64 * step))).collect();
-    let mut figures = Vec::new();
-    let mut fitted_curves = Vec::new();
-    for &stance in &STANCES {
-        let range = window(&time, stance);
-        let stance_sse = |f: &[f64]| sse(&f[range.clone()], &f_id[range.clone()]);
-        let cost = |max_force: f64| stance_sse(&force(&emg_run(max_force)));
-        let best = (0..scan.len())
-            .map(|k| (k, stance_sse(&scan[k])))
-            .fold((0, f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a })
-            .0 as f64;
-        let fitted = golden((best - 1.0).max(0.0) * step, (best + 1.0) * step, 1.0, cost);
-        // A minimum, not an edge of the bracket: 1 % either side costs more.
-        let (below, at, above) = (cost(0.99 * fitted), cost(fitted), cost(1.01 * fitted));
-        assert!(at < below && at < above, "{below} {at} {above}");
-        let f = force(&emg_run(fitted));
-        let r = range.clone();
-        figures.push(Figures {
-            id_peak: peak(&time, &f_id, r.clone()),
-            prior_peak: peak(&time, &prior, r.clone()),
-            prior_r: pearson(&prior[r.clone()], &f_id[r.clone()]),
-            fitted_max_force: fitted,
-            fitted_peak: peak(&time, &f, r.clone()),
-            fitted_r: pearson(&f[r.clone()], &f_id[r.clone()]),
-            fitted_rms: (sse(&f[r.clone()], &f_id[r.clone()]) / r.len() as f64).sqrt(),
-        });
-        fitted_curves.push(f);
-    }
+    let outcome = versus::compare(&spec, fmu, false).unwrap();
+    // The .osim read gives the forces typed in above, and the example's start values the
+    // same sum (what a plain `harness run` of the EMG-driven files uses).
+    assert_eq!(outcome.prior_max_force, triceps_surae);
+    let start = Setting::read_file(&example("emg_joint.start.toml")).unwrap();
+    let written = start.iter().find(|s| s.name == "muscle.maxForce").unwrap();
+    assert_eq!(written.value.parse::<f64>().unwrap(), triceps_surae);
 
-    let mut table = String::from(
-        "| stance | ID peak, N (s) | EMG peak at a priori F_max, N (s) | r | LS F_max, N | \
-         EMG peak at LS F_max, N (s) | r | RMS, N |\n|---|---|---|---|---|---|---|---|\n",
-    );
-    for (s, f) in STANCES.iter().zip(&figures) {
-        writeln!(
-            table,
-            "| {:.3}–{:.3} s | {:.0} ({:.3}) | {:.0} ({:.3}) | {:.3} | {:.0} | {:.0} ({:.3}) | {:.3} | {:.0} |",
-            s.0, s.1, f.id_peak.0, f.id_peak.1, f.prior_peak.0, f.prior_peak.1, f.prior_r,
-            f.fitted_max_force, f.fitted_peak.0, f.fitted_peak.1, f.fitted_r, f.fitted_rms
-        )
-        .unwrap();
-    }
-    writeln!(
-        table,
-        "\nRajagopal max_isometric_force: gasmed_r {GASMED_R:.0} N, gaslat_r {GASLAT_R:.0} N, \
-         soleus_r {SOLEUS_R:.0} N; gastrocnemii {:.0} N, triceps surae {triceps_surae:.0} N \
-         (the a priori F_max); LS F_max / triceps surae: {}",
-        GASMED_R + GASLAT_R,
-        figures
-            .iter()
-            .map(|f| format!("{:.2}", f.fitted_max_force / triceps_surae))
-            .collect::<Vec<_>>()
-            .join(", ")
-    )
-    .unwrap();
-    println!("{table}");
-
-    // The curves and their plot, for a reader to look at.
     let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("rajagopal_emg");
-    std::fs::create_dir_all(&out).unwrap();
-    let activation = prior_run.output("muscle.activation").unwrap();
-    let mut csv = String::from(
-        "time,tendon_force_id_N,tendon_force_emg_prior_N,tendon_force_emg_ls_stance1_N,\
-         tendon_force_emg_ls_stance2_N,activation\n",
-    );
-    for i in 0..time.len() {
-        writeln!(
-            csv,
-            "{},{},{},{},{},{}",
-            time[i], f_id[i], prior[i], fitted_curves[0][i], fitted_curves[1][i], activation[i]
-        )
-        .unwrap();
-    }
-    std::fs::write(out.join("tendon_force.csv"), csv).unwrap();
-    std::fs::write(out.join("comparison.md"), &table).unwrap();
-    let prior_name = format!("EMG-driven, F_max = {triceps_surae:.0} N (triceps surae)");
-    let fitted_name = format!(
-        "EMG-driven, F_max = {:.0} N (LS, first stance)",
-        figures[0].fitted_max_force
-    );
-    let series = [
-        Series {
-            name: "ID-driven, -M/0.05 m (OpenSim ID)",
-            x: &time,
-            y: &f_id,
-            dashed: true,
-        },
-        Series {
-            name: &prior_name,
-            x: &time,
-            y: &prior,
-            dashed: false,
-        },
-        Series {
-            name: &fitted_name,
-            x: &time,
-            y: &fitted_curves[0],
-            dashed: false,
-        },
-    ];
-    let spans = STANCES.map(|(start, end)| Span {
-        name: "right stance",
-        start,
-        end,
-        colour: Some(RIGHT),
-    });
-    let png = Chart::new(
-        "Rajagopal walk: Achilles tendon force, ID-driven and EMG-driven",
-        "time, s",
-        "tendon force, N",
-        &series,
-    )
-    .spans(&spans)
-    .draw(&out.join("tendon_force.svg"))
-    .unwrap();
+    let files = versus::report::write(&outcome, &out).unwrap();
+    print!("{}", versus::report::summary_text(&outcome));
     println!(
-        "wrote {} and {}",
-        out.join("tendon_force.csv").display(),
-        png.display()
+        "{}",
+        std::fs::read_to_string(out.join("comparison.md")).unwrap()
+    );
+    for name in [
+        "curves.csv",
+        "comparison.md",
+        "comparison.json",
+        "tendon_force.svg",
+        "tendon_force.png",
+        "ankle_moment.svg",
+        "ankle_moment.png",
+    ] {
+        assert!(files.contains(&out.join(name)), "{name} not in {files:?}");
+    }
+    let csv = std::fs::read_to_string(out.join("curves.csv")).unwrap();
+    assert_eq!(
+        csv.lines().count(),
+        1 + 1350,
+        "a header and the 1 ms grid 0.45–1.799 s"
     );
 
-    // The measured figures, with their margins: peaks ±2 % (timing ±5 ms), r ±0.01,
-    // LS F_max ±2 %, RMS ±5 %. OpenSim's ID peak is the data: exact to the newton.
-    let expected = [
-        // id peak, prior peak, prior r, LS F_max, fitted peak, fitted r, RMS
+    let force_expected: [Expected; 2] = [
         (
             (2890.4, 0.845),
             (6803.7, 0.829),
@@ -356,25 +229,146 @@ fn emg_driven_tendon_force_against_opensims_inverse_dynamics_on_the_rajagopal_wa
             144.0,
         ),
     ];
-    for (f, e) in figures.iter().zip(expected) {
-        assert_near("ID peak", f.id_peak.0, e.0 .0, 1.0);
-        assert_near("ID peak time", f.id_peak.1, e.0 .1, 1e-9);
-        assert_near("a priori EMG peak", f.prior_peak.0, e.1 .0, 0.02 * e.1 .0);
-        assert_near("a priori EMG peak time", f.prior_peak.1, e.1 .1, 0.005);
-        assert_near("a priori r", f.prior_r, e.2, 0.01);
-        assert_near("LS F_max", f.fitted_max_force, e.3, 0.02 * e.3);
-        assert_near("fitted EMG peak", f.fitted_peak.0, e.4 .0, 0.02 * e.4 .0);
-        assert_near("fitted EMG peak time", f.fitted_peak.1, e.4 .1, 0.005);
-        assert_near("fitted r", f.fitted_r, e.5, 0.01);
-        assert_near("fitted RMS", f.fitted_rms, e.6, 0.05 * e.6);
+    let moment_expected: [Expected; 2] = [
+        (
+            (144.519, 0.845),
+            (310.6, 0.827),
+            0.980,
+            4804.0,
+            (154.2, 0.822),
+            0.929,
+            22.1,
+        ),
+        (
+            (49.449, 1.799),
+            (149.8, 1.799),
+            0.931,
+            2775.0,
+            (57.1, 1.799),
+            0.877,
+            9.58,
+        ),
+    ];
+    for (k, stance) in outcome.stances.iter().enumerate() {
+        check(
+            &format!("stance {} force", k + 1),
+            &stance.force,
+            force_expected[k],
+            1.0,
+        );
+        let moment = stance.moment.as_ref().expect("the spec has [moment]");
+        check(
+            &format!("stance {} moment", k + 1),
+            moment,
+            moment_expected[k],
+            1e-3,
+        );
+        // gait2354's med_gas_r moment arm over the stance, which the ID-driven force
+        // replaces by 0.05 m
+        let (low, high) = stance.lever_arm;
+        assert!(
+            (0.045..=0.0535).contains(&low) && (0.045..=0.0535).contains(&high),
+            "stance {}: moment arm {low}–{high} m",
+            k + 1
+        );
     }
-    // The independent part: the ID-driven force is OpenSim's moment over the lever, 0 N
-    // where the moment dorsiflexes.
-    let m_peak = 144.51897628;
+
+    // The independent part: the reference moment is OpenSim's ID itself (read here
+    // straight from id_walk.sto), and the ID-driven force its moment over the lever.
+    let id = Recording::read(&data("id_walk.sto")).unwrap();
+    let moment = id.column("ankle_angle_r_moment").unwrap();
+    for (k, &(start, end)) in STANCES.iter().enumerate() {
+        let plantarflexing = (0..id.time.len())
+            .filter(|&i| id.time[i] >= start - 1e-9 && id.time[i] <= end + 1e-9)
+            .map(|i| -moment[i])
+            .fold(f64::NEG_INFINITY, f64::max);
+        let stance = &outcome.stances[k];
+        assert_eq!(
+            stance.moment.as_ref().unwrap().reference_peak.value,
+            plantarflexing
+        );
+        assert_near(
+            "ID force peak = ID moment peak / r",
+            stance.force.reference_peak.value,
+            plantarflexing / MOMENT_ARM_M,
+            1e-6,
+        );
+    }
     assert_near(
         "ID peak = 144.519 N·m / r",
-        figures[0].id_peak.0,
-        m_peak / MOMENT_ARM_M,
+        outcome.stances[0].force.reference_peak.value,
+        144.51897628 / MOMENT_ARM_M,
         1e-6,
+    );
+}
+
+/// `harness versus SPEC` from an unrelated working directory.
+fn versus_cli(spec: &Path) -> (Option<i32>, String) {
+    let cwd = tempfile::TempDir::new().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_harness"))
+        .current_dir(cwd.path())
+        .arg("versus")
+        .arg(spec)
+        .arg("--out")
+        .arg(cwd.path().join("out"))
+        .output()
+        .unwrap();
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+/// The example spec with `edit` applied, in a folder of its own (its data paths made
+/// absolute; the errors tested come before any run file is read).
+fn edited_spec(name: &str, edit: impl Fn(String) -> String) -> (tempfile::TempDir, PathBuf) {
+    let text = std::fs::read_to_string(example("comparison.toml")).unwrap();
+    let edited = edit(text.clone());
+    assert_ne!(edited, text, "the edit changed nothing");
+    let edited = edited.replace(
+        "\"../../data/",
+        &format!("\"{}/", root().join("data").display()),
+    );
+    let dir = tempfile::TempDir::new().unwrap();
+    let path = dir.path().join(name);
+    std::fs::write(&path, edited).unwrap();
+    (dir, path)
+}
+
+#[test]
+fn a_bad_spec_is_refused_naming_the_file_the_key_or_the_muscle() {
+    let (_dir, missing) = edited_spec("missing.toml", |t| {
+        t.replace(
+            "inputs = [\n    \"../../data/opensim-rajagopal-emg/coordinates.sto\",\n    \
+             \"../../data/opensim-rajagopal-emg/electromyography.sto\",\n]\n",
+            "",
+        )
+    });
+    let (code, stderr) = versus_cli(&missing);
+    assert_eq!(code, Some(1), "{stderr}");
+    assert!(
+        stderr.contains(&format!("{}: missing key emg.inputs", missing.display())),
+        "{stderr}"
+    );
+
+    let (_dir, unknown) = edited_spec("unknown.toml", |t| {
+        t.replace("\"soleus_r\"", "\"soleus_l2\"")
+    });
+    let (code, stderr) = versus_cli(&unknown);
+    assert_eq!(code, Some(1), "{stderr}");
+    assert!(
+        stderr.contains("subject_walk_scaled.osim: no muscle named 'soleus_l2'"),
+        "{stderr}"
+    );
+    assert!(stderr.contains("did you mean soleus_l"), "{stderr}");
+
+    let (_dir, typo) = edited_spec("typo.toml", |t| {
+        t.replace("scan_steps = 40", "scan_step = 40")
+    });
+    let (code, stderr) = versus_cli(&typo);
+    assert_eq!(code, Some(1), "{stderr}");
+    assert!(
+        stderr.contains("unknown key max_force.scan_step (expected max_force.osim"),
+        "{stderr}"
     );
 }
