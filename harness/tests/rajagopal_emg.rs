@@ -357,7 +357,8 @@ fn a_bad_spec_is_refused_naming_the_file_the_key_or_the_muscle() {
     let (code, stderr) = versus_cli(&unknown);
     assert_eq!(code, Some(1), "{stderr}");
     assert!(
-        stderr.contains("subject_walk_scaled.osim: no muscle named 'soleus_l2'"),
+        stderr.contains(&format!("{}: max_force: ", unknown.display()))
+            && stderr.contains("subject_walk_scaled.osim: no muscle named 'soleus_l2'"),
         "{stderr}"
     );
     assert!(stderr.contains("did you mean soleus_l"), "{stderr}");

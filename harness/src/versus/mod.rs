@@ -137,7 +137,8 @@ pub struct Outcome {
 /// `harness versus` without the files: reads the spec's model, does the runs and fits.
 /// `progress` shows a bar on stderr for the scan and fits.
 pub fn compare(spec: &Spec, fmu: &Path, progress: bool) -> Result<Outcome, String> {
-    let muscles = osim::max_isometric_forces(&spec.max_force.osim, &spec.max_force.muscles)?;
+    let muscles = osim::max_isometric_forces(&spec.max_force.osim, &spec.max_force.muscles)
+        .map_err(|e| format!("{}: max_force: {e}", spec.source.display()))?;
     let prior_max_force: f64 = muscles.iter().map(|m| m.max_isometric_force).sum();
     let pair = Pair::new(spec, fmu)?;
 
@@ -268,16 +269,17 @@ pub struct Pair<'a> {
 impl<'a> Pair<'a> {
     /// Opens `fmu` and reads the start-value files of both runs.
     pub fn new(spec: &'a Spec, fmu: &Path) -> Result<Pair<'a>, String> {
-        let config = |run: &RunSpec| -> Result<RunConfig, String> {
+        let config = |run: &RunSpec, key: &str| -> Result<RunConfig, String> {
             let mut config = RunConfig::new(fmu.to_path_buf());
             config.inputs = run.inputs.clone();
             config.mapping = run.mapping.clone();
             if let Some(path) = &run.start_values {
-                config.settings = Setting::read_file(path).map_err(|e| e.to_string())?;
+                config.settings = Setting::read_file(path)
+                    .map_err(|e| format!("{}: {key}.start_values: {e}", spec.source.display()))?;
             }
             Ok(config)
         };
-        let (id, emg) = (config(&spec.id)?, config(&spec.emg)?);
+        let (id, emg) = (config(&spec.id, "id")?, config(&spec.emg, "emg")?);
         let fmu = open(fmu).map_err(|e| e.to_string())?;
         Ok(Pair { spec, fmu, id, emg })
     }
