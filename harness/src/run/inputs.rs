@@ -141,17 +141,30 @@ impl Inputs {
     /// Refuses, before allocating, a run that would hold more than
     /// [`RunConfig::max_memory`] bytes (see [`memory_needed`]).
     pub fn load(fmu: &Fmu, config: &RunConfig) -> Result<Inputs, RunError> {
+        if config.inputs.is_empty() {
+            return Inputs::none(fmu, config);
+        }
+        let mapping = config.mapping.as_deref().map(Mapping::read).transpose()?;
+        Inputs::load_mapped(fmu, config, mapping.as_ref())
+    }
+
+    /// [`Inputs::load`] with the mapping given already read (`config.mapping` is not
+    /// read): `harness fit` takes its target's entry out of the mapping first.
+    pub fn load_mapped(
+        fmu: &Fmu,
+        config: &RunConfig,
+        mapping: Option<&Mapping>,
+    ) -> Result<Inputs, RunError> {
         let Some(first_file) = config.inputs.first() else {
             return Inputs::none(fmu, config);
         };
         let step = config.step;
-        let mapping = config.mapping.as_deref().map(Mapping::read).transpose()?;
         let raw = config
             .inputs
             .iter()
             .map(|path| Recording::read(path))
             .collect::<Result<Vec<_>, _>>()?;
-        let fed = match &mapping {
+        let fed = match mapping {
             Some(mapping) => mapping.entries.len(),
             None => {
                 let inputs = fmu_inputs(fmu);
@@ -187,7 +200,7 @@ impl Inputs {
             resampled: &recordings,
             time: &time,
         };
-        let mut signals = match &mapping {
+        let mut signals = match mapping {
             Some(mapping) => mapped_signals(fmu, &sources, mapping)?,
             None => named_signals(fmu, &sources)?,
         };
