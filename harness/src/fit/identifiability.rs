@@ -111,8 +111,13 @@ pub fn analyse(
         match relative_half_widths.get(j).copied().flatten() {
             None => reasons.push("its 95 % interval is unbounded".to_string()),
             Some(w) if w.is_nan() || w > RELATIVE_HALF_WIDTH_LIMIT => reasons.push(format!(
-                "its 95 % interval is ±{:.0} % of the estimate (limit {:.0} %)",
-                100.0 * w,
+                "its 95 % interval is ±{} % of the estimate (limit {:.0} %)",
+                // (e-notation for the widths of exp(ln θ ± huge), not 100 digits)
+                if 100.0 * w < 1e6 {
+                    format!("{:.0}", 100.0 * w)
+                } else {
+                    format!("{:.1e}", 100.0 * w)
+                },
                 100.0 * RELATIVE_HALF_WIDTH_LIMIT
             )),
             Some(_) => {}
