@@ -8,6 +8,11 @@
 //!   FMU's own model code and fits the measured output (x1 when force-driven, F_AT
 //!   when length-driven) by Levenberg–Marquardt on ln b, ln k2, ln k1, from the
 //!   method-1 estimate; covariance (and optionally profile) 95 % intervals.
+//! - **Method 3, activation** ([`activation`]): `muscle.maxForce` and the activation
+//!   time constants (any subset) of the joint or length drive with F_CE = F_max·a, by
+//!   output error on a recorded target (an ID-derived tendon force, or the ankle
+//!   moment) over time windows, from recordings, a mapping and a parameter file read
+//!   as `harness run` reads them ([`recorded`]); `harness fit --estimate`.
 //! - α ∈ {1, 2, 3} fixed or chosen by AIC (`--alpha auto`, all three reported).
 //! - An [identifiability](identifiability) report: rank and condition number of the
 //!   sensitivity matrix and a per-parameter verdict, so a parameter the trial cannot
@@ -27,6 +32,7 @@
 //! # Ok::<(), harness::fit::FitError>(())
 //! ```
 
+pub mod activation;
 pub mod cli;
 pub mod equation;
 mod error;
@@ -38,6 +44,7 @@ pub mod lm;
 pub mod model;
 pub mod output_error;
 pub mod plot;
+pub mod recorded;
 mod report;
 pub mod start_values;
 pub mod stats;
