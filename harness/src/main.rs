@@ -56,7 +56,9 @@ enum Command {
         marker_profile: Option<PathBuf>,
     },
     /// Estimate b, k2, k1 (and α) from a recorded trial: the thesis' equation-error fit and an
-    /// output-error fit of the model, 95 % intervals, identifiability, FMU start values.
+    /// output-error fit of the model, 95 % intervals, identifiability, FMU start values; with
+    /// --estimate, muscle.maxForce and the activation time constants from recordings of the
+    /// joint or length drive (the excitation) and a target force or moment.
     Fit(Box<harness::fit::cli::FitArgs>),
     /// Co-simulate the FMUs of an SSP 1.0 system (`.ssp` archive or unpacked folder) at a
     /// fixed communication step; writes results.csv (`time`, then `component.connector` for
