@@ -73,7 +73,7 @@ pub struct FitArgs {
     #[arg(long, value_name = "START:END", value_parser = parse_window)]
     pub window: Vec<(f64, f64)>,
     /// With --estimate: the FMU whose model description names the inputs and start
-    /// values [default: <workspace>/target/fmu/Achilles.fmu].
+    /// values [default: the workspace's target/fmu/Achilles.fmu].
     #[arg(long, value_name = "FILE")]
     pub fmu: Option<PathBuf>,
     /// The JSON report.
