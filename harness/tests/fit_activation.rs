@@ -501,3 +501,74 @@ fn coverage_of_the_intervals_over_forty_seeds() {
         assert!(mean.abs() < 0.5, "{p:?}: mean {mean}");
     }
 }
+
+/// The length drive too: a CSV of x1, the excitation bursts and a target, through
+/// [`load`] (mapping, parameter file, the FMU's start values for the rest) and through
+/// `harness run` of the same files.
+#[test]
+fn the_length_drives_simulation_is_the_fmus_harness_run_too() {
+    let dir = common::fmu_dir();
+    let files = tempfile::tempdir().unwrap();
+    let problem = synthetic(bursts);
+    let mut csv = String::from("time,x1_mm,u,force_N\n");
+    let Kinematics::Length { x1 } = &problem.kinematics else {
+        unreachable!()
+    };
+    for i in 0..problem.time.len() {
+        csv += &format!(
+            "{},{},{},{}\n",
+            problem.time[i],
+            1e3 * x1[i],
+            problem.excitation[i],
+            500.0
+        );
+    }
+    let trial = files.path().join("trial.csv");
+    std::fs::write(&trial, csv).unwrap();
+    let mapping = files.path().join("mapping.toml");
+    let inputs = "[columns]\n\"mtu.lengthChange\" = { column = \"x1_mm\", scale = 0.001 }\n\
+                  \"muscle.excitation\" = \"u\"\n";
+    std::fs::write(
+        &mapping,
+        format!("{inputs}\"tendon.force\" = \"force_N\"\n"),
+    )
+    .unwrap();
+    let run_mapping = files.path().join("run_mapping.toml");
+    std::fs::write(&run_mapping, inputs).unwrap();
+    let parameters = files.path().join("parameters.toml");
+    std::fs::write(
+        &parameters,
+        "drive = \"length\"\nmuscle.activeForceSource = \"excitation\"\nmuscle.maxForce = 3000\n\
+         muscle.activationTime = 0.015\nmuscle.deactivationTime = 0.06\ntendon.k1 = 150000\n",
+    )
+    .unwrap();
+    let loaded = load(&Recorded {
+        fmu: dir.path().to_path_buf(),
+        inputs: vec![trial.clone()],
+        mapping,
+        parameters: Some(parameters.clone()),
+        estimate: vec![Parameter::MaxForce],
+        windows: Vec::new(),
+    })
+    .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(loaded.unit.tendon.k1, 150_000.0);
+    assert_eq!(loaded.unit.muscle.b, UNIT.muscle.b, "the FMU's start value");
+    assert_eq!(loaded.start, TRUTH);
+    assert!(loaded.reference.iter().all(|&f| f == 500.0));
+    let mut config = RunConfig::new(dir.path().to_path_buf());
+    config.inputs = vec![trial];
+    config.mapping = Some(run_mapping);
+    config.settings = Setting::read_file(&parameters).unwrap();
+    let result = run(&config).unwrap_or_else(|e| panic!("{e}"));
+    let fmu_force = result.output("tendon.force").unwrap();
+    let fitted = loaded.simulate(&loaded.start).unwrap();
+    let scale = fmu_force.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    let worst = fitted
+        .iter()
+        .zip(fmu_force)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    println!("length drive: max |fit − FMU| = {worst:.3e} (peak {scale:.1})");
+    assert!(scale > 1000.0, "{scale}");
+    assert!(worst <= 1e-9 * scale, "{worst} of {scale}");
+}
