@@ -514,14 +514,8 @@ fn the_length_drives_simulation_is_the_fmus_harness_run_too() {
     let Kinematics::Length { x1 } = &problem.kinematics else {
         unreachable!()
     };
-    for i in 0..problem.time.len() {
-        csv += &format!(
-            "{},{},{},{}\n",
-            problem.time[i],
-            1e3 * x1[i],
-            problem.excitation[i],
-            500.0
-        );
+    for ((t, x), u) in problem.time.iter().zip(x1).zip(&problem.excitation) {
+        csv += &format!("{t},{},{u},500\n", 1e3 * x);
     }
     let trial = files.path().join("trial.csv");
     std::fs::write(&trial, csv).unwrap();
