@@ -585,13 +585,12 @@ pub fn fit(problem: &Problem, options: &Options) -> Result<ActivationFit, FitErr
         rss: BTreeMap::new(),
         minimum: true,
     };
-    for &q in &problem.estimate {
+    for (k, &q) in problem.estimate.iter().enumerate() {
         let at = |factor: f64| {
             let mut a = best;
             a.set(q, best.get(q) * factor);
             rss_of(&a)
         };
-        let k = problem.estimate.iter().position(|e| *e == q).unwrap_or(0);
         let theta = outcome.theta[k];
         let (low_bound, high_bound) = (
             at_bound(theta, lm_options.lower[k], f64::INFINITY),
