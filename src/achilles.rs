@@ -7,8 +7,8 @@ use crate::model::inverse_dynamics::{
 };
 use crate::model::joint::{self, Geometry as JointGeometry};
 use crate::model::{
-    ActivationDynamics, ActiveForce, Drive, Muscle, MuscleTendon, Outputs, Ramp, StepError,
-    Stepper, StepperInputs, Tendon, TendonExponent, PRESETS,
+    ActivationDynamics, ActivationForm, ActiveForce, Drive, Muscle, MuscleTendon, Outputs, Ramp,
+    StepError, Stepper, StepperInputs, Tendon, TendonExponent, PRESETS,
 };
 use crate::{input, integer, output, parameter};
 use fmi2::access::Entry;
@@ -127,6 +127,7 @@ impl Parameters {
         ActivationDynamics {
             activation_time: self.real(parameter::MUSCLE_ACTIVATION_TIME),
             deactivation_time: self.real(parameter::MUSCLE_DEACTIVATION_TIME),
+            form: ActivationForm::Constant,
         }
     }
 

@@ -2,66 +2,120 @@
 //! the muscle activation a ∈ [0, 1] that scales the contractile force,
 //! F_CE = a·F_max (`MODEL.md` §3: "activation lags excitation, activation
 //! faster than deactivation; OpenSim's first-order model uses 10 ms / 40 ms").
+//! Two forms ([`Form`]), both with one time constant for each direction:
 //!
 //! ```text
-//! da/dt = (u − a)/τ,   τ = τ_act if u > a, else τ_deact
+//! constant (the default):  da/dt = (u − a)/τ,  τ = τ_act if u > a, else τ_deact,
+//!                          u clamped to [0, 1], a(0) = 0
+//! openSim:                 the same with u and a clamped to [a_min, 1] and
+//!                          τ = τ_act·(0.5 + 1.5a) if u > a, else τ_deact/(0.5 + 1.5a),
+//!                          a(0) = a_min
 //! ```
 //!
-//! The form chosen, and how it differs from OpenSim's. OpenSim's
+//! The openSim form is OpenSim's
 //! `FirstOrderMuscleActivationDynamics::calcActivationDerivative`
-//! (opensim-core, `OpenSim/Actuators/FirstOrderMuscleActivationDynamics.cpp`;
-//! defaults `activation_time_constant` 0.010 s, `deactivation_time_constant`
-//! 0.040 s) and Thelen 2003 (J Biomech Eng 125:70–77) scale the time
-//! constant with the activation: τ = τ_act·(0.5 + 1.5a) when u > a, else
-//! τ_deact/(0.5 + 1.5a), and clamp a to [minimum_activation, 1] (0.01 in the
-//! Rajagopal model's gastrocnemii). Here τ is the constant τ_act or τ_deact
-//! (the plain first-order form, one time constant for each direction, that
-//! OpenSim's scaling refines), for three reasons: with it the thesis' lumped unit stays linear
-//! (F_CE = a·F_max, §3), so the step response is the exponential
+//! (opensim-core, `OpenSim/Actuators/FirstOrderMuscleActivationDynamics.cpp`:
+//! both u and a pass `clampToValidInterval`, [minimum_activation,
+//! maximum_activation = 1], then τ as above; defaults
+//! `activation_time_constant` 0.010 s, `deactivation_time_constant` 0.040 s),
+//! which is Thelen 2003's (J Biomech Eng 125:70–77). Its effective τ_act runs
+//! from 5 ms (a = 0) to 20 ms (a = 1), its τ_deact from 80 ms to 20 ms. The
+//! minimum activation a_min defaults to 0.01, the `minimum_activation` of
+//! OpenSim's Thelen2003Muscle and Millard2012EquilibriumMuscle (and of the
+//! Rajagopal model's gastrocnemii; the base class MuscleActivationDynamics
+//! has 0): that floor keeps those equilibrium muscle models away from a
+//! division by the activation. Here the activation starts at the floor,
+//! a(0) = a_min, the state OpenSim's clamp keeps a muscle at rest in: so
+//! F_CE(0) = a_min·F_max with the excitation source, not Eqn 4.12's 0.
+//!
+//! Why constant stays the default: with it the thesis' lumped unit stays
+//! linear (F_CE = a·F_max, §3), so the step response is the exponential
 //! a = 1 − e^(−t/τ_act) and the muscle–tendon response a sum of two
 //! exponentials, both closed forms the tests hold the FMU to; Co-Simulation
-//! can integrate it exactly for held and ramped excitations (below); and the
-//! time constants keep their plain meaning (the 63 % rise and fall times). OpenSim's
-//! effective τ_act runs from 5 ms (a = 0) to 20 ms (a = 1), its τ_deact from
-//! 80 ms to 20 ms.
+//! integrates it exactly for held and ramped excitations (below);
+//! a(0) = 0 keeps Eqn 4.12's zero initial conditions; and
+//! the time constants keep their plain meaning (the 63 % rise and fall
+//! times). The openSim form is for comparing with OpenSim (and with EMG-driven
+//! studies that use Thelen's dynamics): its step responses are closed forms
+//! too, but implicit ones (in the tests), and coupled to the muscle–tendon
+//! unit it has none.
 //!
-//! Bounds: u is clamped to [0, 1] (as OpenSim clamps it). The minimum
-//! activation is 0, not OpenSim's 0.01: that floor keeps its equilibrium
-//! muscle models away from a division by the activation, which this model
-//! does not have, and a = 0 at rest keeps the thesis' zero initial
-//! conditions (Eqn 4.12: F_CE(0) = 0). From a ∈ [0, 1] and u ∈ [0, 1] the
-//! solution stays in [0, 1] (it moves monotonically towards u).
+//! Bounds, constant form: u is clamped to [0, 1] (as OpenSim clamps it), and
+//! the minimum activation is 0. From a ∈ [0, 1] and u ∈ [0, 1] the solution
+//! stays in [0, 1] (it moves monotonically towards u); likewise in [a_min, 1]
+//! in the openSim form.
 //!
-//! Exact stepping. Over a step the excitation is a ramp u(s) = v + r·s
-//! (first-order hold), clamped, so [0, h] falls into at most three pieces on
-//! which u is affine. On each, the gap d = u − a obeys d' = r − d/τ while its
-//! sign (and so τ) stays: d(s) = r·τ + (d0 − r·τ)·e^(−s/τ). It changes sign
-//! at most once, when d0 and r have opposite signs, at
+//! Exact stepping, constant form. Over a step the excitation is a ramp
+//! u(s) = v + r·s (first-order hold), clamped, so [0, h] falls into at most
+//! three pieces on which u is affine. On each, the gap d = u − a obeys
+//! d' = r − d/τ while its sign (and so τ) stays: d(s) = r·τ + (d0 − r·τ)·e^(−s/τ).
+//! It changes sign at most once, when d0 and r have opposite signs, at
 //! s* = τ·ln(1 + d0/(−r·τ)); from there (d = 0) it moves with the sign of r
 //! and never returns (d(s) = r·τ'·(1 − e^(−s/τ'))). So a step is at most six
 //! pieces, on each of which a(s) = q0 + q1·s + c·e^(−s/τ) exactly, and the
 //! result does not depend on how an interval is cut into steps. With u held
 //! a never crosses u: one piece, a(h) = u + (a0 − u)·e^(−h/τ).
+//!
+//! Stepping, openSim form: no closed form covers the ramped excitation or the
+//! coupling to x2, so the stepper ([`super::stepper`]) integrates it with the
+//! adaptive Dormand–Prince method, cut at [`clamp_cuts`] (where the clamped
+//! excitation has a kink). Where a ramp crosses the activation, τ switches
+//! and da/dt has a kink (it is 0 from both sides, its slope jumps from r/τ_1
+//! to r/τ_2): that point is not located; the error control shortens the steps
+//! around it.
 
 use super::muscle_tendon::ParameterError;
 use super::stepper::Ramp;
 
-/// The time constants of [`ActivationDynamics`], s.
+/// How the time constant depends on the activation (see the module's notes).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum Form {
+    /// τ = τ_act while u > a, else τ_deact; u clamped to [0, 1].
+    #[default]
+    Constant,
+    /// OpenSim's `FirstOrderMuscleActivationDynamics` (Thelen 2003): u and a
+    /// clamped to [a_min, 1], τ = τ_act·(0.5 + 1.5a) while u > a, else
+    /// τ_deact/(0.5 + 1.5a).
+    OpenSim {
+        /// a_min, 1, in [0, 1): the floor of u and a, and a(0).
+        minimum_activation: f64,
+    },
+}
+
+/// The activation dynamics: its time constants and its [`Form`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ActivationDynamics {
-    /// τ_act, s: the time constant while the excitation exceeds the activation.
+    /// τ_act, s: the time constant while the excitation exceeds the activation
+    /// (the openSim form scales it by 0.5 + 1.5a).
     pub activation_time: f64,
-    /// τ_deact, s: the time constant while it does not.
+    /// τ_deact, s: the time constant while it does not (the openSim form
+    /// divides it by 0.5 + 1.5a).
     pub deactivation_time: f64,
+    /// Constant time constants, or OpenSim's scaled ones.
+    pub form: Form,
 }
 
 impl Default for ActivationDynamics {
-    /// OpenSim's defaults, 10 ms and 40 ms (`MODEL.md` §3).
+    /// OpenSim's defaults, 10 ms and 40 ms (`MODEL.md` §3), the constant form.
     fn default() -> Self {
         Self {
             activation_time: 0.010,
             deactivation_time: 0.040,
+            form: Form::Constant,
         }
+    }
+}
+
+/// Checks a minimum activation: in [0, 1) (at 1 the activation could not move).
+pub fn validate_minimum_activation(value: f64) -> Result<(), ParameterError> {
+    if (0.0..1.0).contains(&value) {
+        Ok(())
+    } else {
+        Err(ParameterError {
+            parameter: "muscle.minimumActivation",
+            value,
+            requirement: "in [0, 1)",
+        })
     }
 }
 
@@ -147,8 +201,31 @@ impl Trajectory {
     }
 }
 
+/// Where the ramp `u` meets the clamp's bounds `lo` and `hi` inside the step
+/// (0, h): the points 0 = cuts[0] < … < cuts[n] = h between which the clamped
+/// excitation is affine, and n (1 to 3).
+pub fn clamp_cuts(u: Ramp, h: f64, (lo, hi): (f64, f64)) -> ([f64; 4], usize) {
+    let mut cuts = [0.0, h, h, h];
+    let mut n = 1;
+    if u.rate != 0.0 {
+        for level in [lo, hi] {
+            let s = (level - u.value) / u.rate;
+            if s > 0.0 && s < h {
+                cuts[n] = s;
+                n += 1;
+            }
+        }
+        if n == 3 && cuts[1] > cuts[2] {
+            cuts.swap(1, 2);
+        }
+    }
+    cuts[n] = h;
+    (cuts, n)
+}
+
 impl ActivationDynamics {
-    /// Checks that both time constants are finite and > 0.
+    /// Checks that both time constants are finite and > 0, and the openSim
+    /// form's minimum activation in [0, 1).
     pub fn validate(&self) -> Result<(), ParameterError> {
         for (parameter, value) in [
             ("muscle.activationTime", self.activation_time),
@@ -162,51 +239,95 @@ impl ActivationDynamics {
                 });
             }
         }
-        Ok(())
-    }
-
-    /// The time constant in force for excitation `u` (clamped) and activation `a`.
-    #[inline]
-    pub fn time_constant(&self, u: f64, a: f64) -> f64 {
-        if clamp_excitation(u) > a {
-            self.activation_time
-        } else {
-            self.deactivation_time
+        match self.form {
+            Form::Constant => Ok(()),
+            Form::OpenSim { minimum_activation } => validate_minimum_activation(minimum_activation),
         }
     }
 
-    /// da/dt = (u − a)/τ with u clamped to [0, 1], 1/s. It is continuous
-    /// where τ switches (it is 0 there), so a solver needs no event for it.
+    /// The interval the excitation is clamped to, and the activation moves
+    /// in: [0, 1], or [a_min, 1] in the openSim form.
     #[inline]
-    pub fn derivative(&self, u: f64, a: f64) -> f64 {
-        let u = clamp_excitation(u);
-        (u - a) / self.time_constant(u, a)
+    pub fn bounds(&self) -> (f64, f64) {
+        match self.form {
+            Form::Constant => (0.0, 1.0),
+            Form::OpenSim { minimum_activation } => (minimum_activation, 1.0),
+        }
     }
 
-    /// The exact activation over a step of `h` s from `a0` with the
-    /// excitation ramp `u` (clamped to [0, 1]); see the module's notes.
+    /// The activation of a muscle at rest, where it starts: 0 (Eqn 4.12's
+    /// F_CE(0) = 0), or a_min in the openSim form (the floor of its clamp).
+    #[inline]
+    pub fn rest_activation(&self) -> f64 {
+        self.bounds().0
+    }
+
+    /// The time constant in force for excitation `u` and activation `a`
+    /// (both clamped as the form clamps them), s.
+    #[inline]
+    pub fn time_constant(&self, u: f64, a: f64) -> f64 {
+        match self.form {
+            Form::Constant => {
+                if clamp_excitation(u) > a {
+                    self.activation_time
+                } else {
+                    self.deactivation_time
+                }
+            }
+            Form::OpenSim { minimum_activation } => {
+                let (u, a) = clamped(u, a, minimum_activation);
+                let scale = 0.5 + 1.5 * a;
+                if u > a {
+                    self.activation_time * scale
+                } else {
+                    self.deactivation_time / scale
+                }
+            }
+        }
+    }
+
+    /// da/dt = (u − a)/τ, 1/s: with u clamped to [0, 1] (constant form), or
+    /// u and a clamped to [a_min, 1] and τ scaled (openSim form). It is
+    /// continuous where τ switches (it is 0 there), so a solver needs no
+    /// event for it.
+    #[inline]
+    pub fn derivative(&self, u: f64, a: f64) -> f64 {
+        match self.form {
+            Form::Constant => {
+                let u = clamp_excitation(u);
+                (u - a) / self.time_constant(u, a)
+            }
+            Form::OpenSim { minimum_activation } => {
+                self.scaled_derivative(u, a, minimum_activation)
+            }
+        }
+    }
+
+    /// The openSim form's da/dt, as `calcActivationDerivative` writes it.
+    // (out of line: the constant form's derivative is on the path of every
+    // Model Exchange evaluation)
+    #[inline(never)]
+    fn scaled_derivative(&self, u: f64, a: f64, minimum_activation: f64) -> f64 {
+        let (u, a) = clamped(u, a, minimum_activation);
+        let scale = 0.5 + 1.5 * a;
+        if u > a {
+            (u - a) / (self.activation_time * scale)
+        } else {
+            (u - a) * scale / self.deactivation_time
+        }
+    }
+
+    /// The constant form's exact activation over a step of `h` s from `a0`
+    /// with the excitation ramp `u` (clamped to [0, 1]); see the module's
+    /// notes. (The openSim form has no such closed form: the stepper
+    /// integrates it.)
     pub fn trajectory(&self, a0: f64, u: Ramp, h: f64) -> Trajectory {
         let mut out = Trajectory {
             pieces: [Piece::default(); 6],
             len: 0,
             end: a0,
         };
-        // Where the ramp meets the clamp's bounds inside the step.
-        let mut cuts = [0.0, h, h, h];
-        let mut n = 1;
-        if u.rate != 0.0 {
-            for level in [0.0, 1.0] {
-                let s = (level - u.value) / u.rate;
-                if s > 0.0 && s < h {
-                    cuts[n] = s;
-                    n += 1;
-                }
-            }
-            if n == 3 && cuts[1] > cuts[2] {
-                cuts.swap(1, 2);
-            }
-        }
-        cuts[n] = h;
+        let (cuts, n) = clamp_cuts(u, h, (0.0, 1.0));
         let mut a = a0;
         for k in 0..n {
             let (s0, s1) = (cuts[k], cuts[k + 1]);
@@ -250,6 +371,22 @@ impl ActivationDynamics {
     }
 }
 
+/// u and a clamped to [a_min, 1], as OpenSim's `clampToValidInterval` does
+/// (NaN stays NaN; comparisons, not `clamp`, which panics on a NaN bound).
+#[inline]
+fn clamped(u: f64, a: f64, minimum_activation: f64) -> (f64, f64) {
+    let clamp = |x: f64| {
+        if x < minimum_activation {
+            minimum_activation
+        } else if x > 1.0 {
+            1.0
+        } else {
+            x
+        }
+    };
+    (clamp(u), clamp(a))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -257,6 +394,7 @@ mod tests {
     const DYNAMICS: ActivationDynamics = ActivationDynamics {
         activation_time: 0.010,
         deactivation_time: 0.040,
+        form: Form::Constant,
     };
 
     /// The activation at `t` from `a0` with excitation `u` given as a ramp,
@@ -403,5 +541,69 @@ mod tests {
             Err("muscle.activationTime")
         );
         assert!(DYNAMICS.validate().is_ok());
+    }
+
+    const OPENSIM: ActivationDynamics = ActivationDynamics {
+        form: Form::OpenSim {
+            minimum_activation: 0.01,
+        },
+        ..DYNAMICS
+    };
+
+    /// OpenSim's calcActivationDerivative, by hand: u and a clamped to [0.01, 1],
+    /// τ = τ_act·(0.5 + 1.5a) while u > a, else τ_deact/(0.5 + 1.5a).
+    #[test]
+    fn the_opensim_form_is_calc_activation_derivative() {
+        for (u, a, rate) in [
+            (0.8, 0.3, 0.5 / (0.010 * 0.95)),
+            (0.3, 0.8, -0.5 * 1.7 / 0.040),
+            (0.5, 0.5, 0.0),
+            // u clamped to 1 and to a_min; a below a_min counts as a_min
+            (1.4, 0.5, 0.5 / (0.010 * 1.25)),
+            (-0.2, 0.5, -0.49 * 1.25 / 0.040),
+            (0.0, 0.01, 0.0),
+            (0.0, 0.002, 0.0),
+            (0.6, 0.002, 0.59 / (0.010 * 0.515)),
+        ] {
+            let got = OPENSIM.derivative(u, a);
+            assert!(
+                (got - rate).abs() <= 1e-13 * rate.abs(),
+                "u {u}, a {a}: {got} vs {rate}"
+            );
+        }
+        assert_eq!(
+            OPENSIM.time_constant(1.0, 1.0 - 1e-9),
+            0.010 * (2.0 - 1.5e-9)
+        );
+        assert_eq!(OPENSIM.time_constant(0.0, 1.0), 0.040 / 2.0);
+        assert_eq!(
+            (OPENSIM.bounds(), OPENSIM.rest_activation()),
+            ((0.01, 1.0), 0.01)
+        );
+        assert_eq!(
+            (DYNAMICS.bounds(), DYNAMICS.rest_activation()),
+            ((0.0, 1.0), 0.0)
+        );
+        assert!(OPENSIM.derivative(f64::NAN, 0.5).is_nan());
+    }
+
+    #[test]
+    fn the_minimum_activation_must_be_in_zero_to_one() {
+        for bad in [1.0, -0.01, f64::NAN, 2.0] {
+            let d = ActivationDynamics {
+                form: Form::OpenSim {
+                    minimum_activation: bad,
+                },
+                ..DYNAMICS
+            };
+            let e = d.validate().expect_err("out of range");
+            assert_eq!(
+                e.to_string(),
+                format!("muscle.minimumActivation = {bad} is invalid: it must be in [0, 1)")
+            );
+        }
+        for good in [0.0, 0.01, 0.99] {
+            assert!(validate_minimum_activation(good).is_ok());
+        }
     }
 }

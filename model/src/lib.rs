@@ -23,7 +23,7 @@ pub mod segment;
 pub mod stepper;
 pub mod tendon;
 
-pub use activation::ActivationDynamics;
+pub use activation::{ActivationDynamics, Form as ActivationForm};
 pub use control::{Between, DelayLine, DelayedPd, Feedback, PdLaw, Sample};
 pub use muscle_tendon::{Muscle, MuscleTendon, Outputs, ParameterError};
 pub use presets::{Preset, PRESETS};

@@ -12,8 +12,14 @@
 //! is integrated exactly piece by piece (the e^(−s/τ) term through
 //! [`integrate::exponential_forcing`]); the length drive, whose tendon may go
 //! slack inside a piece, takes the adaptive method on each piece.
+//!
+//! OpenSim's form of the activation dynamics ([`Form::OpenSim`]) has no
+//! exact step: the adaptive method integrates a alone when F_CE is the
+//! input's (x2 then steps as above), and (x2, a) as one system when
+//! F_CE = F_max·a, to the same tolerance, so that the result does not depend
+//! on how an interval is cut into steps either.
 
-use super::activation::{ActivationDynamics, Piece, Trajectory};
+use super::activation::{clamp_cuts, ActivationDynamics, Form, Piece, Trajectory};
 use super::integrate::{self, Exponential, IntegrationFailure, Tolerance};
 use super::muscle_tendon::{MuscleTendon, Outputs};
 use super::tendon::TendonExponent;
@@ -122,7 +128,8 @@ pub struct Stepper {
     pub drive: Drive,
     /// Muscle elongation x2, m: the one continuous state.
     pub x2: f64,
-    /// Muscle activation a, 1: the second continuous state.
+    /// Muscle activation a, 1: the second continuous state (at rest:
+    /// [`ActivationDynamics::rest_activation`]).
     pub activation: f64,
     /// How the activation follows the excitation.
     pub dynamics: ActivationDynamics,
@@ -238,6 +245,9 @@ impl Stepper {
                 });
             }
         }
+        if let Form::OpenSim { .. } = self.dynamics.form {
+            return self.step_scaled(inputs, h);
+        }
         let a = self.dynamics.trajectory(self.activation, u, h);
         let x2 = match (self.active_force, self.drive) {
             (ActiveForce::Input, Drive::Force) => self.force_driven(inputs, h),
@@ -255,6 +265,132 @@ impl Stepper {
         self.x2 = x2;
         self.activation = a.end;
         Ok(())
+    }
+
+    /// A step of the openSim form: the activation by the adaptive method,
+    /// alone when F_CE is the input's, with x2 as one system when
+    /// F_CE = F_max·a. On error the state is unchanged.
+    #[inline(never)]
+    fn step_scaled(&mut self, inputs: &StepperInputs, h: f64) -> Result<(), StepError> {
+        let (x2, a) = match self.active_force {
+            ActiveForce::Input => {
+                let x2 = match self.drive {
+                    Drive::Force => self.force_driven(inputs, h),
+                    Drive::Length => self.length_driven(inputs, h)?,
+                };
+                (x2, self.scaled_activation(inputs.excitation, h)?)
+            }
+            ActiveForce::Activation { max_force } => self.scaled_system(inputs, h, max_force)?,
+        };
+        if !(x2.is_finite() && a.is_finite()) {
+            return Err(StepError::NonFinite { time_in_step: h });
+        }
+        self.x2 = x2;
+        self.activation = a;
+        Ok(())
+    }
+
+    /// A first trial step for the activation: a hundredth of its shortest
+    /// time constant (τ_act/2 or τ_deact/2, at a = 0).
+    fn activation_step_guess(&self) -> f64 {
+        let d = &self.dynamics;
+        5e-3 * d.activation_time.min(d.deactivation_time)
+    }
+
+    /// a(h) of the openSim form when nothing else depends on it: Dormand–Prince
+    /// between the points where the clamped excitation has a kink
+    /// ([`clamp_cuts`]). Held at its target (a muscle at rest, u ≤ a_min = a),
+    /// it stays without an integration.
+    fn scaled_activation(&self, u: Ramp, h: f64) -> Result<f64, StepError> {
+        let dynamics = self.dynamics;
+        if u.rate == 0.0 && dynamics.derivative(u.value, self.activation) == 0.0 {
+            return Ok(self.activation);
+        }
+        let (cuts, n) = clamp_cuts(u, h, dynamics.bounds());
+        let first = self.activation_step_guess();
+        let mut a = self.activation;
+        for w in cuts[..=n].windows(2) {
+            let (s0, s1) = (w[0], w[1]);
+            if s1 <= s0 {
+                continue;
+            }
+            let rhs = |s: f64, a: f64| dynamics.derivative(u.at(s0 + s), a);
+            a = integrate::dormand_prince(rhs, a, s1 - s0, first, TOLERANCE, MAX_INTERNAL_STEPS)
+                .map_err(|e| step_error(e, s0))?
+                .x;
+        }
+        Ok(a)
+    }
+
+    /// (x2, a)(h) of the openSim form with F_CE = F_max·a, in either drive:
+    /// Dormand–Prince on the system between the points where the clamped
+    /// excitation or (force drive) the clamped tendon force has a kink, so
+    /// that it sees a smooth right-hand side there. (Where u crosses a, and
+    /// where a length-driven tendon goes slack, its error control shortens
+    /// the steps.)
+    fn scaled_system(
+        &mut self,
+        inputs: &StepperInputs,
+        h: f64,
+        max_force: f64,
+    ) -> Result<(f64, f64), StepError> {
+        let (unit, dynamics, drive) = (self.unit, self.dynamics, self.drive);
+        let (u, f, x1) = (
+            inputs.excitation,
+            inputs.tendon_force,
+            inputs.mtu_displacement,
+        );
+        let (cuts, n) = clamp_cuts(u, h, dynamics.bounds());
+        let mut points = [h; 5];
+        points[..=n].copy_from_slice(&cuts[..=n]);
+        let mut len = n + 1;
+        if drive == Drive::Force && f.rate != 0.0 {
+            let crossing = -f.value / f.rate;
+            if crossing > 0.0 && crossing < h {
+                points[len] = crossing;
+                len += 1;
+                // (in place and without allocating: this runs in fmi2DoStep)
+                points[..len].sort_unstable_by(f64::total_cmp);
+            }
+        }
+        let mut x = [self.x2, self.activation];
+        for w in points[..len].windows(2) {
+            let (s0, s1) = (w[0], w[1]);
+            if s1 <= s0 {
+                continue;
+            }
+            let rhs = |s: f64, x: &[f64; 2]| {
+                let t = s0 + s;
+                let active_force = max_force * x[1];
+                let velocity = match drive {
+                    Drive::Force => {
+                        unit.muscle_velocity_force_driven(x[0], f.at(t).max(0.0), active_force)
+                    }
+                    Drive::Length => {
+                        unit.muscle_velocity_length_driven(x1.at(t), x[0], active_force)
+                    }
+                };
+                [velocity, dynamics.derivative(u.at(t), x[1])]
+            };
+            let first = if self.step_hint > 0.0 {
+                self.step_hint
+            } else {
+                self.initial_step_guess(x1.at(s0))
+                    .min(self.activation_step_guess())
+            };
+            let result = integrate::dormand_prince_system(
+                rhs,
+                x,
+                s1 - s0,
+                first,
+                TOLERANCE,
+                MAX_INTERNAL_STEPS,
+            )
+            .map_err(|e| step_error(e, s0))?;
+            self.step_hint = result.next_step;
+            x = result.x;
+        }
+        Ok((x[0], x[1]))
     }
 
     /// Force drive with F_CE = F_max·a(s): b·x2' = max(F_AT, 0) − F_max·a − k2·x2
@@ -656,5 +792,123 @@ mod tests {
             "{e:?}"
         );
         assert_eq!((s.x2, s.activation), (0.0, 0.0));
+    }
+
+    /// OpenSim's form (a_min = 0.01, its default) with F_CE from the activation.
+    fn scaled(drive: Drive, active_force: ActiveForce) -> Stepper {
+        let mut s = Stepper::new(UNIT, drive);
+        s.dynamics.form = Form::OpenSim {
+            minimum_activation: 0.01,
+        };
+        s.activation = s.dynamics.rest_activation();
+        s.active_force = active_force;
+        s
+    }
+
+    /// The openSim form's step up, u = 1 from a0 = a_min: t = τ_act·(2·ln((1 − a0)/(1 − a))
+    /// − 1.5·(a − a0)) (the derivation is in `tests/closed_forms.rs`), solved for a by
+    /// bisection; the same a whether F_CE is the input's (a alone) or F_max·a (the system).
+    #[test]
+    fn the_opensim_form_steps_up_as_its_implicit_closed_form() {
+        let a0 = 0.01;
+        let time = |a: f64| TAU_ACT * (2.0 * ((1.0 - a0) / (1.0 - a)).ln() - 1.5 * (a - a0));
+        let exact = |t: f64| {
+            let (mut lo, mut hi) = (a0, 1.0);
+            for _ in 0..200 {
+                let mid = 0.5 * (lo + hi);
+                if time(mid) < t {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            0.5 * (lo + hi)
+        };
+        let inputs = |_: f64| StepperInputs {
+            tendon_force: Ramp::held(1500.0),
+            excitation: Ramp::held(1.0),
+            ..StepperInputs::default()
+        };
+        for t in [0.005, 0.02, 0.1] {
+            for h in [1e-4, 1e-3, 0.005] {
+                for source in [
+                    ActiveForce::Input,
+                    ActiveForce::Activation { max_force: F_MAX },
+                ] {
+                    for drive in [Drive::Force, Drive::Length] {
+                        let (_, a) = run(scaled(drive, source), inputs, t, h);
+                        assert!(
+                            (a - exact(t)).abs() < 1e-11,
+                            "t {t}, h {h}, {source:?}, {drive:?}: {a} vs {}",
+                            exact(t)
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    /// At rest (u = 0 ≤ a_min = a) the openSim form's activation stays at a_min, and
+    /// x2 moves exactly as in the constant form.
+    #[test]
+    fn the_opensim_form_rests_at_the_minimum_activation() {
+        let inputs = |_: f64| StepperInputs {
+            tendon_force: Ramp::held(700.0),
+            active_force: Ramp::held(100.0),
+            ..StepperInputs::default()
+        };
+        let (x2, a) = run(scaled(Drive::Force, ActiveForce::Input), inputs, 0.1, 1e-3);
+        let (x2_constant, _) = run(Stepper::new(UNIT, Drive::Force), inputs, 0.1, 1e-3);
+        assert_eq!((x2, a), (x2_constant, 0.01));
+    }
+
+    /// Ramps that cross the clamp's bounds and the activation, and a tendon force that
+    /// goes slack, in the openSim form: the end state does not depend on the cut (a to
+    /// 1e-11; x2 to 1e-9 relative: the length drive's slack tendon, with F_CE from the
+    /// input, is the adaptive method's as in the constant form, 1.3e-10 apart here).
+    #[test]
+    fn the_opensim_form_is_independent_of_the_step_in_both_drives() {
+        let inputs = |s: f64| StepperInputs {
+            tendon_force: Ramp {
+                value: 800.0 - 4000.0 * s,
+                rate: -4000.0,
+            },
+            mtu_displacement: Ramp {
+                value: 0.004 - 0.02 * s,
+                rate: -0.02,
+            },
+            excitation: if s < 0.1 {
+                Ramp {
+                    value: -0.1 + 12.0 * s,
+                    rate: 12.0,
+                }
+            } else {
+                Ramp {
+                    value: 1.1 - 12.0 * (s - 0.1),
+                    rate: -12.0,
+                }
+            },
+            ..StepperInputs::default()
+        };
+        for source in [
+            ActiveForce::Input,
+            ActiveForce::Activation { max_force: F_MAX },
+        ] {
+            for drive in [Drive::Force, Drive::Length] {
+                let runs: Vec<(f64, f64)> = [1e-3, 0.01, 0.05, 0.1]
+                    .iter()
+                    .map(|h| run(scaled(drive, source), inputs, 0.2, *h))
+                    .collect();
+                println!("openSim form, {source:?}, {drive:?}: {runs:?}");
+                for r in &runs {
+                    assert!(
+                        (r.0 - runs[0].0).abs() < 1e-9 * runs[0].0.abs(),
+                        "{drive:?}, {source:?}: {runs:?}"
+                    );
+                    assert!((r.1 - runs[0].1).abs() < 1e-11, "{drive:?}: {runs:?}");
+                }
+                assert!(runs[0].1 > 0.2 && runs[0].1 < 1.0, "{runs:?}");
+            }
+        }
     }
 }
