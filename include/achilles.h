@@ -7,7 +7,7 @@
 #define ACHILLES_H
 
 /* The GUID of the modelDescription.xml this header was generated with: fmi2Instantiate refuses any other. */
-#define ACHILLES_GUID "{fdd0c7bd-35f1-5fe1-9711-a9aa1745d4ac}"
+#define ACHILLES_GUID "{7bb006a2-699d-584e-a17a-02db5bf00326}"
 
 /* The shared library is binaries/<platform>/Achilles.so (.dll, .dylib) in the FMU. */
 #define ACHILLES_MODEL_IDENTIFIER "Achilles"
@@ -69,14 +69,24 @@
 #define ACHILLES_VR_MUSCLE_MAX_FORCE 11u
 
 /**
- * Value reference of `muscle.activationTime`: Activation time constant tau_act of da/dt = (u - a)/tau, tau = tau_act while u > a, > 0 (default 10 ms: OpenSim's FirstOrderMuscleActivationDynamics; OpenSim and Thelen 2003 also scale tau by (0.5 + 1.5 a), this model keeps it constant)
+ * Value reference of `muscle.activationTime`: Activation time constant tau_act of da/dt = (u - a)/tau, tau = tau_act while u > a, > 0 (default 10 ms: OpenSim's FirstOrderMuscleActivationDynamics); muscle.activationDynamics = openSim scales it, tau = tau_act * (0.5 + 1.5 a), as OpenSim and Thelen 2003 do
  */
 #define ACHILLES_VR_MUSCLE_ACTIVATION_TIME 12u
 
 /**
- * Value reference of `muscle.deactivationTime`: Deactivation time constant tau_deact, used while u <= a, > 0 (default 40 ms: OpenSim's FirstOrderMuscleActivationDynamics)
+ * Value reference of `muscle.deactivationTime`: Deactivation time constant tau_deact, used while u <= a, > 0 (default 40 ms: OpenSim's FirstOrderMuscleActivationDynamics); muscle.activationDynamics = openSim scales it, tau = tau_deact / (0.5 + 1.5 a)
  */
 #define ACHILLES_VR_MUSCLE_DEACTIVATION_TIME 13u
+
+/**
+ * Value reference of `muscle.activationDynamics`: constant: da/dt = (u - a)/tau with tau = muscle.activationTime or muscle.deactivationTime, a(0) = 0; openSim: OpenSim's FirstOrderMuscleActivationDynamics::calcActivationDerivative (Thelen 2003), u and a clamped to [muscle.minimumActivation, 1], tau = tau_act * (0.5 + 1.5 a) while u > a, else tau_deact / (0.5 + 1.5 a), a(0) = muscle.minimumActivation
+ */
+#define ACHILLES_VR_MUSCLE_ACTIVATION_DYNAMICS 88u
+
+/**
+ * Value reference of `muscle.minimumActivation`: Minimum activation a_min of muscle.activationDynamics = openSim, in [0, 1): the floor of u and a, and a(0) (default 0.01: the minimum_activation of OpenSim's Thelen2003Muscle and Millard2012EquilibriumMuscle); the constant form ignores it
+ */
+#define ACHILLES_VR_MUSCLE_MINIMUM_ACTIVATION 89u
 
 /**
  * Value reference of `anthropometry`: Foot inertia: explicit (foot.mass, foot.inertia, foot.com.*) or winter (from body.mass and foot.toe.*)
@@ -264,7 +274,7 @@
 #define ACHILLES_VR_MUSCLE_ELONGATION 32u
 
 /**
- * Value reference of `muscle.activation`: Muscle activation a, 0-1 (the second continuous state): da/dt = (u - a)/tau, tau = muscle.activationTime if u > a else muscle.deactivationTime, a(0) = 0
+ * Value reference of `muscle.activation`: Muscle activation a, 0-1 (the second continuous state): da/dt = (u - a)/tau, tau = muscle.activationTime if u > a else muscle.deactivationTime, a(0) = 0; muscle.activationDynamics = openSim: OpenSim's scaled tau, a in [muscle.minimumActivation, 1], a(0) = muscle.minimumActivation
  */
 #define ACHILLES_VR_MUSCLE_ACTIVATION 39u
 
@@ -364,9 +374,19 @@
 #define ACHILLES_ACTIVE_FORCE_SOURCE_ACTIVE_FORCE 1
 
 /**
- * `ActiveForceSource` item `excitation`: F_CE = muscle.maxForce * muscle.activation (MODEL.md section 3), the activation following input muscle.excitation with first-order dynamics (muscle.activationTime, muscle.deactivationTime)
+ * `ActiveForceSource` item `excitation`: F_CE = muscle.maxForce * muscle.activation (MODEL.md section 3), the activation following input muscle.excitation with first-order dynamics (muscle.activationDynamics, muscle.activationTime, muscle.deactivationTime)
  */
 #define ACHILLES_ACTIVE_FORCE_SOURCE_EXCITATION 2
+
+/**
+ * `ActivationDynamics` item `constant`: da/dt = (u - a)/tau, tau = muscle.activationTime while u > a, else muscle.deactivationTime; u clamped to [0, 1], a(0) = 0: linear, so the muscle-tendon unit keeps closed-form responses
+ */
+#define ACHILLES_ACTIVATION_DYNAMICS_CONSTANT 1
+
+/**
+ * `ActivationDynamics` item `openSim`: OpenSim's FirstOrderMuscleActivationDynamics (Thelen 2003): u and a clamped to [muscle.minimumActivation, 1], tau = muscle.activationTime * (0.5 + 1.5 a) while u > a, else muscle.deactivationTime / (0.5 + 1.5 a); a(0) = muscle.minimumActivation
+ */
+#define ACHILLES_ACTIVATION_DYNAMICS_OPEN_SIM 2
 
 /**
  * `Geometry` item `momentArm`: x1 = tendon.momentArm * ankle.angle (dorsiflexion stretches the unit), the knee ignored; x1 = 0 at ankle.angle = 0, so the rest lengths are tendon.restLength and muscle.restLength

@@ -2,6 +2,7 @@
 //! [`crate::model`]. This is the only file that knows both.
 
 use crate::enumeration::{self, ActiveForceSource, Anthropometry, Geometry, Lever, Preset};
+use crate::model::activation;
 use crate::model::inverse_dynamics::{
     self, AnkleLoads, FootMotion, FootSegment, GroundReaction, LeverArm, TendonLine, Turn,
 };
@@ -31,6 +32,7 @@ struct Parameters {
     lever: Lever,
     geometry: Geometry,
     active_force_source: ActiveForceSource,
+    activation_dynamics: enumeration::ActivationDynamics,
 }
 
 impl Parameters {
@@ -55,6 +57,7 @@ impl Parameters {
             integer::TENDON_LEVER => self.lever.into(),
             integer::MTU_GEOMETRY => self.geometry.into(),
             integer::MUSCLE_ACTIVE_FORCE_SOURCE => self.active_force_source.into(),
+            integer::MUSCLE_ACTIVATION_DYNAMICS => self.activation_dynamics.into(),
             _ => return None,
         })
     }
@@ -70,6 +73,7 @@ impl Parameters {
             integer::TENDON_LEVER => self.lever = value.try_into()?,
             integer::MTU_GEOMETRY => self.geometry = value.try_into()?,
             integer::MUSCLE_ACTIVE_FORCE_SOURCE => self.active_force_source = value.try_into()?,
+            integer::MUSCLE_ACTIVATION_DYNAMICS => self.activation_dynamics = value.try_into()?,
             _ => return Err(format!("Integer slot {slot} is bound to no parameter")),
         }
         Ok(())
@@ -122,12 +126,17 @@ impl Parameters {
         }
     }
 
-    /// The activation dynamics' time constants.
+    /// The activation dynamics: time constants and form (`muscle.activationDynamics`).
     fn activation(&self) -> ActivationDynamics {
         ActivationDynamics {
             activation_time: self.real(parameter::MUSCLE_ACTIVATION_TIME),
             deactivation_time: self.real(parameter::MUSCLE_DEACTIVATION_TIME),
-            form: ActivationForm::Constant,
+            form: match self.activation_dynamics {
+                enumeration::ActivationDynamics::Constant => ActivationForm::Constant,
+                enumeration::ActivationDynamics::OpenSim => ActivationForm::OpenSim {
+                    minimum_activation: self.real(parameter::MUSCLE_MINIMUM_ACTIVATION),
+                },
+            },
         }
     }
 
@@ -186,6 +195,9 @@ impl Parameters {
         self.explicit_unit().validate().map_err(|e| e.to_string())?;
         self.unit().validate().map_err(|e| e.to_string())?;
         self.activation().validate().map_err(|e| e.to_string())?;
+        // (refused whichever form is chosen, so that a later switch to openSim cannot find it bad)
+        activation::validate_minimum_activation(self.real(parameter::MUSCLE_MINIMUM_ACTIVATION))
+            .map_err(|e| e.to_string())?;
         let max_force = self.real(parameter::MUSCLE_MAX_FORCE);
         if !(max_force >= 0.0 && max_force.is_finite()) {
             return Err(format!(
@@ -589,6 +601,8 @@ impl Achilles {
         self.stepper.unit = self.params.unit();
         self.stepper.drive = self.params.stepper_drive();
         self.stepper.dynamics = self.params.activation();
+        // a(0): 0, or the openSim form's a_min
+        self.stepper.activation = self.stepper.dynamics.rest_activation();
         self.stepper.active_force = self.params.active_force();
         self.segment = (self.params.foot(), self.params.tendon_line());
         self.joint = self.params.joint_geometry();
@@ -794,6 +808,11 @@ impl Achilles {
                 a.activation_time, a.deactivation_time
             )),
         }
+        if let ActivationForm::OpenSim { minimum_activation } = a.form {
+            s.push_str(&format!(
+                "; activation dynamics openSim (tau scaled by the activation): a_min = a(0) = {minimum_activation}"
+            ));
+        }
         if p.drive == enumeration::Drive::Joint {
             s.push_str(&format!("; mtu.geometry {}", p.geometry.name()));
             if p.geometry == Geometry::MomentArm {
@@ -872,6 +891,7 @@ impl Model for Achilles {
             lever: Lever::Fixed,
             geometry: Geometry::MomentArm,
             active_force_source: ActiveForceSource::ActiveForce,
+            activation_dynamics: enumeration::ActivationDynamics::Constant,
         };
         let mut model = Achilles {
             params,

@@ -75,7 +75,19 @@ pub const ENUMERATIONS: &[Enumeration] = &[
         items: &[
             ("activeForce", "F_CE = input muscle.activeForce, N (muscle.activation is still integrated and reported, but moves nothing)"),
             ("excitation", "F_CE = muscle.maxForce * muscle.activation (MODEL.md section 3), the activation following input \
-                            muscle.excitation with first-order dynamics (muscle.activationTime, muscle.deactivationTime)"),
+                            muscle.excitation with first-order dynamics (muscle.activationDynamics, muscle.activationTime, \
+                            muscle.deactivationTime)"),
+        ],
+    },
+    Enumeration {
+        name: "ActivationDynamics",
+        description: "How the activation's time constant depends on the activation",
+        items: &[
+            ("constant", "da/dt = (u - a)/tau, tau = muscle.activationTime while u > a, else muscle.deactivationTime; \
+                          u clamped to [0, 1], a(0) = 0: linear, so the muscle-tendon unit keeps closed-form responses"),
+            ("openSim", "OpenSim's FirstOrderMuscleActivationDynamics (Thelen 2003): u and a clamped to \
+                         [muscle.minimumActivation, 1], tau = muscle.activationTime * (0.5 + 1.5 a) while u > a, \
+                         else muscle.deactivationTime / (0.5 + 1.5 a); a(0) = muscle.minimumActivation"),
         ],
     },
     Enumeration {
@@ -223,14 +235,30 @@ pub const VARIABLES: &[Variable] = &[
         name: "muscle.activationTime", vr: 12, causality: Parameter, variability: Fixed,
         kind: real("s", Some("ms"), 0.010, Some(0.0)),
         description: "Activation time constant tau_act of da/dt = (u - a)/tau, tau = tau_act while u > a, > 0 \
-                      (default 10 ms: OpenSim's FirstOrderMuscleActivationDynamics; OpenSim and Thelen 2003 also scale \
-                      tau by (0.5 + 1.5 a), this model keeps it constant)",
+                      (default 10 ms: OpenSim's FirstOrderMuscleActivationDynamics); muscle.activationDynamics = openSim \
+                      scales it, tau = tau_act * (0.5 + 1.5 a), as OpenSim and Thelen 2003 do",
     },
     Variable {
         name: "muscle.deactivationTime", vr: 13, causality: Parameter, variability: Fixed,
         kind: real("s", Some("ms"), 0.040, Some(0.0)),
         description: "Deactivation time constant tau_deact, used while u <= a, > 0 \
-                      (default 40 ms: OpenSim's FirstOrderMuscleActivationDynamics)",
+                      (default 40 ms: OpenSim's FirstOrderMuscleActivationDynamics); muscle.activationDynamics = openSim \
+                      scales it, tau = tau_deact / (0.5 + 1.5 a)",
+    },
+    Variable {
+        name: "muscle.activationDynamics", vr: 88, causality: Parameter, variability: Fixed,
+        kind: Kind::enumeration(ENUMERATIONS, "ActivationDynamics", "constant"),
+        description: "constant: da/dt = (u - a)/tau with tau = muscle.activationTime or muscle.deactivationTime, a(0) = 0; \
+                      openSim: OpenSim's FirstOrderMuscleActivationDynamics::calcActivationDerivative (Thelen 2003), \
+                      u and a clamped to [muscle.minimumActivation, 1], tau = tau_act * (0.5 + 1.5 a) while u > a, \
+                      else tau_deact / (0.5 + 1.5 a), a(0) = muscle.minimumActivation",
+    },
+    Variable {
+        name: "muscle.minimumActivation", vr: 89, causality: Parameter, variability: Fixed,
+        kind: real("1", None, 0.01, Some(0.0)),
+        description: "Minimum activation a_min of muscle.activationDynamics = openSim, in [0, 1): the floor of u and a, \
+                      and a(0) (default 0.01: the minimum_activation of OpenSim's Thelen2003Muscle and \
+                      Millard2012EquilibriumMuscle); the constant form ignores it",
     },
     // ---- inverse dynamics parameters (MODEL.md section 2) ------------------
     Variable {
@@ -394,7 +422,9 @@ pub const VARIABLES: &[Variable] = &[
         name: "muscle.activation", vr: 39, causality: Output, variability: Continuous,
         kind: state("1", None, 1.0),
         description: "Muscle activation a, 0-1 (the second continuous state): da/dt = (u - a)/tau, \
-                      tau = muscle.activationTime if u > a else muscle.deactivationTime, a(0) = 0",
+                      tau = muscle.activationTime if u > a else muscle.deactivationTime, a(0) = 0; \
+                      muscle.activationDynamics = openSim: OpenSim's scaled tau, a in [muscle.minimumActivation, 1], \
+                      a(0) = muscle.minimumActivation",
     },
     Variable {
         name: "muscle.velocity", vr: 33, causality: Output, variability: Continuous,

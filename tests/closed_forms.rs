@@ -342,3 +342,139 @@ fn ramped_excitation_results_do_not_depend_on_the_step() {
         assert!(e <= 1e-11, "drive {drive}, alpha {alpha}: difference {e:e}");
     }
 }
+
+// ---- the openSim activation form (muscle.activationDynamics = openSim) ----------------
+
+/// Item `openSim` of `muscle.activationDynamics`.
+const OPENSIM: i32 = 2;
+
+/// The openSim form's step responses, through the C ABI, for h = 1e-4 … 0.05 s.
+///
+/// OpenSim's FirstOrderMuscleActivationDynamics clamps u and a to [a_min, 1] and takes
+/// τ = τ_act·(0.5 + 1.5a) while u > a, else τ_deact/(0.5 + 1.5a). With u held, its
+/// clamped value v is constant and a moves monotonically towards it, so τ keeps its
+/// branch and da/dt = (v − a)/τ separates:
+///
+/// Rising (v > a): dt = τ_act·(0.5 + 1.5a)/(v − a)·da, and
+/// (0.5 + 1.5a)/(v − a) = (0.5 + 1.5v)/(v − a) − 1.5, so from a0
+///     t = τ_act·((0.5 + 1.5v)·ln((v − a0)/(v − a)) − 1.5·(a − a0)),
+/// for the step up to u = 1: t = τ_act·(2·ln((1 − a0)/(1 − a)) − 1.5·(a − a0)).
+/// Implicit in a; the test solves it by bisection (`common::opensim_activation`).
+///
+/// Falling (v < a; v = a_min for u ≤ a_min): da/dt = −(a − v)·(0.5 + 1.5a)/τ_deact.
+/// Partial fractions:
+///     1/((a − v)(0.5 + 1.5a)) = (1/(a − v) − 1.5/(0.5 + 1.5a))/(0.5 + 1.5v)
+/// (the numerators: (0.5 + 1.5a) − 1.5·(a − v) = 0.5 + 1.5v), whose integral is
+/// ln((a − v)/(0.5 + 1.5a))/(0.5 + 1.5v). So q = (a − v)/(0.5 + 1.5a) decays as
+///     q(t) = q(a0)·e^(−(0.5 + 1.5v)·t/τ_deact),   a = (v + 0.5q)/(1 − 1.5q);
+/// with a_min = 0 and u = 0: a/(0.5 + 1.5a) = (a0/(0.5 + 1.5a0))·e^(−t/(2τ_deact)).
+///
+/// Run in every way the stepper integrates a: alone (F_CE the input's), and with x2 as
+/// one system (F_CE = F_max·a) in the force and the length drive.
+#[test]
+fn opensim_activation_step_up_and_down() {
+    use common::opensim_activation::{falling, falling_to_zero, rising};
+    let fmu = open();
+    // (drive, muscle.activeForceSource)
+    let ways = [(1, 1), (1, EXCITATION), (2, EXCITATION)];
+    // a_min: the default (unset), and 0
+    for a_min in [0.01, 0.0] {
+        for (tau_act, tau_deact) in TIME_CONSTANTS {
+            for h in [1e-4, 1e-3, 0.01, 0.05] {
+                for (drive, source) in ways {
+                    let mut i = initializing(&fmu, "openSim");
+                    set_int(&fmu, &mut i, "drive", drive);
+                    set_int(&fmu, &mut i, "muscle.activeForceSource", source);
+                    set_int(&fmu, &mut i, "muscle.activationDynamics", OPENSIM);
+                    if a_min != 0.01 {
+                        set(&fmu, &mut i, "muscle.minimumActivation", a_min);
+                    }
+                    set_time_constants(&fmu, &mut i, (tau_act, tau_deact));
+                    set(&fmu, &mut i, "tendon.forceIn", 1000.0);
+                    set(&fmu, &mut i, "muscle.excitation", 1.0);
+                    i.exit_initialization_mode().expect("exit init");
+                    let way = format!(
+                        "a_min {a_min}, drive {drive}, source {source}, tau_act {tau_act}, h {h}"
+                    );
+                    // up: u = 1 from a(0) = a_min
+                    let (t, a) = trajectory(&fmu, &mut i, "muscle.activation", 0.3, h);
+                    assert_eq!(a[0], a_min, "{way}: a(0)");
+                    let expected: Vec<f64> =
+                        t.iter().map(|t| rising(*t, a_min, 1.0, tau_act)).collect();
+                    let up = max_relative_error(&a, &expected);
+                    // down: u = 0 (clamped to a_min) from t = 0.3 s, from the a the closed
+                    // form has there (1 − 1.4e-7 with τ_act = 10 ms: near a = 1, τ is 2τ_act)
+                    let a0 = rising(0.3, a_min, 1.0, tau_act);
+                    set(&fmu, &mut i, "muscle.excitation", 0.0);
+                    let (t, a) = steps_from(&fmu, &mut i, "muscle.activation", 0.3, 0.5, h);
+                    let expected: Vec<f64> = t
+                        .iter()
+                        .map(|t| {
+                            if a_min == 0.0 {
+                                falling_to_zero(*t, a0, tau_deact)
+                            } else {
+                                falling(*t, a0, a_min, tau_deact)
+                            }
+                        })
+                        .collect();
+                    let down = max_relative_error(&a, &expected);
+                    println!(
+                        "openSim activation, {way}: step up max error {up:e}, step down {down:e}"
+                    );
+                    assert!(up <= TOLERANCE, "{way}: up, error {up:e}");
+                    assert!(down <= TOLERANCE, "{way}: down, error {down:e}");
+                }
+            }
+        }
+    }
+}
+
+/// A general held excitation in the openSim form: up from a_min = 0.01 to u = 0.6,
+/// then down to u = 0.3 (the closed forms of [`opensim_activation_step_up_and_down`]
+/// with v = 0.6 and v = 0.3), with F_CE = F_max·a in the length drive.
+#[test]
+fn opensim_activation_held_excitation_up_and_down() {
+    use common::opensim_activation::{falling, rising};
+    let fmu = open();
+    for h in [1e-4, 1e-3, 0.05] {
+        let mut i = initializing(&fmu, "openSim");
+        set_int(&fmu, &mut i, "drive", 2);
+        set_int(&fmu, &mut i, "muscle.activeForceSource", EXCITATION);
+        set_int(&fmu, &mut i, "muscle.activationDynamics", OPENSIM);
+        set(&fmu, &mut i, "muscle.excitation", 0.6);
+        i.exit_initialization_mode().expect("exit init");
+        let (t, a) = trajectory(&fmu, &mut i, "muscle.activation", 0.1, h);
+        let expected: Vec<f64> = t.iter().map(|t| rising(*t, 0.01, 0.6, 0.010)).collect();
+        let up = max_relative_error(&a, &expected);
+        let a0 = a.last().copied().unwrap_or_default();
+        let exact0 = rising(0.1, 0.01, 0.6, 0.010);
+        set(&fmu, &mut i, "muscle.excitation", 0.3);
+        let (t, a) = steps_from(&fmu, &mut i, "muscle.activation", 0.1, 0.3, h);
+        let expected: Vec<f64> = t.iter().map(|t| falling(*t, exact0, 0.3, 0.040)).collect();
+        let down = max_relative_error(&a, &expected);
+        println!("openSim activation, u = 0.6 then 0.3, h {h}: max error up {up:e}, down {down:e} (a(0.1 s) = {a0})");
+        assert!(up <= TOLERANCE, "h {h}: up, error {up:e}");
+        assert!(down <= TOLERANCE, "h {h}: down, error {down:e}");
+    }
+}
+
+/// Steps from `start` for `duration` s with step `h`, sampling `output` at every
+/// point; the times are measured from `start`.
+fn steps_from(
+    fmu: &Fmu,
+    i: &mut Instance,
+    output: &str,
+    start: f64,
+    duration: f64,
+    h: f64,
+) -> (Vec<f64>, Vec<f64>) {
+    let n = (duration / h).round() as usize;
+    let (mut t, mut y) = (vec![0.0], vec![get(fmu, i, output)]);
+    for k in 0..n {
+        i.do_step(start + k as f64 * h, h)
+            .unwrap_or_else(|e| panic!("step {k}: {e}"));
+        t.push((k + 1) as f64 * h);
+        y.push(get(fmu, i, output));
+    }
+    (t, y)
+}

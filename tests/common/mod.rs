@@ -3,6 +3,8 @@
 //! (dlopen + the real C ABI, as any FMI tool would).
 #![allow(dead_code)]
 
+pub mod opensim_activation;
+
 use harness::importer::{Fmu, Instance};
 use std::path::{Path, PathBuf};
 
