@@ -585,3 +585,86 @@ fn activation_derivatives_are_the_equations() {
         assert_eq!(get(&fmu, &mut i, "muscle.activationRate"), dx[1]);
     }
 }
+
+// ---- the openSim activation form (muscle.activationDynamics = openSim) ----------------
+
+/// The openSim form's step up from a(0) = a_min and down (u = 0, clamped to a_min) from
+/// the closed form's a at 0.2 s, integrated here (RK4, H = 2e-5 s: the shortest τ is
+/// τ_act/2 = 5 ms), against the closed forms derived in `tests/closed_forms.rs`; with
+/// F_CE = F_max·a in the length drive, so that x2 moves too.
+#[test]
+fn opensim_activation_step_up_and_down() {
+    use common::opensim_activation::{falling, falling_to_zero, rising};
+    let fmu = open();
+    for a_min in [0.01, 0.0] {
+        let initialized = |name: &str, u: f64| {
+            let mut i = me_initializing(&fmu, name);
+            set_int(&fmu, &mut i, "drive", 2);
+            set_int(&fmu, &mut i, "muscle.activeForceSource", EXCITATION);
+            set_int(&fmu, &mut i, "muscle.activationDynamics", 2);
+            set(&fmu, &mut i, "muscle.minimumActivation", a_min);
+            set(&fmu, &mut i, "muscle.excitation", u);
+            start(&mut i);
+            i
+        };
+        let mut i = initialized("up", 1.0);
+        let mut x = [0.0; 2];
+        i.get_continuous_states(&mut x).expect("x");
+        assert_eq!(x, [0.0, a_min], "the states at t = 0");
+        let (t, a) = integrate(&fmu, &mut i, "muscle.activation", 0.2);
+        let expected: Vec<f64> = t.iter().map(|t| rising(*t, a_min, 1.0, 0.010)).collect();
+        let up = max_relative_error(&a, &expected);
+        let mut i = initialized("down", 0.0);
+        let a0 = rising(0.2, a_min, 1.0, 0.010);
+        i.set_continuous_states(&[0.0, a0]).unwrap();
+        let (t, a) = integrate(&fmu, &mut i, "muscle.activation", 0.4);
+        let expected: Vec<f64> = t
+            .iter()
+            .map(|t| {
+                if a_min == 0.0 {
+                    falling_to_zero(*t, a0, 0.040)
+                } else {
+                    falling(*t, a0, a_min, 0.040)
+                }
+            })
+            .collect();
+        let down = max_relative_error(&a, &expected);
+        println!("ME openSim activation, a_min {a_min}: max error up {up:e}, down {down:e}");
+        assert!(
+            up <= ACTIVATION_TOLERANCE,
+            "a_min {a_min}: up, error {up:e}"
+        );
+        assert!(
+            down <= ACTIVATION_TOLERANCE,
+            "a_min {a_min}: down, error {down:e}"
+        );
+    }
+}
+
+/// The openSim form's derivative is OpenSim's calcActivationDerivative: u and a clamped
+/// to [a_min, 1], τ = τ_act·(0.5 + 1.5a) while u > a, else τ_deact/(0.5 + 1.5a).
+#[test]
+fn opensim_activation_derivatives_are_the_equations() {
+    let fmu = open();
+    let mut i = me_initializing(&fmu, "rates");
+    set_int(&fmu, &mut i, "muscle.activationDynamics", 2);
+    start(&mut i);
+    for (u, a, rate) in [
+        (0.8, 0.3, 0.5 / (0.010 * 0.95)),
+        (0.3, 0.8, -0.5 * 1.7 / 0.040),
+        (1.4, 0.5, 0.5 / (0.010 * 1.25)),
+        (-0.2, 0.5, -0.49 * 1.25 / 0.040),
+        (0.0, 0.01, 0.0),
+        // a below a_min (a solver's iterate) counts as a_min
+        (0.6, 0.002, 0.59 / (0.010 * 0.515)),
+    ] {
+        set(&fmu, &mut i, "muscle.excitation", u);
+        i.set_continuous_states(&[0.0, a]).unwrap();
+        let mut dx = [0.0; 2];
+        i.get_derivatives(&mut dx).unwrap();
+        assert!(
+            (dx[1] - rate).abs() <= 1e-12 * rate.abs(),
+            "u {u}, a {a}: {dx:?} vs {rate}"
+        );
+    }
+}
