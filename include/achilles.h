@@ -7,7 +7,7 @@
 #define ACHILLES_H
 
 /* The GUID of the modelDescription.xml this header was generated with: fmi2Instantiate refuses any other. */
-#define ACHILLES_GUID "{7bb006a2-699d-584e-a17a-02db5bf00326}"
+#define ACHILLES_GUID "{0913ea5e-4cea-5229-b3da-9554b5898eb1}"
 
 /* The shared library is binaries/<platform>/Achilles.so (.dll, .dylib) in the FMU. */
 #define ACHILLES_MODEL_IDENTIFIER "Achilles"
@@ -84,7 +84,7 @@
 #define ACHILLES_VR_MUSCLE_ACTIVATION_DYNAMICS 88u
 
 /**
- * Value reference of `muscle.minimumActivation`: Minimum activation a_min of muscle.activationDynamics = openSim, in [0, 1): the floor of u and a, and a(0) (default 0.01: the minimum_activation of OpenSim's Thelen2003Muscle and Millard2012EquilibriumMuscle); the constant form ignores it
+ * Value reference of `muscle.minimumActivation`: Minimum activation a_min of muscle.activationDynamics = openSim, in [0, 1): the floor of u and a, and a(0) (default 0.01: the minimum_activation and default_activation of gasmed_r and gaslat_r in data/opensim-rajagopal-emg/subject_walk_scaled.osim, and the default minimum_activation of OpenSim's Thelen2003Muscle and Millard2012EquilibriumMuscle); the constant form ignores it
  */
 #define ACHILLES_VR_MUSCLE_MINIMUM_ACTIVATION 89u
 

@@ -1526,6 +1526,31 @@ mod tests {
         assert!((sum - 4690.57).abs() < 0.01, "{sum}");
     }
 
+    /// muscle.minimumActivation's default is the Rajagopal gastrocnemii's
+    /// minimum_activation (and their default_activation, where the openSim form starts).
+    #[test]
+    fn the_minimum_activation_default_is_the_rajagopal_gastrocnemii() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("data/opensim-rajagopal-emg/subject_walk_scaled.osim");
+        let osim = std::fs::read_to_string(&path).expect("the .osim");
+        let property = |muscle: &str, name: &str| -> f64 {
+            let at = osim
+                .find(&format!("name=\"{muscle}\""))
+                .unwrap_or_else(|| panic!("no {muscle}"));
+            let tag = format!("<{name}>");
+            let start = at + osim[at..].find(&tag).expect("the property") + tag.len();
+            let end = start + osim[start..].find('<').expect("closed");
+            osim[start..end].trim().parse().expect("a number")
+        };
+        let model = Achilles::instantiate(None).expect("instantiate");
+        let default = model.params.real(parameter::MUSCLE_MINIMUM_ACTIVATION);
+        for muscle in ["gasmed_r", "gaslat_r"] {
+            assert_eq!(property(muscle, "minimum_activation"), default, "{muscle}");
+            assert_eq!(property(muscle, "default_activation"), default, "{muscle}");
+        }
+        assert_eq!(default, 0.01);
+    }
+
     #[test]
     fn every_parameter_and_output_of_the_table_is_bound() {
         let mut model = Achilles::instantiate(None).expect("instantiate");

@@ -257,8 +257,9 @@ pub const VARIABLES: &[Variable] = &[
         name: "muscle.minimumActivation", vr: 89, causality: Parameter, variability: Fixed,
         kind: real("1", None, 0.01, Some(0.0)),
         description: "Minimum activation a_min of muscle.activationDynamics = openSim, in [0, 1): the floor of u and a, \
-                      and a(0) (default 0.01: the minimum_activation of OpenSim's Thelen2003Muscle and \
-                      Millard2012EquilibriumMuscle); the constant form ignores it",
+                      and a(0) (default 0.01: the minimum_activation and default_activation of gasmed_r and gaslat_r \
+                      in data/opensim-rajagopal-emg/subject_walk_scaled.osim, and the default minimum_activation of \
+                      OpenSim's Thelen2003Muscle and Millard2012EquilibriumMuscle); the constant form ignores it",
     },
     // ---- inverse dynamics parameters (MODEL.md section 2) ------------------
     Variable {

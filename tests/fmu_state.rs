@@ -188,14 +188,22 @@ fn a_restored_turning_foot_continues_exactly() {
 }
 
 /// The activation is part of the FMU state: restored in the same or another instance it
-/// continues exactly, and a damaged one is refused naming it.
+/// continues exactly, and a damaged one is refused naming it; in both activation forms.
 #[test]
 fn the_activation_round_trips_through_the_fmu_state() {
     let fmu = open();
+    // muscle.activationDynamics: constant, openSim
+    for form in [1, 2] {
+        the_activation_round_trips_in(&fmu, form);
+    }
+}
+
+fn the_activation_round_trips_in(fmu: &Fmu, form: i32) {
     let excited = |name: &str| {
         let mut i = initializing(&fmu, name);
         set_int(&fmu, &mut i, "drive", 2);
         set_int(&fmu, &mut i, "muscle.activeForceSource", 2);
+        set_int(&fmu, &mut i, "muscle.activationDynamics", form);
         set(&fmu, &mut i, "muscle.excitation", 0.8);
         i.exit_initialization_mode().unwrap();
         i

@@ -118,7 +118,7 @@ fn declared_dependencies_are_exactly_those_the_model_shows() {
         .collect();
 
     let mut seen: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
-    let drives: [(&str, Setup); 10] = [
+    let drives: [(&str, Setup); 11] = [
         ("force", Box::new(|i| set_int(&fmu, i, "drive", 1))),
         (
             "length α = 3",
@@ -177,6 +177,15 @@ fn declared_dependencies_are_exactly_those_the_model_shows() {
             Box::new(|i| {
                 set_int(&fmu, i, "drive", 3);
                 set_int(&fmu, i, "muscle.activeForceSource", 2);
+            }),
+        ),
+        // OpenSim's scaled activation form: da/dt still of u and a alone
+        (
+            "length, excitation, openSim activation",
+            Box::new(|i| {
+                set_int(&fmu, i, "drive", 2);
+                set_int(&fmu, i, "muscle.activeForceSource", 2);
+                set_int(&fmu, i, "muscle.activationDynamics", 2);
             }),
         ),
     ];

@@ -122,6 +122,46 @@ fn an_excitation_outside_zero_to_one_is_clamped_and_said_so_once() {
     );
 }
 
+/// The openSim activation form's minimum activation is refused outside [0, 1) by name,
+/// whichever form is chosen; the form starts the activation there, and says so.
+#[test]
+fn the_minimum_activation_is_refused_outside_zero_to_one() {
+    let fmu = open();
+    for form in [1, 2] {
+        for bad in [1.0, -0.01, 1.5] {
+            let mut i = initializing(&fmu, "a_min");
+            set_int(&fmu, &mut i, "muscle.activationDynamics", form);
+            let e = i
+                .set_real(&[vr(&fmu, "muscle.minimumActivation")], &[bad])
+                .expect_err("out of range");
+            let text = e.messages.join(" ");
+            // (below 0 the table's minimum refuses it first)
+            let why = if bad < 0.0 {
+                "is below its minimum 0"
+            } else {
+                "is invalid: it must be in [0, 1)"
+            };
+            assert!(
+                text.contains(&format!("muscle.minimumActivation = {bad} {why}")),
+                "form {form}: {e:?}"
+            );
+        }
+    }
+    let mut i = initializing(&fmu, "a_min");
+    set_int(&fmu, &mut i, "muscle.activationDynamics", 2);
+    set(&fmu, &mut i, "muscle.minimumActivation", 0.05);
+    i.take_messages();
+    i.exit_initialization_mode().unwrap();
+    assert_eq!(get(&fmu, &mut i, "muscle.activation"), 0.05);
+    let text = i
+        .take_messages()
+        .iter()
+        .map(|m| m.message.clone())
+        .collect::<Vec<_>>()
+        .join(" | ");
+    assert!(text.contains("activation dynamics openSim"), "{text}");
+}
+
 /// With the gait2354 length polynomial (mtu.geometry = gait2354), a joint angle outside the
 /// range it was fitted on is said once per instance: the length is extrapolated there,
 /// which a wrong sign convention (a knee flexed positive) would otherwise hide.

@@ -21,12 +21,13 @@
 //! which is Thelen 2003's (J Biomech Eng 125:70–77). Its effective τ_act runs
 //! from 5 ms (a = 0) to 20 ms (a = 1), its τ_deact from 80 ms to 20 ms. The
 //! minimum activation a_min defaults to 0.01, the `minimum_activation` of
-//! OpenSim's Thelen2003Muscle and Millard2012EquilibriumMuscle (and of the
-//! Rajagopal model's gastrocnemii; the base class MuscleActivationDynamics
+//! OpenSim's Thelen2003Muscle and Millard2012EquilibriumMuscle and of the
+//! Rajagopal model's gastrocnemii (the base class MuscleActivationDynamics
 //! has 0): that floor keeps those equilibrium muscle models away from a
 //! division by the activation. Here the activation starts at the floor,
-//! a(0) = a_min, the state OpenSim's clamp keeps a muscle at rest in: so
-//! F_CE(0) = a_min·F_max with the excitation source, not Eqn 4.12's 0.
+//! a(0) = a_min (the gastrocnemii's `default_activation` is 0.01 too), where
+//! OpenSim's clamp keeps a muscle at rest: so F_CE(0) = a_min·F_max with the
+//! excitation source, not Eqn 4.12's 0.
 //!
 //! Why constant stays the default: with it the thesis' lumped unit stays
 //! linear (F_CE = a·F_max, §3), so the step response is the exponential
