@@ -305,9 +305,10 @@ impl ActivationDynamics {
     }
 
     /// The openSim form's da/dt, as `calcActivationDerivative` writes it.
-    // (out of line: the constant form's derivative is on the path of every
-    // Model Exchange evaluation)
+    // (out of line and cold: the constant form's derivative is on the path of
+    // every Model Exchange evaluation)
     #[inline(never)]
+    #[cold]
     fn scaled_derivative(&self, u: f64, a: f64, minimum_activation: f64) -> f64 {
         let (u, a) = clamped(u, a, minimum_activation);
         let scale = 0.5 + 1.5 * a;
