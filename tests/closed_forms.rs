@@ -296,7 +296,8 @@ fn force_and_inverse_dynamics_drives_excitation_moves_x2_not_the_tendon_force() 
 
 /// Ramped excitations (fmi2SetRealInputDerivatives): up through 1 (clamped), down past
 /// the activation and through 0, with the tendon going slack in the force drive: the
-/// results at common points do not depend on the communication step.
+/// results at common points do not depend on the communication step, in both activation
+/// forms (constant: exact pieces, to 1e-11; openSim: the adaptive method, to 1e-10).
 #[test]
 fn ramped_excitation_results_do_not_depend_on_the_step() {
     let fmu = open();
@@ -310,16 +311,19 @@ fn ramped_excitation_results_do_not_depend_on_the_step() {
     };
     let f = |t: f64| (900.0 - 5000.0 * t, -5000.0);
     let (vu, vf) = (vr(&fmu, "muscle.excitation"), vr(&fmu, "tendon.forceIn"));
-    for (drive, alpha, output) in [
-        (1, 1, "mtu.displacement"),
-        (2, 1, "tendon.force"),
-        (2, 3, "tendon.force"),
-    ] {
+    for (form, drive, alpha, output) in [1, 2].into_iter().flat_map(|form| {
+        [
+            (form, 1, 1, "mtu.displacement"),
+            (form, 2, 1, "tendon.force"),
+            (form, 2, 3, "tendon.force"),
+        ]
+    }) {
         let run = |h: f64| {
             let mut i = initializing(&fmu, "ramp");
             set_int(&fmu, &mut i, "drive", drive);
             set_int(&fmu, &mut i, "tendon.alpha", alpha);
             set_int(&fmu, &mut i, "muscle.activeForceSource", EXCITATION);
+            set_int(&fmu, &mut i, "muscle.activationDynamics", form);
             set(&fmu, &mut i, "mtu.lengthChange", 0.002);
             i.exit_initialization_mode().expect("exit init");
             let n = (0.3 / h).round() as usize;
@@ -338,8 +342,15 @@ fn ramped_excitation_results_do_not_depend_on_the_step() {
         let (fine, coarse) = (run(1e-3), run(0.05));
         let sampled: Vec<f64> = (0..coarse.len()).map(|k| fine[k * 50]).collect();
         let e = max_relative_error(&sampled, &coarse);
-        println!("ramped excitation, drive {drive}, alpha {alpha}: h = 1e-3 vs 0.05 s, max difference {e:e}");
-        assert!(e <= 1e-11, "drive {drive}, alpha {alpha}: difference {e:e}");
+        println!(
+            "ramped excitation, form {form}, drive {drive}, alpha {alpha}: h = 1e-3 vs 0.05 s, \
+             max difference {e:e}"
+        );
+        let bound = if form == 1 { 1e-11 } else { 1e-10 };
+        assert!(
+            e <= bound,
+            "form {form}, drive {drive}, alpha {alpha}: difference {e:e}"
+        );
     }
 }
 

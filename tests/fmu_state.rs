@@ -200,30 +200,30 @@ fn the_activation_round_trips_through_the_fmu_state() {
 
 fn the_activation_round_trips_in(fmu: &Fmu, form: i32) {
     let excited = |name: &str| {
-        let mut i = initializing(&fmu, name);
-        set_int(&fmu, &mut i, "drive", 2);
-        set_int(&fmu, &mut i, "muscle.activeForceSource", 2);
-        set_int(&fmu, &mut i, "muscle.activationDynamics", form);
-        set(&fmu, &mut i, "muscle.excitation", 0.8);
+        let mut i = initializing(fmu, name);
+        set_int(fmu, &mut i, "drive", 2);
+        set_int(fmu, &mut i, "muscle.activeForceSource", 2);
+        set_int(fmu, &mut i, "muscle.activationDynamics", form);
+        set(fmu, &mut i, "muscle.excitation", 0.8);
         i.exit_initialization_mode().unwrap();
         i
     };
     let mut a = excited("a");
-    steps(&fmu, &mut a, 0.0, 3);
-    let activation = get(&fmu, &mut a, "muscle.activation");
+    steps(fmu, &mut a, 0.0, 3);
+    let activation = get(fmu, &mut a, "muscle.activation");
     assert!(activation > 0.5 && activation < 0.8, "{activation}");
     let state = a.get_fmu_state().unwrap();
     let bytes = a.serialize_fmu_state(&state).unwrap();
-    let expected = steps(&fmu, &mut a, 0.03, 10);
+    let expected = steps(fmu, &mut a, 0.03, 10);
     a.set_fmu_state(&state).unwrap();
-    assert_eq!(get(&fmu, &mut a, "muscle.activation"), activation);
-    assert_eq!(steps(&fmu, &mut a, 0.03, 10), expected);
+    assert_eq!(get(fmu, &mut a, "muscle.activation"), activation);
+    assert_eq!(steps(fmu, &mut a, 0.03, 10), expected);
 
     let mut b = excited("b");
     let restored = b.deserialize_fmu_state(&bytes).unwrap();
     b.set_fmu_state(&restored).unwrap();
-    assert_eq!(get(&fmu, &mut b, "muscle.activation"), activation);
-    assert_eq!(steps(&fmu, &mut b, 0.03, 10), expected);
+    assert_eq!(get(fmu, &mut b, "muscle.activation"), activation);
+    assert_eq!(steps(fmu, &mut b, 0.03, 10), expected);
 
     // the activation's bytes (its value occurs once in the state) made NaN
     let pattern = activation.to_le_bytes();

@@ -38,8 +38,8 @@
 //! the time constants keep their plain meaning (the 63 % rise and fall
 //! times). The openSim form is for comparing with OpenSim (and with EMG-driven
 //! studies that use Thelen's dynamics): its step responses are closed forms
-//! too, but implicit ones (in the tests), and coupled to the muscle–tendon
-//! unit it has none.
+//! too (the rise an implicit one; `tests/closed_forms.rs` derives both), but
+//! coupled to the muscle–tendon unit it has none.
 //!
 //! Bounds, constant form: u is clamped to [0, 1] (as OpenSim clamps it), and
 //! the minimum activation is 0. From a ∈ [0, 1] and u ∈ [0, 1] the solution
