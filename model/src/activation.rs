@@ -203,8 +203,8 @@ impl Trajectory {
 }
 
 /// Where the ramp `u` meets the clamp's bounds `lo` and `hi` inside the step
-/// (0, h): the points 0 = cuts[0] < … < cuts[n] = h between which the clamped
-/// excitation is affine, and n (1 to 3).
+/// (0, h): the points `0 = cuts[0] < … < cuts[n] = h` between which the
+/// clamped excitation is affine, and `n` (1 to 3).
 pub fn clamp_cuts(u: Ramp, h: f64, (lo, hi): (f64, f64)) -> ([f64; 4], usize) {
     let mut cuts = [0.0, h, h, h];
     let mut n = 1;
