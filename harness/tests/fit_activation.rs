@@ -7,7 +7,7 @@
 //! figures the assertions hold.
 
 use achilles_model::joint::Geometry;
-use achilles_model::{Muscle, MuscleTendon, Tendon, TendonExponent};
+use achilles_model::{ActivationForm, Muscle, MuscleTendon, Tendon, TendonExponent};
 use clap::Parser;
 use harness::fit::activation::{
     fit, Activation, ActivationFit, Kinematics, Options, Parameter, Problem, Target,
@@ -85,6 +85,7 @@ fn synthetic(excitation: impl Fn(f64) -> f64) -> Problem {
             activation_time: 0.010,
             deactivation_time: 0.040,
         },
+        form: ActivationForm::Constant,
         estimate: Parameter::ALL.to_vec(),
         target: Target::TendonForce,
         reference: Vec::new(),
@@ -192,60 +193,87 @@ fn a_held_excitation_leaves_the_time_constants_unidentifiable() {
 
 /// The Rajagopal walk's activation fit as the example's files give it.
 fn rajagopal(fmu: &Path, estimate: &[Parameter], windows: &[(f64, f64)]) -> Problem {
+    rajagopal_with(fmu, estimate, windows, &example("emg_joint.start.toml"))
+}
+
+fn rajagopal_with(
+    fmu: &Path,
+    estimate: &[Parameter],
+    windows: &[(f64, f64)],
+    parameters: &Path,
+) -> Problem {
     load(&Recorded {
         fmu: fmu.to_path_buf(),
         inputs: ["coordinates.sto", "electromyography.sto", "id_walk.sto"]
             .map(data)
             .to_vec(),
         mapping: example("fit_mapping.toml"),
-        parameters: Some(example("emg_joint.start.toml")),
+        parameters: Some(parameters.to_path_buf()),
         estimate: estimate.to_vec(),
         windows: windows.to_vec(),
     })
     .unwrap_or_else(|e| panic!("{e}"))
 }
 
+/// In both activation forms: the example's parameters, and the same with OpenSim's scaled
+/// time constants (a(0) = a_min = 0.02), read from one parameter file by the fit and by
+/// `harness run`.
 #[test]
 fn the_fits_simulation_is_the_fmus_harness_run() {
     let dir = common::fmu_dir();
     let fmu = dir.path();
-    let mut problem = rajagopal(fmu, &[Parameter::MaxForce], &[]);
-    let p = Activation {
-        max_force: 4335.0,
-        activation_time: 0.012,
-        deactivation_time: 0.055,
-    };
-    let mut config = RunConfig::new(fmu.to_path_buf());
-    config.inputs = ["coordinates.sto", "electromyography.sto"]
-        .map(data)
-        .to_vec();
-    config.mapping = Some(example("emg_joint_mapping.toml"));
-    config.settings = Setting::read_file(&example("emg_joint.start.toml")).unwrap();
-    for (name, value) in [
-        ("muscle.maxForce", p.max_force),
-        ("muscle.activationTime", p.activation_time),
-        ("muscle.deactivationTime", p.deactivation_time),
+    let files = tempfile::tempdir().unwrap();
+    let example_parameters = std::fs::read_to_string(example("emg_joint.start.toml")).unwrap();
+    for (extra, form) in [
+        ("", ActivationForm::Constant),
+        (
+            "muscle.activationDynamics = \"openSim\"\nmuscle.minimumActivation = 0.02\n",
+            ActivationForm::OpenSim {
+                minimum_activation: 0.02,
+            },
+        ),
     ] {
-        config.settings.push(Setting::real(name, value, "test"));
-    }
-    let result = run(&config).unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(result.time(), problem.time.as_slice());
-    for target in [Target::TendonForce, Target::AnkleMoment] {
-        problem.target = target;
-        let fitted = problem.simulate(&p).unwrap();
-        let fmu_output = result.output(target.variable()).unwrap();
-        let scale = fmu_output.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-        let worst = fitted
-            .iter()
-            .zip(fmu_output)
-            .map(|(a, b)| (a - b).abs())
-            .fold(0.0, f64::max);
-        println!(
-            "{}: max |fit − FMU| = {worst:.3e} (peak {scale:.1})",
-            target.variable()
-        );
-        assert!(scale > 100.0, "{scale}");
-        assert!(worst <= 1e-9 * scale, "{worst} of {scale}");
+        let parameters = files.path().join("parameters.toml");
+        std::fs::write(&parameters, format!("{example_parameters}\n{extra}")).unwrap();
+        let mut problem = rajagopal_with(fmu, &[Parameter::MaxForce], &[], &parameters);
+        assert_eq!(problem.form, form, "the form as the parameter file sets it");
+        let p = Activation {
+            max_force: 4335.0,
+            activation_time: 0.012,
+            deactivation_time: 0.055,
+        };
+        let mut config = RunConfig::new(fmu.to_path_buf());
+        config.inputs = ["coordinates.sto", "electromyography.sto"]
+            .map(data)
+            .to_vec();
+        config.mapping = Some(example("emg_joint_mapping.toml"));
+        config.settings = Setting::read_file(&parameters).unwrap();
+        for (name, value) in [
+            ("muscle.maxForce", p.max_force),
+            ("muscle.activationTime", p.activation_time),
+            ("muscle.deactivationTime", p.deactivation_time),
+        ] {
+            config.settings.push(Setting::real(name, value, "test"));
+        }
+        let result = run(&config).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(result.time(), problem.time.as_slice());
+        for target in [Target::TendonForce, Target::AnkleMoment] {
+            problem.target = target;
+            let fitted = problem.simulate(&p).unwrap();
+            let fmu_output = result.output(target.variable()).unwrap();
+            let scale = fmu_output.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+            let worst = fitted
+                .iter()
+                .zip(fmu_output)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            println!(
+                "{form:?}, {}: max |fit − FMU| = {worst:.3e} (peak {scale:.1})",
+                target.variable()
+            );
+            assert!(scale > 100.0, "{scale}");
+            assert!(worst <= 1e-9 * scale, "{worst} of {scale}");
+        }
     }
 }
 

@@ -26,7 +26,8 @@ use super::report::SolverReport;
 use super::{linear, lm, stats, FitError, FitStatistics};
 use achilles_model::joint::{self, Geometry};
 use achilles_model::{
-    ActivationDynamics, ActiveForce, Drive, MuscleTendon, Ramp, Stepper, StepperInputs,
+    ActivationDynamics, ActivationForm, ActiveForce, Drive, MuscleTendon, Ramp, Stepper,
+    StepperInputs,
 };
 use nalgebra::DVector;
 use serde::Serialize;
@@ -141,15 +142,12 @@ impl Activation {
         }
     }
 
-    /// The activation dynamics with these time constants (any further setting of the
-    /// model crate's at its default: `..Default::default()` keeps this compiling when the
-    /// dynamics gain one).
-    #[allow(clippy::needless_update)]
-    fn dynamics(&self) -> ActivationDynamics {
+    /// The activation dynamics of `form` with these time constants.
+    fn dynamics(&self, form: ActivationForm) -> ActivationDynamics {
         ActivationDynamics {
             activation_time: self.activation_time,
             deactivation_time: self.deactivation_time,
-            ..ActivationDynamics::default()
+            form,
         }
     }
 }
@@ -214,6 +212,9 @@ pub struct Problem {
     pub unit: MuscleTendon,
     /// The fixed values of the parameters not estimated, and the start of the others.
     pub start: Activation,
+    /// The activation dynamics' form (`muscle.activationDynamics`,
+    /// `muscle.minimumActivation`), fixed.
+    pub form: ActivationForm,
     /// The parameters estimated (at least one, no repeats).
     pub estimate: Vec<Parameter>,
     pub target: Target,
@@ -226,10 +227,11 @@ pub struct Problem {
 
 impl Problem {
     /// The target as the FMU computes it, at every sample, for `p`: a run of the
-    /// unit from rest (x2 = 0, a = 0) with the inputs ramped from sample to sample.
+    /// unit from rest (x2 = 0, a at the form's rest: 0, or a_min in the openSim form) with
+    /// the inputs ramped from sample to sample.
     pub fn simulate(&self, p: &Activation) -> Result<Vec<f64>, FitError> {
         let n = self.time.len();
-        let dynamics = p.dynamics();
+        let dynamics = p.dynamics(self.form);
         dynamics
             .validate()
             .map_err(|e| FitError::Model(e.to_string()))?;
@@ -241,6 +243,7 @@ impl Problem {
         }
         let mut stepper = Stepper::new(self.unit, Drive::Length);
         stepper.dynamics = dynamics;
+        stepper.activation = dynamics.rest_activation();
         stepper.active_force = ActiveForce::Activation {
             max_force: p.max_force,
         };

@@ -16,7 +16,7 @@ use crate::importer::Fmu;
 use crate::recordings::Mapping;
 use crate::run::{enumeration_items, Inputs, ResolvedSetting, RunConfig, Setting, Value};
 use achilles_model::joint::Geometry;
-use achilles_model::{presets, Muscle, MuscleTendon, Tendon, TendonExponent};
+use achilles_model::{presets, ActivationForm, Muscle, MuscleTendon, Tendon, TendonExponent};
 use model_description::VariableKind;
 use std::collections::HashMap;
 use std::path::PathBuf;
@@ -170,6 +170,7 @@ pub fn load(recorded: &Recorded) -> Result<Problem, FitError> {
             activation_time: values.real("muscle.activationTime")?,
             deactivation_time: values.real("muscle.deactivationTime")?,
         },
+        form: values.activation_form()?,
         estimate: recorded.estimate.clone(),
         target,
         reference,
@@ -246,6 +247,21 @@ impl Values<'_> {
                     e.declared_type
                 ))
             })
+    }
+
+    /// The activation dynamics' form, as the FMU chooses it (`muscle.activationDynamics`;
+    /// the openSim form's floor `muscle.minimumActivation`).
+    fn activation_form(&self) -> Result<ActivationForm, FitError> {
+        match self.item("muscle.activationDynamics")?.as_str() {
+            "constant" => Ok(ActivationForm::Constant),
+            "openSim" => Ok(ActivationForm::OpenSim {
+                minimum_activation: self.real("muscle.minimumActivation")?,
+            }),
+            other => Err(FitError::Config(format!(
+                "muscle.activationDynamics = {other} ({}): the fit knows constant and openSim",
+                self.origin("muscle.activationDynamics")
+            ))),
+        }
     }
 
     /// b, k2, k1, α and the rest lengths, as the FMU takes them (a preset's b, k2, k1
