@@ -373,3 +373,92 @@ fn a_bad_spec_is_refused_naming_the_file_the_key_or_the_muscle() {
         "{stderr}"
     );
 }
+
+/// The same comparison with OpenSim's activation dynamics (`comparison_opensim.toml`:
+/// τ scaled by 0.5 + 1.5a, a ≥ a_min = 0.01, a(0) = a_min), the form Rajagopal's
+/// gastrocnemii are simulated with in OpenSim. Measured: the LS F_max moves by +4 % / −1 %
+/// and the fitted r by −0.013 / +0.004 from the constant-τ form's (4335 / 2627 N, 0.925 /
+/// 0.925): at a 6 Hz envelope the form of the activation dynamics matters far less than
+/// the lumped unit's slack and its one path.
+#[test]
+fn with_opensims_activation_dynamics_the_figures_move_little() {
+    let dir = common::fmu_dir();
+    let fmu = dir.path();
+    let spec = Spec::read(&example("comparison_opensim.toml")).unwrap();
+    let constant = Spec::read(&example("comparison.toml")).unwrap();
+    assert_eq!(spec.stances, constant.stances);
+    let start = Setting::read_file(&example("emg_joint_opensim.start.toml")).unwrap();
+    let value = |name: &str| {
+        start
+            .iter()
+            .find(|s| s.name == name)
+            .map(|s| s.value.clone())
+    };
+    assert_eq!(
+        value("muscle.activationDynamics").as_deref(),
+        Some("openSim")
+    );
+    let osim = std::fs::read_to_string(data("subject_walk_scaled.osim")).unwrap();
+    assert!(
+        osim.contains("<minimum_activation>0.01</minimum_activation>"),
+        "the .osim's gastrocnemii hold a >= 0.01"
+    );
+    assert_eq!(value("muscle.minimumActivation").as_deref(), Some("0.01"));
+
+    let outcome = versus::compare(&spec, fmu, false).unwrap();
+    print!("{}", versus::report::summary_text(&outcome));
+    let force_expected: [Expected; 2] = [
+        (
+            (2890.4, 0.845),
+            (6548.6, 0.826),
+            0.972,
+            4525.7,
+            (3116.9, 0.822),
+            0.912,
+            482.4,
+        ),
+        (
+            (989.0, 1.799),
+            (3121.1, 1.799),
+            0.972,
+            2600.5,
+            (1147.3, 1.799),
+            0.929,
+            140.6,
+        ),
+    ];
+    let moment_expected: [Expected; 2] = [
+        (
+            (144.519, 0.845),
+            (299.24, 0.824),
+            0.970,
+            5004.6,
+            (154.41, 0.820),
+            0.916,
+            23.28,
+        ),
+        (
+            (49.449, 1.799),
+            (150.23, 1.799),
+            0.936,
+            2744.5,
+            (56.89, 1.799),
+            0.881,
+            9.47,
+        ),
+    ];
+    for (k, stance) in outcome.stances.iter().enumerate() {
+        check(
+            &format!("openSim form, stance {} force", k + 1),
+            &stance.force,
+            force_expected[k],
+            1.0,
+        );
+        check(
+            &format!("openSim form, stance {} moment", k + 1),
+            stance.moment.as_ref().expect("the spec has [moment]"),
+            moment_expected[k],
+            1e-3,
+        );
+    }
+}
