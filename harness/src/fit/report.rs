@@ -151,7 +151,7 @@ pub struct FitReport {
     pub start_values: Vec<StartValueEntry>,
     /// Every warning (identifiability, skipped methods, non-white residuals).
     pub warnings: Vec<String>,
-    /// The files written (set by [`write_outputs`]).
+    /// The files written (set by [`write_outputs`](super::write_outputs)).
     pub files: Vec<String>,
     /// Wall-clock time of the fit, s.
     pub runtime_s: f64,

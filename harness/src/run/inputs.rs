@@ -516,7 +516,7 @@ fn grid_points(start: f64, stop: f64, step: f64) -> f64 {
 /// within `math.isclose` of `stop` is the last point. When `stop` is not on the grid,
 /// the last step is shortened to end at `stop` if the FMU can handle a variable step
 /// (`canHandleVariableCommunicationStepSize`), else the run ends at the last `t_k`
-/// before `stop`. `points` (from [`grid_points`]) is reserved up front.
+/// before `stop`. `points` (from `grid_points`) is reserved up front.
 pub fn fmpy_grid(
     start: f64,
     stop: f64,
