@@ -598,8 +598,11 @@ fn step_error(e: IntegrationFailure, start: f64) -> StepError {
 /// Checks that the ramps are finite. Their sum minus itself is 0 when all
 /// four numbers are finite and NaN when one is NaN or ±inf (or the sum
 /// overflows, which only numbers near f64::MAX can): one test on the path of
-/// every step, and the culprit is looked for only when it fails.
+/// every step, and the culprit is looked for only when it fails. Always inlined:
+/// the packaged library's build (cargo-zigbuild, glibc 2.17) otherwise kept it out
+/// of line, a call on every linear step (perf/callgrind.sh, packaged figure).
 #[allow(clippy::eq_op)]
+#[inline(always)]
 fn check_finite(ramps: [(&'static str, Ramp); 2]) -> Result<(), StepError> {
     let [(_, a), (_, b)] = ramps;
     let sum = (a.value + a.rate) + (b.value + b.rate);
