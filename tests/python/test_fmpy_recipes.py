@@ -7,6 +7,7 @@ state the max and RMS difference to OpenSim that the run gives, to the digits pr
 import csv
 import os
 import re
+import subprocess
 
 import numpy as np
 import pytest
@@ -137,3 +138,24 @@ def test_the_input_csv_is_the_trials_tsv():
         assert ours["time"] == theirs["time_s"]
         for name, column in MAPPING.items():
             assert ours[name] == theirs[column], (name, ours["time"])
+
+
+def test_fmpys_command_line_gives_the_me_cvode_recipes_moment(namespace, fmu_path, tmp_path):
+    """The README's `fmpy simulate` block (run as written by test_readme_commands.py) is
+    `me_cvode` from the command line: the same ankle moment, at the same 151 samples."""
+    block = re.search(r"^```sh\n(\.venv/bin/fmpy simulate .*?)^```", README, flags=re.S | re.M)
+    assert block, "README has no ```sh block with `fmpy simulate`"
+    command = re.sub(r"\\\n\s*", " ", block.group(1)).strip()
+    assert "--interface-type ModelExchange" in command and "--start-values drive 3" in command
+    output = tmp_path / "me.csv"
+    command = re.sub(r"--output-file \S+", f"--output-file {output}", command)
+    command = command.replace("target/fmu/Achilles.fmu", fmu_path, 1)
+    done = subprocess.run(["bash", "-euo", "pipefail", "-c", command], cwd=ROOT, capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr[-2000:]
+    cli = np.genfromtxt(output, delimiter=",", names=True)
+    recipe = run(namespace, "me_cvode")["moment"]
+    assert cli.shape == (151,)
+    np.testing.assert_allclose(cli["time"], np.arange(151) / 60, rtol=0, atol=1e-12)
+    difference = float(np.max(np.abs(cli["anklemoment"] - np.asarray(recipe))))
+    print(f"fmpy simulate against me_cvode: max |Δ ankle.moment| = {difference:.3g} N·m")
+    assert difference <= 1e-9, difference
