@@ -15,9 +15,31 @@
 //! - A master that sets the inputs at every evaluation time sees no
 //!   difference: the value at that time is the one it set.
 //! - A value set in Initialization or Event Mode, or set again at the same
-//!   time with another value, may be a jump: what came before is forgotten and
-//!   the input is held from there until the next value set in Continuous-Time
-//!   Mode.
+//!   instant with another value, may be a jump: what came before is forgotten
+//!   and the input is held from there until the next value set in
+//!   Continuous-Time Mode.
+//! - "The same instant" includes times within rounding of each other (see
+//!   `Track::same_instant`): after an input event fmpy sets the value before
+//!   the jump at t and the one after it at t + 1e-14 s (CVODE's root location)
+//!   or at t + 1e-10 s (its first step after the restart); the line through
+//!   two such values would be a slope of 10¹⁰ per second, which no input
+//!   sampled at the master's steps has. It is a jump.
+//! - A continuation beyond the values kept (an extrapolation; interpolation
+//!   between them is unchanged) stays within their range widened on each
+//!   side (`WIDEN`): a line through two close values could otherwise reach any
+//!   value before the master sets the next one. Of 3 values or more, by 4
+//!   times the range: CVODE grows a step at most 10 times, and 4 values span
+//!   3 steps, so a smooth input is continued on its line as far as the next
+//!   step reaches (a tighter bound, 1 range, held fmpy's CVode to small steps
+//!   on a sampled sine until "mxstep steps taken"). Of 2 values, just after
+//!   a restart, by half the range: they may be a jump the rule above did not
+//!   see, and an excitation stepped from 0 to 0.8 is then continued to 1.2 at
+//!   most. The default trial's figures are the same to the last bit (the
+//!   Model Exchange rows of tests/python/test_fmpy_recipes.py).
+//! - The model is given the continued values through
+//!   [`Model::continue_real`](crate::Model::continue_real): the master did not
+//!   set them, so no warning about a value's range is spent on them; the
+//!   values the master set are judged when it sets them.
 
 use crate::access::Entry;
 use crate::table::{Causality, Kind, Variability};
@@ -25,6 +47,23 @@ use crate::table::{Causality, Kind, Variability};
 /// How many values of an input are kept: the neighbourhood of the solver's
 /// present step.
 const KEPT: usize = 4;
+
+/// Times closer than this many units of rounding of their magnitude (ε·|t|)
+/// are one instant: CVODE locates a root to 100·ε·(|t| + |h|), and a master's
+/// t + h sums differ from its other sums by a few ε·|t|.
+const TIME_ROUNDING: f64 = 1000.0 * f64::EPSILON;
+
+/// A gap below this fraction of the track's spacing (the last gap between two
+/// values it kept as a slope) is one instant too: a solver that has sampled
+/// the input every millisecond and now sets two values 1e-10 s apart (its
+/// first step after an event) sees a jump twice, not a slope it could resolve.
+const SPACING_ROUNDING: f64 = 1e-6;
+
+/// How far a continuation beyond the values kept may go beyond their range,
+/// as a fraction of that range on each side (see the module's notes): of 3
+/// values or more, and of 2 (just after a restart).
+const WIDEN: f64 = 4.0;
+const WIDEN_FRESH: f64 = 0.5;
 
 /// One input's last values, ordered by time.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -35,6 +74,9 @@ struct Track {
     len: usize,
     /// The values kept are not all the same.
     moving: bool,
+    /// The last gap in time between two values kept as a slope (0 before
+    /// there was one); kept across a restart.
+    spacing: f64,
 }
 
 impl Track {
@@ -49,9 +91,20 @@ impl Track {
         self.moving = false;
     }
 
+    /// Whether `a` and `b` are one instant, within rounding of their
+    /// magnitude or far below the track's spacing.
+    fn same_instant(&self, a: f64, b: f64) -> bool {
+        let gap = (a - b).abs();
+        gap <= TIME_ROUNDING * a.abs().max(b.abs()) || gap < SPACING_ROUNDING * self.spacing
+    }
+
     /// Adds a value set in Continuous-Time Mode.
     fn add(&mut self, time: f64, value: f64) {
-        if let Some(same) = self.known().iter().position(|p| p.0 == time) {
+        if let Some(same) = self
+            .known()
+            .iter()
+            .position(|p| self.same_instant(p.0, time))
+        {
             if self.points[same].1 != value {
                 self.restart(time, value); // a jump at one instant
             }
@@ -79,11 +132,18 @@ impl Track {
         self.points.copy_within(at..self.len, at + 1);
         self.points[at] = (time, value);
         self.len += 1;
+        // (the nearest neighbour: there is one, and it is not the same instant)
+        let neighbours = [at.checked_sub(1), Some(at + 1).filter(|&n| n < self.len)];
+        self.spacing = neighbours
+            .into_iter()
+            .flatten()
+            .map(|n| (self.points[n].0 - time).abs())
+            .fold(f64::INFINITY, f64::min);
         self.moving = self.known().windows(2).any(|w| w[0].1 != w[1].1);
     }
 
     /// The input at `time`: between the two values around it, or on the line
-    /// through the two nearest ones.
+    /// through the two nearest ones, bounded beyond them ([`WIDEN`]).
     fn at(&self, time: f64) -> f64 {
         let p = self.known();
         if p.len() < 2 {
@@ -97,7 +157,18 @@ impl Track {
         if time == t1 {
             return u1;
         }
-        u0 + (u1 - u0) * ((time - t0) / (t1 - t0))
+        let u = u0 + (u1 - u0) * ((time - t0) / (t1 - t0));
+        if p[0].0 <= time && time <= p[p.len() - 1].0 {
+            return u;
+        }
+        let (low, high) = p
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| {
+                (l.min(p.1), h.max(p.1))
+            });
+        let margin = (if p.len() > 2 { WIDEN } else { WIDEN_FRESH }) * (high - low);
+        // (not `clamp`, which panics on bounds out of order or NaN)
+        u.max(low - margin).min(high + margin)
     }
 }
 
@@ -134,6 +205,7 @@ impl InputTracks {
                     points: [(0.0, start); KEPT],
                     len: 1,
                     moving: false,
+                    spacing: 0.0,
                 })
             })
             .collect();
@@ -187,8 +259,8 @@ impl InputTracks {
 
 impl InputTracks {
     /// Appends `tracks` to `out`: their number (0 for an instance that keeps
-    /// none), then each one's count of values and its (time, value) pairs, then
-    /// the time the inputs were last brought to.
+    /// none), then each one's count of values, its (time, value) pairs and its
+    /// spacing, then the time the inputs were last brought to.
     pub fn serialize(tracks: Option<&InputTracks>, out: &mut Vec<u8>) {
         let Some(this) = tracks else {
             out.extend_from_slice(&0u32.to_le_bytes());
@@ -201,6 +273,7 @@ impl InputTracks {
                 out.extend_from_slice(&time.to_le_bytes());
                 out.extend_from_slice(&value.to_le_bytes());
             }
+            out.extend_from_slice(&t.spacing.to_le_bytes());
         }
         out.extend_from_slice(&this.applied_at.to_le_bytes());
     }
@@ -226,6 +299,7 @@ impl InputTracks {
                         points: [(0.0, 0.0); KEPT],
                         len: 1,
                         moving: false,
+                        spacing: 0.0,
                     },
                 );
                 &mut scratch
@@ -251,6 +325,10 @@ impl InputTracks {
             }
             t.len = len;
             t.moving = t.known().windows(2).any(|w| w[0].1 != w[1].1);
+            t.spacing = read_f64(&mut r)?;
+            if !(t.spacing.is_finite() && t.spacing >= 0.0) {
+                return Err(format!("an input's spacing is {} s", t.spacing));
+            }
         }
         this.applied_at = read_f64(&mut r)?;
         this.moving = this.tracks.iter().any(|t| t.moving);
@@ -313,6 +391,7 @@ mod tests {
             points: [(0.0, 0.0); KEPT],
             len: 1,
             moving: false,
+            spacing: 0.0,
         }
     }
 
@@ -343,5 +422,52 @@ mod tests {
         t.add(0.3, 7.0); // another value at the same time: a jump
         assert_eq!((t.len, t.at(0.9)), (1, 7.0));
         assert!(!t.moving);
+    }
+
+    /// fmpy after an input event from 0 to 0.8 at 0.2 s (tests/model_exchange.rs
+    /// replays its calls): the new value in Event Mode, then in its root function
+    /// the old one at 0.2 and the new one at 0.2 + 8.6e-11 s (CVODE's first step),
+    /// or 1.3e-14 s later (its root location). A line through them reached
+    /// u = 8 at the next evaluation, 10 steps of 8.6e-11 s on.
+    #[test]
+    fn two_values_within_rounding_of_one_instant_are_a_jump() {
+        let mut t = track();
+        for k in 0..=4 {
+            t.add(0.196 + 1e-3 * f64::from(k), 0.0); // CVODE's steps before it
+        }
+        t.restart(0.2, 0.8);
+        t.add(0.2, 0.0);
+        t.add(0.2 + 8.6e-11, 0.8);
+        assert_eq!((t.len, t.moving), (1, false));
+        assert_eq!(t.at(0.2 + 8.6e-10), 0.8);
+        // within rounding of the time's magnitude, with no spacing known yet
+        let mut t = track();
+        t.restart(0.6, 0.0);
+        t.add(0.6 + 1.3e-14, 0.8);
+        assert_eq!((t.len, t.at(0.61)), (1, 0.8));
+        // a gap above both is a slope, as before
+        t.add(0.6 + 1e-9, 0.9);
+        assert_eq!(t.len, 2);
+        assert!((t.at(0.6 + 0.5e-9) - 0.85).abs() < 1e-6);
+    }
+
+    #[test]
+    fn a_continuation_stays_within_its_bound_beyond_the_values_kept() {
+        let mut t = track();
+        t.restart(0.2, 0.0);
+        t.add(0.2 + 1e-6, 0.8); // a steep line: 8e5 per second
+                                // between them unchanged
+        assert!((t.at(0.2 + 0.25e-6) - 0.2).abs() < 1e-9);
+        // of 2 values, beyond them on the line up to 0.8 + 0.4, before them
+        // down to -0.4
+        assert!((t.at(0.2 + 1.25e-6) - 1.0).abs() < 1e-9);
+        assert!((t.at(0.3) - 1.2).abs() < 1e-15);
+        assert!((t.at(0.1) + 0.4).abs() < 1e-15);
+        // of 4 values, 4 times their range (0.8) beyond it, on the last two's line
+        for (time, value) in [(0.3, 0.4), (0.4, 0.0)] {
+            t.add(time, value);
+        }
+        assert!((t.at(1.0) + 2.4).abs() < 1e-12);
+        assert!((t.at(2.0) + 3.2).abs() < 1e-15);
     }
 }
