@@ -982,6 +982,20 @@ impl Model for Achilles {
         Ok(())
     }
 
+    // The value the layer continued an input to, not one the master set: the
+    // warnings of `set_real` judged the master's values (a line through them
+    // may pass beyond [0, 1] or a fitted range where no value set does).
+    #[inline]
+    fn continue_real(
+        &mut self,
+        entry: &'static Entry,
+        value: f64,
+        _cx: &mut Context,
+    ) -> Result<(), String> {
+        self.set_input(usize::from(entry.slot), value);
+        Ok(())
+    }
+
     fn set_integer(
         &mut self,
         entry: &'static Entry,

@@ -99,7 +99,7 @@ impl<M: Model> Core<M> {
         let time = self.time;
         if let Some(values) = self.inputs.as_mut().and_then(|t| t.due(time)) {
             for (entry, value) in values {
-                self.model.set_real(entry, value, cx)?;
+                self.model.continue_real(entry, value, cx)?;
             }
         }
         Ok(())

@@ -75,6 +75,20 @@ pub trait Model: Clone + Send + 'static {
         cx: &mut Context,
     ) -> Result<(), String>;
 
+    /// Sets a continuous Real input to the value the layer continued it to
+    /// between the values the master set (Model Exchange, `input_tracks`).
+    /// The master did not set this value: a model that judges the values it is
+    /// given (a warning about their range) judges them in `set_real` and
+    /// should only take this one.
+    fn continue_real(
+        &mut self,
+        entry: &'static Entry,
+        value: f64,
+        cx: &mut Context,
+    ) -> Result<(), String> {
+        self.set_real(entry, value, cx)
+    }
+
     /// Sets an Integer or Enumeration parameter or input (checked as for Reals).
     fn set_integer(
         &mut self,
