@@ -668,3 +668,69 @@ fn opensim_activation_derivatives_are_the_equations() {
         );
     }
 }
+
+// ---- inputs continued by the layer (fmpy sets them only in its root function) ----
+
+/// The warnings logged since the last call to this.
+fn warnings(i: &mut Instance) -> Vec<String> {
+    i.take_messages()
+        .into_iter()
+        .filter(|m| m.category == "logStatusWarning")
+        .map(|m| m.message)
+        .collect()
+}
+
+/// fmpy's calls around an input event from 0 to 0.8 at 0.2 s (traced with its
+/// `fmi_call_logger`): the old value at CVODE's steps, the new one in Event Mode,
+/// then in the root function the old value at 0.2 s and the new one `gap` later.
+/// The line through those two gave u = 8 at the next evaluation (da/dt clamped to
+/// 1/τ_act = 100/s, and "muscle.excitation = 8.0000007 is outside [0, 1]" spent
+/// the once-per-instance warning); it is a jump: u = 0.8, da/dt = 0.8/τ_act.
+#[test]
+fn an_input_event_replayed_as_fmpy_sets_it_is_a_jump() {
+    let fmu = open();
+    // (CVODE's first step after the restart; its root location at t ≈ 0.6 s)
+    for (t_event, gap) in [(0.2, 8.6e-11), (0.6, 1.3e-14)] {
+        let mut i = me_initializing(&fmu, "event");
+        set_int(&fmu, &mut i, "drive", 2);
+        set_int(&fmu, &mut i, "muscle.activeForceSource", EXCITATION);
+        set(&fmu, &mut i, "mtu.lengthChange", 0.0);
+        set(&fmu, &mut i, "muscle.excitation", 0.0);
+        start(&mut i);
+        let excitation = vr(&fmu, "muscle.excitation");
+        let root = |i: &mut Instance, t: f64, u: f64| {
+            i.set_time(t).unwrap();
+            i.set_real(&[excitation], &[u]).unwrap();
+        };
+        for k in (1..=4).rev() {
+            root(&mut i, t_event - 1e-3 * f64::from(k), 0.0);
+        }
+        root(&mut i, t_event, 0.0);
+        i.enter_event_mode().unwrap();
+        i.set_real(&[excitation], &[0.8]).unwrap();
+        assert_eq!(
+            i.new_discrete_states().unwrap().new_discrete_states_needed,
+            0
+        );
+        i.enter_continuous_time_mode().unwrap();
+        root(&mut i, t_event, 0.0);
+        root(&mut i, t_event + gap, 0.8);
+        for t in [t_event + 10.0 * gap, t_event + 1e-3] {
+            let rate = derivative(&mut i, t, [0.0, 0.0])[1];
+            assert!(
+                (rate - 0.8 / 0.010).abs() <= 1e-12,
+                "{gap} s: da/dt {rate} at {t} s"
+            );
+        }
+        assert_eq!(warnings(&mut i), Vec::<String>::new(), "{gap} s");
+        // a value the master sets outside [0, 1] is reported, once
+        root(&mut i, t_event + 2e-3, 1.5);
+        root(&mut i, t_event + 3e-3, 1.6);
+        let said = warnings(&mut i);
+        assert_eq!(said.len(), 1, "{said:?}");
+        assert!(
+            said[0].starts_with("fmi2SetReal: muscle.excitation = 1.5 is outside [0, 1]"),
+            "{said:?}"
+        );
+    }
+}

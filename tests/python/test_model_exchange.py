@@ -200,3 +200,66 @@ def test_isometric_force_response_to_an_excitation_step(fmu_path, case):
     lam, mu = (k1 + k2) / b, 1 / 0.010
     expected = f_max * k1 / (k1 + k2) * (1 - (lam * np.exp(-mu * t) - mu * np.exp(-lam * t)) / (lam - mu))
     assert max_relative_error(r["tendon.force"], expected) <= TOLERANCE
+
+
+def staircase(name, steps, width, others):
+    """fmpy's input with a step to each of `steps` every `width` s (two rows with the
+    same time make a step), from 0, held one more width; `others` held at 0."""
+    rows = [(0.0, 0.0)]
+    for k, value in enumerate(steps):
+        t = width * (k + 1)
+        rows += [(t, rows[-1][1]), (t, value)]
+    rows.append((width * (len(steps) + 1), steps[-1]))
+    signals = np.zeros(len(rows), dtype=[("time", np.float64), (name, np.float64)] + [(o, np.float64) for o in others])
+    signals["time"] = [r[0] for r in rows]
+    signals[name] = [r[1] for r in rows]
+    return signals
+
+
+def me_default_cvode_warnings(fmu_path, signals, start_values, outputs):
+    """fmpy's Model Exchange with its default CVode, and the warnings the FMU logged."""
+    warnings = []
+
+    def logger(component, instance, status, category, message):
+        if status == 1:  # fmi2Warning
+            warnings.append(message.decode())
+
+    r = simulate_fmu(fmu_path, fmi_type="ModelExchange", stop_time=signals["time"][-1], input=signals,
+                     output_interval=1e-3, start_values=start_values, output=outputs,
+                     logger=logger, debug_logging=True)
+    return r, warnings
+
+
+def test_an_excitation_step_as_fmpy_gives_it_is_a_jump_not_a_slope(fmu_path):
+    """After the input event fmpy sets 0 at 0.2 s and 0.8 at 0.2 s + 8.6e-11 s; the
+    line through them was evaluated as u = 8 ("muscle.excitation = 8.0000007 is
+    outside [0, 1]") and the force missed its closed form by 0.51 N. Now no warning,
+    and the force is the closed form shifted to 0.2 s, scaled by 0.8, within 1e-4 of
+    its plateau (measured 0.12 N of 2538 N: CVode's default rtol 1e-5; 1.5e-6 N at
+    rtol 1e-10)."""
+    item, b, k1, k2 = CASES[0]
+    f_max = 3115.5147540983598 + 1575.0590163934401
+    signals = staircase("muscle.excitation", [0.8], 0.2, ["mtu.lengthChange"])
+    signals = signals[signals["time"] <= 0.5]
+    signals["time"][-1] = 0.5
+    start = {"drive": 2, "preset": item, "muscle.activeForceSource": 2}
+    r, warnings = me_default_cvode_warnings(fmu_path, signals, start, ["tendon.force"])
+    assert warnings == []
+    s = np.maximum(r["time"] - 0.2, 0.0)
+    lam, mu = (k1 + k2) / b, 1 / 0.010
+    plateau = 0.8 * f_max * k1 / (k1 + k2)
+    expected = plateau * (1 - (lam * np.exp(-mu * s) - mu * np.exp(-lam * s)) / (lam - mu))
+    assert r["time"][-1] == pytest.approx(0.5) and np.max(r["tendon.force"]) > 0.99 * plateau
+    assert np.max(np.abs(r["tendon.force"] - expected)) <= 1e-4 * plateau
+
+
+def test_a_staircase_of_ankle_angles_warns_only_of_the_angle_set_outside(fmu_path):
+    """Steps of 0.1 rad up to 0.4 rad, inside gait2354's fitted [-0.6, 0.45] rad, then
+    one to 0.6 rad: the warning (once per instance) names 0.6, the value set, not the
+    1.0000000522 rad the line through a step's two values reached at 0.2 s."""
+    signals = staircase("ankle.angle", [0.1, 0.2, 0.3, 0.4, 0.6], 0.1, ["knee.angle", "muscle.activeForce"])
+    start = {"drive": 4, "mtu.geometry": 2, "muscle.activeForceSource": 1}
+    r, warnings = me_default_cvode_warnings(fmu_path, signals, start, ["mtu.displacement"])
+    assert len(warnings) == 1, warnings
+    assert warnings[0].startswith("fmi2SetReal: ankle.angle = 0.6 rad is outside [-0.6, 0.45] rad"), warnings
+    assert r["time"][-1] == pytest.approx(0.6)
