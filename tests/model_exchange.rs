@@ -686,6 +686,7 @@ fn warnings(i: &mut Instance) -> Vec<String> {
 /// The line through those two gave u = 8 at the next evaluation (da/dt clamped to
 /// 1/τ_act = 100/s, and "muscle.excitation = 8.0000007 is outside [0, 1]" spent
 /// the once-per-instance warning); it is a jump: u = 0.8, da/dt = 0.8/τ_act.
+/// A line the layer continues beyond 1 is not reported either; a value set is.
 #[test]
 fn an_input_event_replayed_as_fmpy_sets_it_is_a_jump() {
     let fmu = open();
@@ -722,10 +723,16 @@ fn an_input_event_replayed_as_fmpy_sets_it_is_a_jump() {
                 "{gap} s: da/dt {rate} at {t} s"
             );
         }
+        // a ramp to 1 continued on its line to 1.1 (clamped by the model to 1):
+        // a value the master did not set, not reported
+        root(&mut i, t_event + 1e-3, 0.9);
+        root(&mut i, t_event + 2e-3, 1.0);
+        let rate = derivative(&mut i, t_event + 3e-3, [0.0, 0.0])[1];
+        assert!((rate - 1.0 / 0.010).abs() <= 1e-12, "{gap} s: da/dt {rate}");
         assert_eq!(warnings(&mut i), Vec::<String>::new(), "{gap} s");
         // a value the master sets outside [0, 1] is reported, once
-        root(&mut i, t_event + 2e-3, 1.5);
-        root(&mut i, t_event + 3e-3, 1.6);
+        root(&mut i, t_event + 3e-3, 1.5);
+        root(&mut i, t_event + 4e-3, 1.6);
         let said = warnings(&mut i);
         assert_eq!(said.len(), 1, "{said:?}");
         assert!(
