@@ -422,7 +422,7 @@ fn bad_ssps_get_errors_naming_file_line_element_and_attribute() {
         (
             good.replace(r#"startConnector="ankle.angle" endElement="calf""#, r#"startConnector="ankle.omega" endElement="calf""#),
             None,
-            "SystemStructure.ssd:24: <ssd:Connection> foot.ankle.omega → calf.ankle.angle: foot.ankle.omega is in rad/s and calf.ankle.angle in rad; give an <ssc:LinearTransformation>",
+            "SystemStructure.ssd:24: <ssd:Connection> foot.ankle.omega → calf.ankle.angle: rad/s (s=-1 rad=1) and rad (rad=1) are not commensurable (their base-unit exponents differ); give both connectors commensurable units, or an <ssc:LinearTransformation> between them",
         ),
         (
             good.replace(r#"source="resources/foot.ssv""#, r#"source="resources/feet.ssv""#),
@@ -499,5 +499,232 @@ fn an_algebraic_loop_is_refused_naming_it() {
         "b.ankle.angle → b.tendon.ankleMoment",
     ] {
         assert!(error.contains(part), "{error}");
+    }
+}
+
+/// `foot_ssd` with both angle connectors in degrees (an `ssd:Units` defining deg), and
+/// `transformation` on the angle's connection.
+fn foot_ssd_in_degrees(fce: f64, transformation: &str) -> String {
+    let ssd = foot_ssd("", fce, "")
+        .replace(
+            r#"<ssd:Connector name="ankle.angle" kind="input"/>"#,
+            r#"<ssd:Connector name="ankle.angle" kind="input"><ssc:Real unit="deg"/></ssd:Connector>"#,
+        )
+        .replace(
+            r#"<ssd:Connector name="ankle.angle" kind="output"/>"#,
+            r#"<ssd:Connector name="ankle.angle" kind="output"><ssc:Real unit="deg"/></ssd:Connector>"#,
+        )
+        .replace(
+            r#"endElement="calf" endConnector="ankle.angle"/>"#,
+            &format!(r#"endElement="calf" endConnector="ankle.angle">{transformation}</ssd:Connection>"#),
+        );
+    ssd.replace(
+        "  <ssd:DefaultExperiment",
+        "  <ssd:Units><ssc:Unit name=\"deg\"><ssc:BaseUnit rad=\"1\" factor=\"0.017453292519943295\"/></ssc:Unit></ssd:Units>\n  <ssd:DefaultExperiment",
+    )
+}
+
+/// The foot's `.ssv` with the calf's moment arm added, `value` in `unit` (defined by the
+/// file's own `ssv:Units` as `definition`).
+fn ssv_with_moment_arm(value: &str, unit: &str, definition: &str) -> String {
+    foot_ssv()
+        .replace(
+            "<ssv:ParameterSet ",
+            "<ssv:ParameterSet xmlns:ssc=\"http://ssp-standard.org/SSP1/SystemStructureCommon\" ",
+        )
+        .replace(
+        "  </ssv:Parameters>\n",
+        &format!(
+            "    <ssv:Parameter name=\"calf.tendon.momentArm\"><ssv:Real value=\"{value}\" unit=\"{unit}\"/></ssv:Parameter>\n  </ssv:Parameters>\n  <ssv:Units>{definition}</ssv:Units>\n"
+        ),
+    )
+}
+
+fn run_with_ssv(ssd: &str, ssv: &str, fmus: &(PathBuf, PathBuf)) -> CosimResult {
+    let dir = ssp_folder(ssd, fmus);
+    std::fs::write(dir.path().join("resources/foot.ssv"), ssv).unwrap();
+    run(dir.path(), Scheme::GaussSeidel, true, 1e-3, 0.5)
+}
+
+#[test]
+fn a_parameter_in_millimetres_is_converted_into_the_variables_metres() {
+    let Some(fmus) = fmus() else { return };
+    let fce = active_force(THETA_STAR, 1.0);
+    let ssd = foot_ssd("", fce, "");
+    let metres = run_with_ssv(
+        &ssd,
+        &ssv_with_moment_arm(
+            "0.05",
+            "m",
+            r#"<ssc:Unit name="m"><ssc:BaseUnit m="1"/></ssc:Unit>"#,
+        ),
+        &fmus,
+    );
+    let millimetres = run_with_ssv(
+        &ssd,
+        &ssv_with_moment_arm(
+            "50",
+            "mm",
+            r#"<ssc:Unit name="mm"><ssc:BaseUnit m="1" factor="0.001"/></ssc:Unit>"#,
+        ),
+        &fmus,
+    );
+    // 50 mm is 0.05 m to the last bit: the runs are identical (taken as 50 m, the tendon's
+    // moment was 1000 times too large).
+    assert_eq!(metres.columns, millimetres.columns);
+    assert!(metres.conversions.is_empty(), "{:?}", metres.conversions);
+    assert_eq!(
+        millimetres.conversions,
+        ["parameter calf.tendon.momentArm: 50.0 mm → 0.05 m"]
+    );
+    let summary = harness::cosim::summary_text(&millimetres);
+    assert!(
+        summary.contains("unit conversion: parameter calf.tendon.momentArm: 50.0 mm → 0.05 m"),
+        "{summary}"
+    );
+    // An inline value in the SSD, defined by the SSD's ssd:Units: F_CE in kN.
+    let kilonewtons = foot_ssd("", fce, "")
+        .replace(
+            &format!(r#"<ssv:Real value="{fce:?}"/>"#),
+            &format!(r#"<ssv:Real value="{:?}" unit="kN"/>"#, fce / 1000.0),
+        )
+        .replace(
+            "  <ssd:DefaultExperiment",
+            "  <ssd:Units><ssc:Unit name=\"kN\"><ssc:BaseUnit kg=\"1\" m=\"1\" s=\"-2\" factor=\"1000\"/></ssc:Unit></ssd:Units>\n  <ssd:DefaultExperiment",
+        );
+    let newtons = run(
+        ssp_folder(&ssd, &fmus).path(),
+        Scheme::GaussSeidel,
+        true,
+        1e-3,
+        0.5,
+    );
+    let kn = run(
+        ssp_folder(&kilonewtons, &fmus).path(),
+        Scheme::GaussSeidel,
+        true,
+        1e-3,
+        0.5,
+    );
+    assert_eq!(kn.conversions.len(), 1, "{:?}", kn.conversions);
+    assert!(kn.conversions[0].starts_with("parameter calf.muscle.activeForce: 0.9055"));
+    let error = relative_error(angles(&kn), angles(&newtons));
+    assert!(error < 1e-12, "{error:.3e}");
+}
+
+#[test]
+fn degree_connectors_on_radian_variables_are_converted() {
+    let Some(fmus) = fmus() else { return };
+    let fce = active_force(THETA_STAR, 1.0);
+    // The calf sees the foot's angle shifted by 0.01 rad, written in the connectors' degrees.
+    let offset: f64 = 0.01;
+    let radians = foot_ssd("", fce, "").replace(
+        r#"endElement="calf" endConnector="ankle.angle"/>"#,
+        &format!(r#"endElement="calf" endConnector="ankle.angle"><ssc:LinearTransformation offset="{offset:?}"/></ssd:Connection>"#),
+    );
+    let degrees = foot_ssd_in_degrees(
+        fce,
+        &format!(
+            r#"<ssc:LinearTransformation offset="{:?}"/>"#,
+            offset.to_degrees()
+        ),
+    );
+    let a = run(
+        ssp_folder(&radians, &fmus).path(),
+        Scheme::GaussSeidel,
+        true,
+        1e-3,
+        0.5,
+    );
+    let b = run(
+        ssp_folder(&degrees, &fmus).path(),
+        Scheme::GaussSeidel,
+        true,
+        1e-3,
+        0.5,
+    );
+    // rad → deg → (+ offset in deg) → rad: the radian run to round-off (taken as
+    // 0.573 rad, the offset moved the equilibrium by 0.2 rad).
+    for name in ["foot.ankle.angle", "calf.ankle.angle", "calf.tendon.force"] {
+        let e = relative_error(
+            &b.column(name).unwrap().values,
+            &a.column(name).unwrap().values,
+        );
+        assert!(e < 1e-12, "{name}: {e:.3e}");
+    }
+    let calf = &b.column("calf.ankle.angle").unwrap().values;
+    let foot = &b.column("foot.ankle.angle").unwrap().values;
+    assert!((calf[10] - foot[10] - offset).abs() < 1e-15);
+    assert_eq!(b.conversions.len(), 1, "{:?}", b.conversions);
+    assert!(
+        b.conversions[0].starts_with(
+            "connection foot.ankle.angle → calf.ankle.angle: variable rad → connectors deg \
+             → deg by the transformation → variable rad: end = 1.0"
+        ),
+        "{}",
+        b.conversions[0]
+    );
+    // Without a transformation, degrees on both ends are the radian run itself.
+    let plain = run(
+        ssp_folder(&foot_ssd_in_degrees(fce, ""), &fmus).path(),
+        Scheme::GaussSeidel,
+        true,
+        1e-3,
+        0.5,
+    );
+    let reference = run(
+        ssp_folder(&foot_ssd("", fce, ""), &fmus).path(),
+        Scheme::GaussSeidel,
+        true,
+        1e-3,
+        0.5,
+    );
+    assert_eq!(plain.columns, reference.columns);
+}
+
+#[test]
+fn incommensurable_and_undefined_units_are_refused_by_name() {
+    if fmus().is_none() {
+        return;
+    }
+    let good = foot_ssd("", 900.0, "");
+    let metre = r#"<ssc:Unit name="m"><ssc:BaseUnit m="1"/></ssc:Unit>"#;
+    let cases: [(String, Option<String>, &str); 5] = [
+        (
+            foot_ssd_in_degrees(900.0, "").replace(
+                r#"kind="input"><ssc:Real unit="deg"/>"#,
+                r#"kind="input"><ssc:Real unit="m"/>"#,
+            ).replace("<ssd:Units>", &format!("<ssd:Units>{metre}")),
+            None,
+            "SystemStructure.ssd:10: <ssd:Connector name=\"ankle.angle\"> of component 'calf': its unit, then the FMU variable's: m (m=1) and rad (rad=1) are not commensurable (their base-unit exponents differ)",
+        ),
+        (
+            foot_ssd_in_degrees(900.0, "").replace(r#"kind="input"><ssc:Real unit="deg"/>"#, r#"kind="input"><ssc:Real unit="grad"/>"#),
+            None,
+            "SystemStructure.ssd:10: <ssd:Connector name=\"ankle.angle\"> of component 'calf': its unit, then the FMU variable's: grad (no definition) and rad (rad=1) differ, and grad has no definition",
+        ),
+        (
+            good.clone(),
+            Some(ssv_with_moment_arm("50", "N", r#"<ssc:Unit name="N"><ssc:BaseUnit kg="1" m="1" s="-2"/></ssc:Unit>"#)),
+            "resources/foot.ssv:9: parameter 'calf.tendon.momentArm' = 50.0 N: N (kg=1 m=1 s=-2) and m (m=1) are not commensurable (their base-unit exponents differ); the FMU's variable is in m",
+        ),
+        (
+            good.clone(),
+            Some(ssv_with_moment_arm("50", "mm", "")),
+            "resources/foot.ssv:9: parameter 'calf.tendon.momentArm' = 50.0 mm: mm (no definition) and m (m=1) differ, and mm has no definition",
+        ),
+        (
+            good.clone(),
+            Some(ssv_with_moment_arm("5", "cm", r#"<ssc:Unit name="cm"><ssc:BaseUnit m="1" factor="0.01"/></ssc:Unit><ssc:Unit name="cm"><ssc:BaseUnit m="1"/></ssc:Unit>"#)),
+            "resources/foot.ssv:11: <ssc:Unit name=\"cm\">: a second unit of that name",
+        ),
+    ];
+    for (ssd, ssv, expected) in &cases {
+        let error = error_of(ssd, ssv.as_deref());
+        println!("{error}");
+        assert!(
+            error.contains(expected),
+            "expected «{expected}» in «{error}»"
+        );
     }
 }

@@ -34,6 +34,7 @@ pub use report::{summary_text, write_results};
 
 use crate::importer::{FmiError, Fmu, ImportError, Instance, Status, VarType};
 use crate::run::{fmpy_grid, warning_categories, FmuMessages, RunError, Setting};
+use crate::ssp::units::{self, Conversion, Unit};
 use crate::ssp::{ConnectorKind, LinearTransformation, Ssp, SspError};
 use graph::{Edge, Feedthrough};
 use model_description::{Causality, ModelDescription};
@@ -132,6 +133,8 @@ pub struct CosimResult {
     pub messages: Vec<(String, FmuMessages)>,
     /// Things the SSP asked for that were not done (parameters naming no variable).
     pub warnings: Vec<String>,
+    /// The unit conversions of parameter values and connections, one line each.
+    pub conversions: Vec<String>,
     /// Why the run ended before the stop time, if it did.
     pub stopped: Option<String>,
     /// Wall time of the stepping (initialization excluded).
@@ -212,7 +215,10 @@ struct Port {
     kind: ConnectorKind,
     vr: u32,
     ty: VarType,
-    unit: Option<String>,
+    /// The FMU variable's unit.
+    unit: Option<Unit>,
+    /// The connector's unit (`ssc:Real/@unit`), else the variable's.
+    connector_unit: Option<Unit>,
 }
 
 /// A connection bound to ports: `to` takes factor·`from` + offset.
@@ -288,13 +294,14 @@ pub fn cosimulate(config: &CosimConfig) -> Result<CosimResult, CosimError> {
             can_interpolate: cs.can_interpolate_inputs.unwrap_or(false),
         });
     }
-    let links = links(
+    let (links, mut conversions) = links(
         &structure.system.connections,
         &parts,
         &ssd,
         config.input_derivatives,
     )?;
-    let warnings = bind_parameters(structure, &mut parts, &fmus);
+    let (warnings, converted) = bind_parameters(structure, &mut parts, &fmus)?;
+    conversions.splice(0..0, converted);
     let feedthrough: Vec<Feedthrough> = parts
         .iter()
         .map(|p| feedthrough(fmus[p.fmu].description(), &p.ports))
@@ -346,6 +353,7 @@ pub fn cosimulate(config: &CosimConfig) -> Result<CosimResult, CosimError> {
             .map(|(p, m)| (p.name.clone(), m))
             .collect(),
         warnings,
+        conversions,
         stopped: None,
         elapsed,
         files: Vec::new(),
@@ -415,22 +423,84 @@ fn port(
     if ty == VarType::String {
         return Err(error("String connectors are not supported".into()));
     }
+    let unit = units::of_variable(description, variable);
+    // A connector without a unit takes the variable's (SSP 1.0, ssc:Real/@unit); one with
+    // a unit on a variable without one is taken at its word.
+    let connector_unit = c.unit.clone().or_else(|| unit.clone());
+    if let (Some(u), Some(k)) = (&unit, &c.unit) {
+        units::conversion(k, u)
+            .map_err(|e| error(format!("its unit, then the FMU variable's: {e}")))?;
+    }
     Ok(Port {
         name: c.name.clone(),
         kind: c.kind,
         vr,
         ty,
-        unit: description.unit_of(variable).map(str::to_owned),
+        unit,
+        connector_unit,
     })
 }
 
-/// The connections bound to ports, with their types and units checked.
+/// What a connection does to its start variable's value to give its end variable's:
+/// the start variable's unit into its connector's, the transformation (which works in the
+/// connectors' units) or else the start connector's unit into the end's, then the end
+/// connector's unit into its variable's; with a line for the summary when units are
+/// converted.
+fn link_conversion(
+    a: &Port,
+    b: &Port,
+    transformation: Option<LinearTransformation>,
+) -> Result<(Conversion, Option<String>), String> {
+    let step = |from: &Option<Unit>, to: &Option<Unit>| match (from, to) {
+        (Some(f), Some(t)) => units::conversion(f, t),
+        _ => Ok(Conversion::NONE),
+    };
+    let out = step(&a.unit, &a.connector_unit)?;
+    let across = match transformation {
+        Some(t) => Conversion {
+            factor: t.factor,
+            offset: t.offset,
+        },
+        None => step(&a.connector_unit, &b.connector_unit)?,
+    };
+    let into = step(&b.connector_unit, &b.unit)?;
+    let chain = into.after(across).after(out);
+    let converted = !(out.is_identity() && into.is_identity())
+        || (transformation.is_none() && !across.is_identity());
+    if !converted {
+        return Ok((chain, None));
+    }
+    let name = |u: &Option<Unit>| u.as_ref().map(|u| u.name.clone());
+    let names = [&a.unit, &a.connector_unit, &b.connector_unit, &b.unit].map(name);
+    // Units only: the direct conversion between the variables is the chain's, without
+    // its round-off (rad → deg → rad is exactly 1).
+    let direct = match transformation {
+        None => step(&a.unit, &b.unit).unwrap_or(chain),
+        Some(_) => chain,
+    };
+    let [ua, ca, cb, ub] = names.map(Option::unwrap_or_default);
+    let through = if transformation.is_some() {
+        format!("connectors {ca} → {cb} by the transformation")
+    } else {
+        format!("connectors {ca} → {cb}")
+    };
+    Ok((
+        direct,
+        Some(format!(
+            "variable {ua} → {through} → variable {ub}: end = {:?}·start + {:?}",
+            direct.factor, direct.offset
+        )),
+    ))
+}
+
+/// The connections bound to ports, with their types and units checked, and the unit
+/// conversions they do, one line each.
 fn links(
     connections: &[crate::ssp::Connection],
     parts: &[Part],
     ssd: &str,
     input_derivatives: bool,
-) -> Result<Vec<Link>, SspError> {
+) -> Result<(Vec<Link>, Vec<String>), SspError> {
     let find = |e: &crate::ssp::Endpoint| -> (usize, usize) {
         // The SSD reader checked that both exist.
         let c = parts.iter().position(|p| p.name == e.element).unwrap_or(0);
@@ -441,106 +511,120 @@ fn links(
             .unwrap_or(0);
         (c, p)
     };
-    connections
-        .iter()
-        .map(|connection| {
-            let error = |message: String| {
-                SspError::at(
-                    ssd,
-                    connection.line,
-                    format!(
-                        "<ssd:Connection> {} → {}: {message}",
-                        connection.start, connection.end
-                    ),
-                )
-            };
-            let from = find(&connection.start);
-            let to = find(&connection.end);
-            let (a, b) = (&parts[from.0].ports[from.1], &parts[to.0].ports[to.1]);
-            if !matches!(
-                a.kind,
-                ConnectorKind::Output | ConnectorKind::CalculatedParameter
-            ) {
-                return Err(error(format!(
-                    "it starts at {}, a connector of kind {}; a connection starts at an output",
-                    connection.start,
-                    a.kind.as_str()
-                )));
-            }
-            if b.kind != ConnectorKind::Input {
-                return Err(error(format!(
-                    "it ends at {}, a connector of kind {}; a connection ends at an input",
-                    connection.end,
-                    b.kind.as_str()
-                )));
-            }
-            let integer = |t: VarType| matches!(t, VarType::Integer | VarType::Enumeration);
-            let fits = a.ty == b.ty || (integer(a.ty) && integer(b.ty));
-            if !fits {
-                return Err(error(format!(
-                    "a {:?} output cannot feed a {:?} input",
-                    a.ty, b.ty
-                )));
-            }
-            let LinearTransformation { factor, offset } =
-                connection.transformation.unwrap_or(LinearTransformation {
-                    factor: 1.0,
-                    offset: 0.0,
-                });
-            if connection.transformation.is_some() {
-                if a.ty != VarType::Real {
-                    return Err(error(
-                        "a linear transformation applies to Real connections only".into(),
-                    ));
-                }
-                if !(factor.is_finite() && offset.is_finite()) {
-                    return Err(error(format!(
-                        "the linear transformation factor {factor}, offset {offset} is not finite"
-                    )));
-                }
-            } else if let (Some(ua), Some(ub)) = (&a.unit, &b.unit) {
-                // No unit conversion is done: different units need an explicit transformation.
-                if ua != ub {
-                    return Err(error(format!(
-                        "{} is in {ua} and {} in {ub}; give an <ssc:LinearTransformation> \
-                         (this master converts no units)",
-                        connection.start, connection.end
-                    )));
-                }
-            }
-            Ok(Link {
-                from,
-                to,
-                factor,
-                offset,
-                derivative: input_derivatives
-                    && b.ty == VarType::Real
-                    && parts[to.0].can_interpolate,
-            })
-        })
-        .collect()
+    let mut links = Vec::with_capacity(connections.len());
+    let mut conversions = Vec::new();
+    for connection in connections {
+        let (from, to) = (find(&connection.start), find(&connection.end));
+        let (conversion, shown) = check_connection(
+            connection,
+            &parts[from.0].ports[from.1],
+            &parts[to.0].ports[to.1],
+            ssd,
+        )?;
+        if let Some(shown) = shown {
+            conversions.push(format!(
+                "connection {} → {}: {shown}",
+                connection.start, connection.end
+            ));
+        }
+        links.push(Link {
+            from,
+            to,
+            factor: conversion.factor,
+            offset: conversion.offset,
+            derivative: input_derivatives
+                && parts[to.0].ports[to.1].ty == VarType::Real
+                && parts[to.0].can_interpolate,
+        });
+    }
+    Ok((links, conversions))
+}
+
+/// Checks the kinds, types, transformation and units of `connection` from port `a` to
+/// port `b`; gives its map from `a`'s value to `b`'s and, if units are converted, its line
+/// for the summary.
+fn check_connection(
+    connection: &crate::ssp::Connection,
+    a: &Port,
+    b: &Port,
+    ssd: &str,
+) -> Result<(Conversion, Option<String>), SspError> {
+    let error = |message: String| {
+        SspError::at(
+            ssd,
+            connection.line,
+            format!(
+                "<ssd:Connection> {} → {}: {message}",
+                connection.start, connection.end
+            ),
+        )
+    };
+    if !matches!(
+        a.kind,
+        ConnectorKind::Output | ConnectorKind::CalculatedParameter
+    ) {
+        return Err(error(format!(
+            "it starts at {}, a connector of kind {}; a connection starts at an output",
+            connection.start,
+            a.kind.as_str()
+        )));
+    }
+    if b.kind != ConnectorKind::Input {
+        return Err(error(format!(
+            "it ends at {}, a connector of kind {}; a connection ends at an input",
+            connection.end,
+            b.kind.as_str()
+        )));
+    }
+    let integer = |t: VarType| matches!(t, VarType::Integer | VarType::Enumeration);
+    if !(a.ty == b.ty || (integer(a.ty) && integer(b.ty))) {
+        return Err(error(format!(
+            "a {:?} output cannot feed a {:?} input",
+            a.ty, b.ty
+        )));
+    }
+    if let Some(LinearTransformation { factor, offset }) = connection.transformation {
+        if a.ty != VarType::Real {
+            return Err(error(
+                "a linear transformation applies to Real connections only".into(),
+            ));
+        }
+        if !(factor.is_finite() && offset.is_finite()) {
+            return Err(error(format!(
+                "the linear transformation factor {factor}, offset {offset} is not finite"
+            )));
+        }
+    }
+    link_conversion(a, b, connection.transformation).map_err(|e| {
+        error(format!(
+            "{e}; give both connectors commensurable units, or an \
+             <ssc:LinearTransformation> between them"
+        ))
+    })
 }
 
 /// Distributes the bindings' parameters to the components (the components' own bindings
 /// first, the system's after, so that they override); returns a warning for each name that
-/// matches no component or variable (SSP 1.0 says such parameters are ignored).
+/// matches no component or variable (SSP 1.0 says such parameters are ignored), and a line
+/// for each value converted into its variable's unit.
 fn bind_parameters(
     structure: &crate::ssp::SystemStructure,
     parts: &mut [Part],
     fmus: &[Fmu],
-) -> Vec<String> {
+) -> Result<(Vec<String>, Vec<String>), SspError> {
     let mut warnings = Vec::new();
+    let mut conversions = Vec::new();
     let system = &structure.system;
-    let assign = |parts: &mut [Part],
-                  warnings: &mut Vec<String>,
-                  part: usize,
-                  variable: &str,
-                  p: &crate::ssp::Parameter| {
-        let fmu = &fmus[parts[part].fmu];
-        if fmu.description().variable(variable).is_none() {
+    let mut assign = |parts: &mut [Part],
+                      warnings: &mut Vec<String>,
+                      part: usize,
+                      variable: &str,
+                      p: &crate::ssp::Parameter| {
+        let description = fmus[parts[part].fmu].description();
+        let Some(v) = description.variable(variable) else {
             let close = crate::names::close_names(
                 variable,
-                fmu.description().variables().iter().map(|v| &*v.name),
+                description.variables().iter().map(|v| &*v.name),
             );
             let mut w = format!(
                 "{}: parameter '{}' ignored: component '{}' has no variable '{variable}'",
@@ -552,15 +636,18 @@ fn bind_parameters(
                 w += &format!(" (close names: {})", close.join(", "));
             }
             warnings.push(w);
-            return;
-        }
+            return Ok(());
+        };
+        let (text, converted) = parameter_value(p, units::of_variable(description, v))?;
+        conversions.extend(converted);
         parts[part]
             .settings
-            .push(Setting::new(variable, p.value.to_text(), &p.origin()));
+            .push(Setting::new(variable, text, &p.origin()));
+        Ok::<(), SspError>(())
     };
     for (i, component) in system.components.iter().enumerate() {
         for p in component.bindings.iter().flat_map(|b| &b.parameters) {
-            assign(parts, &mut warnings, i, &p.name, p);
+            assign(parts, &mut warnings, i, &p.name, p)?;
         }
     }
     for p in system.bindings.iter().flat_map(|b| &b.parameters) {
@@ -578,7 +665,7 @@ fn bind_parameters(
         match target {
             Some((i, c)) => {
                 let variable = p.name[c.name.len() + 1..].to_owned();
-                assign(parts, &mut warnings, i, &variable, p);
+                assign(parts, &mut warnings, i, &variable, p)?;
             }
             None => warnings.push(format!(
                 "{}: parameter '{}' ignored: it names no component of system '{}' \
@@ -589,7 +676,42 @@ fn bind_parameters(
             )),
         }
     }
-    warnings
+    Ok((warnings, conversions))
+}
+
+/// The value of `p` as its variable (in `unit`) takes it: a Real with a unit converted
+/// into the variable's, with a line for the summary; a value without a unit, or on a
+/// variable without one, as written.
+fn parameter_value(
+    p: &crate::ssp::Parameter,
+    unit: Option<Unit>,
+) -> Result<(String, Option<String>), SspError> {
+    let (crate::ssp::ParameterValue::Real(value), Some(from), Some(to)) =
+        (&p.value, &p.unit, &unit)
+    else {
+        return Ok((p.value.to_text(), None));
+    };
+    let conversion = units::conversion(from, to).map_err(|e| {
+        SspError::at(
+            &p.origin.0,
+            p.origin.1,
+            format!(
+                "parameter '{}' = {value:?} {}: {e}; the FMU's variable is in {}",
+                p.name, from.name, to.name
+            ),
+        )
+    })?;
+    if conversion.is_identity() {
+        return Ok((p.value.to_text(), None));
+    }
+    let converted = conversion.apply(*value);
+    Ok((
+        format!("{converted:?}"),
+        Some(format!(
+            "parameter {}: {value:?} {} → {converted:?} {}",
+            p.name, from.name, to.name
+        )),
+    ))
 }
 
 /// Which of `ports`' inputs act directly on which of its outputs, by the FMU's
@@ -789,7 +911,7 @@ impl<'f> Master<'f> {
             .flat_map(|p| {
                 p.ports.iter().map(|port| Column {
                     name: format!("{}.{}", p.name, port.name),
-                    unit: port.unit.clone(),
+                    unit: port.unit.as_ref().map(|u| u.name.clone()),
                     kind: port.kind,
                     values: Vec::new(),
                 })

@@ -116,6 +116,15 @@ pub fn summary_text(result: &CosimResult) -> String {
     if let Some(why) = &result.stopped {
         let _ = writeln!(s, "stopped early: {why}");
     }
+    if result.conversions.is_empty() {
+        let _ = writeln!(
+            s,
+            "units: nothing converted (the values and connectors are in their variables' units)"
+        );
+    }
+    for c in &result.conversions {
+        let _ = writeln!(s, "unit conversion: {c}");
+    }
     let _ = writeln!(
         s,
         "\n{:<40} {:>14} {:>14} {:>14}  unit",

@@ -21,6 +21,7 @@
 //! bindings override the components' own.
 
 mod ssd;
+pub mod units;
 pub mod xml;
 
 pub use ssd::{

@@ -1,6 +1,7 @@
 //! `SystemStructure.ssd` and `.ssv` files read into [`SystemStructure`].
 
 use super::namespace::{SSC, SSD, SSV};
+use super::units::{self, Unit};
 use super::xml::{self, Element};
 use super::SspError;
 use std::collections::BTreeSet;
@@ -14,6 +15,8 @@ pub struct SystemStructure {
     pub system: System,
     /// `ssd:DefaultExperiment`.
     pub default_experiment: DefaultExperiment,
+    /// `ssd:Units`: the units the SSD's connectors and inline parameter sets name.
+    pub units: Vec<Unit>,
 }
 
 /// `ssd:DefaultExperiment`: the start and stop time the SSD suggests.
@@ -60,6 +63,8 @@ pub struct Connector {
     pub name: String,
     /// `@kind`.
     pub kind: ConnectorKind,
+    /// `ssc:Real/@unit`, with its `ssd:Units` definition (`None`: the variable's unit).
+    pub unit: Option<Unit>,
     /// Line of the element in the SSD.
     pub line: usize,
 }
@@ -145,6 +150,9 @@ pub struct Parameter {
     pub name: String,
     /// The value.
     pub value: ParameterValue,
+    /// `ssv:Real/@unit`, with its definition from the `Units` of the file that holds it
+    /// (`None`: the variable's unit).
+    pub unit: Option<Unit>,
     /// Where it is written: file and line.
     pub origin: (String, usize),
 }
@@ -235,11 +243,37 @@ pub(super) fn read(text: &str, file: &str, load: Load) -> Result<SystemStructure
         },
         None => DefaultExperiment::default(),
     };
+    let units = match root.child(SSD, "Units") {
+        Some(u) => units::read_units(u, file)?,
+        None => Vec::new(),
+    };
+    let mut system = read_system(system, file, load)?;
+    resolve_units(&mut system, &units, file);
     Ok(SystemStructure {
         name,
-        system: read_system(system, file, load)?,
+        system,
         default_experiment,
+        units,
     })
+}
+
+/// Gives the connectors' units, and those of the SSD's inline parameter sets that their
+/// own `ssv:Units` do not define, their definitions from the SSD's `ssd:Units`.
+fn resolve_units(system: &mut System, units: &[Unit], file: &str) {
+    let resolve = |unit: &mut Option<Unit>| {
+        if let Some(u) = unit.as_mut().filter(|u| u.base.is_none()) {
+            *u = units::lookup(&u.name, units);
+        }
+    };
+    for c in &mut system.components {
+        c.connectors.iter_mut().for_each(|k| resolve(&mut k.unit));
+    }
+    let components = system.components.iter_mut().flat_map(|c| &mut c.bindings);
+    for b in components.chain(&mut system.bindings) {
+        for p in b.parameters.iter_mut().filter(|p| p.origin.0 == file) {
+            resolve(&mut p.unit);
+        }
+    }
 }
 
 fn read_system(system: &Element, file: &str, load: Load) -> Result<System, SspError> {
@@ -397,9 +431,18 @@ fn read_connector(element: &Element, file: &str) -> Result<Connector, SspError> 
             ))
         }
     };
+    // The connector's type (ssc:Real, …) carries the unit; only Real has one.
+    let unit = element
+        .child(SSC, "Real")
+        .and_then(|r| r.attribute("unit"))
+        .map(|name| Unit {
+            name: name.to_owned(),
+            base: None,
+        });
     Ok(Connector {
         name,
         kind,
+        unit,
         line: element.line,
     })
 }
@@ -564,6 +607,10 @@ fn read_parameter_set(set: &Element, file: &str) -> Result<Vec<Parameter>, SspEr
     let Some(list) = set.child(SSV, "Parameters") else {
         return Ok(parameters);
     };
+    let defined = match set.child(SSV, "Units") {
+        Some(u) => units::read_units(u, file)?,
+        None => Vec::new(),
+    };
     for p in list.children(SSV, "Parameter") {
         let name = required(p, "name", file)?.to_owned();
         let typed: Vec<&Element> = p.children.iter().filter(|c| c.namespace == SSV).collect();
@@ -611,9 +658,16 @@ fn read_parameter_set(set: &Element, file: &str) -> Result<Vec<Parameter>, SspEr
                 ))
             }
         };
+        let unit = match value {
+            ParameterValue::Real(_) => typed[0]
+                .attribute("unit")
+                .map(|u| units::lookup(u, &defined)),
+            _ => None,
+        };
         parameters.push(Parameter {
             name,
             value,
+            unit,
             origin: (file.to_owned(), p.line),
         });
     }
@@ -621,7 +675,11 @@ fn read_parameter_set(set: &Element, file: &str) -> Result<Vec<Parameter>, SspEr
 }
 
 /// The attribute `name` of `element`, which must be there.
-fn required<'e>(element: &'e Element, name: &str, file: &str) -> Result<&'e str, SspError> {
+pub(super) fn required<'e>(
+    element: &'e Element,
+    name: &str,
+    file: &str,
+) -> Result<&'e str, SspError> {
     element.attribute(name).ok_or_else(|| {
         let id = element
             .attribute("name")
@@ -636,7 +694,11 @@ fn required<'e>(element: &'e Element, name: &str, file: &str) -> Result<&'e str,
 }
 
 /// The xs:double attribute `name` of `element`, if present.
-fn optional_real(element: &Element, name: &str, file: &str) -> Result<Option<f64>, SspError> {
+pub(super) fn optional_real(
+    element: &Element,
+    name: &str,
+    file: &str,
+) -> Result<Option<f64>, SspError> {
     element
         .attribute(name)
         .map(|text| {
