@@ -540,9 +540,12 @@ fn ssv_with_moment_arm(value: &str, unit: &str, definition: &str) -> String {
     )
 }
 
-fn run_with_ssv(ssd: &str, ssv: &str, fmus: &(PathBuf, PathBuf)) -> CosimResult {
+/// `ssd` (with `ssv` for the foot's, if given) run for 0.5 s at h = 1 ms.
+fn run_ssd(ssd: &str, ssv: Option<&str>, fmus: &(PathBuf, PathBuf)) -> CosimResult {
     let dir = ssp_folder(ssd, fmus);
-    std::fs::write(dir.path().join("resources/foot.ssv"), ssv).unwrap();
+    if let Some(ssv) = ssv {
+        std::fs::write(dir.path().join("resources/foot.ssv"), ssv).unwrap();
+    }
     run(dir.path(), Scheme::GaussSeidel, true, 1e-3, 0.5)
 }
 
@@ -551,22 +554,22 @@ fn a_parameter_in_millimetres_is_converted_into_the_variables_metres() {
     let Some(fmus) = fmus() else { return };
     let fce = active_force(THETA_STAR, 1.0);
     let ssd = foot_ssd("", fce, "");
-    let metres = run_with_ssv(
+    let metres = run_ssd(
         &ssd,
-        &ssv_with_moment_arm(
+        Some(&ssv_with_moment_arm(
             "0.05",
             "m",
             r#"<ssc:Unit name="m"><ssc:BaseUnit m="1"/></ssc:Unit>"#,
-        ),
+        )),
         &fmus,
     );
-    let millimetres = run_with_ssv(
+    let millimetres = run_ssd(
         &ssd,
-        &ssv_with_moment_arm(
+        Some(&ssv_with_moment_arm(
             "50",
             "mm",
             r#"<ssc:Unit name="mm"><ssc:BaseUnit m="1" factor="0.001"/></ssc:Unit>"#,
-        ),
+        )),
         &fmus,
     );
     // 50 mm is 0.05 m to the last bit: the runs are identical (taken as 50 m, the tendon's
@@ -592,23 +595,12 @@ fn a_parameter_in_millimetres_is_converted_into_the_variables_metres() {
             "  <ssd:DefaultExperiment",
             "  <ssd:Units><ssc:Unit name=\"kN\"><ssc:BaseUnit kg=\"1\" m=\"1\" s=\"-2\" factor=\"1000\"/></ssc:Unit></ssd:Units>\n  <ssd:DefaultExperiment",
         );
-    let newtons = run(
-        ssp_folder(&ssd, &fmus).path(),
-        Scheme::GaussSeidel,
-        true,
-        1e-3,
-        0.5,
-    );
-    let kn = run(
-        ssp_folder(&kilonewtons, &fmus).path(),
-        Scheme::GaussSeidel,
-        true,
-        1e-3,
-        0.5,
-    );
+    let newtons = run_ssd(&ssd, None, &fmus);
+    let kn = run_ssd(&kilonewtons, None, &fmus);
     assert_eq!(kn.conversions.len(), 1, "{:?}", kn.conversions);
     assert!(kn.conversions[0].starts_with("parameter calf.muscle.activeForce: 0.9055"));
     let error = relative_error(angles(&kn), angles(&newtons));
+    println!("F_CE in kN against N: max |θ − θ_N| / range {error:.3e}");
     assert!(error < 1e-12, "{error:.3e}");
 }
 
@@ -629,20 +621,8 @@ fn degree_connectors_on_radian_variables_are_converted() {
             offset.to_degrees()
         ),
     );
-    let a = run(
-        ssp_folder(&radians, &fmus).path(),
-        Scheme::GaussSeidel,
-        true,
-        1e-3,
-        0.5,
-    );
-    let b = run(
-        ssp_folder(&degrees, &fmus).path(),
-        Scheme::GaussSeidel,
-        true,
-        1e-3,
-        0.5,
-    );
+    let a = run_ssd(&radians, None, &fmus);
+    let b = run_ssd(&degrees, None, &fmus);
     // rad → deg → (+ offset in deg) → rad: the radian run to round-off (taken as
     // 0.573 rad, the offset moved the equilibrium by 0.2 rad).
     for name in ["foot.ankle.angle", "calf.ankle.angle", "calf.tendon.force"] {
@@ -650,6 +630,7 @@ fn degree_connectors_on_radian_variables_are_converted() {
             &b.column(name).unwrap().values,
             &a.column(name).unwrap().values,
         );
+        println!("degree connectors, {name}: max error / range {e:.3e}");
         assert!(e < 1e-12, "{name}: {e:.3e}");
     }
     let calf = &b.column("calf.ankle.angle").unwrap().values;

@@ -419,6 +419,38 @@ def test_harness_jacobi_is_the_parallel_container_and_fmpy(cosim, container, fmp
         assert max_relative_error(ours[name], fmpy_shifted[name]) <= 1e-7, name
 
 
+def test_harness_converts_the_moment_arm_in_mm_that_fmpy_would_take_as_written(
+        harness, ssp_path, fmpy_runs, tmp_path):
+    """SSP 1.0 units: the .ssv's calf.tendon.momentArm written as 50 mm (an ssc:Unit mm,
+    BaseUnit m = 1, factor 0.001, in the .ssv's ssv:Units). fmpy's SSP master ignores units:
+    read_ssv keeps the unit beside the value, and simulate_ssp's set_parameters sets the value
+    as written (50, i.e. 50 m on the FMU's variable in m). So the harness on the mm file is
+    compared with fmpy on the m file, as the Jacobi comparison above does, and must agree."""
+    archive = tmp_path / "mm.ssp"
+    with zipfile.ZipFile(ssp_path) as source, zipfile.ZipFile(archive, "w") as target:
+        for entry in source.namelist():
+            data = source.read(entry)
+            if entry == "resources/parameters.ssv":
+                text = data.decode()
+                metres = '<ssv:Real value="0.05" unit="m"/>'
+                assert text.count(metres) == 1 and text.count("</ssv:Units>") == 1
+                text = text.replace(metres, '<ssv:Real value="50" unit="mm"/>').replace(
+                    "</ssv:Units>",
+                    '<ssc:Unit name="mm"><ssc:BaseUnit m="1" factor="0.001"/></ssc:Unit></ssv:Units>')
+                data = text.encode()
+            target.writestr(entry, data)
+    [arm] = [p for p in read_ssv(str(archive), resource="resources/parameters.ssv").parameters
+             if p.name == "calf.tendon.momentArm"]
+    assert (arm.value, arm.unit) == ("50", "mm")  # what fmpy would set: 50
+    out = tmp_path / "out"
+    ours = run_harness(harness, archive, out, H, "--scheme", "jacobi", "--input-derivatives", "off")
+    summary = (out / "summary.txt").read_text()
+    assert "unit conversion: parameter calf.tendon.momentArm: 50.0 mm → 0.05 m" in summary
+    _, fmpy_shifted = fmpy_runs[H]
+    for name in OUTPUT_NAMES:
+        assert max_relative_error(ours[name], fmpy_shifted[name]) <= 1e-7, name
+
+
 def test_harness_gauss_seidel_is_the_sequential_container(cosim, container):
     ours = cosim(H, "--scheme", "gauss-seidel", "--input-derivatives", "off")
     theirs = container(H, sequential=True)

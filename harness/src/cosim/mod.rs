@@ -3,8 +3,9 @@
 //!
 //! [`cosimulate`] opens the SSP ([`crate::ssp`]), loads each component's FMU (one load per
 //! file, one instance per component), checks every connector against the FMU's variables and
-//! every connection's types and units, sets the parameter bindings, and refuses an algebraic
-//! loop ([`graph::algebraic_loop`]). Initialization sets each input from its source until
+//! every connection's types and units (converting between commensurable units, see
+//! [`crate::ssp::units`]), sets the parameter bindings (a Real with a unit converted into its
+//! variable's), and refuses an algebraic loop ([`graph::algebraic_loop`]). Initialization sets each input from its source until
 //! the values settle (the coupling is acyclic, so as many passes as it has connections
 //! suffice). Then it steps on the grid t_k = t0 + k·h (fmpy's grid: the last step ends at the
 //! stop time), with one of two schemes:

@@ -15,6 +15,11 @@
 //! Enumeration values. Nested systems, signal dictionaries, parameter mappings and the
 //! Boolean/Integer/Enumeration mapping transformations are refused as not supported.
 //!
+//! Units: `ssd:Units` and each parameter set's `ssv:Units` are read ([`units`]); a
+//! connector's `ssc:Real/@unit` is resolved against the SSD's, an `ssv:Real/@unit` against
+//! its own file's (an inline set's own, else the SSD's). A name without a definition is kept
+//! as such: the master refuses it unless the FMU's unit has the same name.
+//!
 //! Names follow SSP 1.0 §5.6: a binding on the system names `component.variable`, a binding
 //! on a component names the component's `variable`; a binding's `prefix` is prepended to
 //! every name of its set. A later binding overrides an earlier one, and the system's
