@@ -13,8 +13,35 @@ use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+/// One exit code per outcome, the same for every subcommand, so that a script can tell a
+/// typo from a regression: 2 stays clap's usage error (and bash's "misuse" convention).
+mod code {
+    /// An error: bad input, a file that cannot be read or written, an FMU that failed.
+    pub const ERROR: u8 = 1;
+    /// The FMU sent a warning or error message and `--strict` was given.
+    pub const STRICT: u8 = 3;
+    /// An FMU discarded a step: the results up to there are written.
+    pub const DISCARDED: u8 = 4;
+    /// Some trials of a batch failed (the others ran).
+    pub const TRIALS_FAILED: u8 = 5;
+    /// A `--tolerance-rms`/`--tolerance-max` was exceeded.
+    pub const TOLERANCE: u8 = 6;
+}
+
+/// Every subcommand's `--help` ends with this (clap prints it after the options).
+const EXIT_CODES: &str = "Exit codes (the same for every subcommand):
+  0  done
+  1  error (bad input, unreadable file, failed FMU, a trial that measured nothing)
+  2  usage error (unknown option, bad option value)
+  3  the FMU sent warnings or errors and --strict was given
+  4  an FMU discarded a step (the results up to there are written)
+  5  some trials of a batch failed (the others ran)
+  6  a --tolerance-rms or --tolerance-max was exceeded";
+
 #[derive(Parser)]
-#[command(about = "Step FMI 2.0 Co-Simulation FMUs (Achilles.fmu by default) through their C ABI")]
+#[command(
+    about = "Step FMI 2.0 Co-Simulation FMUs (Achilles.fmu by default) through their C ABI",
+    after_help = EXIT_CODES)]
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
@@ -25,12 +52,12 @@ enum Command {
     /// Drive an FMU with recorded data, summarise the peaks and compare with a reference
     /// (the default). With no --input: OpenSim's subject01 right foot through the
     /// inverse-dynamics drive, against OpenSim's ankle moment (any other FMU runs to
-    /// --stop-time or its DefaultExperiment stopTime). Exit codes: 0 done, 1 error,
-    /// 2 a tolerance exceeded, 3 FMU warnings with --strict, 4 the FMU discarded a step
-    /// (results up to there written).
+    /// --stop-time or its DefaultExperiment stopTime).
+    #[command(after_help = EXIT_CODES)]
     Run(Box<RunArgs>),
     /// The thesis' marker-driven inverse dynamics on the csu-hmc planar walking trial
     /// (markers RHEE, RLM, RMT5, plate FP2, 67.2 kg, Winter's foot) through the FMU.
+    #[command(after_help = EXIT_CODES)]
     Markers {
         /// The FMU [default: <workspace>/target/fmu/Achilles.fmu]
         #[arg(long)]
@@ -59,16 +86,18 @@ enum Command {
     /// output-error fit of the model, 95 % intervals, identifiability, FMU start values; with
     /// --estimate, muscle.maxForce and the activation time constants from recordings of the
     /// joint or length drive (the excitation) and a target force or moment.
+    #[command(after_help = EXIT_CODES)]
     Fit(Box<harness::fit::cli::FitArgs>),
     /// Co-simulate the FMUs of an SSP 1.0 system (`.ssp` archive or unpacked folder) at a
     /// fixed communication step; writes results.csv (`time`, then `component.connector` for
-    /// every connector), summary.txt and plots. Exit codes: 0 done, 1 error, 4 an FMU
-    /// discarded a step (results up to there written).
+    /// every connector), summary.txt and plots.
+    #[command(after_help = EXIT_CODES)]
     Cosim(CosimArgs),
     /// Read a C3D file and write what it holds as CSV: info.csv, points.csv (with residuals
     /// and camera masks), analogs.csv (scaled), plates.csv (ground reaction on the foot,
     /// moment about the plate centre, centre of pressure, free moment; lab frame) and
     /// events.csv.
+    #[command(after_help = EXIT_CODES)]
     C3d {
         /// The .c3d file.
         file: PathBuf,
@@ -82,8 +111,9 @@ enum Command {
     },
     /// Run a folder of gait-lab trials (.c3d, or .zip holding one) as `run --input` does,
     /// on all cores: one folder of results per trial and OUT/batch.csv with a row per
-    /// stance; a bad file is listed with its error at the end. Exit codes: 0 all ran,
-    /// 1 error, 5 some trials failed.
+    /// stance; a bad file (or a trial that measured no stance) is listed with its error at
+    /// the end.
+    #[command(after_help = EXIT_CODES)]
     Batch {
         /// Glob patterns of the trials, e.g. 'lab/**/*.c3d' (quoted, so the harness
         /// expands them: `**` is any depth of folders).
@@ -105,12 +135,14 @@ enum Command {
     /// Raw EMG to linear envelopes, as gait labs process it: zero-lag Butterworth band-pass,
     /// full-wave rectification, zero-lag low-pass, normalisation (scipy's butter + sosfiltfilt).
     /// Writes a CSV with `time` and one column per channel, for `harness run --input`.
+    #[command(after_help = EXIT_CODES)]
     Emg(EmgArgs),
     /// An EMG-driven run against an ID-driven one, per stance, from a TOML spec (the two
     /// runs, the stances, the .osim muscles of the a priori muscle.maxForce): peaks and
     /// times, r, RMS and the least-squares muscle.maxForce of the tendon force and the ankle
     /// moment. Writes curves.csv, tendon_force.svg/.png, ankle_moment.svg/.png,
     /// comparison.md and comparison.json.
+    #[command(after_help = EXIT_CODES)]
     Versus {
         /// The spec, e.g. examples/rajagopal-walk/comparison.toml (paths relative to it).
         spec: PathBuf,
@@ -122,6 +154,7 @@ enum Command {
         out: PathBuf,
     },
     /// The thesis' passive creep and isometric responses through the FMU, against their closed forms.
+    #[command(after_help = EXIT_CODES)]
     Demo {
         /// The FMU to step.
         #[arg(long, default_value_os_t = default_fmu())]
@@ -236,10 +269,10 @@ struct RunArgs {
     /// The FMU output compared with the reference [default: ankle.moment]
     #[arg(long, value_name = "OUTPUT")]
     compare: Option<String>,
-    /// Exit with code 2 if the RMS error exceeds this (output's unit).
+    /// Exit with code 6 if the RMS error exceeds this (output's unit).
     #[arg(long, value_name = "X")]
     tolerance_rms: Option<f64>,
-    /// Exit with code 2 if the largest |error| exceeds this (output's unit).
+    /// Exit with code 6 if the largest |error| exceeds this (output's unit).
     #[arg(long, value_name = "X")]
     tolerance_max: Option<f64>,
     /// Body mass for N.m/kg and body weights [default: the FMU's body.mass]
@@ -299,7 +332,7 @@ fn main() -> ExitCode {
             cutoff,
             out,
             marker_profile,
-        } => markers(fmu, input, max_gap, cutoff, &out, marker_profile).map(|()| ExitCode::SUCCESS),
+        } => markers(fmu, input, max_gap, cutoff, &out, marker_profile),
         Command::Demo { fmu, out } => demo(&fmu, &out).map(|()| ExitCode::SUCCESS),
         Command::Emg(args) => emg_command(args).map(|()| ExitCode::SUCCESS),
         Command::Batch {
@@ -320,7 +353,7 @@ fn main() -> ExitCode {
     };
     result.unwrap_or_else(|message| {
         eprintln!("harness: {message}");
-        ExitCode::FAILURE
+        ExitCode::from(code::ERROR)
     })
 }
 
@@ -433,7 +466,7 @@ fn run_command(args: RunArgs) -> Result<ExitCode, String> {
             stopped.time
         );
         if !stopped.terminated {
-            return Ok(ExitCode::from(4));
+            return Ok(ExitCode::from(code::DISCARDED));
         }
     }
     if let Some(c) = &result.comparison {
@@ -442,14 +475,14 @@ fn run_command(args: RunArgs) -> Result<ExitCode, String> {
         }
     }
     if !result.exceeded.is_empty() {
-        return Ok(ExitCode::from(2));
+        return Ok(ExitCode::from(code::TOLERANCE));
     }
     if strict && !result.trajectory.messages.is_empty() {
         eprintln!(
             "harness: --strict: the FMU sent {} warning/error message(s)",
             result.trajectory.messages.total()
         );
-        return Ok(ExitCode::from(3));
+        return Ok(ExitCode::from(code::STRICT));
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -528,13 +561,13 @@ fn lab_run(config: &harness::run::lab::LabRunConfig, strict: bool) -> Result<Exi
                 stopped.time
             );
             if !stopped.terminated {
-                return Ok(ExitCode::from(4));
+                return Ok(ExitCode::from(code::DISCARDED));
             }
         }
     }
     if strict && messages > 0 {
         eprintln!("harness: --strict: the FMU sent {messages} warning/error message(s)");
-        return Ok(ExitCode::from(3));
+        return Ok(ExitCode::from(code::STRICT));
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -546,7 +579,7 @@ fn markers(
     cutoff: f64,
     out: &std::path::Path,
     marker_profile: Option<PathBuf>,
-) -> Result<(), String> {
+) -> Result<ExitCode, String> {
     use harness::kinematics::profile::MarkerProfile;
     use harness::kinematics::{Filter, ForcePlateOptions, MarkerOptions};
     let options = MarkerOptions {
@@ -566,7 +599,7 @@ fn markers(
             profile: marker_profile,
             ..harness::run::lab::LabRunConfig::new(fmu, c3d.clone())
         };
-        return lab_run(&config, false).map(|_| ());
+        return lab_run(&config, false);
     }
     let foot = match &marker_profile {
         None => MarkerProfile::csu_hmc_right(),
@@ -609,8 +642,14 @@ fn markers(
     }
     print_fmu_messages(&result);
     match &result.trajectory.stopped {
-        Some(stopped) if !stopped.terminated => Err(stopped.to_string()),
-        _ => Ok(()),
+        Some(stopped) if !stopped.terminated => {
+            eprintln!(
+                "harness: {stopped}; the results end at t = {} s",
+                stopped.time
+            );
+            Ok(ExitCode::from(code::DISCARDED))
+        }
+        _ => Ok(ExitCode::SUCCESS),
     }
 }
 
@@ -667,7 +706,7 @@ fn batch(
     let result = run_batch(&config).map_err(|e| e.to_string())?;
     print!("{}", summary_text(&result));
     Ok(if result.failed().next().is_some() {
-        ExitCode::from(5)
+        ExitCode::from(code::TRIALS_FAILED)
     } else {
         ExitCode::SUCCESS
     })
@@ -705,7 +744,7 @@ fn cosim(args: CosimArgs) -> Result<ExitCode, String> {
                 "harness: {why}; the results end at t = {} s",
                 result.time.last().unwrap_or(&0.0)
             );
-            Ok(ExitCode::from(4))
+            Ok(ExitCode::from(code::DISCARDED))
         }
         None => Ok(ExitCode::SUCCESS),
     }

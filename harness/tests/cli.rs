@@ -57,10 +57,11 @@ fn tolerances_set_the_exit_code() {
         "{stdout}"
     );
 
-    // …and one far below the error fails with 2, saying which and by how much.
+    // …and one far below the error fails with 6 (not clap's usage code 2), saying which
+    // and by how much.
     let tight = harness_run(fmu.path(), out.path(), &["--tolerance-max", "1e-6"]);
     let stderr = text(&tight.stderr);
-    assert_eq!(tight.status.code(), Some(2), "{stderr}");
+    assert_eq!(tight.status.code(), Some(6), "{stderr}");
     assert!(
         stderr.contains("max |error|")
             && stderr.contains("exceeds --tolerance-max 0.000001 N.m by"),
@@ -73,11 +74,54 @@ fn tolerances_set_the_exit_code() {
 
     let tight_rms = harness_run(fmu.path(), out.path(), &["--tolerance-rms", "1e-7"]);
     let stderr = text(&tight_rms.stderr);
-    assert_eq!(tight_rms.status.code(), Some(2), "{stderr}");
+    assert_eq!(tight_rms.status.code(), Some(6), "{stderr}");
     assert!(
         stderr.contains("RMS error") && stderr.contains("--tolerance-rms"),
         "{stderr}"
     );
+}
+
+/// A usage error is 2 in every subcommand, a refused input 1, and every `--help` lists the
+/// same codes; 3 (`--strict`), 4 (a discarded step), 5 (a batch with a failed trial) and 6
+/// (a tolerance) are asserted in their own tests.
+#[test]
+fn every_outcome_has_its_own_exit_code_in_every_subcommand() {
+    let subcommands = [
+        "run", "batch", "cosim", "fit", "markers", "c3d", "emg", "versus", "demo",
+    ];
+    let harness = |args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_harness"))
+            .args(args)
+            .output()
+            .expect("run the harness binary")
+    };
+    for subcommand in subcommands {
+        let typo = harness(&[subcommand, "--no-such-option"]);
+        assert_eq!(
+            typo.status.code(),
+            Some(2),
+            "{subcommand}: {}",
+            text(&typo.stderr)
+        );
+        let help = text(&harness(&[subcommand, "--help"]).stdout);
+        for line in [
+            "Exit codes (the same for every subcommand):",
+            "2  usage error",
+            "3  the FMU sent warnings or errors and --strict was given",
+            "4  an FMU discarded a step",
+            "5  some trials of a batch failed",
+            "6  a --tolerance-rms or --tolerance-max was exceeded",
+        ] {
+            assert!(
+                help.contains(line),
+                "{subcommand} --help lacks {line:?}:\n{help}"
+            );
+        }
+    }
+    let missing = harness(&["run", "--input", "no-such-file.csv"]);
+    let stderr = text(&missing.stderr);
+    assert_eq!(missing.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("no-such-file.csv"), "{stderr}");
 }
 
 #[test]
