@@ -492,3 +492,69 @@ fn a_batch_goes_past_a_bad_file_and_tables_every_stance() {
         "{stdout}"
     );
 }
+
+/// walk.c3d with FORCE_PLATFORM:USED set to 0 (its two bytes, in the parameter section):
+/// the same markers, events and mass, and no plate.
+fn walk_without_plates(dir: &Path) -> PathBuf {
+    let mut zip = zip::ZipArchive::new(std::fs::File::open(walk_zip()).unwrap()).unwrap();
+    let mut bytes = Vec::new();
+    std::io::Read::read_to_end(&mut zip.by_name("walk.c3d").unwrap(), &mut bytes).unwrap();
+    let c3d = C3d::parse(&bytes, Path::new("walk.c3d"), Default::default()).unwrap();
+    let used = c3d.parameters.get("FORCE_PLATFORM", "USED").unwrap();
+    assert!(used.dimensions.is_empty(), "a scalar");
+    // record: name length, group id, name, offset to the next, type, dimensions, data
+    let name = usize::from((bytes[used.offset] as i8).unsigned_abs());
+    let data = used.offset + 2 + name + 2 + 2;
+    assert_eq!(bytes[data - 2], 2, "an integer");
+    bytes[data..data + 2].copy_from_slice(&[0, 0]);
+    let path = dir.join("no_plates.c3d");
+    std::fs::write(&path, &bytes).unwrap();
+    assert!(C3d::read(&path).unwrap().plates.is_empty());
+    path
+}
+
+/// A C3D trial without force plates measured nothing: `harness run` fails with exit code 1
+/// naming the file and why (it exited 0 with a "peak tendon force 3.9 N" of the swinging
+/// foot), and `harness batch` counts it as failed beside a good trial (exit code 5).
+#[test]
+fn a_trial_without_plates_is_an_error_and_fails_in_a_batch() {
+    let fmu = common::fmu_dir();
+    let lab = tempfile::tempdir().unwrap();
+    let trial = walk_without_plates(lab.path());
+    let out = tempfile::tempdir().unwrap();
+    let output = Command::new(env!("CARGO_BIN_EXE_harness"))
+        .args(["run", "--fmu"])
+        .arg(fmu.path())
+        .arg("--input")
+        .arg(&trial)
+        .arg("--out")
+        .arg(out.path().join("run"))
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(1), "{stdout}\n{stderr}");
+    assert!(
+        stderr.contains(&format!("{}: it has no force plate", trial.display()))
+            && stderr.contains("nothing was measured"),
+        "{stderr}"
+    );
+    assert!(!stdout.contains("peak tendon force"), "{stdout}");
+
+    std::fs::copy(walk_zip(), lab.path().join("walk.c3d.zip")).unwrap();
+    let done = Command::new(env!("CARGO_BIN_EXE_harness"))
+        .arg("batch")
+        .arg(format!("{}/*.c3d*", lab.path().display()))
+        .arg("--fmu")
+        .arg(fmu.path())
+        .arg("--output")
+        .arg(out.path().join("batch"))
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&done.stdout);
+    assert_eq!(done.status.code(), Some(5), "{stdout}");
+    assert!(
+        stdout.contains("1 of 2 trials run") && stdout.contains("no_plates.c3d"),
+        "{stdout}"
+    );
+}

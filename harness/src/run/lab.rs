@@ -293,6 +293,7 @@ pub fn run_c3d_read(config: &LabRunConfig, c3d: &C3d) -> Result<LabRunResult, Ru
         }
     };
     let trial = lab_trial(c3d, &profile, &config.options).map_err(RunError::Config)?;
+    check_measurable(&file, c3d, &trial)?;
     let fmu = open(&config.fmu)?;
     let mut runs = Vec::new();
     let mut files = Vec::new();
@@ -434,6 +435,44 @@ pub fn run_c3d_read(config: &LabRunConfig, c3d: &C3d) -> Result<LabRunResult, Ru
         result.files.push(path);
     }
     Ok(result)
+}
+
+/// A trial with no stance to measure is an error, not a run: without a foot on a plate
+/// the inverse dynamics has no ground reaction, and the "peaks" of its summary would be
+/// the swinging foot's few newtons. `harness batch` counts it as failed.
+fn check_measurable(file: &str, c3d: &C3d, trial: &LabTrial) -> Result<(), RunError> {
+    let measurable =
+        |s: &&Stance| s.skipped.is_none() && s.off_s.is_some() && trial.foot(s.side).is_some();
+    if trial.stances.iter().any(|s| measurable(&s)) {
+        return Ok(());
+    }
+    let why = if c3d.plates.is_empty() {
+        "it has no force plate (FORCE_PLATFORM:USED is 0 or absent)".to_owned()
+    } else if trial.stances.is_empty() {
+        format!(
+            "no foot loaded any of its {} force plate(s)",
+            c3d.plates.len()
+        )
+    } else {
+        let reasons: Vec<String> = trial
+            .stances
+            .iter()
+            .map(|s| {
+                format!(
+                    "{}: {}",
+                    s.name(),
+                    s.skipped.as_deref().unwrap_or("skipped")
+                )
+            })
+            .collect();
+        format!(
+            "none of its stances can be measured ({})",
+            reasons.join("; ")
+        )
+    };
+    Err(RunError::Config(format!(
+        "{file}: {why}; nothing was measured (the ankle moment needs a foot on a force plate)"
+    )))
 }
 
 /// `&`, `<`, `>` and `"` as HTML entities.
