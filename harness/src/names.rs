@@ -25,6 +25,13 @@ pub fn close_names<'a>(name: &str, names: impl Iterator<Item = &'a str>) -> Vec<
         .collect()
 }
 
+/// Whether `name` looks like `wanted` misspelt: the same ignoring case, or one edit
+/// apart (two when `wanted` has 10 characters or more), as `grf.X` or `grf_x` for `grf.x`.
+pub fn resembles(name: &str, wanted: &str) -> bool {
+    let limit = if wanted.chars().count() >= 10 { 2 } else { 1 };
+    edit_distance(&name.to_lowercase(), &wanted.to_lowercase()) <= limit
+}
+
 /// Levenshtein distance in characters.
 fn edit_distance(a: &str, b: &str) -> usize {
     let b: Vec<char> = b.chars().collect();
@@ -154,6 +161,13 @@ mod tests {
         assert_eq!(close_names("grf.z", names.into_iter()), ["grf.x", "grf.y"]);
         assert_eq!(close_names("angle", names.into_iter()), ["foot.angle"]);
         assert!(close_names("tendon.forceIn", names.into_iter()).is_empty());
+    }
+
+    #[test]
+    fn misspellings_resemble_the_name() {
+        assert!(resembles("grf.X", "grf.x") && resembles("grf_x", "grf.x"));
+        assert!(resembles("foot.com_a", "foot.com.ax"));
+        assert!(!resembles("ankle_angle_r", "ankle.angle") && !resembles("cop.x", "grf.x"));
     }
 
     #[test]

@@ -632,3 +632,165 @@ fn a_body_mass_that_is_not_a_positive_number_is_refused() {
         );
     }
 }
+
+/// The peak of `ankle.moment` in OUT/results.csv, N·m (its most negative value).
+fn peak_moment(out: &Path) -> f64 {
+    let (header, rows) = results(out);
+    let column = header.iter().position(|h| h == "ankle.moment").unwrap();
+    rows.iter().map(|r| r[column]).fold(f64::INFINITY, f64::min)
+}
+
+/// A column that feeds nothing but resembles an FMU input nothing feeds is refused with
+/// the close name (`grf.X` was dropped: 11 of 12 inputs, a peak of 118 N·m at the wrong
+/// time, exit 0); spelt right the run gives the default trial's 130.3 N·m. Columns that
+/// resemble no input are listed as "not fed"; a mapping naming a variable the FMU lacks or
+/// a column the file lacks is refused by name.
+#[test]
+fn a_misspelt_input_column_is_refused_with_the_close_name() {
+    let fmu = fmu_dir();
+    let dir = TempDir::new().unwrap();
+    let csv = fs::read_to_string(data("right_foot_fmu_inputs.csv")).unwrap();
+    let id = ["--set", "drive=inverseDynamics", "--input"];
+    for (wrong, right) in [("grf.X", "grf.x"), ("foot_alpha", "foot.alpha")] {
+        let (head, rest) = csv.split_once('\n').unwrap();
+        let file = dir.path().join(format!("{wrong}.csv"));
+        fs::write(&file, format!("{}\n{rest}", head.replace(right, wrong))).unwrap();
+        let output = harness_run(
+            fmu.path(),
+            dir.path(),
+            &[&id[..], &[file.to_str().unwrap()]].concat(),
+        );
+        let stderr = text(&output.stderr);
+        assert_eq!(output.status.code(), Some(1), "{stderr}");
+        assert!(
+            stderr.contains(&format!(
+                "column '{wrong}' of {} feeds no input; did you mean {right}?",
+                file.display()
+            )),
+            "{stderr}"
+        );
+    }
+
+    let spelt_right = TempDir::new().unwrap();
+    let input = data("right_foot_fmu_inputs.csv");
+    let output = harness_run(
+        fmu.path(),
+        spelt_right.path(),
+        &[&id[..], &[input.to_str().unwrap()]].concat(),
+    );
+    assert_eq!(output.status.code(), Some(0), "{}", text(&output.stderr));
+    assert!(text(&output.stdout).contains("(12 inputs, 18 outputs)"));
+    let default_trial = TempDir::new().unwrap();
+    let output = harness_run(fmu.path(), default_trial.path(), &[]);
+    let stdout = text(&output.stdout);
+    assert_eq!(output.status.code(), Some(0), "{}", text(&output.stderr));
+    let (peak, expected) = (
+        peak_moment(spelt_right.path()),
+        peak_moment(default_trial.path()),
+    );
+    assert!((expected + 130.26).abs() < 0.01, "default trial {expected}");
+    assert!((peak - expected).abs() < 0.01, "{peak} vs {expected}");
+    // the TSV's columns no input takes, the reference apart
+    assert!(
+        stdout.contains(
+            "derived_right_foot_planar_inputs_and_reference.tsv: foot_r_com_x_m, \
+             foot_r_com_y_m, ankle_r_force_on_foot_x_N, ankle_r_force_on_foot_y_N, \
+             ankle_r_moment_planarNE_Nm\n"
+        ) && stdout.contains("not fed  "),
+        "{stdout}"
+    );
+
+    let tsv = data("derived_right_foot_planar_inputs_and_reference.tsv");
+    for (entry, says) in [
+        (
+            "\"grf.X\" = \"grf_r_fx_N\"",
+            "FMU variable 'grf.X': the FMU has no such variable; close names: grf.x",
+        ),
+        (
+            "\"grf.x\" = \"grf_r_fx\"",
+            "column 'grf_r_fx': no such column in",
+        ),
+    ] {
+        let mapping = dir.path().join("mapping.toml");
+        fs::write(&mapping, format!("[columns]\n{entry}\n")).unwrap();
+        let args = [
+            "--input",
+            tsv.to_str().unwrap(),
+            "--mapping",
+            mapping.to_str().unwrap(),
+        ];
+        let output = harness_run(fmu.path(), dir.path(), &args);
+        let stderr = text(&output.stderr);
+        assert_eq!(output.status.code(), Some(1), "{stderr}");
+        assert!(
+            stderr.contains(&format!("{}:2: {says}", mapping.display())),
+            "{stderr}"
+        );
+    }
+}
+
+/// A TRC without `Units` is refused, naming the file and the header lines (it was taken
+/// as mm: a file in metres became 1000 times too small, exit 0); with them, the summary
+/// says the unit of every recording and where it came from.
+#[test]
+fn a_trc_without_units_is_refused_and_the_summary_names_every_unit() {
+    let fmu = fmu_dir();
+    let dir = TempDir::new().unwrap();
+    let trc_path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../data/opensim-gait2354/gait2354/subject01_walk1.trc");
+    let trc = fs::read_to_string(&trc_path).unwrap();
+    let mut lines: Vec<String> = trc.lines().map(str::to_owned).collect();
+    let units = lines[1].split('\t').position(|k| k == "Units").unwrap();
+    for line in &mut lines[1..3] {
+        let mut cells: Vec<&str> = line.split('\t').collect();
+        cells.remove(units);
+        *line = cells.join("\t");
+    }
+    let bare = dir.path().join("no_units.trc");
+    fs::write(&bare, lines.join("\n") + "\n").unwrap();
+    let csv = data("right_foot_fmu_inputs.csv");
+    // the CSV first: its times are the time base, and the second recording covers them
+    let run = |second: &Path| {
+        let args = [
+            "--set",
+            "drive=inverseDynamics",
+            "--input",
+            csv.to_str().unwrap(),
+            "--input",
+            second.to_str().unwrap(),
+        ];
+        harness_run(fmu.path(), dir.path(), &args)
+    };
+    let output = run(&bare);
+    let stderr = text(&output.stderr);
+    assert_eq!(output.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains(&format!(
+            "{}:2: column 'Units': no Units in the header",
+            bare.display()
+        )) && stderr.contains("mm, cm or m"),
+        "{stderr}"
+    );
+
+    let output = run(&trc_path);
+    let stdout = text(&output.stdout);
+    assert_eq!(output.status.code(), Some(0), "{}", text(&output.stderr));
+    for line in [
+        format!("units    {}: markers in mm (header Units), converted to m", trc_path.display()),
+        format!(
+            "units    {}: as written, taken as SI, angles in rad (default: the file has no unit header)",
+            csv.display()
+        ),
+    ] {
+        assert!(stdout.contains(&line), "{line}\n{stdout}");
+    }
+    let mot = data("subject01_walk_IK.mot");
+    let stdout = text(&run(&mot).stdout);
+    assert!(
+        stdout.contains(&format!(
+            "units    {}: angles in degrees (header inDegrees=yes)",
+            mot.display()
+        )),
+        "{stdout}"
+    );
+}

@@ -90,6 +90,35 @@ impl Recording {
         }
     }
 
+    /// The units of the values and where they come from, for a summary: a TRC's `Units`
+    /// header (its markers are converted to m), OpenSim's `inDegrees` header, or neither
+    /// (the values are taken as written, in SI, angles in rad: the harness's default).
+    pub fn units_text(&self) -> String {
+        let header = |key: &str| {
+            self.metadata
+                .iter()
+                .find(|(name, _)| name.eq_ignore_ascii_case(key))
+                .map(|(_, value)| value.as_str())
+        };
+        match (Format::from_path(&self.source), self.in_degrees) {
+            (Some(Format::Trc), _) => format!(
+                "markers in {} (header Units), converted to m",
+                header("Units").unwrap_or("m")
+            ),
+            (_, Some(true)) => "angles in degrees (header inDegrees=yes), converted to rad where \
+                                they feed a rad input; the rest as written, taken as SI"
+                .to_owned(),
+            (_, Some(false)) => {
+                "as written, angles in rad (header inDegrees=no), taken as SI".to_owned()
+            }
+            (Some(Format::OpenSim), None) => "as written, taken as SI, angles in rad (default: \
+                                               no inDegrees header)"
+                .to_owned(),
+            _ => "as written, taken as SI, angles in rad (default: the file has no unit header)"
+                .to_owned(),
+        }
+    }
+
     /// Number of samples (rows).
     pub fn len(&self) -> usize {
         self.time.len()

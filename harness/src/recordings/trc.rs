@@ -12,6 +12,12 @@
 //! Each marker becomes three columns `<marker>.X`, `<marker>.Y`, `<marker>.Z`
 //! in metres, whatever the file's `Units` (mm, cm or m). Empty cells (marker
 //! not seen) are NaN.
+//!
+//! A file without `Units` is refused rather than taken as mm (or inferred): a wrong
+//! guess scales every marker by 10 or 1000 and still gives a plausible-looking run.
+//! Inference from the marker spread cannot separate cm from mm (a 1.8 m subject spans
+//! 180 cm or 1800 mm; a foot's three markers span 20 cm or 200 mm), and the fix, a
+//! `Units` key on the header lines, takes the user a minute.
 
 use std::path::Path;
 
@@ -89,7 +95,18 @@ pub(crate) fn parse(text: &str, path: &Path) -> Result<Recording, RecordingError
     };
     let frames = whole("NumFrames")?;
     let markers = whole("NumMarkers")?;
-    let units = lookup("Units").unwrap_or("mm");
+    let Some(units) = lookup("Units") else {
+        return Err(RecordingError::new(
+            path,
+            format!(
+                "no Units in the header (line {keys_line}): the markers could be in mm, cm \
+                 or m, a factor of 10 or 1000 the harness will not guess; add Units to \
+                 line {keys_line} and its value (mm, cm or m) to line {values_line}"
+            ),
+        )
+        .at_line(keys_line)
+        .in_column("Units"));
+    };
     let scale = match units.to_ascii_lowercase().as_str() {
         "mm" => 1e-3,
         "cm" => 1e-2,

@@ -4,7 +4,7 @@
 use super::error::{Origin, RunError};
 use super::RunConfig;
 use crate::importer::Fmu;
-use crate::names::close_names;
+use crate::names::{close_names, resembles};
 use crate::recordings::{Mapping, Recording, RecordingError};
 use model_description::{Causality, VariableKind};
 use std::sync::OnceLock;
@@ -21,6 +21,9 @@ pub struct Inputs {
     pub recordings: Vec<Recording>,
     /// The gaps `--fill-gaps` filled, as `source: N samples missing from t0 s to t1 s`.
     pub filled_gaps: Vec<String>,
+    /// The columns that feed no input (nor are the `--reference`), one line per
+    /// recording: `FILE: a, b, …` (see [`unfed_columns`]).
+    pub not_fed: Vec<String>,
     /// The signals as the stepping loop reads them, built on first use.
     feed: OnceLock<Feed>,
 }
@@ -208,6 +211,7 @@ impl Inputs {
             Some(max_gap_s) => fill_signal_gaps(&time, &mut signals, max_gap_s)?,
             None => Vec::new(),
         };
+        let not_fed = unfed_columns(fmu, &raw, &signals, mapping, config.reference.as_deref())?;
         drop(raw);
         if signals.is_empty() {
             let reference_only = config
@@ -245,6 +249,7 @@ impl Inputs {
             signals,
             recordings,
             filled_gaps,
+            not_fed,
             feed: OnceLock::new(),
         })
     }
@@ -291,6 +296,7 @@ impl Inputs {
             signals: Vec::new(),
             recordings: Vec::new(),
             filled_gaps: Vec::new(),
+            not_fed: Vec::new(),
             feed: OnceLock::new(),
         })
     }
@@ -905,6 +911,70 @@ fn named_signals(fmu: &Fmu, sources: &Sources) -> Result<Vec<InputSignal>, RunEr
         }
     }
     Ok(signals)
+}
+
+/// The columns of `recordings` that feed no input and are not `reference`, one line per
+/// recording (`FILE: a, b, …`, at most 8 named), for the summary.
+///
+/// Without a mapping, such a column that resembles an input nothing feeds (see
+/// [`resembles`]: `grf.X` for `grf.x`) is refused with the close name: it is almost
+/// surely that input misspelt, and the run would go on without it and give a wrong
+/// number. Columns that resemble no input (an OpenSim reference moment, a marker) are
+/// legitimately there and only listed, and so is one named as another FMU variable (a
+/// recorded output such as `tendon.force`). With a mapping the user chose the columns, so the
+/// rest are only listed (a mapping is also the way past a refusal).
+fn unfed_columns(
+    fmu: &Fmu,
+    recordings: &[Recording],
+    signals: &[InputSignal],
+    mapping: Option<&Mapping>,
+    reference: Option<&str>,
+) -> Result<Vec<String>, RunError> {
+    let inputs = fmu_inputs(fmu);
+    let used = |column: &str| match mapping {
+        Some(mapping) => mapping.entries.iter().any(|e| e.column == column),
+        None => inputs.iter().any(|i| i.name == column),
+    };
+    let mut lines = Vec::new();
+    for recording in recordings {
+        let rest: Vec<&str> = recording
+            .names()
+            .filter(|&name| !used(name) && Some(name) != reference)
+            .collect();
+        let unfed_input = |column: &str| {
+            inputs
+                .iter()
+                .map(|i| i.name)
+                .filter(|&input| !signals.iter().any(|s| s.name == input))
+                .find(|&input| resembles(column, input))
+        };
+        // a column named as another FMU variable (`tendon.force`, a recorded output) is
+        // that variable, not a misspelt input (`tendon.forceIn`)
+        let misspelt =
+            |column: &str| mapping.is_none() && fmu.description().variable(column).is_none();
+        for &column in rest.iter().filter(|c| misspelt(c)) {
+            if let Some(input) = unfed_input(column) {
+                return Err(RunError::Config(format!(
+                    "column '{column}' of {} feeds no input; did you mean {input}? (FMU \
+                     input names are matched exactly, case included: rename the column, \
+                     or give --mapping FILE to say which column feeds which input)",
+                    recording.source.display()
+                )));
+            }
+        }
+        if !rest.is_empty() {
+            let mut line = format!(
+                "{}: {}",
+                recording.source.display(),
+                rest[..rest.len().min(8)].join(", ")
+            );
+            if rest.len() > 8 {
+                line += &format!(" and {} more", rest.len() - 8);
+            }
+            lines.push(line);
+        }
+    }
+    Ok(lines)
 }
 
 /// The error of recordings none of whose columns feeds an FMU input.

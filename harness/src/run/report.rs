@@ -91,6 +91,14 @@ pub fn summary_text(config: &RunConfig, result: &RunResult, out: Option<&Path>) 
         result.inputs.signals.len(),
         result.trajectory.outputs.len()
     );
+    for recording in &result.inputs.recordings {
+        let _ = writeln!(
+            text,
+            "units    {}: {}",
+            recording.source.display(),
+            recording.units_text()
+        );
+    }
     for signal in &result.inputs.signals {
         if let Some(conversion) = signal.converted {
             let _ = writeln!(
@@ -99,6 +107,9 @@ pub fn summary_text(config: &RunConfig, result: &RunResult, out: Option<&Path>) 
                 signal.name, signal.source
             );
         }
+    }
+    for line in &result.inputs.not_fed {
+        let _ = writeln!(text, "not fed  {line}");
     }
     for gap in &result.inputs.filled_gaps {
         let _ = writeln!(text, "filled   {gap} (--fill-gaps)");
