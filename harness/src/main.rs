@@ -216,6 +216,12 @@ struct RunArgs {
     /// CGM, csu-hmc, OpenSim's examples]
     #[arg(long, value_name = "FILE")]
     marker_profile: Option<PathBuf>,
+    /// With a .c3d input: the lab's ankle moment to compare with, a point label
+    /// (`LAnkleMoment_cgm2.4`; the other side's is the same with R/L) or a model suffix
+    /// (`cgm2.4`) [default: the unsuffixed LAnkleMoment/RAnkleMoment, else the first; the
+    /// summary names the others]
+    #[arg(long, value_name = "LABEL|MODEL")]
+    lab_moment: Option<String>,
     /// TOML file assigning recording columns to FMU inputs ([columns] "grf.x" = "col").
     /// Without one, columns named like FMU inputs feed them.
     #[arg(long, value_name = "FILE")]
@@ -258,12 +264,15 @@ struct RunArgs {
     start_time: Option<f64>,
     /// Run until T s: without --input, from the FMU's start time with no inputs set
     /// (any FMU, as fmpy's simulate_fmu does) [default: the FMU's DefaultExperiment
-    /// stopTime]; with --input, end there instead of at its last sample.
+    /// stopTime]; with --input, end there instead of at its last sample (a .c3d: its
+    /// frames from --start-time to --stop-time; stances outside are skipped, said so).
     #[arg(long, value_name = "T")]
     stop_time: Option<f64>,
     /// Fill the gaps (empty cells, NaN) of every input whose valid neighbours are at most
     /// MAX s apart, with a cubic through two valid samples on each side; the summary lists
-    /// them. Without it a missing input sample is an error.
+    /// them. Without it a missing input sample is an error. With a .c3d input: the longest
+    /// marker gap filled [default: 0.1 s]; a longer one only matters in a measured stance
+    /// (the foot runs over the frames around its stances, and the summary says so).
     #[arg(long, value_name = "MAX")]
     fill_gaps: Option<f64>,
     /// With a .c3d input: low-pass the force plates' force and moment at this cutoff, Hz
@@ -406,6 +415,9 @@ fn run_command(args: RunArgs) -> Result<ExitCode, String> {
     if args.marker_profile.is_some() {
         return Err("--marker-profile is for a .c3d --input".into());
     }
+    if args.lab_moment.is_some() {
+        return Err("--lab-moment is for a .c3d --input".into());
+    }
     let path = args.fmu.clone().unwrap_or_else(RunConfig::default_fmu);
     let fmu = harness::run::open(&path).map_err(|e| e.to_string())?;
     // Without --input and --stop-time the built-in trial, if this FMU takes it; any
@@ -464,13 +476,16 @@ fn c3d_run(args: RunArgs) -> Result<ExitCode, String> {
         ("--tolerance-rms", args.tolerance_rms.is_some()),
         ("--tolerance-max", args.tolerance_max.is_some()),
         ("--step", args.step.is_some()),
-        ("--stop-time", args.stop_time.is_some()),
-        ("--fill-gaps", args.fill_gaps.is_some()),
     ];
     if let Some((option, _)) = unused.iter().find(|(_, given)| *given) {
         return Err(format!(
             "{option} is not used with a .c3d input (its markers and plates feed the FMU, \
              its own ankle moment is the reference)"
+        ));
+    }
+    if let Some(v) = args.fill_gaps.filter(|v| !(v.is_finite() && *v >= 0.0)) {
+        return Err(format!(
+            "--fill-gaps {v}: the longest gap filled is a number of s, 0 or more"
         ));
     }
     let mut settings = Vec::new();
@@ -482,10 +497,19 @@ fn c3d_run(args: RunArgs) -> Result<ExitCode, String> {
     }
     let config = harness::run::lab::LabRunConfig {
         profile: args.marker_profile,
+        lab_moment: args.lab_moment,
         body_mass: args.body_mass,
         settings,
         options: harness::kinematics::lab::LabOptions {
             plate_filter: plate_filter(args.plate_cutoff),
+            start_s: args.start_time,
+            stop_s: args.stop_time,
+            markers: harness::kinematics::MarkerOptions {
+                max_gap_s: args
+                    .fill_gaps
+                    .unwrap_or(harness::kinematics::DEFAULT_MAX_GAP_S),
+                ..Default::default()
+            },
             ..Default::default()
         },
         out: Some(args.out),

@@ -11,7 +11,7 @@
 //!
 //! | stance | peak FMU / lab, N·m/kg | Δ peak | Δ time | RMS, N·m/kg | r |
 //! |---|---|---|---|---|---|
-//! | right 1.661–2.364 s (plate 4) | 1.351 / 1.344 | +0.007 | 0.00 s | 0.011 | 0.9999 |
+//! | right 1.661–2.364 s (plate 4) | 1.351 / 1.344 | +0.006 | 0.00 s | 0.010 | 0.9999 |
 //! | left 2.224–2.892 s (plate 2) | 1.322 / 1.354 | −0.032 | 0.00 s | 0.021 | 0.9999 |
 //!
 //! The bounds below are those figures with a margin (tighter than the aims).
@@ -299,13 +299,13 @@ fn harness_run_takes_a_c3d_with_no_mapping() {
         .arg(fmu.path())
         .arg("--input")
         .arg(walk_zip())
-        .args(["--stop-time", "2"])
+        .args(["--step", "0.02"])
         .output()
         .unwrap();
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert!(!output.status.success());
     assert!(
-        stderr.contains("--stop-time is not used with a .c3d input"),
+        stderr.contains("--step is not used with a .c3d input"),
         "{stderr}"
     );
 }

@@ -57,10 +57,9 @@ pub fn csu_hmc_fmu_inputs(
     plate: &ForcePlateOptions,
 ) -> Result<CsuHmcTrial, KinematicsError> {
     let raw = Recording::read(path)?;
-    let ankle = match &foot.ankle_centre {
-        Some(centre) if Marker::from_recording(&raw, centre).is_ok() => centre,
-        _ => &foot.ankle,
-    };
+    let ankle = foot
+        .centre_in(|c| Marker::from_recording(&raw, c).is_ok())
+        .unwrap_or(&foot.ankle);
     let heel = Marker::from_recording(&raw, &foot.heel)?;
     let ankle = Marker::from_recording(&raw, ankle)?;
     let toe = Marker::from_recording(&raw, &foot.toe)?;

@@ -16,8 +16,8 @@
 //!    exact for the force's moment whatever the foot's out-of-plane position.
 //! 3. **Foot kinematics**: the heel, ankle and toe markers projected into that plane, through
 //!    [`foot_kinematics_from_markers`] (6 Hz zero-lag Butterworth by default); the ankle is
-//!    the profile's ankle joint centre (`LAJC`/`RAJC`) when the file has it, else the
-//!    malleolus marker; the foot angle is heel → toe, the COM Winter's midpoint of ankle and
+//!    the profile's ankle joint centre (`LAJC`/`RAJC`, else Plug-in Gait's `LTIO`/`RTIO`)
+//!    when the file has it, else the malleolus marker ([`LabFoot::malleolus`] says why); the foot angle is heel → toe, the COM Winter's midpoint of ankle and
 //!    toe.
 //! 4. **Plates to feet** ([`PlateLoad`]): each run of samples where a plate's vertical force
 //!    exceeds [`LabOptions::threshold_n`] is given to the foot that is in stance and whose
@@ -33,9 +33,16 @@
 //!    surface height; `grf.torque` = 0 (the plates' free moment is about the vertical, so its
 //!    sagittal component is zero). Below the threshold the foot is unloaded (all zero).
 //! 6. **Stances** ([`Stance`]): Foot Strike → the next Foot Off of the same side when the
-//!    file has events, else the loaded runs of the plates given to that foot.
+//!    file has events, else the loaded runs of the plates given to that foot (a run from
+//!    the first or to the last analog sample is a stance the recording cuts: not measured).
+//!    A foot off within a frame period after the last frame is clipped to it (with a note).
+//!
+//! Before step 4, each plate's baseline (an amplifier not zeroed) is estimated from its
+//! unloaded periods and removed ([`super::baseline`]; [`LabTrial::baselines`]).
 
+use super::baseline::{remove_baselines, Baseline};
 use super::profile::{FootMarkers, MarkerProfile, Side};
+use super::window::{foot_window, long_gaps, user_frames};
 use super::{
     foot_kinematics_from_markers, FilledGap, Filter, FmuInputTable, GroundReaction, Marker,
     MarkerOptions, Vector2,
@@ -61,6 +68,10 @@ pub struct LabOptions {
     /// Without events, a foot is in stance while its slower marker (heel or toe) moves at most
     /// this fast horizontally, m/s (default 0.8 m/s).
     pub stance_speed_m_s: f64,
+    /// Run from this time on, s (`--start-time`; default: the first frame).
+    pub start_s: Option<f64>,
+    /// Run up to this time, s (`--stop-time`; default: the last frame).
+    pub stop_s: Option<f64>,
     /// The plates' force and moment, low-passed at the analog rate before they are taken
     /// at the frames (default: none, as recorded; pyCGM2 filters at 25 Hz).
     pub plate_filter: Filter,
@@ -74,6 +85,8 @@ impl Default for LabOptions {
             near_cop_m: 0.10,
             min_frames: 3,
             stance_speed_m_s: 0.8,
+            start_s: None,
+            stop_s: None,
             plate_filter: Filter::None,
         }
     }
@@ -177,12 +190,19 @@ pub struct LabFoot {
     pub ankle: String,
     /// The toe marker.
     pub toe: String,
+    /// When the ankle is the malleolus marker rather than a joint centre: why.
+    pub malleolus: Option<String>,
     /// The 12 inverse-dynamics inputs on the 3-D frames.
     pub inputs: FmuInputTable,
     /// Marker gaps filled.
     pub gaps: Vec<FilledGap>,
     /// Toe relative to the ankle centre in the foot frame, m (the FMU's `foot.toe.x/y`).
     pub toe_local: Vector2<f64>,
+    /// The C3D frame of the inputs' first row (0 unless the foot runs over part of the
+    /// trial).
+    pub first_frame: usize,
+    /// Why the foot runs over part of the trial only, when it does.
+    pub window: Option<String>,
 }
 
 /// A C3D trial made ready for the FMU: both feet, the plates, the stances.
@@ -198,6 +218,8 @@ pub struct LabTrial {
     pub feet: Vec<LabFoot>,
     /// Every loaded run of every plate, in time order.
     pub plates: Vec<PlateLoad>,
+    /// Each plate's baseline, removed before anything else ([`super::baseline`]).
+    pub baselines: Vec<Baseline>,
     /// The stances of both feet, in time order.
     pub stances: Vec<Stance>,
     /// `events` or `force threshold`: where the stances came from.
@@ -253,6 +275,8 @@ struct FootTracks {
     heel: Vec<Vector3<f64>>,
     ankle: Vec<Vector3<f64>>,
     toe: Vec<Vector3<f64>>,
+    /// Why the ankle is the malleolus marker, when it is.
+    malleolus: Option<String>,
 }
 
 /// The C3D trial `c3d` through `profile`: see the module docs.
@@ -298,7 +322,9 @@ pub fn lab_trial(
     }
 
     let time: Vec<f64> = (0..frames).map(|f| c3d.frame_time(f)).collect();
-    let plane = sagittal_plane(c3d, &tracks, &time)?;
+    let (plate_data, baselines) =
+        remove_baselines(&c3d.plates, c3d.analogs.rate_hz, options.threshold_n);
+    let plane = sagittal_plane(c3d, &plate_data, &tracks, &time)?;
 
     // plates: loaded runs, then the foot on each
     let per_frame = c3d.analogs.per_frame.max(1);
@@ -319,7 +345,7 @@ pub fn lab_trial(
         })
         .collect();
     let mut plates = Vec::new();
-    for (p, plate) in c3d.plates.iter().enumerate() {
+    for (p, plate) in plate_data.iter().enumerate() {
         for (first, last) in loaded_runs(&plate.force, &plane.up, options.threshold_n) {
             let mut carriers = Vec::new();
             for (t, track) in tracks.iter().enumerate() {
@@ -369,41 +395,6 @@ pub fn lab_trial(
     }
     plates.sort_by(|a, b| a.start_s.total_cmp(&b.start_s));
 
-    // per foot: ground reaction and kinematics
-    let mut feet = Vec::new();
-    for track in &tracks {
-        let ground = ground_reaction(c3d, track.side, &plates, &plane, scale, &time, options)?;
-        let xy = |v: &[Vector3<f64>]| -> (Vec<f64>, Vec<f64>) {
-            v.iter()
-                .map(|p| plane.project(*p))
-                .map(|q| (q.x, q.y))
-                .unzip()
-        };
-        let (hx, hy) = xy(&track.heel);
-        let (ax, ay) = xy(&track.ankle);
-        let (tx, ty) = xy(&track.toe);
-        let [heel, ankle, toe] = &track.names;
-        let kinematics = foot_kinematics_from_markers(
-            &time,
-            Marker::new(heel, &hx, &hy),
-            Marker::new(ankle, &ax, &ay),
-            Marker::new(toe, &tx, &ty),
-            &options.markers,
-        )
-        .map_err(|e| format!("{file}: {} foot: {e}", track.side))?;
-        let inputs = FmuInputTable::new(ground, kinematics.kinematics)
-            .map_err(|e| format!("{file}: {} foot: {e}", track.side))?;
-        feet.push(LabFoot {
-            side: track.side,
-            heel: heel.clone(),
-            ankle: ankle.clone(),
-            toe: toe.clone(),
-            inputs,
-            gaps: kinematics.gaps,
-            toe_local: kinematics.toe_local,
-        });
-    }
-
     // stances
     let mut stances = Vec::new();
     let stances_from = if stance_events.is_empty() {
@@ -420,15 +411,9 @@ pub fn lab_trial(
                 }
             }
             None if stance_events.is_empty() => {
+                let last_sample = c3d.analogs.samples().saturating_sub(1);
                 for load in plates.iter().filter(|l| l.side == Some(side)) {
-                    stances.push(Stance {
-                        side,
-                        strike_s: load.start_s,
-                        strike_before_recording: false,
-                        off_s: Some(load.end_s),
-                        plates: vec![load.plate],
-                        skipped: None,
-                    });
+                    stances.push(stance_of_load(side, load, last_sample, time[0]));
                 }
             }
             None => {}
@@ -440,6 +425,55 @@ pub fn lab_trial(
         .filter(|l| l.skipped.is_some())
         .map(|l| l.to_string())
         .collect();
+    let last_frame = time[frames - 1];
+    for stance in &mut stances {
+        notes.extend(clip_to_frames(stance, last_frame, 1.0 / c3d.points.rate_hz));
+    }
+
+    // per foot: the frames it runs over, its ground reaction and kinematics
+    let user =
+        user_frames(&time, options.start_s, options.stop_s).map_err(|e| format!("{file}: {e}"))?;
+    let mut feet = Vec::new();
+    for track in &tracks {
+        let markers: Vec<(&str, &[Vector3<f64>])> = track
+            .names
+            .iter()
+            .map(String::as_str)
+            .zip([&track.heel[..], &track.ankle[..], &track.toe[..]])
+            .collect();
+        let gaps = long_gaps(&markers, &time, options.markers.max_gap_s);
+        let (window, note) = foot_window(
+            track.side,
+            &gaps,
+            &time,
+            user,
+            options.markers.max_gap_s,
+            &mut stances,
+        )
+        .map_err(|e| format!("{file}: {e}"))?;
+        notes.extend(note.clone());
+        let ground = ground_reaction(
+            c3d,
+            &plate_data,
+            track.side,
+            &plates,
+            &plane,
+            scale,
+            &time,
+            options,
+        )?;
+        let view = FootView {
+            track,
+            plane: &plane,
+            time: &time,
+            window,
+            note,
+        };
+        feet.push(
+            lab_foot(&view, slice_ground(&ground, window), &stances, options)
+                .map_err(|e| format!("{file}: {} foot: {e}", track.side))?,
+        );
+    }
     notes.extend(
         stances
             .iter()
@@ -451,6 +485,7 @@ pub fn lab_trial(
         plane,
         feet,
         plates,
+        baselines,
         stances,
         stances_from,
         notes,
@@ -458,23 +493,33 @@ pub fn lab_trial(
 }
 
 fn foot_tracks(c3d: &C3d, side: Side, m: &FootMarkers, scale: f64) -> Result<FootTracks, String> {
-    let ankle = match &m.ankle_centre {
-        Some(centre) if c3d.points.index(centre).is_some() => centre.clone(),
-        _ => m.ankle.clone(),
-    };
+    let centre = m.centre_in(|c| c3d.points.index(c).is_some());
+    let ankle = centre.unwrap_or(&m.ankle).to_owned();
+    let malleolus = centre.is_none().then(|| {
+        let names: Vec<&str> = m.centres().collect();
+        match names.as_slice() {
+            [] => "the marker profile names no joint centre".to_owned(),
+            names => format!("the file has no joint centre ({})", names.join(", ")),
+        }
+    });
     Ok(FootTracks {
         side,
         heel: trajectory(c3d, &m.heel, scale)?,
         ankle: trajectory(c3d, &ankle, scale)?,
         toe: trajectory(c3d, &m.toe, scale)?,
         names: [m.heel.clone(), ankle, m.toe.clone()],
+        malleolus,
     })
 }
 
 /// The sagittal plane of the module docs (step 2).
-fn sagittal_plane(c3d: &C3d, tracks: &[FootTracks], time: &[f64]) -> Result<SagittalPlane, String> {
-    let total: Vector3<f64> = c3d
-        .plates
+fn sagittal_plane(
+    c3d: &C3d,
+    plate_data: &[ForcePlate],
+    tracks: &[FootTracks],
+    time: &[f64],
+) -> Result<SagittalPlane, String> {
+    let total: Vector3<f64> = plate_data
         .iter()
         .flat_map(|p| p.force.iter())
         .filter(|f| f.iter().all(|v| v.is_finite()))
@@ -652,9 +697,12 @@ fn horizontal_distance(
     (p - (a + ab * s)).norm()
 }
 
-/// The ground reaction on `side`'s foot from the plate runs given to it (step 5).
+/// The ground reaction on `side`'s foot from the plate runs given to it (step 5), out of
+/// `plate_data` (the plates with their baselines removed).
+#[allow(clippy::too_many_arguments)]
 fn ground_reaction(
     c3d: &C3d,
+    plate_data: &[ForcePlate],
     side: Side,
     plates: &[PlateLoad],
     plane: &SagittalPlane,
@@ -668,11 +716,12 @@ fn ground_reaction(
     let (mut fx, mut fy, mut mo, mut height) =
         (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     // the plates as recorded, or low-passed: those this foot stands on
-    let mut sources: Vec<Cow<ForcePlate>> = c3d.plates.iter().map(Cow::Borrowed).collect();
+    let mut sources: Vec<Cow<ForcePlate>> = plate_data.iter().map(Cow::Borrowed).collect();
     if let Filter::Butterworth { cutoff_hz } = options.plate_filter {
         for load in plates.iter().filter(|l| l.side == Some(side)) {
-            if let Cow::Borrowed(_) = sources[load.plate - 1] {
-                sources[load.plate - 1] = Cow::Owned(low_passed(c3d, load.plate, cutoff_hz)?);
+            if let Cow::Borrowed(plate) = sources[load.plate - 1] {
+                sources[load.plate - 1] =
+                    Cow::Owned(low_passed(c3d, plate, load.plate, cutoff_hz)?);
             }
         }
     }
@@ -719,8 +768,13 @@ fn ground_reaction(
 
 /// Plate `number` (1-based) with its force and moment low-passed at the analog rate
 /// (zero-lag Butterworth at `cutoff_hz`, each component over the whole recording).
-fn low_passed(c3d: &C3d, number: usize, cutoff_hz: f64) -> Result<ForcePlate, String> {
-    let mut plate = c3d.plates[number - 1].clone();
+fn low_passed(
+    c3d: &C3d,
+    plate: &ForcePlate,
+    number: usize,
+    cutoff_hz: f64,
+) -> Result<ForcePlate, String> {
+    let mut plate = plate.clone();
     let rate = c3d.analogs.rate_hz;
     let error = |what: &str, e: crate::signal::SignalError| {
         format!(
@@ -792,4 +846,131 @@ fn stance_on_plates(
         },
     );
     stance
+}
+
+/// The stance a plate's loaded run gives (no events): a run from the first analog sample
+/// starts before the recording, one to the last sample ends after it (neither is measured).
+fn stance_of_load(side: Side, load: &PlateLoad, last_sample: usize, first_frame_s: f64) -> Stance {
+    let mut stance = Stance {
+        side,
+        strike_s: load.start_s,
+        strike_before_recording: false,
+        off_s: Some(load.end_s),
+        plates: vec![load.plate],
+        skipped: None,
+    };
+    if load.first_sample == 0 {
+        stance.strike_s = first_frame_s;
+        stance.strike_before_recording = true;
+        stance.skipped = Some(format!(
+            "the recording starts after its foot strike (plate {} is loaded from its first \
+             sample)",
+            load.plate
+        ));
+    } else if load.last_sample >= last_sample {
+        stance.off_s = None;
+        stance.skipped = Some(format!(
+            "the recording ends before its foot off (plate {} is loaded to its last sample)",
+            load.plate
+        ));
+    }
+    stance
+}
+
+/// A foot off after the last frame but within a frame period of it (a plate's analog
+/// samples run a frame past it) is clipped to the last frame, further it is beyond the
+/// recording (the stance is not measured); the note says which.
+fn clip_to_frames(stance: &mut Stance, last_frame_s: f64, period_s: f64) -> Option<String> {
+    let off = stance.off_s?;
+    if off <= last_frame_s + 1e-9 {
+        return None;
+    }
+    let name = stance.name();
+    if off <= last_frame_s + period_s + 1e-9 {
+        stance.off_s = Some(last_frame_s);
+        return Some(format!(
+            "{name}: its foot off at {off} s is after the last frame, clipped to it \
+             ({last_frame_s} s)"
+        ));
+    }
+    stance.off_s = None;
+    stance.plates.clear();
+    stance.skipped = Some(format!(
+        "the recording ends before its foot off ({off} s, last frame {last_frame_s} s)"
+    ));
+    None
+}
+
+/// One foot's markers over the frames it runs.
+struct FootView<'a> {
+    track: &'a FootTracks,
+    plane: &'a SagittalPlane,
+    time: &'a [f64],
+    window: (usize, usize),
+    note: Option<String>,
+}
+
+/// The foot of `view` ready for the FMU: kinematics over its frames with the ground
+/// reaction `ground` (already on them); the foot's geometry from its first measured stance.
+fn lab_foot(
+    view: &FootView,
+    ground: GroundReaction,
+    stances: &[Stance],
+    options: &LabOptions,
+) -> Result<LabFoot, String> {
+    let (a, b) = view.window;
+    let track = view.track;
+    let xy = |v: &[Vector3<f64>]| -> (Vec<f64>, Vec<f64>) {
+        v[a..=b]
+            .iter()
+            .map(|p| view.plane.project(*p))
+            .map(|q| (q.x, q.y))
+            .unzip()
+    };
+    let (hx, hy) = xy(&track.heel);
+    let (ax, ay) = xy(&track.ankle);
+    let (tx, ty) = xy(&track.toe);
+    let [heel, ankle, toe] = &track.names;
+    let markers = MarkerOptions {
+        reference_from_s: stances
+            .iter()
+            .find(|s| s.side == track.side && s.skipped.is_none())
+            .map(|s| s.strike_s),
+        ..options.markers
+    };
+    let time = &view.time[a..=b];
+    let kinematics = foot_kinematics_from_markers(
+        time,
+        Marker::new(heel, &hx, &hy),
+        Marker::new(ankle, &ax, &ay),
+        Marker::new(toe, &tx, &ty),
+        &markers,
+    )
+    .map_err(|e| e.to_string())?;
+    let inputs = FmuInputTable::new(ground, kinematics.kinematics).map_err(|e| e.to_string())?;
+    Ok(LabFoot {
+        side: track.side,
+        heel: heel.clone(),
+        ankle: ankle.clone(),
+        toe: toe.clone(),
+        malleolus: track.malleolus.clone(),
+        inputs,
+        gaps: kinematics.gaps,
+        toe_local: kinematics.toe_local,
+        first_frame: a,
+        window: view.note.clone(),
+    })
+}
+
+/// `ground` on the frames `[a, b]` only.
+fn slice_ground(ground: &GroundReaction, (a, b): (usize, usize)) -> GroundReaction {
+    GroundReaction {
+        time: ground.time[a..=b].to_vec(),
+        fx: ground.fx[a..=b].to_vec(),
+        fy: ground.fy[a..=b].to_vec(),
+        cop_x: ground.cop_x[a..=b].to_vec(),
+        cop_y: ground.cop_y[a..=b].to_vec(),
+        torque: ground.torque[a..=b].to_vec(),
+        unloaded: ground.unloaded[a..=b].to_vec(),
+    }
 }

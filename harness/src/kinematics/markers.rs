@@ -86,6 +86,10 @@ pub struct MarkerOptions {
     pub angle_offset_rad: f64,
     /// The foot COM (default [`ComOffset::AnkleToeMidpoint`]).
     pub com: ComOffset,
+    /// The foot's geometry (toe and COM in the foot frame) from the first complete frame at
+    /// or after this time, s (a lab trial: its first measured stance); default: the first
+    /// complete frame.
+    pub reference_from_s: Option<f64>,
 }
 
 impl Default for MarkerOptions {
@@ -96,6 +100,7 @@ impl Default for MarkerOptions {
             ankle_offset: Vector2::zeros(),
             angle_offset_rad: 0.0,
             com: ComOffset::AnkleToeMidpoint,
+            reference_from_s: None,
         }
     }
 }
@@ -173,11 +178,17 @@ pub fn foot_kinematics_from_markers(
 
     // The first frame with every marker present, before filling.
     let markers = [heel, ankle, toe];
-    let reference = (0..time.len()).find(|&i| {
+    let complete = |i: usize| {
         markers.iter().all(|m| {
             m.x.get(i).is_some_and(|v| v.is_finite()) && m.y.get(i).is_some_and(|v| v.is_finite())
         })
-    });
+    };
+    let from = options
+        .reference_from_s
+        .map_or(0, |t| time.partition_point(|&x| x < t - 1e-9));
+    let reference = (from..time.len())
+        .find(|&i| complete(i))
+        .or_else(|| (0..time.len()).find(|&i| complete(i)));
 
     let mut gaps = Vec::new();
     let heel_xy = fill_marker(time, heel, options.max_gap_s, &mut gaps)?;

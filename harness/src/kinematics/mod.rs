@@ -28,6 +28,7 @@
 //! * [`ankle_moment`]: the planar Newton–Euler ankle moment of MODEL.md §2, as
 //!   an FMU-independent cross-check.
 
+pub mod baseline;
 mod csu;
 mod dynamics;
 mod error;
@@ -36,6 +37,7 @@ mod markers;
 mod plate;
 mod pose;
 pub mod profile;
+pub mod window;
 
 use std::path::Path;
 

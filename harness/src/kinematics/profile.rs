@@ -2,7 +2,8 @@
 //!
 //! Built in ([`MarkerProfile::built_in`]), tried in this order:
 //! - **Plug-in Gait / CGM** (Vicon, pyCGM2): `LHEE LANK LTOE`, `RHEE RANK RTOE`; the ankle
-//!   joint centres `LAJC`/`RAJC` (CGM outputs) when the file has them.
+//!   joint centre when the file has it: `LAJC`/`RAJC` (pyCGM2's outputs), else `LTIO`/`RTIO`
+//!   (Plug-in Gait's tibia origin, which is its ankle joint centre).
 //! - **csu-hmc** (`data/csu-hmc-leg2d`): `LHEE LLM LMT5`, `RHEE RLM RMT5`.
 //! - **OpenSim's examples** (`markers_walk.trc` of the Rajagopal model; gait2354's
 //!   `subject01_walk1.trc`): `L.Heel L.Ankle L.Toe`, `R.Heel R.Ankle R.Toe`, or `L.Heel
@@ -88,6 +89,10 @@ pub struct FootMarkers {
     /// The ankle joint centre, used instead of `ankle` when the recording has it.
     #[serde(default)]
     pub ankle_centre: Option<String>,
+    /// Other names of the joint centre, tried after `ankle_centre` (built-in profiles only:
+    /// Plug-in Gait's tibia origin).
+    #[serde(skip)]
+    pub other_centres: Vec<String>,
 }
 
 impl FootMarkers {
@@ -97,7 +102,26 @@ impl FootMarkers {
             ankle: ankle.into(),
             toe: toe.into(),
             ankle_centre: centre.map(Into::into),
+            other_centres: Vec::new(),
         }
+    }
+
+    /// The joint centre names to try, in order.
+    pub fn centres(&self) -> impl Iterator<Item = &str> {
+        self.ankle_centre
+            .iter()
+            .chain(&self.other_centres)
+            .map(String::as_str)
+    }
+
+    /// The first of [`FootMarkers::centres`] that `has`, if any.
+    pub fn centre_in(&self, has: impl Fn(&str) -> bool) -> Option<&str> {
+        self.centres().find(|c| has(c))
+    }
+
+    fn or_centre(mut self, name: &str) -> FootMarkers {
+        self.other_centres.push(name.into());
+        self
     }
 
     /// The markers that must be present: heel, ankle, toe.
@@ -136,8 +160,8 @@ impl MarkerProfile {
         vec![
             both(
                 "Plug-in Gait / CGM",
-                FootMarkers::new("LHEE", "LANK", "LTOE", Some("LAJC")),
-                FootMarkers::new("RHEE", "RANK", "RTOE", Some("RAJC")),
+                FootMarkers::new("LHEE", "LANK", "LTOE", Some("LAJC")).or_centre("LTIO"),
+                FootMarkers::new("RHEE", "RANK", "RTOE", Some("RAJC")).or_centre("RTIO"),
             ),
             both(
                 "csu-hmc",

@@ -52,6 +52,9 @@ pub struct LabRunConfig {
     pub progress: bool,
     /// Draw the charts (SVG and PNG; the HTML report shows them).
     pub plots: bool,
+    /// The lab moment to compare with (`--lab-moment`: a label or a model suffix); else the
+    /// unsuffixed `LAnkleMoment`/`RAnkleMoment`, else the first the file has.
+    pub lab_moment: Option<String>,
 }
 
 impl LabRunConfig {
@@ -67,6 +70,7 @@ impl LabRunConfig {
             out: None,
             progress: false,
             plots: true,
+            lab_moment: None,
         }
     }
 }
@@ -154,6 +158,8 @@ pub struct StanceResult {
     pub peak: Option<(f64, f64)>,
     /// Against the lab's own result.
     pub comparison: Option<StanceComparison>,
+    /// The lab moment compared with: point and model.
+    pub lab: Option<(String, String)>,
     /// The stance's curves over 0–100 % stance, when measured.
     pub curves: Option<StanceCurves>,
 }
@@ -236,8 +242,8 @@ pub struct LabRunResult {
     pub runs: Vec<(Side, RunConfig, RunResult)>,
     /// Every stance, in time order.
     pub stances: Vec<StanceResult>,
-    /// The lab moment compared with, per side (point name), when the file has it.
-    pub lab_moments: Vec<(Side, String)>,
+    /// The lab moment compared with, per side, when the file has it.
+    pub lab_moments: Vec<LabMoment>,
     /// Files written.
     pub files: Vec<PathBuf>,
 }
@@ -249,7 +255,22 @@ impl LabRunResult {
     }
 }
 
-/// The point holding the lab's ankle moment for `side` (`LAnkleMoment`, `RAnkleMoment`).
+/// The lab's own ankle moment of one side: the point compared with and the model that wrote
+/// it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LabMoment {
+    /// The foot.
+    pub side: Side,
+    /// The point (`LAnkleMoment`, `RAnkleMoment_cgm2.4`, …).
+    pub label: String,
+    /// The model, from the label's suffix (pyCGM2 writes `<label>_<suffix>`, e.g. `cgm2.4`)
+    /// or the point's POINT:DESCRIPTIONS, else that the file does not say.
+    pub model: String,
+    /// The other ankle moments of this side in the file, not compared.
+    pub others: Vec<String>,
+}
+
+/// `LAnkleMoment` / `RAnkleMoment`: the point name of `side`'s lab moment, before a suffix.
 fn lab_moment_name(side: Side) -> String {
     format!(
         "{}AnkleMoment",
@@ -258,6 +279,80 @@ fn lab_moment_name(side: Side) -> String {
             Side::Right => "R",
         }
     )
+}
+
+/// The model that wrote point `label` (see [`LabMoment::model`]).
+fn lab_model(c3d: &C3d, label: &str, base: &str) -> String {
+    if let Some(suffix) = label.strip_prefix(base).and_then(|s| s.strip_prefix('_')) {
+        return suffix.to_owned();
+    }
+    let description = c3d
+        .parameters
+        .get("POINT", "DESCRIPTIONS")
+        .and_then(|p| p.strings(&c3d.source).ok())
+        .zip(c3d.points.index(label))
+        .and_then(|(d, i)| d.get(i).map(|d| d.trim().to_owned()))
+        .filter(|d| !d.is_empty());
+    match description {
+        Some(d) => d,
+        None => "the file does not name the model (no suffix, no POINT:DESCRIPTIONS)".to_owned(),
+    }
+}
+
+/// The lab moment of `side` to compare with: `choice` (`--lab-moment`: a label, whose
+/// suffix then picks the other side's too, or a model suffix such as `cgm2.4`), else the
+/// unsuffixed one, else the first; `None` when the file has none.
+fn lab_moment(c3d: &C3d, side: Side, choice: Option<&str>) -> Result<Option<LabMoment>, String> {
+    let base = lab_moment_name(side);
+    let found: Vec<&String> = c3d
+        .points
+        .labels
+        .iter()
+        .filter(|l| *l == &base || l.starts_with(&format!("{base}_")))
+        .collect();
+    let label = match choice {
+        Some(choice) => {
+            let suffix = ["LAnkleMoment", "RAnkleMoment"]
+                .iter()
+                .find_map(|b| choice.strip_prefix(b))
+                .map_or_else(|| format!("_{choice}"), str::to_owned);
+            let wanted = format!("{base}{suffix}");
+            if found.is_empty() {
+                return Ok(None);
+            }
+            if !found.iter().any(|l| **l == wanted) {
+                return Err(format!(
+                    "{}: --lab-moment {choice}: no point {wanted} in the file (its {side} ankle \
+                     moments: {})",
+                    c3d.source.display(),
+                    join(&found)
+                ));
+            }
+            wanted
+        }
+        None => match found.iter().find(|l| ***l == base).or(found.first()) {
+            Some(l) => (*l).clone(),
+            None => return Ok(None),
+        },
+    };
+    Ok(Some(LabMoment {
+        side,
+        model: lab_model(c3d, &label, &base),
+        others: found
+            .into_iter()
+            .filter(|l| **l != label)
+            .cloned()
+            .collect(),
+        label,
+    }))
+}
+
+fn join(labels: &[&String]) -> String {
+    labels
+        .iter()
+        .map(|l| l.as_str())
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// Reads, prepares and runs the C3D trial of `config` (see the module docs).
@@ -352,12 +447,24 @@ pub fn run_c3d_read(config: &LabRunConfig, c3d: &C3d) -> Result<LabRunResult, Ru
         _ => 1.0,
     };
     let mut lab_moments = Vec::new();
+    for side in Side::BOTH {
+        let found =
+            lab_moment(c3d, side, config.lab_moment.as_deref()).map_err(RunError::Config)?;
+        lab_moments.extend(found);
+    }
+    if let (Some(choice), true) = (&config.lab_moment, lab_moments.is_empty()) {
+        return Err(RunError::Config(format!(
+            "{file}: --lab-moment {choice}: the file has no LAnkleMoment/RAnkleMoment point to \
+             compare with"
+        )));
+    }
     let mut stances = Vec::new();
     for stance in &trial.stances {
         let mut result = StanceResult {
             stance: stance.clone(),
             peak: None,
             comparison: None,
+            lab: None,
             curves: None,
         };
         let (Some(off), None) = (stance.off_s, &stance.skipped) else {
@@ -386,23 +493,23 @@ pub fn run_c3d_read(config: &LabRunConfig, c3d: &C3d) -> Result<LabRunResult, Ru
             off,
         };
         result.curves = stance_curves(run, &span, body_mass.0)?;
-        let name = lab_moment_name(stance.side);
-        if let Some(p) = c3d.points.index(&name) {
-            if !lab_moments.iter().any(|(s, _)| *s == stance.side) {
-                lab_moments.push((stance.side, name.clone()));
-            }
-            let lab: Vec<f64> = c3d
+        if let Some(lab) = lab_moments.iter().find(|l| l.side == stance.side) {
+            let p = c3d.points.index(&lab.label).unwrap_or_default();
+            // the run's time base is the C3D's frames from the foot's first one
+            let first = trial.foot(stance.side).map_or(0, |f| f.first_frame);
+            let values: Vec<f64> = c3d
                 .points
                 .trajectory(p)
                 .iter()
+                .skip(first)
                 .map(|v| v[0] * unit)
                 .collect();
-            // the run's time base is the C3D's frames
             let window: Vec<usize> = window
                 .into_iter()
-                .filter(|&i| lab.get(i).is_some_and(|v| v.is_finite()))
+                .filter(|&i| values.get(i).is_some_and(|v| v.is_finite()))
                 .collect();
-            result.comparison = compare(&window, time, &fmu_kg, &lab);
+            result.comparison = compare(&window, time, &fmu_kg, &values);
+            result.lab = Some((lab.label.clone(), lab.model.clone()));
         }
         stances.push(result);
     }
@@ -473,6 +580,9 @@ pub fn report_html(result: &LabRunResult, plots: bool) -> String {
         escape(&result.body_mass.1),
         escape(t.stances_from)
     );
+    for caveat in malleolus_caveats(t) {
+        let _ = writeln!(html, "<p><strong>Note:</strong> {}</p>", escape(&caveat));
+    }
     html.push_str(
         "<h2>Stances</h2>\n<table>\n<tr><th>stance</th><th>plate</th>\
          <th>peak moment, N·m/kg</th><th>at % stance</th><th>lab peak, N·m/kg</th>\
@@ -596,7 +706,7 @@ fn compare(window: &[usize], time: &[f64], fmu: &[f64], lab: &[f64]) -> Option<S
 /// `batch.csv`).
 pub(super) const STANCE_COLUMNS: &str = "side,strike_s,off_s,plates,peak_moment_Nm_per_kg,\
      peak_time_s,peak_moment_at_pct_stance,lab_peak_Nm_per_kg,lab_peak_time_s,rms_Nm_per_kg,r,\
-     peak_tendon_force_N,peak_tendon_force_BW,peak_tendon_force_at_pct_stance,\
+     lab_moment,lab_model,peak_tendon_force_N,peak_tendon_force_BW,peak_tendon_force_at_pct_stance,\
      peak_tendon_strain_pct,peak_tendon_strain_at_pct_stance,note";
 
 /// A stance's cells in the order of [`STANCE_COLUMNS`], joined by commas (empty where not
@@ -617,6 +727,8 @@ pub(super) fn stance_cells(s: &StanceResult, body_mass: f64) -> String {
         number(c.map(|c| c.lab_peak_time)),
         number(c.map(|c| c.rms)),
         number(c.map(|c| c.r)),
+        csv_cell(s.lab.as_ref().map_or("", |l| &l.0)),
+        csv_cell(s.lab.as_ref().map_or("", |l| &l.1)),
         number(k.map(|k| k.force_peak.value)),
         number(k.map(|k| k.force_peak.value / (body_mass * G))),
         number(k.map(|k| k.force_peak.percent)),
@@ -855,6 +967,12 @@ pub fn summary_text(result: &LabRunResult) -> String {
         for gap in &foot.gaps {
             let _ = writeln!(text, "         {gap}");
         }
+        if let Some(window) = &foot.window {
+            let _ = writeln!(text, "         {window}");
+        }
+    }
+    for caveat in malleolus_caveats(t) {
+        let _ = writeln!(text, "  note   {caveat}");
     }
     let _ = writeln!(
         text,
@@ -871,6 +989,9 @@ pub fn summary_text(result: &LabRunResult) -> String {
     for load in &t.plates {
         let _ = writeln!(text, "  {load}");
     }
+    for baseline in &t.baselines {
+        let _ = writeln!(text, "  {baseline}");
+    }
     let _ = writeln!(text, "stances  from {}", t.stances_from);
     if !result.lab_moments.is_empty() {
         let _ = writeln!(
@@ -880,10 +1001,22 @@ pub fn summary_text(result: &LabRunResult) -> String {
             result
                 .lab_moments
                 .iter()
-                .map(|(_, n)| n.as_str())
+                .map(|l| format!("{} (model: {})", l.label, l.model))
                 .collect::<Vec<_>>()
                 .join(" and ")
         );
+        let others: Vec<&str> = result
+            .lab_moments
+            .iter()
+            .flat_map(|l| l.others.iter().map(String::as_str))
+            .collect();
+        if !others.is_empty() {
+            let _ = writeln!(
+                text,
+                "  (the file also has {}, not compared: choose with --lab-moment LABEL or MODEL)",
+                others.join(", ")
+            );
+        }
     } else {
         let _ = writeln!(
             text,
@@ -952,6 +1085,29 @@ pub fn summary_text(result: &LabRunResult) -> String {
         }
     }
     text
+}
+
+/// What using the lateral malleolus as the ankle costs, measured on walk.c3d (its LAJC/RAJC
+/// against LANK/RANK, `c3d_run.rs`): the stance peak higher by this much, N·m/kg (left, right).
+pub const MALLEOLUS_PEAK_COST: (f64, f64) = (0.032, 0.099);
+
+/// A sentence per foot whose ankle is the malleolus marker, not a joint centre.
+fn malleolus_caveats(trial: &LabTrial) -> Vec<String> {
+    let (left, right) = MALLEOLUS_PEAK_COST;
+    trial
+        .feet
+        .iter()
+        .filter_map(|f| {
+            let why = f.malleolus.as_ref()?;
+            Some(format!(
+                "the {} ankle is the malleolus marker {}, not the ankle joint centre ({why}): \
+                 the moment arm about the ankle shifts, and the stance peak reads high (on \
+                 walk.c3d, +{left:.2} and +{right:.2} N.m/kg against its joint centres; other \
+                 labs report up to +0.27)",
+                f.side, f.ankle
+            ))
+        })
+        .collect()
 }
 
 fn plates(stance: &Stance) -> String {
