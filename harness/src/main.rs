@@ -222,6 +222,10 @@ struct RunArgs {
     /// summary names the others]
     #[arg(long, value_name = "LABEL|MODEL")]
     lab_moment: Option<String>,
+    /// With a .c3d input holding several subjects (SUBJECTS:LABEL_PREFIXES): the one to run,
+    /// by name or prefix
+    #[arg(long, value_name = "NAME")]
+    subject: Option<String>,
     /// TOML file assigning recording columns to FMU inputs ([columns] "grf.x" = "col").
     /// Without one, columns named like FMU inputs feed them.
     #[arg(long, value_name = "FILE")]
@@ -415,8 +419,8 @@ fn run_command(args: RunArgs) -> Result<ExitCode, String> {
     if args.marker_profile.is_some() {
         return Err("--marker-profile is for a .c3d --input".into());
     }
-    if args.lab_moment.is_some() {
-        return Err("--lab-moment is for a .c3d --input".into());
+    if args.lab_moment.is_some() || args.subject.is_some() {
+        return Err("--lab-moment and --subject are for a .c3d --input".into());
     }
     let path = args.fmu.clone().unwrap_or_else(RunConfig::default_fmu);
     let fmu = harness::run::open(&path).map_err(|e| e.to_string())?;
@@ -498,6 +502,7 @@ fn c3d_run(args: RunArgs) -> Result<ExitCode, String> {
     let config = harness::run::lab::LabRunConfig {
         profile: args.marker_profile,
         lab_moment: args.lab_moment,
+        subject: args.subject,
         body_mass: args.body_mass,
         settings,
         options: harness::kinematics::lab::LabOptions {

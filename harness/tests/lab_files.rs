@@ -457,3 +457,69 @@ fn start_and_stop_times_and_fill_gaps_crop_a_c3d_run() {
         "{e}"
     );
 }
+
+/// Subject prefixes (Vicon Nexus: `IS070607:LHEE`, SUBJECTS:USES_PREFIXES 1,
+/// LABEL_PREFIXES): matched no profile before; now the declared prefix is stripped (said so)
+/// and the run is the original's exactly. Two subjects: refused naming both unless one is
+/// picked.
+#[test]
+fn declared_subject_prefixes_are_stripped() {
+    use harness::c3d::{Group, Parameter, Values};
+    let fmu = common::fmu_dir();
+    let config = LabRunConfig::new(fmu.path().to_path_buf(), walk_zip());
+    let original = run(&config, &walk());
+    let subjects = |prefixes: &[&str], names: &[&str]| {
+        let parameter = |name: &str, values: Values| Parameter {
+            full_name: format!("SUBJECTS:{name}"),
+            offset: 0,
+            dimensions: Vec::new(),
+            values,
+            description: String::new(),
+        };
+        let strings = |v: &[&str]| Values::Chars(v.iter().map(|s| s.to_string()).collect());
+        Group {
+            name: "SUBJECTS".into(),
+            id: 99,
+            offset: 0,
+            parameters: vec![
+                parameter("USES_PREFIXES", Values::Integers(vec![1])),
+                parameter("LABEL_PREFIXES", strings(prefixes)),
+                parameter("NAMES", strings(names)),
+            ],
+        }
+    };
+    let mut c3d = walk();
+    c3d.parameters
+        .groups
+        .retain(|g| !g.name.eq_ignore_ascii_case("SUBJECTS"));
+    c3d.parameters
+        .groups
+        .push(subjects(&["IS070607:"], &["IS070607"]));
+    for label in &mut c3d.points.labels {
+        *label = format!("IS070607:{label}");
+    }
+    let prefixed = run(&config, &c3d);
+    assert_eq!(prefixed.trial.profile, "Plug-in Gait / CGM");
+    assert_eq!(prefixed.label_prefix.as_deref(), Some("IS070607:"));
+    assert!(summary_text(&prefixed).contains("the subject prefix 'IS070607:' stripped"));
+    assert_eq!(compared(&prefixed), compared(&original));
+
+    c3d.parameters.groups.retain(|g| g.name != "SUBJECTS");
+    c3d.parameters.groups.push(subjects(
+        &["IS070607:", "IS070608:"],
+        &["IS070607", "IS070608"],
+    ));
+    let e = run_c3d_read(&config, &c3d).unwrap_err().to_string();
+    assert!(
+        e.contains("2 subjects (IS070607, IS070608)") && e.contains("--subject"),
+        "{e}"
+    );
+    let picked = run(
+        &LabRunConfig {
+            subject: Some("IS070607".into()),
+            ..config.clone()
+        },
+        &c3d,
+    );
+    assert_eq!(compared(&picked), compared(&original));
+}

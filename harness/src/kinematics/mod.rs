@@ -37,6 +37,7 @@ mod markers;
 mod plate;
 mod pose;
 pub mod profile;
+pub mod subjects;
 pub mod window;
 
 use std::path::Path;

@@ -42,7 +42,10 @@ pub fn strip_subject_prefix(
                 "{}: the file holds {} subjects ({}): name the one to run with --subject NAME",
                 c3d.source.display(),
                 prefixes.len(),
-                (0..prefixes.len()).map(name_of).collect::<Vec<_>>().join(", ")
+                (0..prefixes.len())
+                    .map(name_of)
+                    .collect::<Vec<_>>()
+                    .join(", ")
             ))
         }
         (Some(pick), _) => (0..prefixes.len())
@@ -51,7 +54,10 @@ pub fn strip_subject_prefix(
                 format!(
                     "{}: --subject {pick}: no such subject (the file's: {})",
                     c3d.source.display(),
-                    (0..prefixes.len()).map(name_of).collect::<Vec<_>>().join(", ")
+                    (0..prefixes.len())
+                        .map(name_of)
+                        .collect::<Vec<_>>()
+                        .join(", ")
                 )
             })?,
     };

@@ -24,6 +24,7 @@ use super::{open, run_fmu, RunConfig, RunError, RunResult, Setting, StanceSpan};
 use crate::c3d::{C3d, ReadOptions};
 use crate::kinematics::lab::{lab_trial, LabOptions, LabTrial, Stance};
 use crate::kinematics::profile::{MarkerProfile, Side};
+use crate::kinematics::subjects::strip_subject_prefix;
 use crate::output::write_csv;
 use crate::plot::{Band, Chart, Series, Span};
 use crate::stance::{mean_sd, Peak, POINTS};
@@ -55,6 +56,8 @@ pub struct LabRunConfig {
     /// The lab moment to compare with (`--lab-moment`: a label or a model suffix); else the
     /// unsuffixed `LAnkleMoment`/`RAnkleMoment`, else the first the file has.
     pub lab_moment: Option<String>,
+    /// The subject to run when the file holds several with label prefixes (`--subject`).
+    pub subject: Option<String>,
 }
 
 impl LabRunConfig {
@@ -71,6 +74,7 @@ impl LabRunConfig {
             progress: false,
             plots: true,
             lab_moment: None,
+            subject: None,
         }
     }
 }
@@ -236,6 +240,8 @@ fn stance_curves(
 pub struct LabRunResult {
     /// The trial as prepared.
     pub trial: LabTrial,
+    /// The subject prefix stripped from the labels (`IS070607:`), when the file declares one.
+    pub label_prefix: Option<String>,
     /// Body mass, kg, and where it came from.
     pub body_mass: (f64, String),
     /// Each foot's run, left first.
@@ -363,6 +369,22 @@ pub fn run_c3d(config: &LabRunConfig) -> Result<LabRunResult, RunError> {
 
 /// [`run_c3d`] on a C3D already read (`config.input` only names it).
 pub fn run_c3d_read(config: &LabRunConfig, c3d: &C3d) -> Result<LabRunResult, RunError> {
+    let stripped =
+        strip_subject_prefix(c3d, config.subject.as_deref()).map_err(RunError::Config)?;
+    let Some((labels, prefix)) = stripped else {
+        return run_c3d_labelled(config, c3d, None);
+    };
+    let mut bare = c3d.clone();
+    bare.points.labels = labels;
+    run_c3d_labelled(config, &bare, Some(prefix))
+}
+
+/// [`run_c3d_read`] once the labels are bare (`prefix`: the subject prefix stripped).
+fn run_c3d_labelled(
+    config: &LabRunConfig,
+    c3d: &C3d,
+    prefix: Option<String>,
+) -> Result<LabRunResult, RunError> {
     let file = config.input.display().to_string();
     let profile = match &config.profile {
         Some(path) => MarkerProfile::read_toml(path).map_err(RunError::Config)?,
@@ -515,6 +537,7 @@ pub fn run_c3d_read(config: &LabRunConfig, c3d: &C3d) -> Result<LabRunResult, Ru
     }
     let mut result = LabRunResult {
         trial,
+        label_prefix: prefix,
         body_mass,
         runs,
         stances,
@@ -958,6 +981,12 @@ pub fn summary_text(result: &LabRunResult) -> String {
     let mut text = String::new();
     let _ = writeln!(text, "C3D      {}", t.source.display());
     let _ = writeln!(text, "markers  {} profile", t.profile);
+    if let Some(prefix) = &result.label_prefix {
+        let _ = writeln!(
+            text,
+            "         the subject prefix '{prefix}' stripped from the labels (SUBJECTS:LABEL_PREFIXES)"
+        );
+    }
     for foot in &t.feet {
         let _ = writeln!(
             text,
