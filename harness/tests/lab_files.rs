@@ -261,6 +261,11 @@ fn the_lab_moment_compared_is_named_and_can_be_chosen() {
         .collect();
     assert_eq!(labels, ["LAnkleMoment", "RAnkleMoment"]);
     assert_eq!(default.lab_moments[1].others, ["RAnkleMoment_cgm2.4"]);
+    // walk.c3d's unsuffixed outputs: pyCGM2's marker set names the model
+    assert_eq!(
+        default.lab_moments[0].model,
+        "SUBJECTS:MARKER_SETS pyCGM2-LowerLimb_CGM21_PATELLA"
+    );
     let summary = summary_text(&default);
     assert!(
         summary.contains("RAnkleMoment_cgm2.4, not compared: choose with --lab-moment"),

@@ -269,8 +269,8 @@ pub struct LabMoment {
     pub side: Side,
     /// The point (`LAnkleMoment`, `RAnkleMoment_cgm2.4`, …).
     pub label: String,
-    /// The model, from the label's suffix (pyCGM2 writes `<label>_<suffix>`, e.g. `cgm2.4`)
-    /// or the point's POINT:DESCRIPTIONS, else that the file does not say.
+    /// The model, from the label's suffix (pyCGM2 writes `<label>_<suffix>`, e.g. `cgm2.4`),
+    /// the point's POINT:DESCRIPTIONS or SUBJECTS:MARKER_SETS, else that the file does not say.
     pub model: String,
     /// The other ankle moments of this side in the file, not compared.
     pub others: Vec<String>,
@@ -299,10 +299,22 @@ fn lab_model(c3d: &C3d, label: &str, base: &str) -> String {
         .zip(c3d.points.index(label))
         .and_then(|(d, i)| d.get(i).map(|d| d.trim().to_owned()))
         .filter(|d| !d.is_empty());
-    match description {
-        Some(d) => d,
-        None => "the file does not name the model (no suffix, no POINT:DESCRIPTIONS)".to_owned(),
-    }
+    // an unsuffixed output: the subject's marker set names the model (pyCGM2 writes
+    // `pyCGM2-LowerLimb_CGM21_PATELLA`)
+    let marker_set = || {
+        c3d.parameters
+            .get("SUBJECTS", "MARKER_SETS")
+            .and_then(|p| p.strings(&c3d.source).ok())
+            .and_then(|m| {
+                m.into_iter()
+                    .map(|m| m.trim().to_owned())
+                    .find(|m| !m.is_empty())
+            })
+            .map(|m| format!("SUBJECTS:MARKER_SETS {m}"))
+    };
+    description
+        .or_else(marker_set)
+        .unwrap_or_else(|| "not named in the file".to_owned())
 }
 
 /// The lab moment of `side` to compare with: `choice` (`--lab-moment`: a label, whose
