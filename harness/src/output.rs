@@ -15,6 +15,18 @@ pub fn write_table(
     time: &[f64],
     columns: &[(&str, &[f64])],
 ) -> Result<(), String> {
+    write_table_blanks(path, first, time, columns, &[])
+}
+
+/// [`write_table`], the NaN of the columns named in `blanks` written as empty cells: no
+/// value there (a recording's missing sample), rather than `NaN`, a result undefined.
+pub fn write_table_blanks(
+    path: &Path,
+    first: &str,
+    time: &[f64],
+    columns: &[(&str, &[f64])],
+    blanks: &[&str],
+) -> Result<(), String> {
     let err = |e: &dyn std::fmt::Display| format!("cannot write {}: {e}", path.display());
     if let Some((name, _)) = columns.iter().find(|(_, v)| v.len() != time.len()) {
         return Err(format!(
@@ -33,7 +45,10 @@ pub fn write_table(
         row.clear();
         // {:?} prints the shortest text that reads back to the same f64.
         row.push(format!("{t:?}"));
-        row.extend(columns.iter().map(|(_, v)| format!("{:?}", v[i])));
+        row.extend(columns.iter().map(|(name, v)| match v[i] {
+            v if v.is_nan() && blanks.contains(name) => String::new(),
+            v => format!("{v:?}"),
+        }));
         writer.write_record(&row).map_err(|e| err(&e))?;
     }
     writer.flush().map_err(|e| err(&e))

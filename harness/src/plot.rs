@@ -19,6 +19,7 @@ const PNG_SCALE: f32 = 1.5;
 pub struct Series<'a> {
     pub name: &'a str,
     pub x: &'a [f64],
+    /// The values; NaN where there is none (the line is broken there).
     pub y: &'a [f64],
     /// Draw dashed (e.g. a reference) rather than solid.
     pub dashed: bool,
@@ -123,6 +124,25 @@ fn legend_corner(
         .iter()
         .min_by_key(|c| inside(c))
         .map_or(SeriesLabelPosition::UpperRight, |c| c.0.clone())
+}
+
+/// The runs of finite points of `series`, in order (at least one, maybe empty): a missing
+/// value (NaN) is a gap in the line, not a line across it.
+fn segments(series: &Series) -> Vec<Vec<(f64, f64)>> {
+    let mut runs = vec![Vec::new()];
+    for (&x, &y) in series.x.iter().zip(series.y) {
+        if x.is_finite() && y.is_finite() {
+            if let Some(run) = runs.last_mut() {
+                run.push((x, y));
+            }
+        } else if runs.last().is_some_and(|run| !run.is_empty()) {
+            runs.push(Vec::new());
+        }
+    }
+    if runs.len() > 1 && runs.last().is_some_and(Vec::is_empty) {
+        runs.pop();
+    }
+    runs
 }
 
 /// A stretch of the x axis shaded behind the lines, e.g. a stance from foot strike to
@@ -264,24 +284,21 @@ impl<'a> Chart<'a> {
         }
         for (i, s) in self.series.iter().enumerate() {
             let colour = colour(self.colours.get(i).copied().unwrap_or(i));
-            let points: Vec<(f64, f64)> =
-                s.x.iter()
-                    .zip(s.y)
-                    .filter(|(x, y)| x.is_finite() && y.is_finite())
-                    .map(|(x, y)| (*x, *y))
-                    .collect();
             let style = colour.stroke_width(2);
-            let drawn = if s.dashed {
-                chart.draw_series(DashedLineSeries::new(points, 6, 4, style))
-            } else {
-                chart.draw_series(LineSeries::new(points, style))
-            };
-            drawn
-                .map_err(|e| err(&e))?
-                .label(s.name)
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 15, y)], colour.stroke_width(2))
-                });
+            for (k, points) in segments(s).into_iter().enumerate() {
+                let drawn = if s.dashed {
+                    chart.draw_series(DashedLineSeries::new(points, 6, 4, style))
+                } else {
+                    chart.draw_series(LineSeries::new(points, style))
+                }
+                .map_err(|e| err(&e))?;
+                // one legend entry per series, however many pieces it is drawn in
+                if k == 0 {
+                    drawn.label(s.name).legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 15, y)], colour.stroke_width(2))
+                    });
+                }
+            }
         }
         chart
             .configure_series_labels()
@@ -343,6 +360,37 @@ mod tests {
             .filter(|p| p.red() < 80 && p.green() < 80 && p.blue() < 80)
             .count();
         assert!(dark > 200, "{dark} dark pixels where the title is");
+    }
+
+    /// A NaN breaks the line: two polylines in the SVG, none across the gap, one legend
+    /// entry.
+    #[test]
+    fn a_missing_value_is_a_gap_in_the_line() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let svg = dir.path().join("gap.svg");
+        let x = [0.0, 1.0, 2.0, 3.0, 4.0, 5.0];
+        let y = [1.0, 2.0, f64::NAN, f64::NAN, 2.0, 1.0];
+        let series = [Series {
+            name: "broken",
+            x: &x,
+            y: &y,
+            dashed: false,
+        }];
+        Chart::new("Gap", "t", "y", &series)
+            .draw(&svg)
+            .expect("drawn");
+        let text = std::fs::read_to_string(&svg).expect("svg");
+        let (r, g, b) = palette(0);
+        let stroke = format!("stroke=\"#{r:02X}{g:02X}{b:02X}\"");
+        let lines: Vec<&str> = text
+            .lines()
+            .filter(|l| l.contains("<polyline") && l.contains(&stroke))
+            .collect();
+        // the two pieces, and the legend's sample line
+        assert_eq!(lines.len(), 3, "{lines:?}");
+        let entries = text.lines().filter(|l| l.trim() == "broken").count();
+        assert_eq!(entries, 1);
+        assert_eq!(segments(&series[0]).len(), 2);
     }
 
     /// A span shades its stretch of the x axis, in its colour translucent over the white,

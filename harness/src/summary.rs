@@ -102,6 +102,11 @@ pub struct Summary {
     pub peak_tendon_force: Option<Peak>,
     /// Largest `tendon.strain` (fraction).
     pub peak_tendon_strain: Option<Peak>,
+    /// The body mass is the FMU's default `body.mass`: nobody gave the subject's.
+    pub body_mass_default: bool,
+    /// The tendon the strain comes from when it is not the subject's: the FMU's default
+    /// or a preset, with its values (e.g. `the FMU's default tendon (tendon.k1 = 188 N/mm, …)`).
+    pub tendon_default: Option<String>,
 }
 
 impl Summary {
@@ -122,6 +127,8 @@ impl Summary {
             has_ankle_moment: moment.is_some(),
             peak_tendon_force: output(TENDON_FORCE).and_then(|f| max_peak(time, f)),
             peak_tendon_strain: output(TENDON_STRAIN).and_then(|s| max_peak(time, s)),
+            body_mass_default: false,
+            tendon_default: None,
         }
     }
 
@@ -141,6 +148,54 @@ impl Summary {
     }
 }
 
+impl Summary {
+    /// ` (of the FMU's default mass)` after a per-kg figure, when it is.
+    fn default_mass(&self) -> &'static str {
+        if self.body_mass_default {
+            " (of the FMU's default body mass)"
+        } else {
+            ""
+        }
+    }
+
+    /// The strain line, where its tendon comes from, and the 6–10 % band: a note on the
+    /// subject's tendon, a reference when the tendon is a default or a preset.
+    fn fmt_strain(&self, f: &mut fmt::Formatter<'_>, p: Peak) -> fmt::Result {
+        write!(
+            f,
+            "peak tendon strain          {:.2} % at t = {:.4} s",
+            100.0 * p.value,
+            p.time
+        )?;
+        let risk = StrainRisk::of(p.value);
+        if let Some(tendon) = &self.tendon_default {
+            writeln!(f, ", from {tendon}, not the subject's")?;
+            if risk != StrainRisk::Below {
+                writeln!(
+                    f,
+                    "  reference: tendons start to fail at 6-10 % strain (MODEL.md §3); this \
+                     strain is of a default tendon, not a measure of the subject's: set \
+                     tendon.k1 and tendon.restLength to judge it"
+                )?;
+            }
+            return Ok(());
+        }
+        writeln!(f)?;
+        match risk {
+            StrainRisk::Below => Ok(()),
+            StrainRisk::InBand => writeln!(
+                f,
+                "  note: this is within the 6-10 % band where tendons start to fail"
+            ),
+            StrainRisk::Above => writeln!(
+                f,
+                "  note: this is above 10 %, beyond the 6-10 % band where tendons start to \
+                 fail: rupture is likely (or the tendon parameters are wrong)"
+            ),
+        }
+    }
+}
+
 impl fmt::Display for Summary {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         // An FMU with none of the outputs read here (not Achilles): nothing to say.
@@ -150,14 +205,21 @@ impl fmt::Display for Summary {
         {
             return Ok(());
         }
-        match self.body_mass_kg {
-            Some(m) => writeln!(
+        match (self.body_mass_kg, self.body_mass_default) {
+            (Some(m), true) => writeln!(
+                f,
+                "body mass                   {m} kg (the FMU's default; give --body-mass) \
+                 (body weight {:.1} N, g = {} m/s2)",
+                m * self.gravity,
+                self.gravity
+            )?,
+            (Some(m), false) => writeln!(
                 f,
                 "body mass                   {m:.2} kg (body weight {:.1} N, g = {} m/s2)",
                 m * self.gravity,
                 self.gravity
             )?,
-            None => writeln!(
+            (None, _) => writeln!(
                 f,
                 "body mass                   unknown (give --body-mass or set body.mass)"
             )?,
@@ -166,7 +228,7 @@ impl fmt::Display for Summary {
             (Some(p), _) => {
                 write!(f, "peak plantarflexion moment  {:.2} N.m", -p.value)?;
                 if let Some(per_kg) = self.moment_per_kg() {
-                    write!(f, " = {per_kg:.3} N.m/kg")?;
+                    write!(f, " = {per_kg:.3} N.m/kg{}", self.default_mass())?;
                 }
                 writeln!(
                     f,
@@ -183,29 +245,12 @@ impl fmt::Display for Summary {
         if let Some(p) = self.peak_tendon_force {
             write!(f, "peak tendon force           {:.1} N", p.value)?;
             if let Some(bw) = self.force_in_body_weights() {
-                write!(f, " = {bw:.2} BW")?;
+                write!(f, " = {bw:.2} BW{}", self.default_mass())?;
             }
             writeln!(f, " at t = {:.4} s", p.time)?;
         }
         if let Some(p) = self.peak_tendon_strain {
-            writeln!(
-                f,
-                "peak tendon strain          {:.2} % at t = {:.4} s",
-                100.0 * p.value,
-                p.time
-            )?;
-            match StrainRisk::of(p.value) {
-                StrainRisk::Below => {}
-                StrainRisk::InBand => writeln!(
-                    f,
-                    "  note: this is within the 6-10 % band where tendons start to fail"
-                )?,
-                StrainRisk::Above => writeln!(
-                    f,
-                    "  note: this is above 10 %, beyond the 6-10 % band where tendons start to \
-                     fail: rupture is likely (or the tendon parameters are wrong)"
-                )?,
-            }
+            self.fmt_strain(f, p)?;
         }
         Ok(())
     }

@@ -492,3 +492,152 @@ fn a_batch_goes_past_a_bad_file_and_tables_every_stance() {
         "{stdout}"
     );
 }
+
+/// An SVG chart of plotters read back: the y axis' tick labels (pixel row, value), each
+/// polyline drawn in `stroke` 2 px wide (the legend's two-point sample left out) as its
+/// points, and the shaded rectangles filled `fill` (x, width), taller than the legend's.
+struct Svg {
+    ticks: Vec<(f64, f64)>,
+    lines: Vec<Vec<(f64, f64)>>,
+    rects: Vec<(f64, f64)>,
+}
+
+fn read_svg(path: &Path, stroke: &str, fill: &str) -> Svg {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let lines: Vec<&str> = text.lines().collect();
+    let attribute = |line: &str, name: &str| -> f64 {
+        let start = line.find(&format!(" {name}=\"")).expect(name) + name.len() + 3;
+        line[start..].split('"').next().unwrap().parse().unwrap()
+    };
+    let mut svg = Svg {
+        ticks: Vec::new(),
+        lines: Vec::new(),
+        rects: Vec::new(),
+    };
+    for (i, line) in lines.iter().enumerate() {
+        if line.starts_with("<text") && line.contains("text-anchor=\"end\"") {
+            if let Ok(value) = lines[i + 1].trim().parse::<f64>() {
+                svg.ticks.push((attribute(line, "y"), value));
+            }
+        } else if line.starts_with("<polyline")
+            && line.contains(&format!("stroke=\"{stroke}\" stroke-width=\"2\""))
+        {
+            let points = line
+                .split("points=\"")
+                .nth(1)
+                .unwrap()
+                .split('"')
+                .next()
+                .unwrap();
+            let points: Vec<(f64, f64)> = points
+                .split_whitespace()
+                .map(|p| {
+                    let (x, y) = p.split_once(',').unwrap();
+                    (x.parse().unwrap(), y.parse().unwrap())
+                })
+                .collect();
+            if points.len() > 2 {
+                svg.lines.push(points);
+            }
+        } else if line.starts_with("<rect")
+            && line.contains(&format!("fill=\"{fill}\""))
+            && attribute(line, "height") > 100.0
+        {
+            svg.rects
+                .push((attribute(line, "x"), attribute(line, "width")));
+        }
+    }
+    svg
+}
+
+/// What the report shows (issue 20): the lab's own moment drawn on the chart over stance
+/// beside ours and written to `stance_curves.csv`; each foot's plots in the report's units,
+/// sign and side colour (the peak read off the right foot's SVG is the stance table's
+/// 1.351 N·m/kg, plantarflexion positive), with no line over the stance on plate 1 whose load
+/// is unknown; the strain said to come from the FMU's default tendon, the band a reference.
+#[test]
+fn the_report_draws_the_labs_moment_and_one_convention() {
+    let fmu = common::fmu_dir();
+    let out = tempfile::tempdir().unwrap();
+    let config = LabRunConfig {
+        out: Some(out.path().to_path_buf()),
+        ..LabRunConfig::new(fmu.path().to_path_buf(), walk_zip())
+    };
+    let result = run_c3d(&config).unwrap_or_else(|e| panic!("{e}"));
+    let chart = std::fs::read_to_string(out.path().join("stance_ankle_moment.svg")).unwrap();
+    for name in ["lab (RAnkleMoment)", "lab (LAnkleMoment)"] {
+        assert!(chart.lines().any(|l| l.trim() == name), "{name}");
+    }
+    let curves = std::fs::read_to_string(out.path().join("stance_curves.csv")).unwrap();
+    let header: Vec<&str> = curves.lines().next().unwrap().split(',').collect();
+    for name in [
+        "right1.lab_ankle_moment_Nm_per_kg",
+        "left1.lab_ankle_moment_Nm_per_kg",
+    ] {
+        assert!(header.contains(&name), "{name} in {header:?}");
+    }
+
+    // the right foot: green, in N·m/kg, plantarflexion positive
+    let path = out.path().join("right/ankle_moment.svg");
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert!(text.contains("ankle moment (N.m/kg, plantarflexion +)"));
+    assert!(text.contains("Ankle moment of the right foot (plantarflexion positive)"));
+    let svg = read_svg(&path, "#2CA02C", "#808080");
+    let (first, last) = (svg.ticks[0], svg.ticks[svg.ticks.len() - 1]);
+    let value = |y: f64| first.1 + (y - first.0) * (last.1 - first.1) / (last.0 - first.0);
+    let top = svg
+        .lines
+        .iter()
+        .flatten()
+        .map(|p| p.1)
+        .fold(f64::INFINITY, f64::min);
+    let table = result
+        .stances
+        .iter()
+        .find(|s| s.stance.side == Side::Right && s.comparison.is_some())
+        .and_then(|s| s.peak)
+        .expect("the right stance's peak")
+        .0;
+    println!(
+        "peak read off the right foot's SVG {:.3} N.m/kg, table {table:.3}",
+        value(top)
+    );
+    assert!(
+        (value(top) - table).abs() < 0.01,
+        "{} vs {table}",
+        value(top)
+    );
+    // the stance on plate 1 (2.740–3.500 s), its load unknown: shaded, and no line over it
+    assert!(!svg.rects.is_empty(), "the unknown stance is shaded");
+    for (x, width) in &svg.rects {
+        let inside: Vec<_> = svg
+            .lines
+            .iter()
+            .flatten()
+            .filter(|p| p.0 > x + 1.0 && p.0 < x + width - 1.0)
+            .collect();
+        assert!(
+            inside.is_empty(),
+            "line points over the unknown stance: {inside:?}"
+        );
+    }
+    assert!(
+        svg.lines.len() >= 2,
+        "the line is broken at the unknown stance"
+    );
+    assert!(text.contains("stance, load unknown (no line)"));
+
+    let summary = std::fs::read_to_string(out.path().join("summary.txt")).unwrap();
+    assert!(
+        summary.contains(
+            "peak tendon strain          6.15 % at t = 2.1800 s, from the FMU's default tendon \
+             (tendon.k1 = 188 N/mm, tendon.restLength = 171.7 mm, tendon.alpha = 1), not the \
+             subject's"
+        ),
+        "{summary}"
+    );
+    assert!(!summary.contains("risk band"), "{summary}");
+    assert!(summary.contains("a reference: this is the FMU's default tendon"));
+    let html = std::fs::read_to_string(out.path().join("report.html")).unwrap();
+    assert!(html.contains("from the FMU's default tendon"), "{html}");
+}

@@ -20,7 +20,8 @@
 //! muscles on the foot about planar z (to the right), plantarflexion negative (MODEL.md §2),
 //! so the moment compared is −`ankle.moment` / body mass.
 
-use super::{open, run_fmu, RunConfig, RunError, RunResult, Setting, StanceSpan};
+use super::report::{blank_unknown, STRAIN_BAND, UNKNOWN_LOAD};
+use super::{open, run_fmu, FootPlots, RunConfig, RunError, RunResult, Setting, StanceSpan};
 use crate::c3d::{C3d, ReadOptions};
 use crate::kinematics::lab::{lab_trial, LabOptions, LabTrial, Stance};
 use crate::kinematics::profile::{MarkerProfile, Side};
@@ -170,6 +171,9 @@ pub struct StanceCurves {
     pub force_bw: Vec<f64>,
     /// Tendon strain, % (`tendon.strain` × 100; 6–10 % is where tendons start to fail).
     pub strain: Vec<f64>,
+    /// The lab's own ankle moment over the stance (N·m/kg, plantarflexion positive; NaN
+    /// where the file has no value), when the file has it.
+    pub lab_moment: Option<Vec<f64>>,
     /// The peaks of the moment, the force (N) and the strain (%), from the samples.
     pub moment_peak: Peak,
     pub force_peak: Peak,
@@ -219,6 +223,7 @@ fn stance_curves(
         force_bw: force_curve.iter().map(|f| f / (body_mass * G)).collect(),
         force: force_curve,
         strain: normalise(time, &strain, stance).map_err(error)?,
+        lab_moment: None,
         moment_peak: m.max,
         force_peak: f.max,
         strain_peak: e.max,
@@ -258,6 +263,32 @@ fn lab_moment_name(side: Side) -> String {
             Side::Right => "R",
         }
     )
+}
+
+/// The lab's ankle moment of `side` per frame, N·m/kg, plantarflexion positive (X of
+/// `LAnkleMoment`/`RAnkleMoment`, in N·(POINT:UNITS)/kg; NaN where the file has no value),
+/// with the point's name; `None` when the file has no such point.
+fn lab_moment(c3d: &C3d, side: Side) -> Option<(String, Vec<f64>)> {
+    let name = lab_moment_name(side);
+    let p = c3d.points.index(&name)?;
+    let unit = match c3d.points.units.trim() {
+        "mm" => 1e-3,
+        "cm" => 1e-2,
+        _ => 1.0,
+    };
+    let values = c3d
+        .points
+        .trajectory(p)
+        .iter()
+        .map(|v| v[0] * unit)
+        .collect();
+    Some((name, values))
+}
+
+/// The lab's moment (per frame, the run's time base) over 0–100 % of `stance`, as our
+/// curves are; NaN where the file has no value; `None` when the frames do not cover the run.
+fn lab_curve(time: &[f64], lab: &[f64], stance: &crate::stance::Stance) -> Option<Vec<f64>> {
+    crate::stance::normalise(time, lab.get(..time.len())?, stance).ok()
 }
 
 /// Reads, prepares and runs the C3D trial of `config` (see the module docs).
@@ -310,6 +341,10 @@ pub fn run_c3d_read(config: &LabRunConfig, c3d: &C3d) -> Result<LabRunResult, Ru
         run.body_mass = Some(body_mass.0);
         run.progress = config.progress;
         run.plots = config.plots;
+        run.foot = Some(FootPlots {
+            name: foot.side.name().to_owned(),
+            colour: side_colour(foot.side),
+        });
         run.stances = trial
             .stances
             .iter()
@@ -345,12 +380,6 @@ pub fn run_c3d_read(config: &LabRunConfig, c3d: &C3d) -> Result<LabRunResult, Ru
         runs.push((foot.side, run, result));
     }
 
-    // the lab's moment, N·m/kg (points in N·(POINT:UNITS)/kg)
-    let unit = match c3d.points.units.trim() {
-        "mm" => 1e-3,
-        "cm" => 1e-2,
-        _ => 1.0,
-    };
     let mut lab_moments = Vec::new();
     let mut stances = Vec::new();
     for stance in &trial.stances {
@@ -386,17 +415,13 @@ pub fn run_c3d_read(config: &LabRunConfig, c3d: &C3d) -> Result<LabRunResult, Ru
             off,
         };
         result.curves = stance_curves(run, &span, body_mass.0)?;
-        let name = lab_moment_name(stance.side);
-        if let Some(p) = c3d.points.index(&name) {
+        if let Some((name, lab)) = lab_moment(c3d, stance.side) {
             if !lab_moments.iter().any(|(s, _)| *s == stance.side) {
                 lab_moments.push((stance.side, name.clone()));
             }
-            let lab: Vec<f64> = c3d
-                .points
-                .trajectory(p)
-                .iter()
-                .map(|v| v[0] * unit)
-                .collect();
+            if let Some(curves) = &mut result.curves {
+                curves.lab_moment = lab_curve(time, &lab, &span);
+            }
             // the run's time base is the C3D's frames
             let window: Vec<usize> = window
                 .into_iter()
@@ -646,13 +671,6 @@ fn write_stances(path: &Path, result: &LabRunResult) -> Result<(), String> {
     std::fs::write(path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))
 }
 
-/// The 6–10 % strain band of the strain charts (over stance and over the trial), in %.
-const STRAIN_BAND: [Band<'static>; 1] = [Band {
-    name: "6-10 % strain: risk",
-    low: 6.0,
-    high: 10.0,
-}];
-
 /// The quantities of [`StanceCurves`] as columns, plots and axis labels.
 const QUANTITIES: [(&str, &str, &str); 3] = [
     (
@@ -712,6 +730,10 @@ fn write_stance_curves(
         for (name, k, _) in &measured {
             names.push(format!("{name}.{quantity}"));
             values.push(curve(k, q).to_vec());
+            if let (0, Some(lab)) = (q, &k.lab_moment) {
+                names.push(format!("{name}.lab_{quantity}"));
+                values.push(lab.clone());
+            }
         }
         for side in [Side::Left, Side::Right] {
             let curves: Vec<Vec<f64>> = measured
@@ -733,31 +755,69 @@ fn write_stance_curves(
         .zip(values.iter().map(Vec::as_slice))
         .collect();
     let csv = out.join("stance_curves.csv");
-    crate::output::write_table(&csv, "pct_stance", &percent, &columns)?;
+    // the lab's moment is empty where the file has no value
+    let blanks: Vec<&str> = columns
+        .iter()
+        .map(|c| c.0)
+        .filter(|n| n.contains(".lab_"))
+        .collect();
+    crate::output::write_table_blanks(&csv, "pct_stance", &percent, &columns, &blanks)?;
     let mut files = vec![csv];
-    if !plots {
-        return Ok(files);
+    if plots {
+        files.extend(draw_stance_charts(out, result, &measured, &percent)?);
     }
+    Ok(files)
+}
+
+/// The charts over stance of the `measured` stances (name, curves, side), one per quantity:
+/// a side's colour for all its stances, the later ones dashed; on the moment's, the lab's
+/// own moment dashed in the stance's colour; the strain's with the 6–10 % band.
+fn draw_stance_charts(
+    out: &Path,
+    result: &LabRunResult,
+    measured: &[(String, &StanceCurves, Side)],
+    percent: &[f64],
+) -> Result<Vec<PathBuf>, String> {
     let labels: Vec<String> = result
         .stances
         .iter()
         .filter(|s| s.curves.is_some())
         .map(|s| s.stance.name())
         .collect();
-    // a side's colour for all its stances, the later ones dashed
-    let colours: Vec<usize> = measured.iter().map(|m| side_colour(m.2)).collect();
+    let lab_labels: Vec<String> = measured
+        .iter()
+        .map(|(name, _, side)| {
+            let point = result.lab_moments.iter().find(|l| l.0 == *side);
+            let point = point.map_or("the file's", |l| l.1.as_str());
+            // a side's first stance is its lab curve's plain name, later ones numbered
+            match name.trim_start_matches(side.name()) {
+                "1" => format!("lab ({point})"),
+                n => format!("lab ({point}) {n}"),
+            }
+        })
+        .collect();
+    let mut files = Vec::new();
     for (q, (quantity, title, label)) in QUANTITIES.iter().enumerate() {
-        let series: Vec<Series> = measured
-            .iter()
-            .zip(&labels)
-            .enumerate()
-            .map(|(i, ((_, k, side), label))| Series {
+        let mut series = Vec::new();
+        let mut colours = Vec::new();
+        for (i, ((_, k, side), label)) in measured.iter().zip(&labels).enumerate() {
+            series.push(Series {
                 name: label,
-                x: &percent,
+                x: percent,
                 y: curve(k, q),
                 dashed: measured[..i].iter().any(|m| m.2 == *side),
-            })
-            .collect();
+            });
+            colours.push(side_colour(*side));
+            if let (0, Some(lab)) = (q, &k.lab_moment) {
+                series.push(Series {
+                    name: &lab_labels[i],
+                    x: percent,
+                    y: lab,
+                    dashed: true,
+                });
+                colours.push(side_colour(*side));
+            }
+        }
         let bands: &[Band] = if q == 2 { &STRAIN_BAND } else { &[] };
         let svg = out.join(format!("stance_{}.svg", chart_name(quantity)));
         let png = Chart::new(title, "stance (%)", label, &series)
@@ -775,13 +835,15 @@ fn write_stance_curves(
 /// written.
 fn write_time_charts(out: &Path, result: &LabRunResult) -> Result<Vec<PathBuf>, String> {
     let mass = result.body_mass.0;
+    // nothing drawn where a stance's load is unknown: unknown is not zero
     let feet: Vec<(Side, &RunResult, [Vec<f64>; 3])> = result
         .runs
         .iter()
-        .filter_map(|(side, _, run)| {
+        .filter_map(|(side, config, run)| {
             let (moment, force, strain) = scaled(run, mass)?;
-            let bw = force.iter().map(|f| f / (mass * G)).collect();
-            Some((*side, run, [moment, bw, strain]))
+            let bw: Vec<f64> = force.iter().map(|f| f / (mass * G)).collect();
+            let blank = |v: &[f64]| blank_unknown(run.time(), v, &config.stances);
+            Some((*side, run, [blank(&moment), blank(&bw), blank(&strain)]))
         })
         .collect();
     let labels: Vec<String> = feet.iter().map(|f| format!("{} foot", f.0)).collect();
@@ -792,7 +854,7 @@ fn write_time_charts(out: &Path, result: &LabRunResult) -> Result<Vec<PathBuf>, 
         .iter()
         .map(|s| Span {
             name: match (s.side, s.skipped.is_some()) {
-                (_, true) => "stance, load not measured",
+                (_, true) => UNKNOWN_LOAD,
                 (Side::Left, false) => "left stance",
                 (Side::Right, false) => "right stance",
             },
@@ -935,11 +997,7 @@ pub fn summary_text(result: &LabRunResult) -> String {
                 k.force_peak.percent,
                 k.strain_peak.value,
                 k.strain_peak.percent,
-                if k.strain_peak.value >= 6.0 {
-                    " (in or above the 6-10 % risk band)"
-                } else {
-                    ""
-                }
+                strain_note(result, s.stance.side, k.strain_peak.value)
             );
         }
     }
@@ -952,6 +1010,21 @@ pub fn summary_text(result: &LabRunResult) -> String {
         }
     }
     text
+}
+
+/// After a stance's strain peak (%): where it stands against the 6–10 % band, as a
+/// reference when the foot's tendon is a default or a preset, not the subject's.
+fn strain_note(result: &LabRunResult, side: Side, strain: f64) -> String {
+    let tendon = result
+        .run(side)
+        .and_then(|run| run.summary.tendon_default.as_deref());
+    match (tendon, strain >= 6.0) {
+        (_, false) => String::new(),
+        (Some(_), true) => " (6-10 % is where tendons start to fail, a reference: this is \
+                            the FMU's default tendon, not the subject's)"
+            .to_owned(),
+        (None, true) => " (in or above the 6-10 % risk band)".to_owned(),
+    }
 }
 
 fn plates(stance: &Stance) -> String {

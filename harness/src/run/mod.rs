@@ -111,6 +111,19 @@ pub struct RunConfig {
     pub plots: bool,
     /// Stretches of time shaded on the plots over time (a C3D run's stances of the foot).
     pub stances: Vec<StanceSpan>,
+    /// Plots of one foot of a gait trial, in its report's convention; else the FMU's.
+    pub foot: Option<FootPlots>,
+}
+
+/// A gait trial's foot, whose plots over time follow its report: the ankle moment in
+/// N·m/kg of [`RunConfig::body_mass`], plantarflexion positive (−`ankle.moment` / mass),
+/// every line in the side's colour, and nothing drawn where a stance's load is unknown.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FootPlots {
+    /// The foot, for titles: `left`, `right`.
+    pub name: String,
+    /// Its colour, of [`crate::plot::palette`].
+    pub colour: usize,
 }
 
 /// A stance shaded on the plots over time.
@@ -146,6 +159,7 @@ impl RunConfig {
             progress: false,
             plots: true,
             stances: Vec::new(),
+            foot: None,
         }
     }
 
@@ -228,6 +242,29 @@ pub fn run(config: &RunConfig) -> Result<RunResult, RunError> {
     run_fmu(&fmu, config)
 }
 
+/// Where the run's tendon comes from when it is not one given for the subject: a preset
+/// (`preset` set to other than `custom`) or, with neither `tendon.k1` nor
+/// `tendon.restLength` set, the FMU's default; with the values the FMU used. `None` for a
+/// tendon set by the user or an FMU without these parameters.
+fn tendon_default(settings: &[Setting], trajectory: &Trajectory) -> Option<String> {
+    let k1 = trajectory.parameter("tendon.k1")?;
+    let rest = trajectory.parameter("tendon.restLength")?;
+    let alpha = trajectory.parameter("tendon.alpha").unwrap_or(1.0);
+    let values = format!(
+        "tendon.k1 = {} N/mm, tendon.restLength = {} mm, tendon.alpha = {alpha}",
+        k1 * 1e-3,
+        (rest * 1e7).round() / 1e4
+    );
+    let last = |name: &str| settings.iter().rev().find(|s| s.name == name);
+    match last("preset") {
+        Some(p) if p.value != "custom" => {
+            Some(format!("the {} preset's tendon ({values})", p.value))
+        }
+        _ if last("tendon.k1").is_some() || last("tendon.restLength").is_some() => None,
+        _ => Some(format!("the FMU's default tendon ({values})")),
+    }
+}
+
 /// The checks of `config` that need no FMU.
 fn check_config(config: &RunConfig) -> Result<(), RunError> {
     if let Some(mass) = config.body_mass {
@@ -280,12 +317,15 @@ pub fn run_fmu(fmu: &Fmu, config: &RunConfig) -> Result<RunResult, RunError> {
         .parameter("gravity")
         .filter(|g| g.is_finite() && *g > 0.0)
         .unwrap_or(STANDARD_GRAVITY);
-    let summary = Summary::new(
+    let mut summary = Summary::new(
         &trajectory.time,
         |name| trajectory.output(name).map(|s| s.values.as_slice()),
         body_mass,
         gravity,
     );
+    let set = |name: &str| config.settings.iter().any(|s| s.name == name);
+    summary.body_mass_default = config.body_mass.is_none() && !set("body.mass");
+    summary.tendon_default = tendon_default(&config.settings, &trajectory);
     let comparison = match &reference {
         Some(reference) => {
             let output = trajectory.output(&config.compare).ok_or_else(|| {

@@ -10,7 +10,7 @@
 //! | `comparison.svg` | the compared output against the reference, when it is not `ankle.moment` |
 
 use super::error::RunError;
-use super::{RunConfig, RunResult};
+use super::{RunConfig, RunResult, StanceSpan};
 use crate::names::readable;
 use crate::output::write_csv;
 use crate::plot::{Band, Chart, Series, Span};
@@ -227,25 +227,45 @@ fn write_text(path: &Path, text: &str) -> Result<(), RunError> {
         .map_err(|e| RunError::Output(format!("cannot write {}: {e}", path.display())))
 }
 
-/// The plots of the signals the run has, as SVG and PNG, with readable labels and the
-/// foot's stances shaded.
-fn plots(out: &Path, config: &RunConfig, result: &RunResult) -> Result<Vec<PathBuf>, RunError> {
-    let time = result.time();
-    let spans: Vec<Span> = config
-        .stances
+/// `values` (sampled at `time`) with NaN inside every stance whose load is unknown (a
+/// plate shared by both feet): the plots draw no line there, for unknown is not zero.
+pub(super) fn blank_unknown(time: &[f64], values: &[f64], stances: &[StanceSpan]) -> Vec<f64> {
+    let unknown = |t: f64| {
+        stances
+            .iter()
+            .any(|s| !s.measured && t >= s.start && t <= s.end)
+    };
+    time.iter()
+        .zip(values)
+        .map(|(&t, &v)| if unknown(t) { f64::NAN } else { v })
+        .collect()
+}
+
+/// The foot's stances shaded: a measured one in `colour`, one whose load is unknown grey.
+fn stance_spans(stances: &[StanceSpan], colour: usize) -> Vec<Span<'static>> {
+    stances
         .iter()
         .map(|s| Span {
-            name: if s.measured {
-                "stance"
-            } else {
-                "stance, load not measured"
-            },
+            name: if s.measured { "stance" } else { UNKNOWN_LOAD },
             start: s.start,
             end: s.end,
-            // the curve's blue for a measured stance, grey for one whose load is unknown
-            colour: s.measured.then_some(0),
+            colour: s.measured.then_some(colour),
         })
-        .collect();
+        .collect()
+}
+
+/// The legend of a stance whose load is unknown, on every plot over time.
+pub(super) const UNKNOWN_LOAD: &str = "stance, load unknown (no line)";
+
+/// The plots of the signals the run has, as SVG and PNG, with readable labels and the
+/// foot's stances shaded (a gait trial's foot in its report's convention:
+/// [`FootPlots`](super::FootPlots)).
+fn plots(out: &Path, config: &RunConfig, result: &RunResult) -> Result<Vec<PathBuf>, RunError> {
+    let time = result.time();
+    let colour = config.foot.as_ref().map(|f| f.colour);
+    let spans = stance_spans(&config.stances, colour.unwrap_or(0));
+    let colours: Vec<usize> = colour.into_iter().collect();
+    let blank = |values: &[f64]| blank_unknown(time, values, &config.stances);
     let mut files = Vec::new();
     let mut draw = |name: &str, chart: Chart| {
         let path = out.join(name);
@@ -255,16 +275,14 @@ fn plots(out: &Path, config: &RunConfig, result: &RunResult) -> Result<Vec<PathB
         Ok::<(), RunError>(())
     };
 
-    let grf_labels: Vec<(String, &[f64])> = ["grf.x", "grf.y"]
+    let grf: Vec<(String, Vec<f64>)> = ["grf.x", "grf.y"]
         .iter()
         .filter_map(|&name| {
-            result
-                .inputs
-                .signal(name)
-                .map(|s| (readable(name), s.values.as_slice()))
+            let signal = result.inputs.signal(name)?;
+            Some((readable(name), blank(&signal.values)))
         })
         .collect();
-    let grf: Vec<Series> = grf_labels
+    let series: Vec<Series> = grf
         .iter()
         .map(|(label, y)| Series {
             name: label,
@@ -273,98 +291,145 @@ fn plots(out: &Path, config: &RunConfig, result: &RunResult) -> Result<Vec<PathB
             dashed: false,
         })
         .collect();
-    if !grf.is_empty() {
+    if !series.is_empty() {
+        let title = "Ground reaction force on the foot";
         draw(
             "grf.svg",
-            Chart::new(
-                "Ground reaction force on the foot",
-                "time (s)",
-                "force (N)",
-                &grf,
-            ),
+            Chart::new(title, "time (s)", "force (N)", &series),
         )?;
     }
-
-    let reference = result.reference.as_ref();
-    let reference_label = reference.map(|r| readable(&r.name)).unwrap_or_default();
-    if let Some(moment) = result.output(ANKLE_MOMENT) {
-        let mut series = vec![Series {
-            name: "ankle moment (FMU)",
-            x: time,
-            y: moment,
-            dashed: false,
-        }];
-        if let (Some(r), true) = (reference, config.compare == ANKLE_MOMENT) {
-            series.push(Series {
-                name: &reference_label,
-                x: time,
-                y: &r.values,
-                dashed: true,
-            });
-        }
+    if let Some(moment) = moment_chart(config, result) {
+        let series = lines(time, &moment.series);
+        let chart = Chart::new(&moment.title, "time (s)", moment.y_label, &series);
+        draw("ankle_moment.svg", chart.colours(&colours))?;
+    }
+    if let Some((title, y_label, series)) = comparison_series(config, result) {
+        let series = lines(time, &series);
         draw(
-            "ankle_moment.svg",
-            Chart::new(
-                "Ankle moment on the foot (negative = plantarflexion)",
-                "time (s)",
-                "moment (N.m)",
-                &series,
-            ),
+            "comparison.svg",
+            Chart::new(&title, "time (s)", &y_label, &series),
         )?;
-    }
-    if let (Some(r), Some(output)) = (reference, result.output(&config.compare)) {
-        if config.compare != ANKLE_MOMENT {
-            let compared = format!("{} (FMU)", readable(&config.compare));
-            let series = [
-                Series {
-                    name: &compared,
-                    x: time,
-                    y: output,
-                    dashed: false,
-                },
-                Series {
-                    name: &reference_label,
-                    x: time,
-                    y: &r.values,
-                    dashed: true,
-                },
-            ];
-            let title = format!("{} against {}", readable(&config.compare), reference_label);
-            draw(
-                "comparison.svg",
-                Chart::new(&title, "time (s)", &readable(&config.compare), &series),
-            )?;
-        }
     }
     if let Some(force) = result.output(TENDON_FORCE) {
+        let force = blank(force);
         let series = [Series {
             name: "tendon force",
             x: time,
-            y: force,
+            y: &force,
             dashed: false,
         }];
-        draw(
-            "tendon_force.svg",
-            Chart::new("Achilles tendon force", "time (s)", "force (N)", &series),
-        )?;
+        let chart = Chart::new("Achilles tendon force", "time (s)", "force (N)", &series);
+        draw("tendon_force.svg", chart.colours(&colours))?;
     }
     if let Some(strain) = result.output(TENDON_STRAIN) {
-        let percent: Vec<f64> = strain.iter().map(|s| 100.0 * s).collect();
+        let percent: Vec<f64> = blank(strain).iter().map(|s| 100.0 * s).collect();
         let series = [Series {
             name: "tendon strain",
             x: time,
             y: &percent,
             dashed: false,
         }];
-        let band = [Band {
-            name: "6-10 %: tendons start to fail",
-            low: 100.0 * STRAIN_RISK_LOW,
-            high: 100.0 * STRAIN_RISK_HIGH,
-        }];
+        let chart = Chart::new("Achilles tendon strain", "time (s)", "strain (%)", &series);
         draw(
             "tendon_strain.svg",
-            Chart::new("Achilles tendon strain", "time (s)", "strain (%)", &series).bands(&band),
+            chart.bands(&STRAIN_BAND).colours(&colours),
         )?;
     }
     Ok(files)
+}
+
+/// The lines (name, values, dashed) of a plot over `time`.
+fn lines<'a>(time: &'a [f64], lines: &'a [(String, Vec<f64>, bool)]) -> Vec<Series<'a>> {
+    lines
+        .iter()
+        .map(|(name, y, dashed)| Series {
+            name,
+            x: time,
+            y,
+            dashed: *dashed,
+        })
+        .collect()
+}
+
+/// The 6–10 % band of the strain plots, in %: the literature's, a reference for any
+/// tendon, not a limit of this subject's.
+pub(super) const STRAIN_BAND: [Band<'static>; 1] = [Band {
+    name: "6-10 %: where tendons start to fail (literature)",
+    low: 100.0 * STRAIN_RISK_LOW,
+    high: 100.0 * STRAIN_RISK_HIGH,
+}];
+
+/// The ankle moment plot's title, axis label and lines (name, values, dashed).
+struct MomentChart {
+    title: String,
+    y_label: &'static str,
+    series: Vec<(String, Vec<f64>, bool)>,
+}
+
+/// The ankle moment over time with the reference when it is the output compared: the
+/// FMU's `ankle.moment` in N·m (plantarflexion negative), or for a gait trial's foot
+/// ([`FootPlots`](super::FootPlots), with a body mass) −`ankle.moment` / mass in N·m/kg, nothing drawn where
+/// the load is unknown.
+fn moment_chart(config: &RunConfig, result: &RunResult) -> Option<MomentChart> {
+    let moment = result.output(ANKLE_MOMENT)?;
+    let reference = result
+        .reference
+        .as_ref()
+        .filter(|_| config.compare == ANKLE_MOMENT);
+    let mut lines = vec![("ankle moment (FMU)".to_owned(), moment)];
+    lines.extend(reference.map(|r| (readable(&r.name), r.values.as_slice())));
+    let (foot, mass) = match (&config.foot, config.body_mass) {
+        (Some(foot), Some(mass)) => (foot, mass),
+        _ => {
+            return Some(MomentChart {
+                title: "Ankle moment on the foot (negative = plantarflexion)".to_owned(),
+                y_label: "moment (N.m)",
+                series: lines
+                    .into_iter()
+                    .enumerate()
+                    .map(|(i, (name, y))| (name, y.to_vec(), i > 0))
+                    .collect(),
+            })
+        }
+    };
+    let time = result.time();
+    Some(MomentChart {
+        title: format!(
+            "Ankle moment of the {} foot (plantarflexion positive)",
+            foot.name
+        ),
+        y_label: "ankle moment (N.m/kg, plantarflexion +)",
+        series: lines
+            .into_iter()
+            .enumerate()
+            .map(|(i, (name, y))| {
+                let per_kg: Vec<f64> = y.iter().map(|m| -m / mass).collect();
+                (name, blank_unknown(time, &per_kg, &config.stances), i > 0)
+            })
+            .collect(),
+    })
+}
+
+/// The compared output against the reference, when the output is not `ankle.moment`:
+/// title, axis label and lines (name, values, dashed).
+#[allow(clippy::type_complexity)]
+fn comparison_series(
+    config: &RunConfig,
+    result: &RunResult,
+) -> Option<(String, String, Vec<(String, Vec<f64>, bool)>)> {
+    let reference = result.reference.as_ref()?;
+    let output = result.output(&config.compare)?;
+    if config.compare == ANKLE_MOMENT {
+        return None;
+    }
+    let label = readable(&config.compare);
+    let reference_label = readable(&reference.name);
+    Some((
+        format!("{label} against {reference_label}"),
+        label.clone(),
+        vec![
+            (format!("{label} (FMU)"), output.to_vec(), false),
+            (reference_label, reference.values.clone(), true),
+        ],
+    ))
 }
