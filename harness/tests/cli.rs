@@ -588,3 +588,40 @@ fn a_body_mass_that_is_not_a_positive_number_is_refused() {
         );
     }
 }
+
+/// A CSV run with no body mass: the per-kg figures are of the FMU's default 72.6 kg, and
+/// the summary says so; with `--body-mass` it does not. The strain is said to come from
+/// the FMU's default tendon, the 6-10 % band a reference, not a diagnosis.
+#[test]
+fn the_summary_says_which_figures_come_from_defaults() {
+    let fmu = fmu_dir();
+    let inputs = data("right_foot_fmu_inputs.csv");
+    let inputs = inputs.to_str().unwrap();
+    let run = |extra: &[&str]| {
+        let out = TempDir::new().unwrap();
+        let mut args = vec!["--input", inputs, "--set", "drive=inverseDynamics"];
+        args.extend(extra);
+        let output = harness_run(fmu.path(), out.path(), &args);
+        assert!(output.status.success(), "{}", text(&output.stderr));
+        fs::read_to_string(out.path().join("summary.txt")).unwrap()
+    };
+    let summary = run(&[]);
+    assert!(
+        summary
+            .contains("body mass                   72.6 kg (the FMU's default; give --body-mass)"),
+        "{summary}"
+    );
+    assert!(
+        summary.contains("= 1.794 N.m/kg (of the FMU's default body mass)"),
+        "{summary}"
+    );
+    assert!(summary.contains(
+        "peak tendon strain          8.07 % at t = 1.2333 s, from the FMU's default tendon \
+         (tendon.k1 = 188 N/mm, tendon.restLength = 171.7 mm, tendon.alpha = 1), not the subject's"
+    ));
+    assert!(summary.contains("reference: tendons start to fail at 6-10 % strain"));
+    assert!(!summary.contains("within the 6-10 % band"), "{summary}");
+    let given = run(&["--body-mass", "72.6", "--set", "tendon.k1=188000"]);
+    assert!(!given.contains("default"), "{given}");
+    assert!(given.contains("within the 6-10 % band where tendons start to fail"));
+}

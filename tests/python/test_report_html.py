@@ -84,3 +84,36 @@ def test_headless_chromium_renders_the_figures(report, tmp_path):
         print(f"{side} stances shaded in {len(shaded)} rows")
         assert len(shaded) > 600, side
         assert shaded.min() > runs[2][-1], side
+
+
+def test_stance_curves_hold_the_labs_moment_as_ezc3d_reads_it(report, tmp_path):
+    """`stance_curves.csv`'s lab column is the file's RAnkleMoment/LAnkleMoment X (N.mm/kg)
+    / 1000, read by ezc3d, at 0..100 % of each stance (strike and off from stances.csv),
+    linearly interpolated over the frames; the chart over stance names the lab's curves."""
+    import zipfile
+    import ezc3d
+    with zipfile.ZipFile(WALK) as z:
+        z.extractall(tmp_path)
+    c3d = ezc3d.c3d(str(tmp_path / "walk.c3d"))
+    labels = c3d["parameters"]["POINT"]["LABELS"]["value"]
+    rate = c3d["header"]["points"]["frame_rate"]
+    points = c3d["data"]["points"]
+    time = (c3d["header"]["points"]["first_frame"] + np.arange(points.shape[2])) / rate
+    out = report.parent
+    with open(out / "stance_curves.csv", encoding="utf-8") as f:
+        header = f.readline().strip().split(",")
+    curves = np.genfromtxt(out / "stance_curves.csv", delimiter=",", skip_header=1)
+    stances = np.genfromtxt(out / "stances.csv", delimiter=",", names=True, dtype=None,
+                            encoding="utf-8", usecols=(0, 1, 2, 7))
+    measured = [s for s in stances if np.isfinite(s["lab_peak_Nm_per_kg"])]
+    assert len(measured) == 2
+    for s in measured:
+        side = str(s["side"])
+        lab = points[0, labels.index(("L" if side == "left" else "R") + "AnkleMoment")] / 1000
+        at = s["strike_s"] + (s["off_s"] - s["strike_s"]) * np.arange(101) / 100
+        expected = np.interp(at, time, lab)
+        ours = curves[:, header.index(f"{side}1.lab_ankle_moment_Nm_per_kg")]
+        print(f"{side}: lab peak {ours.max():.4f} N.m/kg at {ours.argmax()} % stance")
+        np.testing.assert_allclose(ours, expected, rtol=1e-9, atol=1e-12)
+    svg = (out / "stance_ankle_moment.svg").read_text()
+    assert "lab (RAnkleMoment)" in svg and "lab (LAnkleMoment)" in svg
