@@ -53,8 +53,9 @@ fn compared(result: &LabRunResult) -> Vec<(Side, f64, harness::run::lab::StanceC
     out
 }
 
-#[test]
-fn walk_c3d_both_feet_agree_with_pycgm2s_ankle_moment() {
+/// walk.c3d through the FMU with the default options, into a temporary folder (returned
+/// with the result, to keep it).
+fn run_walk() -> (tempfile::TempDir, LabRunResult) {
     let fmu = common::fmu_dir();
     let out = tempfile::tempdir().unwrap();
     let config = LabRunConfig {
@@ -62,6 +63,12 @@ fn walk_c3d_both_feet_agree_with_pycgm2s_ankle_moment() {
         ..LabRunConfig::new(fmu.path().to_path_buf(), walk_zip())
     };
     let result = run_c3d(&config).unwrap_or_else(|e| panic!("{e}"));
+    (out, result)
+}
+
+#[test]
+fn walk_c3d_both_feet_agree_with_pycgm2s_ankle_moment() {
+    let (out, result) = run_walk();
     let trial = &result.trial;
     assert_eq!(trial.profile, "Plug-in Gait / CGM");
     assert_eq!(result.body_mass.0, 73.4);
@@ -317,13 +324,7 @@ fn harness_run_takes_a_c3d_with_no_mapping() {
 /// the charts of both feet over stance as SVG and PNG.
 #[test]
 fn each_measured_stance_is_normalised_to_percent_stance() {
-    let fmu = common::fmu_dir();
-    let out = tempfile::tempdir().unwrap();
-    let config = LabRunConfig {
-        out: Some(out.path().to_path_buf()),
-        ..LabRunConfig::new(fmu.path().to_path_buf(), walk_zip())
-    };
-    let result = run_c3d(&config).unwrap_or_else(|e| panic!("{e}"));
+    let (out, result) = run_walk();
     let measured: Vec<_> = result
         .stances
         .iter()
@@ -557,13 +558,7 @@ fn read_svg(path: &Path, stroke: &str, fill: &str) -> Svg {
 /// is unknown; the strain said to come from the FMU's default tendon, the band a reference.
 #[test]
 fn the_report_draws_the_labs_moment_and_one_convention() {
-    let fmu = common::fmu_dir();
-    let out = tempfile::tempdir().unwrap();
-    let config = LabRunConfig {
-        out: Some(out.path().to_path_buf()),
-        ..LabRunConfig::new(fmu.path().to_path_buf(), walk_zip())
-    };
-    let result = run_c3d(&config).unwrap_or_else(|e| panic!("{e}"));
+    let (out, result) = run_walk();
     let chart = std::fs::read_to_string(out.path().join("stance_ankle_moment.svg")).unwrap();
     for name in ["lab (RAnkleMoment)", "lab (LAnkleMoment)"] {
         assert!(chart.lines().any(|l| l.trim() == name), "{name}");
