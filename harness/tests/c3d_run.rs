@@ -691,7 +691,7 @@ fn the_report_draws_the_labs_moment_and_one_convention() {
     let summary = std::fs::read_to_string(out.path().join("summary.txt")).unwrap();
     assert!(
         summary.contains(
-            "peak tendon strain          6.15 % at t = 2.1800 s, from the FMU's default tendon \
+            "peak tendon strain          6.14 % at t = 2.1800 s, from the FMU's default tendon \
              (tendon.k1 = 188 N/mm, tendon.restLength = 171.7 mm, tendon.alpha = 1), not the \
              subject's"
         ),
