@@ -828,6 +828,7 @@ fn the_summary_says_which_figures_come_from_defaults() {
     assert!(summary.contains("reference: tendons start to fail at 6-10 % strain"));
     assert!(!summary.contains("within the 6-10 % band"), "{summary}");
     let given = run(&["--body-mass", "72.6", "--set", "tendon.k1=188000"]);
-    assert!(!given.contains("default"), "{given}");
+    // (the units line's "default: the file has no unit header" is of the file, not the figures)
+    assert!(!given.contains("the FMU's default"), "{given}");
     assert!(given.contains("within the 6-10 % band where tendons start to fail"));
 }
