@@ -201,22 +201,17 @@ fn a_plate_loaded_to_the_last_sample_gives_a_stance_the_recording_cuts() {
             series.truncate(samples);
         }
     }
-    let result = run(&config, &c3d);
-    let right: Vec<_> = result
-        .stances
-        .iter()
-        .filter(|s| s.stance.side == Side::Right)
-        .collect();
-    assert_eq!(right.len(), 1, "{:?}", result.stances);
-    let cut = &right[0].stance;
-    assert!((cut.strike_s - 1.6605).abs() < 0.01, "{cut:?}");
-    assert_eq!(cut.off_s, None);
-    let why = cut.skipped.as_deref().unwrap();
+    // its one stance is cut, so the trial measured nothing: refused, naming the stance and why
+    let error = match run_c3d_read(&config, &c3d) {
+        Ok(result) => panic!("a trial that measured nothing ran: {:?}", result.stances),
+        Err(e) => e.to_string(),
+    };
     assert!(
-        why.contains("plate 4 is loaded to its last sample"),
-        "{why}"
+        error.contains("right stance from 1.661 s: the recording ends before its foot off")
+            && error.contains("plate 4 is loaded to its last sample")
+            && error.contains("nothing was measured"),
+        "{error}"
     );
-    assert!(summary_text(&result).contains("ends before its foot off"));
 }
 
 /// A file with two models' ankle moments (pyCGM2 writes `<label>_<suffix>`): the
