@@ -114,24 +114,7 @@ enum Command {
     /// stance; a bad file (or a trial that measured no stance) is listed with its error at
     /// the end.
     #[command(after_help = EXIT_CODES)]
-    Batch {
-        /// Glob patterns of the trials, e.g. 'lab/**/*.c3d' (quoted, so the harness
-        /// expands them: `**` is any depth of folders).
-        #[arg(required = true, value_name = "PATTERN")]
-        patterns: Vec<String>,
-        /// The FMU [default: <workspace>/target/fmu/Achilles.fmu]
-        #[arg(long)]
-        fmu: Option<PathBuf>,
-        /// The folder of results.
-        #[arg(long, value_name = "DIR", default_value = "out/batch")]
-        output: PathBuf,
-        /// Draw each trial's charts too (SVG and PNG; slower than the trials themselves).
-        #[arg(long)]
-        plots: bool,
-        /// Low-pass the force plates at this cutoff, Hz, before inverse dynamics (as `run`)
-        #[arg(long, value_name = "HZ")]
-        plate_cutoff: Option<f64>,
-    },
+    Batch(BatchArgs),
     /// Raw EMG to linear envelopes, as gait labs process it: zero-lag Butterworth band-pass,
     /// full-wave rectification, zero-lag low-pass, normalisation (scipy's butter + sosfiltfilt).
     /// Writes a CSV with `time` and one column per channel, for `harness run --input`.
@@ -233,6 +216,82 @@ enum InputDerivatives {
     Off,
 }
 
+/// The options of a gait-lab trial, `harness run --input trial.c3d` and every trial of
+/// `harness batch` alike (mass, times and gaps serve `run`'s recordings too).
+#[derive(Args, Default, Clone)]
+struct LabArgs {
+    /// With a .c3d input (and in a batch): a TOML marker profile ([left]/[right] heel, ankle,
+    /// toe, ankle_centre) [default: the built-in profile the file's markers fit: Plug-in Gait
+    /// / CGM, csu-hmc, OpenSim's examples]
+    #[arg(long, value_name = "FILE")]
+    marker_profile: Option<PathBuf>,
+    /// With a .c3d input (and in a batch): the lab's ankle moment to compare with, a point
+    /// label (`LAnkleMoment_cgm2.4`; the other side's is the same with R/L) or a model suffix
+    /// (`cgm2.4`) [default: the unsuffixed LAnkleMoment/RAnkleMoment, else the first; the
+    /// summary names the others]
+    #[arg(long, value_name = "LABEL|MODEL")]
+    lab_moment: Option<String>,
+    /// With a .c3d input (and in a batch) holding several subjects (SUBJECTS:LABEL_PREFIXES):
+    /// the one to run, by name or prefix
+    #[arg(long, value_name = "NAME")]
+    subject: Option<String>,
+    /// Body mass for N.m/kg and body weights [default: a .c3d's own mass parameter; with
+    /// other recordings the FMU's body.mass]
+    #[arg(long, value_name = "KG")]
+    body_mass: Option<f64>,
+    /// Start at T s, with --input: at the first input's first sample at or after T (with
+    /// --step, at T), to crop a run to what every recording covers (a .c3d, and each trial
+    /// of a batch: its frames from T).
+    #[arg(long, value_name = "T")]
+    start_time: Option<f64>,
+    /// Run until T s: without --input, from the FMU's start time with no inputs set
+    /// (any FMU, as fmpy's simulate_fmu does) [default: the FMU's DefaultExperiment
+    /// stopTime]; with --input, end there instead of at its last sample (a .c3d, and each
+    /// trial of a batch: its frames from --start-time to --stop-time; stances outside are
+    /// skipped, said so).
+    #[arg(long, value_name = "T")]
+    stop_time: Option<f64>,
+    /// Fill the gaps (empty cells, NaN) of every input whose valid neighbours are at most
+    /// MAX s apart, with a cubic through two valid samples on each side; the summary lists
+    /// them. Without it a missing input sample is an error. With a .c3d input (and in a
+    /// batch): the longest marker gap filled [default: 0.1 s]; a longer one only matters in
+    /// a measured stance (the foot runs over the frames around its stances, and the summary
+    /// says so).
+    #[arg(long, value_name = "MAX")]
+    fill_gaps: Option<f64>,
+    /// With a .c3d input (and in a batch): low-pass the force plates' force and moment at
+    /// this cutoff, Hz (zero-lag Butterworth at the analog rate, before they are taken at the
+    /// frames; pyCGM2 uses 25 Hz) [default: as recorded]
+    #[arg(long, value_name = "HZ")]
+    plate_cutoff: Option<f64>,
+}
+
+#[derive(Args)]
+struct BatchArgs {
+    /// Glob patterns of the trials, e.g. 'lab/**/*.c3d' (quoted, so the harness expands
+    /// them: `**` is any depth of folders; a folder reached twice through links is walked
+    /// once, a file reached twice runs once).
+    #[arg(required = true, value_name = "PATTERN")]
+    patterns: Vec<String>,
+    /// The FMU [default: <workspace>/target/fmu/Achilles.fmu]
+    #[arg(long)]
+    fmu: Option<PathBuf>,
+    /// The folder of results.
+    #[arg(long, value_name = "DIR", default_value = "out/batch")]
+    output: PathBuf,
+    /// Draw each trial's charts too (SVG and PNG; slower than the trials themselves).
+    #[arg(long)]
+    plots: bool,
+    /// A CSV of body masses, header `name,body_mass_kg`: a name is a trial's file stem or
+    /// its path below the folder the trials share, else a subject's (SUBJECTS:NAMES). Per
+    /// trial: its row, else its subject's, else --body-mass, else the C3D's mass, else the
+    /// trial fails; a row that names no trial is an error.
+    #[arg(long, value_name = "FILE")]
+    masses: Option<PathBuf>,
+    #[command(flatten)]
+    lab: LabArgs,
+}
+
 #[derive(Args, Default)]
 struct RunArgs {
     /// The FMU (a .fmu file or an unzipped directory) [default: <workspace>/target/fmu/Achilles.fmu]
@@ -244,21 +303,6 @@ struct RunArgs {
     /// stance against the file's own ankle moment when it has one.
     #[arg(long = "input", value_name = "FILE")]
     inputs: Vec<PathBuf>,
-    /// With a .c3d input: a TOML marker profile ([left]/[right] heel, ankle, toe,
-    /// ankle_centre) [default: the built-in profile the file's markers fit: Plug-in Gait /
-    /// CGM, csu-hmc, OpenSim's examples]
-    #[arg(long, value_name = "FILE")]
-    marker_profile: Option<PathBuf>,
-    /// With a .c3d input: the lab's ankle moment to compare with, a point label
-    /// (`LAnkleMoment_cgm2.4`; the other side's is the same with R/L) or a model suffix
-    /// (`cgm2.4`) [default: the unsuffixed LAnkleMoment/RAnkleMoment, else the first; the
-    /// summary names the others]
-    #[arg(long, value_name = "LABEL|MODEL")]
-    lab_moment: Option<String>,
-    /// With a .c3d input holding several subjects (SUBJECTS:LABEL_PREFIXES): the one to run,
-    /// by name or prefix
-    #[arg(long, value_name = "NAME")]
-    subject: Option<String>,
     /// TOML file assigning recording columns to FMU inputs ([columns] "grf.x" = "col").
     /// Without one, columns named like FMU inputs feed them.
     #[arg(long, value_name = "FILE")]
@@ -285,9 +329,6 @@ struct RunArgs {
     /// Exit with code 6 if the largest |error| exceeds this (output's unit).
     #[arg(long, value_name = "X")]
     tolerance_max: Option<f64>,
-    /// Body mass for N.m/kg and body weights [default: the FMU's body.mass]
-    #[arg(long, value_name = "KG")]
-    body_mass: Option<f64>,
     /// Folder for results.csv, summary.txt, comparison.*, fmpy_input.csv and plots.
     #[arg(long, value_name = "DIR", default_value = "out/run")]
     out: PathBuf,
@@ -295,28 +336,8 @@ struct RunArgs {
     /// without --input, the FMU's DefaultExperiment stepSize]
     #[arg(long, value_name = "S")]
     step: Option<f64>,
-    /// Start at T s, with --input: at the first input's first sample at or after T (with
-    /// --step, at T), to crop a run to what every recording covers.
-    #[arg(long, value_name = "T")]
-    start_time: Option<f64>,
-    /// Run until T s: without --input, from the FMU's start time with no inputs set
-    /// (any FMU, as fmpy's simulate_fmu does) [default: the FMU's DefaultExperiment
-    /// stopTime]; with --input, end there instead of at its last sample (a .c3d: its
-    /// frames from --start-time to --stop-time; stances outside are skipped, said so).
-    #[arg(long, value_name = "T")]
-    stop_time: Option<f64>,
-    /// Fill the gaps (empty cells, NaN) of every input whose valid neighbours are at most
-    /// MAX s apart, with a cubic through two valid samples on each side; the summary lists
-    /// them. Without it a missing input sample is an error. With a .c3d input: the longest
-    /// marker gap filled [default: 0.1 s]; a longer one only matters in a measured stance
-    /// (the foot runs over the frames around its stances, and the summary says so).
-    #[arg(long, value_name = "MAX")]
-    fill_gaps: Option<f64>,
-    /// With a .c3d input: low-pass the force plates' force and moment at this cutoff, Hz
-    /// (zero-lag Butterworth at the analog rate, before they are taken at the frames; pyCGM2
-    /// uses 25 Hz) [default: as recorded]
-    #[arg(long, value_name = "HZ")]
-    plate_cutoff: Option<f64>,
+    #[command(flatten)]
+    lab: LabArgs,
     /// Exit with code 3 if the FMU sent any warning or error message.
     #[arg(long)]
     strict: bool,
@@ -348,13 +369,7 @@ fn main() -> ExitCode {
         } => markers(fmu, input, max_gap, cutoff, &out, marker_profile),
         Command::Demo { fmu, out } => demo(&fmu, &out).map(|()| ExitCode::SUCCESS),
         Command::Emg(args) => emg_command(args).map(|()| ExitCode::SUCCESS),
-        Command::Batch {
-            patterns,
-            fmu,
-            output,
-            plots,
-            plate_cutoff,
-        } => batch(&patterns, fmu, output, plots, plate_cutoff),
+        Command::Batch(args) => batch(args),
         Command::Cosim(args) => cosim(args),
         Command::Fit(args) => fit_command(&args),
         Command::Versus { spec, fmu, out } => versus(&spec, fmu, &out).map(|()| ExitCode::SUCCESS),
@@ -405,14 +420,14 @@ fn config(args: RunArgs, fmu: PathBuf, built_in: bool) -> Result<RunConfig, Stri
         rms: args.tolerance_rms,
         max: args.tolerance_max,
     };
-    if args.body_mass.is_some() {
-        config.body_mass = args.body_mass;
+    if args.lab.body_mass.is_some() {
+        config.body_mass = args.lab.body_mass;
     }
     config.out = Some(args.out);
     config.step = args.step;
-    config.start_time = args.start_time;
-    config.stop_time = args.stop_time;
-    config.fill_gaps = args.fill_gaps;
+    config.start_time = args.lab.start_time;
+    config.stop_time = args.lab.stop_time;
+    config.fill_gaps = args.lab.fill_gaps;
     config.max_memory = args.max_memory.checked_mul(1 << 20).ok_or_else(|| {
         format!(
             "--max-memory {}: more megabytes than this machine can count",
@@ -449,17 +464,21 @@ fn run_command(args: RunArgs) -> Result<ExitCode, String> {
             c3d.display()
         ));
     }
-    if args.marker_profile.is_some() {
+    if args.lab.marker_profile.is_some() {
         return Err("--marker-profile is for a .c3d --input".into());
     }
-    if args.lab_moment.is_some() || args.subject.is_some() {
+    if args.lab.plate_cutoff.is_some() {
+        return Err("--plate-cutoff is for a .c3d --input".into());
+    }
+    if args.lab.lab_moment.is_some() || args.lab.subject.is_some() {
         return Err("--lab-moment and --subject are for a .c3d --input".into());
     }
     let path = args.fmu.clone().unwrap_or_else(RunConfig::default_fmu);
     let fmu = harness::run::open(&path).map_err(|e| e.to_string())?;
     // Without --input and --stop-time the built-in trial, if this FMU takes it; any
     // other FMU runs to its DefaultExperiment stopTime.
-    let built_in = args.inputs.is_empty() && args.stop_time.is_none() && default_trial::fits(&fmu);
+    let built_in =
+        args.inputs.is_empty() && args.lab.stop_time.is_none() && default_trial::fits(&fmu);
     let strict = args.strict;
     let config = config(args, path, built_in)?;
     if built_in {
@@ -520,11 +539,6 @@ fn c3d_run(args: RunArgs) -> Result<ExitCode, String> {
              its own ankle moment is the reference)"
         ));
     }
-    if let Some(v) = args.fill_gaps.filter(|v| !(v.is_finite() && *v >= 0.0)) {
-        return Err(format!(
-            "--fill-gaps {v}: the longest gap filled is a number of s, 0 or more"
-        ));
-    }
     let mut settings = Vec::new();
     if let Some(path) = &args.start_values {
         settings.extend(Setting::read_file(path).map_err(|e| e.to_string())?);
@@ -532,32 +546,47 @@ fn c3d_run(args: RunArgs) -> Result<ExitCode, String> {
     for text in &args.set {
         settings.push(Setting::parse(text).map_err(|e| e.to_string())?);
     }
+    let fmu = args.fmu.unwrap_or_else(RunConfig::default_fmu);
     let config = harness::run::lab::LabRunConfig {
-        profile: args.marker_profile,
-        lab_moment: args.lab_moment,
-        subject: args.subject,
-        body_mass: args.body_mass,
         settings,
+        out: Some(args.out),
+        progress: std::io::stderr().is_terminal(),
+        ..lab_config(args.lab, fmu, args.inputs[0].clone())?
+    };
+    lab_run(&config, args.strict)
+}
+
+/// The C3D run `lab` describes of `input` through `fmu` (no settings, writing nothing):
+/// `harness run --input trial.c3d`'s and every trial of `harness batch`'s.
+fn lab_config(
+    lab: LabArgs,
+    fmu: PathBuf,
+    input: PathBuf,
+) -> Result<harness::run::lab::LabRunConfig, String> {
+    if let Some(v) = lab.fill_gaps.filter(|v| !(v.is_finite() && *v >= 0.0)) {
+        return Err(format!(
+            "--fill-gaps {v}: the longest gap filled is a number of s, 0 or more"
+        ));
+    }
+    Ok(harness::run::lab::LabRunConfig {
+        profile: lab.marker_profile,
+        lab_moment: lab.lab_moment,
+        subject: lab.subject,
+        body_mass: lab.body_mass.map(|m| (m, "--body-mass".to_owned())),
         options: harness::kinematics::lab::LabOptions {
-            plate_filter: plate_filter(args.plate_cutoff),
-            start_s: args.start_time,
-            stop_s: args.stop_time,
+            plate_filter: plate_filter(lab.plate_cutoff),
+            start_s: lab.start_time,
+            stop_s: lab.stop_time,
             markers: harness::kinematics::MarkerOptions {
-                max_gap_s: args
+                max_gap_s: lab
                     .fill_gaps
                     .unwrap_or(harness::kinematics::DEFAULT_MAX_GAP_S),
                 ..Default::default()
             },
             ..Default::default()
         },
-        out: Some(args.out),
-        progress: std::io::stderr().is_terminal(),
-        ..harness::run::lab::LabRunConfig::new(
-            args.fmu.unwrap_or_else(RunConfig::default_fmu),
-            args.inputs[0].clone(),
-        )
-    };
-    lab_run(&config, args.strict)
+        ..harness::run::lab::LabRunConfig::new(fmu, input)
+    })
 }
 
 /// `--plate-cutoff`: a zero-lag Butterworth at that cutoff, or the plates as recorded.
@@ -716,21 +745,17 @@ fn demo(fmu: &std::path::Path, out: &std::path::Path) -> Result<(), String> {
 }
 
 /// `harness batch`: the work is done by `harness::run::batch::run_batch`.
-fn batch(
-    patterns: &[String],
-    fmu: Option<PathBuf>,
-    output: PathBuf,
-    plots: bool,
-    plate_cutoff: Option<f64>,
-) -> Result<ExitCode, String> {
+fn batch(args: BatchArgs) -> Result<ExitCode, String> {
     use harness::run::batch::{expand, run_batch, summary_text, BatchConfig};
+    let fmu = args.fmu.unwrap_or_else(RunConfig::default_fmu);
     let config = BatchConfig {
-        fmu: fmu.unwrap_or_else(RunConfig::default_fmu),
-        trials: expand(patterns)?,
-        out: output,
-        plots,
-        plate_filter: plate_filter(plate_cutoff),
+        trial: harness::run::lab::LabRunConfig {
+            plots: args.plots,
+            ..lab_config(args.lab, fmu, PathBuf::new())?
+        },
+        masses: args.masses,
         progress: std::io::stderr().is_terminal(),
+        ..BatchConfig::new(PathBuf::new(), expand(&args.patterns)?, args.output)
     };
     let result = run_batch(&config).map_err(|e| e.to_string())?;
     print!("{}", summary_text(&result));

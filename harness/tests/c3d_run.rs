@@ -426,14 +426,7 @@ fn a_batch_goes_past_a_bad_file_and_tables_every_stance() {
     let trials = expand(std::slice::from_ref(&pattern)).unwrap();
     assert_eq!(trials.len(), 3, "{trials:?}");
     let out = tempfile::tempdir().unwrap();
-    let config = BatchConfig {
-        fmu: fmu.path().to_path_buf(),
-        trials,
-        out: out.path().to_path_buf(),
-        plots: false,
-        progress: false,
-        plate_filter: harness::kinematics::Filter::None,
-    };
+    let config = BatchConfig::new(fmu.path().to_path_buf(), trials, out.path().to_path_buf());
     let result = run_batch(&config).unwrap_or_else(|e| panic!("{e}"));
     let failed: Vec<_> = result.failed().collect();
     assert_eq!(failed.len(), 1);

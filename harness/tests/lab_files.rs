@@ -523,3 +523,301 @@ fn declared_subject_prefixes_are_stripped() {
     );
     assert_eq!(compared(&picked), compared(&original));
 }
+
+/// walk.c3d's bytes, unzipped.
+fn walk_bytes() -> Vec<u8> {
+    let mut zip = zip::ZipArchive::new(std::fs::File::open(walk_zip()).unwrap()).unwrap();
+    let mut bytes = Vec::new();
+    std::io::Read::read_to_end(&mut zip.by_name("walk.c3d").unwrap(), &mut bytes).unwrap();
+    bytes
+}
+
+/// Where the data of parameter `group:name` starts in `bytes` (its record: name length,
+/// group id, name, offset to the next, type, dimension count, dimensions, data), and its
+/// dimensions.
+fn parameter_data(bytes: &[u8], group: &str, name: &str) -> (usize, Vec<usize>) {
+    let c3d = C3d::parse(bytes, Path::new("walk.c3d"), Default::default()).unwrap();
+    let p = c3d.parameters.get(group, name).unwrap();
+    let length = usize::from((bytes[p.offset] as i8).unsigned_abs());
+    let dimensions = usize::from(bytes[p.offset + 2 + length + 3]);
+    (p.offset + 2 + length + 4 + dimensions, p.dimensions.clone())
+}
+
+/// `harness batch` with `args`, its exit code, stdout and stderr.
+fn batch(args: &[&std::ffi::OsStr]) -> (Option<i32>, String, String) {
+    let fmu = common::fmu_dir();
+    let done = std::process::Command::new(env!("CARGO_BIN_EXE_harness"))
+        .arg("batch")
+        .args(args)
+        .arg("--fmu")
+        .arg(fmu.path())
+        .output()
+        .unwrap();
+    (
+        done.status.code(),
+        String::from_utf8_lossy(&done.stdout).into_owned(),
+        String::from_utf8_lossy(&done.stderr).into_owned(),
+    )
+}
+
+/// `OUT/batch.csv`'s rows as cells by column name.
+fn batch_rows(out: &Path) -> Vec<std::collections::HashMap<String, String>> {
+    let mut reader = csv::Reader::from_path(out.join("batch.csv")).unwrap();
+    let header = reader.headers().unwrap().clone();
+    reader
+        .records()
+        .map(|r| {
+            let r = r.unwrap();
+            header
+                .iter()
+                .zip(r.iter())
+                .map(|(h, c)| (h.to_owned(), c.to_owned()))
+                .collect()
+        })
+        .collect()
+}
+
+/// The measured right stance of a batch's trial `file` (a name ending): its peak moment,
+/// N·m/kg, the body mass and where it came from.
+fn right_peak(
+    rows: &[std::collections::HashMap<String, String>],
+    file: &str,
+) -> (f64, f64, String) {
+    let row = rows
+        .iter()
+        .find(|r| r["file"].ends_with(file) && r["side"] == "right" && r["plates"] == "4")
+        .unwrap_or_else(|| panic!("no right stance of {file} in {rows:?}"));
+    (
+        row["peak_moment_Nm_per_kg"].parse().unwrap(),
+        row["body_mass_kg"].parse().unwrap(),
+        row["body_mass_from"].clone(),
+    )
+}
+
+/// A lab's folder where one trial has no mass (walk.c3d with PROCESSING:Bodymass 0, its
+/// only mass parameter): `harness batch` took no mass at all, so that trial had no way in.
+/// Now it fails by name while the others run; `--masses` gives it one, by trial or by
+/// subject (walk.c3d's SUBJECTS:NAMES is `1111111111`), above `--body-mass` and the file's
+/// 73.4 kg, and batch.csv and the trial's summary say which mass came from where. A row
+/// that names no trial is an error before anything runs. Measured: the right stance peaks
+/// at 1.350557 N·m/kg with 73.4 kg and 1.238453 with 80 kg: the N·m moment is nearly the
+/// same (99.131 and 99.076 N·m; Winter's foot, whose inertia grows with the mass, makes the
+/// 0.055 % between them), so the per-kg figure scales by the mass ratio to 6e-4.
+#[test]
+fn a_batch_takes_masses_per_trial_or_subject_and_refuses_a_trial_without() {
+    let lab = tempfile::tempdir().unwrap();
+    let out = tempfile::tempdir().unwrap();
+    std::fs::copy(walk_zip(), lab.path().join("walk.c3d.zip")).unwrap();
+    let mut bytes = walk_bytes();
+    let (data, dimensions) = parameter_data(&bytes, "PROCESSING", "Bodymass");
+    assert!(dimensions.iter().product::<usize>() <= 1, "{dimensions:?}");
+    bytes[data..data + 4].copy_from_slice(&0f32.to_le_bytes());
+    std::fs::write(lab.path().join("nomass.c3d"), &bytes).unwrap();
+    assert_eq!(
+        C3d::read(&lab.path().join("nomass.c3d")).unwrap().mass,
+        None
+    );
+    let pattern = std::ffi::OsString::from(format!("{}/*.c3d*", lab.path().display()));
+    let output = |name: &str| out.path().join(name).into_os_string();
+
+    let (code, stdout, stderr) = batch(&[&pattern, "--output".as_ref(), &output("none")]);
+    assert_eq!(code, Some(5), "{stdout}\n{stderr}");
+    assert!(stdout.contains("1 of 2 trials run"), "{stdout}");
+    assert!(
+        stdout.contains(&format!(
+            "{}: no body mass (the file has no PROCESSING:Bodymass, SUBJECTS:MASS, … above 0): \
+             give --body-mass or a row in a --masses table",
+            lab.path().join("nomass.c3d").display()
+        )),
+        "{stdout}"
+    );
+    let rows = batch_rows(&out.path().join("none"));
+    let (alone, kg, from) = right_peak(&rows, "walk.c3d.zip");
+    assert_eq!(kg, 73.4);
+    assert_eq!(
+        from,
+        format!(
+            "PROCESSING:Bodymass of {}",
+            lab.path().join("walk.c3d.zip").display()
+        )
+    );
+    assert!((alone - 1.350557).abs() < 5e-7, "{alone}");
+
+    let masses = lab.path().join("masses.csv");
+    std::fs::write(&masses, "name,body_mass_kg\nnomass,80\n1111111111,70\n").unwrap();
+    let (code, stdout, stderr) = batch(&[
+        &pattern,
+        "--masses".as_ref(),
+        masses.as_ref(),
+        "--body-mass".as_ref(),
+        "60".as_ref(),
+        "--output".as_ref(),
+        &output("table"),
+    ]);
+    assert_eq!(code, Some(0), "{stdout}\n{stderr}");
+    let rows = batch_rows(&out.path().join("table"));
+    let (by_trial, kg, from) = right_peak(&rows, "nomass.c3d");
+    assert_eq!(
+        (kg, from),
+        (80.0, format!("{} line 2, trial nomass", masses.display()))
+    );
+    let (by_subject, kg, from) = right_peak(&rows, "walk.c3d.zip");
+    assert_eq!(
+        (kg, from),
+        (
+            70.0,
+            format!("{} line 3, subject 1111111111", masses.display())
+        )
+    );
+    println!("peaks: {alone} at 73.4 kg, {by_trial} at 80 kg, {by_subject} at 70 kg");
+    assert!((by_trial - 1.238453).abs() < 5e-7, "{by_trial}");
+    for (peak, kg) in [(by_trial, 80.0), (by_subject, 70.0)] {
+        let ratio = peak * kg / (alone * 73.4);
+        assert!((ratio - 1.0).abs() < 6e-4, "{kg} kg: {ratio}");
+    }
+    let summary = std::fs::read_to_string(out.path().join("table/nomass/summary.txt")).unwrap();
+    assert!(
+        summary.contains(&format!(
+            "80 kg ({} line 2, trial nomass)",
+            masses.display()
+        )),
+        "{summary}"
+    );
+    // the same mass by --body-mass alone, and the same peak to the bit
+    let (code, _, _) = batch(&[
+        &pattern,
+        "--body-mass".as_ref(),
+        "80".as_ref(),
+        "--output".as_ref(),
+        &output("given"),
+    ]);
+    assert_eq!(code, Some(0));
+    let rows = batch_rows(&out.path().join("given"));
+    assert_eq!(
+        right_peak(&rows, "nomass.c3d"),
+        (by_trial, 80.0, "--body-mass".into())
+    );
+
+    std::fs::write(&masses, "name,body_mass_kg\nnomass,80\nnomas,81\n").unwrap();
+    let (code, _, stderr) = batch(&[
+        &pattern,
+        "--masses".as_ref(),
+        masses.as_ref(),
+        "--output".as_ref(),
+        &output("typo"),
+    ]);
+    assert_eq!(code, Some(1), "{stderr}");
+    assert!(
+        stderr.contains(&format!(
+            "{}: line 3: 'nomas' names no trial",
+            masses.display()
+        )) && stderr.contains("did you mean nomass"),
+        "{stderr}"
+    );
+    assert!(!out.path().join("typo").exists());
+    std::fs::write(&masses, "name,body_mass_kg\nnomass,80 kg\n").unwrap();
+    let (code, _, stderr) = batch(&[
+        &pattern,
+        "--masses".as_ref(),
+        masses.as_ref(),
+        "--output".as_ref(),
+        &output("bad"),
+    ]);
+    assert_eq!(code, Some(1), "{stderr}");
+    assert!(stderr.contains("line 2: body_mass_kg '80 kg'"), "{stderr}");
+}
+
+/// A lab's own marker names in a batch: walk.c3d with its heels renamed (`LHXX`, `RHXX`, in
+/// POINT:LABELS) fits no built-in profile and fails; with `--marker-profile` naming them it
+/// runs as the original, peak for peak. `lab/walk.c3d` and `lab/walk.c3d.zip` went to one
+/// folder, `OUT/walk`; now each has its own (the ending kept, as two would share a name).
+/// And the C3D options of `run` reach every trial: `--start-time 1.6 --stop-time 3`
+/// skips the stances outside, as `run` does.
+#[test]
+fn a_batch_takes_a_marker_profile_and_gives_each_trial_its_folder() {
+    let lab = tempfile::tempdir().unwrap();
+    let out = tempfile::tempdir().unwrap();
+    let mut bytes = walk_bytes();
+    std::fs::write(lab.path().join("walk.c3d"), &bytes).unwrap();
+    std::fs::copy(walk_zip(), lab.path().join("walk.c3d.zip")).unwrap();
+    let (data, dimensions) = parameter_data(&bytes, "POINT", "LABELS");
+    let labels = walk().points.labels;
+    for (from, to) in [("LHEE", "LHXX"), ("RHEE", "RHXX")] {
+        let i = labels.iter().position(|l| l == from).unwrap();
+        let at = data + i * dimensions[0];
+        assert_eq!(&bytes[at..at + 4], from.as_bytes());
+        bytes[at..at + 4].copy_from_slice(to.as_bytes());
+    }
+    let renamed = tempfile::tempdir().unwrap();
+    std::fs::write(renamed.path().join("renamed.c3d"), &bytes).unwrap();
+    let profile = renamed.path().join("lab.toml");
+    let foot = |s: &str| {
+        format!("[{}]\nheel = \"{s}HXX\"\nankle = \"{s}ANK\"\ntoe = \"{s}TOE\"\nankle_centre = \"{s}AJC\"\n", if s == "L" { "left" } else { "right" })
+    };
+    std::fs::write(&profile, foot("L") + &foot("R")).unwrap();
+    let pattern = |dir: &Path| std::ffi::OsString::from(format!("{}/*.c3d*", dir.display()));
+    let output = |name: &str| out.path().join(name).into_os_string();
+
+    let (code, stdout, stderr) =
+        batch(&[&pattern(lab.path()), "--output".as_ref(), &output("lab")]);
+    assert_eq!(code, Some(0), "{stdout}\n{stderr}");
+    let stances = |folder: &str| {
+        std::fs::read_to_string(out.path().join(folder).join("stances.csv"))
+            .unwrap_or_else(|e| panic!("{folder}: {e}"))
+    };
+    assert_eq!(stances("lab/walk.c3d"), stances("lab/walk.c3d.zip"));
+    assert!(!out.path().join("lab/walk").exists());
+
+    let (code, stdout, _) = batch(&[
+        &pattern(renamed.path()),
+        "--output".as_ref(),
+        &output("bare"),
+    ]);
+    assert_eq!(code, Some(5), "{stdout}");
+    assert!(stdout.contains("renamed.c3d"), "{stdout}");
+    let (code, stdout, stderr) = batch(&[
+        &pattern(renamed.path()),
+        "--marker-profile".as_ref(),
+        profile.as_ref(),
+        "--output".as_ref(),
+        &output("profile"),
+    ]);
+    assert_eq!(code, Some(0), "{stdout}\n{stderr}");
+    let peaks = |folder: &str| -> Vec<String> {
+        stances(folder)
+            .lines()
+            .map(|l| l.split(',').take(6).collect::<Vec<_>>().join(","))
+            .collect()
+    };
+    assert_eq!(peaks("profile/renamed"), peaks("lab/walk.c3d"));
+    // the right stance on plate 4: side, strike, off, plates, peak, its time
+    let right = |folder: &str| -> f64 {
+        let rows = peaks(folder);
+        let row = rows
+            .iter()
+            .find(|r| r.starts_with("right,") && r.split(',').nth(3) == Some("4"))
+            .unwrap_or_else(|| panic!("{folder}: {rows:?}"));
+        row.split(',').nth(4).unwrap().parse().unwrap()
+    };
+    assert!((right("profile/renamed") - 1.350557).abs() < 5e-7);
+
+    let (code, stdout, stderr) = batch(&[
+        &pattern(renamed.path()),
+        "--marker-profile".as_ref(),
+        profile.as_ref(),
+        "--start-time".as_ref(),
+        "1.6".as_ref(),
+        "--stop-time".as_ref(),
+        "2.5".as_ref(),
+        "--output".as_ref(),
+        &output("window"),
+    ]);
+    assert_eq!(code, Some(0), "{stdout}\n{stderr}");
+    // cropped, the markers' filter sees fewer frames: the peak moves by less than 1e-3
+    assert!((right("window/renamed") - 1.350557).abs() < 1e-3);
+    let skipped = stances("window/renamed");
+    assert!(
+        skipped.contains("outside the time window run (1.6 s to 2.5 s"),
+        "{skipped}"
+    );
+}

@@ -5,6 +5,32 @@
 
 use crate::c3d::C3d;
 
+/// The SUBJECTS parameter `name`'s strings, trimmed (none when the file lacks it).
+fn subjects_strings(c3d: &C3d, name: &str) -> Vec<String> {
+    c3d.parameters
+        .get("SUBJECTS", name)
+        .and_then(|p| p.strings(&c3d.source).ok())
+        .unwrap_or_default()
+        .into_iter()
+        .map(|s| s.trim().to_owned())
+        .collect()
+}
+
+/// The name of the subject a run of `c3d` is about: `pick` (`--subject`) when SUBJECTS:NAMES
+/// has it, else the file's only name; `None` when the file names none, or several and
+/// none was picked.
+pub fn subject_name(c3d: &C3d, pick: Option<&str>) -> Option<String> {
+    let names: Vec<String> = subjects_strings(c3d, "NAMES")
+        .into_iter()
+        .filter(|n| !n.is_empty())
+        .collect();
+    match (pick, names.as_slice()) {
+        (Some(pick), _) => names.iter().find(|n| *n == pick).cloned(),
+        (None, [name]) => Some(name.clone()),
+        (None, _) => None,
+    }
+}
+
 /// The point labels with the subject's prefix stripped and the prefix, when the file
 /// declares prefixes; `subject` picks one of several (by name or prefix). An error names
 /// the subjects when there are several and none was picked, or the pick matches none.
@@ -12,15 +38,7 @@ pub fn strip_subject_prefix(
     c3d: &C3d,
     subject: Option<&str>,
 ) -> Result<Option<(Vec<String>, String)>, String> {
-    let strings = |name: &str| -> Vec<String> {
-        c3d.parameters
-            .get("SUBJECTS", name)
-            .and_then(|p| p.strings(&c3d.source).ok())
-            .unwrap_or_default()
-            .into_iter()
-            .map(|s| s.trim().to_owned())
-            .collect()
-    };
+    let strings = |name: &str| subjects_strings(c3d, name);
     let uses = c3d
         .parameters
         .get("SUBJECTS", "USES_PREFIXES")

@@ -1,38 +1,58 @@
 //! A folder of gait-lab trials through the FMU: `harness batch 'lab/**/*.c3d' --output out/`.
 //!
 //! Every trial (a `.c3d`, or a `.zip` holding one) runs as `harness run --input trial.c3d`
-//! does ([`run_c3d`]), on all cores (rayon), with a progress bar on a terminal. Each gets
-//! its own folder, `OUT/<name>/` (the trial's path below the pattern's fixed part, `/` as
-//! `_`), and `OUT/batch.csv` has one row per stance of every trial (file, side, peaks and
-//! their % stance, the comparison with the lab's moment, why a stance was skipped) and one
-//! row per trial that failed, with its error. A bad file does not stop the batch: the run
-//! goes on and lists the failures at the end. Charts are left out unless asked for
-//! (`--plots`): drawing them costs more than the trial itself.
+//! does ([`run_c3d_read`]) with the same options (one marker profile, `--body-mass`, …), on
+//! all cores (rayon), with a progress bar on a terminal. Each gets its own folder,
+//! `OUT/<name>/` ([`folder_names`]), and `OUT/batch.csv` has one row per stance of every
+//! trial (file, the body mass and where it came from, side, peaks and their % stance, the
+//! comparison with the lab's moment, why a stance was skipped) and one row per trial that
+//! failed, with its error. A bad file does not stop the batch: the run goes on and lists
+//! the failures at the end. Charts are left out unless asked for (`--plots`): drawing them
+//! costs more than the trial itself. Body masses per trial or subject come from a table
+//! ([`Masses`]).
 
-use super::lab::{csv_cell, run_c3d, stance_cells, LabRunConfig, LabRunResult, STANCE_COLUMNS};
+use super::lab::{
+    csv_cell, read_c3d, run_c3d_read, stance_cells, LabRunConfig, LabRunResult, STANCE_COLUMNS,
+};
+use super::masses::Masses;
 use super::RunError;
-use crate::kinematics::lab::LabOptions;
-use crate::kinematics::Filter;
+use crate::kinematics::subjects::subject_name;
 use rayon::prelude::*;
+use std::collections::HashSet;
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::{Component, Path, PathBuf};
 use std::time::{Duration, Instant};
 
 /// A batch's options.
 #[derive(Debug, Clone)]
 pub struct BatchConfig {
-    /// The FMU every trial runs through.
-    pub fmu: PathBuf,
     /// The trials, in the order their rows come in `batch.csv`.
     pub trials: Vec<PathBuf>,
     /// The folder of folders.
     pub out: PathBuf,
-    /// Draw each trial's charts (SVG, PNG) too.
-    pub plots: bool,
     /// A progress bar on stderr.
     pub progress: bool,
-    /// The force plates' low-pass ([`LabOptions::plate_filter`]).
-    pub plate_filter: Filter,
+    /// Every trial's run as `harness run --input` takes it (FMU, profile, `--body-mass`,
+    /// times, plates, charts); its `input` and `out` are each trial's.
+    pub trial: LabRunConfig,
+    /// A table of body masses per trial or subject (`--masses`), before `--body-mass`.
+    pub masses: Option<PathBuf>,
+}
+
+impl BatchConfig {
+    /// A batch of `trials` through `fmu` into `out` with `harness run`'s defaults, no charts.
+    pub fn new(fmu: PathBuf, trials: Vec<PathBuf>, out: PathBuf) -> BatchConfig {
+        BatchConfig {
+            trials,
+            out,
+            progress: false,
+            trial: LabRunConfig {
+                plots: false,
+                ..LabRunConfig::new(fmu, PathBuf::new())
+            },
+            masses: None,
+        }
+    }
 }
 
 /// One trial's outcome.
@@ -62,33 +82,181 @@ impl BatchResult {
     }
 }
 
-/// The files `patterns` name (glob patterns: `*`, `**`, `?`, `[…]`), sorted, each once;
-/// an error for a bad pattern or one that names no file.
+/// The files `patterns` name (glob patterns: `*`, `**`, `?`, `[…]`), sorted, each file once
+/// (by device and inode: a link to a trial, or a second pattern naming it, adds nothing);
+/// an error for a bad pattern or one that names no file. Folders reached through links
+/// are walked once each, so a link back up the tree (`lab/loop -> .`) ends.
 pub fn expand(patterns: &[String]) -> Result<Vec<PathBuf>, String> {
     let mut files = Vec::new();
     for pattern in patterns {
-        let paths = glob::glob(pattern).map_err(|e| format!("pattern '{pattern}': {e}"))?;
-        let mut found = 0;
-        for path in paths {
-            let path = path.map_err(|e| format!("pattern '{pattern}': {e}"))?;
-            if path.is_file() {
-                files.push(path);
-                found += 1;
-            }
-        }
-        if found == 0 {
+        let found = matching_files(pattern)?;
+        if found.is_empty() {
             return Err(format!("pattern '{pattern}' names no file"));
         }
+        files.extend(found);
     }
+    // of two paths to one file the one that is no link is kept
+    files.sort_by_key(|f| (f.is_symlink(), f.clone()));
+    let mut seen = HashSet::new();
+    files.retain(|f| file_id(f).is_none_or(|id| seen.insert(id)));
     files.sort();
-    files.dedup();
     Ok(files)
 }
 
-/// The folder name of `file`: its path below the longest folder all trials share, `/`
-/// as `_`, without the `.c3d` / `.c3d.zip` ending.
+/// A file's device and inode, following links (`None` when it cannot be read: its run
+/// then says why).
+fn file_id(path: &Path) -> Option<(u64, u64)> {
+    use std::os::unix::fs::MetadataExt;
+    std::fs::metadata(path).ok().map(|m| (m.dev(), m.ino()))
+}
+
+/// The files `pattern` matches: the folder before its first wildcard walked (to the
+/// pattern's depth, any depth for `**`), each folder once by its [`file_id`].
+fn matching_files(pattern: &str) -> Result<Vec<PathBuf>, String> {
+    let bad = |e: &dyn std::fmt::Display| format!("pattern '{pattern}': {e}");
+    let compiled = glob::Pattern::new(pattern).map_err(|e| bad(&e))?;
+    let Some(wild) = pattern.find(['*', '?', '[']) else {
+        let path = PathBuf::from(pattern);
+        return Ok(if path.is_file() {
+            vec![path]
+        } else {
+            Vec::new()
+        });
+    };
+    let (root, rest) = match pattern[..wild].rfind('/') {
+        Some(0) => ("/", &pattern[1..]),
+        Some(slash) => (&pattern[..slash], &pattern[slash + 1..]),
+        None => ("", pattern),
+    };
+    let depth = (!rest.contains("**")).then(|| rest.split('/').count());
+    let options = glob::MatchOptions {
+        require_literal_separator: true,
+        ..glob::MatchOptions::new()
+    };
+    let mut walk = Walk {
+        visited: HashSet::new(),
+        files: Vec::new(),
+        matches: |path: &Path| compiled.matches_path_with(path, options),
+    };
+    let root = PathBuf::from(root);
+    walk.visited.extend(file_id(if root.as_os_str().is_empty() {
+        Path::new(".")
+    } else {
+        &root
+    }));
+    walk.folder(&root, depth).map_err(|e| bad(&e))?;
+    Ok(walk.files)
+}
+
+/// A walk of folders for [`matching_files`].
+struct Walk<F: Fn(&Path) -> bool> {
+    /// The folders entered, by [`file_id`].
+    visited: HashSet<(u64, u64)>,
+    /// The files matched, in walk order.
+    files: Vec<PathBuf>,
+    matches: F,
+}
+
+impl<F: Fn(&Path) -> bool> Walk<F> {
+    /// Walks `folder` (`""`: the current one) `depth` levels down (`None`: all).
+    fn folder(&mut self, folder: &Path, depth: Option<usize>) -> Result<(), String> {
+        use std::os::unix::fs::MetadataExt;
+        let read = if folder.as_os_str().is_empty() {
+            Path::new(".")
+        } else {
+            folder
+        };
+        let entries = std::fs::read_dir(read).map_err(|e| format!("{}: {e}", read.display()))?;
+        // links after the real entries: a folder reached both ways is walked by its own path
+        let mut names: Vec<_> = entries
+            .filter_map(|e| e.ok())
+            .map(|e| (e.file_type().is_ok_and(|t| t.is_symlink()), e.file_name()))
+            .collect();
+        names.sort();
+        for (_, name) in names {
+            let path = folder.join(name);
+            // through links; a dangling one is no file
+            let Ok(metadata) = std::fs::metadata(&path) else {
+                continue;
+            };
+            if metadata.is_file() && (self.matches)(&path) {
+                self.files.push(path);
+            } else if metadata.is_dir()
+                && depth != Some(1)
+                && self.visited.insert((metadata.dev(), metadata.ino()))
+            {
+                self.folder(&path, depth.map(|d| d - 1))?;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The folder each trial's results go to, below OUT: its path below the longest folder all
+/// trials share, `/` as `_`, without the `.c3d` / `.c3d.zip` / `.zip` ending; with the ending
+/// when two trials would share a name (`walk.c3d`, `walk.c3d.zip`), and then `~2`, `~3`, … in
+/// trial order if they still would (compared ignoring case, as some file systems do). A name
+/// of dots only, or none, gets a leading `_`: every name is one plain folder inside OUT.
 fn folder_names(files: &[PathBuf]) -> Vec<String> {
-    let common: PathBuf = files
+    let common = common_folder(files);
+    let full: Vec<String> = files
+        .iter()
+        .map(|f| {
+            let relative = f.strip_prefix(&common).unwrap_or(f);
+            relative
+                .to_string_lossy()
+                .replace(|c: char| c == '/' || c == '\\' || c.is_control(), "_")
+        })
+        .collect();
+    let short: Vec<String> = full.iter().map(|f| without_ending(f).to_owned()).collect();
+    let lower: Vec<String> = short.iter().map(|s| s.to_lowercase()).collect();
+    let mut taken: HashSet<String> = HashSet::from(["batch.csv".to_owned()]);
+    let mut names = Vec::new();
+    for (i, (full, short)) in full.iter().zip(&short).enumerate() {
+        let shared = lower.iter().filter(|l| **l == lower[i]).count() > 1;
+        let base = plain_folder(if shared || lower[i] == "batch.csv" {
+            full
+        } else {
+            short
+        });
+        let mut name = base.clone();
+        let mut n = 2;
+        while !taken.insert(name.to_lowercase()) {
+            name = format!("{base}~{n}");
+            n += 1;
+        }
+        names.push(name);
+    }
+    names
+}
+
+/// `name` as one plain folder name: `_` before a name of dots only (`..`) or an empty one.
+fn plain_folder(name: &str) -> String {
+    let name = if name.chars().all(|c| c == '.') {
+        format!("_{name}")
+    } else {
+        name.to_owned()
+    };
+    debug_assert!(matches!(
+        Path::new(&name).components().collect::<Vec<_>>().as_slice(),
+        [Component::Normal(_)]
+    ));
+    name
+}
+
+/// `name` without a trial's ending (`.c3d`, `.c3d.zip`, `.zip`, any case).
+fn without_ending(name: &str) -> &str {
+    let lower = name.to_ascii_lowercase();
+    let cut = [".c3d.zip", ".c3d", ".zip"]
+        .iter()
+        .find(|e| lower.ends_with(*e))
+        .map_or(0, |e| e.len());
+    &name[..name.len() - cut]
+}
+
+/// The longest folder every one of `files` is in.
+fn common_folder(files: &[PathBuf]) -> PathBuf {
+    files
         .iter()
         .map(|f| f.parent().unwrap_or(Path::new("")).to_path_buf())
         .reduce(|a, b| {
@@ -98,25 +266,93 @@ fn folder_names(files: &[PathBuf]) -> Vec<String> {
                 .map(|(x, _)| x)
                 .collect()
         })
-        .unwrap_or_default();
+        .unwrap_or_default()
+}
+
+/// The names a row of the masses table may give a trial: its file stem, its path below
+/// the shared folder without and with its ending (`walk`, `s1/walk`, `s1/walk.c3d.zip`).
+fn trial_names(files: &[PathBuf]) -> Vec<Vec<String>> {
+    let common = common_folder(files);
     files
         .iter()
         .map(|f| {
-            let relative = f.strip_prefix(&common).unwrap_or(f);
-            let text = relative.to_string_lossy().replace(['/', '\\'], "_");
-            let lower = text.to_ascii_lowercase();
-            let cut = [".c3d.zip", ".c3d", ".zip"]
-                .iter()
-                .find(|e| lower.ends_with(*e))
-                .map_or(0, |e| e.len());
-            text[..text.len() - cut].to_owned()
+            let name = f
+                .file_name()
+                .map(|n| n.to_string_lossy())
+                .unwrap_or_default();
+            let relative = f
+                .strip_prefix(&common)
+                .unwrap_or(f)
+                .to_string_lossy()
+                .replace('\\', "/");
+            let mut names = vec![without_ending(&name).to_owned()];
+            names.push(without_ending(&relative).to_owned());
+            names.push(relative);
+            names.dedup();
+            names
         })
         .collect()
+}
+
+/// Each trial's body mass from `config.masses`, else `--body-mass`, and where it came from;
+/// `None`: the C3D's own (an error on a table row that names nothing).
+fn trial_masses(config: &BatchConfig) -> Result<Vec<Option<(f64, String)>>, RunError> {
+    let given = vec![config.trial.body_mass.clone(); config.trials.len()];
+    let Some(path) = &config.masses else {
+        return Ok(given);
+    };
+    let table = Masses::read(path).map_err(RunError::Config)?;
+    let subject = config.trial.subject.as_deref();
+    // the files' subjects, read only when a row names no trial
+    let subjects = || {
+        config
+            .trials
+            .par_iter()
+            .map(|f| read_c3d(f).ok().and_then(|c| subject_name(&c, subject)))
+            .collect()
+    };
+    let masses = table
+        .assign(&trial_names(&config.trials), subjects)
+        .map_err(RunError::Config)?;
+    Ok(masses
+        .into_iter()
+        .zip(given)
+        .map(|(t, g)| t.or(g))
+        .collect())
+}
+
+/// Runs one trial of a batch with its body mass (`None`: the file's).
+fn run_trial(
+    config: &BatchConfig,
+    file: &Path,
+    out: PathBuf,
+    body_mass: Option<(f64, String)>,
+) -> Result<LabRunResult, String> {
+    let c3d = read_c3d(file)?;
+    if body_mass.is_none() && c3d.mass.is_none() {
+        return Err(format!(
+            "{}: no body mass (the file has no PROCESSING:Bodymass, SUBJECTS:MASS, … above 0): \
+             give --body-mass or a row in {}",
+            file.display(),
+            config
+                .masses
+                .as_ref()
+                .map_or("a --masses table".to_owned(), |m| m.display().to_string())
+        ));
+    }
+    let lab = LabRunConfig {
+        input: file.to_path_buf(),
+        out: Some(out),
+        body_mass,
+        ..config.trial.clone()
+    };
+    run_c3d_read(&lab, &c3d).map_err(|e| e.to_string())
 }
 
 /// Runs every trial of `config` (see the module docs) and writes `batch.csv`.
 pub fn run_batch(config: &BatchConfig) -> Result<BatchResult, RunError> {
     let started = Instant::now();
+    let masses = trial_masses(config)?;
     std::fs::create_dir_all(&config.out)
         .map_err(|e| RunError::Output(format!("cannot create {}: {e}", config.out.display())))?;
     let names = folder_names(&config.trials);
@@ -133,18 +369,10 @@ pub fn run_batch(config: &BatchConfig) -> Result<BatchResult, RunError> {
         .trials
         .par_iter()
         .zip(&names)
-        .map(|(file, name)| {
+        .zip(masses)
+        .map(|((file, name), mass)| {
             let out = config.out.join(name);
-            let lab = LabRunConfig {
-                out: Some(out.clone()),
-                plots: config.plots,
-                options: LabOptions {
-                    plate_filter: config.plate_filter,
-                    ..LabOptions::default()
-                },
-                ..LabRunConfig::new(config.fmu.clone(), file.clone())
-            };
-            let result = run_c3d(&lab).map_err(|e| e.to_string());
+            let result = run_trial(config, file, out.clone(), mass);
             if let Some(bar) = &bar {
                 bar.inc(1);
             }
@@ -168,17 +396,19 @@ pub fn run_batch(config: &BatchConfig) -> Result<BatchResult, RunError> {
     })
 }
 
-/// `batch.csv`: one row per stance of every trial (`file`, then `stances.csv`'s columns),
-/// one per failed trial (its error in the note).
+/// `batch.csv`: one row per stance of every trial (`file`, the body mass and where it came
+/// from, then `stances.csv`'s columns), one per failed trial (its error in the note).
 fn batch_csv(trials: &[Trial]) -> String {
-    let mut text = format!("file,{STANCE_COLUMNS}\n");
-    let empty = ",".repeat(STANCE_COLUMNS.split(',').count() - 1);
+    let mut text = format!("file,body_mass_kg,body_mass_from,{STANCE_COLUMNS}\n");
+    let empty = ",".repeat(STANCE_COLUMNS.split(',').count() + 1);
     for trial in trials {
         let file = csv_cell(&trial.file.display().to_string());
         match &trial.result {
             Ok(result) => {
+                let (kg, from) = &result.body_mass;
+                let from = csv_cell(from);
                 for s in &result.stances {
-                    let _ = writeln!(text, "{file},{}", stance_cells(s, result.body_mass.0));
+                    let _ = writeln!(text, "{file},{kg},{from},{}", stance_cells(s, *kg));
                 }
             }
             Err(error) => {
@@ -238,6 +468,100 @@ mod tests {
         ];
         assert_eq!(folder_names(&files), ["s1_walk", "s2_walk", "s2_run"]);
         assert_eq!(folder_names(&files[..1]), ["walk"]);
+    }
+
+    /// `lab/loop -> .` made the glob run lab's trials 41 times over (two such links never
+    /// ended); now every folder is walked once and every file taken once.
+    #[test]
+    fn links_neither_loop_nor_run_a_trial_twice() {
+        use std::os::unix::fs::symlink;
+        let dir = tempfile::tempdir().unwrap();
+        let lab = dir.path().join("lab");
+        std::fs::create_dir_all(lab.join("s1")).unwrap();
+        for file in ["walk.c3d", "s1/run.c3d.zip", "notes.txt"] {
+            std::fs::write(lab.join(file), "").unwrap();
+        }
+        symlink(".", lab.join("loop")).unwrap();
+        symlink("..", lab.join("s1/up")).unwrap();
+        let pattern = |p: &str| vec![format!("{}/{p}", lab.display())];
+        let expected = [lab.join("s1/run.c3d.zip"), lab.join("walk.c3d")];
+        assert_eq!(expand(&pattern("**/*.c3d*")).unwrap(), expected);
+        // a second loop, a link to a trial, a link to a folder, the same file by two patterns
+        symlink(".", lab.join("loop2")).unwrap();
+        symlink("walk.c3d", lab.join("alias.c3d")).unwrap();
+        symlink("s1", lab.join("a_s1")).unwrap();
+        assert_eq!(expand(&pattern("**/*.c3d*")).unwrap(), expected);
+        let mut both = pattern("*.c3d");
+        both.extend(pattern("**/walk.c3d"));
+        assert_eq!(expand(&both).unwrap(), [lab.join("walk.c3d")]);
+        // a pattern's depth is kept: `*` is one folder's names, `**` any depth, `?` a letter
+        assert_eq!(
+            expand(&pattern("*/*.c3d.zip")).unwrap(),
+            [lab.join("s1/run.c3d.zip")]
+        );
+        assert_eq!(
+            expand(&pattern("walk.c3?")).unwrap(),
+            [lab.join("walk.c3d")]
+        );
+        let e = expand(&pattern("*.C3D")).unwrap_err();
+        assert!(e.contains("names no file"), "{e}");
+        let e = expand(&pattern("[*.c3d")).unwrap_err();
+        assert!(e.contains("pattern '"), "{e}");
+    }
+
+    #[test]
+    fn two_trials_never_share_a_folder() {
+        let files = [
+            PathBuf::from("lab/run.c3d"),
+            PathBuf::from("lab/walk.c3d"),
+            PathBuf::from("lab/walk.c3d.zip"),
+        ];
+        assert_eq!(folder_names(&files), ["run", "walk.c3d", "walk.c3d.zip"]);
+        // `/` as `_` makes s1/walk.c3d and s1_walk.c3d one name, WALK.c3d another on a
+        // file system that ignores case; batch.csv is taken
+        let files = [
+            PathBuf::from("lab/WALK.c3d"),
+            PathBuf::from("lab/batch.csv.c3d"),
+            PathBuf::from("lab/s1/walk.c3d"),
+            PathBuf::from("lab/s1_walk.c3d"),
+            PathBuf::from("lab/walk.c3d"),
+        ];
+        assert_eq!(
+            folder_names(&files),
+            [
+                "WALK.c3d",
+                "batch.csv.c3d",
+                "s1_walk.c3d",
+                "s1_walk.c3d~2",
+                "walk.c3d~2"
+            ]
+        );
+        let names = folder_names(&files);
+        let distinct: HashSet<String> = names.iter().map(|n| n.to_lowercase()).collect();
+        assert_eq!(distinct.len(), names.len(), "{names:?}");
+    }
+
+    #[test]
+    fn folder_names_stay_inside_the_output_folder() {
+        let files = [
+            PathBuf::from("/abs/lab/x.c3d"),
+            PathBuf::from("lab/..c3d"),
+            PathBuf::from("lab/.c3d.zip"),
+            PathBuf::from("lab/...c3d"),
+            PathBuf::from("../up/y.c3d"),
+        ];
+        let names = folder_names(&files);
+        assert_eq!(names, ["_abs_lab_x", "lab_.", "lab_", "lab_..", ".._up_y"]);
+        let names = folder_names(&files[1..4]);
+        assert_eq!(names, ["_.", "_", "_.."]);
+        for name in names {
+            let out = Path::new("out").join(&name);
+            assert_eq!(out.components().count(), 2, "{name}");
+            assert!(matches!(
+                out.components().next_back(),
+                Some(Component::Normal(_))
+            ));
+        }
     }
 
     #[test]

@@ -42,8 +42,9 @@ pub struct LabRunConfig {
     pub input: PathBuf,
     /// A TOML marker profile; else the built-in one the markers fit.
     pub profile: Option<PathBuf>,
-    /// Body mass, kg; else the file's (PROCESSING:Bodymass, SUBJECTS:MASS, …).
-    pub body_mass: Option<f64>,
+    /// Body mass, kg, and where it came from (`--body-mass`, a row of `harness batch
+    /// --masses`); else the file's (PROCESSING:Bodymass, SUBJECTS:MASS, …).
+    pub body_mass: Option<(f64, String)>,
     /// Further settings, applied after the run's own (`--set`).
     pub settings: Vec<Setting>,
     /// Kinematics, plate and stance options.
@@ -434,11 +435,11 @@ fn run_c3d_labelled(
         None => MarkerProfile::choose(&c3d.points.labels)
             .map_err(|e| RunError::Config(format!("{file}: {e}")))?,
     };
-    let body_mass = match (config.body_mass, &c3d.mass) {
-        (Some(m), _) if m.is_finite() && m > 0.0 => (m, "--body-mass".to_owned()),
-        (Some(m), _) => {
+    let body_mass = match (&config.body_mass, &c3d.mass) {
+        (Some((m, from)), _) if m.is_finite() && *m > 0.0 => (*m, from.clone()),
+        (Some((m, from)), _) => {
             return Err(RunError::Config(format!(
-                "--body-mass {m}: the body mass must be a positive number of kg"
+                "{from} {m}: the body mass must be a positive number of kg"
             )))
         }
         // f32 in the file: 73.4000015… → 73.4

@@ -32,6 +32,7 @@ mod error;
 mod inputs;
 pub mod lab;
 pub mod markers;
+pub mod masses;
 pub mod report;
 mod settings;
 mod simulate;
