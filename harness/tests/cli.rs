@@ -832,3 +832,24 @@ fn the_summary_says_which_figures_come_from_defaults() {
     assert!(!given.contains("the FMU's default"), "{given}");
     assert!(given.contains("within the 6-10 % band where tendons start to fail"));
 }
+
+/// `--plate-cutoff` low-passes a C3D's force plates; with recordings it was dropped
+/// without a word (exit 0). Now it is refused, as `--marker-profile` is.
+#[test]
+fn plate_cutoff_without_a_c3d_is_refused() {
+    let fmu = fmu_dir();
+    let out = TempDir::new().unwrap();
+    let input = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../data/opensim-gait2354/gait10dof18musc/right_foot_fmu_inputs.csv");
+    let output = harness_run(
+        fmu.path(),
+        out.path(),
+        &["--input", input.to_str().unwrap(), "--plate-cutoff", "25"],
+    );
+    let stderr = text(&output.stderr);
+    assert_eq!(output.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("--plate-cutoff is for a .c3d --input"),
+        "{stderr}"
+    );
+}
