@@ -1,18 +1,29 @@
 //! What `harness cosim --output DIR` writes: `results.csv` (`time`, then
 //! `component.connector` for every connector), `summary.txt`, and one SVG chart per
-//! component of its Real connectors that share a unit.
+//! component of its Real connectors that share a unit, `{component}_{unit}.svg`: the
+//! component's name made one safe file name ([`safe_name`]).
 
-use super::{CosimError, CosimResult};
+use super::{Column, CosimError, CosimResult};
+use crate::output::{safe_name, OutputFiles};
 use crate::plot::{Chart, Series};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-/// Writes the results of `result` into `out` and returns the files written.
+/// Writes the results of `result` into `out` and returns the files written. Every file name
+/// is claimed before anything is written: a component whose name gives no file name, or
+/// two whose charts would be one file, are refused naming them.
 pub fn write_results(result: &CosimResult, out: &Path) -> Result<Vec<PathBuf>, CosimError> {
+    let mut names = OutputFiles::new(out);
+    let csv = names
+        .claim("results.csv", "the results table")
+        .map_err(CosimError::Output)?;
+    let summary = names
+        .claim("summary.txt", "the summary")
+        .map_err(CosimError::Output)?;
+    let charts = charts(result, &mut names).map_err(CosimError::Output)?;
     std::fs::create_dir_all(out)
         .map_err(|e| CosimError::Output(format!("cannot create {}: {e}", out.display())))?;
     let mut files = Vec::new();
-    let csv = out.join("results.csv");
     let columns: Vec<(&str, &[f64])> = result
         .columns
         .iter()
@@ -20,8 +31,50 @@ pub fn write_results(result: &CosimResult, out: &Path) -> Result<Vec<PathBuf>, C
         .collect();
     crate::output::write_csv(&csv, &result.time, &columns).map_err(CosimError::Output)?;
     files.push(csv);
+    for chart in charts {
+        let series: Vec<Series> = chart
+            .columns
+            .iter()
+            .map(|c| Series {
+                name: &c.name,
+                x: &result.time,
+                y: &c.values,
+                dashed: false,
+            })
+            .collect();
+        let png = Chart::new(
+            &format!("{} — {} ({})", result.name, chart.component, chart.unit),
+            "time [s]",
+            chart.unit,
+            &series,
+        )
+        .draw(&chart.svg)
+        .map_err(CosimError::Output)?;
+        files.push(chart.svg);
+        files.push(png);
+    }
+    std::fs::write(&summary, summary_text(result))
+        .map_err(|e| CosimError::Output(format!("cannot write {}: {e}", summary.display())))?;
+    files.push(summary);
+    Ok(files)
+}
+
+/// One chart: a component's Real connectors that share a unit.
+struct ChartFile<'a> {
+    component: &'a str,
+    unit: &'a str,
+    columns: Vec<&'a Column>,
+    svg: PathBuf,
+}
+
+/// The charts of `result`, one per component and unit so that every curve is readable on
+/// its axis, their `{component}_{unit}.svg` and `.png` claimed in `names`.
+fn charts<'a>(
+    result: &'a CosimResult,
+    names: &mut OutputFiles,
+) -> Result<Vec<ChartFile<'a>>, String> {
+    let mut charts = Vec::new();
     for (component, _) in &result.messages {
-        // One chart per component and unit, so that every curve is readable on its axis.
         let prefix = format!("{component}.");
         let mut units: Vec<Option<&str>> = Vec::new();
         for c in result
@@ -34,36 +87,33 @@ pub fn write_results(result: &CosimResult, out: &Path) -> Result<Vec<PathBuf>, C
             }
         }
         for unit in units {
-            let series: Vec<Series> = result
+            let columns: Vec<&Column> = result
                 .columns
                 .iter()
                 .filter(|c| c.name.starts_with(&prefix) && c.unit.as_deref() == unit)
-                .map(|c| Series {
-                    name: &c.name,
-                    x: &result.time,
-                    y: &c.values,
-                    dashed: false,
-                })
                 .collect();
             let unit = unit.unwrap_or("1");
-            let file = out.join(format!("{component}_{}.svg", file_safe(unit)));
-            let png = Chart::new(
-                &format!("{} — {component} ({unit})", result.name),
-                "time [s]",
+            let stem = format!(
+                "{}_{}",
+                safe_name(component, "component")?,
+                // bounded; a unit of dots only (no file name) is drawn as unitless
+                safe_name(&file_safe(unit), "unit").unwrap_or_else(|_| "1".to_owned())
+            );
+            let what = format!(
+                "the chart of component '{}' in {unit}",
+                component.escape_debug()
+            );
+            let svg = names.claim(&format!("{stem}.svg"), &what)?;
+            names.claim(&format!("{stem}.png"), &what)?;
+            charts.push(ChartFile {
+                component,
                 unit,
-                &series,
-            )
-            .draw(&file)
-            .map_err(CosimError::Output)?;
-            files.push(file);
-            files.push(png);
+                columns,
+                svg,
+            });
         }
     }
-    let summary = out.join("summary.txt");
-    std::fs::write(&summary, summary_text(result))
-        .map_err(|e| CosimError::Output(format!("cannot write {}: {e}", summary.display())))?;
-    files.push(summary);
-    Ok(files)
+    Ok(charts)
 }
 
 /// `N.m/rad` → `N.m_per_rad`.

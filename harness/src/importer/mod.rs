@@ -38,6 +38,7 @@
 //! # Ok(()) }
 //! ```
 
+mod directory;
 #[cfg(all(unix, not(target_os = "macos")))]
 mod elf;
 mod error;
@@ -45,6 +46,7 @@ mod logger;
 pub mod raw;
 mod unzip;
 
+pub(crate) use directory::refuse_duplicates;
 pub use error::{ErrorStatus, FmiError, FmiStatus, ImportError, Status};
 pub use logger::LogMessage;
 pub(crate) use unzip::unzip_archive;

@@ -3,7 +3,8 @@
 //! Every entry is checked before anything is written: its path must be relative, free of
 //! `..`, NUL, backslashes and drive letters; it must be a regular file or a directory (no
 //! symlink, device or FIFO); it must be stored or deflated, not encrypted; no two entries may
-//! name the same file or share bytes of the archive (overlapping entries are how a 64 KB
+//! name the same file (read from the central directory itself:
+//! [`refuse_duplicates`](super::directory::refuse_duplicates)) or share bytes of the archive (overlapping entries are how a 64 KB
 //! chunk becomes gigabytes). Then each entry is inflated with the bytes it actually produces
 //! counted, not the sizes its headers declare, and extraction stops at the first limit of
 //! [`UnzipLimits`] crossed. Nothing of the archive's permissions is applied, so the folder
@@ -11,7 +12,6 @@
 
 use super::error::ImportError;
 use std::cell::Cell;
-use std::collections::BTreeMap;
 use std::fs::{self, File};
 use std::io::{self, BufReader, Read, Seek, SeekFrom, Write};
 use std::path::{Component, Path, PathBuf};
@@ -116,12 +116,19 @@ pub(crate) fn unzip_archive(
         action: "cannot open",
         source,
     })?;
+    let directory = file.try_clone().map_err(|source| ImportError::Io {
+        path: fmu.to_path_buf(),
+        action: "cannot open",
+        source,
+    })?;
     let position = Rc::new(Cell::new(0));
     let reader = Tracked {
         inner: BufReader::new(file),
         position: Rc::clone(&position),
     };
     let mut archive = zip::ZipArchive::new(reader).map_err(|error| not_a_zip(fmu, error))?;
+    let start = archive.central_directory_start();
+    super::directory::refuse_duplicates(fmu, directory, start, limits.max_entries)?;
     match required {
         Some(entry) if archive.index_for_name(entry).is_none() => {
             return Err(if entry == "modelDescription.xml" {
@@ -211,7 +218,6 @@ fn plan<R: Read + Seek>(
         });
     }
     let mut plan = Vec::with_capacity(count);
-    let mut paths: BTreeMap<PathBuf, String> = BTreeMap::new();
     let mut declared = 0u64;
     for index in 0..count {
         let listed = printable(archive.name_for_index(index).unwrap_or_default());
@@ -274,9 +280,6 @@ fn plan<R: Read + Seek>(
             }
             return Err(bad(&name, "names no file".to_owned()));
         }
-        if let Some(first) = paths.insert(relative.clone(), name.clone()) {
-            return Err(bad(&name, format!("names the same file as entry {first}")));
-        }
         let data_start = file.data_start();
         let end = data_start.saturating_add(file.compressed_size());
         plan.push(Planned {
@@ -308,7 +311,7 @@ fn plan<R: Read + Seek>(
 }
 
 /// `name` with its control characters escaped (`\u{1b}`), fit for a terminal.
-fn printable(name: &str) -> String {
+pub(super) fn printable(name: &str) -> String {
     name.chars()
         .map(|c| {
             if c.is_control() {

@@ -100,8 +100,15 @@ pub fn read_c3d(path: &Path) -> Result<C3d, String> {
     }
     let file =
         std::fs::File::open(path).map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+    let directory = file
+        .try_clone()
+        .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
     let mut zip = zip::ZipArchive::new(file)
         .map_err(|e| format!("{}: not a readable zip archive: {e}", path.display()))?;
+    // Of two `walk.c3d` entries the zip crate lists one: refused, as for an FMU.
+    let start = zip.central_directory_start();
+    crate::importer::refuse_duplicates(path, directory, start, crate::importer::MAX_ENTRIES)
+        .map_err(|e| e.to_string())?;
     let names: Vec<String> = zip
         .file_names()
         .filter(|n| n.to_ascii_lowercase().ends_with(".c3d"))

@@ -1,0 +1,237 @@
+//! Names from the input that would make file names: every file the harness writes stays in
+//! the folder the user gave, whatever the SSP component or C3D label is called; names that
+//! give no file name, or two that would give one, are refused naming them. And archives
+//! listing one entry twice (the zip crate keeps the last): refused, naming the entry.
+//!
+//! Each test runs the `harness` binary from a working directory inside a scratch folder T
+//! with `--output T/a/b/out`, then walks all of T: every file written must be under
+//! T/a/b/out. An absolute name points into T (`T/abs/pwned`), so that the walk sees it.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use tempfile::TempDir;
+
+/// The packaged FMU `name` (`$<variable>` as tests/all.sh sets it, else the packager's
+/// output), or `None` after saying why the test cannot run.
+fn packaged(variable: &str, name: &str) -> Option<PathBuf> {
+    let path = std::env::var_os(variable)
+        .map(PathBuf::from)
+        .unwrap_or_else(|| test_support::default_fmu_path(name));
+    if path.is_file() {
+        Some(path)
+    } else {
+        test_support::cannot_run(&format!(
+            "{} is not there: run `cargo run --release -p fmu` first",
+            path.display()
+        ));
+        None
+    }
+}
+
+fn workspace(relative: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("..")
+        .join(relative)
+}
+
+/// A scratch folder T, its output folder T/a/b/out and working directory T/cwd.
+struct Scratch {
+    dir: TempDir,
+}
+
+impl Scratch {
+    fn new() -> Self {
+        let dir = TempDir::new().expect("a temporary folder");
+        fs::create_dir_all(dir.path().join("cwd")).expect("cwd");
+        Scratch { dir }
+    }
+
+    fn path(&self, relative: &str) -> PathBuf {
+        self.dir.path().join(relative)
+    }
+
+    fn out(&self) -> PathBuf {
+        self.path("a/b/out")
+    }
+
+    /// `harness <args>` from T/cwd.
+    fn harness(&self, args: &[&std::ffi::OsStr]) -> Output {
+        Command::new(env!("CARGO_BIN_EXE_harness"))
+            .current_dir(self.path("cwd"))
+            .args(args)
+            .output()
+            .expect("run the harness binary")
+    }
+
+    /// Every file under T that is not under `inputs` (what the test wrote itself).
+    fn written(&self, inputs: &Path) -> Vec<PathBuf> {
+        let mut files = Vec::new();
+        let mut stack = vec![self.dir.path().to_path_buf()];
+        while let Some(dir) = stack.pop() {
+            for entry in fs::read_dir(&dir).expect("read_dir") {
+                let path = entry.expect("entry").path();
+                let kind = fs::symlink_metadata(&path).expect("metadata").file_type();
+                if path.starts_with(inputs) {
+                    continue;
+                }
+                if kind.is_dir() {
+                    stack.push(path);
+                } else {
+                    files.push(path);
+                }
+            }
+        }
+        files.sort();
+        files
+    }
+
+    /// Asserts that everything written (outside `inputs`) is inside T/a/b/out; returns the
+    /// file names written there.
+    fn all_inside_out(&self, inputs: &Path, output: &Output) -> Vec<String> {
+        let out = self.out();
+        let written = self.written(inputs);
+        let outside: Vec<&PathBuf> = written.iter().filter(|p| !p.starts_with(&out)).collect();
+        assert!(
+            outside.is_empty(),
+            "written outside {}: {outside:?}\n{}",
+            out.display(),
+            text(&output.stderr)
+        );
+        written
+            .iter()
+            .map(|p| p.strip_prefix(&out).unwrap().display().to_string())
+            .collect()
+    }
+}
+
+fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+fn os(s: &str) -> &std::ffi::OsStr {
+    std::ffi::OsStr::new(s)
+}
+
+/// `s` escaped for an XML attribute.
+fn attribute(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('"', "&quot;")
+        .replace('<', "&lt;")
+}
+
+// ---- SSP component names -----------------------------------------------------------------
+
+/// examples/foot-pulled-by-calf unpacked into T/ssp with the two packaged FMUs, its
+/// components `calf` and `foot` renamed.
+fn foot_system(scratch: &Scratch, calf: &str, foot: &str) -> Option<PathBuf> {
+    let achilles = packaged("ACHILLES_FMU", "Achilles")?;
+    let segment = packaged("ANKLE_SEGMENT_FMU", "AnkleSegment")?;
+    let example = workspace("examples/foot-pulled-by-calf");
+    let system = scratch.path("ssp");
+    fs::create_dir_all(system.join("resources")).expect("resources/");
+    fs::copy(
+        example.join("resources/parameters.ssv"),
+        system.join("resources/parameters.ssv"),
+    )
+    .expect("parameters.ssv");
+    fs::copy(achilles, system.join("resources/Achilles.fmu")).expect("Achilles.fmu");
+    fs::copy(segment, system.join("resources/AnkleSegment.fmu")).expect("AnkleSegment.fmu");
+    let ssd = fs::read_to_string(example.join("SystemStructure.ssd")).expect("the SSD");
+    let mut renamed = ssd;
+    for (old, new) in [("calf", calf), ("foot", foot)] {
+        let new = attribute(new);
+        renamed = renamed
+            .replace(&format!("name=\"{old}\""), &format!("name=\"{new}\""))
+            .replace(&format!("Element=\"{old}\""), &format!("Element=\"{new}\""));
+    }
+    fs::write(system.join("SystemStructure.ssd"), renamed).expect("the SSD");
+    Some(system)
+}
+
+/// `harness cosim` of the foot system for 10 ms into T/a/b/out.
+fn cosim(scratch: &Scratch, system: &Path) -> Output {
+    let out = scratch.out();
+    scratch.harness(&[
+        os("cosim"),
+        system.as_os_str(),
+        os("--stop-time"),
+        os("0.01"),
+        os("--output"),
+        out.as_os_str(),
+    ])
+}
+
+#[test]
+fn component_names_stay_inside_the_output_folder() {
+    let long = "x".repeat(300);
+    let scratch = Scratch::new();
+    let absolute = scratch.path("abs/pwned").display().to_string();
+    for (calf, foot) in [("../../pwned", absolute.as_str()), ("con", long.as_str())] {
+        let _ = fs::remove_dir_all(scratch.path("ssp"));
+        let _ = fs::remove_dir_all(scratch.out());
+        let Some(system) = foot_system(&scratch, calf, foot) else {
+            return;
+        };
+        let output = cosim(&scratch, &system);
+        assert!(output.status.success(), "{}", text(&output.stderr));
+        let files = scratch.all_inside_out(&system, &output);
+        // 2 tables and 2 files (SVG, PNG) for each of 3 + 5 units
+        assert_eq!(files.len(), 18, "{files:?}");
+        for file in &files {
+            assert!(file.len() <= 100 + "_rad_per_s.svg".len(), "{file}");
+        }
+        let charts = |prefix: &str| files.iter().filter(|f| f.starts_with(prefix)).count();
+        if calf == "con" {
+            // Windows reserves CON; the 300 x are cut to 91 and a hash
+            assert_eq!(charts("_con_"), 10, "{files:?}");
+            assert_eq!(charts(&format!("{}~", "x".repeat(91))), 6, "{files:?}");
+        } else {
+            assert_eq!(charts("_.._pwned_"), 10, "{files:?}");
+            assert_eq!(charts(&absolute.replace('/', "_")), 6, "{files:?}");
+        }
+        assert!(!scratch.path("pwned_N.m.svg").exists());
+        assert!(!scratch.path("a/pwned_N.m.svg").exists());
+    }
+}
+
+#[test]
+fn components_without_a_file_name_or_sharing_one_are_refused() {
+    let scratch = Scratch::new();
+    let shared: &[&str] = &[
+        "harness: the chart of component 'a/b' in rad and the chart of component 'a_b' in rad",
+        "would both be written to",
+        "a/b/out/a_b_rad.svg",
+    ];
+    let case: &[&str] = &["component 'A' in rad and the chart of component 'a' in rad"];
+    for (calf, foot, expected) in [
+        ("a/b", "a_b", shared),
+        ("A", "a", case),
+        (
+            "..",
+            "foot",
+            &["harness: component '..' gives no file name"][..],
+        ),
+        (
+            "calf",
+            "/",
+            &["harness: component '/' gives no file name"][..],
+        ),
+    ] {
+        let _ = fs::remove_dir_all(scratch.path("ssp"));
+        let Some(system) = foot_system(&scratch, calf, foot) else {
+            return;
+        };
+        let output = cosim(&scratch, &system);
+        let stderr = text(&output.stderr);
+        assert_eq!(output.status.code(), Some(1), "{calf}, {foot}: {stderr}");
+        for part in expected {
+            assert!(stderr.contains(part), "{calf}, {foot}: {stderr}");
+        }
+        // names are claimed before anything is written
+        assert_eq!(
+            scratch.all_inside_out(&system, &output),
+            Vec::<String>::new()
+        );
+    }
+}
