@@ -496,6 +496,43 @@ fn entries_sharing_one_chunk_are_refused() {
     );
 }
 
+/// The zip crate keeps the last of two records of one name and lists one: the importer
+/// reads the central directory itself. Each case is `achilles()` and then `name` again.
+#[test]
+fn entries_naming_one_file_twice_are_refused() {
+    let scratch = Scratch::new();
+    let cases: [(&str, &str); 5] = [
+        (XML, "modelDescription.xml: is listed twice in the archive"),
+        (
+            "./modelDescription.xml",
+            "names the same file as entry modelDescription.xml",
+        ),
+        (
+            "ModelDescription.XML",
+            "names the same file as entry modelDescription.xml",
+        ),
+        (LIBRARY, "Achilles.so: is listed twice in the archive"),
+        (
+            "binaries//linux64/achilles.so",
+            "names the same file as entry binaries/linux64/Achilles.so",
+        ),
+    ];
+    for (name, why) in cases {
+        let fmu = scratch.path("twice.fmu");
+        let mut zip = RawZip::default();
+        zip.achilles(str::to_owned);
+        // a second model description that would load: another GUID
+        let other = achilles::MODEL_DESCRIPTION_XML.replace(achilles::GUID, "{not-the-guid}");
+        zip.stored(name, other.as_bytes(), FILE);
+        zip.write(&fmu);
+        let message = starts(
+            &scratch.refused(&fmu),
+            &format!("{}: {name}: ", fmu.display()),
+        );
+        assert!(message.contains(why), "{message}");
+    }
+}
+
 #[test]
 fn many_entries_over_the_total_or_the_count_are_refused() {
     let scratch = Scratch::new();

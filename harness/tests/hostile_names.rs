@@ -235,3 +235,111 @@ fn components_without_a_file_name_or_sharing_one_are_refused() {
         );
     }
 }
+
+// ---- archives listing one entry twice ----------------------------------------------------
+
+/// A zip of `entries` (stored), then every `from` in its bytes made `to` (of one length): the
+/// zip writers refuse a name twice, so the second entry is written under another name first.
+fn zip_with_twin(path: &Path, entries: &[(&str, Vec<u8>)], (from, to): (&str, &str)) {
+    use std::io::Write as _;
+    assert_eq!(from.len(), to.len());
+    let mut writer = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
+    let options =
+        zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Stored);
+    for (name, bytes) in entries {
+        writer.start_file(*name, options).expect("start_file");
+        writer.write_all(bytes).expect("write");
+    }
+    let mut bytes = writer.finish().expect("finish").into_inner();
+    let mut patched = 0;
+    for at in 0..bytes.len().saturating_sub(from.len()) {
+        if bytes[at..].starts_with(from.as_bytes()) {
+            bytes[at..at + to.len()].copy_from_slice(to.as_bytes());
+            patched += 1;
+        }
+    }
+    assert_eq!(patched, 2, "the local header and the central record");
+    fs::write(path, bytes).expect("the zip");
+}
+
+#[test]
+fn an_ssp_with_two_system_structures_is_refused() {
+    let scratch = Scratch::new();
+    let Some(system) = foot_system(&scratch, "calf", "foot") else {
+        return;
+    };
+    let read = |relative: &str| fs::read(system.join(relative)).expect(relative);
+    let ssd = read("SystemStructure.ssd");
+    // the second system: another stop time, which the zip crate would have run
+    let other = String::from_utf8(ssd.clone())
+        .unwrap()
+        .replace("FootPulledByCalf", "SomeOtherSystem");
+    for twin in ["SystemStructure.ssd", "systemstructure.SSD"] {
+        let ssp = system.join("twice.ssp");
+        zip_with_twin(
+            &ssp,
+            &[
+                ("SystemStructure.ssd", ssd.clone()),
+                ("resources/parameters.ssv", read("resources/parameters.ssv")),
+                ("resources/Achilles.fmu", read("resources/Achilles.fmu")),
+                (
+                    "resources/AnkleSegment.fmu",
+                    read("resources/AnkleSegment.fmu"),
+                ),
+                ("SystemStructure.ss_", other.clone().into_bytes()),
+            ],
+            ("SystemStructure.ss_", twin),
+        );
+        let output = cosim(&scratch, &ssp);
+        let stderr = text(&output.stderr);
+        assert_eq!(output.status.code(), Some(1), "{stderr}");
+        let why = if twin == "SystemStructure.ssd" {
+            "is listed twice in the archive".to_owned()
+        } else {
+            "names the same file as entry SystemStructure.ssd".to_owned()
+        };
+        let expected = format!("harness: {}: {twin}: {why}", ssp.display());
+        assert!(stderr.starts_with(&expected), "{expected}\n{stderr}");
+        assert_eq!(
+            scratch.all_inside_out(&system, &output),
+            Vec::<String>::new()
+        );
+    }
+}
+
+#[test]
+fn a_c3d_zip_with_two_trials_of_one_name_is_refused() {
+    let scratch = Scratch::new();
+    let zipped = fs::read(workspace("data/kineticstoolkit-c3d/walk.c3d.zip")).expect("walk.zip");
+    let mut archive = zip::ZipArchive::new(std::io::Cursor::new(zipped)).expect("a zip");
+    let mut walk = Vec::new();
+    std::io::Read::read_to_end(
+        &mut archive.by_name("walk.c3d").expect("walk.c3d"),
+        &mut walk,
+    )
+    .expect("walk.c3d");
+    let mut other = walk.clone();
+    other.truncate(512 * 8); // a different, broken trial
+    let trial = scratch.path("inputs/twice.c3d.zip");
+    fs::create_dir_all(trial.parent().unwrap()).unwrap();
+    zip_with_twin(
+        &trial,
+        &[("walk.c3d", walk), ("walk.c3_", other)],
+        ("walk.c3_", "walk.c3d"),
+    );
+    let out = scratch.out();
+    let output = scratch.harness(&[
+        os("run"),
+        os("--input"),
+        trial.as_os_str(),
+        os("--out"),
+        out.as_os_str(),
+    ]);
+    let stderr = text(&output.stderr);
+    assert_eq!(output.status.code(), Some(1), "{stderr}");
+    let expected = format!(
+        "{}: walk.c3d: is listed twice in the archive",
+        trial.display()
+    );
+    assert!(stderr.contains(&expected), "{expected}\n{stderr}");
+}

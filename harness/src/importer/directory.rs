@@ -20,14 +20,10 @@ const FIXED: usize = 46;
 
 /// Refuses the archive `path` (`file`, a second handle on it: the zip crate seeks before
 /// every read, so sharing the offset is safe; its central directory at `start`, as the zip
-/// crate found it) if two entries name the same file, or if it lists more than
-/// `max_entries` records; the error names the second entry and the first.
-pub(crate) fn refuse_duplicates(
-    path: &Path,
-    file: File,
-    start: u64,
-    max_entries: usize,
-) -> Result<(), ImportError> {
+/// crate found it) if two entries name the same file; the error names the second entry and
+/// the first. (Each record takes 46 bytes or more of the archive: the names held are
+/// bounded by its size.)
+pub(crate) fn refuse_duplicates(path: &Path, file: File, start: u64) -> Result<(), ImportError> {
     let io_error = |source: io::Error| ImportError::Io {
         path: path.to_path_buf(),
         action: "cannot read the zip's central directory",
@@ -36,16 +32,7 @@ pub(crate) fn refuse_duplicates(
     let mut reader = BufReader::new(file);
     reader.seek(SeekFrom::Start(start)).map_err(io_error)?;
     let mut seen: HashMap<Vec<u8>, Vec<u8>> = HashMap::new();
-    let mut count = 0usize;
     while let Some(name) = next_name(&mut reader).map_err(io_error)? {
-        count += 1;
-        if count > max_entries {
-            return Err(ImportError::TooLarge {
-                path: path.to_path_buf(),
-                entry: shown(&name),
-                reason: format!("the archive lists more than the limit of {max_entries} entries"),
-            });
-        }
         let key = file_key(&name);
         if key.is_empty() {
             continue; // `./` or `/`: the root, refused or skipped by the unzipper

@@ -128,7 +128,7 @@ pub(crate) fn unzip_archive(
     };
     let mut archive = zip::ZipArchive::new(reader).map_err(|error| not_a_zip(fmu, error))?;
     let start = archive.central_directory_start();
-    super::directory::refuse_duplicates(fmu, directory, start, limits.max_entries)?;
+    super::directory::refuse_duplicates(fmu, directory, start)?;
     match required {
         Some(entry) if archive.index_for_name(entry).is_none() => {
             return Err(if entry == "modelDescription.xml" {

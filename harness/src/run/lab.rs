@@ -107,8 +107,7 @@ pub fn read_c3d(path: &Path) -> Result<C3d, String> {
         .map_err(|e| format!("{}: not a readable zip archive: {e}", path.display()))?;
     // Of two `walk.c3d` entries the zip crate lists one: refused, as for an FMU.
     let start = zip.central_directory_start();
-    crate::importer::refuse_duplicates(path, directory, start, crate::importer::MAX_ENTRIES)
-        .map_err(|e| e.to_string())?;
+    crate::importer::refuse_duplicates(path, directory, start).map_err(|e| e.to_string())?;
     let names: Vec<String> = zip
         .file_names()
         .filter(|n| n.to_ascii_lowercase().ends_with(".c3d"))
