@@ -3,7 +3,7 @@
 //! give no file name, or two that would give one, are refused naming them. And archives
 //! listing one entry twice (the zip crate keeps the last): refused, naming the entry.
 //!
-//! Each test runs the `harness` binary from a working directory inside a scratch folder T
+//! Each test runs the `harness` binary from a working directory deep in a scratch folder T
 //! with `--output T/a/b/out`, then walks all of T: every file written must be under
 //! T/a/b/out. An absolute name points into T (`T/abs/pwned`), so that the walk sees it.
 
@@ -35,7 +35,7 @@ fn workspace(relative: &str) -> PathBuf {
         .join(relative)
 }
 
-/// A scratch folder T, its output folder T/a/b/out and working directory T/cwd.
+/// A scratch folder T, its output folder T/a/b/out and working directory T/c/w/d.
 struct Scratch {
     dir: TempDir,
 }
@@ -43,7 +43,7 @@ struct Scratch {
 impl Scratch {
     fn new() -> Self {
         let dir = TempDir::new().expect("a temporary folder");
-        fs::create_dir_all(dir.path().join("cwd")).expect("cwd");
+        fs::create_dir_all(dir.path().join("c/w/d")).expect("cwd");
         Scratch { dir }
     }
 
@@ -55,10 +55,10 @@ impl Scratch {
         self.path("a/b/out")
     }
 
-    /// `harness <args>` from T/cwd.
+    /// `harness <args>` from T/c/w/d (deep enough that `../../x` from there is in T).
     fn harness(&self, args: &[&std::ffi::OsStr]) -> Output {
         Command::new(env!("CARGO_BIN_EXE_harness"))
-            .current_dir(self.path("cwd"))
+            .current_dir(self.path("c/w/d"))
             .args(args)
             .output()
             .expect("run the harness binary")
@@ -342,4 +342,140 @@ fn a_c3d_zip_with_two_trials_of_one_name_is_refused() {
         trial.display()
     );
     assert!(stderr.contains(&expected), "{expected}\n{stderr}");
+}
+
+// ---- C3D labels, and the subcommands that write files --------------------------------------
+
+/// data/kineticstoolkit-c3d's walk.c3d with three labels of its parameter section made
+/// hostile (of their own length, so the file stays valid): an unused marker `LTHI2` as
+/// `../..`, the angle `LHipAngles` as `../../pwnd` and the EMG channel `Sensor 7.EMG7` as
+/// `../../pwned/7`.
+fn hostile_walk(path: &Path) {
+    let zipped = fs::read(workspace("data/kineticstoolkit-c3d/walk.c3d.zip")).expect("walk.zip");
+    let mut archive = zip::ZipArchive::new(std::io::Cursor::new(zipped)).expect("a zip");
+    let mut bytes = Vec::new();
+    std::io::Read::read_to_end(
+        &mut archive.by_name("walk.c3d").expect("walk.c3d"),
+        &mut bytes,
+    )
+    .expect("walk.c3d");
+    // the parameter section: from its first block (header byte 0), as many blocks as the
+    // section's byte 2 says
+    let start = 512 * (usize::from(bytes[0]) - 1);
+    let end = start + 512 * usize::from(bytes[start + 2]);
+    for (label, hostile) in [
+        ("LTHI2", "../.."),
+        ("LHipAngles", "../../pwnd"),
+        ("Sensor 7.EMG7", "../../pwned/7"),
+    ] {
+        let section = &mut bytes[start..end];
+        let at = section
+            .windows(label.len())
+            .position(|w| w == label.as_bytes())
+            .unwrap_or_else(|| panic!("{label} in walk.c3d's parameters"));
+        section[at..at + label.len()].copy_from_slice(hostile.as_bytes());
+    }
+    fs::create_dir_all(path.parent().unwrap()).unwrap();
+    fs::write(path, bytes).expect("the hostile walk.c3d");
+}
+
+#[test]
+fn every_subcommand_writes_only_into_its_output_folder() {
+    let Some(fmu) = packaged("ACHILLES_FMU", "Achilles") else {
+        return;
+    };
+    let scratch = Scratch::new();
+    let inputs = scratch.path("inputs");
+    let trial = inputs.join("walk.c3d");
+    hostile_walk(&trial);
+    let out = |sub: &str| scratch.out().join(sub).display().to_string();
+    let (fmu, trial) = (fmu.display().to_string(), trial.display().to_string());
+    let pattern = inputs.join("*.c3d").display().to_string();
+    let creep = scratch
+        .out()
+        .join("creep/results.csv")
+        .display()
+        .to_string();
+    let spec = workspace("examples/rajagopal-walk/comparison.toml");
+    let spec = spec.display().to_string();
+    let commands: [&[&str]; 9] = [
+        &["c3d", &trial, "--output", &out("c3d")],
+        &[
+            "run",
+            "--fmu",
+            &fmu,
+            "--input",
+            &trial,
+            "--out",
+            &out("run"),
+        ],
+        &[
+            "markers",
+            "--fmu",
+            &fmu,
+            "--input",
+            &trial,
+            "--out",
+            &out("markers"),
+        ],
+        &["batch", "--fmu", &fmu, &pattern, "--output", &out("batch")],
+        &[
+            "emg",
+            &trial,
+            "--channel",
+            "../../pwned/7",
+            "--output",
+            &out("emg/envelope.csv"),
+        ],
+        &["demo", "--fmu", &fmu, "--out", &out("demo")],
+        &[
+            "run",
+            "--fmu",
+            &fmu,
+            "--stop-time",
+            "2",
+            "--step",
+            "0.001",
+            "--set",
+            "drive=force",
+            "--set",
+            "tendon.forceIn=1000",
+            "--out",
+            &out("creep"),
+        ],
+        &[
+            "fit",
+            "--input",
+            &creep,
+            "--excitation",
+            "zero",
+            "--alpha",
+            "auto",
+            "--output",
+            &out("fit/fit.json"),
+            "--plot",
+            &out("fit"),
+        ],
+        &["versus", &spec, "--fmu", &fmu, "--out", &out("versus")],
+    ];
+    for args in commands {
+        let args: Vec<&std::ffi::OsStr> = args.iter().map(|a| os(a)).collect();
+        let output = scratch.harness(&args);
+        assert!(
+            output.status.success(),
+            "{args:?}: {}",
+            text(&output.stderr)
+        );
+        let files = scratch.all_inside_out(&inputs, &output);
+        let folder = Path::new(args[args.len() - 1]);
+        assert!(
+            files
+                .iter()
+                .any(|f| scratch.out().join(f).starts_with(folder)),
+            "{args:?} wrote nothing: {files:?}"
+        );
+    }
+    // the hostile labels reached the tables, as column names, not as file names
+    let points = fs::read_to_string(scratch.out().join("c3d/points.csv")).expect("points.csv");
+    assert!(points.contains("../../pwnd.x"), "{}", &points[..200]);
 }
