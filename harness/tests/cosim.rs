@@ -13,7 +13,10 @@
 //! And the errors a bad SSP gets: each names the file, the line, the element and the
 //! attribute.
 
+mod common;
+
 use achilles_model::integrate::{dormand_prince_system, Tolerance};
+use common::packaged;
 use harness::cosim::{cosimulate, CosimConfig, CosimError, CosimResult, Scheme};
 use std::path::{Path, PathBuf};
 use tempfile::TempDir;
@@ -36,23 +39,6 @@ fn active_force(theta: f64, torque_factor: f64) -> f64 {
     let ks = K1 * K2 / (K1 + K2);
     let tendon = MASS * GRAVITY * COM * theta.sin() / (torque_factor * R);
     (K1 + K2) / K1 * (tendon - ks * R * theta)
-}
-
-/// The packaged FMU `name` (`$<VARIABLE>` as tests/all.sh sets it, else the packager's
-/// output), or `None` after saying why the test cannot run.
-fn packaged(variable: &str, name: &str) -> Option<PathBuf> {
-    let path = std::env::var_os(variable)
-        .map(PathBuf::from)
-        .unwrap_or_else(|| test_support::default_fmu_path(name));
-    if path.is_file() {
-        Some(path)
-    } else {
-        test_support::cannot_run(&format!(
-            "{} is not there: run `cargo run --release -p fmu` first",
-            path.display()
-        ));
-        None
-    }
 }
 
 fn fmus() -> Option<(PathBuf, PathBuf)> {

@@ -7,27 +7,13 @@
 //! with `--output T/a/b/out`, then walks all of T: every file written must be under
 //! T/a/b/out. An absolute name points into T (`T/abs/pwned`), so that the walk sees it.
 
+mod common;
+
+use common::packaged;
 use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use tempfile::TempDir;
-
-/// The packaged FMU `name` (`$<variable>` as tests/all.sh sets it, else the packager's
-/// output), or `None` after saying why the test cannot run.
-fn packaged(variable: &str, name: &str) -> Option<PathBuf> {
-    let path = std::env::var_os(variable)
-        .map(PathBuf::from)
-        .unwrap_or_else(|| test_support::default_fmu_path(name));
-    if path.is_file() {
-        Some(path)
-    } else {
-        test_support::cannot_run(&format!(
-            "{} is not there: run `cargo run --release -p fmu` first",
-            path.display()
-        ));
-        None
-    }
-}
 
 fn workspace(relative: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -307,9 +293,8 @@ fn an_ssp_with_two_system_structures_is_refused() {
     }
 }
 
-#[test]
-fn a_c3d_zip_with_two_trials_of_one_name_is_refused() {
-    let scratch = Scratch::new();
+/// data/kineticstoolkit-c3d/walk.c3d.zip's walk.c3d.
+fn walk_c3d() -> Vec<u8> {
     let zipped = fs::read(workspace("data/kineticstoolkit-c3d/walk.c3d.zip")).expect("walk.zip");
     let mut archive = zip::ZipArchive::new(std::io::Cursor::new(zipped)).expect("a zip");
     let mut walk = Vec::new();
@@ -318,6 +303,13 @@ fn a_c3d_zip_with_two_trials_of_one_name_is_refused() {
         &mut walk,
     )
     .expect("walk.c3d");
+    walk
+}
+
+#[test]
+fn a_c3d_zip_with_two_trials_of_one_name_is_refused() {
+    let scratch = Scratch::new();
+    let walk = walk_c3d();
     let mut other = walk.clone();
     other.truncate(512 * 8); // a different, broken trial
     let trial = scratch.path("inputs/twice.c3d.zip");
@@ -351,14 +343,7 @@ fn a_c3d_zip_with_two_trials_of_one_name_is_refused() {
 /// `../..`, the angle `LHipAngles` as `../../pwnd` and the EMG channel `Sensor 7.EMG7` as
 /// `../../pwned/7`.
 fn hostile_walk(path: &Path) {
-    let zipped = fs::read(workspace("data/kineticstoolkit-c3d/walk.c3d.zip")).expect("walk.zip");
-    let mut archive = zip::ZipArchive::new(std::io::Cursor::new(zipped)).expect("a zip");
-    let mut bytes = Vec::new();
-    std::io::Read::read_to_end(
-        &mut archive.by_name("walk.c3d").expect("walk.c3d"),
-        &mut bytes,
-    )
-    .expect("walk.c3d");
+    let mut bytes = walk_c3d();
     // the parameter section: from its first block (header byte 0), as many blocks as the
     // section's byte 2 says
     let start = 512 * (usize::from(bytes[0]) - 1);

@@ -33,3 +33,20 @@ pub fn sine_fit(t: &[f64], y: &[f64], frequency: f64, range: std::ops::Range<usi
     let b = (yc * ss - ys * sc) / det;
     (a.hypot(b), b.atan2(a))
 }
+
+/// The packaged FMU `name` (`$<VARIABLE>` as tests/all.sh sets it, else the packager's
+/// output), or `None` after saying why the test cannot run.
+pub fn packaged(variable: &str, name: &str) -> Option<PathBuf> {
+    let path = std::env::var_os(variable)
+        .map(PathBuf::from)
+        .unwrap_or_else(|| test_support::default_fmu_path(name));
+    if path.is_file() {
+        Some(path)
+    } else {
+        test_support::cannot_run(&format!(
+            "{} is not there: run `cargo run --release -p fmu` first",
+            path.display()
+        ));
+        None
+    }
+}
