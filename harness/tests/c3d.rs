@@ -347,3 +347,52 @@ fn a_file_over_the_limit_is_refused_before_it_is_read() {
     );
     assert!(C3d::read(&path).is_ok());
 }
+
+#[path = "common/hostile_c3d.rs"]
+mod hostile_c3d;
+
+/// The C3D error for `bytes`, as text (the file must be refused).
+fn refusal(bytes: &[u8]) -> String {
+    match C3d::parse(bytes, Path::new("hostile.c3d"), ReadOptions::default()) {
+        Ok(_) => panic!("a hostile file was read"),
+        Err(e) => e.to_string(),
+    }
+}
+
+/// Issue 21: an ANALOG:GEN_SCALE of NaN made every analog value NaN (0 made them all 0),
+/// a CAL_MATRIX of the wrong size was read as 6 × 6 blocks, a NaN in it gave NaN forces;
+/// all read without a word. Now each is refused naming the parameter, the value or the
+/// dimensions, and the plate and entry; CORNERS and ORIGIN that are not finite were and are.
+#[test]
+fn non_finite_scales_and_misshapen_calibrations_are_refused_by_name() {
+    let e = refusal(&hostile_c3d::gen_scale(f32::NAN));
+    assert!(
+        e.contains("parameter ANALOG:GEN_SCALE: must be a finite non-zero number, not NaN"),
+        "{e}"
+    );
+    let e = refusal(&hostile_c3d::gen_scale(0.0));
+    assert!(e.contains("ANALOG:GEN_SCALE") && e.contains("not 0"), "{e}");
+    let e = refusal(&hostile_c3d::cal_matrix_4x9());
+    assert!(
+        e.contains("parameter FORCE_PLATFORM:CAL_MATRIX: dimensions 4 × 9 × 1 (36 values)")
+            && e.contains("6 × 6 × 1 for FORCE_PLATFORM:USED = 1"),
+        "{e}"
+    );
+    let e = refusal(&hostile_c3d::cal_matrix_nan());
+    assert!(
+        e.contains("FORCE_PLATFORM:CAL_MATRIX: plate 1: row 2, column 3 is NaN"),
+        "{e}"
+    );
+    let e = refusal(&hostile_c3d::plate_geometry_nan("CORNERS"));
+    assert!(
+        e.contains("FORCE_PLATFORM:CORNERS: plate 1: corner 1 is not finite"),
+        "{e}"
+    );
+    let e = refusal(&hostile_c3d::plate_geometry_nan("ORIGIN"));
+    assert!(
+        e.contains("FORCE_PLATFORM:ORIGIN: plate 1: not finite"),
+        "{e}"
+    );
+    // the calibration as stored still reads: TYPE-4.C3D's plate against TYPE-2.C3D's
+    assert_eq!(read("TYPE-4.C3D").plates[0].kind, PlateType::Type4);
+}

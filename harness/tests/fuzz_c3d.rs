@@ -2,8 +2,10 @@
 //! and every error names the file first (`path: `), with a byte offset inside the file when
 //! it gives one.
 //!
-//! Inputs: the real files (c3d.org's Eb015pi/vr/sr and TYPE-2/3/4 samples, walk.c3d), cut
-//! at any length, with bits flipped and bytes replaced anywhere (weighted towards the
+//! Inputs: the real files (c3d.org's Eb015pi/vr/sr and TYPE-2/3/4 samples, walk.c3d) and
+//! the hostile files of issue 21 built from them (`common/hostile_c3d.rs`: NaN GEN_SCALE,
+//! misshapen or NaN CAL_MATRIX, NaN CORNERS/ORIGIN, a duplicated label, NaN plate samples,
+//! a marker 2·10¹¹ mm away), cut at any length, with bits flipped and bytes replaced anywhere (weighted towards the
 //! header and the parameter section, where a flip changes counts, offsets, types and
 //! dimensions), plus random bytes behind a valid header key.
 //!
@@ -52,9 +54,13 @@ fn seeds() -> &'static [(String, Vec<u8>)] {
             }
         }
         assert_eq!(out.len(), NAMES.len());
+        out.extend(hostile_c3d::all());
         out
     })
 }
+
+#[path = "common/hostile_c3d.rs"]
+mod hostile_c3d;
 
 fn runner(salt: u8) -> TestRunner {
     let cases = std::env::var("PROPTEST_CASES")
@@ -143,7 +149,7 @@ fn apply(m: &Mutation) -> (String, Vec<u8>) {
 #[test]
 fn mutated_c3d_files_never_panic() {
     let strategy = (
-        0..NAMES.len(),
+        0..seeds().len(),
         proptest::option::of(0.0f64..1.0),
         proptest::collection::vec((0.0f64..1.0, any::<u8>(), any::<bool>()), 0..12),
     )
@@ -155,6 +161,20 @@ fn mutated_c3d_files_never_panic() {
     });
     if let Err(e) = result {
         panic!("{e}");
+    }
+}
+
+/// The hostile seeds as they are: each read or refused naming the file, never a panic;
+/// those whose garbage the reader can see (issue 21) are refused.
+#[test]
+fn hostile_seeds_are_refused_by_name_or_read() {
+    for (name, bytes) in &seeds()[NAMES.len()..] {
+        check(name, bytes).unwrap();
+        let read = C3d::parse(bytes, Path::new(name), ReadOptions::default()).is_ok();
+        let refused = name.starts_with("gen_scale")
+            || name.starts_with("cal_matrix")
+            || name.ends_with("_nan.c3d") && !name.starts_with("plate4");
+        assert_eq!(read, !refused, "{name}");
     }
 }
 

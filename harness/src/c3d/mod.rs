@@ -356,7 +356,17 @@ impl C3d {
             None => false,
         };
         let gen_scale = match find("ANALOG", "GEN_SCALE") {
-            Some(p) => p.number(path)?,
+            Some(p) => {
+                let value = p.number(path)?;
+                // it multiplies every channel: NaN or 0 would silently blank them all
+                if !value.is_finite() || value == 0.0 {
+                    return Err(p.error(
+                        path,
+                        format!("must be a finite non-zero number, not {value}"),
+                    ));
+                }
+                value
+            }
             None => 1.0,
         };
         let analog_scale = numbers(&parameters, "ANALOG", "SCALE", channels, 1.0, path)?;

@@ -40,7 +40,7 @@
 //!   CoP in POINT:UNITS (walk.c3d: N, N·mm, mm).
 
 use super::error::C3dError;
-use super::parameters::Parameters;
+use super::parameters::{Parameter, Parameters};
 use super::{Analogs, Points};
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 use std::path::Path;
@@ -243,38 +243,21 @@ pub fn read(
             o = -o;
         }
         let calibration = if kind == PlateType::Type4 {
-            let cal = get("CAL_MATRIX")?;
-            let values = cal.numbers(path)?;
-            let block = match cal.dimensions.as_slice() {
-                [a, b, ..] => a * b,
-                _ => 36,
-            };
-            let mut m = Matrix6::zeros();
-            for row in 0..6 {
-                for col in 0..6 {
-                    let v = values
-                        .get(block * i + col * 6 + row)
-                        .copied()
-                        .ok_or_else(|| {
-                            cal.error(
-                                path,
-                                format!(
-                                    "plate {number}: has {} values, not a 6 × 6 matrix per plate",
-                                    values.len()
-                                ),
-                            )
-                        })?;
-                    m[(row, col)] = v;
-                }
-            }
-            Some(m)
+            Some(calibration(get("CAL_MATRIX")?, i, used, path)?)
         } else {
             None
         };
         let polynomial: Option<Vec<f64>> = match (kind, poly) {
             (PlateType::Type3, Some(p)) => {
                 let v = p.numbers(path)?;
-                v.get(i * 12..i * 12 + 12).map(|s| s.to_vec())
+                let k = v.get(i * 12..i * 12 + 12).map(|s| s.to_vec());
+                if let Some(bad) = k.iter().flatten().find(|x| !x.is_finite()) {
+                    return Err(p.error(
+                        path,
+                        format!("plate {number}: a coefficient is {bad}, not a finite number"),
+                    ));
+                }
+                k
             }
             _ => None,
         };
@@ -367,4 +350,52 @@ pub fn read(
         });
     }
     Ok(plates)
+}
+
+/// Plate `i`'s (0-based) 6 × 6 CAL_MATRIX (row r, column c = value[r + 6c] of its block):
+/// the parameter must be 6 × 6 × (at least `used`) and every entry finite. A matrix of
+/// another size read as 6 × 6 blocks would mix plates' entries, a NaN would blank every force.
+fn calibration(
+    cal: &Parameter,
+    i: usize,
+    used: usize,
+    path: &Path,
+) -> Result<Matrix6<f64>, C3dError> {
+    let values = cal.numbers(path)?;
+    let dims = &cal.dimensions;
+    let plates = match dims.as_slice() {
+        [6, 6] => 1,
+        [6, 6, n] => *n,
+        _ => 0,
+    };
+    if plates < used || values.len() < 36 * used {
+        let shown: Vec<String> = dims.iter().map(usize::to_string).collect();
+        return Err(cal.error(
+            path,
+            format!(
+                "dimensions {} ({} values): TYPE 4 plates need a 6 × 6 matrix each, \
+                 6 × 6 × {used} for FORCE_PLATFORM:USED = {used}",
+                if shown.is_empty() {
+                    "none".to_owned()
+                } else {
+                    shown.join(" × ")
+                },
+                values.len()
+            ),
+        ));
+    }
+    let block = &values[36 * i..36 * (i + 1)];
+    if let Some(k) = block.iter().position(|v| !v.is_finite()) {
+        return Err(cal.error(
+            path,
+            format!(
+                "plate {}: row {}, column {} is {}, not a finite number",
+                i + 1,
+                k % 6 + 1,
+                k / 6 + 1,
+                block[k]
+            ),
+        ));
+    }
+    Ok(Matrix6::from_column_slice(block))
 }
