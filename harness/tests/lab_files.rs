@@ -13,6 +13,18 @@ use harness::run::lab::{
 use nalgebra::Vector3;
 use std::path::{Path, PathBuf};
 mod common;
+#[path = "common/hostile_c3d.rs"]
+mod hostile_c3d;
+
+/// A hostile file of `hostile_c3d`, read as walk.c3d.
+fn parse(bytes: &[u8]) -> C3d {
+    C3d::parse(
+        bytes,
+        Path::new("walk.c3d"),
+        harness::c3d::ReadOptions::default(),
+    )
+    .unwrap_or_else(|e| panic!("{e}"))
+}
 
 fn walk_zip() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/kineticstoolkit-c3d/walk.c3d.zip")
@@ -522,4 +534,166 @@ fn declared_subject_prefixes_are_stripped() {
         &c3d,
     );
     assert_eq!(compared(&picked), compared(&original));
+}
+
+/// walk.c3d's first right stance (1.661–2.364 s, on plate 4) and why it was skipped
+/// ("measured" when it was not).
+fn first_right_stance(result: &LabRunResult) -> (&harness::run::lab::StanceResult, &str) {
+    let right = result
+        .stances
+        .iter()
+        .find(|s| s.stance.side == Side::Right && (s.stance.strike_s - 1.661).abs() < 0.01)
+        .unwrap();
+    (right, right.stance.skipped.as_deref().unwrap_or("measured"))
+}
+
+/// Issue 21: `LTHI` relabelled `RHEE` made the run take the first RHEE and change the
+/// stances, silently. A label the run uses that POINT:LABELS holds twice is refused naming
+/// both entries (1-based); a duplicate it does not use (`LTHI` relabelled `RTHI`) is a note
+/// and the run is the file's.
+#[test]
+fn a_duplicated_marker_label_is_refused_when_the_run_uses_it() {
+    let fmu = common::fmu_dir();
+    let config = LabRunConfig::new(fmu.path().to_path_buf(), walk_zip());
+    let e = run_c3d_read(&config, &parse(&hostile_c3d::relabel("LTHI", "RHEE")))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("point RHEE is in POINT:LABELS twice (entries 42 and 53)"),
+        "{e}"
+    );
+    let unused = run(&config, &parse(&hostile_c3d::relabel("LTHI", "RTHI")));
+    assert!(
+        unused
+            .trial
+            .notes
+            .iter()
+            .any(|n| n
+                == "point RTHI is in POINT:LABELS 2 times (entries 42, 49), not used by this run"),
+        "{:?}",
+        unused.trial.notes
+    );
+    assert_eq!(compared(&unused), compared(&run(&config, &walk())));
+}
+
+/// Issue 21: NaN samples on plate 4 for five frames (50 ms) in the right stance became a
+/// 0 N ground reaction (RMS against the lab 0.011 → 0.200 N·m/kg). Now the run of missing
+/// samples is bridged (cubic, as marker gaps are, up to --fill-gaps' 0.1 s) and the summary
+/// says which plate, samples and how: the stance's comparison stays the file's (RMS within
+/// 0.002 N·m/kg; measured 0.0106 against 0.0102). Missing for 30 frames (0.3 s), longer than is bridged: that stance is not
+/// measured, naming the plate and the times, and the left stance is the file's.
+#[test]
+fn missing_plate_samples_are_bridged_or_the_stance_is_refused() {
+    let fmu = common::fmu_dir();
+    let config = LabRunConfig::new(fmu.path().to_path_buf(), walk_zip());
+    let original = compared(&run(&config, &walk()));
+    let short = run(&config, &parse(&hostile_c3d::plate_samples_nan(4, 2.0, 5)));
+    let gaps = &short.trial.plate_gaps;
+    assert_eq!(gaps.len(), 1, "{gaps:?}");
+    assert!(gaps[0].plate == 4 && gaps[0].bridged && gaps[0].last - gaps[0].first + 1 == 100);
+    let summary = summary_text(&short);
+    assert!(
+        summary.contains("plate 4: analog samples 961–1060 (")
+            && summary.contains("s, 100 samples) not finite, bridged by a cubic"),
+        "{summary}"
+    );
+    let bridged = compared(&short);
+    assert_eq!(bridged.len(), 2);
+    for ((side, a), (_, b)) in original.iter().zip(&bridged) {
+        println!(
+            "{side}: RMS {:.4} (file {:.4}), peak {:.4} (file {:.4})",
+            b.rms, a.rms, b.peak, a.peak
+        );
+        assert!(
+            (a.rms - b.rms).abs() < 0.002 && (a.peak - b.peak).abs() < 0.01,
+            "{a:?} {b:?}"
+        );
+    }
+    let long = run(&config, &parse(&hostile_c3d::plate_samples_nan(4, 1.9, 30)));
+    let (right, why) = first_right_stance(&long);
+    assert!(
+        why.starts_with("plate 4 has no data from ")
+            && why.contains("(600 analog samples not finite"),
+        "{why}"
+    );
+    assert!(right.peak.is_none() && right.comparison.is_none());
+    let left = compared(&long);
+    assert_eq!(left.len(), 1);
+    assert_eq!(left[0], original[1]);
+}
+
+/// Issue 21: one flipped byte putting the right ankle joint centre at 2·10¹¹ mm gave
+/// stances.csv rows of 2,049,123 N·m/kg and 9.3·10⁶ % strain with no flag. Now the frame is
+/// an impossible trajectory (beyond 100 m of the lab origin, and a jump faster than 50 m/s):
+/// the right stance holding it is not measured, naming the marker, frame, time and jump,
+/// stances.csv has no number for it, and the left stance is the file's. The same marker
+/// 1 m off in one frame (a jump of 100 m/s) is refused the same way.
+#[test]
+fn an_impossible_marker_jump_refuses_the_stance_holding_it() {
+    let fmu = common::fmu_dir();
+    let out = tempfile::tempdir().unwrap();
+    let config = LabRunConfig {
+        out: Some(out.path().to_path_buf()),
+        plots: false,
+        ..LabRunConfig::new(fmu.path().to_path_buf(), walk_zip())
+    };
+    let original = compared(&run(
+        &LabRunConfig {
+            out: None,
+            ..config.clone()
+        },
+        &walk(),
+    ));
+    let far = run(
+        &config,
+        &parse(&hostile_c3d::marker_shift("RAJC", 2.0, 2e11)),
+    );
+    let (right, why) = first_right_stance(&far);
+    assert!(
+        why.starts_with(
+            "marker RAJC at frame 201 (2 s) 2.000e8 m from the lab origin, beyond the 100 m"
+        ),
+        "{why}"
+    );
+    assert!(right.peak.is_none() && right.curves.is_none());
+    assert_eq!(compared(&far), original[1..]);
+    let table = std::fs::read_to_string(out.path().join("stances.csv")).unwrap();
+    // the right stance's row: side, strike, off, plates, then no number, then the note
+    let row = table.lines().find(|l| l.starts_with("right,1.66")).unwrap();
+    let cells: Vec<&str> = row.split(',').collect();
+    assert!(cells[4..18].iter().all(|c| c.is_empty()), "{row}");
+    assert!(cells[18].contains("marker RAJC at frame 201"), "{row}");
+    let off = run(
+        &config,
+        &parse(&hostile_c3d::marker_shift("RAJC", 2.0, 1000.0)),
+    );
+    let skipped: Vec<&str> = off
+        .stances
+        .iter()
+        .filter_map(|s| s.stance.skipped.as_deref())
+        .filter(|w| w.contains("RAJC"))
+        .collect();
+    assert!(
+        skipped.len() == 1 && skipped[0].contains("at frame 201 (2 s) jumps "),
+        "{skipped:?}"
+    );
+}
+
+/// Outputs are guarded too: a per-kg moment beyond 10 N·m/kg is never a result. With
+/// --body-mass 0.5 kg (walk.c3d's subject is 73.4 kg) every stance's moment is ~240 N·m/kg:
+/// each is refused saying so, and the trial, measuring nothing, fails.
+#[test]
+fn a_moment_beyond_physical_bounds_is_not_a_result() {
+    let fmu = common::fmu_dir();
+    let config = LabRunConfig {
+        body_mass: Some(0.5),
+        ..LabRunConfig::new(fmu.path().to_path_buf(), walk_zip())
+    };
+    let e = run_c3d_read(&config, &walk()).unwrap_err().to_string();
+    assert!(
+        e.contains("the FMU's ankle moment reaches")
+            && e.contains("beyond the 10 N.m/kg any ankle gives")
+            && e.contains("nothing was measured"),
+        "{e}"
+    );
 }

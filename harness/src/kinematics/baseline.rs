@@ -151,27 +151,33 @@ fn unloaded_windows(plate: &ForcePlate, window: usize) -> Option<Vec<usize>> {
 /// Removes `force` and `moment` from every sample of `plate` and recomputes its CoP
 /// (on the surface, from the moment about the surface centre) and free moment.
 fn subtract(plate: &mut ForcePlate, force: Vector3<f64>, moment: Vector3<f64>, threshold: f64) {
-    let centre = plate.centre();
-    let r = plate.rotation;
     for s in 0..plate.force.len() {
         plate.force[s] -= force;
         plate.moment[s] -= moment;
-        // plate frame: f, m about the centre; CoP p on the surface, free moment t
-        let (f, m) = (
-            r.transpose() * plate.force[s],
-            r.transpose() * plate.moment[s],
-        );
-        let (cop, free) = if f.z.abs() > threshold {
-            let p = Vector3::new(-m.y / f.z, m.x / f.z, 0.0);
-            (r * p + centre, r * (m + f.cross(&p)))
-        } else {
-            (Vector3::repeat(f64::NAN), Vector3::repeat(f64::NAN))
-        };
-        if let Some(c) = plate.cop.get_mut(s) {
-            *c = cop;
-        }
-        if let Some(t) = plate.free_moment.get_mut(s) {
-            *t = free;
-        }
+        recompute_cop(plate, s, threshold);
+    }
+}
+
+/// Sample `s` of `plate`'s CoP (on the surface, from the moment about the surface centre)
+/// and free moment, from its force and moment.
+pub(super) fn recompute_cop(plate: &mut ForcePlate, s: usize, threshold: f64) {
+    let centre = plate.centre();
+    let r = plate.rotation;
+    // plate frame: f, m about the centre; CoP p on the surface, free moment t
+    let (f, m) = (
+        r.transpose() * plate.force[s],
+        r.transpose() * plate.moment[s],
+    );
+    let (cop, free) = if f.z.abs() > threshold {
+        let p = Vector3::new(-m.y / f.z, m.x / f.z, 0.0);
+        (r * p + centre, r * (m + f.cross(&p)))
+    } else {
+        (Vector3::repeat(f64::NAN), Vector3::repeat(f64::NAN))
+    };
+    if let Some(c) = plate.cop.get_mut(s) {
+        *c = cop;
+    }
+    if let Some(t) = plate.free_moment.get_mut(s) {
+        *t = free;
     }
 }

@@ -41,6 +41,8 @@
 //! unloaded periods and removed ([`super::baseline`]; [`LabTrial::baselines`]).
 
 use super::baseline::{remove_baselines, Baseline};
+use super::bounds::{impossible_frames, refuse_stances as refuse_impossible, Impossible};
+use super::plate_gaps::{bridge_plate_gaps, refuse_stances as refuse_missing_plates, PlateGap};
 use super::profile::{FootMarkers, MarkerProfile, Side};
 use super::window::{foot_window, long_gaps, user_frames};
 use super::{
@@ -220,6 +222,8 @@ pub struct LabTrial {
     pub plates: Vec<PlateLoad>,
     /// Each plate's baseline, removed before anything else ([`super::baseline`]).
     pub baselines: Vec<Baseline>,
+    /// The plates' runs of missing samples, bridged or not ([`super::plate_gaps`]).
+    pub plate_gaps: Vec<PlateGap>,
     /// The stances of both feet, in time order.
     pub stances: Vec<Stance>,
     /// `events` or `force threshold`: where the stances came from.
@@ -252,9 +256,51 @@ fn metres_per_unit(units: &str, c3d: &C3d) -> Result<f64, String> {
     }
 }
 
+/// The POINT:LABELS entry of point `name` (0-based), `None` when absent; a label given
+/// twice is refused, naming both entries (1-based): taking the first would silently pick
+/// one of two trajectories.
+pub fn point_index(c3d: &C3d, name: &str) -> Result<Option<usize>, String> {
+    let mut at = (0..c3d.points.labels.len()).filter(|&i| c3d.points.labels[i] == name);
+    let first = at.next();
+    match (first, at.next()) {
+        (Some(a), Some(b)) => Err(format!(
+            "{}: point {name} is in POINT:LABELS twice (entries {} and {}), so which trajectory \
+             is {name} is unknown: relabel one",
+            c3d.source.display(),
+            a + 1,
+            b + 1
+        )),
+        _ => Ok(first),
+    }
+}
+
+/// Notes on the labels POINT:LABELS holds more than once that the run does not use.
+fn unused_duplicates(c3d: &C3d, used: &[&str]) -> Vec<String> {
+    let labels = &c3d.points.labels;
+    let mut notes = Vec::new();
+    for (i, label) in labels.iter().enumerate() {
+        let first = labels.iter().position(|l| l == label);
+        if label.is_empty() || first != Some(i) || used.contains(&label.as_str()) {
+            continue;
+        }
+        let entries: Vec<String> = (0..labels.len())
+            .filter(|&j| labels[j] == *label)
+            .map(|j| (j + 1).to_string())
+            .collect();
+        if entries.len() > 1 {
+            notes.push(format!(
+                "point {label} is in POINT:LABELS {} times (entries {}), not used by this run",
+                entries.len(),
+                entries.join(", ")
+            ));
+        }
+    }
+    notes
+}
+
 /// A marker's trajectory in m, or an error naming the file and the marker.
 fn trajectory(c3d: &C3d, name: &str, scale: f64) -> Result<Vec<Vector3<f64>>, String> {
-    let p = c3d.points.index(name).ok_or_else(|| {
+    let p = point_index(c3d, name)?.ok_or_else(|| {
         format!(
             "{}: marker {name} is not in the file (POINT:LABELS)",
             c3d.source.display()
@@ -322,8 +368,18 @@ pub fn lab_trial(
     }
 
     let time: Vec<f64> = (0..frames).map(|f| c3d.frame_time(f)).collect();
+    let impossible = blank_impossible(&mut tracks, &time, c3d.first_frame);
+    let analog_time: Vec<f64> = (0..c3d.analogs.samples())
+        .map(|s| c3d.analog_time(s))
+        .collect();
+    let (bridged, plate_gaps) = bridge_plate_gaps(
+        &c3d.plates,
+        &analog_time,
+        options.markers.max_gap_s,
+        options.threshold_n,
+    );
     let (plate_data, baselines) =
-        remove_baselines(&c3d.plates, c3d.analogs.rate_hz, options.threshold_n);
+        remove_baselines(&bridged, c3d.analogs.rate_hz, options.threshold_n);
     let plane = sagittal_plane(c3d, &plate_data, &tracks, &time)?;
 
     // plates: loaded runs, then the foot on each
@@ -429,6 +485,14 @@ pub fn lab_trial(
     for stance in &mut stances {
         notes.extend(clip_to_frames(stance, last_frame, 1.0 / c3d.points.rate_hz));
     }
+    refuse_missing_plates(&mut stances, &plate_gaps);
+    refuse_impossible(&mut stances, &impossible, 1.0 / c3d.points.rate_hz);
+    notes.extend(impossible_notes(&impossible));
+    let used: Vec<&str> = tracks
+        .iter()
+        .flat_map(|t| t.names.iter().map(String::as_str))
+        .collect();
+    notes.extend(unused_duplicates(c3d, &used));
 
     // per foot: the frames it runs over, its ground reaction and kinematics
     let user =
@@ -486,6 +550,7 @@ pub fn lab_trial(
         feet,
         plates,
         baselines,
+        plate_gaps,
         stances,
         stances_from,
         notes,
@@ -973,4 +1038,45 @@ fn slice_ground(ground: &GroundReaction, (a, b): (usize, usize)) -> GroundReacti
         torque: ground.torque[a..=b].to_vec(),
         unloaded: ground.unloaded[a..=b].to_vec(),
     }
+}
+
+/// The impossible frames of every foot's markers ([`super::bounds`]), those that cannot be
+/// data made missing.
+fn blank_impossible(
+    tracks: &mut [FootTracks],
+    time: &[f64],
+    first_frame: usize,
+) -> Vec<Impossible> {
+    let mut impossible = Vec::new();
+    for t in tracks {
+        let series = [&mut t.heel, &mut t.ankle, &mut t.toe];
+        for (name, track) in t.names.iter().zip(series) {
+            impossible.extend(impossible_frames(t.side, name, track, time, first_frame));
+        }
+    }
+    impossible
+}
+
+/// One note per marker with impossible frames: how many, the first, and what was done.
+fn impossible_notes(impossible: &[Impossible]) -> Vec<String> {
+    let mut notes = Vec::new();
+    for (k, i) in impossible.iter().enumerate() {
+        let same = |j: &Impossible| j.side == i.side && j.marker == i.marker;
+        if impossible[..k].iter().any(same) {
+            continue;
+        }
+        let count = impossible.iter().filter(|j| same(j)).count();
+        notes.push(format!(
+            "{} foot: marker {}: {count} impossible frame(s), the first at frame {} ({} s): {}; \
+             frames beyond {} m and one-frame spikes are made missing, stances holding any are \
+             not measured",
+            i.side,
+            i.marker,
+            i.frame,
+            i.time_s,
+            i.what,
+            super::bounds::MAX_COORDINATE_M
+        ));
+    }
+    notes
 }

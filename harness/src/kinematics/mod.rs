@@ -29,12 +29,14 @@
 //!   an FMU-independent cross-check.
 
 pub mod baseline;
+pub mod bounds;
 mod csu;
 mod dynamics;
 mod error;
 pub mod lab;
 mod markers;
 mod plate;
+pub mod plate_gaps;
 mod pose;
 pub mod profile;
 pub mod subjects;

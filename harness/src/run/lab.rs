@@ -23,7 +23,7 @@
 use super::report::{blank_unknown, STRAIN_BAND, UNKNOWN_LOAD};
 use super::{open, run_fmu, FootPlots, RunConfig, RunError, RunResult, Setting, StanceSpan};
 use crate::c3d::{C3d, ReadOptions};
-use crate::kinematics::lab::{lab_trial, LabOptions, LabTrial, Stance};
+use crate::kinematics::lab::{lab_trial, point_index, LabOptions, LabTrial, Stance};
 use crate::kinematics::profile::{MarkerProfile, Side};
 use crate::kinematics::subjects::strip_subject_prefix;
 use crate::output::write_csv;
@@ -188,6 +188,44 @@ pub struct StanceCurves {
     pub moment_peak: Peak,
     pub force_peak: Peak,
     pub strain_peak: Peak,
+}
+
+/// No ankle moment beyond this is a result, N·m/kg (walking peaks near 1.6, jumps near 3).
+pub const MAX_MOMENT_N_M_PER_KG: f64 = 10.0;
+/// No tendon strain beyond this is a result, % (tendons fail at 8–15 %).
+pub const MAX_STRAIN_PCT: f64 = 20.0;
+
+/// `result` unchanged, or, when its ankle moment or tendon strain is beyond the physical
+/// bounds above (an input no marker detection caught), a stance not measured saying so:
+/// such numbers are never written as a result.
+fn refuse_beyond_bounds(result: StanceResult) -> StanceResult {
+    let Some(curves) = &result.curves else {
+        return result;
+    };
+    let largest = |v: &[f64]| v.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+    let (moment, strain) = (largest(&curves.moment), largest(&curves.strain));
+    let why = if moment > MAX_MOMENT_N_M_PER_KG {
+        format!(
+            "the FMU's ankle moment reaches {moment:.4e} N.m/kg, beyond the {MAX_MOMENT_N_M_PER_KG} \
+             N.m/kg any ankle gives: the input is not physical, not a result"
+        )
+    } else if strain > MAX_STRAIN_PCT {
+        format!(
+            "the FMU's tendon strain reaches {strain:.4e} %, beyond the {MAX_STRAIN_PCT} % any \
+             tendon survives: the input is not physical, not a result"
+        )
+    } else {
+        return result;
+    };
+    let mut stance = result.stance;
+    stance.skipped = Some(why);
+    StanceResult {
+        stance,
+        peak: None,
+        comparison: None,
+        lab: None,
+        curves: None,
+    }
 }
 
 /// Standard gravity, m/s², for body weights.
@@ -358,6 +396,7 @@ fn lab_moment(c3d: &C3d, side: Side, choice: Option<&str>) -> Result<Option<LabM
             None => return Ok(None),
         },
     };
+    point_index(c3d, &label)?;
     Ok(Some(LabMoment {
         side,
         model: lab_model(c3d, &label, &base),
@@ -523,6 +562,7 @@ fn run_c3d_labelled(
         )));
     }
     let mut stances = Vec::new();
+    let mut refused = false;
     for stance in &trial.stances {
         let mut result = StanceResult {
             stance: stance.clone(),
@@ -571,7 +611,25 @@ fn run_c3d_labelled(
             result.comparison = compare(&window, time, &fmu_kg, &values);
             result.lab = Some((lab.label.clone(), lab.model.clone()));
         }
-        stances.push(result);
+        let checked = refuse_beyond_bounds(result);
+        refused |= checked.stance.skipped.is_some();
+        stances.push(checked);
+    }
+    if refused && !stances.iter().any(|s| s.peak.is_some()) {
+        let why: Vec<String> = stances
+            .iter()
+            .filter_map(|s| {
+                Some(format!(
+                    "{}: {}",
+                    s.stance.name(),
+                    s.stance.skipped.as_ref()?
+                ))
+            })
+            .collect();
+        return Err(RunError::Config(format!(
+            "{file}: no stance gave a result ({}); nothing was measured",
+            why.join("; ")
+        )));
     }
     let mut result = LabRunResult {
         trial,
@@ -1133,6 +1191,9 @@ pub fn summary_text(result: &LabRunResult) -> String {
     }
     for baseline in &t.baselines {
         let _ = writeln!(text, "  {baseline}");
+    }
+    for gap in &t.plate_gaps {
+        let _ = writeln!(text, "  {gap}");
     }
     let _ = writeln!(text, "stances  from {}", t.stances_from);
     if !result.lab_moments.is_empty() {
