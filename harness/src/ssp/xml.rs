@@ -1,8 +1,9 @@
 //! A small XML element tree with resolved namespaces and line numbers, so that an error in
 //! an SSP file can name the file, the line, the element and the attribute at fault.
 //!
-//! The SSP files are small (kilobytes), so reading them whole into a tree costs nothing and
-//! lets the readers in [`super::ssd`] look elements up by name in any order.
+//! The SSP files are small (kilobytes; at most [`super::SSD_LIMIT`]), so reading them whole
+//! into a tree costs little and lets the readers in [`super::ssd`] look elements up by name in
+//! any order. Line numbers come from a table of line ends, so parsing stays linear.
 
 use super::SspError;
 use quick_xml::events::{BytesStart, Event};
@@ -57,15 +58,14 @@ impl Element {
 /// Parses `text` (the contents of `file`) into its root element.
 pub fn parse(text: &str, file: &str) -> Result<Element, SspError> {
     let mut reader = NsReader::from_str(text);
-    let line_of = |offset: u64| -> usize {
-        let end = usize::try_from(offset)
-            .unwrap_or(usize::MAX)
-            .min(text.len());
-        1 + text.as_bytes()[..end]
-            .iter()
-            .filter(|&&b| b == b'\n')
-            .count()
-    };
+    // The offsets of the line ends, searched for each element: counting from the start of
+    // the file for every element made 40,000 siblings take 15 s.
+    let newlines: Vec<u64> = (0u64..)
+        .zip(text.bytes())
+        .filter(|&(_, b)| b == b'\n')
+        .map(|(i, _)| i)
+        .collect();
+    let line_of = |offset: u64| -> usize { 1 + newlines.partition_point(|&n| n < offset) };
     let mut stack: Vec<Element> = Vec::new();
     let mut root = None;
     loop {
