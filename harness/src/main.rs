@@ -189,6 +189,9 @@ struct CosimArgs {
     /// Folder for results.csv, summary.txt and the plots.
     #[arg(long, value_name = "DIR", default_value = "out/cosim")]
     output: PathBuf,
+    /// Refuse a run that would hold more than this many MB (time base, connector values).
+    #[arg(long, value_name = "MB", default_value_t = MAX_MEMORY_BYTES >> 20)]
+    max_memory: u64,
 }
 
 #[derive(Args)]
@@ -325,6 +328,13 @@ struct RunArgs {
     max_memory: u64,
 }
 
+/// `--max-memory` in bytes.
+fn megabytes(max_memory: u64) -> Result<u64, String> {
+    max_memory.checked_mul(1 << 20).ok_or_else(|| {
+        format!("--max-memory {max_memory}: more megabytes than this machine can count")
+    })
+}
+
 fn default_fmu() -> PathBuf {
     PathBuf::from("target/fmu/Achilles.fmu")
 }
@@ -413,12 +423,7 @@ fn config(args: RunArgs, fmu: PathBuf, built_in: bool) -> Result<RunConfig, Stri
     config.start_time = args.start_time;
     config.stop_time = args.stop_time;
     config.fill_gaps = args.fill_gaps;
-    config.max_memory = args.max_memory.checked_mul(1 << 20).ok_or_else(|| {
-        format!(
-            "--max-memory {}: more megabytes than this machine can count",
-            args.max_memory
-        )
-    })?;
+    config.max_memory = megabytes(args.max_memory)?;
     config.progress = std::io::stderr().is_terminal();
     Ok(config)
 }
@@ -751,6 +756,7 @@ fn cosim(args: CosimArgs) -> Result<ExitCode, String> {
         scheme: args.scheme,
         input_derivatives: args.input_derivatives == InputDerivatives::Auto,
         out: Some(args.output),
+        max_memory: megabytes(args.max_memory)?,
         ..CosimConfig::new(args.system)
     };
     let result = cosimulate(&config).map_err(|e| e.to_string())?;

@@ -34,7 +34,9 @@ mod report;
 pub use report::{summary_text, write_results};
 
 use crate::importer::{FmiError, Fmu, ImportError, Instance, Status, VarType};
-use crate::run::{fmpy_grid, warning_categories, FmuMessages, RunError, Setting};
+use crate::run::{
+    fmpy_grid, warning_categories, FmuMessages, Memory, RunError, Setting, MAX_MEMORY_BYTES,
+};
 use crate::ssp::units::{self, Conversion, Unit};
 use crate::ssp::{ConnectorKind, LinearTransformation, Ssp, SspError};
 use graph::{Edge, Feedthrough};
@@ -81,6 +83,9 @@ pub struct CosimConfig {
     pub input_derivatives: bool,
     /// Folder for results.csv, summary.txt and the plots.
     pub out: Option<PathBuf>,
+    /// The most bytes the run may hold (`--max-memory`; [`MAX_MEMORY_BYTES`] unless told
+    /// otherwise).
+    pub max_memory: u64,
 }
 
 impl CosimConfig {
@@ -94,6 +99,7 @@ impl CosimConfig {
             scheme: Scheme::GaussSeidel,
             input_derivatives: true,
             out: None,
+            max_memory: MAX_MEMORY_BYTES,
         }
     }
 }
@@ -804,6 +810,12 @@ fn grid(
              at most 1e9"
         )));
     }
+    // Refused before anything is allocated: the grid, the recorded times, every connector.
+    let columns: usize = parts.iter().map(|p| p.ports.len()).sum();
+    let held = format!("the time base twice, {columns} connector value(s)");
+    Memory::new(points, 2 + columns, held)
+        .check(config.max_memory)
+        .map_err(|e| CosimError::Config(e.to_string()))?;
     let variable = parts.iter().all(|p| {
         fmus[p.fmu]
             .description()

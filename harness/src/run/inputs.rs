@@ -591,47 +591,51 @@ fn output_count(fmu: &Fmu) -> usize {
 /// and, for stepping, its values and slopes again (3 per input), each output, and each
 /// recording column resampled onto the time base, 8 bytes each.
 pub fn memory_needed(points: f64, inputs: usize, outputs: usize, columns: usize) -> Memory {
-    let per_point = 1 + 3 * inputs + outputs + columns;
-    Memory {
+    Memory::new(
         points,
-        inputs,
-        outputs,
-        columns,
-        bytes: points * per_point as f64 * 8.0,
-    }
+        1 + 3 * inputs + outputs + columns,
+        format!(
+            "time, {inputs} input(s) with their slopes, {outputs} output(s), {columns} \
+             recording column(s)"
+        ),
+    )
 }
 
-/// The memory a run needs, from [`memory_needed`].
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// The memory a run needs, from [`memory_needed`] (or [`Memory::new`] for another kind
+/// of run, e.g. `harness cosim`).
+#[derive(Debug, Clone, PartialEq)]
 pub struct Memory {
     /// Communication points.
     pub points: f64,
-    /// FMU inputs fed.
-    pub inputs: usize,
-    /// Outputs recorded.
-    pub outputs: usize,
-    /// Recording columns.
-    pub columns: usize,
+    /// What is held per point, for the message: "time, 2 input(s) …".
+    pub held: String,
     /// Bytes in all.
     pub bytes: f64,
 }
 
 impl Memory {
+    /// `points` communication points of `per_point` values of 8 bytes; `held` says what
+    /// they are.
+    pub fn new(points: f64, per_point: usize, held: String) -> Memory {
+        Memory {
+            points,
+            held,
+            bytes: points * per_point as f64 * 8.0,
+        }
+    }
+
     /// An error naming the figures when more than `limit` bytes.
     pub fn check(&self, limit: u64) -> Result<(), RunError> {
         if self.bytes <= limit as f64 {
             return Ok(());
         }
         Err(RunError::Config(format!(
-            "the run would hold {} for {:.0} communication points (time, {} input(s) with \
-             their slopes, {} output(s), {} recording column(s), 8 bytes each), more than the \
-             limit of {} (--max-memory {} MB): use a larger --step or a shorter --stop-time, \
-             or raise --max-memory",
+            "the run would hold {} for {:.0} communication points ({}, 8 bytes each), more \
+             than the limit of {} (--max-memory {} MB): use a larger --step or a shorter \
+             --stop-time, or raise --max-memory",
             bytes_text(self.bytes),
             self.points,
-            self.inputs,
-            self.outputs,
-            self.columns,
+            self.held,
             bytes_text(limit as f64),
             limit / (1 << 20)
         )))
