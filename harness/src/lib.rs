@@ -8,6 +8,7 @@ pub mod demo;
 pub mod emg;
 pub mod fit;
 pub mod importer;
+pub mod input_file;
 pub mod kinematics;
 pub mod names;
 pub mod output;

@@ -341,8 +341,9 @@ fn a_file_over_the_limit_is_refused_before_it_is_read() {
     };
     let e = C3d::read_with(&path, options).unwrap_err();
     assert!(
-        e.to_string()
-            .contains("4780416 bytes is more than the 1048576"),
+        e.to_string().contains(
+            "is larger than the 1 MiB (1048576 bytes) limit of a C3D file: it has 4780416 bytes"
+        ),
         "{e}"
     );
     assert!(C3d::read(&path).is_ok());

@@ -36,8 +36,9 @@
 //!   SUBJECT:MASS, SUBJECT:WEIGHT (kg, as stored) that holds one positive number.
 //!
 //! # Limits
-//! A file larger than [`ReadOptions::max_file_bytes`] (default 512 MiB) is refused before it
-//! is read; the header's frames × frame size must fit in the file after the data start, so
+//! Only a regular file is read (a FIFO, a device or a symlink to one is refused), and one
+//! larger than [`ReadOptions::max_file_bytes`] (default 512 MiB) is refused, counting the
+//! bytes read ([`crate::input_file`]); the header's frames × frame size must fit in the file after the data start, so
 //! what is allocated is bounded by the file size. No input makes the reader panic (see
 //! `harness/tests/fuzz_parsers.rs`). Files of more than 65535 frames are read through
 //! TRIAL:ACTUAL_START_FIELD/END_FIELD. Not read: rotations (the ROTATION group), the
@@ -68,6 +69,13 @@ pub struct ReadOptions {
 
 /// The default [`ReadOptions::cop_threshold_n`], N.
 pub const DEFAULT_COP_THRESHOLD_N: f64 = 20.0;
+
+impl ReadOptions {
+    /// `max_file_bytes` as the limit of reading a C3D file.
+    pub fn limit(&self) -> crate::input_file::Limit {
+        crate::input_file::Limit::new("a C3D file", self.max_file_bytes)
+    }
+}
 
 impl Default for ReadOptions {
     fn default() -> ReadOptions {
@@ -194,22 +202,11 @@ impl C3d {
         C3d::read_with(path, ReadOptions::default())
     }
 
-    /// Reads a C3D file; refuses one larger than `options.max_file_bytes` before reading it.
+    /// Reads a C3D file: a regular file of at most `options.max_file_bytes`
+    /// ([`crate::input_file`]).
     pub fn read_with(path: &Path, options: ReadOptions) -> Result<C3d, C3dError> {
-        let size = std::fs::metadata(path)
-            .map_err(|e| C3dError::new(path, format!("cannot read: {e}")))?
-            .len();
-        if size > options.max_file_bytes {
-            return Err(C3dError::new(
-                path,
-                format!(
-                    "{size} bytes is more than the {} bytes a C3D file may have here",
-                    options.max_file_bytes
-                ),
-            ));
-        }
-        let bytes =
-            std::fs::read(path).map_err(|e| C3dError::new(path, format!("cannot read: {e}")))?;
+        let bytes = crate::input_file::read(path, options.limit())
+            .map_err(|e| C3dError::new(path, e.reason))?;
         C3d::parse(&bytes, path, options)
     }
 

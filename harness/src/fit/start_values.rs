@@ -19,6 +19,7 @@
 
 use super::error::FitError;
 use super::model::UnitParameters;
+use crate::input_file::{Limit, HAND_WRITTEN_BYTES};
 use achilles_model::Drive;
 use std::path::Path;
 
@@ -163,9 +164,13 @@ pub fn unquoted(text: &str) -> &str {
 /// documentation). Errors name the file and the 1-based line; a name given
 /// twice is an error.
 pub fn read_assignments(path: &Path) -> Result<Vec<Assignment>, AssignmentError> {
-    let text = std::fs::read_to_string(path).map_err(|e| AssignmentError {
-        origin: path.display().to_string(),
-        message: format!("cannot read: {e}"),
+    let limit = Limit::new("a start-value file", HAND_WRITTEN_BYTES);
+    let text = crate::input_file::read_text(path, limit).map_err(|e| AssignmentError {
+        origin: match e.line {
+            Some(line) => format!("{}:{line}", path.display()),
+            None => path.display().to_string(),
+        },
+        message: e.reason,
     })?;
     let mut assignments: Vec<Assignment> = Vec::new();
     for (i, raw) in text.lines().enumerate() {

@@ -262,7 +262,7 @@ impl Trial {
 /// rows, for every format [`Recording::read`] reads (they end the file). `None`
 /// when the file cannot be read or is shorter.
 fn data_lines(path: &Path, rows: usize) -> Option<Vec<usize>> {
-    let text = std::fs::read_to_string(path).ok()?;
+    let text = crate::input_file::read_text(path, crate::recordings::RECORDING_LIMIT).ok()?;
     let nonblank: Vec<usize> = text
         .lines()
         .enumerate()

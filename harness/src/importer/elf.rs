@@ -4,7 +4,6 @@
 //! truncated file is mapped anyway, and touching it kills the process with SIGBUS. So the
 //! header, the program headers and every segment's file range must lie inside the file.
 
-use std::fs::File;
 use std::io::{Read, Seek, SeekFrom};
 use std::path::Path;
 
@@ -56,7 +55,7 @@ fn machine_name(machine: u16) -> &'static str {
 
 /// `Err(reason)` unless `path` is an ELF shared library this process can map safely.
 pub(crate) fn check(path: &Path) -> Result<(), String> {
-    let mut file = File::open(path).map_err(|e| format!("cannot open: {e}"))?;
+    let mut file = crate::input_file::open(path).map_err(|e| e.reason)?;
     let length = file
         .metadata()
         .map_err(|e| format!("cannot read its size: {e}"))?

@@ -12,7 +12,7 @@
 use super::error::ImportError;
 use std::cell::Cell;
 use std::collections::BTreeMap;
-use std::fs::{self, File};
+use std::fs;
 use std::io::{self, BufReader, Read, Seek, SeekFrom, Write};
 use std::path::{Component, Path, PathBuf};
 use std::rc::Rc;
@@ -111,10 +111,11 @@ pub(crate) fn unzip_archive(
     limits: &UnzipLimits,
     required: Option<&str>,
 ) -> Result<TempDir, ImportError> {
-    let file = File::open(fmu).map_err(|source| ImportError::Io {
+    // A regular file only: a FIFO would block, a device never end.
+    let file = crate::input_file::open(fmu).map_err(|e| ImportError::Io {
         path: fmu.to_path_buf(),
         action: "cannot open",
-        source,
+        source: io::Error::other(e.reason.trim_start_matches("cannot read: ").to_owned()),
     })?;
     let position = Rc::new(Cell::new(0));
     let reader = Tracked {

@@ -11,6 +11,7 @@
 //! The FMU value is `recording value × scale + offset` (scale 1 and offset 0
 //! when not given).
 
+use crate::input_file::{Limit, HAND_WRITTEN_BYTES};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -59,7 +60,8 @@ struct RawMapping {
 impl Mapping {
     /// Reads a mapping file.
     pub fn read(path: &Path) -> Result<Mapping, RecordingError> {
-        let text = super::read_text(path)?;
+        let limit = Limit::new("a mapping file", HAND_WRITTEN_BYTES);
+        let text = super::read_text(path, limit)?;
         Mapping::parse(&text, path)
     }
 

@@ -12,6 +12,7 @@ mod opensim;
 mod table;
 mod trc;
 
+use crate::input_file::Limit;
 use std::path::{Path, PathBuf};
 
 pub use error::RecordingError;
@@ -76,7 +77,7 @@ impl Recording {
                 "unknown recording type (expected .mot, .sto, .trc, .csv, .tsv or .txt)",
             )
         })?;
-        let text = read_text(path)?;
+        let text = read_text(path, RECORDING_LIMIT)?;
         Recording::parse(&text, format, path)
     }
 
@@ -323,16 +324,18 @@ fn interpolate(values: &[f64], i: usize, weight: f64) -> f64 {
     a + weight * (b - a)
 }
 
-/// The file's text; an error names the file (and the line of invalid UTF-8).
-pub(crate) fn read_text(path: &Path) -> Result<String, RecordingError> {
-    let bytes = std::fs::read(path)
-        .map_err(|error| RecordingError::new(path, format!("cannot read: {error}")))?;
-    String::from_utf8(bytes).map_err(|error| {
-        let valid = error.utf8_error().valid_up_to();
-        let line = 1 + error.as_bytes()[..valid]
-            .iter()
-            .filter(|&&b| b == b'\n')
-            .count();
-        RecordingError::new(path, "not UTF-8 text").at_line(line)
+/// The most bytes of a recording (CSV, TSV, TRC, MOT, STO, EMG): 1 GiB, some ten million
+/// rows.
+pub const RECORDING_LIMIT: Limit = Limit::new("a recording", 1 << 30);
+
+/// The file's text, a regular file of at most `limit` bytes; an error names the file (and
+/// the line of invalid UTF-8).
+pub(crate) fn read_text(path: &Path, limit: Limit) -> Result<String, RecordingError> {
+    crate::input_file::read_text(path, limit).map_err(|e| {
+        let error = RecordingError::new(path, e.reason);
+        match e.line {
+            Some(line) => error.at_line(line),
+            None => error,
+        }
     })
 }

@@ -6,6 +6,7 @@
 use super::error::RunError;
 use super::settings::Setting;
 use super::RunConfig;
+use crate::input_file::{Limit, HAND_WRITTEN_BYTES};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
@@ -56,8 +57,9 @@ pub struct FootParameters {
 impl FootParameters {
     /// Reads the JSON file.
     pub fn read(path: &Path) -> Result<FootParameters, RunError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| RunError::Config(format!("{}: cannot read: {e}", path.display())))?;
+        let limit = Limit::new("a foot-parameter file", HAND_WRITTEN_BYTES);
+        let text = crate::input_file::read_text(path, limit)
+            .map_err(|e| RunError::Config(e.to_string()))?;
         serde_json::from_str(&text)
             .map_err(|e| RunError::Config(format!("{}: {e}", path.display())))
     }

@@ -30,7 +30,6 @@ use crate::output::write_csv;
 use crate::plot::{Band, Chart, Series, Span};
 use crate::stance::{mean_sd, Peak, POINTS};
 use std::fmt::Write as _;
-use std::io::Read;
 use std::path::{Path, PathBuf};
 
 /// A C3D run's options.
@@ -98,8 +97,7 @@ pub fn read_c3d(path: &Path) -> Result<C3d, String> {
     if !is_zip {
         return C3d::read(path).map_err(|e| e.to_string());
     }
-    let file =
-        std::fs::File::open(path).map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+    let file = crate::input_file::open(path).map_err(|e| e.to_string())?;
     let mut zip = zip::ZipArchive::new(file)
         .map_err(|e| format!("{}: not a readable zip archive: {e}", path.display()))?;
     let names: Vec<String> = zip
@@ -115,23 +113,12 @@ pub fn read_c3d(path: &Path) -> Result<C3d, String> {
         ));
     };
     let options = ReadOptions::default();
-    let mut entry = zip
+    let entry = zip
         .by_name(name)
         .map_err(|e| format!("{}: {name}: {e}", path.display()))?;
-    if entry.size() > options.max_file_bytes {
-        return Err(format!(
-            "{}: {name}: {} bytes is more than the {} bytes a C3D file may have here",
-            path.display(),
-            entry.size(),
-            options.max_file_bytes
-        ));
-    }
-    let mut bytes = Vec::new();
-    entry
-        .by_ref()
-        .take(options.max_file_bytes + 1)
-        .read_to_end(&mut bytes)
-        .map_err(|e| format!("{}: {name}: cannot unzip: {e}", path.display()))?;
+    // Bounded by the bytes it inflates, whatever size it declares.
+    let bytes = crate::input_file::read_bounded(entry, &path.join(name), options.limit())
+        .map_err(|e| e.to_string())?;
     C3d::parse(&bytes, &path.join(name), options).map_err(|e| e.to_string())
 }
 

@@ -35,12 +35,18 @@ pub use ssd::{
 };
 
 use crate::importer::UnzipLimits;
+use crate::input_file::Limit;
 use std::fmt;
 use std::path::{Component as PathComponent, Path, PathBuf};
 use tempfile::TempDir;
 
 /// The SSD's file name inside the archive or folder (SSP 1.0 §3).
 pub const SSD_FILE: &str = "SystemStructure.ssd";
+
+/// The most bytes of the SSD, read whole: 64 MiB (an SSD of a hundred FMUs is some 100 KB).
+pub const SSD_LIMIT: Limit = Limit::new("an SSD (SystemStructure.ssd)", 64 << 20);
+/// The most bytes of a parameter-value file (`.ssv`), read whole: 64 MiB.
+pub const SSV_LIMIT: Limit = Limit::new("a parameter-value file (.ssv)", 64 << 20);
 
 /// The XML namespaces of SSP 1.0.
 pub mod namespace {
@@ -179,8 +185,13 @@ impl Ssp {
     fn read_resource(&self, source: &str, at: Option<(&str, usize)>) -> Result<String, SspError> {
         let path = self.resource(source, at)?;
         let name = self.entry_name(source);
+        let limit = if source == SSD_FILE {
+            SSD_LIMIT
+        } else {
+            SSV_LIMIT
+        };
         let bytes =
-            std::fs::read(&path).map_err(|e| SspError::file(&name, format!("cannot read: {e}")))?;
+            crate::input_file::read(&path, limit).map_err(|e| SspError::file(&name, e.reason))?;
         String::from_utf8(bytes).map_err(|e| SspError::file(&name, format!("not UTF-8 text: {e}")))
     }
 }

@@ -5,6 +5,7 @@
 //! `DeGrooteFregly2016Muscle`, …): an element with `name="…"` whose direct child is a
 //! `max_isometric_force`. The file is read as a stream (the Rajagopal model is 0.9 MB).
 
+use crate::input_file::Limit;
 use quick_xml::events::Event;
 use quick_xml::Reader;
 use std::path::Path;
@@ -20,12 +21,15 @@ pub struct MuscleForce {
     pub kind: String,
 }
 
+/// The most bytes of an OpenSim model: 64 MiB (full-body models are a few MB).
+pub const OSIM_LIMIT: Limit = Limit::new("an OpenSim model (.osim)", 64 << 20);
+
 /// The `max_isometric_force` of each of `muscles` in the model `path`, in the order asked;
 /// an error names the file and the muscle missing (or its value, when it is not a positive
 /// number).
 pub fn max_isometric_forces(path: &Path, muscles: &[String]) -> Result<Vec<MuscleForce>, String> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| format!("cannot read the OpenSim model {}: {e}", path.display()))?;
+    let text = crate::input_file::read_text(path, OSIM_LIMIT)
+        .map_err(|e| format!("cannot read the OpenSim model {e}"))?;
     let found = parse(&text).map_err(|e| format!("{}: {e}", path.display()))?;
     muscles
         .iter()

@@ -26,6 +26,7 @@
 //! tolerance = 1.0         # optional: the golden section's, N
 //! ```
 
+use crate::input_file::{Limit, HAND_WRITTEN_BYTES};
 use std::path::{Path, PathBuf};
 use toml::{Table, Value};
 
@@ -83,8 +84,9 @@ pub struct Spec {
 impl Spec {
     /// Reads and checks a spec file.
     pub fn read(path: &Path) -> Result<Spec, String> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| format!("cannot read the spec {}: {e}", path.display()))?;
+        let limit = Limit::new("a versus spec", HAND_WRITTEN_BYTES);
+        let text = crate::input_file::read_text(path, limit)
+            .map_err(|e| format!("cannot read the spec {e}"))?;
         Spec::parse(&text, path)
     }
 
