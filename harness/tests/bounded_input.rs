@@ -398,3 +398,48 @@ fn line_numbers_of_forty_thousand_siblings_are_right() {
         .to_string()
         .starts_with(&format!("big.ssd:{}: the namespace prefix 'x'", n + 3)));
 }
+
+/// An SSD folder of one component with `n` connectors, one a line from line 4, then `last`.
+fn ssd_of_connectors(n: usize, last: &str) -> TempDir {
+    let dir = TempDir::new().expect("tempdir");
+    let mut ssd = String::from(
+        "<?xml version=\"1.0\"?>\n<ssd:SystemStructureDescription \
+         xmlns:ssd=\"http://ssp-standard.org/SSP1/SystemStructureDescription\" name=\"big\" \
+         version=\"1.0\">\n<ssd:System name=\"s\"><ssd:Elements><ssd:Component name=\"c\" \
+         source=\"resources/none.fmu\"><ssd:Connectors>\n",
+    );
+    for i in 0..n {
+        ssd += &format!("<ssd:Connector name=\"c{i}\" kind=\"input\"/>\n");
+    }
+    ssd += last;
+    ssd += "\n</ssd:Connectors></ssd:Component></ssd:Elements></ssd:System>\
+            </ssd:SystemStructureDescription>\n";
+    std::fs::write(dir.path().join("SystemStructure.ssd"), ssd).expect("write SSD");
+    dir
+}
+
+#[test]
+fn an_ssd_of_forty_thousand_connectors_names_the_line_at_fault() {
+    let n = 40_000;
+    let out = TempDir::new().expect("tempdir");
+    let out = text(out.path()).to_owned() + "/out";
+    let system = ssd_of_connectors(n, "<ssd:Connector name=\"bad\" kind=\"sideways\"/>");
+    let folder = text(system.path());
+    refused(
+        &["cosim", folder, "--output", &out],
+        &[&format!(
+            "{folder}/SystemStructure.ssd:{}: <ssd:Connector> name=\"bad\" kind=\"sideways\"",
+            n + 4
+        )],
+    );
+    let system = ssd_of_connectors(n, "<ssd:Connector name=\"c7\" kind=\"output\"/>");
+    let folder = text(system.path());
+    refused(
+        &["cosim", folder, "--output", &out],
+        &[&format!(
+            "{folder}/SystemStructure.ssd:{}: <ssd:Connector> name=\"c7\": component 'c' \
+             declares it twice",
+            n + 4
+        )],
+    );
+}

@@ -299,6 +299,7 @@ fn read_system(system: &Element, file: &str, load: Load) -> Result<System, SspEr
         ));
     }
     let mut components: Vec<Component> = Vec::new();
+    let mut names: BTreeSet<String> = BTreeSet::new();
     if let Some(elements) = system.child(SSD, "Elements") {
         for element in &elements.children {
             if element.namespace != SSD || element.name != "Component" {
@@ -312,7 +313,7 @@ fn read_system(system: &Element, file: &str, load: Load) -> Result<System, SspEr
                 ));
             }
             let component = read_component(element, file, load)?;
-            if components.iter().any(|c| c.name == component.name) {
+            if !names.insert(component.name.clone()) {
                 return Err(at(
                     element,
                     format!(
@@ -386,10 +387,11 @@ fn read_component(element: &Element, file: &str, load: Load) -> Result<Component
         }
     }
     let mut connectors: Vec<Connector> = Vec::new();
+    let mut names: BTreeSet<String> = BTreeSet::new();
     if let Some(list) = element.child(SSD, "Connectors") {
         for c in list.children(SSD, "Connector") {
             let connector = read_connector(c, file)?;
-            if connectors.iter().any(|k| k.name == connector.name) {
+            if !names.insert(connector.name.clone()) {
                 return Err(SspError::at(
                     file,
                     c.line,
