@@ -831,6 +831,9 @@ fn a_batch_takes_a_marker_profile_and_gives_each_trial_its_folder() {
     assert!(
         skipped.contains("outside the time window run (1.6 s to 2.5 s"),
         "{skipped}"
+    );
+}
+
 /// walk.c3d's first right stance (1.661–2.364 s, on plate 4) and why it was skipped
 /// ("measured" when it was not).
 fn first_right_stance(result: &LabRunResult) -> (&harness::run::lab::StanceResult, &str) {
@@ -981,7 +984,7 @@ fn an_impossible_marker_jump_refuses_the_stance_holding_it() {
 fn a_moment_beyond_physical_bounds_is_not_a_result() {
     let fmu = common::fmu_dir();
     let config = LabRunConfig {
-        body_mass: Some(0.5),
+        body_mass: Some((0.5, "--body-mass".into())),
         ..LabRunConfig::new(fmu.path().to_path_buf(), walk_zip())
     };
     let e = run_c3d_read(&config, &walk()).unwrap_err().to_string();
