@@ -329,7 +329,19 @@ fn default_fmu() -> PathBuf {
     PathBuf::from("target/fmu/Achilles.fmu")
 }
 
+/// Restores the default action of SIGPIPE (the Rust runtime ignores it, so a write to a
+/// closed pipe fails and `println!` panics): `harness … | head` then ends quietly when
+/// `head` stops reading, as `cat`, `cargo` and ripgrep do.
+fn quiet_on_closed_pipe() {
+    #[cfg(unix)]
+    // SAFETY: at the start of main, before any thread; SIG_DFL is a valid handler.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
 fn main() -> ExitCode {
+    quiet_on_closed_pipe();
     let cli = Cli::parse();
     let command = cli.command.unwrap_or(Command::Run(Box::new(RunArgs {
         out: PathBuf::from("out/run"),

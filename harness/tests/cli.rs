@@ -832,3 +832,58 @@ fn the_summary_says_which_figures_come_from_defaults() {
     assert!(!given.contains("the FMU's default"), "{given}");
     assert!(given.contains("within the 6-10 % band where tendons start to fail"));
 }
+
+/// `harness … | head`: a reader that stops early (here: a pipe closed before the harness
+/// writes) ends the harness quietly, killed by SIGPIPE as `cat` is, or exiting 0; before,
+/// the C3D run's summary panicked ("failed printing to stdout: Broken pipe", exit 101).
+#[cfg(unix)]
+#[test]
+fn a_closed_stdout_ends_the_harness_quietly() {
+    use std::os::unix::process::ExitStatusExt;
+    let fmu = fmu_dir();
+    let out = TempDir::new().unwrap();
+    let walk =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/kineticstoolkit-c3d/walk.c3d.zip");
+    let csv = data("right_foot_fmu_inputs.csv");
+    let runs: [Vec<&std::ffi::OsStr>; 3] = [
+        vec!["run".as_ref(), "--help".as_ref()],
+        vec![
+            "run".as_ref(),
+            "--fmu".as_ref(),
+            fmu.path().as_ref(),
+            "--input".as_ref(),
+            walk.as_ref(),
+            "--out".as_ref(),
+            out.path().as_ref(),
+        ],
+        vec![
+            "run".as_ref(),
+            "--fmu".as_ref(),
+            fmu.path().as_ref(),
+            "--input".as_ref(),
+            csv.as_ref(),
+            "--set".as_ref(),
+            "drive=3".as_ref(),
+            "--out".as_ref(),
+            out.path().as_ref(),
+        ],
+    ];
+    for args in runs {
+        let (reader, writer) = std::io::pipe().unwrap();
+        drop(reader);
+        let output = Command::new(env!("CARGO_BIN_EXE_harness"))
+            .args(&args)
+            .stdout(writer)
+            .stderr(std::process::Stdio::piped())
+            .output()
+            .unwrap();
+        let stderr = text(&output.stderr);
+        println!("{args:?}: {:?}", output.status);
+        assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
+        assert!(
+            output.status.success() || output.status.signal() == Some(libc::SIGPIPE),
+            "{args:?}: {:?}\n{stderr}",
+            output.status
+        );
+    }
+}
