@@ -64,6 +64,8 @@ fi
 step "format and lints"
 cargo fmt --all -- --check
 cargo clippy --workspace --all-targets --release -- -D warnings
+# the docs build without a warning (broken or private links, stray HTML)
+RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps
 
 step "package target/fmu/Achilles.fmu, AnkleSegment.fmu and BalanceController.fmu (the portable glibc 2.17 libraries, the win64 DLLs)"
 # (with the DLL required, --windows: fail here, not in the tests, without it)

@@ -13,7 +13,7 @@
 //! - [`logger`], [`resources`], [`types`]: the master's logger, the resource
 //!   URI, the C types;
 //! - `exports.rs`: the template of the 44 C symbols, compiled in the FMU's crate;
-//! - [`build`] (feature `build`): what an FMU's `build.rs` generates from its table.
+//! - `build` (feature `build`): what an FMU's `build.rs` generates from its table.
 
 pub mod access;
 pub mod api;

@@ -98,7 +98,7 @@ const FMI2_FUNCTIONS_H: &str = include_str!("../../tests/fixtures/fmi2/fmi2Funct
     about = "Build the workspace's FMU libraries and package them as Achilles.fmu, AnkleSegment.fmu and BalanceController.fmu"
 )]
 struct Args {
-    /// The folder to write the FMUs into (default: <target>/fmu).
+    /// The folder to write the FMUs into (default: `<target>/fmu`).
     #[arg(long)]
     out_dir: Option<PathBuf>,
     /// Package a debug build of the library instead of a release build.
@@ -110,10 +110,10 @@ struct Args {
     #[arg(long)]
     native: bool,
     /// Fail with the install commands instead of installing cargo-zigbuild and
-    /// zig into <target>/tools when they are missing.
+    /// zig into `<target>/tools` when they are missing.
     #[arg(long, conflicts_with = "native")]
     no_install: bool,
-    /// Fail unless binaries/win64/<model identifier>.dll is built too. Without this flag
+    /// Fail unless `binaries/win64/<model identifier>.dll` is built too. Without this flag
     /// the DLL is built when the Rust target x86_64-pc-windows-gnu
     /// (`rustup target add x86_64-pc-windows-gnu`) and MinGW-w64's
     /// x86_64-w64-mingw32-gcc (Debian's gcc-mingw-w64-x86-64) are installed,

@@ -14,7 +14,7 @@
 //!   moment) over time windows, from recordings, a mapping and a parameter file read
 //!   as `harness run` reads them ([`recorded`]); `harness fit --estimate`.
 //! - α ∈ {1, 2, 3} fixed or chosen by AIC (`--alpha auto`, all three reported).
-//! - An [identifiability](identifiability) report: rank and condition number of the
+//! - An [identifiability] report: rank and condition number of the
 //!   sensitivity matrix and a per-parameter verdict, so a parameter the trial cannot
 //!   determine is flagged rather than reported as a confident number.
 //!

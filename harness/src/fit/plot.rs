@@ -4,7 +4,7 @@ use super::FitReport;
 use crate::plot::{Chart, Series};
 use std::path::{Path, PathBuf};
 
-/// The files [`write`] writes into `dir`: the signal plot, then the residuals.
+/// The files [`write()`] writes into `dir`: the signal plot, then the residuals.
 pub fn paths(dir: &Path) -> [PathBuf; 2] {
     [dir.join("fit_signal.svg"), dir.join("fit_residuals.svg")]
 }

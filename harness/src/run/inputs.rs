@@ -22,7 +22,7 @@ pub struct Inputs {
     /// The gaps `--fill-gaps` filled, as `source: N samples missing from t0 s to t1 s`.
     pub filled_gaps: Vec<String>,
     /// The columns that feed no input (nor are the `--reference`), one line per
-    /// recording: `FILE: a, b, …` (see [`unfed_columns`]).
+    /// recording: `FILE: a, b, …` (named by the private `unfed_columns`).
     pub not_fed: Vec<String>,
     /// The signals as the stepping loop reads them, built on first use.
     feed: OnceLock<Feed>,

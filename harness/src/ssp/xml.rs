@@ -2,7 +2,7 @@
 //! an SSP file can name the file, the line, the element and the attribute at fault.
 //!
 //! The SSP files are small (kilobytes), so reading them whole into a tree costs nothing and
-//! lets the readers in [`super::ssd`] look elements up by name in any order.
+//! lets the readers in the SSD reader (`ssp::ssd`) look elements up by name in any order.
 
 use super::SspError;
 use quick_xml::events::{BytesStart, Event};
