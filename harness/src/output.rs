@@ -27,6 +27,31 @@ pub fn write_table_blanks(
     columns: &[(&str, &[f64])],
     blanks: &[&str],
 ) -> Result<(), String> {
+    let blank = |c: usize, i: usize| columns[c].1[i].is_nan() && blanks.contains(&columns[c].0);
+    write_cells(path, first, time, columns, blank)
+}
+
+/// [`write_csv`] with every cell but the time empty in the rows `unknown` marks: rows
+/// whose values are not known (a gait trial's stance whose load was not measured), which
+/// the harness's readers take as missing samples.
+pub fn write_csv_unknown(
+    path: &Path,
+    time: &[f64],
+    columns: &[(&str, &[f64])],
+    unknown: &[bool],
+) -> Result<(), String> {
+    let blank = |_: usize, i: usize| unknown.get(i).copied().unwrap_or(false);
+    write_cells(path, "time", time, columns, blank)
+}
+
+/// The table of [`write_table`], the cells where `blank(column, row)` empty.
+fn write_cells(
+    path: &Path,
+    first: &str,
+    time: &[f64],
+    columns: &[(&str, &[f64])],
+    blank: impl Fn(usize, usize) -> bool,
+) -> Result<(), String> {
     let err = |e: &dyn std::fmt::Display| format!("cannot write {}: {e}", path.display());
     if let Some((name, _)) = columns.iter().find(|(_, v)| v.len() != time.len()) {
         return Err(format!(
@@ -45,9 +70,12 @@ pub fn write_table_blanks(
         row.clear();
         // {:?} prints the shortest text that reads back to the same f64.
         row.push(format!("{t:?}"));
-        row.extend(columns.iter().map(|(name, v)| match v[i] {
-            v if v.is_nan() && blanks.contains(name) => String::new(),
-            v => format!("{v:?}"),
+        row.extend(columns.iter().enumerate().map(|(c, (_, v))| {
+            if blank(c, i) {
+                String::new()
+            } else {
+                format!("{:?}", v[i])
+            }
         }));
         writer.write_record(&row).map_err(|e| err(&e))?;
     }

@@ -702,3 +702,59 @@ fn the_report_draws_the_labs_moment_and_one_convention() {
     let html = std::fs::read_to_string(out.path().join("report.html")).unwrap();
     assert!(html.contains("from the FMU's default tendon"), "{html}");
 }
+
+/// Unknown is not zero (issue 20): each foot's `results.csv` has empty cells, not the
+/// outputs of a 0 N load, over the stances whose load is unknown (the right stance on
+/// plate 1, 2.740–3.500 s, which both feet struck; the left ones the recording cuts), and
+/// the harness's reader takes them as missing; the per-foot summary says so and its peaks
+/// are those of the measured stances (right 1982.6 N at 2.18 s).
+#[test]
+fn results_csv_holds_no_value_where_the_load_is_unknown() {
+    use harness::recordings::Recording;
+    let (out, result) = run_walk();
+    for (side, unknown) in [
+        ("right", vec![(2.74, 3.5)]),
+        ("left", vec![(1.52, 1.81), (3.33, f64::INFINITY)]),
+    ] {
+        let path = out.path().join(side).join("results.csv");
+        let text = std::fs::read_to_string(&path).unwrap();
+        let inside = |t: f64| unknown.iter().any(|&(a, b)| t >= a - 1e-6 && t <= b + 1e-6);
+        let (mut blank, mut known) = (0, 0);
+        for line in text.lines().skip(1) {
+            let cells: Vec<&str> = line.split(',').collect();
+            let t: f64 = cells[0].parse().unwrap();
+            if inside(t) {
+                assert!(cells[1..].iter().all(|c| c.is_empty()), "{side} {line}");
+                blank += 1;
+            } else {
+                assert!(cells[1..].iter().all(|c| !c.is_empty()), "{side} {line}");
+                known += 1;
+            }
+        }
+        println!("{side}: {blank} rows empty, {known} with values");
+        assert!(
+            blank >= 30 && known >= 60,
+            "{side}: {blank} empty, {known} known"
+        );
+        let read = Recording::read(&path).unwrap_or_else(|e| panic!("{e}"));
+        let force = read.column("tendon.force").unwrap();
+        assert_eq!(force.iter().filter(|f| f.is_nan()).count(), blank);
+        let summary = std::fs::read_to_string(out.path().join(side).join("summary.txt")).unwrap();
+        assert!(
+            summary.contains("results.csv's cells are empty there"),
+            "{summary}"
+        );
+    }
+    let summary = std::fs::read_to_string(out.path().join("right/summary.txt")).unwrap();
+    assert!(
+        summary.contains("unknown  load from 2.740 s to 3.500 s (a stance not measured)"),
+        "{summary}"
+    );
+    assert!(
+        summary.contains("peak tendon force           1982.6 N"),
+        "{summary}"
+    );
+    let right = result.run(Side::Right).unwrap();
+    let peak = right.summary.to_string();
+    assert!(peak.contains("at t = 2.1800 s"), "{peak}");
+}

@@ -310,22 +310,7 @@ pub fn run_fmu(fmu: &Fmu, config: &RunConfig) -> Result<RunResult, RunError> {
         inputs.stop_at(reached, extra);
     }
 
-    let body_mass = config
-        .body_mass
-        .or_else(|| trajectory.parameter("body.mass"));
-    let gravity = trajectory
-        .parameter("gravity")
-        .filter(|g| g.is_finite() && *g > 0.0)
-        .unwrap_or(STANDARD_GRAVITY);
-    let mut summary = Summary::new(
-        &trajectory.time,
-        |name| trajectory.output(name).map(|s| s.values.as_slice()),
-        body_mass,
-        gravity,
-    );
-    let set = |name: &str| config.settings.iter().any(|s| s.name == name);
-    summary.body_mass_default = config.body_mass.is_none() && !set("body.mass");
-    summary.tendon_default = tendon_default(&config.settings, &trajectory);
+    let summary = summarise(config, &trajectory);
     let comparison = match &reference {
         Some(reference) => {
             let output = trajectory.output(&config.compare).ok_or_else(|| {
@@ -359,6 +344,39 @@ pub fn run_fmu(fmu: &Fmu, config: &RunConfig) -> Result<RunResult, RunError> {
         result.files = report::write(out, config, &result)?;
     }
     Ok(result)
+}
+
+/// The run's peaks, per kg of the body mass given (else the FMU's `body.mass`), with the
+/// defaults they rest on named; the stances whose load is unknown left out, for their
+/// outputs are not results.
+fn summarise(config: &RunConfig, trajectory: &Trajectory) -> Summary {
+    let body_mass = config
+        .body_mass
+        .or_else(|| trajectory.parameter("body.mass"));
+    let gravity = trajectory
+        .parameter("gravity")
+        .filter(|g| g.is_finite() && *g > 0.0)
+        .unwrap_or(STANDARD_GRAVITY);
+    let known: Vec<(&str, Vec<f64>)> = match config.stances.iter().any(|s| !s.measured) {
+        true => trajectory
+            .outputs
+            .iter()
+            .map(|s| {
+                let values = report::blank_unknown(&trajectory.time, &s.values, &config.stances);
+                (s.name.as_str(), values)
+            })
+            .collect(),
+        false => Vec::new(),
+    };
+    let output = |name: &str| match known.iter().find(|k| k.0 == name) {
+        Some(k) => Some(k.1.as_slice()),
+        None => trajectory.output(name).map(|s| s.values.as_slice()),
+    };
+    let mut summary = Summary::new(&trajectory.time, output, body_mass, gravity);
+    let set = |name: &str| config.settings.iter().any(|s| s.name == name);
+    summary.body_mass_default = config.body_mass.is_none() && !set("body.mass");
+    summary.tendon_default = tendon_default(&config.settings, trajectory);
+    summary
 }
 
 /// `values` on `time` cut to the points before `end` (the first `reached`) and a last

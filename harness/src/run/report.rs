@@ -2,7 +2,7 @@
 //!
 //! | file | what |
 //! |---|---|
-//! | `results.csv` | `time`, then every output variable (fmpy's result layout) |
+//! | `results.csv` | `time`, then every output variable (fmpy's result layout); empty cells where a stance's load is unknown |
 //! | `fmpy_input.csv` | `time`, then every FMU input as fed (fmpy's `--input-file` layout) |
 //! | `summary.txt` | what was run, the peaks, the comparison, and the fmpy command repeating the run |
 //! | `comparison.txt`, `comparison.json` | the output against the reference |
@@ -12,7 +12,7 @@
 use super::error::RunError;
 use super::{RunConfig, RunResult, StanceSpan};
 use crate::names::readable;
-use crate::output::write_csv;
+use crate::output::{write_csv, write_csv_unknown};
 use crate::plot::{Band, Chart, Series, Span};
 use crate::summary::{
     ANKLE_MOMENT, STRAIN_RISK_HIGH, STRAIN_RISK_LOW, TENDON_FORCE, TENDON_STRAIN,
@@ -35,7 +35,8 @@ pub fn write(out: &Path, config: &RunConfig, result: &RunResult) -> Result<Vec<P
         .iter()
         .map(|s| (s.name.as_str(), s.values.as_slice()))
         .collect();
-    write_csv(&path, time, &columns).map_err(RunError::Output)?;
+    let unknown = unknown_rows(time, &config.stances);
+    write_csv_unknown(&path, time, &columns, &unknown).map_err(RunError::Output)?;
     files.push(path);
 
     let path = out.join("fmpy_input.csv");
@@ -113,6 +114,18 @@ pub fn summary_text(config: &RunConfig, result: &RunResult, out: Option<&Path>) 
     }
     for gap in &result.inputs.filled_gaps {
         let _ = writeln!(text, "filled   {gap} (--fill-gaps)");
+    }
+    for s in config.stances.iter().filter(|s| !s.measured) {
+        let end = match s.end.is_finite() {
+            true => format!("to {:.3} s", s.end),
+            false => "to the end".to_owned(),
+        };
+        let _ = writeln!(
+            text,
+            "unknown  load from {:.3} s {end} (a stance not measured): results.csv's cells are \
+             empty there and the peaks leave it out; the inputs hold the 0 N fed to the FMU",
+            s.start
+        );
     }
     let summary = result.summary.to_string();
     if !summary.is_empty() {
@@ -241,14 +254,23 @@ fn write_text(path: &Path, text: &str) -> Result<(), RunError> {
 /// `values` (sampled at `time`) with NaN inside every stance whose load is unknown (a
 /// plate shared by both feet): the plots draw no line there, for unknown is not zero.
 pub(super) fn blank_unknown(time: &[f64], values: &[f64], stances: &[StanceSpan]) -> Vec<f64> {
-    let unknown = |t: f64| {
-        stances
-            .iter()
-            .any(|s| !s.measured && t >= s.start && t <= s.end)
-    };
-    time.iter()
+    unknown_rows(time, stances)
+        .into_iter()
         .zip(values)
-        .map(|(&t, &v)| if unknown(t) { f64::NAN } else { v })
+        .map(|(unknown, &v)| if unknown { f64::NAN } else { v })
+        .collect()
+}
+
+/// Whether each sample of `time` lies inside a stance whose load is unknown, its ends
+/// included to 1 µs (a C3D's event times are f32: 2.74 s reads as 2.7400000095 s).
+pub(super) fn unknown_rows(time: &[f64], stances: &[StanceSpan]) -> Vec<bool> {
+    const ROUNDING_S: f64 = 1e-6;
+    time.iter()
+        .map(|&t| {
+            stances
+                .iter()
+                .any(|s| !s.measured && t >= s.start - ROUNDING_S && t <= s.end + ROUNDING_S)
+        })
         .collect()
 }
 
