@@ -560,63 +560,6 @@ fn a_trial_without_plates_is_an_error_and_fails_in_a_batch() {
     );
 }
 
-/// An SVG chart of plotters read back: the y axis' tick labels (pixel row, value), each
-/// polyline drawn in `stroke` 2 px wide (the legend's two-point sample left out) as its
-/// points, and the shaded rectangles filled `fill` (x, width), taller than the legend's.
-struct Svg {
-    ticks: Vec<(f64, f64)>,
-    lines: Vec<Vec<(f64, f64)>>,
-    rects: Vec<(f64, f64)>,
-}
-
-fn read_svg(path: &Path, stroke: &str, fill: &str) -> Svg {
-    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let lines: Vec<&str> = text.lines().collect();
-    let attribute = |line: &str, name: &str| -> f64 {
-        let start = line.find(&format!(" {name}=\"")).expect(name) + name.len() + 3;
-        line[start..].split('"').next().unwrap().parse().unwrap()
-    };
-    let mut svg = Svg {
-        ticks: Vec::new(),
-        lines: Vec::new(),
-        rects: Vec::new(),
-    };
-    for (i, line) in lines.iter().enumerate() {
-        if line.starts_with("<text") && line.contains("text-anchor=\"end\"") {
-            if let Ok(value) = lines[i + 1].trim().parse::<f64>() {
-                svg.ticks.push((attribute(line, "y"), value));
-            }
-        } else if line.starts_with("<polyline")
-            && line.contains(&format!("stroke=\"{stroke}\" stroke-width=\"2\""))
-        {
-            let points = line
-                .split("points=\"")
-                .nth(1)
-                .unwrap()
-                .split('"')
-                .next()
-                .unwrap();
-            let points: Vec<(f64, f64)> = points
-                .split_whitespace()
-                .map(|p| {
-                    let (x, y) = p.split_once(',').unwrap();
-                    (x.parse().unwrap(), y.parse().unwrap())
-                })
-                .collect();
-            if points.len() > 2 {
-                svg.lines.push(points);
-            }
-        } else if line.starts_with("<rect")
-            && line.contains(&format!("fill=\"{fill}\""))
-            && attribute(line, "height") > 100.0
-        {
-            svg.rects
-                .push((attribute(line, "x"), attribute(line, "width")));
-        }
-    }
-    svg
-}
-
 /// What the report shows (issue 20): the lab's own moment drawn on the chart over stance
 /// beside ours and written to `stance_curves.csv`; each foot's plots in the report's units,
 /// sign and side colour (the peak read off the right foot's SVG is the stance table's
@@ -643,7 +586,7 @@ fn the_report_draws_the_labs_moment_and_one_convention() {
     let text = std::fs::read_to_string(&path).unwrap();
     assert!(text.contains("ankle moment (N.m/kg, plantarflexion +)"));
     assert!(text.contains("Ankle moment of the right foot (plantarflexion positive)"));
-    let svg = read_svg(&path, "#2CA02C", "#808080");
+    let svg = common::read_svg(&path, "#2CA02C", "#808080");
     let (first, last) = (svg.ticks[0], svg.ticks[svg.ticks.len() - 1]);
     let value = |y: f64| first.1 + (y - first.0) * (last.1 - first.1) / (last.0 - first.0);
     let top = svg

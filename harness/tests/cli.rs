@@ -887,3 +887,45 @@ fn a_closed_stdout_ends_the_harness_quietly() {
         );
     }
 }
+
+/// One convention everywhere (issue 20): a CSV run's ankle moment plot is the report's,
+/// plantarflexion positive in N·m/kg, and its label says the mass is the FMU's default
+/// 72.6 kg; the peak read off the SVG is +130.26 N·m / 72.6 kg = +1.794 N·m/kg (before:
+/// "moment (N.m)", negative = plantarflexion, the peak at −130.26).
+#[test]
+fn a_csv_runs_moment_plot_is_plantarflexion_positive_per_kg_of_the_default_mass() {
+    let fmu = fmu_dir();
+    let out = TempDir::new().unwrap();
+    let input = data("right_foot_fmu_inputs.csv");
+    let input = input.to_str().unwrap();
+    let output = harness_run(
+        fmu.path(),
+        out.path(),
+        &["--input", input, "--set", "drive=3"],
+    );
+    assert!(output.status.success(), "{}", text(&output.stderr));
+    let path = out.path().join("ankle_moment.svg");
+    let svg = fs::read_to_string(&path).unwrap().replace("&apos;", "'");
+    assert!(
+        svg.contains("ankle moment (N.m/kg of the FMU's default 72.6 kg, plantarflexion +)"),
+        "{svg}"
+    );
+    assert!(svg.contains("Ankle moment on the foot (plantarflexion positive)"));
+    let top = common::read_svg(&path, "#1F77B4", "#808080").top_value();
+    println!("peak read off the SVG {top:.3} N.m/kg");
+    assert!((top - 130.26 / 72.6).abs() < 0.02, "{top}");
+
+    let output = harness_run(
+        fmu.path(),
+        out.path(),
+        &["--input", input, "--set", "drive=3", "--body-mass", "80"],
+    );
+    assert!(output.status.success(), "{}", text(&output.stderr));
+    let svg = fs::read_to_string(&path).unwrap();
+    assert!(
+        svg.contains("ankle moment (N.m/kg, plantarflexion +)"),
+        "{svg}"
+    );
+    let top = common::read_svg(&path, "#1F77B4", "#808080").top_value();
+    assert!((top - 130.26 / 80.0).abs() < 0.02, "{top}");
+}

@@ -333,7 +333,7 @@ fn plots(out: &Path, config: &RunConfig, result: &RunResult) -> Result<Vec<PathB
     }
     if let Some(moment) = moment_chart(config, result) {
         let series = lines(time, &moment.series);
-        let chart = Chart::new(&moment.title, "time (s)", moment.y_label, &series);
+        let chart = Chart::new(&moment.title, "time (s)", &moment.y_label, &series);
         draw("ankle_moment.svg", chart.colours(&colours))?;
     }
     if let Some((title, y_label, series)) = comparison_series(config, result) {
@@ -395,14 +395,15 @@ pub(super) const STRAIN_BAND: [Band<'static>; 1] = [Band {
 /// The ankle moment plot's title, axis label and lines (name, values, dashed).
 struct MomentChart {
     title: String,
-    y_label: &'static str,
+    y_label: String,
     series: Vec<(String, Vec<f64>, bool)>,
 }
 
-/// The ankle moment over time with the reference when it is the output compared: the
-/// FMU's `ankle.moment` in N·m (plantarflexion negative), or for a gait trial's foot
-/// ([`FootPlots`](super::FootPlots), with a body mass) −`ankle.moment` / mass in N·m/kg, nothing drawn where
-/// the load is unknown.
+/// The ankle moment over time with the reference when it is the output compared, in the
+/// report's convention: −`ankle.moment` (plantarflexion positive) per kg of the body mass
+/// (`--body-mass`, else the FMU's `body.mass`, the label saying when that is the FMU's
+/// default), in N·m without one; nothing drawn where a stance's load is unknown. A gait
+/// trial's foot ([`FootPlots`](super::FootPlots)) is named in the title.
 fn moment_chart(config: &RunConfig, result: &RunResult) -> Option<MomentChart> {
     let moment = result.output(ANKLE_MOMENT)?;
     let reference = result
@@ -411,35 +412,34 @@ fn moment_chart(config: &RunConfig, result: &RunResult) -> Option<MomentChart> {
         .filter(|_| config.compare == ANKLE_MOMENT);
     let mut lines = vec![("ankle moment (FMU)".to_owned(), moment)];
     lines.extend(reference.map(|r| (readable(&r.name), r.values.as_slice())));
-    let (foot, mass) = match (&config.foot, config.body_mass) {
-        (Some(foot), Some(mass)) => (foot, mass),
-        _ => {
-            return Some(MomentChart {
-                title: "Ankle moment on the foot (negative = plantarflexion)".to_owned(),
-                y_label: "moment (N.m)",
-                series: lines
-                    .into_iter()
-                    .enumerate()
-                    .map(|(i, (name, y))| (name, y.to_vec(), i > 0))
-                    .collect(),
-            })
-        }
-    };
-    let time = result.time();
-    Some(MomentChart {
-        title: format!(
+    let title = match &config.foot {
+        Some(foot) => format!(
             "Ankle moment of the {} foot (plantarflexion positive)",
             foot.name
         ),
-        y_label: "ankle moment (N.m/kg, plantarflexion +)",
-        series: lines
-            .into_iter()
-            .enumerate()
-            .map(|(i, (name, y))| {
-                let per_kg: Vec<f64> = y.iter().map(|m| -m / mass).collect();
-                (name, blank_unknown(time, &per_kg, &config.stances), i > 0)
-            })
-            .collect(),
+        None => "Ankle moment on the foot (plantarflexion positive)".to_owned(),
+    };
+    let mass = result.summary.body_mass_kg;
+    let y_label = match mass {
+        Some(m) if result.summary.body_mass_default => {
+            format!("ankle moment (N.m/kg of the FMU's default {m} kg, plantarflexion +)")
+        }
+        Some(_) => "ankle moment (N.m/kg, plantarflexion +)".to_owned(),
+        None => "ankle moment (N.m, plantarflexion +)".to_owned(),
+    };
+    let time = result.time();
+    let series = lines
+        .into_iter()
+        .enumerate()
+        .map(|(i, (name, y))| {
+            let scaled: Vec<f64> = y.iter().map(|m| -m / mass.unwrap_or(1.0)).collect();
+            (name, blank_unknown(time, &scaled, &config.stances), i > 0)
+        })
+        .collect();
+    Some(MomentChart {
+        title,
+        y_label,
+        series,
     })
 }
 

@@ -33,3 +33,74 @@ pub fn sine_fit(t: &[f64], y: &[f64], frequency: f64, range: std::ops::Range<usi
     let b = (yc * ss - ys * sc) / det;
     (a.hypot(b), b.atan2(a))
 }
+
+/// An SVG chart of plotters read back: the y axis' tick labels (pixel row, value), each
+/// polyline drawn in `stroke` 2 px wide (the legend's two-point sample left out) as its
+/// points, and the shaded rectangles filled `fill` (x, width), taller than the legend's.
+pub struct Svg {
+    pub ticks: Vec<(f64, f64)>,
+    pub lines: Vec<Vec<(f64, f64)>>,
+    pub rects: Vec<(f64, f64)>,
+}
+
+pub fn read_svg(path: &std::path::Path, stroke: &str, fill: &str) -> Svg {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let lines: Vec<&str> = text.lines().collect();
+    let attribute = |line: &str, name: &str| -> f64 {
+        let start = line.find(&format!(" {name}=\"")).expect(name) + name.len() + 3;
+        line[start..].split('"').next().unwrap().parse().unwrap()
+    };
+    let mut svg = Svg {
+        ticks: Vec::new(),
+        lines: Vec::new(),
+        rects: Vec::new(),
+    };
+    for (i, line) in lines.iter().enumerate() {
+        if line.starts_with("<text") && line.contains("text-anchor=\"end\"") {
+            if let Ok(value) = lines[i + 1].trim().parse::<f64>() {
+                svg.ticks.push((attribute(line, "y"), value));
+            }
+        } else if line.starts_with("<polyline")
+            && line.contains(&format!("stroke=\"{stroke}\" stroke-width=\"2\""))
+        {
+            let points = line
+                .split("points=\"")
+                .nth(1)
+                .unwrap()
+                .split('"')
+                .next()
+                .unwrap();
+            let points: Vec<(f64, f64)> = points
+                .split_whitespace()
+                .map(|p| {
+                    let (x, y) = p.split_once(',').unwrap();
+                    (x.parse().unwrap(), y.parse().unwrap())
+                })
+                .collect();
+            if points.len() > 2 {
+                svg.lines.push(points);
+            }
+        } else if line.starts_with("<rect")
+            && line.contains(&format!("fill=\"{fill}\""))
+            && attribute(line, "height") > 100.0
+        {
+            svg.rects
+                .push((attribute(line, "x"), attribute(line, "width")));
+        }
+    }
+    svg
+}
+
+impl Svg {
+    /// The highest value the lines reach, read off the y axis' ticks.
+    pub fn top_value(&self) -> f64 {
+        let (first, last) = (self.ticks[0], self.ticks[self.ticks.len() - 1]);
+        let y = self
+            .lines
+            .iter()
+            .flatten()
+            .map(|p| p.1)
+            .fold(f64::INFINITY, f64::min);
+        first.1 + (y - first.0) * (last.1 - first.1) / (last.0 - first.0)
+    }
+}
