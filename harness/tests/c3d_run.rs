@@ -587,14 +587,7 @@ fn the_report_draws_the_labs_moment_and_one_convention() {
     assert!(text.contains("ankle moment (N.m/kg, plantarflexion +)"));
     assert!(text.contains("Ankle moment of the right foot (plantarflexion positive)"));
     let svg = common::read_svg(&path, "#2CA02C", "#808080");
-    let (first, last) = (svg.ticks[0], svg.ticks[svg.ticks.len() - 1]);
-    let value = |y: f64| first.1 + (y - first.0) * (last.1 - first.1) / (last.0 - first.0);
-    let top = svg
-        .lines
-        .iter()
-        .flatten()
-        .map(|p| p.1)
-        .fold(f64::INFINITY, f64::min);
+    let top = svg.top_value();
     let table = result
         .stances
         .iter()
@@ -602,15 +595,8 @@ fn the_report_draws_the_labs_moment_and_one_convention() {
         .and_then(|s| s.peak)
         .expect("the right stance's peak")
         .0;
-    println!(
-        "peak read off the right foot's SVG {:.3} N.m/kg, table {table:.3}",
-        value(top)
-    );
-    assert!(
-        (value(top) - table).abs() < 0.01,
-        "{} vs {table}",
-        value(top)
-    );
+    println!("peak read off the right foot's SVG {top:.3} N.m/kg, table {table:.3}");
+    assert!((top - table).abs() < 0.01, "{top} vs {table}");
     // the stance on plate 1 (2.740–3.500 s), its load unknown: shaded, and no line over it
     assert!(!svg.rects.is_empty(), "the unknown stance is shaded");
     for (x, width) in &svg.rects {
@@ -689,14 +675,12 @@ fn results_csv_holds_no_value_where_the_load_is_unknown() {
         );
     }
     let summary = std::fs::read_to_string(out.path().join("right/summary.txt")).unwrap();
-    assert!(
-        summary.contains("unknown  load from 2.740 s to 3.500 s (a stance not measured)"),
-        "{summary}"
-    );
-    assert!(
-        summary.contains("peak tendon force           1982.6 N"),
-        "{summary}"
-    );
+    for line in [
+        "unknown  load from 2.740 s to 3.500 s (a stance not measured)",
+        "peak tendon force           1982.6 N",
+    ] {
+        assert!(summary.contains(line), "{line} in {summary}");
+    }
     let right = result.run(Side::Right).unwrap();
     let peak = right.summary.to_string();
     assert!(peak.contains("at t = 2.1800 s"), "{peak}");
