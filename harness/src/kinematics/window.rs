@@ -7,7 +7,7 @@
 
 use super::lab::Stance;
 use super::profile::Side;
-use crate::signal::MAX_EDGE_GAP_SAMPLES;
+use crate::signal::{missing_runs, MAX_EDGE_GAP_SAMPLES};
 use nalgebra::Vector3;
 
 /// A run of frames where a marker is missing for longer than can be filled.
@@ -32,17 +32,7 @@ pub fn long_gaps(
     let mut gaps = Vec::new();
     for (name, series) in markers {
         let valid = |f: usize| series[f].iter().all(|v| v.is_finite());
-        let mut f = 0;
-        while f < n {
-            if valid(f) {
-                f += 1;
-                continue;
-            }
-            let first = f;
-            while f < n && !valid(f) {
-                f += 1;
-            }
-            let last = f - 1;
+        for (first, last) in missing_runs(n, valid) {
             let fillable = match (first, last) {
                 (0, l) if l == n - 1 => false,
                 (0, l) => l < MAX_EDGE_GAP_SAMPLES && time[l + 1] - time[0] <= limit,

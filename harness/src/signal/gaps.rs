@@ -148,17 +148,7 @@ pub fn fill_gaps(t: &[f64], x: &[f64], max_gap_s: f64) -> Result<(Vec<f64>, Vec<
 
     let mut filled = x.to_vec();
     let mut gaps = Vec::new();
-    let mut i = 0;
-    while i < n {
-        if valid(i) {
-            i += 1;
-            continue;
-        }
-        let start = i;
-        while i < n && !valid(i) {
-            i += 1;
-        }
-        let end = i - 1;
+    for (start, end) in missing_runs(n, valid) {
         let gap = Gap {
             start_time: t[start],
             end_time: t[end],
@@ -205,6 +195,24 @@ pub fn fill_gaps(t: &[f64], x: &[f64], max_gap_s: f64) -> Result<(Vec<f64>, Vec<
         gaps.push(gap);
     }
     Ok((filled, gaps))
+}
+
+/// The runs of samples `0..n` that `valid` rejects, as (first, last) indices, in order.
+pub fn missing_runs(n: usize, valid: impl Fn(usize) -> bool) -> Vec<(usize, usize)> {
+    let mut runs = Vec::new();
+    let mut i = 0;
+    while i < n {
+        if valid(i) {
+            i += 1;
+            continue;
+        }
+        let start = i;
+        while i < n && !valid(i) {
+            i += 1;
+        }
+        runs.push((start, i - 1));
+    }
+    runs
 }
 
 fn increasing(a: f64, b: f64) -> bool {

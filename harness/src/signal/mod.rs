@@ -21,7 +21,7 @@ pub use emg::{
     emg_envelope, rectify, EmgOptions, Envelope, Normalisation, DEFAULT_BAND_HZ,
     DEFAULT_BAND_ORDER, DEFAULT_ENVELOPE_HZ, DEFAULT_ENVELOPE_ORDER,
 };
-pub use gaps::{fill_gaps, Gap, GapError, MAX_EDGE_GAP_SAMPLES};
+pub use gaps::{fill_gaps, missing_runs, Gap, GapError, MAX_EDGE_GAP_SAMPLES};
 pub use unwrap::unwrap_angle;
 
 /// Why a signal could not be filtered.
