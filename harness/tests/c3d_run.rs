@@ -553,63 +553,6 @@ fn a_trial_without_plates_is_an_error_and_fails_in_a_batch() {
     );
 }
 
-/// An SVG chart of plotters read back: the y axis' tick labels (pixel row, value), each
-/// polyline drawn in `stroke` 2 px wide (the legend's two-point sample left out) as its
-/// points, and the shaded rectangles filled `fill` (x, width), taller than the legend's.
-struct Svg {
-    ticks: Vec<(f64, f64)>,
-    lines: Vec<Vec<(f64, f64)>>,
-    rects: Vec<(f64, f64)>,
-}
-
-fn read_svg(path: &Path, stroke: &str, fill: &str) -> Svg {
-    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let lines: Vec<&str> = text.lines().collect();
-    let attribute = |line: &str, name: &str| -> f64 {
-        let start = line.find(&format!(" {name}=\"")).expect(name) + name.len() + 3;
-        line[start..].split('"').next().unwrap().parse().unwrap()
-    };
-    let mut svg = Svg {
-        ticks: Vec::new(),
-        lines: Vec::new(),
-        rects: Vec::new(),
-    };
-    for (i, line) in lines.iter().enumerate() {
-        if line.starts_with("<text") && line.contains("text-anchor=\"end\"") {
-            if let Ok(value) = lines[i + 1].trim().parse::<f64>() {
-                svg.ticks.push((attribute(line, "y"), value));
-            }
-        } else if line.starts_with("<polyline")
-            && line.contains(&format!("stroke=\"{stroke}\" stroke-width=\"2\""))
-        {
-            let points = line
-                .split("points=\"")
-                .nth(1)
-                .unwrap()
-                .split('"')
-                .next()
-                .unwrap();
-            let points: Vec<(f64, f64)> = points
-                .split_whitespace()
-                .map(|p| {
-                    let (x, y) = p.split_once(',').unwrap();
-                    (x.parse().unwrap(), y.parse().unwrap())
-                })
-                .collect();
-            if points.len() > 2 {
-                svg.lines.push(points);
-            }
-        } else if line.starts_with("<rect")
-            && line.contains(&format!("fill=\"{fill}\""))
-            && attribute(line, "height") > 100.0
-        {
-            svg.rects
-                .push((attribute(line, "x"), attribute(line, "width")));
-        }
-    }
-    svg
-}
-
 /// What the report shows (issue 20): the lab's own moment drawn on the chart over stance
 /// beside ours and written to `stance_curves.csv`; each foot's plots in the report's units,
 /// sign and side colour (the peak read off the right foot's SVG is the stance table's
@@ -636,15 +579,8 @@ fn the_report_draws_the_labs_moment_and_one_convention() {
     let text = std::fs::read_to_string(&path).unwrap();
     assert!(text.contains("ankle moment (N.m/kg, plantarflexion +)"));
     assert!(text.contains("Ankle moment of the right foot (plantarflexion positive)"));
-    let svg = read_svg(&path, "#2CA02C", "#808080");
-    let (first, last) = (svg.ticks[0], svg.ticks[svg.ticks.len() - 1]);
-    let value = |y: f64| first.1 + (y - first.0) * (last.1 - first.1) / (last.0 - first.0);
-    let top = svg
-        .lines
-        .iter()
-        .flatten()
-        .map(|p| p.1)
-        .fold(f64::INFINITY, f64::min);
+    let svg = common::read_svg(&path, "#2CA02C", "#808080");
+    let top = svg.top_value();
     let table = result
         .stances
         .iter()
@@ -652,15 +588,8 @@ fn the_report_draws_the_labs_moment_and_one_convention() {
         .and_then(|s| s.peak)
         .expect("the right stance's peak")
         .0;
-    println!(
-        "peak read off the right foot's SVG {:.3} N.m/kg, table {table:.3}",
-        value(top)
-    );
-    assert!(
-        (value(top) - table).abs() < 0.01,
-        "{} vs {table}",
-        value(top)
-    );
+    println!("peak read off the right foot's SVG {top:.3} N.m/kg, table {table:.3}");
+    assert!((top - table).abs() < 0.01, "{top} vs {table}");
     // the stance on plate 1 (2.740–3.500 s), its load unknown: shaded, and no line over it
     assert!(!svg.rects.is_empty(), "the unknown stance is shaded");
     for (x, width) in &svg.rects {
@@ -694,4 +623,58 @@ fn the_report_draws_the_labs_moment_and_one_convention() {
     assert!(summary.contains("a reference: this is the FMU's default tendon"));
     let html = std::fs::read_to_string(out.path().join("report.html")).unwrap();
     assert!(html.contains("from the FMU's default tendon"), "{html}");
+}
+
+/// Unknown is not zero (issue 20): each foot's `results.csv` has empty cells, not the
+/// outputs of a 0 N load, over the stances whose load is unknown (the right stance on
+/// plate 1, 2.740–3.500 s, which both feet struck; the left ones the recording cuts), and
+/// the harness's reader takes them as missing; the per-foot summary says so and its peaks
+/// are those of the measured stances (right 1982.6 N at 2.18 s).
+#[test]
+fn results_csv_holds_no_value_where_the_load_is_unknown() {
+    use harness::recordings::Recording;
+    let (out, result) = run_walk();
+    for (side, unknown) in [
+        ("right", vec![(2.74, 3.5)]),
+        ("left", vec![(1.52, 1.81), (3.33, f64::INFINITY)]),
+    ] {
+        let path = out.path().join(side).join("results.csv");
+        let text = std::fs::read_to_string(&path).unwrap();
+        let inside = |t: f64| unknown.iter().any(|&(a, b)| t >= a - 1e-6 && t <= b + 1e-6);
+        let (mut blank, mut known) = (0, 0);
+        for line in text.lines().skip(1) {
+            let cells: Vec<&str> = line.split(',').collect();
+            let t: f64 = cells[0].parse().unwrap();
+            if inside(t) {
+                assert!(cells[1..].iter().all(|c| c.is_empty()), "{side} {line}");
+                blank += 1;
+            } else {
+                assert!(cells[1..].iter().all(|c| !c.is_empty()), "{side} {line}");
+                known += 1;
+            }
+        }
+        println!("{side}: {blank} rows empty, {known} with values");
+        assert!(
+            blank >= 30 && known >= 60,
+            "{side}: {blank} empty, {known} known"
+        );
+        let read = Recording::read(&path).unwrap_or_else(|e| panic!("{e}"));
+        let force = read.column("tendon.force").unwrap();
+        assert_eq!(force.iter().filter(|f| f.is_nan()).count(), blank);
+        let summary = std::fs::read_to_string(out.path().join(side).join("summary.txt")).unwrap();
+        assert!(
+            summary.contains("results.csv's cells are empty there"),
+            "{summary}"
+        );
+    }
+    let summary = std::fs::read_to_string(out.path().join("right/summary.txt")).unwrap();
+    for line in [
+        "unknown  load from 2.740 s to 3.500 s (a stance not measured)",
+        "peak tendon force           1982.6 N",
+    ] {
+        assert!(summary.contains(line), "{line} in {summary}");
+    }
+    let right = result.run(Side::Right).unwrap();
+    let peak = right.summary.to_string();
+    assert!(peak.contains("at t = 2.1800 s"), "{peak}");
 }

@@ -2,7 +2,7 @@
 //!
 //! | file | what |
 //! |---|---|
-//! | `results.csv` | `time`, then every output variable (fmpy's result layout) |
+//! | `results.csv` | `time`, then every output variable (fmpy's result layout); empty cells where a stance's load is unknown |
 //! | `fmpy_input.csv` | `time`, then every FMU input as fed (fmpy's `--input-file` layout) |
 //! | `summary.txt` | what was run, the peaks, the comparison, and the fmpy command repeating the run |
 //! | `comparison.txt`, `comparison.json` | the output against the reference |
@@ -12,7 +12,7 @@
 use super::error::RunError;
 use super::{RunConfig, RunResult, StanceSpan};
 use crate::names::readable;
-use crate::output::write_csv;
+use crate::output::{write_csv, write_csv_unknown};
 use crate::plot::{Band, Chart, Series, Span};
 use crate::summary::{
     ANKLE_MOMENT, STRAIN_RISK_HIGH, STRAIN_RISK_LOW, TENDON_FORCE, TENDON_STRAIN,
@@ -35,7 +35,8 @@ pub fn write(out: &Path, config: &RunConfig, result: &RunResult) -> Result<Vec<P
         .iter()
         .map(|s| (s.name.as_str(), s.values.as_slice()))
         .collect();
-    write_csv(&path, time, &columns).map_err(RunError::Output)?;
+    let unknown = unknown_rows(time, &config.stances);
+    write_csv_unknown(&path, time, &columns, &unknown).map_err(RunError::Output)?;
     files.push(path);
 
     let path = out.join("fmpy_input.csv");
@@ -113,6 +114,18 @@ pub fn summary_text(config: &RunConfig, result: &RunResult, out: Option<&Path>) 
     }
     for gap in &result.inputs.filled_gaps {
         let _ = writeln!(text, "filled   {gap} (--fill-gaps)");
+    }
+    for s in config.stances.iter().filter(|s| !s.measured) {
+        let end = match s.end.is_finite() {
+            true => format!("to {:.3} s", s.end),
+            false => "to the end".to_owned(),
+        };
+        let _ = writeln!(
+            text,
+            "unknown  load from {:.3} s {end} (a stance not measured): results.csv's cells are \
+             empty there and the peaks leave it out; the inputs hold the 0 N fed to the FMU",
+            s.start
+        );
     }
     let summary = result.summary.to_string();
     if !summary.is_empty() {
@@ -241,14 +254,23 @@ fn write_text(path: &Path, text: &str) -> Result<(), RunError> {
 /// `values` (sampled at `time`) with NaN inside every stance whose load is unknown (a
 /// plate shared by both feet): the plots draw no line there, for unknown is not zero.
 pub(super) fn blank_unknown(time: &[f64], values: &[f64], stances: &[StanceSpan]) -> Vec<f64> {
-    let unknown = |t: f64| {
-        stances
-            .iter()
-            .any(|s| !s.measured && t >= s.start && t <= s.end)
-    };
-    time.iter()
+    unknown_rows(time, stances)
+        .into_iter()
         .zip(values)
-        .map(|(&t, &v)| if unknown(t) { f64::NAN } else { v })
+        .map(|(unknown, &v)| if unknown { f64::NAN } else { v })
+        .collect()
+}
+
+/// Whether each sample of `time` lies inside a stance whose load is unknown, its ends
+/// included to 1 µs (a C3D's event times are f32: 2.74 s reads as 2.7400000095 s).
+pub(super) fn unknown_rows(time: &[f64], stances: &[StanceSpan]) -> Vec<bool> {
+    const ROUNDING_S: f64 = 1e-6;
+    time.iter()
+        .map(|&t| {
+            stances
+                .iter()
+                .any(|s| !s.measured && t >= s.start - ROUNDING_S && t <= s.end + ROUNDING_S)
+        })
         .collect()
 }
 
@@ -311,7 +333,7 @@ fn plots(out: &Path, config: &RunConfig, result: &RunResult) -> Result<Vec<PathB
     }
     if let Some(moment) = moment_chart(config, result) {
         let series = lines(time, &moment.series);
-        let chart = Chart::new(&moment.title, "time (s)", moment.y_label, &series);
+        let chart = Chart::new(&moment.title, "time (s)", &moment.y_label, &series);
         draw("ankle_moment.svg", chart.colours(&colours))?;
     }
     if let Some((title, y_label, series)) = comparison_series(config, result) {
@@ -373,14 +395,15 @@ pub(super) const STRAIN_BAND: [Band<'static>; 1] = [Band {
 /// The ankle moment plot's title, axis label and lines (name, values, dashed).
 struct MomentChart {
     title: String,
-    y_label: &'static str,
+    y_label: String,
     series: Vec<(String, Vec<f64>, bool)>,
 }
 
-/// The ankle moment over time with the reference when it is the output compared: the
-/// FMU's `ankle.moment` in N·m (plantarflexion negative), or for a gait trial's foot
-/// ([`FootPlots`](super::FootPlots), with a body mass) −`ankle.moment` / mass in N·m/kg, nothing drawn where
-/// the load is unknown.
+/// The ankle moment over time with the reference when it is the output compared, in the
+/// report's convention: −`ankle.moment` (plantarflexion positive) per kg of the body mass
+/// (`--body-mass`, else the FMU's `body.mass`, the label saying when that is the FMU's
+/// default), in N·m without one; nothing drawn where a stance's load is unknown. A gait
+/// trial's foot ([`FootPlots`](super::FootPlots)) is named in the title.
 fn moment_chart(config: &RunConfig, result: &RunResult) -> Option<MomentChart> {
     let moment = result.output(ANKLE_MOMENT)?;
     let reference = result
@@ -389,35 +412,34 @@ fn moment_chart(config: &RunConfig, result: &RunResult) -> Option<MomentChart> {
         .filter(|_| config.compare == ANKLE_MOMENT);
     let mut lines = vec![("ankle moment (FMU)".to_owned(), moment)];
     lines.extend(reference.map(|r| (readable(&r.name), r.values.as_slice())));
-    let (foot, mass) = match (&config.foot, config.body_mass) {
-        (Some(foot), Some(mass)) => (foot, mass),
-        _ => {
-            return Some(MomentChart {
-                title: "Ankle moment on the foot (negative = plantarflexion)".to_owned(),
-                y_label: "moment (N.m)",
-                series: lines
-                    .into_iter()
-                    .enumerate()
-                    .map(|(i, (name, y))| (name, y.to_vec(), i > 0))
-                    .collect(),
-            })
-        }
-    };
-    let time = result.time();
-    Some(MomentChart {
-        title: format!(
+    let title = match &config.foot {
+        Some(foot) => format!(
             "Ankle moment of the {} foot (plantarflexion positive)",
             foot.name
         ),
-        y_label: "ankle moment (N.m/kg, plantarflexion +)",
-        series: lines
-            .into_iter()
-            .enumerate()
-            .map(|(i, (name, y))| {
-                let per_kg: Vec<f64> = y.iter().map(|m| -m / mass).collect();
-                (name, blank_unknown(time, &per_kg, &config.stances), i > 0)
-            })
-            .collect(),
+        None => "Ankle moment on the foot (plantarflexion positive)".to_owned(),
+    };
+    let mass = result.summary.body_mass_kg;
+    let y_label = match mass {
+        Some(m) if result.summary.body_mass_default => {
+            format!("ankle moment (N.m/kg of the FMU's default {m} kg, plantarflexion +)")
+        }
+        Some(_) => "ankle moment (N.m/kg, plantarflexion +)".to_owned(),
+        None => "ankle moment (N.m, plantarflexion +)".to_owned(),
+    };
+    let time = result.time();
+    let series = lines
+        .into_iter()
+        .enumerate()
+        .map(|(i, (name, y))| {
+            let scaled: Vec<f64> = y.iter().map(|m| -m / mass.unwrap_or(1.0)).collect();
+            (name, blank_unknown(time, &scaled, &config.stances), i > 0)
+        })
+        .collect();
+    Some(MomentChart {
+        title,
+        y_label,
+        series,
     })
 }
 

@@ -1,9 +1,9 @@
 //! A small XML element tree with resolved namespaces and line numbers, so that an error in
 //! an SSP file can name the file, the line, the element and the attribute at fault.
 //!
-//! The SSP files are small (kilobytes; at most [`super::SSD_LIMIT`]), so reading them whole
-//! into a tree costs little and lets the readers in [`super::ssd`] look elements up by name in
-//! any order. Line numbers come from a table of line ends, so parsing stays linear.
+//! The SSP files are small (kilobytes; at most `ssp::SSD_LIMIT`), so reading them whole
+//! into a tree costs little and lets the readers in the SSD reader (`ssp::ssd`) look elements
+//! up by name in any order. Line numbers come from a table of line ends, so parsing stays linear.
 
 use super::SspError;
 use quick_xml::events::{BytesStart, Event};
