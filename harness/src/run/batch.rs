@@ -3,7 +3,7 @@
 //! Every trial (a `.c3d`, or a `.zip` holding one) runs as `harness run --input trial.c3d`
 //! does ([`run_c3d_read`]) with the same options (one marker profile, `--body-mass`, …), on
 //! all cores (rayon), with a progress bar on a terminal. Each gets its own folder,
-//! `OUT/<name>/` ([`folder_names`]), and `OUT/batch.csv` has one row per stance of every
+//! `OUT/<name>/` (`folder_names`), and `OUT/batch.csv` has one row per stance of every
 //! trial (file, the body mass and where it came from, side, peaks and their % stance, the
 //! comparison with the lab's moment, why a stance was skipped) and one row per trial that
 //! failed, with its error. A bad file does not stop the batch: the run goes on and lists
