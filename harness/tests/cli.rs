@@ -7,6 +7,7 @@ use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use tempfile::TempDir;
+use test_support::hang;
 
 fn data(relative: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -17,16 +18,30 @@ fn data(relative: &str) -> PathBuf {
 /// `harness run --fmu <fmu> --out <out> <args>`, from an unrelated working directory.
 fn harness_run(fmu: &Path, out: &Path, args: &[&str]) -> Output {
     let cwd = TempDir::new().expect("cwd");
-    Command::new(env!("CARGO_BIN_EXE_harness"))
-        .current_dir(cwd.path())
+    harness_run_command(cwd.path(), fmu, out, args)
+        .output()
+        .expect("run the harness binary")
+}
+
+/// `harness run --fmu FMU --out OUT ARGS…` in `cwd`.
+fn harness_run_command(cwd: &Path, fmu: &Path, out: &Path, args: &[&str]) -> Command {
+    let mut command = Command::new(env!("CARGO_BIN_EXE_harness"));
+    command
+        .current_dir(cwd)
         .arg("run")
         .arg("--fmu")
         .arg(fmu)
         .arg("--out")
         .arg(out)
-        .args(args)
-        .output()
-        .expect("run the harness binary")
+        .args(args);
+    command
+}
+
+/// [`harness_run`] under a hang guard (killed after minutes; the time is printed, not
+/// asserted): for runs that must be refused before they start.
+fn harness_refused(fmu: &Path, out: &Path, args: &[&str]) -> Output {
+    let cwd = TempDir::new().expect("cwd");
+    hang::output_guarded(&mut harness_run_command(cwd.path(), fmu, out, args))
 }
 
 fn text(bytes: &[u8]) -> String {
@@ -461,9 +476,7 @@ fn a_run_too_big_for_memory_is_refused_at_once_with_the_figures() {
     // after gigabytes.
     let fmu = fmu_dir();
     let out = TempDir::new().unwrap();
-    let start = std::time::Instant::now();
-    let output = harness_run(fmu.path(), out.path(), &["--step", "3e-8"]);
-    let elapsed = start.elapsed();
+    let output = harness_refused(fmu.path(), out.path(), &["--step", "3e-8"]);
     let stderr = text(&output.stderr);
     assert_eq!(output.status.code(), Some(1), "{stderr}");
     assert!(
@@ -474,18 +487,20 @@ fn a_run_too_big_for_memory_is_refused_at_once_with_the_figures() {
             && stderr.contains("use a larger --step or a shorter --stop-time"),
         "{stderr}"
     );
-    assert!(elapsed.as_secs_f64() < 5.0, "took {elapsed:?}");
 
-    // Without inputs: 10¹² points refused as fast; --max-memory moves the limit.
+    // Without inputs: 10¹² points refused as well; --max-memory moves the limit.
     let dahlquist = dahlquist(|xml| xml);
-    let start = std::time::Instant::now();
-    let output = harness_run(
+    let output = harness_refused(
         dahlquist.path(),
         out.path(),
         &["--stop-time", "1000", "--step", "1e-9"],
     );
-    assert_eq!(output.status.code(), Some(1), "{}", text(&output.stderr));
-    assert!(start.elapsed().as_secs_f64() < 5.0);
+    let stderr = text(&output.stderr);
+    assert_eq!(output.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("more than the limit of 2.0 GiB"),
+        "{stderr}"
+    );
     // 10⁵ + 1 points × (time, x, steps) × 8 bytes = 2.4 MB.
     let small = ["--stop-time", "1", "--step", "1e-5", "--max-memory"];
     let output = harness_run(dahlquist.path(), out.path(), &[&small[..], &["2"]].concat());

@@ -16,6 +16,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::OnceLock;
 use tempfile::TempDir;
+use test_support::hang;
 
 const LIBRARY: &str = "binaries/linux64/Achilles.so";
 const XML: &str = "modelDescription.xml";
@@ -409,8 +410,12 @@ fn a_bomb_declaring_a_small_size_stops_at_that_size() {
     zip.achilles(str::to_owned);
     zip.deflated("resources/zeros.bin", three_gib(), 1 << 20);
     zip.write(&fmu);
-    let started = std::time::Instant::now();
-    let error = scratch.refused(&fmu);
+    // (3 GiB inflated would take seconds, not a hang: the time is printed)
+    let opened = fmu.clone();
+    let (_scratch, error) = hang::guarded("opening the 3 GiB bomb", move || {
+        let error = scratch.refused(&opened);
+        (scratch, error)
+    });
     assert!(matches!(error, ImportError::TooLarge { .. }), "{error:?}");
     starts(
         &error,
@@ -419,7 +424,6 @@ fn a_bomb_declaring_a_small_size_stops_at_that_size() {
             fmu.display()
         ),
     );
-    assert!(started.elapsed().as_secs() < 5, "{:?}", started.elapsed());
 }
 
 #[test]

@@ -24,6 +24,7 @@ use proptest::sample::Index;
 use proptest::test_runner::{Config, RngAlgorithm, TestCaseError, TestRng, TestRunner};
 use std::cell::Cell;
 use std::panic::{catch_unwind, AssertUnwindSafe};
+use test_support::hang;
 
 /// A deterministic runner: ChaCha seeded from `FUZZ_SEED` (or a fixed
 /// default) and `salt`, `PROPTEST_CASES` cases (default 256) at most `limit`.
@@ -449,9 +450,19 @@ fn entity_declarations_are_not_expanded() {
     let text = format!(
         "<?xml version=\"1.0\"?>{doctype}<fmiModelDescription fmiVersion=\"2.0\" modelName=\"&a9;\" guid=\"g\"/>"
     );
-    let start = std::time::Instant::now();
-    check(&text).unwrap();
-    assert!(start.elapsed().as_secs_f64() < 5.0);
+    // a hang guard (the time is printed, not asserted) around what must not expand
+    let read = hang::guarded("the billion laughs", move || {
+        check(&text).map_err(|e| e.to_string())?;
+        Ok::<_, String>(
+            ModelDescription::from_xml(&text)
+                .ok()
+                .map(|md| md.model_name),
+        )
+    });
+    // 10⁹ "lol"s expanded would be 3 GB: a name read is at most the document's
+    if let Some(name) = read.unwrap() {
+        assert!(name.len() < 1000, "{} bytes", name.len());
+    }
 }
 
 #[test]

@@ -1,7 +1,8 @@
 //! What the workspace's integration tests share: the Achilles library and FMU under
 //! test, and the standard's list of FMI 2.0 functions; [`wine`]: the packaged FMUs'
 //! win64 DLLs under wine64; [`binary`]: the packaged Linux libraries' portability;
-//! [`conformance`]: the exports and the modelDescription.xml against the standard.
+//! [`conformance`]: the exports and the modelDescription.xml against the standard;
+//! [`hang`]: hang guards for hostile inputs, which print their time instead of asserting it.
 //!
 //! With `ACHILLES_FMU` set (as `tests/all.sh` sets it), the library under test is the
 //! binary packaged in that `.fmu` — the portable library users get; otherwise the
@@ -9,6 +10,7 @@
 
 pub mod binary;
 pub mod conformance;
+pub mod hang;
 pub mod wine;
 
 use std::path::{Path, PathBuf};

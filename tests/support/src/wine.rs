@@ -419,18 +419,7 @@ fn run_with_timeout(mut command: Command, limit: Duration) -> Result<ExitStatus,
     let mut child = command
         .spawn()
         .map_err(|e| Fail(format!("cannot start {command:?}: {e}")))?;
-    let deadline = Instant::now() + limit;
-    loop {
-        match child.try_wait().map_err(|e| Fail(e.to_string()))? {
-            Some(status) => return Ok(status),
-            None if Instant::now() > deadline => {
-                let _ = child.kill();
-                let _ = child.wait();
-                return Err(Fail(format!("{command:?} did not end within {limit:?}")));
-            }
-            None => std::thread::sleep(Duration::from_millis(20)),
-        }
-    }
+    crate::hang::wait_within(&mut child, limit, &format!("{command:?}")).map_err(Fail)
 }
 
 impl Run {
