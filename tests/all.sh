@@ -8,6 +8,20 @@ cd "$(dirname "$0")/.."
 
 step() { printf '\n==> %s\n' "$*"; }
 
+# Each phase's wall time, printed at the end: `phase NAME` closes the phase before it.
+phases=""; phase_name=""; phase_start=$SECONDS; all_start=$SECONDS
+phase() {
+    [ -z "$phase_name" ] || phases="$phases$(printf '%-14s %5d s' "$phase_name" $((SECONDS - phase_start)))\n"
+    phase_name="$1"; phase_start=$SECONDS
+}
+report() {
+    phase ""
+    printf '\n==> durations (wall)\n%b%-14s %5d s\n' "$phases" total $((SECONDS - all_start))
+}
+trap report EXIT
+
+phase install
+
 step "system tools (xmllint, valgrind, cmake, MinGW-w64, wine64, chromium)"
 missing=""
 command -v xmllint >/dev/null 2>&1 || missing="$missing libxml2-utils"
@@ -62,11 +76,17 @@ else
 fi
 
 step "format and lints"
+phase clippy
+# The tests' profile `ci` (Cargo.toml): release without fat LTO, so that the test
+# binaries link fast; the lints and the tests share its build scripts and proc macros.
 cargo fmt --all -- --check
-cargo clippy --workspace --all-targets --release -- -D warnings
+cargo clippy --workspace --all-targets --profile ci -- -D warnings
 
 step "package target/fmu/Achilles.fmu, AnkleSegment.fmu and BalanceController.fmu (the portable glibc 2.17 libraries, the win64 DLLs)"
 # (with the DLL required, --windows: fail here, not in the tests, without it)
+# The packaged libraries and the harness the Python tests run (target/release/harness) are
+# release builds, with fat LTO: what users get.
+phase package
 if [ "${ACHILLES_WINDOWS:-}" = required ]; then
     cargo run --release -q -p fmu -- --windows
 else
@@ -77,9 +97,12 @@ ACHILLES_FMU="$(cd "${CARGO_TARGET_DIR:-target}" && pwd)/fmu/Achilles.fmu"
 ANKLE_SEGMENT_FMU="$(cd "${CARGO_TARGET_DIR:-target}" && pwd)/fmu/AnkleSegment.fmu"
 BALANCE_CONTROLLER_FMU="$(cd "${CARGO_TARGET_DIR:-target}" && pwd)/fmu/BalanceController.fmu"
 export ACHILLES_FMU ANKLE_SEGMENT_FMU BALANCE_CONTROLLER_FMU
+cargo build --release -q -p harness
 
 step "Rust tests"
-cargo test --workspace --release
+phase "Rust tests"
+cargo test --workspace --profile ci
 
 step "Python tests (fmpy against the packaged FMU)"
-.venv/bin/python -m pytest tests/python -q
+phase "Python tests"
+.venv/bin/python -m pytest tests/python -q --durations=15
