@@ -2,7 +2,7 @@
 
 Each ```sh block is run by `bash -euo pipefail` in the repository root, in README order
 (a block may use what an earlier one wrote). `harness` is put on PATH by the README's own
-`cargo install --path harness`, run as written but with CARGO_INSTALL_ROOT pointing to a
+`cargo install --locked --path harness`, run as written but with CARGO_INSTALL_ROOT pointing to a
 temporary folder (put first on PATH), so that a developer's ~/.cargo/bin is left alone.
 Outputs go where the commands say (`out/` is git-ignored).
 
@@ -76,8 +76,8 @@ def environment(tmp_path_factory):
 def test_the_readme_has_command_blocks_and_installs_harness():
     texts = [text for _, text in blocks()]
     assert len(texts) >= 2, "the README's ```sh blocks were not found"
-    assert any("cargo install --path harness" in t for t in texts), (
-        "the README must say how `harness` gets on PATH (cargo install --path harness)"
+    assert any("cargo install --locked --path harness" in t for t in texts), (
+        "the README must say how `harness` gets on PATH (cargo install --locked --path harness)"
     )
     assert NOT_RUN in texts[0], "the README starts with the test command"
 
