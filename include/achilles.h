@@ -7,16 +7,21 @@
 #define ACHILLES_H
 
 /* The GUID of the modelDescription.xml this header was generated with: fmi2Instantiate refuses any other. */
-#define ACHILLES_GUID "{0913ea5e-4cea-5229-b3da-9554b5898eb1}"
+#define ACHILLES_GUID "{c6006a3f-edfa-5ed7-bb85-14a05e678cb0}"
 
 /* The shared library is binaries/<platform>/Achilles.so (.dll, .dylib) in the FMU. */
 #define ACHILLES_MODEL_IDENTIFIER "Achilles"
 
 
 /**
- * Value reference of `drive`: What drives the unit: force (input tendon.forceIn), length (input mtu.lengthChange), inverseDynamics (the ground reaction and foot motion inputs), joint (inputs ankle.angle, knee.angle)
+ * Value reference of `drive`: What drives the unit: force (input tendon.forceIn), length (input mtu.lengthChange), inverseDynamics (the ground reaction and foot motion inputs), joint (inputs ankle.angle, knee.angle), auto (the one drive whose inputs were given; none: force). An input the drive does not use, set to a value other than its start value, is refused (fmi2Error) naming drive
  */
 #define ACHILLES_VR_DRIVE 1u
+
+/**
+ * Value reference of `drive.used`: The drive that runs: drive, or with drive = auto the one it chose at fmi2ExitInitializationMode
+ */
+#define ACHILLES_VR_DRIVE_USED 90u
 
 /**
  * Value reference of `preset`: custom uses muscle.b, muscle.k2, tendon.k1 and tendon.restLength as set; a thesis fit (volunteer, foot, movement) overrides them
@@ -367,6 +372,11 @@
  * `Drive` item `joint`: muscle-tendon displacement x1 from inputs ankle.angle and knee.angle through mtu.geometry (length drive, mode 2)
  */
 #define ACHILLES_DRIVE_JOINT 4
+
+/**
+ * `Drive` item `auto`: the drive whose inputs the master gave (set to values other than their start values before fmi2ExitInitializationMode); none: force, at rest; inputs of several drives: fmi2Error naming them
+ */
+#define ACHILLES_DRIVE_AUTO 5
 
 /**
  * `ActiveForceSource` item `activeForce`: F_CE = input muscle.activeForce, N (muscle.activation is still integrated and reported, but moves nothing)

@@ -3,6 +3,7 @@
 
 use crate::enumeration::{self, ActiveForceSource, Anthropometry, Geometry, Lever, Preset};
 use crate::model::activation;
+use crate::model::drive::{self as drives, Source, Uses};
 use crate::model::inverse_dynamics::{
     self, AnkleLoads, FootMotion, FootSegment, GroundReaction, LeverArm, TendonLine, Turn,
 };
@@ -26,6 +27,9 @@ use std::path::Path;
 struct Parameters {
     reals: [f64; parameter::COUNT],
     drive: enumeration::Drive,
+    /// The drive that runs (`drive.used`): `drive`, or what `auto` resolved to
+    /// at fmi2ExitInitializationMode (force before).
+    used: Source,
     preset: Preset,
     alpha: i32,
     anthropometry: Anthropometry,
@@ -51,6 +55,7 @@ impl Parameters {
     fn integer(&self, slot: usize) -> Option<i32> {
         Some(match slot {
             integer::DRIVE => self.drive.into(),
+            integer::DRIVE_USED => drive_item(self.used).into(),
             integer::PRESET => self.preset.into(),
             integer::TENDON_ALPHA => self.alpha,
             integer::ANTHROPOMETRY => self.anthropometry.into(),
@@ -66,7 +71,15 @@ impl Parameters {
     /// checked the value against the table).
     fn set_integer(&mut self, slot: usize, value: i32) -> Result<(), String> {
         match slot {
-            integer::DRIVE => self.drive = value.try_into()?,
+            integer::DRIVE => {
+                self.drive = value.try_into()?;
+                self.used = source_of(self.drive).unwrap_or(Source::Force);
+            }
+            // (only the layer's own restore sets it: fmi2SetInteger refuses a calculated parameter)
+            integer::DRIVE_USED => {
+                let item: enumeration::Drive = value.try_into()?;
+                self.used = source_of(item).ok_or("auto is no drive that runs")?;
+            }
             integer::PRESET => self.preset = value.try_into()?,
             integer::TENDON_ALPHA => self.alpha = value,
             integer::ANTHROPOMETRY => self.anthropometry = value.try_into()?,
@@ -120,9 +133,19 @@ impl Parameters {
     /// The muscle's drive: inverse dynamics feeds it a tendon force, the
     /// joint angles a displacement.
     fn stepper_drive(&self) -> Drive {
-        match self.drive {
-            enumeration::Drive::Length | enumeration::Drive::Joint => Drive::Length,
-            enumeration::Drive::Force | enumeration::Drive::InverseDynamics => Drive::Force,
+        match self.used {
+            Source::Length | Source::Joint => Drive::Length,
+            Source::Force | Source::InverseDynamics => Drive::Force,
+        }
+    }
+
+    /// What decides which inputs are read.
+    fn uses(&self) -> Uses {
+        Uses {
+            drive: self.used,
+            auto: self.drive == enumeration::Drive::Auto,
+            knee: self.geometry == Geometry::Gait2354,
+            excitation: self.active_force_source == ActiveForceSource::Excitation,
         }
     }
 
@@ -162,7 +185,7 @@ impl Parameters {
 
     /// The inverse dynamics drives the unit.
     fn inverse_dynamics(&self) -> bool {
-        self.drive == enumeration::Drive::InverseDynamics
+        self.used == Source::InverseDynamics
     }
 
     fn foot(&self) -> FootSegment {
@@ -249,8 +272,45 @@ impl Parameters {
     }
 }
 
+/// The drive that the item `drive` names (`None`: auto).
+fn source_of(item: enumeration::Drive) -> Option<Source> {
+    Source::ALL.into_iter().find(|s| s.name() == item.name())
+}
+
+/// The item of `Drive` that names `source`.
+fn drive_item(source: Source) -> enumeration::Drive {
+    match source {
+        Source::Force => enumeration::Drive::Force,
+        Source::Length => enumeration::Drive::Length,
+        Source::InverseDynamics => enumeration::Drive::InverseDynamics,
+        Source::Joint => enumeration::Drive::Joint,
+    }
+}
+
 /// The inputs in table order (their slots: `crate::input::*`).
 const INPUTS: usize = input::COUNT;
+
+/// Every input's start value, by slot: a set to another value gives the
+/// input (`drive = auto`), or is refused where the input is not used.
+const INPUT_STARTS: [f64; INPUTS] = input_starts();
+
+const fn input_starts() -> [f64; INPUTS] {
+    let variables = crate::variables::VARIABLES;
+    let (mut starts, mut i, mut slot) = ([0.0; INPUTS], 0, 0);
+    while i < variables.len() {
+        if let (Causality::Input, Kind::Real { start, .. }) =
+            (variables[i].causality, variables[i].kind)
+        {
+            starts[slot] = match start {
+                Some(s) => s,
+                None => panic!("an input without a start value"),
+            };
+            slot += 1;
+        }
+        i += 1;
+    }
+    starts
+}
 
 // (one bit per input in `Inputs::bad_values`)
 const _: () = assert!(
@@ -470,6 +530,11 @@ pub struct Achilles {
     strain_limit: (f64, f64),
     /// The ground reaction acts off the foot (reported when it starts).
     contact_alarm: bool,
+    /// Bit i: input i has been set to a value other than its start value.
+    given: u32,
+    /// Bit i: input i is not used in the configuration fixed at
+    /// fmi2ExitInitializationMode, and a value other than its start is refused.
+    refused: u32,
 }
 
 impl Achilles {
@@ -492,7 +557,7 @@ impl Achilles {
     /// drive the angles' through the geometry (its ramp from theirs).
     #[inline]
     fn mtu_displacement(&self) -> Ramp {
-        if self.params.drive == enumeration::Drive::Joint {
+        if self.params.used == Source::Joint {
             let (ankle, knee) = self.inputs.joint_angles();
             self.joint.displacement(ankle, knee)
         } else {
@@ -509,7 +574,7 @@ impl Achilles {
     /// The moment arm in use (`tendon.leverArm`): the joint geometry's at the
     /// present angles in the joint drive, else the inverse dynamics' lever.
     fn lever_arm(&self, ankle: &AnkleLoads) -> f64 {
-        if self.params.drive == enumeration::Drive::Joint {
+        if self.params.used == Source::Joint {
             let (a, k) = self.inputs.joint_angles();
             self.joint.moment_arm(a.value, k.value)
         } else {
@@ -520,13 +585,13 @@ impl Achilles {
     /// The tension the drive asks of the tendon now, N: its sign is the event
     /// indicator `tendon.tension` (slack where it is ≤ 0).
     fn tension_demand(&mut self) -> f64 {
-        match self.params.drive {
-            enumeration::Drive::InverseDynamics => self.loads_now().tendon_demand,
-            enumeration::Drive::Length | enumeration::Drive::Joint => {
+        match self.params.used {
+            Source::InverseDynamics => self.loads_now().tendon_demand,
+            Source::Length | Source::Joint => {
                 let x1 = self.mtu_displacement().value;
                 self.stepper.unit.tendon.k1 * (x1 - self.stepper.x2)
             }
-            enumeration::Drive::Force => self.inputs.tendon_force().value,
+            Source::Force => self.inputs.tendon_force().value,
         }
     }
 
@@ -575,7 +640,7 @@ impl Achilles {
             };
             let inputs = self.muscle_inputs(tendon_force);
             let mut muscle = self.stepper.outputs(&inputs);
-            if self.params.drive == enumeration::Drive::Joint {
+            if self.params.used == Source::Joint {
                 // the geometry's length at rest (gait2354: OpenSim's in the neutral pose)
                 let unit = &self.stepper.unit;
                 let rest = unit.muscle.rest_length + unit.tendon.rest_length;
@@ -775,6 +840,64 @@ impl Achilles {
         }
     }
 
+    /// Resolves `drive = auto` from the inputs given, and fixes which inputs
+    /// are refused from now on: an unused one already given is an error.
+    #[cold]
+    fn fix_drive(&mut self, cx: &mut Context) -> Result<(), String> {
+        let given =
+            |name: &str| (0..INPUTS).any(|i| self.given & (1 << i) != 0 && input_name(i) == name);
+        if source_of(self.params.drive).is_none() {
+            let chosen = drives::choose(given)?;
+            cx.info(chosen.describe());
+            self.params.used = chosen.source;
+            self.apply_parameters();
+        }
+        let uses = self.params.uses();
+        let refused = (0..INPUTS)
+            .filter(|i| uses.unused(input_name(*i)).is_some())
+            .fold(0u32, |mask, i| mask | 1 << i);
+        // the inputs given but unused, grouped by why
+        let mut wrong: Vec<(String, Vec<String>)> = Vec::new();
+        for i in (0..INPUTS).filter(|i| refused & self.given & (1 << i) != 0) {
+            let why = uses.unused(input_name(i)).unwrap_or_default();
+            let value = format!("{} = {}", input_name(i), self.inputs.ramps[i].value);
+            match wrong.iter_mut().find(|(w, _)| *w == why) {
+                Some((_, values)) => values.push(value),
+                None => wrong.push((why, vec![value])),
+            }
+        }
+        if !wrong.is_empty() {
+            let groups: Vec<String> = wrong
+                .iter()
+                .map(|(why, values)| {
+                    format!(
+                        "{} {} {why}",
+                        values.join(", "),
+                        if values.len() == 1 { "is" } else { "are" }
+                    )
+                })
+                .collect();
+            return Err(format!(
+                "{}; an unused input may only be set to its start value",
+                groups.join("; ")
+            ));
+        }
+        self.refused = refused;
+        Ok(())
+    }
+
+    /// Why the input in `slot` may not be set to `value` (it is not used).
+    #[cold]
+    #[inline(never)]
+    fn refusal(&self, slot: usize, value: f64) -> String {
+        let name = input_name(slot);
+        let why = self.params.uses().unused(name).unwrap_or_default();
+        format!(
+            "{name} = {value} is {why}; an unused input may only be set to its start value {}",
+            INPUT_STARTS[slot]
+        )
+    }
+
     fn describe(&self) -> String {
         let p = &self.params;
         let u = p.unit();
@@ -788,7 +911,7 @@ impl Achilles {
         let mut s = format!(
             "drive {}, {source}: b = {} N.s/m ({} N.s/mm), k2 = {} N/m ({} N/mm), k1 = {} N/m ({} N/mm), \
              alpha = {}, l_AT0 = {} m, l_GM0 = {} m",
-            p.drive.name(),
+            p.used.name(),
             u.muscle.b,
             u.muscle.b * 1e-3,
             u.muscle.k2,
@@ -813,7 +936,7 @@ impl Achilles {
                 "; activation dynamics openSim (tau scaled by the activation): a_min = a(0) = {minimum_activation}"
             ));
         }
-        if p.drive == enumeration::Drive::Joint {
+        if p.used == Source::Joint {
             s.push_str(&format!("; mtu.geometry {}", p.geometry.name()));
             if p.geometry == Geometry::MomentArm {
                 s.push_str(&format!(": r = {} m", p.real(parameter::TENDON_MOMENT_ARM)));
@@ -885,6 +1008,7 @@ impl Model for Achilles {
         let params = Parameters {
             reals: [f64::NAN; parameter::COUNT],
             drive: enumeration::Drive::Force,
+            used: Source::Force,
             preset: Preset::Custom,
             alpha: 1,
             anthropometry: Anthropometry::Explicit,
@@ -909,6 +1033,8 @@ impl Model for Achilles {
             strain_alarm: false,
             strain_limit: (f64::NAN, f64::NAN),
             contact_alarm: false,
+            given: 0,
+            refused: 0,
         };
         // Start values come from the variable table, nowhere else. A missing
         // one leaves NaN, which fmi2ExitInitializationMode refuses.
@@ -937,7 +1063,7 @@ impl Model for Achilles {
                 .output(slot)
                 .ok_or_else(|| format!("output {} is not bound", Self::variable(entry).name)),
             Causality::Input => Ok(self.inputs.ramps[slot].value),
-            Causality::Parameter => {
+            Causality::Parameter | Causality::CalculatedParameter => {
                 // b, k2, k1 and l_AT0 report the values in use (a preset's, if selected).
                 let unit = || self.params.unit();
                 Ok(match slot {
@@ -969,6 +1095,12 @@ impl Model for Achilles {
             return self.set_parameter(entry, value);
         }
         let slot = usize::from(entry.slot);
+        if value != INPUT_STARTS[slot] {
+            if self.refused & (1 << slot) != 0 {
+                return Err(self.refusal(slot, value));
+            }
+            self.given |= 1 << slot;
+        }
         if !usable(value)
             || (slot == input::TENDON_FORCE_IN && value < 0.0 && !self.warned_slack)
             || (slot == input::MUSCLE_EXCITATION
@@ -998,7 +1130,11 @@ impl Model for Achilles {
         value: f64,
     ) -> Result<(), String> {
         // Only the rate changes: the outputs and the loads now stay as they are.
-        if self.inputs.set_rate(usize::from(entry.slot), value) {
+        let slot = usize::from(entry.slot);
+        if value != 0.0 && self.refused & (1 << slot) != 0 {
+            return Err(format!("the derivative of {}", self.refusal(slot, value)));
+        }
+        if self.inputs.set_rate(slot, value) {
             Ok(())
         } else {
             Err(format!(
@@ -1010,6 +1146,7 @@ impl Model for Achilles {
 
     fn exit_initialization_mode(&mut self, cx: &mut Context) -> Result<(), String> {
         self.params.validate()?;
+        self.fix_drive(cx)?;
         if self.params.inverse_dynamics() {
             self.params.validate_inverse_dynamics()?;
         }
@@ -1131,7 +1268,7 @@ impl Model for Achilles {
     /// Layout: for every parameter and input of the variable table, in table
     /// order, its value as set (Reals as f64, Integers as i32; inputs also
     /// their derivative); then x2, the activation, the solver's step hint, the foot's rotation
-    /// (cos, sin) and one word of flags.
+    /// (cos, sin), one word of flags and the masks of the inputs given and refused.
     fn serialize(&self, out: &mut Vec<u8>) {
         for v in crate::DESCRIPTION.variables {
             let Some(entry) = crate::access(v.vr) else {
@@ -1145,7 +1282,7 @@ impl Model for Achilles {
                     let value = self.params.integer(slot).unwrap_or(0);
                     out.extend_from_slice(&value.to_le_bytes());
                 }
-                (Causality::Parameter, Kind::Real { .. }) => {
+                (Causality::Parameter | Causality::CalculatedParameter, Kind::Real { .. }) => {
                     out.extend_from_slice(&self.params.real(slot).to_le_bytes());
                 }
                 (Causality::Input, Kind::Real { .. }) => {
@@ -1166,6 +1303,8 @@ impl Model for Achilles {
             | (self.warned_excitation as i32) << 3
             | (self.warned_angle as i32) << 4;
         out.extend_from_slice(&flags.to_le_bytes());
+        out.extend_from_slice(&self.given.to_le_bytes());
+        out.extend_from_slice(&self.refused.to_le_bytes());
     }
 
     fn deserialize(&mut self, bytes: &[u8]) -> Result<(), String> {
@@ -1184,7 +1323,7 @@ impl Model for Achilles {
                     }
                     model.assign_integer(entry, value)?;
                 }
-                (Causality::Parameter, Kind::Real { .. }) => {
+                (Causality::Parameter | Causality::CalculatedParameter, Kind::Real { .. }) => {
                     let value = r.f64()?;
                     if !usable(value) || !entry.accepts(value) {
                         return Err(format!("{} = {value} is out of its range", v.name));
@@ -1204,6 +1343,7 @@ impl Model for Achilles {
         model.params.validate()?;
         let (x2, activation, hint) = (r.f64()?, r.f64()?, r.f64()?);
         let (cos, sin, warned) = (r.f64()?, r.f64()?, r.i32()?);
+        let (given, refused) = (r.i32()? as u32, r.i32()? as u32);
         if !r.0.is_empty() {
             return Err(format!("model data has {} bytes too many", r.0.len()));
         }
@@ -1231,6 +1371,8 @@ impl Model for Achilles {
         model.contact_alarm = warned & 4 != 0;
         model.warned_excitation = warned & 8 != 0;
         model.warned_angle = warned & 16 != 0;
+        model.given = given;
+        model.refused = refused;
         model.report_stale = true;
         *self = model;
         Ok(())
@@ -1463,6 +1605,13 @@ mod tests {
                 Kind::Real { .. } => continue,
             };
             let entry = crate::access(v.vr).expect("an entry");
+            // (the drive that runs is never auto, the last item)
+            let max = if v.name == "drive.used" {
+                assert!(model.assign_integer(entry, max).is_err());
+                max - 1
+            } else {
+                max
+            };
             for value in min..=max {
                 model.assign_integer(entry, value).expect("in range");
                 assert_eq!(model.get_integer(entry), Ok(value), "{}", v.name);
@@ -1476,6 +1625,12 @@ mod tests {
             enumeration::Drive::InverseDynamics.name(),
             "inverseDynamics"
         );
+        // users write the items' numbers (start_values={'drive': 3}): auto came last
+        assert_eq!(i32::from(enumeration::Drive::Auto), 5);
+        for (k, source) in Source::ALL.into_iter().enumerate() {
+            assert_eq!(i32::from(drive_item(source)), k as i32 + 1);
+            assert_eq!(source_of(drive_item(source)), Some(source));
+        }
         assert_eq!(i32::from(Lever::Geometry), 2);
         assert_eq!(
             Anthropometry::try_from(3),
@@ -1493,6 +1648,7 @@ mod tests {
         let mut model = Achilles::instantiate(None).expect("instantiate");
         model.inputs.set_value(input::GRF_X, 12.5);
         model.params.drive = enumeration::Drive::Length;
+        model.params.used = Source::Length;
         let before = model.clone();
         let mut bytes = Vec::new();
         model.serialize(&mut bytes);

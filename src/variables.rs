@@ -67,6 +67,8 @@ pub const ENUMERATIONS: &[Enumeration] = &[
             ("length", "muscle-tendon displacement imposed by input mtu.lengthChange (mode 2)"),
             ("inverseDynamics", "tendon force from the planar inverse dynamics of the foot (section 2) of the grf, cop, ankle and foot inputs"),
             ("joint", "muscle-tendon displacement x1 from inputs ankle.angle and knee.angle through mtu.geometry (length drive, mode 2)"),
+            ("auto", "the drive whose inputs the master gave (set to values other than their start values before \
+                      fmi2ExitInitializationMode); none: force, at rest; inputs of several drives: fmi2Error naming them"),
         ],
     },
     Enumeration {
@@ -119,7 +121,7 @@ pub const ENUMERATIONS: &[Enumeration] = &[
     },
 ];
 
-use Causality::{Input, Output, Parameter};
+use Causality::{CalculatedParameter, Input, Output, Parameter};
 use Variability::{Continuous, Fixed};
 
 const fn real(
@@ -167,9 +169,17 @@ pub const VARIABLES: &[Variable] = &[
     // ---- parameters -------------------------------------------------------
     Variable {
         name: "drive", vr: 1, causality: Parameter, variability: Fixed,
-        kind: Kind::enumeration(ENUMERATIONS, "Drive", "force"),
+        kind: Kind::enumeration(ENUMERATIONS, "Drive", "auto"),
         description: "What drives the unit: force (input tendon.forceIn), length (input mtu.lengthChange), \
-                      inverseDynamics (the ground reaction and foot motion inputs), joint (inputs ankle.angle, knee.angle)",
+                      inverseDynamics (the ground reaction and foot motion inputs), joint (inputs ankle.angle, knee.angle), \
+                      auto (the one drive whose inputs were given; none: force). An input the drive does not use, \
+                      set to a value other than its start value, is refused (fmi2Error) naming drive",
+    },
+    Variable {
+        name: "drive.used", vr: 90, causality: CalculatedParameter, variability: Fixed,
+        // (the value before fmi2ExitInitializationMode resolves drive = auto)
+        kind: Kind::enumeration(ENUMERATIONS, "Drive", "force"),
+        description: "The drive that runs: drive, or with drive = auto the one it chose at fmi2ExitInitializationMode",
     },
     Variable {
         name: "preset", vr: 2, causality: Parameter, variability: Fixed,

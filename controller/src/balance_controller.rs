@@ -187,7 +187,7 @@ impl Model for BalanceController {
                 input::ANGLE => self.input.angle,
                 _ => self.input.omega,
             }),
-            Causality::Parameter => Ok(self.parameters[slot]),
+            Causality::Parameter | Causality::CalculatedParameter => Ok(self.parameters[slot]),
         }
     }
 

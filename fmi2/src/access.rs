@@ -48,7 +48,7 @@ pub struct Entry {
 
 const fn settable(causality: Causality, variability: Variability) -> States {
     match (causality, variability) {
-        (Causality::Output, _) => States::NONE,
+        (Causality::Output | Causality::CalculatedParameter, _) => States::NONE,
         (Causality::Parameter, Variability::Fixed) => BEFORE_INITIALIZED,
         _ => REAL_WRITABLE,
     }

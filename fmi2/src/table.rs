@@ -11,6 +11,9 @@
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Causality {
     Parameter,
+    /// Computed by the model from the parameters (and, at
+    /// fmi2ExitInitializationMode, the inputs), read-only: no start value.
+    CalculatedParameter,
     Input,
     Output,
 }
@@ -350,9 +353,9 @@ impl Description {
                     }
                 }
                 match (v.causality, start) {
-                    (Causality::Output, Some(_)) => {
-                        problems.push(format!("{}: an output has no start value", v.name))
-                    }
+                    (Causality::Output | Causality::CalculatedParameter, Some(_)) => problems.push(
+                        format!("{}: a calculated variable has no start value", v.name),
+                    ),
                     (Causality::Parameter | Causality::Input, None) => {
                         problems.push(format!("{}: a start value is needed", v.name))
                     }

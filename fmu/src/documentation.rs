@@ -17,6 +17,7 @@ fn escape(text: &str) -> String {
 fn causality(c: Causality) -> &'static str {
     match c {
         Causality::Parameter => "parameter",
+        Causality::CalculatedParameter => "calculatedParameter",
         Causality::Input => "input",
         Causality::Output => "output",
     }
@@ -53,6 +54,12 @@ fn variable_rows(table: &Description) -> String {
             Kind::Enumeration { type_name, start } => {
                 ("Enumeration", type_name.to_string(), start.to_string())
             }
+        };
+        // (a calculated parameter has no start: the model computes it)
+        let start = if v.causality == Causality::CalculatedParameter {
+            "calculated".to_string()
+        } else {
+            start
         };
         let _ = writeln!(
             rows,

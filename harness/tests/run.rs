@@ -612,3 +612,27 @@ fn start_time_crops_the_run_to_begin_there() {
     let error = run(&config).expect_err("after the end").to_string();
     assert!(error.contains("--start-time 9"), "{error}");
 }
+
+#[test]
+fn inverse_dynamics_inputs_without_a_drive_run_the_inverse_dynamics_and_say_so() {
+    // issue 20: drive defaulted to force, and this gave 0 N with exit 0
+    let fmu = fmu_dir();
+    let mut config = RunConfig::new(fmu.path().to_path_buf());
+    config.inputs = vec![default_trial::workspace_root()
+        .join("data/opensim-gait2354/gait10dof18musc/right_foot_fmu_inputs.csv")];
+    let result = ok(run(&config));
+    let peak = |r: &RunResult| r.summary.peak_tendon_force.as_ref().expect("a peak").value;
+    let trial = ok(default_trial(fmu.path(), &[]));
+    let (auto, reference) = (peak(&result), peak(&trial));
+    println!("peak tendon force: {auto} N (no drive set), {reference} N (the default trial)");
+    assert!(
+        (auto - reference).abs() <= 1e-9 * reference,
+        "{auto} N vs {reference} N"
+    );
+    assert!(auto > 2500.0);
+    let text = harness::run::report::summary_text(&config, &result, None);
+    assert!(
+        text.contains("chosen   drive.used = inverseDynamics (drive = auto)"),
+        "{text}"
+    );
+}

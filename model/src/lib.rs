@@ -14,6 +14,7 @@
 
 pub mod activation;
 pub mod control;
+pub mod drive;
 pub mod integrate;
 pub mod inverse_dynamics;
 pub mod joint;

@@ -143,7 +143,7 @@ impl Model for AnkleSegment {
                 )),
             },
             Causality::Input => Ok(self.torque.value),
-            Causality::Parameter => Ok(self.parameters[slot]),
+            Causality::Parameter | Causality::CalculatedParameter => Ok(self.parameters[slot]),
         }
     }
 

@@ -35,6 +35,9 @@ fn not_settable<M: Model>(entry: &Entry, state: State) -> String {
     let name = M::variable(entry).name;
     match entry.causality {
         Causality::Output => format!("{name} is an output and cannot be set"),
+        Causality::CalculatedParameter => {
+            format!("{name} is a calculated parameter: the model computes it, it cannot be set")
+        }
         Causality::Parameter => format!(
             "{name} is a fixed parameter: it can be set only before fmi2ExitInitializationMode"
         ),

@@ -10,7 +10,7 @@ use std::fmt::Write as _;
 fn group(v: &Variable) -> &'static str {
     match (v.causality, v.kind) {
         (_, Kind::Integer { .. } | Kind::Enumeration { .. }) => "integer",
-        (Causality::Parameter, _) => "parameter",
+        (Causality::Parameter | Causality::CalculatedParameter, _) => "parameter",
         (Causality::Input, _) => "input",
         (Causality::Output, _) => "output",
     }
@@ -52,6 +52,7 @@ fn option_f64(x: Option<f64>) -> String {
 fn causality(c: Causality) -> &'static str {
     match c {
         Causality::Parameter => "fmi2::table::Causality::Parameter",
+        Causality::CalculatedParameter => "fmi2::table::Causality::CalculatedParameter",
         Causality::Input => "fmi2::table::Causality::Input",
         Causality::Output => "fmi2::table::Causality::Output",
     }

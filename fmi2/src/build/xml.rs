@@ -26,6 +26,7 @@ pub fn model_description(table: &Description, version: &str) -> Result<(String, 
 fn causality(c: Causality) -> md::Causality {
     match c {
         Causality::Parameter => md::Causality::Parameter,
+        Causality::CalculatedParameter => md::Causality::CalculatedParameter,
         Causality::Input => md::Causality::Input,
         Causality::Output => md::Causality::Output,
     }
@@ -121,6 +122,9 @@ fn scalar_variables(table: &Description) -> Vec<md::ScalarVariable> {
         .variables
         .iter()
         .map(|v| {
+            // (a calculated parameter's table start is its value before
+            // initialization; the standard allows it no start attribute)
+            let exact = v.causality != Causality::CalculatedParameter;
             let kind = match v.kind {
                 Kind::Real {
                     unit,
@@ -149,7 +153,7 @@ fn scalar_variables(table: &Description) -> Vec<md::ScalarVariable> {
                 }
                 Kind::Integer { start, min, max } => {
                     md::VariableKind::Integer(md::IntegerAttributes {
-                        start: Some(start),
+                        start: exact.then_some(start),
                         min: Some(min),
                         max: Some(max),
                         ..Default::default()
@@ -158,7 +162,7 @@ fn scalar_variables(table: &Description) -> Vec<md::ScalarVariable> {
                 Kind::Enumeration { type_name, start } => {
                     md::VariableKind::Enumeration(md::EnumerationAttributes {
                         declared_type: type_name.to_string(),
-                        start: Some(start),
+                        start: exact.then_some(start),
                         ..Default::default()
                     })
                 }
@@ -178,8 +182,8 @@ fn scalar_variables(table: &Description) -> Vec<md::ScalarVariable> {
 }
 
 /// `<ModelStructure>`: every output, every state derivative, and as initial
-/// unknowns the outputs and the states and derivatives that are calculated
-/// (all of them here: none has `initial="exact"`).
+/// unknowns the outputs, the calculated parameters and the states and
+/// derivatives that are calculated (all of them here: none has `initial="exact"`).
 fn model_structure(table: &Description) -> md::ModelStructure {
     let outputs: Vec<u32> = (1..=table.variables.len() as u32)
         .filter(|i| table.variables[*i as usize - 1].causality == Causality::Output)
@@ -190,6 +194,11 @@ fn model_structure(table: &Description) -> md::ModelStructure {
         .filter_map(|s| index_of(table, s.derivative))
         .collect();
     let mut initial: Vec<u32> = outputs.clone();
+    initial.extend(
+        (1..=table.variables.len() as u32).filter(|i| {
+            table.variables[*i as usize - 1].causality == Causality::CalculatedParameter
+        }),
+    );
     for s in table.continuous_states {
         initial.extend(index_of(table, s.state));
         initial.extend(index_of(table, s.derivative));

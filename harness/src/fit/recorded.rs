@@ -15,6 +15,7 @@ use super::FitError;
 use crate::importer::Fmu;
 use crate::recordings::Mapping;
 use crate::run::{enumeration_items, Inputs, ResolvedSetting, RunConfig, Setting, Value};
+use achilles_model::drive::{self as drives, Source, Uses};
 use achilles_model::joint::Geometry;
 use achilles_model::{presets, ActivationForm, Muscle, MuscleTendon, Tendon, TendonExponent};
 use model_description::VariableKind;
@@ -113,7 +114,7 @@ pub fn load(recorded: &Recorded) -> Result<Problem, FitError> {
         settings: &settings,
     };
     let unit = values.unit()?;
-    let drive = values.item("drive")?;
+    let drive = values.drive(&inputs)?;
     let signal = |name: &str, why: &str| -> Result<Vec<f64>, FitError> {
         match inputs.signal(name) {
             Some(s) => Ok(s.values.clone()),
@@ -157,6 +158,7 @@ pub fn load(recorded: &Recorded) -> Result<Problem, FitError> {
             values.origin("muscle.activeForceSource")
         )));
     }
+    values.refuse_unused(&inputs, &drive, mapping.source.display())?;
     Ok(Problem {
         time: inputs.time.clone(),
         kinematics,
@@ -247,6 +249,56 @@ impl Values<'_> {
                     e.declared_type
                 ))
             })
+    }
+
+    /// The drive as the FMU runs it: `drive`, or with `auto` the one whose
+    /// inputs the mapping gives (a first value other than the start value,
+    /// which is what the FMU sees before initialization).
+    fn drive(&self, inputs: &Inputs) -> Result<String, FitError> {
+        let drive = self.item("drive")?;
+        if drive != "auto" {
+            return Ok(drive);
+        }
+        let chosen = drives::choose(|name| self.given(inputs, name)).map_err(FitError::Config)?;
+        Ok(chosen.source.name().to_owned())
+    }
+
+    fn given(&self, inputs: &Inputs, name: &str) -> bool {
+        let start = self.real(name).ok();
+        inputs
+            .signal(name)
+            .and_then(|s| s.values.first())
+            .is_some_and(|v| Some(*v) != start)
+    }
+
+    /// Refuses a mapped input the FMU would refuse: one the configuration does
+    /// not read, fed with a value other than its start value.
+    fn refuse_unused(
+        &self,
+        inputs: &Inputs,
+        drive: &str,
+        mapping: impl std::fmt::Display,
+    ) -> Result<(), FitError> {
+        let Some(used) = Source::ALL.into_iter().find(|s| s.name() == drive) else {
+            return Ok(());
+        };
+        let uses = Uses {
+            drive: used,
+            auto: self.item("drive")? == "auto",
+            knee: self.item("mtu.geometry")? == "gait2354",
+            excitation: self.item("muscle.activeForceSource")? == "excitation",
+        };
+        for signal in &inputs.signals {
+            let start = self.real(&signal.name).ok();
+            let fed = signal.values.iter().any(|v| Some(*v) != start);
+            if let (true, Some(why)) = (fed, uses.unused(&signal.name)) {
+                return Err(FitError::Config(format!(
+                    "{mapping}: the mapping feeds {}, which is {why}",
+                    signal.name
+                )));
+            }
+        }
+        Ok(())
     }
 
     /// The activation dynamics' form, as the FMU chooses it (`muscle.activationDynamics`;

@@ -84,6 +84,12 @@ pub fn summary_text(config: &RunConfig, result: &RunResult, out: Option<&Path>) 
     for s in &result.trajectory.settings {
         let _ = writeln!(text, "set      {} = {}  ({})", s.name, s.shown(), s.origin);
     }
+    for c in &result.trajectory.calculated {
+        let _ = writeln!(
+            text,
+            "chosen   {c}, calculated by the FMU at initialization"
+        );
+    }
     let _ = writeln!(
         text,
         "steps    {} from {t0} s to {t1} s ({} inputs, {} outputs)",

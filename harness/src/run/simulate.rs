@@ -17,10 +17,10 @@
 use super::error::RunError;
 use super::inputs::Inputs;
 use super::inputs::{try_vec, InputKind, InputSignal};
-use super::settings::{ResolvedSetting, Setting};
+use super::settings::{enumeration_items, ResolvedSetting, Setting};
 use crate::importer::{ErrorStatus, FmiStatus, Fmu, Instance, LogMessage};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use model_description::{Causality, VariableKind};
+use model_description::{Causality, ModelDescription, VariableKind};
 use std::collections::HashMap;
 use std::fmt;
 
@@ -50,6 +50,9 @@ pub struct Trajectory {
     pub parameters: Vec<(String, f64)>,
     /// The settings as applied, typed (for repeating the run with another tool).
     pub settings: Vec<ResolvedSetting>,
+    /// What the FMU calculated at initialization ([`calculated_text`]), e.g.
+    /// "drive.used = inverseDynamics (drive = auto)".
+    pub calculated: Vec<String>,
     /// The FMU's warnings and errors, by kind.
     pub messages: FmuMessages,
     /// Set when the FMU discarded a step: the run ends at the last point reached.
@@ -258,6 +261,40 @@ pub(crate) fn warning_categories(fmu: &Fmu) -> Vec<&str> {
             ["warning", "error", "discard", "fatal"]
                 .iter()
                 .any(|w| name.contains(w))
+        })
+        .collect()
+}
+
+/// Every calculated parameter's value after initialization, Enumerations by
+/// their item names; followed by the parameter it is calculated from when the
+/// names say so (`drive` of `drive.used`), so that a summary shows both what
+/// was asked for and what the FMU chose.
+fn calculated_text(description: &ModelDescription, parameters: &[(String, f64)]) -> Vec<String> {
+    let text = |name: &str| -> Option<String> {
+        let v = description.variable(name)?;
+        let value = parameters.iter().find(|(n, _)| n == name)?.1;
+        Some(match &v.kind {
+            VariableKind::Enumeration(e) => enumeration_items(description, &e.declared_type)
+                .into_iter()
+                .find(|(_, code)| f64::from(*code) == value)
+                .map_or(value.to_string(), |(item, _)| item),
+            _ => value.to_string(),
+        })
+    };
+    description
+        .variables()
+        .iter()
+        .filter(|v| v.causality == Some(Causality::CalculatedParameter))
+        .filter_map(|v| {
+            let shown = format!("{} = {}", v.name, text(&v.name)?);
+            let base = v
+                .name
+                .rsplit_once('.')
+                .and_then(|(base, _)| Some((base, text(base)?)));
+            Some(match base {
+                Some((base, value)) => format!("{shown} ({base} = {value})"),
+                None => shown,
+            })
         })
         .collect()
 }
@@ -652,10 +689,12 @@ pub fn simulate(
             time.push(s.time);
         }
     }
+    let parameters: Vec<(String, f64)> = parameter_names.into_iter().zip(parameters).collect();
     Ok(Trajectory {
         time,
         outputs,
-        parameters: parameter_names.into_iter().zip(parameters).collect(),
+        calculated: calculated_text(description, &parameters),
+        parameters,
         settings: resolved,
         messages,
         stopped,
