@@ -17,7 +17,7 @@ const R: f64 = 0.045;
 const STEPS: [f64; 2] = [1e-4, 0.05];
 
 /// θ_ankle(t): dorsiflexion and back into plantarflexion (the tendon goes
-/// slack below x1 = x2), a mild knee flexion that must change nothing.
+/// slack below x1 = x2); a mild knee flexion (gait2354 only: momentArm refuses it).
 fn ankle(t: f64) -> f64 {
     0.25 * (2.0 * std::f64::consts::PI * t).sin() + 0.05
 }
@@ -49,11 +49,7 @@ const OUTPUTS: [&str; 6] = [
 #[test]
 fn the_joint_drive_is_the_length_drive_with_x1_r_theta_bit_for_bit() {
     let fmu = open();
-    let (ankle_vr, knee_vr, x1_vr) = (
-        vr(&fmu, "ankle.angle"),
-        vr(&fmu, "knee.angle"),
-        vr(&fmu, "mtu.lengthChange"),
-    );
+    let (ankle_vr, x1_vr) = (vr(&fmu, "ankle.angle"), vr(&fmu, "mtu.lengthChange"));
     for alpha in [1, 3] {
         for h in STEPS {
             let (mut joint, mut length) = (cs(&fmu, JOINT, alpha), cs(&fmu, LENGTH, alpha));
@@ -66,13 +62,10 @@ fn the_joint_drive_is_the_length_drive_with_x1_r_theta_bit_for_bit() {
                 // the angles and their secant slopes over the next step
                 let (a, a1) = (ankle(t), ankle(t + h));
                 let rate = (a1 - a) / h;
-                joint.set_real(&[ankle_vr, knee_vr], &[a, knee(t)]).unwrap();
+                // (momentArm does not read the knee, and refuses it: tests/drive.rs)
+                joint.set_real(&[ankle_vr], &[a]).unwrap();
                 joint
-                    .set_real_input_derivatives(
-                        &[ankle_vr, knee_vr],
-                        &[1, 1],
-                        &[rate, (knee(t + h) - knee(t)) / h],
-                    )
+                    .set_real_input_derivatives(&[ankle_vr], &[1], &[rate])
                     .unwrap();
                 length.set_real(&[x1_vr], &[R * a]).unwrap();
                 length
@@ -135,7 +128,6 @@ fn an_ankle_step_gives_the_length_drive_step_response() {
             }
             set(&fmu, &mut i, "tendon.momentArm", R);
             set(&fmu, &mut i, "ankle.angle", theta0);
-            set(&fmu, &mut i, "knee.angle", 0.7);
             set(&fmu, &mut i, "muscle.activeForce", f0);
             i.exit_initialization_mode().expect("exit init");
             let n = (1.0 / h).round() as usize;

@@ -6,6 +6,7 @@
 //! master would skip an update) and none that never acts.
 
 mod common;
+use achilles::model::drive::{Source, Uses};
 use common::*;
 use harness::importer::{Fmu, Instance};
 use model_description::{Causality, ModelDescription};
@@ -59,8 +60,12 @@ fn evaluate(
         Some((m, delta)) if m == name => base + delta,
         _ => base,
     };
+    // only the inputs the configuration reads: the FMU refuses the others (tests/drive.rs)
+    let uses = uses(fmu, &mut i);
     for (name, base) in POINT {
-        set(fmu, &mut i, name, value(name, base));
+        if uses.unused(name).is_none() {
+            set(fmu, &mut i, name, value(name, base));
+        }
     }
     let x: Vec<f64> = STATES.iter().map(|(n, v)| value(n, *v)).collect();
     i.set_continuous_states(&x).unwrap();
@@ -69,6 +74,21 @@ fn evaluate(
     i.get_derivatives(&mut dx).unwrap();
     out.extend(dx);
     out
+}
+
+/// What the instance's configuration reads, after initialization.
+fn uses(fmu: &Fmu, i: &mut Instance) -> Uses {
+    let mut int = |name: &str| {
+        let mut v = [0];
+        i.get_integer(&[vr(fmu, name)], &mut v).unwrap();
+        v[0]
+    };
+    Uses {
+        drive: Source::ALL[int("drive.used") as usize - 1],
+        auto: int("drive") == 5,
+        knee: int("mtu.geometry") == 2,
+        excitation: int("muscle.activeForceSource") == 2,
+    }
 }
 
 /// The declared dependencies, by name: each output's and the derivative's.

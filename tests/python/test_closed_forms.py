@@ -151,7 +151,9 @@ TAU_ACT, TAU_DEACT = 0.010, 0.040
 @pytest.mark.parametrize("h", STEPS)
 def test_activation_step_up(fmu_path, h):
     """u = 1 from t = 0, a(0) = 0: a = 1 - exp(-t/tau_act)."""
-    r = simulate(fmu_path, h, {"muscle.excitation": 1.0}, ["muscle.activation"], stop=0.2)
+    # (F_CE from the activation: with activeForce the FMU refuses the excitation it would not use)
+    r = simulate(fmu_path, h, {"muscle.activeForceSource": 2, "muscle.excitation": 1.0},
+                 ["muscle.activation"], stop=0.2)
     assert max_relative_error(r["muscle.activation"], 1 - np.exp(-r["time"] / TAU_ACT)) <= TOLERANCE
 
 

@@ -17,14 +17,17 @@ OUTPUTS = ["tendon.force", "muscle.elongation", "tendon.ankleMoment", "mtu.lengt
 R = 0.045  # m, not the default 0.05
 
 
-def angles(stop=2.0, rate=10_000.0):
+def angles(stop=2.0, rate=10_000.0, knee=True):
     """ankle.angle = 0.3 sin(2 pi t) - 0.1 rad (x1 = r times it: the tendon goes slack
-    and taut twice a cycle), knee.angle = -0.5 + 0.2 t rad, sampled at `rate`."""
+    and taut twice a cycle), knee.angle = -0.5 + 0.2 t rad (`knee`: the FMU refuses it
+    with mtu.geometry = momentArm, which does not read it), sampled at `rate`."""
     t = np.linspace(0.0, stop, int(stop * rate) + 1)
-    signals = np.zeros(len(t), dtype=[("time", np.float64)] + [(n, np.float64) for n in ANGLES])
+    names = ANGLES if knee else ANGLES[:1]
+    signals = np.zeros(len(t), dtype=[("time", np.float64)] + [(n, np.float64) for n in names])
     signals["time"] = t
     signals["ankle.angle"] = 0.3 * np.sin(2 * np.pi * t) - 0.1
-    signals["knee.angle"] = -0.5 + 0.2 * t
+    if knee:
+        signals["knee.angle"] = -0.5 + 0.2 * t
     return signals
 
 
@@ -35,8 +38,9 @@ def cs_with_forward_slopes(fmu_path, signals, integers, reals):
     fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(fmu_path),
                     modelIdentifier=md.coSimulation.modelIdentifier, instanceName="cs")
     t = signals["time"]
-    u = np.stack([signals[n] for n in ANGLES], axis=1)
-    in_vrs = [vr[n] for n in ANGLES]
+    names = [n for n in signals.dtype.names if n != "time"]
+    u = np.stack([signals[n] for n in names], axis=1)
+    in_vrs = [vr[n] for n in names]
     fmu.instantiate()
     fmu.setupExperiment(startTime=t[0])
     fmu.enterInitializationMode()
@@ -51,7 +55,7 @@ def cs_with_forward_slopes(fmu_path, signals, integers, reals):
     for k in range(len(t) - 1):
         h = t[k + 1] - t[k]
         fmu.setReal(in_vrs, list(u[k]))
-        fmu.setRealInputDerivatives(in_vrs, [1, 1], list((u[k + 1] - u[k]) / h))
+        fmu.setRealInputDerivatives(in_vrs, [1] * len(names), list((u[k + 1] - u[k]) / h))
         fmu.doStep(t[k], h)
         rows.append(fmu.getReal(out_vrs))
     fmu.terminate()
@@ -61,7 +65,7 @@ def cs_with_forward_slopes(fmu_path, signals, integers, reals):
 
 @pytest.mark.parametrize("alpha", [1, 3])
 def test_joint_drive_cvode_agrees_with_co_simulation(fmu_path, alpha):
-    signals = angles()
+    signals = angles(knee=False)
     integers = {"drive": 4, "tendon.alpha": alpha}
     r, cs = both_interfaces(fmu_path, signals, integers, {"tendon.momentArm": R})
     # the joint drive's outputs: r in use, -r F_AT, the rest lengths' sum plus r theta
