@@ -148,6 +148,8 @@ fn activation_step_up_and_down() {
             // up: u = 1 from t = 0, a(0) = 0: a = 1 − e^(−t/τ_act)
             let mut i = initializing(&fmu, "up");
             set_time_constants(&fmu, &mut i, (tau_act, tau_deact));
+            // (the FMU refuses an excitation that F_CE would not follow)
+            set_int(&fmu, &mut i, "muscle.activeForceSource", EXCITATION);
             set(&fmu, &mut i, "muscle.excitation", 1.0);
             i.exit_initialization_mode().expect("exit init");
             let (t, a) = trajectory(&fmu, &mut i, "muscle.activation", 1.0, h);
@@ -207,8 +209,6 @@ fn isometric_force_response_to_an_excitation_step() {
                     set_int(&fmu, &mut i, "muscle.activeForceSource", EXCITATION);
                     set_time_constants(&fmu, &mut i, (tau_act, tau_deact));
                     set(&fmu, &mut i, "muscle.excitation", 1.0);
-                    // ignored with the excitation as the source
-                    set(&fmu, &mut i, "muscle.activeForce", 1e4);
                     i.exit_initialization_mode().expect("exit init");
                     let (t, force) = trajectory(&fmu, &mut i, "tendon.force", 1.0, h);
                     let expected: Vec<f64> = t
@@ -246,11 +246,15 @@ fn force_and_inverse_dynamics_drives_excitation_moves_x2_not_the_tendon_force() 
                 set_int(&fmu, &mut i, "preset", item(preset));
                 set_int(&fmu, &mut i, "muscle.activeForceSource", EXCITATION);
                 set(&fmu, &mut i, "muscle.excitation", 1.0);
-                set(&fmu, &mut i, "tendon.forceIn", 1200.0);
-                // push-off: the ankle moment asks the tendon to pull
-                set(&fmu, &mut i, "grf.y", 800.0);
-                set(&fmu, &mut i, "cop.x", 0.12);
-                set(&fmu, &mut i, "cop.y", -0.07);
+                // (each drive's inputs only: the FMU refuses the other's)
+                if drive == 1 {
+                    set(&fmu, &mut i, "tendon.forceIn", 1200.0);
+                } else {
+                    // push-off: the ankle moment asks the tendon to pull
+                    set(&fmu, &mut i, "grf.y", 800.0);
+                    set(&fmu, &mut i, "cop.x", 0.12);
+                    set(&fmu, &mut i, "cop.y", -0.07);
+                }
                 i.exit_initialization_mode().expect("exit init");
                 let f_at = get(&fmu, &mut i, "tendon.force");
                 if drive == 1 {
@@ -268,10 +272,13 @@ fn force_and_inverse_dynamics_drives_excitation_moves_x2_not_the_tendon_force() 
                 set_int(&fmu, &mut i, "preset", item(preset));
                 set_int(&fmu, &mut i, "muscle.activeForceSource", EXCITATION);
                 set(&fmu, &mut i, "muscle.excitation", 1.0);
-                set(&fmu, &mut i, "tendon.forceIn", 1200.0);
-                set(&fmu, &mut i, "grf.y", 800.0);
-                set(&fmu, &mut i, "cop.x", 0.12);
-                set(&fmu, &mut i, "cop.y", -0.07);
+                if drive == 1 {
+                    set(&fmu, &mut i, "tendon.forceIn", 1200.0);
+                } else {
+                    set(&fmu, &mut i, "grf.y", 800.0);
+                    set(&fmu, &mut i, "cop.x", 0.12);
+                    set(&fmu, &mut i, "cop.y", -0.07);
+                }
                 i.exit_initialization_mode().expect("exit init");
                 let (t, x1) = trajectory(&fmu, &mut i, "mtu.displacement", 0.5, h);
                 let (lambda, mu) = (k2 / b, 1.0 / 0.010);
@@ -324,16 +331,21 @@ fn ramped_excitation_results_do_not_depend_on_the_step() {
             set_int(&fmu, &mut i, "tendon.alpha", alpha);
             set_int(&fmu, &mut i, "muscle.activeForceSource", EXCITATION);
             set_int(&fmu, &mut i, "muscle.activationDynamics", form);
-            set(&fmu, &mut i, "mtu.lengthChange", 0.002);
+            if drive == 2 {
+                set(&fmu, &mut i, "mtu.lengthChange", 0.002);
+            }
             i.exit_initialization_mode().expect("exit init");
             let n = (0.3 / h).round() as usize;
             let mut y = vec![get(&fmu, &mut i, output)];
             for k in 0..n {
                 let t = k as f64 * h;
                 let ((u0, ru), (f0, rf)) = (u(t), f(t));
-                i.set_real(&[vu, vf], &[u0, f0]).unwrap();
-                i.set_real_input_derivatives(&[vu, vf], &[1, 1], &[ru, rf])
-                    .unwrap();
+                i.set_real(&[vu], &[u0]).unwrap();
+                i.set_real_input_derivatives(&[vu], &[1], &[ru]).unwrap();
+                if drive == 1 {
+                    i.set_real(&[vf], &[f0]).unwrap();
+                    i.set_real_input_derivatives(&[vf], &[1], &[rf]).unwrap();
+                }
                 i.do_step(t, h).unwrap_or_else(|e| panic!("step {k}: {e}"));
                 y.push(get(&fmu, &mut i, output));
             }
@@ -387,7 +399,8 @@ fn opensim_activation_step_up_and_down() {
     use common::opensim_activation::{falling, falling_to_zero, rising};
     let fmu = open();
     // (drive, muscle.activeForceSource)
-    let ways = [(1, 1), (1, EXCITATION), (2, EXCITATION)];
+    // (not activeForce: the FMU refuses an excitation F_CE would not follow)
+    let ways = [(1, EXCITATION), (2, EXCITATION)];
     // a_min: the default (unset), and 0
     for a_min in [0.01, 0.0] {
         for (tau_act, tau_deact) in TIME_CONSTANTS {
@@ -401,7 +414,9 @@ fn opensim_activation_step_up_and_down() {
                         set(&fmu, &mut i, "muscle.minimumActivation", a_min);
                     }
                     set_time_constants(&fmu, &mut i, (tau_act, tau_deact));
-                    set(&fmu, &mut i, "tendon.forceIn", 1000.0);
+                    if drive == 1 {
+                        set(&fmu, &mut i, "tendon.forceIn", 1000.0);
+                    }
                     set(&fmu, &mut i, "muscle.excitation", 1.0);
                     i.exit_initialization_mode().expect("exit init");
                     let way = format!(
