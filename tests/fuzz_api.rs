@@ -1829,7 +1829,10 @@ fn classify_int(vr: u32, x: i32, st: St) -> Elem {
     let Some(v) = info().int(vr) else {
         return Elem::Bad;
     };
-    if v.causality == Causality::Output {
+    if matches!(
+        v.causality,
+        Causality::Output | Causality::CalculatedParameter
+    ) {
         return Elem::Bad;
     }
     if v.fixed && !matches!(st, St::Instantiated | St::InitializationMode) {
