@@ -11,7 +11,7 @@
 //!
 //! | stance | peak FMU / lab, N·m/kg | Δ peak | Δ time | RMS, N·m/kg | r |
 //! |---|---|---|---|---|---|
-//! | right 1.661–2.364 s (plate 4) | 1.351 / 1.344 | +0.007 | 0.00 s | 0.011 | 0.9999 |
+//! | right 1.661–2.364 s (plate 4) | 1.351 / 1.344 | +0.006 | 0.00 s | 0.010 | 0.9999 |
 //! | left 2.224–2.892 s (plate 2) | 1.322 / 1.354 | −0.032 | 0.00 s | 0.021 | 0.9999 |
 //!
 //! The bounds below are those figures with a margin (tighter than the aims).
@@ -53,8 +53,9 @@ fn compared(result: &LabRunResult) -> Vec<(Side, f64, harness::run::lab::StanceC
     out
 }
 
-#[test]
-fn walk_c3d_both_feet_agree_with_pycgm2s_ankle_moment() {
+/// walk.c3d through the FMU with the default options, into a temporary folder (returned
+/// with the result, to keep it).
+fn run_walk() -> (tempfile::TempDir, LabRunResult) {
     let fmu = common::fmu_dir();
     let out = tempfile::tempdir().unwrap();
     let config = LabRunConfig {
@@ -62,6 +63,12 @@ fn walk_c3d_both_feet_agree_with_pycgm2s_ankle_moment() {
         ..LabRunConfig::new(fmu.path().to_path_buf(), walk_zip())
     };
     let result = run_c3d(&config).unwrap_or_else(|e| panic!("{e}"));
+    (out, result)
+}
+
+#[test]
+fn walk_c3d_both_feet_agree_with_pycgm2s_ankle_moment() {
+    let (out, result) = run_walk();
     let trial = &result.trial;
     assert_eq!(trial.profile, "Plug-in Gait / CGM");
     assert_eq!(result.body_mass.0, 73.4);
@@ -299,13 +306,13 @@ fn harness_run_takes_a_c3d_with_no_mapping() {
         .arg(fmu.path())
         .arg("--input")
         .arg(walk_zip())
-        .args(["--stop-time", "2"])
+        .args(["--step", "0.02"])
         .output()
         .unwrap();
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert!(!output.status.success());
     assert!(
-        stderr.contains("--stop-time is not used with a .c3d input"),
+        stderr.contains("--step is not used with a .c3d input"),
         "{stderr}"
     );
 }
@@ -317,13 +324,7 @@ fn harness_run_takes_a_c3d_with_no_mapping() {
 /// the charts of both feet over stance as SVG and PNG.
 #[test]
 fn each_measured_stance_is_normalised_to_percent_stance() {
-    let fmu = common::fmu_dir();
-    let out = tempfile::tempdir().unwrap();
-    let config = LabRunConfig {
-        out: Some(out.path().to_path_buf()),
-        ..LabRunConfig::new(fmu.path().to_path_buf(), walk_zip())
-    };
-    let result = run_c3d(&config).unwrap_or_else(|e| panic!("{e}"));
+    let (out, result) = run_walk();
     let measured: Vec<_> = result
         .stances
         .iter()
@@ -491,4 +492,213 @@ fn a_batch_goes_past_a_bad_file_and_tables_every_stance() {
         stdout.contains("1 failed:") && stdout.contains("broken.c3d"),
         "{stdout}"
     );
+}
+
+/// walk.c3d with FORCE_PLATFORM:USED set to 0 (its two bytes, in the parameter section):
+/// the same markers, events and mass, and no plate.
+fn walk_without_plates(dir: &Path) -> PathBuf {
+    let mut zip = zip::ZipArchive::new(std::fs::File::open(walk_zip()).unwrap()).unwrap();
+    let mut bytes = Vec::new();
+    std::io::Read::read_to_end(&mut zip.by_name("walk.c3d").unwrap(), &mut bytes).unwrap();
+    let c3d = C3d::parse(&bytes, Path::new("walk.c3d"), Default::default()).unwrap();
+    let used = c3d.parameters.get("FORCE_PLATFORM", "USED").unwrap();
+    assert!(used.dimensions.is_empty(), "a scalar");
+    // record: name length, group id, name, offset to the next, type, dimensions, data
+    let name = usize::from((bytes[used.offset] as i8).unsigned_abs());
+    let data = used.offset + 2 + name + 2 + 2;
+    assert_eq!(bytes[data - 2], 2, "an integer");
+    bytes[data..data + 2].copy_from_slice(&[0, 0]);
+    let path = dir.join("no_plates.c3d");
+    std::fs::write(&path, &bytes).unwrap();
+    assert!(C3d::read(&path).unwrap().plates.is_empty());
+    path
+}
+
+/// A C3D trial without force plates measured nothing: `harness run` fails with exit code 1
+/// naming the file and why (it exited 0 with a "peak tendon force 3.9 N" of the swinging
+/// foot), and `harness batch` counts it as failed beside a good trial (exit code 5).
+#[test]
+fn a_trial_without_plates_is_an_error_and_fails_in_a_batch() {
+    let fmu = common::fmu_dir();
+    let lab = tempfile::tempdir().unwrap();
+    let trial = walk_without_plates(lab.path());
+    let out = tempfile::tempdir().unwrap();
+    let output = Command::new(env!("CARGO_BIN_EXE_harness"))
+        .args(["run", "--fmu"])
+        .arg(fmu.path())
+        .arg("--input")
+        .arg(&trial)
+        .arg("--out")
+        .arg(out.path().join("run"))
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(1), "{stdout}\n{stderr}");
+    assert!(
+        stderr.contains(&format!("{}: it has no force plate", trial.display()))
+            && stderr.contains("nothing was measured"),
+        "{stderr}"
+    );
+    assert!(!stdout.contains("peak tendon force"), "{stdout}");
+
+    std::fs::copy(walk_zip(), lab.path().join("walk.c3d.zip")).unwrap();
+    let done = Command::new(env!("CARGO_BIN_EXE_harness"))
+        .arg("batch")
+        .arg(format!("{}/*.c3d*", lab.path().display()))
+        .arg("--fmu")
+        .arg(fmu.path())
+        .arg("--output")
+        .arg(out.path().join("batch"))
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&done.stdout);
+    assert_eq!(done.status.code(), Some(5), "{stdout}");
+    assert!(
+        stdout.contains("1 of 2 trials run") && stdout.contains("no_plates.c3d"),
+        "{stdout}"
+    );
+}
+
+/// An SVG chart of plotters read back: the y axis' tick labels (pixel row, value), each
+/// polyline drawn in `stroke` 2 px wide (the legend's two-point sample left out) as its
+/// points, and the shaded rectangles filled `fill` (x, width), taller than the legend's.
+struct Svg {
+    ticks: Vec<(f64, f64)>,
+    lines: Vec<Vec<(f64, f64)>>,
+    rects: Vec<(f64, f64)>,
+}
+
+fn read_svg(path: &Path, stroke: &str, fill: &str) -> Svg {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let lines: Vec<&str> = text.lines().collect();
+    let attribute = |line: &str, name: &str| -> f64 {
+        let start = line.find(&format!(" {name}=\"")).expect(name) + name.len() + 3;
+        line[start..].split('"').next().unwrap().parse().unwrap()
+    };
+    let mut svg = Svg {
+        ticks: Vec::new(),
+        lines: Vec::new(),
+        rects: Vec::new(),
+    };
+    for (i, line) in lines.iter().enumerate() {
+        if line.starts_with("<text") && line.contains("text-anchor=\"end\"") {
+            if let Ok(value) = lines[i + 1].trim().parse::<f64>() {
+                svg.ticks.push((attribute(line, "y"), value));
+            }
+        } else if line.starts_with("<polyline")
+            && line.contains(&format!("stroke=\"{stroke}\" stroke-width=\"2\""))
+        {
+            let points = line
+                .split("points=\"")
+                .nth(1)
+                .unwrap()
+                .split('"')
+                .next()
+                .unwrap();
+            let points: Vec<(f64, f64)> = points
+                .split_whitespace()
+                .map(|p| {
+                    let (x, y) = p.split_once(',').unwrap();
+                    (x.parse().unwrap(), y.parse().unwrap())
+                })
+                .collect();
+            if points.len() > 2 {
+                svg.lines.push(points);
+            }
+        } else if line.starts_with("<rect")
+            && line.contains(&format!("fill=\"{fill}\""))
+            && attribute(line, "height") > 100.0
+        {
+            svg.rects
+                .push((attribute(line, "x"), attribute(line, "width")));
+        }
+    }
+    svg
+}
+
+/// What the report shows (issue 20): the lab's own moment drawn on the chart over stance
+/// beside ours and written to `stance_curves.csv`; each foot's plots in the report's units,
+/// sign and side colour (the peak read off the right foot's SVG is the stance table's
+/// 1.351 N·m/kg, plantarflexion positive), with no line over the stance on plate 1 whose load
+/// is unknown; the strain said to come from the FMU's default tendon, the band a reference.
+#[test]
+fn the_report_draws_the_labs_moment_and_one_convention() {
+    let (out, result) = run_walk();
+    let chart = std::fs::read_to_string(out.path().join("stance_ankle_moment.svg")).unwrap();
+    for name in ["lab (RAnkleMoment)", "lab (LAnkleMoment)"] {
+        assert!(chart.lines().any(|l| l.trim() == name), "{name}");
+    }
+    let curves = std::fs::read_to_string(out.path().join("stance_curves.csv")).unwrap();
+    let header: Vec<&str> = curves.lines().next().unwrap().split(',').collect();
+    for name in [
+        "right1.lab_ankle_moment_Nm_per_kg",
+        "left1.lab_ankle_moment_Nm_per_kg",
+    ] {
+        assert!(header.contains(&name), "{name} in {header:?}");
+    }
+
+    // the right foot: green, in N·m/kg, plantarflexion positive
+    let path = out.path().join("right/ankle_moment.svg");
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert!(text.contains("ankle moment (N.m/kg, plantarflexion +)"));
+    assert!(text.contains("Ankle moment of the right foot (plantarflexion positive)"));
+    let svg = read_svg(&path, "#2CA02C", "#808080");
+    let (first, last) = (svg.ticks[0], svg.ticks[svg.ticks.len() - 1]);
+    let value = |y: f64| first.1 + (y - first.0) * (last.1 - first.1) / (last.0 - first.0);
+    let top = svg
+        .lines
+        .iter()
+        .flatten()
+        .map(|p| p.1)
+        .fold(f64::INFINITY, f64::min);
+    let table = result
+        .stances
+        .iter()
+        .find(|s| s.stance.side == Side::Right && s.comparison.is_some())
+        .and_then(|s| s.peak)
+        .expect("the right stance's peak")
+        .0;
+    println!(
+        "peak read off the right foot's SVG {:.3} N.m/kg, table {table:.3}",
+        value(top)
+    );
+    assert!(
+        (value(top) - table).abs() < 0.01,
+        "{} vs {table}",
+        value(top)
+    );
+    // the stance on plate 1 (2.740–3.500 s), its load unknown: shaded, and no line over it
+    assert!(!svg.rects.is_empty(), "the unknown stance is shaded");
+    for (x, width) in &svg.rects {
+        let inside: Vec<_> = svg
+            .lines
+            .iter()
+            .flatten()
+            .filter(|p| p.0 > x + 1.0 && p.0 < x + width - 1.0)
+            .collect();
+        assert!(
+            inside.is_empty(),
+            "line points over the unknown stance: {inside:?}"
+        );
+    }
+    assert!(
+        svg.lines.len() >= 2,
+        "the line is broken at the unknown stance"
+    );
+    assert!(text.contains("stance, load unknown (no line)"));
+
+    let summary = std::fs::read_to_string(out.path().join("summary.txt")).unwrap();
+    assert!(
+        summary.contains(
+            "peak tendon strain          6.14 % at t = 2.1800 s, from the FMU's default tendon \
+             (tendon.k1 = 188 N/mm, tendon.restLength = 171.7 mm, tendon.alpha = 1), not the \
+             subject's"
+        ),
+        "{summary}"
+    );
+    assert!(!summary.contains("risk band"), "{summary}");
+    assert!(summary.contains("a reference: this is the FMU's default tendon"));
+    let html = std::fs::read_to_string(out.path().join("report.html")).unwrap();
+    assert!(html.contains("from the FMU's default tendon"), "{html}");
 }

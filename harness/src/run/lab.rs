@@ -20,10 +20,12 @@
 //! muscles on the foot about planar z (to the right), plantarflexion negative (MODEL.md §2),
 //! so the moment compared is −`ankle.moment` / body mass.
 
-use super::{open, run_fmu, RunConfig, RunError, RunResult, Setting, StanceSpan};
+use super::report::{blank_unknown, STRAIN_BAND, UNKNOWN_LOAD};
+use super::{open, run_fmu, FootPlots, RunConfig, RunError, RunResult, Setting, StanceSpan};
 use crate::c3d::{C3d, ReadOptions};
 use crate::kinematics::lab::{lab_trial, LabOptions, LabTrial, Stance};
 use crate::kinematics::profile::{MarkerProfile, Side};
+use crate::kinematics::subjects::strip_subject_prefix;
 use crate::output::write_csv;
 use crate::plot::{Band, Chart, Series, Span};
 use crate::stance::{mean_sd, Peak, POINTS};
@@ -52,6 +54,11 @@ pub struct LabRunConfig {
     pub progress: bool,
     /// Draw the charts (SVG and PNG; the HTML report shows them).
     pub plots: bool,
+    /// The lab moment to compare with (`--lab-moment`: a label or a model suffix); else the
+    /// unsuffixed `LAnkleMoment`/`RAnkleMoment`, else the first the file has.
+    pub lab_moment: Option<String>,
+    /// The subject to run when the file holds several with label prefixes (`--subject`).
+    pub subject: Option<String>,
 }
 
 impl LabRunConfig {
@@ -67,6 +74,8 @@ impl LabRunConfig {
             out: None,
             progress: false,
             plots: true,
+            lab_moment: None,
+            subject: None,
         }
     }
 }
@@ -154,6 +163,8 @@ pub struct StanceResult {
     pub peak: Option<(f64, f64)>,
     /// Against the lab's own result.
     pub comparison: Option<StanceComparison>,
+    /// The lab moment compared with: point and model.
+    pub lab: Option<(String, String)>,
     /// The stance's curves over 0–100 % stance, when measured.
     pub curves: Option<StanceCurves>,
 }
@@ -170,6 +181,9 @@ pub struct StanceCurves {
     pub force_bw: Vec<f64>,
     /// Tendon strain, % (`tendon.strain` × 100; 6–10 % is where tendons start to fail).
     pub strain: Vec<f64>,
+    /// The lab's own ankle moment over the stance (N·m/kg, plantarflexion positive; NaN
+    /// where the file has no value), when the file has it.
+    pub lab_moment: Option<Vec<f64>>,
     /// The peaks of the moment, the force (N) and the strain (%), from the samples.
     pub moment_peak: Peak,
     pub force_peak: Peak,
@@ -219,6 +233,7 @@ fn stance_curves(
         force_bw: force_curve.iter().map(|f| f / (body_mass * G)).collect(),
         force: force_curve,
         strain: normalise(time, &strain, stance).map_err(error)?,
+        lab_moment: None,
         moment_peak: m.max,
         force_peak: f.max,
         strain_peak: e.max,
@@ -230,14 +245,16 @@ fn stance_curves(
 pub struct LabRunResult {
     /// The trial as prepared.
     pub trial: LabTrial,
+    /// The subject prefix stripped from the labels (`IS070607:`), when the file declares one.
+    pub label_prefix: Option<String>,
     /// Body mass, kg, and where it came from.
     pub body_mass: (f64, String),
     /// Each foot's run, left first.
     pub runs: Vec<(Side, RunConfig, RunResult)>,
     /// Every stance, in time order.
     pub stances: Vec<StanceResult>,
-    /// The lab moment compared with, per side (point name), when the file has it.
-    pub lab_moments: Vec<(Side, String)>,
+    /// The lab moment compared with, per side, when the file has it.
+    pub lab_moments: Vec<LabMoment>,
     /// Files written.
     pub files: Vec<PathBuf>,
 }
@@ -249,7 +266,22 @@ impl LabRunResult {
     }
 }
 
-/// The point holding the lab's ankle moment for `side` (`LAnkleMoment`, `RAnkleMoment`).
+/// The lab's own ankle moment of one side: the point compared with and the model that wrote
+/// it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LabMoment {
+    /// The foot.
+    pub side: Side,
+    /// The point (`LAnkleMoment`, `RAnkleMoment_cgm2.4`, …).
+    pub label: String,
+    /// The model, from the label's suffix (pyCGM2 writes `<label>_<suffix>`, e.g. `cgm2.4`),
+    /// the point's POINT:DESCRIPTIONS or SUBJECTS:MARKER_SETS, else that the file does not say.
+    pub model: String,
+    /// The other ankle moments of this side in the file, not compared.
+    pub others: Vec<String>,
+}
+
+/// `LAnkleMoment` / `RAnkleMoment`: the point name of `side`'s lab moment, before a suffix.
 fn lab_moment_name(side: Side) -> String {
     format!(
         "{}AnkleMoment",
@@ -260,6 +292,118 @@ fn lab_moment_name(side: Side) -> String {
     )
 }
 
+/// The model that wrote point `label` (see [`LabMoment::model`]).
+fn lab_model(c3d: &C3d, label: &str, base: &str) -> String {
+    if let Some(suffix) = label.strip_prefix(base).and_then(|s| s.strip_prefix('_')) {
+        return suffix.to_owned();
+    }
+    let description = c3d
+        .parameters
+        .get("POINT", "DESCRIPTIONS")
+        .and_then(|p| p.strings(&c3d.source).ok())
+        .zip(c3d.points.index(label))
+        .and_then(|(d, i)| d.get(i).map(|d| d.trim().to_owned()))
+        .filter(|d| !d.is_empty());
+    // an unsuffixed output: the subject's marker set names the model (pyCGM2 writes
+    // `pyCGM2-LowerLimb_CGM21_PATELLA`)
+    let marker_set = || {
+        c3d.parameters
+            .get("SUBJECTS", "MARKER_SETS")
+            .and_then(|p| p.strings(&c3d.source).ok())
+            .and_then(|m| {
+                m.into_iter()
+                    .map(|m| m.trim().to_owned())
+                    .find(|m| !m.is_empty())
+            })
+            .map(|m| format!("SUBJECTS:MARKER_SETS {m}"))
+    };
+    description
+        .or_else(marker_set)
+        .unwrap_or_else(|| "not named in the file".to_owned())
+}
+
+/// The lab moment of `side` to compare with: `choice` (`--lab-moment`: a label, whose
+/// suffix then picks the other side's too, or a model suffix such as `cgm2.4`), else the
+/// unsuffixed one, else the first; `None` when the file has none.
+fn lab_moment(c3d: &C3d, side: Side, choice: Option<&str>) -> Result<Option<LabMoment>, String> {
+    let base = lab_moment_name(side);
+    let found: Vec<&String> = c3d
+        .points
+        .labels
+        .iter()
+        .filter(|l| *l == &base || l.starts_with(&format!("{base}_")))
+        .collect();
+    let label = match choice {
+        Some(choice) => {
+            let suffix = ["LAnkleMoment", "RAnkleMoment"]
+                .iter()
+                .find_map(|b| choice.strip_prefix(b))
+                .map_or_else(|| format!("_{choice}"), str::to_owned);
+            let wanted = format!("{base}{suffix}");
+            if found.is_empty() {
+                return Ok(None);
+            }
+            if !found.iter().any(|l| **l == wanted) {
+                return Err(format!(
+                    "{}: --lab-moment {choice}: no point {wanted} in the file (its {side} ankle \
+                     moments: {})",
+                    c3d.source.display(),
+                    join(&found)
+                ));
+            }
+            wanted
+        }
+        None => match found.iter().find(|l| ***l == base).or(found.first()) {
+            Some(l) => (*l).clone(),
+            None => return Ok(None),
+        },
+    };
+    Ok(Some(LabMoment {
+        side,
+        model: lab_model(c3d, &label, &base),
+        others: found
+            .into_iter()
+            .filter(|l| **l != label)
+            .cloned()
+            .collect(),
+        label,
+    }))
+}
+
+fn join(labels: &[&String]) -> String {
+    labels
+        .iter()
+        .map(|l| l.as_str())
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// The lab's ankle moment `label` per frame from the foot's `first` frame, N·m/kg,
+/// plantarflexion positive (X of the point, in N·(POINT:UNITS)/kg; NaN where the file has
+/// no value).
+fn lab_values(c3d: &C3d, label: &str, first: usize) -> Vec<f64> {
+    let unit = match c3d.points.units.trim() {
+        "mm" => 1e-3,
+        "cm" => 1e-2,
+        _ => 1.0,
+    };
+    let Some(p) = c3d.points.index(label) else {
+        return Vec::new();
+    };
+    c3d.points
+        .trajectory(p)
+        .iter()
+        .skip(first)
+        .map(|v| v[0] * unit)
+        .collect()
+}
+
+/// The lab's moment (per frame, the run's time base) over 0–100 % of `stance`, as our
+/// curves are; NaN where the file has no value; `None` when the frames do not cover the run.
+fn lab_curve(time: &[f64], lab: &[f64], stance: &crate::stance::Stance) -> Option<Vec<f64>> {
+    crate::stance::normalise(time, lab.get(..time.len())?, stance).ok()
+}
+
 /// Reads, prepares and runs the C3D trial of `config` (see the module docs).
 pub fn run_c3d(config: &LabRunConfig) -> Result<LabRunResult, RunError> {
     let c3d = read_c3d(&config.input).map_err(RunError::Config)?;
@@ -268,6 +412,22 @@ pub fn run_c3d(config: &LabRunConfig) -> Result<LabRunResult, RunError> {
 
 /// [`run_c3d`] on a C3D already read (`config.input` only names it).
 pub fn run_c3d_read(config: &LabRunConfig, c3d: &C3d) -> Result<LabRunResult, RunError> {
+    let stripped =
+        strip_subject_prefix(c3d, config.subject.as_deref()).map_err(RunError::Config)?;
+    let Some((labels, prefix)) = stripped else {
+        return run_c3d_labelled(config, c3d, None);
+    };
+    let mut bare = c3d.clone();
+    bare.points.labels = labels;
+    run_c3d_labelled(config, &bare, Some(prefix))
+}
+
+/// [`run_c3d_read`] once the labels are bare (`prefix`: the subject prefix stripped).
+fn run_c3d_labelled(
+    config: &LabRunConfig,
+    c3d: &C3d,
+    prefix: Option<String>,
+) -> Result<LabRunResult, RunError> {
     let file = config.input.display().to_string();
     let profile = match &config.profile {
         Some(path) => MarkerProfile::read_toml(path).map_err(RunError::Config)?,
@@ -293,6 +453,7 @@ pub fn run_c3d_read(config: &LabRunConfig, c3d: &C3d) -> Result<LabRunResult, Ru
         }
     };
     let trial = lab_trial(c3d, &profile, &config.options).map_err(RunError::Config)?;
+    check_measurable(&file, c3d, &trial)?;
     let fmu = open(&config.fmu)?;
     let mut runs = Vec::new();
     let mut files = Vec::new();
@@ -310,6 +471,10 @@ pub fn run_c3d_read(config: &LabRunConfig, c3d: &C3d) -> Result<LabRunResult, Ru
         run.body_mass = Some(body_mass.0);
         run.progress = config.progress;
         run.plots = config.plots;
+        run.foot = Some(FootPlots {
+            name: foot.side.name().to_owned(),
+            colour: side_colour(foot.side),
+        });
         run.stances = trial
             .stances
             .iter()
@@ -345,19 +510,25 @@ pub fn run_c3d_read(config: &LabRunConfig, c3d: &C3d) -> Result<LabRunResult, Ru
         runs.push((foot.side, run, result));
     }
 
-    // the lab's moment, N·m/kg (points in N·(POINT:UNITS)/kg)
-    let unit = match c3d.points.units.trim() {
-        "mm" => 1e-3,
-        "cm" => 1e-2,
-        _ => 1.0,
-    };
     let mut lab_moments = Vec::new();
+    for side in Side::BOTH {
+        let found =
+            lab_moment(c3d, side, config.lab_moment.as_deref()).map_err(RunError::Config)?;
+        lab_moments.extend(found);
+    }
+    if let (Some(choice), true) = (&config.lab_moment, lab_moments.is_empty()) {
+        return Err(RunError::Config(format!(
+            "{file}: --lab-moment {choice}: the file has no LAnkleMoment/RAnkleMoment point to \
+             compare with"
+        )));
+    }
     let mut stances = Vec::new();
     for stance in &trial.stances {
         let mut result = StanceResult {
             stance: stance.clone(),
             peak: None,
             comparison: None,
+            lab: None,
             curves: None,
         };
         let (Some(off), None) = (stance.off_s, &stance.skipped) else {
@@ -386,28 +557,25 @@ pub fn run_c3d_read(config: &LabRunConfig, c3d: &C3d) -> Result<LabRunResult, Ru
             off,
         };
         result.curves = stance_curves(run, &span, body_mass.0)?;
-        let name = lab_moment_name(stance.side);
-        if let Some(p) = c3d.points.index(&name) {
-            if !lab_moments.iter().any(|(s, _)| *s == stance.side) {
-                lab_moments.push((stance.side, name.clone()));
+        if let Some(lab) = lab_moments.iter().find(|l| l.side == stance.side) {
+            // the run's time base is the C3D's frames from the foot's first one
+            let first = trial.foot(stance.side).map_or(0, |f| f.first_frame);
+            let values = lab_values(c3d, &lab.label, first);
+            if let Some(curves) = &mut result.curves {
+                curves.lab_moment = lab_curve(time, &values, &span);
             }
-            let lab: Vec<f64> = c3d
-                .points
-                .trajectory(p)
-                .iter()
-                .map(|v| v[0] * unit)
-                .collect();
-            // the run's time base is the C3D's frames
             let window: Vec<usize> = window
                 .into_iter()
-                .filter(|&i| lab.get(i).is_some_and(|v| v.is_finite()))
+                .filter(|&i| values.get(i).is_some_and(|v| v.is_finite()))
                 .collect();
-            result.comparison = compare(&window, time, &fmu_kg, &lab);
+            result.comparison = compare(&window, time, &fmu_kg, &values);
+            result.lab = Some((lab.label.clone(), lab.model.clone()));
         }
         stances.push(result);
     }
     let mut result = LabRunResult {
         trial,
+        label_prefix: prefix,
         body_mass,
         runs,
         stances,
@@ -434,6 +602,44 @@ pub fn run_c3d_read(config: &LabRunConfig, c3d: &C3d) -> Result<LabRunResult, Ru
         result.files.push(path);
     }
     Ok(result)
+}
+
+/// A trial with no stance to measure is an error, not a run: without a foot on a plate
+/// the inverse dynamics has no ground reaction, and the "peaks" of its summary would be
+/// the swinging foot's few newtons. `harness batch` counts it as failed.
+fn check_measurable(file: &str, c3d: &C3d, trial: &LabTrial) -> Result<(), RunError> {
+    let measurable =
+        |s: &&Stance| s.skipped.is_none() && s.off_s.is_some() && trial.foot(s.side).is_some();
+    if trial.stances.iter().any(|s| measurable(&s)) {
+        return Ok(());
+    }
+    let why = if c3d.plates.is_empty() {
+        "it has no force plate (FORCE_PLATFORM:USED is 0 or absent)".to_owned()
+    } else if trial.stances.is_empty() {
+        format!(
+            "no foot loaded any of its {} force plate(s)",
+            c3d.plates.len()
+        )
+    } else {
+        let reasons: Vec<String> = trial
+            .stances
+            .iter()
+            .map(|s| {
+                format!(
+                    "{}: {}",
+                    s.name(),
+                    s.skipped.as_deref().unwrap_or("skipped")
+                )
+            })
+            .collect();
+        format!(
+            "none of its stances can be measured ({})",
+            reasons.join("; ")
+        )
+    };
+    Err(RunError::Config(format!(
+        "{file}: {why}; nothing was measured (the ankle moment needs a foot on a force plate)"
+    )))
 }
 
 /// `&`, `<`, `>` and `"` as HTML entities.
@@ -473,6 +679,9 @@ pub fn report_html(result: &LabRunResult, plots: bool) -> String {
         escape(&result.body_mass.1),
         escape(t.stances_from)
     );
+    for caveat in malleolus_caveats(t) {
+        let _ = writeln!(html, "<p><strong>Note:</strong> {}</p>", escape(&caveat));
+    }
     html.push_str(
         "<h2>Stances</h2>\n<table>\n<tr><th>stance</th><th>plate</th>\
          <th>peak moment, N·m/kg</th><th>at % stance</th><th>lab peak, N·m/kg</th>\
@@ -596,7 +805,7 @@ fn compare(window: &[usize], time: &[f64], fmu: &[f64], lab: &[f64]) -> Option<S
 /// `batch.csv`).
 pub(super) const STANCE_COLUMNS: &str = "side,strike_s,off_s,plates,peak_moment_Nm_per_kg,\
      peak_time_s,peak_moment_at_pct_stance,lab_peak_Nm_per_kg,lab_peak_time_s,rms_Nm_per_kg,r,\
-     peak_tendon_force_N,peak_tendon_force_BW,peak_tendon_force_at_pct_stance,\
+     lab_moment,lab_model,peak_tendon_force_N,peak_tendon_force_BW,peak_tendon_force_at_pct_stance,\
      peak_tendon_strain_pct,peak_tendon_strain_at_pct_stance,note";
 
 /// A stance's cells in the order of [`STANCE_COLUMNS`], joined by commas (empty where not
@@ -617,6 +826,8 @@ pub(super) fn stance_cells(s: &StanceResult, body_mass: f64) -> String {
         number(c.map(|c| c.lab_peak_time)),
         number(c.map(|c| c.rms)),
         number(c.map(|c| c.r)),
+        csv_cell(s.lab.as_ref().map_or("", |l| &l.0)),
+        csv_cell(s.lab.as_ref().map_or("", |l| &l.1)),
         number(k.map(|k| k.force_peak.value)),
         number(k.map(|k| k.force_peak.value / (body_mass * G))),
         number(k.map(|k| k.force_peak.percent)),
@@ -645,13 +856,6 @@ fn write_stances(path: &Path, result: &LabRunResult) -> Result<(), String> {
     }
     std::fs::write(path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))
 }
-
-/// The 6–10 % strain band of the strain charts (over stance and over the trial), in %.
-const STRAIN_BAND: [Band<'static>; 1] = [Band {
-    name: "6-10 % strain: risk",
-    low: 6.0,
-    high: 10.0,
-}];
 
 /// The quantities of [`StanceCurves`] as columns, plots and axis labels.
 const QUANTITIES: [(&str, &str, &str); 3] = [
@@ -712,6 +916,10 @@ fn write_stance_curves(
         for (name, k, _) in &measured {
             names.push(format!("{name}.{quantity}"));
             values.push(curve(k, q).to_vec());
+            if let (0, Some(lab)) = (q, &k.lab_moment) {
+                names.push(format!("{name}.lab_{quantity}"));
+                values.push(lab.clone());
+            }
         }
         for side in [Side::Left, Side::Right] {
             let curves: Vec<Vec<f64>> = measured
@@ -733,31 +941,69 @@ fn write_stance_curves(
         .zip(values.iter().map(Vec::as_slice))
         .collect();
     let csv = out.join("stance_curves.csv");
-    crate::output::write_table(&csv, "pct_stance", &percent, &columns)?;
+    // the lab's moment is empty where the file has no value
+    let blanks: Vec<&str> = columns
+        .iter()
+        .map(|c| c.0)
+        .filter(|n| n.contains(".lab_"))
+        .collect();
+    crate::output::write_table_blanks(&csv, "pct_stance", &percent, &columns, &blanks)?;
     let mut files = vec![csv];
-    if !plots {
-        return Ok(files);
+    if plots {
+        files.extend(draw_stance_charts(out, result, &measured, &percent)?);
     }
+    Ok(files)
+}
+
+/// The charts over stance of the `measured` stances (name, curves, side), one per quantity:
+/// a side's colour for all its stances, the later ones dashed; on the moment's, the lab's
+/// own moment dashed in the stance's colour; the strain's with the 6–10 % band.
+fn draw_stance_charts(
+    out: &Path,
+    result: &LabRunResult,
+    measured: &[(String, &StanceCurves, Side)],
+    percent: &[f64],
+) -> Result<Vec<PathBuf>, String> {
     let labels: Vec<String> = result
         .stances
         .iter()
         .filter(|s| s.curves.is_some())
         .map(|s| s.stance.name())
         .collect();
-    // a side's colour for all its stances, the later ones dashed
-    let colours: Vec<usize> = measured.iter().map(|m| side_colour(m.2)).collect();
+    let lab_labels: Vec<String> = measured
+        .iter()
+        .map(|(name, _, side)| {
+            let point = result.lab_moments.iter().find(|l| l.side == *side);
+            let point = point.map_or("the file's", |l| l.label.as_str());
+            // a side's first stance is its lab curve's plain name, later ones numbered
+            match name.trim_start_matches(side.name()) {
+                "1" => format!("lab ({point})"),
+                n => format!("lab ({point}) {n}"),
+            }
+        })
+        .collect();
+    let mut files = Vec::new();
     for (q, (quantity, title, label)) in QUANTITIES.iter().enumerate() {
-        let series: Vec<Series> = measured
-            .iter()
-            .zip(&labels)
-            .enumerate()
-            .map(|(i, ((_, k, side), label))| Series {
+        let mut series = Vec::new();
+        let mut colours = Vec::new();
+        for (i, ((_, k, side), label)) in measured.iter().zip(&labels).enumerate() {
+            series.push(Series {
                 name: label,
-                x: &percent,
+                x: percent,
                 y: curve(k, q),
                 dashed: measured[..i].iter().any(|m| m.2 == *side),
-            })
-            .collect();
+            });
+            colours.push(side_colour(*side));
+            if let (0, Some(lab)) = (q, &k.lab_moment) {
+                series.push(Series {
+                    name: &lab_labels[i],
+                    x: percent,
+                    y: lab,
+                    dashed: true,
+                });
+                colours.push(side_colour(*side));
+            }
+        }
         let bands: &[Band] = if q == 2 { &STRAIN_BAND } else { &[] };
         let svg = out.join(format!("stance_{}.svg", chart_name(quantity)));
         let png = Chart::new(title, "stance (%)", label, &series)
@@ -775,13 +1021,15 @@ fn write_stance_curves(
 /// written.
 fn write_time_charts(out: &Path, result: &LabRunResult) -> Result<Vec<PathBuf>, String> {
     let mass = result.body_mass.0;
+    // nothing drawn where a stance's load is unknown: unknown is not zero
     let feet: Vec<(Side, &RunResult, [Vec<f64>; 3])> = result
         .runs
         .iter()
-        .filter_map(|(side, _, run)| {
+        .filter_map(|(side, config, run)| {
             let (moment, force, strain) = scaled(run, mass)?;
-            let bw = force.iter().map(|f| f / (mass * G)).collect();
-            Some((*side, run, [moment, bw, strain]))
+            let bw: Vec<f64> = force.iter().map(|f| f / (mass * G)).collect();
+            let blank = |v: &[f64]| blank_unknown(run.time(), v, &config.stances);
+            Some((*side, run, [blank(&moment), blank(&bw), blank(&strain)]))
         })
         .collect();
     let labels: Vec<String> = feet.iter().map(|f| format!("{} foot", f.0)).collect();
@@ -792,7 +1040,7 @@ fn write_time_charts(out: &Path, result: &LabRunResult) -> Result<Vec<PathBuf>, 
         .iter()
         .map(|s| Span {
             name: match (s.side, s.skipped.is_some()) {
-                (_, true) => "stance, load not measured",
+                (_, true) => UNKNOWN_LOAD,
                 (Side::Left, false) => "left stance",
                 (Side::Right, false) => "right stance",
             },
@@ -846,6 +1094,12 @@ pub fn summary_text(result: &LabRunResult) -> String {
     let mut text = String::new();
     let _ = writeln!(text, "C3D      {}", t.source.display());
     let _ = writeln!(text, "markers  {} profile", t.profile);
+    if let Some(prefix) = &result.label_prefix {
+        let _ = writeln!(
+            text,
+            "         the subject prefix '{prefix}' stripped from the labels (SUBJECTS:LABEL_PREFIXES)"
+        );
+    }
     for foot in &t.feet {
         let _ = writeln!(
             text,
@@ -855,6 +1109,12 @@ pub fn summary_text(result: &LabRunResult) -> String {
         for gap in &foot.gaps {
             let _ = writeln!(text, "         {gap}");
         }
+        if let Some(window) = &foot.window {
+            let _ = writeln!(text, "         {window}");
+        }
+    }
+    for caveat in malleolus_caveats(t) {
+        let _ = writeln!(text, "  note   {caveat}");
     }
     let _ = writeln!(
         text,
@@ -871,6 +1131,9 @@ pub fn summary_text(result: &LabRunResult) -> String {
     for load in &t.plates {
         let _ = writeln!(text, "  {load}");
     }
+    for baseline in &t.baselines {
+        let _ = writeln!(text, "  {baseline}");
+    }
     let _ = writeln!(text, "stances  from {}", t.stances_from);
     if !result.lab_moments.is_empty() {
         let _ = writeln!(
@@ -880,10 +1143,22 @@ pub fn summary_text(result: &LabRunResult) -> String {
             result
                 .lab_moments
                 .iter()
-                .map(|(_, n)| n.as_str())
+                .map(|l| format!("{} (model: {})", l.label, l.model))
                 .collect::<Vec<_>>()
                 .join(" and ")
         );
+        let others: Vec<&str> = result
+            .lab_moments
+            .iter()
+            .flat_map(|l| l.others.iter().map(String::as_str))
+            .collect();
+        if !others.is_empty() {
+            let _ = writeln!(
+                text,
+                "  (the file also has {}, not compared: choose with --lab-moment LABEL or MODEL)",
+                others.join(", ")
+            );
+        }
     } else {
         let _ = writeln!(
             text,
@@ -935,11 +1210,7 @@ pub fn summary_text(result: &LabRunResult) -> String {
                 k.force_peak.percent,
                 k.strain_peak.value,
                 k.strain_peak.percent,
-                if k.strain_peak.value >= 6.0 {
-                    " (in or above the 6-10 % risk band)"
-                } else {
-                    ""
-                }
+                strain_note(result, s.stance.side, k.strain_peak.value)
             );
         }
     }
@@ -952,6 +1223,44 @@ pub fn summary_text(result: &LabRunResult) -> String {
         }
     }
     text
+}
+
+/// What using the lateral malleolus as the ankle costs, measured on walk.c3d (its LAJC/RAJC
+/// against LANK/RANK, `c3d_run.rs`): the stance peak higher by this much, N·m/kg (left, right).
+pub const MALLEOLUS_PEAK_COST: (f64, f64) = (0.032, 0.099);
+
+/// A sentence per foot whose ankle is the malleolus marker, not a joint centre.
+fn malleolus_caveats(trial: &LabTrial) -> Vec<String> {
+    let (left, right) = MALLEOLUS_PEAK_COST;
+    trial
+        .feet
+        .iter()
+        .filter_map(|f| {
+            let why = f.malleolus.as_ref()?;
+            Some(format!(
+                "the {} ankle is the malleolus marker {}, not the ankle joint centre ({why}): \
+                 the moment arm about the ankle shifts, and the stance peak reads high (on \
+                 walk.c3d, +{left:.2} and +{right:.2} N.m/kg against its joint centres; other \
+                 labs report up to +0.27)",
+                f.side, f.ankle
+            ))
+        })
+        .collect()
+}
+
+/// After a stance's strain peak (%): where it stands against the 6–10 % band, as a
+/// reference when the foot's tendon is a default or a preset, not the subject's.
+fn strain_note(result: &LabRunResult, side: Side, strain: f64) -> String {
+    let tendon = result
+        .run(side)
+        .and_then(|run| run.summary.tendon_default.as_deref());
+    match (tendon, strain >= 6.0) {
+        (_, false) => String::new(),
+        (Some(_), true) => " (6-10 % is where tendons start to fail, a reference: this is \
+                            the FMU's default tendon, not the subject's)"
+            .to_owned(),
+        (None, true) => " (in or above the 6-10 % risk band)".to_owned(),
+    }
 }
 
 fn plates(stance: &Stance) -> String {
