@@ -25,7 +25,14 @@
 //!   values within their range, the nominal of the state its declared one;
 //! - no out-of-bounds writes into the caller's arrays (sentinels after them);
 //! - `fmi2GetRealStatus(fmi2LastSuccessfulTime)` matches the model's time, and
-//!   `fmi2GetContinuousStates` the state last set.
+//!   `fmi2GetContinuousStates` the state last set;
+//! - the inputs each configuration reads (`drive`, `mtu.geometry`,
+//!   `muscle.activeForceSource`, modelled in [`Wiring`]): with `drive = auto`,
+//!   fmi2ExitInitializationMode refuses the inputs of several drives given (set
+//!   to a value other than their start value) and otherwise runs the one given
+//!   (none: force), which `drive.used` reads back; from then on an input not
+//!   read is refused by fmi2SetReal (and a nonzero derivative of it by
+//!   fmi2SetRealInputDerivatives) unless at its start value.
 //!
 //! A second property runs a hostile prefix, `fmi2Reset`, then a valid
 //! sequence (communication steps, or explicit Euler steps with event
@@ -801,10 +808,15 @@ enum RealPick {
 }
 
 impl RealPick {
-    fn resolve(&self, vr: u32) -> f64 {
+    /// The value for `vr` (an input of `cfg`'s instance: plausible is its
+    /// start value where the instance does not read it).
+    fn resolve(&self, vr: u32, cfg: &Wiring) -> f64 {
         match (self, info().real(vr)) {
             (RealPick::Plausible(u), Some(v)) if v.causality == Causality::Input => {
-                input_value(v, *u)
+                match input_bit(vr) {
+                    Some(bit) if !cfg.welcomes(bit) => input_start(bit),
+                    _ => input_value(v, *u),
+                }
             }
             (RealPick::Plausible(u), Some(v)) => match v.start {
                 Some(start) if start != 0.0 => start * (1.25 + 0.75 * u),
@@ -1235,6 +1247,8 @@ struct InputBits {
     /// Model Exchange: set since the instance was created or reset (or its
     /// state deserialized), which the FMU remembers for its interpolation.
     recorded: u32,
+    /// Which inputs the FMU reads, and which were given.
+    cfg: Wiring,
 }
 
 impl InputBits {
@@ -1244,6 +1258,10 @@ impl InputBits {
         InputBits {
             unsure: all,
             ramped: all,
+            cfg: Wiring {
+                known: false,
+                ..Wiring::default()
+            },
             ..InputBits::default()
         }
     }
@@ -1271,7 +1289,12 @@ impl InputBits {
         }
         if maybe {
             self.unsure |= m;
+            // (perhaps given: what fmi2ExitInitializationMode will do is unknown)
+            self.cfg.known = false;
             return;
+        }
+        if x != input_start(bit) {
+            self.cfg.given |= m;
         }
         if usable(x) {
             self.bad &= !m;
@@ -1301,6 +1324,171 @@ impl InputBits {
             OK | DISCARD | if tracks != 0 { WARNING } else { 0 }
         } else {
             OK
+        }
+    }
+}
+
+/// The start value of the input of bit `bit` (the value a generic master sets
+/// every input to, which the FMU never refuses).
+fn input_start(bit: usize) -> f64 {
+    let info = info();
+    info.vars[info.inputs[bit]].start.unwrap_or(0.0)
+}
+
+/// The item values of the enumerations that decide which inputs are read.
+const AUTO: i32 = 5;
+const GAIT2354: i32 = 2;
+const EXCITATION: i32 = 2;
+
+/// The drive (1 force, 2 length, 3 inverseDynamics, 4 joint) whose input
+/// `name` is; 0: an input every drive reads (F_CE's).
+fn owner(name: &str) -> i32 {
+    match name {
+        "tendon.forceIn" => 1,
+        "mtu.lengthChange" => 2,
+        "ankle.angle" | "knee.angle" => 4,
+        "muscle.activeForce" | "muscle.excitation" => 0,
+        // the ground reaction and the foot's motion
+        _ => 3,
+    }
+}
+
+/// Whether the FMU reads input `name` with drive `used`, mtu.geometry
+/// `geometry` and muscle.activeForceSource `source` (the rule of the FMU's
+/// documentation, written out here independently of `model/src/drive.rs`).
+fn reads(name: &str, used: i32, geometry: i32, source: i32) -> bool {
+    let o = owner(name);
+    (o == 0 || o == used)
+        && match name {
+            "knee.angle" => geometry == GAIT2354,
+            "muscle.excitation" => source == EXCITATION,
+            "muscle.activeForce" => source != EXCITATION,
+            _ => true,
+        }
+}
+
+/// What the test knows of the parameters that decide which inputs the FMU
+/// reads, and of the inputs given (set to a value other than their start
+/// value): with `drive = auto` fmi2ExitInitializationMode takes the one drive
+/// whose inputs were given (none: force) and refuses several; from then on
+/// an input not read, set to a value other than its start value, is refused.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Wiring {
+    /// Nothing below is known (a state deserialized from unknown bytes, or an
+    /// input perhaps set).
+    known: bool,
+    drive: i32,
+    geometry: i32,
+    source: i32,
+    /// One bit per input, as [`InputBits`].
+    given: u32,
+    /// The drive that runs, fixed at fmi2ExitInitializationMode (None before).
+    fixed: Option<i32>,
+}
+
+impl Default for Wiring {
+    /// A fresh instance: the start values (drive = auto, momentArm, activeForce).
+    fn default() -> Wiring {
+        Wiring {
+            known: true,
+            drive: AUTO,
+            geometry: 1,
+            source: 1,
+            given: 0,
+            fixed: None,
+        }
+    }
+}
+
+impl Wiring {
+    /// The inputs (bits) given, and the drives that own them.
+    fn given(&self) -> impl Iterator<Item = (usize, &'static str)> + '_ {
+        let info = info();
+        (0..info.inputs.len())
+            .filter(|b| self.given & (1 << b) != 0)
+            .map(move |b| (b, info.vars[info.inputs[b]].name.as_str()))
+    }
+
+    /// Whether input `bit` set to a value other than its start value is
+    /// refused (None: unknown).
+    fn refuses(&self, bit: usize) -> Option<bool> {
+        let name = info().vars[info().inputs[bit]].name.as_str();
+        match (self.known, self.fixed) {
+            (false, _) => None,
+            (true, None) => Some(false),
+            (true, Some(used)) => Some(!reads(name, used, self.geometry, self.source)),
+        }
+    }
+
+    /// What fmi2ExitInitializationMode does: Some(Ok(drive that runs)),
+    /// Some(Err(why)) when it must refuse, None when unknown.
+    fn exit(&self) -> Option<Result<i32, String>> {
+        if !self.known {
+            return None;
+        }
+        let used = if self.drive == AUTO {
+            let mut drives: Vec<i32> = self.given().map(|(_, n)| owner(n)).collect();
+            drives.retain(|&d| d != 0);
+            drives.sort();
+            drives.dedup();
+            match drives.as_slice() {
+                [] => 1,
+                [one] => *one,
+                several => return Some(Err(format!("inputs of drives {several:?} given"))),
+            }
+        } else {
+            self.drive
+        };
+        let unread: Vec<&str> = self
+            .given()
+            .filter(|(_, n)| !reads(n, used, self.geometry, self.source))
+            .map(|(_, n)| n)
+            .collect();
+        Some(if unread.is_empty() {
+            Ok(used)
+        } else {
+            Err(format!("{unread:?} given, not read with drive {used}"))
+        })
+    }
+
+    /// `drive.used`: the drive fixed, or before, `drive` (auto: force).
+    fn used(&self) -> Option<i32> {
+        self.known.then(|| {
+            self.fixed
+                .unwrap_or(if self.drive == AUTO { 1 } else { self.drive })
+        })
+    }
+
+    /// Whether a plausible value for input `bit` is one other than its start
+    /// value: the input is read, or (before fmi2ExitInitializationMode) may
+    /// be without making it refuse (the fuzzer reaches the deeper states
+    /// that way; its raw values go anywhere).
+    fn welcomes(&self, bit: usize) -> bool {
+        let name = info().vars[info().inputs[bit]].name.as_str();
+        match (self.known, self.fixed) {
+            (false, _) => false,
+            (true, Some(_)) => self.refuses(bit) == Some(false),
+            (true, None) => {
+                let used = if self.drive != AUTO {
+                    self.drive
+                } else {
+                    self.given()
+                        .map(|(_, n)| owner(n))
+                        .find(|&d| d != 0)
+                        .unwrap_or(owner(name))
+                };
+                reads(name, used, self.geometry, self.source)
+            }
+        }
+    }
+
+    /// Integer `vr` set to `x` (in Instantiated or Initialization Mode).
+    fn set_integer(&mut self, vr: u32, x: i32) {
+        match info().int(vr).map(|v| v.name.as_str()) {
+            Some("drive") => self.drive = x,
+            Some("mtu.geometry") => self.geometry = x,
+            Some("muscle.activeForceSource") => self.source = x,
+            _ => {}
         }
     }
 }
@@ -1497,14 +1685,22 @@ impl World {
         // valid serialized states to start the stash with: of a fresh
         // instance, and initialized ones of either interface
         let fresh = Some(InputBits::default());
+        // (initialized with nothing given: drive = auto ran the force drive)
+        let at_rest = Some(InputBits {
+            cfg: Wiring {
+                fixed: Some(1),
+                ..Wiring::default()
+            },
+            ..InputBits::default()
+        });
         World {
             main: Inst::new("fuzz", me),
             other,
             foreign,
             stash: vec![
                 (serialized_fresh(false, false), false, fresh),
-                (serialized_fresh(true, true), false, fresh),
-                (serialized_fresh(false, true), false, fresh),
+                (serialized_fresh(true, true), false, at_rest),
+                (serialized_fresh(false, true), false, at_rest),
             ],
         }
     }
@@ -1784,7 +1980,7 @@ fn combine(elems: impl Iterator<Item = Elem>) -> u8 {
     ok | if may_error { ERROR } else { 0 }
 }
 
-fn classify_real(vr: u32, x: f64, st: St) -> Elem {
+fn classify_real(vr: u32, x: f64, st: St, cfg: &Wiring) -> Elem {
     let Some(v) = info().real(vr) else {
         return Elem::Bad;
     };
@@ -1802,6 +1998,14 @@ fn classify_real(vr: u32, x: f64, st: St) -> Elem {
     }
     if v.causality == Causality::Parameter {
         return Elem::MaybeBad;
+    }
+    // an input the configuration does not read: refused unless at its start value
+    if let Some(bit) = input_bit(vr).filter(|&b| x != input_start(b)) {
+        match cfg.refuses(bit) {
+            Some(true) => return Elem::Bad,
+            None => return Elem::MaybeBad,
+            Some(false) => {}
+        }
     }
     // the FMU refuses to step on inputs beyond ±1e12 (no physical value is
     // near it), and says so at the setter, as for non-finite ones
@@ -1950,19 +2154,30 @@ fn read_all(w: &mut World) -> Outcome {
     Ok(())
 }
 
-/// The action that sets tendon.forceIn to a plausible value that moves with time.
-fn set_force(time: f64) -> Action {
-    let phase = (time * 7.0).sin().abs();
+/// Sets tendon.forceIn to a plausible value that moves with time, where the
+/// instance reads it (the force drive).
+fn set_force(w: &mut World) -> Outcome {
+    let force = info().by_name("tendon.forceIn").vr;
+    if w.main
+        .inputs
+        .cfg
+        .refuses(input_bit(force).expect("an input"))
+        != Some(false)
+    {
+        return Ok(());
+    }
+    let phase = (w.main.time * 7.0).sin().abs();
     let value = 100.0 + 1000.0 * if phase.is_finite() { phase } else { 0.5 };
-    Action::SetReal(
+    let action = Action::SetReal(
         Arrays {
-            vrs: vec![VrPick::Raw(info().by_name("tendon.forceIn").vr)],
+            vrs: vec![VrPick::Raw(force)],
             count: Count::All,
             vr_null: false,
             value_null: false,
         },
         vec![RealPick::Raw(value)],
-    )
+    );
+    apply(&action, w)
 }
 
 /// One explicit Euler step of `h` as a Model Exchange master takes it.
@@ -2073,17 +2288,17 @@ fn apply(action: &Action, w: &mut World) -> Outcome {
                 }
                 St::InitializationMode => apply(&Action::ExitInitializationMode, w),
                 St::StepComplete => {
-                    apply(&set_force(w.main.time), w)?;
+                    set_force(w)?;
                     apply(&Action::DoStep(TimeArg::Now, 1e-3, false), w)?;
                     read_all(w)
                 }
                 St::EventMode => {
-                    apply(&set_force(w.main.time), w)?;
+                    set_force(w)?;
                     apply(&Action::NewDiscreteStates(false), w)?;
                     apply(&Action::EnterContinuousTimeMode, w)
                 }
                 St::ContinuousTimeMode => {
-                    apply(&set_force(w.main.time), w)?;
+                    set_force(w)?;
                     apply(&Action::Sequence(integrator_step(1e-3, false)), w)?;
                     read_all(w)
                 }
@@ -2197,14 +2412,21 @@ fn apply(action: &Action, w: &mut World) -> Outcome {
         Action::ExitInitializationMode => {
             let legal = w.main.allowed(F::ExitInitializationMode);
             let s = count(unsafe { (f.fmi2ExitInitializationMode)(c) });
-            // parameters that only the inverse dynamics can check are refused here
+            // parameters that only the inverse dynamics can check are refused
+            // here, and the inputs given that the drive (auto's choice) does not read
+            let exit = w.main.inputs.cfg.exit();
+            let expect = match &exit {
+                Some(Err(_)) => ERROR,
+                _ => OK | WARNING | ERROR,
+            };
+            let why = format!("{exit:?} of {:?}", w.main.inputs.cfg);
             settle(
                 &mut w.main,
                 F::ExitInitializationMode,
                 legal,
                 s,
-                OK | WARNING | ERROR,
-                "",
+                expect,
+                &why,
             )?;
             if legal && s <= raw::FMI2_WARNING {
                 w.main.st = if w.main.me {
@@ -2212,6 +2434,10 @@ fn apply(action: &Action, w: &mut World) -> Outcome {
                 } else {
                     St::StepComplete
                 };
+                match exit {
+                    Some(Ok(used)) => w.main.inputs.cfg.fixed = Some(used),
+                    _ => w.main.inputs.cfg.known = false,
+                }
             }
         }
         Action::Terminate => {
@@ -2295,6 +2521,14 @@ fn apply(action: &Action, w: &mut World) -> Outcome {
                             v.name, v.int_range
                         ));
                     }
+                    let cfg = w.main.inputs.cfg;
+                    if let Some(used) = cfg.used().filter(|_| v.name == "drive.used") {
+                        if x != used {
+                            return Err(format!(
+                                "drive.used = {x} read back, {used} expected of {cfg:?}"
+                            ));
+                        }
+                    }
                 }
             }
         }
@@ -2319,6 +2553,7 @@ fn apply(action: &Action, w: &mut World) -> Outcome {
         }
         Action::SetReal(a, values) => {
             let legal = w.main.allowed(F::SetReal);
+            let cfg = w.main.inputs.cfg;
             let mut r = resolve(
                 a,
                 &info
@@ -2327,7 +2562,7 @@ fn apply(action: &Action, w: &mut World) -> Outcome {
                     .chain(&info.params_real)
                     .copied()
                     .collect::<Vec<_>>(),
-                |i, vr| values[i % values.len()].resolve(vr),
+                |i, vr| values[i % values.len()].resolve(vr, &cfg),
                 0.0,
             );
             let expect = match r.read() {
@@ -2335,7 +2570,7 @@ fn apply(action: &Action, w: &mut World) -> Outcome {
                 Some(vrs) => combine(
                     vrs.iter()
                         .zip(&r.values)
-                        .map(|(&v, &x)| classify_real(v, x, st)),
+                        .map(|(&v, &x)| classify_real(v, x, st, &cfg)),
                 ),
                 None => ERROR,
             };
@@ -2356,7 +2591,7 @@ fn apply(action: &Action, w: &mut World) -> Outcome {
                 let mut maybe = false;
                 for (&vr, &x) in vrs.iter().zip(&r.values) {
                     if s == raw::FMI2_ERROR {
-                        match classify_real(vr, x, st) {
+                        match classify_real(vr, x, st, &cfg) {
                             Elem::Bad => break,
                             Elem::MaybeBad => maybe = true,
                             _ => {}
@@ -2389,6 +2624,15 @@ fn apply(action: &Action, w: &mut World) -> Outcome {
                 expect,
                 &format!("vr {:?} values {:?} nvr {}", r.vrs, r.values, r.nvr),
             )?;
+            // the parameters set: all on success, else those before the refused value
+            if let (true, Some(vrs)) = (legal, r.read()) {
+                for (&vr, &x) in vrs.iter().zip(&r.values) {
+                    if s == raw::FMI2_ERROR && matches!(classify_int(vr, x, st), Elem::Bad) {
+                        break;
+                    }
+                    w.main.inputs.cfg.set_integer(vr, x);
+                }
+            }
         }
         Action::SetBoolean(a, values) => {
             let legal = w.main.allowed(F::SetBoolean);
@@ -2729,18 +2973,25 @@ fn apply(action: &Action, w: &mut World) -> Outcome {
                 None => ERROR,
                 _ if order_ptr.is_null() => ERROR,
                 Some(vrs) => {
-                    let good = vrs.iter().zip(&r.values).zip(&order).all(|((&v, &x), &o)| {
-                        info.real(v)
+                    let cfg = w.main.inputs.cfg;
+                    combine(vrs.iter().zip(&r.values).zip(&order).map(|((&v, &x), &o)| {
+                        let good = info
+                            .real(v)
                             .is_some_and(|v| v.causality == Causality::Input)
                             && o == 1
                             // finite, and within the ±1e12 that inputs may take
-                            && x.abs() <= 1e12
-                    });
-                    if good {
-                        OK
-                    } else {
-                        ERROR
-                    }
+                            && x.abs() <= 1e12;
+                        // an input not read may only stay where it is
+                        match input_bit(v).filter(|_| good && x != 0.0) {
+                            _ if !good => Elem::Bad,
+                            Some(bit) => match cfg.refuses(bit) {
+                                Some(true) => Elem::Bad,
+                                None => Elem::MaybeBad,
+                                Some(false) => Elem::Good,
+                            },
+                            None => Elem::Good,
+                        }
+                    }))
                 }
             };
             w.main.extreme |= extreme(&r);
@@ -3512,6 +3763,25 @@ fn valid_run() -> impl Strategy<Value = ValidRun> {
         )
 }
 
+impl ValidRun {
+    /// The inputs (bits) the run's drive reads: the last `drive` set, else
+    /// auto's force (the run gives no input before fmi2ExitInitializationMode);
+    /// geometry and F_CE's source at their start values.
+    fn inputs(&self) -> Vec<usize> {
+        let info = info();
+        let drive = self
+            .integers
+            .iter()
+            .rev()
+            .find(|(i, _)| info.vars[*i].name == "drive")
+            .map_or(1, |&(_, v)| v);
+        let d = Wiring::default();
+        (0..info.inputs.len())
+            .filter(|&b| reads(&info.vars[info.inputs[b]].name, drive, d.geometry, d.source))
+            .collect()
+    }
+}
+
 /// A plausible value of input `v` from u in [-1, 1].
 fn input_value(v: &Var, u: f64) -> f64 {
     let scale = match v.name.as_str() {
@@ -3600,6 +3870,7 @@ fn trace_me(c: raw::Fmi2Component, run: &ValidRun) -> Vec<u64> {
     let info = info();
     let mut out = Vec::new();
     trace_setup(c, run, &mut out);
+    let read = run.inputs();
     let event = |out: &mut Vec<u64>| {
         let mut e = raw::Fmi2EventInfo::default();
         out.push(count(unsafe { (m.fmi2NewDiscreteStates)(c, &mut e) }) as u64);
@@ -3633,7 +3904,7 @@ fn trace_me(c: raw::Fmi2Component, run: &ValidRun) -> Vec<u64> {
                 out.push(count((m.fmi2EnterEventMode)(c)) as u64);
             }
             for (which, u) in &step.inputs {
-                let v = &info.vars[info.inputs[which.index(info.inputs.len())]];
+                let v = &info.vars[info.inputs[read[which.index(read.len())]]];
                 let x = input_value(v, *u);
                 out.push(count((f.fmi2SetReal)(c, &v.vr, 1, &x)) as u64);
             }
@@ -3683,6 +3954,7 @@ fn trace_cs(c: raw::Fmi2Component, run: &ValidRun) -> Vec<u64> {
     let info = info();
     let mut out = Vec::new();
     trace_setup(c, run, &mut out);
+    let read = run.inputs();
     let rewind = run.rewind_at.as_ref().map(|i| i.index(run.steps.len()));
     let mut saved: raw::Fmi2FmuState = ptr::null_mut();
     let mut saved_t = run.start;
@@ -3697,12 +3969,12 @@ fn trace_cs(c: raw::Fmi2Component, run: &ValidRun) -> Vec<u64> {
                 saved_t = t;
             }
             for (which, u) in &step.inputs {
-                let v = &info.vars[info.inputs[which.index(info.inputs.len())]];
+                let v = &info.vars[info.inputs[read[which.index(read.len())]]];
                 let x = input_value(v, *u);
                 out.push(count((f.fmi2SetReal)(c, &v.vr, 1, &x)) as u64);
             }
             for (which, u) in &step.derivatives {
-                let v = &info.vars[info.inputs[which.index(info.inputs.len())]];
+                let v = &info.vars[info.inputs[read[which.index(read.len())]]];
                 let x = input_value(v, *u) * 10.0;
                 out.push(count((f.fmi2SetRealInputDerivatives)(c, &v.vr, 1, &1, &x)) as u64);
             }
