@@ -374,6 +374,8 @@ fn a_non_finite_state_or_input_is_discarded_not_used() {
     let fmu = open();
     let mut i = me_initializing(&fmu, "nan");
     set(&fmu, &mut i, "tendon.forceIn", 100.0);
+    // (the excitation is read with this source only: with activeForce it is refused)
+    set_int(&fmu, &mut i, "muscle.activeForceSource", EXCITATION);
     start(&mut i);
     i.set_continuous_states(&[0.002, 0.3]).unwrap();
     for (bad, name) in [
@@ -502,6 +504,7 @@ fn activation_step_up_and_down() {
         let mut i = me_initializing(&fmu, "up");
         set(&fmu, &mut i, "muscle.activationTime", tau_act);
         set(&fmu, &mut i, "muscle.deactivationTime", tau_deact);
+        set_int(&fmu, &mut i, "muscle.activeForceSource", EXCITATION);
         set(&fmu, &mut i, "muscle.excitation", 1.0);
         start(&mut i);
         let (t, a) = integrate(&fmu, &mut i, "muscle.activation", 0.2);
@@ -648,6 +651,7 @@ fn opensim_activation_derivatives_are_the_equations() {
     let fmu = open();
     let mut i = me_initializing(&fmu, "rates");
     set_int(&fmu, &mut i, "muscle.activationDynamics", 2);
+    set_int(&fmu, &mut i, "muscle.activeForceSource", EXCITATION);
     start(&mut i);
     for (u, a, rate) in [
         (0.8, 0.3, 0.5 / (0.010 * 0.95)),

@@ -108,6 +108,29 @@ const INPUTS: [u32; 7] = [
     vr::MUSCLE_EXCITATION,
 ];
 
+/// Which of [`INPUTS`] `drive` reads (the FMU refuses the others): its own,
+/// and F_CE's source, the excitation with the length drive (see [`initialized`]).
+const fn reads(drive: i32) -> [bool; 7] {
+    match drive {
+        1 => [true, false, true, false, false, false, false],
+        2 => [false, true, false, false, false, false, true],
+        _ => [false, false, true, true, true, true, false],
+    }
+}
+
+/// The inputs `drive` reads, with their values in `u` (and `du`), packed in
+/// front of fixed arrays (no heap): (value references, values, derivatives, count).
+fn pick(drive: i32, u: &[f64; 7], du: &[f64; 7]) -> ([u32; 7], [f64; 7], [f64; 7], usize) {
+    let (mut vrs, mut values, mut rates, mut n) = ([0; 7], [0.0; 7], [0.0; 7], 0);
+    for (k, read) in reads(drive).into_iter().enumerate() {
+        if read {
+            (vrs[n], values[n], rates[n]) = (INPUTS[k], u[k], du[k]);
+            n += 1;
+        }
+    }
+    (vrs, values, rates, n)
+}
+
 fn outputs() -> Vec<u32> {
     achilles::variables::VARIABLES
         .iter()
@@ -134,7 +157,6 @@ fn the_counter_sees_an_allocation_of_this_thread_only() {
 fn stepping_and_value_access_do_not_allocate() {
     for drive in [1, 2, 3] {
         let c = initialized(FMI2_CO_SIMULATION, drive);
-        let inputs = INPUTS;
         let outputs = outputs();
         let mut values = vec![0.0; outputs.len()];
         let orders = [1; 7];
@@ -150,15 +172,16 @@ fn stepping_and_value_access_do_not_allocate() {
                 let de = if k % 200 < 100 { 5.0 } else { -5.0 };
                 let u = [500.0 + t, 0.001 * t, 50.0, 600.0, 0.1, 0.08, e];
                 let du = [1.0, 0.001, 0.0, 10.0, 0.01, 0.0, de];
+                let (inputs, u, du, n) = pick(drive, &u, &du);
                 assert_eq!(
-                    fmi2SetReal(c, inputs.as_ptr(), inputs.len(), u.as_ptr()),
+                    fmi2SetReal(c, inputs.as_ptr(), n, u.as_ptr()),
                     Fmi2Status::Ok
                 );
                 assert_eq!(
                     fmi2SetRealInputDerivatives(
                         c,
                         inputs.as_ptr(),
-                        inputs.len(),
+                        n,
                         orders.as_ptr(),
                         du.as_ptr()
                     ),
@@ -234,10 +257,10 @@ fn model_exchange_evaluations_do_not_allocate() {
             for k in 0..1000 {
                 let t = k as f64 * h;
                 // a step of explicit Euler, the inputs set where the solver evaluates
-                let u = inputs_at(t);
+                let (inputs, u, _, n) = pick(drive, &inputs_at(t), &[0.0; 7]);
                 assert_eq!(fmi2SetTime(c, t), Fmi2Status::Ok);
                 assert_eq!(
-                    fmi2SetReal(c, INPUTS.as_ptr(), INPUTS.len(), u.as_ptr()),
+                    fmi2SetReal(c, inputs.as_ptr(), n, u.as_ptr()),
                     Fmi2Status::Ok
                 );
                 assert_eq!(fmi2SetContinuousStates(c, x.as_ptr(), 2), Fmi2Status::Ok);

@@ -188,9 +188,19 @@ fn a_joint_angle_outside_the_fitted_range_is_said_once() {
     );
     // once per instance
     assert_eq!(i.set_real(&[ankle], &[0.9]).unwrap(), Status::Ok);
-    // with a constant moment arm there is no fitted range
+    // with a constant moment arm there is no fitted range (and the knee does not move the
+    // unit: its angle is refused by name)
     let mut i = initializing(&fmu, "moment arm");
     set_int(&fmu, &mut i, "drive", 4);
     i.exit_initialization_mode().unwrap();
-    assert_eq!(i.set_real(&[knee], &[1.26]).unwrap(), Status::Ok);
+    assert_eq!(i.set_real(&[ankle], &[0.9]).unwrap(), Status::Ok);
+    let refused = i.set_real(&[knee], &[1.26]).expect_err("knee unused");
+    assert!(
+        refused
+            .messages
+            .join(" ")
+            .contains("knee.angle = 1.26 is not used with mtu.geometry = momentArm"),
+        "{:?}",
+        refused.messages
+    );
 }
