@@ -230,6 +230,27 @@ fn isometric_force_response_to_an_excitation_step() {
     }
 }
 
+/// Initialized with `preset`, u = 1 from t = 0 (F_CE = F_max·a) and the load of `drive`:
+/// 1200 N on the tendon (force), or a held push-off ground reaction (inverse dynamics),
+/// each drive fed only its own inputs (the FMU refuses the other's).
+fn excited_and_loaded<'a>(fmu: &'a Fmu, drive: i32, preset: &str) -> Instance<'a> {
+    let mut i = initializing(fmu, "force");
+    set_int(fmu, &mut i, "drive", drive);
+    set_int(fmu, &mut i, "preset", item(preset));
+    set_int(fmu, &mut i, "muscle.activeForceSource", EXCITATION);
+    set(fmu, &mut i, "muscle.excitation", 1.0);
+    if drive == 1 {
+        set(fmu, &mut i, "tendon.forceIn", 1200.0);
+    } else {
+        // push-off: the ankle moment asks the tendon to pull
+        set(fmu, &mut i, "grf.y", 800.0);
+        set(fmu, &mut i, "cop.x", 0.12);
+        set(fmu, &mut i, "cop.y", -0.07);
+    }
+    i.exit_initialization_mode().expect("exit init");
+    i
+}
+
 /// Force-driven (F_AT imposed) with F_CE = F_max·(1 − e^(−μt)): the tendon force is the
 /// input's, whatever the excitation; x2 follows b·x2' = F_AT − F_CE − k2·x2:
 ///     x2 = (F_AT − F_max)/k2·(1 − e^(−λt)) + (F_max/b)·(e^(−μt) − e^(−λt))/(λ − μ),
@@ -241,21 +262,7 @@ fn force_and_inverse_dynamics_drives_excitation_moves_x2_not_the_tendon_force() 
     for drive in [1, 3] {
         for (preset, b, k1, k2) in CASES {
             for h in [1e-4, 0.05] {
-                let mut i = initializing(&fmu, "force");
-                set_int(&fmu, &mut i, "drive", drive);
-                set_int(&fmu, &mut i, "preset", item(preset));
-                set_int(&fmu, &mut i, "muscle.activeForceSource", EXCITATION);
-                set(&fmu, &mut i, "muscle.excitation", 1.0);
-                // (each drive's inputs only: the FMU refuses the other's)
-                if drive == 1 {
-                    set(&fmu, &mut i, "tendon.forceIn", 1200.0);
-                } else {
-                    // push-off: the ankle moment asks the tendon to pull
-                    set(&fmu, &mut i, "grf.y", 800.0);
-                    set(&fmu, &mut i, "cop.x", 0.12);
-                    set(&fmu, &mut i, "cop.y", -0.07);
-                }
-                i.exit_initialization_mode().expect("exit init");
+                let mut i = excited_and_loaded(&fmu, drive, preset);
                 let f_at = get(&fmu, &mut i, "tendon.force");
                 if drive == 1 {
                     assert_eq!(f_at, 1200.0);
@@ -267,19 +274,7 @@ fn force_and_inverse_dynamics_drives_excitation_moves_x2_not_the_tendon_force() 
                     forces.iter().all(|f| *f == f_at),
                     "drive {drive}: F_AT moved"
                 );
-                let mut i = initializing(&fmu, "force");
-                set_int(&fmu, &mut i, "drive", drive);
-                set_int(&fmu, &mut i, "preset", item(preset));
-                set_int(&fmu, &mut i, "muscle.activeForceSource", EXCITATION);
-                set(&fmu, &mut i, "muscle.excitation", 1.0);
-                if drive == 1 {
-                    set(&fmu, &mut i, "tendon.forceIn", 1200.0);
-                } else {
-                    set(&fmu, &mut i, "grf.y", 800.0);
-                    set(&fmu, &mut i, "cop.x", 0.12);
-                    set(&fmu, &mut i, "cop.y", -0.07);
-                }
-                i.exit_initialization_mode().expect("exit init");
+                let mut i = excited_and_loaded(&fmu, drive, preset);
                 let (t, x1) = trajectory(&fmu, &mut i, "mtu.displacement", 0.5, h);
                 let (lambda, mu) = (k2 / b, 1.0 / 0.010);
                 let expected: Vec<f64> = t
