@@ -4189,12 +4189,37 @@ fn a_denormal_tendon_stiffness_is_refused_or_harmless() {
 
 #[test]
 fn a_huge_finite_input_is_refused_or_harmless() {
-    let bad = outputs_after(
-        &[("tendon.phi", 1.9634954084936207)],
-        &[("foot.com.ax", -f64::MAX)],
-        1,
+    // under the force drive foot.com.ax is not read, so it is refused (drive = auto would
+    // make it the inverse-dynamics drive): the original bug needs the drive that reads it
+    let fmu = common::open();
+    let mut i = common::initializing(&fmu, "huge");
+    common::set_int(&fmu, &mut i, "drive", 3);
+    let _ = i.set_real(&[common::vr(&fmu, "tendon.phi")], &[1.9634954084936207]);
+    let _ = i.set_real(&[common::vr(&fmu, "foot.com.ax")], &[-f64::MAX]);
+    let _ = i.exit_initialization_mode();
+    let _ = i.do_step(0.0, 1e-3);
+    let bad: Vec<(String, f64)> = info()
+        .vars
+        .iter()
+        .filter(|v| v.real && v.causality == Causality::Output)
+        .map(|v| {
+            let mut y = [0.0];
+            let _ = i.get_real(&[v.vr], &mut y);
+            (v.name.clone(), y[0])
+        })
+        .filter(|(_, y)| !y.is_finite())
+        .collect();
+    assert!(
+        bad.is_empty(),
+        "inverse dynamics, non-finite outputs: {bad:?}"
     );
-    assert!(bad.is_empty(), "non-finite outputs: {bad:?}");
+
+    let fmu = common::open();
+    let mut i = common::initializing(&fmu, "force");
+    common::set_int(&fmu, &mut i, "drive", 1);
+    // in Initialization Mode the drive may still change: the refusal comes at its exit
+    let _ = i.set_real(&[common::vr(&fmu, "foot.com.ax")], &[-f64::MAX]);
+    assert!(i.exit_initialization_mode().is_err());
 }
 
 #[test]

@@ -522,7 +522,8 @@ fn an_opensim_file_in_degrees_feeds_radian_inputs_in_radians() {
     let mapping = dir.path().join("joint.toml");
     fs::write(
         &mapping,
-        "[columns]\n\"ankle.angle\" = \"ankle_angle_r\"\n\"knee.angle\" = \"knee_angle_r\"\n",
+        // the knee moves nothing with mtu.geometry = momentArm: feeding it is refused
+        "[columns]\n\"ankle.angle\" = \"ankle_angle_r\"\n",
     )
     .expect("write");
     let mut config = RunConfig::new(fmu.path().to_path_buf());
