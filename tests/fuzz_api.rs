@@ -4162,6 +4162,11 @@ fn outputs_after(params: &[(&str, f64)], inputs: &[(&str, f64)], lever: i32) -> 
         let _ = i.set_real(&[common::vr(&fmu, name)], &[*x]);
     }
     let _ = i.do_step(0.0, 1e-3);
+    non_finite_outputs(&mut i)
+}
+
+/// The outputs of `i` that are not finite, by name.
+fn non_finite_outputs(i: &mut harness::importer::Instance) -> Vec<(String, f64)> {
     info()
         .vars
         .iter()
@@ -4198,17 +4203,7 @@ fn a_huge_finite_input_is_refused_or_harmless() {
     let _ = i.set_real(&[common::vr(&fmu, "foot.com.ax")], &[-f64::MAX]);
     let _ = i.exit_initialization_mode();
     let _ = i.do_step(0.0, 1e-3);
-    let bad: Vec<(String, f64)> = info()
-        .vars
-        .iter()
-        .filter(|v| v.real && v.causality == Causality::Output)
-        .map(|v| {
-            let mut y = [0.0];
-            let _ = i.get_real(&[v.vr], &mut y);
-            (v.name.clone(), y[0])
-        })
-        .filter(|(_, y)| !y.is_finite())
-        .collect();
+    let bad = non_finite_outputs(&mut i);
     assert!(
         bad.is_empty(),
         "inverse dynamics, non-finite outputs: {bad:?}"
