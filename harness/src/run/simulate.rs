@@ -50,7 +50,7 @@ pub struct Trajectory {
     pub parameters: Vec<(String, f64)>,
     /// The settings as applied, typed (for repeating the run with another tool).
     pub settings: Vec<ResolvedSetting>,
-    /// What the FMU calculated at initialization ([`calculated_text`]), e.g.
+    /// What the FMU calculated at initialization (`calculated_text`), e.g.
     /// "drive.used = inverseDynamics (drive = auto)".
     pub calculated: Vec<String>,
     /// The FMU's warnings and errors, by kind.
