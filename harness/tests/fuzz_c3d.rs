@@ -14,7 +14,7 @@
 
 use harness::c3d::{C3d, ReadOptions};
 use proptest::prelude::*;
-use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
+use proptest::test_runner::TestRunner;
 use std::io::Read;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::Path;
@@ -59,27 +59,15 @@ fn seeds() -> &'static [(String, Vec<u8>)] {
     })
 }
 
+// the C3D fuzzer edits bytes of its own kind: only the runner is shared
+#[path = "common/fuzz.rs"]
+#[allow(dead_code)]
+mod fuzz;
 #[path = "common/hostile_c3d.rs"]
 mod hostile_c3d;
 
 fn runner(salt: u8) -> TestRunner {
-    let cases = std::env::var("PROPTEST_CASES")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(256u32);
-    let config = Config {
-        cases,
-        failure_persistence: None,
-        rng_algorithm: RngAlgorithm::ChaCha,
-        ..Config::default()
-    };
-    let seed: u64 = std::env::var("FUZZ_SEED")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(0x6333_645f_6675_7a7a);
-    let mut bytes = [salt; 32];
-    bytes[..8].copy_from_slice(&seed.to_le_bytes());
-    TestRunner::new_with_rng(config, TestRng::from_seed(RngAlgorithm::ChaCha, &bytes))
+    fuzz::runner(salt, 0x6333_645f_6675_7a7a, u32::MAX)
 }
 
 /// Parses `bytes` as `name`: no panic; an error starts with the name and any offset lies in

@@ -27,9 +27,12 @@
 //! `PROPTEST_CASES` cases (default 256) per property, no failure persistence.
 
 use harness::recordings::{Format, Mapping, Recording, RecordingError};
+
+#[path = "common/fuzz.rs"]
+mod fuzz;
 use proptest::prelude::*;
 use proptest::sample::Index;
-use proptest::test_runner::{Config, RngAlgorithm, TestCaseError, TestRng, TestRunner};
+use proptest::test_runner::{TestCaseError, TestRunner};
 use std::cell::Cell;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
@@ -38,24 +41,7 @@ use std::sync::OnceLock;
 /// A deterministic runner: ChaCha seeded from `FUZZ_SEED` (or a fixed
 /// default) and `salt`, `PROPTEST_CASES` cases (default 256) at most `limit`.
 fn runner_with(salt: u8, limit: u32) -> TestRunner {
-    let cases = std::env::var("PROPTEST_CASES")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(256u32)
-        .min(limit);
-    let config = Config {
-        cases,
-        failure_persistence: None,
-        rng_algorithm: RngAlgorithm::ChaCha,
-        ..Config::default()
-    };
-    let seed: u64 = std::env::var("FUZZ_SEED")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(0x7265_636f_7264_696e);
-    let mut bytes = [salt; 32];
-    bytes[..8].copy_from_slice(&seed.to_le_bytes());
-    TestRunner::new_with_rng(config, TestRng::from_seed(RngAlgorithm::ChaCha, &bytes))
+    fuzz::runner(salt, 0x7265_636f_7264_696e, limit)
 }
 
 fn runner(salt: u8) -> TestRunner {
@@ -277,17 +263,12 @@ fn preview(text: &str) -> String {
 
 #[derive(Debug, Clone)]
 enum Mutation {
-    DeleteBytes(Index, u8),
-    InsertBytes(Index, String),
-    ReplaceByte(Index, u8),
-    DeleteLine(Index),
-    DuplicateLine(Index),
-    SwapLines(Index, Index),
+    /// An edit of bytes or lines (`common/fuzz.rs`).
+    Edit(fuzz::Edit),
     /// Replaces cell `cell` of line `line` (cells split at tabs, commas or spaces).
     Cell(Index, Index, String),
     /// Replaces the value of a `key=value` or `key value` header line.
     Header(Index, String),
-    TruncateBytes(Index),
 }
 
 fn token() -> impl Strategy<Value = String> {
@@ -339,19 +320,13 @@ fn cell_value() -> impl Strategy<Value = String> {
 
 fn mutation() -> impl Strategy<Value = Mutation> {
     prop_oneof![
-        2 => (any::<Index>(), 1u8..20).prop_map(|(i, n)| Mutation::DeleteBytes(i, n)),
-        3 => (any::<Index>(), token()).prop_map(|(i, t)| Mutation::InsertBytes(i, t)),
-        1 => (any::<Index>(), any::<u8>()).prop_map(|(i, b)| Mutation::ReplaceByte(i, b)),
-        2 => any::<Index>().prop_map(Mutation::DeleteLine),
-        2 => any::<Index>().prop_map(Mutation::DuplicateLine),
-        2 => (any::<Index>(), any::<Index>()).prop_map(|(a, b)| Mutation::SwapLines(a, b)),
+        13 => fuzz::edit(token()).prop_map(Mutation::Edit),
         5 => (any::<Index>(), any::<Index>(), cell_value()).prop_map(|(l, c, v)| Mutation::Cell(l, c, v)),
         2 => (any::<Index>(), prop_oneof![
             Just("0".to_string()), Just("-1".to_string()), Just("yes".to_string()), Just("maybe".to_string()),
             Just("99999999999999999999999".to_string()), Just("cm".to_string()), Just("in".to_string()),
             Just(String::new()), "[0-9]{1,4}",
         ]).prop_map(|(i, v)| Mutation::Header(i, v)),
-        1 => any::<Index>().prop_map(Mutation::TruncateBytes),
     ]
 }
 
@@ -363,42 +338,7 @@ fn mutate(text: &str, mutations: &[Mutation]) -> String {
         let mut lines: Vec<String> = text.split('\n').map(str::to_string).collect();
         let n = lines.len();
         match m {
-            Mutation::DeleteBytes(i, k) => {
-                let mut b = text.into_bytes();
-                if !b.is_empty() {
-                    let at = i.index(b.len());
-                    b.drain(at..(at + *k as usize).min(b.len()));
-                }
-                text = String::from_utf8_lossy(&b).into_owned();
-            }
-            Mutation::InsertBytes(i, t) => {
-                let mut b = text.into_bytes();
-                let at = i.index(b.len() + 1);
-                b.splice(at..at, t.bytes());
-                text = String::from_utf8_lossy(&b).into_owned();
-            }
-            Mutation::ReplaceByte(i, x) => {
-                let mut b = text.into_bytes();
-                if !b.is_empty() {
-                    let at = i.index(b.len());
-                    b[at] = *x;
-                }
-                text = String::from_utf8_lossy(&b).into_owned();
-            }
-            Mutation::DeleteLine(i) => {
-                lines.remove(i.index(n));
-                text = lines.join("\n");
-            }
-            Mutation::DuplicateLine(i) => {
-                let at = i.index(n);
-                let line = lines[at].clone();
-                lines.insert(at, line);
-                text = lines.join("\n");
-            }
-            Mutation::SwapLines(a, b) => {
-                lines.swap(a.index(n), b.index(n));
-                text = lines.join("\n");
-            }
+            Mutation::Edit(edit) => text = fuzz::apply(text, edit),
             Mutation::Cell(l, c, value) => {
                 let line = &mut lines[l.index(n)];
                 let separator = if line.contains('\t') {
@@ -428,13 +368,6 @@ fn mutate(text: &str, mutations: &[Mutation]) -> String {
                     lines[k] = format!("{key}={value}");
                     text = lines.join("\n");
                 }
-            }
-            Mutation::TruncateBytes(i) => {
-                let mut at = i.index(text.len() + 1);
-                while !text.is_char_boundary(at) {
-                    at -= 1;
-                }
-                text.truncate(at);
             }
         }
     }

@@ -55,6 +55,10 @@ impl Element {
     }
 }
 
+/// The deepest nesting read: the tree is dropped recursively, so 100,000 nested elements
+/// (300 KB) overflowed the stack; a system of systems nests a handful.
+const MAX_DEPTH: usize = 256;
+
 /// Parses `text` (the contents of `file`) into its root element.
 pub fn parse(text: &str, file: &str) -> Result<Element, SspError> {
     let mut reader = NsReader::from_str(text);
@@ -110,6 +114,13 @@ pub fn parse(text: &str, file: &str) -> Result<Element, SspError> {
                 ));
             }
             Event::Start(start) => {
+                if stack.len() == MAX_DEPTH {
+                    return Err(SspError::at(
+                        file,
+                        line_of(start_offset),
+                        format!("elements nested more than {MAX_DEPTH} deep (an SSD nests a few)"),
+                    ));
+                }
                 let element = element(&reader, &start, namespace, line_of(start_offset), file)?;
                 stack.push(element);
             }
