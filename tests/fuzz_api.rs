@@ -58,7 +58,7 @@ use harness::importer::{raw, Fmu};
 use model_description::{Causality, SimpleTypeKind, Variability, VariableKind};
 use proptest::prelude::*;
 use proptest::sample::Index;
-use proptest::test_runner::{Config, RngAlgorithm, TestCaseError, TestRng, TestRunner};
+use proptest::test_runner::{Config, TestCaseError, TestRunner};
 use std::collections::HashMap;
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::ptr;
@@ -88,25 +88,16 @@ fn me_functions() -> &'static raw::ModelExchangeFunctions {
 }
 
 fn runner(salt: u8) -> TestRunner {
-    let cases = std::env::var("PROPTEST_CASES")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(256);
     let config = Config {
-        cases,
-        failure_persistence: None,
-        rng_algorithm: RngAlgorithm::ChaCha,
+        cases: test_support::fuzz::cases(u32::MAX),
         max_shrink_iters: 4096,
         ..Config::default()
     };
-    let seed: u64 = std::env::var("FUZZ_SEED")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(0x4143_4849_4c4c_4553);
-    let mut bytes = [salt; 32];
-    bytes[..8].copy_from_slice(&seed.to_le_bytes());
-    println!("seed {seed} (FUZZ_SEED), {cases} cases (PROPTEST_CASES)");
-    TestRunner::new_with_rng(config, TestRng::from_seed(RngAlgorithm::ChaCha, &bytes))
+    println!(
+        "{} cases (PROPTEST_CASES; FUZZ_SEED varies the seed)",
+        config.cases
+    );
+    test_support::fuzz::seeded(config, salt, 0x4143_4849_4c4c_4553)
 }
 
 /// How often each function returned each status, legal and illegal calls apart.

@@ -59,15 +59,11 @@ fn seeds() -> &'static [(String, Vec<u8>)] {
     })
 }
 
-// the C3D fuzzer edits bytes of its own kind: only the runner is shared
-#[path = "common/fuzz.rs"]
-#[allow(dead_code)]
-mod fuzz;
 #[path = "common/hostile_c3d.rs"]
 mod hostile_c3d;
 
 fn runner(salt: u8) -> TestRunner {
-    fuzz::runner(salt, 0x6333_645f_6675_7a7a, u32::MAX)
+    test_support::fuzz::runner(salt, 0x6333_645f_6675_7a7a, u32::MAX)
 }
 
 /// Parses `bytes` as `name`: no panic; an error starts with the name and any offset lies in

@@ -41,7 +41,7 @@ use std::sync::OnceLock;
 /// A deterministic runner: ChaCha seeded from `FUZZ_SEED` (or a fixed
 /// default) and `salt`, `PROPTEST_CASES` cases (default 256) at most `limit`.
 fn runner_with(salt: u8, limit: u32) -> TestRunner {
-    fuzz::runner(salt, 0x7265_636f_7264_696e, limit)
+    test_support::fuzz::runner(salt, 0x7265_636f_7264_696e, limit)
 }
 
 fn runner(salt: u8) -> TestRunner {

@@ -248,7 +248,7 @@ fn mutated_systems_never_panic() {
         any::<bool>(),
         proptest::collection::vec(mutation(), 1..6),
     );
-    let mut runner = fuzz::runner(0x55, 0x7373_705f_6675_7a7a, u32::MAX);
+    let mut runner = test_support::fuzz::runner(0x55, 0x7373_705f_6675_7a7a, u32::MAX);
     let started = std::time::Instant::now();
     let result = runner.run(&strategy, |(seed, in_ssd, mutations)| {
         let mut system = seeds[seed.index(seeds.len())].1.clone();

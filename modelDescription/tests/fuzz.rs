@@ -21,32 +21,13 @@ mod common;
 use model_description::{ErrorKind, ModelDescription};
 use proptest::prelude::*;
 use proptest::sample::Index;
-use proptest::test_runner::{Config, RngAlgorithm, TestCaseError, TestRng, TestRunner};
+use proptest::test_runner::{TestCaseError, TestRunner};
 use std::cell::Cell;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use test_support::hang;
 
-/// A deterministic runner: ChaCha seeded from `FUZZ_SEED` (or a fixed
-/// default) and `salt`, `PROPTEST_CASES` cases (default 256) at most `limit`.
 fn runner_with(salt: u8, limit: u32) -> TestRunner {
-    let cases = std::env::var("PROPTEST_CASES")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(256u32)
-        .min(limit);
-    let config = Config {
-        cases,
-        failure_persistence: None,
-        rng_algorithm: RngAlgorithm::ChaCha,
-        ..Config::default()
-    };
-    let seed: u64 = std::env::var("FUZZ_SEED")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(0x6d6f_6465_6c44_6573);
-    let mut bytes = [salt; 32];
-    bytes[..8].copy_from_slice(&seed.to_le_bytes());
-    TestRunner::new_with_rng(config, TestRng::from_seed(RngAlgorithm::ChaCha, &bytes))
+    test_support::fuzz::runner(salt, 0x6d6f_6465_6c44_6573, limit)
 }
 
 fn runner(salt: u8) -> TestRunner {

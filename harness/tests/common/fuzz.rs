@@ -1,33 +1,9 @@
-//! What the property-based fuzzers of the readers share: a reproducible runner and the
-//! edits of a text that do not depend on its format (bytes and lines deleted, inserted,
+//! What the property-based fuzzers of the text readers share (the runner is
+//! `test_support::fuzz`): the edits of a text that do not depend on its format (bytes and lines deleted, inserted,
 //! replaced, duplicated, swapped; the text cut).
 
 use proptest::prelude::*;
 use proptest::sample::Index;
-use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
-
-/// A deterministic runner: ChaCha seeded from `FUZZ_SEED` (or `default_seed`) and `salt`,
-/// `PROPTEST_CASES` cases (default 256) at most `limit`, no failure persistence.
-pub fn runner(salt: u8, default_seed: u64, limit: u32) -> TestRunner {
-    let cases = std::env::var("PROPTEST_CASES")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(256u32)
-        .min(limit);
-    let config = Config {
-        cases,
-        failure_persistence: None,
-        rng_algorithm: RngAlgorithm::ChaCha,
-        ..Config::default()
-    };
-    let seed: u64 = std::env::var("FUZZ_SEED")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(default_seed);
-    let mut bytes = [salt; 32];
-    bytes[..8].copy_from_slice(&seed.to_le_bytes());
-    TestRunner::new_with_rng(config, TestRng::from_seed(RngAlgorithm::ChaCha, &bytes))
-}
 
 /// An edit of a text that knows nothing of its format.
 #[derive(Debug, Clone)]

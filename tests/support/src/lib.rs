@@ -10,6 +10,7 @@
 
 pub mod binary;
 pub mod conformance;
+pub mod fuzz;
 pub mod hang;
 pub mod wine;
 
