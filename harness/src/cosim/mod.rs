@@ -109,12 +109,30 @@ impl CosimConfig {
 pub struct Column {
     /// `component.connector`.
     pub name: String,
+    /// The component (a dot in names makes `name` alone ambiguous: `a` + `b.x` and `a.b` + `x`).
+    pub component: String,
     /// Its unit, when the FMU declares one.
     pub unit: Option<String>,
     /// The connector's kind.
     pub kind: ConnectorKind,
     /// One value per communication point (Integer and Boolean as numbers).
     pub values: Vec<f64>,
+}
+
+/// Refuses two connectors whose `component.connector` is one name (`a` + `b.x` and `a.b` +
+/// `x`): results.csv would hold two columns a reader cannot tell apart.
+fn refuse_shared_columns(columns: &[Column]) -> Result<(), CosimError> {
+    let mut seen = std::collections::HashMap::new();
+    for c in columns {
+        if let Some(first) = seen.insert(c.name.as_str(), c.component.as_str()) {
+            return Err(CosimError::Config(format!(
+                "components '{first}' and '{}' both have a connector named '{}' as \
+                 component.connector: rename one of them",
+                c.component, c.name
+            )));
+        }
+    }
+    Ok(())
 }
 
 /// What a co-simulation gives back.
@@ -919,17 +937,19 @@ impl<'f> Master<'f> {
             instances.push(instance);
             messages.push(FmuMessages::default());
         }
-        let columns = parts
+        let columns: Vec<Column> = parts
             .iter()
             .flat_map(|p| {
                 p.ports.iter().map(|port| Column {
                     name: format!("{}.{}", p.name, port.name),
+                    component: p.name.clone(),
                     unit: port.unit.as_ref().map(|u| u.name.clone()),
                     kind: port.kind,
                     values: Vec::new(),
                 })
             })
             .collect();
+        refuse_shared_columns(&columns)?;
         let mut master = Master {
             parts,
             links,

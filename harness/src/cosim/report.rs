@@ -75,13 +75,9 @@ fn charts<'a>(
 ) -> Result<Vec<ChartFile<'a>>, String> {
     let mut charts = Vec::new();
     for (component, _) in &result.messages {
-        let prefix = format!("{component}.");
+        // by the component, not a `component.` prefix: `a.` would take `a.b`'s curves too
         let mut units: Vec<Option<&str>> = Vec::new();
-        for c in result
-            .columns
-            .iter()
-            .filter(|c| c.name.starts_with(&prefix))
-        {
+        for c in result.columns.iter().filter(|c| c.component == *component) {
             if c.unit.is_some() && !units.contains(&c.unit.as_deref()) {
                 units.push(c.unit.as_deref());
             }
@@ -90,7 +86,7 @@ fn charts<'a>(
             let columns: Vec<&Column> = result
                 .columns
                 .iter()
-                .filter(|c| c.name.starts_with(&prefix) && c.unit.as_deref() == unit)
+                .filter(|c| c.component == *component && c.unit.as_deref() == unit)
                 .collect();
             let unit = unit.unwrap_or("1");
             let stem = format!(
@@ -208,6 +204,70 @@ pub fn summary_text(result: &CosimResult) -> String {
 
 #[cfg(test)]
 mod tests {
+    use super::*;
+
+    fn column(component: &str, connector: &str) -> Column {
+        Column {
+            name: format!("{component}.{connector}"),
+            component: component.to_owned(),
+            unit: Some("m".to_owned()),
+            kind: crate::ssp::ConnectorKind::Output,
+            values: vec![0.0, 1.0],
+        }
+    }
+
+    /// Components `a` and `a.b`: `a`'s chart held `a.b`'s curves too (its columns begin
+    /// with `a.`), a silent wrong chart; each chart now holds its own component's.
+    #[test]
+    fn a_chart_holds_only_its_components_curves() {
+        let result = CosimResult {
+            name: "s".into(),
+            system: PathBuf::from("s.ssp"),
+            scheme: Default::default(),
+            input_derivatives: false,
+            order: vec!["a".into(), "a.b".into()],
+            step: 1.0,
+            time: vec![0.0, 1.0],
+            columns: vec![column("a", "x"), column("a.b", "y")],
+            messages: vec![
+                ("a".into(), Default::default()),
+                ("a.b".into(), Default::default()),
+            ],
+            warnings: Vec::new(),
+            conversions: Vec::new(),
+            stopped: None,
+            elapsed: Default::default(),
+            files: Vec::new(),
+        };
+        let dir = tempfile::tempdir().expect("temp dir");
+        let mut names = OutputFiles::new(dir.path());
+        let charts = charts(&result, &mut names).expect("charts");
+        let curves: Vec<(&str, Vec<&str>)> = charts
+            .iter()
+            .map(|c| {
+                (
+                    c.component,
+                    c.columns.iter().map(|c| c.name.as_str()).collect(),
+                )
+            })
+            .collect();
+        assert_eq!(curves, [("a", vec!["a.x"]), ("a.b", vec!["a.b.y"])]);
+    }
+
+    /// `a` + `b.x` and `a.b` + `x` are both `a.b.x`: two results.csv columns no reader can
+    /// tell apart, refused naming both components.
+    #[test]
+    fn two_connectors_of_one_column_name_are_refused() {
+        let shared = [column("a", "b.x"), column("a.b", "x")];
+        let e = super::super::refuse_shared_columns(&shared)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("'a' and 'a.b'") && e.contains("'a.b.x'"), "{e}");
+        assert!(
+            super::super::refuse_shared_columns(&[column("a", "x"), column("a.b", "x")]).is_ok()
+        );
+    }
+
     #[test]
     fn file_names_of_units() {
         assert_eq!(super::file_safe("N.m/rad"), "N.m_per_rad");
