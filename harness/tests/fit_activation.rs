@@ -8,11 +8,9 @@
 
 use achilles_model::joint::Geometry;
 use achilles_model::{ActivationForm, Muscle, MuscleTendon, Tendon, TendonExponent};
-use clap::Parser;
 use harness::fit::activation::{
     fit, Activation, ActivationFit, Kinematics, Options, Parameter, Problem, Target,
 };
-use harness::fit::cli::FitArgs;
 use harness::fit::recorded::{load, Recorded};
 use harness::run::{run, RunConfig, Setting};
 use std::path::{Path, PathBuf};
@@ -364,11 +362,6 @@ fn on_the_rajagopal_walk_with_everything_free_the_figures_and_verdicts() {
 /// test's FMU and output folder): its figures are the both-stances case above.
 #[test]
 fn the_readme_command_fits_the_rajagopal_walk() {
-    #[derive(Parser)]
-    struct Cli {
-        #[command(flatten)]
-        fit: FitArgs,
-    }
     let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
     let line = readme
         .lines()
@@ -390,13 +383,23 @@ fn the_readme_command_fits_the_rajagopal_walk() {
             }
         })
         .collect();
-    words[0] = "harness-fit".into();
     words.extend(["--fmu".to_owned(), dir.path().display().to_string()]);
-    let cli = Cli::try_parse_from(&words).unwrap_or_else(|e| panic!("{e}"));
-    let text = harness::fit::cli::run(&cli.fit, false).unwrap_or_else(|e| panic!("{e}"));
+    // (the binary parses the command: the library knows no clap)
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_harness"))
+        .args(&words)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(run.status.success(), "{stderr}");
+    let text = String::from_utf8_lossy(&run.stdout);
     print!("{text}");
+    let option = |name: &str| {
+        let i = words.iter().position(|w| w == name)?;
+        Some(PathBuf::from(&words[i + 1]))
+    };
+    let output = option("--output").expect("the README command's --output");
     let json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&cli.fit.output).unwrap()).unwrap();
+        serde_json::from_str(&std::fs::read_to_string(&output).unwrap()).unwrap();
     let fit = &json["activation_fit"];
     let value = |name: &str| fit["parameters"][name]["value"].as_f64().unwrap();
     assert_near("F_max", value("muscle.maxForce"), 13560.0, 0.03 * 13560.0);
@@ -425,11 +428,7 @@ fn the_readme_command_fits_the_rajagopal_walk() {
     assert_near("r", fit["r"].as_f64().unwrap(), 0.971, 0.005);
     assert!(text.contains("not white"), "{text}");
     // The start values read back as `harness run --start-values` reads them.
-    let start = cli
-        .fit
-        .start_values
-        .clone()
-        .unwrap_or_else(|| cli.fit.output.with_extension("start.toml"));
+    let start = option("--start-values").unwrap_or_else(|| output.with_extension("start.toml"));
     let settings = Setting::read_file(&start).unwrap();
     let set = |name: &str| {
         settings

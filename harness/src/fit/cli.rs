@@ -1,4 +1,5 @@
-//! `harness fit`: the command-line front of [`super::fit`].
+//! `harness fit`'s options and run: the plain front of [`super::fit`] and of the
+//! activation fit that the binary's `harness fit` parses its arguments into.
 
 use super::activation::{self, ActivationFit, Parameter, Problem};
 use super::recorded::{self, Recorded};
@@ -6,35 +7,15 @@ use super::{
     fit, write_outputs, AlphaChoice, ExcitationSpec, FitConfig, Method, OutputPaths, Trial,
 };
 use crate::run::{RunConfig, Setting};
-use achilles_model::{Drive, TendonExponent};
-use clap::{Args, ValueEnum};
+use achilles_model::Drive;
 use std::fmt::Write as _;
 use std::path::Path;
 use std::path::PathBuf;
 
-/// `--method`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum MethodArg {
-    /// The thesis' equation-error fit (needs muscle.elongation).
-    Equation,
-    /// The output-error fit (simulates the model).
-    Output,
-    /// Both; the start values come from the output-error fit.
-    Both,
-}
-
-/// `--drive`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum DriveArg {
-    /// F_AT (tendon.force) in, x1 (mtu.displacement) fitted.
-    Force,
-    /// x1 (mtu.displacement) in, F_AT (tendon.force) fitted.
-    Length,
-}
-
-/// `--excitation`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum ExcitationArg {
+/// `--excitation`: where F_CE comes from (the step's or impulse's onset and magnitude are
+/// [`FitOptions::onset`] and [`FitOptions::magnitude`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Excitation {
     /// The muscle.activeForce column.
     Column,
     /// F_CE = 0.
@@ -45,136 +26,64 @@ pub enum ExcitationArg {
     Impulse,
 }
 
-/// The options of `harness fit`.
-#[derive(Debug, Clone, Args)]
-pub struct FitArgs {
-    /// The trial (.csv, .tsv, .txt, .mot, .sto) with time and some of tendon.force,
-    /// muscle.activeForce, muscle.elongation, mtu.displacement (SI). With --estimate:
-    /// repeatable, the recordings as `harness run --input` takes them (the first one's
-    /// times are the time base).
-    #[arg(long, value_name = "FILE", required = true)]
+/// The options of `harness fit`, each named in the errors by its option (`--method`, …).
+#[derive(Debug, Clone)]
+pub struct FitOptions {
+    /// `--input`: the trial; with `estimate`, the recordings (the first one's times are
+    /// the time base).
     pub input: Vec<PathBuf>,
-    /// The activation fit: estimate these of maxForce, activationTime,
-    /// deactivationTime (comma-separated) for the joint or length drive with
-    /// F_CE = F_max·a, by output error on the mapping's target (needs --mapping).
-    #[arg(long, value_name = "LIST", value_parser = parse_estimate)]
-    pub estimate: Option<Estimates>,
-    /// With --estimate: the column → FMU input mapping of `harness run`, plus one entry
-    /// for the target, tendon.force or tendon.ankleMoment.
-    #[arg(long, value_name = "FILE")]
+    /// `--estimate`: the activation fit of these parameters.
+    pub estimate: Option<Vec<Parameter>>,
+    /// `--mapping`: with `estimate`, the column → FMU input mapping plus the target.
     pub mapping: Option<PathBuf>,
-    /// With --estimate: the fixed FMU parameters, in the `harness run --start-values`
-    /// format (drive, mtu.geometry, muscle.activeForceSource, the unit; the estimated
-    /// ones' values start the fit).
-    #[arg(long, value_name = "FILE")]
+    /// `--parameters`: with `estimate`, the fixed FMU parameters.
     pub parameters: Option<PathBuf>,
-    /// With --estimate: a time window START:END (s) of the misfit; repeatable (the
-    /// stances) [default: the whole record].
-    #[arg(long, value_name = "START:END", value_parser = parse_window)]
+    /// `--window`: with `estimate`, the time windows (s) of the misfit.
     pub window: Vec<(f64, f64)>,
-    /// With --estimate: the FMU whose model description names the inputs and start
-    /// values [default: the workspace's target/fmu/Achilles.fmu].
-    #[arg(long, value_name = "FILE")]
+    /// `--fmu`: with `estimate`, the FMU [default: [`RunConfig::default_fmu`]].
     pub fmu: Option<PathBuf>,
-    /// The JSON report.
-    #[arg(long, value_name = "FILE")]
+    /// `--output`: the JSON report.
     pub output: PathBuf,
-    /// Tendon exponent: 1, 2, 3, or auto (all three, lowest AIC kept).
-    #[arg(long, default_value = "1", value_parser = parse_alpha)]
+    /// `--alpha`: the tendon exponent.
     pub alpha: AlphaChoice,
-    /// Which estimator(s).
-    #[arg(long, value_enum, default_value_t = MethodArg::Both)]
-    pub method: MethodArg,
-    /// Which signal drives the model in the output-error fit.
-    #[arg(long, value_enum, default_value_t = DriveArg::Force)]
-    pub drive: DriveArg,
-    /// Where F_CE comes from.
-    #[arg(long, value_enum, default_value_t = ExcitationArg::Column)]
-    pub excitation: ExcitationArg,
-    /// Onset of the step or impulse, s [default: fitted].
-    #[arg(long, value_name = "S")]
+    /// `--method`: which estimator(s).
+    pub method: Method,
+    /// `--drive`: which signal drives the model in the output-error fit.
+    pub drive: Drive,
+    /// `--excitation`.
+    pub excitation: Excitation,
+    /// `--onset`: of the step or impulse, s [default: fitted].
     pub onset: Option<f64>,
-    /// Height of the step or peak of the impulse, N [default: fitted].
-    #[arg(long, value_name = "N")]
+    /// `--magnitude`: of the step or impulse, N [default: fitted].
     pub magnitude: Option<f64>,
-    /// Duration of the impulse (half-sine), s.
-    #[arg(long, value_name = "S", default_value_t = 0.15)]
+    /// `--duration`: of the impulse, s.
     pub duration: f64,
-    /// Also compute profile-likelihood intervals (slower).
-    #[arg(long)]
+    /// `--profile`: profile-likelihood intervals too.
     pub profile: bool,
-    /// The FMU start-value file [default: the output's name with .start.toml].
-    #[arg(long, value_name = "FILE")]
+    /// `--start-values`: the FMU start-value file [default: beside the output].
     pub start_values: Option<PathBuf>,
-    /// Folder for fit_signal.svg and fit_residuals.svg.
-    #[arg(long, value_name = "DIR")]
+    /// `--plot`: folder for the charts.
     pub plot: Option<PathBuf>,
 }
 
-/// `--estimate`'s list (a type of its own: clap would take `Option<Vec<_>>` for a
-/// repeated option).
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Estimates(pub Vec<Parameter>);
-
-fn parse_estimate(text: &str) -> Result<Estimates, String> {
-    text.split(',')
-        .map(|name| {
-            Parameter::parse(name).ok_or_else(|| {
-                format!("'{name}' is not maxForce, activationTime or deactivationTime")
-            })
-        })
-        .collect::<Result<Vec<_>, _>>()
-        .map(Estimates)
-}
-
-fn parse_window(text: &str) -> Result<(f64, f64), String> {
-    let number = |s: &str| s.trim().parse::<f64>().ok().filter(|v| v.is_finite());
-    match text.split_once(':') {
-        Some((a, b)) => match (number(a), number(b)) {
-            (Some(a), Some(b)) if a < b => Ok((a, b)),
-            _ => Err(format!("'{text}' is not START:END with START < END, in s")),
-        },
-        None => Err(format!("'{text}' is not START:END, in s")),
-    }
-}
-
-fn parse_alpha(text: &str) -> Result<AlphaChoice, String> {
-    match text {
-        "auto" => Ok(AlphaChoice::Auto),
-        _ => text
-            .parse::<i64>()
-            .ok()
-            .and_then(TendonExponent::from_int)
-            .map(AlphaChoice::Fixed)
-            .ok_or_else(|| format!("'{text}' is not 1, 2, 3 or auto")),
-    }
-}
-
-impl FitArgs {
+impl FitOptions {
     /// The library configuration these options describe.
     pub fn config(&self, progress: bool) -> Result<FitConfig, String> {
         let (onset, magnitude) = (self.onset, self.magnitude);
-        if matches!(self.excitation, ExcitationArg::Column | ExcitationArg::Zero)
+        if matches!(self.excitation, Excitation::Column | Excitation::Zero)
             && (onset.is_some() || magnitude.is_some())
         {
             return Err("--onset and --magnitude apply to --excitation step or impulse".into());
         }
         Ok(FitConfig {
-            method: match self.method {
-                MethodArg::Equation => Method::Equation,
-                MethodArg::Output => Method::Output,
-                MethodArg::Both => Method::Both,
-            },
+            method: self.method,
             alpha: self.alpha,
-            drive: match self.drive {
-                DriveArg::Force => Drive::Force,
-                DriveArg::Length => Drive::Length,
-            },
+            drive: self.drive,
             excitation: match self.excitation {
-                ExcitationArg::Column => ExcitationSpec::Column,
-                ExcitationArg::Zero => ExcitationSpec::Zero,
-                ExcitationArg::Step => ExcitationSpec::Step { onset, magnitude },
-                ExcitationArg::Impulse => ExcitationSpec::Impulse {
+                Excitation::Column => ExcitationSpec::Column,
+                Excitation::Zero => ExcitationSpec::Zero,
+                Excitation::Step => ExcitationSpec::Step { onset, magnitude },
+                Excitation::Impulse => ExcitationSpec::Impulse {
                     onset,
                     magnitude,
                     duration: self.duration,
@@ -188,7 +97,7 @@ impl FitArgs {
 }
 
 /// Runs `harness fit`: reads, fits, writes, and returns the text to print.
-pub fn run(args: &FitArgs, progress: bool) -> Result<String, String> {
+pub fn run(args: &FitOptions, progress: bool) -> Result<String, String> {
     if args.estimate.is_some() {
         return run_activation(args);
     }
@@ -231,17 +140,17 @@ pub fn run(args: &FitArgs, progress: bool) -> Result<String, String> {
 /// `harness fit --estimate`: the activation fit of recordings, a mapping and a
 /// parameter file ([`recorded::load`]), its report (JSON, `activation_fit`), the
 /// start-value file (the parameter file with the estimates) and the fitted curve.
-fn run_activation(args: &FitArgs) -> Result<String, String> {
+fn run_activation(args: &FitOptions) -> Result<String, String> {
     let Some(mapping) = args.mapping.clone() else {
         return Err("--estimate needs --mapping FILE: the inputs' columns and the target's".into());
     };
     for (given, option) in [
-        (args.method != MethodArg::Both, "--method"),
+        (args.method != Method::Both, "--method"),
         (
-            args.drive != DriveArg::Force,
+            args.drive != Drive::Force,
             "--drive (the drive is the --parameters file's)",
         ),
-        (args.excitation != ExcitationArg::Column, "--excitation"),
+        (args.excitation != Excitation::Column, "--excitation"),
         (
             args.onset.is_some() || args.magnitude.is_some(),
             "--onset/--magnitude",
@@ -258,7 +167,7 @@ fn run_activation(args: &FitArgs) -> Result<String, String> {
         inputs: args.input.clone(),
         mapping,
         parameters: args.parameters.clone(),
-        estimate: args.estimate.clone().map(|e| e.0).unwrap_or_default(),
+        estimate: args.estimate.clone().unwrap_or_default(),
         windows: args.window.clone(),
     };
     let problem = recorded::load(&recorded).map_err(|e| e.to_string())?;

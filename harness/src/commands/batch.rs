@@ -1,0 +1,58 @@
+//! `harness batch`: a folder of gait-lab trials on all cores (`harness::run::batch`).
+
+use super::lab::{self, LabArgs};
+use super::{code, progress};
+use clap::Args;
+use harness::run::batch::{expand, run_batch, summary_text, BatchConfig};
+use harness::run::lab::LabRunConfig;
+use harness::run::RunConfig;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// The arguments of `harness batch`.
+#[derive(Args)]
+pub struct BatchArgs {
+    /// Glob patterns of the trials, e.g. 'lab/**/*.c3d' (quoted, so the harness expands
+    /// them: `**` is any depth of folders; a folder reached twice through links is walked
+    /// once, a file reached twice runs once).
+    #[arg(required = true, value_name = "PATTERN")]
+    patterns: Vec<String>,
+    /// The FMU [default: <workspace>/target/fmu/Achilles.fmu]
+    #[arg(long)]
+    fmu: Option<PathBuf>,
+    /// The folder of results.
+    #[arg(long, value_name = "DIR", default_value = "out/batch")]
+    output: PathBuf,
+    /// Draw each trial's charts too (SVG and PNG; slower than the trials themselves).
+    #[arg(long)]
+    plots: bool,
+    /// A CSV of body masses, header `name,body_mass_kg`: a name is a trial's file stem or
+    /// its path below the folder the trials share, else a subject's (SUBJECTS:NAMES). Per
+    /// trial: its row, else its subject's, else --body-mass, else the C3D's mass, else the
+    /// trial fails; a row that names no trial is an error.
+    #[arg(long, value_name = "FILE")]
+    masses: Option<PathBuf>,
+    #[command(flatten)]
+    lab: LabArgs,
+}
+
+/// Runs the trials, prints the batch summary; exit code 5 when some failed.
+pub fn run(args: BatchArgs) -> Result<ExitCode, String> {
+    let fmu = args.fmu.unwrap_or_else(RunConfig::default_fmu);
+    let config = BatchConfig {
+        trial: LabRunConfig {
+            plots: args.plots,
+            ..lab::config(args.lab, fmu, PathBuf::new())?
+        },
+        masses: args.masses,
+        progress: progress(),
+        ..BatchConfig::new(PathBuf::new(), expand(&args.patterns)?, args.output)
+    };
+    let result = run_batch(&config).map_err(|e| e.to_string())?;
+    print!("{}", summary_text(&result));
+    Ok(if result.failed().next().is_some() {
+        ExitCode::from(code::TRIALS_FAILED)
+    } else {
+        ExitCode::SUCCESS
+    })
+}
