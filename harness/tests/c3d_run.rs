@@ -21,7 +21,6 @@ use harness::kinematics::lab::{lab_trial, LabOptions};
 use harness::kinematics::profile::{MarkerProfile, Side};
 use harness::run::lab::{read_c3d, run_c3d, run_c3d_read, LabRunConfig, LabRunResult};
 use std::path::{Path, PathBuf};
-use std::process::Command;
 mod common;
 
 fn walk_zip() -> PathBuf {
@@ -279,18 +278,16 @@ fn a_toml_profile_runs_and_a_missing_marker_is_named() {
 fn harness_run_takes_a_c3d_with_no_mapping() {
     let fmu = common::fmu_dir();
     let out = tempfile::tempdir().unwrap();
-    let output = Command::new(env!("CARGO_BIN_EXE_harness"))
-        .args(["run", "--fmu"])
-        .arg(fmu.path())
-        .arg("--input")
-        .arg(walk_zip())
-        .arg("--out")
-        .arg(out.path())
-        .output()
-        .unwrap();
-    let stdout = String::from_utf8_lossy(&output.stdout);
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert!(output.status.success(), "{stdout}\n{stderr}");
+    let (code, stdout, stderr) = common::harness(&[
+        &"run",
+        &"--fmu",
+        &fmu.path(),
+        &"--input",
+        &walk_zip(),
+        &"--out",
+        &out.path(),
+    ]);
+    assert_eq!(code, Some(0), "{stdout}\n{stderr}");
     assert!(stdout.contains("Plug-in Gait / CGM"), "{stdout}");
     assert!(
         stdout.contains("left stance 2.224–2.892 s (plate 2)"),
@@ -301,16 +298,16 @@ fn harness_run_takes_a_c3d_with_no_mapping() {
         "{stderr}"
     );
 
-    let output = Command::new(env!("CARGO_BIN_EXE_harness"))
-        .args(["run", "--fmu"])
-        .arg(fmu.path())
-        .arg("--input")
-        .arg(walk_zip())
-        .args(["--step", "0.02"])
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert!(!output.status.success());
+    let (code, _, stderr) = common::harness(&[
+        &"run",
+        &"--fmu",
+        &fmu.path(),
+        &"--input",
+        &walk_zip(),
+        &"--step",
+        &"0.02",
+    ]);
+    assert_ne!(code, Some(0));
     assert!(
         stderr.contains("--step is not used with a .c3d input"),
         "{stderr}"
@@ -468,15 +465,10 @@ fn a_batch_goes_past_a_bad_file_and_tables_every_stance() {
     );
 
     // the command: the same trials, exit code 5 for the failure
-    let done = Command::new(env!("CARGO_BIN_EXE_harness"))
-        .args(["batch", &pattern, "--fmu"])
-        .arg(fmu.path())
-        .arg("--output")
-        .arg(out.path().join("cli"))
-        .output()
-        .unwrap();
-    let stdout = String::from_utf8_lossy(&done.stdout);
-    assert_eq!(done.status.code(), Some(5), "{stdout}");
+    let cli = out.path().join("cli");
+    let (code, stdout, _) =
+        common::batch(&[pattern.as_ref(), "--output".as_ref(), cli.as_os_str()]);
+    assert_eq!(code, Some(5), "{stdout}");
     assert!(
         stdout.contains("2 of 3 trials run, 4 stances measured"),
         "{stdout}"
@@ -516,18 +508,16 @@ fn a_trial_without_plates_is_an_error_and_fails_in_a_batch() {
     let lab = tempfile::tempdir().unwrap();
     let trial = walk_without_plates(lab.path());
     let out = tempfile::tempdir().unwrap();
-    let output = Command::new(env!("CARGO_BIN_EXE_harness"))
-        .args(["run", "--fmu"])
-        .arg(fmu.path())
-        .arg("--input")
-        .arg(&trial)
-        .arg("--out")
-        .arg(out.path().join("run"))
-        .output()
-        .unwrap();
-    let stdout = String::from_utf8_lossy(&output.stdout);
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert_eq!(output.status.code(), Some(1), "{stdout}\n{stderr}");
+    let (code, stdout, stderr) = common::harness(&[
+        &"run",
+        &"--fmu",
+        &fmu.path(),
+        &"--input",
+        &trial,
+        &"--out",
+        &out.path().join("run"),
+    ]);
+    assert_eq!(code, Some(1), "{stdout}\n{stderr}");
     assert!(
         stderr.contains(&format!("{}: it has no force plate", trial.display()))
             && stderr.contains("nothing was measured"),
@@ -536,17 +526,11 @@ fn a_trial_without_plates_is_an_error_and_fails_in_a_batch() {
     assert!(!stdout.contains("peak tendon force"), "{stdout}");
 
     std::fs::copy(walk_zip(), lab.path().join("walk.c3d.zip")).unwrap();
-    let done = Command::new(env!("CARGO_BIN_EXE_harness"))
-        .arg("batch")
-        .arg(format!("{}/*.c3d*", lab.path().display()))
-        .arg("--fmu")
-        .arg(fmu.path())
-        .arg("--output")
-        .arg(out.path().join("batch"))
-        .output()
-        .unwrap();
-    let stdout = String::from_utf8_lossy(&done.stdout);
-    assert_eq!(done.status.code(), Some(5), "{stdout}");
+    let pattern = format!("{}/*.c3d*", lab.path().display());
+    let batch = out.path().join("batch");
+    let (code, stdout, _) =
+        common::batch(&[pattern.as_ref(), "--output".as_ref(), batch.as_os_str()]);
+    assert_eq!(code, Some(5), "{stdout}");
     assert!(
         stdout.contains("1 of 2 trials run") && stdout.contains("no_plates.c3d"),
         "{stdout}"

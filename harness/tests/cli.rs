@@ -104,21 +104,10 @@ fn every_outcome_has_its_own_exit_code_in_every_subcommand() {
     let subcommands = [
         "run", "batch", "cosim", "fit", "markers", "c3d", "emg", "versus", "demo",
     ];
-    let harness = |args: &[&str]| {
-        Command::new(env!("CARGO_BIN_EXE_harness"))
-            .args(args)
-            .output()
-            .expect("run the harness binary")
-    };
     for subcommand in subcommands {
-        let typo = harness(&[subcommand, "--no-such-option"]);
-        assert_eq!(
-            typo.status.code(),
-            Some(2),
-            "{subcommand}: {}",
-            text(&typo.stderr)
-        );
-        let help = text(&harness(&[subcommand, "--help"]).stdout);
+        let (code, _, stderr) = common::harness(&[&subcommand, &"--no-such-option"]);
+        assert_eq!(code, Some(2), "{subcommand}: {stderr}");
+        let (_, help, _) = common::harness(&[&subcommand, &"--help"]);
         for line in [
             "Exit codes (the same for every subcommand):",
             "2  usage error",
@@ -133,9 +122,8 @@ fn every_outcome_has_its_own_exit_code_in_every_subcommand() {
             );
         }
     }
-    let missing = harness(&["run", "--input", "no-such-file.csv"]);
-    let stderr = text(&missing.stderr);
-    assert_eq!(missing.status.code(), Some(1), "{stderr}");
+    let (code, _, stderr) = common::harness(&[&"run", &"--input", &"no-such-file.csv"]);
+    assert_eq!(code, Some(1), "{stderr}");
     assert!(stderr.contains("no-such-file.csv"), "{stderr}");
 }
 
@@ -255,11 +243,7 @@ fn a_mapping_to_a_missing_variable_names_the_file_line_and_variable() {
 
 #[test]
 fn help_lists_run_and_demo_and_the_run_options() {
-    let output = Command::new(env!("CARGO_BIN_EXE_harness"))
-        .args(["run", "--help"])
-        .output()
-        .unwrap();
-    let help = text(&output.stdout);
+    let (_, help, _) = common::harness(&[&"run", &"--help"]);
     for option in [
         "--fmu",
         "--input",
@@ -280,11 +264,7 @@ fn help_lists_run_and_demo_and_the_run_options() {
     ] {
         assert!(help.contains(option), "{option} missing from\n{help}");
     }
-    let output = Command::new(env!("CARGO_BIN_EXE_harness"))
-        .arg("--help")
-        .output()
-        .unwrap();
-    let help = text(&output.stdout);
+    let (_, help, _) = common::harness(&[&"--help"]);
     assert!(help.contains("run") && help.contains("demo"), "{help}");
 }
 

@@ -403,26 +403,22 @@ fn a_marker_gap_far_from_any_stance_keeps_the_trial() {
 fn start_and_stop_times_and_fill_gaps_crop_a_c3d_run() {
     let fmu = common::fmu_dir();
     let out = tempfile::tempdir().unwrap();
-    let output = std::process::Command::new(env!("CARGO_BIN_EXE_harness"))
-        .args(["run", "--fmu"])
-        .arg(fmu.path())
-        .arg("--input")
-        .arg(walk_zip())
-        .args([
-            "--start-time",
-            "1.6",
-            "--stop-time",
-            "2.5",
-            "--fill-gaps",
-            "0.05",
-        ])
-        .arg("--out")
-        .arg(out.path())
-        .output()
-        .unwrap();
-    let stdout = String::from_utf8_lossy(&output.stdout);
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert!(output.status.success(), "{stdout}\n{stderr}");
+    let (code, stdout, stderr) = common::harness(&[
+        &"run",
+        &"--fmu",
+        &fmu.path(),
+        &"--input",
+        &walk_zip(),
+        &"--start-time",
+        &"1.6",
+        &"--stop-time",
+        &"2.5",
+        &"--fill-gaps",
+        &"0.05",
+        &"--out",
+        &out.path(),
+    ]);
+    assert_eq!(code, Some(0), "{stdout}\n{stderr}");
     assert!(
         stdout.contains("right foot run from 1.6 s to 2.5 s only: --start-time/--stop-time"),
         "{stdout}"
@@ -555,23 +551,6 @@ fn parameter_data(bytes: &[u8], group: &str, name: &str) -> (usize, Vec<usize>) 
     (p.offset + 2 + length + 4 + dimensions, p.dimensions.clone())
 }
 
-/// `harness batch` with `args`, its exit code, stdout and stderr.
-fn batch(args: &[&std::ffi::OsStr]) -> (Option<i32>, String, String) {
-    let fmu = common::fmu_dir();
-    let done = std::process::Command::new(env!("CARGO_BIN_EXE_harness"))
-        .arg("batch")
-        .args(args)
-        .arg("--fmu")
-        .arg(fmu.path())
-        .output()
-        .unwrap();
-    (
-        done.status.code(),
-        String::from_utf8_lossy(&done.stdout).into_owned(),
-        String::from_utf8_lossy(&done.stderr).into_owned(),
-    )
-}
-
 /// `OUT/batch.csv`'s rows as cells by column name.
 fn batch_rows(out: &Path) -> Vec<std::collections::HashMap<String, String>> {
     let mut reader = csv::Reader::from_path(out.join("batch.csv")).unwrap();
@@ -632,7 +611,7 @@ fn a_batch_takes_masses_per_trial_or_subject_and_refuses_a_trial_without() {
     let pattern = std::ffi::OsString::from(format!("{}/*.c3d*", lab.path().display()));
     let output = |name: &str| out.path().join(name).into_os_string();
 
-    let (code, stdout, stderr) = batch(&[&pattern, "--output".as_ref(), &output("none")]);
+    let (code, stdout, stderr) = common::batch(&[&pattern, "--output".as_ref(), &output("none")]);
     assert_eq!(code, Some(5), "{stdout}\n{stderr}");
     assert!(stdout.contains("1 of 2 trials run"), "{stdout}");
     assert!(
@@ -657,7 +636,7 @@ fn a_batch_takes_masses_per_trial_or_subject_and_refuses_a_trial_without() {
 
     let masses = lab.path().join("masses.csv");
     std::fs::write(&masses, "name,body_mass_kg\nnomass,80\n1111111111,70\n").unwrap();
-    let (code, stdout, stderr) = batch(&[
+    let (code, stdout, stderr) = common::batch(&[
         &pattern,
         "--masses".as_ref(),
         masses.as_ref(),
@@ -696,7 +675,7 @@ fn a_batch_takes_masses_per_trial_or_subject_and_refuses_a_trial_without() {
         "{summary}"
     );
     // the same mass by --body-mass alone, and the same peak to the bit
-    let (code, _, _) = batch(&[
+    let (code, _, _) = common::batch(&[
         &pattern,
         "--body-mass".as_ref(),
         "80".as_ref(),
@@ -711,7 +690,7 @@ fn a_batch_takes_masses_per_trial_or_subject_and_refuses_a_trial_without() {
     );
 
     std::fs::write(&masses, "name,body_mass_kg\nnomass,80\nnomas,81\n").unwrap();
-    let (code, _, stderr) = batch(&[
+    let (code, _, stderr) = common::batch(&[
         &pattern,
         "--masses".as_ref(),
         masses.as_ref(),
@@ -728,7 +707,7 @@ fn a_batch_takes_masses_per_trial_or_subject_and_refuses_a_trial_without() {
     );
     assert!(!out.path().join("typo").exists());
     std::fs::write(&masses, "name,body_mass_kg\nnomass,80 kg\n").unwrap();
-    let (code, _, stderr) = batch(&[
+    let (code, _, stderr) = common::batch(&[
         &pattern,
         "--masses".as_ref(),
         masses.as_ref(),
@@ -771,7 +750,7 @@ fn a_batch_takes_a_marker_profile_and_gives_each_trial_its_folder() {
     let output = |name: &str| out.path().join(name).into_os_string();
 
     let (code, stdout, stderr) =
-        batch(&[&pattern(lab.path()), "--output".as_ref(), &output("lab")]);
+        common::batch(&[&pattern(lab.path()), "--output".as_ref(), &output("lab")]);
     assert_eq!(code, Some(0), "{stdout}\n{stderr}");
     let stances = |folder: &str| {
         std::fs::read_to_string(out.path().join(folder).join("stances.csv"))
@@ -780,14 +759,14 @@ fn a_batch_takes_a_marker_profile_and_gives_each_trial_its_folder() {
     assert_eq!(stances("lab/walk.c3d"), stances("lab/walk.c3d.zip"));
     assert!(!out.path().join("lab/walk").exists());
 
-    let (code, stdout, _) = batch(&[
+    let (code, stdout, _) = common::batch(&[
         &pattern(renamed.path()),
         "--output".as_ref(),
         &output("bare"),
     ]);
     assert_eq!(code, Some(5), "{stdout}");
     assert!(stdout.contains("renamed.c3d"), "{stdout}");
-    let (code, stdout, stderr) = batch(&[
+    let (code, stdout, stderr) = common::batch(&[
         &pattern(renamed.path()),
         "--marker-profile".as_ref(),
         profile.as_ref(),
@@ -813,7 +792,7 @@ fn a_batch_takes_a_marker_profile_and_gives_each_trial_its_folder() {
     };
     assert!((right("profile/renamed") - 1.350557).abs() < 5e-7);
 
-    let (code, stdout, stderr) = batch(&[
+    let (code, stdout, stderr) = common::batch(&[
         &pattern(renamed.path()),
         "--marker-profile".as_ref(),
         profile.as_ref(),

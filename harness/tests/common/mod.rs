@@ -15,6 +15,31 @@ pub fn fmu_dir() -> TempDir {
     test_support::unzipped_fmu(&achilles_so(), "Achilles", achilles::MODEL_DESCRIPTION_XML)
 }
 
+/// `harness ARGS…` (the binary under test) run to its end: its exit code, stdout and
+/// stderr.
+pub fn harness(args: &[&dyn AsRef<std::ffi::OsStr>]) -> (Option<i32>, String, String) {
+    let done = std::process::Command::new(env!("CARGO_BIN_EXE_harness"))
+        .args(args.iter().map(|a| a.as_ref()))
+        .output()
+        .expect("run the harness binary");
+    (
+        done.status.code(),
+        String::from_utf8_lossy(&done.stdout).into_owned(),
+        String::from_utf8_lossy(&done.stderr).into_owned(),
+    )
+}
+
+/// `harness batch ARGS… --fmu FMU` with a fresh Achilles FMU: its exit code, stdout and
+/// stderr.
+pub fn batch(args: &[&std::ffi::OsStr]) -> (Option<i32>, String, String) {
+    let fmu = fmu_dir();
+    let fmu = fmu.path();
+    let mut all: Vec<&dyn AsRef<std::ffi::OsStr>> = vec![&"batch"];
+    all.extend(args.iter().map(|a| a as &dyn AsRef<std::ffi::OsStr>));
+    all.extend([&"--fmu" as &dyn AsRef<std::ffi::OsStr>, &fmu]);
+    harness(&all)
+}
+
 /// Amplitude and phase (rad) of the `frequency` Hz component of `y(t)` over the samples
 /// `range`, by least squares on sin and cos: y ≈ a·sin(2πft) + b·cos(2πft) gives
 /// amplitude √(a² + b²) and phase atan2(b, a).
