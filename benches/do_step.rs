@@ -189,46 +189,62 @@ struct Prepared {
 }
 
 impl Prepared {
-    /// `steps` iterations of the loop: set inputs (if fed), then `fmi2DoStep`.
-    /// Panics unless every call returned fmi2OK.
+    /// `steps` iterations of the loop: set inputs (if fed), then `fmi2DoStep` (or the
+    /// Model Exchange cycle). Panics unless every call returned fmi2OK.
     fn run(&mut self, steps: usize) {
+        if self.me {
+            self.run_me(steps);
+        } else {
+            self.run_cs(steps);
+        }
+    }
+
+    /// `steps` explicit Euler cycles: the time, the inputs (if fed) at that time, then the
+    /// states and the derivatives, as the standard has it.
+    fn run_me(&mut self, steps: usize) {
         let api = black_box(self.api);
         let (c, h) = (self.c, self.h);
         let mut t = self.t;
         // OR of every status: 0 iff all were fmi2OK.
         let mut statuses = 0;
-        if self.me {
-            // (x2 and the activation)
-            let mut x = [0.0; 2];
-            let mut dx = [0.0; 2];
-            for i in 0..steps {
-                // SAFETY: a live instance in continuous-time mode; two states.
-                // (as the standard has it: the time, then the inputs at that time)
-                unsafe {
-                    statuses |= (api.set_time)(c, black_box(t));
-                    if let Some(feed) = &self.feed {
-                        let k = i % feed.values.len();
-                        statuses |= (api.set_real)(
-                            c,
-                            feed.vrs.as_ptr(),
-                            feed.vrs.len(),
-                            feed.values[k].as_ptr(),
-                        );
-                    }
-                    if self.feed.as_ref().is_none_or(|f| f.step) {
-                        statuses |= (api.set_states)(c, x.as_ptr(), 2);
-                        statuses |= (api.get_derivatives)(c, dx.as_mut_ptr(), 2);
-                        x[0] += h * dx[0];
-                        x[1] += h * dx[1];
-                    }
+        // (x2 and the activation)
+        let mut x = [0.0; 2];
+        let mut dx = [0.0; 2];
+        for i in 0..steps {
+            // SAFETY: a live instance in continuous-time mode; two states.
+            unsafe {
+                statuses |= (api.set_time)(c, black_box(t));
+                if let Some(feed) = &self.feed {
+                    let k = i % feed.values.len();
+                    statuses |= (api.set_real)(
+                        c,
+                        feed.vrs.as_ptr(),
+                        feed.vrs.len(),
+                        feed.values[k].as_ptr(),
+                    );
                 }
-                t += h;
+                if self.feed.as_ref().is_none_or(|f| f.step) {
+                    statuses |= (api.set_states)(c, x.as_ptr(), 2);
+                    statuses |= (api.get_derivatives)(c, dx.as_mut_ptr(), 2);
+                    x[0] += h * dx[0];
+                    x[1] += h * dx[1];
+                }
             }
-            self.t = t;
-            assert_eq!(statuses, 0, "a call did not return fmi2OK");
-            black_box(x);
-            return;
+            t += h;
         }
+        self.t = t;
+        assert_eq!(statuses, 0, "a call did not return fmi2OK");
+        black_box(x);
+    }
+
+    /// `steps` co-simulation steps, each after the fed inputs and their derivatives; then
+    /// the probe read back, finite.
+    fn run_cs(&mut self, steps: usize) {
+        let api = black_box(self.api);
+        let (c, h) = (self.c, self.h);
+        let mut t = self.t;
+        // OR of every status: 0 iff all were fmi2OK.
+        let mut statuses = 0;
         match &self.feed {
             None => {
                 for _ in 0..steps {
@@ -837,7 +853,21 @@ fn main() {
         1
     };
     let batches = 7;
+    co_simulation(scale, batches);
+    fed_inputs(scale, batches);
+    model_exchange(scale, batches);
+    instance_memory();
+    dlopened(scale, batches);
+}
 
+/// A zero heap-allocation count per iteration is the goal.
+fn allocations(key: &str, label: &str, allocs: f64) {
+    figure(key, label, allocs, "", Some((0.0, "=")));
+}
+
+/// `fmi2DoStep` with held inputs: the linear force-driven and the non-linear
+/// length-driven case.
+fn co_simulation(scale: usize, batches: usize) {
     println!("fmi2DoStep through the C ABI, in-process (h = 1 ms unless said), best of {batches} batches");
     let (ns, allocs) = measure(&mut linear(), 100_000 / scale, batches);
     figure(
@@ -854,12 +884,10 @@ fn main() {
         "ns",
         Some((25.0, "Reference FMUs")),
     );
-    figure(
+    allocations(
         "do_step.linear.allocs",
         "  heap allocations per step",
         allocs,
-        "",
-        Some((0.0, "=")),
     );
 
     let (ns, allocs) = measure(&mut length(), 20_000 / scale, batches);
@@ -870,14 +898,16 @@ fn main() {
         "ns",
         Some((1000.0, "target ≤")),
     );
-    figure(
+    allocations(
         "do_step.length.allocs",
         "  heap allocations per step",
         allocs,
-        "",
-        Some((0.0, "=")),
     );
+}
 
+/// Inputs set before every step: the length drive's sine, the inverse-dynamics drive's
+/// trial (the step alone by difference), and `fmi2SetReal` of those 12 inputs alone.
+fn fed_inputs(scale: usize, batches: usize) {
     let ((with, allocs), sets) = measure_pair(
         &mut length_sine(true),
         &mut length_sine(false),
@@ -891,12 +921,10 @@ fn main() {
         "ns",
         Some((1000.0, "target ≤")),
     );
-    figure(
+    allocations(
         "do_step.length_sine.allocs",
         "  heap allocations per step (set, derivative, step)",
         allocs,
-        "",
-        Some((0.0, "=")),
     );
 
     let ((with, allocs), sets) = measure_pair(
@@ -926,12 +954,10 @@ fn main() {
         "ns",
         Some((60.0, "target ≤")),
     );
-    figure(
+    allocations(
         "do_step.id.allocs",
         "  heap allocations per step (sets and step)",
         allocs,
-        "",
-        Some((0.0, "=")),
     );
 
     let (ns, allocs) = measure(&mut id_values(), 10_000 / scale, batches);
@@ -949,14 +975,16 @@ fn main() {
         "ns",
         None,
     );
-    figure(
+    allocations(
         "set_real.id12.allocs",
         "  heap allocations per call",
         allocs,
-        "",
-        Some((0.0, "=")),
     );
+}
 
+/// An explicit Euler solver's Model Exchange cycle: the force drive, and the
+/// inverse-dynamics drive after its 12 inputs (by difference).
+fn model_exchange(scale: usize, batches: usize) {
     println!("\nModel Exchange: an explicit Euler solver's cycle (fmi2SetTime, fmi2SetContinuousStates, fmi2GetDerivatives)");
     let (ns, allocs) = measure(&mut me_cycle(), 100_000 / scale, batches);
     figure(
@@ -966,13 +994,7 @@ fn main() {
         "ns",
         Some((30.0, "target ≤")),
     );
-    figure(
-        "me.cycle.allocs",
-        "  heap allocations per cycle",
-        allocs,
-        "",
-        Some((0.0, "=")),
-    );
+    allocations("me.cycle.allocs", "  heap allocations per cycle", allocs);
     let ((with, allocs), sets) = measure_pair(
         &mut me_inverse_dynamics(true),
         &mut me_inverse_dynamics(false),
@@ -986,16 +1008,16 @@ fn main() {
         "ns",
         None,
     );
-    figure(
+    allocations(
         "me.id.allocs",
         "  heap allocations per cycle (sets and cycle)",
         allocs,
-        "",
-        Some((0.0, "=")),
     );
+}
 
-    // Bytes per instance: what fmi2Instantiate leaves allocated; then what initialising
-    // and stepping add (lazily allocated state would show there).
+/// Bytes per instance: what fmi2Instantiate leaves allocated; then what initialising and
+/// stepping add (lazily allocated state would show there).
+fn instance_memory() {
     let before = heap();
     let c = instantiate();
     let after = heap();
@@ -1049,7 +1071,10 @@ fn main() {
         freed.2, before.2,
         "fmi2FreeInstance must free what fmi2Instantiate allocated"
     );
+}
 
+/// The same loop on dlopened binaries: the C Dahlquist fixture and the packaged FMU.
+fn dlopened(scale: usize, batches: usize) {
     println!("\nThe same loop on dlopened binaries (no allocation counts: they have their own allocator)");
     match std::panic::catch_unwind(|| {
         let euler = measure(&mut dahlquist(false), 100_000 / scale, batches).0;
