@@ -6,31 +6,13 @@
 
 use harness::c3d::{plates, C3d, PlateType, Processor, ReadOptions, Storage, Values};
 use nalgebra::Vector3;
-use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 /// The bytes of `name` from one of the data/ archives.
 fn file(name: &str) -> &'static [u8] {
     static FILES: OnceLock<Vec<(String, Vec<u8>)>> = OnceLock::new();
-    let files = FILES.get_or_init(|| {
-        let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data");
-        let mut out = Vec::new();
-        for archive in [
-            "c3d-samples/c3d-samples.zip",
-            "kineticstoolkit-c3d/walk.c3d.zip",
-        ] {
-            let f = std::fs::File::open(data.join(archive)).unwrap();
-            let mut zip = zip::ZipArchive::new(f).unwrap();
-            for i in 0..zip.len() {
-                let mut entry = zip.by_index(i).unwrap();
-                let mut bytes = Vec::new();
-                entry.read_to_end(&mut bytes).unwrap();
-                out.push((entry.name().to_string(), bytes));
-            }
-        }
-        out
-    });
+    let files = FILES.get_or_init(hostile_c3d::real_files);
     &files
         .iter()
         .find(|(n, _)| n == name)

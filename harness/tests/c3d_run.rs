@@ -19,17 +19,10 @@
 use harness::c3d::C3d;
 use harness::kinematics::lab::{lab_trial, LabOptions};
 use harness::kinematics::profile::{MarkerProfile, Side};
-use harness::run::lab::{read_c3d, run_c3d, run_c3d_read, LabRunConfig, LabRunResult};
+use harness::run::lab::{run_c3d, run_c3d_read, LabRunConfig, LabRunResult};
 use std::path::{Path, PathBuf};
 mod common;
-
-fn walk_zip() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/kineticstoolkit-c3d/walk.c3d.zip")
-}
-
-fn walk() -> C3d {
-    read_c3d(&walk_zip()).unwrap_or_else(|e| panic!("{e}"))
-}
+use common::{walk, walk_zip};
 
 /// The compared stances as (side, strike, comparison), printed.
 fn compared(result: &LabRunResult) -> Vec<(Side, f64, harness::run::lab::StanceComparison)> {
@@ -278,15 +271,8 @@ fn a_toml_profile_runs_and_a_missing_marker_is_named() {
 fn harness_run_takes_a_c3d_with_no_mapping() {
     let fmu = common::fmu_dir();
     let out = tempfile::tempdir().unwrap();
-    let (code, stdout, stderr) = common::harness(&[
-        &"run",
-        &"--fmu",
-        &fmu.path(),
-        &"--input",
-        &walk_zip(),
-        &"--out",
-        &out.path(),
-    ]);
+    let (code, stdout, stderr) =
+        common::run_trial(fmu.path(), &walk_zip(), &[&"--out", &out.path()]);
     assert_eq!(code, Some(0), "{stdout}\n{stderr}");
     assert!(stdout.contains("Plug-in Gait / CGM"), "{stdout}");
     assert!(
@@ -298,15 +284,7 @@ fn harness_run_takes_a_c3d_with_no_mapping() {
         "{stderr}"
     );
 
-    let (code, _, stderr) = common::harness(&[
-        &"run",
-        &"--fmu",
-        &fmu.path(),
-        &"--input",
-        &walk_zip(),
-        &"--step",
-        &"0.02",
-    ]);
+    let (code, _, stderr) = common::run_trial(fmu.path(), &walk_zip(), &[&"--step", &"0.02"]);
     assert_ne!(code, Some(0));
     assert!(
         stderr.contains("--step is not used with a .c3d input"),
@@ -508,15 +486,8 @@ fn a_trial_without_plates_is_an_error_and_fails_in_a_batch() {
     let lab = tempfile::tempdir().unwrap();
     let trial = walk_without_plates(lab.path());
     let out = tempfile::tempdir().unwrap();
-    let (code, stdout, stderr) = common::harness(&[
-        &"run",
-        &"--fmu",
-        &fmu.path(),
-        &"--input",
-        &trial,
-        &"--out",
-        &out.path().join("run"),
-    ]);
+    let (code, stdout, stderr) =
+        common::run_trial(fmu.path(), &trial, &[&"--out", &out.path().join("run")]);
     assert_eq!(code, Some(1), "{stdout}\n{stderr}");
     assert!(
         stderr.contains(&format!("{}: it has no force plate", trial.display()))

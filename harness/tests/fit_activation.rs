@@ -36,17 +36,7 @@ const TRUTH: Activation = Activation {
     deactivation_time: 0.060,
 };
 
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
-}
-
-fn data(name: &str) -> PathBuf {
-    root().join("data/opensim-rajagopal-emg").join(name)
-}
-
-fn example(name: &str) -> PathBuf {
-    root().join("examples/rajagopal-walk").join(name)
-}
+use common::{rajagopal_data as data, rajagopal_example as example, root};
 
 /// Gaussian noise of standard deviation `sigma`, seeded (xorshift64*, Box–Muller).
 fn noise(seed: u64, n: usize, sigma: f64) -> Vec<f64> {

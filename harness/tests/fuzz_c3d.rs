@@ -15,7 +15,6 @@
 use harness::c3d::{C3d, ReadOptions};
 use proptest::prelude::*;
 use proptest::test_runner::TestRunner;
-use std::io::Read;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::Path;
 use std::sync::OnceLock;
@@ -33,24 +32,11 @@ const NAMES: [&str; 7] = [
 fn seeds() -> &'static [(String, Vec<u8>)] {
     static FILES: OnceLock<Vec<(String, Vec<u8>)>> = OnceLock::new();
     FILES.get_or_init(|| {
-        let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data");
-        let mut out = Vec::new();
-        for archive in [
-            "c3d-samples/c3d-samples.zip",
-            "kineticstoolkit-c3d/walk.c3d.zip",
-        ] {
-            let f = std::fs::File::open(data.join(archive)).unwrap();
-            let mut zip = zip::ZipArchive::new(f).unwrap();
-            for i in 0..zip.len() {
-                let mut entry = zip.by_index(i).unwrap();
-                let mut bytes = Vec::new();
-                entry.read_to_end(&mut bytes).unwrap();
-                let name = entry.name().to_string();
-                // every real file is read as it is
-                if let Err(e) = C3d::parse(&bytes, Path::new(&name), ReadOptions::default()) {
-                    panic!("{e}");
-                }
-                out.push((name, bytes));
+        let mut out = hostile_c3d::real_files();
+        for (name, bytes) in &out {
+            // every real file is read as it is
+            if let Err(e) = C3d::parse(bytes, Path::new(name), ReadOptions::default()) {
+                panic!("{e}");
             }
         }
         assert_eq!(out.len(), NAMES.len());

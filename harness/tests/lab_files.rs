@@ -7,12 +7,13 @@
 use harness::c3d::C3d;
 use harness::kinematics::profile::Side;
 use harness::run::lab::{
-    read_c3d, report_html, run_c3d_read, summary_text, LabRunConfig, LabRunResult,
-    StanceComparison, MALLEOLUS_PEAK_COST,
+    report_html, run_c3d_read, summary_text, LabRunConfig, LabRunResult, StanceComparison,
+    MALLEOLUS_PEAK_COST,
 };
 use nalgebra::Vector3;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 mod common;
+use common::{walk, walk_zip};
 #[path = "common/hostile_c3d.rs"]
 mod hostile_c3d;
 
@@ -24,14 +25,6 @@ fn parse(bytes: &[u8]) -> C3d {
         harness::c3d::ReadOptions::default(),
     )
     .unwrap_or_else(|e| panic!("{e}"))
-}
-
-fn walk_zip() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/kineticstoolkit-c3d/walk.c3d.zip")
-}
-
-fn walk() -> C3d {
-    read_c3d(&walk_zip()).unwrap_or_else(|e| panic!("{e}"))
 }
 
 fn rename(c3d: &mut C3d, from: &str, to: &str) {
@@ -403,21 +396,20 @@ fn a_marker_gap_far_from_any_stance_keeps_the_trial() {
 fn start_and_stop_times_and_fill_gaps_crop_a_c3d_run() {
     let fmu = common::fmu_dir();
     let out = tempfile::tempdir().unwrap();
-    let (code, stdout, stderr) = common::harness(&[
-        &"run",
-        &"--fmu",
-        &fmu.path(),
-        &"--input",
+    let (code, stdout, stderr) = common::run_trial(
+        fmu.path(),
         &walk_zip(),
-        &"--start-time",
-        &"1.6",
-        &"--stop-time",
-        &"2.5",
-        &"--fill-gaps",
-        &"0.05",
-        &"--out",
-        &out.path(),
-    ]);
+        &[
+            &"--start-time",
+            &"1.6",
+            &"--stop-time",
+            &"2.5",
+            &"--fill-gaps",
+            &"0.05",
+            &"--out",
+            &out.path(),
+        ],
+    );
     assert_eq!(code, Some(0), "{stdout}\n{stderr}");
     assert!(
         stdout.contains("right foot run from 1.6 s to 2.5 s only: --start-time/--stop-time"),

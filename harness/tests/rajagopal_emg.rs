@@ -62,17 +62,7 @@ const MOMENT_ARM_M: f64 = 0.05;
 /// The right stances as far as the coordinates and the ID cover them, s.
 const STANCES: [(f64, f64); 2] = [(0.45, 1.003), (1.426, 1.799)];
 
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
-}
-
-fn data(name: &str) -> PathBuf {
-    root().join("data/opensim-rajagopal-emg").join(name)
-}
-
-fn example(name: &str) -> PathBuf {
-    root().join("examples/rajagopal-walk").join(name)
-}
+use common::{rajagopal_data as data, rajagopal_example as example, root};
 
 fn assert_near(what: &str, value: f64, expected: f64, margin: f64) {
     assert!(

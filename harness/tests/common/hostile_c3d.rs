@@ -19,6 +19,27 @@ pub fn real(archive: &str, name: &str) -> Vec<u8> {
     bytes
 }
 
+/// Every file of the C3D archives of data/ (c3d-samples, then kineticstoolkit's walk), as
+/// (name in its archive, bytes).
+pub fn real_files() -> Vec<(String, Vec<u8>)> {
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data");
+    let mut out = Vec::new();
+    for archive in [
+        "c3d-samples/c3d-samples.zip",
+        "kineticstoolkit-c3d/walk.c3d.zip",
+    ] {
+        let f = std::fs::File::open(data.join(archive)).unwrap();
+        let mut zip = zip::ZipArchive::new(f).unwrap();
+        for i in 0..zip.len() {
+            let mut entry = zip.by_index(i).unwrap();
+            let mut bytes = Vec::new();
+            entry.read_to_end(&mut bytes).unwrap();
+            out.push((entry.name().to_string(), bytes));
+        }
+    }
+    out
+}
+
 pub fn walk_bytes() -> Vec<u8> {
     real("kineticstoolkit-c3d/walk.c3d.zip", "walk.c3d")
 }

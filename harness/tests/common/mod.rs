@@ -29,6 +29,43 @@ pub fn harness(args: &[&dyn AsRef<std::ffi::OsStr>]) -> (Option<i32>, String, St
     )
 }
 
+/// `harness run --fmu FMU --input INPUT ARGS…`: its exit code, stdout and stderr.
+pub fn run_trial(
+    fmu: &std::path::Path,
+    input: &std::path::Path,
+    args: &[&dyn AsRef<std::ffi::OsStr>],
+) -> (Option<i32>, String, String) {
+    let mut all: Vec<&dyn AsRef<std::ffi::OsStr>> =
+        vec![&"run", &"--fmu", &fmu, &"--input", &input];
+    all.extend_from_slice(args);
+    harness(&all)
+}
+
+/// The workspace's root folder.
+pub fn root() -> PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+/// A file of OpenSim's Rajagopal walk with EMG, `data/opensim-rajagopal-emg/NAME`.
+pub fn rajagopal_data(name: &str) -> PathBuf {
+    root().join("data/opensim-rajagopal-emg").join(name)
+}
+
+/// A file of the Rajagopal walk example, `examples/rajagopal-walk/NAME`.
+pub fn rajagopal_example(name: &str) -> PathBuf {
+    root().join("examples/rajagopal-walk").join(name)
+}
+
+/// data/kineticstoolkit-c3d/walk.c3d.zip: Vicon Nexus 2.12 + pyCGM2 CGM2.1, 4 plates.
+pub fn walk_zip() -> PathBuf {
+    root().join("data/kineticstoolkit-c3d/walk.c3d.zip")
+}
+
+/// [`walk_zip`] read.
+pub fn walk() -> harness::c3d::C3d {
+    harness::run::lab::read_c3d(&walk_zip()).unwrap_or_else(|e| panic!("{e}"))
+}
+
 /// `harness batch ARGS… --fmu FMU` with a fresh Achilles FMU: its exit code, stdout and
 /// stderr.
 pub fn batch(args: &[&std::ffi::OsStr]) -> (Option<i32>, String, String) {
