@@ -945,3 +945,39 @@ fn a_csv_runs_moment_plot_is_plantarflexion_positive_per_kg_of_the_default_mass(
     let top = common::read_svg(&path, "#1F77B4", "#808080").top_value();
     assert!((top - 130.26 / 80.0).abs() < 0.02, "{top}");
 }
+
+/// No clap below the binary (issue 22): the library's modules take plain option structs;
+/// only `main.rs` and `commands/` (the binary's module tree) name clap. Before, `fit/cli.rs`
+/// derived the `harness fit` arguments and `cosim::Scheme` was a `clap::ValueEnum`.
+#[test]
+fn only_the_binary_parses_the_command_line() {
+    fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
+        for entry in fs::read_dir(dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                rust_files(&path, out);
+            } else if path.extension().is_some_and(|e| e == "rs") {
+                out.push(path);
+            }
+        }
+    }
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut files = Vec::new();
+    rust_files(&src, &mut files);
+    let binary =
+        |path: &Path| path == src.join("main.rs") || path.starts_with(src.join("commands"));
+    let naming_clap: Vec<_> = files
+        .iter()
+        .filter(|path| !binary(path) && fs::read_to_string(path).unwrap().contains("clap"))
+        .collect();
+    assert!(
+        naming_clap.is_empty(),
+        "clap below the binary: {naming_clap:?}"
+    );
+    // (the scan reads the right tree: the binary's side does parse with clap)
+    let commands = files.iter().filter(|path| binary(path)).count();
+    assert!(commands >= 10, "main.rs and commands/: {commands} files");
+    assert!(fs::read_to_string(src.join("main.rs"))
+        .unwrap()
+        .contains("clap::"));
+}
