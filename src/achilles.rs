@@ -2,15 +2,15 @@
 //! [`crate::model`]. This is the only file that knows both.
 
 use crate::enumeration::{self, ActiveForceSource, Anthropometry, Geometry, Lever, Preset};
-use crate::model::activation;
 use crate::model::drive::{self as drives, Source, Uses};
 use crate::model::inverse_dynamics::{
     self, AnkleLoads, FootMotion, FootSegment, GroundReaction, LeverArm, TendonLine, Turn,
 };
 use crate::model::joint::{self, Geometry as JointGeometry};
+use crate::model::{activation, presets};
 use crate::model::{
     ActivationDynamics, ActivationForm, ActiveForce, Drive, Muscle, MuscleTendon, Outputs, Ramp,
-    StepError, Stepper, StepperInputs, Tendon, TendonExponent, PRESETS,
+    StepError, Stepper, StepperInputs, Tendon, TendonExponent,
 };
 use crate::{input, integer, output, parameter};
 use fmi2::access::Entry;
@@ -114,20 +114,17 @@ impl Parameters {
     fn preset(&self) -> Option<&'static crate::model::Preset> {
         match self.preset {
             Preset::Custom => None,
-            item => PRESETS.iter().find(|p| p.name == item.name()),
+            item => presets::by_name(item.name()),
         }
     }
 
     /// The unit in use: the preset's b, k2, k1 and l_AT0 when one is selected.
     fn unit(&self) -> MuscleTendon {
-        let mut unit = self.explicit_unit();
-        if let Some(p) = self.preset() {
-            unit.muscle.b = p.b;
-            unit.muscle.k2 = p.k2;
-            unit.tendon.k1 = p.k1;
-            unit.tendon.rest_length = p.tendon_rest_length;
+        let unit = self.explicit_unit();
+        match self.preset() {
+            Some(p) => p.apply(unit),
+            None => unit,
         }
-        unit
     }
 
     /// The muscle's drive: inverse dynamics feeds it a tendon force, the
@@ -1188,10 +1185,7 @@ impl Model for Achilles {
             let end = end_loads
                 .insert(self.ankle_loads_turned(h, &end_turn))
                 .tendon_demand;
-            Ramp {
-                value: start,
-                rate: (end - start) / h,
-            }
+            Ramp::between(start, end, h)
         } else {
             self.inputs.tendon_force()
         };
@@ -1397,6 +1391,7 @@ impl Model for Achilles {
 mod tests {
     use super::*;
     use crate::exports::*;
+    use crate::model::PRESETS;
     use fmi2::instance::Instance;
     use fmi2::table::Variable;
     use fmi2::types::{Fmi2CallbackFunctions, Fmi2Component, Fmi2Status, FMI2_CO_SIMULATION};

@@ -7,8 +7,11 @@
 //! `modelDescription.xml`, the value-reference and slot constants (`crate::vr`,
 //! `crate::input`, …) and the access table; the packager renders the variable
 //! documentation from it; the FMI layer checks every access against it. This
-//! file names no `crate::` item, so that `build.rs` can include it.
+//! file names no `crate::` item, so that `build.rs` can include it. The names that code
+//! outside the table uses (`harness fit`) are `achilles_model::names`' constants, a
+//! build-dependency too, so that each is written once.
 
+use achilles_model::names::{self, INVERSE_DYNAMICS};
 use fmi2::table::{
     Causality, CoSimulation, ContinuousState, DefaultExperiment, Dependency, Description,
     DisplayUnit, Enumeration, EventIndicator, Kind, ModelExchange, Unit, Variability, Variable,
@@ -168,7 +171,7 @@ const fn state(unit: &'static str, display_unit: Option<&'static str>, nominal: 
 pub const VARIABLES: &[Variable] = &[
     // ---- parameters -------------------------------------------------------
     Variable {
-        name: "drive", vr: 1, causality: Parameter, variability: Fixed,
+        name: names::DRIVE, vr: 1, causality: Parameter, variability: Fixed,
         kind: Kind::enumeration(ENUMERATIONS, "Drive", "auto"),
         description: "What drives the unit: force (input tendon.forceIn), length (input mtu.lengthChange), \
                       inverseDynamics (the ground reaction and foot motion inputs), joint (inputs ankle.angle, knee.angle), \
@@ -182,45 +185,45 @@ pub const VARIABLES: &[Variable] = &[
         description: "The drive that runs: drive, or with drive = auto the one it chose at fmi2ExitInitializationMode",
     },
     Variable {
-        name: "preset", vr: 2, causality: Parameter, variability: Fixed,
+        name: names::PRESET, vr: 2, causality: Parameter, variability: Fixed,
         kind: Kind::Enumeration { type_name: "Preset", start: PRESET_CUSTOM },
         description: "custom uses muscle.b, muscle.k2, tendon.k1 and tendon.restLength as set; \
                       a thesis fit (volunteer, foot, movement) overrides them",
     },
     Variable {
-        name: "muscle.b", vr: 3, causality: Parameter, variability: Fixed,
+        name: names::MUSCLE_B, vr: 3, causality: Parameter, variability: Fixed,
         kind: real("N.s/m", Some("N.s/mm"), 13_500.0, Some(0.0)),
         description: "Muscle damping b, > 0 (default: thesis V1 right plantarflexion, 13.5 N.s/mm)",
     },
     Variable {
-        name: "muscle.k2", vr: 4, causality: Parameter, variability: Fixed,
+        name: names::MUSCLE_K2, vr: 4, causality: Parameter, variability: Fixed,
         kind: real("N/m", Some("N/mm"), 90_000.0, Some(0.0)),
         description: "Muscle parallel stiffness k2, >= 0 (default: V1 right plantarflexion, 90 N/mm)",
     },
     Variable {
-        name: "tendon.k1", vr: 5, causality: Parameter, variability: Fixed,
+        name: names::TENDON_K1, vr: 5, causality: Parameter, variability: Fixed,
         kind: real("N/m", Some("N/mm"), 188_000.0, Some(0.0)),
         description: "Tendon stiffness k1 of F = k1*dref*(d/dref)^alpha with dref = 1 mm, > 0 \
                       (default: 188 N/mm, Lichtwark and Wilson's in-vivo walking value; the thesis fits, \
                       31-145 N/mm from low-load trials, are the presets)",
     },
     Variable {
-        name: "tendon.alpha", vr: 6, causality: Parameter, variability: Fixed,
+        name: names::TENDON_ALPHA, vr: 6, causality: Parameter, variability: Fixed,
         kind: Kind::Integer { start: 1, min: 1, max: 3 },
         description: "Tendon law exponent alpha: 1 linear, 2 or 3 non-linear (MODEL.md Eqn 4.11)",
     },
     Variable {
-        name: "tendon.restLength", vr: 7, causality: Parameter, variability: Fixed,
+        name: names::TENDON_REST_LENGTH, vr: 7, causality: Parameter, variability: Fixed,
         kind: real("m", Some("mm"), 0.1717, Some(0.0)),
         description: "Tendon rest (slack) length l_AT0, > 0 (default: V1 right, ultrasound, 171.7 mm)",
     },
     Variable {
-        name: "muscle.restLength", vr: 8, causality: Parameter, variability: Fixed,
+        name: names::MUSCLE_REST_LENGTH, vr: 8, causality: Parameter, variability: Fixed,
         kind: real("m", Some("mm"), 0.25, Some(0.0)),
         description: "Gastrocnemius rest length l_GM0, > 0 (default: a typical adult belly length, 250 mm)",
     },
     Variable {
-        name: "mtu.geometry", vr: 9, causality: Parameter, variability: Fixed,
+        name: names::MTU_GEOMETRY, vr: 9, causality: Parameter, variability: Fixed,
         kind: Kind::enumeration(ENUMERATIONS, "Geometry", "momentArm"),
         description: "Joint drive: how x1 and the moment arm tendon.leverArm follow the angles; \
                       momentArm: x1 = tendon.momentArm * ankle.angle, r = tendon.momentArm; \
@@ -228,35 +231,35 @@ pub const VARIABLES: &[Variable] = &[
     },
     // ---- activation (MODEL.md section 3: F_CE = a * F_max) ----------------------
     Variable {
-        name: "muscle.activeForceSource", vr: 10, causality: Parameter, variability: Fixed,
+        name: names::MUSCLE_ACTIVE_FORCE_SOURCE, vr: 10, causality: Parameter, variability: Fixed,
         kind: Kind::enumeration(ENUMERATIONS, "ActiveForceSource", "activeForce"),
         description: "Where F_CE comes from: activeForce (input muscle.activeForce, N) or excitation \
                       (muscle.maxForce * muscle.activation, the activation following input muscle.excitation); \
                       with drive = force the tendon force is imposed, so the excitation moves x2 and x1 but not tendon.force",
     },
     Variable {
-        name: "muscle.maxForce", vr: 11, causality: Parameter, variability: Fixed,
+        name: names::MUSCLE_MAX_FORCE, vr: 11, causality: Parameter, variability: Fixed,
         kind: real("N", None, 4690.5737704918, Some(0.0)),
         description: "Maximal contractile force F_max, >= 0 (muscle.activeForceSource = excitation); default: the sum of \
                       the max_isometric_force of gasmed_r (3115.51 N) and gaslat_r (1575.06 N) in the Rajagopal 2016 model \
                       as scaled for OpenSim's example3DWalking (data/opensim-rajagopal-emg/subject_walk_scaled.osim)",
     },
     Variable {
-        name: "muscle.activationTime", vr: 12, causality: Parameter, variability: Fixed,
+        name: names::MUSCLE_ACTIVATION_TIME, vr: 12, causality: Parameter, variability: Fixed,
         kind: real("s", Some("ms"), 0.010, Some(0.0)),
         description: "Activation time constant tau_act of da/dt = (u - a)/tau, tau = tau_act while u > a, > 0 \
                       (default 10 ms: OpenSim's FirstOrderMuscleActivationDynamics); muscle.activationDynamics = openSim \
                       scales it, tau = tau_act * (0.5 + 1.5 a), as OpenSim and Thelen 2003 do",
     },
     Variable {
-        name: "muscle.deactivationTime", vr: 13, causality: Parameter, variability: Fixed,
+        name: names::MUSCLE_DEACTIVATION_TIME, vr: 13, causality: Parameter, variability: Fixed,
         kind: real("s", Some("ms"), 0.040, Some(0.0)),
         description: "Deactivation time constant tau_deact, used while u <= a, > 0 \
                       (default 40 ms: OpenSim's FirstOrderMuscleActivationDynamics); muscle.activationDynamics = openSim \
                       scales it, tau = tau_deact / (0.5 + 1.5 a)",
     },
     Variable {
-        name: "muscle.activationDynamics", vr: 88, causality: Parameter, variability: Fixed,
+        name: names::MUSCLE_ACTIVATION_DYNAMICS, vr: 88, causality: Parameter, variability: Fixed,
         kind: Kind::enumeration(ENUMERATIONS, "ActivationDynamics", "constant"),
         description: "constant: da/dt = (u - a)/tau with tau = muscle.activationTime or muscle.deactivationTime, a(0) = 0; \
                       openSim: OpenSim's FirstOrderMuscleActivationDynamics::calcActivationDerivative (Thelen 2003), \
@@ -264,7 +267,7 @@ pub const VARIABLES: &[Variable] = &[
                       else tau_deact / (0.5 + 1.5 a), a(0) = muscle.minimumActivation",
     },
     Variable {
-        name: "muscle.minimumActivation", vr: 89, causality: Parameter, variability: Fixed,
+        name: names::MUSCLE_MINIMUM_ACTIVATION, vr: 89, causality: Parameter, variability: Fixed,
         kind: real("1", None, 0.01, Some(0.0)),
         description: "Minimum activation a_min of muscle.activationDynamics = openSim, in [0, 1): the floor of u and a, \
                       and a(0) (default 0.01: the minimum_activation and default_activation of gasmed_r and gaslat_r \
@@ -323,7 +326,7 @@ pub const VARIABLES: &[Variable] = &[
         description: "Achilles moment arm: fixed (tendon.momentArm) or geometry (heel.x, heel.y, tendon.phi)",
     },
     Variable {
-        name: "tendon.momentArm", vr: 50, causality: Parameter, variability: Fixed,
+        name: names::TENDON_MOMENT_ARM, vr: 50, causality: Parameter, variability: Fixed,
         kind: real("m", Some("mm"), 0.05, Some(0.0)),
         description: "Achilles tendon moment arm about the ankle, > 0 (fixed lever; joint drive with mtu.geometry = momentArm)",
     },
@@ -357,75 +360,75 @@ pub const VARIABLES: &[Variable] = &[
     },
     // ---- inputs -----------------------------------------------------------
     Variable {
-        name: "tendon.forceIn", vr: 20, causality: Input, variability: Continuous,
+        name: names::TENDON_FORCE_IN, vr: 20, causality: Input, variability: Continuous,
         kind: real("N", None, 0.0, None),
         description: "Imposed tendon force F_AT (drive = force); a tendon only pulls, negative values count as slack",
     },
     Variable {
-        name: "mtu.lengthChange", vr: 21, causality: Input, variability: Continuous,
+        name: names::MTU_LENGTH_CHANGE, vr: 21, causality: Input, variability: Continuous,
         kind: real("m", Some("mm"), 0.0, None),
         description: "Imposed muscle-tendon displacement x1 at the heel from rest, lengthening positive (drive = length)",
     },
     Variable {
-        name: "ankle.angle", vr: 23, causality: Input, variability: Continuous,
+        name: names::ANKLE_ANGLE, vr: 23, causality: Input, variability: Continuous,
         kind: real("rad", Some("deg"), 0.0, None),
         description: "Ankle angle (drive = joint), OpenSim gait2354's ankle_angle_r: dorsiflexion positive, 0 = neutral",
     },
     Variable {
-        name: "knee.angle", vr: 24, causality: Input, variability: Continuous,
+        name: names::KNEE_ANGLE, vr: 24, causality: Input, variability: Continuous,
         kind: real("rad", Some("deg"), 0.0, None),
         description: "Knee angle (drive = joint), OpenSim gait2354's knee_angle_r (mtu.geometry = momentArm ignores it)",
     },
     Variable {
-        name: "muscle.activeForce", vr: 22, causality: Input, variability: Continuous,
+        name: names::MUSCLE_ACTIVE_FORCE, vr: 22, causality: Input, variability: Continuous,
         kind: real("N", None, 0.0, None),
         description: "Contractile-element force F_CE (activation times maximal force), \
                       used with muscle.activeForceSource = activeForce",
     },
     Variable {
-        name: "muscle.excitation", vr: 25, causality: Input, variability: Continuous,
+        name: names::MUSCLE_EXCITATION, vr: 25, causality: Input, variability: Continuous,
         kind: real("1", None, 0.0, None),
         description: "Neural excitation u, 0-1 (e.g. a normalised EMG envelope or a controller's command): drives \
                       muscle.activation; values outside [0, 1] are clamped (with a warning, once per instance)",
     },
     // ---- inverse dynamics inputs (ground frame: x forward, y up) ----------
-    Variable { name: "grf.x", vr: 60, causality: Input, variability: Continuous, kind: real("N", None, 0.0, None),
+    Variable { name: names::GRF_X, vr: 60, causality: Input, variability: Continuous, kind: real("N", None, 0.0, None),
         description: "Ground reaction force on the foot, x" },
-    Variable { name: "grf.y", vr: 61, causality: Input, variability: Continuous, kind: real("N", None, 0.0, None),
+    Variable { name: names::GRF_Y, vr: 61, causality: Input, variability: Continuous, kind: real("N", None, 0.0, None),
         description: "Ground reaction force on the foot, y" },
-    Variable { name: "cop.x", vr: 62, causality: Input, variability: Continuous, kind: real("m", Some("mm"), 0.0, None),
+    Variable { name: names::COP_X, vr: 62, causality: Input, variability: Continuous, kind: real("m", Some("mm"), 0.0, None),
         description: "Centre of pressure, x" },
-    Variable { name: "cop.y", vr: 63, causality: Input, variability: Continuous, kind: real("m", Some("mm"), 0.0, None),
+    Variable { name: names::COP_Y, vr: 63, causality: Input, variability: Continuous, kind: real("m", Some("mm"), 0.0, None),
         description: "Centre of pressure, y" },
-    Variable { name: "grf.torque", vr: 64, causality: Input, variability: Continuous, kind: real("N.m", None, 0.0, None),
+    Variable { name: names::GRF_TORQUE, vr: 64, causality: Input, variability: Continuous, kind: real("N.m", None, 0.0, None),
         description: "Free torque of the ground on the foot about z at the centre of pressure" },
-    Variable { name: "ankle.x", vr: 65, causality: Input, variability: Continuous, kind: real("m", Some("mm"), 0.0, None),
+    Variable { name: names::ANKLE_X, vr: 65, causality: Input, variability: Continuous, kind: real("m", Some("mm"), 0.0, None),
         description: "Ankle joint centre, x" },
-    Variable { name: "ankle.y", vr: 66, causality: Input, variability: Continuous, kind: real("m", Some("mm"), 0.0, None),
+    Variable { name: names::ANKLE_Y, vr: 66, causality: Input, variability: Continuous, kind: real("m", Some("mm"), 0.0, None),
         description: "Ankle joint centre, y" },
-    Variable { name: "foot.angle", vr: 67, causality: Input, variability: Continuous, kind: real("rad", Some("deg"), 0.0, None),
+    Variable { name: names::FOOT_ANGLE, vr: 67, causality: Input, variability: Continuous, kind: real("rad", Some("deg"), 0.0, None),
         description: "Foot angle about z, counter-clockwise (the foot frame's rotation)" },
-    Variable { name: "foot.omega", vr: 68, causality: Input, variability: Continuous, kind: real("rad/s", Some("deg/s"), 0.0, None),
+    Variable { name: names::FOOT_OMEGA, vr: 68, causality: Input, variability: Continuous, kind: real("rad/s", Some("deg/s"), 0.0, None),
         description: "Foot angular velocity (not needed by the Newton-Euler moment when foot.com.ax/ay are given)" },
-    Variable { name: "foot.alpha", vr: 69, causality: Input, variability: Continuous, kind: real("rad/s2", Some("deg/s2"), 0.0, None),
+    Variable { name: names::FOOT_ALPHA, vr: 69, causality: Input, variability: Continuous, kind: real("rad/s2", Some("deg/s2"), 0.0, None),
         description: "Foot angular acceleration" },
-    Variable { name: "foot.com.ax", vr: 70, causality: Input, variability: Continuous, kind: real("m/s2", None, 0.0, None),
+    Variable { name: names::FOOT_COM_AX, vr: 70, causality: Input, variability: Continuous, kind: real("m/s2", None, 0.0, None),
         description: "Acceleration of the foot's centre of mass, x" },
-    Variable { name: "foot.com.ay", vr: 71, causality: Input, variability: Continuous, kind: real("m/s2", None, 0.0, None),
+    Variable { name: names::FOOT_COM_AY, vr: 71, causality: Input, variability: Continuous, kind: real("m/s2", None, 0.0, None),
         description: "Acceleration of the foot's centre of mass, y" },
     // ---- outputs ----------------------------------------------------------
     Variable {
-        name: "tendon.force", vr: 30, causality: Output, variability: Continuous,
+        name: names::TENDON_FORCE, vr: 30, causality: Output, variability: Continuous,
         kind: output("N", None),
         description: "Achilles tendon force F_AT",
     },
     Variable {
-        name: "mtu.displacement", vr: 31, causality: Output, variability: Continuous,
+        name: names::MTU_DISPLACEMENT, vr: 31, causality: Output, variability: Continuous,
         kind: output("m", Some("mm")),
         description: "Muscle-tendon displacement x1 at the heel",
     },
     Variable {
-        name: "muscle.elongation", vr: 32, causality: Output, variability: Continuous,
+        name: names::MUSCLE_ELONGATION, vr: 32, causality: Output, variability: Continuous,
         kind: state("m", Some("mm"), 1e-3),
         description: "Muscle elongation x2 (the first continuous state, nominal 1 mm)",
     },
@@ -443,12 +446,12 @@ pub const VARIABLES: &[Variable] = &[
         description: "Muscle elongation rate dx2/dt (the state derivative)",
     },
     Variable {
-        name: "tendon.elongation", vr: 34, causality: Output, variability: Continuous,
+        name: names::TENDON_ELONGATION, vr: 34, causality: Output, variability: Continuous,
         kind: output("m", Some("mm")),
         description: "Tendon elongation x1 - x2",
     },
     Variable {
-        name: "tendon.strain", vr: 35, causality: Output, variability: Continuous,
+        name: names::TENDON_STRAIN, vr: 35, causality: Output, variability: Continuous,
         kind: output("1", Some("%")),
         description: "Tendon strain (x1 - x2)/l_AT0; tendons start to fail at 6-10 %",
     },
@@ -485,7 +488,7 @@ pub const VARIABLES: &[Variable] = &[
     Variable { name: "tendon.leverArm", vr: 85, causality: Output, variability: Continuous, kind: output("m", Some("mm")),
         description: "Achilles tendon moment arm in use r: the inverse dynamics' lever (tendon.lever), \
                       or the joint drive's dl/d(ankle.angle) (mtu.geometry = momentArm: tendon.momentArm; gait2354: of med_gas_r's path)" },
-    Variable { name: "tendon.ankleMoment", vr: 86, causality: Output, variability: Continuous, kind: output("N.m", None),
+    Variable { name: names::TENDON_ANKLE_MOMENT, vr: 86, causality: Output, variability: Continuous, kind: output("N.m", None),
         description: "Moment of the tendon on the foot about the ankle, -tendon.leverArm * tendon.force; \
                       negative = plantarflexion (OpenSim's sign)" },
 ];
@@ -495,7 +498,7 @@ pub const VARIABLES: &[Variable] = &[
 /// da/dt is 0 there from both sides, so no event indicator is needed.
 pub const CONTINUOUS_STATES: &[ContinuousState] = &[
     ContinuousState {
-        state: "muscle.elongation",
+        state: names::MUSCLE_ELONGATION,
         derivative: "muscle.velocity",
     },
     ContinuousState {
@@ -515,85 +518,54 @@ pub const EVENT_INDICATORS: &[EventIndicator] = &[EventIndicator {
                   x1 from the angles through mtu.geometry)",
 }];
 
-/// The inputs the inverse dynamics uses (foot.omega is not one: the moment
-/// needs only the COM acceleration, §2).
-const INVERSE_DYNAMICS: [&str; 11] = [
-    "grf.x",
-    "grf.y",
-    "cop.x",
-    "cop.y",
-    "grf.torque",
-    "ankle.x",
-    "ankle.y",
-    "foot.angle",
-    "foot.alpha",
-    "foot.com.ax",
-    "foot.com.ay",
-];
-
 /// x2, the tendon force of the force drive, the displacement of the length
 /// drive and the joint angles of the joint drive (the knee through gait2354).
 const UNIT: [&str; 5] = [
-    "muscle.elongation",
-    "tendon.forceIn",
-    "mtu.lengthChange",
-    "ankle.angle",
-    "knee.angle",
+    names::MUSCLE_ELONGATION,
+    names::TENDON_FORCE_IN,
+    names::MTU_LENGTH_CHANGE,
+    names::ANKLE_ANGLE,
+    names::KNEE_ANGLE,
 ];
 
 /// The muscle–tendon outputs: the unit's inputs, x2, and the inverse dynamics
 /// that drives it in `inverseDynamics`.
-const MUSCLE_TENDON: [&str; 16] = concat(UNIT, INVERSE_DYNAMICS);
+const MUSCLE_TENDON: [&str; 16] = names::concat(UNIT, INVERSE_DYNAMICS);
 
 /// The same and F_CE, which moves the muscle (dx2/dt, Eqn 4.10): the input,
 /// or F_max times the activation state.
-const MUSCLE_VELOCITY: [&str; 18] =
-    concat(MUSCLE_TENDON, ["muscle.activeForce", "muscle.activation"]);
-
-const fn concat<const A: usize, const B: usize, const C: usize>(
-    a: [&'static str; A],
-    b: [&'static str; B],
-) -> [&'static str; C] {
-    let mut out = [""; C];
-    let mut i = 0;
-    while i < A {
-        out[i] = a[i];
-        i += 1;
-    }
-    while i < C {
-        out[i] = b[i - A];
-        i += 1;
-    }
-    out
-}
+const MUSCLE_VELOCITY: [&str; 18] = names::concat(
+    MUSCLE_TENDON,
+    [names::MUSCLE_ACTIVE_FORCE, "muscle.activation"],
+);
 
 /// What every output and the derivative depend on (`ModelStructure`), as the
 /// union over the drives; `tests/model_structure.rs` checks it against the
 /// model by perturbing every input and the state.
 #[rustfmt::skip]
 pub const DEPENDENCIES: &[Dependency] = &[
-    Dependency { unknown: "tendon.force", knowns: &MUSCLE_TENDON },
-    Dependency { unknown: "mtu.displacement", knowns: &MUSCLE_TENDON },
+    Dependency { unknown: names::TENDON_FORCE, knowns: &MUSCLE_TENDON },
+    Dependency { unknown: names::MTU_DISPLACEMENT, knowns: &MUSCLE_TENDON },
     // the state itself, which depends on no other known (as the Reference FMUs declare it)
-    Dependency { unknown: "muscle.elongation", knowns: &[] },
+    Dependency { unknown: names::MUSCLE_ELONGATION, knowns: &[] },
     Dependency { unknown: "muscle.velocity", knowns: &MUSCLE_VELOCITY },
     Dependency { unknown: "muscle.activation", knowns: &[] },
-    Dependency { unknown: "muscle.activationRate", knowns: &["muscle.excitation", "muscle.activation"] },
-    Dependency { unknown: "tendon.elongation", knowns: &MUSCLE_TENDON },
-    Dependency { unknown: "tendon.strain", knowns: &MUSCLE_TENDON },
+    Dependency { unknown: "muscle.activationRate", knowns: &[names::MUSCLE_EXCITATION, "muscle.activation"] },
+    Dependency { unknown: names::TENDON_ELONGATION, knowns: &MUSCLE_TENDON },
+    Dependency { unknown: names::TENDON_STRAIN, knowns: &MUSCLE_TENDON },
     Dependency { unknown: "tendon.length", knowns: &MUSCLE_TENDON },
-    Dependency { unknown: "muscle.length", knowns: &["muscle.elongation"] },
+    Dependency { unknown: "muscle.length", knowns: &[names::MUSCLE_ELONGATION] },
     Dependency { unknown: "mtu.length", knowns: &MUSCLE_TENDON },
     Dependency { unknown: "ankle.moment", knowns: &INVERSE_DYNAMICS },
-    Dependency { unknown: "ankle.force.x", knowns: &["grf.x", "foot.com.ax"] },
-    Dependency { unknown: "ankle.force.y", knowns: &["grf.y", "foot.com.ay"] },
+    Dependency { unknown: "ankle.force.x", knowns: &[names::GRF_X, names::FOOT_COM_AX] },
+    Dependency { unknown: "ankle.force.y", knowns: &[names::GRF_Y, names::FOOT_COM_AY] },
     Dependency { unknown: "ankle.contactForce.x", knowns: &INVERSE_DYNAMICS },
     Dependency { unknown: "ankle.contactForce.y", knowns: &INVERSE_DYNAMICS },
     // the perpendicular distance of the tendon line turns with the foot: constant
     // and the joint drive's: constant for momentArm, dl/dθ_ankle(θ_ankle, θ_knee) for gait2354
-    Dependency { unknown: "tendon.leverArm", knowns: &["ankle.angle", "knee.angle"] },
+    Dependency { unknown: "tendon.leverArm", knowns: &[names::ANKLE_ANGLE, names::KNEE_ANGLE] },
     // −r·F_AT: as tendon.force (whose knowns include the angles)
-    Dependency { unknown: "tendon.ankleMoment", knowns: &MUSCLE_TENDON },
+    Dependency { unknown: names::TENDON_ANKLE_MOMENT, knowns: &MUSCLE_TENDON },
 ];
 
 /// The whole table.

@@ -66,7 +66,8 @@
 //! around it.
 
 use super::muscle_tendon::ParameterError;
-use super::stepper::Ramp;
+use super::names;
+use super::ramp::Ramp;
 
 /// How the time constant depends on the activation (see the module's notes).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -113,7 +114,7 @@ pub fn validate_minimum_activation(value: f64) -> Result<(), ParameterError> {
         Ok(())
     } else {
         Err(ParameterError {
-            parameter: "muscle.minimumActivation",
+            parameter: names::MUSCLE_MINIMUM_ACTIVATION,
             value,
             requirement: "in [0, 1)",
         })
@@ -229,8 +230,8 @@ impl ActivationDynamics {
     /// form's minimum activation in [0, 1).
     pub fn validate(&self) -> Result<(), ParameterError> {
         for (parameter, value) in [
-            ("muscle.activationTime", self.activation_time),
-            ("muscle.deactivationTime", self.deactivation_time),
+            (names::MUSCLE_ACTIVATION_TIME, self.activation_time),
+            (names::MUSCLE_DEACTIVATION_TIME, self.deactivation_time),
         ] {
             if !(value > 0.0 && value.is_finite()) {
                 return Err(ParameterError {

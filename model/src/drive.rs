@@ -4,7 +4,9 @@
 //! `harness fit`, which reads parameters as the FMU reads them.
 //!
 //! The names are the model's quantities as the FMU's variable table spells
-//! them (`drive`, `grf.x`, …); nothing here knows how they are set.
+//! them ([`crate::names`]); nothing here knows how they are set.
+
+use crate::names;
 
 /// What drives the unit (the FMU's `drive`, without `auto`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -18,24 +20,6 @@ pub enum Source {
     /// The joint angles through `mtu.geometry` (mode 2).
     Joint,
 }
-
-/// The inverse dynamics' inputs. `foot.omega` is one of the foot's motion
-/// although the moment does not need it (§2: the COM acceleration is given):
-/// it comes with the others in a recording, and is used or refused with them.
-const INVERSE_DYNAMICS: [&str; 12] = [
-    "grf.x",
-    "grf.y",
-    "cop.x",
-    "cop.y",
-    "grf.torque",
-    "ankle.x",
-    "ankle.y",
-    "foot.angle",
-    "foot.omega",
-    "foot.alpha",
-    "foot.com.ax",
-    "foot.com.ay",
-];
 
 impl Source {
     /// Every drive, in the order of the FMU's `Drive` items.
@@ -59,10 +43,11 @@ impl Source {
     /// The inputs this drive reads (the knee only through `mtu.geometry = gait2354`).
     pub fn inputs(self) -> &'static [&'static str] {
         match self {
-            Source::Force => &["tendon.forceIn"],
-            Source::Length => &["mtu.lengthChange"],
-            Source::InverseDynamics => &INVERSE_DYNAMICS,
-            Source::Joint => &["ankle.angle", "knee.angle"],
+            Source::Force => &[names::TENDON_FORCE_IN],
+            Source::Length => &[names::MTU_LENGTH_CHANGE],
+            // (`foot.omega` too: see `names::INVERSE_DYNAMICS_INPUTS`)
+            Source::InverseDynamics => &names::INVERSE_DYNAMICS_INPUTS,
+            Source::Joint => &[names::ANKLE_ANGLE, names::KNEE_ANGLE],
         }
     }
 
@@ -171,17 +156,17 @@ impl Uses {
             }
         }
         match input {
-            "knee.angle" if !self.knee => Some(
+            names::KNEE_ANGLE if !self.knee => Some(
                 "not used with mtu.geometry = momentArm (the knee does not move the unit): \
                  set mtu.geometry = gait2354"
                     .into(),
             ),
-            "muscle.excitation" if !self.excitation => Some(
+            names::MUSCLE_EXCITATION if !self.excitation => Some(
                 "not used with muscle.activeForceSource = activeForce (F_CE is the input \
                  muscle.activeForce): set muscle.activeForceSource = excitation"
                     .into(),
             ),
-            "muscle.activeForce" if self.excitation => Some(
+            names::MUSCLE_ACTIVE_FORCE if self.excitation => Some(
                 "not used with muscle.activeForceSource = excitation (F_CE = muscle.maxForce * \
                  muscle.activation): set muscle.activeForceSource = activeForce"
                     .into(),

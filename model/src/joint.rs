@@ -4,7 +4,7 @@
 //! knee as `knee_angle_r`). With x1 from the angles the unit is length-driven
 //! (`MODEL.md` §3 mode 2), and the tendon puts −r·F_AT on the foot.
 
-use super::stepper::Ramp;
+use super::ramp::Ramp;
 
 pub mod med_gas_r;
 

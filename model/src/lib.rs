@@ -7,7 +7,10 @@
 //! force with its delay line ([`control`]).
 //!
 //! Nothing here knows about FMI: the FMU crate (`achilles`) binds it to its
-//! variable table, and `harness fit` simulates it directly. The continuous
+//! variable table, and `harness fit` simulates it directly, both through the
+//! same pieces: a preset applied to a unit ([`Preset::apply`]), the run over a
+//! table of samples ([`sampled`]), the inputs over a step ([`Ramp`]) and the
+//! variables' names ([`names`]). The continuous
 //! state, its derivative and the algebraic outputs ([`MuscleTendon`]) are kept
 //! apart from the time stepping ([`stepper`]), so a Model Exchange or FMI 3.0
 //! layer can reuse them as they are.
@@ -19,7 +22,10 @@ pub mod integrate;
 pub mod inverse_dynamics;
 pub mod joint;
 pub mod muscle_tendon;
+pub mod names;
 pub mod presets;
+pub mod ramp;
+pub mod sampled;
 pub mod segment;
 pub mod stepper;
 pub mod tendon;
@@ -28,6 +34,7 @@ pub use activation::{ActivationDynamics, Form as ActivationForm};
 pub use control::{Between, DelayLine, DelayedPd, Feedback, PdLaw, Sample};
 pub use muscle_tendon::{Muscle, MuscleTendon, Outputs, ParameterError};
 pub use presets::{Preset, PRESETS};
+pub use ramp::Ramp;
 pub use segment::{Segment, SegmentState, SegmentStepper};
-pub use stepper::{ActiveForce, Drive, Ramp, StepError, Stepper, StepperInputs};
+pub use stepper::{ActiveForce, Drive, StepError, Stepper, StepperInputs};
 pub use tendon::{Tendon, TendonExponent};

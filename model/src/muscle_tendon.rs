@@ -4,6 +4,7 @@
 //! spring k2 in parallel; it sits in series with the tendon spring. The one
 //! continuous state is the muscle elongation x2.
 
+use super::names;
 use super::tendon::Tendon;
 use std::fmt;
 
@@ -79,31 +80,31 @@ impl MuscleTendon {
     pub fn validate(&self) -> Result<(), ParameterError> {
         let checks: [(&'static str, f64, bool, &'static str); 5] = [
             (
-                "muscle.b",
+                names::MUSCLE_B,
                 self.muscle.b,
                 self.muscle.b >= MIN_COEFFICIENT,
                 "finite and >= 1e-6 N.s/m",
             ),
             (
-                "muscle.k2",
+                names::MUSCLE_K2,
                 self.muscle.k2,
                 self.muscle.k2 >= 0.0,
                 "finite and >= 0 N/m",
             ),
             (
-                "tendon.k1",
+                names::TENDON_K1,
                 self.tendon.k1,
                 self.tendon.k1 >= MIN_COEFFICIENT,
                 "finite and >= 1e-6 N/m",
             ),
             (
-                "tendon.restLength",
+                names::TENDON_REST_LENGTH,
                 self.tendon.rest_length,
                 self.tendon.rest_length > 0.0,
                 "finite and > 0 m",
             ),
             (
-                "muscle.restLength",
+                names::MUSCLE_REST_LENGTH,
                 self.muscle.rest_length,
                 self.muscle.rest_length > 0.0,
                 "finite and > 0 m",

@@ -11,7 +11,8 @@
 
 use crate::integrate::{self, IntegrationFailure, Tolerance};
 use crate::muscle_tendon::ParameterError;
-use crate::stepper::{Ramp, StepError};
+use crate::ramp::Ramp;
+use crate::stepper::StepError;
 
 /// The segment and its joint.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -22,6 +22,8 @@
 use super::activation::{clamp_cuts, ActivationDynamics, Form, Piece, Trajectory};
 use super::integrate::{self, Exponential, IntegrationFailure, Tolerance};
 use super::muscle_tendon::{MuscleTendon, Outputs};
+use super::names;
+use super::ramp::Ramp;
 use super::tendon::TendonExponent;
 use std::fmt;
 
@@ -32,26 +34,6 @@ pub enum Drive {
     Force,
     /// The MTU displacement x1 is imposed (§3 mode 2).
     Length,
-}
-
-/// An input over one step: u(s) = value + rate·s for s ∈ [0, h].
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Ramp {
-    pub value: f64,
-    /// du/dt, per second.
-    pub rate: f64,
-}
-
-impl Ramp {
-    /// A held (constant) input.
-    pub fn held(value: f64) -> Self {
-        Self { value, rate: 0.0 }
-    }
-
-    /// u(s).
-    pub fn at(&self, s: f64) -> f64 {
-        self.value + self.rate * s
-    }
 }
 
 /// The unit's inputs over one step.
@@ -211,10 +193,10 @@ impl Stepper {
         let moving = u.rate.to_bits() | (u.value.to_bits() ^ self.activation.to_bits());
         if moving == 0 && self.active_force == ActiveForce::Input {
             let driving = match self.drive {
-                Drive::Force => ("tendon.forceIn", inputs.tendon_force),
-                Drive::Length => ("mtu.lengthChange", inputs.mtu_displacement),
+                Drive::Force => (names::TENDON_FORCE_IN, inputs.tendon_force),
+                Drive::Length => (names::MTU_LENGTH_CHANGE, inputs.mtu_displacement),
             };
-            check_finite([("muscle.activeForce", inputs.active_force), driving])?;
+            check_finite([(names::MUSCLE_ACTIVE_FORCE, inputs.active_force), driving])?;
             let x2 = match self.drive {
                 Drive::Force => self.force_driven(inputs, h),
                 Drive::Length => self.length_driven(inputs, h)?,
@@ -232,15 +214,15 @@ impl Stepper {
     #[inline(never)]
     fn step_activated(&mut self, inputs: &StepperInputs, h: f64) -> Result<(), StepError> {
         let driving = match self.drive {
-            Drive::Force => ("tendon.forceIn", inputs.tendon_force),
-            Drive::Length => ("mtu.lengthChange", inputs.mtu_displacement),
+            Drive::Force => (names::TENDON_FORCE_IN, inputs.tendon_force),
+            Drive::Length => (names::MTU_LENGTH_CHANGE, inputs.mtu_displacement),
         };
-        check_finite([("muscle.activeForce", inputs.active_force), driving])?;
+        check_finite([(names::MUSCLE_ACTIVE_FORCE, inputs.active_force), driving])?;
         let u = inputs.excitation;
         for value in [u.value, u.rate] {
             if !value.is_finite() {
                 return Err(StepError::NonFiniteInput {
-                    input: "muscle.excitation",
+                    input: names::MUSCLE_EXCITATION,
                     value,
                 });
             }
@@ -630,13 +612,14 @@ fn non_finite(ramps: [(&'static str, Ramp); 2]) -> Result<(), StepError> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::muscle_tendon::Muscle;
     use crate::tendon::Tendon;
 
-    /// The default unit of the FMU: b = 13.5 N·s/mm, k2 = 90 N/mm, k1 = 188 N/mm.
-    const UNIT: MuscleTendon = MuscleTendon {
+    /// The default unit of the FMU: b = 13.5 N·s/mm, k2 = 90 N/mm, k1 = 188 N/mm
+    /// (the sampled run's tests take it too).
+    pub(crate) const UNIT: MuscleTendon = MuscleTendon {
         muscle: Muscle {
             b: 13_500.0,
             k2: 90_000.0,
