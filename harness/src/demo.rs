@@ -52,10 +52,10 @@ impl<'a> Run<'a> {
             .enter_initialization_mode()
             .map_err(|e| e.to_string())?;
         let mut run = Run { fmu, instance };
-        let drive = enumeration_item(fmu, "drive", drive)?;
-        let preset = enumeration_item(fmu, "preset", PRESET)?;
-        run.set_integer("drive", drive)?;
-        run.set_integer("preset", preset)?;
+        let drive = enumeration_item(fmu, achilles_model::names::DRIVE, drive)?;
+        let preset = enumeration_item(fmu, achilles_model::names::PRESET, PRESET)?;
+        run.set_integer(achilles_model::names::DRIVE, drive)?;
+        run.set_integer(achilles_model::names::PRESET, preset)?;
         Ok(run)
     }
 
@@ -147,17 +147,17 @@ pub fn run(fmu_path: &Path, out: &Path) -> Result<Vec<Check>, String> {
     // Passive creep (Eqn 4.29): F_CE = 0, a 1 kN step in tendon force.
     let force = 1000.0;
     let mut run = Run::new(&fmu, "force")?;
-    run.set_real("tendon.forceIn", force)?;
+    run.set_real(achilles_model::names::TENDON_FORCE_IN, force)?;
     let (b, k1, k2) = (
-        run.get_real("muscle.b")?,
-        run.get_real("tendon.k1")?,
-        run.get_real("muscle.k2")?,
+        run.get_real(achilles_model::names::MUSCLE_B)?,
+        run.get_real(achilles_model::names::TENDON_K1)?,
+        run.get_real(achilles_model::names::MUSCLE_K2)?,
     );
     let names = [
-        "mtu.displacement",
-        "muscle.elongation",
-        "tendon.elongation",
-        "tendon.strain",
+        achilles_model::names::MTU_DISPLACEMENT,
+        achilles_model::names::MUSCLE_ELONGATION,
+        achilles_model::names::TENDON_ELONGATION,
+        achilles_model::names::TENDON_STRAIN,
     ];
     let (t, cols) = run.record(&names)?;
     let closed: Vec<f64> = t
@@ -201,9 +201,13 @@ pub fn run(fmu_path: &Path, out: &Path) -> Result<Vec<Check>, String> {
     // Isometric (Eqn 4.22): x1 = 0, a 1 kN step in the contractile force.
     let active = 1000.0;
     let mut run = Run::new(&fmu, "length")?;
-    run.set_real("mtu.lengthChange", 0.0)?;
-    run.set_real("muscle.activeForce", active)?;
-    let names = ["tendon.force", "muscle.elongation", "tendon.strain"];
+    run.set_real(achilles_model::names::MTU_LENGTH_CHANGE, 0.0)?;
+    run.set_real(achilles_model::names::MUSCLE_ACTIVE_FORCE, active)?;
+    let names = [
+        achilles_model::names::TENDON_FORCE,
+        achilles_model::names::MUSCLE_ELONGATION,
+        achilles_model::names::TENDON_STRAIN,
+    ];
     let (t, cols) = run.record(&names)?;
     let closed: Vec<f64> = t
         .iter()

@@ -1,6 +1,7 @@
 //! One fitted parameter as reported: SI value, 95 % interval, unit, and the
 //! thesis' display unit (N/mm, N.s/mm).
 
+use achilles_model::names;
 use serde::Serialize;
 
 /// What a fitted quantity is.
@@ -22,9 +23,9 @@ impl Quantity {
     /// The FMU variable (or `excitation.*` for the shape's values).
     pub fn name(self) -> &'static str {
         match self {
-            Quantity::B => "muscle.b",
-            Quantity::K2 => "muscle.k2",
-            Quantity::K1 => "tendon.k1",
+            Quantity::B => names::MUSCLE_B,
+            Quantity::K2 => names::MUSCLE_K2,
+            Quantity::K1 => names::TENDON_K1,
             Quantity::Magnitude => "excitation.magnitude",
             Quantity::Onset => "excitation.onset",
         }

@@ -3,6 +3,7 @@
 
 use super::start_values::{start_value_lines, write_start_values};
 use super::{plot, FitError, FitReport, UnitParameters};
+use achilles_model::names;
 use achilles_model::Drive;
 use std::path::{Path, PathBuf};
 
@@ -79,7 +80,7 @@ pub fn write_outputs(
         &c.time,
         &[
             (c.driving_name.as_str(), &c.driving),
-            ("muscle.activeForce", &c.active),
+            (names::MUSCLE_ACTIVE_FORCE, &c.active),
             (measured_name.as_str(), &c.measured),
             (fitted_name.as_str(), &c.fitted),
             (residual_name.as_str(), &residuals),

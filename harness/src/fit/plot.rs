@@ -2,6 +2,7 @@
 
 use super::FitReport;
 use crate::plot::{Chart, Series};
+use achilles_model::names;
 use std::path::{Path, PathBuf};
 
 /// The files [`write()`] writes into `dir`: the signal plot, then the residuals.
@@ -14,7 +15,7 @@ pub fn paths(dir: &Path) -> [PathBuf; 2] {
 pub fn write(report: &FitReport, dir: &Path) -> Result<Vec<PathBuf>, String> {
     let [signal, residual_path] = paths(dir);
     let c = &report.curve;
-    let (scale, unit) = if c.output_name == "tendon.force" {
+    let (scale, unit) = if c.output_name == names::TENDON_FORCE {
         (1.0, "N")
     } else {
         (1e3, "mm")

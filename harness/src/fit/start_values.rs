@@ -20,6 +20,7 @@
 use super::error::FitError;
 use super::model::UnitParameters;
 use crate::input_file::{Limit, HAND_WRITTEN_BYTES};
+use achilles_model::names;
 use achilles_model::Drive;
 use std::path::Path;
 
@@ -237,12 +238,12 @@ pub fn start_value_lines(p: &UnitParameters, drive: Drive) -> Vec<StartValueLine
     };
     vec![
         StartValueLine {
-            name: "preset".into(),
+            name: names::PRESET.into(),
             value: StartValue::Integer(1),
             comment: Some("custom: the values below, not a thesis preset".into()),
         },
         StartValueLine {
-            name: "drive".into(),
+            name: names::DRIVE.into(),
             value: StartValue::Integer(match drive {
                 Drive::Force => 1,
                 Drive::Length => 2,
@@ -252,14 +253,14 @@ pub fn start_value_lines(p: &UnitParameters, drive: Drive) -> Vec<StartValueLine
                 Drive::Length => "length (mtu.lengthChange drives the unit)".into(),
             }),
         },
-        real("muscle.b", p.b, "N.s/m", "N.s/mm"),
-        real("muscle.k2", p.k2, "N/m", "N/mm"),
+        real(names::MUSCLE_B, p.b, "N.s/m", "N.s/mm"),
+        real(names::MUSCLE_K2, p.k2, "N/m", "N/mm"),
         StartValueLine {
-            name: "tendon.alpha".into(),
+            name: names::TENDON_ALPHA.into(),
             value: StartValue::Integer(p.alpha.as_int().into()),
             comment: Some("tendon law F = k1·δref·(δ/δref)^α, δref = 1 mm".into()),
         },
-        real("tendon.k1", p.k1, "N/m", "N/mm"),
+        real(names::TENDON_K1, p.k1, "N/m", "N/mm"),
     ]
 }
 

@@ -3,6 +3,7 @@
 
 use super::error::FitError;
 use crate::recordings::{Recording, RecordingError};
+use achilles_model::names;
 use std::path::{Path, PathBuf};
 
 /// A signal the fit knows, with the column names it is read from (the FMU output
@@ -31,10 +32,10 @@ impl Signal {
     /// The column names accepted, preferred first.
     pub fn names(self) -> &'static [&'static str] {
         match self {
-            Signal::TendonForce => &["tendon.force", "tendon.forceIn"],
-            Signal::ActiveForce => &["muscle.activeForce"],
-            Signal::MuscleElongation => &["muscle.elongation"],
-            Signal::MtuDisplacement => &["mtu.displacement", "mtu.lengthChange"],
+            Signal::TendonForce => &[names::TENDON_FORCE, names::TENDON_FORCE_IN],
+            Signal::ActiveForce => &[names::MUSCLE_ACTIVE_FORCE],
+            Signal::MuscleElongation => &[names::MUSCLE_ELONGATION],
+            Signal::MtuDisplacement => &[names::MTU_DISPLACEMENT, names::MTU_LENGTH_CHANGE],
         }
     }
 

@@ -63,48 +63,35 @@ use crate::recordings::{Column, Recording};
 use crate::signal::{butterworth_lowpass, DEFAULT_CUTOFF_HZ};
 
 /// FMU input: ground reaction force on the foot, x component, N.
-pub const GRF_X: &str = "grf.x";
+pub const GRF_X: &str = achilles_model::names::GRF_X;
 /// FMU input: ground reaction force on the foot, y component, N.
-pub const GRF_Y: &str = "grf.y";
+pub const GRF_Y: &str = achilles_model::names::GRF_Y;
 /// FMU input: centre of pressure, x, m.
-pub const COP_X: &str = "cop.x";
+pub const COP_X: &str = achilles_model::names::COP_X;
 /// FMU input: centre of pressure, y, m.
-pub const COP_Y: &str = "cop.y";
+pub const COP_Y: &str = achilles_model::names::COP_Y;
 /// FMU input: ground torque about z at the CoP, N·m.
-pub const GRF_TORQUE: &str = "grf.torque";
+pub const GRF_TORQUE: &str = achilles_model::names::GRF_TORQUE;
 /// FMU input: ankle centre, x, m.
-pub const ANKLE_X: &str = "ankle.x";
+pub const ANKLE_X: &str = achilles_model::names::ANKLE_X;
 /// FMU input: ankle centre, y, m.
-pub const ANKLE_Y: &str = "ankle.y";
+pub const ANKLE_Y: &str = achilles_model::names::ANKLE_Y;
 /// FMU input: foot angle θ, counter-clockwise, rad.
-pub const FOOT_ANGLE: &str = "foot.angle";
+pub const FOOT_ANGLE: &str = achilles_model::names::FOOT_ANGLE;
 /// FMU input: foot angular velocity ω = dθ/dt, rad/s.
-pub const FOOT_OMEGA: &str = "foot.omega";
+pub const FOOT_OMEGA: &str = achilles_model::names::FOOT_OMEGA;
 /// FMU input: foot angular acceleration α = d²θ/dt², rad/s².
-pub const FOOT_ALPHA: &str = "foot.alpha";
+pub const FOOT_ALPHA: &str = achilles_model::names::FOOT_ALPHA;
 /// FMU input: acceleration of the foot COM, x, m/s².
-pub const FOOT_COM_AX: &str = "foot.com.ax";
+pub const FOOT_COM_AX: &str = achilles_model::names::FOOT_COM_AX;
 /// FMU input: acceleration of the foot COM, y, m/s².
-pub const FOOT_COM_AY: &str = "foot.com.ay";
+pub const FOOT_COM_AY: &str = achilles_model::names::FOOT_COM_AY;
 /// FMU input: active (contractile) muscle force F_CE, N.
-pub const MUSCLE_ACTIVE_FORCE: &str = "muscle.activeForce";
+pub const MUSCLE_ACTIVE_FORCE: &str = achilles_model::names::MUSCLE_ACTIVE_FORCE;
 
 /// The inverse-dynamics inputs of the FMU that [`FmuInputTable`] always
 /// provides, in column order (`muscle.activeForce` follows when set).
-pub const FMU_INPUT_NAMES: [&str; 12] = [
-    GRF_X,
-    GRF_Y,
-    COP_X,
-    COP_Y,
-    GRF_TORQUE,
-    ANKLE_X,
-    ANKLE_Y,
-    FOOT_ANGLE,
-    FOOT_OMEGA,
-    FOOT_ALPHA,
-    FOOT_COM_AX,
-    FOOT_COM_AY,
-];
+pub const FMU_INPUT_NAMES: [&str; 12] = achilles_model::names::INVERSE_DYNAMICS_INPUTS;
 
 /// A low-pass to apply before differentiating (or not).
 #[derive(Debug, Clone, Copy, PartialEq)]

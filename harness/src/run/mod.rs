@@ -248,20 +248,26 @@ pub fn run(config: &RunConfig) -> Result<RunResult, RunError> {
 /// `tendon.restLength` set, the FMU's default; with the values the FMU used. `None` for a
 /// tendon set by the user or an FMU without these parameters.
 fn tendon_default(settings: &[Setting], trajectory: &Trajectory) -> Option<String> {
-    let k1 = trajectory.parameter("tendon.k1")?;
-    let rest = trajectory.parameter("tendon.restLength")?;
-    let alpha = trajectory.parameter("tendon.alpha").unwrap_or(1.0);
+    let k1 = trajectory.parameter(achilles_model::names::TENDON_K1)?;
+    let rest = trajectory.parameter(achilles_model::names::TENDON_REST_LENGTH)?;
+    let alpha = trajectory
+        .parameter(achilles_model::names::TENDON_ALPHA)
+        .unwrap_or(1.0);
     let values = format!(
         "tendon.k1 = {} N/mm, tendon.restLength = {} mm, tendon.alpha = {alpha}",
         k1 * 1e-3,
         (rest * 1e7).round() / 1e4
     );
     let last = |name: &str| settings.iter().rev().find(|s| s.name == name);
-    match last("preset") {
+    match last(achilles_model::names::PRESET) {
         Some(p) if p.value != "custom" => {
             Some(format!("the {} preset's tendon ({values})", p.value))
         }
-        _ if last("tendon.k1").is_some() || last("tendon.restLength").is_some() => None,
+        _ if last(achilles_model::names::TENDON_K1).is_some()
+            || last(achilles_model::names::TENDON_REST_LENGTH).is_some() =>
+        {
+            None
+        }
         _ => Some(format!("the FMU's default tendon ({values})")),
     }
 }
