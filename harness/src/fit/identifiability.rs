@@ -59,56 +59,103 @@ pub fn analyse(
     relative_half_widths: &[Option<f64>],
     hint: impl Fn(&str) -> Option<String>,
 ) -> (Identifiability, Vec<Verdict>) {
-    let (n, p) = s.shape();
-    let svd = s.clone().svd(false, true);
-    let mut order: Vec<usize> = (0..svd.singular_values.len()).collect();
-    order.sort_by(|&a, &b| svd.singular_values[b].total_cmp(&svd.singular_values[a]));
-    let singular_values: Vec<f64> = order.iter().map(|&i| svd.singular_values[i]).collect();
-    let smax = singular_values.first().copied().unwrap_or(0.0);
-    let smin = if singular_values.len() < p {
-        0.0
-    } else {
-        singular_values.last().copied().unwrap_or(0.0)
-    };
-    let tol = smax * (n.max(p) as f64) * f64::EPSILON;
-    let rank = singular_values.iter().filter(|&&v| v > tol).count();
-    let condition_number = if smin > 0.0 {
-        smax / smin
-    } else {
-        f64::INFINITY
-    };
-    let vt = svd.v_t.unwrap_or_else(|| DMatrix::zeros(p, p));
-    let weakest_direction: Vec<f64> = match order.last() {
-        Some(&i) if singular_values.len() == p => (0..p).map(|j| vt[(i, j)]).collect(),
-        _ => vec![f64::NAN; p],
-    };
+    let spectrum = Spectrum::of(s);
+    let columns = Columns::of(s);
+    let verdicts: Vec<Verdict> = (0..s.ncols())
+        .map(|j| {
+            let reasons =
+                spectrum.reasons(j, &columns, relative_half_widths.get(j).copied().flatten());
+            Verdict {
+                identifiable: reasons.is_empty(),
+                reasons,
+            }
+        })
+        .collect();
+    let (unidentifiable, warnings) = spectrum.warnings(names, &verdicts, hint);
+    (
+        Identifiability {
+            parameters: names.to_vec(),
+            singular_values: spectrum.singular_values,
+            condition_number: spectrum.condition_number,
+            rank: spectrum.rank,
+            collinearity_index: columns.collinearity_index,
+            weakest_direction: spectrum.weakest_direction,
+            unidentifiable,
+            warnings,
+        },
+        verdicts,
+    )
+}
 
-    // Collinearity index of the unit-norm columns.
-    let mut normalized = s.clone();
-    let column_norms: Vec<f64> = (0..p).map(|j| s.column(j).norm()).collect();
-    let largest_column = column_norms.iter().fold(0.0_f64, |m, &v| m.max(v));
-    for (j, &norm) in column_norms.iter().enumerate() {
-        if norm > 0.0 {
-            normalized.column_mut(j).scale_mut(1.0 / norm);
+/// The singular values of the sensitivity matrix, largest first, and what they say.
+struct Spectrum {
+    p: usize,
+    /// The SVD's indices of `singular_values`, in their order.
+    order: Vec<usize>,
+    singular_values: Vec<f64>,
+    /// The right singular vectors, by the SVD's index (rows).
+    vt: DMatrix<f64>,
+    smax: f64,
+    /// Below it a singular value counts as zero.
+    tol: f64,
+    rank: usize,
+    condition_number: f64,
+    weakest_direction: Vec<f64>,
+}
+
+impl Spectrum {
+    fn of(s: &DMatrix<f64>) -> Spectrum {
+        let (n, p) = s.shape();
+        let svd = s.clone().svd(false, true);
+        let mut order: Vec<usize> = (0..svd.singular_values.len()).collect();
+        order.sort_by(|&a, &b| svd.singular_values[b].total_cmp(&svd.singular_values[a]));
+        let singular_values: Vec<f64> = order.iter().map(|&i| svd.singular_values[i]).collect();
+        let smax = singular_values.first().copied().unwrap_or(0.0);
+        let smin = if singular_values.len() < p {
+            0.0
+        } else {
+            singular_values.last().copied().unwrap_or(0.0)
+        };
+        let tol = smax * (n.max(p) as f64) * f64::EPSILON;
+        let rank = singular_values.iter().filter(|&&v| v > tol).count();
+        let condition_number = if smin > 0.0 {
+            smax / smin
+        } else {
+            f64::INFINITY
+        };
+        let vt = svd.v_t.unwrap_or_else(|| DMatrix::zeros(p, p));
+        let weakest_direction: Vec<f64> = match order.last() {
+            Some(&i) if singular_values.len() == p => (0..p).map(|j| vt[(i, j)]).collect(),
+            _ => vec![f64::NAN; p],
+        };
+        Spectrum {
+            p,
+            order,
+            singular_values,
+            vt,
+            smax,
+            tol,
+            rank,
+            condition_number,
+            weakest_direction,
         }
     }
-    let nsv = normalized.singular_values();
-    let nmin = nsv.iter().fold(f64::INFINITY, |m, &v| m.min(v));
-    let collinearity_index = if nmin > 0.0 && nsv.len() == p {
-        1.0 / nmin
-    } else {
-        f64::INFINITY
-    };
 
-    let weak_limit = smax / CONDITION_LIMIT;
-    let mut verdicts = Vec::with_capacity(p);
-    for j in 0..p {
+    /// The matrix cannot separate all the parameters.
+    fn ill_conditioned(&self) -> bool {
+        self.condition_number > CONDITION_LIMIT || self.rank < self.p
+    }
+
+    /// Why parameter `j` is not identifiable (empty when it is), from its column,
+    /// its relative half-width and its share of the weak directions.
+    fn reasons(&self, j: usize, columns: &Columns, half_width: Option<f64>) -> Vec<String> {
         let mut reasons = Vec::new();
-        if column_norms[j] <= 1e-10 * largest_column || column_norms[j] == 0.0 {
+        let norm = columns.norms[j];
+        if norm <= 1e-10 * columns.largest || norm == 0.0 {
             reasons
                 .push("the measured signal does not depend on it (zero sensitivity)".to_string());
         }
-        match relative_half_widths.get(j).copied().flatten() {
+        match half_width {
             None => reasons.push("its 95 % interval is unbounded".to_string()),
             Some(w) if w.is_nan() || w > RELATIVE_HALF_WIDTH_LIMIT => reasons.push(format!(
                 "its 95 % interval is ±{} % of the estimate (limit {:.0} %)",
@@ -122,55 +169,86 @@ pub fn analyse(
             )),
             Some(_) => {}
         }
-        let in_weak_direction = order.iter().enumerate().any(|(rank_pos, &i)| {
-            let sv = singular_values[rank_pos];
-            (sv < weak_limit || sv <= tol) && vt[(i, j)].abs() >= 0.1
-        }) || (singular_values.len() < p);
-        if in_weak_direction && (condition_number > CONDITION_LIMIT || rank < p) {
+        let weak_limit = self.smax / CONDITION_LIMIT;
+        let in_weak_direction = self.order.iter().enumerate().any(|(rank_pos, &i)| {
+            let sv = self.singular_values[rank_pos];
+            (sv < weak_limit || sv <= self.tol) && self.vt[(i, j)].abs() >= 0.1
+        }) || (self.singular_values.len() < self.p);
+        if in_weak_direction && self.ill_conditioned() {
             reasons.push(format!(
                 "it lies along a near-null direction of the sensitivity matrix \
-                 (condition number {condition_number:.2e}, rank {rank} of {p})"
+                 (condition number {:.2e}, rank {} of {})",
+                self.condition_number, self.rank, self.p
             ));
         }
-        verdicts.push(Verdict {
-            identifiable: reasons.is_empty(),
-            reasons,
-        });
+        reasons
     }
-    let mut warnings = Vec::new();
-    if condition_number > CONDITION_LIMIT || rank < p {
-        warnings.push(format!(
-            "the sensitivity matrix is ill-conditioned (condition number {condition_number:.2e}, \
-             rank {rank} of {p}): this trial cannot separate all the parameters"
-        ));
-    }
-    let mut unidentifiable = Vec::new();
-    for (j, verdict) in verdicts.iter().enumerate() {
-        if verdict.identifiable {
-            continue;
+
+    /// The unidentifiable parameters' names and the warnings: the matrix's
+    /// conditioning, then one per unidentifiable parameter (with its `hint`).
+    fn warnings(
+        &self,
+        names: &[String],
+        verdicts: &[Verdict],
+        hint: impl Fn(&str) -> Option<String>,
+    ) -> (Vec<String>, Vec<String>) {
+        let mut warnings = Vec::new();
+        if self.ill_conditioned() {
+            warnings.push(format!(
+                "the sensitivity matrix is ill-conditioned (condition number {:.2e}, rank {} \
+                 of {}): this trial cannot separate all the parameters",
+                self.condition_number, self.rank, self.p
+            ));
         }
-        unidentifiable.push(names[j].clone());
-        let mut message = format!(
-            "{} is practically unidentifiable from this trial: {}",
-            names[j],
-            verdict.reasons.join("; ")
-        );
-        if let Some(h) = hint(&names[j]) {
-            message.push_str(&format!(". {h}"));
+        let mut unidentifiable = Vec::new();
+        for (j, verdict) in verdicts.iter().enumerate() {
+            if verdict.identifiable {
+                continue;
+            }
+            unidentifiable.push(names[j].clone());
+            let mut message = format!(
+                "{} is practically unidentifiable from this trial: {}",
+                names[j],
+                verdict.reasons.join("; ")
+            );
+            if let Some(h) = hint(&names[j]) {
+                message.push_str(&format!(". {h}"));
+            }
+            warnings.push(message);
         }
-        warnings.push(message);
+        (unidentifiable, warnings)
     }
-    (
-        Identifiability {
-            parameters: names.to_vec(),
-            singular_values,
-            condition_number,
-            rank,
+}
+
+/// The columns' norms and the collinearity index of the unit-norm columns.
+struct Columns {
+    norms: Vec<f64>,
+    largest: f64,
+    collinearity_index: f64,
+}
+
+impl Columns {
+    fn of(s: &DMatrix<f64>) -> Columns {
+        let p = s.ncols();
+        let mut normalized = s.clone();
+        let norms: Vec<f64> = (0..p).map(|j| s.column(j).norm()).collect();
+        let largest = norms.iter().fold(0.0_f64, |m, &v| m.max(v));
+        for (j, &norm) in norms.iter().enumerate() {
+            if norm > 0.0 {
+                normalized.column_mut(j).scale_mut(1.0 / norm);
+            }
+        }
+        let nsv = normalized.singular_values();
+        let nmin = nsv.iter().fold(f64::INFINITY, |m, &v| m.min(v));
+        let collinearity_index = if nmin > 0.0 && nsv.len() == p {
+            1.0 / nmin
+        } else {
+            f64::INFINITY
+        };
+        Columns {
+            norms,
+            largest,
             collinearity_index,
-            weakest_direction,
-            unidentifiable,
-            warnings,
-        },
-        verdicts,
-    )
+        }
+    }
 }

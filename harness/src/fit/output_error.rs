@@ -291,6 +291,8 @@ pub fn fit(
     )
 }
 
+/// The fit's result from LM's `outcome`: the estimates with their Wald (and,
+/// when asked, profile) intervals, their identifiability, the statistics.
 fn report(
     problem: &Problem,
     outcome: lm::Outcome,
@@ -305,50 +307,13 @@ fn report(
     let sigma2 = outcome.rss / dof as f64;
     let se = linear::standard_errors(&outcome.jacobian, sigma2);
     let t = stats::t_quantile(0.975, dof as f64);
-    let (t0, t1) = (problem.time[0], problem.time[n - 1]);
-    let duration = t1 - t0;
+    let duration = problem.time[n - 1] - problem.time[0];
     let theta = &outcome.theta;
-    let profile_bounds: Vec<Option<(f64, f64)>> = if profile {
-        (0..p)
-            .map(|j| {
-                Some(profile_interval(
-                    problem,
-                    &outcome,
-                    j,
-                    &se,
-                    t,
-                    dof,
-                    max_iterations,
-                ))
-            })
-            .collect()
-    } else {
-        vec![None; p]
-    };
     let mut estimates = Vec::with_capacity(p);
     for (k, &q) in quantities.iter().enumerate() {
-        let half = t * se[k];
-        let mut e = if q.logarithmic() {
-            let value = theta[k].exp();
-            ParameterEstimate::new(
-                q,
-                value,
-                ((theta[k] - half).exp(), (theta[k] + half).exp()),
-                value * se[k],
-                half.sinh(),
-                "wald on the log scale: exp(ln θ ± t(0.975, n − p)·se), Cov = σ²(JᵀJ)⁻¹",
-            )
-        } else {
-            ParameterEstimate::new(
-                q,
-                theta[k],
-                (theta[k] - half, theta[k] + half),
-                se[k],
-                half / duration,
-                "wald: θ ± t(0.975, n − p)·se, Cov = σ²(JᵀJ)⁻¹ (relative width: of the trial's duration)",
-            )
-        };
-        if let Some((lo, hi)) = profile_bounds[k] {
+        let mut e = wald_estimate(q, theta[k], se[k], t, duration);
+        if profile {
+            let (lo, hi) = profile_interval(problem, &outcome, k, &se, t, dof, max_iterations);
             let map = |v: f64| if q.logarithmic() { v.exp() } else { v };
             e.profile_ci95 = Some([
                 super::estimate::finite(map(lo)),
@@ -357,27 +322,7 @@ fn report(
         }
         estimates.push((q, e));
     }
-    // Sensitivities ∂y/∂θ = −∂r/∂θ; the onset's column per sample interval.
-    let rise = problem.rise().max(1e-9);
-    let mut s = -outcome.jacobian.clone();
-    for (k, q) in quantities.iter().enumerate() {
-        if !q.logarithmic() {
-            s.column_mut(k).scale_mut(rise);
-        }
-    }
-    let names: Vec<String> = quantities.iter().map(|q| q.name().to_owned()).collect();
-    let widths: Vec<Option<f64>> = estimates
-        .iter()
-        .map(|(_, e)| e.relative_ci_half_width)
-        .collect();
-    let (identifiability, verdicts) = identifiability::analyse(&names, &s, &widths, |name| {
-        quantities
-            .iter()
-            .find(|q| q.name() == name)
-            .map(|q| q.hint().to_owned())
-    });
-    apply_verdicts(&mut estimates, &verdicts);
-
+    let identifiability = judge(problem, &outcome, &mut estimates);
     let simulation = problem.simulate(theta)?;
     let (parameters, excitation) = problem.decode(theta);
     let residuals: Vec<f64> = outcome.residuals.iter().copied().collect();
@@ -403,6 +348,81 @@ fn report(
     })
 }
 
+/// The estimate of `q` from θ = `theta` with standard error `se`, `t` =
+/// t(0.975, n − p): on the log scale for a logarithmic quantity, else (the
+/// onset) its relative width of the trial's `duration`.
+fn wald_estimate(q: Quantity, theta: f64, se: f64, t: f64, duration: f64) -> ParameterEstimate {
+    let half = t * se;
+    if q.logarithmic() {
+        let value = theta.exp();
+        ParameterEstimate::new(
+            q,
+            value,
+            ((theta - half).exp(), (theta + half).exp()),
+            value * se,
+            half.sinh(),
+            "wald on the log scale: exp(ln θ ± t(0.975, n − p)·se), Cov = σ²(JᵀJ)⁻¹",
+        )
+    } else {
+        ParameterEstimate::new(
+            q,
+            theta,
+            (theta - half, theta + half),
+            se,
+            half / duration,
+            "wald: θ ± t(0.975, n − p)·se, Cov = σ²(JᵀJ)⁻¹ (relative width: of the trial's duration)",
+        )
+    }
+}
+
+/// The identifiability of the estimates from the sensitivities ∂y/∂θ = −∂r/∂θ
+/// (the onset's column per sample interval), its verdicts applied to them.
+fn judge(
+    problem: &Problem,
+    outcome: &lm::Outcome,
+    estimates: &mut [(Quantity, ParameterEstimate)],
+) -> Identifiability {
+    let quantities = problem.quantities();
+    let rise = problem.rise().max(1e-9);
+    let mut s = -outcome.jacobian.clone();
+    for (k, q) in quantities.iter().enumerate() {
+        if !q.logarithmic() {
+            s.column_mut(k).scale_mut(rise);
+        }
+    }
+    let names: Vec<String> = quantities.iter().map(|q| q.name().to_owned()).collect();
+    let widths: Vec<Option<f64>> = estimates
+        .iter()
+        .map(|(_, e)| e.relative_ci_half_width)
+        .collect();
+    let (identifiability, verdicts) = identifiability::analyse(&names, &s, &widths, |name| {
+        quantities
+            .iter()
+            .find(|q| q.name() == name)
+            .map(|q| q.hint().to_owned())
+    });
+    apply_verdicts(estimates, &verdicts);
+    identifiability
+}
+
+/// LM's settings for the parameters other than θ_j.
+fn without(options: &lm::Options, j: usize, max_iterations: usize) -> lm::Options {
+    let sub = |v: &[f64]| {
+        v.iter()
+            .enumerate()
+            .filter(|(k, _)| *k != j)
+            .map(|(_, x)| *x)
+            .collect::<Vec<f64>>()
+    };
+    lm::Options {
+        max_iterations,
+        fd_steps: sub(&options.fd_steps),
+        scales: sub(&options.scales),
+        lower: sub(&options.lower),
+        upper: sub(&options.upper),
+    }
+}
+
 /// The profile-likelihood 95 % interval of θ_j (in the fitted scale): where the
 /// misfit, minimised over the other parameters, reaches RSS_min·(1 + t²/(n − p)).
 /// NaN for a side that does not reach it within the bounds.
@@ -419,20 +439,7 @@ fn profile_interval(
     let p = best.theta.len();
     let full_options = problem.options(&best.theta, max_iterations);
     let others: Vec<usize> = (0..p).filter(|&k| k != j).collect();
-    let sub = |v: &[f64]| {
-        v.iter()
-            .enumerate()
-            .filter(|(k, _)| *k != j)
-            .map(|(_, x)| *x)
-            .collect::<Vec<f64>>()
-    };
-    let options = lm::Options {
-        max_iterations,
-        fd_steps: sub(&full_options.fd_steps),
-        scales: sub(&full_options.scales),
-        lower: sub(&full_options.lower),
-        upper: sub(&full_options.upper),
-    };
+    let options = without(&full_options, j, max_iterations);
     // The profile misfit at θ_j = c, warm-started from `start` (the others).
     let profile_at = |c: f64, start: &DVector<f64>| -> Option<(f64, DVector<f64>)> {
         let embed = |rest: &DVector<f64>| {
@@ -473,23 +480,13 @@ fn profile_interval(
                 return f64::NAN;
             };
             if rss > threshold {
-                let (mut a, mut b) = (inner.0, c);
-                let mut warm = inner.1.clone();
-                for _ in 0..30 {
-                    let mid = 0.5 * (a + b);
-                    match profile_at(mid, &warm) {
-                        Some((r, _)) if r > threshold => b = mid,
-                        Some((_, rest)) => {
-                            a = mid;
-                            warm = rest;
-                        }
-                        None => b = mid,
-                    }
-                    if (b - a).abs() <= 1e-6 * step0.max(1e-12) {
-                        break;
-                    }
-                }
-                return 0.5 * (a + b);
+                return lm::bisect_profile(
+                    &profile_at,
+                    &inner,
+                    c,
+                    threshold,
+                    1e-6 * step0.max(1e-12),
+                );
             }
             inner = (c, rest);
             step *= 1.6;

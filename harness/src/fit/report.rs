@@ -195,84 +195,96 @@ impl FitReport {
                 ));
             }
         }
-        let table = |s: &mut String,
-                     title: &str,
-                     parameters: &BTreeMap<String, ParameterEstimate>| {
-            s.push_str(&format!("{title}\n"));
-            for (name, e) in parameters {
-                let d = &e.display;
-                let bound =
-                    |v: Option<f64>| v.map_or("unbounded".to_string(), |v| format!("{v:.4}"));
-                if e.identifiable {
-                    s.push_str(&format!(
-                        "  {name:<22} {:>12.4} {:<7} 95 % CI [{}, {}]{}\n",
-                        d.value,
-                        d.unit,
-                        bound(d.ci95[0]),
-                        bound(d.ci95[1]),
-                        if e.at_bound { "  (at the bound 0)" } else { "" }
-                    ));
-                } else {
-                    s.push_str(&format!(
-                        "  {name:<22} NOT IDENTIFIABLE from this trial (value {:.4} {} is arbitrary; 95 % CI [{}, {}])\n",
-                        d.value,
-                        d.unit,
-                        bound(d.ci95[0]),
-                        bound(d.ci95[1])
-                    ));
-                }
-            }
-        };
         if let Some(e) = &self.equation_error {
-            table(
-                &mut s,
-                "Method 1, equation error (thesis §5.3):",
-                &e.parameters,
-            );
-            s.push_str(&format!(
-                "  Eqn 4.10 RMSE {:.4} N (R² {:.4}), Eqn 4.11 RMSE {:.4} N (R² {:.4})\n",
-                e.muscle_equation.rmse,
-                e.muscle_equation.r_squared,
-                e.tendon_equation.rmse,
-                e.tendon_equation.r_squared
-            ));
-            if let Some(o) = &e.simulated_output {
-                s.push_str(&format!(
-                    "  simulated {} with these values: RMSE {:.4e} {}\n",
-                    self.measured, o.rmse, o.unit
-                ));
-            }
+            self.equation_error_lines(&mut s, e);
         }
         if let Some(o) = &self.output_error {
-            table(&mut s, "Method 2, output error:", &o.parameters);
-            let st = &o.statistics;
-            s.push_str(&format!(
-                "  RMSE {:.4e} {} (R² {:.6}), AIC {:.1}, BIC {:.1}, n {}, dof {}; residual lag-1 r {:.3}, \
-                 Ljung–Box p {:.3} ({})\n",
-                st.rmse,
-                st.unit,
-                st.r_squared,
-                st.aic,
-                st.bic,
-                st.n,
-                st.dof,
-                st.whiteness.lag1_autocorrelation,
-                st.whiteness.p_value,
-                if st.whiteness.white { "white" } else { "NOT white" }
-            ));
-            s.push_str(&format!(
-                "  identifiability: rank {} of {}, condition number {:.3e}; solver: {} ({} iterations, from the {})\n",
-                o.identifiability.rank,
-                o.identifiability.parameters.len(),
-                o.identifiability.condition_number,
-                o.solver.message,
-                o.solver.iterations,
-                o.solver.start
-            ));
+            output_error_lines(&mut s, o);
         }
         for w in &self.warnings {
             s.push_str(&format!("warning: {w}\n"));
         }
         s
     }
+
+    /// Method 1's part of the summary: its estimates, the two equations' fits
+    /// and the output simulated with its values.
+    fn equation_error_lines(&self, s: &mut String, e: &EquationErrorReport) {
+        estimates_table(s, "Method 1, equation error (thesis §5.3):", &e.parameters);
+        s.push_str(&format!(
+            "  Eqn 4.10 RMSE {:.4} N (R² {:.4}), Eqn 4.11 RMSE {:.4} N (R² {:.4})\n",
+            e.muscle_equation.rmse,
+            e.muscle_equation.r_squared,
+            e.tendon_equation.rmse,
+            e.tendon_equation.r_squared
+        ));
+        if let Some(o) = &e.simulated_output {
+            s.push_str(&format!(
+                "  simulated {} with these values: RMSE {:.4e} {}\n",
+                self.measured, o.rmse, o.unit
+            ));
+        }
+    }
+}
+
+/// The estimates under `title`, one line each in the thesis' units with the
+/// 95 % interval, or marked NOT IDENTIFIABLE.
+fn estimates_table(s: &mut String, title: &str, parameters: &BTreeMap<String, ParameterEstimate>) {
+    s.push_str(&format!("{title}\n"));
+    for (name, e) in parameters {
+        let d = &e.display;
+        let bound = |v: Option<f64>| v.map_or("unbounded".to_string(), |v| format!("{v:.4}"));
+        if e.identifiable {
+            s.push_str(&format!(
+                "  {name:<22} {:>12.4} {:<7} 95 % CI [{}, {}]{}\n",
+                d.value,
+                d.unit,
+                bound(d.ci95[0]),
+                bound(d.ci95[1]),
+                if e.at_bound { "  (at the bound 0)" } else { "" }
+            ));
+        } else {
+            s.push_str(&format!(
+                "  {name:<22} NOT IDENTIFIABLE from this trial (value {:.4} {} is arbitrary; 95 % CI [{}, {}])\n",
+                d.value,
+                d.unit,
+                bound(d.ci95[0]),
+                bound(d.ci95[1])
+            ));
+        }
+    }
+}
+
+/// Method 2's part of the summary: its estimates, statistics, identifiability
+/// and solver.
+fn output_error_lines(s: &mut String, o: &OutputErrorReport) {
+    estimates_table(s, "Method 2, output error:", &o.parameters);
+    let st = &o.statistics;
+    s.push_str(&format!(
+        "  RMSE {:.4e} {} (R² {:.6}), AIC {:.1}, BIC {:.1}, n {}, dof {}; residual lag-1 r {:.3}, \
+         Ljung–Box p {:.3} ({})\n",
+        st.rmse,
+        st.unit,
+        st.r_squared,
+        st.aic,
+        st.bic,
+        st.n,
+        st.dof,
+        st.whiteness.lag1_autocorrelation,
+        st.whiteness.p_value,
+        if st.whiteness.white {
+            "white"
+        } else {
+            "NOT white"
+        }
+    ));
+    s.push_str(&format!(
+        "  identifiability: rank {} of {}, condition number {:.3e}; solver: {} ({} iterations, from the {})\n",
+        o.identifiability.rank,
+        o.identifiability.parameters.len(),
+        o.identifiability.condition_number,
+        o.solver.message,
+        o.solver.iterations,
+        o.solver.start
+    ));
 }
