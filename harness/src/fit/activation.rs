@@ -25,6 +25,8 @@ use super::identifiability::{self, Identifiability};
 use super::report::SolverReport;
 use super::{linear, lm, stats, FitError, FitStatistics};
 use achilles_model::joint::{self, Geometry};
+use achilles_model::names;
+use achilles_model::sampled::{self, Interval};
 use achilles_model::{
     ActivationDynamics, ActivationForm, ActiveForce, Drive, MuscleTendon, Ramp, Stepper,
     StepperInputs,
@@ -64,9 +66,9 @@ impl Parameter {
     /// The FMU parameter.
     pub fn variable(self) -> &'static str {
         match self {
-            Parameter::MaxForce => "muscle.maxForce",
-            Parameter::ActivationTime => "muscle.activationTime",
-            Parameter::DeactivationTime => "muscle.deactivationTime",
+            Parameter::MaxForce => names::MUSCLE_MAX_FORCE,
+            Parameter::ActivationTime => names::MUSCLE_ACTIVATION_TIME,
+            Parameter::DeactivationTime => names::MUSCLE_DEACTIVATION_TIME,
         }
     }
 
@@ -179,8 +181,8 @@ impl Target {
     /// The FMU output.
     pub fn variable(self) -> &'static str {
         match self {
-            Target::TendonForce => "tendon.force",
-            Target::AnkleMoment => "tendon.ankleMoment",
+            Target::TendonForce => names::TENDON_FORCE,
+            Target::AnkleMoment => names::TENDON_ANKLE_MOMENT,
         }
     }
 
@@ -230,7 +232,6 @@ impl Problem {
     /// unit from rest (x2 = 0, a at the form's rest: 0, or a_min in the openSim form) with
     /// the inputs ramped from sample to sample.
     pub fn simulate(&self, p: &Activation) -> Result<Vec<f64>, FitError> {
-        let n = self.time.len();
         let dynamics = p.dynamics(self.form);
         dynamics
             .validate()
@@ -247,39 +248,35 @@ impl Problem {
         stepper.active_force = ActiveForce::Activation {
             max_force: p.max_force,
         };
-        let mut out = Vec::with_capacity(n);
-        out.push(self.output(&stepper, 0, None));
-        let ramp = |v: &[f64], k: usize, h: f64| Ramp {
-            value: v[k],
-            rate: (v[k + 1] - v[k]) / h,
-        };
-        for k in 0..n.saturating_sub(1) {
-            let h = self.time[k + 1] - self.time[k];
-            let (x1, end) = match &self.kinematics {
+        let mut out = Vec::with_capacity(self.time.len());
+        let inputs = |i: Interval| StepperInputs {
+            mtu_displacement: match &self.kinematics {
                 Kinematics::Joint {
                     geometry,
                     ankle,
                     knee,
-                } => {
-                    let (a, q) = (ramp(ankle, k, h), ramp(knee, k, h));
-                    (geometry.displacement(a, q), Some((a.at(h), q.at(h))))
-                }
-                Kinematics::Length { x1 } => {
-                    let x = ramp(x1, k, h);
-                    (x, Some((x.at(h), 0.0)))
-                }
-            };
-            let inputs = StepperInputs {
-                mtu_displacement: x1,
-                excitation: ramp(&self.excitation, k, h),
-                ..StepperInputs::default()
-            };
-            stepper.step(&inputs, h).map_err(|e| {
-                FitError::Model(format!("at t = {} s, h = {h} s: {e}", self.time[k]))
-            })?;
-            out.push(self.output(&stepper, k + 1, end));
-        }
+                } => geometry.displacement(i.ramp(ankle), i.ramp(knee)),
+                Kinematics::Length { x1 } => i.ramp(x1),
+            },
+            excitation: i.ramp(&self.excitation),
+            ..StepperInputs::default()
+        };
+        let record = |stepper: &Stepper, k: usize, i: Option<Interval>| {
+            out.push(self.output(stepper, k, i.map(|i| self.end_of(i))));
+        };
+        sampled::run(&mut stepper, &self.time, inputs, record).map_err(|e| {
+            FitError::Model(format!("at t = {} s, h = {} s: {}", e.time, e.h, e.error))
+        })?;
         Ok(out)
+    }
+
+    /// The angles, or x1 and 0, at the end of interval `i`, moved along their ramps
+    /// as the FMU moves its inputs.
+    fn end_of(&self, i: Interval) -> (f64, f64) {
+        match &self.kinematics {
+            Kinematics::Joint { ankle, knee, .. } => (i.ramp(ankle).at(i.h), i.ramp(knee).at(i.h)),
+            Kinematics::Length { x1 } => (i.ramp(x1).at(i.h), 0.0),
+        }
     }
 
     /// The target after a step, from the inputs at the step's end (`end`: the angles,
@@ -371,12 +368,15 @@ impl Problem {
         }
         let lengths: Vec<(&str, usize)> = match &self.kinematics {
             Kinematics::Joint { ankle, knee, .. } => {
-                vec![("ankle.angle", ankle.len()), ("knee.angle", knee.len())]
+                vec![
+                    (names::ANKLE_ANGLE, ankle.len()),
+                    (names::KNEE_ANGLE, knee.len()),
+                ]
             }
-            Kinematics::Length { x1 } => vec![("mtu.lengthChange", x1.len())],
+            Kinematics::Length { x1 } => vec![(names::MTU_LENGTH_CHANGE, x1.len())],
         };
         for (name, len) in lengths.into_iter().chain([
-            ("muscle.excitation", self.excitation.len()),
+            (names::MUSCLE_EXCITATION, self.excitation.len()),
             (self.target.variable(), self.reference.len()),
         ]) {
             if len != n {
@@ -494,37 +494,110 @@ pub struct ActivationFit {
 
 /// Fits `problem` (see the module documentation).
 pub fn fit(problem: &Problem, options: &Options) -> Result<ActivationFit, FitError> {
-    problem.check()?;
-    if options.max_iterations == 0 {
-        return Err(FitError::Config("max_iterations must be at least 1".into()));
-    }
-    let samples = problem.samples()?;
+    let samples = problem.fit_samples(options)?;
     let p = problem.estimate.len();
-    if samples.len() <= p {
-        return Err(FitError::Config(format!(
-            "{} samples in the windows cannot determine {p} parameters",
-            samples.len()
-        )));
-    }
     let mut warnings = Vec::new();
-    let rss_of = |a: &Activation| -> Result<f64, FitError> {
-        let y = problem.simulate(a)?;
+    let (start, scan) = problem.scan_max_force(&samples, &mut warnings)?;
+    let (theta0, lm_options) = problem.lm_start(&start, options);
+    let outcome = minimise(problem, &samples, theta0, &lm_options)?;
+    if !outcome.converged {
+        warnings.push(format!(
+            "the activation fit did not converge: {} after {} iterations",
+            outcome.message, outcome.iterations
+        ));
+    }
+    let best = problem.decode(&outcome.theta);
+    let minimum = problem.check_minimum(&samples, &best, &outcome, &lm_options, &mut warnings)?;
+    // Intervals: Wald on the log scale, and the profile when asked for.
+    let n = samples.len();
+    let dof = n.saturating_sub(p).max(1);
+    let sigma2 = outcome.rss / dof as f64;
+    let se = linear::standard_errors(&outcome.jacobian, sigma2);
+    let t = stats::t_quantile(0.975, dof as f64);
+    let mut estimates = Vec::with_capacity(p);
+    for (k, &q) in problem.estimate.iter().enumerate() {
+        let mut e = wald_estimate(q, outcome.theta[k], se[k], t, &lm_options, k);
+        if options.profile {
+            let (lo, hi) = profile_interval(problem, &samples, &outcome, k, se[k], t, dof, options);
+            e.profile_ci95 = Some([finite(lo.exp()), finite(hi.exp())]);
+        }
+        estimates.push((q, e));
+    }
+    let identifiability = problem.judge(&outcome, &lm_options, &mut estimates);
+    warnings.extend(identifiability.warnings.iter().cloned());
+    let fitted = problem.simulate(&best)?;
+    let residuals: Vec<f64> = outcome.residuals.iter().copied().collect();
+    let recorded: Vec<f64> = samples.iter().map(|&i| problem.reference[i]).collect();
+    let simulated: Vec<f64> = samples.iter().map(|&i| fitted[i]).collect();
+    let statistics = FitStatistics::new(&recorded, &residuals, p, problem.target.unit());
+    warn_unless_white(&statistics, &mut warnings);
+    Ok(ActivationFit {
+        target: problem.target.variable().to_owned(),
+        windows: problem.windows.iter().map(|&(a, b)| [a, b]).collect(),
+        samples: n,
+        parameters: estimates
+            .into_iter()
+            .map(|(q, e)| (q.variable().to_owned(), e))
+            .collect(),
+        fixed: problem.fixed(),
+        r: crate::compare::pearson(&simulated, &recorded),
+        rms: statistics.rmse,
+        statistics,
+        identifiability,
+        scan,
+        minimum,
+        solver: problem.solver_report(outcome, &start),
+        warnings,
+        best,
+        fitted,
+    })
+}
+
+impl Problem {
+    /// The samples the misfit sums, after the checks of the problem and `options`.
+    fn fit_samples(&self, options: &Options) -> Result<Vec<usize>, FitError> {
+        self.check()?;
+        if options.max_iterations == 0 {
+            return Err(FitError::Config("max_iterations must be at least 1".into()));
+        }
+        let samples = self.samples()?;
+        let p = self.estimate.len();
+        if samples.len() <= p {
+            return Err(FitError::Config(format!(
+                "{} samples in the windows cannot determine {p} parameters",
+                samples.len()
+            )));
+        }
+        Ok(samples)
+    }
+
+    /// The misfit of `a`: the sum of squares over `samples`.
+    fn rss(&self, a: &Activation, samples: &[usize]) -> Result<f64, FitError> {
+        let y = self.simulate(a)?;
         Ok(samples
             .iter()
-            .map(|&i| (y[i] - problem.reference[i]).powi(2))
+            .map(|&i| (y[i] - self.reference[i]).powi(2))
             .sum())
-    };
+    }
 
-    // The scan of F_max; LM starts from its best point (0 excluded: ln F_max).
-    let mut start = problem.start;
-    let scan = if problem.estimate.contains(&Parameter::MaxForce) {
-        let step = 2.0 * problem.start.max_force / (SCAN_POINTS - 1) as f64;
+    /// The start of LM: the parameters, with F_max at the best point of a scan
+    /// from 0 to twice its start value when it is estimated (0 excluded: ln F_max).
+    fn scan_max_force(
+        &self,
+        samples: &[usize],
+        warnings: &mut Vec<String>,
+    ) -> Result<(Activation, Option<Scan>), FitError> {
+        let mut start = self.start;
+        if !self.estimate.contains(&Parameter::MaxForce) {
+            return Ok((start, None));
+        }
+        let step = 2.0 * self.start.max_force / (SCAN_POINTS - 1) as f64;
         let grid: Vec<f64> = (0..SCAN_POINTS).map(|k| k as f64 * step).collect();
         let mut rss = Vec::with_capacity(grid.len());
         for &f in &grid {
-            let mut a = problem.start;
+            let mut a = self.start;
             a.max_force = f;
-            rss.push(rss_of(&a)?);
+            rss.push(self.rss(&a, samples)?);
         }
         let best = (0..grid.len())
             .min_by(|&a, &b| rss[a].total_cmp(&rss[b]))
@@ -537,180 +610,217 @@ pub fn fit(problem: &Problem, options: &Options) -> Result<ActivationFit, FitErr
             ));
         }
         start.max_force = best_n;
-        Some(Scan {
+        let scan = Scan {
             max_force_n: grid,
             rss,
             best_n,
-        })
-    } else {
-        None
-    };
-
-    let theta0 = DVector::from_iterator(
-        p,
-        problem.estimate.iter().map(|&q| {
-            let v = start.get(q);
-            match q {
-                Parameter::MaxForce => v.ln(),
-                _ => v
-                    .clamp(TIME_CONSTANT_RANGE_S.0, TIME_CONSTANT_RANGE_S.1)
-                    .ln(),
-            }
-        }),
-    );
-    let (lower, upper): (Vec<f64>, Vec<f64>) = problem
-        .estimate
-        .iter()
-        .zip(theta0.iter())
-        .map(|(q, t)| match q {
-            Parameter::MaxForce => (t - 12.0, t + 12.0),
-            _ => (TIME_CONSTANT_RANGE_S.0.ln(), TIME_CONSTANT_RANGE_S.1.ln()),
-        })
-        .unzip();
-    let lm_options = lm::Options {
-        max_iterations: options.max_iterations,
-        fd_steps: vec![1e-4; p],
-        scales: vec![1.0; p],
-        lower,
-        upper,
-    };
-    let outcome = minimise(problem, &samples, theta0, &lm_options)?;
-    if !outcome.converged {
-        warnings.push(format!(
-            "the activation fit did not converge: {} after {} iterations",
-            outcome.message, outcome.iterations
-        ));
-    }
-    let best = problem.decode(&outcome.theta);
-
-    // A minimum: 1 % either side of each estimate costs more.
-    let mut minimum = MinimumCheck {
-        rss: BTreeMap::new(),
-        minimum: true,
-    };
-    for (k, &q) in problem.estimate.iter().enumerate() {
-        let at = |factor: f64| {
-            let mut a = best;
-            a.set(q, best.get(q) * factor);
-            rss_of(&a)
         };
-        let theta = outcome.theta[k];
-        let (low_bound, high_bound) = (
-            at_bound(theta, lm_options.lower[k], f64::INFINITY),
-            at_bound(theta, f64::NEG_INFINITY, lm_options.upper[k]),
-        );
-        let costs = [at(0.99)?, outcome.rss, at(1.01)?];
-        // (a flat direction is no failure of the minimiser: identifiability reports it;
-        // nor is a lower cost beyond the search range's end the estimate sits on)
-        let tolerance = 1e-12 * outcome.rss;
-        if (!low_bound && costs[0] < costs[1] - tolerance)
-            || (!high_bound && costs[2] < costs[1] - tolerance)
-        {
-            minimum.minimum = false;
-            warnings.push(format!(
-                "{} = {:.6e} is not a minimum of the misfit: RSS {:.6e} at −1 %, {:.6e} at the \
-                 estimate, {:.6e} at +1 %",
-                q.variable(),
-                best.get(q),
-                costs[0],
-                costs[1],
-                costs[2]
-            ));
-        }
-        minimum.rss.insert(q.variable().to_owned(), costs);
+        Ok((start, Some(scan)))
     }
 
-    // Intervals: Wald on the log scale, and the profile when asked for.
-    let n = samples.len();
-    let dof = n.saturating_sub(p).max(1);
-    let sigma2 = outcome.rss / dof as f64;
-    let se = linear::standard_errors(&outcome.jacobian, sigma2);
-    let t = stats::t_quantile(0.975, dof as f64);
-    let mut estimates = Vec::with_capacity(p);
-    for (k, &q) in problem.estimate.iter().enumerate() {
-        let value = outcome.theta[k].exp();
-        let half = t * se[k];
-        let ci = (
-            (outcome.theta[k] - half).exp(),
-            (outcome.theta[k] + half).exp(),
+    /// ln θ at `start` (the time constants brought into their range) and LM's
+    /// settings: F_max within e^±12 of its start, the time constants within
+    /// [`TIME_CONSTANT_RANGE_S`].
+    fn lm_start(&self, start: &Activation, options: &Options) -> (DVector<f64>, lm::Options) {
+        let p = self.estimate.len();
+        let theta0 = DVector::from_iterator(
+            p,
+            self.estimate.iter().map(|&q| {
+                let v = start.get(q);
+                match q {
+                    Parameter::MaxForce => v.ln(),
+                    _ => v
+                        .clamp(TIME_CONSTANT_RANGE_S.0, TIME_CONSTANT_RANGE_S.1)
+                        .ln(),
+                }
+            }),
         );
-        let (unit, factor) = q.display();
-        let mut e = ParameterEstimate {
-            value,
-            unit: q.unit().to_owned(),
-            ci95: [finite(ci.0), finite(ci.1)],
-            interval: "wald on the log scale: exp(ln θ ± t(0.975, n − p)·se), Cov = σ²(JᵀJ)⁻¹"
-                .to_owned(),
-            standard_error: finite(value * se[k]),
-            relative_ci_half_width: finite(half.sinh()),
-            profile_ci95: None,
-            display: Displayed {
-                unit: unit.to_owned(),
-                value: value * factor,
-                ci95: [finite(ci.0 * factor), finite(ci.1 * factor)],
-            },
-            at_bound: at_bound(outcome.theta[k], lm_options.lower[k], lm_options.upper[k]),
-            identifiable: true,
-            warning: None,
+        let (lower, upper): (Vec<f64>, Vec<f64>) = self
+            .estimate
+            .iter()
+            .zip(theta0.iter())
+            .map(|(q, t)| match q {
+                Parameter::MaxForce => (t - 12.0, t + 12.0),
+                _ => (TIME_CONSTANT_RANGE_S.0.ln(), TIME_CONSTANT_RANGE_S.1.ln()),
+            })
+            .unzip();
+        let lm_options = lm::Options {
+            max_iterations: options.max_iterations,
+            fd_steps: vec![1e-4; p],
+            scales: vec![1.0; p],
+            lower,
+            upper,
         };
-        if options.profile {
-            let (lo, hi) = profile_interval(problem, &samples, &outcome, k, se[k], t, dof, options);
-            e.profile_ci95 = Some([finite(lo.exp()), finite(hi.exp())]);
-        }
-        estimates.push((q, e));
+        (theta0, lm_options)
     }
-    let names: Vec<String> = problem
-        .estimate
-        .iter()
-        .map(|q| q.variable().to_owned())
-        .collect();
-    let widths: Vec<Option<f64>> = estimates
-        .iter()
-        .map(|(_, e)| e.relative_ci_half_width)
-        .collect();
-    let sensitivity = -outcome.jacobian.clone();
-    let (identifiability, verdicts) =
-        identifiability::analyse(&names, &sensitivity, &widths, |name| {
-            Parameter::parse(name).map(|q| q.hint().to_owned())
-        });
-    let mut identifiability = identifiability;
-    for (k, ((q, e), v)) in estimates.iter_mut().zip(&verdicts).enumerate() {
-        let mut reasons = v.reasons.clone();
-        if e.at_bound {
-            let (low, high) = match q {
-                Parameter::MaxForce => (lm_options.lower[k].exp(), lm_options.upper[k].exp()),
-                _ => TIME_CONSTANT_RANGE_S,
+
+    /// A minimum: 1 % either side of each estimate costs more (except beyond
+    /// the end of its search range the estimate sits on).
+    fn check_minimum(
+        &self,
+        samples: &[usize],
+        best: &Activation,
+        outcome: &lm::Outcome,
+        lm_options: &lm::Options,
+        warnings: &mut Vec<String>,
+    ) -> Result<MinimumCheck, FitError> {
+        let mut minimum = MinimumCheck {
+            rss: BTreeMap::new(),
+            minimum: true,
+        };
+        for (k, &q) in self.estimate.iter().enumerate() {
+            let at = |factor: f64| {
+                let mut a = *best;
+                a.set(q, best.get(q) * factor);
+                self.rss(&a, samples)
             };
-            reasons.push(format!(
-                "it ran to an end of its search range {low:e}..{high:e} {}",
-                q.unit()
-            ));
-            if v.identifiable {
-                identifiability.unidentifiable.push(q.variable().to_owned());
-                identifiability.warnings.push(format!(
-                    "{} is practically unidentifiable from these windows: {}. {}",
+            let theta = outcome.theta[k];
+            let (low_bound, high_bound) = (
+                at_bound(theta, lm_options.lower[k], f64::INFINITY),
+                at_bound(theta, f64::NEG_INFINITY, lm_options.upper[k]),
+            );
+            let costs = [at(0.99)?, outcome.rss, at(1.01)?];
+            // (a flat direction is no failure of the minimiser: identifiability reports it;
+            // nor is a lower cost beyond the search range's end the estimate sits on)
+            let tolerance = 1e-12 * outcome.rss;
+            if (!low_bound && costs[0] < costs[1] - tolerance)
+                || (!high_bound && costs[2] < costs[1] - tolerance)
+            {
+                minimum.minimum = false;
+                warnings.push(format!(
+                    "{} = {:.6e} is not a minimum of the misfit: RSS {:.6e} at −1 %, {:.6e} at \
+                     the estimate, {:.6e} at +1 %",
                     q.variable(),
-                    reasons.join("; "),
-                    q.hint()
+                    best.get(q),
+                    costs[0],
+                    costs[1],
+                    costs[2]
                 ));
             }
+            minimum.rss.insert(q.variable().to_owned(), costs);
         }
-        e.identifiable = reasons.is_empty();
-        e.warning = (!e.identifiable).then(|| {
-            format!(
-                "{} is practically unidentifiable from these windows: {}",
-                q.variable(),
-                reasons.join("; ")
-            )
-        });
+        Ok(minimum)
     }
-    warnings.extend(identifiability.warnings.iter().cloned());
 
-    let fitted = problem.simulate(&best)?;
-    let residuals: Vec<f64> = outcome.residuals.iter().copied().collect();
-    let recorded: Vec<f64> = samples.iter().map(|&i| problem.reference[i]).collect();
-    let simulated: Vec<f64> = samples.iter().map(|&i| fitted[i]).collect();
-    let statistics = FitStatistics::new(&recorded, &residuals, p, problem.target.unit());
+    /// The identifiability of the estimates from the Jacobian, with its
+    /// verdicts (and an estimate at an end of its search range) applied to them.
+    fn judge(
+        &self,
+        outcome: &lm::Outcome,
+        lm_options: &lm::Options,
+        estimates: &mut [(Parameter, ParameterEstimate)],
+    ) -> Identifiability {
+        let names: Vec<String> = self
+            .estimate
+            .iter()
+            .map(|q| q.variable().to_owned())
+            .collect();
+        let widths: Vec<Option<f64>> = estimates
+            .iter()
+            .map(|(_, e)| e.relative_ci_half_width)
+            .collect();
+        let sensitivity = -outcome.jacobian.clone();
+        let (mut identifiability, verdicts) =
+            identifiability::analyse(&names, &sensitivity, &widths, |name| {
+                Parameter::parse(name).map(|q| q.hint().to_owned())
+            });
+        for (k, ((q, e), v)) in estimates.iter_mut().zip(&verdicts).enumerate() {
+            let mut reasons = v.reasons.clone();
+            if e.at_bound {
+                let (low, high) = match q {
+                    Parameter::MaxForce => (lm_options.lower[k].exp(), lm_options.upper[k].exp()),
+                    _ => TIME_CONSTANT_RANGE_S,
+                };
+                reasons.push(format!(
+                    "it ran to an end of its search range {low:e}..{high:e} {}",
+                    q.unit()
+                ));
+                if v.identifiable {
+                    identifiability.unidentifiable.push(q.variable().to_owned());
+                    identifiability.warnings.push(format!(
+                        "{} is practically unidentifiable from these windows: {}. {}",
+                        q.variable(),
+                        reasons.join("; "),
+                        q.hint()
+                    ));
+                }
+            }
+            e.identifiable = reasons.is_empty();
+            e.warning = (!e.identifiable).then(|| {
+                format!(
+                    "{} is practically unidentifiable from these windows: {}",
+                    q.variable(),
+                    reasons.join("; ")
+                )
+            });
+        }
+        identifiability
+    }
+
+    /// The parameters held, by FMU variable.
+    fn fixed(&self) -> BTreeMap<String, f64> {
+        Parameter::ALL
+            .into_iter()
+            .filter(|q| !self.estimate.contains(q))
+            .map(|q| (q.variable().to_owned(), self.start.get(q)))
+            .collect()
+    }
+
+    /// What LM did, and where it started from.
+    fn solver_report(&self, outcome: lm::Outcome, start: &Activation) -> SolverReport {
+        SolverReport {
+            iterations: outcome.iterations,
+            evaluations: outcome.evaluations,
+            converged: outcome.converged,
+            message: outcome.message,
+            start: match self.estimate.contains(&Parameter::MaxForce) {
+                true => format!(
+                    "F_max {:.1} N from the scan, the time constants from the parameters",
+                    start.max_force
+                ),
+                false => "the parameters' values".to_owned(),
+            },
+        }
+    }
+}
+
+/// The estimate of `q` from ln θ = `theta` with standard error `se` (of ln θ):
+/// the Wald interval on the log scale, `t` = t(0.975, n − p); `k` is its index
+/// in LM's bounds.
+fn wald_estimate(
+    q: Parameter,
+    theta: f64,
+    se: f64,
+    t: f64,
+    lm_options: &lm::Options,
+    k: usize,
+) -> ParameterEstimate {
+    let value = theta.exp();
+    let half = t * se;
+    let ci = ((theta - half).exp(), (theta + half).exp());
+    let (unit, factor) = q.display();
+    ParameterEstimate {
+        value,
+        unit: q.unit().to_owned(),
+        ci95: [finite(ci.0), finite(ci.1)],
+        interval: "wald on the log scale: exp(ln θ ± t(0.975, n − p)·se), Cov = σ²(JᵀJ)⁻¹"
+            .to_owned(),
+        standard_error: finite(value * se),
+        relative_ci_half_width: finite(half.sinh()),
+        profile_ci95: None,
+        display: Displayed {
+            unit: unit.to_owned(),
+            value: value * factor,
+            ci95: [finite(ci.0 * factor), finite(ci.1 * factor)],
+        },
+        at_bound: at_bound(theta, lm_options.lower[k], lm_options.upper[k]),
+        identifiable: true,
+        warning: None,
+    }
+}
+
+/// Warns when the residuals are not white (Ljung–Box).
+fn warn_unless_white(statistics: &FitStatistics, warnings: &mut Vec<String>) {
     if !statistics.whiteness.white {
         warnings.push(format!(
             "the residuals are not white (Ljung–Box p = {:.2e}, lag-1 r = {:.2}): the model \
@@ -719,43 +829,6 @@ pub fn fit(problem: &Problem, options: &Options) -> Result<ActivationFit, FitErr
             statistics.whiteness.p_value, statistics.whiteness.lag1_autocorrelation
         ));
     }
-    let fixed = Parameter::ALL
-        .into_iter()
-        .filter(|q| !problem.estimate.contains(q))
-        .map(|q| (q.variable().to_owned(), problem.start.get(q)))
-        .collect();
-    Ok(ActivationFit {
-        target: problem.target.variable().to_owned(),
-        windows: problem.windows.iter().map(|&(a, b)| [a, b]).collect(),
-        samples: n,
-        parameters: estimates
-            .into_iter()
-            .map(|(q, e)| (q.variable().to_owned(), e))
-            .collect(),
-        fixed,
-        r: crate::compare::pearson(&simulated, &recorded),
-        rms: statistics.rmse,
-        statistics,
-        identifiability,
-        scan,
-        minimum,
-        solver: SolverReport {
-            iterations: outcome.iterations,
-            evaluations: outcome.evaluations,
-            converged: outcome.converged,
-            message: outcome.message,
-            start: match problem.estimate.contains(&Parameter::MaxForce) {
-                true => format!(
-                    "F_max {:.1} N from the scan, the time constants from the parameters",
-                    start.max_force
-                ),
-                false => "the parameters' values".to_owned(),
-            },
-        },
-        warnings,
-        best,
-        fitted,
-    })
 }
 
 /// Whether ln θ sits within 0.01 of an end of its search range.
@@ -880,11 +953,7 @@ fn profile_interval(
         .ok()?;
         Some((o.rss, o.theta))
     };
-    let step0 = if se.is_finite() && se > 0.0 {
-        (t * se).min(2.0)
-    } else {
-        0.5
-    };
+    let step0 = first_profile_step(se, t);
     let side = |direction: f64| -> f64 {
         let mut inner = (best.theta[j], rest0.clone());
         let mut step = 0.5 * step0;
@@ -894,23 +963,7 @@ fn profile_interval(
                 return f64::NAN;
             };
             if rss > threshold {
-                let (mut a, mut b) = (inner.0, c);
-                let mut warm = inner.1.clone();
-                for _ in 0..30 {
-                    let mid = 0.5 * (a + b);
-                    match profile_at(mid, &warm) {
-                        Some((r, _)) if r > threshold => b = mid,
-                        Some((_, rest)) => {
-                            a = mid;
-                            warm = rest;
-                        }
-                        None => b = mid,
-                    }
-                    if (b - a).abs() <= 1e-5 * step0 {
-                        break;
-                    }
-                }
-                return 0.5 * (a + b);
+                return lm::bisect_profile(&profile_at, &inner, c, threshold, 1e-5 * step0);
             }
             inner = (c, rest);
             step *= 1.6;
@@ -918,6 +971,16 @@ fn profile_interval(
         f64::NAN
     };
     (side(-1.0), side(1.0))
+}
+
+/// The scale of the profile's first steps in ln θ: the Wald half-width
+/// t·se (at most 2), or 0.5 without a usable se.
+fn first_profile_step(se: f64, t: f64) -> f64 {
+    if se.is_finite() && se > 0.0 {
+        (t * se).min(2.0)
+    } else {
+        0.5
+    }
 }
 
 impl ActivationFit {

@@ -20,6 +20,7 @@ use super::identifiability::{self, Identifiability};
 use super::linear::{self, LinearFit};
 use super::model::{check_lengths, Excitation, Shape, UnitParameters};
 use super::stats::{self, FitStatistics};
+use achilles_model::names;
 use achilles_model::tendon::DELTA_REF_M;
 use achilles_model::TendonExponent;
 use nalgebra::{DMatrix, DVector};
@@ -173,51 +174,70 @@ struct MuscleRegression {
     rss: f64,
 }
 
-/// Fits Eqn 4.10 (and its F_CE shape) and Eqn 4.11 for each α in `alphas`.
-pub fn fit(data: &EquationData, alphas: &[TendonExponent]) -> Result<EquationFit, FitError> {
-    let mut signals = vec![
-        ("tendon.force", data.tendon_force),
-        ("muscle.elongation", data.x2),
-        ("mtu.displacement", data.x1),
-    ];
-    if let ActiveSpec::Column(c) = data.active {
-        signals.push(("muscle.activeForce", c));
-    }
-    check_lengths(data.time, &signals)?;
-    if data.time.len() < 5 {
-        return Err(FitError::Config(
-            "the equation-error fit needs at least 5 samples".into(),
-        ));
-    }
-    let n = data.time.len();
-    let velocity = central_differences(data.time, data.x2);
-    let rows: Vec<usize> = (1..n - 1).collect();
-    let t_interior: Vec<f64> = rows.iter().map(|&i| data.time[i]).collect();
+/// Eqn 4.10 on the interior samples, with what of the F_CE shape is fitted.
+struct MuscleEquation<'a> {
+    data: &'a EquationData<'a>,
+    /// dx2/dt at the interior samples (Eqn 5.1).
+    velocity: Vec<f64>,
+    /// The interior samples 1 … n−2 and their times.
+    rows: Vec<usize>,
+    t_interior: Vec<f64>,
+    /// The F_CE shape (none when F_CE is a column or the zero shape).
+    shape: Option<Shape>,
+    onset_given: Option<f64>,
+    magnitude_given: Option<f64>,
+    rise: f64,
+    fit_magnitude: bool,
+    fit_onset: bool,
+}
 
-    // The F_CE shape: which of its values are fitted.
-    let (shape, onset_given, magnitude_given, rise) = match data.active {
-        ActiveSpec::Column(_) => (None, None, None, 0.0),
-        ActiveSpec::Shape {
+impl<'a> MuscleEquation<'a> {
+    fn new(data: &'a EquationData<'a>) -> Self {
+        let n = data.time.len();
+        let rows: Vec<usize> = (1..n - 1).collect();
+        let t_interior: Vec<f64> = rows.iter().map(|&i| data.time[i]).collect();
+        // The F_CE shape: which of its values are fitted.
+        let (shape, onset_given, magnitude_given, rise) = match data.active {
+            ActiveSpec::Column(_) => (None, None, None, 0.0),
+            ActiveSpec::Shape {
+                shape,
+                onset,
+                magnitude,
+                rise,
+            } => (Some(shape), onset, magnitude, rise),
+        };
+        let shape = shape.filter(|s| *s != Shape::Zero);
+        MuscleEquation {
+            data,
+            velocity: central_differences(data.time, data.x2),
+            rows,
+            t_interior,
+            shape,
+            onset_given,
+            magnitude_given,
+            rise,
+            fit_magnitude: shape.is_some() && magnitude_given.is_none(),
+            fit_onset: shape.is_some() && onset_given.is_none(),
+        }
+    }
+
+    /// The shape at `onset` with `magnitude`.
+    fn excitation(&self, onset: f64, magnitude: f64) -> Option<Excitation> {
+        self.shape.map(|shape| Excitation {
             shape,
             onset,
             magnitude,
-            rise,
-        } => (Some(shape), onset, magnitude, rise),
-    };
-    let shape = shape.filter(|s| *s != Shape::Zero);
-    let fit_magnitude = shape.is_some() && magnitude_given.is_none();
-    let fit_onset = shape.is_some() && onset_given.is_none();
+            rise: self.rise,
+        })
+    }
 
-    let regress = |onset: f64| -> MuscleRegression {
-        let excitation = shape.map(|shape| Excitation {
-            shape,
-            onset,
-            magnitude: magnitude_given.unwrap_or(1.0),
-            rise,
-        });
+    /// The non-negative least-squares fit of b, k2 (and the magnitude) for `onset`.
+    fn regress(&self, onset: f64) -> MuscleRegression {
+        let (data, rows) = (self.data, &self.rows);
+        let excitation = self.excitation(onset, self.magnitude_given.unwrap_or(1.0));
         let known_active: Vec<f64> = match (data.active, excitation) {
             (ActiveSpec::Column(c), _) => rows.iter().map(|&i| c[i]).collect(),
-            (_, Some(e)) if !fit_magnitude => e.sample(&t_interior),
+            (_, Some(e)) if !self.fit_magnitude => e.sample(&self.t_interior),
             _ => vec![0.0; rows.len()],
         };
         let y = DVector::from_iterator(
@@ -226,14 +246,14 @@ pub fn fit(data: &EquationData, alphas: &[TendonExponent]) -> Result<EquationFit
                 .zip(&known_active)
                 .map(|(&i, c)| data.tendon_force[i] - c),
         );
-        let p = if fit_magnitude { 3 } else { 2 };
+        let p = if self.fit_magnitude { 3 } else { 2 };
         let mut columns = DMatrix::zeros(rows.len(), p);
         for (k, &i) in rows.iter().enumerate() {
-            columns[(k, 0)] = velocity[k];
+            columns[(k, 0)] = self.velocity[k];
             columns[(k, 1)] = data.x2[i];
         }
-        if let (true, Some(e)) = (fit_magnitude, excitation) {
-            for (k, v) in e.unit_shape(&t_interior).into_iter().enumerate() {
+        if let (true, Some(e)) = (self.fit_magnitude, excitation) {
+            for (k, v) in e.unit_shape(&self.t_interior).into_iter().enumerate() {
                 // F_AT = b·v + k2·x2 + M·shape: the shape enters with a plus sign.
                 columns[(k, 2)] = v;
             }
@@ -246,128 +266,177 @@ pub fn fit(data: &EquationData, alphas: &[TendonExponent]) -> Result<EquationFit
             y,
             rss,
         }
-    };
+    }
 
-    // The onset: given, or searched on a grid and refined by golden sections.
-    let (t0, t1) = (data.time[0], data.time[n - 1]);
-    let mut onset = onset_given.unwrap_or(t0);
-    let mut onset_interval = None;
-    if fit_onset {
-        let grid = 400.min(4 * n);
+    /// The record's first and last times.
+    fn span(&self) -> (f64, f64) {
+        let time = self.data.time;
+        (time[0], time[time.len() - 1])
+    }
+
+    /// The onset: given, or searched on a grid and refined by golden sections,
+    /// with its interval from the profile of the misfit (when searched).
+    fn onset(&self) -> (f64, Option<(f64, f64)>) {
+        let (t0, t1) = self.span();
+        if !self.fit_onset {
+            return (self.onset_given.unwrap_or(t0), None);
+        }
+        let grid = 400.min(4 * self.data.time.len());
         let spacing = (t1 - t0) / grid as f64;
         let candidates: Vec<f64> = (0..=grid).map(|k| t0 + k as f64 * spacing).collect();
         let mut best = (f64::INFINITY, t0);
         for &c in &candidates {
-            let rss = regress(c).rss;
+            let rss = self.regress(c).rss;
             if rss < best.0 {
                 best = (rss, c);
             }
         }
-        let refined = golden_section(|c| regress(c).rss, best.1 - spacing, best.1 + spacing, 60);
-        let refined_rss = regress(refined).rss;
+        let refined = golden_section(
+            |c| self.regress(c).rss,
+            best.1 - spacing,
+            best.1 + spacing,
+            60,
+        );
+        let refined_rss = self.regress(refined).rss;
         // The misfit need not be unimodal between grid points: keep the better one.
-        let best_rss = if refined_rss <= best.0 {
-            onset = refined;
-            refined_rss
+        let (onset, best_rss) = if refined_rss <= best.0 {
+            (refined, refined_rss)
         } else {
-            onset = best.1;
-            best.0
+            (best.1, best.0)
         };
-        let p = if fit_magnitude { 4 } else { 3 };
-        let dof = rows.len().saturating_sub(p).max(1) as f64;
+        let p = if self.fit_magnitude { 4 } else { 3 };
+        let dof = self.rows.len().saturating_sub(p).max(1) as f64;
         let t = stats::t_quantile(0.975, dof);
         let threshold = best_rss * (1.0 + t * t / dof);
-        let bound = |direction: f64| {
-            let mut inner = onset;
-            let mut step = spacing.max(rise).max(1e-9);
-            loop {
-                let outer = onset + direction * step;
-                if outer < t0 - (t1 - t0) || outer > t1 + (t1 - t0) {
-                    return f64::NAN;
-                }
-                if regress(outer).rss > threshold {
-                    let (mut a, mut b) = (inner, outer);
-                    for _ in 0..60 {
-                        let mid = 0.5 * (a + b);
-                        if regress(mid).rss > threshold {
-                            b = mid;
-                        } else {
-                            a = mid;
-                        }
-                    }
-                    return 0.5 * (a + b);
-                }
-                inner = outer;
-                step *= 2.0;
-            }
-        };
-        onset_interval = Some((bound(-1.0), bound(1.0)));
+        let bound = |direction| self.onset_bound(onset, spacing, threshold, direction);
+        (onset, Some((bound(-1.0), bound(1.0))))
     }
 
-    let regression = regress(onset);
-    let m = rows.len();
-    let p_linear = regression.columns.ncols();
-    let p_total = p_linear + usize::from(fit_onset);
-    let dof = m.saturating_sub(p_total).max(1) as f64;
-    let t = stats::t_quantile(0.975, dof);
-    let x = &regression.fit.x;
-    let (b, k2) = (x[0], x[1]);
-    let magnitude = if fit_magnitude {
-        x[2]
-    } else {
-        magnitude_given.unwrap_or(0.0)
-    };
-    let excitation = shape.map(|shape| Excitation {
-        shape,
-        onset,
-        magnitude,
-        rise,
-    });
-    let excitation = match (data.active, excitation) {
-        (
+    /// Where the misfit crosses `threshold` from `onset` towards `direction`
+    /// (doubling steps, then bisection); NaN when it does not within the
+    /// record's length either side of it.
+    fn onset_bound(&self, onset: f64, spacing: f64, threshold: f64, direction: f64) -> f64 {
+        let (t0, t1) = self.span();
+        let mut inner = onset;
+        let mut step = spacing.max(self.rise).max(1e-9);
+        loop {
+            let outer = onset + direction * step;
+            if outer < t0 - (t1 - t0) || outer > t1 + (t1 - t0) {
+                return f64::NAN;
+            }
+            if self.regress(outer).rss > threshold {
+                let (mut a, mut b) = (inner, outer);
+                for _ in 0..60 {
+                    let mid = 0.5 * (a + b);
+                    if self.regress(mid).rss > threshold {
+                        b = mid;
+                    } else {
+                        a = mid;
+                    }
+                }
+                return 0.5 * (a + b);
+            }
+            inner = outer;
+            step *= 2.0;
+        }
+    }
+
+    /// The F_CE shape with its final values (the zero shape at the first time).
+    fn final_excitation(&self, onset: f64, magnitude: f64) -> Option<Excitation> {
+        match self.data.active {
             ActiveSpec::Shape {
                 shape: Shape::Zero, ..
-            },
-            _,
-        ) => Some(Excitation {
-            shape: Shape::Zero,
-            onset: t0,
-            magnitude: 0.0,
-            rise,
-        }),
-        (_, e) => e,
-    };
-
-    let linear_estimate = |q: Quantity, k: usize| {
-        let value = x[k];
-        let se = regression.fit.standard_errors[k];
-        let half = t * se;
-        let mut e = ParameterEstimate::new(
-            q,
-            value,
-            ((value - half).max(0.0), value + half),
-            se,
-            if value > 0.0 {
-                half / value
-            } else {
-                f64::INFINITY
-            },
-            "wald: estimate ± t(0.975, n − p)·se, clipped at 0",
-        );
-        e.at_bound = regression.fit.at_bound[k];
-        e
-    };
-    let mut muscle_estimates = vec![
-        (Quantity::B, linear_estimate(Quantity::B, 0)),
-        (Quantity::K2, linear_estimate(Quantity::K2, 1)),
-    ];
-    if fit_magnitude {
-        muscle_estimates.push((Quantity::Magnitude, linear_estimate(Quantity::Magnitude, 2)));
+            } => Some(Excitation {
+                shape: Shape::Zero,
+                onset: self.span().0,
+                magnitude: 0.0,
+                rise: self.rise,
+            }),
+            _ => self.excitation(onset, magnitude),
+        }
     }
 
-    // Relative sensitivities of Eqn 4.10: column·estimate (unit-norm column when 0).
+    /// The onset's estimate, its interval from the misfit's profile.
+    fn onset_estimate(
+        &self,
+        onset: f64,
+        interval: Option<(f64, f64)>,
+        t: f64,
+    ) -> ParameterEstimate {
+        let (t0, t1) = self.span();
+        let (lo, hi) = interval.unwrap_or((f64::NAN, f64::NAN));
+        let duration = t1 - t0;
+        let lo_ = if lo.is_finite() {
+            lo
+        } else {
+            f64::NEG_INFINITY
+        };
+        let hi_ = if hi.is_finite() { hi } else { f64::INFINITY };
+        let half = 0.5 * (hi_ - lo_);
+        ParameterEstimate::new(
+            Quantity::Onset,
+            onset,
+            (lo_, hi_),
+            half / t,
+            half / duration,
+            "profile of the Eqn 4.10 misfit (F test)",
+        )
+    }
+
+    /// ∂(model)/∂onset·rise by central differences of the shape.
+    fn onset_sensitivity(&self, excitation: Excitation, onset: f64) -> DVector<f64> {
+        let h = 1e-3 * self.rise.max(1e-9);
+        let plus = Excitation {
+            onset: onset + h,
+            ..excitation
+        }
+        .sample(&self.t_interior);
+        let minus = Excitation {
+            onset: onset - h,
+            ..excitation
+        }
+        .sample(&self.t_interior);
+        DVector::from_iterator(
+            self.rows.len(),
+            plus.iter()
+                .zip(&minus)
+                .map(|(a, b)| (a - b) / (2.0 * h) * self.rise),
+        )
+    }
+}
+
+/// b, k2 or the magnitude, the `k`th coefficient of the regression: a Wald
+/// interval with `t` = t(0.975, n − p), clipped at 0.
+fn linear_estimate(
+    regression: &MuscleRegression,
+    q: Quantity,
+    k: usize,
+    t: f64,
+) -> ParameterEstimate {
+    let value = regression.fit.x[k];
+    let se = regression.fit.standard_errors[k];
+    let half = t * se;
+    let mut e = ParameterEstimate::new(
+        q,
+        value,
+        ((value - half).max(0.0), value + half),
+        se,
+        if value > 0.0 {
+            half / value
+        } else {
+            f64::INFINITY
+        },
+        "wald: estimate ± t(0.975, n − p)·se, clipped at 0",
+    );
+    e.at_bound = regression.fit.at_bound[k];
+    e
+}
+
+/// Relative sensitivities of Eqn 4.10: column·estimate (unit-norm column when 0).
+fn relative_sensitivities(regression: &MuscleRegression) -> DMatrix<f64> {
+    let x = &regression.fit.x;
     let mut sensitivity = regression.columns.clone();
-    for k in 0..p_linear {
+    for k in 0..regression.columns.ncols() {
         let scale = if x[k] > 0.0 {
             x[k]
         } else {
@@ -380,46 +449,63 @@ pub fn fit(data: &EquationData, alphas: &[TendonExponent]) -> Result<EquationFit
         };
         sensitivity.column_mut(k).scale_mut(scale);
     }
-    if fit_onset {
-        let (lo, hi) = onset_interval.unwrap_or((f64::NAN, f64::NAN));
-        let duration = t1 - t0;
-        let lo_ = if lo.is_finite() {
-            lo
-        } else {
-            f64::NEG_INFINITY
-        };
-        let hi_ = if hi.is_finite() { hi } else { f64::INFINITY };
-        let half = 0.5 * (hi_ - lo_);
-        let e = ParameterEstimate::new(
-            Quantity::Onset,
-            onset,
-            (lo_, hi_),
-            half / t,
-            half / duration,
-            "profile of the Eqn 4.10 misfit (F test)",
-        );
+    sensitivity
+}
+
+/// Refuses data the equation-error fit cannot use.
+fn check_equation_data(data: &EquationData) -> Result<(), FitError> {
+    let mut signals = vec![
+        (names::TENDON_FORCE, data.tendon_force),
+        (names::MUSCLE_ELONGATION, data.x2),
+        (names::MTU_DISPLACEMENT, data.x1),
+    ];
+    if let ActiveSpec::Column(c) = data.active {
+        signals.push((names::MUSCLE_ACTIVE_FORCE, c));
+    }
+    check_lengths(data.time, &signals)?;
+    if data.time.len() < 5 {
+        return Err(FitError::Config(
+            "the equation-error fit needs at least 5 samples".into(),
+        ));
+    }
+    Ok(())
+}
+
+/// Fits Eqn 4.10 (and its F_CE shape) and Eqn 4.11 for each α in `alphas`.
+pub fn fit(data: &EquationData, alphas: &[TendonExponent]) -> Result<EquationFit, FitError> {
+    check_equation_data(data)?;
+    let muscle = MuscleEquation::new(data);
+    let (onset, onset_interval) = muscle.onset();
+    let regression = muscle.regress(onset);
+    let p_linear = regression.columns.ncols();
+    let p_total = p_linear + usize::from(muscle.fit_onset);
+    let dof = muscle.rows.len().saturating_sub(p_total).max(1) as f64;
+    let t = stats::t_quantile(0.975, dof);
+    let x = &regression.fit.x;
+    let magnitude = if muscle.fit_magnitude {
+        x[2]
+    } else {
+        muscle.magnitude_given.unwrap_or(0.0)
+    };
+    let excitation = muscle.final_excitation(onset, magnitude);
+    let mut muscle_estimates = vec![
+        (Quantity::B, linear_estimate(&regression, Quantity::B, 0, t)),
+        (
+            Quantity::K2,
+            linear_estimate(&regression, Quantity::K2, 1, t),
+        ),
+    ];
+    if muscle.fit_magnitude {
+        let e = linear_estimate(&regression, Quantity::Magnitude, 2, t);
+        muscle_estimates.push((Quantity::Magnitude, e));
+    }
+    let mut sensitivity = relative_sensitivities(&regression);
+    if muscle.fit_onset {
+        let e = muscle.onset_estimate(onset, onset_interval, t);
         muscle_estimates.push((Quantity::Onset, e));
-        // ∂(model)/∂onset·rise by central differences of the shape.
         if let Some(exc) = excitation {
-            let h = 1e-3 * rise.max(1e-9);
-            let plus = Excitation {
-                onset: onset + h,
-                ..exc
-            }
-            .sample(&t_interior);
-            let minus = Excitation {
-                onset: onset - h,
-                ..exc
-            }
-            .sample(&t_interior);
-            let column = DVector::from_iterator(
-                m,
-                plus.iter()
-                    .zip(&minus)
-                    .map(|(a, b)| (a - b) / (2.0 * h) * rise),
-            );
             sensitivity = sensitivity.insert_column(p_linear, 0.0);
-            sensitivity.set_column(p_linear, &column);
+            sensitivity.set_column(p_linear, &muscle.onset_sensitivity(exc, onset));
         }
     }
     let muscle_statistics = FitStatistics::new(
@@ -428,20 +514,19 @@ pub fn fit(data: &EquationData, alphas: &[TendonExponent]) -> Result<EquationFit
         p_total,
         "N",
     );
-
     let tendon = alphas
         .iter()
         .map(|&alpha| fit_tendon(data, alpha))
         .collect();
     Ok(EquationFit {
-        b,
-        k2,
+        b: x[0],
+        k2: x[1],
         excitation,
         muscle_estimates,
         muscle_statistics,
         muscle_sensitivity: sensitivity,
         tendon,
-        velocity,
+        velocity: muscle.velocity,
     })
 }
 

@@ -1,8 +1,11 @@
 //! The fitted quantities and the simulation of the unit with them: the same
 //! `achilles_model` code the FMU steps (`Stepper`), with inputs ramped linearly
-//! between samples exactly as the harness feeds the FMU (`fmi2SetRealInputDerivatives`).
+//! between samples exactly as the harness feeds the FMU (`fmi2SetRealInputDerivatives`):
+//! `achilles_model::sampled::run`.
 
 use super::error::FitError;
+use achilles_model::names;
+use achilles_model::sampled::{self, Interval};
 use achilles_model::{
     Drive, Muscle, MuscleTendon, Ramp, Stepper, StepperInputs, Tendon, TendonExponent,
 };
@@ -144,16 +147,16 @@ pub struct Simulation {
 /// The output the drive makes of the unit: x1 when F_AT is imposed, F_AT when x1 is.
 pub fn output_name(drive: Drive) -> &'static str {
     match drive {
-        Drive::Force => "mtu.displacement",
-        Drive::Length => "tendon.force",
+        Drive::Force => names::MTU_DISPLACEMENT,
+        Drive::Length => names::TENDON_FORCE,
     }
 }
 
 /// The FMU input the drive reads: `tendon.forceIn` or `mtu.lengthChange`.
 pub fn driving_input_name(drive: Drive) -> &'static str {
     match drive {
-        Drive::Force => "tendon.forceIn",
-        Drive::Length => "mtu.lengthChange",
+        Drive::Force => names::TENDON_FORCE_IN,
+        Drive::Length => names::MTU_LENGTH_CHANGE,
     }
 }
 
@@ -172,48 +175,32 @@ pub fn simulate(
     unit.validate()
         .map_err(|e| FitError::Model(e.to_string()))?;
     let mut stepper = Stepper::new(unit, drive);
-    let n = time.len();
-    let mut output = Vec::with_capacity(n);
-    let mut x2 = Vec::with_capacity(n);
-    let inputs = |value: f64, rate: f64, c: f64, c_rate: f64| {
-        let drive_ramp = Ramp { value, rate };
-        let active_force = Ramp {
-            value: c,
-            rate: c_rate,
-        };
-        match drive {
-            Drive::Force => StepperInputs {
-                tendon_force: drive_ramp,
-                active_force,
-                ..StepperInputs::default()
-            },
-            Drive::Length => StepperInputs {
-                mtu_displacement: drive_ramp,
-                active_force,
-                ..StepperInputs::default()
-            },
-        }
+    let mut output = Vec::with_capacity(time.len());
+    let mut x2 = Vec::with_capacity(time.len());
+    let inputs = |drive_ramp: Ramp, active_force: Ramp| match drive {
+        Drive::Force => StepperInputs {
+            tendon_force: drive_ramp,
+            active_force,
+            ..StepperInputs::default()
+        },
+        Drive::Length => StepperInputs {
+            mtu_displacement: drive_ramp,
+            active_force,
+            ..StepperInputs::default()
+        },
     };
-    for i in 0..n {
-        let now = stepper.outputs(&inputs(driving[i], 0.0, active[i], 0.0));
+    let ramps = |i: Interval| inputs(i.ramp(driving), i.ramp(active));
+    // (the outputs at a sample from the inputs' sampled values, held)
+    let record = |stepper: &Stepper, k: usize, _: Option<Interval>| {
+        let now = stepper.outputs(&inputs(Ramp::held(driving[k]), Ramp::held(active[k])));
         output.push(match drive {
             Drive::Force => now.mtu_displacement,
             Drive::Length => now.tendon_force,
         });
         x2.push(stepper.x2);
-        if i + 1 < n {
-            let h = time[i + 1] - time[i];
-            let ramps = inputs(
-                driving[i],
-                (driving[i + 1] - driving[i]) / h,
-                active[i],
-                (active[i + 1] - active[i]) / h,
-            );
-            stepper
-                .step(&ramps, h)
-                .map_err(|e| FitError::Model(format!("at t = {} s: {e}", time[i])))?;
-        }
-    }
+    };
+    sampled::run(&mut stepper, time, ramps, record)
+        .map_err(|e| FitError::Model(format!("at t = {} s: {}", e.time, e.error)))?;
     Ok(Simulation { output, x2 })
 }
 

@@ -13,10 +13,11 @@
 use super::activation::{Activation, Kinematics, Parameter, Problem, Target};
 use super::FitError;
 use crate::importer::Fmu;
-use crate::recordings::Mapping;
+use crate::recordings::{Mapping, MappingEntry};
 use crate::run::{enumeration_items, Inputs, ResolvedSetting, RunConfig, Setting, Value};
 use achilles_model::drive::{self as drives, Source, Uses};
 use achilles_model::joint::Geometry;
+use achilles_model::names;
 use achilles_model::{presets, ActivationForm, Muscle, MuscleTendon, Tendon, TendonExponent};
 use model_description::VariableKind;
 use std::collections::HashMap;
@@ -42,9 +43,57 @@ pub struct Recorded {
 /// The problem `recorded` describes. Errors name the file, line, variable or value at
 /// fault.
 pub fn load(recorded: &Recorded) -> Result<Problem, FitError> {
-    let run_error = |e: crate::run::RunError| FitError::Config(e.to_string());
     let fmu = crate::run::open(&recorded.fmu).map_err(run_error)?;
     let mapping = Mapping::read(&recorded.mapping)?;
+    let (target_entry, inputs_mapping) = split_target(&mapping)?;
+    let mut config = RunConfig::new(recorded.fmu.clone());
+    config.inputs = recorded.inputs.clone();
+    let inputs = Inputs::load_mapped(&fmu, &config, Some(&inputs_mapping)).map_err(run_error)?;
+    let target = Target::parse(&target_entry.variable).unwrap_or(Target::TendonForce);
+    let reference = reference(&inputs, &target_entry, target, &mapping)?;
+    let settings = read_settings(recorded, &fmu)?;
+    let values = Values {
+        fmu: &fmu,
+        settings: &settings,
+    };
+    let unit = values.unit()?;
+    let drive = values.drive(&inputs)?;
+    let fed = Fed {
+        inputs: &inputs,
+        mapping: &mapping,
+        values: &values,
+    };
+    let kinematics = fed.kinematics(&drive)?;
+    values.require_excitation()?;
+    values.refuse_unused(&inputs, &drive, mapping.source.display())?;
+    Ok(Problem {
+        time: inputs.time.clone(),
+        kinematics,
+        excitation: fed.signal(
+            names::MUSCLE_EXCITATION,
+            "the excitation that drives the activation",
+        )?,
+        unit,
+        start: Activation {
+            max_force: values.real(names::MUSCLE_MAX_FORCE)?,
+            activation_time: values.real(names::MUSCLE_ACTIVATION_TIME)?,
+            deactivation_time: values.real(names::MUSCLE_DEACTIVATION_TIME)?,
+        },
+        form: values.activation_form()?,
+        estimate: recorded.estimate.clone(),
+        target,
+        reference,
+        windows: recorded.windows.clone(),
+    })
+}
+
+fn run_error(e: crate::run::RunError) -> FitError {
+    FitError::Config(e.to_string())
+}
+
+/// The mapping's one target entry (`tendon.force` or `tendon.ankleMoment`), and the
+/// mapping of the inputs without it.
+fn split_target(mapping: &Mapping) -> Result<(MappingEntry, Mapping), FitError> {
     let (targets, fed): (Vec<_>, Vec<_>) = mapping
         .entries
         .iter()
@@ -70,10 +119,17 @@ pub fn load(recorded: &Recorded) -> Result<Problem, FitError> {
         source: mapping.source.clone(),
         entries: fed,
     };
-    let mut config = RunConfig::new(recorded.fmu.clone());
-    config.inputs = recorded.inputs.clone();
-    let inputs = Inputs::load_mapped(&fmu, &config, Some(&inputs_mapping)).map_err(run_error)?;
-    let target = Target::parse(&target_entry.variable).unwrap_or(Target::TendonForce);
+    Ok((target_entry.clone(), inputs_mapping))
+}
+
+/// The recorded target at the samples, converted by its entry (a tendon force
+/// clamped at 0, as the FMU's output is); an error names the first non-finite one.
+fn reference(
+    inputs: &Inputs,
+    target_entry: &MappingEntry,
+    target: Target,
+    mapping: &Mapping,
+) -> Result<Vec<f64>, FitError> {
     let Some((_, column)) = inputs.column(&target_entry.column) else {
         return Err(FitError::Config(format!(
             "{}:{}: no column '{}' in the inputs (for the target {})",
@@ -101,83 +157,76 @@ pub fn load(recorded: &Recorded) -> Result<Problem, FitError> {
             inputs.time[k]
         )));
     }
+    Ok(reference)
+}
 
+/// The parameters file's settings, by name (none without a file).
+fn read_settings(
+    recorded: &Recorded,
+    fmu: &Fmu,
+) -> Result<HashMap<String, ResolvedSetting>, FitError> {
     let mut settings = HashMap::new();
     if let Some(path) = &recorded.parameters {
         for s in Setting::read_file(path).map_err(run_error)? {
-            let resolved = s.resolve(&fmu).map_err(run_error)?;
+            let resolved = s.resolve(fmu).map_err(run_error)?;
             settings.insert(resolved.name.clone(), resolved);
         }
     }
-    let values = Values {
-        fmu: &fmu,
-        settings: &settings,
-    };
-    let unit = values.unit()?;
-    let drive = values.drive(&inputs)?;
-    let signal = |name: &str, why: &str| -> Result<Vec<f64>, FitError> {
-        match inputs.signal(name) {
+    Ok(settings)
+}
+
+/// The inputs the mapping feeds, with the parameters for the ones it does not.
+struct Fed<'a> {
+    inputs: &'a Inputs,
+    mapping: &'a Mapping,
+    values: &'a Values<'a>,
+}
+
+impl Fed<'_> {
+    /// The input `name`, which the mapping must feed (`why` says what for).
+    fn signal(&self, name: &str, why: &str) -> Result<Vec<f64>, FitError> {
+        match self.inputs.signal(name) {
             Some(s) => Ok(s.values.clone()),
             None => Err(FitError::Config(format!(
                 "{}: the mapping feeds no '{name}' ({why})",
-                mapping.source.display()
+                self.mapping.source.display()
             ))),
         }
-    };
-    let held = |name: &str| -> Result<Vec<f64>, FitError> {
-        match inputs.signal(name) {
-            Some(s) => Ok(s.values.clone()),
-            None => Ok(vec![values.real(name)?; inputs.time.len()]),
-        }
-    };
-    let kinematics = match drive.as_str() {
-        "joint" => Kinematics::Joint {
-            geometry: match values.item("mtu.geometry")?.as_str() {
-                "gait2354" => Geometry::Gait2354,
-                _ => Geometry::MomentArm(values.real("tendon.momentArm")?),
-            },
-            ankle: signal("ankle.angle", "the joint drive's ankle angle")?,
-            knee: held("knee.angle")?,
-        },
-        "length" => Kinematics::Length {
-            x1: signal("mtu.lengthChange", "the length drive's x1")?,
-        },
-        other => {
-            return Err(FitError::Config(format!(
-                "drive = {other} ({}): the activation fit needs drive = joint or length, where \
-                 the excitation moves the tendon force (with the force drive F_AT is the input)",
-                values.origin("drive")
-            )))
-        }
-    };
-    let source = values.item("muscle.activeForceSource")?;
-    if source != "excitation" {
-        return Err(FitError::Config(format!(
-            "muscle.activeForceSource = {source} ({}): the activation fit needs \
-             muscle.activeForceSource = \"excitation\" (F_CE = F_max·a)",
-            values.origin("muscle.activeForceSource")
-        )));
     }
-    values.refuse_unused(&inputs, &drive, mapping.source.display())?;
-    Ok(Problem {
-        time: inputs.time.clone(),
-        kinematics,
-        excitation: signal(
-            "muscle.excitation",
-            "the excitation that drives the activation",
-        )?,
-        unit,
-        start: Activation {
-            max_force: values.real("muscle.maxForce")?,
-            activation_time: values.real("muscle.activationTime")?,
-            deactivation_time: values.real("muscle.deactivationTime")?,
-        },
-        form: values.activation_form()?,
-        estimate: recorded.estimate.clone(),
-        target,
-        reference,
-        windows: recorded.windows.clone(),
-    })
+
+    /// The input `name`, or its value held at every sample when the mapping does not feed it.
+    fn held(&self, name: &str) -> Result<Vec<f64>, FitError> {
+        match self.inputs.signal(name) {
+            Some(s) => Ok(s.values.clone()),
+            None => Ok(vec![self.values.real(name)?; self.inputs.time.len()]),
+        }
+    }
+
+    /// What moves the unit: the joint angles or x1, by the drive that runs.
+    fn kinematics(&self, drive: &str) -> Result<Kinematics, FitError> {
+        let values = self.values;
+        Ok(match drive {
+            "joint" => Kinematics::Joint {
+                geometry: match values.item(names::MTU_GEOMETRY)?.as_str() {
+                    "gait2354" => Geometry::Gait2354,
+                    _ => Geometry::MomentArm(values.real(names::TENDON_MOMENT_ARM)?),
+                },
+                ankle: self.signal(names::ANKLE_ANGLE, "the joint drive's ankle angle")?,
+                knee: self.held(names::KNEE_ANGLE)?,
+            },
+            "length" => Kinematics::Length {
+                x1: self.signal(names::MTU_LENGTH_CHANGE, "the length drive's x1")?,
+            },
+            other => {
+                return Err(FitError::Config(format!(
+                    "drive = {other} ({}): the activation fit needs drive = joint or length, \
+                     where the excitation moves the tendon force (with the force drive F_AT is \
+                     the input)",
+                    values.origin(names::DRIVE)
+                )))
+            }
+        })
+    }
 }
 
 /// The parameters' values: the file's, else the FMU's start values.
@@ -255,7 +304,7 @@ impl Values<'_> {
     /// inputs the mapping gives (a first value other than the start value,
     /// which is what the FMU sees before initialization).
     fn drive(&self, inputs: &Inputs) -> Result<String, FitError> {
-        let drive = self.item("drive")?;
+        let drive = self.item(names::DRIVE)?;
         if drive != "auto" {
             return Ok(drive);
         }
@@ -284,9 +333,9 @@ impl Values<'_> {
         };
         let uses = Uses {
             drive: used,
-            auto: self.item("drive")? == "auto",
-            knee: self.item("mtu.geometry")? == "gait2354",
-            excitation: self.item("muscle.activeForceSource")? == "excitation",
+            auto: self.item(names::DRIVE)? == "auto",
+            knee: self.item(names::MTU_GEOMETRY)? == "gait2354",
+            excitation: self.item(names::MUSCLE_ACTIVE_FORCE_SOURCE)? == "excitation",
         };
         for signal in &inputs.signals {
             let start = self.real(&signal.name).ok();
@@ -301,17 +350,31 @@ impl Values<'_> {
         Ok(())
     }
 
+    /// Refuses a configuration whose F_CE is not F_max·a: the activation fit
+    /// needs `muscle.activeForceSource = excitation`.
+    fn require_excitation(&self) -> Result<(), FitError> {
+        let source = self.item(names::MUSCLE_ACTIVE_FORCE_SOURCE)?;
+        if source != "excitation" {
+            return Err(FitError::Config(format!(
+                "muscle.activeForceSource = {source} ({}): the activation fit needs \
+                 muscle.activeForceSource = \"excitation\" (F_CE = F_max·a)",
+                self.origin(names::MUSCLE_ACTIVE_FORCE_SOURCE)
+            )));
+        }
+        Ok(())
+    }
+
     /// The activation dynamics' form, as the FMU chooses it (`muscle.activationDynamics`;
     /// the openSim form's floor `muscle.minimumActivation`).
     fn activation_form(&self) -> Result<ActivationForm, FitError> {
-        match self.item("muscle.activationDynamics")?.as_str() {
+        match self.item(names::MUSCLE_ACTIVATION_DYNAMICS)?.as_str() {
             "constant" => Ok(ActivationForm::Constant),
             "openSim" => Ok(ActivationForm::OpenSim {
-                minimum_activation: self.real("muscle.minimumActivation")?,
+                minimum_activation: self.real(names::MUSCLE_MINIMUM_ACTIVATION)?,
             }),
             other => Err(FitError::Config(format!(
                 "muscle.activationDynamics = {other} ({}): the fit knows constant and openSim",
-                self.origin("muscle.activationDynamics")
+                self.origin(names::MUSCLE_ACTIVATION_DYNAMICS)
             ))),
         }
     }
@@ -319,37 +382,36 @@ impl Values<'_> {
     /// b, k2, k1, α and the rest lengths, as the FMU takes them (a preset's b, k2, k1
     /// and l_AT0 when one is selected).
     fn unit(&self) -> Result<MuscleTendon, FitError> {
-        let alpha = self.integer("tendon.alpha")?;
-        let mut unit = MuscleTendon {
+        let alpha = self.integer(names::TENDON_ALPHA)?;
+        let unit = MuscleTendon {
             muscle: Muscle {
-                b: self.real("muscle.b")?,
-                k2: self.real("muscle.k2")?,
-                rest_length: self.real("muscle.restLength")?,
+                b: self.real(names::MUSCLE_B)?,
+                k2: self.real(names::MUSCLE_K2)?,
+                rest_length: self.real(names::MUSCLE_REST_LENGTH)?,
             },
             tendon: Tendon {
-                k1: self.real("tendon.k1")?,
+                k1: self.real(names::TENDON_K1)?,
                 alpha: TendonExponent::from_int(alpha.into()).ok_or_else(|| {
                     FitError::Config(format!(
                         "tendon.alpha = {alpha} ({}): it must be 1, 2 or 3",
-                        self.origin("tendon.alpha")
+                        self.origin(names::TENDON_ALPHA)
                     ))
                 })?,
-                rest_length: self.real("tendon.restLength")?,
+                rest_length: self.real(names::TENDON_REST_LENGTH)?,
             },
         };
-        let preset = self.item("preset")?;
-        if preset != "custom" {
+        let preset = self.item(names::PRESET)?;
+        let unit = if preset == "custom" {
+            unit
+        } else {
             let Some(p) = presets::by_name(&preset) else {
                 return Err(FitError::Config(format!(
                     "preset = {preset} ({}) is no thesis preset",
-                    self.origin("preset")
+                    self.origin(names::PRESET)
                 )));
             };
-            unit.muscle.b = p.b;
-            unit.muscle.k2 = p.k2;
-            unit.tendon.k1 = p.k1;
-            unit.tendon.rest_length = p.tendon_rest_length;
-        }
+            p.apply(unit)
+        };
         unit.validate()
             .map_err(|e| FitError::Config(format!("the parameters: {e}")))?;
         Ok(unit)
