@@ -1441,7 +1441,7 @@ mod tests {
     }
 
     /// What the physics reads of the inputs, each under the name of the
-    /// input that is meant to drive it (written from MODEL.md, not from the
+    /// input that is meant to drive it (written from docs/model.md, not from the
     /// binding: the names are the table's, the fields the physics').
     fn physics_inputs(m: &Achilles) -> Vec<(&'static str, f64)> {
         let (ground, foot) = m.inputs.ground_and_motion(0.0);
@@ -1468,7 +1468,7 @@ mod tests {
         ]
     }
 
-    /// Inputs the equations do not use (MODEL.md §2: the moment needs the COM
+    /// Inputs the equations do not use (docs/model.md §2: the moment needs the COM
     /// acceleration, not the angular velocity).
     const UNUSED_INPUTS: [&str; 1] = ["foot.omega"];
 

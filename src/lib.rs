@@ -1,7 +1,7 @@
 //! Achilles: the human gastrocnemius muscle and Achilles tendon as an FMI 2.0
 //! FMU, Model Exchange and Co-Simulation in one binary.
 //!
-//! - [`model`]: the physics of `MODEL.md`, plain SI Rust with no FMI in it;
+//! - [`model`]: the physics of `docs/model.md`, plain SI Rust with no FMI in it;
 //! - [`variables`]: the variable table, the single source of the FMU interface;
 //! - [`Achilles`]: the binding of the table to the physics, the model the
 //!   generic FMI layer (the `fmi2` crate) runs;

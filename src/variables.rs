@@ -226,7 +226,7 @@ pub const VARIABLES: &[Variable] = &[
                       momentArm: x1 = tendon.momentArm * ankle.angle, r = tendon.momentArm; \
                       gait2354: l and r = dl/d(ankle.angle) of OpenSim gait2354's med_gas_r, x1 = l - l(0, 0)",
     },
-    // ---- activation (MODEL.md section 3: F_CE = a * F_max) ----------------------
+    // ---- activation (docs/model.md section 3: F_CE = a * F_max) ----------------------
     Variable {
         name: "muscle.activeForceSource", vr: 10, causality: Parameter, variability: Fixed,
         kind: Kind::enumeration(ENUMERATIONS, "ActiveForceSource", "activeForce"),
@@ -271,7 +271,7 @@ pub const VARIABLES: &[Variable] = &[
                       in data/opensim-rajagopal-emg/subject_walk_scaled.osim, and the default minimum_activation of \
                       OpenSim's Thelen2003Muscle and Millard2012EquilibriumMuscle); the constant form ignores it",
     },
-    // ---- inverse dynamics parameters (MODEL.md section 2) ------------------
+    // ---- inverse dynamics parameters (docs/model.md section 2) ------------------
     Variable {
         name: "anthropometry", vr: 40, causality: Parameter, variability: Fixed,
         kind: Kind::enumeration(ENUMERATIONS, "Anthropometry", "explicit"),
@@ -490,7 +490,7 @@ pub const VARIABLES: &[Variable] = &[
                       negative = plantarflexion (OpenSim's sign)" },
 ];
 
-/// The continuous states (Model Exchange) and their derivatives: x2 (MODEL.md
+/// The continuous states (Model Exchange) and their derivatives: x2 (docs/model.md
 /// §3) and the activation a. The activation's τ switches where u = a, but
 /// da/dt is 0 there from both sides, so no event indicator is needed.
 pub const CONTINUOUS_STATES: &[ContinuousState] = &[
@@ -607,7 +607,7 @@ pub const TABLE: Description = Description {
     model_exchange: Some(ModelExchange {
         // it checks strain and contact there
         completed_integrator_step_not_needed: false,
-        // fmpy's CVode sets inputs only in its root function (README)
+        // fmpy's CVode sets inputs only in its root function (docs/fmu.md)
         continues_inputs: true,
     }),
     co_simulation: Some(CoSimulation {

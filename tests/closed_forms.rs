@@ -1,4 +1,4 @@
-//! The closed-form responses of MODEL.md §4 through the C ABI of the real
+//! The closed-form responses of docs/model.md §4 through the C ABI of the real
 //! shared library, for communication steps of 1e-4 s and 0.05 s, the FMU's
 //! defaults and thesis presets: max error ≤ 1e-9 of the signal's range.
 //! The references are the formulas, with b, k1, k2 typed in from the thesis
@@ -120,7 +120,7 @@ fn nonlinear_length_drive_is_independent_of_the_communication_step() {
     }
 }
 
-// ---- activation (MODEL.md §3: F_CE = a·F_max, da/dt = (u − a)/τ) ----------
+// ---- activation (docs/model.md §3: F_CE = a·F_max, da/dt = (u − a)/τ) ----------
 
 /// `muscle.maxForce`'s default typed in from the Rajagopal model
 /// (`subject_walk_scaled.osim`): gasmed_r + gaslat_r `max_isometric_force`.

@@ -1,5 +1,5 @@
 //! The inverse-dynamics drive through the C ABI against OpenSim's inverse
-//! dynamics of subject01's walk (right foot, 151 frames at 60 Hz), MODEL.md §2
+//! dynamics of subject01's walk (right foot, 151 frames at 60 Hz), docs/model.md §2
 //! and §6. The reference is the stored OpenSim result, not our own formula.
 
 mod common;

@@ -1,7 +1,7 @@
 //! The joint drive (`drive = joint`, `mtu.geometry = momentArm`) through the C ABI
 //! of the real shared library: it is the length drive with x1 = r·θ_ankle
 //! (bit for bit, in Co-Simulation with the angles' derivatives), it follows the
-//! length drive's closed-form step response (MODEL.md §4, Eqns 4.14 and 4.22 with
+//! length drive's closed-form step response (docs/model.md §4, Eqns 4.14 and 4.22 with
 //! x1 a step), its outputs `mtu.length`, `tendon.leverArm` and
 //! `tendon.ankleMoment` are what their descriptions say, and Model Exchange
 //! (integrated by an RK4 written here) agrees with Co-Simulation.

@@ -1,5 +1,5 @@
 //! Model Exchange through the C ABI of the real shared library: the closed forms
-//! of MODEL.md §4 integrated by a solver written here (classical Runge–Kutta on
+//! of docs/model.md §4 integrated by a solver written here (classical Runge–Kutta on
 //! `fmi2SetTime`/`fmi2SetContinuousStates`/`fmi2GetDerivatives`), the event
 //! indicator against the quantities it is documented to be, the outputs of a
 //! state against Co-Simulation's, the ME state machine, and FMU states in ME.
@@ -485,7 +485,7 @@ fn nominals_come_from_the_table() {
     assert_eq!(n, [1e-3, 1.0]);
 }
 
-// ---- activation: the second state (MODEL.md §3: F_CE = a·F_max) -------------
+// ---- activation: the second state (docs/model.md §3: F_CE = a·F_max) -------------
 
 /// The activation closed forms ask 1e-9 of the range (RK4's error with H = 2e-5 s and
 /// τ ≥ 5 ms is about (H/τ)⁴/120 < 1e-12 of it).

@@ -6,7 +6,7 @@
 //! (`test_support::wine`, shared with the wine tests of AnkleSegment and
 //! BalanceController).
 //!
-//! - Co-Simulation, the force drive's passive creep (MODEL.md Eqn 4.29): a
+//! - Co-Simulation, the force drive's passive creep (docs/model.md Eqn 4.29): a
 //!   constant tendon.forceIn of 1 N from t = 0, no active force; with
 //!   b = 13 500 N·s/m, k1 = 188 000 N/m, k2 = 90 000 N/m and the linear tendon,
 //!   `x1(t) = (k1 + k2 − k1·exp(−k2·t/b))/(k1·k2)`: mtu.displacement within

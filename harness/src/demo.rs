@@ -1,4 +1,4 @@
-//! The demonstration: the thesis' closed-form responses (MODEL.md §4) of one
+//! The demonstration: the thesis' closed-form responses (docs/model.md §4) of one
 //! volunteer, stepped through an FMU's C ABI and compared with the formulas.
 
 use crate::importer::{Fmu, Instance};

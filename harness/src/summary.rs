@@ -1,7 +1,7 @@
 //! The few numbers a run is read for: peak plantarflexion ankle moment (N·m and
 //! N·m/kg), peak tendon force (N and body weights) and peak tendon strain (%), each
 //! with its time, and whether the strain reaches the 6–10 % band where tendons
-//! start to fail (MODEL.md §3).
+//! start to fail (docs/model.md §3).
 
 use serde::Serialize;
 use std::fmt;

@@ -1,7 +1,7 @@
 //! `harness::cosim` on SSP systems of the packaged Achilles.fmu and AnkleSegment.fmu,
 //! against independent references:
 //!
-//! - the monolithic reference: the same equations (MODEL.md §3 for the muscle–tendon unit
+//! - the monolithic reference: the same equations (docs/model.md §3 for the muscle–tendon unit
 //!   with x1 = r·θ; J·θ'' = m·g·d·sin θ − k·θ − c·θ' + τ for the foot, τ = −r·F_AT) as one
 //!   system integrated by the model crate's Dormand–Prince 5(4) at rtol 1e-12;
 //! - the static equilibrium's closed form: dx2/dt = 0 gives F_AT = k1/(k1+k2)·F_CE +

@@ -334,7 +334,7 @@ fn harness_emg_errors_name_the_file_channel_sample_and_value() {
 /// An envelope column through `harness run --mapping` into an FMU input: walk.c3d's
 /// `Sensor 7.IM EMG7`, peak-normalised, as `muscle.activeForce` = 1000 N × envelope + 10 N
 /// (the stand-in for `muscle.excitation`, which the activation branch adds). Isometric
-/// (length drive, x1 = 0): F_AT = k1/(k1 + k2 + b·s)·F_CE (MODEL.md Eqn 4.14), whose exact
+/// (length drive, x1 = 0): F_AT = k1/(k1 + k2 + b·s)·F_CE (docs/model.md Eqn 4.14), whose exact
 /// solution for the piecewise-linear input the harness feeds is checked at every sample.
 #[test]
 fn an_envelope_column_feeds_an_fmu_input_through_the_mapping() {

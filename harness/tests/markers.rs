@@ -1,6 +1,6 @@
 //! The marker-driven run on the csu-hmc trial through the FMU's C ABI: it
 //! completes, reports the marker gaps it filled, and the ankle moment peaks in
-//! stance within the physiological range of walking (MODEL.md §5: about
+//! stance within the physiological range of walking (docs/model.md §5: about
 //! 1.2–2.0 N·m/kg plantarflexion).
 
 use harness::kinematics::profile::{FootMarkers, MarkerProfile};

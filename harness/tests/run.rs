@@ -1,7 +1,7 @@
 //! `harness::run` on OpenSim's subject01 walking trial (right foot) through the Achilles
 //! FMU's inverse-dynamics drive, against independent references: OpenSim's own
 //! inverse-dynamics ankle moment (`ankle_angle_r_moment_opensimID_Nm`), the moment arm
-//! relation F_AT = −M / r_AT (MODEL.md §2), and the linear tendon law F = k1·δ with the
+//! relation F_AT = −M / r_AT (docs/model.md §2), and the linear tendon law F = k1·δ with the
 //! thesis' fitted k1 and ultrasound rest length read from `data/thesis/`.
 //!
 //! The FMU is the `libachilles.so` cargo built for this test run, laid out as an

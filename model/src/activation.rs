@@ -1,6 +1,6 @@
 //! First-order activation dynamics: the neural excitation u ∈ [0, 1] becomes
 //! the muscle activation a ∈ [0, 1] that scales the contractile force,
-//! F_CE = a·F_max (`MODEL.md` §3: "activation lags excitation, activation
+//! F_CE = a·F_max (`docs/model.md` §3: "activation lags excitation, activation
 //! faster than deactivation; OpenSim's first-order model uses 10 ms / 40 ms").
 //! Two forms ([`Form`]), both with one time constant for each direction:
 //!
@@ -97,7 +97,7 @@ pub struct ActivationDynamics {
 }
 
 impl Default for ActivationDynamics {
-    /// OpenSim's defaults, 10 ms and 40 ms (`MODEL.md` §3), the constant form.
+    /// OpenSim's defaults, 10 ms and 40 ms (`docs/model.md` §3), the constant form.
     fn default() -> Self {
         Self {
             activation_time: 0.010,

@@ -1,4 +1,4 @@
-//! Which inputs each drive of the muscle–tendon unit reads (MODEL.md §2–3),
+//! Which inputs each drive of the muscle–tendon unit reads (docs/model.md §2–3),
 //! the drive `auto` chooses from the inputs a user gave, and why an input is
 //! not used by a configuration. Written once, for the FMU's binding and for
 //! `harness fit`, which reads parameters as the FMU reads them.

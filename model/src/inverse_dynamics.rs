@@ -1,4 +1,4 @@
-//! Planar inverse dynamics of one rigid foot (`MODEL.md` §2, Eqns 4.1–4.7) and
+//! Planar inverse dynamics of one rigid foot (`docs/model.md` §2, Eqns 4.1–4.7) and
 //! the split of the net ankle moment into Achilles tendon force and
 //! bone-on-bone ankle force.
 //!

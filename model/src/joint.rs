@@ -2,7 +2,7 @@
 //! Achilles moment arm r = ∂l/∂θ_ankle from the ankle and knee angles, in
 //! OpenSim gait2354's conventions (ankle dorsiflexion positive, 0 = neutral;
 //! knee as `knee_angle_r`). With x1 from the angles the unit is length-driven
-//! (`MODEL.md` §3 mode 2), and the tendon puts −r·F_AT on the foot.
+//! (`docs/model.md` §3 mode 2), and the tendon puts −r·F_AT on the foot.
 
 use super::stepper::Ramp;
 

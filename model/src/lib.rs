@@ -1,4 +1,4 @@
-//! The gastrocnemius–Achilles tendon physics of `MODEL.md`, in plain SI: the
+//! The gastrocnemius–Achilles tendon physics of `docs/model.md`, in plain SI: the
 //! foot's inverse dynamics (§2, [`inverse_dynamics`]), the muscle–tendon unit
 //! (§3) with its activation dynamics ([`activation`]), the joint angles' geometry ([`joint`]) and the thesis parameter sets
 //! ([`presets`]); and, for the `AnkleSegment` FMU, a rigid segment hinged at

@@ -1,4 +1,4 @@
-//! The Hill-type muscle–tendon unit, `MODEL.md` Eqns 4.8–4.11.
+//! The Hill-type muscle–tendon unit, `docs/model.md` Eqns 4.8–4.11.
 //!
 //! The gastrocnemius is a contractile element (force F_CE), a damper b and a
 //! spring k2 in parallel; it sits in series with the tendon spring. The one

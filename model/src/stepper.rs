@@ -1,5 +1,5 @@
 //! Advancing the muscle–tendon unit over one communication step with inputs
-//! held or ramped (first-order hold), `MODEL.md` §3 modes 1 and 2.
+//! held or ramped (first-order hold), `docs/model.md` §3 modes 1 and 2.
 //!
 //! The result at the end of a step does not depend on how the interval was cut
 //! into communication steps: the linear cases are integrated exactly, the
@@ -74,7 +74,7 @@ pub enum ActiveForce {
     /// integrated, and reported, but moves nothing).
     #[default]
     Input,
-    /// F_CE = F_max·a (`MODEL.md` §3), with F_max in N.
+    /// F_CE = F_max·a (`docs/model.md` §3), with F_max in N.
     Activation { max_force: f64 },
 }
 

@@ -1,4 +1,4 @@
-//! The Achilles tendon spring, `MODEL.md` Eqn 4.11.
+//! The Achilles tendon spring, `docs/model.md` Eqn 4.11.
 
 /// Reference elongation δref of the tendon law, m.
 ///

@@ -10,7 +10,7 @@
  * defines, steps, and checks the outputs against closed forms:
  *
  * - force drive, linear tendon: the tendon elongation is F / k1 at once, and
- *   the muscle elongation x2(t) = F / k2 (1 - exp(-k2 t / b)) (MODEL.md
+ *   the muscle elongation x2(t) = F / k2 (1 - exp(-k2 t / b)) (docs/model.md
  *   Eqn 4.10 with F_CE = 0, which the linear step integrates exactly);
  * - inverse-dynamics drive, a static foot without gravity: a vertical ground
  *   reaction Fy at dx ahead of the ankle needs the muscle moment M = -dx Fy,

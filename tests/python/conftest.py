@@ -1,4 +1,4 @@
-"""Shared fixtures: the packaged FMUs, the harness binary and the thesis' closed forms (MODEL.md section 4)."""
+"""Shared fixtures: the packaged FMUs, the harness binary and the thesis' closed forms (docs/model.md section 4)."""
 import os
 import pathlib
 import subprocess

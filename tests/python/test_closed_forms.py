@@ -1,4 +1,4 @@
-"""The FMU through fmpy against the closed-form responses of MODEL.md section 4.
+"""The FMU through fmpy against the closed-form responses of docs/model.md section 4.
 
 Every test runs with communication steps of 1e-4 s and 0.05 s and asserts a
 maximum error of 1e-9 relative to the signal's range."""
@@ -141,7 +141,7 @@ def test_ramped_input_with_input_derivatives_is_exact(fmu_path, h):
     assert abs(force - c * stop) <= 1e-9 * c * stop
 
 
-# ---- activation (MODEL.md section 3: F_CE = a F_max, da/dt = (u - a)/tau) ----------
+# ---- activation (docs/model.md section 3: F_CE = a F_max, da/dt = (u - a)/tau) ----------
 
 # muscle.maxForce's default: gasmed_r + gaslat_r max_isometric_force of the Rajagopal model
 F_MAX = 3115.5147540983598 + 1575.0590163934401

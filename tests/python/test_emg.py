@@ -99,7 +99,7 @@ def test_default_pipeline_with_peak_normalisation_matches_scipy(harness, walk):
 
 
 def test_thesis_envelope_with_mvc_matches_scipy(harness, walk):
-    """MODEL.md section 3: rectified, 5 Hz 5th-order zero-phase Butterworth, no band-pass;
+    """docs/model.md section 3: rectified, 5 Hz 5th-order zero-phase Butterworth, no band-pass;
     an MVC value of 0.1 mV for every channel."""
     folder, _, raw = walk
     mvc = 1e-4

@@ -1,6 +1,6 @@
 """Model Exchange through plain fmpy (its own loop and solvers, nothing of ours):
 the inverse dynamics of OpenSim's subject01 walk against OpenSim's moment, with
-CVode and with Euler; the closed forms of MODEL.md section 4 with CVode at
+CVode and with Euler; the closed forms of docs/model.md section 4 with CVode at
 rtol 1e-10; and the non-linear length drive (alpha = 3, the tendon going slack
 and taut) against the same FMU in Co-Simulation."""
 import numpy as np
@@ -169,7 +169,7 @@ def cs_with_forward_slopes(fmu_path, signals, start_values, outputs):
 
 def test_length_drive_alpha_3_agrees_with_co_simulation(fmu_path):
     """fmpy's CVode sets the inputs only in its root function; the FMU continues them
-    between (README, "Using the FMU from fmpy"). Sampled at 10 kHz, the linear
+    between (docs/fmu.md, "From fmpy"). Sampled at 10 kHz, the linear
     interpolation of the sine is smooth enough for 1e-6; at 1 kHz its corners limit
     fmpy's CVode to about 2e-6."""
     signals = sine_input()

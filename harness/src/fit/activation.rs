@@ -1,5 +1,5 @@
 //! Method 3, the activation fit: `muscle.maxForce` F_max and the activation time
-//! constants τ_act, τ_deact (`MODEL.md` §3: F_CE = F_max·a, a first-order in the
+//! constants τ_act, τ_deact (`docs/model.md` §3: F_CE = F_max·a, a first-order in the
 //! excitation) from a recorded excitation and the unit's length (the joint drive's
 //! ankle and knee angles, or x1 itself), against a target: the tendon force (e.g. from
 //! inverse dynamics, −M/r) or the tendon's ankle moment −r·F_AT.

@@ -1,4 +1,4 @@
-//! Method 1, the thesis' equation-error fit (MODEL.md §5, thesis §5.3):
+//! Method 1, the thesis' equation-error fit (docs/model.md §5, thesis §5.3):
 //!
 //! - b and k2 (and the F_CE shape's magnitude, when it is fitted) by non-negative
 //!   linear least squares on Eqn 4.10, F_AT − F_CE = b·dx2/dt + k2·x2, with dx2/dt

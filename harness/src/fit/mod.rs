@@ -1,4 +1,4 @@
-//! Subject-specific parameter estimation of the muscle–tendon unit (MODEL.md §3, §5):
+//! Subject-specific parameter estimation of the muscle–tendon unit (docs/model.md §3, §5):
 //! b, k2 and k1 (and α) from one recorded trial.
 //!
 //! - **Method 1, equation error** ([`equation`]): the thesis' fit. b and k2 by

@@ -10,7 +10,7 @@ use achilles_model::{
 /// The rest lengths do not enter F_AT, x1 or x2; any positive value does (m).
 const REST_LENGTH_PLACEHOLDER: f64 = 0.2;
 
-/// One parameter set of the muscle–tendon unit (MODEL.md §3), SI.
+/// One parameter set of the muscle–tendon unit (docs/model.md §3), SI.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct UnitParameters {
     /// Muscle damping b, N·s/m (Eqn 4.10).

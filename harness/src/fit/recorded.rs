@@ -8,7 +8,7 @@
 //! (`tendon.force` or `tendon.ankleMoment`), e.g. `"tendon.force" = { column =
 //! "ankle_angle_r_moment", scale = -20.0 }` for the ID-derived force −M/0.05 m. A
 //! tendon-force target is taken as max(0, value), as the FMU's force drive takes
-//! `tendon.forceIn` (a tendon cannot push, `MODEL.md` §2).
+//! `tendon.forceIn` (a tendon cannot push, `docs/model.md` §2).
 
 use super::activation::{Activation, Kinematics, Parameter, Problem, Target};
 use super::FitError;

@@ -1,4 +1,4 @@
-//! The measured trial: time and the signals of `MODEL.md` §3 under the FMU's own
+//! The measured trial: time and the signals of `docs/model.md` §3 under the FMU's own
 //! variable names, so that an FMU result CSV can be fed back in.
 
 use super::error::FitError;
@@ -51,7 +51,7 @@ impl Signal {
         }
     }
 
-    /// The symbol of MODEL.md.
+    /// The symbol of docs/model.md.
     pub fn symbol(self) -> &'static str {
         match self {
             Signal::TendonForce => "F_AT",

@@ -1,4 +1,4 @@
-//! The planar Newton–Euler ankle moment of MODEL.md §2 (Eqns 4.4–4.7), as a
+//! The planar Newton–Euler ankle moment of docs/model.md §2 (Eqns 4.4–4.7), as a
 //! cross-check of the FMU's inverse dynamics and of the inputs given to it.
 
 use super::{cross, rotate, FmuInputTable, Vector2};
@@ -16,7 +16,7 @@ pub struct FootInertia {
 }
 
 impl FootInertia {
-    /// Winter's foot (MODEL.md §2): m = 0.0145 × body mass, radius of
+    /// Winter's foot (docs/model.md §2): m = 0.0145 × body mass, radius of
     /// gyration 0.475·L about the COM, I_com = m·(0.475·L)², for segment
     /// length L (m, ankle centre to the toe marker) and body mass in kg —
     /// the FMU's `anthropometry = winter`.
@@ -43,7 +43,7 @@ pub struct AnkleDynamics {
     pub moment: Vec<f64>,
 }
 
-/// The planar Newton–Euler ankle moment for the inputs `table` (MODEL.md §2):
+/// The planar Newton–Euler ankle moment for the inputs `table` (docs/model.md §2):
 ///
 /// ```text
 /// Rx = m·ax − Fx

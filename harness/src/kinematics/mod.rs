@@ -1,5 +1,5 @@
 //! Foot kinematics and ground reaction for the FMU's inverse-dynamics inputs
-//! (`drive = inverseDynamics`, MODEL.md §2).
+//! (`drive = inverseDynamics`, docs/model.md §2).
 //!
 //! Everything is planar, in the ground frame: x forward, y up, z = x × y out of
 //! the sagittal plane, angles counter-clockwise positive. SI units throughout
@@ -13,7 +13,7 @@
 //! The pieces:
 //! * [`foot_kinematics_from_pose`] (and [`foot_kinematics_from_recording`]):
 //!   ankle position and foot angle → filtered pose, ω, α and the COM
-//!   acceleration a_com = a_ank + α × r − ω²·r (MODEL.md §2).
+//!   acceleration a_com = a_ank + α × r − ω²·r (docs/model.md §2).
 //! * [`foot_kinematics_from_markers`]: heel, ankle (lateral malleolus) and toe
 //!   markers → the same, with short marker gaps filled and reported.
 //! * [`ground_reaction_from_origin_moment`]: force plate Fx, Fy and the
@@ -25,7 +25,7 @@
 //! * [`lab::lab_trial`]: a gait lab's C3D trial (any marker set of [`profile`]) → one
 //!   table per foot, in the sagittal plane of the walking direction, with each plate given
 //!   to the foot standing on it and the stances from the file's events.
-//! * [`ankle_moment`]: the planar Newton–Euler ankle moment of MODEL.md §2, as
+//! * [`ankle_moment`]: the planar Newton–Euler ankle moment of docs/model.md §2, as
 //!   an FMU-independent cross-check.
 
 pub mod baseline;

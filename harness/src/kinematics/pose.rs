@@ -1,4 +1,4 @@
-//! Foot kinematics from the ankle position and the foot angle (MODEL.md §2).
+//! Foot kinematics from the ankle position and the foot angle (docs/model.md §2).
 
 use super::{check_series, check_time, rotate, Filter, KinematicsError, Series, Vector2};
 use crate::recordings::Recording;
@@ -54,7 +54,7 @@ pub struct FootKinematics {
 ///    on the time grid ([`derivative`], [`second_derivative`]: central
 ///    three-point inside, one-sided at the ends).
 /// 3. With r = R(θ)·c_local (the COM relative to the ankle in the ground
-///    frame), the COM acceleration (MODEL.md §2)
+///    frame), the COM acceleration (docs/model.md §2)
 ///    a_com = a_ank + α × r − ω²·r, where planar α × r = α·(−r_y, r_x).
 ///
 /// Errors name the series and the time: a length mismatch, a NaN or

@@ -17,7 +17,7 @@
 //! positive: the internal moment), each measured stance is compared with it over
 //! [foot strike, foot off]: peak plantarflexion moment and its time, RMS difference and
 //! Pearson's r ([`StanceComparison`]). The FMU's `ankle.moment` is the moment of the
-//! muscles on the foot about planar z (to the right), plantarflexion negative (MODEL.md §2),
+//! muscles on the foot about planar z (to the right), plantarflexion negative (docs/model.md §2),
 //! so the moment compared is −`ankle.moment` / body mass.
 
 use super::report::{blank_unknown, STRAIN_BAND, UNKNOWN_LOAD};

@@ -4,7 +4,7 @@
 //!
 //! Every filter is an [`Sos`] Butterworth run forward and backward (scipy's
 //! `butter(..., output='sos')` + `sosfiltfilt`), so nothing lags the raw signal. The
-//! thesis (MODEL.md §3) rectified and low-passed at 5 Hz with a zero-phase 5th-order
+//! thesis (docs/model.md §3) rectified and low-passed at 5 Hz with a zero-phase 5th-order
 //! Butterworth: `band: None, envelope_hz: 5.0, envelope_order: 5`.
 
 use super::{Band, SignalError, Sos};

@@ -12,7 +12,7 @@
 //!
 //! Per stance (explicit windows): both forces' peaks and their times, Pearson r, RMS, and
 //! the least-squares `muscle.maxForce`. F_AT is not affine in F_max when the tendon goes
-//! slack (x1 − x2 < 0, MODEL.md §2), so the LS F_max cannot come from two runs: a scan of
+//! slack (x1 − x2 < 0, docs/model.md §2), so the LS F_max cannot come from two runs: a scan of
 //! F_max over 0 … `scan_to` × the a priori one (one run per point, shared by every stance
 //! and both quantities), then a golden section between the best point's neighbours, then a
 //! check that 1 % either side costs more ([`Fit::minimum`]).
