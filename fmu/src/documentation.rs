@@ -30,8 +30,74 @@ fn variability(v: Variability) -> &'static str {
     }
 }
 
-fn variable_rows(table: &Description) -> String {
-    let mut rows = String::new();
+/// A table's rows as plain-text cells, `code` marked with backticks, rendered by
+/// [`html_rows`] into `documentation/index.html` and by [`markdown_table`] into
+/// docs/variables.md: one set of rows for both.
+type Cells = Vec<Vec<String>>;
+
+/// One `<tr>` per row; a backticked span becomes `<code>`.
+fn html_rows(rows: &Cells) -> String {
+    let mut out = String::new();
+    for row in rows {
+        out.push_str("<tr>");
+        for cell in row {
+            let _ = write!(out, "<td>{}</td>", html_cell(cell));
+        }
+        out.push_str("</tr>\n");
+    }
+    out
+}
+
+fn html_cell(cell: &str) -> String {
+    let mut out = String::new();
+    for (i, part) in escape(cell).split('`').enumerate() {
+        if i % 2 == 1 {
+            let _ = write!(out, "<code>{part}</code>");
+        } else {
+            out.push_str(part);
+        }
+    }
+    out
+}
+
+/// A Markdown table: `|` escaped, `<` outside code as an entity so that no cell
+/// reads as HTML.
+fn markdown_table(header: &[&str], rows: &Cells) -> String {
+    let line = |cells: Vec<String>| format!("| {} |\n", cells.join(" | "));
+    let mut out = line(header.iter().map(|h| h.to_string()).collect());
+    out += &line(header.iter().map(|_| "---".to_string()).collect());
+    for row in rows {
+        out += &line(row.iter().map(|c| markdown_cell(c)).collect());
+    }
+    out
+}
+
+fn markdown_cell(cell: &str) -> String {
+    let cell = cell.replace('|', "\\|");
+    let parts: Vec<String> = cell
+        .split('`')
+        .enumerate()
+        .map(|(i, part)| match i % 2 {
+            0 => part.replace('<', "&lt;"),
+            _ => part.to_string(),
+        })
+        .collect();
+    parts.join("`")
+}
+
+const VARIABLE_HEADER: [&str; 8] = [
+    "name",
+    "vr",
+    "type",
+    "causality",
+    "variability",
+    "unit",
+    "start",
+    "description",
+];
+
+fn variable_cells(table: &Description) -> Cells {
+    let mut rows = Cells::new();
     for v in table.variables {
         let (ty, unit, start) = match v.kind {
             Kind::Real {
@@ -61,38 +127,37 @@ fn variable_rows(table: &Description) -> String {
         } else {
             start
         };
-        let _ = writeln!(
-            rows,
-            "<tr><td><code>{}</code></td><td>{}</td><td>{ty}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
-            escape(v.name),
-            v.vr,
-            causality(v.causality),
-            variability(v.variability),
-            escape(&unit),
-            escape(&start),
-            escape(v.description)
-        );
+        rows.push(vec![
+            format!("`{}`", v.name),
+            v.vr.to_string(),
+            ty.to_string(),
+            causality(v.causality).to_string(),
+            variability(v.variability).to_string(),
+            unit,
+            start,
+            v.description.to_string(),
+        ]);
     }
     rows
 }
 
+const ENUMERATION_HEADER: [&str; 3] = ["type", "what", "items (code name)"];
+
 /// Every enumeration with its items' codes (fmi2SetInteger takes the code).
-fn enumeration_rows(table: &Description) -> String {
-    let mut rows = String::new();
+fn enumeration_cells(table: &Description) -> Cells {
+    let mut rows = Cells::new();
     for e in table.enumerations {
         let items: Vec<String> = e
             .items
             .iter()
             .enumerate()
-            .map(|(i, (name, _))| format!("{} <code>{}</code>", i + 1, escape(name)))
+            .map(|(i, (name, _))| format!("{} `{name}`", i + 1))
             .collect();
-        let _ = writeln!(
-            rows,
-            "<tr><td><code>{}</code></td><td>{}</td><td>{}</td></tr>",
-            escape(e.name),
-            escape(e.description),
-            items.join(", ")
-        );
+        rows.push(vec![
+            format!("`{}`", e.name),
+            e.description.to_string(),
+            items.join(", "),
+        ]);
     }
     rows
 }
@@ -119,19 +184,26 @@ fn model_exchange_rows(table: &Description) -> String {
     rows
 }
 
-fn preset_rows() -> String {
-    let mut rows = String::new();
+const PRESET_HEADER: [&str; 6] = [
+    "item",
+    "name",
+    "b [N.s/mm]",
+    "k2 [N/mm]",
+    "k1 [N/mm]",
+    "l_AT0 [mm]",
+];
+
+fn preset_cells() -> Cells {
+    let mut rows = Cells::new();
     for (i, p) in achilles::model::PRESETS.iter().enumerate() {
-        let _ = writeln!(
-            rows,
-            "<tr><td>{}</td><td><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{:.1}</td></tr>",
-            i as i32 + variables::PRESET_CUSTOM + 1,
-            p.name,
-            p.b * 1e-3,
-            p.k2 * 1e-3,
-            p.k1 * 1e-3,
-            p.tendon_rest_length * 1e3
-        );
+        rows.push(vec![
+            (i as i32 + variables::PRESET_CUSTOM + 1).to_string(),
+            format!("`{}`", p.name),
+            (p.b * 1e-3).to_string(),
+            (p.k2 * 1e-3).to_string(),
+            (p.k1 * 1e-3).to_string(),
+            format!("{:.1}", p.tendon_rest_length * 1e3),
+        ]);
     }
     rows
 }
@@ -232,9 +304,9 @@ pub fn index_html() -> String {
          <table><tr><th>type</th><th>what</th><th>items (code name)</th></tr>\n{}</table>\n</body>\n</html>\n",
         head("Achilles.fmu"),
         achilles::GUID,
-        variable_rows(table),
-        preset_rows(),
-        enumeration_rows(table)
+        html_rows(&variable_cells(table)),
+        html_rows(&preset_cells()),
+        html_rows(&enumeration_cells(table))
     )
 }
 
@@ -284,7 +356,7 @@ pub fn ankle_segment_html() -> String {
          </body>\n</html>\n",
         head("AnkleSegment.fmu"),
         ankle_segment::GUID,
-        variable_rows(table)
+        html_rows(&variable_cells(table))
     )
 }
 
@@ -344,6 +416,83 @@ pub fn balance_controller_html() -> String {
          </body>\n</html>\n",
         head("BalanceController.fmu"),
         balance_controller::GUID,
-        variable_rows(table)
+        html_rows(&variable_cells(table))
     )
+}
+
+/// The command that writes docs/variables.md, named on the page and by the test
+/// that fails when the page is stale.
+pub const VARIABLES_PAGE_COMMAND: &str =
+    "cargo run --release -p fmu -- --variables-page docs/variables.md";
+
+/// One FMU's section of docs/variables.md: its variables and enumerations, from
+/// the rows of its `documentation/index.html`.
+fn markdown_section(name: &str, table: &Description) -> String {
+    let mut out = format!(
+        "## {name}\n\nParameters are SI; tools show the display unit named.\n\n{}",
+        markdown_table(&VARIABLE_HEADER, &variable_cells(table))
+    );
+    if !table.enumerations.is_empty() {
+        out +=
+            "\nEnumerations: fmi2SetInteger (and fmpy's `start_values`) take the item's code.\n\n";
+        out += &markdown_table(&ENUMERATION_HEADER, &enumeration_cells(table));
+    }
+    out
+}
+
+/// docs/variables.md: the three FMUs' variable tables, as their
+/// `documentation/index.html` shows them.
+pub fn variables_markdown() -> String {
+    format!(
+        "# Variables\n\n\
+         Every variable of the three FMUs, from their variable tables (`src/variables.rs`, \
+         `segment/src/variables.rs`, `controller/src/variables.rs`), the rows each FMU's \
+         `documentation/index.html` shows. Written by `{VARIABLES_PAGE_COMMAND}`; do not \
+         edit it by hand: `cargo test -p fmu` fails when it differs from the tables. \
+         [fmu.md](fmu.md) explains the variables and drives of Achilles.fmu, \
+         [segment-and-controller.md](segment-and-controller.md) those of the other two.\n\n\
+         {}\n\
+         ### Presets (parameter `preset`)\n\n\
+         Fits of the thesis (Tables 5.3–5.6, linear tendon); with a preset the values below \
+         replace `muscle.b`, `muscle.k2`, `tendon.k1` and `tendon.restLength` (ultrasound rest \
+         length). Item 1 is `custom`.\n\n{}\n{}\n{}",
+        markdown_section("Achilles.fmu", &achilles::DESCRIPTION),
+        markdown_table(&PRESET_HEADER, &preset_cells()),
+        markdown_section("AnkleSegment.fmu", &ankle_segment::DESCRIPTION),
+        markdown_section("BalanceController.fmu", &balance_controller::DESCRIPTION),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn docs_variables_md_is_what_the_tables_give() {
+        let path = crate::workspace_root().join("docs").join("variables.md");
+        let written = std::fs::read_to_string(&path).unwrap_or_else(|e| {
+            panic!(
+                "{}: {e}; write it with `{VARIABLES_PAGE_COMMAND}`",
+                path.display()
+            )
+        });
+        assert!(
+            written == variables_markdown(),
+            "{} differs from the variable tables: regenerate it with `{VARIABLES_PAGE_COMMAND}`",
+            path.display()
+        );
+    }
+
+    #[test]
+    fn a_cell_is_escaped_for_each_format() {
+        let rows = vec![vec!["`a<b`".to_string(), "x | y < 1".to_string()]];
+        assert_eq!(
+            html_rows(&rows),
+            "<tr><td><code>a&lt;b</code></td><td>x | y &lt; 1</td></tr>\n"
+        );
+        assert_eq!(
+            markdown_table(&["p", "q"], &rows),
+            "| p | q |\n| --- | --- |\n| `a<b` | x \\| y &lt; 1 |\n"
+        );
+    }
 }

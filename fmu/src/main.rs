@@ -123,6 +123,10 @@ struct Args {
     /// Package the Linux library only, without trying the Windows build.
     #[arg(long, conflicts_with = "windows")]
     no_windows: bool,
+    /// Write the three FMUs' variable tables as Markdown to this file (the book's
+    /// docs/variables.md) and package nothing.
+    #[arg(long, value_name = "FILE")]
+    variables_page: Option<PathBuf>,
 }
 
 fn main() -> ExitCode {
@@ -142,6 +146,10 @@ fn workspace_root() -> PathBuf {
 
 fn run(args: Args) -> Result<(), String> {
     let root = workspace_root();
+    if let Some(page) = &args.variables_page {
+        return std::fs::write(page, documentation::variables_markdown())
+            .map_err(|e| format!("{}: {e}", page.display()));
+    }
     let target = std::env::var_os("CARGO_TARGET_DIR")
         .map(PathBuf::from)
         .map(|dir| {
