@@ -1,6 +1,6 @@
 """Turns the JSON lines of one perf/run.sh run into the summary table, with every
 figure's ratio to its target or competitor, as plain text and as Markdown for the
-README's performance section.
+book's performance page (docs/performance.md).
 
     python3 perf/report.py RESULTS.jsonl [--markdown FILE]
 """

@@ -47,7 +47,7 @@ fn needs_no_glibc_symbol_newer_than_2_17_and_only_the_c_runtime() {
     );
 }
 
-/// The binary built against glibc 2.17 computes: the README's creep example,
+/// The binary built against glibc 2.17 computes: the creep example of docs/fmu.md,
 /// a constant 1 kN through the tendon, keeps the tendon force at 1 kN.
 #[test]
 fn steps_the_creep_example() {

@@ -360,7 +360,7 @@ fn on_the_rajagopal_walk_with_everything_free_the_figures_and_verdicts() {
     }
 }
 
-/// The README's `harness fit` command of the Rajagopal walk, run as written (with the
+/// The `harness fit` command of the Rajagopal walk in docs/fitting.md, run as written (with the
 /// test's FMU and output folder): its figures are the both-stances case above.
 #[test]
 fn the_readme_command_fits_the_rajagopal_walk() {
@@ -369,18 +369,18 @@ fn the_readme_command_fits_the_rajagopal_walk() {
         #[command(flatten)]
         fit: FitArgs,
     }
-    let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
-    let line = readme
+    let page = std::fs::read_to_string(root().join("docs").join("fitting.md")).unwrap();
+    let line = page
         .lines()
         .find(|l| l.starts_with("harness fit ") && l.contains("--estimate"))
-        .expect("the README's harness fit --estimate command");
+        .expect("the harness fit --estimate command of docs/fitting.md");
     let dir = common::fmu_dir();
     let out = tempfile::tempdir().unwrap();
     let mut words: Vec<String> = line
         .split_whitespace()
         .skip(1)
         .map(|w| {
-            // (the README runs from the repository root; the outputs go to a temporary folder)
+            // (the page runs from the repository root; the outputs go to a temporary folder)
             if let Some(rest) = w.strip_prefix("out/") {
                 out.path().join(rest).display().to_string()
             } else if w.starts_with("data/") || w.starts_with("examples/") {

@@ -281,7 +281,7 @@ CONTAINER_JSON = EXAMPLE / "container.json"
 
 
 def test_the_container_description_is_the_ssd_and_the_ssv(system):
-    """examples/foot-pulled-by-calf/container.json (fmucontainer's input, README) holds the
+    """examples/foot-pulled-by-calf/container.json (fmucontainer's input, docs/cosim.md) holds the
     SSD's components in its order, its connections, every output connector and the .ssv's
     values, enumerations as their codes: the container does not read ParameterBindings."""
     description = json.loads(CONTAINER_JSON.read_text())
@@ -476,11 +476,11 @@ def test_harness_default_converges_to_the_monolithic_reference(cosim, reference,
     assert abs(final - THETA_STAR) <= 1e-6
 
 
-def test_the_readme_runs_the_system_in_fmpy(ssp_path, fmpy_runs):
-    """The README's simulate_ssp snippet, run as written on the archive under test."""
-    readme = (ROOT / "README.md").read_text()
-    start = readme.index("# co-simulation: fmpy\n")
-    snippet = readme[start:readme.index("```", start)]
+def test_the_docs_snippet_runs_the_system_in_fmpy(ssp_path, fmpy_runs):
+    """The simulate_ssp snippet of docs/cosim.md, run as written on the archive under test."""
+    page = (ROOT / "docs" / "cosim.md").read_text()
+    start = page.index("# co-simulation: fmpy\n")
+    snippet = page[start:page.index("```", start)]
     namespace = {}
     cwd = os.getcwd()
     os.chdir(ROOT)

@@ -1,9 +1,10 @@
-"""The README's "From fmpy" recipes, run as written, and the figures the README prints.
+"""The "From fmpy" recipes of docs/fmu.md, run as written, and the figures they give.
 
-Each ```python block of the README that starts with `# recipe: NAME` is executed in
+Each ```python block of the page that starts with `# recipe: NAME` is executed in
 order in one namespace (the `setup` block first), from the repository root, with the
-FMU path replaced by the packaged FMU under test. The table row of each recipe must
-state the max and RMS difference to OpenSim that the run gives, to the digits printed."""
+FMU path replaced by the packaged FMU under test. Each recipe's max and RMS difference to
+OpenSim's inverse dynamics must be FIGURES' (this test's record of them, to its digits), and
+the page's table row of the recipe must print those figures."""
 import csv
 import os
 import re
@@ -17,18 +18,28 @@ from fmpy.simulation import Input
 from conftest import ROOT
 from test_inverse_dynamics import MAPPING, TSV
 
-README = (ROOT / "README.md").read_text()
+PAGE_PATH = ROOT / "docs" / "fmu.md"
+PAGE = PAGE_PATH.read_text()
+# Ankle moment − OpenSim's, max / RMS in N·m, per recipe (and with fmpy's derivative buffer
+# resized, "(measured)"), to the digits the page prints.
+FIGURES = {
+    "me_cvode": ("0.0027", "0.0007"),
+    "me_euler": ("0.0027", "0.0007"),
+    "cs_held": ("20.64", "6.13"),
+    "cs_forward": ("0.0019", "0.0006"),
+    "(measured)": ("2.60", "0.21"),
+}
 
 
 def recipes():
-    blocks = re.findall(r"```python\n# recipe: (\w+)\n(.*?)```", README, flags=re.S)
+    blocks = re.findall(r"```python\n# recipe: (\w+)\n(.*?)```", PAGE, flags=re.S)
     return dict(blocks)
 
 
 def table_row(name):
-    """The README table's (max, rms) for `recipe`, as printed."""
-    match = re.search(rf"^\| `?{re.escape(name)}`? \|[^|]*\| (.*?) \|$", README, flags=re.M)
-    assert match, f"README has no table row for {name}"
+    """The page's table cell of (max, rms) for `recipe`, as printed."""
+    match = re.search(rf"^\| `?{re.escape(name)}`? \|[^|]*\| (.*?) \|$", PAGE, flags=re.M)
+    assert match, f"{PAGE_PATH} has no table row for {name}"
     return match.group(1)
 
 
@@ -68,11 +79,16 @@ def errors(namespace):
 
 
 @pytest.mark.parametrize("name", ["me_cvode", "me_euler", "cs_held", "cs_forward"])
-def test_each_recipe_gives_the_figures_the_readme_prints(namespace, name):
+def test_each_recipe_gives_its_figures(namespace, name):
     worst, rms = errors(run(namespace, name))
-    printed_max, printed_rms = [x.strip() for x in table_row(name).split("/")]
-    assert close_to_printed(worst, printed_max), (name, worst, printed_max)
-    assert close_to_printed(rms, printed_rms), (name, rms, printed_rms)
+    expected_max, expected_rms = FIGURES[name]
+    assert close_to_printed(worst, expected_max), (name, worst, expected_max)
+    assert close_to_printed(rms, expected_rms), (name, rms, expected_rms)
+
+
+@pytest.mark.parametrize("name", sorted(FIGURES))
+def test_the_page_prints_each_recipes_figures(name):
+    assert [x.strip() for x in table_row(name).split("/")] == list(FIGURES[name]), table_row(name)
 
 
 def test_model_exchange_meets_the_acceptance_bound(namespace):
@@ -80,7 +96,7 @@ def test_model_exchange_meets_the_acceptance_bound(namespace):
     assert worst <= 0.005
 
 
-def test_fmpy_input_derivatives_fail_as_the_readme_says(namespace):
+def test_fmpy_input_derivatives_fail_as_the_page_says(namespace):
     with pytest.raises(ValueError, match="Can only assign sequence of same size"):
         run(namespace, "cs_derivatives")
     assert "Can only assign sequence of same size" in table_row("cs_derivatives")
@@ -101,9 +117,9 @@ def test_with_fmpys_buffer_resized_its_backward_slopes_give_the_figures_printed(
     ns = dict(namespace)
     exec(recipes()["cs_derivatives"].split("#")[0] + "\nmoment = r['ankle.moment']", ns)
     worst, rms = errors(ns)
-    printed_max, printed_rms = [x.strip() for x in table_row("(measured)").split("/")]
-    assert close_to_printed(worst, printed_max), (worst, rms, printed_max)
-    assert close_to_printed(rms, printed_rms), (rms, printed_rms)
+    expected_max, expected_rms = FIGURES["(measured)"]
+    assert close_to_printed(worst, expected_max), (worst, rms, expected_max)
+    assert close_to_printed(rms, expected_rms), (rms, expected_rms)
 
 
 def test_the_strain_examples(namespace):
@@ -111,7 +127,8 @@ def test_the_strain_examples(namespace):
     assert round(ns["strain"] * 100, 1) == 3.1 and "3.1 %" in recipes()["creep"]
     ns = run(namespace, "creep_preset")
     assert round(ns["strain"] * 100, 1) == 16.2 and "16.2 %" in recipes()["creep_preset"]
-    assert "16.18 %" in README
+    # the FMU's warning prints the strain to two decimals; the page quotes it
+    assert round(ns["strain"] * 100, 2) == 16.18 and "16.18 %" in PAGE
 
 
 def test_the_enumeration_codes_are_the_fmus(fmu_path):
@@ -121,10 +138,10 @@ def test_the_enumeration_codes_are_the_fmus(fmu_path):
     for name in ["drive", "anthropometry", "tendon.lever"]:
         items = types[variables[name].declaredType.name].items
         expected = ", ".join(f"{i.value} `{i.name}`" for i in items)
-        assert f"| `{name}` | {expected} |" in README, expected
+        assert f"| `{name}` | {expected} |" in PAGE, expected
     presets = types["Preset"].items
     first, last = presets[1], presets[-1]
-    assert f"1 `custom`, {first.value} `{first.name}` … {last.value} `{last.name}`" in README
+    assert f"1 `custom`, {first.value} `{first.name}` … {last.value} `{last.name}`" in PAGE
 
 
 def test_the_input_csv_is_the_trials_tsv():
@@ -141,10 +158,10 @@ def test_the_input_csv_is_the_trials_tsv():
 
 
 def test_fmpys_command_line_gives_the_me_cvode_recipes_moment(namespace, fmu_path, tmp_path):
-    """The README's `fmpy simulate` block (run as written by test_readme_commands.py) is
+    """The page's `fmpy simulate` block (run as written by test_readme_commands.py) is
     `me_cvode` from the command line: the same ankle moment, at the same 151 samples."""
-    block = re.search(r"^```sh\n(\.venv/bin/fmpy simulate .*?)^```", README, flags=re.S | re.M)
-    assert block, "README has no ```sh block with `fmpy simulate`"
+    block = re.search(r"^```sh\n(\.venv/bin/fmpy simulate .*?)^```", PAGE, flags=re.S | re.M)
+    assert block, f"{PAGE_PATH} has no ```sh block with `fmpy simulate`"
     command = re.sub(r"\\\n\s*", " ", block.group(1)).strip()
     assert "--interface-type ModelExchange" in command and "--start-values drive 3" in command
     output = tmp_path / "me.csv"

@@ -1,6 +1,8 @@
-"""Every command and Python snippet of the README, inline code included, is run or checked.
+"""Every command and Python snippet of the README and of the book's pages (docs/*.md), inline
+code included, is run or checked: one test per page for its inline spans and one for its
+fenced blocks, the pages in test_readme_commands.py's order.
 
-The README's code is found by rules, not by a list of today's lines, so that a section
+The pages' code is found by rules, not by a list of today's lines, so that a section
 added tomorrow is held to them too:
 
 - a *command* is an inline span that starts with a program of COMMANDS (or
@@ -48,17 +50,19 @@ import sys
 import pytest
 
 from conftest import ROOT
-from test_readme_commands import blocks, commands, run_script
+from test_readme_commands import all_blocks, commands, pages, run_script, text_of
 
 README = (ROOT / "README.md").read_text()
 COMMANDS = ("harness", "fmpy", "cargo", "python", "python3", "pytest", "bash")
-# Too slow for this test (minutes) or the suite itself: checked, not run.
+# Too slow for this test (minutes), the suite itself or a writer of the tree: checked, not run.
 NOT_RUN = {
     "bash tests/all.sh": "the whole suite (45 min), of which this test is part",
     "bash perf/": "the performance measurements (minutes; perf/run.sh runs them)",
     "cargo test": "this repository's Rust tests, which the suite runs",
     "cargo bench": "the benchmarks (minutes; perf/run.sh runs them)",
     "cargo clippy": "the workspace's lints (minutes from a cold cache; tests/all.sh runs them)",
+    "cargo run --release -p fmu -- --variables-page": "writes docs/variables.md into the tree; "
+    "fmu/src/documentation.rs's test checks the page against it",
     "pytest": "this repository's Python tests, which the suite runs",
     ".venv/bin/python -m pytest": "this repository's Python tests, which the suite runs",
 }
@@ -100,10 +104,12 @@ def inline_spans(readme=README):
     return spans
 
 
+@functools.lru_cache(maxsize=None)
 def block_commands():
-    """The commands of the ```sh blocks, each `&&` part on its own, trailing comments dropped."""
+    """The commands of every page's ```sh blocks, each `&&` part on its own, trailing comments
+    dropped."""
     found = set()
-    for _, text in blocks():
+    for _, _, text in all_blocks():
         for command in commands(text):
             command = command.split(" #")[0]
             found.update(" ".join(part.split()) for part in [command] + command.split("&&"))
@@ -506,23 +512,29 @@ def run_as_written(where, body, env, python=False):
     )
 
 
-def test_the_readme_has_inline_commands_and_python():
-    kinds = [kind for _, _, kind in classify_inline()]
+def test_the_pages_have_inline_commands_and_python():
+    kinds = [kind for page in pages() for _, _, kind in classify_inline(text_of(page))]
     assert kinds.count("command") >= 10 and kinds.count("python") >= 3, kinds
 
 
-def test_every_unchecked_span_is_still_in_the_readme():
-    texts = {text for _, text in inline_spans()}
+def test_every_unchecked_span_is_still_in_a_page():
+    texts = {text for page in pages() for _, text in inline_spans(text_of(page))}
     assert set(UNCHECKED) <= texts, set(UNCHECKED) - texts
 
 
-def line_ids(value):
-    return f"line{value}" if isinstance(value, int) else None
+@pytest.mark.parametrize("page", pages())
+def test_the_inline_spans_of_a_page_run_or_match_the_real_api(page, environment):
+    """Every span of the page; the failures are reported together, each with its line."""
+    failures = []
+    for line, text, kind in classify_inline(text_of(page)):
+        try:
+            check_inline_span(f"{page}:{line}: `{text}`", text, kind, environment)
+        except (AssertionError, pytest.fail.Exception) as e:
+            failures.append(str(e))
+    assert not failures, "\n\n".join(failures)
 
 
-@pytest.mark.parametrize("line,text,kind", classify_inline(), ids=line_ids)
-def test_an_inline_span_runs_or_matches_the_real_api(line, text, kind, environment):
-    where = f"README.md:{line}: `{text}`"
+def check_inline_span(where, text, kind, environment):
     if kind == "unchecked":
         return
     assert kind != "broken", f"{where}: calls a function of {LIBRARIES} but does not parse as Python"
@@ -565,11 +577,13 @@ def runner_of(where, language, text):
     return named[0] if named and named[0] != pathlib.Path(__file__).name else None
 
 
-@pytest.mark.parametrize("line,language,text", fenced_code(), ids=line_ids)
-def test_a_fenced_block_is_run(line, language, text, environment):
-    where = f"README.md:{line}"
-    if runner_of(where, language, text) is None:
-        run_as_written(where, text, environment, python=True)
+@pytest.mark.parametrize("page", pages())
+def test_the_fenced_blocks_of_a_page_are_run(page, environment):
+    """Every block of code of the page, in order; the first that fails fails the page."""
+    for line, language, text in fenced_code(text_of(page)):
+        where = f"{page}:{line}"
+        if runner_of(where, language, text) is None:
+            run_as_written(where, text, environment, python=True)
 
 
 def test_a_block_of_code_in_another_language_or_none_is_refused():

@@ -76,7 +76,7 @@ fn tidy(path: &Path) -> PathBuf {
     out.iter().collect()
 }
 
-/// `12 345` for a figure in N, as the README writes them.
+/// `12 345` for a figure in N, as docs/emg.md writes them.
 fn thousands(value: f64) -> String {
     let digits = format!("{:.0}", value.abs());
     let mut grouped = String::new();
