@@ -9,7 +9,9 @@
 mod common;
 
 use common::{achilles_so, fmu_dir};
-use harness::importer::{Fmu, ImportError, UnzipLimits, MAX_RATIO, MAX_TOTAL_BYTES};
+use harness::importer::{
+    Fmu, ImportError, UnzipLimits, DESCRIPTION_LIMIT, MAX_RATIO, MAX_TOTAL_BYTES,
+};
 use std::fs;
 use std::io::{Cursor, Read, Write};
 use std::path::{Path, PathBuf};
@@ -867,4 +869,47 @@ fn a_good_fmu_still_opens_and_its_folder_goes_with_it() {
     opened.instantiate("a", false).expect("instantiate");
     drop(opened);
     assert_eq!(scratch.leftovers(), Vec::<String>::new());
+}
+
+/// An unzipped FMU's `modelDescription.xml` is read as the archive's is: a regular file
+/// within `DESCRIPTION_LIMIT`. A FIFO (which would block the read), a symlink to
+/// `/dev/zero` (which never ends) and a sparse file over the limit are refused at once,
+/// naming the FMU, the entry and what it is or the limit.
+#[test]
+fn a_folder_fmus_description_is_a_bounded_regular_file() {
+    let dir = fmu_dir();
+    let xml = dir.path().join(XML);
+    let open = |what: &str| {
+        let path = dir.path().to_path_buf();
+        hang::guarded(what, move || Fmu::open(&path).unwrap_err().to_string())
+    };
+    let prefix = format!("{}: {XML}: ", dir.path().display());
+
+    fs::remove_file(&xml).unwrap();
+    let name = std::ffi::CString::new(xml.to_str().unwrap()).unwrap();
+    // SAFETY: `name` is a NUL-terminated path that lives across the call.
+    assert_eq!(unsafe { libc::mkfifo(name.as_ptr(), 0o600) }, 0, "mkfifo");
+    assert_eq!(
+        open("a FIFO modelDescription.xml"),
+        format!("{prefix}is a FIFO (named pipe), not a regular file")
+    );
+
+    fs::remove_file(&xml).unwrap();
+    std::os::unix::fs::symlink("/dev/zero", &xml).unwrap();
+    let message = open("modelDescription.xml -> /dev/zero");
+    assert!(
+        message.starts_with(&format!("{prefix}is a symbolic link to /dev/zero")),
+        "{message}"
+    );
+
+    fs::remove_file(&xml).unwrap();
+    let size = DESCRIPTION_LIMIT.bytes + 1;
+    fs::File::create(&xml).unwrap().set_len(size).unwrap();
+    assert_eq!(
+        open("a sparse modelDescription.xml over the limit"),
+        format!(
+            "{prefix}is larger than the 256 MiB (268435456 bytes) limit of a model description \
+             (modelDescription.xml): it has {size} bytes"
+        )
+    );
 }

@@ -2,7 +2,7 @@
 //!
 //! The schema is declared once, with serde derive, so the same types write our FMU's XML
 //! ([`ModelDescription::to_xml`]) and read any FMI 2.0 FMU's XML ([`ModelDescription::from_xml`],
-//! [`ModelDescription::from_path`]). [`ModelDescription::validate`] adds the structural rules of
+//! [`ModelDescription::from_bytes`], [`ModelDescription::from_path`]). [`ModelDescription::validate`] adds the structural rules of
 //! the standard that the XSD cannot express.
 //!
 //! ```
@@ -59,7 +59,16 @@ impl ModelDescription {
         xml::read(xml)
     }
 
-    /// Read and parse the file at `path`; the error message names the file.
+    /// Parse a model description from the bytes of its file, as [`from_xml`](Self::from_xml)
+    /// does: UTF-8, or ISO-8859-1 where the XML declaration says so. For callers that read
+    /// the file themselves (within a size limit, say); the error names no file.
+    pub fn from_bytes(bytes: &[u8]) -> Result<Self, Error> {
+        xml::decode(bytes).and_then(|text| xml::read(&text))
+    }
+
+    /// Read and parse the file at `path`; the error message names the file. The file is
+    /// read whole: a caller reading untrusted paths bounds the read itself and calls
+    /// [`from_bytes`](Self::from_bytes).
     pub fn from_path(path: &Path) -> Result<Self, Error> {
         let bytes = std::fs::read(path).map_err(|e| {
             Error::new(
@@ -67,9 +76,7 @@ impl ModelDescription {
                 format!("cannot read {}: {e}", path.display()),
             )
         })?;
-        xml::decode(&bytes)
-            .and_then(|text| xml::read(&text))
-            .map_err(|e| e.context(path.display()))
+        Self::from_bytes(&bytes).map_err(|e| e.context(path.display()))
     }
 
     /// All variables, in document order (the ModelStructure index of `variables()[i]` is `i + 1`).

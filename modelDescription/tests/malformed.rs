@@ -191,3 +191,27 @@ fn from_path_errors_name_the_file() {
     let e = ModelDescription::from_path(&binary).expect_err("not UTF-8");
     assert_mentions(&e.to_string(), &["binary.xml", "UTF-8"]);
 }
+
+/// `from_bytes` reads what `from_path` reads (UTF-8 and declared ISO-8859-1 alike), and
+/// its errors are `from_path`'s without the file name.
+#[test]
+fn from_bytes_reads_the_bytes_from_path_reads() {
+    for fixture in ["Feedthrough-latin1.xml", "BouncingBall.xml"] {
+        let path = common::fixture(fixture);
+        let bytes = std::fs::read(&path).expect("fixture");
+        assert_eq!(
+            ModelDescription::from_bytes(&bytes).expect(fixture),
+            ModelDescription::from_path(&path).expect(fixture),
+            "{fixture}"
+        );
+    }
+    let e = ModelDescription::from_bytes(&[0x3c, 0xff, 0xfe, 0x00]).expect_err("not UTF-8");
+    assert_eq!(e.kind(), ErrorKind::Parse);
+    assert_eq!(e.to_string(), "not valid UTF-8 (byte offset 1)");
+    let e = ModelDescription::from_bytes(
+        b"<fmiModelDescription fmiVersion=\"2.0\">\n  <ModelVariables>\n",
+    )
+    .expect_err("truncated");
+    assert!(!e.to_string().starts_with('/'), "names no file: {e}");
+    assert_mentions(&e.to_string(), &["truncated"]);
+}

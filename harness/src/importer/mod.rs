@@ -52,6 +52,7 @@ pub use logger::LogMessage;
 pub(crate) use unzip::unzip_archive;
 pub use unzip::{UnzipLimits, MAX_ENTRIES, MAX_RATIO, MAX_TOTAL_BYTES, RATIO_FLOOR};
 
+use crate::input_file::Limit;
 use crate::names::close_names;
 use logger::Environment;
 use model_description::{ModelDescription, VariableKind};
@@ -184,7 +185,7 @@ impl Fmu {
             "binaries/{PLATFORM}/{model_identifier}.{}",
             std::env::consts::DLL_EXTENSION
         );
-        let Some(library_path) = inside(path, &directory, &entry)? else {
+        let Some(library_path) = inside(path, &directory, &entry)?.filter(|p| p.is_file()) else {
             return Err(ImportError::MissingBinary {
                 path: path.to_path_buf(),
                 found: list_dir(&directory.join("binaries").join(PLATFORM)),
@@ -1072,9 +1073,15 @@ impl Drop for Instance<'_> {
 /// The model description's entry in an FMU.
 const DESCRIPTION: &str = "modelDescription.xml";
 
+/// The most bytes of a `modelDescription.xml`, read whole: 256 MiB (the largest FMUs'
+/// descriptions, of tens of thousands of variables, have some tens of MB).
+pub const DESCRIPTION_LIMIT: Limit =
+    Limit::new("a model description (modelDescription.xml)", 256 << 20);
+
 /// The file `entry` of the FMU unzipped in (or being) `directory` (canonical), resolved;
-/// `None` if it is not a file. `Err` if it resolves outside `directory`: an unzipped FMU
-/// may hold symlinks (a `.fmu` may not: `unzip` refuses them).
+/// `None` if it is absent or a directory (a FIFO or a device is returned, for its reader
+/// to refuse by name). `Err` if it resolves outside `directory`: an unzipped FMU may hold
+/// symlinks (a `.fmu` may not: `unzip` refuses them).
 fn inside(fmu: &Path, directory: &Path, entry: &str) -> Result<Option<PathBuf>, ImportError> {
     let joined = directory.join(entry);
     if std::fs::symlink_metadata(&joined).is_err() {
@@ -1093,7 +1100,18 @@ fn inside(fmu: &Path, directory: &Path, entry: &str) -> Result<Option<PathBuf>, 
             resolved.display()
         )));
     }
-    Ok(resolved.is_file().then_some(resolved))
+    Ok((!resolved.is_dir()).then_some(resolved))
+}
+
+/// The bytes of `xml`, the model description of the FMU at `fmu`: a regular file of at
+/// most [`DESCRIPTION_LIMIT`] (an unzipped FMU's may be a FIFO, a device or a sparse file
+/// of gigabytes); the error names the FMU and the entry.
+fn description_bytes(fmu: &Path, xml: &Path) -> Result<Vec<u8>, ImportError> {
+    crate::input_file::read(xml, DESCRIPTION_LIMIT).map_err(|error| ImportError::BadEntry {
+        path: fmu.to_path_buf(),
+        entry: DESCRIPTION.to_owned(),
+        reason: error.reason,
+    })
 }
 
 /// Parses `xml`, the model description of the FMU at `fmu`, and checks it: fmiVersion 2.0
@@ -1103,7 +1121,8 @@ fn read_description(fmu: &Path, xml: &Path) -> Result<ModelDescription, ImportEr
         path: fmu.to_path_buf(),
         version,
     };
-    match ModelDescription::from_path(xml) {
+    let bytes = description_bytes(fmu, xml)?;
+    match ModelDescription::from_bytes(&bytes) {
         Ok(description) if description.fmi_version.trim() == "2.0" => {
             description
                 .validate()
@@ -1114,21 +1133,11 @@ fn read_description(fmu: &Path, xml: &Path) -> Result<ModelDescription, ImportEr
             Ok(description)
         }
         Ok(description) => Err(version_error(description.fmi_version)),
-        Err(error) => match std::fs::read(xml).ok().and_then(|b| sniff_fmi_version(&b)) {
+        Err(error) => match sniff_fmi_version(&bytes) {
             Some(version) if version.trim() != "2.0" => Err(version_error(version)),
-            _ => {
-                // The parser names the file it read, which may be a deleted temporary one.
-                let read = xml.display().to_string();
-                let message = match error.message().strip_prefix(&format!("{read}: ")) {
-                    Some(rest) => format!("{}: {DESCRIPTION}: {rest}", fmu.display()),
-                    None => format!(
-                        "{}: {}",
-                        fmu.display(),
-                        error.message().replace(&read, DESCRIPTION)
-                    ),
-                };
-                Err(ImportError::ModelDescription { message })
-            }
+            _ => Err(ImportError::ModelDescription {
+                message: format!("{}: {DESCRIPTION}: {error}", fmu.display()),
+            }),
         },
     }
 }
