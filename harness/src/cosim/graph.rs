@@ -6,6 +6,8 @@
 //! means every input). A cycle of such edges is an algebraic loop: its values at one time
 //! depend on themselves, so initialization cannot order them and this master refuses it.
 
+use std::collections::{HashMap, HashSet};
+
 /// A connected variable: component and port index.
 pub type Node = (usize, usize);
 
@@ -38,13 +40,15 @@ pub struct Edge {
 /// The first algebraic loop found, as the nodes along it (the first repeated at the end), or
 /// `None`.
 pub fn algebraic_loop(edges: &[Edge], feedthrough: &[Feedthrough]) -> Option<Vec<Node>> {
+    // Each node's connections, in the edges' order: searching all edges for every node
+    // made many connections quadratic.
+    let mut connected: HashMap<Node, Vec<Node>> = HashMap::new();
+    for e in edges {
+        connected.entry(e.from).or_default().push(e.to);
+    }
     // Successors of a node: through a connection, or through the component.
     let successors = |node: Node| -> Vec<Node> {
-        let mut next: Vec<Node> = edges
-            .iter()
-            .filter(|e| e.from == node)
-            .map(|e| e.to)
-            .collect();
+        let mut next: Vec<Node> = connected.get(&node).cloned().unwrap_or_default();
         next.extend(feedthrough[node.0].outputs_of(node.1).map(|y| (node.0, y)));
         next
     };
@@ -111,7 +115,8 @@ pub fn gauss_seidel_order(
     edges: &[Edge],
     feedthrough: &[Feedthrough],
 ) -> Vec<usize> {
-    let connected_output = |node: Node| edges.iter().any(|e| e.from == node);
+    let sources: HashSet<Node> = edges.iter().map(|e| e.from).collect();
+    let connected_output = |node: Node| sources.contains(&node);
     let between: Vec<&Edge> = edges.iter().filter(|e| e.from.0 != e.to.0).collect();
     let kept: Vec<(usize, usize)> = between
         .iter()

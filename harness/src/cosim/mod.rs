@@ -41,6 +41,7 @@ use crate::ssp::units::{self, Conversion, Unit};
 use crate::ssp::{ConnectorKind, LinearTransformation, Ssp, SspError};
 use graph::{Edge, Feedthrough};
 use model_description::{Causality, ModelDescription};
+use std::collections::{HashMap, HashSet};
 use std::fmt;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -122,7 +123,7 @@ pub struct Column {
 /// Refuses two connectors whose `component.connector` is one name (`a` + `b.x` and `a.b` +
 /// `x`): results.csv would hold two columns a reader cannot tell apart.
 fn refuse_shared_columns(columns: &[Column]) -> Result<(), CosimError> {
-    let mut seen = std::collections::HashMap::new();
+    let mut seen = HashMap::new();
     for c in columns {
         if let Some(first) = seen.insert(c.name.as_str(), c.component.as_str()) {
             return Err(CosimError::Config(format!(
@@ -271,54 +272,7 @@ pub fn cosimulate(config: &CosimConfig) -> Result<CosimResult, CosimError> {
     let ssp = Ssp::open(&config.system)?;
     let structure = &ssp.structure;
     let ssd = ssp.entry_name(crate::ssp::SSD_FILE);
-
-    // One load per FMU file; components sharing one are instances of it.
-    let mut fmus: Vec<Fmu> = Vec::new();
-    let mut paths: Vec<PathBuf> = Vec::new();
-    let mut parts: Vec<Part> = Vec::new();
-    for component in &structure.system.components {
-        let at = (component.origin.0.as_str(), component.origin.1);
-        let path = ssp.resource(&component.source, Some(at))?;
-        let fmu = match paths.iter().position(|p| *p == path) {
-            Some(i) => i,
-            None => {
-                let fmu = Fmu::open(&path).map_err(|error| CosimError::Fmu {
-                    component: format!(
-                        "{}:{}: component '{}' ({})",
-                        at.0, at.1, component.name, component.source
-                    ),
-                    error,
-                })?;
-                fmus.push(fmu);
-                paths.push(path);
-                fmus.len() - 1
-            }
-        };
-        let description = fmus[fmu].description();
-        let Some(cs) = &description.co_simulation else {
-            return Err(SspError::at(
-                at.0,
-                at.1,
-                format!(
-                    "component '{}': {} has no Co-Simulation interface",
-                    component.name, component.source
-                ),
-            )
-            .into());
-        };
-        let ports = component
-            .connectors
-            .iter()
-            .map(|c| port(&fmus[fmu], c, &component.name, &component.source, &ssd))
-            .collect::<Result<Vec<_>, _>>()?;
-        parts.push(Part {
-            name: component.name.clone(),
-            fmu,
-            ports,
-            settings: Vec::new(),
-            can_interpolate: cs.can_interpolate_inputs.unwrap_or(false),
-        });
-    }
+    let (fmus, mut parts) = load_parts(&ssp, &ssd)?;
     let (links, mut conversions) = links(
         &structure.system.connections,
         &parts,
@@ -327,42 +281,11 @@ pub fn cosimulate(config: &CosimConfig) -> Result<CosimResult, CosimError> {
     )?;
     let (warnings, converted) = bind_parameters(structure, &mut parts, &fmus)?;
     conversions.splice(0..0, converted);
-    let feedthrough: Vec<Feedthrough> = parts
-        .iter()
-        .map(|p| feedthrough(fmus[p.fmu].description(), &p.ports))
-        .collect();
-    let edges: Vec<Edge> = links
-        .iter()
-        .map(|l| Edge {
-            from: l.from,
-            to: l.to,
-        })
-        .collect();
-    if let Some(cycle) = graph::algebraic_loop(&edges, &feedthrough) {
-        let path: Vec<String> = cycle
-            .iter()
-            .map(|&(c, p)| format!("{}.{}", parts[c].name, parts[c].ports[p].name))
-            .collect();
-        return Err(SspError::file(
-            &ssd,
-            format!(
-                "algebraic loop: {} (each output depends directly on the input before it, by \
-                 the FMUs' ModelStructure); this master cannot order it — break it with a \
-                 component whose output does not depend directly on its input",
-                path.join(" → ")
-            ),
-        )
-        .into());
-    }
-    let order: Vec<usize> = match config.scheme {
-        Scheme::GaussSeidel => graph::gauss_seidel_order(parts.len(), &edges, &feedthrough),
-        Scheme::Jacobi => (0..parts.len()).collect(),
-    };
+    let order = step_order(config.scheme, &fmus, &parts, &links, &ssd)?;
     let grid = grid(config, structure, &fmus, &parts)?;
     let step = grid.get(1).map_or(0.0, |t1| t1 - grid[0]);
     let mut master = Master::new(&fmus, &parts, &links, config, grid)?;
     let stopped = master.run(&order);
-    let elapsed = master.elapsed;
     let mut result = CosimResult {
         name: structure.name.clone(),
         system: config.system.clone(),
@@ -380,7 +303,7 @@ pub fn cosimulate(config: &CosimConfig) -> Result<CosimResult, CosimError> {
         warnings,
         conversions,
         stopped: None,
-        elapsed,
+        elapsed: master.elapsed,
         files: Vec::new(),
     };
     drop(master);
@@ -393,6 +316,99 @@ pub fn cosimulate(config: &CosimConfig) -> Result<CosimResult, CosimError> {
         result.files = write_results(&result, out)?;
     }
     Ok(result)
+}
+
+/// Loads each component's FMU (one load per file; components sharing one are instances of
+/// it) and binds its connectors to the FMU's variables.
+fn load_parts(ssp: &Ssp, ssd: &str) -> Result<(Vec<Fmu>, Vec<Part>), CosimError> {
+    let mut fmus: Vec<Fmu> = Vec::new();
+    let mut loaded: HashMap<PathBuf, usize> = HashMap::new();
+    let mut parts: Vec<Part> = Vec::new();
+    for component in &ssp.structure.system.components {
+        let at = (component.origin.0.as_str(), component.origin.1);
+        let path = ssp.resource(&component.source, Some(at))?;
+        let fmu = match loaded.get(&path) {
+            Some(&i) => i,
+            None => {
+                let fmu = Fmu::open(&path).map_err(|error| CosimError::Fmu {
+                    component: format!(
+                        "{}:{}: component '{}' ({})",
+                        at.0, at.1, component.name, component.source
+                    ),
+                    error,
+                })?;
+                fmus.push(fmu);
+                loaded.insert(path, fmus.len() - 1);
+                fmus.len() - 1
+            }
+        };
+        let Some(cs) = &fmus[fmu].description().co_simulation else {
+            return Err(SspError::at(
+                at.0,
+                at.1,
+                format!(
+                    "component '{}': {} has no Co-Simulation interface",
+                    component.name, component.source
+                ),
+            )
+            .into());
+        };
+        let ports = component
+            .connectors
+            .iter()
+            .map(|c| port(&fmus[fmu], c, &component.name, &component.source, ssd))
+            .collect::<Result<Vec<_>, _>>()?;
+        parts.push(Part {
+            name: component.name.clone(),
+            fmu,
+            ports,
+            settings: Vec::new(),
+            can_interpolate: cs.can_interpolate_inputs.unwrap_or(false),
+        });
+    }
+    Ok((fmus, parts))
+}
+
+/// The order the components step in under `scheme`; refuses an algebraic loop of the
+/// coupling (connections and the FMUs' direct dependencies), naming its connectors.
+fn step_order(
+    scheme: Scheme,
+    fmus: &[Fmu],
+    parts: &[Part],
+    links: &[Link],
+    ssd: &str,
+) -> Result<Vec<usize>, CosimError> {
+    let feedthrough: Vec<Feedthrough> = parts
+        .iter()
+        .map(|p| feedthrough(fmus[p.fmu].description(), &p.ports))
+        .collect();
+    let edges: Vec<Edge> = links
+        .iter()
+        .map(|l| Edge {
+            from: l.from,
+            to: l.to,
+        })
+        .collect();
+    if let Some(cycle) = graph::algebraic_loop(&edges, &feedthrough) {
+        let path: Vec<String> = cycle
+            .iter()
+            .map(|&(c, p)| format!("{}.{}", parts[c].name, parts[c].ports[p].name))
+            .collect();
+        return Err(SspError::file(
+            ssd,
+            format!(
+                "algebraic loop: {} (each output depends directly on the input before it, by \
+                 the FMUs' ModelStructure); this master cannot order it — break it with a \
+                 component whose output does not depend directly on its input",
+                path.join(" → ")
+            ),
+        )
+        .into());
+    }
+    Ok(match scheme {
+        Scheme::GaussSeidel => graph::gauss_seidel_order(parts.len(), &edges, &feedthrough),
+        Scheme::Jacobi => (0..parts.len()).collect(),
+    })
 }
 
 /// The connector `c` of component `component` bound to its FMU variable.
@@ -526,15 +542,20 @@ fn links(
     ssd: &str,
     input_derivatives: bool,
 ) -> Result<(Vec<Link>, Vec<String>), SspError> {
+    // By name, so that each connection's ends are found in constant time.
+    let ports: HashMap<(&str, &str), (usize, usize)> = parts
+        .iter()
+        .enumerate()
+        .flat_map(|(c, part)| {
+            let name = part.name.as_str();
+            (part.ports.iter().enumerate())
+                .map(move |(p, port)| ((name, port.name.as_str()), (c, p)))
+        })
+        .collect();
     let find = |e: &crate::ssp::Endpoint| -> (usize, usize) {
         // The SSD reader checked that both exist.
-        let c = parts.iter().position(|p| p.name == e.element).unwrap_or(0);
-        let p = parts[c]
-            .ports
-            .iter()
-            .position(|p| p.name == e.connector)
-            .unwrap_or(0);
-        (c, p)
+        let key = (e.element.as_str(), e.connector.as_str());
+        ports.get(&key).copied().unwrap_or((0, 0))
     };
     let mut links = Vec::with_capacity(connections.len());
     let mut conversions = Vec::new();
@@ -853,6 +874,78 @@ enum Stop {
     Fatal(CosimError),
 }
 
+/// The FMU instance of `part`: instantiated, its log set to its warning categories, its
+/// parameters set, its experiment from `t0` to `t_end` set up, in Initialization Mode.
+fn instantiate<'f>(
+    fmu: &'f Fmu,
+    part: &Part,
+    t0: f64,
+    t_end: f64,
+) -> Result<Instance<'f>, CosimError> {
+    let resolved = part
+        .settings
+        .iter()
+        .map(|s| s.resolve(fmu))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(CosimError::Setting)?;
+    let mut instance = fmu
+        .instantiate(&part.name, true)
+        .map_err(|error| CosimError::Fmu {
+            component: format!("component '{}'", part.name),
+            error,
+        })?;
+    let fmi = |action: String| {
+        let name = part.name.clone();
+        move |error| CosimError::Fmi {
+            component: name,
+            action,
+            error,
+        }
+    };
+    if fmu.description().log_categories.is_some() {
+        let categories = warning_categories(fmu);
+        instance
+            .set_debug_logging(false, &[])
+            .map_err(fmi("switching the FMU's log off".into()))?;
+        if !categories.is_empty() {
+            instance
+                .set_debug_logging(true, &categories)
+                .map_err(fmi("switching on its warning categories".into()))?;
+        }
+    }
+    for s in &resolved {
+        s.apply(&mut instance).map_err(fmi(format!(
+            "{}: setting {} = {}",
+            s.origin,
+            s.name,
+            s.shown()
+        )))?;
+    }
+    instance
+        .setup_experiment(None, t0, Some(t_end))
+        .map_err(fmi("fmi2SetupExperiment".into()))?;
+    instance
+        .enter_initialization_mode()
+        .map_err(fmi("entering initialization mode".into()))?;
+    Ok(instance)
+}
+
+/// One empty column per connector of every component, in the SSD's order.
+fn columns(parts: &[Part]) -> Vec<Column> {
+    parts
+        .iter()
+        .flat_map(|p| {
+            p.ports.iter().map(|port| Column {
+                name: format!("{}.{}", p.name, port.name),
+                component: p.name.clone(),
+                unit: port.unit.as_ref().map(|u| u.name.clone()),
+                kind: port.kind,
+                values: Vec::new(),
+            })
+        })
+        .collect()
+}
+
 /// The instances and the values the coupling carries.
 struct Master<'f> {
     parts: &'f [Part],
@@ -886,69 +979,11 @@ impl<'f> Master<'f> {
         let t0 = grid[0];
         let t_end = *grid.last().unwrap_or(&t0);
         let mut instances = Vec::with_capacity(parts.len());
-        let mut messages = Vec::with_capacity(parts.len());
         for part in parts {
-            let fmu = &fmus[part.fmu];
-            let resolved = part
-                .settings
-                .iter()
-                .map(|s| s.resolve(fmu))
-                .collect::<Result<Vec<_>, _>>()
-                .map_err(CosimError::Setting)?;
-            let mut instance =
-                fmu.instantiate(&part.name, true)
-                    .map_err(|error| CosimError::Fmu {
-                        component: format!("component '{}'", part.name),
-                        error,
-                    })?;
-            let fmi = |action: String| {
-                let name = part.name.clone();
-                move |error| CosimError::Fmi {
-                    component: name,
-                    action,
-                    error,
-                }
-            };
-            if fmu.description().log_categories.is_some() {
-                let categories = warning_categories(fmu);
-                instance
-                    .set_debug_logging(false, &[])
-                    .map_err(fmi("switching the FMU's log off".into()))?;
-                if !categories.is_empty() {
-                    instance
-                        .set_debug_logging(true, &categories)
-                        .map_err(fmi("switching on its warning categories".into()))?;
-                }
-            }
-            for s in &resolved {
-                s.apply(&mut instance).map_err(fmi(format!(
-                    "{}: setting {} = {}",
-                    s.origin,
-                    s.name,
-                    s.shown()
-                )))?;
-            }
-            instance
-                .setup_experiment(None, t0, Some(t_end))
-                .map_err(fmi("fmi2SetupExperiment".into()))?;
-            instance
-                .enter_initialization_mode()
-                .map_err(fmi("entering initialization mode".into()))?;
-            instances.push(instance);
-            messages.push(FmuMessages::default());
+            instances.push(instantiate(&fmus[part.fmu], part, t0, t_end)?);
         }
-        let columns: Vec<Column> = parts
-            .iter()
-            .flat_map(|p| {
-                p.ports.iter().map(|port| Column {
-                    name: format!("{}.{}", p.name, port.name),
-                    component: p.name.clone(),
-                    unit: port.unit.as_ref().map(|u| u.name.clone()),
-                    kind: port.kind,
-                    values: Vec::new(),
-                })
-            })
-            .collect();
+        let messages = vec![FmuMessages::default(); parts.len()];
+        let columns = columns(parts);
         refuse_shared_columns(&columns)?;
         let mut master = Master {
             parts,
@@ -1008,9 +1043,10 @@ impl<'f> Master<'f> {
                 })
             })?;
         }
+        let fed: HashSet<(usize, usize)> = self.links.iter().map(|l| l.to).collect();
         for c in 0..self.parts.len() {
             self.read_outputs(c, t0)?;
-            self.read_unconnected_inputs(c, t0)?;
+            self.read_unconnected_inputs(c, &fed, t0)?;
         }
         for l in 0..self.links.len() {
             let link = self.links[l];
@@ -1128,11 +1164,16 @@ impl<'f> Master<'f> {
         Ok(())
     }
 
-    /// Reads the inputs no connection feeds (they keep their start values).
-    fn read_unconnected_inputs(&mut self, c: usize, t: f64) -> Result<(), Stop> {
+    /// Reads the inputs no connection feeds (they keep their start values); `fed` holds
+    /// the ports connections end at.
+    fn read_unconnected_inputs(
+        &mut self,
+        c: usize,
+        fed: &HashSet<(usize, usize)>,
+        t: f64,
+    ) -> Result<(), Stop> {
         for p in 0..self.parts[c].ports.len() {
-            let fed = self.links.iter().any(|l| l.to == (c, p));
-            if self.parts[c].ports[p].kind == ConnectorKind::Input && !fed {
+            if self.parts[c].ports[p].kind == ConnectorKind::Input && !fed.contains(&(c, p)) {
                 self.values[c][p] = self.get_port(c, p, t)?;
             }
         }

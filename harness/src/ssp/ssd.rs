@@ -4,7 +4,7 @@ use super::namespace::{SSC, SSD, SSV};
 use super::units::{self, Unit};
 use super::xml::{self, Element};
 use super::SspError;
-use std::collections::BTreeSet;
+use std::collections::{BTreeSet, HashMap, HashSet};
 
 /// The contents of `SystemStructure.ssd`.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -331,13 +331,53 @@ fn read_system(system: &Element, file: &str, load: Load) -> Result<System, SspEr
             format!("<{}> name=\"{name}\" has no components", system.written),
         ));
     }
+    let connections = read_connections(system, &components, file)?;
+    Ok(System {
+        bindings: read_bindings(system, file, load)?,
+        name,
+        components,
+        connections,
+    })
+}
+
+/// The components by name, each with the names of its connectors: a connection's ends are
+/// looked up in constant time (a linear search made 20,000 connections quadratic).
+struct Index<'a> {
+    components: &'a [Component],
+    by_name: HashMap<&'a str, (&'a Component, HashSet<&'a str>)>,
+}
+
+impl<'a> Index<'a> {
+    fn new(components: &'a [Component]) -> Index<'a> {
+        let by_name = components
+            .iter()
+            .map(|c| {
+                let connectors = c.connectors.iter().map(|k| k.name.as_str()).collect();
+                (c.name.as_str(), (c, connectors))
+            })
+            .collect();
+        Index {
+            components,
+            by_name,
+        }
+    }
+}
+
+/// `ssd:Connections/ssd:Connection` of `system`, their ends checked against `components`;
+/// refuses two connections ending at one connector.
+fn read_connections(
+    system: &Element,
+    components: &[Component],
+    file: &str,
+) -> Result<Vec<Connection>, SspError> {
+    let index = Index::new(components);
     let mut connections = Vec::new();
     if let Some(list) = system.child(SSD, "Connections") {
         for element in list.children(SSD, "Connection") {
-            connections.push(read_connection(element, &components, file)?);
+            connections.push(read_connection(element, &index, file)?);
         }
     }
-    let mut ends = BTreeSet::new();
+    let mut ends = HashSet::new();
     for c in &connections {
         if !ends.insert((c.end.element.as_str(), c.end.connector.as_str())) {
             return Err(SspError::at(
@@ -351,12 +391,7 @@ fn read_system(system: &Element, file: &str, load: Load) -> Result<System, SspEr
             ));
         }
     }
-    Ok(System {
-        bindings: read_bindings(system, file, load)?,
-        name,
-        components,
-        connections,
-    })
+    Ok(connections)
 }
 
 fn read_component(element: &Element, file: &str, load: Load) -> Result<Component, SspError> {
@@ -449,11 +484,7 @@ fn read_connector(element: &Element, file: &str) -> Result<Connector, SspError> 
     })
 }
 
-fn read_connection(
-    element: &Element,
-    components: &[Component],
-    file: &str,
-) -> Result<Connection, SspError> {
+fn read_connection(element: &Element, index: &Index, file: &str) -> Result<Connection, SspError> {
     let at = |message: String| SspError::at(file, element.line, message);
     let endpoint = |side: &str| -> Result<Endpoint, SspError> {
         let connector = required(element, &format!("{side}Connector"), file)?.to_owned();
@@ -464,15 +495,15 @@ fn read_connection(
                 element.written
             )));
         };
-        let Some(component) = components.iter().find(|c| c.name == name) else {
-            let names: Vec<&str> = components.iter().map(|c| c.name.as_str()).collect();
+        let Some((component, connectors)) = index.by_name.get(name) else {
+            let names: Vec<&str> = index.components.iter().map(|c| c.name.as_str()).collect();
             return Err(at(format!(
                 "<{}> {side}Element=\"{name}\": no such component (the components are {})",
                 element.written,
                 names.join(", ")
             )));
         };
-        if !component.connectors.iter().any(|c| c.name == connector) {
+        if !connectors.contains(connector.as_str()) {
             let names: Vec<&str> = component
                 .connectors
                 .iter()
@@ -626,40 +657,7 @@ fn read_parameter_set(set: &Element, file: &str) -> Result<Vec<Parameter>, SspEr
                 ),
             ));
         };
-        let text = required(value, "value", file)?;
-        let bad = |what: &str| {
-            SspError::at(
-                file,
-                value.line,
-                format!(
-                    "<{}> of parameter '{name}': value=\"{text}\" is not {what}",
-                    value.written
-                ),
-            )
-        };
-        let value = match value.name.as_str() {
-            "Real" => ParameterValue::Real(parse_double(text).ok_or_else(|| bad("a number"))?),
-            "Integer" => {
-                ParameterValue::Integer(text.trim().parse().map_err(|_| bad("a 32-bit integer"))?)
-            }
-            "Boolean" => ParameterValue::Boolean(match text.trim() {
-                "true" | "1" => true,
-                "false" | "0" => false,
-                _ => return Err(bad("true, false, 1 or 0")),
-            }),
-            "String" => ParameterValue::String(text.to_owned()),
-            "Enumeration" => ParameterValue::Enumeration(text.to_owned()),
-            other => {
-                return Err(SspError::at(
-                    file,
-                    value.line,
-                    format!(
-                        "<{}> of parameter '{name}': {other} values are not supported",
-                        value.written
-                    ),
-                ))
-            }
-        };
+        let value = read_value(value, &name, file)?;
         let unit = match value {
             ParameterValue::Real(_) => typed[0]
                 .attribute("unit")
@@ -674,6 +672,44 @@ fn read_parameter_set(set: &Element, file: &str) -> Result<Vec<Parameter>, SspEr
         });
     }
     Ok(parameters)
+}
+
+/// The typed value `value` (`ssv:Real`, …) of the parameter `name`.
+fn read_value(value: &Element, name: &str, file: &str) -> Result<ParameterValue, SspError> {
+    let text = required(value, "value", file)?;
+    let bad = |what: &str| {
+        SspError::at(
+            file,
+            value.line,
+            format!(
+                "<{}> of parameter '{name}': value=\"{text}\" is not {what}",
+                value.written
+            ),
+        )
+    };
+    Ok(match value.name.as_str() {
+        "Real" => ParameterValue::Real(parse_double(text).ok_or_else(|| bad("a number"))?),
+        "Integer" => {
+            ParameterValue::Integer(text.trim().parse().map_err(|_| bad("a 32-bit integer"))?)
+        }
+        "Boolean" => ParameterValue::Boolean(match text.trim() {
+            "true" | "1" => true,
+            "false" | "0" => false,
+            _ => return Err(bad("true, false, 1 or 0")),
+        }),
+        "String" => ParameterValue::String(text.to_owned()),
+        "Enumeration" => ParameterValue::Enumeration(text.to_owned()),
+        other => {
+            return Err(SspError::at(
+                file,
+                value.line,
+                format!(
+                    "<{}> of parameter '{name}': {other} values are not supported",
+                    value.written
+                ),
+            ))
+        }
+    })
 }
 
 /// The attribute `name` of `element`, which must be there.
