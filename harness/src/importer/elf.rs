@@ -65,7 +65,34 @@ pub(crate) fn check(path: &Path) -> Result<(), String> {
             .and_then(|_| file.read_exact(buffer))
             .map_err(|e| format!("cannot read bytes {offset}..: {e}"))
     };
+    let wide = check_ident(&mut read, length)?;
+    let header_size: u64 = if wide { 64 } else { 52 };
+    if length < header_size {
+        return Err(format!(
+            "truncated: the file has {length} bytes, less than the {header_size} of an ELF header"
+        ));
+    }
+    let mut header = [0u8; 64];
+    read(0, &mut header[..header_size as usize])?;
+    check_type_and_machine(&header)?;
+    let (phoff, phnum, entry_size) = program_headers(&header, wide)?;
+    let table_end = phoff.saturating_add(u64::from(phnum) * u64::from(entry_size));
+    if table_end > length {
+        return Err(format!(
+            "truncated: the program headers end at byte {table_end}, the file has {length} bytes"
+        ));
+    }
+    let mut table = vec![0u8; usize::from(phnum) * usize::from(entry_size)];
+    read(phoff, &mut table)?;
+    check_segments(&table, usize::from(entry_size), wide, length)
+}
 
+/// Checks the identification bytes (`e_ident`: magic, class, byte order) read by `read`
+/// from a file of `length` bytes; whether it is a 64-bit ELF.
+fn check_ident(
+    read: &mut impl FnMut(u64, &mut [u8]) -> Result<(), String>,
+    length: u64,
+) -> Result<bool, String> {
     let mut ident = [0u8; 16];
     let head = usize::try_from(length.min(16)).unwrap_or(16);
     read(0, &mut ident[..head])?;
@@ -104,50 +131,44 @@ pub(crate) fn check(path: &Path) -> Result<(), String> {
             if HOST_DATA == 1 { "little" } else { "big" }
         ));
     }
-    let wide = class == 2;
-    let header_size: u64 = if wide { 64 } else { 52 };
-    if length < header_size {
-        return Err(format!(
-            "truncated: the file has {length} bytes, less than the {header_size} of an ELF header"
-        ));
-    }
-    let mut header = [0u8; 64];
-    read(0, &mut header[..header_size as usize])?;
-    let u16_at = |b: &[u8], i: usize| {
-        let v = [b[i], b[i + 1]];
-        if HOST_DATA == 1 {
-            u16::from_le_bytes(v)
-        } else {
-            u16::from_be_bytes(v)
-        }
-    };
-    let u32_at = |b: &[u8], i: usize| {
-        let v = [b[i], b[i + 1], b[i + 2], b[i + 3]];
-        if HOST_DATA == 1 {
-            u32::from_le_bytes(v)
-        } else {
-            u32::from_be_bytes(v)
-        }
-    };
-    let u64_at = |b: &[u8], i: usize| {
-        let mut v = [0u8; 8];
-        v.copy_from_slice(&b[i..i + 8]);
-        if HOST_DATA == 1 {
-            u64::from_le_bytes(v)
-        } else {
-            u64::from_be_bytes(v)
-        }
-    };
-    // An address-sized field: 8 bytes in a 64-bit ELF, 4 in a 32-bit one.
-    let word_at = |b: &[u8], i: usize| {
-        if wide {
-            u64_at(b, i)
-        } else {
-            u64::from(u32_at(b, i))
-        }
-    };
+    Ok(class == 2)
+}
 
-    let kind = u16_at(&header, 16);
+/// The 2 bytes at `i` of `b`, in this machine's byte order (the file's, once checked).
+fn u16_at(b: &[u8], i: usize) -> u16 {
+    let v = [b[i], b[i + 1]];
+    if HOST_DATA == 1 {
+        u16::from_le_bytes(v)
+    } else {
+        u16::from_be_bytes(v)
+    }
+}
+
+/// The 4 bytes at `i` of `b`, as [`u16_at`].
+fn u32_at(b: &[u8], i: usize) -> u32 {
+    let v = [b[i], b[i + 1], b[i + 2], b[i + 3]];
+    if HOST_DATA == 1 {
+        u32::from_le_bytes(v)
+    } else {
+        u32::from_be_bytes(v)
+    }
+}
+
+/// The 8 bytes at `i` of `b`, as [`u16_at`].
+fn u64_at(b: &[u8], i: usize) -> u64 {
+    let mut v = [0u8; 8];
+    v.copy_from_slice(&b[i..i + 8]);
+    if HOST_DATA == 1 {
+        u64::from_le_bytes(v)
+    } else {
+        u64::from_be_bytes(v)
+    }
+}
+
+/// Refuses an ELF `header` that is not a shared library (`e_type`) of this machine
+/// (`e_machine`).
+fn check_type_and_machine(header: &[u8]) -> Result<(), String> {
+    let kind = u16_at(header, 16);
     if kind != ET_DYN {
         let what = match kind {
             1 => " (a relocatable object)",
@@ -159,7 +180,7 @@ pub(crate) fn check(path: &Path) -> Result<(), String> {
             "not a shared library: ELF type {kind}{what}, a shared library has type {ET_DYN}"
         ));
     }
-    let machine = u16_at(&header, 18);
+    let machine = u16_at(header, 18);
     if HOST_MACHINE != 0 && machine != HOST_MACHINE {
         return Err(format!(
             "built for machine {machine} ({}); this machine is {HOST_MACHINE} ({})",
@@ -167,17 +188,19 @@ pub(crate) fn check(path: &Path) -> Result<(), String> {
             machine_name(HOST_MACHINE)
         ));
     }
+    Ok(())
+}
+
+/// The program header table of `header`: its offset, its number of entries and their
+/// size, which must be its class's.
+fn program_headers(header: &[u8], wide: bool) -> Result<(u64, u16, u16), String> {
     let (phoff, phentsize, phnum) = if wide {
-        (
-            u64_at(&header, 32),
-            u16_at(&header, 54),
-            u16_at(&header, 56),
-        )
+        (u64_at(header, 32), u16_at(header, 54), u16_at(header, 56))
     } else {
         (
-            u64::from(u32_at(&header, 28)),
-            u16_at(&header, 42),
-            u16_at(&header, 44),
+            u64::from(u32_at(header, 28)),
+            u16_at(header, 42),
+            u16_at(header, 44),
         )
     };
     let entry_size: u16 = if wide { 56 } else { 32 };
@@ -189,21 +212,19 @@ pub(crate) fn check(path: &Path) -> Result<(), String> {
             "its program headers are {phentsize} bytes each, not the {entry_size} of this ELF class"
         ));
     }
-    let table_end = phoff.saturating_add(u64::from(phnum) * u64::from(entry_size));
-    if table_end > length {
-        return Err(format!(
-            "truncated: the program headers end at byte {table_end}, the file has {length} bytes"
-        ));
-    }
-    let mut table = vec![0u8; usize::from(phnum) * usize::from(entry_size)];
-    read(phoff, &mut table)?;
+    Ok((phoff, phnum, entry_size))
+}
+
+/// Refuses a program header `table` (entries of `entry_size` bytes) with a segment past the
+/// file's `length` bytes, or without a loadable segment.
+fn check_segments(table: &[u8], entry_size: usize, wide: bool, length: u64) -> Result<(), String> {
     let mut loadable = 0;
-    for (i, ph) in table.chunks_exact(usize::from(entry_size)).enumerate() {
+    for (i, ph) in table.chunks_exact(entry_size).enumerate() {
         let kind = u32_at(ph, 0);
         let (offset, size) = if wide {
             (u64_at(ph, 8), u64_at(ph, 32))
         } else {
-            (word_at(ph, 4), word_at(ph, 16))
+            (u64::from(u32_at(ph, 4)), u64::from(u32_at(ph, 16)))
         };
         let end = offset.saturating_add(size);
         if size > 0 && end > length {

@@ -3,7 +3,7 @@
 use super::raw;
 use std::ffi::c_int;
 use std::fmt;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// Any `fmi2Status` value an FMU can return or log, including invalid ones.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -119,11 +119,7 @@ impl fmt::Display for FmiError {
             }
         };
         write!(f, "{} returned {status}", self.function)?;
-        if self.messages.is_empty() {
-            f.write_str(" (the FMU logged no message)")
-        } else {
-            write!(f, ": {}", self.messages.join("; "))
-        }
+        logged(f, &self.messages)
     }
 }
 
@@ -333,14 +329,7 @@ impl fmt::Display for ImportError {
                 path.display()
             ),
             Self::ModelDescription { message } => f.write_str(message),
-            Self::InvalidDescription { path, problems } => write!(
-                f,
-                "{}: {DESCRIPTION}: {} FMI 2.0 rule{} broken: {}",
-                path.display(),
-                problems.len(),
-                if problems.len() == 1 { "" } else { "s" },
-                problems.join("; ")
-            ),
+            Self::InvalidDescription { path, problems } => invalid(f, path, problems),
             Self::UnsupportedFmiVersion { path, version } => write!(
                 f,
                 "{}: {DESCRIPTION}: fmiVersion=\"{version}\": this importer handles FMI 2.0 only",
@@ -351,14 +340,22 @@ impl fmt::Display for ImportError {
                 "{}: {DESCRIPTION}: no <CoSimulation> element: the FMU does not implement FMI 2.0 Co-Simulation",
                 path.display()
             ),
-            Self::MissingBinary { path, entry, found } => {
-                write!(f, "{}: missing binary {entry}", path.display())?;
-                if found.is_empty() {
-                    f.write_str(" (its folder is empty or absent)")
-                } else {
-                    write!(f, " (its folder holds: {})", found.join(", "))
-                }
-            }
+            Self::MissingBinary { .. }
+            | Self::LoadLibrary { .. }
+            | Self::MissingSymbols { .. }
+            | Self::WrongVersion { .. }
+            | Self::UnknownVariable { .. }
+            | Self::Instantiate { .. }
+            | Self::CannotInstantiate { .. } => self.fmt_binary_or_instance(f),
+        }
+    }
+}
+
+impl ImportError {
+    /// The messages of the errors about the binary and about instances.
+    fn fmt_binary_or_instance(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::MissingBinary { path, entry, found } => missing_binary(f, path, entry, found),
             Self::LoadLibrary {
                 path,
                 entry,
@@ -381,18 +378,14 @@ impl fmt::Display for ImportError {
                 found,
             } => {
                 let expected = expected_return(function);
-                match found {
-                Some(found) => write!(
+                let found = found
+                    .as_ref()
+                    .map_or_else(|| "NULL".to_owned(), |found| format!("\"{found}\""));
+                write!(
                     f,
-                    "{}: {entry}: {function}() returned \"{found}\", expected \"{expected}\"",
+                    "{}: {entry}: {function}() returned {found}, expected \"{expected}\"",
                     path.display()
-                ),
-                None => write!(
-                    f,
-                    "{}: {entry}: {function}() returned NULL, expected \"{expected}\"",
-                    path.display()
-                ),
-            }
+                )
             }
             Self::UnknownVariable { name, close } => {
                 write!(f, "no variable named \"{name}\"")?;
@@ -407,17 +400,51 @@ impl fmt::Display for ImportError {
                 messages,
             } => {
                 write!(f, "fmi2Instantiate(\"{instance_name}\") returned NULL")?;
-                if messages.is_empty() {
-                    f.write_str(" (the FMU logged no message)")
-                } else {
-                    write!(f, ": {}", messages.join("; "))
-                }
+                logged(f, messages)
             }
             Self::CannotInstantiate {
                 instance_name,
                 reason,
             } => write!(f, "cannot instantiate \"{instance_name}\": {reason}"),
+            // The errors about the archive and the model description are `fmt`'s: never here.
+            _ => write!(f, "{self:?}"),
         }
+    }
+}
+
+/// `: message; message` after a failed call, or that the FMU logged none.
+fn logged(f: &mut fmt::Formatter<'_>, messages: &[String]) -> fmt::Result {
+    if messages.is_empty() {
+        f.write_str(" (the FMU logged no message)")
+    } else {
+        write!(f, ": {}", messages.join("; "))
+    }
+}
+
+/// The message of [`ImportError::InvalidDescription`].
+fn invalid(f: &mut fmt::Formatter<'_>, path: &Path, problems: &[String]) -> fmt::Result {
+    write!(
+        f,
+        "{}: {DESCRIPTION}: {} FMI 2.0 rule{} broken: {}",
+        path.display(),
+        problems.len(),
+        if problems.len() == 1 { "" } else { "s" },
+        problems.join("; ")
+    )
+}
+
+/// The message of [`ImportError::MissingBinary`].
+fn missing_binary(
+    f: &mut fmt::Formatter<'_>,
+    path: &Path,
+    entry: &str,
+    found: &[String],
+) -> fmt::Result {
+    write!(f, "{}: missing binary {entry}", path.display())?;
+    if found.is_empty() {
+        f.write_str(" (its folder is empty or absent)")
+    } else {
+        write!(f, " (its folder holds: {})", found.join(", "))
     }
 }
 

@@ -164,22 +164,7 @@ impl Fmu {
             });
         };
         let description = read_description(path, &xml)?;
-        let model_identifier = match &description.co_simulation {
-            Some(cs) => cs.model_identifier.clone(),
-            None => {
-                return Err(ImportError::NoCoSimulation {
-                    path: path.to_path_buf(),
-                })
-            }
-        };
-        if !is_c_identifier(&model_identifier) {
-            return Err(ImportError::ModelDescription {
-                message: format!(
-                    "{}: {DESCRIPTION}: modelIdentifier \"{model_identifier}\" is not a C identifier",
-                    path.display()
-                ),
-            });
-        }
+        let model_identifier = model_identifier(path, &description)?;
 
         let entry = format!(
             "binaries/{PLATFORM}/{model_identifier}.{}",
@@ -199,28 +184,7 @@ impl Fmu {
             reason,
         })?;
         let library = load_library(path, &entry, &library_path)?;
-        let missing = |symbols| ImportError::MissingSymbols {
-            path: path.to_path_buf(),
-            entry: entry.clone(),
-            symbols,
-        };
-        // SAFETY: an FMI 2.0 binary exports its fmi2 functions with the standard's
-        // signatures, which `raw::Functions` declares.
-        let functions = unsafe { raw::Functions::load(&library) }.map_err(missing)?;
-        let model_exchange = match &description.model_exchange {
-            None => None,
-            // SAFETY: as above, for the Model Exchange functions.
-            Some(_) => {
-                Some(unsafe { raw::ModelExchangeFunctions::load(&library) }.map_err(missing)?)
-            }
-        };
-        let binary = (path, entry.as_str());
-        check_string(binary, "fmi2GetVersion", functions.fmi2GetVersion)?;
-        check_string(
-            binary,
-            "fmi2GetTypesPlatform",
-            functions.fmi2GetTypesPlatform,
-        )?;
+        let (functions, model_exchange) = load_functions((path, &entry), &library, &description)?;
 
         Ok(Fmu {
             functions,
@@ -341,42 +305,8 @@ impl Fmu {
         let guid = c_string("GUID", &self.description.guid)?;
         let resources = c_string("resource URI", &self.resource_uri())?;
 
-        let only_once = self
-            .description
-            .co_simulation
-            .as_ref()
-            .and_then(|cs| cs.can_be_instantiated_only_once_per_process)
-            == Some(true)
-            || self
-                .description
-                .model_exchange
-                .as_ref()
-                .and_then(|me| me.can_be_instantiated_only_once_per_process)
-                == Some(true);
-        if only_once {
-            if self
-                .live_instances
-                .compare_exchange(0, 1, Ordering::SeqCst, Ordering::SeqCst)
-                .is_err()
-            {
-                return Err(refuse(
-                    "canBeInstantiatedOnlyOncePerProcess=\"true\" and an instance exists",
-                ));
-            }
-        } else {
-            self.live_instances.fetch_add(1, Ordering::SeqCst);
-        }
-
-        let environment = NonNull::from(Box::leak(Box::new(Environment::new(
-            self.echo.load(Ordering::Relaxed),
-        ))));
-        let callbacks = NonNull::from(Box::leak(Box::new(raw::Fmi2CallbackFunctions {
-            logger: Some(raw::harness_importer_logger),
-            allocate_memory: Some(libc::calloc),
-            free_memory: Some(libc::free),
-            step_finished: None,
-            component_environment: environment.as_ptr().cast(),
-        })));
+        self.count_instance().map_err(refuse)?;
+        let (environment, callbacks) = self.callbacks();
         // SAFETY: the strings are NUL-terminated and, like the callbacks and the environment
         // they point to, live until the instance is freed (they move into the Instance, the
         // heap data stays put).
@@ -413,6 +343,50 @@ impl Fmu {
             callbacks,
             _strings: [name, guid, resources],
         })
+    }
+}
+
+impl Fmu {
+    /// Counts one more live instance; `Err` if the FMU can be instantiated only once per
+    /// process and an instance exists.
+    fn count_instance(&self) -> Result<(), &'static str> {
+        let only_once = self
+            .description
+            .co_simulation
+            .as_ref()
+            .and_then(|cs| cs.can_be_instantiated_only_once_per_process)
+            == Some(true)
+            || self
+                .description
+                .model_exchange
+                .as_ref()
+                .and_then(|me| me.can_be_instantiated_only_once_per_process)
+                == Some(true);
+        if !only_once {
+            self.live_instances.fetch_add(1, Ordering::SeqCst);
+            return Ok(());
+        }
+        self.live_instances
+            .compare_exchange(0, 1, Ordering::SeqCst, Ordering::SeqCst)
+            .map(|_| ())
+            .map_err(|_| "canBeInstantiatedOnlyOncePerProcess=\"true\" and an instance exists")
+    }
+
+    /// A new instance's log environment and the callbacks that point at it, both leaked:
+    /// the [`Instance`] frees them after `fmi2FreeInstance` (or the caller, if
+    /// `fmi2Instantiate` fails).
+    fn callbacks(&self) -> (NonNull<Environment>, NonNull<raw::Fmi2CallbackFunctions>) {
+        let environment = NonNull::from(Box::leak(Box::new(Environment::new(
+            self.echo.load(Ordering::Relaxed),
+        ))));
+        let callbacks = NonNull::from(Box::leak(Box::new(raw::Fmi2CallbackFunctions {
+            logger: Some(raw::harness_importer_logger),
+            allocate_memory: Some(libc::calloc),
+            free_memory: Some(libc::free),
+            step_finished: None,
+            component_environment: environment.as_ptr().cast(),
+        })));
+        (environment, callbacks)
     }
 }
 
@@ -1151,6 +1125,58 @@ fn sniff_fmi_version(bytes: &[u8]) -> Option<String> {
     let value = &rest[1..];
     let end = value.find(quote)?;
     Some(value[..end].to_owned())
+}
+
+/// The `modelIdentifier` of `description`'s `<CoSimulation>` (the FMU at `fmu`), which must
+/// be there and be a C identifier.
+fn model_identifier(fmu: &Path, description: &ModelDescription) -> Result<String, ImportError> {
+    let model_identifier = match &description.co_simulation {
+        Some(cs) => cs.model_identifier.clone(),
+        None => {
+            return Err(ImportError::NoCoSimulation {
+                path: fmu.to_path_buf(),
+            })
+        }
+    };
+    if !is_c_identifier(&model_identifier) {
+        return Err(ImportError::ModelDescription {
+            message: format!(
+                "{}: {DESCRIPTION}: modelIdentifier \"{model_identifier}\" is not a C identifier",
+                fmu.display()
+            ),
+        });
+    }
+    Ok(model_identifier)
+}
+
+/// The FMI functions of `library` (the entry `binary.1` of the FMU at `binary.0`): the
+/// Co-Simulation ones, and the Model Exchange ones if `description` declares it; checks
+/// what `fmi2GetVersion` and `fmi2GetTypesPlatform` return.
+fn load_functions(
+    binary: (&Path, &str),
+    library: &libloading::Library,
+    description: &ModelDescription,
+) -> Result<(raw::Functions, Option<raw::ModelExchangeFunctions>), ImportError> {
+    let missing = |symbols| ImportError::MissingSymbols {
+        path: binary.0.to_path_buf(),
+        entry: binary.1.to_owned(),
+        symbols,
+    };
+    // SAFETY: an FMI 2.0 binary exports its fmi2 functions with the standard's
+    // signatures, which `raw::Functions` declares.
+    let functions = unsafe { raw::Functions::load(library) }.map_err(missing)?;
+    let model_exchange = match &description.model_exchange {
+        None => None,
+        // SAFETY: as above, for the Model Exchange functions.
+        Some(_) => Some(unsafe { raw::ModelExchangeFunctions::load(library) }.map_err(missing)?),
+    };
+    check_string(binary, "fmi2GetVersion", functions.fmi2GetVersion)?;
+    check_string(
+        binary,
+        "fmi2GetTypesPlatform",
+        functions.fmi2GetTypesPlatform,
+    )?;
+    Ok((functions, model_exchange))
 }
 
 /// Whether `name` is a C identifier (so it is also a safe file name).

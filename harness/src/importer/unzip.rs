@@ -198,11 +198,6 @@ fn plan<R: Read + Seek>(
     archive: &mut zip::ZipArchive<R>,
     limits: &UnzipLimits,
 ) -> Result<Vec<Planned>, ImportError> {
-    let bad = |entry: &str, reason: String| ImportError::BadEntry {
-        path: fmu.to_path_buf(),
-        entry: entry.to_owned(),
-        reason,
-    };
     let count = archive.len();
     if count > limits.max_entries {
         return Err(ImportError::TooLarge {
@@ -221,85 +216,117 @@ fn plan<R: Read + Seek>(
     let mut plan = Vec::with_capacity(count);
     let mut declared = 0u64;
     for index in 0..count {
-        let listed = printable(archive.name_for_index(index).unwrap_or_default());
-        let file = archive
-            .by_index_raw(index)
-            .map_err(|e| bad(&listed, format!("cannot read its local header: {e}")))?;
-        let relative = safe_path(file.name()).map_err(|reason| bad(&listed, reason))?;
-        let name = printable(file.name());
-        let kind = file.unix_mode().map_or(0, |mode| mode & S_IFMT);
-        let is_dir = match kind {
-            S_IFLNK => {
-                return Err(bad(
-                    &name,
-                    "is a symbolic link; the importer refuses symlinks, which could point outside the FMU".to_owned(),
-                ))
-            }
-            0 | S_IFREG => name.ends_with('/'),
-            S_IFDIR => true,
-            other => {
-                return Err(bad(
-                    &name,
-                    format!("is not a regular file or directory (unix file type {other:#o})"),
-                ))
-            }
-        };
-        if file.encrypted() {
-            return Err(bad(&name, "is encrypted".to_owned()));
+        if let Some(entry) = plan_entry(fmu, archive, index, limits, &mut declared)? {
+            plan.push(entry);
         }
-        if !is_dir
-            && !matches!(
-                file.compression(),
-                CompressionMethod::Stored | CompressionMethod::Deflated
-            )
-        {
-            return Err(bad(
-                &name,
-                format!(
-                    "is compressed with {}; only stored and deflated entries are supported",
-                    file.compression()
-                ),
-            ));
-        }
-        // Honest headers are refused here, before anything is inflated; lying ones while
-        // inflating.
-        declared = declared.saturating_add(file.size());
-        if declared > limits.max_total_bytes {
-            return Err(ImportError::TooLarge {
-                path: fmu.to_path_buf(),
-                entry: name,
-                reason: format!(
-                    "declares {} bytes, which brings the entries to {declared} bytes, more than the limit of {}",
-                    file.size(),
-                    limits.max_total_bytes
-                ),
-            });
-        }
-        if relative.as_os_str().is_empty() {
-            if is_dir {
-                continue; // "./": the root itself
-            }
-            return Err(bad(&name, "names no file".to_owned()));
-        }
-        let data_start = file.data_start();
-        let end = data_start.saturating_add(file.compressed_size());
-        plan.push(Planned {
-            index,
-            name,
-            relative,
-            is_dir,
-            declared: file.size(),
-            range: (file.header_start(), end),
-            data_start,
+    }
+    refuse_overlaps(fmu, &plan)?;
+    Ok(plan)
+}
+
+/// The error of the entry `entry` of `fmu`, refused for `reason`.
+fn bad(fmu: &Path, entry: &str, reason: String) -> ImportError {
+    ImportError::BadEntry {
+        path: fmu.to_path_buf(),
+        entry: entry.to_owned(),
+        reason,
+    }
+}
+
+/// Checks the entry `index` (its name, type, compression and declared size, which adds to
+/// `declared`, the entries' so far); `None` for the root folder (`./`).
+fn plan_entry<R: Read + Seek>(
+    fmu: &Path,
+    archive: &mut zip::ZipArchive<R>,
+    index: usize,
+    limits: &UnzipLimits,
+    declared: &mut u64,
+) -> Result<Option<Planned>, ImportError> {
+    let listed = printable(archive.name_for_index(index).unwrap_or_default());
+    let file = archive
+        .by_index_raw(index)
+        .map_err(|e| bad(fmu, &listed, format!("cannot read its local header: {e}")))?;
+    let relative = safe_path(file.name()).map_err(|reason| bad(fmu, &listed, reason))?;
+    let name = printable(file.name());
+    let is_dir = entry_is_dir(&name, file.unix_mode()).map_err(|reason| bad(fmu, &name, reason))?;
+    if file.encrypted() {
+        return Err(bad(fmu, &name, "is encrypted".to_owned()));
+    }
+    if !is_dir
+        && !matches!(
+            file.compression(),
+            CompressionMethod::Stored | CompressionMethod::Deflated
+        )
+    {
+        return Err(bad(
+            fmu,
+            &name,
+            format!(
+                "is compressed with {}; only stored and deflated entries are supported",
+                file.compression()
+            ),
+        ));
+    }
+    // Honest headers are refused here, before anything is inflated; lying ones while
+    // inflating.
+    *declared = declared.saturating_add(file.size());
+    if *declared > limits.max_total_bytes {
+        return Err(ImportError::TooLarge {
+            path: fmu.to_path_buf(),
+            entry: name,
+            reason: format!(
+                "declares {} bytes, which brings the entries to {} bytes, more than the limit of {}",
+                file.size(),
+                *declared,
+                limits.max_total_bytes
+            ),
         });
     }
+    if relative.as_os_str().is_empty() {
+        if is_dir {
+            return Ok(None); // "./": the root itself
+        }
+        return Err(bad(fmu, &name, "names no file".to_owned()));
+    }
+    let data_start = file.data_start();
+    let end = data_start.saturating_add(file.compressed_size());
+    Ok(Some(Planned {
+        index,
+        name,
+        relative,
+        is_dir,
+        declared: file.size(),
+        range: (file.header_start(), end),
+        data_start,
+    }))
+}
 
+/// Whether the entry `name` of unix mode `mode` is a directory; `Err` for a symlink or any
+/// type but a regular file or directory.
+fn entry_is_dir(name: &str, mode: Option<u32>) -> Result<bool, String> {
+    match mode.map_or(0, |mode| mode & S_IFMT) {
+        S_IFLNK => Err(
+            "is a symbolic link; the importer refuses symlinks, which could point outside the FMU"
+                .to_owned(),
+        ),
+        0 | S_IFREG => Ok(name.ends_with('/')),
+        S_IFDIR => Ok(true),
+        other => Err(format!(
+            "is not a regular file or directory (unix file type {other:#o})"
+        )),
+    }
+}
+
+/// Refuses two entries whose bytes in the archive overlap (how a 64 KB chunk becomes
+/// gigabytes).
+fn refuse_overlaps(fmu: &Path, plan: &[Planned]) -> Result<(), ImportError> {
     let mut by_offset: Vec<&Planned> = plan.iter().collect();
     by_offset.sort_by_key(|p| p.range);
     for pair in by_offset.windows(2) {
         let (a, b) = (pair[0], pair[1]);
         if b.range.0 < a.range.1 {
             return Err(bad(
+                fmu,
                 &b.name,
                 format!(
                     "its bytes {}..{} in the archive overlap those of entry {} ({}..{}): entries that share data are a zip bomb",
@@ -308,7 +335,7 @@ fn plan<R: Read + Seek>(
             ));
         }
     }
-    Ok(plan)
+    Ok(())
 }
 
 /// `name` with its control characters escaped (`\u{1b}`), fit for a terminal.

@@ -59,57 +59,40 @@ impl Element {
 /// (300 KB) overflowed the stack; a system of systems nests a handful.
 const MAX_DEPTH: usize = 256;
 
+/// The offsets of a text's line ends, searched for each element: counting from the start
+/// of the file for every element made 40,000 siblings take 15 s.
+struct Lines(Vec<u64>);
+
+impl Lines {
+    fn new(text: &str) -> Lines {
+        Lines(
+            (0u64..)
+                .zip(text.bytes())
+                .filter(|&(_, b)| b == b'\n')
+                .map(|(i, _)| i)
+                .collect(),
+        )
+    }
+
+    /// The 1-based line of byte `offset`.
+    fn of(&self, offset: u64) -> usize {
+        1 + self.0.partition_point(|&n| n < offset)
+    }
+}
+
 /// Parses `text` (the contents of `file`) into its root element.
 pub fn parse(text: &str, file: &str) -> Result<Element, SspError> {
     let mut reader = NsReader::from_str(text);
-    // The offsets of the line ends, searched for each element: counting from the start of
-    // the file for every element made 40,000 siblings take 15 s.
-    let newlines: Vec<u64> = (0u64..)
-        .zip(text.bytes())
-        .filter(|&(_, b)| b == b'\n')
-        .map(|(i, _)| i)
-        .collect();
-    let line_of = |offset: u64| -> usize { 1 + newlines.partition_point(|&n| n < offset) };
+    let lines = Lines::new(text);
     let mut stack: Vec<Element> = Vec::new();
     let mut root = None;
     loop {
-        let start_offset = reader.buffer_position();
-        // The resolved namespace borrows the reader: own it before anything else.
-        let resolved = match reader.read_resolved_event() {
-            Ok((namespace, event)) => Ok((
-                match namespace {
-                    ResolveResult::Bound(ns) => {
-                        Ok(String::from_utf8_lossy(ns.as_ref()).into_owned())
-                    }
-                    ResolveResult::Unbound => Ok(String::new()),
-                    ResolveResult::Unknown(prefix) => {
-                        Err(String::from_utf8_lossy(&prefix).into_owned())
-                    }
-                },
-                event,
-            )),
-            Err(e) => Err(e),
-        };
-        let (namespace, event) = resolved.map_err(|e| {
-            SspError::at(
-                file,
-                line_of(reader.error_position()),
-                format!("not well-formed XML: {e}"),
-            )
-        })?;
-        let namespace = namespace.map_err(|prefix| {
-            SspError::at(
-                file,
-                line_of(start_offset),
-                format!("the namespace prefix '{prefix}' is not declared"),
-            )
-        })?;
+        let (namespace, event, line) = next_event(&mut reader, &lines, file)?;
         match event {
-            Event::Start(start) | Event::Empty(start) if root.is_some() => {
-                let _ = start;
+            Event::Start(_) | Event::Empty(_) if root.is_some() => {
                 return Err(SspError::at(
                     file,
-                    line_of(start_offset),
+                    line,
                     "content after the root element".into(),
                 ));
             }
@@ -117,27 +100,20 @@ pub fn parse(text: &str, file: &str) -> Result<Element, SspError> {
                 if stack.len() == MAX_DEPTH {
                     return Err(SspError::at(
                         file,
-                        line_of(start_offset),
+                        line,
                         format!("elements nested more than {MAX_DEPTH} deep (an SSD nests a few)"),
                     ));
                 }
-                let element = element(&reader, &start, namespace, line_of(start_offset), file)?;
-                stack.push(element);
+                stack.push(element(&reader, &start, namespace, line, file)?);
             }
             Event::Empty(start) => {
-                let element = element(&reader, &start, namespace, line_of(start_offset), file)?;
-                match stack.last_mut() {
-                    Some(parent) => parent.children.push(element),
-                    None => root = Some(element),
-                }
+                let element = element(&reader, &start, namespace, line, file)?;
+                close(&mut stack, &mut root, element);
             }
             Event::End(_) => {
                 // quick-xml checks that end tags match their start tags.
                 if let Some(done) = stack.pop() {
-                    match stack.last_mut() {
-                        Some(parent) => parent.children.push(done),
-                        None => root = Some(done),
-                    }
+                    close(&mut stack, &mut root, done);
                 }
             }
             Event::Eof => break,
@@ -145,6 +121,53 @@ pub fn parse(text: &str, file: &str) -> Result<Element, SspError> {
         }
     }
     root.ok_or_else(|| SspError::file(file, "no root element".into()))
+}
+
+/// Puts the finished `element` into its parent, the top of `stack`, or else makes it the
+/// root.
+fn close(stack: &mut [Element], root: &mut Option<Element>, element: Element) {
+    match stack.last_mut() {
+        Some(parent) => parent.children.push(element),
+        None => *root = Some(element),
+    }
+}
+
+/// The next event, with its element's namespace resolved (owned: the resolution borrows
+/// the reader) and the line where it starts.
+fn next_event<'i>(
+    reader: &mut NsReader<&'i [u8]>,
+    lines: &Lines,
+    file: &str,
+) -> Result<(String, Event<'i>, usize), SspError> {
+    let line = lines.of(reader.buffer_position());
+    let resolved = match reader.read_resolved_event() {
+        Ok((namespace, event)) => Ok((
+            match namespace {
+                ResolveResult::Bound(ns) => Ok(String::from_utf8_lossy(ns.as_ref()).into_owned()),
+                ResolveResult::Unbound => Ok(String::new()),
+                ResolveResult::Unknown(prefix) => {
+                    Err(String::from_utf8_lossy(&prefix).into_owned())
+                }
+            },
+            event,
+        )),
+        Err(e) => Err(e),
+    };
+    let (namespace, event) = resolved.map_err(|e| {
+        SspError::at(
+            file,
+            lines.of(reader.error_position()),
+            format!("not well-formed XML: {e}"),
+        )
+    })?;
+    let namespace = namespace.map_err(|prefix| {
+        SspError::at(
+            file,
+            line,
+            format!("the namespace prefix '{prefix}' is not declared"),
+        )
+    })?;
+    Ok((namespace, event, line))
 }
 
 fn element(
