@@ -456,3 +456,71 @@ impl std::error::Error for ImportError {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The messages whose formatting moved into helpers, as they were written before.
+    #[test]
+    fn messages_of_the_binary_and_instances() {
+        let path = PathBuf::from("m.fmu");
+        let entry = "binaries/linux64/M.so".to_owned();
+        let wrong = |function, found: Option<&str>| ImportError::WrongVersion {
+            path: path.clone(),
+            entry: entry.clone(),
+            function,
+            found: found.map(str::to_owned),
+        };
+        assert_eq!(
+            wrong("fmi2GetVersion", Some("3.0")).to_string(),
+            "m.fmu: binaries/linux64/M.so: fmi2GetVersion() returned \"3.0\", expected \"2.0\""
+        );
+        assert_eq!(
+            wrong("fmi2GetTypesPlatform", None).to_string(),
+            "m.fmu: binaries/linux64/M.so: fmi2GetTypesPlatform() returned NULL, expected \"default\""
+        );
+        let missing = |found: &[&str]| ImportError::MissingBinary {
+            path: path.clone(),
+            entry: entry.clone(),
+            found: found.iter().map(|s| s.to_string()).collect(),
+        };
+        assert_eq!(
+            missing(&["A.so", "B.so"]).to_string(),
+            "m.fmu: missing binary binaries/linux64/M.so (its folder holds: A.so, B.so)"
+        );
+        assert_eq!(
+            missing(&[]).to_string(),
+            "m.fmu: missing binary binaries/linux64/M.so (its folder is empty or absent)"
+        );
+        let instantiate = |messages: &[&str]| ImportError::Instantiate {
+            instance_name: "a".to_owned(),
+            messages: messages.iter().map(|s| s.to_string()).collect(),
+        };
+        assert_eq!(
+            instantiate(&["x", "y"]).to_string(),
+            "fmi2Instantiate(\"a\") returned NULL: x; y"
+        );
+        assert_eq!(
+            instantiate(&[]).to_string(),
+            "fmi2Instantiate(\"a\") returned NULL (the FMU logged no message)"
+        );
+        let invalid = ImportError::InvalidDescription {
+            path: path.clone(),
+            problems: vec!["p".to_owned(), "q".to_owned()],
+        };
+        assert_eq!(
+            invalid.to_string(),
+            "m.fmu: modelDescription.xml: 2 FMI 2.0 rules broken: p; q"
+        );
+        let failed = FmiError {
+            function: "fmi2DoStep",
+            status: ErrorStatus::Error,
+            messages: Vec::new(),
+        };
+        assert_eq!(
+            failed.to_string(),
+            "fmi2DoStep returned fmi2Error (the FMU logged no message)"
+        );
+    }
+}
