@@ -716,3 +716,20 @@ fn instances_in_parallel_threads_match_sequential_runs() {
     });
     assert_eq!(parallel, sequential);
 }
+
+/// `Fmu::variable` and `Fmu::index_of` (by a hash of the name) find what the model
+/// description's searches in document order find, for every variable and for a name that
+/// is none.
+#[test]
+fn variables_by_name_are_the_descriptions() {
+    let dir = achilles_dir();
+    let fmu = Fmu::open(dir.path()).unwrap();
+    let description = fmu.description();
+    assert!(description.variables().len() > 10);
+    for v in description.variables() {
+        assert_eq!(fmu.variable(&v.name), description.variable(&v.name));
+        assert_eq!(fmu.index_of(&v.name), description.index_of(&v.name));
+    }
+    assert_eq!(fmu.variable("no.such.variable"), None);
+    assert_eq!(fmu.index_of("no.such.variable"), None);
+}

@@ -40,7 +40,7 @@ use crate::run::{
 use crate::ssp::units::{self, Conversion, Unit};
 use crate::ssp::{ConnectorKind, LinearTransformation, Ssp, SspError};
 use graph::{Edge, Feedthrough};
-use model_description::{Causality, ModelDescription};
+use model_description::Causality;
 use std::collections::{HashMap, HashSet};
 use std::fmt;
 use std::path::PathBuf;
@@ -380,7 +380,7 @@ fn step_order(
 ) -> Result<Vec<usize>, CosimError> {
     let feedthrough: Vec<Feedthrough> = parts
         .iter()
-        .map(|p| feedthrough(fmus[p.fmu].description(), &p.ports))
+        .map(|p| feedthrough(&fmus[p.fmu], &p.ports))
         .collect();
     let edges: Vec<Edge> = links
         .iter()
@@ -430,7 +430,7 @@ fn port(
             ),
         )
     };
-    let Some(variable) = description.variable(&c.name) else {
+    let Some(variable) = fmu.variable(&c.name) else {
         let close =
             crate::names::close_names(&c.name, description.variables().iter().map(|v| &*v.name));
         let mut message = format!("{source} has no variable '{}'", c.name);
@@ -666,8 +666,9 @@ fn bind_parameters(
                       part: usize,
                       variable: &str,
                       p: &crate::ssp::Parameter| {
-        let description = fmus[parts[part].fmu].description();
-        let Some(v) = description.variable(variable) else {
+        let fmu = &fmus[parts[part].fmu];
+        let description = fmu.description();
+        let Some(v) = fmu.variable(variable) else {
             let close = crate::names::close_names(
                 variable,
                 description.variables().iter().map(|v| &*v.name),
@@ -762,27 +763,25 @@ fn parameter_value(
 
 /// Which of `ports`' inputs act directly on which of its outputs, by the FMU's
 /// `ModelStructure/Outputs` (an output without `dependencies` depends on every input).
-fn feedthrough(description: &ModelDescription, ports: &[Port]) -> Feedthrough {
+fn feedthrough(fmu: &Fmu, ports: &[Port]) -> Feedthrough {
+    // The first `Unknown` of each index, as a search in document order finds it.
+    let mut outputs = HashMap::new();
+    for unknown in &fmu.description().model_structure.outputs {
+        outputs.entry(unknown.index).or_insert(unknown);
+    }
     let mut pairs = Vec::new();
     for (y, output) in ports.iter().enumerate() {
         if output.kind != ConnectorKind::Output {
             continue;
         }
-        let index = description.index_of(&output.name);
-        let unknown = description
-            .model_structure
-            .outputs
-            .iter()
-            .find(|u| Some(u.index) == index);
+        let unknown = fmu.index_of(&output.name).and_then(|i| outputs.get(&i));
         for (u, input) in ports.iter().enumerate() {
             if input.kind != ConnectorKind::Input {
                 continue;
             }
             let depends = match unknown.and_then(|u| u.dependencies.as_ref()) {
                 None => true,
-                Some(list) => description
-                    .index_of(&input.name)
-                    .is_some_and(|i| list.contains(&i)),
+                Some(list) => fmu.index_of(&input.name).is_some_and(|i| list.contains(&i)),
             };
             if depends {
                 pairs.push((u, y));
@@ -950,6 +949,9 @@ fn columns(parts: &[Part]) -> Vec<Column> {
 struct Master<'f> {
     parts: &'f [Part],
     links: &'f [Link],
+    /// The links into each component, in `links`' order (a search of all links for each
+    /// component at every step grew with components × connections).
+    into: Vec<Vec<usize>>,
     instances: Vec<Instance<'f>>,
     scheme: Scheme,
     grid: Vec<f64>,
@@ -985,9 +987,14 @@ impl<'f> Master<'f> {
         let messages = vec![FmuMessages::default(); parts.len()];
         let columns = columns(parts);
         refuse_shared_columns(&columns)?;
+        let mut into = vec![Vec::new(); parts.len()];
+        for (l, link) in links.iter().enumerate() {
+            into[link.to.0].push(l);
+        }
         let mut master = Master {
             parts,
             links,
+            into,
             values: parts.iter().map(|p| vec![0.0; p.ports.len()]).collect(),
             previous: vec![None; links.len()],
             at_t: vec![0.0; links.len()],
@@ -1081,11 +1088,9 @@ impl<'f> Master<'f> {
         }
         let mut stepped = vec![false; self.parts.len()];
         for &c in order {
-            for l in 0..self.links.len() {
+            for i in 0..self.into[c].len() {
+                let l = self.into[c][i];
                 let link = self.links[l];
-                if link.to.0 != c {
-                    continue;
-                }
                 let (value, slope) = if self.scheme == Scheme::GaussSeidel && stepped[link.from.0] {
                     // The source is at t_next already: ramp from its value at t to it, or hold
                     // the new value.

@@ -55,7 +55,8 @@ pub use unzip::{UnzipLimits, MAX_ENTRIES, MAX_RATIO, MAX_TOTAL_BYTES, RATIO_FLOO
 use crate::input_file::Limit;
 use crate::names::close_names;
 use logger::Environment;
-use model_description::{ModelDescription, VariableKind};
+use model_description::{ModelDescription, ScalarVariable, VariableKind};
+use std::collections::HashMap;
 use std::ffi::{c_int, CString};
 use std::path::{Path, PathBuf};
 use std::ptr::{self, NonNull};
@@ -114,6 +115,9 @@ pub struct Fmu {
     _library: libloading::Library,
     /// The unzipped `.fmu`, removed last.
     _unzipped: Option<TempDir>,
+    /// Each variable's position in `description.variables()`, by name: a system binds
+    /// thousands of connectors by name, and a linear search per name made that quadratic.
+    by_name: HashMap<String, usize>,
 }
 
 impl std::fmt::Debug for Fmu {
@@ -189,7 +193,6 @@ impl Fmu {
         Ok(Fmu {
             functions,
             model_exchange,
-            description,
             directory,
             library_path,
             fatal: AtomicBool::new(false),
@@ -197,6 +200,8 @@ impl Fmu {
             echo: AtomicBool::new(false),
             _library: library,
             _unzipped: unzipped,
+            by_name: by_name(&description),
+            description,
         })
     }
 
@@ -235,9 +240,22 @@ impl Fmu {
         self.echo.store(on, Ordering::Relaxed);
     }
 
+    /// The variable named `name` (as [`ModelDescription::variable`], found by its name's
+    /// hash).
+    pub fn variable(&self, name: &str) -> Option<&ScalarVariable> {
+        let &i = self.by_name.get(name)?;
+        self.description.variables().get(i)
+    }
+
+    /// The 1-based ModelStructure index of the variable named `name` (as
+    /// [`ModelDescription::index_of`]).
+    pub fn index_of(&self, name: &str) -> Option<u32> {
+        u32::try_from(self.by_name.get(name)? + 1).ok()
+    }
+
     /// The value reference and type family of the variable `name`; the error lists close names.
     pub fn value_reference(&self, name: &str) -> Result<(Vr, VarType), ImportError> {
-        match self.description.variable(name) {
+        match self.variable(name) {
             Some(v) => {
                 let kind = match v.kind {
                     VariableKind::Real(_) => VarType::Real,
@@ -1177,6 +1195,16 @@ fn load_functions(
         functions.fmi2GetTypesPlatform,
     )?;
     Ok((functions, model_exchange))
+}
+
+/// Each variable's position in the document, by name; of two of one name (which
+/// `validate` refuses) the first, as [`ModelDescription::variable`] finds it.
+fn by_name(description: &ModelDescription) -> HashMap<String, usize> {
+    let mut index = HashMap::with_capacity(description.variables().len());
+    for (i, v) in description.variables().iter().enumerate() {
+        index.entry(v.name.clone()).or_insert(i);
+    }
+    index
 }
 
 /// Whether `name` is a C identifier (so it is also a safe file name).
