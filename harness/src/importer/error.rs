@@ -480,31 +480,36 @@ mod tests {
             wrong("fmi2GetTypesPlatform", None).to_string(),
             "m.fmu: binaries/linux64/M.so: fmi2GetTypesPlatform() returned NULL, expected \"default\""
         );
+        let strings = |list: &[&str]| list.iter().map(|s| s.to_string()).collect();
         let missing = |found: &[&str]| ImportError::MissingBinary {
             path: path.clone(),
             entry: entry.clone(),
-            found: found.iter().map(|s| s.to_string()).collect(),
+            found: strings(found),
         };
-        assert_eq!(
-            missing(&["A.so", "B.so"]).to_string(),
-            "m.fmu: missing binary binaries/linux64/M.so (its folder holds: A.so, B.so)"
-        );
-        assert_eq!(
-            missing(&[]).to_string(),
-            "m.fmu: missing binary binaries/linux64/M.so (its folder is empty or absent)"
-        );
         let instantiate = |messages: &[&str]| ImportError::Instantiate {
             instance_name: "a".to_owned(),
-            messages: messages.iter().map(|s| s.to_string()).collect(),
+            messages: strings(messages),
         };
-        assert_eq!(
-            instantiate(&["x", "y"]).to_string(),
-            "fmi2Instantiate(\"a\") returned NULL: x; y"
-        );
-        assert_eq!(
-            instantiate(&[]).to_string(),
-            "fmi2Instantiate(\"a\") returned NULL (the FMU logged no message)"
-        );
+        for (error, expected) in [
+            (
+                missing(&["A.so", "B.so"]),
+                "m.fmu: missing binary binaries/linux64/M.so (its folder holds: A.so, B.so)",
+            ),
+            (
+                missing(&[]),
+                "m.fmu: missing binary binaries/linux64/M.so (its folder is empty or absent)",
+            ),
+            (
+                instantiate(&["x", "y"]),
+                "fmi2Instantiate(\"a\") returned NULL: x; y",
+            ),
+            (
+                instantiate(&[]),
+                "fmi2Instantiate(\"a\") returned NULL (the FMU logged no message)",
+            ),
+        ] {
+            assert_eq!(error.to_string(), expected);
+        }
         let invalid = ImportError::InvalidDescription {
             path: path.clone(),
             problems: vec!["p".to_owned(), "q".to_owned()],
