@@ -52,9 +52,11 @@ pub use logger::LogMessage;
 pub(crate) use unzip::unzip_archive;
 pub use unzip::{UnzipLimits, MAX_ENTRIES, MAX_RATIO, MAX_TOTAL_BYTES, RATIO_FLOOR};
 
+use crate::input_file::Limit;
 use crate::names::close_names;
 use logger::Environment;
-use model_description::{ModelDescription, VariableKind};
+use model_description::{ModelDescription, ScalarVariable, VariableKind};
+use std::collections::HashMap;
 use std::ffi::{c_int, CString};
 use std::path::{Path, PathBuf};
 use std::ptr::{self, NonNull};
@@ -113,6 +115,9 @@ pub struct Fmu {
     _library: libloading::Library,
     /// The unzipped `.fmu`, removed last.
     _unzipped: Option<TempDir>,
+    /// Each variable's position in `description.variables()`, by name: a system binds
+    /// thousands of connectors by name, and a linear search per name made that quadratic.
+    by_name: HashMap<String, usize>,
 }
 
 impl std::fmt::Debug for Fmu {
@@ -163,28 +168,13 @@ impl Fmu {
             });
         };
         let description = read_description(path, &xml)?;
-        let model_identifier = match &description.co_simulation {
-            Some(cs) => cs.model_identifier.clone(),
-            None => {
-                return Err(ImportError::NoCoSimulation {
-                    path: path.to_path_buf(),
-                })
-            }
-        };
-        if !is_c_identifier(&model_identifier) {
-            return Err(ImportError::ModelDescription {
-                message: format!(
-                    "{}: {DESCRIPTION}: modelIdentifier \"{model_identifier}\" is not a C identifier",
-                    path.display()
-                ),
-            });
-        }
+        let model_identifier = model_identifier(path, &description)?;
 
         let entry = format!(
             "binaries/{PLATFORM}/{model_identifier}.{}",
             std::env::consts::DLL_EXTENSION
         );
-        let Some(library_path) = inside(path, &directory, &entry)? else {
+        let Some(library_path) = inside(path, &directory, &entry)?.filter(|p| p.is_file()) else {
             return Err(ImportError::MissingBinary {
                 path: path.to_path_buf(),
                 found: list_dir(&directory.join("binaries").join(PLATFORM)),
@@ -198,33 +188,11 @@ impl Fmu {
             reason,
         })?;
         let library = load_library(path, &entry, &library_path)?;
-        let missing = |symbols| ImportError::MissingSymbols {
-            path: path.to_path_buf(),
-            entry: entry.clone(),
-            symbols,
-        };
-        // SAFETY: an FMI 2.0 binary exports its fmi2 functions with the standard's
-        // signatures, which `raw::Functions` declares.
-        let functions = unsafe { raw::Functions::load(&library) }.map_err(missing)?;
-        let model_exchange = match &description.model_exchange {
-            None => None,
-            // SAFETY: as above, for the Model Exchange functions.
-            Some(_) => {
-                Some(unsafe { raw::ModelExchangeFunctions::load(&library) }.map_err(missing)?)
-            }
-        };
-        let binary = (path, entry.as_str());
-        check_string(binary, "fmi2GetVersion", functions.fmi2GetVersion)?;
-        check_string(
-            binary,
-            "fmi2GetTypesPlatform",
-            functions.fmi2GetTypesPlatform,
-        )?;
+        let (functions, model_exchange) = load_functions((path, &entry), &library, &description)?;
 
         Ok(Fmu {
             functions,
             model_exchange,
-            description,
             directory,
             library_path,
             fatal: AtomicBool::new(false),
@@ -232,6 +200,8 @@ impl Fmu {
             echo: AtomicBool::new(false),
             _library: library,
             _unzipped: unzipped,
+            by_name: by_name(&description),
+            description,
         })
     }
 
@@ -270,9 +240,22 @@ impl Fmu {
         self.echo.store(on, Ordering::Relaxed);
     }
 
+    /// The variable named `name` (as [`ModelDescription::variable`], found by its name's
+    /// hash).
+    pub fn variable(&self, name: &str) -> Option<&ScalarVariable> {
+        let &i = self.by_name.get(name)?;
+        self.description.variables().get(i)
+    }
+
+    /// The 1-based ModelStructure index of the variable named `name` (as
+    /// [`ModelDescription::index_of`]).
+    pub fn index_of(&self, name: &str) -> Option<u32> {
+        u32::try_from(self.by_name.get(name)? + 1).ok()
+    }
+
     /// The value reference and type family of the variable `name`; the error lists close names.
     pub fn value_reference(&self, name: &str) -> Result<(Vr, VarType), ImportError> {
-        match self.description.variable(name) {
+        match self.variable(name) {
             Some(v) => {
                 let kind = match v.kind {
                     VariableKind::Real(_) => VarType::Real,
@@ -340,42 +323,8 @@ impl Fmu {
         let guid = c_string("GUID", &self.description.guid)?;
         let resources = c_string("resource URI", &self.resource_uri())?;
 
-        let only_once = self
-            .description
-            .co_simulation
-            .as_ref()
-            .and_then(|cs| cs.can_be_instantiated_only_once_per_process)
-            == Some(true)
-            || self
-                .description
-                .model_exchange
-                .as_ref()
-                .and_then(|me| me.can_be_instantiated_only_once_per_process)
-                == Some(true);
-        if only_once {
-            if self
-                .live_instances
-                .compare_exchange(0, 1, Ordering::SeqCst, Ordering::SeqCst)
-                .is_err()
-            {
-                return Err(refuse(
-                    "canBeInstantiatedOnlyOncePerProcess=\"true\" and an instance exists",
-                ));
-            }
-        } else {
-            self.live_instances.fetch_add(1, Ordering::SeqCst);
-        }
-
-        let environment = NonNull::from(Box::leak(Box::new(Environment::new(
-            self.echo.load(Ordering::Relaxed),
-        ))));
-        let callbacks = NonNull::from(Box::leak(Box::new(raw::Fmi2CallbackFunctions {
-            logger: Some(raw::harness_importer_logger),
-            allocate_memory: Some(libc::calloc),
-            free_memory: Some(libc::free),
-            step_finished: None,
-            component_environment: environment.as_ptr().cast(),
-        })));
+        self.count_instance().map_err(refuse)?;
+        let (environment, callbacks) = self.callbacks();
         // SAFETY: the strings are NUL-terminated and, like the callbacks and the environment
         // they point to, live until the instance is freed (they move into the Instance, the
         // heap data stays put).
@@ -412,6 +361,50 @@ impl Fmu {
             callbacks,
             _strings: [name, guid, resources],
         })
+    }
+}
+
+impl Fmu {
+    /// Counts one more live instance; `Err` if the FMU can be instantiated only once per
+    /// process and an instance exists.
+    fn count_instance(&self) -> Result<(), &'static str> {
+        let only_once = self
+            .description
+            .co_simulation
+            .as_ref()
+            .and_then(|cs| cs.can_be_instantiated_only_once_per_process)
+            == Some(true)
+            || self
+                .description
+                .model_exchange
+                .as_ref()
+                .and_then(|me| me.can_be_instantiated_only_once_per_process)
+                == Some(true);
+        if !only_once {
+            self.live_instances.fetch_add(1, Ordering::SeqCst);
+            return Ok(());
+        }
+        self.live_instances
+            .compare_exchange(0, 1, Ordering::SeqCst, Ordering::SeqCst)
+            .map(|_| ())
+            .map_err(|_| "canBeInstantiatedOnlyOncePerProcess=\"true\" and an instance exists")
+    }
+
+    /// A new instance's log environment and the callbacks that point at it, both leaked:
+    /// the [`Instance`] frees them after `fmi2FreeInstance` (or the caller, if
+    /// `fmi2Instantiate` fails).
+    fn callbacks(&self) -> (NonNull<Environment>, NonNull<raw::Fmi2CallbackFunctions>) {
+        let environment = NonNull::from(Box::leak(Box::new(Environment::new(
+            self.echo.load(Ordering::Relaxed),
+        ))));
+        let callbacks = NonNull::from(Box::leak(Box::new(raw::Fmi2CallbackFunctions {
+            logger: Some(raw::harness_importer_logger),
+            allocate_memory: Some(libc::calloc),
+            free_memory: Some(libc::free),
+            step_finished: None,
+            component_environment: environment.as_ptr().cast(),
+        })));
+        (environment, callbacks)
     }
 }
 
@@ -1072,9 +1065,15 @@ impl Drop for Instance<'_> {
 /// The model description's entry in an FMU.
 const DESCRIPTION: &str = "modelDescription.xml";
 
+/// The most bytes of a `modelDescription.xml`, read whole: 256 MiB (the largest FMUs'
+/// descriptions, of tens of thousands of variables, have some tens of MB).
+pub const DESCRIPTION_LIMIT: Limit =
+    Limit::new("a model description (modelDescription.xml)", 256 << 20);
+
 /// The file `entry` of the FMU unzipped in (or being) `directory` (canonical), resolved;
-/// `None` if it is not a file. `Err` if it resolves outside `directory`: an unzipped FMU
-/// may hold symlinks (a `.fmu` may not: `unzip` refuses them).
+/// `None` if it is absent or a directory (a FIFO or a device is returned, for its reader
+/// to refuse by name). `Err` if it resolves outside `directory`: an unzipped FMU may hold
+/// symlinks (a `.fmu` may not: `unzip` refuses them).
 fn inside(fmu: &Path, directory: &Path, entry: &str) -> Result<Option<PathBuf>, ImportError> {
     let joined = directory.join(entry);
     if std::fs::symlink_metadata(&joined).is_err() {
@@ -1093,7 +1092,18 @@ fn inside(fmu: &Path, directory: &Path, entry: &str) -> Result<Option<PathBuf>, 
             resolved.display()
         )));
     }
-    Ok(resolved.is_file().then_some(resolved))
+    Ok((!resolved.is_dir()).then_some(resolved))
+}
+
+/// The bytes of `xml`, the model description of the FMU at `fmu`: a regular file of at
+/// most [`DESCRIPTION_LIMIT`] (an unzipped FMU's may be a FIFO, a device or a sparse file
+/// of gigabytes); the error names the FMU and the entry.
+fn description_bytes(fmu: &Path, xml: &Path) -> Result<Vec<u8>, ImportError> {
+    crate::input_file::read(xml, DESCRIPTION_LIMIT).map_err(|error| ImportError::BadEntry {
+        path: fmu.to_path_buf(),
+        entry: DESCRIPTION.to_owned(),
+        reason: error.reason,
+    })
 }
 
 /// Parses `xml`, the model description of the FMU at `fmu`, and checks it: fmiVersion 2.0
@@ -1103,7 +1113,8 @@ fn read_description(fmu: &Path, xml: &Path) -> Result<ModelDescription, ImportEr
         path: fmu.to_path_buf(),
         version,
     };
-    match ModelDescription::from_path(xml) {
+    let bytes = description_bytes(fmu, xml)?;
+    match ModelDescription::from_bytes(&bytes) {
         Ok(description) if description.fmi_version.trim() == "2.0" => {
             description
                 .validate()
@@ -1114,21 +1125,11 @@ fn read_description(fmu: &Path, xml: &Path) -> Result<ModelDescription, ImportEr
             Ok(description)
         }
         Ok(description) => Err(version_error(description.fmi_version)),
-        Err(error) => match std::fs::read(xml).ok().and_then(|b| sniff_fmi_version(&b)) {
+        Err(error) => match sniff_fmi_version(&bytes) {
             Some(version) if version.trim() != "2.0" => Err(version_error(version)),
-            _ => {
-                // The parser names the file it read, which may be a deleted temporary one.
-                let read = xml.display().to_string();
-                let message = match error.message().strip_prefix(&format!("{read}: ")) {
-                    Some(rest) => format!("{}: {DESCRIPTION}: {rest}", fmu.display()),
-                    None => format!(
-                        "{}: {}",
-                        fmu.display(),
-                        error.message().replace(&read, DESCRIPTION)
-                    ),
-                };
-                Err(ImportError::ModelDescription { message })
-            }
+            _ => Err(ImportError::ModelDescription {
+                message: format!("{}: {DESCRIPTION}: {error}", fmu.display()),
+            }),
         },
     }
 }
@@ -1142,6 +1143,68 @@ fn sniff_fmi_version(bytes: &[u8]) -> Option<String> {
     let value = &rest[1..];
     let end = value.find(quote)?;
     Some(value[..end].to_owned())
+}
+
+/// The `modelIdentifier` of `description`'s `<CoSimulation>` (the FMU at `fmu`), which must
+/// be there and be a C identifier.
+fn model_identifier(fmu: &Path, description: &ModelDescription) -> Result<String, ImportError> {
+    let model_identifier = match &description.co_simulation {
+        Some(cs) => cs.model_identifier.clone(),
+        None => {
+            return Err(ImportError::NoCoSimulation {
+                path: fmu.to_path_buf(),
+            })
+        }
+    };
+    if !is_c_identifier(&model_identifier) {
+        return Err(ImportError::ModelDescription {
+            message: format!(
+                "{}: {DESCRIPTION}: modelIdentifier \"{model_identifier}\" is not a C identifier",
+                fmu.display()
+            ),
+        });
+    }
+    Ok(model_identifier)
+}
+
+/// The FMI functions of `library` (the entry `binary.1` of the FMU at `binary.0`): the
+/// Co-Simulation ones, and the Model Exchange ones if `description` declares it; checks
+/// what `fmi2GetVersion` and `fmi2GetTypesPlatform` return.
+fn load_functions(
+    binary: (&Path, &str),
+    library: &libloading::Library,
+    description: &ModelDescription,
+) -> Result<(raw::Functions, Option<raw::ModelExchangeFunctions>), ImportError> {
+    let missing = |symbols| ImportError::MissingSymbols {
+        path: binary.0.to_path_buf(),
+        entry: binary.1.to_owned(),
+        symbols,
+    };
+    // SAFETY: an FMI 2.0 binary exports its fmi2 functions with the standard's
+    // signatures, which `raw::Functions` declares.
+    let functions = unsafe { raw::Functions::load(library) }.map_err(missing)?;
+    let model_exchange = match &description.model_exchange {
+        None => None,
+        // SAFETY: as above, for the Model Exchange functions.
+        Some(_) => Some(unsafe { raw::ModelExchangeFunctions::load(library) }.map_err(missing)?),
+    };
+    check_string(binary, "fmi2GetVersion", functions.fmi2GetVersion)?;
+    check_string(
+        binary,
+        "fmi2GetTypesPlatform",
+        functions.fmi2GetTypesPlatform,
+    )?;
+    Ok((functions, model_exchange))
+}
+
+/// Each variable's position in the document, by name; of two of one name (which
+/// `validate` refuses) the first, as [`ModelDescription::variable`] finds it.
+fn by_name(description: &ModelDescription) -> HashMap<String, usize> {
+    let mut index = HashMap::with_capacity(description.variables().len());
+    for (i, v) in description.variables().iter().enumerate() {
+        index.entry(v.name.clone()).or_insert(i);
+    }
+    index
 }
 
 /// Whether `name` is a C identifier (so it is also a safe file name).
