@@ -99,7 +99,20 @@ fn file_key(name: &[u8]) -> Vec<u8> {
 
 /// An entry name for a message: control characters escaped, invalid UTF-8 as U+FFFD.
 fn shown(name: &[u8]) -> String {
-    super::unzip::printable(&String::from_utf8_lossy(name))
+    printable(&String::from_utf8_lossy(name))
+}
+
+/// `name` with its control characters escaped (`\u{1b}`), fit for a terminal.
+pub(super) fn printable(name: &str) -> String {
+    name.chars()
+        .map(|c| {
+            if c.is_control() {
+                c.escape_default().to_string()
+            } else {
+                c.to_string()
+            }
+        })
+        .collect()
 }
 
 #[cfg(test)]

@@ -10,6 +10,7 @@
 //! [`UnzipLimits`] crossed. Nothing of the archive's permissions is applied, so the folder
 //! can always be removed.
 
+use super::directory::printable;
 use super::error::ImportError;
 use std::cell::Cell;
 use std::fs;
@@ -336,19 +337,6 @@ fn refuse_overlaps(fmu: &Path, plan: &[Planned]) -> Result<(), ImportError> {
         }
     }
     Ok(())
-}
-
-/// `name` with its control characters escaped (`\u{1b}`), fit for a terminal.
-pub(super) fn printable(name: &str) -> String {
-    name.chars()
-        .map(|c| {
-            if c.is_control() {
-                c.escape_default().to_string()
-            } else {
-                c.to_string()
-            }
-        })
-        .collect()
 }
 
 /// `S_IFMT` and the file types of a unix mode (the zip crate's `unix_mode`).

@@ -137,7 +137,7 @@ pub(super) fn read_units(units: &Element, file: &str) -> Result<Vec<Unit>, SspEr
     let mut read: Vec<Unit> = Vec::new();
     for u in units.children(SSC, "Unit") {
         let at = |message: String| SspError::at(file, u.line, message);
-        let name = super::ssd::required(u, "name", file)?.to_owned();
+        let name = super::xml::required(u, "name", file)?.to_owned();
         if read.iter().any(|r| r.name == name) {
             return Err(at(format!(
                 "<{} name=\"{name}\">: a second unit of that name",
@@ -165,8 +165,8 @@ pub(super) fn read_units(units: &Element, file: &str) -> Result<Vec<Unit>, SspEr
                 })?;
             }
         }
-        let factor = super::ssd::optional_real(base, "factor", file)?.unwrap_or(1.0);
-        let offset = super::ssd::optional_real(base, "offset", file)?.unwrap_or(0.0);
+        let factor = super::xml::optional_real(base, "factor", file)?.unwrap_or(1.0);
+        let offset = super::xml::optional_real(base, "offset", file)?.unwrap_or(0.0);
         if !(factor.is_finite() && factor != 0.0 && offset.is_finite()) {
             return Err(SspError::at(
                 file,

@@ -215,6 +215,56 @@ fn element(
     })
 }
 
+/// The attribute `name` of `element`, which must be there.
+pub(super) fn required<'e>(
+    element: &'e Element,
+    name: &str,
+    file: &str,
+) -> Result<&'e str, SspError> {
+    element.attribute(name).ok_or_else(|| {
+        let id = element
+            .attribute("name")
+            .map(|n| format!(" name=\"{n}\""))
+            .unwrap_or_default();
+        SspError::at(
+            file,
+            element.line,
+            format!("<{}{id}>: the attribute {name} is missing", element.written),
+        )
+    })
+}
+
+/// The xs:double attribute `name` of `element`, if present.
+pub(super) fn optional_real(
+    element: &Element,
+    name: &str,
+    file: &str,
+) -> Result<Option<f64>, SspError> {
+    element
+        .attribute(name)
+        .map(|text| {
+            parse_double(text).ok_or_else(|| {
+                SspError::at(
+                    file,
+                    element.line,
+                    format!("<{}> {name}=\"{text}\": not a number", element.written),
+                )
+            })
+        })
+        .transpose()
+}
+
+/// An xs:double: a decimal number, `INF`, `-INF` or `NaN` (surrounding blanks allowed).
+pub(super) fn parse_double(text: &str) -> Option<f64> {
+    match text.trim() {
+        "INF" | "+INF" => Some(f64::INFINITY),
+        "-INF" => Some(f64::NEG_INFINITY),
+        "NaN" => Some(f64::NAN),
+        t if t.chars().all(|c| c.is_ascii_digit() || "+-.eE".contains(c)) => t.parse().ok(),
+        _ => None,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
