@@ -1,7 +1,8 @@
 //! The marker-driven run on the csu-hmc trial through the FMU's C ABI: it
 //! completes, reports the marker gaps it filled, and the ankle moment peaks in
-//! stance within the physiological range of walking (docs/model.md §5: about
-//! 1.2–2.0 N·m/kg plantarflexion).
+//! stance within the physiological range of walking: docs/model.md §5 gives
+//! about 1.7–1.8 N·m/kg plantarflexion at the peak for typical walking; one
+//! trial's speed and subject may differ, so 1.2–2.0 N·m/kg is accepted.
 
 use harness::kinematics::profile::{FootMarkers, MarkerProfile};
 use harness::kinematics::{ForcePlateOptions, MarkerOptions};
