@@ -2,13 +2,13 @@
 //! and the one place where a call's status is escalated and its consequence
 //! for the state machine applied ([`call`]).
 
+use super::context::Context;
 use super::input_tracks::InputTracks;
 use super::logger::{Category, Logger};
 use super::model::{Failure, Model};
 use super::registry;
 use super::state::{Function, Interface, State};
 use super::types::{Fmi2Component, Fmi2Status};
-use std::fmt::Display;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::PathBuf;
 
@@ -116,52 +116,6 @@ impl<M: Model> Core<M> {
             // SAFETY: every pointer in the list came from Box::into_raw and
             // was removed from the list when freed individually.
             drop(unsafe { Box::from_raw(ptr) });
-        }
-    }
-}
-
-/// What a call has to say while it runs: information and warnings go to the
-/// logger, and a warning raises the call's status.
-pub struct Context<'a> {
-    logger: &'a mut Logger,
-    function: Function,
-    status: Fmi2Status,
-}
-
-impl Context<'_> {
-    /// The logger itself, for `fmi2SetDebugLogging`.
-    pub fn logger(&mut self) -> &mut Logger {
-        self.logger
-    }
-
-    /// The API function being run.
-    pub fn function(&self) -> Function {
-        self.function
-    }
-
-    /// Whether model information would be logged (to skip formatting it).
-    pub fn wants_info(&self) -> bool {
-        self.logger.wants(Category::Model)
-    }
-
-    /// Logs information under `logModel`.
-    pub fn info(&mut self, message: impl Display) {
-        if self.logger.wants(Category::Model) {
-            self.logger.log(
-                Category::Model,
-                &format!("{}: {message}", self.function.name()),
-            );
-        }
-    }
-
-    /// Logs a warning; the call returns at least fmi2Warning.
-    pub fn warning(&mut self, message: impl Display) {
-        self.status = self.status.max(Fmi2Status::Warning);
-        if self.logger.wants(Category::Warning) {
-            self.logger.log(
-                Category::Warning,
-                &format!("{}: {message}", self.function.name()),
-            );
         }
     }
 }

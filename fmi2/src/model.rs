@@ -4,7 +4,7 @@
 //! model only through this trait and its variable table.
 
 use crate::access::Entry;
-use crate::instance::Context;
+use crate::context::Context;
 use crate::table::{Description, Variable};
 use std::path::Path;
 

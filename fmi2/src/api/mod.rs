@@ -22,6 +22,7 @@ use super::state::{Function, Interface, State};
 use super::types::*;
 use std::ffi::{c_char, c_int, CStr};
 use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::path::PathBuf;
 use std::ptr;
 
 /// More values than any sane master asks for in one call; a larger count is
@@ -30,6 +31,15 @@ const MAX_VALUES_PER_CALL: usize = 1 << 20;
 
 pub const TYPES_PLATFORM: &CStr = c"default";
 pub const VERSION: &CStr = c"2.0";
+
+/// The C names of the 44 functions an FMU of this layer exports (`exports.rs`):
+/// the three that take no instance, then every [`Function`] of the state machine;
+/// `fmu/src/main.rs`'s tests hold them to the standard's `fmi2Functions.h`.
+pub fn exported_functions() -> impl Iterator<Item = &'static str> {
+    ["fmi2GetTypesPlatform", "fmi2GetVersion", "fmi2Instantiate"]
+        .into_iter()
+        .chain(Function::ALL.iter().map(|f| f.name()))
+}
 
 /// A C string argument, or `None` for NULL.
 ///
@@ -141,43 +151,15 @@ pub unsafe fn instantiate<M: Model>(
         if name.is_none() {
             return error("instanceName is NULL".into());
         }
-        let description = M::DESCRIPTION;
-        let offered = |i: Interface| match i {
-            Interface::ModelExchange => description.model_exchange.is_some(),
-            Interface::CoSimulation => description.co_simulation.is_some(),
+        let interface = match offered_interface::<M>(fmu_type)
+            .and_then(|interface| check_guid::<M>(guid.as_deref()).map(|()| interface))
+        {
+            Ok(interface) => interface,
+            Err(message) => return error(message),
         };
-        let interface = match Interface::from_fmi2_type(fmu_type) {
-            Some(i) if offered(i) => i,
-            Some(i) => {
-                return error(format!(
-                    "fmuType = {fmu_type}: this FMU does not implement {}",
-                    i.name()
-                ))
-            }
-            None => {
-                return error(format!(
-                    "fmuType = {fmu_type} is neither fmi2ModelExchange (0) nor fmi2CoSimulation (1)"
-                ))
-            }
-        };
-        match guid.as_deref() {
-            Some(g) if g == M::GUID => {}
-            other => {
-                return error(format!(
-                    "GUID {} does not match this binary's {}: modelDescription.xml and the binary come from different builds",
-                    other.unwrap_or("NULL"),
-                    M::GUID
-                ))
-            }
-        }
-        let resources = match location.as_deref().map(path_from_uri) {
-            Some(Ok(path)) => Some(path),
-            Some(Err(message)) => {
-                logger.log(Category::Warning, &format!("fmi2Instantiate: fmuResourceLocation {message}; continuing without resources"));
-                None
-            }
-            None => None,
-        };
+        let resources = location
+            .as_deref()
+            .and_then(|location| resource_folder(location, &logger));
         if logger.wants(Category::Calls) {
             logger.log(
                 Category::Calls,
@@ -200,6 +182,54 @@ pub unsafe fn instantiate<M: Model>(
         c as Fmi2Component
     }));
     result.unwrap_or(ptr::null_mut())
+}
+
+/// The interface `fmuType` asks for, if this FMU implements it.
+fn offered_interface<M: Model>(fmu_type: c_int) -> Result<Interface, String> {
+    let description = M::DESCRIPTION;
+    let offered = |i: Interface| match i {
+        Interface::ModelExchange => description.model_exchange.is_some(),
+        Interface::CoSimulation => description.co_simulation.is_some(),
+    };
+    match Interface::from_fmi2_type(fmu_type) {
+        Some(i) if offered(i) => Ok(i),
+        Some(i) => Err(format!(
+            "fmuType = {fmu_type}: this FMU does not implement {}",
+            i.name()
+        )),
+        None => Err(format!(
+            "fmuType = {fmu_type} is neither fmi2ModelExchange (0) nor fmi2CoSimulation (1)"
+        )),
+    }
+}
+
+/// That `guid` is this binary's: else modelDescription.xml and the binary come
+/// from different builds.
+fn check_guid<M: Model>(guid: Option<&str>) -> Result<(), String> {
+    match guid {
+        Some(g) if g == M::GUID => Ok(()),
+        other => Err(format!(
+            "GUID {} does not match this binary's {}: modelDescription.xml and the binary come from different builds",
+            other.unwrap_or("NULL"),
+            M::GUID
+        )),
+    }
+}
+
+/// The folder of `fmuResourceLocation`, or `None` after a warning when it is none.
+fn resource_folder(location: &str, logger: &Logger) -> Option<PathBuf> {
+    match path_from_uri(location) {
+        Ok(path) => Some(path),
+        Err(message) => {
+            logger.log(
+                Category::Warning,
+                &format!(
+                    "fmi2Instantiate: fmuResourceLocation {message}; continuing without resources"
+                ),
+            );
+            None
+        }
+    }
 }
 
 /// `fmi2FreeInstance`.

@@ -79,6 +79,26 @@ pub fn generate(description: &Description, options: &Options) -> Result<Generate
     Ok(Generated { guid, xml })
 }
 
+/// The whole `build.rs` of an FMU's model library: [`generate`] from `table` (whose
+/// Rust path in the library is `table_path`) into `$OUT_DIR`, with the crate's version
+/// and no C header; a table that cannot be generated stops the build with its message.
+pub fn model_library(table: &Description, table_path: &str) {
+    // The table is a dependency of the build script: cargo reruns it when that changes.
+    println!("cargo:rerun-if-changed=build.rs");
+    let out = std::path::PathBuf::from(std::env::var("OUT_DIR").expect("cargo sets OUT_DIR"));
+    let version = std::env::var("CARGO_PKG_VERSION").unwrap_or_default();
+    let options = Options {
+        out_dir: &out,
+        table_path,
+        version: &version,
+        header: None,
+    };
+    if let Err(e) = generate(table, &options) {
+        eprintln!("build.rs: {e}");
+        std::process::exit(1);
+    }
+}
+
 /// Writes `text` to `path`, leaving an unchanged file alone so that its
 /// timestamp does not trigger rebuilds.
 pub fn write(path: &Path, text: &str) -> Result<(), String> {

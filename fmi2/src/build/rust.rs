@@ -179,7 +179,17 @@ pub fn generated(table: &Description, guid: &str, table_path: &str) -> Result<St
         s,
         "/// GUID of this build's modelDescription.xml (a UUID v5 of its contents).\npub const GUID: &str = {guid:?};\n"
     );
+    value_references(&mut s, table);
+    let slot = slots(table);
+    slot_modules(&mut s, table, &slot);
+    enumerations(&mut s, table)?;
+    access_table(&mut s, table, &slot)?;
+    description(&mut s, table, table_path);
+    Ok(s)
+}
 
+/// `pub mod vr`: one constant per variable.
+fn value_references(s: &mut String, table: &Description) {
     s.push_str("/// Value references, one per variable of the table.\npub mod vr {\n");
     for v in table.variables {
         let _ = writeln!(
@@ -192,15 +202,17 @@ pub fn generated(table: &Description, guid: &str, table_path: &str) -> Result<St
         );
     }
     s.push_str("}\n\n");
+}
 
-    let slot = slots(table);
+/// One module per group of [`GROUPS`]: each variable's slot, and the count.
+fn slot_modules(s: &mut String, table: &Description, slot: &[u16]) {
     for (name, what) in GROUPS {
         let _ = writeln!(
             s,
             "/// Slots of the {what}: each one's position among them, in table order.\npub mod {name} {{"
         );
         let mut count = 0;
-        for (v, k) in table.variables.iter().zip(&slot) {
+        for (v, k) in table.variables.iter().zip(slot) {
             if group(v) == name {
                 let _ = writeln!(
                     s,
@@ -216,7 +228,10 @@ pub fn generated(table: &Description, guid: &str, table_path: &str) -> Result<St
             "    /// How many there are.\n    pub const COUNT: usize = {count};\n}}\n"
         );
     }
+}
 
+/// `pub mod enumeration`: the enumeration types as Rust enums.
+fn enumerations(s: &mut String, table: &Description) -> Result<(), String> {
     s.push_str("/// The enumeration types, as Rust enums whose values are the items'.\npub mod enumeration {\n");
     for (i, e) in table.enumerations.iter().enumerate() {
         if i > 0 {
@@ -225,8 +240,12 @@ pub fn generated(table: &Description, guid: &str, table_path: &str) -> Result<St
         s.push_str(&enumeration_enum(e)?);
     }
     s.push_str("}\n\n");
+    Ok(())
+}
 
-    // vr -> entry, so that every access is one array load.
+/// `ACCESS` (value reference -> entry, so that every access is one array load)
+/// and `access(vr)`.
+fn access_table(s: &mut String, table: &Description, slot: &[u16]) -> Result<(), String> {
     let max = table.variables.iter().map(|v| v.vr).max().unwrap_or(0) as usize;
     if max > 1 << 16 {
         return Err(format!(
@@ -234,35 +253,8 @@ pub fn generated(table: &Description, guid: &str, table_path: &str) -> Result<St
         ));
     }
     let mut entries = vec![String::from("None"); max + 1];
-    for (i, (v, k)) in table.variables.iter().zip(&slot).enumerate() {
-        entries[v.vr as usize] = match v.kind {
-            Kind::Real { min, max, .. } => format!(
-                "Some(fmi2::access::Entry::real({}, {i}, {k}, {}, {}, {}, {}))",
-                v.vr,
-                causality(v.causality),
-                variability(v.variability),
-                option_f64(min),
-                option_f64(max)
-            ),
-            Kind::Integer { min, max, .. } => format!(
-                "Some(fmi2::access::Entry::integer({}, {i}, {k}, {}, {}, {min}, {max}))",
-                v.vr,
-                causality(v.causality),
-                variability(v.variability)
-            ),
-            Kind::Enumeration { type_name, .. } => {
-                let items = table
-                    .enumeration(type_name)
-                    .map(|e| e.items.len())
-                    .ok_or_else(|| format!("{}: unknown enumeration {type_name}", v.name))?;
-                format!(
-                    "Some(fmi2::access::Entry::integer({}, {i}, {k}, {}, {}, 1, {items}))",
-                    v.vr,
-                    causality(v.causality),
-                    variability(v.variability)
-                )
-            }
-        };
+    for (i, (v, k)) in table.variables.iter().zip(slot).enumerate() {
+        entries[v.vr as usize] = access_entry(table, v, i, *k)?;
     }
     let _ = writeln!(
         s,
@@ -276,7 +268,43 @@ pub fn generated(table: &Description, guid: &str, table_path: &str) -> Result<St
     s.push_str(
         "/// The entry of value reference `vr`.\n#[inline(always)]\npub fn access(vr: u32) -> Option<&'static fmi2::access::Entry> {\n    ACCESS.get(vr as usize)?.as_ref()\n}\n\n",
     );
+    Ok(())
+}
 
+/// The `ACCESS` entry of variable `v`, the `i`th of the table and the `k`th of its group.
+fn access_entry(table: &Description, v: &Variable, i: usize, k: u16) -> Result<String, String> {
+    Ok(match v.kind {
+        Kind::Real { min, max, .. } => format!(
+            "Some(fmi2::access::Entry::real({}, {i}, {k}, {}, {}, {}, {}))",
+            v.vr,
+            causality(v.causality),
+            variability(v.variability),
+            option_f64(min),
+            option_f64(max)
+        ),
+        Kind::Integer { min, max, .. } => format!(
+            "Some(fmi2::access::Entry::integer({}, {i}, {k}, {}, {}, {min}, {max}))",
+            v.vr,
+            causality(v.causality),
+            variability(v.variability)
+        ),
+        Kind::Enumeration { type_name, .. } => {
+            let items = table
+                .enumeration(type_name)
+                .map(|e| e.items.len())
+                .ok_or_else(|| format!("{}: unknown enumeration {type_name}", v.name))?;
+            format!(
+                "Some(fmi2::access::Entry::integer({}, {i}, {k}, {}, {}, 1, {items}))",
+                v.vr,
+                causality(v.causality),
+                variability(v.variability)
+            )
+        }
+    })
+}
+
+/// `DESCRIPTION`: the table with every enumeration, as the FMI layer reads it.
+fn description(s: &mut String, table: &Description, table_path: &str) {
     s.push_str("/// The table with every enumeration, as the FMI layer reads it.\npub static DESCRIPTION: fmi2::table::Description = fmi2::table::Description {\n    enumerations: &[\n");
     for e in table.enumerations {
         for line in enumeration(e).lines() {
@@ -284,5 +312,4 @@ pub fn generated(table: &Description, guid: &str, table_path: &str) -> Result<St
         }
     }
     let _ = writeln!(s, "    ],\n    ..{table_path}\n}};");
-    Ok(s)
 }
