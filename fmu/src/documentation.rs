@@ -1,8 +1,6 @@
 //! `documentation/index.html` of each FMU: what the model is, its equations,
 //! how to use it, and its variables, rendered from its variable table.
 
-use crate::ankle_segment;
-use crate::balance_controller;
 use achilles::variables;
 use fmi2::table::{Causality, Description, Kind, Variability};
 use std::fmt::Write as _;

@@ -3,6 +3,7 @@
 //! dynamic symbols with their `.gnu.version_r` requirements.
 
 use crate::bytes::{int, u16_at, u32_at, u64_at};
+use std::collections::HashMap;
 
 const SHT_DYNAMIC: u32 = 6;
 const SHT_DYNSYM: u32 = 11;
@@ -46,6 +47,25 @@ fn string(table: &[u8], at: usize) -> Result<String, String> {
 
 impl Dynamic {
     pub fn parse(data: &[u8]) -> Result<Dynamic, String> {
+        let sections = Sections::read(data)?;
+        let needed = needed(&sections)?;
+        let versions = match sections.find(SHT_GNU_VERNEED) {
+            Some(verneed) => version_needs(&sections, verneed)?,
+            None => HashMap::new(),
+        };
+        let imports = imports(&sections, &versions)?;
+        Ok(Dynamic { needed, imports })
+    }
+}
+
+/// The section headers of an ELF64 little-endian file, and the file.
+struct Sections<'a> {
+    data: &'a [u8],
+    headers: Vec<Section>,
+}
+
+impl<'a> Sections<'a> {
+    fn read(data: &'a [u8]) -> Result<Self, String> {
         if data.get(..4) != Some(b"\x7fELF") {
             return Err("not an ELF file".into());
         }
@@ -58,7 +78,7 @@ impl Dynamic {
         if shentsize < 64 || shnum == 0 {
             return Err("no section headers".into());
         }
-        let sections = (0..shnum)
+        let headers = (0..shnum)
             .map(|i| {
                 let at = shoff + i * shentsize;
                 Ok(Section {
@@ -70,83 +90,108 @@ impl Dynamic {
                 })
             })
             .collect::<Result<Vec<_>, String>>()?;
-        let bytes = |s: &Section| {
-            s.offset
-                .checked_add(s.size)
-                .and_then(|end| data.get(s.offset..end))
-                .ok_or_else(|| "a section lies outside the file".to_string())
-        };
-        let find = |kind| sections.iter().find(|s| s.kind == kind);
-        let linked = |s: &Section| {
-            sections
-                .get(s.link)
-                .ok_or_else(|| "a section links to no section".to_string())
-                .and_then(bytes)
-        };
-
-        let mut needed = Vec::new();
-        if let Some(dynamic) = find(SHT_DYNAMIC) {
-            let (entries, strings) = (bytes(dynamic)?, linked(dynamic)?);
-            for at in (0..entries.len() / 16).map(|i| i * 16) {
-                match int(entries, at, 8)? {
-                    0 => break,
-                    DT_NEEDED => needed.push(string(strings, u64_at(entries, at + 8)?)?),
-                    _ => {}
-                }
-            }
-        }
-
-        // Version index (vna_other) -> (version name, library).
-        let mut versions = std::collections::HashMap::new();
-        if let Some(verneed) = find(SHT_GNU_VERNEED) {
-            let (entries, strings) = (bytes(verneed)?, linked(verneed)?);
-            let mut at = 0;
-            for _ in 0..verneed.info {
-                let file = string(strings, u32_at(entries, at + 4)?)?;
-                let mut aux = at + u32_at(entries, at + 8)?;
-                for _ in 0..u16_at(entries, at + 2)? {
-                    let index = u16_at(entries, aux + 6)?;
-                    let name = string(strings, u32_at(entries, aux + 8)?)?;
-                    versions.insert(index, (name, file.clone()));
-                    match u32_at(entries, aux + 12)? {
-                        0 => break,
-                        next => aux += next,
-                    }
-                }
-                match u32_at(entries, at + 12)? {
-                    0 => break,
-                    next => at += next,
-                }
-            }
-        }
-
-        let mut imports = Vec::new();
-        if let Some(dynsym) = find(SHT_DYNSYM) {
-            let (symbols, strings) = (bytes(dynsym)?, linked(dynsym)?);
-            let versym = find(SHT_GNU_VERSYM).map(bytes).transpose()?;
-            // Entry 0 is the reserved null symbol.
-            for i in 1..symbols.len() / 24 {
-                let at = i * 24;
-                let name = string(strings, u32_at(symbols, at)?)?;
-                // Only undefined symbols (section index 0) are imports.
-                if name.is_empty() || u16_at(symbols, at + 6)? != 0 {
-                    continue;
-                }
-                let index = match versym {
-                    Some(versym) => u16_at(versym, i * 2)? & 0x7fff,
-                    None => 0,
-                };
-                if let Some((version, file)) = versions.get(&index) {
-                    imports.push(Import {
-                        symbol: name,
-                        version: version.clone(),
-                        file: file.clone(),
-                    });
-                }
-            }
-        }
-        Ok(Dynamic { needed, imports })
+        Ok(Sections { data, headers })
     }
+
+    fn bytes(&self, s: &Section) -> Result<&'a [u8], String> {
+        s.offset
+            .checked_add(s.size)
+            .and_then(|end| self.data.get(s.offset..end))
+            .ok_or_else(|| "a section lies outside the file".to_string())
+    }
+
+    fn find(&self, kind: u32) -> Option<&Section> {
+        self.headers.iter().find(|s| s.kind == kind)
+    }
+
+    /// The bytes of the section `s` links to (its string table).
+    fn linked(&self, s: &Section) -> Result<&'a [u8], String> {
+        self.headers
+            .get(s.link)
+            .ok_or_else(|| "a section links to no section".to_string())
+            .and_then(|linked| self.bytes(linked))
+    }
+}
+
+/// `DT_NEEDED` of the dynamic section, in order.
+fn needed(sections: &Sections) -> Result<Vec<String>, String> {
+    let mut needed = Vec::new();
+    if let Some(dynamic) = sections.find(SHT_DYNAMIC) {
+        let (entries, strings) = (sections.bytes(dynamic)?, sections.linked(dynamic)?);
+        for at in (0..entries.len() / 16).map(|i| i * 16) {
+            match int(entries, at, 8)? {
+                0 => break,
+                DT_NEEDED => needed.push(string(strings, u64_at(entries, at + 8)?)?),
+                _ => {}
+            }
+        }
+    }
+    Ok(needed)
+}
+
+/// Version index (vna_other) -> (version name, library), from `.gnu.version_r`.
+fn version_needs(
+    sections: &Sections,
+    verneed: &Section,
+) -> Result<HashMap<usize, (String, String)>, String> {
+    let mut versions = HashMap::new();
+    let (entries, strings) = (sections.bytes(verneed)?, sections.linked(verneed)?);
+    let mut at = 0;
+    for _ in 0..verneed.info {
+        let file = string(strings, u32_at(entries, at + 4)?)?;
+        let mut aux = at + u32_at(entries, at + 8)?;
+        for _ in 0..u16_at(entries, at + 2)? {
+            let index = u16_at(entries, aux + 6)?;
+            let name = string(strings, u32_at(entries, aux + 8)?)?;
+            versions.insert(index, (name, file.clone()));
+            match u32_at(entries, aux + 12)? {
+                0 => break,
+                next => aux += next,
+            }
+        }
+        match u32_at(entries, at + 12)? {
+            0 => break,
+            next => at += next,
+        }
+    }
+    Ok(versions)
+}
+
+/// The undefined dynamic symbols (section index 0) that carry a version of `versions`.
+fn imports(
+    sections: &Sections,
+    versions: &HashMap<usize, (String, String)>,
+) -> Result<Vec<Import>, String> {
+    let mut imports = Vec::new();
+    let Some(dynsym) = sections.find(SHT_DYNSYM) else {
+        return Ok(imports);
+    };
+    let (symbols, strings) = (sections.bytes(dynsym)?, sections.linked(dynsym)?);
+    let versym = sections
+        .find(SHT_GNU_VERSYM)
+        .map(|s| sections.bytes(s))
+        .transpose()?;
+    // Entry 0 is the reserved null symbol.
+    for i in 1..symbols.len() / 24 {
+        let at = i * 24;
+        let name = string(strings, u32_at(symbols, at)?)?;
+        // Only undefined symbols (section index 0) are imports.
+        if name.is_empty() || u16_at(symbols, at + 6)? != 0 {
+            continue;
+        }
+        let index = match versym {
+            Some(versym) => u16_at(versym, i * 2)? & 0x7fff,
+            None => 0,
+        };
+        if let Some((version, file)) = versions.get(&index) {
+            imports.push(Import {
+                symbol: name,
+                version: version.clone(),
+                file: file.clone(),
+            });
+        }
+    }
+    Ok(imports)
 }
 
 #[cfg(test)]

@@ -1,5 +1,8 @@
-//! The packager: builds the shared library of every FMU crate of the workspace
-//! ([`PACKAGES`]: `achilles`, `ankle-segment` and `balance-controller`) and writes
+//! The packager: builds the shared library of every FMU of the workspace
+//! ([`PACKAGES`]: the cdylibs `achilles`, `ankle-segment-fmu` and
+//! `balance-controller-fmu`), takes each one's `modelDescription.xml`, GUID and
+//! table from its model library (linked here: a model library exports no C
+//! symbol, its thin cdylib does) and writes
 //! `<model identifier>.fmu` for each (`modelDescription.xml`,
 //! `binaries/linux64/<id>.so`, `binaries/win64/<id>.dll` when it can build
 //! one, `documentation/index.html`).
@@ -30,8 +33,6 @@
 //! imports a DLL other than Windows' own (such as MinGW's libwinpthread-1.dll,
 //! which a Windows machine does not have).
 
-mod ankle_segment;
-mod balance_controller;
 mod bytes;
 mod documentation;
 mod elf;
@@ -89,9 +90,6 @@ const WINDOWS_SYSTEM_DLLS: [&str; 12] = [
     "shell32.dll",
     "ole32.dll",
 ];
-/// The standard's header, whose `FMI2_Export` lines name the 44 functions the
-/// DLL must export (the FMI 2.0.1 header of tests/fixtures/fmi2).
-const FMI2_FUNCTIONS_H: &str = include_str!("../../tests/fixtures/fmi2/fmi2Functions.h");
 
 #[derive(Parser)]
 #[command(
@@ -207,9 +205,10 @@ fn run(args: Args) -> Result<(), String> {
     Ok(())
 }
 
-/// One FMU crate of the workspace and what its build script generated.
+/// One FMU of the workspace: its shared library's package, and what its model
+/// library's build script generated.
 struct Package {
-    /// The cargo package (`cargo build -p`).
+    /// The cargo package of the shared library (`cargo build -p`).
     package: &'static str,
     /// The library's file stem: `lib<stem>.so`, `<stem>.dll`.
     library: &'static str,
@@ -231,16 +230,16 @@ const PACKAGES: [Package; 3] = [
         documentation: documentation::index_html,
     },
     Package {
-        package: "ankle-segment",
-        library: "ankle_segment",
+        package: "ankle-segment-fmu",
+        library: "ankle_segment_fmu",
         model_identifier: ankle_segment::variables::MODEL_IDENTIFIER,
         guid: ankle_segment::GUID,
         model_description: ankle_segment::MODEL_DESCRIPTION_XML,
         documentation: documentation::ankle_segment_html,
     },
     Package {
-        package: "balance-controller",
-        library: "balance_controller",
+        package: "balance-controller-fmu",
+        library: "balance_controller_fmu",
         model_identifier: balance_controller::variables::MODEL_IDENTIFIER,
         guid: balance_controller::GUID,
         model_description: balance_controller::MODEL_DESCRIPTION_XML,
@@ -259,8 +258,60 @@ struct Build<'a> {
 
 /// Builds `package`'s libraries, checks them and writes its `.fmu` into `out_dir`.
 fn package_fmu(package: &Package, build: &Build, out_dir: &Path) -> Result<(), String> {
+    let profile = if build.args.debug { "debug" } else { "release" };
+    let linux = build_linux(package, build, profile)?;
+    let dll = match build.windows {
+        None => None,
+        Some(windows) => Some(build_dll(package, build, windows, profile)?),
+    };
+    let identifier = package.model_identifier;
+    let out = out_dir.join(format!("{identifier}.fmu"));
+    let html = (package.documentation)();
+    let mut entries: Vec<(String, &[u8], u32)> = vec![
+        (
+            "modelDescription.xml".into(),
+            package.model_description.as_bytes(),
+            0o644,
+        ),
+        (
+            format!("binaries/linux64/{identifier}.so"),
+            &linux.binary,
+            0o755,
+        ),
+    ];
+    if let Some(dll) = &dll {
+        entries.push((format!("binaries/win64/{identifier}.dll"), dll, 0o755));
+    }
+    entries.push(("documentation/index.html".into(), html.as_bytes(), 0o644));
+    write_zip(&out, &entries)?;
+    println!(
+        "fmu: wrote {} ({}, {} bytes, GUID {}, {profile} library built in {:.1} s, {})",
+        out.display(),
+        if dll.is_some() {
+            "linux64 + win64"
+        } else {
+            "linux64 only"
+        },
+        std::fs::metadata(&out).map(|m| m.len()).unwrap_or(0),
+        package.guid,
+        linux.built_in.as_secs_f64(),
+        linux.glibc,
+    );
+    Ok(())
+}
+
+/// A built and checked Linux library.
+struct Linux {
+    binary: Vec<u8>,
+    built_in: std::time::Duration,
+    /// What it needs of glibc, for the report (`needs glibc 2.14`, …).
+    glibc: String,
+}
+
+/// Builds `package`'s Linux library (cargo-zigbuild, or `--native`) and refuses one
+/// that needs more than glibc 2.17 and the C runtime (a warning with `--native`).
+fn build_linux(package: &Package, build: &Build, profile: &str) -> Result<Linux, String> {
     let (root, target, args) = (build.root, build.target, build.args);
-    let profile = if args.debug { "debug" } else { "release" };
     let started = std::time::Instant::now();
     let library = match build.toolchain {
         None => build_native(package, root, args.debug, &target.join(profile))?,
@@ -296,67 +347,49 @@ fn package_fmu(package: &Package, build: &Build, out_dir: &Path) -> Result<(), S
             format!("needs glibc {}, native build", linkage.newest_glibc())
         }
     };
+    Ok(Linux {
+        binary,
+        built_in,
+        glibc,
+    })
+}
+
+/// Builds `package`'s Windows DLL and refuses one that does not export exactly the
+/// standard's functions or imports a DLL other than Windows' own.
+fn build_dll(
+    package: &Package,
+    build: &Build,
+    windows: &Windows,
+    profile: &str,
+) -> Result<Vec<u8>, String> {
+    let started = std::time::Instant::now();
+    let path = windows.build(
+        package,
+        build.root,
+        build.args.debug,
+        &build.target.join(WINDOWS_TARGET).join(profile),
+    )?;
+    let built_in = started.elapsed();
+    let dll = read_built(package, &path)?;
+    let imports = check_dll(&dll).map_err(|problems| {
+        format!(
+            "refusing to package {}: it must export exactly the {} functions of \
+             fmi2Functions.h and import only Windows' own DLLs, but\n  {}",
+            path.display(),
+            standard_functions().len(),
+            problems.join("\n  ")
+        )
+    })?;
     let identifier = package.model_identifier;
-    let dll = match build.windows {
-        None => None,
-        Some(windows) => {
-            let started = std::time::Instant::now();
-            let path = windows.build(
-                package,
-                root,
-                args.debug,
-                &target.join(WINDOWS_TARGET).join(profile),
-            )?;
-            let built_in = started.elapsed();
-            let dll = read_built(package, &path)?;
-            let imports = check_dll(&dll).map_err(|problems| {
-                format!(
-                    "refusing to package {}: it must export exactly the {} functions of \
-                     fmi2Functions.h and import only Windows' own DLLs, but\n  {}",
-                    path.display(),
-                    standard_functions().len(),
-                    problems.join("\n  ")
-                )
-            })?;
-            println!(
-                "fmu: {identifier}: binaries/win64/{identifier}.dll: {profile} DLL built in {:.1} s, \
-                 {} bytes, exports the {} fmi2 functions, imports {}",
-                built_in.as_secs_f64(),
-                dll.len(),
-                standard_functions().len(),
-                imports.join(", ")
-            );
-            Some(dll)
-        }
-    };
-    let out = out_dir.join(format!("{identifier}.fmu"));
-    let html = (package.documentation)();
-    let mut entries: Vec<(String, &[u8], u32)> = vec![
-        (
-            "modelDescription.xml".into(),
-            package.model_description.as_bytes(),
-            0o644,
-        ),
-        (format!("binaries/linux64/{identifier}.so"), &binary, 0o755),
-    ];
-    if let Some(dll) = &dll {
-        entries.push((format!("binaries/win64/{identifier}.dll"), dll, 0o755));
-    }
-    entries.push(("documentation/index.html".into(), html.as_bytes(), 0o644));
-    write_zip(&out, &entries)?;
     println!(
-        "fmu: wrote {} ({}, {} bytes, GUID {}, {profile} library built in {:.1} s, {glibc})",
-        out.display(),
-        if dll.is_some() {
-            "linux64 + win64"
-        } else {
-            "linux64 only"
-        },
-        std::fs::metadata(&out).map(|m| m.len()).unwrap_or(0),
-        package.guid,
+        "fmu: {identifier}: binaries/win64/{identifier}.dll: {profile} DLL built in {:.1} s, \
+         {} bytes, exports the {} fmi2 functions, imports {}",
         built_in.as_secs_f64(),
+        dll.len(),
+        standard_functions().len(),
+        imports.join(", ")
     );
-    Ok(())
+    Ok(dll)
 }
 
 /// The built library, which must carry the GUID of the XML we are about to
@@ -592,15 +625,11 @@ fn rust_target_installed(root: &Path, target: &str) -> bool {
     })
 }
 
-/// The names of the 44 functions of the standard's `fmi2Functions.h` (its
-/// `FMI2_Export fmi2XxxTYPE fmi2Xxx;` lines).
+/// The names of the 44 functions the DLL must export: the FMI layer's
+/// ([`fmi2::api::exported_functions`]), which the tests hold to the standard's
+/// `fmi2Functions.h` (its `FMI2_Export fmi2XxxTYPE fmi2Xxx;` lines).
 fn standard_functions() -> Vec<&'static str> {
-    FMI2_FUNCTIONS_H
-        .lines()
-        .filter_map(|l| l.trim().strip_prefix("FMI2_Export "))
-        .filter_map(|l| l.split_whitespace().nth(1))
-        .map(|name| name.trim_end_matches(';'))
-        .collect()
+    fmi2::api::exported_functions().collect()
 }
 
 /// The DLL's imports if it is an x86_64 DLL that exports exactly the standard's
@@ -847,6 +876,8 @@ fn write_zip(out: &Path, entries: &[(String, &[u8], u32)]) -> Result<(), String>
 mod tests {
     use super::*;
 
+    /// The functions the DLL is checked for are the 44 of the standard's own header
+    /// (`tests/fixtures/fmi2/fmi2Functions.h`, its `FMI2_Export` lines), no more, no fewer.
     #[test]
     fn the_standard_header_declares_44_functions() {
         let functions = standard_functions();
@@ -854,6 +885,11 @@ mod tests {
         for f in ["fmi2GetTypesPlatform", "fmi2DoStep", "fmi2GetDerivatives"] {
             assert!(functions.contains(&f), "{f}");
         }
+        let mut declared = test_support::standard_fmi2_functions();
+        declared.sort_unstable();
+        let mut exported = functions.clone();
+        exported.sort_unstable();
+        assert_eq!(exported, declared, "tests/fixtures/fmi2/fmi2Functions.h");
     }
 
     #[test]

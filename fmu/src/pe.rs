@@ -86,6 +86,41 @@ impl Image<'_> {
 
 impl Dll {
     pub fn parse(data: &[u8]) -> Result<Dll, String> {
+        let headers = Headers::read(data)?;
+        let image = headers.image(data)?;
+        let (exports, unnamed_exports) = match headers.directory(data, EXPORT_DIRECTORY)? {
+            Some((rva, _)) => exports(&image, rva)?,
+            None => (Vec::new(), 0),
+        };
+        let imports = match headers.directory(data, IMPORT_DIRECTORY)? {
+            Some((rva, _)) => imports(&image, rva)?,
+            None => Vec::new(),
+        };
+        Ok(Dll {
+            machine: headers.machine,
+            is_dll: headers.characteristics & FILE_DLL != 0,
+            exports,
+            unnamed_exports,
+            imports,
+        })
+    }
+}
+
+/// What the COFF and optional headers say: the machine, the characteristics, where
+/// the data directories and the section table are.
+struct Headers {
+    machine: u16,
+    characteristics: u16,
+    section_count: usize,
+    /// The section table's offset.
+    table: usize,
+    /// NumberOfRvaAndSizes' offset; the directories follow it.
+    directories: usize,
+    directory_count: usize,
+}
+
+impl Headers {
+    fn read(data: &[u8]) -> Result<Headers, String> {
         if data.get(..2) != Some(b"MZ") {
             return Err("not a PE file (no MZ header)".into());
         }
@@ -105,19 +140,31 @@ impl Dll {
             PE32 => optional + 92,
             magic => return Err(format!("unknown optional header magic {magic:#x}")),
         };
-        let directory_count = u32_at(data, directories)?;
-        let directory = |index: usize| -> Result<Option<(usize, usize)>, String> {
-            if index >= directory_count {
-                return Ok(None);
-            }
-            let at = directories + 4 + index * 8;
-            let (rva, size) = (u32_at(data, at)?, u32_at(data, at + 4)?);
-            Ok((rva != 0).then_some((rva, size)))
-        };
-        let table = optional + optional_size;
-        let sections = (0..section_count)
+        Ok(Headers {
+            machine,
+            characteristics,
+            section_count,
+            table: optional + optional_size,
+            directories,
+            directory_count: u32_at(data, directories)?,
+        })
+    }
+
+    /// Data directory `index`'s (RVA, size), `None` when absent or empty.
+    fn directory(&self, data: &[u8], index: usize) -> Result<Option<(usize, usize)>, String> {
+        if index >= self.directory_count {
+            return Ok(None);
+        }
+        let at = self.directories + 4 + index * 8;
+        let (rva, size) = (u32_at(data, at)?, u32_at(data, at + 4)?);
+        Ok((rva != 0).then_some((rva, size)))
+    }
+
+    /// The file with its section table, to read at RVAs.
+    fn image<'a>(&self, data: &'a [u8]) -> Result<Image<'a>, String> {
+        let sections = (0..self.section_count)
             .map(|i| {
-                let at = table + i * 40;
+                let at = self.table + i * 40;
                 Ok(Section {
                     virtual_size: u32_at(data, at + 8)?,
                     virtual_address: u32_at(data, at + 12)?,
@@ -126,57 +173,54 @@ impl Dll {
                 })
             })
             .collect::<Result<Vec<_>, String>>()?;
-        let image = Image { data, sections };
-
-        let (mut exports, mut unnamed_exports) = (Vec::new(), 0);
-        if let Some((rva, _)) = directory(EXPORT_DIRECTORY)? {
-            // IMAGE_EXPORT_DIRECTORY: NumberOfFunctions at 20, NumberOfNames
-            // at 24, AddressOfNames (an array of name RVAs) at 32.
-            let functions = image.u32_at_rva(rva + 20)?;
-            let names = image.u32_at_rva(rva + 24)?;
-            let name_table = image.u32_at_rva(rva + 32)?;
-            for i in 0..names {
-                exports.push(image.string(image.u32_at_rva(name_table + 4 * i)?)?);
-            }
-            // The export address table may have holes (RVA 0) between ordinals.
-            let address_table = image.u32_at_rva(rva + 28)?;
-            let mut used = 0;
-            for i in 0..functions {
-                used += usize::from(image.u32_at_rva(address_table + 4 * i)? != 0);
-            }
-            // A name's ordinal (AddressOfNameOrdinals, at 36) must be in range.
-            let ordinal_table = image.u32_at_rva(rva + 36)?;
-            for (i, name) in exports.iter().enumerate() {
-                let ordinal = image.u16_at_rva(ordinal_table + 2 * i)?;
-                if ordinal >= functions {
-                    return Err(format!(
-                        "export {name} has ordinal {ordinal}, beyond the {functions} functions"
-                    ));
-                }
-            }
-            unnamed_exports = used.saturating_sub(names);
-        }
-
-        let mut imports = Vec::new();
-        if let Some((rva, _)) = directory(IMPORT_DIRECTORY)? {
-            // IMAGE_IMPORT_DESCRIPTORs of 20 bytes, the Name RVA at 12, up to
-            // one of zeros.
-            for at in (rva..).step_by(20) {
-                let name = image.u32_at_rva(at + 12)?;
-                if name == 0 && image.u32_at_rva(at + 16)? == 0 {
-                    break;
-                }
-                imports.push(image.string(name)?);
-            }
-        }
-        Ok(Dll {
-            machine,
-            is_dll: characteristics & FILE_DLL != 0,
-            exports,
-            unnamed_exports,
-            imports,
-        })
+        Ok(Image { data, sections })
     }
+}
+
+/// The names of the export directory at `rva`, and how many functions it exports by
+/// ordinal only.
+fn exports(image: &Image, rva: usize) -> Result<(Vec<String>, usize), String> {
+    // IMAGE_EXPORT_DIRECTORY: NumberOfFunctions at 20, NumberOfNames
+    // at 24, AddressOfNames (an array of name RVAs) at 32.
+    let functions = image.u32_at_rva(rva + 20)?;
+    let names = image.u32_at_rva(rva + 24)?;
+    let name_table = image.u32_at_rva(rva + 32)?;
+    let mut exports = Vec::new();
+    for i in 0..names {
+        exports.push(image.string(image.u32_at_rva(name_table + 4 * i)?)?);
+    }
+    // The export address table may have holes (RVA 0) between ordinals.
+    let address_table = image.u32_at_rva(rva + 28)?;
+    let mut used = 0;
+    for i in 0..functions {
+        used += usize::from(image.u32_at_rva(address_table + 4 * i)? != 0);
+    }
+    // A name's ordinal (AddressOfNameOrdinals, at 36) must be in range.
+    let ordinal_table = image.u32_at_rva(rva + 36)?;
+    for (i, name) in exports.iter().enumerate() {
+        let ordinal = image.u16_at_rva(ordinal_table + 2 * i)?;
+        if ordinal >= functions {
+            return Err(format!(
+                "export {name} has ordinal {ordinal}, beyond the {functions} functions"
+            ));
+        }
+    }
+    Ok((exports, used.saturating_sub(names)))
+}
+
+/// The DLL names of the import directory at `rva`.
+fn imports(image: &Image, rva: usize) -> Result<Vec<String>, String> {
+    // IMAGE_IMPORT_DESCRIPTORs of 20 bytes, the Name RVA at 12, up to
+    // one of zeros.
+    let mut imports = Vec::new();
+    for at in (rva..).step_by(20) {
+        let name = image.u32_at_rva(at + 12)?;
+        if name == 0 && image.u32_at_rva(at + 16)? == 0 {
+            break;
+        }
+        imports.push(image.string(name)?);
+    }
+    Ok(imports)
 }
 
 #[cfg(test)]

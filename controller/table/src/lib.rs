@@ -2,10 +2,11 @@
 //! once (name, value reference, type, causality, variability, unit, start,
 //! description), with the output's dependencies.
 //!
-//! `build.rs` includes this file to generate, through `fmi2::build`,
+//! A crate of its own (`balance-controller-table`) so that the model library's `build.rs`
+//! reads it as a build-dependency and generates, through `fmi2::build`,
 //! `modelDescription.xml`, the value-reference and slot constants and the
-//! access table; the packager renders the variable documentation from it. This
-//! file names no `crate::` item, so that `build.rs` can include it.
+//! access table from it; the model library re-exports it as `variables`, and
+//! the packager renders the variable documentation from it.
 //!
 //! The controller is the delayed PD model of human standing balance (Peterka
 //! 2002, J Neurophysiol 88:1097) commanding a calf muscle's active force,

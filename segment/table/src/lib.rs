@@ -2,10 +2,11 @@
 //! (name, value reference, type, causality, variability, unit, start,
 //! description), with its continuous states and dependencies.
 //!
-//! `build.rs` includes this file to generate, through `fmi2::build`,
+//! A crate of its own (`ankle-segment-table`) so that the model library's `build.rs`
+//! reads it as a build-dependency and generates, through `fmi2::build`,
 //! `modelDescription.xml`, the value-reference and slot constants and the
-//! access table; the packager renders the variable documentation from it. This
-//! file names no `crate::` item, so that `build.rs` can include it.
+//! access table from it; the model library re-exports it as `variables`, and
+//! the packager renders the variable documentation from it.
 //!
 //! The default segment is the body above the ankles in quiet standing, as one
 //! inverted pendulum (e.g. Peterka 2002; Loram and Lakie 2002): a 70 kg adult
