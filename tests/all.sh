@@ -28,8 +28,8 @@ command -v xmllint >/dev/null 2>&1 || missing="$missing libxml2-utils"
 command -v valgrind >/dev/null 2>&1 || missing="$missing valgrind"
 # builds the Reference FMUs of tests/python/test_reference_fmus.py
 command -v cmake >/dev/null 2>&1 || missing="$missing cmake"
-# the win64 DLLs' linker, and wine64 to run them in tests/windows.rs,
-# segment/tests/windows.rs and controller/tests/windows.rs
+# the win64 DLLs' linker, and wine64 to run them in fmu/tests/windows.rs
+# (every packaged FMU)
 command -v x86_64-w64-mingw32-gcc >/dev/null 2>&1 || missing="$missing gcc-mingw-w64-x86-64"
 [ -x /usr/lib/wine/wine64 ] || command -v wine64 >/dev/null 2>&1 ||
     command -v wine >/dev/null 2>&1 || missing="$missing wine64"
@@ -63,7 +63,7 @@ step "Rust target x86_64-pc-windows-gnu for the win64 DLLs"
 # to each FMU when this target is installed. It comes from the Rust dist server
 # (static.rust-lang.org), which a machine that reaches only package registries
 # cannot reach: then the FMUs are Linux only and the wine tests
-# (tests/windows.rs, segment/tests/windows.rs, controller/tests/windows.rs)
+# (fmu/tests/windows.rs, for every packaged FMU)
 # skip. Once the target is there, the DLLs are required: the packager must
 # build them and the wine tests run them.
 if rustup target list --installed 2>/dev/null | grep -qx x86_64-pc-windows-gnu ||

@@ -1,7 +1,5 @@
-//! The BalanceController library exports exactly the 44 FMI 2.0 functions of
-//! the standard's header (`nm`), its modelDescription.xml validates against the
-//! official FMI 2.0 XSD (`xmllint`, when `FMI2_XSD` names the schema, as
-//! `tests/all.sh` sets it; else a skip, a failure under `CI=true`), and the
+//! BalanceController's modelDescription.xml reads back with the workspace's reader
+//! (its exports and the XSD: `fmu/tests/conformance.rs`, for every FMU), and the
 //! shared layer's state machine holds for it: illegal call sequences, NULL
 //! arguments, the interface's functions only, NaN inputs.
 
@@ -9,13 +7,15 @@ use harness::importer::{raw, ErrorStatus, Fmu, Instance};
 use std::path::Path;
 use std::ptr;
 use tempfile::TempDir;
+use test_support::fmus::FmuUnderTest;
+
+const BALANCE_CONTROLLER: FmuUnderTest = FmuUnderTest::balance_controller(
+    balance_controller::GUID,
+    balance_controller::MODEL_DESCRIPTION_XML,
+);
 
 fn fmu_dir() -> TempDir {
-    test_support::unzipped_fmu(
-        test_support::balance_controller_library(balance_controller::GUID),
-        "BalanceController",
-        balance_controller::MODEL_DESCRIPTION_XML,
-    )
+    BALANCE_CONTROLLER.unzipped()
 }
 
 fn open(dir: &Path) -> Fmu {
@@ -27,20 +27,6 @@ fn initializing<'a>(fmu: &'a Fmu, name: &str) -> Instance<'a> {
     i.setup_experiment(None, 0.0, None).expect("setup");
     i.enter_initialization_mode().expect("enter init");
     i
-}
-
-#[test]
-fn exports_exactly_the_44_functions_of_the_standard_header() {
-    test_support::conformance::assert_exports_the_standard_functions(
-        test_support::balance_controller_library(balance_controller::GUID),
-    );
-}
-
-#[test]
-fn model_description_validates_against_the_xsd() {
-    test_support::conformance::assert_model_description_valid(
-        balance_controller::MODEL_DESCRIPTION_XML,
-    );
 }
 
 /// The description parses back with the workspace's reader: both interfaces,

@@ -12,37 +12,19 @@
 use harness::importer::{Fmu, Instance};
 use std::path::Path;
 use tempfile::TempDir;
+use test_support::by_name::{get, set, vr};
+use test_support::fmus::FmuUnderTest;
+
+const ANKLE_SEGMENT: FmuUnderTest =
+    FmuUnderTest::ankle_segment(ankle_segment::GUID, ankle_segment::MODEL_DESCRIPTION_XML);
 
 /// The library under test laid out as an unzipped FMU (one per test).
 fn fmu_dir() -> TempDir {
-    let library = test_support::ankle_segment_library(ankle_segment::GUID);
-    test_support::unzipped_fmu(
-        library,
-        "AnkleSegment",
-        ankle_segment::MODEL_DESCRIPTION_XML,
-    )
+    ANKLE_SEGMENT.unzipped()
 }
 
 fn open(dir: &Path) -> Fmu {
     Fmu::open(dir).expect("open the AnkleSegment FMU")
-}
-
-fn vr(fmu: &Fmu, name: &str) -> u32 {
-    fmu.value_reference(name)
-        .unwrap_or_else(|e| panic!("{e}"))
-        .0
-}
-
-fn get(fmu: &Fmu, i: &mut Instance, name: &str) -> f64 {
-    let mut v = [0.0];
-    i.get_real(&[vr(fmu, name)], &mut v)
-        .unwrap_or_else(|e| panic!("get {name}: {e}"));
-    v[0]
-}
-
-fn set(fmu: &Fmu, i: &mut Instance, name: &str, value: f64) {
-    i.set_real(&[vr(fmu, name)], &[value])
-        .unwrap_or_else(|e| panic!("set {name}: {e}"));
 }
 
 /// The segment's parameters, as the FMU's names.

@@ -6,9 +6,11 @@
 //! what was seen: no missing dependency (a master such as `harness cosim` would
 //! order the FMUs wrongly or miss an algebraic loop) and none that never acts.
 
-use harness::importer::{Fmu, Instance};
+use harness::importer::Fmu;
 use model_description::ModelDescription;
 use std::collections::{BTreeMap, BTreeSet};
+use test_support::by_name::{set, vr};
+use test_support::fmus::FmuUnderTest;
 
 /// Parameters with every term nonzero (a leaning body with a passive joint).
 const PARAMETERS: [(&str, f64); 6] = [
@@ -22,17 +24,6 @@ const PARAMETERS: [(&str, f64); 6] = [
 const TORQUE: f64 = 30.0;
 /// The continuous states in the order of `<Derivatives>`: angle, then omega.
 const STATES: [(&str, f64); 2] = [("ankle.angle", 0.05), ("ankle.omega", -0.2)];
-
-fn vr(fmu: &Fmu, name: &str) -> u32 {
-    fmu.value_reference(name)
-        .unwrap_or_else(|e| panic!("{e}"))
-        .0
-}
-
-fn set(fmu: &Fmu, i: &mut Instance, name: &str, value: f64) {
-    i.set_real(&[vr(fmu, name)], &[value])
-        .unwrap_or_else(|e| panic!("set {name}: {e}"));
-}
 
 /// The outputs, then the derivatives (`der NAME`), with one known (the input or a
 /// state) moved by `delta`.
@@ -97,12 +88,9 @@ fn declared(md: &ModelDescription) -> BTreeMap<String, BTreeSet<String>> {
 
 #[test]
 fn declared_dependencies_are_exactly_those_the_model_shows() {
-    let library = test_support::ankle_segment_library(ankle_segment::GUID);
-    let dir = test_support::unzipped_fmu(
-        library,
-        "AnkleSegment",
-        ankle_segment::MODEL_DESCRIPTION_XML,
-    );
+    let dir =
+        FmuUnderTest::ankle_segment(ankle_segment::GUID, ankle_segment::MODEL_DESCRIPTION_XML)
+            .unzipped();
     let fmu = Fmu::open(dir.path()).expect("open the AnkleSegment FMU");
     let md = fmu.description();
     // the states are the first two outputs, in the order of <Derivatives>

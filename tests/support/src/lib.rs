@@ -1,6 +1,7 @@
 //! What the workspace's integration tests share: the Achilles library and FMU under
-//! test, and the standard's list of FMI 2.0 functions; [`wine`]: the packaged FMUs'
-//! win64 DLLs under wine64; [`binary`]: the packaged Linux libraries' portability;
+//! test, and the standard's list of FMI 2.0 functions; [`fmus`]: every FMU as the
+//! checks all FMUs pass take it; [`by_name`]: variables by name through the C ABI;
+//! [`wine`]: the packaged FMUs' win64 DLLs under wine64; [`binary`]: the packaged Linux libraries' portability;
 //! [`conformance`]: the exports and the modelDescription.xml against the standard;
 //! [`hang`]: hang guards for hostile inputs, which print their time instead of asserting it.
 //!
@@ -9,14 +10,16 @@
 //! cdylib cargo built next to the test executable (`cargo test` alone).
 
 pub mod binary;
+pub mod by_name;
 pub mod conformance;
+pub mod fmus;
 pub mod fuzz;
 pub mod hang;
 pub mod wine;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use std::sync::OnceLock;
+use std::sync::{Mutex, OnceLock};
 use tempfile::TempDir;
 
 /// The library under test, and where it comes from (for messages).
@@ -24,33 +27,30 @@ use tempfile::TempDir;
 /// `guid` is the GUID the test crate was compiled with: a packaged FMU from other
 /// sources is refused, so that a stale `.fmu` is never what passes.
 pub fn achilles_library(guid: &str) -> &'static Path {
-    static LIBRARY: OnceLock<PathBuf> = OnceLock::new();
-    LIBRARY.get_or_init(|| match std::env::var_os("ACHILLES_FMU") {
-        Some(fmu) => packaged(Path::new(&fmu), guid, "Achilles"),
-        None => built("achilles"),
-    })
+    library_under_test("ACHILLES_FMU", "Achilles", "achilles", guid)
 }
 
-/// The AnkleSegment library under test: the one packaged in `$ANKLE_SEGMENT_FMU`
-/// when that is set (as `tests/all.sh` sets it), else the cdylib cargo built
-/// (`libankle_segment.so`); `guid` as for [`achilles_library`].
-pub fn ankle_segment_library(guid: &str) -> &'static Path {
-    static LIBRARY: OnceLock<PathBuf> = OnceLock::new();
-    LIBRARY.get_or_init(|| match std::env::var_os("ANKLE_SEGMENT_FMU") {
-        Some(fmu) => packaged(Path::new(&fmu), guid, "AnkleSegment"),
-        None => built("ankle_segment"),
-    })
-}
-
-/// The BalanceController library under test: the one packaged in
-/// `$BALANCE_CONTROLLER_FMU` when that is set (as `tests/all.sh` sets it), else the
-/// cdylib cargo built (`libbalance_controller.so`); `guid` as for [`achilles_library`].
-pub fn balance_controller_library(guid: &str) -> &'static Path {
-    static LIBRARY: OnceLock<PathBuf> = OnceLock::new();
-    LIBRARY.get_or_init(|| match std::env::var_os("BALANCE_CONTROLLER_FMU") {
-        Some(fmu) => packaged(Path::new(&fmu), guid, "BalanceController"),
-        None => built("balance_controller"),
-    })
+/// The library of `<model identifier>.fmu` under test: `binaries/linux64/<id>.so` of the
+/// FMU at `$variable` when that is set, else `lib<stem>.so` cargo built; found once per
+/// process.
+pub(crate) fn library_under_test(
+    variable: &str,
+    model_identifier: &str,
+    stem: &str,
+    guid: &str,
+) -> &'static Path {
+    static LIBRARIES: Mutex<Vec<(String, &'static Path)>> = Mutex::new(Vec::new());
+    let mut libraries = LIBRARIES.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some((_, path)) = libraries.iter().find(|(id, _)| id == model_identifier) {
+        return path;
+    }
+    let path = match std::env::var_os(variable) {
+        Some(fmu) => packaged(Path::new(&fmu), guid, model_identifier),
+        None => built(stem),
+    };
+    let path: &'static Path = Box::leak(path.into_boxed_path());
+    libraries.push((model_identifier.to_string(), path));
+    path
 }
 
 /// The packaged FMU: `$ACHILLES_FMU`, else the one the packager writes,

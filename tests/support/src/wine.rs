@@ -2,10 +2,9 @@
 //! identifier>.dll` loaded by a plain C host (`tests/hosts/win_host.c`, compiled
 //! here with MinGW-w64's `x86_64-w64-mingw32-gcc` against the FMI 2.0.1 headers
 //! of `tests/fixtures/fmi2`) with `LoadLibraryA`, as a Windows tool loads it.
-//! The wine tests of the three FMUs (`tests/windows.rs` for Achilles.dll,
-//! `segment/tests/windows.rs` for AnkleSegment.dll,
-//! `controller/tests/windows.rs` for BalanceController.dll) each run the host
-//! once and compare the records it prints with their closed forms.
+//! The wine tests of the three FMUs (`fmu/tests/windows.rs`, with each model's
+//! arguments and closed forms in `fmu/tests/windows/<fmu>.rs`) run the host once
+//! per FMU and compare the records it prints with the closed forms.
 //!
 //! [`prepare`] unzips the DLL and `modelDescription.xml` into a temporary
 //! folder (kept when the host fails) and compiles the host;
@@ -91,7 +90,7 @@ pub fn required() -> bool {
     std::env::var("ACHILLES_WINDOWS").is_ok_and(|v| v == "required")
 }
 
-/// The run of a test file, `None` (the reason printed once) when its tests
+/// The run of a test file, `None` (each reason printed once) when its tests
 /// skip; panics when the run failed, or when it cannot happen and
 /// ACHILLES_WINDOWS=required.
 #[track_caller]
@@ -102,10 +101,13 @@ pub fn outcome(result: &Result<Run, NotRun>) -> Option<&Run> {
             panic!("ACHILLES_WINDOWS=required, but the win64 DLL cannot be tested: {why}")
         }
         Err(Skip(why)) => {
-            static SAID: std::sync::Once = std::sync::Once::new();
-            SAID.call_once(|| {
-                eprintln!("skipped: {why} (ACHILLES_WINDOWS=required makes this a failure)")
-            });
+            // once per reason: one test file may run the host for several FMUs
+            static SAID: std::sync::Mutex<Vec<String>> = std::sync::Mutex::new(Vec::new());
+            let mut said = SAID.lock().unwrap_or_else(|e| e.into_inner());
+            if !said.contains(why) {
+                eprintln!("skipped: {why} (ACHILLES_WINDOWS=required makes this a failure)");
+                said.push(why.clone());
+            }
             None
         }
         Err(Fail(why)) => panic!("{why}"),
@@ -457,6 +459,14 @@ impl Run {
             );
         }
         assert_eq!(self.lines.last().map(String::as_str), Some("done"));
+    }
+
+    /// fmi2GetRealStatus(fmi2LastSuccessfulTime) after the Co-Simulation run is
+    /// `expected` (its last communication point), to 1e-9 s.
+    pub fn assert_last_successful_time(&self, expected: f64) {
+        let end = self.records("cs-end");
+        let last_time = field(&end[0], "lastSuccessfulTime");
+        assert!((last_time - expected).abs() < 1e-9, "{last_time}");
     }
 
     /// fmi2Instantiate was given `file:///Z:/…/resources` and logs (logCalls)

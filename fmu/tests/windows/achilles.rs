@@ -31,8 +31,9 @@
 //! test fails when the FMU has no DLL or MinGW-w64 or wine is missing;
 //! otherwise they print why they skip and pass.
 
-use std::sync::OnceLock;
-use test_support::wine::{self, enumeration_item, field, NotRun, Packaged, Run};
+use crate::common::ACHILLES;
+use model_description::ModelDescription;
+use test_support::wine::{enumeration_item, field};
 
 /// The parameters of the closed forms (SI), set explicitly in the host.
 const B: f64 = 13_500.0;
@@ -49,23 +50,12 @@ const ME_ACTIVE_FORCE: f64 = 300.0;
 const ME_H: f64 = 1e-3;
 const ME_STEPS: usize = 10;
 
-/// Runs the host once for all tests; `None` (the reason printed) when the tests skip.
-fn run() -> Option<&'static Run> {
-    static RUN: OnceLock<Result<Run, NotRun>> = OnceLock::new();
-    wine::outcome(RUN.get_or_init(prepare_and_run))
-}
-
-fn prepare_and_run() -> Result<Run, NotRun> {
-    let host = wine::prepare(Packaged::from_env(
-        "ACHILLES_FMU",
-        "Achilles",
-        achilles::GUID,
-    ))?;
-    let md = host.model_description();
+/// The model's host arguments (between the value references and the Model Exchange
+/// states, which `crate::run` adds).
+pub fn arguments(md: &ModelDescription) -> Vec<String> {
     let force = enumeration_item(md, "drive", "force");
     let custom = enumeration_item(md, "preset", "custom");
-    let mut args = wine::value_references(md);
-    args.extend([
+    vec![
         format!("int:drive={force}"),
         format!("int:preset={custom}"),
         "int:tendon.alpha=1".into(),
@@ -83,20 +73,14 @@ fn prepare_and_run() -> Result<Run, NotRun> {
         format!("me:muscle.activeForce={ME_ACTIVE_FORCE}"),
         format!("me.h={ME_H}"),
         format!("me.steps={ME_STEPS}"),
-    ]);
-    args.extend(wine::model_exchange_arguments(md));
-    host.run(&args)
-}
-
-#[test]
-fn loads_under_wine_as_fmi_2_0() {
-    let Some(run) = run() else { return };
-    run.assert_loads_as_fmi_2_0();
+    ]
 }
 
 #[test]
 fn co_simulation_creep_matches_the_closed_form() {
-    let Some(run) = run() else { return };
+    let Some(run) = crate::run(ACHILLES) else {
+        return;
+    };
     let points = run.records("cs");
     assert_eq!(points.len(), CS_STEPS + 1, "{:?}", run.lines);
     let mut worst: f64 = 0.0;
@@ -128,17 +112,14 @@ fn co_simulation_creep_matches_the_closed_form() {
         (first - CREEP_FORCE / K1).abs() < 1e-15 && last > 1.9 * first,
         "{first} {last}"
     );
-    let end = run.records("cs-end");
-    let last_time = field(&end[0], "lastSuccessfulTime");
-    assert!(
-        (last_time - CS_STEPS as f64 * CS_H).abs() < 1e-9,
-        "{last_time}"
-    );
+    run.assert_last_successful_time(CS_STEPS as f64 * CS_H);
 }
 
 #[test]
 fn model_exchange_derivatives_follow_the_muscle_equation() {
-    let Some(run) = run() else { return };
+    let Some(run) = crate::run(ACHILLES) else {
+        return;
+    };
     let points = run.records("me");
     assert_eq!(points.len(), ME_STEPS + 1, "{:?}", run.lines);
     assert!(
@@ -186,10 +167,4 @@ fn model_exchange_derivatives_follow_the_muscle_equation() {
         "the muscle lengthened"
     );
     eprintln!("Model Exchange: largest relative error of dx2/dt {worst:.1e}");
-}
-
-#[test]
-fn the_resource_location_is_a_windows_path() {
-    let Some(run) = run() else { return };
-    run.assert_the_resource_location_is_a_windows_path();
 }

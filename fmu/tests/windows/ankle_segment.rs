@@ -2,14 +2,14 @@
 //! of the FMU at `$ANKLE_SEGMENT_FMU` (else `target/fmu/AnkleSegment.fmu`), loaded
 //! under wine64 by the plain C host `tests/hosts/win_host.c` with `LoadLibraryA`, as
 //! a Windows tool loads it (`test_support::wine`, as for Achilles.dll in
-//! `tests/windows.rs`).
+//! `achilles.rs`).
 //!
 //! The segment: m = 3 kg, d = 0.2 m, J = 1.2 kg.m2, k = 30 N.m/rad, c = 0.8
 //! N.m.s/rad (ω_n = 5 rad/s, ζ = 0.067), J·θ'' = m·g·d·sin θ − k·θ − c·θ' + τ.
 //! - Co-Simulation, gravity 0 (a linear damped oscillator), at rest at 0 and a
 //!   torque τ = 3 N.m held from t = 0: θ(t) = τ/k·(1 − e^{−ζω_n t}(cos ω_d t +
 //!   ζω_n/ω_d·sin ω_d t)) and ω(t) = τ/k·ω_n²/ω_d·e^{−ζω_n t}·sin ω_d t, at every
-//!   step of 0.05 s up to 5 s, to 1e-9 of their ranges (as `closed_forms.rs`
+//!   step of 0.05 s up to 5 s, to 1e-9 of their ranges (as `segment/tests/closed_forms.rs`
 //!   asks of the Linux library).
 //! - Model Exchange, g = 9.81 m/s2, from θ = 0.3 rad, ω = −1 rad/s, explicit
 //!   Euler (100 steps of 1 ms) with a rising torque τ = 2 + 50·t N.m:
@@ -23,8 +23,9 @@
 //! has no DLL or MinGW-w64 or wine is missing; otherwise they print why they skip
 //! and pass.
 
-use std::sync::OnceLock;
-use test_support::wine::{self, field, NotRun, Packaged, Run};
+use crate::common::ANKLE_SEGMENT;
+use model_description::ModelDescription;
+use test_support::wine::field;
 
 /// The segment (SI).
 const MASS: f64 = 3.0;
@@ -45,21 +46,10 @@ const ME_RAMP: f64 = 50.0;
 const ME_H: f64 = 1e-3;
 const ME_STEPS: usize = 100;
 
-/// Runs the host once for all tests; `None` (the reason printed) when the tests skip.
-fn run() -> Option<&'static Run> {
-    static RUN: OnceLock<Result<Run, NotRun>> = OnceLock::new();
-    wine::outcome(RUN.get_or_init(prepare_and_run))
-}
-
-fn prepare_and_run() -> Result<Run, NotRun> {
-    let host = wine::prepare(Packaged::from_env(
-        "ANKLE_SEGMENT_FMU",
-        "AnkleSegment",
-        ankle_segment::GUID,
-    ))?;
-    let md = host.model_description();
-    let mut args = wine::value_references(md);
-    args.extend([
+/// The model's host arguments (between the value references and the Model Exchange
+/// states, which `crate::run` adds).
+pub fn arguments(_md: &ModelDescription) -> Vec<String> {
+    vec![
         format!("real:segment.mass={MASS}"),
         format!("real:segment.comDistance={COM_DISTANCE}"),
         format!("real:segment.inertia={INERTIA}"),
@@ -81,9 +71,7 @@ fn prepare_and_run() -> Result<Run, NotRun> {
         format!("ramp:ankle.torque={ME_RAMP}"),
         format!("me.h={ME_H}"),
         format!("me.steps={ME_STEPS}"),
-    ]);
-    args.extend(wine::model_exchange_arguments(md));
-    host.run(&args)
+    ]
 }
 
 /// θ(t), ω(t) of J θ'' + c θ' + k θ = τ from rest at 0 (underdamped).
@@ -114,14 +102,10 @@ fn relative_to_range(actual: &[f64], expected: &[f64]) -> f64 {
 }
 
 #[test]
-fn loads_under_wine_as_fmi_2_0() {
-    let Some(run) = run() else { return };
-    run.assert_loads_as_fmi_2_0();
-}
-
-#[test]
 fn co_simulation_follows_the_damped_oscillator() {
-    let Some(run) = run() else { return };
+    let Some(run) = crate::run(ANKLE_SEGMENT) else {
+        return;
+    };
     let points = run.records("cs");
     assert_eq!(points.len(), CS_STEPS + 1, "{:?}", run.lines);
     let (mut angle, mut omega) = (vec![], vec![]);
@@ -152,17 +136,14 @@ fn co_simulation_follows_the_damped_oscillator() {
     // the step response swings past τ/k (ζ = 0.067) and settles towards it
     let peak = angle.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     assert!(peak > 1.5 * CS_TORQUE / STIFFNESS, "peak {peak}");
-    let end = run.records("cs-end");
-    let last_time = field(&end[0], "lastSuccessfulTime");
-    assert!(
-        (last_time - CS_STEPS as f64 * CS_H).abs() < 1e-9,
-        "{last_time}"
-    );
+    run.assert_last_successful_time(CS_STEPS as f64 * CS_H);
 }
 
 #[test]
 fn model_exchange_derivatives_follow_the_segment_equation() {
-    let Some(run) = run() else { return };
+    let Some(run) = crate::run(ANKLE_SEGMENT) else {
+        return;
+    };
     let states: Vec<(&str, &str)> = run
         .md
         .continuous_states()
@@ -235,10 +216,4 @@ fn model_exchange_derivatives_follow_the_segment_equation() {
         }
     }
     eprintln!("Model Exchange: largest relative error of der(ankle.omega) {worst:.1e}");
-}
-
-#[test]
-fn the_resource_location_is_a_windows_path() {
-    let Some(run) = run() else { return };
-    run.assert_the_resource_location_is_a_windows_path();
 }

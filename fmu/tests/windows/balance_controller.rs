@@ -2,14 +2,14 @@
 //! `binaries/win64/BalanceController.dll` of the FMU at `$BALANCE_CONTROLLER_FMU`
 //! (else `target/fmu/BalanceController.fmu`), loaded under wine64 by the plain C
 //! host `tests/hosts/win_host.c` with `LoadLibraryA`, as a Windows tool loads it
-//! (`test_support::wine`, as for Achilles.dll in `tests/windows.rs`), against the
+//! (`test_support::wine`, as for Achilles.dll in `achilles.rs`), against the
 //! law written out here, F(t) = clamp(F_bias + kp·(θ(t − τ) − θ_ref) + kd·ω(t − τ),
 //! F_min, F_max), with kp = 16000 N/rad, kd = 4000 N.s/rad, θ_ref = 0, F_bias = 0
 //! and the limits [0, 1e5] N (the FMU's defaults, set explicitly):
 //! - Co-Simulation, delay 0.1 s, h = 1 ms: the angle held at 0.01 rad, then a
 //!   held step to 0.03 rad at t = 0.5 s; the force is the law at 0.01 rad up to
 //!   0.599 s and the law at 0.03 rad from exactly 0.6 s on (bit for bit), a jump
-//!   of kp·0.02 rad = 320 N (as `closed_forms.rs` asks of the Linux library).
+//!   of kp·0.02 rad = 320 N (as `controller/tests/closed_forms.rs` asks of the Linux library).
 //! - Model Exchange (no continuous states), delay 0.1234 s, inputs set at 400
 //!   integrator points 1 ms apart and recorded by fmi2CompletedIntegratorStep:
 //!   ramps θ = 0.02 + 0.05·t rad, ω = 0.05 − 0.02·t rad/s (constant before
@@ -21,8 +21,9 @@
 //! has no DLL or MinGW-w64 or wine is missing; otherwise they print why they skip
 //! and pass.
 
-use std::sync::OnceLock;
-use test_support::wine::{self, field, NotRun, Packaged, Run};
+use crate::common::BALANCE_CONTROLLER;
+use model_description::ModelDescription;
+use test_support::wine::field;
 
 /// The law (SI).
 const KP: f64 = 16000.0;
@@ -45,21 +46,10 @@ const OMEGA_RATE: f64 = -0.02;
 const ME_H: f64 = 1e-3;
 const ME_STEPS: usize = 400;
 
-/// Runs the host once for all tests; `None` (the reason printed) when the tests skip.
-fn run() -> Option<&'static Run> {
-    static RUN: OnceLock<Result<Run, NotRun>> = OnceLock::new();
-    wine::outcome(RUN.get_or_init(prepare_and_run))
-}
-
-fn prepare_and_run() -> Result<Run, NotRun> {
-    let host = wine::prepare(Packaged::from_env(
-        "BALANCE_CONTROLLER_FMU",
-        "BalanceController",
-        balance_controller::GUID,
-    ))?;
-    let md = host.model_description();
-    let mut args = wine::value_references(md);
-    args.extend([
+/// The model's host arguments (between the value references and the Model Exchange
+/// states, which `crate::run` adds).
+pub fn arguments(_md: &ModelDescription) -> Vec<String> {
+    vec![
         format!("real:kp={KP}"),
         format!("real:kd={KD}"),
         format!("real:delay={ME_DELAY}"),
@@ -82,9 +72,7 @@ fn prepare_and_run() -> Result<Run, NotRun> {
         format!("ramp:omega={OMEGA_RATE}"),
         format!("me.h={ME_H}"),
         format!("me.steps={ME_STEPS}"),
-    ]);
-    args.extend(wine::model_exchange_arguments(md));
-    host.run(&args)
+    ]
 }
 
 /// The law at (delayed) inputs, written out independently of the FMU.
@@ -98,17 +86,13 @@ fn ramps(t: f64) -> (f64, f64) {
     (ANGLE0 + ANGLE_RATE * t, OMEGA0 + OMEGA_RATE * t)
 }
 
-#[test]
-fn loads_under_wine_as_fmi_2_0() {
-    let Some(run) = run() else { return };
-    run.assert_loads_as_fmi_2_0();
-}
-
 /// A held step of the angle at 0.5 s reaches the force at exactly 0.6 s on the
 /// grid, and not a step before, by kp times the step.
 #[test]
 fn co_simulation_a_step_of_the_angle_comes_out_one_delay_later() {
-    let Some(run) = run() else { return };
+    let Some(run) = crate::run(BALANCE_CONTROLLER) else {
+        return;
+    };
     let points = run.records("cs");
     assert_eq!(points.len(), CS_STEPS + 1, "{:?}", run.lines);
     let mut forces = vec![];
@@ -144,19 +128,16 @@ fn co_simulation_a_step_of_the_angle_comes_out_one_delay_later() {
         (jump - expected).abs()
     );
     assert!((jump - expected).abs() < 1e-9, "{jump}");
-    let end = run.records("cs-end");
-    let last_time = field(&end[0], "lastSuccessfulTime");
-    assert!(
-        (last_time - CS_STEPS as f64 * CS_H).abs() < 1e-9,
-        "{last_time}"
-    );
+    run.assert_last_successful_time(CS_STEPS as f64 * CS_H);
 }
 
 /// Ramps recorded at the integrator's points (straight lines between them are
 /// exact for ramps) come out delayed by 0.1234 s, the pre-history constant.
 #[test]
 fn model_exchange_ramps_come_out_delayed() {
-    let Some(run) = run() else { return };
+    let Some(run) = crate::run(BALANCE_CONTROLLER) else {
+        return;
+    };
     assert!(
         run.md.model_structure.derivatives.is_empty(),
         "no continuous states"
@@ -193,10 +174,4 @@ fn model_exchange_ramps_come_out_delayed() {
     assert_eq!(field(&points[0], "force"), law(ANGLE0, OMEGA0), "at t = 0");
     assert!(hi - lo > 100.0, "[{lo}, {hi}]");
     assert!(relative < 1e-12, "{relative:e} of range");
-}
-
-#[test]
-fn the_resource_location_is_a_windows_path() {
-    let Some(run) = run() else { return };
-    run.assert_the_resource_location_is_a_windows_path();
 }
