@@ -130,17 +130,7 @@ fn run_ramps(fmu: &Fmu, law: &Law, inputs: &Ramps, times: &[f64]) -> f64 {
         let (ad, wd) = inputs.at(next - law.delay);
         expected.push(law.force(ad, wd));
     }
-    let (lo, hi) = expected
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
-            (l.min(*v), h.max(*v))
-        });
-    actual
-        .iter()
-        .zip(&expected)
-        .map(|(a, e)| (a - e).abs())
-        .fold(0.0, f64::max)
-        / (hi - lo)
+    test_support::relative_to_range(&actual, &expected)
 }
 
 fn grid(h: f64, stop: f64) -> Vec<f64> {

@@ -14,6 +14,7 @@ use std::path::Path;
 use tempfile::TempDir;
 use test_support::by_name::{get, set, vr};
 use test_support::fmus::FmuUnderTest;
+use test_support::relative_to_range;
 
 const ANKLE_SEGMENT: FmuUnderTest =
     FmuUnderTest::ankle_segment(ankle_segment::GUID, ankle_segment::MODEL_DESCRIPTION_XML);
@@ -95,21 +96,6 @@ fn co_simulation<'a>(fmu: &'a Fmu, case: &Case, tau0: f64) -> Instance<'a> {
     set(fmu, &mut i, "ankle.torque", tau0);
     i.exit_initialization_mode().expect("exit init");
     i
-}
-
-/// max |a − e| over the range of e.
-fn relative_to_range(actual: &[f64], expected: &[f64]) -> f64 {
-    let (lo, hi) = expected
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
-            (l.min(*v), h.max(*v))
-        });
-    actual
-        .iter()
-        .zip(expected)
-        .map(|(a, e)| (a - e).abs())
-        .fold(0.0, f64::max)
-        / (hi - lo)
 }
 
 /// (a) in Co-Simulation: τ held, and τ ramped by its derivative (set at every

@@ -25,6 +25,7 @@
 
 use crate::common::ANKLE_SEGMENT;
 use model_description::ModelDescription;
+use test_support::relative_to_range;
 use test_support::wine::field;
 
 /// The segment (SI).
@@ -84,21 +85,6 @@ fn step_response(t: f64) -> (f64, f64) {
     let theta = CS_TORQUE / STIFFNESS * (1.0 - decay * (c + zeta * wn / wd * s));
     let omega = CS_TORQUE / STIFFNESS * wn * wn / wd * decay * s;
     (theta, omega)
-}
-
-/// max |a − e| over the range of e.
-fn relative_to_range(actual: &[f64], expected: &[f64]) -> f64 {
-    let (lo, hi) = expected
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
-            (l.min(*v), h.max(*v))
-        });
-    actual
-        .iter()
-        .zip(expected)
-        .map(|(a, e)| (a - e).abs())
-        .fold(0.0, f64::max)
-        / (hi - lo)
 }
 
 #[test]

@@ -180,6 +180,21 @@ pub fn shared_achilles_fmu(guid: &str, xml: &str) -> &'static Path {
     })
 }
 
+/// max |a − e| over the range of e: how far a run is from its closed form.
+pub fn relative_to_range(actual: &[f64], expected: &[f64]) -> f64 {
+    let (lo, hi) = expected
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
+            (l.min(*v), h.max(*v))
+        });
+    actual
+        .iter()
+        .zip(expected)
+        .map(|(a, e)| (a - e).abs())
+        .fold(0.0, f64::max)
+        / (hi - lo)
+}
+
 /// Whether this is a CI run (`CI=true`): then a test whose tool is missing fails.
 pub fn is_ci() -> bool {
     std::env::var("CI").is_ok_and(|v| v == "true")
