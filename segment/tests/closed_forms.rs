@@ -12,37 +12,20 @@
 use harness::importer::{Fmu, Instance};
 use std::path::Path;
 use tempfile::TempDir;
+use test_support::by_name::{get, set, vr};
+use test_support::fmus::FmuUnderTest;
+use test_support::relative_to_range;
+
+const ANKLE_SEGMENT: FmuUnderTest =
+    FmuUnderTest::ankle_segment(ankle_segment::GUID, ankle_segment::MODEL_DESCRIPTION_XML);
 
 /// The library under test laid out as an unzipped FMU (one per test).
 fn fmu_dir() -> TempDir {
-    let library = test_support::ankle_segment_library(ankle_segment::GUID);
-    test_support::unzipped_fmu(
-        library,
-        "AnkleSegment",
-        ankle_segment::MODEL_DESCRIPTION_XML,
-    )
+    ANKLE_SEGMENT.unzipped()
 }
 
 fn open(dir: &Path) -> Fmu {
     Fmu::open(dir).expect("open the AnkleSegment FMU")
-}
-
-fn vr(fmu: &Fmu, name: &str) -> u32 {
-    fmu.value_reference(name)
-        .unwrap_or_else(|e| panic!("{e}"))
-        .0
-}
-
-fn get(fmu: &Fmu, i: &mut Instance, name: &str) -> f64 {
-    let mut v = [0.0];
-    i.get_real(&[vr(fmu, name)], &mut v)
-        .unwrap_or_else(|e| panic!("get {name}: {e}"));
-    v[0]
-}
-
-fn set(fmu: &Fmu, i: &mut Instance, name: &str, value: f64) {
-    i.set_real(&[vr(fmu, name)], &[value])
-        .unwrap_or_else(|e| panic!("set {name}: {e}"));
 }
 
 /// The segment's parameters, as the FMU's names.
@@ -113,21 +96,6 @@ fn co_simulation<'a>(fmu: &'a Fmu, case: &Case, tau0: f64) -> Instance<'a> {
     set(fmu, &mut i, "ankle.torque", tau0);
     i.exit_initialization_mode().expect("exit init");
     i
-}
-
-/// max |a − e| over the range of e.
-fn relative_to_range(actual: &[f64], expected: &[f64]) -> f64 {
-    let (lo, hi) = expected
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
-            (l.min(*v), h.max(*v))
-        });
-    actual
-        .iter()
-        .zip(expected)
-        .map(|(a, e)| (a - e).abs())
-        .fold(0.0, f64::max)
-        / (hi - lo)
 }
 
 /// (a) in Co-Simulation: τ held, and τ ramped by its derivative (set at every
