@@ -444,7 +444,7 @@ pub fn variables_markdown() -> String {
     format!(
         "# Variables\n\n\
          Every variable of the three FMUs, from their variable tables (`src/variables.rs`, \
-         `segment/src/variables.rs`, `controller/src/variables.rs`), the rows each FMU's \
+         `segment/table/src/variables.rs`, `controller/table/src/variables.rs`), the rows each FMU's \
          `documentation/index.html` shows. Written by `{VARIABLES_PAGE_COMMAND}`; do not \
          edit it by hand: `cargo test -p fmu` fails when it differs from the tables. \
          [fmu.md](fmu.md) explains the variables and drives of Achilles.fmu, \
