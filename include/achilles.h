@@ -7,7 +7,7 @@
 #define ACHILLES_H
 
 /* The GUID of the modelDescription.xml this header was generated with: fmi2Instantiate refuses any other. */
-#define ACHILLES_GUID "{c6006a3f-edfa-5ed7-bb85-14a05e678cb0}"
+#define ACHILLES_GUID "{4fb1b311-594f-5e71-b0a2-d9ec0e11216b}"
 
 /* The shared library is binaries/<platform>/Achilles.so (.dll, .dylib) in the FMU. */
 #define ACHILLES_MODEL_IDENTIFIER "Achilles"
@@ -44,7 +44,7 @@
 #define ACHILLES_VR_TENDON_K1 5u
 
 /**
- * Value reference of `tendon.alpha`: Tendon law exponent alpha: 1 linear, 2 or 3 non-linear (MODEL.md Eqn 4.11)
+ * Value reference of `tendon.alpha`: Tendon law exponent alpha: 1 linear, 2 or 3 non-linear (docs/model.md Eqn 4.11)
  */
 #define ACHILLES_VR_TENDON_ALPHA 6u
 
@@ -354,7 +354,7 @@
 #define ACHILLES_VR_TENDON_ANKLE_MOMENT 86u
 
 /**
- * `Drive` item `force`: tendon force imposed by input tendon.forceIn (MODEL.md section 3, mode 1)
+ * `Drive` item `force`: tendon force imposed by input tendon.forceIn (docs/model.md section 3, mode 1)
  */
 #define ACHILLES_DRIVE_FORCE 1
 
@@ -384,7 +384,7 @@
 #define ACHILLES_ACTIVE_FORCE_SOURCE_ACTIVE_FORCE 1
 
 /**
- * `ActiveForceSource` item `excitation`: F_CE = muscle.maxForce * muscle.activation (MODEL.md section 3), the activation following input muscle.excitation with first-order dynamics (muscle.activationDynamics, muscle.activationTime, muscle.deactivationTime)
+ * `ActiveForceSource` item `excitation`: F_CE = muscle.maxForce * muscle.activation (docs/model.md section 3), the activation following input muscle.excitation with first-order dynamics (muscle.activationDynamics, muscle.activationTime, muscle.deactivationTime)
  */
 #define ACHILLES_ACTIVE_FORCE_SOURCE_EXCITATION 2
 

@@ -66,7 +66,7 @@ pub const ENUMERATIONS: &[Enumeration] = &[
         name: "Drive",
         description: "What drives the muscle-tendon unit",
         items: &[
-            ("force", "tendon force imposed by input tendon.forceIn (MODEL.md section 3, mode 1)"),
+            ("force", "tendon force imposed by input tendon.forceIn (docs/model.md section 3, mode 1)"),
             ("length", "muscle-tendon displacement imposed by input mtu.lengthChange (mode 2)"),
             ("inverseDynamics", "tendon force from the planar inverse dynamics of the foot (section 2) of the grf, cop, ankle and foot inputs"),
             ("joint", "muscle-tendon displacement x1 from inputs ankle.angle and knee.angle through mtu.geometry (length drive, mode 2)"),
@@ -79,7 +79,7 @@ pub const ENUMERATIONS: &[Enumeration] = &[
         description: "Where the contractile-element force F_CE comes from",
         items: &[
             ("activeForce", "F_CE = input muscle.activeForce, N (muscle.activation is still integrated and reported, but moves nothing)"),
-            ("excitation", "F_CE = muscle.maxForce * muscle.activation (MODEL.md section 3), the activation following input \
+            ("excitation", "F_CE = muscle.maxForce * muscle.activation (docs/model.md section 3), the activation following input \
                             muscle.excitation with first-order dynamics (muscle.activationDynamics, muscle.activationTime, \
                             muscle.deactivationTime)"),
         ],
@@ -210,7 +210,7 @@ pub const VARIABLES: &[Variable] = &[
     Variable {
         name: names::TENDON_ALPHA, vr: 6, causality: Parameter, variability: Fixed,
         kind: Kind::Integer { start: 1, min: 1, max: 3 },
-        description: "Tendon law exponent alpha: 1 linear, 2 or 3 non-linear (MODEL.md Eqn 4.11)",
+        description: "Tendon law exponent alpha: 1 linear, 2 or 3 non-linear (docs/model.md Eqn 4.11)",
     },
     Variable {
         name: names::TENDON_REST_LENGTH, vr: 7, causality: Parameter, variability: Fixed,

@@ -8,7 +8,7 @@
 //! They live here, in the physics crate, rather than in the FMU crate because
 //! the harness already depends on achilles-model and not on the FMU (whose
 //! generated constants it cannot link); the names are those of the model's
-//! quantities (`MODEL.md`), which the drives ([`crate::drive`]) and the
+//! quantities (docs/model.md), which the drives ([`crate::drive`]) and the
 //! stepper's messages already use. The FMU's build script, which includes the
 //! table, has achilles-model as a build-dependency for them. A constant is
 //! the name's upper snake case, as the table's generated slot constants are

@@ -116,7 +116,7 @@ fn create_parent(path: &Path) -> Result<(), FitError> {
 fn start_values_header(report: &FitReport, best: &UnitParameters) -> Vec<String> {
     let mut header = vec![
         format!(
-            "Achilles FMU start values fitted by `harness fit` ({} fit, MODEL.md §5), SI units",
+            "Achilles FMU start values fitted by `harness fit` ({} fit, docs/model.md §5), SI units",
             report.recommended.replace('_', "-")
         ),
         format!(
