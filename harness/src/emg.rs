@@ -191,7 +191,10 @@ fn read_raw(path: &Path, names: &[String]) -> Result<Raw, String> {
                 }
             };
             let unit = analogs.units.get(c).cloned().unwrap_or_default();
-            channels.push((name.clone(), unit, analogs.channel(c)));
+            let values = c3d
+                .analog_channel(c, "an EMG channel")
+                .map_err(|e| e.to_string())?;
+            channels.push((name.clone(), unit, values));
         }
         let time = (0..analogs.samples()).map(|s| c3d.analog_time(s)).collect();
         return Ok(Raw {

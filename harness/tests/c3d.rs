@@ -397,3 +397,70 @@ fn non_finite_scales_and_misshapen_calibrations_are_refused_by_name() {
     // the calibration as stored still reads: TYPE-4.C3D's plate against TYPE-2.C3D's
     assert_eq!(read("TYPE-4.C3D").plates[0].kind, PlateType::Type4);
 }
+
+/// Issue 21: a zero ANALOG:SCALE of a channel read every value of it as 0 without a word
+/// (walk.c3d's plate 1 Fz 0 N). A plate's channel of scale 0 is now refused when the file
+/// is read, naming the channel's index and label, the plate and the parameter (at its byte);
+/// a channel no plate reads (an EMG channel) is kept until it is read, then refused the same
+/// way, and `harness c3d --output` (which writes every channel to analogs.csv) refuses it.
+/// A non-finite scale is refused, as before, now naming the channel.
+#[test]
+fn a_zero_or_non_finite_channel_scale_is_refused_by_name() {
+    let walk = read("walk.c3d");
+    let scale_at = walk.parameters.get("ANALOG", "SCALE").unwrap().offset;
+    let fz1 = hostile_c3d::walk_channel("Force.Fz1");
+    assert_eq!(fz1, 2);
+    assert_eq!(walk.plates[0].channels[2], fz1);
+    let e = refusal(&hostile_c3d::analog_scale(fz1, 0.0));
+    assert!(
+        e.contains(&format!(
+            "hostile.c3d: byte {scale_at}: parameter ANALOG:SCALE: channel 3 'Force.Fz1' \
+             (force plate 1, FORCE_PLATFORM:CHANNEL): the scale is 0, which reads every \
+             value of the channel as 0"
+        )),
+        "{e}"
+    );
+    let e = refusal(&hostile_c3d::analog_scale(fz1, f32::NAN));
+    assert!(
+        e.contains(
+            "parameter ANALOG:SCALE: channel 3 'Force.Fz1': the scale NaN is not a finite number"
+        ),
+        "{e}"
+    );
+    let emg7 = hostile_c3d::walk_channel("Sensor 7.IM EMG7");
+    let e = refusal(&hostile_c3d::analog_scale(emg7, f32::INFINITY));
+    assert!(
+        e.contains(&format!(
+            "channel {} 'Sensor 7.IM EMG7': the scale inf is not a finite number",
+            emg7 + 1
+        )),
+        "{e}"
+    );
+
+    // an EMG channel of scale 0: the plates read as before, the channel is refused when read
+    let bytes = hostile_c3d::analog_scale(emg7, 0.0);
+    let c3d = C3d::parse(&bytes, Path::new("emg.c3d"), ReadOptions::default()).unwrap();
+    for (plate, original) in c3d.plates.iter().zip(&walk.plates) {
+        assert!(plate.force == original.force && plate.moment == original.moment);
+    }
+    assert_eq!(c3d.plates.len(), 4);
+    assert_eq!(c3d.analogs.scales[emg7], 0.0);
+    let e = c3d.analog_channel(emg7, "an EMG channel").unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        format!(
+            "emg.c3d: byte {scale_at}: parameter ANALOG:SCALE: channel {} 'Sensor 7.IM EMG7' \
+             (an EMG channel): the scale is 0, which reads every value of the channel as 0; \
+             give the channel's scale (units per count or volt)",
+            emg7 + 1
+        )
+    );
+    let emg5 = hostile_c3d::walk_channel("Sensor 5.IM EMG5");
+    assert_eq!(
+        c3d.analog_channel(emg5, "an EMG channel").unwrap(),
+        walk.analogs.channel(emg5)
+    );
+    let dir = tempfile::TempDir::new().unwrap();
+    let e = harness::c3d::export::write_tables(&c3d, dir.path()).unwrap_err();
+    assert!(e.contains("(analogs.csv): the scale is 0"), "{e}");
+}

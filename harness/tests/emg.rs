@@ -467,3 +467,28 @@ fn an_opensim_storage_column_is_processed_like_a_csv_column() {
         fs::read_to_string(dir.path().join("b.csv")).expect("written")
     );
 }
+
+#[path = "common/hostile_c3d.rs"]
+mod hostile_c3d;
+
+/// Issue 21: walk.c3d with EMG7's ANALOG:SCALE 0 gave an envelope of zeros; `harness emg`
+/// now refuses the channel by index, label and parameter (walk.c3d's ANALOG:SCALE record is
+/// at byte 15805).
+#[test]
+fn an_emg_channel_of_scale_zero_is_refused() {
+    let dir = TempDir::new().expect("temp dir");
+    let input = dir.path().join("scale0.c3d");
+    let emg7 = hostile_c3d::walk_channel("Sensor 7.IM EMG7");
+    fs::write(&input, hostile_c3d::analog_scale(emg7, 0.0)).unwrap();
+    let out = dir.path().join("env.csv");
+    let error = emg_run(&config(input, &["Sensor 7.IM EMG7"], out.clone())).expect_err("0");
+    assert!(
+        error.contains(&format!(
+            "scale0.c3d: byte 15805: parameter ANALOG:SCALE: channel {} 'Sensor 7.IM EMG7' (an \
+             EMG channel): the scale is 0",
+            emg7 + 1
+        )),
+        "{error}"
+    );
+    assert!(!out.exists());
+}

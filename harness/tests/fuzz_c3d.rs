@@ -5,7 +5,7 @@
 //! Inputs: the real files (c3d.org's Eb015pi/vr/sr and TYPE-2/3/4 samples, walk.c3d) and
 //! the hostile files of issue 21 built from them (`common/hostile_c3d.rs`: NaN GEN_SCALE,
 //! misshapen or NaN CAL_MATRIX, NaN CORNERS/ORIGIN, a duplicated label, NaN plate samples,
-//! a marker 2·10¹¹ mm away), cut at any length, with bits flipped and bytes replaced anywhere (weighted towards the
+//! a marker 2·10¹¹ mm away, a zero ANALOG:SCALE on a plate's Fz and on an EMG channel), cut at any length, with bits flipped and bytes replaced anywhere (weighted towards the
 //! header and the parameter section, where a flip changes counts, offsets, types and
 //! dimensions), plus random bytes behind a valid header key.
 //!
@@ -149,7 +149,9 @@ fn mutated_c3d_files_never_panic() {
 }
 
 /// The hostile seeds as they are: each read or refused naming the file, never a panic;
-/// those whose garbage the reader can see (issue 21) are refused.
+/// those whose garbage the reader can see (issue 21) are refused. A zero ANALOG:SCALE is
+/// refused on a plate's channel (Fz1); on an EMG channel it is refused when that channel is
+/// read ([`C3d::analog_channel`]), so the file reads.
 #[test]
 fn hostile_seeds_are_refused_by_name_or_read() {
     for (name, bytes) in &seeds()[NAMES.len()..] {
@@ -157,7 +159,8 @@ fn hostile_seeds_are_refused_by_name_or_read() {
         let read = C3d::parse(bytes, Path::new(name), ReadOptions::default()).is_ok();
         let refused = name.starts_with("gen_scale")
             || name.starts_with("cal_matrix")
-            || name.ends_with("_nan.c3d") && !name.starts_with("plate4");
+            || name.ends_with("_nan.c3d") && !name.starts_with("plate4")
+            || name == "scale_zero_fz1.c3d";
         assert_eq!(read, !refused, "{name}");
     }
 }

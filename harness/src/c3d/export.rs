@@ -11,18 +11,59 @@
 use super::C3d;
 use std::path::Path;
 
-/// Writes the tables of `c3d` into `dir` (created if needed).
+/// Writes the tables of `c3d` into `dir` (created if needed). Every analog channel is
+/// written, so a channel of ANALOG:SCALE 0 is refused ([`C3d::analog_channel`]).
 pub fn write_tables(c3d: &C3d, dir: &Path) -> Result<(), String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    let writer = |name: &str| {
-        let path = dir.join(name);
-        csv::Writer::from_path(&path).map_err(|e| format!("{}: {e}", path.display()))
-    };
-    let fail =
-        |name: &'static str| move |e: csv::Error| format!("{}: {e}", dir.join(name).display());
-    let number = |x: f64| format!("{x}");
+    for c in 0..c3d.analogs.labels.len() {
+        c3d.analog_channel(c, "analogs.csv")
+            .map_err(|e| e.to_string())?;
+    }
+    write_csv(dir, "info.csv", strings(["key", "value"]), info_rows(c3d))?;
+    write_csv(dir, "points.csv", points_header(c3d), points_rows(c3d))?;
+    let mut header = strings(["sample", "time"]);
+    header.extend(c3d.analogs.labels.iter().cloned());
+    write_csv(dir, "analogs.csv", header, analogs_rows(c3d))?;
+    write_csv(dir, "plates.csv", plates_header(c3d), plates_rows(c3d))?;
+    let events = c3d
+        .events
+        .iter()
+        .map(|e| vec![e.context.clone(), e.label.clone(), number(e.time_s)]);
+    write_csv(
+        dir,
+        "events.csv",
+        strings(["context", "label", "time"]),
+        events,
+    )
+}
 
-    let mut info = writer("info.csv")?;
+/// Writes `dir/name`: the header, then the rows.
+fn write_csv(
+    dir: &Path,
+    name: &str,
+    header: Vec<String>,
+    rows: impl IntoIterator<Item = Vec<String>>,
+) -> Result<(), String> {
+    let path = dir.join(name);
+    let fail = |e: csv::Error| format!("{}: {e}", path.display());
+    let mut writer = csv::Writer::from_path(&path).map_err(fail)?;
+    writer.write_record(&header).map_err(fail)?;
+    for row in rows {
+        writer.write_record(&row).map_err(fail)?;
+    }
+    writer.flush().map_err(|e| e.to_string())
+}
+
+fn strings<const N: usize>(cells: [&str; N]) -> Vec<String> {
+    cells.iter().map(|c| c.to_string()).collect()
+}
+
+/// The shortest form that reads back to the same f64.
+fn number(x: f64) -> String {
+    format!("{x}")
+}
+
+fn info_rows(c3d: &C3d) -> Vec<Vec<String>> {
     let mass = c3d.mass.clone();
     let rows: Vec<(&str, String)> = vec![
         ("processor", c3d.processor.name().to_string()),
@@ -43,24 +84,24 @@ pub fn write_tables(c3d: &C3d, dir: &Path) -> Result<(), String> {
         ("plates", c3d.plates.len().to_string()),
         ("events", c3d.events.len().to_string()),
     ];
-    info.write_record(["key", "value"])
-        .map_err(fail("info.csv"))?;
-    for (key, value) in rows {
-        info.write_record([key, value.as_str()])
-            .map_err(fail("info.csv"))?;
-    }
-    info.flush().map_err(|e| e.to_string())?;
+    rows.into_iter()
+        .map(|(key, value)| vec![key.to_string(), value])
+        .collect()
+}
 
-    let mut points = writer("points.csv")?;
-    let mut header = vec!["frame".to_string(), "time".to_string()];
+fn points_header(c3d: &C3d) -> Vec<String> {
+    let mut header = strings(["frame", "time"]);
     for label in &c3d.points.labels {
         for part in ["x", "y", "z", "residual", "cameras"] {
             header.push(format!("{label}.{part}"));
         }
     }
-    points.write_record(&header).map_err(fail("points.csv"))?;
+    header
+}
+
+fn points_rows(c3d: &C3d) -> impl Iterator<Item = Vec<String>> + '_ {
     let n = c3d.points.labels.len();
-    for f in 0..c3d.points.frames {
+    (0..c3d.points.frames).map(move |f| {
         let mut row = vec![(c3d.first_frame + f).to_string(), number(c3d.frame_time(f))];
         for p in 0..n {
             let i = f * n + p;
@@ -73,28 +114,25 @@ pub fn write_tables(c3d: &C3d, dir: &Path) -> Result<(), String> {
             ]);
             row.push(c3d.points.cameras[i].to_string());
         }
-        points.write_record(&row).map_err(fail("points.csv"))?;
-    }
-    points.flush().map_err(|e| e.to_string())?;
+        row
+    })
+}
 
-    let mut analogs = writer("analogs.csv")?;
-    let mut header = vec!["sample".to_string(), "time".to_string()];
-    header.extend(c3d.analogs.labels.iter().cloned());
-    analogs.write_record(&header).map_err(fail("analogs.csv"))?;
+fn analogs_rows(c3d: &C3d) -> impl Iterator<Item = Vec<String>> + '_ {
     let channels = c3d.analogs.labels.len();
-    for s in 0..c3d.analogs.samples() {
+    (0..c3d.analogs.samples()).map(move |s| {
         let mut row = vec![s.to_string(), number(c3d.analog_time(s))];
         row.extend(
             c3d.analogs.values[s * channels..(s + 1) * channels]
                 .iter()
                 .map(|&v| number(v)),
         );
-        analogs.write_record(&row).map_err(fail("analogs.csv"))?;
-    }
-    analogs.flush().map_err(|e| e.to_string())?;
+        row
+    })
+}
 
-    let mut plates = writer("plates.csv")?;
-    let mut header = vec!["sample".to_string(), "time".to_string()];
+fn plates_header(c3d: &C3d) -> Vec<String> {
+    let mut header = strings(["sample", "time"]);
     for k in 1..=c3d.plates.len() {
         for quantity in ["force", "moment", "cop", "free_moment"] {
             for axis in ["x", "y", "z"] {
@@ -102,9 +140,12 @@ pub fn write_tables(c3d: &C3d, dir: &Path) -> Result<(), String> {
             }
         }
     }
-    plates.write_record(&header).map_err(fail("plates.csv"))?;
+    header
+}
+
+fn plates_rows(c3d: &C3d) -> impl Iterator<Item = Vec<String>> + '_ {
     let samples = c3d.plates.first().map_or(0, |p| p.force.len());
-    for s in 0..samples {
+    (0..samples).map(move |s| {
         let mut row = vec![s.to_string(), number(c3d.analog_time(s))];
         for plate in &c3d.plates {
             for v in [
@@ -116,23 +157,6 @@ pub fn write_tables(c3d: &C3d, dir: &Path) -> Result<(), String> {
                 row.extend(v.iter().map(|&x| number(x)));
             }
         }
-        plates.write_record(&row).map_err(fail("plates.csv"))?;
-    }
-    plates.flush().map_err(|e| e.to_string())?;
-
-    let mut events = writer("events.csv")?;
-    events
-        .write_record(["context", "label", "time"])
-        .map_err(fail("events.csv"))?;
-    for e in &c3d.events {
-        events
-            .write_record([
-                e.context.as_str(),
-                e.label.as_str(),
-                number(e.time_s).as_str(),
-            ])
-            .map_err(fail("events.csv"))?;
-    }
-    events.flush().map_err(|e| e.to_string())?;
-    Ok(())
+        row
+    })
 }

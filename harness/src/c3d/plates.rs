@@ -97,141 +97,220 @@ pub fn read(
     threshold: f64,
     path: &Path,
 ) -> Result<Vec<ForcePlate>, C3dError> {
-    let Some(used) = parameters.get("FORCE_PLATFORM", "USED") else {
+    let Some(group) = PlateGroup::read(parameters, analogs, path)? else {
         return Ok(Vec::new());
     };
-    let used_parameter = used;
-    let used = used.count(path)?;
-    if used == 0 {
-        return Ok(Vec::new());
-    }
-    // bounds what is allocated below by the analog data already read
-    if used > analogs.labels.len() {
-        return Err(used_parameter.error(
-            path,
-            format!(
-                "{used} plates but only {} analog channels",
-                analogs.labels.len()
-            ),
-        ));
-    }
-    let get = |name: &str| {
-        parameters.get("FORCE_PLATFORM", name).ok_or_else(|| {
-            C3dError::new(path, format!("missing, but FORCE_PLATFORM:USED is {used}"))
-                .in_parameter(format!("FORCE_PLATFORM:{name}"))
-        })
-    };
-    let types = get("TYPE")?;
-    let type_values = types.numbers(path)?;
-    let channel = get("CHANNEL")?;
-    let channel_values = channel.numbers(path)?;
-    let rows = channel
-        .dimensions
-        .first()
-        .copied()
-        .unwrap_or(channel_values.len());
-    let corners = get("CORNERS")?;
-    let corner_values = corners.numbers(path)?;
-    let origin = get("ORIGIN")?;
-    let origin_values = origin.numbers(path)?;
-    let poly = parameters.get("FORCE_PLATFORM", "FPCOPPOLY");
-    let mut plates = Vec::with_capacity(used);
-    for i in 0..used {
-        let number = i + 1;
-        let kind = match type_values.get(i).copied() {
-            Some(1.0) => PlateType::Type1,
-            Some(2.0) => PlateType::Type2,
-            Some(3.0) => PlateType::Type3,
-            Some(4.0) => PlateType::Type4,
-            Some(other) => {
-                return Err(types.error(
-                    path,
-                    format!("plate {number}: type {other} is not read (only TYPE 1, 2, 3 and 4)"),
-                ))
-            }
-            None => {
-                return Err(types.error(
-                    path,
-                    format!(
-                        "has {} values, FORCE_PLATFORM:USED is {used}",
-                        type_values.len()
-                    ),
-                ))
-            }
+    (0..group.used)
+        .map(|i| plate(&group, i, analogs, threshold))
+        .collect()
+}
+
+/// The FORCE_PLATFORM parameters every plate reads, with their values.
+struct PlateGroup<'p> {
+    parameters: &'p Parameters,
+    path: &'p Path,
+    /// FORCE_PLATFORM:USED.
+    used: usize,
+    types: (&'p Parameter, Vec<f64>),
+    channel: (&'p Parameter, Vec<f64>),
+    /// Rows of CHANNEL: the channels per plate.
+    rows: usize,
+    corners: (&'p Parameter, Vec<f64>),
+    origin: (&'p Parameter, Vec<f64>),
+    poly: Option<&'p Parameter>,
+}
+
+impl<'p> PlateGroup<'p> {
+    /// None when FORCE_PLATFORM:USED is absent or 0; an error when a parameter the plates
+    /// need is missing or USED exceeds the analog channels.
+    fn read(
+        parameters: &'p Parameters,
+        analogs: &Analogs,
+        path: &'p Path,
+    ) -> Result<Option<PlateGroup<'p>>, C3dError> {
+        let Some(used_parameter) = parameters.get("FORCE_PLATFORM", "USED") else {
+            return Ok(None);
         };
+        let used = used_parameter.count(path)?;
+        if used == 0 {
+            return Ok(None);
+        }
+        // bounds what is allocated below by the analog data already read
+        if used > analogs.labels.len() {
+            return Err(used_parameter.error(
+                path,
+                format!(
+                    "{used} plates but only {} analog channels",
+                    analogs.labels.len()
+                ),
+            ));
+        }
+        let mut group = PlateGroup {
+            parameters,
+            path,
+            used,
+            types: (used_parameter, Vec::new()),
+            channel: (used_parameter, Vec::new()),
+            rows: 0,
+            corners: (used_parameter, Vec::new()),
+            origin: (used_parameter, Vec::new()),
+            poly: parameters.get("FORCE_PLATFORM", "FPCOPPOLY"),
+        };
+        group.types = group.with_numbers("TYPE")?;
+        group.channel = group.with_numbers("CHANNEL")?;
+        group.rows = (group.channel.0.dimensions.first().copied()).unwrap_or(group.channel.1.len());
+        group.corners = group.with_numbers("CORNERS")?;
+        group.origin = group.with_numbers("ORIGIN")?;
+        Ok(Some(group))
+    }
+
+    /// FORCE_PLATFORM:`name`, refused by name when missing.
+    fn get(&self, name: &str) -> Result<&'p Parameter, C3dError> {
+        self.parameters.get("FORCE_PLATFORM", name).ok_or_else(|| {
+            C3dError::new(
+                self.path,
+                format!("missing, but FORCE_PLATFORM:USED is {}", self.used),
+            )
+            .in_parameter(format!("FORCE_PLATFORM:{name}"))
+        })
+    }
+
+    fn with_numbers(&self, name: &str) -> Result<(&'p Parameter, Vec<f64>), C3dError> {
+        let p = self.get(name)?;
+        Ok((p, p.numbers(self.path)?))
+    }
+
+    /// Plate `i`'s TYPE.
+    fn kind(&self, i: usize) -> Result<PlateType, C3dError> {
+        let (types, values) = &self.types;
+        match values.get(i).copied() {
+            Some(1.0) => Ok(PlateType::Type1),
+            Some(2.0) => Ok(PlateType::Type2),
+            Some(3.0) => Ok(PlateType::Type3),
+            Some(4.0) => Ok(PlateType::Type4),
+            Some(other) => Err(types.error(
+                self.path,
+                format!(
+                    "plate {}: type {other} is not read (only TYPE 1, 2, 3 and 4)",
+                    i + 1
+                ),
+            )),
+            None => Err(types.error(
+                self.path,
+                format!(
+                    "has {} values, FORCE_PLATFORM:USED is {}",
+                    values.len(),
+                    self.used
+                ),
+            )),
+        }
+    }
+
+    /// Plate `i`'s analog channels, 0-based: 8 for TYPE 3, else 6, each of a channel of
+    /// the file whose ANALOG:SCALE is not 0.
+    fn channels(
+        &self,
+        i: usize,
+        kind: PlateType,
+        analogs: &Analogs,
+    ) -> Result<Vec<usize>, C3dError> {
+        let (channel, values) = &self.channel;
+        let (number, rows, width) = (i + 1, self.rows, analogs.labels.len());
         let n = if kind == PlateType::Type3 { 8 } else { 6 };
         if rows < n {
             return Err(channel.error(
-                path,
+                self.path,
                 format!(
                     "plate {number}: {rows} channels per plate, TYPE {} needs {n}",
-                    type_values[i]
+                    self.types.1[i]
                 ),
             ));
         }
         let mut channels = Vec::with_capacity(n);
         for k in 0..n {
-            let value = channel_values.get(i * rows + k).copied().ok_or_else(|| {
+            let value = values.get(i * rows + k).copied().ok_or_else(|| {
                 channel.error(
-                    path,
+                    self.path,
                     format!(
-                        "plate {number}: has {} values, not enough for {used} plates",
-                        channel_values.len()
+                        "plate {number}: has {} values, not enough for {} plates",
+                        values.len(),
+                        self.used
                     ),
                 )
             })?;
-            if value.fract() != 0.0 || value < 1.0 || value > analogs.labels.len() as f64 {
+            if value.fract() != 0.0 || value < 1.0 || value > width as f64 {
                 return Err(channel.error(
-                    path,
+                    self.path,
                     format!(
-                        "plate {number}: channel {value} is not one of the {} analog channels",
-                        analogs.labels.len()
+                        "plate {number}: channel {value} is not one of the {width} analog channels"
                     ),
                 ));
             }
             channels.push(value as usize - 1);
         }
+        for &c in &channels {
+            let user = format!("force plate {number}, FORCE_PLATFORM:CHANNEL");
+            super::read::check_scale(self.parameters, analogs, c, &user, self.path)?;
+        }
+        Ok(channels)
+    }
+
+    /// Plate `i`'s four corners, lab frame, each finite.
+    fn corners(&self, i: usize) -> Result<[Vector3<f64>; 4], C3dError> {
+        let (corners, values) = &self.corners;
         let corner = |k: usize| -> Result<Vector3<f64>, C3dError> {
             let at = i * 12 + k * 3;
-            match corner_values.get(at..at + 3) {
+            match values.get(at..at + 3) {
                 Some(v) if v.iter().all(|x| x.is_finite()) => Ok(Vector3::new(v[0], v[1], v[2])),
                 Some(_) => Err(corners.error(
-                    path,
-                    format!("plate {number}: corner {} is not finite", k + 1),
+                    self.path,
+                    format!("plate {}: corner {} is not finite", i + 1, k + 1),
                 )),
                 None => Err(corners.error(
-                    path,
+                    self.path,
                     format!(
-                        "has {} values, {used} plates need {}",
-                        corner_values.len(),
-                        12 * used
+                        "has {} values, {} plates need {}",
+                        values.len(),
+                        self.used,
+                        12 * self.used
                     ),
                 )),
             }
         };
-        let c = [corner(0)?, corner(1)?, corner(2)?, corner(3)?];
+        Ok([corner(0)?, corner(1)?, corner(2)?, corner(3)?])
+    }
+
+    /// The plate-to-lab rotation of plate `i` from its corners (see the conventions).
+    fn rotation(&self, i: usize, c: &[Vector3<f64>; 4]) -> Result<Matrix3<f64>, C3dError> {
         let x = c[0] - c[1];
         let y0 = c[0] - c[3];
         let z = x.cross(&y0);
         let y = z.cross(&x);
         let (nx, ny, nz) = (x.norm(), y.norm(), z.norm());
         if !(nx > 0.0 && ny > 0.0 && nz > 0.0) {
-            return Err(corners.error(
-                path,
-                format!("plate {number}: the corners do not span a surface"),
+            return Err(self.corners.0.error(
+                self.path,
+                format!("plate {}: the corners do not span a surface", i + 1),
             ));
         }
-        let rotation = Matrix3::from_columns(&[x / nx, y / ny, z / nz]);
-        let mut o = match origin_values.get(i * 3..i * 3 + 3) {
+        Ok(Matrix3::from_columns(&[x / nx, y / ny, z / nz]))
+    }
+
+    /// Plate `i`'s ORIGIN as used: TYPE 1 keeps only z; a positive z is the older AMTI
+    /// convention and the vector is negated.
+    fn origin(&self, i: usize, kind: PlateType) -> Result<Vector3<f64>, C3dError> {
+        let (origin, values) = &self.origin;
+        let mut o = match values.get(i * 3..i * 3 + 3) {
             Some(v) if v.iter().all(|x| x.is_finite()) => Vector3::new(v[0], v[1], v[2]),
-            Some(_) => return Err(origin.error(path, format!("plate {number}: not finite"))),
+            Some(_) => return Err(origin.error(self.path, format!("plate {}: not finite", i + 1))),
             None => {
                 return Err(origin.error(
-                    path,
+                    self.path,
                     format!(
-                        "has {} values, {used} plates need {}",
-                        origin_values.len(),
-                        3 * used
+                        "has {} values, {} plates need {}",
+                        values.len(),
+                        self.used,
+                        3 * self.used
                     ),
                 ))
             }
@@ -242,114 +321,183 @@ pub fn read(
         if o.z > 0.0 {
             o = -o;
         }
-        let calibration = if kind == PlateType::Type4 {
-            Some(calibration(get("CAL_MATRIX")?, i, used, path)?)
+        Ok(o)
+    }
+
+    /// Plate `i`'s 12 FPCOPPOLY coefficients, for a TYPE 3 plate of a file that has them.
+    fn polynomial(&self, i: usize, kind: PlateType) -> Result<Option<Vec<f64>>, C3dError> {
+        let (PlateType::Type3, Some(p)) = (kind, self.poly) else {
+            return Ok(None);
+        };
+        let v = p.numbers(self.path)?;
+        let k = v.get(i * 12..i * 12 + 12).map(|s| s.to_vec());
+        if let Some(bad) = k.iter().flatten().find(|x| !x.is_finite()) {
+            return Err(p.error(
+                self.path,
+                format!(
+                    "plate {}: a coefficient is {bad}, not a finite number",
+                    i + 1
+                ),
+            ));
+        }
+        Ok(k)
+    }
+}
+
+/// Plate `i`: its geometry, then its load at every analog sample.
+fn plate(
+    group: &PlateGroup,
+    i: usize,
+    analogs: &Analogs,
+    threshold: f64,
+) -> Result<ForcePlate, C3dError> {
+    let kind = group.kind(i)?;
+    let channels = group.channels(i, kind, analogs)?;
+    let corners = group.corners(i)?;
+    let rotation = group.rotation(i, &corners)?;
+    let origin = group.origin(i, kind)?;
+    let calibration = match kind {
+        PlateType::Type4 => Some(calibration(
+            group.get("CAL_MATRIX")?,
+            i,
+            group.used,
+            group.path,
+        )?),
+        _ => None,
+    };
+    let sensor = Sensor {
+        kind,
+        origin,
+        calibration,
+        polynomial: group.polynomial(i, kind)?,
+    };
+    let mut plate = ForcePlate {
+        kind,
+        channels,
+        corners,
+        origin,
+        rotation,
+        force: Vec::new(),
+        moment: Vec::new(),
+        cop: Vec::new(),
+        free_moment: Vec::new(),
+    };
+    plate.push_loads(&sensor, analogs, threshold);
+    Ok(plate)
+}
+
+/// What turns a plate's channels into its load, in plate coordinates.
+struct Sensor {
+    kind: PlateType,
+    /// ORIGIN as used.
+    origin: Vector3<f64>,
+    /// TYPE 4's CAL_MATRIX.
+    calibration: Option<Matrix6<f64>>,
+    /// TYPE 3's FPCOPPOLY.
+    polynomial: Option<Vec<f64>>,
+}
+
+/// A plate's load in plate coordinates: force, moment about the surface centre, CoP from
+/// the centre, free moment.
+struct Load {
+    force: Vector3<f64>,
+    moment: Vector3<f64>,
+    cop: Vector3<f64>,
+    free: Vector3<f64>,
+}
+
+impl Sensor {
+    /// The load of one sample, `ch(k)` being the plate's k-th channel.
+    fn load(&self, ch: impl Fn(usize) -> f64) -> Load {
+        if self.kind == PlateType::Type1 {
+            let force = Vector3::new(ch(0), ch(1), ch(2));
+            let cop = Vector3::new(ch(3), ch(4), 0.0);
+            let free = Vector3::new(0.0, 0.0, ch(5));
+            // moment about the centre of a force at the CoP plus the free moment
+            return Load {
+                force,
+                moment: cop.cross(&force) + free,
+                cop,
+                free,
+            };
+        }
+        let (f, m, surface) = if self.kind == PlateType::Type3 {
+            let (f, m) = kistler(self.origin.x, self.origin.y, &ch);
+            (f, m, Vector3::new(0.0, 0.0, self.origin.z))
         } else {
-            None
-        };
-        let polynomial: Option<Vec<f64>> = match (kind, poly) {
-            (PlateType::Type3, Some(p)) => {
-                let v = p.numbers(path)?;
-                let k = v.get(i * 12..i * 12 + 12).map(|s| s.to_vec());
-                if let Some(bad) = k.iter().flatten().find(|x| !x.is_finite()) {
-                    return Err(p.error(
-                        path,
-                        format!("plate {number}: a coefficient is {bad}, not a finite number"),
-                    ));
-                }
-                k
+            let mut raw = Vector6::new(ch(0), ch(1), ch(2), ch(3), ch(4), ch(5));
+            if let Some(cal) = &self.calibration {
+                raw = cal * raw;
             }
-            _ => None,
+            (
+                raw.fixed_rows::<3>(0).into(),
+                raw.fixed_rows::<3>(3).into(),
+                self.origin,
+            )
         };
+        let m_c = m + f.cross(&surface);
+        let mut cop = Vector3::new(-m_c.y / f.z, m_c.x / f.z, 0.0);
+        if let Some(k) = &self.polynomial {
+            cop = kistler_cop_correction(k, cop);
+        }
+        Load {
+            force: f,
+            moment: m_c,
+            cop,
+            free: m_c + f.cross(&cop),
+        }
+    }
+}
+
+/// Kistler's force and moment (about the sensor plane's centre) from the eight channels
+/// fx12 fx34 fy14 fy23 fz1 fz2 fz3 fz4, sensor offsets `a`, `b`.
+fn kistler(a: f64, b: f64, ch: impl Fn(usize) -> f64) -> (Vector3<f64>, Vector3<f64>) {
+    let fz = [ch(4), ch(5), ch(6), ch(7)];
+    (
+        Vector3::new(ch(0) + ch(1), ch(2) + ch(3), fz.iter().sum()),
+        Vector3::new(
+            b * (fz[0] + fz[1] - fz[2] - fz[3]),
+            a * (-fz[0] + fz[1] + fz[2] - fz[3]),
+            b * (ch(1) - ch(0)) + a * (ch(2) - ch(3)),
+        ),
+    )
+}
+
+/// The CoP `p` corrected by Kistler's polynomial of coefficients `k` (FPCOPPOLY).
+fn kistler_cop_correction(k: &[f64], mut p: Vector3<f64>) -> Vector3<f64> {
+    let (x, y) = (p.x, p.y);
+    let dx = (k[0] * y.powi(4) + k[1] * y.powi(2) + k[2]) * x.powi(3)
+        + (k[3] * y.powi(4) + k[4] * y.powi(2) + k[5]) * x;
+    let dy = (k[6] * x.powi(4) + k[7] * x.powi(2) + k[8]) * y.powi(3)
+        + (k[9] * x.powi(4) + k[10] * x.powi(2) + k[11]) * y;
+    p.x -= dx;
+    p.y -= dy;
+    p
+}
+
+impl ForcePlate {
+    /// Appends the load of every analog sample in the lab frame; the CoP and free moment
+    /// NaN while |F_z| is at most `threshold`.
+    fn push_loads(&mut self, sensor: &Sensor, analogs: &Analogs, threshold: f64) {
         let samples = analogs.samples();
-        let centre = c.iter().sum::<Vector3<f64>>() / 4.0;
-        let width = analogs.labels.len();
-        let (mut force, mut moment, mut cop, mut free) = (
-            Vec::with_capacity(samples),
-            Vec::with_capacity(samples),
-            Vec::with_capacity(samples),
-            Vec::with_capacity(samples),
-        );
+        let (centre, width) = (self.centre(), analogs.labels.len());
+        self.force.reserve(samples);
+        self.moment.reserve(samples);
+        self.cop.reserve(samples);
+        self.free_moment.reserve(samples);
         for s in 0..samples {
-            let ch = |k: usize| analogs.values[s * width + channels[k]];
-            // load on the plate, plate frame: force, moment about the surface centre, CoP
-            // from the centre, free moment
-            let (f, m_c, p, t): (Vector3<f64>, Vector3<f64>, Vector3<f64>, Vector3<f64>) =
-                match kind {
-                    PlateType::Type1 => {
-                        let f = Vector3::new(ch(0), ch(1), ch(2));
-                        let p = Vector3::new(ch(3), ch(4), 0.0);
-                        let t = Vector3::new(0.0, 0.0, ch(5));
-                        // moment about the centre of a force f at p plus the free moment
-                        (f, p.cross(&f) + t, p, t)
-                    }
-                    PlateType::Type2 | PlateType::Type4 | PlateType::Type3 => {
-                        let (f, m) = if kind == PlateType::Type3 {
-                            let (a, b) = (o.x, o.y);
-                            let fz = [ch(4), ch(5), ch(6), ch(7)];
-                            (
-                                Vector3::new(ch(0) + ch(1), ch(2) + ch(3), fz.iter().sum()),
-                                Vector3::new(
-                                    b * (fz[0] + fz[1] - fz[2] - fz[3]),
-                                    a * (-fz[0] + fz[1] + fz[2] - fz[3]),
-                                    b * (ch(1) - ch(0)) + a * (ch(2) - ch(3)),
-                                ),
-                            )
-                        } else {
-                            let mut raw = Vector6::new(ch(0), ch(1), ch(2), ch(3), ch(4), ch(5));
-                            if let Some(cal) = &calibration {
-                                raw = cal * raw;
-                            }
-                            (
-                                Vector3::new(raw[0], raw[1], raw[2]),
-                                Vector3::new(raw[3], raw[4], raw[5]),
-                            )
-                        };
-                        let surface = if kind == PlateType::Type3 {
-                            Vector3::new(0.0, 0.0, o.z)
-                        } else {
-                            o
-                        };
-                        let m_c = m + f.cross(&surface);
-                        let mut p = Vector3::new(-m_c.y / f.z, m_c.x / f.z, 0.0);
-                        if let Some(k) = &polynomial {
-                            let (x, y) = (p.x, p.y);
-                            let dx = (k[0] * y.powi(4) + k[1] * y.powi(2) + k[2]) * x.powi(3)
-                                + (k[3] * y.powi(4) + k[4] * y.powi(2) + k[5]) * x;
-                            let dy = (k[6] * x.powi(4) + k[7] * x.powi(2) + k[8]) * y.powi(3)
-                                + (k[9] * x.powi(4) + k[10] * x.powi(2) + k[11]) * y;
-                            p.x -= dx;
-                            p.y -= dy;
-                        }
-                        let t = m_c + f.cross(&p);
-                        (f, m_c, p, t)
-                    }
-                };
-            let on_foot = rotation * f;
-            let loaded = f.z.abs() > threshold;
-            force.push(on_foot);
-            moment.push(rotation * m_c);
-            if loaded {
-                cop.push(rotation * p + centre);
-                free.push(rotation * t);
+            let load = sensor.load(|k| analogs.values[s * width + self.channels[k]]);
+            self.force.push(self.rotation * load.force);
+            self.moment.push(self.rotation * load.moment);
+            if load.force.z.abs() > threshold {
+                self.cop.push(self.rotation * load.cop + centre);
+                self.free_moment.push(self.rotation * load.free);
             } else {
-                cop.push(Vector3::repeat(f64::NAN));
-                free.push(Vector3::repeat(f64::NAN));
+                self.cop.push(Vector3::repeat(f64::NAN));
+                self.free_moment.push(Vector3::repeat(f64::NAN));
             }
         }
-        plates.push(ForcePlate {
-            kind,
-            channels,
-            corners: c,
-            origin: o,
-            rotation,
-            force,
-            moment,
-            cop,
-            free_moment: free,
-        });
     }
-    Ok(plates)
 }
 
 /// Plate `i`'s (0-based) 6 × 6 CAL_MATRIX (row r, column c = value[r + 6c] of its block):

@@ -57,6 +57,28 @@ pub fn gen_scale(value: f32) -> Vec<u8> {
     bytes
 }
 
+/// The 0-based analog channel of walk.c3d labelled `label`.
+pub fn walk_channel(label: &str) -> usize {
+    let c3d = parse(&walk_bytes());
+    let found: Vec<usize> = (0..c3d.analogs.labels.len())
+        .filter(|&c| c3d.analogs.labels[c] == label)
+        .collect();
+    assert_eq!(found.len(), 1, "{label}");
+    found[0]
+}
+
+/// walk.c3d with ANALOG:SCALE of channel `c` (0-based) = `value` (walk.c3d's 248 scales are
+/// floats in the one parameter SCALE).
+pub fn analog_scale(c: usize, value: f32) -> Vec<u8> {
+    let mut bytes = walk_bytes();
+    let c3d = parse(&bytes);
+    let scale = c3d.parameters.get("ANALOG", "SCALE").unwrap();
+    assert!(matches!(&scale.values, harness::c3d::Values::Floats(v) if v.len() > c));
+    let at = data_at(&c3d, "ANALOG", "SCALE") + 4 * c;
+    put_f32(&mut bytes, at, value);
+    bytes
+}
+
 /// walk.c3d with plate 1's first CORNERS (or ORIGIN) value NaN.
 pub fn plate_geometry_nan(name: &str) -> Vec<u8> {
     let mut bytes = walk_bytes();
@@ -170,5 +192,13 @@ pub fn all() -> Vec<(String, Vec<u8>)> {
             plate_samples_nan(4, 2.0, 5),
         ),
         ("rajc_far.c3d".into(), marker_shift("RAJC", 2.0, 2e11)),
+        (
+            "scale_zero_fz1.c3d".into(),
+            analog_scale(walk_channel("Force.Fz1"), 0.0),
+        ),
+        (
+            "scale_zero_emg7.c3d".into(),
+            analog_scale(walk_channel("Sensor 7.IM EMG7"), 0.0),
+        ),
     ]
 }
