@@ -158,6 +158,20 @@ impl Cursor<'_> {
 
 /// Parses the parameter section that starts at byte `start` of `bytes`.
 pub fn parse(bytes: &[u8], start: usize, path: &Path) -> Result<(Processor, Parameters), C3dError> {
+    let (processor, end) = section(bytes, start, path)?;
+    let cursor = Cursor { bytes, end, path };
+    let (groups, orphans) = records(&cursor, start + 4, processor)?;
+    Ok((
+        processor,
+        Parameters {
+            groups: adopt(groups, orphans),
+        },
+    ))
+}
+
+/// The section's processor (its byte 4) and where it ends: its block count (byte 3), or
+/// the end of the file when that is 0 or past it.
+fn section(bytes: &[u8], start: usize, path: &Path) -> Result<(Processor, usize), C3dError> {
     if bytes.len() < start.saturating_add(4) {
         return Err(C3dError::new(
             path,
@@ -181,15 +195,20 @@ pub fn parse(bytes: &[u8], start: usize, path: &Path) -> Result<(Processor, Para
     } else {
         declared_end.min(bytes.len())
     };
-    let cursor = Cursor { bytes, end, path };
+    Ok((processor, end))
+}
+
+/// The chain of records from byte `at`: the groups, and the parameters with their group id
+/// (a parameter may come before its group, which the format allows).
+fn records(
+    cursor: &Cursor,
+    mut at: usize,
+    processor: Processor,
+) -> Result<(Vec<Group>, Vec<(i8, Parameter)>), C3dError> {
+    let path = cursor.path;
     let mut groups: Vec<Group> = Vec::new();
-    // parameters seen before their group (allowed by the format)
     let mut orphans: Vec<(i8, Parameter)> = Vec::new();
-    let mut at = start + 4;
-    loop {
-        if at + 2 > end {
-            break;
-        }
+    while at + 2 <= cursor.end {
         let length = cursor.u8(at, "a record")? as i8;
         let id = cursor.u8(at + 1, "a record")? as i8;
         if length == 0 || id == 0 {
@@ -201,23 +220,8 @@ pub fn parse(bytes: &[u8], start: usize, path: &Path) -> Result<(Processor, Para
         let offset_at = at + 2 + length;
         let word = cursor.take(offset_at, 2, "the offset to the next record")?;
         let next = processor.i16([word[0], word[1]]);
-        let body = offset_at + 2;
         if id < 0 {
-            let gid = id.unsigned_abs() as i8;
-            if groups.iter().any(|g| g.id == gid) {
-                return Err(C3dError::new(
-                    path,
-                    format!("group id {gid} ('{name}') defined twice"),
-                )
-                .at(at)
-                .in_parameter(&name));
-            }
-            groups.push(Group {
-                name: name.clone(),
-                id: gid,
-                offset: at,
-                parameters: Vec::new(),
-            });
+            groups.push(group(&groups, id.unsigned_abs() as i8, &name, at, path)?);
         } else {
             let group_name = groups
                 .iter()
@@ -225,7 +229,7 @@ pub fn parse(bytes: &[u8], start: usize, path: &Path) -> Result<(Processor, Para
                 .map(|g| g.name.clone())
                 .unwrap_or_else(|| format!("group{id}"));
             let full_name = format!("{group_name}:{name}");
-            let parameter = parameter(&cursor, at, body, processor, full_name)?;
+            let parameter = parameter(cursor, at, offset_at + 2, processor, full_name)?;
             orphans.push((id, parameter));
         }
         if next <= 0 {
@@ -242,6 +246,29 @@ pub fn parse(bytes: &[u8], start: usize, path: &Path) -> Result<(Processor, Para
         }
         at = offset_at + next as usize;
     }
+    Ok((groups, orphans))
+}
+
+/// The group of id `gid` defined by the record at byte `at`; refused when `groups` has it.
+fn group(groups: &[Group], gid: i8, name: &str, at: usize, path: &Path) -> Result<Group, C3dError> {
+    if groups.iter().any(|g| g.id == gid) {
+        return Err(
+            C3dError::new(path, format!("group id {gid} ('{name}') defined twice"))
+                .at(at)
+                .in_parameter(name),
+        );
+    }
+    Ok(Group {
+        name: name.to_string(),
+        id: gid,
+        offset: at,
+        parameters: Vec::new(),
+    })
+}
+
+/// The parameters put in their groups (named after them). A parameter of a group the file
+/// never defines (seen in c3d.org's TYPE-2 sample) is kept in a group without a name.
+fn adopt(mut groups: Vec<Group>, orphans: Vec<(i8, Parameter)>) -> Vec<Group> {
     for (id, mut parameter) in orphans {
         match groups.iter_mut().find(|g| g.id == id) {
             Some(group) => {
@@ -250,26 +277,15 @@ pub fn parse(bytes: &[u8], start: usize, path: &Path) -> Result<(Processor, Para
                 }
                 group.parameters.push(parameter);
             }
-            None => {
-                // a parameter of a group the file never defines (seen in c3d.org's TYPE-2
-                // sample): kept in a group without a name
-                let index = match groups.iter().position(|g| g.id == id) {
-                    Some(index) => index,
-                    None => {
-                        groups.push(Group {
-                            name: String::new(),
-                            id,
-                            offset: parameter.offset,
-                            parameters: Vec::new(),
-                        });
-                        groups.len() - 1
-                    }
-                };
-                groups[index].parameters.push(parameter);
-            }
+            None => groups.push(Group {
+                name: String::new(),
+                id,
+                offset: parameter.offset,
+                parameters: vec![parameter],
+            }),
         }
     }
-    Ok((processor, Parameters { groups }))
+    groups
 }
 
 fn description(cursor: &Cursor, at: usize, _processor: Processor) -> Result<String, C3dError> {
