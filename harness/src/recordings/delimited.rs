@@ -63,35 +63,10 @@ pub(crate) fn parse(text: &str, path: &Path) -> Result<Recording, RecordingError
     }
     let cells = table::split_line(header, delimiter);
     let names = table::header_names(path, header_line, &cells)?;
-    match names.first() {
-        Some(first) if table::is_time_name(first) => {}
-        first => {
-            return Err(RecordingError::new(
-                path,
-                format!(
-                    "missing time column: the first column is '{}', expected 'time'",
-                    table::shorten(first.map_or("", String::as_str))
-                ),
-            )
-            .at_line(header_line))
-        }
-    }
-
+    table::time_first(path, header_line, &names, table::is_time_name)?;
     let mut builder = TableBuilder::new(path, 1, names[1..].to_vec());
-    let (body, first_line) = cursor.rest();
-    let mut last_line = header_line;
-    table::rows(path, body, first_line, delimiter, |line, cells| {
-        last_line = line;
-        builder.push(line, cells)
-    })?;
-    let (time, columns) = builder.finish(last_line)?;
-    Ok(Recording {
-        source: path.to_path_buf(),
-        time,
-        columns,
-        in_degrees: None,
-        metadata: Vec::new(),
-    })
+    let last_line = builder.read_rest(&cursor, delimiter, header_line)?;
+    builder.into_recording(last_line, None, Vec::new())
 }
 
 /// The text after a leading `%` or `#`, when `line` is a comment.

@@ -23,85 +23,23 @@ struct Count {
 /// Reads the text of an OpenSim `.mot`/`.sto` file; `path` is used in errors.
 pub(crate) fn parse(text: &str, path: &Path) -> Result<Recording, RecordingError> {
     let mut cursor = LineCursor::new(text);
-    let mut metadata = Vec::new();
-    let mut in_degrees = None;
-    let mut rows_count = None;
-    let mut saw_any = false;
-    loop {
-        let Some((line, content)) = cursor.next_line() else {
-            let message = if saw_any {
-                "truncated header: no 'endheader' line"
-            } else {
-                "file is empty"
-            };
-            let error = RecordingError::new(path, message);
-            return Err(if saw_any {
-                error.at_line(cursor.line())
-            } else {
-                error
-            });
-        };
-        let content = content.trim();
-        saw_any |= !content.is_empty();
-        if content.eq_ignore_ascii_case("endheader") {
-            break;
-        }
-        let Some((key, value)) = key_value(content) else {
-            if line == 1 && !content.is_empty() {
-                metadata.push(("title".to_string(), content.to_string()));
-            }
-            continue;
-        };
-        match key.to_ascii_lowercase().as_str() {
-            "indegrees" => in_degrees = Some(yes_no(path, line, &key, &value)?),
-            "nrows" | "datarows" => rows_count = Some(count(path, line, &key, &value)?),
-            // Stale counts are common (see above); a malformed one is still refused.
-            "ncolumns" | "datacolumns" => {
-                count(path, line, &key, &value)?;
-            }
-            _ => {}
-        }
-        metadata.push((key, value));
-    }
-
+    let header = header(&mut cursor, path)?;
     let Some((names_line, names_text)) = cursor.next_nonblank() else {
         return Err(
             RecordingError::new(path, "no column-name row after 'endheader'")
                 .at_line(cursor.line()),
         );
     };
-    let delimiter = match Delimiter::detect(names_text) {
-        Delimiter::Tab => Delimiter::Tab,
-        _ => Delimiter::Whitespace,
-    };
+    let delimiter = Delimiter::tab_or_whitespace(names_text);
     let cells = table::split_line(names_text, delimiter);
     let names = table::header_names(path, names_line, &cells)?;
-    match names.first() {
-        Some(first) if first.eq_ignore_ascii_case("time") => {}
-        Some(first) => {
-            return Err(RecordingError::new(
-                path,
-                format!(
-                    "missing time column: the first column is '{}', expected 'time'",
-                    table::shorten(first)
-                ),
-            )
-            .at_line(names_line))
-        }
-        None => {
-            return Err(
-                RecordingError::new(path, "the column-name row is empty").at_line(names_line)
-            )
-        }
+    if names.is_empty() {
+        return Err(RecordingError::new(path, "the column-name row is empty").at_line(names_line));
     }
+    table::time_first(path, names_line, &names, |n| n.eq_ignore_ascii_case("time"))?;
     let mut builder = TableBuilder::new(path, 1, names[1..].to_vec());
-    let (body, first_line) = cursor.rest();
-    let mut last_line = names_line;
-    table::rows(path, body, first_line, delimiter, |line, cells| {
-        last_line = line;
-        builder.push(line, cells)
-    })?;
-    if let Some(expected) = &rows_count {
+    let last_line = builder.read_rest(&cursor, delimiter, names_line)?;
+    if let Some(expected) = &header.rows {
         if expected.value != builder.rows() {
             return Err(RecordingError::new(
                 path,
@@ -115,14 +53,59 @@ pub(crate) fn parse(text: &str, path: &Path) -> Result<Recording, RecordingError
             .at_line(expected.line));
         }
     }
-    let (time, columns) = builder.finish(last_line)?;
-    Ok(Recording {
-        source: path.to_path_buf(),
-        time,
-        columns,
-        in_degrees,
-        metadata,
-    })
+    builder.into_recording(last_line, header.in_degrees, header.metadata)
+}
+
+/// What the header lines up to `endheader` say.
+struct Header {
+    metadata: Vec<(String, String)>,
+    in_degrees: Option<bool>,
+    /// `nRows` (or `datarows`).
+    rows: Option<Count>,
+}
+
+/// Reads the header lines through `endheader`: `key=value` pairs (a first line without
+/// `=` is the title), `inDegrees` and the counts checked for form.
+fn header(cursor: &mut LineCursor, path: &Path) -> Result<Header, RecordingError> {
+    let mut header = Header {
+        metadata: Vec::new(),
+        in_degrees: None,
+        rows: None,
+    };
+    let mut saw_any = false;
+    loop {
+        let Some((line, content)) = cursor.next_line() else {
+            return Err(if saw_any {
+                RecordingError::new(path, "truncated header: no 'endheader' line")
+                    .at_line(cursor.line())
+            } else {
+                RecordingError::new(path, "file is empty")
+            });
+        };
+        let content = content.trim();
+        saw_any |= !content.is_empty();
+        if content.eq_ignore_ascii_case("endheader") {
+            return Ok(header);
+        }
+        let Some((key, value)) = key_value(content) else {
+            if line == 1 && !content.is_empty() {
+                header
+                    .metadata
+                    .push(("title".to_string(), content.to_string()));
+            }
+            continue;
+        };
+        match key.to_ascii_lowercase().as_str() {
+            "indegrees" => header.in_degrees = Some(yes_no(path, line, &key, &value)?),
+            "nrows" | "datarows" => header.rows = Some(count(path, line, &key, &value)?),
+            // Stale counts are common (see above); a malformed one is still refused.
+            "ncolumns" | "datacolumns" => {
+                count(path, line, &key, &value)?;
+            }
+            _ => {}
+        }
+        header.metadata.push((key, value));
+    }
 }
 
 /// `key=value`, or the old `datarows 1501` form, trimmed.

@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use super::{Column, RecordingError};
+use super::{Column, Recording, RecordingError};
 
 /// How the cells of a row are separated.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -26,6 +26,15 @@ impl Delimiter {
             Delimiter::Comma
         } else {
             Delimiter::Whitespace
+        }
+    }
+
+    /// Tab when `line` has one, else runs of whitespace: the header lines of TRC and
+    /// OpenSim files, whose cells commas never separate.
+    pub(crate) fn tab_or_whitespace(line: &str) -> Delimiter {
+        match Delimiter::detect(line) {
+            Delimiter::Tab => Delimiter::Tab,
+            _ => Delimiter::Whitespace,
         }
     }
 
@@ -312,6 +321,41 @@ impl<'p> TableBuilder<'p> {
         Ok(())
     }
 
+    /// Takes every row of the rest of `cursor`; the number of the last line read
+    /// (`header_line` when there is none).
+    pub(crate) fn read_rest(
+        &mut self,
+        cursor: &LineCursor,
+        delimiter: Delimiter,
+        header_line: usize,
+    ) -> Result<usize, RecordingError> {
+        let (body, first_line) = cursor.rest();
+        let mut last_line = header_line;
+        rows(self.path, body, first_line, delimiter, |line, cells| {
+            last_line = line;
+            self.push(line, cells)
+        })?;
+        Ok(last_line)
+    }
+
+    /// The recording of the rows taken; an error when there are none.
+    pub(crate) fn into_recording(
+        self,
+        last_line: usize,
+        in_degrees: Option<bool>,
+        metadata: Vec<(String, String)>,
+    ) -> Result<Recording, RecordingError> {
+        let source = self.path.to_path_buf();
+        let (time, columns) = self.finish(last_line)?;
+        Ok(Recording {
+            source,
+            time,
+            columns,
+            in_degrees,
+            metadata,
+        })
+    }
+
     fn error(&self, line: usize, column: &str, message: String) -> RecordingError {
         RecordingError::new(self.path, message)
             .at_line(line)
@@ -319,10 +363,7 @@ impl<'p> TableBuilder<'p> {
     }
 
     /// The time column and the value columns; an error when there are no rows.
-    pub(crate) fn finish(
-        self,
-        last_line: usize,
-    ) -> Result<(Vec<f64>, Vec<Column>), RecordingError> {
+    fn finish(self, last_line: usize) -> Result<(Vec<f64>, Vec<Column>), RecordingError> {
         if self.time.is_empty() {
             return Err(
                 RecordingError::new(self.path, "no data rows after the header")
@@ -352,4 +393,24 @@ pub(crate) fn header_names(
         );
     }
     Ok(names.to_vec())
+}
+
+/// Refuses `names` (of header line `line`) unless the first is a time name by `is_time`.
+pub(crate) fn time_first(
+    path: &Path,
+    line: usize,
+    names: &[String],
+    is_time: impl Fn(&str) -> bool,
+) -> Result<(), RecordingError> {
+    match names.first() {
+        Some(first) if is_time(first) => Ok(()),
+        first => Err(RecordingError::new(
+            path,
+            format!(
+                "missing time column: the first column is '{}', expected 'time'",
+                shorten(first.map_or("", String::as_str))
+            ),
+        )
+        .at_line(line)),
+    }
 }
