@@ -122,6 +122,78 @@ pub enum Band {
     Bandpass(f64, f64),
 }
 
+/// The analogue Butterworth prototype's poles in the upper half plane, then the real one
+/// of an odd order: −sin φ + j cos φ, φ = π(2m + 1)/(2·order).
+fn prototype_poles(order: usize) -> Vec<Complex<f64>> {
+    (0..order.div_ceil(2))
+        .map(|m| {
+            let phi = PI * (2 * m + 1) as f64 / (2 * order) as f64;
+            if 2 * m + 1 == order {
+                Complex::new(-1.0, 0.0)
+            } else {
+                Complex::new(-phi.sin(), phi.cos())
+            }
+        })
+        .collect()
+}
+
+/// The bilinear transform z = (1 + s)/(1 − s).
+fn to_z(s: Complex<f64>) -> Complex<f64> {
+    (s + 1.0) / (-s + 1.0)
+}
+
+/// Low-pass sections of pre-warped cutoff `k`: zeros at z = −1, unit DC gain.
+fn lowpass_sections(prototype: &[Complex<f64>], k: f64) -> Vec<Biquad> {
+    let dc = Complex::new(1.0, 0.0);
+    prototype
+        .iter()
+        .map(|p| {
+            let z = to_z(p * k);
+            if p.im == 0.0 {
+                let a1 = -z.re;
+                let g = (1.0 + a1) / 2.0;
+                Biquad {
+                    b: [g, g, 0.0],
+                    a: [a1, 0.0],
+                }
+            } else {
+                Biquad::with_poles(z, z.conj(), [1.0, 2.0, 1.0], dc)
+            }
+        })
+        .collect()
+}
+
+/// Band-pass sections of pre-warped edges `(k_low, k_high)`: zeros at z = ±1, unit gain at
+/// the centre frequency (tan(ω₀/2) = √(K_lo·K_hi)).
+fn bandpass_sections(prototype: &[Complex<f64>], (k_low, k_high): (f64, f64)) -> Vec<Biquad> {
+    let (half_width, centre) = ((k_high - k_low) / 2.0, (k_low * k_high).sqrt());
+    let reference = Complex::from_polar(1.0, 2.0 * centre.atan());
+    let numerator = [1.0, 0.0, -1.0];
+    let mut sections = Vec::with_capacity(2 * prototype.len());
+    for p in prototype {
+        // s_lp = (s² + centre²)/(s·2·half_width): two band-pass poles per pole
+        let q = p * half_width;
+        let d = (q * q - centre * centre).sqrt();
+        let (s1, s2) = (q + d, q - d);
+        if p.im == 0.0 {
+            // both poles of a real prototype pole: a conjugate pair or two reals
+            let pair = if s1.im == 0.0 { s2 } else { s1.conj() };
+            sections.push(Biquad::with_poles(
+                to_z(s1),
+                to_z(pair),
+                numerator,
+                reference,
+            ));
+        } else {
+            for s in [s1, s2] {
+                let z = to_z(s);
+                sections.push(Biquad::with_poles(z, z.conj(), numerator, reference));
+            }
+        }
+    }
+    sections
+}
+
 /// A digital Butterworth filter as a cascade of second-order sections (numerically robust
 /// at high orders and low cutoffs, where the polynomial `b`, `a` form loses digits).
 #[derive(Debug, Clone, PartialEq)]
@@ -154,20 +226,8 @@ impl Sos {
         let nyquist_hz = sample_rate / 2.0;
         let inside = |f: f64| f.is_finite() && f > 0.0 && f < nyquist_hz;
         let warp = |f: f64| (PI * f / sample_rate).tan();
-        let to_z = |s: Complex<f64>| (s + 1.0) / (-s + 1.0);
-        // the prototype's poles in the upper half plane, then the real one of an odd order
-        let prototype: Vec<Complex<f64>> = (0..order.div_ceil(2))
-            .map(|m| {
-                let phi = PI * (2 * m + 1) as f64 / (2 * order) as f64;
-                if 2 * m + 1 == order {
-                    Complex::new(-1.0, 0.0)
-                } else {
-                    Complex::new(-phi.sin(), phi.cos())
-                }
-            })
-            .collect();
-        let mut sections = Vec::with_capacity(order);
-        match band {
+        let prototype = prototype_poles(order);
+        let (sections, poles) = match band {
             Band::Lowpass(cutoff_hz) => {
                 if !inside(cutoff_hz) {
                     return Err(SignalError::InvalidCutoff {
@@ -175,21 +235,7 @@ impl Sos {
                         nyquist_hz,
                     });
                 }
-                let k = warp(cutoff_hz);
-                let dc = Complex::new(1.0, 0.0);
-                for p in &prototype {
-                    let z = to_z(p * k);
-                    if p.im == 0.0 {
-                        let a1 = -z.re;
-                        let g = (1.0 + a1) / 2.0;
-                        sections.push(Biquad {
-                            b: [g, g, 0.0],
-                            a: [a1, 0.0],
-                        });
-                    } else {
-                        sections.push(Biquad::with_poles(z, z.conj(), [1.0, 2.0, 1.0], dc));
-                    }
-                }
+                (lowpass_sections(&prototype, warp(cutoff_hz)), order)
             }
             Band::Bandpass(low_hz, high_hz) => {
                 if !(inside(low_hz) && inside(high_hz) && low_hz < high_hz) {
@@ -199,36 +245,9 @@ impl Sos {
                         nyquist_hz,
                     });
                 }
-                let (k_low, k_high) = (warp(low_hz), warp(high_hz));
-                let (half_width, centre) = ((k_high - k_low) / 2.0, (k_low * k_high).sqrt());
-                let reference = Complex::from_polar(1.0, 2.0 * centre.atan());
-                let numerator = [1.0, 0.0, -1.0];
-                for p in &prototype {
-                    // s_lp = (s² + centre²)/(s·2·half_width): two band-pass poles per pole
-                    let q = p * half_width;
-                    let d = (q * q - centre * centre).sqrt();
-                    let (s1, s2) = (q + d, q - d);
-                    if p.im == 0.0 {
-                        // both poles of a real prototype pole: a conjugate pair or two reals
-                        let pair = if s1.im == 0.0 { s2 } else { s1.conj() };
-                        sections.push(Biquad::with_poles(
-                            to_z(s1),
-                            to_z(pair),
-                            numerator,
-                            reference,
-                        ));
-                    } else {
-                        for s in [s1, s2] {
-                            let z = to_z(s);
-                            sections.push(Biquad::with_poles(z, z.conj(), numerator, reference));
-                        }
-                    }
-                }
+                let edges = (warp(low_hz), warp(high_hz));
+                (bandpass_sections(&prototype, edges), 2 * order)
             }
-        }
-        let poles = match band {
-            Band::Lowpass(_) => order,
-            Band::Bandpass(..) => 2 * order,
         };
         Ok(Sos {
             sections,
