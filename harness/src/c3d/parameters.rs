@@ -198,16 +198,19 @@ fn section(bytes: &[u8], start: usize, path: &Path) -> Result<(Processor, usize)
     Ok((processor, end))
 }
 
+/// Parameters with the id of their group, in file order.
+type Orphans = Vec<(i8, Parameter)>;
+
 /// The chain of records from byte `at`: the groups, and the parameters with their group id
 /// (a parameter may come before its group, which the format allows).
 fn records(
     cursor: &Cursor,
     mut at: usize,
     processor: Processor,
-) -> Result<(Vec<Group>, Vec<(i8, Parameter)>), C3dError> {
+) -> Result<(Vec<Group>, Orphans), C3dError> {
     let path = cursor.path;
     let mut groups: Vec<Group> = Vec::new();
-    let mut orphans: Vec<(i8, Parameter)> = Vec::new();
+    let mut orphans: Orphans = Vec::new();
     while at + 2 <= cursor.end {
         let length = cursor.u8(at, "a record")? as i8;
         let id = cursor.u8(at + 1, "a record")? as i8;
@@ -268,7 +271,7 @@ fn group(groups: &[Group], gid: i8, name: &str, at: usize, path: &Path) -> Resul
 
 /// The parameters put in their groups (named after them). A parameter of a group the file
 /// never defines (seen in c3d.org's TYPE-2 sample) is kept in a group without a name.
-fn adopt(mut groups: Vec<Group>, orphans: Vec<(i8, Parameter)>) -> Vec<Group> {
+fn adopt(mut groups: Vec<Group>, orphans: Orphans) -> Vec<Group> {
     for (id, mut parameter) in orphans {
         match groups.iter_mut().find(|g| g.id == id) {
             Some(group) => {
