@@ -160,36 +160,48 @@ impl PointSetup {
 
 /// POINT:SCALE, else header word 7: finite and non-zero.
 fn point_scale(parameters: &Parameters, header: &Header, path: &Path) -> Result<f64, C3dError> {
-    let parameter = parameters.get("POINT", "SCALE");
-    let scale = match parameter {
-        Some(p) => p.number(path)?,
-        None => header.scale,
-    };
-    if !scale.is_finite() || scale == 0.0 {
-        let message = format!("the point scale must be a finite non-zero number, not {scale}");
-        return Err(match parameter {
-            Some(p) => p.error(path, message),
-            None => C3dError::new(path, message).at(12),
-        });
-    }
-    Ok(scale)
+    let valid = |scale: f64| scale.is_finite() && scale != 0.0;
+    let message =
+        |scale: f64| format!("the point scale must be a finite non-zero number, not {scale}");
+    point_number(
+        parameters,
+        "SCALE",
+        (header.scale, 12),
+        valid,
+        message,
+        path,
+    )
 }
 
 /// POINT:RATE, else header word 11: positive, Hz.
 fn point_rate(parameters: &Parameters, header: &Header, path: &Path) -> Result<f64, C3dError> {
-    let parameter = parameters.get("POINT", "RATE");
-    let rate_hz = match parameter {
+    let valid = |rate: f64| rate.is_finite() && rate > 0.0;
+    let message = |rate: f64| format!("the frame rate must be a positive number, not {rate}");
+    point_number(parameters, "RATE", (header.rate, 20), valid, message, path)
+}
+
+/// POINT:`name`'s number, else the header's (`header`: its value and byte); refused with
+/// `message` naming the parameter, or the header's byte, unless `valid`.
+fn point_number(
+    parameters: &Parameters,
+    name: &str,
+    header: (f64, usize),
+    valid: impl Fn(f64) -> bool,
+    message: impl Fn(f64) -> String,
+    path: &Path,
+) -> Result<f64, C3dError> {
+    let parameter = parameters.get("POINT", name);
+    let value = match parameter {
         Some(p) => p.number(path)?,
-        None => header.rate,
+        None => header.0,
     };
-    if !(rate_hz.is_finite() && rate_hz > 0.0) {
-        let message = format!("the frame rate must be a positive number, not {rate_hz}");
+    if !valid(value) {
         return Err(match parameter {
-            Some(p) => p.error(path, message),
-            None => C3dError::new(path, message).at(20),
+            Some(p) => p.error(path, message(value)),
+            None => C3dError::new(path, message(value)).at(header.1),
         });
     }
-    Ok(rate_hz)
+    Ok(value)
 }
 
 /// POINT:DATA_START, else header word 9: a block, not 0.
