@@ -9,8 +9,8 @@ use harness::kinematics::profile::MarkerProfile;
 use harness::kinematics::{
     ankle_moment, csu_hmc_fmu_inputs, foot_kinematics_from_markers, foot_kinematics_from_recording,
     ground_reaction_from_origin_moment, rotate, ComOffset, Filter, FmuInputTable, FootInertia,
-    FootKinematics, ForcePlateOptions, GroundReaction, KinematicsError, Marker, MarkerOptions,
-    Series, Vector2, CSU_HMC_BODY_MASS_KG, FMU_INPUT_NAMES,
+    FootKinematics, ForcePlateOptions, GroundReactionSeries, KinematicsError, Marker,
+    MarkerOptions, Series, Vector2, CSU_HMC_BODY_MASS_KG, FMU_INPUT_NAMES,
 };
 use harness::output::write_csv;
 use harness::recordings::Recording;
@@ -60,9 +60,9 @@ fn range(a: &[f64]) -> f64 {
     max - min
 }
 
-fn opensim_ground(tsv: &Recording) -> GroundReaction {
+fn opensim_ground(tsv: &Recording) -> GroundReactionSeries {
     let s = |name| Series::new(name, col(tsv, name));
-    GroundReaction::from_cop(
+    GroundReactionSeries::from_cop(
         &tsv.time,
         s("grf_r_fx_N"),
         s("grf_r_fy_N"),

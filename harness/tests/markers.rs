@@ -103,7 +103,8 @@ fn the_markers_come_from_the_profile() {
 #[test]
 fn derived_kinematics_through_the_fmu_match_opensim_within_2_nm_rms() {
     use harness::kinematics::{
-        foot_kinematics_from_recording, Filter, FmuInputTable, GroundReaction, Series, Vector2,
+        foot_kinematics_from_recording, Filter, FmuInputTable, GroundReactionSeries, Series,
+        Vector2,
     };
     use harness::recordings::Recording;
     let root = harness::run::default_trial::workspace_root();
@@ -123,7 +124,7 @@ fn derived_kinematics_through_the_fmu_match_opensim_within_2_nm_rms() {
         Filter::Butterworth { cutoff_hz: 6.0 },
     )
     .unwrap();
-    let ground = GroundReaction::from_cop(
+    let ground = GroundReactionSeries::from_cop(
         &rec.time,
         col("grf_r_fx_N"),
         col("grf_r_fy_N"),

@@ -46,7 +46,7 @@ use super::plate_gaps::{bridge_plate_gaps, refuse_stances as refuse_missing_plat
 use super::profile::{FootMarkers, MarkerProfile, Side};
 use super::window::{foot_window, long_gaps, user_frames};
 use super::{
-    foot_kinematics_from_markers, FilledGap, Filter, FmuInputTable, GroundReaction, Marker,
+    foot_kinematics_from_markers, FilledGap, Filter, FmuInputTable, GroundReactionSeries, Marker,
     MarkerOptions, Vector2,
 };
 use crate::c3d::{C3d, ForcePlate};
@@ -339,6 +339,64 @@ pub fn lab_trial(
             "{file}: {frames} frames are too few for the kinematics (10 at least)"
         ));
     }
+    let mut tracks = profile_tracks(c3d, profile, scale)?;
+    let time: Vec<f64> = (0..frames).map(|f| c3d.frame_time(f)).collect();
+    let impossible = blank_impossible(&mut tracks, &time, c3d.first_frame);
+    let analog_time: Vec<f64> = (0..c3d.analogs.samples())
+        .map(|s| c3d.analog_time(s))
+        .collect();
+    let (bridged, plate_gaps) = bridge_plate_gaps(
+        &c3d.plates,
+        &analog_time,
+        options.markers.max_gap_s,
+        options.threshold_n,
+    );
+    let (plate_data, baselines) =
+        remove_baselines(&bridged, c3d.analogs.rate_hz, options.threshold_n);
+    let plane = sagittal_plane(c3d, &plate_data, &tracks, &time)?;
+    let scene = Scene {
+        c3d,
+        tracks: &tracks,
+        time: &time,
+        plane: &plane,
+        scale,
+        options,
+    };
+    let stance_events = events(c3d, &time);
+    let plates = scene.plate_loads(&plate_data, &scene.in_stance(&stance_events));
+    let mut stances = scene.stances(&stance_events, &plates);
+    let mut notes = scene.stance_notes(&mut stances, &plates, &plate_gaps, &impossible);
+    let feet = scene.feet(&plate_data, &plates, &mut stances, &mut notes)?;
+    notes.extend(
+        stances
+            .iter()
+            .filter_map(|s| s.skipped.as_ref().map(|why| format!("{}: {why}", s.name()))),
+    );
+    Ok(LabTrial {
+        source: c3d.source.clone(),
+        profile: profile.name.clone(),
+        plane,
+        feet,
+        plates,
+        baselines,
+        plate_gaps,
+        stances,
+        stances_from: if stance_events.is_empty() {
+            "force threshold"
+        } else {
+            "events"
+        },
+        notes,
+    })
+}
+
+/// The markers of each foot of `profile` the file has, in m; an error naming the markers
+/// missing when it has neither foot's.
+fn profile_tracks(
+    c3d: &C3d,
+    profile: &MarkerProfile,
+    scale: f64,
+) -> Result<Vec<FootTracks>, String> {
     let sides = profile.sides_in(&c3d.points.labels);
     if sides.is_empty() {
         let missing: Vec<String> = Side::BOTH
@@ -354,207 +412,231 @@ pub fn lab_trial(
             })
             .collect();
         return Err(format!(
-            "{file}: the marker profile '{}' finds neither foot's heel, ankle and toe ({})",
+            "{}: the marker profile '{}' finds neither foot's heel, ankle and toe ({})",
+            c3d.source.display(),
             profile.name,
             missing.join("; ")
         ));
     }
     let mut tracks = Vec::new();
     for &side in &sides {
-        let Some(m) = profile.foot(side) else {
-            continue;
-        };
-        tracks.push(foot_tracks(c3d, side, m, scale)?);
+        if let Some(m) = profile.foot(side) {
+            tracks.push(foot_tracks(c3d, side, m, scale)?);
+        }
     }
+    Ok(tracks)
+}
 
-    let time: Vec<f64> = (0..frames).map(|f| c3d.frame_time(f)).collect();
-    let impossible = blank_impossible(&mut tracks, &time, c3d.first_frame);
-    let analog_time: Vec<f64> = (0..c3d.analogs.samples())
-        .map(|s| c3d.analog_time(s))
-        .collect();
-    let (bridged, plate_gaps) = bridge_plate_gaps(
-        &c3d.plates,
-        &analog_time,
-        options.markers.max_gap_s,
-        options.threshold_n,
-    );
-    let (plate_data, baselines) =
-        remove_baselines(&bridged, c3d.analogs.rate_hz, options.threshold_n);
-    let plane = sagittal_plane(c3d, &plate_data, &tracks, &time)?;
+/// The stances of each side from the file's events: (foot strike, foot off) s.
+type StanceEvents = std::collections::BTreeMap<Side, Vec<(f64, Option<f64>)>>;
 
-    // plates: loaded runs, then the foot on each
-    let per_frame = c3d.analogs.per_frame.max(1);
-    let sample_of = |f: usize| f * per_frame;
-    let stance_events = events(c3d, &time);
-    let in_stance: Vec<Vec<bool>> = tracks
-        .iter()
-        .map(|t| match stance_events.get(&t.side) {
-            Some(stances) => time
-                .iter()
-                .map(|&x| {
-                    stances
-                        .iter()
-                        .any(|(s, o)| x >= *s && o.is_none_or(|o| x <= o))
-                })
-                .collect(),
-            None => slow(&t.heel, &t.toe, &plane, &time, options.stance_speed_m_s),
-        })
-        .collect();
-    let mut plates = Vec::new();
-    for (p, plate) in plate_data.iter().enumerate() {
-        for (first, last) in loaded_runs(&plate.force, &plane.up, options.threshold_n) {
-            let mut carriers = Vec::new();
-            for (t, track) in tracks.iter().enumerate() {
-                let frames_on = (0..frames)
-                    .filter(|&f| (first..=last).contains(&sample_of(f)) && in_stance[t][f])
-                    .filter(|&f| {
-                        let cop = plate.cop.get(sample_of(f)).copied().unwrap_or_default() * scale;
-                        cop.iter().all(|v| v.is_finite())
-                            && horizontal_distance(cop, track.heel[f], track.toe[f], &plane.up)
-                                <= options.near_cop_m
+/// What a trial is prepared from: the file, the feet's markers (m) on the frames' times,
+/// the sagittal plane, metres per point unit and the options.
+struct Scene<'a> {
+    c3d: &'a C3d,
+    tracks: &'a [FootTracks],
+    time: &'a [f64],
+    plane: &'a SagittalPlane,
+    scale: f64,
+    options: &'a LabOptions,
+}
+
+impl Scene<'_> {
+    /// Per foot, per frame: whether it is in stance, by the events, else by its markers'
+    /// speed.
+    fn in_stance(&self, events: &StanceEvents) -> Vec<Vec<bool>> {
+        let time = self.time;
+        self.tracks
+            .iter()
+            .map(|t| match events.get(&t.side) {
+                Some(stances) => time
+                    .iter()
+                    .map(|&x| {
+                        stances
+                            .iter()
+                            .any(|(s, o)| x >= *s && o.is_none_or(|o| x <= o))
                     })
-                    .count();
-                if frames_on >= options.min_frames {
-                    carriers.push((track.side, frames_on));
-                }
+                    .collect(),
+                None => slow(
+                    &t.heel,
+                    &t.toe,
+                    self.plane,
+                    time,
+                    self.options.stance_speed_m_s,
+                ),
+            })
+            .collect()
+    }
+
+    /// Every loaded run of every plate with the foot standing on it, in time order.
+    fn plate_loads(&self, plate_data: &[ForcePlate], in_stance: &[Vec<bool>]) -> Vec<PlateLoad> {
+        let (c3d, options) = (self.c3d, self.options);
+        let mut plates = Vec::new();
+        for (p, plate) in plate_data.iter().enumerate() {
+            for (first, last) in loaded_runs(&plate.force, &self.plane.up, options.threshold_n) {
+                let (side, skipped) = self.carrier(plate, (first, last), in_stance);
+                plates.push(PlateLoad {
+                    plate: p + 1,
+                    start_s: c3d.analog_time(first),
+                    end_s: c3d.analog_time(last),
+                    side,
+                    skipped,
+                    first_sample: first,
+                    last_sample: last,
+                });
             }
-            let (side, skipped) = match carriers.as_slice() {
-                [(side, _)] => (Some(*side), None),
-                [] => (
-                    None,
-                    Some(format!(
-                        "no foot in stance within {} m of its centre of pressure",
-                        options.near_cop_m
-                    )),
-                ),
-                both => (
-                    None,
-                    Some(format!(
-                        "struck by both feet at once ({}), so the load of neither is known",
-                        both.iter()
-                            .map(|(s, n)| format!("{s} foot on it for {n} frames"))
-                            .collect::<Vec<_>>()
-                            .join(", ")
-                    )),
-                ),
-            };
-            plates.push(PlateLoad {
-                plate: p + 1,
-                start_s: c3d.analog_time(first),
-                end_s: c3d.analog_time(last),
-                side,
-                skipped,
-                first_sample: first,
-                last_sample: last,
-            });
+        }
+        plates.sort_by(|a, b| a.start_s.total_cmp(&b.start_s));
+        plates
+    }
+
+    /// The foot that stands on `plate` over its analog samples `first..=last`: the only one
+    /// in stance within reach of its CoP for enough frames; else why none is.
+    fn carrier(
+        &self,
+        plate: &ForcePlate,
+        (first, last): (usize, usize),
+        in_stance: &[Vec<bool>],
+    ) -> (Option<Side>, Option<String>) {
+        let options = self.options;
+        let sample_of = |f: usize| f * self.c3d.analogs.per_frame.max(1);
+        let mut carriers = Vec::new();
+        for (t, track) in self.tracks.iter().enumerate() {
+            let frames_on = (0..self.time.len())
+                .filter(|&f| (first..=last).contains(&sample_of(f)) && in_stance[t][f])
+                .filter(|&f| {
+                    let cop = plate.cop.get(sample_of(f)).copied().unwrap_or_default();
+                    let cop = cop * self.scale;
+                    cop.iter().all(|v| v.is_finite())
+                        && horizontal_distance(cop, track.heel[f], track.toe[f], &self.plane.up)
+                            <= options.near_cop_m
+                })
+                .count();
+            if frames_on >= options.min_frames {
+                carriers.push((track.side, frames_on));
+            }
+        }
+        match carriers.as_slice() {
+            [(side, _)] => (Some(*side), None),
+            [] => (
+                None,
+                Some(format!(
+                    "no foot in stance within {} m of its centre of pressure",
+                    options.near_cop_m
+                )),
+            ),
+            both => (
+                None,
+                Some(format!(
+                    "struck by both feet at once ({}), so the load of neither is known",
+                    both.iter()
+                        .map(|(s, n)| format!("{s} foot on it for {n} frames"))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )),
+            ),
         }
     }
-    plates.sort_by(|a, b| a.start_s.total_cmp(&b.start_s));
 
-    // stances
-    let mut stances = Vec::new();
-    let stances_from = if stance_events.is_empty() {
-        "force threshold"
-    } else {
-        "events"
-    };
-    for track in &tracks {
-        let side = track.side;
-        match stance_events.get(&side) {
-            Some(list) => {
-                for &(strike, off) in list {
-                    stances.push(stance_on_plates(side, strike, off, &plates, time[0]));
+    /// The stances of each foot, in time order: from the events, else (a file without any)
+    /// from the plate loads given to it.
+    fn stances(&self, events: &StanceEvents, plates: &[PlateLoad]) -> Vec<Stance> {
+        let first_frame_s = self.time[0];
+        let mut stances = Vec::new();
+        for track in self.tracks {
+            let side = track.side;
+            match events.get(&side) {
+                Some(list) => {
+                    for &(strike, off) in list {
+                        stances.push(stance_on_plates(side, strike, off, plates, first_frame_s));
+                    }
                 }
-            }
-            None if stance_events.is_empty() => {
-                let last_sample = c3d.analogs.samples().saturating_sub(1);
-                for load in plates.iter().filter(|l| l.side == Some(side)) {
-                    stances.push(stance_of_load(side, load, last_sample, time[0]));
+                None if events.is_empty() => {
+                    let last_sample = self.c3d.analogs.samples().saturating_sub(1);
+                    for load in plates.iter().filter(|l| l.side == Some(side)) {
+                        stances.push(stance_of_load(side, load, last_sample, first_frame_s));
+                    }
                 }
+                None => {}
             }
-            None => {}
         }
-    }
-    stances.sort_by(|a, b| a.strike_s.total_cmp(&b.strike_s));
-    let mut notes: Vec<String> = plates
-        .iter()
-        .filter(|l| l.skipped.is_some())
-        .map(|l| l.to_string())
-        .collect();
-    let last_frame = time[frames - 1];
-    for stance in &mut stances {
-        notes.extend(clip_to_frames(stance, last_frame, 1.0 / c3d.points.rate_hz));
-    }
-    refuse_missing_plates(&mut stances, &plate_gaps);
-    refuse_impossible(&mut stances, &impossible, 1.0 / c3d.points.rate_hz);
-    notes.extend(impossible_notes(&impossible));
-    let used: Vec<&str> = tracks
-        .iter()
-        .flat_map(|t| t.names.iter().map(String::as_str))
-        .collect();
-    notes.extend(unused_duplicates(c3d, &used));
-
-    // per foot: the frames it runs over, its ground reaction and kinematics
-    let user =
-        user_frames(&time, options.start_s, options.stop_s).map_err(|e| format!("{file}: {e}"))?;
-    let mut feet = Vec::new();
-    for track in &tracks {
-        let markers: Vec<(&str, &[Vector3<f64>])> = track
-            .names
-            .iter()
-            .map(String::as_str)
-            .zip([&track.heel[..], &track.ankle[..], &track.toe[..]])
-            .collect();
-        let gaps = long_gaps(&markers, &time, options.markers.max_gap_s);
-        let (window, note) = foot_window(
-            track.side,
-            &gaps,
-            &time,
-            user,
-            options.markers.max_gap_s,
-            &mut stances,
-        )
-        .map_err(|e| format!("{file}: {e}"))?;
-        notes.extend(note.clone());
-        let ground = ground_reaction(
-            c3d,
-            &plate_data,
-            track.side,
-            &plates,
-            &plane,
-            scale,
-            &time,
-            options,
-        )?;
-        let view = FootView {
-            track,
-            plane: &plane,
-            time: &time,
-            window,
-            note,
-        };
-        feet.push(
-            lab_foot(&view, slice_ground(&ground, window), &stances, options)
-                .map_err(|e| format!("{file}: {} foot: {e}", track.side))?,
-        );
-    }
-    notes.extend(
+        stances.sort_by(|a, b| a.strike_s.total_cmp(&b.strike_s));
         stances
+    }
+
+    /// The stances clipped to the frames and refused where a plate's samples or a marker's
+    /// frames are missing or impossible; the notes saying so, with the plates skipped and
+    /// the duplicate labels not used.
+    fn stance_notes(
+        &self,
+        stances: &mut [Stance],
+        plates: &[PlateLoad],
+        plate_gaps: &[PlateGap],
+        impossible: &[Impossible],
+    ) -> Vec<String> {
+        let period_s = 1.0 / self.c3d.points.rate_hz;
+        let mut notes: Vec<String> = plates
             .iter()
-            .filter_map(|s| s.skipped.as_ref().map(|why| format!("{}: {why}", s.name()))),
-    );
-    Ok(LabTrial {
-        source: c3d.source.clone(),
-        profile: profile.name.clone(),
-        plane,
-        feet,
-        plates,
-        baselines,
-        plate_gaps,
-        stances,
-        stances_from,
-        notes,
-    })
+            .filter(|l| l.skipped.is_some())
+            .map(|l| l.to_string())
+            .collect();
+        let last_frame = self.time[self.time.len() - 1];
+        for stance in stances.iter_mut() {
+            notes.extend(clip_to_frames(stance, last_frame, period_s));
+        }
+        refuse_missing_plates(stances, plate_gaps);
+        refuse_impossible(stances, impossible, period_s);
+        notes.extend(impossible_notes(impossible));
+        let used: Vec<&str> = self
+            .tracks
+            .iter()
+            .flat_map(|t| t.names.iter().map(String::as_str))
+            .collect();
+        notes.extend(unused_duplicates(self.c3d, &used));
+        notes
+    }
+
+    /// Per foot: the frames it runs over, its ground reaction and kinematics.
+    fn feet(
+        &self,
+        plate_data: &[ForcePlate],
+        plates: &[PlateLoad],
+        stances: &mut [Stance],
+        notes: &mut Vec<String>,
+    ) -> Result<Vec<LabFoot>, String> {
+        let (file, time, options) = (self.c3d.source.display(), self.time, self.options);
+        let user = user_frames(time, options.start_s, options.stop_s)
+            .map_err(|e| format!("{file}: {e}"))?;
+        let max_gap_s = options.markers.max_gap_s;
+        let mut feet = Vec::new();
+        for track in self.tracks {
+            let markers: Vec<(&str, &[Vector3<f64>])> = track
+                .names
+                .iter()
+                .map(String::as_str)
+                .zip([&track.heel[..], &track.ankle[..], &track.toe[..]])
+                .collect();
+            let gaps = long_gaps(&markers, time, max_gap_s);
+            let (window, note) = foot_window(track.side, &gaps, time, user, max_gap_s, stances)
+                .map_err(|e| format!("{file}: {e}"))?;
+            notes.extend(note.clone());
+            let ground = ground_reaction(
+                self.c3d, plate_data, track.side, plates, self.plane, self.scale, time, options,
+            )?;
+            let view = FootView {
+                track,
+                plane: self.plane,
+                time,
+                window,
+                note,
+            };
+            feet.push(
+                lab_foot(&view, slice_ground(&ground, window), stances, options)
+                    .map_err(|e| format!("{file}: {} foot: {e}", track.side))?,
+            );
+        }
+        Ok(feet)
+    }
 }
 
 fn foot_tracks(c3d: &C3d, side: Side, m: &FootMarkers, scale: f64) -> Result<FootTracks, String> {
@@ -660,7 +742,7 @@ fn sagittal_plane(
 /// The stances of each side from Foot Strike / Foot Off events: (strike, off) with `None`
 /// for a stance the recording ends in; an off before any strike makes a stance from the
 /// first frame.
-fn events(c3d: &C3d, time: &[f64]) -> std::collections::BTreeMap<Side, Vec<(f64, Option<f64>)>> {
+fn events(c3d: &C3d, time: &[f64]) -> StanceEvents {
     let mut out = std::collections::BTreeMap::new();
     for side in Side::BOTH {
         let mut list: Vec<(f64, bool)> = c3d
@@ -774,7 +856,7 @@ fn ground_reaction(
     scale: f64,
     time: &[f64],
     options: &LabOptions,
-) -> Result<GroundReaction, String> {
+) -> Result<GroundReactionSeries, String> {
     let per_frame = c3d.analogs.per_frame.max(1);
     let n = time.len();
     let normal = plane.normal();
@@ -817,16 +899,12 @@ fn ground_reaction(
             height[f] = centre.dot(&plane.up);
         }
     }
-    let mut ground = GroundReaction::unloaded(time);
+    let mut ground = GroundReactionSeries::unloaded(time);
     for i in 0..n {
         if fy[i] <= options.threshold_n {
             continue;
         }
-        ground.fx[i] = fx[i];
-        ground.fy[i] = fy[i];
-        ground.cop_x[i] = (mo[i] + height[i] * fx[i]) / fy[i];
-        ground.cop_y[i] = height[i];
-        ground.unloaded[i] = false;
+        ground.load(i, (fx[i], fy[i]), mo[i], height[i]);
     }
     Ok(ground)
 }
@@ -979,7 +1057,7 @@ struct FootView<'a> {
 /// reaction `ground` (already on them); the foot's geometry from its first measured stance.
 fn lab_foot(
     view: &FootView,
-    ground: GroundReaction,
+    ground: GroundReactionSeries,
     stances: &[Stance],
     options: &LabOptions,
 ) -> Result<LabFoot, String> {
@@ -1028,8 +1106,8 @@ fn lab_foot(
 }
 
 /// `ground` on the frames `[a, b]` only.
-fn slice_ground(ground: &GroundReaction, (a, b): (usize, usize)) -> GroundReaction {
-    GroundReaction {
+fn slice_ground(ground: &GroundReactionSeries, (a, b): (usize, usize)) -> GroundReactionSeries {
+    GroundReactionSeries {
         time: ground.time[a..=b].to_vec(),
         fx: ground.fx[a..=b].to_vec(),
         fy: ground.fy[a..=b].to_vec(),

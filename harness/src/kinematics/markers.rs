@@ -176,19 +176,7 @@ pub fn foot_kinematics_from_markers(
     check_option("ankle_offset.x", options.ankle_offset.x, f64::MIN)?;
     check_option("ankle_offset.y", options.ankle_offset.y, f64::MIN)?;
 
-    // The first frame with every marker present, before filling.
-    let markers = [heel, ankle, toe];
-    let complete = |i: usize| {
-        markers.iter().all(|m| {
-            m.x.get(i).is_some_and(|v| v.is_finite()) && m.y.get(i).is_some_and(|v| v.is_finite())
-        })
-    };
-    let from = options
-        .reference_from_s
-        .map_or(0, |t| time.partition_point(|&x| x < t - 1e-9));
-    let reference = (from..time.len())
-        .find(|&i| complete(i))
-        .or_else(|| (0..time.len()).find(|&i| complete(i)));
+    let reference = reference_frame(time, [heel, ankle, toe], options.reference_from_s);
 
     let mut gaps = Vec::new();
     let heel_xy = fill_marker(time, heel, options.max_gap_s, &mut gaps)?;
@@ -196,21 +184,7 @@ pub fn foot_kinematics_from_markers(
     let toe_xy = fill_marker(time, toe, options.max_gap_s, &mut gaps)?;
 
     let n = time.len();
-    let mut raw_angle = Vec::with_capacity(n);
-    for (i, &t) in time.iter().enumerate() {
-        let dx = toe_xy.0[i] - heel_xy.0[i];
-        let dy = toe_xy.1[i] - heel_xy.1[i];
-        let length = dx.hypot(dy);
-        if length.is_nan() || length <= 1e-6 {
-            return Err(KinematicsError::DegenerateFoot {
-                heel: heel.name.to_string(),
-                toe: toe.name.to_string(),
-                time: t,
-            });
-        }
-        raw_angle.push(dy.atan2(dx));
-    }
-    let angle: Vec<f64> = unwrap_angle(&raw_angle)
+    let angle: Vec<f64> = unwrap_angle(&heel_toe_angle(time, (heel, &heel_xy), (toe, &toe_xy))?)
         .into_iter()
         .map(|a| a + options.angle_offset_rad)
         .collect();
@@ -254,6 +228,44 @@ pub fn foot_kinematics_from_markers(
         toe_local,
         segment_length_m: toe_local.norm(),
     })
+}
+
+/// The first frame with every marker present (before filling) at or after `from_s`, else
+/// the first at all.
+fn reference_frame(time: &[f64], markers: [Marker<'_>; 3], from_s: Option<f64>) -> Option<usize> {
+    let complete = |i: usize| {
+        markers.iter().all(|m| {
+            m.x.get(i).is_some_and(|v| v.is_finite()) && m.y.get(i).is_some_and(|v| v.is_finite())
+        })
+    };
+    let from = from_s.map_or(0, |t| time.partition_point(|&x| x < t - 1e-9));
+    (from..time.len())
+        .find(|&i| complete(i))
+        .or_else(|| (0..time.len()).find(|&i| complete(i)))
+}
+
+/// The angle of the heel-to-toe line per sample, rad (atan2, not unwrapped), from the filled
+/// coordinates of each; an error naming both markers where they coincide.
+fn heel_toe_angle(
+    time: &[f64],
+    (heel, heel_xy): (Marker<'_>, &(Vec<f64>, Vec<f64>)),
+    (toe, toe_xy): (Marker<'_>, &(Vec<f64>, Vec<f64>)),
+) -> Result<Vec<f64>, KinematicsError> {
+    let mut angle = Vec::with_capacity(time.len());
+    for (i, &t) in time.iter().enumerate() {
+        let dx = toe_xy.0[i] - heel_xy.0[i];
+        let dy = toe_xy.1[i] - heel_xy.1[i];
+        let length = dx.hypot(dy);
+        if length.is_nan() || length <= 1e-6 {
+            return Err(KinematicsError::DegenerateFoot {
+                heel: heel.name.to_string(),
+                toe: toe.name.to_string(),
+                time: t,
+            });
+        }
+        angle.push(dy.atan2(dx));
+    }
+    Ok(angle)
 }
 
 /// Fills both coordinates of `marker`, appending the gaps to `report`.

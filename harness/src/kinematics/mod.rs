@@ -54,7 +54,7 @@ pub use markers::{
     DEFAULT_MAX_GAP_S,
 };
 pub use plate::{
-    ground_reaction_from_origin_moment, ForcePlateOptions, GroundReaction,
+    ground_reaction_from_origin_moment, ForcePlateOptions, GroundReactionSeries,
     DEFAULT_STANCE_THRESHOLD_N,
 };
 pub use pose::{foot_kinematics_from_pose, foot_kinematics_from_recording, FootKinematics};
@@ -188,7 +188,7 @@ impl<'a> Series<'a> {
 #[derive(Debug, Clone, PartialEq)]
 pub struct FmuInputTable {
     /// Ground reaction force, CoP and torque.
-    pub ground: GroundReaction,
+    pub ground: GroundReactionSeries,
     /// Ankle position, foot angle and its derivatives, COM acceleration.
     pub foot: FootKinematics,
     /// `muscle.activeForce` (N) per sample, when set; otherwise the column is
@@ -200,7 +200,7 @@ impl FmuInputTable {
     /// Combines `ground` and `foot`, which must share the time grid (same
     /// length, times equal to 1e-9 s).
     pub fn new(
-        ground: GroundReaction,
+        ground: GroundReactionSeries,
         foot: FootKinematics,
     ) -> Result<FmuInputTable, KinematicsError> {
         if ground.time.len() != foot.time.len() {
@@ -303,7 +303,8 @@ impl FmuInputTable {
                     values: values.to_vec(),
                 })
                 .collect(),
-            in_degrees: Some(false),
+            // no unit header, as the CSV it was written to: angles in rad, the default
+            in_degrees: None,
             metadata: Vec::new(),
         }
     }

@@ -47,9 +47,9 @@ impl Default for ForcePlateOptions {
 }
 
 /// Ground reaction force on the foot at the CoP, on one time grid (ground
-/// frame).
+/// frame): the samples of what the model's `GroundReaction` is at one instant.
 #[derive(Debug, Clone, PartialEq)]
-pub struct GroundReaction {
+pub struct GroundReactionSeries {
     /// Sample times, s.
     pub time: Vec<f64>,
     /// Force x (`grf.x`), N.
@@ -67,12 +67,12 @@ pub struct GroundReaction {
     pub unloaded: Vec<bool>,
 }
 
-impl GroundReaction {
+impl GroundReactionSeries {
     /// No load at any of the times `time`: every value 0, every sample unloaded (the
     /// start of a reaction filled in where the foot is loaded).
     pub fn unloaded(time: &[f64]) -> Self {
         let n = time.len();
-        GroundReaction {
+        GroundReactionSeries {
             time: time.to_vec(),
             fx: vec![0.0; n],
             fy: vec![0.0; n],
@@ -93,12 +93,12 @@ impl GroundReaction {
         cop_x: Series<'_>,
         cop_y: Series<'_>,
         torque: Series<'_>,
-    ) -> Result<GroundReaction, KinematicsError> {
+    ) -> Result<GroundReactionSeries, KinematicsError> {
         check_time(time)?;
         for series in [fx, fy, cop_x, cop_y, torque] {
             check_series(time, series)?;
         }
-        Ok(GroundReaction {
+        Ok(GroundReactionSeries {
             time: time.to_vec(),
             fx: fx.values.to_vec(),
             fy: fy.values.to_vec(),
@@ -107,6 +107,18 @@ impl GroundReaction {
             torque: torque.values.to_vec(),
             unloaded: vec![false; time.len()],
         })
+    }
+
+    /// Sample `i` loaded by the force (`fx`, `fy`), N, whose sagittal moment about the
+    /// origin is `moment` (N·m), on a floor at y = `height` (m): the CoP is where the force's
+    /// line crosses the floor, M_O = x_cop·Fy − y_cop·Fx, and the torque 0 (the free moment
+    /// is folded into the CoP by this choice; force and moment about any point unchanged).
+    pub(crate) fn load(&mut self, i: usize, (fx, fy): (f64, f64), moment: f64, height: f64) {
+        self.fx[i] = fx;
+        self.fy[i] = fy;
+        self.cop_x[i] = (moment + height * fx) / fy;
+        self.cop_y[i] = height;
+        self.unloaded[i] = false;
     }
 
     /// The loaded (stance) runs as (first time, last time), s.
@@ -138,7 +150,7 @@ impl GroundReaction {
 /// gives x_cop = M_O / Fy, and `grf.torque` = 0 (the free moment is folded into
 /// the CoP by this choice; force and moment about any point are unchanged).
 /// Where |Fy| < `options.threshold_n` (swing) the force, CoP and torque are 0
-/// and the sample is marked [`GroundReaction::unloaded`].
+/// and the sample is marked [`GroundReactionSeries::unloaded`].
 ///
 /// Errors name the series and the time (length, NaN, time order), or the
 /// filter's problem.
@@ -148,7 +160,7 @@ pub fn ground_reaction_from_origin_moment(
     fy: Series<'_>,
     moment_z: Series<'_>,
     options: &ForcePlateOptions,
-) -> Result<GroundReaction, KinematicsError> {
+) -> Result<GroundReactionSeries, KinematicsError> {
     check_time(time)?;
     check_option("threshold_n", options.threshold_n, 0.0)?;
     for series in [fx, fy, moment_z] {
@@ -159,16 +171,13 @@ pub fn ground_reaction_from_origin_moment(
     let moment = options.filter.apply(time, moment_z.name, moment_z.values)?;
 
     let n = time.len();
-    let mut ground = GroundReaction::unloaded(time);
+    let mut ground = GroundReactionSeries::unloaded(time);
     for i in 0..n {
         // Fy is finite here; a zero threshold still leaves Fy = 0 unloaded.
         if force_y[i].abs() < options.threshold_n || force_y[i] == 0.0 {
             continue;
         }
-        ground.fx[i] = force_x[i];
-        ground.fy[i] = force_y[i];
-        ground.cop_x[i] = moment[i] / force_y[i];
-        ground.unloaded[i] = false;
+        ground.load(i, (force_x[i], force_y[i]), moment[i], 0.0);
     }
     Ok(ground)
 }

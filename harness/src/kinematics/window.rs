@@ -88,13 +88,7 @@ pub fn foot_window(
             time[user.0], time[user.1]
         ));
     };
-    let gap_text = |g: &LongGap| {
-        format!(
-            "marker {} missing from {} s to {} s, longer than the {max_gap_s} s filled \
-             (--fill-gaps)",
-            g.marker, time[g.first], time[g.last]
-        )
-    };
+    let gap_text = |g: &LongGap| gap_text(g, time, max_gap_s);
     for stance in stances
         .iter_mut()
         .filter(|s| measured(s) && !inside(s, chosen))
@@ -120,15 +114,13 @@ pub fn foot_window(
     if chosen == (0, time.len() - 1) {
         return Ok((chosen, None));
     }
-    let mut why: Vec<String> = gaps
+    let why: Vec<String> = gaps
         .iter()
         .filter(|g| g.last < chosen.0 || g.first > chosen.1)
         .filter(|g| g.last >= user.0 && g.first <= user.1)
         .map(gap_text)
+        .chain((user != (0, time.len() - 1)).then(|| "--start-time/--stop-time".into()))
         .collect();
-    if user != (0, time.len() - 1) {
-        why.push("--start-time/--stop-time".into());
-    }
     Ok((
         chosen,
         Some(format!(
@@ -138,6 +130,15 @@ pub fn foot_window(
             why.join("; ")
         )),
     ))
+}
+
+/// A long gap in words: the marker, its span and the limit of what is filled.
+fn gap_text(g: &LongGap, time: &[f64], max_gap_s: f64) -> String {
+    format!(
+        "marker {} missing from {} s to {} s, longer than the {max_gap_s} s filled \
+         (--fill-gaps)",
+        g.marker, time[g.first], time[g.last]
+    )
 }
 
 /// The stretches of frames within `user` between the long gaps.
