@@ -836,6 +836,24 @@ fn a_batch_takes_a_marker_profile_and_gives_each_trial_its_folder() {
 
 /// walk.c3d's first right stance (1.661–2.364 s, on plate 4) and why it was skipped
 /// ("measured" when it was not).
+/// A run of walk.c3d through `fmu` writing into `out` without plots, and the stances the
+/// original file compares (run without an output folder).
+fn writing_and_original(fmu: &Path, out: &Path) -> (LabRunConfig, Vec<(Side, StanceComparison)>) {
+    let config = LabRunConfig {
+        out: Some(out.to_path_buf()),
+        plots: false,
+        ..LabRunConfig::new(fmu.to_path_buf(), walk_zip())
+    };
+    let original = compared(&run(
+        &LabRunConfig {
+            out: None,
+            ..config.clone()
+        },
+        &walk(),
+    ));
+    (config, original)
+}
+
 fn first_right_stance(result: &LabRunResult) -> (&harness::run::lab::StanceResult, &str) {
     let right = result
         .stances
@@ -930,18 +948,7 @@ fn missing_plate_samples_are_bridged_or_the_stance_is_refused() {
 fn an_impossible_marker_jump_refuses_the_stance_holding_it() {
     let fmu = common::fmu_dir();
     let out = tempfile::tempdir().unwrap();
-    let config = LabRunConfig {
-        out: Some(out.path().to_path_buf()),
-        plots: false,
-        ..LabRunConfig::new(fmu.path().to_path_buf(), walk_zip())
-    };
-    let original = compared(&run(
-        &LabRunConfig {
-            out: None,
-            ..config.clone()
-        },
-        &walk(),
-    ));
+    let (config, original) = writing_and_original(fmu.path(), out.path());
     let far = run(
         &config,
         &parse(&hostile_c3d::marker_shift("RAJC", 2.0, 2e11)),
@@ -993,5 +1000,107 @@ fn a_moment_beyond_physical_bounds_is_not_a_result() {
             && e.contains("beyond the 10 N.m/kg any ankle gives")
             && e.contains("nothing was measured"),
         "{e}"
+    );
+}
+
+/// Issue 22: a C3D run's inputs went to a `marker_inputs.csv` (in a temporary folder without
+/// --out) and were parsed back by the CSV reader. Now each foot's table goes to the run as
+/// data: without --out the run's recording is the one in memory (named after the C3D, no file
+/// behind it) and nothing is written; with --out, `marker_inputs.csv` is the table the FMU
+/// was fed, and both runs' outputs and stances are the same to the last digit.
+#[test]
+fn a_c3d_run_feeds_its_inputs_from_memory() {
+    let fmu = common::fmu_dir();
+    let out = tempfile::tempdir().unwrap();
+    let config = LabRunConfig {
+        plots: false,
+        ..LabRunConfig::new(fmu.path().to_path_buf(), walk_zip())
+    };
+    let memory = run(&config, &walk());
+    let written = run(
+        &LabRunConfig {
+            out: Some(out.path().to_path_buf()),
+            ..config.clone()
+        },
+        &walk(),
+    );
+    assert!(memory.files.is_empty(), "{:?}", memory.files);
+    assert_eq!(memory.runs.len(), 2);
+    for ((side, run_config, a), (_, _, b)) in memory.runs.iter().zip(&written.runs) {
+        assert!(run_config.inputs.is_empty(), "{:?}", run_config.inputs);
+        let source = &a.inputs.recordings[0].source;
+        let named = format!("{} ({side} foot's inputs)", walk_zip().display());
+        assert_eq!(source, &PathBuf::from(named));
+        assert!(!source.exists());
+        assert_eq!(a.trajectory.time, b.trajectory.time);
+        assert_eq!(a.trajectory.outputs.len(), b.trajectory.outputs.len());
+        for (x, y) in a.trajectory.outputs.iter().zip(&b.trajectory.outputs) {
+            let bits = |v: &[f64]| v.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&x.values), bits(&y.values), "{}", x.name);
+        }
+        // the report file holds the table fed, to the last digit
+        let table = out.path().join(side.name()).join("marker_inputs.csv");
+        let fed = harness::recordings::Recording::read(&table).unwrap();
+        assert_eq!(a.inputs.signals.len(), 12);
+        for signal in &a.inputs.signals {
+            let column = fed.column(&signal.name);
+            assert_eq!(column, Some(&signal.values[..]), "{}", signal.name);
+        }
+    }
+    // Debug prints each f64 to the last digit, and the lab's missing values as NaN alike
+    let text = |r: &LabRunResult| format!("{:?}", r.stances);
+    assert_eq!(text(&memory), text(&written));
+}
+
+/// Issue 21: a stance the output guard refused was still in its foot's results.csv and
+/// plots. Plate 4's six channels scaled 20-fold (ANALOG:SCALE, 1 in walk.c3d) make the
+/// right stance on it (1.661–2.364 s) reach tens of N·m/kg, beyond the 10 any ankle gives:
+/// it is refused, its rows of right/results.csv are empty, the foot's summary says so, and
+/// the left stances are the file's.
+#[test]
+fn a_stance_refused_by_the_output_guard_is_empty_in_its_foots_files() {
+    let mut bytes = hostile_c3d::walk_bytes();
+    let c3d = parse(&bytes);
+    let at = hostile_c3d::data_at(&c3d, "ANALOG", "SCALE");
+    for &c in &c3d.plates[3].channels {
+        let k = at + 4 * c;
+        let scale = f32::from_le_bytes(bytes[k..k + 4].try_into().unwrap());
+        assert_eq!(scale, 1.0);
+        bytes[k..k + 4].copy_from_slice(&(20.0 * scale).to_le_bytes());
+    }
+    let fmu = common::fmu_dir();
+    let out = tempfile::tempdir().unwrap();
+    let (config, original) = writing_and_original(fmu.path(), out.path());
+    let scaled = run(&config, &parse(&bytes));
+    let (right, why) = first_right_stance(&scaled);
+    assert!(
+        right.refused && why.contains("beyond the 10 N.m/kg any ankle gives"),
+        "{why}"
+    );
+    assert_eq!(compared(&scaled), original[1..]);
+    let (strike, off) = (right.stance.strike_s, right.stance.off_s.unwrap());
+    let results = std::fs::read_to_string(out.path().join("right/results.csv")).unwrap();
+    let rows: Vec<&str> = results
+        .lines()
+        .skip(1)
+        .filter(|l| {
+            let t: f64 = l.split(',').next().unwrap().parse().unwrap();
+            t >= strike + 1e-6 && t <= off - 1e-6
+        })
+        .collect();
+    assert!(rows.len() > 60, "{} rows", rows.len());
+    for row in rows {
+        assert!(row.split(',').skip(1).all(str::is_empty), "{row}");
+    }
+    let summary = std::fs::read_to_string(out.path().join("right/summary.txt")).unwrap();
+    let line = format!("refused  results from {strike:.3} s to {off:.3} s (the FMU's ankle moment");
+    assert!(summary.contains(&line), "{summary}");
+    let trial = std::fs::read_to_string(out.path().join("summary.txt")).unwrap();
+    assert!(
+        trial.contains(&format!(
+            "{}: skipped, the FMU's ankle moment reaches",
+            right.stance.name()
+        )),
+        "{trial}"
     );
 }

@@ -144,7 +144,7 @@ impl Inputs {
     /// Refuses, before allocating, a run that would hold more than
     /// [`RunConfig::max_memory`] bytes (see [`memory_needed`]).
     pub fn load(fmu: &Fmu, config: &RunConfig) -> Result<Inputs, RunError> {
-        if config.inputs.is_empty() {
+        if config.inputs.is_empty() && config.recordings.is_empty() {
             return Inputs::none(fmu, config);
         }
         let mapping = config.mapping.as_deref().map(Mapping::read).transpose()?;
@@ -158,15 +158,15 @@ impl Inputs {
         config: &RunConfig,
         mapping: Option<&Mapping>,
     ) -> Result<Inputs, RunError> {
-        let Some(first_file) = config.inputs.first() else {
+        let files = config.inputs.iter().map(|path| Recording::read(path));
+        let raw = (config.recordings.iter().cloned().map(Ok))
+            .chain(files)
+            .collect::<Result<Vec<_>, _>>()?;
+        let Some(first) = raw.first() else {
             return Inputs::none(fmu, config);
         };
+        let first_file = first.source.clone();
         let step = config.step;
-        let raw = config
-            .inputs
-            .iter()
-            .map(|path| Recording::read(path))
-            .collect::<Result<Vec<_>, _>>()?;
         let fed = match mapping {
             Some(mapping) => mapping.entries.len(),
             None => {

@@ -20,10 +20,10 @@
 //! muscles on the foot about planar z (to the right), plantarflexion negative (MODEL.md §2),
 //! so the moment compared is −`ankle.moment` / body mass.
 
-use super::report::{blank_unknown, STRAIN_BAND, UNKNOWN_LOAD};
+use super::report::{blank_unknown, REFUSED, STRAIN_BAND, UNKNOWN_LOAD};
 use super::{open, run_fmu, FootPlots, RunConfig, RunError, RunResult, Setting, StanceSpan};
 use crate::c3d::{C3d, ReadOptions};
-use crate::kinematics::lab::{lab_trial, point_index, LabOptions, LabTrial, Stance};
+use crate::kinematics::lab::{lab_trial, point_index, LabFoot, LabOptions, LabTrial, Stance};
 use crate::kinematics::profile::{MarkerProfile, Side};
 use crate::kinematics::subjects::strip_subject_prefix;
 use crate::output::write_csv;
@@ -161,6 +161,9 @@ pub struct StanceResult {
     pub lab: Option<(String, String)>,
     /// The stance's curves over 0–100 % stance, when measured.
     pub curves: Option<StanceCurves>,
+    /// The output guard refused the FMU's outputs over it (beyond physical bounds, or not
+    /// a number): `stance.skipped` says why, and its foot's files hold nothing there.
+    pub refused: bool,
 }
 
 /// One measured stance time-normalised to 0–100 % stance ([`crate::stance::POINTS`]
@@ -211,6 +214,46 @@ fn refuse_beyond_bounds(result: StanceResult) -> StanceResult {
     } else {
         return result;
     };
+    refused(result, why)
+}
+
+/// The outputs a stance is measured by, each a curve of its [`StanceCurves`].
+const GUARDED_OUTPUTS: [&str; 3] = ["ankle.moment", "tendon.force", "tendon.strain"];
+
+/// `result` unchanged, or, when one of `outputs` (name, values at `time`: the run's
+/// [`GUARDED_OUTPUTS`]) is not a number at a sample of the stance (the peaks and curves
+/// would pass over it), the stance refused naming the foot, its stance `number`, the time
+/// and the output.
+fn refuse_not_finite(
+    result: StanceResult,
+    time: &[f64],
+    outputs: &[(&str, &[f64])],
+    number: usize,
+) -> StanceResult {
+    let Some(off) = result.stance.off_s else {
+        return result;
+    };
+    let strike = result.stance.strike_s;
+    let inside = |i: &usize| time[*i] >= strike - 1e-9 && time[*i] <= off + 1e-9;
+    let found = outputs.iter().find_map(|(name, values)| {
+        let i = (0..time.len().min(values.len()))
+            .filter(inside)
+            .find(|&i| !values[i].is_finite())?;
+        Some((name, values[i], time[i]))
+    });
+    let Some((name, value, at)) = found else {
+        return result;
+    };
+    let why = format!(
+        "the FMU's {name} is {value} at t = {at} s (the {} foot's stance {number}): an output \
+         that is not a number is not a result",
+        result.stance.side
+    );
+    refused(result, why)
+}
+
+/// `result` as a stance not measured, its outputs refused by the guard for `why`.
+fn refused(result: StanceResult, why: String) -> StanceResult {
     let mut stance = result.stance;
     stance.skipped = Some(why);
     StanceResult {
@@ -219,6 +262,7 @@ fn refuse_beyond_bounds(result: StanceResult) -> StanceResult {
         comparison: None,
         lab: None,
         curves: None,
+        refused: true,
     }
 }
 
@@ -462,169 +506,26 @@ fn run_c3d_labelled(
     prefix: Option<String>,
 ) -> Result<LabRunResult, RunError> {
     let file = config.input.display().to_string();
-    let profile = match &config.profile {
-        Some(path) => MarkerProfile::read_toml(path).map_err(RunError::Config)?,
-        None => MarkerProfile::choose(&c3d.points.labels)
-            .map_err(|e| RunError::Config(format!("{file}: {e}")))?,
-    };
-    let body_mass = match (&config.body_mass, &c3d.mass) {
-        (Some((m, from)), _) if m.is_finite() && *m > 0.0 => (*m, from.clone()),
-        (Some((m, from)), _) => {
-            return Err(RunError::Config(format!(
-                "{from} {m}: the body mass must be a positive number of kg"
-            )))
-        }
-        // f32 in the file: 73.4000015… → 73.4
-        (None, Some((m, from))) => (
-            (m * 1e4).round() / 1e4,
-            format!("{from} of {file}"),
-        ),
-        (None, None) => {
-            return Err(RunError::Config(format!(
-                "{file} has no subject mass (PROCESSING:Bodymass, SUBJECTS:MASS, …): give --body-mass KG"
-            )))
-        }
-    };
+    let profile = marker_profile(config, c3d, &file)?;
+    let body_mass = body_mass(config, c3d, &file)?;
     let trial = lab_trial(c3d, &profile, &config.options).map_err(RunError::Config)?;
     check_measurable(&file, c3d, &trial)?;
     let fmu = open(&config.fmu)?;
     let mut runs = Vec::new();
-    let mut files = Vec::new();
     for foot in &trial.feet {
-        let origin = format!("{} foot of {file}", foot.side);
-        let mut run = RunConfig::new(config.fmu.clone());
-        run.settings = vec![
-            Setting::new("drive", "inverseDynamics", &origin),
-            Setting::new("anthropometry", "winter", &origin),
-            Setting::real("body.mass", body_mass.0, &origin),
-            Setting::real("foot.toe.x", foot.toe_local.x, &origin),
-            Setting::real("foot.toe.y", foot.toe_local.y, &origin),
-        ];
-        run.settings.extend(config.settings.iter().cloned());
-        run.body_mass = Some(body_mass.0);
-        run.progress = config.progress;
-        run.plots = config.plots;
-        run.foot = Some(FootPlots {
-            name: foot.side.name().to_owned(),
-            colour: side_colour(foot.side),
-        });
-        run.stances = trial
-            .stances
-            .iter()
-            .filter(|s| s.side == foot.side)
-            .map(|s| StanceSpan {
-                start: s.strike_s,
-                end: s.off_s.unwrap_or(f64::INFINITY),
-                measured: s.skipped.is_none(),
-            })
-            .collect();
-        // without an output folder the input table lives in a temporary one
-        let temporary;
-        let dir = match &config.out {
-            Some(out) => out.join(foot.side.name()),
-            None => {
-                temporary = tempfile::tempdir().map_err(|e| {
-                    RunError::Output(format!("cannot make a temporary folder: {e}"))
-                })?;
-                temporary.path().to_path_buf()
-            }
-        };
-        std::fs::create_dir_all(&dir)
-            .map_err(|e| RunError::Output(format!("cannot create {}: {e}", dir.display())))?;
-        let table = dir.join("marker_inputs.csv");
-        write_csv(&table, foot.inputs.time(), &foot.inputs.columns()).map_err(RunError::Output)?;
-        run.inputs = vec![table.clone()];
-        if config.out.is_some() {
-            files.push(table);
-            run.out = Some(dir.clone());
-        }
+        let run = foot_run(config, &trial, foot, body_mass.0)?;
         let result = run_fmu(&fmu, &run)?;
-        files.extend(result.files.iter().cloned());
         runs.push((foot.side, run, result));
     }
-
-    let mut lab_moments = Vec::new();
-    for side in Side::BOTH {
-        let found =
-            lab_moment(c3d, side, config.lab_moment.as_deref()).map_err(RunError::Config)?;
-        lab_moments.extend(found);
-    }
-    if let (Some(choice), true) = (&config.lab_moment, lab_moments.is_empty()) {
-        return Err(RunError::Config(format!(
-            "{file}: --lab-moment {choice}: the file has no LAnkleMoment/RAnkleMoment point to \
-             compare with"
-        )));
-    }
-    let mut stances = Vec::new();
-    let mut refused = false;
-    for stance in &trial.stances {
-        let mut result = StanceResult {
-            stance: stance.clone(),
-            peak: None,
-            comparison: None,
-            lab: None,
-            curves: None,
-        };
-        let (Some(off), None) = (stance.off_s, &stance.skipped) else {
-            stances.push(result);
-            continue;
-        };
-        let Some((_, _, run)) = runs.iter().find(|r| r.0 == stance.side) else {
-            stances.push(result);
-            continue;
-        };
-        let (time, moment) = (run.time(), run.output("ankle.moment"));
-        let Some(moment) = moment else {
-            return Err(RunError::Config(format!(
-                "{}: the FMU has no output ankle.moment",
-                config.fmu.display()
-            )));
-        };
-        let fmu_kg: Vec<f64> = moment.iter().map(|m| -m / body_mass.0).collect();
-        let window: Vec<usize> = (0..time.len())
-            .filter(|&i| time[i] >= stance.strike_s - 1e-9 && time[i] <= off + 1e-9)
-            .collect();
-        result.peak = peak_of(&window, time, &fmu_kg);
-        let span = crate::stance::Stance {
-            label: stance.name(),
-            strike: stance.strike_s,
-            off,
-        };
-        result.curves = stance_curves(run, &span, body_mass.0)?;
-        if let Some(lab) = lab_moments.iter().find(|l| l.side == stance.side) {
-            // the run's time base is the C3D's frames from the foot's first one
-            let first = trial.foot(stance.side).map_or(0, |f| f.first_frame);
-            let values = lab_values(c3d, &lab.label, first);
-            if let Some(curves) = &mut result.curves {
-                curves.lab_moment = lab_curve(time, &values, &span);
-            }
-            let window: Vec<usize> = window
-                .into_iter()
-                .filter(|&i| values.get(i).is_some_and(|v| v.is_finite()))
-                .collect();
-            result.comparison = compare(&window, time, &fmu_kg, &values);
-            result.lab = Some((lab.label.clone(), lab.model.clone()));
-        }
-        let checked = refuse_beyond_bounds(result);
-        refused |= checked.stance.skipped.is_some();
-        stances.push(checked);
-    }
-    if refused && !stances.iter().any(|s| s.peak.is_some()) {
-        let why: Vec<String> = stances
-            .iter()
-            .filter_map(|s| {
-                Some(format!(
-                    "{}: {}",
-                    s.stance.name(),
-                    s.stance.skipped.as_ref()?
-                ))
-            })
-            .collect();
-        return Err(RunError::Config(format!(
-            "{file}: no stance gave a result ({}); nothing was measured",
-            why.join("; ")
-        )));
-    }
+    let lab_moments = lab_moments(config, c3d, &file)?;
+    let stances = measure_stances(config, c3d, &trial, &runs, &lab_moments, body_mass.0)?;
+    // a refused stance's outputs are no result: empty in each foot's files, as an unknown load
+    refuse_in_runs(&mut runs, &stances);
+    let files = match &config.out {
+        Some(out) => write_feet(out, &mut runs)?,
+        None => Vec::new(),
+    };
+    refuse_if_nothing_measured(&file, &stances)?;
     let mut result = LabRunResult {
         trial,
         label_prefix: prefix,
@@ -635,25 +536,279 @@ fn run_c3d_labelled(
         files,
     };
     if let Some(out) = &config.out {
-        let path = out.join("stances.csv");
-        write_stances(&path, &result).map_err(RunError::Output)?;
-        result.files.push(path);
-        let written = write_stance_curves(out, &result, config.plots).map_err(RunError::Output)?;
+        let written = write_trial_files(out, &result, config.plots)?;
         result.files.extend(written);
-        if config.plots {
-            let written = write_time_charts(out, &result).map_err(RunError::Output)?;
-            result.files.extend(written);
-        }
-        let path = out.join("summary.txt");
-        std::fs::write(&path, summary_text(&result))
-            .map_err(|e| RunError::Output(format!("cannot write {}: {e}", path.display())))?;
-        result.files.push(path);
-        let path = out.join("report.html");
-        std::fs::write(&path, report_html(&result, config.plots))
-            .map_err(|e| RunError::Output(format!("cannot write {}: {e}", path.display())))?;
-        result.files.push(path);
     }
     Ok(result)
+}
+
+/// The marker profile of `config` (a TOML file), else the built-in one the labels fit.
+fn marker_profile(config: &LabRunConfig, c3d: &C3d, file: &str) -> Result<MarkerProfile, RunError> {
+    match &config.profile {
+        Some(path) => MarkerProfile::read_toml(path).map_err(RunError::Config),
+        None => MarkerProfile::choose(&c3d.points.labels)
+            .map_err(|e| RunError::Config(format!("{file}: {e}"))),
+    }
+}
+
+/// The body mass, kg, and where it came from: `config`'s, else the file's.
+fn body_mass(config: &LabRunConfig, c3d: &C3d, file: &str) -> Result<(f64, String), RunError> {
+    match (&config.body_mass, &c3d.mass) {
+        (Some((m, from)), _) if m.is_finite() && *m > 0.0 => Ok((*m, from.clone())),
+        (Some((m, from)), _) => Err(RunError::Config(format!(
+            "{from} {m}: the body mass must be a positive number of kg"
+        ))),
+        // f32 in the file: 73.4000015… → 73.4
+        (None, Some((m, from))) => Ok(((m * 1e4).round() / 1e4, format!("{from} of {file}"))),
+        (None, None) => Err(RunError::Config(format!(
+            "{file} has no subject mass (PROCESSING:Bodymass, SUBJECTS:MASS, …): give --body-mass KG"
+        ))),
+    }
+}
+
+/// The run of `foot`: its inputs in memory, the inverse-dynamics drive and Winter's foot of
+/// `body_mass` kg, its stances shaded; with an output folder, its `marker_inputs.csv`
+/// written there as a report of what the FMU is fed. The run writes nothing itself:
+/// [`write_feet`] does, once the stances are checked.
+fn foot_run(
+    config: &LabRunConfig,
+    trial: &LabTrial,
+    foot: &LabFoot,
+    body_mass: f64,
+) -> Result<RunConfig, RunError> {
+    let file = config.input.display();
+    let origin = format!("{} foot of {file}", foot.side);
+    let mut run = RunConfig::new(config.fmu.clone());
+    run.settings = vec![
+        Setting::new("drive", "inverseDynamics", &origin),
+        Setting::new("anthropometry", "winter", &origin),
+        Setting::real("body.mass", body_mass, &origin),
+        Setting::real("foot.toe.x", foot.toe_local.x, &origin),
+        Setting::real("foot.toe.y", foot.toe_local.y, &origin),
+    ];
+    run.settings.extend(config.settings.iter().cloned());
+    run.body_mass = Some(body_mass);
+    run.progress = config.progress;
+    run.plots = config.plots;
+    run.foot = Some(FootPlots {
+        name: foot.side.name().to_owned(),
+        colour: side_colour(foot.side),
+    });
+    run.stances = trial
+        .stances
+        .iter()
+        .filter(|s| s.side == foot.side)
+        .map(|s| StanceSpan {
+            start: s.strike_s,
+            end: s.off_s.unwrap_or(f64::INFINITY),
+            measured: s.skipped.is_none(),
+            refused: None,
+        })
+        .collect();
+    let Some(out) = &config.out else {
+        let source = format!("{file} ({} foot's inputs)", foot.side);
+        run.recordings = vec![foot.inputs.to_recording(Path::new(&source))];
+        return Ok(run);
+    };
+    let dir = out.join(foot.side.name());
+    std::fs::create_dir_all(&dir)
+        .map_err(|e| RunError::Output(format!("cannot create {}: {e}", dir.display())))?;
+    let table = dir.join("marker_inputs.csv");
+    write_csv(&table, foot.inputs.time(), &foot.inputs.columns()).map_err(RunError::Output)?;
+    run.recordings = vec![foot.inputs.to_recording(&table)];
+    Ok(run)
+}
+
+/// Marks each stance the output guard refused in its foot's run: not measured, saying why,
+/// so that its outputs are empty in `results.csv` and the plots and out of the peaks.
+fn refuse_in_runs(runs: &mut [(Side, RunConfig, RunResult)], stances: &[StanceResult]) {
+    for s in stances.iter().filter(|s| s.refused) {
+        let Some((_, config, result)) = runs.iter_mut().find(|r| r.0 == s.stance.side) else {
+            continue;
+        };
+        let same = |span: &&mut StanceSpan| span.start == s.stance.strike_s;
+        if let Some(span) = config.stances.iter_mut().find(same) {
+            span.measured = false;
+            span.refused = s.stance.skipped.clone();
+        }
+        result.summary = super::summarise(config, &result.trajectory);
+    }
+}
+
+/// Each foot's run files in `out/<side>/` (the ordinary run files); the files written,
+/// each foot's `marker_inputs.csv` ([`foot_run`] wrote it) first.
+fn write_feet(
+    out: &Path,
+    runs: &mut [(Side, RunConfig, RunResult)],
+) -> Result<Vec<PathBuf>, RunError> {
+    let mut files = Vec::new();
+    for (side, config, result) in runs {
+        let dir = out.join(side.name());
+        files.push(dir.join("marker_inputs.csv"));
+        config.out = Some(dir.clone());
+        result.files = super::report::write(&dir, config, result)?;
+        files.extend(result.files.iter().cloned());
+    }
+    Ok(files)
+}
+
+/// The lab moment of each side to compare with (see [`lab_moment`]); an error when
+/// `--lab-moment` was given and the file has none.
+fn lab_moments(config: &LabRunConfig, c3d: &C3d, file: &str) -> Result<Vec<LabMoment>, RunError> {
+    let mut found = Vec::new();
+    for side in Side::BOTH {
+        let choice = config.lab_moment.as_deref();
+        found.extend(lab_moment(c3d, side, choice).map_err(RunError::Config)?);
+    }
+    if let (Some(choice), true) = (&config.lab_moment, found.is_empty()) {
+        return Err(RunError::Config(format!(
+            "{file}: --lab-moment {choice}: the file has no LAnkleMoment/RAnkleMoment point to \
+             compare with"
+        )));
+    }
+    Ok(found)
+}
+
+/// Every stance of `trial` with what its foot's run gives over it (see [`measure_stance`]).
+fn measure_stances(
+    config: &LabRunConfig,
+    c3d: &C3d,
+    trial: &LabTrial,
+    runs: &[(Side, RunConfig, RunResult)],
+    lab_moments: &[LabMoment],
+    body_mass: f64,
+) -> Result<Vec<StanceResult>, RunError> {
+    let mut stances = Vec::new();
+    let mut count = [0usize; 2];
+    for stance in &trial.stances {
+        let number = &mut count[usize::from(stance.side == Side::Right)];
+        *number += 1;
+        let mut result = StanceResult {
+            stance: stance.clone(),
+            peak: None,
+            comparison: None,
+            lab: None,
+            curves: None,
+            refused: false,
+        };
+        let run = runs.iter().find(|r| r.0 == stance.side).map(|r| &r.2);
+        if let (Some(off), None, Some(run)) = (stance.off_s, &stance.skipped, run) {
+            let lab = lab_moments.iter().find(|l| l.side == stance.side);
+            let first = trial.foot(stance.side).map_or(0, |f| f.first_frame);
+            let measured = Measured {
+                c3d,
+                run,
+                lab: lab.map(|l| (l, first)),
+                body_mass,
+            };
+            measured.fill(&mut result, off, &config.fmu)?;
+            let outputs: Vec<(&str, &[f64])> = (GUARDED_OUTPUTS.iter())
+                .filter_map(|name| Some((*name, run.output(name)?)))
+                .collect();
+            result = refuse_not_finite(result, run.time(), &outputs, *number);
+            result = refuse_beyond_bounds(result);
+        }
+        stances.push(result);
+    }
+    Ok(stances)
+}
+
+/// What a stance is measured from: the file (for the lab's moment), its foot's run, the lab
+/// moment of its side with the foot's first frame, and the body mass, kg.
+struct Measured<'a> {
+    c3d: &'a C3d,
+    run: &'a RunResult,
+    lab: Option<(&'a LabMoment, usize)>,
+    body_mass: f64,
+}
+
+impl Measured<'_> {
+    /// `result`'s peak, curves and, with the lab's moment, the comparison over
+    /// [strike, `off`].
+    fn fill(&self, result: &mut StanceResult, off: f64, fmu: &Path) -> Result<(), RunError> {
+        let stance = &result.stance;
+        let (time, run) = (self.run.time(), self.run);
+        let Some(moment) = run.output("ankle.moment") else {
+            return Err(RunError::Config(format!(
+                "{}: the FMU has no output ankle.moment",
+                fmu.display()
+            )));
+        };
+        let fmu_kg: Vec<f64> = moment.iter().map(|m| -m / self.body_mass).collect();
+        let window: Vec<usize> = (0..time.len())
+            .filter(|&i| time[i] >= stance.strike_s - 1e-9 && time[i] <= off + 1e-9)
+            .collect();
+        result.peak = peak_of(&window, time, &fmu_kg);
+        let span = crate::stance::Stance {
+            label: stance.name(),
+            strike: stance.strike_s,
+            off,
+        };
+        result.curves = stance_curves(run, &span, self.body_mass)?;
+        let Some((lab, first)) = self.lab else {
+            return Ok(());
+        };
+        // the run's time base is the C3D's frames from the foot's first one
+        let values = lab_values(self.c3d, &lab.label, first);
+        if let Some(curves) = &mut result.curves {
+            curves.lab_moment = lab_curve(time, &values, &span);
+        }
+        let window: Vec<usize> = window
+            .into_iter()
+            .filter(|&i| values.get(i).is_some_and(|v| v.is_finite()))
+            .collect();
+        result.comparison = compare(&window, time, &fmu_kg, &values);
+        result.lab = Some((lab.label.clone(), lab.model.clone()));
+        Ok(())
+    }
+}
+
+/// A trial whose every stance was refused by the output guard measured nothing: an error
+/// naming each stance and why.
+fn refuse_if_nothing_measured(file: &str, stances: &[StanceResult]) -> Result<(), RunError> {
+    if !stances.iter().any(|s| s.refused) || stances.iter().any(|s| s.peak.is_some()) {
+        return Ok(());
+    }
+    let why: Vec<String> = stances
+        .iter()
+        .filter_map(|s| {
+            Some(format!(
+                "{}: {}",
+                s.stance.name(),
+                s.stance.skipped.as_ref()?
+            ))
+        })
+        .collect();
+    Err(RunError::Config(format!(
+        "{file}: no stance gave a result ({}); nothing was measured",
+        why.join("; ")
+    )))
+}
+
+/// The trial's own files in `out`: `stances.csv`, the curves over stance, the charts over
+/// time, `summary.txt` and `report.html`; the files written.
+fn write_trial_files(
+    out: &Path,
+    result: &LabRunResult,
+    plots: bool,
+) -> Result<Vec<PathBuf>, RunError> {
+    let path = out.join("stances.csv");
+    write_stances(&path, result).map_err(RunError::Output)?;
+    let mut files = vec![path];
+    files.extend(write_stance_curves(out, result, plots).map_err(RunError::Output)?);
+    if plots {
+        files.extend(write_time_charts(out, result).map_err(RunError::Output)?);
+    }
+    for (name, text) in [
+        ("summary.txt", summary_text(result)),
+        ("report.html", report_html(result, plots)),
+    ] {
+        let path = out.join(name);
+        std::fs::write(&path, text)
+            .map_err(|e| RunError::Output(format!("cannot write {}: {e}", path.display())))?;
+        files.push(path);
+    }
+    Ok(files)
 }
 
 /// A trial with no stance to measure is an error, not a run: without a foot on a plate
@@ -707,22 +862,7 @@ fn escape(text: &str) -> String {
 /// the summary.
 pub fn report_html(result: &LabRunResult, plots: bool) -> String {
     let t = &result.trial;
-    let title = format!("Achilles: {}", t.source.display());
-    let mut html = String::new();
-    let _ = write!(
-        html,
-        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n\
-         <title>{}</title>\n<style>\n\
-         body {{ font-family: sans-serif; margin: 2em; color: #222; }}\n\
-         table {{ border-collapse: collapse; }}\n\
-         th, td {{ border: 1px solid #bbb; padding: 0.3em 0.6em; text-align: right; }}\n\
-         th:first-child, td:first-child, td.note {{ text-align: left; }}\n\
-         img {{ width: 100%; max-width: 1350px; display: block; margin: 1em 0; }}\n\
-         pre {{ background: #f6f6f6; padding: 1em; overflow-x: auto; }}\n\
-         </style>\n</head>\n<body>\n<h1>{}</h1>\n",
-        escape(&title),
-        escape(&title)
-    );
+    let mut html = html_head(&format!("Achilles: {}", t.source.display()));
     let _ = writeln!(
         html,
         "<p>{} profile; body mass {} kg ({}); stances from {}.</p>",
@@ -734,7 +874,36 @@ pub fn report_html(result: &LabRunResult, plots: bool) -> String {
     for caveat in malleolus_caveats(t) {
         let _ = writeln!(html, "<p><strong>Note:</strong> {}</p>", escape(&caveat));
     }
-    html.push_str(
+    html.push_str(&stance_table(result));
+    html.push_str(&chart_images(result, plots));
+    let _ = write!(
+        html,
+        "<h2>Summary</h2>\n<pre>{}</pre>\n</body>\n</html>\n",
+        escape(&summary_text(result))
+    );
+    html
+}
+
+/// The page's head, its style and its `title` as heading.
+fn html_head(title: &str) -> String {
+    format!(
+        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n\
+         <title>{}</title>\n<style>\n\
+         body {{ font-family: sans-serif; margin: 2em; color: #222; }}\n\
+         table {{ border-collapse: collapse; }}\n\
+         th, td {{ border: 1px solid #bbb; padding: 0.3em 0.6em; text-align: right; }}\n\
+         th:first-child, td:first-child, td.note {{ text-align: left; }}\n\
+         img {{ width: 100%; max-width: 1350px; display: block; margin: 1em 0; }}\n\
+         pre {{ background: #f6f6f6; padding: 1em; overflow-x: auto; }}\n\
+         </style>\n</head>\n<body>\n<h1>{}</h1>\n",
+        escape(title),
+        escape(title)
+    )
+}
+
+/// The stances as a table, a row each (empty cells where not measured, the note why).
+fn stance_table(result: &LabRunResult) -> String {
+    let mut html = String::from(
         "<h2>Stances</h2>\n<table>\n<tr><th>stance</th><th>plate</th>\
          <th>peak moment, N·m/kg</th><th>at % stance</th><th>lab peak, N·m/kg</th>\
          <th>RMS vs lab, N·m/kg</th><th>r</th><th>peak tendon force, N (BW)</th>\
@@ -765,7 +934,13 @@ pub fn report_html(result: &LabRunResult, plots: bool) -> String {
             escape(s.stance.skipped.as_deref().unwrap_or(""))
         );
     }
-    html.push_str("</table>\n<h2>Over stance</h2>\n");
+    html.push_str("</table>\n");
+    html
+}
+
+/// The charts over stance and over the trial (the PNGs beside the page), or why none.
+fn chart_images(result: &LabRunResult, plots: bool) -> String {
+    let mut html = String::from("<h2>Over stance</h2>\n");
     if !plots {
         html.push_str("<p>Charts not drawn (harness batch without --plots).</p>\n");
     } else if result.stances.iter().any(|s| s.curves.is_some()) {
@@ -801,11 +976,6 @@ pub fn report_html(result: &LabRunResult, plots: bool) -> String {
             let _ = writeln!(html, "<img src=\"{chart}.png\" alt=\"{alt}\">");
         }
     }
-    let _ = write!(
-        html,
-        "<h2>Summary</h2>\n<pre>{}</pre>\n</body>\n</html>\n",
-        escape(&summary_text(result))
-    );
     html
 }
 
@@ -1086,21 +1256,7 @@ fn write_time_charts(out: &Path, result: &LabRunResult) -> Result<Vec<PathBuf>, 
         .collect();
     let labels: Vec<String> = feet.iter().map(|f| format!("{} foot", f.0)).collect();
     let colours: Vec<usize> = feet.iter().map(|f| side_colour(f.0)).collect();
-    let spans: Vec<Span> = result
-        .trial
-        .stances
-        .iter()
-        .map(|s| Span {
-            name: match (s.side, s.skipped.is_some()) {
-                (_, true) => UNKNOWN_LOAD,
-                (Side::Left, false) => "left stance",
-                (Side::Right, false) => "right stance",
-            },
-            start: s.strike_s,
-            end: s.off_s.unwrap_or(f64::INFINITY),
-            colour: s.skipped.is_none().then_some(side_colour(s.side)),
-        })
-        .collect();
+    let spans = time_spans(result);
     let mut files = Vec::new();
     for (q, (quantity, title, label)) in QUANTITIES.iter().enumerate() {
         let series: Vec<Series> = feet
@@ -1127,6 +1283,29 @@ fn write_time_charts(out: &Path, result: &LabRunResult) -> Result<Vec<PathBuf>, 
     Ok(files)
 }
 
+/// Every stance shaded on the charts over time: measured in its side's colour, else grey
+/// (its load unknown, or its outputs refused by the guard).
+fn time_spans(result: &LabRunResult) -> Vec<Span<'static>> {
+    result
+        .stances
+        .iter()
+        .map(|r| {
+            let s = &r.stance;
+            Span {
+                name: match (s.side, s.skipped.is_some(), r.refused) {
+                    (_, _, true) => REFUSED,
+                    (_, true, false) => UNKNOWN_LOAD,
+                    (Side::Left, false, _) => "left stance",
+                    (Side::Right, false, _) => "right stance",
+                },
+                start: s.strike_s,
+                end: s.off_s.unwrap_or(f64::INFINITY),
+                colour: s.skipped.is_none().then_some(side_colour(s.side)),
+            }
+        })
+        .collect()
+}
+
 /// A side's colour on the charts, the gait-lab convention's.
 fn side_colour(side: Side) -> usize {
     match side {
@@ -1142,6 +1321,25 @@ fn chart_name(quantity: &str) -> String {
 
 /// The summary: the trial, the plates, and each stance with its comparison.
 pub fn summary_text(result: &LabRunResult) -> String {
+    let mut text = trial_text(result);
+    text.push_str(&moment_heading(result));
+    for s in &result.stances {
+        text.push_str(&stance_text(result, s));
+    }
+    for (side, config, run) in &result.runs {
+        let _ = writeln!(text, "\n{side} foot ({}):", config.fmu.display());
+        text.push_str(&run.summary.to_string());
+        let messages = super::report::messages_text(run);
+        if !messages.trim().is_empty() {
+            text.push_str(&messages);
+        }
+    }
+    text
+}
+
+/// The summary's head: the file, the markers of each foot, the body mass, the plane, the
+/// plates and where the stances come from.
+fn trial_text(result: &LabRunResult) -> String {
     let t = &result.trial;
     let mut text = String::new();
     let _ = writeln!(text, "C3D      {}", t.source.display());
@@ -1190,92 +1388,78 @@ pub fn summary_text(result: &LabRunResult) -> String {
         let _ = writeln!(text, "  {gap}");
     }
     let _ = writeln!(text, "stances  from {}", t.stances_from);
-    if !result.lab_moments.is_empty() {
-        let _ = writeln!(
-            text,
-            "\nAnkle moment, N.m/kg, plantarflexion positive (-ankle.moment / body mass), \
-             against the file's {} (X, N.mm/kg / 1000), over [foot strike, foot off]:",
-            result
-                .lab_moments
-                .iter()
-                .map(|l| format!("{} (model: {})", l.label, l.model))
-                .collect::<Vec<_>>()
-                .join(" and ")
-        );
-        let others: Vec<&str> = result
+    text
+}
+
+/// The heading of the stances: the moment's convention and the lab moments compared with.
+fn moment_heading(result: &LabRunResult) -> String {
+    if result.lab_moments.is_empty() {
+        return "\nAnkle moment, N.m/kg, plantarflexion positive (-ankle.moment / body mass):\n"
+            .to_owned();
+    }
+    let mut text = format!(
+        "\nAnkle moment, N.m/kg, plantarflexion positive (-ankle.moment / body mass), \
+         against the file's {} (X, N.mm/kg / 1000), over [foot strike, foot off]:\n",
+        result
             .lab_moments
             .iter()
-            .flat_map(|l| l.others.iter().map(String::as_str))
-            .collect();
-        if !others.is_empty() {
-            let _ = writeln!(
-                text,
-                "  (the file also has {}, not compared: choose with --lab-moment LABEL or MODEL)",
-                others.join(", ")
-            );
-        }
-    } else {
+            .map(|l| format!("{} (model: {})", l.label, l.model))
+            .collect::<Vec<_>>()
+            .join(" and ")
+    );
+    let others: Vec<&str> = result
+        .lab_moments
+        .iter()
+        .flat_map(|l| l.others.iter().map(String::as_str))
+        .collect();
+    if !others.is_empty() {
         let _ = writeln!(
             text,
-            "\nAnkle moment, N.m/kg, plantarflexion positive (-ankle.moment / body mass):"
+            "  (the file also has {}, not compared: choose with --lab-moment LABEL or MODEL)",
+            others.join(", ")
         );
     }
-    for s in &result.stances {
-        let name = s.stance.name();
-        match (&s.stance.skipped, s.peak, s.comparison) {
-            (Some(why), _, _) => {
-                let _ = writeln!(text, "  {name}: skipped, {why}");
-            }
-            (None, _, Some(c)) => {
-                let _ = writeln!(
-                    text,
-                    "  {name} (plate {}): peak {:.3} at {:.3} s, lab {:.3} at {:.3} s \
-                     (Δ {:+.3} N.m/kg, {:+.3} s); RMS {:.3} N.m/kg, r {:.4} ({} frames)",
-                    plates(&s.stance),
-                    c.peak,
-                    c.peak_time,
-                    c.lab_peak,
-                    c.lab_peak_time,
-                    c.peak - c.lab_peak,
-                    c.peak_time - c.lab_peak_time,
-                    c.rms,
-                    c.r,
-                    c.frames
-                );
-            }
-            (None, Some((peak, at)), None) => {
-                let _ = writeln!(
-                    text,
-                    "  {name} (plate {}): peak {peak:.3} at {at:.3} s",
-                    plates(&s.stance)
-                );
-            }
-            (None, None, None) => {
-                let _ = writeln!(text, "  {name}: no result");
-            }
-        }
-        if let Some(k) = &s.curves {
-            let _ = writeln!(
-                text,
-                "    moment peak at {:.0} % stance; tendon force peak {:.0} N ({:.2} BW) at \
-                 {:.0} %; strain peak {:.2} % at {:.0} %{}",
-                k.moment_peak.percent,
-                k.force_peak.value,
-                k.force_peak.value / (result.body_mass.0 * G),
-                k.force_peak.percent,
-                k.strain_peak.value,
-                k.strain_peak.percent,
-                strain_note(result, s.stance.side, k.strain_peak.value)
-            );
-        }
-    }
-    for (side, config, run) in &result.runs {
-        let _ = writeln!(text, "\n{side} foot ({}):", config.fmu.display());
-        text.push_str(&run.summary.to_string());
-        let messages = super::report::messages_text(run);
-        if !messages.trim().is_empty() {
-            text.push_str(&messages);
-        }
+    text
+}
+
+/// A stance's lines of the summary: skipped and why, or its peak, comparison and curves.
+fn stance_text(result: &LabRunResult, s: &StanceResult) -> String {
+    let name = s.stance.name();
+    let mut text = match (&s.stance.skipped, s.peak, s.comparison) {
+        (Some(why), _, _) => format!("  {name}: skipped, {why}\n"),
+        (None, _, Some(c)) => format!(
+            "  {name} (plate {}): peak {:.3} at {:.3} s, lab {:.3} at {:.3} s \
+             (Δ {:+.3} N.m/kg, {:+.3} s); RMS {:.3} N.m/kg, r {:.4} ({} frames)\n",
+            plates(&s.stance),
+            c.peak,
+            c.peak_time,
+            c.lab_peak,
+            c.lab_peak_time,
+            c.peak - c.lab_peak,
+            c.peak_time - c.lab_peak_time,
+            c.rms,
+            c.r,
+            c.frames
+        ),
+        (None, Some((peak, at)), None) => format!(
+            "  {name} (plate {}): peak {peak:.3} at {at:.3} s\n",
+            plates(&s.stance)
+        ),
+        (None, None, None) => format!("  {name}: no result\n"),
+    };
+    if let Some(k) = &s.curves {
+        let _ = writeln!(
+            text,
+            "    moment peak at {:.0} % stance; tendon force peak {:.0} N ({:.2} BW) at \
+             {:.0} %; strain peak {:.2} % at {:.0} %{}",
+            k.moment_peak.percent,
+            k.force_peak.value,
+            k.force_peak.value / (result.body_mass.0 * G),
+            k.force_peak.percent,
+            k.strain_peak.value,
+            k.strain_peak.percent,
+            strain_note(result, s.stance.side, k.strain_peak.value)
+        );
     }
     text
 }
@@ -1325,4 +1509,76 @@ fn plates(stance: &Stance) -> String {
         .map(|p| p.to_string())
         .collect::<Vec<_>>()
         .join(", ")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A measured right stance from 1 s to 2 s with its curves (the values do not matter).
+    fn measured() -> StanceResult {
+        let peak = Peak {
+            value: 1.0,
+            time: 1.5,
+            percent: 50.0,
+        };
+        StanceResult {
+            stance: Stance {
+                side: Side::Right,
+                strike_s: 1.0,
+                strike_before_recording: false,
+                off_s: Some(2.0),
+                plates: vec![4],
+                skipped: None,
+            },
+            peak: Some((1.0, 1.5)),
+            comparison: None,
+            lab: None,
+            curves: Some(StanceCurves {
+                moment: vec![1.0; POINTS],
+                force: vec![1.0; POINTS],
+                force_bw: vec![1.0; POINTS],
+                strain: vec![1.0; POINTS],
+                lab_moment: None,
+                moment_peak: peak,
+                force_peak: peak,
+                strain_peak: peak,
+            }),
+            refused: false,
+        }
+    }
+
+    /// Issue 21: a NaN inside a stance passed the guard (the peaks and the bounds skip NaN):
+    /// it is refused naming the foot, the stance number, the time and the output; a NaN
+    /// outside the stance, and finite outputs, leave it measured.
+    #[test]
+    fn a_nan_output_inside_a_stance_refuses_it_by_name() {
+        let time = [0.5, 1.0, 1.25, 1.5, 2.0, 2.5];
+        let moment = [0.0, 1.0, 1.0, 1.0, 1.0, f64::NAN];
+        let strain = [0.0, 0.01, f64::NAN, 0.01, 0.01, 0.0];
+        let finite = [0.0, 1.0, 1.0, 1.0, 1.0, 0.0];
+        let outputs = [
+            ("ankle.moment", &moment[..]),
+            ("tendon.strain", &strain[..]),
+        ];
+        // what the bounds alone made of it: a result
+        assert_eq!(refuse_beyond_bounds(measured()), measured());
+        let refused = refuse_not_finite(measured(), &time, &outputs, 2);
+        assert!(refused.refused && refused.peak.is_none() && refused.curves.is_none());
+        assert_eq!(
+            refused.stance.skipped.as_deref(),
+            Some(
+                "the FMU's tendon.strain is NaN at t = 1.25 s (the right foot's stance 2): an \
+                 output that is not a number is not a result"
+            )
+        );
+        let outside = [
+            ("ankle.moment", &moment[..]),
+            ("tendon.strain", &finite[..]),
+        ];
+        assert_eq!(
+            refuse_not_finite(measured(), &time, &outside, 2),
+            measured()
+        );
+    }
 }

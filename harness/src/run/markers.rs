@@ -52,7 +52,8 @@ pub fn csu_hmc(
 
     let origin = format!("marker-driven run of {}", path.display());
     let mut config = RunConfig::new(fmu);
-    config.inputs = vec![input_table.clone()];
+    // the table goes to the run as data; the file is a report of what the FMU is fed
+    config.recordings = vec![trial.inputs.to_recording(&input_table)];
     config.settings = vec![
         Setting::new("drive", "inverseDynamics", &origin),
         Setting::new("anthropometry", "winter", &origin),

@@ -68,6 +68,10 @@ pub struct RunConfig {
     pub fmu: PathBuf,
     /// Recordings (`--input`); the first one's times are the time base.
     pub inputs: Vec<PathBuf>,
+    /// Recordings already in memory (a C3D trial's tables derived from markers and
+    /// plates), taken before the files of `inputs`; each one's `source` names it in the
+    /// summary and in errors.
+    pub recordings: Vec<Recording>,
     /// Column → FMU input assignments (`--mapping`); without one, columns named like
     /// FMU inputs feed them.
     pub mapping: Option<PathBuf>,
@@ -128,7 +132,7 @@ pub struct FootPlots {
 }
 
 /// A stance shaded on the plots over time.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct StanceSpan {
     /// Foot strike, s.
     pub start: f64,
@@ -136,6 +140,9 @@ pub struct StanceSpan {
     pub end: f64,
     /// Its load was measured (not a plate shared by both feet).
     pub measured: bool,
+    /// Why its outputs are not a result, when the output guard of a C3D run refused them
+    /// (it is then not measured either).
+    pub refused: Option<String>,
 }
 
 impl RunConfig {
@@ -144,6 +151,7 @@ impl RunConfig {
         RunConfig {
             fmu,
             inputs: Vec::new(),
+            recordings: Vec::new(),
             mapping: None,
             settings: Vec::new(),
             reference: None,
@@ -350,7 +358,7 @@ pub fn run_fmu(fmu: &Fmu, config: &RunConfig) -> Result<RunResult, RunError> {
 /// The run's peaks, per kg of the body mass given (else the FMU's `body.mass`), with the
 /// defaults they rest on named; the stances whose load is unknown left out, for their
 /// outputs are not results.
-fn summarise(config: &RunConfig, trajectory: &Trajectory) -> Summary {
+pub(super) fn summarise(config: &RunConfig, trajectory: &Trajectory) -> Summary {
     let body_mass = config
         .body_mass
         .or_else(|| trajectory.parameter("body.mass"));
@@ -431,7 +439,8 @@ fn reference(config: &RunConfig, inputs: &Inputs, name: &str) -> Result<Referenc
             ..recording.clone()
         };
         let (t0, t1) = (inputs.time[0], inputs.time[inputs.time.len() - 1]);
-        let span = match config.inputs.first() {
+        let first = config.recordings.first().map(|r| r.source.as_path());
+        let span = match first.or(config.inputs.first().map(PathBuf::as_path)) {
             Some(first) => format!("the span of the first input, {}", first.display()),
             None => format!("the run of {} without inputs", config.fmu.display()),
         };

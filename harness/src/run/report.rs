@@ -76,7 +76,8 @@ pub fn summary_text(config: &RunConfig, result: &RunResult, out: Option<&Path>) 
     // + 0.0 turns a -0 start (OpenSim writes -0.000000) into 0.
     let (t0, t1) = (time[0] + 0.0, time[time.len() - 1]);
     let _ = writeln!(text, "FMU      {}", config.fmu.display());
-    for input in &config.inputs {
+    let in_memory = config.recordings.iter().map(|r| r.source.as_path());
+    for input in in_memory.chain(config.inputs.iter().map(PathBuf::as_path)) {
         let _ = writeln!(text, "input    {}", input.display());
     }
     if let Some(mapping) = &config.mapping {
@@ -98,41 +99,8 @@ pub fn summary_text(config: &RunConfig, result: &RunResult, out: Option<&Path>) 
         result.inputs.signals.len(),
         result.trajectory.outputs.len()
     );
-    for recording in &result.inputs.recordings {
-        let _ = writeln!(
-            text,
-            "units    {}: {}",
-            recording.source.display(),
-            recording.units_text()
-        );
-    }
-    for signal in &result.inputs.signals {
-        if let Some(conversion) = signal.converted {
-            let _ = writeln!(
-                text,
-                "units    {} <- {} ({conversion})",
-                signal.name, signal.source
-            );
-        }
-    }
-    for line in &result.inputs.not_fed {
-        let _ = writeln!(text, "not fed  {line}");
-    }
-    for gap in &result.inputs.filled_gaps {
-        let _ = writeln!(text, "filled   {gap} (--fill-gaps)");
-    }
-    for s in config.stances.iter().filter(|s| !s.measured) {
-        let end = match s.end.is_finite() {
-            true => format!("to {:.3} s", s.end),
-            false => "to the end".to_owned(),
-        };
-        let _ = writeln!(
-            text,
-            "unknown  load from {:.3} s {end} (a stance not measured): results.csv's cells are \
-             empty there and the peaks leave it out; the inputs hold the 0 N fed to the FMU",
-            s.start
-        );
-    }
+    text.push_str(&inputs_text(result));
+    text.push_str(&unmeasured_text(&config.stances));
     let summary = result.summary.to_string();
     if !summary.is_empty() {
         text.push('\n');
@@ -210,6 +178,63 @@ pub fn messages_text(result: &RunResult) -> String {
     text
 }
 
+/// The summary's lines on the inputs: each recording's units, the conversions, the columns
+/// not fed and the gaps filled.
+fn inputs_text(result: &RunResult) -> String {
+    let mut text = String::new();
+    for recording in &result.inputs.recordings {
+        let _ = writeln!(
+            text,
+            "units    {}: {}",
+            recording.source.display(),
+            recording.units_text()
+        );
+    }
+    for signal in &result.inputs.signals {
+        if let Some(conversion) = signal.converted {
+            let _ = writeln!(
+                text,
+                "units    {} <- {} ({conversion})",
+                signal.name, signal.source
+            );
+        }
+    }
+    for line in &result.inputs.not_fed {
+        let _ = writeln!(text, "not fed  {line}");
+    }
+    for gap in &result.inputs.filled_gaps {
+        let _ = writeln!(text, "filled   {gap} (--fill-gaps)");
+    }
+    text
+}
+
+/// The summary's line per stance not measured: its load unknown, or its results refused.
+fn unmeasured_text(stances: &[StanceSpan]) -> String {
+    let mut text = String::new();
+    for s in stances.iter().filter(|s| !s.measured) {
+        let end = match s.end.is_finite() {
+            true => format!("to {:.3} s", s.end),
+            false => "to the end".to_owned(),
+        };
+        let _ = match &s.refused {
+            Some(why) => writeln!(
+                text,
+                "refused  results from {:.3} s {end} ({why}): results.csv's cells are empty \
+                 there and the peaks leave it out",
+                s.start
+            ),
+            None => writeln!(
+                text,
+                "unknown  load from {:.3} s {end} (a stance not measured): results.csv's cells \
+                 are empty there and the peaks leave it out; the inputs hold the 0 N fed to the \
+                 FMU",
+                s.start
+            ),
+        };
+    }
+    text
+}
+
 /// `fmpy simulate` with this run's inputs, start values and output interval.
 fn fmpy_command(config: &RunConfig, result: &RunResult, out: &Path) -> String {
     let time = result.time();
@@ -227,7 +252,8 @@ fn fmpy_command(config: &RunConfig, result: &RunResult, out: &Path) -> String {
     let (lo, hi) = steps.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &h| {
         (lo.min(h), hi.max(h))
     });
-    if let (true, Some(step)) = (config.inputs.is_empty(), steps.first()) {
+    let no_inputs = config.inputs.is_empty() && config.recordings.is_empty();
+    if let (true, Some(step)) = (no_inputs, steps.first()) {
         // fmpy's own grid (t0 + k·step, the last step shortened to the stop time).
         let _ = write!(command, " --output-interval {step}");
     } else if !steps.is_empty() && hi - lo <= 1e-3 * hi {
@@ -285,7 +311,11 @@ fn stance_spans(stances: &[StanceSpan], colour: usize) -> Vec<Span<'static>> {
     stances
         .iter()
         .map(|s| Span {
-            name: if s.measured { "stance" } else { UNKNOWN_LOAD },
+            name: match (s.measured, &s.refused) {
+                (true, _) => "stance",
+                (false, Some(_)) => REFUSED,
+                (false, None) => UNKNOWN_LOAD,
+            },
             start: s.start,
             end: s.end,
             colour: s.measured.then_some(colour),
@@ -295,6 +325,8 @@ fn stance_spans(stances: &[StanceSpan], colour: usize) -> Vec<Span<'static>> {
 
 /// The legend of a stance whose load is unknown, on every plot over time.
 pub(super) const UNKNOWN_LOAD: &str = "stance, load unknown (no line)";
+/// The legend of a stance whose outputs the output guard refused (no line: not a result).
+pub(super) const REFUSED: &str = "stance, refused: not a result (no line)";
 
 /// The plots of the signals the run has, as SVG and PNG, with readable labels and the
 /// foot's stances shaded (a gait trial's foot in its report's convention:
