@@ -1073,6 +1073,7 @@ fn a_stance_refused_by_the_output_guard_is_empty_in_its_foots_files() {
     let (config, original) = writing_and_original(fmu.path(), out.path());
     let scaled = run(&config, &parse(&bytes));
     let (right, why) = first_right_stance(&scaled);
+    println!("{}: {why}", right.stance.name());
     assert!(
         right.refused && why.contains("beyond the 10 N.m/kg any ankle gives"),
         "{why}"
