@@ -1001,7 +1001,7 @@ fn a_c3d_run_feeds_its_inputs_from_memory() {
         assert!(run_config.inputs.is_empty(), "{:?}", run_config.inputs);
         let source = &a.inputs.recordings[0].source;
         let named = format!("{} ({side} foot's inputs)", walk_zip().display());
-        assert_eq!(source, &PathBuf::from(named));
+        assert_eq!(source, &std::path::PathBuf::from(named));
         assert!(!source.exists());
         assert_eq!(a.trajectory.time, b.trajectory.time);
         assert_eq!(a.trajectory.outputs.len(), b.trajectory.outputs.len());
