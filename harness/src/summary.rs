@@ -173,7 +173,7 @@ impl Summary {
             if risk != StrainRisk::Below {
                 writeln!(
                     f,
-                    "  reference: tendons start to fail at 6-10 % strain (MODEL.md §3); this \
+                    "  reference: tendons start to fail at 6-10 % strain (docs/model.md §3); this \
                      strain is of a default tendon, not a measure of the subject's: set \
                      tendon.k1 and tendon.restLength to judge it"
                 )?;
