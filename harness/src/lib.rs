@@ -1,6 +1,7 @@
 //! The Achilles harness: steps any FMI 2.0 Co-Simulation FMU through its C ABI
 //! against recorded gait data.
 
+pub mod assignments;
 pub mod c3d;
 pub mod compare;
 pub mod cosim;

@@ -4,7 +4,7 @@
 //! Boolean as `true`/`false`, String as text.
 
 use super::error::RunError;
-use crate::fit::start_values::{read_assignments, split_assignment, unquoted};
+use crate::assignments::{read_assignments, split_assignment, unquoted};
 use crate::importer::{FmiError, Fmu, Instance, Status};
 use crate::names::close_names;
 use model_description::{Causality, ModelDescription, SimpleTypeKind, Variability, VariableKind};
