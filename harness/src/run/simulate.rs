@@ -15,10 +15,10 @@
 //! the last communication point reached ([`Stopped`]).
 
 use super::error::RunError;
-use super::inputs::Inputs;
 use super::inputs::{try_vec, InputKind, InputSignal};
+use super::inputs::{Feed, Inputs};
 use super::settings::{enumeration_items, ResolvedSetting, Setting};
-use crate::importer::{ErrorStatus, FmiStatus, Fmu, Instance, LogMessage};
+use crate::importer::{ErrorStatus, FmiError, FmiStatus, Fmu, Instance, LogMessage};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use model_description::{Causality, ModelDescription, VariableKind};
 use std::collections::HashMap;
@@ -441,7 +441,7 @@ impl<'a> Held<'a> {
     }
 
     /// Sets every held input to its value at point `k`.
-    fn set(&mut self, instance: &mut Instance, k: usize) -> Result<(), crate::importer::FmiError> {
+    fn set(&mut self, instance: &mut Instance, k: usize) -> Result<(), FmiError> {
         if !self.real.is_empty() {
             for (v, s) in self.reals.iter_mut().zip(&self.real) {
                 *v = s.values[k];
@@ -481,68 +481,197 @@ pub fn simulate(
     let time = &inputs.time;
     let n = time.len();
     let (t0, t_end) = (time[0], time[n - 1]);
+    let mut readout = Readout::new(description, n)?;
+    let mut feeder = Feeder::new(description, inputs);
 
-    // Outputs and parameters to read.
-    let mut outputs = Vec::new();
-    let mut output_reads = Reads::default();
-    let mut parameter_names = Vec::new();
-    let mut parameter_reads = Reads::default();
-    for v in description.variables() {
-        if matches!(v.kind, VariableKind::String(_)) {
-            continue;
+    let mut instance = instantiate_logging_warnings(fmu)?;
+    let mut messages = FmuMessages::default();
+    initialize(&mut instance, &resolved, &mut feeder, t0, t_end)?;
+    messages.collect(&instance, t0);
+    let parameters = readout.parameters(&mut instance, t0)?;
+    readout.record(&mut instance, t0)?;
+
+    let bar = progress_bar(progress, n);
+    let mut stepping = Stepping {
+        instance: &mut instance,
+        feeder: &mut feeder,
+        readout: &mut readout,
+        messages: &mut messages,
+        time,
+    };
+    let (stopped, reached) = stepping.run(bar.as_ref())?;
+    if let Some(bar) = bar {
+        bar.finish_and_clear();
+    }
+    let t_last = stopped.as_ref().map_or(t_end, |s| s.time);
+    instance.terminate().map_err(|error| RunError::Fmi {
+        action: "fmi2Terminate".into(),
+        time: Some(t_last),
+        error,
+    })?;
+    messages.collect(&instance, t_last);
+
+    let parameters: Vec<(String, f64)> = readout
+        .parameter_names
+        .into_iter()
+        .zip(parameters)
+        .collect();
+    Ok(Trajectory {
+        time: reached_time(time, reached, stopped.as_ref()),
+        outputs: readout.outputs,
+        calculated: calculated_text(description, &parameters),
+        parameters,
+        settings: resolved,
+        messages,
+        stopped,
+    })
+}
+
+/// The error of a failed FMI call: `action` (a closure, so that the context is
+/// built only when a call fails) at simulation time `time`.
+fn fmi(action: fn() -> String, time: Option<f64>) -> impl FnOnce(FmiError) -> RunError {
+    move |error| RunError::Fmi {
+        action: action(),
+        time,
+        error,
+    }
+}
+
+/// The outputs and parameters to read, with the signals the outputs go to.
+struct Readout {
+    outputs: Vec<Signal>,
+    output_reads: Reads,
+    /// One value per output: the buffer of one communication point.
+    row: Vec<f64>,
+    parameter_names: Vec<String>,
+    parameter_reads: Reads,
+}
+
+impl Readout {
+    /// Every numeric output (room for `n` points each) and parameter of `description`.
+    fn new(description: &ModelDescription, n: usize) -> Result<Readout, RunError> {
+        let mut outputs = Vec::new();
+        let mut output_reads = Reads::default();
+        let mut parameter_names = Vec::new();
+        let mut parameter_reads = Reads::default();
+        for v in description.variables() {
+            if matches!(v.kind, VariableKind::String(_)) {
+                continue;
+            }
+            match v.causality {
+                Some(Causality::Output) => {
+                    output_reads.push(outputs.len(), v.value_reference, &v.kind);
+                    let unit = match &v.kind {
+                        VariableKind::Real(r) => r.unit.clone(),
+                        _ => None,
+                    };
+                    outputs.push(Signal {
+                        name: v.name.clone(),
+                        unit,
+                        values: try_vec(n)?,
+                    });
+                }
+                Some(Causality::Parameter) | Some(Causality::CalculatedParameter) => {
+                    parameter_reads.push(parameter_names.len(), v.value_reference, &v.kind);
+                    parameter_names.push(v.name.clone());
+                }
+                _ => {}
+            }
         }
-        match v.causality {
-            Some(Causality::Output) => {
-                output_reads.push(outputs.len(), v.value_reference, &v.kind);
-                let unit = match &v.kind {
-                    VariableKind::Real(r) => r.unit.clone(),
-                    _ => None,
-                };
-                outputs.push(Signal {
-                    name: v.name.clone(),
-                    unit,
-                    values: try_vec(n)?,
-                });
-            }
-            Some(Causality::Parameter) | Some(Causality::CalculatedParameter) => {
-                parameter_reads.push(parameter_names.len(), v.value_reference, &v.kind);
-                parameter_names.push(v.name.clone());
-            }
-            _ => {}
+        Ok(Readout {
+            row: vec![0.0; outputs.len()],
+            outputs,
+            output_reads,
+            parameter_names,
+            parameter_reads,
+        })
+    }
+
+    /// Every parameter's value, in `parameter_names`' order.
+    fn parameters(&mut self, instance: &mut Instance, time: f64) -> Result<Vec<f64>, RunError> {
+        let mut parameters = vec![0.0; self.parameter_names.len()];
+        self.parameter_reads.read(instance, &mut parameters, time)?;
+        Ok(parameters)
+    }
+
+    /// Reads every output at `time` and appends it to its signal.
+    fn record(&mut self, instance: &mut Instance, time: f64) -> Result<(), RunError> {
+        self.output_reads.read(instance, &mut self.row, time)?;
+        for (signal, &v) in self.outputs.iter_mut().zip(&self.row) {
+            signal.values.push(v);
+        }
+        Ok(())
+    }
+}
+
+/// The inputs as the FMU is given them: the continuous ones (with their slopes
+/// when the FMU can interpolate inputs) and the held ones.
+struct Feeder<'a> {
+    vrs: Vec<u32>,
+    orders: Vec<i32>,
+    interpolates: bool,
+    feed: &'a Feed,
+    held: Held<'a>,
+}
+
+impl<'a> Feeder<'a> {
+    fn new(description: &ModelDescription, inputs: &'a Inputs) -> Feeder<'a> {
+        let interpolates = description
+            .co_simulation
+            .as_ref()
+            .and_then(|cs| cs.can_interpolate_inputs)
+            .unwrap_or(false);
+        let vrs: Vec<u32> = inputs
+            .signals
+            .iter()
+            .filter(|s| s.kind == InputKind::Continuous)
+            .map(|s| s.vr)
+            .collect();
+        Feeder {
+            orders: vec![1; vrs.len()],
+            vrs,
+            interpolates,
+            feed: inputs.feed(),
+            held: Held::new(&inputs.signals),
         }
     }
 
-    let interpolates = description
-        .co_simulation
-        .as_ref()
-        .and_then(|cs| cs.can_interpolate_inputs)
-        .unwrap_or(false);
-    let input_vrs: Vec<u32> = inputs
-        .signals
-        .iter()
-        .filter(|s| s.kind == InputKind::Continuous)
-        .map(|s| s.vr)
-        .collect();
-    let mut held = Held::new(&inputs.signals);
-    let orders = vec![1; input_vrs.len()];
+    /// Sets every input to its value at point `k` (time `t`), and the continuous
+    /// ones' slopes when `slopes` and the FMU can interpolate inputs.
+    fn set(
+        &mut self,
+        instance: &mut Instance,
+        k: usize,
+        t: f64,
+        slopes: bool,
+    ) -> Result<(), RunError> {
+        if !self.vrs.is_empty() {
+            instance
+                .set_real(&self.vrs, self.feed.values(k))
+                .map_err(fmi(|| "setting the inputs".into(), Some(t)))?;
+            if slopes && self.interpolates {
+                instance
+                    .set_real_input_derivatives(&self.vrs, &self.orders, self.feed.slopes(k))
+                    .map_err(fmi(|| "setting the input derivatives".into(), Some(t)))?;
+            }
+        }
+        self.held
+            .set(instance, k)
+            .map_err(fmi(|| "setting the held inputs".into(), Some(t)))
+    }
+}
 
+/// Instantiates `fmu` with logging on, then keeps only its warning and error log
+/// categories on (see the module documentation).
+fn instantiate_logging_warnings(fmu: &Fmu) -> Result<Instance<'_>, RunError> {
     let mut instance = fmu
         .instantiate("harness-run", true)
         .map_err(|error| RunError::Fmu {
             path: fmu.directory().to_path_buf(),
             error,
         })?;
-    let mut messages = FmuMessages::default();
-    // The error context is built only when a call fails: `action` is a closure.
-    let fmi = |action: fn() -> String, time: Option<f64>| {
-        move |error| RunError::Fmi {
-            action: action(),
-            time,
-            error,
-        }
-    };
     // loggingOn switched every category on: keep the warning and error ones only.
-    if description.log_categories.is_some() {
+    if fmu.description().log_categories.is_some() {
         let categories = warning_categories(fmu);
         instance
             .set_debug_logging(false, &[])
@@ -560,10 +689,21 @@ pub fn simulate(
                 })?;
         }
     }
+    Ok(instance)
+}
 
-    for s in &resolved {
+/// Applies the settings, sets the experiment up and initializes the FMU with the
+/// inputs at their first point.
+fn initialize(
+    instance: &mut Instance,
+    resolved: &[ResolvedSetting],
+    feeder: &mut Feeder,
+    t0: f64,
+    t_end: f64,
+) -> Result<(), RunError> {
+    for s in resolved {
         let action = || format!("{}: setting {} = {}", s.origin, s.name, s.value.to_text());
-        s.apply(&mut instance).map_err(|error| RunError::Fmi {
+        s.apply(instance).map_err(|error| RunError::Fmi {
             action: action(),
             time: None,
             error,
@@ -575,28 +715,17 @@ pub fn simulate(
     instance
         .enter_initialization_mode()
         .map_err(fmi(|| "entering initialization mode".into(), None))?;
-    let feed = inputs.feed();
-    if !input_vrs.is_empty() {
-        instance
-            .set_real(&input_vrs, feed.values(0))
-            .map_err(fmi(|| "setting the inputs".into(), Some(t0)))?;
-    }
-    held.set(&mut instance, 0)
-        .map_err(fmi(|| "setting the held inputs".into(), Some(t0)))?;
+    feeder.set(instance, 0, t0, false)?;
     instance
         .exit_initialization_mode()
         .map_err(fmi(|| "exiting initialization mode".into(), None))?;
-    messages.collect(&instance, t0);
+    Ok(())
+}
 
-    let mut parameters = vec![0.0; parameter_names.len()];
-    parameter_reads.read(&mut instance, &mut parameters, t0)?;
-    let mut row = vec![0.0; outputs.len()];
-    output_reads.read(&mut instance, &mut row, t0)?;
-    for (signal, &v) in outputs.iter_mut().zip(&row) {
-        signal.values.push(v);
-    }
-
-    let bar = (progress && n > PROGRESS_MIN_STEPS).then(|| {
+/// A progress bar on stderr over the `n − 1` steps, when asked for and the run
+/// has more than [`PROGRESS_MIN_STEPS`] points.
+fn progress_bar(progress: bool, n: usize) -> Option<ProgressBar> {
+    (progress && n > PROGRESS_MIN_STEPS).then(|| {
         let bar = ProgressBar::with_draw_target(Some(n as u64 - 1), ProgressDrawTarget::stderr());
         if let Ok(style) = ProgressStyle::with_template(
             "{spinner} stepping [{bar:40}] {pos}/{len} steps, {elapsed} (eta {eta})",
@@ -604,99 +733,91 @@ pub fn simulate(
             bar.set_style(style.progress_chars("=> "));
         }
         bar
-    });
+    })
+}
 
-    let (mut stopped, mut reached) = (None, n);
-    for k in 0..n - 1 {
-        let (t, h) = (time[k], time[k + 1] - time[k]);
-        if !input_vrs.is_empty() {
-            instance
-                .set_real(&input_vrs, feed.values(k))
-                .map_err(fmi(|| "setting the inputs".into(), Some(t)))?;
-            if interpolates {
-                instance
-                    .set_real_input_derivatives(&input_vrs, &orders, feed.slopes(k))
-                    .map_err(fmi(|| "setting the input derivatives".into(), Some(t)))?;
-            }
-        }
-        held.set(&mut instance, k)
-            .map_err(fmi(|| "setting the held inputs".into(), Some(t)))?;
-        match instance.do_step(t, h) {
-            Ok(_) => {}
-            Err(error) if error.status == ErrorStatus::Discard => {
-                messages.collect(&instance, t);
-                // fmpy's rule: a discarded step with fmi2Terminated set is the FMU's
-                // end of the simulation, at its last successful time. (An FMU that
-                // does not give the status has not terminated.)
-                let terminated = instance.get_boolean_status_terminated().unwrap_or(false);
-                let last_successful_time = instance
-                    .get_real_status_last_successful_time()
-                    .ok()
-                    .filter(|l| l.is_finite());
-                messages.collect(&instance, t);
-                reached = k + 1;
-                let mut end = t;
-                if let Some(last) =
-                    last_successful_time.filter(|&l| terminated && l > t && l <= time[k + 1])
-                {
-                    output_reads.read(&mut instance, &mut row, last)?;
-                    for (signal, &v) in outputs.iter_mut().zip(&row) {
-                        signal.values.push(v);
-                    }
-                    end = last;
+/// The initialized FMU stepped through the communication points.
+struct Stepping<'r, 'a, 'fmu> {
+    instance: &'r mut Instance<'fmu>,
+    feeder: &'r mut Feeder<'a>,
+    readout: &'r mut Readout,
+    messages: &'r mut FmuMessages,
+    time: &'r [f64],
+}
+
+impl Stepping<'_, '_, '_> {
+    /// Steps from every point to the next, recording the outputs; returns where a
+    /// discarded step stopped the run and how many points were reached.
+    fn run(&mut self, bar: Option<&ProgressBar>) -> Result<(Option<Stopped>, usize), RunError> {
+        let (time, n) = (self.time, self.time.len());
+        for k in 0..n - 1 {
+            let (t, h) = (time[k], time[k + 1] - time[k]);
+            self.feeder.set(self.instance, k, t, true)?;
+            match self.instance.do_step(t, h) {
+                Ok(_) => {}
+                Err(error) if error.status == ErrorStatus::Discard => {
+                    return Ok((Some(self.discarded(k, error)?), k + 1));
                 }
-                stopped = Some(Stopped {
-                    time: end,
-                    from: t,
-                    step: h,
-                    terminated,
-                    last_successful_time,
-                    reason: error.to_string(),
-                });
-                break;
+                Err(error) => {
+                    return Err(RunError::Fmi {
+                        action: format!("fmi2DoStep(t, h = {h} s)"),
+                        time: Some(t),
+                        error,
+                    })
+                }
             }
-            Err(error) => {
-                return Err(RunError::Fmi {
-                    action: format!("fmi2DoStep(t, h = {h} s)"),
-                    time: Some(t),
-                    error,
-                })
+            self.readout.record(self.instance, time[k + 1])?;
+            self.messages.collect(self.instance, time[k + 1]);
+            if let Some(bar) = bar {
+                bar.inc(1);
             }
         }
-        output_reads.read(&mut instance, &mut row, time[k + 1])?;
-        for (signal, &v) in outputs.iter_mut().zip(&row) {
-            signal.values.push(v);
-        }
-        messages.collect(&instance, time[k + 1]);
-        if let Some(bar) = &bar {
-            bar.inc(1);
-        }
+        Ok((None, n))
     }
-    if let Some(bar) = bar {
-        bar.finish_and_clear();
-    }
-    let t_last = stopped.as_ref().map_or(t_end, |s| s.time);
-    instance.terminate().map_err(|error| RunError::Fmi {
-        action: "fmi2Terminate".into(),
-        time: Some(t_last),
-        error,
-    })?;
-    messages.collect(&instance, t_last);
 
+    /// Where the run ends after the FMU discarded the step from point `k`.
+    fn discarded(&mut self, k: usize, error: FmiError) -> Result<Stopped, RunError> {
+        let (t, h) = (self.time[k], self.time[k + 1] - self.time[k]);
+        self.messages.collect(self.instance, t);
+        // fmpy's rule: a discarded step with fmi2Terminated set is the FMU's
+        // end of the simulation, at its last successful time. (An FMU that
+        // does not give the status has not terminated.)
+        let terminated = self
+            .instance
+            .get_boolean_status_terminated()
+            .unwrap_or(false);
+        let last_successful_time = self
+            .instance
+            .get_real_status_last_successful_time()
+            .ok()
+            .filter(|l| l.is_finite());
+        self.messages.collect(self.instance, t);
+        let mut end = t;
+        if let Some(last) =
+            last_successful_time.filter(|&l| terminated && l > t && l <= self.time[k + 1])
+        {
+            self.readout.record(self.instance, last)?;
+            end = last;
+        }
+        Ok(Stopped {
+            time: end,
+            from: t,
+            step: h,
+            terminated,
+            last_successful_time,
+            reason: error.to_string(),
+        })
+    }
+}
+
+/// The communication points reached: the first `reached`, and the FMU's own
+/// end when it stopped inside the discarded step.
+fn reached_time(time: &[f64], reached: usize, stopped: Option<&Stopped>) -> Vec<f64> {
     let mut time = time[..reached].to_vec();
-    if let Some(s) = &stopped {
+    if let Some(s) = stopped {
         if s.time > s.from {
             time.push(s.time);
         }
     }
-    let parameters: Vec<(String, f64)> = parameter_names.into_iter().zip(parameters).collect();
-    Ok(Trajectory {
-        time,
-        outputs,
-        calculated: calculated_text(description, &parameters),
-        parameters,
-        settings: resolved,
-        messages,
-        stopped,
-    })
+    time
 }
