@@ -142,17 +142,33 @@ fn max_relative_error(actual: &[f64], expected: &[f64]) -> f64 {
 pub fn run(fmu_path: &Path, out: &Path) -> Result<Vec<Check>, String> {
     std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
     let fmu = Fmu::open(fmu_path).map_err(|e| e.to_string())?;
-    let mut checks = Vec::new();
+    let (creep, unit) = passive_creep(&fmu, out)?;
+    let isometric = isometric(&fmu, out, &unit)?;
+    Ok(vec![creep, isometric])
+}
 
-    // Passive creep (Eqn 4.29): F_CE = 0, a 1 kN step in tendon force.
+/// The preset's damping and stiffnesses, as the FMU has them.
+struct Unit {
+    /// `muscle.b`, N·s/m.
+    b: f64,
+    /// `tendon.k1`, N/m.
+    k1: f64,
+    /// `muscle.k2`, N/m.
+    k2: f64,
+}
+
+/// Passive creep (Eqn 4.29): F_CE = 0, a 1 kN step in tendon force. Also returns the
+/// preset's parameters, read from this run.
+fn passive_creep(fmu: &Fmu, out: &Path) -> Result<(Check, Unit), String> {
     let force = 1000.0;
-    let mut run = Run::new(&fmu, "force")?;
+    let mut run = Run::new(fmu, "force")?;
     run.set_real("tendon.forceIn", force)?;
-    let (b, k1, k2) = (
-        run.get_real("muscle.b")?,
-        run.get_real("tendon.k1")?,
-        run.get_real("muscle.k2")?,
-    );
+    let unit = Unit {
+        b: run.get_real("muscle.b")?,
+        k1: run.get_real("tendon.k1")?,
+        k2: run.get_real("muscle.k2")?,
+    };
+    let Unit { b, k1, k2 } = unit;
     let names = [
         "mtu.displacement",
         "muscle.elongation",
@@ -164,43 +180,33 @@ pub fn run(fmu_path: &Path, out: &Path) -> Result<Vec<Check>, String> {
         .iter()
         .map(|t| force * (k1 + k2 - k1 * (-k2 * t / b).exp()) / (k1 * k2))
         .collect();
-    let mut csv_cols: Vec<(&str, &[f64])> = names
-        .iter()
-        .copied()
-        .zip(cols.iter().map(Vec::as_slice))
-        .collect();
-    csv_cols.push(("closedForm.mtu.displacement", &closed));
-    write_csv(&out.join("passive_creep.csv"), &t, &csv_cols)?;
+    let closed_name = "closedForm.mtu.displacement";
+    write_response(
+        &out.join("passive_creep.csv"),
+        &t,
+        &names,
+        &cols,
+        (closed_name, &closed),
+    )?;
     let mm = |v: &[f64]| v.iter().map(|x| x * 1e3).collect::<Vec<_>>();
-    let (fmu_mm, closed_mm) = (mm(&cols[0]), mm(&closed));
-    Chart::new(
+    chart_against_closed_form(
+        &out.join("passive_creep.svg"),
         &format!("Passive creep, 1 kN tendon force step ({PRESET})"),
-        "time [s]",
         "MTU displacement x1 [mm]",
-        &[
-            Series {
-                name: "FMU",
-                x: &t,
-                y: &fmu_mm,
-                dashed: false,
-            },
-            Series {
-                name: "closed form, Eqn 4.29",
-                x: &t,
-                y: &closed_mm,
-                dashed: true,
-            },
-        ],
-    )
-    .draw(&out.join("passive_creep.svg"))?;
-    checks.push(Check {
+        &t,
+        (&mm(&cols[0]), "closed form, Eqn 4.29", &mm(&closed)),
+    )?;
+    let check = Check {
         name: "passive creep x1 (Eqn 4.29)",
         max_relative_error: max_relative_error(&cols[0], &closed),
-    });
+    };
+    Ok((check, unit))
+}
 
-    // Isometric (Eqn 4.22): x1 = 0, a 1 kN step in the contractile force.
+/// Isometric (Eqn 4.22): x1 = 0, a 1 kN step in the contractile force.
+fn isometric(fmu: &Fmu, out: &Path, &Unit { b, k1, k2 }: &Unit) -> Result<Check, String> {
     let active = 1000.0;
-    let mut run = Run::new(&fmu, "length")?;
+    let mut run = Run::new(fmu, "length")?;
     run.set_real("mtu.lengthChange", 0.0)?;
     run.set_real("muscle.activeForce", active)?;
     let names = ["tendon.force", "muscle.elongation", "tendon.strain"];
@@ -209,36 +215,72 @@ pub fn run(fmu_path: &Path, out: &Path) -> Result<Vec<Check>, String> {
         .iter()
         .map(|t| active * k1 / (k1 + k2) * (1.0 - (-(k1 + k2) * t / b).exp()))
         .collect();
+    let closed_name = "closedForm.tendon.force";
+    write_response(
+        &out.join("isometric.csv"),
+        &t,
+        &names,
+        &cols,
+        (closed_name, &closed),
+    )?;
+    chart_against_closed_form(
+        &out.join("isometric.svg"),
+        &format!("Isometric contraction, 1 kN contractile force step ({PRESET})"),
+        "tendon force F_AT [N]",
+        &t,
+        (&cols[0], "closed form, Eqn 4.22", &closed),
+    )?;
+    Ok(Check {
+        name: "isometric F_AT (Eqn 4.22)",
+        max_relative_error: max_relative_error(&cols[0], &closed),
+    })
+}
+
+/// The CSV of a response: time, the FMU's `names` (`cols`), then the closed form.
+fn write_response(
+    path: &Path,
+    t: &[f64],
+    names: &[&str],
+    cols: &[Vec<f64>],
+    closed: (&str, &[f64]),
+) -> Result<(), String> {
     let mut csv_cols: Vec<(&str, &[f64])> = names
         .iter()
         .copied()
         .zip(cols.iter().map(Vec::as_slice))
         .collect();
-    csv_cols.push(("closedForm.tendon.force", &closed));
-    write_csv(&out.join("isometric.csv"), &t, &csv_cols)?;
+    csv_cols.push(closed);
+    write_csv(path, t, &csv_cols)
+}
+
+/// The chart at `path` of the FMU's curve (solid) against the closed form (dashed):
+/// `(fmu, closed form's name, closed form)` over time `t`.
+fn chart_against_closed_form(
+    path: &Path,
+    title: &str,
+    y_label: &str,
+    t: &[f64],
+    (fmu, closed_name, closed): (&[f64], &str, &[f64]),
+) -> Result<(), String> {
     Chart::new(
-        &format!("Isometric contraction, 1 kN contractile force step ({PRESET})"),
+        title,
         "time [s]",
-        "tendon force F_AT [N]",
+        y_label,
         &[
             Series {
                 name: "FMU",
-                x: &t,
-                y: &cols[0],
+                x: t,
+                y: fmu,
                 dashed: false,
             },
             Series {
-                name: "closed form, Eqn 4.22",
-                x: &t,
-                y: &closed,
+                name: closed_name,
+                x: t,
+                y: closed,
                 dashed: true,
             },
         ],
     )
-    .draw(&out.join("isometric.svg"))?;
-    checks.push(Check {
-        name: "isometric F_AT (Eqn 4.22)",
-        max_relative_error: max_relative_error(&cols[0], &closed),
-    });
-    Ok(checks)
+    .draw(path)?;
+    Ok(())
 }
