@@ -157,26 +157,12 @@ pub fn compare(spec: &Spec, fmu: &Path, progress: bool) -> Result<Outcome, Strin
     let mut messages = describe_messages("ID-driven", &id);
     messages.extend(describe_messages("EMG-driven (a priori F_max)", &prior_run));
     let prior = Run::of(&prior_run)?;
-    let id_moment = match &spec.moment {
-        None => None,
-        Some(m) => Some(
-            prior_run
-                .reference
-                .as_ref()
-                .ok_or_else(|| format!("{}: {} gave no values", m.file.display(), m.column))?
-                .values
-                .iter()
-                .map(|v| -v)
-                .collect::<Vec<_>>(),
-        ),
-    };
+    let id_moment = recorded_moment(spec, &prior_run)?;
 
     // The scan: one run per point serves every stance and both quantities.
     let steps = spec.max_force.scan_steps;
     let step = spec.max_force.scan_to * prior_max_force / steps as f64;
-    let per_fit = golden_evaluations(2.0 * step, spec.max_force.tolerance) + 3;
-    let fits = spec.stances.len() * (1 + usize::from(spec.moment.is_some()));
-    let bar = progress_bar(progress, (steps + 1 + fits * per_fit) as u64);
+    let bar = progress_bar(progress, fmu_runs(spec, step));
     let mut runs = 2;
     let mut emg = |max_force: f64| -> Result<Run, String> {
         runs += 1;
@@ -189,52 +175,23 @@ pub fn compare(spec: &Spec, fmu: &Path, progress: bool) -> Result<Outcome, Strin
         .map(|k| emg(k as f64 * step))
         .collect::<Result<Vec<_>, _>>()?;
 
+    let fitting = Fitting {
+        scan: &scan,
+        step,
+        tolerance: spec.max_force.tolerance,
+        time: &time,
+        id_force: &id_force,
+        id_moment: id_moment.as_deref(),
+        prior: &prior,
+    };
     let mut stances = Vec::new();
     let mut fitted_force = Vec::new();
     let mut fitted_moment = Vec::new();
-    for (k, range) in ranges.iter().enumerate() {
-        let (force, curve) = fit(
-            &scan,
-            step,
-            spec.max_force.tolerance,
-            &mut emg,
-            |run: &Run| &run.force,
-            &id_force,
-            &prior.force,
-            &time,
-            range.clone(),
-        )?;
-        fitted_force.push(curve);
-        let moment = match &id_moment {
-            None => None,
-            Some(reference) => {
-                let (moment, curve) = fit(
-                    &scan,
-                    step,
-                    spec.max_force.tolerance,
-                    &mut emg,
-                    |run: &Run| &run.moment,
-                    reference,
-                    &prior.moment,
-                    &time,
-                    range.clone(),
-                )?;
-                fitted_moment.push(curve);
-                Some(moment)
-            }
-        };
-        let lever = &prior.lever_arm[range.clone()];
-        stances.push(StanceFigures {
-            start: spec.stances[k].0,
-            end: spec.stances[k].1,
-            samples: range.len(),
-            force,
-            moment,
-            lever_arm: (
-                lever.iter().copied().fold(f64::INFINITY, f64::min),
-                lever.iter().copied().fold(f64::NEG_INFINITY, f64::max),
-            ),
-        });
+    for (&stance, range) in spec.stances.iter().zip(&ranges) {
+        let (figures, force, moment) = fitting.stance(&mut emg, stance, range.clone())?;
+        stances.push(figures);
+        fitted_force.push(force);
+        fitted_moment.extend(moment);
     }
     bar.finish_and_clear();
     Ok(Outcome {
@@ -256,6 +213,26 @@ pub fn compare(spec: &Spec, fmu: &Path, progress: bool) -> Result<Outcome, Strin
         runs,
         messages,
     })
+}
+
+/// The recorded plantarflexing moment −M of the a priori EMG-driven run's reference
+/// (with `[moment]`).
+fn recorded_moment(spec: &Spec, prior_run: &RunResult) -> Result<Option<Vec<f64>>, String> {
+    let Some(m) = &spec.moment else {
+        return Ok(None);
+    };
+    let reference = prior_run
+        .reference
+        .as_ref()
+        .ok_or_else(|| format!("{}: {} gave no values", m.file.display(), m.column))?;
+    Ok(Some(reference.values.iter().map(|v| -v).collect()))
+}
+
+/// The FMU runs of the scan (with `step`) and of every fit: the progress bar's length.
+fn fmu_runs(spec: &Spec, step: f64) -> u64 {
+    let per_fit = golden_evaluations(2.0 * step, spec.max_force.tolerance) + 3;
+    let fits = spec.stances.len() * (1 + usize::from(spec.moment.is_some()));
+    (spec.max_force.scan_steps + 1 + fits * per_fit) as u64
 }
 
 /// The two runs of a spec, with the FMU opened once.
@@ -467,50 +444,107 @@ pub fn golden(
     Ok((low + high) / 2.0)
 }
 
-/// The LS F_max of one quantity (`of` a run) against `reference` over `range`: the best
-/// `scan` point, golden section between its neighbours, the minimum check. Returns the
-/// figures and the quantity's curve at the LS F_max.
-#[allow(clippy::too_many_arguments)]
-fn fit(
-    scan: &[Run],
+/// What every stance's fits share: the scan, the reference curves and the a priori run.
+struct Fitting<'c> {
+    scan: &'c [Run],
+    /// The scan's F_max step, N.
     step: f64,
+    /// The golden section's tolerance, N.
     tolerance: f64,
-    emg: &mut impl FnMut(f64) -> Result<Run, String>,
-    of: impl Fn(&Run) -> &Vec<f64>,
-    reference: &[f64],
-    prior: &[f64],
-    time: &[f64],
-    range: std::ops::Range<usize>,
-) -> Result<(Fit, Vec<f64>), String> {
-    let r = range.clone();
-    let cost_of = |y: &[f64]| sse(&y[r.clone()], &reference[r.clone()]);
-    let best = (0..scan.len())
-        .map(|k| (k, cost_of(of(&scan[k]))))
-        .fold((0, f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a })
-        .0 as f64;
-    let max_force = golden(
-        (best - 1.0).max(0.0) * step,
-        (best + 1.0) * step,
-        tolerance,
-        |f| Ok(cost_of(of(&emg(f)?))),
-    )?;
-    let fitted = of(&emg(max_force)?).clone();
-    let at = cost_of(&fitted);
-    let below = cost_of(of(&emg((1.0 - MINIMUM_CHECK) * max_force)?));
-    let above = cost_of(of(&emg((1.0 + MINIMUM_CHECK) * max_force)?));
-    let n = range.len() as f64;
-    let figures = Fit {
-        reference_peak: peak(time, reference, range.clone()),
-        prior_peak: peak(time, prior, range.clone()),
-        prior_r: pearson(&prior[range.clone()], &reference[range.clone()]),
-        prior_rms: (cost_of(prior) / n).sqrt(),
-        max_force,
-        fitted_peak: peak(time, &fitted, range.clone()),
-        fitted_r: pearson(&fitted[range.clone()], &reference[range.clone()]),
-        fitted_rms: (at / n).sqrt(),
-        minimum: at < below && at < above,
-    };
-    Ok((figures, fitted))
+    time: &'c [f64],
+    id_force: &'c [f64],
+    /// The recorded plantarflexing moment −M (with `[moment]`).
+    id_moment: Option<&'c [f64]>,
+    prior: &'c Run,
+}
+
+impl Fitting<'_> {
+    /// The figures of the stance `(start, end)` over `range`, the force's curve at its
+    /// LS F_max and, with `[moment]`, the moment's at its own.
+    fn stance(
+        &self,
+        emg: &mut impl FnMut(f64) -> Result<Run, String>,
+        (start, end): (f64, f64),
+        range: std::ops::Range<usize>,
+    ) -> Result<(StanceFigures, Vec<f64>, Option<Vec<f64>>), String> {
+        let prior = self.prior;
+        let (force, force_curve) = self.fit(
+            emg,
+            |run: &Run| &run.force,
+            self.id_force,
+            &prior.force,
+            range.clone(),
+        )?;
+        let (moment, moment_curve) = match self.id_moment {
+            None => (None, None),
+            Some(reference) => {
+                let (moment, curve) = self.fit(
+                    emg,
+                    |run: &Run| &run.moment,
+                    reference,
+                    &prior.moment,
+                    range.clone(),
+                )?;
+                (Some(moment), Some(curve))
+            }
+        };
+        let lever = &prior.lever_arm[range.clone()];
+        let figures = StanceFigures {
+            start,
+            end,
+            samples: range.len(),
+            force,
+            moment,
+            lever_arm: (
+                lever.iter().copied().fold(f64::INFINITY, f64::min),
+                lever.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            ),
+        };
+        Ok((figures, force_curve, moment_curve))
+    }
+
+    /// The LS F_max of one quantity (`of` a run) against `reference` over `range`: the best
+    /// scan point, golden section between its neighbours, the minimum check. Returns the
+    /// figures and the quantity's curve at the LS F_max.
+    fn fit(
+        &self,
+        emg: &mut impl FnMut(f64) -> Result<Run, String>,
+        of: impl Fn(&Run) -> &Vec<f64>,
+        reference: &[f64],
+        prior: &[f64],
+        range: std::ops::Range<usize>,
+    ) -> Result<(Fit, Vec<f64>), String> {
+        let (scan, step, time) = (self.scan, self.step, self.time);
+        let r = range.clone();
+        let cost_of = |y: &[f64]| sse(&y[r.clone()], &reference[r.clone()]);
+        let best = (0..scan.len())
+            .map(|k| (k, cost_of(of(&scan[k]))))
+            .fold((0, f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a })
+            .0 as f64;
+        let max_force = golden(
+            (best - 1.0).max(0.0) * step,
+            (best + 1.0) * step,
+            self.tolerance,
+            |f| Ok(cost_of(of(&emg(f)?))),
+        )?;
+        let fitted = of(&emg(max_force)?).clone();
+        let at = cost_of(&fitted);
+        let below = cost_of(of(&emg((1.0 - MINIMUM_CHECK) * max_force)?));
+        let above = cost_of(of(&emg((1.0 + MINIMUM_CHECK) * max_force)?));
+        let n = range.len() as f64;
+        let figures = Fit {
+            reference_peak: peak(time, reference, range.clone()),
+            prior_peak: peak(time, prior, range.clone()),
+            prior_r: pearson(&prior[range.clone()], &reference[range.clone()]),
+            prior_rms: (cost_of(prior) / n).sqrt(),
+            max_force,
+            fitted_peak: peak(time, &fitted, range.clone()),
+            fitted_r: pearson(&fitted[range.clone()], &reference[range.clone()]),
+            fitted_rms: (at / n).sqrt(),
+            minimum: at < below && at < above,
+        };
+        Ok((figures, fitted))
+    }
 }
 
 fn progress_bar(enabled: bool, runs: u64) -> ProgressBar {

@@ -1,7 +1,7 @@
 //! The files of `harness versus`: `curves.csv`, `tendon_force.svg/.png`,
 //! `ankle_moment.svg/.png` (with `[moment]`), `comparison.md` and `comparison.json`.
 
-use super::{Fit, Outcome};
+use super::{Fit, MomentSpec, Outcome};
 use crate::plot::{Chart, Series, Span, RIGHT};
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -132,12 +132,31 @@ fn table(outcome: &Outcome, unit: &str, pick: impl Fn(usize) -> Option<Fit>) -> 
 
 /// `comparison.md`: both tables, the muscles' forces beside the LS F_max, the FMU's warnings.
 pub fn markdown(outcome: &Outcome) -> String {
+    let mut text = introduction(outcome);
+    text += "### Tendon force\n\n";
+    text += &table(outcome, "N", |k| Some(outcome.stances[k].force.clone()));
+    if let Some(moment) = &outcome.spec.moment {
+        text += &moment_introduction(outcome, moment);
+        text += &table(outcome, "N·m", |k| outcome.stances[k].moment.clone());
+    }
+    text += &max_force_table(outcome);
+    if !outcome.messages.is_empty() {
+        text += "\n### The FMU's warnings\n\n";
+        for m in &outcome.messages {
+            let _ = writeln!(text, "- {m}");
+        }
+    }
+    text
+}
+
+/// `comparison.md`'s title and what was compared with what.
+fn introduction(outcome: &Outcome) -> String {
     let spec = &outcome.spec;
     let lever = match outcome.id_moment_arm {
         Some(r) => format!("−M / {r} m"),
         None => "its tendon.force".into(),
     };
-    let mut text = format!(
+    format!(
         "# EMG-driven against inverse dynamics\n\n\
          Spec `{}`; {} FMU runs. Reference: the ID-driven run ({lever}). The EMG-driven run at the \
          a priori `muscle.maxForce` = {} N (the muscles below) and at the least-squares one of \
@@ -148,35 +167,36 @@ pub fn markdown(outcome: &Outcome) -> String {
         thousands(spec.max_force.scan_to * outcome.prior_max_force),
         spec.max_force.scan_steps,
         spec.max_force.tolerance,
-    );
-    text += "### Tendon force\n\n";
-    text += &table(outcome, "N", |k| Some(outcome.stances[k].force.clone()));
-    if let Some(moment) = &spec.moment {
-        let _ = write!(
-            text,
-            "\n### Ankle moment\n\nThe plantarflexing moment −M: `{}` of `{}` against the EMG-driven \
-             −`tendon.ankleMoment` (r·F_AT with the geometry's own moment arm: {}).\n\n",
-            moment.column,
-            tidy(&moment.file).display(),
-            outcome
-                .stances
-                .iter()
-                .map(|s| format!(
-                    "{:.1}–{:.1} mm over {:.3}–{:.3} s",
-                    1e3 * s.lever_arm.0,
-                    1e3 * s.lever_arm.1,
-                    s.start,
-                    s.end
-                ))
-                .collect::<Vec<_>>()
-                .join(", ")
-        );
-        text += &table(outcome, "N·m", |k| outcome.stances[k].moment.clone());
-    }
-    let _ = write!(
-        text,
+    )
+}
+
+/// The ankle moment section's heading and what it compares, with each stance's lever arm.
+fn moment_introduction(outcome: &Outcome, moment: &MomentSpec) -> String {
+    format!(
+        "\n### Ankle moment\n\nThe plantarflexing moment −M: `{}` of `{}` against the EMG-driven \
+         −`tendon.ankleMoment` (r·F_AT with the geometry's own moment arm: {}).\n\n",
+        moment.column,
+        tidy(&moment.file).display(),
+        outcome
+            .stances
+            .iter()
+            .map(|s| format!(
+                "{:.1}–{:.1} mm over {:.3}–{:.3} s",
+                1e3 * s.lever_arm.0,
+                1e3 * s.lever_arm.1,
+                s.start,
+                s.end
+            ))
+            .collect::<Vec<_>>()
+            .join(", ")
+    )
+}
+
+/// The muscles' maximum isometric forces, their sum and each stance's LS F_max beside it.
+fn max_force_table(outcome: &Outcome) -> String {
+    let mut text =
         "\n### Maximum isometric forces\n\n| muscle | max_isometric_force, N |\n|---|---|\n"
-    );
+            .to_owned();
     for m in &outcome.muscles {
         let _ = writeln!(
             text,
@@ -212,12 +232,6 @@ pub fn markdown(outcome: &Outcome) -> String {
                 .unwrap_or_default()
         );
     }
-    if !outcome.messages.is_empty() {
-        text += "\n### The FMU's warnings\n\n";
-        for m in &outcome.messages {
-            let _ = writeln!(text, "- {m}");
-        }
-    }
     text
 }
 
@@ -249,66 +263,31 @@ pub fn json(outcome: &Outcome) -> Result<String, String> {
 /// The charts over time, the stances shaded: the forces, and the moments with `[moment]`.
 fn charts(outcome: &Outcome, out: &Path) -> Result<Vec<PathBuf>, String> {
     let c = &outcome.curves;
-    let spans: Vec<Span> = outcome
-        .stances
-        .iter()
-        .map(|s| Span {
-            name: "stance compared",
-            start: s.start,
-            end: s.end,
-            colour: Some(RIGHT),
-        })
-        .collect();
-    let prior = format!(
-        "EMG-driven, F_max = {} N (a priori)",
-        thousands(outcome.prior_max_force)
-    );
-    let mut files = Vec::new();
-    let mut draw = |file: &str,
-                    title: &str,
-                    y_label: &str,
-                    reference: (&str, &[f64]),
-                    prior_curve: &[f64],
-                    fitted: Option<(&[f64], f64)>|
-     -> Result<(), String> {
-        let fitted_name = fitted
-            .map(|(_, f)| format!("EMG-driven, F_max = {} N (LS, first stance)", thousands(f)));
-        let mut series = vec![
-            Series {
-                name: reference.0,
-                x: &c.time,
-                y: reference.1,
-                dashed: true,
-            },
-            Series {
-                name: &prior,
-                x: &c.time,
-                y: prior_curve,
-                dashed: false,
-            },
-        ];
-        if let (Some((y, _)), Some(name)) = (fitted, &fitted_name) {
-            series.push(Series {
-                name,
-                x: &c.time,
-                y,
-                dashed: false,
-            });
-        }
-        let svg = out.join(file);
-        let png = Chart::new(title, "time, s", y_label, &series)
-            .spans(&spans)
-            .draw(&svg)?;
-        files.push(svg);
-        files.push(png);
-        Ok(())
+    let mut charts = Charts {
+        out,
+        time: &c.time,
+        spans: outcome
+            .stances
+            .iter()
+            .map(|s| Span {
+                name: "stance compared",
+                start: s.start,
+                end: s.end,
+                colour: Some(RIGHT),
+            })
+            .collect(),
+        prior: format!(
+            "EMG-driven, F_max = {} N (a priori)",
+            thousands(outcome.prior_max_force)
+        ),
+        files: Vec::new(),
     };
     let id_name = match outcome.id_moment_arm {
         Some(r) => format!("ID-driven, −M / {r} m"),
         None => "ID-driven".into(),
     };
     let first = outcome.stances.first();
-    draw(
+    charts.draw(
         "tendon_force.svg",
         "Achilles tendon force, ID-driven and EMG-driven",
         "tendon force, N",
@@ -321,7 +300,7 @@ fn charts(outcome: &Outcome, out: &Path) -> Result<Vec<PathBuf>, String> {
     )?;
     if let (Some(id_moment), Some(moment)) = (&c.id_moment, &outcome.spec.moment) {
         let name = format!("inverse dynamics, −{}", moment.column);
-        draw(
+        charts.draw(
             "ankle_moment.svg",
             "Plantarflexing ankle moment, inverse dynamics and EMG-driven",
             "plantarflexion moment, N·m",
@@ -333,7 +312,64 @@ fn charts(outcome: &Outcome, out: &Path) -> Result<Vec<PathBuf>, String> {
                 .map(|(y, m)| (y.as_slice(), m.max_force)),
         )?;
     }
-    Ok(files)
+    Ok(charts.files)
+}
+
+/// What every chart of [`charts`] shares, and the files drawn so far.
+struct Charts<'a> {
+    out: &'a Path,
+    time: &'a [f64],
+    /// The stances, shaded.
+    spans: Vec<Span<'a>>,
+    /// The a priori run's curve name.
+    prior: String,
+    files: Vec<PathBuf>,
+}
+
+impl Charts<'_> {
+    /// Draws `file` (SVG and PNG): the reference (dashed), the a priori curve and, when
+    /// given, the curve at the first stance's LS F_max.
+    fn draw(
+        &mut self,
+        file: &str,
+        title: &str,
+        y_label: &str,
+        reference: (&str, &[f64]),
+        prior_curve: &[f64],
+        fitted: Option<(&[f64], f64)>,
+    ) -> Result<(), String> {
+        let fitted_name = fitted
+            .map(|(_, f)| format!("EMG-driven, F_max = {} N (LS, first stance)", thousands(f)));
+        let mut series = vec![
+            Series {
+                name: reference.0,
+                x: self.time,
+                y: reference.1,
+                dashed: true,
+            },
+            Series {
+                name: &self.prior,
+                x: self.time,
+                y: prior_curve,
+                dashed: false,
+            },
+        ];
+        if let (Some((y, _)), Some(name)) = (fitted, &fitted_name) {
+            series.push(Series {
+                name,
+                x: self.time,
+                y,
+                dashed: false,
+            });
+        }
+        let svg = self.out.join(file);
+        let png = Chart::new(title, "time, s", y_label, &series)
+            .spans(&self.spans)
+            .draw(&svg)?;
+        self.files.push(svg);
+        self.files.push(png);
+        Ok(())
+    }
 }
 
 /// The summary `harness versus` prints: one line per stance and quantity.
