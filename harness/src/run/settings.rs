@@ -7,7 +7,9 @@ use super::error::RunError;
 use crate::assignments::{read_assignments, split_assignment, unquoted};
 use crate::importer::{FmiError, Fmu, Instance, Status};
 use crate::names::close_names;
-use model_description::{Causality, ModelDescription, SimpleTypeKind, Variability, VariableKind};
+use model_description::{
+    Causality, ModelDescription, ScalarVariable, SimpleTypeKind, Variability, VariableKind,
+};
 use std::path::Path;
 
 /// One `name=value` assignment, the value still as text.
@@ -140,17 +142,33 @@ impl Setting {
             message,
         };
         let description = fmu.description();
+        let variable = self.settable_variable(description).map_err(error)?;
+        let (value, item) = self.typed_value(description, variable).map_err(error)?;
+        Ok(ResolvedSetting {
+            name: self.name.clone(),
+            vr: variable.value_reference,
+            value,
+            item,
+            origin: self.origin.clone(),
+        })
+    }
+
+    /// The variable named, when it is a parameter or an input and not a constant.
+    fn settable_variable<'d>(
+        &self,
+        description: &'d ModelDescription,
+    ) -> Result<&'d ScalarVariable, String> {
         let Some(variable) = description.variable(&self.name) else {
             let close = close_names(&self.name, description.variables().iter().map(|v| &*v.name));
             let mut message = format!("the FMU has no variable '{}'", self.name);
             if !close.is_empty() {
                 message += &format!("; close names: {}", close.join(", "));
             }
-            return Err(error(message));
+            return Err(message);
         };
         let causality = variable.causality.unwrap_or_default();
         if !matches!(causality, Causality::Parameter | Causality::Input) {
-            return Err(error(format!(
+            return Err(format!(
                 "'{}' is {} variable; only parameters and inputs can be set",
                 self.name,
                 match causality {
@@ -159,76 +177,78 @@ impl Setting {
                     Causality::Independent => "the independent",
                     _ => "a local",
                 }
-            )));
+            ));
         }
         if variable.variability == Some(Variability::Constant) {
-            return Err(error(format!("'{}' is a constant", self.name)));
+            return Err(format!("'{}' is a constant", self.name));
         }
+        Ok(variable)
+    }
+
+    /// The value as `variable`'s type, and an Enumeration's item name.
+    fn typed_value(
+        &self,
+        description: &ModelDescription,
+        variable: &ScalarVariable,
+    ) -> Result<(Value, Option<String>), String> {
         let text = self.value.as_str();
-        let mut item = None;
         let value = match &variable.kind {
             VariableKind::Real(_) => match text.parse::<f64>() {
                 Ok(v) => Value::Real(v),
                 Err(_) => {
-                    return Err(error(format!(
+                    return Err(format!(
                         "'{text}' is not a number ('{}' is Real)",
                         self.name
-                    )))
+                    ))
                 }
             },
             VariableKind::Integer(_) => match text.parse::<i32>() {
                 Ok(v) => Value::Integer(v),
                 Err(_) => {
-                    return Err(error(format!(
+                    return Err(format!(
                         "'{text}' is not an integer ('{}' is Integer)",
                         self.name
-                    )))
+                    ))
                 }
             },
             VariableKind::Boolean(_) => match text {
                 "true" | "1" => Value::Boolean(true),
                 "false" | "0" => Value::Boolean(false),
-                _ => return Err(error(format!("'{text}' is not true or false"))),
+                _ => return Err(format!("'{text}' is not true or false")),
             },
             VariableKind::String(_) => Value::String(text.to_owned()),
             VariableKind::Enumeration(e) => {
                 let items = enumeration_items(description, &e.declared_type);
-                match enumeration_value(&items, text) {
-                    Some(v) => {
-                        item = items.iter().find(|(_, i)| *i == v).map(|(n, _)| n.clone());
-                        Value::Integer(v)
-                    }
-                    None => {
-                        let names: Vec<&str> = items.iter().map(|(n, _)| n.as_str()).collect();
-                        let close = close_names(text, names.iter().copied());
-                        let mut message = format!(
-                            "'{text}' is not an item of {} ({})",
-                            self.name, e.declared_type
-                        );
-                        if !close.is_empty() {
-                            message += &format!("; did you mean {}?", close.join(" or "));
-                        }
-                        if names.len() <= 12 {
-                            message += &format!("; items: {}", names.join(", "));
-                        } else {
-                            message += &format!(
-                                "; items: {}, … ({} in all)",
-                                names[..10].join(", "),
-                                names.len()
-                            );
-                        }
-                        return Err(error(message));
-                    }
-                }
+                let Some(v) = enumeration_value(&items, text) else {
+                    return Err(self.not_an_item(&e.declared_type, &items));
+                };
+                let item = items.iter().find(|(_, i)| *i == v).map(|(n, _)| n.clone());
+                return Ok((Value::Integer(v), item));
             }
         };
-        Ok(ResolvedSetting {
-            name: self.name.clone(),
-            vr: variable.value_reference,
-            value,
-            item,
-            origin: self.origin.clone(),
-        })
+        Ok((value, None))
+    }
+
+    /// Why the value is no item of the Enumeration type `declared_type`: close names,
+    /// and the items (the first ten of more than twelve).
+    fn not_an_item(&self, declared_type: &str, items: &[(String, i32)]) -> String {
+        let text = self.value.as_str();
+        let names: Vec<&str> = items.iter().map(|(n, _)| n.as_str()).collect();
+        let close = close_names(text, names.iter().copied());
+        let mut message = format!("'{text}' is not an item of {} ({declared_type})", self.name);
+        if !close.is_empty() {
+            message += &format!("; did you mean {}?", close.join(" or "));
+        }
+        if names.len() <= 12 {
+            message += &format!("; items: {}", names.join(", "));
+        } else {
+            message += &format!(
+                "; items: {}, … ({} in all)",
+                names[..10].join(", "),
+                names.len()
+            );
+        }
+        message
     }
 }
 
