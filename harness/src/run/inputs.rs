@@ -5,8 +5,9 @@ use super::error::{Origin, RunError};
 use super::RunConfig;
 use crate::importer::Fmu;
 use crate::names::{close_names, resembles};
-use crate::recordings::{Mapping, Recording, RecordingError};
+use crate::recordings::{Mapping, MappingEntry, Recording, RecordingError};
 use model_description::{Causality, VariableKind};
+use std::path::Path;
 use std::sync::OnceLock;
 
 /// Recordings on the run's time base and the FMU inputs they feed.
@@ -161,43 +162,18 @@ impl Inputs {
         let Some(first_file) = config.inputs.first() else {
             return Inputs::none(fmu, config);
         };
-        let step = config.step;
         let raw = config
             .inputs
             .iter()
             .map(|path| Recording::read(path))
             .collect::<Result<Vec<_>, _>>()?;
-        let fed = match mapping {
-            Some(mapping) => mapping.entries.len(),
-            None => {
-                let inputs = fmu_inputs(fmu);
-                raw.iter()
-                    .flat_map(|r| r.names())
-                    .filter(|name| inputs.iter().any(|i| i.name == *name))
-                    .count()
-            }
-        };
+        let fed = fed_count(fmu, &raw, mapping);
         let columns = raw.iter().map(|r| r.columns.len()).sum();
         let window = (config.start_time, config.stop_time);
-        let time = time_base(fmu, &raw[0], step, window, |points| {
+        let time = time_base(fmu, &raw[0], config.step, window, |points| {
             memory_needed(points, fed, output_count(fmu), columns).check(config.max_memory)
         })?;
-        let (t0, t1) = (time[0], time[time.len() - 1]);
-        let span = match window {
-            (None, None) => format!("the span of the first input, {}", first_file.display()),
-            (Some(start), None) => format!("--start-time {start}"),
-            (None, Some(stop)) => format!("--stop-time {stop}"),
-            (Some(start), Some(stop)) => format!("--start-time {start} --stop-time {stop}"),
-        };
-        let mut recordings = Vec::with_capacity(raw.len());
-        for recording in &raw {
-            check_covers(recording, t0, t1, &span)?;
-            if recording.time == time {
-                recordings.push(recording.clone());
-            } else {
-                recordings.push(recording.resample(&time)?);
-            }
-        }
+        let recordings = on_time_base(&raw, &time, &window_text(window, first_file))?;
         let sources = Sources {
             raw: &raw,
             resampled: &recordings,
@@ -222,28 +198,7 @@ impl Inputs {
                 return Err(no_input_fed(fmu, &recordings));
             }
         }
-        for signal in &signals {
-            if let Some(k) = signal.values.iter().position(|v| !v.is_finite()) {
-                return Err(RunError::Config(format!(
-                    "{}: no finite value at t = {} s (for FMU input '{}'); fill the gaps \
-                     with --fill-gaps MAX (those whose valid neighbours are at most MAX s \
-                     apart) or in the file",
-                    signal.source, time[k], signal.name
-                )));
-            }
-            let whole = |v: f64| {
-                v.fract() == 0.0 && (f64::from(i32::MIN)..=f64::from(i32::MAX)).contains(&v)
-            };
-            if signal.kind == InputKind::Integer {
-                if let Some(k) = signal.values.iter().position(|&v| !whole(v)) {
-                    return Err(RunError::Config(format!(
-                        "{}: {} at t = {} s is not a whole number within the 32-bit range \
-                         (for FMU Integer input '{}')",
-                        signal.source, signal.values[k], time[k], signal.name
-                    )));
-                }
-            }
-        }
+        check_values(&signals, &time)?;
         Ok(Inputs {
             time,
             signals,
@@ -355,6 +310,74 @@ impl Inputs {
     }
 }
 
+/// The number of FMU inputs the recordings feed: the mapping's entries, or the
+/// recordings' columns named as an FMU input.
+fn fed_count(fmu: &Fmu, raw: &[Recording], mapping: Option<&Mapping>) -> usize {
+    match mapping {
+        Some(mapping) => mapping.entries.len(),
+        None => {
+            let inputs = fmu_inputs(fmu);
+            raw.iter()
+                .flat_map(|r| r.names())
+                .filter(|name| inputs.iter().any(|i| i.name == *name))
+                .count()
+        }
+    }
+}
+
+/// What sets the run's span (for an input that does not cover it).
+fn window_text(window: (Option<f64>, Option<f64>), first_file: &Path) -> String {
+    match window {
+        (None, None) => format!("the span of the first input, {}", first_file.display()),
+        (Some(start), None) => format!("--start-time {start}"),
+        (None, Some(stop)) => format!("--stop-time {stop}"),
+        (Some(start), Some(stop)) => format!("--start-time {start} --stop-time {stop}"),
+    }
+}
+
+/// Every recording on `time` (resampled unless it is on it already), each checked to
+/// cover it (`span` says what sets it).
+fn on_time_base(raw: &[Recording], time: &[f64], span: &str) -> Result<Vec<Recording>, RunError> {
+    let (t0, t1) = (time[0], time[time.len() - 1]);
+    let mut recordings = Vec::with_capacity(raw.len());
+    for recording in raw {
+        check_covers(recording, t0, t1, span)?;
+        if recording.time == time {
+            recordings.push(recording.clone());
+        } else {
+            recordings.push(recording.resample(time)?);
+        }
+    }
+    Ok(recordings)
+}
+
+/// Every value of every signal is finite, and an Integer input's a whole number
+/// within the 32-bit range; else an error naming the first that is not.
+fn check_values(signals: &[InputSignal], time: &[f64]) -> Result<(), RunError> {
+    for signal in signals {
+        if let Some(k) = signal.values.iter().position(|v| !v.is_finite()) {
+            return Err(RunError::Config(format!(
+                "{}: no finite value at t = {} s (for FMU input '{}'); fill the gaps \
+                 with --fill-gaps MAX (those whose valid neighbours are at most MAX s \
+                 apart) or in the file",
+                signal.source, time[k], signal.name
+            )));
+        }
+        let whole =
+            |v: f64| v.fract() == 0.0 && (f64::from(i32::MIN)..=f64::from(i32::MAX)).contains(&v);
+        if signal.kind == InputKind::Integer {
+            if let Some(k) = signal.values.iter().position(|&v| !whole(v)) {
+                return Err(RunError::Config(format!(
+                    "{}: {} at t = {} s is not a whole number within the 32-bit range \
+                     (for FMU Integer input '{}')",
+                    signal.source, signal.values[k], time[k], signal.name
+                )));
+            }
+        }
+    }
+    Ok(())
+}
+
 /// The communication points of a run with recordings: `first`'s times (up to
 /// `stop`), or, with `step`, `t0 + k·step` up to its last time or fmpy's grid up to
 /// `stop`. `check(points)` is called with the number of points before they are made.
@@ -374,32 +397,9 @@ fn time_base(
             ),
         )));
     }
-    let (mut t0, t1) = (first.time[0], first.time[first.len() - 1]);
-    if let Some(start) = start {
-        // --start-time: the run begins there (without --step, at the first sample at or
-        // after it, as fmpy's isclose has it)
-        let before_stop = stop.map_or(t1, |stop| stop.min(t1));
-        if !(start.is_finite() && start < before_stop) {
-            return Err(RunError::Config(format!(
-                "--start-time {start}: the start time must be a finite number of seconds \
-                 before the end of the run ({before_stop} s)"
-            )));
-        }
-        t0 = match step {
-            Some(_) => start.max(t0),
-            None => first
-                .time
-                .iter()
-                .copied()
-                .find(|&t| t >= start || isclose(t, start))
-                .unwrap_or(t1),
-        };
-    }
-    let from_start = |time: &[f64]| -> Vec<f64> {
-        time.iter()
-            .copied()
-            .skip_while(|&t| t < t0 && !isclose(t, t0))
-            .collect()
+    let t0 = match start {
+        Some(start) => start_point(first, start, step, stop)?,
+        None => first.time[0],
     };
     if let Some(stop) = stop {
         if !(stop.is_finite() && stop > t0) {
@@ -410,37 +410,89 @@ fn time_base(
             )));
         }
     }
-    let Some(step) = step else {
-        check(first.len() as f64)?;
-        let Some(stop) = stop else {
-            let time = from_start(&first.time);
-            if time.len() < 2 {
-                return Err(RunError::Config(format!(
-                    "--start-time: {} has fewer than two samples from {t0} s on",
-                    first.source.display()
-                )));
-            }
-            return Ok(time);
-        };
-        // The recording's samples up to the stop time (as fmpy's isclose has it).
-        let time: Vec<f64> = from_start(&first.time)
-            .into_iter()
-            .take_while(|&t| t <= stop || isclose(t, stop))
-            .collect();
+    match step {
+        None => {
+            check(first.len() as f64)?;
+            recorded_points(first, t0, stop)
+        }
+        Some(step) => stepped_points(fmu, first, t0, step, stop, check),
+    }
+}
+
+/// `--start-time`: the run begins there (without --step, at the first sample at or
+/// after it, as fmpy's isclose has it).
+fn start_point(
+    first: &Recording,
+    start: f64,
+    step: Option<f64>,
+    stop: Option<f64>,
+) -> Result<f64, RunError> {
+    let (t0, t1) = (first.time[0], first.time[first.len() - 1]);
+    let before_stop = stop.map_or(t1, |stop| stop.min(t1));
+    if !(start.is_finite() && start < before_stop) {
+        return Err(RunError::Config(format!(
+            "--start-time {start}: the start time must be a finite number of seconds \
+             before the end of the run ({before_stop} s)"
+        )));
+    }
+    Ok(match step {
+        Some(_) => start.max(t0),
+        None => first
+            .time
+            .iter()
+            .copied()
+            .find(|&t| t >= start || isclose(t, start))
+            .unwrap_or(t1),
+    })
+}
+
+/// Without --step: the recording's samples from `t0` (up to `stop`, as fmpy's
+/// isclose has it), at least two.
+fn recorded_points(first: &Recording, t0: f64, stop: Option<f64>) -> Result<Vec<f64>, RunError> {
+    let from_start = first
+        .time
+        .iter()
+        .copied()
+        .skip_while(|&t| t < t0 && !isclose(t, t0));
+    let Some(stop) = stop else {
+        let time: Vec<f64> = from_start.collect();
         if time.len() < 2 {
             return Err(RunError::Config(format!(
-                "--stop-time {stop}: {} has fewer than two samples from {t0} s up to it",
+                "--start-time: {} has fewer than two samples from {t0} s on",
                 first.source.display()
             )));
         }
         return Ok(time);
     };
+    let time: Vec<f64> = from_start
+        .take_while(|&t| t <= stop || isclose(t, stop))
+        .collect();
+    if time.len() < 2 {
+        return Err(RunError::Config(format!(
+            "--stop-time {stop}: {} has fewer than two samples from {t0} s up to it",
+            first.source.display()
+        )));
+    }
+    Ok(time)
+}
+
+/// With --step: fmpy's grid from `t0` to `stop`, or `t0 + k·step` up to the
+/// recording's last time. `check(points)` before they are made.
+fn stepped_points(
+    fmu: &Fmu,
+    first: &Recording,
+    t0: f64,
+    step: f64,
+    stop: Option<f64>,
+    check: impl Fn(f64) -> Result<(), RunError>,
+) -> Result<Vec<f64>, RunError> {
     check_step(step)?;
     if let Some(stop) = stop {
         let points = grid_points(t0, stop, step);
         check(points)?;
         return fmpy_grid(t0, stop, step, variable_steps(fmu), points);
     }
+    let t1 = first.time[first.len() - 1];
     let steps = ((t1 - t0) / step + 1e-9).floor();
     if steps < 1.0 {
         return Err(RunError::Config(format!(
@@ -776,9 +828,6 @@ fn mapped_signals(
             line: entry.line,
         };
         let input = input_reference(fmu, &inputs, &entry.variable, origin)?;
-        let holders: Vec<usize> = (0..recordings.len())
-            .filter(|&i| recordings[i].column(&entry.column).is_some())
-            .collect();
         let error = |message: String| {
             RunError::Recording(
                 RecordingError::new(&mapping.source, message)
@@ -786,36 +835,7 @@ fn mapped_signals(
                     .in_column(entry.column.clone()),
             )
         };
-        let index = match holders.as_slice() {
-            [one] => *one,
-            [] => {
-                let files: Vec<String> = recordings
-                    .iter()
-                    .map(|r| r.source.display().to_string())
-                    .collect();
-                let close = close_names(&entry.column, recordings.iter().flat_map(|r| r.names()));
-                let mut message = format!(
-                    "no such column in {} (for FMU variable '{}')",
-                    files.join(", "),
-                    entry.variable
-                );
-                if !close.is_empty() {
-                    message += &format!("; close names: {}", close.join(", "));
-                }
-                return Err(error(message));
-            }
-            several => {
-                let files: Vec<String> = several
-                    .iter()
-                    .map(|&i| recordings[i].source.display().to_string())
-                    .collect();
-                return Err(error(format!(
-                    "ambiguous: the column is in {} (for FMU variable '{}')",
-                    files.join(" and "),
-                    entry.variable
-                )));
-            }
-        };
+        let index = column_holder(recordings, entry).map_err(error)?;
         // the file's units to SI first; the mapping's scale and offset act on SI values
         let (values, converted) = in_si(
             &recordings[index],
@@ -847,6 +867,44 @@ fn mapped_signals(
         });
     }
     Ok(signals)
+}
+
+/// The one recording that has `entry`'s column, or why not (none: close names;
+/// several: which).
+fn column_holder(recordings: &[Recording], entry: &MappingEntry) -> Result<usize, String> {
+    let holders: Vec<usize> = (0..recordings.len())
+        .filter(|&i| recordings[i].column(&entry.column).is_some())
+        .collect();
+    match holders.as_slice() {
+        [one] => Ok(*one),
+        [] => {
+            let files: Vec<String> = recordings
+                .iter()
+                .map(|r| r.source.display().to_string())
+                .collect();
+            let close = close_names(&entry.column, recordings.iter().flat_map(|r| r.names()));
+            let mut message = format!(
+                "no such column in {} (for FMU variable '{}')",
+                files.join(", "),
+                entry.variable
+            );
+            if !close.is_empty() {
+                message += &format!("; close names: {}", close.join(", "));
+            }
+            Err(message)
+        }
+        several => {
+            let files: Vec<String> = several
+                .iter()
+                .map(|&i| recordings[i].source.display().to_string())
+                .collect();
+            Err(format!(
+                "ambiguous: the column is in {} (for FMU variable '{}')",
+                files.join(" and "),
+                entry.variable
+            ))
+        }
+    }
 }
 
 /// FMU input `name`, or an error saying what it is instead.
