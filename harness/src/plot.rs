@@ -4,6 +4,7 @@
 //! (`harness/fonts/`, Bitstream Vera licence), so it looks the same on a machine with
 //! no fonts installed.
 
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use resvg::{tiny_skia, usvg};
 use std::path::{Path, PathBuf};
@@ -222,7 +223,7 @@ impl<'a> Chart<'a> {
 
     /// Writes the chart as SVG to `path`, and as a PNG beside it; returns the PNG's path.
     pub fn draw(&self, path: &Path) -> Result<PathBuf, String> {
-        let err = |e: &dyn std::fmt::Display| format!("cannot draw {}: {e}", path.display());
+        let err = |e: &dyn std::fmt::Display| cannot_draw(path, e);
         let (x0, x1) = range(self.series.iter().flat_map(|s| s.x.iter().copied()));
         let (y0, y1) = range(
             self.series
@@ -245,6 +246,31 @@ impl<'a> Chart<'a> {
             .y_desc(self.y_label)
             .draw()
             .map_err(|e| err(&e))?;
+        self.draw_spans(&mut chart, (x0, x1), (y0, y1), path)?;
+        self.draw_bands(&mut chart, (x0, x1), path)?;
+        self.draw_lines(&mut chart, path)?;
+        chart
+            .configure_series_labels()
+            .position(legend_corner(self.series, (x0, x1), (y0, y1)))
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()
+            .map_err(|e| err(&e))?;
+        root.present().map_err(|e| err(&e))?;
+        drop(chart);
+        drop(root);
+        svg_to_png(path)
+    }
+
+    /// The spans, shaded over the plot's x range `x` and full height `y`, one legend
+    /// entry per name.
+    fn draw_spans(
+        &self,
+        chart: &mut Plot,
+        (x0, x1): (f64, f64),
+        (y0, y1): (f64, f64),
+        path: &Path,
+    ) -> Result<(), String> {
         let mut named: Vec<&str> = Vec::new();
         for span in self.spans {
             // translucent, so that the grid and overlapping spans (double support) show
@@ -262,7 +288,7 @@ impl<'a> Chart<'a> {
                     [(a, y0), (b, y1)],
                     fill.filled(),
                 )))
-                .map_err(|e| err(&e))?;
+                .map_err(|e| cannot_draw(path, &e))?;
             if !named.contains(&span.name) {
                 named.push(span.name);
                 drawn.label(span.name).legend(move |(x, y)| {
@@ -270,6 +296,16 @@ impl<'a> Chart<'a> {
                 });
             }
         }
+        Ok(())
+    }
+
+    /// The bands, shaded across the plot's x range `x`.
+    fn draw_bands(
+        &self,
+        chart: &mut Plot,
+        (x0, x1): (f64, f64),
+        path: &Path,
+    ) -> Result<(), String> {
         for band in self.bands {
             // amber, apart from every line's and span's colour
             let fill = RGBColor(255, 195, 115).mix(0.5);
@@ -278,10 +314,15 @@ impl<'a> Chart<'a> {
                     [(x0, band.low), (x1, band.high)],
                     fill.filled(),
                 )))
-                .map_err(|e| err(&e))?
+                .map_err(|e| cannot_draw(path, &e))?
                 .label(band.name)
                 .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 15, y + 5)], fill.filled()));
         }
+        Ok(())
+    }
+
+    /// The series, solid or dashed, broken where a value is missing.
+    fn draw_lines(&self, chart: &mut Plot, path: &Path) -> Result<(), String> {
         for (i, s) in self.series.iter().enumerate() {
             let colour = colour(self.colours.get(i).copied().unwrap_or(i));
             let style = colour.stroke_width(2);
@@ -291,7 +332,7 @@ impl<'a> Chart<'a> {
                 } else {
                     chart.draw_series(LineSeries::new(points, style))
                 }
-                .map_err(|e| err(&e))?;
+                .map_err(|e| cannot_draw(path, &e))?;
                 // one legend entry per series, however many pieces it is drawn in
                 if k == 0 {
                     drawn.label(s.name).legend(move |(x, y)| {
@@ -300,18 +341,16 @@ impl<'a> Chart<'a> {
                 }
             }
         }
-        chart
-            .configure_series_labels()
-            .position(legend_corner(self.series, (x0, x1), (y0, y1)))
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()
-            .map_err(|e| err(&e))?;
-        root.present().map_err(|e| err(&e))?;
-        drop(chart);
-        drop(root);
-        svg_to_png(path)
+        Ok(())
     }
+}
+
+/// A chart's plotting area: SVG, both axes linear in f64.
+type Plot<'a, 'b> = ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// The error of drawing the chart at `path`.
+fn cannot_draw(path: &Path, e: &dyn std::fmt::Display) -> String {
+    format!("cannot draw {}: {e}", path.display())
 }
 
 #[cfg(test)]
