@@ -65,13 +65,14 @@ pub struct Exceedance {
     pub unit: Option<String>,
 }
 
+/// ` unit` after a number, or nothing when the unit is not known.
+fn unit_suffix(unit: Option<&str>) -> String {
+    unit.map(|u| format!(" {u}")).unwrap_or_default()
+}
+
 impl fmt::Display for Exceedance {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let unit = self
-            .unit
-            .as_deref()
-            .map(|u| format!(" {u}"))
-            .unwrap_or_default();
+        let unit = unit_suffix(self.unit.as_deref());
         write!(
             f,
             "{} {:.6}{unit} exceeds {} {}{unit} by {:.6}{unit}",
@@ -243,11 +244,7 @@ impl Comparison {
 
 impl fmt::Display for Comparison {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let unit = self
-            .unit
-            .as_deref()
-            .map(|u| format!(" {u}"))
-            .unwrap_or_default();
+        let unit = unit_suffix(self.unit.as_deref());
         writeln!(f, "{} vs {}", self.output, self.reference)?;
         write!(f, "  samples            {}", self.samples)?;
         if self.skipped > 0 {
