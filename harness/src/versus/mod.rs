@@ -188,10 +188,10 @@ pub fn compare(spec: &Spec, fmu: &Path, progress: bool) -> Result<Outcome, Strin
     let mut fitted_force = Vec::new();
     let mut fitted_moment = Vec::new();
     for (&stance, range) in spec.stances.iter().zip(&ranges) {
-        let (figures, force, moment) = fitting.stance(&mut emg, stance, range.clone())?;
-        stances.push(figures);
-        fitted_force.push(force);
-        fitted_moment.extend(moment);
+        let fit = fitting.stance(&mut emg, stance, range.clone())?;
+        stances.push(fit.figures);
+        fitted_force.push(fit.force);
+        fitted_moment.extend(fit.moment);
     }
     bar.finish_and_clear();
     Ok(Outcome {
@@ -458,6 +458,15 @@ struct Fitting<'c> {
     prior: &'c Run,
 }
 
+/// One stance's figures and the curves at its LS F_max.
+struct StanceFit {
+    figures: StanceFigures,
+    /// `tendon.force` at the force's LS F_max, N.
+    force: Vec<f64>,
+    /// −`tendon.ankleMoment` at the moment's LS F_max, N·m (with `[moment]`).
+    moment: Option<Vec<f64>>,
+}
+
 impl Fitting<'_> {
     /// The figures of the stance `(start, end)` over `range`, the force's curve at its
     /// LS F_max and, with `[moment]`, the moment's at its own.
@@ -466,7 +475,7 @@ impl Fitting<'_> {
         emg: &mut impl FnMut(f64) -> Result<Run, String>,
         (start, end): (f64, f64),
         range: std::ops::Range<usize>,
-    ) -> Result<(StanceFigures, Vec<f64>, Option<Vec<f64>>), String> {
+    ) -> Result<StanceFit, String> {
         let prior = self.prior;
         let (force, force_curve) = self.fit(
             emg,
@@ -500,7 +509,11 @@ impl Fitting<'_> {
                 lever.iter().copied().fold(f64::NEG_INFINITY, f64::max),
             ),
         };
-        Ok((figures, force_curve, moment_curve))
+        Ok(StanceFit {
+            figures,
+            force: force_curve,
+            moment: moment_curve,
+        })
     }
 
     /// The LS F_max of one quantity (`of` a run) against `reference` over `range`: the best
