@@ -14,6 +14,7 @@ pub mod kinematics;
 pub mod names;
 pub mod output;
 pub mod plot;
+pub mod progress;
 pub mod recordings;
 pub mod run;
 pub mod signal;

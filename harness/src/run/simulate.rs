@@ -19,7 +19,7 @@ use super::inputs::{try_vec, InputKind, InputSignal};
 use super::inputs::{Feed, Inputs};
 use super::settings::{enumeration_items, ResolvedSetting, Setting};
 use crate::importer::{ErrorStatus, FmiError, FmiStatus, Fmu, Instance, LogMessage};
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use indicatif::ProgressBar;
 use model_description::{Causality, ModelDescription, VariableKind};
 use std::collections::HashMap;
 use std::fmt;
@@ -726,13 +726,10 @@ fn initialize(
 /// has more than [`PROGRESS_MIN_STEPS`] points.
 fn progress_bar(progress: bool, n: usize) -> Option<ProgressBar> {
     (progress && n > PROGRESS_MIN_STEPS).then(|| {
-        let bar = ProgressBar::with_draw_target(Some(n as u64 - 1), ProgressDrawTarget::stderr());
-        if let Ok(style) = ProgressStyle::with_template(
+        crate::progress::bar(
+            n as u64 - 1,
             "{spinner} stepping [{bar:40}] {pos}/{len} steps, {elapsed} (eta {eta})",
-        ) {
-            bar.set_style(style.progress_chars("=> "));
-        }
-        bar
+        )
     })
 }
 

@@ -36,7 +36,7 @@ pub use spec::{MaxForceSpec, MomentSpec, RunSpec, Spec};
 use crate::compare::pearson;
 use crate::importer::Fmu;
 use crate::run::{open, run_fmu, RunConfig, RunResult, Setting};
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use indicatif::ProgressBar;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -564,13 +564,10 @@ fn progress_bar(enabled: bool, runs: u64) -> ProgressBar {
     if !enabled {
         return ProgressBar::hidden();
     }
-    let bar = ProgressBar::with_draw_target(Some(runs), ProgressDrawTarget::stderr());
-    if let Ok(style) = ProgressStyle::with_template(
+    crate::progress::bar(
+        runs,
         "{spinner} F_max scan and fits [{bar:40}] {pos}/{len} FMU runs, {elapsed} (eta {eta})",
-    ) {
-        bar.set_style(style.progress_chars("=> "));
-    }
-    bar
+    )
 }
 
 /// The spec at `spec`, its comparison through `fmu`, and the files in `out`: what `harness
