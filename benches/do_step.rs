@@ -11,7 +11,8 @@
 //!   and their derivatives set before every step, the step alone by difference with the
 //!   same loop without the step);
 //! - heap allocations per step, counted by this binary's global allocator (the FMU is
-//!   linked in-process: `achilles::exports::*`, called through function pointers
+//!   linked in-process: `fmi2::export!(achilles::Achilles)`, the
+//!   cdylib's whole source, expanded here and called through function pointers
 //!   as an importer would);
 //! - bytes per instance: `size_of` the instance struct, and the heap blocks and bytes
 //!   `fmi2Instantiate` leaves allocated (the instance's box included);
@@ -36,9 +37,10 @@
 #[path = "do_step/null_fmu.rs"]
 mod null_fmu;
 
-use achilles::exports::*;
+fmi2::export!(achilles::Achilles);
 use achilles::vr;
 use fmi2::types::{Fmi2CallbackFunctions, FMI2_CO_SIMULATION, FMI2_MODEL_EXCHANGE};
+use fmi2_exports::*;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::ffi::{c_int, c_void, CString};
 use std::hint::black_box;

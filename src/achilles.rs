@@ -1390,7 +1390,10 @@ impl Model for Achilles {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::exports::*;
+    use fmi2_exports::*;
+
+    // The C symbols, as the cdylib `achilles-fmu` exports them.
+    fmi2::export!(crate::Achilles);
     use crate::model::PRESETS;
     use fmi2::instance::Instance;
     use fmi2::table::Variable;

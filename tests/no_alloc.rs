@@ -8,12 +8,15 @@
 //! count is per thread, as the tests run in parallel. tests/memory.rs checks,
 //! under valgrind, that nothing leaks.
 
-use achilles::exports::*;
+// The C symbols linked in-process (the cdylib `achilles-fmu`'s whole source), so
+// that this binary's allocator counts their allocations.
+fmi2::export!(achilles::Achilles);
 use achilles::vr;
 use fmi2::types::{
     Fmi2Boolean, Fmi2CallbackFunctions, Fmi2Component, Fmi2EventInfo, Fmi2Status,
     FMI2_CO_SIMULATION, FMI2_FALSE, FMI2_MODEL_EXCHANGE, FMI2_TRUE,
 };
+use fmi2_exports::*;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::ffi::c_int;

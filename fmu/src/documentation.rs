@@ -443,8 +443,8 @@ fn markdown_section(name: &str, table: &Description) -> String {
 pub fn variables_markdown() -> String {
     format!(
         "# Variables\n\n\
-         Every variable of the three FMUs, from their variable tables (`src/variables.rs`, \
-         `segment/table/src/variables.rs`, `controller/table/src/variables.rs`), the rows each FMU's \
+         Every variable of the three FMUs, from their variable tables (`achilles/table/src/lib.rs`, \
+         `segment/table/src/lib.rs`, `controller/table/src/lib.rs`), the rows each FMU's \
          `documentation/index.html` shows. Written by `{VARIABLES_PAGE_COMMAND}`; do not \
          edit it by hand: `cargo test -p fmu` fails when it differs from the tables. \
          [fmu.md](fmu.md) explains the variables and drives of Achilles.fmu, \

@@ -1,5 +1,5 @@
 //! The packager: builds the shared library of every FMU of the workspace
-//! ([`PACKAGES`]: the cdylibs `achilles`, `ankle-segment-fmu` and
+//! ([`PACKAGES`]: the cdylibs `achilles-fmu`, `ankle-segment-fmu` and
 //! `balance-controller-fmu`), takes each one's `modelDescription.xml`, GUID and
 //! table from its model library (linked here: a model library exports no C
 //! symbol, its thin cdylib does) and writes
@@ -230,8 +230,8 @@ struct Package {
 /// Every FMU the packager writes, each as `<out-dir>/<model identifier>.fmu`.
 const PACKAGES: [Package; 3] = [
     Package {
-        package: "achilles",
-        library: "achilles",
+        package: "achilles-fmu",
+        library: "achilles_fmu",
         model_identifier: achilles::variables::MODEL_IDENTIFIER,
         guid: achilles::GUID,
         model_description: achilles::MODEL_DESCRIPTION_XML,

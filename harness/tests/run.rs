@@ -4,7 +4,7 @@
 //! relation F_AT = −M / r_AT (docs/model.md §2), and the linear tendon law F = k1·δ with the
 //! thesis' fitted k1 and ultrasound rest length read from `data/thesis/`.
 //!
-//! The FMU is the `libachilles.so` cargo built for this test run, laid out as an
+//! The FMU is the `libachilles_fmu.so` cargo built for this test run, laid out as an
 //! unzipped FMU with `achilles::MODEL_DESCRIPTION_XML` (no packaging step needed).
 
 mod common;

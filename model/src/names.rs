@@ -1,6 +1,6 @@
 //! The names of the model's quantities as the Achilles FMU's variable table
 //! spells them (`tendon.k1`, `grf.x`, …), for the ones code outside the table
-//! names: the table (`src/variables.rs`) declares its variables with these
+//! names: the table (`achilles/table`) declares its variables with these
 //! constants, and `harness fit`, which loads the FMU through its C ABI and
 //! does not link the FMU crate, reads and writes the same variables by them.
 //! So each name is written once.

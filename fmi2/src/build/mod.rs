@@ -83,6 +83,16 @@ pub fn generate(description: &Description, options: &Options) -> Result<Generate
 /// Rust path in the library is `table_path`) into `$OUT_DIR`, with the crate's version
 /// and no C header; a table that cannot be generated stops the build with its message.
 pub fn model_library(table: &Description, table_path: &str) {
+    model_library_with_header(table, table_path, None);
+}
+
+/// [`model_library`], and the C header too when `header` names its path and the
+/// prefix of its macros (see [`Options::header`]).
+pub fn model_library_with_header(
+    table: &Description,
+    table_path: &str,
+    header: Option<(&Path, &str)>,
+) {
     // The table is a dependency of the build script: cargo reruns it when that changes.
     println!("cargo:rerun-if-changed=build.rs");
     let out = std::path::PathBuf::from(std::env::var("OUT_DIR").expect("cargo sets OUT_DIR"));
@@ -91,7 +101,7 @@ pub fn model_library(table: &Description, table_path: &str) {
         out_dir: &out,
         table_path,
         version: &version,
-        header: None,
+        header,
     };
     if let Err(e) = generate(table, &options) {
         eprintln!("build.rs: {e}");

@@ -23,12 +23,12 @@ pub struct FmuUnderTest {
 }
 
 impl FmuUnderTest {
-    /// Achilles, of these sources' `guid` and `modelDescription.xml`.
+    /// Achilles (the cdylib `achilles-fmu`), of these sources' `guid` and `modelDescription.xml`.
     pub const fn achilles(guid: &'static str, model_description: &'static str) -> Self {
         FmuUnderTest {
             model_identifier: "Achilles",
             variable: "ACHILLES_FMU",
-            library: "achilles",
+            library: "achilles_fmu",
             guid,
             model_description,
         }

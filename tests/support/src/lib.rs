@@ -27,7 +27,7 @@ use tempfile::TempDir;
 /// `guid` is the GUID the test crate was compiled with: a packaged FMU from other
 /// sources is refused, so that a stale `.fmu` is never what passes.
 pub fn achilles_library(guid: &str) -> &'static Path {
-    library_under_test("ACHILLES_FMU", "Achilles", "achilles", guid)
+    library_under_test("ACHILLES_FMU", "Achilles", "achilles_fmu", guid)
 }
 
 /// The library of `<model identifier>.fmu` under test: `binaries/linux64/<id>.so` of the

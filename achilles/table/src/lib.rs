@@ -3,13 +3,14 @@
 //! unit, start, description), with its continuous state, event indicator and
 //! dependencies.
 //!
-//! `build.rs` includes this file to generate, through `fmi2::build`,
-//! `modelDescription.xml`, the value-reference and slot constants (`crate::vr`,
-//! `crate::input`, …) and the access table; the packager renders the variable
-//! documentation from it; the FMI layer checks every access against it. This
-//! file names no `crate::` item, so that `build.rs` can include it. The names that code
-//! outside the table uses (`harness fit`) are `achilles_model::names`' constants, a
-//! build-dependency too, so that each is written once.
+//! A crate of its own (`achilles-table`) so that the model library's `build.rs`
+//! reads it as a build-dependency and generates, through `fmi2::build`,
+//! `modelDescription.xml`, the value-reference and slot constants (`achilles::vr`,
+//! `achilles::input`, …) and the access table from it; the model library
+//! re-exports it as `variables`, the packager renders the variable documentation
+//! from it and the FMI layer checks every access against it. The names that code
+//! outside the table uses (`harness fit`) are `achilles_model::names`' constants,
+//! so that each is written once.
 
 use achilles_model::names::{self, INVERSE_DYNAMICS};
 use fmi2::table::{
@@ -55,9 +56,9 @@ pub const UNITS: &[Unit] = &[
 /// 2, 3, … in the order of `data/thesis/fitted_parameters.csv`).
 pub const PRESET_CUSTOM: i32 = 1;
 
-/// Enumeration types declared here; `build.rs` adds `Preset`, whose items come
-/// from `data/thesis/fitted_parameters.csv` (the generated `crate::DESCRIPTION`
-/// has them all, and `crate::enumeration` each as a Rust enum). Start values
+/// Enumeration types declared here; the model library's `build.rs` adds `Preset`, whose items come
+/// from `data/thesis/fitted_parameters.csv` (the generated `achilles::DESCRIPTION`
+/// has them all, and `achilles::enumeration` each as a Rust enum). Start values
 /// name their item ([`Kind::enumeration`]), so that the order of the items
 /// is written here only.
 #[rustfmt::skip]
