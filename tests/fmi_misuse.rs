@@ -470,3 +470,44 @@ fn the_test_fmu_folder_is_reused_by_every_run() {
         "left by this process: {per_process:?}"
     );
 }
+
+/// fmi2SetReal checks every value the same way whether or not the instance
+/// keeps input tracks (Model Exchange in Continuous-Time Mode keeps them, a
+/// stepping Co-Simulation instance does not): an unknown reference, a fixed
+/// parameter and an output are refused by name in both.
+#[test]
+fn set_real_refuses_by_name_with_and_without_input_tracks() {
+    let fmu = open();
+    let cases = [
+        (999, "unknown value reference 999"),
+        (vr(&fmu, "muscle.b"), "muscle.b is a fixed parameter"),
+        (
+            vr(&fmu, "tendon.force"),
+            "tendon.force is an output and cannot be set",
+        ),
+    ];
+    for me in [false, true] {
+        for (r, expected) in cases {
+            let mut i = if me {
+                fmu.instantiate_model_exchange("tracks", false).unwrap()
+            } else {
+                fmu.instantiate("steps", false).unwrap()
+            };
+            i.setup_experiment(None, 0.0, None).unwrap();
+            i.enter_initialization_mode().unwrap();
+            i.exit_initialization_mode().unwrap();
+            if me {
+                i.new_discrete_states().unwrap();
+                i.enter_continuous_time_mode().unwrap();
+            }
+            // (after an input it takes)
+            let good = vr(&fmu, "tendon.forceIn");
+            let (status, text) = messages_of(i.set_real(&[good, r], &[10.0, 1.0]));
+            assert_eq!(status, ErrorStatus::Error, "me = {me}, vr {r}");
+            assert!(
+                text.contains(expected),
+                "me = {me}: expected '{expected}' in: {text}"
+            );
+        }
+    }
+}

@@ -44,6 +44,9 @@ pub struct Entry {
     /// NaN and ±inf are accepted too (inputs: the model warns and refuses to
     /// step or evaluate until they are finite).
     pub non_finite: bool,
+    /// Every value is accepted (`non_finite` and no range): a set checks
+    /// nothing more, one test instead of the range's comparisons.
+    pub any: bool,
 }
 
 const fn settable(causality: Causality, variability: Variability) -> States {
@@ -69,6 +72,7 @@ impl Entry {
         let parameter = matches!(causality, Causality::Parameter);
         let unbounded = if parameter { f64::MAX } else { f64::INFINITY };
         Entry {
+            any: !parameter && min.is_none() && max.is_none(),
             vr,
             index,
             slot,
@@ -107,13 +111,14 @@ impl Entry {
             min: min as f64,
             max: max as f64,
             non_finite: false,
+            any: false,
         }
     }
 
     /// Whether a set may give it `value`.
     #[inline(always)]
     pub fn accepts(&self, value: f64) -> bool {
-        (value >= self.min && value <= self.max) || (self.non_finite && value.is_nan())
+        self.any || (value >= self.min && value <= self.max) || (self.non_finite && value.is_nan())
     }
 }
 
@@ -150,7 +155,21 @@ mod tests {
         assert!(p.settable.contains(State::InitializationMode));
         assert!(!p.settable.contains(State::StepComplete));
         assert!(u.settable.contains(State::ContinuousTimeMode));
+        assert!(u.any && !p.any);
+        // an input with a range: no shortcut, NaN and ±inf still accepted
+        let r = Entry::real(
+            10,
+            3,
+            1,
+            Causality::Input,
+            Variability::Continuous,
+            Some(0.0),
+            Some(1.0),
+        );
+        assert!(!r.any && r.accepts(0.5) && r.accepts(f64::NAN));
+        assert!(!r.accepts(-0.1) && !r.accepts(1.5) && !r.accepts(f64::INFINITY));
         let e = Entry::integer(9, 2, 0, Causality::Parameter, Variability::Fixed, 1, 3);
+        assert!(!e.any);
         assert!(e.accepts(1.0) && e.accepts(3.0) && !e.accepts(0.0) && !e.accepts(4.0));
     }
 }

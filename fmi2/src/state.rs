@@ -271,6 +271,8 @@ impl Function {
     /// The states in which the standard allows the call. `fmi2FreeInstance` is
     /// accepted in every state, Fatal included, so that a host can always
     /// release the memory.
+    // (inline: a packaged library's LTO left it a call on every fmi2DoStep)
+    #[inline(always)]
     pub fn allowed(self) -> States {
         use Function::*;
         match self {

@@ -149,6 +149,26 @@ pub unsafe fn no_such_type<M: Model, T>(
     }
 }
 
+/// The entry of Real `vr` if a set may give it `value` in `state`: known,
+/// settable in this state, a value the table accepts.
+#[inline(always)]
+fn settable_real<M: Model>(
+    vr: Fmi2ValueReference,
+    value: f64,
+    state: State,
+) -> Result<&'static Entry, Failure> {
+    let Some(entry) = find::<M>(vr, Access::Real) else {
+        return Err(unknown_reference(vr, Access::Real).into());
+    };
+    if !entry.settable.contains(state) {
+        return Err(not_settable::<M>(entry, state).into());
+    }
+    if !entry.accepts(value) {
+        return Err(refused::<M>(entry, value).into());
+    }
+    Ok(entry)
+}
+
 /// `fmi2SetReal`.
 ///
 /// # Safety
@@ -163,24 +183,22 @@ pub unsafe fn set_real<M: Model>(
     unsafe {
         call::<M>(c, Function::SetReal, |core, cx| {
             let (vrs, values) = arrays(vr, nvr, value as *mut Fmi2Real)?;
-            for (r, v) in vrs.iter().zip(values.iter()) {
-                let Some(entry) = find::<M>(*r, Access::Real) else {
-                    return Err(unknown_reference(*r, Access::Real).into());
-                };
-                if !entry.settable.contains(core.state) {
-                    return Err(not_settable::<M>(entry, core.state).into());
+            // (the state and the tracks depend on the call only: one loop each)
+            let state = core.state;
+            let pairs = vrs.iter().zip(values.iter());
+            let Some(tracks) = core.inputs.as_mut() else {
+                for (r, v) in pairs {
+                    let entry = settable_real::<M>(*r, *v, state)?;
+                    core.model.set_real(entry, *v, cx)?;
                 }
-                if !entry.accepts(*v) {
-                    return Err(refused::<M>(entry, *v).into());
-                }
+                return Ok(());
+            };
+            // (Model Exchange, when the model continues its inputs)
+            let continuous = state == State::ContinuousTimeMode;
+            for (r, v) in pairs {
+                let entry = settable_real::<M>(*r, *v, state)?;
                 core.model.set_real(entry, *v, cx)?;
-                // (Model Exchange, when the model continues its inputs)
-                if let Some(tracks) = core
-                    .inputs
-                    .as_mut()
-                    .filter(|_| entry.causality == Causality::Input)
-                {
-                    let continuous = core.state == State::ContinuousTimeMode;
+                if entry.causality == Causality::Input {
                     tracks.record(entry, *v, core.time, continuous);
                 }
             }
