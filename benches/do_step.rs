@@ -26,7 +26,7 @@
 //! function that returns at once), `linear`, `length`,
 //! `length-sine`, `length-sine-sets`, `id`, `id-sets` (the per-step set calls without the step),
 //! `id-values` (fmi2SetReal of the 12 inputs alone), `dahlquist-euler`, `dahlquist-exact`,
-//! `fmu-linear`, and Model Exchange: `me-cycle` (fmi2SetTime + fmi2SetContinuousStates +
+//! `fmu-linear`, `fmu-id-values` (packaged), and Model Exchange: `me-cycle` (fmi2SetTime + fmi2SetContinuousStates +
 //! fmi2GetDerivatives, force drive), `me-id`/`me-id-sets` (inverse dynamics: fmi2SetTime and
 //! the 12 inputs set each cycle, then the cycle / the time and sets alone), `fmu-me-cycle`
 //! (packaged).
@@ -711,6 +711,19 @@ fn fmu_linear(path: &Path) -> Prepared {
     })
 }
 
+/// [`id_values`] on the packaged library: its fmi2SetReal through `dlopen`.
+fn fmu_id_values(path: &Path) -> Prepared {
+    let (mut feed, h) = trial_feed(false);
+    feed.values_only = true;
+    let drive = achilles::enumeration::Drive::InverseDynamics.into();
+    let mut prepared = loaded_case(path, "tendon.force", |instance, _| {
+        instance.set_integer(&[vr::DRIVE], &[drive]).unwrap();
+        instance.set_real(&feed.vrs, &feed.values[0]).unwrap();
+    });
+    (prepared.h, prepared.feed) = (h, Some(feed));
+    prepared
+}
+
 /// The packaged library's Model Exchange cycle, force drive.
 fn fmu_me_cycle(path: &Path) -> Prepared {
     loaded_case_as(true, path, "tendon.force", |instance, _| {
@@ -744,6 +757,7 @@ fn prepare(case: &str) -> Prepared {
         "dahlquist-exact" => dahlquist(true),
         "fmu-linear" => fmu_linear(&packaged_fmu().expect("no packaged Achilles.fmu found")),
         "id-values" => id_values(),
+        "fmu-id-values" => fmu_id_values(&packaged_fmu().expect("no packaged Achilles.fmu found")),
         "me-cycle" => me_cycle(),
         "me-id" => me_inverse_dynamics(true),
         "me-id-sets" => me_inverse_dynamics(false),

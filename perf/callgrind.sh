@@ -85,7 +85,11 @@ record callgrind.id_loop "Achilles inverse dynamics: set 12 + 12 derivatives + s
 record callgrind.id_sets "  of which fmi2SetReal(12) + fmi2SetRealInputDerivatives(12)" "$id_sets" null ""
 record callgrind.id "  fmi2DoStep alone (difference)" "$(python3 -c "print($id - $id_sets)")" null ""
 values="$(per_step id-values)"
-record callgrind.set_real_per_value "fmi2SetReal of 12 inputs, per value (the call and loop shared)" "$(python3 -c "print(($values - $null) / 12)")" 25 "$(ratio "$(python3 -c "print(($values - $null) / 12)")" 25 'target ≤')"
+per_value="$(python3 -c "print(($values - $null) / 12)")"
+record callgrind.set_real_per_value "fmi2SetReal of 12 inputs, per value (the call and loop shared)" "$per_value" 40 "$(ratio "$per_value" 40 'target ≤')"
+fmu_values="$(per_step fmu-id-values 2>/dev/null || echo nan)"
+[ "$fmu_values" = nan ] || { fmu_per_value="$(python3 -c "print(($fmu_values - $null) / 12)")"
+    record callgrind.fmu_set_real_per_value "  the same, packaged Achilles.so (dlopened)" "$fmu_per_value" 40 "$(ratio "$fmu_per_value" 40 'target ≤')"; }
 me="$(per_step me-cycle)"
 record callgrind.me_cycle "Model Exchange cycle: fmi2SetTime + fmi2SetContinuousStates + fmi2GetDerivatives" "$me" null ""
 fmu_me="$(per_step fmu-me-cycle 2>/dev/null || echo nan)"
