@@ -9,9 +9,7 @@ pub mod demo;
 pub mod emg;
 pub mod fit;
 pub mod importer;
-pub mod input_file;
 pub mod kinematics;
-pub mod names;
 pub mod output;
 pub mod plot;
 pub mod progress;
@@ -22,3 +20,6 @@ pub mod ssp;
 pub mod stance;
 pub mod summary;
 pub mod versus;
+
+// Re-exported so that `harness::input_file` and `harness::names` keep working.
+pub use harness_base::{input_file, names};

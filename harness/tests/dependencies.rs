@@ -1,19 +1,22 @@
+//! The crates' edges are one-way, read from `cargo tree`.
+//!
 //! The harness does not link the FMU crate: `fit` uses the physics crate
 //! (`achilles-model`), so the harness carries no exported `fmi2*` symbols of its own
 //! and its build never rebuilds the FMU's library (`achilles` may only be a
-//! dev-dependency, for the tests' GUID and model description).
+//! dev-dependency, for the tests' GUID and model description). The crates it is made of
+//! depend one way: the shared base knows no FMI, model or gait data.
 
 use std::process::Command;
 
-#[test]
-fn the_harness_depends_on_the_physics_crate_not_on_the_fmu_crate() {
+/// The packages `package` depends on (normal and build edges, itself included), by name.
+fn dependencies_of(package: &str) -> Vec<String> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_owned());
     let output = Command::new(&cargo)
         .args([
             "tree",
             "--offline",
             "-p",
-            "harness",
+            package,
             "-e",
             "normal,build",
             "--prefix",
@@ -27,16 +30,55 @@ fn the_harness_depends_on_the_physics_crate_not_on_the_fmu_crate() {
     let stdout = String::from_utf8_lossy(&output.stdout);
     assert!(
         output.status.success(),
-        "cargo tree failed: {}",
+        "cargo tree -p {package} failed: {}",
         String::from_utf8_lossy(&output.stderr)
     );
-    let packages: Vec<&str> = stdout
+    stdout
         .lines()
         .filter_map(|l| l.split_whitespace().next())
-        .collect();
-    assert!(packages.contains(&"achilles-model"), "{packages:?}");
+        .map(str::to_owned)
+        .collect()
+}
+
+/// Asserts that `package` depends on none of `forbidden`.
+fn assert_depends_on_none(package: &str, forbidden: &[&str]) {
+    let packages = dependencies_of(package);
     assert!(
-        !packages.contains(&"achilles"),
+        packages.iter().any(|p| p == package),
+        "{package} is not in its own tree: {packages:?}"
+    );
+    for name in forbidden {
+        assert!(
+            !packages.iter().any(|p| p == name),
+            "{package} depends on {name}: {packages:?}"
+        );
+    }
+}
+
+/// The FMI crates: the importer's, the FMUs' and their schema's.
+const FMI: [&str; 4] = [
+    "model-description",
+    "fmi2",
+    "libloading",
+    "harness-importer",
+];
+
+#[test]
+fn the_harness_depends_on_the_physics_crate_not_on_the_fmu_crate() {
+    let packages = dependencies_of("harness");
+    assert!(
+        packages.iter().any(|p| p == "achilles-model"),
+        "{packages:?}"
+    );
+    assert!(
+        !packages.iter().any(|p| p == "achilles"),
         "the harness links the FMU crate: {packages:?}"
     );
+}
+
+#[test]
+fn the_base_knows_no_fmi_no_model_and_no_gait_data() {
+    let mut forbidden = FMI.to_vec();
+    forbidden.extend(["achilles", "achilles-model", "gait-data", "harness"]);
+    assert_depends_on_none("harness-base", &forbidden);
 }
