@@ -2,24 +2,20 @@
 //! against recorded gait data.
 
 pub mod assignments;
-pub mod c3d;
 pub mod compare;
 pub mod cosim;
 pub mod demo;
 pub mod emg;
 pub mod fit;
 pub mod importer;
-pub mod kinematics;
 pub mod output;
 pub mod plot;
 pub mod progress;
-pub mod recordings;
 pub mod run;
-pub mod signal;
 pub mod ssp;
-pub mod stance;
 pub mod summary;
 pub mod versus;
 
-// Re-exported so that `harness::input_file` and `harness::names` keep working.
+// Re-exported so that the paths `harness::input_file`, `harness::c3d`, … keep working.
+pub use gait_data::{c3d, kinematics, recordings, signal, stance};
 pub use harness_base::{input_file, names};

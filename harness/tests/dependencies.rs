@@ -4,7 +4,7 @@
 //! (`achilles-model`), so the harness carries no exported `fmi2*` symbols of its own
 //! and its build never rebuilds the FMU's library (`achilles` may only be a
 //! dev-dependency, for the tests' GUID and model description). The crates it is made of
-//! depend one way: the shared base knows no FMI, model or gait data.
+//! depend one way: the shared base knows no FMI, model or gait data, and gait data no FMI.
 
 use std::process::Command;
 
@@ -81,4 +81,11 @@ fn the_base_knows_no_fmi_no_model_and_no_gait_data() {
     let mut forbidden = FMI.to_vec();
     forbidden.extend(["achilles", "achilles-model", "gait-data", "harness"]);
     assert_depends_on_none("harness-base", &forbidden);
+}
+
+#[test]
+fn gait_data_knows_no_fmi() {
+    let mut forbidden = FMI.to_vec();
+    forbidden.extend(["achilles", "harness"]);
+    assert_depends_on_none("gait-data", &forbidden);
 }

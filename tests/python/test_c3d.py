@@ -4,7 +4,7 @@ the subject's mass, force-plate reaction, moment, centre of pressure and free mo
 c3d.org samples (Intel integer, DEC float, DEC integer with TYPE 2/3/4 plates) and on
 kineticstoolkit's walk.c3d (Vicon Nexus, Intel float, four AMTI TYPE 2 plates).
 
-Conventions compared (see harness/src/c3d/plates.rs):
+Conventions compared (see gait/src/c3d/plates.rs):
 - Both give the reaction on the foot in the lab frame (the plate channels rotated by the CORNERS
   axes point up during stance in every file here): force, moment (about the plate centre), free
   moment and centre of pressure are ezc3d's `force`, `moment`, `Tz`, `center_of_pressure`, in the

@@ -41,7 +41,7 @@
 //! # Limits
 //! Only a regular file is read (a FIFO, a device or a symlink to one is refused), and one
 //! larger than [`ReadOptions::max_file_bytes`] (default 512 MiB) is refused, counting the
-//! bytes read ([`crate::input_file`]); the header's frames × frame size must fit in the file after the data start, so
+//! bytes read ([`harness_base::input_file`]); the header's frames × frame size must fit in the file after the data start, so
 //! what is allocated is bounded by the file size. No input makes the reader panic (see
 //! `harness/tests/fuzz_parsers.rs`). Files of more than 65535 frames are read through
 //! TRIAL:ACTUAL_START_FIELD/END_FIELD. Not read: rotations (the ROTATION group), the
@@ -76,8 +76,8 @@ pub const DEFAULT_COP_THRESHOLD_N: f64 = 20.0;
 
 impl ReadOptions {
     /// `max_file_bytes` as the limit of reading a C3D file.
-    pub fn limit(&self) -> crate::input_file::Limit {
-        crate::input_file::Limit::new("a C3D file", self.max_file_bytes)
+    pub fn limit(&self) -> harness_base::input_file::Limit {
+        harness_base::input_file::Limit::new("a C3D file", self.max_file_bytes)
     }
 }
 
@@ -210,9 +210,9 @@ impl C3d {
     }
 
     /// Reads a C3D file: a regular file of at most `options.max_file_bytes`
-    /// ([`crate::input_file`]).
+    /// ([`harness_base::input_file`]).
     pub fn read_with(path: &Path, options: ReadOptions) -> Result<C3d, C3dError> {
-        let bytes = crate::input_file::read(path, options.limit())
+        let bytes = harness_base::input_file::read(path, options.limit())
             .map_err(|e| C3dError::new(path, e.reason))?;
         C3d::parse(&bytes, path, options)
     }

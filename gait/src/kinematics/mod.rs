@@ -20,7 +20,7 @@
 //!   moment about the global origin → GRF, CoP on the floor y = 0, torque 0.
 //! * [`FmuInputTable`]: the two combined, with columns named exactly as the
 //!   FMU inputs ([`FMU_INPUT_NAMES`]), ready for
-//!   [`write_csv`](crate::output::write_csv) or as a [`Recording`].
+//!   `harness::output::write_csv` or as a [`Recording`].
 //! * [`csu_hmc_fmu_inputs`]: the whole table for `data/csu-hmc-leg2d/rawdata.txt`.
 //! * [`lab::lab_trial`]: a gait lab's C3D trial (any marker set of [`profile`]) → one
 //!   table per foot, in the sagittal plane of the walking direction, with each plate given
@@ -245,7 +245,7 @@ impl FmuInputTable {
 
     /// (FMU input name, values) in [`FMU_INPUT_NAMES`] order, then
     /// `muscle.activeForce` when set — the argument
-    /// [`write_csv`](crate::output::write_csv) takes.
+    /// `harness::output::write_csv` takes.
     pub fn columns(&self) -> Vec<(&'static str, &[f64])> {
         let (g, f) = (&self.ground, &self.foot);
         let mut columns: Vec<(&'static str, &[f64])> = vec![

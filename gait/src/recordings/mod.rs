@@ -12,7 +12,7 @@ mod opensim;
 mod table;
 mod trc;
 
-use crate::input_file::Limit;
+use harness_base::input_file::Limit;
 use std::path::{Path, PathBuf};
 
 pub use error::RecordingError;
@@ -331,7 +331,7 @@ pub const RECORDING_LIMIT: Limit = Limit::new("a recording", 1 << 30);
 /// The file's text, a regular file of at most `limit` bytes; an error names the file (and
 /// the line of invalid UTF-8).
 pub(crate) fn read_text(path: &Path, limit: Limit) -> Result<String, RecordingError> {
-    crate::input_file::read_text(path, limit).map_err(|e| {
+    harness_base::input_file::read_text(path, limit).map_err(|e| {
         let error = RecordingError::new(path, e.reason);
         match e.line {
             Some(line) => error.at_line(line),

@@ -28,7 +28,7 @@
 //!
 //! Either side may be left out.
 
-use crate::input_file::{Limit, HAND_WRITTEN_BYTES};
+use harness_base::input_file::{Limit, HAND_WRITTEN_BYTES};
 use serde::Deserialize;
 use std::fmt;
 use std::path::Path;
@@ -191,7 +191,7 @@ impl MarkerProfile {
     /// Reads a TOML profile (see the module docs); errors name the file.
     pub fn read_toml(path: &Path) -> Result<MarkerProfile, String> {
         let limit = Limit::new("a marker profile", HAND_WRITTEN_BYTES);
-        let text = crate::input_file::read_text(path, limit).map_err(|e| e.to_string())?;
+        let text = harness_base::input_file::read_text(path, limit).map_err(|e| e.to_string())?;
         let profile: MarkerProfile =
             toml::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
         if profile.left.is_none() && profile.right.is_none() {

@@ -11,7 +11,7 @@
 //! The FMU value is `recording value × scale + offset` (scale 1 and offset 0
 //! when not given).
 
-use crate::input_file::{Limit, HAND_WRITTEN_BYTES};
+use harness_base::input_file::{Limit, HAND_WRITTEN_BYTES};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
