@@ -7,7 +7,6 @@ pub mod cosim;
 pub mod demo;
 pub mod emg;
 pub mod fit;
-pub mod importer;
 pub mod output;
 pub mod plot;
 pub mod progress;
@@ -17,5 +16,6 @@ pub mod summary;
 pub mod versus;
 
 // Re-exported so that the paths `harness::input_file`, `harness::c3d`, … keep working.
+pub use fmi_importer as importer;
 pub use gait_data::{c3d, kinematics, recordings, signal, stance};
 pub use harness_base::{input_file, names};

@@ -4,7 +4,7 @@
 //! (`achilles-model`), so the harness carries no exported `fmi2*` symbols of its own
 //! and its build never rebuilds the FMU's library (`achilles` may only be a
 //! dev-dependency, for the tests' GUID and model description). The crates it is made of
-//! depend one way: the shared base knows no FMI, model or gait data, and gait data no FMI.
+//! depend one way: the shared base knows no FMI, model or gait data, gait data no FMI, the importer no model and no gait data.
 
 use std::process::Command;
 
@@ -56,12 +56,7 @@ fn assert_depends_on_none(package: &str, forbidden: &[&str]) {
 }
 
 /// The FMI crates: the importer's, the FMUs' and their schema's.
-const FMI: [&str; 4] = [
-    "model-description",
-    "fmi2",
-    "libloading",
-    "harness-importer",
-];
+const FMI: [&str; 4] = ["model-description", "fmi2", "libloading", "fmi-importer"];
 
 #[test]
 fn the_harness_depends_on_the_physics_crate_not_on_the_fmu_crate() {
@@ -88,4 +83,12 @@ fn gait_data_knows_no_fmi() {
     let mut forbidden = FMI.to_vec();
     forbidden.extend(["achilles", "harness"]);
     assert_depends_on_none("gait-data", &forbidden);
+}
+
+#[test]
+fn the_importer_knows_no_model_and_no_gait_data() {
+    assert_depends_on_none(
+        "fmi-importer",
+        &["achilles", "achilles-model", "gait-data", "harness"],
+    );
 }

@@ -107,13 +107,13 @@ pub(crate) fn unzip(fmu: &Path, limits: &UnzipLimits) -> Result<TempDir, ImportE
 /// Unzips any archive (an `.ssp` too) as [`unzip`] does a `.fmu`; `required` names an entry
 /// that must be at its root (a missing `modelDescription.xml` is
 /// [`ImportError::NoModelDescription`]).
-pub(crate) fn unzip_archive(
+pub fn unzip_archive(
     fmu: &Path,
     limits: &UnzipLimits,
     required: Option<&str>,
 ) -> Result<TempDir, ImportError> {
     // A regular file only: a FIFO would block, a device never end.
-    let file = crate::input_file::open(fmu).map_err(|e| ImportError::Io {
+    let file = harness_base::input_file::open(fmu).map_err(|e| ImportError::Io {
         path: fmu.to_path_buf(),
         action: "cannot open",
         source: io::Error::other(e.reason.trim_start_matches("cannot read: ").to_owned()),

@@ -55,7 +55,7 @@ fn machine_name(machine: u16) -> &'static str {
 
 /// `Err(reason)` unless `path` is an ELF shared library this process can map safely.
 pub(crate) fn check(path: &Path) -> Result<(), String> {
-    let mut file = crate::input_file::open(path).map_err(|e| e.reason)?;
+    let mut file = harness_base::input_file::open(path).map_err(|e| e.reason)?;
     let length = file
         .metadata()
         .map_err(|e| format!("cannot read its size: {e}"))?

@@ -1,4 +1,4 @@
-//! Compiles the C shim of `harness::importer`: the variadic FMI 2.0 logger callback,
+//! Compiles the C shim of `fmi_importer`: the variadic FMI 2.0 logger callback,
 //! which stable Rust cannot define.
 
 fn main() {

@@ -22,7 +22,7 @@
 //! does not make (NULL pointers, bad arguments).
 //!
 //! ```no_run
-//! use harness::importer::Fmu;
+//! use fmi_importer::Fmu;
 //! # fn main() -> Result<(), Box<dyn std::error::Error>> {
 //! let fmu = Fmu::open(std::path::Path::new("Achilles.fmu"))?;
 //! let (force, _) = fmu.value_reference("tendon.forceIn")?;
@@ -46,14 +46,14 @@ mod logger;
 pub mod raw;
 mod unzip;
 
-pub(crate) use directory::refuse_duplicates;
+pub use directory::refuse_duplicates;
 pub use error::{ErrorStatus, FmiError, FmiStatus, ImportError, Status};
 pub use logger::LogMessage;
-pub(crate) use unzip::unzip_archive;
+pub use unzip::unzip_archive;
 pub use unzip::{UnzipLimits, MAX_ENTRIES, MAX_RATIO, MAX_TOTAL_BYTES, RATIO_FLOOR};
 
-use crate::input_file::Limit;
-use crate::names::close_names;
+use harness_base::input_file::Limit;
+use harness_base::names::close_names;
 use logger::Environment;
 use model_description::{ModelDescription, ScalarVariable, VariableKind};
 use std::collections::HashMap;
@@ -1099,7 +1099,7 @@ fn inside(fmu: &Path, directory: &Path, entry: &str) -> Result<Option<PathBuf>, 
 /// most [`DESCRIPTION_LIMIT`] (an unzipped FMU's may be a FIFO, a device or a sparse file
 /// of gigabytes); the error names the FMU and the entry.
 fn description_bytes(fmu: &Path, xml: &Path) -> Result<Vec<u8>, ImportError> {
-    crate::input_file::read(xml, DESCRIPTION_LIMIT).map_err(|error| ImportError::BadEntry {
+    harness_base::input_file::read(xml, DESCRIPTION_LIMIT).map_err(|error| ImportError::BadEntry {
         path: fmu.to_path_buf(),
         entry: DESCRIPTION.to_owned(),
         reason: error.reason,
