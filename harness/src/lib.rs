@@ -11,7 +11,6 @@ pub mod output;
 pub mod plot;
 pub mod progress;
 pub mod run;
-pub mod ssp;
 pub mod summary;
 pub mod versus;
 
@@ -19,3 +18,4 @@ pub mod versus;
 pub use fmi_importer as importer;
 pub use gait_data::{c3d, kinematics, recordings, signal, stance};
 pub use harness_base::{input_file, names};
+pub use ssp_system as ssp;

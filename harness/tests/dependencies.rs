@@ -4,7 +4,7 @@
 //! (`achilles-model`), so the harness carries no exported `fmi2*` symbols of its own
 //! and its build never rebuilds the FMU's library (`achilles` may only be a
 //! dev-dependency, for the tests' GUID and model description). The crates it is made of
-//! depend one way: the shared base knows no FMI, model or gait data, gait data no FMI, the importer no model and no gait data.
+//! depend one way: the shared base knows no FMI, model or gait data, gait data no FMI, the importer and the SSP reader no model and no gait data.
 
 use std::process::Command;
 
@@ -89,6 +89,14 @@ fn gait_data_knows_no_fmi() {
 fn the_importer_knows_no_model_and_no_gait_data() {
     assert_depends_on_none(
         "fmi-importer",
+        &["achilles", "achilles-model", "gait-data", "harness"],
+    );
+}
+
+#[test]
+fn the_ssp_reader_knows_no_model_and_no_gait_data() {
+    assert_depends_on_none(
+        "ssp-system",
         &["achilles", "achilles-model", "gait-data", "harness"],
     );
 }

@@ -34,8 +34,8 @@ pub use ssd::{
     LinearTransformation, Parameter, ParameterBinding, ParameterValue, System, SystemStructure,
 };
 
-use crate::importer::UnzipLimits;
-use crate::input_file::Limit;
+use fmi_importer::UnzipLimits;
+use harness_base::input_file::Limit;
 use std::fmt;
 use std::path::{Component as PathComponent, Path, PathBuf};
 use tempfile::TempDir;
@@ -125,7 +125,7 @@ impl Ssp {
         } else {
             let limits = UnzipLimits::default();
             Some(
-                crate::importer::unzip_archive(path, &limits, Some(SSD_FILE))
+                fmi_importer::unzip_archive(path, &limits, Some(SSD_FILE))
                     .map_err(|e| SspError::file(&shown, without_path(&e.to_string(), &shown)))?,
             )
         };
@@ -190,8 +190,8 @@ impl Ssp {
         } else {
             SSV_LIMIT
         };
-        let bytes =
-            crate::input_file::read(&path, limit).map_err(|e| SspError::file(&name, e.reason))?;
+        let bytes = harness_base::input_file::read(&path, limit)
+            .map_err(|e| SspError::file(&name, e.reason))?;
         String::from_utf8(bytes).map_err(|e| SspError::file(&name, format!("not UTF-8 text: {e}")))
     }
 }

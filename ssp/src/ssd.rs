@@ -509,7 +509,7 @@ fn read_connection(element: &Element, index: &Index, file: &str) -> Result<Conne
                 .iter()
                 .map(|c| c.name.as_str())
                 .collect();
-            let close = crate::names::close_names(&connector, names.iter().copied());
+            let close = harness_base::names::close_names(&connector, names.iter().copied());
             let mut message = format!(
                 "<{}> {side}Connector=\"{connector}\": component '{name}' declares no such \
                  connector",
