@@ -67,7 +67,7 @@ pub use stats::{FitStatistics, Whiteness};
 pub use trial::{Signal, Trial};
 
 use achilles_model::{Drive, TendonExponent};
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use indicatif::ProgressBar;
 use std::collections::BTreeMap;
 use std::io::IsTerminal;
 use std::time::Instant;
@@ -146,13 +146,10 @@ fn progress_bar(enabled: bool, stages: u64) -> ProgressBar {
     if !(enabled && std::io::stderr().is_terminal()) {
         return ProgressBar::hidden();
     }
-    let bar = ProgressBar::with_draw_target(Some(stages), ProgressDrawTarget::stderr());
-    if let Ok(style) =
-        ProgressStyle::with_template("{spinner} fit [{bar:30}] {pos}/{len} {msg} ({elapsed})")
-    {
-        bar.set_style(style.progress_chars("=> "));
-    }
-    bar
+    crate::progress::bar(
+        stages,
+        "{spinner} fit [{bar:30}] {pos}/{len} {msg} ({elapsed})",
+    )
 }
 
 fn alpha_list(choice: AlphaChoice) -> Vec<TendonExponent> {

@@ -357,13 +357,10 @@ pub fn run_batch(config: &BatchConfig) -> Result<BatchResult, RunError> {
         .map_err(|e| RunError::Output(format!("cannot create {}: {e}", config.out.display())))?;
     let names = folder_names(&config.trials);
     let bar = config.progress.then(|| {
-        let bar = indicatif::ProgressBar::new(config.trials.len() as u64);
-        if let Ok(style) = indicatif::ProgressStyle::with_template(
+        crate::progress::bar(
+            config.trials.len() as u64,
             "{bar:40} {pos}/{len} trials, {elapsed} ({eta} to go)",
-        ) {
-            bar.set_style(style.progress_chars("=> "));
-        }
-        bar
+        )
     });
     let trials: Vec<Trial> = config
         .trials
