@@ -5,8 +5,8 @@
 //! 6 Hz filter cannot smear it over the neighbouring stances), and every stance whose frames
 //! hold one of them is not measured, naming the marker, the frame, its time and the jump.
 
-use super::lab::Stance;
 use super::profile::Side;
+use super::stances::Stance;
 use nalgebra::Vector3;
 
 /// No marker moves faster, m/s: a sprinter's foot in swing reaches about 20 m/s.

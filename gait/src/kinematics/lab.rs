@@ -44,6 +44,7 @@ use super::baseline::{remove_baselines, Baseline};
 use super::bounds::{impossible_frames, refuse_stances as refuse_impossible, Impossible};
 use super::plate_gaps::{bridge_plate_gaps, refuse_stances as refuse_missing_plates, PlateGap};
 use super::profile::{FootMarkers, MarkerProfile, Side};
+pub use super::stances::Stance;
 use super::window::{foot_window, long_gaps, user_frames};
 use super::{
     foot_kinematics_from_markers, FilledGap, Filter, FmuInputTable, GroundReactionSeries, Marker,
@@ -147,36 +148,6 @@ impl fmt::Display for PlateLoad {
             (Some(side), _) => write!(f, "{side} foot"),
             (None, Some(why)) => write!(f, "skipped: {why}"),
             (None, None) => write!(f, "skipped"),
-        }
-    }
-}
-
-/// One stance of one foot.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Stance {
-    /// The foot.
-    pub side: Side,
-    /// Foot strike, s (the first frame's time when it was before the recording).
-    pub strike_s: f64,
-    /// The foot strike was before the recording started.
-    pub strike_before_recording: bool,
-    /// Foot off, s; `None` when the recording ends first.
-    pub off_s: Option<f64>,
-    /// The plate(s) that carried it, when measured.
-    pub plates: Vec<usize>,
-    /// Why it has no usable ground reaction, if it has none.
-    pub skipped: Option<String>,
-}
-
-impl Stance {
-    /// `right stance 1.661–2.364 s` (the name used in summaries).
-    pub fn name(&self) -> String {
-        match self.off_s {
-            Some(off) if self.strike_before_recording => {
-                format!("{} stance to {off:.3} s", self.side)
-            }
-            Some(off) => format!("{} stance {:.3}–{:.3} s", self.side, self.strike_s, off),
-            None => format!("{} stance from {:.3} s", self.side, self.strike_s),
         }
     }
 }

@@ -39,6 +39,7 @@ mod plate;
 pub mod plate_gaps;
 mod pose;
 pub mod profile;
+mod stances;
 pub mod subjects;
 pub mod window;
 

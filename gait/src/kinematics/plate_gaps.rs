@@ -8,7 +8,7 @@
 //! the times: whether that plate carried the foot then is unknown.
 
 use super::baseline::recompute_cop;
-use super::lab::Stance;
+use super::stances::Stance;
 use crate::c3d::ForcePlate;
 use crate::signal::fill_gaps;
 use std::fmt;

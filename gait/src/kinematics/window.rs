@@ -5,8 +5,8 @@
 //! user asked for (`--start-time`/`--stop-time`). Measured stances outside it are skipped,
 //! each with the gap or the window that put it out.
 
-use super::lab::Stance;
 use super::profile::Side;
+use super::stances::Stance;
 use crate::signal::{missing_runs, MAX_EDGE_GAP_SAMPLES};
 use nalgebra::Vector3;
 
