@@ -1,11 +1,11 @@
-//! `harness fit`: its arguments, parsed into [`harness::fit::cli::FitOptions`] for
-//! [`harness::fit::cli::run`].
+//! `harness fit`: its arguments, parsed into [`harness::fit::options::FitOptions`] for
+//! [`harness::fit::options::run`].
 
 use super::progress;
 use achilles_model::{Drive, TendonExponent};
 use clap::{Args, ValueEnum};
 use harness::fit::activation::Parameter;
-use harness::fit::cli::{Excitation, FitOptions};
+use harness::fit::options::{Excitation, FitOptions};
 use harness::fit::{AlphaChoice, Method};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -186,6 +186,6 @@ impl From<FitArgs> for FitOptions {
 
 /// Fits, writes the report and prints its summary.
 pub fn run(args: FitArgs) -> Result<ExitCode, String> {
-    print!("{}", harness::fit::cli::run(&args.into(), progress())?);
+    print!("{}", harness::fit::options::run(&args.into(), progress())?);
     Ok(ExitCode::SUCCESS)
 }

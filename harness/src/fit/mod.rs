@@ -33,7 +33,6 @@
 //! ```
 
 pub mod activation;
-pub mod cli;
 pub mod equation;
 mod error;
 pub mod estimate;
@@ -42,6 +41,7 @@ pub mod identifiability;
 pub mod linear;
 pub mod lm;
 pub mod model;
+pub mod options;
 pub mod output_error;
 pub mod plot;
 pub mod recorded;
