@@ -104,7 +104,7 @@ pub(crate) fn unzip(fmu: &Path, limits: &UnzipLimits) -> Result<TempDir, ImportE
     unzip_archive(fmu, limits, Some("modelDescription.xml"))
 }
 
-/// Unzips any archive (an `.ssp` too) as [`unzip`] does a `.fmu`; `required` names an entry
+/// Unzips any archive (an `.ssp` too) as `unzip` does a `.fmu`; `required` names an entry
 /// that must be at its root (a missing `modelDescription.xml` is
 /// [`ImportError::NoModelDescription`]).
 pub fn unzip_archive(
