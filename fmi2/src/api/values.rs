@@ -149,16 +149,18 @@ pub unsafe fn no_such_type<M: Model, T>(
     }
 }
 
-/// The entry of Real `vr` if a set may give it `value` in `state`: known,
-/// settable in this state, a value the table accepts.
+/// The entry of `vr` (of type `access`) if a set may give it `value` in `state`:
+/// known, settable in this state, a value the table accepts. Integers are checked
+/// as the f64 they convert to exactly.
 #[inline(always)]
-fn settable_real<M: Model>(
+fn settable<M: Model>(
     vr: Fmi2ValueReference,
+    access: Access,
     value: f64,
     state: State,
 ) -> Result<&'static Entry, Failure> {
-    let Some(entry) = find::<M>(vr, Access::Real) else {
-        return Err(unknown_reference(vr, Access::Real).into());
+    let Some(entry) = find::<M>(vr, access) else {
+        return Err(unknown_reference(vr, access).into());
     };
     if !entry.settable.contains(state) {
         return Err(not_settable::<M>(entry, state).into());
@@ -188,7 +190,7 @@ pub unsafe fn set_real<M: Model>(
             let pairs = vrs.iter().zip(values.iter());
             let Some(tracks) = core.inputs.as_mut() else {
                 for (r, v) in pairs {
-                    let entry = settable_real::<M>(*r, *v, state)?;
+                    let entry = settable::<M>(*r, Access::Real, *v, state)?;
                     core.model.set_real(entry, *v, cx)?;
                 }
                 return Ok(());
@@ -196,7 +198,7 @@ pub unsafe fn set_real<M: Model>(
             // (Model Exchange, when the model continues its inputs)
             let continuous = state == State::ContinuousTimeMode;
             for (r, v) in pairs {
-                let entry = settable_real::<M>(*r, *v, state)?;
+                let entry = settable::<M>(*r, Access::Real, *v, state)?;
                 core.model.set_real(entry, *v, cx)?;
                 if entry.causality == Causality::Input {
                     tracks.record(entry, *v, core.time, continuous);
@@ -222,15 +224,7 @@ pub unsafe fn set_integer<M: Model>(
         call::<M>(c, Function::SetInteger, |core, cx| {
             let (vrs, values) = arrays(vr, nvr, value as *mut Fmi2Integer)?;
             for (r, v) in vrs.iter().zip(values.iter()) {
-                let Some(entry) = find::<M>(*r, Access::Integer) else {
-                    return Err(unknown_reference(*r, Access::Integer).into());
-                };
-                if !entry.settable.contains(core.state) {
-                    return Err(not_settable::<M>(entry, core.state).into());
-                }
-                if !entry.accepts(f64::from(*v)) {
-                    return Err(refused::<M>(entry, f64::from(*v)).into());
-                }
+                let entry = settable::<M>(*r, Access::Integer, f64::from(*v), core.state)?;
                 core.model.set_integer(entry, *v, cx)?;
             }
             Ok(())
