@@ -35,6 +35,7 @@
 //! ```
 
 mod error;
+mod index;
 mod types;
 mod validate;
 mod xml;
@@ -84,9 +85,11 @@ impl ModelDescription {
         &self.model_variables.variables
     }
 
-    /// The variable named `name`.
+    /// The variable named `name` (the first, were names repeated), found through the index
+    /// built when the description was read.
     pub fn variable(&self, name: &str) -> Option<&ScalarVariable> {
-        self.variables().iter().find(|v| v.name == name)
+        let i = self.variable_index.position(self.variables(), name)?;
+        self.variables().get(i)
     }
 
     /// The unit of a Real variable: its own `unit`, else its declared type's; `None` for
@@ -119,7 +122,7 @@ impl ModelDescription {
 
     /// The 1-based ModelStructure index of the variable named `name`.
     pub fn index_of(&self, name: &str) -> Option<u32> {
-        let i = self.variables().iter().position(|v| v.name == name)?;
+        let i = self.variable_index.position(self.variables(), name)?;
         u32::try_from(i + 1).ok()
     }
 

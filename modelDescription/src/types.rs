@@ -11,6 +11,8 @@
 
 use serde::{Deserialize, Serialize};
 
+pub use crate::index::VariableIndex;
+
 /// The root element `<fmiModelDescription>`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename = "fmiModelDescription")]
@@ -84,6 +86,10 @@ pub struct ModelDescription {
     /// `<ModelStructure>`.
     #[serde(rename = "ModelStructure")]
     pub model_structure: ModelStructure,
+    /// The variables by name, built when the description is read (empty for one built in
+    /// code, whose lookups scan); not part of the XML, and equal in every description.
+    #[serde(skip)]
+    pub variable_index: VariableIndex,
 }
 
 impl Default for ModelDescription {
@@ -110,6 +116,7 @@ impl Default for ModelDescription {
             default_experiment: None,
             model_variables: ModelVariables::default(),
             model_structure: ModelStructure::default(),
+            variable_index: VariableIndex::default(),
         }
     }
 }

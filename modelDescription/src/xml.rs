@@ -6,6 +6,7 @@ use quick_xml::events::Event;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, ErrorKind};
+use crate::index::VariableIndex;
 use crate::types::ModelDescription;
 use crate::validate;
 
@@ -45,14 +46,16 @@ pub(crate) fn read(xml: &str) -> Result<ModelDescription, Error> {
     };
     precheck(&xml).map_err(|m| Error::new(ErrorKind::Parse, m))?;
     let mut de = quick_xml::de::Deserializer::from_str(&xml);
-    ModelDescription::deserialize(&mut de).map_err(|e| {
+    let mut md = ModelDescription::deserialize(&mut de).map_err(|e| {
         let position = de.get_ref().get_ref().buffer_position();
         let position = usize::try_from(position).unwrap_or(usize::MAX);
         Error::new(
             ErrorKind::Parse,
             format!("{} {}", describe_de_error(&e), locate(&xml, position)),
         )
-    })
+    })?;
+    md.variable_index = VariableIndex::of(md.variables());
+    Ok(md)
 }
 
 /// Decode file bytes: UTF-8 (with or without BOM), or ISO-8859-1 if the XML declaration says so.

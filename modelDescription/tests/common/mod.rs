@@ -459,6 +459,7 @@ pub fn example() -> ModelDescription {
                 unknown(SLACK_RATIO, &[K_TENDON], &["dependent"]),
             ],
         },
+        variable_index: VariableIndex::default(),
     }
 }
 
