@@ -55,8 +55,14 @@ fn assert_depends_on_none(package: &str, forbidden: &[&str]) {
     }
 }
 
-/// The FMI crates: the importer's, the FMUs' and their schema's.
-const FMI: [&str; 4] = ["model-description", "fmi2", "libloading", "fmi-importer"];
+/// The FMI crates: the importer's, the FMUs', their schema's and their C types'.
+const FMI: [&str; 5] = [
+    "model-description",
+    "fmi-sys",
+    "fmi2",
+    "libloading",
+    "fmi-importer",
+];
 
 #[test]
 fn the_harness_depends_on_the_physics_crate_not_on_the_fmu_crate() {
@@ -91,6 +97,23 @@ fn the_importer_knows_no_model_and_no_gait_data() {
         "fmi-importer",
         &["achilles", "achilles-model", "gait-data", "harness"],
     );
+}
+
+/// The importer and the FMI layer FMUs export share the C types of `fmi-sys`: the importer
+/// loads any FMU through the C ABI, never through our export layer.
+#[test]
+fn the_importer_shares_the_c_types_not_the_fmi2_export_layer() {
+    assert!(
+        dependencies_of("fmi-importer")
+            .iter()
+            .any(|p| p == "fmi-sys"),
+        "fmi-importer does not use fmi-sys"
+    );
+    assert!(
+        dependencies_of("fmi2").iter().any(|p| p == "fmi-sys"),
+        "fmi2 does not use fmi-sys"
+    );
+    assert_depends_on_none("fmi-importer", &["fmi2"]);
 }
 
 #[test]

@@ -1,5 +1,6 @@
-//! The raw FMI 2.0 C ABI: the C types, the 34 resolved function pointers every
-//! Co-Simulation FMU has, and the 10 more of Model Exchange.
+//! The raw FMI 2.0 C ABI: the C types (the `fmi-sys` crate's, which the FMI layer FMUs
+//! export shares), the 34 resolved function pointers every Co-Simulation FMU has, and the
+//! 10 more of Model Exchange.
 //!
 //! For callers that need calls the safe [`Instance`](super::Instance) API does not offer
 //! (NULL pointers, bad arguments, exotic functions): take the pointers from
@@ -12,98 +13,17 @@
 //! behaviour.
 
 use libloading::Library;
-use std::ffi::{c_char, c_int, c_uint, c_void};
+use std::ffi::c_char;
 
-/// `fmi2Component`: the FMU's instance handle.
-pub type Fmi2Component = *mut c_void;
-/// `fmi2ComponentEnvironment`: the importer's pointer passed back to its callbacks.
-pub type Fmi2ComponentEnvironment = *mut c_void;
-/// `fmi2FMUstate`: a saved instance state.
-pub type Fmi2FmuState = *mut c_void;
-/// `fmi2ValueReference`.
-pub type Fmi2ValueReference = c_uint;
-/// `fmi2Real`.
-pub type Fmi2Real = f64;
-/// `fmi2Integer`.
-pub type Fmi2Integer = c_int;
-/// `fmi2Boolean`: [`FMI2_TRUE`] or [`FMI2_FALSE`].
-pub type Fmi2Boolean = c_int;
-/// `fmi2String`: a NUL-terminated C string.
-pub type Fmi2String = *const c_char;
-/// `fmi2Byte`: one byte of a serialized FMU state.
-pub type Fmi2Byte = c_char;
-/// `fmi2Status` as the C int the FMU returns; see the `FMI2_OK` .. `FMI2_PENDING` constants.
-pub type Fmi2Status = c_int;
-/// `fmi2Type`: [`FMI2_MODEL_EXCHANGE`] or [`FMI2_CO_SIMULATION`].
-pub type Fmi2Type = c_int;
-/// `fmi2StatusKind`: the `FMI2_*_STATUS` / [`FMI2_LAST_SUCCESSFUL_TIME`] / [`FMI2_TERMINATED`] constants.
-pub type Fmi2StatusKind = c_int;
-
-/// `fmi2True`.
-pub const FMI2_TRUE: Fmi2Boolean = 1;
-/// `fmi2False`.
-pub const FMI2_FALSE: Fmi2Boolean = 0;
-
-/// `fmi2OK`.
-pub const FMI2_OK: Fmi2Status = 0;
-/// `fmi2Warning`.
-pub const FMI2_WARNING: Fmi2Status = 1;
-/// `fmi2Discard`.
-pub const FMI2_DISCARD: Fmi2Status = 2;
-/// `fmi2Error`.
-pub const FMI2_ERROR: Fmi2Status = 3;
-/// `fmi2Fatal`.
-pub const FMI2_FATAL: Fmi2Status = 4;
-/// `fmi2Pending`.
-pub const FMI2_PENDING: Fmi2Status = 5;
-
-/// `fmi2ModelExchange`.
-pub const FMI2_MODEL_EXCHANGE: Fmi2Type = 0;
-/// `fmi2CoSimulation`.
-pub const FMI2_CO_SIMULATION: Fmi2Type = 1;
-
-/// `fmi2DoStepStatus`.
-pub const FMI2_DO_STEP_STATUS: Fmi2StatusKind = 0;
-/// `fmi2PendingStatus`.
-pub const FMI2_PENDING_STATUS: Fmi2StatusKind = 1;
-/// `fmi2LastSuccessfulTime`.
-pub const FMI2_LAST_SUCCESSFUL_TIME: Fmi2StatusKind = 2;
-/// `fmi2Terminated`.
-pub const FMI2_TERMINATED: Fmi2StatusKind = 3;
-
-/// `fmi2CallbackLogger`: printf-style and variadic.
-pub type Fmi2CallbackLogger = Option<
-    unsafe extern "C" fn(
-        Fmi2ComponentEnvironment,
-        Fmi2String,
-        Fmi2Status,
-        Fmi2String,
-        Fmi2String,
-        ...
-    ),
->;
-/// `fmi2CallbackAllocateMemory`: `calloc`-like.
-pub type Fmi2CallbackAllocateMemory = Option<unsafe extern "C" fn(usize, usize) -> *mut c_void>;
-/// `fmi2CallbackFreeMemory`.
-pub type Fmi2CallbackFreeMemory = Option<unsafe extern "C" fn(*mut c_void)>;
-/// `fmi2StepFinished`.
-pub type Fmi2StepFinished = Option<unsafe extern "C" fn(Fmi2ComponentEnvironment, Fmi2Status)>;
-
-/// `fmi2CallbackFunctions`.
-#[repr(C)]
-#[derive(Debug, Clone, Copy)]
-pub struct Fmi2CallbackFunctions {
-    /// `logger`.
-    pub logger: Fmi2CallbackLogger,
-    /// `allocateMemory`.
-    pub allocate_memory: Fmi2CallbackAllocateMemory,
-    /// `freeMemory`.
-    pub free_memory: Fmi2CallbackFreeMemory,
-    /// `stepFinished` (asynchronous `fmi2DoStep` only).
-    pub step_finished: Fmi2StepFinished,
-    /// `componentEnvironment`: passed back as the first argument of `logger`.
-    pub component_environment: Fmi2ComponentEnvironment,
-}
+pub use fmi_sys::fmi2::{
+    Fmi2Boolean, Fmi2Byte, Fmi2CallbackAllocateMemory, Fmi2CallbackFreeMemory,
+    Fmi2CallbackFunctions, Fmi2CallbackLogger, Fmi2Component, Fmi2ComponentEnvironment,
+    Fmi2EventInfo, Fmi2FmuState, Fmi2Integer, Fmi2Real, Fmi2Status, Fmi2StatusKind,
+    Fmi2StepFinished, Fmi2String, Fmi2Type, Fmi2ValueReference, FMI2_CO_SIMULATION, FMI2_DISCARD,
+    FMI2_DO_STEP_STATUS, FMI2_ERROR, FMI2_FALSE, FMI2_FATAL, FMI2_LAST_SUCCESSFUL_TIME,
+    FMI2_MODEL_EXCHANGE, FMI2_OK, FMI2_PENDING, FMI2_PENDING_STATUS, FMI2_TERMINATED, FMI2_TRUE,
+    FMI2_WARNING,
+};
 
 extern "C" {
     /// The importer's logger (`csrc/logger.c`): formats the message with `vsnprintf` and
@@ -117,24 +37,6 @@ extern "C" {
         message: Fmi2String,
         ...
     );
-}
-
-/// `fmi2EventInfo`, filled by `fmi2NewDiscreteStates`.
-#[repr(C)]
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct Fmi2EventInfo {
-    /// `newDiscreteStatesNeeded`.
-    pub new_discrete_states_needed: Fmi2Boolean,
-    /// `terminateSimulation`.
-    pub terminate_simulation: Fmi2Boolean,
-    /// `nominalsOfContinuousStatesChanged`.
-    pub nominals_of_continuous_states_changed: Fmi2Boolean,
-    /// `valuesOfContinuousStatesChanged`.
-    pub values_of_continuous_states_changed: Fmi2Boolean,
-    /// `nextEventTimeDefined`.
-    pub next_event_time_defined: Fmi2Boolean,
-    /// `nextEventTime`.
-    pub next_event_time: Fmi2Real,
 }
 
 /// Declares a struct of function pointers and its loader from one list of names
