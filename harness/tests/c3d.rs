@@ -203,7 +203,7 @@ fn a_type1_plate_reads_as_the_type2_plate_it_was_made_from() {
             }
         }
     }
-    let one = plates::read(&parameters, &two.points, &analogs, 20.0, Path::new("type1"))
+    let one = plates::read(&parameters, &analogs, 20.0, Path::new("type1"))
         .unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(one[0].kind, PlateType::Type1);
     let scale = |v: &[Vector3<f64>]| {

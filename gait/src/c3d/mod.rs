@@ -12,7 +12,7 @@
 //! averages the Kistler TYPE 3 forces into a "CoP"; it refuses a FORCE_PLATFORM:TYPE longer
 //! than USED, which the C3D specification allows. Wrapping it would have meant replacing
 //! most of it, so this module implements the C3D specification (c3d.org, "The C3D File
-//! Format User Guide") directly, in about a thousand lines, with no new dependency.
+//! Format User Guide") directly, in this module's files, with no new dependency.
 //!
 //! # What is read
 //! - Header (block 1): the parameter-section block (byte 1), points, analog samples per
@@ -236,13 +236,7 @@ impl C3d {
         )?;
         let events = events(&parameters, path)?;
         let mass = mass(&parameters, path);
-        let plates = plates::read(
-            &parameters,
-            &points,
-            &analogs,
-            options.cop_threshold_n,
-            path,
-        )?;
+        let plates = plates::read(&parameters, &analogs, options.cop_threshold_n, path)?;
         Ok(C3d {
             source: source.to_path_buf(),
             processor,

@@ -25,7 +25,9 @@
 //! - Moments are about the surface centre: M_c = M + F × ORIGIN. The centre of pressure on
 //!   the surface plane, in plate coordinates from the centre: (−M_c,y / F_z, M_c,x / F_z, 0);
 //!   the free moment is the moment about the CoP, (0, 0, M_c,z + F_x·y − F_y·x) in plate
-//!   coordinates. In the lab: CoP = R·cop + the corners' mean.
+//!   coordinates. In the lab: CoP = R·cop + the corners' mean. The kinematics take the
+//!   wrench about the lab origin, M_O = M_c + c × F in lab axes
+//!   ([`ForcePlate::origin_wrench`], the one place it is expressed in their frame).
 //! - TYPE 1: channels Fx Fy Fz Px Py Tz; the CoP (Px, Py) is from the surface centre.
 //!   TYPE 2: Fx Fy Fz Mx My Mz. TYPE 4: the same six channels through CAL_MATRIX (6 × 6,
 //!   first index fastest: row i, column j = value[i + 6j]; output = CAL_MATRIX · channels).
@@ -41,7 +43,7 @@
 
 use super::error::C3dError;
 use super::parameters::{Parameter, Parameters};
-use super::{Analogs, Points};
+use super::Analogs;
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 use std::path::Path;
 
@@ -87,12 +89,19 @@ impl ForcePlate {
     pub fn centre(&self) -> Vector3<f64> {
         self.corners.iter().sum::<Vector3<f64>>() / 4.0
     }
+
+    /// Sample `s`'s wrench in the frame the kinematics use: the force and its moment about
+    /// the lab origin, lab axes (N, N·(POINT:UNITS)): M_O = M_c + c × F with c the surface
+    /// centre. `None` past the last sample.
+    pub fn origin_wrench(&self, s: usize) -> Option<(Vector3<f64>, Vector3<f64>)> {
+        let (force, moment) = (self.force.get(s)?, self.moment.get(s)?);
+        Some((*force, moment + self.centre().cross(force)))
+    }
 }
 
 /// The plates of FORCE_PLATFORM:USED (none when the group or USED is absent or zero).
 pub fn read(
     parameters: &Parameters,
-    _points: &Points,
     analogs: &Analogs,
     threshold: f64,
     path: &Path,
@@ -371,17 +380,7 @@ fn plate(
         calibration,
         polynomial: group.polynomial(i, kind)?,
     };
-    let mut plate = ForcePlate {
-        kind,
-        channels,
-        corners,
-        origin,
-        rotation,
-        force: Vec::new(),
-        moment: Vec::new(),
-        cop: Vec::new(),
-        free_moment: Vec::new(),
-    };
+    let mut plate = ForcePlate::unloaded(kind, channels, corners, origin, rotation);
     plate.push_loads(&sensor, analogs, threshold);
     Ok(plate)
 }
@@ -436,7 +435,7 @@ impl Sensor {
             )
         };
         let m_c = m + f.cross(&surface);
-        let mut cop = Vector3::new(-m_c.y / f.z, m_c.x / f.z, 0.0);
+        let mut cop = surface_cop(&f, &m_c);
         if let Some(k) = &self.polynomial {
             cop = kistler_cop_correction(k, cop);
         }
@@ -447,6 +446,12 @@ impl Sensor {
             free: m_c + f.cross(&cop),
         }
     }
+}
+
+/// The centre of pressure on the surface plane, plate coordinates from the surface centre,
+/// of the force `f` whose moment about that centre is `m_c` (both plate coordinates).
+pub(crate) fn surface_cop(f: &Vector3<f64>, m_c: &Vector3<f64>) -> Vector3<f64> {
+    Vector3::new(-m_c.y / f.z, m_c.x / f.z, 0.0)
 }
 
 /// Kistler's force and moment (about the sensor plane's centre) from the eight channels
@@ -476,6 +481,27 @@ fn kistler_cop_correction(k: &[f64], mut p: Vector3<f64>) -> Vector3<f64> {
 }
 
 impl ForcePlate {
+    /// A plate of this geometry with no samples yet.
+    fn unloaded(
+        kind: PlateType,
+        channels: Vec<usize>,
+        corners: [Vector3<f64>; 4],
+        origin: Vector3<f64>,
+        rotation: Matrix3<f64>,
+    ) -> ForcePlate {
+        ForcePlate {
+            kind,
+            channels,
+            corners,
+            origin,
+            rotation,
+            force: Vec::new(),
+            moment: Vec::new(),
+            cop: Vec::new(),
+            free_moment: Vec::new(),
+        }
+    }
+
     /// Appends the load of every analog sample in the lab frame; the CoP and free moment
     /// NaN while |F_z| is at most `threshold`.
     fn push_loads(&mut self, sensor: &Sensor, analogs: &Analogs, threshold: f64) {
@@ -546,4 +572,93 @@ fn calibration(
         ));
     }
     Ok(Matrix6::from_column_slice(block))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kinematics::GroundReactionSeries;
+
+    /// A TYPE 2 plate turned 90° about the vertical, z down (x along lab y, y along lab x),
+    /// its surface centre off the lab origin, loaded by a known force at a known point with
+    /// a free moment about the vertical: the plate's wrench, its CoP and the origin moment
+    /// the kinematics take are the closed forms r × F + T, and the planar CoP derived from
+    /// that moment is the point's forward coordinate.
+    #[test]
+    fn an_offset_rotated_plate_gives_the_origin_moment_and_cop_of_its_load() {
+        let (x, y) = (Vector3::new(0.0, 1.0, 0.0), Vector3::new(1.0, 0.0, 0.0));
+        let rotation = Matrix3::from_columns(&[x, y, x.cross(&y)]);
+        let centre = Vector3::new(1200.0, 300.0, 10.0);
+        let (a, b) = (200.0 * x, 300.0 * y);
+        let corners = [
+            centre + a + b,
+            centre - a + b,
+            centre - a - b,
+            centre + a - b,
+        ];
+        // the load on the foot, lab frame: N at a point of the surface (mm), N·mm
+        let force = Vector3::new(30.0, -120.0, 700.0);
+        let point = Vector3::new(1250.0, 220.0, 10.0);
+        let free = Vector3::new(0.0, 0.0, 4000.0);
+        // the channels: plate coordinates, the moment about the measurement origin, which
+        // lies -ORIGIN from the surface centre
+        let origin = Vector3::new(1.5, -2.0, -40.0);
+        let r = rotation.transpose();
+        let f_p = r * force;
+        let m_p = (r * (point - centre) + origin).cross(&f_p) + r * free;
+        let analogs = Analogs {
+            labels: (1..=6).map(|k| format!("A{k}")).collect(),
+            units: vec![String::new(); 6],
+            rate_hz: 1000.0,
+            per_frame: 1,
+            values: vec![f_p.x, f_p.y, f_p.z, m_p.x, m_p.y, m_p.z],
+            scales: vec![1.0; 6],
+        };
+        let sensor = Sensor {
+            kind: PlateType::Type2,
+            origin,
+            calibration: None,
+            polynomial: None,
+        };
+        let mut plate = ForcePlate::unloaded(
+            PlateType::Type2,
+            (0..6).collect(),
+            corners,
+            origin,
+            rotation,
+        );
+        plate.push_loads(&sensor, &analogs, 20.0);
+        assert_eq!(plate.centre(), centre);
+        let close = |what: &str, got: Vector3<f64>, want: Vector3<f64>| {
+            assert!(
+                (got - want).amax() < 1e-9 * want.amax().max(1.0),
+                "{what}: {got} ≠ {want}"
+            );
+        };
+        close("force", plate.force[0], force);
+        close(
+            "moment about the centre",
+            plate.moment[0],
+            (point - centre).cross(&force) + free,
+        );
+        close("CoP", plate.cop[0], point);
+        close("free moment", plate.free_moment[0], free);
+        let (f, m_o) = plate.origin_wrench(0).expect("sample 0");
+        close("origin wrench force", f, force);
+        close("origin moment", m_o, point.cross(&force) + free);
+        assert_eq!(plate.origin_wrench(1), None);
+
+        // walking along lab x, z up: the sagittal normal is x × z = -y, the floor at the
+        // centre's height; the CoP the kinematics derive from M_O is the point's x (in m)
+        let (forward, up) = (Vector3::x(), Vector3::z());
+        let mut ground = GroundReactionSeries::unloaded(&[0.0]);
+        let mo = m_o.dot(&forward.cross(&up)) * 1e-3;
+        ground.load(0, (force.x, force.z), mo, centre.z * 1e-3);
+        assert!(
+            (ground.cop_x[0] - point.x * 1e-3).abs() < 1e-12,
+            "{}",
+            ground.cop_x[0]
+        );
+        assert_eq!(ground.cop_y[0], centre.z * 1e-3);
+    }
 }

@@ -169,7 +169,7 @@ pub(super) fn recompute_cop(plate: &mut ForcePlate, s: usize, threshold: f64) {
         r.transpose() * plate.moment[s],
     );
     let (cop, free) = if f.z.abs() > threshold {
-        let p = Vector3::new(-m.y / f.z, m.x / f.z, 0.0);
+        let p = crate::c3d::plates::surface_cop(&f, &m);
         (r * p + centre, r * (m + f.cross(&p)))
     } else {
         (Vector3::repeat(f64::NAN), Vector3::repeat(f64::NAN))

@@ -27,9 +27,9 @@
 //!    carried. In stance means: between the side's Foot Strike and Foot Off events
 //!    (EVENT:CONTEXTS `Left`/`Right`) when the file has them, else the slower of heel and toe
 //!    moving at most [`LabOptions::stance_speed_m_s`] horizontally.
-//! 5. **Ground reaction per foot**: the force and the sagittal moment about the lab origin of
-//!    the plates given to that foot, summed per analog sample, taken at each 3-D frame's
-//!    first analog sample; CoP on the plate surface: x = (M_O + y_s·F_x)/F_y with y_s the
+//! 5. **Ground reaction per foot**: the force and the sagittal moment about the lab origin
+//!    ([`ForcePlate::origin_wrench`]) of the plates given to that foot, summed per analog
+//!    sample, taken at each 3-D frame's first analog sample; CoP on the plate surface: x = (M_O + y_s·F_x)/F_y with y_s the
 //!    surface height; `grf.torque` = 0 (the plates' free moment is about the vertical, so its
 //!    sagittal component is zero). Below the threshold the foot is unloaded (all zero).
 //! 6. **Stances** ([`Stance`]): Foot Strike → the next Foot Off of the same side when the
@@ -851,7 +851,8 @@ fn ground_reaction(
             if !(load.first_sample..=load.last_sample).contains(&s) {
                 continue;
             }
-            let (Some(force), Some(moment)) = (plate.force.get(s), plate.moment.get(s)) else {
+            // the moment about the lab origin, N·(POINT:UNITS)
+            let Some((force, moment)) = plate.origin_wrench(s) else {
                 continue;
             };
             if !(force.iter().chain(moment.iter()).all(|v| v.is_finite())) {
@@ -861,12 +862,11 @@ fn ground_reaction(
                     load.plate
                 ));
             }
-            // moment about the lab origin, N·m: M_c + c × F
-            let origin_moment = moment * scale + centre.cross(force);
-            let planar = plane.project(*force);
+            let planar = plane.project(force);
             fx[f] += planar.x;
             fy[f] += planar.y;
-            mo[f] += origin_moment.dot(&normal);
+            // → N·m
+            mo[f] += moment.dot(&normal) * scale;
             height[f] = centre.dot(&plane.up);
         }
     }
