@@ -568,9 +568,10 @@ impl Windows {
         }
     }
 
-    /// `cargo rustc -p <package> --lib --target x86_64-pc-windows-gnu -- -C strip=symbols`,
-    /// linked by MinGW-w64's gcc: returns the DLL's path. (Stripped of its
-    /// symbol table, as the Linux library is: 1.0 instead of 1.3 MB.)
+    /// `cargo rustc -p <package> --lib --target x86_64-pc-windows-gnu -- -C strip=symbols
+    /// -C link-arg=-Wl,--no-insert-timestamp`, linked by MinGW-w64's gcc: returns the
+    /// DLL's path. (Stripped of its symbol table, as the Linux library is: 1.0 instead of
+    /// 1.3 MB; TimeDateStamp 0, so that the DLL depends on its sources only.)
     fn build(
         &self,
         package: &Package,
@@ -591,8 +592,16 @@ impl Windows {
         if !debug {
             command.arg("--release");
         }
+        // ld writes the link time into the COFF header unless told not to: without this
+        // flag two packagings of the same sources give different DLLs
         command
-            .args(["--", "-C", "strip=symbols"])
+            .args([
+                "--",
+                "-C",
+                "strip=symbols",
+                "-C",
+                "link-arg=-Wl,--no-insert-timestamp",
+            ])
             .env(WINDOWS_LINKER_VARIABLE, &self.linker);
         let status = command
             .status()
@@ -650,6 +659,12 @@ fn check_dll(binary: &[u8]) -> Result<Vec<String>, Vec<String>> {
         problems.push(format!(
             "it is not an x86_64 DLL (machine {:#x}, DLL flag {})",
             dll.machine, dll.is_dll
+        ));
+    }
+    if dll.timestamp != 0 {
+        problems.push(format!(
+            "it carries its link time (COFF TimeDateStamp {:#x}), so two packagings differ",
+            dll.timestamp
         ));
     }
     let expected = standard_functions();
@@ -925,6 +940,20 @@ mod tests {
         assert!(problems[2].contains("imports libwinpthread-1.dll"));
 
         assert!(check_dll(b"MZ, but no more").is_err());
+    }
+
+    #[test]
+    fn refuses_a_dll_that_carries_its_link_time() {
+        let functions = standard_functions();
+        let mut stamped = pe::tests::dll(&functions, &["KERNEL32.dll"], 0);
+        // the COFF header's TimeDateStamp (the test DLL's COFF header is at 0x84)
+        stamped[0x88..0x8c].copy_from_slice(&0x6b2c_afe2u32.to_le_bytes());
+        let problems = check_dll(&stamped).unwrap_err();
+        assert_eq!(problems.len(), 1, "{problems:?}");
+        assert!(
+            problems[0].contains("COFF TimeDateStamp 0x6b2cafe2"),
+            "{problems:?}"
+        );
     }
 
     #[test]

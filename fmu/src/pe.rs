@@ -28,6 +28,8 @@ pub struct Dll {
     pub machine: u16,
     /// The file is a DLL (IMAGE_FILE_DLL), not an executable.
     pub is_dll: bool,
+    /// The COFF TimeDateStamp: the link time unless the linker was told to write 0.
+    pub timestamp: u32,
     /// The exported names, in the order of the export name table (sorted, for
     /// the loader's binary search).
     pub exports: Vec<String>,
@@ -99,6 +101,7 @@ impl Dll {
         Ok(Dll {
             machine: headers.machine,
             is_dll: headers.characteristics & FILE_DLL != 0,
+            timestamp: headers.timestamp,
             exports,
             unnamed_exports,
             imports,
@@ -110,6 +113,7 @@ impl Dll {
 /// the data directories and the section table are.
 struct Headers {
     machine: u16,
+    timestamp: u32,
     characteristics: u16,
     section_count: usize,
     /// The section table's offset.
@@ -131,6 +135,7 @@ impl Headers {
         let coff = pe + 4;
         let machine = u16_at(data, coff)? as u16;
         let section_count = u16_at(data, coff + 2)?;
+        let timestamp = u32_at(data, coff + 4)? as u32;
         let optional_size = u16_at(data, coff + 16)?;
         let characteristics = u16_at(data, coff + 18)? as u16;
         let optional = coff + 20;
@@ -142,6 +147,7 @@ impl Headers {
         };
         Ok(Headers {
             machine,
+            timestamp,
             characteristics,
             section_count,
             table: optional + optional_size,
@@ -332,6 +338,15 @@ pub mod tests {
         assert_eq!(parsed.exports, ["fmi2DoStep", "fmi2GetVersion"]);
         assert_eq!(parsed.unnamed_exports, 0);
         assert_eq!(parsed.imports, ["KERNEL32.dll", "msvcrt.dll"]);
+    }
+
+    #[test]
+    fn reads_the_coff_timestamp() {
+        let mut bytes = dll(&["fmi2DoStep"], &[], 0);
+        assert_eq!(Dll::parse(&bytes).unwrap().timestamp, 0);
+        // TimeDateStamp: the COFF header's second field, 4 bytes after the machine
+        bytes[0x84 + 4..0x84 + 8].copy_from_slice(&0x6b2c_afe2u32.to_le_bytes());
+        assert_eq!(Dll::parse(&bytes).unwrap().timestamp, 0x6b2c_afe2);
     }
 
     #[test]

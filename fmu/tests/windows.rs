@@ -74,7 +74,37 @@ fn the_resource_location_is_a_windows_path(fmu: FmuUnderTest) {
     run.assert_the_resource_location_is_a_windows_path();
 }
 
+/// The DLL carries no link time (the packager links with `--no-insert-timestamp`), so
+/// two packagings of the same sources give the same bytes: its COFF TimeDateStamp, read
+/// here from the PE headers (`e_lfanew` at 0x3c, `PE\0\0`, machine, section count, then
+/// the stamp), is 0.
+fn the_dll_carries_no_link_time(fmu: FmuUnderTest) {
+    let packaged = fmu.packaged_path();
+    let entry = format!("binaries/win64/{}.dll", fmu.model_identifier);
+    let dll = std::process::Command::new("unzip")
+        .arg("-p")
+        .arg(&packaged)
+        .arg(&entry)
+        .output()
+        .ok()
+        .filter(|out| out.status.success() && !out.stdout.is_empty());
+    let Some(dll) = dll.map(|out| out.stdout) else {
+        let why = format!(
+            "{} has no {entry} (or unzip is missing)",
+            packaged.display()
+        );
+        assert!(!wine::required(), "ACHILLES_WINDOWS=required, but {why}");
+        eprintln!("skipped: {why} (ACHILLES_WINDOWS=required makes this a failure)");
+        return;
+    };
+    let u32_at = |at: usize| u32::from_le_bytes(dll[at..at + 4].try_into().unwrap());
+    let pe = u32_at(0x3c) as usize;
+    assert_eq!(&dll[pe..pe + 4], b"PE\0\0", "{entry}");
+    assert_eq!(u32_at(pe + 8), 0, "{entry}: COFF TimeDateStamp");
+}
+
 every_fmu!(
     loads_under_wine_as_fmi_2_0,
     the_resource_location_is_a_windows_path,
+    the_dll_carries_no_link_time,
 );
