@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Instructions per fmi2DoStep, counted by valgrind's callgrind: the bench binary
-# benches/do_step.rs runs `--loop CASE N` (set up CASE, then N iterations); this script
+# achilles/benches/do_step.rs runs `--loop CASE N` (set up CASE, then N iterations); this script
 # runs it with N and 2N iterations and takes (I(2N) - I(N)) / N, so that process start,
 # setup and teardown cancel. Deterministic, unlike wall time on a shared machine.
 #

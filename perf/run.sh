@@ -69,7 +69,7 @@ cargo bench -q -p achilles --bench do_step --no-run
 cargo bench -q -p harness --bench trial --no-run
 cargo bench -q -p harness --bench sweep --no-run
 
-step "1. fmi2DoStep through the C ABI (benches/do_step.rs)"
+step "1. fmi2DoStep through the C ABI (achilles/benches/do_step.rs)"
 cargo bench -q -p achilles --bench do_step -- ${QUICK:+--quick} 2>&1 | tee "$PERF_OUT/do_step.log"
 
 step "2. callgrind instructions (perf/callgrind.sh)"

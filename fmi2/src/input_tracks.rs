@@ -424,7 +424,7 @@ mod tests {
         assert!(!t.moving);
     }
 
-    /// fmpy after an input event from 0 to 0.8 at 0.2 s (tests/model_exchange.rs
+    /// fmpy after an input event from 0 to 0.8 at 0.2 s (achilles/tests/model_exchange.rs
     /// replays its calls): the new value in Event Mode, then in its root function
     /// the old one at 0.2 and the new one at 0.2 + 8.6e-11 s (CVODE's first step),
     /// or 1.3e-14 s later (its root location). A line through them reached

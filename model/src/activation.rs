@@ -38,7 +38,7 @@
 //! the time constants keep their plain meaning (the 63 % rise and fall
 //! times). The openSim form is for comparing with OpenSim (and with EMG-driven
 //! studies that use Thelen's dynamics): its step responses are closed forms
-//! too (the rise an implicit one; `tests/closed_forms.rs` derives both), but
+//! too (the rise an implicit one; `achilles/tests/closed_forms.rs` derives both), but
 //! coupled to the muscle–tendon unit it has none.
 //!
 //! Bounds, constant form: u is clamped to [0, 1] (as OpenSim clamps it), and

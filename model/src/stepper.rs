@@ -792,7 +792,7 @@ pub(crate) mod tests {
     }
 
     /// The openSim form's step up, u = 1 from a0 = a_min: t = τ_act·(2·ln((1 − a0)/(1 − a))
-    /// − 1.5·(a − a0)) (the derivation is in `tests/closed_forms.rs`), solved for a by
+    /// − 1.5·(a − a0)) (the derivation is in `achilles/tests/closed_forms.rs`), solved for a by
     /// bisection; the same a whether F_CE is the input's (a alone) or F_max·a (the system).
     #[test]
     fn the_opensim_form_steps_up_as_its_implicit_closed_form() {

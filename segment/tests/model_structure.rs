@@ -1,4 +1,4 @@
-//! `ModelStructure` against the model itself, as `tests/model_structure.rs` does
+//! `ModelStructure` against the model itself, as `achilles/tests/model_structure.rs` does
 //! for Achilles: through a Model Exchange instance of the real library, the input
 //! and each state are moved in turn at an operating point where every term of
 //! J·θ'' = m·g·d·sin θ − k·θ − c·θ' + τ acts, and the outputs and derivatives that

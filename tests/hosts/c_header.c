@@ -1,7 +1,7 @@
 /*
  * A C program that uses Achilles the way a C user would: through the official
  * FMI 2.0 headers (tests/fixtures/fmi2/fmi2Functions.h) and include/achilles.h
- * alone, compiled by tests/c_header.rs with `cc -Wall -Werror -std=c99`.
+ * alone, compiled by achilles/tests/c_header.rs with `cc -Wall -Werror -std=c99`.
  *
  *   c_header LIBRARY
  *

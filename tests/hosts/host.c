@@ -1,5 +1,5 @@
 /*
- * A plain C FMI 2.0 host for tests/memory.rs: dlopens the Achilles library
+ * A plain C FMI 2.0 host for achilles/tests/memory.rs: dlopens the Achilles library
  * and runs many complete instance lifecycles, in Co-Simulation and in Model
  * Exchange, as a long-running simulation tool would, so that valgrind can
  * check every allocation the FMU makes is freed and no memory error happens.

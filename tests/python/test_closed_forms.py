@@ -160,7 +160,7 @@ def test_activation_step_up(fmu_path, h):
 @pytest.mark.parametrize("h", STEPS)
 @pytest.mark.parametrize("case", CASES, ids=lambda c: c["name"])
 def test_isometric_force_response_to_an_excitation_step(fmu_path, case, h):
-    """x1 = 0, u = 1 from t = 0, F_CE = F_max a (derivation in tests/closed_forms.rs):
+    """x1 = 0, u = 1 from t = 0, F_CE = F_max a (derivation in achilles/tests/closed_forms.rs):
     F_AT = F_max k1/(k1+k2) (1 - (lam exp(-mu t) - mu exp(-lam t))/(lam - mu)),
     lam = (k1+k2)/b, mu = 1/tau_act."""
     start = {"drive": 2, "preset": case["item"], "muscle.activeForceSource": 2, "muscle.excitation": 1.0}

@@ -190,7 +190,7 @@ def test_length_drive_alpha_3_agrees_with_co_simulation(fmu_path):
 @pytest.mark.parametrize("case", CASES, ids=["custom", "V4_left_plantarflexion"])
 def test_isometric_force_response_to_an_excitation_step(fmu_path, case):
     """The activation as the second state under CVode: x1 = 0, u = 1 from t = 0,
-    F_CE = F_max a, a = 1 - exp(-t/tau_act) (derivation in tests/closed_forms.rs)."""
+    F_CE = F_max a, a = 1 - exp(-t/tau_act) (derivation in achilles/tests/closed_forms.rs)."""
     item, b, k1, k2 = case
     f_max = 3115.5147540983598 + 1575.0590163934401
     start = {"drive": 2, "preset": item, "muscle.activeForceSource": 2, "muscle.excitation": 1.0}

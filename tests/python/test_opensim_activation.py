@@ -3,7 +3,7 @@ FirstOrderMuscleActivationDynamics) driving the isometric unit, through fmpy in
 Co-Simulation and Model Exchange, against an independent integration here.
 
 With tau scaled by the activation the excitation step has no closed form for the
-muscle-tendon force (the activation's own closed forms are in tests/closed_forms.rs).
+muscle-tendon force (the activation's own closed forms are in achilles/tests/closed_forms.rs).
 The reference integrates docs/model.md section 3 as written (length drive, x1 = 0, alpha = 1):
 
     b dx2/dt = k1 max(x1 - x2, 0) - F_max a - k2 x2,    F_AT = k1 max(x1 - x2, 0)

@@ -541,7 +541,7 @@ const MUSCLE_VELOCITY: [&str; 18] = names::concat(
 );
 
 /// What every output and the derivative depend on (`ModelStructure`), as the
-/// union over the drives; `tests/model_structure.rs` checks it against the
+/// union over the drives; `achilles/tests/model_structure.rs` checks it against the
 /// model by perturbing every input and the state.
 #[rustfmt::skip]
 pub const DEPENDENCIES: &[Dependency] = &[

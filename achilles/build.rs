@@ -8,7 +8,7 @@
 //! achilles-model's `PRESETS` table.
 
 // Shared with achilles-model's build script (which also writes its table).
-#[path = "model/build/presets.rs"]
+#[path = "../model/build/presets.rs"]
 #[allow(dead_code)]
 mod presets;
 
@@ -17,8 +17,10 @@ use presets::PresetRow;
 use std::path::{Path, PathBuf};
 
 fn main() {
-    presets::rerun_if_changed(Path::new(""));
-    let presets = match presets::read(Path::new("")) {
+    // This crate lives in the workspace, one level below the data.
+    let workspace = Path::new("..");
+    presets::rerun_if_changed(workspace);
+    let presets = match presets::read(workspace) {
         Ok(presets) => presets,
         Err(e) => {
             eprintln!("build.rs: {e}");
@@ -32,7 +34,8 @@ fn main() {
     enumerations.push(preset_enumeration(&presets));
     table.enumerations = Vec::leak(enumerations);
     let crate_dir = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").unwrap_or_default());
-    let header = crate_dir.join("include/achilles.h");
+    // At the workspace root, where C users look for it (docs/fmu.md).
+    let header = crate_dir.join("../include/achilles.h");
     fmi2::build::model_library_with_header(
         &table,
         "crate::variables::TABLE",

@@ -1676,7 +1676,7 @@ mod tests {
     #[test]
     fn the_max_force_default_is_the_rajagopal_gastrocnemii() {
         let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("data/opensim-rajagopal-emg/subject_walk_scaled.osim");
+            .join("../data/opensim-rajagopal-emg/subject_walk_scaled.osim");
         let osim = std::fs::read_to_string(&path).expect("the .osim");
         let force = |muscle: &str| -> f64 {
             let at = osim
@@ -1699,7 +1699,7 @@ mod tests {
     #[test]
     fn the_minimum_activation_default_is_the_rajagopal_gastrocnemii() {
         let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("data/opensim-rajagopal-emg/subject_walk_scaled.osim");
+            .join("../data/opensim-rajagopal-emg/subject_walk_scaled.osim");
         let osim = std::fs::read_to_string(&path).expect("the .osim");
         let property = |muscle: &str, name: &str| -> f64 {
             let at = osim

@@ -28,7 +28,9 @@ const MAPPING: [(&str, &str); 12] = [
 ];
 
 fn trial() -> Recording {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(TSV);
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("..")
+        .join(TSV);
     Recording::read(&path).unwrap_or_else(|e| panic!("{e}"))
 }
 

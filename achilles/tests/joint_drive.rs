@@ -62,7 +62,7 @@ fn the_joint_drive_is_the_length_drive_with_x1_r_theta_bit_for_bit() {
                 // the angles and their secant slopes over the next step
                 let (a, a1) = (ankle(t), ankle(t + h));
                 let rate = (a1 - a) / h;
-                // (momentArm does not read the knee, and refuses it: tests/drive.rs)
+                // (momentArm does not read the knee, and refuses it: achilles/tests/drive.rs)
                 joint.set_real(&[ankle_vr], &[a]).unwrap();
                 joint
                     .set_real_input_derivatives(&[ankle_vr], &[1], &[rate])

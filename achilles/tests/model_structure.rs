@@ -60,7 +60,7 @@ fn evaluate(
         Some((m, delta)) if m == name => base + delta,
         _ => base,
     };
-    // only the inputs the configuration reads: the FMU refuses the others (tests/drive.rs)
+    // only the inputs the configuration reads: the FMU refuses the others (achilles/tests/drive.rs)
     let uses = uses(fmu, &mut i);
     for (name, base) in POINT {
         if uses.unused(name).is_none() {

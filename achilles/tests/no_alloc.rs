@@ -5,7 +5,7 @@
 //! `fmi2GetEventIndicators`, `fmi2CompletedIntegratorStep` and outputs, with
 //! evaluations between the times the inputs are set, where the layer continues
 //! them (`fmi2/src/input_tracks.rs`), and an event iteration now and then. The
-//! count is per thread, as the tests run in parallel. tests/memory.rs checks,
+//! count is per thread, as the tests run in parallel. achilles/tests/memory.rs checks,
 //! under valgrind, that nothing leaks.
 
 // The C symbols linked in-process (the cdylib `achilles-fmu`'s whole source), so

@@ -30,7 +30,7 @@
 //!   --error-exitcode=1`, 100 instances of 10,000 steps, 33 of them Model
 //!   Exchange (about 29 s on the 2-core development machine, 22 s before Model
 //!   Exchange was added); the full 1,000 instances take 246 s there, so that
-//!   run is `#[ignore]`d: `cargo test --release --test memory -- --ignored`.
+//!   run is `#[ignore]`d: `cargo test --release -p achilles --test memory -- --ignored`.
 //!   A self-test shows that a deliberate 64-byte leak in the host makes
 //!   valgrind fail the run.
 //!
@@ -51,7 +51,8 @@ const STEPS: u32 = 10_000;
 fn host() -> &'static PathBuf {
     static HOST: OnceLock<PathBuf> = OnceLock::new();
     HOST.get_or_init(|| {
-        let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+        // the workspace root (this crate is `achilles/`)
+        let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
         let source = root.join("tests/hosts/host.c");
         // the FMI 2.0.1 standard headers
         let fixtures = root.join("tests/fixtures/fmi2");
@@ -220,7 +221,7 @@ fn no_memory_errors_or_leaks_under_valgrind_100_instances() {
 }
 
 #[test]
-#[ignore = "about 250 s under valgrind on the 2-core machine: cargo test --release --test memory -- --ignored"]
+#[ignore = "about 250 s under valgrind on the 2-core machine: cargo test --release -p achilles --test memory -- --ignored"]
 fn no_memory_errors_or_leaks_under_valgrind_1000_instances() {
     under_valgrind(1000);
 }

@@ -460,7 +460,7 @@ fn length_sine(step: bool) -> Prepared {
 /// The workspace's `data/` trial: OpenSim subject01's right foot, 151 samples at 60 Hz.
 fn trial_file() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(
-        "data/opensim-gait2354/gait10dof18musc/derived_right_foot_planar_inputs_and_reference.tsv",
+        "../data/opensim-gait2354/gait10dof18musc/derived_right_foot_planar_inputs_and_reference.tsv",
     )
 }
 
@@ -603,7 +603,7 @@ fn me_inverse_dynamics(cycle: bool) -> Prepared {
 /// Compiles the C Dahlquist fixture into an unzipped FMU under the temp directory
 /// (once per source change) and returns its folder.
 fn dahlquist_dir() -> PathBuf {
-    let fixture = Path::new(env!("CARGO_MANIFEST_DIR")).join("harness/tests/fixtures/dahlquist");
+    let fixture = Path::new(env!("CARGO_MANIFEST_DIR")).join("../harness/tests/fixtures/dahlquist");
     let dir = std::env::temp_dir().join("achilles-perf-dahlquist");
     let binaries = dir.join("binaries/linux64");
     let so = binaries.join("dahlquist.so");

@@ -526,7 +526,7 @@ fn activation_step_up_and_down() {
     }
 }
 
-/// x1 ≡ 0, α = 1, u = 1 from t = 0 (derivation in `tests/closed_forms.rs`):
+/// x1 ≡ 0, α = 1, u = 1 from t = 0 (derivation in `achilles/tests/closed_forms.rs`):
 /// F_AT = F_max·k1/(k1 + k2)·[1 − (λ·e^(−μt) − μ·e^(−λt))/(λ − μ)],
 /// λ = (k1 + k2)/b, μ = 1/τ_act.
 #[test]
@@ -593,7 +593,7 @@ fn activation_derivatives_are_the_equations() {
 
 /// The openSim form's step up from a(0) = a_min and down (u = 0, clamped to a_min) from
 /// the closed form's a at 0.2 s, integrated here (RK4, H = 2e-5 s: the shortest τ is
-/// τ_act/2 = 5 ms), against the closed forms derived in `tests/closed_forms.rs`; with
+/// τ_act/2 = 5 ms), against the closed forms derived in `achilles/tests/closed_forms.rs`; with
 /// F_CE = F_max·a in the length drive, so that x2 moves too.
 #[test]
 fn opensim_activation_step_up_and_down() {

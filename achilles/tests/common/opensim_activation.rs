@@ -1,7 +1,7 @@
 //! The step responses of the openSim activation form (`muscle.activationDynamics =
 //! openSim`: OpenSim's FirstOrderMuscleActivationDynamics) in closed form, for an
 //! excitation held at v (already clamped to [a_min, 1]); derived in
-//! `tests/closed_forms.rs`.
+//! `achilles/tests/closed_forms.rs`.
 
 /// Rising, v > a0: t(a) = τ_act·((0.5 + 1.5v)·ln((v − a0)/(v − a)) − 1.5·(a − a0)),
 /// implicit in a: solved by bisection on [a0, v] (t(a) increases from 0 to ∞ there).
