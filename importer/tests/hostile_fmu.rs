@@ -8,10 +8,8 @@
 
 mod common;
 
-use common::{achilles_so, fmu_dir};
-use harness::importer::{
-    Fmu, ImportError, UnzipLimits, DESCRIPTION_LIMIT, MAX_RATIO, MAX_TOTAL_BYTES,
-};
+use common::{achilles_dir as fmu_dir, achilles_so};
+use fmi_importer::{Fmu, ImportError, UnzipLimits, DESCRIPTION_LIMIT, MAX_RATIO, MAX_TOTAL_BYTES};
 use std::fs;
 use std::io::{Cursor, Read, Write};
 use std::path::{Path, PathBuf};

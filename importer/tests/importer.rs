@@ -1,6 +1,6 @@
-//! `harness::importer` against real binaries: the Achilles FMU (as a directory and as a
+//! `fmi_importer` against real binaries: the Achilles FMU (as a directory and as a
 //! `.fmu` zip written here) checked against the closed form of passive creep, the
-//! independent C fixture `fixtures/dahlquist` (compiled here with `cc`) checked against
+//! independent C fixture `harness/tests/fixtures/dahlquist` (compiled here with `cc`) checked against
 //! exp(-k t), the refusals of broken FMUs, the logger, and parallel instances.
 
 use std::fs;
@@ -8,28 +8,13 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use harness::importer::{ErrorStatus, FmiStatus, Fmu, ImportError, Instance, Status, VarType};
+mod common;
+
+use common::{achilles_dir, achilles_dir_with};
+use fmi_importer::{ErrorStatus, FmiStatus, Fmu, ImportError, Instance, Status, VarType};
 use tempfile::TempDir;
 
 // ---- laying out FMUs --------------------------------------------------------------
-
-/// The Achilles library under test (the packaged one under `tests/all.sh`).
-fn achilles_so() -> PathBuf {
-    test_support::achilles_library(achilles::GUID).to_path_buf()
-}
-
-/// A fresh directory holding the Achilles FMU, its XML passed through `edit`.
-fn achilles_dir_with(edit: impl FnOnce(&str) -> String) -> TempDir {
-    test_support::unzipped_fmu(
-        &achilles_so(),
-        "Achilles",
-        &edit(achilles::MODEL_DESCRIPTION_XML),
-    )
-}
-
-fn achilles_dir() -> TempDir {
-    achilles_dir_with(str::to_owned)
-}
 
 /// Zips the tree under `dir` into `zip_path`, paths relative to `dir`.
 fn zip_dir(dir: &Path, zip_path: &Path) {
@@ -69,7 +54,7 @@ fn achilles_guid() -> String {
 }
 
 fn fixture_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/dahlquist")
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../harness/tests/fixtures/dahlquist")
 }
 
 /// The Dahlquist fixture compiled with `cc -shared -fPIC` (plus `flags`) and laid out as
