@@ -4,8 +4,9 @@
 //! child process killed after 60 s, so a regression (a read that blocks on a FIFO or grows
 //! on /dev/zero) fails instead of hanging.
 //!
-//! Also: `harness cosim` refuses up front a step that would not fit in memory, and the SSD
-//! reader's line numbers stay right (and linear in time) for 40,000 sibling elements.
+//! Also: `harness cosim` refuses up front a step that would not fit in memory, and names the
+//! line at fault in an SSD of 40,000 connectors (the XML reader's line numbers for 40,000
+//! siblings: ssp/tests/ssp_reader.rs).
 
 use std::ffi::CString;
 use std::os::unix::ffi::OsStrExt;
@@ -357,46 +358,6 @@ fn cosim_refuses_a_step_that_would_not_fit_in_memory() {
         assert!(stderr.contains(needle), "no {needle:?} in: {stderr}");
     }
     assert!(!Path::new(&out).exists(), "nothing is written");
-}
-
-/// An SSD-like document of `n` sibling elements, one a line after two header lines.
-fn siblings(n: usize) -> String {
-    let mut text = String::from(
-        "<?xml version=\"1.0\"?>\n<ssd:SystemStructureDescription xmlns:ssd=\"urn:ssd\">\n",
-    );
-    for i in 0..n {
-        text += &format!("  <ssd:Connector name=\"c{i}\" kind=\"input\"/>\n");
-    }
-    text
-}
-
-#[test]
-fn line_numbers_of_forty_thousand_siblings_are_right() {
-    let n = 40_000;
-    let mut text = siblings(n);
-    text += "</ssd:SystemStructureDescription>\n";
-    println!("{} bytes", text.len());
-    let started = Instant::now();
-    let root = harness::ssp::xml::parse(&text, "big.ssd").expect("well-formed");
-    println!(
-        "parsed {n} siblings in {:.3} s",
-        started.elapsed().as_secs_f64()
-    );
-    assert_eq!(root.line, 2);
-    assert_eq!(root.children.len(), n);
-    for i in [0, 1, 19_999, n - 1] {
-        let child = &root.children[i];
-        assert_eq!(child.attribute("name"), Some(format!("c{i}").as_str()));
-        assert_eq!(child.line, i + 3, "element {i}");
-    }
-    // An error after them names its line: the undeclared prefix on line n + 3.
-    let mut bad = siblings(n);
-    bad += "  <x:Connector/>\n</ssd:SystemStructureDescription>\n";
-    let error = harness::ssp::xml::parse(&bad, "big.ssd").expect_err("undeclared prefix");
-    assert_eq!(error.line, Some(n + 3), "{error}");
-    assert!(error
-        .to_string()
-        .starts_with(&format!("big.ssd:{}: the namespace prefix 'x'", n + 3)));
 }
 
 /// An SSD folder of one component with `n` connectors, one a line from line 4, then `last`.

@@ -96,7 +96,7 @@ fn filtfilt_gives_half_the_amplitude_at_a_cutoff_with_no_phase_shift() {
             .expect("design")
             .filtfilt(&x)
             .expect("filtered");
-        let (amplitude, phase) = common::sine_fit(&t, &y, f, 5000..15_000);
+        let (amplitude, phase) = test_support::sine_fit(&t, &y, f, 5000..15_000);
         println!("{order} {band:?} at {f:.3} Hz: amplitude {amplitude:.12}, phase {phase:.1e} rad");
         assert!(
             (amplitude - expected).abs() < 1e-9,
@@ -468,8 +468,7 @@ fn an_opensim_storage_column_is_processed_like_a_csv_column() {
     );
 }
 
-#[path = "common/hostile_c3d.rs"]
-mod hostile_c3d;
+use test_support::hostile_c3d;
 
 /// Issue 21: walk.c3d with EMG7's ANALOG:SCALE 0 gave an envelope of zeros; `harness emg`
 /// now refuses the channel by index, label and parameter (walk.c3d's ANALOG:SCALE record is

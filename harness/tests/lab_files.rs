@@ -14,8 +14,7 @@ use nalgebra::Vector3;
 use std::path::Path;
 mod common;
 use common::{walk, walk_zip};
-#[path = "common/hostile_c3d.rs"]
-mod hostile_c3d;
+use test_support::hostile_c3d;
 
 /// A hostile file of `hostile_c3d`, read as walk.c3d.
 fn parse(bytes: &[u8]) -> C3d {

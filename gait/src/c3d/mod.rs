@@ -43,7 +43,7 @@
 //! larger than [`ReadOptions::max_file_bytes`] (default 512 MiB) is refused, counting the
 //! bytes read ([`harness_base::input_file`]); the header's frames × frame size must fit in the file after the data start, so
 //! what is allocated is bounded by the file size. No input makes the reader panic (see
-//! `harness/tests/fuzz_parsers.rs`). Files of more than 65535 frames are read through
+//! `gait/tests/fuzz_c3d.rs`). Files of more than 65535 frames are read through
 //! TRIAL:ACTUAL_START_FIELD/END_FIELD. Not read: rotations (the ROTATION group), the
 //! header's event section (the EVENT group is).
 

@@ -1,6 +1,10 @@
 //! The property-based fuzzers' runner: reproducible (ChaCha seeded from `FUZZ_SEED`, or
 //! each fuzzer's own default, and a salt per property), `PROPTEST_CASES` cases (default
 //! 256), no failure persistence (a failure prints its input; nothing is written).
+//!
+//! [`edits`]: the edits of a text that know nothing of its format.
+
+pub mod edits;
 
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 

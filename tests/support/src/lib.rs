@@ -1,9 +1,11 @@
 //! What the workspace's integration tests share: the Achilles library and FMU under
-//! test, and the standard's list of FMI 2.0 functions; [`fmus`]: every FMU as the
+//! test, the standard's list of FMI 2.0 functions and the least-squares [`sine_fit`]; [`fmus`]: every FMU as the
 //! checks all FMUs pass take it; [`by_name`]: variables by name through the C ABI;
 //! [`wine`]: the packaged FMUs' win64 DLLs under wine64; [`binary`]: the packaged Linux libraries' portability;
 //! [`conformance`]: the exports and the modelDescription.xml against the standard;
-//! [`hang`]: hang guards for hostile inputs, which print their time instead of asserting it.
+//! [`hang`]: hang guards for hostile inputs, which print their time instead of asserting it;
+//! [`fuzz`]: the property-based fuzzers' runner and text edits; [`hostile_c3d`]: hostile C3D
+//! files patched from the real ones of data/.
 //!
 //! With `ACHILLES_FMU` set (as `tests/all.sh` sets it), the library under test is the
 //! binary packaged in that `.fmu` — the portable library users get; otherwise the
@@ -15,6 +17,7 @@ pub mod conformance;
 pub mod fmus;
 pub mod fuzz;
 pub mod hang;
+pub mod hostile_c3d;
 pub mod wine;
 
 use std::path::{Path, PathBuf};
@@ -193,6 +196,25 @@ pub fn relative_to_range(actual: &[f64], expected: &[f64]) -> f64 {
         .map(|(a, e)| (a - e).abs())
         .fold(0.0, f64::max)
         / (hi - lo)
+}
+
+/// Amplitude and phase (rad) of the `frequency` Hz component of `y(t)` over the samples
+/// `range`, by least squares on sin and cos: y ≈ a·sin(2πft) + b·cos(2πft) gives
+/// amplitude √(a² + b²) and phase atan2(b, a).
+pub fn sine_fit(t: &[f64], y: &[f64], frequency: f64, range: std::ops::Range<usize>) -> (f64, f64) {
+    let (mut ss, mut sc, mut cc, mut ys, mut yc) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for k in range {
+        let (s, c) = (std::f64::consts::TAU * frequency * t[k]).sin_cos();
+        ss += s * s;
+        sc += s * c;
+        cc += c * c;
+        ys += y[k] * s;
+        yc += y[k] * c;
+    }
+    let det = ss * cc - sc * sc;
+    let a = (ys * cc - yc * sc) / det;
+    let b = (yc * ss - ys * sc) / det;
+    (a.hypot(b), b.atan2(a))
 }
 
 /// Whether this is a CI run (`CI=true`): then a test whose tool is missing fails.

@@ -4,10 +4,9 @@
 
 use std::f64::consts::{PI, TAU};
 use std::path::Path;
-mod common;
 
-use harness::recordings::Recording;
-use harness::signal::{
+use gait_data::recordings::Recording;
+use gait_data::signal::{
     butterworth_lowpass, derivative, fill_gaps, second_derivative, unwrap_angle, GapError,
     SignalError, DEFAULT_CUTOFF_HZ, MAX_EDGE_GAP_SAMPLES,
 };
@@ -25,7 +24,7 @@ fn sine(sample_rate: f64, frequency: f64, seconds: f64, phase: f64) -> (Vec<f64>
 /// Amplitude and phase (rad) of the `frequency` component of `x` over the
 /// middle half of the record.
 fn fit(t: &[f64], x: &[f64], frequency: f64) -> (f64, f64) {
-    common::sine_fit(t, x, frequency, t.len() / 4..3 * t.len() / 4)
+    test_support::sine_fit(t, x, frequency, t.len() / 4..3 * t.len() / 4)
 }
 
 fn gain(sample_rate: f64, cutoff: f64, frequency: f64) -> (f64, f64) {

@@ -1,5 +1,5 @@
 //! What the property-based fuzzers of the text readers share (the runner is
-//! `test_support::fuzz`): the edits of a text that do not depend on its format (bytes and lines deleted, inserted,
+//! [`super::runner`]): the edits of a text that do not depend on its format (bytes and lines deleted, inserted,
 //! replaced, duplicated, swapped; the text cut).
 
 use proptest::prelude::*;

@@ -26,10 +26,8 @@
 //! Reproducible: ChaCha with a fixed seed (`FUZZ_SEED=<u64>` to vary),
 //! `PROPTEST_CASES` cases (default 256) per property, no failure persistence.
 
-use harness::recordings::{Format, Mapping, Recording, RecordingError};
+use gait_data::recordings::{Format, Mapping, Recording, RecordingError};
 
-#[path = "common/fuzz.rs"]
-mod fuzz;
 use proptest::prelude::*;
 use proptest::sample::Index;
 use proptest::test_runner::{TestCaseError, TestRunner};
@@ -37,6 +35,7 @@ use std::cell::Cell;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
+use test_support::fuzz::edits as fuzz;
 
 /// A deterministic runner: ChaCha seeded from `FUZZ_SEED` (or a fixed
 /// default) and `salt`, `PROPTEST_CASES` cases (default 256) at most `limit`.
@@ -263,7 +262,7 @@ fn preview(text: &str) -> String {
 
 #[derive(Debug, Clone)]
 enum Mutation {
-    /// An edit of bytes or lines (`common/fuzz.rs`).
+    /// An edit of bytes or lines (`test_support::fuzz::edits`).
     Edit(fuzz::Edit),
     /// Replaces cell `cell` of line `line` (cells split at tabs, commas or spaces).
     Cell(Index, Index, String),

@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use harness::recordings::{Format, Mapping, Recording, RecordingError};
+use gait_data::recordings::{Format, Mapping, Recording, RecordingError};
 
 fn data(relative: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))

@@ -3,7 +3,7 @@
 //! it gives one.
 //!
 //! Inputs: the real files (c3d.org's Eb015pi/vr/sr and TYPE-2/3/4 samples, walk.c3d) and
-//! the hostile files of issue 21 built from them (`common/hostile_c3d.rs`: NaN GEN_SCALE,
+//! the hostile files of issue 21 built from them (`test_support::hostile_c3d`: NaN GEN_SCALE,
 //! misshapen or NaN CAL_MATRIX, NaN CORNERS/ORIGIN, a duplicated label, NaN plate samples,
 //! a marker 2·10¹¹ mm away, a zero ANALOG:SCALE on a plate's Fz and on an EMG channel), cut at any length, with bits flipped and bytes replaced anywhere (weighted towards the
 //! header and the parameter section, where a flip changes counts, offsets, types and
@@ -12,7 +12,7 @@
 //! Reproducible: ChaCha with a fixed seed (`FUZZ_SEED=<u64>` to vary), `PROPTEST_CASES`
 //! cases (default 256) per property, no failure persistence.
 
-use harness::c3d::{C3d, ReadOptions};
+use gait_data::c3d::{C3d, ReadOptions};
 use proptest::prelude::*;
 use proptest::test_runner::TestRunner;
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -45,8 +45,7 @@ fn seeds() -> &'static [(String, Vec<u8>)] {
     })
 }
 
-#[path = "common/hostile_c3d.rs"]
-mod hostile_c3d;
+use test_support::hostile_c3d;
 
 fn runner(salt: u8) -> TestRunner {
     test_support::fuzz::runner(salt, 0x6333_645f_6675_7a7a, u32::MAX)

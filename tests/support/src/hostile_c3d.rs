@@ -1,17 +1,15 @@
 //! Hostile C3D files (issue 21, "silent garbage"), built from the real files of data/ by
-//! patching their bytes: the seeds of `fuzz_c3d.rs` and the inputs of the tests that
-//! check each is refused or bridged by name. Included with `#[path]` by the test files that
-//! use them.
-#![allow(dead_code)]
+//! patching their bytes: the seeds of `gait/tests/fuzz_c3d.rs` and the inputs of the tests
+//! (of gait-data and of the harness) that check each is refused or bridged by name.
 
-use harness::c3d::{C3d, ReadOptions};
+use gait_data::c3d::{C3d, ReadOptions};
 use std::io::Read;
 use std::path::Path;
 
 /// The bytes of `name` from `data/<archive>`.
 pub fn real(archive: &str, name: &str) -> Vec<u8> {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../data")
+        .join("../../data")
         .join(archive);
     let mut zip = zip::ZipArchive::new(std::fs::File::open(path).unwrap()).unwrap();
     let mut bytes = Vec::new();
@@ -22,7 +20,7 @@ pub fn real(archive: &str, name: &str) -> Vec<u8> {
 /// Every file of the C3D archives of data/ (c3d-samples, then kineticstoolkit's walk), as
 /// (name in its archive, bytes).
 pub fn real_files() -> Vec<(String, Vec<u8>)> {
-    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data");
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data");
     let mut out = Vec::new();
     for archive in [
         "c3d-samples/c3d-samples.zip",
@@ -94,7 +92,7 @@ pub fn analog_scale(c: usize, value: f32) -> Vec<u8> {
     let mut bytes = walk_bytes();
     let c3d = parse(&bytes);
     let scale = c3d.parameters.get("ANALOG", "SCALE").unwrap();
-    assert!(matches!(&scale.values, harness::c3d::Values::Floats(v) if v.len() > c));
+    assert!(matches!(&scale.values, gait_data::c3d::Values::Floats(v) if v.len() > c));
     let at = data_at(&c3d, "ANALOG", "SCALE") + 4 * c;
     put_f32(&mut bytes, at, value);
     bytes

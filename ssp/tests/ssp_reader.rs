@@ -1,9 +1,10 @@
 //! The SSD reader on a system of many connections: every connection's ends are looked up
 //! by name (a linear search per end made 20,000 connections quadratic). Built here: two
 //! components, `a` with N outputs and `b` with N inputs, and N connections a.y<i> → b.u<i>.
+//! Also the XML reader's line numbers for 40,000 sibling elements: right, and linear in time.
 //! No timed assertion: the time is printed.
 
-use harness::ssp::{ConnectorKind, Ssp};
+use ssp_system::{ConnectorKind, Ssp};
 use std::fmt::Write;
 use std::time::Instant;
 
@@ -111,4 +112,44 @@ fn a_wrong_connector_among_twenty_thousand_is_named() {
         )),
         "{twice}"
     );
+}
+
+/// An SSD-like document of `n` sibling elements, one a line after two header lines.
+fn siblings(n: usize) -> String {
+    let mut text = String::from(
+        "<?xml version=\"1.0\"?>\n<ssd:SystemStructureDescription xmlns:ssd=\"urn:ssd\">\n",
+    );
+    for i in 0..n {
+        text += &format!("  <ssd:Connector name=\"c{i}\" kind=\"input\"/>\n");
+    }
+    text
+}
+
+#[test]
+fn line_numbers_of_forty_thousand_siblings_are_right() {
+    let n = 40_000;
+    let mut text = siblings(n);
+    text += "</ssd:SystemStructureDescription>\n";
+    println!("{} bytes", text.len());
+    let started = Instant::now();
+    let root = ssp_system::xml::parse(&text, "big.ssd").expect("well-formed");
+    println!(
+        "parsed {n} siblings in {:.3} s",
+        started.elapsed().as_secs_f64()
+    );
+    assert_eq!(root.line, 2);
+    assert_eq!(root.children.len(), n);
+    for i in [0, 1, 19_999, n - 1] {
+        let child = &root.children[i];
+        assert_eq!(child.attribute("name"), Some(format!("c{i}").as_str()));
+        assert_eq!(child.line, i + 3, "element {i}");
+    }
+    // An error after them names its line: the undeclared prefix on line n + 3.
+    let mut bad = siblings(n);
+    bad += "  <x:Connector/>\n</ssd:SystemStructureDescription>\n";
+    let error = ssp_system::xml::parse(&bad, "big.ssd").expect_err("undeclared prefix");
+    assert_eq!(error.line, Some(n + 3), "{error}");
+    assert!(error
+        .to_string()
+        .starts_with(&format!("big.ssd:{}: the namespace prefix 'x'", n + 3)));
 }

@@ -1,20 +1,20 @@
 //! Foot kinematics for the FMU's inverse-dynamics inputs, against analytic
 //! rigid-body motion, OpenSim's own kinematics and inverse dynamics (subject01)
-//! and the csu-hmc planar treadmill trial.
+//! and the csu-hmc planar treadmill trial. The trial's table written by the harness's
+//! CSV writer and read back: harness/tests/inputs_csv.rs.
 
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
-use harness::kinematics::profile::MarkerProfile;
-use harness::kinematics::{
+use gait_data::kinematics::profile::MarkerProfile;
+use gait_data::kinematics::{
     ankle_moment, csu_hmc_fmu_inputs, foot_kinematics_from_markers, foot_kinematics_from_recording,
     ground_reaction_from_origin_moment, rotate, ComOffset, Filter, FmuInputTable, FootInertia,
     FootKinematics, ForcePlateOptions, GroundReactionSeries, KinematicsError, Marker,
     MarkerOptions, Series, Vector2, CSU_HMC_BODY_MASS_KG, FMU_INPUT_NAMES,
 };
-use harness::output::write_csv;
-use harness::recordings::Recording;
-use harness::signal::GapError;
+use gait_data::recordings::Recording;
+use gait_data::signal::GapError;
 
 const TSV: &str =
     "opensim-gait2354/gait10dof18musc/derived_right_foot_planar_inputs_and_reference.tsv";
@@ -198,7 +198,7 @@ fn pose_errors_name_the_column_and_time() {
     let tsv = data(TSV);
     let mut angle = col(&tsv, "foot_r_angle_rad").to_vec();
     angle[30] = f64::NAN;
-    let error = harness::kinematics::foot_kinematics_from_pose(
+    let error = gait_data::kinematics::foot_kinematics_from_pose(
         &tsv.time,
         Series::new("ankle_r_x_m", col(&tsv, "ankle_r_x_m")),
         Series::new("ankle_r_y_m", col(&tsv, "ankle_r_y_m")),
@@ -703,21 +703,7 @@ fn csu_trial_table_has_the_fmu_inputs_and_a_physiological_ankle_moment() {
     println!("with the plate filtered at 6 Hz: peak plantarflexion {peak:.3} N·m/kg");
     assert!((1.2..=2.0).contains(&peak), "{peak}");
 
-    // Writes as CSV and reads back with the FMU input names.
-    let dir = tempfile::tempdir().expect("temp dir");
-    let path = dir.path().join("csu_inputs.csv");
-    write_csv(&path, inputs.time(), &inputs.columns()).expect("write");
-    let back = Recording::read(&path).unwrap_or_else(|error| panic!("{error}"));
-    assert_eq!(back.len(), 301);
-    assert_eq!(back.column("foot.com.ay"), Some(&k.com_ay[..]));
-    let recording = inputs.to_recording(&path);
-    assert_eq!(recording.columns.len(), 12);
-    assert_eq!(
-        recording
-            .column("grf.torque")
-            .map(|t| t.iter().all(|v| *v == 0.0)),
-        Some(true)
-    );
+    // Written as CSV by the harness and read back: harness/tests/inputs_csv.rs.
 }
 
 #[test]

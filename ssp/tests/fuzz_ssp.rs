@@ -16,14 +16,13 @@
 //! Reproducible: ChaCha with a fixed seed (`FUZZ_SEED=<u64>` to vary), `PROPTEST_CASES`
 //! cases (default 256) per property, no failure persistence.
 
-use harness::ssp::{Ssp, SspError};
 use proptest::prelude::*;
 use proptest::sample::Index;
+use ssp_system::{Ssp, SspError};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::Path;
 
-#[path = "common/fuzz.rs"]
-mod fuzz;
+use test_support::fuzz::edits as fuzz;
 
 const SSD: &str = "SystemStructure.ssd";
 const SSV: &str = "resources/parameters.ssv";

@@ -4,7 +4,7 @@
 //! and the parameter named; a file over the size limit is refused before it is read; a TYPE 1
 //! plate made from the TYPE 2 one reads the same.
 
-use harness::c3d::{plates, C3d, PlateType, Processor, ReadOptions, Storage, Values};
+use gait_data::c3d::{plates, C3d, PlateType, Processor, ReadOptions, Storage, Values};
 use nalgebra::Vector3;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
@@ -331,8 +331,7 @@ fn a_file_over_the_limit_is_refused_before_it_is_read() {
     assert!(C3d::read(&path).is_ok());
 }
 
-#[path = "common/hostile_c3d.rs"]
-mod hostile_c3d;
+use test_support::hostile_c3d;
 
 /// The C3D error for `bytes`, as text (the file must be refused).
 fn refusal(bytes: &[u8]) -> String {
@@ -443,6 +442,6 @@ fn a_zero_or_non_finite_channel_scale_is_refused_by_name() {
         walk.analogs.channel(emg5)
     );
     let dir = tempfile::TempDir::new().unwrap();
-    let e = harness::c3d::export::write_tables(&c3d, dir.path()).unwrap_err();
+    let e = gait_data::c3d::export::write_tables(&c3d, dir.path()).unwrap_err();
     assert!(e.contains("(analogs.csv): the scale is 0"), "{e}");
 }
