@@ -4,7 +4,7 @@
 //! `fmi2SetTime`, inputs, `fmi2SetContinuousStates`, `fmi2GetDerivatives`,
 //! `fmi2GetEventIndicators`, `fmi2CompletedIntegratorStep` and outputs, with
 //! evaluations between the times the inputs are set, where the layer continues
-//! them (`fmi2/src/input_tracks.rs`), and an event iteration now and then. The
+//! them (`fmu-core/src/input_tracks.rs`), and an event iteration now and then. The
 //! count is per thread, as the tests run in parallel. tests/memory.rs checks,
 //! under valgrind, that nothing leaks.
 

@@ -6,11 +6,16 @@ use super::context::Context;
 use super::input_tracks::InputTracks;
 use super::logger::{Category, Logger};
 use super::model::{Failure, Model};
-use super::registry;
+use super::registry::Registry;
 use super::state::{Function, Interface, State};
 use super::types::{Fmi2Component, Fmi2Status};
+use fmu_core::Status;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::PathBuf;
+
+/// The live FMI 2.0 instances of this library: every call's `fmi2Component`
+/// is looked up here before it is dereferenced.
+pub static INSTANCES: Registry = Registry::new();
 
 /// A saved FMU state (`fmi2FMUstate`).
 #[derive(Clone)]
@@ -125,7 +130,7 @@ impl<M: Model> Core<M> {
 /// and applies it to the state machine. Every API function goes through here.
 ///
 /// A pointer that is not a live instance of this library (NULL, freed, never
-/// one) gives `fmi2Error` without being dereferenced ([`registry`]).
+/// one) gives `fmi2Error` without being dereferenced ([`INSTANCES`]).
 ///
 /// # Safety
 /// No other call on the same instance may run at the same time (FMI 2.0 allows
@@ -135,9 +140,9 @@ pub unsafe fn call<M: Model>(
     function: Function,
     body: impl FnOnce(&mut Core<M>, &mut Context) -> Result<(), Failure>,
 ) -> Fmi2Status {
-    if !registry::contains(c as usize) {
+    if !INSTANCES.contains(c as usize) {
         // Not logged: the logger of a freed instance is the master's, which
-        // may have released it with the instance (see `registry`).
+        // may have released it with the instance (see `fmu_core::registry`).
         return Fmi2Status::Error;
     }
     // SAFETY: the registry holds the addresses of the live instances of this
@@ -152,29 +157,25 @@ pub unsafe fn call<M: Model>(
         return illegal_call(instance, function);
     }
     let outcome = catch_unwind(AssertUnwindSafe(|| {
-        let mut cx = Context {
-            logger: &mut instance.logger,
-            function,
-            status: Fmi2Status::Ok,
-        };
+        let mut cx = Context::new(&mut instance.logger, function.name());
         let result = body(&mut instance.core, &mut cx);
-        (result, cx.status)
+        (result, cx.status())
     }));
     if let Ok((Ok(()), status)) = outcome {
-        return status;
+        return fmi2_status(status);
     }
     let name = function.name();
     match outcome {
-        Ok((Ok(()), status)) => status,
+        Ok((Ok(()), status)) => fmi2_status(status),
         Ok((Err(Failure::Discard(message)), _)) => {
-            fail(instance, Fmi2Status::Discard, &format!("{name}: {message}"))
+            fail(instance, Status::Discard, &format!("{name}: {message}"))
         }
         Ok((Err(Failure::Error(message)), _)) => {
-            fail(instance, Fmi2Status::Error, &format!("{name}: {message}"))
+            fail(instance, Status::Error, &format!("{name}: {message}"))
         }
         Err(_) => fail(
             instance,
-            Fmi2Status::Fatal,
+            Status::Fatal,
             &format!("{name}: internal error (a bug in the FMU); the instance is unusable"),
         ),
     }
@@ -198,19 +199,29 @@ fn illegal_call<M: Model>(instance: &mut Instance<M>, function: Function) -> Fmi
             core.state.name()
         ),
     };
-    fail(instance, Fmi2Status::Error, &message)
+    fail(instance, Status::Error, &message)
+}
+
+/// The `fmi2Status` of a call's outcome (the same codes).
+#[inline(always)]
+pub fn fmi2_status(status: Status) -> Fmi2Status {
+    match status {
+        Status::Ok => Fmi2Status::Ok,
+        Status::Warning => Fmi2Status::Warning,
+        Status::Discard => Fmi2Status::Discard,
+        Status::Error => Fmi2Status::Error,
+        Status::Fatal => Fmi2Status::Fatal,
+    }
 }
 
 /// Logs why a call failed and moves the state machine accordingly: Error and
 /// Fatal put the instance in the Error or Fatal state (FMI 2.0 §2.1.3).
-fn fail<M: Model>(instance: &mut Instance<M>, status: Fmi2Status, message: &str) -> Fmi2Status {
+fn fail<M: Model>(instance: &mut Instance<M>, status: Status, message: &str) -> Fmi2Status {
     instance.logger.log(Category::for_status(status), message);
     match status {
-        Fmi2Status::Error if instance.core.state != State::Fatal => {
-            instance.core.state = State::Error
-        }
-        Fmi2Status::Fatal => instance.core.state = State::Fatal,
+        Status::Error if instance.core.state != State::Fatal => instance.core.state = State::Error,
+        Status::Fatal => instance.core.state = State::Fatal,
         _ => {}
     }
-    status
+    fmi2_status(status)
 }

@@ -123,6 +123,7 @@ impl States {
     }
 }
 
+use crate::access::Settable;
 use State::*;
 
 /// Every state in which the instance is alive and not broken beyond repair.
@@ -170,6 +171,16 @@ const SOLVER_READABLE: States = States::of(&[
     Terminated,
     Error,
 ]);
+
+/// The states in which `fmi2Set*` may set a variable of `settable`.
+#[inline(always)]
+pub const fn settable_states(settable: Settable) -> States {
+    match settable {
+        Settable::Never => States::NONE,
+        Settable::BeforeInitialized => BEFORE_INITIALIZED,
+        Settable::Writable => REAL_WRITABLE,
+    }
+}
 
 /// Declares [`Function`], its C names and the list of all of them, from one list.
 macro_rules! functions {
@@ -338,6 +349,15 @@ mod tests {
         assert!(!Function::NewDiscreteStates
             .allowed()
             .contains(ContinuousTimeMode));
+    }
+
+    #[test]
+    fn fixed_parameters_are_settable_before_initialization_inputs_while_integrating() {
+        let p = settable_states(Settable::BeforeInitialized);
+        assert!(p.contains(State::InitializationMode));
+        assert!(!p.contains(State::StepComplete));
+        assert!(settable_states(Settable::Writable).contains(State::ContinuousTimeMode));
+        assert_eq!(settable_states(Settable::Never), States::NONE);
     }
 
     #[test]

@@ -13,11 +13,11 @@ pub mod fmu_state;
 pub mod model_exchange;
 pub mod values;
 
-use super::instance::{call, Instance};
+use super::instance::{call, Instance, INSTANCES};
 use super::logger::{Category, Logger};
 use super::model::{Failure, Model};
-use super::registry;
 use super::resources::path_from_uri;
+use super::sink::master_logger;
 use super::state::{Function, Interface, State};
 use super::types::*;
 use std::ffi::{c_char, c_int, CStr};
@@ -138,7 +138,7 @@ pub unsafe fn instantiate<M: Model>(
         // SAFETY: per the contract of the string arguments.
         let (name, guid, location) =
             unsafe { (text(instance_name), text(guid), text(resource_location)) };
-        let logger = Logger::new(
+        let logger = master_logger(
             functions.logger,
             functions.component_environment,
             name.as_deref().unwrap_or("(unnamed)"),
@@ -178,7 +178,7 @@ pub unsafe fn instantiate<M: Model>(
         let instance = Instance::<M>::new(logger, interface, resources, model);
         let c = Box::into_raw(Box::new(instance));
         // Only now, fully built, may calls reach it.
-        registry::insert(c as usize);
+        INSTANCES.insert(c as usize);
         c as Fmi2Component
     }));
     result.unwrap_or(ptr::null_mut())
@@ -245,7 +245,7 @@ pub unsafe fn free_instance<M: Model>(c: Fmi2Component) {
         })
     };
     // Out of the registry first: from here on every call with c is refused.
-    if status <= Fmi2Status::Warning && registry::remove(c as usize) {
+    if status <= Fmi2Status::Warning && INSTANCES.remove(c as usize) {
         // SAFETY: `call` found c live, and of the callers that may have raced
         // to free it this one removed it: the box is ours to drop.
         drop(unsafe { Box::from_raw(c as *mut Instance<M>) });

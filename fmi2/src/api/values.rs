@@ -6,7 +6,7 @@ use super::arrays;
 use crate::access::{Access, Entry};
 use crate::instance::call;
 use crate::model::{Failure, Model};
-use crate::state::{Function, State};
+use crate::state::{settable_states, Function, State};
 use crate::table::{Causality, Kind};
 use crate::types::*;
 
@@ -162,7 +162,7 @@ fn settable<M: Model>(
     let Some(entry) = find::<M>(vr, access) else {
         return Err(unknown_reference(vr, access).into());
     };
-    if !entry.settable.contains(state) {
+    if !settable_states(entry.settable).contains(state) {
         return Err(not_settable::<M>(entry, state).into());
     }
     if !entry.accepts(value) {

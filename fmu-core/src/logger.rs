@@ -1,8 +1,9 @@
-//! Messages to the master through its `fmi2CallbackLogger`, filtered by the
-//! log categories the master switched on with `fmi2SetDebugLogging`.
+//! Messages to the master through its logger callback (a [`Sink`] of the
+//! version's layer: `fmi2CallbackLogger`, `fmi3LogMessageCallback`), filtered by
+//! the log categories the master switched on with `fmi2SetDebugLogging`.
 
-use super::types::{Fmi2CallbackLogger, Fmi2ComponentEnvironment, Fmi2Status};
-use std::ffi::{c_int, CString};
+use crate::Status;
+use std::ffi::{CStr, CString};
 
 /// What a message is about; each maps to one declared log category.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -49,24 +50,24 @@ impl Category {
         }
     }
 
-    fn status(self) -> Fmi2Status {
+    fn status(self) -> Status {
         match self {
-            Category::Calls | Category::Model => Fmi2Status::Ok,
-            Category::Warning => Fmi2Status::Warning,
-            Category::Discard => Fmi2Status::Discard,
-            Category::Error => Fmi2Status::Error,
-            Category::Fatal => Fmi2Status::Fatal,
+            Category::Calls | Category::Model => Status::Ok,
+            Category::Warning => Status::Warning,
+            Category::Discard => Status::Discard,
+            Category::Error => Status::Error,
+            Category::Fatal => Status::Fatal,
         }
     }
 
     /// The category of a message that explains a returned status.
-    pub fn for_status(status: Fmi2Status) -> Category {
+    pub fn for_status(status: Status) -> Category {
         match status {
-            Fmi2Status::Ok | Fmi2Status::Pending => Category::Model,
-            Fmi2Status::Warning => Category::Warning,
-            Fmi2Status::Discard => Category::Discard,
-            Fmi2Status::Error => Category::Error,
-            Fmi2Status::Fatal => Category::Fatal,
+            Status::Ok => Category::Model,
+            Status::Warning => Category::Warning,
+            Status::Discard => Category::Discard,
+            Status::Error => Category::Error,
+            Status::Fatal => Category::Fatal,
         }
     }
 
@@ -75,28 +76,24 @@ impl Category {
     }
 }
 
+/// Where a version's layer sends a message: the master's callback, in the
+/// form its version of the standard gives it.
+pub trait Sink: Send {
+    /// Sends `message` of `category`, explaining a call's `status`.
+    fn send(&self, status: Status, category: &CStr, message: &CStr);
+}
+
 /// The master's logger and which categories it wants.
 pub struct Logger {
-    callback: Fmi2CallbackLogger,
-    environment: Fmi2ComponentEnvironment,
-    instance_name: CString,
+    /// `None`: the master gave no callback.
+    sink: Option<Box<dyn Sink>>,
     enabled: [bool; Category::ALL.len()],
 }
 
-// The environment pointer is the master's; we only hand it back to it.
-unsafe impl Send for Logger {}
-
 impl Logger {
-    pub fn new(
-        callback: Fmi2CallbackLogger,
-        environment: Fmi2ComponentEnvironment,
-        instance_name: &str,
-        logging_on: bool,
-    ) -> Self {
+    pub fn new(sink: Option<Box<dyn Sink>>, logging_on: bool) -> Self {
         Self {
-            callback,
-            environment,
-            instance_name: c_string(instance_name),
+            sink,
             enabled: [logging_on; Category::ALL.len()],
         }
     }
@@ -114,37 +111,25 @@ impl Logger {
     /// Whether a message of `category` would reach the master. Errors always do:
     /// a master that switched debug logging off still needs to know why a call failed.
     pub fn wants(&self, category: Category) -> bool {
-        self.callback.is_some()
+        self.sink.is_some()
             && (self.enabled[category as usize]
                 || matches!(category, Category::Error | Category::Fatal))
     }
 
-    /// Sends `message` under `category`, with a `"%s"` format so that a `%` in
-    /// the message is printed, never interpreted.
+    /// Sends `message` under `category`.
     pub fn log(&self, category: Category, message: &str) {
         if !self.wants(category) {
             return;
         }
-        if let Some(callback) = self.callback {
+        if let Some(sink) = &self.sink {
             let text = c_string(message);
             let name = c_string(category.name());
-            // SAFETY: every pointer is a valid NUL-terminated string that lives
-            // for the duration of the call; the format consumes exactly one %s.
-            unsafe {
-                callback(
-                    self.environment,
-                    self.instance_name.as_ptr(),
-                    category.status() as c_int,
-                    name.as_ptr(),
-                    c"%s".as_ptr(),
-                    text.as_ptr(),
-                );
-            }
+            sink.send(category.status(), &name, &text);
         }
     }
 }
 
 /// `text` as a C string; interior NULs (which C cannot carry) become `?`.
-fn c_string(text: &str) -> CString {
+pub fn c_string(text: &str) -> CString {
     CString::new(text.replace('\0', "?")).unwrap_or_default()
 }

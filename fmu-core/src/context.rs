@@ -4,17 +4,29 @@
 //! it and neither the other.
 
 use crate::logger::{Category, Logger};
-use crate::state::Function;
-use crate::types::Fmi2Status;
+use crate::Status;
 use std::fmt::Display;
 
 /// What a call has to say while it runs: information and warnings go to the
 /// logger, and a warning raises the call's status.
 pub struct Context<'a> {
-    pub(crate) logger: &'a mut Logger,
-    pub(crate) function: Function,
+    logger: &'a mut Logger,
+    /// The name of the API function being run (`fmi2DoStep`), which starts
+    /// every message.
+    function: &'static str,
     /// The call's status so far: a warning raises it.
-    pub(crate) status: Fmi2Status,
+    status: Status,
+}
+
+impl<'a> Context<'a> {
+    /// The context of a call of `function` (its C name), logging to `logger`.
+    pub fn new(logger: &'a mut Logger, function: &'static str) -> Self {
+        Self {
+            logger,
+            function,
+            status: Status::Ok,
+        }
+    }
 }
 
 impl Context<'_> {
@@ -23,9 +35,14 @@ impl Context<'_> {
         self.logger
     }
 
-    /// The API function being run.
-    pub fn function(&self) -> Function {
+    /// The C name of the API function being run.
+    pub fn function(&self) -> &'static str {
         self.function
+    }
+
+    /// The call's status so far (Ok, or Warning after a warning).
+    pub fn status(&self) -> Status {
+        self.status
     }
 
     /// Whether model information would be logged (to skip formatting it).
@@ -36,21 +53,17 @@ impl Context<'_> {
     /// Logs information under `logModel`.
     pub fn info(&mut self, message: impl Display) {
         if self.logger.wants(Category::Model) {
-            self.logger.log(
-                Category::Model,
-                &format!("{}: {message}", self.function.name()),
-            );
+            self.logger
+                .log(Category::Model, &format!("{}: {message}", self.function));
         }
     }
 
-    /// Logs a warning; the call returns at least fmi2Warning.
+    /// Logs a warning; the call returns at least Warning.
     pub fn warning(&mut self, message: impl Display) {
-        self.status = self.status.max(Fmi2Status::Warning);
+        self.status = self.status.max(Status::Warning);
         if self.logger.wants(Category::Warning) {
-            self.logger.log(
-                Category::Warning,
-                &format!("{}: {message}", self.function.name()),
-            );
+            self.logger
+                .log(Category::Warning, &format!("{}: {message}", self.function));
         }
     }
 }

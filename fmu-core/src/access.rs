@@ -4,7 +4,6 @@
 //! access is an array load and a few comparisons, with no search and no
 //! decoding of the table on the path of every value.
 
-use crate::state::{States, BEFORE_INITIALIZED, REAL_WRITABLE};
 use crate::table::{Causality, Variability};
 
 /// The type of value an access function handles.
@@ -35,8 +34,9 @@ pub struct Entry {
     pub slot: u16,
     pub access: Access,
     pub causality: Causality,
-    /// The states in which `fmi2Set*` may set it.
-    pub settable: States,
+    /// When `fmi2Set*` may set it: each version's state machine has the
+    /// states of each kind.
+    pub settable: Settable,
     /// The values a set accepts: `min ≤ v ≤ max` (parameters: finite in the
     /// table's range; Integers and Enumerations: their range or items).
     pub min: f64,
@@ -49,11 +49,22 @@ pub struct Entry {
     pub any: bool,
 }
 
-const fn settable(causality: Causality, variability: Variability) -> States {
+/// When a variable may be set, whatever the version's state machine.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Settable {
+    /// Outputs and calculated parameters.
+    Never,
+    /// Fixed parameters: until initialization ends.
+    BeforeInitialized,
+    /// Tunable parameters and inputs: wherever a Real may be written.
+    Writable,
+}
+
+const fn settable(causality: Causality, variability: Variability) -> Settable {
     match (causality, variability) {
-        (Causality::Output | Causality::CalculatedParameter, _) => States::NONE,
-        (Causality::Parameter, Variability::Fixed) => BEFORE_INITIALIZED,
-        _ => REAL_WRITABLE,
+        (Causality::Output | Causality::CalculatedParameter, _) => Settable::Never,
+        (Causality::Parameter, Variability::Fixed) => Settable::BeforeInitialized,
+        _ => Settable::Writable,
     }
 }
 
@@ -125,7 +136,6 @@ impl Entry {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::state::State;
 
     #[test]
     fn parameters_are_finite_and_inputs_anything_within_their_range() {
@@ -152,9 +162,9 @@ mod tests {
         for v in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, -3.0, 1e308] {
             assert!(u.accepts(v), "{v}");
         }
-        assert!(p.settable.contains(State::InitializationMode));
-        assert!(!p.settable.contains(State::StepComplete));
-        assert!(u.settable.contains(State::ContinuousTimeMode));
+        // (which states each kind means: the versions' `state` tests)
+        assert_eq!(p.settable, Settable::BeforeInitialized);
+        assert_eq!(u.settable, Settable::Writable);
         assert!(u.any && !p.any);
         // an input with a range: no shortcut, NaN and ±inf still accepted
         let r = Entry::real(
