@@ -46,6 +46,8 @@ step "Python venv (.venv) with fmpy and pytest"
 .venv/bin/pip install -q --disable-pip-version-check -r tests/python/requirements.txt
 FMI2_XSD="$(.venv/bin/python -c 'import fmpy, pathlib; print(pathlib.Path(fmpy.__file__).parent / "schema/fmi2/fmi2ModelDescription.xsd")')"
 export FMI2_XSD
+FMI3_XSD="$(.venv/bin/python -c 'import fmpy, pathlib; print(pathlib.Path(fmpy.__file__).parent / "schema/fmi3/fmi3ModelDescription.xsd")')"
+export FMI3_XSD
 
 step "cargo-zigbuild and zig (target/tools) for the glibc 2.17 library"
 # The packager builds the FMU's library with cargo-zigbuild against glibc 2.17

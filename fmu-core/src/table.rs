@@ -18,6 +18,18 @@ pub enum Causality {
     Output,
 }
 
+impl Causality {
+    /// The attribute's value in modelDescription.xml (the same in FMI 2.0 and 3.0).
+    pub fn name(self) -> &'static str {
+        match self {
+            Causality::Parameter => "parameter",
+            Causality::CalculatedParameter => "calculatedParameter",
+            Causality::Input => "input",
+            Causality::Output => "output",
+        }
+    }
+}
+
 /// When a variable may change (FMI 2.0 `variability`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Variability {
@@ -25,6 +37,16 @@ pub enum Variability {
     Fixed,
     /// Changes at any time.
     Continuous,
+}
+
+impl Variability {
+    /// The attribute's value in modelDescription.xml (the same in FMI 2.0 and 3.0).
+    pub fn name(self) -> &'static str {
+        match self {
+            Variability::Fixed => "fixed",
+            Variability::Continuous => "continuous",
+        }
+    }
 }
 
 /// The type of a variable and its type-specific attributes.
@@ -240,6 +262,15 @@ impl Description {
     /// The variable called `name`, if any.
     pub fn by_name(&self, name: &str) -> Option<&'static Variable> {
         self.variables.iter().find(|v| v.name == name)
+    }
+
+    /// The continuous state whose derivative is the variable called `derivative`, if any.
+    pub fn state_of(&self, derivative: &str) -> Option<&'static Variable> {
+        let s = self
+            .continuous_states
+            .iter()
+            .find(|s| s.derivative == derivative)?;
+        self.by_name(s.state)
     }
 
     /// The Enumeration type called `name`, if any.

@@ -2,7 +2,7 @@
 //! how to use it, and its variables, rendered from its variable table.
 
 use achilles::variables;
-use fmi2::table::{Causality, Description, Kind, Variability};
+use fmi2::table::{Causality, Description, Kind};
 use std::fmt::Write as _;
 
 fn escape(text: &str) -> String {
@@ -10,22 +10,6 @@ fn escape(text: &str) -> String {
         .replace('<', "&lt;")
         .replace('>', "&gt;")
         .replace('"', "&quot;")
-}
-
-fn causality(c: Causality) -> &'static str {
-    match c {
-        Causality::Parameter => "parameter",
-        Causality::CalculatedParameter => "calculatedParameter",
-        Causality::Input => "input",
-        Causality::Output => "output",
-    }
-}
-
-fn variability(v: Variability) -> &'static str {
-    match v {
-        Variability::Fixed => "fixed",
-        Variability::Continuous => "continuous",
-    }
 }
 
 /// A table's rows as plain-text cells, `code` marked with backticks, rendered by
@@ -129,8 +113,8 @@ fn variable_cells(table: &Description) -> Cells {
             format!("`{}`", v.name),
             v.vr.to_string(),
             ty.to_string(),
-            causality(v.causality).to_string(),
-            variability(v.variability).to_string(),
+            v.causality.name().to_string(),
+            v.variability.name().to_string(),
             unit,
             start,
             v.description.to_string(),

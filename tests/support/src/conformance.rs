@@ -23,14 +23,24 @@ pub fn assert_exports_the_standard_functions(library: &Path) {
 /// The schema from `FMI2_XSD`, or `None` (after saying why, a failure under `CI=true`)
 /// when the check cannot run.
 pub fn fmi2_schema() -> Option<PathBuf> {
-    let Some(xsd) = std::env::var_os("FMI2_XSD") else {
-        crate::cannot_run(
-            "FMI2_XSD not set (point it to fmi2ModelDescription.xsd to run this check)",
-        );
+    schema_from("FMI2_XSD", "fmi2ModelDescription.xsd")
+}
+
+/// The FMI 3.0 schema from `FMI3_XSD` (fmpy's `schema/fmi3/fmi3ModelDescription.xsd`,
+/// as `tests/all.sh` sets it), or `None` as for [`fmi2_schema`].
+pub fn fmi3_schema() -> Option<PathBuf> {
+    schema_from("FMI3_XSD", "fmi3ModelDescription.xsd")
+}
+
+fn schema_from(variable: &str, file: &str) -> Option<PathBuf> {
+    let Some(xsd) = std::env::var_os(variable) else {
+        crate::cannot_run(&format!(
+            "{variable} not set (point it to {file} to run this check)"
+        ));
         return None;
     };
     let xsd = PathBuf::from(xsd);
-    assert!(xsd.is_file(), "FMI2_XSD={} is not a file", xsd.display());
+    assert!(xsd.is_file(), "{variable}={} is not a file", xsd.display());
     Some(xsd)
 }
 
@@ -43,7 +53,7 @@ pub fn assert_schema_valid(xsd: &Path, file: &Path) {
         .arg(file)
         .output()
         .unwrap_or_else(|e| {
-            panic!("FMI2_XSD is set but xmllint cannot run ({e}); install libxml2-utils")
+            panic!("a schema is set but xmllint cannot run ({e}); install libxml2-utils")
         });
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert!(
