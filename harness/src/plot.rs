@@ -7,13 +7,14 @@
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use resvg::{tiny_skia, usvg};
+use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, OnceLock};
 
 /// DejaVu Sans 2.37 (Debian's fonts-dejavu-core), the PNGs' font.
 const FONT: &[u8] = include_bytes!("../fonts/DejaVuSans.ttf");
 /// Pixels per SVG unit of the PNGs: 900 × 500 charts become 1350 × 750 pixels (about
-/// 0.5 MB each, most of it the mesh's anti-aliased lines).
+/// 0.45 MB each), the width the HTML reports show them at.
 const PNG_SCALE: f32 = 1.5;
 
 /// One line of a chart.
@@ -76,28 +77,111 @@ fn fonts() -> Arc<usvg::fontdb::Database> {
 /// Renders the SVG file `svg` as a PNG beside it (same name, `.png`), white behind.
 pub fn svg_to_png(svg: &Path) -> Result<PathBuf, String> {
     let png = svg.with_extension("png");
+    let text = std::fs::read_to_string(svg)
+        .map_err(|e| format!("cannot render {}: {e}", png.display()))?;
+    write_png(&text, &png)?;
+    Ok(png)
+}
+
+/// Renders the SVG text `svg` as the PNG file `png`, white behind, in 8-bit RGB (the
+/// chart is opaque: an alpha channel would only add a quarter to the file).
+fn write_png(svg: &str, png: &Path) -> Result<(), String> {
     let err = |e: &dyn std::fmt::Display| format!("cannot render {}: {e}", png.display());
-    let text = std::fs::read_to_string(svg).map_err(|e| err(&e))?;
+    CANVAS.with_borrow_mut(|canvas| {
+        let pixmap = rasterise(&for_resvg(svg), canvas).map_err(|e| err(&e))?;
+        let rgb: Vec<u8> = pixmap
+            .pixels()
+            .iter()
+            .flat_map(|p| [p.red(), p.green(), p.blue()])
+            .collect();
+        let file = std::fs::File::create(png).map_err(|e| err(&e))?;
+        let mut encoder = png::Encoder::new(
+            std::io::BufWriter::new(file),
+            pixmap.width(),
+            pixmap.height(),
+        );
+        encoder.set_color(png::ColorType::Rgb);
+        encoder.set_depth(png::BitDepth::Eight);
+        // fdeflate's: an eighth of the default level's instructions on these charts, the
+        // files no larger than the RGBA ones at the default level were
+        encoder.set_compression(png::Compression::Fast);
+        let mut writer = encoder.write_header().map_err(|e| err(&e))?;
+        writer.write_image_data(&rgb).map_err(|e| err(&e))?;
+        writer.finish().map_err(|e| err(&e))
+    })
+}
+
+thread_local! {
+    /// The pixels the charts are rendered into, kept for the next chart of the same size.
+    static CANVAS: std::cell::RefCell<Option<tiny_skia::Pixmap>> =
+        const { std::cell::RefCell::new(None) };
+}
+
+/// The SVG text `svg` rendered at [`PNG_SCALE`] into `canvas` (allocated when it is not
+/// of the chart's size), white behind.
+fn rasterise<'c>(
+    svg: &str,
+    canvas: &'c mut Option<tiny_skia::Pixmap>,
+) -> Result<&'c tiny_skia::Pixmap, String> {
     let options = usvg::Options {
         fontdb: fonts(),
         ..usvg::Options::default()
     };
-    let tree = usvg::Tree::from_str(&text, &options).map_err(|e| err(&e))?;
+    let tree = usvg::Tree::from_str(svg, &options).map_err(|e| e.to_string())?;
     let size = tree
         .size()
         .to_int_size()
         .scale_by(PNG_SCALE)
-        .ok_or_else(|| err(&"the chart has no size"))?;
-    let mut pixmap = tiny_skia::Pixmap::new(size.width(), size.height())
-        .ok_or_else(|| err(&format!("{} × {} pixels", size.width(), size.height())))?;
+        .ok_or("the chart has no size")?;
+    let (w, h) = (size.width(), size.height());
+    if canvas
+        .as_ref()
+        .is_none_or(|c| (c.width(), c.height()) != (w, h))
+    {
+        *canvas = None;
+    }
+    let pixmap = match canvas {
+        Some(pixmap) => pixmap,
+        None => {
+            canvas.insert(tiny_skia::Pixmap::new(w, h).ok_or_else(|| format!("{w} × {h} pixels"))?)
+        }
+    };
     pixmap.fill(tiny_skia::Color::WHITE);
     resvg::render(
         &tree,
         tiny_skia::Transform::from_scale(PNG_SCALE, PNG_SCALE),
         &mut pixmap.as_mut(),
     );
-    pixmap.save_png(&png).map_err(|e| err(&e))?;
-    Ok(png)
+    Ok(pixmap)
+}
+
+/// `svg` prepared for resvg: the opacities given to the paints ([`paint_opacity`]), and
+/// the grid's and ticks' lines (plotters' only `<line>`s, all of them horizontal or
+/// vertical) drawn with crisp edges: whole pixels, not anti-aliased, in a third of the
+/// instructions of the supersampled strokes.
+fn for_resvg(svg: &str) -> String {
+    paint_opacity(svg).replace("<line ", "<line shape-rendering=\"crispEdges\" ")
+}
+
+/// `svg` with each element's `opacity` given to its paint (`fill-opacity`,
+/// `stroke-opacity`): the same picture, for plotters paints every element with a fill or a
+/// stroke, never both, while resvg composites an element's `opacity` through a layer of
+/// its own (a third of the time of a chart's 170 translucent grid lines). Plotters escapes
+/// `"` in text, so the attribute is never matched inside a label.
+fn paint_opacity(svg: &str) -> String {
+    const ATTRIBUTE: &str = " opacity=\"";
+    let mut out = String::with_capacity(svg.len() + svg.len() / 4);
+    let mut rest = svg;
+    while let Some(at) = rest.find(ATTRIBUTE) {
+        let value = &rest[at + ATTRIBUTE.len()..];
+        let Some(len) = value.find('"') else { break };
+        out.push_str(&rest[..at]);
+        let value = &value[..len];
+        let _ = write!(out, " fill-opacity=\"{value}\" stroke-opacity=\"{value}\"");
+        rest = &rest[at + ATTRIBUTE.len() + len + 1..];
+    }
+    out.push_str(rest);
+    out
 }
 
 /// The corner of the plot whose box (a third of the width, a quarter of the height) holds
@@ -144,6 +228,39 @@ fn segments(series: &Series) -> Vec<Vec<(f64, f64)>> {
         runs.pop();
     }
     runs
+}
+
+/// The points of the line through `points` that draw it at the plot's resolution: of each
+/// run of consecutive points in one pixel column (`column`: plotters puts every point on
+/// the SVG's whole units), the first, the lowest, the highest and the last, in their order.
+/// The line through them covers the same stretch of the column and enters and leaves it
+/// the same way, so a spike one sample wide stays (taking every n-th point would lose it);
+/// a cosim's 20,001 samples become at most four per column.
+fn per_column(points: &[(f64, f64)], column: impl Fn(&(f64, f64)) -> i32) -> Vec<(f64, f64)> {
+    let mut kept = Vec::new();
+    let mut rest = points;
+    while let Some(first) = rest.first() {
+        let c = column(first);
+        let n = rest
+            .iter()
+            .position(|p| column(p) != c)
+            .unwrap_or(rest.len());
+        let run = &rest[..n];
+        let by_y = |a: &&(f64, f64), b: &&(f64, f64)| a.1.total_cmp(&b.1);
+        let low = run.iter().enumerate().min_by(|a, b| by_y(&a.1, &b.1));
+        let high = run.iter().enumerate().max_by(|a, b| by_y(&a.1, &b.1));
+        let mut picks = [0, low.map_or(0, |l| l.0), high.map_or(0, |h| h.0), n - 1];
+        picks.sort_unstable();
+        let mut last = None;
+        for i in picks {
+            if last != Some(i) {
+                kept.push(run[i]);
+                last = Some(i);
+            }
+        }
+        rest = &rest[n..];
+    }
+    kept
 }
 
 /// A stretch of the x axis shaded behind the lines, e.g. a stance from foot strike to
@@ -223,6 +340,16 @@ impl<'a> Chart<'a> {
 
     /// Writes the chart as SVG to `path`, and as a PNG beside it; returns the PNG's path.
     pub fn draw(&self, path: &Path) -> Result<PathBuf, String> {
+        let svg = self.svg(path, true)?;
+        std::fs::write(path, &svg).map_err(|e| cannot_draw(path, &e))?;
+        let png = path.with_extension("png");
+        write_png(&svg, &png)?;
+        Ok(png)
+    }
+
+    /// The chart's SVG text (`path` names it in errors); each line reduced to what its
+    /// pixel columns draw ([`per_column`]) when `reduce`.
+    fn svg(&self, path: &Path, reduce: bool) -> Result<String, String> {
         let err = |e: &dyn std::fmt::Display| cannot_draw(path, e);
         let (x0, x1) = range(self.series.iter().flat_map(|s| s.x.iter().copied()));
         let (y0, y1) = range(
@@ -231,7 +358,8 @@ impl<'a> Chart<'a> {
                 .flat_map(|s| s.y.iter().copied())
                 .chain(self.bands.iter().flat_map(|b| [b.low, b.high])),
         );
-        let root = SVGBackend::new(path, (900, 500)).into_drawing_area();
+        let mut svg = String::new();
+        let root = SVGBackend::with_string(&mut svg, (900, 500)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| err(&e))?;
         let mut chart = ChartBuilder::on(&root)
             .caption(self.title, ("sans-serif", 20))
@@ -248,7 +376,7 @@ impl<'a> Chart<'a> {
             .map_err(|e| err(&e))?;
         self.draw_spans(&mut chart, (x0, x1), (y0, y1), path)?;
         self.draw_bands(&mut chart, (x0, x1), path)?;
-        self.draw_lines(&mut chart, path)?;
+        self.draw_lines(&mut chart, path, reduce)?;
         chart
             .configure_series_labels()
             .position(legend_corner(self.series, (x0, x1), (y0, y1)))
@@ -259,7 +387,7 @@ impl<'a> Chart<'a> {
         root.present().map_err(|e| err(&e))?;
         drop(chart);
         drop(root);
-        svg_to_png(path)
+        Ok(svg)
     }
 
     /// The spans, shaded over the plot's x range `x` and full height `y`, one legend
@@ -321,12 +449,17 @@ impl<'a> Chart<'a> {
         Ok(())
     }
 
-    /// The series, solid or dashed, broken where a value is missing.
-    fn draw_lines(&self, chart: &mut Plot, path: &Path) -> Result<(), String> {
+    /// The series, solid or dashed, broken where a value is missing; each piece reduced
+    /// to what its pixel columns draw when `reduce`.
+    fn draw_lines(&self, chart: &mut Plot, path: &Path, reduce: bool) -> Result<(), String> {
         for (i, s) in self.series.iter().enumerate() {
             let colour = colour(self.colours.get(i).copied().unwrap_or(i));
             let style = colour.stroke_width(2);
             for (k, points) in segments(s).into_iter().enumerate() {
+                let points = match reduce {
+                    true => per_column(&points, |p| chart.backend_coord(p).0),
+                    false => points,
+                };
                 let drawn = if s.dashed {
                     chart.draw_series(DashedLineSeries::new(points, 6, 4, style))
                 } else {
@@ -495,5 +628,171 @@ mod tests {
         let second = (runs[1].1 - runs[1].0) as f64 / plot;
         assert!((first - 2.0 / 11.0).abs() < 0.01, "{first}");
         assert!((second - 2.5 / 11.0).abs() < 0.01, "{second}");
+    }
+    /// The blue line's polyline points in the SVG text `svg`.
+    fn blue_points(svg: &str) -> Vec<(i32, i32)> {
+        let (r, g, b) = palette(0);
+        let stroke = format!("stroke=\"#{r:02X}{g:02X}{b:02X}\"");
+        let line = svg
+            .lines()
+            .find(|l| l.contains("<polyline") && l.contains(&stroke))
+            .expect("the blue line");
+        let points = line.split("points=\"").nth(1).expect("points");
+        let points = &points[..points.find('"').expect("closed")];
+        points
+            .split_whitespace()
+            .map(|p| {
+                let (x, y) = p.split_once(',').expect("x,y");
+                (x.parse().expect("x"), y.parse().expect("y"))
+            })
+            .collect()
+    }
+
+    /// 20,000 samples of a sine with a spike up and a dip down one sample wide: the line
+    /// reduced to its pixel columns is at most 4 points a column, spans the same extent of
+    /// the SVG (the spike and the dip kept, which every 25th sample, the same count, loses)
+    /// and draws the same PNG pixels as all 20,000.
+    #[test]
+    fn a_line_reduced_to_its_pixel_columns_draws_the_same_picture() {
+        let n = 20_000;
+        let x: Vec<f64> = (0..n).map(|i| i as f64 * 1e-4).collect();
+        let mut y: Vec<f64> = x.iter().map(|t| (40.0 * t).sin()).collect();
+        y[7_777] = 3.0;
+        y[12_345] = -2.0;
+        let every_25th = y
+            .iter()
+            .step_by(25)
+            .fold(f64::NEG_INFINITY, |m, &v| m.max(v));
+        assert!(every_25th < 1.0, "{every_25th}: the spike would be lost");
+        let series = [Series {
+            name: "spiky",
+            x: &x,
+            y: &y,
+            dashed: false,
+        }];
+        let chart = Chart::new("Spikes", "t", "y", &series);
+        let path = Path::new("spikes.svg");
+        let full = chart.svg(path, false).expect("full");
+        let reduced = chart.svg(path, true).expect("reduced");
+        let (all, kept) = (blue_points(&full), blue_points(&reduced));
+        assert_eq!(all.len(), n);
+        let columns = 1 + all.last().expect("a point").0 - all[0].0;
+        assert!(
+            kept.len() <= 4 * columns as usize,
+            "{} of {columns}",
+            kept.len()
+        );
+        let extent = |p: &[(i32, i32)]| {
+            p.iter()
+                .fold((i32::MAX, i32::MIN, i32::MAX, i32::MIN), |e, &(x, y)| {
+                    (e.0.min(x), e.1.max(x), e.2.min(y), e.3.max(y))
+                })
+        };
+        assert_eq!(extent(&kept), extent(&all));
+        let (mut a, mut b) = (None, None);
+        let full = rasterise(&for_resvg(&full), &mut a).expect("full PNG");
+        let reduced = rasterise(&for_resvg(&reduced), &mut b).expect("reduced PNG");
+        let differ = full
+            .pixels()
+            .iter()
+            .zip(reduced.pixels())
+            .filter(|(p, q)| {
+                let d = |u: u8, v: u8| (i32::from(u) - i32::from(v)).abs();
+                d(p.red(), q.red())
+                    .max(d(p.green(), q.green()))
+                    .max(d(p.blue(), q.blue()))
+                    > 8
+            })
+            .count();
+        assert_eq!(differ, 0, "pixels that differ by more than 8 levels");
+    }
+
+    /// A chart with translucent grid lines, spans and a band: its opacities given to the
+    /// paints render the same pixels (to 4 levels of 255) as resvg's layer per element.
+    #[test]
+    fn the_opacity_of_the_paint_is_the_opacity_of_the_element() {
+        let x = [0.0, 10.0];
+        let y = [0.0, 10.0];
+        let series = [Series {
+            name: "rising",
+            x: &x,
+            y: &y,
+            dashed: true,
+        }];
+        let spans = [Span {
+            name: "stance",
+            start: 2.0,
+            end: 5.0,
+            colour: Some(LEFT),
+        }];
+        let bands = [Band {
+            name: "band",
+            low: 3.0,
+            high: 4.0,
+        }];
+        let chart = Chart::new("Opacity", "t", "y", &series)
+            .spans(&spans)
+            .bands(&bands);
+        let svg = chart.svg(Path::new("o.svg"), true).expect("svg");
+        assert!(svg.contains(" opacity=\"0.1\"") && !svg.contains("fill-opacity"));
+        let rewritten = paint_opacity(&svg);
+        assert!(
+            !rewritten.contains(" opacity="),
+            "every opacity given to the paint"
+        );
+        let (mut a, mut b) = (None, None);
+        let layered = rasterise(&svg, &mut a).expect("layers");
+        let painted = rasterise(&rewritten, &mut b).expect("paints");
+        let worst = layered
+            .pixels()
+            .iter()
+            .zip(painted.pixels())
+            .flat_map(|(p, q)| {
+                [
+                    (p.red(), q.red()),
+                    (p.green(), q.green()),
+                    (p.blue(), q.blue()),
+                ]
+            })
+            .map(|(u, v)| (i32::from(u) - i32::from(v)).abs())
+            .max();
+        // a layer rounds to 8 bits before it is composited: up to 4 levels of 255
+        assert!(worst.is_some_and(|w| w <= 4), "{worst:?}");
+    }
+
+    /// The PNG is 8-bit RGB (no alpha channel), and its grid lines are whole pixels: a row
+    /// across the middle of an empty plot holds the grid's greys (lines of opacity 0.1, 0.2,
+    /// and both where a bold line is drawn over a light one) and white, no anti-aliased
+    /// grey between them.
+    #[test]
+    fn the_png_is_rgb_and_its_grid_lines_are_whole_pixels() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let x = [0.0, 1.0];
+        let y = [0.0, 0.0];
+        let series = [Series {
+            name: "flat",
+            x: &x,
+            y: &y,
+            dashed: false,
+        }];
+        let png = Chart::new("Grid", "t", "y", &series)
+            .draw(&dir.path().join("grid.svg"))
+            .expect("drawn");
+        let bytes = std::fs::read(&png).expect("png");
+        // IHDR: bit depth 8, colour type 2 (truecolour without alpha)
+        assert_eq!((bytes[24], bytes[25]), (8, 2));
+        let pixmap = tiny_skia::Pixmap::load_png(&png).expect("a PNG");
+        let width = pixmap.width() as usize;
+        let row = &pixmap.pixels()[(pixmap.height() as usize / 3) * width..][..width];
+        // the plot's middle third, clear of the axis labels and the legend
+        let greys: std::collections::BTreeSet<u8> = row[width / 3..2 * width / 3]
+            .iter()
+            .map(|p| p.red())
+            .collect();
+        let grey = |covered: f64| (255.0 * covered) as u8;
+        let (light, bold, both) = (grey(0.9), grey(0.8), grey(0.9 * 0.8));
+        let allowed = |g: u8| [light, bold, both, 255].iter().any(|&a| g.abs_diff(a) <= 1);
+        assert!(greys.iter().all(|&g| allowed(g)), "{greys:?}");
+        assert!(greys.iter().any(|&g| g.abs_diff(light) <= 1), "{greys:?}");
     }
 }
