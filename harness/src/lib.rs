@@ -1,7 +1,6 @@
 //! The Achilles harness: steps any FMI 2.0 Co-Simulation FMU through its C ABI
 //! against recorded gait data.
 
-pub mod assignments;
 pub mod compare;
 pub mod cosim;
 pub mod demo;
@@ -17,5 +16,5 @@ pub mod versus;
 // Re-exported so that the paths `harness::input_file`, `harness::c3d`, … keep working.
 pub use fmi_importer as importer;
 pub use gait_data::{c3d, kinematics, recordings, signal, stance};
-pub use harness_base::{input_file, names};
+pub use harness_base::{assignments, input_file, names};
 pub use ssp_system as ssp;

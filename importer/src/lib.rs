@@ -18,6 +18,12 @@
 //! `.fmu` (or directory) and the entry in it, never the temporary folder, which is removed
 //! on every exit path.
 //!
+//! What a run of any FMU needs around those calls, knowing nothing of the model or of gait
+//! data: `name=value` settings typed and applied by the variable's type ([`Setting`]), the
+//! FMU's warnings and errors grouped by kind ([`FmuMessages`]), fmpy's grid of
+//! communication points ([`fmpy_grid`]) and the memory a run would hold ([`Memory`]), with
+//! their error [`SetupError`].
+//!
 //! [`raw`] gives the C types and the resolved function pointers for calls the safe API
 //! does not make (NULL pointers, bad arguments).
 //!
@@ -42,13 +48,23 @@ mod directory;
 #[cfg(all(unix, not(target_os = "macos")))]
 mod elf;
 mod error;
+mod grid;
 mod logger;
+mod messages;
 pub mod raw;
+mod settings;
+mod setup;
 mod unzip;
 
 pub use directory::refuse_duplicates;
 pub use error::{ErrorStatus, FmiError, FmiStatus, ImportError, Status};
+pub use grid::{
+    fmpy_grid, grid_points, isclose, try_vec, variable_steps, Memory, MAX_MEMORY_BYTES,
+};
 pub use logger::LogMessage;
+pub use messages::{message_kind, warning_categories, FmuMessage, FmuMessages, MAX_MESSAGE_KINDS};
+pub use settings::{enumeration_items, ResolvedSetting, Setting, Value};
+pub use setup::SetupError;
 pub use unzip::unzip_archive;
 pub use unzip::{UnzipLimits, MAX_ENTRIES, MAX_RATIO, MAX_TOTAL_BYTES, RATIO_FLOOR};
 

@@ -33,10 +33,9 @@ mod report;
 
 pub use report::{summary_text, write_results};
 
-use crate::importer::{FmiError, Fmu, ImportError, Instance, Status, VarType};
-use crate::run::{
-    fmpy_grid, warning_categories, FmuMessages, Memory, RunError, Setting, MAX_MEMORY_BYTES,
-};
+use crate::importer::MAX_MEMORY_BYTES;
+use crate::importer::{fmpy_grid, warning_categories, FmuMessages, Memory, Setting};
+use crate::importer::{FmiError, Fmu, ImportError, Instance, SetupError, Status, VarType};
 use crate::ssp::units::{self, Conversion, Unit};
 use crate::ssp::{ConnectorKind, LinearTransformation, Ssp, SspError};
 use graph::{Edge, Feedthrough};
@@ -194,7 +193,7 @@ pub enum CosimError {
         error: ImportError,
     },
     /// A parameter binding's value does not fit its variable.
-    Setting(RunError),
+    Setting(SetupError),
     /// A call into an FMU failed.
     Fmi {
         /// The component.

@@ -167,8 +167,8 @@ fn read_settings(
 ) -> Result<HashMap<String, ResolvedSetting>, FitError> {
     let mut settings = HashMap::new();
     if let Some(path) = &recorded.parameters {
-        for s in Setting::read_file(path).map_err(run_error)? {
-            let resolved = s.resolve(fmu).map_err(run_error)?;
+        for s in Setting::read_file(path).map_err(|e| run_error(e.into()))? {
+            let resolved = s.resolve(fmu).map_err(|e| run_error(e.into()))?;
             settings.insert(resolved.name.clone(), resolved);
         }
     }

@@ -4,8 +4,8 @@
 //! OpenSim's ankle moment.
 
 use super::error::RunError;
-use super::settings::Setting;
 use super::RunConfig;
+use crate::importer::Setting;
 use crate::input_file::{Limit, HAND_WRITTEN_BYTES};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};

@@ -1,7 +1,7 @@
 //! The one error type of `harness run`.
 
 use crate::compare::CompareError;
-use crate::importer::{FmiError, ImportError};
+use crate::importer::{FmiError, ImportError, SetupError};
 use crate::recordings::RecordingError;
 use std::fmt;
 use std::path::PathBuf;
@@ -129,6 +129,17 @@ impl std::error::Error for RunError {}
 impl From<RecordingError> for RunError {
     fn from(error: RecordingError) -> Self {
         RunError::Recording(error)
+    }
+}
+
+/// Each variant into this one's of the same name, whose text is the same.
+impl From<SetupError> for RunError {
+    fn from(error: SetupError) -> Self {
+        match error {
+            SetupError::Setting { origin, message } => RunError::Setting { origin, message },
+            SetupError::Config(message) => RunError::Config(message),
+            other => RunError::Config(other.to_string()),
+        }
     }
 }
 

@@ -3,7 +3,7 @@
 
 use super::error::{Origin, RunError};
 use super::RunConfig;
-use crate::importer::Fmu;
+use crate::importer::{fmpy_grid, grid_points, isclose, try_vec, variable_steps, Fmu, Memory};
 use crate::names::{close_names, resembles};
 use crate::recordings::{Mapping, MappingEntry, Recording, RecordingError};
 use model_description::{Causality, VariableKind};
@@ -171,7 +171,7 @@ impl Inputs {
         let columns = raw.iter().map(|r| r.columns.len()).sum();
         let window = (config.start_time, config.stop_time);
         let time = time_base(fmu, &raw[0], config.step, window, |points| {
-            memory_needed(points, fed, output_count(fmu), columns).check(config.max_memory)
+            Ok(memory_needed(points, fed, output_count(fmu), columns).check(config.max_memory)?)
         })?;
         let recordings = on_time_base(&raw, &time, &window_text(window, &first_file))?;
         let sources = Sources {
@@ -490,7 +490,7 @@ fn stepped_points(
     if let Some(stop) = stop {
         let points = grid_points(t0, stop, step);
         check(points)?;
-        return fmpy_grid(t0, stop, step, variable_steps(fmu), points);
+        return Ok(fmpy_grid(t0, stop, step, variable_steps(fmu), points)?);
     }
     let t1 = first.time[first.len() - 1];
     let steps = ((t1 - t0) / step + 1e-9).floor();
@@ -548,86 +548,6 @@ fn check_step(step: f64) -> Result<(), RunError> {
     }
 }
 
-/// Python's `math.isclose(a, b)` with its defaults (relative 1e-9, no absolute
-/// tolerance), which fmpy's stepping loop uses.
-fn isclose(a: f64, b: f64) -> bool {
-    a == b || (a - b).abs() <= 1e-9 * a.abs().max(b.abs())
-}
-
-/// The FMU can take communication steps of different sizes.
-fn variable_steps(fmu: &Fmu) -> bool {
-    fmu.description()
-        .co_simulation
-        .as_ref()
-        .and_then(|cs| cs.can_handle_variable_communication_step_size)
-        .unwrap_or(false)
-}
-
-/// An upper bound on the points of [`fmpy_grid`], for the memory check (as f64: a
-/// tiny step must not overflow).
-fn grid_points(start: f64, stop: f64, step: f64) -> f64 {
-    ((stop - start) / step).floor().max(0.0) + 2.0
-}
-
-/// fmpy's communication points (`simulate_fmu`, Co-Simulation): `t_k = start + k·step`
-/// (a product, so no rounding accumulates) while `t_k` is short of `stop`; a `t_k`
-/// within `math.isclose` of `stop` is the last point. When `stop` is not on the grid,
-/// the last step is shortened to end at `stop` if the FMU can handle a variable step
-/// (`canHandleVariableCommunicationStepSize`), else the run ends at the last `t_k`
-/// before `stop`. `points` (from `grid_points`) is reserved up front.
-pub fn fmpy_grid(
-    start: f64,
-    stop: f64,
-    step: f64,
-    variable: bool,
-    points: f64,
-) -> Result<Vec<f64>, RunError> {
-    let mut time = try_vec(points as usize)?;
-    time.push(start);
-    let mut k = 0u64;
-    while let Some(&t) = time.last() {
-        if t > stop || isclose(t, stop) {
-            break;
-        }
-        let regular = start + (k + 1) as f64 * step;
-        let next = if regular > stop && !isclose(regular, stop) {
-            if !variable {
-                break;
-            }
-            stop
-        } else {
-            regular
-        };
-        if next <= t {
-            return Err(RunError::Config(format!(
-                "--step {step} s is too small to advance from t = {t} s in double precision"
-            )));
-        }
-        time.push(next);
-        k += 1;
-    }
-    if time.len() < 2 {
-        return Err(RunError::Config(format!(
-            "--step {step} s is longer than the run ({start} s to {stop} s) and the FMU \
-             cannot shorten its last step (canHandleVariableCommunicationStepSize is not \
-             true)"
-        )));
-    }
-    Ok(time)
-}
-
-/// An empty Vec with room for `n`, or an error instead of an abort.
-pub(super) fn try_vec<T>(n: usize) -> Result<Vec<T>, RunError> {
-    let mut v = Vec::new();
-    v.try_reserve_exact(n).map_err(|e| {
-        RunError::Config(format!(
-            "cannot allocate room for {n} values ({e}): use a larger --step or a shorter \
-             --stop-time"
-        ))
-    })?;
-    Ok(v)
-}
-
 /// The numeric outputs the run records.
 fn output_count(fmu: &Fmu) -> usize {
     fmu.description()
@@ -651,57 +571,6 @@ pub fn memory_needed(points: f64, inputs: usize, outputs: usize, columns: usize)
              recording column(s)"
         ),
     )
-}
-
-/// The memory a run needs, from [`memory_needed`] (or [`Memory::new`] for another kind
-/// of run, e.g. `harness cosim`).
-#[derive(Debug, Clone, PartialEq)]
-pub struct Memory {
-    /// Communication points.
-    pub points: f64,
-    /// What is held per point, for the message: "time, 2 input(s) …".
-    pub held: String,
-    /// Bytes in all.
-    pub bytes: f64,
-}
-
-impl Memory {
-    /// `points` communication points of `per_point` values of 8 bytes; `held` says what
-    /// they are.
-    pub fn new(points: f64, per_point: usize, held: String) -> Memory {
-        Memory {
-            points,
-            held,
-            bytes: points * per_point as f64 * 8.0,
-        }
-    }
-
-    /// An error naming the figures when more than `limit` bytes.
-    pub fn check(&self, limit: u64) -> Result<(), RunError> {
-        if self.bytes <= limit as f64 {
-            return Ok(());
-        }
-        Err(RunError::Config(format!(
-            "the run would hold {} for {:.0} communication points ({}, 8 bytes each), more \
-             than the limit of {} (--max-memory {} MB): use a larger --step or a shorter \
-             --stop-time, or raise --max-memory",
-            bytes_text(self.bytes),
-            self.points,
-            self.held,
-            bytes_text(limit as f64),
-            limit / (1 << 20)
-        )))
-    }
-}
-
-fn bytes_text(bytes: f64) -> String {
-    const GIB: f64 = (1u64 << 30) as f64;
-    const MIB: f64 = (1u64 << 20) as f64;
-    if bytes >= GIB {
-        format!("{:.1} GiB", bytes / GIB)
-    } else {
-        format!("{:.1} MiB", bytes / MIB)
-    }
 }
 
 /// An error unless `recording` spans `t0`..`t1` (to within half its printed time

@@ -34,29 +34,23 @@ pub mod lab;
 pub mod markers;
 pub mod masses;
 pub mod report;
-mod settings;
 mod simulate;
 
 pub use crate::names::close_names;
 pub use error::{Origin, RunError};
-pub use inputs::{fmpy_grid, memory_needed, InputKind, InputSignal, Inputs, Memory};
-pub use settings::{enumeration_items, ResolvedSetting, Setting, Value};
-pub(crate) use simulate::warning_categories;
-pub use simulate::{
-    message_kind, simulate, FmuMessage, FmuMessages, Signal, Stopped, Trajectory,
-    MAX_MESSAGE_KINDS, PROGRESS_MIN_STEPS,
+// The FMU-stepping support of the importer, at the paths `harness::run::…` it had.
+pub use crate::importer::{
+    enumeration_items, fmpy_grid, message_kind, FmuMessage, FmuMessages, Memory, ResolvedSetting,
+    Setting, Value, MAX_MEMORY_BYTES, MAX_MESSAGE_KINDS,
 };
+pub use inputs::{memory_needed, InputKind, InputSignal, Inputs};
+pub use simulate::{simulate, Signal, Stopped, Trajectory, PROGRESS_MIN_STEPS};
 
 use crate::compare::{compare, Comparison, Exceedance, Tolerance};
 use crate::importer::Fmu;
 use crate::recordings::{Recording, RecordingError};
 use crate::summary::{Summary, STANDARD_GRAVITY};
 use std::path::PathBuf;
-
-/// The most memory a run may hold unless told otherwise (`--max-memory`): 2 GiB for
-/// the time base, the inputs (with their slopes), the outputs and the resampled
-/// recordings ([`memory_needed`]).
-pub const MAX_MEMORY_BYTES: u64 = 2 << 30;
 
 /// The output compared with the reference unless told otherwise.
 pub const DEFAULT_COMPARE: &str = "ankle.moment";

@@ -3,10 +3,10 @@
 //! numbers, Enumeration values by item name (from the FMU's TypeDefinitions) or number,
 //! Boolean as `true`/`false`, String as text.
 
-use super::error::RunError;
-use crate::assignments::{read_assignments, split_assignment, unquoted};
-use crate::importer::{FmiError, Fmu, Instance, Status};
-use crate::names::close_names;
+use crate::setup::SetupError as RunError;
+use crate::{FmiError, Fmu, Instance, Status};
+use harness_base::assignments::{read_assignments, split_assignment, unquoted};
+use harness_base::names::close_names;
 use model_description::{
     Causality, ModelDescription, ScalarVariable, SimpleTypeKind, Variability, VariableKind,
 };
