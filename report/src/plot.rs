@@ -1,7 +1,7 @@
 //! Line charts of recorded and simulated signals: SVG drawn by plotters, and the same
 //! chart as a PNG rendered from that SVG by resvg, for reports, slides and documents
-//! that take no SVG. The PNG's text is set in DejaVu Sans, built into the harness
-//! (`harness/fonts/`, Bitstream Vera licence), so it looks the same on a machine with
+//! that take no SVG. The PNG's text is set in DejaVu Sans, built into the crate
+//! (`report/fonts/`, Bitstream Vera licence), so it looks the same on a machine with
 //! no fonts installed.
 
 use plotters::coord::types::RangedCoordf64;
