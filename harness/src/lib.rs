@@ -2,7 +2,6 @@
 //! against recorded gait data.
 
 pub mod compare;
-pub mod cosim;
 pub mod demo;
 pub mod emg;
 pub mod fit;
@@ -15,4 +14,5 @@ pub use fmi_importer as importer;
 pub use gait_data::{c3d, kinematics, recordings, signal, stance};
 pub use harness_base::{assignments, input_file, names};
 pub use harness_report::{output, plot, progress};
+pub use ssp_cosim as cosim;
 pub use ssp_system as ssp;

@@ -33,6 +33,12 @@ mod report;
 
 pub use report::{summary_text, write_results};
 
+// The crates under the names the master had in the harness (`crate::ssp`, …).
+use fmi_importer as importer;
+use harness_base::names;
+use harness_report::{output, plot};
+use ssp_system as ssp;
+
 use crate::importer::MAX_MEMORY_BYTES;
 use crate::importer::{fmpy_grid, warning_categories, FmuMessages, Memory, Setting};
 use crate::importer::{FmiError, Fmu, ImportError, Instance, SetupError, Status, VarType};
