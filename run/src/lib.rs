@@ -17,9 +17,9 @@
 //! [`RunConfig::max_memory`] is refused before anything is allocated.
 //!
 //! ```no_run
-//! use harness::run::{run, RunConfig, Setting};
+//! use harness_run::{run, RunConfig, Setting};
 //! # fn main() -> Result<(), Box<dyn std::error::Error>> {
-//! let mut config = harness::run::default_trial::config()?;
+//! let mut config = harness_run::default_trial::config()?;
 //! config.settings.push(Setting::parse("anthropometry=winter")?);
 //! let result = run(&config)?;
 //! println!("{}", result.summary);
@@ -27,6 +27,7 @@
 //! ```
 
 pub mod batch;
+pub mod compare;
 pub mod default_trial;
 mod error;
 mod inputs;
@@ -35,6 +36,13 @@ pub mod markers;
 pub mod masses;
 pub mod report;
 mod simulate;
+pub mod summary;
+
+// The crates under the names the run had in the harness (`crate::recordings`, …).
+use fmi_importer as importer;
+use gait_data::{c3d, kinematics, recordings, signal, stance};
+use harness_base::{input_file, names};
+use harness_report::{output, plot, progress};
 
 pub use crate::names::close_names;
 pub use error::{Origin, RunError};
@@ -358,7 +366,7 @@ pub fn run_fmu(fmu: &Fmu, config: &RunConfig) -> Result<RunResult, RunError> {
 /// The run's peaks, per kg of the body mass given (else the FMU's `body.mass`), with the
 /// defaults they rest on named; the stances whose load is unknown left out, for their
 /// outputs are not results.
-pub(super) fn summarise(config: &RunConfig, trajectory: &Trajectory) -> Summary {
+pub(crate) fn summarise(config: &RunConfig, trajectory: &Trajectory) -> Summary {
     let body_mass = config
         .body_mass
         .or_else(|| trajectory.parameter("body.mass"));
