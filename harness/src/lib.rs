@@ -3,10 +3,9 @@
 
 pub mod demo;
 pub mod emg;
-pub mod fit;
-pub mod versus;
 
 // Re-exported so that the paths `harness::input_file`, `harness::c3d`, … keep working.
+pub use achilles_fit::{fit, versus};
 pub use fmi_importer as importer;
 pub use gait_data::{c3d, kinematics, recordings, signal, stance};
 pub use harness_base::{assignments, input_file, names};

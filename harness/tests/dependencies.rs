@@ -4,7 +4,7 @@
 //! (`achilles-model`), so the harness carries no exported `fmi2*` symbols of its own
 //! and its build never rebuilds the FMU's library (`achilles` may only be a
 //! dev-dependency, for the tests' GUID and model description). The crates it is made of
-//! depend one way: the shared base knows no FMI, model or gait data, gait data no FMI, the importer and the SSP reader no model and no gait data, the report writers no FMI, model or gait data, the co-simulation master no model and no gait data, the run no FMU crate and no co-simulation.
+//! depend one way: the shared base knows no FMI, model or gait data, gait data no FMI, the importer and the SSP reader no model and no gait data, the report writers no FMI, model or gait data, the co-simulation master no model and no gait data, the run and the fits no FMU crate and no co-simulation.
 
 use std::process::Command;
 
@@ -120,6 +120,14 @@ fn the_cosimulation_master_knows_no_gait_data_and_no_model() {
 fn the_run_links_no_fmu_and_knows_no_cosimulation() {
     assert_depends_on_none(
         "harness-run",
+        &["achilles", "fmi2", "harness", "ssp-system", "ssp-cosim"],
+    );
+}
+
+#[test]
+fn the_fits_link_no_fmu_and_know_no_cosimulation() {
+    assert_depends_on_none(
+        "achilles-fit",
         &["achilles", "fmi2", "harness", "ssp-system", "ssp-cosim"],
     );
 }

@@ -25,11 +25,11 @@
 //! and SVG plots ([`write_outputs`]).
 //!
 //! ```no_run
-//! use harness::fit::{fit, FitConfig, Trial};
+//! use achilles_fit::fit::{fit, FitConfig, Trial};
 //! let trial = Trial::read(std::path::Path::new("trial.csv"))?;
 //! let report = fit(&trial, &FitConfig::default())?;
 //! println!("{}", report.summary_text());
-//! # Ok::<(), harness::fit::FitError>(())
+//! # Ok::<(), achilles_fit::fit::FitError>(())
 //! ```
 
 pub mod activation;
