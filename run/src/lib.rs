@@ -17,9 +17,9 @@
 //! [`RunConfig::max_memory`] is refused before anything is allocated.
 //!
 //! ```no_run
-//! use harness::run::{run, RunConfig, Setting};
+//! use harness_run::{run, RunConfig, Setting};
 //! # fn main() -> Result<(), Box<dyn std::error::Error>> {
-//! let mut config = harness::run::default_trial::config()?;
+//! let mut config = harness_run::default_trial::config()?;
 //! config.settings.push(Setting::parse("anthropometry=winter")?);
 //! let result = run(&config)?;
 //! println!("{}", result.summary);
@@ -27,6 +27,7 @@
 //! ```
 
 pub mod batch;
+pub mod compare;
 pub mod default_trial;
 mod error;
 mod inputs;
@@ -34,29 +35,30 @@ pub mod lab;
 pub mod markers;
 pub mod masses;
 pub mod report;
-mod settings;
 mod simulate;
+pub mod summary;
+
+// The crates under the names the run had in the harness (`crate::recordings`, …).
+use fmi_importer as importer;
+use gait_data::{c3d, kinematics, recordings, signal, stance};
+use harness_base::{input_file, names};
+use harness_report::{output, plot, progress};
 
 pub use crate::names::close_names;
 pub use error::{Origin, RunError};
-pub use inputs::{fmpy_grid, memory_needed, InputKind, InputSignal, Inputs, Memory};
-pub use settings::{enumeration_items, ResolvedSetting, Setting, Value};
-pub(crate) use simulate::warning_categories;
-pub use simulate::{
-    message_kind, simulate, FmuMessage, FmuMessages, Signal, Stopped, Trajectory,
-    MAX_MESSAGE_KINDS, PROGRESS_MIN_STEPS,
+// The FMU-stepping support of the importer, at the paths `harness::run::…` it had.
+pub use crate::importer::{
+    enumeration_items, fmpy_grid, message_kind, FmuMessage, FmuMessages, Memory, ResolvedSetting,
+    Setting, Value, MAX_MEMORY_BYTES, MAX_MESSAGE_KINDS,
 };
+pub use inputs::{memory_needed, InputKind, InputSignal, Inputs};
+pub use simulate::{simulate, Signal, Stopped, Trajectory, PROGRESS_MIN_STEPS};
 
 use crate::compare::{compare, Comparison, Exceedance, Tolerance};
 use crate::importer::Fmu;
 use crate::recordings::{Recording, RecordingError};
 use crate::summary::{Summary, STANDARD_GRAVITY};
 use std::path::PathBuf;
-
-/// The most memory a run may hold unless told otherwise (`--max-memory`): 2 GiB for
-/// the time base, the inputs (with their slopes), the outputs and the resampled
-/// recordings ([`memory_needed`]).
-pub const MAX_MEMORY_BYTES: u64 = 2 << 30;
 
 /// The output compared with the reference unless told otherwise.
 pub const DEFAULT_COMPARE: &str = "ankle.moment";
@@ -364,7 +366,7 @@ pub fn run_fmu(fmu: &Fmu, config: &RunConfig) -> Result<RunResult, RunError> {
 /// The run's peaks, per kg of the body mass given (else the FMU's `body.mass`), with the
 /// defaults they rest on named; the stances whose load is unknown left out, for their
 /// outputs are not results.
-pub(super) fn summarise(config: &RunConfig, trajectory: &Trajectory) -> Summary {
+pub(crate) fn summarise(config: &RunConfig, trajectory: &Trajectory) -> Summary {
     let body_mass = config
         .body_mass
         .or_else(|| trajectory.parameter("body.mass"));
