@@ -16,7 +16,9 @@
 #     walk.c3d's size (perf/batch.sh)
 #  5. OpenSim's InverseDynamicsTool on the same trial (perf/opensim_id.py)
 #  6. a 10,000-simulation parameter sweep on all cores (cargo bench -p harness --bench sweep)
-#  7. the summary with ratios, also as Markdown (perf/report.py)
+#  7. the summary with ratios, also as Markdown (perf/report.py), written into the
+#     generated part of docs/performance.md: every figure with its command, the date, the
+#     machine and its load average before and after
 #
 # It installs what it needs: valgrind and hyperfine from Debian (apt-get, as root or
 # with sudo), the .venv with tests/python/requirements.txt (fmpy) as tests/all.sh does,
@@ -39,6 +41,13 @@ QUICK="${QUICK:-}"
 START=$SECONDS
 
 step() { printf '\n==> %s  [%ds]\n' "$*" "$((SECONDS - START))"; }
+# the run's commit, date and load average (1, 5, 15 min) at its start and end, for the page
+mark() {
+    printf '{"key": "run.%s", "load": "%s", "commit": "%s", "date": "%s", "seconds": %d, "quick": "%s"}\n' \
+        "$1" "$(cut -d' ' -f1-3 /proc/loadavg)" "$(git rev-parse --short HEAD 2>/dev/null || echo unknown)" \
+        "$(date -u +%Y-%m-%dT%H:%MZ)" "$((SECONDS - START))" "$QUICK" >> "$PERF_RESULTS"
+}
+mark start
 
 step "system tools (valgrind, hyperfine, cc, python3-venv)"
 missing=()
@@ -120,7 +129,9 @@ step "6. parameter sweep on all cores (harness/benches/sweep.rs)"
 SWEEP_TRIALS="$([ -n "$QUICK" ] && echo 1000 || echo 10000)" \
     cargo bench -q -p harness --bench sweep 2>&1 | tee "$PERF_OUT/sweep.log"
 
-step "7. summary"
-python3 perf/report.py "$PERF_RESULTS" --markdown "$PERF_OUT/summary.md"
-echo "perf/run.sh: $((SECONDS - START)) s; figures in $PERF_RESULTS, Markdown in $PERF_OUT/summary.md"
+step "7. summary, and the generated part of docs/performance.md"
+mark end
+python3 perf/report.py "$PERF_RESULTS" --markdown "$PERF_OUT/summary.md" --page docs/performance.md
+echo "perf/run.sh: $((SECONDS - START)) s; figures in $PERF_RESULTS, Markdown in $PERF_OUT/summary.md" \
+    "and docs/performance.md"
 cd "$ROOT"
