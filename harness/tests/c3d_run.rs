@@ -457,6 +457,71 @@ fn a_batch_goes_past_a_bad_file_and_tables_every_stance() {
     );
 }
 
+/// `harness batch` prints where its time went: each trial's phases (reading, filtering, the
+/// kinematics, the FMU, writing) are parts of its own time on its thread, so they add up to
+/// no more than it, and the summary's line is their sums. The FMU is opened once for all
+/// trials; one that does not open fails every trial with its error, as each trial's own
+/// opening did.
+#[test]
+fn a_batch_prints_its_time_per_phase_and_an_fmu_that_does_not_open_fails_each_trial() {
+    use harness::run::batch::{run_batch, summary_text, BatchConfig};
+    use std::time::Duration;
+    let fmu = common::fmu_dir();
+    let lab = tempfile::tempdir().unwrap();
+    let trials: Vec<PathBuf> = ["a.c3d.zip", "b.c3d.zip"]
+        .iter()
+        .map(|name| {
+            let path = lab.path().join(name);
+            std::fs::copy(walk_zip(), &path).unwrap();
+            path
+        })
+        .collect();
+    let out = tempfile::tempdir().unwrap();
+    let config = BatchConfig::new(fmu.path().to_path_buf(), trials.clone(), out.path().into());
+    let result = run_batch(&config).unwrap_or_else(|e| panic!("{e}"));
+    let mut sums = [Duration::ZERO; 5];
+    for trial in &result.trials {
+        let p = trial.result.as_ref().unwrap().phases;
+        let phases = [p.read, p.filter, p.kinematics, p.fmu, p.write];
+        assert!(phases.iter().all(|d| !d.is_zero()), "{p:?}");
+        assert!(
+            phases.iter().sum::<Duration>() <= trial.elapsed,
+            "{p:?} {:?}",
+            trial.elapsed
+        );
+        for (sum, d) in sums.iter_mut().zip(phases) {
+            *sum += d;
+        }
+    }
+    let text = summary_text(&result);
+    let line = text
+        .lines()
+        .find(|l| l.starts_with("time per phase"))
+        .expect(&text);
+    let printed: Vec<f64> = line
+        .split(' ')
+        .filter_map(|w| w.trim_end_matches(',').parse().ok())
+        .collect();
+    assert_eq!(printed.len(), 6, "{line}");
+    for (shown, sum) in printed.iter().zip(sums) {
+        assert!(
+            (shown - sum.as_secs_f64()).abs() <= 0.0005,
+            "{line}: {sum:?}"
+        );
+    }
+    for name in ["read", "filter", "kinematics", "FMU", "write", "other"] {
+        assert!(line.contains(&format!(" {name} ")), "{line}");
+    }
+
+    let missing = lab.path().join("no.fmu");
+    let config = BatchConfig::new(missing.clone(), trials, out.path().join("x"));
+    let result = run_batch(&config).unwrap_or_else(|e| panic!("{e}"));
+    let alone = harness::run::open(&missing).err().unwrap().to_string();
+    for trial in &result.trials {
+        assert_eq!(trial.result.as_ref().err(), Some(&alone));
+    }
+}
+
 /// walk.c3d with FORCE_PLATFORM:USED set to 0 (its two bytes, in the parameter section):
 /// the same markers, events and mass, and no plate.
 fn walk_without_plates(dir: &Path) -> PathBuf {

@@ -575,16 +575,6 @@ impl Data<'_> {
             Storage::Float => self.processor.f32([b[at], b[at + 1], b[at + 2], b[at + 3]]),
         }
     }
-
-    /// The raw analog value at byte `at`: as `value`, or the unsigned word.
-    fn analog(&self, at: usize, unsigned: bool) -> f64 {
-        match self.storage {
-            Storage::Integer if unsigned => {
-                f64::from(self.processor.u16([self.bytes[at], self.bytes[at + 1]]))
-            }
-            _ => self.value(at),
-        }
-    }
 }
 
 /// The points and the scaled analogs of every frame.
@@ -660,12 +650,31 @@ fn read_point(data: &Data, at: usize, scale: f64, out: &mut Points) {
 }
 
 /// Appends one frame's analog samples from byte `at`: (raw − OFFSET) × SCALE × GEN_SCALE.
+/// The word is decoded by one function chosen per frame, not per value (most of a file
+/// is analogs); each raw value is the word as [`Data::value`] reads it, or the unsigned word.
 fn read_analogs(data: &Data, at: usize, setup: &AnalogSetup, out: &mut Vec<f64>) {
-    let word = data.storage.word();
-    for s in 0..setup.per_frame {
-        for c in 0..setup.channels {
-            let raw = data.analog(at + (s * setup.channels + c) * word, setup.unsigned);
-            out.push((raw - setup.offset[c]) * setup.scale[c] * setup.gen_scale);
+    let bytes = &data.bytes[at..at + setup.per_frame * setup.channels * data.storage.word()];
+    let p = data.processor;
+    match (data.storage, setup.unsigned) {
+        (Storage::Integer, true) => scale_analogs(bytes, setup, out, |b| f64::from(p.u16(b))),
+        (Storage::Integer, false) => scale_analogs(bytes, setup, out, |b| f64::from(p.i16(b))),
+        (Storage::Float, _) => scale_analogs(bytes, setup, out, |b| p.f32(b)),
+    }
+}
+
+/// [`read_analogs`] with words of `W` bytes decoded by `decode`.
+fn scale_analogs<const W: usize>(
+    bytes: &[u8],
+    setup: &AnalogSetup,
+    out: &mut Vec<f64>,
+    decode: impl Fn([u8; W]) -> f64,
+) {
+    // OFFSET and SCALE have a value per channel (defaults filled in)
+    debug_assert!(setup.offset.len() == setup.channels && setup.scale.len() == setup.channels);
+    let (words, _) = bytes.as_chunks::<W>();
+    for sample in words.chunks_exact(setup.channels.max(1)) {
+        for ((word, offset), scale) in sample.iter().zip(&setup.offset).zip(&setup.scale) {
+            out.push((decode(*word) - offset) * scale * setup.gen_scale);
         }
     }
 }

@@ -11,7 +11,9 @@
 
 use super::SignalError;
 use nalgebra::Complex;
+use std::cell::Cell;
 use std::f64::consts::PI;
+use std::time::{Duration, Instant};
 
 /// Cutoff in Hz used for gait kinematics unless told otherwise (Winter; OpenSim's
 /// inverse-dynamics setups use 6 Hz too).
@@ -355,6 +357,25 @@ pub fn butterworth_lowpass(
     sample_rate: f64,
     cutoff: f64,
 ) -> Result<Vec<f64>, SignalError> {
+    let started = Instant::now();
+    let filtered = lowpass(x, sample_rate, cutoff);
+    LOWPASS_TIME.with(|t| t.set(t.get() + started.elapsed()));
+    filtered
+}
+
+thread_local! {
+    /// The time this thread has spent in [`butterworth_lowpass`].
+    static LOWPASS_TIME: Cell<Duration> = const { Cell::new(Duration::ZERO) };
+}
+
+/// The time the calling thread has spent in [`butterworth_lowpass`] so far: a trial's
+/// filtering is the difference over it (`harness batch`'s time per phase).
+pub fn lowpass_time() -> Duration {
+    LOWPASS_TIME.with(Cell::get)
+}
+
+/// [`butterworth_lowpass`], untimed.
+fn lowpass(x: &[f64], sample_rate: f64, cutoff: f64) -> Result<Vec<f64>, SignalError> {
     if !(sample_rate.is_finite() && sample_rate > 0.0) {
         return Err(SignalError::InvalidSampleRate(sample_rate));
     }

@@ -12,10 +12,12 @@
 //! ([`Masses`]).
 
 use super::lab::{
-    csv_cell, read_c3d, run_c3d_read, stance_cells, LabRunConfig, LabRunResult, STANCE_COLUMNS,
+    csv_cell, read_c3d, run_c3d_with, stance_cells, LabRunConfig, LabRunResult, Phases,
+    STANCE_COLUMNS,
 };
 use super::masses::Masses;
-use super::RunError;
+use super::{open, RunError};
+use crate::importer::Fmu;
 use crate::kinematics::subjects::subject_name;
 use rayon::prelude::*;
 use std::collections::HashSet;
@@ -63,6 +65,8 @@ pub struct Trial {
     pub out: PathBuf,
     /// The run, or why it failed.
     pub result: Result<LabRunResult, String>,
+    /// Wall time of the trial on its thread.
+    pub elapsed: Duration,
 }
 
 /// What a batch did.
@@ -321,14 +325,18 @@ fn trial_masses(config: &BatchConfig) -> Result<Vec<Option<(f64, String)>>, RunE
         .collect())
 }
 
-/// Runs one trial of a batch with its body mass (`None`: the file's).
+/// Runs one trial of a batch with its body mass (`None`: the file's) through `fmu` (`None`:
+/// it did not open, and the trial opens it to say why, as `harness run` would).
 fn run_trial(
     config: &BatchConfig,
     file: &Path,
     out: PathBuf,
     body_mass: Option<(f64, String)>,
+    fmu: Option<&Fmu>,
 ) -> Result<LabRunResult, String> {
+    let started = Instant::now();
     let c3d = read_c3d(file)?;
+    let read = started.elapsed();
     if body_mass.is_none() && c3d.mass.is_none() {
         return Err(format!(
             "{}: no body mass (the file has no PROCESSING:Bodymass, SUBJECTS:MASS, … above 0): \
@@ -346,7 +354,9 @@ fn run_trial(
         body_mass,
         ..config.trial.clone()
     };
-    run_c3d_read(&lab, &c3d).map_err(|e| e.to_string())
+    let mut result = run_c3d_with(&lab, &c3d, fmu).map_err(|e| e.to_string())?;
+    result.phases.read = read;
+    Ok(result)
 }
 
 /// Runs every trial of `config` (see the module docs) and writes `batch.csv`.
@@ -356,6 +366,8 @@ pub fn run_batch(config: &BatchConfig) -> Result<BatchResult, RunError> {
     std::fs::create_dir_all(&config.out)
         .map_err(|e| RunError::Output(format!("cannot create {}: {e}", config.out.display())))?;
     let names = folder_names(&config.trials);
+    // opened once for every trial (unzipped, its library loaded)
+    let fmu = open(&config.trial.fmu).ok();
     let bar = config.progress.then(|| {
         crate::progress::bar(
             config.trials.len() as u64,
@@ -369,7 +381,8 @@ pub fn run_batch(config: &BatchConfig) -> Result<BatchResult, RunError> {
         .zip(masses)
         .map(|((file, name), mass)| {
             let out = config.out.join(name);
-            let result = run_trial(config, file, out.clone(), mass);
+            let started = Instant::now();
+            let result = run_trial(config, file, out.clone(), mass, fmu.as_ref());
             if let Some(bar) = &bar {
                 bar.inc(1);
             }
@@ -377,6 +390,7 @@ pub fn run_batch(config: &BatchConfig) -> Result<BatchResult, RunError> {
                 file: file.clone(),
                 out,
                 result,
+                elapsed: started.elapsed(),
             }
         })
         .collect();
@@ -435,6 +449,7 @@ pub fn summary_text(result: &BatchResult) -> String {
         n as f64 / seconds.max(1e-9),
         result.table.display()
     );
+    text.push_str(&phases_line(result));
     if !failed.is_empty() {
         let _ = writeln!(text, "{} failed:", failed.len());
         for t in failed {
@@ -450,6 +465,37 @@ pub fn summary_text(result: &BatchResult) -> String {
         }
     }
     text
+}
+
+/// The time per phase summed over the trials' threads (so over a batch on all cores they
+/// add up to more than its wall time), in s: read, filter, kinematics, FMU, write, and
+/// the rest of the trials' time (failed trials' included).
+fn phases_line(result: &BatchResult) -> String {
+    let mut sum = Phases::default();
+    for phases in result
+        .trials
+        .iter()
+        .filter_map(|t| Some(t.result.as_ref().ok()?.phases))
+    {
+        sum.read += phases.read;
+        sum.filter += phases.filter;
+        sum.kinematics += phases.kinematics;
+        sum.fmu += phases.fmu;
+        sum.write += phases.write;
+    }
+    let busy: Duration = result.trials.iter().map(|t| t.elapsed).sum();
+    let named = sum.read + sum.filter + sum.kinematics + sum.fmu + sum.write;
+    let s = |d: Duration| d.as_secs_f64();
+    format!(
+        "time per phase, summed over the threads: read {:.3} s, filter {:.3} s, kinematics \
+         {:.3} s, FMU {:.3} s, write {:.3} s, other {:.3} s\n",
+        s(sum.read),
+        s(sum.filter),
+        s(sum.kinematics),
+        s(sum.fmu),
+        s(sum.write),
+        s(busy.saturating_sub(named))
+    )
 }
 
 #[cfg(test)]

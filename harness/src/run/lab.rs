@@ -23,14 +23,17 @@
 use super::report::{blank_unknown, REFUSED, STRAIN_BAND, UNKNOWN_LOAD};
 use super::{open, run_fmu, FootPlots, RunConfig, RunError, RunResult, Setting, StanceSpan};
 use crate::c3d::{C3d, ReadOptions};
+use crate::importer::Fmu;
 use crate::kinematics::lab::{lab_trial, point_index, LabFoot, LabOptions, LabTrial, Stance};
 use crate::kinematics::profile::{MarkerProfile, Side};
 use crate::kinematics::subjects::strip_subject_prefix;
 use crate::output::write_csv;
 use crate::plot::{Band, Chart, Series, Span};
+use crate::signal::lowpass_time;
 use crate::stance::{mean_sd, Peak, POINTS};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
 
 /// A C3D run's options.
 #[derive(Debug, Clone)]
@@ -333,6 +336,25 @@ pub struct LabRunResult {
     pub lab_moments: Vec<LabMoment>,
     /// Files written.
     pub files: Vec<PathBuf>,
+    /// Where the run's time went.
+    pub phases: Phases,
+}
+
+/// Where a C3D run's time went, wall time on its thread: `harness batch` prints the sums.
+/// What none of these is (choosing the profile, measuring the stances, the batch's own
+/// work) is the rest of a trial's time.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Phases {
+    /// Reading the C3D (zero when the run was handed one read already).
+    pub read: Duration,
+    /// The low-pass filtering of the kinematics (markers, and plates with `--plate-cutoff`).
+    pub filter: Duration,
+    /// The kinematics and the feet's inputs, without the filtering ([`lab_trial`]).
+    pub kinematics: Duration,
+    /// Opening the FMU (unless the run was handed it open) and both feet's runs.
+    pub fmu: Duration,
+    /// Writing the results: each foot's files and the trial's.
+    pub write: Duration,
 }
 
 impl LabRunResult {
@@ -483,48 +505,66 @@ fn lab_curve(time: &[f64], lab: &[f64], stance: &crate::stance::Stance) -> Optio
 
 /// Reads, prepares and runs the C3D trial of `config` (see the module docs).
 pub fn run_c3d(config: &LabRunConfig) -> Result<LabRunResult, RunError> {
+    let started = Instant::now();
     let c3d = read_c3d(&config.input).map_err(RunError::Config)?;
-    run_c3d_read(config, &c3d)
+    let read = started.elapsed();
+    let mut result = run_c3d_read(config, &c3d)?;
+    result.phases.read = read;
+    Ok(result)
 }
 
 /// [`run_c3d`] on a C3D already read (`config.input` only names it).
 pub fn run_c3d_read(config: &LabRunConfig, c3d: &C3d) -> Result<LabRunResult, RunError> {
+    run_c3d_with(config, c3d, None)
+}
+
+/// [`run_c3d_read`] through `fmu` already open (`harness batch` opens it once), else
+/// opening `config.fmu`.
+pub fn run_c3d_with(
+    config: &LabRunConfig,
+    c3d: &C3d,
+    fmu: Option<&Fmu>,
+) -> Result<LabRunResult, RunError> {
     let stripped =
         strip_subject_prefix(c3d, config.subject.as_deref()).map_err(RunError::Config)?;
     let Some((labels, prefix)) = stripped else {
-        return run_c3d_labelled(config, c3d, None);
+        return run_c3d_labelled(config, c3d, None, fmu);
     };
     let mut bare = c3d.clone();
     bare.points.labels = labels;
-    run_c3d_labelled(config, &bare, Some(prefix))
+    run_c3d_labelled(config, &bare, Some(prefix), fmu)
 }
 
-/// [`run_c3d_read`] once the labels are bare (`prefix`: the subject prefix stripped).
+/// [`run_c3d_with`] once the labels are bare (`prefix`: the subject prefix stripped).
 fn run_c3d_labelled(
     config: &LabRunConfig,
     c3d: &C3d,
     prefix: Option<String>,
+    fmu: Option<&Fmu>,
 ) -> Result<LabRunResult, RunError> {
     let file = config.input.display().to_string();
     let profile = marker_profile(config, c3d, &file)?;
     let body_mass = body_mass(config, c3d, &file)?;
+    let (started, filtered) = (Instant::now(), lowpass_time());
     let trial = lab_trial(c3d, &profile, &config.options).map_err(RunError::Config)?;
+    let filter = lowpass_time() - filtered;
+    let mut phases = Phases {
+        filter,
+        kinematics: started.elapsed().saturating_sub(filter),
+        ..Phases::default()
+    };
     check_measurable(&file, c3d, &trial)?;
-    let fmu = open(&config.fmu)?;
-    let mut runs = Vec::new();
-    for foot in &trial.feet {
-        let run = foot_run(config, &trial, foot, body_mass.0)?;
-        let result = run_fmu(&fmu, &run)?;
-        runs.push((foot.side, run, result));
-    }
+    let mut runs = run_feet(config, &trial, fmu, body_mass.0, &mut phases)?;
     let lab_moments = lab_moments(config, c3d, &file)?;
     let stances = measure_stances(config, c3d, &trial, &runs, &lab_moments, body_mass.0)?;
     // a refused stance's outputs are no result: empty in each foot's files, as an unknown load
     refuse_in_runs(&mut runs, &stances);
+    let started = Instant::now();
     let files = match &config.out {
         Some(out) => write_feet(out, &mut runs)?,
         None => Vec::new(),
     };
+    phases.write += started.elapsed();
     refuse_if_nothing_measured(&file, &stances)?;
     let mut result = LabRunResult {
         trial,
@@ -534,12 +574,47 @@ fn run_c3d_labelled(
         stances,
         lab_moments,
         files,
+        phases,
     };
     if let Some(out) = &config.out {
+        let started = Instant::now();
         let written = write_trial_files(out, &result, config.plots)?;
         result.files.extend(written);
+        result.phases.write += started.elapsed();
     }
     Ok(result)
+}
+
+/// Each foot's run through `fmu`, else through `config.fmu` opened here, with its time
+/// (and the writing of its `marker_inputs.csv`) added to `phases`.
+fn run_feet(
+    config: &LabRunConfig,
+    trial: &LabTrial,
+    fmu: Option<&Fmu>,
+    body_mass: f64,
+    phases: &mut Phases,
+) -> Result<Vec<(Side, RunConfig, RunResult)>, RunError> {
+    let opened;
+    let fmu = match fmu {
+        Some(fmu) => fmu,
+        None => {
+            let started = Instant::now();
+            opened = open(&config.fmu)?;
+            phases.fmu += started.elapsed();
+            &opened
+        }
+    };
+    let mut runs = Vec::new();
+    for foot in &trial.feet {
+        let started = Instant::now();
+        let run = foot_run(config, trial, foot, body_mass)?;
+        phases.write += started.elapsed();
+        let started = Instant::now();
+        let result = run_fmu(fmu, &run)?;
+        phases.fmu += started.elapsed();
+        runs.push((foot.side, run, result));
+    }
+    Ok(runs)
 }
 
 /// The marker profile of `config` (a TOML file), else the built-in one the labels fit.
