@@ -4,6 +4,7 @@ the time per phase that `harness batch` prints (summed over its threads, per tri
 
     python3 perf/batch_figures.py N START END SUMMARY.txt "LOADAVG BEFORE"
 """
+import datetime
 import json
 import os
 import re
@@ -27,6 +28,7 @@ def main():
         load = f"{sys.argv[5]} before, {' '.join(f.read().split()[:3])} after"
     seconds = end - start
     command = f"bash perf/batch.sh {n}"
+    date = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%MZ")
     figures = [("batch1000.s", f"harness batch, {n} trials of walk.c3d's size, all cores, s per 1,000",
                 seconds * 1000 / n, "s", 60.0),
                ("batch.trials_per_s", "  trials per second", n / seconds, "trials/s", None)]
@@ -39,7 +41,8 @@ def main():
         if path:
             with open(path, "a") as f:
                 f.write(json.dumps({"key": key, "label": label, "value": value, "unit": unit,
-                                    "target": target, "command": command, "load": load}) + "\n")
+                                    "target": target, "command": command, "load": load,
+                                    "date": date}) + "\n")
     print(f"load average: {load}")
 
 

@@ -43,9 +43,11 @@ START=$SECONDS
 step() { printf '\n==> %s  [%ds]\n' "$*" "$((SECONDS - START))"; }
 # the run's commit, date and load average (1, 5, 15 min) at its start and end, for the page
 mark() {
-    printf '{"key": "run.%s", "load": "%s", "commit": "%s", "date": "%s", "seconds": %d, "quick": "%s"}\n' \
+    printf '{"key": "run.%s", "load": "%s", "commit": "%s", "date": "%s", "seconds": %d, "quick": "%s", "machine": "%s"}\n' \
         "$1" "$(cut -d' ' -f1-3 /proc/loadavg)" "$(git rev-parse --short HEAD 2>/dev/null || echo unknown)" \
-        "$(date -u +%Y-%m-%dT%H:%MZ)" "$((SECONDS - START))" "$QUICK" >> "$PERF_RESULTS"
+        "$(date -u +%Y-%m-%dT%H:%MZ)" "$((SECONDS - START))" "$QUICK" \
+        "$(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ *//; s/"//g')" \
+        >> "$PERF_RESULTS"
 }
 mark start
 

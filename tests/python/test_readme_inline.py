@@ -58,6 +58,8 @@ COMMANDS = ("harness", "fmpy", "cargo", "python", "python3", "pytest", "bash")
 NOT_RUN = {
     "bash tests/all.sh": "the whole suite (45 min), of which this test is part",
     "bash perf/": "the performance measurements (minutes; perf/run.sh runs them)",
+    ".venv/bin/python perf/": "the performance measurements against fmpy (perf/run.sh runs them; "
+    "docs/performance.md names each figure's command)",
     "cargo test": "this repository's Rust tests, which the suite runs",
     "cargo bench": "the benchmarks (minutes; perf/run.sh runs them)",
     "cargo clippy": "the workspace's lints (minutes from a cold cache; tests/all.sh runs them)",
