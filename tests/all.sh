@@ -28,6 +28,8 @@ command -v xmllint >/dev/null 2>&1 || missing="$missing libxml2-utils"
 command -v valgrind >/dev/null 2>&1 || missing="$missing valgrind"
 # builds the Reference FMUs of tests/python/test_reference_fmus.py
 command -v cmake >/dev/null 2>&1 || missing="$missing cmake"
+# sundials-sys (the importer's CVODE) builds SUNDIALS with cmake and binds it with bindgen
+ls /usr/lib/llvm-*/lib/libclang.so >/dev/null 2>&1 || missing="$missing libclang-dev"
 # the win64 DLLs' linker, and wine64 to run them in fmu/tests/windows.rs
 # (every packaged FMU)
 command -v x86_64-w64-mingw32-gcc >/dev/null 2>&1 || missing="$missing gcc-mingw-w64-x86-64"

@@ -804,10 +804,12 @@ fn messages_name_the_fmu_and_the_entry_not_the_extraction_folder() {
         },
         true,
     );
-    starts(
-        &scratch.refused(&fmu),
-        &format!("{}: {XML}: no <CoSimulation> element", fmu.display()),
-    );
+    // Model Exchange only: the binary is found through <ModelExchange>'s modelIdentifier
+    // (this was refused as "no <CoSimulation> element" before the importer ran ME FMUs).
+    let opened = Fmu::open(&fmu).expect("an FMU with <ModelExchange> only opens");
+    assert!(opened.description().co_simulation.is_none());
+    assert!(opened.model_exchange_functions().is_some());
+    drop(opened);
 
     let fmu = zipped("nolib.fmu", &str::to_owned, false);
     starts(

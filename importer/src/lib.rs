@@ -43,6 +43,7 @@ mod directory;
 mod elf;
 mod error;
 mod logger;
+pub mod model_exchange;
 pub mod raw;
 mod unzip;
 
@@ -1145,12 +1146,13 @@ fn sniff_fmi_version(bytes: &[u8]) -> Option<String> {
     Some(value[..end].to_owned())
 }
 
-/// The `modelIdentifier` of `description`'s `<CoSimulation>` (the FMU at `fmu`), which must
-/// be there and be a C identifier.
+/// The `modelIdentifier` of `description`'s `<CoSimulation>`, else of its
+/// `<ModelExchange>` (the FMU at `fmu`), which must be a C identifier.
 fn model_identifier(fmu: &Path, description: &ModelDescription) -> Result<String, ImportError> {
-    let model_identifier = match &description.co_simulation {
-        Some(cs) => cs.model_identifier.clone(),
-        None => {
+    let model_identifier = match (&description.co_simulation, &description.model_exchange) {
+        (Some(cs), _) => cs.model_identifier.clone(),
+        (None, Some(me)) => me.model_identifier.clone(),
+        (None, None) => {
             return Err(ImportError::NoCoSimulation {
                 path: fmu.to_path_buf(),
             })

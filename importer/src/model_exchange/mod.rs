@@ -1,0 +1,503 @@
+//! A Model Exchange master: the FMI 2.0 event loop around CVODE, as fmpy's `simulateME`
+//! runs it (fmpy 0.3.32, `solver='CVode'`, `record_events=True`).
+//!
+//! After the caller's `fmi2ExitInitializationMode`: the initial event iteration
+//! (`fmi2NewDiscreteStates` until no new discrete states are needed), continuous-time
+//! mode, then from each point to the next of the communication grid, the next time event
+//! (`nextEventTime`) or the stop time, whichever comes first (within Python's
+//! `math.isclose`): CVODE integrates the states, locating state events as roots of the
+//! event indicators; at the point reached `fmi2CompletedIntegratorStep` (unless the FMU
+//! says it is not needed) may ask for a step event. At a time, state or step event the
+//! outputs are recorded before the event, the event iteration runs in event mode, and
+//! CVODE restarts from the states after it. `terminateSimulation` ends the run there.
+//!
+//! The [`Master`] sets the continuous inputs (at every evaluation and before every
+//! record) and the discrete ones in event mode: a grid point where they change is an
+//! input event, as in fmpy. It
+//! records the outputs: at every grid point (after any event there) and before and after
+//! every event off the grid, which are the rows fmpy's result holds.
+
+mod cvode;
+
+use crate::error::FmiError;
+use crate::Instance;
+use cvode::{Cvode, Setup, System};
+
+/// The solver's settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tolerances {
+    /// CVODE's relative tolerance (fmpy's default: 1e-5).
+    pub relative: f64,
+    /// One absolute tolerance for every state; `None`: the relative tolerance times each
+    /// state's nominal (`fmi2GetNominalsOfContinuousStates`), as fmpy.
+    pub absolute: Option<f64>,
+    /// The largest step, s; `None`: a fiftieth of the run, as fmpy.
+    pub max_step: Option<f64>,
+}
+
+impl Default for Tolerances {
+    fn default() -> Self {
+        Tolerances {
+            relative: 1e-5,
+            absolute: None,
+            max_step: None,
+        }
+    }
+}
+
+/// fmpy's bound on CVODE's internal steps towards one output point.
+pub const MAX_STEPS: i64 = 500;
+
+/// Which row a [`Master::record`] call is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Point {
+    /// Grid point `k`, after any event there.
+    Grid(usize),
+    /// Just before an event, at its time.
+    BeforeEvent,
+    /// Just after an event off the grid.
+    AfterEvent,
+}
+
+/// What the master does between solver calls.
+pub trait Master {
+    /// The master's own error.
+    type Error;
+    /// Sets the continuous inputs at time `t`, which lies in `[grid[k], grid[k + 1]]`
+    /// (in continuous-time mode: only what may be set there).
+    fn set_inputs(&mut self, instance: &mut Instance, t: f64, k: usize) -> Result<(), Self::Error>;
+    /// Whether the discrete inputs change at grid point `k` (then an input event there).
+    fn input_event(&self, k: usize) -> bool;
+    /// Sets the discrete inputs to their values at grid point `k` (in event mode).
+    fn set_event_inputs(&mut self, instance: &mut Instance, k: usize) -> Result<(), Self::Error>;
+    /// Records the outputs at time `t`.
+    fn record(&mut self, instance: &mut Instance, t: f64, point: Point) -> Result<(), Self::Error>;
+}
+
+/// Why a Model Exchange run failed.
+#[derive(Debug)]
+pub enum Failure<E> {
+    /// The master's error.
+    Master(E),
+    /// An FMI call failed at simulation time `time`.
+    Fmi {
+        /// The time, s.
+        time: f64,
+        /// The call and its status.
+        error: FmiError,
+    },
+    /// CVODE failed (or the settings are invalid).
+    Solver {
+        /// The time, s.
+        time: f64,
+        /// SUNDIALS' message.
+        message: String,
+    },
+}
+
+/// How a run ended.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Outcome {
+    /// The grid points recorded (all, unless the FMU terminated the run).
+    pub reached: usize,
+    /// The time events, state events and step events handled.
+    pub events: usize,
+    /// CVODE's internal steps.
+    pub solver_steps: i64,
+    /// Where and why the FMU ended the run (`terminateSimulation`).
+    pub terminated: Option<(f64, &'static str)>,
+}
+
+/// Python's `math.isclose(a, b)` (relative 1e-9), as fmpy's loop compares times.
+fn isclose(a: f64, b: f64) -> bool {
+    a == b || (a - b).abs() <= 1e-9 * a.abs().max(b.abs())
+}
+
+/// The event iteration's result: `terminateSimulation`, the next time event, and whether
+/// the continuous states' nominals changed.
+struct Iterated {
+    terminate: bool,
+    next_event: Option<f64>,
+    nominals_changed: bool,
+}
+
+/// `fmi2NewDiscreteStates` until no new discrete states are needed (or termination).
+fn event_iteration<E>(instance: &mut Instance, time: f64) -> Result<Iterated, Failure<E>> {
+    let mut nominals_changed = false;
+    loop {
+        let info = instance
+            .new_discrete_states()
+            .map_err(|error| Failure::Fmi { time, error })?;
+        nominals_changed |= info.nominals_of_continuous_states_changed != 0;
+        if info.new_discrete_states_needed == 0 || info.terminate_simulation != 0 {
+            return Ok(Iterated {
+                terminate: info.terminate_simulation != 0,
+                next_event: (info.next_event_time_defined != 0).then_some(info.next_event_time),
+                nominals_changed,
+            });
+        }
+    }
+}
+
+/// The FMU as CVODE's [`System`]: each evaluation sets the time, the inputs and the
+/// states, then reads the derivatives or event indicators. The first failure is kept.
+struct Equations<'i, 'fmu, M: Master> {
+    instance: &'i mut Instance<'fmu>,
+    master: &'i mut M,
+    /// The FMU has no states: CVODE integrates one dummy state (dx/dt = 0), as fmpy.
+    stateless: bool,
+    /// The grid interval the integration is in.
+    k: usize,
+    failure: Option<Failure<M::Error>>,
+}
+
+impl<M: Master> Equations<'_, '_, M> {
+    /// Sets time, inputs and (unless stateless) states; `false` after a failure.
+    fn set(&mut self, t: f64, x: &[f64]) -> bool {
+        if let Err(error) = self.instance.set_time(t) {
+            self.failure = Some(Failure::Fmi { time: t, error });
+            return false;
+        }
+        if let Err(error) = self.master.set_inputs(self.instance, t, self.k) {
+            self.failure = Some(Failure::Master(error));
+            return false;
+        }
+        if !self.stateless {
+            if let Err(error) = self.instance.set_continuous_states(x) {
+                self.failure = Some(Failure::Fmi { time: t, error });
+                return false;
+            }
+        }
+        true
+    }
+}
+
+impl<M: Master> System for Equations<'_, '_, M> {
+    fn derivatives(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> bool {
+        if !self.set(t, x) {
+            return false;
+        }
+        if self.stateless {
+            dx.fill(0.0);
+            return true;
+        }
+        match self.instance.get_derivatives(dx) {
+            Ok(_) => true,
+            Err(error) => {
+                self.failure = Some(Failure::Fmi { time: t, error });
+                false
+            }
+        }
+    }
+
+    fn indicators(&mut self, t: f64, x: &[f64], z: &mut [f64]) -> bool {
+        if !self.set(t, x) {
+            return false;
+        }
+        match self.instance.get_event_indicators(z) {
+            Ok(_) => true,
+            Err(error) => {
+                self.failure = Some(Failure::Fmi { time: t, error });
+                false
+            }
+        }
+    }
+}
+
+/// The checks of `tolerances`; the message names the setting and its value.
+pub fn check_tolerances(tolerances: &Tolerances) -> Result<(), String> {
+    let Tolerances {
+        relative,
+        absolute,
+        max_step,
+    } = *tolerances;
+    if !(relative.is_finite() && relative > 0.0 && relative < 1.0) {
+        return Err(format!(
+            "relative tolerance {relative}: must be a number above 0 and below 1"
+        ));
+    }
+    if let Some(a) = absolute.filter(|a| !(a.is_finite() && *a > 0.0)) {
+        return Err(format!("absolute tolerance {a}: must be a positive number"));
+    }
+    if let Some(h) = max_step.filter(|h| !(h.is_finite() && *h > 0.0)) {
+        return Err(format!(
+            "maximum step {h} s: must be a positive number of seconds"
+        ));
+    }
+    Ok(())
+}
+
+/// Runs the initialized Model Exchange `instance` (in event mode, after
+/// `fmi2ExitInitializationMode`) over `grid` (increasing, at least two points) with
+/// `tolerances`; `sizes` are the model description's numbers of continuous states and
+/// of event indicators.
+pub fn simulate<M: Master>(
+    instance: &mut Instance,
+    grid: &[f64],
+    tolerances: &Tolerances,
+    sizes: (usize, usize),
+    master: &mut M,
+) -> Result<Outcome, Failure<M::Error>> {
+    let t0 = grid.first().copied().unwrap_or(0.0);
+    let solver_error = |time: f64| move |message: String| Failure::Solver { time, message };
+    if grid.len() < 2 {
+        return Err(solver_error(t0)(
+            "the grid needs two points at least".into(),
+        ));
+    }
+    check_tolerances(tolerances).map_err(solver_error(t0))?;
+    let init = event_iteration(instance, t0)?;
+    if init.terminate {
+        let message = "the FMU asked to terminate in the initial event iteration".into();
+        return Err(solver_error(t0)(message));
+    }
+    instance
+        .enter_continuous_time_mode()
+        .map_err(|error| Failure::Fmi { time: t0, error })?;
+    let mut run = Run::start(instance, grid, tolerances, sizes)?;
+    run.next_event = init.next_event;
+    run.loop_over(instance, master)
+}
+
+/// The state of the event loop between CVODE calls.
+struct Run<'g> {
+    grid: &'g [f64],
+    cvode: Cvode,
+    /// The FMU's continuous states (or the one dummy state).
+    x: Vec<f64>,
+    stateless: bool,
+    relative: f64,
+    absolute: Option<f64>,
+    step_events: bool,
+    next_event: Option<f64>,
+    /// The grid point whose discrete inputs the event being handled sets.
+    input_event: Option<usize>,
+    events: usize,
+}
+
+impl<'g> Run<'g> {
+    /// CVODE set up at the initialized FMU's states, as fmpy sets it up.
+    fn start<E>(
+        instance: &mut Instance,
+        grid: &'g [f64],
+        tolerances: &Tolerances,
+        (states, indicators): (usize, usize),
+    ) -> Result<Run<'g>, Failure<E>> {
+        let (t0, stop) = (grid[0], grid[grid.len() - 1]);
+        let fmi = |error| Failure::Fmi { time: t0, error };
+        let stateless = states == 0;
+        let mut x = vec![1.0; states.max(1)];
+        if !stateless {
+            instance.get_continuous_states(&mut x).map_err(fmi)?;
+        }
+        let absolute = absolute_tolerances(instance, tolerances, states).map_err(fmi)?;
+        let setup = Setup {
+            x0: &x,
+            absolute: &absolute,
+            roots: indicators,
+            t0,
+            relative: tolerances.relative,
+            max_step: tolerances.max_step.unwrap_or((stop - t0) / 50.0),
+            max_steps: MAX_STEPS,
+        };
+        let cvode = Cvode::new(&setup).map_err(|message| Failure::Solver { time: t0, message })?;
+        let step_events = !instance
+            .fmu()
+            .description()
+            .model_exchange
+            .as_ref()
+            .and_then(|me| me.completed_integrator_step_not_needed)
+            .unwrap_or(false);
+        Ok(Run {
+            grid,
+            cvode,
+            x,
+            stateless,
+            relative: tolerances.relative,
+            absolute: tolerances.absolute,
+            step_events,
+            next_event: None,
+            input_event: None,
+            events: 0,
+        })
+    }
+}
+
+/// The absolute tolerance of each state: the one given, or relative × nominal (one for
+/// the dummy state of an FMU without states).
+fn absolute_tolerances(
+    instance: &mut Instance,
+    tolerances: &Tolerances,
+    states: usize,
+) -> Result<Vec<f64>, FmiError> {
+    if let Some(a) = tolerances.absolute {
+        return Ok(vec![a; states.max(1)]);
+    }
+    let mut nominals = vec![1.0; states.max(1)];
+    if states > 0 {
+        instance.get_nominals_of_continuous_states(&mut nominals)?;
+    }
+    Ok(nominals.iter().map(|n| n * tolerances.relative).collect())
+}
+
+impl Run<'_> {
+    /// fmpy's `while True` loop, from the start time to the stop time.
+    fn loop_over<M: Master>(
+        &mut self,
+        instance: &mut Instance,
+        master: &mut M,
+    ) -> Result<Outcome, Failure<M::Error>> {
+        let grid = self.grid;
+        let stop = grid[grid.len() - 1];
+        let (mut time, mut k, mut recorded) = (grid[0], 0usize, 0usize);
+        loop {
+            let interval = k.min(grid.len() - 2);
+            master
+                .set_inputs(instance, time, interval)
+                .map_err(Failure::Master)?;
+            // Every row fmpy records at the top of its loop: a grid point, or the
+            // point just after an event.
+            let point = if isclose(time, grid[k]) && recorded == k {
+                recorded += 1;
+                Point::Grid(k)
+            } else {
+                Point::AfterEvent
+            };
+            master
+                .record(instance, time, point)
+                .map_err(Failure::Master)?;
+            if time > stop || isclose(time, stop) || k + 1 >= grid.len() {
+                return Ok(self.outcome(recorded, None));
+            }
+            let (reached, event) = self.step(instance, master, time, k)?;
+            time = reached;
+            if isclose(time, grid[k + 1]) {
+                k += 1;
+            }
+            let (step_event, terminate) = self.completed_step(instance, time)?;
+            if terminate {
+                let reason = "fmi2CompletedIntegratorStep set terminateSimulation";
+                return Ok(self.outcome(recorded, Some((time, reason))));
+            }
+            if event || step_event {
+                master
+                    .record(instance, time, Point::BeforeEvent)
+                    .map_err(Failure::Master)?;
+                if self.handle_event(instance, master, time)? {
+                    let reason = "fmi2NewDiscreteStates set terminateSimulation";
+                    return Ok(self.outcome(recorded, Some((time, reason))));
+                }
+            }
+        }
+    }
+
+    /// Integrates from `time` to the next grid point `k + 1`, time event or root; sets
+    /// the FMU to the point reached. Returns its time and whether a time or state event
+    /// is there.
+    fn step<M: Master>(
+        &mut self,
+        instance: &mut Instance,
+        master: &mut M,
+        time: f64,
+        k: usize,
+    ) -> Result<(f64, bool), Failure<M::Error>> {
+        let stop = self.grid[self.grid.len() - 1];
+        let mut next = self.grid[k + 1];
+        if let Some(event) = self.next_event.filter(|&e| next > e && !isclose(next, e)) {
+            next = event;
+        }
+        if next > stop && !isclose(next, stop) {
+            next = stop;
+        }
+        let time_event = self.next_event.is_some_and(|e| isclose(next, e));
+        let mut equations = Equations {
+            instance: &mut *instance,
+            master: &mut *master,
+            stateless: self.stateless,
+            k,
+            failure: None,
+        };
+        let reached = self.cvode.advance(&mut equations, next);
+        if let Some(failure) = equations.failure.take() {
+            return Err(failure);
+        }
+        let reached = reached.map_err(|message| Failure::Solver { time, message })?;
+        let t = reached.time;
+        let fmi = |error| Failure::Fmi { time: t, error };
+        if !self.stateless {
+            self.x.copy_from_slice(self.cvode.state());
+            instance.set_continuous_states(&self.x).map_err(fmi)?;
+        }
+        instance.set_time(t).map_err(fmi)?;
+        master.set_inputs(instance, t, k).map_err(Failure::Master)?;
+        let input_event = isclose(t, self.grid[k + 1]) && master.input_event(k + 1);
+        self.input_event = input_event.then_some(k + 1);
+        Ok((t, time_event || reached.root || input_event))
+    }
+
+    /// `fmi2CompletedIntegratorStep` unless the FMU does not need it: (step event,
+    /// terminate).
+    fn completed_step<E>(
+        &self,
+        instance: &mut Instance,
+        time: f64,
+    ) -> Result<(bool, bool), Failure<E>> {
+        if !self.step_events {
+            return Ok((false, false));
+        }
+        instance
+            .completed_integrator_step()
+            .map_err(|error| Failure::Fmi { time, error })
+    }
+
+    /// The event at `time`: event mode, the event iteration, continuous-time mode and
+    /// CVODE restarted at the states after it. `true` when the FMU terminated the run.
+    fn handle_event<M: Master>(
+        &mut self,
+        instance: &mut Instance,
+        master: &mut M,
+        time: f64,
+    ) -> Result<bool, Failure<M::Error>> {
+        let fmi = |error| Failure::Fmi { time, error };
+        self.events += 1;
+        instance.enter_event_mode().map_err(fmi)?;
+        if let Some(k) = self.input_event.take() {
+            master
+                .set_event_inputs(instance, k)
+                .map_err(Failure::Master)?;
+        }
+        let iterated = event_iteration(instance, time)?;
+        if iterated.terminate {
+            return Ok(true);
+        }
+        instance.enter_continuous_time_mode().map_err(fmi)?;
+        self.next_event = iterated.next_event;
+        if !self.stateless {
+            instance.get_continuous_states(&mut self.x).map_err(fmi)?;
+        }
+        let absolute = if iterated.nominals_changed && self.absolute.is_none() {
+            let tolerances = Tolerances {
+                relative: self.relative,
+                absolute: None,
+                max_step: None,
+            };
+            let states = if self.stateless { 0 } else { self.x.len() };
+            Some(absolute_tolerances(instance, &tolerances, states).map_err(fmi)?)
+        } else {
+            None
+        };
+        self.cvode
+            .restart(time, &self.x, absolute.as_deref())
+            .map_err(|message| Failure::Solver { time, message })?;
+        Ok(false)
+    }
+
+    fn outcome(&self, reached: usize, terminated: Option<(f64, &'static str)>) -> Outcome {
+        Outcome {
+            reached,
+            events: self.events,
+            solver_steps: self.cvode.steps(),
+            terminated,
+        }
+    }
+}
