@@ -33,6 +33,7 @@ mod inputs;
 pub mod lab;
 pub mod markers;
 pub mod masses;
+mod model_exchange;
 pub mod report;
 mod settings;
 mod simulate;
@@ -40,10 +41,11 @@ mod simulate;
 pub use crate::names::close_names;
 pub use error::{Origin, RunError};
 pub use inputs::{fmpy_grid, memory_needed, InputKind, InputSignal, Inputs, Memory};
+pub use model_exchange::{simulate_model_exchange, Interface};
 pub use settings::{enumeration_items, ResolvedSetting, Setting, Value};
 pub(crate) use simulate::warning_categories;
 pub use simulate::{
-    message_kind, simulate, FmuMessage, FmuMessages, Signal, Stopped, Trajectory,
+    message_kind, simulate, EventRow, FmuMessage, FmuMessages, Signal, Stopped, Trajectory,
     MAX_MESSAGE_KINDS, PROGRESS_MIN_STEPS,
 };
 
@@ -107,6 +109,17 @@ pub struct RunConfig {
     /// [`crate::signal::fill_gaps`]'s cubic bridge; without it a missing sample is an
     /// error. What was filled is in [`Inputs::filled_gaps`](inputs::Inputs::filled_gaps).
     pub fill_gaps: Option<f64>,
+    /// The FMU interface to step (`--interface`); `None`: Co-Simulation when the FMU
+    /// has it, else Model Exchange.
+    pub interface: Option<Interface>,
+    /// Model Exchange: CVODE's relative tolerance (`--relative-tolerance`; default 1e-5).
+    pub relative_tolerance: Option<f64>,
+    /// Model Exchange: one absolute tolerance for every state (`--absolute-tolerance`;
+    /// default: the relative tolerance × each state's nominal).
+    pub absolute_tolerance: Option<f64>,
+    /// Model Exchange: the solver's largest step, s (`--max-step`; default: a fiftieth
+    /// of the run).
+    pub max_step: Option<f64>,
     /// The most bytes the run may hold ([`MAX_MEMORY_BYTES`] unless told otherwise).
     pub max_memory: u64,
     /// Show a progress bar on stderr for long runs.
@@ -164,6 +177,10 @@ impl RunConfig {
             start_time: None,
             stop_time: None,
             fill_gaps: None,
+            interface: None,
+            relative_tolerance: None,
+            absolute_tolerance: None,
+            max_step: None,
             max_memory: MAX_MEMORY_BYTES,
             progress: false,
             plots: true,
@@ -313,7 +330,7 @@ pub fn run_fmu(fmu: &Fmu, config: &RunConfig) -> Result<RunResult, RunError> {
     if reference.is_some() {
         check_output(fmu, &config.compare)?;
     }
-    let trajectory = simulate(fmu, &inputs, &config.settings, config.progress)?;
+    let trajectory = simulate_interface(fmu, config, &inputs)?;
     // A discarded step: everything ends where the FMU's results do.
     if trajectory.stopped.is_some() {
         let end = &trajectory.time;
@@ -359,6 +376,55 @@ pub fn run_fmu(fmu: &Fmu, config: &RunConfig) -> Result<RunResult, RunError> {
         result.files = report::write(out, config, &result)?;
     }
     Ok(result)
+}
+
+/// The trajectory of the interface [`Interface::choose`] picks; the solver options are
+/// refused for Co-Simulation, whose FMU integrates itself.
+fn simulate_interface(
+    fmu: &Fmu,
+    config: &RunConfig,
+    inputs: &Inputs,
+) -> Result<Trajectory, RunError> {
+    let (interface, why) = Interface::choose(config.interface, fmu)?;
+    let options = [
+        ("--relative-tolerance", config.relative_tolerance),
+        ("--absolute-tolerance", config.absolute_tolerance),
+        ("--max-step", config.max_step),
+    ];
+    match interface {
+        Interface::CoSimulation => {
+            if let Some((option, _)) = options.iter().find(|(_, v)| v.is_some()) {
+                return Err(RunError::Config(format!(
+                    "{option} is for Model Exchange (--interface model-exchange); this run \
+                     steps the FMU's Co-Simulation interface ({why})"
+                )));
+            }
+            let mut trajectory = simulate(fmu, inputs, &config.settings, config.progress)?;
+            trajectory.interface = format!("Co-Simulation ({why}): the FMU's own solver");
+            Ok(trajectory)
+        }
+        Interface::ModelExchange => {
+            let defaults = crate::importer::model_exchange::Tolerances::default();
+            let tolerances = crate::importer::model_exchange::Tolerances {
+                relative: config.relative_tolerance.unwrap_or(defaults.relative),
+                absolute: config.absolute_tolerance,
+                max_step: config.max_step,
+            };
+            let named =
+                |option: &str, message: String| RunError::Config(format!("{option}: {message}"));
+            for (option, value) in options.iter().filter_map(|(o, v)| Some((o, (*v)?))) {
+                let mut alone = crate::importer::model_exchange::Tolerances::default();
+                match *option {
+                    "--relative-tolerance" => alone.relative = value,
+                    "--absolute-tolerance" => alone.absolute = Some(value),
+                    _ => alone.max_step = Some(value),
+                }
+                crate::importer::model_exchange::check_tolerances(&alone)
+                    .map_err(|m| named(option, m))?;
+            }
+            simulate_model_exchange(fmu, inputs, &config.settings, &tolerances, why)
+        }
+    }
 }
 
 /// The run's peaks, per kg of the body mass given (else the FMU's `body.mass`), with the

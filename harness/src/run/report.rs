@@ -3,6 +3,7 @@
 //! | file | what |
 //! |---|---|
 //! | `results.csv` | `time`, then every output variable (fmpy's result layout); empty cells where a stance's load is unknown |
+//! | `events.csv` | Model Exchange: `time`, every output, then `after_event` (0 just before an event, 1 just after): the rows besides the grid points that fmpy's result holds |
 //! | `fmpy_input.csv` | `time`, then every FMU input as fed (fmpy's `--input-file` layout) |
 //! | `summary.txt` | what was run, the peaks, the comparison, and the fmpy command repeating the run |
 //! | `comparison.txt`, `comparison.json` | the output against the reference |
@@ -38,6 +39,9 @@ pub fn write(out: &Path, config: &RunConfig, result: &RunResult) -> Result<Vec<P
     let unknown = unknown_rows(time, &config.stances);
     write_csv_unknown(&path, time, &columns, &unknown).map_err(RunError::Output)?;
     files.push(path);
+    if !result.trajectory.events.is_empty() {
+        files.push(write_events(out, result)?);
+    }
 
     let path = out.join("fmpy_input.csv");
     let columns: Vec<(&str, &[f64])> = result
@@ -66,6 +70,29 @@ pub fn write(out: &Path, config: &RunConfig, result: &RunResult) -> Result<Vec<P
     write_text(&path, &summary_text(config, result, Some(out)))?;
     files.push(path);
     Ok(files)
+}
+
+/// `events.csv`: the outputs before and after each event of a Model Exchange run.
+fn write_events(out: &Path, result: &RunResult) -> Result<PathBuf, RunError> {
+    let events = &result.trajectory.events;
+    let time: Vec<f64> = events.iter().map(|e| e.time).collect();
+    let mut values: Vec<Vec<f64>> = (0..result.trajectory.outputs.len())
+        .map(|i| events.iter().map(|e| e.values[i]).collect())
+        .collect();
+    values.push(
+        events
+            .iter()
+            .map(|e| f64::from(u8::from(!e.before)))
+            .collect(),
+    );
+    let names = result.trajectory.outputs.iter().map(|s| s.name.as_str());
+    let columns: Vec<(&str, &[f64])> = names
+        .chain(["after_event"])
+        .zip(values.iter().map(Vec::as_slice))
+        .collect();
+    let path = out.join("events.csv");
+    write_csv(&path, &time, &columns).map_err(RunError::Output)?;
+    Ok(path)
 }
 
 /// The text of `summary.txt`: what was run, the peaks, the comparison and how to repeat
@@ -99,6 +126,7 @@ pub fn summary_text(config: &RunConfig, result: &RunResult, out: Option<&Path>) 
         result.inputs.signals.len(),
         result.trajectory.outputs.len()
     );
+    let _ = writeln!(text, "stepped  {}", result.trajectory.interface);
     text.push_str(&inputs_text(result));
     text.push_str(&unmeasured_text(&config.stances));
     let summary = result.summary.to_string();
@@ -240,6 +268,13 @@ fn fmpy_command(config: &RunConfig, result: &RunResult, out: &Path) -> String {
     let time = result.time();
     let (t0, t1) = (time[0] + 0.0, time[time.len() - 1]);
     let mut command = format!("fmpy simulate {}", config.fmu.display());
+    if result.trajectory.interface.starts_with("Model Exchange") {
+        let relative = config.relative_tolerance.unwrap_or(1e-5);
+        let _ = write!(
+            command,
+            " --interface-type ModelExchange --relative-tolerance {relative}"
+        );
+    }
     if !result.inputs.signals.is_empty() {
         let _ = write!(
             command,

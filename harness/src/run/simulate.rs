@@ -57,6 +57,23 @@ pub struct Trajectory {
     pub messages: FmuMessages,
     /// Set when the FMU discarded a step: the run ends at the last point reached.
     pub stopped: Option<Stopped>,
+    /// How the FMU was run, for the summary: the interface, and for Model Exchange the
+    /// solver and its settings.
+    pub interface: String,
+    /// Model Exchange: the outputs just before and just after each event, which fmpy's
+    /// result holds besides the grid points (`events.csv`); empty for Co-Simulation.
+    pub events: Vec<EventRow>,
+}
+
+/// The outputs at an event of a Model Exchange run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EventRow {
+    /// The event's time, s.
+    pub time: f64,
+    /// Recorded just before the event (else just after it).
+    pub before: bool,
+    /// One value per output, in [`Trajectory::outputs`]' order.
+    pub values: Vec<f64>,
 }
 
 /// Why and where a run ended before its last communication point: the FMU
@@ -82,6 +99,14 @@ pub struct Stopped {
 
 impl fmt::Display for Stopped {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.terminated && self.step == 0.0 {
+            // Model Exchange: no step was discarded, the FMU asked to terminate.
+            return write!(
+                f,
+                "the FMU ended the simulation at t = {} s ({})",
+                self.from, self.reason
+            );
+        }
         if self.terminated {
             return write!(
                 f,
@@ -269,7 +294,10 @@ pub(crate) fn warning_categories(fmu: &Fmu) -> Vec<&str> {
 /// their item names; followed by the parameter it is calculated from when the
 /// names say so (`drive` of `drive.used`), so that a summary shows both what
 /// was asked for and what the FMU chose.
-fn calculated_text(description: &ModelDescription, parameters: &[(String, f64)]) -> Vec<String> {
+pub(super) fn calculated_text(
+    description: &ModelDescription,
+    parameters: &[(String, f64)],
+) -> Vec<String> {
     let text = |name: &str| -> Option<String> {
         let v = description.variable(name)?;
         let value = parameters.iter().find(|(n, _)| n == name)?.1;
@@ -484,7 +512,7 @@ pub fn simulate(
     let mut readout = Readout::new(description, n)?;
     let mut feeder = Feeder::new(description, inputs);
 
-    let mut instance = instantiate_logging_warnings(fmu)?;
+    let mut instance = instantiate_logging_warnings(fmu, false)?;
     let mut messages = FmuMessages::default();
     initialize(&mut instance, &resolved, &mut feeder, t0, t_end)?;
     messages.collect(&instance, t0);
@@ -524,12 +552,14 @@ pub fn simulate(
         settings: resolved,
         messages,
         stopped,
+        interface: "Co-Simulation (the FMU's own solver)".into(),
+        events: Vec::new(),
     })
 }
 
 /// The error of a failed FMI call: `action` (a closure, so that the context is
 /// built only when a call fails) at simulation time `time`.
-fn fmi(action: fn() -> String, time: Option<f64>) -> impl FnOnce(FmiError) -> RunError {
+pub(super) fn fmi(action: fn() -> String, time: Option<f64>) -> impl FnOnce(FmiError) -> RunError {
     move |error| RunError::Fmi {
         action: action(),
         time,
@@ -538,18 +568,18 @@ fn fmi(action: fn() -> String, time: Option<f64>) -> impl FnOnce(FmiError) -> Ru
 }
 
 /// The outputs and parameters to read, with the signals the outputs go to.
-struct Readout {
-    outputs: Vec<Signal>,
+pub(super) struct Readout {
+    pub(super) outputs: Vec<Signal>,
     output_reads: Reads,
     /// One value per output: the buffer of one communication point.
-    row: Vec<f64>,
-    parameter_names: Vec<String>,
+    pub(super) row: Vec<f64>,
+    pub(super) parameter_names: Vec<String>,
     parameter_reads: Reads,
 }
 
 impl Readout {
     /// Every numeric output (room for `n` points each) and parameter of `description`.
-    fn new(description: &ModelDescription, n: usize) -> Result<Readout, RunError> {
+    pub(super) fn new(description: &ModelDescription, n: usize) -> Result<Readout, RunError> {
         let mut outputs = Vec::new();
         let mut output_reads = Reads::default();
         let mut parameter_names = Vec::new();
@@ -588,14 +618,23 @@ impl Readout {
     }
 
     /// Every parameter's value, in `parameter_names`' order.
-    fn parameters(&mut self, instance: &mut Instance, time: f64) -> Result<Vec<f64>, RunError> {
+    pub(super) fn parameters(
+        &mut self,
+        instance: &mut Instance,
+        time: f64,
+    ) -> Result<Vec<f64>, RunError> {
         let mut parameters = vec![0.0; self.parameter_names.len()];
         self.parameter_reads.read(instance, &mut parameters, time)?;
         Ok(parameters)
     }
 
+    /// Reads every output at `time` into `row`.
+    pub(super) fn read_row(&mut self, instance: &mut Instance, time: f64) -> Result<(), RunError> {
+        self.output_reads.read(instance, &mut self.row, time)
+    }
+
     /// Reads every output at `time` and appends it to its signal.
-    fn record(&mut self, instance: &mut Instance, time: f64) -> Result<(), RunError> {
+    pub(super) fn record(&mut self, instance: &mut Instance, time: f64) -> Result<(), RunError> {
         self.output_reads.read(instance, &mut self.row, time)?;
         for (signal, &v) in self.outputs.iter_mut().zip(&self.row) {
             signal.values.push(v);
@@ -606,16 +645,18 @@ impl Readout {
 
 /// The inputs as the FMU is given them: the continuous ones (with their slopes
 /// when the FMU can interpolate inputs) and the held ones.
-struct Feeder<'a> {
+pub(super) struct Feeder<'a> {
     vrs: Vec<u32>,
     orders: Vec<i32>,
     interpolates: bool,
     feed: &'a Feed,
     held: Held<'a>,
+    /// The continuous inputs between two points (Model Exchange).
+    between: Vec<f64>,
 }
 
 impl<'a> Feeder<'a> {
-    fn new(description: &ModelDescription, inputs: &'a Inputs) -> Feeder<'a> {
+    pub(super) fn new(description: &ModelDescription, inputs: &'a Inputs) -> Feeder<'a> {
         let interpolates = description
             .co_simulation
             .as_ref()
@@ -628,6 +669,7 @@ impl<'a> Feeder<'a> {
             .map(|s| s.vr)
             .collect();
         Feeder {
+            between: vec![0.0; vrs.len()],
             orders: vec![1; vrs.len()],
             vrs,
             interpolates,
@@ -659,17 +701,68 @@ impl<'a> Feeder<'a> {
             .set(instance, k)
             .map_err(fmi(|| "setting the held inputs".into(), Some(t)))
     }
+
+    /// Sets the continuous inputs at time `t` of step `k` (Model Exchange), interpolated
+    /// linearly between t_k and t_{k+1}; the held ones change only in event mode
+    /// ([`Feeder::set_held`]).
+    pub(super) fn set_between(
+        &mut self,
+        instance: &mut Instance,
+        time: &[f64],
+        k: usize,
+        t: f64,
+    ) -> Result<(), RunError> {
+        if self.vrs.is_empty() {
+            return Ok(());
+        }
+        let (values, slopes) = (self.feed.values(k), self.feed.slopes(k));
+        for ((u, v), s) in self.between.iter_mut().zip(values).zip(slopes) {
+            *u = v + s * (t - time[k]);
+        }
+        instance
+            .set_real(&self.vrs, &self.between)
+            .map_err(fmi(|| "setting the inputs".into(), Some(t)))?;
+        Ok(())
+    }
+
+    /// Whether a held input has another value at point `k` than at `k − 1`.
+    pub(super) fn held_changes(&self, k: usize) -> bool {
+        let held = &self.held;
+        k > 0
+            && [&held.real, &held.integer, &held.boolean]
+                .iter()
+                .flat_map(|signals| signals.iter())
+                .any(|s| s.values[k] != s.values[k - 1])
+    }
+
+    /// Sets the held inputs at their values at point `k` (time `t`).
+    pub(super) fn set_held(
+        &mut self,
+        instance: &mut Instance,
+        k: usize,
+        t: f64,
+    ) -> Result<(), RunError> {
+        self.held
+            .set(instance, k)
+            .map_err(fmi(|| "setting the held inputs".into(), Some(t)))
+    }
 }
 
 /// Instantiates `fmu` with logging on, then keeps only its warning and error log
 /// categories on (see the module documentation).
-fn instantiate_logging_warnings(fmu: &Fmu) -> Result<Instance<'_>, RunError> {
-    let mut instance = fmu
-        .instantiate("harness-run", true)
-        .map_err(|error| RunError::Fmu {
-            path: fmu.directory().to_path_buf(),
-            error,
-        })?;
+pub(super) fn instantiate_logging_warnings(
+    fmu: &Fmu,
+    model_exchange: bool,
+) -> Result<Instance<'_>, RunError> {
+    let instance = if model_exchange {
+        fmu.instantiate_model_exchange("harness-run", true)
+    } else {
+        fmu.instantiate("harness-run", true)
+    };
+    let mut instance = instance.map_err(|error| RunError::Fmu {
+        path: fmu.directory().to_path_buf(),
+        error,
+    })?;
     // loggingOn switched every category on: keep the warning and error ones only.
     if fmu.description().log_categories.is_some() {
         let categories = warning_categories(fmu);
@@ -694,7 +787,7 @@ fn instantiate_logging_warnings(fmu: &Fmu) -> Result<Instance<'_>, RunError> {
 
 /// Applies the settings, sets the experiment up and initializes the FMU with the
 /// inputs at their first point.
-fn initialize(
+pub(super) fn initialize(
     instance: &mut Instance,
     resolved: &[ResolvedSetting],
     feeder: &mut Feeder,

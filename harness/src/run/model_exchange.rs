@@ -1,0 +1,231 @@
+//! `harness run` of an FMU's Model Exchange interface: the importer's event loop
+//! around CVODE ([`crate::importer::model_exchange`]) over the run's communication
+//! points, with the inputs interpolated between them and the outputs recorded at each
+//! point and around each event.
+
+use super::error::RunError;
+use super::inputs::Inputs;
+use super::settings::Setting;
+use super::simulate::{
+    calculated_text, initialize, instantiate_logging_warnings, EventRow, Feeder, FmuMessages,
+    Readout, Stopped, Trajectory,
+};
+use crate::importer::model_exchange::{self, Failure, Master, Point, Tolerances};
+use crate::importer::{Fmu, Instance};
+
+/// Which of the FMU's interfaces a run steps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Interface {
+    /// `fmi2DoStep`: the FMU's own solver.
+    CoSimulation,
+    /// The harness integrates the FMU's derivatives with CVODE.
+    ModelExchange,
+}
+
+impl Interface {
+    /// `--interface`'s value: `co-simulation` or `model-exchange`.
+    pub fn parse(text: &str) -> Result<Interface, String> {
+        match text {
+            "co-simulation" | "cs" => Ok(Interface::CoSimulation),
+            "model-exchange" | "me" => Ok(Interface::ModelExchange),
+            _ => Err(format!(
+                "--interface {text}: must be co-simulation or model-exchange"
+            )),
+        }
+    }
+
+    /// The interface asked for, checked against `fmu`; without one, Co-Simulation when
+    /// the FMU has it, else Model Exchange. Also says why, for the summary.
+    pub fn choose(
+        asked: Option<Interface>,
+        fmu: &Fmu,
+    ) -> Result<(Interface, &'static str), RunError> {
+        let description = fmu.description();
+        let (cs, me) = (
+            description.co_simulation.is_some(),
+            description.model_exchange.is_some(),
+        );
+        match asked {
+            Some(Interface::CoSimulation) if !cs => Err(RunError::Config(
+                "--interface co-simulation: the FMU has no <CoSimulation> element".into(),
+            )),
+            Some(Interface::ModelExchange) if !me => Err(RunError::Config(
+                "--interface model-exchange: the FMU has no <ModelExchange> element".into(),
+            )),
+            Some(interface) => Ok((interface, "--interface")),
+            None if cs => Ok((Interface::CoSimulation, "the default when the FMU has it")),
+            None => Ok((Interface::ModelExchange, "the FMU has no <CoSimulation>")),
+        }
+    }
+}
+
+/// The harness as the importer's [`Master`]: inputs from the feeder, outputs into the
+/// readout (grid points) and the event rows.
+struct Recorder<'a, 'r> {
+    feeder: &'r mut Feeder<'a>,
+    readout: &'r mut Readout,
+    messages: &'r mut FmuMessages,
+    events: Vec<EventRow>,
+    time: &'r [f64],
+}
+
+impl Master for Recorder<'_, '_> {
+    type Error = RunError;
+
+    fn set_inputs(&mut self, instance: &mut Instance, t: f64, k: usize) -> Result<(), RunError> {
+        self.feeder.set_between(instance, self.time, k, t)
+    }
+
+    fn input_event(&self, k: usize) -> bool {
+        self.feeder.held_changes(k)
+    }
+
+    fn set_event_inputs(&mut self, instance: &mut Instance, k: usize) -> Result<(), RunError> {
+        self.feeder.set_held(instance, k, self.time[k])
+    }
+
+    fn record(&mut self, instance: &mut Instance, t: f64, point: Point) -> Result<(), RunError> {
+        self.messages.collect(instance, t);
+        match point {
+            Point::Grid(_) => self.readout.record(instance, t),
+            Point::BeforeEvent | Point::AfterEvent => {
+                self.readout.read_row(instance, t)?;
+                self.events.push(EventRow {
+                    time: t,
+                    before: point == Point::BeforeEvent,
+                    values: self.readout.row.clone(),
+                });
+                Ok(())
+            }
+        }
+    }
+}
+
+/// The importer's failure as the run's error.
+fn run_error(failure: Failure<RunError>) -> RunError {
+    match failure {
+        Failure::Master(error) => error,
+        Failure::Fmi { time, error } => RunError::Fmi {
+            action: "Model Exchange".into(),
+            time: Some(time),
+            error,
+        },
+        Failure::Solver { time, message } => {
+            RunError::Config(format!("CVODE at t = {time} s: {message}"))
+        }
+    }
+}
+
+/// The summary's line for a Model Exchange run.
+fn interface_text(tolerances: &Tolerances, why: &str, stop: f64, t0: f64) -> String {
+    let absolute = match tolerances.absolute {
+        Some(a) => format!("{a:e} for every state"),
+        None => "relative × each state's nominal".into(),
+    };
+    let max_step = match tolerances.max_step {
+        Some(h) => format!("{h} s"),
+        None => format!("{} s (a fiftieth of the run)", (stop - t0) / 50.0),
+    };
+    format!(
+        "Model Exchange ({why}): CVODE (SUNDIALS 7, BDF, dense Newton) as fmpy runs it, \
+         relative tolerance {:e}, absolute {absolute}, max step {max_step}",
+        tolerances.relative
+    )
+}
+
+/// Runs `fmu`'s Model Exchange interface through `inputs` with `settings` applied before
+/// initialization (`why`: why this interface, for the summary).
+pub fn simulate_model_exchange(
+    fmu: &Fmu,
+    inputs: &Inputs,
+    settings: &[Setting],
+    tolerances: &Tolerances,
+    why: &str,
+) -> Result<Trajectory, RunError> {
+    model_exchange::check_tolerances(tolerances).map_err(RunError::Config)?;
+    let resolved = settings
+        .iter()
+        .map(|s| s.resolve(fmu))
+        .collect::<Result<Vec<_>, _>>()?;
+    let description = fmu.description();
+    let time = &inputs.time;
+    let (t0, t_end) = (time[0], time[time.len() - 1]);
+    let mut readout = Readout::new(description, time.len())?;
+    let mut feeder = Feeder::new(description, inputs);
+    let mut instance = instantiate_logging_warnings(fmu, true)?;
+    let mut messages = FmuMessages::default();
+    initialize(&mut instance, &resolved, &mut feeder, t0, t_end)?;
+    messages.collect(&instance, t0);
+    let parameters = readout.parameters(&mut instance, t0)?;
+
+    let sizes = (
+        description.model_structure.derivatives.len(),
+        description.number_of_event_indicators.unwrap_or(0) as usize,
+    );
+    let mut recorder = Recorder {
+        feeder: &mut feeder,
+        readout: &mut readout,
+        messages: &mut messages,
+        events: Vec::new(),
+        time,
+    };
+    let outcome = model_exchange::simulate(&mut instance, time, tolerances, sizes, &mut recorder)
+        .map_err(run_error)?;
+    let events = std::mem::take(&mut recorder.events);
+    let reached = outcome.reached.max(1);
+    let stopped = outcome.terminated.map(|(at, reason)| Stopped {
+        time: time[reached - 1],
+        from: at,
+        step: 0.0,
+        terminated: true,
+        last_successful_time: None,
+        reason: reason.into(),
+    });
+    let t_last = stopped.as_ref().map_or(t_end, |s| s.from);
+    instance.terminate().map_err(super::simulate::fmi(
+        || "fmi2Terminate".into(),
+        Some(t_last),
+    ))?;
+    messages.collect(&instance, t_last);
+
+    let parameters: Vec<(String, f64)> = readout
+        .parameter_names
+        .into_iter()
+        .zip(parameters)
+        .collect();
+    Ok(Trajectory {
+        time: time[..reached].to_vec(),
+        outputs: readout.outputs,
+        calculated: calculated_text(description, &parameters),
+        parameters,
+        settings: resolved,
+        messages,
+        stopped,
+        interface: format!(
+            "{}; {} events, {} solver steps",
+            interface_text(tolerances, why, t_end, t0),
+            outcome.events,
+            outcome.solver_steps
+        ),
+        events,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Interface;
+
+    #[test]
+    fn parses_the_interface_by_name() {
+        assert_eq!(
+            Interface::parse("model-exchange"),
+            Ok(Interface::ModelExchange)
+        );
+        assert_eq!(
+            Interface::parse("co-simulation"),
+            Ok(Interface::CoSimulation)
+        );
+        let error = Interface::parse("ModelExchange").unwrap_err();
+        assert!(error.starts_with("--interface ModelExchange: "), "{error}");
+    }
+}

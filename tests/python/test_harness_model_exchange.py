@@ -1,0 +1,163 @@
+"""`harness run --interface model-exchange`: the harness integrates a Model Exchange FMU
+with CVODE and runs the FMI 2.0 event loop. References: fmpy's simulate_fmu(fmi_type=
+'ModelExchange') on the same grid (also CVode, same settings) for the Reference FMUs,
+BouncingBall's bounce times in closed form, and the harness's own Co-Simulation run of
+Achilles (whose ankle moment is algebraic in the inputs).
+
+fmpy's result holds every grid point and, around each event, the outputs just before and
+just after it; the harness writes the grid points to results.csv and the other rows to
+events.csv, so merging the two gives fmpy's rows.
+"""
+import csv
+import math
+import subprocess
+import zipfile
+
+import numpy as np
+import pytest
+from fmpy import simulate_fmu
+
+from conftest import max_relative_error
+from test_reference_fmus import CASES, reference_fmus  # noqa: F401 (the fixture)
+
+
+def read(path):
+    with open(path) as f:
+        rows = list(csv.reader(f))
+    return rows[0], np.array([[float(v) for v in row] for row in rows[1:]])
+
+
+def run(harness, fmu, out, *args, check=True):
+    result = subprocess.run(
+        [harness, "run", "--fmu", str(fmu), "--out", str(out), *args],
+        capture_output=True, text=True,
+    )
+    if check:
+        assert result.returncode == 0, result.stdout + result.stderr
+    return result
+
+
+def merged_rows(out):
+    """results.csv and events.csv as fmpy orders its rows: by time, an event's rows
+    before the grid point at the same time, each file's own order kept."""
+    names, grid = read(out / "results.csv")
+    rows = [(row[0], 1, i, row) for i, row in enumerate(grid)]
+    events = out / "events.csv"
+    if events.exists():
+        event_names, table = read(events)
+        assert event_names == names + ["after_event"]
+        rows += [(row[0], 0, i, row[:-1]) for i, row in enumerate(table)]
+    rows.sort(key=lambda r: r[:3])
+    return names, np.array([r[3] for r in rows])
+
+
+def assert_same_as_fmpy(out, theirs, label):
+    names, ours = merged_rows(out)
+    assert len(ours) == len(theirs), f"{label}: {len(ours)} rows, fmpy {len(theirs)}"
+    assert set(names) == set(theirs.dtype.names), (names, theirs.dtype.names)
+    for i, name in enumerate(names):
+        error = max_relative_error(ours[:, i], theirs[name].astype(float))
+        # Measured: 0 (the same CVODE calls on the same values give the same bits).
+        assert error <= 1e-9, f"{label} {name}: {error:.2e} of its range"
+
+
+@pytest.mark.parametrize("model,stop,step", CASES)
+def test_reference_fmu_in_model_exchange_matches_fmpy(reference_fmus, harness, tmp_path,
+                                                     model, stop, step):
+    fmu = reference_fmus[model]
+    result = run(harness, fmu, tmp_path, "--interface", "model-exchange",
+                 "--stop-time", str(stop), "--step", str(step))
+    assert "stepped  Model Exchange (--interface): CVODE" in result.stdout
+    assert "relative tolerance 1e-5" in result.stdout
+    theirs = simulate_fmu(fmu, fmi_type="ModelExchange", stop_time=stop, output_interval=step)
+    assert_same_as_fmpy(tmp_path, theirs, f"{model} to {stop} s every {step} s")
+
+
+def bounce_times(h0=1.0, g=9.81, e=0.7, until=3.0):
+    """BouncingBall in closed form: the fall from h0 takes sqrt(2 h0 / g); each bounce
+    leaves at e times the speed it came with, and returns after 2 v / g."""
+    t, v, times = math.sqrt(2 * h0 / g), math.sqrt(2 * g * h0), []
+    while t < until and len(times) < 20:
+        times.append(t)
+        v *= e
+        t += 2 * v / g
+    return np.array(times)
+
+
+@pytest.mark.parametrize("tolerance,within", [("1e-5", 1e-3), ("1e-9", 1e-7)])
+def test_bouncing_ball_bounces_where_the_closed_form_says(reference_fmus, harness, tmp_path,
+                                                          tolerance, within):
+    """The state events are located to the solver's tolerance: a tighter
+    --relative-tolerance brings the bounce times closer to the closed form."""
+    run(harness, reference_fmus["BouncingBall"], tmp_path, "--interface", "model-exchange",
+        "--relative-tolerance", tolerance)
+    names, events = read(tmp_path / "events.csv")
+    before = events[events[:, -1] == 0.0]
+    expected = bounce_times()
+    # The ball stops bouncing when its speed falls under v_min: compare the first ones.
+    n = min(len(expected), len(before), 8)
+    assert n >= 6, before[:, 0]
+    error = np.max(np.abs(before[:n, 0] - expected[:n]))
+    assert error < within, f"bounce times off by {error:.2e} s"
+    v = names.index("v")
+    after = events[events[:, -1] == 1.0]
+    # After each bounce v = -e * v before it (e = 0.7), where it still bounces.
+    np.testing.assert_allclose(after[:5, v], -0.7 * before[:5, v], rtol=1e-12)
+
+
+def test_model_exchange_is_the_default_without_co_simulation(harness, fmu_path, tmp_path):
+    """Achilles with its <CoSimulation> element removed (which fmpy validate accepts)
+    runs its Model Exchange interface, and says so; its ankle moment is the one of the
+    Co-Simulation run of the same trial (algebraic in the inputs: to 1e-12 of its range);
+    the muscle's states agree to the Co-Simulation integrator's error."""
+    me_only = tmp_path / "AchillesME.fmu"
+    with zipfile.ZipFile(fmu_path) as source, zipfile.ZipFile(me_only, "w") as target:
+        for item in source.infolist():
+            data = source.read(item.filename)
+            if item.filename == "modelDescription.xml":
+                text = data.decode()
+                start = text.index("<CoSimulation ")
+                end = text.index("/>", start) + 2
+                data = (text[:start] + text[end:]).encode()
+            target.writestr(item, data)
+    me = run(harness, me_only, tmp_path / "me")
+    assert "stepped  Model Exchange (the FMU has no <CoSimulation>)" in me.stdout
+    cs = run(harness, fmu_path, tmp_path / "cs")
+    assert "stepped  Co-Simulation (the default when the FMU has it)" in cs.stdout
+    names, ours = read(tmp_path / "me" / "results.csv")
+    _, theirs = read(tmp_path / "cs" / "results.csv")
+    assert ours.shape == theirs.shape
+    column = {name: i for i, name in enumerate(names)}
+    i = column["ankle.moment"]
+    assert max_relative_error(ours[:, i], theirs[:, i]) < 1e-12
+    for name in names[1:]:
+        error = max_relative_error(ours[:, column[name]], theirs[:, column[name]])
+        # Measured: at most 3.4e-4 (muscle.elongation), the same at 1e-7 and 1e-9.
+        assert error < 1e-3, f"{name}: {error:.2e} of its range"
+
+
+@pytest.mark.parametrize("args,message", [
+    (["--interface", "model-exchange", "--relative-tolerance", "0"],
+     "--relative-tolerance: relative tolerance 0: must be a number above 0 and below 1"),
+    (["--interface", "model-exchange", "--absolute-tolerance=-1"],
+     "--absolute-tolerance: absolute tolerance -1: must be a positive number"),
+    (["--interface", "model-exchange", "--max-step", "inf"],
+     "--max-step: maximum step inf s: must be a positive number of seconds"),
+    (["--relative-tolerance", "1e-6"],
+     "--relative-tolerance is for Model Exchange (--interface model-exchange)"),
+    (["--interface", "modelexchange"],
+     "--interface modelexchange: must be co-simulation or model-exchange"),
+])
+def test_solver_options_are_refused_by_name(reference_fmus, harness, tmp_path, args, message):
+    result = run(harness, reference_fmus["Dahlquist"], tmp_path, *args, check=False)
+    assert result.returncode != 0
+    assert message in result.stderr, result.stderr
+
+
+def test_stair_terminates_in_model_exchange(reference_fmus, harness, tmp_path):
+    """Stair sets terminateSimulation in its event at 9 s: the run ends there, says so,
+    and exits 0 (as fmpy, whose last row is the one before that event)."""
+    result = run(harness, reference_fmus["Stair"], tmp_path, "--interface", "model-exchange")
+    assert "the FMU ended the simulation at t = 9 s" in result.stderr
+    _, events = read(tmp_path / "events.csv")
+    assert events[-1, 0] == 9.0 and events[-1, -1] == 0.0
