@@ -1,8 +1,13 @@
 //! The variables of a description by name, indexed once when the description is read.
 
-use crate::types::ScalarVariable;
 use std::collections::HashMap;
 use std::fmt;
+
+/// What the index keys on (a scalar variable's name), so the index needs no type of the
+/// description.
+pub(crate) trait Named {
+    fn name(&self) -> &str;
+}
 
 /// The position (0-based, document order) of the first variable of each name, as read.
 ///
@@ -17,19 +22,19 @@ pub struct VariableIndex {
 
 impl VariableIndex {
     /// The index of `variables`.
-    pub(crate) fn of(variables: &[ScalarVariable]) -> Self {
+    pub(crate) fn of<T: Named>(variables: &[T]) -> Self {
         let mut first = HashMap::with_capacity(variables.len());
         for (i, v) in variables.iter().enumerate() {
-            first.entry(v.name.clone()).or_insert(i);
+            first.entry(v.name().to_owned()).or_insert(i);
         }
         VariableIndex { first }
     }
 
     /// The position of the first of `variables` named `name`.
-    pub(crate) fn position(&self, variables: &[ScalarVariable], name: &str) -> Option<usize> {
+    pub(crate) fn position<T: Named>(&self, variables: &[T], name: &str) -> Option<usize> {
         match self.first.get(name) {
-            Some(&i) if variables.get(i).is_some_and(|v| v.name == name) => Some(i),
-            _ => variables.iter().position(|v| v.name == name),
+            Some(&i) if variables.get(i).is_some_and(|v| v.name() == name) => Some(i),
+            _ => variables.iter().position(|v| v.name() == name),
         }
     }
 }

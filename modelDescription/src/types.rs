@@ -11,6 +11,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::index::Named;
 pub use crate::index::VariableIndex;
 
 /// The root element `<fmiModelDescription>`.
@@ -506,6 +507,12 @@ pub struct ScalarVariable {
     pub can_handle_multiple_set_per_time_instant: Option<bool>,
     /// The one type element: `<Real>`, `<Integer>`, `<Boolean>`, `<String>` or `<Enumeration>`.
     pub kind: VariableKind,
+}
+
+impl Named for ScalarVariable {
+    fn name(&self) -> &str {
+        &self.name
+    }
 }
 
 /// `@causality` of a variable.
