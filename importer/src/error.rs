@@ -337,7 +337,7 @@ impl fmt::Display for ImportError {
             ),
             Self::NoCoSimulation { path } => write!(
                 f,
-                "{}: {DESCRIPTION}: no <CoSimulation> element: the FMU does not implement FMI 2.0 Co-Simulation",
+                "{}: {DESCRIPTION}: no <CoSimulation> and no <ModelExchange> element: the FMU implements neither FMI 2.0 interface",
                 path.display()
             ),
             Self::MissingBinary { .. }

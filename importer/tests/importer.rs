@@ -429,7 +429,7 @@ fn refuses_what_is_not_an_fmu() {
 }
 
 #[test]
-fn refuses_other_fmi_versions_and_model_exchange_only() {
+fn refuses_other_fmi_versions_and_neither_interface() {
     let v1 = achilles_dir_with(|xml| xml.replacen(r#"fmiVersion="2.0""#, r#"fmiVersion="1.0""#, 1));
     let message = open_err(v1.path());
     assert!(
@@ -439,14 +439,25 @@ fn refuses_other_fmi_versions_and_model_exchange_only() {
         "{message}"
     );
 
-    let me = achilles_dir_with(|xml| {
-        let start = xml.find("<CoSimulation ").expect("<CoSimulation>");
-        let end = start + xml[start..].find("/>").expect("end of <CoSimulation>") + 2;
+    // Model Exchange only opens (harness run integrates it); neither interface is refused.
+    // (both elements are empty, `<… />`, in Achilles' description)
+    let without = |xml: &str, element: &str| {
+        let start = xml.find(element).expect(element);
+        let end = start + xml[start..].find("/>").expect("end of the element") + 2;
         format!("{}{}", &xml[..start], &xml[end..])
+    };
+    let me = achilles_dir_with(|xml| without(&xml, "<CoSimulation "));
+    let opened = Fmu::open(me.path()).expect("an FMU with <ModelExchange> only opens");
+    assert!(opened.model_exchange_functions().is_some());
+    let neither = achilles_dir_with(|xml| {
+        let xml = without(&xml, "<CoSimulation ");
+        without(&xml, "<ModelExchange ")
     });
-    let message = open_err(me.path());
+    let message = open_err(neither.path());
     assert!(
-        message.contains("modelDescription.xml") && message.contains("no <CoSimulation>"),
+        message.contains("modelDescription.xml")
+            && (message.contains("neither <ModelExchange> nor <CoSimulation>")
+                || message.contains("no <CoSimulation> and no <ModelExchange>")),
         "{message}"
     );
 

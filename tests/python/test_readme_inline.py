@@ -69,10 +69,7 @@ NOT_RUN = {
     ".venv/bin/python -m pytest": "this repository's Python tests, which the suite runs",
 }
 # Neither run nor checked.
-UNCHECKED = {
-    "InverseDynamicsTool.run()": "OpenSim's Python API: opensim is not in the test venv "
-    "(test_med_gas_r_fit.py installs it into its own)",
-}
+UNCHECKED = {}
 PYTHON_APIS = {
     "": ["builtins", "fmpy", "fmpy.util", "fmpy.simulation", "fmpy.fmi2", "fmpy.ssp.simulation",
          "fmpy.ssp.ssd", "scipy.signal", "numpy"],
