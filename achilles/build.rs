@@ -4,34 +4,19 @@
 //! value-reference and slot constants, the access table, the description with
 //! every enumeration) and `include/achilles.h` (the C header, cbindgen). Achilles
 //! adds to the table the items of the `Preset` enumeration: the thesis parameter
-//! sets, read by `model/build/presets.rs`, the same code that makes
-//! achilles-model's `PRESETS` table.
+//! sets of achilles-model's `PRESETS` table (a build-dependency, whose own build
+//! script reads `data/thesis/`; Cargo reruns this one when it changes).
 
-// Shared with achilles-model's build script (which also writes its table).
-#[path = "../model/build/presets.rs"]
-#[allow(dead_code)]
-mod presets;
-
+use achilles_model::presets::{Preset, PRESETS};
 use fmi2::table::Enumeration;
-use presets::PresetRow;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 fn main() {
-    // This crate lives in the workspace, one level below the data.
-    let workspace = Path::new("..");
-    presets::rerun_if_changed(workspace);
-    let presets = match presets::read(workspace) {
-        Ok(presets) => presets,
-        Err(e) => {
-            eprintln!("build.rs: {e}");
-            std::process::exit(1);
-        }
-    };
-    // The table, with the Preset items read from the thesis data (a build
-    // script may leak: it runs once).
+    // The table, with the Preset items of the thesis data (a build script may
+    // leak: it runs once).
     let mut table = achilles_table::TABLE;
     let mut enumerations = table.enumerations.to_vec();
-    enumerations.push(preset_enumeration(&presets));
+    enumerations.push(preset_enumeration(PRESETS));
     table.enumerations = Vec::leak(enumerations);
     let crate_dir = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").unwrap_or_default());
     // At the workspace root, where C users look for it (docs/fmu.md).
@@ -44,16 +29,12 @@ fn main() {
 }
 
 /// `Preset`: `custom`, then one item per thesis fit.
-fn preset_enumeration(presets: &[PresetRow]) -> Enumeration {
+fn preset_enumeration(presets: &'static [Preset]) -> Enumeration {
     let mut items: Vec<(&'static str, &'static str)> = vec![(
         "custom",
         "the explicit parameters muscle.b, muscle.k2, tendon.k1, tendon.restLength",
     )];
-    items.extend(presets.iter().map(|p| {
-        let name: &'static str = String::leak(p.name.clone());
-        let summary: &'static str = String::leak(p.summary.clone());
-        (name, summary)
-    }));
+    items.extend(presets.iter().map(|p| (p.name, p.summary)));
     Enumeration {
         name: "Preset",
         description: "Thesis parameter sets (linear tendon fits, Tables 5.3-5.6)",

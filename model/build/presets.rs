@@ -1,8 +1,8 @@
 //! The thesis parameter sets, read from `data/thesis/` at build time.
 //!
-//! Included with `#[path]` by two build scripts: achilles-model's, which turns
-//! them into the `PRESETS` table, and the FMU's, whose `Preset` enumeration
-//! lists them. One reader, so the table and the enumeration cannot disagree.
+//! achilles-model's build script turns them into the `PRESETS` table, which the
+//! FMU's build script (a build-dependency on achilles-model) lists as its `Preset`
+//! enumeration: one reader, so the table and the enumeration cannot disagree.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -100,8 +100,8 @@ pub fn table_rs(rows: &[PresetRow]) -> String {
     for r in rows {
         let _ = writeln!(
             s,
-            "    Preset {{ name: {:?}, volunteer: {}, foot: {:?}, movement: {:?}, b: {}, b_ci: ({}, {}), k2: {}, k2_ci: ({}, {}), k1: {}, k1_ci: ({}, {}), tendon_rest_length: {} }},",
-            r.name, r.volunteer, r.foot, r.movement, r.b[0], r.b[1], r.b[2], r.k2[0], r.k2[1], r.k2[2], r.k1[0], r.k1[1], r.k1[2], r.rest_length
+            "    Preset {{ name: {:?}, volunteer: {}, foot: {:?}, movement: {:?}, b: {}, b_ci: ({}, {}), k2: {}, k2_ci: ({}, {}), k1: {}, k1_ci: ({}, {}), tendon_rest_length: {}, summary: {:?} }},",
+            r.name, r.volunteer, r.foot, r.movement, r.b[0], r.b[1], r.b[2], r.k2[0], r.k2[1], r.k2[2], r.k1[0], r.k1[1], r.k1[2], r.rest_length, r.summary
         );
     }
     s.push_str("];\n");

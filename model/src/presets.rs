@@ -2,9 +2,9 @@
 //! (`data/thesis/fitted_parameters.csv`, linear tendon α = 1), with each
 //! volunteer's ultrasound tendon rest length (`data/thesis/tendon_lengths.csv`).
 //!
-//! `build.rs` generates the table from those two files (with `build/presets.rs`,
-//! which the FMU's build script shares for its `Preset` enumeration), so the
-//! data exist once.
+//! `build.rs` generates the table from those two files (with `build/presets.rs`);
+//! the FMU's build script lists the same table as its `Preset` enumeration, so
+//! the data exist once.
 //!
 //! What a selected preset does to a unit is written here too
 //! ([`Preset::apply`]), so the FMU and `harness fit` override the same four
@@ -33,6 +33,9 @@ pub struct Preset {
     pub k1_ci: (f64, f64),
     /// Ultrasound tendon rest length l_AT0, m.
     pub tendon_rest_length: f64,
+    /// The thesis' figures as its tables print them (N·s/mm, N/mm, mm): the
+    /// description of the FMU's `Preset` item.
+    pub summary: &'static str,
 }
 
 include!(concat!(env!("OUT_DIR"), "/presets.rs"));
