@@ -1,7 +1,7 @@
 //! A folder of gait-lab trials through the FMU: `harness batch 'lab/**/*.c3d' --output out/`.
 //!
 //! Every trial (a `.c3d`, or a `.zip` holding one) runs as `harness run --input trial.c3d`
-//! does ([`run_c3d_read`]) with the same options (one marker profile, `--body-mass`, …), on
+//! does ([`run_c3d_read`](crate::lab::run_c3d_read)) with the same options (one marker profile, `--body-mass`, …), on
 //! all cores (rayon), with a progress bar on a terminal. Each gets its own folder,
 //! `OUT/<name>/` (`folder_names`), and `OUT/batch.csv` has one row per stance of every
 //! trial (file, the body mass and where it came from, side, peaks and their % stance, the
