@@ -3,7 +3,7 @@
 //! numbers, Enumeration values by item name (from the FMU's TypeDefinitions) or number,
 //! Boolean as `true`/`false`, String as text.
 
-use crate::setup::SetupError as RunError;
+use crate::setup::SetupError;
 use crate::{FmiError, Fmu, Instance, Status};
 use harness_base::assignments::{read_assignments, split_assignment, unquoted};
 use harness_base::names::close_names;
@@ -85,20 +85,20 @@ impl Value {
 
 impl Setting {
     /// `name=value` as given on the command line (`--set`).
-    pub fn parse(text: &str) -> Result<Setting, RunError> {
+    pub fn parse(text: &str) -> Result<Setting, SetupError> {
         Setting::parse_at(text, format!("--set {text}"))
     }
 
     /// `name=value` (or `name = value`, either side optionally in double quotes),
     /// `origin` naming where it was written.
-    pub fn parse_at(text: &str, origin: String) -> Result<Setting, RunError> {
+    pub fn parse_at(text: &str, origin: String) -> Result<Setting, SetupError> {
         match split_assignment(text) {
             Ok((name, value)) => Ok(Setting {
                 name: name.to_owned(),
                 value: unquoted(value).to_owned(),
                 origin,
             }),
-            Err(message) => Err(RunError::Setting { origin, message }),
+            Err(message) => Err(SetupError::Setting { origin, message }),
         }
     }
 
@@ -120,8 +120,8 @@ impl Setting {
     /// blank lines and `#` comments ignored, each name once. So `foot.mass = 1.5131`
     /// and `drive = "inverseDynamics"` lines read as they would in TOML. The file
     /// format and its reader are `harness fit`'s ([`read_assignments`]).
-    pub fn read_file(path: &Path) -> Result<Vec<Setting>, RunError> {
-        let assignments = read_assignments(path).map_err(|e| RunError::Setting {
+    pub fn read_file(path: &Path) -> Result<Vec<Setting>, SetupError> {
+        let assignments = read_assignments(path).map_err(|e| SetupError::Setting {
             origin: e.origin,
             message: e.message,
         })?;
@@ -136,8 +136,8 @@ impl Setting {
     }
 
     /// Checks the setting against `fmu`'s model description and types its value.
-    pub fn resolve(&self, fmu: &Fmu) -> Result<ResolvedSetting, RunError> {
-        let error = |message: String| RunError::Setting {
+    pub fn resolve(&self, fmu: &Fmu) -> Result<ResolvedSetting, SetupError> {
+        let error = |message: String| SetupError::Setting {
             origin: self.origin.clone(),
             message,
         };
