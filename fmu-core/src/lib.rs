@@ -16,6 +16,7 @@
 //! - [`resources`]: the resource URI.
 
 pub mod access;
+pub mod args;
 pub mod context;
 pub mod input_tracks;
 pub mod logger;

@@ -4,6 +4,7 @@ use crate::instance::{call, Core};
 use crate::model::{Failure, Model};
 use crate::state::{Function, State};
 use crate::types::*;
+use fmu_core::args::check_step;
 use std::ffi::c_int;
 
 /// `fmi2GetRealOutputDerivatives`: not provided (maxOutputDerivativeOrder = 0).
@@ -29,28 +30,7 @@ pub unsafe fn do_step<M: Model>(c: Fmi2Component, current: Fmi2Real, h: Fmi2Real
     // SAFETY: forwarded contract.
     unsafe {
         call::<M>(c, Function::DoStep, |core, cx| {
-            // (NaN fails both comparisons)
-            if !(h > 0.0 && h <= f64::MAX) {
-                return Err(Failure::Error(format!(
-                    "communicationStepSize = {h} must be finite and > 0"
-                )));
-            }
-            let tolerance = 1e-9 * core.time.abs().max(1.0);
-            let offset = (current - core.time).abs();
-            if offset.is_nan() || offset > tolerance {
-                return Err(Failure::Error(format!(
-                    "currentCommunicationPoint = {current} does not follow the previous step, which ended at t = {}",
-                    core.time
-                )));
-            }
-            if let Some(stop) = core.stop_time {
-                if current + h > stop + 1e-9 * stop.abs().max(1.0) {
-                    return Err(Failure::Error(format!(
-                        "the step to t = {} goes past stopTime = {stop}",
-                        current + h
-                    )));
-                }
-            }
+            check_step(core.time, core.stop_time, current, h)?;
             match core.model.do_step(current, h, cx) {
                 Ok(()) => {
                     core.time = current + h;

@@ -20,14 +20,11 @@ use super::resources::path_from_uri;
 use super::sink::master_logger;
 use super::state::{Function, Interface, State};
 use super::types::*;
-use std::ffi::{c_char, c_int, CStr};
+use fmu_core::args::{set_categories, text};
+use std::ffi::{c_int, CStr};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::PathBuf;
 use std::ptr;
-
-/// More values than any sane master asks for in one call; a larger count is
-/// taken for a corrupted argument rather than read past the arrays' end.
-const MAX_VALUES_PER_CALL: usize = 1 << 20;
 
 pub const TYPES_PLATFORM: &CStr = c"default";
 pub const VERSION: &CStr = c"2.0";
@@ -39,79 +36,6 @@ pub fn exported_functions() -> impl Iterator<Item = &'static str> {
     ["fmi2GetTypesPlatform", "fmi2GetVersion", "fmi2Instantiate"]
         .into_iter()
         .chain(Function::ALL.iter().map(|f| f.name()))
-}
-
-/// A C string argument, or `None` for NULL.
-///
-/// # Safety
-/// `p` must be NULL or point to a NUL-terminated string.
-unsafe fn text<'a>(p: *const c_char) -> Option<std::borrow::Cow<'a, str>> {
-    if p.is_null() {
-        None
-    } else {
-        // SAFETY: per the contract.
-        Some(unsafe { CStr::from_ptr(p) }.to_string_lossy())
-    }
-}
-
-/// The arrays `(vr[0..n], value[0..n])` of a get/set call.
-///
-/// # Safety
-/// Non-NULL pointers must point to at least `n` elements.
-#[inline(always)]
-unsafe fn arrays<'a, T>(
-    vr: *const Fmi2ValueReference,
-    n: usize,
-    values: *mut T,
-) -> Result<(&'a [Fmi2ValueReference], &'a mut [T]), String> {
-    if n == 0 {
-        return Ok((&[], &mut []));
-    }
-    if n > MAX_VALUES_PER_CALL {
-        return Err(format!(
-            "nvr = {n} is implausibly large (corrupted argument?)"
-        ));
-    }
-    if vr.is_null() {
-        return Err("vr[] is NULL".into());
-    }
-    if values.is_null() {
-        return Err("value[] is NULL".into());
-    }
-    // SAFETY: non-NULL, and the caller guarantees n elements.
-    Ok(unsafe {
-        (
-            std::slice::from_raw_parts(vr, n),
-            std::slice::from_raw_parts_mut(values, n),
-        )
-    })
-}
-
-/// The array `x[0..n]` of a Model Exchange call, which must hold exactly the
-/// `expected` elements the table declares (`what` names it in messages).
-///
-/// # Safety
-/// A non-NULL pointer must point to at least `n` elements.
-#[inline(always)]
-unsafe fn exact_array<'a, T>(
-    x: *mut T,
-    n: usize,
-    expected: usize,
-    what: &str,
-) -> Result<&'a mut [T], String> {
-    if n != expected {
-        return Err(format!(
-            "{what}: n = {n}, but the FMU has {expected} (modelDescription.xml)"
-        ));
-    }
-    if n == 0 {
-        return Ok(&mut []);
-    }
-    if x.is_null() {
-        return Err(format!("{what}[] is NULL"));
-    }
-    // SAFETY: non-NULL, and the caller guarantees n elements.
-    Ok(unsafe { std::slice::from_raw_parts_mut(x, n) })
 }
 
 // ---- creation and destruction --------------------------------------------
@@ -266,27 +190,7 @@ pub unsafe fn set_debug_logging<M: Model>(
     unsafe {
         call::<M>(c, Function::SetDebugLogging, |_, cx| {
             let on = logging_on != FMI2_FALSE;
-            if n == 0 {
-                cx.logger().set_all(on);
-                return Ok(());
-            }
-            if categories.is_null() || n > MAX_VALUES_PER_CALL {
-                return Err(Failure::Error(format!(
-                    "categories[] is NULL or nCategories = {n} is implausible"
-                )));
-            }
-            for &p in std::slice::from_raw_parts(categories, n) {
-                let name = text(p).ok_or_else(|| "a category name is NULL".to_string())?;
-                let category = Category::from_name(&name).ok_or_else(|| {
-                    let known: Vec<_> = Category::ALL.iter().map(|c| c.name()).collect();
-                    format!(
-                        "unknown log category '{name}' (known: {})",
-                        known.join(", ")
-                    )
-                })?;
-                cx.logger().set(category, on);
-            }
-            Ok(())
+            Ok(set_categories(cx.logger(), on, n, categories)?)
         })
     }
 }

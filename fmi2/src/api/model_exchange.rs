@@ -2,12 +2,11 @@
 //! states and inputs, and reads derivatives and event indicators; the model
 //! evaluates its equations at that point and never steps itself.
 
-use super::exact_array;
 use crate::instance::call;
 use crate::model::{Failure, Model};
 use crate::state::{Function, State};
-use crate::table::{Kind, Variable};
 use crate::types::*;
+use fmu_core::args::exact_array;
 
 fn boolean(b: bool) -> Fmi2Boolean {
     if b {
@@ -223,20 +222,7 @@ pub unsafe fn get_nominals_of_continuous_states<M: Model>(
     unsafe {
         call::<M>(c, Function::GetNominalsOfContinuousStates, |_, _| {
             let out = exact_array(nominals, nx, states::<M>(), "x_nominal")?;
-            let table = M::DESCRIPTION;
-            for (n, s) in out.iter_mut().zip(table.continuous_states) {
-                // (Description::check made sure every state has one)
-                *n = match table.by_name(s.state) {
-                    Some(Variable {
-                        kind:
-                            Kind::Real {
-                                nominal: Some(v), ..
-                            },
-                        ..
-                    }) => *v,
-                    _ => 1.0,
-                };
-            }
+            fmu_core::args::nominals::<M>(out);
             Ok(())
         })
     }

@@ -2,74 +2,13 @@
 //! table entry (type, the states it may be set in, range) before the model
 //! sees it.
 
-use super::arrays;
 use crate::access::{Access, Entry};
 use crate::instance::call;
 use crate::model::{Failure, Model};
 use crate::state::{settable_states, Function, State};
-use crate::table::{Causality, Kind};
+use crate::table::Causality;
 use crate::types::*;
-
-// The checks below run for every value of every get/set call: each is a few
-// comparisons inline, answering yes or no (nothing to pass back through
-// memory), and the message of a refusal is built out of line.
-
-/// The entry of `vr` if it is a variable of the type `access` handles.
-#[inline(always)]
-fn find<M: Model>(vr: Fmi2ValueReference, access: Access) -> Option<&'static Entry> {
-    M::access(vr).filter(|e| e.access == access)
-}
-
-#[cold]
-#[inline(never)]
-fn unknown_reference(vr: Fmi2ValueReference, access: Access) -> String {
-    format!(
-        "unknown value reference {vr}: no {} variable has it",
-        access.name()
-    )
-}
-
-#[cold]
-#[inline(never)]
-fn not_settable<M: Model>(entry: &Entry, state: State) -> String {
-    let name = M::variable(entry).name;
-    match entry.causality {
-        Causality::Output => format!("{name} is an output and cannot be set"),
-        Causality::CalculatedParameter => {
-            format!("{name} is a calculated parameter: the model computes it, it cannot be set")
-        }
-        Causality::Parameter => format!(
-            "{name} is a fixed parameter: it can be set only before fmi2ExitInitializationMode"
-        ),
-        Causality::Input => format!("{name} cannot be set in state {}", state.name()),
-    }
-}
-
-#[cold]
-#[inline(never)]
-fn refused<M: Model>(entry: &Entry, value: f64) -> String {
-    let variable = M::variable(entry);
-    let name = variable.name;
-    match variable.kind {
-        Kind::Enumeration { type_name, .. } => {
-            let items = M::DESCRIPTION
-                .enumeration(type_name)
-                .map(|e| e.item_list())
-                .unwrap_or_default();
-            format!("{name} = {value} is not an item of {type_name}: {items}")
-        }
-        Kind::Integer { min, max, .. } => {
-            format!("{name} = {value} is outside its range {min}..{max}")
-        }
-        Kind::Real { .. } if !value.is_finite() => {
-            format!("{name} = {value} is not a finite number")
-        }
-        Kind::Real { .. } if value < entry.min => {
-            format!("{name} = {value} is below its minimum {}", entry.min)
-        }
-        Kind::Real { .. } => format!("{name} = {value} is above its maximum {}", entry.max),
-    }
-}
+use fmu_core::args::{arrays, find, not_settable, refused, unknown_reference};
 
 /// `fmi2GetReal`.
 ///
@@ -163,7 +102,7 @@ fn settable<M: Model>(
         return Err(unknown_reference(vr, access).into());
     };
     if !settable_states(entry.settable).contains(state) {
-        return Err(not_settable::<M>(entry, state).into());
+        return Err(not_settable::<M>(entry, state.name(), "fmi2ExitInitializationMode").into());
     }
     if !entry.accepts(value) {
         return Err(refused::<M>(entry, value).into());
