@@ -11,6 +11,7 @@
 //! the table, with the value reference [`event_indicator_vr`] gives it, beyond
 //! every table variable's.
 
+pub use crate::{event_indicator_vr, TIME_VR};
 use fmu_core::logger::Category;
 use fmu_core::table::{Causality, Description, Kind, Variable};
 use std::fmt::Write as _;
@@ -35,16 +36,6 @@ pub fn model_description(table: &Description, version: &str) -> Result<(String, 
         uuid::Uuid::new_v5(&uuid::Uuid::NAMESPACE_OID, unsalted.as_bytes())
     );
     Ok((token.clone(), document(table, version, &token)))
-}
-
-/// The value reference of the independent variable `time`.
-pub const TIME_VR: u32 = 0;
-
-/// The value reference of the table's event indicator `i` (0-based): one past
-/// the largest of the table's, and so on.
-pub fn event_indicator_vr(table: &Description, i: usize) -> u32 {
-    let last = table.variables.iter().map(|v| v.vr).max().unwrap_or(0);
-    last + 1 + i as u32
 }
 
 fn check_event_indicator_names(table: &Description) -> Result<(), String> {

@@ -1,0 +1,214 @@
+//! One FMI 3.0 instance: its state in the state machine, its logger, its
+//! model, and the one place where a call's pointer and state are checked and
+//! its status escalated ([`call`]).
+
+use crate::sink::fmi3_status;
+use crate::state::{Function, Interface, State};
+use crate::types::{Fmi3Instance, Fmi3Status};
+use fmu_core::input_tracks::InputTracks;
+use fmu_core::logger::{Category, Logger};
+use fmu_core::registry::Registry;
+use fmu_core::{Context, Failure, Model, Status};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::path::PathBuf;
+
+/// The live FMI 3.0 instances of this library (apart from FMI 2.0's, so that
+/// a library exporting both never takes one version's pointer for the other's).
+pub static INSTANCES: Registry = Registry::new();
+
+/// A saved FMU state (`fmi3FMUState`).
+#[derive(Clone)]
+pub struct Snapshot<M> {
+    pub model: M,
+    pub time: f64,
+    pub state: State,
+    pub inputs: Option<InputTracks>,
+}
+
+/// An instance as the C API sees it: the master's logger, and the rest.
+pub struct Instance<M: Model> {
+    pub logger: Logger,
+    pub core: Core<M>,
+}
+
+/// Everything of an instance but its logger.
+pub struct Core<M: Model> {
+    pub interface: Interface,
+    pub state: State,
+    pub model: M,
+    /// Co-Simulation: the current communication point; Model Exchange: the
+    /// time of `fmi3SetTime` (s).
+    pub time: f64,
+    pub stop_time: Option<f64>,
+    pub resources: Option<PathBuf>,
+    /// Model Exchange, when the model asks for it: the continuous inputs
+    /// between the instants the master sets them.
+    pub inputs: Option<InputTracks>,
+    /// FMU states handed out and not yet freed: only these are accepted back.
+    pub snapshots: Vec<*mut Snapshot<M>>,
+}
+
+// The raw snapshot pointers are owned by the instance and never shared.
+unsafe impl<M: Model> Send for Core<M> {}
+
+impl<M: Model> Instance<M> {
+    pub fn new(logger: Logger, interface: Interface, resources: Option<PathBuf>, model: M) -> Self {
+        Self {
+            logger,
+            core: Core {
+                interface,
+                state: State::Instantiated,
+                model,
+                time: 0.0,
+                stop_time: None,
+                resources,
+                inputs: Self::input_tracks(interface),
+                snapshots: Vec::new(),
+            },
+        }
+    }
+
+    /// The input tracks of a Model Exchange instance whose model wants them.
+    pub fn input_tracks(interface: Interface) -> Option<InputTracks> {
+        let wanted = interface == Interface::ModelExchange
+            && M::DESCRIPTION
+                .model_exchange
+                .is_some_and(|me| me.continues_inputs);
+        wanted.then(|| InputTracks::new(M::DESCRIPTION.variables, M::access))
+    }
+}
+
+impl<M: Model> Core<M> {
+    pub fn snapshot(&self) -> Snapshot<M> {
+        Snapshot {
+            model: self.model.clone(),
+            time: self.time,
+            state: self.state,
+            inputs: self.inputs.clone(),
+        }
+    }
+
+    /// Brings the model's continuous inputs to the present time (Model Exchange).
+    #[inline]
+    pub fn inputs_to_now(&mut self, cx: &mut Context) -> Result<(), Failure> {
+        let time = self.time;
+        if let Some(values) = self.inputs.as_mut().and_then(|t| t.due(time)) {
+            for (entry, value) in values {
+                self.model.continue_real(entry, value, cx)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Whether `ptr` is a snapshot this instance handed out and still owns.
+    pub fn owns_snapshot(&self, ptr: *mut Snapshot<M>) -> bool {
+        !ptr.is_null() && self.snapshots.contains(&ptr)
+    }
+
+    /// Frees every snapshot still owned (at `fmi3FreeInstance`).
+    pub fn free_snapshots(&mut self) {
+        for ptr in self.snapshots.drain(..) {
+            // SAFETY: every pointer in the list came from Box::into_raw and
+            // was removed from the list when freed individually.
+            drop(unsafe { Box::from_raw(ptr) });
+        }
+    }
+}
+
+/// Runs `body` for the instance behind `c` as API function `function`.
+///
+/// # Safety
+/// As [`call_named`].
+#[inline(always)]
+pub unsafe fn call<M: Model>(
+    c: Fmi3Instance,
+    function: Function,
+    body: impl FnOnce(&mut Core<M>, &mut Context) -> Result<(), Failure>,
+) -> Fmi3Status {
+    // SAFETY: forwarded contract.
+    unsafe { call_named(c, function, function.name(), body) }
+}
+
+/// Runs `body` for the instance behind `c` as the C function `name`, whose
+/// mask is `function`'s: checks the pointer against [`INSTANCES`] (NULL,
+/// freed or foreign: fmi3Error, never dereferenced) and the state machine,
+/// catches panics, logs the outcome and applies it to the state machine.
+/// Every API function that takes an instance goes through here.
+///
+/// # Safety
+/// No other call on the same instance may run at the same time.
+pub unsafe fn call_named<M: Model>(
+    c: Fmi3Instance,
+    function: Function,
+    name: &'static str,
+    body: impl FnOnce(&mut Core<M>, &mut Context) -> Result<(), Failure>,
+) -> Fmi3Status {
+    if !INSTANCES.contains(c as usize) {
+        // Not logged: a freed instance's logger may be gone with it.
+        return Fmi3Status::Error;
+    }
+    // SAFETY: the registry holds the addresses of this library's live boxed
+    // `Instance<M>`, and the caller makes no other call on it meanwhile.
+    let instance = unsafe { &mut *(c as *mut Instance<M>) };
+    if function
+        .interface()
+        .is_some_and(|i| i != instance.core.interface)
+        || !function.allowed().contains(instance.core.state)
+    {
+        return illegal_call(instance, function, name);
+    }
+    let outcome = catch_unwind(AssertUnwindSafe(|| {
+        let mut cx = Context::new(&mut instance.logger, name);
+        let result = body(&mut instance.core, &mut cx);
+        (result, cx.status())
+    }));
+    match outcome {
+        Ok((Ok(()), status)) => fmi3_status(status),
+        Ok((Err(Failure::Discard(message)), _)) => {
+            fail(instance, Status::Discard, &format!("{name}: {message}"))
+        }
+        Ok((Err(Failure::Error(message)), _)) => {
+            fail(instance, Status::Error, &format!("{name}: {message}"))
+        }
+        Err(_) => fail(
+            instance,
+            Status::Fatal,
+            &format!("{name}: internal error (a bug in the FMU); the instance is unusable"),
+        ),
+    }
+}
+
+/// Refuses a call the state machine does not allow, logged as such.
+#[cold]
+#[inline(never)]
+fn illegal_call<M: Model>(
+    instance: &mut Instance<M>,
+    function: Function,
+    name: &str,
+) -> Fmi3Status {
+    let core = &instance.core;
+    let message = match function.interface() {
+        Some(i) if i != core.interface => format!(
+            "{name}: illegal call sequence: it is a function of {}, and this instance was instantiated for {}",
+            i.name(),
+            core.interface.name()
+        ),
+        _ => format!(
+            "{name}: illegal call sequence: not allowed in state {}",
+            core.state.name()
+        ),
+    };
+    fail(instance, Status::Error, &message)
+}
+
+/// Logs why a call failed and moves the state machine accordingly: Error and
+/// Fatal put the instance in the Error or Fatal state.
+fn fail<M: Model>(instance: &mut Instance<M>, status: Status, message: &str) -> Fmi3Status {
+    instance.logger.log(Category::for_status(status), message);
+    match status {
+        Status::Error if instance.core.state != State::Fatal => instance.core.state = State::Error,
+        Status::Fatal => instance.core.state = State::Fatal,
+        _ => {}
+    }
+    fmi3_status(status)
+}

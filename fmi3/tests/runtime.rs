@@ -1,0 +1,496 @@
+//! The FMI 3.0 runtime over the Achilles model, called as the exports call it
+//! (the generic `fmi3::api` functions with their C arguments): the closed
+//! form of docs/model.md Eqn 4.22 and the FMI 2.0 layer give the same numbers
+//! through 3.0 Co-Simulation; Model Exchange answers the same derivatives and
+//! event indicators as FMI 2.0's at the same states, and `fmi3GetFloat64`
+//! reads `time` and the event-indicator locals; calls in the wrong state, of
+//! the wrong interface or type, and NULL or freed instances give fmi3Error,
+//! logged with the reason.
+
+use achilles::Achilles;
+use fmi3::api::co_simulation::{do_step, StepOut};
+use fmi3::api::model_exchange::*;
+use fmi3::api::values::*;
+use fmi3::api::{self, Instantiation};
+use fmi3::state::Function;
+use fmi3::types::*;
+use fmu_core::Model;
+use std::ffi::{c_char, c_void, CStr, CString};
+use std::ptr;
+
+type M = Achilles;
+
+fn vr(name: &str) -> u32 {
+    M::DESCRIPTION
+        .by_name(name)
+        .unwrap_or_else(|| panic!("no variable {name}"))
+        .vr
+}
+
+fn token() -> String {
+    fmi3::build::model_description(M::DESCRIPTION, "0.1.0")
+        .expect("3.0 description")
+        .0
+}
+
+/// The messages an instance logged, as "status category: message".
+type Log = Vec<String>;
+
+unsafe extern "C" fn collect(
+    env: *mut c_void,
+    status: Fmi3Status,
+    category: Fmi3String,
+    message: Fmi3String,
+) {
+    // SAFETY: env is the test's Box<Log>; the strings are the FMU's, valid for the call.
+    let log = unsafe { &mut *(env as *mut Log) };
+    let text = |p: *const c_char| unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned();
+    log.push(format!("{status:?} {}: {}", text(category), text(message)));
+}
+
+struct Fmu {
+    c: Fmi3Instance,
+    log: Box<Log>,
+    _strings: [CString; 2],
+}
+
+fn instantiate(me: bool, token: &str, event_mode_used: bool) -> Fmu {
+    let mut log = Box::new(Log::new());
+    let strings = [c"test".to_owned(), CString::new(token).unwrap()];
+    let args = Instantiation {
+        instance_name: strings[0].as_ptr(),
+        instantiation_token: strings[1].as_ptr(),
+        resource_path: ptr::null(),
+        logging_on: false,
+        instance_environment: &mut *log as *mut Log as *mut c_void,
+        log_message: Some(collect),
+    };
+    // SAFETY: the strings live as long as the instance (in Fmu).
+    let c = unsafe {
+        if me {
+            api::instantiate_model_exchange::<M>(&self::token(), args)
+        } else {
+            api::instantiate_co_simulation::<M>(&self::token(), args, event_mode_used)
+        }
+    };
+    Fmu {
+        c,
+        log,
+        _strings: strings,
+    }
+}
+
+impl Fmu {
+    fn last_log(&self) -> &str {
+        self.log.last().map_or("", |s| s.as_str())
+    }
+    fn set_f64(&mut self, name: &str, v: f64) {
+        let s = unsafe { set_float64::<M>(self.c, &vr(name), 1, &v, 1) };
+        assert_eq!(s, Fmi3Status::Ok, "set {name}: {:?}", self.log);
+    }
+    fn get_f64(&mut self, r: u32) -> f64 {
+        let mut v = f64::NAN;
+        let s = unsafe { get_float64::<M>(self.c, &r, 1, &mut v, 1) };
+        assert_eq!(s, Fmi3Status::Ok, "get {r}: {:?}", self.log);
+        v
+    }
+    fn set_enum(&mut self, name: &str, v: i64) {
+        let s = unsafe { set_integer::<M, i64>(self.c, true, &vr(name), 1, &v, 1) };
+        assert_eq!(s, Fmi3Status::Ok, "set {name}: {:?}", self.log);
+    }
+    fn init(&mut self) {
+        let s = unsafe { api::enter_initialization_mode::<M>(self.c, 0.0, false, 0.0) };
+        assert_eq!(s, Fmi3Status::Ok, "{:?}", self.log);
+    }
+    fn exit_init(&mut self) {
+        let s = unsafe { api::exit_initialization_mode::<M>(self.c) };
+        assert_eq!(s, Fmi3Status::Ok, "{:?}", self.log);
+    }
+    fn step(&mut self, t: f64, h: f64) -> (Fmi3Status, f64) {
+        let (mut a, mut b, mut e, mut last) = (true, true, true, f64::NAN);
+        let out = StepOut {
+            event_handling_needed: &mut a,
+            terminate_simulation: &mut b,
+            early_return: &mut e,
+            last_successful_time: &mut last,
+        };
+        let s = unsafe { do_step::<M>(self.c, t, h, false, out) };
+        if s == Fmi3Status::Ok {
+            assert!(!a && !b && !e, "no events, no early return");
+        }
+        (s, last)
+    }
+}
+
+impl Drop for Fmu {
+    fn drop(&mut self) {
+        unsafe { api::free_instance::<M>(self.c) };
+    }
+}
+
+/// max |a − e| relative to the range of e.
+fn max_relative_error(actual: &[f64], expected: &[f64]) -> f64 {
+    assert_eq!(actual.len(), expected.len());
+    let (lo, hi) = expected
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
+            (l.min(*v), h.max(*v))
+        });
+    let scale = if hi > lo { hi - lo } else { hi.abs().max(1.0) };
+    let e = actual.iter().zip(expected).map(|(a, e)| (a - e).abs());
+    e.fold(0.0, f64::max) / scale
+}
+
+/// The FMI 2.0 layer's tendon force for the same isometric experiment (the reference).
+fn fmi2_isometric(f0: f64, h: f64, n: usize) -> Vec<f64> {
+    use fmi2::api as a2;
+    use fmi2::types::*;
+    let guid = CString::new(M::GUID).unwrap();
+    let functions: Fmi2CallbackFunctions = unsafe { std::mem::zeroed() };
+    unsafe {
+        let c = a2::instantiate::<M>(
+            c"ref".as_ptr(),
+            FMI2_CO_SIMULATION,
+            guid.as_ptr(),
+            ptr::null(),
+            &functions,
+            0,
+            0,
+        );
+        assert!(!c.is_null());
+        assert_eq!(
+            a2::setup_experiment::<M>(c, 0, 0.0, 0.0, 0, 0.0),
+            Fmi2Status::Ok
+        );
+        assert_eq!(a2::enter_initialization_mode::<M>(c), Fmi2Status::Ok);
+        let (drive, force) = (2, f0);
+        assert_eq!(
+            a2::values::set_integer::<M>(c, &vr("drive"), 1, &drive),
+            Fmi2Status::Ok
+        );
+        assert_eq!(
+            a2::values::set_real::<M>(c, &vr("muscle.activeForce"), 1, &force),
+            Fmi2Status::Ok
+        );
+        assert_eq!(a2::exit_initialization_mode::<M>(c), Fmi2Status::Ok);
+        let mut y = vec![0.0; n + 1];
+        a2::values::get_real::<M>(c, &vr("tendon.force"), 1, &mut y[0]);
+        for i in 0..n {
+            assert_eq!(
+                a2::co_simulation::do_step::<M>(c, i as f64 * h, h),
+                Fmi2Status::Ok
+            );
+            a2::values::get_real::<M>(c, &vr("tendon.force"), 1, &mut y[i + 1]);
+        }
+        a2::free_instance::<M>(c);
+        y
+    }
+}
+
+#[test]
+fn co_simulation_gives_the_closed_form_eqn_4_22_and_the_fmi2_numbers() {
+    // the FMU's defaults (custom preset): b, k1, k2 as the table's start values
+    let (b, k1, k2, f0) = (13_500.0, 188_000.0, 90_000.0, 250.0);
+    for h in [1e-4_f64, 0.05] {
+        let n = (1.0 / h).round() as usize;
+        let mut fmu = instantiate(false, &token(), false);
+        assert!(!fmu.c.is_null(), "{:?}", fmu.log);
+        fmu.init();
+        fmu.set_enum("drive", 2);
+        fmu.set_f64("muscle.activeForce", f0);
+        fmu.exit_init();
+        let force = vr("tendon.force");
+        let mut y = vec![fmu.get_f64(force)];
+        for i in 0..n {
+            let (s, last) = fmu.step(i as f64 * h, h);
+            assert_eq!(s, Fmi3Status::Ok, "{:?}", fmu.log);
+            assert!(
+                (last - (i + 1) as f64 * h).abs() <= 1e-12,
+                "lastSuccessfulTime {last}"
+            );
+            y.push(fmu.get_f64(force));
+        }
+        assert!((fmu.get_f64(fmi3::TIME_VR) - 1.0).abs() <= 1e-12, "time");
+        let closed: Vec<f64> = (0..=n)
+            .map(|i| i as f64 * h)
+            .map(|t| f0 * k1 / (k1 + k2) * (1.0 - (-(k1 + k2) * t / b).exp()))
+            .collect();
+        let e = max_relative_error(&y, &closed);
+        assert!(e <= 1e-9, "h = {h}: error {e:e} against Eqn 4.22");
+        let e2 = max_relative_error(&y, &fmi2_isometric(f0, h, n));
+        assert!(e2 <= 1e-12, "h = {h}: {e2:e} from the FMI 2.0 layer");
+    }
+}
+
+/// An FMI 2.0 Model Exchange instance in Continuous-Time Mode, isometric at `f0`.
+unsafe fn fmi2_me(f0: f64) -> fmi2::types::Fmi2Component {
+    use fmi2::api as a2;
+    use fmi2::types::*;
+    let guid = CString::new(M::GUID).unwrap();
+    let functions: Fmi2CallbackFunctions = unsafe { std::mem::zeroed() };
+    unsafe {
+        let c = a2::instantiate::<M>(
+            c"ref".as_ptr(),
+            FMI2_MODEL_EXCHANGE,
+            guid.as_ptr(),
+            ptr::null(),
+            &functions,
+            0,
+            0,
+        );
+        assert!(!c.is_null());
+        a2::setup_experiment::<M>(c, 0, 0.0, 0.0, 0, 0.0);
+        a2::enter_initialization_mode::<M>(c);
+        a2::values::set_integer::<M>(c, &vr("drive"), 1, &2);
+        a2::values::set_real::<M>(c, &vr("muscle.activeForce"), 1, &f0);
+        assert_eq!(a2::exit_initialization_mode::<M>(c), Fmi2Status::Ok);
+        let mut info: Fmi2EventInfo = std::mem::zeroed();
+        assert_eq!(
+            a2::model_exchange::new_discrete_states::<M>(c, &mut info),
+            Fmi2Status::Ok
+        );
+        assert_eq!(
+            a2::model_exchange::enter_continuous_time_mode::<M>(c),
+            Fmi2Status::Ok
+        );
+        c
+    }
+}
+
+#[test]
+fn model_exchange_answers_the_fmi2_derivatives_indicators_and_reads_time() {
+    let f0 = 250.0;
+    let mut fmu = instantiate(true, &token(), false);
+    assert!(!fmu.c.is_null(), "{:?}", fmu.log);
+    fmu.init();
+    fmu.set_enum("drive", 2);
+    fmu.set_f64("muscle.activeForce", f0);
+    fmu.exit_init();
+    let (mut nx, mut ni) = (usize::MAX, usize::MAX);
+    let (mut a, mut b, mut c, mut d, mut e, mut next) = (true, true, true, true, true, f64::NAN);
+    unsafe {
+        assert_eq!(get_number_of::<M>(fmu.c, false, &mut nx), Fmi3Status::Ok);
+        assert_eq!(get_number_of::<M>(fmu.c, true, &mut ni), Fmi3Status::Ok);
+        let out = DiscreteStatesOut {
+            discrete_states_need_update: &mut a,
+            terminate_simulation: &mut b,
+            nominals_of_continuous_states_changed: &mut c,
+            values_of_continuous_states_changed: &mut d,
+            next_event_time_defined: &mut e,
+            next_event_time: &mut next,
+        };
+        assert_eq!(update_discrete_states::<M>(fmu.c, out), Fmi3Status::Ok);
+        assert_eq!(enter_continuous_time_mode::<M>(fmu.c), Fmi3Status::Ok);
+    }
+    assert_eq!(nx, M::DESCRIPTION.continuous_states.len());
+    assert_eq!(ni, M::DESCRIPTION.event_indicators.len());
+    assert!(nx > 0 && !a && !b);
+    let reference = unsafe { fmi2_me(f0) };
+    let (mut x, mut x2) = (vec![0.0; nx], vec![0.0; nx]);
+    unsafe {
+        assert_eq!(
+            get_continuous_states::<M>(fmu.c, x.as_mut_ptr(), nx),
+            Fmi3Status::Ok
+        );
+        fmi2::api::model_exchange::get_continuous_states::<M>(reference, x2.as_mut_ptr(), nx);
+    }
+    assert_eq!(x, x2, "the same initial states");
+    for (k, t) in [0.1, 0.3, 0.7].into_iter().enumerate() {
+        // states away from the initial ones, the same for both layers
+        let x: Vec<f64> = (0..nx).map(|j| 1e-4 * (k + j + 1) as f64).collect();
+        let (mut dx, mut dx2, mut z, mut z2) =
+            (vec![0.0; nx], vec![0.0; nx], vec![0.0; ni], vec![0.0; ni]);
+        unsafe {
+            assert_eq!(set_time::<M>(fmu.c, t), Fmi3Status::Ok);
+            assert_eq!(
+                set_continuous_states::<M>(fmu.c, x.as_ptr(), nx),
+                Fmi3Status::Ok
+            );
+            assert_eq!(
+                get_continuous_state_derivatives::<M>(fmu.c, dx.as_mut_ptr(), nx),
+                Fmi3Status::Ok
+            );
+            assert_eq!(
+                get_event_indicators::<M>(fmu.c, z.as_mut_ptr(), ni),
+                Fmi3Status::Ok
+            );
+            use fmi2::api::model_exchange as me2;
+            me2::set_time::<M>(reference, t);
+            me2::set_continuous_states::<M>(reference, x.as_ptr(), nx);
+            me2::get_derivatives::<M>(reference, dx2.as_mut_ptr(), nx);
+            me2::get_event_indicators::<M>(reference, z2.as_mut_ptr(), ni);
+        }
+        let scale = dx2.iter().fold(1e-300_f64, |m, v| m.max(v.abs()));
+        for j in 0..nx {
+            assert!(
+                (dx[j] - dx2[j]).abs() <= 1e-12 * scale,
+                "t = {t}: dx[{j}] {} vs {}",
+                dx[j],
+                dx2[j]
+            );
+        }
+        assert!(dx.iter().any(|v| *v != 0.0), "a moving state");
+        assert_eq!(z, z2, "t = {t}: event indicators");
+        for (i, zi) in z.iter().enumerate() {
+            assert_eq!(
+                fmu.get_f64(fmi3::event_indicator_vr(M::DESCRIPTION, i)),
+                *zi
+            );
+        }
+        assert_eq!(fmu.get_f64(fmi3::TIME_VR), t);
+    }
+    let (mut n3, mut n2) = (vec![0.0; nx], vec![0.0; nx]);
+    unsafe {
+        get_nominals_of_continuous_states::<M>(fmu.c, n3.as_mut_ptr(), nx);
+        fmi2::api::model_exchange::get_nominals_of_continuous_states::<M>(
+            reference,
+            n2.as_mut_ptr(),
+            nx,
+        );
+        fmi2::api::free_instance::<M>(reference);
+    }
+    assert_eq!(n3, n2, "nominals");
+}
+
+/// Asserts that `status` is fmi3Error and that the last message says `reason`.
+fn refused(fmu: &Fmu, status: Fmi3Status, reason: &str) {
+    assert_eq!(status, Fmi3Status::Error, "{reason}: {:?}", fmu.log);
+    assert!(
+        fmu.last_log().starts_with("Error logStatusError: "),
+        "{}",
+        fmu.last_log()
+    );
+    assert!(
+        fmu.last_log().contains(reason),
+        "{reason} not in {}",
+        fmu.last_log()
+    );
+}
+
+#[test]
+fn illegal_calls_wrong_types_and_unprovided_functions_answer_fmi3_error_logged() {
+    let mut fmu = instantiate(false, &token(), false);
+    let c = fmu.c;
+    let reset = |fmu: &Fmu| assert_eq!(unsafe { api::reset::<M>(fmu.c) }, Fmi3Status::Ok);
+    let s = fmu.step(0.0, 0.1).0;
+    refused(
+        &fmu,
+        s,
+        "fmi3DoStep: illegal call sequence: not allowed in state Instantiated",
+    );
+    reset(&fmu);
+    let s = unsafe { set_time::<M>(c, 0.5) };
+    refused(&fmu, s, "fmi3SetTime: illegal call sequence: it is a function of Model Exchange, and this instance was instantiated for Co-Simulation");
+    reset(&fmu);
+    let (mut i, mut v) = (0i32, 0.0);
+    let s = unsafe { get_integer::<M, i32>(c, false, &vr("drive"), 1, &mut i, 1) };
+    refused(
+        &fmu,
+        s,
+        "fmi3GetInt32: unknown value reference 1: no Int32 variable has it",
+    );
+    reset(&fmu);
+    let s = unsafe { set_float64::<M>(c, &fmi3::TIME_VR, 1, &1.0, 1) };
+    refused(
+        &fmu,
+        s,
+        "fmi3SetFloat64: value reference 0 is time or an event indicator",
+    );
+    reset(&fmu);
+    let s = unsafe { get_float64::<M>(c, &vr("tendon.force"), 1, &mut v, 2) };
+    refused(
+        &fmu,
+        s,
+        "nValues = 2, but the 1 value references are all scalars",
+    );
+    reset(&fmu);
+    let s = unsafe { no_such_type::<M>(c, false, "fmi3GetBoolean", "Boolean", &7, 1) };
+    refused(
+        &fmu,
+        s,
+        "fmi3GetBoolean: unknown value reference 7: the model has no Boolean variables",
+    );
+    reset(&fmu);
+    fmu.init();
+    let s = unsafe {
+        api::not_provided::<M>(
+            c,
+            Function::GetDirectionalDerivative,
+            "fmi3GetDirectionalDerivative",
+            "providesDirectionalDerivatives = false",
+        )
+    };
+    refused(&fmu, s, "fmi3GetDirectionalDerivative: not provided by this FMU (providesDirectionalDerivatives = false)");
+    reset(&fmu);
+    fmu.init();
+    fmu.exit_init();
+    let s = unsafe { set_float64::<M>(c, &vr("muscle.b"), 1, &1000.0, 1) };
+    refused(
+        &fmu,
+        s,
+        "muscle.b is a fixed parameter: it can be set only before fmi3ExitInitializationMode",
+    );
+    reset(&fmu);
+    // a value the table refuses, by name
+    let s = unsafe { set_integer::<M, i64>(c, true, &vr("drive"), 1, &(1i64 << 40), 1) };
+    refused(&fmu, s, "drive = 1099511627776 is not an item of Drive");
+}
+
+#[test]
+fn instantiation_refuses_what_the_fmu_does_not_do_logged() {
+    let fmu = instantiate(false, "{not-this-build}", false);
+    assert!(fmu.c.is_null());
+    assert!(
+        fmu.last_log()
+            .contains("instantiationToken {not-this-build} does not match"),
+        "{:?}",
+        fmu.log
+    );
+    let fmu = instantiate(false, &token(), true);
+    assert!(fmu.c.is_null());
+    assert!(
+        fmu.last_log()
+            .contains("eventModeUsed = true, but this FMU has no Event Mode"),
+        "{:?}",
+        fmu.log
+    );
+    let mut log = Box::new(Log::new());
+    let args = Instantiation {
+        instance_name: c"s".as_ptr(),
+        instantiation_token: c"t".as_ptr(),
+        resource_path: ptr::null(),
+        logging_on: false,
+        instance_environment: &mut *log as *mut Log as *mut c_void,
+        log_message: Some(collect),
+    };
+    assert!(unsafe { api::instantiate_scheduled_execution::<M>(args) }.is_null());
+    assert_eq!(log.as_slice(), ["Error logStatusError: fmi3InstantiateScheduledExecution: this FMU does not implement Scheduled Execution"]);
+}
+
+#[test]
+fn a_null_or_freed_instance_is_refused_without_being_touched() {
+    let mut fmu = instantiate(true, &token(), false);
+    let live = fmu.c;
+    unsafe { api::free_instance::<M>(live) };
+    fmu.c = ptr::null_mut();
+    let (mut v, mut n) = (0.0, 0usize);
+    for c in [ptr::null_mut(), live] {
+        unsafe {
+            assert_eq!(
+                api::enter_initialization_mode::<M>(c, 0.0, false, 0.0),
+                Fmi3Status::Error
+            );
+            assert_eq!(api::reset::<M>(c), Fmi3Status::Error);
+            assert_eq!(get_float64::<M>(c, &0, 1, &mut v, 1), Fmi3Status::Error);
+            assert_eq!(set_float64::<M>(c, &0, 1, &v, 1), Fmi3Status::Error);
+            assert_eq!(get_number_of::<M>(c, false, &mut n), Fmi3Status::Error);
+            assert_eq!(set_time::<M>(c, 1.0), Fmi3Status::Error);
+            api::free_instance::<M>(c);
+        }
+    }
+    assert!(
+        fmu.log.is_empty(),
+        "nothing logged through a freed instance: {:?}",
+        fmu.log
+    );
+}
