@@ -78,11 +78,7 @@ impl<M: Model> Instance<M> {
 
     /// The input tracks of a Model Exchange instance whose model wants them.
     pub fn input_tracks(interface: Interface) -> Option<InputTracks> {
-        let wanted = interface == Interface::ModelExchange
-            && M::DESCRIPTION
-                .model_exchange
-                .is_some_and(|me| me.continues_inputs);
-        wanted.then(|| InputTracks::new(M::DESCRIPTION.variables, M::access))
+        fmu_core::input_tracks::for_model::<M>(interface == Interface::ModelExchange)
     }
 }
 
@@ -101,13 +97,7 @@ impl<M: Model> Core<M> {
     /// model asked for it and they move (Model Exchange).
     #[inline]
     pub fn inputs_to_now(&mut self, cx: &mut Context) -> Result<(), Failure> {
-        let time = self.time;
-        if let Some(values) = self.inputs.as_mut().and_then(|t| t.due(time)) {
-            for (entry, value) in values {
-                self.model.continue_real(entry, value, cx)?;
-            }
-        }
-        Ok(())
+        fmu_core::input_tracks::inputs_to_now(&mut self.model, self.inputs.as_mut(), self.time, cx)
     }
 
     /// Whether `ptr` is a snapshot this instance handed out and still owns.

@@ -16,15 +16,6 @@ use std::path::PathBuf;
 /// a library exporting both never takes one version's pointer for the other's).
 pub static INSTANCES: Registry = Registry::new();
 
-/// A saved FMU state (`fmi3FMUState`).
-#[derive(Clone)]
-pub struct Snapshot<M> {
-    pub model: M,
-    pub time: f64,
-    pub state: State,
-    pub inputs: Option<InputTracks>,
-}
-
 /// An instance as the C API sees it: the master's logger, and the rest.
 pub struct Instance<M: Model> {
     pub logger: Logger,
@@ -44,12 +35,7 @@ pub struct Core<M: Model> {
     /// Model Exchange, when the model asks for it: the continuous inputs
     /// between the instants the master sets them.
     pub inputs: Option<InputTracks>,
-    /// FMU states handed out and not yet freed: only these are accepted back.
-    pub snapshots: Vec<*mut Snapshot<M>>,
 }
-
-// The raw snapshot pointers are owned by the instance and never shared.
-unsafe impl<M: Model> Send for Core<M> {}
 
 impl<M: Model> Instance<M> {
     pub fn new(logger: Logger, interface: Interface, resources: Option<PathBuf>, model: M) -> Self {
@@ -63,55 +49,21 @@ impl<M: Model> Instance<M> {
                 stop_time: None,
                 resources,
                 inputs: Self::input_tracks(interface),
-                snapshots: Vec::new(),
             },
         }
     }
 
     /// The input tracks of a Model Exchange instance whose model wants them.
     pub fn input_tracks(interface: Interface) -> Option<InputTracks> {
-        let wanted = interface == Interface::ModelExchange
-            && M::DESCRIPTION
-                .model_exchange
-                .is_some_and(|me| me.continues_inputs);
-        wanted.then(|| InputTracks::new(M::DESCRIPTION.variables, M::access))
+        fmu_core::input_tracks::for_model::<M>(interface == Interface::ModelExchange)
     }
 }
 
 impl<M: Model> Core<M> {
-    pub fn snapshot(&self) -> Snapshot<M> {
-        Snapshot {
-            model: self.model.clone(),
-            time: self.time,
-            state: self.state,
-            inputs: self.inputs.clone(),
-        }
-    }
-
     /// Brings the model's continuous inputs to the present time (Model Exchange).
     #[inline]
     pub fn inputs_to_now(&mut self, cx: &mut Context) -> Result<(), Failure> {
-        let time = self.time;
-        if let Some(values) = self.inputs.as_mut().and_then(|t| t.due(time)) {
-            for (entry, value) in values {
-                self.model.continue_real(entry, value, cx)?;
-            }
-        }
-        Ok(())
-    }
-
-    /// Whether `ptr` is a snapshot this instance handed out and still owns.
-    pub fn owns_snapshot(&self, ptr: *mut Snapshot<M>) -> bool {
-        !ptr.is_null() && self.snapshots.contains(&ptr)
-    }
-
-    /// Frees every snapshot still owned (at `fmi3FreeInstance`).
-    pub fn free_snapshots(&mut self) {
-        for ptr in self.snapshots.drain(..) {
-            // SAFETY: every pointer in the list came from Box::into_raw and
-            // was removed from the list when freed individually.
-            drop(unsafe { Box::from_raw(ptr) });
-        }
+        fmu_core::input_tracks::inputs_to_now(&mut self.model, self.inputs.as_mut(), self.time, cx)
     }
 }
 

@@ -88,28 +88,7 @@ impl State {
     }
 }
 
-/// A set of states.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct States(u16);
-
-impl States {
-    pub const NONE: States = States(0);
-
-    #[inline]
-    pub const fn contains(self, s: State) -> bool {
-        self.0 & (s as u16) != 0
-    }
-
-    pub const fn of(states: &[State]) -> States {
-        let mut bits = 0;
-        let mut i = 0;
-        while i < states.len() {
-            bits |= states[i] as u16;
-            i += 1;
-        }
-        States(bits)
-    }
-}
+fmu_core::state_set!(State);
 
 use State::*;
 
@@ -167,30 +146,8 @@ pub const fn settable_states(settable: Settable, mask: States) -> States {
     }
 }
 
-/// Declares [`Function`], its C names and the list of all of them, from one list.
-macro_rules! functions {
-    ($($variant:ident => $name:literal,)*) => {
-        /// The FMI 3.0 functions that take an instance.
-        #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-        pub enum Function {
-            $($variant,)*
-        }
-
-        impl Function {
-            /// Every function, for tests that go through them all.
-            pub const ALL: &'static [Function] = &[$(Function::$variant,)*];
-
-            /// The C name, for messages.
-            pub fn name(self) -> &'static str {
-                match self {
-                    $(Function::$variant => $name,)*
-                }
-            }
-        }
-    };
-}
-
-functions! {
+fmu_core::function_list! {
+    "The FMI 3.0 functions that take an instance.",
     SetDebugLogging => "fmi3SetDebugLogging",
     FreeInstance => "fmi3FreeInstance",
     EnterInitializationMode => "fmi3EnterInitializationMode",

@@ -370,6 +370,33 @@ fn read_f64(r: &mut &[u8]) -> Result<f64, String> {
     Ok(f64::from_le_bytes(*head))
 }
 
+/// The input tracks of an instance of `M` (`model_exchange`: instantiated
+/// for Model Exchange), if its model wants them (`continues_inputs`).
+pub fn for_model<M: crate::Model>(model_exchange: bool) -> Option<InputTracks> {
+    let wanted = model_exchange
+        && M::DESCRIPTION
+            .model_exchange
+            .is_some_and(|me| me.continues_inputs);
+    wanted.then(|| InputTracks::new(M::DESCRIPTION.variables, M::access))
+}
+
+/// Brings `model`'s continuous inputs to `time`, where the model asked for
+/// it (`tracks`, Model Exchange) and they move.
+#[inline]
+pub fn inputs_to_now<M: crate::Model>(
+    model: &mut M,
+    tracks: Option<&mut InputTracks>,
+    time: f64,
+    cx: &mut crate::Context,
+) -> Result<(), crate::Failure> {
+    if let Some(values) = tracks.and_then(|t| t.due(time)) {
+        for (entry, value) in values {
+            model.continue_real(entry, value, cx)?;
+        }
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -13,7 +13,9 @@
 //!   log categories; [`Status`]: the outcome of a call, as both versions code it;
 //! - [`registry`]: a set of live instances, by address, that a layer looks
 //!   every call's pointer up in before using it;
-//! - [`resources`]: the resource URI.
+//! - [`resources`]: the resource URI;
+//! - [`args`]: the checks of a C call's arguments both layers make;
+//! - [`states`]: the set-of-states type of each layer's state machine.
 
 pub mod access;
 pub mod args;
@@ -23,6 +25,7 @@ pub mod logger;
 pub mod model;
 pub mod registry;
 pub mod resources;
+pub mod states;
 pub mod table;
 
 pub use context::Context;

@@ -178,12 +178,7 @@ fn resource_folder(path: &str, logger: &Logger, function: &str) -> Option<PathBu
 /// `c` must be NULL or an instance of this library not yet freed.
 pub unsafe fn free_instance<M: Model>(c: Fmi3Instance) {
     // SAFETY: forwarded contract.
-    let status = unsafe {
-        call::<M>(c, Function::FreeInstance, |core, _| {
-            core.free_snapshots();
-            Ok(())
-        })
-    };
+    let status = unsafe { call::<M>(c, Function::FreeInstance, |_, _| Ok(())) };
     // Out of the registry first: from here on every call with c is refused.
     if status <= Fmi3Status::Warning && INSTANCES.remove(c as usize) {
         // SAFETY: `call` found c live and this caller removed it: ours to drop.
