@@ -10,7 +10,6 @@ use super::registry::Registry;
 use super::state::{Function, Interface, State};
 use super::types::{Fmi2Component, Fmi2Status};
 use fmu_core::Status;
-use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::PathBuf;
 
 /// The live FMI 2.0 instances of this library: every call's `fmi2Component`
@@ -146,28 +145,15 @@ pub unsafe fn call<M: Model>(
     {
         return illegal_call(instance, function);
     }
-    let outcome = catch_unwind(AssertUnwindSafe(|| {
-        let mut cx = Context::new(&mut instance.logger, function.name());
-        let result = body(&mut instance.core, &mut cx);
-        (result, cx.status())
-    }));
-    if let Ok((Ok(()), status)) = outcome {
-        return fmi2_status(status);
-    }
-    let name = function.name();
-    match outcome {
-        Ok((Ok(()), status)) => fmi2_status(status),
-        Ok((Err(Failure::Discard(message)), _)) => {
-            fail(instance, Status::Discard, &format!("{name}: {message}"))
-        }
-        Ok((Err(Failure::Error(message)), _)) => {
-            fail(instance, Status::Error, &format!("{name}: {message}"))
-        }
-        Err(_) => fail(
-            instance,
-            Status::Fatal,
-            &format!("{name}: internal error (a bug in the FMU); the instance is unusable"),
-        ),
+    let run = fmu_core::context::run_call(
+        &mut instance.logger,
+        &mut instance.core,
+        function.name(),
+        body,
+    );
+    match run {
+        Ok(status) => fmi2_status(status),
+        Err((status, message)) => fail(instance, status, &message),
     }
 }
 

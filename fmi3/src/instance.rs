@@ -9,7 +9,6 @@ use fmu_core::input_tracks::InputTracks;
 use fmu_core::logger::{Category, Logger};
 use fmu_core::registry::Registry;
 use fmu_core::{Context, Failure, Model, Status};
-use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::PathBuf;
 
 /// The live FMI 3.0 instances of this library (apart from FMI 2.0's, so that
@@ -109,24 +108,10 @@ pub unsafe fn call_named<M: Model>(
     {
         return illegal_call(instance, function, name);
     }
-    let outcome = catch_unwind(AssertUnwindSafe(|| {
-        let mut cx = Context::new(&mut instance.logger, name);
-        let result = body(&mut instance.core, &mut cx);
-        (result, cx.status())
-    }));
-    match outcome {
-        Ok((Ok(()), status)) => fmi3_status(status),
-        Ok((Err(Failure::Discard(message)), _)) => {
-            fail(instance, Status::Discard, &format!("{name}: {message}"))
-        }
-        Ok((Err(Failure::Error(message)), _)) => {
-            fail(instance, Status::Error, &format!("{name}: {message}"))
-        }
-        Err(_) => fail(
-            instance,
-            Status::Fatal,
-            &format!("{name}: internal error (a bug in the FMU); the instance is unusable"),
-        ),
+    let run = fmu_core::context::run_call(&mut instance.logger, &mut instance.core, name, body);
+    match run {
+        Ok(status) => fmi3_status(status),
+        Err((status, message)) => fail(instance, status, &message),
     }
 }
 

@@ -67,3 +67,34 @@ impl Context<'_> {
         }
     }
 }
+
+/// Runs the body of a layer's call of `name` on its instance's `core`, with a
+/// [`Context`] logging to `logger`, panics caught: the call's status, or the
+/// status and message of its failure (a panic: Fatal), for the layer to log
+/// and apply to its state machine.
+#[inline(always)]
+pub fn run_call<C>(
+    logger: &mut Logger,
+    core: &mut C,
+    name: &'static str,
+    body: impl FnOnce(&mut C, &mut Context) -> Result<(), crate::Failure>,
+) -> Result<Status, (Status, String)> {
+    use crate::Failure;
+    use std::panic::{catch_unwind, AssertUnwindSafe};
+    let outcome = catch_unwind(AssertUnwindSafe(|| {
+        let mut cx = Context::new(logger, name);
+        let result = body(core, &mut cx);
+        (result, cx.status())
+    }));
+    match outcome {
+        Ok((Ok(()), status)) => Ok(status),
+        Ok((Err(Failure::Discard(message)), _)) => {
+            Err((Status::Discard, format!("{name}: {message}")))
+        }
+        Ok((Err(Failure::Error(message)), _)) => Err((Status::Error, format!("{name}: {message}"))),
+        Err(_) => Err((
+            Status::Fatal,
+            format!("{name}: internal error (a bug in the FMU); the instance is unusable"),
+        )),
+    }
+}
