@@ -31,3 +31,5 @@ pub fn event_indicator_vr(table: &Description, i: usize) -> u32 {
     let last = table.variables.iter().map(|v| v.vr).max().unwrap_or(0);
     last + 1 + i as u32
 }
+
+pub mod exports;

@@ -190,7 +190,6 @@ fmu_core::function_list! {
     GetNominalsOfContinuousStates => "fmi3GetNominalsOfContinuousStates",
     // Co-Simulation
     EnterStepMode => "fmi3EnterStepMode",
-    SetInputDerivatives => "fmi3SetInputDerivatives",
     GetOutputDerivatives => "fmi3GetOutputDerivatives",
     DoStep => "fmi3DoStep",
 }
@@ -208,9 +207,7 @@ impl Function {
             | GetEventIndicators
             | GetContinuousStates
             | GetNominalsOfContinuousStates => Some(Interface::ModelExchange),
-            EnterStepMode | SetInputDerivatives | GetOutputDerivatives | DoStep => {
-                Some(Interface::CoSimulation)
-            }
+            EnterStepMode | GetOutputDerivatives | DoStep => Some(Interface::CoSimulation),
             _ => None,
         }
     }
@@ -258,7 +255,6 @@ impl Function {
             | GetNominalsOfContinuousStates => SOLVER_READABLE,
             // (only from Co-Simulation's Event Mode: refused at instantiation)
             EnterStepMode => States::NONE,
-            SetInputDerivatives => States::of(&[Instantiated, InitializationMode, StepMode]),
             GetOutputDerivatives => States::of(&[StepMode, StepDiscarded, Terminated, Error]),
             DoStep => States::of(&[StepMode]),
         }
