@@ -352,9 +352,12 @@ pub use fmu_core::Model;
 
 /// The instantiation token of the FMI 3.0 description of `table` (the one
 /// the packager writes: `fmi3::build`, crate version as the description's).
+/// A table with no description has no token: the text says why, and every
+/// instantiation is refused with it (no master's token matches it).
 #[cfg(feature = "build")]
 pub fn token(table: &fmu_core::table::Description) -> String {
-    crate::build::model_description(table, env!("CARGO_PKG_VERSION"))
-        .map(|(token, _)| token)
-        .unwrap_or_default()
+    match crate::build::model_description(table, env!("CARGO_PKG_VERSION")) {
+        Ok((token, _)) => token,
+        Err(message) => format!("(none: {message})"),
+    }
 }

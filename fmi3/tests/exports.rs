@@ -111,3 +111,19 @@ fn another_token_is_refused_and_a_null_instance_by_every_kind_of_symbol() {
         fmi3FreeInstance(c);
     }
 }
+
+#[test]
+fn a_table_without_a_description_has_a_token_that_says_why_and_matches_none() {
+    // (achilles_table::TABLE lacks the Preset items build.rs adds)
+    let token = fmi3::exports::token(&achilles_table::TABLE);
+    assert!(token.starts_with("(none: "), "{token}");
+    assert!(token.contains("unknown enumeration Preset"), "{token}");
+    assert_eq!(
+        fmi3::exports::token(achilles::Achilles::DESCRIPTION),
+        token_text()
+    );
+}
+
+fn token_text() -> String {
+    token().into_string().unwrap()
+}
