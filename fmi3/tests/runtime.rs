@@ -494,3 +494,21 @@ fn a_null_or_freed_instance_is_refused_without_being_touched() {
         fmu.log
     );
 }
+
+#[test]
+fn every_variable_reads_in_instantiated_as_fmi3_allows_at_its_start_value() {
+    use fmu_core::table::Kind;
+    let mut fmu = instantiate(false, &token(), false);
+    for v in M::DESCRIPTION.variables {
+        match v.kind {
+            Kind::Real {
+                start: Some(start), ..
+            } => assert_eq!(fmu.get_f64(v.vr), start, "{}", v.name),
+            Kind::Real { .. } => {
+                fmu.get_f64(v.vr);
+            }
+            _ => {}
+        }
+    }
+    assert_eq!(fmu.get_f64(fmi3::TIME_VR), 0.0);
+}
