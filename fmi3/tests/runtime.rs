@@ -128,18 +128,7 @@ impl Drop for Fmu {
     }
 }
 
-/// max |a − e| relative to the range of e.
-fn max_relative_error(actual: &[f64], expected: &[f64]) -> f64 {
-    assert_eq!(actual.len(), expected.len());
-    let (lo, hi) = expected
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
-            (l.min(*v), h.max(*v))
-        });
-    let scale = if hi > lo { hi - lo } else { hi.abs().max(1.0) };
-    let e = actual.iter().zip(expected).map(|(a, e)| (a - e).abs());
-    e.fold(0.0, f64::max) / scale
-}
+use test_support::max_relative_error;
 
 /// The FMI 2.0 layer's tendon force for the same isometric experiment (the reference).
 fn fmi2_isometric(f0: f64, h: f64, n: usize) -> Vec<f64> {

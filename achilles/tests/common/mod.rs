@@ -79,22 +79,9 @@ pub fn trajectory(
     (t, y)
 }
 
-/// max |a − e| relative to the range of e.
-pub fn max_relative_error(actual: &[f64], expected: &[f64]) -> f64 {
-    assert_eq!(actual.len(), expected.len());
-    let (lo, hi) = expected
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
-            (l.min(*v), h.max(*v))
-        });
-    let scale = if hi > lo { hi - lo } else { hi.abs().max(1.0) };
-    actual
-        .iter()
-        .zip(expected)
-        .map(|(a, e)| (a - e).abs())
-        .fold(0.0, f64::max)
-        / scale
-}
+// (not every test binary that includes this module uses it)
+#[allow(unused_imports)]
+pub use test_support::max_relative_error;
 
 /// Enumeration item of the preset called `name` (item 1 is custom).
 pub fn preset_item(name: &str) -> i32 {

@@ -256,3 +256,21 @@ fn replace_file(path: &Path, bytes: &[u8]) {
 fn folder_name(guid: &str) -> String {
     guid.chars().filter(char::is_ascii_alphanumeric).collect()
 }
+
+/// max |a − e| relative to the range of e (of |e|, at least 1, when e is constant):
+/// the error measure of the closed-form tests.
+pub fn max_relative_error(actual: &[f64], expected: &[f64]) -> f64 {
+    assert_eq!(actual.len(), expected.len());
+    let (lo, hi) = expected
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
+            (l.min(*v), h.max(*v))
+        });
+    let scale = if hi > lo { hi - lo } else { hi.abs().max(1.0) };
+    actual
+        .iter()
+        .zip(expected)
+        .map(|(a, e)| (a - e).abs())
+        .fold(0.0, f64::max)
+        / scale
+}
