@@ -10,7 +10,6 @@ use super::registry::Registry;
 use super::state::{Function, Interface, State};
 use super::types::{Fmi2Component, Fmi2Status};
 use fmu_core::Status;
-use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::PathBuf;
 
 /// The live FMI 2.0 instances of this library: every call's `fmi2Component`
@@ -78,11 +77,7 @@ impl<M: Model> Instance<M> {
 
     /// The input tracks of a Model Exchange instance whose model wants them.
     pub fn input_tracks(interface: Interface) -> Option<InputTracks> {
-        let wanted = interface == Interface::ModelExchange
-            && M::DESCRIPTION
-                .model_exchange
-                .is_some_and(|me| me.continues_inputs);
-        wanted.then(|| InputTracks::new(M::DESCRIPTION.variables, M::access))
+        fmu_core::input_tracks::for_model::<M>(interface == Interface::ModelExchange)
     }
 }
 
@@ -101,13 +96,7 @@ impl<M: Model> Core<M> {
     /// model asked for it and they move (Model Exchange).
     #[inline]
     pub fn inputs_to_now(&mut self, cx: &mut Context) -> Result<(), Failure> {
-        let time = self.time;
-        if let Some(values) = self.inputs.as_mut().and_then(|t| t.due(time)) {
-            for (entry, value) in values {
-                self.model.continue_real(entry, value, cx)?;
-            }
-        }
-        Ok(())
+        fmu_core::input_tracks::inputs_to_now(&mut self.model, self.inputs.as_mut(), self.time, cx)
     }
 
     /// Whether `ptr` is a snapshot this instance handed out and still owns.
@@ -156,28 +145,15 @@ pub unsafe fn call<M: Model>(
     {
         return illegal_call(instance, function);
     }
-    let outcome = catch_unwind(AssertUnwindSafe(|| {
-        let mut cx = Context::new(&mut instance.logger, function.name());
-        let result = body(&mut instance.core, &mut cx);
-        (result, cx.status())
-    }));
-    if let Ok((Ok(()), status)) = outcome {
-        return fmi2_status(status);
-    }
-    let name = function.name();
-    match outcome {
-        Ok((Ok(()), status)) => fmi2_status(status),
-        Ok((Err(Failure::Discard(message)), _)) => {
-            fail(instance, Status::Discard, &format!("{name}: {message}"))
-        }
-        Ok((Err(Failure::Error(message)), _)) => {
-            fail(instance, Status::Error, &format!("{name}: {message}"))
-        }
-        Err(_) => fail(
-            instance,
-            Status::Fatal,
-            &format!("{name}: internal error (a bug in the FMU); the instance is unusable"),
-        ),
+    let run = fmu_core::context::run_call(
+        &mut instance.logger,
+        &mut instance.core,
+        function.name(),
+        body,
+    );
+    match run {
+        Ok(status) => fmi2_status(status),
+        Err((status, message)) => fail(instance, status, &message),
     }
 }
 
