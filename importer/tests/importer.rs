@@ -446,11 +446,11 @@ fn refuses_other_fmi_versions_and_neither_interface() {
         let end = start + xml[start..].find("/>").expect("end of the element") + 2;
         format!("{}{}", &xml[..start], &xml[end..])
     };
-    let me = achilles_dir_with(|xml| without(&xml, "<CoSimulation "));
+    let me = achilles_dir_with(|xml| without(xml, "<CoSimulation "));
     let opened = Fmu::open(me.path()).expect("an FMU with <ModelExchange> only opens");
     assert!(opened.model_exchange_functions().is_some());
     let neither = achilles_dir_with(|xml| {
-        let xml = without(&xml, "<CoSimulation ");
+        let xml = without(xml, "<CoSimulation ");
         without(&xml, "<ModelExchange ")
     });
     let message = open_err(neither.path());
