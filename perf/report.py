@@ -120,7 +120,11 @@ class Table:
         ratio = theirs_s / ours_s
         verdict = f"{'met' if ratio >= target else 'MISSED'} ({goal})" if target else ""
         shown = fmt(ours_s * 1e3, "ms") if ours_s >= 1e-3 else fmt(ours_s * 1e6, "µs")
-        self.row(what, shown, f"{their_label} {fmt(theirs_s * 1e3, 'ms')}", f"{ratio:,.0f}× faster",
+        if ratio >= 10:
+            times = f"{ratio:,.0f}× faster"
+        else:
+            times = f"{ratio:.2g}× faster" if ratio >= 1 else f"{1 / ratio:.2g}× slower"
+        self.row(what, shown, f"{their_label} {fmt(theirs_s * 1e3, 'ms')}", times,
                  verdict, ours_key, theirs_key)
 
 
@@ -205,8 +209,10 @@ def harness_rows(t):
               "fmpy600.fmu2slave.ms", 1e-3, None, "fmpy")
     t.speedup("harness vs OpenSim InverseDynamicsTool.run(), simulate()", "trial60.simulate.us", 1e-6,
               "opensim.run_ms", 1e-3, 1000, "OpenSim")
-    t.speedup("harness vs OpenSim, whole `harness run` process", "spawn60.ms", 1e-3,
-              "opensim.run_ms", 1e-3, 1000, "OpenSim")
+    t.speedup("harness vs OpenSim, whole `harness run` process (issue 24: ≥ 50×)", "spawn60.ms", 1e-3,
+              "opensim.run_ms", 1e-3, 50, "OpenSim")
+    t.speedup("whole `harness run` process vs fmpy.simulate_fmu, 60 Hz (issue 24: ≥ 3×, plots included)",
+              "spawn60.ms", 1e-3, "fmpy60.simulate_fmu.ms", 1e-3, 3, "fmpy")
     rate, seconds = t.value("sweep.trials_per_s"), t.value("sweep.seconds")
     if None in (rate, seconds, t.value("sweep.speedup")):
         t.row("parameter sweep (60 Hz), all cores", NOT_MEASURED, "1 thread", "–", "", "sweep.trials_per_s")
