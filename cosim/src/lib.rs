@@ -40,7 +40,9 @@ use harness_report::{output, plot};
 use ssp_system as ssp;
 
 use crate::importer::MAX_MEMORY_BYTES;
-use crate::importer::{fmpy_grid, warning_categories, FmuMessages, Memory, Setting};
+use crate::importer::{
+    fmpy_grid, variable_steps, warning_categories, FmuMessages, Memory, Setting,
+};
 use crate::importer::{FmiError, Fmu, ImportError, Instance, SetupError, Status, VarType};
 use crate::ssp::units::{self, Conversion, Unit};
 use crate::ssp::{ConnectorKind, LinearTransformation, Ssp, SspError};
@@ -859,14 +861,7 @@ fn grid(
     Memory::new(points, 2 + columns, held)
         .check(config.max_memory)
         .map_err(|e| CosimError::Config(e.to_string()))?;
-    let variable = parts.iter().all(|p| {
-        fmus[p.fmu]
-            .description()
-            .co_simulation
-            .as_ref()
-            .and_then(|cs| cs.can_handle_variable_communication_step_size)
-            .unwrap_or(false)
-    });
+    let variable = parts.iter().all(|p| variable_steps(&fmus[p.fmu]));
     fmpy_grid(start, stop, step, variable, points).map_err(|e| CosimError::Config(e.to_string()))
 }
 
