@@ -154,3 +154,9 @@ fn the_fits_link_no_fmu_and_know_no_cosimulation() {
         &["achilles", "fmi2", "harness", "ssp-system", "ssp-cosim"],
     );
 }
+
+#[test]
+fn the_test_helpers_do_not_build_the_harness() {
+    // gait-data's and ssp-system's tests use test-support: they must not compile the CLI.
+    assert_depends_on_none("test-support", &["harness", "harness-run", "achilles-fit"]);
+}

@@ -1,8 +1,8 @@
-//! Variables by name through the harness's importer (the C ABI of the real shared
+//! Variables by name through the importer (the C ABI of the real shared
 //! library), as the closed-form tests of every FMU set them up: a test that names a
 //! variable the FMU does not have fails naming it.
 
-use harness::importer::{Fmu, Instance};
+use fmi_importer::{Fmu, Instance};
 
 /// The value reference of `name`.
 pub fn vr(fmu: &Fmu, name: &str) -> u32 {
