@@ -9,6 +9,7 @@ use super::model::{Failure, Model};
 use super::registry::Registry;
 use super::state::{Function, Interface, State};
 use super::types::{Fmi2Component, Fmi2Status};
+use fmu_core::fmu_state::Snapshots;
 use fmu_core::Status;
 use std::path::PathBuf;
 
@@ -17,14 +18,7 @@ use std::path::PathBuf;
 pub static INSTANCES: Registry = Registry::new();
 
 /// A saved FMU state (`fmi2FMUstate`).
-#[derive(Clone)]
-pub struct Snapshot<M> {
-    pub model: M,
-    pub time: f64,
-    pub last_successful_time: f64,
-    pub state: State,
-    pub inputs: Option<InputTracks>,
-}
+pub type Snapshot<M> = fmu_core::fmu_state::Snapshot<M, State>;
 
 /// An instance as the C API sees it: the master's logger, and the rest.
 pub struct Instance<M: Model> {
@@ -50,11 +44,8 @@ pub struct Core<M: Model> {
     /// FMU states handed out by `fmi2GetFMUstate`/`fmi2DeSerializeFMUstate`
     /// and not yet freed: only these are accepted back, and all are freed
     /// with the instance.
-    pub snapshots: Vec<*mut Snapshot<M>>,
+    pub snapshots: Snapshots<M, State>,
 }
-
-// The raw snapshot pointers are owned by the instance and never shared.
-unsafe impl<M: Model> Send for Core<M> {}
 
 impl<M: Model> Instance<M> {
     /// A new instance of `model`, just instantiated from `resources`.
@@ -70,7 +61,7 @@ impl<M: Model> Instance<M> {
                 last_successful_time: 0.0,
                 resources,
                 inputs: Self::input_tracks(interface),
-                snapshots: Vec::new(),
+                snapshots: Snapshots::default(),
             },
         }
     }
@@ -97,20 +88,6 @@ impl<M: Model> Core<M> {
     #[inline]
     pub fn inputs_to_now(&mut self, cx: &mut Context) -> Result<(), Failure> {
         fmu_core::input_tracks::inputs_to_now(&mut self.model, self.inputs.as_mut(), self.time, cx)
-    }
-
-    /// Whether `ptr` is a snapshot this instance handed out and still owns.
-    pub fn owns_snapshot(&self, ptr: *mut Snapshot<M>) -> bool {
-        !ptr.is_null() && self.snapshots.contains(&ptr)
-    }
-
-    /// Frees every snapshot still owned (at `fmi2FreeInstance`).
-    pub fn free_snapshots(&mut self) {
-        for ptr in self.snapshots.drain(..) {
-            // SAFETY: every pointer in the list came from Box::into_raw and
-            // was removed from the list when freed individually.
-            drop(unsafe { Box::from_raw(ptr) });
-        }
     }
 }
 

@@ -8,6 +8,7 @@
 //! - [`model`]: the [`Model`] trait, the one thing a layer knows of a model;
 //! - [`context`]: what a model's code gets from the layer during a call;
 //! - [`access`]: the per-value-reference entries the checks of every get and set use;
+//! - [`fmu_state`]: saved FMU states, their bytes and their checks, for both layers;
 //! - [`input_tracks`]: the continuous inputs between the instants a master sets them;
 //! - [`logger`]: the master's logger behind a [`logger::Sink`] of the layer, and the
 //!   log categories; [`Status`]: the outcome of a call, as both versions code it;
@@ -20,6 +21,7 @@
 pub mod access;
 pub mod args;
 pub mod context;
+pub mod fmu_state;
 pub mod input_tracks;
 pub mod logger;
 pub mod model;

@@ -164,7 +164,7 @@ pub unsafe fn free_instance<M: Model>(c: Fmi2Component) {
     // SAFETY: forwarded contract.
     let status = unsafe {
         call::<M>(c, Function::FreeInstance, |core, _| {
-            core.free_snapshots();
+            core.snapshots.clear();
             Ok(())
         })
     };
