@@ -16,7 +16,7 @@ macro_rules! export {
         #[doc(hidden)]
         pub mod fmi3_exports {
             #![allow(clippy::missing_safety_doc, clippy::too_many_arguments)]
-            use $crate::api::{self, co_simulation as cs, model_exchange as me, values};
+            use $crate::api::{self, co_simulation as cs, fmu_state, model_exchange as me, values};
             use $crate::state::Function;
             use $crate::types::*;
             use std::ffi::c_char;
@@ -182,33 +182,33 @@ macro_rules! export {
             }
 
             #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetFMUState(c: Fmi3Instance, _state: *mut Fmi3FmuState) -> Fmi3Status {
-                unsafe { api::not_provided::<Model>(c, Function::GetFmuState, "fmi3GetFMUState", "FMU states are not yet provided by the FMI 3.0 layer") }
+            pub unsafe extern "C" fn fmi3GetFMUState(c: Fmi3Instance, state: *mut Fmi3FmuState) -> Fmi3Status {
+                unsafe { fmu_state::get_fmu_state::<Model>(c, state) }
             }
 
             #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetFMUState(c: Fmi3Instance, _state: Fmi3FmuState) -> Fmi3Status {
-                unsafe { api::not_provided::<Model>(c, Function::SetFmuState, "fmi3SetFMUState", "FMU states are not yet provided by the FMI 3.0 layer") }
+            pub unsafe extern "C" fn fmi3SetFMUState(c: Fmi3Instance, state: Fmi3FmuState) -> Fmi3Status {
+                unsafe { fmu_state::set_fmu_state::<Model>(c, state) }
             }
 
             #[no_mangle]
-            pub unsafe extern "C" fn fmi3FreeFMUState(c: Fmi3Instance, _state: *mut Fmi3FmuState) -> Fmi3Status {
-                unsafe { api::not_provided::<Model>(c, Function::FreeFmuState, "fmi3FreeFMUState", "FMU states are not yet provided by the FMI 3.0 layer") }
+            pub unsafe extern "C" fn fmi3FreeFMUState(c: Fmi3Instance, state: *mut Fmi3FmuState) -> Fmi3Status {
+                unsafe { fmu_state::free_fmu_state::<Model>(c, state) }
             }
 
             #[no_mangle]
-            pub unsafe extern "C" fn fmi3SerializedFMUStateSize(c: Fmi3Instance, _state: Fmi3FmuState, _size: *mut usize) -> Fmi3Status {
-                unsafe { api::not_provided::<Model>(c, Function::SerializedFmuStateSize, "fmi3SerializedFMUStateSize", "FMU states are not yet provided by the FMI 3.0 layer") }
+            pub unsafe extern "C" fn fmi3SerializedFMUStateSize(c: Fmi3Instance, state: Fmi3FmuState, size: *mut usize) -> Fmi3Status {
+                unsafe { fmu_state::serialized_fmu_state_size::<Model>(c, state, size) }
             }
 
             #[no_mangle]
-            pub unsafe extern "C" fn fmi3SerializeFMUState(c: Fmi3Instance, _state: Fmi3FmuState, _bytes: *mut u8, _size: usize) -> Fmi3Status {
-                unsafe { api::not_provided::<Model>(c, Function::SerializeFmuState, "fmi3SerializeFMUState", "FMU states are not yet provided by the FMI 3.0 layer") }
+            pub unsafe extern "C" fn fmi3SerializeFMUState(c: Fmi3Instance, state: Fmi3FmuState, bytes: *mut u8, size: usize) -> Fmi3Status {
+                unsafe { fmu_state::serialize_fmu_state::<Model>(c, state, bytes, size) }
             }
 
             #[no_mangle]
-            pub unsafe extern "C" fn fmi3DeserializeFMUState(c: Fmi3Instance, _bytes: *const u8, _size: usize, _state: *mut Fmi3FmuState) -> Fmi3Status {
-                unsafe { api::not_provided::<Model>(c, Function::DeserializeFmuState, "fmi3DeserializeFMUState", "FMU states are not yet provided by the FMI 3.0 layer") }
+            pub unsafe extern "C" fn fmi3DeserializeFMUState(c: Fmi3Instance, bytes: *const u8, size: usize, state: *mut Fmi3FmuState) -> Fmi3Status {
+                unsafe { fmu_state::deserialize_fmu_state::<Model>(c, bytes, size, state) }
             }
 
             #[no_mangle]
@@ -234,7 +234,11 @@ macro_rules! export {
                 fmi3SetShiftFraction "no clocks" (_v: *const u32, _n: usize, _a: *const u64, _b: *const u64),
                 fmi3EvaluateDiscreteStates "no clocks" (),
                 fmi3ActivateModelPartition "no Scheduled Execution" (_clock: u32, _t: f64),
-                fmi3GetOutputDerivatives "maxOutputDerivativeOrder = 0" (_v: *const u32, _n: usize, _o: *const i32, _x: *mut f64, _nx: usize),
+            }
+
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3GetOutputDerivatives(c: Fmi3Instance, _v: *const Fmi3ValueReference, _n: usize, _o: *const i32, _x: *mut Fmi3Float64, _nx: usize) -> Fmi3Status {
+                unsafe { api::not_provided::<Model>(c, Function::GetOutputDerivatives, "fmi3GetOutputDerivatives", api::NO_OUTPUT_DERIVATIVES) }
             }
 
             // ---- discrete states, Model Exchange ----

@@ -5,6 +5,7 @@
 use crate::sink::fmi3_status;
 use crate::state::{Function, Interface, State};
 use crate::types::{Fmi3Instance, Fmi3Status};
+use fmu_core::fmu_state::Snapshots;
 use fmu_core::input_tracks::InputTracks;
 use fmu_core::logger::{Category, Logger};
 use fmu_core::registry::Registry;
@@ -34,10 +35,25 @@ pub struct Core<M: Model> {
     /// Model Exchange, when the model asks for it: the continuous inputs
     /// between the instants the master sets them.
     pub inputs: Option<InputTracks>,
+    /// The instantiation token, which a serialized FMU state must carry.
+    pub token: String,
+    /// FMU states handed out by `fmi3GetFMUState`/`fmi3DeserializeFMUState`
+    /// and not yet freed: only these are accepted back; freed with the instance.
+    pub snapshots: Snapshots<M, State>,
 }
 
+/// A saved FMU state (`fmi3FMUState`). FMI 3.0 keeps no last successful time
+/// apart from `time` (a discarded step leaves `time` at its start).
+pub type Snapshot<M> = fmu_core::fmu_state::Snapshot<M, State>;
+
 impl<M: Model> Instance<M> {
-    pub fn new(logger: Logger, interface: Interface, resources: Option<PathBuf>, model: M) -> Self {
+    pub fn new(
+        logger: Logger,
+        interface: Interface,
+        token: &str,
+        resources: Option<PathBuf>,
+        model: M,
+    ) -> Self {
         Self {
             logger,
             core: Core {
@@ -48,6 +64,8 @@ impl<M: Model> Instance<M> {
                 stop_time: None,
                 resources,
                 inputs: Self::input_tracks(interface),
+                token: token.to_owned(),
+                snapshots: Snapshots::default(),
             },
         }
     }
@@ -59,6 +77,17 @@ impl<M: Model> Instance<M> {
 }
 
 impl<M: Model> Core<M> {
+    /// A copy of the model and of where the instance is.
+    pub fn snapshot(&self) -> Snapshot<M> {
+        Snapshot {
+            model: self.model.clone(),
+            time: self.time,
+            last_successful_time: self.time,
+            state: self.state,
+            inputs: self.inputs.clone(),
+        }
+    }
+
     /// Brings the model's continuous inputs to the present time (Model Exchange).
     #[inline]
     pub fn inputs_to_now(&mut self, cx: &mut Context) -> Result<(), Failure> {

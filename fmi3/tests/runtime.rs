@@ -7,126 +7,17 @@
 //! the wrong interface or type, and NULL or freed instances give fmi3Error,
 //! logged with the reason.
 
-use achilles::Achilles;
-use fmi3::api::co_simulation::{do_step, StepOut};
+mod common;
+
+use common::*;
 use fmi3::api::model_exchange::*;
 use fmi3::api::values::*;
 use fmi3::api::{self, Instantiation};
 use fmi3::state::Function;
 use fmi3::types::*;
 use fmu_core::Model;
-use std::ffi::{c_char, c_void, CStr, CString};
+use std::ffi::c_void;
 use std::ptr;
-
-type M = Achilles;
-
-fn vr(name: &str) -> u32 {
-    M::DESCRIPTION
-        .by_name(name)
-        .unwrap_or_else(|| panic!("no variable {name}"))
-        .vr
-}
-
-fn token() -> String {
-    fmi3::build::model_description(M::DESCRIPTION, "0.1.0")
-        .expect("3.0 description")
-        .0
-}
-
-/// The messages an instance logged, as "status category: message".
-type Log = Vec<String>;
-
-unsafe extern "C" fn collect(
-    env: *mut c_void,
-    status: Fmi3Status,
-    category: Fmi3String,
-    message: Fmi3String,
-) {
-    // SAFETY: env is the test's Box<Log>; the strings are the FMU's, valid for the call.
-    let log = unsafe { &mut *(env as *mut Log) };
-    let text = |p: *const c_char| unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned();
-    log.push(format!("{status:?} {}: {}", text(category), text(message)));
-}
-
-struct Fmu {
-    c: Fmi3Instance,
-    log: Box<Log>,
-    _strings: [CString; 2],
-}
-
-fn instantiate(me: bool, token: &str, event_mode_used: bool) -> Fmu {
-    let mut log = Box::new(Log::new());
-    let strings = [c"test".to_owned(), CString::new(token).unwrap()];
-    let args = Instantiation {
-        instance_name: strings[0].as_ptr(),
-        instantiation_token: strings[1].as_ptr(),
-        resource_path: ptr::null(),
-        logging_on: false,
-        instance_environment: &mut *log as *mut Log as *mut c_void,
-        log_message: Some(collect),
-    };
-    // SAFETY: the strings live as long as the instance (in Fmu).
-    let c = unsafe {
-        if me {
-            api::instantiate_model_exchange::<M>(&self::token(), args)
-        } else {
-            api::instantiate_co_simulation::<M>(&self::token(), args, event_mode_used)
-        }
-    };
-    Fmu {
-        c,
-        log,
-        _strings: strings,
-    }
-}
-
-impl Fmu {
-    fn last_log(&self) -> &str {
-        self.log.last().map_or("", |s| s.as_str())
-    }
-    fn set_f64(&mut self, name: &str, v: f64) {
-        let s = unsafe { set_float64::<M>(self.c, &vr(name), 1, &v, 1) };
-        assert_eq!(s, Fmi3Status::Ok, "set {name}: {:?}", self.log);
-    }
-    fn get_f64(&mut self, r: u32) -> f64 {
-        let mut v = f64::NAN;
-        let s = unsafe { get_float64::<M>(self.c, &r, 1, &mut v, 1) };
-        assert_eq!(s, Fmi3Status::Ok, "get {r}: {:?}", self.log);
-        v
-    }
-    fn set_enum(&mut self, name: &str, v: i64) {
-        let s = unsafe { set_integer::<M, i64>(self.c, true, &vr(name), 1, &v, 1) };
-        assert_eq!(s, Fmi3Status::Ok, "set {name}: {:?}", self.log);
-    }
-    fn init(&mut self) {
-        let s = unsafe { api::enter_initialization_mode::<M>(self.c, 0.0, false, 0.0) };
-        assert_eq!(s, Fmi3Status::Ok, "{:?}", self.log);
-    }
-    fn exit_init(&mut self) {
-        let s = unsafe { api::exit_initialization_mode::<M>(self.c) };
-        assert_eq!(s, Fmi3Status::Ok, "{:?}", self.log);
-    }
-    fn step(&mut self, t: f64, h: f64) -> (Fmi3Status, f64) {
-        let (mut a, mut b, mut e, mut last) = (true, true, true, f64::NAN);
-        let out = StepOut {
-            event_handling_needed: &mut a,
-            terminate_simulation: &mut b,
-            early_return: &mut e,
-            last_successful_time: &mut last,
-        };
-        let s = unsafe { do_step::<M>(self.c, t, h, false, out) };
-        if s == Fmi3Status::Ok {
-            assert!(!a && !b && !e, "no events, no early return");
-        }
-        (s, last)
-    }
-}
-
-impl Drop for Fmu {
-    fn drop(&mut self) {
-        unsafe { api::free_instance::<M>(self.c) };
-    }
-}
 
 use test_support::max_relative_error;
 
@@ -134,19 +25,8 @@ use test_support::max_relative_error;
 fn fmi2_isometric(f0: f64, h: f64, n: usize) -> Vec<f64> {
     use fmi2::api as a2;
     use fmi2::types::*;
-    let guid = CString::new(M::GUID).unwrap();
-    let functions: Fmi2CallbackFunctions = unsafe { std::mem::zeroed() };
+    let c = fmi2_instance(FMI2_CO_SIMULATION);
     unsafe {
-        let c = a2::instantiate::<M>(
-            c"ref".as_ptr(),
-            FMI2_CO_SIMULATION,
-            guid.as_ptr(),
-            ptr::null(),
-            &functions,
-            0,
-            0,
-        );
-        assert!(!c.is_null());
         assert_eq!(
             a2::setup_experiment::<M>(c, 0, 0.0, 0.0, 0, 0.0),
             Fmi2Status::Ok
@@ -215,19 +95,8 @@ fn co_simulation_gives_the_closed_form_eqn_4_22_and_the_fmi2_numbers() {
 unsafe fn fmi2_me(f0: f64) -> fmi2::types::Fmi2Component {
     use fmi2::api as a2;
     use fmi2::types::*;
-    let guid = CString::new(M::GUID).unwrap();
-    let functions: Fmi2CallbackFunctions = unsafe { std::mem::zeroed() };
+    let c = fmi2_instance(FMI2_MODEL_EXCHANGE);
     unsafe {
-        let c = a2::instantiate::<M>(
-            c"ref".as_ptr(),
-            FMI2_MODEL_EXCHANGE,
-            guid.as_ptr(),
-            ptr::null(),
-            &functions,
-            0,
-            0,
-        );
-        assert!(!c.is_null());
         a2::setup_experiment::<M>(c, 0, 0.0, 0.0, 0, 0.0);
         a2::enter_initialization_mode::<M>(c);
         a2::values::set_integer::<M>(c, &vr("drive"), 1, &2);
@@ -256,21 +125,11 @@ fn model_exchange_answers_the_fmi2_derivatives_indicators_and_reads_time() {
     fmu.set_f64("muscle.activeForce", f0);
     fmu.exit_init();
     let (mut nx, mut ni) = (usize::MAX, usize::MAX);
-    let (mut a, mut b, mut c, mut d, mut e, mut next) = (true, true, true, true, true, f64::NAN);
     unsafe {
         assert_eq!(get_number_of::<M>(fmu.c, false, &mut nx), Fmi3Status::Ok);
         assert_eq!(get_number_of::<M>(fmu.c, true, &mut ni), Fmi3Status::Ok);
-        let out = DiscreteStatesOut {
-            discrete_states_need_update: &mut a,
-            terminate_simulation: &mut b,
-            nominals_of_continuous_states_changed: &mut c,
-            values_of_continuous_states_changed: &mut d,
-            next_event_time_defined: &mut e,
-            next_event_time: &mut next,
-        };
-        assert_eq!(update_discrete_states::<M>(fmu.c, out), Fmi3Status::Ok);
-        assert_eq!(enter_continuous_time_mode::<M>(fmu.c), Fmi3Status::Ok);
     }
+    let (a, b) = fmu.enter_continuous_time();
     assert_eq!(nx, M::DESCRIPTION.continuous_states.len());
     assert_eq!(ni, M::DESCRIPTION.event_indicators.len());
     assert!(nx > 0 && !a && !b);
@@ -339,21 +198,6 @@ fn model_exchange_answers_the_fmi2_derivatives_indicators_and_reads_time() {
         fmi2::api::free_instance::<M>(reference);
     }
     assert_eq!(n3, n2, "nominals");
-}
-
-/// Asserts that `status` is fmi3Error and that the last message says `reason`.
-fn refused(fmu: &Fmu, status: Fmi3Status, reason: &str) {
-    assert_eq!(status, Fmi3Status::Error, "{reason}: {:?}", fmu.log);
-    assert!(
-        fmu.last_log().starts_with("Error logStatusError: "),
-        "{}",
-        fmu.last_log()
-    );
-    assert!(
-        fmu.last_log().contains(reason),
-        "{reason} not in {}",
-        fmu.last_log()
-    );
 }
 
 #[test]

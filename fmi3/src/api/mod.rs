@@ -4,12 +4,13 @@
 //!
 //! - this module: creation, logging, initialization, termination, reset, and
 //!   the functions this FMU does not provide ([`not_provided`]: clocks,
-//!   intervals, directional and adjoint derivatives, output derivatives, and,
-//!   in this slice, the FMU state functions);
+//!   intervals, directional and adjoint derivatives, output derivatives);
+//! - [`fmu_state`]: `fmi3GetFMUState` and its relatives;
 //! - [`values`]\: `fmi3Get*`/`fmi3Set*`;
 //! - [`model_exchange`] and [`co_simulation`]: the functions of each interface.
 
 pub mod co_simulation;
+pub mod fmu_state;
 pub mod model_exchange;
 pub mod values;
 
@@ -25,6 +26,12 @@ use std::path::PathBuf;
 use std::ptr;
 
 pub const VERSION: &std::ffi::CStr = c"3.0";
+
+/// Why `fmi3GetOutputDerivatives` answers fmi3Error (the description says
+/// `maxOutputDerivativeOrder = 0`): a model computes its outputs at the
+/// communication points only, and none has a time derivative the layer could give.
+pub const NO_OUTPUT_DERIVATIVES: &str =
+    "maxOutputDerivativeOrder = 0: no output of this FMU has time derivatives";
 
 /// What the master passes to every `fmi3Instantiate*`.
 pub struct Instantiation {
@@ -123,7 +130,7 @@ unsafe fn instantiate<M: Model>(
             Err(message) => return error(&message),
         };
         let c = Box::into_raw(Box::new(Instance::<M>::new(
-            logger, interface, resources, model,
+            logger, interface, token, resources, model,
         )));
         // Only now, fully built, may calls reach it.
         INSTANCES.insert(c as usize);
