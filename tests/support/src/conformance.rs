@@ -9,15 +9,63 @@ use std::process::Command;
 
 /// Asserts that `library` exports exactly [`crate::standard_fmi2_functions`].
 pub fn assert_exports_the_standard_functions(library: &Path) {
+    assert_exports_exactly(library, crate::standard_fmi2_functions());
+}
+
+/// Asserts that `library` exports exactly `expected` (`nm -D`).
+fn assert_exports_exactly(library: &Path, mut expected: Vec<String>) {
     let nm = crate::binary::binutils("nm", &["-D", "--defined-only"], library);
     let mut exported: Vec<&str> = nm
         .lines()
         .filter_map(|l| l.split_whitespace().nth(2))
         .collect();
     exported.sort_unstable();
-    let mut expected = crate::standard_fmi2_functions();
     expected.sort_unstable();
     assert_eq!(exported, expected, "the exports of {}", library.display());
+}
+
+/// Asserts that `library` loads with `RTLD_NOW` and `dlsym` finds each of `names`.
+fn assert_found(library: &Path, names: &[String]) {
+    use libloading::os::unix::{Library, RTLD_LOCAL, RTLD_NOW};
+    // SAFETY: a library of this workspace, whose initialisers are Rust's.
+    let loaded = unsafe { Library::open(Some(library), RTLD_NOW | RTLD_LOCAL) }
+        .unwrap_or_else(|e| panic!("dlopen {}: {e}", library.display()));
+    for name in names {
+        // SAFETY: only the address is looked up, never called.
+        let found = unsafe { loaded.get::<*const ()>(name.as_bytes()) };
+        assert!(found.is_ok(), "dlsym {name} in {}", library.display());
+    }
+}
+
+/// The 75 function names of the FMI 3.0 standard's `fmi3Functions.h` (its
+/// `#define fmi3X fmi3FullName(fmi3X)` lines), from `tests/fixtures/fmi3/`.
+pub fn standard_fmi3_functions() -> Vec<String> {
+    let header = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../fixtures/fmi3/fmi3Functions.h"
+    );
+    let text = std::fs::read_to_string(header).unwrap_or_else(|e| panic!("{header}: {e}"));
+    let names: Vec<String> = text
+        .lines()
+        .filter_map(|l| l.strip_prefix("#define "))
+        .filter_map(|l| {
+            let mut words = l.split_whitespace();
+            let name = words.next()?;
+            (words.next()? == format!("fmi3FullName({name})")).then(|| name.to_string())
+        })
+        .collect();
+    assert_eq!(names.len(), 75, "{header} declares 75 functions");
+    names
+}
+
+/// Asserts that the FMI 3.0 cdylib `lib<crate_name>.so` cargo built for this
+/// test run exports exactly [`standard_fmi3_functions`] (no FMI 2.0 symbol, no
+/// misspelt name), each of which `dlsym` finds.
+pub fn assert_exports_the_fmi3_functions(crate_name: &str) {
+    let library = crate::built(crate_name);
+    let names = standard_fmi3_functions();
+    assert_exports_exactly(&library, names.clone());
+    assert_found(&library, &names);
 }
 
 /// The schema from `FMI2_XSD`, or `None` (after saying why, a failure under `CI=true`)

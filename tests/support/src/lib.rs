@@ -134,7 +134,7 @@ fn packaged(fmu: &Path, guid: &str, model_identifier: &str) -> PathBuf {
 
 /// `lib<crate>.so` cargo built for this test run (`target/<profile>/deps/`, or
 /// `target/<profile>/`).
-fn built(crate_name: &str) -> PathBuf {
+pub(crate) fn built(crate_name: &str) -> PathBuf {
     let deps = executable_dir();
     let file = format!("lib{crate_name}.so");
     let candidates = [
