@@ -7,19 +7,19 @@
 #define ACHILLES_H
 
 /* The GUID of the modelDescription.xml this header was generated with: fmi2Instantiate refuses any other. */
-#define ACHILLES_GUID "{4fb1b311-594f-5e71-b0a2-d9ec0e11216b}"
+#define ACHILLES_GUID "{2fe72686-ad4d-5d58-b301-a97076d8cb19}"
 
 /* The shared library is binaries/<platform>/Achilles.so (.dll, .dylib) in the FMU. */
 #define ACHILLES_MODEL_IDENTIFIER "Achilles"
 
 
 /**
- * Value reference of `drive`: What drives the unit: force (input tendon.forceIn), length (input mtu.lengthChange), inverseDynamics (the ground reaction and foot motion inputs), joint (inputs ankle.angle, knee.angle), auto (the one drive whose inputs were given; none: force). An input the drive does not use, set to a value other than its start value, is refused (fmi2Error) naming drive
+ * Value reference of `drive`: What drives the unit: force (input tendon.forceIn), length (input mtu.lengthChange), inverseDynamics (the ground reaction and foot motion inputs), joint (inputs ankle.angle, knee.angle), auto (the one drive whose inputs were given; none: force). An input the drive does not use, set to a value other than its start value, is refused (Error) naming drive
  */
 #define ACHILLES_VR_DRIVE 1u
 
 /**
- * Value reference of `drive.used`: The drive that runs: drive, or with drive = auto the one it chose at fmi2ExitInitializationMode
+ * Value reference of `drive.used`: The drive that runs: drive, or with drive = auto the one it chose at the end of Initialization Mode
  */
 #define ACHILLES_VR_DRIVE_USED 90u
 
@@ -164,12 +164,12 @@
 #define ACHILLES_VR_TENDON_PHI 53u
 
 /**
- * Value reference of `tendon.strainWarning`: fmi2DoStep returns fmi2Warning, with a message, when tendon.strain rises above this (tendons start to fail at 6-10 %)
+ * Value reference of `tendon.strainWarning`: A step ends with a Warning, and a message, when tendon.strain rises above this (tendons start to fail at 6-10 %)
  */
 #define ACHILLES_VR_TENDON_STRAIN_WARNING 54u
 
 /**
- * Value reference of `foot.contactRadius`: Inverse dynamics: a ground reaction above 20 N acting farther than this from the ankle is reported (fmi2Warning) as a foot off the ground or a wrong centre of pressure
+ * Value reference of `foot.contactRadius`: Inverse dynamics: a ground reaction above 20 N acting farther than this from the ankle is reported (Warning) as a foot off the ground or a wrong centre of pressure
  */
 #define ACHILLES_VR_FOOT_CONTACT_RADIUS 55u
 
@@ -374,7 +374,7 @@
 #define ACHILLES_DRIVE_JOINT 4
 
 /**
- * `Drive` item `auto`: the drive whose inputs the master gave (set to values other than their start values before fmi2ExitInitializationMode); none: force, at rest; inputs of several drives: fmi2Error naming them
+ * `Drive` item `auto`: the drive whose inputs the master gave (set to values other than their start values before the end of Initialization Mode); none: force, at rest; inputs of several drives: refused (Error) naming them
  */
 #define ACHILLES_DRIVE_AUTO 5
 

@@ -116,6 +116,27 @@ fn expected_3_0(v: &md::ScalarVariable) -> Element {
     (tag.into(), a)
 }
 
+/// The tables' descriptions are shown in both versions' documents: none may
+/// name a function or status of FMI 2.0 ("fmi2Error", "fmi2DoStep") in the
+/// 3.0 one (its log categories, the layer's own, name 3.0's statuses).
+#[test]
+fn no_description_the_3_0_document_shows_names_an_fmi_2_0_function_or_status() {
+    for table in tables() {
+        let (_, xml) = fmi3::build::model_description(table, "0.1.0").expect("3.0 description");
+        for (tag, attributes) in elements(&xml) {
+            let Some(text) = attributes.get("description") else {
+                continue;
+            };
+            assert!(
+                !text.contains("fmi2"),
+                "{}: {tag} {:?}: {text}",
+                table.model_identifier,
+                attributes.get("name")
+            );
+        }
+    }
+}
+
 #[test]
 fn every_table_gives_a_3_0_description_the_standard_xsd_accepts() {
     let Some(xsd) = test_support::conformance::fmi3_schema() else {

@@ -72,7 +72,7 @@ pub const ENUMERATIONS: &[Enumeration] = &[
             ("inverseDynamics", "tendon force from the planar inverse dynamics of the foot (section 2) of the grf, cop, ankle and foot inputs"),
             ("joint", "muscle-tendon displacement x1 from inputs ankle.angle and knee.angle through mtu.geometry (length drive, mode 2)"),
             ("auto", "the drive whose inputs the master gave (set to values other than their start values before \
-                      fmi2ExitInitializationMode); none: force, at rest; inputs of several drives: fmi2Error naming them"),
+                      the end of Initialization Mode); none: force, at rest; inputs of several drives: refused (Error) naming them"),
         ],
     },
     Enumeration {
@@ -177,13 +177,13 @@ pub const VARIABLES: &[Variable] = &[
         description: "What drives the unit: force (input tendon.forceIn), length (input mtu.lengthChange), \
                       inverseDynamics (the ground reaction and foot motion inputs), joint (inputs ankle.angle, knee.angle), \
                       auto (the one drive whose inputs were given; none: force). An input the drive does not use, \
-                      set to a value other than its start value, is refused (fmi2Error) naming drive",
+                      set to a value other than its start value, is refused (Error) naming drive",
     },
     Variable {
         name: "drive.used", vr: 90, causality: CalculatedParameter, variability: Fixed,
         // (the value before fmi2ExitInitializationMode resolves drive = auto)
         kind: Kind::enumeration(ENUMERATIONS, "Drive", "force"),
-        description: "The drive that runs: drive, or with drive = auto the one it chose at fmi2ExitInitializationMode",
+        description: "The drive that runs: drive, or with drive = auto the one it chose at the end of Initialization Mode",
     },
     Variable {
         name: names::PRESET, vr: 2, causality: Parameter, variability: Fixed,
@@ -350,14 +350,14 @@ pub const VARIABLES: &[Variable] = &[
     Variable {
         name: "tendon.strainWarning", vr: 54, causality: Parameter, variability: Fixed,
         kind: real("1", Some("%"), 0.10, Some(0.0)),
-        description: "fmi2DoStep returns fmi2Warning, with a message, when tendon.strain rises above this \
+        description: "A step ends with a Warning, and a message, when tendon.strain rises above this \
                       (tendons start to fail at 6-10 %)",
     },
     Variable {
         name: "foot.contactRadius", vr: 55, causality: Parameter, variability: Fixed,
         kind: real("m", Some("mm"), 0.3, Some(0.0)),
         description: "Inverse dynamics: a ground reaction above 20 N acting farther than this from the ankle \
-                      is reported (fmi2Warning) as a foot off the ground or a wrong centre of pressure",
+                      is reported (Warning) as a foot off the ground or a wrong centre of pressure",
     },
     // ---- inputs -----------------------------------------------------------
     Variable {
