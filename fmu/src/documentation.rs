@@ -292,6 +292,72 @@ pub fn index_html() -> String {
     )
 }
 
+/// The FMI 3.0 archive's page from the FMI 2.0 archive's `page` (same model, same
+/// variables): each FMI 2.0 statement below becomes its FMI 3.0 counterpart, and
+/// the GUID `guid` the 3.0 instantiation token. A statement no longer on the page is
+/// an error, so that the 3.0 page never keeps a 2.0 statement by accident.
+pub fn fmi3_page(page: &str, guid: &str, token: &str) -> Result<String, String> {
+    let replacements = [
+        ("as an FMI 2.0 FMU", "as an FMI 3.0 FMU".to_string()),
+        (
+            "(one binary, all 44 functions)",
+            "(one binary, the 75 functions of fmi3Functions.h)".into(),
+        ),
+        (
+            "Inputs are held\nover a step unless first derivatives are given with \
+             <code>fmi2SetRealInputDerivatives</code>\n(canInterpolateInputs), then they are ramped.",
+            "Inputs are held\nover a step: FMI 3.0 has no input derivatives (the FMI 2.0 \
+             archive ramps an input whose derivative is set).".into(),
+        ),
+        (
+            "<code>fmi2CompletedIntegratorStep</code>",
+            "<code>fmi3CompletedIntegratorStep</code>".into(),
+        ),
+        (
+            "<p>fmi2SetInteger (and fmpy's",
+            "<p>fmi3SetInt64 (FMI 3.0 sets an Enumeration as Int64; fmpy's".into(),
+        ),
+        (
+            "<code>start_values</code>) take the item's code.",
+            "<code>start_values</code> too) takes the item's code.".into(),
+        ),
+        (
+            &format!("GUID <code>{guid}</code>"),
+            format!("instantiationToken <code>{token}</code>"),
+        ),
+    ];
+    let mut page = page.to_string();
+    for (from, to) in &replacements {
+        if !page.contains(from) {
+            return Err(format!(
+                "the FMI 2.0 page no longer says {from:?}: say in fmi3_page (fmu/src/documentation.rs) \
+                 what the FMI 3.0 page says instead"
+            ));
+        }
+        page = page.replace(from, to);
+    }
+    // The variables' descriptions (the table's, shared by both versions) name
+    // functions and statuses that FMI 3.0 has under the same name.
+    for name in FMI2_NAMES_IN_BOTH {
+        page = page.replace(&format!("fmi2{name}"), &format!("fmi3{name}"));
+    }
+    // The variable table's type column: FMI 3.0's Float64 and Int32.
+    let page = page
+        .replace("<td>Real</td>", "<td>Float64</td>")
+        .replace("<td>Integer</td>", "<td>Int32</td>");
+    Ok(page)
+}
+
+/// The FMI 2.0 names (without `fmi2`) the tables' descriptions use that FMI 3.0
+/// has with `fmi3` and the same meaning.
+const FMI2_NAMES_IN_BOTH: [&str; 5] = [
+    "DoStep",
+    "ExitInitializationMode",
+    "Warning",
+    "Error",
+    "Discard",
+];
+
 const SEGMENT_BODY: &str = r#"<h1>AnkleSegment.fmu</h1>
 <p>A rigid planar segment hinged at the ankle, as an FMI 2.0 FMU for Model Exchange and
 Co-Simulation (one binary, all 44 functions), built on the same FMI layer as Achilles.fmu: the
@@ -463,6 +529,44 @@ mod tests {
             "{} differs from the variable tables: regenerate it with `{VARIABLES_PAGE_COMMAND}`",
             path.display()
         );
+    }
+
+    /// The 3.0 archive's page names no FMI 2.0 function, count or GUID, and is
+    /// otherwise the 2.0 page (the same variables, presets, enumerations).
+    #[test]
+    fn the_fmi3_page_says_fmi3_where_the_fmi2_page_says_fmi2() {
+        let two = index_html();
+        let token = "{00000000-1111-5222-8333-444444444444}";
+        let three = fmi3_page(&two, achilles::GUID, token).unwrap();
+        for stale in [
+            "fmi2",
+            "FMI 2.0 FMU",
+            "44 functions",
+            "GUID",
+            achilles::GUID,
+        ] {
+            assert!(!three.contains(stale), "the 3.0 page says {stale:?}");
+        }
+        for fresh in [
+            "as an FMI 3.0 FMU",
+            "the 75 functions of fmi3Functions.h",
+            "fmi3CompletedIntegratorStep",
+            "fmi3SetInt64",
+            "FMI 3.0 has no input derivatives",
+            &format!("instantiationToken <code>{token}</code>"),
+        ] {
+            assert!(three.contains(fresh), "the 3.0 page lacks {fresh:?}");
+        }
+        // the same rows, with FMI 3.0's type names
+        assert_eq!(three.matches("<tr>").count(), two.matches("<tr>").count());
+        let types = |page: &str, name: &str| page.matches(&format!("<td>{name}</td>")).count();
+        assert_eq!(types(&three, "Float64"), types(&two, "Real"));
+        assert_eq!(types(&three, "Int32"), types(&two, "Integer"));
+        assert!(types(&two, "Real") > 40 && types(&three, "Real") == 0);
+        // a 2.0 statement the 3.0 page has no counterpart for is refused by name
+        let edited = two.replace("all 44 functions", "all 44 FMI 2.0 functions");
+        let error = fmi3_page(&edited, achilles::GUID, token).unwrap_err();
+        assert!(error.contains("(one binary, all 44 functions)"), "{error}");
     }
 
     #[test]

@@ -8,7 +8,11 @@
 //! one, `documentation/index.html`).
 //!
 //! `cargo run --release -p fmu` writes `target/fmu/Achilles.fmu`,
-//! `target/fmu/AnkleSegment.fmu` and `target/fmu/BalanceController.fmu`, then
+//! `target/fmu/AnkleSegment.fmu` and `target/fmu/BalanceController.fmu` (FMI 2.0),
+//! `target/fmu/3.0/Achilles.fmu` (FMI 3.0, from `achilles-fmu3`: its description
+//! from `fmi3::build`, its binaries in `binaries/x86_64-linux/` and
+//! `binaries/x86_64-windows/`, the same checks, its DLL's exports those of
+//! `fmi3Functions.h`), then
 //! `target/ssp/<Name>.ssp` for every example system
 //! `examples/<name>/SystemStructure.ssd` ([`ssp`]). Each library is
 //! built with cargo-zigbuild for `x86_64-unknown-linux-gnu.2.17`, so that it runs
@@ -93,7 +97,7 @@ const WINDOWS_SYSTEM_DLLS: [&str; 12] = [
 
 #[derive(Parser)]
 #[command(
-    about = "Build the workspace's FMU libraries and package them as Achilles.fmu, AnkleSegment.fmu and BalanceController.fmu"
+    about = "Build the workspace's FMU libraries and package them as Achilles.fmu, AnkleSegment.fmu and BalanceController.fmu (FMI 2.0) and 3.0/Achilles.fmu (FMI 3.0)"
 )]
 struct Args {
     /// The folder to write the FMUs into (default: `<target>/fmu`).
@@ -185,8 +189,6 @@ fn run(args: Args) -> Result<(), String> {
         )?)
     };
     let out_dir = args.out_dir.clone().unwrap_or_else(|| target.join("fmu"));
-    std::fs::create_dir_all(&out_dir)
-        .map_err(|e| format!("cannot create {}: {e}", out_dir.display()))?;
     for package in &PACKAGES {
         package_fmu(
             package,
@@ -201,7 +203,11 @@ fn run(args: Args) -> Result<(), String> {
         )?;
     }
     // The example systems, with the FMUs just written (ssp.rs).
-    let built: Vec<&str> = PACKAGES.iter().map(|p| p.model_identifier).collect();
+    let built: Vec<&str> = PACKAGES
+        .iter()
+        .filter(|p| p.fmi == Fmi::V2)
+        .map(|p| p.model_identifier)
+        .collect();
     for ssp in ssp::package_examples(
         &root.join("examples"),
         &out_dir,
@@ -213,47 +219,163 @@ fn run(args: Args) -> Result<(), String> {
     Ok(())
 }
 
-/// One FMU of the workspace: its shared library's package, and what its model
-/// library's build script generated.
+/// The FMI version of an FMU: where its archive and binaries go, and which
+/// functions its DLL must export.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+enum Fmi {
+    V2,
+    V3,
+}
+
+impl Fmi {
+    /// The archive's folder under the output folder: the 2.0 FMUs at its top (as
+    /// before), the 3.0 ones, under the same names, in `3.0/` (as the Reference
+    /// FMUs' distribution keeps its versions).
+    fn out_dir(self, out_dir: &Path) -> PathBuf {
+        match self {
+            Fmi::V2 => out_dir.to_path_buf(),
+            Fmi::V3 => out_dir.join("3.0"),
+        }
+    }
+
+    /// The platform folders under `binaries/`: FMI 2.0's names, FMI 3.0's
+    /// platform tuples (FMI 3.0 §2.5.1.1).
+    fn linux_dir(self) -> &'static str {
+        match self {
+            Fmi::V2 => "linux64",
+            Fmi::V3 => "x86_64-linux",
+        }
+    }
+
+    fn windows_dir(self) -> &'static str {
+        match self {
+            Fmi::V2 => "win64",
+            Fmi::V3 => "x86_64-windows",
+        }
+    }
+
+    /// The standard's header that declares the functions the DLL must export.
+    fn header(self) -> &'static str {
+        match self {
+            Fmi::V2 => "fmi2Functions.h",
+            Fmi::V3 => "fmi3Functions.h",
+        }
+    }
+
+    /// The names of the functions the DLL must export, no more, no fewer.
+    fn functions(self) -> Vec<&'static str> {
+        match self {
+            Fmi::V2 => standard_functions(),
+            Fmi::V3 => fmi3_functions(),
+        }
+    }
+}
+
+/// What an archive holds besides its binaries.
+struct Contents {
+    /// The 2.0 GUID or the 3.0 instantiation token.
+    token: String,
+    model_description: String,
+    /// `documentation/index.html`.
+    documentation: String,
+}
+
+/// One FMU of the workspace: its shared library's package, its FMI version, and
+/// what its model library's build script (2.0) or `fmi3::build` (3.0) generates.
 struct Package {
     /// The cargo package of the shared library (`cargo build -p`).
     package: &'static str,
     /// The library's file stem: `lib<stem>.so`, `<stem>.dll`.
     library: &'static str,
     model_identifier: &'static str,
-    guid: &'static str,
-    model_description: &'static str,
-    /// `documentation/index.html`.
-    documentation: fn() -> String,
+    fmi: Fmi,
+    contents: fn() -> Result<Contents, String>,
 }
 
-/// Every FMU the packager writes, each as `<out-dir>/<model identifier>.fmu`.
-const PACKAGES: [Package; 3] = [
+/// Every FMU the packager writes, each as `<out-dir>/<model identifier>.fmu`
+/// (FMI 2.0) or `<out-dir>/3.0/<model identifier>.fmu` (FMI 3.0).
+///
+/// AnkleSegment's and BalanceController's FMI 3.0 libraries (segment/fmu3,
+/// controller/fmu3, crates `ankle-segment-fmu3` and `balance-controller-fmu3`)
+/// are not in the workspace yet; once they are, each is one row like
+/// Achilles' 3.0 one, its `contents` [`fmi3_contents`] of its table and
+/// [`documentation::fmi3_page`] of its 2.0 page.
+const PACKAGES: [Package; 4] = [
     Package {
         package: "achilles-fmu",
         library: "achilles_fmu",
         model_identifier: achilles::variables::MODEL_IDENTIFIER,
-        guid: achilles::GUID,
-        model_description: achilles::MODEL_DESCRIPTION_XML,
-        documentation: documentation::index_html,
+        fmi: Fmi::V2,
+        contents: || {
+            Ok(Contents {
+                token: achilles::GUID.into(),
+                model_description: achilles::MODEL_DESCRIPTION_XML.into(),
+                documentation: documentation::index_html(),
+            })
+        },
     },
     Package {
         package: "ankle-segment-fmu",
         library: "ankle_segment_fmu",
         model_identifier: ankle_segment::variables::MODEL_IDENTIFIER,
-        guid: ankle_segment::GUID,
-        model_description: ankle_segment::MODEL_DESCRIPTION_XML,
-        documentation: documentation::ankle_segment_html,
+        fmi: Fmi::V2,
+        contents: || {
+            Ok(Contents {
+                token: ankle_segment::GUID.into(),
+                model_description: ankle_segment::MODEL_DESCRIPTION_XML.into(),
+                documentation: documentation::ankle_segment_html(),
+            })
+        },
     },
     Package {
         package: "balance-controller-fmu",
         library: "balance_controller_fmu",
         model_identifier: balance_controller::variables::MODEL_IDENTIFIER,
-        guid: balance_controller::GUID,
-        model_description: balance_controller::MODEL_DESCRIPTION_XML,
-        documentation: documentation::balance_controller_html,
+        fmi: Fmi::V2,
+        contents: || {
+            Ok(Contents {
+                token: balance_controller::GUID.into(),
+                model_description: balance_controller::MODEL_DESCRIPTION_XML.into(),
+                documentation: documentation::balance_controller_html(),
+            })
+        },
+    },
+    Package {
+        package: "achilles-fmu3",
+        library: "achilles_fmu3",
+        model_identifier: achilles::variables::MODEL_IDENTIFIER,
+        fmi: Fmi::V3,
+        contents: || {
+            fmi3_contents(&achilles::DESCRIPTION, |token| {
+                documentation::fmi3_page(&documentation::index_html(), achilles::GUID, token)
+            })
+        },
     },
 ];
+
+/// The FMI 3.0 description of `table` with its token, and the page `page` makes
+/// for that token. The token must be the one the library computes from the same
+/// table (`fmi3::exports::token`), which is why the packager can refuse a
+/// description the library would not instantiate.
+fn fmi3_contents(
+    table: &'static fmi2::table::Description,
+    page: fn(&str) -> Result<String, String>,
+) -> Result<Contents, String> {
+    let (token, model_description) =
+        fmi3::build::model_description(table, env!("CARGO_PKG_VERSION"))?;
+    let library_token = fmi3::exports::token(table);
+    if token != library_token {
+        return Err(format!(
+            "the FMI 3.0 description's instantiationToken {token} is not the library's \
+             {library_token}: the packager and fmi3 disagree on the version they describe"
+        ));
+    }
+    Ok(Contents {
+        documentation: page(&token)?,
+        token,
+        model_description,
+    })
+}
 
 /// How every package is built.
 struct Build<'a> {
@@ -264,44 +386,62 @@ struct Build<'a> {
     windows: Option<&'a Windows>,
 }
 
-/// Builds `package`'s libraries, checks them and writes its `.fmu` into `out_dir`.
+/// Builds `package`'s libraries, checks them and writes its `.fmu` into its
+/// version's folder of `out_dir`.
 fn package_fmu(package: &Package, build: &Build, out_dir: &Path) -> Result<(), String> {
     let profile = if build.args.debug { "debug" } else { "release" };
-    let linux = build_linux(package, build, profile)?;
+    let contents = (package.contents)()
+        .map_err(|e| format!("{} ({:?}): {e}", package.package, package.fmi))?;
+    let linux = build_linux(package, &contents.token, build, profile)?;
     let dll = match build.windows {
         None => None,
-        Some(windows) => Some(build_dll(package, build, windows, profile)?),
+        Some(windows) => Some(build_dll(
+            package,
+            &contents.token,
+            build,
+            windows,
+            profile,
+        )?),
     };
-    let identifier = package.model_identifier;
+    let (identifier, fmi) = (package.model_identifier, package.fmi);
+    let out_dir = fmi.out_dir(out_dir);
+    std::fs::create_dir_all(&out_dir)
+        .map_err(|e| format!("cannot create {}: {e}", out_dir.display()))?;
     let out = out_dir.join(format!("{identifier}.fmu"));
-    let html = (package.documentation)();
     let mut entries: Vec<(String, &[u8], u32)> = vec![
         (
             "modelDescription.xml".into(),
-            package.model_description.as_bytes(),
+            contents.model_description.as_bytes(),
             0o644,
         ),
         (
-            format!("binaries/linux64/{identifier}.so"),
+            format!("binaries/{}/{identifier}.so", fmi.linux_dir()),
             &linux.binary,
             0o755,
         ),
     ];
     if let Some(dll) = &dll {
-        entries.push((format!("binaries/win64/{identifier}.dll"), dll, 0o755));
+        let name = format!("binaries/{}/{identifier}.dll", fmi.windows_dir());
+        entries.push((name, dll, 0o755));
     }
-    entries.push(("documentation/index.html".into(), html.as_bytes(), 0o644));
+    let html = contents.documentation.as_bytes();
+    entries.push(("documentation/index.html".into(), html, 0o644));
     write_zip(&out, &entries)?;
     println!(
-        "fmu: wrote {} ({}, {} bytes, GUID {}, {profile} library built in {:.1} s, {})",
+        "fmu: wrote {} ({}{}, {} bytes, {} {}, {profile} library built in {:.1} s, {})",
         out.display(),
+        fmi.linux_dir(),
         if dll.is_some() {
-            "linux64 + win64"
+            format!(" + {}", fmi.windows_dir())
         } else {
-            "linux64 only"
+            " only".into()
         },
         std::fs::metadata(&out).map(|m| m.len()).unwrap_or(0),
-        package.guid,
+        match fmi {
+            Fmi::V2 => "GUID",
+            Fmi::V3 => "instantiationToken",
+        },
+        contents.token,
         linux.built_in.as_secs_f64(),
         linux.glibc,
     );
@@ -318,7 +458,12 @@ struct Linux {
 
 /// Builds `package`'s Linux library (cargo-zigbuild, or `--native`) and refuses one
 /// that needs more than glibc 2.17 and the C runtime (a warning with `--native`).
-fn build_linux(package: &Package, build: &Build, profile: &str) -> Result<Linux, String> {
+fn build_linux(
+    package: &Package,
+    token: &str,
+    build: &Build,
+    profile: &str,
+) -> Result<Linux, String> {
     let (root, target, args) = (build.root, build.target, build.args);
     let started = std::time::Instant::now();
     let library = match build.toolchain {
@@ -331,7 +476,7 @@ fn build_linux(package: &Package, build: &Build, profile: &str) -> Result<Linux,
         )?,
     };
     let built_in = started.elapsed();
-    let binary = read_built(package, &library)?;
+    let binary = read_built(package, token, &library)?;
     let linkage = check_linkage(&binary).map_err(|e| {
         format!(
             "{}: cannot read its ELF dynamic section: {e}",
@@ -366,6 +511,7 @@ fn build_linux(package: &Package, build: &Build, profile: &str) -> Result<Linux,
 /// standard's functions or imports a DLL other than Windows' own.
 fn build_dll(
     package: &Package,
+    token: &str,
     build: &Build,
     windows: &Windows,
     profile: &str,
@@ -378,38 +524,45 @@ fn build_dll(
         &build.target.join(WINDOWS_TARGET).join(profile),
     )?;
     let built_in = started.elapsed();
-    let dll = read_built(package, &path)?;
-    let imports = check_dll(&dll).map_err(|problems| {
+    let dll = read_built(package, token, &path)?;
+    let fmi = package.fmi;
+    let expected = fmi.functions();
+    let imports = check_dll(&dll, &expected).map_err(|problems| {
         format!(
             "refusing to package {}: it must export exactly the {} functions of \
-             fmi2Functions.h and import only Windows' own DLLs, but\n  {}",
+             {} and import only Windows' own DLLs, but\n  {}",
             path.display(),
-            standard_functions().len(),
+            expected.len(),
+            fmi.header(),
             problems.join("\n  ")
         )
     })?;
     let identifier = package.model_identifier;
     println!(
-        "fmu: {identifier}: binaries/win64/{identifier}.dll: {profile} DLL built in {:.1} s, \
-         {} bytes, exports the {} fmi2 functions, imports {}",
+        "fmu: {identifier}: binaries/{}/{identifier}.dll: {profile} DLL built in {:.1} s, \
+         {} bytes, exports the {} functions of {}, imports {}",
+        fmi.windows_dir(),
         built_in.as_secs_f64(),
         dll.len(),
-        standard_functions().len(),
+        expected.len(),
+        fmi.header(),
         imports.join(", ")
     );
     Ok(dll)
 }
 
-/// The built library, which must carry the GUID of the XML we are about to
-/// write: it and this packager are built from the same sources.
-fn read_built(package: &Package, library: &Path) -> Result<Vec<u8>, String> {
+/// The built library. A 2.0 library must carry the GUID of the XML we are about
+/// to write: it and this packager are built from the same sources. (A 3.0
+/// library computes its token from its table when first instantiated, so the
+/// token is not in the binary; [`fmi3_contents`] checks it against the same
+/// function of the same table instead.)
+fn read_built(package: &Package, token: &str, library: &Path) -> Result<Vec<u8>, String> {
     let binary =
         std::fs::read(library).map_err(|e| format!("cannot read {}: {e}", library.display()))?;
-    if !contains(&binary, package.guid.as_bytes()) {
+    if package.fmi == Fmi::V2 && !contains(&binary, token.as_bytes()) {
         return Err(format!(
-            "{} does not carry GUID {}: it was built from other sources than this packager",
+            "{} does not carry GUID {token}: it was built from other sources than this packager",
             library.display(),
-            package.guid
         ));
     }
     Ok(binary)
@@ -649,9 +802,27 @@ fn standard_functions() -> Vec<&'static str> {
     fmi2::api::exported_functions().collect()
 }
 
+/// The names of the 75 functions the standard's `fmi3Functions.h` declares (its
+/// `#define fmi3Xxx fmi3FullName(fmi3Xxx)` lines), which the 3.0 DLL must export.
+fn fmi3_functions() -> Vec<&'static str> {
+    FMI3_FUNCTIONS_H
+        .lines()
+        .filter_map(|l| l.strip_prefix("#define "))
+        .filter_map(|l| {
+            let mut words = l.split_whitespace();
+            let (name, value) = (words.next()?, words.next()?);
+            let declared = value.strip_prefix("fmi3FullName(")?.strip_suffix(')')?;
+            (declared == name).then_some(name)
+        })
+        .collect()
+}
+
+/// The standard's header (tests/fixtures/fmi3, from the FMI 3.0 release).
+const FMI3_FUNCTIONS_H: &str = include_str!("../../tests/fixtures/fmi3/fmi3Functions.h");
+
 /// The DLL's imports if it is an x86_64 DLL that exports exactly the standard's
 /// functions by name and imports only Windows' own DLLs; else one line per problem.
-fn check_dll(binary: &[u8]) -> Result<Vec<String>, Vec<String>> {
+fn check_dll(binary: &[u8], expected: &[&str]) -> Result<Vec<String>, Vec<String>> {
     let dll =
         pe::Dll::parse(binary).map_err(|e| vec![format!("its PE headers cannot be read: {e}")])?;
     let mut problems = Vec::new();
@@ -667,7 +838,6 @@ fn check_dll(binary: &[u8]) -> Result<Vec<String>, Vec<String>> {
             dll.timestamp
         ));
     }
-    let expected = standard_functions();
     let missing: Vec<&str> = expected
         .iter()
         .filter(|f| !dll.exports.iter().any(|e| e == *f))
@@ -924,22 +1094,57 @@ mod tests {
             "api-ms-win-core-synch-l1-2-0.dll",
         ];
         let good = pe::tests::dll(&functions, &imports, 0);
-        assert_eq!(check_dll(&good), Ok(imports.map(String::from).to_vec()));
+        assert_eq!(
+            check_dll(&good, &functions),
+            Ok(imports.map(String::from).to_vec())
+        );
 
         let mut more = functions.clone();
         more.push("_ZN4core3fmt5write17h0123456789abcdefE");
-        let problems = check_dll(&pe::tests::dll(&more, &imports, 0)).unwrap_err();
+        let problems = check_dll(&pe::tests::dll(&more, &imports, 0), &functions).unwrap_err();
         assert_eq!(problems.len(), 1, "{problems:?}");
         assert!(problems[0].contains("exports 1 more names: _ZN4core3fmt5write"));
 
         let fewer = &functions[1..];
-        let problems = check_dll(&pe::tests::dll(fewer, &["libwinpthread-1.dll"], 2)).unwrap_err();
+        let problems = check_dll(
+            &pe::tests::dll(fewer, &["libwinpthread-1.dll"], 2),
+            &functions,
+        )
+        .unwrap_err();
         assert_eq!(problems.len(), 3, "{problems:?}");
         assert!(problems[0].contains(&format!("does not export {}", functions[0])));
         assert!(problems[1].contains("2 functions by ordinal only"));
         assert!(problems[2].contains("imports libwinpthread-1.dll"));
 
-        assert!(check_dll(b"MZ, but no more").is_err());
+        assert!(check_dll(b"MZ, but no more", &functions).is_err());
+    }
+
+    /// The 3.0 DLL is checked for the 75 functions of the standard's `fmi3Functions.h`;
+    /// a DLL of the 44 FMI 2.0 functions is refused under that list, naming what it lacks.
+    #[test]
+    fn the_fmi3_dll_must_export_the_75_functions_of_fmi3functions_h() {
+        let functions = Fmi::V3.functions();
+        assert_eq!(functions.len(), 75, "{functions:?}");
+        for f in [
+            "fmi3GetVersion",
+            "fmi3InstantiateCoSimulation",
+            "fmi3DoStep",
+            "fmi3GetFloat64",
+            "fmi3SerializeFMUState",
+        ] {
+            assert!(functions.contains(&f), "{f}");
+        }
+        let imports = ["KERNEL32.dll"];
+        let good = pe::tests::dll(&functions, &imports, 0);
+        assert_eq!(
+            check_dll(&good, &functions),
+            Ok(vec!["KERNEL32.dll".to_string()])
+        );
+        let fmi2 = pe::tests::dll(&Fmi::V2.functions(), &imports, 0);
+        let problems = check_dll(&fmi2, &functions).unwrap_err();
+        assert_eq!(problems.len(), 2, "{problems:?}");
+        assert!(problems[0].starts_with("it does not export fmi3GetVersion, "));
+        assert!(problems[1].starts_with("it exports 44 more names: fmi2"));
     }
 
     #[test]
@@ -948,7 +1153,7 @@ mod tests {
         let mut stamped = pe::tests::dll(&functions, &["KERNEL32.dll"], 0);
         // the COFF header's TimeDateStamp (the test DLL's COFF header is at 0x84)
         stamped[0x88..0x8c].copy_from_slice(&0x6b2c_afe2u32.to_le_bytes());
-        let problems = check_dll(&stamped).unwrap_err();
+        let problems = check_dll(&stamped, &functions).unwrap_err();
         assert_eq!(problems.len(), 1, "{problems:?}");
         assert!(
             problems[0].contains("COFF TimeDateStamp 0x6b2cafe2"),

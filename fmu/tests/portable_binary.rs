@@ -109,3 +109,30 @@ fn balance_controller_delays_a_step_of_the_angle() {
     assert_eq!(forces[13], 160.0);
     assert_eq!(forces[14], 320.0);
 }
+
+/// The FMI 3.0 Achilles.fmu (`$ACHILLES_FMU3`, else `target/fmu/3.0/Achilles.fmu`): its
+/// `binaries/x86_64-linux/Achilles.so` (FMI 3.0's platform tuple) passes the same check.
+#[test]
+fn the_fmi3_achilles_binary_needs_no_glibc_symbol_newer_than_2_17_and_only_the_c_runtime() {
+    let path = std::env::var_os("ACHILLES_FMU3")
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|| {
+            let two = test_support::default_fmu_path("Achilles");
+            two.with_file_name("3.0").join("Achilles.fmu")
+        });
+    let file = std::fs::File::open(&path).unwrap_or_else(|e| {
+        panic!(
+            "{}: {e}: package it first with `cargo run --release -p fmu` (or point ACHILLES_FMU3 at one)",
+            path.display()
+        )
+    });
+    let mut archive = zip::ZipArchive::new(file).expect("a zip archive");
+    let entry = "binaries/x86_64-linux/Achilles.so";
+    let mut library = archive
+        .by_name(entry)
+        .unwrap_or_else(|e| panic!("{entry} of {}: {e}", path.display()));
+    let unpacked = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("fmi3-Achilles.so");
+    let mut out = std::fs::File::create(&unpacked).expect("create the unpacked library");
+    std::io::copy(&mut library, &mut out).expect("unpack the library");
+    test_support::binary::assert_portable(&unpacked, &format!("{entry} of {}", path.display()));
+}
