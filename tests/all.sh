@@ -88,7 +88,7 @@ cargo clippy --workspace --all-targets --profile ci -- -D warnings
 # the docs build without a warning (broken or private links, stray HTML)
 RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --profile ci
 
-step "package target/fmu/Achilles.fmu, AnkleSegment.fmu and BalanceController.fmu (the portable glibc 2.17 libraries, the win64 DLLs)"
+step "package target/fmu/Achilles.fmu, AnkleSegment.fmu, BalanceController.fmu and target/fmu/3.0/Achilles.fmu (FMI 3.0) (the portable glibc 2.17 libraries, the win64 DLLs)"
 # (with the DLL required, --windows: fail here, not in the tests, without it)
 # The packaged libraries and the harness the Python tests run (target/release/harness) are
 # release builds, with fat LTO: what users get.
@@ -100,9 +100,10 @@ else
 fi
 # Every test that loads the FMU's library loads this packaged one (tests/support).
 ACHILLES_FMU="$(cd "${CARGO_TARGET_DIR:-target}" && pwd)/fmu/Achilles.fmu"
+ACHILLES_FMU3="$(cd "${CARGO_TARGET_DIR:-target}" && pwd)/fmu/3.0/Achilles.fmu"
 ANKLE_SEGMENT_FMU="$(cd "${CARGO_TARGET_DIR:-target}" && pwd)/fmu/AnkleSegment.fmu"
 BALANCE_CONTROLLER_FMU="$(cd "${CARGO_TARGET_DIR:-target}" && pwd)/fmu/BalanceController.fmu"
-export ACHILLES_FMU ANKLE_SEGMENT_FMU BALANCE_CONTROLLER_FMU
+export ACHILLES_FMU ACHILLES_FMU3 ANKLE_SEGMENT_FMU BALANCE_CONTROLLER_FMU
 cargo build --release -q -p harness
 
 step "Rust tests"

@@ -18,6 +18,16 @@ def fmu_path():
 
 
 @pytest.fixture(scope="session")
+def fmu3_path():
+    """The packaged FMI 3.0 Achilles.fmu (`ACHILLES_FMU3`, as tests/all.sh sets it)."""
+    default = ROOT / "target" / "fmu" / "3.0" / "Achilles.fmu"
+    path = pathlib.Path(os.environ.get("ACHILLES_FMU3", default))
+    if not path.is_file():
+        pytest.fail(f"{path} does not exist: run `cargo run --release -p fmu` first (tests/all.sh does)")
+    return str(path)
+
+
+@pytest.fixture(scope="session")
 def segment_path():
     """The packaged AnkleSegment.fmu (`ANKLE_SEGMENT_FMU`, as tests/all.sh sets it)."""
     default = ROOT / "target" / "fmu" / "AnkleSegment.fmu"
