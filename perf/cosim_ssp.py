@@ -5,7 +5,8 @@
 The foot pulled by the calf (AnkleSegment.fmu + Achilles.fmu), 2 s at h = 1e-4 s (20,000
 macro steps of two FMUs), Jacobi with inputs held — the scheme both masters have:
 - `harness cosim --scheme jacobi --input-derivatives off`: its own figure of the stepping
-  (summary.txt's steps/s, initialization excluded) and the whole process (start, SSP and
+  (summary.txt's steps/s, initialization excluded, recording and streaming results.csv's
+  rows included) and the whole process (start, SSP and
   FMU unzipping, writing results.csv, the plots and the summary);
 - fmpy 0.3.32's `simulate_ssp` (the parameters passed as `parameter_set`, since it applies
   no ParameterBinding): the whole call, which also unzips and instantiates.

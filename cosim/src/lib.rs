@@ -292,7 +292,12 @@ pub fn cosimulate(config: &CosimConfig) -> Result<CosimResult, CosimError> {
     let grid = grid(config, structure, &fmus, &parts)?;
     let step = grid.get(1).map_or(0.0, |t1| t1 - grid[0]);
     let mut master = Master::new(&fmus, &parts, &links, config, grid)?;
+    if let Some(out) = &config.out {
+        let components: Vec<&str> = parts.iter().map(|p| p.name.as_str()).collect();
+        master.stream(report::Results::start(out, &components, &master.columns)?);
+    }
     let stopped = master.run(&order);
+    let results = master.results.take();
     let mut result = CosimResult {
         name: structure.name.clone(),
         system: config.system.clone(),
@@ -316,11 +321,16 @@ pub fn cosimulate(config: &CosimConfig) -> Result<CosimResult, CosimError> {
     drop(master);
     match stopped {
         Ok(()) => {}
-        Err(Stop::Fatal(e)) => return Err(e),
+        Err(Stop::Fatal(e)) => {
+            if let Some(results) = results {
+                results.abandon();
+            }
+            return Err(e);
+        }
         Err(Stop::Discarded(why)) => result.stopped = Some(why),
     }
-    if let Some(out) = &config.out {
-        result.files = write_results(&result, out)?;
+    if let Some(results) = results {
+        result.files = results.finish(&result)?;
     }
     Ok(result)
 }
@@ -967,6 +977,8 @@ struct Master<'f> {
     columns: Vec<Column>,
     messages: Vec<FmuMessages>,
     elapsed: Duration,
+    /// results.csv, taking a row at each communication point recorded.
+    results: Option<report::Results>,
 }
 
 impl<'f> Master<'f> {
@@ -1006,6 +1018,7 @@ impl<'f> Master<'f> {
             columns,
             messages,
             elapsed: Duration::ZERO,
+            results: None,
         };
         master.initialize().map_err(|stop| match stop {
             Stop::Fatal(e) => e,
@@ -1258,7 +1271,15 @@ impl<'f> Master<'f> {
         self.messages[c].collect(&self.instances[c], t);
     }
 
-    /// Appends the values at `t` to the columns.
+    /// Streams the points recorded so far, and every later one, into `results`.
+    fn stream(&mut self, mut results: report::Results) {
+        for (i, t) in self.time.iter().enumerate() {
+            results.row(std::iter::once(*t).chain(self.columns.iter().map(|c| c.values[i])));
+        }
+        self.results = Some(results);
+    }
+
+    /// Appends the values at `t` to the columns, and its row to results.csv.
     fn record(&mut self, t: f64) {
         self.time.push(t);
         let mut column = 0;
@@ -1267,6 +1288,9 @@ impl<'f> Master<'f> {
                 self.columns[column].values.push(*v);
                 column += 1;
             }
+        }
+        if let Some(results) = &mut self.results {
+            results.row(std::iter::once(t).chain(self.values.iter().flatten().copied()));
         }
     }
 }

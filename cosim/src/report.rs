@@ -1,92 +1,141 @@
 //! What `harness cosim --output DIR` writes: `results.csv` (`time`, then
-//! `component.connector` for every connector), `summary.txt`, and one SVG chart per
+//! `component.connector` for every connector; each row written as it is computed, its
+//! numbers as their shortest round-trip text), `summary.txt`, and one SVG chart per
 //! component of its Real connectors that share a unit, `{component}_{unit}.svg`: the
 //! component's name made one safe file name ([`safe_name`]).
 
 use super::{Column, CosimError, CosimResult};
 use crate::output::{safe_name, OutputFiles};
 use crate::plot::{Chart, Series};
+use harness_report::rows::RowWriter;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-/// Writes the results of `result` into `out` and returns the files written. Every file name
-/// is claimed before anything is written: a component whose name gives no file name, or
-/// two whose charts would be one file, are refused naming them.
+/// Writes the results of `result` into `out` and returns the files written, as a run with
+/// `--output` does (which streams results.csv's rows as it computes them: [`Results`]).
 pub fn write_results(result: &CosimResult, out: &Path) -> Result<Vec<PathBuf>, CosimError> {
-    let mut names = OutputFiles::new(out);
-    let csv = names
-        .claim("results.csv", "the results table")
-        .map_err(CosimError::Output)?;
-    let summary = names
-        .claim("summary.txt", "the summary")
-        .map_err(CosimError::Output)?;
-    let charts = charts(result, &mut names).map_err(CosimError::Output)?;
-    std::fs::create_dir_all(out)
-        .map_err(|e| CosimError::Output(format!("cannot create {}: {e}", out.display())))?;
-    let mut files = Vec::new();
-    let columns: Vec<(&str, &[f64])> = result
-        .columns
-        .iter()
-        .map(|c| (c.name.as_str(), c.values.as_slice()))
-        .collect();
-    crate::output::write_csv(&csv, &result.time, &columns).map_err(CosimError::Output)?;
-    files.push(csv);
-    for chart in charts {
-        let series: Vec<Series> = chart
-            .columns
-            .iter()
-            .map(|c| Series {
-                name: &c.name,
-                x: &result.time,
-                y: &c.values,
-                dashed: false,
-            })
-            .collect();
-        let png = Chart::new(
-            &format!("{} — {} ({})", result.name, chart.component, chart.unit),
-            "time [s]",
-            chart.unit,
-            &series,
-        )
-        .draw(&chart.svg)
-        .map_err(CosimError::Output)?;
-        files.push(chart.svg);
-        files.push(png);
+    let components: Vec<&str> = result.messages.iter().map(|(c, _)| c.as_str()).collect();
+    let mut results = Results::start(out, &components, &result.columns)?;
+    for (i, t) in result.time.iter().enumerate() {
+        results.row(std::iter::once(*t).chain(result.columns.iter().map(|c| c.values[i])));
     }
-    std::fs::write(&summary, summary_text(result))
-        .map_err(|e| CosimError::Output(format!("cannot write {}: {e}", summary.display())))?;
-    files.push(summary);
-    Ok(files)
+    results.finish(result)
 }
 
-/// One chart: a component's Real connectors that share a unit.
-struct ChartFile<'a> {
-    component: &'a str,
-    unit: &'a str,
-    columns: Vec<&'a Column>,
+/// The output folder of a run: every file name claimed before the first step, results.csv
+/// open and taking one row per communication point.
+pub(crate) struct Results {
+    rows: RowWriter,
+    summary: PathBuf,
+    charts: Vec<ChartFile>,
+}
+
+impl Results {
+    /// Claims the files of `components`' `columns` in `out` (a component whose name gives
+    /// no file name, or two whose charts would be one file, are refused naming them),
+    /// creates `out` and writes results.csv's header.
+    pub(crate) fn start(
+        out: &Path,
+        components: &[&str],
+        columns: &[Column],
+    ) -> Result<Results, CosimError> {
+        let mut names = OutputFiles::new(out);
+        let csv = names
+            .claim("results.csv", "the results table")
+            .map_err(CosimError::Output)?;
+        let summary = names
+            .claim("summary.txt", "the summary")
+            .map_err(CosimError::Output)?;
+        let charts = charts(components, columns, &mut names).map_err(CosimError::Output)?;
+        std::fs::create_dir_all(out)
+            .map_err(|e| CosimError::Output(format!("cannot create {}: {e}", out.display())))?;
+        let header: Vec<&str> = std::iter::once("time")
+            .chain(columns.iter().map(|c| c.name.as_str()))
+            .collect();
+        let rows = RowWriter::create(&csv, &header).map_err(CosimError::Output)?;
+        Ok(Results {
+            rows,
+            summary,
+            charts,
+        })
+    }
+
+    /// One row of results.csv: the time, then every column's value.
+    pub(crate) fn row(&mut self, values: impl IntoIterator<Item = f64>) {
+        self.rows.row(values);
+    }
+
+    /// Removes the rows written so far: a run that failed leaves no results.csv.
+    pub(crate) fn abandon(self) {
+        let path = self.rows.path().to_path_buf();
+        drop(self.rows);
+        let _ = std::fs::remove_file(path);
+    }
+
+    /// Closes results.csv, draws the charts of `result` and writes its summary; returns
+    /// the files written.
+    pub(crate) fn finish(self, result: &CosimResult) -> Result<Vec<PathBuf>, CosimError> {
+        let mut files = vec![self.rows.finish().map_err(CosimError::Output)?];
+        for chart in self.charts {
+            let series: Vec<Series> = chart
+                .columns
+                .iter()
+                .map(|&c| Series {
+                    name: &result.columns[c].name,
+                    x: &result.time,
+                    y: &result.columns[c].values,
+                    dashed: false,
+                })
+                .collect();
+            let png = Chart::new(
+                &format!("{} — {} ({})", result.name, chart.component, chart.unit),
+                "time [s]",
+                &chart.unit,
+                &series,
+            )
+            .draw(&chart.svg)
+            .map_err(CosimError::Output)?;
+            files.push(chart.svg);
+            files.push(png);
+        }
+        std::fs::write(&self.summary, summary_text(result)).map_err(|e| {
+            CosimError::Output(format!("cannot write {}: {e}", self.summary.display()))
+        })?;
+        files.push(self.summary);
+        Ok(files)
+    }
+}
+
+/// One chart: a component's Real connectors that share a unit (their indices in the
+/// columns).
+struct ChartFile {
+    component: String,
+    unit: String,
+    columns: Vec<usize>,
     svg: PathBuf,
 }
 
-/// The charts of `result`, one per component and unit so that every curve is readable on
-/// its axis, their `{component}_{unit}.svg` and `.png` claimed in `names`.
-fn charts<'a>(
-    result: &'a CosimResult,
+/// The charts of `components`' `columns`, one per component and unit so that every curve
+/// is readable on its axis, their `{component}_{unit}.svg` and `.png` claimed in `names`.
+fn charts(
+    components: &[&str],
+    columns: &[Column],
     names: &mut OutputFiles,
-) -> Result<Vec<ChartFile<'a>>, String> {
+) -> Result<Vec<ChartFile>, String> {
     let mut charts = Vec::new();
-    for (component, _) in &result.messages {
+    for &component in components {
         // by the component, not a `component.` prefix: `a.` would take `a.b`'s curves too
         let mut units: Vec<Option<&str>> = Vec::new();
-        for c in result.columns.iter().filter(|c| c.component == *component) {
+        for c in columns.iter().filter(|c| c.component == component) {
             if c.unit.is_some() && !units.contains(&c.unit.as_deref()) {
                 units.push(c.unit.as_deref());
             }
         }
         for unit in units {
-            let columns: Vec<&Column> = result
-                .columns
-                .iter()
-                .filter(|c| c.component == *component && c.unit.as_deref() == unit)
+            let of_unit: Vec<usize> = (0..columns.len())
+                .filter(|&i| {
+                    columns[i].component == component && columns[i].unit.as_deref() == unit
+                })
                 .collect();
             let unit = unit.unwrap_or("1");
             let stem = format!(
@@ -102,9 +151,9 @@ fn charts<'a>(
             let svg = names.claim(&format!("{stem}.svg"), &what)?;
             names.claim(&format!("{stem}.png"), &what)?;
             charts.push(ChartFile {
-                component,
-                unit,
-                columns,
+                component: component.to_owned(),
+                unit: unit.to_owned(),
+                columns: of_unit,
                 svg,
             });
         }
@@ -154,7 +203,8 @@ pub fn summary_text(result: &CosimResult) -> String {
     );
     let _ = writeln!(
         s,
-        "{steps} steps of {} s from {t0} to {t1} s in {:.3} ms ({:.0} steps/s)",
+        "{steps} steps of {} s from {t0} to {t1} s in {:.3} ms ({:.0} steps/s; \
+         initialization excluded, recording every point included)",
         result.step,
         result.elapsed.as_secs_f64() * 1e3,
         result.steps_per_second()
@@ -241,13 +291,16 @@ mod tests {
         };
         let dir = tempfile::tempdir().expect("temp dir");
         let mut names = OutputFiles::new(dir.path());
-        let charts = charts(&result, &mut names).expect("charts");
+        let charts = charts(&["a", "a.b"], &result.columns, &mut names).expect("charts");
         let curves: Vec<(&str, Vec<&str>)> = charts
             .iter()
             .map(|c| {
                 (
-                    c.component,
-                    c.columns.iter().map(|c| c.name.as_str()).collect(),
+                    c.component.as_str(),
+                    c.columns
+                        .iter()
+                        .map(|&i| result.columns[i].name.as_str())
+                        .collect(),
                 )
             })
             .collect();
