@@ -9,7 +9,6 @@
 
 use super::error::ImportError;
 use std::collections::HashMap;
-use std::fs::File;
 use std::io::{self, BufReader, Read, Seek, SeekFrom};
 use std::path::Path;
 
@@ -23,7 +22,11 @@ const FIXED: usize = 46;
 /// crate found it) if two entries name the same file; the error names the second entry and
 /// the first. (Each record takes 46 bytes or more of the archive: the names held are
 /// bounded by its size.)
-pub fn refuse_duplicates(path: &Path, file: File, start: u64) -> Result<(), ImportError> {
+pub fn refuse_duplicates<R: Read + Seek>(
+    path: &Path,
+    file: R,
+    start: u64,
+) -> Result<(), ImportError> {
     let io_error = |source: io::Error| ImportError::Io {
         path: path.to_path_buf(),
         action: "cannot read the zip's central directory",

@@ -66,7 +66,7 @@ pub use logger::LogMessage;
 pub use messages::{message_kind, warning_categories, FmuMessage, FmuMessages, MAX_MESSAGE_KINDS};
 pub use settings::{enumeration_items, ResolvedSetting, Setting, Value};
 pub use setup::SetupError;
-pub use unzip::unzip_archive;
+pub use unzip::{unzip_archive, unzip_folders, unzip_system};
 pub use unzip::{UnzipLimits, MAX_ENTRIES, MAX_RATIO, MAX_TOTAL_BYTES, RATIO_FLOOR};
 
 use harness_base::input_file::Limit;

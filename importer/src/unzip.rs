@@ -112,6 +112,42 @@ pub fn unzip_archive(
     limits: &UnzipLimits,
     required: Option<&str>,
 ) -> Result<TempDir, ImportError> {
+    unzip_file(fmu, limits, required, false)
+}
+
+/// [`unzip_archive`] of an SSP, each `.fmu` entry (a component's FMU) unzipped in place: a
+/// folder of the entry's name holding the FMU's files, checked as [`Fmu::open`] checks a
+/// `.fmu`, so that opening it unzips nothing again. An entry that does not unzip so is
+/// written as the file it is, for [`Fmu::open`] to refuse by name.
+///
+/// [`Fmu::open`]: crate::Fmu::open
+pub fn unzip_system(
+    ssp: &Path,
+    limits: &UnzipLimits,
+    required: Option<&str>,
+) -> Result<TempDir, ImportError> {
+    unzip_file(ssp, limits, required, true)
+}
+
+thread_local! {
+    /// The temporary folders archives were unzipped into on this thread.
+    static FOLDERS: Cell<usize> = const { Cell::new(0) };
+}
+
+/// How many temporary folders archives were unzipped into on this thread so far (an FMU
+/// unzipped in place in an SSP's takes none): what a test counts to check that nothing is
+/// extracted twice.
+pub fn unzip_folders() -> usize {
+    FOLDERS.with(Cell::get)
+}
+
+/// [`unzip_archive`], with `.fmu` entries unzipped in place when `fmus_in_place`.
+fn unzip_file(
+    fmu: &Path,
+    limits: &UnzipLimits,
+    required: Option<&str>,
+    fmus_in_place: bool,
+) -> Result<TempDir, ImportError> {
     // A regular file only: a FIFO would block, a device never end.
     let file = harness_base::input_file::open(fmu).map_err(|e| ImportError::Io {
         path: fmu.to_path_buf(),
@@ -123,14 +159,48 @@ pub fn unzip_archive(
         action: "cannot open",
         source,
     })?;
+    let (mut archive, position, plan) =
+        checked(fmu, BufReader::new(file), directory, limits, required)?;
+    let root = limits.temp_root.clone().unwrap_or_else(std::env::temp_dir);
+    let directory = tempfile::Builder::new()
+        .prefix("fmu-")
+        .tempdir_in(&root)
+        .map_err(|source| ImportError::Io {
+            path: root,
+            action: "cannot create a temporary directory",
+            source,
+        })?;
+    FOLDERS.with(|n| n.set(n.get() + 1));
+    let to = Target {
+        root: directory.path(),
+        fmus_in_place,
+    };
+    for entry in &plan {
+        extract(fmu, &mut archive, entry, &position, &to, limits)?;
+    }
+    Ok(directory)
+}
+
+/// An archive checked: its reader, the position the reader publishes, its entries planned.
+type Checked<R> = (zip::ZipArchive<Tracked<R>>, Rc<Cell<u64>>, Vec<Planned>);
+
+/// An archive opened from `reader` (`again`: a second reader of the same bytes, for the
+/// central directory's records), its entries checked and planned; nothing is written.
+fn checked<R: Read + Seek, D: Read + Seek>(
+    fmu: &Path,
+    reader: R,
+    again: D,
+    limits: &UnzipLimits,
+    required: Option<&str>,
+) -> Result<Checked<R>, ImportError> {
     let position = Rc::new(Cell::new(0));
     let reader = Tracked {
-        inner: BufReader::new(file),
+        inner: reader,
         position: Rc::clone(&position),
     };
     let mut archive = zip::ZipArchive::new(reader).map_err(|error| not_a_zip(fmu, error))?;
     let start = archive.central_directory_start();
-    super::directory::refuse_duplicates(fmu, directory, start)?;
+    super::directory::refuse_duplicates(fmu, again, start)?;
     match required {
         Some(entry) if archive.index_for_name(entry).is_none() => {
             return Err(if entry == "modelDescription.xml" {
@@ -148,27 +218,36 @@ pub fn unzip_archive(
         _ => {}
     }
     let plan = plan(fmu, &mut archive, limits)?;
+    Ok((archive, position, plan))
+}
 
-    let root = limits.temp_root.clone().unwrap_or_else(std::env::temp_dir);
-    let directory = tempfile::Builder::new()
-        .prefix("fmu-")
-        .tempdir_in(&root)
-        .map_err(|source| ImportError::Io {
-            path: root,
-            action: "cannot create a temporary directory",
-            source,
-        })?;
-    for entry in &plan {
-        extract(
-            fmu,
-            &mut archive,
-            entry,
-            &position,
-            directory.path(),
-            limits,
-        )?;
+/// Where the entries go: the folder, and whether `.fmu` entries are unzipped in place.
+struct Target<'a> {
+    root: &'a Path,
+    fmus_in_place: bool,
+}
+
+/// The FMU `bytes` (the entry `entry` of `archive`) unzipped into the new folder `folder`;
+/// if it does not unzip (not a zip, or refused), the folder goes and the bytes are written
+/// as the file `folder`, whose error opening it as an FMU gives.
+fn unzip_in_place(
+    archive: &Path,
+    entry: &str,
+    bytes: &[u8],
+    folder: &Path,
+    limits: &UnzipLimits,
+) -> io::Result<()> {
+    if unzip_fmu(&archive.join(entry), bytes, folder, limits).is_err() {
+        if folder.is_dir() {
+            fs::remove_dir_all(folder)?;
+        }
+        let mut out = fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(folder)?;
+        out.write_all(bytes)?;
     }
-    Ok(directory)
+    Ok(())
 }
 
 /// The error of an archive the zip reader cannot read at all.
@@ -384,13 +463,40 @@ fn safe_path(name: &str) -> Result<PathBuf, String> {
     Ok(path)
 }
 
-/// Writes one entry under `root`, counting what it inflates against `limits`.
+/// The FMU `bytes` (`shown` in errors) unzipped into the new folder `folder`.
+fn unzip_fmu(
+    shown: &Path,
+    bytes: &[u8],
+    folder: &Path,
+    limits: &UnzipLimits,
+) -> Result<(), ImportError> {
+    let (mut fmu, position, plan) = checked(
+        shown,
+        io::Cursor::new(bytes),
+        io::Cursor::new(bytes),
+        limits,
+        Some("modelDescription.xml"),
+    )?;
+    fs::create_dir(folder).map_err(|source| ImportError::Extract {
+        path: shown.to_path_buf(),
+        entry: String::new(),
+        source,
+    })?;
+    let to = Target {
+        root: folder,
+        fmus_in_place: false,
+    };
+    plan.iter()
+        .try_for_each(|e| extract(shown, &mut fmu, e, &position, &to, limits))
+}
+
+/// Writes one entry under `to.root`, counting what it inflates against `limits`.
 fn extract<R: Read + Seek>(
     fmu: &Path,
     archive: &mut zip::ZipArchive<R>,
     entry: &Planned,
     position: &Cell<u64>,
-    root: &Path,
+    to: &Target,
     limits: &UnzipLimits,
 ) -> Result<(), ImportError> {
     let io_error = |source: io::Error| ImportError::Extract {
@@ -398,24 +504,13 @@ fn extract<R: Read + Seek>(
         entry: entry.name.clone(),
         source,
     };
-    let too_large = |reason: String| ImportError::TooLarge {
-        path: fmu.to_path_buf(),
-        entry: entry.name.clone(),
-        reason,
-    };
-    let target = root.join(&entry.relative);
+    let target = to.root.join(&entry.relative);
     if entry.is_dir {
         return fs::create_dir_all(&target).map_err(io_error);
     }
     if let Some(parent) = target.parent() {
         fs::create_dir_all(parent).map_err(io_error)?;
     }
-    // `create_new`: never through anything already there (nor a symlink, which is never made).
-    let mut out = fs::OpenOptions::new()
-        .write(true)
-        .create_new(true)
-        .open(&target)
-        .map_err(io_error)?;
     let mut reader = archive
         .by_index(entry.index)
         .map_err(|e| ImportError::BadEntry {
@@ -423,6 +518,36 @@ fn extract<R: Read + Seek>(
             entry: entry.name.clone(),
             reason: format!("cannot inflate: {e}"),
         })?;
+    if to.fmus_in_place && entry.name.to_ascii_lowercase().ends_with(".fmu") {
+        // Bounded by the declared size (checked against the limits) as it inflates.
+        let mut bytes = Vec::with_capacity(entry.declared.min(1 << 26) as usize);
+        inflate(fmu, entry, &mut reader, position, limits, &mut bytes)?;
+        return unzip_in_place(fmu, &entry.name, &bytes, &target, limits).map_err(io_error);
+    }
+    // `create_new`: never through anything already there (nor a symlink, which is never made).
+    let mut out = fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(&target)
+        .map_err(io_error)?;
+    inflate(fmu, entry, &mut reader, position, limits, &mut out)
+}
+
+/// Inflates `entry` from `reader` into `out`, refusing it past its declared size or
+/// [`UnzipLimits::max_ratio`].
+fn inflate(
+    fmu: &Path,
+    entry: &Planned,
+    reader: &mut impl Read,
+    position: &Cell<u64>,
+    limits: &UnzipLimits,
+    out: &mut impl Write,
+) -> Result<(), ImportError> {
+    let too_large = |reason: String| ImportError::TooLarge {
+        path: fmu.to_path_buf(),
+        entry: entry.name.clone(),
+        reason,
+    };
     let mut buffer = vec![0u8; 64 * 1024];
     let mut inflated = 0u64;
     loop {
@@ -453,7 +578,12 @@ fn extract<R: Read + Seek>(
                 limits.max_ratio
             )));
         }
-        out.write_all(&buffer[..n]).map_err(io_error)?;
+        out.write_all(&buffer[..n])
+            .map_err(|source| ImportError::Extract {
+                path: fmu.to_path_buf(),
+                entry: entry.name.clone(),
+                source,
+            })?;
     }
     Ok(())
 }
@@ -461,6 +591,66 @@ fn extract<R: Read + Seek>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A zip of `entries` (name, bytes), deflated.
+    fn zipped(entries: &[(&str, &[u8])]) -> Vec<u8> {
+        let mut zip = zip::ZipWriter::new(io::Cursor::new(Vec::new()));
+        for (name, bytes) in entries {
+            zip.start_file(*name, zip::write::SimpleFileOptions::default())
+                .expect("an entry");
+            zip.write_all(bytes).expect("written");
+        }
+        zip.finish().expect("the zip").into_inner()
+    }
+
+    /// An SSP's `.fmu` entry is unzipped in place, as the folder of its files (one
+    /// temporary folder in all); one that is not a zip, or that the importer refuses (an
+    /// entry outside the FMU), is written as the file it is, for `Fmu::open` to refuse.
+    #[test]
+    fn an_ssps_fmus_are_unzipped_in_place() {
+        let good = zipped(&[
+            ("modelDescription.xml", &b"<fmiModelDescription/>"[..]),
+            ("binaries/linux64/a.so", &b"\x7fELF"[..]),
+        ]);
+        let escaping = zipped(&[("modelDescription.xml", &b"<x/>"[..]), ("../x", &b"x"[..])]);
+        let ssp = zipped(&[
+            ("SystemStructure.ssd", &b"<ssd/>"[..]),
+            ("resources/A.fmu", &good[..]),
+            ("resources/B.fmu", &b"not a zip"[..]),
+            ("resources/C.FMU", &escaping[..]),
+        ]);
+        let dir = tempfile::tempdir().expect("temp dir");
+        let path = dir.path().join("s.ssp");
+        fs::write(&path, ssp).expect("the ssp");
+        let limits = UnzipLimits {
+            temp_root: Some(dir.path().to_path_buf()),
+            ..UnzipLimits::default()
+        };
+        let before = unzip_folders();
+        let unzipped = unzip_system(&path, &limits, Some("SystemStructure.ssd")).expect("unzipped");
+        assert_eq!(unzip_folders() - before, 1);
+        let resources = unzipped.path().join("resources");
+        assert_eq!(
+            fs::read(resources.join("A.fmu/modelDescription.xml")).expect("in place"),
+            b"<fmiModelDescription/>"
+        );
+        assert_eq!(
+            fs::read(resources.join("A.fmu/binaries/linux64/a.so")).expect("in place"),
+            b"\x7fELF"
+        );
+        assert_eq!(
+            fs::read(resources.join("B.fmu")).expect("a file"),
+            b"not a zip"
+        );
+        assert_eq!(fs::read(resources.join("C.FMU")).expect("a file"), escaping);
+        assert!(!dir.path().join("x").exists());
+        // as a plain archive, the `.fmu` entries stay files
+        let plain = unzip_archive(&path, &limits, None).expect("unzipped");
+        assert_eq!(
+            fs::read(plain.path().join("resources/A.fmu")).expect("a file"),
+            good
+        );
+    }
 
     #[test]
     fn entry_paths() {

@@ -125,7 +125,7 @@ impl Ssp {
         } else {
             let limits = UnzipLimits::default();
             Some(
-                fmi_importer::unzip_archive(path, &limits, Some(SSD_FILE))
+                fmi_importer::unzip_system(path, &limits, Some(SSD_FILE))
                     .map_err(|e| SspError::file(&shown, without_path(&e.to_string(), &shown)))?,
             )
         };
