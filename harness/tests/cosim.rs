@@ -303,29 +303,33 @@ fn a_linear_transformation_scales_the_torque() {
     }
 }
 
+/// The SSP folder `dir` zipped (deflated) next to it as `<dir>.ssp`.
+fn ssp_archive(dir: &Path) -> PathBuf {
+    use std::io::Write;
+    let archive = dir.with_extension("ssp");
+    let file = std::fs::File::create(&archive).expect("the .ssp");
+    let mut zip = zip::ZipWriter::new(file);
+    let options = zip::write::SimpleFileOptions::default();
+    for entry in [
+        "SystemStructure.ssd",
+        "resources/foot.ssv",
+        "resources/Achilles.fmu",
+        "resources/AnkleSegment.fmu",
+    ] {
+        zip.start_file(entry, options).expect("an entry");
+        zip.write_all(&std::fs::read(dir.join(entry)).expect("the file"))
+            .expect("written");
+    }
+    zip.finish().expect("the archive");
+    archive
+}
+
 #[test]
 fn an_ssp_archive_runs_as_its_folder_does() {
     let Some(fmus) = fmus() else { return };
     let fce = active_force(THETA_STAR, 1.0);
     let dir = ssp_folder(&foot_ssd("", fce, ""), &fmus);
-    let archive = dir.path().with_extension("ssp");
-    {
-        use std::io::Write;
-        let file = std::fs::File::create(&archive).expect("the .ssp");
-        let mut zip = zip::ZipWriter::new(file);
-        let options = zip::write::SimpleFileOptions::default();
-        for entry in [
-            "SystemStructure.ssd",
-            "resources/foot.ssv",
-            "resources/Achilles.fmu",
-            "resources/AnkleSegment.fmu",
-        ] {
-            zip.start_file(entry, options).expect("an entry");
-            zip.write_all(&std::fs::read(dir.path().join(entry)).expect("the file"))
-                .expect("written");
-        }
-        zip.finish().expect("the archive");
-    }
+    let archive = ssp_archive(dir.path());
     let a = run(dir.path(), Scheme::Jacobi, false, 1e-3, 0.2);
     let b = run(&archive, Scheme::Jacobi, false, 1e-3, 0.2);
     std::fs::remove_file(&archive).ok();
@@ -361,6 +365,70 @@ fn writes_results_plots_and_summary() {
         .filter(|f| f.extension().is_some_and(|e| e == "svg"));
     assert!(svgs.count() >= 4);
     assert!(out.path().join("foot_rad.svg").is_file());
+}
+
+/// The FMUs of an `.ssp` are extracted once: unzipped in place, as folders, with the SSP
+/// (one temporary folder on this thread, where each FMU took one more, its bytes written
+/// twice: as the `.fmu` file, then as its files).
+#[test]
+fn an_ssp_archive_extracts_each_fmu_once() {
+    let Some(fmus) = fmus() else { return };
+    let dir = ssp_folder(&foot_ssd("", active_force(THETA_STAR, 1.0), ""), &fmus);
+    let archive = ssp_archive(dir.path());
+    let ssp = harness::ssp::Ssp::open(&archive).unwrap_or_else(|e| panic!("{e}"));
+    let fmu = ssp
+        .resource("resources/Achilles.fmu", None)
+        .expect("the FMU");
+    assert!(
+        fmu.join("modelDescription.xml").is_file(),
+        "{}",
+        fmu.display()
+    );
+    drop(ssp);
+    let before = harness::importer::unzip_folders();
+    let result = run(&archive, Scheme::Jacobi, false, 1e-3, 0.01);
+    assert_eq!(harness::importer::unzip_folders() - before, 1);
+    std::fs::remove_file(&archive).ok();
+    assert_eq!(result.time.len(), 11);
+}
+
+/// results.csv holds every recorded value bit for bit: read back by std's parser (not
+/// the writer's formatter), each cell is the f64 the run returned.
+#[test]
+fn results_csv_reads_back_bit_for_bit() {
+    let Some(fmus) = fmus() else { return };
+    let dir = ssp_folder(&foot_ssd("", active_force(THETA_STAR, 1.0), ""), &fmus);
+    let out = TempDir::new().unwrap();
+    let config = CosimConfig {
+        step: Some(1e-3),
+        stop_time: Some(0.5),
+        out: Some(out.path().to_path_buf()),
+        ..CosimConfig::new(dir.path().to_path_buf())
+    };
+    let result = cosimulate(&config).unwrap_or_else(|e| panic!("{e}"));
+    let csv = std::fs::read_to_string(out.path().join("results.csv")).unwrap();
+    let rows: Vec<Vec<f64>> = csv
+        .lines()
+        .skip(1)
+        .map(|line| line.split(',').map(|c| c.parse().expect(c)).collect())
+        .collect();
+    assert_eq!(rows.len(), 501);
+    let mut distinct = std::collections::HashSet::new();
+    for (i, row) in rows.iter().enumerate() {
+        assert_eq!(row.len(), 1 + result.columns.len());
+        assert_eq!(row[0].to_bits(), result.time[i].to_bits(), "row {i}");
+        for (cell, column) in row[1..].iter().zip(&result.columns) {
+            assert_eq!(
+                cell.to_bits(),
+                column.values[i].to_bits(),
+                "{} row {i}",
+                column.name
+            );
+            distinct.insert(cell.to_bits());
+        }
+    }
+    // the curves move: thousands of different values, not a few round ones
+    assert!(distinct.len() > 1000, "{}", distinct.len());
 }
 
 fn error_of(ssd: &str, ssv: Option<&str>) -> String {
