@@ -2,7 +2,8 @@
 //! system of FMUs, their connections and their parameter values.
 //!
 //! [`Ssp::open`] takes an `.ssp` archive (unzipped within the importer's [`UnzipLimits`],
-//! with the same refusals as a `.fmu`) or an unpacked folder, and reads its
+//! with the same refusals as a `.fmu`, each `.fmu` in it unzipped in place as a folder so
+//! that no FMU is extracted twice) or an unpacked folder, and reads its
 //! `SystemStructure.ssd` into a [`SystemStructure`]: the components (FMUs), their connectors,
 //! the connections between them (with `ssc:LinearTransformation`s) and the parameter values
 //! (`ssd:ParameterBindings` with inline `ssv:ParameterSet`s or `.ssv` files).
