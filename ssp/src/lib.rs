@@ -2,7 +2,8 @@
 //! system of FMUs, their connections and their parameter values.
 //!
 //! [`Ssp::open`] takes an `.ssp` archive (unzipped within the importer's [`UnzipLimits`],
-//! with the same refusals as a `.fmu`) or an unpacked folder, and reads its
+//! with the same refusals as a `.fmu`, each `.fmu` in it unzipped in place as a folder so
+//! that no FMU is extracted twice) or an unpacked folder, and reads its
 //! `SystemStructure.ssd` into a [`SystemStructure`]: the components (FMUs), their connectors,
 //! the connections between them (with `ssc:LinearTransformation`s) and the parameter values
 //! (`ssd:ParameterBindings` with inline `ssv:ParameterSet`s or `.ssv` files).
@@ -125,7 +126,7 @@ impl Ssp {
         } else {
             let limits = UnzipLimits::default();
             Some(
-                fmi_importer::unzip_archive(path, &limits, Some(SSD_FILE))
+                fmi_importer::unzip_system(path, &limits, Some(SSD_FILE))
                     .map_err(|e| SspError::file(&shown, without_path(&e.to_string(), &shown)))?,
             )
         };
