@@ -293,69 +293,97 @@ pub fn index_html() -> String {
 }
 
 /// The FMI 3.0 archive's page from the FMI 2.0 archive's `page` (same model, same
-/// variables): each FMI 2.0 statement below becomes its FMI 3.0 counterpart, and
-/// the GUID `guid` the 3.0 instantiation token. A statement no longer on the page is
-/// an error, so that the 3.0 page never keeps a 2.0 statement by accident.
+/// variables): each FMI 2.0 statement of [`FMI3_STATEMENTS`] on the page becomes its
+/// FMI 3.0 counterpart, the functions both versions have take their `fmi3` names, and
+/// the GUID `guid` becomes the 3.0 instantiation token. The result is checked, not the
+/// input: a page that still names an FMI 2.0 function, the 44 functions, a GUID or
+/// an FMI 2.0 FMU is an error quoting it, so that the 3.0 page never keeps a 2.0
+/// statement by accident.
 pub fn fmi3_page(page: &str, guid: &str, token: &str) -> Result<String, String> {
-    let replacements = [
-        ("as an FMI 2.0 FMU", "as an FMI 3.0 FMU".to_string()),
-        (
-            "(one binary, all 44 functions)",
-            "(one binary, the 75 functions of fmi3Functions.h)".into(),
-        ),
-        (
-            "Inputs are held\nover a step unless first derivatives are given with \
-             <code>fmi2SetRealInputDerivatives</code>\n(canInterpolateInputs), then they are ramped.",
-            "Inputs are held\nover a step: FMI 3.0 has no input derivatives (the FMI 2.0 \
-             archive ramps an input whose derivative is set).".into(),
-        ),
-        (
-            "<code>fmi2CompletedIntegratorStep</code>",
-            "<code>fmi3CompletedIntegratorStep</code>".into(),
-        ),
-        (
-            "<p>fmi2SetInteger (and fmpy's",
-            "<p>fmi3SetInt64 (FMI 3.0 sets an Enumeration as Int64; fmpy's".into(),
-        ),
-        (
-            "<code>start_values</code>) take the item's code.",
-            "<code>start_values</code> too) takes the item's code.".into(),
-        ),
-        (
-            &format!("GUID <code>{guid}</code>"),
-            format!("instantiationToken <code>{token}</code>"),
-        ),
-    ];
-    let mut page = page.to_string();
-    for (from, to) in &replacements {
-        if !page.contains(from) {
-            return Err(format!(
-                "the FMI 2.0 page no longer says {from:?}: say in fmi3_page (fmu/src/documentation.rs) \
-                 what the FMI 3.0 page says instead"
-            ));
-        }
+    let mut page = page.replace(
+        &format!("GUID <code>{guid}</code>"),
+        &format!("instantiationToken <code>{token}</code>"),
+    );
+    for (from, to) in FMI3_STATEMENTS {
         page = page.replace(from, to);
     }
-    // The variables' descriptions (the table's, shared by both versions) name
-    // functions and statuses that FMI 3.0 has under the same name.
-    for name in FMI2_NAMES_IN_BOTH {
-        page = page.replace(&format!("fmi2{name}"), &format!("fmi3{name}"));
+    // The variables' descriptions (the table's, shared by both versions) and the
+    // pages name functions and statuses that FMI 3.0 has under the same name.
+    for (two, three) in FMI2_NAMES_IN_BOTH {
+        page = page.replace(&format!("fmi2{two}"), &format!("fmi3{three}"));
+    }
+    for stale in ["fmi2", "44 functions", "GUID", "FMI 2.0 FMU", "FMI 2.0 has"] {
+        if let Some(at) = page.find(stale) {
+            let from = page[..at]
+                .char_indices()
+                .rev()
+                .nth(60)
+                .map_or(0, |(i, _)| i);
+            let to = page[at..]
+                .char_indices()
+                .nth(60)
+                .map_or(page.len(), |(i, _)| at + i);
+            return Err(format!(
+                "the FMI 3.0 page would still say {stale:?} (in {:?}): say in FMI3_STATEMENTS \
+                 (fmu/src/documentation.rs) what the FMI 3.0 page says instead",
+                &page[from..to]
+            ));
+        }
     }
     // The variable table's type column: FMI 3.0's Float64 and Int32.
-    let page = page
+    Ok(page
         .replace("<td>Real</td>", "<td>Float64</td>")
-        .replace("<td>Integer</td>", "<td>Int32</td>");
-    Ok(page)
+        .replace("<td>Integer</td>", "<td>Int32</td>"))
 }
 
-/// The FMI 2.0 names (without `fmi2`) the tables' descriptions use that FMI 3.0
-/// has with `fmi3` and the same meaning.
-const FMI2_NAMES_IN_BOTH: [&str; 5] = [
-    "DoStep",
-    "ExitInitializationMode",
-    "Warning",
-    "Error",
-    "Discard",
+/// The FMI 2.0 pages' statements that read differently for FMI 3.0, each with its
+/// FMI 3.0 counterpart.
+const FMI3_STATEMENTS: [(&str, &str); 9] = [
+    ("as an FMI 2.0 FMU", "as an FMI 3.0 FMU"),
+    (
+        "(one binary, all 44 functions)",
+        "(one binary, the 75 functions of fmi3Functions.h)",
+    ),
+    (
+        "Inputs are held\nover a step unless first derivatives are given with \
+         <code>fmi2SetRealInputDerivatives</code>\n(canInterpolateInputs), then they are ramped.",
+        "Inputs are held\nover a step: FMI 3.0 has no input derivatives (the FMI 2.0 \
+         archive ramps an input whose derivative is set).",
+    ),
+    (
+        "the torque is held over a\nstep, or ramped when its first derivative is set with \
+         <code>fmi2SetRealInputDerivatives</code>\n(canInterpolateInputs).",
+        "the torque is held over a\nstep (FMI 3.0 has no input derivatives; the FMI 2.0 archive \
+         ramps a torque whose derivative is set).",
+    ),
+    (
+        "records the inputs at t with the first\nderivatives set by \
+         <code>fmi2SetRealInputDerivatives</code> (canInterpolateInputs; none set: the\ninput \
+         held over the step).",
+        "records the inputs at t, held over the\nstep (FMI 3.0 has no input derivatives; the \
+         FMI 2.0 archive takes the ramp a master sets).",
+    ),
+    (
+        "<p>fmi2SetInteger (and fmpy's",
+        "<p>fmi3SetInt64 (FMI 3.0 sets an Enumeration as Int64; fmpy's",
+    ),
+    (
+        "<code>start_values</code>) take the item's code.",
+        "<code>start_values</code> too) takes the item's code.",
+    ),
+    ("FMI 2.0 has one declaration", "FMI 3.0 has one declaration"),
+    ("fmi2NewDiscreteStates", "fmi3UpdateDiscreteStates"),
+];
+
+/// The FMI 2.0 names (without `fmi2`) the pages and the tables' descriptions use,
+/// with their FMI 3.0 names (the same meaning).
+const FMI2_NAMES_IN_BOTH: [(&str, &str); 6] = [
+    ("DoStep", "DoStep"),
+    ("ExitInitializationMode", "ExitInitializationMode"),
+    ("CompletedIntegratorStep", "CompletedIntegratorStep"),
+    ("Warning", "Warning"),
+    ("Error", "Error"),
+    ("Discard", "Discard"),
 ];
 
 const SEGMENT_BODY: &str = r#"<h1>AnkleSegment.fmu</h1>
@@ -563,10 +591,31 @@ mod tests {
         assert_eq!(types(&three, "Float64"), types(&two, "Real"));
         assert_eq!(types(&three, "Int32"), types(&two, "Integer"));
         assert!(types(&two, "Real") > 40 && types(&three, "Real") == 0);
-        // a 2.0 statement the 3.0 page has no counterpart for is refused by name
-        let edited = two.replace("all 44 functions", "all 44 FMI 2.0 functions");
+        // a 2.0 statement the 3.0 page has no counterpart for is refused, quoted
+        let edited = two.replace("(one binary, all 44 functions)", "(all 44 functions)");
         let error = fmi3_page(&edited, achilles::GUID, token).unwrap_err();
-        assert!(error.contains("(one binary, all 44 functions)"), "{error}");
+        assert!(error.contains("(all 44 functions)"), "{error}");
+        let edited = two.replace("<code>fmi2CompletedIntegratorStep</code>", "fmi2SetClock");
+        let error = fmi3_page(&edited, achilles::GUID, token).unwrap_err();
+        assert!(
+            error.contains("\"fmi2\"") && error.contains("fmi2SetClock"),
+            "{error}"
+        );
+    }
+
+    /// The companion FMUs' 3.0 pages name no FMI 2.0 function, count or GUID either.
+    #[test]
+    fn the_companion_fmi3_pages_say_fmi3() {
+        let token = "{00000000-1111-5222-8333-444444444444}";
+        for (two, guid) in [
+            (ankle_segment_html(), ankle_segment::GUID),
+            (balance_controller_html(), balance_controller::GUID),
+        ] {
+            let three = fmi3_page(&two, guid, token).unwrap_or_else(|e| panic!("{e}"));
+            assert!(three.contains("FMI 3.0 has no input derivatives"));
+            assert!(three.contains("as an FMI 3.0 FMU") && !three.contains(guid));
+            assert_eq!(three.matches("<tr>").count(), two.matches("<tr>").count());
+        }
     }
 
     #[test]
