@@ -1,9 +1,16 @@
-//! FMI 2.0 `modelDescription.xml` as Rust types.
+//! FMI 2.0 `modelDescription.xml` as Rust types, which FMI 3.0 descriptions are read into.
 //!
 //! The schema is declared once, with serde derive, so the same types write our FMU's XML
 //! ([`ModelDescription::to_xml`]) and read any FMI 2.0 FMU's XML ([`ModelDescription::from_xml`],
 //! [`ModelDescription::from_bytes`], [`ModelDescription::from_path`]). [`ModelDescription::validate`] adds the structural rules of
 //! the standard that the XSD cannot express.
+//!
+//! An FMI 3.0 file reads into the same types (`fmi_version` "3.0", value references turned
+//! into the 1-based indices, `instantiationToken` into `guid`, each `<Alias>` a variable on
+//! the aliased value reference, the 3.0 element in [`ScalarVariable::fmi3_type`] and the
+//! 3.0-only facts in [`ModelDescription::fmi3`]); arrays, clocks, Binary variables,
+//! structural parameters and integers beyond `i32` are refused with the variable's name.
+//! Such a description is not written back ([`ModelDescription::to_xml`] writes 2.0 only).
 //!
 //! ```
 //! use model_description::*;
@@ -35,7 +42,9 @@
 //! ```
 
 mod error;
+mod fmi3;
 mod index;
+mod read3;
 mod types;
 mod validate;
 mod xml;
@@ -55,7 +64,8 @@ impl ModelDescription {
     }
 
     /// Parse a model description; unknown elements and attributes are ignored, a UTF-8 BOM and
-    /// CRLF line ends are accepted. The root must be `<fmiModelDescription fmiVersion="2.0">`.
+    /// CRLF line ends are accepted. The root must be `<fmiModelDescription>` with
+    /// `fmiVersion` "2.0" or "3.0" (see the crate documentation for what 3.0 becomes).
     pub fn from_xml(xml: &str) -> Result<Self, Error> {
         xml::read(xml)
     }

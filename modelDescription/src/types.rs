@@ -11,6 +11,7 @@
 
 use serde::{Deserialize, Serialize};
 
+pub use crate::fmi3::{Fmi3CoSimulation, Fmi3Facts, Fmi3ModelExchange, Fmi3Type};
 use crate::index::Named;
 pub use crate::index::VariableIndex;
 
@@ -87,6 +88,10 @@ pub struct ModelDescription {
     /// `<ModelStructure>`.
     #[serde(rename = "ModelStructure")]
     pub model_structure: ModelStructure,
+    /// What an FMI 3.0 description says beyond the 2.0 schema (`None` for 2.0): read from
+    /// a 3.0 file, never written.
+    #[serde(skip)]
+    pub fmi3: Option<Fmi3Facts>,
     /// The variables by name, built when the description is read (empty for one built in
     /// code, whose lookups scan); not part of the XML, and equal in every description.
     #[serde(skip)]
@@ -117,6 +122,7 @@ impl Default for ModelDescription {
             default_experiment: None,
             model_variables: ModelVariables::default(),
             model_structure: ModelStructure::default(),
+            fmi3: None,
             variable_index: VariableIndex::default(),
         }
     }
@@ -507,6 +513,9 @@ pub struct ScalarVariable {
     pub can_handle_multiple_set_per_time_instant: Option<bool>,
     /// The one type element: `<Real>`, `<Integer>`, `<Boolean>`, `<String>` or `<Enumeration>`.
     pub kind: VariableKind,
+    /// The FMI 3.0 element the variable was read from (`None` in a 2.0 description): it
+    /// picks the `fmi3Get*`/`fmi3Set*` function, e.g. `Float32` read into a `Real` kind.
+    pub fmi3_type: Option<Fmi3Type>,
 }
 
 impl Named for ScalarVariable {
@@ -898,6 +907,7 @@ impl TryFrom<RawScalarVariable> for ScalarVariable {
             initial: raw.initial,
             can_handle_multiple_set_per_time_instant: raw.can_handle_multiple_set_per_time_instant,
             kind,
+            fmi3_type: None,
         })
     }
 }

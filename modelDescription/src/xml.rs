@@ -3,10 +3,11 @@
 use std::borrow::Cow;
 
 use quick_xml::events::Event;
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
 use crate::error::{Error, ErrorKind};
 use crate::index::VariableIndex;
+use crate::read3;
 use crate::types::ModelDescription;
 use crate::validate;
 
@@ -15,6 +16,15 @@ const ROOT: &str = "fmiModelDescription";
 
 /// Serialize `md` as a complete, pretty-printed (2-space) UTF-8 document.
 pub(crate) fn write(md: &ModelDescription) -> Result<String, Error> {
+    if md.fmi3.is_some() || md.fmi_version != "2.0" {
+        return Err(Error::new(
+            ErrorKind::Write,
+            format!(
+                "cannot write modelDescription: fmiVersion=\"{}\", and this writer writes the FMI 2.0 schema only",
+                md.fmi_version
+            ),
+        ));
+    }
     let non_finite = validate::non_finite_floats(md);
     if !non_finite.is_empty() {
         return Err(Error::new(
@@ -44,18 +54,37 @@ pub(crate) fn read(xml: &str) -> Result<ModelDescription, Error> {
     } else {
         Cow::Borrowed(xml)
     };
-    precheck(&xml).map_err(|m| Error::new(ErrorKind::Parse, m))?;
-    let mut de = quick_xml::de::Deserializer::from_str(&xml);
-    let mut md = ModelDescription::deserialize(&mut de).map_err(|e| {
+    let version = precheck(&xml).map_err(|m| Error::new(ErrorKind::Parse, m))?;
+    let mut md = if version == Version::Fmi3 {
+        let root: read3::Root = deserialize(&xml)?;
+        read3::convert(root).map_err(|m| Error::new(ErrorKind::Parse, m))?
+    } else {
+        deserialize::<ModelDescription>(&xml)?
+    };
+    md.variable_index = VariableIndex::of(md.variables());
+    Ok(md)
+}
+
+/// The schema type `T` of a prechecked document; the error says where it stopped.
+fn deserialize<T: serde::de::DeserializeOwned>(xml: &str) -> Result<T, Error> {
+    let mut de = quick_xml::de::Deserializer::from_str(xml);
+    serde::Deserialize::deserialize(&mut de).map_err(|e| {
         let position = de.get_ref().get_ref().buffer_position();
         let position = usize::try_from(position).unwrap_or(usize::MAX);
         Error::new(
             ErrorKind::Parse,
-            format!("{} {}", describe_de_error(&e), locate(&xml, position)),
+            format!("{} {}", describe_de_error(&e), locate(xml, position)),
         )
-    })?;
-    md.variable_index = VariableIndex::of(md.variables());
-    Ok(md)
+    })
+}
+
+/// The FMI version a root declares.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Version {
+    /// `fmiVersion="2.0"`, or none (serde then reports the missing attribute).
+    Fmi2,
+    /// `fmiVersion="3.0"`.
+    Fmi3,
 }
 
 /// Decode file bytes: UTF-8 (with or without BOM), or ISO-8859-1 if the XML declaration says so.
@@ -78,11 +107,12 @@ pub(crate) fn decode(bytes: &[u8]) -> Result<Cow<'_, str>, Error> {
 }
 
 /// Check well-formedness (with line/column), a single `<fmiModelDescription>` root and
-/// `fmiVersion="2.0"`, so that serde only sees documents it can meaningfully report on.
-fn precheck(xml: &str) -> Result<(), String> {
+/// `fmiVersion` 2.0 or 3.0, so that serde only sees documents it can meaningfully report on.
+fn precheck(xml: &str) -> Result<Version, String> {
     let mut reader = quick_xml::Reader::from_str(xml);
     let mut open: Vec<String> = Vec::new();
     let mut root_seen = false;
+    let mut version = Version::Fmi2;
     loop {
         let event = reader.read_event().map_err(|e| {
             let position = usize::try_from(reader.error_position()).unwrap_or(usize::MAX);
@@ -105,7 +135,7 @@ fn precheck(xml: &str) -> Result<(), String> {
                             "not an FMI model description: root element is <{name}>, expected <{ROOT}>"
                         ));
                     }
-                    check_version(e)?;
+                    version = check_version(e)?;
                 }
                 if matches!(event, Event::Start(_)) {
                     open.push(name);
@@ -133,22 +163,24 @@ fn precheck(xml: &str) -> Result<(), String> {
     if !root_seen {
         return Err(format!("not an FMI model description: no <{ROOT}> element"));
     }
-    Ok(())
+    Ok(version)
 }
 
-/// Reject a root whose `fmiVersion` is present but not 2.0 (e.g. an FMI 1.0 or 3.0 file).
-fn check_version(root: &quick_xml::events::BytesStart) -> Result<(), String> {
+/// The root's `fmiVersion`: 2.0 or 3.0 (an FMI 1.0 file, say, is refused).
+fn check_version(root: &quick_xml::events::BytesStart) -> Result<Version, String> {
     for attr in root.attributes().flatten() {
         if attr.key.as_ref() == b"fmiVersion" {
             let value = String::from_utf8_lossy(&attr.value);
-            if value.trim() != "2.0" {
-                return Err(format!(
-                    "unsupported fmiVersion=\"{value}\": this reader handles FMI 2.0 only"
-                ));
-            }
+            return match value.trim() {
+                "2.0" => Ok(Version::Fmi2),
+                "3.0" => Ok(Version::Fmi3),
+                _ => Err(format!(
+                    "unsupported fmiVersion=\"{value}\": this reader handles FMI 2.0 and 3.0"
+                )),
+            };
         }
     }
-    Ok(())
+    Ok(Version::Fmi2)
 }
 
 /// The serde error text, with field names translated back to XML terms.

@@ -48,6 +48,7 @@ fn every_name_of_100000_variables_is_found_where_it_is() {
     let indexed = started.elapsed();
     // the same through a scan (a description built in code has no index), for 1 in 100
     let scanned = ModelDescription {
+        fmi3: None,
         variable_index: VariableIndex::default(),
         ..md.clone()
     };

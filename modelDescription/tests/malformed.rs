@@ -79,8 +79,14 @@ fn wrong_root_element() {
 
 #[test]
 fn other_fmi_versions_are_rejected() {
+    let msg = parse_error(&example_xml().replace(r#"fmiVersion="2.0""#, r#"fmiVersion="1.0""#));
+    assert_mentions(&msg, &["fmiVersion=\"1.0\"", "FMI 2.0 and 3.0"]);
+    // a 2.0 body labelled 3.0 is read as 3.0, whose type definitions are not <SimpleType>
     let msg = parse_error(&example_xml().replace(r#"fmiVersion="2.0""#, r#"fmiVersion="3.0""#));
-    assert_mentions(&msg, &["fmiVersion=\"3.0\"", "FMI 2.0 only"]);
+    assert_mentions(
+        &msg,
+        &["unknown variant `SimpleType`", "Float64Type", "line 36"],
+    );
 }
 
 #[test]

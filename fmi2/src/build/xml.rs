@@ -176,6 +176,7 @@ fn scalar_variables(table: &Description) -> Vec<md::ScalarVariable> {
                 initial: None,
                 can_handle_multiple_set_per_time_instant: None,
                 kind,
+                fmi3_type: None,
             }
         })
         .collect()

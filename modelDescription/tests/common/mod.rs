@@ -459,6 +459,7 @@ pub fn example() -> ModelDescription {
                 unknown(SLACK_RATIO, &[K_TENDON], &["dependent"]),
             ],
         },
+        fmi3: None,
         variable_index: VariableIndex::default(),
     }
 }
