@@ -793,6 +793,19 @@ fn messages_name_the_fmu_and_the_entry_not_the_extraction_folder() {
         ),
     );
 
+    // a 3.0 description now reads (modelDescription), but no 2.0 symbol is looked up in it
+    let fmi3 = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../tests/fixtures/reference-fmus/BouncingBall/FMI3.xml");
+    let fmi3 = std::fs::read_to_string(fmi3).unwrap();
+    let fmu = zipped("v3.fmu", &|_| fmi3.clone(), true);
+    starts(
+        &scratch.refused(&fmu),
+        &format!(
+            "{}: {XML}: fmiVersion=\"3.0\": this importer handles FMI 2.0 only",
+            fmu.display()
+        ),
+    );
+
     let fmu = zipped(
         "me.fmu",
         &|xml| {
