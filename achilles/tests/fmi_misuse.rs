@@ -511,3 +511,78 @@ fn set_real_refuses_by_name_with_and_without_input_tracks() {
         }
     }
 }
+
+/// The inverse-dynamics drive's 12 inputs, the set of every sample.
+const TRIAL_INPUTS: [&str; 12] = achilles::model::names::INVERSE_DYNAMICS_INPUTS;
+
+/// A stepping inverse-dynamics instance whose 12 inputs were set once (so that
+/// their next sets take fmi2SetReal's fast path: given, any value, writable).
+fn given_inputs<'a>(
+    fmu: &'a harness::importer::Fmu,
+    name: &str,
+) -> harness::importer::Instance<'a> {
+    let mut i = initializing(fmu, name);
+    set_int(fmu, &mut i, "drive", 3);
+    i.exit_initialization_mode().unwrap();
+    let vrs: Vec<u32> = TRIAL_INPUTS.iter().map(|n| vr(fmu, n)).collect();
+    let values: Vec<f64> = (0..12).map(|k| 0.1 + 0.01 * k as f64).collect();
+    assert_eq!(i.set_real(&vrs, &values).unwrap(), Status::Ok);
+    i
+}
+
+/// fmi2SetReal's fast path keeps every check of the checked one: amid the
+/// inputs it takes in one test, an unknown reference, an Enumeration, a fixed
+/// parameter after initialization, an output and an unused input are refused
+/// with fmi2Error and the checked path's message, and a NaN input is taken
+/// with its warning (and the step then refuses it by name).
+#[test]
+fn set_real_fast_path_keeps_every_check() {
+    let fmu = open();
+    let cases = [
+        (999, 0.5, "fmi2SetReal: unknown value reference 999: no Real variable has it"),
+        // vr 1 is the Enumeration `drive`
+        (1, 3.0, "fmi2SetReal: unknown value reference 1: no Real variable has it"),
+        (
+            vr(&fmu, "muscle.b"),
+            5000.0,
+            "fmi2SetReal: muscle.b is a fixed parameter: it can be set only before fmi2ExitInitializationMode",
+        ),
+        (
+            vr(&fmu, "muscle.b"),
+            f64::NAN,
+            "fmi2SetReal: muscle.b is a fixed parameter: it can be set only before fmi2ExitInitializationMode",
+        ),
+        (
+            vr(&fmu, "tendon.force"),
+            1.0,
+            "fmi2SetReal: tendon.force is an output and cannot be set",
+        ),
+        (
+            vr(&fmu, "mtu.lengthChange"),
+            0.01,
+            "fmi2SetReal: mtu.lengthChange = 0.01 is not used with drive = inverseDynamics: \
+             set drive = length (or auto); an unused input may only be set to its start value 0",
+        ),
+    ];
+    for (r, value, expected) in cases {
+        let mut i = given_inputs(&fmu, "fast");
+        let mut vrs: Vec<u32> = TRIAL_INPUTS.iter().map(|n| vr(&fmu, n)).collect();
+        let mut values = vec![0.2; 12];
+        vrs.insert(6, r);
+        values.insert(6, value);
+        let (status, text) = messages_of(i.set_real(&vrs, &values));
+        assert_eq!(status, ErrorStatus::Error, "vr {r} = {value}");
+        assert_eq!(text, expected, "vr {r} = {value}");
+    }
+    let mut i = given_inputs(&fmu, "nan");
+    let status = i
+        .set_real(
+            &[vr(&fmu, "grf.y"), vr(&fmu, "foot.angle")],
+            &[700.0, f64::NAN],
+        )
+        .unwrap();
+    assert_eq!(status, Status::Warning);
+    let (status, text) = messages_of(i.do_step(0.0, 0.01));
+    assert_eq!(status, ErrorStatus::Discard);
+    assert!(text.contains("input foot.angle is NaN"), "{text}");
+}

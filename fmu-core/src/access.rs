@@ -47,6 +47,10 @@ pub struct Entry {
     /// Every value is accepted (`non_finite` and no range): a set checks
     /// nothing more, one test instead of the range's comparisons.
     pub any: bool,
+    /// A Real accepting every value (`any`): the bit of its [`Settable`] kind
+    /// ([`Settable::bit`]), else 0. A Real set ANDs it with the bits of the kinds
+    /// its state allows (one mask per call), so that such a value costs one test.
+    pub real_gate: u8,
 }
 
 /// When a variable may be set, whatever the version's state machine.
@@ -58,6 +62,21 @@ pub enum Settable {
     BeforeInitialized,
     /// Tunable parameters and inputs: wherever a Real may be written.
     Writable,
+}
+
+impl Settable {
+    /// Every kind, for the masks of the states that allow them.
+    pub const ALL: [Settable; 3] = [
+        Settable::Never,
+        Settable::BeforeInitialized,
+        Settable::Writable,
+    ];
+
+    /// Its bit in [`Entry::real_gate`] and in a call's mask.
+    #[inline(always)]
+    pub const fn bit(self) -> u8 {
+        1 << self as u8
+    }
 }
 
 const fn settable(causality: Causality, variability: Variability) -> Settable {
@@ -82,14 +101,17 @@ impl Entry {
         // Parameters must be finite; inputs may be anything (see `non_finite`).
         let parameter = matches!(causality, Causality::Parameter);
         let unbounded = if parameter { f64::MAX } else { f64::INFINITY };
+        let any = !parameter && min.is_none() && max.is_none();
+        let settable = settable(causality, variability);
         Entry {
-            any: !parameter && min.is_none() && max.is_none(),
+            any,
+            real_gate: if any { settable.bit() } else { 0 },
             vr,
             index,
             slot,
             access: Access::Real,
             causality,
-            settable: settable(causality, variability),
+            settable,
             min: match min {
                 Some(m) => m,
                 None => -unbounded,
@@ -123,6 +145,7 @@ impl Entry {
             max: max as f64,
             non_finite: false,
             any: false,
+            real_gate: 0,
         }
     }
 
@@ -166,6 +189,8 @@ mod tests {
         assert_eq!(p.settable, Settable::BeforeInitialized);
         assert_eq!(u.settable, Settable::Writable);
         assert!(u.any && !p.any);
+        // only a Real taking any value skips the range: the gate is its kind's bit
+        assert_eq!((u.real_gate, p.real_gate), (Settable::Writable.bit(), 0));
         // an input with a range: no shortcut, NaN and ±inf still accepted
         let r = Entry::real(
             10,
@@ -176,10 +201,10 @@ mod tests {
             Some(0.0),
             Some(1.0),
         );
-        assert!(!r.any && r.accepts(0.5) && r.accepts(f64::NAN));
+        assert!(!r.any && r.real_gate == 0 && r.accepts(0.5) && r.accepts(f64::NAN));
         assert!(!r.accepts(-0.1) && !r.accepts(1.5) && !r.accepts(f64::INFINITY));
         let e = Entry::integer(9, 2, 0, Causality::Parameter, Variability::Fixed, 1, 3);
-        assert!(!e.any);
+        assert!(!e.any && e.real_gate == 0);
         assert!(e.accepts(1.0) && e.accepts(3.0) && !e.accepts(0.0) && !e.accepts(4.0));
     }
 }

@@ -2,7 +2,8 @@
 //! table entry (type, the states it may be set in, range) before the model
 //! sees it.
 
-use crate::access::{Access, Entry};
+use crate::access::{Access, Entry, Settable};
+use crate::context::Context;
 use crate::instance::call;
 use crate::model::{Failure, Model};
 use crate::state::{settable_states, Function, State};
@@ -90,8 +91,9 @@ pub unsafe fn no_such_type<M: Model, T>(
 
 /// The entry of `vr` (of type `access`) if a set may give it `value` in `state`:
 /// known, settable in this state, a value the table accepts. Integers are checked
-/// as the f64 they convert to exactly.
-#[inline(always)]
+/// as the f64 they convert to exactly. (Out of line: a Real set calls it only
+/// where [`RealGate::entry`]'s one test does not answer.)
+#[inline(never)]
 fn settable<M: Model>(
     vr: Fmi2ValueReference,
     access: Access,
@@ -110,6 +112,57 @@ fn settable<M: Model>(
     Ok(entry)
 }
 
+/// What a Real set checks of its values in one state, once per call.
+#[derive(Clone, Copy)]
+struct RealGate {
+    state: State,
+    /// The bits ([`Settable::bit`]) of the kinds of variable `state` lets a set set.
+    kinds: u8,
+}
+
+impl RealGate {
+    #[inline(always)]
+    fn new(state: State) -> Self {
+        let kinds = Settable::ALL
+            .iter()
+            .filter(|k| settable_states(**k).contains(state))
+            .fold(0, |mask, k| mask | k.bit());
+        Self { state, kinds }
+    }
+
+    /// [`settable`] of a Real value, in one test when its entry takes every
+    /// value and `kinds` holds its kind: the same answer, since such an entry
+    /// is a Real and accepts `value`.
+    #[inline(always)]
+    fn entry<M: Model>(
+        self,
+        vr: Fmi2ValueReference,
+        value: f64,
+    ) -> Result<&'static Entry, Failure> {
+        match M::access(vr) {
+            Some(entry) if entry.real_gate & self.kinds != 0 => Ok(entry),
+            _ => settable::<M>(vr, Access::Real, value, self.state),
+        }
+    }
+}
+
+/// The values of an `fmi2SetReal` without input tracks, each checked and set.
+/// (Out of line, so that the loop keeps its pointers in registers.)
+#[inline(never)]
+fn set_reals<M: Model>(
+    model: &mut M,
+    vrs: &[Fmi2ValueReference],
+    values: &[Fmi2Real],
+    gate: RealGate,
+    cx: &mut Context,
+) -> Result<(), Failure> {
+    for (r, v) in vrs.iter().zip(values) {
+        let entry = gate.entry::<M>(*r, *v)?;
+        model.set_real(entry, *v, cx)?;
+    }
+    Ok(())
+}
+
 /// `fmi2SetReal`.
 ///
 /// # Safety
@@ -126,18 +179,15 @@ pub unsafe fn set_real<M: Model>(
             let (vrs, values) = arrays(vr, nvr, value as *mut Fmi2Real)?;
             // (the state and the tracks depend on the call only: one loop each)
             let state = core.state;
-            let pairs = vrs.iter().zip(values.iter());
+            let gate = RealGate::new(state);
             let Some(tracks) = core.inputs.as_mut() else {
-                for (r, v) in pairs {
-                    let entry = settable::<M>(*r, Access::Real, *v, state)?;
-                    core.model.set_real(entry, *v, cx)?;
-                }
-                return Ok(());
+                return set_reals(&mut core.model, vrs, values, gate, cx);
             };
+            let pairs = vrs.iter().zip(values.iter());
             // (Model Exchange, when the model continues its inputs)
             let continuous = state == State::ContinuousTimeMode;
             for (r, v) in pairs {
-                let entry = settable::<M>(*r, Access::Real, *v, state)?;
+                let entry = gate.entry::<M>(*r, *v)?;
                 core.model.set_real(entry, *v, cx)?;
                 if entry.causality == Causality::Input {
                     tracks.record(entry, *v, core.time, continuous);
