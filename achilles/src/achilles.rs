@@ -291,6 +291,14 @@ const INPUTS: usize = input::COUNT;
 /// input (`drive = auto`), or is refused where the input is not used.
 const INPUT_STARTS: [f64; INPUTS] = input_starts();
 
+/// The inputs whose values `set_real` judges beyond their being usable (it
+/// warns of a negative tendon force, an excitation outside [0, 1], an angle
+/// outside a fitted range): their sets always take the checked path.
+const JUDGED_INPUTS: u32 = 1 << input::TENDON_FORCE_IN
+    | 1 << input::MUSCLE_EXCITATION
+    | 1 << input::ANKLE_ANGLE
+    | 1 << input::KNEE_ANGLE;
+
 const fn input_starts() -> [f64; INPUTS] {
     let variables = crate::variables::VARIABLES;
     let (mut starts, mut i, mut slot) = ([0.0; INPUTS], 0, 0);
@@ -341,6 +349,13 @@ impl Inputs {
     fn set_value(&mut self, i: usize, value: f64) {
         self.ramps[i] = Ramp::held(value);
         self.bad_values = with_bit(self.bad_values, i, !usable(value));
+    }
+
+    /// [`Inputs::set_value`] of a value known to be usable.
+    #[inline(always)]
+    fn set_usable_value(&mut self, i: usize, value: f64) {
+        self.ramps[i] = Ramp::held(value);
+        self.bad_values &= !(1 << i);
     }
 
     /// Sets the derivative of input `i`; `false` (and nothing set) if it is
@@ -511,7 +526,14 @@ pub struct Achilles {
     /// angle is set, then turned along with the angle's ramp by a small-angle
     /// series, so that a step evaluates no trigonometric function. It is part
     /// of the state (serialized), so that a restored instance continues exactly.
+    /// Stale while `turn_stale` has foot.angle's bit (see [`Achilles::turn_now`]).
     foot_turn: Turn,
+    /// With bit `input::FOOT_ANGLE`: foot.angle has been set since `foot_turn`
+    /// was, so the turn is `Turn::new(foot.angle)`, computed where it is first
+    /// used (a set only stores the value, so that a set of every input costs no
+    /// sine or cosine). Every set ORs its input's bit, one instruction instead
+    /// of a comparison; the other bits mean nothing.
+    turn_stale: u32,
     /// A negative tendon force has been reported (once per instance).
     warned_slack: bool,
     /// An excitation outside [0, 1] has been reported (once per instance).
@@ -532,6 +554,10 @@ pub struct Achilles {
     /// Bit i: input i is not used in the configuration fixed at
     /// fmi2ExitInitializationMode, and a value other than its start is refused.
     refused: u32,
+    /// Bit i: a set of input i may take `set_real`'s fast path: given, not
+    /// refused, not judged. Derived from `given` and `refused` by
+    /// [`Achilles::set_given_refused`], the one place that writes them.
+    fast_inputs: u32,
 }
 
 impl Achilles {
@@ -596,9 +622,29 @@ impl Achilles {
     fn foot_turn(&self, s: f64) -> Turn {
         let rate = self.inputs.ramps[input::FOOT_ANGLE].rate;
         if rate == 0.0 || s == 0.0 {
-            self.foot_turn
+            self.turn_now()
         } else {
-            self.foot_turn * inverse_dynamics::turn_by(rate * s)
+            self.turn_now() * inverse_dynamics::turn_by(rate * s)
+        }
+    }
+
+    /// The foot's rotation now: by the foot.angle set last, or as the steps since
+    /// turned it.
+    #[inline]
+    fn turn_now(&self) -> Turn {
+        if self.turn_stale & 1 << input::FOOT_ANGLE != 0 {
+            Turn::new(self.inputs.ramps[input::FOOT_ANGLE].value)
+        } else {
+            self.foot_turn
+        }
+    }
+
+    /// Computes the turn of a foot.angle set, once for the evaluations that follow.
+    #[inline]
+    fn settle_turn(&mut self) {
+        if self.turn_stale & 1 << input::FOOT_ANGLE != 0 {
+            self.foot_turn = self.turn_now();
+            self.turn_stale = 0;
         }
     }
 
@@ -618,6 +664,7 @@ impl Achilles {
     #[inline]
     fn loads_now(&mut self) -> &AnkleLoads {
         if self.loads_now.is_none() {
+            self.settle_turn();
             self.loads_now = Some(self.ankle_loads(0.0));
         }
         // (filled just above: the default is never used)
@@ -691,9 +738,43 @@ impl Achilles {
     #[inline]
     fn set_input(&mut self, slot: usize, value: f64) {
         self.inputs.set_value(slot, value);
-        if slot == input::FOOT_ANGLE {
-            self.foot_turn = Turn::new(value);
+        self.inputs_moved(slot);
+    }
+
+    /// `Model::set_real` of an input, every check made: a value other than the
+    /// start gives the input (or is refused where it is not used), and a value
+    /// the step will refuse or treat specially is warned about.
+    #[inline(never)]
+    fn set_input_checked(
+        &mut self,
+        entry: &Entry,
+        value: f64,
+        cx: &mut Context,
+    ) -> Result<(), String> {
+        let slot = usize::from(entry.slot);
+        if value != INPUT_STARTS[slot] {
+            if self.refused & (1 << slot) != 0 {
+                return Err(self.refusal(slot, value));
+            }
+            self.set_given_refused(self.given | 1 << slot, self.refused);
         }
+        if !usable(value)
+            || (slot == input::TENDON_FORCE_IN && value < 0.0 && !self.warned_slack)
+            || (slot == input::MUSCLE_EXCITATION
+                && !(0.0..=1.0).contains(&value)
+                && !self.warned_excitation)
+            || (!self.warned_angle && self.outside_length_fit(slot, value).is_some())
+        {
+            self.warn_about_input(entry, value, cx);
+        }
+        self.set_input(slot, value);
+        Ok(())
+    }
+
+    /// What depends on the input in `slot`, just set, is to be computed again.
+    #[inline(always)]
+    fn inputs_moved(&mut self, slot: usize) {
+        self.turn_stale |= 1 << slot;
         self.report_stale = true;
         self.loads_now = None;
     }
@@ -879,8 +960,15 @@ impl Achilles {
                 groups.join("; ")
             ));
         }
-        self.refused = refused;
+        self.set_given_refused(self.given, refused);
         Ok(())
+    }
+
+    /// Sets the masks of the inputs given and refused, and the fast path's.
+    fn set_given_refused(&mut self, given: u32, refused: u32) {
+        self.given = given;
+        self.refused = refused;
+        self.fast_inputs = given & !refused & !JUDGED_INPUTS;
     }
 
     /// Why the input in `slot` may not be set to `value` (it is not used).
@@ -1024,6 +1112,7 @@ impl Model for Achilles {
             report_stale: true,
             loads_now: None,
             foot_turn: Turn::identity(),
+            turn_stale: 0,
             warned_slack: false,
             warned_excitation: false,
             warned_angle: false,
@@ -1032,6 +1121,7 @@ impl Model for Achilles {
             contact_alarm: false,
             given: 0,
             refused: 0,
+            fast_inputs: 0,
         };
         // Start values come from the variable table, nowhere else. A missing
         // one leaves NaN, which fmi2ExitInitializationMode refuses.
@@ -1092,23 +1182,15 @@ impl Model for Achilles {
             return self.set_parameter(entry, value);
         }
         let slot = usize::from(entry.slot);
-        if value != INPUT_STARTS[slot] {
-            if self.refused & (1 << slot) != 0 {
-                return Err(self.refusal(slot, value));
-            }
-            self.given |= 1 << slot;
+        // Most sets: an input already given (no start to compare with), not
+        // refused, none of the judged ones, the value usable: the checks of
+        // `set_input_checked` would pass and warn of nothing.
+        if self.fast_inputs & (1 << slot) != 0 && usable(value) {
+            self.inputs.set_usable_value(slot, value);
+            self.inputs_moved(slot);
+            return Ok(());
         }
-        if !usable(value)
-            || (slot == input::TENDON_FORCE_IN && value < 0.0 && !self.warned_slack)
-            || (slot == input::MUSCLE_EXCITATION
-                && !(0.0..=1.0).contains(&value)
-                && !self.warned_excitation)
-            || (!self.warned_angle && self.outside_length_fit(slot, value).is_some())
-        {
-            self.warn_about_input(entry, value, cx);
-        }
-        self.set_input(slot, value);
-        Ok(())
+        self.set_input_checked(entry, value, cx)
     }
 
     // The value the layer continued an input to, not one the master set: the
@@ -1177,15 +1259,15 @@ impl Model for Achilles {
         }
         // The inverse-dynamics drive imposes the tendon force −M/r, ramped
         // linearly from now to the end of the step (the stepper clamps it at 0).
-        let inverse_dynamics = self.params.inverse_dynamics();
-        let end_turn = self.foot_turn(h);
+        // (the other drives refuse foot.angle and its derivative: the foot does not turn)
+        let mut end_turn = None;
         let mut end_loads = None;
-        let tendon_force = if inverse_dynamics {
+        let tendon_force = if self.params.inverse_dynamics() {
+            self.settle_turn();
+            let turn = end_turn.insert(self.foot_turn(h));
+            let end = self.ankle_loads_turned(h, turn);
             let start = self.loads_now().tendon_demand;
-            let end = end_loads
-                .insert(self.ankle_loads_turned(h, &end_turn))
-                .tendon_demand;
-            Ramp::between(start, end, h)
+            Ramp::between(start, end_loads.insert(end).tendon_demand, h)
         } else {
             self.inputs.tendon_force()
         };
@@ -1194,7 +1276,9 @@ impl Model for Achilles {
             Ok(()) => {
                 // The inputs follow their ramps to t + h, where the outputs now
                 // belong, and so do the loads at the end of the step.
-                self.foot_turn = end_turn;
+                if let Some(turn) = end_turn {
+                    self.foot_turn = turn;
+                }
                 self.inputs.advance(h);
                 self.report_stale = true;
                 if end_loads.is_some() {
@@ -1303,8 +1387,9 @@ impl Model for Achilles {
         out.extend_from_slice(&self.stepper.x2.to_le_bytes());
         out.extend_from_slice(&self.stepper.activation.to_le_bytes());
         out.extend_from_slice(&self.stepper.step_hint.to_le_bytes());
-        out.extend_from_slice(&self.foot_turn.cos_angle().to_le_bytes());
-        out.extend_from_slice(&self.foot_turn.sin_angle().to_le_bytes());
+        let turn = self.turn_now();
+        out.extend_from_slice(&turn.cos_angle().to_le_bytes());
+        out.extend_from_slice(&turn.sin_angle().to_le_bytes());
         let flags = self.warned_slack as i32
             | (self.strain_alarm as i32) << 1
             | (self.contact_alarm as i32) << 2
@@ -1374,13 +1459,13 @@ impl Model for Achilles {
         model.stepper.activation = activation;
         model.stepper.step_hint = hint;
         model.foot_turn = Turn::from_cos_sin_unchecked(cos, sin);
+        model.turn_stale = 0;
         model.warned_slack = warned & 1 != 0;
         model.strain_alarm = warned & 2 != 0;
         model.contact_alarm = warned & 4 != 0;
         model.warned_excitation = warned & 8 != 0;
         model.warned_angle = warned & 16 != 0;
-        model.given = given;
-        model.refused = refused;
+        model.set_given_refused(given, refused);
         model.report_stale = true;
         *self = model;
         Ok(())
@@ -1483,7 +1568,7 @@ mod tests {
         for (k, v) in inputs.iter().enumerate() {
             let c = instantiated();
             let before = physics_inputs(model_of(c));
-            let turn_before = model_of(c).foot_turn;
+            let turn_before = model_of(c).turn_now();
             // distinct for every input, and a plausible angle for foot.angle
             let value = 0.25 + 0.01 * k as f64;
             // SAFETY: one value.
@@ -1508,7 +1593,7 @@ mod tests {
                 assert_eq!(got, value, "{}", v.name);
             }
             // the foot's rotation turns with foot.angle alone
-            let turn = model_of(c).foot_turn;
+            let turn = model_of(c).turn_now();
             if v.name == "foot.angle" {
                 assert!((turn.sin_angle() - value.sin()).abs() < 1e-15, "{turn:?}");
             } else {

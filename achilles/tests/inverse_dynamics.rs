@@ -173,3 +173,61 @@ fn tendon_force_is_the_plantarflexion_moment_over_the_lever() {
         }
     }
 }
+
+/// A set of foot.angle stores it and the foot's turn is computed where it is
+/// first used (the step, an output, a saved state): a second set of every input
+/// (fmi2SetReal's fast path) turns the foot exactly as one set of those values
+/// does, in the outputs, in the step and in a state serialized before either
+/// (the turn of the first values computed in between, by their outputs).
+#[test]
+fn a_foot_angle_set_again_turns_the_foot_as_one_set_does() {
+    let fmu = open();
+    let vrs: Vec<u32> = MAPPING.iter().map(|(n, _)| vr(&fmu, n)).collect();
+    let first: Vec<f64> = (0..12).map(|k| 0.5 - 0.03 * k as f64).collect();
+    // (ground reaction 700 N up, the foot at 0.3 rad)
+    let mut second: Vec<f64> = (0..12).map(|k| 0.02 * k as f64).collect();
+    second[1] = 700.0;
+    second[7] = 0.3;
+    let outputs: Vec<u32> = ["ankle.moment", "ankle.force.x", "ankle.force.y"]
+        .iter()
+        .map(|n| vr(&fmu, n))
+        .collect();
+    let instance = |name: &str, sets: &[&[f64]]| {
+        let mut i = initializing(&fmu, name);
+        set_int(&fmu, &mut i, "drive", 3);
+        i.exit_initialization_mode().unwrap();
+        for values in sets {
+            i.set_real(&vrs, values).unwrap();
+        }
+        i
+    };
+    let read = |i: &mut Instance| {
+        let mut v = vec![0.0; outputs.len()];
+        i.get_real(&outputs, &mut v).unwrap();
+        v
+    };
+    let mut once = instance("once", &[&second]);
+    let mut twice = instance("twice", &[&first]);
+    // (the outputs of the first values turn the foot by them)
+    assert_ne!(read(&mut twice), read(&mut once));
+    twice.set_real(&vrs, &second).unwrap();
+    // a state saved with the turn not yet computed, restored into a third instance
+    let saved = twice.get_fmu_state().unwrap();
+    let bytes = twice.serialize_fmu_state(&saved).unwrap();
+    let mut restored = instance("restored", &[]);
+    let state = restored.deserialize_fmu_state(&bytes).unwrap();
+    restored.set_fmu_state(&state).unwrap();
+    let expected = read(&mut once);
+    assert!(
+        expected.iter().all(|v| v.is_finite() && *v != 0.0),
+        "{expected:?}"
+    );
+    assert_eq!(read(&mut twice), expected);
+    assert_eq!(read(&mut restored), expected);
+    for i in [&mut once, &mut twice, &mut restored] {
+        i.do_step(0.0, 0.01).unwrap();
+    }
+    let expected = read(&mut once);
+    assert_eq!(read(&mut twice), expected);
+    assert_eq!(read(&mut restored), expected);
+}
