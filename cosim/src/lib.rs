@@ -37,6 +37,7 @@ pub use report::{summary_text, write_results};
 use fmi_importer as importer;
 use harness_base::names;
 use harness_report::{output, plot};
+pub use plot::Plots;
 use ssp_system as ssp;
 
 use crate::importer::MAX_MEMORY_BYTES;
@@ -91,6 +92,8 @@ pub struct CosimConfig {
     pub input_derivatives: bool,
     /// Folder for results.csv, summary.txt and the plots.
     pub out: Option<PathBuf>,
+    /// The plots written there (`--plots`: SVG unless told).
+    pub plots: Plots,
     /// The most bytes the run may hold (`--max-memory`; [`MAX_MEMORY_BYTES`] unless told
     /// otherwise).
     pub max_memory: u64,
@@ -107,6 +110,7 @@ impl CosimConfig {
             scheme: Scheme::GaussSeidel,
             input_derivatives: true,
             out: None,
+            plots: Plots::Svg,
             max_memory: MAX_MEMORY_BYTES,
         }
     }
@@ -320,7 +324,7 @@ pub fn cosimulate(config: &CosimConfig) -> Result<CosimResult, CosimError> {
         Err(Stop::Discarded(why)) => result.stopped = Some(why),
     }
     if let Some(out) = &config.out {
-        result.files = write_results(&result, out)?;
+        result.files = write_results(&result, out, config.plots)?;
     }
     Ok(result)
 }

@@ -1,18 +1,23 @@
 //! What `harness cosim --output DIR` writes: `results.csv` (`time`, then
 //! `component.connector` for every connector), `summary.txt`, and one SVG chart per
-//! component of its Real connectors that share a unit, `{component}_{unit}.svg`: the
-//! component's name made one safe file name ([`safe_name`]).
+//! component of its Real connectors that share a unit, `{component}_{unit}.svg` (and
+//! `.png` under `--plots png`, none under `--plots none`): the component's name made one
+//! safe file name ([`safe_name`]).
 
 use super::{Column, CosimError, CosimResult};
 use crate::output::{safe_name, OutputFiles};
-use crate::plot::{Chart, Series};
+use crate::plot::{Chart, Plots, Series};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 /// Writes the results of `result` into `out` and returns the files written. Every file name
 /// is claimed before anything is written: a component whose name gives no file name, or
 /// two whose charts would be one file, are refused naming them.
-pub fn write_results(result: &CosimResult, out: &Path) -> Result<Vec<PathBuf>, CosimError> {
+pub fn write_results(
+    result: &CosimResult,
+    out: &Path,
+    plots: Plots,
+) -> Result<Vec<PathBuf>, CosimError> {
     let mut names = OutputFiles::new(out);
     let csv = names
         .claim("results.csv", "the results table")
@@ -20,7 +25,10 @@ pub fn write_results(result: &CosimResult, out: &Path) -> Result<Vec<PathBuf>, C
     let summary = names
         .claim("summary.txt", "the summary")
         .map_err(CosimError::Output)?;
-    let charts = charts(result, &mut names).map_err(CosimError::Output)?;
+    let charts = match plots.any() {
+        true => charts(result, &mut names, plots).map_err(CosimError::Output)?,
+        false => Vec::new(),
+    };
     std::fs::create_dir_all(out)
         .map_err(|e| CosimError::Output(format!("cannot create {}: {e}", out.display())))?;
     let mut files = Vec::new();
@@ -42,16 +50,15 @@ pub fn write_results(result: &CosimResult, out: &Path) -> Result<Vec<PathBuf>, C
                 dashed: false,
             })
             .collect();
-        let png = Chart::new(
+        let drawn = Chart::new(
             &format!("{} — {} ({})", result.name, chart.component, chart.unit),
             "time [s]",
             chart.unit,
             &series,
         )
-        .draw(&chart.svg)
+        .draw(&chart.svg, plots)
         .map_err(CosimError::Output)?;
-        files.push(chart.svg);
-        files.push(png);
+        files.extend(drawn);
     }
     std::fs::write(&summary, summary_text(result))
         .map_err(|e| CosimError::Output(format!("cannot write {}: {e}", summary.display())))?;
@@ -68,10 +75,12 @@ struct ChartFile<'a> {
 }
 
 /// The charts of `result`, one per component and unit so that every curve is readable on
-/// its axis, their `{component}_{unit}.svg` and `.png` claimed in `names`.
+/// its axis, the files `plots` asks for (`{component}_{unit}.svg`, `.png`) claimed in
+/// `names`.
 fn charts<'a>(
     result: &'a CosimResult,
     names: &mut OutputFiles,
+    plots: Plots,
 ) -> Result<Vec<ChartFile<'a>>, String> {
     let mut charts = Vec::new();
     for (component, _) in &result.messages {
@@ -100,7 +109,9 @@ fn charts<'a>(
                 component.escape_debug()
             );
             let svg = names.claim(&format!("{stem}.svg"), &what)?;
-            names.claim(&format!("{stem}.png"), &what)?;
+            if plots == Plots::SvgAndPng {
+                names.claim(&format!("{stem}.png"), &what)?;
+            }
             charts.push(ChartFile {
                 component,
                 unit,

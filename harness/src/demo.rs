@@ -3,7 +3,7 @@
 
 use crate::importer::{Fmu, Instance};
 use crate::output::write_csv;
-use crate::plot::{Chart, Series};
+use crate::plot::{Chart, Plots, Series};
 use model_description::{SimpleTypeKind, VariableKind};
 use std::path::Path;
 
@@ -285,6 +285,7 @@ fn chart_against_closed_form(
             },
         ],
     )
-    .draw(path)?;
+    // the SVG alone, as `harness demo` says it writes
+    .draw(path, Plots::Svg)?;
     Ok(())
 }

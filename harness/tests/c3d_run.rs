@@ -370,12 +370,9 @@ fn each_measured_stance_is_normalised_to_percent_stance() {
         "stance_tendon_force",
         "stance_tendon_strain",
     ] {
-        for ext in ["svg", "png"] {
-            assert!(
-                out.path().join(format!("{chart}.{ext}")).is_file(),
-                "{chart}.{ext}"
-            );
-        }
+        // SVG alone unless --plots png asks for the PNG too
+        assert!(out.path().join(format!("{chart}.svg")).is_file(), "{chart}");
+        assert!(!out.path().join(format!("{chart}.png")).exists(), "{chart}");
     }
 }
 

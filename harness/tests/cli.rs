@@ -981,3 +981,108 @@ fn only_the_binary_parses_the_command_line() {
         .unwrap()
         .contains("clap::"));
 }
+
+/// The files of `dir` with extension `ext`, by name, sorted.
+fn files_with(dir: &Path, ext: &str) -> Vec<String> {
+    let mut names: Vec<String> = fs::read_dir(dir)
+        .expect("out")
+        .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(&format!(".{ext}")))
+        .collect();
+    names.sort();
+    names
+}
+
+/// `--plots`: the default run writes its four charts as SVG alone and says so under the
+/// files; `--plots png` the same SVGs and beside each a PNG (its signature, 1350 × 750
+/// in its IHDR), listed; `--plots none` no chart, said so; every subcommand that draws
+/// takes the option with the same words, and a bad word is a usage error naming it.
+#[test]
+fn plots_are_svg_by_default_and_png_or_none_when_asked() {
+    let fmu = fmu_dir();
+    let charts = [
+        "ankle_moment.svg",
+        "grf.svg",
+        "tendon_force.svg",
+        "tendon_strain.svg",
+    ];
+    let svg = TempDir::new().unwrap();
+    let output = harness_run(fmu.path(), svg.path(), &[]);
+    let stdout = text(&output.stdout);
+    assert_eq!(output.status.code(), Some(0), "{}", text(&output.stderr));
+    assert_eq!(files_with(svg.path(), "svg"), charts);
+    assert!(files_with(svg.path(), "png").is_empty());
+    assert!(
+        stdout.contains("plots: SVG only; --plots png writes a PNG beside each"),
+        "{stdout}"
+    );
+
+    let png = TempDir::new().unwrap();
+    let output = harness_run(fmu.path(), png.path(), &["--plots", "png"]);
+    let stdout = text(&output.stdout);
+    assert_eq!(output.status.code(), Some(0), "{}", text(&output.stderr));
+    assert_eq!(files_with(png.path(), "svg"), charts);
+    let pngs: Vec<String> = charts.iter().map(|c| c.replace(".svg", ".png")).collect();
+    assert_eq!(files_with(png.path(), "png"), pngs);
+    for (chart, name) in charts.iter().zip(&pngs) {
+        let bytes = fs::read(png.path().join(name)).unwrap();
+        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{name}");
+        let be = |at: usize| u32::from_be_bytes(bytes[at..at + 4].try_into().unwrap());
+        assert_eq!((be(16), be(20)), (1350, 750), "{name}");
+        assert!(stdout.contains(&format!("wrote {}", png.path().join(name).display())));
+        // the same chart as the default run's
+        assert_eq!(
+            fs::read(png.path().join(chart)).unwrap(),
+            fs::read(svg.path().join(chart)).unwrap()
+        );
+    }
+    assert!(
+        stdout.contains("plots: SVG and PNG (--plots png)"),
+        "{stdout}"
+    );
+
+    let none = TempDir::new().unwrap();
+    let output = harness_run(fmu.path(), none.path(), &["--plots", "none"]);
+    let stdout = text(&output.stdout);
+    assert_eq!(output.status.code(), Some(0), "{}", text(&output.stderr));
+    assert!(files_with(none.path(), "svg").is_empty() && files_with(none.path(), "png").is_empty());
+    assert!(none.path().join("results.csv").is_file());
+    assert!(stdout.contains("plots: none (--plots none)"), "{stdout}");
+
+    let (code, _, stderr) = common::harness(&[&"run", &"--plots", &"gif"]);
+    assert_eq!(code, Some(2), "{stderr}");
+    assert!(stderr.contains("'gif' is not svg, png or none"), "{stderr}");
+    for subcommand in ["run", "markers", "batch", "cosim", "versus"] {
+        let (_, help, _) = common::harness(&[&subcommand, &"--help"]);
+        assert!(
+            help.contains("--plots <svg|png|none>"),
+            "{subcommand}: {help}"
+        );
+    }
+    let (_, help, _) = common::harness(&[&"fit", &"--help"]);
+    assert!(help.contains("--plots <svg|png>"), "{help}");
+    // fit's charts go to --plot DIR: --plots without it, or none with it, is refused
+    // before the trial is read (it does not exist)
+    for (args, error) in [
+        (
+            vec!["--plots", "png"],
+            "--plots png applies with --plot DIR",
+        ),
+        (
+            vec!["--plot", "charts", "--plots", "none"],
+            "--plots none with --plot charts: drop one of them",
+        ),
+    ] {
+        let mut command: Vec<&dyn AsRef<std::ffi::OsStr>> = vec![
+            &"fit",
+            &"--input",
+            &"no-such-trial.csv",
+            &"--output",
+            &"fit.json",
+        ];
+        command.extend(args.iter().map(|a| a as &dyn AsRef<std::ffi::OsStr>));
+        let (code, _, stderr) = common::harness(&command);
+        assert_eq!(code, Some(1), "{stderr}");
+        assert!(stderr.contains(error), "{stderr}");
+    }
+}

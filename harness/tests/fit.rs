@@ -7,6 +7,7 @@ use harness::fit::{
     Method, OutputPaths, StartValue, Trial,
 };
 use harness::importer::{Fmu, Instance};
+use harness::plot::Plots;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 use std::time::Instant;
@@ -1440,6 +1441,7 @@ fn side_files_only_after_the_report() {
             start_values: dir.path().join("full.start.toml"),
             fitted_csv: dir.path().join("full.fitted.csv"),
             plot_dir: Some(dir.path().join("full-plots")),
+            plots: Plots::Svg,
         };
         let message = write_outputs(&mut report.clone(), &paths)
             .expect_err("/dev/full is full")
@@ -1466,6 +1468,42 @@ fn side_files_only_after_the_report() {
             .expect("valid JSON");
     let listed: Vec<String> = files.iter().map(|f| f.display().to_string()).collect();
     assert_eq!(json["files"], serde_json::json!(listed));
+
+    // and the plot folder holds exactly the plots listed: the SVGs, and under
+    // `--plots png` the PNG beside each (written before, not listed)
+    for (plots, names) in [
+        (Plots::Svg, vec!["fit_residuals.svg", "fit_signal.svg"]),
+        (
+            Plots::SvgAndPng,
+            vec![
+                "fit_residuals.png",
+                "fit_residuals.svg",
+                "fit_signal.png",
+                "fit_signal.svg",
+            ],
+        ),
+    ] {
+        let folder = dir.path().join(format!("{plots}-plots"));
+        let paths = OutputPaths {
+            plot_dir: Some(folder.clone()),
+            plots,
+            ..OutputPaths::beside(&dir.path().join(format!("{plots}/fit.json")))
+        };
+        let files = write_outputs(&mut report.clone(), &paths).expect("write");
+        let mut listed: Vec<PathBuf> = files
+            .into_iter()
+            .filter(|f| f.starts_with(&folder))
+            .collect();
+        listed.sort();
+        let mut found: Vec<PathBuf> = std::fs::read_dir(&folder)
+            .expect("plots")
+            .map(|e| e.expect("entry").path())
+            .collect();
+        found.sort();
+        assert_eq!(listed, found, "{plots}");
+        let named: Vec<PathBuf> = names.iter().map(|n| folder.join(n)).collect();
+        assert_eq!(found, named, "{plots}");
+    }
 
     // The same through `harness fit --output <folder>`: exit code 1, the folder
     // named, no <folder>.start.toml or <folder>.fitted.csv.

@@ -6,6 +6,7 @@
 
 use harness::c3d::C3d;
 use harness::kinematics::profile::Side;
+use harness::plot::Plots;
 use harness::run::lab::{
     report_html, run_c3d_read, summary_text, LabRunConfig, LabRunResult, StanceComparison,
     MALLEOLUS_PEAK_COST,
@@ -111,7 +112,7 @@ fn plug_in_gait_files_use_the_tibia_origin_else_say_the_malleolus_costs() {
             && summary.contains("+0.03 and +0.10 N.m/kg"),
         "{summary}"
     );
-    assert!(report_html(&malleolus, false).contains("malleolus marker RANK"));
+    assert!(report_html(&malleolus, Plots::None).contains("malleolus marker RANK"));
     assert!(!summary_text(&ajc).contains("malleolus marker"));
 }
 
@@ -249,7 +250,7 @@ fn the_lab_moment_compared_is_named_and_can_be_chosen() {
     let out = tempfile::tempdir().unwrap();
     let config = LabRunConfig {
         out: Some(out.path().to_path_buf()),
-        plots: false,
+        plots: Plots::None,
         ..LabRunConfig::new(fmu.path().to_path_buf(), walk_zip())
     };
     let default = run(&config, &c3d);
@@ -811,7 +812,7 @@ fn a_batch_takes_a_marker_profile_and_gives_each_trial_its_folder() {
 fn writing_and_original(fmu: &Path, out: &Path) -> (LabRunConfig, Vec<(Side, StanceComparison)>) {
     let config = LabRunConfig {
         out: Some(out.to_path_buf()),
-        plots: false,
+        plots: Plots::None,
         ..LabRunConfig::new(fmu.to_path_buf(), walk_zip())
     };
     let original = compared(&run(
@@ -983,7 +984,7 @@ fn a_c3d_run_feeds_its_inputs_from_memory() {
     let fmu = common::fmu_dir();
     let out = tempfile::tempdir().unwrap();
     let config = LabRunConfig {
-        plots: false,
+        plots: Plots::None,
         ..LabRunConfig::new(fmu.path().to_path_buf(), walk_zip())
     };
     let memory = run(&config, &walk());

@@ -41,6 +41,7 @@
 //! (`cargo test --release -p harness --test rajagopal_emg -- --nocapture` prints the tables).
 
 use achilles_model::joint::med_gas_r::{ANKLE_RANGE, KNEE_RANGE};
+use harness::plot::Plots;
 use harness::recordings::{Mapping, Recording};
 use harness::run::Setting;
 use harness::versus::{self, Fit, Pair, Spec};
@@ -175,7 +176,7 @@ fn emg_driven_tendon_force_and_ankle_moment_against_opensims_inverse_dynamics_on
     assert_eq!(written.value.parse::<f64>().unwrap(), triceps_surae);
 
     let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("rajagopal_emg");
-    let files = versus::report::write(&outcome, &out).unwrap();
+    let files = versus::report::write(&outcome, &out, Plots::SvgAndPng).unwrap();
     print!("{}", versus::report::summary_text(&outcome));
     println!(
         "{}",

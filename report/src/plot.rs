@@ -17,6 +17,79 @@ const FONT: &[u8] = include_bytes!("../fonts/DejaVuSans.ttf");
 /// 0.45 MB each), the width the HTML reports show them at.
 const PNG_SCALE: f32 = 1.5;
 
+/// Which files a command writes of each chart (`--plots`, the same on every subcommand
+/// that draws): the SVG, the SVG and a PNG rendered from it, or none. The PNG costs some
+/// 25 ms a chart where the SVG costs well under 1, so it is drawn only when asked for.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Plots {
+    /// No charts.
+    None,
+    /// Each chart as SVG.
+    #[default]
+    Svg,
+    /// Each chart as SVG and, beside it, as a 1350 × 750 PNG (`--plots png`).
+    SvgAndPng,
+}
+
+/// `--plots`'s help, the same on every subcommand.
+pub const PLOTS_HELP: &str = "The charts to write: svg (each as SVG), png (each as SVG and as a \
+     1350 × 750 PNG beside it, for documents that take no SVG; some 25 ms a chart) or none";
+
+impl std::str::FromStr for Plots {
+    type Err = String;
+
+    fn from_str(text: &str) -> Result<Self, String> {
+        match text {
+            "none" => Ok(Plots::None),
+            "svg" => Ok(Plots::Svg),
+            "png" => Ok(Plots::SvgAndPng),
+            _ => Err(format!("'{text}' is not svg, png or none")),
+        }
+    }
+}
+
+impl std::fmt::Display for Plots {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Plots::None => "none",
+            Plots::Svg => "svg",
+            Plots::SvgAndPng => "png",
+        })
+    }
+}
+
+impl Plots {
+    /// Whether any chart is drawn.
+    pub fn any(self) -> bool {
+        self != Plots::None
+    }
+
+    /// The files the chart `svg` (a path ending `.svg`) is written as: none, the SVG, or
+    /// the SVG and the PNG beside it.
+    pub fn files(self, svg: &Path) -> Vec<PathBuf> {
+        match self {
+            Plots::None => Vec::new(),
+            Plots::Svg => vec![svg.to_path_buf()],
+            Plots::SvgAndPng => vec![svg.to_path_buf(), svg.with_extension("png")],
+        }
+    }
+
+    /// The line a command prints under the files it wrote: which charts were written and
+    /// how to get the others.
+    pub fn note(self) -> &'static str {
+        match self {
+            Plots::None => "plots: none (--plots none); --plots svg or --plots png draws them",
+            Plots::Svg => {
+                "plots: SVG only; --plots png writes a PNG beside each (slower), --plots none \
+                 leaves them out"
+            }
+            Plots::SvgAndPng => {
+                "plots: SVG and PNG (--plots png); --plots svg leaves the PNGs out (faster)"
+            }
+        }
+    }
+}
+
 /// One line of a chart.
 pub struct Series<'a> {
     pub name: &'a str,
@@ -338,13 +411,19 @@ impl<'a> Chart<'a> {
         Chart { colours, ..self }
     }
 
-    /// Writes the chart as SVG to `path`, and as a PNG beside it; returns the PNG's path.
-    pub fn draw(&self, path: &Path) -> Result<PathBuf, String> {
+    /// Writes the chart as `plots` asks: as SVG to `path` (ending `.svg`) and, with
+    /// [`Plots::SvgAndPng`], as a PNG beside it; returns every file written, in that order
+    /// ([`Plots::files`]).
+    pub fn draw(&self, path: &Path, plots: Plots) -> Result<Vec<PathBuf>, String> {
+        if !plots.any() {
+            return Ok(Vec::new());
+        }
         let svg = self.svg(path, true)?;
         std::fs::write(path, &svg).map_err(|e| cannot_draw(path, &e))?;
-        let png = path.with_extension("png");
-        write_png(&svg, &png)?;
-        Ok(png)
+        if plots == Plots::SvgAndPng {
+            write_png(&svg, &path.with_extension("png"))?;
+        }
+        Ok(plots.files(path))
     }
 
     /// The chart's SVG text (`path` names it in errors); each line reduced to what its
@@ -505,10 +584,11 @@ mod tests {
             y: &y,
             dashed: false,
         }];
-        let png = Chart::new("A flat line", "t", "y", &series)
-            .draw(&svg)
+        let files = Chart::new("A flat line", "t", "y", &series)
+            .draw(&svg, Plots::SvgAndPng)
             .expect("drawn");
-        assert_eq!(png, dir.path().join("line.png"));
+        let png = dir.path().join("line.png");
+        assert_eq!(files, [svg, png.clone()]);
         let pixmap = tiny_skia::Pixmap::load_png(&png).expect("a PNG");
         assert_eq!((pixmap.width(), pixmap.height()), (1350, 750));
         let rgb = |p: &tiny_skia::PremultipliedColorU8| (p.red(), p.green(), p.blue());
@@ -549,7 +629,7 @@ mod tests {
             dashed: false,
         }];
         Chart::new("Gap", "t", "y", &series)
-            .draw(&svg)
+            .draw(&svg, Plots::Svg)
             .expect("drawn");
         let text = std::fs::read_to_string(&svg).expect("svg");
         let (r, g, b) = palette(0);
@@ -595,8 +675,9 @@ mod tests {
         ];
         let png = Chart::new("Spans", "t", "y", &series)
             .spans(&spans)
-            .draw(&svg)
-            .expect("drawn");
+            .draw(&svg, Plots::SvgAndPng)
+            .expect("drawn")[1]
+            .clone();
         let text = std::fs::read_to_string(&svg).expect("svg");
         let entries = text.lines().filter(|l| l.trim() == "stance").count();
         assert_eq!(entries, 1, "one legend entry");
@@ -760,6 +841,47 @@ mod tests {
         assert!(worst.is_some_and(|w| w <= 4), "{worst:?}");
     }
 
+    /// `--plots`: svg writes the SVG alone, png the SVG and the PNG beside it, none
+    /// nothing; each returns exactly the files in the folder afterwards, and the option's
+    /// words parse to these and back (anything else refused naming it).
+    #[test]
+    fn a_chart_writes_the_files_plots_asks_for_and_returns_them() {
+        let x = [0.0, 1.0];
+        let y = [0.0, 1.0];
+        let series = [Series {
+            name: "rising",
+            x: &x,
+            y: &y,
+            dashed: false,
+        }];
+        let chart = Chart::new("Files", "t", "y", &series);
+        for (word, plots, names) in [
+            ("none", Plots::None, vec![]),
+            ("svg", Plots::Svg, vec!["c.svg"]),
+            ("png", Plots::SvgAndPng, vec!["c.png", "c.svg"]),
+        ] {
+            assert_eq!(word.parse::<Plots>(), Ok(plots));
+            assert_eq!(plots.to_string(), word);
+            let dir = tempfile::tempdir().expect("temp dir");
+            let svg = dir.path().join("c.svg");
+            let mut files = chart.draw(&svg, plots).expect("drawn");
+            assert_eq!(files, plots.files(&svg));
+            files.sort();
+            let mut found: Vec<PathBuf> = std::fs::read_dir(dir.path())
+                .expect("dir")
+                .map(|e| e.expect("entry").path())
+                .collect();
+            found.sort();
+            assert_eq!(found, files, "{word}");
+            let named: Vec<PathBuf> = names.iter().map(|n| dir.path().join(n)).collect();
+            assert_eq!(found, named, "{word}");
+        }
+        assert_eq!(
+            "PNG".parse::<Plots>(),
+            Err("'PNG' is not svg, png or none".to_owned())
+        );
+    }
+
     /// The PNG is 8-bit RGB (no alpha channel), and its grid lines are whole pixels: a row
     /// across the middle of an empty plot holds the grid's greys (lines of opacity 0.1, 0.2,
     /// and both where a bold line is drawn over a light one) and white, no anti-aliased
@@ -776,8 +898,9 @@ mod tests {
             dashed: false,
         }];
         let png = Chart::new("Grid", "t", "y", &series)
-            .draw(&dir.path().join("grid.svg"))
-            .expect("drawn");
+            .draw(&dir.path().join("grid.svg"), Plots::SvgAndPng)
+            .expect("drawn")[1]
+            .clone();
         let bytes = std::fs::read(&png).expect("png");
         // IHDR: bit depth 8, colour type 2 (truecolour without alpha)
         assert_eq!((bytes[24], bytes[25]), (8, 2));

@@ -7,7 +7,7 @@
 //! trial (file, the body mass and where it came from, side, peaks and their % stance, the
 //! comparison with the lab's moment, why a stance was skipped) and one row per trial that
 //! failed, with its error. A bad file does not stop the batch: the run goes on and lists
-//! the failures at the end. Charts are left out unless asked for (`--plots`): drawing them
+//! the failures at the end. Charts are left out unless asked for (`--plots svg` or `png`): drawing them
 //! costs more than the trial itself. Body masses per trial or subject come from a table
 //! ([`Masses`]).
 
@@ -16,7 +16,7 @@ use super::lab::{
     STANCE_COLUMNS,
 };
 use super::masses::Masses;
-use super::{open, RunError};
+use super::{open, Plots, RunError};
 use crate::importer::Fmu;
 use crate::kinematics::subjects::subject_name;
 use rayon::prelude::*;
@@ -49,7 +49,7 @@ impl BatchConfig {
             out,
             progress: false,
             trial: LabRunConfig {
-                plots: false,
+                plots: Plots::None,
                 ..LabRunConfig::new(fmu, PathBuf::new())
             },
             masses: None,

@@ -28,7 +28,7 @@ use crate::kinematics::lab::{lab_trial, point_index, LabFoot, LabOptions, LabTri
 use crate::kinematics::profile::{MarkerProfile, Side};
 use crate::kinematics::subjects::strip_subject_prefix;
 use crate::output::write_csv;
-use crate::plot::{Band, Chart, Series, Span};
+use crate::plot::{Band, Chart, Plots, Series, Span};
 use crate::signal::lowpass_time;
 use crate::stance::{mean_sd, Peak, POINTS};
 use std::fmt::Write as _;
@@ -55,8 +55,8 @@ pub struct LabRunConfig {
     pub out: Option<PathBuf>,
     /// A progress bar on stderr.
     pub progress: bool,
-    /// Draw the charts (SVG and PNG; the HTML report shows them).
-    pub plots: bool,
+    /// The charts drawn (`--plots`; the HTML report shows the SVGs).
+    pub plots: Plots,
     /// The lab moment to compare with (`--lab-moment`: a label or a model suffix); else the
     /// unsuffixed `LAnkleMoment`/`RAnkleMoment`, else the first the file has.
     pub lab_moment: Option<String>,
@@ -76,7 +76,7 @@ impl LabRunConfig {
             options: LabOptions::default(),
             out: None,
             progress: false,
-            plots: true,
+            plots: Plots::Svg,
             lab_moment: None,
             subject: None,
         }
@@ -865,14 +865,14 @@ fn refuse_if_nothing_measured(file: &str, stances: &[StanceResult]) -> Result<()
 fn write_trial_files(
     out: &Path,
     result: &LabRunResult,
-    plots: bool,
+    plots: Plots,
 ) -> Result<Vec<PathBuf>, RunError> {
     let path = out.join("stances.csv");
     write_stances(&path, result).map_err(RunError::Output)?;
     let mut files = vec![path];
     files.extend(write_stance_curves(out, result, plots).map_err(RunError::Output)?);
-    if plots {
-        files.extend(write_time_charts(out, result).map_err(RunError::Output)?);
+    if plots.any() {
+        files.extend(write_time_charts(out, result, plots).map_err(RunError::Output)?);
     }
     for (name, text) in [
         ("summary.txt", summary_text(result)),
@@ -933,9 +933,9 @@ fn escape(text: &str) -> String {
 }
 
 /// `report.html`: the trial's report for a browser — the stances as a table, the charts
-/// over stance (the PNGs beside it, so it opens from the folder with nothing else), and
+/// over stance (the SVGs beside it, so it opens from the folder with nothing else), and
 /// the summary.
-pub fn report_html(result: &LabRunResult, plots: bool) -> String {
+pub fn report_html(result: &LabRunResult, plots: Plots) -> String {
     let t = &result.trial;
     let mut html = html_head(&format!("Achilles: {}", t.source.display()));
     let _ = writeln!(
@@ -1013,11 +1013,15 @@ fn stance_table(result: &LabRunResult) -> String {
     html
 }
 
-/// The charts over stance and over the trial (the PNGs beside the page), or why none.
-fn chart_images(result: &LabRunResult, plots: bool) -> String {
+/// The charts over stance and over the trial (the SVGs beside the page: every `--plots`
+/// but none writes them), or why none.
+fn chart_images(result: &LabRunResult, plots: Plots) -> String {
     let mut html = String::from("<h2>Over stance</h2>\n");
-    if !plots {
-        html.push_str("<p>Charts not drawn (harness batch without --plots).</p>\n");
+    if !plots.any() {
+        html.push_str(
+            "<p>Charts not drawn (--plots none, harness batch's default): --plots svg draws \
+             them.</p>\n",
+        );
     } else if result.stances.iter().any(|s| s.curves.is_some()) {
         for (chart, alt) in [
             ("stance_ankle_moment", "Ankle moment over stance"),
@@ -1027,12 +1031,12 @@ fn chart_images(result: &LabRunResult, plots: bool) -> String {
                 "Achilles tendon strain over stance, the 6-10 % band",
             ),
         ] {
-            let _ = writeln!(html, "<img src=\"{chart}.png\" alt=\"{alt}\">");
+            let _ = writeln!(html, "<img src=\"{chart}.svg\" alt=\"{alt}\">");
         }
     } else {
         html.push_str("<p>No stance was measured.</p>\n");
     }
-    if plots && !result.runs.is_empty() {
+    if plots.any() && !result.runs.is_empty() {
         html.push_str("<h2>Over the trial</h2>\n");
         for (chart, alt) in [
             (
@@ -1048,7 +1052,7 @@ fn chart_images(result: &LabRunResult, plots: bool) -> String {
                 "Achilles tendon strain of both feet over time, stances shaded",
             ),
         ] {
-            let _ = writeln!(html, "<img src=\"{chart}.png\" alt=\"{alt}\">");
+            let _ = writeln!(html, "<img src=\"{chart}.svg\" alt=\"{alt}\">");
         }
     }
     html
@@ -1188,7 +1192,7 @@ fn curve(k: &StanceCurves, quantity: usize) -> &[f64] {
 fn write_stance_curves(
     out: &Path,
     result: &LabRunResult,
-    plots: bool,
+    plots: Plots,
 ) -> Result<Vec<PathBuf>, String> {
     let measured: Vec<(String, &StanceCurves, Side)> = {
         let mut count = std::collections::HashMap::new();
@@ -1246,8 +1250,8 @@ fn write_stance_curves(
         .collect();
     crate::output::write_table_blanks(&csv, "pct_stance", &percent, &columns, &blanks)?;
     let mut files = vec![csv];
-    if plots {
-        files.extend(draw_stance_charts(out, result, &measured, &percent)?);
+    if plots.any() {
+        files.extend(draw_stance_charts(out, result, &measured, &percent, plots)?);
     }
     Ok(files)
 }
@@ -1260,6 +1264,7 @@ fn draw_stance_charts(
     result: &LabRunResult,
     measured: &[(String, &StanceCurves, Side)],
     percent: &[f64],
+    plots: Plots,
 ) -> Result<Vec<PathBuf>, String> {
     let labels: Vec<String> = result
         .stances
@@ -1303,12 +1308,12 @@ fn draw_stance_charts(
         }
         let bands: &[Band] = if q == 2 { &STRAIN_BAND } else { &[] };
         let svg = out.join(format!("stance_{}.svg", chart_name(quantity)));
-        let png = Chart::new(title, "stance (%)", label, &series)
-            .bands(bands)
-            .colours(&colours)
-            .draw(&svg)?;
-        files.push(svg);
-        files.push(png);
+        files.extend(
+            Chart::new(title, "stance (%)", label, &series)
+                .bands(bands)
+                .colours(&colours)
+                .draw(&svg, plots)?,
+        );
     }
     Ok(files)
 }
@@ -1316,7 +1321,11 @@ fn draw_stance_charts(
 /// One chart per quantity of [`QUANTITIES`] over the trial's time with both feet, each
 /// foot's stances shaded in its curve's colour (`time_ankle_moment.svg`, …); the files
 /// written.
-fn write_time_charts(out: &Path, result: &LabRunResult) -> Result<Vec<PathBuf>, String> {
+fn write_time_charts(
+    out: &Path,
+    result: &LabRunResult,
+    plots: Plots,
+) -> Result<Vec<PathBuf>, String> {
     let mass = result.body_mass.0;
     // nothing drawn where a stance's load is unknown: unknown is not zero
     let feet: Vec<(Side, &RunResult, [Vec<f64>; 3])> = result
@@ -1347,13 +1356,13 @@ fn write_time_charts(out: &Path, result: &LabRunResult) -> Result<Vec<PathBuf>, 
         let bands: &[Band] = if q == 2 { &STRAIN_BAND } else { &[] };
         let title = title.replace("over stance", "over the trial");
         let svg = out.join(format!("time_{}.svg", chart_name(quantity)));
-        let png = Chart::new(&title, "time (s)", label, &series)
-            .bands(bands)
-            .spans(&spans)
-            .colours(&colours)
-            .draw(&svg)?;
-        files.push(svg);
-        files.push(png);
+        files.extend(
+            Chart::new(&title, "time (s)", label, &series)
+                .bands(bands)
+                .spans(&spans)
+                .colours(&colours)
+                .draw(&svg, plots)?,
+        );
     }
     Ok(files)
 }

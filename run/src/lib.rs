@@ -60,6 +60,7 @@ use crate::compare::{compare, Comparison, Exceedance, Tolerance};
 use crate::importer::Fmu;
 use crate::recordings::{Recording, RecordingError};
 use crate::summary::{Summary, STANDARD_GRAVITY};
+pub use harness_report::plot::Plots;
 use std::path::PathBuf;
 
 /// The output compared with the reference unless told otherwise.
@@ -126,9 +127,9 @@ pub struct RunConfig {
     pub max_memory: u64,
     /// Show a progress bar on stderr for long runs.
     pub progress: bool,
-    /// Draw the plots (SVG and PNG) with the other files (`harness batch` leaves them
-    /// out unless `--plots`).
-    pub plots: bool,
+    /// The plots drawn with the other files (`--plots`: SVG by default; `harness batch`
+    /// draws none unless asked).
+    pub plots: Plots,
     /// Stretches of time shaded on the plots over time (a C3D run's stances of the foot).
     pub stances: Vec<StanceSpan>,
     /// Plots of one foot of a gait trial, in its report's convention; else the FMU's.
@@ -185,7 +186,7 @@ impl RunConfig {
             max_step: None,
             max_memory: MAX_MEMORY_BYTES,
             progress: false,
-            plots: true,
+            plots: Plots::Svg,
             stances: Vec::new(),
             foot: None,
         }

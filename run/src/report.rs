@@ -7,7 +7,7 @@
 //! | `fmpy_input.csv` | `time`, then every FMU input as fed (fmpy's `--input-file` layout) |
 //! | `summary.txt` | what was run, the peaks, the comparison, and the fmpy command repeating the run |
 //! | `comparison.txt`, `comparison.json` | the output against the reference |
-//! | `grf.svg`, `ankle_moment.svg`, `tendon_force.svg`, `tendon_strain.svg` | plots, for the signals the run has |
+//! | `grf.svg`, `ankle_moment.svg`, `tendon_force.svg`, `tendon_strain.svg` | plots, for the signals the run has; with `--plots png` a `.png` beside each, with `--plots none` none |
 //! | `comparison.svg` | the compared output against the reference, when it is not `ankle.moment` |
 
 use super::error::RunError;
@@ -62,7 +62,7 @@ pub fn write(out: &Path, config: &RunConfig, result: &RunResult) -> Result<Vec<P
         files.push(path);
     }
 
-    if config.plots {
+    if config.plots.any() {
         files.extend(plots(out, config, result)?);
     }
 
@@ -363,7 +363,7 @@ pub(super) const UNKNOWN_LOAD: &str = "stance, load unknown (no line)";
 /// The legend of a stance whose outputs the output guard refused (no line: not a result).
 pub(super) const REFUSED: &str = "stance, refused: not a result (no line)";
 
-/// The plots of the signals the run has, as SVG and PNG, with readable labels and the
+/// The plots of the signals the run has, as `--plots` asks, with readable labels and the
 /// foot's stances shaded (a gait trial's foot in its report's convention:
 /// [`FootPlots`](super::FootPlots)).
 fn plots(out: &Path, config: &RunConfig, result: &RunResult) -> Result<Vec<PathBuf>, RunError> {
@@ -375,9 +375,8 @@ fn plots(out: &Path, config: &RunConfig, result: &RunResult) -> Result<Vec<PathB
     let mut files = Vec::new();
     let mut draw = |name: &str, chart: Chart| {
         let path = out.join(name);
-        let png = chart.spans(&spans).draw(&path).map_err(RunError::Output)?;
-        files.push(path);
-        files.push(png);
+        let drawn = chart.spans(&spans).draw(&path, config.plots);
+        files.extend(drawn.map_err(RunError::Output)?);
         Ok::<(), RunError>(())
     };
 

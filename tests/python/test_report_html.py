@@ -1,6 +1,6 @@
 """The HTML report of a C3D trial (`harness run --input walk.c3d.zip`: OUT/report.html) opens
 in a browser: Debian's Chromium, headless, takes a screenshot of it from the folder as the
-harness wrote it, and the screenshot shows the page's figures — the chart lines in their
+harness wrote it, and the screenshot shows the page's figures (the SVGs beside it) — the chart lines in their
 colours (the gait-lab convention's right green and left red, the strain band's amber), in
 six places down the page (three over stance, three over the trial with the stances shaded),
 below the table — not broken-image boxes or a blank page."""
@@ -42,8 +42,10 @@ def chromium():
 def test_the_report_names_its_figures_and_they_are_beside_it(report):
     html = report.read_text()
     for chart in CHARTS:
-        assert f'<img src="{chart}.png"' in html
-        assert (report.parent / f"{chart}.png").is_file()
+        # the SVGs every run writes (the PNGs only with --plots png)
+        assert f'<img src="{chart}.svg"' in html
+        assert (report.parent / f"{chart}.svg").is_file()
+        assert not (report.parent / f"{chart}.png").exists()
     assert "<td>right stance 1.661–2.364 s</td><td>4</td><td>1.351</td>" in html
     assert "struck by both feet" in html
 

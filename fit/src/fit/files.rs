@@ -3,6 +3,7 @@
 
 use super::start_values::{start_value_lines, write_start_values};
 use super::{plot, FitError, FitReport, UnitParameters};
+use crate::plot::Plots;
 use achilles_model::names;
 use achilles_model::Drive;
 use std::path::{Path, PathBuf};
@@ -16,8 +17,10 @@ pub struct OutputPaths {
     pub start_values: PathBuf,
     /// The fitted curve [default: the JSON's name with `.fitted.csv`].
     pub fitted_csv: PathBuf,
-    /// Folder for the SVG plots, if any.
+    /// Folder for the plots, if any.
     pub plot_dir: Option<PathBuf>,
+    /// The plots written there (`--plots`: SVG, or SVG and PNG).
+    pub plots: Plots,
 }
 
 impl OutputPaths {
@@ -28,6 +31,7 @@ impl OutputPaths {
             start_values: json.with_extension("start.toml"),
             fitted_csv: json.with_extension("fitted.csv"),
             plot_dir: None,
+            plots: Plots::Svg,
         }
     }
 }
@@ -35,7 +39,8 @@ impl OutputPaths {
 /// Writes the JSON report, then the side files: the start-value file, the
 /// fitted curve (CSV: `time`, the driving FMU input, `muscle.activeForce`, then
 /// `measured.<output>`, `fitted.<output>`, `residual.<output>`) and, with a plot
-/// folder, the SVGs. Returns the files (also listed in the report's `files`).
+/// folder, the plots as `paths.plots` asks. Returns every file written (also listed in
+/// the report's `files`).
 ///
 /// The side files are written only once the report is: a report path that is a
 /// folder or cannot be written (`/dev/full`) fails before anything lands beside
@@ -53,7 +58,7 @@ pub fn write_outputs(
         paths.fitted_csv.clone(),
     ];
     if let Some(dir) = &paths.plot_dir {
-        files.extend(plot::paths(dir));
+        files.extend(plot::paths(dir, paths.plots));
     }
     report.files = files.iter().map(|f| f.display().to_string()).collect();
     let json = serde_json::to_string_pretty(&*report)
@@ -90,7 +95,7 @@ pub fn write_outputs(
     if let Some(dir) = &paths.plot_dir {
         std::fs::create_dir_all(dir)
             .map_err(|e| file_error(dir, format!("cannot create the folder: {e}")))?;
-        plot::write(report, dir).map_err(|m| file_error(dir, m))?;
+        plot::write(report, dir, paths.plots).map_err(|m| file_error(dir, m))?;
     }
     Ok(files)
 }

@@ -6,6 +6,7 @@ use super::recorded::{self, Recorded};
 use super::{
     fit, write_outputs, AlphaChoice, ExcitationSpec, FitConfig, Method, OutputPaths, Trial,
 };
+use crate::plot::Plots;
 use crate::run::{RunConfig, Setting};
 use achilles_model::Drive;
 use std::fmt::Write as _;
@@ -64,9 +65,26 @@ pub struct FitOptions {
     pub start_values: Option<PathBuf>,
     /// `--plot`: folder for the charts.
     pub plot: Option<PathBuf>,
+    /// `--plots`: the charts' files in `--plot`'s folder [default: SVG].
+    pub plots: Option<Plots>,
 }
 
 impl FitOptions {
+    /// The charts `--plot DIR` writes (`--plots`, SVG unless told): `--plots` without a
+    /// folder, or `--plots none` with one, is refused rather than ignored.
+    pub fn plots(&self) -> Result<Plots, String> {
+        match (&self.plot, self.plots) {
+            (None, Some(plots)) => Err(format!(
+                "--plots {plots} applies with --plot DIR (the folder of the charts)"
+            )),
+            (Some(dir), Some(Plots::None)) => Err(format!(
+                "--plots none with --plot {}: drop one of them",
+                dir.display()
+            )),
+            (_, plots) => Ok(plots.unwrap_or_default()),
+        }
+    }
+
     /// The library configuration these options describe.
     pub fn config(&self, progress: bool) -> Result<FitConfig, String> {
         let (onset, magnitude) = (self.onset, self.magnitude);
@@ -98,6 +116,7 @@ impl FitOptions {
 
 /// Runs `harness fit`: reads, fits, writes, and returns the text to print.
 pub fn run(args: &FitOptions, progress: bool) -> Result<String, String> {
+    let plots = args.plots()?;
     if args.estimate.is_some() {
         return run_activation(args);
     }
@@ -128,11 +147,15 @@ pub fn run(args: &FitOptions, progress: bool) -> Result<String, String> {
         paths.start_values = p.clone();
     }
     paths.plot_dir = args.plot.clone();
+    paths.plots = plots;
     let files = write_outputs(&mut report, &paths).map_err(|e| e.to_string())?;
     let mut text = report.summary_text();
     text.push('\n');
     for f in files {
         text.push_str(&format!("wrote {}\n", f.display()));
+    }
+    if args.plot.is_some() {
+        let _ = writeln!(text, "{}", paths.plots.note());
     }
     Ok(text)
 }
@@ -201,12 +224,15 @@ fn run_activation(args: &FitOptions) -> Result<String, String> {
     )?;
     write(&paths.fitted_csv, &curve_csv(&problem, &result))?;
     if let Some(dir) = &args.plot {
-        files.push(plot_curve(dir, &problem, &result)?);
+        files.extend(plot_curve(dir, &problem, &result, args.plots()?)?);
     }
     let mut text = result.summary_text();
     text.push('\n');
     for f in files {
         let _ = writeln!(text, "wrote {}", f.display());
+    }
+    if args.plot.is_some() {
+        let _ = writeln!(text, "{}", args.plots()?.note());
     }
     Ok(text)
 }
@@ -282,8 +308,14 @@ fn curve_csv(problem: &Problem, fit: &ActivationFit) -> String {
     text
 }
 
-/// `activation_fit.svg` in `dir`: the recorded and fitted target, the windows shaded.
-fn plot_curve(dir: &Path, problem: &Problem, fit: &ActivationFit) -> Result<PathBuf, String> {
+/// `activation_fit.svg` in `dir` (and its PNG when `plots` asks): the recorded and fitted
+/// target, the windows shaded; the files written.
+fn plot_curve(
+    dir: &Path,
+    problem: &Problem,
+    fit: &ActivationFit,
+    plots: Plots,
+) -> Result<Vec<PathBuf>, String> {
     use crate::plot::{Chart, Series, Span};
     std::fs::create_dir_all(dir)
         .map_err(|e| format!("{}: cannot create the folder: {e}", dir.display()))?;
@@ -315,5 +347,5 @@ fn plot_curve(dir: &Path, problem: &Problem, fit: &ActivationFit) -> Result<Path
     let y_label = format!("{target}, {}", problem.target.unit());
     Chart::new("harness fit --estimate", "time, s", &y_label, &series)
         .spans(&spans)
-        .draw(&dir.join("activation_fit.svg"))
+        .draw(&dir.join("activation_fit.svg"), plots)
 }

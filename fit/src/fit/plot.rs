@@ -1,19 +1,26 @@
-//! SVG plots of a fit: the measured and fitted output, and the residuals.
+//! The plots of a fit: the measured and fitted output, and the residuals.
 
 use super::FitReport;
-use crate::plot::{Chart, Series};
+use crate::plot::{Chart, Plots, Series};
 use achilles_model::names;
 use std::path::{Path, PathBuf};
 
-/// The files [`write()`] writes into `dir`: the signal plot, then the residuals.
-pub fn paths(dir: &Path) -> [PathBuf; 2] {
+/// The two charts [`write()`] draws into `dir`, as SVG paths: the signal, the residuals.
+fn charts(dir: &Path) -> [PathBuf; 2] {
     [dir.join("fit_signal.svg"), dir.join("fit_residuals.svg")]
 }
 
+/// Every file [`write()`] writes into `dir` as `plots` asks: the signal plot, then the
+/// residuals, each its SVG and, with `--plots png`, its PNG.
+pub fn paths(dir: &Path, plots: Plots) -> Vec<PathBuf> {
+    charts(dir).iter().flat_map(|c| plots.files(c)).collect()
+}
+
 /// Writes `fit_signal.svg` (measured vs fitted, and method 1's simulation when it
-/// ran) and `fit_residuals.svg` into `dir` ([`paths`]); lengths are drawn in mm.
-pub fn write(report: &FitReport, dir: &Path) -> Result<Vec<PathBuf>, String> {
-    let [signal, residual_path] = paths(dir);
+/// ran) and `fit_residuals.svg` into `dir`, with a PNG beside each when `plots` asks;
+/// returns every file written ([`paths`]). Lengths are drawn in mm.
+pub fn write(report: &FitReport, dir: &Path, plots: Plots) -> Result<Vec<PathBuf>, String> {
+    let [signal, residual_path] = charts(dir);
     let c = &report.curve;
     let (scale, unit) = if c.output_name == names::TENDON_FORCE {
         (1.0, "N")
@@ -24,7 +31,7 @@ pub fn write(report: &FitReport, dir: &Path) -> Result<Vec<PathBuf>, String> {
     let measured = scaled(&c.measured);
     let fitted = scaled(&c.fitted);
     let equation = c.equation_fitted.as_deref().map(scaled);
-    let residuals = scaled(&c.residuals());
+    let residual = scaled(&c.residuals());
     let fitted_label = format!("fitted ({})", report.recommended.replace('_', " "));
     let mut series = vec![
         Series {
@@ -48,7 +55,7 @@ pub fn write(report: &FitReport, dir: &Path) -> Result<Vec<PathBuf>, String> {
             dashed: true,
         });
     }
-    Chart::new(
+    let signal = Chart::new(
         &format!(
             "{}: measured and fitted (alpha {})",
             c.output_name, report.alpha.chosen
@@ -57,18 +64,18 @@ pub fn write(report: &FitReport, dir: &Path) -> Result<Vec<PathBuf>, String> {
         &format!("{} ({unit})", c.output_name),
         &series,
     )
-    .draw(&signal)?;
-    Chart::new(
+    .draw(&signal, plots)?;
+    let residuals = Chart::new(
         &format!("{}: residual measured − fitted", c.output_name),
         "time (s)",
         &format!("residual ({unit})"),
         &[Series {
             name: "residual",
             x: &c.time,
-            y: &residuals,
+            y: &residual,
             dashed: false,
         }],
     )
-    .draw(&residual_path)?;
-    Ok(vec![signal, residual_path])
+    .draw(&residual_path, plots)?;
+    Ok([signal, residuals].concat())
 }

@@ -35,6 +35,7 @@ pub use spec::{MaxForceSpec, MomentSpec, RunSpec, Spec};
 
 use crate::compare::pearson;
 use crate::importer::Fmu;
+use crate::plot::Plots;
 use crate::run::{open, run_fmu, RunConfig, RunResult, Setting};
 use indicatif::ProgressBar;
 use serde::Serialize;
@@ -576,11 +577,12 @@ pub fn run(
     spec: &Path,
     fmu: &Path,
     out: &Path,
+    plots: Plots,
     progress: bool,
 ) -> Result<(Outcome, Vec<PathBuf>), String> {
     let spec = Spec::read(spec)?;
     let outcome = compare(&spec, fmu, progress)?;
-    let files = report::write(&outcome, out)?;
+    let files = report::write(&outcome, out, plots)?;
     Ok((outcome, files))
 }
 

@@ -1,14 +1,16 @@
-//! The files of `harness versus`: `curves.csv`, `tendon_force.svg/.png`,
-//! `ankle_moment.svg/.png` (with `[moment]`), `comparison.md` and `comparison.json`.
+//! The files of `harness versus`: `curves.csv`, `tendon_force.svg`, `ankle_moment.svg`
+//! (with `[moment]`; each with a `.png` beside it under `--plots png`, neither under
+//! `--plots none`), `comparison.md` and `comparison.json`.
 
 use super::{Fit, MomentSpec, Outcome};
-use crate::plot::{Chart, Series, Span, RIGHT};
+use crate::plot::{Chart, Plots, Series, Span, RIGHT};
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-/// Writes every file into `out` (created if need be); returns their paths, in order.
-pub fn write(outcome: &Outcome, out: &Path) -> Result<Vec<PathBuf>, String> {
+/// Writes every file into `out` (created if need be), the charts as `plots` asks; returns
+/// their paths, in order.
+pub fn write(outcome: &Outcome, out: &Path, plots: Plots) -> Result<Vec<PathBuf>, String> {
     std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
     let mut files = Vec::new();
     let mut save = |name: &str, text: String| -> Result<(), String> {
@@ -20,7 +22,9 @@ pub fn write(outcome: &Outcome, out: &Path) -> Result<Vec<PathBuf>, String> {
     save("curves.csv", csv(outcome))?;
     save("comparison.md", markdown(outcome))?;
     save("comparison.json", json(outcome)?)?;
-    files.extend(charts(outcome, out)?);
+    if plots.any() {
+        files.extend(charts(outcome, out, plots)?);
+    }
     Ok(files)
 }
 
@@ -261,10 +265,11 @@ pub fn json(outcome: &Outcome) -> Result<String, String> {
 }
 
 /// The charts over time, the stances shaded: the forces, and the moments with `[moment]`.
-fn charts(outcome: &Outcome, out: &Path) -> Result<Vec<PathBuf>, String> {
+fn charts(outcome: &Outcome, out: &Path, plots: Plots) -> Result<Vec<PathBuf>, String> {
     let c = &outcome.curves;
     let mut charts = Charts {
         out,
+        plots,
         time: &c.time,
         spans: outcome
             .stances
@@ -318,6 +323,7 @@ fn charts(outcome: &Outcome, out: &Path) -> Result<Vec<PathBuf>, String> {
 /// What every chart of [`charts`] shares, and the files drawn so far.
 struct Charts<'a> {
     out: &'a Path,
+    plots: Plots,
     time: &'a [f64],
     /// The stances, shaded.
     spans: Vec<Span<'a>>,
@@ -327,7 +333,7 @@ struct Charts<'a> {
 }
 
 impl Charts<'_> {
-    /// Draws `file` (SVG and PNG): the reference (dashed), the a priori curve and, when
+    /// Draws `file` (as `plots` asks): the reference (dashed), the a priori curve and, when
     /// given, the curve at the first stance's LS F_max.
     fn draw(
         &mut self,
@@ -363,11 +369,10 @@ impl Charts<'_> {
             });
         }
         let svg = self.out.join(file);
-        let png = Chart::new(title, "time, s", y_label, &series)
+        let drawn = Chart::new(title, "time, s", y_label, &series)
             .spans(&self.spans)
-            .draw(&svg)?;
-        self.files.push(svg);
-        self.files.push(png);
+            .draw(&svg, self.plots)?;
+        self.files.extend(drawn);
         Ok(())
     }
 }

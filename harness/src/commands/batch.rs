@@ -3,6 +3,7 @@
 use super::lab::{self, LabArgs};
 use super::{code, progress};
 use clap::Args;
+use harness::plot::Plots;
 use harness::run::batch::{expand, run_batch, summary_text, BatchConfig};
 use harness::run::lab::LabRunConfig;
 use harness::run::RunConfig;
@@ -23,9 +24,10 @@ pub struct BatchArgs {
     /// The folder of results.
     #[arg(long, value_name = "DIR", default_value = "out/batch")]
     output: PathBuf,
-    /// Draw each trial's charts too (SVG and PNG; slower than the trials themselves).
-    #[arg(long)]
-    plots: bool,
+    /// Each trial's charts: none (the default: drawing them takes longer than the trials
+    /// themselves), svg, or png (SVG and a PNG beside each).
+    #[arg(long, value_name = "svg|png|none", default_value_t = Plots::None)]
+    plots: Plots,
     /// A CSV of body masses, header `name,body_mass_kg`: a name is a trial's file stem or
     /// its path below the folder the trials share, else a subject's (SUBJECTS:NAMES). Per
     /// trial: its row, else its subject's, else --body-mass, else the C3D's mass, else the
@@ -50,6 +52,7 @@ pub fn run(args: BatchArgs) -> Result<ExitCode, String> {
     };
     let result = run_batch(&config).map_err(|e| e.to_string())?;
     print!("{}", summary_text(&result));
+    println!("{}", args.plots.note());
     Ok(if result.failed().next().is_some() {
         ExitCode::from(code::TRIALS_FAILED)
     } else {

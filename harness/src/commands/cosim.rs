@@ -3,6 +3,7 @@
 use super::{code, megabytes};
 use clap::{Args, ValueEnum};
 use harness::cosim::{cosimulate, summary_text, CosimConfig, Scheme};
+use harness::plot::{Plots, PLOTS_HELP};
 use harness::run::MAX_MEMORY_BYTES;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -32,6 +33,8 @@ pub struct CosimArgs {
     /// Folder for results.csv, summary.txt and the plots.
     #[arg(long, value_name = "DIR", default_value = "out/cosim")]
     output: PathBuf,
+    #[arg(long, value_name = "svg|png|none", default_value_t = Plots::Svg, help = PLOTS_HELP)]
+    plots: Plots,
     /// Refuse a run that would hold more than this many MB (time base, connector values).
     #[arg(long, value_name = "MB", default_value_t = MAX_MEMORY_BYTES >> 20)]
     max_memory: u64,
@@ -71,15 +74,14 @@ pub fn run(args: CosimArgs) -> Result<ExitCode, String> {
         scheme: args.scheme.into(),
         input_derivatives: args.input_derivatives == InputDerivatives::Auto,
         out: Some(args.output),
+        plots: args.plots,
         max_memory: megabytes(args.max_memory)?,
         ..CosimConfig::new(args.system)
     };
     let result = cosimulate(&config).map_err(|e| e.to_string())?;
     print!("{}", summary_text(&result));
     println!();
-    for file in &result.files {
-        println!("wrote {}", file.display());
-    }
+    super::print_files(&result.files, args.plots);
     for w in &result.warnings {
         eprintln!("harness: warning: {w}");
     }

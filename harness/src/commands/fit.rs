@@ -7,6 +7,7 @@ use clap::{Args, ValueEnum};
 use harness::fit::activation::Parameter;
 use harness::fit::options::{Excitation, FitOptions};
 use harness::fit::{AlphaChoice, Method};
+use harness::plot::Plots;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -104,9 +105,13 @@ pub struct FitArgs {
     /// The FMU start-value file [default: the output's name with .start.toml].
     #[arg(long, value_name = "FILE")]
     start_values: Option<PathBuf>,
-    /// Folder for fit_signal.svg and fit_residuals.svg.
+    /// Folder for fit_signal.svg and fit_residuals.svg (activation_fit.svg with --estimate).
     #[arg(long, value_name = "DIR")]
     plot: Option<PathBuf>,
+    /// With --plot: svg (each chart as SVG) [default], png (as SVG and as a 1350 × 750 PNG
+    /// beside it, for documents that take no SVG)
+    #[arg(long, value_name = "svg|png")]
+    plots: Option<Plots>,
 }
 
 /// `--estimate`'s list (a type of its own: clap would take `Option<Vec<_>>` for a
@@ -180,6 +185,7 @@ impl From<FitArgs> for FitOptions {
             profile: args.profile,
             start_values: args.start_values,
             plot: args.plot,
+            plots: args.plots,
         }
     }
 }

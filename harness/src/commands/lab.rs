@@ -97,9 +97,7 @@ pub fn run(config: &LabRunConfig, strict: bool) -> Result<ExitCode, String> {
     let result = run_c3d(config).map_err(|e| e.to_string())?;
     print!("{}", summary_text(&result));
     println!();
-    for file in &result.files {
-        println!("wrote {}", file.display());
-    }
+    super::print_files(&result.files, config.plots);
     for note in &result.trial.notes {
         eprintln!("harness: {note}");
     }

@@ -6,6 +6,7 @@ use clap::Args;
 use harness::kinematics::lab::LabOptions;
 use harness::kinematics::profile::{FootMarkers, MarkerProfile};
 use harness::kinematics::{Filter, ForcePlateOptions, MarkerOptions};
+use harness::plot::{Plots, PLOTS_HELP};
 use harness::run::lab::{is_c3d, LabRunConfig};
 use harness::run::{report, RunConfig};
 use std::path::PathBuf;
@@ -30,6 +31,8 @@ pub struct MarkersArgs {
     /// Folder for marker_inputs.csv, results.csv, summary.txt and plots.
     #[arg(long, value_name = "DIR", default_value = "out/markers")]
     out: PathBuf,
+    #[arg(long, value_name = "svg|png|none", default_value_t = Plots::Svg, help = PLOTS_HELP)]
+    plots: Plots,
     /// A TOML marker profile ([left]/[right] heel, ankle, toe, ankle_centre); the csu-hmc
     /// recording's plate FP2 is the right belt, so its [right] markers are used
     /// [default: the built-in csu-hmc profile, RHEE RLM RMT5; for a .c3d the built-in
@@ -58,6 +61,7 @@ pub fn run(args: MarkersArgs) -> Result<ExitCode, String> {
                 ..Default::default()
             },
             profile: args.marker_profile,
+            plots: args.plots,
             ..LabRunConfig::new(fmu, c3d.clone())
         };
         return lab::run(&config, false);
@@ -73,6 +77,7 @@ pub fn run(args: MarkersArgs) -> Result<ExitCode, String> {
     )
     .map_err(|e| e.to_string())?;
     prepared.config.progress = progress();
+    prepared.config.plots = args.plots;
     println!(
         "Marker-driven inverse dynamics ({}, {}, {}; plate FP2), Winter's foot for {} kg",
         foot.heel,
@@ -89,9 +94,7 @@ pub fn run(args: MarkersArgs) -> Result<ExitCode, String> {
     println!("derived inputs: {}\n", prepared.input_table.display());
     let result = harness::run::run(&prepared.config).map_err(|e| e.to_string())?;
     print!("{}", report::summary_text(&prepared.config, &result, None));
-    for file in &result.files {
-        println!("wrote {}", file.display());
-    }
+    super::print_files(&result.files, args.plots);
     super::run::print_fmu_messages(&result);
     match &result.trajectory.stopped {
         Some(stopped) if !stopped.terminated => {

@@ -45,6 +45,15 @@ fn megabytes(max_memory: u64) -> Result<u64, String> {
     })
 }
 
+/// Prints `wrote FILE` for each of `files`, then which plots they hold and how to get the
+/// others ([`Plots::note`]).
+fn print_files(files: &[std::path::PathBuf], plots: harness::plot::Plots) {
+    for file in files {
+        println!("wrote {}", file.display());
+    }
+    println!("{}", plots.note());
+}
+
 /// Whether progress bars are drawn: only when stderr is a terminal.
 fn progress() -> bool {
     std::io::IsTerminal::is_terminal(&std::io::stderr())

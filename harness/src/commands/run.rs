@@ -2,9 +2,10 @@
 //! (a .c3d `--input`: `harness::run::lab`, through [`super::lab`]).
 
 use super::lab::{self, LabArgs};
-use super::{code, megabytes, progress};
+use super::{code, megabytes, print_files, progress};
 use clap::Args;
 use harness::compare::Tolerance;
+use harness::plot::{Plots, PLOTS_HELP};
 use harness::run::lab::{is_c3d, LabRunConfig};
 use harness::run::MAX_MEMORY_BYTES;
 use harness::run::{default_trial, report, run_fmu, RunConfig, RunResult, Setting};
@@ -52,6 +53,8 @@ pub struct RunArgs {
     /// Folder for results.csv, summary.txt, comparison.*, fmpy_input.csv and plots.
     #[arg(long, value_name = "DIR", default_value = "out/run")]
     out: PathBuf,
+    #[arg(long, value_name = "svg|png|none", default_value_t = Plots::Svg, help = PLOTS_HELP)]
+    plots: Plots,
     /// Uniform communication step in s [default: the first input's sample times;
     /// without --input, the FMU's DefaultExperiment stepSize]
     #[arg(long, value_name = "S")]
@@ -118,9 +121,7 @@ pub fn run(args: RunArgs) -> Result<ExitCode, String> {
     let result: RunResult = run_fmu(&fmu, &config).map_err(|e| e.to_string())?;
     print!("{}", report::summary_text(&config, &result, None));
     println!();
-    for file in &result.files {
-        println!("wrote {}", file.display());
-    }
+    print_files(&result.files, config.plots);
     print_fmu_messages(&result);
     Ok(exit_code(&result, strict))
 }
@@ -201,6 +202,7 @@ fn c3d_run(args: RunArgs) -> Result<ExitCode, String> {
         settings: settings(args.start_values.as_deref(), &args.set)?,
         out: Some(args.out),
         progress: progress(),
+        plots: args.plots,
         ..lab::config(args.lab, fmu, args.inputs[0].clone())?
     };
     lab::run(&config, args.strict)
@@ -253,6 +255,7 @@ fn config(args: RunArgs, fmu: PathBuf, built_in: bool) -> Result<RunConfig, Stri
         config.body_mass = args.lab.body_mass;
     }
     config.out = Some(args.out);
+    config.plots = args.plots;
     config.step = args.step;
     config.start_time = args.lab.start_time;
     config.stop_time = args.lab.stop_time;

@@ -1,6 +1,7 @@
 //! `harness versus`: an EMG-driven run against an ID-driven one (`harness::versus`).
 
 use clap::Args;
+use harness::plot::{Plots, PLOTS_HELP};
 use harness::run::RunConfig;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -16,18 +17,19 @@ pub struct VersusArgs {
     /// Folder for the results.
     #[arg(long, value_name = "DIR", default_value = "out/versus")]
     out: PathBuf,
+    #[arg(long, value_name = "svg|png|none", default_value_t = Plots::Svg, help = PLOTS_HELP)]
+    plots: Plots,
 }
 
 /// Runs the spec's comparison and prints its summary and the files written.
 pub fn run(args: VersusArgs) -> Result<ExitCode, String> {
     let fmu = args.fmu.unwrap_or_else(RunConfig::default_fmu);
-    let (outcome, files) = harness::versus::run(&args.spec, &fmu, &args.out, super::progress())?;
+    let (outcome, files) =
+        harness::versus::run(&args.spec, &fmu, &args.out, args.plots, super::progress())?;
     print!("{}", harness::versus::report::summary_text(&outcome));
     for m in &outcome.messages {
         eprintln!("harness: {m}");
     }
-    for file in &files {
-        println!("wrote {}", file.display());
-    }
+    super::print_files(&files, args.plots);
     Ok(ExitCode::SUCCESS)
 }
