@@ -30,6 +30,7 @@ COMMANDS = [
     ("trial", "cargo bench -p harness --bench trial"),
     ("spawn60.", "hyperfine -N --warmup 3 --runs 30 'harness run --fmu FMU --out DIR'"),
     ("spawn600.", "hyperfine -N --warmup 3 --runs 30 'harness run --fmu FMU --out DIR --step 0.0016666666666666668'"),
+    ("spawn60png.", "hyperfine -N --warmup 3 --runs 30 'harness run --fmu FMU --out DIR --plots png'"),
     ("fmpy", ".venv/bin/python perf/fmpy_trial.py --repeats 10"),
     ("cosim_", ".venv/bin/python perf/cosim_ssp.py --repeats 5"),
     ("batch", "bash perf/batch.sh 1000"),
@@ -188,8 +189,9 @@ def harness_rows(t):
     t.info("  callgrind instructions per step, importer::Instance", "callgrind.trial600.importer", "instr")
     t.info("  callgrind instructions per step, raw C calls (the FMU)", "callgrind.trial600.raw", "instr")
     t.info("harness trial, 60 Hz, simulate() (excl. process, files)", "trial60.simulate.us", "µs")
-    t.info("`harness run` process, 60 Hz (start, files, results, plots)", "spawn60.ms", "ms")
-    t.info("`harness run` process, 600 Hz (start, files, results, plots)", "spawn600.ms", "ms")
+    t.info("`harness run` process, 60 Hz (start, files, results, SVG plots)", "spawn60.ms", "ms")
+    t.info("`harness run` process, 600 Hz (start, files, results, SVG plots)", "spawn600.ms", "ms")
+    t.info("  the same at 60 Hz with `--plots png` (SVG and PNG plots)", "spawn60png.ms", "ms")
     t.at_most("harness batch, 1,000 trials of walk.c3d's size, all cores", "batch1000.s", 60, "s")
     rate = t.value("batch.trials_per_s")
     t.row("  trials per second", fmt(rate, "trials/s"), "≥ 300 trials/s (issue 24)",
@@ -211,7 +213,7 @@ def harness_rows(t):
               "opensim.run_ms", 1e-3, 1000, "OpenSim")
     t.speedup("harness vs OpenSim, whole `harness run` process (issue 24: ≥ 50×)", "spawn60.ms", 1e-3,
               "opensim.run_ms", 1e-3, 50, "OpenSim")
-    t.speedup("whole `harness run` process vs fmpy.simulate_fmu, 60 Hz (issue 24: ≥ 3×, plots included)",
+    t.speedup("whole `harness run` process vs fmpy.simulate_fmu, 60 Hz (issue 24: ≥ 3×, SVG plots included)",
               "spawn60.ms", 1e-3, "fmpy60.simulate_fmu.ms", 1e-3, 3, "fmpy")
     rate, seconds = t.value("sweep.trials_per_s"), t.value("sweep.seconds")
     if None in (rate, seconds, t.value("sweep.speedup")):

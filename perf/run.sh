@@ -93,18 +93,21 @@ step "3b. \`harness run\` as a process, including start, file reading and writin
 RUN_OUT="$(mktemp -d)"
 HARNESS="$CARGO_TARGET_DIR/release/harness"
 runs=30; [ -n "$QUICK" ] && runs=5
-for rate in 60 600; do
+# 60png: the same run with its charts as PNG too (`--plots png`; the default is SVG alone)
+for rate in 60 600 60png; do
     extra=""; [ "$rate" = 600 ] && extra="--step 0.0016666666666666668"
+    [ "$rate" = 60png ] && extra="--plots png"
     hyperfine -N --warmup 3 --runs "$runs" --export-json "$PERF_OUT/spawn$rate.json" \
         "$HARNESS run --fmu $FMU --out $RUN_OUT $extra" 2>&1 | tee -a "$PERF_OUT/spawn.log"
     python3 - "$PERF_OUT/spawn$rate.json" "$rate" <<'EOF'
 import json, os, sys
 result = json.load(open(sys.argv[1]))["results"][0]
 rate = sys.argv[2]
+what = rate.removesuffix("png") + " Hz" + (" with --plots png" if rate.endswith("png") else "")
 ms = min(result["times"]) * 1e3
-print(f"`harness run` process at {rate} Hz: best {ms:.1f} ms, mean {result['mean'] * 1e3:.1f} ms")
+print(f"`harness run` process at {what}: best {ms:.1f} ms, mean {result['mean'] * 1e3:.1f} ms")
 with open(os.environ["PERF_RESULTS"], "a") as f:
-    f.write(json.dumps({"key": f"spawn{rate}.ms", "label": f"harness run process, {rate} Hz",
+    f.write(json.dumps({"key": f"spawn{rate}.ms", "label": f"harness run process, {what}",
                         "value": ms, "unit": "ms", "target": None}) + "\n")
 EOF
 done
