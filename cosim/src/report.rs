@@ -252,7 +252,7 @@ mod tests {
         };
         let dir = tempfile::tempdir().expect("temp dir");
         let mut names = OutputFiles::new(dir.path());
-        let charts = charts(&result, &mut names).expect("charts");
+        let charts = charts(&result, &mut names, Plots::Svg).expect("charts");
         let curves: Vec<(&str, Vec<&str>)> = charts
             .iter()
             .map(|c| {
