@@ -135,7 +135,8 @@ fn foot_system(scratch: &Scratch, calf: &str, foot: &str) -> Option<PathBuf> {
     Some(system)
 }
 
-/// `harness cosim` of the foot system for 10 ms into T/a/b/out.
+/// `harness cosim` of the foot system for 10 ms into T/a/b/out, its charts as SVG and PNG
+/// (`--plots png`: every file name a chart can take).
 fn cosim(scratch: &Scratch, system: &Path) -> Output {
     let out = scratch.out();
     scratch.harness(&[
@@ -145,6 +146,8 @@ fn cosim(scratch: &Scratch, system: &Path) -> Output {
         os("0.01"),
         os("--output"),
         out.as_os_str(),
+        os("--plots"),
+        os("png"),
     ])
 }
 
