@@ -1,21 +1,26 @@
 //! What `harness cosim --output DIR` writes: `results.csv` (`time`, then
 //! `component.connector` for every connector; each row written as it is computed, its
 //! numbers as their shortest round-trip text), `summary.txt`, and one SVG chart per
-//! component of its Real connectors that share a unit, `{component}_{unit}.svg`: the
-//! component's name made one safe file name ([`safe_name`]).
+//! component of its Real connectors that share a unit, `{component}_{unit}.svg` (and
+//! `.png` under `--plots png`, none under `--plots none`): the component's name made one
+//! safe file name ([`safe_name`]).
 
 use super::{Column, CosimError, CosimResult};
 use crate::output::{safe_name, OutputFiles};
-use crate::plot::{Chart, Series};
+use crate::plot::{Chart, Plots, Series};
 use harness_report::rows::RowWriter;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 /// Writes the results of `result` into `out` and returns the files written, as a run with
 /// `--output` does (which streams results.csv's rows as it computes them: [`Results`]).
-pub fn write_results(result: &CosimResult, out: &Path) -> Result<Vec<PathBuf>, CosimError> {
+pub fn write_results(
+    result: &CosimResult,
+    out: &Path,
+    plots: Plots,
+) -> Result<Vec<PathBuf>, CosimError> {
     let components: Vec<&str> = result.messages.iter().map(|(c, _)| c.as_str()).collect();
-    let mut results = Results::start(out, &components, &result.columns)?;
+    let mut results = Results::start(out, &components, &result.columns, plots)?;
     for (i, t) in result.time.iter().enumerate() {
         results.row(std::iter::once(*t).chain(result.columns.iter().map(|c| c.values[i])));
     }
@@ -28,6 +33,7 @@ pub(crate) struct Results {
     rows: RowWriter,
     summary: PathBuf,
     charts: Vec<ChartFile>,
+    plots: Plots,
 }
 
 impl Results {
@@ -38,6 +44,7 @@ impl Results {
         out: &Path,
         components: &[&str],
         columns: &[Column],
+        plots: Plots,
     ) -> Result<Results, CosimError> {
         let mut names = OutputFiles::new(out);
         let csv = names
@@ -46,7 +53,10 @@ impl Results {
         let summary = names
             .claim("summary.txt", "the summary")
             .map_err(CosimError::Output)?;
-        let charts = charts(components, columns, &mut names).map_err(CosimError::Output)?;
+        let charts = match plots.any() {
+            true => charts(components, columns, &mut names, plots).map_err(CosimError::Output)?,
+            false => Vec::new(),
+        };
         std::fs::create_dir_all(out)
             .map_err(|e| CosimError::Output(format!("cannot create {}: {e}", out.display())))?;
         let header: Vec<&str> = std::iter::once("time")
@@ -57,6 +67,7 @@ impl Results {
             rows,
             summary,
             charts,
+            plots,
         })
     }
 
@@ -87,16 +98,15 @@ impl Results {
                     dashed: false,
                 })
                 .collect();
-            let png = Chart::new(
+            let drawn = Chart::new(
                 &format!("{} — {} ({})", result.name, chart.component, chart.unit),
                 "time [s]",
                 &chart.unit,
                 &series,
             )
-            .draw(&chart.svg)
+            .draw(&chart.svg, self.plots)
             .map_err(CosimError::Output)?;
-            files.push(chart.svg);
-            files.push(png);
+            files.extend(drawn);
         }
         std::fs::write(&self.summary, summary_text(result)).map_err(|e| {
             CosimError::Output(format!("cannot write {}: {e}", self.summary.display()))
@@ -116,11 +126,13 @@ struct ChartFile {
 }
 
 /// The charts of `components`' `columns`, one per component and unit so that every curve
-/// is readable on its axis, their `{component}_{unit}.svg` and `.png` claimed in `names`.
+/// is readable on its axis, the files `plots` asks for (`{component}_{unit}.svg`, `.png`)
+/// claimed in `names`.
 fn charts(
     components: &[&str],
     columns: &[Column],
     names: &mut OutputFiles,
+    plots: Plots,
 ) -> Result<Vec<ChartFile>, String> {
     let mut charts = Vec::new();
     for &component in components {
@@ -149,7 +161,9 @@ fn charts(
                 component.escape_debug()
             );
             let svg = names.claim(&format!("{stem}.svg"), &what)?;
-            names.claim(&format!("{stem}.png"), &what)?;
+            if plots == Plots::SvgAndPng {
+                names.claim(&format!("{stem}.png"), &what)?;
+            }
             charts.push(ChartFile {
                 component: component.to_owned(),
                 unit: unit.to_owned(),
@@ -291,7 +305,8 @@ mod tests {
         };
         let dir = tempfile::tempdir().expect("temp dir");
         let mut names = OutputFiles::new(dir.path());
-        let charts = charts(&["a", "a.b"], &result.columns, &mut names).expect("charts");
+        let charts =
+            charts(&["a", "a.b"], &result.columns, &mut names, Plots::Svg).expect("charts");
         let curves: Vec<(&str, Vec<&str>)> = charts
             .iter()
             .map(|c| {
