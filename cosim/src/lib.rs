@@ -29,6 +29,7 @@
 //! gives it.
 
 pub mod graph;
+mod model_exchange;
 mod report;
 
 pub use report::{summary_text, write_results};
@@ -39,6 +40,7 @@ use harness_base::names;
 use harness_report::{output, plot};
 use ssp_system as ssp;
 
+use crate::importer::model_exchange::{self as me, Stepper, Tolerances};
 use crate::importer::MAX_MEMORY_BYTES;
 use crate::importer::{
     fmpy_grid, variable_steps, warning_categories, FmuMessages, Memory, Setting,
@@ -94,6 +96,14 @@ pub struct CosimConfig {
     /// The most bytes the run may hold (`--max-memory`; [`MAX_MEMORY_BYTES`] unless told
     /// otherwise).
     pub max_memory: u64,
+    /// Model Exchange components: CVODE's relative tolerance [default: 1e-5, as fmpy].
+    pub relative_tolerance: Option<f64>,
+    /// Model Exchange components: one absolute tolerance for every state [default: the
+    /// relative tolerance times each state's nominal].
+    pub absolute_tolerance: Option<f64>,
+    /// Model Exchange components: the solver's largest step, s [default: a fiftieth of
+    /// the run].
+    pub max_step: Option<f64>,
 }
 
 impl CosimConfig {
@@ -108,6 +118,9 @@ impl CosimConfig {
             input_derivatives: true,
             out: None,
             max_memory: MAX_MEMORY_BYTES,
+            relative_tolerance: None,
+            absolute_tolerance: None,
+            max_step: None,
         }
     }
 }
@@ -156,6 +169,8 @@ pub struct CosimResult {
     pub input_derivatives: bool,
     /// The components, in the order they step (the SSD's order for Jacobi).
     pub order: Vec<String>,
+    /// Each component's interface and why (with the solver of a Model Exchange one).
+    pub interfaces: Vec<String>,
     /// Communication step, s.
     pub step: f64,
     /// The communication points, s.
@@ -272,6 +287,11 @@ struct Part {
     ports: Vec<Port>,
     settings: Vec<Setting>,
     can_interpolate: bool,
+    /// The master integrates the FMU's Model Exchange interface; why, for the summary.
+    model_exchange: bool,
+    why: String,
+    /// Each port: set in event mode (a Model Exchange component's discrete inputs).
+    discrete: Vec<bool>,
 }
 
 /// Runs the co-simulation `config` describes; see the module documentation.
@@ -291,7 +311,7 @@ pub fn cosimulate(config: &CosimConfig) -> Result<CosimResult, CosimError> {
     let order = step_order(config.scheme, &fmus, &parts, &links, &ssd)?;
     let grid = grid(config, structure, &fmus, &parts)?;
     let step = grid.get(1).map_or(0.0, |t1| t1 - grid[0]);
-    let mut master = Master::new(&fmus, &parts, &links, config, grid)?;
+    let mut master = Master::new(&fmus, &parts, &links, config, &grid)?;
     let stopped = master.run(&order);
     let mut result = CosimResult {
         name: structure.name.clone(),
@@ -299,6 +319,7 @@ pub fn cosimulate(config: &CosimConfig) -> Result<CosimResult, CosimError> {
         scheme: config.scheme,
         input_derivatives: config.input_derivatives,
         order: order.iter().map(|&c| parts[c].name.clone()).collect(),
+        interfaces: interfaces(&master),
         step,
         time: std::mem::take(&mut master.time),
         columns: std::mem::take(&mut master.columns),
@@ -349,28 +370,29 @@ fn load_parts(ssp: &Ssp, ssd: &str) -> Result<(Vec<Fmu>, Vec<Part>), CosimError>
                 fmus.len() - 1
             }
         };
-        let Some(cs) = &fmus[fmu].description().co_simulation else {
-            return Err(SspError::at(
-                at.0,
-                at.1,
-                format!(
-                    "component '{}': {} has no Co-Simulation interface",
-                    component.name, component.source
-                ),
-            )
-            .into());
-        };
+        let names = (component.name.as_str(), component.source.as_str());
+        let (model_exchange, why) =
+            model_exchange::choose(component.implementation, &fmus[fmu], names, at)?;
         let ports = component
             .connectors
             .iter()
             .map(|c| port(&fmus[fmu], c, &component.name, &component.source, ssd))
             .collect::<Result<Vec<_>, _>>()?;
+        let cs = fmus[fmu].description().co_simulation.as_ref();
+        // The master ramps a Model Exchange component's inputs itself.
+        let can_interpolate =
+            model_exchange || cs.and_then(|cs| cs.can_interpolate_inputs) == Some(true);
         parts.push(Part {
             name: component.name.clone(),
             fmu,
+            discrete: (ports.iter())
+                .map(|p| model_exchange && model_exchange::discrete(&fmus[fmu], p))
+                .collect(),
             ports,
             settings: Vec::new(),
-            can_interpolate: cs.can_interpolate_inputs.unwrap_or(false),
+            can_interpolate,
+            model_exchange,
+            why,
         });
     }
     Ok((fmus, parts))
@@ -861,7 +883,8 @@ fn grid(
     Memory::new(points, 2 + columns, held)
         .check(config.max_memory)
         .map_err(|e| CosimError::Config(e.to_string()))?;
-    let variable = parts.iter().all(|p| variable_steps(&fmus[p.fmu]));
+    // The master integrates a Model Exchange component: any step suits it.
+    let variable = (parts.iter()).all(|p| p.model_exchange || variable_steps(&fmus[p.fmu]));
     fmpy_grid(start, stop, step, variable, points).map_err(|e| CosimError::Config(e.to_string()))
 }
 
@@ -887,12 +910,15 @@ fn instantiate<'f>(
         .map(|s| s.resolve(fmu))
         .collect::<Result<Vec<_>, _>>()
         .map_err(CosimError::Setting)?;
-    let mut instance = fmu
-        .instantiate(&part.name, true)
-        .map_err(|error| CosimError::Fmu {
-            component: format!("component '{}'", part.name),
-            error,
-        })?;
+    let instance = if part.model_exchange {
+        fmu.instantiate_model_exchange(&part.name, true)
+    } else {
+        fmu.instantiate(&part.name, true)
+    };
+    let mut instance = instance.map_err(|error| CosimError::Fmu {
+        component: format!("component '{}'", part.name),
+        error,
+    })?;
     let fmi = |action: String| {
         let name = part.name.clone();
         move |error| CosimError::Fmi {
@@ -945,6 +971,76 @@ fn columns(parts: &[Part]) -> Vec<Column> {
         .collect()
 }
 
+/// Sets `port` of `instance` to `value` (with a Real input's first derivative `slope`).
+fn set_value(
+    instance: &mut Instance,
+    port: &Port,
+    value: f64,
+    slope: Option<f64>,
+) -> Result<Status, FmiError> {
+    let vr = [port.vr];
+    match port.ty {
+        VarType::Real => instance.set_real(&vr, &[value]).and_then(|s| match slope {
+            Some(d) => instance.set_real_input_derivatives(&vr, &[1], &[d]),
+            None => Ok(s),
+        }),
+        // Integer values travel as f64, which holds every i32 exactly.
+        VarType::Integer | VarType::Enumeration => {
+            instance.set_integer(&vr, &[value.round() as i32])
+        }
+        VarType::Boolean => instance.set_boolean(&vr, &[value != 0.0]),
+        VarType::String => Ok(Status::Ok),
+    }
+}
+
+/// The Model Exchange settings of `config`, checked; refused when no component runs
+/// Model Exchange, naming the option.
+fn tolerances(config: &CosimConfig, parts: &[Part]) -> Result<Tolerances, CosimError> {
+    let options = [
+        ("--relative-tolerance", config.relative_tolerance),
+        ("--absolute-tolerance", config.absolute_tolerance),
+        ("--max-step", config.max_step),
+    ];
+    if !parts.iter().any(|p| p.model_exchange) {
+        if let Some((option, _)) = options.iter().find(|(_, v)| v.is_some()) {
+            return Err(CosimError::Config(format!(
+                "{option} is for Model Exchange components (implementation=\"ModelExchange\" \
+                 in the SSD); every component of this system steps its Co-Simulation interface"
+            )));
+        }
+    }
+    me::from_options(
+        config.relative_tolerance,
+        config.absolute_tolerance,
+        config.max_step,
+    )
+    .map_err(CosimError::Config)
+}
+
+/// Each component's interface and why, for the summary; a Model Exchange one with its
+/// solver, events and CVODE steps.
+fn interfaces(master: &Master) -> Vec<String> {
+    let (t0, stop) = (master.grid[0], master.grid[master.grid.len() - 1]);
+    (master.parts.iter().zip(&master.steppers))
+        .map(|(part, stepper)| match stepper {
+            Some(stepper) => {
+                let (events, steps) = stepper.counts();
+                format!(
+                    "component '{}': Model Exchange ({}): {}; {events} events, {steps} solver \
+                     steps",
+                    part.name,
+                    part.why,
+                    me::describe(&master.tolerances, t0, stop)
+                )
+            }
+            None => format!(
+                "component '{}': Co-Simulation ({}): the FMU's own solver",
+                part.name, part.why
+            ),
+        })
+        .collect()
+}
+
 /// The instances and the values the coupling carries.
 struct Master<'f> {
     parts: &'f [Part],
@@ -953,8 +1049,14 @@ struct Master<'f> {
     /// component at every step grew with components × connections).
     into: Vec<Vec<usize>>,
     instances: Vec<Instance<'f>>,
+    /// The CVODE event loop of each Model Exchange component.
+    steppers: Vec<Option<Stepper<'f>>>,
+    /// A Model Exchange component's inputs over the current step, and whether one of
+    /// its discrete inputs changed (an input event at the step's start).
+    held: Vec<(Vec<model_exchange::Held>, model_exchange::Due)>,
+    tolerances: Tolerances,
     scheme: Scheme,
-    grid: Vec<f64>,
+    grid: &'f [f64],
     /// The current value of every port, per component.
     values: Vec<Vec<f64>>,
     /// Each link's source value at the previous communication point (for extrapolation).
@@ -976,8 +1078,9 @@ impl<'f> Master<'f> {
         parts: &'f [Part],
         links: &'f [Link],
         config: &CosimConfig,
-        grid: Vec<f64>,
+        grid: &'f [f64],
     ) -> Result<Master<'f>, CosimError> {
+        let tolerances = tolerances(config, parts)?;
         let t0 = grid[0];
         let t_end = *grid.last().unwrap_or(&t0);
         let mut instances = Vec::with_capacity(parts.len());
@@ -1000,6 +1103,9 @@ impl<'f> Master<'f> {
             at_t: vec![0.0; links.len()],
             previous_time: None,
             instances,
+            steppers: parts.iter().map(|_| None).collect(),
+            held: vec![(Vec::new(), model_exchange::Due::default()); parts.len()],
+            tolerances,
             scheme: config.scheme,
             grid,
             time: Vec::new(),
@@ -1050,6 +1156,7 @@ impl<'f> Master<'f> {
                 })
             })?;
         }
+        self.start_model_exchange()?;
         let fed: HashSet<(usize, usize)> = self.links.iter().map(|l| l.to).collect();
         for c in 0..self.parts.len() {
             self.read_outputs(c, t0)?;
@@ -1111,7 +1218,7 @@ impl<'f> Master<'f> {
                     };
                     (self.at_t[l], slope)
                 };
-                self.set_port(link.to.0, link.to.1, value, slope, t)?;
+                self.feed(link.to, value, slope, t)?;
             }
             if self.scheme == Scheme::GaussSeidel {
                 self.do_step(c, t, h)?;
@@ -1141,6 +1248,9 @@ impl<'f> Master<'f> {
     }
 
     fn do_step(&mut self, c: usize, t: f64, h: f64) -> Result<(), Stop> {
+        if self.parts[c].model_exchange {
+            return self.integrate(c, t, h);
+        }
         let result = self.instances[c].do_step(t, h);
         self.collect(c, t + h);
         match result {
@@ -1218,20 +1328,7 @@ impl<'f> Master<'f> {
         t: f64,
     ) -> Result<(), Stop> {
         let port = &self.parts[c].ports[p];
-        let instance = &mut self.instances[c];
-        let vr = [port.vr];
-        let result = match port.ty {
-            VarType::Real => instance.set_real(&vr, &[value]).and_then(|s| match slope {
-                Some(d) => instance.set_real_input_derivatives(&vr, &[1], &[d]),
-                None => Ok(s),
-            }),
-            // Integer values travel as f64, which holds every i32 exactly.
-            VarType::Integer | VarType::Enumeration => {
-                instance.set_integer(&vr, &[value.round() as i32])
-            }
-            VarType::Boolean => instance.set_boolean(&vr, &[value != 0.0]),
-            VarType::String => Ok(Status::Ok),
-        };
+        let result = set_value(&mut self.instances[c], port, value, slope);
         self.fmi(c, result, || {
             format!("setting {} = {value} at t = {t} s", port.name)
         })

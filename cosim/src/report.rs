@@ -148,6 +148,9 @@ pub fn summary_text(result: &CosimResult) -> String {
         },
         result.order.join(" → ")
     );
+    for line in &result.interfaces {
+        let _ = writeln!(s, "{line}");
+    }
     let (t0, t1) = (
         result.time.first().copied().unwrap_or(0.0),
         result.time.last().copied().unwrap_or(0.0),
@@ -226,6 +229,7 @@ mod tests {
             scheme: Default::default(),
             input_derivatives: false,
             order: vec!["a".into(), "a.b".into()],
+            interfaces: Vec::new(),
             step: 1.0,
             time: vec![0.0, 1.0],
             columns: vec![column("a", "x"), column("a.b", "y")],

@@ -16,13 +16,14 @@ pub fn isclose(a: f64, b: f64) -> bool {
     a == b || (a - b).abs() <= 1e-9 * a.abs().max(b.abs())
 }
 
-/// The FMU can take communication steps of different sizes.
+/// The FMU can take communication steps of different sizes: its Co-Simulation says so,
+/// or it has none (a Model Exchange-only FMU is integrated by the master, which takes
+/// any step; fmpy's Model Exchange loop ends at the stop time too).
 pub fn variable_steps(fmu: &Fmu) -> bool {
-    fmu.description()
-        .co_simulation
-        .as_ref()
-        .and_then(|cs| cs.can_handle_variable_communication_step_size)
-        .unwrap_or(false)
+    match &fmu.description().co_simulation {
+        Some(cs) => cs.can_handle_variable_communication_step_size == Some(true),
+        None => true,
+    }
 }
 
 /// An upper bound on the points of [`fmpy_grid`], for the memory check (as f64: a

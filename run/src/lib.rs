@@ -406,24 +406,12 @@ fn simulate_interface(
             Ok(trajectory)
         }
         Interface::ModelExchange => {
-            let defaults = crate::importer::model_exchange::Tolerances::default();
-            let tolerances = crate::importer::model_exchange::Tolerances {
-                relative: config.relative_tolerance.unwrap_or(defaults.relative),
-                absolute: config.absolute_tolerance,
-                max_step: config.max_step,
-            };
-            let named =
-                |option: &str, message: String| RunError::Config(format!("{option}: {message}"));
-            for (option, value) in options.iter().filter_map(|(o, v)| Some((o, (*v)?))) {
-                let mut alone = crate::importer::model_exchange::Tolerances::default();
-                match *option {
-                    "--relative-tolerance" => alone.relative = value,
-                    "--absolute-tolerance" => alone.absolute = Some(value),
-                    _ => alone.max_step = Some(value),
-                }
-                crate::importer::model_exchange::check_tolerances(&alone)
-                    .map_err(|m| named(option, m))?;
-            }
+            let tolerances = crate::importer::model_exchange::from_options(
+                config.relative_tolerance,
+                config.absolute_tolerance,
+                config.max_step,
+            )
+            .map_err(RunError::Config)?;
             simulate_model_exchange(fmu, inputs, &config.settings, &tolerances, why)
         }
     }

@@ -117,19 +117,8 @@ fn run_error(failure: Failure<RunError>) -> RunError {
 
 /// The summary's line for a Model Exchange run.
 fn interface_text(tolerances: &Tolerances, why: &str, stop: f64, t0: f64) -> String {
-    let absolute = match tolerances.absolute {
-        Some(a) => format!("{a:e} for every state"),
-        None => "relative × each state's nominal".into(),
-    };
-    let max_step = match tolerances.max_step {
-        Some(h) => format!("{h} s"),
-        None => format!("{} s (a fiftieth of the run)", (stop - t0) / 50.0),
-    };
-    format!(
-        "Model Exchange ({why}): CVODE (SUNDIALS 7, BDF, dense Newton) as fmpy runs it, \
-         relative tolerance {:e}, absolute {absolute}, max step {max_step}",
-        tolerances.relative
-    )
+    let solver = model_exchange::describe(tolerances, t0, stop);
+    format!("Model Exchange ({why}): {solver}")
 }
 
 /// Runs `fmu`'s Model Exchange interface through `inputs` with `settings` applied before
@@ -157,10 +146,7 @@ pub fn simulate_model_exchange(
     messages.collect(&instance, t0);
     let parameters = readout.parameters(&mut instance, t0)?;
 
-    let sizes = (
-        description.model_structure.derivatives.len(),
-        description.number_of_event_indicators.unwrap_or(0) as usize,
-    );
+    let sizes = model_exchange::sizes(description);
     let mut recorder = Recorder {
         feeder: &mut feeder,
         readout: &mut readout,

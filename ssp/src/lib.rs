@@ -30,7 +30,7 @@ pub mod units;
 pub mod xml;
 
 pub use ssd::{
-    Component, Connection, Connector, ConnectorKind, DefaultExperiment, Endpoint,
+    Component, Connection, Connector, ConnectorKind, DefaultExperiment, Endpoint, Implementation,
     LinearTransformation, Parameter, ParameterBinding, ParameterValue, System, SystemStructure,
 };
 

@@ -52,8 +52,33 @@ pub struct Component {
     pub connectors: Vec<Connector>,
     /// The component's own bindings (names are its variables).
     pub bindings: Vec<ParameterBinding>,
+    /// `@implementation`: which of the FMU's interfaces the master uses.
+    pub implementation: Implementation,
     /// Where it is declared: `<ssd>:<line>`.
     pub origin: (String, usize),
+}
+
+/// `ssd:Component/@implementation` (SSP 1.0).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Implementation {
+    /// `any` (the default): the master's choice.
+    #[default]
+    Any,
+    /// `ModelExchange`: the master integrates the FMU.
+    ModelExchange,
+    /// `CoSimulation`: the FMU steps itself.
+    CoSimulation,
+}
+
+impl Implementation {
+    /// The attribute's value.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Implementation::Any => "any",
+            Implementation::ModelExchange => "ModelExchange",
+            Implementation::CoSimulation => "CoSimulation",
+        }
+    }
 }
 
 /// `ssd:Connector`: a variable of a component the SSD exposes.
@@ -408,19 +433,22 @@ fn read_component(element: &Element, file: &str, load: Load) -> Result<Component
             ),
         ));
     }
-    if let Some(implementation) = element.attribute("implementation") {
-        if !matches!(implementation, "any" | "CoSimulation") {
+    let implementation = match element.attribute("implementation") {
+        None | Some("any") => Implementation::Any,
+        Some("ModelExchange") => Implementation::ModelExchange,
+        Some("CoSimulation") => Implementation::CoSimulation,
+        Some(other) => {
             return Err(SspError::at(
                 file,
                 element.line,
                 format!(
-                    "<{}> name=\"{name}\" implementation=\"{implementation}\": this master \
-                     runs FMUs in Co-Simulation only",
+                    "<{}> name=\"{name}\" implementation=\"{other}\": SSP 1.0 knows \
+                     any, ModelExchange and CoSimulation",
                     element.written
                 ),
-            ));
+            ))
         }
-    }
+    };
     let mut connectors: Vec<Connector> = Vec::new();
     let mut names: BTreeSet<String> = BTreeSet::new();
     if let Some(list) = element.child(SSD, "Connectors") {
@@ -441,6 +469,7 @@ fn read_component(element: &Element, file: &str, load: Load) -> Result<Component
     }
     Ok(Component {
         bindings: read_bindings(element, file, load)?,
+        implementation,
         name,
         source,
         connectors,

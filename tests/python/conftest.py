@@ -83,3 +83,20 @@ def max_relative_error(actual, expected):
     actual, expected = np.asarray(actual), np.asarray(expected)
     scale = np.ptp(expected) or np.max(np.abs(expected)) or 1.0
     return float(np.max(np.abs(actual - expected)) / scale)
+
+
+def without_co_simulation(fmu, target):
+    """`fmu` copied to `target` with its <CoSimulation> element removed (which fmpy
+    validate accepts): a Model Exchange-only FMU."""
+    import zipfile
+    with zipfile.ZipFile(fmu) as source, zipfile.ZipFile(target, "w") as out:
+        for item in source.infolist():
+            data = source.read(item.filename)
+            if item.filename == "modelDescription.xml":
+                text = data.decode()
+                start = text.index("<CoSimulation")
+                close = text.find("</CoSimulation>", start)
+                end = close + len("</CoSimulation>") if close >= 0 else text.index("/>", start) + 2
+                data = (text[:start] + text[end:]).encode()
+            out.writestr(item, data)
+    return target

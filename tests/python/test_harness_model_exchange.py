@@ -11,13 +11,12 @@ events.csv, so merging the two gives fmpy's rows.
 import csv
 import math
 import subprocess
-import zipfile
 
 import numpy as np
 import pytest
 from fmpy import simulate_fmu
 
-from conftest import max_relative_error
+from conftest import max_relative_error, without_co_simulation
 from test_reference_fmus import CASES, reference_fmus  # noqa: F401 (the fixture)
 
 
@@ -110,16 +109,7 @@ def test_model_exchange_is_the_default_without_co_simulation(harness, fmu_path, 
     runs its Model Exchange interface, and says so; its ankle moment is the one of the
     Co-Simulation run of the same trial (algebraic in the inputs: to 1e-12 of its range);
     the muscle's states agree to the Co-Simulation integrator's error."""
-    me_only = tmp_path / "AchillesME.fmu"
-    with zipfile.ZipFile(fmu_path) as source, zipfile.ZipFile(me_only, "w") as target:
-        for item in source.infolist():
-            data = source.read(item.filename)
-            if item.filename == "modelDescription.xml":
-                text = data.decode()
-                start = text.index("<CoSimulation ")
-                end = text.index("/>", start) + 2
-                data = (text[:start] + text[end:]).encode()
-            target.writestr(item, data)
+    me_only = without_co_simulation(fmu_path, tmp_path / "AchillesME.fmu")
     me = run(harness, me_only, tmp_path / "me")
     assert "stepped  Model Exchange (the FMU has no <CoSimulation>)" in me.stdout
     cs = run(harness, fmu_path, tmp_path / "cs")
@@ -161,3 +151,45 @@ def test_stair_terminates_in_model_exchange(reference_fmus, harness, tmp_path):
     assert "the FMU ended the simulation at t = 9 s" in result.stderr
     _, events = read(tmp_path / "events.csv")
     assert events[-1, 0] == 9.0 and events[-1, -1] == 0.0
+
+
+def test_a_model_exchange_only_fmu_runs_to_a_stop_time_off_the_grid(reference_fmus, harness,
+                                                                  tmp_path):
+    """Dahlquist without <CoSimulation> (so without canHandleVariableCommunicationStep
+    Size): fmpy's Model Exchange loop goes on to the stop time, 1.05 s; so does the
+    harness (its grid ended at 1.0 s, a row short)."""
+    fmu = without_co_simulation(reference_fmus["Dahlquist"], tmp_path / "Dahlquist.fmu")
+    run(harness, fmu, tmp_path / "out", "--stop-time", "1.05", "--step", "0.1")
+    theirs = simulate_fmu(str(fmu), fmi_type="ModelExchange", stop_time=1.05,
+                          output_interval=0.1)
+    assert theirs["time"][-1] == 1.05
+    assert_same_as_fmpy(tmp_path / "out", theirs, "Dahlquist ME-only to 1.05 s")
+
+
+def test_a_discrete_input_that_changes_is_an_event_as_in_fmpy(reference_fmus, harness,
+                                                             tmp_path):
+    """Feedthrough in Model Exchange with an input CSV whose Int32 and Boolean inputs
+    change at grid times: each change is an input event there (the outputs before it and
+    after it recorded), as fmpy's simulate_fmu with the same input gives them."""
+    fmu = reference_fmus["Feedthrough"]
+    signals = tmp_path / "inputs.csv"
+    signals.write_text("time,Int32_input,Boolean_input,Float64_continuous_input\n"
+                       "0,0,0,0\n0.5,1,0,0.5\n1,1,1,1\n1.5,3,1,1.5\n2,3,1,2\n")
+    run(harness, fmu, tmp_path / "out", "--interface", "model-exchange", "--input",
+        str(signals), "--step", "0.25")
+    names, ours = merged_rows(tmp_path / "out")
+    table = np.genfromtxt(signals, delimiter=",", names=True)
+    types = [("time", float), ("Int32_input", np.int32), ("Boolean_input", bool),
+             ("Float64_continuous_input", float)]
+    inputs = np.array([tuple(row) for row in table], dtype=types)
+    outputs = ["Int32_output", "Boolean_output", "Float64_continuous_output"]
+    theirs = simulate_fmu(fmu, fmi_type="ModelExchange", stop_time=2.0, output_interval=0.25,
+                          input=inputs, output=outputs)
+    # 9 grid points and, at 0.5, 1.0 and 1.5 s, the row before each event.
+    assert len(ours) == len(theirs) == 12, (len(ours), len(theirs))
+    np.testing.assert_array_equal(ours[:, names.index("time")], theirs["time"])
+    for name in outputs:
+        np.testing.assert_array_equal(ours[:, names.index(name)],
+                                      theirs[name].astype(float), err_msg=name)
+    int32 = ours[:, names.index("Int32_output")]
+    assert list(int32) == [0, 0, 0, 1, 1, 1, 1, 1, 1, 3, 3, 3]

@@ -181,6 +181,14 @@ impl Cvode {
         Ok(Reached { time, root })
     }
 
+    /// Makes the next [`Cvode::advance`] stop at `t` rather than step past it
+    /// (`CVodeSetStopTime`): beyond it the equations' inputs are not known yet.
+    pub(super) fn stop_at(&mut self, t: f64) -> Result<(), String> {
+        // SAFETY: the memory is live.
+        let flag = unsafe { sun::CVodeSetStopTime(self.memory, t) };
+        self.call(flag, "CVodeSetStopTime")
+    }
+
     /// The state CVODE reached.
     pub(super) fn state(&self) -> &[f64] {
         // SAFETY: `y` is a live serial vector of its length.

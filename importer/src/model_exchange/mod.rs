@@ -18,10 +18,12 @@
 //! every event off the grid, which are the rows fmpy's result holds.
 
 mod cvode;
+mod stepper;
 
 use crate::error::FmiError;
 use crate::Instance;
 use cvode::{Cvode, Setup, System};
+pub use stepper::Stepper;
 
 /// The solver's settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -111,6 +113,14 @@ pub struct Outcome {
 /// Python's `math.isclose(a, b)` (relative 1e-9), as fmpy's loop compares times.
 fn isclose(a: f64, b: f64) -> bool {
     a == b || (a - b).abs() <= 1e-9 * a.abs().max(b.abs())
+}
+
+/// Where [`Run::advance`] ended.
+enum Advanced {
+    /// The next grid point, at this time.
+    Reached(f64),
+    /// The FMU ended the run at this time, for this reason.
+    Terminated(f64, &'static str),
 }
 
 /// The event iteration's result: `terminateSimulation`, the next time event, and whether
@@ -227,6 +237,75 @@ pub fn check_tolerances(tolerances: &Tolerances) -> Result<(), String> {
     Ok(())
 }
 
+/// The settings of the options `--relative-tolerance`, `--absolute-tolerance` and
+/// `--max-step` (fmpy's defaults for those not given), each checked: the message names
+/// the option and its value.
+pub fn from_options(
+    relative: Option<f64>,
+    absolute: Option<f64>,
+    max_step: Option<f64>,
+) -> Result<Tolerances, String> {
+    let defaults = Tolerances::default();
+    let checks = [
+        (
+            "--relative-tolerance",
+            relative.map(|r| Tolerances {
+                relative: r,
+                ..defaults
+            }),
+        ),
+        (
+            "--absolute-tolerance",
+            absolute.map(|a| Tolerances {
+                absolute: Some(a),
+                ..defaults
+            }),
+        ),
+        (
+            "--max-step",
+            max_step.map(|h| Tolerances {
+                max_step: Some(h),
+                ..defaults
+            }),
+        ),
+    ];
+    for (option, alone) in checks.iter().filter_map(|(o, t)| Some((o, (*t)?))) {
+        check_tolerances(&alone).map_err(|m| format!("{option}: {m}"))?;
+    }
+    Ok(Tolerances {
+        relative: relative.unwrap_or(defaults.relative),
+        absolute,
+        max_step,
+    })
+}
+
+/// The solver and its settings in words, for a summary (`t0`, `stop`: the run's start and
+/// stop times, s, which give the default largest step).
+pub fn describe(tolerances: &Tolerances, t0: f64, stop: f64) -> String {
+    let absolute = match tolerances.absolute {
+        Some(a) => format!("{a:e} for every state"),
+        None => "relative × each state's nominal".into(),
+    };
+    let max_step = match tolerances.max_step {
+        Some(h) => format!("{h} s"),
+        None => format!("{} s (a fiftieth of the run)", (stop - t0) / 50.0),
+    };
+    format!(
+        "CVODE (SUNDIALS 7, BDF, dense Newton) as fmpy runs it, relative tolerance {:e}, \
+         absolute {absolute}, max step {max_step}",
+        tolerances.relative
+    )
+}
+
+/// The model description's numbers of continuous states and of event indicators, as
+/// [`simulate`] and [`Stepper::start`] take them.
+pub fn sizes(description: &model_description::ModelDescription) -> (usize, usize) {
+    (
+        description.model_structure.derivatives.len(),
+        description.number_of_event_indicators.unwrap_or(0) as usize,
+    )
+}
+
 /// Runs the initialized Model Exchange `instance` (in event mode, after
 /// `fmi2ExitInitializationMode`) over `grid` (increasing, at least two points) with
 /// `tolerances`; `sizes` are the model description's numbers of continuous states and
@@ -238,6 +317,16 @@ pub fn simulate<M: Master>(
     sizes: (usize, usize),
     master: &mut M,
 ) -> Result<Outcome, Failure<M::Error>> {
+    begin(instance, grid, tolerances, sizes)?.loop_over(instance, master)
+}
+
+/// The initial event iteration, continuous-time mode and CVODE set up over `grid`.
+fn begin<'g, E>(
+    instance: &mut Instance,
+    grid: &'g [f64],
+    tolerances: &Tolerances,
+    sizes: (usize, usize),
+) -> Result<Run<'g>, Failure<E>> {
     let t0 = grid.first().copied().unwrap_or(0.0);
     let solver_error = |time: f64| move |message: String| Failure::Solver { time, message };
     if grid.len() < 2 {
@@ -256,7 +345,7 @@ pub fn simulate<M: Master>(
         .map_err(|error| Failure::Fmi { time: t0, error })?;
     let mut run = Run::start(instance, grid, tolerances, sizes)?;
     run.next_event = init.next_event;
-    run.loop_over(instance, master)
+    Ok(run)
 }
 
 /// The state of the event loop between CVODE calls.
@@ -273,6 +362,9 @@ struct Run<'g> {
     /// The grid point whose discrete inputs the event being handled sets.
     input_event: Option<usize>,
     events: usize,
+    /// CVODE stops at each grid point instead of stepping past it (a [`Stepper`]'s
+    /// master knows the inputs of one macro step at a time).
+    stop_at_grid: bool,
 }
 
 impl<'g> Run<'g> {
@@ -319,6 +411,7 @@ impl<'g> Run<'g> {
             next_event: None,
             input_event: None,
             events: 0,
+            stop_at_grid: false,
         })
     }
 }
@@ -341,43 +434,52 @@ fn absolute_tolerances(
 }
 
 impl Run<'_> {
-    /// fmpy's `while True` loop, from the start time to the stop time.
+    /// fmpy's `while True` loop, from the start time to the stop time: the grid points
+    /// recorded, each interval advanced with its events.
     fn loop_over<M: Master>(
         &mut self,
         instance: &mut Instance,
         master: &mut M,
     ) -> Result<Outcome, Failure<M::Error>> {
         let grid = self.grid;
-        let stop = grid[grid.len() - 1];
-        let (mut time, mut k, mut recorded) = (grid[0], 0usize, 0usize);
-        loop {
-            let interval = k.min(grid.len() - 2);
+        let mut time = grid[0];
+        for k in 0..grid.len() {
             master
-                .set_inputs(instance, time, interval)
+                .set_inputs(instance, time, k.min(grid.len() - 2))
                 .map_err(Failure::Master)?;
-            // Every row fmpy records at the top of its loop: a grid point, or the
-            // point just after an event.
-            let point = if isclose(time, grid[k]) && recorded == k {
-                recorded += 1;
-                Point::Grid(k)
-            } else {
-                Point::AfterEvent
-            };
             master
-                .record(instance, time, point)
+                .record(instance, time, Point::Grid(k))
                 .map_err(Failure::Master)?;
-            if time > stop || isclose(time, stop) || k + 1 >= grid.len() {
-                return Ok(self.outcome(recorded, None));
+            if k + 1 >= grid.len() {
+                break;
             }
+            match self.advance(instance, master, time, k)? {
+                Advanced::Reached(t) => time = t,
+                Advanced::Terminated(at, reason) => {
+                    return Ok(self.outcome(k + 1, Some((at, reason))))
+                }
+            }
+        }
+        Ok(self.outcome(grid.len(), None))
+    }
+
+    /// From `time` in interval `k` to grid point `k + 1`: CVODE's steps to it, to each
+    /// time event and root on the way, the step events, and each event handled (the
+    /// outputs recorded just before it, and just after it when it is off the grid).
+    fn advance<M: Master>(
+        &mut self,
+        instance: &mut Instance,
+        master: &mut M,
+        mut time: f64,
+        k: usize,
+    ) -> Result<Advanced, Failure<M::Error>> {
+        loop {
             let (reached, event) = self.step(instance, master, time, k)?;
             time = reached;
-            if isclose(time, grid[k + 1]) {
-                k += 1;
-            }
             let (step_event, terminate) = self.completed_step(instance, time)?;
             if terminate {
                 let reason = "fmi2CompletedIntegratorStep set terminateSimulation";
-                return Ok(self.outcome(recorded, Some((time, reason))));
+                return Ok(Advanced::Terminated(time, reason));
             }
             if event || step_event {
                 master
@@ -385,9 +487,18 @@ impl Run<'_> {
                     .map_err(Failure::Master)?;
                 if self.handle_event(instance, master, time)? {
                     let reason = "fmi2NewDiscreteStates set terminateSimulation";
-                    return Ok(self.outcome(recorded, Some((time, reason))));
+                    return Ok(Advanced::Terminated(time, reason));
                 }
             }
+            if isclose(time, self.grid[k + 1]) {
+                return Ok(Advanced::Reached(time));
+            }
+            master
+                .set_inputs(instance, time, k)
+                .map_err(Failure::Master)?;
+            master
+                .record(instance, time, Point::AfterEvent)
+                .map_err(Failure::Master)?;
         }
     }
 
@@ -417,6 +528,11 @@ impl Run<'_> {
             k,
             failure: None,
         };
+        if self.stop_at_grid {
+            self.cvode
+                .stop_at(next)
+                .map_err(|message| Failure::Solver { time, message })?;
+        }
         let reached = self.cvode.advance(&mut equations, next);
         if let Some(failure) = equations.failure.take() {
             return Err(failure);
