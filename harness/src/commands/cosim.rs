@@ -35,17 +35,8 @@ pub struct CosimArgs {
     /// Refuse a run that would hold more than this many MB (time base, connector values).
     #[arg(long, value_name = "MB", default_value_t = MAX_MEMORY_BYTES >> 20)]
     max_memory: u64,
-    /// Model Exchange components: CVODE's relative tolerance [default: 1e-5, as fmpy]
-    #[arg(long, value_name = "X")]
-    relative_tolerance: Option<f64>,
-    /// Model Exchange components: one absolute tolerance for every state [default: the
-    /// relative tolerance times each state's nominal, as fmpy]
-    #[arg(long, value_name = "X")]
-    absolute_tolerance: Option<f64>,
-    /// Model Exchange components: the solver's largest step in s [default: a fiftieth of
-    /// the run, as fmpy]
-    #[arg(long, value_name = "S")]
-    max_step: Option<f64>,
+    #[command(flatten)]
+    solver: super::SolverArgs,
 }
 
 /// `--scheme`, [`Scheme`]'s values (the library knows no clap).
@@ -83,9 +74,9 @@ pub fn run(args: CosimArgs) -> Result<ExitCode, String> {
         input_derivatives: args.input_derivatives == InputDerivatives::Auto,
         out: Some(args.output),
         max_memory: megabytes(args.max_memory)?,
-        relative_tolerance: args.relative_tolerance,
-        absolute_tolerance: args.absolute_tolerance,
-        max_step: args.max_step,
+        relative_tolerance: args.solver.relative_tolerance,
+        absolute_tolerance: args.solver.absolute_tolerance,
+        max_step: args.solver.max_step,
         ..CosimConfig::new(args.system)
     };
     let result = cosimulate(&config).map_err(|e| e.to_string())?;

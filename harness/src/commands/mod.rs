@@ -49,3 +49,18 @@ fn megabytes(max_memory: u64) -> Result<u64, String> {
 fn progress() -> bool {
     std::io::IsTerminal::is_terminal(&std::io::stderr())
 }
+
+/// The Model Exchange solver's options of `harness run` and `harness cosim`.
+#[derive(clap::Args, Default)]
+pub struct SolverArgs {
+    /// Model Exchange: CVODE's relative tolerance [default: 1e-5, as fmpy]
+    #[arg(long, value_name = "X")]
+    pub relative_tolerance: Option<f64>,
+    /// Model Exchange: one absolute tolerance for every state [default: the relative
+    /// tolerance times each state's nominal, as fmpy]
+    #[arg(long, value_name = "X")]
+    pub absolute_tolerance: Option<f64>,
+    /// Model Exchange: the solver's largest step in s [default: a fiftieth of the run, as fmpy]
+    #[arg(long, value_name = "S")]
+    pub max_step: Option<f64>,
+}

@@ -62,16 +62,8 @@ pub struct RunArgs {
     /// when the FMU has it, else model-exchange]
     #[arg(long, value_name = "INTERFACE")]
     interface: Option<String>,
-    /// Model Exchange: CVODE's relative tolerance [default: 1e-5, as fmpy]
-    #[arg(long, value_name = "X")]
-    relative_tolerance: Option<f64>,
-    /// Model Exchange: one absolute tolerance for every state [default: the relative
-    /// tolerance times each state's nominal, as fmpy]
-    #[arg(long, value_name = "X")]
-    absolute_tolerance: Option<f64>,
-    /// Model Exchange: the solver's largest step in s [default: a fiftieth of the run, as fmpy]
-    #[arg(long, value_name = "S")]
-    max_step: Option<f64>,
+    #[command(flatten)]
+    solver: super::SolverArgs,
     /// Exit with code 3 if the FMU sent any warning or error message.
     #[arg(long)]
     strict: bool,
@@ -186,9 +178,15 @@ fn c3d_run(args: RunArgs) -> Result<ExitCode, String> {
         ("--tolerance-max", args.tolerance_max.is_some()),
         ("--step", args.step.is_some()),
         ("--interface", args.interface.is_some()),
-        ("--relative-tolerance", args.relative_tolerance.is_some()),
-        ("--absolute-tolerance", args.absolute_tolerance.is_some()),
-        ("--max-step", args.max_step.is_some()),
+        (
+            "--relative-tolerance",
+            args.solver.relative_tolerance.is_some(),
+        ),
+        (
+            "--absolute-tolerance",
+            args.solver.absolute_tolerance.is_some(),
+        ),
+        ("--max-step", args.solver.max_step.is_some()),
     ];
     if let Some((option, _)) = unused.iter().find(|(_, given)| *given) {
         return Err(format!(
@@ -262,9 +260,9 @@ fn config(args: RunArgs, fmu: PathBuf, built_in: bool) -> Result<RunConfig, Stri
         .as_deref()
         .map(harness::run::Interface::parse)
         .transpose()?;
-    config.relative_tolerance = args.relative_tolerance;
-    config.absolute_tolerance = args.absolute_tolerance;
-    config.max_step = args.max_step;
+    config.relative_tolerance = args.solver.relative_tolerance;
+    config.absolute_tolerance = args.solver.absolute_tolerance;
+    config.max_step = args.solver.max_step;
     config.max_memory = megabytes(args.max_memory)?;
     config.progress = progress();
     Ok(config)
