@@ -38,6 +38,8 @@ pub struct CosimArgs {
     /// Refuse a run that would hold more than this many MB (time base, connector values).
     #[arg(long, value_name = "MB", default_value_t = MAX_MEMORY_BYTES >> 20)]
     max_memory: u64,
+    #[command(flatten)]
+    solver: super::SolverArgs,
 }
 
 /// `--scheme`, [`Scheme`]'s values (the library knows no clap).
@@ -76,6 +78,9 @@ pub fn run(args: CosimArgs) -> Result<ExitCode, String> {
         out: Some(args.output),
         plots: args.plots,
         max_memory: megabytes(args.max_memory)?,
+        relative_tolerance: args.solver.relative_tolerance,
+        absolute_tolerance: args.solver.absolute_tolerance,
+        max_step: args.solver.max_step,
         ..CosimConfig::new(args.system)
     };
     let result = cosimulate(&config).map_err(|e| e.to_string())?;
