@@ -108,15 +108,29 @@ pub fn open(path: &Path) -> Result<File, InputError> {
 
 /// The bytes of the regular file `path`, at most `limit`.
 pub fn read(path: &Path, limit: Limit) -> Result<Vec<u8>, InputError> {
+    let mut bytes = Vec::new();
+    read_into(path, limit, &mut bytes)?;
+    Ok(bytes)
+}
+
+/// [`read`] into `bytes` (cleared first): a caller reading many files reuses one buffer.
+pub fn read_into(path: &Path, limit: Limit, bytes: &mut Vec<u8>) -> Result<(), InputError> {
     let file = open(path)?;
+    bytes.clear();
     // An honest length over the limit is refused without reading (a sparse file costs
     // nothing to make); the bytes read are counted all the same.
     if let Ok(metadata) = file.metadata() {
         if metadata.len() > limit.bytes {
             return Err(too_large(path, limit, Some(metadata.len())));
         }
+        // one allocation, not a doubling per read (bounded by the limit just checked)
+        bytes.reserve(
+            usize::try_from(metadata.len())
+                .unwrap_or(0)
+                .saturating_add(1),
+        );
     }
-    read_bounded(file, path, limit)
+    read_bounded_into(file, path, limit, bytes)
 }
 
 /// The UTF-8 text of the regular file `path`, at most `limit` bytes; invalid UTF-8 is an
@@ -129,14 +143,27 @@ pub fn read_text(path: &Path, limit: Limit) -> Result<String, InputError> {
 /// as it yields more than `limit` bytes — whatever size it declared.
 pub fn read_bounded(reader: impl Read, path: &Path, limit: Limit) -> Result<Vec<u8>, InputError> {
     let mut bytes = Vec::new();
+    read_bounded_into(reader, path, limit, &mut bytes)?;
+    Ok(bytes)
+}
+
+/// [`read_bounded`] appended to `bytes`, which holds what was read (the limit counts these
+/// bytes only).
+pub fn read_bounded_into(
+    reader: impl Read,
+    path: &Path,
+    limit: Limit,
+    bytes: &mut Vec<u8>,
+) -> Result<(), InputError> {
+    let before = bytes.len();
     reader
         .take(limit.bytes.saturating_add(1))
-        .read_to_end(&mut bytes)
+        .read_to_end(bytes)
         .map_err(|e| InputError::new(path, format!("cannot read: {e}")))?;
-    if bytes.len() as u64 > limit.bytes {
+    if (bytes.len() - before) as u64 > limit.bytes {
         return Err(too_large(path, limit, None));
     }
-    Ok(bytes)
+    Ok(())
 }
 
 /// `bytes` as text; an error names the line of the first invalid UTF-8 byte.

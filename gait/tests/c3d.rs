@@ -4,7 +4,9 @@
 //! and the parameter named; a file over the size limit is refused before it is read; a TYPE 1
 //! plate made from the TYPE 2 one reads the same.
 
-use gait_data::c3d::{plates, C3d, PlateType, Processor, ReadOptions, Storage, Values};
+use gait_data::c3d::{
+    plates, AnalogChannels, C3d, PlateType, Processor, ReadOptions, Storage, Values,
+};
 use nalgebra::Vector3;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
@@ -444,4 +446,81 @@ fn a_zero_or_non_finite_channel_scale_is_refused_by_name() {
     let dir = tempfile::TempDir::new().unwrap();
     let e = gait_data::c3d::export::write_tables(&c3d, dir.path()).unwrap_err();
     assert!(e.contains("(analogs.csv): the scale is 0"), "{e}");
+}
+
+/// Read for its plates only (`harness run`/`batch` of a trial): every file's plates, points,
+/// events and the analogs' labels and scales are the full read's, bit for bit, and only
+/// the channels FORCE_PLATFORM:CHANNEL names are held (walk.c3d: 24 of 248); any other
+/// channel is refused by name, not read as empty or zero.
+#[test]
+fn a_read_for_the_plates_holds_their_channels_only_and_the_same_numbers() {
+    let plates_only = ReadOptions {
+        analogs: AnalogChannels::Plates,
+        ..ReadOptions::default()
+    };
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    for (name, bytes) in hostile_c3d::real_files() {
+        let all = read(&name);
+        let some = C3d::parse(&bytes, Path::new(&name), plates_only).unwrap();
+        let vectors = |v: &[Vector3<f64>]| {
+            v.iter()
+                .flat_map(|x| bits(x.as_slice()))
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(some.plates.len(), all.plates.len(), "{name}");
+        for (a, b) in some.plates.iter().zip(&all.plates) {
+            assert_eq!(a.channels, b.channels, "{name}");
+            for (x, y) in [
+                (&a.force, &b.force),
+                (&a.moment, &b.moment),
+                (&a.cop, &b.cop),
+            ] {
+                assert_eq!(vectors(x), vectors(y), "{name}");
+            }
+            assert_eq!(vectors(&a.free_moment), vectors(&b.free_moment), "{name}");
+        }
+        let xyz =
+            |p: &gait_data::c3d::Points| p.xyz.iter().flat_map(|x| bits(x)).collect::<Vec<_>>();
+        assert_eq!(xyz(&some.points), xyz(&all.points), "{name}");
+        assert_eq!(
+            bits(&some.points.residual),
+            bits(&all.points.residual),
+            "{name}"
+        );
+        assert_eq!(some.points.labels, all.points.labels, "{name}");
+        assert_eq!(some.events, all.events, "{name}");
+        assert_eq!(some.analogs.labels, all.analogs.labels, "{name}");
+        assert_eq!(
+            bits(&some.analogs.scales),
+            bits(&all.analogs.scales),
+            "{name}"
+        );
+        assert_eq!(some.analogs.samples(), all.analogs.samples(), "{name}");
+        let mut named: Vec<usize> = all.plates.iter().flat_map(|p| p.channels.clone()).collect();
+        named.sort_unstable();
+        named.dedup();
+        assert_eq!(some.analogs.stored, named, "{name}");
+        for &c in &named {
+            assert_eq!(
+                bits(&some.analogs.channel(c)),
+                bits(&all.analogs.channel(c)),
+                "{name}"
+            );
+        }
+        if name == "walk.c3d" {
+            assert_eq!((named.len(), all.analogs.labels.len()), (24, 248));
+        }
+    }
+    let walk = C3d::parse(file("walk.c3d"), Path::new("walk.c3d"), plates_only).unwrap();
+    let emg5 = hostile_c3d::walk_channel("Sensor 5.IM EMG5");
+    let e = walk.analog_channel(emg5, "an EMG channel").unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        format!(
+            "walk.c3d: channel {} 'Sensor 5.IM EMG5' (an EMG channel): not read (the file was \
+             read for its force plates' channels only)",
+            emg5 + 1
+        )
+    );
+    assert!(walk.analogs.channel(emg5).is_empty());
 }

@@ -46,7 +46,8 @@ pub fn write_csv_unknown(
     write_cells(path, "time", time, columns, blank)
 }
 
-/// The table of [`write_table`], the cells where `blank(column, row)` empty.
+/// The table of [`write_table`], the cells where `blank(column, row)` empty. The text is
+/// made in one buffer per thread, reused from table to table, and written at once.
 fn write_cells(
     path: &Path,
     first: &str,
@@ -54,7 +55,6 @@ fn write_cells(
     columns: &[(&str, &[f64])],
     blank: impl Fn(usize, usize) -> bool,
 ) -> Result<(), String> {
-    let err = |e: &dyn std::fmt::Display| format!("cannot write {}: {e}", path.display());
     if let Some((name, _)) = columns.iter().find(|(_, v)| v.len() != time.len()) {
         return Err(format!(
             "{}: column {name} does not have {} rows",
@@ -62,26 +62,148 @@ fn write_cells(
             time.len()
         ));
     }
-    let mut writer = csv::Writer::from_path(path).map_err(|e| err(&e))?;
-    let header: Vec<&str> = std::iter::once(first)
-        .chain(columns.iter().map(|(n, _)| *n))
-        .collect();
-    writer.write_record(&header).map_err(|e| err(&e))?;
-    let mut row = Vec::with_capacity(header.len());
-    for (i, t) in time.iter().enumerate() {
-        row.clear();
-        // {:?} prints the shortest text that reads back to the same f64.
-        row.push(format!("{t:?}"));
-        row.extend(columns.iter().enumerate().map(|(c, (_, v))| {
-            if blank(c, i) {
-                String::new()
-            } else {
-                format!("{:?}", v[i])
+    TABLE.with(|text| {
+        let mut text = text.borrow_mut();
+        text.clear();
+        header_row(&mut text, first, columns)
+            .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        for (i, &t) in time.iter().enumerate() {
+            push_f64(&mut text, t);
+            for (c, (_, v)) in columns.iter().enumerate() {
+                text.push(',');
+                if !blank(c, i) {
+                    push_f64(&mut text, v[i]);
+                }
             }
-        }));
-        writer.write_record(&row).map_err(|e| err(&e))?;
+            text.push('\n');
+        }
+        std::fs::write(path, text.as_bytes())
+            .map_err(|e| format!("cannot write {}: {e}", path.display()))
+    })
+}
+
+thread_local! {
+    /// The text of the table being written (results of a batch's trials: about 40 KB each).
+    static TABLE: std::cell::RefCell<String> = const { std::cell::RefCell::new(String::new()) };
+}
+
+/// Appends the header row, `first` then the columns' names, quoted where a name needs it
+/// by the `csv` crate (as every row was before).
+fn header_row(text: &mut String, first: &str, columns: &[(&str, &[f64])]) -> Result<(), String> {
+    let mut writer = csv::Writer::from_writer(Vec::new());
+    let names = std::iter::once(first).chain(columns.iter().map(|(n, _)| *n));
+    writer.write_record(names).map_err(|e| e.to_string())?;
+    let bytes = writer.into_inner().map_err(|e| e.to_string())?;
+    text.push_str(&String::from_utf8_lossy(&bytes));
+    Ok(())
+}
+
+/// Appends `x` exactly as `format!("{x:?}")` writes it: the shortest text that reads back
+/// to the same f64 (`0.1`, `1.0`, `1e-7`, `1.5e16`, `NaN`, `inf`, `-0.0`), several times
+/// faster. The digits are Ryū's (shortest, nearest) but where `x` lies exactly halfway
+/// between two shortest decimals (f32 samples often do: 512.58184814453125), which Rust
+/// rounds up and Ryū to even; the layout is Rust's, which differs from Ryū's only for
+/// 1e-5 ≤ |x| < 1e-4 (`1.23e-5`, Ryū `0.0000123`).
+pub fn push_f64(text: &mut String, x: f64) {
+    let mut buffer = ryu::Buffer::new();
+    let shown = buffer.format(x);
+    let (sign, unsigned) = shown.split_at(usize::from(shown.starts_with('-')));
+    if let Some((digits, kk)) = halfway_up(x, unsigned) {
+        text.push_str(sign);
+        push_layout(text, &digits.to_string(), kk);
+        return;
     }
-    writer.flush().map_err(|e| err(&e))
+    let Some(digits) = unsigned.strip_prefix("0.0000") else {
+        text.push_str(shown);
+        return;
+    };
+    text.push_str(sign);
+    text.push_str(&digits[..1]);
+    if digits.len() > 1 {
+        text.push('.');
+        text.push_str(&digits[1..]);
+    }
+    text.push_str("e-5");
+}
+
+/// The significant digits of Ryū's text of a finite non-negative number (its mantissa
+/// ends in no zero but its integer padding and `.0`).
+fn significant_digits(unsigned: &str) -> usize {
+    let mantissa = unsigned.split('e').next().unwrap_or_default().as_bytes();
+    let nonzero = |b: &u8| b.is_ascii_digit() && *b != b'0';
+    let (Some(first), Some(last)) = (
+        mantissa.iter().position(nonzero),
+        mantissa.iter().rposition(nonzero),
+    ) else {
+        return 0;
+    };
+    let point = mantissa[first..last].contains(&b'.');
+    last - first + 1 - usize::from(point)
+}
+
+/// When `x` is exactly halfway between the two decimals nearest it of as many digits as
+/// Ryū's text `shown` (unsigned) and Ryū took the lower, even one: Rust's, the upper, as (digits, kk) with
+/// x ≈ 0.digits × 10^kk. Halfway means x's exact decimal has one digit more, a 5; x is
+/// m·2^e, whose exact decimal is m·5^-e / 10^-e (e < 0) or m·2^e (e ≥ 0): only a few
+/// dozen exponents can be that short.
+fn halfway_up(x: f64, shown: &str) -> Option<(u64, i32)> {
+    let bits = x.to_bits();
+    let biased = ((bits >> 52) & 0x7ff) as i32;
+    if biased == 0 || biased == 0x7ff {
+        return None;
+    }
+    let mut m = (bits & ((1 << 52) - 1)) | (1 << 52);
+    let zeros = m.trailing_zeros();
+    m >>= zeros;
+    let e = biased - 1075 + zeros as i32;
+    let (mut exact, mut kk): (u128, i32) = if e < 0 {
+        // 5^27 > 10^18: the exact decimal has too many digits for a halfway case
+        let k = u32::try_from(-e).ok().filter(|k| *k <= 26)?;
+        (u128::from(m) * 5u128.pow(k), -(k as i32))
+    } else {
+        // m·2^e ends in 5 (after its zeros) only when m holds 5^(e+1): e ≤ 21
+        (
+            u128::from(m).checked_shl(u32::try_from(e).ok().filter(|e| *e <= 21)?)?,
+            0,
+        )
+    };
+    while exact % 10 == 0 {
+        exact /= 10;
+        kk += 1;
+    }
+    let length = exact.checked_ilog10()? as usize + 1;
+    let down = exact / 10;
+    if exact % 10 != 5 || down % 2 == 1 || length != significant_digits(shown) + 1 {
+        return None;
+    }
+    Some((u64::try_from(down + 1).ok()?, kk + length as i32))
+}
+
+/// Appends 0.`digits` × 10^`kk` as `{:?}` lays it out: positional from 1e-4 to 1e16
+/// (`0.001`, `12.5`, `300.0`), else `d.ddde-7`.
+fn push_layout(text: &mut String, digits: &str, kk: i32) {
+    let n = digits.len() as i32;
+    if !(-3..=16).contains(&kk) {
+        text.push_str(&digits[..1]);
+        if n > 1 {
+            text.push('.');
+            text.push_str(&digits[1..]);
+        }
+        text.push('e');
+        text.push_str(&(kk - 1).to_string());
+    } else if kk <= 0 {
+        text.push_str("0.");
+        text.extend(std::iter::repeat_n('0', (-kk) as usize));
+        text.push_str(digits);
+    } else if kk < n {
+        text.push_str(&digits[..kk as usize]);
+        text.push('.');
+        text.push_str(&digits[kk as usize..]);
+    } else {
+        text.push_str(digits);
+        text.extend(std::iter::repeat_n('0', (kk - n) as usize));
+        text.push_str(".0");
+    }
 }
 
 /// The most bytes a file name takes from one name of the input: file systems allow 255, and
@@ -190,8 +312,112 @@ impl OutputFiles {
 
 #[cfg(test)]
 mod tests {
-    use super::{safe_name, OutputFiles, MAX_NAME_BYTES};
+    use super::{push_f64, safe_name, write_table_blanks, OutputFiles, MAX_NAME_BYTES};
     use std::path::Path;
+
+    fn shown(x: f64) -> String {
+        let mut text = String::new();
+        push_f64(&mut text, x);
+        text
+    }
+
+    /// The formatter against Rust's `{:?}` (which the tables were written with before) on
+    /// every kind of f64, and each text read back to the same bits.
+    #[test]
+    fn floats_are_written_as_debug_writes_them_and_read_back_bit_for_bit() {
+        let mut special = vec![
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            0.1,
+            1e-4,
+            1e-5,
+            -1.5e-5,
+            9.999999999999999e-5,
+            f64::from_bits(1e-5f64.to_bits() + 1),
+            9.99999e-6,
+            // halfway: 512.58184814453125, Rust ...313, Ryū ...312
+            f64::from(512.581_85_f32),
+            -1.2345678901234565e17,
+            1e15,
+            1e16,
+            9_999_999_999_999_998.0,
+            123456789.0,
+            f64::MIN_POSITIVE,
+            5e-324,
+            f64::MAX,
+            f64::MIN,
+            f64::EPSILON,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ];
+        // 10^k and its neighbours, where the layouts switch
+        for k in -330..=310 {
+            let x = 10f64.powi(k);
+            special.extend([
+                x,
+                -x,
+                f64::from_bits(x.to_bits() + 1),
+                f64::from_bits(x.to_bits() - 1),
+            ]);
+        }
+        // random bit patterns (xorshift), and random values of the ranges results take
+        let mut state = 0x9E37_79B9_7F4A_7C15_u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        for _ in 0..300_000 {
+            special.push(f64::from_bits(next()));
+            // f32 samples (C3D files store them), whose exact decimals are short
+            special.push(f64::from(f32::from_bits(next() as u32)));
+            let unit = (next() >> 11) as f64 / (1u64 << 53) as f64;
+            special.push((unit - 0.5) * 10f64.powi((next() % 24) as i32 - 12));
+        }
+        for x in special {
+            let text = shown(x);
+            assert_eq!(text, format!("{x:?}"), "bits {:#x}", x.to_bits());
+            let back: f64 = text.parse().unwrap();
+            assert!(
+                back.to_bits() == x.to_bits() || (x.is_nan() && back.is_nan()),
+                "{text} reads back as {back:?}"
+            );
+        }
+    }
+
+    /// The table as the `csv` crate wrote it before: the header quoted where a field needs
+    /// it, blanks empty, the numbers as `{:?}`.
+    #[test]
+    fn tables_are_written_as_the_csv_crate_wrote_them() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("t.csv");
+        let time = [0.0, 0.01, 1e-5];
+        let a = [1.5, f64::NAN, -2e20];
+        let b = [f64::NAN, 3.0, 0.1];
+        let columns = [("a,x", &a[..]), ("say \"b\"", &b[..])];
+        write_table_blanks(&path, "time", &time, &columns, &["say \"b\""]).unwrap();
+        let mut expected = csv::Writer::from_writer(Vec::new());
+        expected.write_record(["time", "a,x", "say \"b\""]).unwrap();
+        for i in 0..3 {
+            let b = if b[i].is_nan() {
+                String::new()
+            } else {
+                format!("{:?}", b[i])
+            };
+            let row = [format!("{:?}", time[i]), format!("{:?}", a[i]), b];
+            expected.write_record(&row).unwrap();
+        }
+        let expected = String::from_utf8(expected.into_inner().unwrap()).unwrap();
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), expected);
+        assert_eq!(
+            expected,
+            "time,\"a,x\",\"say \"\"b\"\"\"\n0.0,1.5,\n0.01,NaN,3.0\n1e-5,-2e20,0.1\n"
+        );
+    }
 
     #[test]
     fn names_become_one_plain_component() {

@@ -22,7 +22,7 @@
 
 use super::report::{blank_unknown, REFUSED, STRAIN_BAND, UNKNOWN_LOAD};
 use super::{open, run_fmu, FootPlots, RunConfig, RunError, RunResult, Setting, StanceSpan};
-use crate::c3d::{C3d, ReadOptions};
+use crate::c3d::{AnalogChannels, C3d, C3dError, ReadOptions};
 use crate::importer::Fmu;
 use crate::kinematics::lab::{lab_trial, point_index, LabFoot, LabOptions, LabTrial, Stance};
 use crate::kinematics::profile::{MarkerProfile, Side};
@@ -93,13 +93,46 @@ pub fn is_c3d(path: &Path) -> bool {
 }
 
 /// Reads a `.c3d` file, or the single `.c3d` entry of a `.zip` (named `archive.zip/entry.c3d`
-/// in errors).
+/// in errors), every analog channel.
 pub fn read_c3d(path: &Path) -> Result<C3d, String> {
+    read_c3d_with(path, ReadOptions::default())
+}
+
+/// [`read_c3d`] for a run of the trial: the analog channels of its force plates only (what
+/// [`run_c3d`] reads; `harness batch` reads each trial so).
+pub fn read_trial(path: &Path) -> Result<C3d, String> {
+    let options = ReadOptions {
+        analogs: AnalogChannels::Plates,
+        ..ReadOptions::default()
+    };
+    read_c3d_with(path, options)
+}
+
+thread_local! {
+    /// The bytes of the last file read on this thread: a batch's trials reuse one buffer
+    /// (walk.c3d is 4.8 MB) rather than allocating and faulting in a new one each.
+    static FILE_BYTES: std::cell::RefCell<Vec<u8>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// [`read_c3d`] with `options`.
+pub fn read_c3d_with(path: &Path, options: ReadOptions) -> Result<C3d, String> {
+    FILE_BYTES.with(|bytes| {
+        let mut bytes = bytes.borrow_mut();
+        let source = read_bytes(path, options, &mut bytes)?;
+        C3d::parse(&bytes, &source, options).map_err(|e| e.to_string())
+    })
+}
+
+/// The bytes of the `.c3d` file `path`, or of the single `.c3d` entry of the `.zip`
+/// `path`, into `bytes`; the path to name in errors (`archive.zip/entry.c3d`).
+fn read_bytes(path: &Path, options: ReadOptions, bytes: &mut Vec<u8>) -> Result<PathBuf, String> {
     let is_zip = path
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("zip"));
     if !is_zip {
-        return C3d::read(path).map_err(|e| e.to_string());
+        crate::input_file::read_into(path, options.limit(), bytes)
+            .map_err(|e| C3dError::new(path, e.reason).to_string())?;
+        return Ok(path.to_path_buf());
     }
     let file = crate::input_file::open(path).map_err(|e| e.to_string())?;
     let directory = file
@@ -122,14 +155,14 @@ pub fn read_c3d(path: &Path) -> Result<C3d, String> {
             names.len()
         ));
     };
-    let options = ReadOptions::default();
     let entry = zip
         .by_name(name)
         .map_err(|e| format!("{}: {name}: {e}", path.display()))?;
     // Bounded by the bytes it inflates, whatever size it declares.
-    let bytes = crate::input_file::read_bounded(entry, &path.join(name), options.limit())
+    bytes.clear();
+    crate::input_file::read_bounded_into(entry, &path.join(name), options.limit(), bytes)
         .map_err(|e| e.to_string())?;
-    C3d::parse(&bytes, &path.join(name), options).map_err(|e| e.to_string())
+    Ok(path.join(name))
 }
 
 /// One stance against the lab's own ankle moment (N·m/kg, plantarflexion positive).
@@ -506,7 +539,7 @@ fn lab_curve(time: &[f64], lab: &[f64], stance: &crate::stance::Stance) -> Optio
 /// Reads, prepares and runs the C3D trial of `config` (see the module docs).
 pub fn run_c3d(config: &LabRunConfig) -> Result<LabRunResult, RunError> {
     let started = Instant::now();
-    let c3d = read_c3d(&config.input).map_err(RunError::Config)?;
+    let c3d = read_trial(&config.input).map_err(RunError::Config)?;
     let read = started.elapsed();
     let mut result = run_c3d_read(config, &c3d)?;
     result.phases.read = read;

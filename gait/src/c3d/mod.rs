@@ -69,6 +69,20 @@ pub struct ReadOptions {
     /// The centre of pressure and free moment are given only while the vertical force on the
     /// foot exceeds this, N (NaN otherwise).
     pub cop_threshold_n: f64,
+    /// The analog channels whose values are read.
+    pub analogs: AnalogChannels,
+}
+
+/// Which analog channels [`C3d::parse`] decodes (every channel's label, unit and scale
+/// is read either way).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum AnalogChannels {
+    /// Every channel (`harness c3d`, `harness emg`).
+    All,
+    /// Only the channels FORCE_PLATFORM:CHANNEL names: a gait trial's runs read nothing
+    /// else, and most of a file is often other channels (walk.c3d: 24 of its 248). Any
+    /// other channel reads as not read ([`C3d::analog_channel`] refuses it by name).
+    Plates,
 }
 
 /// The default [`ReadOptions::cop_threshold_n`], N.
@@ -86,6 +100,7 @@ impl Default for ReadOptions {
         ReadOptions {
             max_file_bytes: 512 << 20,
             cop_threshold_n: DEFAULT_COP_THRESHOLD_N,
+            analogs: AnalogChannels::All,
         }
     }
 }
@@ -142,7 +157,11 @@ pub struct Analogs {
     pub rate_hz: f64,
     /// Samples per 3D frame.
     pub per_frame: usize,
-    /// Value of channel c at sample s: `values[s * labels.len() + c]`.
+    /// The channels whose values are held ([`ReadOptions::analogs`]), 0-based, ascending:
+    /// every channel unless the file was read for its plates only.
+    pub stored: Vec<usize>,
+    /// Value of the k-th channel of `stored` at sample s: `values[s * stored.len() + k]`
+    /// (with every channel stored, channel c at `values[s * labels.len() + c]`).
     pub values: Vec<f64>,
     /// ANALOG:SCALE (then SCALE2, …) of each channel, 1 where the file gives none. A channel
     /// of scale 0 reads 0 throughout: [`C3d::analog_channel`] and the plates refuse it.
@@ -150,19 +169,28 @@ pub struct Analogs {
 }
 
 impl Analogs {
-    /// Number of samples per channel.
+    /// Number of samples per channel (0 when no channel is held).
     pub fn samples(&self) -> usize {
         self.values
             .len()
-            .checked_div(self.labels.len())
+            .checked_div(self.stored.len())
             .unwrap_or(0)
     }
 
-    /// Channel `c` over all samples.
+    /// Where channel `c`'s values are among the [`Analogs::stored`] ones; `None` when
+    /// they were not read.
+    pub fn stored_index(&self, c: usize) -> Option<usize> {
+        self.stored.binary_search(&c).ok()
+    }
+
+    /// Channel `c` over all samples; empty when its values were not read
+    /// ([`C3d::analog_channel`] says so by name).
     pub fn channel(&self, c: usize) -> Vec<f64> {
-        let n = self.labels.len();
+        let (Some(k), n) = (self.stored_index(c), self.stored.len()) else {
+            return Vec::new();
+        };
         (0..self.samples())
-            .map(|s| self.values[s * n + c])
+            .map(|s| self.values[s * n + k])
             .collect()
     }
 }
@@ -232,6 +260,7 @@ impl C3d {
             processor,
             &parameters,
             (point_setup, analog_setup),
+            options.analogs,
             path,
         )?;
         let events = events(&parameters, path)?;
@@ -258,10 +287,22 @@ impl C3d {
     }
 
     /// Analog channel `c` (0-based) over all samples, refused when its ANALOG:SCALE is 0
-    /// (every value would read 0 whatever was recorded); `user` says what reads it, for the
-    /// error (e.g. `an EMG channel`).
+    /// (every value would read 0 whatever was recorded) or its values were not read
+    /// ([`AnalogChannels::Plates`]); `user` says what reads it, for the error (e.g. `an
+    /// EMG channel`).
     pub fn analog_channel(&self, c: usize, user: &str) -> Result<Vec<f64>, C3dError> {
         read::check_scale(&self.parameters, &self.analogs, c, user, &self.source)?;
+        if self.analogs.stored_index(c).is_none() {
+            let label = self.analogs.labels.get(c).map_or("", String::as_str);
+            return Err(C3dError::new(
+                &self.source,
+                format!(
+                    "channel {} '{label}' ({user}): not read (the file was read for its force \
+                     plates' channels only)",
+                    c + 1
+                ),
+            ));
+        }
         Ok(self.analogs.channel(c))
     }
 

@@ -380,8 +380,19 @@ fn plate(
         calibration,
         polynomial: group.polynomial(i, kind)?,
     };
+    // where each channel's values are held (every channel CHANNEL names is read)
+    let mut at = Vec::with_capacity(channels.len());
+    for &c in &channels {
+        at.push(analogs.stored_index(c).ok_or_else(|| {
+            C3dError::new(
+                group.path,
+                format!("plate {}: channel {} was not read", i + 1, c + 1),
+            )
+            .in_parameter("FORCE_PLATFORM:CHANNEL")
+        })?);
+    }
     let mut plate = ForcePlate::unloaded(kind, channels, corners, origin, rotation);
-    plate.push_loads(&sensor, analogs, threshold);
+    plate.push_loads(&sensor, analogs, &at, threshold);
     Ok(plate)
 }
 
@@ -502,17 +513,18 @@ impl ForcePlate {
         }
     }
 
-    /// Appends the load of every analog sample in the lab frame; the CoP and free moment
-    /// NaN while |F_z| is at most `threshold`.
-    fn push_loads(&mut self, sensor: &Sensor, analogs: &Analogs, threshold: f64) {
+    /// Appends the load of every analog sample in the lab frame, the plate's k-th channel
+    /// being `analogs`' stored channel `at[k]`; the CoP and free moment NaN while |F_z| is
+    /// at most `threshold`.
+    fn push_loads(&mut self, sensor: &Sensor, analogs: &Analogs, at: &[usize], threshold: f64) {
         let samples = analogs.samples();
-        let (centre, width) = (self.centre(), analogs.labels.len());
+        let (centre, width) = (self.centre(), analogs.stored.len());
         self.force.reserve(samples);
         self.moment.reserve(samples);
         self.cop.reserve(samples);
         self.free_moment.reserve(samples);
         for s in 0..samples {
-            let load = sensor.load(|k| analogs.values[s * width + self.channels[k]]);
+            let load = sensor.load(|k| analogs.values[s * width + at[k]]);
             self.force.push(self.rotation * load.force);
             self.moment.push(self.rotation * load.moment);
             if load.force.z.abs() > threshold {
@@ -611,6 +623,7 @@ mod tests {
             units: vec![String::new(); 6],
             rate_hz: 1000.0,
             per_frame: 1,
+            stored: (0..6).collect(),
             values: vec![f_p.x, f_p.y, f_p.z, m_p.x, m_p.y, m_p.z],
             scales: vec![1.0; 6],
         };
@@ -627,7 +640,7 @@ mod tests {
             origin,
             rotation,
         );
-        plate.push_loads(&sensor, &analogs, 20.0);
+        plate.push_loads(&sensor, &analogs, &[0, 1, 2, 3, 4, 5], 20.0);
         assert_eq!(plate.centre(), centre);
         let close = |what: &str, got: Vector3<f64>, want: Vector3<f64>| {
             assert!(

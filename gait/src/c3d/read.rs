@@ -5,7 +5,7 @@
 use super::bytes::Processor;
 use super::error::C3dError;
 use super::parameters::{Parameter, Parameters, Values};
-use super::{Analogs, Points, ReadOptions, Storage};
+use super::{AnalogChannels, Analogs, Points, ReadOptions, Storage};
 use std::path::Path;
 
 impl Storage {
@@ -577,16 +577,39 @@ impl Data<'_> {
     }
 }
 
-/// The points and the scaled analogs of every frame.
+/// The channels `which` reads, 0-based, ascending: all, or every channel number
+/// FORCE_PLATFORM:CHANNEL holds that is one of the file's (the plates check the parameter
+/// and refuse a bad entry by name when they are read).
+fn stored_channels(parameters: &Parameters, channels: usize, which: AnalogChannels) -> Vec<usize> {
+    if which == AnalogChannels::All {
+        return (0..channels).collect();
+    }
+    let listed = parameters
+        .get("FORCE_PLATFORM", "CHANNEL")
+        .and_then(|p| p.numbers(Path::new("")).ok())
+        .unwrap_or_default();
+    let mut stored: Vec<usize> = listed
+        .into_iter()
+        .filter(|v| v.fract() == 0.0 && *v >= 1.0 && *v <= channels as f64)
+        .map(|v| v as usize - 1)
+        .collect();
+    stored.sort_unstable();
+    stored.dedup();
+    stored
+}
+
+/// The points and the scaled analogs (the channels `which` names) of every frame.
 pub(super) fn frames(
     bytes: &[u8],
     processor: Processor,
     parameters: &Parameters,
     setup: (PointSetup, AnalogSetup),
+    which: AnalogChannels,
     path: &Path,
 ) -> Result<(Points, Analogs), C3dError> {
-    let (points, analogs) = setup;
+    let (points, mut analogs) = setup;
     let layout = data_bounds(bytes, parameters, &points, &analogs, path)?;
+    let stored = stored_channels(parameters, analogs.channels, which);
     let data = Data {
         bytes,
         processor,
@@ -602,23 +625,34 @@ pub(super) fn frames(
         residual: Vec::with_capacity(n),
         cameras: Vec::with_capacity(n),
     };
-    let mut values = Vec::with_capacity(points.frames * analogs.per_frame * analogs.channels);
+    let mut values = Vec::with_capacity(points.frames * analogs.per_frame * stored.len());
     let word = points.storage.word();
+    let all = stored.len() == analogs.channels;
+    let (offset, scale) = (analogs.offset.clone(), analogs.scale.clone());
+    if !all {
+        analogs.offset = stored.iter().map(|&c| offset[c]).collect();
+        analogs.scale = stored.iter().map(|&c| scale[c]).collect();
+    }
     for f in 0..points.frames {
         let frame_at = layout.start + f * layout.frame_bytes;
         for p in 0..points.count {
             read_point(&data, frame_at + p * 4 * word, points.scale, &mut out);
         }
         let analog_at = frame_at + points.count * 4 * word;
-        read_analogs(&data, analog_at, &analogs, &mut values);
+        if all {
+            read_analogs(&data, analog_at, &analogs, &mut values);
+        } else {
+            read_some_analogs(&data, analog_at, &analogs, &stored, &mut values);
+        }
     }
     let analogs = Analogs {
         labels: analogs.labels,
         units: analogs.units,
         rate_hz: analogs.rate_hz,
         per_frame: analogs.per_frame,
+        stored,
         values,
-        scales: analogs.scale,
+        scales: scale,
     };
     Ok((out, analogs))
 }
@@ -659,6 +693,32 @@ fn read_analogs(data: &Data, at: usize, setup: &AnalogSetup, out: &mut Vec<f64>)
         (Storage::Integer, true) => scale_analogs(bytes, setup, out, |b| f64::from(p.u16(b))),
         (Storage::Integer, false) => scale_analogs(bytes, setup, out, |b| f64::from(p.i16(b))),
         (Storage::Float, _) => scale_analogs(bytes, setup, out, |b| p.f32(b)),
+    }
+}
+
+/// [`read_analogs`] of the `stored` channels only (`setup`'s offsets and scales are
+/// theirs, in the same order).
+fn read_some_analogs(
+    data: &Data,
+    at: usize,
+    setup: &AnalogSetup,
+    stored: &[usize],
+    out: &mut Vec<f64>,
+) {
+    let word = data.storage.word();
+    for sample in 0..setup.per_frame {
+        let sample_at = at + sample * setup.channels * word;
+        for ((&c, offset), scale) in stored.iter().zip(&setup.offset).zip(&setup.scale) {
+            let raw = match (data.storage, setup.unsigned) {
+                (Storage::Integer, true) => {
+                    let b = data.bytes;
+                    let w = sample_at + c * word;
+                    f64::from(data.processor.u16([b[w], b[w + 1]]))
+                }
+                _ => data.value(sample_at + c * word),
+            };
+            out.push((raw - offset) * scale * setup.gen_scale);
+        }
     }
 }
 
