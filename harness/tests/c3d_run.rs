@@ -698,3 +698,86 @@ fn results_csv_holds_no_value_where_the_load_is_unknown() {
     let peak = right.summary.to_string();
     assert!(peak.contains("at t = 2.1800 s"), "{peak}");
 }
+
+/// The peak tendon strain (%) and force (N) of the right stance on plate 4 in a batch's
+/// `batch.csv`.
+fn right_peaks(batch: &Path) -> (f64, f64) {
+    let table = std::fs::read_to_string(batch.join("batch.csv")).unwrap();
+    let header: Vec<&str> = table.lines().next().unwrap().split(',').collect();
+    let row: Vec<&str> = table
+        .lines()
+        .find(|r| r.contains(",right,") && r.contains(",4,"))
+        .expect(&table)
+        .split(',')
+        .collect();
+    let cell = |name: &str| -> f64 {
+        let i = header.iter().position(|h| *h == name).unwrap();
+        row[i]
+            .parse()
+            .unwrap_or_else(|e| panic!("{name} '{}': {e}", row[i]))
+    };
+    (cell("peak_tendon_strain_pct"), cell("peak_tendon_force_N"))
+}
+
+/// Issue 20's leftovers: `harness batch` takes `--start-values`, `--set` and `--strict` as
+/// `harness run` does. The tendon law F = k1·dref·(d/dref)^alpha under the same
+/// inverse-dynamics force: with alpha = 2 and k1 = 188 N/mm (the start values), then k1
+/// four times larger
+/// (--set, applied after them), the strain at the same force is half (closed form
+/// (1/4)^(1/2)); the force is unchanged. A --set of no variable stops the batch before any
+/// trial, naming it; a strain warning under --strict is exit code 3 naming the trial.
+#[test]
+fn a_batch_takes_set_start_values_and_strict() {
+    let lab = tempfile::tempdir().unwrap();
+    std::fs::copy(walk_zip(), lab.path().join("walk.c3d.zip")).unwrap();
+    let pattern = format!("{}/*.c3d.zip", lab.path().display());
+    let start = lab.path().join("start.txt");
+    std::fs::write(&start, "tendon.alpha = 2\ntendon.k1 = 188000\n").unwrap();
+    let out = tempfile::tempdir().unwrap();
+    let run = |name: &str, extra: &[&str]| {
+        let folder = out.path().join(name);
+        let mut args: Vec<&std::ffi::OsStr> = vec![
+            pattern.as_ref(),
+            "--output".as_ref(),
+            folder.as_os_str(),
+            "--start-values".as_ref(),
+            start.as_os_str(),
+        ];
+        args.extend(extra.iter().map(std::ffi::OsStr::new));
+        let (code, stdout, stderr) = common::batch(&args);
+        (code, stdout, stderr, folder)
+    };
+    let (code, stdout, stderr, soft) = run("soft", &[]);
+    assert_eq!(code, Some(0), "{stdout}\n{stderr}");
+    let (code, stdout, stderr, stiff) = run("stiff", &["--set", "tendon.k1=752000"]);
+    assert_eq!(code, Some(0), "{stdout}\n{stderr}");
+    let (soft, stiff) = (right_peaks(&soft), right_peaks(&stiff));
+    assert!((stiff.0 / soft.0 - 0.5).abs() < 1e-9, "{soft:?} {stiff:?}");
+    assert!(
+        (stiff.1 - soft.1).abs() < 1e-9 * soft.1,
+        "{soft:?} {stiff:?}"
+    );
+    let summary = std::fs::read_to_string(out.path().join("stiff/walk/right/summary.txt")).unwrap();
+    assert!(summary.contains("set      tendon.k1 = 752000"), "{summary}");
+
+    let (code, stdout, stderr, folder) = run("typo", &["--set", "tendon.k9=1"]);
+    assert_eq!(code, Some(1), "{stdout}\n{stderr}");
+    assert!(
+        stderr.contains("the FMU has no variable 'tendon.k9'"),
+        "{stderr}"
+    );
+    assert!(!folder.exists(), "no trial ran");
+
+    // the strain passes 1 % in the right stance: a warning, fatal only under --strict
+    let warn = ["--set", "tendon.strainWarning=0.01"];
+    let (code, stdout, stderr, _) = run("warned", &warn);
+    assert_eq!(code, Some(0), "{stdout}\n{stderr}");
+    let (code, stdout, stderr, _) = run("strict", &[warn[0], warn[1], "--strict"]);
+    assert_eq!(code, Some(3), "{stdout}\n{stderr}");
+    assert!(
+        stderr.contains("--strict: the FMU sent") && stderr.contains("walk.c3d.zip: "),
+        "{stderr}"
+    );
+    let (code, stdout, stderr, _) = run("clean", &["--strict"]);
+    assert_eq!(code, Some(0), "{stdout}\n{stderr}");
+}

@@ -12,7 +12,7 @@
 //! ([`Masses`]).
 
 use super::lab::{
-    csv_cell, read_c3d, run_c3d_with, stance_cells, LabRunConfig, LabRunResult, Phases,
+    csv_cell, read_trial, run_c3d_with, stance_cells, LabRunConfig, LabRunResult, Phases,
     STANCE_COLUMNS,
 };
 use super::masses::Masses;
@@ -312,7 +312,7 @@ fn trial_masses(config: &BatchConfig) -> Result<Vec<Option<(f64, String)>>, RunE
         config
             .trials
             .par_iter()
-            .map(|f| read_c3d(f).ok().and_then(|c| subject_name(&c, subject)))
+            .map(|f| read_trial(f).ok().and_then(|c| subject_name(&c, subject)))
             .collect()
     };
     let masses = table
@@ -335,7 +335,7 @@ fn run_trial(
     fmu: Option<&Fmu>,
 ) -> Result<LabRunResult, String> {
     let started = Instant::now();
-    let c3d = read_c3d(file)?;
+    let c3d = read_trial(file)?;
     let read = started.elapsed();
     if body_mass.is_none() && c3d.mass.is_none() {
         return Err(format!(
@@ -363,11 +363,20 @@ fn run_trial(
 pub fn run_batch(config: &BatchConfig) -> Result<BatchResult, RunError> {
     let started = Instant::now();
     let masses = trial_masses(config)?;
+    // opened once for every trial (unzipped, its library loaded)
+    let fmu = open(&config.trial.fmu).ok();
+    // a setting the FMU refuses (a name of no variable, a bad value) is refused once, by
+    // name, before any trial runs: it would fail every trial alike
+    if let Some(fmu) = &fmu {
+        for setting in &config.trial.settings {
+            setting
+                .resolve(fmu)
+                .map_err(|e| RunError::Config(e.to_string()))?;
+        }
+    }
     std::fs::create_dir_all(&config.out)
         .map_err(|e| RunError::Output(format!("cannot create {}: {e}", config.out.display())))?;
     let names = folder_names(&config.trials);
-    // opened once for every trial (unzipped, its library loaded)
-    let fmu = open(&config.trial.fmu).ok();
     let bar = config.progress.then(|| {
         crate::progress::bar(
             config.trials.len() as u64,

@@ -1,6 +1,7 @@
 //! `harness batch`: a folder of gait-lab trials on all cores (`harness::run::batch`).
 
 use super::lab::{self, LabArgs};
+use super::run::settings;
 use super::{code, progress};
 use clap::Args;
 use harness::run::batch::{expand, run_batch, summary_text, BatchConfig};
@@ -32,6 +33,18 @@ pub struct BatchArgs {
     /// trial fails; a row that names no trial is an error.
     #[arg(long, value_name = "FILE")]
     masses: Option<PathBuf>,
+    /// A parameter or start value of every trial's FMU, as `harness run --set` takes it
+    /// (after the trial's own: drive, anthropometry, body mass, toe); repeatable, applied
+    /// after --start-values. One that names no variable stops the batch before it runs.
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    set: Vec<String>,
+    /// A file of `name = value` lines for every trial's FMU, applied before the --set values.
+    #[arg(long, value_name = "FILE")]
+    start_values: Option<PathBuf>,
+    /// Exit with code 3 if the FMU sent any warning or error message in any trial (code 5,
+    /// a failed trial, comes first); the trials it warned in are listed.
+    #[arg(long)]
+    strict: bool,
     #[command(flatten)]
     lab: LabArgs,
 }
@@ -39,9 +52,11 @@ pub struct BatchArgs {
 /// Runs the trials, prints the batch summary; exit code 5 when some failed.
 pub fn run(args: BatchArgs) -> Result<ExitCode, String> {
     let fmu = args.fmu.unwrap_or_else(RunConfig::default_fmu);
+    let strict = args.strict;
     let config = BatchConfig {
         trial: LabRunConfig {
             plots: args.plots,
+            settings: settings(args.start_values.as_deref(), &args.set)?,
             ..lab::config(args.lab, fmu, PathBuf::new())?
         },
         masses: args.masses,
@@ -50,9 +65,28 @@ pub fn run(args: BatchArgs) -> Result<ExitCode, String> {
     };
     let result = run_batch(&config).map_err(|e| e.to_string())?;
     print!("{}", summary_text(&result));
-    Ok(if result.failed().next().is_some() {
-        ExitCode::from(code::TRIALS_FAILED)
-    } else {
-        ExitCode::SUCCESS
-    })
+    if result.failed().next().is_some() {
+        return Ok(ExitCode::from(code::TRIALS_FAILED));
+    }
+    let warned: Vec<(String, u64)> = result
+        .trials
+        .iter()
+        .filter_map(|t| {
+            let messages = lab::fmu_messages(t.result.as_ref().ok()?);
+            (messages > 0).then(|| (t.file.display().to_string(), messages))
+        })
+        .collect();
+    if strict && !warned.is_empty() {
+        let total: u64 = warned.iter().map(|w| w.1).sum();
+        eprintln!(
+            "harness: --strict: the FMU sent {total} warning/error message(s), in {} of the \
+             trials:",
+            warned.len()
+        );
+        for (file, messages) in warned {
+            eprintln!("harness:   {file}: {messages}");
+        }
+        return Ok(ExitCode::from(code::STRICT));
+    }
+    Ok(ExitCode::SUCCESS)
 }

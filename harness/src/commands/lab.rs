@@ -6,7 +6,7 @@ use super::code;
 use clap::Args;
 use harness::kinematics::lab::LabOptions;
 use harness::kinematics::{Filter, MarkerOptions, DEFAULT_MAX_GAP_S};
-use harness::run::lab::{run_c3d, summary_text, LabRunConfig};
+use harness::run::lab::{run_c3d, summary_text, LabRunConfig, LabRunResult};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -103,12 +103,10 @@ pub fn run(config: &LabRunConfig, strict: bool) -> Result<ExitCode, String> {
     for note in &result.trial.notes {
         eprintln!("harness: {note}");
     }
-    let mut messages = 0;
     for (side, _, run) in &result.runs {
         for kind in &run.trajectory.messages.kinds {
             eprintln!("harness: {side} foot: {kind}");
         }
-        messages += run.trajectory.messages.total();
         if let Some(stopped) = &run.trajectory.stopped {
             eprintln!(
                 "harness: {side} foot: {stopped}; the results end at t = {} s",
@@ -119,9 +117,20 @@ pub fn run(config: &LabRunConfig, strict: bool) -> Result<ExitCode, String> {
             }
         }
     }
+    let messages = fmu_messages(&result);
     if strict && messages > 0 {
         eprintln!("harness: --strict: the FMU sent {messages} warning/error message(s)");
         return Ok(ExitCode::from(code::STRICT));
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The warning and error messages the FMU sent over both feet of a trial (what `--strict`
+/// counts).
+pub fn fmu_messages(result: &LabRunResult) -> u64 {
+    result
+        .runs
+        .iter()
+        .map(|(_, _, run)| run.trajectory.messages.total())
+        .sum()
 }

@@ -206,8 +206,9 @@ fn c3d_run(args: RunArgs) -> Result<ExitCode, String> {
     lab::run(&config, args.strict)
 }
 
-/// `--start-values FILE`'s assignments, then each `--set NAME=VALUE`.
-fn settings(
+/// `--start-values FILE`'s assignments, then each `--set NAME=VALUE` (`harness run`'s
+/// and `harness batch`'s).
+pub(super) fn settings(
     start_values: Option<&std::path::Path>,
     set: &[String],
 ) -> Result<Vec<Setting>, String> {
