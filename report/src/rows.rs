@@ -1,6 +1,9 @@
 //! A CSV table written row by row as it is computed: the header quoted as the csv crate
-//! quotes it, every number as the shortest text that reads back to the same f64 (ryu),
-//! formatted into one reused buffer: no `String` per value.
+//! quotes it, every number as `{:?}` writes it (the shortest text that reads back to the
+//! same f64: [`push_f64`], the one float formatter of the tables), formatted into one
+//! reused buffer: no `String` per value.
+
+use crate::output::push_f64;
 
 use std::fs::File;
 use std::io::{self, BufWriter, Write};
@@ -11,8 +14,7 @@ use std::path::{Path, PathBuf};
 pub struct RowWriter {
     path: PathBuf,
     file: BufWriter<File>,
-    row: Vec<u8>,
-    number: ryu::Buffer,
+    row: String,
     columns: usize,
     error: Option<io::Error>,
 }
@@ -30,8 +32,7 @@ impl RowWriter {
         Ok(Self {
             path: path.to_path_buf(),
             file,
-            row: Vec::with_capacity(32 * header.len()),
-            number: ryu::Buffer::new(),
+            row: String::with_capacity(32 * header.len()),
             columns: header.len(),
             error: None,
         })
@@ -46,12 +47,12 @@ impl RowWriter {
         let mut count = 0;
         for (i, v) in values.into_iter().enumerate() {
             if i > 0 {
-                self.row.push(b',');
+                self.row.push(',');
             }
-            self.row.extend_from_slice(self.number.format(v).as_bytes());
+            push_f64(&mut self.row, v);
             count = i + 1;
         }
-        self.row.push(b'\n');
+        self.row.push('\n');
         if count != self.columns {
             self.error = Some(io::Error::other(format!(
                 "a row of {count} values under a header of {} columns",
@@ -59,7 +60,7 @@ impl RowWriter {
             )));
             return;
         }
-        if let Err(e) = self.file.write_all(&self.row) {
+        if let Err(e) = self.file.write_all(self.row.as_bytes()) {
             self.error = Some(e);
         }
     }
