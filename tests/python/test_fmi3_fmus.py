@@ -3,7 +3,9 @@ importer we did not write: `fmpy validate` accepts the archive, and for every
 simulation of the closed-form tests (test_closed_forms.py) and the
 inverse-dynamics walk (test_inverse_dynamics.py) fmpy.simulate_fmu gives the
 FMI 2.0 FMU's numbers to 1e-12 of each output's range, in Co-Simulation and in
-Model Exchange (fmpy's CVode, the same settings for both versions)."""
+Model Exchange (fmpy's CVode, the same settings for both versions); AnkleSegment's
+and BalanceController's 3.0 archives likewise, driven by moving inputs."""
+import pathlib
 import zipfile
 
 import numpy as np
@@ -95,3 +97,39 @@ def test_the_inverse_dynamics_walk_gives_the_2_0_numbers(fmu_path, fmu3_path, fm
         # holds each input over a step, in 2.0 as in 3.0, so its moment lags by a sample.)
         moment = np.interp(t, runs[1]["time"], runs[1]["ankle.moment"])
         assert np.max(np.abs(moment - data["ankle_angle_r_moment_opensimID_Nm"])) <= 0.05
+
+
+COMPANIONS = {
+    # model: (its 2.0 fixture, its inputs: a torque or an angle that swings, rad or N.m)
+    "AnkleSegment": ("segment_path", {"ankle.torque": lambda t: 20.0 * np.sin(2.0 * t)}),
+    "BalanceController": (
+        "controller_path",
+        {"angle": lambda t: 0.02 * np.sin(3.0 * t), "omega": lambda t: 0.06 * np.cos(3.0 * t)},
+    ),
+}
+
+
+@pytest.mark.parametrize("fmi_type", FMI_TYPES)
+@pytest.mark.parametrize("model", COMPANIONS)
+def test_the_companion_fmus_give_the_2_0_numbers(request, model, fmi_type):
+    """AnkleSegment's and BalanceController's FMI 3.0 archives (target/fmu/3.0/ beside
+    the 2.0 ones) validate, and with inputs that move over 2 s give the 2.0 numbers."""
+    fixture, inputs = COMPANIONS[model]
+    two = pathlib.Path(request.getfixturevalue(fixture))
+    three = two.parent / "3.0" / two.name
+    assert validate_fmu(str(three)) == []
+    assert read_model_description(str(three)).fmiVersion == "3.0"
+    t = np.linspace(0.0, 2.0, 401)
+    signal = np.array(
+        list(zip(t, *(f(t) for f in inputs.values()))),
+        dtype=[("time", np.float64)] + [(n, np.float64) for n in inputs],
+    )
+    outputs = [v.name for v in read_model_description(str(two)).modelVariables if v.causality == "output"]
+    runs = [
+        simulate_fmu(str(path), fmi_type=fmi_type, stop_time=2.0, output_interval=0.01,
+                     input=signal, output=outputs)
+        for path in (two, three)
+    ]
+    assert len(runs[0]) == 201
+    assert all(np.ptp(runs[0][name]) > 0 for name in outputs)
+    assert_same_numbers(*runs, outputs)
