@@ -56,11 +56,11 @@ step "cargo-zigbuild and zig (target/tools) for the glibc 2.17 library"
 # (and installs these itself when they are missing); the versions are pinned in
 # fmu/src/main.rs too, whose unit test checks that the two agree.
 tools="${CARGO_TARGET_DIR:-target}/tools"
-[ "$("$tools/bin/cargo-zigbuild" --version 2>/dev/null)" = "cargo-zigbuild 0.25.0" ] ||
-    cargo install -q --locked cargo-zigbuild --version 0.25.0 --root "$tools"
+# Both are prebuilt wheels from PyPI in one venv: seconds, nothing compiled.
 [ -x "$tools/ziglang/bin/python" ] || python3 -m venv "$tools/ziglang"
-[ "$("$tools/ziglang/bin/python" -m ziglang version 2>/dev/null)" = 0.17.1 ] ||
-    "$tools/ziglang/bin/pip" install -q --disable-pip-version-check ziglang==0.17.1
+[ "$("$tools/ziglang/bin/cargo-zigbuild" --version 2>/dev/null)" = "cargo-zigbuild 0.24.1" ] &&
+    [ "$("$tools/ziglang/bin/python" -m ziglang version 2>/dev/null)" = 0.17.1 ] ||
+    "$tools/ziglang/bin/python" -m pip install -q --disable-pip-version-check cargo-zigbuild==0.24.1 ziglang==0.17.1
 
 step "Rust target x86_64-pc-windows-gnu for the win64 DLLs"
 # The packager adds binaries/win64/<model identifier>.dll (linked by MinGW-w64)

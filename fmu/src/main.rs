@@ -13,8 +13,9 @@
 //! `examples/<name>/SystemStructure.ssd` ([`ssp`]). Each library is
 //! built with cargo-zigbuild for `x86_64-unknown-linux-gnu.2.17`, so that it runs
 //! on any Linux with glibc 2.17 or newer (the manylinux2014 baseline), not only
-//! on machines with this one's glibc. cargo-zigbuild and zig (the PyPI package
-//! `ziglang`) are installed into `<target>/tools` the first time they are missing.
+//! on machines with this one's glibc. cargo-zigbuild and zig (the PyPI packages
+//! `cargo-zigbuild` and `ziglang`, prebuilt wheels) are installed into one venv,
+//! `<target>/tools/ziglang`, the first time they are missing.
 //! `--native` builds with plain `cargo build` instead.
 //!
 //! Before packaging, the packager reads the library's ELF dynamic section and
@@ -45,8 +46,10 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 use zip::write::SimpleFileOptions;
 
-/// The cargo-zigbuild release installed into `<target>/tools` (crates.io).
-const ZIGBUILD_VERSION: &str = "0.25.0";
+/// The cargo-zigbuild release installed into `<target>/tools/ziglang` (PyPI package
+/// `cargo-zigbuild`: a prebuilt wheel, seconds to install where `cargo install` compiles
+/// for minutes).
+const ZIGBUILD_VERSION: &str = "0.24.1";
 /// The zig release installed into `<target>/tools/ziglang` (PyPI package `ziglang`).
 const ZIGLANG_VERSION: &str = "0.17.1";
 /// The Rust target the portable library is built for; cargo-zigbuild reads the
@@ -462,7 +465,7 @@ impl Toolchain {
     /// Finds the pinned toolchain in `tools`, installing what is missing there
     /// when `install` is set.
     fn find_or_install(tools: &Path, install: bool) -> Result<Toolchain, String> {
-        let cargo_zigbuild = tools.join("bin").join("cargo-zigbuild");
+        let cargo_zigbuild = tools.join("ziglang").join("bin").join("cargo-zigbuild");
         let python = tools.join("ziglang").join("bin").join("python");
         let own_zig = ["CARGO_ZIGBUILD_ZIG_PATH", "CARGO_ZIGBUILD_PYTHON_PATH"]
             .iter()
@@ -483,8 +486,7 @@ impl Toolchain {
                     "they are not there, and --no-install installs nothing",
                 ));
             }
-            install_toolchain(tools, !zigbuild_ok(), !zig_ok())
-                .map_err(|e| missing_toolchain(tools, &e))?;
+            install_toolchain(tools).map_err(|e| missing_toolchain(tools, &e))?;
             if !(zigbuild_ok() && zig_ok()) {
                 return Err(missing_toolchain(
                     tools,
@@ -720,15 +722,15 @@ fn output(command: &mut Command) -> Option<String> {
         .then(|| String::from_utf8_lossy(&out.stdout).trim().to_string())
 }
 
-/// The commands that install the pinned toolchain into `tools` (as tests/all.sh does).
-fn install_commands(tools: &Path) -> [String; 3] {
+/// The commands that install the pinned toolchain into `tools` (as tests/all.sh does):
+/// one venv and one `pip install` of two prebuilt wheels, nothing compiled.
+fn install_commands(tools: &Path) -> [String; 2] {
     let tools = tools.display();
     [
-        format!(
-            "cargo install --locked cargo-zigbuild --version {ZIGBUILD_VERSION} --root {tools}"
-        ),
         format!("python3 -m venv {tools}/ziglang"),
-        format!("{tools}/ziglang/bin/pip install ziglang=={ZIGLANG_VERSION}"),
+        format!(
+            "{tools}/ziglang/bin/python -m pip install cargo-zigbuild=={ZIGBUILD_VERSION} ziglang=={ZIGLANG_VERSION}"
+        ),
     ]
 }
 
@@ -742,48 +744,30 @@ fn missing_toolchain(tools: &Path, why: &str) -> String {
     )
 }
 
-fn install_toolchain(tools: &Path, zigbuild: bool, zig: bool) -> Result<(), String> {
-    let [install_zigbuild, make_venv, install_zig] = install_commands(tools);
+fn install_toolchain(tools: &Path) -> Result<(), String> {
+    let [make_venv, install] = install_commands(tools);
+    let venv = tools.join("ziglang");
     let mut steps = Vec::new();
-    if zigbuild {
-        let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
-        let mut command = Command::new(cargo);
-        command
-            .args([
-                "install",
-                "--quiet",
-                "--locked",
-                "cargo-zigbuild",
-                "--version",
-                ZIGBUILD_VERSION,
-            ])
-            .arg("--root")
-            .arg(tools)
-            // Build it in a temporary directory of cargo's, not in ours.
-            .env_remove("CARGO_TARGET_DIR")
-            .env_remove("CARGO_BUILD_TARGET_DIR");
-        steps.push((install_zigbuild, command));
+    if !venv.join("bin").join("python").is_file() {
+        let mut command = Command::new("python3");
+        command.args(["-m", "venv"]).arg(&venv);
+        steps.push((make_venv, command));
     }
-    if zig {
-        let venv = tools.join("ziglang");
-        if !venv.join("bin").join("python").is_file() {
-            let mut command = Command::new("python3");
-            command.args(["-m", "venv"]).arg(&venv);
-            steps.push((make_venv, command));
-        }
-        let mut command = Command::new(venv.join("bin").join("pip"));
-        command.args([
-            "install",
-            "-q",
-            "--disable-pip-version-check",
-            &format!("ziglang=={ZIGLANG_VERSION}"),
-        ]);
-        steps.push((install_zig, command));
-    }
+    // `python -m pip`, not `bin/pip`: pip's script names the venv's path it was made at, so
+    // a copied target dir's pip installs into the original's venv.
+    let mut command = Command::new(venv.join("bin").join("python"));
+    command.args([
+        "-m",
+        "pip",
+        "install",
+        "-q",
+        "--disable-pip-version-check",
+        &format!("cargo-zigbuild=={ZIGBUILD_VERSION}"),
+        &format!("ziglang=={ZIGLANG_VERSION}"),
+    ]);
+    steps.push((install, command));
     for (line, mut command) in steps {
-        eprintln!(
-            "fmu: installing the glibc {GLIBC} build's toolchain (once, 1 to 3 minutes): {line}"
-        );
+        eprintln!("fmu: installing the glibc {GLIBC} build's toolchain (once, seconds): {line}");
         let status = command
             .status()
             .map_err(|e| format!("`{line}` could not start: {e}"))?;
@@ -974,12 +958,33 @@ mod tests {
     fn tests_all_sh_installs_the_pinned_toolchain() {
         let script = std::fs::read_to_string(workspace_root().join("tests/all.sh")).unwrap();
         for pin in [
-            format!("cargo-zigbuild --version {ZIGBUILD_VERSION}"),
+            format!("cargo-zigbuild=={ZIGBUILD_VERSION}"),
             format!("\"cargo-zigbuild {ZIGBUILD_VERSION}\""),
             format!("ziglang=={ZIGLANG_VERSION}"),
             format!("= {ZIGLANG_VERSION} ]"),
         ] {
             assert!(script.contains(&pin), "tests/all.sh does not install {pin}");
         }
+        assert!(
+            !script.contains("cargo install"),
+            "tests/all.sh compiles a tool instead of installing its wheel"
+        );
+    }
+
+    /// The toolchain installs from two prebuilt wheels into one venv: nothing is compiled
+    /// (`cargo install cargo-zigbuild` took minutes of a fresh machine's first run).
+    #[test]
+    fn toolchain_installs_prebuilt_wheels_into_one_venv() {
+        let commands = install_commands(Path::new("t"));
+        assert_eq!(
+            commands,
+            [
+                "python3 -m venv t/ziglang".to_string(),
+                format!(
+                    "t/ziglang/bin/python -m pip install cargo-zigbuild=={ZIGBUILD_VERSION} ziglang=={ZIGLANG_VERSION}"
+                ),
+            ]
+        );
+        assert_eq!(ZIGBUILD_VERSION, "0.24.1");
     }
 }
