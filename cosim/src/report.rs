@@ -13,7 +13,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 /// Writes the results of `result` into `out` and returns the files written, as a run with
-/// `--output` does (which streams results.csv's rows as it computes them: [`Results`]).
+/// `--output` does (which streams results.csv's rows as it computes them: `Results`).
 pub fn write_results(
     result: &CosimResult,
     out: &Path,
