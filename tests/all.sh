@@ -88,7 +88,7 @@ cargo clippy --workspace --all-targets --profile ci -- -D warnings
 # the docs build without a warning (broken or private links, stray HTML)
 RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --profile ci
 
-step "package target/fmu/Achilles.fmu, AnkleSegment.fmu, BalanceController.fmu and target/fmu/3.0/Achilles.fmu (FMI 3.0) (the portable glibc 2.17 libraries, the win64 DLLs)"
+step "package target/fmu/Achilles.fmu, AnkleSegment.fmu, BalanceController.fmu and the same three as FMI 3.0 in target/fmu/3.0/ (the portable glibc 2.17 libraries, the win64 DLLs)"
 # (with the DLL required, --windows: fail here, not in the tests, without it)
 # The packaged libraries and the harness the Python tests run (target/release/harness) are
 # release builds, with fat LTO: what users get.
