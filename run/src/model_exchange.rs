@@ -6,7 +6,7 @@
 use super::error::RunError;
 use super::inputs::Inputs;
 use super::simulate::{
-    calculated_text, initialize, instantiate_logging_warnings, EventRow, Feeder, Readout, Stopped,
+    end_run, initialize, instantiate_logging_warnings, EventRow, Feeder, Readout, Stopped,
     Trajectory,
 };
 use crate::importer::model_exchange::{self, Failure, Master, Point, Tolerances};
@@ -167,24 +167,8 @@ pub fn simulate_model_exchange(
         reason: reason.into(),
     });
     let t_last = stopped.as_ref().map_or(t_end, |s| s.from);
-    instance.terminate().map_err(super::simulate::fmi(
-        || "fmi2Terminate".into(),
-        Some(t_last),
-    ))?;
-    messages.collect(&instance, t_last);
-
-    let parameters: Vec<(String, f64)> = readout
-        .parameter_names
-        .into_iter()
-        .zip(parameters)
-        .collect();
     Ok(Trajectory {
         time: time[..reached].to_vec(),
-        outputs: readout.outputs,
-        calculated: calculated_text(description, &parameters),
-        parameters,
-        settings: resolved,
-        messages,
         stopped,
         interface: format!(
             "{}; {} events, {} solver steps",
@@ -193,6 +177,15 @@ pub fn simulate_model_exchange(
             outcome.solver_steps
         ),
         events,
+        ..end_run(
+            instance,
+            description,
+            readout,
+            parameters,
+            resolved,
+            messages,
+            t_last,
+        )?
     })
 }
 

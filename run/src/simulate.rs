@@ -368,27 +368,52 @@ pub fn simulate(
         bar.finish_and_clear();
     }
     let t_last = stopped.as_ref().map_or(t_end, |s| s.time);
-    instance.terminate().map_err(|error| RunError::Fmi {
-        action: "fmi2Terminate".into(),
-        time: Some(t_last),
-        error,
-    })?;
-    messages.collect(&instance, t_last);
+    Ok(Trajectory {
+        time: reached_time(time, reached, stopped.as_ref()),
+        stopped,
+        interface: "Co-Simulation (the FMU's own solver)".into(),
+        ..end_run(
+            instance,
+            description,
+            readout,
+            parameters,
+            resolved,
+            messages,
+            t_last,
+        )?
+    })
+}
 
+/// The end both interfaces' runs share: fmi2Terminate at `t_last`, the FMU's last
+/// messages, and the trajectory of what was read, its parameters by name. The caller
+/// sets the time base, the stop, the interface and the events.
+pub(super) fn end_run(
+    mut instance: Instance,
+    description: &ModelDescription,
+    readout: Readout,
+    parameters: Vec<f64>,
+    settings: Vec<ResolvedSetting>,
+    mut messages: FmuMessages,
+    t_last: f64,
+) -> Result<Trajectory, RunError> {
+    instance
+        .terminate()
+        .map_err(fmi(|| "fmi2Terminate".into(), Some(t_last)))?;
+    messages.collect(&instance, t_last);
     let parameters: Vec<(String, f64)> = readout
         .parameter_names
         .into_iter()
         .zip(parameters)
         .collect();
     Ok(Trajectory {
-        time: reached_time(time, reached, stopped.as_ref()),
+        time: Vec::new(),
         outputs: readout.outputs,
         calculated: calculated_text(description, &parameters),
         parameters,
-        settings: resolved,
+        settings,
         messages,
-        stopped,
-        interface: "Co-Simulation (the FMU's own solver)".into(),
+        stopped: None,
+        interface: String::new(),
         events: Vec::new(),
     })
 }
