@@ -100,18 +100,28 @@ fn header_row(text: &mut String, first: &str, columns: &[(&str, &[f64])]) -> Res
 
 /// Appends `x` exactly as `format!("{x:?}")` writes it: the shortest text that reads back
 /// to the same f64 (`0.1`, `1.0`, `1e-7`, `1.5e16`, `NaN`, `inf`, `-0.0`), several times
-/// faster. The digits are Ryū's (shortest, nearest) but where `x` lies exactly halfway
-/// between two shortest decimals (f32 samples often do: 512.58184814453125), which Rust
-/// rounds up and Ryū to even; the layout is Rust's, which differs from Ryū's only for
-/// 1e-5 ≤ |x| < 1e-4 (`1.23e-5`, Ryū `0.0000123`).
+/// faster. The digits are zmij's (shortest, nearest; Ryū's, about three times faster)
+/// but where `x` lies exactly halfway between two shortest decimals (f32 samples often
+/// do: 512.58184814453125), which Rust rounds up and zmij to even; the layout is Rust's,
+/// which differs from zmij's only for 1e-5 ≤ |x| < 1e-4 (`1.23e-5`, zmij `0.0000123`)
+/// and |x| ≥ 1e16 (`1e16`, zmij `1e+16`).
 pub fn push_f64(text: &mut String, x: f64) {
-    let mut buffer = ryu::Buffer::new();
+    let mut buffer = zmij::Buffer::new();
     let shown = buffer.format(x);
     let (sign, unsigned) = shown.split_at(usize::from(shown.starts_with('-')));
     if let Some((digits, kk)) = halfway_up(x, unsigned) {
         text.push_str(sign);
         push_layout(text, &digits.to_string(), kk);
         return;
+    }
+    // only from 1e16 up (a shorter search would cost every value); 1e15 for margin
+    if x.abs() >= 1e15 {
+        if let Some((mantissa, exponent)) = shown.split_once("e+") {
+            text.push_str(mantissa);
+            text.push('e');
+            text.push_str(exponent);
+            return;
+        }
     }
     let Some(digits) = unsigned.strip_prefix("0.0000") else {
         text.push_str(shown);
@@ -126,7 +136,7 @@ pub fn push_f64(text: &mut String, x: f64) {
     text.push_str("e-5");
 }
 
-/// The significant digits of Ryū's text of a finite non-negative number (its mantissa
+/// The significant digits of zmij's text of a finite non-negative number (its mantissa
 /// ends in no zero but its integer padding and `.0`).
 fn significant_digits(unsigned: &str) -> usize {
     let mantissa = unsigned.split('e').next().unwrap_or_default().as_bytes();
@@ -142,7 +152,7 @@ fn significant_digits(unsigned: &str) -> usize {
 }
 
 /// When `x` is exactly halfway between the two decimals nearest it of as many digits as
-/// Ryū's text `shown` (unsigned) and Ryū took the lower, even one: Rust's, the upper, as (digits, kk) with
+/// zmij's text `shown` (unsigned) and zmij took the lower, even one: Rust's, the upper, as (digits, kk) with
 /// x ≈ 0.digits × 10^kk. Halfway means x's exact decimal has one digit more, a 5; x is
 /// m·2^e, whose exact decimal is m·5^-e / 10^-e (e < 0) or m·2^e (e ≥ 0): only a few
 /// dozen exponents can be that short.
@@ -337,7 +347,7 @@ mod tests {
             9.999999999999999e-5,
             f64::from_bits(1e-5f64.to_bits() + 1),
             9.99999e-6,
-            // halfway: 512.58184814453125, Rust ...313, Ryū ...312
+            // halfway: 512.58184814453125, Rust ...313, zmij (and Ryū) ...312
             f64::from(512.581_85_f32),
             -1.2345678901234565e17,
             1e15,
