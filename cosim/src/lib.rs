@@ -30,6 +30,7 @@
 
 pub mod graph;
 mod model_exchange;
+mod outputs;
 mod report;
 
 pub use report::{summary_text, write_results};
@@ -1078,12 +1079,17 @@ struct Master<'f> {
     grid: &'f [f64],
     /// The current value of every port, per component.
     values: Vec<Vec<f64>>,
+    /// Each component's Real outputs and parameters, read in one call.
+    reals: Vec<outputs::RealOutputs>,
     /// Each link's source value at the previous communication point (for extrapolation).
     previous: Vec<Option<f64>>,
     /// Each link's source value at the start of the current step.
     at_t: Vec<f64>,
     /// The communication point of `previous`.
     previous_time: Option<f64>,
+    /// Each component: stepped already in the current Gauss–Seidel step (kept, not
+    /// allocated at every step).
+    stepped: Vec<bool>,
     time: Vec<f64>,
     columns: Vec<Column>,
     messages: Vec<FmuMessages>,
@@ -1109,8 +1115,12 @@ impl<'f> Master<'f> {
             instances.push(instantiate(&fmus[part.fmu], part, t0, t_end)?);
         }
         let messages = vec![FmuMessages::default(); parts.len()];
-        let columns = columns(parts);
+        let mut columns = columns(parts);
         refuse_shared_columns(&columns)?;
+        // every point of the grid, which `grid` checked against the memory limit
+        for column in &mut columns {
+            column.values.reserve_exact(grid.len());
+        }
         let mut into = vec![Vec::new(); parts.len()];
         for (l, link) in links.iter().enumerate() {
             into[link.to.0].push(l);
@@ -1120,16 +1130,18 @@ impl<'f> Master<'f> {
             links,
             into,
             values: parts.iter().map(|p| vec![0.0; p.ports.len()]).collect(),
+            reals: parts.iter().map(outputs::RealOutputs::of).collect(),
             previous: vec![None; links.len()],
             at_t: vec![0.0; links.len()],
             previous_time: None,
+            stepped: vec![false; parts.len()],
             instances,
             steppers: parts.iter().map(|_| None).collect(),
             held: vec![(Vec::new(), model_exchange::Due::default()); parts.len()],
             tolerances,
             scheme: config.scheme,
             grid,
-            time: Vec::new(),
+            time: Vec::with_capacity(grid.len()),
             columns,
             messages,
             elapsed: Duration::ZERO,
@@ -1215,36 +1227,37 @@ impl<'f> Master<'f> {
         for (slot, l) in self.at_t.iter_mut().zip(self.links) {
             *slot = l.factor * values[l.from.0][l.from.1] + l.offset;
         }
-        let mut stepped = vec![false; self.parts.len()];
+        self.stepped.fill(false);
         for &c in order {
             for i in 0..self.into[c].len() {
                 let l = self.into[c][i];
                 let link = self.links[l];
-                let (value, slope) = if self.scheme == Scheme::GaussSeidel && stepped[link.from.0] {
-                    // The source is at t_next already: ramp from its value at t to it, or hold
-                    // the new value.
-                    let new = self.source(&link);
-                    if link.derivative {
-                        (self.at_t[l], Some((new - self.at_t[l]) / h))
-                    } else {
-                        (new, None)
-                    }
-                } else {
-                    // Extrapolated along the last step's secant (none before the first).
-                    let slope = match (self.previous[l], self.previous_time) {
-                        (Some(before), Some(t_before)) if link.derivative => {
-                            Some((self.at_t[l] - before) / (t - t_before))
+                let (value, slope) =
+                    if self.scheme == Scheme::GaussSeidel && self.stepped[link.from.0] {
+                        // The source is at t_next already: ramp from its value at t to it, or hold
+                        // the new value.
+                        let new = self.source(&link);
+                        if link.derivative {
+                            (self.at_t[l], Some((new - self.at_t[l]) / h))
+                        } else {
+                            (new, None)
                         }
-                        _ if link.derivative => Some(0.0),
-                        _ => None,
+                    } else {
+                        // Extrapolated along the last step's secant (none before the first).
+                        let slope = match (self.previous[l], self.previous_time) {
+                            (Some(before), Some(t_before)) if link.derivative => {
+                                Some((self.at_t[l] - before) / (t - t_before))
+                            }
+                            _ if link.derivative => Some(0.0),
+                            _ => None,
+                        };
+                        (self.at_t[l], slope)
                     };
-                    (self.at_t[l], slope)
-                };
                 self.feed(link.to, value, slope, t)?;
             }
             if self.scheme == Scheme::GaussSeidel {
                 self.do_step(c, t, h)?;
-                stepped[c] = true;
+                self.stepped[c] = true;
             }
         }
         if self.scheme == Scheme::Jacobi {
@@ -1291,14 +1304,24 @@ impl<'f> Master<'f> {
         }
     }
 
-    /// Reads every output and parameter port of component `c` into `values`.
+    /// Reads every output and parameter port of component `c` into `values`: the Real
+    /// ones in one call; if it fails, one port at a time, so that the error names the
+    /// port at fault.
     fn read_outputs(&mut self, c: usize, t: f64) -> Result<(), Stop> {
-        for p in 0..self.parts[c].ports.len() {
-            if self.parts[c].ports[p].kind != ConnectorKind::Input {
+        let batch = self.reals[c].read(&mut self.instances[c], &mut self.values[c]);
+        if batch.is_err() {
+            for i in 0..self.reals[c].ports.len() {
+                let p = self.reals[c].ports[i];
                 self.values[c][p] = self.get_port(c, p, t)?;
             }
         }
-        Ok(())
+        for i in 0..self.reals[c].others.len() {
+            let p = self.reals[c].others[i];
+            self.values[c][p] = self.get_port(c, p, t)?;
+        }
+        self.fmi(c, batch, || {
+            format!("getting the Real outputs and parameters at t = {t} s")
+        })
     }
 
     /// Reads the inputs no connection feeds (they keep their start values); `fed` holds
