@@ -87,33 +87,83 @@ impl Results {
     /// the files written.
     pub(crate) fn finish(self, result: &CosimResult) -> Result<Vec<PathBuf>, CosimError> {
         let mut files = vec![self.rows.finish().map_err(CosimError::Output)?];
-        for chart in self.charts {
-            let series: Vec<Series> = chart
-                .columns
-                .iter()
-                .map(|&c| Series {
-                    name: &result.columns[c].name,
-                    x: &result.time,
-                    y: &result.columns[c].values,
-                    dashed: false,
-                })
-                .collect();
-            let drawn = Chart::new(
-                &format!("{} — {} ({})", result.name, chart.component, chart.unit),
-                "time [s]",
-                &chart.unit,
-                &series,
-            )
-            .draw(&chart.svg, self.plots)
-            .map_err(CosimError::Output)?;
-            files.extend(drawn);
-        }
+        files.extend(draw_charts(&self.charts, result, self.plots).map_err(CosimError::Output)?);
         std::fs::write(&self.summary, summary_text(result)).map_err(|e| {
             CosimError::Output(format!("cannot write {}: {e}", self.summary.display()))
         })?;
         files.push(self.summary);
         Ok(files)
     }
+}
+
+/// Draws `charts` of `result`, shared among as many threads as there are cores (each
+/// chart drawn whole by one), and returns their files in the charts' order, or the error
+/// of the first that failed.
+fn draw_charts(
+    charts: &[ChartFile],
+    result: &CosimResult,
+    plots: Plots,
+) -> Result<Vec<PathBuf>, String> {
+    let draw = |share: &[ChartFile]| -> Result<Vec<PathBuf>, String> {
+        let mut files = Vec::new();
+        for chart in share {
+            files.extend(draw_chart(chart, result, plots)?);
+        }
+        Ok(files)
+    };
+    let draw = &draw;
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let per_thread = charts.len().div_ceil(cores).max(1);
+    std::thread::scope(|scope| {
+        let threads: Vec<_> = charts
+            .chunks(per_thread)
+            .map(|share| {
+                let thread = std::thread::Builder::new().spawn_scoped(scope, move || draw(share));
+                (share, thread)
+            })
+            .collect();
+        let mut files = Vec::new();
+        for (share, thread) in threads {
+            let drawn = match thread {
+                Ok(thread) => thread.join().unwrap_or_else(|_| {
+                    let first = share.first().map(|c| c.svg.display().to_string());
+                    Err(format!(
+                        "cannot draw {}: its thread stopped",
+                        first.unwrap_or_default()
+                    ))
+                }),
+                // a thread the system refuses: that share drawn here
+                Err(_) => draw(share),
+            };
+            files.extend(drawn?);
+        }
+        Ok(files)
+    })
+}
+
+/// Draws `chart` of `result`'s curves; returns the files written.
+fn draw_chart(
+    chart: &ChartFile,
+    result: &CosimResult,
+    plots: Plots,
+) -> Result<Vec<PathBuf>, String> {
+    let series: Vec<Series> = chart
+        .columns
+        .iter()
+        .map(|&c| Series {
+            name: &result.columns[c].name,
+            x: &result.time,
+            y: &result.columns[c].values,
+            dashed: false,
+        })
+        .collect();
+    Chart::new(
+        &format!("{} — {} ({})", result.name, chart.component, chart.unit),
+        "time [s]",
+        &chart.unit,
+        &series,
+    )
+    .draw(&chart.svg, plots)
 }
 
 /// One chart: a component's Real connectors that share a unit (their indices in the
