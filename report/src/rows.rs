@@ -232,13 +232,19 @@ mod tests {
         );
     }
 
+    /// `t.csv` in a new temporary folder (removed when the folder is dropped).
+    fn scratch() -> (tempfile::TempDir, PathBuf) {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let path = dir.path().join("t.csv");
+        (dir, path)
+    }
+
     /// Rows past several batches (each formatted on the writer thread) are all written, in
     /// order, each value as `{:?}` writes it: the text of the same rows written one by one
     /// with `format!`.
     #[test]
     fn rows_of_many_batches_are_written_in_order_as_debug_writes_them() {
-        let dir = tempfile::tempdir().expect("temp dir");
-        let path = dir.path().join("t.csv");
+        let (_dir, path) = scratch();
         let mut rows = RowWriter::create(&path, &["time", "x", "y"]).expect("created");
         let mut expected = String::from("time,x,y\n");
         for k in 0..3 * BATCH_ROWS + 7 {
@@ -270,8 +276,7 @@ mod tests {
     /// A table of no columns is refused, naming the file.
     #[test]
     fn a_table_of_no_columns_is_refused() {
-        let dir = tempfile::tempdir().expect("temp dir");
-        let path = dir.path().join("t.csv");
+        let (_dir, path) = scratch();
         let e = RowWriter::create(&path, &[]).err().expect("refused");
         assert!(e.contains("t.csv") && e.contains("needs a column"), "{e}");
     }
