@@ -77,9 +77,28 @@ fn write_cells(
             }
             text.push('\n');
         }
-        std::fs::write(path, text.as_bytes())
+        write_new(path, text.as_bytes())
             .map_err(|e| format!("cannot write {}: {e}", path.display()))
     })
+}
+
+/// Writes `bytes` to `path` as a new file: one already there is removed first, not
+/// truncated. ext4 (`auto_da_alloc`) starts writing a file back when it is closed after
+/// being truncated, and truncating it again waits for that write-back: a run rewriting its
+/// output folder waited about 8 ms a file. A symlink or hard link at `path` is replaced,
+/// the file it reached left as it was.
+pub fn write_new(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    use std::io::Write as _;
+    create_new(path)?.write_all(bytes)
+}
+
+/// `path` created as a new, empty file, as [`write_new`] does.
+pub fn create_new(path: &Path) -> std::io::Result<std::fs::File> {
+    match std::fs::remove_file(path) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(e),
+        _ => {}
+    }
+    std::fs::File::create(path)
 }
 
 thread_local! {
@@ -387,6 +406,36 @@ mod tests {
                 "{text} reads back as {back:?}"
             );
         }
+    }
+
+    /// A table written over an earlier one is a new file (another inode), not the old one
+    /// truncated: a hard link to the earlier table keeps its text, and the new table holds
+    /// exactly its own rows, however long the earlier one was.
+    #[cfg(unix)]
+    #[test]
+    fn a_table_written_again_replaces_the_file_rather_than_truncating_it() {
+        use std::os::unix::fs::MetadataExt;
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("results.csv");
+        let long = [1.0, 2.0, 3.0];
+        write_table_blanks(&path, "time", &long, &[("a", &long[..])], &[]).unwrap();
+        let first = std::fs::metadata(&path).unwrap().ino();
+        let kept = dir.path().join("kept.csv");
+        std::fs::hard_link(&path, &kept).unwrap();
+        write_table_blanks(&path, "time", &[0.5], &[("a", &[7.0][..])], &[]).unwrap();
+        assert_ne!(std::fs::metadata(&path).unwrap().ino(), first);
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), "time,a\n0.5,7.0\n");
+        assert_eq!(
+            std::fs::read_to_string(&kept).unwrap(),
+            "time,a\n1.0,1.0\n2.0,2.0\n3.0,3.0\n"
+        );
+        // A directory in the way is refused by name, not removed.
+        let error = write_table_blanks(dir.path(), "time", &[0.5], &[], &[]).unwrap_err();
+        assert!(
+            error.starts_with(&format!("cannot write {}: ", dir.path().display())),
+            "{error}"
+        );
+        assert!(path.is_file());
     }
 
     /// The table as the `csv` crate wrote it before: the header quoted where a field needs

@@ -167,7 +167,7 @@ fn write_png(svg: &str, png: &Path) -> Result<(), String> {
             .iter()
             .flat_map(|p| [p.red(), p.green(), p.blue()])
             .collect();
-        let file = std::fs::File::create(png).map_err(|e| err(&e))?;
+        let file = crate::output::create_new(png).map_err(|e| err(&e))?;
         let mut encoder = png::Encoder::new(
             std::io::BufWriter::new(file),
             pixmap.width(),
@@ -419,7 +419,7 @@ impl<'a> Chart<'a> {
             return Ok(Vec::new());
         }
         let svg = self.svg(path, true)?;
-        std::fs::write(path, &svg).map_err(|e| cannot_draw(path, &e))?;
+        crate::output::write_new(path, svg.as_bytes()).map_err(|e| cannot_draw(path, &e))?;
         if plots == Plots::SvgAndPng {
             write_png(&svg, &path.with_extension("png"))?;
         }

@@ -912,7 +912,7 @@ fn write_trial_files(
         ("report.html", report_html(result, plots)),
     ] {
         let path = out.join(name);
-        std::fs::write(&path, text)
+        crate::output::write_new(&path, text.as_bytes())
             .map_err(|e| RunError::Output(format!("cannot write {}: {e}", path.display())))?;
         files.push(path);
     }
@@ -1188,7 +1188,8 @@ fn write_stances(path: &Path, result: &LabRunResult) -> Result<(), String> {
     for s in &result.stances {
         let _ = writeln!(text, "{}", stance_cells(s, result.body_mass.0));
     }
-    std::fs::write(path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))
+    crate::output::write_new(path, text.as_bytes())
+        .map_err(|e| format!("cannot write {}: {e}", path.display()))
 }
 
 /// The quantities of [`StanceCurves`] as columns, plots and axis labels.

@@ -13,7 +13,7 @@
 use super::error::RunError;
 use super::{RunConfig, RunResult, StanceSpan};
 use crate::names::readable;
-use crate::output::{write_csv, write_csv_unknown};
+use crate::output::{write_csv, write_csv_unknown, write_new};
 use crate::plot::{Band, Chart, Series, Span};
 use crate::summary::{
     ANKLE_MOMENT, STRAIN_RISK_HIGH, STRAIN_RISK_LOW, TENDON_FORCE, TENDON_STRAIN,
@@ -314,7 +314,7 @@ fn fmpy_command(config: &RunConfig, result: &RunResult, out: &Path) -> String {
 }
 
 fn write_text(path: &Path, text: &str) -> Result<(), RunError> {
-    std::fs::write(path, text)
+    write_new(path, text.as_bytes())
         .map_err(|e| RunError::Output(format!("cannot write {}: {e}", path.display())))
 }
 
