@@ -100,8 +100,57 @@ struct Planned {
 
 /// Unzips the `.fmu` at `fmu` into a new folder `fmu-*` under `limits.temp_root`; the folder
 /// is removed again if anything is refused.
+/// Every entry is checked, but those nothing loads on this machine
+/// ([`loaded_here`]: `documentation/`, other platforms' `binaries/`) are not written.
 pub(crate) fn unzip(fmu: &Path, limits: &UnzipLimits) -> Result<TempDir, ImportError> {
-    unzip_archive(fmu, limits, Some("modelDescription.xml"))
+    let target = Target {
+        loaded_only: true,
+        ..Target::every_entry(false)
+    };
+    unzip_file(fmu, limits, Some("modelDescription.xml"), target)
+}
+
+/// Whether an entry at `relative` may be read when the FMU is opened here: not under
+/// `documentation/`, nor under `binaries/` in a folder FMI 2.0 or 3.0 names for another
+/// platform (a folder of no platform's name is kept). An FMU that ships a Windows DLL
+/// beside its Linux library, as the Achilles FMU does, then unzips half the bytes.
+fn loaded_here(relative: &Path) -> bool {
+    let mut parts = relative
+        .components()
+        .map(|c| c.as_os_str().to_string_lossy());
+    match (parts.next().as_deref(), parts.next()) {
+        (Some("documentation"), _) => false,
+        (Some("binaries"), Some(folder)) => {
+            folder == super::PLATFORM || folder == fmi3_platform() || !is_platform(&folder)
+        }
+        _ => true,
+    }
+}
+
+/// This machine's FMI 3.0 platform tuple (`x86_64-linux`, `aarch64-darwin`).
+fn fmi3_platform() -> String {
+    let arch = match std::env::consts::ARCH {
+        "arm" => "aarch32",
+        arch => arch,
+    };
+    let os = match std::env::consts::OS {
+        "macos" => "darwin",
+        os => os,
+    };
+    format!("{arch}-{os}")
+}
+
+/// Whether `folder` is a platform's `binaries/` folder in FMI 2.0 (`win64`, `linux32`) or
+/// FMI 3.0 (`x86_64-windows`).
+fn is_platform(folder: &str) -> bool {
+    let fmi2 = [
+        "win32", "win64", "linux32", "linux64", "darwin32", "darwin64",
+    ];
+    let fmi3 = folder.split_once('-').is_some_and(|(arch, os)| {
+        ["aarch32", "aarch64", "x86", "x86_64"].contains(&arch)
+            && ["darwin", "linux", "windows"].contains(&os)
+    });
+    fmi2.contains(&folder) || fmi3
 }
 
 /// Unzips any archive (an `.ssp` too) as `unzip` does a `.fmu`; `required` names an entry
@@ -112,7 +161,7 @@ pub fn unzip_archive(
     limits: &UnzipLimits,
     required: Option<&str>,
 ) -> Result<TempDir, ImportError> {
-    unzip_file(fmu, limits, required, false)
+    unzip_file(fmu, limits, required, Target::every_entry(false))
 }
 
 /// [`unzip_archive`] of an SSP, each `.fmu` entry (a component's FMU) unzipped in place: a
@@ -126,7 +175,7 @@ pub fn unzip_system(
     limits: &UnzipLimits,
     required: Option<&str>,
 ) -> Result<TempDir, ImportError> {
-    unzip_file(ssp, limits, required, true)
+    unzip_file(ssp, limits, required, Target::every_entry(true))
 }
 
 thread_local! {
@@ -141,12 +190,13 @@ pub fn unzip_folders() -> usize {
     FOLDERS.with(Cell::get)
 }
 
-/// [`unzip_archive`], with `.fmu` entries unzipped in place when `fmus_in_place`.
+/// [`unzip_archive`] into a new folder, the entries written as `target` says (its root is
+/// that folder's).
 fn unzip_file(
     fmu: &Path,
     limits: &UnzipLimits,
     required: Option<&str>,
-    fmus_in_place: bool,
+    target: Target,
 ) -> Result<TempDir, ImportError> {
     // A regular file only: a FIFO would block, a device never end.
     let file = harness_base::input_file::open(fmu).map_err(|e| ImportError::Io {
@@ -173,7 +223,7 @@ fn unzip_file(
     FOLDERS.with(|n| n.set(n.get() + 1));
     let to = Target {
         root: directory.path(),
-        fmus_in_place,
+        ..target
     };
     for entry in &plan {
         extract(fmu, &mut archive, entry, &position, &to, limits)?;
@@ -221,10 +271,23 @@ fn checked<R: Read + Seek, D: Read + Seek>(
     Ok((archive, position, plan))
 }
 
-/// Where the entries go: the folder, and whether `.fmu` entries are unzipped in place.
+/// Where the entries go: the folder, whether `.fmu` entries are unzipped in place, and
+/// whether only those [`loaded_here`] are written.
 struct Target<'a> {
     root: &'a Path,
     fmus_in_place: bool,
+    loaded_only: bool,
+}
+
+impl Target<'_> {
+    /// Every entry written (the root is set by [`unzip_file`]).
+    fn every_entry(fmus_in_place: bool) -> Self {
+        Target {
+            root: Path::new(""),
+            fmus_in_place,
+            loaded_only: false,
+        }
+    }
 }
 
 /// The FMU `bytes` (the entry `entry` of `archive`) unzipped into the new folder `folder`;
@@ -484,7 +547,7 @@ fn unzip_fmu(
     })?;
     let to = Target {
         root: folder,
-        fmus_in_place: false,
+        ..Target::every_entry(false)
     };
     plan.iter()
         .try_for_each(|e| extract(shown, &mut fmu, e, &position, &to, limits))
@@ -504,6 +567,9 @@ fn extract<R: Read + Seek>(
         entry: entry.name.clone(),
         source,
     };
+    if to.loaded_only && !loaded_here(&entry.relative) {
+        return Ok(());
+    }
     let target = to.root.join(&entry.relative);
     if entry.is_dir {
         return fs::create_dir_all(&target).map_err(io_error);

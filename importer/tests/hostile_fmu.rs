@@ -884,6 +884,65 @@ fn a_good_fmu_still_opens_and_its_folder_goes_with_it() {
     assert_eq!(scratch.leftovers(), Vec::<String>::new());
 }
 
+/// Opening a `.fmu` writes only what can be loaded here: not `documentation/`, nor the
+/// `binaries/` folders FMI 2.0 and 3.0 name for other platforms; this platform's folders
+/// (2.0's and 3.0's), folders of no platform's name and `resources/` are written. Every
+/// entry is still checked: a skipped one whose path climbs out of the FMU is refused.
+/// `unzip_archive` (an SSP's) still writes every entry.
+#[cfg(all(target_os = "linux", target_arch = "x86_64"))]
+#[test]
+fn only_what_this_platform_loads_is_unzipped() {
+    let scratch = Scratch::new();
+    let fmu = scratch.path("both.fmu");
+    let mut zip = RawZip::default();
+    zip.achilles(str::to_owned);
+    let written = [
+        "resources/table.txt",
+        "binaries/x86_64-linux/helper.so",
+        "binaries/common/helper.txt",
+    ];
+    let skipped = [
+        "documentation/index.html",
+        "binaries/win64/Achilles.dll",
+        "binaries/darwin64/Achilles.dylib",
+        "binaries/x86_64-windows/Achilles.dll",
+        "binaries/aarch64-linux/Achilles.so",
+    ];
+    for name in written.iter().chain(&skipped) {
+        zip.stored(name, name.as_bytes(), FILE);
+    }
+    zip.write(&fmu);
+    let opened = Fmu::open_with_limits(&fmu, &scratch.limits()).expect("the Achilles FMU");
+    let root = opened.directory();
+    for name in written {
+        assert_eq!(fs::read_to_string(root.join(name)).unwrap(), name);
+    }
+    for name in skipped {
+        assert!(!root.join(name).exists(), "{name} was unzipped");
+    }
+    assert!(!root.join("documentation").exists());
+    assert!(!root.join("binaries/win64").exists());
+    opened.instantiate("a", false).expect("instantiate");
+    let all = fmi_importer::unzip_archive(&fmu, &scratch.limits(), None).unwrap();
+    for name in written.iter().chain(&skipped) {
+        assert_eq!(fs::read_to_string(all.path().join(name)).unwrap(), *name);
+    }
+    drop((opened, all));
+
+    let climbing = scratch.path("climbing.fmu");
+    let mut zip = RawZip::default();
+    zip.achilles(str::to_owned);
+    zip.stored("documentation/../../evil.html", b"<html/>", FILE);
+    zip.write(&climbing);
+    starts(
+        &scratch.refused(&climbing),
+        &format!(
+            "{}: documentation/../../evil.html: contains `..`",
+            climbing.display()
+        ),
+    );
+}
+
 /// An unzipped FMU's `modelDescription.xml` is read as the archive's is: a regular file
 /// within `DESCRIPTION_LIMIT`. A FIFO (which would block the read), a symlink to
 /// `/dev/zero` (which never ends) and a sparse file over the limit are refused at once,
