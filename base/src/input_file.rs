@@ -115,22 +115,50 @@ pub fn read(path: &Path, limit: Limit) -> Result<Vec<u8>, InputError> {
 
 /// [`read`] into `bytes` (cleared first): a caller reading many files reuses one buffer.
 pub fn read_into(path: &Path, limit: Limit, bytes: &mut Vec<u8>) -> Result<(), InputError> {
-    let file = open(path)?;
+    let (file, size) = open_within(path, limit)?;
     bytes.clear();
-    // An honest length over the limit is refused without reading (a sparse file costs
-    // nothing to make); the bytes read are counted all the same.
-    if let Ok(metadata) = file.metadata() {
-        if metadata.len() > limit.bytes {
+    // one allocation, not a doubling per read
+    bytes.reserve(size.saturating_add(1));
+    read_bounded_into(file, path, limit, bytes)
+}
+
+/// The bytes of a page: the page cache holds files in pages of this size (or larger).
+const PAGE: usize = 4096;
+
+/// [`read_into`], the file's bytes from a page-aligned address: they are `bytes[start..]`,
+/// `start` returned. The kernel's copy out of the page cache ran four times slower here
+/// (AMD EPYC) into a destination a few bytes past a page boundary, where a large `malloc`
+/// block starts, than into an aligned one: walk.c3d's 4.8 MB took 2.1 ms to read, not
+/// 0.55 ms (the `rep movsb` page-aliasing slowdown of AMD Zen, glibc bug 30994).
+pub fn read_into_aligned(
+    path: &Path,
+    limit: Limit,
+    bytes: &mut Vec<u8>,
+) -> Result<usize, InputError> {
+    let (file, size) = open_within(path, limit)?;
+    bytes.clear();
+    // the whole file and the padding at once: the address must not move once chosen
+    bytes.reserve(size.saturating_add(1 + PAGE));
+    let start = (PAGE - bytes.as_ptr() as usize % PAGE) % PAGE;
+    bytes.resize(start, 0);
+    read_bounded_into(file, path, limit, bytes)?;
+    Ok(start)
+}
+
+/// [`open`]s `path` and refuses it when its length is over `limit`, before reading it (a
+/// sparse file costs nothing to make); its length (0 when unknown). The bytes read are
+/// counted against the limit all the same ([`read_bounded_into`]): a file may grow.
+fn open_within(path: &Path, limit: Limit) -> Result<(File, usize), InputError> {
+    let file = open(path)?;
+    let size = match file.metadata() {
+        Ok(metadata) if metadata.len() > limit.bytes => {
             return Err(too_large(path, limit, Some(metadata.len())));
         }
-        // one allocation, not a doubling per read (bounded by the limit just checked)
-        bytes.reserve(
-            usize::try_from(metadata.len())
-                .unwrap_or(0)
-                .saturating_add(1),
-        );
-    }
-    read_bounded_into(file, path, limit, bytes)
+        // bounded by the limit just checked
+        Ok(metadata) => usize::try_from(metadata.len()).unwrap_or(0),
+        Err(_) => 0,
+    };
+    Ok((file, size))
 }
 
 /// The UTF-8 text of the regular file `path`, at most `limit` bytes; invalid UTF-8 is an
@@ -268,6 +296,31 @@ mod tests {
         assert!(error
             .to_string()
             .contains("f.txt: is larger than the 8 bytes"));
+    }
+
+    /// The file's bytes from a page-aligned address, whatever the buffer held before and
+    /// wherever its block starts; the limit and the refusals are [`read_into`]'s.
+    #[test]
+    fn reads_into_a_page_aligned_address() {
+        let dir = tempfile::tempdir().expect("tempdir");
+        let path = dir.path().join("trial.c3d");
+        let file: Vec<u8> = (0..3 * PAGE + 5).map(|i| (i % 251) as u8).collect();
+        std::fs::write(&path, &file).expect("write");
+        let limit = Limit::new("a test file", 1 << 20);
+        for before in [0, 7, 5000, 3 * PAGE + 5, 1 << 17] {
+            let mut bytes = vec![9u8; before];
+            let start = read_into_aligned(&path, limit, &mut bytes).expect("read");
+            assert_eq!(bytes[start..].as_ptr() as usize % PAGE, 0, "{before}");
+            assert_eq!(&bytes[start..], &file[..], "{before}");
+        }
+        let mut bytes = Vec::new();
+        let error = read_into_aligned(&path, SMALL, &mut bytes).expect_err("too large");
+        assert!(
+            error.reason.contains("larger than the 8 bytes limit"),
+            "{error}"
+        );
+        let error = read_into_aligned(dir.path(), limit, &mut bytes).expect_err("a folder");
+        assert!(error.reason.contains("is a directory"), "{error}");
     }
 
     #[test]

@@ -118,21 +118,26 @@ thread_local! {
 pub fn read_c3d_with(path: &Path, options: ReadOptions) -> Result<C3d, String> {
     FILE_BYTES.with(|bytes| {
         let mut bytes = bytes.borrow_mut();
-        let source = read_bytes(path, options, &mut bytes)?;
-        C3d::parse(&bytes, &source, options).map_err(|e| e.to_string())
+        let (source, start) = read_bytes(path, options, &mut bytes)?;
+        C3d::parse(&bytes[start..], &source, options).map_err(|e| e.to_string())
     })
 }
 
 /// The bytes of the `.c3d` file `path`, or of the single `.c3d` entry of the `.zip`
-/// `path`, into `bytes`; the path to name in errors (`archive.zip/entry.c3d`).
-fn read_bytes(path: &Path, options: ReadOptions, bytes: &mut Vec<u8>) -> Result<PathBuf, String> {
+/// `path`, into `bytes` from the index returned (a file's from a page-aligned address:
+/// read fastest so); the path to name in errors (`archive.zip/entry.c3d`).
+fn read_bytes(
+    path: &Path,
+    options: ReadOptions,
+    bytes: &mut Vec<u8>,
+) -> Result<(PathBuf, usize), String> {
     let is_zip = path
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("zip"));
     if !is_zip {
-        crate::input_file::read_into(path, options.limit(), bytes)
+        let start = crate::input_file::read_into_aligned(path, options.limit(), bytes)
             .map_err(|e| C3dError::new(path, e.reason).to_string())?;
-        return Ok(path.to_path_buf());
+        return Ok((path.to_path_buf(), start));
     }
     let file = crate::input_file::open(path).map_err(|e| e.to_string())?;
     let directory = file
@@ -162,7 +167,7 @@ fn read_bytes(path: &Path, options: ReadOptions, bytes: &mut Vec<u8>) -> Result<
     bytes.clear();
     crate::input_file::read_bounded_into(entry, &path.join(name), options.limit(), bytes)
         .map_err(|e| e.to_string())?;
-    Ok(path.join(name))
+    Ok((path.join(name), 0))
 }
 
 /// One stance against the lab's own ankle moment (N·m/kg, plantarflexion positive).
