@@ -65,17 +65,17 @@ impl fmt::Display for Baseline {
     }
 }
 
-/// `plates` with their baselines removed (see the module docs), and what was removed;
+/// `plates` with their baselines removed (see the module docs), in place (each plate's
+/// samples are about 400 KB: a copy costs more than the search), and what was removed;
 /// `rate_hz` is the analog rate, `cop_threshold_n` the force along the normal above which
 /// the CoP is defined.
 pub fn remove_baselines(
-    plates: &[ForcePlate],
+    plates: &mut [ForcePlate],
     rate_hz: f64,
     cop_threshold_n: f64,
-) -> (Vec<ForcePlate>, Vec<Baseline>) {
-    let mut out = Vec::with_capacity(plates.len());
+) -> Vec<Baseline> {
     let mut found = Vec::with_capacity(plates.len());
-    for (i, plate) in plates.iter().enumerate() {
+    for (i, plate) in plates.iter_mut().enumerate() {
         let window = ((WINDOW_S * rate_hz).round() as usize).max(2);
         let mut baseline = Baseline {
             plate: i + 1,
@@ -83,7 +83,6 @@ pub fn remove_baselines(
             moment: Vector3::zeros(),
             unloaded_s: 0.0,
         };
-        let mut corrected = plate.clone();
         if let Some(windows) = unloaded_windows(plate, window) {
             let samples: Vec<usize> = windows
                 .iter()
@@ -100,15 +99,14 @@ pub fn remove_baselines(
                 .map(|&s| plate.moment[s])
                 .sum::<Vector3<f64>>()
                 / n;
-            subtract(&mut corrected, force, moment, cop_threshold_n);
+            subtract(plate, force, moment, cop_threshold_n);
             baseline.force = Some(force);
             baseline.moment = moment;
             baseline.unloaded_s = n / rate_hz;
         }
-        out.push(corrected);
         found.push(baseline);
     }
-    (out, found)
+    found
 }
 
 /// The windows of the unloaded level, or `None` when there is none (module docs).

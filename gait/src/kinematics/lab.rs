@@ -316,14 +316,13 @@ pub fn lab_trial(
     let analog_time: Vec<f64> = (0..c3d.analogs.samples())
         .map(|s| c3d.analog_time(s))
         .collect();
-    let (bridged, plate_gaps) = bridge_plate_gaps(
+    let (mut plate_data, plate_gaps) = bridge_plate_gaps(
         &c3d.plates,
         &analog_time,
         options.markers.max_gap_s,
         options.threshold_n,
     );
-    let (plate_data, baselines) =
-        remove_baselines(&bridged, c3d.analogs.rate_hz, options.threshold_n);
+    let baselines = remove_baselines(&mut plate_data, c3d.analogs.rate_hz, options.threshold_n);
     let plane = sagittal_plane(c3d, &plate_data, &tracks, &time)?;
     let scene = Scene {
         c3d,
