@@ -566,17 +566,6 @@ struct Data<'b> {
     storage: Storage,
 }
 
-impl Data<'_> {
-    /// The signed word or the float at byte `at`.
-    fn value(&self, at: usize) -> f64 {
-        let b = self.bytes;
-        match self.storage {
-            Storage::Integer => f64::from(self.processor.i16([b[at], b[at + 1]])),
-            Storage::Float => self.processor.f32([b[at], b[at + 1], b[at + 2], b[at + 3]]),
-        }
-    }
-}
-
 /// The channels `which` reads, 0-based, ascending: all, or every channel number
 /// FORCE_PLATFORM:CHANNEL holds that is one of the file's (the plates check the parameter
 /// and refuse a bad entry by name when they are read).
@@ -635,15 +624,10 @@ pub(super) fn frames(
     }
     for f in 0..points.frames {
         let frame_at = layout.start + f * layout.frame_bytes;
-        for p in 0..points.count {
-            read_point(&data, frame_at + p * 4 * word, points.scale, &mut out);
-        }
+        read_points(&data, frame_at, points.count, points.scale, &mut out);
         let analog_at = frame_at + points.count * 4 * word;
-        if all {
-            read_analogs(&data, analog_at, &analogs, &mut values);
-        } else {
-            read_some_analogs(&data, analog_at, &analogs, &stored, &mut values);
-        }
+        let some = (!all).then_some(stored.as_slice());
+        read_analogs(&data, analog_at, &analogs, some, &mut values);
     }
     let analogs = Analogs {
         labels: analogs.labels,
@@ -657,68 +641,68 @@ pub(super) fn frames(
     Ok((out, analogs))
 }
 
-/// Appends the point whose four values start at byte `at`. The fourth value (integer
-/// storage as is; float storage truncated): negative = invalid (NaN), else its low byte ×
-/// |scale| is the residual and its high byte the camera mask.
-fn read_point(data: &Data, at: usize, scale: f64, out: &mut Points) {
-    let word = data.storage.word();
-    let point_scale = match data.storage {
-        Storage::Integer => scale,
-        Storage::Float => 1.0,
-    };
-    let coordinate = |i: usize| data.value(at + i * word) * point_scale;
-    let fourth = match data.storage {
-        Storage::Integer => data.value(at + 3 * word),
-        Storage::Float => data.value(at + 3 * word).trunc(),
-    };
-    if fourth < 0.0 || fourth.is_nan() {
-        out.xyz.push([f64::NAN; 3]);
-        out.residual.push(f64::NAN);
-        out.cameras.push(0);
-    } else {
-        let w = fourth.min(65535.0) as u16;
-        out.xyz.push([coordinate(0), coordinate(1), coordinate(2)]);
-        out.residual.push(f64::from(w & 0xff) * scale.abs());
-        out.cameras.push(((w >> 8) & 0x7f) as u8);
-    }
-}
-
-/// Appends one frame's analog samples from byte `at`: (raw − OFFSET) × SCALE × GEN_SCALE.
-/// The word is decoded by one function chosen per frame, not per value (most of a file
-/// is analogs); each raw value is the word as [`Data::value`] reads it, or the unsigned word.
-fn read_analogs(data: &Data, at: usize, setup: &AnalogSetup, out: &mut Vec<f64>) {
-    let bytes = &data.bytes[at..at + setup.per_frame * setup.channels * data.storage.word()];
+/// Appends a frame's `count` points from byte `at`, each word decoded by one function
+/// chosen per frame, not per value (as [`read_analogs`]).
+fn read_points(data: &Data, at: usize, count: usize, scale: f64, out: &mut Points) {
+    let bytes = &data.bytes[at..at + count * 4 * data.storage.word()];
     let p = data.processor;
-    match (data.storage, setup.unsigned) {
-        (Storage::Integer, true) => scale_analogs(bytes, setup, out, |b| f64::from(p.u16(b))),
-        (Storage::Integer, false) => scale_analogs(bytes, setup, out, |b| f64::from(p.i16(b))),
-        (Storage::Float, _) => scale_analogs(bytes, setup, out, |b| p.f32(b)),
+    match data.storage {
+        Storage::Integer => scale_points(bytes, scale, false, out, |b| f64::from(p.i16(b))),
+        Storage::Float => scale_points(bytes, scale, true, out, |b| p.f32(b)),
     }
 }
 
-/// [`read_analogs`] of the `stored` channels only (`setup`'s offsets and scales are
-/// theirs, in the same order).
-fn read_some_analogs(
+/// [`read_points`] with words of `W` bytes decoded by `decode`; `float`: float storage.
+/// The fourth value (integer storage as is; float storage truncated): negative = invalid
+/// (NaN), else its low byte × |scale| is the residual and its high byte the camera mask.
+fn scale_points<const W: usize>(
+    bytes: &[u8],
+    scale: f64,
+    float: bool,
+    out: &mut Points,
+    decode: impl Fn([u8; W]) -> f64,
+) {
+    // floats are stored scaled already
+    let point_scale = if float { 1.0 } else { scale };
+    let (words, _) = bytes.as_chunks::<W>();
+    for point in words.chunks_exact(4) {
+        let fourth = decode(point[3]);
+        let fourth = if float { fourth.trunc() } else { fourth };
+        if fourth < 0.0 || fourth.is_nan() {
+            out.xyz.push([f64::NAN; 3]);
+            out.residual.push(f64::NAN);
+            out.cameras.push(0);
+        } else {
+            let w = fourth.min(65535.0) as u16;
+            let coordinate = |i: usize| decode(point[i]) * point_scale;
+            out.xyz.push([coordinate(0), coordinate(1), coordinate(2)]);
+            out.residual.push(f64::from(w & 0xff) * scale.abs());
+            out.cameras.push(((w >> 8) & 0x7f) as u8);
+        }
+    }
+}
+
+/// Appends one frame's analog samples from byte `at`: (raw − OFFSET) × SCALE × GEN_SCALE,
+/// of every channel or of the `stored` ones (then `setup`'s offsets and scales are theirs,
+/// in the same order). The word is decoded by one function chosen per frame, not per value
+/// (most of a file is analogs): the signed word, the unsigned one, or the float.
+fn read_analogs(
     data: &Data,
     at: usize,
     setup: &AnalogSetup,
-    stored: &[usize],
+    stored: Option<&[usize]>,
     out: &mut Vec<f64>,
 ) {
-    let word = data.storage.word();
-    for sample in 0..setup.per_frame {
-        let sample_at = at + sample * setup.channels * word;
-        for ((&c, offset), scale) in stored.iter().zip(&setup.offset).zip(&setup.scale) {
-            let raw = match (data.storage, setup.unsigned) {
-                (Storage::Integer, true) => {
-                    let b = data.bytes;
-                    let w = sample_at + c * word;
-                    f64::from(data.processor.u16([b[w], b[w + 1]]))
-                }
-                _ => data.value(sample_at + c * word),
-            };
-            out.push((raw - offset) * scale * setup.gen_scale);
+    let bytes = &data.bytes[at..at + setup.per_frame * setup.channels * data.storage.word()];
+    let p = data.processor;
+    match (data.storage, setup.unsigned) {
+        (Storage::Integer, true) => {
+            scale_analogs(bytes, setup, stored, out, |b| f64::from(p.u16(b)))
         }
+        (Storage::Integer, false) => {
+            scale_analogs(bytes, setup, stored, out, |b| f64::from(p.i16(b)))
+        }
+        (Storage::Float, _) => scale_analogs(bytes, setup, stored, out, |b| p.f32(b)),
     }
 }
 
@@ -726,15 +710,26 @@ fn read_some_analogs(
 fn scale_analogs<const W: usize>(
     bytes: &[u8],
     setup: &AnalogSetup,
+    stored: Option<&[usize]>,
     out: &mut Vec<f64>,
     decode: impl Fn([u8; W]) -> f64,
 ) {
-    // OFFSET and SCALE have a value per channel (defaults filled in)
-    debug_assert!(setup.offset.len() == setup.channels && setup.scale.len() == setup.channels);
     let (words, _) = bytes.as_chunks::<W>();
-    for sample in words.chunks_exact(setup.channels.max(1)) {
-        for ((word, offset), scale) in sample.iter().zip(&setup.offset).zip(&setup.scale) {
-            out.push((decode(*word) - offset) * scale * setup.gen_scale);
+    let samples = words.chunks_exact(setup.channels.max(1));
+    let gen_scale = setup.gen_scale;
+    let Some(stored) = stored else {
+        // OFFSET and SCALE have a value per channel (defaults filled in)
+        debug_assert!(setup.offset.len() == setup.channels && setup.scale.len() == setup.channels);
+        for sample in samples {
+            for ((word, offset), scale) in sample.iter().zip(&setup.offset).zip(&setup.scale) {
+                out.push((decode(*word) - offset) * scale * gen_scale);
+            }
+        }
+        return;
+    };
+    for sample in samples {
+        for ((&c, offset), scale) in stored.iter().zip(&setup.offset).zip(&setup.scale) {
+            out.push((decode(sample[c]) - offset) * scale * gen_scale);
         }
     }
 }
