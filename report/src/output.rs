@@ -100,7 +100,7 @@ fn header_row(text: &mut String, first: &str, columns: &[(&str, &[f64])]) -> Res
 
 /// Appends `x` exactly as `format!("{x:?}")` writes it: the shortest text that reads back
 /// to the same f64 (`0.1`, `1.0`, `1e-7`, `1.5e16`, `NaN`, `inf`, `-0.0`), several times
-/// faster. The digits are zmij's (shortest, nearest; Ryū's, about three times faster)
+/// faster. The digits are zmij's (shortest, nearest: Ryū's, in about 30% fewer instructions)
 /// but where `x` lies exactly halfway between two shortest decimals (f32 samples often
 /// do: 512.58184814453125), which Rust rounds up and zmij to even; the layout is Rust's,
 /// which differs from zmij's only for 1e-5 ≤ |x| < 1e-4 (`1.23e-5`, zmij `0.0000123`)
