@@ -127,9 +127,9 @@ const PAGE: usize = 4096;
 
 /// [`read_into`], the file's bytes from a page-aligned address: they are `bytes[start..]`,
 /// `start` returned. The kernel's copy out of the page cache ran four times slower here
-/// (AMD EPYC) into a destination a few bytes past a page boundary, where a large `malloc`
-/// block starts, than into an aligned one: walk.c3d's 4.8 MB took 2.1 ms to read, not
-/// 0.55 ms (the `rep movsb` page-aliasing slowdown of AMD Zen, glibc bug 30994).
+/// (AMD EPYC) into a destination 16 bytes past a page boundary, where a large `malloc`
+/// block starts, than into one 0, 64, 512 or 2048 bytes past it: walk.c3d's 4.8 MB took
+/// 2.1 ms to read, not 0.55 ms.
 pub fn read_into_aligned(
     path: &Path,
     limit: Limit,
