@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use gait_data::recordings::{Format, Mapping, Recording, RecordingError};
+use gait_data::recordings::{Format, Jump, Mapping, Recording, RecordingError};
 
 fn data(relative: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -365,6 +365,60 @@ fn time_going_back_is_reported_with_both_times_and_the_line() {
     let error = parse_err("time\tx\n0\t1\n0\t2\n", Format::Delimited);
     assert_eq!(error.line, Some(3));
     assert!(error.message.contains("repeats"), "{error}");
+}
+
+/// `Recording::parse_with_jumps` of `text` (a delimited table), or its error.
+fn parse_jumps(text: &str) -> Result<(Recording, Vec<Jump>), RecordingError> {
+    Recording::parse_with_jumps(text, Format::Delimited, Path::new("test.file"))
+}
+
+#[test]
+fn two_rows_at_one_time_are_a_jump_with_the_values_before_and_after() {
+    let text = "time,u,v\n0,0,10\n0.5,1,11\n0.5,3,13\n1,4,14\n";
+    let (recording, jumps) = parse_jumps(text).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(recording.time, [0.0, 0.5, 1.0]);
+    assert_eq!(recording.column("u"), Some(&[0.0, 3.0, 4.0][..]));
+    assert_eq!(recording.column("v"), Some(&[10.0, 13.0, 14.0][..]));
+    assert_eq!(
+        jumps,
+        [Jump {
+            index: 1,
+            before: vec![1.0, 11.0],
+            lines: (3, 4)
+        }]
+    );
+    // Resampled: towards the value before the jump up to it, from the value after it on.
+    let on = recording
+        .resample_with_jumps(&jumps, &[0.25, 0.5, 0.75])
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(on.column("u"), Some(&[0.5, 3.0, 3.5][..]));
+    // read (and parse) still refuse it, naming the second row's line.
+    let error = parse_err(text, Format::Delimited);
+    assert_eq!(
+        error.to_string(),
+        "test.file:4: column 'time': time 0.5 repeats (lines 3 and 4)"
+    );
+}
+
+#[test]
+fn three_rows_at_one_time_or_a_time_going_back_are_refused_with_the_line() {
+    let error = parse_jumps("time,u\n0,0\n0.5,1\n0.5,2\n0.5,3\n1,4\n").unwrap_err();
+    assert_eq!(
+        error.to_string(),
+        "test.file:5: column 'time': time 0.5 is on three rows (lines 3, 4 and 5): two rows at \
+         one time are a jump (the values just before it, then those from it on), a third has \
+         no meaning"
+    );
+    let error = parse_jumps("time,u\n0,0\n0.5,1\n0.5,2\n0.4,3\n").unwrap_err();
+    assert_eq!(
+        error.to_string(),
+        "test.file:5: column 'time': time goes back from 0.5 to 0.4 at line 5"
+    );
+    // Two jumps in a row at different times are two jumps.
+    let (_, jumps) = parse_jumps("time,u\n0,0\n0.5,1\n0.5,2\n0.7,3\n0.7,4\n1,5\n")
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(jumps.len(), 2);
+    assert_eq!((jumps[1].index, jumps[1].lines), (2, (5, 6)));
 }
 
 #[test]

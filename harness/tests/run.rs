@@ -309,6 +309,75 @@ fn errors_name_the_file_and_what_is_wrong() {
 }
 
 #[test]
+fn two_rows_at_one_time_are_a_jump_and_more_or_one_at_an_end_are_refused() {
+    let fmu = fmu_dir();
+    let dir = TempDir::new().expect("temp dir");
+    let config = |text: &str, step: Option<f64>| {
+        let path = dir.path().join("jump.csv");
+        fs::write(&path, text).unwrap();
+        let mut config = RunConfig::new(fmu.path().to_path_buf());
+        config.settings.push(Setting::new("drive", "force", "test"));
+        config.inputs = vec![path];
+        config.step = step;
+        config
+    };
+    // On the file's times: the value from the jump on at its point, the one before it kept.
+    let result = ok(run(&config(
+        "time,tendon.forceIn\n0,100\n0.5,200\n0.5,400\n1,500\n",
+        None,
+    )));
+    assert_eq!(result.inputs.time, [0.0, 0.5, 1.0]);
+    let signal = result.inputs.signal("tendon.forceIn").expect("fed");
+    assert_eq!(signal.values, [100.0, 400.0, 500.0]);
+    assert_eq!(signal.jumps, [(1, 200.0)]);
+    assert_eq!(result.inputs.jumps.len(), 1);
+    assert!(
+        result.inputs.jumps[0].contains("jump.csv lines 3 and 4: t = 0.5 s"),
+        "{:?}",
+        result.inputs.jumps
+    );
+    // --step 0.2: the FMU can vary its step, so the grid steps to the jump at 0.5 s too.
+    let result = ok(run(&config(
+        "time,tendon.forceIn\n0,100\n0.5,200\n0.5,400\n1,500\n",
+        Some(0.2),
+    )));
+    let time: Vec<f64> = result
+        .inputs
+        .time
+        .iter()
+        .map(|t| (t * 1e9).round() / 1e9)
+        .collect();
+    assert_eq!(time, [0.0, 0.2, 0.4, 0.5, 0.6, 0.8, 1.0]);
+    let signal = result.inputs.signal("tendon.forceIn").expect("fed");
+    assert_eq!(signal.jumps, [(3, 200.0)]);
+    assert!(
+        (signal.values[2] - 180.0).abs() < 1e-9,
+        "{:?}",
+        signal.values
+    );
+    // Three rows at one time, and a jump at the run's end: the file and line.
+    let three = "time,tendon.forceIn\n0,1\n0.5,2\n0.5,3\n0.5,4\n1,5\n";
+    let message = run(&config(three, None))
+        .expect_err("three rows")
+        .to_string();
+    assert!(
+        message.contains("jump.csv:5: column 'time': time 0.5 is on three rows"),
+        "{message}"
+    );
+    let at_end = "time,tendon.forceIn\n0,1\n0.5,2\n1,3\n1,4\n";
+    let message = run(&config(at_end, None))
+        .expect_err("at the end")
+        .to_string();
+    assert!(
+        message.contains(
+            "jump.csv:5: column 'time': two rows at t = 1 s (lines 4 and 5), the \
+                          run's end"
+        ),
+        "{message}"
+    );
+}
+
+#[test]
 fn a_step_the_fmu_discards_ends_the_run_at_the_last_point_reached() {
     // drive = force; tendon.forceIn reaches 2·10¹² N at t = 2 s, beyond what Achilles
     // steps with (±10¹²): it warns when the input is set and discards the step.

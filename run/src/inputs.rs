@@ -2,10 +2,10 @@
 //! by column name or through a mapping file.
 
 use super::error::{Origin, RunError};
-use super::RunConfig;
+use super::{Interface, RunConfig};
 use crate::importer::{fmpy_grid, grid_points, isclose, try_vec, variable_steps, Fmu, Memory};
 use crate::names::{close_names, resembles};
-use crate::recordings::{Mapping, MappingEntry, Recording, RecordingError};
+use crate::recordings::{Jump, Mapping, MappingEntry, Recording, RecordingError};
 use model_description::{Causality, VariableKind};
 use std::path::Path;
 use std::sync::OnceLock;
@@ -22,6 +22,9 @@ pub struct Inputs {
     pub recordings: Vec<Recording>,
     /// The gaps `--fill-gaps` filled, as `source: N samples missing from t0 s to t1 s`.
     pub filled_gaps: Vec<String>,
+    /// The jumps of the recordings within the run (two rows at one time), one line each:
+    /// `FILE lines a and b: t = T s` and whether it is a communication point.
+    pub jumps: Vec<String>,
     /// The columns that feed no input (nor are the `--reference`), one line per
     /// recording: `FILE: a, b, …` (named by the private `unfed_columns`).
     pub not_fed: Vec<String>,
@@ -30,7 +33,7 @@ pub struct Inputs {
 }
 
 /// The inputs laid out for stepping: for each step k, the values u(t_k) of every
-/// signal and their slopes (u(t_{k+1}) − u(t_k)) / h_k, each row contiguous, so that
+/// signal and their slopes (u(t_{k+1}⁻) − u(t_k)) / h_k, each row contiguous, so that
 /// a step hands the FMU one pointer per call and computes nothing. Built once per
 /// [`Inputs`] and shared by every simulation of it (a parameter sweep runs many).
 #[derive(Debug, Clone, PartialEq)]
@@ -38,6 +41,8 @@ pub struct Feed {
     width: usize,
     values: Vec<f64>,
     slopes: Vec<f64>,
+    /// The points where a signal jumps, increasing.
+    jumps: Vec<usize>,
 }
 
 impl Feed {
@@ -50,18 +55,30 @@ impl Feed {
         let (n, width) = (time.len(), signals.len());
         let mut values = Vec::with_capacity(n * width);
         let mut slopes = Vec::with_capacity(n.saturating_sub(1) * width);
+        let mut jumps: Vec<usize> = signals
+            .iter()
+            .flat_map(|s| s.jumps.iter().map(|&(k, _)| k))
+            .collect();
+        jumps.sort_unstable();
+        jumps.dedup();
         for k in 0..n {
             values.extend(signals.iter().map(|s| s.values[k]));
             if k + 1 < n {
                 let h = time[k + 1] - time[k];
-                slopes.extend(signals.iter().map(|s| (s.values[k + 1] - s.values[k]) / h));
+                slopes.extend(signals.iter().map(|s| (s.before(k + 1) - s.values[k]) / h));
             }
         }
         Feed {
             width,
             values,
             slopes,
+            jumps,
         }
+    }
+
+    /// Whether a signal jumps at point `k` (then u(t_k) is its value from t_k on).
+    pub fn jumps_at(&self, k: usize) -> bool {
+        self.jumps.binary_search(&k).is_ok()
     }
 
     /// u(t_k), one value per signal.
@@ -69,7 +86,8 @@ impl Feed {
         &self.values[k * self.width..(k + 1) * self.width]
     }
 
-    /// The slopes over step k (from t_k to t_{k+1}), one per signal.
+    /// The slopes over step k (from t_k to t_{k+1}, towards the values just before a
+    /// jump there), one per signal.
     pub fn slopes(&self, k: usize) -> &[f64] {
         &self.slopes[k * self.width..(k + 1) * self.width]
     }
@@ -125,9 +143,23 @@ pub struct InputSignal {
     pub values: Vec<f64>,
     /// Where it comes from, e.g. `trial.tsv column grf_r_fx_N`.
     pub source: String,
+    /// The points where it jumps (a continuous input given two rows at one time): each
+    /// point's index and the value just before it, increasing; [`InputSignal::values`]
+    /// holds the value from the point on. Empty for held inputs.
+    pub jumps: Vec<(usize, f64)>,
     /// The conversion of the file's unit to the input's SI unit, if any (e.g. `deg to
     /// rad: inDegrees=yes`).
     pub converted: Option<&'static str>,
+}
+
+impl InputSignal {
+    /// The value just before point `k`: the value there, unless it jumps there.
+    fn before(&self, k: usize) -> f64 {
+        match self.jumps.binary_search_by_key(&k, |&(point, _)| point) {
+            Ok(j) => self.jumps[j].1,
+            Err(_) => self.values[k],
+        }
+    }
 }
 
 impl Inputs {
@@ -159,10 +191,16 @@ impl Inputs {
         config: &RunConfig,
         mapping: Option<&Mapping>,
     ) -> Result<Inputs, RunError> {
-        let files = config.inputs.iter().map(|path| Recording::read(path));
-        let raw = (config.recordings.iter().cloned().map(Ok))
+        let files = config
+            .inputs
+            .iter()
+            .map(|path| Recording::read_with_jumps(path));
+        let (raw, jumps): (Vec<Recording>, Vec<Vec<Jump>>) = (config.recordings.iter())
+            .map(|r| Ok((r.clone(), Vec::new())))
             .chain(files)
-            .collect::<Result<Vec<_>, _>>()?;
+            .collect::<Result<Vec<_>, RecordingError>>()?
+            .into_iter()
+            .unzip();
         let Some(first) = raw.first() else {
             return Inputs::none(fmu, config);
         };
@@ -170,12 +208,19 @@ impl Inputs {
         let fed = fed_count(fmu, &raw, mapping);
         let columns = raw.iter().map(|r| r.columns.len()).sum();
         let window = (config.start_time, config.stop_time);
-        let time = time_base(fmu, &raw[0], config.step, window, |points| {
+        let grid = Grid {
+            variable: variable_grid(fmu, config)?,
+            jump_times: jump_times(&raw, &jumps),
+        };
+        let time = time_base(&grid, &raw[0], config.step, window, |points| {
             Ok(memory_needed(points, fed, output_count(fmu), columns).check(config.max_memory)?)
         })?;
-        let recordings = on_time_base(&raw, &time, &window_text(window, &first_file))?;
+        let jump_lines = jumps_in_run(&raw, &jumps, &time)?;
+        let span = window_text(window, &first_file);
+        let recordings = on_time_base(&raw, &jumps, &time, &span)?;
         let sources = Sources {
             raw: &raw,
+            jumps: &jumps,
             resampled: &recordings,
             time: &time,
         };
@@ -204,6 +249,7 @@ impl Inputs {
             signals,
             recordings,
             filled_gaps,
+            jumps: jump_lines,
             not_fed,
             feed: OnceLock::new(),
         })
@@ -245,12 +291,13 @@ impl Inputs {
         }
         let points = grid_points(start, stop, step);
         memory_needed(points, 0, output_count(fmu), 0).check(config.max_memory)?;
-        let time = fmpy_grid(start, stop, step, variable_steps(fmu), points)?;
+        let time = fmpy_grid(start, stop, step, variable_grid(fmu, config)?, points)?;
         Ok(Inputs {
             time,
             signals: Vec::new(),
             recordings: Vec::new(),
             filled_gaps: Vec::new(),
+            jumps: Vec::new(),
             not_fed: Vec::new(),
             feed: OnceLock::new(),
         })
@@ -263,6 +310,7 @@ impl Inputs {
         for signal in &mut self.signals {
             let held = signal.kind.is_held();
             super::stop_at(&mut signal.values, &time, reached, end, held);
+            signal.jumps.retain(|&(k, _)| k < reached);
         }
         for recording in &mut self.recordings {
             for column in &mut recording.columns {
@@ -335,27 +383,119 @@ fn window_text(window: (Option<f64>, Option<f64>), first_file: &Path) -> String 
     }
 }
 
-/// Every recording on `time` (resampled unless it is on it already), each checked to
-/// cover it (`span` says what sets it).
-fn on_time_base(raw: &[Recording], time: &[f64], span: &str) -> Result<Vec<Recording>, RunError> {
+/// Every recording on `time` (resampled across its `jumps` unless it is on it already),
+/// each checked to cover it (`span` says what sets it).
+fn on_time_base(
+    raw: &[Recording],
+    jumps: &[Vec<Jump>],
+    time: &[f64],
+    span: &str,
+) -> Result<Vec<Recording>, RunError> {
     let (t0, t1) = (time[0], time[time.len() - 1]);
     let mut recordings = Vec::with_capacity(raw.len());
-    for recording in raw {
+    for (recording, jumps) in raw.iter().zip(jumps) {
         check_covers(recording, t0, t1, span)?;
         if recording.time == time {
             recordings.push(recording.clone());
         } else {
-            recordings.push(recording.resample(time)?);
+            recordings.push(recording.resample_with_jumps(jumps, time)?);
         }
     }
     Ok(recordings)
+}
+
+/// Whether the run's grid may have steps of any length (its last step ended at the stop
+/// time off the step, a step split at a jump): Model Exchange, or Co-Simulation of an FMU
+/// that can handle a variable communication step. (`config.interface` is checked here
+/// against the FMU as the run then chooses it.)
+fn variable_grid(fmu: &Fmu, config: &RunConfig) -> Result<bool, RunError> {
+    let (interface, _) = Interface::choose(config.interface, fmu)?;
+    Ok(interface == Interface::ModelExchange || variable_steps(fmu))
+}
+
+/// What shapes a grid of `--step` besides the step: whether it may vary, and the times
+/// of the recordings' jumps (increasing), which a variable grid steps to.
+struct Grid {
+    variable: bool,
+    jump_times: Vec<f64>,
+}
+
+/// The times of every jump of the recordings, increasing.
+fn jump_times(raw: &[Recording], jumps: &[Vec<Jump>]) -> Vec<f64> {
+    let mut times: Vec<f64> = (raw.iter().zip(jumps))
+        .flat_map(|(r, jumps)| jumps.iter().map(|j| r.time[j.index]))
+        .collect();
+    times.sort_unstable_by(f64::total_cmp);
+    times.dedup();
+    times
+}
+
+/// The index of the point of `time` within `math.isclose` of `t`, if any.
+fn point_at(time: &[f64], t: f64) -> Option<usize> {
+    let k = time.partition_point(|&p| p < t);
+    [k.checked_sub(1), Some(k)]
+        .into_iter()
+        .flatten()
+        .find(|&k| time.get(k).is_some_and(|&p| isclose(p, t)))
+}
+
+/// The summary's line of every jump within the run, or an error for one at its first or
+/// last point (no step before it, or none after it, to take one of its rows).
+fn jumps_in_run(
+    raw: &[Recording],
+    jumps: &[Vec<Jump>],
+    time: &[f64],
+) -> Result<Vec<String>, RunError> {
+    let (t0, t1) = (time[0], time[time.len() - 1]);
+    let mut lines = Vec::new();
+    for (recording, jump) in raw
+        .iter()
+        .zip(jumps)
+        .flat_map(|(r, j)| j.iter().map(move |j| (r, j)))
+    {
+        let t = recording.time[jump.index];
+        let (a, b) = jump.lines;
+        if isclose(t, t0) || isclose(t, t1) {
+            let end = if isclose(t, t0) { "start" } else { "end" };
+            return Err(RunError::Recording(
+                RecordingError::new(
+                    &recording.source,
+                    format!(
+                        "two rows at t = {t} s (lines {a} and {b}), the run's {end}: a jump \
+                         needs a step before it and one after it; drop one of the rows, or \
+                         move the run's {end} (--start-time, --stop-time)"
+                    ),
+                )
+                .at_line(b)
+                .in_column("time"),
+            ));
+        }
+        if t < t0 || t > t1 {
+            continue;
+        }
+        let on_grid = match point_at(time, t) {
+            Some(_) => "a communication point",
+            None => {
+                "between communication points: the FMU cannot vary its step \
+                     (canHandleVariableCommunicationStepSize is not true), so each step takes \
+                     the inputs at its start"
+            }
+        };
+        lines.push(format!(
+            "{} lines {a} and {b}: t = {t} s, {on_grid}",
+            recording.source.display()
+        ));
+    }
+    Ok(lines)
 }
 
 /// Every value of every signal is finite, and an Integer input's a whole number
 /// within the 32-bit range; else an error naming the first that is not.
 fn check_values(signals: &[InputSignal], time: &[f64]) -> Result<(), RunError> {
     for signal in signals {
-        if let Some(k) = signal.values.iter().position(|v| !v.is_finite()) {
+        let before = signal.jumps.iter().find(|(_, v)| !v.is_finite());
+        let missing = signal.values.iter().position(|v| !v.is_finite());
+        if let Some(k) = missing.or(before.map(|&(k, _)| k)) {
             return Err(RunError::Config(format!(
                 "{}: no finite value at t = {} s (for FMU input '{}'); fill the gaps \
                  with --fill-gaps MAX (those whose valid neighbours are at most MAX s \
@@ -380,9 +520,10 @@ fn check_values(signals: &[InputSignal], time: &[f64]) -> Result<(), RunError> {
 
 /// The communication points of a run with recordings: `first`'s times (up to
 /// `stop`), or, with `step`, `t0 + k·step` up to its last time or fmpy's grid up to
-/// `stop`. `check(points)` is called with the number of points before they are made.
+/// `stop`; on a variable `grid`, with its jump times besides (as fmpy's loop steps to an
+/// input event). `check(points)` is called with the number of points before they are made.
 fn time_base(
-    fmu: &Fmu,
+    grid: &Grid,
     first: &Recording,
     step: Option<f64>,
     (start, stop): (Option<f64>, Option<f64>),
@@ -410,13 +551,45 @@ fn time_base(
             )));
         }
     }
-    match step {
+    let extra = if grid.variable {
+        grid.jump_times.len()
+    } else {
+        0
+    };
+    let check = |points: f64| check(points + extra as f64);
+    let time = match step {
         None => {
             check(first.len() as f64)?;
-            recorded_points(first, t0, stop)
+            recorded_points(first, t0, stop)?
         }
-        Some(step) => stepped_points(fmu, first, t0, step, stop, check),
+        Some(step) => stepped_points(grid.variable, first, t0, step, stop, check)?,
+    };
+    Ok(match grid.variable {
+        true => with_points(time, &grid.jump_times),
+        false => time,
+    })
+}
+
+/// `time` with every one of `times` (increasing) inside its span that is not one of its
+/// points (within `math.isclose`) put in its place.
+fn with_points(time: Vec<f64>, times: &[f64]) -> Vec<f64> {
+    let (t0, t1) = (time[0], time[time.len() - 1]);
+    let new: Vec<f64> = (times.iter().copied())
+        .filter(|&t| t > t0 && t < t1 && point_at(&time, t).is_none())
+        .collect();
+    if new.is_empty() {
+        return time;
     }
+    let mut merged = Vec::with_capacity(time.len() + new.len());
+    let mut rest = new.as_slice();
+    for t in time {
+        while let Some((&first, tail)) = rest.split_first().filter(|(&first, _)| first < t) {
+            merged.push(first);
+            rest = tail;
+        }
+        merged.push(t);
+    }
+    merged
 }
 
 /// `--start-time`: the run begins there (without --step, at the first sample at or
@@ -479,7 +652,7 @@ fn recorded_points(first: &Recording, t0: f64, stop: Option<f64>) -> Result<Vec<
 /// With --step: fmpy's grid from `t0` to `stop`, or `t0 + k·step` up to the
 /// recording's last time. `check(points)` before they are made.
 fn stepped_points(
-    fmu: &Fmu,
+    variable: bool,
     first: &Recording,
     t0: f64,
     step: f64,
@@ -490,7 +663,7 @@ fn stepped_points(
     if let Some(stop) = stop {
         let points = grid_points(t0, stop, step);
         check(points)?;
-        return Ok(fmpy_grid(t0, stop, step, variable_steps(fmu), points)?);
+        return Ok(fmpy_grid(t0, stop, step, variable, points)?);
     }
     let t1 = first.time[first.len() - 1];
     let steps = ((t1 - t0) / step + 1e-9).floor();
@@ -620,15 +793,20 @@ fn to_si(recording: &Recording, input: &FmuInput) -> Option<(f64, &'static str)>
         .then_some((std::f64::consts::PI / 180.0, "deg to rad: inDegrees=yes"))
 }
 
-/// `values` in SI (see [`to_si`]), and the conversion applied.
+/// `values` and the values just before its `jumps` in SI (see [`to_si`]), and the
+/// conversion applied.
 fn in_si(
     recording: &Recording,
     input: &FmuInput,
-    values: Vec<f64>,
-) -> (Vec<f64>, Option<&'static str>) {
+    (values, jumps): (Vec<f64>, Vec<(usize, f64)>),
+) -> (Vec<f64>, Vec<(usize, f64)>, Option<&'static str>) {
     match to_si(recording, input) {
-        Some((factor, what)) => (values.into_iter().map(|v| v * factor).collect(), Some(what)),
-        None => (values, None),
+        Some((factor, what)) => (
+            values.into_iter().map(|v| v * factor).collect(),
+            jumps.into_iter().map(|(k, v)| (k, v * factor)).collect(),
+            Some(what),
+        ),
+        None => (values, jumps, None),
     }
 }
 
@@ -652,18 +830,48 @@ fn fmu_inputs(fmu: &Fmu) -> Vec<FmuInput<'_>> {
 /// The recordings as read and as put on the time base.
 struct Sources<'a> {
     raw: &'a [Recording],
+    /// Each raw recording's jumps.
+    jumps: &'a [Vec<Jump>],
     resampled: &'a [Recording],
     time: &'a [f64],
 }
 
 impl Sources<'_> {
-    /// Column `column` of recording `i` on the time base, for an input of `kind`:
-    /// resampled (linear), or, for held inputs, the last sample at or before each
-    /// point (fmpy's rule for discrete inputs: a sample at t counts at t).
-    fn values(&self, i: usize, column: &str, kind: InputKind) -> Vec<f64> {
+    /// Column `column` of recording `i` on the time base, for an input of `kind`, and
+    /// its jumps there (see [`InputSignal::jumps`]): resampled (linear), the value from
+    /// a jump on at its point (fmpy's `after_event`); or, for held inputs, the last
+    /// sample at or before each point (fmpy's rule for discrete inputs: a sample at t
+    /// counts at t, and of two at t the second), without jumps.
+    fn values(&self, i: usize, column: &str, kind: InputKind) -> (Vec<f64>, Vec<(usize, f64)>) {
+        if kind.is_held() {
+            return (self.held(i, column), Vec::new());
+        }
+        let mut values = self.resampled[i]
+            .column(column)
+            .unwrap_or_default()
+            .to_vec();
+        let raw = &self.raw[i];
+        let (Some(c), Some(recorded)) = (
+            raw.columns.iter().position(|c| c.name == column),
+            raw.column(column),
+        ) else {
+            return (values, Vec::new());
+        };
+        let mut jumps = Vec::new();
+        for jump in &self.jumps[i] {
+            if let Some(k) = point_at(self.time, raw.time[jump.index]) {
+                values[k] = recorded[jump.index];
+                jumps.push((k, jump.before[c]));
+            }
+        }
+        (values, jumps)
+    }
+
+    /// Column `column` of recording `i` held: the last sample at or before each point.
+    fn held(&self, i: usize, column: &str) -> Vec<f64> {
         let resampled = self.resampled[i].column(column).unwrap_or_default();
         let raw = &self.raw[i];
-        if !kind.is_held() || raw.time == self.time {
+        if raw.time == self.time {
             return resampled.to_vec();
         }
         let values = raw.column(column).unwrap_or_default();
@@ -706,7 +914,7 @@ fn mapped_signals(
         };
         let index = column_holder(recordings, entry).map_err(error)?;
         // the file's units to SI first; the mapping's scale and offset act on SI values
-        let (values, converted) = in_si(
+        let (values, jumps, converted) = in_si(
             &recordings[index],
             input,
             sources.values(index, &entry.column, input.kind),
@@ -732,6 +940,9 @@ fn mapped_signals(
                 recordings[index].source.display(),
                 entry.column
             ),
+            jumps: (jumps.iter())
+                .map(|&(k, v)| (k, entry.convert(v)))
+                .collect(),
             converted,
         });
     }
@@ -826,7 +1037,7 @@ fn named_signals(fmu: &Fmu, sources: &Sources) -> Result<Vec<InputSignal>, RunEr
                     close: Vec::new(),
                 });
             }
-            let (values, converted) = in_si(
+            let (values, jumps, converted) = in_si(
                 recording,
                 input,
                 sources.values(index, &column.name, input.kind),
@@ -837,6 +1048,7 @@ fn named_signals(fmu: &Fmu, sources: &Sources) -> Result<Vec<InputSignal>, RunEr
                 kind: input.kind,
                 values,
                 source: format!("{} column {}", recording.source.display(), column.name),
+                jumps,
                 converted,
             });
         }

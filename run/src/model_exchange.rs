@@ -76,11 +76,11 @@ impl Master for Recorder<'_, '_> {
     }
 
     fn input_event(&self, k: usize) -> bool {
-        self.feeder.held_changes(k)
+        self.feeder.input_event(k)
     }
 
     fn set_event_inputs(&mut self, instance: &mut Instance, k: usize) -> Result<(), RunError> {
-        self.feeder.set_held(instance, k, self.time[k])
+        self.feeder.set_event_inputs(instance, k, self.time[k])
     }
 
     fn record(&mut self, instance: &mut Instance, t: f64, point: Point) -> Result<(), RunError> {

@@ -233,6 +233,12 @@ fn inputs_text(result: &RunResult) -> String {
     for gap in &result.inputs.filled_gaps {
         let _ = writeln!(text, "filled   {gap} (--fill-gaps)");
     }
+    for jump in &result.inputs.jumps {
+        let _ = writeln!(
+            text,
+            "jump     {jump} (the first row's values just before t, the second's from t on)"
+        );
+    }
     text
 }
 

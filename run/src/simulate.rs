@@ -564,8 +564,9 @@ impl<'a> Feeder<'a> {
     }
 
     /// Sets the continuous inputs at time `t` of step `k` (Model Exchange), interpolated
-    /// linearly between t_k and t_{k+1}; the held ones change only in event mode
-    /// ([`Feeder::set_held`]).
+    /// linearly between t_k and t_{k+1} (towards the values just before a jump there);
+    /// the held ones, and a jump's values after it, are set only in event mode
+    /// ([`Feeder::set_event_inputs`]).
     pub(super) fn set_between(
         &mut self,
         instance: &mut Instance,
@@ -586,23 +587,35 @@ impl<'a> Feeder<'a> {
         Ok(())
     }
 
-    /// Whether a held input has another value at point `k` than at `k − 1`.
-    pub(super) fn held_changes(&self, k: usize) -> bool {
+    /// Whether point `k` is an input event: a held input has another value there than
+    /// at `k − 1`, or a continuous one jumps there.
+    pub(super) fn input_event(&self, k: usize) -> bool {
         let held = &self.held;
-        k > 0
-            && [&held.real, &held.integer, &held.boolean]
-                .iter()
-                .flat_map(|signals| signals.iter())
-                .any(|s| s.values[k] != s.values[k - 1])
+        self.feed.jumps_at(k)
+            || k > 0
+                && [&held.real, &held.integer, &held.boolean]
+                    .iter()
+                    .flat_map(|signals| signals.iter())
+                    .any(|s| s.values[k] != s.values[k - 1])
     }
 
-    /// Sets the held inputs at their values at point `k` (time `t`).
-    pub(super) fn set_held(
+    /// Sets the inputs of the event at point `k` (time `t`): the held ones at their
+    /// values there, and the continuous ones at their values from there on when one
+    /// jumps there.
+    pub(super) fn set_event_inputs(
         &mut self,
         instance: &mut Instance,
         k: usize,
         t: f64,
     ) -> Result<(), RunError> {
+        if !self.vrs.is_empty() && self.feed.jumps_at(k) {
+            instance
+                .set_real(&self.vrs, self.feed.values(k))
+                .map_err(fmi(
+                    || "setting the inputs after their jump".into(),
+                    Some(t),
+                ))?;
+        }
         self.held
             .set(instance, k)
             .map_err(fmi(|| "setting the held inputs".into(), Some(t)))

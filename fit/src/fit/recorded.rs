@@ -49,6 +49,14 @@ pub fn load(recorded: &Recorded) -> Result<Problem, FitError> {
     let mut config = RunConfig::new(recorded.fmu.clone());
     config.inputs = recorded.inputs.clone();
     let inputs = Inputs::load_mapped(&fmu, &config, Some(&inputs_mapping)).map_err(run_error)?;
+    if let Some(s) = inputs.signals.iter().find(|s| !s.jumps.is_empty()) {
+        // the fit integrates its inputs as lines between the points: a jump has no place
+        return Err(FitError::Config(format!(
+            "{}: two rows at t = {} s, a jump of input '{}': the fit takes its inputs as \
+             continuous between the samples; give one row at that time",
+            s.source, inputs.time[s.jumps[0].0], s.name
+        )));
+    }
     let target = Target::parse(&target_entry.variable).unwrap_or(Target::TendonForce);
     let reference = reference(&inputs, &target_entry, target, &mapping)?;
     let settings = read_settings(recorded, &fmu)?;

@@ -11,10 +11,10 @@
 use std::path::Path;
 
 use super::table::{self, Delimiter, LineCursor, TableBuilder};
-use super::{Recording, RecordingError};
+use super::{Jump, Recording, RecordingError};
 
 /// Reads the text of a delimited table; `path` is used in errors.
-pub(crate) fn parse(text: &str, path: &Path) -> Result<Recording, RecordingError> {
+pub(crate) fn parse(text: &str, path: &Path) -> Result<(Recording, Vec<Jump>), RecordingError> {
     let mut cursor = LineCursor::new(text);
     let mut last_comment: Option<(usize, &str)> = None;
     let mut before;

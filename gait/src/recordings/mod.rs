@@ -2,6 +2,11 @@
 //! delimited `.csv`/`.tsv`/`.txt` tables, all read into one [`Recording`]
 //! (a strictly increasing time column in s plus named value columns).
 //!
+//! Two rows at one time are a jump of the values there (fmpy's input discontinuity: the
+//! first row holds the values just before the time, the second those from it on): read
+//! with [`Recording::read_with_jumps`], they come back as [`Jump`]s beside the recording;
+//! [`Recording::read`] refuses them. A third row at one time is refused by both.
+//!
 //! Every error is a [`RecordingError`] naming the file, and the 1-based line and
 //! column when there is one. No input makes the readers panic.
 
@@ -31,6 +36,18 @@ pub struct Recording {
     pub in_degrees: Option<bool>,
     /// Header `key = value` pairs in file order (OpenSim header, TRC header row).
     pub metadata: Vec<(String, String)>,
+}
+
+/// Two rows at one time of a recording (see the module documentation).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Jump {
+    /// The index into [`Recording::time`] of the jump's time; the recording's values there
+    /// are the second row's, those from that time on.
+    pub index: usize,
+    /// The first row's values, those just before the time, in column order.
+    pub before: Vec<f64>,
+    /// The 1-based lines of the two rows.
+    pub lines: (usize, usize),
 }
 
 /// One named value column. Units are the file's, except TRC markers (m).
@@ -69,8 +86,14 @@ impl Format {
 
 impl Recording {
     /// Reads a recording, choosing the reader by extension: `.mot`/`.sto`
-    /// (OpenSim), `.trc`, `.csv`/`.tsv`/`.txt` (delimited).
+    /// (OpenSim), `.trc`, `.csv`/`.tsv`/`.txt` (delimited). Two rows at one time are
+    /// an error (see [`Recording::read_with_jumps`]).
     pub fn read(path: &Path) -> Result<Recording, RecordingError> {
+        without_jumps(Recording::read_with_jumps(path)?)
+    }
+
+    /// [`Recording::read`], with two rows at one time taken as a [`Jump`] there.
+    pub fn read_with_jumps(path: &Path) -> Result<(Recording, Vec<Jump>), RecordingError> {
         let format = Format::from_path(path).ok_or_else(|| {
             RecordingError::new(
                 path,
@@ -78,11 +101,21 @@ impl Recording {
             )
         })?;
         let text = read_text(path, RECORDING_LIMIT)?;
-        Recording::parse(&text, format, path)
+        Recording::parse_with_jumps(&text, format, path)
     }
 
-    /// Parses recording text in `format`; `source` is the file named in errors.
+    /// Parses recording text in `format`; `source` is the file named in errors. Two rows
+    /// at one time are an error.
     pub fn parse(text: &str, format: Format, source: &Path) -> Result<Recording, RecordingError> {
+        without_jumps(Recording::parse_with_jumps(text, format, source)?)
+    }
+
+    /// [`Recording::parse`], with two rows at one time taken as a [`Jump`] there.
+    pub fn parse_with_jumps(
+        text: &str,
+        format: Format,
+        source: &Path,
+    ) -> Result<(Recording, Vec<Jump>), RecordingError> {
         let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         match format {
             Format::OpenSim => opensim::parse(text, source),
@@ -204,6 +237,17 @@ impl Recording {
     ///
     /// [`time_resolution`]: Recording::time_resolution
     pub fn resample(&self, times: &[f64]) -> Result<Recording, RecordingError> {
+        self.resample_with_jumps(&[], times)
+    }
+
+    /// [`Recording::resample`] of a recording with `jumps` (its own, as read): a time
+    /// before a jump's is interpolated towards the values just before it, one at it or
+    /// after it from the values from then on.
+    pub fn resample_with_jumps(
+        &self,
+        jumps: &[Jump],
+        times: &[f64],
+    ) -> Result<Recording, RecordingError> {
         let (Some(&first), Some(&last)) = (self.time.first(), self.time.last()) else {
             return Err(RecordingError::new(
                 &self.source,
@@ -223,16 +267,22 @@ impl Recording {
                 )
                 .in_column("time"));
             }
-            positions.push(self.bracket(t.clamp(first, last)));
+            let (i, weight) = self.bracket(t.clamp(first, last));
+            // towards a jump: the values just before it
+            let jump = (weight < 1.0)
+                .then(|| jumps.binary_search_by_key(&(i + 1), |j| j.index).ok())
+                .flatten();
+            positions.push((i, weight, jump));
         }
-        let columns = self
-            .columns
-            .iter()
-            .map(|column| Column {
+        let columns = (self.columns.iter().enumerate())
+            .map(|(c, column)| Column {
                 name: column.name.clone(),
                 values: positions
                     .iter()
-                    .map(|&(i, weight)| interpolate(&column.values, i, weight))
+                    .map(|&(i, weight, jump)| {
+                        let before = jump.and_then(|j| jumps[j].before.get(c).copied());
+                        interpolate(&column.values, i, weight, before)
+                    })
                     .collect(),
             })
             .collect();
@@ -311,17 +361,35 @@ impl Recording {
     }
 }
 
-/// Linear interpolation between `values[i]` and `values[i + 1]`.
-fn interpolate(values: &[f64], i: usize, weight: f64) -> f64 {
+/// Linear interpolation between `values[i]` and `values[i + 1]` (or `upper`, the value
+/// just before a jump at `i + 1`, in its place).
+fn interpolate(values: &[f64], i: usize, weight: f64, upper: Option<f64>) -> f64 {
     let a = values.get(i).copied().unwrap_or(f64::NAN);
     if weight == 0.0 {
         return a;
     }
-    let b = values.get(i + 1).copied().unwrap_or(f64::NAN);
+    let b = upper.unwrap_or_else(|| values.get(i + 1).copied().unwrap_or(f64::NAN));
     if weight == 1.0 {
         return b;
     }
     a + weight * (b - a)
+}
+
+/// `read`'s recording, or the error of its first jump: [`Recording::read`] and
+/// [`Recording::parse`] take no two rows at one time.
+fn without_jumps((recording, jumps): (Recording, Vec<Jump>)) -> Result<Recording, RecordingError> {
+    match jumps.first() {
+        None => Ok(recording),
+        Some(jump) => Err(RecordingError::new(
+            &recording.source,
+            format!(
+                "time {} repeats (lines {} and {})",
+                recording.time[jump.index], jump.lines.0, jump.lines.1
+            ),
+        )
+        .at_line(jump.lines.1)
+        .in_column("time")),
+    }
 }
 
 /// The most bytes of a recording (CSV, TSV, TRC, MOT, STO, EMG): 1 GiB, some ten million

@@ -11,7 +11,7 @@
 use std::path::Path;
 
 use super::table::{self, Delimiter, LineCursor, TableBuilder};
-use super::{Recording, RecordingError};
+use super::{Jump, Recording, RecordingError};
 
 /// A header count (`nRows`, `nColumns`) and the line it was on.
 struct Count {
@@ -21,7 +21,7 @@ struct Count {
 }
 
 /// Reads the text of an OpenSim `.mot`/`.sto` file; `path` is used in errors.
-pub(crate) fn parse(text: &str, path: &Path) -> Result<Recording, RecordingError> {
+pub(crate) fn parse(text: &str, path: &Path) -> Result<(Recording, Vec<Jump>), RecordingError> {
     let mut cursor = LineCursor::new(text);
     let header = header(&mut cursor, path)?;
     let Some((names_line, names_text)) = cursor.next_nonblank() else {

@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use super::{Column, Recording, RecordingError};
+use super::{Column, Jump, Recording, RecordingError};
 
 /// How the cells of a row are separated.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -236,6 +236,8 @@ pub(crate) struct TableBuilder<'p> {
     time: Vec<f64>,
     values: Vec<Vec<f64>>,
     last: Option<(usize, f64)>,
+    /// The times given on two rows, in order.
+    jumps: Vec<Jump>,
 }
 
 impl<'p> TableBuilder<'p> {
@@ -251,6 +253,7 @@ impl<'p> TableBuilder<'p> {
             time: Vec::new(),
             values,
             last: None,
+            jumps: Vec::new(),
         }
     }
 
@@ -260,9 +263,9 @@ impl<'p> TableBuilder<'p> {
         self
     }
 
-    /// Number of data rows taken so far.
+    /// Number of data rows taken so far (a jump's two rows count two).
     pub(crate) fn rows(&self) -> usize {
-        self.time.len()
+        self.time.len() + self.jumps.len()
     }
 
     /// Takes the cells of data row `line`.
@@ -288,22 +291,20 @@ impl<'p> TableBuilder<'p> {
         if time.is_nan() {
             return Err(self.error(line, "time", "time is missing".to_string()));
         }
-        if let Some((last_line, last_time)) = self.last {
-            if time < last_time {
+        let repeated = match self.last {
+            Some((_, last_time)) if time < last_time => {
                 return Err(self.error(
                     line,
                     "time",
                     format!("time goes back from {last_time} to {time} at line {line}"),
                 ));
             }
-            if time == last_time {
-                return Err(self.error(
-                    line,
-                    "time",
-                    format!("time {time} repeats (lines {last_line} and {line})"),
-                ));
+            Some((last_line, last_time)) if time == last_time => {
+                self.start_jump(last_line, line, time)?;
+                true
             }
-        }
+            _ => false,
+        };
         for (index, cell) in cells[self.lead..].iter().enumerate() {
             let value = match parse_cell(cell) {
                 Ok(value) => value * self.scale,
@@ -316,8 +317,45 @@ impl<'p> TableBuilder<'p> {
                 column.push(value);
             }
         }
-        self.time.push(time);
+        if !repeated {
+            self.time.push(time);
+        }
         self.last = Some((line, time));
+        Ok(())
+    }
+
+    /// Line `line` repeats the time of line `last_line`: the values taken from that line
+    /// become the jump's values before `time`, and this line's replace them. A third row
+    /// at one time is an error.
+    fn start_jump(
+        &mut self,
+        last_line: usize,
+        line: usize,
+        time: f64,
+    ) -> Result<(), RecordingError> {
+        let index = self.time.len() - 1;
+        if let Some(jump) = self.jumps.last().filter(|j| j.index == index) {
+            return Err(self.error(
+                line,
+                "time",
+                format!(
+                    "time {time} is on three rows (lines {}, {} and {line}): two rows at one \
+                     time are a jump (the values just before it, then those from it on), a \
+                     third has no meaning",
+                    jump.lines.0, jump.lines.1
+                ),
+            ));
+        }
+        let before = self
+            .values
+            .iter_mut()
+            .map(|column| column.pop().unwrap_or(f64::NAN))
+            .collect();
+        self.jumps.push(Jump {
+            index,
+            before,
+            lines: (last_line, line),
+        });
         Ok(())
     }
 
@@ -338,45 +376,36 @@ impl<'p> TableBuilder<'p> {
         Ok(last_line)
     }
 
-    /// The recording of the rows taken; an error when there are none.
+    /// The recording of the rows taken and its jumps; an error when there are none.
     pub(crate) fn into_recording(
         self,
         last_line: usize,
         in_degrees: Option<bool>,
         metadata: Vec<(String, String)>,
-    ) -> Result<Recording, RecordingError> {
-        let source = self.path.to_path_buf();
-        let (time, columns) = self.finish(last_line)?;
-        Ok(Recording {
-            source,
-            time,
-            columns,
-            in_degrees,
-            metadata,
-        })
-    }
-
-    fn error(&self, line: usize, column: &str, message: String) -> RecordingError {
-        RecordingError::new(self.path, message)
-            .at_line(line)
-            .in_column(column)
-    }
-
-    /// The time column and the value columns; an error when there are no rows.
-    fn finish(self, last_line: usize) -> Result<(Vec<f64>, Vec<Column>), RecordingError> {
+    ) -> Result<(Recording, Vec<Jump>), RecordingError> {
         if self.time.is_empty() {
             return Err(
                 RecordingError::new(self.path, "no data rows after the header")
                     .at_line(last_line.max(1)),
             );
         }
-        let columns = self
-            .names
-            .into_iter()
-            .zip(self.values)
+        let columns = (self.names.into_iter().zip(self.values))
             .map(|(name, values)| Column { name, values })
             .collect();
-        Ok((self.time, columns))
+        let recording = Recording {
+            source: self.path.to_path_buf(),
+            time: self.time,
+            columns,
+            in_degrees,
+            metadata,
+        };
+        Ok((recording, self.jumps))
+    }
+
+    fn error(&self, line: usize, column: &str, message: String) -> RecordingError {
+        RecordingError::new(self.path, message)
+            .at_line(line)
+            .in_column(column)
     }
 }
 

@@ -22,10 +22,10 @@
 use std::path::Path;
 
 use super::table::{self, Delimiter, LineCursor, TableBuilder};
-use super::{Recording, RecordingError};
+use super::{Jump, Recording, RecordingError};
 
 /// Reads the text of a `.trc` file; `path` is used in errors.
-pub(crate) fn parse(text: &str, path: &Path) -> Result<Recording, RecordingError> {
+pub(crate) fn parse(text: &str, path: &Path) -> Result<(Recording, Vec<Jump>), RecordingError> {
     let mut cursor = LineCursor::new(text);
     let Some((first, path_line)) = cursor.next_line() else {
         return Err(RecordingError::new(path, "file is empty"));

@@ -12,8 +12,8 @@
 //! CVODE restarts from the states after it. `terminateSimulation` ends the run there.
 //!
 //! The [`Master`] sets the continuous inputs (at every evaluation and before every
-//! record) and the discrete ones in event mode: a grid point where they change is an
-//! input event, as in fmpy. It
+//! record) and the discrete ones in event mode: a grid point where they change, or where
+//! a continuous one jumps, is an input event, as in fmpy. It
 //! records the outputs: at every grid point (after any event there) and before and after
 //! every event off the grid, which are the rows fmpy's result holds.
 
@@ -68,9 +68,10 @@ pub trait Master {
     /// Sets the continuous inputs at time `t`, which lies in `[grid[k], grid[k + 1]]`
     /// (in continuous-time mode: only what may be set there).
     fn set_inputs(&mut self, instance: &mut Instance, t: f64, k: usize) -> Result<(), Self::Error>;
-    /// Whether the discrete inputs change at grid point `k` (then an input event there).
+    /// Whether an input changes at grid point `k` (a discrete one, or a continuous one
+    /// that jumps): then an input event there.
     fn input_event(&self, k: usize) -> bool;
-    /// Sets the discrete inputs to their values at grid point `k` (in event mode).
+    /// Sets the inputs to their values from grid point `k` on (in event mode).
     fn set_event_inputs(&mut self, instance: &mut Instance, k: usize) -> Result<(), Self::Error>;
     /// Records the outputs at time `t`.
     fn record(&mut self, instance: &mut Instance, t: f64, point: Point) -> Result<(), Self::Error>;
