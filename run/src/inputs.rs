@@ -798,7 +798,7 @@ fn to_si(recording: &Recording, input: &FmuInput) -> Option<(f64, &'static str)>
 fn in_si(
     recording: &Recording,
     input: &FmuInput,
-    (values, jumps): (Vec<f64>, Vec<(usize, f64)>),
+    (values, jumps): Sampled,
 ) -> (Vec<f64>, Vec<(usize, f64)>, Option<&'static str>) {
     match to_si(recording, input) {
         Some((factor, what)) => (
@@ -827,6 +827,9 @@ fn fmu_inputs(fmu: &Fmu) -> Vec<FmuInput<'_>> {
         .collect()
 }
 
+/// A column on the time base and its jumps there (see [`InputSignal::jumps`]).
+type Sampled = (Vec<f64>, Vec<(usize, f64)>);
+
 /// The recordings as read and as put on the time base.
 struct Sources<'a> {
     raw: &'a [Recording],
@@ -841,10 +844,12 @@ impl Sources<'_> {
     /// its jumps there (see [`InputSignal::jumps`]): resampled (linear), the value from
     /// a jump on at its point (fmpy's `after_event`); or, for held inputs, the last
     /// sample at or before each point (fmpy's rule for discrete inputs: a sample at t
-    /// counts at t, and of two at t the second), without jumps.
-    fn values(&self, i: usize, column: &str, kind: InputKind) -> (Vec<f64>, Vec<(usize, f64)>) {
+    /// counts at t, and of two at t the second), without jumps: the first of two rows
+    /// must then hold the value before (fmpy would not use it), else an error.
+    fn values(&self, i: usize, column: &str, kind: InputKind) -> Result<Sampled, RunError> {
         if kind.is_held() {
-            return (self.held(i, column), Vec::new());
+            self.check_held_jumps(i, column)?;
+            return Ok((self.held(i, column), Vec::new()));
         }
         let mut values = self.resampled[i]
             .column(column)
@@ -855,7 +860,7 @@ impl Sources<'_> {
             raw.columns.iter().position(|c| c.name == column),
             raw.column(column),
         ) else {
-            return (values, Vec::new());
+            return Ok((values, Vec::new()));
         };
         let mut jumps = Vec::new();
         for jump in &self.jumps[i] {
@@ -864,7 +869,40 @@ impl Sources<'_> {
                 jumps.push((k, jump.before[c]));
             }
         }
-        (values, jumps)
+        Ok((values, jumps))
+    }
+
+    /// An error at the first jump of recording `i` whose first row gives held column
+    /// `column` another value than the row before it.
+    fn check_held_jumps(&self, i: usize, column: &str) -> Result<(), RunError> {
+        let raw = &self.raw[i];
+        let (Some(c), Some(values)) = (
+            raw.columns.iter().position(|c| c.name == column),
+            raw.column(column),
+        ) else {
+            return Ok(());
+        };
+        let same = |a: f64, b: f64| a == b || (a.is_nan() && b.is_nan());
+        for jump in &self.jumps[i] {
+            let (before, earlier) = (jump.before[c], values[jump.index.saturating_sub(1)]);
+            if jump.index > 0 && !same(before, earlier) {
+                let t = raw.time[jump.index];
+                return Err(RecordingError::new(
+                    &raw.source,
+                    format!(
+                        "{before} on the first of the two rows at t = {t} s (lines {} and {}) \
+                         is not the value before, {earlier}: a held input keeps its earlier \
+                         value up to t and takes the second row's from t on, so the first \
+                         row's would not be used; give it {earlier} there",
+                        jump.lines.0, jump.lines.1
+                    ),
+                )
+                .at_line(jump.lines.0)
+                .in_column(column)
+                .into());
+            }
+        }
+        Ok(())
     }
 
     /// Column `column` of recording `i` held: the last sample at or before each point.
@@ -917,7 +955,7 @@ fn mapped_signals(
         let (values, jumps, converted) = in_si(
             &recordings[index],
             input,
-            sources.values(index, &entry.column, input.kind),
+            sources.values(index, &entry.column, input.kind)?,
         );
         if converted.is_some() && (entry.scale - std::f64::consts::PI / 180.0).abs() < 1e-6 {
             // a mapping written when the harness fed degrees raw would convert twice
@@ -1040,7 +1078,7 @@ fn named_signals(fmu: &Fmu, sources: &Sources) -> Result<Vec<InputSignal>, RunEr
             let (values, jumps, converted) = in_si(
                 recording,
                 input,
-                sources.values(index, &column.name, input.kind),
+                sources.values(index, &column.name, input.kind)?,
             );
             signals.push(InputSignal {
                 name: column.name.clone(),

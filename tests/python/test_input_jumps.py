@@ -186,3 +186,26 @@ def test_model_exchange_runs_to_a_stop_time_off_the_grid_whatever_co_simulation_
                           output_interval=0.1)
     assert theirs["time"][-1] == 1.05
     assert_same_as_fmpy(tmp_path / "me", theirs, "Dahlquist ME to 1.05 s")
+
+
+def test_a_held_input_takes_the_second_row_and_its_first_must_be_the_value_before(
+        reference_fmus, harness, tmp_path):
+    """Int32_input is held: of two rows at 0.5 s the second counts from 0.5 s on, as in
+    fmpy; the first is the value before (fmpy does not use it), and another value there
+    is refused with its line rather than dropped."""
+    fmu = reference_fmus["Feedthrough"]
+    path = tmp_path / "in.csv"
+    path.write_text("time,Int32_input\n0,0\n0.5,0\n0.5,3\n1,3\n")
+    run(harness, fmu, tmp_path / "out", "--input", str(path), "--step", "0.25")
+    ours = read_csv(tmp_path / "out" / "results.csv")
+    theirs = simulate_fmu(fmu, fmi_type="CoSimulation", stop_time=1.0, output_interval=0.25,
+                          input=fmpy_read_csv(str(path)))
+    assert_same(ours, theirs, "Feedthrough, Int32_input held across two rows at 0.5 s")
+    assert list(ours["Int32_output"]) == [0, 0, 0, 3, 3]
+    path.write_text("time,Int32_input\n0,0\n0.5,7\n0.5,3\n1,3\n")
+    result = subprocess.run([harness, "run", "--fmu", fmu, "--out", str(tmp_path / "bad"),
+                             "--input", str(path), "--step", "0.25"],
+                            capture_output=True, text=True)
+    assert result.returncode == 1
+    assert (f"{path}:3: column 'Int32_input': 7 on the first of the two rows at t = 0.5 s "
+            "(lines 3 and 4) is not the value before, 0") in result.stderr, result.stderr
