@@ -468,6 +468,25 @@ fn refusals_name_what_is_wrong() {
     let problem = load(&recorded).unwrap();
     let e = fit(&problem, &Options::default()).unwrap_err().to_string();
     assert!(e.contains("--window 3:4"), "{e}");
+    // a jump in an input (its row at 1 s given twice): the fit's inputs are lines
+    let text = std::fs::read_to_string(data("electromyography.sto")).expect("the EMG");
+    let row = text
+        .lines()
+        .find(|l| l.starts_with("1.000000000000000000e+00"))
+        .expect("a row at 1 s");
+    let text = text
+        .replace("nRows=4780", "nRows=4781")
+        .replacen(row, &format!("{row}\n{row}"), 1);
+    let temp = tempfile::tempdir().expect("temp dir");
+    let jumps = temp.path().join("electromyography.sto");
+    std::fs::write(&jumps, text).expect("written");
+    let mut jumped = recorded.clone();
+    jumped.inputs[1] = jumps;
+    let e = load(&jumped).unwrap_err().to_string();
+    assert!(
+        e.contains("electromyography.sto column") && e.contains("two rows at t = 1 s"),
+        "{e}"
+    );
     // the geometry of the joint drive is the FMU's
     assert!(matches!(
         problem.kinematics,
