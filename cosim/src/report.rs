@@ -88,9 +88,9 @@ impl Results {
     pub(crate) fn finish(self, result: &CosimResult) -> Result<Vec<PathBuf>, CosimError> {
         let mut files = vec![self.rows.finish().map_err(CosimError::Output)?];
         files.extend(draw_charts(&self.charts, result, self.plots).map_err(CosimError::Output)?);
-        std::fs::write(&self.summary, summary_text(result)).map_err(|e| {
-            CosimError::Output(format!("cannot write {}: {e}", self.summary.display()))
-        })?;
+        harness_report::output::write_new(&self.summary, summary_text(result).as_bytes()).map_err(
+            |e| CosimError::Output(format!("cannot write {}: {e}", self.summary.display())),
+        )?;
         files.push(self.summary);
         Ok(files)
     }

@@ -92,11 +92,18 @@ pub fn write_new(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     create_new(path)?.write_all(bytes)
 }
 
-/// `path` created as a new, empty file, as [`write_new`] does.
+/// `path` created as a new, empty file, as [`write_new`] does. Only a regular file or a
+/// symlink is removed first: a device or FIFO the user named (`/dev/null`, `/dev/full`)
+/// is written to as it is, never deleted.
 pub fn create_new(path: &Path) -> std::io::Result<std::fs::File> {
-    match std::fs::remove_file(path) {
-        Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(e),
-        _ => {}
+    let replaceable = std::fs::symlink_metadata(path)
+        .map(|m| m.file_type().is_file() || m.file_type().is_symlink())
+        .unwrap_or(false);
+    if replaceable {
+        match std::fs::remove_file(path) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(e),
+            _ => {}
+        }
     }
     std::fs::File::create(path)
 }
@@ -446,6 +453,39 @@ mod tests {
             "{error}"
         );
         assert!(path.is_file());
+    }
+
+    /// A special file the user named as an output (here a FIFO, as `/dev/null` or
+    /// `/dev/full` would be) is written to, not removed and replaced by a regular file.
+    #[cfg(unix)]
+    #[test]
+    fn a_fifo_at_the_path_is_written_to_not_removed() {
+        use std::io::Read as _;
+        use std::os::unix::fs::FileTypeExt;
+        let dir = tempfile::tempdir().unwrap();
+        let fifo = dir.path().join("pipe");
+        let made = std::process::Command::new("mkfifo")
+            .arg(&fifo)
+            .status()
+            .unwrap();
+        assert!(made.success());
+        let reader = {
+            let fifo = fifo.clone();
+            std::thread::spawn(move || {
+                let mut text = String::new();
+                std::fs::File::open(&fifo)
+                    .unwrap()
+                    .read_to_string(&mut text)
+                    .unwrap();
+                text
+            })
+        };
+        super::write_new(&fifo, b"through the pipe").unwrap();
+        assert!(std::fs::symlink_metadata(&fifo)
+            .unwrap()
+            .file_type()
+            .is_fifo());
+        assert_eq!(reader.join().unwrap(), "through the pipe");
     }
 
     /// The table as the `csv` crate wrote it before: the header quoted where a field needs

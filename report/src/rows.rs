@@ -42,8 +42,10 @@ impl RowWriter {
         let mut quoted = csv::Writer::from_writer(Vec::new());
         quoted.write_record(header).map_err(|e| cannot(&e))?;
         let quoted = quoted.into_inner().map_err(|e| cannot(&e))?;
-        let mut file =
-            BufWriter::with_capacity(1 << 16, File::create(path).map_err(|e| cannot(&e))?);
+        let mut file = BufWriter::with_capacity(
+            1 << 16,
+            crate::output::create_new(path).map_err(|e| cannot(&e))?,
+        );
         file.write_all(&quoted).map_err(|e| cannot(&e))?;
         let columns = header.len();
         // a bound, so that a writer slower than the rows holds a few batches, not all
@@ -230,6 +232,22 @@ mod tests {
             e.contains("t.csv") && e.contains("1 values under a header of 2"),
             "{e}"
         );
+    }
+
+    /// An earlier run's results.csv is replaced, not truncated (truncating a file ext4 is
+    /// still writing back waits for that write): a hard link to the old file keeps the old
+    /// text, the path has the new rows.
+    #[test]
+    fn an_earlier_file_is_replaced_not_truncated() {
+        let (dir, path) = scratch();
+        std::fs::write(&path, "old\n").expect("old file");
+        let link = dir.path().join("link.csv");
+        std::fs::hard_link(&path, &link).expect("hard link");
+        let mut rows = RowWriter::create(&path, &["time"]).expect("created");
+        rows.row([1.5]);
+        rows.finish().expect("written");
+        assert_eq!(std::fs::read_to_string(&path).expect("new"), "time\n1.5\n");
+        assert_eq!(std::fs::read_to_string(&link).expect("old"), "old\n");
     }
 
     /// `t.csv` in a new temporary folder (removed when the folder is dropped).

@@ -407,7 +407,7 @@ pub fn run_batch(config: &BatchConfig) -> Result<BatchResult, RunError> {
         bar.finish_and_clear();
     }
     let table = config.out.join("batch.csv");
-    std::fs::write(&table, batch_csv(&trials))
+    harness_report::output::write_new(&table, batch_csv(&trials).as_bytes())
         .map_err(|e| RunError::Output(format!("cannot write {}: {e}", table.display())))?;
     Ok(BatchResult {
         trials,
