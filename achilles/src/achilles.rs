@@ -351,13 +351,6 @@ impl Inputs {
         self.bad_values = with_bit(self.bad_values, i, !usable(value));
     }
 
-    /// [`Inputs::set_value`] of a value known to be usable.
-    #[inline(always)]
-    fn set_usable_value(&mut self, i: usize, value: f64) {
-        self.ramps[i] = Ramp::held(value);
-        self.bad_values &= !(1 << i);
-    }
-
     /// Sets the derivative of input `i`; `false` (and nothing set) if it is
     /// beyond ±[`MAX_MAGNITUDE`].
     #[inline]
@@ -771,6 +764,34 @@ impl Achilles {
         Ok(())
     }
 
+    /// `set_real`'s fast path, for most sets: an input already given (no start
+    /// to compare with), not refused, none of the judged ones, the value
+    /// usable, where the checks of `set_input_checked` would pass and warn of
+    /// nothing. Sets its value and answers its slot, for
+    /// [`Achilles::given_inputs_moved`]; `None` (nothing done) elsewhere.
+    /// `fast` is `fast_inputs` for an input's entry, 0 for any other.
+    #[inline(always)]
+    fn set_given_input(&mut self, fast: u32, entry: &Entry, value: f64) -> Option<usize> {
+        let slot = usize::from(entry.slot);
+        if fast & (1 << slot) == 0 || !usable(value) {
+            return None;
+        }
+        self.inputs.ramps[slot] = Ramp::held(value);
+        Some(slot)
+    }
+
+    /// The rest of [`Achilles::set_given_input`] for the inputs of `bits`: their
+    /// values are usable, and what depends on them is to be computed again.
+    #[inline(always)]
+    fn given_inputs_moved(&mut self, bits: u32) {
+        if bits != 0 {
+            self.inputs.bad_values &= !bits;
+            self.turn_stale |= bits;
+            self.report_stale = true;
+            self.loads_now = None;
+        }
+    }
+
     /// What depends on the input in `slot`, just set, is to be computed again.
     #[inline(always)]
     fn inputs_moved(&mut self, slot: usize) {
@@ -1181,16 +1202,38 @@ impl Model for Achilles {
         if entry.causality == Causality::Parameter {
             return self.set_parameter(entry, value);
         }
-        let slot = usize::from(entry.slot);
-        // Most sets: an input already given (no start to compare with), not
-        // refused, none of the judged ones, the value usable: the checks of
-        // `set_input_checked` would pass and warn of nothing.
-        if self.fast_inputs & (1 << slot) != 0 && usable(value) {
-            self.inputs.set_usable_value(slot, value);
-            self.inputs_moved(slot);
+        let fast = match entry.causality {
+            Causality::Input => self.fast_inputs,
+            _ => 0,
+        };
+        if let Some(slot) = self.set_given_input(fast, entry, value) {
+            self.given_inputs_moved(1 << slot);
             return Ok(());
         }
         self.set_input_checked(entry, value, cx)
+    }
+
+    // The inputs of one fmi2SetReal / fmi3SetFloat64 that take the fast path:
+    // the bookkeeping of their sets done once, for all of them.
+    #[inline(always)]
+    fn set_reals_fast<I>(&mut self, values: I) -> usize
+    where
+        I: Iterator<Item = (&'static Entry, f64)>,
+    {
+        let (mut taken, mut moved) = (0, 0);
+        // (unchanged by these sets: read once)
+        let fast = self.fast_inputs;
+        for (entry, value) in values {
+            // (each an input's entry, as Model::set_reals_fast has it)
+            debug_assert_eq!(entry.causality, Causality::Input);
+            let Some(slot) = self.set_given_input(fast, entry, value) else {
+                break;
+            };
+            moved |= 1 << slot;
+            taken += 1;
+        }
+        self.given_inputs_moved(moved);
+        taken
     }
 
     // The value the layer continued an input to, not one the master set: the

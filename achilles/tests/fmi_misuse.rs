@@ -586,3 +586,34 @@ fn set_real_fast_path_keeps_every_check() {
     assert_eq!(status, ErrorStatus::Discard);
     assert!(text.contains("input foot.angle is NaN"), "{text}");
 }
+
+/// fmi2SetReal takes a run of fast-path inputs in one go: a NaN set by the
+/// checked path after a fast set of the same input still warns and stops the
+/// step by name, and a usable value after it in the same call clears it again;
+/// a refusal leaves the values before it set and those after it not.
+#[test]
+fn set_real_fast_and_checked_sets_of_one_input_keep_their_order() {
+    let fmu = open();
+    let (angle, grf) = (vr(&fmu, "foot.angle"), vr(&fmu, "grf.y"));
+    let mut i = given_inputs(&fmu, "nan last");
+    let status = i
+        .set_real(&[grf, angle, angle], &[700.0, 0.3, f64::NAN])
+        .unwrap();
+    assert_eq!(status, Status::Warning);
+    let (status, text) = messages_of(i.do_step(0.0, 0.01));
+    assert_eq!(status, ErrorStatus::Discard);
+    assert!(text.contains("input foot.angle is NaN"), "{text}");
+    let mut i = given_inputs(&fmu, "nan first");
+    let status = i
+        .set_real(&[angle, grf, angle], &[f64::NAN, 700.0, 0.3])
+        .unwrap();
+    assert_eq!(status, Status::Warning);
+    assert_eq!(i.do_step(0.0, 0.01).unwrap(), Status::Ok);
+    assert_eq!(get(&fmu, &mut i, "foot.angle"), 0.3);
+    let mut i = given_inputs(&fmu, "refused");
+    let vrs = [grf, vr(&fmu, "tendon.force"), angle];
+    let (status, _) = messages_of(i.set_real(&vrs, &[650.0, 1.0, 0.4]));
+    assert_eq!(status, ErrorStatus::Error);
+    assert_eq!(get(&fmu, &mut i, "grf.y"), 650.0);
+    assert_eq!(get(&fmu, &mut i, "foot.angle"), 0.1 + 0.01 * 7.0);
+}

@@ -345,3 +345,93 @@ fn every_variable_reads_in_instantiated_as_fmi3_allows_at_its_start_value() {
     }
     assert_eq!(fmu.get_f64(fmi3::TIME_VR), 0.0);
 }
+
+/// The inverse-dynamics drive's 12 inputs, the set of every sample.
+const TRIAL_INPUTS: [&str; 12] = achilles::model::names::INVERSE_DYNAMICS_INPUTS;
+
+/// A stepping inverse-dynamics Co-Simulation instance whose 12 inputs were set
+/// once, so that their next sets take fmi3SetFloat64's fast path (given, any
+/// value, writable).
+fn given_inputs() -> Fmu {
+    let mut fmu = instantiate(false, &token(), false);
+    fmu.init();
+    fmu.set_enum("drive", 3);
+    fmu.exit_init();
+    let vrs: Vec<u32> = TRIAL_INPUTS.iter().map(|n| vr(n)).collect();
+    let values: Vec<f64> = (0..12).map(|k| 0.1 + 0.01 * k as f64).collect();
+    let s = unsafe { set_float64::<M>(fmu.c, vrs.as_ptr(), 12, values.as_ptr(), 12) };
+    assert_eq!(s, Fmi3Status::Ok, "{:?}", fmu.log);
+    fmu
+}
+
+/// fmi3SetFloat64's fast path keeps every check of the checked one: amid the
+/// inputs it takes in one test, `time`, an unknown reference, an Enumeration,
+/// a fixed parameter after initialization, an output and an unused input are
+/// refused with fmi3Error and the checked path's message; the values before the
+/// refusal are set, those after it not.
+#[test]
+fn set_float64_fast_path_keeps_every_check() {
+    let cases = [
+        (fmi3::TIME_VR, 0.5, "fmi3SetFloat64: value reference 0 is time or an event indicator: it cannot be set".to_owned()),
+        (999, 0.5, "fmi3SetFloat64: unknown value reference 999: no Real variable has it".into()),
+        (vr("drive"), 3.0, format!("fmi3SetFloat64: unknown value reference {}: no Real variable has it", vr("drive"))),
+        (vr("muscle.b"), 5000.0, "fmi3SetFloat64: muscle.b is a fixed parameter: it can be set only before fmi3ExitInitializationMode".into()),
+        (vr("muscle.b"), f64::NAN, "fmi3SetFloat64: muscle.b is a fixed parameter: it can be set only before fmi3ExitInitializationMode".into()),
+        (vr("tendon.force"), 1.0, "fmi3SetFloat64: tendon.force is an output and cannot be set".into()),
+        (
+            vr("mtu.lengthChange"),
+            0.01,
+            "fmi3SetFloat64: mtu.lengthChange = 0.01 is not used with drive = inverseDynamics: \
+             set drive = length (or auto); an unused input may only be set to its start value 0"
+                .into(),
+        ),
+    ];
+    for (r, value, expected) in cases {
+        let mut fmu = given_inputs();
+        let mut vrs: Vec<u32> = TRIAL_INPUTS.iter().map(|n| vr(n)).collect();
+        let mut values = vec![0.2; 12];
+        vrs.insert(6, r);
+        values.insert(6, value);
+        let s = unsafe { set_float64::<M>(fmu.c, vrs.as_ptr(), 13, values.as_ptr(), 13) };
+        refused(&fmu, s, &expected);
+        assert!(fmu.last_log().ends_with(&expected), "{}", fmu.last_log());
+        let before = fmu.get_f64(vrs[5]);
+        let after = fmu.get_f64(vrs[7]);
+        assert_eq!((before, after), (0.2, 0.1 + 0.01 * 6.0), "vr {r} = {value}");
+    }
+}
+
+/// A NaN input set by the checked path amid fast-path sets warns and the step
+/// refuses it (fmi3Discard), whatever came before it in the same call; a usable
+/// value of the same input after it in the same call clears it again.
+#[test]
+fn set_float64_fast_and_checked_sets_of_one_input_keep_their_order() {
+    let (angle, grf) = (vr("foot.angle"), vr("grf.y"));
+    let mut fmu = given_inputs();
+    let s = unsafe {
+        set_float64::<M>(
+            fmu.c,
+            [grf, angle, angle].as_ptr(),
+            3,
+            [700.0, 0.3, f64::NAN].as_ptr(),
+            3,
+        )
+    };
+    assert_eq!(s, Fmi3Status::Warning, "{:?}", fmu.log);
+    let (s, _) = fmu.step(0.0, 0.01);
+    assert_eq!(s, Fmi3Status::Discard, "{:?}", fmu.log);
+    assert!(fmu.get_f64(angle).is_nan());
+    let mut fmu = given_inputs();
+    let s = unsafe {
+        set_float64::<M>(
+            fmu.c,
+            [angle, grf, angle].as_ptr(),
+            3,
+            [f64::NAN, 700.0, 0.3].as_ptr(),
+            3,
+        )
+    };
+    assert_eq!(s, Fmi3Status::Warning, "{:?}", fmu.log);
+    assert_eq!(fmu.step(0.0, 0.01).0, Fmi3Status::Ok, "{:?}", fmu.log);
+    assert_eq!(fmu.get_f64(angle), 0.3);
+}

@@ -81,8 +81,8 @@ pub fn run_call<C>(
 ) -> Result<Status, (Status, String)> {
     use crate::Failure;
     use std::panic::{catch_unwind, AssertUnwindSafe};
+    let mut cx = Context::new(logger, name);
     let outcome = catch_unwind(AssertUnwindSafe(|| {
-        let mut cx = Context::new(logger, name);
         let result = body(core, &mut cx);
         (result, cx.status())
     }));

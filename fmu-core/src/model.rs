@@ -75,6 +75,22 @@ pub trait Model: Clone + Send + 'static {
         cx: &mut Context,
     ) -> Result<(), String>;
 
+    /// Sets the first of `values`, the next values of one set call, that it
+    /// can take as they are, for as long as it can; answers how many it set.
+    /// Each is an input that takes every value, settable now (the layer has
+    /// checked); the layer sets the one it stops at, and the rest, through
+    /// [`Model::set_real`]. A model takes here the values its `set_real` would
+    /// neither check further nor warn about, to do once per call what each of
+    /// their sets would repeat; the default takes none.
+    #[inline(always)]
+    fn set_reals_fast<I>(&mut self, values: I) -> usize
+    where
+        I: Iterator<Item = (&'static Entry, f64)>,
+    {
+        let _ = values;
+        0
+    }
+
     /// Sets a continuous Real input to the value the layer continued it to
     /// between the values the master set (Model Exchange, `input_tracks`).
     /// The master did not set this value: a model that judges the values it is

@@ -2,8 +2,7 @@
 //! table entry (type, the states it may be set in, range) before the model
 //! sees it.
 
-use crate::access::{Access, Entry, Settable};
-use crate::context::Context;
+use crate::access::{self, Access, Entry, RealGate, TrackedAt};
 use crate::instance::call;
 use crate::model::{Failure, Model};
 use crate::state::{settable_states, Function, State};
@@ -112,55 +111,10 @@ fn settable<M: Model>(
     Ok(entry)
 }
 
-/// What a Real set checks of its values in one state, once per call.
-#[derive(Clone, Copy)]
-struct RealGate {
-    state: State,
-    /// The bits ([`Settable::bit`]) of the kinds of variable `state` lets a set set.
-    kinds: u8,
-}
-
-impl RealGate {
-    #[inline(always)]
-    fn new(state: State) -> Self {
-        let kinds = Settable::ALL
-            .iter()
-            .filter(|k| settable_states(**k).contains(state))
-            .fold(0, |mask, k| mask | k.bit());
-        Self { state, kinds }
-    }
-
-    /// [`settable`] of a Real value, in one test when its entry takes every
-    /// value and `kinds` holds its kind: the same answer, since such an entry
-    /// is a Real and accepts `value`.
-    #[inline(always)]
-    fn entry<M: Model>(
-        self,
-        vr: Fmi2ValueReference,
-        value: f64,
-    ) -> Result<&'static Entry, Failure> {
-        match M::access(vr) {
-            Some(entry) if entry.real_gate & self.kinds != 0 => Ok(entry),
-            _ => settable::<M>(vr, Access::Real, value, self.state),
-        }
-    }
-}
-
-/// The values of an `fmi2SetReal` without input tracks, each checked and set.
-/// (Out of line, so that the loop keeps its pointers in registers.)
-#[inline(never)]
-fn set_reals<M: Model>(
-    model: &mut M,
-    vrs: &[Fmi2ValueReference],
-    values: &[Fmi2Real],
-    gate: RealGate,
-    cx: &mut Context,
-) -> Result<(), Failure> {
-    for (r, v) in vrs.iter().zip(values) {
-        let entry = gate.entry::<M>(*r, *v)?;
-        model.set_real(entry, *v, cx)?;
-    }
-    Ok(())
+/// The [`RealGate`] of `state`: the kinds of variable its sets may set.
+#[inline(always)]
+fn real_gate(state: State) -> RealGate {
+    RealGate::new(|kind| settable_states(kind).contains(state))
 }
 
 /// `fmi2SetReal`.
@@ -177,23 +131,23 @@ pub unsafe fn set_real<M: Model>(
     unsafe {
         call::<M>(c, Function::SetReal, |core, cx| {
             let (vrs, values) = arrays(vr, nvr, value as *mut Fmi2Real)?;
-            // (the state and the tracks depend on the call only: one loop each)
-            let state = core.state;
-            let gate = RealGate::new(state);
-            let Some(tracks) = core.inputs.as_mut() else {
-                return set_reals(&mut core.model, vrs, values, gate, cx);
-            };
-            let pairs = vrs.iter().zip(values.iter());
-            // (Model Exchange, when the model continues its inputs)
-            let continuous = state == State::ContinuousTimeMode;
-            for (r, v) in pairs {
-                let entry = gate.entry::<M>(*r, *v)?;
-                core.model.set_real(entry, *v, cx)?;
-                if entry.causality == Causality::Input {
-                    tracks.record(entry, *v, core.time, continuous);
-                }
-            }
-            Ok(())
+            let (state, time) = (core.state, core.time);
+            let at = TrackedAt::of(
+                core.inputs.as_mut(),
+                time,
+                state == State::ContinuousTimeMode,
+            );
+            // (the checked path reads the state from the instance: the loop has a register more)
+            let checked = |r, v| settable::<M>(r, Access::Real, v, core.state);
+            access::set_reals(
+                &mut core.model,
+                at,
+                vrs,
+                values,
+                real_gate(state),
+                checked,
+                cx,
+            )
         })
     }
 }

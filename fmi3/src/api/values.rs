@@ -9,9 +9,9 @@ use crate::instance::{call, call_named, Core};
 use crate::state::{settable_states, Function, State, States};
 use crate::types::*;
 use crate::{event_indicator_vr, TIME_VR};
-use fmu_core::access::{Access, Entry};
+use fmu_core::access::{self, Access, Entry, RealGate, TrackedAt};
 use fmu_core::args::{arrays, find, not_settable, refused, unknown_reference};
-use fmu_core::table::{Causality, Kind};
+use fmu_core::table::Kind;
 use fmu_core::{Failure, Model};
 
 /// Scalar variables only: `nValues` must equal `nValueReferences`.
@@ -201,6 +201,33 @@ fn settable<M: Model>(
     Ok(entry)
 }
 
+/// The entry of Float64 `vr` if a set may give it `value` in `state`, every
+/// check made with its message. (Out of line: a set calls it only where
+/// [`RealGate::entry`]'s one test does not answer.)
+#[inline(never)]
+fn float64_settable<M: Model>(
+    vr: Fmi3ValueReference,
+    value: f64,
+    state: State,
+) -> Result<&'static Entry, Failure> {
+    let Some(entry) = find::<M>(vr, Access::Real) else {
+        return Err(Failure::Error(match extra::<M>(vr) {
+            Some(_) => {
+                format!("value reference {vr} is time or an event indicator: it cannot be set")
+            }
+            None => unknown_reference(vr, Access::Real),
+        }));
+    };
+    settable::<M>(entry, Function::SetFloat64.allowed(), value, state)
+}
+
+/// The [`RealGate`] of `state`: the kinds of variable fmi3SetFloat64 may set in it.
+#[inline(always)]
+fn real_gate(state: State) -> RealGate {
+    let mask = Function::SetFloat64.allowed();
+    RealGate::new(|kind| settable_states(kind, mask).contains(state))
+}
+
 /// `fmi3SetFloat64`.
 ///
 /// # Safety
@@ -217,28 +244,23 @@ pub unsafe fn set_float64<M: Model>(
         call::<M>(c, Function::SetFloat64, |core, cx| {
             scalar_values(nvr, n_values)?;
             let (vrs, values) = arrays(vr, nvr, value as *mut Fmi3Float64)?;
-            let (state, mask) = (core.state, Function::SetFloat64.allowed());
-            let continuous = state == State::ContinuousTimeMode;
-            for (r, v) in vrs.iter().zip(values.iter()) {
-                let Some(entry) = find::<M>(*r, Access::Real) else {
-                    return Err(Failure::Error(match extra::<M>(*r) {
-                        Some(_) => format!(
-                            "value reference {r} is time or an event indicator: it cannot be set"
-                        ),
-                        None => unknown_reference(*r, Access::Real),
-                    }));
-                };
-                let entry = settable::<M>(entry, mask, *v, state)?;
-                core.model.set_real(entry, *v, cx)?;
-                if let Some(tracks) = core
-                    .inputs
-                    .as_mut()
-                    .filter(|_| entry.causality == Causality::Input)
-                {
-                    tracks.record(entry, *v, core.time, continuous);
-                }
-            }
-            Ok(())
+            let (state, time) = (core.state, core.time);
+            let at = TrackedAt::of(
+                core.inputs.as_mut(),
+                time,
+                state == State::ContinuousTimeMode,
+            );
+            // (the checked path reads the state from the instance: the loop has a register more)
+            let checked = |r, v| float64_settable::<M>(r, v, core.state);
+            access::set_reals(
+                &mut core.model,
+                at,
+                vrs,
+                values,
+                real_gate(state),
+                checked,
+                cx,
+            )
         })
     }
 }
