@@ -68,6 +68,26 @@ pub struct Target<'a, M, S> {
     pub state: &'a dyn Fn(u16) -> Option<S>,
 }
 
+impl<'a, M: Model, S> Target<'a, M, S> {
+    /// The target of an instance whose model is `model`, instantiated for the
+    /// interface named `interface` (`model_exchange`: Model Exchange), whose
+    /// state codes `state` decodes: the model's input tracks as a new
+    /// instance of that interface has them.
+    pub fn new(
+        model: &'a M,
+        model_exchange: bool,
+        interface: &'a str,
+        state: &'a dyn Fn(u16) -> Option<S>,
+    ) -> Self {
+        Self {
+            template: model,
+            inputs: crate::input_tracks::for_model::<M>(model_exchange),
+            interface,
+            state,
+        }
+    }
+}
+
 /// Reads what [`serialize`] wrote for `format`, every part checked.
 pub fn deserialize<M: Model, S>(
     format: &Format,

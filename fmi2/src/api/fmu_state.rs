@@ -3,7 +3,7 @@
 //! in the state machine, owned by the instance until freed. The layout, the
 //! copy and the checks are `fmu_core::fmu_state`'s, shared with FMI 3.0.
 
-use crate::instance::{call, Instance};
+use crate::instance::call;
 use crate::model::{Failure, Model};
 use crate::state::{Function, Interface, State};
 use crate::types::*;
@@ -145,12 +145,8 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
         call::<M>(c, Function::DeSerializeFmuState, |core, _| {
             let interface = core.interface;
             let from = |code| state_from_code(code, interface);
-            let target = Target {
-                template: &core.model,
-                inputs: Instance::<M>::input_tracks(interface),
-                interface: interface.name(),
-                state: &from,
-            };
+            let model_exchange = interface == Interface::ModelExchange;
+            let target = Target::new(&core.model, model_exchange, interface.name(), &from);
             let format = format::<M>();
             core.snapshots
                 .restore(&format, target, (bytes as *const u8, size), state)

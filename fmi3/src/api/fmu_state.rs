@@ -5,7 +5,7 @@
 //! with this layer's magic and the instantiation token: neither a 2.0 state's
 //! bytes nor another build's are taken.
 
-use crate::instance::{call, Core, Instance};
+use crate::instance::{call, Core};
 use crate::state::{Function, Interface, State};
 use crate::types::*;
 use fmu_core::fmu_state::{self as saved, Format, Target};
@@ -142,12 +142,8 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
         call::<M>(c, Function::DeserializeFmuState, |core, _| {
             let interface = core.interface;
             let from = |code| state_from_code(code, interface);
-            let target = Target {
-                template: &core.model,
-                inputs: Instance::<M>::input_tracks(interface),
-                interface: interface.name(),
-                state: &from,
-            };
+            let model_exchange = interface == Interface::ModelExchange;
+            let target = Target::new(&core.model, model_exchange, interface.name(), &from);
             let format = format(&core.token);
             core.snapshots
                 .restore(&format, target, (bytes, size), state)
