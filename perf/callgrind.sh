@@ -6,6 +6,9 @@
 #
 #   perf/callgrind.sh [N]          (default N = 20000)
 #
+# The same for the FMI 3.0 build (fmi3DoStep linear and inverse dynamics, fmi3SetFloat64 per
+# value, the Model Exchange cycle), in-process and packaged (target/fmu/3.0/Achilles.fmu).
+#
 # Then the same for the harness's trial loops (harness/benches/trial.rs `--loop`): one
 # and two 600 Hz trials, difference / steps: instructions per step of simulate(), of the
 # importer's calls and of the raw C calls (the FMU alone).
@@ -31,6 +34,8 @@ for line in sys.stdin:
 }
 BIN="$(bench_binary achilles do_step)"
 [ -x "$BIN" ] || { echo "callgrind.sh: no do_step bench binary" >&2; exit 1; }
+BIN3="$(bench_binary achilles do_step3)"
+[ -x "$BIN3" ] || { echo "callgrind.sh: no do_step3 bench binary" >&2; exit 1; }
 TRIAL_BIN="$(bench_binary harness trial)"
 [ -x "$TRIAL_BIN" ] || { echo "callgrind.sh: no trial bench binary" >&2; exit 1; }
 
@@ -44,8 +49,11 @@ counted() {
     awk '/^summary:/ {print $2}' "$OUT/cg"
 }
 
-# instructions CASE STEPS: total instructions of one `--loop CASE STEPS` run
-instructions() { counted "$BIN" --loop "$1" "$2"; }
+# instructions CASE STEPS: total instructions of one `--loop CASE STEPS` run (the FMI 3.0
+# cases, fmi3-… and fmu3-…, in do_step3)
+instructions() {
+    case "$1" in fmi3-* | fmu3-*) counted "$BIN3" --loop "$1" "$2" ;; *) counted "$BIN" --loop "$1" "$2" ;; esac
+}
 
 # per_step CASE: (I(2N) - I(N)) / N
 per_step() {
@@ -94,6 +102,24 @@ me="$(per_step me-cycle)"
 record callgrind.me_cycle "Model Exchange cycle: fmi2SetTime + fmi2SetContinuousStates + fmi2GetDerivatives" "$me" null ""
 fmu_me="$(per_step fmu-me-cycle 2>/dev/null || echo nan)"
 [ "$fmu_me" = nan ] || record callgrind.fmu_me_cycle "  the same, packaged Achilles.so (dlopened)" "$fmu_me" null ""
+
+# The FMI 3.0 build in the same loops (do_step3, do_step/fmi3.rs): in-process `fmi3-…`, and `fmu3-…`
+# through the packaged target/fmu/3.0/Achilles.fmu; each beside its FMI 2.0 figure above.
+# (FMI 3.0 has no input derivatives: its inverse-dynamics loop sets the 12 values alone.)
+fmi3_rows() { # PREFIX KEY LABEL
+    local l id values me
+    l="$(per_step "$1-linear" 2>/dev/null || echo nan)"
+    [ "$l" = nan ] && return 0
+    record "callgrind.$2.linear" "$3 linear force-driven fmi3DoStep (FMI 2.0: ${4:-$linear})" "$l" null ""
+    id="$(per_step "$1-id")"; values="$(per_step "$1-id-values")"
+    record "callgrind.$2.id" "  inverse-dynamics fmi3DoStep alone (12 inputs set, held)" "$(python3 -c "print($id - $values)")" null ""
+    per_value="$(python3 -c "print(($values - $null) / 12)")"
+    record "callgrind.$2.set_float64_per_value" "  fmi3SetFloat64 of 12 inputs, per value" "$per_value" 40 "$(ratio "$per_value" 40 'target ≤')"
+    me="$(per_step "$1-me-cycle")"
+    record "callgrind.$2.me_cycle" "  ME cycle: fmi3SetTime + fmi3SetContinuousStates + fmi3GetContinuousStateDerivatives" "$me" null ""
+}
+fmi3_rows fmi3 fmi3 "FMI 3.0, in-process:"
+fmi3_rows fmu3 fmu3 "FMI 3.0, packaged 3.0/Achilles.so:" "$fmu"
 
 # The harness's trial loops: 1 and 2 trials at 600 Hz, difference / steps.
 steps="$("$TRIAL_BIN" --steps 600)"

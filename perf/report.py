@@ -111,6 +111,13 @@ class Table:
         unit = self.f[key]["unit"] if key in self.f else (unit or "")
         self.row(what, fmt(self.value(key), unit), "–", "–", "", key)
 
+    def beside(self, what, key, fmi2_key, unit):
+        """`key`, of the FMI 3.0 build, beside the FMI 2.0 figure `fmi2_key`: their ratio."""
+        v, o = self.value(key), self.value(fmi2_key)
+        label = f"FMI 2.0 {fmt(o, unit)}"
+        ratio = "–" if None in (v, o) or not o else f"{v / o:.2f}×"
+        self.row(what, fmt(v, unit), label, ratio, "", key)
+
     def speedup(self, what, ours_key, ours_scale, theirs_key, theirs_scale, target, their_label):
         ours, theirs = self.value(ours_key), self.value(theirs_key)
         goal = f"target ≥ {target}×" if target else ""
@@ -174,6 +181,20 @@ def fmu_rows(t):
     t.info("callgrind instructions, non-linear fmi2DoStep (held input)", "callgrind.length", "instr")
     t.info("callgrind instructions, inverse-dynamics fmi2DoStep", "callgrind.id", "instr")
     t.info("  fmi2SetReal(12) + fmi2SetRealInputDerivatives(12)", "callgrind.id_sets", "instr")
+
+
+def fmi3_rows(t):
+    """The FMI 3.0 build of Achilles (target/fmu/3.0), each figure beside the 2.0 build's."""
+    for build, fmi2, where in [("fmi3", "", "in-process"), ("fmu3", "fmu_", "packaged")]:
+        t.beside(f"FMI 3.0 callgrind instructions per linear fmi3DoStep, {where}",
+                 f"callgrind.{build}.linear", f"callgrind.{fmi2}linear", "instr")
+        t.beside(f"  inverse-dynamics fmi3DoStep alone (12 inputs held: 3.0 has no input derivatives), {where}",
+                 f"callgrind.{build}.id", "callgrind.id", "instr")
+        t.at_most(f"  fmi3SetFloat64, instructions per value (12 trial inputs), {where}",
+                  f"callgrind.{build}.set_float64_per_value", 40, "instr")
+        t.beside(f"  Model Exchange cycle (fmi3SetTime + fmi3SetContinuousStates + "
+                 f"fmi3GetContinuousStateDerivatives), {where}",
+                 f"callgrind.{build}.me_cycle", f"callgrind.{fmi2}me_cycle", "instr")
 
 
 def harness_rows(t):
@@ -285,6 +306,7 @@ def main():
     figures = load(args.results)
     table = Table(figures)
     fmu_rows(table)
+    fmi3_rows(table)
     harness_rows(table)
     rows = table.rows
     width = max(len(r[0]) for r in rows)

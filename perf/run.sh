@@ -77,6 +77,7 @@ step "build and package (release) into $CARGO_TARGET_DIR"
 cargo run --release -q -p fmu
 cargo build --release -q -p harness
 cargo bench -q -p achilles --bench do_step --no-run
+cargo bench -q -p achilles --bench do_step3 --no-run
 cargo bench -q -p harness --bench trial --no-run
 cargo bench -q -p harness --bench sweep --no-run
 

@@ -30,12 +30,14 @@
 //! `fmu-linear`, `fmu-id-values` (packaged), and Model Exchange: `me-cycle` (fmi2SetTime + fmi2SetContinuousStates +
 //! fmi2GetDerivatives, force drive), `me-id`/`me-id-sets` (inverse dynamics: fmi2SetTime and
 //! the 12 inputs set each cycle, then the cycle / the time and sets alone), `fmu-me-cycle`
-//! (packaged).
+//! (packaged). The FMI 3.0 build's loops are the `do_step3` bench's.
 //!
 //! With `PERF_RESULTS=FILE` every figure is also appended to FILE as a JSON line.
 
 #[path = "do_step/null_fmu.rs"]
 mod null_fmu;
+#[path = "do_step/trial.rs"]
+mod trial;
 
 fmi2::export!(achilles::Achilles);
 use achilles::vr;
@@ -47,6 +49,7 @@ use std::hint::black_box;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering::Relaxed};
 use std::time::Instant;
+use trial::{packaged_fmu, trial_feed, Feed, H};
 
 // ---- a counting global allocator ---------------------------------------------------
 
@@ -159,18 +162,6 @@ impl Api {
             get_derivatives: me.map_or(null_fmu::get_derivatives, |me| me.fmi2GetDerivatives),
         }
     }
-}
-
-/// Inputs set before every step, cycling through `rows`: values and first derivatives.
-struct Feed {
-    vrs: Vec<u32>,
-    orders: Vec<c_int>,
-    values: Vec<Vec<f64>>,
-    slopes: Vec<Vec<f64>>,
-    /// Whether the loop also steps (`false`: only the set calls, to subtract).
-    step: bool,
-    /// Model Exchange: the values only (a solver sets no derivatives).
-    values_only: bool,
 }
 
 /// A set-up instance ready to step with `h`.
@@ -398,8 +389,6 @@ fn set_reals(c: Component, pairs: &[(u32, f64)]) {
     assert_eq!(status, fmi2::types::Fmi2Status::Ok);
 }
 
-const H: f64 = 1e-3;
-
 fn linear() -> Prepared {
     achilles_case(
         |c| {
@@ -455,71 +444,6 @@ fn length_sine(step: bool) -> Prepared {
         values_only: false,
     };
     achilles_case(length_setup, H, Some(feed))
-}
-
-/// The workspace's `data/` trial: OpenSim subject01's right foot, 151 samples at 60 Hz.
-fn trial_file() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join(
-        "../data/opensim-gait2354/gait10dof18musc/derived_right_foot_planar_inputs_and_reference.tsv",
-    )
-}
-
-/// The trial's 12 inverse-dynamics inputs per sample, and their slopes to the next
-/// sample (as `harness run` passes them), with the sample interval.
-fn trial_feed(step: bool) -> (Feed, f64) {
-    let columns = [
-        (vr::GRF_X, "grf_r_fx_N"),
-        (vr::GRF_Y, "grf_r_fy_N"),
-        (vr::COP_X, "cop_r_x_m"),
-        (vr::COP_Y, "cop_r_y_m"),
-        (vr::GRF_TORQUE, "grf_r_torque_z_Nm"),
-        (vr::ANKLE_X, "ankle_r_x_m"),
-        (vr::ANKLE_Y, "ankle_r_y_m"),
-        (vr::FOOT_ANGLE, "foot_r_angle_rad"),
-        (vr::FOOT_OMEGA, "foot_r_omega_radps"),
-        (vr::FOOT_ALPHA, "foot_r_alpha_radps2"),
-        (vr::FOOT_COM_AX, "foot_r_com_ax_mps2"),
-        (vr::FOOT_COM_AY, "foot_r_com_ay_mps2"),
-    ];
-    let path = trial_file();
-    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().expect("header").split('\t').collect();
-    let index = |name: &str| {
-        header
-            .iter()
-            .position(|h| *h == name)
-            .unwrap_or_else(|| panic!("no column {name}"))
-    };
-    let time_column = index("time_s");
-    let picks: Vec<usize> = columns.iter().map(|(_, name)| index(name)).collect();
-    let rows: Vec<Vec<f64>> = lines
-        .filter(|l| !l.trim().is_empty())
-        .map(|l| l.split('\t').map(|x| x.trim().parse().unwrap()).collect())
-        .collect();
-    let h = (rows[rows.len() - 1][time_column] - rows[0][time_column]) / (rows.len() - 1) as f64;
-    let values: Vec<Vec<f64>> = rows
-        .iter()
-        .map(|r| picks.iter().map(|&i| r[i]).collect())
-        .collect();
-    // Cycle through the intervals 0→1 … (n−2)→(n−1): n − 1 (value, slope) pairs.
-    let slopes: Vec<Vec<f64>> = (0..values.len() - 1)
-        .map(|k| {
-            (0..columns.len())
-                .map(|j| (values[k + 1][j] - values[k][j]) / h)
-                .collect()
-        })
-        .collect();
-    let values = values[..values.len() - 1].to_vec();
-    let feed = Feed {
-        vrs: columns.iter().map(|(vr, _)| *vr).collect(),
-        orders: vec![1; columns.len()],
-        values,
-        slopes,
-        step,
-        values_only: false,
-    };
-    (feed, h)
 }
 
 fn inverse_dynamics(step: bool) -> Prepared {
@@ -626,11 +550,6 @@ fn dahlquist_dir() -> PathBuf {
     )
     .expect("modelDescription.xml");
     dir
-}
-
-/// The packaged Achilles FMU, if it exists.
-fn packaged_fmu() -> Option<PathBuf> {
-    Some(harness::run::RunConfig::measured_fmu()).filter(|p| p.exists())
 }
 
 /// An instance of the FMU at `path` (dlopened through `harness::importer`), set up by

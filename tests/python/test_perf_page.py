@@ -99,6 +99,49 @@ def test_every_row_has_its_command_and_a_missing_figure_is_not_measured(written)
     assert table["trials per second"][:4] == ["250 trials/s", "≥ 300 trials/s (issue 24)", "0.83×", "MISSED"]
 
 
+FMI3_ROWS = {
+    "linear": "FMI 3.0 callgrind instructions per linear fmi3DoStep, {}",
+    "id": "  inverse-dynamics fmi3DoStep alone (12 inputs held: 3.0 has no input derivatives), {}",
+    "set_float64_per_value": "  fmi3SetFloat64, instructions per value (12 trial inputs), {}",
+    "me_cycle": "  Model Exchange cycle (fmi3SetTime + fmi3SetContinuousStates + fmi3GetContinuousStateDerivatives), {}",
+}
+
+
+def test_the_fmi3_rows_are_there_even_unmeasured(written):
+    table = rows(generated_part(written)[1])
+    for where in ["in-process", "packaged"]:
+        for row in FMI3_ROWS.values():
+            assert table[row.format(where).strip()][0] == "not measured", row.format(where)
+    linear = table[FMI3_ROWS["linear"].format("in-process")]
+    assert linear == ["not measured", "FMI 2.0 233 instr", "–", "", "`bash perf/callgrind.sh`"]
+
+
+def test_the_fmi3_rows_stand_beside_the_fmi2_ones(tmp_path):
+    """Each FMI 3.0 figure with the FMI 2.0 build's and their ratio; fmi3SetFloat64 per value
+    against issue 24's 40 instructions."""
+    two = {"linear": 225.0, "fmu_linear": 226.0, "id": 800.0, "me_cycle": 380.0, "fmu_me_cycle": 400.0}
+    three = {"fmi3": {"linear": 450.0, "id": 880.0, "set_float64_per_value": 38.0, "me_cycle": 190.0},
+             "fmu3": {"linear": 226.0, "id": 400.0, "set_float64_per_value": 44.0, "me_cycle": 400.0}}
+    results = [{"key": f"callgrind.{k}", "value": v, "unit": "instr"} for k, v in two.items()]
+    results += [{"key": f"callgrind.{b}.{k}", "value": v, "unit": "instr"} for b, f in three.items()
+                for k, v in f.items()]
+    (tmp_path / "r.jsonl").write_text("".join(json.dumps(r) + "\n" for r in results))
+    done = subprocess.run([sys.executable, str(REPORT), str(tmp_path / "r.jsonl"), "--markdown",
+                           str(tmp_path / "s.md")], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    table = rows((tmp_path / "s.md").read_text())
+    command = "`bash perf/callgrind.sh`"
+    inside = {k: table[row.format("in-process").strip()] for k, row in FMI3_ROWS.items()}
+    assert inside["linear"] == ["450 instr", "FMI 2.0 225 instr", "2.00×", "", command]
+    assert inside["id"] == ["880 instr", "FMI 2.0 800 instr", "1.10×", "", command]
+    assert inside["set_float64_per_value"] == ["38 instr", "≤ 40 instr", "0.95×", "met", command]
+    assert inside["me_cycle"] == ["190 instr", "FMI 2.0 380 instr", "0.50×", "", command]
+    packaged = {k: table[row.format("packaged").strip()] for k, row in FMI3_ROWS.items()}
+    assert packaged["linear"][:3] == ["226 instr", "FMI 2.0 226 instr", "1.00×"]
+    assert packaged["set_float64_per_value"][:4] == ["44 instr", "≤ 40 instr", "1.10×", "MISSED"]
+    assert packaged["me_cycle"][:3] == ["400 instr", "FMI 2.0 400 instr", "1.00×"]
+
+
 def test_the_heading_names_the_run_the_machine_and_its_load(written):
     part = generated_part(written)[1]
     assert "Measured 2026-12-24T07:00Z by `bash perf/run.sh` at commit abc1234, in 540 s, on 2 cores, Test CPU" in part
