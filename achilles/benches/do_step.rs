@@ -149,10 +149,14 @@ impl Api {
 
     fn of(fmu: &harness::importer::Fmu) -> Api {
         let (f, me) = (fmu.functions(), fmu.model_exchange_functions());
+        let f = f.expect("an FMI 2.0 FMU");
+        let cs = fmu
+            .co_simulation_functions()
+            .expect("an FMU with <CoSimulation>");
         Api {
-            do_step: f.fmi2DoStep,
+            do_step: cs.fmi2DoStep,
             set_real: f.fmi2SetReal,
-            set_derivatives: f.fmi2SetRealInputDerivatives,
+            set_derivatives: cs.fmi2SetRealInputDerivatives,
             get_real: f.fmi2GetReal,
             set_time: me.map_or(null_fmu::set_time, |me| me.fmi2SetTime),
             set_states: me.map_or(null_fmu::set_states, |me| me.fmi2SetContinuousStates),

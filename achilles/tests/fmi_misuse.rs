@@ -59,7 +59,7 @@ fn illegal_call_sequences_are_logged_and_refused() {
     // fmi2SetupExperiment after initialization, fmi2CancelStep ever, fmi2DoStep after fmi2Terminate
     let mut i = initializing(&fmu, "late");
     i.exit_initialization_mode().unwrap();
-    let f = fmu.functions();
+    let f = fmu.functions().expect("an FMI 2.0 FMU");
     let c = i.component();
     assert_eq!(
         unsafe { (f.fmi2SetupExperiment)(c, 0, 0.0, 0.0, 0, 0.0) },
@@ -69,7 +69,11 @@ fn illegal_call_sequences_are_logged_and_refused() {
     let mut i = initializing(&fmu, "cancel");
     i.exit_initialization_mode().unwrap();
     assert_eq!(
-        unsafe { (f.fmi2CancelStep)(i.component()) },
+        unsafe {
+            (fmu.co_simulation_functions()
+                .expect("<CoSimulation>")
+                .fmi2CancelStep)(i.component())
+        },
         raw::FMI2_ERROR
     );
     let mut i = initializing(&fmu, "terminated");
@@ -98,7 +102,7 @@ fn fixed_parameters_and_outputs_cannot_be_set_while_stepping() {
 #[test]
 fn null_pointers_are_rejected_with_their_names() {
     let fmu = open();
-    let f = fmu.functions();
+    let f = fmu.functions().expect("an FMI 2.0 FMU");
     let mut i = initializing(&fmu, "null");
     let c = i.component();
     let vrs = [30u32];
@@ -140,7 +144,9 @@ fn null_pointers_are_rejected_with_their_names() {
         );
         // a NULL instance, and NULL out-pointers of the FMU-state functions
         assert_eq!(
-            (f.fmi2DoStep)(ptr::null_mut(), 0.0, 0.1, 0),
+            (fmu.co_simulation_functions()
+                .expect("<CoSimulation>")
+                .fmi2DoStep)(ptr::null_mut(), 0.0, 0.1, 0),
             raw::FMI2_ERROR
         );
         (f.fmi2FreeInstance)(ptr::null_mut());
@@ -394,7 +400,7 @@ fn log_categories_are_honoured_and_percent_signs_survive() {
 #[test]
 fn freed_and_foreign_instance_pointers_are_refused_without_being_used() {
     let fmu = open();
-    let f = fmu.functions();
+    let f = fmu.functions().expect("an FMI 2.0 FMU");
     let i = initializing(&fmu, "freed");
     let c = i.component();
     let probe = [vr(&fmu, "tendon.force")];
@@ -402,7 +408,12 @@ fn freed_and_foreign_instance_pointers_are_refused_without_being_used() {
     unsafe {
         (f.fmi2FreeInstance)(c);
         // (the importer's logger environment lives until `i` is dropped)
-        assert_eq!((f.fmi2DoStep)(c, 0.0, 0.1, 1), raw::FMI2_ERROR);
+        assert_eq!(
+            (fmu.co_simulation_functions()
+                .expect("<CoSimulation>")
+                .fmi2DoStep)(c, 0.0, 0.1, 1),
+            raw::FMI2_ERROR
+        );
         assert_eq!(
             (f.fmi2GetReal)(c, probe.as_ptr(), 1, out.as_mut_ptr()),
             raw::FMI2_ERROR
@@ -434,7 +445,13 @@ fn freed_and_foreign_instance_pointers_are_refused_without_being_used() {
     ];
     for p in foreign {
         unsafe {
-            assert_eq!((f.fmi2DoStep)(p, 0.0, 0.1, 1), raw::FMI2_ERROR, "{p:p}");
+            assert_eq!(
+                (fmu.co_simulation_functions()
+                    .expect("<CoSimulation>")
+                    .fmi2DoStep)(p, 0.0, 0.1, 1),
+                raw::FMI2_ERROR,
+                "{p:p}"
+            );
             assert_eq!((f.fmi2Terminate)(p), raw::FMI2_ERROR, "{p:p}");
             assert_eq!(
                 (f.fmi2SetReal)(p, probe.as_ptr(), 1, [1.0].as_ptr()),

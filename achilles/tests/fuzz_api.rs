@@ -80,6 +80,18 @@ fn fmu() -> &'static Fmu {
     FMU.get_or_init(common::open)
 }
 
+/// The 25 FMI 2.0 functions every binary has (the FMU is FMI 2.0).
+fn functions() -> &'static raw::Functions {
+    fmu().functions().expect("the Achilles FMU is FMI 2.0")
+}
+
+/// The 9 Co-Simulation functions (the FMU declares `<CoSimulation>`).
+fn cs_functions() -> &'static raw::CoSimulationFunctions {
+    fmu()
+        .co_simulation_functions()
+        .expect("the Achilles FMU declares <CoSimulation>")
+}
+
 /// The 10 Model Exchange functions (the FMU declares `<ModelExchange>`).
 fn me_functions() -> &'static raw::ModelExchangeFunctions {
     fmu()
@@ -1534,7 +1546,7 @@ struct Inst {
 
 impl Inst {
     fn new(name: &str, me: bool) -> Inst {
-        let f = fmu().functions();
+        let f = functions();
         let env = Env::new();
         let callbacks = Box::new(raw::Fmi2CallbackFunctions {
             logger: Some(raw::harness_importer_logger),
@@ -1617,7 +1629,7 @@ impl Inst {
 impl Drop for Inst {
     fn drop(&mut self) {
         // fmi2FreeInstance frees the FMU states still live, in every state.
-        unsafe { (fmu().functions().fmi2FreeInstance)(count(self.c)) };
+        unsafe { (functions().fmi2FreeInstance)(count(self.c)) };
     }
 }
 
@@ -1637,7 +1649,7 @@ struct World {
 /// The serialized state of a fresh instance (Model Exchange if `me`), after
 /// initialization if `initialized` (in EventMode or StepComplete).
 fn serialized_fresh(me: bool, initialized: bool) -> Vec<u8> {
-    let f = fmu().functions();
+    let f = functions();
     let i = Inst::new("stash", me);
     let mut state: raw::Fmi2FmuState = ptr::null_mut();
     let mut size = 0usize;
@@ -1667,7 +1679,7 @@ impl World {
     /// The instance under test is of Model Exchange if `me`.
     fn new(me: bool) -> World {
         let mut other = Inst::new("other", false);
-        let f = fmu().functions();
+        let f = functions();
         let mut state: raw::Fmi2FmuState = ptr::null_mut();
         let status = count(unsafe { (f.fmi2GetFMUstate)(other.c, &mut state) });
         assert_eq!(status, raw::FMI2_OK);
@@ -1921,7 +1933,7 @@ fn check_output(what: &str, x: f64, w: &World) -> Outcome {
 fn degenerate_lever(w: &World) -> bool {
     let vr = info().by_name("tendon.leverArm").vr;
     let mut r = f64::NAN;
-    let s = count(unsafe { (fmu().functions().fmi2GetReal)(w.main.c, &vr, 1, &mut r) });
+    let s = count(unsafe { (functions().fmi2GetReal)(w.main.c, &vr, 1, &mut r) });
     s == raw::FMI2_OK && r.abs() < 1e-4
 }
 
@@ -2126,7 +2138,7 @@ fn mutate(mut b: Vec<u8>, mutations: &[Mutation]) -> Vec<u8> {
 /// Reads every Real and Integer variable (in states that allow it) and checks them.
 fn read_all(w: &mut World) -> Outcome {
     let info = info();
-    let f = fmu().functions();
+    let f = functions();
     let vrs: Vec<u32> = info.reals.iter().map(|&i| info.vars[i].vr).collect();
     let mut values = vec![0.0; vrs.len()];
     let status =
@@ -2259,7 +2271,7 @@ impl MeArg {
 }
 
 fn apply(action: &Action, w: &mut World) -> Outcome {
-    let f = *fmu().functions();
+    let f = *functions();
     let info = info();
     let st = w.main.st;
     let c = w.main.c;
@@ -2992,7 +3004,13 @@ fn apply(action: &Action, w: &mut World) -> Outcome {
                 }
             }
             let s = count(unsafe {
-                (f.fmi2SetRealInputDerivatives)(c, r.vr_ptr(), r.nvr, order_ptr, r.value_ptr())
+                (cs_functions().fmi2SetRealInputDerivatives)(
+                    c,
+                    r.vr_ptr(),
+                    r.nvr,
+                    order_ptr,
+                    r.value_ptr(),
+                )
             });
             settle(
                 &mut w.main,
@@ -3016,7 +3034,13 @@ fn apply(action: &Action, w: &mut World) -> Outcome {
                 order.as_ptr()
             };
             let s = count(unsafe {
-                (f.fmi2GetRealOutputDerivatives)(c, r.vr_ptr(), r.nvr, order_ptr, r.value_ptr())
+                (cs_functions().fmi2GetRealOutputDerivatives)(
+                    c,
+                    r.vr_ptr(),
+                    r.nvr,
+                    order_ptr,
+                    r.value_ptr(),
+                )
             });
             // maxOutputDerivativeOrder = 0: refused
             settle(
@@ -3047,7 +3071,9 @@ fn apply(action: &Action, w: &mut World) -> Outcome {
                 OK | WARNING | DISCARD
             };
             w.main.extreme |= *h > 1e3;
-            let s = count(unsafe { (f.fmi2DoStep)(c, current, *h, c_int::from(*no_prior)) });
+            let s = count(unsafe {
+                (cs_functions().fmi2DoStep)(c, current, *h, c_int::from(*no_prior))
+            });
             settle(
                 &mut w.main,
                 F::DoStep,
@@ -3075,7 +3101,7 @@ fn apply(action: &Action, w: &mut World) -> Outcome {
         }
         Action::CancelStep => {
             let legal = w.main.allowed(F::CancelStep);
-            let s = count(unsafe { (f.fmi2CancelStep)(c) });
+            let s = count(unsafe { (cs_functions().fmi2CancelStep)(c) });
             settle(&mut w.main, F::CancelStep, legal, s, ERROR, "")?;
         }
         Action::GetStatus(which, kind, null) => {
@@ -3089,12 +3115,16 @@ fn apply(action: &Action, w: &mut World) -> Outcome {
                 let (function, s, available) = match which {
                     0 => (
                         F::GetStatus,
-                        (f.fmi2GetStatus)(c, k, if *null { ptr::null_mut() } else { &mut int }),
+                        (cs_functions().fmi2GetStatus)(
+                            c,
+                            k,
+                            if *null { ptr::null_mut() } else { &mut int },
+                        ),
                         false,
                     ),
                     1 => (
                         F::GetRealStatus,
-                        (f.fmi2GetRealStatus)(
+                        (cs_functions().fmi2GetRealStatus)(
                             c,
                             k,
                             if *null { ptr::null_mut() } else { &mut real },
@@ -3103,7 +3133,7 @@ fn apply(action: &Action, w: &mut World) -> Outcome {
                     ),
                     2 => (
                         F::GetIntegerStatus,
-                        (f.fmi2GetIntegerStatus)(
+                        (cs_functions().fmi2GetIntegerStatus)(
                             c,
                             k,
                             if *null { ptr::null_mut() } else { &mut int },
@@ -3112,7 +3142,7 @@ fn apply(action: &Action, w: &mut World) -> Outcome {
                     ),
                     3 => (
                         F::GetBooleanStatus,
-                        (f.fmi2GetBooleanStatus)(
+                        (cs_functions().fmi2GetBooleanStatus)(
                             c,
                             k,
                             if *null { ptr::null_mut() } else { &mut int },
@@ -3121,7 +3151,7 @@ fn apply(action: &Action, w: &mut World) -> Outcome {
                     ),
                     _ => (
                         F::GetStringStatus,
-                        (f.fmi2GetStringStatus)(
+                        (cs_functions().fmi2GetStringStatus)(
                             c,
                             k,
                             if *null { ptr::null_mut() } else { &mut string },
@@ -3490,21 +3520,27 @@ unsafe fn null_call(f: &raw::Functions, n: u8, c: raw::Fmi2Component) -> Option<
                 real.as_ptr(),
                 real.as_mut_ptr(),
             ),
-            22 => (f.fmi2SetRealInputDerivatives)(c, vr.as_ptr(), 1, order.as_ptr(), real.as_ptr()),
-            23 => (f.fmi2GetRealOutputDerivatives)(
+            22 => (cs_functions().fmi2SetRealInputDerivatives)(
+                c,
+                vr.as_ptr(),
+                1,
+                order.as_ptr(),
+                real.as_ptr(),
+            ),
+            23 => (cs_functions().fmi2GetRealOutputDerivatives)(
                 c,
                 vr.as_ptr(),
                 1,
                 order.as_ptr(),
                 real.as_mut_ptr(),
             ),
-            24 => (f.fmi2DoStep)(c, 0.0, 1e-3, 0),
-            25 => (f.fmi2CancelStep)(c),
-            26 => (f.fmi2GetStatus)(c, 0, int.as_mut_ptr()),
-            27 => (f.fmi2GetRealStatus)(c, 2, real.as_mut_ptr()),
-            28 => (f.fmi2GetIntegerStatus)(c, 0, int.as_mut_ptr()),
-            29 => (f.fmi2GetBooleanStatus)(c, 3, int.as_mut_ptr()),
-            30 => (f.fmi2GetStringStatus)(c, 0, string.as_mut_ptr()),
+            24 => (cs_functions().fmi2DoStep)(c, 0.0, 1e-3, 0),
+            25 => (cs_functions().fmi2CancelStep)(c),
+            26 => (cs_functions().fmi2GetStatus)(c, 0, int.as_mut_ptr()),
+            27 => (cs_functions().fmi2GetRealStatus)(c, 2, real.as_mut_ptr()),
+            28 => (cs_functions().fmi2GetIntegerStatus)(c, 0, int.as_mut_ptr()),
+            29 => (cs_functions().fmi2GetBooleanStatus)(c, 3, int.as_mut_ptr()),
+            30 => (cs_functions().fmi2GetStringStatus)(c, 0, string.as_mut_ptr()),
             _ => {
                 let me = me_functions();
                 let mut event = raw::Fmi2EventInfo::default();
@@ -3530,7 +3566,7 @@ unsafe fn null_call(f: &raw::Functions, n: u8, c: raw::Fmi2Component) -> Option<
 /// standard's conditions are not met, with a logged reason when there is a
 /// logger; a created instance is checked and freed.
 fn instantiate(spec: &Instantiation) -> Outcome {
-    let f = fmu().functions();
+    let f = functions();
     let env = Env::new();
     let name = match &spec.name {
         Name::Valid(s) => Some(CString::new(s.as_str()).unwrap()),
@@ -3605,7 +3641,7 @@ fn instantiate(spec: &Instantiation) -> Outcome {
             count(if me {
                 (m.fmi2EnterContinuousTimeMode)(component)
             } else {
-                (f.fmi2DoStep)(component, 0.0, 1e-3, 0)
+                (cs_functions().fmi2DoStep)(component, 0.0, 1e-3, 0)
             }),
             count(if me {
                 (m.fmi2GetDerivatives)(component, dx.as_mut_ptr(), dx.len())
@@ -3632,7 +3668,7 @@ fn run_actions(me: bool, actions: &[Action]) -> Result<World, String> {
     }
     // whatever was done to it from the instance under test, the other
     // instance's FMU state is still its own and intact
-    let f = fmu().functions();
+    let f = functions();
     let s = count(unsafe { (f.fmi2SetFMUstate)(w.other.c, w.foreign as raw::Fmi2FmuState) });
     let log = w.other.env.take();
     if s != raw::FMI2_OK || !log.is_empty() {
@@ -3808,7 +3844,7 @@ fn trace(c: raw::Fmi2Component, me: bool, run: &ValidRun) -> Vec<u64> {
 /// Parameters, experiment and initialization, as the valid runs of both
 /// interfaces begin.
 fn trace_setup(c: raw::Fmi2Component, run: &ValidRun, out: &mut Vec<u64>) {
-    let f = fmu().functions();
+    let f = functions();
     let info = info();
     let mut status = |s: c_int| out.push(count(s) as u64);
     unsafe {
@@ -3835,7 +3871,7 @@ fn trace_setup(c: raw::Fmi2Component, run: &ValidRun, out: &mut Vec<u64>) {
 
 /// Records all Real and Integer values (and the statuses of reading them).
 fn trace_values(c: raw::Fmi2Component, out: &mut Vec<u64>) {
-    let f = fmu().functions();
+    let f = functions();
     let info = info();
     let reals: Vec<u32> = info.reals.iter().map(|&i| info.vars[i].vr).collect();
     let ints: Vec<u32> = info.ints.iter().map(|&i| info.vars[i].vr).collect();
@@ -3856,7 +3892,7 @@ fn trace_values(c: raw::Fmi2Component, out: &mut Vec<u64>) {
 /// Euler steps with the inputs set in Continuous-Time Mode, or (for a step
 /// with `derivatives`) in an event iteration before it.
 fn trace_me(c: raw::Fmi2Component, run: &ValidRun) -> Vec<u64> {
-    let f = fmu().functions();
+    let f = functions();
     let m = me_functions();
     let info = info();
     let mut out = Vec::new();
@@ -3941,7 +3977,7 @@ fn trace_me(c: raw::Fmi2Component, run: &ValidRun) -> Vec<u64> {
 
 /// Co-Simulation: communication steps with inputs and their derivatives.
 fn trace_cs(c: raw::Fmi2Component, run: &ValidRun) -> Vec<u64> {
-    let f = fmu().functions();
+    let f = functions();
     let info = info();
     let mut out = Vec::new();
     trace_setup(c, run, &mut out);
@@ -3967,16 +4003,18 @@ fn trace_cs(c: raw::Fmi2Component, run: &ValidRun) -> Vec<u64> {
             for (which, u) in &step.derivatives {
                 let v = &info.vars[info.inputs[read[which.index(read.len())]]];
                 let x = input_value(v, *u) * 10.0;
-                out.push(count((f.fmi2SetRealInputDerivatives)(c, &v.vr, 1, &1, &x)) as u64);
+                out.push(count((cs_functions().fmi2SetRealInputDerivatives)(
+                    c, &v.vr, 1, &1, &x,
+                )) as u64);
             }
-            let s = count((f.fmi2DoStep)(c, t, step.h, 0));
+            let s = count((cs_functions().fmi2DoStep)(c, t, step.h, 0));
             out.push(s as u64);
             if s <= raw::FMI2_WARNING {
                 t += step.h;
             }
             trace_values(c, &mut out);
             let mut last = 0.0;
-            out.push(count((f.fmi2GetRealStatus)(
+            out.push(count((cs_functions().fmi2GetRealStatus)(
                 c,
                 raw::FMI2_LAST_SUCCESSFUL_TIME,
                 &mut last,
@@ -4015,7 +4053,7 @@ fn a_valid_run_after_reset_is_bit_identical_to_one_on_a_fresh_instance() {
         let w = run_actions(me, &prefix).map_err(TestCaseError::fail)?;
         // (the prefix may have replaced the instance by one of the other interface)
         let me = w.main.me;
-        let f = fmu().functions();
+        let f = functions();
         let s = count(unsafe { (f.fmi2Reset)(w.main.c) });
         prop_assert_eq!(s, raw::FMI2_OK, "fmi2Reset after the prefix");
         w.main.env.take();
@@ -4054,7 +4092,7 @@ fn a_valid_run_after_reset_is_bit_identical_to_one_on_a_fresh_instance() {
 
 #[test]
 fn the_largest_accepted_nvr_is_read_and_one_more_is_refused() {
-    let f = fmu().functions();
+    let f = functions();
     let mut w = World::new(false);
     apply(&Action::Advance, &mut w).unwrap();
     apply(&Action::Advance, &mut w).unwrap();

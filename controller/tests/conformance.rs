@@ -110,7 +110,8 @@ fn a_nan_input_refuses_the_step() {
 fn null_pointers_are_refused_with_their_names() {
     let dir = fmu_dir();
     let fmu = open(dir.path());
-    let f = fmu.functions();
+    let f = fmu.functions().expect("an FMI 2.0 FMU");
+    let cs = fmu.co_simulation_functions().expect("<CoSimulation>");
     let mut i = initializing(&fmu, "null");
     let c = i.component();
     let vrs = [30u32];
@@ -147,11 +148,11 @@ fn null_pointers_are_refused_with_their_names() {
             raw::FMI2_OK
         );
         assert_eq!(
-            (f.fmi2SetRealInputDerivatives)(c, vrs.as_ptr(), 1, ptr::null(), value.as_ptr()),
+            (cs.fmi2SetRealInputDerivatives)(c, vrs.as_ptr(), 1, ptr::null(), value.as_ptr()),
             raw::FMI2_ERROR
         );
         assert_eq!(
-            (f.fmi2DoStep)(ptr::null_mut(), 0.0, 0.1, 0),
+            (cs.fmi2DoStep)(ptr::null_mut(), 0.0, 0.1, 0),
             raw::FMI2_ERROR
         );
         (f.fmi2FreeInstance)(ptr::null_mut());

@@ -1285,7 +1285,10 @@ impl<'f> Master<'f> {
             }
             Err(error) => Err(Stop::Fatal(CosimError::Fmi {
                 component: self.parts[c].name.clone(),
-                action: format!("fmi2DoStep from t = {t} s, h = {h} s"),
+                action: format!(
+                    "{} from t = {t} s, h = {h} s",
+                    self.instances[c].fmi_version().do_step()
+                ),
                 error,
             })),
         }

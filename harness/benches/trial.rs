@@ -160,6 +160,10 @@ impl Trial {
         let (n, width) = (time.len(), self.outputs.len());
         let mut instance = self.start(fmu);
         let (f, c) = (fmu.functions(), instance.component());
+        let f = f.expect("an FMI 2.0 FMU");
+        let cs = fmu
+            .co_simulation_functions()
+            .expect("an FMU with <CoSimulation>");
         // Rows written by fmi2GetReal only (not zeroed first: that is not the FMU's cost).
         let mut rows: Vec<f64> = Vec::with_capacity(n * width);
         let (vrs, nvr, outs) = (&self.input_vrs, self.input_vrs.len(), &self.outputs);
@@ -173,14 +177,14 @@ impl Trial {
             for k in 0..n - 1 {
                 let (t, h) = (time[k], time[k + 1] - time[k]);
                 statuses |= (f.fmi2SetReal)(c, vrs.as_ptr(), nvr, feed.values(k).as_ptr());
-                statuses |= (f.fmi2SetRealInputDerivatives)(
+                statuses |= (cs.fmi2SetRealInputDerivatives)(
                     c,
                     vrs.as_ptr(),
                     nvr,
                     self.orders.as_ptr(),
                     feed.slopes(k).as_ptr(),
                 );
-                statuses |= (f.fmi2DoStep)(c, t, h, 0);
+                statuses |= (cs.fmi2DoStep)(c, t, h, 0);
                 let row = out.add((k + 1) * width);
                 statuses |= (f.fmi2GetReal)(c, outs.as_ptr(), width, row);
             }

@@ -187,14 +187,16 @@ pub enum ImportError {
         /// The message, which names the FMU and the file.
         message: String,
     },
-    /// `modelDescription.xml` breaks rules of FMI 2.0 ([`ModelDescription::validate`](model_description::ModelDescription::validate)).
+    /// `modelDescription.xml` breaks rules of its FMI version ([`ModelDescription::validate`](model_description::ModelDescription::validate)).
     InvalidDescription {
         /// The `.fmu` file or FMU directory.
         path: PathBuf,
         /// Every problem found, each naming the variable or element concerned.
         problems: Vec<String>,
+        /// The description's `fmiVersion` ("2.0" or "3.0"), whose rules were checked.
+        fmi_version: String,
     },
-    /// `fmiVersion` is not "2.0".
+    /// `fmiVersion` is neither "2.0" nor "3.0".
     UnsupportedFmiVersion {
         /// The `.fmu` file or FMU directory.
         path: PathBuf,
@@ -234,7 +236,7 @@ pub enum ImportError {
         /// The loader's message.
         message: String,
     },
-    /// The binary lacks FMI 2.0 Co-Simulation functions.
+    /// The binary lacks functions of its FMI version and declared interfaces.
     MissingSymbols {
         /// The `.fmu` file or FMU directory.
         path: PathBuf,
@@ -262,8 +264,10 @@ pub enum ImportError {
         /// Variable names close to it.
         close: Vec<String>,
     },
-    /// `fmi2Instantiate` returned NULL.
+    /// `fmi2Instantiate` (or `fmi3InstantiateCoSimulation`/`…ModelExchange`) returned NULL.
     Instantiate {
+        /// The function called.
+        function: &'static str,
         /// The instance name.
         instance_name: String,
         /// What the FMU logged during the call.
@@ -278,12 +282,12 @@ pub enum ImportError {
     },
 }
 
-/// What `fmi2GetVersion` or `fmi2GetTypesPlatform` must return.
+/// What `fmi2GetVersion`, `fmi3GetVersion` or `fmi2GetTypesPlatform` must return.
 pub(crate) fn expected_return(function: &str) -> &'static str {
-    if function == "fmi2GetVersion" {
-        "2.0"
-    } else {
-        "default"
+    match function {
+        "fmi2GetVersion" => "2.0",
+        "fmi3GetVersion" => "3.0",
+        _ => "default",
     }
 }
 
@@ -329,15 +333,19 @@ impl fmt::Display for ImportError {
                 path.display()
             ),
             Self::ModelDescription { message } => f.write_str(message),
-            Self::InvalidDescription { path, problems } => invalid(f, path, problems),
+            Self::InvalidDescription {
+                path,
+                problems,
+                fmi_version,
+            } => invalid(f, path, problems, fmi_version),
             Self::UnsupportedFmiVersion { path, version } => write!(
                 f,
-                "{}: {DESCRIPTION}: fmiVersion=\"{version}\": this importer handles FMI 2.0 only",
+                "{}: {DESCRIPTION}: fmiVersion=\"{version}\": this importer handles FMI 2.0 and 3.0 only",
                 path.display()
             ),
             Self::NoCoSimulation { path } => write!(
                 f,
-                "{}: {DESCRIPTION}: no <CoSimulation> and no <ModelExchange> element: the FMU implements neither FMI 2.0 interface",
+                "{}: {DESCRIPTION}: no <CoSimulation> and no <ModelExchange> element: the FMU implements neither interface the importer runs",
                 path.display()
             ),
             Self::MissingBinary { .. }
@@ -367,7 +375,7 @@ impl ImportError {
                 symbols,
             } => write!(
                 f,
-                "{}: {entry}: does not export {} (FMI 2.0 Co-Simulation requires all 34 functions)",
+                "{}: {entry}: does not export {} (an FMU exports every function of the FMI version and interfaces its model description declares)",
                 path.display(),
                 symbols.join(", ")
             ),
@@ -396,10 +404,11 @@ impl ImportError {
                 }
             }
             Self::Instantiate {
+                function,
                 instance_name,
                 messages,
             } => {
-                write!(f, "fmi2Instantiate(\"{instance_name}\") returned NULL")?;
+                write!(f, "{function}(\"{instance_name}\") returned NULL")?;
                 logged(f, messages)
             }
             Self::CannotInstantiate {
@@ -422,10 +431,15 @@ fn logged(f: &mut fmt::Formatter<'_>, messages: &[String]) -> fmt::Result {
 }
 
 /// The message of [`ImportError::InvalidDescription`].
-fn invalid(f: &mut fmt::Formatter<'_>, path: &Path, problems: &[String]) -> fmt::Result {
+fn invalid(
+    f: &mut fmt::Formatter<'_>,
+    path: &Path,
+    problems: &[String],
+    fmi_version: &str,
+) -> fmt::Result {
     write!(
         f,
-        "{}: {DESCRIPTION}: {} FMI 2.0 rule{} broken: {}",
+        "{}: {DESCRIPTION}: {} FMI {fmi_version} rule{} broken: {}",
         path.display(),
         problems.len(),
         if problems.len() == 1 { "" } else { "s" },
@@ -487,6 +501,7 @@ mod tests {
             found: strings(found),
         };
         let instantiate = |messages: &[&str]| ImportError::Instantiate {
+            function: "fmi2Instantiate",
             instance_name: "a".to_owned(),
             messages: strings(messages),
         };
@@ -513,6 +528,7 @@ mod tests {
         let invalid = ImportError::InvalidDescription {
             path: path.clone(),
             problems: vec!["p".to_owned(), "q".to_owned()],
+            fmi_version: "2.0".to_owned(),
         };
         assert_eq!(
             invalid.to_string(),

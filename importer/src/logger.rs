@@ -44,17 +44,20 @@ pub(crate) struct Environment {
     /// Messages in `log` now.
     stored: AtomicUsize,
     echo: AtomicBool,
+    /// The instance's name, for the messages of FMI 3.0, whose logger does not pass it.
+    instance_name: String,
 }
 
 impl Environment {
-    /// An empty log; `echo` copies each message to stderr.
-    pub(crate) fn new(echo: bool) -> Self {
+    /// An empty log of the instance `instance_name`; `echo` copies each message to stderr.
+    pub(crate) fn new(echo: bool, instance_name: &str) -> Self {
         Self {
             sink: receive,
             log: Mutex::new(Vec::new()),
             received: AtomicU64::new(0),
             stored: AtomicUsize::new(0),
             echo: AtomicBool::new(echo),
+            instance_name: instance_name.to_owned(),
         }
     }
 
@@ -156,6 +159,32 @@ unsafe extern "C" fn receive(
         category,
         message,
         instance_name,
+    });
+}
+
+/// FMI 3.0's `fmi3LogMessageCallback`: stores one message (formatted by the FMU).
+///
+/// # Safety
+/// `environment` must be NULL or point to a live [`Environment`]; the strings must be
+/// NULL or NUL-terminated.
+pub(crate) unsafe extern "C" fn receive3(
+    environment: *mut std::ffi::c_void,
+    status: std::ffi::c_int,
+    category: *const c_char,
+    message: *const c_char,
+) {
+    if environment.is_null() {
+        return;
+    }
+    // SAFETY: per the contract, a live Environment; only shared access (Mutex, atomic).
+    let environment = unsafe { &*(environment as *const Environment) };
+    // SAFETY: per the contract, NULL or NUL-terminated.
+    let (category, message) = unsafe { (text(category), text(message)) };
+    environment.push(LogMessage {
+        status: FmiStatus::from_raw(status),
+        category,
+        message,
+        instance_name: environment.instance_name.clone(),
     });
 }
 

@@ -8,7 +8,7 @@
 
 mod common;
 
-use common::{achilles_dir as fmu_dir, achilles_so};
+use common::{achilles3_dir_with, achilles3_parts, achilles_dir as fmu_dir, achilles_so};
 use fmi_importer::{Fmu, ImportError, UnzipLimits, DESCRIPTION_LIMIT, MAX_RATIO, MAX_TOTAL_BYTES};
 use std::fs;
 use std::io::{Cursor, Read, Write};
@@ -788,12 +788,13 @@ fn messages_name_the_fmu_and_the_entry_not_the_extraction_folder() {
     starts(
         &scratch.refused(&fmu),
         &format!(
-            "{}: {XML}: fmiVersion=\"1.0\": this importer handles FMI 2.0 only",
+            "{}: {XML}: fmiVersion=\"1.0\": this importer handles FMI 2.0 and 3.0 only",
             fmu.display()
         ),
     );
 
-    // a 3.0 description now reads (modelDescription), but no 2.0 symbol is looked up in it
+    // a 3.0 description is imported: its binary is looked for in 3.0's platform folder
+    // (the 2.0 library in binaries/linux64 is not taken for it)
     let fmi3 = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../tests/fixtures/reference-fmus/BouncingBall/FMI3.xml");
     let fmi3 = std::fs::read_to_string(fmi3).unwrap();
@@ -801,7 +802,7 @@ fn messages_name_the_fmu_and_the_entry_not_the_extraction_folder() {
     starts(
         &scratch.refused(&fmu),
         &format!(
-            "{}: {XML}: fmiVersion=\"3.0\": this importer handles FMI 2.0 only",
+            "{}: missing binary binaries/x86_64-linux/BouncingBall.so (its folder is empty or absent)",
             fmu.display()
         ),
     );
@@ -864,6 +865,82 @@ fn messages_name_the_fmu_and_the_entry_not_the_extraction_folder() {
     starts(
         &scratch.refused(&fmu),
         &format!("{}: {LIBRARY}: does not export fmi2", fmu.display()),
+    );
+}
+
+/// FMI 3.0 FMUs get the 2.0 protections: the binary in 3.0's platform folder is refused
+/// when it resolves outside the FMU (before it is loaded), is built for another machine,
+/// lacks fmi3 functions, or is absent; each error names the FMU and the entry.
+#[test]
+fn fmi3_binaries_outside_foreign_or_incomplete_are_refused_by_name() {
+    const LIBRARY3: &str = "binaries/x86_64-linux/Achilles.so";
+    let (xml, library) = achilles3_parts();
+    let good = achilles3_dir_with(&xml, &library);
+    let opened = Fmu::open(good.path()).expect("the 3.0 Achilles FMU opens");
+    assert_eq!(opened.fmi_version(), fmi_importer::FmiVersion::V3);
+    assert!(opened.fmi3_functions().is_some() && opened.functions().is_none());
+    drop(opened);
+
+    // outside: a symbolic link to a library whose constructor would leave a marker
+    let scratch = Scratch::new();
+    let marker = scratch.path("constructor-ran");
+    let evil = evil_library(&scratch, "evil3.so", &marker);
+    let dir = achilles3_dir_with(&xml, &library);
+    fs::remove_file(dir.path().join(LIBRARY3)).unwrap();
+    std::os::unix::fs::symlink(&evil, dir.path().join(LIBRARY3)).unwrap();
+    let error = Fmu::open(dir.path()).unwrap_err();
+    assert!(matches!(error, ImportError::BadEntry { .. }), "{error:?}");
+    starts(
+        &error,
+        &format!(
+            "{}: {LIBRARY3}: is a symbolic link to {}, outside the FMU",
+            dir.path().display(),
+            evil.display()
+        ),
+    );
+    assert!(!marker.exists(), "the outside library was loaded");
+
+    // another machine's binary
+    let mut foreign = library.clone();
+    foreign[18..20].copy_from_slice(&40u16.to_le_bytes()); // EM_ARM
+    let dir = achilles3_dir_with(&xml, &foreign);
+    let error = Fmu::open(dir.path()).unwrap_err();
+    assert!(matches!(error, ImportError::BadBinary { .. }), "{error:?}");
+    starts(
+        &error,
+        &format!(
+            "{}: {LIBRARY3}: built for machine 40 (ARM)",
+            dir.path().display()
+        ),
+    );
+
+    // an FMI 2.0 binary under a 3.0 description: no fmi3 symbol
+    let dir = achilles3_dir_with(&xml, &fs::read(achilles_so()).unwrap());
+    let error = Fmu::open(dir.path()).unwrap_err();
+    assert!(
+        matches!(error, ImportError::MissingSymbols { .. }),
+        "{error:?}"
+    );
+    starts(
+        &error,
+        &format!(
+            "{}: {LIBRARY3}: does not export fmi3GetVersion, fmi3SetDebugLogging,",
+            dir.path().display()
+        ),
+    );
+    assert!(error.to_string().contains("fmi3DoStep"), "{error}");
+
+    // the binary only in 2.0's folder
+    let dir = achilles3_dir_with(&xml, &library);
+    let two = dir.path().join("binaries/linux64");
+    fs::create_dir_all(&two).unwrap();
+    fs::rename(dir.path().join(LIBRARY3), two.join("Achilles.so")).unwrap();
+    starts(
+        &Fmu::open(dir.path()).unwrap_err(),
+        &format!(
+            "{}: missing binary {LIBRARY3} (its folder is empty or absent)",
+            dir.path().display()
+        ),
     );
 }
 

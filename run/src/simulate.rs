@@ -18,7 +18,7 @@ use super::error::RunError;
 use super::inputs::{Feed, Inputs};
 use super::inputs::{InputKind, InputSignal};
 use crate::importer::{enumeration_items, try_vec, warning_categories, FmuMessages};
-use crate::importer::{ErrorStatus, FmiError, Fmu, Instance, ResolvedSetting, Setting};
+use crate::importer::{ErrorStatus, FmiError, FmiVersion, Fmu, Instance, ResolvedSetting, Setting};
 use indicatif::ProgressBar;
 use model_description::{Causality, ModelDescription, VariableKind};
 use std::fmt;
@@ -396,9 +396,11 @@ pub(super) fn end_run(
     mut messages: FmuMessages,
     t_last: f64,
 ) -> Result<Trajectory, RunError> {
-    instance
-        .terminate()
-        .map_err(fmi(|| "fmi2Terminate".into(), Some(t_last)))?;
+    let terminate: fn() -> String = match instance.fmi_version() {
+        FmiVersion::V2 => || "fmi2Terminate".into(),
+        FmiVersion::V3 => || "fmi3Terminate".into(),
+    };
+    instance.terminate().map_err(fmi(terminate, Some(t_last)))?;
     messages.collect(&instance, t_last);
     let parameters: Vec<(String, f64)> = readout
         .parameter_names
@@ -711,7 +713,7 @@ impl Stepping<'_, '_, '_> {
                 }
                 Err(error) => {
                     return Err(RunError::Fmi {
-                        action: format!("fmi2DoStep(t, h = {h} s)"),
+                        action: format!("{}(t, h = {h} s)", self.instance.fmi_version().do_step()),
                         time: Some(t),
                         error,
                     })
@@ -719,6 +721,19 @@ impl Stepping<'_, '_, '_> {
             }
             self.readout.record(self.instance, time[k + 1])?;
             self.messages.collect(self.instance, time[k + 1]);
+            if self.instance.step_requested_termination() && k + 2 < n {
+                // FMI 3.0: the step succeeded and the FMU ends the simulation at its end
+                // (fmpy's loop records that point and stops).
+                let stopped = Stopped {
+                    time: time[k + 1],
+                    from: time[k + 1],
+                    step: 0.0,
+                    terminated: true,
+                    last_successful_time: None,
+                    reason: "fmi3DoStep set terminateSimulation".to_owned(),
+                };
+                return Ok((Some(stopped), k + 2));
+            }
             if let Some(bar) = bar {
                 bar.inc(1);
             }

@@ -1,6 +1,7 @@
-//! The raw FMI 2.0 C ABI: the C types (the `fmi-sys` crate's, which the FMI layer FMUs
-//! export shares), the 34 resolved function pointers every Co-Simulation FMU has, and the
-//! 10 more of Model Exchange.
+//! The raw FMI C ABI: the C types (the `fmi-sys` crate's, which the FMI layers FMUs export
+//! share) and the resolved function pointers, each version's in three sets: the ones every
+//! binary has, the ones of Co-Simulation and the ones of Model Exchange (a binary exports
+//! only the interfaces it declares). FMI 2.0 here (25 + 9 + 10), FMI 3.0 in [`v3`].
 //!
 //! For callers that need calls the safe [`Instance`](super::Instance) API does not offer
 //! (NULL pointers, bad arguments, exotic functions): take the pointers from
@@ -41,7 +42,7 @@ extern "C" {
 
 /// Declares a struct of function pointers and its loader from one list of names
 /// and C signatures.
-macro_rules! fmi2_functions {
+macro_rules! fmi_functions {
     (
         $(#[$meta:meta])* struct $struct:ident; names $names:ident;
         $( $name:ident : fn($($arg:ty),*) $(-> $ret:ty)? ; )*
@@ -63,12 +64,12 @@ macro_rules! fmi2_functions {
             /// Resolves every function in `library`; `Err` lists the names it lacks.
             ///
             /// # Safety
-            /// Each exported symbol with an FMI 2.0 name must have the standard's signature.
+            /// Each exported symbol with an FMI name must have the standard's signature.
             #[allow(non_snake_case)]
             pub(crate) unsafe fn load(library: &Library) -> Result<Self, Vec<&'static str>> {
                 let mut missing = Vec::new();
                 $(
-                    // SAFETY: the symbol's type is the FMI 2.0 signature, per this
+                    // SAFETY: the symbol's type is the FMI signature, per this
                     // function's contract; `Option` turns a NULL address into `None`.
                     let $name = unsafe {
                         lookup::<unsafe extern "C" fn($($arg),*) $(-> $ret)?>(
@@ -89,9 +90,13 @@ macro_rules! fmi2_functions {
     };
 }
 
-fmi2_functions! {
-    /// The 34 FMI 2.0 functions of a Co-Simulation FMU binary, as plain function
-    /// pointers (valid while the [`Fmu`](super::Fmu) that resolved them lives).
+// After the macro, which it uses.
+pub mod v3;
+
+fmi_functions! {
+    /// The 25 FMI 2.0 functions every FMU binary has (Co-Simulation or Model Exchange),
+    /// as plain function pointers (valid while the [`Fmu`](super::Fmu) that resolved them
+    /// lives).
     struct Functions; names FUNCTION_NAMES;
     fmi2GetTypesPlatform: fn() -> *const c_char;
     fmi2GetVersion: fn() -> *const c_char;
@@ -141,6 +146,12 @@ fmi2_functions! {
         *const Fmi2Real,
         *mut Fmi2Real
     ) -> Fmi2Status;
+}
+
+fmi_functions! {
+    /// The 9 functions only Co-Simulation has, resolved when the FMU declares
+    /// `<CoSimulation>`.
+    struct CoSimulationFunctions; names CO_SIMULATION_FUNCTION_NAMES;
     fmi2SetRealInputDerivatives: fn(
         Fmi2Component,
         *const Fmi2ValueReference,
@@ -164,7 +175,7 @@ fmi2_functions! {
     fmi2GetStringStatus: fn(Fmi2Component, Fmi2StatusKind, *mut Fmi2String) -> Fmi2Status;
 }
 
-fmi2_functions! {
+fmi_functions! {
     /// The 10 functions only Model Exchange has, resolved when the FMU declares
     /// `<ModelExchange>`.
     struct ModelExchangeFunctions; names MODEL_EXCHANGE_FUNCTION_NAMES;
@@ -199,13 +210,15 @@ unsafe fn lookup<F: Copy>(library: &Library, name: &[u8]) -> Option<F> {
 
 #[cfg(test)]
 mod tests {
-    use super::{FUNCTION_NAMES, MODEL_EXCHANGE_FUNCTION_NAMES};
+    use super::{CO_SIMULATION_FUNCTION_NAMES, FUNCTION_NAMES, MODEL_EXCHANGE_FUNCTION_NAMES};
 
     #[test]
     fn lists_all_44_functions_once() {
-        assert_eq!(FUNCTION_NAMES.len(), 34);
+        assert_eq!(FUNCTION_NAMES.len(), 25);
+        assert_eq!(CO_SIMULATION_FUNCTION_NAMES.len(), 9);
         assert_eq!(MODEL_EXCHANGE_FUNCTION_NAMES.len(), 10);
         let mut names = FUNCTION_NAMES.to_vec();
+        names.extend(CO_SIMULATION_FUNCTION_NAMES);
         names.extend(MODEL_EXCHANGE_FUNCTION_NAMES);
         names.sort_unstable();
         names.dedup();

@@ -1,0 +1,228 @@
+//! FMI 3.0's typed getters and setters behind the 2.0-shaped `set_real`/`get_real`/
+//! `set_integer`/`get_integer`.
+//!
+//! 3.0 has one function per type. When every Real is a Float64 (every Integer an Int32)
+//! a call is one `fmi3SetFloat64` (`fmi3SetInt32`), as in 2.0. Otherwise each variable is
+//! one call of its own type, and the conversion is exact or refused by name: a Float32
+//! widens exactly; a value set to a Float32 must be one (the importer does not round what
+//! the user gives); integers must fit the variable's type, and values read must fit `i32`.
+
+use super::Instance;
+use crate::api::V3;
+use crate::{FmiError, Status, Vr};
+use model_description::Fmi3Type;
+
+impl Instance<'_> {
+    /// The name of the variable on `vr`, for messages.
+    fn name_of(&self, vr: Vr) -> String {
+        self.fmu
+            .description
+            .variables()
+            .iter()
+            .find(|v| v.value_reference == vr)
+            .map_or_else(
+                || format!("value reference {vr}"),
+                |v| format!("\"{}\"", v.name),
+            )
+    }
+
+    /// The refusal of `function` for the variable on `vr`, for `reason`.
+    fn refuse(&self, function: &'static str, vr: Vr, reason: String) -> FmiError {
+        FmiError::not_called(function, format!("{} {reason}", self.name_of(vr)))
+    }
+
+    /// `set_real` of a 3.0 FMU.
+    pub(super) fn set_real3(
+        &mut self,
+        f: &V3,
+        vrs: &[Vr],
+        values: &[f64],
+    ) -> Result<Status, FmiError> {
+        const F: &str = "fmi3SetFloat64";
+        let set = f.common.fmi3SetFloat64;
+        if f.typing.all_float64 {
+            // SAFETY: both arrays hold `vrs.len()` elements.
+            return self.call(F, |c| unsafe {
+                set(c, vrs.as_ptr(), vrs.len(), values.as_ptr(), values.len())
+            });
+        }
+        let mut status = Status::Ok;
+        for (vr, &v) in vrs.iter().zip(values) {
+            let s = if f.typing.type_of(*vr) == Some(Fmi3Type::Float32) {
+                const F32: &str = "fmi3SetFloat32";
+                let x = v as f32;
+                if f64::from(x) != v && !v.is_nan() {
+                    return Err(self.refuse(
+                        F32,
+                        *vr,
+                        format!(
+                            "is a Float32 and {v} is not one (the nearest is {x}); \
+                             the importer does not round the values it is given"
+                        ),
+                    ));
+                }
+                let set = f.common.fmi3SetFloat32;
+                // SAFETY: one value reference and one value.
+                self.call(F32, |c| unsafe { set(c, vr, 1, &x, 1) })?
+            } else {
+                // SAFETY: one value reference and one value.
+                self.call(F, |c| unsafe { set(c, vr, 1, &v, 1) })?
+            };
+            status = worst(status, s);
+        }
+        Ok(status)
+    }
+
+    /// `get_real` of a 3.0 FMU.
+    pub(super) fn get_real3(
+        &mut self,
+        f: &V3,
+        vrs: &[Vr],
+        values: &mut [f64],
+    ) -> Result<Status, FmiError> {
+        const F: &str = "fmi3GetFloat64";
+        let get = f.common.fmi3GetFloat64;
+        if f.typing.all_float64 {
+            let n = vrs.len();
+            // SAFETY: both arrays hold `n` elements; `values` is writable.
+            return self.call(F, |c| unsafe {
+                get(c, vrs.as_ptr(), n, values.as_mut_ptr(), n)
+            });
+        }
+        let mut status = Status::Ok;
+        for (vr, value) in vrs.iter().zip(values.iter_mut()) {
+            let s = if f.typing.type_of(*vr) == Some(Fmi3Type::Float32) {
+                let (get, mut x) = (f.common.fmi3GetFloat32, 0f32);
+                // SAFETY: one value reference and one writable value.
+                let s = self.call("fmi3GetFloat32", |c| unsafe { get(c, vr, 1, &mut x, 1) })?;
+                *value = f64::from(x);
+                s
+            } else {
+                // SAFETY: one value reference and one writable value.
+                self.call(F, |c| unsafe { get(c, vr, 1, value, 1) })?
+            };
+            status = worst(status, s);
+        }
+        Ok(status)
+    }
+
+    /// `set_integer` of a 3.0 FMU.
+    pub(super) fn set_integer3(
+        &mut self,
+        f: &V3,
+        vrs: &[Vr],
+        values: &[i32],
+    ) -> Result<Status, FmiError> {
+        if f.typing.all_int32 {
+            let (set, n) = (f.common.fmi3SetInt32, vrs.len());
+            // SAFETY: both arrays hold `n` elements.
+            return self.call("fmi3SetInt32", |c| unsafe {
+                set(c, vrs.as_ptr(), n, values.as_ptr(), n)
+            });
+        }
+        let mut status = Status::Ok;
+        for (vr, &v) in vrs.iter().zip(values) {
+            status = worst(status, self.set_one_integer(f, *vr, v)?);
+        }
+        Ok(status)
+    }
+
+    /// `get_integer` of a 3.0 FMU.
+    pub(super) fn get_integer3(
+        &mut self,
+        f: &V3,
+        vrs: &[Vr],
+        values: &mut [i32],
+    ) -> Result<Status, FmiError> {
+        if f.typing.all_int32 {
+            let (get, n) = (f.common.fmi3GetInt32, vrs.len());
+            // SAFETY: both arrays hold `n` elements; `values` is writable.
+            return self.call("fmi3GetInt32", |c| unsafe {
+                get(c, vrs.as_ptr(), n, values.as_mut_ptr(), n)
+            });
+        }
+        let mut status = Status::Ok;
+        for (vr, value) in vrs.iter().zip(values.iter_mut()) {
+            let (s, v) = self.get_one_integer(f, *vr)?;
+            *value = v;
+            status = worst(status, s);
+        }
+        Ok(status)
+    }
+}
+
+/// The arms of [`Instance::set_one_integer`] and [`Instance::get_one_integer`]: one per
+/// 3.0 integer type, with its setter, getter and Rust type.
+macro_rules! integer_access {
+    ($( $variant:ident => $rust:ty, $set:ident, $get:ident; )*) => {
+        impl Instance<'_> {
+            /// Sets the integer variable on `vr` with its type's setter; `Err` if `value`
+            /// does not fit the type.
+            fn set_one_integer(&mut self, f: &V3, vr: Vr, value: i32) -> Result<Status, FmiError> {
+                match f.typing.type_of(vr) {
+                    $(Some(Fmi3Type::$variant) => {
+                        const F: &str = stringify!($set);
+                        let x = <$rust>::try_from(value).map_err(|_| self.refuse(
+                            F,
+                            vr,
+                            format!(concat!("is a ", stringify!($variant), ": {} does not fit it"), value),
+                        ))?;
+                        let set = f.common.$set;
+                        // SAFETY: one value reference and one value.
+                        self.call(F, |c| unsafe { set(c, &vr, 1, &x, 1) })
+                    })*
+                    _ => {
+                        let set = f.common.fmi3SetInt32;
+                        // SAFETY: one value reference and one value.
+                        self.call("fmi3SetInt32", |c| unsafe { set(c, &vr, 1, &value, 1) })
+                    }
+                }
+            }
+
+            /// Reads the integer variable on `vr` with its type's getter; `Err` if the
+            /// value does not fit `i32`.
+            fn get_one_integer(&mut self, f: &V3, vr: Vr) -> Result<(Status, i32), FmiError> {
+                match f.typing.type_of(vr) {
+                    $(Some(Fmi3Type::$variant) => {
+                        const F: &str = stringify!($get);
+                        let (get, mut x) = (f.common.$get, <$rust>::default());
+                        // SAFETY: one value reference and one writable value.
+                        let s = self.call(F, |c| unsafe { get(c, &vr, 1, &mut x, 1) })?;
+                        let v = i32::try_from(x).map_err(|_| self.refuse(
+                            F,
+                            vr,
+                            format!("= {x}, beyond the 32-bit integers the importer reads"),
+                        ))?;
+                        Ok((s, v))
+                    })*
+                    _ => {
+                        let (get, mut x) = (f.common.fmi3GetInt32, 0);
+                        // SAFETY: one value reference and one writable value.
+                        let s = self.call("fmi3GetInt32", |c| unsafe { get(c, &vr, 1, &mut x, 1) })?;
+                        Ok((s, x))
+                    }
+                }
+            }
+        }
+    };
+}
+
+integer_access! {
+    Int8 => i8, fmi3SetInt8, fmi3GetInt8;
+    UInt8 => u8, fmi3SetUInt8, fmi3GetUInt8;
+    Int16 => i16, fmi3SetInt16, fmi3GetInt16;
+    UInt16 => u16, fmi3SetUInt16, fmi3GetUInt16;
+    UInt32 => u32, fmi3SetUInt32, fmi3GetUInt32;
+    Int64 => i64, fmi3SetInt64, fmi3GetInt64;
+    Enumeration => i64, fmi3SetInt64, fmi3GetInt64;
+    UInt64 => u64, fmi3SetUInt64, fmi3GetUInt64;
+}
+
+/// The worse of two successful statuses.
+fn worst(a: Status, b: Status) -> Status {
+    if a == Status::Warning || b == Status::Warning {
+        Status::Warning
+    } else {
+        Status::Ok
+    }
+}
