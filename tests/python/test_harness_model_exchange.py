@@ -1,5 +1,6 @@
 """`harness run --interface model-exchange`: the harness integrates a Model Exchange FMU
-with CVODE and runs the FMI 2.0 event loop. References: fmpy's simulate_fmu(fmi_type=
+with CVODE and runs the FMI event loop (2.0's, and 3.0's on the same calls: every test of
+the Reference FMUs runs on their 2.0 and 3.0 builds). References: fmpy's simulate_fmu(fmi_type=
 'ModelExchange') on the same grid (also CVode, same settings) for the Reference FMUs,
 BouncingBall's bounce times in closed form, and the harness's own Co-Simulation run of
 Achilles (whose ankle moment is algebraic in the inputs).
@@ -17,7 +18,7 @@ import pytest
 from fmpy import simulate_fmu
 
 from conftest import max_relative_error, without_co_simulation
-from test_reference_fmus import CASES, reference_fmus  # noqa: F401 (the fixture)
+from test_reference_fmus import CASES, reference_fmus, refused_in_fmi3  # noqa: F401 (the fixture)
 
 
 def read(path):
@@ -63,6 +64,8 @@ def assert_same_as_fmpy(out, theirs, label):
 @pytest.mark.parametrize("model,stop,step", CASES)
 def test_reference_fmu_in_model_exchange_matches_fmpy(reference_fmus, harness, tmp_path,
                                                      model, stop, step):
+    if refused_in_fmi3(reference_fmus, harness, model, tmp_path):
+        return
     fmu = reference_fmus[model]
     result = run(harness, fmu, tmp_path, "--interface", "model-exchange",
                  "--stop-time", str(stop), "--step", str(step))
@@ -171,6 +174,8 @@ def test_a_discrete_input_that_changes_is_an_event_as_in_fmpy(reference_fmus, ha
     """Feedthrough in Model Exchange with an input CSV whose Int32 and Boolean inputs
     change at grid times: each change is an input event there (the outputs before it and
     after it recorded), as fmpy's simulate_fmu with the same input gives them."""
+    if refused_in_fmi3(reference_fmus, harness, "Feedthrough", tmp_path):
+        return
     fmu = reference_fmus["Feedthrough"]
     signals = tmp_path / "inputs.csv"
     signals.write_text("time,Int32_input,Boolean_input,Float64_continuous_input\n"

@@ -1,5 +1,6 @@
 """`harness run` as an importer of FMUs nobody here wrote: the Modelica Association's
-Reference FMUs (tests/fixtures/reference-fmus/, SOURCE.md), built for FMI 2.0 with cmake,
+Reference FMUs (tests/fixtures/reference-fmus/, SOURCE.md), built for FMI 2.0 and for FMI
+3.0 with cmake (every test runs on both: the `reference_fmus` fixture is parametrised),
 must give the results.csv fmpy's simulate_fmu gives on the same communication step, to
 1e-9 of each output's range.
 
@@ -22,21 +23,53 @@ MODELS = ["BouncingBall", "Dahlquist", "Feedthrough", "Stair", "VanDerPol"]
 
 
 
-@pytest.fixture(scope="session")
-def reference_fmus():
-    """The five FMUs, built once into <target>/reference-fmus (skipped when there)."""
-    build = target_dir() / "reference-fmus"
+class ReferenceFmus(dict):
+    """Model name to .fmu path, and the FMI `version` they were built for."""
+
+    def __init__(self, fmus, version):
+        super().__init__(fmus)
+        self.version = version
+
+
+# FMI 3.0's Feedthrough has two Binary variables, which the harness does not run: it is
+# refused by name at open, never run without them.
+FEEDTHROUGH3_REFUSAL = ('Binary "Binary_input" (valueReference 31): '
+                        'FMI 3.0 Binary variables are not supported')
+
+
+def refused_in_fmi3(reference_fmus, harness, model, tmp_path):
+    """Whether `model` is FMI 3.0's Feedthrough, after asserting the harness refuses it."""
+    if reference_fmus.version != 3 or model != "Feedthrough":
+        return False
+    result = subprocess.run(
+        [harness, "run", "--fmu", reference_fmus[model], "--out", str(tmp_path / "refused")],
+        capture_output=True, text=True,
+    )
+    assert result.returncode == 1 and FEEDTHROUGH3_REFUSAL in result.stderr, result.stderr
+    return True
+
+
+def build_reference_fmus(version):
+    """The five FMUs for FMI `version` (2 or 3), built once into <target>/reference-fmus
+    (FMI 2.0) or <target>/reference-fmus-3 (skipped when there)."""
+    build = target_dir() / ("reference-fmus" if version == 2 else f"reference-fmus-{version}")
     fmus = {name: build / "fmus" / f"{name}.fmu" for name in MODELS}
     if not all(path.is_file() for path in fmus.values()):
         if shutil.which("cmake") is None:
             pytest.fail("cmake is not installed (tests/all.sh installs it with apt-get)")
         subprocess.run(
-            ["cmake", "-S", str(SOURCE), "-B", str(build), "-DFMI_VERSION=2",
+            ["cmake", "-S", str(SOURCE), "-B", str(build), f"-DFMI_VERSION={version}",
              "-DCMAKE_BUILD_TYPE=Release"],
             check=True, capture_output=True,
         )
         subprocess.run(["cmake", "--build", str(build), "-j2"], check=True, capture_output=True)
-    return {name: str(path) for name, path in fmus.items()}
+    return ReferenceFmus({name: str(path) for name, path in fmus.items()}, version)
+
+
+@pytest.fixture(scope="session", params=[2, 3], ids=["fmi2", "fmi3"])
+def reference_fmus(request):
+    """The five FMUs of FMI 2.0, then of FMI 3.0."""
+    return build_reference_fmus(request.param)
 
 
 
@@ -82,10 +115,13 @@ CASES = [
 
 @pytest.mark.parametrize("model,stop,step", CASES)
 def test_reference_fmu_matches_fmpy(reference_fmus, harness, tmp_path, model, stop, step):
+    if refused_in_fmi3(reference_fmus, harness, model, tmp_path):
+        return
     fmu = reference_fmus[model]
     ours, _ = run_harness(harness, fmu, tmp_path, "--stop-time", str(stop), "--step", str(step))
     theirs = simulate_fmu(fmu, fmi_type="CoSimulation", stop_time=stop, output_interval=step)
-    # Stair ends itself at 9 s (a discarded step with fmi2Terminated): so do both.
+    # Stair ends itself at 9 s (FMI 2.0: a discarded step with fmi2Terminated; 3.0:
+    # fmi3DoStep's terminateSimulation): so do both.
     end = 9.0 if model == "Stair" else stop
     assert ours["time"][-1] == pytest.approx(end, rel=1e-12)
     assert_same(ours, theirs, f"{model} to {stop} s every {step} s")
@@ -113,6 +149,8 @@ def test_default_experiment_is_the_default(reference_fmus, harness, tmp_path):
 def test_feedthrough_with_an_input_file(reference_fmus, harness, tmp_path):
     """Feedthrough driven by a CSV of its Real inputs, as fmpy does: the inputs at t_k
     are set before the step from t_k, so the output at t_k+1 is the input at t_k."""
+    if refused_in_fmi3(reference_fmus, harness, "Feedthrough", tmp_path):
+        return
     path = tmp_path / "in.csv"
     t = np.linspace(0.0, 2.0, 21)
     with open(path, "w") as f:
@@ -132,6 +170,8 @@ def test_feedthrough_with_an_input_file(reference_fmus, harness, tmp_path):
 def test_no_input_and_no_stop_time_is_a_clear_error(reference_fmus, harness, tmp_path):
     """Feedthrough has a DefaultExperiment stopTime but no stepSize: ask for --step
     (never the default trial's 'grf.x: no such variable')."""
+    if refused_in_fmi3(reference_fmus, harness, "Feedthrough", tmp_path):
+        return
     result = subprocess.run(
         [harness, "run", "--fmu", reference_fmus["Feedthrough"], "--out", str(tmp_path)],
         capture_output=True, text=True,
@@ -144,6 +184,8 @@ def test_no_input_and_no_stop_time_is_a_clear_error(reference_fmus, harness, tmp
 def test_feedthrough_with_its_integer_input_file(reference_fmus, harness, tmp_path, step):
     """Feedthrough_in.csv feeds Int32_input (the FMI 2.0 one of its columns), from
     -2147483648 to 2147483647 at t = 1 s: an Integer input is held, as fmpy holds it."""
+    if refused_in_fmi3(reference_fmus, harness, "Feedthrough", tmp_path):
+        return
     from fmpy import read_csv as fmpy_read_csv
 
     path = SOURCE / "Feedthrough" / "Feedthrough_in.csv"
