@@ -435,7 +435,7 @@ fn refuses_other_fmi_versions_and_neither_interface() {
     assert!(
         message.contains("modelDescription.xml")
             && message.contains(r#"fmiVersion="1.0""#)
-            && message.contains("FMI 2.0 only"),
+            && message.contains("FMI 2.0 and 3.0 only"),
         "{message}"
     );
 

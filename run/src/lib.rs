@@ -404,6 +404,13 @@ fn simulate_interface(
             }
             let mut trajectory = simulate(fmu, inputs, &config.settings, config.progress)?;
             trajectory.interface = format!("Co-Simulation ({why}): the FMU's own solver");
+            if fmu.fmi_version() == crate::importer::FmiVersion::V3 && !inputs.signals.is_empty() {
+                // 3.0 has no input derivatives: a 2.0 FMU that interpolates gives other numbers
+                trajectory.interface.push_str(
+                    "; FMI 3.0: each input held over the step (3.0 has no input derivatives; \
+                     --interface model-exchange follows continuous inputs between the points)",
+                );
+            }
             Ok(trajectory)
         }
         Interface::ModelExchange => {

@@ -198,3 +198,50 @@ def test_a_discrete_input_that_changes_is_an_event_as_in_fmpy(reference_fmus, ha
                                       theirs[name].astype(float), err_msg=name)
     int32 = ours[:, names.index("Int32_output")]
     assert list(int32) == [0, 0, 0, 1, 1, 1, 1, 1, 1, 3, 3, 3]
+
+
+# The 9 functions only FMI 2.0 Co-Simulation has.
+CO_SIMULATION_ONLY = ["fmi2SetRealInputDerivatives", "fmi2GetRealOutputDerivatives",
+                      "fmi2DoStep", "fmi2CancelStep", "fmi2GetStatus", "fmi2GetRealStatus",
+                      "fmi2GetIntegerStatus", "fmi2GetBooleanStatus", "fmi2GetStringStatus"]
+
+
+def model_exchange_only_binary(model, tmp_path):
+    """The Reference FMU `model` (FMI 2.0) compiled with a linker version script that
+    keeps the 9 Co-Simulation functions out of its exports, as an ME-only binary of
+    another tool has none of them."""
+    from test_reference_fmus import SOURCE
+    script = tmp_path / "me-only.map"
+    script.write_text("{ local: " + "; ".join(CO_SIMULATION_ONLY) + "; };\n")
+    library = tmp_path / f"{model}.so"
+    subprocess.run(
+        ["cc", "-shared", "-fPIC", "-O2", "-DFMI_VERSION=2", "-DDISABLE_PREFIX",
+         f"-I{SOURCE / 'include'}", f"-I{SOURCE.parent / 'fmi2'}", f"-I{SOURCE / model}",
+         f"-Wl,--version-script={script}", "-o", str(library),
+         str(SOURCE / model / "model.c"), str(SOURCE / "src" / "fmi2Functions.c"),
+         str(SOURCE / "src" / "cosimulation.c"), "-lm"],
+        check=True, capture_output=True,
+    )
+    exported = subprocess.run(["nm", "-D", "--defined-only", str(library)],
+                              capture_output=True, text=True, check=True).stdout
+    assert "fmi2NewDiscreteStates" in exported and "fmi2DoStep" not in exported
+    return library
+
+
+@pytest.mark.parametrize("model,stop,step", [("BouncingBall", 3.0, 0.01), ("VanDerPol", 20.0, 0.01)])
+def test_a_model_exchange_only_binary_without_do_step_runs(harness, tmp_path, model, stop, step):
+    """An ME-only FMU whose binary lacks fmi2DoStep and the other Co-Simulation functions
+    loads (the importer resolves only the interfaces the description declares) and gives
+    fmpy's Model Exchange results."""
+    import zipfile
+    from test_reference_fmus import build_reference_fmus
+    library = model_exchange_only_binary(model, tmp_path)
+    me_only = without_co_simulation(build_reference_fmus(2)[model], tmp_path / "me.fmu")
+    fmu = tmp_path / f"{model}.fmu"
+    with zipfile.ZipFile(me_only) as source, zipfile.ZipFile(fmu, "w") as out:
+        for item in source.infolist():
+            binary = item.filename == f"binaries/linux64/{model}.so"
+            out.writestr(item, library.read_bytes() if binary else source.read(item.filename))
+    run(harness, fmu, tmp_path / "out", "--stop-time", str(stop), "--step", str(step))
+    theirs = simulate_fmu(str(fmu), fmi_type="ModelExchange", stop_time=stop, output_interval=step)
+    assert_same_as_fmpy(tmp_path / "out", theirs, f"{model} ME-only binary")

@@ -132,6 +132,12 @@ impl Fmu {
         &'static str,
     ) {
         let [name, guid, resources] = strings.each_ref().map(|s| s.as_ptr());
+        // FMI 3.0: NULL when the FMU has no resources folder (there is none to name)
+        let resource_path = if self.directory.join("resources").is_dir() {
+            resources
+        } else {
+            ptr::null()
+        };
         let env = environment.as_ptr().cast::<c_void>();
         // SAFETY (each call): the strings are NUL-terminated and, like the callbacks and the
         // environment, live until the instance is freed (they move into the Instance).
@@ -164,7 +170,7 @@ impl Fmu {
                     (cs.fmi3InstantiateCoSimulation)(
                         name,
                         guid,
-                        resources,
+                        resource_path,
                         false,
                         logging_on,
                         false,
@@ -187,7 +193,7 @@ impl Fmu {
                     (me.fmi3InstantiateModelExchange)(
                         name,
                         guid,
-                        resources,
+                        resource_path,
                         false,
                         logging_on,
                         env,

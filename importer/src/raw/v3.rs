@@ -14,7 +14,8 @@ use std::ffi::{c_char, c_int};
 
 pub use fmi_sys::fmi3::{
     Fmi3Byte, Fmi3Float64, Fmi3FmuState, Fmi3Instance, Fmi3InstanceEnvironment, Fmi3Int32,
-    Fmi3Int64, Fmi3String, Fmi3ValueReference,
+    Fmi3Int64, Fmi3IntermediateUpdateCallback as IntermediateUpdateCallback, Fmi3String,
+    Fmi3ValueReference,
 };
 
 /// `fmi3Status` as the FMU returns it (0 OK … 4 Fatal).
@@ -24,27 +25,14 @@ pub type BooleanOut = u8;
 /// `fmi3Float32`.
 pub type Fmi3Float32 = f32;
 
-/// `fmi3LogMessageCallback`, with the status the FMU passes read as a plain integer.
+/// `fmi3LogMessageCallback`, with the status the FMU passes read as a plain integer
+/// (`fmi_sys`'s takes the exporter's enum, which an out-of-range value would break).
 pub type LogMessageCallback = Option<
     unsafe extern "C" fn(
         instance_environment: Fmi3InstanceEnvironment,
         status: Status,
         category: Fmi3String,
         message: Fmi3String,
-    ),
->;
-
-/// `fmi3IntermediateUpdateCallback`: the importer passes NULL (no intermediate update).
-pub type IntermediateUpdateCallback = Option<
-    unsafe extern "C" fn(
-        Fmi3InstanceEnvironment,
-        Fmi3Float64,
-        bool,
-        bool,
-        bool,
-        bool,
-        *mut BooleanOut,
-        *mut Fmi3Float64,
     ),
 >;
 
