@@ -19,6 +19,7 @@ pub mod fuzz;
 pub mod hang;
 pub mod hostile_c3d;
 pub mod wine;
+pub mod wine3;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;

@@ -29,7 +29,7 @@ use std::process::{Command, ExitStatus, Stdio};
 use std::time::{Duration, Instant};
 use tempfile::TempDir;
 
-const MINGW_GCC: &str = "x86_64-w64-mingw32-gcc";
+pub(crate) const MINGW_GCC: &str = "x86_64-w64-mingw32-gcc";
 /// How long the host may take under wine (making the prefix takes a few seconds).
 const WINE_TIMEOUT: Duration = Duration::from_secs(300);
 
@@ -94,7 +94,7 @@ pub fn required() -> bool {
 /// skip; panics when the run failed, or when it cannot happen and
 /// ACHILLES_WINDOWS=required.
 #[track_caller]
-pub fn outcome(result: &Result<Run, NotRun>) -> Option<&Run> {
+pub fn outcome<T>(result: &Result<T, NotRun>) -> Option<&T> {
     match result {
         Ok(run) => Some(run),
         Err(Skip(why)) if required() => {
@@ -140,7 +140,7 @@ pub struct Run {
 pub type Record = HashMap<String, f64>;
 
 /// One entry of a zip file, or `None` when it is not there.
-fn unzip(fmu: &Path, entry: &str) -> Result<Option<Vec<u8>>, String> {
+pub(crate) fn unzip(fmu: &Path, entry: &str) -> Result<Option<Vec<u8>>, String> {
     let out = Command::new("unzip")
         .arg("-p")
         .arg(fmu)
@@ -152,7 +152,7 @@ fn unzip(fmu: &Path, entry: &str) -> Result<Option<Vec<u8>>, String> {
 }
 
 /// The first program of `candidates` that runs with `--version`.
-fn first_that_runs(candidates: &[PathBuf]) -> Option<PathBuf> {
+pub(crate) fn first_that_runs(candidates: &[PathBuf]) -> Option<PathBuf> {
     candidates.iter().find_map(|program| {
         Command::new(program)
             .arg("--version")
@@ -166,7 +166,7 @@ fn first_that_runs(candidates: &[PathBuf]) -> Option<PathBuf> {
 }
 
 /// `$WINE`, else Debian's wine64 loader, else `wine64` or `wine` on the PATH.
-fn wine() -> Option<PathBuf> {
+pub(crate) fn wine() -> Option<PathBuf> {
     let mut candidates: Vec<PathBuf> = std::env::var_os("WINE")
         .map(PathBuf::from)
         .into_iter()
@@ -176,27 +176,32 @@ fn wine() -> Option<PathBuf> {
 }
 
 fn compile(args: &[&OsStr], what: &str) -> Result<(), NotRun> {
-    let out = Command::new(MINGW_GCC)
+    compile_with(MINGW_GCC, args, what)
+}
+
+/// `compiler args`: a failure naming `what` and quoting the compiler's errors unless it succeeds.
+pub(crate) fn compile_with(compiler: &str, args: &[&OsStr], what: &str) -> Result<(), NotRun> {
+    let out = Command::new(compiler)
         .args(args)
         .output()
-        .map_err(|e| Fail(format!("cannot run {MINGW_GCC}: {e}")))?;
+        .map_err(|e| Fail(format!("cannot run {compiler}: {e}")))?;
     if out.status.success() {
         Ok(())
     } else {
         Err(Fail(format!(
-            "{MINGW_GCC} failed on {what}: {}",
+            "{compiler} failed on {what}: {}",
             String::from_utf8_lossy(&out.stderr)
         )))
     }
 }
 
 /// `Z:\dir\…` for `/dir/…`: wine's drive Z: is the Unix root.
-fn windows_path(path: &Path) -> String {
+pub(crate) fn windows_path(path: &Path) -> String {
     format!("Z:{}", path.display()).replace('/', "\\")
 }
 
 /// `tests/` of the workspace (this crate is `tests/support`).
-fn tests_dir() -> PathBuf {
+pub(crate) fn tests_dir() -> PathBuf {
     let support = Path::new(env!("CARGO_MANIFEST_DIR"));
     support.parent().unwrap_or(support).to_path_buf()
 }
@@ -307,21 +312,7 @@ pub fn prepare(packaged: Packaged) -> Result<Host, NotRun> {
         ],
         "tests/hosts/win_host.c",
     )?;
-    // Beside the host, never in the FMU: see the stub's comment.
-    let stub = host_dir.join("bcryptprimitives.dll");
-    let stub_source = hosts.join("wine_bcryptprimitives.c");
-    compile(
-        &[
-            "-shared".as_ref(),
-            "-O2".as_ref(),
-            "-Wall".as_ref(),
-            "-o".as_ref(),
-            stub.as_os_str(),
-            stub_source.as_os_str(),
-            "-ladvapi32".as_ref(),
-        ],
-        "tests/hosts/wine_bcryptprimitives.c",
-    )?;
+    compile_stub(&host_dir)?;
     Ok(Host {
         packaged,
         dir,
@@ -340,7 +331,6 @@ impl Host {
     /// Runs the host under wine with `args` (after FMU_DIR, MODEL_IDENTIFIER and
     /// GUID); a failure unless it exits with 0 and its last line is `done`.
     pub fn run(self, args: &[String]) -> Result<Run, NotRun> {
-        let io = |e: std::io::Error| Fail(e.to_string());
         let Host {
             packaged,
             dir,
@@ -350,40 +340,20 @@ impl Host {
         } = self;
         let host_dir = dir.path().join("host");
         let windows_dir = windows_path(&dir.path().join("fmu"));
-        // target/<profile>/wine-prefix, beside the test executable's deps/
-        let exe = std::env::current_exe().map_err(io)?;
-        let prefix = exe
-            .parent()
-            .and_then(Path::parent)
-            .ok_or_else(|| Fail(format!("{} is not in target/<profile>/deps", exe.display())))?
-            .join("wine-prefix");
-        let new_prefix = !prefix.exists();
-        // Files, not pipes: wineserver, which outlives the host by a few seconds,
-        // inherits them.
-        let (stdout_path, stderr_path) = (dir.path().join("stdout"), dir.path().join("stderr"));
-        let mut command = Command::new(&wine);
-        command
-            .current_dir(&host_dir)
-            .arg(host_dir.join("win_host.exe"))
-            .arg(&windows_dir)
-            .arg(packaged.model_identifier)
-            .arg(packaged.guid)
-            .args(args)
-            .env("WINEPREFIX", &prefix)
-            .env("WINEARCH", "win64")
-            // errors yes (a missing DLL is one), wine's many "fixme" notes no
-            .env("WINEDEBUG", "fixme-all")
-            // no Mono and Gecko installer dialogs while the prefix is made, no
-            // menu entries in $HOME
-            .env("WINEDLLOVERRIDES", "mscoree,mshtml=;winemenubuilder.exe=d")
-            // no windows on the developer's display
-            .env_remove("DISPLAY")
-            .env_remove("WAYLAND_DISPLAY")
-            .stdin(Stdio::null())
-            .stdout(std::fs::File::create(&stdout_path).map_err(io)?)
-            .stderr(std::fs::File::create(&stderr_path).map_err(io)?);
+        let mut all: Vec<String> = vec![
+            windows_dir.clone(),
+            packaged.model_identifier.into(),
+            packaged.guid.into(),
+        ];
+        all.extend(args.iter().cloned());
         let ran = Instant::now();
-        let status = run_with_timeout(command, WINE_TIMEOUT)?;
+        let WineRun {
+            status,
+            stdout,
+            stderr,
+            prefix,
+            new_prefix,
+        } = run_under_wine(&wine, &host_dir.join("win_host.exe"), &all, dir.path())?;
         eprintln!(
             "win_host ({}.dll): compiled in {:.1} s, ran under {} in {:.1} s ({} prefix {})",
             packaged.model_identifier,
@@ -393,8 +363,6 @@ impl Host {
             if new_prefix { "making the" } else { "in the" },
             prefix.display()
         );
-        let stdout = std::fs::read_to_string(&stdout_path).map_err(io)?;
-        let stderr = std::fs::read_to_string(&stderr_path).map_err(io)?;
         let lines: Vec<String> = stdout.lines().map(str::to_string).collect();
         if !(status.success() && lines.last().map(String::as_str) == Some("done")) {
             return Err(Fail(format!(
@@ -413,6 +381,89 @@ impl Host {
             md,
         })
     }
+}
+
+/// The `bcryptprimitives.dll` stub, compiled into `host_dir`: beside the host, never in
+/// the FMU (see the stub's comment).
+pub(crate) fn compile_stub(host_dir: &Path) -> Result<(), NotRun> {
+    let stub = host_dir.join("bcryptprimitives.dll");
+    let stub_source = tests_dir().join("hosts").join("wine_bcryptprimitives.c");
+    compile(
+        &[
+            "-shared".as_ref(),
+            "-O2".as_ref(),
+            "-Wall".as_ref(),
+            "-o".as_ref(),
+            stub.as_os_str(),
+            stub_source.as_os_str(),
+            "-ladvapi32".as_ref(),
+        ],
+        "tests/hosts/wine_bcryptprimitives.c",
+    )
+}
+
+/// What a program printed under wine.
+pub(crate) struct WineRun {
+    pub status: ExitStatus,
+    pub stdout: String,
+    pub stderr: String,
+    /// The prefix, and whether this run made it.
+    pub prefix: PathBuf,
+    pub new_prefix: bool,
+}
+
+/// Runs `exe` (in `host_dir`, beside the stub) with `args` under `wine` in the tests'
+/// own prefix, its output in files of `dir`.
+pub(crate) fn run_under_wine(
+    wine: &Path,
+    exe: &Path,
+    args: &[impl AsRef<OsStr>],
+    dir: &Path,
+) -> Result<WineRun, NotRun> {
+    let io = |e: std::io::Error| Fail(e.to_string());
+    let host_dir = exe.parent().unwrap_or(dir);
+    // target/<profile>/wine-prefix, beside the test executable's deps/
+    let test = std::env::current_exe().map_err(io)?;
+    let prefix = test
+        .parent()
+        .and_then(Path::parent)
+        .ok_or_else(|| {
+            Fail(format!(
+                "{} is not in target/<profile>/deps",
+                test.display()
+            ))
+        })?
+        .join("wine-prefix");
+    let new_prefix = !prefix.exists();
+    // Files, not pipes: wineserver, which outlives the host by a few seconds,
+    // inherits them.
+    let (stdout_path, stderr_path) = (dir.join("stdout"), dir.join("stderr"));
+    let mut command = Command::new(wine);
+    command
+        .current_dir(host_dir)
+        .arg(exe)
+        .args(args)
+        .env("WINEPREFIX", &prefix)
+        .env("WINEARCH", "win64")
+        // errors yes (a missing DLL is one), wine's many "fixme" notes no
+        .env("WINEDEBUG", "fixme-all")
+        // no Mono and Gecko installer dialogs while the prefix is made, no
+        // menu entries in $HOME
+        .env("WINEDLLOVERRIDES", "mscoree,mshtml=;winemenubuilder.exe=d")
+        // no windows on the developer's display
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .stdin(Stdio::null())
+        .stdout(std::fs::File::create(&stdout_path).map_err(io)?)
+        .stderr(std::fs::File::create(&stderr_path).map_err(io)?);
+    let status = run_with_timeout(command, WINE_TIMEOUT)?;
+    Ok(WineRun {
+        status,
+        stdout: std::fs::read_to_string(&stdout_path).map_err(io)?,
+        stderr: std::fs::read_to_string(&stderr_path).map_err(io)?,
+        prefix,
+        new_prefix,
+    })
 }
 
 /// Runs `command` to its end, killing it (by its process id) if it takes
