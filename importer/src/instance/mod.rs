@@ -604,7 +604,7 @@ impl<'fmu> Instance<'fmu> {
     }
 
     /// `fmi2SetReal` (3.0: `fmi3SetFloat64`, Float32 variables converted, see
-    /// [`typed3`]): `values[i]` to variable `vrs[i]`.
+    /// `instance/typed3.rs`): `values[i]` to variable `vrs[i]`.
     pub fn set_real(&mut self, vrs: &[Vr], values: &[f64]) -> Result<Status, FmiError> {
         const F: &str = "fmi2SetReal";
         same_length(F, ("value references", vrs.len()), ("values", values.len()))?;
