@@ -4,9 +4,6 @@
 //! access is an array load and a few comparisons, with no search and no
 //! decoding of the table on the path of every value.
 
-use crate::context::Context;
-use crate::input_tracks::InputTracks;
-use crate::model::{Failure, Model};
 use crate::table::{Causality, Variability};
 
 /// The type of value an access function handles.
@@ -53,9 +50,9 @@ pub struct Entry {
     /// An input accepting every value (`any`): the bit of its [`Settable`] kind
     /// ([`Settable::bit`]), else 0. A Real set ANDs it with the bits of the kinds
     /// its state allows (one mask per call), so that such a value costs one test.
-    /// (Private, set by [`Entry::real`] only: an entry that passes
-    /// [`RealGate::gated`] is an input's, which [`Model::set_reals_fast`] relies on.)
-    real_gate: u8,
+    /// (Crate-private, set by [`Entry::real`] only: an entry that passes
+    /// `RealGate::gated` is an input's, which `Model::set_reals_fast` relies on.)
+    pub(crate) real_gate: u8,
 }
 
 /// When a variable may be set, whatever the version's state machine.
@@ -163,115 +160,6 @@ impl Entry {
     pub fn accepts(&self, value: f64) -> bool {
         self.any || (value >= self.min && value <= self.max) || (self.non_finite && value.is_nan())
     }
-}
-
-/// What a Real set checks of its values in one state, once per call: the bits
-/// ([`Settable::bit`]) of the kinds of variable the state lets it set.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct RealGate {
-    kinds: u8,
-}
-
-impl RealGate {
-    /// The gate of a state where a variable of kind `k` may be set iff `allowed(k)`
-    /// (the version's state machine answers).
-    #[inline(always)]
-    pub fn new(allowed: impl Fn(Settable) -> bool) -> Self {
-        // (a variable never settable never passes, whatever `allowed` says)
-        let kinds = Settable::ALL
-            .iter()
-            .filter(|k| **k != Settable::Never && allowed(**k))
-            .fold(0, |mask, k| mask | k.bit());
-        Self { kinds }
-    }
-
-    /// The entry of `vr` if a set may give it `value`: in one test when the
-    /// entry takes every value (`Entry::real_gate`) and the state allows its
-    /// kind, the same answer the full checks give (such an entry is a Real that
-    /// accepts `value`); otherwise `checked(vr, value)`, the version's full
-    /// checks with their messages.
-    #[inline(always)]
-    pub fn entry<M: Model>(
-        self,
-        vr: u32,
-        value: f64,
-        checked: impl FnOnce(u32, f64) -> Result<&'static Entry, Failure>,
-    ) -> Result<&'static Entry, Failure> {
-        match self.gated::<M>(vr) {
-            Some(entry) => Ok(entry),
-            None => checked(vr, value),
-        }
-    }
-
-    /// The entry of `vr` if the one test passes: an input taking every value,
-    /// settable in this state.
-    #[inline(always)]
-    pub fn gated<M: Model>(self, vr: u32) -> Option<&'static Entry> {
-        M::access(vr).filter(|entry| entry.real_gate & self.kinds != 0)
-    }
-}
-
-/// Where a Model Exchange set records the inputs it sets, when the model
-/// continues them between the instants the master sets them.
-pub struct TrackedAt<'a> {
-    pub tracks: &'a mut InputTracks,
-    /// The instance's time.
-    pub time: f64,
-    /// The instance is in continuous-time mode.
-    pub continuous: bool,
-}
-
-impl<'a> TrackedAt<'a> {
-    /// The instance's input tracks, if it keeps any, at `time` (`continuous`:
-    /// in continuous-time mode).
-    #[inline(always)]
-    pub fn of(tracks: Option<&'a mut InputTracks>, time: f64, continuous: bool) -> Option<Self> {
-        tracks.map(|tracks| Self {
-            tracks,
-            time,
-            continuous,
-        })
-    }
-}
-
-/// The values of one Real set, in order. Without input tracks, each run of
-/// values that pass `gate`'s one test is handed to [`Model::set_reals_fast`]
-/// in one call (a loop without calls, where the model does once per run what
-/// each value's set would repeat); every other value, and with tracks every
-/// value, is checked by `checked` where the gate does not answer (the
-/// version's full checks, with their messages), set by [`Model::set_real`]
-/// and, an input's, recorded on the tracks. The first refusal ends the call,
-/// the values before it set.
-#[inline(always)]
-pub fn set_reals<M: Model>(
-    model: &mut M,
-    at: Option<TrackedAt>,
-    vrs: &[u32],
-    values: &[f64],
-    gate: RealGate,
-    checked: impl Fn(u32, f64) -> Result<&'static Entry, Failure>,
-    cx: &mut Context,
-) -> Result<(), Failure> {
-    let Some(at) = at else {
-        let mut k = 0;
-        loop {
-            let run = vrs[k..].iter().zip(&values[k..]);
-            k += model.set_reals_fast(run.map_while(|(r, v)| Some((gate.gated::<M>(*r)?, *v))));
-            let (Some(&r), Some(&v)) = (vrs.get(k), values.get(k)) else {
-                return Ok(());
-            };
-            model.set_real(gate.entry::<M>(r, v, &checked)?, v, cx)?;
-            k += 1;
-        }
-    };
-    for (r, v) in vrs.iter().zip(values) {
-        let entry = gate.entry::<M>(*r, *v, &checked)?;
-        model.set_real(entry, *v, cx)?;
-        if entry.causality == Causality::Input {
-            at.tracks.record(entry, *v, at.time, at.continuous);
-        }
-    }
-    Ok(())
 }
 
 #[cfg(test)]

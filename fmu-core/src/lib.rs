@@ -25,6 +25,7 @@ pub mod fmu_state;
 pub mod input_tracks;
 pub mod logger;
 pub mod model;
+pub mod real_set;
 pub mod registry;
 pub mod resources;
 pub mod states;

@@ -2,13 +2,14 @@
 //! table entry (type, the states it may be set in, range) before the model
 //! sees it.
 
-use crate::access::{self, Access, Entry, RealGate, TrackedAt};
+use crate::access::{Access, Entry};
 use crate::instance::call;
 use crate::model::{Failure, Model};
 use crate::state::{settable_states, Function, State};
 use crate::table::Causality;
 use crate::types::*;
 use fmu_core::args::{arrays, find, not_settable, refused, unknown_reference};
+use fmu_core::real_set::{self, RealGate, TrackedAt};
 
 /// `fmi2GetReal`.
 ///
@@ -139,7 +140,7 @@ pub unsafe fn set_real<M: Model>(
             );
             // (the checked path reads the state from the instance: the loop has a register more)
             let checked = |r, v| settable::<M>(r, Access::Real, v, core.state);
-            access::set_reals(
+            real_set::set_reals(
                 &mut core.model,
                 at,
                 vrs,

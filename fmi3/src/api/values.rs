@@ -9,8 +9,9 @@ use crate::instance::{call, call_named, Core};
 use crate::state::{settable_states, Function, State, States};
 use crate::types::*;
 use crate::{event_indicator_vr, TIME_VR};
-use fmu_core::access::{self, Access, Entry, RealGate, TrackedAt};
+use fmu_core::access::{Access, Entry};
 use fmu_core::args::{arrays, find, not_settable, refused, unknown_reference};
+use fmu_core::real_set::{self, RealGate, TrackedAt};
 use fmu_core::table::Kind;
 use fmu_core::{Failure, Model};
 
@@ -252,7 +253,7 @@ pub unsafe fn set_float64<M: Model>(
             );
             // (the checked path reads the state from the instance: the loop has a register more)
             let checked = |r, v| float64_settable::<M>(r, v, core.state);
-            access::set_reals(
+            real_set::set_reals(
                 &mut core.model,
                 at,
                 vrs,
