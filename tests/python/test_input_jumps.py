@@ -17,7 +17,15 @@ from fmpy import simulate_fmu
 
 from conftest import max_relative_error
 from test_harness_model_exchange import assert_same_as_fmpy, merged_rows
-from test_reference_fmus import assert_same, read_csv, reference_fmus  # noqa: F401 (fixture)
+from test_reference_fmus import assert_same, build_reference_fmus, read_csv
+
+
+@pytest.fixture(scope="session")
+def reference_fmus():
+    """The Reference FMUs' FMI 2.0 build: the 3.0 Feedthrough has Binary variables, which
+    the harness refuses (test_reference_fmus.py asserts that refusal), and its continuous
+    input is the same Float64 in both versions."""
+    return build_reference_fmus(2)
 
 
 def run(harness, fmu, out, *args):
