@@ -9,6 +9,7 @@ included; BouncingBall's bounces are events inside its doStep, so the same steps
 the same values.
 """
 import csv
+import os
 import shutil
 import subprocess
 
@@ -19,8 +20,9 @@ from fmpy import simulate_fmu
 from conftest import ROOT, max_relative_error, target_dir
 
 SOURCE = ROOT / "tests" / "fixtures" / "reference-fmus"
-MODELS = ["BouncingBall", "Dahlquist", "Feedthrough", "Stair", "VanDerPol"]
-
+MODELS = ["BouncingBall", "Dahlquist", "Feedthrough", "Resource", "Stair", "VanDerPol"]
+# StateSpace (arrays and structural parameters) is FMI 3.0 only, upstream too.
+MODELS3 = MODELS + ["StateSpace"]
 
 
 class ReferenceFmus(dict):
@@ -50,10 +52,10 @@ def refused_in_fmi3(reference_fmus, harness, model, tmp_path):
 
 
 def build_reference_fmus(version):
-    """The five FMUs for FMI `version` (2 or 3), built once into <target>/reference-fmus
-    (FMI 2.0) or <target>/reference-fmus-3 (skipped when there)."""
+    """The FMUs for FMI `version` (2 or 3: MODELS, MODELS3), built once into
+    <target>/reference-fmus (FMI 2.0) or <target>/reference-fmus-3 (skipped when there)."""
     build = target_dir() / ("reference-fmus" if version == 2 else f"reference-fmus-{version}")
-    fmus = {name: build / "fmus" / f"{name}.fmu" for name in MODELS}
+    fmus = {name: build / "fmus" / f"{name}.fmu" for name in (MODELS if version == 2 else MODELS3)}
     if not all(path.is_file() for path in fmus.values()):
         if shutil.which("cmake") is None:
             pytest.fail("cmake is not installed (tests/all.sh installs it with apt-get)")
@@ -68,7 +70,7 @@ def build_reference_fmus(version):
 
 @pytest.fixture(scope="session", params=[2, 3], ids=["fmi2", "fmi3"])
 def reference_fmus(request):
-    """The five FMUs of FMI 2.0, then of FMI 3.0."""
+    """The FMUs of FMI 2.0, then of FMI 3.0."""
     return build_reference_fmus(request.param)
 
 
@@ -108,6 +110,7 @@ CASES = [
     ("Dahlquist", 10.0, 0.1),
     ("Dahlquist", 1.05, 0.1),
     ("Feedthrough", 2.0, 0.1),
+    ("Resource", 1.0, 0.25),
     ("Stair", 10.0, 0.2),
     ("VanDerPol", 20.0, 0.01),
 ]
@@ -195,3 +198,56 @@ def test_feedthrough_with_its_integer_input_file(reference_fmus, harness, tmp_pa
                           output_interval=float(step), input=fmpy_read_csv(str(path)))
     assert_same(ours, theirs, f"Feedthrough with Feedthrough_in.csv every {step} s")
     assert ours["Int32_output"][-1] == -2147483648.0, "the input at t_k is the output at t_k+1"
+
+
+@pytest.mark.parametrize("interface", ["co-simulation", "model-exchange"])
+def test_resource_reads_its_file_from_the_resources_folder(reference_fmus, harness, tmp_path,
+                                                           interface, monkeypatch):
+    """Resource opens resources/y.txt from the location the harness passes (FMI 2.0: the
+    fmuResourceLocation file URI, which it percent-decodes; 3.0: the resourcePath, to which
+    it appends "y.txt"): its output y is the file's first character, 97 ('a'), as fmpy
+    gives it. The FMU is unzipped under a TMPDIR with a space, a non-ASCII letter, "%20"
+    and "#" in its name: a URI not percent-encoded, or a path without its trailing
+    separator, names another file."""
+    awkward = tmp_path / "tmp dir é%20#"
+    awkward.mkdir()
+    monkeypatch.setenv("TMPDIR", str(awkward))
+    fmu = reference_fmus["Resource"]
+    ours, _ = run_harness(harness, fmu, tmp_path / "out", "--interface", interface,
+                          "--step", "0.25")
+    first = (SOURCE / "Resource" / "y.txt").read_bytes()[0]
+    assert first == 97
+    assert list(ours["y"]) == [float(first)] * 5
+    fmi_type = "CoSimulation" if interface == "co-simulation" else "ModelExchange"
+    theirs = simulate_fmu(fmu, fmi_type=fmi_type, output_interval=0.25)
+    assert list(theirs["y"]) == [first] * 5
+    assert list(os.listdir(awkward)) == [], "the harness removes what it unzipped"
+
+
+def test_state_space_is_refused_by_name(harness, tmp_path):
+    """FMI 3.0's StateSpace (fmpy runs it: y is an array of 3) has structural parameters
+    and arrays, which the harness does not run: it refuses the first variable it cannot
+    run, naming it and why; with its structural parameters made plain ones (edited here),
+    it names the first array."""
+    import zipfile
+    fmu = build_reference_fmus(3)["StateSpace"]
+    theirs = simulate_fmu(fmu, output_interval=1.0)
+    assert theirs["y"].shape == (11, 3)
+
+    def refusal(path):
+        result = subprocess.run([harness, "run", "--fmu", str(path), "--out",
+                                 str(tmp_path / "out")], capture_output=True, text=True)
+        assert result.returncode == 1, result.stdout + result.stderr
+        return result.stderr
+
+    assert ('UInt64 "m" has causality="structuralParameter": FMI 3.0 structural parameters '
+            '(array sizes) are not supported') in refusal(fmu)
+    edited = tmp_path / "StateSpace.fmu"
+    with zipfile.ZipFile(fmu) as source, zipfile.ZipFile(edited, "w") as out:
+        for item in source.infolist():
+            data = source.read(item.filename)
+            if item.filename == "modelDescription.xml":
+                data = data.replace(b'causality="structuralParameter"', b'causality="parameter"')
+            out.writestr(item, data)
+    assert ('Float64 "A" is an array (<Dimension>): FMI 3.0 arrays are not supported'
+            in refusal(edited))
