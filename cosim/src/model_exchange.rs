@@ -134,6 +134,9 @@ pub(crate) fn stop(component: &str, failure: Failure<FmiError>, t: f64) -> Stop 
         Failure::Solver { time, message } => Stop::Fatal(CosimError::Config(format!(
             "component '{component}': CVODE at t = {time} s: {message}"
         ))),
+        Failure::Description { time, message } => Stop::Fatal(CosimError::Config(format!(
+            "component '{component}': Model Exchange at t = {time} s: {message}"
+        ))),
     }
 }
 

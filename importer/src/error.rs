@@ -1,11 +1,13 @@
 //! Errors and statuses of the importer.
 
 use super::raw;
+use crate::FmiVersion;
 use std::ffi::c_int;
 use std::fmt;
 use std::path::{Path, PathBuf};
 
-/// Any `fmi2Status` value an FMU can return or log, including invalid ones.
+/// Any `fmi2Status` (or `fmi3Status`) value an FMU can return or log, including invalid
+/// ones. It displays with FMI 2.0's names; [`FmiStatus::named`] gives the FMU's version's.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum FmiStatus {
     /// `fmi2OK`.
@@ -37,19 +39,50 @@ impl FmiStatus {
             other => Self::Invalid(other),
         }
     }
+
+    /// The status a function of FMI `version` returned or logged: `fmi3Status` has no
+    /// Pending, so a 3.0 FMU's 5 is invalid.
+    pub fn from_raw_in(status: c_int, version: FmiVersion) -> Self {
+        match (Self::from_raw(status), version) {
+            (Self::Pending, FmiVersion::V3) => Self::Invalid(status),
+            (status, _) => status,
+        }
+    }
+
+    /// The status as FMI `version` names it: `fmi3Discard` for a 3.0 FMU's Discard.
+    pub fn named(self, version: FmiVersion) -> StatusName {
+        StatusName {
+            status: self,
+            version,
+        }
+    }
+}
+
+/// A status with its FMI version, displayed by that version's name ([`FmiStatus::named`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct StatusName {
+    status: FmiStatus,
+    version: FmiVersion,
+}
+
+impl fmt::Display for StatusName {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let name = match self.status {
+            FmiStatus::Ok => "OK",
+            FmiStatus::Warning => "Warning",
+            FmiStatus::Discard => "Discard",
+            FmiStatus::Error => "Error",
+            FmiStatus::Fatal => "Fatal",
+            FmiStatus::Pending => "Pending",
+            FmiStatus::Invalid(value) => return write!(f, "the invalid status {value}"),
+        };
+        write!(f, "{}{name}", self.version.prefix())
+    }
 }
 
 impl fmt::Display for FmiStatus {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Self::Ok => f.write_str("fmi2OK"),
-            Self::Warning => f.write_str("fmi2Warning"),
-            Self::Discard => f.write_str("fmi2Discard"),
-            Self::Error => f.write_str("fmi2Error"),
-            Self::Fatal => f.write_str("fmi2Fatal"),
-            Self::Pending => f.write_str("fmi2Pending"),
-            Self::Invalid(value) => write!(f, "the invalid status {value}"),
-        }
+        self.named(FmiVersion::V2).fmt(f)
     }
 }
 
@@ -91,6 +124,15 @@ pub struct FmiError {
 }
 
 impl FmiError {
+    /// The FMI version whose status names the message uses: the function's (`fmi3…`).
+    fn version(&self) -> FmiVersion {
+        if self.function.starts_with(FmiVersion::V3.prefix()) {
+            FmiVersion::V3
+        } else {
+            FmiVersion::V2
+        }
+    }
+
     /// The error of a call the importer refused, for `reason`.
     pub(crate) fn not_called(function: &'static str, reason: impl Into<String>) -> Self {
         Self {
@@ -118,6 +160,7 @@ impl fmt::Display for FmiError {
                 )
             }
         };
+        let status = status.named(self.version());
         write!(f, "{} returned {status}", self.function)?;
         logged(f, &self.messages)
     }
@@ -543,5 +586,72 @@ mod tests {
             failed.to_string(),
             "fmi2DoStep returned fmi2Error (the FMU logged no message)"
         );
+    }
+
+    /// A 3.0 function's failure names 3.0's statuses (it said fmi2Discard before).
+    #[test]
+    fn a_fmi3_error_names_fmi3_statuses() {
+        let failed = |function, status| FmiError {
+            function,
+            status,
+            messages: vec!["m".to_owned()],
+        };
+        for (status, name) in [
+            (ErrorStatus::Discard, "fmi3Discard"),
+            (ErrorStatus::Error, "fmi3Error"),
+            (ErrorStatus::Fatal, "fmi3Fatal"),
+        ] {
+            assert_eq!(
+                failed("fmi3DoStep", status).to_string(),
+                format!("fmi3DoStep returned {name}: m")
+            );
+        }
+        assert_eq!(
+            failed("fmi2DoStep", ErrorStatus::Discard).to_string(),
+            "fmi2DoStep returned fmi2Discard: m"
+        );
+        assert_eq!(
+            failed("fmi3DoStep", ErrorStatus::Invalid(7)).to_string(),
+            "fmi3DoStep returned the invalid status 7: m"
+        );
+    }
+
+    /// Each status by each version's name; fmi3Status has no Pending (its 5 is invalid).
+    #[test]
+    fn statuses_are_named_by_their_version() {
+        let names = |version| {
+            (0..7)
+                .map(|raw| {
+                    FmiStatus::from_raw_in(raw, version)
+                        .named(version)
+                        .to_string()
+                })
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(
+            names(FmiVersion::V2),
+            [
+                "fmi2OK",
+                "fmi2Warning",
+                "fmi2Discard",
+                "fmi2Error",
+                "fmi2Fatal",
+                "fmi2Pending",
+                "the invalid status 6"
+            ]
+        );
+        assert_eq!(
+            names(FmiVersion::V3),
+            [
+                "fmi3OK",
+                "fmi3Warning",
+                "fmi3Discard",
+                "fmi3Error",
+                "fmi3Fatal",
+                "the invalid status 5",
+                "the invalid status 6"
+            ]
+        );
+        assert_eq!(FmiStatus::Discard.to_string(), "fmi2Discard");
     }
 }

@@ -65,7 +65,7 @@ mod validate3;
 
 pub use api::FmiVersion;
 pub use directory::refuse_duplicates;
-pub use error::{ErrorStatus, FmiError, FmiStatus, ImportError, Status};
+pub use error::{ErrorStatus, FmiError, FmiStatus, ImportError, Status, StatusName};
 pub use grid::{
     fmpy_grid, grid_points, isclose, try_vec, variable_steps, Memory, MAX_MEMORY_BYTES,
 };

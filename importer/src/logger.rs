@@ -9,7 +9,7 @@
 //! them with `Acquire`, so a count that moved is always backed by the messages.
 
 use super::raw::{Fmi2ComponentEnvironment, Fmi2Status, Fmi2String};
-use super::FmiStatus;
+use super::{FmiStatus, FmiVersion};
 use std::ffi::{c_char, CStr};
 use std::io::Write;
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
@@ -113,14 +113,15 @@ impl Environment {
         messages
     }
 
-    fn push(&self, message: LogMessage) {
+    /// Stores `message`, which an FMU of FMI `version` logged.
+    fn push(&self, message: LogMessage, version: FmiVersion) {
         if self.echo.load(Ordering::Relaxed) {
             // Echoing is best effort: a closed stderr must not lose the message.
             let _ = writeln!(
                 std::io::stderr().lock(),
                 "[{}] {} {}: {}",
                 message.instance_name,
-                message.status,
+                message.status.named(version),
                 message.category,
                 message.message
             );
@@ -154,12 +155,15 @@ unsafe extern "C" fn receive(
     // SAFETY: per the contract, NULL or NUL-terminated.
     let (instance_name, category, message) =
         unsafe { (text(instance_name), text(category), text(message)) };
-    environment.push(LogMessage {
-        status: FmiStatus::from_raw(status),
-        category,
-        message,
-        instance_name,
-    });
+    environment.push(
+        LogMessage {
+            status: FmiStatus::from_raw(status),
+            category,
+            message,
+            instance_name,
+        },
+        FmiVersion::V2,
+    );
 }
 
 /// FMI 3.0's `fmi3LogMessageCallback`: stores one message (formatted by the FMU).
@@ -180,12 +184,15 @@ pub(crate) unsafe extern "C" fn receive3(
     let environment = unsafe { &*(environment as *const Environment) };
     // SAFETY: per the contract, NULL or NUL-terminated.
     let (category, message) = unsafe { (text(category), text(message)) };
-    environment.push(LogMessage {
-        status: FmiStatus::from_raw(status),
-        category,
-        message,
-        instance_name: environment.instance_name.clone(),
-    });
+    environment.push(
+        LogMessage {
+            status: FmiStatus::from_raw_in(status, FmiVersion::V3),
+            category,
+            message,
+            instance_name: environment.instance_name.clone(),
+        },
+        FmiVersion::V3,
+    );
 }
 
 /// A C string as (lossy UTF-8) text; NULL is empty.

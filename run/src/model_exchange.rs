@@ -112,6 +112,9 @@ fn run_error(failure: Failure<RunError>) -> RunError {
         Failure::Solver { time, message } => {
             RunError::Config(format!("CVODE at t = {time} s: {message}"))
         }
+        Failure::Description { time, message } => {
+            RunError::Config(format!("Model Exchange at t = {time} s: {message}"))
+        }
     }
 }
 

@@ -152,6 +152,9 @@ def test_stair_terminates_in_model_exchange(reference_fmus, harness, tmp_path):
     and exits 0 (as fmpy, whose last row is the one before that event)."""
     result = run(harness, reference_fmus["Stair"], tmp_path, "--interface", "model-exchange")
     assert "the FMU ended the simulation at t = 9 s" in result.stderr
+    # named by the FMU's version's function (a 3.0 FMU's said fmi2NewDiscreteStates)
+    function = {2: "fmi2NewDiscreteStates", 3: "fmi3UpdateDiscreteStates"}[reference_fmus.version]
+    assert f"({function} set terminateSimulation)" in result.stderr, result.stderr
     _, events = read(tmp_path / "events.csv")
     assert events[-1, 0] == 9.0 and events[-1, -1] == 0.0
 
@@ -245,3 +248,45 @@ def test_a_model_exchange_only_binary_without_do_step_runs(harness, tmp_path, mo
     run(harness, fmu, tmp_path / "out", "--stop-time", str(stop), "--step", str(step))
     theirs = simulate_fmu(str(fmu), fmi_type="ModelExchange", stop_time=stop, output_interval=step)
     assert_same_as_fmpy(tmp_path / "out", theirs, f"{model} ME-only binary")
+
+
+@pytest.mark.parametrize("removed,message", [
+    ('<ContinuousStateDerivative valueReference="4" dependencies="5" '
+     'dependenciesKind="constant"/>',
+     "fmi3GetNumberOfContinuousStates returned 2 but modelDescription.xml declares 1 "
+     "(<ContinuousStateDerivative> elements)"),
+    ('<EventIndicator valueReference="1"/>',
+     "fmi3GetNumberOfEventIndicators returned 1 but modelDescription.xml declares 0 "
+     "(<EventIndicator> elements)"),
+], ids=["one-state-fewer", "no-event-indicator"])
+# fmpy's CVodeSolver.__del__ raises when its set-up failed (no cvode_mem): its noise only.
+@pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning")
+def test_fmi3_numbers_of_states_and_indicators_must_be_the_descriptions(harness, tmp_path,
+                                                                       removed, message):
+    """FMI 3.0's BouncingBall with one element of its ModelStructure removed (edited here):
+    the harness asks the instance (fmi3GetNumberOfContinuousStates, fmi3GetNumberOf
+    EventIndicators) and refuses it, naming both numbers, before integrating. fmpy does
+    not check: without the state its fmi3GetContinuousStates fails; without the event
+    indicator it runs, and its ball falls through the floor (as the harness's did)."""
+    import zipfile
+    from fmpy.fmi1 import FMICallException
+    from test_reference_fmus import build_reference_fmus
+    fmu = tmp_path / "BouncingBall.fmu"
+    with zipfile.ZipFile(build_reference_fmus(3)["BouncingBall"]) as source, \
+            zipfile.ZipFile(fmu, "w") as out:
+        for item in source.infolist():
+            data = source.read(item.filename)
+            if item.filename == "modelDescription.xml":
+                assert removed.encode() in data
+                data = data.replace(removed.encode(), b"")
+            out.writestr(item, data)
+    result = run(harness, fmu, tmp_path / "out", "--interface", "model-exchange", check=False)
+    assert result.returncode == 1
+    assert ("Model Exchange at t = 0 s: the FMU contradicts its model description: "
+            + message) in result.stderr, result.stderr
+    if "State" in message:
+        with pytest.raises(FMICallException, match="fmi3GetContinuousStates failed"):
+            simulate_fmu(str(fmu), fmi_type="ModelExchange")
+    else:
+        theirs = simulate_fmu(str(fmu), fmi_type="ModelExchange")
+        assert theirs["h"][-1] < -40.0

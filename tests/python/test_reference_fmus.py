@@ -251,3 +251,30 @@ def test_state_space_is_refused_by_name(harness, tmp_path):
             out.writestr(item, data)
     assert ('Float64 "A" is an array (<Dimension>): FMI 3.0 arrays are not supported'
             in refusal(edited))
+
+
+@pytest.mark.parametrize("interface", ["co-simulation", "model-exchange"])
+def test_a_failed_call_names_the_status_as_the_fmus_version_does(reference_fmus, harness,
+                                                                tmp_path, interface):
+    """Resource without its resources/y.txt (removed here) fails at the end of its
+    initialization, as in fmpy: the error names the function and the status as the FMU's
+    FMI version names them (fmi3Error for the 3.0 build: it said fmi2Error) and what the
+    FMU logged, the file it could not open."""
+    import zipfile
+    from fmpy.fmi1 import FMICallException
+    fmu = tmp_path / "Resource.fmu"
+    with zipfile.ZipFile(reference_fmus["Resource"]) as source, zipfile.ZipFile(fmu, "w") as out:
+        for item in source.infolist():
+            if item.filename != "resources/y.txt":
+                out.writestr(item, source.read(item.filename))
+    result = subprocess.run([harness, "run", "--fmu", str(fmu), "--out", str(tmp_path / "out"),
+                             "--interface", interface, "--step", "0.25"],
+                            capture_output=True, text=True)
+    v = reference_fmus.version
+    assert result.returncode == 1
+    assert (f"fmi{v}ExitInitializationMode returned fmi{v}Error: Failed to open resource file "
+            in result.stderr), result.stderr
+    assert "/resources/y.txt" in result.stderr and f"fmi{5 - v}" not in result.stderr
+    fmi_type = "CoSimulation" if interface == "co-simulation" else "ModelExchange"
+    with pytest.raises(FMICallException, match="ExitInitializationMode failed with status 3"):
+        simulate_fmu(str(fmu), fmi_type=fmi_type, output_interval=0.25)

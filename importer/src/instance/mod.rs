@@ -48,6 +48,12 @@ impl Fmu {
         self.instantiate_as(instance_name, Interface::ModelExchange, logging_on)
     }
 
+    /// Why no call is made after a fatal status, in the FMU's version's words.
+    fn fatal_reason(&self) -> String {
+        let fatal = FmiStatus::Fatal.named(self.api.version());
+        format!("an earlier call of this FMU returned {fatal}")
+    }
+
     fn instantiate_as(
         &self,
         instance_name: &str,
@@ -69,7 +75,7 @@ impl Fmu {
             }));
         }
         if self.is_fatal() {
-            return Err(refuse("an earlier call of this FMU returned fmi2Fatal"));
+            return Err(refuse(&self.fatal_reason()));
         }
         let c_string = |what: &str, text: &str| {
             CString::new(text).map_err(|_| refuse(&format!("the {what} contains a NUL character")))
@@ -417,10 +423,7 @@ impl<'fmu> Instance<'fmu> {
         body: impl FnOnce(*mut c_void) -> c_int,
     ) -> Result<Status, FmiError> {
         if self.fmu.is_fatal() {
-            return Err(FmiError::not_called(
-                function,
-                "an earlier call of this FMU returned fmi2Fatal",
-            ));
+            return Err(FmiError::not_called(function, self.fmu.fatal_reason()));
         }
         let mark = self.environment().mark();
         let status = body(self.component);
@@ -433,7 +436,11 @@ impl<'fmu> Instance<'fmu> {
                 self.fmu.fatal.store(true, Ordering::SeqCst);
                 ErrorStatus::Fatal
             }
-            FmiStatus::Pending => ErrorStatus::Pending,
+            // fmi3Status has no Pending: a 3.0 FMU's 5 is invalid
+            FmiStatus::Pending => match self.api().version() {
+                FmiVersion::V2 => ErrorStatus::Pending,
+                FmiVersion::V3 => ErrorStatus::Invalid(status),
+            },
             FmiStatus::Invalid(value) => ErrorStatus::Invalid(value),
         };
         Err(self.failure(function, status, mark))
@@ -502,7 +509,11 @@ impl<'fmu> Instance<'fmu> {
             .map(|c| CString::new(*c))
             .collect::<Result<Vec<_>, _>>()
             .map_err(|_| {
-                FmiError::not_called("fmi2SetDebugLogging", "a category contains a NUL character")
+                let function = match self.fmi_version() {
+                    FmiVersion::V2 => "fmi2SetDebugLogging",
+                    FmiVersion::V3 => "fmi3SetDebugLogging",
+                };
+                FmiError::not_called(function, "a category contains a NUL character")
             })?;
         let pointers: Vec<raw::Fmi2String> = owned.iter().map(|c| c.as_ptr()).collect();
         let (p, n) = (pointers.as_ptr(), pointers.len());

@@ -315,6 +315,27 @@ impl Instance<'_> {
         }
     }
 
+    /// FMI 3.0's `fmi3GetNumberOfContinuousStates` and `fmi3GetNumberOfEventIndicators`
+    /// (Model Exchange): the instance's own numbers; `None` for FMI 2.0, which has no such
+    /// functions (its numbers are the description's).
+    pub fn numbers_of_states_and_indicators(&mut self) -> Result<Option<(usize, usize)>, FmiError> {
+        const STATES: &str = "fmi3GetNumberOfContinuousStates";
+        const INDICATORS: &str = "fmi3GetNumberOfEventIndicators";
+        let Api::V3(f) = self.api() else {
+            return Ok(None);
+        };
+        let f = Self::me3(f, STATES)?;
+        let (mut states, mut indicators) = (0, 0);
+        // SAFETY (both): the out-argument is writable.
+        self.call(STATES, |c| unsafe {
+            (f.fmi3GetNumberOfContinuousStates)(c, &mut states)
+        })?;
+        self.call(INDICATORS, |c| unsafe {
+            (f.fmi3GetNumberOfEventIndicators)(c, &mut indicators)
+        })?;
+        Ok(Some((states, indicators)))
+    }
+
     /// `fmi2DoStep`/`fmi3DoStep` from communication point `t` with step `h`.
     ///
     /// `noSetFMUStatePriorToCurrentPoint` is false: a saved earlier state may still be set.

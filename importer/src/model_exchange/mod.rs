@@ -21,7 +21,7 @@ mod cvode;
 mod stepper;
 
 use crate::error::FmiError;
-use crate::Instance;
+use crate::{FmiVersion, Instance};
 use cvode::{Cvode, Setup, System};
 pub use stepper::Stepper;
 
@@ -89,6 +89,14 @@ pub enum Failure<E> {
         /// The call and its status.
         error: FmiError,
     },
+    /// The FMU contradicts its model description (FMI 3.0: its own numbers of continuous
+    /// states or event indicators are not the description's).
+    Description {
+        /// The time, s.
+        time: f64,
+        /// What the FMU said and what the description declares.
+        message: String,
+    },
     /// CVODE failed (or the settings are invalid).
     Solver {
         /// The time, s.
@@ -130,6 +138,15 @@ struct Iterated {
     terminate: bool,
     next_event: Option<f64>,
     nominals_changed: bool,
+}
+
+/// Why the run ended when the event iteration set `terminateSimulation`, in the words of
+/// the FMU's version.
+fn terminated_in_event_iteration(instance: &Instance) -> &'static str {
+    match instance.fmi_version() {
+        FmiVersion::V2 => "fmi2NewDiscreteStates set terminateSimulation",
+        FmiVersion::V3 => "fmi3UpdateDiscreteStates set terminateSimulation",
+    }
 }
 
 /// `fmi2NewDiscreteStates` until no new discrete states are needed (or termination).
@@ -321,6 +338,54 @@ pub fn simulate<M: Master>(
     begin(instance, grid, tolerances, sizes)?.loop_over(instance, master)
 }
 
+/// FMI 3.0: `Err` naming both numbers unless the instance's own numbers of continuous
+/// states and event indicators are the description's `sizes`, which the loop uses (with
+/// an event indicator left out of the description, BouncingBall would fall through its
+/// floor; fmpy does not check).
+fn check_sizes<E>(
+    instance: &mut Instance,
+    (states, indicators): (usize, usize),
+    time: f64,
+) -> Result<(), Failure<E>> {
+    let numbers = instance
+        .numbers_of_states_and_indicators()
+        .map_err(|error| Failure::Fmi { time, error })?;
+    let Some((own_states, own_indicators)) = numbers else {
+        return Ok(());
+    };
+    let differ = [
+        (
+            "fmi3GetNumberOfContinuousStates",
+            own_states,
+            states,
+            "<ContinuousStateDerivative>",
+        ),
+        (
+            "fmi3GetNumberOfEventIndicators",
+            own_indicators,
+            indicators,
+            "<EventIndicator>",
+        ),
+    ]
+    .into_iter()
+    .filter(|&(_, own, declared, _)| own != declared)
+    .map(|(function, own, declared, element)| {
+        format!(
+            "{function} returned {own} but modelDescription.xml declares {declared} \
+             ({element} elements)"
+        )
+    })
+    .collect::<Vec<_>>();
+    if differ.is_empty() {
+        return Ok(());
+    }
+    let message = format!(
+        "the FMU contradicts its model description: {}",
+        differ.join("; ")
+    );
+    Err(Failure::Description { time, message })
+}
+
 /// The initial event iteration, continuous-time mode and CVODE set up over `grid`.
 fn begin<'g, E>(
     instance: &mut Instance,
@@ -336,6 +401,7 @@ fn begin<'g, E>(
         ));
     }
     check_tolerances(tolerances).map_err(solver_error(t0))?;
+    check_sizes(instance, sizes, t0)?;
     let init = event_iteration(instance, t0)?;
     if init.terminate {
         let message = "the FMU asked to terminate in the initial event iteration".into();
@@ -479,7 +545,10 @@ impl Run<'_> {
             time = reached;
             let (step_event, terminate) = self.completed_step(instance, time)?;
             if terminate {
-                let reason = "fmi2CompletedIntegratorStep set terminateSimulation";
+                let reason = match instance.fmi_version() {
+                    FmiVersion::V2 => "fmi2CompletedIntegratorStep set terminateSimulation",
+                    FmiVersion::V3 => "fmi3CompletedIntegratorStep set terminateSimulation",
+                };
                 return Ok(Advanced::Terminated(time, reason));
             }
             if event || step_event {
@@ -487,7 +556,7 @@ impl Run<'_> {
                     .record(instance, time, Point::BeforeEvent)
                     .map_err(Failure::Master)?;
                 if self.handle_event(instance, master, time)? {
-                    let reason = "fmi2NewDiscreteStates set terminateSimulation";
+                    let reason = terminated_in_event_iteration(instance);
                     return Ok(Advanced::Terminated(time, reason));
                 }
             }

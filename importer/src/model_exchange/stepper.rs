@@ -70,10 +70,7 @@ impl<'g> Stepper<'g> {
         let time = self.run.grid[self.k];
         self.run.input_event = Some(self.k);
         if self.run.handle_event(instance, master, time)? {
-            return Ok(Some((
-                time,
-                "fmi2NewDiscreteStates set terminateSimulation",
-            )));
+            return Ok(Some((time, super::terminated_in_event_iteration(instance))));
         }
         Ok(None)
     }
