@@ -1,10 +1,13 @@
-//! Line charts of recorded and simulated signals: SVG drawn by plotters, and the same
+//! Line charts of recorded and simulated signals: SVG laid out by plotters and written by
+//! [`crate::svg`], and the same
 //! chart as a PNG rendered from that SVG by resvg, for reports, slides and documents
 //! that take no SVG. The PNG's text is set in DejaVu Sans, built into the crate
 //! (`report/fonts/`, Bitstream Vera licence), so it looks the same on a machine with
 //! no fonts installed.
 
+use crate::svg::SvgWriter;
 use plotters::coord::types::RangedCoordf64;
+use plotters::coord::Shift;
 use plotters::prelude::*;
 use resvg::{tiny_skia, usvg};
 use std::fmt::Write as _;
@@ -147,15 +150,6 @@ fn fonts() -> Arc<usvg::fontdb::Database> {
         .clone()
 }
 
-/// Renders the SVG file `svg` as a PNG beside it (same name, `.png`), white behind.
-pub fn svg_to_png(svg: &Path) -> Result<PathBuf, String> {
-    let png = svg.with_extension("png");
-    let text = std::fs::read_to_string(svg)
-        .map_err(|e| format!("cannot render {}: {e}", png.display()))?;
-    write_png(&text, &png)?;
-    Ok(png)
-}
-
 /// Renders the SVG text `svg` as the PNG file `png`, white behind, in 8-bit RGB (the
 /// chart is opaque: an alpha channel would only add a quarter to the file).
 fn write_png(svg: &str, png: &Path) -> Result<(), String> {
@@ -284,56 +278,82 @@ fn legend_corner(
         .map_or(SeriesLabelPosition::UpperRight, |c| c.0.clone())
 }
 
-/// The runs of finite points of `series`, in order (at least one, maybe empty): a missing
-/// value (NaN) is a gap in the line, not a line across it.
-fn segments(series: &Series) -> Vec<Vec<(f64, f64)>> {
-    let mut runs = vec![Vec::new()];
-    for (&x, &y) in series.x.iter().zip(series.y) {
-        if x.is_finite() && y.is_finite() {
-            if let Some(run) = runs.last_mut() {
-                run.push((x, y));
-            }
-        } else if runs.last().is_some_and(|run| !run.is_empty()) {
-            runs.push(Vec::new());
-        }
-    }
-    if runs.len() > 1 && runs.last().is_some_and(Vec::is_empty) {
-        runs.pop();
-    }
-    runs
+/// The index ranges of the runs of finite points of `series`, in order (none when it has
+/// no finite point): a missing value (NaN) is a gap in the line, not a line across it.
+fn finite_runs<'s>(series: &'s Series) -> impl Iterator<Item = std::ops::Range<usize>> + 's {
+    let n = series.x.len().min(series.y.len());
+    let finite = move |i: usize| series.x[i].is_finite() && series.y[i].is_finite();
+    let mut at = 0;
+    std::iter::from_fn(move || {
+        let start = (at..n).find(|&i| finite(i))?;
+        let end = (start..n).find(|&i| !finite(i)).unwrap_or(n);
+        at = end;
+        Some(start..end)
+    })
 }
 
-/// The points of the line through `points` that draw it at the plot's resolution: of each
-/// run of consecutive points in one pixel column (`column`: plotters puts every point on
-/// the SVG's whole units), the first, the lowest, the highest and the last, in their order.
-/// The line through them covers the same stretch of the column and enters and leaves it
-/// the same way, so a spike one sample wide stays (taking every n-th point would lose it);
-/// a cosim's 20,001 samples become at most four per column.
-fn per_column(points: &[(f64, f64)], column: impl Fn(&(f64, f64)) -> i32) -> Vec<(f64, f64)> {
-    let mut kept = Vec::new();
-    let mut rest = points;
-    while let Some(first) = rest.first() {
-        let c = column(first);
-        let n = rest
-            .iter()
-            .position(|p| column(p) != c)
-            .unwrap_or(rest.len());
-        let run = &rest[..n];
-        let by_y = |a: &&(f64, f64), b: &&(f64, f64)| a.1.total_cmp(&b.1);
-        let low = run.iter().enumerate().min_by(|a, b| by_y(&a.1, &b.1));
-        let high = run.iter().enumerate().max_by(|a, b| by_y(&a.1, &b.1));
-        let mut picks = [0, low.map_or(0, |l| l.0), high.map_or(0, |h| h.0), n - 1];
-        picks.sort_unstable();
+/// The points of the line through `points` that draw it at the plot's resolution, pushed
+/// to `kept`: of each run of consecutive points in one pixel column (`column` of x), the
+/// first, the lowest, the highest and the last, in their order (the first of equally low
+/// ones, the last of equally high ones). The line through them covers the same stretch of
+/// the column and enters and leaves it the same way, so a spike one sample wide stays
+/// (taking every n-th point would lose it); a cosim's 20,001 samples become at most four
+/// per column. One pass, each point's column computed once.
+fn per_column(
+    points: impl Iterator<Item = (f64, f64)>,
+    column: impl Fn(f64) -> i32,
+    kept: &mut Vec<(f64, f64)>,
+) {
+    let mut run: Option<(i32, ColumnRun)> = None;
+    for (i, p) in points.enumerate() {
+        let c = column(p.0);
+        match &mut run {
+            Some((at, r)) if *at == c => r.add(i, p),
+            _ => {
+                if let Some((_, r)) = run.replace((c, ColumnRun::new(i, p))) {
+                    r.push_to(kept);
+                }
+            }
+        }
+    }
+    if let Some((_, r)) = run {
+        r.push_to(kept);
+    }
+}
+
+/// The points [`per_column`] keeps of one column's run so far, each with its place in the
+/// line: the first, the lowest, the highest and the last.
+struct ColumnRun {
+    picks: [(usize, (f64, f64)); 4],
+}
+
+impl ColumnRun {
+    fn new(i: usize, p: (f64, f64)) -> Self {
+        ColumnRun { picks: [(i, p); 4] }
+    }
+
+    fn add(&mut self, i: usize, p: (f64, f64)) {
+        let [_, low, high, last] = &mut self.picks;
+        if p.1.total_cmp(&low.1 .1).is_lt() {
+            *low = (i, p);
+        }
+        if p.1.total_cmp(&high.1 .1).is_ge() {
+            *high = (i, p);
+        }
+        *last = (i, p);
+    }
+
+    /// The picks in the line's order, each once.
+    fn push_to(mut self, kept: &mut Vec<(f64, f64)>) {
+        self.picks.sort_unstable_by_key(|pick| pick.0);
         let mut last = None;
-        for i in picks {
+        for (i, p) in self.picks {
             if last != Some(i) {
-                kept.push(run[i]);
+                kept.push(p);
                 last = Some(i);
             }
         }
-        rest = &rest[n..];
     }
-    kept
 }
 
 /// A stretch of the x axis shaded behind the lines, e.g. a stance from foot strike to
@@ -429,6 +449,20 @@ impl<'a> Chart<'a> {
     /// The chart's SVG text (`path` names it in errors); each line reduced to what its
     /// pixel columns draw ([`per_column`]) when `reduce`.
     fn svg(&self, path: &Path, reduce: bool) -> Result<String, String> {
+        let mut svg = String::new();
+        let root = SvgWriter::new(&mut svg, (900, 500)).into_drawing_area();
+        self.draw_on(&root, path, reduce)?;
+        drop(root);
+        Ok(svg)
+    }
+
+    /// Draws the chart on `root`, a 900 × 500 area, and presents it.
+    fn draw_on<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        path: &Path,
+        reduce: bool,
+    ) -> Result<(), String> {
         let err = |e: &dyn std::fmt::Display| cannot_draw(path, e);
         let (x0, x1) = range(self.series.iter().flat_map(|s| s.x.iter().copied()));
         let (y0, y1) = range(
@@ -437,10 +471,8 @@ impl<'a> Chart<'a> {
                 .flat_map(|s| s.y.iter().copied())
                 .chain(self.bands.iter().flat_map(|b| [b.low, b.high])),
         );
-        let mut svg = String::new();
-        let root = SVGBackend::with_string(&mut svg, (900, 500)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| err(&e))?;
-        let mut chart = ChartBuilder::on(&root)
+        let mut chart = ChartBuilder::on(root)
             .caption(self.title, ("sans-serif", 20))
             .margin(12)
             .x_label_area_size(40)
@@ -463,17 +495,14 @@ impl<'a> Chart<'a> {
             .border_style(BLACK)
             .draw()
             .map_err(|e| err(&e))?;
-        root.present().map_err(|e| err(&e))?;
-        drop(chart);
-        drop(root);
-        Ok(svg)
+        root.present().map_err(|e| err(&e))
     }
 
     /// The spans, shaded over the plot's x range `x` and full height `y`, one legend
     /// entry per name.
-    fn draw_spans(
+    fn draw_spans<DB: DrawingBackend>(
         &self,
-        chart: &mut Plot,
+        chart: &mut Plot<DB>,
         (x0, x1): (f64, f64),
         (y0, y1): (f64, f64),
         path: &Path,
@@ -507,9 +536,9 @@ impl<'a> Chart<'a> {
     }
 
     /// The bands, shaded across the plot's x range `x`.
-    fn draw_bands(
+    fn draw_bands<DB: DrawingBackend>(
         &self,
-        chart: &mut Plot,
+        chart: &mut Plot<DB>,
         (x0, x1): (f64, f64),
         path: &Path,
     ) -> Result<(), String> {
@@ -530,15 +559,27 @@ impl<'a> Chart<'a> {
 
     /// The series, solid or dashed, broken where a value is missing; each piece reduced
     /// to what its pixel columns draw when `reduce`.
-    fn draw_lines(&self, chart: &mut Plot, path: &Path, reduce: bool) -> Result<(), String> {
+    fn draw_lines<DB: DrawingBackend>(
+        &self,
+        chart: &mut Plot<DB>,
+        path: &Path,
+        reduce: bool,
+    ) -> Result<(), String> {
+        let mut points = Vec::new();
         for (i, s) in self.series.iter().enumerate() {
             let colour = colour(self.colours.get(i).copied().unwrap_or(i));
             let style = colour.stroke_width(2);
-            for (k, points) in segments(s).into_iter().enumerate() {
-                let points = match reduce {
-                    true => per_column(&points, |p| chart.backend_coord(p).0),
-                    false => points,
-                };
+            for (k, run) in finite_runs(s).enumerate() {
+                points.clear();
+                let run = s.x[run.clone()]
+                    .iter()
+                    .copied()
+                    .zip(s.y[run].iter().copied());
+                match reduce {
+                    true => per_column(run, |x| chart.backend_coord(&(x, 0.0)).0, &mut points),
+                    false => points.extend(run),
+                }
+                let points = points.iter().copied();
                 let drawn = if s.dashed {
                     chart.draw_series(DashedLineSeries::new(points, 6, 4, style))
                 } else {
@@ -558,7 +599,7 @@ impl<'a> Chart<'a> {
 }
 
 /// A chart's plotting area: SVG, both axes linear in f64.
-type Plot<'a, 'b> = ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+type Plot<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
 /// The error of drawing the chart at `path`.
 fn cannot_draw(path: &Path, e: &dyn std::fmt::Display) -> String {
@@ -642,7 +683,7 @@ mod tests {
         assert_eq!(lines.len(), 3, "{lines:?}");
         let entries = text.lines().filter(|l| l.trim() == "broken").count();
         assert_eq!(entries, 1);
-        assert_eq!(segments(&series[0]).len(), 2);
+        assert_eq!(finite_runs(&series[0]).count(), 2);
     }
 
     /// A span shades its stretch of the x axis, in its colour translucent over the white,
@@ -786,6 +827,134 @@ mod tests {
             })
             .count();
         assert_eq!(differ, 0, "pixels that differ by more than 8 levels");
+    }
+
+    /// The SVG writer writes plotters' own `SVGBackend`'s text byte for byte, on a chart of
+    /// every element: a solid line with a gap, a dashed one, a band, spans (one past the
+    /// data), a legend, and labels with the characters XML escapes.
+    #[test]
+    fn the_svg_is_plotters_svg_byte_for_byte() {
+        let x: Vec<f64> = (0..3000).map(|i| f64::from(i) * 1e-3).collect();
+        let solid: Vec<f64> = x
+            .iter()
+            .map(|t| match (1.0..1.2).contains(t) {
+                true => f64::NAN,
+                false => (t * 10.0).sin(),
+            })
+            .collect();
+        let dashed: Vec<f64> = x.iter().map(|t| 0.5 * (t * 7.0).cos() - 0.1).collect();
+        let series = [
+            Series {
+                name: "solid <a> & \"b\"",
+                x: &x,
+                y: &solid,
+                dashed: false,
+            },
+            Series {
+                name: "dashed 'ref' (N·m)",
+                x: &x,
+                y: &dashed,
+                dashed: true,
+            },
+        ];
+        let bands = [Band {
+            name: "6–10 %",
+            low: 0.2,
+            high: 0.4,
+        }];
+        let spans = [
+            Span {
+                name: "stance",
+                start: 0.5,
+                end: 1.5,
+                colour: Some(LEFT),
+            },
+            Span {
+                name: "unknown",
+                start: 2.5,
+                end: 9.0,
+                colour: None,
+            },
+        ];
+        let chart = Chart::new("Title & <all>", "time (s)", "y 'units'", &series)
+            .bands(&bands)
+            .spans(&spans)
+            .colours(&[RIGHT, LEFT]);
+        let path = Path::new("same.svg");
+        for reduce in [true, false] {
+            let ours = chart.svg(path, reduce).expect("ours");
+            let mut theirs = String::new();
+            let root =
+                plotters_svg::SVGBackend::with_string(&mut theirs, (900, 500)).into_drawing_area();
+            chart.draw_on(&root, path, reduce).expect("plotters'");
+            drop(root);
+            assert!(ours.len() > 20_000 && ours.contains("&lt;a&gt; &amp; &quot;b&quot;"));
+            assert!(ours == theirs, "the texts differ (reduce {reduce})");
+        }
+    }
+
+    /// 20,000 noisy samples with gaps, reduced to columns of 7 samples on average: in every
+    /// column of every run the kept points' lowest and highest y are the raw curve's, and
+    /// its first and last points are kept; the kept points are raw points in their order,
+    /// at most four a column.
+    #[test]
+    fn the_reduced_line_has_the_raw_lines_lowest_and_highest_per_column() {
+        let mut state = 12_345_u64;
+        let mut noise = || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1);
+            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let x: Vec<f64> = (0..20_000).map(|i| f64::from(i) * 1e-4).collect();
+        let mut y: Vec<f64> = x.iter().map(|t| (9.0 * t).sin() + noise()).collect();
+        y[3_000..3_050].fill(f64::NAN);
+        y[17_001] = f64::NAN;
+        let series = Series {
+            name: "noisy",
+            x: &x,
+            y: &y,
+            dashed: false,
+        };
+        let column = |x: f64| (x * 1_400.0).floor() as i32;
+        let per = |points: &[(f64, f64)]| {
+            let mut columns: std::collections::BTreeMap<i32, Vec<(f64, f64)>> = Default::default();
+            for &p in points {
+                columns.entry(column(p.0)).or_default().push(p);
+            }
+            columns
+        };
+        let mut runs = 0;
+        for run in finite_runs(&series) {
+            runs += 1;
+            let raw: Vec<(f64, f64)> = x[run.clone()]
+                .iter()
+                .copied()
+                .zip(y[run].iter().copied())
+                .collect();
+            let mut kept = Vec::new();
+            per_column(raw.iter().copied(), column, &mut kept);
+            let mut at = raw.iter();
+            assert!(
+                kept.iter().all(|k| at.any(|r| r == k)),
+                "kept points are raw, in order"
+            );
+            let (raw, kept) = (per(&raw), per(&kept));
+            assert_eq!(
+                raw.keys().collect::<Vec<_>>(),
+                kept.keys().collect::<Vec<_>>()
+            );
+            for (c, r) in &raw {
+                let k = &kept[c];
+                let low = |p: &[(f64, f64)]| p.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
+                let high =
+                    |p: &[(f64, f64)]| p.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
+                assert_eq!((low(k), high(k)), (low(r), high(r)), "column {c}");
+                assert_eq!((k[0], k[k.len() - 1]), (r[0], r[r.len() - 1]), "column {c}");
+                assert!(k.len() <= r.len().min(4), "column {c}");
+            }
+        }
+        assert_eq!(runs, 3);
     }
 
     /// A chart with translucent grid lines, spans and a band: its opacities given to the
