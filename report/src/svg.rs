@@ -48,6 +48,16 @@ impl<'a> SvgWriter<'a> {
         self.out.push_str(tag);
     }
 
+    /// Opens `tag` unless `colour` is wholly transparent, where plotters' SVG draws
+    /// nothing; whether it opened it.
+    fn start(&mut self, tag: &str, colour: BackendColor) -> bool {
+        if colour.alpha == 0.0 {
+            return false;
+        }
+        self.open(tag);
+        true
+    }
+
     /// ` name="value"`, the value escaped.
     fn attribute(&mut self, name: &str, value: &str) {
         self.name(name);
@@ -115,10 +125,9 @@ impl DrawingBackend for SvgWriter<'_> {
     }
 
     fn draw_pixel(&mut self, (x, y): BackendCoord, colour: BackendColor) -> Drawn {
-        if colour.alpha == 0.0 {
+        if !self.start("rect", colour) {
             return Ok(());
         }
-        self.open("rect");
         self.int("x", x.into());
         self.int("y", y.into());
         self.attribute("width", "1");
@@ -131,10 +140,9 @@ impl DrawingBackend for SvgWriter<'_> {
     }
 
     fn draw_line<S: BackendStyle>(&mut self, from: BackendCoord, to: BackendCoord, s: &S) -> Drawn {
-        if s.color().alpha == 0.0 {
+        if !self.start("line", s.color()) {
             return Ok(());
         }
-        self.open("line");
         self.opacity(s.color());
         self.colour("stroke", s.color());
         self.int("stroke-width", s.stroke_width().into());
@@ -153,10 +161,9 @@ impl DrawingBackend for SvgWriter<'_> {
         s: &S,
         fill: bool,
     ) -> Drawn {
-        if s.color().alpha == 0.0 {
+        if !self.start("rect", s.color()) {
             return Ok(());
         }
-        self.open("rect");
         self.int("x", upper_left.0.into());
         self.int("y", upper_left.1.into());
         self.int("width", i64::from(bottom_right.0) - i64::from(upper_left.0));
@@ -181,10 +188,9 @@ impl DrawingBackend for SvgWriter<'_> {
         path: I,
         s: &S,
     ) -> Drawn {
-        if s.color().alpha == 0.0 {
+        if !self.start("polyline", s.color()) {
             return Ok(());
         }
-        self.open("polyline");
         self.attribute("fill", "none");
         self.opacity(s.color());
         self.colour("stroke", s.color());
@@ -199,10 +205,9 @@ impl DrawingBackend for SvgWriter<'_> {
         path: I,
         s: &S,
     ) -> Drawn {
-        if s.color().alpha == 0.0 {
+        if !self.start("polygon", s.color()) {
             return Ok(());
         }
-        self.open("polygon");
         self.opacity(s.color());
         self.colour("fill", s.color());
         self.points(path);
@@ -217,10 +222,9 @@ impl DrawingBackend for SvgWriter<'_> {
         s: &S,
         fill: bool,
     ) -> Drawn {
-        if s.color().alpha == 0.0 {
+        if !self.start("circle", s.color()) {
             return Ok(());
         }
-        self.open("circle");
         self.int("cx", x.into());
         self.int("cy", y.into());
         self.int("r", radius.into());
@@ -239,10 +243,9 @@ impl DrawingBackend for SvgWriter<'_> {
 
     fn draw_text<S: BackendTextStyle>(&mut self, text: &str, s: &S, (x, y): BackendCoord) -> Drawn {
         let colour = s.color();
-        if colour.alpha == 0.0 {
+        if !self.start("text", colour) {
             return Ok(());
         }
-        self.open("text");
         self.int("x", x.into());
         self.int("y", y.into());
         self.attribute("dy", dy(s.anchor().v_pos));
