@@ -100,6 +100,18 @@ impl<'a> SvgWriter<'a> {
         self.out.push('"');
     }
 
+    /// The opacity, then `colour` as the fill or the stroke and none as the other.
+    fn paint(&mut self, colour: BackendColor, fill: bool) {
+        self.opacity(colour);
+        if fill {
+            self.colour("fill", colour);
+            self.attribute("stroke", "none");
+        } else {
+            self.attribute("fill", "none");
+            self.colour("stroke", colour);
+        }
+    }
+
     fn close(&mut self) {
         self.out.push_str("/>\n");
     }
@@ -171,14 +183,7 @@ impl DrawingBackend for SvgWriter<'_> {
             "height",
             i64::from(bottom_right.1) - i64::from(upper_left.1),
         );
-        self.opacity(s.color());
-        if fill {
-            self.colour("fill", s.color());
-            self.attribute("stroke", "none");
-        } else {
-            self.attribute("fill", "none");
-            self.colour("stroke", s.color());
-        }
+        self.paint(s.color(), fill);
         self.close();
         Ok(())
     }
@@ -228,14 +233,7 @@ impl DrawingBackend for SvgWriter<'_> {
         self.int("cx", x.into());
         self.int("cy", y.into());
         self.int("r", radius.into());
-        self.opacity(s.color());
-        if fill {
-            self.colour("fill", s.color());
-            self.attribute("stroke", "none");
-        } else {
-            self.attribute("fill", "none");
-            self.colour("stroke", s.color());
-        }
+        self.paint(s.color(), fill);
         self.int("stroke-width", s.stroke_width().into());
         self.close();
         Ok(())
