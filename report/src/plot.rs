@@ -265,24 +265,17 @@ fn legend_corner(
         (SeriesLabelPosition::LowerRight, x1 - w, x1, y0, y0 + h),
         (SeriesLabelPosition::LowerLeft, x0, x0 + w, y0, y0 + h),
     ];
-    // one pass over the points, counting each corner's
-    let mut inside = [0_usize; 4];
-    for (x, y) in series.iter().flat_map(|s| s.x.iter().zip(s.y)) {
-        for (count, &(_, xa, xb, ya, yb)) in inside.iter_mut().zip(&corners) {
-            *count += usize::from((xa..=xb).contains(x) && (ya..=yb).contains(y));
-        }
-    }
-    (0..4)
-        .min_by_key(|&i| inside[i])
-        .map_or(SeriesLabelPosition::UpperRight, |i| corners[i].0.clone())
-}
-
-/// The pixel column plotters draws x at on `chart`: its x axis alone mapped (the same
-/// arithmetic as `backend_coord`, without the y axis').
-fn pixel_column<'c, DB: DrawingBackend>(chart: &'c Plot<'_, DB>) -> impl Fn(f64) -> i32 + 'c {
-    let spec = chart.as_coord_spec();
-    let pixels = spec.get_x_axis_pixel_range();
-    move |x| spec.x_spec().map(&x, (pixels.start, pixels.end))
+    let inside = |&(_, xa, xb, ya, yb): &(SeriesLabelPosition, f64, f64, f64, f64)| {
+        series
+            .iter()
+            .flat_map(|s| s.x.iter().zip(s.y))
+            .filter(|(x, y)| (xa..=xb).contains(*x) && (ya..=yb).contains(*y))
+            .count()
+    };
+    corners
+        .iter()
+        .min_by_key(|c| inside(c))
+        .map_or(SeriesLabelPosition::UpperRight, |c| c.0.clone())
 }
 
 /// The index ranges of the runs of finite points of `series`, in order (none when it has
@@ -583,7 +576,7 @@ impl<'a> Chart<'a> {
                     .copied()
                     .zip(s.y[run].iter().copied());
                 match reduce {
-                    true => per_column(run, pixel_column(chart), &mut points),
+                    true => per_column(run, |x| chart.backend_coord(&(x, 0.0)).0, &mut points),
                     false => points.extend(run),
                 }
                 let points = points.iter().copied();
@@ -897,24 +890,6 @@ mod tests {
             drop(root);
             assert!(ours.len() > 20_000 && ours.contains("&lt;a&gt; &amp; &quot;b&quot;"));
             assert!(ours == theirs, "the texts differ (reduce {reduce})");
-        }
-    }
-
-    /// [`pixel_column`] is the column plotters draws a point at, across the x axis and
-    /// past its ends.
-    #[test]
-    fn the_pixel_column_is_where_plotters_draws_the_point() {
-        let mut text = String::new();
-        let root = SvgWriter::new(&mut text, (900, 500)).into_drawing_area();
-        let chart = ChartBuilder::on(&root)
-            .margin(12)
-            .y_label_area_size(70)
-            .build_cartesian_2d(-0.37..2.61, -1.0..1.0)
-            .expect("a chart");
-        let column = pixel_column(&chart);
-        for i in -50..3_050 {
-            let x = f64::from(i) * 1e-3 - 0.4;
-            assert_eq!(column(x), chart.backend_coord(&(x, 0.3)).0, "{x}");
         }
     }
 
