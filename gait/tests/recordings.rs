@@ -304,6 +304,17 @@ fn csv_formats_comma_quoted_whitespace_and_comment_headers() {
 // ---------------------------------------------------------------- errors
 
 #[test]
+fn errors_in_crlf_tables_name_the_line_of_the_bad_cell() {
+    // the csv crate, which read tab tables before, named line 3 here (it counts a row's
+    // `\r\n` into the next row)
+    let error = parse_err("time\ta\r\n0\t1\r\n1\t2\r\n2\tx\r\n", Format::Delimited);
+    assert_eq!(
+        error.to_string(),
+        "test.file:4: column 'a': 'x' is not a number"
+    );
+}
+
+#[test]
 fn errors_name_file_line_and_column() {
     let error = parse_err("time,a\n0,1\n1,x2\n", Format::Delimited);
     assert_eq!(

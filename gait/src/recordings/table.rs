@@ -139,6 +139,9 @@ pub(crate) fn rows<F>(
 where
     F: FnMut(usize, &[&str]) -> Result<(), RecordingError>,
 {
+    if delimiter == Delimiter::Tab {
+        return tab_rows(text, first_line, f);
+    }
     let Some(builder) = delimiter.csv_builder() else {
         let mut cursor = LineCursor::new(text);
         while let Some((number, line)) = cursor.next_line() {
@@ -172,6 +175,38 @@ where
         }
         f(line_of(record.position()), &cells)?;
     }
+}
+
+/// [`rows`] of a tab-separated text, as the `csv` crate reads it without quoting (the
+/// test `tab_rows_read_as_the_csv_crate_does` holds them to it) but without building its
+/// reader, which costs more than a trial's rows: a record ends at `\n`, `\r` or `\r\n`,
+/// cells are trimmed, rows of empty cells are skipped, and a row's number is that of the
+/// line it starts on (only `\n` counts lines).
+fn tab_rows<F>(text: &str, first_line: usize, mut f: F) -> Result<(), RecordingError>
+where
+    F: FnMut(usize, &[&str]) -> Result<(), RecordingError>,
+{
+    let mut line = first_line;
+    let mut cells: Vec<&str> = Vec::new();
+    let mut rest = text;
+    while !rest.is_empty() {
+        let end = rest.find(['\r', '\n']).unwrap_or(rest.len());
+        let (record, after) = rest.split_at(end);
+        let start = line;
+        rest = match after.strip_prefix('\n') {
+            Some(next) => {
+                line += 1;
+                next
+            }
+            None => after.strip_prefix('\r').unwrap_or(after),
+        };
+        cells.clear();
+        cells.extend(record.split('\t').map(str::trim));
+        if cells.iter().any(|cell| !cell.is_empty()) {
+            f(start, &cells)?;
+        }
+    }
+    Ok(())
 }
 
 /// Drops empty cells at the end of a row (left by a trailing delimiter).
@@ -441,5 +476,68 @@ pub(crate) fn time_first(
             ),
         )
         .at_line(line)),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The rows the `csv` crate reads from `text` (the reader `rows` used for tabs before
+    /// `tab_rows`); its line numbers are not compared: after a `\r\n` it counts the `\n`
+    /// into the next row, one line early.
+    fn csv_cells(text: &str) -> Vec<Vec<String>> {
+        let mut out = Vec::new();
+        let builder = Delimiter::Tab.csv_builder();
+        let mut reader = builder.expect("tab reader").from_reader(text.as_bytes());
+        let mut record = csv::StringRecord::new();
+        while reader.read_record(&mut record).expect("csv reads tabs") {
+            let cells: Vec<String> = record.iter().map(str::to_string).collect();
+            if cells.iter().any(|cell| !cell.is_empty()) {
+                out.push(cells);
+            }
+        }
+        out
+    }
+
+    fn tab_rows_of(text: &str, first_line: usize) -> Vec<(usize, Vec<String>)> {
+        let mut out = Vec::new();
+        tab_rows(text, first_line, |line, cells| {
+            out.push((line, cells.iter().map(|c| c.to_string()).collect()));
+            Ok(())
+        })
+        .expect("no error from the callback");
+        out
+    }
+
+    #[test]
+    fn tab_rows_read_the_cells_the_csv_crate_reads() {
+        let texts = [
+            "0\t1\t2\n0.1\t3\t4\n",
+            "0\t1\r\n0.1\t2\r\n",
+            "0\t1\n\n\n0.1\t2",
+            "0\t1\r\r0.1\t2\n\r\n0.2\t3",
+            " 0 \t 1\u{a0}\t\n\t\t\n  \n0.1\t\t2\t\n",
+            "\n\n0\t\"1\"\t'2'\n#0.1\tx, y\n",
+            "",
+            "\n\r\n",
+            "0\t1",
+        ];
+        for text in texts {
+            let cells: Vec<Vec<String>> = tab_rows_of(text, 1).into_iter().map(|r| r.1).collect();
+            assert_eq!(cells, csv_cells(text), "{text:?}");
+        }
+    }
+
+    #[test]
+    fn tab_rows_number_the_line_each_row_is_on() {
+        let lines = |text: &str, first_line: usize| -> Vec<usize> {
+            tab_rows_of(text, first_line).iter().map(|r| r.0).collect()
+        };
+        assert_eq!(lines("0\t1\n0.1\t2\n\n0.2\t3\n", 1), [1, 2, 4]);
+        assert_eq!(lines("0\t1\r\n0.1\t2\r\n\r\n0.2\t3\r\n", 1), [1, 2, 4]);
+        assert_eq!(lines("0\t1\r\n0.1\t2\r\n", 7), [7, 8]);
+        // a lone CR ends a row (as in csv) but not a line
+        assert_eq!(lines("0\t1\r0.1\t2\n0.2\t3", 1), [1, 1, 2]);
     }
 }
