@@ -186,25 +186,31 @@ fn tab_rows<F>(text: &str, first_line: usize, mut f: F) -> Result<(), RecordingE
 where
     F: FnMut(usize, &[&str]) -> Result<(), RecordingError>,
 {
-    let mut line = first_line;
     let mut cells: Vec<&str> = Vec::new();
-    let mut rest = text;
-    while !rest.is_empty() {
-        let end = rest.find(['\r', '\n']).unwrap_or(rest.len());
-        let (record, after) = rest.split_at(end);
-        let start = line;
-        rest = match after.strip_prefix('\n') {
-            Some(next) => {
-                line += 1;
-                next
-            }
-            None => after.strip_prefix('\r').unwrap_or(after),
+    let mut row = |line: usize, cells: &mut Vec<&str>| {
+        let taken = if cells.iter().any(|cell| !cell.is_empty()) {
+            f(line, cells)
+        } else {
+            Ok(())
         };
         cells.clear();
-        cells.extend(record.split('\t').map(str::trim));
-        if cells.iter().any(|cell| !cell.is_empty()) {
-            f(start, &cells)?;
+        taken
+    };
+    // one pass over the bytes; the cuts are at ASCII bytes, so on char boundaries
+    let (mut line, mut start) = (first_line, 0);
+    for (i, &byte) in text.as_bytes().iter().enumerate() {
+        if matches!(byte, b'\t' | b'\r' | b'\n') {
+            cells.push(text[start..i].trim());
+            start = i + 1;
         }
+        if matches!(byte, b'\r' | b'\n') {
+            row(line, &mut cells)?;
+            line += usize::from(byte == b'\n');
+        }
+    }
+    if start < text.len() || !cells.is_empty() {
+        cells.push(text[start..].trim());
+        row(line, &mut cells)?;
     }
     Ok(())
 }
@@ -522,6 +528,9 @@ mod tests {
             "",
             "\n\r\n",
             "0\t1",
+            "0\t1\t",
+            "\t",
+            "0\t\u{e9}\u{2003}\t\u{3000}2\n",
         ];
         for text in texts {
             let cells: Vec<Vec<String>> = tab_rows_of(text, 1).into_iter().map(|r| r.1).collect();
