@@ -5,4 +5,5 @@
 
 pub mod assignments;
 pub mod input_file;
+pub mod limits;
 pub mod names;

@@ -900,9 +900,10 @@ fn grid(
     // Refused before anything is allocated: the grid, the recorded times, every connector.
     let columns: usize = parts.iter().map(|p| p.ports.len()).sum();
     let held = format!("the time base twice, {columns} connector value(s)");
-    Memory::new(points, 2 + columns, held)
-        .check(config.max_memory)
-        .map_err(|e| CosimError::Config(e.to_string()))?;
+    if let Some(excess) = Memory::new(points, 2 + columns, held).excess(config.max_memory) {
+        let message = harness_base::limits::over_max_memory(&excess, config.max_memory);
+        return Err(CosimError::Config(message));
+    }
     // The master integrates a Model Exchange component: any step suits it.
     let variable = (parts.iter()).all(|p| p.model_exchange || variable_steps(&fmus[p.fmu]));
     fmpy_grid(start, stop, step, variable, points).map_err(|e| CosimError::Config(e.to_string()))

@@ -114,21 +114,32 @@ impl Memory {
         }
     }
 
-    /// An error naming the figures when more than `limit` bytes.
+    /// `None` within `limit` bytes, else what is over it: "the run would hold 2.3 MiB for
+    /// 10000 communication points (time, …, 8 bytes each), more than the limit of 2.0 MiB",
+    /// for a program to add how its user moves the limit (the harness: `--max-memory`).
+    pub fn excess(&self, limit: u64) -> Option<String> {
+        (self.bytes > limit as f64).then(|| {
+            format!(
+                "the run would hold {} for {:.0} communication points ({}, 8 bytes each), more \
+                 than the limit of {}",
+                bytes_text(self.bytes),
+                self.points,
+                self.held,
+                bytes_text(limit as f64),
+            )
+        })
+    }
+
+    /// An error naming the figures and the limit when more than `limit` bytes; what sets
+    /// the limit is the caller's to say ([`Memory::excess`]).
     pub fn check(&self, limit: u64) -> Result<(), SetupError> {
-        if self.bytes <= limit as f64 {
-            return Ok(());
+        match self.excess(limit) {
+            None => Ok(()),
+            Some(excess) => Err(SetupError::Config(format!(
+                "{excess}: fewer communication points (a larger step, a shorter run) or a \
+                 higher limit"
+            ))),
         }
-        Err(SetupError::Config(format!(
-            "the run would hold {} for {:.0} communication points ({}, 8 bytes each), more \
-             than the limit of {} (--max-memory {} MB): use a larger --step or a shorter \
-             --stop-time, or raise --max-memory",
-            bytes_text(self.bytes),
-            self.points,
-            self.held,
-            bytes_text(limit as f64),
-            limit / (1 << 20)
-        )))
     }
 }
 

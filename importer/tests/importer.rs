@@ -729,3 +729,22 @@ fn variables_by_name_are_the_descriptions() {
     assert_eq!(fmu.variable("no.such.variable"), None);
     assert_eq!(fmu.index_of("no.such.variable"), None);
 }
+
+#[test]
+fn memory_refusal_names_the_limit_and_no_command_line_flag() {
+    // 10000 points of 30 values: 2.3 MiB, over a 2 MiB limit
+    let memory = fmi_importer::Memory::new(1e4, 30, "time, 29 values".into());
+    let limit = 2 << 20;
+    assert_eq!(memory.excess(2400000), None);
+    let excess = memory.excess(limit).expect("2.3 MiB is over 2 MiB");
+    assert_eq!(
+        excess,
+        "the run would hold 2.3 MiB for 10000 communication points (time, 29 values, 8 bytes \
+         each), more than the limit of 2.0 MiB"
+    );
+    let message = memory.check(limit).expect_err("over the limit").to_string();
+    assert!(message.starts_with(&excess), "{message}");
+    // the importer is a library: the harness adds its flags (`--max-memory`)
+    assert!(!message.contains("--"), "{message}");
+    assert!(memory.check(2400000).is_ok());
+}

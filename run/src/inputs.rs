@@ -6,6 +6,7 @@ use super::{Interface, RunConfig};
 use crate::importer::{fmpy_grid, grid_points, isclose, try_vec, variable_steps, Fmu, Memory};
 use crate::names::{close_names, resembles};
 use crate::recordings::{Jump, Mapping, MappingEntry, Recording, RecordingError};
+use harness_base::limits::over_max_memory;
 use model_description::{Causality, VariableKind};
 use std::path::Path;
 use std::sync::OnceLock;
@@ -213,7 +214,10 @@ impl Inputs {
             jump_times: jump_times(&raw, &jumps),
         };
         let time = time_base(&grid, &raw[0], config.step, window, |points| {
-            Ok(memory_needed(points, fed, output_count(fmu), columns).check(config.max_memory)?)
+            check_memory(
+                &memory_needed(points, fed, output_count(fmu), columns),
+                config,
+            )
         })?;
         let jump_lines = jumps_in_run(&raw, &jumps, &time)?;
         let span = window_text(window, &first_file);
@@ -290,7 +294,7 @@ impl Inputs {
             )));
         }
         let points = grid_points(start, stop, step);
-        memory_needed(points, 0, output_count(fmu), 0).check(config.max_memory)?;
+        check_memory(&memory_needed(points, 0, output_count(fmu), 0), config)?;
         let time = fmpy_grid(start, stop, step, variable_grid(fmu, config)?, points)?;
         Ok(Inputs {
             time,
@@ -744,6 +748,17 @@ pub fn memory_needed(points: f64, inputs: usize, outputs: usize, columns: usize)
              recording column(s)"
         ),
     )
+}
+
+/// Refuses a run that would hold more than `--max-memory`.
+fn check_memory(memory: &Memory, config: &RunConfig) -> Result<(), RunError> {
+    match memory.excess(config.max_memory) {
+        None => Ok(()),
+        Some(excess) => Err(RunError::Config(over_max_memory(
+            &excess,
+            config.max_memory,
+        ))),
+    }
 }
 
 /// An error unless `recording` spans `t0`..`t1` (to within half its printed time
