@@ -435,3 +435,75 @@ fn set_float64_fast_and_checked_sets_of_one_input_keep_their_order() {
     assert_eq!(fmu.step(0.0, 0.01).0, Fmi3Status::Ok, "{:?}", fmu.log);
     assert_eq!(fmu.get_f64(angle), 0.3);
 }
+
+/// A Model Exchange instance in Continuous-Time Mode, driven by its input
+/// muscle.activeForce (drive = force from activeForce), which it starts at `f0`.
+fn continuous_time(f0: f64) -> Fmu {
+    let mut fmu = instantiate(true, &token(), false);
+    fmu.init();
+    fmu.set_enum("drive", 2);
+    fmu.set_f64("muscle.activeForce", f0);
+    fmu.exit_init();
+    fmu.enter_continuous_time();
+    fmu
+}
+
+/// In Continuous-Time Mode fmi3SetFloat64 records the inputs it sets on the
+/// input tracks, as fmi2SetReal does: muscle.activeForce set to 200 N at
+/// t = 0.1 s and 300 N at t = 0.2 s reads 320 N at t = 0.22 s (their line,
+/// within the continuation's bound of half their range beyond 300 N), and the
+/// derivatives there are the FMI 2.0 layer's after the same calls.
+#[test]
+fn continuous_time_sets_continue_the_inputs_as_fmi2_does() {
+    use fmi2::api::model_exchange as me2;
+    let (force, nx) = (
+        vr("muscle.activeForce"),
+        M::DESCRIPTION.continuous_states.len(),
+    );
+    let mut fmu = continuous_time(250.0);
+    let reference = unsafe { fmi2_me(250.0) };
+    let (mut dx, mut dx2) = (vec![0.0; nx], vec![0.0; nx]);
+    unsafe {
+        for (t, f) in [(0.1, 200.0), (0.2, 300.0)] {
+            assert_eq!(set_time::<M>(fmu.c, t), Fmi3Status::Ok);
+            assert_eq!(set_float64::<M>(fmu.c, &force, 1, &f, 1), Fmi3Status::Ok);
+            me2::set_time::<M>(reference, t);
+            fmi2::api::values::set_real::<M>(reference, &force, 1, &f);
+        }
+        assert_eq!(set_time::<M>(fmu.c, 0.22), Fmi3Status::Ok);
+        let s = get_continuous_state_derivatives::<M>(fmu.c, dx.as_mut_ptr(), nx);
+        assert_eq!(s, Fmi3Status::Ok, "{:?}", fmu.log);
+        me2::set_time::<M>(reference, 0.22);
+        me2::get_derivatives::<M>(reference, dx2.as_mut_ptr(), nx);
+        fmi2::api::free_instance::<M>(reference);
+    }
+    let continued = 200.0 + (300.0 - 200.0) * (0.22 - 0.1) / (0.2 - 0.1);
+    let read = fmu.get_f64(force);
+    assert!(
+        (read - continued).abs() <= 1e-9,
+        "{read} N, not {continued}"
+    );
+    assert_eq!(dx, dx2, "the FMI 2.0 derivatives");
+    assert!(dx.iter().any(|v| *v != 0.0), "a moving state");
+}
+
+/// fmi3SetFloat64 refuses by name in Continuous-Time Mode too, where it
+/// records the inputs it sets on the input tracks: `time`, an unknown
+/// reference, a fixed parameter and an output, each after an input it takes,
+/// with fmi3Error and the message of the checked path.
+#[test]
+fn set_float64_refuses_by_name_with_input_tracks() {
+    let cases = [
+        (fmi3::TIME_VR, "fmi3SetFloat64: value reference 0 is time or an event indicator: it cannot be set"),
+        (999, "fmi3SetFloat64: unknown value reference 999: no Real variable has it"),
+        (vr("muscle.b"), "fmi3SetFloat64: muscle.b is a fixed parameter: it can be set only before fmi3ExitInitializationMode"),
+        (vr("tendon.force"), "fmi3SetFloat64: tendon.force is an output and cannot be set"),
+    ];
+    for (r, expected) in cases {
+        let fmu = continuous_time(250.0);
+        let vrs = [vr("muscle.activeForce"), r];
+        let s = unsafe { set_float64::<M>(fmu.c, vrs.as_ptr(), 2, [260.0, 1.0].as_ptr(), 2) };
+        refused(&fmu, s, expected);
+        assert!(fmu.last_log().ends_with(expected), "{}", fmu.last_log());
+    }
+}

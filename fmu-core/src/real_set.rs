@@ -1,7 +1,8 @@
 //! One Real set (fmi2SetReal, fmi3SetFloat64) over the entry table: the state's
 //! [`RealGate`], checked once per call, and the loop that hands each run of values
 //! passing its one test to [`Model::set_reals_fast`], the rest to the version's full
-//! checks. Above `access` (the table) and `model` (the trait), so neither imports it.
+//! checks ([`set_values`], on an instance that is a [`Target`]). Above `access` (the
+//! table) and `model` (the trait), so neither imports it.
 
 use crate::access::{Entry, Settable};
 use crate::context::Context;
@@ -55,21 +56,57 @@ impl RealGate {
     }
 }
 
+/// An instance's parts that a Real set touches, borrowed apart: its model, its
+/// input tracks (if it keeps any), its time and its state.
+pub type Parts<'a, M, S> = (&'a mut M, Option<&'a mut InputTracks>, f64, &'a S);
+
+/// An instance a Real set runs on: each version's `Core`, of state type `S`.
+pub trait Target<M: Model, S: Copy + PartialEq> {
+    /// Continuous-time mode, where the inputs a set gives are recorded on the tracks.
+    const CONTINUOUS: S;
+    fn parts(&mut self) -> Parts<'_, M, S>;
+}
+
+/// A Real set of `values` to `vrs` on instance `core`: `set_reals` with the
+/// gate of its state (`gate`) and the version's full checks (`checked`, which
+/// reads the state from the instance: the loop then has a register more).
+#[inline(always)]
+pub fn set_values<M: Model, S: Copy + PartialEq, C: Target<M, S>>(
+    core: &mut C,
+    (vrs, values): (&[u32], &[f64]),
+    gate: impl Fn(S) -> RealGate,
+    checked: impl Fn(u32, f64, S) -> Result<&'static Entry, Failure>,
+    cx: &mut Context,
+) -> Result<(), Failure> {
+    let (model, inputs, time, state) = core.parts();
+    let at = TrackedAt::of(inputs, time, *state == C::CONTINUOUS);
+    let gate = gate(*state);
+    set_reals(
+        model,
+        at,
+        vrs,
+        values,
+        gate,
+        |r, v| checked(r, v, *state),
+        cx,
+    )
+}
+
 /// Where a Model Exchange set records the inputs it sets, when the model
 /// continues them between the instants the master sets them.
-pub struct TrackedAt<'a> {
-    pub tracks: &'a mut InputTracks,
+struct TrackedAt<'a> {
+    tracks: &'a mut InputTracks,
     /// The instance's time.
-    pub time: f64,
+    time: f64,
     /// The instance is in continuous-time mode.
-    pub continuous: bool,
+    continuous: bool,
 }
 
 impl<'a> TrackedAt<'a> {
     /// The instance's input tracks, if it keeps any, at `time` (`continuous`:
     /// in continuous-time mode).
     #[inline(always)]
-    pub fn of(tracks: Option<&'a mut InputTracks>, time: f64, continuous: bool) -> Option<Self> {
+    fn of(tracks: Option<&'a mut InputTracks>, time: f64, continuous: bool) -> Option<Self> {
         tracks.map(|tracks| Self {
             tracks,
             time,
@@ -87,7 +124,7 @@ impl<'a> TrackedAt<'a> {
 /// and, an input's, recorded on the tracks. The first refusal ends the call,
 /// the values before it set.
 #[inline(always)]
-pub fn set_reals<M: Model>(
+fn set_reals<M: Model>(
     model: &mut M,
     at: Option<TrackedAt>,
     vrs: &[u32],

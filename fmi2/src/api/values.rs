@@ -3,13 +3,13 @@
 //! sees it.
 
 use crate::access::{Access, Entry};
-use crate::instance::call;
+use crate::instance::{call, Core};
 use crate::model::{Failure, Model};
 use crate::state::{settable_states, Function, State};
 use crate::table::Causality;
 use crate::types::*;
 use fmu_core::args::{arrays, find, not_settable, refused, unknown_reference};
-use fmu_core::real_set::{self, RealGate, TrackedAt};
+use fmu_core::real_set::{self, Parts, RealGate, Target};
 
 /// `fmi2GetReal`.
 ///
@@ -118,6 +118,15 @@ fn real_gate(state: State) -> RealGate {
     RealGate::new(|kind| settable_states(kind).contains(state))
 }
 
+/// The instance as `fmi2SetReal` sets it.
+impl<M: Model> Target<M, State> for Core<M> {
+    const CONTINUOUS: State = State::ContinuousTimeMode;
+    fn parts(&mut self) -> Parts<'_, M, State> {
+        let inputs = self.inputs.as_mut();
+        (&mut self.model, inputs, self.time, &self.state)
+    }
+}
+
 /// `fmi2SetReal`.
 ///
 /// # Safety
@@ -132,23 +141,8 @@ pub unsafe fn set_real<M: Model>(
     unsafe {
         call::<M>(c, Function::SetReal, |core, cx| {
             let (vrs, values) = arrays(vr, nvr, value as *mut Fmi2Real)?;
-            let (state, time) = (core.state, core.time);
-            let at = TrackedAt::of(
-                core.inputs.as_mut(),
-                time,
-                state == State::ContinuousTimeMode,
-            );
-            // (the checked path reads the state from the instance: the loop has a register more)
-            let checked = |r, v| settable::<M>(r, Access::Real, v, core.state);
-            real_set::set_reals(
-                &mut core.model,
-                at,
-                vrs,
-                values,
-                real_gate(state),
-                checked,
-                cx,
-            )
+            let checked = |r, v, state| settable::<M>(r, Access::Real, v, state);
+            real_set::set_values(core, (vrs, values), real_gate, checked, cx)
         })
     }
 }

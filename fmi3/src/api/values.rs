@@ -11,7 +11,7 @@ use crate::types::*;
 use crate::{event_indicator_vr, TIME_VR};
 use fmu_core::access::{Access, Entry};
 use fmu_core::args::{arrays, find, not_settable, refused, unknown_reference};
-use fmu_core::real_set::{self, RealGate, TrackedAt};
+use fmu_core::real_set::{self, Parts, RealGate, Target};
 use fmu_core::table::Kind;
 use fmu_core::{Failure, Model};
 
@@ -229,6 +229,15 @@ fn real_gate(state: State) -> RealGate {
     RealGate::new(|kind| settable_states(kind, mask).contains(state))
 }
 
+/// The instance as `fmi3SetFloat64` sets it.
+impl<M: Model> Target<M, State> for Core<M> {
+    const CONTINUOUS: State = State::ContinuousTimeMode;
+    fn parts(&mut self) -> Parts<'_, M, State> {
+        let inputs = self.inputs.as_mut();
+        (&mut self.model, inputs, self.time, &self.state)
+    }
+}
+
 /// `fmi3SetFloat64`.
 ///
 /// # Safety
@@ -245,23 +254,7 @@ pub unsafe fn set_float64<M: Model>(
         call::<M>(c, Function::SetFloat64, |core, cx| {
             scalar_values(nvr, n_values)?;
             let (vrs, values) = arrays(vr, nvr, value as *mut Fmi3Float64)?;
-            let (state, time) = (core.state, core.time);
-            let at = TrackedAt::of(
-                core.inputs.as_mut(),
-                time,
-                state == State::ContinuousTimeMode,
-            );
-            // (the checked path reads the state from the instance: the loop has a register more)
-            let checked = |r, v| float64_settable::<M>(r, v, core.state);
-            real_set::set_reals(
-                &mut core.model,
-                at,
-                vrs,
-                values,
-                real_gate(state),
-                checked,
-                cx,
-            )
+            real_set::set_values(core, (vrs, values), real_gate, float64_settable::<M>, cx)
         })
     }
 }
