@@ -37,6 +37,9 @@ pub enum Fmi3Type {
     String,
     /// `<Enumeration>` (accessed with `fmi3GetInt64`/`fmi3SetInt64`).
     Enumeration,
+    /// `<Binary>`, read as `String` (its `<Start value>` the hex text): a master that
+    /// cannot set or read bytes leaves it at its start, as fmpy does.
+    Binary,
 }
 
 impl Fmi3Type {
@@ -56,6 +59,7 @@ impl Fmi3Type {
             Self::Boolean => "Boolean",
             Self::String => "String",
             Self::Enumeration => "Enumeration",
+            Self::Binary => "Binary",
         }
     }
 

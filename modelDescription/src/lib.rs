@@ -8,8 +8,9 @@
 //! An FMI 3.0 file reads into the same types (`fmi_version` "3.0", value references turned
 //! into the 1-based indices, `instantiationToken` into `guid`, each `<Alias>` a variable on
 //! the aliased value reference, the 3.0 element in [`ScalarVariable::fmi3_type`] and the
-//! 3.0-only facts in [`ModelDescription::fmi3`]); arrays, clocks, Binary variables,
-//! structural parameters and integers beyond `i32` are refused with the variable's name.
+//! 3.0-only facts in [`ModelDescription::fmi3`]; a Binary variable as a String whose
+//! `fmi3_type` says Binary); arrays, clocks, structural parameters and integers beyond
+//! `i32` are refused with the variable's name.
 //! Such a description is not written back ([`ModelDescription::to_xml`] writes 2.0 only).
 //!
 //! ```

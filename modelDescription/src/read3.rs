@@ -5,8 +5,10 @@
 //! it onto [`ModelDescription`]: value references become the 1-based indices the 2.0 types
 //! use, each `<Alias>` becomes a variable of its own with the aliased value reference (as
 //! 2.0 spells aliases), and the 3.0 element of every variable is kept in
-//! [`ScalarVariable::fmi3_type`]. What the 2.0 types cannot carry (arrays, clocks, Binary,
-//! structural parameters, integers beyond `i32`) is refused with the variable's name.
+//! [`ScalarVariable::fmi3_type`]. A Binary variable is read as a String whose `fmi3_type`
+//! says Binary (its start the hex text), so that an importer can leave it alone by name.
+//! What the 2.0 types cannot carry (arrays, clocks, structural parameters, integers beyond
+//! `i32`) is refused with the variable's name.
 
 use std::collections::HashMap;
 
@@ -126,7 +128,7 @@ struct Variables3 {
 
 /// Declares, from one list of the 3.0 types, the variable elements (`Variable3`), the type
 /// definition elements (`TypeDefinition3`) and their `split`s into type and content; the
-/// type is `None` for the refused Binary and Clock.
+/// type is `None` for the refused Clock.
 macro_rules! elements {
     ($($variant:ident $definition:literal $fmi3:expr;)*) => {
         /// A variable, by its element.
@@ -175,7 +177,7 @@ elements! {
     Boolean "BooleanType" Some(Fmi3Type::Boolean);
     String "StringType" Some(Fmi3Type::String);
     Enumeration "EnumerationType" Some(Fmi3Type::Enumeration);
-    Binary "BinaryType" None;
+    Binary "BinaryType" Some(Fmi3Type::Binary);
     Clock "ClockType" None;
 }
 
@@ -473,7 +475,7 @@ fn kind(what: &str, t: Fmi3Type, raw: &RawVariable) -> Result<VariableKind, Stri
             declared_type: raw.declared_type.clone(),
             start: boolean(what, raw.start.as_deref())?,
         }),
-        Fmi3Type::String => VariableKind::String(StringAttributes {
+        Fmi3Type::String | Fmi3Type::Binary => VariableKind::String(StringAttributes {
             declared_type: raw.declared_type.clone(),
             start: string_start(what, &raw.starts)?,
         }),
@@ -659,11 +661,11 @@ fn co_simulation_3(i: &Interface) -> Fmi3CoSimulation {
     }
 }
 
-/// The 2.0 `<TypeDefinitions>` of the 3.0 ones (Binary and Clock types left out).
+/// The 2.0 `<TypeDefinitions>` of the 3.0 ones (Clock types left out).
 fn type_definitions(t: TypeDefinitions3) -> Result<TypeDefinitions, String> {
     let mut simple_types = Vec::new();
     for d in t.types {
-        // no variable of a Binary or Clock type can be read, so none refers to one
+        // no variable of a Clock type can be read, so none refers to one
         let (Some(t), raw) = d.split() else { continue };
         simple_types.push(simple_type(t, raw)?);
     }
@@ -690,7 +692,7 @@ fn simple_type(t: Fmi3Type, raw: RawVariable) -> Result<SimpleType, String> {
             unbounded: raw.unbounded,
         }),
         Fmi3Type::Boolean => SimpleTypeKind::Boolean,
-        Fmi3Type::String => SimpleTypeKind::String,
+        Fmi3Type::String | Fmi3Type::Binary => SimpleTypeKind::String,
         Fmi3Type::Enumeration => SimpleTypeKind::Enumeration(EnumerationType {
             quantity: raw.quantity,
             items: raw

@@ -325,14 +325,32 @@ fn bouncing_ball_with(from: &str, to: &str) -> String {
 }
 
 #[test]
+fn a_binary_variable_reads_as_a_string_typed_binary() {
+    let md = ModelDescription::from_path(&reference("Feedthrough")).expect("Feedthrough");
+    let input = md.variable("Binary_input").expect("Binary_input");
+    assert_eq!(input.value_reference, 31);
+    assert_eq!(input.fmi3_type, Some(Fmi3Type::Binary));
+    assert_eq!(input.causality, Some(Causality::Input));
+    match &input.kind {
+        VariableKind::String(s) => assert_eq!(s.start.as_deref(), Some("666f6f")),
+        other => panic!("{other:?}"),
+    }
+    let output = md.variable("Binary_output").expect("Binary_output");
+    assert_eq!(output.fmi3_type, Some(Fmi3Type::Binary));
+    // the output stays one of the model structure's outputs, by its index
+    let index = md
+        .variables()
+        .iter()
+        .position(|v| v.name == "Binary_output");
+    assert!(md
+        .model_structure
+        .outputs
+        .iter()
+        .any(|u| Some(u.index as usize - 1) == index));
+}
+
+#[test]
 fn what_the_harness_cannot_use_is_refused_by_name() {
-    let e = ModelDescription::from_path(&reference("Feedthrough"))
-        .unwrap_err()
-        .to_string();
-    assert!(
-        e.contains("Binary \"Binary_input\" (valueReference 31)") && e.contains("not supported"),
-        "{e}"
-    );
     let h = r#"<Float64 name="h" valueReference="1""#;
     let cases = [
         (
