@@ -726,9 +726,12 @@ impl<'fmu> Instance<'fmu> {
             Api::V2(f) => self.call(F, |c| unsafe {
                 (f.common.fmi2SetString)(c, vrs.as_ptr(), n, p)
             }),
-            Api::V3(f) => self.call("fmi3SetString", |c| unsafe {
-                (f.common.fmi3SetString)(c, vrs.as_ptr(), n, p, n)
-            }),
+            Api::V3(f) => {
+                self.refuse_binary3(f, "fmi3SetString", vrs)?;
+                self.call("fmi3SetString", |c| unsafe {
+                    (f.common.fmi3SetString)(c, vrs.as_ptr(), n, p, n)
+                })
+            }
         }
     }
 
@@ -741,9 +744,12 @@ impl<'fmu> Instance<'fmu> {
             Api::V2(f) => self.call("fmi2GetString", |c| unsafe {
                 (f.common.fmi2GetString)(c, vrs.as_ptr(), n, p)
             }),
-            Api::V3(f) => self.call("fmi3GetString", |c| unsafe {
-                (f.common.fmi3GetString)(c, vrs.as_ptr(), n, p, n)
-            }),
+            Api::V3(f) => {
+                self.refuse_binary3(f, "fmi3GetString", vrs)?;
+                self.call("fmi3GetString", |c| unsafe {
+                    (f.common.fmi3GetString)(c, vrs.as_ptr(), n, p, n)
+                })
+            }
         }?;
         Ok(pointers
             .iter()

@@ -31,6 +31,27 @@ impl Instance<'_> {
         FmiError::not_called(function, format!("{} {reason}", self.name_of(vr)))
     }
 
+    /// `Err` naming the first of `vrs` that is a Binary: a 3.0 Binary variable is read as
+    /// a String ([`Fmi3Type::Binary`]), but its bytes are no text for `function`.
+    pub(super) fn refuse_binary3(
+        &self,
+        f: &V3,
+        function: &'static str,
+        vrs: &[Vr],
+    ) -> Result<(), FmiError> {
+        match vrs
+            .iter()
+            .find(|&&vr| f.typing.type_of(vr) == Some(Fmi3Type::Binary))
+        {
+            Some(&vr) => Err(self.refuse(
+                function,
+                vr,
+                "is a Binary variable, which the importer neither sets nor reads".into(),
+            )),
+            None => Ok(()),
+        }
+    }
+
     /// `set_real` of a 3.0 FMU.
     pub(super) fn set_real3(
         &mut self,
