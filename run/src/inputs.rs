@@ -6,7 +6,7 @@ use super::{Interface, RunConfig};
 use crate::importer::{fmpy_grid, grid_points, isclose, try_vec, variable_steps, Fmu, Memory};
 use crate::names::{close_names, resembles};
 use crate::recordings::{Jump, Mapping, MappingEntry, Recording, RecordingError};
-use model_description::{Causality, VariableKind};
+use model_description::{Causality, Fmi3Type, VariableKind};
 use std::path::Path;
 use std::sync::OnceLock;
 
@@ -205,11 +205,14 @@ impl Inputs {
             return Inputs::none(fmu, config);
         };
         let first_file = first.source.clone();
-        let fed = fed_count(fmu, &raw, mapping);
+        let fmu_inputs = fmu_inputs(fmu);
+        let fed_names = fed_names(&fmu_inputs, &raw, mapping);
+        let fed = fed_names.len();
+        let continuous = feeds_continuous(&fmu_inputs, &fed_names);
         let columns = raw.iter().map(|r| r.columns.len()).sum();
         let window = (config.start_time, config.stop_time);
         let grid = Grid {
-            variable: variable_grid(fmu, config)?,
+            variable: variable_grid(fmu, config, continuous)?,
             jump_times: jump_times(&raw, &jumps),
         };
         let time = time_base(&grid, &raw[0], config.step, window, |points| {
@@ -243,7 +246,7 @@ impl Inputs {
                 return Err(no_input_fed(fmu, &recordings));
             }
         }
-        check_values(&signals, &time)?;
+        check_values(fmu, &signals, &time)?;
         Ok(Inputs {
             time,
             signals,
@@ -291,7 +294,13 @@ impl Inputs {
         }
         let points = grid_points(start, stop, step);
         memory_needed(points, 0, output_count(fmu), 0).check(config.max_memory)?;
-        let time = fmpy_grid(start, stop, step, variable_grid(fmu, config)?, points)?;
+        let time = fmpy_grid(
+            start,
+            stop,
+            step,
+            variable_grid(fmu, config, false)?,
+            points,
+        )?;
         Ok(Inputs {
             time,
             signals: Vec::new(),
@@ -358,19 +367,30 @@ impl Inputs {
     }
 }
 
-/// The number of FMU inputs the recordings feed: the mapping's entries, or the
+/// The names of the FMU inputs the recordings feed: the mapping's entries, or the
 /// recordings' columns named as an FMU input.
-fn fed_count(fmu: &Fmu, raw: &[Recording], mapping: Option<&Mapping>) -> usize {
+fn fed_names<'a>(
+    inputs: &[FmuInput],
+    raw: &'a [Recording],
+    mapping: Option<&'a Mapping>,
+) -> Vec<&'a str> {
     match mapping {
-        Some(mapping) => mapping.entries.len(),
-        None => {
-            let inputs = fmu_inputs(fmu);
-            raw.iter()
-                .flat_map(|r| r.names())
-                .filter(|name| inputs.iter().any(|i| i.name == *name))
-                .count()
-        }
+        Some(mapping) => mapping
+            .entries
+            .iter()
+            .map(|e| e.variable.as_str())
+            .collect(),
+        None => raw
+            .iter()
+            .flat_map(|r| r.names())
+            .filter(|name| inputs.iter().any(|i| i.name == *name))
+            .collect(),
     }
+}
+
+/// Whether one of `fed` is a continuous FMU input (which the run interpolates).
+fn feeds_continuous(inputs: &[FmuInput], fed: &[&str]) -> bool {
+    (inputs.iter()).any(|i| i.kind == InputKind::Continuous && fed.contains(&i.name))
 }
 
 /// What sets the run's span (for an input that does not cover it).
@@ -408,8 +428,8 @@ fn on_time_base(
 /// time off the step, a step split at a jump): Model Exchange, or Co-Simulation of an FMU
 /// that can handle a variable communication step. (`config.interface` is checked here
 /// against the FMU as the run then chooses it.)
-fn variable_grid(fmu: &Fmu, config: &RunConfig) -> Result<bool, RunError> {
-    let (interface, _) = Interface::choose(config.interface, fmu)?;
+fn variable_grid(fmu: &Fmu, config: &RunConfig, continuous: bool) -> Result<bool, RunError> {
+    let (interface, _) = Interface::choose(config.interface, fmu, continuous)?;
     Ok(interface == Interface::ModelExchange || variable_steps(fmu))
 }
 
@@ -489,9 +509,10 @@ fn jumps_in_run(
     Ok(lines)
 }
 
-/// Every value of every signal is finite, and an Integer input's a whole number
-/// within the 32-bit range; else an error naming the first that is not.
-fn check_values(signals: &[InputSignal], time: &[f64]) -> Result<(), RunError> {
+/// Every value of every signal is finite, an Integer input's a whole number its FMU type
+/// holds within the 32-bit range the harness passes, and a Float32 input's a Float32;
+/// else an error naming the first that is not.
+fn check_values(fmu: &Fmu, signals: &[InputSignal], time: &[f64]) -> Result<(), RunError> {
     for signal in signals {
         let before = signal.jumps.iter().find(|(_, v)| !v.is_finite());
         let missing = signal.values.iter().position(|v| !v.is_finite());
@@ -503,19 +524,58 @@ fn check_values(signals: &[InputSignal], time: &[f64]) -> Result<(), RunError> {
                 signal.source, time[k], signal.name
             )));
         }
-        let whole =
-            |v: f64| v.fract() == 0.0 && (f64::from(i32::MIN)..=f64::from(i32::MAX)).contains(&v);
-        if signal.kind == InputKind::Integer {
-            if let Some(k) = signal.values.iter().position(|&v| !whole(v)) {
-                return Err(RunError::Config(format!(
-                    "{}: {} at t = {} s is not a whole number within the 32-bit range \
-                     (for FMU Integer input '{}')",
-                    signal.source, signal.values[k], time[k], signal.name
-                )));
-            }
+        let fmi3_type = (fmu.description().variable(&signal.name)).and_then(|v| v.fmi3_type);
+        let refusal = match (signal.kind, fmi3_type) {
+            (InputKind::Integer, t) => integer_refusal(signal, t),
+            (_, Some(Fmi3Type::Float32)) => float32_refusal(signal),
+            _ => None,
+        };
+        if let Some((k, why)) = refusal {
+            return Err(RunError::Config(format!(
+                "{}: {} at t = {} s {why} (for FMU input '{}')",
+                signal.source, signal.values[k], time[k], signal.name
+            )));
         }
     }
     Ok(())
+}
+
+/// The first value of Integer `signal` that its FMI 3.0 type `t` (else Int32) or the
+/// 32-bit integers the harness passes cannot hold, and why.
+fn integer_refusal(signal: &InputSignal, t: Option<Fmi3Type>) -> Option<(usize, String)> {
+    let t = t.unwrap_or(Fmi3Type::Int32);
+    let (lo, hi) = t
+        .integer_range()
+        .unwrap_or((i32::MIN.into(), i32::MAX.into()));
+    let fits = |v: f64| v.fract() == 0.0 && (lo as f64..=hi as f64).contains(&v);
+    if let Some(k) = signal.values.iter().position(|&v| !fits(v)) {
+        let why = format!(
+            "is not a whole number within {}'s range {lo}..={hi}",
+            t.element_name()
+        );
+        return Some((k, why));
+    }
+    let within = |v: f64| (f64::from(i32::MIN)..=f64::from(i32::MAX)).contains(&v);
+    let k = signal.values.iter().position(|&v| !within(v))?;
+    let why = format!(
+        "is beyond the 32-bit integers the harness passes (the {} holds it; the harness \
+         reads recordings as doubles and sets integers as 32-bit ones)",
+        t.element_name()
+    );
+    Some((k, why))
+}
+
+/// The first value of Float32 `signal` that is not a Float32, and why: the harness does
+/// not round what it is given.
+fn float32_refusal(signal: &InputSignal) -> Option<(usize, String)> {
+    let k = (signal.values.iter()).position(|&v| f64::from(v as f32) != v)?;
+    let nearest = signal.values[k] as f32;
+    let why = format!(
+        "is not a Float32 value (the nearest is {nearest}, {}); the harness does not \
+         round what it is given",
+        f64::from(nearest)
+    );
+    Some((k, why))
 }
 
 /// The communication points of a run with recordings: `first`'s times (up to
@@ -1038,9 +1098,11 @@ fn input_reference<'a>(
     let message = match fmu.description().variable(name) {
         None => "the FMU has no such variable".to_owned(),
         Some(v) => match (v.causality.unwrap_or_default(), &v.kind) {
-            (Causality::Input, _) => {
-                "is a String input, which the harness cannot feed from a recording".to_owned()
-            }
+            (Causality::Input, _) => format!(
+                "is a {} input, which the harness cannot feed from a recording (it is left \
+                 at its start value)",
+                super::simulate::type_name(v)
+            ),
             (Causality::Parameter, _) => {
                 "is a parameter, not an input: give it with --set name=value".to_owned()
             }
@@ -1062,6 +1124,7 @@ fn named_signals(fmu: &Fmu, sources: &Sources) -> Result<Vec<InputSignal>, RunEr
     for (index, recording) in sources.resampled.iter().enumerate() {
         for column in &recording.columns {
             let Some(input) = inputs.iter().find(|i| i.name == column.name) else {
+                refuse_unfeedable(fmu, recording, &column.name)?;
                 continue;
             };
             if let Some(earlier) = signals.iter().find(|s| s.name == column.name) {
@@ -1092,6 +1155,29 @@ fn named_signals(fmu: &Fmu, sources: &Sources) -> Result<Vec<InputSignal>, RunEr
         }
     }
     Ok(signals)
+}
+
+/// `Err` when `column` of `recording` is named as a String or Binary input, which the
+/// harness cannot feed (a column it would silently leave out).
+fn refuse_unfeedable(fmu: &Fmu, recording: &Recording, column: &str) -> Result<(), RunError> {
+    match fmu.description().variable(column) {
+        Some(v)
+            if v.causality == Some(Causality::Input)
+                && matches!(v.kind, VariableKind::String(_)) =>
+        {
+            Err(RunError::Input {
+                origin: Origin::Recording(recording.source.clone()),
+                variable: column.to_owned(),
+                message: format!(
+                    "is a {} input, which the harness cannot feed from a recording (it is \
+                     left at its start value); drop or rename the column",
+                    super::simulate::type_name(v)
+                ),
+                close: Vec::new(),
+            })
+        }
+        _ => Ok(()),
+    }
 }
 
 /// The columns of `recordings` that feed no input and are not `reference`, one line per

@@ -388,7 +388,11 @@ fn simulate_interface(
     config: &RunConfig,
     inputs: &Inputs,
 ) -> Result<Trajectory, RunError> {
-    let (interface, why) = Interface::choose(config.interface, fmu)?;
+    let continuous = inputs
+        .signals
+        .iter()
+        .any(|s| s.kind == InputKind::Continuous);
+    let (interface, why) = Interface::choose(config.interface, fmu, continuous)?;
     let options = [
         ("--relative-tolerance", config.relative_tolerance),
         ("--absolute-tolerance", config.absolute_tolerance),
@@ -404,12 +408,12 @@ fn simulate_interface(
             }
             let mut trajectory = simulate(fmu, inputs, &config.settings, config.progress)?;
             trajectory.interface = format!("Co-Simulation ({why}): the FMU's own solver");
-            if fmu.fmi_version() == crate::importer::FmiVersion::V3 && !inputs.signals.is_empty() {
-                // 3.0 has no input derivatives: a 2.0 FMU that interpolates gives other numbers
-                trajectory.interface.push_str(
-                    "; FMI 3.0: each input held over the step (3.0 has no input derivatives; \
-                     --interface model-exchange follows continuous inputs between the points)",
-                );
+            if let Some(reason) = model_exchange::held_inputs(fmu).filter(|_| continuous) {
+                // other numbers than a run that interpolates: say so where they are shown
+                trajectory.interface.push_str(&format!(
+                    "; each continuous input held over the step ({reason}; --interface \
+                     model-exchange follows them between the points)"
+                ));
             }
             Ok(trajectory)
         }
@@ -420,7 +424,7 @@ fn simulate_interface(
                 config.max_step,
             )
             .map_err(RunError::Config)?;
-            simulate_model_exchange(fmu, inputs, &config.settings, &tolerances, why)
+            simulate_model_exchange(fmu, inputs, &config.settings, &tolerances, &why)
         }
     }
 }

@@ -11,6 +11,7 @@ use super::simulate::{
 };
 use crate::importer::model_exchange::{self, Failure, Master, Point, Tolerances};
 use crate::importer::{Fmu, FmuMessages, Instance, Setting};
+use model_description::ModelDescription;
 
 /// Which of the FMU's interfaces a run steps.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -34,28 +35,68 @@ impl Interface {
     }
 
     /// The interface asked for, checked against `fmu`; without one, Co-Simulation when
-    /// the FMU has it, else Model Exchange. Also says why, for the summary.
+    /// the FMU has it, unless the FMU also has Model Exchange and `continuous_inputs` (the
+    /// run interpolates inputs between the points) would be held over each Co-Simulation
+    /// step ([`held_inputs`]): then Model Exchange, whose integrator sees them as
+    /// interpolated. Without `<CoSimulation>`, Model Exchange. Also says why, for the
+    /// summary.
     pub fn choose(
         asked: Option<Interface>,
         fmu: &Fmu,
-    ) -> Result<(Interface, &'static str), RunError> {
+        continuous_inputs: bool,
+    ) -> Result<(Interface, String), RunError> {
         let description = fmu.description();
         let (cs, me) = (
             description.co_simulation.is_some(),
             description.model_exchange.is_some(),
         );
-        match asked {
-            Some(Interface::CoSimulation) if !cs => Err(RunError::Config(
+        let held = held_inputs(fmu).filter(|_| continuous_inputs);
+        match (asked, held) {
+            (Some(Interface::CoSimulation), _) if !cs => Err(RunError::Config(
                 "--interface co-simulation: the FMU has no <CoSimulation> element".into(),
             )),
-            Some(Interface::ModelExchange) if !me => Err(RunError::Config(
+            (Some(Interface::ModelExchange), _) if !me => Err(RunError::Config(
                 "--interface model-exchange: the FMU has no <ModelExchange> element".into(),
             )),
-            Some(interface) => Ok((interface, "--interface")),
-            None if cs => Ok((Interface::CoSimulation, "the default when the FMU has it")),
-            None => Ok((Interface::ModelExchange, "the FMU has no <CoSimulation>")),
+            (Some(interface), _) => Ok((interface, "--interface".into())),
+            (None, Some(reason)) if cs && me => Ok((
+                Interface::ModelExchange,
+                format!(
+                    "the default for continuous inputs: {reason}, so the FMU's Co-Simulation \
+                     would hold each over the step; --interface co-simulation to hold them"
+                ),
+            )),
+            (None, _) if cs => Ok((
+                Interface::CoSimulation,
+                "the default when the FMU has it".into(),
+            )),
+            (None, _) => Ok((
+                Interface::ModelExchange,
+                "the FMU has no <CoSimulation>".into(),
+            )),
         }
     }
+}
+
+/// Why `fmu`'s Co-Simulation holds each continuous input over a step, if it does: FMI
+/// 3.0 has no input derivatives, and a 2.0 FMU takes them only with
+/// `canInterpolateInputs="true"`.
+pub(crate) fn held_inputs(fmu: &Fmu) -> Option<&'static str> {
+    if fmu.fmi_version() == crate::importer::FmiVersion::V3 {
+        Some("FMI 3.0 has no input derivatives")
+    } else if !interpolates_inputs(fmu.description()) {
+        Some("its canInterpolateInputs is not true")
+    } else {
+        None
+    }
+}
+
+/// The `<CoSimulation>` of `description` takes input derivatives (`canInterpolateInputs`;
+/// never for a description read from FMI 3.0, which has none).
+pub(crate) fn interpolates_inputs(description: &ModelDescription) -> bool {
+    (description.co_simulation.as_ref())
+        .and_then(|cs| cs.can_interpolate_inputs)
+        .unwrap_or(false)
 }
 
 /// The harness as the importer's [`Master`]: inputs from the feeder, outputs into the

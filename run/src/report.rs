@@ -127,6 +127,14 @@ pub fn summary_text(config: &RunConfig, result: &RunResult, out: Option<&Path>) 
         result.trajectory.outputs.len()
     );
     let _ = writeln!(text, "stepped  {}", result.trajectory.interface);
+    if !result.trajectory.left_alone.is_empty() {
+        let _ = writeln!(
+            text,
+            "not set, not recorded: {} (left at their start values: the harness sets and \
+             records numbers and Booleans only)",
+            result.trajectory.left_alone.join(", ")
+        );
+    }
     text.push_str(&inputs_text(result));
     text.push_str(&unmeasured_text(&config.stances));
     let summary = result.summary.to_string();
@@ -144,11 +152,14 @@ pub fn summary_text(config: &RunConfig, result: &RunResult, out: Option<&Path>) 
     text.push('\n');
     text.push_str(&messages_text(result));
     if let Some(out) = out {
-        let _ = writeln!(
-            text,
-            "\nThe same run with fmpy (which holds each input over a step instead of \
-             extrapolating it, so outputs computed from the inputs come one step late):"
-        );
+        let _ = match result.trajectory.interface.starts_with("Model Exchange") {
+            true => writeln!(text, "\nThe same run with fmpy:"),
+            false => writeln!(
+                text,
+                "\nThe same run with fmpy (which holds each input over a step instead of \
+                 extrapolating it, so outputs computed from the inputs come one step late):"
+            ),
+        };
         let _ = writeln!(text, "  {}", fmpy_command(config, result, out));
     }
     text

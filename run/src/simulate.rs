@@ -20,7 +20,7 @@ use super::inputs::{InputKind, InputSignal};
 use crate::importer::{enumeration_items, try_vec, warning_categories, FmuMessages};
 use crate::importer::{ErrorStatus, FmiError, FmiVersion, Fmu, Instance, ResolvedSetting, Setting};
 use indicatif::ProgressBar;
-use model_description::{Causality, ModelDescription, VariableKind};
+use model_description::{Causality, Fmi3Type, ModelDescription, VariableKind};
 use std::fmt;
 
 /// Runs with more steps than this show a progress bar (when asked to).
@@ -62,6 +62,9 @@ pub struct Trajectory {
     /// Model Exchange: the outputs just before and just after each event, which fmpy's
     /// result holds besides the grid points (`events.csv`); empty for Co-Simulation.
     pub events: Vec<EventRow>,
+    /// The String and Binary inputs and outputs, which the run neither sets nor records
+    /// (left at their start values, as fmpy leaves them): `name (Type input|output)`.
+    pub left_alone: Vec<String>,
 }
 
 /// The outputs at an event of a Model Exchange run.
@@ -417,6 +420,7 @@ pub(super) fn end_run(
         stopped: None,
         interface: String::new(),
         events: Vec::new(),
+        left_alone: readout.left_alone,
     })
 }
 
@@ -430,6 +434,13 @@ pub(super) fn fmi(action: fn() -> String, time: Option<f64>) -> impl FnOnce(FmiE
     }
 }
 
+/// The type of `v` as its FMU declares it: the 3.0 element (`Binary`, `Float32`), else
+/// the 2.0 one.
+pub(super) fn type_name(v: &model_description::ScalarVariable) -> &'static str {
+    v.fmi3_type
+        .map_or(v.kind.element_name(), |t| t.element_name())
+}
+
 /// The outputs and parameters to read, with the signals the outputs go to.
 pub(super) struct Readout {
     pub(super) outputs: Vec<Signal>,
@@ -438,6 +449,8 @@ pub(super) struct Readout {
     pub(super) row: Vec<f64>,
     pub(super) parameter_names: Vec<String>,
     parameter_reads: Reads,
+    /// See [`Trajectory::left_alone`].
+    left_alone: Vec<String>,
 }
 
 impl Readout {
@@ -447,8 +460,12 @@ impl Readout {
         let mut output_reads = Reads::default();
         let mut parameter_names = Vec::new();
         let mut parameter_reads = Reads::default();
+        let mut left_alone = Vec::new();
         for v in description.variables() {
             if matches!(v.kind, VariableKind::String(_)) {
+                if let Some(role @ ("input" | "output")) = v.causality.map(|c| c.as_str()) {
+                    left_alone.push(format!("{} ({} {role})", v.name, type_name(v)));
+                }
                 continue;
             }
             match v.causality {
@@ -477,6 +494,7 @@ impl Readout {
             output_reads,
             parameter_names,
             parameter_reads,
+            left_alone,
         })
     }
 
@@ -516,22 +534,29 @@ pub(super) struct Feeder<'a> {
     held: Held<'a>,
     /// The continuous inputs between two points (Model Exchange).
     between: Vec<f64>,
+    /// Per continuous input, whether it is a Float32 (empty when none is).
+    float32: Vec<bool>,
 }
 
 impl<'a> Feeder<'a> {
     pub(super) fn new(description: &ModelDescription, inputs: &'a Inputs) -> Feeder<'a> {
-        let interpolates = description
-            .co_simulation
-            .as_ref()
-            .and_then(|cs| cs.can_interpolate_inputs)
-            .unwrap_or(false);
+        let interpolates = super::model_exchange::interpolates_inputs(description);
         let vrs: Vec<u32> = inputs
             .signals
             .iter()
             .filter(|s| s.kind == InputKind::Continuous)
             .map(|s| s.vr)
             .collect();
+        let is_float32 = |vr: &u32| {
+            (description.variables().iter())
+                .any(|v| v.value_reference == *vr && v.fmi3_type == Some(Fmi3Type::Float32))
+        };
+        let mut float32: Vec<bool> = vrs.iter().map(is_float32).collect();
+        if !float32.contains(&true) {
+            float32.clear();
+        }
         Feeder {
+            float32,
             between: vec![0.0; vrs.len()],
             orders: vec![1; vrs.len()],
             vrs,
@@ -582,6 +607,11 @@ impl<'a> Feeder<'a> {
         let (values, slopes) = (self.feed.values(k), self.feed.slopes(k));
         for ((u, v), s) in self.between.iter_mut().zip(values).zip(slopes) {
             *u = v + s * (t - time[k]);
+        }
+        // the line between two Float32 values is the harness's own: the nearest Float32
+        // of it, as fmpy sets it (the points' values are the user's, checked to be ones)
+        for (u, _) in (self.between.iter_mut().zip(&self.float32)).filter(|(_, &f)| f) {
+            *u = f64::from(*u as f32);
         }
         instance
             .set_real(&self.vrs, &self.between)

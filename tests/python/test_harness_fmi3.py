@@ -2,10 +2,13 @@
 3.0 path against the 2.0 one and against fmpy.
 
 - Model Exchange: the 3.0 Achilles gives the 2.0 FMU's numbers (the same model, the same
-  CVODE calls) to 1e-12 of each output's range on the built-in OpenSim trial.
-- Co-Simulation: FMI 3.0 has no input derivatives, so a 3.0 run holds each input over the
-  step (as fmpy's 3.0 loop does) where the 2.0 run interpolates: the reference is fmpy's
-  simulate_fmu of the same 3.0 FMU with the settings the summary prints.
+  CVODE calls) to 1e-12 of each output's range on the built-in OpenSim trial; and so does
+  its default run, which is Model Exchange for a 3.0 FMU with continuous inputs, against
+  the 2.0 FMU's default (Co-Simulation with input derivatives).
+- Co-Simulation (`--interface co-simulation`): FMI 3.0 has no input derivatives, so a 3.0
+  run holds each input over the step (as fmpy's 3.0 loop does) where the 2.0 run
+  interpolates: the reference is fmpy's simulate_fmu of the same 3.0 FMU with the
+  settings the summary prints.
 - An SSP whose FMUs are the 3.0 archives co-simulates to the numbers of the 2.0 system
   with its inputs held (`--input-derivatives off`: 3.0 has none).
 """
@@ -51,6 +54,35 @@ def test_achilles_3_in_model_exchange_gives_the_2_0_numbers(harness, fmu_path, f
                 1e-12, "Achilles 3.0 vs 2.0, Model Exchange")
 
 
+def test_achilles_3_by_default_gives_the_2_0_default_run(harness, fmu_path, fmu3_path,
+                                                       tmp_path):
+    """`harness run --fmu` alone: the 2.0 FMU steps its Co-Simulation with input
+    derivatives, the 3.0 one (no input derivatives) its Model Exchange, and each summary
+    says which and why."""
+    two = run(harness, "run", "--fmu", fmu_path, "--out", str(tmp_path / "two"))
+    three = run(harness, "run", "--fmu", fmu3_path, "--out", str(tmp_path / "three"))
+    assert "stepped  Co-Simulation (the default when the FMU has it)" in two.stdout
+    assert ("stepped  Model Exchange (the default for continuous inputs: FMI 3.0 has no input "
+            "derivatives, so the FMU's Co-Simulation would hold each over the step; "
+            "--interface co-simulation to hold them)") in three.stdout, three.stdout
+    summary = (tmp_path / "three" / "summary.txt").read_text()
+    assert "Model Exchange (the default for continuous inputs" in summary
+    names, ours = read(tmp_path / "three" / "results.csv")
+    names2, theirs = read(tmp_path / "two" / "results.csv")
+    assert names == names2 and ours.shape == theirs.shape
+    for i, name in enumerate(names):
+        error = max_relative_error(ours[:, i], theirs[:, i])
+        if name.startswith(("muscle.", "mtu.")) and name != "muscle.activation":
+            # the muscle's states, integrated: CVODE at rtol 1e-5 against the 2.0 FMU's own
+            # solver (measured at most 4.9e-4, muscle.elongation; 0 against the 2.0 FMU's
+            # Model Exchange, the test above)
+            assert error <= 1e-3, f"{name}: {error:.2e} of its range"
+        else:
+            # the inverse dynamics, algebraic in the inputs (measured at most 2.0e-15,
+            # tendon.length; held over each step they were 0.22 of range off)
+            assert error <= 1e-9, f"{name}: {error:.2e} of its range"
+
+
 def fmpy_settings(summary):
     """The `fmpy simulate …` line of summary.txt as simulate_fmu's arguments."""
     line = next(l for l in summary.read_text().splitlines() if "fmpy simulate" in l)
@@ -71,8 +103,10 @@ def fmpy_settings(summary):
 def test_achilles_3_in_co_simulation_holds_inputs_as_fmpy_does(harness, fmu_path, fmu3_path,
                                                                tmp_path):
     out = tmp_path / "three"
-    result = run(harness, "run", "--fmu", fmu3_path, "--out", str(out))
-    assert "FMI 3.0: each input held over the step" in result.stdout
+    result = run(harness, "run", "--fmu", fmu3_path, "--out", str(out), "--interface",
+                 "co-simulation")
+    assert ("stepped  Co-Simulation (--interface): the FMU's own solver; each continuous input "
+            "held over the step (FMI 3.0 has no input derivatives;") in result.stdout
     options, start_values = fmpy_settings(out / "summary.txt")
     names, ours = read(out / "results.csv")
     theirs = simulate_fmu(fmu3_path, fmi_type="CoSimulation",

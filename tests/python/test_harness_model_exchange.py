@@ -18,7 +18,7 @@ import pytest
 from fmpy import simulate_fmu
 
 from conftest import max_relative_error, without_co_simulation
-from test_reference_fmus import CASES, reference_fmus, refused_in_fmi3  # noqa: F401 (the fixture)
+from test_reference_fmus import CASES, reference_fmus  # noqa: F401 (the fixture)
 
 
 def read(path):
@@ -64,8 +64,6 @@ def assert_same_as_fmpy(out, theirs, label):
 @pytest.mark.parametrize("model,stop,step", CASES)
 def test_reference_fmu_in_model_exchange_matches_fmpy(reference_fmus, harness, tmp_path,
                                                      model, stop, step):
-    if refused_in_fmi3(reference_fmus, harness, model, tmp_path):
-        return
     fmu = reference_fmus[model]
     result = run(harness, fmu, tmp_path, "--interface", "model-exchange",
                  "--stop-time", str(stop), "--step", str(step))
@@ -174,8 +172,6 @@ def test_a_discrete_input_that_changes_is_an_event_as_in_fmpy(reference_fmus, ha
     """Feedthrough in Model Exchange with an input CSV whose Int32 and Boolean inputs
     change at grid times: each change is an input event there (the outputs before it and
     after it recorded), as fmpy's simulate_fmu with the same input gives them."""
-    if refused_in_fmi3(reference_fmus, harness, "Feedthrough", tmp_path):
-        return
     fmu = reference_fmus["Feedthrough"]
     signals = tmp_path / "inputs.csv"
     signals.write_text("time,Int32_input,Boolean_input,Float64_continuous_input\n"

@@ -22,9 +22,8 @@ from test_reference_fmus import assert_same, build_reference_fmus, read_csv
 
 @pytest.fixture(scope="session")
 def reference_fmus():
-    """The Reference FMUs' FMI 2.0 build: the 3.0 Feedthrough has Binary variables, which
-    the harness refuses (test_reference_fmus.py asserts that refusal), and its continuous
-    input is the same Float64 in both versions."""
+    """The Reference FMUs' FMI 2.0 build: the continuous input these tests feed is the same
+    Float64 in both versions (test_feedthrough3.py runs the 3.0 Feedthrough's types)."""
     return build_reference_fmus(2)
 
 
@@ -61,7 +60,8 @@ def test_feedthrough_co_simulation_takes_a_jump_as_fmpy(reference_fmus, harness,
     (a row there), as fmpy does."""
     fmu = reference_fmus["Feedthrough"]
     path = feedthrough_csv(tmp_path / "in.csv", jump)
-    args = ["--input", str(path)] + (["--step", step] if step else [])
+    args = ["--input", str(path), "--interface", "co-simulation"] + (["--step", step] if step
+                                                                    else [])
     result = run(harness, fmu, tmp_path / "out", *args)
     assert f"jump     {path} lines" in result.stdout, result.stdout
     ours = read_csv(tmp_path / "out" / "results.csv")
@@ -101,7 +101,8 @@ def test_a_fixed_step_fmu_takes_the_values_at_each_steps_start(reference_fmus, h
     fmu = without_variable_steps(reference_fmus["Feedthrough"], tmp_path / "Feedthrough.fmu")
     path = write(tmp_path / "in.csv", "time,Float64_continuous_input",
                  [(0.0, 0.0), (0.25, 1.0), (0.25, 5.0), (1.0, 2.0)])
-    result = run(harness, fmu, tmp_path / "out", "--input", str(path), "--step", "0.1")
+    result = run(harness, fmu, tmp_path / "out", "--input", str(path), "--step", "0.1",
+                 "--interface", "co-simulation")
     assert "between communication points" in result.stdout, result.stdout
     ours = read_csv(tmp_path / "out" / "results.csv")
     theirs = simulate_fmu(str(fmu), fmi_type="CoSimulation", stop_time=1.0,

@@ -31,24 +31,6 @@ class ReferenceFmus(dict):
         self.version = version
 
 
-# FMI 3.0's Feedthrough has two Binary variables, which the harness does not run: it is
-# refused by name at open, never run without them.
-FEEDTHROUGH3_REFUSAL = ('Binary "Binary_input" (valueReference 31): '
-                        'FMI 3.0 Binary variables are not supported')
-
-
-def refused_in_fmi3(reference_fmus, harness, model, tmp_path):
-    """Whether `model` is FMI 3.0's Feedthrough, after asserting the harness refuses it."""
-    if reference_fmus.version != 3 or model != "Feedthrough":
-        return False
-    result = subprocess.run(
-        [harness, "run", "--fmu", reference_fmus[model], "--out", str(tmp_path / "refused")],
-        capture_output=True, text=True,
-    )
-    assert result.returncode == 1 and FEEDTHROUGH3_REFUSAL in result.stderr, result.stderr
-    return True
-
-
 def build_reference_fmus(version):
     """The five FMUs for FMI `version` (2 or 3), built once into <target>/reference-fmus
     (FMI 2.0) or <target>/reference-fmus-3 (skipped when there)."""
@@ -115,8 +97,6 @@ CASES = [
 
 @pytest.mark.parametrize("model,stop,step", CASES)
 def test_reference_fmu_matches_fmpy(reference_fmus, harness, tmp_path, model, stop, step):
-    if refused_in_fmi3(reference_fmus, harness, model, tmp_path):
-        return
     fmu = reference_fmus[model]
     ours, _ = run_harness(harness, fmu, tmp_path, "--stop-time", str(stop), "--step", str(step))
     theirs = simulate_fmu(fmu, fmi_type="CoSimulation", stop_time=stop, output_interval=step)
@@ -148,9 +128,8 @@ def test_default_experiment_is_the_default(reference_fmus, harness, tmp_path):
 
 def test_feedthrough_with_an_input_file(reference_fmus, harness, tmp_path):
     """Feedthrough driven by a CSV of its Real inputs, as fmpy does: the inputs at t_k
-    are set before the step from t_k, so the output at t_k+1 is the input at t_k."""
-    if refused_in_fmi3(reference_fmus, harness, "Feedthrough", tmp_path):
-        return
+    are set before the step from t_k, so the output at t_k+1 is the input at t_k (in
+    Co-Simulation, asked for: with continuous inputs the default is Model Exchange)."""
     path = tmp_path / "in.csv"
     t = np.linspace(0.0, 2.0, 21)
     with open(path, "w") as f:
@@ -158,7 +137,8 @@ def test_feedthrough_with_an_input_file(reference_fmus, harness, tmp_path):
         for ti in t:
             f.write(f"{float(ti)!r},{float(np.sin(3 * ti))!r},{float(ti >= 1.0)!r}\n")
     out = tmp_path / "out"
-    ours, _ = run_harness(harness, reference_fmus["Feedthrough"], out, "--input", str(path))
+    ours, _ = run_harness(harness, reference_fmus["Feedthrough"], out, "--input", str(path),
+                          "--interface", "co-simulation")
     signals = np.genfromtxt(path, delimiter=",", names=True)
     theirs = simulate_fmu(reference_fmus["Feedthrough"], fmi_type="CoSimulation", stop_time=2.0,
                           output_interval=0.1, input=signals)
@@ -170,8 +150,6 @@ def test_feedthrough_with_an_input_file(reference_fmus, harness, tmp_path):
 def test_no_input_and_no_stop_time_is_a_clear_error(reference_fmus, harness, tmp_path):
     """Feedthrough has a DefaultExperiment stopTime but no stepSize: ask for --step
     (never the default trial's 'grf.x: no such variable')."""
-    if refused_in_fmi3(reference_fmus, harness, "Feedthrough", tmp_path):
-        return
     result = subprocess.run(
         [harness, "run", "--fmu", reference_fmus["Feedthrough"], "--out", str(tmp_path)],
         capture_output=True, text=True,
@@ -183,12 +161,20 @@ def test_no_input_and_no_stop_time_is_a_clear_error(reference_fmus, harness, tmp
 @pytest.mark.parametrize("step", ["0.1", "0.25"])
 def test_feedthrough_with_its_integer_input_file(reference_fmus, harness, tmp_path, step):
     """Feedthrough_in.csv feeds Int32_input (the FMI 2.0 one of its columns), from
-    -2147483648 to 2147483647 at t = 1 s: an Integer input is held, as fmpy holds it."""
-    if refused_in_fmi3(reference_fmus, harness, "Feedthrough", tmp_path):
-        return
+    -2147483648 to 2147483647 at t = 1 s: an Integer input is held, as fmpy holds it. (For
+    FMI 3.0 it also feeds UInt32…UInt64 values beyond 32 bits, which the harness refuses by
+    name: it passes 32-bit integers; test_feedthrough3.py runs every 3.0 type.)"""
     from fmpy import read_csv as fmpy_read_csv
 
     path = SOURCE / "Feedthrough" / "Feedthrough_in.csv"
+    if reference_fmus.version == 3:
+        result = subprocess.run([harness, "run", "--fmu", reference_fmus["Feedthrough"], "--out",
+                                 str(tmp_path), "--input", str(path), "--step", step],
+                                capture_output=True, text=True)
+        assert result.returncode == 1
+        assert (f"{path} column UInt32_input: 4294967295 at t = 1 s is beyond the 32-bit "
+                "integers the harness passes") in result.stderr, result.stderr
+        return
     ours, _ = run_harness(harness, reference_fmus["Feedthrough"], tmp_path, "--input", str(path),
                           "--step", step)
     theirs = simulate_fmu(reference_fmus["Feedthrough"], fmi_type="CoSimulation", stop_time=1.0,
