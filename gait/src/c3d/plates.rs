@@ -95,7 +95,17 @@ impl ForcePlate {
     /// centre. `None` past the last sample.
     pub fn origin_wrench(&self, s: usize) -> Option<(Vector3<f64>, Vector3<f64>)> {
         let (force, moment) = (self.force.get(s)?, self.moment.get(s)?);
-        Some((*force, moment + self.centre().cross(force)))
+        Some(self.wrench_about_origin(*force, *moment))
+    }
+
+    /// The load `force`, `moment` (about the surface centre, lab axes) of this plate as
+    /// [`ForcePlate::origin_wrench`] gives it: the force and M_O = M_c + c × F.
+    pub fn wrench_about_origin(
+        &self,
+        force: Vector3<f64>,
+        moment: Vector3<f64>,
+    ) -> (Vector3<f64>, Vector3<f64>) {
+        (force, moment + self.centre().cross(&force))
     }
 }
 

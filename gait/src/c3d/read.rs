@@ -667,8 +667,10 @@ fn scale_points<const W: usize>(
     let (words, _) = bytes.as_chunks::<W>();
     for point in words.chunks_exact(4) {
         let fourth = decode(point[3]);
-        let fourth = if float { fourth.trunc() } else { fourth };
-        if fourth < 0.0 || fourth.is_nan() {
+        // a float truncated is negative from -1 down (the cast below truncates it); no
+        // `trunc()`: without SSE4.1 that is a libm call per point
+        let invalid = if float { fourth <= -1.0 } else { fourth < 0.0 };
+        if invalid || fourth.is_nan() {
             out.xyz.push([f64::NAN; 3]);
             out.residual.push(f64::NAN);
             out.cameras.push(0);

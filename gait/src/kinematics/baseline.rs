@@ -9,8 +9,10 @@
 //! [`MAX_BASELINE_N`] of zero (else the plate is kept as recorded, and the summary says so).
 //! The baseline is the mean force and moment over those windows' samples; subtracting it
 //! is exact for the plates whose force and moment are linear in their channels (types 2, 3
-//! and 4). The centre of pressure is recomputed from the corrected force and moment.
+//! and 4). The centre of pressure is recomputed from the corrected force and moment
+//! ([`PlateData::cop`]).
 
+use super::plate_data::PlateData;
 use crate::c3d::ForcePlate;
 use nalgebra::Vector3;
 use std::fmt;
@@ -65,17 +67,11 @@ impl fmt::Display for Baseline {
     }
 }
 
-/// `plates` with their baselines removed (see the module docs), in place (each plate's
-/// samples are about 400 KB: a copy costs more than the search), and what was removed;
-/// `rate_hz` is the analog rate, `cop_threshold_n` the force along the normal above which
-/// the CoP is defined.
-pub fn remove_baselines(
-    plates: &mut [ForcePlate],
-    rate_hz: f64,
-    cop_threshold_n: f64,
-) -> Vec<Baseline> {
+/// `plates` with their baselines removed (see the module docs; each sample corrected where
+/// it is read, [`PlateData`]), and what was removed; `rate_hz` is the analog rate.
+pub fn remove_baselines(plates: &mut [PlateData], rate_hz: f64) -> Vec<Baseline> {
     let mut found = Vec::with_capacity(plates.len());
-    for (i, plate) in plates.iter_mut().enumerate() {
+    for (i, data) in plates.iter_mut().enumerate() {
         let window = ((WINDOW_S * rate_hz).round() as usize).max(2);
         let mut baseline = Baseline {
             plate: i + 1,
@@ -83,6 +79,7 @@ pub fn remove_baselines(
             moment: Vector3::zeros(),
             unloaded_s: 0.0,
         };
+        let plate = data.plate();
         if let Some(windows) = unloaded_windows(plate, window) {
             let samples: Vec<usize> = windows
                 .iter()
@@ -99,7 +96,7 @@ pub fn remove_baselines(
                 .map(|&s| plate.moment[s])
                 .sum::<Vector3<f64>>()
                 / n;
-            subtract(plate, force, moment, cop_threshold_n);
+            data.remove_baseline(force, moment);
             baseline.force = Some(force);
             baseline.moment = moment;
             baseline.unloaded_s = n / rate_hz;
@@ -144,38 +141,4 @@ fn unloaded_windows(plate: &ForcePlate, window: usize) -> Option<Vec<usize>> {
     let covers = best.len() as f64 * WINDOW_S;
     (level.abs() <= MAX_BASELINE_N && covers >= MIN_UNLOADED_S)
         .then(|| best.iter().map(|&k| index[k]).collect())
-}
-
-/// Removes `force` and `moment` from every sample of `plate` and recomputes its CoP
-/// (on the surface, from the moment about the surface centre) and free moment.
-fn subtract(plate: &mut ForcePlate, force: Vector3<f64>, moment: Vector3<f64>, threshold: f64) {
-    for s in 0..plate.force.len() {
-        plate.force[s] -= force;
-        plate.moment[s] -= moment;
-        recompute_cop(plate, s, threshold);
-    }
-}
-
-/// Sample `s` of `plate`'s CoP (on the surface, from the moment about the surface centre)
-/// and free moment, from its force and moment.
-pub(super) fn recompute_cop(plate: &mut ForcePlate, s: usize, threshold: f64) {
-    let centre = plate.centre();
-    let r = plate.rotation;
-    // plate frame: f, m about the centre; CoP p on the surface, free moment t
-    let (f, m) = (
-        r.transpose() * plate.force[s],
-        r.transpose() * plate.moment[s],
-    );
-    let (cop, free) = if f.z.abs() > threshold {
-        let p = crate::c3d::plates::surface_cop(&f, &m);
-        (r * p + centre, r * (m + f.cross(&p)))
-    } else {
-        (Vector3::repeat(f64::NAN), Vector3::repeat(f64::NAN))
-    };
-    if let Some(c) = plate.cop.get_mut(s) {
-        *c = cop;
-    }
-    if let Some(t) = plate.free_moment.get_mut(s) {
-        *t = free;
-    }
 }

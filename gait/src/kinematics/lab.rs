@@ -28,7 +28,7 @@
 //!    (EVENT:CONTEXTS `Left`/`Right`) when the file has them, else the slower of heel and toe
 //!    moving at most [`LabOptions::stance_speed_m_s`] horizontally.
 //! 5. **Ground reaction per foot**: the force and the sagittal moment about the lab origin
-//!    ([`ForcePlate::origin_wrench`]) of the plates given to that foot, summed per analog
+//!    ([`ForcePlate::origin_wrench`](crate::c3d::ForcePlate::origin_wrench)) of the plates given to that foot, summed per analog
 //!    sample, taken at each 3-D frame's first analog sample; CoP on the plate surface: x = (M_O + y_s·F_x)/F_y with y_s the
 //!    surface height; `grf.torque` = 0 (the plates' free moment is about the vertical, so its
 //!    sagittal component is zero). Below the threshold the foot is unloaded (all zero).
@@ -42,6 +42,7 @@
 
 use super::baseline::{remove_baselines, Baseline};
 use super::bounds::{impossible_frames, refuse_stances as refuse_impossible, Impossible};
+use super::plate_data::PlateData;
 use super::plate_gaps::{bridge_plate_gaps, refuse_stances as refuse_missing_plates, PlateGap};
 use super::profile::{FootMarkers, MarkerProfile, Side};
 pub use super::stances::Stance;
@@ -50,7 +51,7 @@ use super::{
     foot_kinematics_from_markers, FilledGap, Filter, FmuInputTable, GroundReactionSeries, Marker,
     MarkerOptions, Vector2,
 };
-use crate::c3d::{C3d, ForcePlate};
+use crate::c3d::C3d;
 use nalgebra::Vector3;
 use std::borrow::Cow;
 use std::fmt;
@@ -322,7 +323,7 @@ pub fn lab_trial(
         options.markers.max_gap_s,
         options.threshold_n,
     );
-    let baselines = remove_baselines(&mut plate_data, c3d.analogs.rate_hz, options.threshold_n);
+    let baselines = remove_baselines(&mut plate_data, c3d.analogs.rate_hz);
     let plane = sagittal_plane(c3d, &plate_data, &tracks, &time)?;
     let scene = Scene {
         c3d,
@@ -439,11 +440,11 @@ impl Scene<'_> {
     }
 
     /// Every loaded run of every plate with the foot standing on it, in time order.
-    fn plate_loads(&self, plate_data: &[ForcePlate], in_stance: &[Vec<bool>]) -> Vec<PlateLoad> {
+    fn plate_loads(&self, plate_data: &[PlateData], in_stance: &[Vec<bool>]) -> Vec<PlateLoad> {
         let (c3d, options) = (self.c3d, self.options);
         let mut plates = Vec::new();
         for (p, plate) in plate_data.iter().enumerate() {
-            for (first, last) in loaded_runs(&plate.force, &self.plane.up, options.threshold_n) {
+            for (first, last) in loaded_runs(plate, &self.plane.up, options.threshold_n) {
                 let (side, skipped) = self.carrier(plate, (first, last), in_stance);
                 plates.push(PlateLoad {
                     plate: p + 1,
@@ -464,7 +465,7 @@ impl Scene<'_> {
     /// in stance within reach of its CoP for enough frames; else why none is.
     fn carrier(
         &self,
-        plate: &ForcePlate,
+        plate: &PlateData,
         (first, last): (usize, usize),
         in_stance: &[Vec<bool>],
     ) -> (Option<Side>, Option<String>) {
@@ -475,7 +476,7 @@ impl Scene<'_> {
             let frames_on = (0..self.time.len())
                 .filter(|&f| (first..=last).contains(&sample_of(f)) && in_stance[t][f])
                 .filter(|&f| {
-                    let cop = plate.cop.get(sample_of(f)).copied().unwrap_or_default();
+                    let cop = plate.cop(sample_of(f)).unwrap_or_default();
                     let cop = cop * self.scale;
                     cop.iter().all(|v| v.is_finite())
                         && horizontal_distance(cop, track.heel[f], track.toe[f], &self.plane.up)
@@ -569,7 +570,7 @@ impl Scene<'_> {
     /// Per foot: the frames it runs over, its ground reaction and kinematics.
     fn feet(
         &self,
-        plate_data: &[ForcePlate],
+        plate_data: &[PlateData],
         plates: &[PlateLoad],
         stances: &mut [Stance],
         notes: &mut Vec<String>,
@@ -632,13 +633,13 @@ fn foot_tracks(c3d: &C3d, side: Side, m: &FootMarkers, scale: f64) -> Result<Foo
 /// The sagittal plane of the module docs (step 2).
 fn sagittal_plane(
     c3d: &C3d,
-    plate_data: &[ForcePlate],
+    plate_data: &[PlateData],
     tracks: &[FootTracks],
     time: &[f64],
 ) -> Result<SagittalPlane, String> {
     let total: Vector3<f64> = plate_data
         .iter()
-        .flat_map(|p| p.force.iter())
+        .flat_map(|p| p.forces())
         .filter(|f| f.iter().all(|v| v.is_finite()))
         .sum();
     let up = if total.norm() > 0.0 {
@@ -775,11 +776,11 @@ fn slow(
         .collect()
 }
 
-/// The runs of samples where the force along `up` exceeds `threshold` (first, last).
-fn loaded_runs(force: &[Vector3<f64>], up: &Vector3<f64>, threshold: f64) -> Vec<(usize, usize)> {
+/// The runs of samples where `plate`'s force along `up` exceeds `threshold` (first, last).
+fn loaded_runs(plate: &PlateData, up: &Vector3<f64>, threshold: f64) -> Vec<(usize, usize)> {
     let mut runs = Vec::new();
     let mut start = None;
-    for (i, f) in force.iter().enumerate() {
+    for (i, f) in plate.forces().enumerate() {
         let loaded = f.dot(up) > threshold;
         match (loaded, start) {
             (true, None) => start = Some(i),
@@ -791,7 +792,7 @@ fn loaded_runs(force: &[Vector3<f64>], up: &Vector3<f64>, threshold: f64) -> Vec
         }
     }
     if let Some(s) = start {
-        runs.push((s, force.len() - 1));
+        runs.push((s, plate.samples() - 1));
     }
     runs
 }
@@ -819,7 +820,7 @@ fn horizontal_distance(
 #[allow(clippy::too_many_arguments)]
 fn ground_reaction(
     c3d: &C3d,
-    plate_data: &[ForcePlate],
+    plate_data: &[PlateData],
     side: Side,
     plates: &[PlateLoad],
     plane: &SagittalPlane,
@@ -833,7 +834,7 @@ fn ground_reaction(
     let (mut fx, mut fy, mut mo, mut height) =
         (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     // the plates as recorded, or low-passed: those this foot stands on
-    let mut sources: Vec<Cow<ForcePlate>> = plate_data.iter().map(Cow::Borrowed).collect();
+    let mut sources: Vec<Cow<PlateData>> = plate_data.iter().map(Cow::Borrowed).collect();
     if let Filter::Butterworth { cutoff_hz } = options.plate_filter {
         for load in plates.iter().filter(|l| l.side == Some(side)) {
             if let Cow::Borrowed(plate) = sources[load.plate - 1] {
@@ -844,7 +845,7 @@ fn ground_reaction(
     }
     for load in plates.iter().filter(|l| l.side == Some(side)) {
         let plate = &sources[load.plate - 1];
-        let centre = plate.centre() * scale;
+        let centre = plate.plate().centre() * scale;
         for (f, t) in time.iter().enumerate() {
             let s = f * per_frame;
             if !(load.first_sample..=load.last_sample).contains(&s) {
@@ -880,14 +881,15 @@ fn ground_reaction(
 }
 
 /// Plate `number` (1-based) with its force and moment low-passed at the analog rate
-/// (zero-lag Butterworth at `cutoff_hz`, each component over the whole recording).
+/// (zero-lag Butterworth at `cutoff_hz`, each component over the whole recording), its
+/// baseline removed first; it keeps no CoP or free moment ([`ground_reaction`] takes the
+/// wrench only).
 fn low_passed(
     c3d: &C3d,
-    plate: &ForcePlate,
+    data: &PlateData,
     number: usize,
     cutoff_hz: f64,
-) -> Result<ForcePlate, String> {
-    let mut plate = plate.clone();
+) -> Result<PlateData<'static>, String> {
     let rate = c3d.analogs.rate_hz;
     let error = |what: &str, e: crate::signal::SignalError| {
         format!(
@@ -896,7 +898,10 @@ fn low_passed(
             c3d.source.display()
         )
     };
-    for (what, series) in [("force", &mut plate.force), ("moment", &mut plate.moment)] {
+    let samples = data.samples();
+    let mut force: Vec<Vector3<f64>> = (0..samples).filter_map(|s| data.force(s)).collect();
+    let mut moment: Vec<Vector3<f64>> = (0..samples).filter_map(|s| data.moment(s)).collect();
+    for (what, series) in [("force", &mut force), ("moment", &mut moment)] {
         for axis in 0..3 {
             let values: Vec<f64> = series.iter().map(|v| v[axis]).collect();
             let smooth = crate::signal::butterworth_lowpass(&values, rate, cutoff_hz)
@@ -906,7 +911,7 @@ fn low_passed(
             }
         }
     }
-    Ok(plate)
+    Ok(data.with_load(force, moment))
 }
 
 /// The stance (strike, off) of `side` with the plates under it, or why it has none.

@@ -36,6 +36,7 @@ mod error;
 pub mod lab;
 mod markers;
 mod plate;
+pub mod plate_data;
 pub mod plate_gaps;
 mod pose;
 pub mod profile;

@@ -7,10 +7,11 @@
 //! stays missing, and every stance it overlaps is not measured, named with the plate and
 //! the times: whether that plate carried the foot then is unknown.
 
-use super::baseline::recompute_cop;
+use super::plate_data::{cop_and_free_moment, PlateData};
 use super::stances::Stance;
 use crate::c3d::ForcePlate;
 use crate::signal::fill_gaps;
+use std::borrow::Cow;
 use std::fmt;
 
 /// A run of a plate's analog samples with no finite force or moment.
@@ -60,19 +61,23 @@ impl fmt::Display for PlateGap {
     }
 }
 
-/// `plates` with their short gaps bridged (see the module docs) and every gap found;
-/// `time` is the analog samples' times, `threshold` the force along the normal above which
-/// the CoP of a bridged sample is defined.
-pub fn bridge_plate_gaps(
-    plates: &[ForcePlate],
+/// `plates` with their short gaps bridged (see the module docs; a plate is copied only to
+/// bridge one) and every gap found; `time` is the analog samples' times, `threshold` the
+/// force along the normal above which the CoP of a bridged sample is defined.
+pub fn bridge_plate_gaps<'a>(
+    plates: &'a [ForcePlate],
     time: &[f64],
     max_gap_s: f64,
     threshold: f64,
-) -> (Vec<ForcePlate>, Vec<PlateGap>) {
+) -> (Vec<PlateData<'a>>, Vec<PlateGap>) {
     let limit = max_gap_s * (1.0 + 1e-9) + 1e-12;
-    let mut out = plates.to_vec();
+    let mut out: Vec<PlateData> = plates
+        .iter()
+        .map(|p| PlateData::new(Cow::Borrowed(p), threshold))
+        .collect();
     let mut gaps = Vec::new();
-    for (p, plate) in out.iter_mut().enumerate() {
+    for (p, data) in out.iter_mut().enumerate() {
+        let plate = data.plate();
         let n = plate.force.len().min(plate.moment.len()).min(time.len());
         let valid = |plate: &ForcePlate, s: usize| {
             plate.force[s]
@@ -82,17 +87,17 @@ pub fn bridge_plate_gaps(
         };
         let mut s = 0;
         while s < n {
-            if valid(plate, s) {
+            if valid(data.plate(), s) {
                 s += 1;
                 continue;
             }
             let first = s;
-            while s < n && !valid(plate, s) {
+            while s < n && !valid(data.plate(), s) {
                 s += 1;
             }
             let last = s - 1;
             let inside = first > 0 && last + 1 < n && time[last + 1] - time[first - 1] <= limit;
-            let bridged = inside && bridge(plate, time, (first, last), max_gap_s, threshold);
+            let bridged = inside && bridge(data, time, (first, last), max_gap_s, threshold);
             gaps.push(PlateGap {
                 plate: p + 1,
                 first,
@@ -107,11 +112,11 @@ pub fn bridge_plate_gaps(
     (out, gaps)
 }
 
-/// Bridges samples `first..=last` of `plate`, each force and moment component through
-/// [`fill_gaps`] on the two samples either side; false (the plate unchanged) when one
-/// cannot be (a neighbour is itself missing).
+/// Bridges samples `first..=last` of `data`'s plate, each force and moment component
+/// through [`fill_gaps`] on the two samples either side; false (the plate unchanged, and
+/// not copied) when one cannot be (a neighbour is itself missing).
 fn bridge(
-    plate: &mut ForcePlate,
+    data: &mut PlateData,
     time: &[f64],
     (first, last): (usize, usize),
     max_gap_s: f64,
@@ -120,7 +125,7 @@ fn bridge(
     let (lo, hi) = (first.saturating_sub(2), (last + 2).min(time.len() - 1));
     let t = &time[lo..=hi];
     let mut filled = Vec::with_capacity(6);
-    for series in [&plate.force, &plate.moment] {
+    for series in [&data.plate().force, &data.plate().moment] {
         for axis in 0..3 {
             let x: Vec<f64> = series[lo..=hi].iter().map(|v| v[axis]).collect();
             match fill_gaps(t, &x, max_gap_s) {
@@ -129,6 +134,7 @@ fn bridge(
             }
         }
     }
+    let plate = data.plate_mut();
     for (k, values) in filled.iter().enumerate() {
         let series = if k < 3 {
             &mut plate.force
@@ -140,7 +146,13 @@ fn bridge(
         }
     }
     for s in first..=last {
-        recompute_cop(plate, s, threshold);
+        let (cop, free) = cop_and_free_moment(plate, plate.force[s], plate.moment[s], threshold);
+        if let Some(c) = plate.cop.get_mut(s) {
+            *c = cop;
+        }
+        if let Some(t) = plate.free_moment.get_mut(s) {
+            *t = free;
+        }
     }
     true
 }

@@ -79,13 +79,22 @@ fn checked_step(a: f64, b: f64) -> f64 {
     }
 }
 
-/// Weights w such that f^(order)(centre) ≈ Σ w\[j\]·f(nodes\[j\]) (Fornberg 1988).
-fn weights(centre: f64, nodes: &[f64], order: usize) -> Vec<f64> {
+/// The most nodes and the highest order [`weights`] takes: the stencils above.
+const MAX_NODES: usize = 4;
+const MAX_ORDER: usize = 2;
+
+/// Weights w such that f^(order)(centre) ≈ Σ w\[j\]·f(nodes\[j\]) (Fornberg 1988), one per
+/// node (the rest 0), on the stack: this runs at every sample of every marker. NaN for
+/// more nodes or a higher order than the stencils above use.
+fn weights(centre: f64, nodes: &[f64], order: usize) -> [f64; MAX_NODES] {
     let n = nodes.len();
+    if n > MAX_NODES || order > MAX_ORDER {
+        return [f64::NAN; MAX_NODES];
+    }
     // c[j][k]: weight of node j for the k-th derivative.
-    let mut c = vec![vec![0.0; order + 1]; n];
+    let mut c = [[0.0; MAX_ORDER + 1]; MAX_NODES];
     if n == 0 {
-        return Vec::new();
+        return [0.0; MAX_NODES];
     }
     c[0][0] = 1.0;
     let mut c1 = 1.0;
@@ -111,7 +120,7 @@ fn weights(centre: f64, nodes: &[f64], order: usize) -> Vec<f64> {
         }
         c1 = c2;
     }
-    c.into_iter().map(|row| row[order]).collect()
+    c.map(|row| row[order])
 }
 
 #[cfg(test)]
@@ -120,13 +129,17 @@ mod tests {
 
     #[test]
     fn fornberg_weights_match_the_textbook_stencils() {
+        // one weight per node, the fourth 0 for three nodes
         let central = weights(0.0, &[-1.0, 0.0, 1.0], 1);
-        assert_eq!(central, vec![-0.5, 0.0, 0.5]);
+        assert_eq!(central, [-0.5, 0.0, 0.5, 0.0]);
         let one_sided = weights(0.0, &[0.0, 1.0, 2.0], 1);
-        assert_eq!(one_sided, vec![-1.5, 2.0, -0.5]);
+        assert_eq!(one_sided, [-1.5, 2.0, -0.5, 0.0]);
         let second = weights(0.0, &[-1.0, 0.0, 1.0], 2);
-        assert_eq!(second, vec![1.0, -2.0, 1.0]);
+        assert_eq!(second, [1.0, -2.0, 1.0, 0.0]);
         let four = weights(0.0, &[0.0, 1.0, 2.0, 3.0], 2);
-        assert_eq!(four, vec![2.0, -5.0, 4.0, -1.0]);
+        assert_eq!(four, [2.0, -5.0, 4.0, -1.0]);
+        // beyond the stencils the derivatives use: NaN, not an index out of bounds
+        assert!(weights(0.0, &[0.0, 1.0, 2.0, 3.0, 4.0], 1)[0].is_nan());
+        assert!(weights(0.0, &[0.0, 1.0, 2.0], 3)[0].is_nan());
     }
 }
