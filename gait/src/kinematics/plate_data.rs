@@ -134,3 +134,102 @@ pub(super) fn cop_and_free_moment(
         (Vector3::repeat(f64::NAN), Vector3::repeat(f64::NAN))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::c3d::PlateType;
+    use nalgebra::Matrix3;
+
+    /// A level plate (z up) centred at `centre` holding the recorded `samples` (force,
+    /// moment about the centre), its CoP and free moment as the reader gives them.
+    fn plate(centre: Vector3<f64>, samples: &[(Vector3<f64>, Vector3<f64>)]) -> ForcePlate {
+        let (a, b) = (Vector3::new(200.0, 0.0, 0.0), Vector3::new(0.0, 300.0, 0.0));
+        let mut plate = ForcePlate {
+            kind: PlateType::Type2,
+            channels: (0..6).collect(),
+            corners: [
+                centre + a + b,
+                centre - a + b,
+                centre - a - b,
+                centre + a - b,
+            ],
+            origin: Vector3::zeros(),
+            rotation: Matrix3::identity(),
+            force: samples.iter().map(|s| s.0).collect(),
+            moment: samples.iter().map(|s| s.1).collect(),
+            cop: Vec::new(),
+            free_moment: Vec::new(),
+        };
+        for &(f, m) in samples {
+            let (cop, free) = cop_and_free_moment(&plate, f, m, 20.0);
+            plate.cop.push(cop);
+            plate.free_moment.push(free);
+        }
+        plate
+    }
+
+    /// A baseline removed where the samples are read: the force, the moment, the CoP and the
+    /// origin wrench are the closed forms of the load without the offset (r × F + T about the
+    /// centre, the CoP at the point of application), the CoP NaN on an unloaded sample, and
+    /// the file's plate is neither copied nor changed.
+    #[test]
+    fn a_baseline_is_removed_where_the_samples_are_read() {
+        let centre = Vector3::new(100.0, 200.0, 0.0);
+        let (force, point, free) = (
+            Vector3::new(10.0, -20.0, 700.0),
+            Vector3::new(150.0, 180.0, 0.0),
+            Vector3::new(0.0, 0.0, 300.0),
+        );
+        let moment = (point - centre).cross(&force) + free;
+        let (offset_f, offset_m) = (
+            Vector3::new(3.0, -2.0, 15.0),
+            Vector3::new(40.0, -25.0, 60.0),
+        );
+        let recorded = plate(
+            centre,
+            &[(force + offset_f, moment + offset_m), (offset_f, offset_m)],
+        );
+        let mut data = PlateData::new(Cow::Borrowed(&recorded), 20.0);
+        data.remove_baseline(offset_f, offset_m);
+        let close = |what: &str, got: Vector3<f64>, want: Vector3<f64>| {
+            assert!(
+                (got - want).amax() < 1e-9 * want.amax().max(1.0),
+                "{what}: {got} ≠ {want}"
+            );
+        };
+        close("force", data.force(0).unwrap(), force);
+        close("moment", data.moment(0).unwrap(), moment);
+        close("CoP", data.cop(0).unwrap(), point);
+        let (f, m_o) = data.origin_wrench(0).unwrap();
+        close("origin force", f, force);
+        close("origin moment", m_o, point.cross(&force) + free);
+        assert!(data.cop(1).unwrap().iter().all(|v| v.is_nan()));
+        assert_eq!(data.force(1), Some(Vector3::zeros()));
+        assert_eq!(data.force(2), None);
+        assert_eq!(data.forces().count(), 2);
+        // the recorded CoP (with the offset) is the file's, untouched, and nothing was copied
+        assert!(matches!(data.plate, Cow::Borrowed(_)));
+        assert!((recorded.cop[0] - point).amax() > 1.0);
+    }
+
+    /// Only a plate whose gap is bridged is copied: the others stay the file's.
+    #[test]
+    fn only_a_bridged_plate_is_copied() {
+        let sample = (Vector3::new(0.0, 0.0, 700.0), Vector3::new(10.0, 20.0, 0.0));
+        let mut samples = vec![sample; 12];
+        let whole = plate(Vector3::zeros(), &samples);
+        samples[6].0.z = f64::NAN;
+        let gap = plate(Vector3::zeros(), &samples);
+        let time: Vec<f64> = (0..12).map(|s| s as f64 * 0.001).collect();
+        let plates = [whole, gap];
+        let (data, gaps) = super::super::plate_gaps::bridge_plate_gaps(&plates, &time, 0.1, 20.0);
+        assert_eq!(gaps.len(), 1);
+        assert!(gaps[0].bridged && gaps[0].plate == 2);
+        assert!(matches!(data[0].plate, Cow::Borrowed(_)));
+        assert!(matches!(data[1].plate, Cow::Owned(_)));
+        let bridged = data[1].force(6).unwrap();
+        assert!((bridged - sample.0).amax() < 1e-9, "{bridged}");
+        assert!(plates[1].force[6].z.is_nan());
+    }
+}
