@@ -1052,8 +1052,10 @@ fn write_zip(out: &Path, entries: &[(String, &[u8], u32)]) -> Result<(), String>
     for (name, data, mode) in entries {
         // The library is stored, not deflated: every importer unpacks it on each
         // load, and inflating it was nearly half of a short `harness run`; the
-        // .fmu grows from about 250 KB to 600 KB.
-        let method = if name.starts_with("binaries/") {
+        // .fmu grows from about 250 KB to 600 KB. An SSP's FMUs are stored too: they
+        // are zips already (their libraries stored), and inflating them was a fifth of
+        // `harness cosim`'s instructions.
+        let method = if name.starts_with("binaries/") || name.ends_with(".fmu") {
             zip::CompressionMethod::Stored
         } else {
             zip::CompressionMethod::Deflated

@@ -257,6 +257,16 @@ mod tests {
         assert_eq!(content(SSD), SYSTEM);
         assert_eq!(content("resources/Achilles.fmu"), "achilles bytes");
         assert_eq!(content("resources/AnkleSegment.fmu"), "segment bytes");
+        // The FMUs, zips already, are stored (an importer reads them without inflating);
+        // the text files deflated.
+        for (name, method) in [
+            (SSD, zip::CompressionMethod::Deflated),
+            ("resources/parameters.ssv", zip::CompressionMethod::Deflated),
+            ("resources/Achilles.fmu", zip::CompressionMethod::Stored),
+            ("resources/AnkleSegment.fmu", zip::CompressionMethod::Stored),
+        ] {
+            assert_eq!(zip.by_name(name).unwrap().compression(), method, "{name}");
+        }
         std::fs::remove_dir_all(root).unwrap();
     }
 

@@ -166,7 +166,8 @@ pub fn unzip_archive(
 
 /// [`unzip_archive`] of an SSP, each `.fmu` entry (a component's FMU) unzipped in place: a
 /// folder of the entry's name holding the FMU's files, checked as [`Fmu::open`] checks a
-/// `.fmu`, so that opening it unzips nothing again. An entry that does not unzip so is
+/// `.fmu` (and, as it does, without the files nothing loads here: [`loaded_here`]), so
+/// that opening it unzips nothing again. An entry that does not unzip so is
 /// written as the file it is, for [`Fmu::open`] to refuse by name.
 ///
 /// [`Fmu::open`]: crate::Fmu::open
@@ -545,8 +546,10 @@ fn unzip_fmu(
         entry: String::new(),
         source,
     })?;
+    // As `Fmu::open` unzips a `.fmu`: what nothing loads here is checked, not written.
     let to = Target {
         root: folder,
+        loaded_only: true,
         ..Target::every_entry(false)
     };
     plan.iter()
@@ -716,6 +719,59 @@ mod tests {
             fs::read(plain.path().join("resources/A.fmu")).expect("a file"),
             good
         );
+    }
+
+    /// An SSP's FMU unzipped in place holds what `Fmu::open` would write of it: not
+    /// `documentation/` nor other platforms' `binaries/`, whose entries are still checked
+    /// (one outside the FMU under `documentation/` leaves the FMU a file, to be refused).
+    #[test]
+    fn an_ssps_fmus_are_unzipped_without_what_nothing_loads_here() {
+        let foreign = if crate::PLATFORM == "win64" {
+            "linux64"
+        } else {
+            "win64"
+        };
+        let here = format!("binaries/{}/a.so", crate::PLATFORM);
+        let there = format!("binaries/{foreign}/a.dll");
+        let fmu = zipped(&[
+            ("modelDescription.xml", &b"<fmiModelDescription/>"[..]),
+            (&here, &b"\x7fELF"[..]),
+            (&there, &b"MZ"[..]),
+            ("binaries/x86_64-windows/a.dll", &b"MZ"[..]),
+            ("documentation/index.html", &b"<html/>"[..]),
+            ("resources/table.txt", &b"1 2"[..]),
+        ]);
+        let escaping = zipped(&[
+            ("modelDescription.xml", &b"<x/>"[..]),
+            ("documentation/../../x", &b"x"[..]),
+        ]);
+        let ssp = zipped(&[
+            ("SystemStructure.ssd", &b"<ssd/>"[..]),
+            ("resources/A.fmu", &fmu[..]),
+            ("resources/B.fmu", &escaping[..]),
+        ]);
+        let dir = tempfile::tempdir().expect("temp dir");
+        let path = dir.path().join("s.ssp");
+        fs::write(&path, ssp).expect("the ssp");
+        let limits = UnzipLimits {
+            temp_root: Some(dir.path().to_path_buf()),
+            ..UnzipLimits::default()
+        };
+        let unzipped = unzip_system(&path, &limits, None).expect("unzipped");
+        let a = unzipped.path().join("resources/A.fmu");
+        assert_eq!(
+            fs::read(a.join(&here)).expect("this platform's"),
+            b"\x7fELF"
+        );
+        assert_eq!(
+            fs::read(a.join("resources/table.txt")).expect("resources"),
+            b"1 2"
+        );
+        for absent in [&there, "binaries/x86_64-windows", "documentation"] {
+            assert!(!a.join(absent).exists(), "{absent} was written");
+        }
+        let b = unzipped.path().join("resources/B.fmu");
+        assert_eq!(fs::read(b).expect("a file"), escaping);
     }
 
     #[test]
