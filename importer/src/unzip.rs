@@ -166,7 +166,7 @@ pub fn unzip_archive(
 
 /// [`unzip_archive`] of an SSP, each `.fmu` entry (a component's FMU) unzipped in place: a
 /// folder of the entry's name holding the FMU's files, checked as [`Fmu::open`] checks a
-/// `.fmu` (and, as it does, without the files nothing loads here: [`loaded_here`]), so
+/// `.fmu` (and, as it does, without the files nothing loads here: `loaded_here`), so
 /// that opening it unzips nothing again. An entry that does not unzip so is
 /// written as the file it is, for [`Fmu::open`] to refuse by name.
 ///

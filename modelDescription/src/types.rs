@@ -1025,6 +1025,13 @@ impl SimpleTypeKind {
 }
 
 impl ScalarVariable {
+    /// The name of its type element as its own version spells it (`Float32`, `Int8` for a
+    /// 3.0 variable; `Real`, `Integer` for a 2.0 one).
+    pub fn type_name(&self) -> &'static str {
+        self.fmi3_type
+            .map_or(self.kind.element_name(), |t| t.element_name())
+    }
+
     /// The causality, with the standard's default `local` when the attribute is absent.
     pub fn effective_causality(&self) -> Causality {
         self.causality.unwrap_or_default()

@@ -1116,7 +1116,7 @@ fn input_reference<'a>(
             (Causality::Input, _) => format!(
                 "is a {} input, which the harness cannot feed from a recording (it is left \
                  at its start value)",
-                super::simulate::type_name(v)
+                v.type_name()
             ),
             (Causality::Parameter, _) => {
                 "is a parameter, not an input: give it with --set name=value".to_owned()
@@ -1186,7 +1186,7 @@ fn refuse_unfeedable(fmu: &Fmu, recording: &Recording, column: &str) -> Result<(
                 message: format!(
                     "is a {} input, which the harness cannot feed from a recording (it is \
                      left at its start value); drop or rename the column",
-                    super::simulate::type_name(v)
+                    v.type_name()
                 ),
                 close: Vec::new(),
             })
@@ -1280,4 +1280,12 @@ fn no_input_fed(fmu: &Fmu, recordings: &[Recording]) -> RunError {
         files.join(", "),
         names.join(", ")
     ))
+}
+
+/// The `<CoSimulation>` of `description` takes input derivatives (`canInterpolateInputs`;
+/// never for a description read from FMI 3.0, which has none).
+pub(crate) fn interpolates_inputs(description: &model_description::ModelDescription) -> bool {
+    (description.co_simulation.as_ref())
+        .and_then(|cs| cs.can_interpolate_inputs)
+        .unwrap_or(false)
 }

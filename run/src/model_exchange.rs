@@ -11,7 +11,6 @@ use super::simulate::{
 };
 use crate::importer::model_exchange::{self, Failure, Master, Point, Tolerances};
 use crate::importer::{Fmu, FmuMessages, Instance, Setting};
-use model_description::ModelDescription;
 
 /// Which of the FMU's interfaces a run steps.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -37,7 +36,7 @@ impl Interface {
     /// The interface asked for, checked against `fmu`; without one, Co-Simulation when
     /// the FMU has it, unless the FMU also has Model Exchange and `continuous_inputs` (the
     /// run interpolates inputs between the points) would be held over each Co-Simulation
-    /// step ([`held_inputs`]): then Model Exchange, whose integrator sees them as
+    /// step (`held_inputs`): then Model Exchange, whose integrator sees them as
     /// interpolated. Without `<CoSimulation>`, Model Exchange. Also says why, for the
     /// summary.
     pub fn choose(
@@ -84,19 +83,11 @@ impl Interface {
 pub(crate) fn held_inputs(fmu: &Fmu) -> Option<&'static str> {
     if fmu.fmi_version() == crate::importer::FmiVersion::V3 {
         Some("FMI 3.0 has no input derivatives")
-    } else if !interpolates_inputs(fmu.description()) {
+    } else if !super::inputs::interpolates_inputs(fmu.description()) {
         Some("its canInterpolateInputs is not true")
     } else {
         None
     }
-}
-
-/// The `<CoSimulation>` of `description` takes input derivatives (`canInterpolateInputs`;
-/// never for a description read from FMI 3.0, which has none).
-pub(crate) fn interpolates_inputs(description: &ModelDescription) -> bool {
-    (description.co_simulation.as_ref())
-        .and_then(|cs| cs.can_interpolate_inputs)
-        .unwrap_or(false)
 }
 
 /// The harness as the importer's [`Master`]: inputs from the feeder, outputs into the

@@ -434,13 +434,6 @@ pub(super) fn fmi(action: fn() -> String, time: Option<f64>) -> impl FnOnce(FmiE
     }
 }
 
-/// The type of `v` as its FMU declares it: the 3.0 element (`Binary`, `Float32`), else
-/// the 2.0 one.
-pub(super) fn type_name(v: &model_description::ScalarVariable) -> &'static str {
-    v.fmi3_type
-        .map_or(v.kind.element_name(), |t| t.element_name())
-}
-
 /// The outputs and parameters to read, with the signals the outputs go to.
 pub(super) struct Readout {
     pub(super) outputs: Vec<Signal>,
@@ -464,7 +457,7 @@ impl Readout {
         for v in description.variables() {
             if matches!(v.kind, VariableKind::String(_)) {
                 if let Some(role @ ("input" | "output")) = v.causality.map(|c| c.as_str()) {
-                    left_alone.push(format!("{} ({} {role})", v.name, type_name(v)));
+                    left_alone.push(format!("{} ({} {role})", v.name, v.type_name()));
                 }
                 continue;
             }
@@ -540,7 +533,7 @@ pub(super) struct Feeder<'a> {
 
 impl<'a> Feeder<'a> {
     pub(super) fn new(description: &ModelDescription, inputs: &'a Inputs) -> Feeder<'a> {
-        let interpolates = super::model_exchange::interpolates_inputs(description);
+        let interpolates = super::inputs::interpolates_inputs(description);
         let vrs: Vec<u32> = inputs
             .signals
             .iter()

@@ -7,7 +7,7 @@
 //!
 //! A corrected sample is what subtracting the baseline in place gave: the force and moment
 //! less the baseline's (the same IEEE subtraction), the CoP recomputed from them on the
-//! surface ([`cop_and_free_moment`]), NaN at or below the threshold.
+//! surface (`cop_and_free_moment`), NaN at or below the threshold.
 
 use crate::c3d::ForcePlate;
 use nalgebra::Vector3;
