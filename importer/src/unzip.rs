@@ -688,13 +688,7 @@ mod tests {
             ("resources/B.fmu", &b"not a zip"[..]),
             ("resources/C.FMU", &escaping[..]),
         ]);
-        let dir = tempfile::tempdir().expect("temp dir");
-        let path = dir.path().join("s.ssp");
-        fs::write(&path, ssp).expect("the ssp");
-        let limits = UnzipLimits {
-            temp_root: Some(dir.path().to_path_buf()),
-            ..UnzipLimits::default()
-        };
+        let (dir, path, limits) = ssp_in_temp(&ssp);
         let before = unzip_folders();
         let unzipped = unzip_system(&path, &limits, Some("SystemStructure.ssd")).expect("unzipped");
         assert_eq!(unzip_folders() - before, 1);
@@ -750,13 +744,7 @@ mod tests {
             ("resources/A.fmu", &fmu[..]),
             ("resources/B.fmu", &escaping[..]),
         ]);
-        let dir = tempfile::tempdir().expect("temp dir");
-        let path = dir.path().join("s.ssp");
-        fs::write(&path, ssp).expect("the ssp");
-        let limits = UnzipLimits {
-            temp_root: Some(dir.path().to_path_buf()),
-            ..UnzipLimits::default()
-        };
+        let (_dir, path, limits) = ssp_in_temp(&ssp);
         let unzipped = unzip_system(&path, &limits, None).expect("unzipped");
         let a = unzipped.path().join("resources/A.fmu");
         assert_eq!(
@@ -772,6 +760,19 @@ mod tests {
         }
         let b = unzipped.path().join("resources/B.fmu");
         assert_eq!(fs::read(b).expect("a file"), escaping);
+    }
+
+    /// `ssp` written to a new temporary folder (kept alive by the caller), with limits that
+    /// unzip into that folder.
+    fn ssp_in_temp(ssp: &[u8]) -> (TempDir, PathBuf, UnzipLimits) {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let path = dir.path().join("s.ssp");
+        fs::write(&path, ssp).expect("the ssp");
+        let limits = UnzipLimits {
+            temp_root: Some(dir.path().to_path_buf()),
+            ..UnzipLimits::default()
+        };
+        (dir, path, limits)
     }
 
     #[test]
