@@ -193,18 +193,16 @@ fn run(args: Args) -> Result<(), String> {
         )?)
     };
     let out_dir = args.out_dir.clone().unwrap_or_else(|| target.join("fmu"));
+    let build = Build {
+        root: &root,
+        target: &target,
+        args: &args,
+        toolchain: toolchain.as_ref(),
+        windows: windows.as_ref(),
+    };
+    let libraries = build_libraries(&PACKAGES, &build)?;
     for package in &PACKAGES {
-        package_fmu(
-            package,
-            &Build {
-                root: &root,
-                target: &target,
-                args: &args,
-                toolchain: toolchain.as_ref(),
-                windows: windows.as_ref(),
-            },
-            &out_dir,
-        )?;
+        package_fmu(package, &libraries, args.native, &out_dir)?;
     }
     // The example systems, with the FMUs just written (ssp.rs).
     let built: Vec<&str> = PACKAGES
@@ -400,6 +398,12 @@ fn fmi3_contents(
     })
 }
 
+/// The cargo profile of the FMU libraries, Cargo.toml's `[profile.fmu-lib]`: release with fat
+/// LTO and one codegen unit, what the inner loop needs; the packager and the harness are
+/// lighter `release` builds. (Not named `fmu`: a `--native` build's folder would then be
+/// `target/fmu/`, where the FMUs are written.)
+const LIBRARY_PROFILE: &str = "fmu-lib";
+
 /// How every package is built.
 struct Build<'a> {
     root: &'a Path,
@@ -409,22 +413,111 @@ struct Build<'a> {
     windows: Option<&'a Windows>,
 }
 
-/// Builds `package`'s libraries, checks them and writes its `.fmu` into its
+impl Build<'_> {
+    /// The libraries' `--profile` and the name of its folder under the target's.
+    fn profile(&self) -> (&'static str, &'static str) {
+        if self.args.debug {
+            ("dev", "debug")
+        } else {
+            (LIBRARY_PROFILE, LIBRARY_PROFILE)
+        }
+    }
+}
+
+/// The folders the libraries of every package were built into.
+struct Libraries {
+    linux: PathBuf,
+    windows: Option<PathBuf>,
+}
+
+/// Builds the libraries of all `packages` in one cargo run per platform (Linux, then
+/// Windows), so that cargo builds their shared dependencies once and links the libraries
+/// side by side, and says how long each run took.
+fn build_libraries(packages: &[Package], build: &Build) -> Result<Libraries, String> {
+    let names: Vec<&str> = packages.iter().map(|p| p.package).collect();
+    let (profile, dir) = build.profile();
+    let started = std::time::Instant::now();
+    let linux = match build.toolchain {
+        None => {
+            build_native(&names, build.root, profile)?;
+            build.target.join(dir)
+        }
+        Some(zig) => {
+            zig.build(&names, build.root, profile)?;
+            build.target.join(TARGET).join(dir)
+        }
+    };
+    let platform = match build.toolchain {
+        None => "this machine's glibc (--native)".to_string(),
+        Some(_) => format!("{TARGET}, glibc {GLIBC}"),
+    };
+    let count = names.len();
+    println!(
+        "fmu: built the {count} Linux libraries ({platform}, {profile} profile) in one cargo run, {:.1} s",
+        started.elapsed().as_secs_f64()
+    );
+    let windows = match build.windows {
+        None => None,
+        Some(windows) => {
+            let started = std::time::Instant::now();
+            windows.build(&names, build.root, profile)?;
+            println!(
+                "fmu: built the {count} Windows DLLs ({WINDOWS_TARGET}, {profile} profile) in one cargo run, {:.1} s",
+                started.elapsed().as_secs_f64()
+            );
+            Some(build.target.join(WINDOWS_TARGET).join(dir))
+        }
+    };
+    Ok(Libraries { linux, windows })
+}
+
+/// `<program> <subcommand> -p <package> … --lib --profile <profile>` in `root`.
+fn cargo_command(
+    program: &std::ffi::OsStr,
+    subcommand: &str,
+    packages: &[&str],
+    root: &Path,
+    profile: &str,
+) -> Command {
+    let mut command = Command::new(program);
+    command.current_dir(root).arg(subcommand);
+    for package in packages {
+        command.args(["-p", package]);
+    }
+    command.args(["--lib", "--profile", profile]);
+    command
+}
+
+/// Runs a build `command`; `what` and `instead` name it and the way around it in the error.
+fn run_build(mut command: Command, what: &str, instead: &str) -> Result<(), String> {
+    let status = command
+        .status()
+        .map_err(|e| format!("cannot run {what}: {e}"))?;
+    if status.success() {
+        Ok(())
+    } else {
+        Err(format!("{what} failed ({status}); {instead}"))
+    }
+}
+
+/// Checks `package`'s built libraries in `libraries` and writes its `.fmu` into its
 /// version's folder of `out_dir`.
-fn package_fmu(package: &Package, build: &Build, out_dir: &Path) -> Result<(), String> {
-    let profile = if build.args.debug { "debug" } else { "release" };
+fn package_fmu(
+    package: &Package,
+    libraries: &Libraries,
+    native: bool,
+    out_dir: &Path,
+) -> Result<(), String> {
     let contents = (package.contents)()
         .map_err(|e| format!("{} ({:?}): {e}", package.package, package.fmi))?;
-    let linux = build_linux(package, &contents.token, build, profile)?;
-    let dll = match build.windows {
+    let so = libraries.linux.join(format!("lib{}.so", package.library));
+    let linux = linux_library(package, &contents.token, &so, native)?;
+    let dll = match &libraries.windows {
         None => None,
-        Some(windows) => Some(build_dll(
-            package,
-            &contents.token,
-            build,
-            windows,
-            profile,
-        )?),
+        Some(dir) => {
+            let path = dir.join(format!("{}.dll", package.library));
+            Some(windows_dll(package, &contents.token, &path)?)
+        }
     };
     let (identifier, fmi) = (package.model_identifier, package.fmi);
     let out_dir = fmi.out_dir(out_dir);
@@ -451,7 +544,7 @@ fn package_fmu(package: &Package, build: &Build, out_dir: &Path) -> Result<(), S
     entries.push(("documentation/index.html".into(), html, 0o644));
     write_zip(&out, &entries)?;
     println!(
-        "fmu: wrote {} ({}{}, {} bytes, {} {}, {profile} library built in {:.1} s, {})",
+        "fmu: wrote {} ({}{}, {} bytes, {} {}, {})",
         out.display(),
         fmi.linux_dir(),
         if dll.is_some() {
@@ -465,7 +558,6 @@ fn package_fmu(package: &Package, build: &Build, out_dir: &Path) -> Result<(), S
             Fmi::V3 => "instantiationToken",
         },
         contents.token,
-        linux.built_in.as_secs_f64(),
         linux.glibc,
     );
     Ok(())
@@ -474,39 +566,26 @@ fn package_fmu(package: &Package, build: &Build, out_dir: &Path) -> Result<(), S
 /// A built and checked Linux library.
 struct Linux {
     binary: Vec<u8>,
-    built_in: std::time::Duration,
     /// What it needs of glibc, for the report (`needs glibc 2.14`, …).
     glibc: String,
 }
 
-/// Builds `package`'s Linux library (cargo-zigbuild, or `--native`) and refuses one
-/// that needs more than glibc 2.17 and the C runtime (a warning with `--native`).
-fn build_linux(
+/// `package`'s built Linux library at `library`, refused if it needs more than glibc 2.17
+/// and the C runtime (a warning for a `--native` one).
+fn linux_library(
     package: &Package,
     token: &str,
-    build: &Build,
-    profile: &str,
+    library: &Path,
+    native: bool,
 ) -> Result<Linux, String> {
-    let (root, target, args) = (build.root, build.target, build.args);
-    let started = std::time::Instant::now();
-    let library = match build.toolchain {
-        None => build_native(package, root, args.debug, &target.join(profile))?,
-        Some(zig) => zig.build(
-            package,
-            root,
-            args.debug,
-            &target.join(TARGET).join(profile),
-        )?,
-    };
-    let built_in = started.elapsed();
-    let binary = read_built(package, token, &library)?;
+    let binary = read_built(package, token, library)?;
     let linkage = check_linkage(&binary).map_err(|e| {
         format!(
             "{}: cannot read its ELF dynamic section: {e}",
             library.display()
         )
     })?;
-    let glibc = match (&linkage.problems[..], args.native) {
+    let glibc = match (&linkage.problems[..], native) {
         ([], _) => format!("needs glibc {}", linkage.newest_glibc()),
         (problems, false) => {
             return Err(format!(
@@ -523,31 +602,13 @@ fn build_linux(
             format!("needs glibc {}, native build", linkage.newest_glibc())
         }
     };
-    Ok(Linux {
-        binary,
-        built_in,
-        glibc,
-    })
+    Ok(Linux { binary, glibc })
 }
 
-/// Builds `package`'s Windows DLL and refuses one that does not export exactly the
+/// `package`'s built Windows DLL at `path`, refused if it does not export exactly the
 /// standard's functions or imports a DLL other than Windows' own.
-fn build_dll(
-    package: &Package,
-    token: &str,
-    build: &Build,
-    windows: &Windows,
-    profile: &str,
-) -> Result<Vec<u8>, String> {
-    let started = std::time::Instant::now();
-    let path = windows.build(
-        package,
-        build.root,
-        build.args.debug,
-        &build.target.join(WINDOWS_TARGET).join(profile),
-    )?;
-    let built_in = started.elapsed();
-    let dll = read_built(package, token, &path)?;
+fn windows_dll(package: &Package, token: &str, path: &Path) -> Result<Vec<u8>, String> {
+    let dll = read_built(package, token, path)?;
     let fmi = package.fmi;
     let expected = fmi.functions();
     let imports = check_dll(&dll, &expected).map_err(|problems| {
@@ -562,10 +623,9 @@ fn build_dll(
     })?;
     let identifier = package.model_identifier;
     println!(
-        "fmu: {identifier}: binaries/{}/{identifier}.dll: {profile} DLL built in {:.1} s, \
-         {} bytes, exports the {} functions of {}, imports {}",
+        "fmu: {identifier}: binaries/{}/{identifier}.dll: {} bytes, exports the {} functions \
+         of {}, imports {}",
         fmi.windows_dir(),
-        built_in.as_secs_f64(),
         dll.len(),
         expected.len(),
         fmi.header(),
@@ -591,39 +651,15 @@ fn read_built(package: &Package, token: &str, library: &Path) -> Result<Vec<u8>,
     Ok(binary)
 }
 
-/// `cargo build -p <package> --lib` (`--native`): returns the shared library's path.
-fn build_native(
-    package: &Package,
-    root: &Path,
-    debug: bool,
-    profile_dir: &Path,
-) -> Result<PathBuf, String> {
+/// `cargo build -p <package> … --lib` (`--native`).
+fn build_native(packages: &[&str], root: &Path, profile: &str) -> Result<(), String> {
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
-    let mut command = Command::new(cargo);
-    command
-        .current_dir(root)
-        .args(["build", "-p", package.package, "--lib"]);
-    if !debug {
-        command.arg("--release");
-    }
-    let status = command
-        .status()
-        .map_err(|e| format!("cannot run cargo: {e}"))?;
-    if !status.success() {
-        return Err(format!(
-            "cargo build -p {} failed ({status})",
-            package.package
-        ));
-    }
-    built(package, profile_dir)
-}
-
-fn built(package: &Package, profile_dir: &Path) -> Result<PathBuf, String> {
-    let library = profile_dir.join(format!("lib{}.so", package.library));
-    if !library.is_file() {
-        return Err(format!("cargo built no {}", library.display()));
-    }
-    Ok(library)
+    let command = cargo_command(&cargo, "build", packages, root, profile);
+    run_build(
+        command,
+        "cargo build",
+        "the --native libraries were not built",
+    )
 }
 
 /// cargo-zigbuild and the zig it links with, both at their pinned versions.
@@ -674,41 +710,26 @@ impl Toolchain {
     }
 
     /// `cargo zigbuild -p <package> --lib --target x86_64-unknown-linux-gnu.2.17`:
-    /// returns the shared library's path.
-    fn build(
-        &self,
-        package: &Package,
-        root: &Path,
-        debug: bool,
-        profile_dir: &Path,
-    ) -> Result<PathBuf, String> {
-        let mut command = Command::new(&self.cargo_zigbuild);
-        command.current_dir(root).args([
+
+    /// `cargo zigbuild -p <package> … --lib --target x86_64-unknown-linux-gnu.2.17`.
+    fn build(&self, packages: &[&str], root: &Path, profile: &str) -> Result<(), String> {
+        let mut command = cargo_command(
+            self.cargo_zigbuild.as_os_str(),
             "zigbuild",
-            "-p",
-            package.package,
-            "--lib",
-            "--target",
-            &format!("{TARGET}.{GLIBC}"),
-        ]);
-        if !debug {
-            command.arg("--release");
-        }
+            packages,
+            root,
+            profile,
+        );
+        command.args(["--target", &format!("{TARGET}.{GLIBC}")]);
         if let Some(python) = &self.python {
             // cargo-zigbuild runs `$CARGO_ZIGBUILD_PYTHON_PATH -m ziglang` as zig.
             command.env("CARGO_ZIGBUILD_PYTHON_PATH", python);
         }
-        let status = command
-            .status()
-            .map_err(|e| format!("cannot run {}: {e}", self.cargo_zigbuild.display()))?;
-        if !status.success() {
-            return Err(format!(
-                "cargo zigbuild -p {} --target {TARGET}.{GLIBC} failed ({status}); \
-                 `cargo run --release -p fmu -- --native` builds without zig, for this machine's glibc",
-                package.package
-            ));
-        }
-        built(package, profile_dir)
+        run_build(
+            command,
+            &format!("cargo zigbuild --target {TARGET}.{GLIBC}"),
+            "`cargo run --release -p fmu -- --native` builds without zig, for this machine's glibc",
+        )
     }
 }
 
@@ -743,57 +764,52 @@ impl Windows {
         }
     }
 
-    /// `cargo rustc -p <package> --lib --target x86_64-pc-windows-gnu -- -C strip=symbols
-    /// -C link-arg=-Wl,--no-insert-timestamp`, linked by MinGW-w64's gcc: returns the
-    /// DLL's path. (Stripped of its symbol table, as the Linux library is: 1.0 instead of
-    /// 1.3 MB; TimeDateStamp 0, so that the DLL depends on its sources only.)
-    fn build(
-        &self,
-        package: &Package,
-        root: &Path,
-        debug: bool,
-        profile_dir: &Path,
-    ) -> Result<PathBuf, String> {
+    /// `cargo build -p <package> … --lib --target x86_64-pc-windows-gnu`, linked by
+    /// MinGW-w64's gcc, with `-C strip=symbols -C link-arg=-Wl,--no-insert-timestamp` added
+    /// to the target's flags ([`windows_rustflags`]): stripped of its symbol table, as the
+    /// Linux library is (1.0 instead of 1.3 MB), and TimeDateStamp 0, so that the DLL
+    /// depends on its sources only. (`cargo rustc`, which passes flags to the final crate
+    /// alone, builds one package a run.)
+    fn build(&self, packages: &[&str], root: &Path, profile: &str) -> Result<(), String> {
         let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
-        let mut command = Command::new(cargo);
-        command.current_dir(root).args([
-            "rustc",
-            "-p",
-            package.package,
-            "--lib",
-            "--target",
-            WINDOWS_TARGET,
-        ]);
-        if !debug {
-            command.arg("--release");
-        }
-        // ld writes the link time into the COFF header unless told not to: without this
-        // flag two packagings of the same sources give different DLLs
+        let mut command = cargo_command(&cargo, "build", packages, root, profile);
         command
-            .args([
-                "--",
-                "-C",
-                "strip=symbols",
-                "-C",
-                "link-arg=-Wl,--no-insert-timestamp",
-            ])
-            .env(WINDOWS_LINKER_VARIABLE, &self.linker);
-        let status = command
-            .status()
-            .map_err(|e| format!("cannot run cargo: {e}"))?;
-        if !status.success() {
-            return Err(format!(
-                "cargo rustc -p {} --target {WINDOWS_TARGET} failed ({status}); \
-                 `cargo run --release -p fmu -- --no-windows` packages the Linux library only",
-                package.package
-            ));
-        }
-        let dll = profile_dir.join(format!("{}.dll", package.library));
-        if !dll.is_file() {
-            return Err(format!("cargo built no {}", dll.display()));
-        }
-        Ok(dll)
+            .args(["--target", WINDOWS_TARGET])
+            .env(WINDOWS_LINKER_VARIABLE, &self.linker)
+            .env("CARGO_ENCODED_RUSTFLAGS", windows_rustflags());
+        run_build(
+            command,
+            &format!("cargo build --target {WINDOWS_TARGET}"),
+            "`cargo run --release -p fmu -- --no-windows` packages the Linux libraries only",
+        )
     }
+}
+
+/// The DLLs' rustflags, `\x1f`-separated as `CARGO_ENCODED_RUSTFLAGS` takes them: the
+/// caller's (from `CARGO_ENCODED_RUSTFLAGS`, else `RUSTFLAGS`, else
+/// `CARGO_TARGET_X86_64_PC_WINDOWS_GNU_RUSTFLAGS`, cargo's order), then ours. (ld writes
+/// the link time into the COFF header unless told not to: without it two packagings of
+/// the same sources give different DLLs.)
+fn windows_rustflags() -> String {
+    let var = |name: &str| std::env::var(name).ok().filter(|v| !v.is_empty());
+    let mut flags: Vec<String> = if let Some(encoded) = var("CARGO_ENCODED_RUSTFLAGS") {
+        encoded.split('\x1f').map(str::to_string).collect()
+    } else {
+        var("RUSTFLAGS")
+            .or_else(|| var("CARGO_TARGET_X86_64_PC_WINDOWS_GNU_RUSTFLAGS"))
+            .map(|f| f.split_whitespace().map(str::to_string).collect())
+            .unwrap_or_default()
+    };
+    flags.extend(
+        [
+            "-C",
+            "strip=symbols",
+            "-C",
+            "link-arg=-Wl,--no-insert-timestamp",
+        ]
+        .map(String::from),
+    );
+    flags.join("\x1f")
 }
 
 /// Whether the standard library of the Rust `target` is installed for the
