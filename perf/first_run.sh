@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The README's first command on a fresh clone with a fresh CARGO_TARGET_DIR, timed by part:
+# The README's first command on a fresh clone (its own fresh target/), timed by part:
 #
 #   bash perf/first_run.sh            # this checkout's HEAD
 #   bash perf/first_run.sh b9fb380    # any commit, to compare before and after
@@ -24,7 +24,9 @@ trap 'rm -rf "$WORK"' EXIT
 git clone -q --no-checkout "$ROOT" "$WORK/repo"
 git -C "$WORK/repo" checkout -q "$COMMIT"
 cd "$WORK/repo"
-export CARGO_TARGET_DIR="$WORK/target"
+# the clone's own target/, as on a fresh machine (the harness finds target/fmu/Achilles.fmu
+# of its workspace, not of $CARGO_TARGET_DIR)
+unset CARGO_TARGET_DIR
 pinned() { sed -n "s/^const $1: &str = \"\(.*\)\";/\1/p" fmu/src/main.rs; }
 zigbuild="$(pinned ZIGBUILD_VERSION)"
 ziglang="$(pinned ZIGLANG_VERSION)"
@@ -52,11 +54,11 @@ part() {
     summary="$summary${summary:+, }$name $(printf '%.0f' "$wall") s"
 }
 
-tools="$CARGO_TARGET_DIR/tools/ziglang"
+tools="$WORK/repo/target/tools/ziglang"
 part toolchain sh -c "python3 -m venv '$tools' && '$tools/bin/python' -m pip install -q \
     --no-cache-dir --disable-pip-version-check cargo-zigbuild==$zigbuild ziglang==$ziglang"
 part FMUs cargo run --release -q -p fmu
-grep -E '^fmu: (wrote .*\.fmu|.*DLL built in)' "$WORK/FMUs.log" | sed 's/^/  /' | cut -c1-150
+grep -E '^fmu: (wrote .*\.fmu|built the|.*DLL built in)' "$WORK/FMUs.log" | sed 's/^/  /' | cut -c1-150
 part harness cargo run --release -q -p harness
 printf '%-10s %7.1f s wall %7.1f s CPU\n' total "$total_wall" "$total_cpu"
 echo "first run ≈ $(echo "scale=1; $total_wall / 60" | bc) min on $(nproc) cores: $summary"
