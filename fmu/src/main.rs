@@ -15,7 +15,9 @@
 //! `binaries/x86_64-windows/`, the same checks, its DLL's exports those of
 //! `fmi3Functions.h`), then
 //! `target/ssp/<Name>.ssp` for every example system
-//! `examples/<name>/SystemStructure.ssd` ([`ssp`]). Each library is
+//! `examples/<name>/SystemStructure.ssd` ([`ssp`]). The six libraries of a platform are
+//! built in one cargo run (their shared dependencies once, their links side by side) with the
+//! profile `fmu-lib` (fat LTO, one codegen unit). Each library is
 //! built with cargo-zigbuild for `x86_64-unknown-linux-gnu.2.17`, so that it runs
 //! on any Linux with glibc 2.17 or newer (the manylinux2014 baseline), not only
 //! on machines with this one's glibc. cargo-zigbuild and zig (the PyPI packages
@@ -27,7 +29,7 @@
 //! symbol version requirements ([`elf`]) and refuses a library that needs a
 //! glibc symbol newer than 2.17 or a shared library outside the C runtime.
 //!
-//! The Windows DLL is built with `cargo rustc --target x86_64-pc-windows-gnu`,
+//! The Windows DLL is built with `cargo build --target x86_64-pc-windows-gnu`,
 //! linked by MinGW-w64's `x86_64-w64-mingw32-gcc` (Debian's
 //! gcc-mingw-w64-x86-64), when both that Rust target and that linker are
 //! installed; otherwise the FMU is Linux only, and the packager says so in one
@@ -709,8 +711,6 @@ impl Toolchain {
         })
     }
 
-    /// `cargo zigbuild -p <package> --lib --target x86_64-unknown-linux-gnu.2.17`:
-
     /// `cargo zigbuild -p <package> … --lib --target x86_64-unknown-linux-gnu.2.17`.
     fn build(&self, packages: &[&str], root: &Path, profile: &str) -> Result<(), String> {
         let mut command = cargo_command(
@@ -776,7 +776,10 @@ impl Windows {
         command
             .args(["--target", WINDOWS_TARGET])
             .env(WINDOWS_LINKER_VARIABLE, &self.linker)
-            .env("CARGO_ENCODED_RUSTFLAGS", windows_rustflags());
+            .env(
+                "CARGO_ENCODED_RUSTFLAGS",
+                windows_rustflags(environment_variable),
+            );
         run_build(
             command,
             &format!("cargo build --target {WINDOWS_TARGET}"),
@@ -790,8 +793,9 @@ impl Windows {
 /// `CARGO_TARGET_X86_64_PC_WINDOWS_GNU_RUSTFLAGS`, cargo's order), then ours. (ld writes
 /// the link time into the COFF header unless told not to: without it two packagings of
 /// the same sources give different DLLs.)
-fn windows_rustflags() -> String {
-    let var = |name: &str| std::env::var(name).ok().filter(|v| !v.is_empty());
+/// `var` reads the environment ([`environment_variable`] outside the tests).
+fn windows_rustflags(var: impl Fn(&str) -> Option<String>) -> String {
+    let var = |name: &str| var(name).filter(|v| !v.is_empty());
     let mut flags: Vec<String> = if let Some(encoded) = var("CARGO_ENCODED_RUSTFLAGS") {
         encoded.split('\x1f').map(str::to_string).collect()
     } else {
@@ -810,6 +814,11 @@ fn windows_rustflags() -> String {
         .map(String::from),
     );
     flags.join("\x1f")
+}
+
+/// The environment variable `name`, when it is set and Unicode.
+fn environment_variable(name: &str) -> Option<String> {
+    std::env::var(name).ok()
 }
 
 /// Whether the standard library of the Rust `target` is installed for the
@@ -1088,6 +1097,53 @@ fn write_zip(out: &Path, entries: &[(String, &[u8], u32)]) -> Result<(), String>
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The DLLs' flags keep the caller's, taken in cargo's order (CARGO_ENCODED_RUSTFLAGS,
+    /// then RUSTFLAGS, then the target's), and add the stripping and the zero timestamp.
+    #[test]
+    fn the_windows_rustflags_keep_the_callers_and_add_ours() {
+        let ours = "-C\x1fstrip=symbols\x1f-C\x1flink-arg=-Wl,--no-insert-timestamp";
+        let env = |pairs: &'static [(&'static str, &'static str)]| {
+            move |name: &str| {
+                pairs
+                    .iter()
+                    .find(|(n, _)| *n == name)
+                    .map(|(_, v)| v.to_string())
+            }
+        };
+        assert_eq!(windows_rustflags(env(&[])), ours);
+        const TARGET_FLAGS: &str = "CARGO_TARGET_X86_64_PC_WINDOWS_GNU_RUSTFLAGS";
+        assert_eq!(
+            windows_rustflags(env(&[(TARGET_FLAGS, "-C  opt-level=2")])),
+            format!("-C\x1fopt-level=2\x1f{ours}")
+        );
+        assert_eq!(
+            windows_rustflags(env(&[
+                (TARGET_FLAGS, "-Dx"),
+                ("RUSTFLAGS", "-C target-cpu=native")
+            ])),
+            format!("-C\x1ftarget-cpu=native\x1f{ours}")
+        );
+        assert_eq!(
+            windows_rustflags(env(&[
+                ("RUSTFLAGS", "-Dx"),
+                ("CARGO_ENCODED_RUSTFLAGS", "--cfg\x1ffoo bar")
+            ])),
+            format!("--cfg\x1ffoo bar\x1f{ours}")
+        );
+    }
+
+    /// One cargo run builds every package's library with the given profile.
+    #[test]
+    fn the_cargo_command_names_every_package_and_the_profile() {
+        let command = cargo_command("cargo".as_ref(), "build", &["a", "b"], Path::new("/r"), "p");
+        let args: Vec<_> = command.get_args().map(|a| a.to_str().unwrap()).collect();
+        assert_eq!(
+            args,
+            ["build", "-p", "a", "-p", "b", "--lib", "--profile", "p"]
+        );
+        assert_eq!(command.get_current_dir(), Some(Path::new("/r")));
+    }
 
     /// The functions the DLL is checked for are the 44 of the standard's own header
     /// (`tests/fixtures/fmi2/fmi2Functions.h`, its `FMI2_Export` lines), no more, no fewer.
