@@ -90,8 +90,8 @@ RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --profile ci
 
 step "package target/fmu/Achilles.fmu, AnkleSegment.fmu, BalanceController.fmu and the same three as FMI 3.0 in target/fmu/3.0/ (the portable glibc 2.17 libraries, the win64 DLLs)"
 # (with the DLL required, --windows: fail here, not in the tests, without it)
-# The packaged libraries (profile fmu-lib: fat LTO) and the harness the Python tests run
-# (target/release/harness: release, thin LTO) are what users get.
+# The packaged libraries (profile fmu-lib) and the harness the Python tests run
+# (target/release/harness: release) are what users get, with fat LTO.
 phase package
 if [ "${ACHILLES_WINDOWS:-}" = required ]; then
     cargo run --release -q -p fmu -- --windows
