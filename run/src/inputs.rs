@@ -547,24 +547,22 @@ fn check_values(fmu: &Fmu, signals: &[InputSignal], time: &[f64]) -> Result<(), 
 /// The first value of Integer `signal` that its FMI 3.0 type `t` (else Int32) or the
 /// 32-bit integers the harness passes cannot hold, and why.
 fn integer_refusal(signal: &InputSignal, t: Option<Fmi3Type>) -> Option<(usize, String)> {
+    // a 2.0 Integer (no 3.0 type) holds what an Int32 holds, and is named as 2.0 names it
+    let name = t.map_or("Integer", Fmi3Type::element_name);
     let t = t.unwrap_or(Fmi3Type::Int32);
     let (lo, hi) = t
         .integer_range()
         .unwrap_or((i32::MIN.into(), i32::MAX.into()));
     let fits = |v: f64| v.fract() == 0.0 && (lo as f64..=hi as f64).contains(&v);
     if let Some(k) = signal.values.iter().position(|&v| !fits(v)) {
-        let why = format!(
-            "is not a whole number within {}'s range {lo}..={hi}",
-            t.element_name()
-        );
+        let why = format!("is not a whole number within {name}'s range {lo}..={hi}");
         return Some((k, why));
     }
     let within = |v: f64| (f64::from(i32::MIN)..=f64::from(i32::MAX)).contains(&v);
     let k = signal.values.iter().position(|&v| !within(v))?;
     let why = format!(
-        "is beyond the 32-bit integers the harness passes (the {} holds it; the harness \
-         reads recordings as doubles and sets integers as 32-bit ones)",
-        t.element_name()
+        "is beyond the 32-bit integers the harness passes (the {name} holds it; the harness \
+         reads recordings as doubles and sets integers as 32-bit ones)"
     );
     Some((k, why))
 }
