@@ -10,7 +10,8 @@ use super::simulate::{
     Trajectory,
 };
 use crate::importer::model_exchange::{self, Failure, Master, Point, Tolerances};
-use crate::importer::{Fmu, FmuMessages, Instance, Setting};
+use crate::importer::{FmiVersion, Fmu, FmuMessages, Instance, Setting};
+use model_description::ModelDescription;
 
 /// Which of the FMU's interfaces a run steps.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -44,12 +45,22 @@ impl Interface {
         fmu: &Fmu,
         continuous_inputs: bool,
     ) -> Result<(Interface, String), RunError> {
-        let description = fmu.description();
+        let version = fmu.fmi_version();
+        Interface::choose_for(asked, fmu.description(), version, continuous_inputs)
+    }
+
+    /// [`Interface::choose`] of a description of FMI `version` (no binary needed).
+    fn choose_for(
+        asked: Option<Interface>,
+        description: &ModelDescription,
+        version: FmiVersion,
+        continuous_inputs: bool,
+    ) -> Result<(Interface, String), RunError> {
         let (cs, me) = (
             description.co_simulation.is_some(),
             description.model_exchange.is_some(),
         );
-        let held = held_inputs(fmu).filter(|_| continuous_inputs);
+        let held = held_inputs_of(description, version).filter(|_| continuous_inputs);
         match (asked, held) {
             (Some(Interface::CoSimulation), _) if !cs => Err(RunError::Config(
                 "--interface co-simulation: the FMU has no <CoSimulation> element".into(),
@@ -81,9 +92,14 @@ impl Interface {
 /// 3.0 has no input derivatives, and a 2.0 FMU takes them only with
 /// `canInterpolateInputs="true"`.
 pub(crate) fn held_inputs(fmu: &Fmu) -> Option<&'static str> {
-    if fmu.fmi_version() == crate::importer::FmiVersion::V3 {
+    held_inputs_of(fmu.description(), fmu.fmi_version())
+}
+
+/// [`held_inputs`] of a description of FMI `version`.
+fn held_inputs_of(description: &ModelDescription, version: FmiVersion) -> Option<&'static str> {
+    if version == FmiVersion::V3 {
         Some("FMI 3.0 has no input derivatives")
-    } else if !super::inputs::interpolates_inputs(fmu.description()) {
+    } else if !super::inputs::interpolates_inputs(description) {
         Some("its canInterpolateInputs is not true")
     } else {
         None
@@ -226,7 +242,151 @@ pub fn simulate_model_exchange(
 
 #[cfg(test)]
 mod tests {
-    use super::Interface;
+    use super::{FmiVersion, Interface, ModelDescription};
+    use crate::error::RunError;
+    use FmiVersion::{V2, V3};
+    use Interface::{CoSimulation as Cs, ModelExchange as Me};
+
+    /// A description of FMI `version` with one continuous input, `<CoSimulation>` (with
+    /// `canInterpolateInputs` when `Some`) if `cs`, `<ModelExchange>` if `me`.
+    fn description(
+        version: FmiVersion,
+        cs: bool,
+        interpolates: Option<bool>,
+        me: bool,
+    ) -> ModelDescription {
+        let (fmi, token, real) = match version {
+            V2 => ("2.0", r#"guid="{x}""#, "<Real start=\"0\"/>"),
+            V3 => ("3.0", r#"instantiationToken="{x}""#, ""),
+        };
+        let interpolates =
+            interpolates.map_or(String::new(), |b| format!(r#" canInterpolateInputs="{b}""#));
+        let cs = cs.then(|| format!(r#"<CoSimulation modelIdentifier="m"{interpolates}/>"#));
+        let me = me.then_some(r#"<ModelExchange modelIdentifier="m"/>"#);
+        let variable = match version {
+            V2 => format!(
+                r#"<ScalarVariable name="u" valueReference="1" causality="input">{real}</ScalarVariable>"#
+            ),
+            V3 => r#"<Float64 name="u" valueReference="1" causality="input" start="0"/>"#.into(),
+        };
+        let xml = format!(
+            r#"<fmiModelDescription fmiVersion="{fmi}" modelName="m" {token}>{}{}<ModelVariables>{variable}</ModelVariables><ModelStructure/></fmiModelDescription>"#,
+            me.unwrap_or_default(),
+            cs.unwrap_or_default(),
+        );
+        ModelDescription::from_xml(&xml).expect("the test's description")
+    }
+
+    /// `Interface::choose_for`'s interface and reason, or its refusal's text.
+    fn choose(
+        asked: Option<Interface>,
+        description: &ModelDescription,
+        version: FmiVersion,
+        continuous: bool,
+    ) -> Result<(Interface, String), String> {
+        Interface::choose_for(asked, description, version, continuous).map_err(|e| match e {
+            RunError::Config(text) => text,
+            other => panic!("not a configuration error: {other:?}"),
+        })
+    }
+
+    const CONTINUOUS_3: &str = "the default for continuous inputs: FMI 3.0 has no input \
+        derivatives, so the FMU's Co-Simulation would hold each over the step; --interface \
+        co-simulation to hold them";
+    const CONTINUOUS_2: &str = "the default for continuous inputs: its canInterpolateInputs is \
+        not true, so the FMU's Co-Simulation would hold each over the step; --interface \
+        co-simulation to hold them";
+    const HAS_CS: &str = "the default when the FMU has it";
+    const NO_CS: &str = "the FMU has no <CoSimulation>";
+
+    #[test]
+    fn the_interface_asked_for_is_taken_when_the_fmu_has_it() {
+        for version in [V2, V3] {
+            let both = description(version, true, None, true);
+            for continuous in [false, true] {
+                for asked in [Cs, Me] {
+                    let chosen = choose(Some(asked), &both, version, continuous);
+                    assert_eq!(chosen, Ok((asked, "--interface".into())), "{version:?}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_interface_asked_for_is_refused_when_the_fmu_lacks_it() {
+        for version in [V2, V3] {
+            let cs_only = description(version, true, Some(true), false);
+            let me_only = description(version, false, None, true);
+            for continuous in [false, true] {
+                assert_eq!(
+                    choose(Some(Me), &cs_only, version, continuous),
+                    Err(
+                        "--interface model-exchange: the FMU has no <ModelExchange> element".into()
+                    )
+                );
+                assert_eq!(
+                    choose(Some(Cs), &me_only, version, continuous),
+                    Err("--interface co-simulation: the FMU has no <CoSimulation> element".into())
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn without_continuous_inputs_co_simulation_is_the_default() {
+        for version in [V2, V3] {
+            for interpolates in [None, Some(false), Some(true)] {
+                let both = description(version, true, interpolates, true);
+                let cs_only = description(version, true, interpolates, false);
+                for d in [&both, &cs_only] {
+                    assert_eq!(choose(None, d, version, false), Ok((Cs, HAS_CS.into())));
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn continuous_inputs_go_to_model_exchange_when_co_simulation_would_hold_them() {
+        // 3.0: no input derivatives at all
+        let both3 = description(V3, true, None, true);
+        assert_eq!(
+            choose(None, &both3, V3, true),
+            Ok((Me, CONTINUOUS_3.into()))
+        );
+        // 2.0 without canInterpolateInputs, or with it false
+        for interpolates in [None, Some(false)] {
+            let both2 = description(V2, true, interpolates, true);
+            assert_eq!(
+                choose(None, &both2, V2, true),
+                Ok((Me, CONTINUOUS_2.into()))
+            );
+        }
+        // 2.0 that interpolates its inputs: its Co-Simulation follows them
+        let interpolating = description(V2, true, Some(true), true);
+        assert_eq!(
+            choose(None, &interpolating, V2, true),
+            Ok((Cs, HAS_CS.into()))
+        );
+    }
+
+    #[test]
+    fn an_fmu_with_one_interface_gets_it_by_default() {
+        for version in [V2, V3] {
+            for continuous in [false, true] {
+                // Co-Simulation only: held inputs or not, there is nothing else
+                let cs_only = description(version, true, None, false);
+                assert_eq!(
+                    choose(None, &cs_only, version, continuous),
+                    Ok((Cs, HAS_CS.into()))
+                );
+                let me_only = description(version, false, None, true);
+                assert_eq!(
+                    choose(None, &me_only, version, continuous),
+                    Ok((Me, NO_CS.into()))
+                );
+            }
+        }
+    }
 
     #[test]
     fn parses_the_interface_by_name() {
