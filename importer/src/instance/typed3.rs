@@ -5,10 +5,11 @@
 //! a call is one `fmi3SetFloat64` (`fmi3SetInt32`), as in 2.0. Otherwise each variable is
 //! one call of its own type, and the conversion is exact or refused by name: a Float32
 //! widens exactly; a value set to a Float32 must be one (the importer does not round what
-//! the user gives); integers must fit the variable's type, and values read must fit `i32`.
+//! the user gives); integers must fit the variable's type, and values read must fit `i32`
+//! (`i64` through `set_integer64`/`get_integer64`, for Int64/UInt32/UInt64 beyond 32 bits).
 
-use super::Instance;
-use crate::api::V3;
+use super::{same_length, with_buffer, Instance};
+use crate::api::{Api, V3};
 use crate::{FmiError, Status, Vr};
 use model_description::Fmi3Type;
 
@@ -143,7 +144,7 @@ impl Instance<'_> {
         }
         let mut status = Status::Ok;
         for (vr, &v) in vrs.iter().zip(values) {
-            status = worst(status, self.set_one_integer(f, *vr, v)?);
+            status = worst(status, self.set_one_integer(f, *vr, v.into())?);
         }
         Ok(status)
     }
@@ -164,11 +165,83 @@ impl Instance<'_> {
         }
         let mut status = Status::Ok;
         for (vr, value) in vrs.iter().zip(values.iter_mut()) {
-            let (s, v) = self.get_one_integer(f, *vr)?;
-            *value = v;
+            let (s, v, function) = self.get_one_integer(f, *vr)?;
+            *value = i32::try_from(v).map_err(|_| {
+                let why = format!("= {v}, beyond the 32-bit integers the importer reads");
+                self.refuse(function, *vr, why)
+            })?;
             status = worst(status, s);
         }
         Ok(status)
+    }
+
+    /// `set_integer` with 64-bit values: each set with its variable's 3.0 type (Int64 and
+    /// UInt64 to their full range), `Err` naming one its type cannot hold; FMI 2.0
+    /// Integers (and a 3.0 FMU whose integers are all Int32) in one call, of what fits `i32`.
+    pub fn set_integer64(&mut self, vrs: &[Vr], values: &[i64]) -> Result<Status, FmiError> {
+        same_length(
+            "fmi2SetInteger",
+            ("value references", vrs.len()),
+            ("values", values.len()),
+        )?;
+        if let Some(f) = self.typed3() {
+            let mut status = Status::Ok;
+            for (vr, &v) in vrs.iter().zip(values) {
+                status = worst(status, self.set_one_integer(f, *vr, v)?);
+            }
+            return Ok(status);
+        }
+        with_buffer(vrs.len(), 0, |narrow| {
+            for ((x, &v), vr) in narrow.iter_mut().zip(values).zip(vrs) {
+                *x = i32::try_from(v).map_err(|_| {
+                    let why = format!("is a 32-bit integer: {v} does not fit it");
+                    let function = match self.api() {
+                        Api::V2(_) => "fmi2SetInteger",
+                        Api::V3(_) => "fmi3SetInt32",
+                    };
+                    self.refuse(function, *vr, why)
+                })?;
+            }
+            self.set_integer(vrs, narrow)
+        })
+    }
+
+    /// `get_integer` with 64-bit values: each read with its variable's 3.0 type (Int64 and
+    /// UInt64 to their full range; a UInt64 beyond `i64::MAX` refused by name); FMI 2.0
+    /// Integers (and all-Int32 3.0 ones) as `get_integer` reads them, in one call.
+    pub fn get_integer64(&mut self, vrs: &[Vr], values: &mut [i64]) -> Result<Status, FmiError> {
+        same_length(
+            "fmi2GetInteger",
+            ("value references", vrs.len()),
+            ("values", values.len()),
+        )?;
+        if let Some(f) = self.typed3() {
+            let mut status = Status::Ok;
+            for (vr, value) in vrs.iter().zip(values.iter_mut()) {
+                let (s, v, _) = self.get_one_integer(f, *vr)?;
+                *value = v;
+                status = worst(status, s);
+            }
+            return Ok(status);
+        }
+        with_buffer(vrs.len(), 0, |narrow| {
+            let status = self.get_integer(vrs, narrow)?;
+            for (value, &x) in values.iter_mut().zip(narrow.iter()) {
+                *value = x.into();
+            }
+            Ok(status)
+        })
+    }
+}
+
+impl<'fmu> Instance<'fmu> {
+    /// The 3.0 functions when the FMU's integers are not all Int32 (then each variable
+    /// is a call of its own type); `None` for 2.0 and all-Int32 3.0 FMUs.
+    fn typed3(&self) -> Option<&'fmu V3> {
+        match self.api() {
+            Api::V3(f) if !f.typing.all_int32 => Some(f),
+            _ => None,
+        }
     }
 }
 
@@ -179,7 +252,7 @@ macro_rules! integer_access {
         impl Instance<'_> {
             /// Sets the integer variable on `vr` with its type's setter; `Err` if `value`
             /// does not fit the type.
-            fn set_one_integer(&mut self, f: &V3, vr: Vr, value: i32) -> Result<Status, FmiError> {
+            fn set_one_integer(&mut self, f: &V3, vr: Vr, value: i64) -> Result<Status, FmiError> {
                 match f.typing.type_of(vr) {
                     $(Some(Fmi3Type::$variant) => {
                         const F: &str = stringify!($set);
@@ -193,34 +266,45 @@ macro_rules! integer_access {
                         self.call(F, |c| unsafe { set(c, &vr, 1, &x, 1) })
                     })*
                     _ => {
+                        const F: &str = "fmi3SetInt32";
+                        let x = i32::try_from(value).map_err(|_| self.refuse(
+                            F,
+                            vr,
+                            format!("is an Int32: {value} does not fit it"),
+                        ))?;
                         let set = f.common.fmi3SetInt32;
                         // SAFETY: one value reference and one value.
-                        self.call("fmi3SetInt32", |c| unsafe { set(c, &vr, 1, &value, 1) })
+                        self.call(F, |c| unsafe { set(c, &vr, 1, &x, 1) })
                     }
                 }
             }
 
-            /// Reads the integer variable on `vr` with its type's getter; `Err` if the
-            /// value does not fit `i32`.
-            fn get_one_integer(&mut self, f: &V3, vr: Vr) -> Result<(Status, i32), FmiError> {
+            /// Reads the integer variable on `vr` with its type's getter, and names the
+            /// getter; `Err` if the value does not fit `i64` (a UInt64 beyond it).
+            fn get_one_integer(
+                &mut self,
+                f: &V3,
+                vr: Vr,
+            ) -> Result<(Status, i64, &'static str), FmiError> {
                 match f.typing.type_of(vr) {
                     $(Some(Fmi3Type::$variant) => {
                         const F: &str = stringify!($get);
                         let (get, mut x) = (f.common.$get, <$rust>::default());
                         // SAFETY: one value reference and one writable value.
                         let s = self.call(F, |c| unsafe { get(c, &vr, 1, &mut x, 1) })?;
-                        let v = i32::try_from(x).map_err(|_| self.refuse(
+                        let v = i64::try_from(x).map_err(|_| self.refuse(
                             F,
                             vr,
-                            format!("= {x}, beyond the 32-bit integers the importer reads"),
+                            format!("= {x}, beyond the 64-bit signed integers the importer reads"),
                         ))?;
-                        Ok((s, v))
+                        Ok((s, v, F))
                     })*
                     _ => {
+                        const F: &str = "fmi3GetInt32";
                         let (get, mut x) = (f.common.fmi3GetInt32, 0);
                         // SAFETY: one value reference and one writable value.
-                        let s = self.call("fmi3GetInt32", |c| unsafe { get(c, &vr, 1, &mut x, 1) })?;
-                        Ok((s, x))
+                        let s = self.call(F, |c| unsafe { get(c, &vr, 1, &mut x, 1) })?;
+                        Ok((s, x.into(), F))
                     }
                 }
             }
