@@ -2,6 +2,7 @@
 //! by column name or through a mapping file.
 
 use super::error::{Origin, RunError};
+use super::simulate::EXACT_INTEGER;
 use super::{Interface, RunConfig};
 use crate::importer::{fmpy_grid, grid_points, isclose, try_vec, variable_steps, Fmu, Memory};
 use crate::names::{close_names, resembles};
@@ -102,7 +103,7 @@ pub enum InputKind {
     Continuous,
     /// A discrete Real: held, the value of the last sample at or before each point.
     DiscreteReal,
-    /// An Integer or Enumeration: held; whole numbers within the 32-bit range.
+    /// An Integer or Enumeration: held; whole numbers its type holds, within ±(2^53 − 1).
     Integer,
     /// A Boolean: held; 0 is false, any other number true.
     Boolean,
@@ -514,7 +515,7 @@ fn jumps_in_run(
 }
 
 /// Every value of every signal is finite, an Integer input's a whole number its FMU type
-/// holds within the 32-bit range the harness passes, and a Float32 input's a Float32;
+/// holds within the ±(2^53 − 1) a double holds exactly, and a Float32 input's a Float32;
 /// else an error naming the first that is not.
 fn check_values(fmu: &Fmu, signals: &[InputSignal], time: &[f64]) -> Result<(), RunError> {
     for signal in signals {
@@ -528,9 +529,12 @@ fn check_values(fmu: &Fmu, signals: &[InputSignal], time: &[f64]) -> Result<(), 
                 signal.source, time[k], signal.name
             )));
         }
-        let fmi3_type = (fmu.description().variable(&signal.name)).and_then(|v| v.fmi3_type);
+        let variable = fmu.description().variable(&signal.name);
+        let fmi3_type = variable.and_then(|v| v.fmi3_type);
+        // named as the FMU's version names it: a 2.0 Integer or Enumeration, a 3.0 Int64
+        let name = variable.map_or("Integer", |v| v.type_name());
         let refusal = match (signal.kind, fmi3_type) {
-            (InputKind::Integer, t) => integer_refusal(signal, t),
+            (InputKind::Integer, t) => integer_refusal(signal, name, t),
             (_, Some(Fmi3Type::Float32)) => float32_refusal(signal),
             _ => None,
         };
@@ -544,27 +548,32 @@ fn check_values(fmu: &Fmu, signals: &[InputSignal], time: &[f64]) -> Result<(), 
     Ok(())
 }
 
-/// The first value of Integer `signal` that its FMI 3.0 type `t` (else Int32) or the
-/// 32-bit integers the harness passes cannot hold, and why.
-fn integer_refusal(signal: &InputSignal, t: Option<Fmi3Type>) -> Option<(usize, String)> {
-    // a 2.0 Integer (no 3.0 type) holds what an Int32 holds, and is named as 2.0 names it
-    let name = t.map_or("Integer", Fmi3Type::element_name);
-    let t = t.unwrap_or(Fmi3Type::Int32);
-    let (lo, hi) = t
-        .integer_range()
+/// The first value of Integer `signal` (FMI type `name`, its 3.0 type `t`, else an
+/// Int32's range) that its type or the doubles the harness reads recordings as cannot
+/// hold exactly, and why.
+fn integer_refusal(
+    signal: &InputSignal,
+    name: &str,
+    t: Option<Fmi3Type>,
+) -> Option<(usize, String)> {
+    let (lo, hi) = (t.unwrap_or(Fmi3Type::Int32).integer_range())
         .unwrap_or((i32::MIN.into(), i32::MAX.into()));
     let fits = |v: f64| v.fract() == 0.0 && (lo as f64..=hi as f64).contains(&v);
-    if let Some(k) = signal.values.iter().position(|&v| !fits(v)) {
-        let why = format!("is not a whole number within {name}'s range {lo}..={hi}");
+    let exact = EXACT_INTEGER as f64;
+    // a value read as ±2^53 or beyond may be another integer rounded (2^53 + 1 reads as 2^53)
+    if let Some(k) = signal.values.iter().position(|&v| v.abs() > exact) {
+        let why = format!(
+            "is beyond ±{EXACT_INTEGER} (2^53 − 1), the integers the harness reads exactly: \
+             it reads recordings as doubles, so the file's digits may be rounded already (the \
+             {name} holds {lo}..={hi})"
+        );
         return Some((k, why));
     }
-    let within = |v: f64| (f64::from(i32::MIN)..=f64::from(i32::MAX)).contains(&v);
-    let k = signal.values.iter().position(|&v| !within(v))?;
-    let why = format!(
-        "is beyond the 32-bit integers the harness passes (the {name} holds it; the harness \
-         reads recordings as doubles and sets integers as 32-bit ones)"
-    );
-    Some((k, why))
+    let k = signal.values.iter().position(|&v| !fits(v))?;
+    Some((
+        k,
+        format!("is not a whole number within {name}'s range {lo}..={hi}"),
+    ))
 }
 
 /// The first value of Float32 `signal` that is not a Float32, and why: the harness does

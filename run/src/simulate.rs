@@ -20,7 +20,7 @@ use super::inputs::{InputKind, InputSignal};
 use crate::importer::{enumeration_items, try_vec, warning_categories, FmuMessages};
 use crate::importer::{ErrorStatus, FmiError, FmiVersion, Fmu, Instance, ResolvedSetting, Setting};
 use indicatif::ProgressBar;
-use model_description::{Causality, Fmi3Type, ModelDescription, VariableKind};
+use model_description::{Causality, Fmi3Type, ModelDescription, ScalarVariable, VariableKind};
 use std::fmt;
 
 /// Runs with more steps than this show a progress bar (when asked to).
@@ -186,7 +186,9 @@ impl Trajectory {
 #[derive(Default)]
 struct Reads {
     real: Family<f64>,
-    integer: Family<i32>,
+    integer: Family<i64>,
+    /// The integer variables' names, for a value no double holds exactly.
+    integer_names: Vec<String>,
     boolean: Family<bool>,
     /// Every variable is Real and goes to `into[k]` for the k-th pushed (as the
     /// Achilles FMU's outputs do): one fmi2GetReal straight into `into`.
@@ -211,14 +213,18 @@ impl<T: Default + Clone> Family<T> {
 
 impl Reads {
     /// Adds a numeric variable; String variables are not read.
-    fn push(&mut self, index: usize, vr: u32, kind: &VariableKind) {
+    fn push(&mut self, index: usize, v: &ScalarVariable) {
+        let (vr, kind) = (v.value_reference, &v.kind);
         let pushed = self.real.vrs.len() + self.integer.vrs.len() + self.boolean.vrs.len();
         self.direct = (pushed == 0 || self.direct)
             && matches!(kind, VariableKind::Real(_))
             && index == pushed;
         match kind {
             VariableKind::Real(_) => self.real.push(index, vr),
-            VariableKind::Integer(_) | VariableKind::Enumeration(_) => self.integer.push(index, vr),
+            VariableKind::Integer(_) | VariableKind::Enumeration(_) => {
+                self.integer.push(index, vr);
+                self.integer_names.push(v.name.clone());
+            }
             VariableKind::Boolean(_) => self.boolean.push(index, vr),
             VariableKind::String(_) => {}
         }
@@ -239,6 +245,7 @@ impl Reads {
         let Reads {
             real,
             integer,
+            integer_names,
             boolean,
             direct,
         } = self;
@@ -256,10 +263,15 @@ impl Reads {
         }
         if !integer.vrs.is_empty() {
             instance
-                .get_integer(&integer.vrs, &mut integer.values)
+                .get_integer64(&integer.vrs, &mut integer.values)
                 .map_err(failed)?;
-            for (&i, &v) in integer.index.iter().zip(&integer.values) {
-                into[i] = f64::from(v);
+            for ((&i, &v), name) in integer
+                .index
+                .iter()
+                .zip(&integer.values)
+                .zip(&*integer_names)
+            {
+                into[i] = exact_double(v).ok_or_else(|| inexact_integer(name, v, time))?;
             }
         }
         if !boolean.vrs.is_empty() {
@@ -274,6 +286,23 @@ impl Reads {
     }
 }
 
+/// The largest integer magnitude a recording's or results.csv's doubles hold exactly,
+/// with every integer below it: 2^53 − 1 (2^53 + 1 reads as 2^53).
+pub(crate) const EXACT_INTEGER: i64 = (1 << 53) - 1;
+
+/// `v` as a double, if it is one exactly (|v| ≤ [`EXACT_INTEGER`]).
+fn exact_double(v: i64) -> Option<f64> {
+    (v.unsigned_abs() <= EXACT_INTEGER as u64).then_some(v as f64)
+}
+
+/// The refusal of integer variable `name`'s value `v` at `time`, which no double holds.
+fn inexact_integer(name: &str, v: i64, time: f64) -> RunError {
+    RunError::Config(format!(
+        "FMU variable '{name}' = {v} at t = {time} s: beyond ±{EXACT_INTEGER} (2^53 − 1), the \
+         integers the harness's results (doubles) hold exactly"
+    ))
+}
+
 /// The held inputs (discrete Real, Integer, Boolean), by FMI type, with buffers
 /// made once: each step sets their values at the step's start, no derivatives.
 struct Held<'a> {
@@ -282,7 +311,7 @@ struct Held<'a> {
     boolean: Vec<&'a InputSignal>,
     vrs: [Vec<u32>; 3],
     reals: Vec<f64>,
-    integers: Vec<i32>,
+    integers: Vec<i64>,
     booleans: Vec<bool>,
 }
 
@@ -316,11 +345,11 @@ impl<'a> Held<'a> {
             instance.set_real(&self.vrs[0], &self.reals)?;
         }
         if !self.integer.is_empty() {
-            // Whole numbers within the i32 range: checked when the inputs were loaded.
+            // Whole numbers within ±(2^53 − 1): checked when the inputs were loaded.
             for (v, s) in self.integers.iter_mut().zip(&self.integer) {
-                *v = s.values[k] as i32;
+                *v = s.values[k] as i64;
             }
-            instance.set_integer(&self.vrs[1], &self.integers)?;
+            instance.set_integer64(&self.vrs[1], &self.integers)?;
         }
         if !self.boolean.is_empty() {
             for (v, s) in self.booleans.iter_mut().zip(&self.boolean) {
@@ -463,7 +492,7 @@ impl Readout {
             }
             match v.causality {
                 Some(Causality::Output) => {
-                    output_reads.push(outputs.len(), v.value_reference, &v.kind);
+                    output_reads.push(outputs.len(), v);
                     let unit = match &v.kind {
                         VariableKind::Real(r) => r.unit.clone(),
                         _ => None,
@@ -475,7 +504,7 @@ impl Readout {
                     });
                 }
                 Some(Causality::Parameter) | Some(Causality::CalculatedParameter) => {
-                    parameter_reads.push(parameter_names.len(), v.value_reference, &v.kind);
+                    parameter_reads.push(parameter_names.len(), v);
                     parameter_names.push(v.name.clone());
                 }
                 _ => {}
@@ -822,4 +851,30 @@ fn reached_time(time: &[f64], reached: usize, stopped: Option<&Stopped>) -> Vec<
         }
     }
     time
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{exact_double, inexact_integer, EXACT_INTEGER};
+
+    #[test]
+    fn an_integer_is_recorded_only_when_a_double_holds_it_exactly() {
+        let limit: i64 = 9_007_199_254_740_991; // 2^53 − 1
+        assert_eq!(EXACT_INTEGER, limit);
+        assert_eq!(exact_double(limit), Some(9_007_199_254_740_991.0));
+        assert_eq!(exact_double(-limit), Some(-9_007_199_254_740_991.0));
+        assert_eq!(exact_double(-2_147_483_649), Some(-2_147_483_649.0));
+        // 2^53 is a double, but so is 2^53 + 1 read back: neither is recorded
+        assert_eq!(exact_double(limit + 1), None);
+        assert_eq!(exact_double(limit + 2), None);
+        assert_eq!(exact_double(i64::MIN), None);
+        let message = inexact_integer("Int64_output", limit + 2, 0.5).to_string();
+        assert!(
+            message.contains(
+                "FMU variable 'Int64_output' = 9007199254740993 at t = 0.5 s: beyond \
+                 ±9007199254740991 (2^53 − 1)"
+            ),
+            "{message}"
+        );
+    }
 }

@@ -20,8 +20,9 @@ from test_harness_model_exchange import merged_rows
 from test_reference_fmus import build_reference_fmus
 
 TIME = [0.25 * k for k in range(9)]  # 0 … 2 s, exact in binary
+EXACT = 2**53 - 1  # the largest integer magnitude the harness's doubles hold with all below it
 # (input, fmpy's dtype, one value per row): each integer within its type's range and the
-# 32 bits the harness passes, each Float32 one a Float32
+# ±(2^53 − 1) the harness reads exactly, each Float32 one a Float32
 COLUMNS = [
     ("Float32_continuous_input", np.float32,
      [float(np.float32(np.sin(3 * t))) for t in TIME]),
@@ -33,9 +34,9 @@ COLUMNS = [
     ("Int16_input", np.int16, [-32768, -32768, 32767, 32767, 9, 9, 9, -300, -300]),
     ("UInt16_input", np.uint16, [0, 65535, 65535, 1, 1, 1, 40000, 40000, 40000]),
     ("Int32_input", np.int32, [-2147483648, -2147483648, 2147483647, 2147483647, 0, 0, 7, 7, 7]),
-    ("UInt32_input", np.uint32, [0, 0, 2147483647, 2147483647, 3, 3, 3, 3, 12]),
-    ("Int64_input", np.int64, [-2147483648, -5, -5, 2147483647, 2147483647, 1, 1, 1, 1]),
-    ("UInt64_input", np.uint64, [0, 0, 0, 2147483647, 2147483647, 8, 8, 8, 9]),
+    ("UInt32_input", np.uint32, [0, 0, 4294967295, 4294967295, 3, 3, 3, 3, 12]),
+    ("Int64_input", np.int64, [-EXACT, -5, -5, EXACT, EXACT, -2147483649, 1, 1, 1]),
+    ("UInt64_input", np.uint64, [0, 0, 0, EXACT, EXACT, 8, 8, 4294967296, 9]),
     ("Boolean_input", np.bool_, [0, 0, 1, 1, 1, 0, 0, 1, 1]),
     ("Enumeration_input", np.int64, [1, 1, 1, 2, 2, 2, 1, 1, 2]),
 ]
@@ -56,9 +57,9 @@ def write_inputs(path, columns=COLUMNS, time=TIME):
     return path
 
 
-def fmpy_inputs():
-    dtype = [("time", np.float64)] + [(name, t) for name, t, _ in COLUMNS]
-    rows = [tuple([t] + [values[k] for _, _, values in COLUMNS]) for k, t in enumerate(TIME)]
+def fmpy_inputs(columns=COLUMNS, time=TIME):
+    dtype = [("time", np.float64)] + [(name, t) for name, t, _ in columns]
+    rows = [tuple([t] + [values[k] for _, _, values in columns]) for k, t in enumerate(time)]
     return np.array(rows, dtype=dtype)
 
 
@@ -95,9 +96,13 @@ def test_every_typed_input_gives_fmpys_outputs_exactly(harness, feedthrough3, tm
             assert max_relative_error(a, b) <= 4.4e-16, name
         else:
             np.testing.assert_array_equal(a, b, err_msg=f"{interface} {name}")
-    # not vacuous: the extremes of each type come back through its own getter
+    # not vacuous: the extremes of each type come back through its own getter, the 64-bit
+    # ones beyond 32 bits up to 2^53 - 1 (fmpy's int64 and uint64 are exact)
     assert ours[:, names.index("Int32_output")].min() == -2147483648.0
     assert ours[:, names.index("UInt16_output")].max() == 65535.0
+    assert ours[:, names.index("UInt32_output")].max() == 4294967295.0
+    assert ours[:, names.index("Int64_output")].min() == -EXACT
+    assert ours[:, names.index("UInt64_output")].max() == EXACT
 
 
 def test_the_default_interface_says_why(harness, feedthrough3, tmp_path):
@@ -124,8 +129,17 @@ def test_the_default_interface_says_why(harness, feedthrough3, tmp_path):
     ("Int8_input", 300,
      "300 at t = 0.5 s is not a whole number within Int8's range -128..=127 (for FMU input "
      "'Int8_input')"),
-    ("UInt32_input", 4294967295,
-     "4294967295 at t = 0.5 s is beyond the 32-bit integers the harness passes"),
+    # 2^53 + 1 reads as the double 2^53: refused, not passed rounded; 2^64 - 1 as 2^64
+    ("Int64_input", 2**53 + 1,
+     "9007199254740992 at t = 0.5 s is beyond ±9007199254740991 (2^53 − 1), the integers the "
+     "harness reads exactly: it reads recordings as doubles, so the file's digits may be "
+     "rounded already (the Int64 holds -9223372036854775808..=9223372036854775807) (for FMU "
+     "input 'Int64_input')"),
+    ("UInt64_input", 2**64 - 1,
+     "18446744073709552000 at t = 0.5 s is beyond ±9007199254740991 (2^53 − 1), the integers "
+     "the harness reads exactly: it reads recordings as doubles, so the file's digits may be "
+     "rounded already (the UInt64 holds 0..=18446744073709551615) (for FMU input "
+     "'UInt64_input')"),
 ])
 def test_a_value_the_type_cannot_hold_is_refused_by_name(harness, feedthrough3, tmp_path,
                                                          column, value, message):
@@ -146,3 +160,30 @@ def test_a_column_naming_a_binary_input_is_refused(harness, feedthrough3, tmp_pa
     assert result.returncode != 0
     assert (f"{signals}: FMU variable 'Binary_input': is a Binary input, which the harness "
             "cannot feed from a recording") in result.stderr, result.stderr
+
+
+def test_compare_naming_a_binary_output_is_refused_by_name(harness, feedthrough3, tmp_path):
+    signals = write_inputs(tmp_path / "in.csv")
+    result = harness_run(harness, feedthrough3, tmp_path / "out", "--input", str(signals),
+                         "--reference", "Float64_discrete_input", "--compare", "Binary_output",
+                         check=False)
+    assert result.returncode != 0
+    assert ("--compare Binary_output: FMU output 'Binary_output' is a Binary output, which the "
+            "harness does not record (it records numbers and Booleans only)") in result.stderr, \
+        result.stderr
+    assert not (tmp_path / "out" / "results.csv").exists(), "refused before stepping"
+
+
+def test_fmpy_passes_the_64_bit_values_the_harness_refuses():
+    """What an importer that keeps 64-bit integers gives (fmpy: numpy int64/uint64 inputs
+    through fmi3SetInt64/UInt64), against which the harness's refusal above is measured:
+    2^53 + 1 and 2^64 - 1 come back exactly, where a double holds neither."""
+    fmu = build_reference_fmus(3)["Feedthrough"]
+    columns = [("Int64_input", np.int64, [2**53 + 1] * 2), ("UInt64_input", np.uint64,
+                                                             [2**64 - 1] * 2)]
+    theirs = simulate_fmu(fmu, fmi_type="CoSimulation", stop_time=1.0, output_interval=0.5,
+                          input=fmpy_inputs(columns, [0.0, 1.0]),
+                          output=["Int64_output", "UInt64_output"])
+    assert int(theirs["Int64_output"][-1]) == 2**53 + 1
+    assert int(theirs["UInt64_output"][-1]) == 2**64 - 1
+    assert float(2**53 + 1) == float(2**53)  # why the harness refuses it

@@ -165,8 +165,8 @@ def test_no_input_and_no_stop_time_is_a_clear_error(reference_fmus, harness, tmp
 def test_feedthrough_with_its_integer_input_file(reference_fmus, harness, tmp_path, step):
     """Feedthrough_in.csv feeds Int32_input (the FMI 2.0 one of its columns), from
     -2147483648 to 2147483647 at t = 1 s: an Integer input is held, as fmpy holds it. (For
-    FMI 3.0 it also feeds UInt32…UInt64 values beyond 32 bits, which the harness refuses by
-    name: it passes 32-bit integers; test_feedthrough3.py runs every 3.0 type.)"""
+    FMI 3.0 it also feeds Int64/UInt64 extremes beyond 2^53, which the harness refuses by
+    name: it reads recordings as doubles; test_feedthrough3.py runs every 3.0 type.)"""
     from fmpy import read_csv as fmpy_read_csv
 
     path = SOURCE / "Feedthrough" / "Feedthrough_in.csv"
@@ -175,8 +175,8 @@ def test_feedthrough_with_its_integer_input_file(reference_fmus, harness, tmp_pa
                                  str(tmp_path), "--input", str(path), "--step", step],
                                 capture_output=True, text=True)
         assert result.returncode == 1
-        assert (f"{path} column UInt32_input: 4294967295 at t = 1 s is beyond the 32-bit "
-                "integers the harness passes") in result.stderr, result.stderr
+        assert (f"{path} column Int64_input: -9223372036854776000 at t = 0 s is beyond "
+                "±9007199254740991 (2^53 − 1)") in result.stderr, result.stderr
         return
     ours, _ = run_harness(harness, reference_fmus["Feedthrough"], tmp_path, "--input", str(path),
                           "--step", step)
