@@ -486,7 +486,15 @@ fn check_output(fmu: &Fmu, name: &str) -> Result<(), RunError> {
         .variables()
         .iter()
         .filter(|v| v.causality == Some(Causality::Output));
-    if outputs.clone().any(|v| v.name == name) {
+    if let Some(output) = outputs.clone().find(|v| v.name == name) {
+        if let model_description::VariableKind::String(_) = output.kind {
+            // a String (or 3.0 Binary) output is not recorded: refused before stepping
+            return Err(RunError::Config(format!(
+                "--compare {name}: FMU output '{name}' is a {} output, which the harness does \
+                 not record (it records numbers and Booleans only): --compare needs one of those",
+                output.type_name()
+            )));
+        }
         return Ok(());
     }
     let close = close_names(name, outputs.map(|v| v.name.as_str()));
