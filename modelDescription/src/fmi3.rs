@@ -5,7 +5,10 @@
 //! into `guid`), so callers do not fork on the version; the facts here are the ones a 3.0
 //! importer needs and 2.0 has no place for.
 
+use std::collections::BTreeMap;
+
 use crate::types::Unknown;
+use crate::ModelDescription;
 
 /// The FMI 3.0 element a variable was declared with: it selects the `fmi3Get*`/`fmi3Set*`
 /// function family (3.0 has one per type, where 2.0 has Real/Integer/Boolean/String).
@@ -85,6 +88,12 @@ pub struct Fmi3Facts {
     /// `<ModelStructure><EventIndicator>` in document order, by 1-based variable index
     /// (3.0 names its event indicators; their count is also `number_of_event_indicators`).
     pub event_indicators: Vec<Unknown>,
+    /// The shape of each array variable (`<Dimension>`s resolved, row-major), by value
+    /// reference; a scalar has none.
+    pub shapes: BTreeMap<u32, Vec<usize>>,
+    /// The value references of the structural parameters (read as parameters; their
+    /// starts size the arrays).
+    pub structural_parameters: Vec<u32>,
     /// The 3.0 attributes of `<ModelExchange>`, if present.
     pub model_exchange: Option<Fmi3ModelExchange>,
     /// The 3.0 attributes of `<CoSimulation>`, if present.
@@ -116,4 +125,23 @@ pub struct Fmi3CoSimulation {
     pub recommended_intermediate_input_smoothness: Option<i32>,
     /// `@providesEvaluateDiscreteStates`.
     pub provides_evaluate_discrete_states: Option<bool>,
+}
+
+impl ModelDescription {
+    /// The shape of the array variable on `vr` (`None`: a scalar, or a 2.0 description).
+    pub fn shape(&self, vr: u32) -> Option<&[usize]> {
+        self.fmi3.as_ref()?.shapes.get(&vr).map(Vec::as_slice)
+    }
+
+    /// The number of values of the variable on `vr`: its elements if an array, else 1.
+    pub fn elements(&self, vr: u32) -> usize {
+        self.shape(vr).map_or(1, |shape| shape.iter().product())
+    }
+
+    /// The variable on `vr` is an FMI 3.0 structural parameter.
+    pub fn is_structural_parameter(&self, vr: u32) -> bool {
+        self.fmi3
+            .as_ref()
+            .is_some_and(|f| f.structural_parameters.contains(&vr))
+    }
 }

@@ -9,8 +9,10 @@
 //! into the 1-based indices, `instantiationToken` into `guid`, each `<Alias>` a variable on
 //! the aliased value reference, the 3.0 element in [`ScalarVariable::fmi3_type`] and the
 //! 3.0-only facts in [`ModelDescription::fmi3`]; a Binary variable as a String whose
-//! `fmi3_type` says Binary); arrays, clocks, structural parameters and integers beyond
-//! `i32` are refused with the variable's name.
+//! `fmi3_type` says Binary; an array as one variable whose shape is in
+//! [`Fmi3Facts::shapes`], a structural parameter as a parameter listed in
+//! [`Fmi3Facts::structural_parameters`]); clocks and integers beyond `i32` are refused
+//! with the variable's name.
 //! Such a description is not written back ([`ModelDescription::to_xml`] writes 2.0 only).
 //!
 //! ```
@@ -42,6 +44,7 @@
 //! assert_eq!(ModelDescription::from_xml(&xml).unwrap(), md);
 //! ```
 
+mod dimensions;
 mod error;
 mod fmi3;
 mod index;
@@ -52,6 +55,7 @@ mod xml;
 
 use std::path::Path;
 
+pub use dimensions::{element_names, MAX_ARRAY_ELEMENTS};
 pub use error::{Error, ErrorKind};
 pub use types::*;
 

@@ -7,13 +7,16 @@
 //! 2.0 spells aliases), and the 3.0 element of every variable is kept in
 //! [`ScalarVariable::fmi3_type`]. A Binary variable is read as a String whose `fmi3_type`
 //! says Binary (its start the hex text), so that an importer can leave it alone by name.
-//! What the 2.0 types cannot carry (arrays, clocks, structural parameters, integers beyond
-//! `i32`) is refused with the variable's name.
+//! An array is one variable (its scalar `start` left empty) whose shape goes to
+//! [`Fmi3Facts::shapes`](crate::Fmi3Facts); a structural parameter is read as a
+//! parameter. What the 2.0 types cannot carry (clocks, integers beyond `i32`, String
+//! arrays) is refused with the variable's name.
 
 use std::collections::HashMap;
 
 use serde::Deserialize;
 
+use crate::dimensions;
 use crate::fmi3::{Fmi3CoSimulation, Fmi3Facts, Fmi3ModelExchange, Fmi3Type};
 use crate::types::*;
 
@@ -114,10 +117,6 @@ struct RawItem {
     #[serde(rename = "@description", default)]
     description: Option<String>,
 }
-
-/// An element whose content is not read.
-#[derive(Deserialize)]
-struct Ignored {}
 
 /// `<ModelVariables>`: one element per variable, in document order.
 #[derive(Deserialize, Default)]
@@ -228,7 +227,7 @@ struct RawVariable {
     #[serde(rename = "@previous", default)]
     previous: Option<u32>,
     #[serde(rename = "Dimension", default)]
-    dimensions: Vec<Ignored>,
+    dimensions: Vec<RawDimension>,
     #[serde(rename = "Start", default)]
     starts: Vec<RawStart>,
     #[serde(rename = "Alias", default)]
@@ -236,6 +235,15 @@ struct RawVariable {
     /// The items of an `<EnumerationType>`.
     #[serde(rename = "Item", default)]
     items: Vec<RawItem>,
+}
+
+/// `<Dimension start=".."/>` or `<Dimension valueReference=".."/>` of an array variable.
+#[derive(Deserialize)]
+pub(crate) struct RawDimension {
+    #[serde(rename = "@start", default)]
+    pub(crate) start: Option<String>,
+    #[serde(rename = "@valueReference", default)]
+    pub(crate) value_reference: Option<u32>,
 }
 
 /// `<Start value=".."/>` of a String variable.
@@ -287,9 +295,16 @@ struct RawUnknown {
 /// The 2.0-typed description of a 3.0 document; `Err` names what cannot be read.
 pub(crate) fn convert(root: Root) -> Result<ModelDescription, String> {
     let mut variables = Vec::new();
+    let (mut arrays, mut structural_parameters) = (Vec::new(), Vec::new());
     for v in root.model_variables.variables {
-        variables.extend(variable(v)?);
+        let read = variable(v)?;
+        if read.structural {
+            structural_parameters.push(read.variables[0].value_reference);
+        }
+        arrays.extend(read.array);
+        variables.extend(read.variables);
     }
+    let shapes = dimensions::shapes(arrays, &variables, &structural_parameters)?;
     let indices = indices(&variables);
     for v in &mut variables {
         let what = format!("{} \"{}\"", kind_name(v), v.name);
@@ -309,6 +324,8 @@ pub(crate) fn convert(root: Root) -> Result<ModelDescription, String> {
     };
     let fmi3 = Fmi3Facts {
         event_indicators,
+        shapes,
+        structural_parameters,
         model_exchange: root.model_exchange.as_ref().map(|me| Fmi3ModelExchange {
             provides_evaluate_discrete_states: me.provides_evaluate_discrete_states,
         }),
@@ -326,7 +343,7 @@ pub(crate) fn convert(root: Root) -> Result<ModelDescription, String> {
         generation_tool: root.generation_tool,
         generation_date_and_time: root.generation_date_and_time,
         variable_naming_convention: root.variable_naming_convention,
-        number_of_event_indicators: Some(count(fmi3.event_indicators.len())),
+        number_of_event_indicators: Some(count(event_indicator_values(&fmi3, &variables))),
         model_exchange: root.model_exchange.map(model_exchange),
         co_simulation: root.co_simulation.map(co_simulation),
         unit_definitions: root.unit_definitions,
@@ -338,6 +355,20 @@ pub(crate) fn convert(root: Root) -> Result<ModelDescription, String> {
         fmi3: Some(fmi3),
         variable_index: VariableIndex::default(),
     })
+}
+
+/// The number of event indicator values (an array indicator counts its elements).
+fn event_indicator_values(fmi3: &Fmi3Facts, variables: &[ScalarVariable]) -> usize {
+    (fmi3.event_indicators.iter())
+        .map(|u| {
+            let i = usize::try_from(u.index).map_or(0, |i| i.saturating_sub(1));
+            variables.get(i).map_or(1, |v| {
+                fmi3.shapes
+                    .get(&v.value_reference)
+                    .map_or(1, |s| s.iter().product())
+            })
+        })
+        .sum()
 }
 
 /// The element name of a variable read from 3.0 (for messages).
@@ -360,10 +391,21 @@ fn indices(variables: &[ScalarVariable]) -> HashMap<u32, u32> {
     map
 }
 
-/// The variable of element `v` followed by one per `<Alias>`; `Err` refuses what the
-/// 2.0 types cannot hold, naming the variable.
-fn variable(v: Variable3) -> Result<Vec<ScalarVariable>, String> {
-    let (element, fmi3_type, raw) = v.split();
+/// What one variable element reads into.
+struct Read {
+    /// The variable followed by one per `<Alias>`.
+    variables: Vec<ScalarVariable>,
+    /// Its `<Dimension>`s and start list, when an array (its shape is resolved once every
+    /// structural parameter is read).
+    array: Option<dimensions::Declared>,
+    /// It is a structural parameter (read as a parameter).
+    structural: bool,
+}
+
+/// The variable of element `v`; `Err` refuses what the 2.0 types cannot hold, naming the
+/// variable.
+fn variable(v: Variable3) -> Result<Read, String> {
+    let (element, fmi3_type, mut raw) = v.split();
     let name = raw
         .name
         .clone()
@@ -378,7 +420,9 @@ fn variable(v: Variable3) -> Result<Vec<ScalarVariable>, String> {
         ));
     };
     refuse_unsupported(&what, &raw)?;
+    let structural = raw.causality.as_deref() == Some("structuralParameter");
     let causality = causality(&what, raw.causality.as_deref())?;
+    let array = array(&what, fmi3_type, value_reference, &mut raw)?;
     let kind = kind(&what, fmi3_type, &raw)?;
     // 3.0's defaults differ from 2.0's: discrete for all but Float, exact for inputs
     let variability = raw.variability.or(match kind {
@@ -410,16 +454,55 @@ fn variable(v: Variable3) -> Result<Vec<ScalarVariable>, String> {
         }
         out.push(a);
     }
-    Ok(out)
+    Ok(Read {
+        variables: out,
+        array,
+        structural,
+    })
 }
 
-/// Arrays, clocked variables: what a 3.0 variable may be that the harness cannot use.
-fn refuse_unsupported(what: &str, raw: &RawVariable) -> Result<(), String> {
-    if !raw.dimensions.is_empty() {
+/// The `<Dimension>`s of an array variable with its start list (taken out of `raw`, whose
+/// scalar `start` an array has not), each value checked to be one of `t`; `None` for a
+/// scalar. String and Binary arrays are refused.
+fn array(
+    what: &str,
+    t: Fmi3Type,
+    value_reference: u32,
+    raw: &mut RawVariable,
+) -> Result<Option<dimensions::Declared>, String> {
+    if raw.dimensions.is_empty() {
+        return Ok(None);
+    }
+    if matches!(t, Fmi3Type::String | Fmi3Type::Binary) {
         return Err(format!(
-            "{what} is an array (<Dimension>): FMI 3.0 arrays are not supported"
+            "{what} is an array (<Dimension>): FMI 3.0 arrays of {} are not supported",
+            t.element_name()
         ));
     }
+    let start = match raw.start.take() {
+        None => None,
+        Some(text) => {
+            let values: Vec<&str> = text.split_whitespace().collect();
+            for value in &values {
+                match t {
+                    Fmi3Type::Float64 | Fmi3Type::Float32 => float(what, "start", Some(value))?,
+                    Fmi3Type::Boolean => boolean(what, Some(value))?.map(f64::from),
+                    _ => integer(what, t, "start", Some(value))?.map(f64::from),
+                };
+            }
+            Some(values.len())
+        }
+    };
+    Ok(Some(dimensions::Declared {
+        what: what.to_owned(),
+        value_reference,
+        dimensions: std::mem::take(&mut raw.dimensions),
+        start,
+    }))
+}
+
+/// Clocked variables: what a 3.0 variable may be that the harness cannot use.
+fn refuse_unsupported(what: &str, raw: &RawVariable) -> Result<(), String> {
     if let Some(clocks) = &raw.clocks {
         return Err(format!(
             "{what} is clocked (clocks=\"{clocks}\"): FMI 3.0 clocks are not supported"
@@ -443,11 +526,8 @@ fn causality(what: &str, text: Option<&str>) -> Result<Option<Causality>, String
         "output" => Causality::Output,
         "local" => Causality::Local,
         "independent" => Causality::Independent,
-        "structuralParameter" => {
-            return Err(format!(
-                "{what} has causality=\"structuralParameter\": FMI 3.0 structural parameters (array sizes) are not supported"
-            ))
-        }
+        // told apart by `Fmi3Facts::structural_parameters`
+        "structuralParameter" => Causality::Parameter,
         other => return Err(format!("{what} has an unknown causality=\"{other}\"")),
     }))
 }

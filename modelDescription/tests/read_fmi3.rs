@@ -355,11 +355,6 @@ fn what_the_harness_cannot_use_is_refused_by_name() {
     let cases = [
         (
             h,
-            r#"<Float64 name="h" valueReference="1"><Dimension start="2"/></Float64><Float64 name="h2" valueReference="1""#,
-            "Float64 \"h\" is an array (<Dimension>)",
-        ),
-        (
-            h,
             r#"<Float64 clocks="9" name="h" valueReference="1""#,
             "Float64 \"h\" is clocked (clocks=\"9\")",
         ),
@@ -367,11 +362,6 @@ fn what_the_harness_cannot_use_is_refused_by_name() {
             r#"<Float64 name="v_min""#,
             r#"<Clock name="tick" valueReference="9"/><Float64 name="v_min""#,
             "Clock \"tick\" (valueReference 9)",
-        ),
-        (
-            r#"name="g" valueReference="5" causality="parameter""#,
-            r#"name="g" valueReference="5" causality="structuralParameter""#,
-            "Float64 \"g\" has causality=\"structuralParameter\"",
         ),
         (
             r#"<EventIndicator valueReference="1"/>"#,
