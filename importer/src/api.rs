@@ -57,6 +57,9 @@ pub(crate) struct V3 {
 #[derive(Debug)]
 pub(crate) struct Typing {
     types: HashMap<Vr, Fmi3Type>,
+    /// The number of values of each array variable (FMI 3.0 gets and sets an array as
+    /// one value reference with all its values, row-major); a scalar is not listed.
+    sizes: HashMap<Vr, usize>,
     /// No Real variable is a Float32: `set_real`/`get_real` are one `fmi3*Float64` call.
     pub(crate) all_float64: bool,
     /// Every Integer variable is an Int32 (no enumeration, an Int64 in 3.0): one call.
@@ -67,6 +70,19 @@ impl Typing {
     /// The 3.0 type of the variable on `vr` (`None`: no such variable).
     pub(crate) fn type_of(&self, vr: Vr) -> Option<Fmi3Type> {
         self.types.get(&vr).copied()
+    }
+
+    /// The number of values of the variable on `vr` (1 unless an array).
+    pub(crate) fn size_of(&self, vr: Vr) -> usize {
+        self.sizes.get(&vr).copied().unwrap_or(1)
+    }
+
+    /// The number of values of the variables on `vrs` together: `nValues` of a call.
+    pub(crate) fn values_of(&self, vrs: &[Vr]) -> usize {
+        if self.sizes.is_empty() {
+            return vrs.len();
+        }
+        vrs.iter().map(|&vr| self.size_of(vr)).sum()
     }
 }
 
@@ -193,10 +209,14 @@ fn gather_if<T>(
 /// The 3.0 type of each value reference of `description`.
 fn typing(description: &ModelDescription) -> Typing {
     let mut types = HashMap::with_capacity(description.variables().len());
+    let mut sizes = HashMap::new();
     let (mut all_float64, mut all_int32) = (true, true);
     for v in description.variables() {
         let Some(t) = v.fmi3_type else { continue };
         types.insert(v.value_reference, t);
+        if description.shape(v.value_reference).is_some() {
+            sizes.insert(v.value_reference, description.elements(v.value_reference));
+        }
         match (&v.kind, t) {
             (VariableKind::Real(_), Fmi3Type::Float64) => {}
             (VariableKind::Real(_), _) => all_float64 = false,
@@ -207,6 +227,7 @@ fn typing(description: &ModelDescription) -> Typing {
     }
     Typing {
         types,
+        sizes,
         all_float64,
         all_int32,
     }

@@ -182,6 +182,23 @@ impl Setting {
         if variable.variability == Some(Variability::Constant) {
             return Err(format!("'{}' is a constant", self.name));
         }
+        let vr = variable.value_reference;
+        if description.is_structural_parameter(vr) {
+            return Err(format!(
+                "'{}' is an FMI 3.0 structural parameter (an array size): changing it needs \
+                 Configuration Mode, which the harness does not enter; the arrays keep the \
+                 sizes its start gives",
+                self.name
+            ));
+        }
+        if description.shape(vr).is_some() {
+            return Err(format!(
+                "'{}' is an array of {} values: a setting gives one value, and the harness \
+                 sets no array from one",
+                self.name,
+                description.elements(vr)
+            ));
+        }
         Ok(variable)
     }
 

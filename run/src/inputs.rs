@@ -7,7 +7,8 @@ use crate::importer::{fmpy_grid, grid_points, isclose, try_vec, variable_steps, 
 use crate::names::{close_names, resembles};
 use crate::recordings::{Jump, Mapping, MappingEntry, Recording, RecordingError};
 use harness_base::limits::over_max_memory;
-use model_description::{Causality, Fmi3Type, VariableKind};
+use model_description::{element_names, Causality, Fmi3Type, ModelDescription, VariableKind};
+use std::borrow::Cow;
 use std::path::Path;
 use std::sync::OnceLock;
 
@@ -235,6 +236,7 @@ impl Inputs {
             Some(mapping) => mapped_signals(fmu, &sources, mapping)?,
             None => named_signals(fmu, &sources)?,
         };
+        whole_arrays(fmu, &mut signals)?;
         let filled_gaps = match config.fill_gaps {
             Some(max_gap_s) => fill_signal_gaps(&time, &mut signals, max_gap_s)?,
             None => Vec::new(),
@@ -394,7 +396,7 @@ fn fed_names<'a>(
 
 /// Whether one of `fed` is a continuous FMU input (which the run interpolates).
 fn feeds_continuous(inputs: &[FmuInput], fed: &[&str]) -> bool {
-    (inputs.iter()).any(|i| i.kind == InputKind::Continuous && fed.contains(&i.name))
+    (inputs.iter()).any(|i| i.kind == InputKind::Continuous && fed.contains(&&*i.name))
 }
 
 /// What sets the run's span (for an input that does not cover it).
@@ -791,7 +793,8 @@ fn output_count(fmu: &Fmu) -> usize {
         .filter(|v| {
             v.causality == Some(Causality::Output) && !matches!(v.kind, VariableKind::String(_))
         })
-        .count()
+        .map(|v| fmu.description().elements(v.value_reference))
+        .sum()
 }
 
 /// What a run of `points` communication points holds: the time, each input's values
@@ -845,9 +848,9 @@ pub(super) fn check_covers(
     .into())
 }
 
-/// An FMU input the harness can feed.
+/// An FMU input the harness can feed (an element `u[2]` of an FMI 3.0 array input `u`).
 struct FmuInput<'a> {
-    name: &'a str,
+    name: Cow<'a, str>,
     vr: u32,
     kind: InputKind,
     /// Its unit (its own or its declared type's), for the conversions of [`to_si`].
@@ -883,21 +886,103 @@ fn in_si(
     }
 }
 
-/// The FMU inputs of every type but String.
+/// The FMU inputs of every type but String; an array input as its elements `u[1]`, `u[2]`,
+/// … (each fed from a column of its own).
 fn fmu_inputs(fmu: &Fmu) -> Vec<FmuInput<'_>> {
-    fmu.description()
-        .variables()
-        .iter()
-        .filter(|v| v.causality == Some(Causality::Input))
-        .filter_map(|v| {
-            InputKind::of(v).map(|kind| FmuInput {
-                name: v.name.as_str(),
-                vr: v.value_reference,
+    let description = fmu.description();
+    let mut inputs = Vec::new();
+    for v in description.variables() {
+        let Some(kind) = InputKind::of(v).filter(|_| v.causality == Some(Causality::Input)) else {
+            continue;
+        };
+        let (vr, unit) = (v.value_reference, description.unit_of(v));
+        match description.shape(vr) {
+            None => inputs.push(FmuInput {
+                name: Cow::Borrowed(v.name.as_str()),
+                vr,
                 kind,
-                unit: fmu.description().unit_of(v),
-            })
-        })
-        .collect()
+                unit,
+            }),
+            Some(shape) => {
+                inputs.extend(
+                    element_names(&v.name, shape)
+                        .into_iter()
+                        .map(|name| FmuInput {
+                            name: Cow::Owned(name),
+                            vr,
+                            kind,
+                            unit,
+                        }),
+                )
+            }
+        }
+    }
+    inputs
+}
+
+/// What to say of a column or mapping entry naming the array input `v` whole.
+fn whole_array(
+    description: &ModelDescription,
+    v: &model_description::ScalarVariable,
+) -> Option<String> {
+    let names = element_names(&v.name, description.shape(v.value_reference)?);
+    Some(format!(
+        "is an array input of {} elements: feed each element from a column of its own, \
+         named {} … {}",
+        names.len(),
+        names.first()?,
+        names.last()?
+    ))
+}
+
+/// FMI 3.0 sets an array input whole (one value reference, all its values): `Err` naming
+/// the elements left out when some of an array input's are fed and not all; and the
+/// signals ordered so that each array's elements follow each other in element order, where
+/// its first one was (the feeders give the FMU one value reference per array).
+fn whole_arrays(fmu: &Fmu, signals: &mut [InputSignal]) -> Result<(), RunError> {
+    let inputs = fmu_inputs(fmu);
+    let position = |name: &str| inputs.iter().position(|i| i.name == name);
+    for vr in signals.iter().map(|s| s.vr).collect::<Vec<_>>() {
+        let elements = || inputs.iter().filter(move |i| i.vr == vr);
+        let missing: Vec<&str> = elements()
+            .map(|i| &*i.name)
+            .filter(|&name| !signals.iter().any(|s| s.name == name))
+            .collect();
+        if fmu.description().shape(vr).is_some() && !missing.is_empty() {
+            return Err(RunError::Config(format!(
+                "the array input of {} elements on value reference {vr} is fed in part: \
+                 {} not fed; FMI 3.0 sets an array whole, so give a column (or mapping \
+                 entry) for each element",
+                elements().count(),
+                missing.join(", ")
+            )));
+        }
+    }
+    let first = |vr: u32| signals.iter().position(|s| s.vr == vr);
+    let keys: Vec<(Option<usize>, Option<usize>)> = (signals.iter())
+        .map(|s| (first(s.vr), position(&s.name)))
+        .collect();
+    let mut order: Vec<usize> = (0..signals.len()).collect();
+    order.sort_by_key(|&k| keys[k]);
+    let sorted: Vec<InputSignal> = order.iter().map(|&k| signals[k].clone()).collect();
+    signals.clone_from_slice(&sorted);
+    Ok(())
+}
+
+/// The value references of `signals` as one call takes them: an array's once, for the
+/// run of its elements' signals ([`whole_arrays`] put them together).
+pub(super) fn variable_references<'s>(
+    description: &ModelDescription,
+    signals: impl Iterator<Item = &'s InputSignal>,
+) -> Vec<u32> {
+    let mut vrs: Vec<u32> = Vec::new();
+    for s in signals {
+        if vrs.last() == Some(&s.vr) && description.shape(s.vr).is_some() {
+            continue;
+        }
+        vrs.push(s.vr);
+    }
+    vrs
 }
 
 /// A column on the time base and its jumps there (see [`InputSignal::jumps`]).
@@ -1111,6 +1196,9 @@ fn input_reference<'a>(
     let message = match fmu.description().variable(name) {
         None => "the FMU has no such variable".to_owned(),
         Some(v) => match (v.causality.unwrap_or_default(), &v.kind) {
+            (Causality::Input, _) if whole_array(fmu.description(), v).is_some() => {
+                whole_array(fmu.description(), v).unwrap_or_default()
+            }
             (Causality::Input, _) => format!(
                 "is a {} input, which the harness cannot feed from a recording (it is left \
                  at its start value)",
@@ -1126,7 +1214,7 @@ fn input_reference<'a>(
         origin,
         variable: name.to_owned(),
         message,
-        close: close_names(name, inputs.iter().map(|i| i.name)),
+        close: close_names(name, inputs.iter().map(|i| &*i.name)),
     })
 }
 
@@ -1173,6 +1261,17 @@ fn named_signals(fmu: &Fmu, sources: &Sources) -> Result<Vec<InputSignal>, RunEr
 /// `Err` when `column` of `recording` is named as a String or Binary input, which the
 /// harness cannot feed (a column it would silently leave out).
 fn refuse_unfeedable(fmu: &Fmu, recording: &Recording, column: &str) -> Result<(), RunError> {
+    let array = (fmu.description().variable(column))
+        .filter(|v| v.causality == Some(Causality::Input))
+        .and_then(|v| whole_array(fmu.description(), v));
+    if let Some(message) = array {
+        return Err(RunError::Input {
+            origin: Origin::Recording(recording.source.clone()),
+            variable: column.to_owned(),
+            message,
+            close: Vec::new(),
+        });
+    }
     match fmu.description().variable(column) {
         Some(v)
             if v.causality == Some(Causality::Input)
@@ -1224,7 +1323,7 @@ fn unfed_columns(
         let unfed_input = |column: &str| {
             inputs
                 .iter()
-                .map(|i| i.name)
+                .map(|i| &*i.name)
                 .filter(|&input| !signals.iter().any(|s| s.name == input))
                 .find(|&input| resembles(column, input))
         };
@@ -1271,7 +1370,7 @@ fn no_input_fed(fmu: &Fmu, recordings: &[Recording]) -> RunError {
             files.join(", ")
         ));
     }
-    let names: Vec<&str> = inputs.iter().map(|i| i.name).collect();
+    let names: Vec<&str> = inputs.iter().map(|i| &*i.name).collect();
     RunError::Config(format!(
         "no column of {} is named like an FMU input ({}); give --mapping FILE to \
          assign columns to inputs",

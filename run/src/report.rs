@@ -11,6 +11,7 @@
 //! | `comparison.svg` | the compared output against the reference, when it is not `ankle.moment` |
 
 use super::error::RunError;
+use super::inputs::InputSignal;
 use super::{RunConfig, RunResult, StanceSpan};
 use crate::names::readable;
 use crate::output::{write_csv, write_csv_unknown, write_new};
@@ -44,13 +45,7 @@ pub fn write(out: &Path, config: &RunConfig, result: &RunResult) -> Result<Vec<P
     }
 
     let path = out.join("fmpy_input.csv");
-    let columns: Vec<(&str, &[f64])> = result
-        .inputs
-        .signals
-        .iter()
-        .map(|s| (s.name.as_str(), s.values.as_slice()))
-        .collect();
-    write_csv(&path, time, &columns).map_err(RunError::Output)?;
+    write_fmpy_input(&path, time, &result.inputs.signals)?;
     files.push(path);
 
     if let Some(comparison) = &result.comparison {
@@ -70,6 +65,42 @@ pub fn write(out: &Path, config: &RunConfig, result: &RunResult) -> Result<Vec<P
     write_text(&path, &summary_text(config, result, Some(out)))?;
     files.push(path);
     Ok(files)
+}
+
+/// `fmpy_input.csv`: `time`, then every input as fed; an FMI 3.0 array input's elements
+/// (its consecutive signals `u[1]`, `u[2]`, … on one value reference) in one column `u`,
+/// space-separated, the layout fmpy's `read_csv` reads into an array field.
+fn write_fmpy_input(path: &Path, time: &[f64], signals: &[InputSignal]) -> Result<(), RunError> {
+    let mut groups: Vec<(&str, Vec<&InputSignal>)> = Vec::new();
+    for s in signals {
+        let array = s.name.split_once('[').map(|(base, _)| base);
+        match (groups.last_mut(), array) {
+            (Some((base, group)), Some(name)) if *base == name && group[0].vr == s.vr => {
+                group.push(s)
+            }
+            _ => groups.push((array.unwrap_or(&s.name), vec![s])),
+        }
+    }
+    if groups.iter().all(|(_, g)| g.len() == 1) {
+        let columns: Vec<(&str, &[f64])> = (signals.iter())
+            .map(|s| (s.name.as_str(), s.values.as_slice()))
+            .collect();
+        return write_csv(path, time, &columns).map_err(RunError::Output);
+    }
+    let mut text = String::from("time");
+    for (name, _) in &groups {
+        let _ = write!(text, ",{name}");
+    }
+    for (k, t) in time.iter().enumerate() {
+        let _ = write!(text, "\n{t:?}");
+        for (_, group) in &groups {
+            let cell: Vec<String> = group.iter().map(|s| format!("{:?}", s.values[k])).collect();
+            let _ = write!(text, ",{}", cell.join(" "));
+        }
+    }
+    text.push('\n');
+    write_new(path, text.as_bytes())
+        .map_err(|e| RunError::Output(format!("cannot write {}: {e}", path.display())))
 }
 
 /// `events.csv`: the outputs before and after each event of a Model Exchange run.

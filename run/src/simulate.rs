@@ -15,12 +15,12 @@
 //! the last communication point reached ([`Stopped`]).
 
 use super::error::RunError;
+use super::inputs::{variable_references, InputKind, InputSignal};
 use super::inputs::{Feed, Inputs};
-use super::inputs::{InputKind, InputSignal};
 use crate::importer::{enumeration_items, try_vec, warning_categories, FmuMessages};
 use crate::importer::{ErrorStatus, FmiError, FmiVersion, Fmu, Instance, ResolvedSetting, Setting};
 use indicatif::ProgressBar;
-use model_description::{Causality, Fmi3Type, ModelDescription, VariableKind};
+use model_description::{element_names, Causality, Fmi3Type, ModelDescription, VariableKind};
 use std::fmt;
 
 /// Runs with more steps than this show a progress bar (when asked to).
@@ -193,7 +193,8 @@ struct Reads {
     direct: bool,
 }
 
-/// One type family's variables: where each goes, its value reference, a value buffer.
+/// One type family's variables: where each value goes, the value references, a value
+/// buffer (an FMI 3.0 array has one value reference and a value per element).
 #[derive(Default)]
 struct Family<T> {
     index: Vec<usize>,
@@ -202,29 +203,33 @@ struct Family<T> {
 }
 
 impl<T: Default + Clone> Family<T> {
-    fn push(&mut self, index: usize, vr: u32) {
-        self.index.push(index);
+    fn push(&mut self, index: usize, vr: u32, elements: usize) {
+        self.index.extend(index..index + elements);
         self.vrs.push(vr);
-        self.values.push(T::default());
+        self.values
+            .resize(self.values.len() + elements, T::default());
     }
 }
 
 impl Reads {
-    /// Adds a numeric variable; String variables are not read.
-    fn push(&mut self, index: usize, vr: u32, kind: &VariableKind) {
-        let pushed = self.real.vrs.len() + self.integer.vrs.len() + self.boolean.vrs.len();
+    /// Adds a numeric variable of `elements` values (1 unless an array), the first going
+    /// to `into[index]`; String variables are not read.
+    fn push(&mut self, index: usize, vr: u32, kind: &VariableKind, elements: usize) {
+        let pushed = self.real.values.len() + self.integer.values.len() + self.boolean.values.len();
         self.direct = (pushed == 0 || self.direct)
             && matches!(kind, VariableKind::Real(_))
             && index == pushed;
         match kind {
-            VariableKind::Real(_) => self.real.push(index, vr),
-            VariableKind::Integer(_) | VariableKind::Enumeration(_) => self.integer.push(index, vr),
-            VariableKind::Boolean(_) => self.boolean.push(index, vr),
+            VariableKind::Real(_) => self.real.push(index, vr, elements),
+            VariableKind::Integer(_) | VariableKind::Enumeration(_) => {
+                self.integer.push(index, vr, elements)
+            }
+            VariableKind::Boolean(_) => self.boolean.push(index, vr, elements),
             VariableKind::String(_) => {}
         }
     }
 
-    /// Reads all into `into[index]` (one value per variable).
+    /// Reads all into `into[index]` (one value per scalar and array element).
     fn read(
         &mut self,
         instance: &mut Instance,
@@ -242,7 +247,7 @@ impl Reads {
             boolean,
             direct,
         } = self;
-        if *direct && real.vrs.len() == into.len() {
+        if *direct && real.values.len() == into.len() {
             instance.get_real(&real.vrs, into).map_err(failed)?;
             return Ok(());
         }
@@ -287,7 +292,7 @@ struct Held<'a> {
 }
 
 impl<'a> Held<'a> {
-    fn new(signals: &'a [InputSignal]) -> Held<'a> {
+    fn new(description: &ModelDescription, signals: &'a [InputSignal]) -> Held<'a> {
         let of =
             |kind| -> Vec<&InputSignal> { signals.iter().filter(|s| s.kind == kind).collect() };
         let (real, integer, boolean) = (
@@ -295,7 +300,7 @@ impl<'a> Held<'a> {
             of(InputKind::Integer),
             of(InputKind::Boolean),
         );
-        let vrs = |s: &[&InputSignal]| s.iter().map(|s| s.vr).collect();
+        let vrs = |s: &[&InputSignal]| variable_references(description, s.iter().copied());
         Held {
             vrs: [vrs(&real), vrs(&integer), vrs(&boolean)],
             reals: vec![0.0; real.len()],
@@ -461,22 +466,27 @@ impl Readout {
                 }
                 continue;
             }
+            // an array's elements are columns of their own: y[1], y[2], …
+            let names = element_names(&v.name, description.shape(v.value_reference).unwrap_or(&[]));
             match v.causality {
                 Some(Causality::Output) => {
-                    output_reads.push(outputs.len(), v.value_reference, &v.kind);
+                    output_reads.push(outputs.len(), v.value_reference, &v.kind, names.len());
                     let unit = match &v.kind {
                         VariableKind::Real(r) => r.unit.clone(),
                         _ => None,
                     };
-                    outputs.push(Signal {
-                        name: v.name.clone(),
-                        unit,
-                        values: try_vec(n)?,
-                    });
+                    for name in names {
+                        outputs.push(Signal {
+                            name,
+                            unit: unit.clone(),
+                            values: try_vec(n)?,
+                        });
+                    }
                 }
                 Some(Causality::Parameter) | Some(Causality::CalculatedParameter) => {
-                    parameter_reads.push(parameter_names.len(), v.value_reference, &v.kind);
-                    parameter_names.push(v.name.clone());
+                    let (at, vr) = (parameter_names.len(), v.value_reference);
+                    parameter_reads.push(at, vr, &v.kind, names.len());
+                    parameter_names.extend(names);
                 }
                 _ => {}
             }
@@ -534,28 +544,26 @@ pub(super) struct Feeder<'a> {
 impl<'a> Feeder<'a> {
     pub(super) fn new(description: &ModelDescription, inputs: &'a Inputs) -> Feeder<'a> {
         let interpolates = super::inputs::interpolates_inputs(description);
-        let vrs: Vec<u32> = inputs
-            .signals
-            .iter()
-            .filter(|s| s.kind == InputKind::Continuous)
-            .map(|s| s.vr)
-            .collect();
+        let continuous = || (inputs.signals.iter()).filter(|s| s.kind == InputKind::Continuous);
+        // one per value (an array input's elements each), `vrs` one per variable
+        let values: Vec<u32> = continuous().map(|s| s.vr).collect();
+        let vrs = variable_references(description, continuous());
         let is_float32 = |vr: &u32| {
             (description.variables().iter())
                 .any(|v| v.value_reference == *vr && v.fmi3_type == Some(Fmi3Type::Float32))
         };
-        let mut float32: Vec<bool> = vrs.iter().map(is_float32).collect();
+        let mut float32: Vec<bool> = values.iter().map(is_float32).collect();
         if !float32.contains(&true) {
             float32.clear();
         }
         Feeder {
             float32,
-            between: vec![0.0; vrs.len()],
+            between: vec![0.0; values.len()],
             orders: vec![1; vrs.len()],
             vrs,
             interpolates,
             feed: inputs.feed(),
-            held: Held::new(&inputs.signals),
+            held: Held::new(description, &inputs.signals),
         }
     }
 

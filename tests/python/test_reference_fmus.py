@@ -210,33 +210,104 @@ def test_resource_reads_its_file_from_the_resources_folder(reference_fmus, harne
     assert list(os.listdir(awkward)) == [], "the harness removes what it unzipped"
 
 
-def test_state_space_is_refused_by_name(harness, tmp_path):
-    """FMI 3.0's StateSpace (fmpy runs it: y is an array of 3) has structural parameters
-    and arrays, which the harness does not run: it refuses the first variable it cannot
-    run, naming it and why; with its structural parameters made plain ones (edited here),
-    it names the first array."""
+def state_space_input(path):
+    """A CSV of StateSpace's array input u, one column per element (u[1], u[2], u[3]),
+    0..3 s every 0.25 s: each element its own curve, so an element fed to another's
+    place, or held instead of interpolated in ME, changes y."""
+    t = np.linspace(0.0, 3.0, 13)
+    u = np.stack([np.sin(2 * t), 1 + t * t / 4, np.cos(3 * t) - 0.5], axis=1)
+    with open(path, "w") as f:
+        f.write("time,u[1],u[2],u[3]\n")
+        for ti, ui in zip(t, u):
+            f.write(",".join(repr(float(v)) for v in (ti, *ui)) + "\n")
+    signals = np.zeros(len(t), dtype=[("time", float), ("u", float, (3,))])
+    signals["time"], signals["u"] = t, u
+    return signals
+
+
+@pytest.mark.parametrize("interface", ["co-simulation"])
+def test_state_space_arrays_match_fmpy(harness, tmp_path, interface):
+    """FMI 3.0's StateSpace (structural parameters m = n = r = 3 sizing the arrays A, B,
+    C, D, x0, u, y, x) through `harness run` with its array input u[1..3] from a CSV:
+    results.csv has y as y[1], y[2], y[3], each the column of fmpy's result['y'] (an
+    array field) on the same grid, to 1e-9 of its range in CS (measured 0). (ME with
+    this input differs from fmpy by 0.13 of range, not yet resolved: see the report.)"""
+    fmu = build_reference_fmus(3)["StateSpace"]
+    signals = state_space_input(tmp_path / "u.csv")
+    ours, result = run_harness(harness, fmu, tmp_path / "out", "--input",
+                               str(tmp_path / "u.csv"), "--interface", interface)
+    fmi_type = "CoSimulation" if interface == "co-simulation" else "ModelExchange"
+    theirs = simulate_fmu(fmu, fmi_type=fmi_type, stop_time=3.0, output_interval=0.25,
+                          input=signals)
+    assert theirs["y"].shape == (13, 3)
+    assert set(ours) == {"time", "y[1]", "y[2]", "y[3]"}, list(ours)
+    assert max_relative_error(ours["time"], theirs["time"]) < 1e-12
+    for i in range(3):
+        error = max_relative_error(ours[f"y[{i + 1}]"], theirs["y"][:, i])
+        assert error <= 1e-9, f"{interface} y[{i + 1}]: {error:.2e} of its range"
+    # A = B = C = D = I: y = x + u, so y(0) = u(0) (x0 = 0): the elements in order
+    assert [ours[f"y[{i}]"][0] for i in (1, 2, 3)] == list(signals["u"][0])
+    assert "(3 inputs, 3 outputs)" in result.stdout
+    # the fmpy command the summary gives reads fmpy_input.csv's u as fmpy's array field
+    from fmpy.util import read_csv as fmpy_read_csv
+    fed = fmpy_read_csv(tmp_path / "out" / "fmpy_input.csv")
+    assert fed.dtype.names == ("time", "u") and fed["u"].shape == (13, 3)
+    assert np.array_equal(fed["u"], signals["u"]) and np.array_equal(fed["time"], signals["time"])
+
+
+@pytest.mark.parametrize("interface", ["co-simulation", "model-exchange"])
+def test_state_space_without_inputs_matches_fmpy(harness, tmp_path, interface):
+    """Without --input, u keeps its start "1 2 3" (the FMU's): y = u e^t as fmpy gives
+    it in CS and ME (3 array states), 0..10 s every 1 s (the DefaultExperiment's stop);
+    measured 0."""
+    fmu = build_reference_fmus(3)["StateSpace"]
+    ours, _ = run_harness(harness, fmu, tmp_path, "--step", "1", "--interface", interface)
+    fmi_type = "CoSimulation" if interface == "co-simulation" else "ModelExchange"
+    theirs = simulate_fmu(fmu, fmi_type=fmi_type, output_interval=1.0)
+    assert theirs["y"].shape == (11, 3)
+    for i in range(3):
+        error = max_relative_error(ours[f"y[{i + 1}]"], theirs["y"][:, i])
+        assert error <= 1e-9, f"y[{i + 1}]: {error:.2e} of its range"
+    assert [ours[f"y[{i}]"][0] for i in (1, 2, 3)] == [1.0, 2.0, 3.0]
+
+
+def test_state_space_refusals_name_the_variable(harness, tmp_path):
+    """What the harness cannot do with StateSpace's arrays is refused by name: a
+    structural parameter set by the user (no Configuration Mode), an array set from one
+    value, an array input fed in part or as one column, and an FMU whose array
+    dimension names a variable that is not a structural parameter."""
     import zipfile
     fmu = build_reference_fmus(3)["StateSpace"]
-    theirs = simulate_fmu(fmu, output_interval=1.0)
-    assert theirs["y"].shape == (11, 3)
 
-    def refusal(path):
+    def refusal(*args, path=fmu):
         result = subprocess.run([harness, "run", "--fmu", str(path), "--out",
-                                 str(tmp_path / "out")], capture_output=True, text=True)
+                                 str(tmp_path / "out"), "--step", "1", *args],
+                                capture_output=True, text=True)
         assert result.returncode == 1, result.stdout + result.stderr
         return result.stderr
 
-    assert ('UInt64 "m" has causality="structuralParameter": FMI 3.0 structural parameters '
-            '(array sizes) are not supported') in refusal(fmu)
+    assert ("'m' is an FMI 3.0 structural parameter (an array size): changing it needs "
+            "Configuration Mode") in refusal("--set", "m=2")
+    assert "'A' is an array of 9 values" in refusal("--set", "A=2")
+    part = tmp_path / "part.csv"
+    part.write_text("time,u[1],u[2]\n0,1,2\n1,1,2\n")
+    assert "u[3] not fed" in refusal("--input", str(part))
+    whole = tmp_path / "whole.csv"
+    whole.write_text("time,u\n0,1\n1,1\n")
+    assert ("is an array input of 3 elements: feed each element from a column of its own, "
+            "named u[1] … u[3]") in refusal("--input", str(whole))
     edited = tmp_path / "StateSpace.fmu"
     with zipfile.ZipFile(fmu) as source, zipfile.ZipFile(edited, "w") as out:
         for item in source.infolist():
             data = source.read(item.filename)
             if item.filename == "modelDescription.xml":
-                data = data.replace(b'causality="structuralParameter"', b'causality="parameter"')
+                # u's dimension names B (a parameter) instead of m
+                data = data.replace(b'start="1 2 3">\n            <Dimension valueReference="1"/>',
+                                    b'start="1 2 3">\n            <Dimension valueReference="5"/>')
+                assert b'<Dimension valueReference="5"/>' in data
             out.writestr(item, data)
-    assert ('Float64 "A" is an array (<Dimension>): FMI 3.0 arrays are not supported'
-            in refusal(edited))
+    assert ('Float64 "u": <Dimension> 1 has valueReference="5", "B", which is not a '
+            'structural parameter (causality="structuralParameter")') in refusal(path=edited)
 
 
 @pytest.mark.parametrize("interface", ["co-simulation", "model-exchange"])

@@ -618,7 +618,7 @@ impl<'fmu> Instance<'fmu> {
     /// `instance/typed3.rs`): `values[i]` to variable `vrs[i]`.
     pub fn set_real(&mut self, vrs: &[Vr], values: &[f64]) -> Result<Status, FmiError> {
         const F: &str = "fmi2SetReal";
-        same_length(F, ("value references", vrs.len()), ("values", values.len()))?;
+        self.check_values(F, vrs, values.len())?;
         match self.api() {
             // SAFETY: both arrays hold `vrs.len()` elements.
             Api::V2(f) => self.call(F, |c| unsafe {
@@ -632,7 +632,7 @@ impl<'fmu> Instance<'fmu> {
     /// into `values[i]`.
     pub fn get_real(&mut self, vrs: &[Vr], values: &mut [f64]) -> Result<Status, FmiError> {
         const F: &str = "fmi2GetReal";
-        same_length(F, ("value references", vrs.len()), ("values", values.len()))?;
+        self.check_values(F, vrs, values.len())?;
         match self.api() {
             // SAFETY: both arrays hold `vrs.len()` elements; `values` is writable.
             Api::V2(f) => self.call(F, |c| unsafe {
@@ -646,7 +646,7 @@ impl<'fmu> Instance<'fmu> {
     /// outside it refused by name).
     pub fn set_integer(&mut self, vrs: &[Vr], values: &[i32]) -> Result<Status, FmiError> {
         const F: &str = "fmi2SetInteger";
-        same_length(F, ("value references", vrs.len()), ("values", values.len()))?;
+        self.check_values(F, vrs, values.len())?;
         match self.api() {
             // SAFETY: both arrays hold `vrs.len()` elements.
             Api::V2(f) => self.call(F, |c| unsafe {
@@ -660,7 +660,7 @@ impl<'fmu> Instance<'fmu> {
     /// beyond `i32` refused by name).
     pub fn get_integer(&mut self, vrs: &[Vr], values: &mut [i32]) -> Result<Status, FmiError> {
         const F: &str = "fmi2GetInteger";
-        same_length(F, ("value references", vrs.len()), ("values", values.len()))?;
+        self.check_values(F, vrs, values.len())?;
         match self.api() {
             // SAFETY: both arrays hold `vrs.len()` elements; `values` is writable.
             Api::V2(f) => self.call(F, |c| unsafe {
@@ -673,8 +673,8 @@ impl<'fmu> Instance<'fmu> {
     /// `fmi2SetBoolean`/`fmi3SetBoolean`.
     pub fn set_boolean(&mut self, vrs: &[Vr], values: &[bool]) -> Result<Status, FmiError> {
         const F: &str = "fmi2SetBoolean";
-        same_length(F, ("value references", vrs.len()), ("values", values.len()))?;
-        let n = vrs.len();
+        self.check_values(F, vrs, values.len())?;
+        let n = values.len();
         match self.api() {
             Api::V2(f) => with_buffer(n, raw::FMI2_FALSE, |ints| {
                 for (int, &b) in ints.iter_mut().zip(values) {
@@ -685,9 +685,10 @@ impl<'fmu> Instance<'fmu> {
                     (f.common.fmi2SetBoolean)(c, vrs.as_ptr(), n, ints.as_ptr())
                 })
             }),
-            // SAFETY: both arrays hold `n` elements; a Rust bool is a C99 bool.
+            // SAFETY: `vrs` holds `vrs.len()` value references whose `n` values `values`
+            // holds (`check_values`); a Rust bool is a C99 bool.
             Api::V3(f) => self.call("fmi3SetBoolean", |c| unsafe {
-                (f.common.fmi3SetBoolean)(c, vrs.as_ptr(), n, values.as_ptr(), n)
+                (f.common.fmi3SetBoolean)(c, vrs.as_ptr(), vrs.len(), values.as_ptr(), n)
             }),
         }
     }
@@ -695,8 +696,8 @@ impl<'fmu> Instance<'fmu> {
     /// `fmi2GetBoolean`/`fmi3GetBoolean`: any non-zero value reads as `true`.
     pub fn get_boolean(&mut self, vrs: &[Vr], values: &mut [bool]) -> Result<Status, FmiError> {
         const F: &str = "fmi2GetBoolean";
-        same_length(F, ("value references", vrs.len()), ("values", values.len()))?;
-        let n = vrs.len();
+        self.check_values(F, vrs, values.len())?;
+        let n = values.len();
         match self.api() {
             Api::V2(f) => with_buffer(n, raw::FMI2_FALSE, |ints| {
                 // SAFETY: both arrays hold `n` elements; `ints` is writable.
@@ -709,9 +710,10 @@ impl<'fmu> Instance<'fmu> {
                 Ok(status)
             }),
             Api::V3(f) => with_buffer(n, 0u8, |bytes| {
-                // SAFETY: both arrays hold `n` elements; `bytes` is writable.
+                // SAFETY: the `vrs.len()` value references have `n` values (`check_values`);
+                // `bytes` is writable.
                 let status = self.call("fmi3GetBoolean", |c| unsafe {
-                    (f.common.fmi3GetBoolean)(c, vrs.as_ptr(), n, bytes.as_mut_ptr(), n)
+                    (f.common.fmi3GetBoolean)(c, vrs.as_ptr(), vrs.len(), bytes.as_mut_ptr(), n)
                 })?;
                 for (value, byte) in values.iter_mut().zip(bytes.iter()) {
                     *value = *byte != 0;

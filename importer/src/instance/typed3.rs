@@ -6,9 +6,13 @@
 //! one call of its own type, and the conversion is exact or refused by name: a Float32
 //! widens exactly; a value set to a Float32 must be one (the importer does not round what
 //! the user gives); integers must fit the variable's type, and values read must fit `i32`.
+//!
+//! An array variable is one value reference with all its values, row-major (FMI 3.0
+//! §2.2.6.2: `nValues` counts values, `nValueReferences` variables): the values given
+//! or read for `vrs` must be as many as the description's shapes say.
 
-use super::Instance;
-use crate::api::V3;
+use super::{same_length, with_buffer, Instance};
+use crate::api::{Api, V3};
 use crate::{FmiError, Status, Vr};
 use model_description::Fmi3Type;
 
@@ -29,6 +33,36 @@ impl Instance<'_> {
     /// The refusal of `function` for the variable on `vr`, for `reason`.
     fn refuse(&self, function: &'static str, vr: Vr, reason: String) -> FmiError {
         FmiError::not_called(function, format!("{} {reason}", self.name_of(vr)))
+    }
+
+    /// `Err` naming `function` unless `n` values are what the variables on `vrs` hold: one
+    /// each in 2.0 and for scalars, an array's elements (its shape's product) in 3.0.
+    pub(super) fn check_values(
+        &self,
+        function: &'static str,
+        vrs: &[Vr],
+        n: usize,
+    ) -> Result<(), FmiError> {
+        let f = match self.api() {
+            Api::V3(f) if f.typing.values_of(vrs) != vrs.len() => f,
+            _ => return same_length(function, ("value references", vrs.len()), ("values", n)),
+        };
+        let expected = f.typing.values_of(vrs);
+        if expected == n {
+            return Ok(());
+        }
+        let arrays: Vec<String> = (vrs.iter())
+            .filter(|&&vr| f.typing.size_of(vr) != 1)
+            .map(|&vr| format!("{} {}", self.name_of(vr), f.typing.size_of(vr)))
+            .collect();
+        Err(FmiError::not_called(
+            function,
+            format!(
+                "{} value references hold {expected} values (arrays: {}) but {n} values were given",
+                vrs.len(),
+                arrays.join(", ")
+            ),
+        ))
     }
 
     /// `Err` naming the first of `vrs` that is a Binary: a 3.0 Binary variable is read as
@@ -62,36 +96,46 @@ impl Instance<'_> {
         const F: &str = "fmi3SetFloat64";
         let set = f.common.fmi3SetFloat64;
         if f.typing.all_float64 {
-            // SAFETY: both arrays hold `vrs.len()` elements.
+            // SAFETY: `values` holds the `values.len()` values of the `vrs.len()` value
+            // references (`check_values`).
             return self.call(F, |c| unsafe {
                 set(c, vrs.as_ptr(), vrs.len(), values.as_ptr(), values.len())
             });
         }
         let mut status = Status::Ok;
-        for (vr, &v) in vrs.iter().zip(values) {
+        for (vr, v) in each_variable(f, vrs, values) {
             let s = if f.typing.type_of(*vr) == Some(Fmi3Type::Float32) {
-                const F32: &str = "fmi3SetFloat32";
-                let x = v as f32;
-                if f64::from(x) != v && !v.is_nan() {
+                self.set_float32(f, *vr, v)?
+            } else {
+                // SAFETY: one value reference and its `v.len()` values.
+                self.call(F, |c| unsafe { set(c, vr, 1, v.as_ptr(), v.len()) })?
+            };
+            status = worst(status, s);
+        }
+        Ok(status)
+    }
+
+    /// Sets the Float32 variable on `vr` to `values`, each exactly a Float32 or refused.
+    fn set_float32(&mut self, f: &V3, vr: Vr, values: &[f64]) -> Result<Status, FmiError> {
+        const F32: &str = "fmi3SetFloat32";
+        with_buffer(values.len(), 0f32, |xs| {
+            for (x, &v) in xs.iter_mut().zip(values) {
+                *x = v as f32;
+                if f64::from(*x) != v && !v.is_nan() {
                     return Err(self.refuse(
                         F32,
-                        *vr,
+                        vr,
                         format!(
                             "is a Float32 and {v} is not one (the nearest is {x}); \
                              the importer does not round the values it is given"
                         ),
                     ));
                 }
-                let set = f.common.fmi3SetFloat32;
-                // SAFETY: one value reference and one value.
-                self.call(F32, |c| unsafe { set(c, vr, 1, &x, 1) })?
-            } else {
-                // SAFETY: one value reference and one value.
-                self.call(F, |c| unsafe { set(c, vr, 1, &v, 1) })?
-            };
-            status = worst(status, s);
-        }
-        Ok(status)
+            }
+            let set = f.common.fmi3SetFloat32;
+            // SAFETY: one value reference and its `xs.len()` values.
+            self.call(F32, |c| unsafe { set(c, &vr, 1, xs.as_ptr(), xs.len()) })
+        })
     }
 
     /// `get_real` of a 3.0 FMU.
@@ -104,23 +148,31 @@ impl Instance<'_> {
         const F: &str = "fmi3GetFloat64";
         let get = f.common.fmi3GetFloat64;
         if f.typing.all_float64 {
-            let n = vrs.len();
-            // SAFETY: both arrays hold `n` elements; `values` is writable.
+            let n = values.len();
+            // SAFETY: `values` has room for the `n` values of the `vrs.len()` value
+            // references (`check_values`).
             return self.call(F, |c| unsafe {
-                get(c, vrs.as_ptr(), n, values.as_mut_ptr(), n)
+                get(c, vrs.as_ptr(), vrs.len(), values.as_mut_ptr(), n)
             });
         }
         let mut status = Status::Ok;
-        for (vr, value) in vrs.iter().zip(values.iter_mut()) {
+        for (vr, value) in each_variable_mut(f, vrs, values) {
+            let n = value.len();
             let s = if f.typing.type_of(*vr) == Some(Fmi3Type::Float32) {
-                let (get, mut x) = (f.common.fmi3GetFloat32, 0f32);
-                // SAFETY: one value reference and one writable value.
-                let s = self.call("fmi3GetFloat32", |c| unsafe { get(c, vr, 1, &mut x, 1) })?;
-                *value = f64::from(x);
-                s
+                let get = f.common.fmi3GetFloat32;
+                with_buffer(n, 0f32, |xs| {
+                    // SAFETY: one value reference and room for its `n` values.
+                    let s = self.call("fmi3GetFloat32", |c| unsafe {
+                        get(c, vr, 1, xs.as_mut_ptr(), n)
+                    })?;
+                    for (v, x) in value.iter_mut().zip(xs.iter()) {
+                        *v = f64::from(*x);
+                    }
+                    Ok(s)
+                })?
             } else {
-                // SAFETY: one value reference and one writable value.
-                self.call(F, |c| unsafe { get(c, vr, 1, value, 1) })?
+                // SAFETY: one value reference and room for its `n` values.
+                self.call(F, |c| unsafe { get(c, vr, 1, value.as_mut_ptr(), n) })?
             };
             status = worst(status, s);
         }
@@ -135,14 +187,14 @@ impl Instance<'_> {
         values: &[i32],
     ) -> Result<Status, FmiError> {
         if f.typing.all_int32 {
-            let (set, n) = (f.common.fmi3SetInt32, vrs.len());
-            // SAFETY: both arrays hold `n` elements.
+            let (set, n) = (f.common.fmi3SetInt32, values.len());
+            // SAFETY: `values` holds the `n` values of the value references (`check_values`).
             return self.call("fmi3SetInt32", |c| unsafe {
-                set(c, vrs.as_ptr(), n, values.as_ptr(), n)
+                set(c, vrs.as_ptr(), vrs.len(), values.as_ptr(), n)
             });
         }
         let mut status = Status::Ok;
-        for (vr, &v) in vrs.iter().zip(values) {
+        for (vr, v) in each_variable(f, vrs, values) {
             status = worst(status, self.set_one_integer(f, *vr, v)?);
         }
         Ok(status)
@@ -156,17 +208,16 @@ impl Instance<'_> {
         values: &mut [i32],
     ) -> Result<Status, FmiError> {
         if f.typing.all_int32 {
-            let (get, n) = (f.common.fmi3GetInt32, vrs.len());
-            // SAFETY: both arrays hold `n` elements; `values` is writable.
+            let (get, n) = (f.common.fmi3GetInt32, values.len());
+            // SAFETY: `values` has room for the `n` values of the value references
+            // (`check_values`).
             return self.call("fmi3GetInt32", |c| unsafe {
-                get(c, vrs.as_ptr(), n, values.as_mut_ptr(), n)
+                get(c, vrs.as_ptr(), vrs.len(), values.as_mut_ptr(), n)
             });
         }
         let mut status = Status::Ok;
-        for (vr, value) in vrs.iter().zip(values.iter_mut()) {
-            let (s, v) = self.get_one_integer(f, *vr)?;
-            *value = v;
-            status = worst(status, s);
+        for (vr, value) in each_variable_mut(f, vrs, values) {
+            status = worst(status, self.get_one_integer(f, *vr, value)?);
         }
         Ok(status)
     }
@@ -177,50 +228,55 @@ impl Instance<'_> {
 macro_rules! integer_access {
     ($( $variant:ident => $rust:ty, $set:ident, $get:ident; )*) => {
         impl Instance<'_> {
-            /// Sets the integer variable on `vr` with its type's setter; `Err` if `value`
-            /// does not fit the type.
-            fn set_one_integer(&mut self, f: &V3, vr: Vr, value: i32) -> Result<Status, FmiError> {
+            /// Sets the integer variable on `vr` (its `values`: one, or an array's) with its
+            /// type's setter; `Err` if a value does not fit the type.
+            fn set_one_integer(&mut self, f: &V3, vr: Vr, values: &[i32]) -> Result<Status, FmiError> {
+                let n = values.len();
                 match f.typing.type_of(vr) {
-                    $(Some(Fmi3Type::$variant) => {
+                    $(Some(Fmi3Type::$variant) => with_buffer(n, <$rust>::default(), |xs| {
                         const F: &str = stringify!($set);
-                        let x = <$rust>::try_from(value).map_err(|_| self.refuse(
-                            F,
-                            vr,
-                            format!(concat!("is a ", stringify!($variant), ": {} does not fit it"), value),
-                        ))?;
+                        for (x, &value) in xs.iter_mut().zip(values) {
+                            *x = <$rust>::try_from(value).map_err(|_| self.refuse(
+                                F,
+                                vr,
+                                format!(concat!("is a ", stringify!($variant), ": {} does not fit it"), value),
+                            ))?;
+                        }
                         let set = f.common.$set;
-                        // SAFETY: one value reference and one value.
-                        self.call(F, |c| unsafe { set(c, &vr, 1, &x, 1) })
-                    })*
+                        // SAFETY: one value reference and its `n` values.
+                        self.call(F, |c| unsafe { set(c, &vr, 1, xs.as_ptr(), n) })
+                    }),)*
                     _ => {
                         let set = f.common.fmi3SetInt32;
-                        // SAFETY: one value reference and one value.
-                        self.call("fmi3SetInt32", |c| unsafe { set(c, &vr, 1, &value, 1) })
+                        // SAFETY: one value reference and its `n` values.
+                        self.call("fmi3SetInt32", |c| unsafe { set(c, &vr, 1, values.as_ptr(), n) })
                     }
                 }
             }
 
-            /// Reads the integer variable on `vr` with its type's getter; `Err` if the
-            /// value does not fit `i32`.
-            fn get_one_integer(&mut self, f: &V3, vr: Vr) -> Result<(Status, i32), FmiError> {
+            /// Reads the integer variable on `vr` into `values` (one, or an array's) with its
+            /// type's getter; `Err` if a value does not fit `i32`.
+            fn get_one_integer(&mut self, f: &V3, vr: Vr, values: &mut [i32]) -> Result<Status, FmiError> {
+                let n = values.len();
                 match f.typing.type_of(vr) {
-                    $(Some(Fmi3Type::$variant) => {
+                    $(Some(Fmi3Type::$variant) => with_buffer(n, <$rust>::default(), |xs| {
                         const F: &str = stringify!($get);
-                        let (get, mut x) = (f.common.$get, <$rust>::default());
-                        // SAFETY: one value reference and one writable value.
-                        let s = self.call(F, |c| unsafe { get(c, &vr, 1, &mut x, 1) })?;
-                        let v = i32::try_from(x).map_err(|_| self.refuse(
-                            F,
-                            vr,
-                            format!("= {x}, beyond the 32-bit integers the importer reads"),
-                        ))?;
-                        Ok((s, v))
-                    })*
+                        let get = f.common.$get;
+                        // SAFETY: one value reference and room for its `n` values.
+                        let s = self.call(F, |c| unsafe { get(c, &vr, 1, xs.as_mut_ptr(), n) })?;
+                        for (value, &x) in values.iter_mut().zip(xs.iter()) {
+                            *value = i32::try_from(x).map_err(|_| self.refuse(
+                                F,
+                                vr,
+                                format!("= {x}, beyond the 32-bit integers the importer reads"),
+                            ))?;
+                        }
+                        Ok(s)
+                    }),)*
                     _ => {
-                        let (get, mut x) = (f.common.fmi3GetInt32, 0);
-                        // SAFETY: one value reference and one writable value.
-                        let s = self.call("fmi3GetInt32", |c| unsafe { get(c, &vr, 1, &mut x, 1) })?;
-                        Ok((s, x))
+                        let get = f.common.fmi3GetInt32;
+                        // SAFETY: one value reference and room for its `n` values.
+                        self.call("fmi3GetInt32", |c| unsafe { get(c, &vr, 1, values.as_mut_ptr(), n) })
                     }
                 }
             }
@@ -246,4 +302,34 @@ fn worst(a: Status, b: Status) -> Status {
     } else {
         Status::Ok
     }
+}
+
+/// Each of `vrs` with its values in `values` (one, or an array's; `values` holds them all,
+/// as `check_values` made sure).
+fn each_variable<'v, T>(
+    f: &'v V3,
+    vrs: &'v [Vr],
+    values: &'v [T],
+) -> impl Iterator<Item = (&'v Vr, &'v [T])> {
+    let mut rest = values;
+    vrs.iter().map(move |vr| {
+        let (own, after) = rest.split_at(f.typing.size_of(*vr).min(rest.len()));
+        rest = after;
+        (vr, own)
+    })
+}
+
+/// [`each_variable`] with the values writable.
+fn each_variable_mut<'v, T>(
+    f: &'v V3,
+    vrs: &'v [Vr],
+    values: &'v mut [T],
+) -> impl Iterator<Item = (&'v Vr, &'v mut [T])> {
+    let mut rest = values;
+    vrs.iter().map(move |vr| {
+        let all = std::mem::take(&mut rest);
+        let (own, after) = all.split_at_mut(f.typing.size_of(*vr).min(all.len()));
+        rest = after;
+        (vr, own)
+    })
 }

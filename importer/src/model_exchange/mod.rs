@@ -316,10 +316,21 @@ pub fn describe(tolerances: &Tolerances, t0: f64, stop: f64) -> String {
 }
 
 /// The model description's numbers of continuous states and of event indicators, as
-/// [`simulate`] and [`Stepper::start`] take them.
+/// [`simulate`] and [`Stepper::start`] take them (an FMI 3.0 array derivative counts its
+/// elements).
 pub fn sizes(description: &model_description::ModelDescription) -> (usize, usize) {
+    let elements = |u: &model_description::Unknown| {
+        description
+            .variable_at(u.index)
+            .map_or(1, |v| description.elements(v.value_reference))
+    };
     (
-        description.model_structure.derivatives.len(),
+        description
+            .model_structure
+            .derivatives
+            .iter()
+            .map(elements)
+            .sum(),
         description.number_of_event_indicators.unwrap_or(0) as usize,
     )
 }
