@@ -1423,7 +1423,8 @@ impl<'f> Master<'f> {
             }
         }
         if let Some(results) = &mut self.results {
-            results.row(std::iter::once(t).chain(self.values.iter().flatten().copied()));
+            let time = std::slice::from_ref(&t);
+            results.row_of(std::iter::once(time).chain(self.values.iter().map(Vec::as_slice)));
         }
     }
 }

@@ -76,6 +76,12 @@ impl Results {
         self.rows.row(values);
     }
 
+    /// One row of results.csv made of `parts` end to end (the time, then each
+    /// component's values).
+    pub(crate) fn row_of<'v>(&mut self, parts: impl IntoIterator<Item = &'v [f64]>) {
+        self.rows.row_of(parts);
+    }
+
     /// Removes the rows written so far: a run that failed leaves no results.csv.
     pub(crate) fn abandon(self) {
         let path = self.rows.path().to_path_buf();

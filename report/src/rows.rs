@@ -73,6 +73,26 @@ impl RowWriter {
         }
         let start = self.batch.len();
         self.batch.extend(values);
+        self.ended_row(start);
+    }
+
+    /// Appends one row made of `parts` laid end to end (a cosim's time, then each
+    /// component's values), copied a slice at a time rather than a value at a time; as
+    /// many values in all as the header has columns.
+    pub fn row_of<'v>(&mut self, parts: impl IntoIterator<Item = &'v [f64]>) {
+        if self.error.is_some() {
+            return;
+        }
+        let start = self.batch.len();
+        for part in parts {
+            self.batch.extend_from_slice(part);
+        }
+        self.ended_row(start);
+    }
+
+    /// Checks the row the batch took from `start` on: a row of the wrong length is
+    /// dropped and is the error; a full batch goes to the writer.
+    fn ended_row(&mut self, start: usize) {
         let count = self.batch.len() - start;
         if count != self.columns {
             self.batch.truncate(start);
@@ -218,6 +238,22 @@ mod tests {
             assert_eq!(&cells[1..4], ["0.0", "-0.0", "0.30000000000000004"]);
             assert_eq!(cells[12..], ["inf", "-inf", "NaN"]);
         }
+    }
+
+    /// Rows of slices are the rows of their values laid end to end, and a row of slices a
+    /// value short is refused as a short row is, naming the file.
+    #[test]
+    fn a_row_of_slices_is_its_values_end_to_end() {
+        let (_dir, path) = scratch();
+        let mut rows = RowWriter::create(&path, &["time", "a", "b", "c"]).expect("created");
+        let (a, bc) = ([0.5], [1e-7, -0.0]);
+        rows.row_of([&[2.0][..], &a, &bc]);
+        rows.row_of([&[3.0][..], &[], &[1.0, 2.0, 3.0]]);
+        rows.row_of([&[4.0][..], &bc]);
+        let e = rows.finish().unwrap_err();
+        assert!(e.contains("3 values under a header of 4"), "{e}");
+        let text = std::fs::read_to_string(&path).expect("read back");
+        assert_eq!(text, "time,a,b,c\n2.0,0.5,1e-7,-0.0\n3.0,1.0,2.0,3.0\n");
     }
 
     /// A row with a value too few is refused by `finish`, naming the file.
