@@ -82,14 +82,45 @@ fn write_cells(
     })
 }
 
-/// Writes `bytes` to `path` as a new file: one already there is removed first, not
-/// truncated. ext4 (`auto_da_alloc`) starts writing a file back when it is closed after
-/// being truncated, and truncating it again waits for that write-back: a run rewriting its
-/// output folder waited about 8 ms a file. A symlink or hard link at `path` is replaced,
-/// the file it reached left as it was.
+/// Writes `bytes` to `path`. A regular file there with no other name is written over in
+/// place and then cut to `bytes`' length ([`own_file`]): freeing its blocks, by removing
+/// or truncating it, waits for the disk where it is mounted with `discard` (4–22 ms a file
+/// on the development machine once the earlier outputs were written back; about 100 ms
+/// for a `harness run`'s nine), while the same blocks written again wait for nothing.
+/// Truncating is not the way either: ext4 (`auto_da_alloc`) starts writing a file back when
+/// it is closed after being truncated to nothing, and truncating it again waits for that.
+/// Anything else is replaced as [`create_new`] does: a symlink or hard link at `path`, the
+/// file it reached left as it was.
 pub fn write_new(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     use std::io::Write as _;
+    if let Some(mut file) = own_file(path) {
+        file.write_all(bytes)?;
+        return file.set_len(bytes.len() as u64);
+    }
     create_new(path)?.write_all(bytes)
+}
+
+/// The regular file at `path` opened for writing, not truncated, if it is one with no other
+/// name (no hard link) and not reached through a symlink: the file opened must be the one
+/// `lstat` found at `path` (same device and inode), so a symlink put there in between is
+/// not written through. `None` for anything else, or if it cannot be opened.
+#[cfg(unix)]
+fn own_file(path: &Path) -> Option<std::fs::File> {
+    use std::os::unix::fs::MetadataExt;
+    let there = std::fs::symlink_metadata(path).ok()?;
+    if !there.file_type().is_file() || there.nlink() != 1 {
+        return None;
+    }
+    let file = std::fs::OpenOptions::new().write(true).open(path).ok()?;
+    let opened = file.metadata().ok()?;
+    let same = (opened.dev(), opened.ino()) == (there.dev(), there.ino());
+    (same && opened.file_type().is_file() && opened.nlink() == 1).then_some(file)
+}
+
+/// Elsewhere every file is replaced.
+#[cfg(not(unix))]
+fn own_file(_: &Path) -> Option<std::fs::File> {
+    None
 }
 
 /// `path` created as a new, empty file, as [`write_new`] does. Only a regular file or a
@@ -425,9 +456,9 @@ mod tests {
         }
     }
 
-    /// A table written over an earlier one is a new file (another inode), not the old one
-    /// truncated: a hard link to the earlier table keeps its text, and the new table holds
-    /// exactly its own rows, however long the earlier one was.
+    /// A table written over an earlier one that has a hard link is a new file (another
+    /// inode), not the old one truncated: the hard link keeps the earlier text, and the new
+    /// table holds exactly its own rows, however long the earlier one was.
     #[cfg(unix)]
     #[test]
     fn a_table_written_again_replaces_the_file_rather_than_truncating_it() {
@@ -453,6 +484,49 @@ mod tests {
             "{error}"
         );
         assert!(path.is_file());
+    }
+
+    /// A regular file of one name is written over in place, so freeing no blocks: a
+    /// reader that opened it before sees the new text (a replaced file would keep the old
+    /// one for it), cut to the new length when the old text was longer and grown when it
+    /// was shorter; a hard-linked file is still replaced, its other name keeping the old text.
+    #[cfg(unix)]
+    #[test]
+    fn an_own_file_is_written_over_in_place_to_its_new_length() {
+        use std::io::{Read as _, Seek as _};
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("summary.txt");
+        super::write_new(&path, b"a longer first text\n").unwrap();
+        let mut before = std::fs::File::open(&path).unwrap();
+        super::write_new(&path, b"second\n").unwrap();
+        let mut seen = String::new();
+        before.read_to_string(&mut seen).unwrap();
+        assert_eq!(seen, "second\n");
+        super::write_new(&path, b"a third, longest of all\n").unwrap();
+        seen.clear();
+        before.rewind().unwrap();
+        before.read_to_string(&mut seen).unwrap();
+        assert_eq!(seen, "a third, longest of all\n");
+        let kept = dir.path().join("kept.txt");
+        std::fs::hard_link(&path, &kept).unwrap();
+        super::write_new(&path, b"fourth\n").unwrap();
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), "fourth\n");
+        assert_eq!(
+            std::fs::read_to_string(&kept).unwrap(),
+            "a third, longest of all\n"
+        );
+        // Through a symlink nothing is written: the link is replaced, its target kept.
+        let target = dir.path().join("target.txt");
+        std::fs::write(&target, "target").unwrap();
+        let link = dir.path().join("link.txt");
+        std::os::unix::fs::symlink(&target, &link).unwrap();
+        super::write_new(&link, b"fifth\n").unwrap();
+        assert_eq!(std::fs::read_to_string(&target).unwrap(), "target");
+        assert!(std::fs::symlink_metadata(&link)
+            .unwrap()
+            .file_type()
+            .is_file());
+        assert_eq!(std::fs::read_to_string(&link).unwrap(), "fifth\n");
     }
 
     /// A special file the user named as an output (here a FIFO, as `/dev/null` or
