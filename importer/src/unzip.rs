@@ -45,8 +45,9 @@ pub struct UnzipLimits {
     pub max_ratio: u64,
     /// See `max_ratio`.
     pub ratio_floor: u64,
-    /// The folder in which the `fmu-*` extraction folder is created (`None`: the system's
-    /// temporary directory, `TMPDIR`).
+    /// The folder in which the `fmu-*` extraction folder is created (`None`: `TMPDIR` when
+    /// set, else `/dev/shm` when it is a tmpfs that holds the archive and runs binaries,
+    /// else the system's temporary directory).
     pub temp_root: Option<PathBuf>,
 }
 
@@ -212,7 +213,10 @@ fn unzip_file(
     })?;
     let (mut archive, position, plan) =
         checked(fmu, BufReader::new(file), directory, limits, required)?;
-    let root = limits.temp_root.clone().unwrap_or_else(std::env::temp_dir);
+    let root = limits.temp_root.clone().unwrap_or_else(|| {
+        let bytes = plan.iter().map(|e| e.declared).fold(0, u64::saturating_add);
+        default_root(bytes)
+    });
     let directory = tempfile::Builder::new()
         .prefix("fmu-")
         .tempdir_in(&root)
@@ -230,6 +234,73 @@ fn unzip_file(
         extract(fmu, &mut archive, entry, &position, &to, limits)?;
     }
     Ok(directory)
+}
+
+/// Where an archive is unzipped without [`UnzipLimits::temp_root`]: the system's temporary
+/// directory when `TMPDIR` names one, else `/dev/shm` when that memory file system may hold
+/// `bytes` and run the binary from it ([`FileSystem::holds`]), else the system's temporary
+/// directory. Removing a folder from a disk mounted with `discard` waits for the disk: the
+/// three folders of an unzipped FMU (`fmu-*`, `binaries`, `linux64`) took 3–13 ms each in
+/// `rmdir` on the development machine, several times what a whole `harness run` computes.
+fn default_root(bytes: u64) -> PathBuf {
+    let memory = Path::new("/dev/shm");
+    let set = std::env::var_os("TMPDIR").is_some_and(|t| !t.is_empty());
+    if !set && FileSystem::of(memory).is_some_and(|fs| fs.holds(bytes)) {
+        return memory.to_path_buf();
+    }
+    std::env::temp_dir()
+}
+
+/// What [`default_root`] asks of a file system.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct FileSystem {
+    /// A tmpfs (nothing reaches a disk).
+    memory: bool,
+    /// Not mounted `noexec` (Docker's `/dev/shm` is: no library would load from it).
+    executable: bool,
+    /// Not read-only, and this process may create folders in it.
+    writable: bool,
+    /// Bytes free to this process.
+    free: u64,
+}
+
+impl FileSystem {
+    /// Whether an archive of `bytes` may be unzipped here: a writable tmpfs that runs
+    /// binaries, with twice the room (the rest of the machine shares that memory).
+    fn holds(&self, bytes: u64) -> bool {
+        self.memory && self.executable && self.writable && self.free / 2 >= bytes
+    }
+
+    /// The file system holding `path`, `None` if `statfs` fails.
+    #[cfg(target_os = "linux")]
+    fn of(path: &Path) -> Option<FileSystem> {
+        use std::os::unix::ffi::OsStrExt;
+        let name = std::ffi::CString::new(path.as_os_str().as_bytes()).ok()?;
+        // SAFETY: both are plain data, for which all zeros is a valid value.
+        let (mut kind, mut mount): (libc::statfs, libc::statvfs) = unsafe { std::mem::zeroed() };
+        // SAFETY: `name` is NUL-terminated, `kind` and `mount` valid places for the results.
+        let known = unsafe {
+            libc::statfs(name.as_ptr(), &mut kind) == 0
+                && libc::statvfs(name.as_ptr(), &mut mount) == 0
+        };
+        if !known {
+            return None;
+        }
+        // SAFETY: `name` is NUL-terminated.
+        let may_write = unsafe { libc::access(name.as_ptr(), libc::W_OK | libc::X_OK) } == 0;
+        Some(FileSystem {
+            memory: kind.f_type == libc::TMPFS_MAGIC,
+            executable: mount.f_flag & libc::ST_NOEXEC == 0,
+            writable: may_write && mount.f_flag & libc::ST_RDONLY == 0,
+            free: mount.f_bavail.saturating_mul(mount.f_frsize),
+        })
+    }
+
+    /// Elsewhere no memory file system is looked for.
+    #[cfg(not(target_os = "linux"))]
+    fn of(_: &Path) -> Option<FileSystem> {
+        None
+    }
 }
 
 /// An archive checked: its reader, the position the reader publishes, its entries planned.
@@ -773,6 +844,36 @@ mod tests {
             ..UnzipLimits::default()
         };
         (dir, path, limits)
+    }
+
+    #[test]
+    fn only_a_writable_tmpfs_that_runs_binaries_and_has_twice_the_room_holds_an_archive() {
+        let memory = FileSystem {
+            memory: true,
+            executable: true,
+            writable: true,
+            free: 64 << 20,
+        };
+        assert!(memory.holds(32 << 20));
+        assert!(!memory.holds((32 << 20) + 1), "less than twice the room");
+        let noexec = FileSystem {
+            executable: false,
+            ..memory
+        };
+        assert!(
+            !noexec.holds(1),
+            "Docker's /dev/shm: no library loads from it"
+        );
+        let disk = FileSystem {
+            memory: false,
+            ..memory
+        };
+        assert!(!disk.holds(1));
+        let read_only = FileSystem {
+            writable: false,
+            ..memory
+        };
+        assert!(!read_only.holds(1));
     }
 
     #[test]

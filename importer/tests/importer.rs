@@ -168,6 +168,23 @@ fn achilles_directory_matches_passive_creep() {
     assert!(error <= 1e-9, "max relative error {error:e}");
 }
 
+/// Whether `/proc/self/mountinfo` (read here, not through the importer's `statfs`) says
+/// `/dev/shm` is a tmpfs mounted without `noexec` or `ro`; the last mount there wins.
+fn dev_shm_runs_binaries() -> bool {
+    let info = fs::read_to_string("/proc/self/mountinfo").unwrap();
+    info.lines()
+        .filter_map(|line| {
+            let (mount, source) = line.split_once(" - ")?;
+            let fields: Vec<&str> = mount.split(' ').collect();
+            (fields.get(4) == Some(&"/dev/shm")).then(|| {
+                source.starts_with("tmpfs ")
+                    && !fields[5].split(',').any(|o| o == "noexec" || o == "ro")
+            })
+        })
+        .last()
+        .unwrap_or(false)
+}
+
 #[test]
 fn achilles_fmu_zip_matches_passive_creep() {
     let dir = achilles_dir();
@@ -179,6 +196,19 @@ fn achilles_fmu_zip_matches_passive_creep() {
     let fmu = Fmu::open(&zip_path).unwrap();
     // Unzipped elsewhere, and the resources folder passed as a file URI.
     assert!(!fmu.directory().starts_with(zip_home.path()));
+    // Without TMPDIR, into a tmpfs that runs binaries: removing folders there waits for no disk.
+    let tmpdir_set = std::env::var_os("TMPDIR").is_some_and(|t| !t.is_empty());
+    let root = if !tmpdir_set && dev_shm_runs_binaries() {
+        Path::new("/dev/shm").canonicalize().unwrap()
+    } else {
+        std::env::temp_dir().canonicalize().unwrap()
+    };
+    assert!(
+        fmu.directory().starts_with(&root),
+        "{} is not under {}",
+        fmu.directory().display(),
+        root.display()
+    );
     assert!(fmu
         .directory()
         .join("binaries/linux64/Achilles.so")
