@@ -181,7 +181,7 @@ fn dev_shm_runs_binaries() -> bool {
                     && !fields[5].split(',').any(|o| o == "noexec" || o == "ro")
             })
         })
-        .last()
+        .next_back()
         .unwrap_or(false)
 }
 
