@@ -778,3 +778,41 @@ fn a_batch_takes_set_start_values_and_strict() {
     let (code, stdout, stderr, _) = run("clean", &["--strict"]);
     assert_eq!(code, Some(0), "{stdout}\n{stderr}");
 }
+
+/// A trial's filtering time is its own, returned by `lab_trial_timed` (it was a running
+/// total per thread): the trial is `lab_trial`'s, and with neither the markers nor the
+/// plates low-passed no filtering is counted at all.
+#[test]
+fn a_trials_filter_time_is_returned_with_it() {
+    use harness::kinematics::lab::lab_trial_timed;
+    use harness::kinematics::{Filter, MarkerOptions};
+    let c3d = walk();
+    let profile = MarkerProfile::choose(&c3d.points.labels).unwrap();
+    let options = LabOptions::default();
+    let (trial, _) = lab_trial_timed(&c3d, &profile, &options).unwrap();
+    assert_eq!(trial, lab_trial(&c3d, &profile, &options).unwrap());
+    let unfiltered = LabOptions {
+        markers: MarkerOptions {
+            filter: Filter::None,
+            ..options.markers
+        },
+        plate_filter: Filter::None,
+        ..options
+    };
+    let (_, filtered) = lab_trial_timed(&c3d, &profile, &unfiltered).unwrap();
+    assert_eq!(filtered, std::time::Duration::ZERO);
+}
+
+/// Each foot's `fmpy_input.csv` is its `marker_inputs.csv` (the table the FMU was fed),
+/// now written from that file's text rather than formatted twice.
+#[test]
+fn fmpy_input_csv_is_the_marker_inputs_table() {
+    let (out, result) = run_walk();
+    assert_eq!(result.runs.len(), 2);
+    for side in ["left", "right"] {
+        let read = |name: &str| std::fs::read(out.path().join(side).join(name)).unwrap();
+        let fed = read("marker_inputs.csv");
+        assert!(fed.starts_with(b"time,grf.x,grf.y,"), "{side}");
+        assert_eq!(read("fmpy_input.csv"), fed, "{side}");
+    }
+}

@@ -46,6 +46,19 @@ pub fn write_csv_unknown(
     write_cells(path, "time", time, columns, blank)
 }
 
+/// [`write_csv`], returning the text written: a table written to a second file is then
+/// written from it rather than formatted again (a lab trial's `marker_inputs.csv` is its
+/// `fmpy_input.csv`).
+pub fn write_csv_text(
+    path: &Path,
+    time: &[f64],
+    columns: &[(&str, &[f64])],
+) -> Result<String, String> {
+    let mut kept = String::new();
+    cells(path, "time", time, columns, |_, _| false, Some(&mut kept))?;
+    Ok(kept)
+}
+
 /// The table of [`write_table`], the cells where `blank(column, row)` empty. The text is
 /// made in one buffer per thread, reused from table to table, and written at once.
 fn write_cells(
@@ -54,6 +67,18 @@ fn write_cells(
     time: &[f64],
     columns: &[(&str, &[f64])],
     blank: impl Fn(usize, usize) -> bool,
+) -> Result<(), String> {
+    cells(path, first, time, columns, blank, None)
+}
+
+/// [`write_cells`], the text written also copied into `kept` when given.
+fn cells(
+    path: &Path,
+    first: &str,
+    time: &[f64],
+    columns: &[(&str, &[f64])],
+    blank: impl Fn(usize, usize) -> bool,
+    kept: Option<&mut String>,
 ) -> Result<(), String> {
     if let Some((name, _)) = columns.iter().find(|(_, v)| v.len() != time.len()) {
         return Err(format!(
@@ -76,6 +101,9 @@ fn write_cells(
                 }
             }
             text.push('\n');
+        }
+        if let Some(kept) = kept {
+            kept.push_str(&text);
         }
         write_new(path, text.as_bytes())
             .map_err(|e| format!("cannot write {}: {e}", path.display()))

@@ -2,10 +2,11 @@
 //!
 //! [`run_c3d`] reads the C3D (or the one `.c3d` inside a `.zip`), picks the marker profile
 //! by the markers the file has ([`MarkerProfile::choose`], or a TOML profile), derives each
-//! foot's inverse-dynamics inputs ([`lab_trial`]: sagittal plane from the walking direction,
-//! each plate given to the foot standing on it, stances from the events), and runs one FMU
-//! instance per foot (`drive = inverseDynamics`, `anthropometry = winter` with the file's
-//! body mass and the foot's own ankle-to-toe vector). Results go to `OUT/left/` and
+//! foot's inverse-dynamics inputs ([`lab_trial`](crate::kinematics::lab::lab_trial):
+//! sagittal plane from the walking direction, each plate given to the foot standing on
+//! it, stances from the events), and runs one FMU instance per foot (`drive =
+//! inverseDynamics`, `anthropometry = winter` with the file's body mass and the foot's own
+//! ankle-to-toe vector). Results go to `OUT/left/` and
 //! `OUT/right/` (the ordinary run files: `marker_inputs.csv`, `results.csv`,
 //! `summary.txt`, plots with the foot's stances shaded), with `OUT/summary.txt`,
 //! `OUT/stances.csv` naming each stance, the charts of both feet over stance and over time,
@@ -20,16 +21,15 @@
 //! muscles on the foot about planar z (to the right), plantarflexion negative (docs/model.md §2),
 //! so the moment compared is −`ankle.moment` / body mass.
 
-use super::report::{blank_unknown, REFUSED, STRAIN_BAND, UNKNOWN_LOAD};
+use super::report::{blank_unknown, WrittenTable, REFUSED, STRAIN_BAND, UNKNOWN_LOAD};
 use super::{open, run_fmu, FootPlots, RunConfig, RunError, RunResult, Setting, StanceSpan};
 use crate::c3d::{AnalogChannels, C3d, C3dError, ReadOptions};
 use crate::importer::Fmu;
-use crate::kinematics::lab::{lab_trial, point_index, LabFoot, LabOptions, LabTrial, Stance};
+use crate::kinematics::lab::{lab_trial_timed, point_index, LabFoot, LabOptions, LabTrial, Stance};
 use crate::kinematics::profile::{MarkerProfile, Side};
 use crate::kinematics::subjects::strip_subject_prefix;
-use crate::output::write_csv;
+use crate::output::write_csv_text;
 use crate::plot::{Band, Chart, Plots, Series, Span};
-use crate::signal::lowpass_time;
 use crate::stance::{mean_sd, Peak, POINTS};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -387,7 +387,8 @@ pub struct Phases {
     pub read: Duration,
     /// The low-pass filtering of the kinematics (markers, and plates with `--plate-cutoff`).
     pub filter: Duration,
-    /// The kinematics and the feet's inputs, without the filtering ([`lab_trial`]).
+    /// The kinematics and the feet's inputs, without the filtering
+    /// ([`lab_trial`](crate::kinematics::lab::lab_trial)).
     pub kinematics: Duration,
     /// Opening the FMU (unless the run was handed it open) and both feet's runs.
     pub fmu: Duration,
@@ -583,23 +584,23 @@ fn run_c3d_labelled(
     let file = config.input.display().to_string();
     let profile = marker_profile(config, c3d, &file)?;
     let body_mass = body_mass(config, c3d, &file)?;
-    let (started, filtered) = (Instant::now(), lowpass_time());
-    let trial = lab_trial(c3d, &profile, &config.options).map_err(RunError::Config)?;
-    let filter = lowpass_time() - filtered;
+    let started = Instant::now();
+    let (trial, filter) =
+        lab_trial_timed(c3d, &profile, &config.options).map_err(RunError::Config)?;
     let mut phases = Phases {
         filter,
         kinematics: started.elapsed().saturating_sub(filter),
         ..Phases::default()
     };
     check_measurable(&file, c3d, &trial)?;
-    let mut runs = run_feet(config, &trial, fmu, body_mass.0, &mut phases)?;
+    let (mut runs, fed) = run_feet(config, &trial, fmu, body_mass.0, &mut phases)?;
     let lab_moments = lab_moments(config, c3d, &file)?;
     let stances = measure_stances(config, c3d, &trial, &runs, &lab_moments, body_mass.0)?;
     // a refused stance's outputs are no result: empty in each foot's files, as an unknown load
     refuse_in_runs(&mut runs, &stances);
     let started = Instant::now();
     let files = match &config.out {
-        Some(out) => write_feet(out, &mut runs)?,
+        Some(out) => write_feet(out, &mut runs, &trial, &fed)?,
         None => Vec::new(),
     };
     phases.write += started.elapsed();
@@ -623,15 +624,19 @@ fn run_c3d_labelled(
     Ok(result)
 }
 
+/// Each foot's runs.
+type Runs = Vec<(Side, RunConfig, RunResult)>;
+
 /// Each foot's run through `fmu`, else through `config.fmu` opened here, with its time
-/// (and the writing of its `marker_inputs.csv`) added to `phases`.
+/// (and the writing of its `marker_inputs.csv`) added to `phases`; the text of each foot's
+/// `marker_inputs.csv` (none without an output folder).
 fn run_feet(
     config: &LabRunConfig,
     trial: &LabTrial,
     fmu: Option<&Fmu>,
     body_mass: f64,
     phases: &mut Phases,
-) -> Result<Vec<(Side, RunConfig, RunResult)>, RunError> {
+) -> Result<(Runs, Vec<Option<String>>), RunError> {
     let opened;
     let fmu = match fmu {
         Some(fmu) => fmu,
@@ -642,17 +647,18 @@ fn run_feet(
             &opened
         }
     };
-    let mut runs = Vec::new();
+    let (mut runs, mut texts) = (Vec::new(), Vec::new());
     for foot in &trial.feet {
         let started = Instant::now();
-        let run = foot_run(config, trial, foot, body_mass)?;
+        let (run, text) = foot_run(config, trial, foot, body_mass)?;
         phases.write += started.elapsed();
         let started = Instant::now();
         let result = run_fmu(fmu, &run)?;
         phases.fmu += started.elapsed();
         runs.push((foot.side, run, result));
+        texts.push(text);
     }
-    Ok(runs)
+    Ok((runs, texts))
 }
 
 /// The marker profile of `config` (a TOML file), else the built-in one the labels fit.
@@ -681,14 +687,14 @@ fn body_mass(config: &LabRunConfig, c3d: &C3d, file: &str) -> Result<(f64, Strin
 
 /// The run of `foot`: its inputs in memory, the inverse-dynamics drive and Winter's foot of
 /// `body_mass` kg, its stances shaded; with an output folder, its `marker_inputs.csv`
-/// written there as a report of what the FMU is fed. The run writes nothing itself:
-/// [`write_feet`] does, once the stances are checked.
+/// written there as a report of what the FMU is fed (its text returned). The run writes
+/// nothing itself: [`write_feet`] does, once the stances are checked.
 fn foot_run(
     config: &LabRunConfig,
     trial: &LabTrial,
     foot: &LabFoot,
     body_mass: f64,
-) -> Result<RunConfig, RunError> {
+) -> Result<(RunConfig, Option<String>), RunError> {
     let file = config.input.display();
     let origin = format!("{} foot of {file}", foot.side);
     let mut run = RunConfig::new(config.fmu.clone());
@@ -721,15 +727,16 @@ fn foot_run(
     let Some(out) = &config.out else {
         let source = format!("{file} ({} foot's inputs)", foot.side);
         run.recordings = vec![foot.inputs.to_recording(Path::new(&source))];
-        return Ok(run);
+        return Ok((run, None));
     };
     let dir = out.join(foot.side.name());
     std::fs::create_dir_all(&dir)
         .map_err(|e| RunError::Output(format!("cannot create {}: {e}", dir.display())))?;
     let table = dir.join("marker_inputs.csv");
-    write_csv(&table, foot.inputs.time(), &foot.inputs.columns()).map_err(RunError::Output)?;
+    let text = write_csv_text(&table, foot.inputs.time(), &foot.inputs.columns())
+        .map_err(RunError::Output)?;
     run.recordings = vec![foot.inputs.to_recording(&table)];
-    Ok(run)
+    Ok((run, Some(text)))
 }
 
 /// Marks each stance the output guard refused in its foot's run: not measured, saying why,
@@ -749,17 +756,30 @@ fn refuse_in_runs(runs: &mut [(Side, RunConfig, RunResult)], stances: &[StanceRe
 }
 
 /// Each foot's run files in `out/<side>/` (the ordinary run files); the files written,
-/// each foot's `marker_inputs.csv` ([`foot_run`] wrote it) first.
+/// each foot's `marker_inputs.csv` ([`foot_run`] wrote it, `fed` its texts) first. Its
+/// `fmpy_input.csv` is that text again when the FMU was fed that table.
 fn write_feet(
     out: &Path,
     runs: &mut [(Side, RunConfig, RunResult)],
+    trial: &LabTrial,
+    fed: &[Option<String>],
 ) -> Result<Vec<PathBuf>, RunError> {
     let mut files = Vec::new();
-    for (side, config, result) in runs {
+    for ((side, config, result), text) in runs.iter_mut().zip(fed) {
         let dir = out.join(side.name());
         files.push(dir.join("marker_inputs.csv"));
         config.out = Some(dir.clone());
-        result.files = super::report::write(&dir, config, result)?;
+        let foot = trial.foot(*side);
+        let columns = foot.map(|f| f.inputs.columns()).unwrap_or_default();
+        let table = match (foot, text) {
+            (Some(foot), Some(text)) => Some(WrittenTable {
+                time: foot.inputs.time(),
+                columns: &columns,
+                text,
+            }),
+            _ => None,
+        };
+        result.files = super::report::write_fed(&dir, config, result, table.as_ref())?;
         files.extend(result.files.iter().cloned());
     }
     Ok(files)

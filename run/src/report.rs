@@ -24,6 +24,38 @@ use std::path::{Path, PathBuf};
 /// Writes every file of the table above into `out` (created if missing); returns
 /// their paths.
 pub fn write(out: &Path, config: &RunConfig, result: &RunResult) -> Result<Vec<PathBuf>, RunError> {
+    write_fed(out, config, result, None)
+}
+
+/// A table already written as CSV by [`crate::output::write_csv_text`]: its time, columns
+/// and the text.
+pub struct WrittenTable<'a> {
+    pub time: &'a [f64],
+    pub columns: &'a [(&'a str, &'a [f64])],
+    pub text: &'a str,
+}
+
+impl WrittenTable<'_> {
+    /// Whether it is the table of `time` and `columns`, name for name and bit for bit (so
+    /// its text is theirs).
+    fn is(&self, time: &[f64], columns: &[(&str, &[f64])]) -> bool {
+        let same = |a: &[f64], b: &[f64]| {
+            a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
+        };
+        same(self.time, time)
+            && self.columns.len() == columns.len()
+            && (self.columns.iter().zip(columns)).all(|(a, b)| a.0 == b.0 && same(a.1, b.1))
+    }
+}
+
+/// [`write`], `fmpy_input.csv` written from the text of `fed` when `fed` is the table of
+/// the inputs fed (a lab trial's `marker_inputs.csv`), rather than formatted again.
+pub fn write_fed(
+    out: &Path,
+    config: &RunConfig,
+    result: &RunResult,
+    fed: Option<&WrittenTable>,
+) -> Result<Vec<PathBuf>, RunError> {
     std::fs::create_dir_all(out)
         .map_err(|e| RunError::Output(format!("cannot create {}: {e}", out.display())))?;
     let mut files = Vec::new();
@@ -50,7 +82,11 @@ pub fn write(out: &Path, config: &RunConfig, result: &RunResult) -> Result<Vec<P
         .iter()
         .map(|s| (s.name.as_str(), s.values.as_slice()))
         .collect();
-    write_csv(&path, time, &columns).map_err(RunError::Output)?;
+    match fed.filter(|f| f.is(time, &columns)) {
+        Some(fed) => write_new(&path, fed.text.as_bytes())
+            .map_err(|e| RunError::Output(format!("cannot write {}: {e}", path.display())))?,
+        None => write_csv(&path, time, &columns).map_err(RunError::Output)?,
+    }
     files.push(path);
 
     if let Some(comparison) = &result.comparison {
@@ -554,4 +590,28 @@ fn comparison_series(
             (reference_label, reference.values.clone(), true),
         ],
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `fmpy_input.csv` is written from a table's text only when the inputs fed are that
+    /// table bit for bit: a value of another sign of zero, another name or one row less
+    /// is formatted anew.
+    #[test]
+    fn a_written_table_is_reused_only_when_it_is_the_same() {
+        let (time, x) = ([0.0, 0.01], [1.5, 0.0]);
+        let columns = [("grf.x", &x[..])];
+        let table = WrittenTable {
+            time: &time,
+            columns: &columns,
+            text: "time,grf.x\n0.0,1.5\n0.01,0.0\n",
+        };
+        assert!(table.is(&time, &columns));
+        assert!(!table.is(&time, &[("grf.x", &[1.5, -0.0][..])]));
+        assert!(!table.is(&time, &[("grf.y", &x[..])]));
+        assert!(!table.is(&time[..1], &[("grf.x", &x[..1])]));
+        assert!(!table.is(&time, &[]));
+    }
 }

@@ -15,7 +15,7 @@
 //!    (p·forward, p·up), and the sagittal moment of a wrench is its component along z,
 //!    exact for the force's moment whatever the foot's out-of-plane position.
 //! 3. **Foot kinematics**: the heel, ankle and toe markers projected into that plane, through
-//!    [`foot_kinematics_from_markers`] (6 Hz zero-lag Butterworth by default); the ankle is
+//!    [`foot_kinematics_from_markers`](super::foot_kinematics_from_markers) (6 Hz zero-lag Butterworth by default); the ankle is
 //!    the profile's ankle joint centre (`LAJC`/`RAJC`, else Plug-in Gait's `LTIO`/`RTIO`)
 //!    when the file has it, else the malleolus marker ([`LabFoot::malleolus`] says why); the foot angle is heel → toe, the COM Winter's midpoint of ankle and
 //!    toe.
@@ -48,14 +48,16 @@ use super::profile::{FootMarkers, MarkerProfile, Side};
 pub use super::stances::Stance;
 use super::window::{foot_window, long_gaps, user_frames};
 use super::{
-    foot_kinematics_from_markers, FilledGap, Filter, FmuInputTable, GroundReactionSeries, Marker,
-    MarkerOptions, Vector2,
+    foot_kinematics_from_markers_timed, FilledGap, Filter, FmuInputTable, GroundReactionSeries,
+    Marker, MarkerOptions, Vector2,
 };
 use crate::c3d::C3d;
+use crate::signal::butterworth_lowpass_timed;
 use nalgebra::Vector3;
 use std::borrow::Cow;
 use std::fmt;
 use std::path::PathBuf;
+use std::time::Duration;
 
 /// Options of [`lab_trial`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -303,6 +305,15 @@ pub fn lab_trial(
     profile: &MarkerProfile,
     options: &LabOptions,
 ) -> Result<LabTrial, String> {
+    lab_trial_timed(c3d, profile, options).map(|(trial, _)| trial)
+}
+
+/// [`lab_trial`] and the time its low-pass filtering took (`harness batch`'s filter phase).
+pub fn lab_trial_timed(
+    c3d: &C3d,
+    profile: &MarkerProfile,
+    options: &LabOptions,
+) -> Result<(LabTrial, Duration), String> {
     let file = c3d.source.display();
     let scale = metres_per_unit(&c3d.points.units, c3d)?;
     let frames = c3d.points.frames;
@@ -337,13 +348,20 @@ pub fn lab_trial(
     let plates = scene.plate_loads(&plate_data, &scene.in_stance(&stance_events));
     let mut stances = scene.stances(&stance_events, &plates);
     let mut notes = scene.stance_notes(&mut stances, &plates, &plate_gaps, &impossible);
-    let feet = scene.feet(&plate_data, &plates, &mut stances, &mut notes)?;
+    let mut filtered = Duration::ZERO;
+    let feet = scene.feet(
+        &plate_data,
+        &plates,
+        &mut stances,
+        &mut notes,
+        &mut filtered,
+    )?;
     notes.extend(
         stances
             .iter()
             .filter_map(|s| s.skipped.as_ref().map(|why| format!("{}: {why}", s.name()))),
     );
-    Ok(LabTrial {
+    let trial = LabTrial {
         source: c3d.source.clone(),
         profile: profile.name.clone(),
         plane,
@@ -358,7 +376,8 @@ pub fn lab_trial(
             "events"
         },
         notes,
-    })
+    };
+    Ok((trial, filtered))
 }
 
 /// The markers of each foot of `profile` the file has, in m; an error naming the markers
@@ -567,13 +586,15 @@ impl Scene<'_> {
         notes
     }
 
-    /// Per foot: the frames it runs over, its ground reaction and kinematics.
+    /// Per foot: the frames it runs over, its ground reaction and kinematics; the time
+    /// their filtering took added to `filtered`.
     fn feet(
         &self,
         plate_data: &[PlateData],
         plates: &[PlateLoad],
         stances: &mut [Stance],
         notes: &mut Vec<String>,
+        filtered: &mut Duration,
     ) -> Result<Vec<LabFoot>, String> {
         let (file, time, options) = (self.c3d.source.display(), self.time, self.options);
         let user = user_frames(time, options.start_s, options.stop_s)
@@ -593,6 +614,7 @@ impl Scene<'_> {
             notes.extend(note.clone());
             let ground = ground_reaction(
                 self.c3d, plate_data, track.side, plates, self.plane, self.scale, time, options,
+                filtered,
             )?;
             let view = FootView {
                 track,
@@ -602,8 +624,14 @@ impl Scene<'_> {
                 note,
             };
             feet.push(
-                lab_foot(&view, slice_ground(&ground, window), stances, options)
-                    .map_err(|e| format!("{file}: {} foot: {e}", track.side))?,
+                lab_foot(
+                    &view,
+                    slice_ground(&ground, window),
+                    stances,
+                    options,
+                    filtered,
+                )
+                .map_err(|e| format!("{file}: {} foot: {e}", track.side))?,
             );
         }
         Ok(feet)
@@ -827,6 +855,7 @@ fn ground_reaction(
     scale: f64,
     time: &[f64],
     options: &LabOptions,
+    filtered: &mut Duration,
 ) -> Result<GroundReactionSeries, String> {
     let per_frame = c3d.analogs.per_frame.max(1);
     let n = time.len();
@@ -839,7 +868,7 @@ fn ground_reaction(
         for load in plates.iter().filter(|l| l.side == Some(side)) {
             if let Cow::Borrowed(plate) = sources[load.plate - 1] {
                 sources[load.plate - 1] =
-                    Cow::Owned(low_passed(c3d, plate, load.plate, cutoff_hz)?);
+                    Cow::Owned(low_passed(c3d, plate, load.plate, cutoff_hz, filtered)?);
             }
         }
     }
@@ -883,12 +912,13 @@ fn ground_reaction(
 /// Plate `number` (1-based) with its force and moment low-passed at the analog rate
 /// (zero-lag Butterworth at `cutoff_hz`, each component over the whole recording), its
 /// baseline removed first; it keeps no CoP or free moment ([`ground_reaction`] takes the
-/// wrench only).
+/// wrench only). The filtering's time is added to `filtered`.
 fn low_passed(
     c3d: &C3d,
     data: &PlateData,
     number: usize,
     cutoff_hz: f64,
+    filtered: &mut Duration,
 ) -> Result<PlateData<'static>, String> {
     let rate = c3d.analogs.rate_hz;
     let error = |what: &str, e: crate::signal::SignalError| {
@@ -904,7 +934,7 @@ fn low_passed(
     for (what, series) in [("force", &mut force), ("moment", &mut moment)] {
         for axis in 0..3 {
             let values: Vec<f64> = series.iter().map(|v| v[axis]).collect();
-            let smooth = crate::signal::butterworth_lowpass(&values, rate, cutoff_hz)
+            let smooth = butterworth_lowpass_timed(&values, rate, cutoff_hz, filtered)
                 .map_err(|e| error(what, e))?;
             for (v, s) in series.iter_mut().zip(smooth) {
                 v[axis] = s;
@@ -1030,11 +1060,13 @@ struct FootView<'a> {
 
 /// The foot of `view` ready for the FMU: kinematics over its frames with the ground
 /// reaction `ground` (already on them); the foot's geometry from its first measured stance.
+/// The filtering's time is added to `filtered`.
 fn lab_foot(
     view: &FootView,
     ground: GroundReactionSeries,
     stances: &[Stance],
     options: &LabOptions,
+    filtered: &mut Duration,
 ) -> Result<LabFoot, String> {
     let (a, b) = view.window;
     let track = view.track;
@@ -1057,14 +1089,13 @@ fn lab_foot(
         ..options.markers
     };
     let time = &view.time[a..=b];
-    let kinematics = foot_kinematics_from_markers(
-        time,
+    let tracks = [
         Marker::new(heel, &hx, &hy),
         Marker::new(ankle, &ax, &ay),
         Marker::new(toe, &tx, &ty),
-        &markers,
-    )
-    .map_err(|e| e.to_string())?;
+    ];
+    let kinematics = foot_kinematics_from_markers_timed(time, tracks, &markers, filtered)
+        .map_err(|e| e.to_string())?;
     let inputs = FmuInputTable::new(ground, kinematics.kinematics).map_err(|e| e.to_string())?;
     Ok(LabFoot {
         side: track.side,

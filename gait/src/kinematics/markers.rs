@@ -4,11 +4,12 @@
 use std::fmt;
 
 use super::{
-    check_option, check_time, foot_kinematics_from_pose, rotate, Filter, FootKinematics,
+    check_option, check_time, foot_kinematics_from_pose_timed, rotate, Filter, FootKinematics,
     KinematicsError, Series, Vector2,
 };
 use crate::recordings::Recording;
 use crate::signal::{fill_gaps, unwrap_angle, Gap};
+use std::time::Duration;
 
 /// Longest marker gap filled by default, s (time between the valid samples
 /// either side).
@@ -162,13 +163,24 @@ pub struct MarkerKinematics {
 /// 3. COM offset per `options.com` (default: midpoint of the ankle centre and
 ///    the toe marker, Winter's foot, fixed in the foot frame at the first
 ///    complete frame).
-/// 4. Then exactly [`foot_kinematics_from_pose`]: filter, ω, α, a_com.
+/// 4. Then exactly [`foot_kinematics_from_pose`](super::foot_kinematics_from_pose): filter, ω, α, a_com.
 pub fn foot_kinematics_from_markers(
     time: &[f64],
     heel: Marker<'_>,
     ankle: Marker<'_>,
     toe: Marker<'_>,
     options: &MarkerOptions,
+) -> Result<MarkerKinematics, KinematicsError> {
+    foot_kinematics_from_markers_timed(time, [heel, ankle, toe], options, &mut Duration::default())
+}
+
+/// [`foot_kinematics_from_markers`] of `[heel, ankle, toe]`, the time the filter took added
+/// to `spent`.
+pub fn foot_kinematics_from_markers_timed(
+    time: &[f64],
+    [heel, ankle, toe]: [Marker<'_>; 3],
+    options: &MarkerOptions,
+    spent: &mut Duration,
 ) -> Result<MarkerKinematics, KinematicsError> {
     check_time(time)?;
     check_option("max_gap_s", options.max_gap_s, 0.0)?;
@@ -213,14 +225,13 @@ pub fn foot_kinematics_from_markers(
         format!("{} ankle centre y", ankle.name),
         format!("foot angle {}→{}", heel.name, toe.name),
     );
-    let kinematics = foot_kinematics_from_pose(
-        time,
+    let series = [
         Series::new(&names.0, &centre_x),
         Series::new(&names.1, &centre_y),
         Series::new(&names.2, &angle),
-        com_local,
-        options.filter,
-    )?;
+    ];
+    let kinematics =
+        foot_kinematics_from_pose_timed(time, series, com_local, options.filter, spent)?;
     Ok(MarkerKinematics {
         kinematics,
         gaps,

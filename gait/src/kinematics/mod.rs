@@ -52,17 +52,21 @@ pub use csu::{csu_hmc_fmu_inputs, CsuHmcTrial, CSU_HMC_BODY_MASS_KG, CSU_HMC_FOR
 pub use dynamics::{ankle_moment, AnkleDynamics, FootInertia, GRAVITY};
 pub use error::KinematicsError;
 pub use markers::{
-    foot_kinematics_from_markers, ComOffset, FilledGap, Marker, MarkerKinematics, MarkerOptions,
-    DEFAULT_MAX_GAP_S,
+    foot_kinematics_from_markers, foot_kinematics_from_markers_timed, ComOffset, FilledGap, Marker,
+    MarkerKinematics, MarkerOptions, DEFAULT_MAX_GAP_S,
 };
 pub use plate::{
     ground_reaction_from_origin_moment, ForcePlateOptions, GroundReactionSeries,
     DEFAULT_STANCE_THRESHOLD_N,
 };
-pub use pose::{foot_kinematics_from_pose, foot_kinematics_from_recording, FootKinematics};
+pub use pose::{
+    foot_kinematics_from_pose, foot_kinematics_from_pose_timed, foot_kinematics_from_recording,
+    FootKinematics,
+};
 
 use crate::recordings::{Column, Recording};
-use crate::signal::{butterworth_lowpass, DEFAULT_CUTOFF_HZ};
+use crate::signal::{butterworth_lowpass_timed, DEFAULT_CUTOFF_HZ};
+use std::time::Duration;
 
 /// FMU input: ground reaction force on the foot, x component, N.
 pub const GRF_X: &str = achilles_model::names::GRF_X;
@@ -127,11 +131,22 @@ impl Filter {
         name: &str,
         values: &[f64],
     ) -> Result<Vec<f64>, KinematicsError> {
+        self.apply_timed(time, name, values, &mut Duration::default())
+    }
+
+    /// [`Filter::apply`], the time the low-pass took added to `spent`.
+    pub(crate) fn apply_timed(
+        &self,
+        time: &[f64],
+        name: &str,
+        values: &[f64],
+        spent: &mut Duration,
+    ) -> Result<Vec<f64>, KinematicsError> {
         match *self {
             Filter::None => Ok(values.to_vec()),
             Filter::Butterworth { cutoff_hz } => {
                 let rate = uniform_rate(time)?;
-                butterworth_lowpass(values, rate, cutoff_hz).map_err(|error| {
+                butterworth_lowpass_timed(values, rate, cutoff_hz, spent).map_err(|error| {
                     KinematicsError::Filter {
                         column: name.to_string(),
                         error,

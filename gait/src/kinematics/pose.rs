@@ -3,6 +3,7 @@
 use super::{check_series, check_time, rotate, Filter, KinematicsError, Series, Vector2};
 use crate::recordings::Recording;
 use crate::signal::{derivative, second_derivative};
+use std::time::Duration;
 
 /// Planar foot kinematics on one time grid, in the ground frame.
 ///
@@ -69,6 +70,19 @@ pub fn foot_kinematics_from_pose(
     com_local: Vector2<f64>,
     filter: Filter,
 ) -> Result<FootKinematics, KinematicsError> {
+    let series = [ankle_x, ankle_y, angle];
+    foot_kinematics_from_pose_timed(time, series, com_local, filter, &mut Duration::default())
+}
+
+/// [`foot_kinematics_from_pose`] of `[ankle_x, ankle_y, angle]`, the time the filter took
+/// added to `spent`.
+pub fn foot_kinematics_from_pose_timed(
+    time: &[f64],
+    [ankle_x, ankle_y, angle]: [Series<'_>; 3],
+    com_local: Vector2<f64>,
+    filter: Filter,
+    spent: &mut Duration,
+) -> Result<FootKinematics, KinematicsError> {
     check_time(time)?;
     if time.len() < 3 {
         return Err(KinematicsError::NoSamples);
@@ -86,9 +100,9 @@ pub fn foot_kinematics_from_pose(
             },
         });
     }
-    let x = filter.apply(time, ankle_x.name, ankle_x.values)?;
-    let y = filter.apply(time, ankle_y.name, ankle_y.values)?;
-    let theta = filter.apply(time, angle.name, angle.values)?;
+    let x = filter.apply_timed(time, ankle_x.name, ankle_x.values, spent)?;
+    let y = filter.apply_timed(time, ankle_y.name, ankle_y.values, spent)?;
+    let theta = filter.apply_timed(time, angle.name, angle.values, spent)?;
 
     let omega = derivative(time, &theta);
     let alpha = second_derivative(time, &theta);

@@ -11,7 +11,6 @@
 
 use super::SignalError;
 use nalgebra::Complex;
-use std::cell::Cell;
 use std::f64::consts::PI;
 use std::time::{Duration, Instant};
 
@@ -357,25 +356,6 @@ pub fn butterworth_lowpass(
     sample_rate: f64,
     cutoff: f64,
 ) -> Result<Vec<f64>, SignalError> {
-    let started = Instant::now();
-    let filtered = lowpass(x, sample_rate, cutoff);
-    LOWPASS_TIME.with(|t| t.set(t.get() + started.elapsed()));
-    filtered
-}
-
-thread_local! {
-    /// The time this thread has spent in [`butterworth_lowpass`].
-    static LOWPASS_TIME: Cell<Duration> = const { Cell::new(Duration::ZERO) };
-}
-
-/// The time the calling thread has spent in [`butterworth_lowpass`] so far: a trial's
-/// filtering is the difference over it (`harness batch`'s time per phase).
-pub fn lowpass_time() -> Duration {
-    LOWPASS_TIME.with(Cell::get)
-}
-
-/// [`butterworth_lowpass`], untimed.
-fn lowpass(x: &[f64], sample_rate: f64, cutoff: f64) -> Result<Vec<f64>, SignalError> {
     if !(sample_rate.is_finite() && sample_rate > 0.0) {
         return Err(SignalError::InvalidSampleRate(sample_rate));
     }
@@ -418,4 +398,18 @@ fn lowpass(x: &[f64], sample_rate: f64, cutoff: f64) -> Result<Vec<f64>, SignalE
     section.run(&mut padded);
     padded.reverse();
     Ok(padded[pad..pad + n].to_vec())
+}
+
+/// [`butterworth_lowpass`], the time it took added to `spent` (`harness batch`'s time per
+/// phase counts a trial's filtering so).
+pub fn butterworth_lowpass_timed(
+    x: &[f64],
+    sample_rate: f64,
+    cutoff: f64,
+    spent: &mut Duration,
+) -> Result<Vec<f64>, SignalError> {
+    let started = Instant::now();
+    let filtered = butterworth_lowpass(x, sample_rate, cutoff);
+    *spent += started.elapsed();
+    filtered
 }

@@ -14,8 +14,8 @@ mod unwrap;
 use std::fmt;
 
 pub use butterworth::{
-    butterworth_lowpass, lowpass_time, Band, Sos, DEFAULT_CUTOFF_HZ, MAX_ORDER, MIN_SAMPLES,
-    TWO_PASS_CORRECTION,
+    butterworth_lowpass, butterworth_lowpass_timed, Band, Sos, DEFAULT_CUTOFF_HZ, MAX_ORDER,
+    MIN_SAMPLES, TWO_PASS_CORRECTION,
 };
 pub use derivative::{derivative, second_derivative};
 pub use emg::{
