@@ -79,20 +79,69 @@ else
         "Rust dist server?): packaging the FMUs for Linux only, the wine tests skip"
 fi
 
-step "format and lints"
-phase clippy
-# The tests' profile `ci` (Cargo.toml): release without fat LTO, so that the test
-# binaries link fast; the lints and the tests share its build scripts and proc macros.
+# Jobs in the background, to use the core a single-threaded step leaves idle: each in its own
+# process group (set -m), so that an early exit ends all of it, its output in a log printed
+# when it is waited for, its failure this script's failure.
+background_pids=()
+background_logs=()
+end_background() {
+    local pid
+    for pid in "${background_pids[@]}"; do
+        if kill -0 "$pid" 2>/dev/null; then kill -- "-$pid" 2>/dev/null || true; fi
+    done
+    [ ${#background_logs[@]} = 0 ] || rm -f "${background_logs[@]}"
+}
+trap 'end_background; report' EXIT
+# start_background NICENESS FUNCTION: runs FUNCTION in the background; sets background_pid and
+# background_log (its output; its wall time in seconds in "$background_log.time")
+start_background() {
+    background_log="$(mktemp)"
+    background_logs+=("$background_log" "$background_log.time")
+    set -m
+    (
+        renice -n "$1" -p "$BASHPID" >/dev/null || true
+        start=$SECONDS
+        "$2"
+        echo $((SECONDS - start)) >"$background_log.time"
+    ) >"$background_log" 2>&1 &
+    background_pid=$!
+    set +m
+    background_pids+=("$background_pid")
+}
+# finish_background PID LOG WHAT: waits for the job, prints its output; fails as it failed
+finish_background() {
+    local status=0
+    wait "$1" || status=$?
+    cat "$2"
+    if [ "$status" != 0 ]; then
+        echo "tests/all.sh: $3 failed (exit $status; its output above)" >&2
+    fi
+    return "$status"
+}
+
+# The lints, the docs and the build of the test binaries (profile ci, target/ci) run in the
+# background while the FMUs are packaged (profiles fmu-lib and release: their own folders of
+# target/, so neither waits on the other's build-directory lock): the packaging's fat-LTO
+# links are single-threaded and leave a core idle. The background job runs nice'd, so that
+# the packaging, the longer of the two, keeps its pace.
+lints_and_test_build() {
+    # The tests' profile `ci` (Cargo.toml): release without fat LTO, so that the test
+    # binaries link fast; the lints and the tests share its build scripts and proc macros.
+    cargo clippy --workspace --all-targets --profile ci -- -D warnings
+    # the docs build without a warning (broken or private links, stray HTML)
+    RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --profile ci
+    cargo test --workspace --profile ci --no-run
+}
+step "format (then, in the background, the lints, the docs and the test binaries' build)"
+phase "package+lints"
 cargo fmt --all -- --check
-cargo clippy --workspace --all-targets --profile ci -- -D warnings
-# the docs build without a warning (broken or private links, stray HTML)
-RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --profile ci
+start_background 10 lints_and_test_build
+lints_pid=$background_pid lints_log=$background_log
 
 step "package target/fmu/Achilles.fmu, AnkleSegment.fmu, BalanceController.fmu and the same three as FMI 3.0 in target/fmu/3.0/ (the portable glibc 2.17 libraries, the win64 DLLs)"
 # (with the DLL required, --windows: fail here, not in the tests, without it)
 # The packaged libraries (profile fmu-lib) and the harness the Python tests run
 # (target/release/harness: release) are what users get, with fat LTO.
-phase package
 if [ "${ACHILLES_WINDOWS:-}" = required ]; then
     cargo run --release -q -p fmu -- --windows
 else
@@ -106,10 +155,35 @@ BALANCE_CONTROLLER_FMU="$(cd "${CARGO_TARGET_DIR:-target}" && pwd)/fmu/BalanceCo
 export ACHILLES_FMU ACHILLES_FMU3 ANKLE_SEGMENT_FMU BALANCE_CONTROLLER_FMU
 cargo build --release -q -p harness
 
-step "Rust tests"
-phase "Rust tests"
-cargo test --workspace --profile ci
+step "clippy, cargo doc and the test binaries' build (in the background): their output"
+finish_background "$lints_pid" "$lints_log" "clippy, cargo doc or the test binaries' build" || exit
+lints_time="$(cat "$lints_log.time")"
 
-step "Python tests (fmpy against the packaged FMU)"
-phase "Python tests"
-.venv/bin/python -m pytest tests/python -q --durations=15
+# The Python tests (one process, their commands one at a time) run beside the Rust tests
+# (cargo runs one test binary at a time, some of them one long test): neither writes what
+# the other reads (the packaged FMUs are replaced whole, by a rename, when a README command
+# repackages them).
+python_tests() {
+    .venv/bin/python -m pytest tests/python -q --durations=15
+}
+step "Rust tests (and the Python tests in the background: fmpy against the packaged FMU)"
+phase "tests"
+phases="$phases$(printf '%-14s %5d s' "(lints+build)" "$lints_time")\n"
+start_background 0 python_tests
+python_pid=$background_pid python_log=$background_log
+rust_start=$SECONDS
+rust=0
+# (built above: cargo runs the test binaries)
+cargo test --workspace --profile ci || rust=$?
+rust_time=$((SECONDS - rust_start))
+
+step "Python tests (in the background): their output"
+python=0
+finish_background "$python_pid" "$python_log" "the Python tests" || python=$?
+phase ""
+phases="$phases$(printf '%-14s %5d s' "(Rust tests)" "$rust_time")\n"
+phases="$phases$(printf '%-14s %5d s' "(Python)" "$(cat "$python_log.time" 2>/dev/null || echo 0)")\n"
+if [ "$rust" != 0 ] || [ "$python" != 0 ]; then
+    [ "$rust" = 0 ] || echo "tests/all.sh: the Rust tests failed (exit $rust; cargo's output above)" >&2
+    exit 1
+fi
