@@ -80,8 +80,9 @@ else
 fi
 
 # Jobs in the background, to use the core a single-threaded step leaves idle: each in its own
-# process group (set -m), so that an early exit ends all of it, its output in a log printed
-# when it is waited for, its failure this script's failure.
+# process group (set -m), so that an early exit ends all of it; reading nothing (a background
+# group that read the terminal would stop); its output in a log printed when it is waited
+# for; its failure this script's failure.
 background_pids=()
 background_logs=()
 end_background() {
@@ -103,7 +104,7 @@ start_background() {
         start=$SECONDS
         "$2"
         echo $((SECONDS - start)) >"$background_log.time"
-    ) >"$background_log" 2>&1 &
+    ) </dev/null >"$background_log" 2>&1 &
     background_pid=$!
     set +m
     background_pids+=("$background_pid")
