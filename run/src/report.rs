@@ -49,7 +49,7 @@ impl WrittenTable<'_> {
     }
 }
 
-/// [`write`], `fmpy_input.csv` written from the text of `fed` when `fed` is the table of
+/// [`write()`], `fmpy_input.csv` written from the text of `fed` when `fed` is the table of
 /// the inputs fed (a lab trial's `marker_inputs.csv`), rather than formatted again.
 pub fn write_fed(
     out: &Path,
