@@ -79,22 +79,40 @@ pub fn run_call<C>(
     name: &'static str,
     body: impl FnOnce(&mut C, &mut Context) -> Result<(), crate::Failure>,
 ) -> Result<Status, (Status, String)> {
-    use crate::Failure;
     use std::panic::{catch_unwind, AssertUnwindSafe};
     let mut cx = Context::new(logger, name);
-    let outcome = catch_unwind(AssertUnwindSafe(|| {
-        let result = body(core, &mut cx);
-        (result, cx.status())
-    }));
-    match outcome {
-        Ok((Ok(()), status)) => Ok(status),
-        Ok((Err(Failure::Discard(message)), _)) => {
-            Err((Status::Discard, format!("{name}: {message}")))
+    // Only a unit crosses `catch_unwind` (a failure is kept aside): a Result
+    // returned through it makes the success path build it in memory and
+    // switch on it (≈ 15 instructions a call, callgrind).
+    let mut failure = None;
+    let caught = catch_unwind(AssertUnwindSafe(|| {
+        if let Err(f) = body(core, &mut cx) {
+            failure = Some(f);
         }
-        Ok((Err(Failure::Error(message)), _)) => Err((Status::Error, format!("{name}: {message}"))),
-        Err(_) => Err((
-            Status::Fatal,
-            format!("{name}: internal error (a bug in the FMU); the instance is unusable"),
-        )),
+    }));
+    match (caught, failure) {
+        (Ok(()), None) => Ok(cx.status()),
+        (Ok(()), Some(f)) => Err(failed(name, f)),
+        (Err(_), _) => Err(panicked(name)),
     }
+}
+
+/// The status and message of a call of `name` that failed with `failure`.
+#[cold]
+#[inline(never)]
+fn failed(name: &'static str, failure: crate::Failure) -> (Status, String) {
+    match failure {
+        crate::Failure::Discard(message) => (Status::Discard, format!("{name}: {message}")),
+        crate::Failure::Error(message) => (Status::Error, format!("{name}: {message}")),
+    }
+}
+
+/// The status and message of a call of `name` that panicked.
+#[cold]
+#[inline(never)]
+fn panicked(name: &'static str) -> (Status, String) {
+    (
+        Status::Fatal,
+        format!("{name}: internal error (a bug in the FMU); the instance is unusable"),
+    )
 }

@@ -21,10 +21,18 @@ fn scalar_values(nvr: usize, n_values: usize) -> Result<(), Failure> {
     if n_values == nvr {
         Ok(())
     } else {
-        Err(Failure::Error(format!(
-            "nValues = {n_values}, but the {nvr} value references are all scalars (expected nValues = {nvr})"
-        )))
+        Err(not_scalars(nvr, n_values))
     }
+}
+
+// (cold and out of line: the setters' success path then returns without
+// building a Result the status is matched from)
+#[cold]
+#[inline(never)]
+fn not_scalars(nvr: usize, n_values: usize) -> Failure {
+    Failure::Error(format!(
+        "nValues = {n_values}, but the {nvr} value references are all scalars (expected nValues = {nvr})"
+    ))
 }
 
 /// The value reference of a table-declared Float64 the 3.0 layer adds:
