@@ -773,7 +773,8 @@ impl Achilles {
     #[inline(always)]
     fn set_given_input(&mut self, fast: u32, entry: &Entry, value: f64) -> Option<usize> {
         let slot = usize::from(entry.slot);
-        if fast & (1 << slot) == 0 || !usable(value) {
+        // (`slot < INPUTS` tested first: the index below then needs no bounds check)
+        if slot >= INPUTS || fast & (1 << slot) == 0 || !usable(value) {
             return None;
         }
         self.inputs.ramps[slot] = Ramp::held(value);
@@ -1107,6 +1108,11 @@ impl Model for Achilles {
     #[inline(always)]
     fn access(vr: u32) -> Option<&'static Entry> {
         crate::access(vr)
+    }
+
+    #[inline(always)]
+    fn table_entry(vr: u32) -> Option<&'static Entry> {
+        crate::table_entry(vr)
     }
 
     fn instantiate(_resources: Option<&Path>) -> Result<Self, String> {

@@ -208,10 +208,19 @@ fn a_wrong_guid_is_refused_at_instantiation() {
 #[test]
 fn unknown_value_references_are_named() {
     let fmu = open();
-    let cases: [(&str, Call); 4] = [
+    let cases: [(&str, Call); 6] = [
         (
             "unknown value reference 999",
             Box::new(|i| i.get_real(&[999], &mut [0.0])),
+        ),
+        // vr 14: a hole within the table (no variable has it)
+        (
+            "unknown value reference 14: no Real variable",
+            Box::new(|i| i.get_real(&[14], &mut [0.0])),
+        ),
+        (
+            "unknown value reference 14: no Integer or Enumeration variable",
+            Box::new(|i| i.set_integer(&[14], &[1])),
         ),
         // vr 1 is the Enumeration `drive`: not a Real
         (
@@ -557,6 +566,10 @@ fn set_real_fast_path_keeps_every_check() {
     let fmu = open();
     let cases = [
         (999, 0.5, "fmi2SetReal: unknown value reference 999: no Real variable has it"),
+        // vr 0 and 14: holes within the table (no variable has them), whose entry the
+        // fast path's one test reads and refuses (`Entry::UNKNOWN`)
+        (0, 0.5, "fmi2SetReal: unknown value reference 0: no Real variable has it"),
+        (14, f64::NAN, "fmi2SetReal: unknown value reference 14: no Real variable has it"),
         // vr 1 is the Enumeration `drive`
         (1, 3.0, "fmi2SetReal: unknown value reference 1: no Real variable has it"),
         (

@@ -144,6 +144,11 @@ impl Model for BalanceController {
         crate::access(vr)
     }
 
+    #[inline(always)]
+    fn table_entry(vr: u32) -> Option<&'static Entry> {
+        crate::table_entry(vr)
+    }
+
     fn instantiate(_resources: Option<&Path>) -> Result<Self, String> {
         let nan = PdLaw {
             kp: f64::NAN,

@@ -374,6 +374,8 @@ fn set_float64_fast_path_keeps_every_check() {
     let cases = [
         (fmi3::TIME_VR, 0.5, "fmi3SetFloat64: value reference 0 is time or an event indicator: it cannot be set".to_owned()),
         (999, 0.5, "fmi3SetFloat64: unknown value reference 999: no Real variable has it".into()),
+        // vr 14: a hole within the table (no variable has it), refused by the fast path's one test
+        (14, 0.5, "fmi3SetFloat64: unknown value reference 14: no Real variable has it".into()),
         (vr("drive"), 3.0, format!("fmi3SetFloat64: unknown value reference {}: no Real variable has it", vr("drive"))),
         (vr("muscle.b"), 5000.0, "fmi3SetFloat64: muscle.b is a fixed parameter: it can be set only before fmi3ExitInitializationMode".into()),
         (vr("muscle.b"), f64::NAN, "fmi3SetFloat64: muscle.b is a fixed parameter: it can be set only before fmi3ExitInitializationMode".into()),

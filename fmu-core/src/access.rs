@@ -12,6 +12,9 @@ pub enum Access {
     Real,
     /// Integer and Enumeration variables (both go through fmi2Get/SetInteger).
     Integer,
+    /// No variable has the value reference ([`Entry::UNKNOWN`]): no access
+    /// function finds it.
+    Unknown,
 }
 
 impl Access {
@@ -19,6 +22,7 @@ impl Access {
         match self {
             Access::Real => "Real",
             Access::Integer => "Integer or Enumeration",
+            Access::Unknown => "unknown",
         }
     }
 }
@@ -90,6 +94,30 @@ const fn settable(causality: Causality, variability: Variability) -> Settable {
 }
 
 impl Entry {
+    /// The entry of a value reference no variable has, in the holes of the
+    /// generated table: found by no access function (`Access::Unknown`), never
+    /// settable, `real_gate` 0, so that a Real set's one test refuses it
+    /// without a test of its own ([`crate::Model::table_entry`]).
+    pub const UNKNOWN: Entry = Entry {
+        vr: u32::MAX,
+        index: u16::MAX,
+        slot: u16::MAX,
+        access: Access::Unknown,
+        causality: Causality::Output,
+        settable: Settable::Never,
+        min: f64::NAN,
+        max: f64::NAN,
+        non_finite: false,
+        any: false,
+        real_gate: 0,
+    };
+
+    /// Whether a variable has this entry's value reference (not [`Entry::UNKNOWN`]).
+    #[inline(always)]
+    pub fn known(&self) -> bool {
+        self.access != Access::Unknown
+    }
+
     /// A Real variable with the table's `min`/`max` (`None`: unbounded).
     pub const fn real(
         vr: u32,
@@ -212,5 +240,17 @@ mod tests {
         let e = Entry::integer(9, 2, 0, Causality::Parameter, Variability::Fixed, 1, 3);
         assert!(!e.any && e.real_gate == 0);
         assert!(e.accepts(1.0) && e.accepts(3.0) && !e.accepts(0.0) && !e.accepts(4.0));
+        assert!(u.known() && p.known() && e.known());
+    }
+
+    #[test]
+    fn the_unknown_entry_is_found_and_set_by_nothing() {
+        let n = Entry::UNKNOWN;
+        assert!(!n.known() && n.access != Access::Real && n.access != Access::Integer);
+        // no state's gate passes it, and no range accepts a value
+        assert_eq!((n.real_gate, n.settable), (0, Settable::Never));
+        for v in [0.0, 1.0, f64::NAN, f64::INFINITY] {
+            assert!(!n.accepts(v), "{v}");
+        }
     }
 }

@@ -46,6 +46,16 @@ pub trait Model: Clone + Send + 'static {
     /// generates), or `None` for an unknown one.
     fn access(vr: u32) -> Option<&'static Entry>;
 
+    /// The table's entry of `vr` as it is stored, without the test of whether
+    /// a variable has it: an unknown value reference within the table has
+    /// [`Entry::UNKNOWN`], which every check refuses; `None` beyond the table.
+    /// A Real set's gate ([`crate::real_set::RealGate`]) reads it, so that its
+    /// one test also refuses the unknown. The default: [`Model::access`].
+    #[inline(always)]
+    fn table_entry(vr: u32) -> Option<&'static Entry> {
+        Self::access(vr)
+    }
+
     /// The table's declaration of an entry's variable.
     #[inline]
     fn variable(entry: &Entry) -> &'static Variable {

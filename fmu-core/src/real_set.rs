@@ -49,10 +49,11 @@ impl RealGate {
     }
 
     /// The entry of `vr` if the one test passes: an input taking every value,
-    /// settable in this state.
+    /// settable in this state. (An unknown value reference's table entry,
+    /// [`Entry::UNKNOWN`], has no gate bits: the one test refuses it too.)
     #[inline(always)]
     pub fn gated<M: Model>(self, vr: u32) -> Option<&'static Entry> {
-        M::access(vr).filter(|entry| entry.real_gate & self.kinds != 0)
+        M::table_entry(vr).filter(|entry| entry.real_gate & self.kinds != 0)
     }
 }
 

@@ -105,6 +105,11 @@ impl Model for AnkleSegment {
         crate::access(vr)
     }
 
+    #[inline(always)]
+    fn table_entry(vr: u32) -> Option<&'static Entry> {
+        crate::table_entry(vr)
+    }
+
     fn instantiate(_resources: Option<&Path>) -> Result<Self, String> {
         let nan = Segment {
             mass: f64::NAN,

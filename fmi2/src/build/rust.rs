@@ -252,13 +252,13 @@ fn access_table(s: &mut String, table: &Description, slot: &[u16]) -> Result<(),
             "value reference {max} is too large for the access table (at most 65536)"
         ));
     }
-    let mut entries = vec![String::from("None"); max + 1];
+    let mut entries = vec![String::from("fmi2::access::Entry::UNKNOWN"); max + 1];
     for (i, (v, k)) in table.variables.iter().zip(slot).enumerate() {
         entries[v.vr as usize] = access_entry(table, v, i, *k)?;
     }
     let _ = writeln!(
         s,
-        "/// The resolved entry of every value reference (`None`: no variable has it).\npub static ACCESS: [Option<fmi2::access::Entry>; {}] = [",
+        "/// The resolved entry of every value reference (`Entry::UNKNOWN`: no variable has it).\npub static ACCESS: [fmi2::access::Entry; {}] = [",
         entries.len()
     );
     for e in entries {
@@ -266,7 +266,7 @@ fn access_table(s: &mut String, table: &Description, slot: &[u16]) -> Result<(),
     }
     s.push_str("];\n\n");
     s.push_str(
-        "/// The entry of value reference `vr`.\n#[inline(always)]\npub fn access(vr: u32) -> Option<&'static fmi2::access::Entry> {\n    ACCESS.get(vr as usize)?.as_ref()\n}\n\n",
+        "/// The entry of value reference `vr`.\n#[inline(always)]\npub fn access(vr: u32) -> Option<&'static fmi2::access::Entry> {\n    table_entry(vr).filter(|e| e.known())\n}\n\n/// The entry `ACCESS` holds for `vr` (`Entry::UNKNOWN` where no variable has it; `None` beyond it).\n#[inline(always)]\npub fn table_entry(vr: u32) -> Option<&'static fmi2::access::Entry> {\n    ACCESS.get(vr as usize)\n}\n\n",
     );
     Ok(())
 }
@@ -275,7 +275,7 @@ fn access_table(s: &mut String, table: &Description, slot: &[u16]) -> Result<(),
 fn access_entry(table: &Description, v: &Variable, i: usize, k: u16) -> Result<String, String> {
     Ok(match v.kind {
         Kind::Real { min, max, .. } => format!(
-            "Some(fmi2::access::Entry::real({}, {i}, {k}, {}, {}, {}, {}))",
+            "fmi2::access::Entry::real({}, {i}, {k}, {}, {}, {}, {})",
             v.vr,
             causality(v.causality),
             variability(v.variability),
@@ -283,7 +283,7 @@ fn access_entry(table: &Description, v: &Variable, i: usize, k: u16) -> Result<S
             option_f64(max)
         ),
         Kind::Integer { min, max, .. } => format!(
-            "Some(fmi2::access::Entry::integer({}, {i}, {k}, {}, {}, {min}, {max}))",
+            "fmi2::access::Entry::integer({}, {i}, {k}, {}, {}, {min}, {max})",
             v.vr,
             causality(v.causality),
             variability(v.variability)
@@ -294,7 +294,7 @@ fn access_entry(table: &Description, v: &Variable, i: usize, k: u16) -> Result<S
                 .map(|e| e.items.len())
                 .ok_or_else(|| format!("{}: unknown enumeration {type_name}", v.name))?;
             format!(
-                "Some(fmi2::access::Entry::integer({}, {i}, {k}, {}, {}, 1, {items}))",
+                "fmi2::access::Entry::integer({}, {i}, {k}, {}, {}, 1, {items})",
                 v.vr,
                 causality(v.causality),
                 variability(v.variability)
