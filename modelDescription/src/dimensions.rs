@@ -4,14 +4,23 @@
 //! whose `start` it takes (a user changing it would need Configuration Mode, which the
 //! importer does not enter: the shapes are the ones the description states).
 
+use serde::Deserialize;
 use std::collections::BTreeMap;
 
-use crate::read3::RawDimension;
 use crate::types::{ScalarVariable, VariableKind};
 
 /// The largest number of elements an array may have (as the archive limits bound what an
 /// FMU may make the harness hold): 2^20 values, 8 MiB of Float64 per array.
 pub const MAX_ARRAY_ELEMENTS: usize = 1 << 20;
+
+/// `<Dimension start=".."/>` or `<Dimension valueReference=".."/>` of an array variable.
+#[derive(Deserialize)]
+pub(crate) struct RawDimension {
+    #[serde(rename = "@start", default)]
+    pub(crate) start: Option<String>,
+    #[serde(rename = "@valueReference", default)]
+    pub(crate) value_reference: Option<u32>,
+}
 
 /// An array variable as declared, before its dimensions are resolved.
 pub(crate) struct Declared {

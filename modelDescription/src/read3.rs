@@ -16,7 +16,7 @@ use std::collections::HashMap;
 
 use serde::Deserialize;
 
-use crate::dimensions;
+use crate::dimensions::{self, RawDimension};
 use crate::fmi3::{Fmi3CoSimulation, Fmi3Facts, Fmi3ModelExchange, Fmi3Type};
 use crate::types::*;
 
@@ -235,15 +235,6 @@ struct RawVariable {
     /// The items of an `<EnumerationType>`.
     #[serde(rename = "Item", default)]
     items: Vec<RawItem>,
-}
-
-/// `<Dimension start=".."/>` or `<Dimension valueReference=".."/>` of an array variable.
-#[derive(Deserialize)]
-pub(crate) struct RawDimension {
-    #[serde(rename = "@start", default)]
-    pub(crate) start: Option<String>,
-    #[serde(rename = "@valueReference", default)]
-    pub(crate) value_reference: Option<u32>,
 }
 
 /// `<Start value=".."/>` of a String variable.

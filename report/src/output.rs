@@ -111,7 +111,7 @@ fn cells(
 }
 
 /// Writes `bytes` to `path`. A regular file there with no other name is written over in
-/// place and then cut to `bytes`' length ([`own_file`]): freeing its blocks, by removing
+/// place and then cut to `bytes`' length (`own_file`): freeing its blocks, by removing
 /// or truncating it, waits for the disk where it is mounted with `discard` (4–22 ms a file
 /// on the development machine once the earlier outputs were written back; about 100 ms
 /// for a `harness run`'s nine), while the same blocks written again wait for nothing.

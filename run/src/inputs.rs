@@ -2,7 +2,6 @@
 //! by column name or through a mapping file.
 
 use super::error::{Origin, RunError};
-use super::simulate::EXACT_INTEGER;
 use super::{Interface, RunConfig};
 use crate::importer::{fmpy_grid, grid_points, isclose, try_vec, variable_steps, Fmu, Memory};
 use crate::names::{close_names, resembles};
@@ -12,6 +11,10 @@ use model_description::{element_names, Causality, Fmi3Type, ModelDescription, Va
 use std::borrow::Cow;
 use std::path::Path;
 use std::sync::OnceLock;
+
+/// The largest integer magnitude a recording's or results.csv's doubles hold exactly,
+/// with every integer below it: 2^53 − 1 (2^53 + 1 reads as 2^53).
+pub(crate) const EXACT_INTEGER: i64 = (1 << 53) - 1;
 
 /// Recordings on the run's time base and the FMU inputs they feed.
 #[derive(Debug, Clone)]

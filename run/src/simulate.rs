@@ -15,7 +15,7 @@
 //! the last communication point reached ([`Stopped`]).
 
 use super::error::RunError;
-use super::inputs::{variable_references, InputKind, InputSignal};
+use super::inputs::{variable_references, InputKind, InputSignal, EXACT_INTEGER};
 use super::inputs::{Feed, Inputs};
 use crate::importer::{enumeration_items, try_vec, warning_categories, FmuMessages};
 use crate::importer::{ErrorStatus, FmiError, FmiVersion, Fmu, Instance, ResolvedSetting, Setting};
@@ -290,10 +290,6 @@ impl Reads {
         Ok(())
     }
 }
-
-/// The largest integer magnitude a recording's or results.csv's doubles hold exactly,
-/// with every integer below it: 2^53 − 1 (2^53 + 1 reads as 2^53).
-pub(crate) const EXACT_INTEGER: i64 = (1 << 53) - 1;
 
 /// `v` as a double, if it is one exactly (|v| ≤ [`EXACT_INTEGER`]).
 fn exact_double(v: i64) -> Option<f64> {

@@ -104,7 +104,7 @@ pub const FMU_INPUT_NAMES: [&str; 12] = achilles_model::names::INVERSE_DYNAMICS_
 pub enum Filter {
     /// Use the samples as they are.
     None,
-    /// Zero-lag Butterworth ([`butterworth_lowpass`]: 2nd order run forward
+    /// Zero-lag Butterworth ([`butterworth_lowpass`](crate::signal::butterworth_lowpass): 2nd order run forward
     /// and backward, −3 dB at `cutoff_hz`). Needs uniform sampling.
     Butterworth {
         /// −3 dB cutoff in Hz, in (0, Nyquist).
