@@ -12,11 +12,8 @@ each 2.0 type (Real continuous and discrete, Integer, Boolean, Enumeration, Stri
 """
 import numpy as np
 import pytest
-from fmpy import simulate_fmu
 
-from conftest import max_relative_error
-from test_feedthrough3 import fmpy_inputs, harness_run, write_inputs
-from test_harness_model_exchange import merged_rows
+from test_feedthrough3 import equal_to_fmpy, fmpy_inputs, harness_run, write_inputs
 from test_reference_fmus import build_reference_fmus
 
 TIME = [0.25 * k for k in range(9)]  # 0 … 2 s, exact in binary
@@ -48,20 +45,8 @@ def test_every_2_0_type_gives_fmpys_outputs_exactly(harness, feedthrough2, tmp_p
                                  "canInterpolateInputs is not true",
                "CoSimulation": "Co-Simulation (--interface)"}[interface]
     assert f"stepped  {stepped}" in result.stdout, result.stdout
-    names, ours = merged_rows(tmp_path / "out")
-    outputs = [name.replace("_input", "_output") for name, _, _ in COLUMNS]
-    assert sorted(names) == sorted(["time"] + outputs), names  # no String
-    theirs = simulate_fmu(feedthrough2, fmi_type=interface, stop_time=2.0, output_interval=0.25,
-                          input=fmpy_inputs(COLUMNS, TIME), output=outputs)
-    assert len(ours) == len(theirs), (len(ours), len(theirs))
-    np.testing.assert_array_equal(ours[:, 0], theirs["time"])
-    for name in outputs:
-        a, b = ours[:, names.index(name)], theirs[name].astype(float)
-        if interface == "ModelExchange" and name == "Float64_continuous_output":
-            # 1 ulp before an input event, as test_feedthrough3.py says
-            assert max_relative_error(a, b) <= 4.4e-16, name
-        else:
-            np.testing.assert_array_equal(a, b, err_msg=f"{interface} {name}")
+    names, ours = equal_to_fmpy(feedthrough2, tmp_path / "out", interface, COLUMNS,
+                                fmpy_inputs(COLUMNS, TIME))
     # not vacuous: the Int32 extremes and both options come back
     assert ours[:, names.index("Int32_output")].min() == -2147483648.0
     assert ours[:, names.index("Int32_output")].max() == 2147483647.0

@@ -71,20 +71,15 @@ def harness_run(harness, fmu, out, *args, check=True):
     return result
 
 
-@pytest.mark.parametrize("interface,args", [
-    ("ModelExchange", []),  # the default: the run interpolates continuous inputs
-    ("CoSimulation", ["--interface", "co-simulation"]),
-])
-def test_every_typed_input_gives_fmpys_outputs_exactly(harness, feedthrough3, tmp_path,
-                                                       interface, args):
-    signals = write_inputs(tmp_path / "in.csv")
-    result = harness_run(harness, feedthrough3, tmp_path / "out", "--input", str(signals), *args)
-    assert LEFT_ALONE in result.stdout, result.stdout
-    names, ours = merged_rows(tmp_path / "out")
-    outputs = [name.replace("_input", "_output") for name, _, _ in COLUMNS]
-    assert sorted(names) == sorted(["time"] + outputs), names  # no String, no Binary
-    theirs = simulate_fmu(feedthrough3, fmi_type=interface, stop_time=2.0, output_interval=0.25,
-                          input=fmpy_inputs(), output=outputs)
+def equal_to_fmpy(fmu, out, interface, columns, inputs):
+    """The harness's rows in `out` against fmpy's simulate_fmu of `fmu` on `inputs`: the same
+    output columns (no String, no Binary), the same times and every output exactly equal; the
+    harness's (names, rows)."""
+    names, ours = merged_rows(out)
+    outputs = [name.replace("_input", "_output") for name, _, _ in columns]
+    assert sorted(names) == sorted(["time"] + outputs), names
+    theirs = simulate_fmu(fmu, fmi_type=interface, stop_time=2.0, output_interval=0.25,
+                          input=inputs, output=outputs)
     assert len(ours) == len(theirs), (len(ours), len(theirs))
     np.testing.assert_array_equal(ours[:, 0], theirs["time"])
     for name in outputs:
@@ -96,6 +91,19 @@ def test_every_typed_input_gives_fmpys_outputs_exactly(harness, feedthrough3, tm
             assert max_relative_error(a, b) <= 4.4e-16, name
         else:
             np.testing.assert_array_equal(a, b, err_msg=f"{interface} {name}")
+    return names, ours
+
+
+@pytest.mark.parametrize("interface,args", [
+    ("ModelExchange", []),  # the default: the run interpolates continuous inputs
+    ("CoSimulation", ["--interface", "co-simulation"]),
+])
+def test_every_typed_input_gives_fmpys_outputs_exactly(harness, feedthrough3, tmp_path,
+                                                       interface, args):
+    signals = write_inputs(tmp_path / "in.csv")
+    result = harness_run(harness, feedthrough3, tmp_path / "out", "--input", str(signals), *args)
+    assert LEFT_ALONE in result.stdout, result.stdout
+    names, ours = equal_to_fmpy(feedthrough3, tmp_path / "out", interface, COLUMNS, fmpy_inputs())
     # not vacuous: the extremes of each type come back through its own getter, the 64-bit
     # ones beyond 32 bits up to 2^53 - 1 (fmpy's int64 and uint64 are exact)
     assert ours[:, names.index("Int32_output")].min() == -2147483648.0
