@@ -127,6 +127,10 @@ impl Master for Recorder<'_, '_> {
         self.feeder.input_event(k)
     }
 
+    fn stops_at_grid(&self) -> bool {
+        self.feeder.interpolates()
+    }
+
     fn set_event_inputs(&mut self, instance: &mut Instance, k: usize) -> Result<(), RunError> {
         self.feeder.set_event_inputs(instance, k, self.time[k])
     }

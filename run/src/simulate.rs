@@ -644,6 +644,11 @@ impl<'a> Feeder<'a> {
         Ok(())
     }
 
+    /// Whether any input is interpolated between the grid points (a continuous one).
+    pub(super) fn interpolates(&self) -> bool {
+        !self.vrs.is_empty()
+    }
+
     /// Whether point `k` is an input event: a held input has another value there than
     /// at `k − 1`, or a continuous one jumps there.
     pub(super) fn input_event(&self, k: usize) -> bool {

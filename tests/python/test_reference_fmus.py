@@ -230,8 +230,9 @@ def test_state_space_arrays_match_fmpy(harness, tmp_path, interface):
     """FMI 3.0's StateSpace (structural parameters m = n = r = 3 sizing the arrays A, B,
     C, D, x0, u, y, x) through `harness run` with its array input u[1..3] from a CSV:
     results.csv has y as y[1], y[2], y[3], each the column of fmpy's result['y'] (an
-    array field) on the same grid, to 1e-9 of its range in CS (measured 0). (ME with
-    this input differs from fmpy by 0.13 of range, not yet resolved: see the report.)"""
+    array field) on the same grid, to 1e-9 of its range in CS (measured 0). (In ME fmpy
+    holds the inputs over each interval, the harness follows their lines: the test below
+    checks ME against the closed form instead.)"""
     fmu = build_reference_fmus(3)["StateSpace"]
     signals = state_space_input(tmp_path / "u.csv")
     ours, result = run_harness(harness, fmu, tmp_path / "out", "--input",
@@ -253,6 +254,41 @@ def test_state_space_arrays_match_fmpy(harness, tmp_path, interface):
     fed = fmpy_read_csv(tmp_path / "out" / "fmpy_input.csv")
     assert fed.dtype.names == ("time", "u") and fed["u"].shape == (13, 3)
     assert np.array_equal(fed["u"], signals["u"]) and np.array_equal(fed["time"], signals["time"])
+
+
+def state_space_closed_form(t, u):
+    """StateSpace's y at the rows of `t` (A = B = C = D = I, x0 = 0: x' = x + u, y = x + u)
+    with each element of u the line between its rows, as the harness interpolates it: over
+    an interval of length h from x_k, x = e^h x_k + u_k (e^h - 1) + s_k (e^h - 1 - h)."""
+    x, ys = np.zeros(u.shape[1]), [u[0].copy()]
+    for k in range(len(t) - 1):
+        h = t[k + 1] - t[k]
+        e, s = np.exp(h), (u[k + 1] - u[k]) / h
+        x = e * x + u[k] * (e - 1) + s * (e - 1 - h)
+        ys.append(x + u[k + 1])
+    return np.array(ys)
+
+
+@pytest.mark.parametrize("tolerance,bound", [(None, 1e-3), ("1e-8", 1e-5)])
+def test_state_space_model_exchange_integrates_the_input_lines(harness, tmp_path, tolerance,
+                                                               bound):
+    """StateSpace in Model Exchange with its array input u[1..3] from a CSV: y is the
+    closed form of the interpolated lines to a bound that shrinks with CVODE's tolerance
+    (measured 1.1e-4 of y's range at the default 1e-5, 7.2e-7 at 1e-8). Before CVODE
+    stopped at each grid point it stepped past them on the line of the interval before:
+    2.0e-3 and 4.4e-4, and 2.5e-4 still at 1e-10."""
+    fmu = build_reference_fmus(3)["StateSpace"]
+    signals = state_space_input(tmp_path / "u.csv")
+    args = ["--input", str(tmp_path / "u.csv"), "--interface", "model-exchange"]
+    if tolerance:
+        args += ["--relative-tolerance", tolerance]
+    ours, result = run_harness(harness, fmu, tmp_path / "out", *args)
+    assert "Model Exchange (--interface)" in result.stdout, result.stdout
+    exact = state_space_closed_form(signals["time"], signals["u"])
+    assert max_relative_error(ours["time"], signals["time"]) < 1e-12
+    for i in range(3):
+        error = max_relative_error(ours[f"y[{i + 1}]"], exact[:, i])
+        assert error <= bound, f"y[{i + 1}] at tolerance {tolerance}: {error:.2e} of its range"
 
 
 @pytest.mark.parametrize("interface", ["co-simulation", "model-exchange"])

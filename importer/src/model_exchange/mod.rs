@@ -75,6 +75,13 @@ pub trait Master {
     fn set_event_inputs(&mut self, instance: &mut Instance, k: usize) -> Result<(), Self::Error>;
     /// Records the outputs at time `t`.
     fn record(&mut self, instance: &mut Instance, t: f64, point: Point) -> Result<(), Self::Error>;
+    /// Whether CVODE must stop at each grid point instead of stepping past it: the
+    /// continuous inputs are lines whose slope changes there, and a solver step across a
+    /// point would integrate its interval's line beyond it (an error the tolerances do not
+    /// bound: docs/importer.md).
+    fn stops_at_grid(&self) -> bool {
+        false
+    }
 }
 
 /// Why a Model Exchange run failed.
@@ -346,7 +353,9 @@ pub fn simulate<M: Master>(
     sizes: (usize, usize),
     master: &mut M,
 ) -> Result<Outcome, Failure<M::Error>> {
-    begin(instance, grid, tolerances, sizes)?.loop_over(instance, master)
+    let mut run = begin(instance, grid, tolerances, sizes)?;
+    run.stop_at_grid = master.stops_at_grid();
+    run.loop_over(instance, master)
 }
 
 /// FMI 3.0: `Err` naming both numbers unless the instance's own numbers of continuous
