@@ -194,15 +194,20 @@ impl Instance<'_> {
                 set(c, vrs.as_ptr(), vrs.len(), values.as_ptr(), n)
             });
         }
+        with_buffer(values.len(), 0, |wide| {
+            for (x, &v) in wide.iter_mut().zip(values) {
+                *x = v.into();
+            }
+            self.set_each_integer(f, vrs, wide)
+        })
+    }
+
+    /// Sets each integer variable on `vrs` (its values in `values`: one, or an array's)
+    /// with its own type's setter.
+    fn set_each_integer(&mut self, f: &V3, vrs: &[Vr], values: &[i64]) -> Result<Status, FmiError> {
         let mut status = Status::Ok;
         for (vr, v) in each_variable(f, vrs, values) {
-            let wide = |xs: &mut [i64]| {
-                for (x, &v) in xs.iter_mut().zip(v) {
-                    *x = v.into();
-                }
-                self.set_one_integer(f, *vr, xs)
-            };
-            status = worst(status, with_buffer(v.len(), 0, wide)?);
+            status = worst(status, self.set_one_integer(f, *vr, v)?);
         }
         Ok(status)
     }
@@ -246,11 +251,7 @@ impl Instance<'_> {
     pub fn set_integer64(&mut self, vrs: &[Vr], values: &[i64]) -> Result<Status, FmiError> {
         self.check_values("fmi2SetInteger", vrs, values.len())?;
         if let Some(f) = self.typed3() {
-            let mut status = Status::Ok;
-            for (vr, v) in each_variable(f, vrs, values) {
-                status = worst(status, self.set_one_integer(f, *vr, v)?);
-            }
-            return Ok(status);
+            return self.set_each_integer(f, vrs, values);
         }
         with_buffer(vrs.len(), 0, |narrow| {
             for ((x, &v), vr) in narrow.iter_mut().zip(values).zip(vrs) {
