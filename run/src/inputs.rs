@@ -240,6 +240,9 @@ impl Inputs {
             Some(mapping) => mapped_signals(fmu, &sources, mapping)?,
             None => named_signals(fmu, &sources)?,
         };
+        if mapping.is_none() {
+            stray_elements(fmu, &raw)?;
+        }
         whole_arrays(fmu, &mut signals)?;
         let filled_gaps = match config.fill_gaps {
             Some(max_gap_s) => fill_signal_gaps(&time, &mut signals, max_gap_s)?,
@@ -945,6 +948,38 @@ fn whole_array(
         names.first()?,
         names.last()?
     ))
+}
+
+/// `Err` for a column named as an element of an array input that the array does not have
+/// (`u[4]` where `u` has 3, `u[0]` where they count from 1): a misspelt element, which would
+/// otherwise show only as another element "not fed", or as a column fed to nothing.
+fn stray_elements(fmu: &Fmu, recordings: &[Recording]) -> Result<(), RunError> {
+    let description = fmu.description();
+    for recording in recordings {
+        for column in recording.names() {
+            let Some((base, _)) = column.strip_suffix(']').and_then(|c| c.split_once('[')) else {
+                continue;
+            };
+            let Some(v) = description.variable(base) else {
+                continue;
+            };
+            let Some(shape) = description.shape(v.value_reference) else {
+                continue;
+            };
+            let names = element_names(&v.name, shape);
+            if v.causality == Some(Causality::Input) && !names.iter().any(|n| n == column) {
+                return Err(RunError::Config(format!(
+                    "column '{column}' of {} names no element of the array input {base}, \
+                     whose {} elements are {} … {} (1-based, row-major)",
+                    recording.source.display(),
+                    names.len(),
+                    names.first().map_or("", String::as_str),
+                    names.last().map_or("", String::as_str),
+                )));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// FMI 3.0 sets an array input whole (one value reference, all its values): `Err` naming

@@ -328,6 +328,10 @@ def test_state_space_refusals_name_the_variable(harness, tmp_path):
     part = tmp_path / "part.csv"
     part.write_text("time,u[1],u[2]\n0,1,2\n1,1,2\n")
     assert "u[3] not fed" in refusal("--input", str(part))
+    typo = tmp_path / "typo.csv"
+    typo.write_text("time,u[1],u[2],u[4]\n0,1,2,3\n1,1,2,3\n")
+    assert (f"column 'u[4]' of {typo} names no element of the array input u, whose 3 elements "
+            "are u[1] … u[3] (1-based, row-major)") in refusal("--input", str(typo))
     whole = tmp_path / "whole.csv"
     whole.write_text("time,u\n0,1\n1,1\n")
     assert ("is an array input of 3 elements: feed each element from a column of its own, "
