@@ -103,7 +103,8 @@ const WINDOWS_SYSTEM_DLLS: [&str; 12] = [
 
 #[derive(Parser)]
 #[command(
-    about = "Build the workspace's FMU libraries and package them as Achilles.fmu, AnkleSegment.fmu and BalanceController.fmu (FMI 2.0) and 3.0/Achilles.fmu (FMI 3.0)"
+    version,
+    about = "Build the workspace's FMU libraries and package them as Achilles.fmu, AnkleSegment.fmu and BalanceController.fmu (FMI 2.0) and the same three in 3.0/ (FMI 3.0)"
 )]
 struct Args {
     /// The folder to write the FMUs into (default: `<target>/fmu`).

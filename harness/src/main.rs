@@ -1,4 +1,5 @@
-//! `harness`: steps FMI 2.0 Co-Simulation FMUs through their C ABI.
+//! `harness`: steps FMI 2.0 and 3.0 FMUs (Co-Simulation, or Model Exchange with CVODE)
+//! through their C ABI.
 //!
 //! `harness run` (the default) drives an FMU with recorded data; `harness demo` runs the
 //! thesis' closed-form responses. This file parses the command line and hands each
@@ -21,7 +22,9 @@ use std::process::ExitCode;
 
 #[derive(Parser)]
 #[command(
-    about = "Step FMI 2.0 Co-Simulation FMUs (Achilles.fmu by default) through their C ABI",
+    version,
+    about = "Step FMI 2.0 and 3.0 FMUs (Co-Simulation, or Model Exchange with CVODE) through \
+             their C ABI; Achilles.fmu by default",
     after_help = EXIT_CODES)]
 struct Cli {
     #[command(subcommand)]

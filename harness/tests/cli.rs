@@ -266,6 +266,20 @@ fn help_lists_run_and_demo_and_the_run_options() {
     }
     let (_, help, _) = common::harness(&[&"--help"]);
     assert!(help.contains("run") && help.contains("demo"), "{help}");
+    assert!(help.contains("FMI 2.0 and 3.0"), "{help}");
+}
+
+/// `harness --version` and `-V`, as cargo's and ripgrep's: the workspace's version.
+#[test]
+fn version_is_the_workspace_version() {
+    for flag in ["--version", "-V"] {
+        let (code, stdout, stderr) = common::harness(&[&flag]);
+        assert_eq!(code, Some(0), "{stderr}");
+        assert_eq!(
+            stdout.trim(),
+            format!("harness {}", env!("CARGO_PKG_VERSION"))
+        );
+    }
 }
 
 #[test]
@@ -626,6 +640,40 @@ fn a_body_mass_that_is_not_a_positive_number_is_refused() {
             "{mass}: {stderr}"
         );
     }
+}
+
+/// `--compare` without a reference column would compare nothing and say nothing of it: refused
+/// by name, where `--tolerance-rms` alone already is; the built-in trial has its reference.
+#[test]
+fn compare_without_a_reference_is_refused() {
+    let fmu = fmu_dir();
+    let out = TempDir::new().unwrap();
+    let input = data("right_foot_fmu_inputs.csv");
+    let output = harness_refused(
+        fmu.path(),
+        out.path(),
+        &[
+            "--input",
+            input.to_str().unwrap(),
+            "--compare",
+            "tendon.force",
+        ],
+    );
+    let stderr = text(&output.stderr);
+    assert_eq!(output.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("--compare tendon.force needs a --reference column"),
+        "{stderr}"
+    );
+    assert!(!out.path().join("results.csv").exists());
+    let built_in = harness_run(fmu.path(), out.path(), &["--compare", "ankle.moment"]);
+    assert_eq!(
+        built_in.status.code(),
+        Some(0),
+        "{}",
+        text(&built_in.stderr)
+    );
+    assert!(out.path().join("comparison.txt").exists());
 }
 
 /// The peak of `ankle.moment` in OUT/results.csv, N·m (its most negative value).
