@@ -97,7 +97,8 @@ part() {
     if [ -s "$FIRST_RUN_RUSTC_LOG" ]; then
         printf '  %d rustc runs, %.1f s CPU; the longest:\n' "$(wc -l <"$FIRST_RUN_RUSTC_LOG")" \
             "$(awk '{s += $1 + $2} END {print s}' "$FIRST_RUN_RUSTC_LOG")"
-        awk '{printf "    %7.1f s  %s (%s)\n", $1 + $2, $3, $4}' "$FIRST_RUN_RUSTC_LOG" | sort -gr | head -5
+        # (sed, not head: head leaves sort a closed pipe, whose SIGPIPE pipefail makes fatal)
+        awk '{printf "    %7.1f s  %s (%s)\n", $1 + $2, $3, $4}' "$FIRST_RUN_RUSTC_LOG" | sort -gr | sed -n 1,5p
         estimate="$(echo "$cpu / $cores" | bc -l)"
         estimate="$(echo "if ($longest > $estimate) $longest else $estimate" | bc -l)"
     else
@@ -112,4 +113,20 @@ part toolchain sh -c "python3 -m venv '$tools' && '$tools/bin/python' -m pip ins
 part FMUs cargo run --release -q --timings -p fmu
 grep -E '^fmu: (wrote .*\.fmu|built the|.*DLL built in|Windows skipped)' "$WORK/FMUs.log" | sed 's/^/  /' | cut -c1-150
 part harness cargo run --release -q --timings -p harness
-line "${estimates[@]}" "$cores" "$(date -u +%Y-%m-%d)"
+summary="$(line "${estimates[@]}" "$cores" "$(date -u +%Y-%m-%d)")"
+echo "$summary"
+# With PERF_RESULTS=FILE (perf/run.sh): the estimates and the line as JSON lines for
+# perf/report.py, which writes them into docs/performance.md.
+if [ -n "${PERF_RESULTS:-}" ]; then
+    python3 - "$PERF_RESULTS" "$summary" "$(cut -d' ' -f1-3 /proc/loadavg)" "${estimates[@]}" <<'EOF'
+import json, sys
+results, summary, load, *parts = sys.argv[1:]
+seconds = dict(zip(["toolchain", "FMUs", "harness"], map(int, parts)))
+common = {"command": "bash perf/first_run.sh", "load": load, "line": summary}
+with open(results, "a") as f:
+    f.write(json.dumps({"key": "first_run.total.min", "value": sum(seconds.values()) / 60,
+                        "unit": "min", **common}) + "\n")
+    for part, s in seconds.items():
+        f.write(json.dumps({"key": f"first_run.{part}.s", "value": s, "unit": "s", **common}) + "\n")
+EOF
+fi

@@ -36,6 +36,7 @@ COMMANDS = [
     ("batch", "bash perf/batch.sh 1000"),
     ("opensim.", "$OSIM_VENV/bin/python perf/opensim_id.py --check --repeats 5"),
     ("sweep.", "SWEEP_TRIALS=10000 cargo bench -p harness --bench sweep"),
+    ("first_run.", "bash perf/first_run.sh"),
 ]
 
 
@@ -246,6 +247,24 @@ def harness_rows(t):
               f"{cpus:.1f} CPUs busy" if cpus else "", "sweep.trials_per_s")
 
 
+def first_run_rows(t):
+    """The README's first command on a fresh clone, by part, estimated unloaded."""
+    t.at_most("README's first command on a fresh clone, estimated unloaded (issue 24: < 6 min)",
+              "first_run.total.min", 6, "min")
+    for part, what in [("toolchain", "the zig venv (PyPI wheels, downloaded)"),
+                       ("FMUs", "`cargo run --release -p fmu`: the packager, the libraries, the archives"),
+                       ("harness", "`cargo run --release -p harness`: its build and the default run")]:
+        t.info(f"  {what}", f"first_run.{part}.s", "s")
+
+
+def first_run_line(figures):
+    """perf/first_run.sh's summary line, the README's (tests/python/test_first_run_line.py)."""
+    line = figures.get("first_run.total.min", {}).get("line")
+    if not line:
+        return "The README's first-command line: not measured (perf/first_run.sh did not run)."
+    return f"The README's first-command line, from this run:\n\n    {line}"
+
+
 def heading(figures):
     """Where and when: the run's date and commit, the machine, its load at start and end."""
     start, end = figures.get("run.start", {}), figures.get("run.end", {})
@@ -282,7 +301,7 @@ def markdown(figures, rows):
              "|---|---|---|---|---|---|"]
     for r in rows:
         lines.append("| " + " | ".join(x.replace("|", "\\|") for x in r) + " |")
-    lines += ["", batch_shares(figures)]
+    lines += ["", batch_shares(figures), "", first_run_line(figures)]
     return "\n".join(lines) + "\n"
 
 
@@ -308,6 +327,7 @@ def main():
     fmu_rows(table)
     fmi3_rows(table)
     harness_rows(table)
+    first_run_rows(table)
     rows = table.rows
     width = max(len(r[0]) for r in rows)
     print()

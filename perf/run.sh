@@ -2,8 +2,9 @@
 # Every performance figure of Achilles in one run, on this machine, each printed with its
 # ratio to the target or to the competitor measured in the same run:
 #
-#   bash perf/run.sh            # on 2 cores: ~40 s of measuring, plus the release build
-#                               # (incremental: 0–2 min; a fresh machine: ~10 min with the venvs)
+#   bash perf/run.sh            # on 2 cores: ~40 s of measuring and ~6 min of step 7, plus the
+#                               # release build (incremental: 0–2 min; a fresh machine: ~10 min
+#                               # with the venvs)
 #   QUICK=1 bash perf/run.sh    # a smoke run: shorter measurements, 1,000-trial sweep
 #
 #  1. ns per fmi2DoStep through the C ABI, heap allocations per step, bytes per instance
@@ -16,7 +17,9 @@
 #     walk.c3d's size (perf/batch.sh)
 #  5. OpenSim's InverseDynamicsTool on the same trial (perf/opensim_id.py)
 #  6. a 10,000-simulation parameter sweep on all cores (cargo bench -p harness --bench sweep)
-#  7. the summary with ratios, also as Markdown (perf/report.py), written into the
+#  7. the README's first command on a fresh clone, timed by part (perf/first_run.sh; not
+#     with QUICK)
+#  8. the summary with ratios, also as Markdown (perf/report.py), written into the
 #     generated part of docs/performance.md: every figure with its command, the date, the
 #     machine and its load average before and after
 #
@@ -135,7 +138,12 @@ step "6. parameter sweep on all cores (harness/benches/sweep.rs)"
 SWEEP_TRIALS="$([ -n "$QUICK" ] && echo 1000 || echo 10000)" \
     cargo bench -q -p harness --bench sweep 2>&1 | tee "$PERF_OUT/sweep.log"
 
-step "7. summary, and the generated part of docs/performance.md"
+step "7. the README's first command on a fresh clone, by part (perf/first_run.sh)"
+if [ -z "$QUICK" ]; then
+    bash perf/first_run.sh 2>&1 | tee "$PERF_OUT/first_run.log"
+fi
+
+step "8. summary, and the generated part of docs/performance.md"
 mark end
 python3 perf/report.py "$PERF_RESULTS" --markdown "$PERF_OUT/summary.md" --page docs/performance.md
 echo "perf/run.sh: $((SECONDS - START)) s; figures in $PERF_RESULTS, Markdown in $PERF_OUT/summary.md" \

@@ -188,3 +188,33 @@ def test_a_run_that_did_not_finish_says_so(tmp_path):
     assert text.startswith("No complete `bash perf/run.sh` run is recorded here (one started 2026-12-24T07:00Z "
                            "at commit abc1234, load average 1.50 2.00 2.50, and did not reach its end)")
     assert "Measured " not in text
+
+
+def test_the_first_command_rows_and_line_come_from_first_run(tmp_path):
+    """perf/first_run.sh's estimates: the total against issue 24's 6 minutes, each part in
+    seconds, and its summary line (the README's, test_first_run_line.py) under the table."""
+    line = ("first run ≈ 5.5 min on 2 cores: toolchain 20 s, FMUs 180 s, harness 130 s "
+            "(estimated by perf/first_run.sh, 2026-12-24)")
+    common = {"command": "bash perf/first_run.sh", "load": "1.00 1.20 1.30", "line": line}
+    results = [{"key": "first_run.total.min", "value": 5.5, "unit": "min", **common}]
+    results += [{"key": f"first_run.{p}.s", "value": s, "unit": "s", **common}
+                for p, s in [("toolchain", 20), ("FMUs", 180), ("harness", 130)]]
+    (tmp_path / "r.jsonl").write_text("".join(json.dumps(r) + "\n" for r in results))
+    done = subprocess.run([sys.executable, str(REPORT), str(tmp_path / "r.jsonl"), "--markdown",
+                           str(tmp_path / "s.md")], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    text = (tmp_path / "s.md").read_text()
+    table = rows(text)
+    command = "`bash perf/first_run.sh` (load average 1.00 1.20 1.30)"
+    total = table["README's first command on a fresh clone, estimated unloaded (issue 24: < 6 min)"]
+    assert total == ["5.5 min", "≤ 6 min", "0.92×", "met", command]
+    assert table["`cargo run --release -p fmu`: the packager, the libraries, the archives"][0] == "180 s"
+    assert table["the zig venv (PyPI wheels, downloaded)"][0] == "20 s"
+    assert f"The README's first-command line, from this run:\n\n    {line}\n" in text
+    # without the figures: not measured, and no line
+    bare = tmp_path / "bare.jsonl"
+    bare.write_text(json.dumps(RESULTS[1]) + "\n")
+    subprocess.run([sys.executable, str(REPORT), str(bare), "--markdown", str(tmp_path / "b.md")],
+                   check=True, capture_output=True)
+    text = (tmp_path / "b.md").read_text()
+    assert "first-command line: not measured" in text and "first run ≈" not in text
