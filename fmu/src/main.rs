@@ -29,13 +29,16 @@
 //! symbol version requirements ([`elf`]) and refuses a library that needs a
 //! glibc symbol newer than 2.17 or a shared library outside the C runtime.
 //!
-//! The Windows DLL is built with `cargo build --target x86_64-pc-windows-gnu`,
-//! linked by MinGW-w64's `x86_64-w64-mingw32-gcc` (Debian's
-//! gcc-mingw-w64-x86-64), when both that Rust target and that linker are
-//! installed; otherwise the FMU is Linux only, and the packager says so in one
-//! line (`--windows` makes that an error, `--no-windows` skips the build).
-//! (cargo-zigbuild is no substitute here: its windows-gnu link exports every
-//! Rust symbol, about 1750, instead of the 44 functions.) The packager reads
+//! The Windows DLL is built for `x86_64-pc-windows-gnu`, linked by MinGW-w64's
+//! `x86_64-w64-mingw32-gcc` (Debian's gcc-mingw-w64-x86-64), when both that Rust
+//! target and that linker are installed; otherwise the FMU is Linux only, and the
+//! packager says so in one line (`--windows` makes that an error, `--no-windows`
+//! skips the build). It is a second `--target` of the Linux libraries' cargo-zigbuild
+//! run, so that their build scripts and proc macros are built once, unless the caller
+//! sets `RUSTFLAGS` (then, and with `--native`, `cargo build --target
+//! x86_64-pc-windows-gnu` after the Linux run). (zig is no substitute for MinGW-w64's
+//! linker: its windows-gnu link exports every Rust symbol, about 1750, instead of the
+//! 44 functions.) The packager reads
 //! the DLL's PE export and import tables ([`pe`]) and refuses one that does not
 //! export exactly the 44 functions of the standard's `fmi2Functions.h` or that
 //! imports a DLL other than Windows' own (such as MinGW's libwinpthread-1.dll,
@@ -83,6 +86,9 @@ const WINDOWS_TARGET: &str = "x86_64-pc-windows-gnu";
 /// `CARGO_TARGET_X86_64_PC_WINDOWS_GNU_LINKER` names another.
 const MINGW_GCC: &str = "x86_64-w64-mingw32-gcc";
 const WINDOWS_LINKER_VARIABLE: &str = "CARGO_TARGET_X86_64_PC_WINDOWS_GNU_LINKER";
+/// The DLLs' target's rustflags: the caller's, read by [`windows_rustflags`]; and ours with
+/// them when the DLLs share the Linux libraries' run.
+const WINDOWS_RUSTFLAGS_VARIABLE: &str = "CARGO_TARGET_X86_64_PC_WINDOWS_GNU_RUSTFLAGS";
 /// The DLLs the Windows DLL may import: Windows' own (lower case), and the
 /// `api-ms-win-*` API sets. Rust's std imports the first six and
 /// api-ms-win-core-synch-l1-2-0.dll.
@@ -433,12 +439,31 @@ struct Libraries {
     windows: Option<PathBuf>,
 }
 
-/// Builds the libraries of all `packages` in one cargo run per platform (Linux, then
-/// Windows), so that cargo builds their shared dependencies once and links the libraries
-/// side by side, and says how long each run took.
+/// Builds the libraries of all `packages` in one cargo run for both platforms (or one per
+/// platform, Linux then Windows: see the module's documentation), so that cargo builds
+/// their shared dependencies once and links the libraries side by side, and says how long
+/// each run took.
 fn build_libraries(packages: &[Package], build: &Build) -> Result<Libraries, String> {
     let names: Vec<&str> = packages.iter().map(|p| p.package).collect();
     let (profile, dir) = build.profile();
+    let count = names.len();
+    let windows_dir = || build.target.join(WINDOWS_TARGET).join(dir);
+    if let (Some(zig), Some(windows)) = (build.toolchain, build.windows) {
+        if windows.shares_a_run() {
+            let started = std::time::Instant::now();
+            zig.build(&names, build.root, profile, Some(windows))?;
+            println!(
+                "fmu: built the {count} Linux libraries ({TARGET}, glibc {GLIBC}) and the {count} \
+                 Windows DLLs ({WINDOWS_TARGET}), {profile} profile, in one cargo run, {:.1} s",
+                started.elapsed().as_secs_f64()
+            );
+            let linux = build.target.join(TARGET).join(dir);
+            return Ok(Libraries {
+                linux,
+                windows: Some(windows_dir()),
+            });
+        }
+    }
     let started = std::time::Instant::now();
     let linux = match build.toolchain {
         None => {
@@ -446,7 +471,7 @@ fn build_libraries(packages: &[Package], build: &Build) -> Result<Libraries, Str
             build.target.join(dir)
         }
         Some(zig) => {
-            zig.build(&names, build.root, profile)?;
+            zig.build(&names, build.root, profile, None)?;
             build.target.join(TARGET).join(dir)
         }
     };
@@ -454,7 +479,6 @@ fn build_libraries(packages: &[Package], build: &Build) -> Result<Libraries, Str
         None => "this machine's glibc (--native)".to_string(),
         Some(_) => format!("{TARGET}, glibc {GLIBC}"),
     };
-    let count = names.len();
     println!(
         "fmu: built the {count} Linux libraries ({platform}, {profile} profile) in one cargo run, {:.1} s",
         started.elapsed().as_secs_f64()
@@ -468,7 +492,7 @@ fn build_libraries(packages: &[Package], build: &Build) -> Result<Libraries, Str
                 "fmu: built the {count} Windows DLLs ({WINDOWS_TARGET}, {profile} profile) in one cargo run, {:.1} s",
                 started.elapsed().as_secs_f64()
             );
-            Some(build.target.join(WINDOWS_TARGET).join(dir))
+            Some(windows_dir())
         }
     };
     Ok(Libraries { linux, windows })
@@ -712,8 +736,19 @@ impl Toolchain {
         })
     }
 
-    /// `cargo zigbuild -p <package> … --lib --target x86_64-unknown-linux-gnu.2.17`.
-    fn build(&self, packages: &[&str], root: &Path, profile: &str) -> Result<(), String> {
+    /// `cargo zigbuild -p <package> … --lib --target x86_64-unknown-linux-gnu.2.17`, and with
+    /// `windows` `--target x86_64-pc-windows-gnu` in the same run: one cargo run builds the
+    /// build scripts and proc macros both targets need once, where a second run built them
+    /// again (cargo-zigbuild's host settings give them other hashes). The DLLs keep their
+    /// MinGW-w64 linker and flags (set for their target alone: cargo-zigbuild sets a
+    /// target's linker only where none is set).
+    fn build(
+        &self,
+        packages: &[&str],
+        root: &Path,
+        profile: &str,
+        windows: Option<&Windows>,
+    ) -> Result<(), String> {
         let mut command = cargo_command(
             self.cargo_zigbuild.as_os_str(),
             "zigbuild",
@@ -722,6 +757,15 @@ impl Toolchain {
             profile,
         );
         command.args(["--target", &format!("{TARGET}.{GLIBC}")]);
+        if let Some(windows) = windows {
+            command
+                .args(["--target", WINDOWS_TARGET])
+                .env(WINDOWS_LINKER_VARIABLE, &windows.linker)
+                .env(
+                    WINDOWS_RUSTFLAGS_VARIABLE,
+                    windows_rustflags(environment_variable).replace('\x1f', " "),
+                );
+        }
         if let Some(python) = &self.python {
             // cargo-zigbuild runs `$CARGO_ZIGBUILD_PYTHON_PATH -m ziglang` as zig.
             command.env("CARGO_ZIGBUILD_PYTHON_PATH", python);
@@ -765,6 +809,15 @@ impl Windows {
         }
     }
 
+    /// Whether the DLLs can be built in the Linux libraries' cargo-zigbuild run: when the
+    /// caller sets no `RUSTFLAGS` or `CARGO_ENCODED_RUSTFLAGS`, which would apply to both
+    /// targets and hide the DLLs' own flags (cargo takes the first of them it finds).
+    fn shares_a_run(&self) -> bool {
+        ["RUSTFLAGS", "CARGO_ENCODED_RUSTFLAGS"]
+            .iter()
+            .all(|name| std::env::var_os(name).filter(|v| !v.is_empty()).is_none())
+    }
+
     /// `cargo build -p <package> … --lib --target x86_64-pc-windows-gnu`, linked by
     /// MinGW-w64's gcc, with `-C strip=symbols -C link-arg=-Wl,--no-insert-timestamp` added
     /// to the target's flags ([`windows_rustflags`]): stripped of its symbol table, as the
@@ -801,7 +854,7 @@ fn windows_rustflags(var: impl Fn(&str) -> Option<String>) -> String {
         encoded.split('\x1f').map(str::to_string).collect()
     } else {
         var("RUSTFLAGS")
-            .or_else(|| var("CARGO_TARGET_X86_64_PC_WINDOWS_GNU_RUSTFLAGS"))
+            .or_else(|| var(WINDOWS_RUSTFLAGS_VARIABLE))
             .map(|f| f.split_whitespace().map(str::to_string).collect())
             .unwrap_or_default()
     };
