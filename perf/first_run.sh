@@ -17,9 +17,11 @@
 # the longest compiles of each part are listed. On a shared, loaded machine the wall time
 # says little, so the last line estimates each part's wall time on this machine's cores
 # unloaded: the toolchain's wall time as measured (it waits on the download), a build's as
-# max(CPU / cores, its longest single rustc run), a lower bound that the long single-threaded
-# LTO links of the libraries and the harness make close. That line is the README's (its test,
-# tests/python/test_first_run_line.py, checks the README's line against `--line`).
+# (CPU − L) / cores + L, L its longest single rustc run: the fat-LTO build of the packager's
+# or the harness's binary, which nothing runs beside (max(CPU / cores, L), used before, put
+# the harness part at 154 s where it took 199 s wall at load 1.3). A lower bound still: the
+# rest is taken as packed onto every core. That line is the README's (its test,
+# tests/python/test_first_run_line.py, checks the README's line against the page's).
 #
 # What is taken as installed, not timed: the Rust toolchain and its Windows target, MinGW-w64,
 # and the crates in ~/.cargo/registry (a machine that must download them waits longer). The
@@ -99,8 +101,8 @@ part() {
             "$(awk '{s += $1 + $2} END {print s}' "$FIRST_RUN_RUSTC_LOG")"
         # (sed, not head: head leaves sort a closed pipe, whose SIGPIPE pipefail makes fatal)
         awk '{printf "    %7.1f s  %s (%s)\n", $1 + $2, $3, $4}' "$FIRST_RUN_RUSTC_LOG" | sort -gr | sed -n 1,5p
-        estimate="$(echo "$cpu / $cores" | bc -l)"
-        estimate="$(echo "if ($longest > $estimate) $longest else $estimate" | bc -l)"
+        # the longest run (the packager's or the harness's fat-LTO build) has nothing beside it
+        estimate="$(echo "($cpu - $longest) / $cores + $longest" | bc -l)"
     else
         estimate="$wall"
     fi

@@ -2,7 +2,7 @@
 # Every performance figure of Achilles in one run, on this machine, each printed with its
 # ratio to the target or to the competitor measured in the same run:
 #
-#   bash perf/run.sh            # on 2 cores: ~40 s of measuring and ~6 min of step 7, plus the
+#   bash perf/run.sh            # on 2 cores: ~40 s of measuring and ~7 min of step 7, plus the
 #                               # release build (incremental: 0–2 min; a fresh machine: ~10 min
 #                               # with the venvs)
 #   QUICK=1 bash perf/run.sh    # a smoke run: shorter measurements, 1,000-trial sweep
