@@ -25,3 +25,12 @@ def test_the_script_prints_the_line_from_the_parts_seconds():
                     "(estimated by perf/first_run.sh, 2026-12-24)")
     assert LINE.match(line)
 
+
+
+def test_the_readme_says_how_long_the_first_command_takes_as_the_performance_page_does():
+    """The README's line is the one of the run that generated docs/performance.md (perf/run.sh
+    runs perf/first_run.sh), not a figure copied by hand from elsewhere."""
+    readme = [line for line in (ROOT / "README.md").read_text().splitlines() if LINE.match(line.strip())]
+    assert len(readme) == 1, readme
+    page = (ROOT / "docs" / "performance.md").read_text()
+    assert f"\n    {readme[0].strip()}\n" in page, "the README's first-run line is not the page's"
