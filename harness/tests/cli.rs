@@ -38,10 +38,14 @@ fn harness_run_command(cwd: &Path, fmu: &Path, out: &Path, args: &[&str]) -> Com
 }
 
 /// [`harness_run`] under a hang guard (killed after minutes; the time is printed, not
-/// asserted): for runs that must be refused before they start.
-fn harness_refused(fmu: &Path, out: &Path, args: &[&str]) -> Output {
+/// asserted), for runs that must be refused before they start: its stderr, once its exit
+/// code is checked to be 1 (bad input).
+fn harness_refused(fmu: &Path, out: &Path, args: &[&str]) -> String {
     let cwd = TempDir::new().expect("cwd");
-    hang::output_guarded(&mut harness_run_command(cwd.path(), fmu, out, args))
+    let output = hang::output_guarded(&mut harness_run_command(cwd.path(), fmu, out, args));
+    let stderr = text(&output.stderr);
+    assert_eq!(output.status.code(), Some(1), "{stderr}");
+    stderr
 }
 
 fn text(bytes: &[u8]) -> String {
@@ -216,7 +220,7 @@ fn a_mapping_to_a_missing_variable_names_the_file_line_and_variable() {
         "[columns]\n\"grf.x\" = \"grf_r_fx_N\"\n\"grf.fy\" = \"grf_r_fy_N\"\n",
     )
     .unwrap();
-    let output = harness_run(
+    let stderr = harness_refused(
         fmu.path(),
         out.path(),
         &[
@@ -230,8 +234,6 @@ fn a_mapping_to_a_missing_variable_names_the_file_line_and_variable() {
             "drive=inverseDynamics",
         ],
     );
-    let stderr = text(&output.stderr);
-    assert_eq!(output.status.code(), Some(1), "{stderr}");
     assert!(
         stderr.contains(&format!("{}:3", mapping.display()))
             && stderr.contains("'grf.fy'")
@@ -470,9 +472,7 @@ fn a_run_too_big_for_memory_is_refused_at_once_with_the_figures() {
     // after gigabytes.
     let fmu = fmu_dir();
     let out = TempDir::new().unwrap();
-    let output = harness_refused(fmu.path(), out.path(), &["--step", "3e-8"]);
-    let stderr = text(&output.stderr);
-    assert_eq!(output.status.code(), Some(1), "{stderr}");
+    let stderr = harness_refused(fmu.path(), out.path(), &["--step", "3e-8"]);
     assert!(
         stderr.contains("GiB")
             && stderr.contains("communication points")
@@ -484,13 +484,11 @@ fn a_run_too_big_for_memory_is_refused_at_once_with_the_figures() {
 
     // Without inputs: 10¹² points refused as well; --max-memory moves the limit.
     let dahlquist = dahlquist(|xml| xml);
-    let output = harness_refused(
+    let stderr = harness_refused(
         dahlquist.path(),
         out.path(),
         &["--stop-time", "1000", "--step", "1e-9"],
     );
-    let stderr = text(&output.stderr);
-    assert_eq!(output.status.code(), Some(1), "{stderr}");
     assert!(
         stderr.contains("more than the limit of 2.0 GiB"),
         "{stderr}"
@@ -649,7 +647,7 @@ fn compare_without_a_reference_is_refused() {
     let fmu = fmu_dir();
     let out = TempDir::new().unwrap();
     let input = data("right_foot_fmu_inputs.csv");
-    let output = harness_refused(
+    let stderr = harness_refused(
         fmu.path(),
         out.path(),
         &[
@@ -659,8 +657,6 @@ fn compare_without_a_reference_is_refused() {
             "tendon.force",
         ],
     );
-    let stderr = text(&output.stderr);
-    assert_eq!(output.status.code(), Some(1), "{stderr}");
     assert!(
         stderr.contains("--compare tendon.force needs a --reference column"),
         "{stderr}"
