@@ -87,8 +87,9 @@ pub struct RunConfig {
     pub reference: Option<String>,
     /// A recording holding the reference column (`--reference-file`).
     pub reference_file: Option<PathBuf>,
-    /// The output compared with the reference (`--compare`).
-    pub compare: String,
+    /// The output compared with the reference (`--compare`); `None`: [`DEFAULT_COMPARE`]
+    /// ([`RunConfig::compared`]).
+    pub compare: Option<String>,
     /// Limits on the comparison (`--tolerance-rms`, `--tolerance-max`).
     pub tolerance: Tolerance,
     /// Body mass for N·m/kg and body weights (`--body-mass`); else the FMU's `body.mass`.
@@ -162,6 +163,11 @@ pub struct StanceSpan {
 }
 
 impl RunConfig {
+    /// The output compared with the reference: `--compare`'s, else [`DEFAULT_COMPARE`].
+    pub fn compared(&self) -> &str {
+        self.compare.as_deref().unwrap_or(DEFAULT_COMPARE)
+    }
+
     /// A run of `fmu` with no inputs yet, comparing [`DEFAULT_COMPARE`], writing nothing.
     pub fn new(fmu: PathBuf) -> RunConfig {
         RunConfig {
@@ -172,7 +178,7 @@ impl RunConfig {
             settings: Vec::new(),
             reference: None,
             reference_file: None,
-            compare: DEFAULT_COMPARE.to_owned(),
+            compare: None,
             tolerance: Tolerance::default(),
             body_mass: None,
             out: None,
@@ -314,6 +320,12 @@ fn check_config(config: &RunConfig) -> Result<(), RunError> {
             "--tolerance-rms/--tolerance-max need a --reference column to compare with".into(),
         ));
     }
+    if let (Some(compare), None) = (&config.compare, &config.reference) {
+        return Err(RunError::Config(format!(
+            "--compare {compare} needs a --reference column to compare it with \
+             (nothing would be compared)"
+        )));
+    }
     if config.reference_file.is_some() && config.reference.is_none() {
         return Err(RunError::Config(
             "--reference-file needs --reference COLUMN: which column of it to use".into(),
@@ -331,7 +343,7 @@ pub fn run_fmu(fmu: &Fmu, config: &RunConfig) -> Result<RunResult, RunError> {
         None => None,
     };
     if reference.is_some() {
-        check_output(fmu, &config.compare)?;
+        check_output(fmu, config.compared())?;
     }
     let trajectory = simulate_interface(fmu, config, &inputs)?;
     // A discarded step: everything ends where the FMU's results do.
@@ -348,11 +360,11 @@ pub fn run_fmu(fmu: &Fmu, config: &RunConfig) -> Result<RunResult, RunError> {
     let summary = summarise(config, &trajectory);
     let comparison = match &reference {
         Some(reference) => {
-            let output = trajectory.output(&config.compare).ok_or_else(|| {
-                RunError::Config(format!("the FMU has no output '{}'", config.compare))
+            let output = trajectory.output(config.compared()).ok_or_else(|| {
+                RunError::Config(format!("the FMU has no output '{}'", config.compared()))
             })?;
             Some(compare(
-                &config.compare,
+                config.compared(),
                 &reference.name,
                 output.unit.as_deref(),
                 &trajectory.time,

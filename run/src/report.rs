@@ -570,7 +570,7 @@ fn moment_chart(config: &RunConfig, result: &RunResult) -> Option<MomentChart> {
     let reference = result
         .reference
         .as_ref()
-        .filter(|_| config.compare == ANKLE_MOMENT);
+        .filter(|_| config.compared() == ANKLE_MOMENT);
     let mut lines = vec![("ankle moment (FMU)".to_owned(), moment)];
     lines.extend(reference.map(|r| (readable(&r.name), r.values.as_slice())));
     let title = match &config.foot {
@@ -612,11 +612,11 @@ fn comparison_series(
     result: &RunResult,
 ) -> Option<(String, String, Vec<(String, Vec<f64>, bool)>)> {
     let reference = result.reference.as_ref()?;
-    let output = result.output(&config.compare)?;
-    if config.compare == ANKLE_MOMENT {
+    let output = result.output(config.compared())?;
+    if config.compared() == ANKLE_MOMENT {
         return None;
     }
-    let label = readable(&config.compare);
+    let label = readable(config.compared());
     let reference_label = readable(&reference.name);
     Some((
         format!("{label} against {reference_label}"),

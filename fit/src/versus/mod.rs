@@ -279,7 +279,7 @@ impl<'a> Pair<'a> {
         if let (true, Some(moment)) = (with_moment, &self.spec.moment) {
             config.reference = Some(moment.column.clone());
             config.reference_file = Some(moment.file.clone());
-            config.compare = "tendon.ankleMoment".into();
+            config.compare = Some("tendon.ankleMoment".into());
         }
         finished(run_fmu(&self.fmu, &config), "EMG-driven", self.spec)
     }

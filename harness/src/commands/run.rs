@@ -243,15 +243,8 @@ fn config(args: RunArgs, fmu: PathBuf, built_in: bool) -> Result<RunConfig, Stri
         config.reference = args.reference;
     }
     config.reference_file = args.reference_file;
-    if let Some(compare) = args.compare {
-        // the built-in trial has its reference; a file run compares only when told with what
-        if config.reference.is_none() {
-            return Err(format!(
-                "--compare {compare} needs a --reference column to compare it with \
-                 (nothing would be compared)"
-            ));
-        }
-        config.compare = compare;
+    if args.compare.is_some() {
+        config.compare = args.compare;
     }
     config.tolerance = Tolerance {
         rms: args.tolerance_rms,
