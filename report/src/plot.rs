@@ -119,10 +119,11 @@ const COLOURS: [RGBColor; 5] = [
 ];
 
 fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    // comparisons rather than `f64::min`'s NaN handling: the values are finite here
     let (lo, hi) = values
         .filter(|v| v.is_finite())
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
-            (lo.min(v), hi.max(v))
+            (if v < lo { v } else { lo }, if v > hi { v } else { hi })
         });
     if !lo.is_finite() {
         return (0.0, 1.0);
@@ -252,9 +253,12 @@ fn paint_opacity(svg: &str) -> String {
 }
 
 /// The corner of the plot whose box (a third of the width, a quarter of the height) holds
-/// the fewest points of the lines, so that the legend covers as little of them as it can.
+/// the fewest of the points the lines are `drawn` through, so that the legend covers as
+/// little of them as it can. The drawn points, not the series' own: a line reduced to its
+/// pixel columns passes where its samples do, and counting a cosim's 20,001 samples four
+/// times over was a third of drawing its chart (callgrind, stop 34).
 fn legend_corner(
-    series: &[Series],
+    drawn: &[(f64, f64)],
     (x0, x1): (f64, f64),
     (y0, y1): (f64, f64),
 ) -> SeriesLabelPosition {
@@ -266,10 +270,9 @@ fn legend_corner(
         (SeriesLabelPosition::LowerLeft, x0, x0 + w, y0, y0 + h),
     ];
     let inside = |&(_, xa, xb, ya, yb): &(SeriesLabelPosition, f64, f64, f64, f64)| {
-        series
+        drawn
             .iter()
-            .flat_map(|s| s.x.iter().zip(s.y))
-            .filter(|(x, y)| (xa..=xb).contains(*x) && (ya..=yb).contains(*y))
+            .filter(|(x, y)| (xa..=xb).contains(x) && (ya..=yb).contains(y))
             .count()
     };
     corners
@@ -318,6 +321,45 @@ fn per_column(
     }
     if let Some((_, r)) = run {
         r.push_to(kept);
+    }
+}
+
+/// The pixel column plotters draws an x at (`RangedCoordf64::map` over the x axis'
+/// pixels, which `translate` computes with the y), without `map`'s `floor`, a libm call
+/// per point on x86-64's baseline (no SSE4.1): for an x right of the axis' start the
+/// value floored is positive, and there truncating is flooring. The same arithmetic,
+/// so the same column (`the_pixel_column_is_plotters_own` holds them equal); anything
+/// else goes to `map` itself.
+struct PixelColumn {
+    spec: RangedCoordf64,
+    pixels: (i32, i32),
+    start: f64,
+    span: f64,
+    width: f64,
+}
+
+impl PixelColumn {
+    fn of<DB: DrawingBackend>(chart: &Plot<DB>) -> Self {
+        let spec = chart.as_coord_spec();
+        let pixels = spec.get_x_axis_pixel_range();
+        let x = spec.x_spec().clone();
+        let (start, end) = (x.range().start, x.range().end);
+        PixelColumn {
+            spec: x,
+            pixels: (pixels.start, pixels.end),
+            start,
+            span: end - start,
+            width: f64::from(pixels.end - pixels.start),
+        }
+    }
+
+    fn at(&self, x: f64) -> i32 {
+        let floored = self.width * ((x - self.start) / self.span) + 1e-3;
+        if self.span != 0.0 && self.width > 0.0 && (0.0..1e9).contains(&floored) {
+            self.pixels.0 + floored as i32
+        } else {
+            self.spec.map(&x, self.pixels)
+        }
     }
 }
 
@@ -464,7 +506,14 @@ impl<'a> Chart<'a> {
         reduce: bool,
     ) -> Result<(), String> {
         let err = |e: &dyn std::fmt::Display| cannot_draw(path, e);
-        let (x0, x1) = range(self.series.iter().flat_map(|s| s.x.iter().copied()));
+        // each time axis once: a cosim's nine curves share one
+        let mut axes: Vec<&[f64]> = Vec::new();
+        for s in self.series {
+            if !axes.iter().any(|a| std::ptr::eq(*a, s.x)) {
+                axes.push(s.x);
+            }
+        }
+        let (x0, x1) = range(axes.iter().flat_map(|x| x.iter().copied()));
         let (y0, y1) = range(
             self.series
                 .iter()
@@ -487,10 +536,10 @@ impl<'a> Chart<'a> {
             .map_err(|e| err(&e))?;
         self.draw_spans(&mut chart, (x0, x1), (y0, y1), path)?;
         self.draw_bands(&mut chart, (x0, x1), path)?;
-        self.draw_lines(&mut chart, path, reduce)?;
+        let drawn = self.draw_lines(&mut chart, path, reduce)?;
         chart
             .configure_series_labels()
-            .position(legend_corner(self.series, (x0, x1), (y0, y1)))
+            .position(legend_corner(&drawn, (x0, x1), (y0, y1)))
             .background_style(WHITE.mix(0.8))
             .border_style(BLACK)
             .draw()
@@ -558,13 +607,16 @@ impl<'a> Chart<'a> {
     }
 
     /// The series, solid or dashed, broken where a value is missing; each piece reduced
-    /// to what its pixel columns draw when `reduce`.
+    /// to what its pixel columns draw when `reduce`. Returns the points drawn through.
     fn draw_lines<DB: DrawingBackend>(
         &self,
         chart: &mut Plot<DB>,
         path: &Path,
         reduce: bool,
-    ) -> Result<(), String> {
+    ) -> Result<Vec<(f64, f64)>, String> {
+        let column = PixelColumn::of(chart);
+        let column = |x: f64| column.at(x);
+        let mut drawn = Vec::new();
         let mut points = Vec::new();
         for (i, s) in self.series.iter().enumerate() {
             let colour = colour(self.colours.get(i).copied().unwrap_or(i));
@@ -576,11 +628,12 @@ impl<'a> Chart<'a> {
                     .copied()
                     .zip(s.y[run].iter().copied());
                 match reduce {
-                    true => per_column(run, |x| chart.backend_coord(&(x, 0.0)).0, &mut points),
+                    true => per_column(run, column, &mut points),
                     false => points.extend(run),
                 }
+                drawn.extend_from_slice(&points);
                 let points = points.iter().copied();
-                let drawn = if s.dashed {
+                let line = if s.dashed {
                     chart.draw_series(DashedLineSeries::new(points, 6, 4, style))
                 } else {
                     chart.draw_series(LineSeries::new(points, style))
@@ -588,13 +641,13 @@ impl<'a> Chart<'a> {
                 .map_err(|e| cannot_draw(path, &e))?;
                 // one legend entry per series, however many pieces it is drawn in
                 if k == 0 {
-                    drawn.label(s.name).legend(move |(x, y)| {
+                    line.label(s.name).legend(move |(x, y)| {
                         PathElement::new(vec![(x, y), (x + 15, y)], colour.stroke_width(2))
                     });
                 }
             }
         }
-        Ok(())
+        Ok(drawn)
     }
 }
 
@@ -827,6 +880,38 @@ mod tests {
             })
             .count();
         assert_eq!(differ, 0, "pixels that differ by more than 8 levels");
+    }
+
+    /// The column [`PixelColumn`] gives an x is the one plotters draws it at, for the
+    /// x of a cosim's time axis, at the axis' ends and past them, and on a reversed
+    /// and an empty range.
+    #[test]
+    fn the_pixel_column_is_plotters_own() {
+        for (x0, x1) in [
+            (-0.1, 2.1),
+            (0.0, 1e-9),
+            (2.1, -0.1),
+            (3.0, 3.0),
+            (-5e3, 7e4),
+        ] {
+            let mut svg = String::new();
+            let root = SvgWriter::new(&mut svg, (900, 500)).into_drawing_area();
+            let chart = ChartBuilder::on(&root)
+                .margin(12)
+                .x_label_area_size(40)
+                .y_label_area_size(70)
+                .build_cartesian_2d(x0..x1, 0.0..1.0)
+                .expect("a chart");
+            let column = PixelColumn::of(&chart);
+            let span = x1 - x0;
+            let xs = (0..=20_000)
+                .map(|i| x0 + span * (f64::from(i) / 1e4 - 0.5))
+                .chain([x0, x1, f64::MAX, f64::MIN, f64::INFINITY]);
+            for x in xs {
+                let plotters = chart.backend_coord(&(x, 0.0)).0;
+                assert_eq!(column.at(x), plotters, "x = {x} on {x0}..{x1}");
+            }
+        }
     }
 
     /// The SVG writer writes plotters' own `SVGBackend`'s text byte for byte, on a chart of
