@@ -8,6 +8,7 @@ macro steps of two FMUs), Jacobi with inputs held — the scheme both masters ha
   (summary.txt's steps/s, initialization excluded, recording and streaming results.csv's
   rows included) and the whole process (start, SSP and
   FMU unzipping, writing results.csv, the plots and the summary);
+- the same process with `--plots none`, so that the charts' share of the process shows;
 - fmpy 0.3.32's `simulate_ssp` (the parameters passed as `parameter_set`, since it applies
   no ParameterBinding): the whole call, which also unzips and instantiates.
 Best of N wall times. With PERF_RESULTS=FILE the figures are appended as JSON lines.
@@ -71,16 +72,21 @@ def main():
     args = parser.parse_args()
     steps = round(STOP / STEP)
 
-    stepping, process = [], []
+    stepping, process, unplotted = [], [], []
+    command = [args.harness, "cosim", args.ssp, "--step", str(STEP), "--stop-time", str(STOP),
+               "--scheme", "jacobi", "--input-derivatives", "off"]
     with tempfile.TemporaryDirectory() as out:
         for _ in range(args.repeats):
             start = time.perf_counter()
-            subprocess.run([args.harness, "cosim", args.ssp, "--step", str(STEP), "--stop-time",
-                            str(STOP), "--scheme", "jacobi", "--input-derivatives", "off",
-                            "--output", out], check=True, capture_output=True)
+            subprocess.run(command + ["--output", out], check=True, capture_output=True)
             process.append(time.perf_counter() - start)
             summary = Path(out, "summary.txt").read_text()
             stepping.append(float(re.search(r"in ([0-9.]+) ms \(", summary).group(1)) * 1e-3)
+            # the same without its 8 charts: what drawing them adds to the process
+            start = time.perf_counter()
+            subprocess.run(command + ["--output", out, "--plots", "none"], check=True,
+                           capture_output=True)
+            unplotted.append(time.perf_counter() - start)
 
     values = parameters(args.ssp)
     fmpy = []
@@ -98,6 +104,14 @@ def main():
     record("cosim_fmpy_steps_per_s", "fmpy simulate_ssp, whole call", fmpy_rate, "1/s")
     record("cosim_ratio_stepping", "ratio harness stepping / fmpy", harness_rate / fmpy_rate, "x")
     record("cosim_ratio_process", "ratio harness process / fmpy", process_rate / fmpy_rate, "x")
+    # where the whole process's time goes, in ms: the stepping, the charts, the rest (start,
+    # unzipping, loading and instantiating both FMUs, results.csv's last rows, the summary)
+    record("cosim_process_ms", "harness cosim, whole process", min(process) * 1e3, "ms")
+    record("cosim_stepping_ms", "  of which the stepping (summary.txt)", min(stepping) * 1e3, "ms")
+    record("cosim_charts_ms", "  of which the 8 SVG charts (process - process with --plots none)",
+           (min(process) - min(unplotted)) * 1e3, "ms")
+    record("cosim_unplotted_ms", "harness cosim, whole process with --plots none",
+           min(unplotted) * 1e3, "ms")
 
 
 if __name__ == "__main__":

@@ -31,6 +31,9 @@ COMMANDS = [
     ("spawn60.", "hyperfine -N --warmup 3 --runs 30 'harness run --fmu FMU --out DIR'"),
     ("spawn600.", "hyperfine -N --warmup 3 --runs 30 'harness run --fmu FMU --out DIR --step 0.0016666666666666668'"),
     ("spawn60png.", "hyperfine -N --warmup 3 --runs 30 'harness run --fmu FMU --out DIR --plots png'"),
+    ("spawn60none.", "hyperfine -N --warmup 3 --runs 30 'harness run --fmu FMU --out DIR --plots none'"),
+    ("spawntrue.", "hyperfine -N --warmup 3 --runs 30 /bin/true"),
+    ("spawnversion.", "hyperfine -N --warmup 3 --runs 30 'harness --version'"),
     ("fmpy", ".venv/bin/python perf/fmpy_trial.py --repeats 10"),
     ("cosim_", ".venv/bin/python perf/cosim_ssp.py --repeats 5"),
     ("batch", "bash perf/batch.sh 1000"),
@@ -214,6 +217,9 @@ def harness_rows(t):
     t.info("`harness run` process, 60 Hz (start, files, results, SVG plots)", "spawn60.ms", "ms")
     t.info("`harness run` process, 600 Hz (start, files, results, SVG plots)", "spawn600.ms", "ms")
     t.info("  the same at 60 Hz with `--plots png` (SVG and PNG plots)", "spawn60png.ms", "ms")
+    t.info("  the same at 60 Hz with `--plots none` (no plots)", "spawn60none.ms", "ms")
+    t.info("  `harness --version`: the harness's own start and exit", "spawnversion.ms", "ms")
+    t.info("  `/bin/true`: the floor under any process on this machine", "spawntrue.ms", "ms")
     t.at_most("harness batch, 1,000 trials of walk.c3d's size, all cores", "batch1000.s", 60, "s")
     rate = t.value("batch.trials_per_s")
     t.row("  trials per second", fmt(rate, "trials/s"), "≥ 300 trials/s (issue 24)",
@@ -224,7 +230,13 @@ def harness_rows(t):
     t.info("harness cosim, foot pulled by the calf, macro steps/s (Jacobi, h = 1e-4)", "cosim_harness_steps_per_s", "1/s")
     t.info("  fmpy simulate_ssp, same system and scheme, steps/s", "cosim_fmpy_steps_per_s", "1/s")
     t.info("  ratio harness stepping / fmpy simulate_ssp", "cosim_ratio_stepping", "x")
-    t.info("  ratio harness cosim whole process / fmpy simulate_ssp", "cosim_ratio_process", "x")
+    ratio = t.value("cosim_ratio_process")
+    t.row("  ratio harness cosim whole process / fmpy simulate_ssp", fmt(ratio, "x"),
+          "≥ 30 x (issue 24)", "–" if ratio is None else f"{ratio / 30:.2f}×",
+          "" if ratio is None else ("met" if ratio >= 30 else "MISSED"), "cosim_ratio_process")
+    t.info("  harness cosim whole process, ms", "cosim_process_ms", "ms")
+    t.info("    of which the stepping (summary.txt)", "cosim_stepping_ms", "ms")
+    t.info("    of which the 8 SVG charts (process − process with `--plots none`)", "cosim_charts_ms", "ms")
     t.speedup("harness vs fmpy.simulate_fmu, 600 Hz trial", "trial600.simulate.us", 1e-6,
               "fmpy600.simulate_fmu.ms", 1e-3, 200, "fmpy")
     t.speedup("harness vs fmpy.simulate_fmu, 60 Hz trial", "trial60.simulate.us", 1e-6,
@@ -295,13 +307,37 @@ def batch_shares(figures):
             f"`harness batch` prints): {shares}.")
 
 
+def process_shares(figures):
+    """Where the time of `harness run`'s and `harness cosim`'s processes goes, by difference
+    of the processes measured side by side."""
+    ms = lambda key: figures[key]["value"] if key in figures else None
+    run, none, version, floor = (ms(f"spawn{k}.ms") for k in ["60", "60none", "version", "true"])
+    if None in (run, none, version, floor):
+        lines = ["Where `harness run`'s process time goes: not measured."]
+    else:
+        lines = [f"Where `harness run`'s {run:.2f} ms (60 Hz, SVG plots) go: {floor:.2f} ms is the floor "
+                 f"under any process here (`/bin/true`), {version - floor:.2f} ms more the harness's own "
+                 f"start (`harness --version`), {none - version:.2f} ms the run without plots (the FMU's "
+                 f"unzipping and modelDescription.xml, the trial's files, the simulation, results.csv and "
+                 f"the summary) and {run - none:.2f} ms its four SVG plots."]
+    total, stepping, charts = ms("cosim_process_ms"), ms("cosim_stepping_ms"), ms("cosim_charts_ms")
+    if None in (total, stepping, charts):
+        lines.append("Where `harness cosim`'s process time goes: not measured.")
+    else:
+        lines.append(f"Where `harness cosim`'s {total:.1f} ms (the foot pulled by the calf) go: "
+                     f"{stepping:.1f} ms stepping, {charts:.1f} ms its 8 SVG charts, and {total - stepping - charts:.1f} ms "
+                     f"the rest (the process's start, unzipping the SSP and its FMUs, loading and "
+                     f"instantiating them, results.csv's last rows, the summary).")
+    return "\n\n".join(lines)
+
+
 def markdown(figures, rows):
     lines = [heading(figures), "",
              "| figure | measured | target / competitor | ratio | verdict | command |",
              "|---|---|---|---|---|---|"]
     for r in rows:
         lines.append("| " + " | ".join(x.replace("|", "\\|") for x in r) + " |")
-    lines += ["", batch_shares(figures), "", first_run_line(figures)]
+    lines += ["", process_shares(figures), "", batch_shares(figures), "", first_run_line(figures)]
     return "\n".join(lines) + "\n"
 
 

@@ -97,21 +97,32 @@ step "3b. \`harness run\` as a process, including start, file reading and writin
 RUN_OUT="$(mktemp -d)"
 HARNESS="$CARGO_TARGET_DIR/release/harness"
 runs=30; [ -n "$QUICK" ] && runs=5
-# 60png: the same run with its charts as PNG too (`--plots png`; the default is SVG alone)
-for rate in 60 600 60png; do
-    extra=""; [ "$rate" = 600 ] && extra="--step 0.0016666666666666668"
-    [ "$rate" = 60png ] && extra="--plots png"
+# Where the process's time goes: 60none the run without charts (`--plots none`), and the
+# floor under any process here: `/bin/true` (fork, exec, exit) and `harness --version` (the
+# harness's own start: its loading, relocations and argument parsing). 60png: the same run
+# with its charts as PNG too (`--plots png`; the default is SVG alone).
+for rate in 60 600 60png 60none true version; do
+    command="$HARNESS run --fmu $FMU --out $RUN_OUT"
+    case "$rate" in
+        600) command="$command --step 0.0016666666666666668" ;;
+        60png) command="$command --plots png" ;;
+        60none) command="$command --plots none" ;;
+        true) command=/bin/true ;;
+        version) command="$HARNESS --version" ;;
+    esac
     hyperfine -N --warmup 3 --runs "$runs" --export-json "$PERF_OUT/spawn$rate.json" \
-        "$HARNESS run --fmu $FMU --out $RUN_OUT $extra" 2>&1 | tee -a "$PERF_OUT/spawn.log"
+        "$command" 2>&1 | tee -a "$PERF_OUT/spawn.log"
     python3 - "$PERF_OUT/spawn$rate.json" "$rate" <<'EOF'
 import json, os, sys
 result = json.load(open(sys.argv[1]))["results"][0]
 rate = sys.argv[2]
-what = rate.removesuffix("png") + " Hz" + (" with --plots png" if rate.endswith("png") else "")
+what = {"true": "the process floor, /bin/true", "version": "harness --version",
+        "60png": "harness run process, 60 Hz with --plots png",
+        "60none": "harness run process, 60 Hz with --plots none"}.get(rate, f"harness run process, {rate} Hz")
 ms = min(result["times"]) * 1e3
-print(f"`harness run` process at {what}: best {ms:.1f} ms, mean {result['mean'] * 1e3:.1f} ms")
+print(f"{what}: best {ms:.2f} ms, mean {result['mean'] * 1e3:.2f} ms")
 with open(os.environ["PERF_RESULTS"], "a") as f:
-    f.write(json.dumps({"key": f"spawn{rate}.ms", "label": f"harness run process, {what}",
+    f.write(json.dumps({"key": f"spawn{rate}.ms", "label": what,
                         "value": ms, "unit": "ms", "target": None}) + "\n")
 EOF
 done
