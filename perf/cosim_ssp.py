@@ -11,7 +11,8 @@ macro steps of two FMUs), Jacobi with inputs held — the scheme both masters ha
 - the same process with `--plots none`, so that the charts' share of the process shows;
 - fmpy 0.3.32's `simulate_ssp` (the parameters passed as `parameter_set`, since it applies
   no ParameterBinding): the whole call, which also unzips and instantiates.
-Best of N wall times. With PERF_RESULTS=FILE the figures are appended as JSON lines.
+Best of N wall times (the charts' share: the median of the N paired differences). With
+PERF_RESULTS=FILE the figures are appended as JSON lines.
 """
 import argparse
 import json
@@ -108,8 +109,11 @@ def main():
     # unzipping, loading and instantiating both FMUs, results.csv's last rows, the summary)
     record("cosim_process_ms", "harness cosim, whole process", min(process) * 1e3, "ms")
     record("cosim_stepping_ms", "  of which the stepping (summary.txt)", min(stepping) * 1e3, "ms")
+    # the median of the paired differences: the best of each can come from different moments
+    # of a shared machine's load, and their difference then from the load
+    paired = sorted(p - u for p, u in zip(process, unplotted))
     record("cosim_charts_ms", "  of which the 8 SVG charts (process - process with --plots none)",
-           (min(process) - min(unplotted)) * 1e3, "ms")
+           paired[len(paired) // 2] * 1e3, "ms")
     record("cosim_unplotted_ms", "harness cosim, whole process with --plots none",
            min(unplotted) * 1e3, "ms")
 

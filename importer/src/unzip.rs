@@ -97,6 +97,48 @@ struct Planned {
     /// Its bytes in the archive: local header to the end of its data.
     range: (u64, u64),
     data_start: u64,
+    /// Stored, not deflated: its data are its bytes, `declared` of them from `data_start`.
+    stored: bool,
+}
+
+/// A stored entry of an archive read where it lies in the archive's file, by positioned
+/// reads that leave the file's own offset alone: an SSP's `.fmu` (stored, as zip tools
+/// store archives) is unzipped from the SSP without a copy of it in memory, which cost a
+/// megabyte of new pages and its CRC for the foot system (perf record, stop 34). Every
+/// entry unzipped from it is checked against its own CRC as it inflates.
+#[derive(Clone, Copy)]
+struct Window<'f> {
+    file: &'f fs::File,
+    start: u64,
+    len: u64,
+    at: u64,
+}
+
+impl Read for Window<'_> {
+    fn read(&mut self, buf: &mut [u8]) -> io::Result<usize> {
+        use std::os::unix::fs::FileExt;
+        let left = self.len.saturating_sub(self.at);
+        let n = buf.len().min(usize::try_from(left).unwrap_or(usize::MAX));
+        if n == 0 {
+            return Ok(0);
+        }
+        let read = self.file.read_at(&mut buf[..n], self.start + self.at)?;
+        self.at += read as u64;
+        Ok(read)
+    }
+}
+
+impl Seek for Window<'_> {
+    fn seek(&mut self, to: SeekFrom) -> io::Result<u64> {
+        let at = match to {
+            SeekFrom::Start(at) => Some(at),
+            SeekFrom::End(by) => self.len.checked_add_signed(by),
+            SeekFrom::Current(by) => self.at.checked_add_signed(by),
+        };
+        self.at =
+            at.ok_or_else(|| io::Error::new(io::ErrorKind::InvalidInput, "before the start"))?;
+        Ok(self.at)
+    }
 }
 
 /// Unzips the `.fmu` at `fmu` into a new folder `fmu-*` under `limits.temp_root`; the folder
@@ -206,11 +248,14 @@ fn unzip_file(
         action: "cannot open",
         source: io::Error::other(e.reason.trim_start_matches("cannot read: ").to_owned()),
     })?;
-    let directory = file.try_clone().map_err(|source| ImportError::Io {
-        path: fmu.to_path_buf(),
-        action: "cannot open",
-        source,
-    })?;
+    let handle = || {
+        file.try_clone().map_err(|source| ImportError::Io {
+            path: fmu.to_path_buf(),
+            action: "cannot open",
+            source,
+        })
+    };
+    let (directory, source) = (handle()?, handle()?);
     let (mut archive, position, plan) =
         checked(fmu, BufReader::new(file), directory, limits, required)?;
     let root = limits.temp_root.clone().unwrap_or_else(|| {
@@ -228,6 +273,7 @@ fn unzip_file(
     FOLDERS.with(|n| n.set(n.get() + 1));
     let to = Target {
         root: directory.path(),
+        file: Some(&source),
         ..target
     };
     for entry in &plan {
@@ -349,6 +395,8 @@ struct Target<'a> {
     root: &'a Path,
     fmus_in_place: bool,
     loaded_only: bool,
+    /// The archive's file, which a stored `.fmu` is unzipped in place from ([`Window`]).
+    file: Option<&'a fs::File>,
 }
 
 impl Target<'_> {
@@ -358,6 +406,7 @@ impl Target<'_> {
             root: Path::new(""),
             fmus_in_place,
             loaded_only: false,
+            file: None,
         }
     }
 }
@@ -365,14 +414,14 @@ impl Target<'_> {
 /// The FMU `bytes` (the entry `entry` of `archive`) unzipped into the new folder `folder`;
 /// if it does not unzip (not a zip, or refused), the folder goes and the bytes are written
 /// as the file `folder`, whose error opening it as an FMU gives.
-fn unzip_in_place(
+fn unzip_in_place<B: Read + Seek + Clone>(
     archive: &Path,
     entry: &str,
-    bytes: &[u8],
+    bytes: B,
     folder: &Path,
     limits: &UnzipLimits,
 ) -> io::Result<()> {
-    if unzip_fmu(&archive.join(entry), bytes, folder, limits).is_err() {
+    if unzip_fmu(&archive.join(entry), bytes.clone(), folder, limits).is_err() {
         if folder.is_dir() {
             fs::remove_dir_all(folder)?;
         }
@@ -380,7 +429,9 @@ fn unzip_in_place(
             .write(true)
             .create_new(true)
             .open(folder)?;
-        out.write_all(bytes)?;
+        let mut bytes = bytes;
+        bytes.seek(SeekFrom::Start(0))?;
+        io::copy(&mut bytes, &mut out)?;
     }
     Ok(())
 }
@@ -505,6 +556,8 @@ fn plan_entry<R: Read + Seek>(
     }
     let data_start = file.data_start();
     let end = data_start.saturating_add(file.compressed_size());
+    let stored =
+        file.compression() == CompressionMethod::Stored && file.compressed_size() == file.size();
     Ok(Some(Planned {
         index,
         name,
@@ -513,6 +566,7 @@ fn plan_entry<R: Read + Seek>(
         declared: file.size(),
         range: (file.header_start(), end),
         data_start,
+        stored,
     }))
 }
 
@@ -599,16 +653,16 @@ fn safe_path(name: &str) -> Result<PathBuf, String> {
 }
 
 /// The FMU `bytes` (`shown` in errors) unzipped into the new folder `folder`.
-fn unzip_fmu(
+fn unzip_fmu<B: Read + Seek + Clone>(
     shown: &Path,
-    bytes: &[u8],
+    bytes: B,
     folder: &Path,
     limits: &UnzipLimits,
 ) -> Result<(), ImportError> {
     let (mut fmu, position, plan) = checked(
         shown,
-        io::Cursor::new(bytes),
-        io::Cursor::new(bytes),
+        bytes.clone(),
+        bytes,
         limits,
         Some("modelDescription.xml"),
     )?;
@@ -659,10 +713,20 @@ fn extract<R: Read + Seek>(
             reason: format!("cannot inflate: {e}"),
         })?;
     if to.fmus_in_place && entry.name.to_ascii_lowercase().ends_with(".fmu") {
+        if let (true, Some(file)) = (entry.stored, to.file) {
+            let window = Window {
+                file,
+                start: entry.data_start,
+                len: entry.declared,
+                at: 0,
+            };
+            return unzip_in_place(fmu, &entry.name, window, &target, limits).map_err(io_error);
+        }
         // Bounded by the declared size (checked against the limits) as it inflates.
         let mut bytes = Vec::with_capacity(entry.declared.min(1 << 26) as usize);
         inflate(fmu, entry, &mut reader, position, limits, &mut bytes)?;
-        return unzip_in_place(fmu, &entry.name, &bytes, &target, limits).map_err(io_error);
+        let bytes = io::Cursor::new(bytes.as_slice());
+        return unzip_in_place(fmu, &entry.name, bytes, &target, limits).map_err(io_error);
     }
     // `create_new`: never through anything already there (nor a symlink, which is never made).
     let mut out = fs::OpenOptions::new()
@@ -734,10 +798,15 @@ mod tests {
 
     /// A zip of `entries` (name, bytes), deflated.
     fn zipped(entries: &[(&str, &[u8])]) -> Vec<u8> {
+        zipped_as(entries, CompressionMethod::Deflated)
+    }
+
+    /// A zip of `entries` (name, bytes), each compressed with `method`.
+    fn zipped_as(entries: &[(&str, &[u8])], method: CompressionMethod) -> Vec<u8> {
         let mut zip = zip::ZipWriter::new(io::Cursor::new(Vec::new()));
+        let options = zip::write::SimpleFileOptions::default().compression_method(method);
         for (name, bytes) in entries {
-            zip.start_file(*name, zip::write::SimpleFileOptions::default())
-                .expect("an entry");
+            zip.start_file(*name, options).expect("an entry");
             zip.write_all(bytes).expect("written");
         }
         zip.finish().expect("the zip").into_inner()
@@ -753,37 +822,93 @@ mod tests {
             ("binaries/linux64/a.so", &b"\x7fELF"[..]),
         ]);
         let escaping = zipped(&[("modelDescription.xml", &b"<x/>"[..]), ("../x", &b"x"[..])]);
-        let ssp = zipped(&[
-            ("SystemStructure.ssd", &b"<ssd/>"[..]),
-            ("resources/A.fmu", &good[..]),
-            ("resources/B.fmu", &b"not a zip"[..]),
-            ("resources/C.FMU", &escaping[..]),
-        ]);
-        let (dir, path, limits) = ssp_in_temp(&ssp);
-        let before = unzip_folders();
+        // deflated `.fmu` entries are inflated into memory; stored ones, as zip tools store
+        // archives, are read where they lie in the SSP (`Window`)
+        for method in [CompressionMethod::Deflated, CompressionMethod::Stored] {
+            let ssp = zipped_as(
+                &[
+                    ("SystemStructure.ssd", &b"<ssd/>"[..]),
+                    ("resources/A.fmu", &good[..]),
+                    ("resources/B.fmu", &b"not a zip"[..]),
+                    ("resources/C.FMU", &escaping[..]),
+                ],
+                method,
+            );
+            let (dir, path, limits) = ssp_in_temp(&ssp);
+            let before = unzip_folders();
+            let unzipped =
+                unzip_system(&path, &limits, Some("SystemStructure.ssd")).expect("unzipped");
+            assert_eq!(unzip_folders() - before, 1);
+            let resources = unzipped.path().join("resources");
+            let read = |name: &str| fs::read(resources.join(name)).expect(name);
+            assert_eq!(
+                read("A.fmu/modelDescription.xml"),
+                b"<fmiModelDescription/>"
+            );
+            assert_eq!(read("A.fmu/binaries/linux64/a.so"), b"\x7fELF");
+            assert_eq!(read("B.fmu"), b"not a zip", "{method}");
+            assert_eq!(read("C.FMU"), escaping, "{method}");
+            assert!(!dir.path().join("x").exists());
+            // as a plain archive, the `.fmu` entries stay files
+            let plain = unzip_archive(&path, &limits, None).expect("unzipped");
+            assert_eq!(
+                fs::read(plain.path().join("resources/A.fmu")).expect("a file"),
+                good
+            );
+        }
+    }
+
+    /// A stored `.fmu` read in place is checked entry by entry: a byte changed in its
+    /// modelDescription.xml fails that entry's CRC, and the FMU is left the file it is, for
+    /// `Fmu::open` to refuse naming it (the SSP's own CRC of the entry is not read).
+    #[test]
+    fn a_stored_fmu_read_in_place_is_checked_by_its_entries_crcs() {
+        let fmu = zipped_as(
+            &[("modelDescription.xml", &b"<fmiModelDescription/>"[..])],
+            CompressionMethod::Stored,
+        );
+        let mut ssp = zipped_as(
+            &[
+                ("SystemStructure.ssd", &b"<ssd/>"[..]),
+                ("resources/A.fmu", &fmu[..]),
+            ],
+            CompressionMethod::Stored,
+        );
+        let at = ssp
+            .windows(4)
+            .position(|w| w == b"Mode")
+            .expect("the stored text");
+        ssp[at] = b'N';
+        let (_dir, path, limits) = ssp_in_temp(&ssp);
         let unzipped = unzip_system(&path, &limits, Some("SystemStructure.ssd")).expect("unzipped");
-        assert_eq!(unzip_folders() - before, 1);
-        let resources = unzipped.path().join("resources");
-        assert_eq!(
-            fs::read(resources.join("A.fmu/modelDescription.xml")).expect("in place"),
-            b"<fmiModelDescription/>"
-        );
-        assert_eq!(
-            fs::read(resources.join("A.fmu/binaries/linux64/a.so")).expect("in place"),
-            b"\x7fELF"
-        );
-        assert_eq!(
-            fs::read(resources.join("B.fmu")).expect("a file"),
-            b"not a zip"
-        );
-        assert_eq!(fs::read(resources.join("C.FMU")).expect("a file"), escaping);
-        assert!(!dir.path().join("x").exists());
-        // as a plain archive, the `.fmu` entries stay files
-        let plain = unzip_archive(&path, &limits, None).expect("unzipped");
-        assert_eq!(
-            fs::read(plain.path().join("resources/A.fmu")).expect("a file"),
-            good
-        );
+        let a = unzipped.path().join("resources/A.fmu");
+        assert!(a.is_file(), "A.fmu left a file, not a folder");
+        assert_eq!(fs::read(&a).expect("A.fmu").len(), fmu.len());
+    }
+
+    /// A window reads its stretch of the file and no more, and seeks within it.
+    #[test]
+    fn a_window_reads_its_stretch_of_the_file() {
+        let dir = tempfile::tempdir().expect("a folder");
+        let path = dir.path().join("bytes");
+        fs::write(&path, b"0123456789").expect("written");
+        let file = fs::File::open(&path).expect("open");
+        let mut window = Window {
+            file: &file,
+            start: 2,
+            len: 5,
+            at: 0,
+        };
+        let mut text = String::new();
+        window.read_to_string(&mut text).expect("read");
+        assert_eq!(text, "23456");
+        assert_eq!(window.seek(SeekFrom::End(-2)).expect("seek"), 3);
+        text.clear();
+        window.read_to_string(&mut text).expect("read");
+        assert_eq!(text, "56");
+        assert!(window.seek(SeekFrom::Current(-10)).is_err());
+        assert_eq!(window.seek(SeekFrom::Start(9)).expect("past the end"), 9);
+        assert_eq!(window.read(&mut [0; 4]).expect("read"), 0);
     }
 
     /// An SSP's FMU unzipped in place holds what `Fmu::open` would write of it: not
