@@ -307,6 +307,14 @@ def batch_shares(figures):
             f"`harness batch` prints): {shares}.")
 
 
+def share(ms, what):
+    """`ms` of `what`, or, when the difference it comes from fell below zero (two best-of-N
+    times on a shared machine), that it is within that noise."""
+    if ms < 0:
+        return f"{what} within the noise of this machine (the difference measured {ms:.2f} ms)"
+    return f"{ms:.2f} ms {what}"
+
+
 def process_shares(figures):
     """Where the time of `harness run`'s and `harness cosim`'s processes goes, by difference
     of the processes measured side by side."""
@@ -315,19 +323,21 @@ def process_shares(figures):
     if None in (run, none, version, floor):
         lines = ["Where `harness run`'s process time goes: not measured."]
     else:
+        start = "more the harness's own start (`harness --version`)"
         lines = [f"Where `harness run`'s {run:.2f} ms (60 Hz, SVG plots) go: {floor:.2f} ms is the floor "
-                 f"under any process here (`/bin/true`), {version - floor:.2f} ms more the harness's own "
-                 f"start (`harness --version`), {none - version:.2f} ms the run without plots (the FMU's "
-                 f"unzipping and modelDescription.xml, the trial's files, the simulation, results.csv and "
-                 f"the summary) and {run - none:.2f} ms its four SVG plots."]
+                 f"under any process here (`/bin/true`), "
+                 f"{share(version - floor, start)}, "
+                 f"{share(none - version, 'the run without plots (the FMU unzipped and its modelDescription.xml read, the trial read, simulated, results.csv and the summary written)')} "
+                 f"and {share(run - none, 'its four SVG plots')}."]
     total, stepping, charts = ms("cosim_process_ms"), ms("cosim_stepping_ms"), ms("cosim_charts_ms")
     if None in (total, stepping, charts):
         lines.append("Where `harness cosim`'s process time goes: not measured.")
     else:
         lines.append(f"Where `harness cosim`'s {total:.1f} ms (the foot pulled by the calf) go: "
-                     f"{stepping:.1f} ms stepping, {charts:.1f} ms its 8 SVG charts, and {total - stepping - charts:.1f} ms "
-                     f"the rest (the process's start, unzipping the SSP and its FMUs, loading and "
-                     f"instantiating them, results.csv's last rows, the summary).")
+                     f"{stepping:.1f} ms stepping, {share(charts, 'its 8 SVG charts')}, and "
+                     f"{share(total - stepping - max(charts, 0), 'the rest')} (the process start, "
+                     f"unzipping the SSP and its FMUs, loading and instantiating them, results.csv's "
+                     f"last rows, the summary).")
     return "\n\n".join(lines)
 
 

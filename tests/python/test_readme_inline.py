@@ -327,6 +327,9 @@ def check_subcommand(where, name, rest, *program):
     sub = rest[0] if rest else None
     if sub is None or is_placeholder(sub):
         return bool(rest)
+    if sub.startswith("-"):
+        # the program's own flags (`harness --version`): in its top-level --help
+        return check_flags(where, help_text(*program), rest)
     known = subcommands(help_text(*program))
     assert sub in known, f"{where}: `{' '.join(name)} {sub}`: no such subcommand (has {sorted(known)})"
     help = help_text(*program, sub)
@@ -617,6 +620,7 @@ def test_the_rules_sort_commands_as_documented(span, expected, environment):
         ("fmpy simulate target/fmu/Achilles.fmu --fmi-type ModelExchange", "flag --fmi-type"),
         ("harness run --fmu X.fmu --stop-tme T", "flag --stop-tme"),
         ("harness runn --fmu X.fmu", "no such subcommand"),
+        ("harness --verison", "flag --verison"),
         ("harness cosim SYSTEM --scheme jacoby", "not one of"),
         ("cargo clippy -D warnings", "flag -D"),
         ("cargo test --release -p harness --test cosmo", "no test target cosmo"),
@@ -626,6 +630,11 @@ def test_the_rules_sort_commands_as_documented(span, expected, environment):
 def test_the_check_refuses_what_the_cli_does_not_have(span, fault, environment):
     with pytest.raises(AssertionError, match=re.escape(fault)):
         check_command("example", span)
+
+
+def test_a_flag_of_the_program_itself_is_checked_then_run(environment):
+    """`harness --version`: the program's own flag, in its top-level --help, so it is run."""
+    assert check_command("example", "harness --version") is None
 
 
 @pytest.mark.parametrize(
