@@ -705,6 +705,17 @@ fn extract<R: Read + Seek>(
     if let Some(parent) = target.parent() {
         fs::create_dir_all(parent).map_err(io_error)?;
     }
+    let in_place = to.fmus_in_place && entry.name.to_ascii_lowercase().ends_with(".fmu");
+    if let (true, true, Some(file)) = (in_place, entry.stored, to.file) {
+        // read where it lies: no reader of the archive's entry
+        let window = Window {
+            file,
+            start: entry.data_start,
+            len: entry.declared,
+            at: 0,
+        };
+        return unzip_in_place(fmu, &entry.name, window, &target, limits).map_err(io_error);
+    }
     let mut reader = archive
         .by_index(entry.index)
         .map_err(|e| ImportError::BadEntry {
@@ -712,16 +723,7 @@ fn extract<R: Read + Seek>(
             entry: entry.name.clone(),
             reason: format!("cannot inflate: {e}"),
         })?;
-    if to.fmus_in_place && entry.name.to_ascii_lowercase().ends_with(".fmu") {
-        if let (true, Some(file)) = (entry.stored, to.file) {
-            let window = Window {
-                file,
-                start: entry.data_start,
-                len: entry.declared,
-                at: 0,
-            };
-            return unzip_in_place(fmu, &entry.name, window, &target, limits).map_err(io_error);
-        }
+    if in_place {
         // Bounded by the declared size (checked against the limits) as it inflates.
         let mut bytes = Vec::with_capacity(entry.declared.min(1 << 26) as usize);
         inflate(fmu, entry, &mut reader, position, limits, &mut bytes)?;
